@@ -1,0 +1,70 @@
+// Every binding number, interface block and push constant of vkshade, once.
+// Must match src/gpu_types.rs (sizes are asserted there) and src/vulkan/descriptor.rs.
+#ifndef VKSHADE_INTERFACE_GLSL
+#define VKSHADE_INTERFACE_GLSL
+
+#define BINDING_FRAME 0
+#define BINDING_LIGHTS 1
+#define BINDING_OBJECTS 2
+#define BINDING_FACE_COLORS 3
+#define BINDING_POSITIONS 4
+#define BINDING_INDICES 5
+
+#define LIGHT_POINT 0u
+#define LIGHT_DIRECTIONAL 1u
+#define LIGHT_SPOT 2u
+
+// 0: Phong specular (v.r)^alpha, 1: Blinn specular (n.h)^beta.
+layout(constant_id = 0) const uint SPECULAR_MODEL = 0u;
+// A back face is lit with its normal flipped.
+layout(constant_id = 1) const bool TWO_SIDED = false;
+
+struct Light {
+    vec3 position;      // point, spot
+    uint kind;          // LIGHT_*
+    vec3 direction;     // unit, the way the light travels (directional, spot)
+    float cos_cutoff;   // spot
+    vec3 diffuse;
+    float exponent;     // spot
+    vec3 specular;
+    float pad0;
+    vec3 attenuation;   // a, b, c of 1 / (a + b d + c d^2)
+    float pad1;
+};
+
+struct Object {
+    mat4 model;
+    mat4 normal_matrix; // inverse transpose of the model's linear part
+    vec4 ambient;       // rgb: k_a
+    vec4 diffuse;       // rgb: k_d
+    vec4 specular;      // rgb: k_s, w: alpha
+    vec4 emission;      // rgb: k_e, w: beta
+};
+
+layout(set = 0, binding = BINDING_FRAME, std140) uniform Frame {
+    mat4 view_proj;
+    vec4 eye;           // xyz
+    vec4 ambient;       // rgb: global ambient plus every light's own ambient
+    uint light_count;
+    uint pad0;
+    uint pad1;
+    uint pad2;
+} frame;
+
+layout(set = 0, binding = BINDING_LIGHTS, std430) readonly buffer Lights {
+    Light items[];
+} lights;
+
+layout(set = 0, binding = BINDING_OBJECTS, std430) readonly buffer Objects {
+    Object items[];
+} objects;
+
+layout(push_constant, std430) uniform Draw {
+    uint object_index;
+    uint first_triangle; // this draw's first entry in the face colours
+    uint triangle_count; // flat pre-pass only
+    uint first_index;    // flat pre-pass only
+    int vertex_offset;   // flat pre-pass only
+} draw;
+
+#endif

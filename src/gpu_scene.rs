@@ -1,0 +1,151 @@
+//! A scene uploaded once: vertex streams, indices, objects, lights and the flat pre-pass's
+//! face colours in device-local buffers, a host-visible frame uniform, and one descriptor set.
+//! Dropping it frees them (the set's pool first); it holds the device alive.
+
+use glam::DVec3;
+use std::sync::Arc;
+
+use crate::error::{Error, Result};
+use crate::gpu_types::{slice_bytes, GpuLight, GpuObject};
+use crate::mesh::Mesh;
+use crate::scene::Scene;
+use crate::vulkan::buffer::{Buffer, BufferDesc};
+use crate::vulkan::descriptor::{DescriptorSet, SceneBindings};
+use crate::vulkan::device::Device;
+use crate::vulkan::pipeline::PipelineLayout;
+
+/// One object's draw: its ranges in the shared buffers.
+#[derive(Clone, Copy, Debug)]
+pub struct Draw {
+    pub object_index: u32,
+    pub first_index: u32,
+    pub index_count: u32,
+    pub vertex_offset: i32,
+    pub first_triangle: u32,
+}
+
+pub struct GpuScene {
+    pub(crate) positions: Buffer,
+    pub(crate) normals: Buffer,
+    pub(crate) indices: Buffer,
+    pub(crate) frame: Buffer,
+    pub(crate) descriptors: DescriptorSet,
+    pub(crate) draws: Vec<Draw>,
+    pub(crate) ambient: DVec3,
+    pub(crate) light_count: u32,
+    pub triangle_count: u64,
+    pub vertex_count: u64,
+    // Bound through the descriptor set only; kept alive with it.
+    _lights: Buffer,
+    _objects: Buffer,
+    _face_colors: Buffer,
+}
+
+fn too_large(what: &str) -> Error {
+    Error::setting("scene", format!("too many {what} for 32-bit indices"))
+}
+
+impl GpuScene {
+    pub(crate) fn new(
+        device: &Arc<Device>,
+        layout: &PipelineLayout,
+        scene: &Scene,
+        meshes: &[Mesh],
+    ) -> Result<GpuScene> {
+        let mut positions: Vec<[f32; 3]> = Vec::new();
+        let mut normals: Vec<[f32; 3]> = Vec::new();
+        let mut indices: Vec<u32> = Vec::new();
+        let mut draws = Vec::with_capacity(meshes.len());
+        let mut triangles: u64 = 0;
+        for (object_index, mesh) in meshes.iter().enumerate() {
+            let first_index = u32::try_from(indices.len()).map_err(|_| too_large("indices"))?;
+            let vertex_offset =
+                i32::try_from(positions.len()).map_err(|_| too_large("vertices"))?;
+            let index_count =
+                u32::try_from(mesh.indices.len()).map_err(|_| too_large("indices"))?;
+            draws.push(Draw {
+                object_index: object_index as u32,
+                first_index,
+                index_count,
+                vertex_offset,
+                first_triangle: u32::try_from(triangles).map_err(|_| too_large("triangles"))?,
+            });
+            positions.extend_from_slice(&mesh.positions);
+            normals.extend_from_slice(&mesh.normals);
+            indices.extend_from_slice(&mesh.indices);
+            triangles += mesh.triangle_count() as u64;
+        }
+        let objects: Vec<GpuObject> =
+            scene.objects.iter().map(|o| GpuObject::new(&o.transform, &o.material)).collect();
+        let lights: Vec<GpuLight> = scene.lights.iter().filter_map(GpuLight::new).collect();
+
+        let max_range = device.info.limits.max_storage_buffer_range as u64;
+        let face_bytes = triangles * 32;
+        for (what, bytes) in [
+            ("face colours", face_bytes),
+            ("positions", positions.len() as u64 * 12),
+            ("indices", indices.len() as u64 * 4),
+        ] {
+            if bytes > max_range {
+                return Err(Error::setting("scene", format!("{what} take {bytes} bytes, more than the device's maxStorageBufferRange {max_range}")));
+            }
+        }
+        let position_buffer = Buffer::with_data(
+            device,
+            &BufferDesc::vertex("positions", positions.len() as u64 * 12),
+            slice_bytes(&positions),
+        )?;
+        let normal_buffer = Buffer::with_data(
+            device,
+            &BufferDesc::vertex("normals", normals.len() as u64 * 12),
+            slice_bytes(&normals),
+        )?;
+        let index_buffer = Buffer::with_data(
+            device,
+            &BufferDesc::index("indices", indices.len() as u64 * 4),
+            slice_bytes(&indices),
+        )?;
+        let objects_buffer = Buffer::with_data(
+            device,
+            &BufferDesc::storage("objects", std::mem::size_of_val(objects.as_slice()) as u64),
+            slice_bytes(&objects),
+        )?;
+        let lights_buffer = Buffer::with_data(
+            device,
+            &BufferDesc::storage("lights", std::mem::size_of_val(lights.as_slice()) as u64),
+            slice_bytes(&lights),
+        )?;
+        let face_colors = Buffer::new(device, &BufferDesc::storage("face colours", face_bytes))?;
+        let frame = Buffer::new(
+            device,
+            &BufferDesc::uniform("frame", std::mem::size_of::<crate::gpu_types::GpuFrame>() as u64),
+        )?;
+        let descriptors = DescriptorSet::new(
+            device,
+            &layout.set_layout,
+            &SceneBindings {
+                frame: &frame,
+                lights: &lights_buffer,
+                objects: &objects_buffer,
+                face_colors: &face_colors,
+                positions: &position_buffer,
+                indices: &index_buffer,
+            },
+        )?;
+        Ok(GpuScene {
+            positions: position_buffer,
+            normals: normal_buffer,
+            indices: index_buffer,
+            frame,
+            descriptors,
+            draws,
+            ambient: scene.ambient_sum(),
+            light_count: lights.len() as u32,
+            triangle_count: triangles,
+            vertex_count: positions.len() as u64,
+            _lights: lights_buffer,
+            _objects: objects_buffer,
+            _face_colors: face_colors,
+        })
+    }
+}

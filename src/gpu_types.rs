@@ -1,0 +1,178 @@
+//! `#[repr(C)]` mirrors of the blocks in shaders/include/interface.glsl, built from the scene.
+//! The sizes are asserted at compile time; a field added on one side only fails the build.
+
+use glam::{DMat3, DMat4, DVec3};
+
+use crate::scene::{Light, LightKind, Material, Transform};
+
+/// Plain data that may be viewed as bytes.
+///
+/// # Safety
+/// Implementors are `#[repr(C)]`, `Copy`, and have no padding bytes.
+pub unsafe trait Pod: Copy {}
+
+pub fn bytes_of<T: Pod>(value: &T) -> &[u8] {
+    // SAFETY: T is Pod: every byte is initialised and any alignment of u8 is fine.
+    unsafe {
+        std::slice::from_raw_parts((value as *const T).cast::<u8>(), std::mem::size_of::<T>())
+    }
+}
+
+pub fn slice_bytes<T: Pod>(values: &[T]) -> &[u8] {
+    // SAFETY: as in bytes_of; the length is the slice's size in bytes.
+    unsafe {
+        std::slice::from_raw_parts(values.as_ptr().cast::<u8>(), std::mem::size_of_val(values))
+    }
+}
+
+// SAFETY: arrays of f32 and u32 have no padding.
+unsafe impl Pod for [f32; 3] {}
+unsafe impl Pod for u32 {}
+
+pub const LIGHT_POINT: u32 = 0;
+pub const LIGHT_DIRECTIONAL: u32 = 1;
+pub const LIGHT_SPOT: u32 = 2;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GpuLight {
+    pub position: [f32; 3],
+    pub kind: u32,
+    pub direction: [f32; 3],
+    pub cos_cutoff: f32,
+    pub diffuse: [f32; 3],
+    pub exponent: f32,
+    pub specular: [f32; 3],
+    pub pad0: f32,
+    pub attenuation: [f32; 3],
+    pub pad1: f32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GpuObject {
+    pub model: [[f32; 4]; 4],
+    pub normal_matrix: [[f32; 4]; 4],
+    pub ambient: [f32; 4],
+    pub diffuse: [f32; 4],
+    /// w: alpha.
+    pub specular: [f32; 4],
+    /// w: beta.
+    pub emission: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GpuFrame {
+    pub view_proj: [[f32; 4]; 4],
+    pub eye: [f32; 4],
+    pub ambient: [f32; 4],
+    pub light_count: u32,
+    pub pad: [u32; 3],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DrawPush {
+    pub object_index: u32,
+    pub first_triangle: u32,
+    pub triangle_count: u32,
+    pub first_index: u32,
+    pub vertex_offset: i32,
+}
+
+const _: () = assert!(std::mem::size_of::<GpuLight>() == 80);
+const _: () = assert!(std::mem::size_of::<GpuObject>() == 192);
+const _: () = assert!(std::mem::size_of::<GpuFrame>() == 112);
+const _: () = assert!(std::mem::size_of::<DrawPush>() == 20);
+
+// SAFETY: repr(C), only 4-byte fields, sizes asserted above to equal the sum of the fields.
+unsafe impl Pod for GpuLight {}
+unsafe impl Pod for GpuObject {}
+unsafe impl Pod for GpuFrame {}
+unsafe impl Pod for DrawPush {}
+
+fn v3(v: DVec3) -> [f32; 3] {
+    v.as_vec3().to_array()
+}
+
+fn v4(v: DVec3, w: f64) -> [f32; 4] {
+    v.extend(w).as_vec4().to_array()
+}
+
+fn mat4(m: DMat4) -> [[f32; 4]; 4] {
+    m.as_mat4().to_cols_array_2d()
+}
+
+impl GpuLight {
+    /// None for ambient lights: their colour goes into the frame's ambient sum.
+    pub fn new(light: &Light) -> Option<GpuLight> {
+        let kind = match light.kind {
+            LightKind::Ambient => return None,
+            LightKind::Point => LIGHT_POINT,
+            LightKind::Directional => LIGHT_DIRECTIONAL,
+            LightKind::Spot => LIGHT_SPOT,
+        };
+        Some(GpuLight {
+            position: v3(light.position),
+            kind,
+            direction: v3(light.direction),
+            cos_cutoff: light.cutoff.to_radians().cos() as f32,
+            diffuse: v3(light.diffuse),
+            exponent: light.exponent as f32,
+            specular: v3(light.specular),
+            pad0: 0.0,
+            attenuation: v3(light.attenuation),
+            pad1: 0.0,
+        })
+    }
+}
+
+impl GpuObject {
+    pub fn new(transform: &Transform, material: &Material) -> GpuObject {
+        let normal: DMat3 = transform.normal_matrix();
+        GpuObject {
+            model: mat4(transform.matrix()),
+            normal_matrix: mat4(DMat4::from_mat3(normal)),
+            ambient: v4(material.ambient, 0.0),
+            diffuse: v4(material.diffuse, 0.0),
+            specular: v4(material.specular, material.shininess),
+            emission: v4(material.emission, material.blinn_shininess),
+        }
+    }
+}
+
+impl GpuFrame {
+    pub fn new(view_proj: DMat4, eye: DVec3, ambient: DVec3, light_count: u32) -> GpuFrame {
+        GpuFrame {
+            view_proj: mat4(view_proj),
+            eye: v4(eye, 1.0),
+            ambient: v4(ambient, 0.0),
+            light_count,
+            pad: [0; 3],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ambient_lights_stay_on_the_cpu() {
+        assert!(GpuLight::new(&Light::ambient(DVec3::ONE)).is_none());
+        let spot = GpuLight::new(&Light::spot(DVec3::Y, -DVec3::Y * 4.0, 60.0, 2.0)).unwrap();
+        assert_eq!(spot.kind, LIGHT_SPOT);
+        assert_eq!(spot.direction, [0.0, -1.0, 0.0]);
+        assert!((spot.cos_cutoff - 0.5).abs() < 1e-7);
+    }
+
+    #[test]
+    fn object_packs_shininess_into_w() {
+        let o = GpuObject::new(&Transform::default(), &Material::default());
+        assert_eq!(o.specular[3], 50.0);
+        assert_eq!(o.emission[3], 200.0);
+        assert_eq!(o.model, glam::Mat4::IDENTITY.to_cols_array_2d());
+        assert_eq!(bytes_of(&o).len(), 192);
+    }
+}

@@ -1,0 +1,220 @@
+//! The `vkshade` command line: parses arguments and calls the library. Every failure is one
+//! line on stderr and a non-zero exit status; nothing is written on failure.
+
+use anyhow::{anyhow, Context};
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use vkshade::output::{write_image, OutputKind};
+use vkshade::{Error, RenderSettings, Renderer, RendererDesc, Scene, ShadingModel, SpecularModel};
+
+/// Classic shading, exactly: the Phong reflection model with flat, Gouraud and Phong shading,
+/// rendered headless with Vulkan (lavapipe on the CPU where there is no GPU).
+#[derive(Parser)]
+#[command(
+    name = "vkshade",
+    version,
+    after_help = "Scene format: docs/scene-format.md. Set VKSHADE_VALIDATION=1 to run under the Vulkan validation layer (any message is then an error)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene file to a PNG (8-bit, clamped) or OpenEXR (32-bit float) image.
+    Render {
+        /// The scene, a TOML file (see docs/scene-format.md).
+        scene: PathBuf,
+        /// Output image; the extension picks the format: .png or .exr.
+        #[arg(short, long, value_name = "OUT.png|OUT.exr")]
+        output: PathBuf,
+        /// Shading variant [overrides shading.model].
+        #[arg(long, value_enum)]
+        shading: Option<ShadingArg>,
+        /// Specular term [overrides shading.specular].
+        #[arg(long, value_enum)]
+        specular: Option<SpecularArg>,
+        /// Image width in pixels [overrides output.width].
+        #[arg(long, value_name = "W")]
+        width: Option<u32>,
+        /// Image height in pixels [overrides output.height].
+        #[arg(long, value_name = "H")]
+        height: Option<u32>,
+        /// MSAA samples per pixel: 1, 2, 4 or 8 [overrides output.samples].
+        #[arg(long, value_name = "N")]
+        samples: Option<u32>,
+        /// The Vulkan device: an index or part of the name from `vkshade info`.
+        #[arg(long, value_name = "NAME-OR-INDEX")]
+        device: Option<String>,
+    },
+    /// List the Vulkan devices seen, the one chosen and why, and its limits.
+    Info {
+        /// The Vulkan device to choose: an index or part of its name.
+        #[arg(long, value_name = "NAME-OR-INDEX")]
+        device: Option<String>,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ShadingArg {
+    Flat,
+    Gouraud,
+    Phong,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SpecularArg {
+    Phong,
+    Blinn,
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                let _ = e.print();
+                return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+            }
+            // clap's own message spans lines (usage, hints); the contract wants one.
+            let text = e.to_string();
+            let line = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("invalid arguments");
+            eprintln!("{} (see vkshade --help)", line.trim());
+            return ExitCode::from(2);
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn validation_from_env() -> bool {
+    std::env::var("VKSHADE_VALIDATION").is_ok_and(|v| v == "1")
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Info { device } => info(device),
+        Command::Render { scene, output, shading, specular, width, height, samples, device } => {
+            let overrides = Overrides { shading, specular, width, height, samples };
+            render(&scene, &output, &overrides, device)
+        }
+    }
+}
+
+struct Overrides {
+    shading: Option<ShadingArg>,
+    specular: Option<SpecularArg>,
+    width: Option<u32>,
+    height: Option<u32>,
+    samples: Option<u32>,
+}
+
+fn render(
+    scene_path: &Path,
+    output: &Path,
+    overrides: &Overrides,
+    device: Option<String>,
+) -> anyhow::Result<()> {
+    // Everything that can be checked without a device is checked before one is opened.
+    let kind = OutputKind::from_path(output)?;
+    let scene = Scene::load(scene_path)?;
+    let meshes = vkshade::mesh::scene_meshes(&scene)?;
+    let mut settings = RenderSettings::new(&scene, kind.color_format());
+    if let Some(model) = overrides.shading {
+        settings.shading.model = match model {
+            ShadingArg::Flat => ShadingModel::Flat,
+            ShadingArg::Gouraud => ShadingModel::Gouraud,
+            ShadingArg::Phong => ShadingModel::Phong,
+        };
+    }
+    if let Some(specular) = overrides.specular {
+        settings.shading.specular = match specular {
+            SpecularArg::Phong => SpecularModel::Phong,
+            SpecularArg::Blinn => SpecularModel::Blinn,
+        };
+    }
+    settings.width = overrides.width.unwrap_or(settings.width);
+    settings.height = overrides.height.unwrap_or(settings.height);
+    settings.samples = overrides.samples.unwrap_or(settings.samples);
+
+    let validation = validation_from_env();
+    let mut renderer = Renderer::new(&RendererDesc { device, validation })?;
+    // Name the flag if one set the value, else the scene file and its key.
+    renderer.check(&settings).map_err(|e| match e {
+        Error::Setting { key, message } => {
+            let flag = match key.as_str() {
+                "width" => overrides.width.is_some(),
+                "height" => overrides.height.is_some(),
+                "samples" => overrides.samples.is_some(),
+                _ => false,
+            };
+            if flag {
+                anyhow!("--{key}: {message}")
+            } else {
+                anyhow!("{}: output.{key}: {message}", scene_path.display())
+            }
+        }
+        other => other.into(),
+    })?;
+    let mut uploaded = renderer.upload_meshes(&scene, &meshes)?;
+    let image = renderer
+        .render(&mut uploaded, &settings)
+        .context(format!("rendering {}", scene_path.display()))?;
+    drop(uploaded);
+    let messages = renderer.validation_messages();
+    if messages > 0 {
+        return Err(anyhow!("the Vulkan validation layer reported {messages} message(s) (printed above); no image written"));
+    }
+    write_image(output, &image)?;
+    Ok(())
+}
+
+fn info(device: Option<String>) -> anyhow::Result<()> {
+    let renderer = Renderer::new(&RendererDesc { device, validation: validation_from_env() })?;
+    let info = renderer.info();
+    println!("Vulkan devices seen:");
+    for c in &info.candidates {
+        let chosen = if c.index == info.choice.index { "  <- chosen" } else { "" };
+        println!(
+            "  #{} {} ({}, Vulkan {}.{}.{}){chosen}",
+            c.index,
+            c.name,
+            vkshade::vulkan::device::type_name(c.device_type),
+            ash::vk::api_version_major(c.api_version),
+            ash::vk::api_version_minor(c.api_version),
+            ash::vk::api_version_patch(c.api_version),
+        );
+    }
+    println!("Chosen: #{} {}, because it is {}", info.choice.index, info.name, info.choice.reason);
+    for rejected in &info.choice.rejected {
+        println!("Passed over: {rejected}");
+    }
+    println!("Driver: {} ({})", info.driver_name, info.driver_info);
+    let l = &info.limits;
+    let (max_w, max_h) = renderer.max_size();
+    println!("Limits:");
+    println!("  largest image: {max_w} x {max_h}");
+    let counts =
+        |f| renderer.sample_counts(f).iter().map(u32::to_string).collect::<Vec<_>>().join(", ");
+    println!("  MSAA samples (PNG, 8-bit target): {}", counts(vkshade::ColorFormat::Unorm8));
+    println!("  MSAA samples (EXR, float target): {}", counts(vkshade::ColorFormat::Float32));
+    println!("  maxStorageBufferRange: {} bytes", l.max_storage_buffer_range);
+    println!("  maxPushConstantsSize: {} bytes", l.max_push_constants_size);
+    println!("  maxComputeWorkGroupCount: {:?}", l.max_compute_work_group_count);
+    println!("  timestampPeriod: {} ns", l.timestamp_period);
+    Ok(())
+}

@@ -1,0 +1,268 @@
+//! Wavefront OBJ through `tobj`, behind a line-by-line check of our own.
+//!
+//! tobj 4.0.5 accepts NaN and zero normals silently, panics in debug builds on out-of-range
+//! negative indices, and panics on short MTL colour lines. So every line tobj will read is
+//! checked here first (numbers finite, indices in range, faces of at least three corners) and
+//! reported as `file:line: what`; MTL files are never read (materials come from the scene);
+//! and the tobj call runs under `catch_unwind` in case a panic we have not found remains.
+
+use glam::DVec3;
+use std::path::Path;
+
+use super::Topology;
+use crate::error::{Error, Result};
+
+/// What the check learned that the loader needs.
+struct Summary {
+    faces: usize,
+    /// Every face corner names a normal.
+    all_normals: bool,
+}
+
+pub fn load(path: &Path) -> Result<Topology> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
+        Error::input(format!("{}:{line}", path.display()), "not UTF-8 text")
+    })?;
+    let summary = check(text, path)?;
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: false,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let loaded = std::panic::catch_unwind(|| {
+        let mut reader = std::io::BufReader::new(text.as_bytes());
+        tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed))
+    });
+    let models = match loaded {
+        Ok(Ok((models, _materials))) => models,
+        Ok(Err(e)) => {
+            return Err(Error::input(
+                path.display().to_string(),
+                format!("cannot read the OBJ: {e}"),
+            ))
+        }
+        Err(_) => {
+            return Err(Error::input(
+                path.display().to_string(),
+                "the OBJ reader failed on this file",
+            ))
+        }
+    };
+    let mut topology = Topology::default();
+    let mut corner_normals = Vec::new();
+    for model in &models {
+        let mesh = &model.mesh;
+        let base = topology.positions.len() as u32;
+        topology.positions.extend(
+            mesh.positions
+                .chunks_exact(3)
+                .map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)),
+        );
+        let vertex_count = mesh.positions.len() / 3;
+        let normal_count = mesh.normals.len() / 3;
+        for (t, corners) in mesh.indices.chunks_exact(3).enumerate() {
+            if corners.iter().any(|&i| i as usize >= vertex_count) {
+                return Err(Error::input(
+                    path.display().to_string(),
+                    "a face refers to a vertex that is not defined",
+                ));
+            }
+            topology.triangles.push([corners[0] + base, corners[1] + base, corners[2] + base]);
+            if summary.all_normals {
+                let normal = |k: usize| -> Result<DVec3> {
+                    let i = *mesh.normal_indices.get(3 * t + k).unwrap_or(&u32::MAX) as usize;
+                    if i >= normal_count {
+                        return Err(Error::input(
+                            path.display().to_string(),
+                            "a face refers to a normal that is not defined",
+                        ));
+                    }
+                    let n = &mesh.normals[3 * i..3 * i + 3];
+                    Ok(super::normals::unit_or_zero(DVec3::new(
+                        n[0] as f64,
+                        n[1] as f64,
+                        n[2] as f64,
+                    )))
+                };
+                corner_normals.push([normal(0)?, normal(1)?, normal(2)?]);
+            }
+        }
+    }
+    if topology.triangles.is_empty() || summary.faces == 0 {
+        return Err(Error::input(path.display().to_string(), "the OBJ has no faces (f lines)"));
+    }
+    if summary.all_normals {
+        topology.corner_normals = Some(corner_normals);
+    }
+    Ok(topology)
+}
+
+/// Checks every line tobj reads; returns the first problem as `file:line: message`.
+fn check(text: &str, path: &Path) -> Result<Summary> {
+    // Forward references are legal for positive indices, so count first.
+    let mut totals = [0usize; 3];
+    for line in text.lines() {
+        match line.split_whitespace().next() {
+            Some("v") => totals[0] += 1,
+            Some("vt") => totals[1] += 1,
+            Some("vn") => totals[2] += 1,
+            _ => {}
+        }
+    }
+    let mut seen = [0usize; 3];
+    let mut summary = Summary { faces: 0, all_normals: true };
+    for (number, line) in text.lines().enumerate() {
+        let at =
+            |message: String| Error::input(format!("{}:{}", path.display(), number + 1), message);
+        let line = line.split('#').next().unwrap_or("");
+        let mut words = line.split_whitespace();
+        let Some(keyword) = words.next() else { continue };
+        let words: Vec<&str> = words.collect();
+        match keyword {
+            "v" | "vt" | "vn" => {
+                let (slot, min, max) = match keyword {
+                    "v" => (0, 3, 4),
+                    "vt" => (1, 1, 3),
+                    _ => (2, 3, 3),
+                };
+                if words.len() < min || words.len() > max {
+                    return Err(at(format!(
+                        "`{keyword}` needs {min} to {max} numbers, found {}",
+                        words.len()
+                    )));
+                }
+                let mut values = [0.0f64; 4];
+                for (value, word) in values.iter_mut().zip(&words) {
+                    *value = word
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|v| v.is_finite() && v.abs() <= f32::MAX as f64)
+                        .ok_or_else(|| {
+                            at(format!("`{keyword}`: `{word}` is not a finite number"))
+                        })?;
+                }
+                if keyword == "vn" && values[..3].iter().all(|&v| v == 0.0) {
+                    return Err(at("`vn` has zero length".to_string()));
+                }
+                seen[slot] += 1;
+            }
+            "f" => {
+                if words.len() < 3 {
+                    return Err(at(format!(
+                        "a face needs at least 3 corners, found {}",
+                        words.len()
+                    )));
+                }
+                for word in &words {
+                    let parts: Vec<&str> = word.split('/').collect();
+                    if parts.len() > 3 || parts[0].is_empty() {
+                        return Err(at(format!(
+                            "`{word}` is not a face corner (v, v/t, v//n or v/t/n)"
+                        )));
+                    }
+                    let names = ["vertex", "texture coordinate", "normal"];
+                    for (slot, part) in parts.iter().enumerate() {
+                        if part.is_empty() {
+                            continue;
+                        }
+                        let index: i64 = part
+                            .parse()
+                            .map_err(|_| at(format!("`{word}`: `{part}` is not an index")))?;
+                        let valid = if index > 0 {
+                            index as usize <= totals[slot]
+                        } else {
+                            index != 0 && index.unsigned_abs() as usize <= seen[slot]
+                        };
+                        if !valid {
+                            let count = if index > 0 { totals[slot] } else { seen[slot] };
+                            return Err(at(format!(
+                                "`{word}` refers to {} {index}, but {count} are defined{}",
+                                names[slot],
+                                if index > 0 { "" } else { " before this line" }
+                            )));
+                        }
+                    }
+                    if parts.get(2).is_none_or(|p| p.is_empty()) {
+                        summary.all_normals = false;
+                    }
+                }
+                summary.faces += 1;
+            }
+            _ => {}
+        }
+    }
+    if summary.faces == 0 {
+        return Err(Error::input(path.display().to_string(), "the OBJ has no faces (f lines)"));
+    }
+    Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("vkshade-obj-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    #[test]
+    fn loads_quads_as_triangles_with_normals() {
+        let path = write(
+            "quad.obj",
+            "o quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 2\nf 1//1 2//1 3//1 4//1\n",
+        );
+        let t = load(&path).unwrap();
+        assert_eq!(t.positions.len(), 4);
+        assert_eq!(t.triangles.len(), 2);
+        assert_eq!(t.corner_normals.unwrap()[1], [DVec3::Z; 3]);
+    }
+
+    #[test]
+    fn groups_are_merged_and_negative_indices_resolve() {
+        let path = write(
+            "groups.obj",
+            "g a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\ng b\nv 0 0 1\nv 1 0 1\nv 0 1 1\nf 4 5 6\n",
+        );
+        let t = load(&path).unwrap();
+        assert_eq!(t.triangles.len(), 2);
+        assert!(t.corner_normals.is_none());
+        let p = t.triangles[1].map(|i| t.positions[i as usize].z);
+        assert_eq!(p, [1.0; 3]);
+    }
+
+    #[test]
+    fn bad_lines_name_the_line() {
+        let cases = [
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", ":4:", "vertex 4, but 3"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n", ":4:", "before this line"),
+            ("v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", ":1:", "finite"),
+            ("v 0 0 1e999\nf 1 1 1\n", ":1:", "finite"),
+            ("v 0 0\n", ":1:", "needs 3 to 4"),
+            ("v 0 0 0\nv 1 0 0\nf 1 2\n", ":3:", "at least 3"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nf 1//1 2//1 3//1\n", ":4:", "zero length"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//2 2//1 3//1\n", ":4:", "normal 2"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", ":4:", "not an index"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n", ":4:", "vertex 0"),
+            ("v 0 0 0\n", "", "no faces"),
+            ("", "", "no faces"),
+        ];
+        for (i, (text, line, expected)) in cases.iter().enumerate() {
+            let path = write(&format!("bad{i}.obj"), text);
+            let message = load(&path).unwrap_err().to_string();
+            assert!(message.contains(expected), "{text:?}: {message}");
+            assert!(message.contains(&format!("bad{i}.obj{line}")), "{text:?}: {message}");
+        }
+        let binary = write("binary.obj", "");
+        std::fs::write(&binary, [0xff, 0xfe, 0x00, 0x41]).unwrap();
+        assert!(load(&binary).unwrap_err().to_string().contains("not UTF-8"));
+        let missing = load(Path::new("/nonexistent/none.obj")).unwrap_err().to_string();
+        assert!(missing.starts_with("/nonexistent/none.obj: "), "{missing}");
+    }
+}

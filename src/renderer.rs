@@ -1,0 +1,492 @@
+//! The renderer: created once for a device, it uploads scenes and renders them into images in
+//! memory, as often as asked. The frame is ordered here and nowhere else:
+//!
+//! 1. flat only: the pre-pass computes one colour per triangle (compute), then a barrier;
+//! 2. the targets go to attachment layouts (contents discarded: they are cleared);
+//! 3. one dynamic-rendering pass draws every object, resolving MSAA into a single-sample image;
+//! 4. the final image is copied to a host-visible buffer, made visible to the host, and read.
+//!
+//! Pipelines are built on first use and kept per `PipelineKey`; the render targets are kept
+//! while the size, format and sample count stay the same. Drop order: pipelines, targets,
+//! layout, then the device (and with it the allocator and the instance).
+
+use ash::vk;
+use glam::DVec3;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use crate::camera;
+use crate::error::{Error, Result};
+use crate::gpu_scene::GpuScene;
+use crate::gpu_types::{bytes_of, DrawPush, GpuFrame};
+use crate::mesh::Mesh;
+use crate::scene::{Camera, Scene, Shading, ShadingModel, SpecularModel};
+use crate::vulkan::barrier::{self, Transition};
+use crate::vulkan::buffer::{Buffer, BufferDesc};
+use crate::vulkan::conv;
+pub use crate::vulkan::conv::ColorFormat;
+use crate::vulkan::device::{Device, DeviceInfo};
+use crate::vulkan::image::{Image, ImageDesc};
+use crate::vulkan::instance::Instance;
+use crate::vulkan::pipeline::{self, Pipeline, PipelineKey, PipelineLayout, PUSH_STAGES};
+
+/// How to create a renderer.
+#[derive(Clone, Debug, Default)]
+pub struct RendererDesc {
+    /// A device index or part of its name (as `vkshade info` lists them); None: the best.
+    pub device: Option<String>,
+    /// Enable the Khronos validation layer (an error if it is not installed).
+    pub validation: bool,
+}
+
+/// What one render call draws: the scene's own settings, overridable one by one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub background: DVec3,
+    pub camera: Camera,
+    pub shading: Shading,
+    pub format: ColorFormat,
+}
+
+impl RenderSettings {
+    pub fn new(scene: &Scene, format: ColorFormat) -> Self {
+        RenderSettings {
+            width: scene.output.width,
+            height: scene.output.height,
+            samples: scene.output.samples,
+            background: scene.output.background,
+            camera: scene.camera,
+            shading: scene.shading,
+            format,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pixels {
+    /// RGBA, 8 bits a channel, as the UNORM target stored them.
+    Unorm8(Vec<u8>),
+    /// RGBA, linear and unclamped.
+    Float32(Vec<f32>),
+}
+
+/// An image in memory, row 0 at the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderedImage {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Pixels,
+}
+
+impl RenderedImage {
+    /// The pixel at column x, row y as floats (8-bit values divided by 255).
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
+        let i = 4 * (y as usize * self.width as usize + x as usize);
+        match &self.pixels {
+            Pixels::Unorm8(p) => [0, 1, 2, 3].map(|c| p[i + c] as f32 / 255.0),
+            Pixels::Float32(p) => [p[i], p[i + 1], p[i + 2], p[i + 3]],
+        }
+    }
+}
+
+struct Targets {
+    key: (u32, u32, ColorFormat, u32),
+    color: Image,
+    resolve: Option<Image>,
+    depth: Image,
+    readback: Buffer,
+}
+
+pub struct Renderer {
+    pipelines: HashMap<PipelineKey, Pipeline>,
+    prepasses: HashMap<(SpecularModel, bool), Pipeline>,
+    targets: Option<Targets>,
+    layout: PipelineLayout,
+    device: Arc<Device>,
+}
+
+/// Work groups of the flat pre-pass, and the most triangles one dispatch covers.
+const PREPASS_GROUP: u32 = 64;
+
+impl Renderer {
+    pub fn new(desc: &RendererDesc) -> Result<Renderer> {
+        let instance = Instance::new(desc.validation)?;
+        let device = Device::new(instance, desc.device.as_deref())?;
+        let layout = PipelineLayout::new(&device)?;
+        Ok(Renderer {
+            pipelines: HashMap::new(),
+            prepasses: HashMap::new(),
+            targets: None,
+            layout,
+            device,
+        })
+    }
+
+    pub fn info(&self) -> &DeviceInfo {
+        &self.device.info
+    }
+
+    /// Validation messages of warning or error severity so far (0 without validation).
+    pub fn validation_messages(&self) -> u32 {
+        self.device.instance.validation_messages()
+    }
+
+    /// Builds every object's mesh on the CPU and uploads the scene.
+    pub fn upload(&self, scene: &Scene) -> Result<GpuScene> {
+        let meshes = crate::mesh::scene_meshes(scene)?;
+        self.upload_meshes(scene, &meshes)
+    }
+
+    /// Uploads a scene whose meshes are already built (one per object, in order).
+    pub fn upload_meshes(&self, scene: &Scene, meshes: &[Mesh]) -> Result<GpuScene> {
+        if meshes.len() != scene.objects.len() {
+            return Err(Error::setting(
+                "meshes",
+                format!("{} meshes for {} objects", meshes.len(), scene.objects.len()),
+            ));
+        }
+        GpuScene::new(&self.device, &self.layout, scene, meshes)
+    }
+
+    /// The sample counts the device can render `format` with (colour and depth together).
+    pub fn sample_counts(&self, format: ColorFormat) -> Vec<u32> {
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        // SAFETY: a query on the renderer's physical device.
+        let properties = unsafe {
+            self.device.instance.raw.get_physical_device_image_format_properties(
+                self.device.physical,
+                conv::color_format(format),
+                vk::ImageType::TYPE_2D,
+                vk::ImageTiling::OPTIMAL,
+                usage,
+                vk::ImageCreateFlags::empty(),
+            )
+        };
+        let format_counts =
+            properties.map(|p| p.sample_counts).unwrap_or(vk::SampleCountFlags::TYPE_1);
+        conv::sample_counts(format_counts & self.device.sample_counts())
+    }
+
+    /// The largest width and height a target may have.
+    pub fn max_size(&self) -> (u32, u32) {
+        let l = &self.device.info.limits;
+        (
+            l.max_image_dimension2_d.min(l.max_framebuffer_width),
+            l.max_image_dimension2_d.min(l.max_framebuffer_height),
+        )
+    }
+
+    /// Whether the device can honour the settings; the error's key is `width`, `height` or
+    /// `samples`.
+    pub fn check(&self, settings: &RenderSettings) -> Result<()> {
+        let (max_width, max_height) = self.max_size();
+        for (key, value, max) in
+            [("width", settings.width, max_width), ("height", settings.height, max_height)]
+        {
+            if value == 0 || value > max {
+                return Err(Error::setting(
+                    key,
+                    format!("{value} is outside 1..={max}, the device's limit"),
+                ));
+            }
+        }
+        let counts = self.sample_counts(settings.format);
+        if !counts.contains(&settings.samples) {
+            let list: Vec<String> = counts.iter().map(u32::to_string).collect();
+            return Err(Error::setting(
+                "samples",
+                format!(
+                    "{} samples are not supported by this device; it has {}",
+                    settings.samples,
+                    list.join(", ")
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    pub fn render(
+        &mut self,
+        scene: &mut GpuScene,
+        settings: &RenderSettings,
+    ) -> Result<RenderedImage> {
+        self.check(settings)?;
+        let shading = settings.shading;
+        let key = PipelineKey {
+            model: shading.model,
+            specular: shading.specular,
+            interpolation: shading.interpolation,
+            cull: shading.cull,
+            two_sided: shading.two_sided,
+            format: settings.format,
+            samples: settings.samples,
+        };
+        if !self.pipelines.contains_key(&key) {
+            let pipeline = pipeline::graphics(&self.device, &self.layout, &key)?;
+            self.pipelines.insert(key, pipeline);
+        }
+        let flat = shading.model == ShadingModel::Flat;
+        let prepass_key = (shading.specular, shading.two_sided);
+        if flat && !self.prepasses.contains_key(&prepass_key) {
+            let pipeline = pipeline::flat_prepass(
+                &self.device,
+                &self.layout,
+                shading.specular,
+                shading.two_sided,
+            )?;
+            self.prepasses.insert(prepass_key, pipeline);
+        }
+        self.ensure_targets(settings)?;
+
+        let view_proj = camera::view_projection(&settings.camera, settings.width, settings.height);
+        let frame = GpuFrame::new(view_proj, settings.camera.eye, scene.ambient, scene.light_count);
+        scene.frame.write(0, bytes_of(&frame))?;
+
+        let (Some(pipeline), Some(targets)) = (self.pipelines.get(&key), self.targets.as_ref())
+        else {
+            return Err(Error::setting("pipeline", "internal: pipeline or targets missing"));
+        };
+        let prepass = if flat { self.prepasses.get(&prepass_key) } else { None };
+        let device = &self.device.raw;
+        let layout = self.layout.raw;
+        let scene_ref = &*scene;
+        self.device.submit_and_wait(|cmd| {
+            // SAFETY: every handle recorded here (pipelines, targets, the scene's buffers and
+            // set) is borrowed for the duration of this call, which waits for the GPU.
+            unsafe {
+                if let Some(prepass) = prepass {
+                    record_prepass(device, cmd, layout, prepass, scene_ref);
+                }
+                record_pass(device, cmd, layout, pipeline, targets, scene_ref, settings);
+                record_readback(device, cmd, targets, settings);
+            }
+        })?;
+        read_pixels(targets, settings)
+    }
+
+    fn ensure_targets(&mut self, settings: &RenderSettings) -> Result<()> {
+        let key = (settings.width, settings.height, settings.format, settings.samples);
+        if self.targets.as_ref().is_some_and(|t| t.key == key) {
+            return Ok(());
+        }
+        // Free the old targets before allocating new ones.
+        self.targets = None;
+        let format = conv::color_format(settings.format);
+        let samples = conv::sample_count(settings.samples).unwrap_or(vk::SampleCountFlags::TYPE_1);
+        let (w, h) = (settings.width, settings.height);
+        let single = vk::SampleCountFlags::TYPE_1;
+        let color = Image::new(&self.device, &ImageDesc::color_target(format, w, h, samples))?;
+        let resolve = if samples == single {
+            None
+        } else {
+            let mut desc = ImageDesc::color_target(format, w, h, single);
+            desc.name = "resolved colour target".into();
+            Some(Image::new(&self.device, &desc)?)
+        };
+        let depth = Image::new(&self.device, &ImageDesc::depth_target(w, h, samples))?;
+        let bytes = w as u64 * h as u64 * conv::bytes_per_pixel(settings.format);
+        let readback = Buffer::new(&self.device, &BufferDesc::readback("readback", bytes))?;
+        self.targets = Some(Targets { key, color, resolve, depth, readback });
+        Ok(())
+    }
+}
+
+/// # Safety
+/// `cmd` is recording; every handle is alive until the submission completes.
+unsafe fn record_prepass(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    layout: vk::PipelineLayout,
+    prepass: &Pipeline,
+    scene: &GpuScene,
+) {
+    // SAFETY: per the function's contract.
+    unsafe {
+        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, prepass.raw);
+        device.cmd_bind_descriptor_sets(
+            cmd,
+            vk::PipelineBindPoint::COMPUTE,
+            layout,
+            0,
+            &[scene.descriptors.raw],
+            &[],
+        );
+        // 65535 groups is the least maxComputeWorkGroupCount[0] a device may have.
+        let per_dispatch = 65535 * PREPASS_GROUP;
+        for draw in &scene.draws {
+            let triangles = draw.index_count / 3;
+            let mut done = 0;
+            while done < triangles {
+                let count = (triangles - done).min(per_dispatch);
+                let push = DrawPush {
+                    object_index: draw.object_index,
+                    first_triangle: draw.first_triangle + done,
+                    triangle_count: count,
+                    first_index: draw.first_index + 3 * done,
+                    vertex_offset: draw.vertex_offset,
+                };
+                device.cmd_push_constants(cmd, layout, PUSH_STAGES, 0, bytes_of(&push));
+                device.cmd_dispatch(cmd, count.div_ceil(PREPASS_GROUP), 1, 1);
+                done += count;
+            }
+        }
+        barrier::memory(device, cmd, barrier::COMPUTE_WRITE, barrier::FRAGMENT_READ);
+    }
+}
+
+/// # Safety
+/// As for `record_prepass`.
+unsafe fn record_pass(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    layout: vk::PipelineLayout,
+    pipeline: &Pipeline,
+    targets: &Targets,
+    scene: &GpuScene,
+    settings: &RenderSettings,
+) {
+    let mut transitions = vec![
+        Transition::to_color_attachment(targets.color.raw),
+        Transition::to_depth_attachment(targets.depth.raw),
+    ];
+    if let Some(resolve) = &targets.resolve {
+        transitions.push(Transition::to_color_attachment(resolve.raw));
+    }
+    let bg = settings.background.as_vec3();
+    let clear_color =
+        vk::ClearValue { color: vk::ClearColorValue { float32: [bg.x, bg.y, bg.z, 1.0] } };
+    // Reversed Z: the far plane is 0.
+    let clear_depth =
+        vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } };
+    let mut color = vk::RenderingAttachmentInfo::default()
+        .image_view(targets.color.view)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(clear_color);
+    if let Some(resolve) = &targets.resolve {
+        color = color
+            .store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .resolve_mode(vk::ResolveModeFlags::AVERAGE)
+            .resolve_image_view(resolve.view)
+            .resolve_image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
+    }
+    let colors = [color];
+    let depth = vk::RenderingAttachmentInfo::default()
+        .image_view(targets.depth.view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .clear_value(clear_depth);
+    let extent = vk::Extent2D { width: settings.width, height: settings.height };
+    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+    let rendering = vk::RenderingInfo::default()
+        .render_area(area)
+        .layer_count(1)
+        .color_attachments(&colors)
+        .depth_attachment(&depth);
+    let viewport = vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: extent.width as f32,
+        height: extent.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    };
+    let flat = settings.shading.model == ShadingModel::Flat;
+    // SAFETY: per the function's contract.
+    unsafe {
+        barrier::transition(device, cmd, &transitions);
+        device.cmd_begin_rendering(cmd, &rendering);
+        device.cmd_set_viewport(cmd, 0, &[viewport]);
+        device.cmd_set_scissor(cmd, 0, &[area]);
+        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+        device.cmd_bind_descriptor_sets(
+            cmd,
+            vk::PipelineBindPoint::GRAPHICS,
+            layout,
+            0,
+            &[scene.descriptors.raw],
+            &[],
+        );
+        if flat {
+            device.cmd_bind_vertex_buffers(cmd, 0, &[scene.positions.raw], &[0]);
+        } else {
+            device.cmd_bind_vertex_buffers(
+                cmd,
+                0,
+                &[scene.positions.raw, scene.normals.raw],
+                &[0, 0],
+            );
+        }
+        device.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
+        for draw in scene.draws.iter().filter(|d| d.index_count > 0) {
+            let push = DrawPush {
+                object_index: draw.object_index,
+                first_triangle: draw.first_triangle,
+                ..DrawPush::default()
+            };
+            device.cmd_push_constants(cmd, layout, PUSH_STAGES, 0, bytes_of(&push));
+            device.cmd_draw_indexed(
+                cmd,
+                draw.index_count,
+                1,
+                draw.first_index,
+                draw.vertex_offset,
+                0,
+            );
+        }
+        device.cmd_end_rendering(cmd);
+    }
+}
+
+/// # Safety
+/// As for `record_prepass`.
+unsafe fn record_readback(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    targets: &Targets,
+    settings: &RenderSettings,
+) {
+    let image = targets.resolve.as_ref().unwrap_or(&targets.color);
+    let region = vk::BufferImageCopy::default()
+        .image_subresource(vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        })
+        .image_extent(vk::Extent3D { width: settings.width, height: settings.height, depth: 1 });
+    // SAFETY: per the function's contract.
+    unsafe {
+        barrier::transition(device, cmd, &[Transition::color_to_transfer_src(image.raw)]);
+        device.cmd_copy_image_to_buffer(
+            cmd,
+            image.raw,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            targets.readback.raw,
+            &[region],
+        );
+        barrier::memory(device, cmd, barrier::TRANSFER_WRITE, barrier::HOST_READ);
+    }
+}
+
+fn read_pixels(targets: &Targets, settings: &RenderSettings) -> Result<RenderedImage> {
+    let count = settings.width as usize
+        * settings.height as usize
+        * conv::bytes_per_pixel(settings.format) as usize;
+    let bytes = targets.readback.read()?;
+    let bytes = bytes
+        .get(..count)
+        .ok_or_else(|| Error::setting("readback", "buffer smaller than the image"))?;
+    let pixels = match settings.format {
+        ColorFormat::Unorm8 => Pixels::Unorm8(bytes.to_vec()),
+        ColorFormat::Float32 => Pixels::Float32(
+            bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect(),
+        ),
+    };
+    Ok(RenderedImage { width: settings.width, height: settings.height, pixels })
+}

@@ -1,0 +1,332 @@
+//! A validated scene, as docs/scene-format.md defines it.
+//!
+//! `Scene::load` and `Scene::from_toml` are the only ways in from a file; every value here has
+//! passed the checks in `parse.rs` (finite numbers, ranges, required keys, no unknown keys),
+//! so the renderer and the CPU reference can trust it.
+
+mod parse;
+
+use glam::{DMat3, DMat4, DVec3};
+use std::path::{Path, PathBuf};
+
+use crate::error::Result;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub output: Output,
+    pub camera: Camera,
+    pub shading: Shading,
+    pub lights: Vec<Light>,
+    pub objects: Vec<Object>,
+    /// The file it came from, for messages; empty for scenes built in code.
+    pub source: PathBuf,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Output {
+    pub width: u32,
+    pub height: u32,
+    pub background: DVec3,
+    pub samples: u32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub eye: DVec3,
+    pub target: DVec3,
+    pub up: DVec3,
+    /// Vertical field of view in degrees.
+    pub fov_y: f64,
+    pub near: f64,
+    pub far: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ShadingModel {
+    Flat,
+    Gouraud,
+    Phong,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SpecularModel {
+    /// `(v . r)^alpha`
+    Phong,
+    /// `(n . h)^beta`
+    Blinn,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Interpolation {
+    Perspective,
+    Screen,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum CullMode {
+    Back,
+    None,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shading {
+    pub model: ShadingModel,
+    pub specular: SpecularModel,
+    pub interpolation: Interpolation,
+    pub cull: CullMode,
+    pub two_sided: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightKind {
+    Ambient,
+    Point,
+    Directional,
+    Spot,
+}
+
+/// One light. Fields a kind does not use are zero; colours left out are black.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    pub kind: LightKind,
+    pub position: DVec3,
+    /// Unit vector, the way the light travels (directional and spot).
+    pub direction: DVec3,
+    /// Half-angle of a spot's cone, degrees.
+    pub cutoff: f64,
+    pub exponent: f64,
+    /// This light's I_a; for an ambient light also its `color`.
+    pub ambient: DVec3,
+    pub diffuse: DVec3,
+    pub specular: DVec3,
+    /// a, b, c of 1 / (a + b d + c d^2).
+    pub attenuation: DVec3,
+}
+
+impl Light {
+    pub fn ambient(color: DVec3) -> Self {
+        Light { kind: LightKind::Ambient, ambient: color, ..Self::black(LightKind::Ambient) }
+    }
+
+    pub fn point(position: DVec3, diffuse: DVec3, specular: DVec3) -> Self {
+        Light { position, diffuse, specular, ..Self::black(LightKind::Point) }
+    }
+
+    pub fn directional(direction: DVec3, diffuse: DVec3, specular: DVec3) -> Self {
+        Light {
+            direction: direction.normalize_or_zero(),
+            diffuse,
+            specular,
+            ..Self::black(LightKind::Directional)
+        }
+    }
+
+    pub fn spot(position: DVec3, direction: DVec3, cutoff: f64, exponent: f64) -> Self {
+        Light {
+            position,
+            direction: direction.normalize_or_zero(),
+            cutoff,
+            exponent,
+            diffuse: DVec3::ONE,
+            specular: DVec3::ONE,
+            ..Self::black(LightKind::Spot)
+        }
+    }
+
+    fn black(kind: LightKind) -> Self {
+        Light {
+            kind,
+            position: DVec3::ZERO,
+            direction: DVec3::ZERO,
+            cutoff: 0.0,
+            exponent: 0.0,
+            ambient: DVec3::ZERO,
+            diffuse: DVec3::ZERO,
+            specular: DVec3::ZERO,
+            attenuation: DVec3::X,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    pub ambient: DVec3,
+    pub diffuse: DVec3,
+    pub specular: DVec3,
+    /// alpha, the Phong exponent.
+    pub shininess: f64,
+    /// beta, the Blinn exponent (4 alpha unless given).
+    pub blinn_shininess: f64,
+    pub emission: DVec3,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            ambient: DVec3::splat(0.1),
+            diffuse: DVec3::new(0.7, 0.2, 0.2),
+            specular: DVec3::splat(0.5),
+            shininess: 50.0,
+            blinn_shininess: 200.0,
+            emission: DVec3::ZERO,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Geometry {
+    /// A Wavefront OBJ, the path already resolved against the scene's folder.
+    Mesh(PathBuf),
+    Shape(Shape),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// Centred at the origin, poles on the y axis.
+    Sphere { radius: f64, segments: u32, rings: u32 },
+    /// In the xz plane facing +y, `size` along x and z, `subdivisions` quads per side.
+    Plane { size: [f64; 2], subdivisions: u32 },
+    /// Axis-aligned, edge length `size`, centred.
+    Cube { size: f64 },
+    /// Around the y axis.
+    Torus { major_radius: f64, minor_radius: f64, segments: u32, rings: u32 },
+    /// Around the y axis, centred, with or without caps.
+    Cylinder { radius: f64, height: f64, segments: u32, caps: bool },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NormalMode {
+    /// The file's normals where it has them for every corner, else smooth; for a procedural
+    /// shape, its analytic normals.
+    Auto,
+    Flat,
+    Smooth,
+    Analytic,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    pub translate: DVec3,
+    /// Euler angles in degrees, applied X, then Y, then Z.
+    pub rotate: DVec3,
+    pub scale: DVec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform { translate: DVec3::ZERO, rotate: DVec3::ZERO, scale: DVec3::ONE }
+    }
+}
+
+impl Transform {
+    /// M = T * Rz * Ry * Rx * S.
+    pub fn matrix(&self) -> DMat4 {
+        DMat4::from_translation(self.translate)
+            * DMat4::from_rotation_z(self.rotate.z.to_radians())
+            * DMat4::from_rotation_y(self.rotate.y.to_radians())
+            * DMat4::from_rotation_x(self.rotate.x.to_radians())
+            * DMat4::from_scale(self.scale)
+    }
+
+    /// The inverse transpose of M's linear part. Scale components are never zero (validated),
+    /// so it exists.
+    pub fn normal_matrix(&self) -> DMat3 {
+        DMat3::from_mat4(self.matrix()).inverse().transpose()
+    }
+
+    /// A mirroring transform turns counter-clockwise triangles clockwise; the renderer
+    /// reverses their winding so that front faces stay front faces.
+    pub fn mirrors(&self) -> bool {
+        self.scale.x * self.scale.y * self.scale.z < 0.0
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Object {
+    pub geometry: Geometry,
+    pub normals: NormalMode,
+    /// Degrees; with smooth normals, edges sharper than this keep separate normals.
+    pub crease_angle: f64,
+    pub transform: Transform,
+    pub material: Material,
+}
+
+impl Object {
+    pub fn shape(shape: Shape, material: Material) -> Self {
+        Object {
+            geometry: Geometry::Shape(shape),
+            normals: NormalMode::Auto,
+            crease_angle: 180.0,
+            transform: Transform::default(),
+            material,
+        }
+    }
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output { width: 640, height: 480, background: DVec3::ZERO, samples: 1 }
+    }
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera {
+            eye: DVec3::new(0.0, 1.0, 4.0),
+            target: DVec3::ZERO,
+            up: DVec3::Y,
+            fov_y: 45.0,
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+}
+
+impl Default for Shading {
+    fn default() -> Self {
+        Shading {
+            model: ShadingModel::Phong,
+            specular: SpecularModel::Phong,
+            interpolation: Interpolation::Perspective,
+            cull: CullMode::Back,
+            two_sided: false,
+        }
+    }
+}
+
+impl Scene {
+    /// Reads and validates a scene file. Every error names the file and the key or line.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scene> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|e| crate::Error::io(path, e))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            crate::Error::input(
+                path.display().to_string(),
+                format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+            )
+        })?;
+        Self::from_toml(&text, path)
+    }
+
+    /// Parses scene text; `path` names it in messages and anchors relative mesh paths.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Scene> {
+        parse::parse(text, path)
+    }
+
+    /// A scene built in code: default output, camera and shading.
+    pub fn new(lights: Vec<Light>, objects: Vec<Object>) -> Scene {
+        Scene {
+            output: Output::default(),
+            camera: Camera::default(),
+            shading: Shading::default(),
+            lights,
+            objects,
+            source: PathBuf::new(),
+        }
+    }
+
+    /// The global ambient plus every light's own ambient: the I_a sum of the equation.
+    pub fn ambient_sum(&self) -> DVec3 {
+        self.lights.iter().map(|light| light.ambient).sum()
+    }
+}

@@ -1,0 +1,147 @@
+//! The one descriptor-set layout (the bindings of shaders/include/interface.glsl) and a
+//! scene's descriptor set in a pool of its own. The pool's drop frees its set.
+
+use ash::vk;
+use std::sync::Arc;
+
+use super::buffer::Buffer;
+use super::device::Device;
+use crate::error::{Result, VkResultExt};
+
+pub const BINDING_FRAME: u32 = 0;
+pub const BINDING_LIGHTS: u32 = 1;
+pub const BINDING_OBJECTS: u32 = 2;
+pub const BINDING_FACE_COLORS: u32 = 3;
+pub const BINDING_POSITIONS: u32 = 4;
+pub const BINDING_INDICES: u32 = 5;
+
+/// (binding, type, stages)
+fn bindings() -> [(u32, vk::DescriptorType, vk::ShaderStageFlags); 6] {
+    let all = vk::ShaderStageFlags::VERTEX
+        | vk::ShaderStageFlags::FRAGMENT
+        | vk::ShaderStageFlags::COMPUTE;
+    let storage = vk::DescriptorType::STORAGE_BUFFER;
+    [
+        (BINDING_FRAME, vk::DescriptorType::UNIFORM_BUFFER, all),
+        (BINDING_LIGHTS, storage, all),
+        (BINDING_OBJECTS, storage, all),
+        (
+            BINDING_FACE_COLORS,
+            storage,
+            vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE,
+        ),
+        (BINDING_POSITIONS, storage, vk::ShaderStageFlags::COMPUTE),
+        (BINDING_INDICES, storage, vk::ShaderStageFlags::COMPUTE),
+    ]
+}
+
+pub struct DescriptorSetLayout {
+    pub raw: vk::DescriptorSetLayout,
+    device: Arc<Device>,
+}
+
+impl DescriptorSetLayout {
+    pub fn new(device: &Arc<Device>) -> Result<DescriptorSetLayout> {
+        let bindings: Vec<_> = bindings()
+            .iter()
+            .map(|&(binding, kind, stages)| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(binding)
+                    .descriptor_type(kind)
+                    .descriptor_count(1)
+                    .stage_flags(stages)
+            })
+            .collect();
+        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+        // SAFETY: a valid create info on a live device.
+        let raw = unsafe { device.raw.create_descriptor_set_layout(&info, None) }
+            .vk("vkCreateDescriptorSetLayout")?;
+        Ok(DescriptorSetLayout { raw, device: device.clone() })
+    }
+}
+
+impl Drop for DescriptorSetLayout {
+    fn drop(&mut self) {
+        // SAFETY: pipelines layouts made from it hold no reference that outlives creation.
+        unsafe { self.device.raw.destroy_descriptor_set_layout(self.raw, None) };
+    }
+}
+
+/// The buffers a scene binds, in binding order.
+pub struct SceneBindings<'a> {
+    pub frame: &'a Buffer,
+    pub lights: &'a Buffer,
+    pub objects: &'a Buffer,
+    pub face_colors: &'a Buffer,
+    pub positions: &'a Buffer,
+    pub indices: &'a Buffer,
+}
+
+pub struct DescriptorSet {
+    pub raw: vk::DescriptorSet,
+    pool: vk::DescriptorPool,
+    device: Arc<Device>,
+}
+
+impl DescriptorSet {
+    pub fn new(
+        device: &Arc<Device>,
+        layout: &DescriptorSetLayout,
+        buffers: &SceneBindings,
+    ) -> Result<DescriptorSet> {
+        let sizes = [
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 1 },
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 5 },
+        ];
+        let info = vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes);
+        // SAFETY: a valid create info on a live device.
+        let pool = unsafe { device.raw.create_descriptor_pool(&info, None) }
+            .vk("vkCreateDescriptorPool")?;
+        let layouts = [layout.raw];
+        let alloc =
+            vk::DescriptorSetAllocateInfo::default().descriptor_pool(pool).set_layouts(&layouts);
+        // SAFETY: the pool has room for exactly this set.
+        let raw = match unsafe { device.raw.allocate_descriptor_sets(&alloc) } {
+            Ok(sets) => sets[0],
+            Err(e) => {
+                // SAFETY: the pool is unused.
+                unsafe { device.raw.destroy_descriptor_pool(pool, None) };
+                return Err(crate::Error::vulkan("vkAllocateDescriptorSets", e));
+            }
+        };
+        let set = DescriptorSet { raw, pool, device: device.clone() };
+        let order = [
+            buffers.frame,
+            buffers.lights,
+            buffers.objects,
+            buffers.face_colors,
+            buffers.positions,
+            buffers.indices,
+        ];
+        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = order
+            .iter()
+            .map(|b| [vk::DescriptorBufferInfo { buffer: b.raw, offset: 0, range: vk::WHOLE_SIZE }])
+            .collect();
+        let writes: Vec<_> = bindings()
+            .iter()
+            .zip(&infos)
+            .map(|(&(binding, kind, _), info)| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(raw)
+                    .dst_binding(binding)
+                    .descriptor_type(kind)
+                    .buffer_info(info)
+            })
+            .collect();
+        // SAFETY: every buffer is alive and has the usage its descriptor type needs.
+        unsafe { device.raw.update_descriptor_sets(&writes, &[]) };
+        Ok(set)
+    }
+}
+
+impl Drop for DescriptorSet {
+    fn drop(&mut self) {
+        // SAFETY: no pending GPU work uses the set; destroying the pool frees it.
+        unsafe { self.device.raw.destroy_descriptor_pool(self.pool, None) };
+    }
+}

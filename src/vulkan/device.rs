@@ -1,0 +1,375 @@
+//! Physical-device choice, the logical device with one graphics+compute queue, and the
+//! gpu-allocator that owns all of its memory.
+//!
+//! Drop order: wait idle, the one-shot command context, the allocator, the device. Buffers,
+//! images and pipelines hold an `Arc<Device>`, so they are gone before this runs.
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use std::mem::ManuallyDrop;
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use super::command::CommandContext;
+use super::instance::Instance;
+use crate::error::{Error, Result, VkResultExt};
+
+/// What the scoring needs to know of a physical device.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Candidate {
+    pub index: usize,
+    pub name: String,
+    pub device_type: vk::PhysicalDeviceType,
+    pub api_version: u32,
+    /// A queue family with graphics and compute.
+    pub queue_family: Option<u32>,
+    pub dynamic_rendering: bool,
+    pub synchronization2: bool,
+    /// Needed for gl_PrimitiveID in the flat fragment shader.
+    pub geometry_shader: bool,
+}
+
+/// The device picked and why, with a line per device that was passed over.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Choice {
+    pub index: usize,
+    pub reason: String,
+    pub rejected: Vec<String>,
+}
+
+fn type_score(device_type: vk::PhysicalDeviceType) -> u32 {
+    match device_type {
+        vk::PhysicalDeviceType::DISCRETE_GPU => 4,
+        vk::PhysicalDeviceType::INTEGRATED_GPU => 3,
+        vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
+        vk::PhysicalDeviceType::CPU => 1,
+        _ => 0,
+    }
+}
+
+pub fn type_name(device_type: vk::PhysicalDeviceType) -> &'static str {
+    match device_type {
+        vk::PhysicalDeviceType::DISCRETE_GPU => "discrete GPU",
+        vk::PhysicalDeviceType::INTEGRATED_GPU => "integrated GPU",
+        vk::PhysicalDeviceType::VIRTUAL_GPU => "virtual GPU",
+        vk::PhysicalDeviceType::CPU => "CPU",
+        _ => "other",
+    }
+}
+
+/// Why a device cannot run vkshade, if it cannot.
+fn unusable(c: &Candidate) -> Option<String> {
+    let mut missing = Vec::new();
+    if c.api_version < vk::API_VERSION_1_3 {
+        missing.push("Vulkan 1.3".to_string());
+    }
+    if c.queue_family.is_none() {
+        missing.push("a graphics+compute queue".to_string());
+    }
+    if !c.dynamic_rendering {
+        missing.push("dynamicRendering".to_string());
+    }
+    if !c.synchronization2 {
+        missing.push("synchronization2".to_string());
+    }
+    if !c.geometry_shader {
+        missing.push("geometryShader (for gl_PrimitiveID)".to_string());
+    }
+    if missing.is_empty() {
+        None
+    } else {
+        Some(format!("lacks {}", missing.join(", ")))
+    }
+}
+
+/// Picks a device: `request` is an index or a case-insensitive part of the name; without
+/// one, the best usable type wins (discrete, integrated, virtual, then CPU such as lavapipe).
+pub fn choose(
+    candidates: &[Candidate],
+    request: Option<&str>,
+) -> std::result::Result<Choice, String> {
+    let mut rejected = Vec::new();
+    let mut usable = Vec::new();
+    for c in candidates {
+        match unusable(c) {
+            Some(why) => rejected.push(format!("#{} {}: {why}", c.index, c.name)),
+            None => usable.push(c),
+        }
+    }
+    if let Some(request) = request {
+        let wanted: Vec<&Candidate> = match request.trim().parse::<usize>() {
+            Ok(index) => candidates.iter().filter(|c| c.index == index).collect(),
+            Err(_) => {
+                let needle = request.to_lowercase();
+                candidates.iter().filter(|c| c.name.to_lowercase().contains(&needle)).collect()
+            }
+        };
+        let Some(first) = wanted.first() else {
+            let names: Vec<String> =
+                candidates.iter().map(|c| format!("#{} {}", c.index, c.name)).collect();
+            return Err(format!("--device {request:?} matches none of: {}", names.join("; ")));
+        };
+        if let Some(why) = unusable(first) {
+            return Err(format!(
+                "--device {request:?} is #{} {}, which {why}",
+                first.index, first.name
+            ));
+        }
+        return Ok(Choice {
+            index: first.index,
+            reason: format!("asked for with --device {request:?}"),
+            rejected,
+        });
+    }
+    let best =
+        usable.iter().max_by_key(|c| (type_score(c.device_type), std::cmp::Reverse(c.index)));
+    match best {
+        Some(c) => Ok(Choice {
+            index: c.index,
+            reason: format!("the best usable device type ({})", type_name(c.device_type)),
+            rejected,
+        }),
+        None if candidates.is_empty() => Err(
+            "the Vulkan loader found no device; install a driver (for the CPU, the Debian package mesa-vulkan-drivers provides lavapipe)".into(),
+        ),
+        None => Err(format!("no device is usable: {}", rejected.join("; "))),
+    }
+}
+
+/// Properties the renderer checks settings against and `vkshade info` prints.
+#[derive(Clone, Debug)]
+pub struct DeviceInfo {
+    pub name: String,
+    pub device_type: vk::PhysicalDeviceType,
+    pub api_version: u32,
+    pub driver_version: u32,
+    pub driver_name: String,
+    pub driver_info: String,
+    pub limits: vk::PhysicalDeviceLimits,
+    pub choice: Choice,
+    pub candidates: Vec<Candidate>,
+}
+
+pub struct Device {
+    pub instance: Arc<Instance>,
+    pub physical: vk::PhysicalDevice,
+    pub raw: ash::Device,
+    pub queue: vk::Queue,
+    pub queue_family: u32,
+    pub info: DeviceInfo,
+    allocator: ManuallyDrop<Mutex<Allocator>>,
+    commands: ManuallyDrop<Mutex<CommandContext>>,
+}
+
+fn candidate(instance: &Instance, index: usize, physical: vk::PhysicalDevice) -> Candidate {
+    // SAFETY: queries on a physical device handle enumerated from this instance.
+    unsafe {
+        let properties = instance.raw.get_physical_device_properties(physical);
+        let families = instance.raw.get_physical_device_queue_family_properties(physical);
+        let wanted = vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE;
+        let queue_family =
+            families.iter().position(|f| f.queue_flags.contains(wanted)).map(|i| i as u32);
+        let mut features13 = vk::PhysicalDeviceVulkan13Features::default();
+        let mut features = vk::PhysicalDeviceFeatures2::default().push_next(&mut features13);
+        if properties.api_version >= vk::API_VERSION_1_1 {
+            instance.raw.get_physical_device_features2(physical, &mut features);
+        }
+        let geometry_shader = features.features.geometry_shader == vk::TRUE;
+        Candidate {
+            index,
+            name: properties
+                .device_name_as_c_str()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            device_type: properties.device_type,
+            api_version: properties.api_version,
+            queue_family,
+            dynamic_rendering: features13.dynamic_rendering == vk::TRUE,
+            synchronization2: features13.synchronization2 == vk::TRUE,
+            geometry_shader,
+        }
+    }
+}
+
+impl Device {
+    pub fn new(instance: Arc<Instance>, request: Option<&str>) -> Result<Arc<Device>> {
+        // SAFETY: enumeration on a live instance.
+        let physicals = unsafe { instance.raw.enumerate_physical_devices() }
+            .vk("vkEnumeratePhysicalDevices")?;
+        let candidates: Vec<Candidate> =
+            physicals.iter().enumerate().map(|(i, &p)| candidate(&instance, i, p)).collect();
+        let choice = choose(&candidates, request).map_err(Error::NoDevice)?;
+        let physical = physicals[choice.index];
+        let chosen = &candidates[choice.index];
+        let queue_family = chosen.queue_family.ok_or_else(|| Error::NoDevice("no queue".into()))?;
+
+        let priorities = [1.0f32];
+        let queues = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(queue_family)
+            .queue_priorities(&priorities)];
+        let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
+            .dynamic_rendering(true)
+            .synchronization2(true);
+        let features = vk::PhysicalDeviceFeatures::default().geometry_shader(true);
+        let info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queues)
+            .enabled_features(&features)
+            .push_next(&mut features13);
+        // SAFETY: the features enabled were checked as supported in `choose`.
+        let raw =
+            unsafe { instance.raw.create_device(physical, &info, None) }.vk("vkCreateDevice")?;
+        // SAFETY: family and index 0 exist: one queue was asked for in that family.
+        let queue = unsafe { raw.get_device_queue(queue_family, 0) };
+
+        let allocator = Allocator::new(&AllocatorCreateDesc {
+            instance: instance.raw.clone(),
+            device: raw.clone(),
+            physical_device: physical,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        });
+        let allocator = match allocator {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: nothing was created from the device yet.
+                unsafe { raw.destroy_device(None) };
+                return Err(Error::Allocation {
+                    name: "allocator".into(),
+                    size: 0,
+                    message: e.to_string(),
+                });
+            }
+        };
+        let commands = match CommandContext::new(&raw, queue_family) {
+            Ok(c) => c,
+            Err(e) => {
+                drop(allocator);
+                // SAFETY: as above.
+                unsafe { raw.destroy_device(None) };
+                return Err(e);
+            }
+        };
+        // SAFETY: queries on the chosen physical device.
+        let (properties, driver) = unsafe {
+            let mut driver = vk::PhysicalDeviceDriverProperties::default();
+            let mut properties2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+            instance.raw.get_physical_device_properties2(physical, &mut properties2);
+            let properties = properties2.properties;
+            let driver_name = driver
+                .driver_name_as_c_str()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let driver_info = driver
+                .driver_info_as_c_str()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            (properties, (driver_name, driver_info))
+        };
+        let info = DeviceInfo {
+            name: chosen.name.clone(),
+            device_type: properties.device_type,
+            api_version: properties.api_version,
+            driver_version: properties.driver_version,
+            driver_name: driver.0,
+            driver_info: driver.1,
+            limits: properties.limits,
+            choice,
+            candidates,
+        };
+        Ok(Arc::new(Device {
+            instance,
+            physical,
+            raw,
+            queue,
+            queue_family,
+            info,
+            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            commands: ManuallyDrop::new(Mutex::new(commands)),
+        }))
+    }
+
+    pub fn allocator(&self) -> MutexGuard<'_, Allocator> {
+        // A poisoned lock only means another thread panicked mid-allocation; the allocator's
+        // own state is still consistent, so carry on with it.
+        self.allocator.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    /// Records `record` into a one-shot command buffer, submits it and waits for its fence.
+    /// The only place that submits work.
+    pub fn submit_and_wait(&self, record: impl FnOnce(vk::CommandBuffer)) -> Result<()> {
+        let commands = self.commands.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        commands.submit_and_wait(&self.raw, self.queue, record)
+    }
+
+    /// Sample counts usable for both a colour target of `format` and the depth target.
+    pub fn sample_counts(&self) -> vk::SampleCountFlags {
+        let limits = &self.info.limits;
+        limits.framebuffer_color_sample_counts & limits.framebuffer_depth_sample_counts
+    }
+}
+
+impl Drop for Device {
+    fn drop(&mut self) {
+        // SAFETY: every object made from this device holds an Arc of it, so all are gone;
+        // the allocator and command context are dropped exactly once, before the device.
+        unsafe {
+            let _ = self.raw.device_wait_idle();
+            let commands = ManuallyDrop::take(&mut self.commands);
+            commands.into_inner().unwrap_or_else(|p| p.into_inner()).destroy(&self.raw);
+            ManuallyDrop::drop(&mut self.allocator);
+            self.raw.destroy_device(None);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn device(index: usize, name: &str, device_type: vk::PhysicalDeviceType) -> Candidate {
+        Candidate {
+            index,
+            name: name.into(),
+            device_type,
+            api_version: vk::API_VERSION_1_3,
+            queue_family: Some(0),
+            dynamic_rendering: true,
+            synchronization2: true,
+            geometry_shader: true,
+        }
+    }
+
+    #[test]
+    fn prefers_gpus_and_keeps_lavapipe() {
+        let lavapipe = device(0, "llvmpipe (LLVM 15.0.6, 256 bits)", vk::PhysicalDeviceType::CPU);
+        let igpu = device(1, "Intel UHD", vk::PhysicalDeviceType::INTEGRATED_GPU);
+        let dgpu = device(2, "NVIDIA H100", vk::PhysicalDeviceType::DISCRETE_GPU);
+        assert_eq!(choose(std::slice::from_ref(&lavapipe), None).unwrap().index, 0);
+        assert_eq!(choose(&[lavapipe.clone(), igpu.clone()], None).unwrap().index, 1);
+        let all = [lavapipe, igpu, dgpu];
+        let choice = choose(&all, None).unwrap();
+        assert_eq!(choice.index, 2);
+        assert!(choice.reason.contains("discrete"));
+        assert_eq!(choose(&all, Some("llvm")).unwrap().index, 0);
+        assert_eq!(choose(&all, Some("1")).unwrap().index, 1);
+        assert!(choose(&all, Some("radeon")).unwrap_err().contains("matches none"));
+        assert!(choose(&[], None).unwrap_err().contains("mesa-vulkan-drivers"));
+    }
+
+    #[test]
+    fn reports_why_it_rejected_a_device() {
+        let mut old = device(0, "Old GPU", vk::PhysicalDeviceType::DISCRETE_GPU);
+        old.api_version = vk::API_VERSION_1_1;
+        old.geometry_shader = false;
+        let lavapipe = device(1, "llvmpipe", vk::PhysicalDeviceType::CPU);
+        let choice = choose(&[old.clone(), lavapipe], None).unwrap();
+        assert_eq!(choice.index, 1);
+        assert_eq!(choice.rejected.len(), 1);
+        assert!(
+            choice.rejected[0].contains("Vulkan 1.3")
+                && choice.rejected[0].contains("geometryShader")
+        );
+        assert!(choose(&[old.clone()], Some("0")).unwrap_err().contains("lacks"));
+        assert!(choose(&[old], None).unwrap_err().contains("no device is usable"));
+    }
+}

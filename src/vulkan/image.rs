@@ -1,0 +1,165 @@
+//! Render targets (`ImageDesc::color_target`, `::depth_target`), each an image, its view and a
+//! named allocation; `Drop` destroys the view, frees the memory, then destroys the image.
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+use super::device::Device;
+use crate::error::{Error, Result, VkResultExt};
+
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+#[derive(Clone, Debug)]
+pub struct ImageDesc {
+    pub name: String,
+    pub format: vk::Format,
+    pub width: u32,
+    pub height: u32,
+    pub samples: vk::SampleCountFlags,
+    pub usage: vk::ImageUsageFlags,
+    pub aspect: vk::ImageAspectFlags,
+}
+
+impl ImageDesc {
+    /// A colour attachment; single-sampled ones are also copied to the host.
+    pub fn color_target(
+        format: vk::Format,
+        width: u32,
+        height: u32,
+        samples: vk::SampleCountFlags,
+    ) -> Self {
+        let mut usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
+        if samples == vk::SampleCountFlags::TYPE_1 {
+            usage |= vk::ImageUsageFlags::TRANSFER_SRC;
+        }
+        let name = if samples == vk::SampleCountFlags::TYPE_1 {
+            "colour target"
+        } else {
+            "multisampled colour target"
+        };
+        ImageDesc {
+            name: name.into(),
+            format,
+            width,
+            height,
+            samples,
+            usage,
+            aspect: vk::ImageAspectFlags::COLOR,
+        }
+    }
+
+    pub fn depth_target(width: u32, height: u32, samples: vk::SampleCountFlags) -> Self {
+        ImageDesc {
+            name: "depth target".into(),
+            format: DEPTH_FORMAT,
+            width,
+            height,
+            samples,
+            usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            aspect: vk::ImageAspectFlags::DEPTH,
+        }
+    }
+}
+
+pub struct Image {
+    pub raw: vk::Image,
+    pub view: vk::ImageView,
+    pub desc: ImageDesc,
+    allocation: Option<Allocation>,
+    device: Arc<Device>,
+}
+
+impl Image {
+    pub fn new(device: &Arc<Device>, desc: &ImageDesc) -> Result<Image> {
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(desc.format)
+            .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(desc.samples)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(desc.usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: sizes and sample counts were checked against the device limits by the
+        // renderer before this call.
+        let raw = unsafe { device.raw.create_image(&info, None) }.vk("vkCreateImage")?;
+        // SAFETY: raw was just created on this device.
+        let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
+        let allocation = device.allocator().allocate(&AllocationCreateDesc {
+            name: &desc.name,
+            requirements,
+            location: MemoryLocation::GpuOnly,
+            linear: false,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        });
+        let allocation = match allocation {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: unused, unbound image.
+                unsafe { device.raw.destroy_image(raw, None) };
+                return Err(Error::Allocation {
+                    name: desc.name.clone(),
+                    size: requirements.size,
+                    message: e.to_string(),
+                });
+            }
+        };
+        // SAFETY: memory from an allocation made for these requirements.
+        if let Err(e) =
+            unsafe { device.raw.bind_image_memory(raw, allocation.memory(), allocation.offset()) }
+        {
+            let _ = device.allocator().free(allocation);
+            // SAFETY: unused image.
+            unsafe { device.raw.destroy_image(raw, None) };
+            return Err(Error::vulkan("vkBindImageMemory", e));
+        }
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(raw)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(desc.format)
+            .subresource_range(subresource_range(desc.aspect));
+        // SAFETY: a bound image of this format.
+        let view = match unsafe { device.raw.create_image_view(&view_info, None) } {
+            Ok(v) => v,
+            Err(e) => {
+                let _ = device.allocator().free(allocation);
+                // SAFETY: unused image.
+                unsafe { device.raw.destroy_image(raw, None) };
+                return Err(Error::vulkan("vkCreateImageView", e));
+            }
+        };
+        Ok(Image {
+            raw,
+            view,
+            desc: desc.clone(),
+            allocation: Some(allocation),
+            device: device.clone(),
+        })
+    }
+}
+
+pub fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        aspect_mask: aspect,
+        base_mip_level: 0,
+        level_count: 1,
+        base_array_layer: 0,
+        layer_count: 1,
+    }
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        // SAFETY: no pending GPU work uses the image (every submission is waited for).
+        unsafe { self.device.raw.destroy_image_view(self.view, None) };
+        if let Some(allocation) = self.allocation.take() {
+            let _ = self.device.allocator().free(allocation);
+        }
+        // SAFETY: as above; the view is gone.
+        unsafe { self.device.raw.destroy_image(self.raw, None) };
+    }
+}

@@ -1,0 +1,221 @@
+//! The pipeline layout shared by every variant, and the graphics and compute pipelines.
+//! Each wrapper destroys its handle in `Drop`; the layout outlives the pipelines made from it
+//! because the renderer drops its pipeline map first.
+
+use ash::vk;
+use std::sync::Arc;
+
+use super::conv::{self, ColorFormat};
+use super::descriptor::DescriptorSetLayout;
+use super::device::Device;
+use super::image::DEPTH_FORMAT;
+use super::shader::{self, ShaderModule};
+use crate::error::{Result, VkResultExt};
+use crate::gpu_types::DrawPush;
+use crate::scene::{CullMode, Interpolation, ShadingModel, SpecularModel};
+
+pub const PUSH_STAGES: vk::ShaderStageFlags = vk::ShaderStageFlags::from_raw(
+    vk::ShaderStageFlags::VERTEX.as_raw()
+        | vk::ShaderStageFlags::FRAGMENT.as_raw()
+        | vk::ShaderStageFlags::COMPUTE.as_raw(),
+);
+
+pub struct PipelineLayout {
+    pub raw: vk::PipelineLayout,
+    pub set_layout: DescriptorSetLayout,
+    device: Arc<Device>,
+}
+
+impl PipelineLayout {
+    pub fn new(device: &Arc<Device>) -> Result<PipelineLayout> {
+        let set_layout = DescriptorSetLayout::new(device)?;
+        let set_layouts = [set_layout.raw];
+        let ranges = [vk::PushConstantRange {
+            stage_flags: PUSH_STAGES,
+            offset: 0,
+            size: std::mem::size_of::<DrawPush>() as u32,
+        }];
+        let info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(&set_layouts)
+            .push_constant_ranges(&ranges);
+        // SAFETY: a valid create info on a live device.
+        let raw = unsafe { device.raw.create_pipeline_layout(&info, None) }
+            .vk("vkCreatePipelineLayout")?;
+        Ok(PipelineLayout { raw, set_layout, device: device.clone() })
+    }
+}
+
+impl Drop for PipelineLayout {
+    fn drop(&mut self) {
+        // SAFETY: pipelines made with it are dropped before it.
+        unsafe { self.device.raw.destroy_pipeline_layout(self.raw, None) };
+    }
+}
+
+/// Everything that makes one graphics pipeline differ from another.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PipelineKey {
+    pub model: ShadingModel,
+    pub specular: SpecularModel,
+    pub interpolation: Interpolation,
+    pub cull: CullMode,
+    pub two_sided: bool,
+    pub format: ColorFormat,
+    pub samples: u32,
+}
+
+pub struct Pipeline {
+    pub raw: vk::Pipeline,
+    device: Arc<Device>,
+}
+
+impl Drop for Pipeline {
+    fn drop(&mut self) {
+        // SAFETY: no pending GPU work uses the pipeline.
+        unsafe { self.device.raw.destroy_pipeline(self.raw, None) };
+    }
+}
+
+/// Specialization data: SPECULAR_MODEL (id 0) and TWO_SIDED (id 1).
+struct Constants {
+    data: [u32; 2],
+    entries: [vk::SpecializationMapEntry; 2],
+}
+
+impl Constants {
+    fn new(specular: SpecularModel, two_sided: bool) -> Self {
+        Constants {
+            data: [conv::specular_constant(specular), u32::from(two_sided)],
+            entries: [
+                vk::SpecializationMapEntry { constant_id: 0, offset: 0, size: 4 },
+                vk::SpecializationMapEntry { constant_id: 1, offset: 4, size: 4 },
+            ],
+        }
+    }
+
+    fn info(&self) -> vk::SpecializationInfo<'_> {
+        let bytes = crate::gpu_types::slice_bytes(&self.data);
+        vk::SpecializationInfo::default().map_entries(&self.entries).data(bytes)
+    }
+}
+
+pub fn graphics(
+    device: &Arc<Device>,
+    layout: &PipelineLayout,
+    key: &PipelineKey,
+) -> Result<Pipeline> {
+    let (vert, frag) = shader::graphics_programs(key.model, key.interpolation);
+    let vert = ShaderModule::new(device, vert)?;
+    let frag = ShaderModule::new(device, frag)?;
+    let constants = Constants::new(key.specular, key.two_sided);
+    let specialization = constants.info();
+    let stages = [
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::VERTEX)
+            .module(vert.raw)
+            .name(c"main")
+            .specialization_info(&specialization),
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::FRAGMENT)
+            .module(frag.raw)
+            .name(c"main")
+            .specialization_info(&specialization),
+    ];
+    // Positions in binding 0, normals in binding 1; flat reads positions only.
+    let vertex_bindings_all = [
+        vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: 12,
+            input_rate: vk::VertexInputRate::VERTEX,
+        },
+        vk::VertexInputBindingDescription {
+            binding: 1,
+            stride: 12,
+            input_rate: vk::VertexInputRate::VERTEX,
+        },
+    ];
+    let attributes_all = [
+        vk::VertexInputAttributeDescription {
+            location: 0,
+            binding: 0,
+            format: vk::Format::R32G32B32_SFLOAT,
+            offset: 0,
+        },
+        vk::VertexInputAttributeDescription {
+            location: 1,
+            binding: 1,
+            format: vk::Format::R32G32B32_SFLOAT,
+            offset: 0,
+        },
+    ];
+    let streams = if key.model == ShadingModel::Flat { 1 } else { 2 };
+    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+        .vertex_binding_descriptions(&vertex_bindings_all[..streams])
+        .vertex_attribute_descriptions(&attributes_all[..streams]);
+    let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+        .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+    let viewport =
+        vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+    let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
+        .polygon_mode(vk::PolygonMode::FILL)
+        .cull_mode(conv::cull_mode(key.cull))
+        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+        .line_width(1.0);
+    let samples = conv::sample_count(key.samples).unwrap_or(vk::SampleCountFlags::TYPE_1);
+    let multisample =
+        vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(samples);
+    // Reversed Z: nearer is greater.
+    let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+        .depth_test_enable(true)
+        .depth_write_enable(true)
+        .depth_compare_op(vk::CompareOp::GREATER);
+    let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
+        .color_write_mask(vk::ColorComponentFlags::RGBA)];
+    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+    let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+    let color_formats = [conv::color_format(key.format)];
+    let mut rendering = vk::PipelineRenderingCreateInfo::default()
+        .color_attachment_formats(&color_formats)
+        .depth_attachment_format(DEPTH_FORMAT);
+    let info = vk::GraphicsPipelineCreateInfo::default()
+        .stages(&stages)
+        .vertex_input_state(&vertex_input)
+        .input_assembly_state(&input_assembly)
+        .viewport_state(&viewport)
+        .rasterization_state(&rasterization)
+        .multisample_state(&multisample)
+        .depth_stencil_state(&depth)
+        .color_blend_state(&blend)
+        .dynamic_state(&dynamic)
+        .layout(layout.raw)
+        .push_next(&mut rendering);
+    // SAFETY: all referenced state lives until the call returns.
+    let raw =
+        unsafe { device.raw.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) }
+            .map_err(|(_, e)| crate::Error::vulkan("vkCreateGraphicsPipelines", e))?;
+    Ok(Pipeline { raw: raw[0], device: device.clone() })
+}
+
+/// The flat pre-pass: one lighting evaluation per triangle.
+pub fn flat_prepass(
+    device: &Arc<Device>,
+    layout: &PipelineLayout,
+    specular: SpecularModel,
+    two_sided: bool,
+) -> Result<Pipeline> {
+    let module = ShaderModule::new(device, shader::FLAT_COMP)?;
+    let constants = Constants::new(specular, two_sided);
+    let specialization = constants.info();
+    let stage = vk::PipelineShaderStageCreateInfo::default()
+        .stage(vk::ShaderStageFlags::COMPUTE)
+        .module(module.raw)
+        .name(c"main")
+        .specialization_info(&specialization);
+    let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout.raw);
+    // SAFETY: as for graphics pipelines.
+    let raw =
+        unsafe { device.raw.create_compute_pipelines(vk::PipelineCache::null(), &[info], None) }
+            .map_err(|(_, e)| crate::Error::vulkan("vkCreateComputePipelines", e))?;
+    Ok(Pipeline { raw: raw[0], device: device.clone() })
+}

@@ -1,0 +1,61 @@
+//! The SPIR-V that build.rs compiled, embedded, and shader modules made from it.
+
+use ash::vk;
+use std::sync::Arc;
+
+use super::device::Device;
+use crate::error::{Error, Result, VkResultExt};
+use crate::scene::{Interpolation, ShadingModel};
+
+macro_rules! spirv {
+    ($name:literal) => {
+        include_bytes!(concat!(env!("OUT_DIR"), "/", $name))
+    };
+}
+
+pub const FLAT_COMP: &[u8] = spirv!("flat.comp.spv");
+
+/// The vertex and fragment programs of a variant. Flat interpolates nothing, so it has one.
+pub fn graphics_programs(
+    model: ShadingModel,
+    interpolation: Interpolation,
+) -> (&'static [u8], &'static [u8]) {
+    use Interpolation::*;
+    match (model, interpolation) {
+        (ShadingModel::Flat, _) => (spirv!("flat.vert.spv"), spirv!("flat.frag.spv")),
+        (ShadingModel::Gouraud, Perspective) => {
+            (spirv!("gouraud.vert.spv"), spirv!("gouraud.frag.spv"))
+        }
+        (ShadingModel::Gouraud, Screen) => {
+            (spirv!("gouraud_screen.vert.spv"), spirv!("gouraud_screen.frag.spv"))
+        }
+        (ShadingModel::Phong, Perspective) => (spirv!("phong.vert.spv"), spirv!("phong.frag.spv")),
+        (ShadingModel::Phong, Screen) => {
+            (spirv!("phong_screen.vert.spv"), spirv!("phong_screen.frag.spv"))
+        }
+    }
+}
+
+pub struct ShaderModule {
+    pub raw: vk::ShaderModule,
+    device: Arc<Device>,
+}
+
+impl ShaderModule {
+    pub fn new(device: &Arc<Device>, spirv: &[u8]) -> Result<ShaderModule> {
+        let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
+            .map_err(|e| Error::io("embedded SPIR-V", e))?;
+        let info = vk::ShaderModuleCreateInfo::default().code(&words);
+        // SAFETY: the words are SPIR-V produced by glslang at build time.
+        let raw =
+            unsafe { device.raw.create_shader_module(&info, None) }.vk("vkCreateShaderModule")?;
+        Ok(ShaderModule { raw, device: device.clone() })
+    }
+}
+
+impl Drop for ShaderModule {
+    fn drop(&mut self) {
+        // SAFETY: modules are only needed while pipelines are created.
+        unsafe { self.device.raw.destroy_shader_module(self.raw, None) };
+    }
+}
