@@ -1,8 +1,8 @@
 //! Compiles every GLSL shader under `shaders/` to SPIR-V in `OUT_DIR` with shaderc (glslang).
 //!
-//! Each entry of `PROGRAMS` is one output file; interpolated variants are compile-time
-//! permutations of the same source (`INTERP` is `smooth` or `noperspective`), because an
-//! interpolation qualifier cannot be a specialization constant. `#include "x.glsl"` resolves
+//! Each entry of `PROGRAMS` is one output file; the screen-space variants are compile-time
+//! permutations of the same source (`SCREEN_SPACE` 0 or 1), because they change the
+//! shaders' interfaces, which a specialization constant cannot. `#include "x.glsl"` resolves
 //! against the including file's folder, then `shaders/include/`. A compile error fails the
 //! build with glslang's `file:line: message`. How shaderc is linked is in .cargo/config.toml.
 
@@ -15,8 +15,8 @@ struct Program {
     defines: &'static [(&'static str, &'static str)],
 }
 
-const PERSPECTIVE: &[(&str, &str)] = &[("INTERP", "smooth")];
-const SCREEN: &[(&str, &str)] = &[("INTERP", "noperspective")];
+const PERSPECTIVE: &[(&str, &str)] = &[("SCREEN_SPACE", "0")];
+const SCREEN: &[(&str, &str)] = &[("SCREEN_SPACE", "1")];
 
 const PROGRAMS: &[Program] = &[
     Program {

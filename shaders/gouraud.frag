@@ -1,11 +1,19 @@
 #version 450
 #include "interface.glsl"
 
-layout(location = 0) INTERP in vec3 front_color;
-layout(location = 1) INTERP in vec3 back_color;
+layout(location = 0) in vec3 front_color;
+layout(location = 1) in vec3 back_color;
+#if SCREEN_SPACE
+layout(location = 2) in float screen_w;
+#endif
 
 layout(location = 0) out vec4 out_color;
 
 void main() {
-    out_color = vec4(gl_FrontFacing ? front_color : back_color, 1.0);
+#if SCREEN_SPACE
+    float k = 1.0 / screen_w;
+#else
+    float k = 1.0;
+#endif
+    out_color = vec4(k * (gl_FrontFacing ? front_color : back_color), 1.0);
 }

@@ -1,20 +1,30 @@
 #version 450
-// Gouraud shading: the equation at each vertex with its vertex normal. INTERP is `smooth`
-// (perspective-correct) or `noperspective` (screen space), set by build.rs.
+// Gouraud shading: the equation at each vertex with its vertex normal; the colours are
+// interpolated (perspective-correctly, or in screen space: see interface.glsl).
 #include "lighting.glsl"
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 
-layout(location = 0) INTERP out vec3 front_color;
-layout(location = 1) INTERP out vec3 back_color;
+layout(location = 0) out vec3 front_color;
+layout(location = 1) out vec3 back_color;
+#if SCREEN_SPACE
+layout(location = 2) out float screen_w;
+#endif
 
 void main() {
     Object o = objects.items[draw.object_index];
     vec3 p = (o.model * vec4(in_position, 1.0)).xyz;
     vec3 n = safe_normalize(mat3(o.normal_matrix) * in_normal);
     vec3 v = safe_normalize(frame.eye.xyz - p);
-    front_color = shade(p, n, v, draw.object_index);
-    back_color = TWO_SIDED ? shade(p, -n, v, draw.object_index) : front_color;
     gl_Position = frame.view_proj * vec4(p, 1.0);
+#if SCREEN_SPACE
+    float k = gl_Position.w;
+    screen_w = k;
+#else
+    float k = 1.0;
+#endif
+    vec3 front = shade(p, n, v, draw.object_index);
+    front_color = k * front;
+    back_color = k * (TWO_SIDED ? shade(p, -n, v, draw.object_index) : front);
 }

@@ -1,18 +1,27 @@
 #version 450
 // Phong shading: world positions and unit vertex normals go to the rasteriser; the
-// equation runs per fragment. INTERP as in gouraud.vert.
+// equation runs per fragment. Screen-space interpolation: see interface.glsl.
 #include "lighting.glsl"
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 
-layout(location = 0) INTERP out vec3 world_position;
-layout(location = 1) INTERP out vec3 world_normal;
+layout(location = 0) out vec3 world_position;
+layout(location = 1) out vec3 world_normal;
+#if SCREEN_SPACE
+layout(location = 2) out float screen_w;
+#endif
 
 void main() {
     Object o = objects.items[draw.object_index];
     vec3 p = (o.model * vec4(in_position, 1.0)).xyz;
-    world_position = p;
-    world_normal = safe_normalize(mat3(o.normal_matrix) * in_normal);
     gl_Position = frame.view_proj * vec4(p, 1.0);
+#if SCREEN_SPACE
+    float k = gl_Position.w;
+    screen_w = k;
+#else
+    float k = 1.0;
+#endif
+    world_position = k * p;
+    world_normal = k * safe_normalize(mat3(o.normal_matrix) * in_normal);
 }

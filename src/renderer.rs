@@ -134,6 +134,12 @@ impl Renderer {
         self.device.instance.validation_messages()
     }
 
+    /// The validation counter, still readable after the renderer is dropped: the layer
+    /// reports leaked objects when the device is destroyed.
+    pub fn validation_counter(&self) -> Arc<std::sync::atomic::AtomicU32> {
+        self.device.instance.validation_counter()
+    }
+
     /// Builds every object's mesh on the CPU and uploads the scene.
     pub fn upload(&self, scene: &Scene) -> Result<GpuScene> {
         let meshes = crate::mesh::scene_meshes(scene)?;

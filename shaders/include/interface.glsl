@@ -67,4 +67,13 @@ layout(push_constant, std430) uniform Draw {
     int vertex_offset;   // flat pre-pass only
 } draw;
 
+// Screen-space ("screen") interpolation. `noperspective` is not used: on lavapipe it yields
+// NaN when the rasteriser clips a triangle at the near plane. Instead a vertex attribute is
+// multiplied by its clip w and interpolated perspective-correctly together with w; their
+// quotient is linear in screen space, and it is defined wherever a fragment is visible
+// (w >= near > 0 there). SCREEN_SPACE (0 or 1) is set by build.rs.
+#ifndef SCREEN_SPACE
+#define SCREEN_SPACE 0
+#endif
+
 #endif

@@ -97,7 +97,27 @@ pub fn load(path: &Path) -> Result<Topology> {
     if summary.all_normals {
         topology.corner_normals = Some(corner_normals);
     }
-    Ok(topology)
+    Ok(weld_positions(topology))
+}
+
+/// tobj gives each `o`/`g` group its own copy of the vertices it uses, so a vertex shared by
+/// two groups (a roof's slope and gable) would never be averaged. Bit-identical positions are
+/// merged back into one vertex; triangles and corner normals are unchanged.
+fn weld_positions(topology: Topology) -> Topology {
+    let mut seen = std::collections::HashMap::new();
+    let mut positions = Vec::new();
+    let remap: Vec<u32> = topology
+        .positions
+        .iter()
+        .map(|p| {
+            *seen.entry(p.to_array().map(f64::to_bits)).or_insert_with(|| {
+                positions.push(*p);
+                (positions.len() - 1) as u32
+            })
+        })
+        .collect();
+    let triangles = topology.triangles.iter().map(|t| t.map(|i| remap[i as usize])).collect();
+    Topology { positions, triangles, corner_normals: topology.corner_normals }
 }
 
 /// Checks every line tobj reads; returns the first problem as `file:line: message`.
@@ -233,8 +253,19 @@ mod tests {
         let t = load(&path).unwrap();
         assert_eq!(t.triangles.len(), 2);
         assert!(t.corner_normals.is_none());
+        assert_eq!(t.positions.len(), 6);
         let p = t.triangles[1].map(|i| t.positions[i as usize].z);
         assert_eq!(p, [1.0; 3]);
+    }
+
+    #[test]
+    fn vertices_shared_by_groups_are_welded() {
+        let path =
+            write("shared.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\ng a\nf 1 2 3\ng b\nf 1 3 4\n");
+        let t = load(&path).unwrap();
+        assert_eq!(t.positions.len(), 4);
+        assert_eq!(t.triangles[0][0], t.triangles[1][0]);
+        assert_eq!(t.triangles[0][2], t.triangles[1][1]);
     }
 
     #[test]

@@ -17,8 +17,9 @@ pub struct Instance {
     pub entry: ash::Entry,
     pub raw: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-    // Boxed so that the pointer handed to the messenger stays put.
-    validation_messages: Box<AtomicU32>,
+    // Shared so that a caller can read it after the instance is gone (leak reports come
+    // when the device is destroyed); the pointer handed to the messenger stays put.
+    validation_messages: Arc<AtomicU32>,
 }
 
 impl Instance {
@@ -51,7 +52,7 @@ impl Instance {
             layers.push(VALIDATION_LAYER.as_ptr());
             extensions.push(ash::ext::debug_utils::NAME.as_ptr());
         }
-        let validation_messages = Box::new(AtomicU32::new(0));
+        let validation_messages = Arc::new(AtomicU32::new(0));
         let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()
             .message_severity(
                 vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
@@ -63,7 +64,7 @@ impl Instance {
                     | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
             )
             .pfn_user_callback(Some(debug_callback))
-            .user_data((&*validation_messages as *const AtomicU32).cast_mut().cast());
+            .user_data(Arc::as_ptr(&validation_messages).cast_mut().cast());
         let mut info = vk::InstanceCreateInfo::default()
             .application_info(&app)
             .enabled_layer_names(&layers)
@@ -99,6 +100,11 @@ impl Instance {
     pub fn validation_messages(&self) -> u32 {
         self.validation_messages.load(Ordering::SeqCst)
     }
+
+    /// The counter itself, readable after the instance is destroyed.
+    pub fn validation_counter(&self) -> Arc<AtomicU32> {
+        self.validation_messages.clone()
+    }
 }
 
 impl Drop for Instance {
@@ -131,7 +137,7 @@ unsafe extern "system" fn debug_callback(
         .map(|m| m.to_string_lossy().into_owned())
         .unwrap_or_default();
     if kind.contains(vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION) {
-        // SAFETY: user_data is the boxed counter owned by the Instance, alive until after
+        // SAFETY: user_data is the counter the Instance holds an Arc of, alive until after
         // the messenger is destroyed.
         if let Some(counter) = unsafe { user_data.cast::<AtomicU32>().as_ref() } {
             counter.fetch_add(1, Ordering::SeqCst);

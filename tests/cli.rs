@@ -1,0 +1,229 @@
+//! The command line as a user runs it: every shipped scene renders, every bad input fails
+//! with one line that names the file and the key or line, and nothing is written.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn vkshade(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vkshade"))
+        .args(args)
+        .env("VKSHADE_VALIDATION", "1")
+        .output()
+        .expect("run vkshade")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = crate::common::output_dir("cli").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn assets() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets")
+}
+
+#[test]
+fn every_shipped_scene_renders() {
+    let dir = scratch("shipped");
+    let mut scenes: Vec<PathBuf> = std::fs::read_dir(assets())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    scenes.sort();
+    assert!(scenes.len() >= 6, "{scenes:?}");
+    for scene in scenes {
+        let name = scene.file_stem().unwrap().to_string_lossy().into_owned();
+        let out = dir.join(format!("{name}.png"));
+        // Small sizes keep the run short; the scene's own size is checked below.
+        let run = vkshade(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "160",
+            "--height",
+            "120",
+        ]);
+        assert!(run.status.success(), "{name}: {}", String::from_utf8_lossy(&run.stderr));
+        assert!(run.stderr.is_empty(), "{name} printed: {}", String::from_utf8_lossy(&run.stderr));
+        let image = image::open(&out).unwrap().to_rgba8();
+        assert_eq!(image.dimensions(), (160, 120));
+        // Something was drawn over the background, and alpha is 1 everywhere.
+        let corner = *image.get_pixel(0, 0);
+        assert!(image.pixels().any(|p| *p != corner), "{name}: a blank image");
+        assert!(image.pixels().all(|p| p.0[3] == 255));
+    }
+}
+
+#[test]
+fn renders_exr_at_the_scene_size_with_flag_overrides() {
+    let dir = scratch("exr");
+    let out = dir.join("sphere.exr");
+    let scene = assets().join("sphere_phong.toml");
+    let run = vkshade(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--shading",
+        "gouraud",
+        "--specular",
+        "blinn",
+        "--samples",
+        "1",
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let image = image::open(&out).unwrap().to_rgba32f();
+    assert_eq!(image.dimensions(), (512, 384));
+    assert!(image.pixels().all(|p| p.0.iter().all(|v| v.is_finite()) && p.0[3] == 1.0));
+    let png = dir.join("sphere.png");
+    assert!(vkshade(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "--shading",
+        "gouraud",
+        "--specular",
+        "blinn"
+    ])
+    .status
+    .success());
+    // The float image, clamped and rounded, is the 8-bit one (to within one step).
+    let png = image::open(&png).unwrap().to_rgba8();
+    for (f, u) in image.pixels().zip(png.pixels()) {
+        for c in 0..3 {
+            let expected = vkshade::output::to_unorm8(f.0[c]) as i32;
+            assert!((expected - u.0[c] as i32).abs() <= 1);
+        }
+    }
+}
+
+#[test]
+fn info_lists_the_device_and_its_limits() {
+    let run = vkshade(&["info"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let text = String::from_utf8(run.stdout).unwrap();
+    assert!(
+        text.contains("<- chosen") && text.contains("Chosen: #") && text.contains("largest image:"),
+        "{text}"
+    );
+    let help = vkshade(&["render", "--help"]);
+    assert!(help.status.success());
+    assert!(String::from_utf8_lossy(&help.stdout).contains("--shading"));
+}
+
+/// One failing case: the scene text (written to `scene.toml`), extra files, extra arguments,
+/// and what the one-line message must contain.
+struct Bad<'a> {
+    name: &'a str,
+    scene: Option<&'a str>,
+    files: &'a [(&'a str, &'a str)],
+    args: &'a [&'a str],
+    expect: &'a [&'a str],
+    /// The output's extension.
+    extension: &'a str,
+}
+
+const SPHERE: &str = "[[object]]\nshape = \"sphere\"\n";
+
+fn assert_fails(case: &Bad) {
+    let dir = scratch(&format!("bad-{}", case.name));
+    let scene = dir.join("scene.toml");
+    if let Some(text) = case.scene {
+        std::fs::write(&scene, text).unwrap();
+    }
+    for (file, text) in case.files {
+        std::fs::write(dir.join(file), text).unwrap();
+    }
+    let fresh = dir.join(format!("fresh.{}", case.extension));
+    let existing = dir.join(format!("existing.{}", case.extension));
+    std::fs::write(&existing, b"keep me").unwrap();
+    for out in [&fresh, &existing] {
+        let mut args = vec!["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()];
+        args.extend_from_slice(case.args);
+        let run = vkshade(&args);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(!run.status.success(), "{}: succeeded", case.name);
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{}: not one line:\n{stderr}", case.name);
+        for expected in case.expect {
+            assert!(stderr.contains(expected), "{}: {stderr:?} lacks {expected:?}", case.name);
+        }
+        assert!(!stderr.contains("panicked"), "{}: {stderr}", case.name);
+    }
+    assert!(!fresh.exists(), "{}: wrote an image", case.name);
+    assert_eq!(
+        std::fs::read(&existing).unwrap(),
+        b"keep me",
+        "{}: touched an existing file",
+        case.name
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .filter(|n| n.to_string_lossy().contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "{}: left {leftovers:?}", case.name);
+}
+
+#[test]
+fn bad_input_fails_with_one_line_and_writes_nothing() {
+    let cases = [
+        Bad { name: "missing", scene: None, files: &[], args: &[], expect: &["scene.toml", "No such file"], extension: "png" },
+        Bad { name: "malformed", scene: Some("[output\nwidth = 3\n"), files: &[], args: &[], expect: &["scene.toml:1:"], extension: "png" },
+        Bad { name: "unknown-key", scene: Some("[camera]\nfov = 30\n[[object]]\nshape = \"sphere\"\n"), files: &[], args: &[], expect: &["scene.toml:2:", "unknown field `fov`"], extension: "png" },
+        Bad { name: "wrong-type", scene: Some("[output]\nwidth = \"wide\"\n[[object]]\nshape = \"sphere\"\n"), files: &[], args: &[], expect: &["scene.toml:2:", "invalid type"], extension: "png" },
+        Bad { name: "nan", scene: Some("[camera]\nfov_y = nan\n[[object]]\nshape = \"sphere\"\n"), files: &[], args: &[], expect: &["scene.toml:2:", "finite"], extension: "png" },
+        Bad { name: "inf", scene: Some("[[light]]\ntype = \"point\"\nposition = [0, inf, 0]\n[[object]]\nshape = \"sphere\"\n"), files: &[], args: &[], expect: &["scene.toml:3:", "finite"], extension: "png" },
+        Bad { name: "zero-size", scene: Some("[output]\nheight = 0\n[[object]]\nshape = \"sphere\"\n"), files: &[], args: &[], expect: &["scene.toml:2:", "output.height"], extension: "png" },
+        Bad { name: "huge-size", scene: Some("[output]\nwidth = 1000000\n[[object]]\nshape = \"sphere\"\n"), files: &[], args: &[], expect: &["scene.toml", "output.width", "device's limit"], extension: "png" },
+        Bad { name: "huge-flag", scene: Some(SPHERE), files: &[], args: &["--height", "1000000"], expect: &["--height", "device's limit"], extension: "png" },
+        Bad { name: "zero-flag", scene: Some(SPHERE), files: &[], args: &["--width", "0"], expect: &["--width"], extension: "png" },
+        Bad { name: "zero-direction", scene: Some("[[light]]\ntype = \"directional\"\ndirection = [0, 0, 0]\n[[object]]\nshape = \"sphere\"\n"), files: &[], args: &[], expect: &["scene.toml:3:", "light[0] (directional).direction"], extension: "png" },
+        Bad { name: "zero-up", scene: Some("[camera]\nup = [0.0, 0.0, 0.0]\n[[object]]\nshape = \"sphere\"\n"), files: &[], args: &[], expect: &["scene.toml:2:", "camera.up"], extension: "png" },
+        Bad { name: "negative-shininess", scene: Some("[[object]]\nshape = \"sphere\"\nmaterial = { shininess = -5 }\n"), files: &[], args: &[], expect: &["scene.toml:3:", "shininess"], extension: "png" },
+        Bad { name: "samples", scene: Some(SPHERE), files: &[], args: &["--samples", "3"], expect: &["samples"], extension: "png" },
+        Bad { name: "no-object", scene: Some("[output]\nwidth = 8\n"), files: &[], args: &[], expect: &["scene.toml", "at least one"], extension: "png" },
+        Bad { name: "obj-missing", scene: Some("[[object]]\nmesh = \"none.obj\"\n"), files: &[], args: &[], expect: &["none.obj"], extension: "png" },
+        Bad { name: "obj-range", scene: Some("[[object]]\nmesh = \"m.obj\"\n"), files: &[("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n")], args: &[], expect: &["m.obj:4:", "vertex 7"], extension: "png" },
+        Bad { name: "obj-negative", scene: Some("[[object]]\nmesh = \"m.obj\"\n"), files: &[("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//-3 3//1\n")], args: &[], expect: &["m.obj:5:", "normal -3"], extension: "png" },
+        Bad { name: "obj-no-faces", scene: Some("[[object]]\nmesh = \"m.obj\"\n"), files: &[("m.obj", "v 0 0 0\nv 1 0 0\n")], args: &[], expect: &["m.obj", "no faces"], extension: "png" },
+        Bad { name: "obj-binary", scene: Some("[[object]]\nmesh = \"m.obj\"\n"), files: &[("m.obj", "\u{0}\u{1}garbage\u{7f}")], args: &[], expect: &["m.obj"], extension: "png" },
+        Bad { name: "extension", scene: Some(SPHERE), files: &[], args: &[], expect: &[".jpg: the output file must end in .png or .exr"], extension: "jpg" },
+    ];
+    for case in &cases {
+        assert_fails(case);
+    }
+}
+
+#[test]
+fn unsupported_sample_count_lists_the_devices_counts() {
+    // lavapipe offers 1 and 4; whatever the device, some count of 2, 4, 8 may be missing.
+    let dir = scratch("samples");
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, SPHERE).unwrap();
+    for n in ["2", "4", "8"] {
+        let out = dir.join(format!("s{n}.png"));
+        let run = vkshade(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--samples",
+            n,
+            "--width",
+            "32",
+            "--height",
+            "32",
+        ]);
+        if !run.status.success() {
+            let stderr = String::from_utf8_lossy(&run.stderr);
+            assert!(stderr.contains("--samples") && stderr.contains("it has 1"), "{stderr}");
+            assert_eq!(stderr.trim_end().lines().count(), 1);
+            assert!(!out.exists());
+        }
+    }
+}

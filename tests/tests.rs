@@ -1,0 +1,8 @@
+//! The integration tests: renders on lavapipe (or any Vulkan device) under the validation
+//! layer, compared with an independent f64 evaluation of the contract, and the command line.
+#![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail by panicking")]
+
+mod common;
+
+mod cli;
+mod render;
