@@ -18,11 +18,13 @@ pub enum Error {
     #[error("{key}: {message}")]
     Setting { key: String, message: String },
 
-    #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    // The causes are part of the message, not `source`s, so that a chain printer does not
+    // repeat them.
+    #[error("{path}: {error}")]
+    Io { path: String, error: std::io::Error },
 
-    #[error("{path}: cannot write the image: {source}")]
-    Image { path: String, source: image::ImageError },
+    #[error("{path}: cannot write the image: {error}")]
+    Image { path: String, error: image::ImageError },
 
     #[error("cannot load the Vulkan loader (install the Debian package libvulkan1): {0}")]
     Loader(String),
@@ -52,8 +54,8 @@ impl Error {
         Error::Setting { key: key.into(), message: message.into() }
     }
 
-    pub fn io(path: impl AsRef<std::path::Path>, source: std::io::Error) -> Self {
-        Error::Io { path: path.as_ref().display().to_string(), source }
+    pub fn io(path: impl AsRef<std::path::Path>, error: std::io::Error) -> Self {
+        Error::Io { path: path.as_ref().display().to_string(), error }
     }
 
     /// Maps a failed Vulkan call, naming device loss and memory exhaustion.

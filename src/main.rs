@@ -6,7 +6,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use vkshade::output::{write_image, OutputKind};
+use vkshade::output::{read_image, write_image, OutputKind};
 use vkshade::{Error, RenderSettings, Renderer, RendererDesc, Scene, ShadingModel, SpecularModel};
 
 /// Classic shading, exactly: the Phong reflection model with flat, Gouraud and Phong shading,
@@ -49,6 +49,41 @@ enum Command {
         /// The Vulkan device: an index or part of the name from `vkshade info`.
         #[arg(long, value_name = "NAME-OR-INDEX")]
         device: Option<String>,
+    },
+    /// Render the ground truth on the CPU in f64: procedural shapes exactly (ray cast with
+    /// their true normals), meshes as their triangles with per-pixel Phong shading.
+    Reference {
+        scene: PathBuf,
+        /// Output image: .exr (float, unclamped) or .png.
+        #[arg(short, long, value_name = "OUT.exr|OUT.png")]
+        output: PathBuf,
+        /// Average N x N samples per pixel (an anti-aliased truth); 1: the pixel centre.
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=16))]
+        samples_per_axis: u32,
+        /// Rasterise procedural shapes as tessellated instead of ray casting them exactly.
+        #[arg(long)]
+        tessellated: bool,
+        #[arg(long, value_name = "W")]
+        width: Option<u32>,
+        #[arg(long, value_name = "H")]
+        height: Option<u32>,
+    },
+    /// Compare an image with a reference: RMSE, PSNR, worst pixel, pixels beyond a threshold,
+    /// coverage mismatch and the brightest highlight's error.
+    Diff {
+        /// The image under test (PNG or EXR).
+        test: PathBuf,
+        /// The reference (PNG or EXR), e.g. from `vkshade reference`.
+        reference: PathBuf,
+        /// Count pixels with a channel off by more than this.
+        #[arg(long, default_value_t = vkshade::metrics::DEFAULT_THRESHOLD)]
+        threshold: f64,
+        /// The background colour "R,G,B" that counts as uncovered [default: the reference's top-left pixel].
+        #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
+        background: Option<glam::DVec3>,
+        /// Also write |test - reference| x 10 as a PNG.
+        #[arg(long, value_name = "OUT.png")]
+        difference: Option<PathBuf>,
     },
     /// List the Vulkan devices seen, the one chosen and why, and its limits.
     Info {
@@ -101,6 +136,18 @@ fn main() -> ExitCode {
     }
 }
 
+fn parse_rgb(text: &str) -> Result<glam::DVec3, String> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| e.to_string())?;
+    match values.as_slice() {
+        [r, g, b] if values.iter().all(|v| v.is_finite()) => Ok(glam::DVec3::new(*r, *g, *b)),
+        _ => Err("expected three finite numbers R,G,B".into()),
+    }
+}
+
 fn validation_from_env() -> bool {
     std::env::var("VKSHADE_VALIDATION").is_ok_and(|v| v == "1")
 }
@@ -108,6 +155,30 @@ fn validation_from_env() -> bool {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Info { device } => info(device),
+        Command::Reference { scene, output, samples_per_axis, tessellated, width, height } => {
+            reference(&scene, &output, samples_per_axis, tessellated, width, height)
+        }
+        Command::Diff { test, reference, threshold, background, difference } => {
+            let test_image = read_image(&test)?;
+            let reference_image = read_image(&reference)?;
+            let metrics = vkshade::metrics::compare_with(
+                &test_image,
+                &reference_image,
+                background,
+                threshold,
+            )
+            .map_err(|e| anyhow!("{} and {}: {e}", test.display(), reference.display()))?;
+            println!("{} against {}", test.display(), reference.display());
+            println!("{metrics}");
+            if let Some(path) = difference {
+                OutputKind::from_path(&path)?;
+                write_image(
+                    &path,
+                    &vkshade::metrics::difference_image(&test_image, &reference_image, 10.0),
+                )?;
+            }
+            Ok(())
+        }
         Command::Render { scene, output, shading, specular, width, height, samples, device } => {
             let overrides = Overrides { shading, specular, width, height, samples };
             render(&scene, &output, &overrides, device)
@@ -179,6 +250,31 @@ fn render(
     if messages > 0 {
         return Err(anyhow!("the Vulkan validation layer reported {messages} message(s) (printed above); no image written"));
     }
+    write_image(output, &image)?;
+    Ok(())
+}
+
+fn reference(
+    scene_path: &Path,
+    output: &Path,
+    samples_per_axis: u32,
+    tessellated: bool,
+    width: Option<u32>,
+    height: Option<u32>,
+) -> anyhow::Result<()> {
+    OutputKind::from_path(output)?;
+    let scene = Scene::load(scene_path)?;
+    let mut settings = RenderSettings::new(&scene, vkshade::ColorFormat::Float32);
+    settings.width = width.unwrap_or(settings.width);
+    settings.height = height.unwrap_or(settings.height);
+    for (flag, value) in [("--width", settings.width), ("--height", settings.height)] {
+        if value == 0 {
+            return Err(anyhow!("{flag}: expected at least 1"));
+        }
+    }
+    let options =
+        vkshade::reference::ReferenceOptions { samples_per_axis, exact_shapes: !tessellated };
+    let image = vkshade::reference::render(&scene, &settings, &options)?;
     write_image(output, &image)?;
     Ok(())
 }

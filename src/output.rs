@@ -74,13 +74,30 @@ pub fn write_image(path: &Path, image: &RenderedImage) -> Result<()> {
                 .save_with_format(&temporary, image::ImageFormat::OpenExr)
         }
     };
-    if let Err(source) = written {
+    if let Err(error) = written {
         let _ = std::fs::remove_file(&temporary);
-        return Err(Error::Image { path: path.display().to_string(), source });
+        return Err(Error::Image { path: path.display().to_string(), error });
     }
     std::fs::rename(&temporary, path).map_err(|e| {
         let _ = std::fs::remove_file(&temporary);
         Error::io(path, e)
+    })
+}
+
+/// Reads a PNG or EXR (any format the image crate knows) as linear float RGBA; 8-bit
+/// values become value / 255.
+pub fn read_image(path: &Path) -> Result<RenderedImage> {
+    let image = image::open(path).map_err(|source| match source {
+        image::ImageError::IoError(e) => Error::io(path, e),
+        other => {
+            Error::input(path.display().to_string(), format!("cannot read the image: {other}"))
+        }
+    })?;
+    let image = image.to_rgba32f();
+    Ok(RenderedImage {
+        width: image.width(),
+        height: image.height(),
+        pixels: Pixels::Float32(image.into_raw()),
     })
 }
 

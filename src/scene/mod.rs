@@ -330,3 +330,47 @@ impl Scene {
         self.lights.iter().map(|light| light.ambient).sum()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: DVec3, b: DVec3) {
+        assert!((a - b).length() < 1e-12, "{a} != {b}");
+    }
+
+    #[test]
+    fn rotations_apply_x_then_y_then_z() {
+        let rotate = |r: DVec3, v: DVec3| {
+            Transform { rotate: r, ..Transform::default() }.matrix().transform_vector3(v)
+        };
+        close(rotate(DVec3::new(90.0, 0.0, 0.0), DVec3::Y), DVec3::Z);
+        close(rotate(DVec3::new(0.0, 90.0, 0.0), DVec3::Z), DVec3::X);
+        close(rotate(DVec3::new(0.0, 0.0, 90.0), DVec3::X), DVec3::Y);
+        // X first: Y -> Z, then Y: Z -> X. (Y first would give Z.)
+        close(rotate(DVec3::new(90.0, 90.0, 0.0), DVec3::Y), DVec3::X);
+    }
+
+    #[test]
+    fn scale_then_rotate_then_translate() {
+        let t = Transform {
+            translate: DVec3::X,
+            rotate: DVec3::new(0.0, 0.0, 90.0),
+            scale: DVec3::splat(2.0),
+        };
+        close(t.matrix().transform_point3(DVec3::X), DVec3::new(1.0, 2.0, 0.0));
+    }
+
+    #[test]
+    fn normals_use_the_inverse_transpose() {
+        // Stretching x by 2 tilts a 45-degree surface towards the x axis: its normal tilts away.
+        let t = Transform { scale: DVec3::new(2.0, 1.0, 1.0), ..Transform::default() };
+        let n = (t.normal_matrix() * DVec3::new(1.0, 1.0, 0.0)).normalize();
+        close(n, DVec3::new(0.5, 1.0, 0.0).normalize());
+        // The transformed normal stays perpendicular to a transformed tangent.
+        let tangent = t.matrix().transform_vector3(DVec3::new(1.0, -1.0, 0.0));
+        assert!(n.dot(tangent).abs() < 1e-12);
+        assert!(Transform { scale: DVec3::new(-1.0, 1.0, 1.0), ..Transform::default() }.mirrors());
+        assert!(!Transform { scale: DVec3::new(-1.0, -1.0, 1.0), ..Transform::default() }.mirrors());
+    }
+}
