@@ -85,6 +85,18 @@ const PROGRAMS: &[Program] = &[
         kind: shaderc::ShaderKind::Fragment,
         defines: SCREEN,
     },
+    Program {
+        source: "floor.vert",
+        output: "floor.vert.spv",
+        kind: shaderc::ShaderKind::Vertex,
+        defines: &[],
+    },
+    Program {
+        source: "floor.frag",
+        output: "floor.frag.spv",
+        kind: shaderc::ShaderKind::Fragment,
+        defines: &[],
+    },
 ];
 
 fn main() {

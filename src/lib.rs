@@ -39,7 +39,9 @@ pub mod vulkan;
 
 pub use error::{Error, Result};
 pub use gpu_scene::GpuScene;
-pub use renderer::{ColorFormat, Pixels, RenderSettings, RenderedImage, Renderer, RendererDesc};
+pub use renderer::{
+    ColorFormat, FrameStats, Pixels, RenderSettings, RenderedImage, Renderer, RendererDesc,
+};
 pub use scene::{
     Camera, CullMode, Geometry, Interpolation, Light, LightKind, Material, NormalMode, Object,
     Scene, Shading, ShadingModel, Shape, SpecularModel, Transform,

@@ -29,6 +29,7 @@ use crate::vulkan::device::{Device, DeviceInfo};
 use crate::vulkan::image::{Image, ImageDesc};
 use crate::vulkan::instance::Instance;
 use crate::vulkan::pipeline::{self, Pipeline, PipelineKey, PipelineLayout, PUSH_STAGES};
+use crate::vulkan::query::QueryPool;
 
 /// How to create a renderer.
 #[derive(Clone, Debug, Default)]
@@ -100,10 +101,24 @@ struct Targets {
     readback: Buffer,
 }
 
+/// What one frame cost. GPU time comes from timestamps around the whole command buffer
+/// (pre-pass, pass and the copy to the host buffer); wall time covers recording, submission,
+/// the wait and the copy of the pixels into memory.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameStats {
+    pub gpu_ms: Option<f64>,
+    pub wall_ms: f64,
+    /// Fragment-shader invocations (pipelineStatisticsQuery), if the device counts them.
+    pub fragments: Option<u64>,
+}
+
 pub struct Renderer {
     pipelines: HashMap<PipelineKey, Pipeline>,
     prepasses: HashMap<(SpecularModel, bool), Pipeline>,
+    floors: HashMap<(ColorFormat, u32), Pipeline>,
     targets: Option<Targets>,
+    timestamps: Option<QueryPool>,
+    fragments: Option<QueryPool>,
     layout: PipelineLayout,
     device: Arc<Device>,
 }
@@ -116,10 +131,21 @@ impl Renderer {
         let instance = Instance::new(desc.validation)?;
         let device = Device::new(instance, desc.device.as_deref())?;
         let layout = PipelineLayout::new(&device)?;
+        let chosen = &device.info.candidates[device.info.choice.index];
+        let timestamps =
+            if chosen.timestamp_bits > 0 { Some(QueryPool::timestamps(&device)?) } else { None };
+        let fragments = if chosen.pipeline_statistics {
+            Some(QueryPool::fragment_invocations(&device)?)
+        } else {
+            None
+        };
         Ok(Renderer {
             pipelines: HashMap::new(),
             prepasses: HashMap::new(),
+            floors: HashMap::new(),
             targets: None,
+            timestamps,
+            fragments,
             layout,
             device,
         })
@@ -219,6 +245,16 @@ impl Renderer {
         scene: &mut GpuScene,
         settings: &RenderSettings,
     ) -> Result<RenderedImage> {
+        Ok(self.render_with_stats(scene, settings)?.0)
+    }
+
+    /// Renders and says what the frame cost.
+    pub fn render_with_stats(
+        &mut self,
+        scene: &mut GpuScene,
+        settings: &RenderSettings,
+    ) -> Result<(RenderedImage, FrameStats)> {
+        let start = std::time::Instant::now();
         self.check(settings)?;
         let shading = settings.shading;
         let key = PipelineKey {
@@ -259,18 +295,72 @@ impl Renderer {
         let device = &self.device.raw;
         let layout = self.layout.raw;
         let scene_ref = &*scene;
+        let queries =
+            Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() };
         self.device.submit_and_wait(|cmd| {
-            // SAFETY: every handle recorded here (pipelines, targets, the scene's buffers and
-            // set) is borrowed for the duration of this call, which waits for the GPU.
+            // SAFETY: every handle recorded here (pipelines, targets, query pools, the
+            // scene's buffers and set) is borrowed for the duration of this call, which waits
+            // for the GPU.
             unsafe {
+                queries.start(device, cmd);
+                // Begun before the pre-pass, not inside the pass: lavapipe 22.3 crashes in
+                // its worker thread when a statistics query begins after a dispatch. Compute
+                // adds no fragment-shader invocations, so the count is the same.
+                queries.begin_fragments(device, cmd);
                 if let Some(prepass) = prepass {
                     record_prepass(device, cmd, layout, prepass, scene_ref);
                 }
-                record_pass(device, cmd, layout, pipeline, targets, scene_ref, settings);
+                begin_pass(device, cmd, targets, settings);
+                draw_scene(device, cmd, layout, pipeline, scene_ref, settings);
+                device.cmd_end_rendering(cmd);
+                queries.end_fragments(device, cmd);
                 record_readback(device, cmd, targets, settings);
+                queries.end(device, cmd);
             }
         })?;
-        read_pixels(targets, settings)
+        let image = read_pixels(targets, settings)?;
+        let stats = queries.stats(&self.device, start)?;
+        Ok((image, stats))
+    }
+
+    /// The physical floor at these settings' size, format and samples: a clear, two
+    /// screen-covering triangles of one colour, and the readback, measured like a frame.
+    pub fn render_floor(
+        &mut self,
+        settings: &RenderSettings,
+    ) -> Result<(RenderedImage, FrameStats)> {
+        let start = std::time::Instant::now();
+        self.check(settings)?;
+        let key = (settings.format, settings.samples);
+        if !self.floors.contains_key(&key) {
+            let pipeline =
+                pipeline::floor(&self.device, &self.layout, settings.format, settings.samples)?;
+            self.floors.insert(key, pipeline);
+        }
+        self.ensure_targets(settings)?;
+        let (Some(pipeline), Some(targets)) = (self.floors.get(&key), self.targets.as_ref()) else {
+            return Err(Error::setting("pipeline", "internal: floor pipeline or targets missing"));
+        };
+        let device = &self.device.raw;
+        let queries =
+            Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() };
+        self.device.submit_and_wait(|cmd| {
+            // SAFETY: as in render_with_stats.
+            unsafe {
+                queries.start(device, cmd);
+                queries.begin_fragments(device, cmd);
+                begin_pass(device, cmd, targets, settings);
+                device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+                device.cmd_draw(cmd, 6, 1, 0, 0);
+                device.cmd_end_rendering(cmd);
+                queries.end_fragments(device, cmd);
+                record_readback(device, cmd, targets, settings);
+                queries.end(device, cmd);
+            }
+        })?;
+        let image = read_pixels(targets, settings)?;
+        let stats = queries.stats(&self.device, start)?;
+        Ok((image, stats))
     }
 
     fn ensure_targets(&mut self, settings: &RenderSettings) -> Result<()> {
@@ -343,15 +433,15 @@ unsafe fn record_prepass(
     }
 }
 
+/// Transitions the targets and begins dynamic rendering with the background and far depth
+/// cleared, the viewport and scissor set.
+///
 /// # Safety
 /// As for `record_prepass`.
-unsafe fn record_pass(
+unsafe fn begin_pass(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
-    layout: vk::PipelineLayout,
-    pipeline: &Pipeline,
     targets: &Targets,
-    scene: &GpuScene,
     settings: &RenderSettings,
 ) {
     let mut transitions = vec![
@@ -402,13 +492,28 @@ unsafe fn record_pass(
         min_depth: 0.0,
         max_depth: 1.0,
     };
-    let flat = settings.shading.model == ShadingModel::Flat;
     // SAFETY: per the function's contract.
     unsafe {
         barrier::transition(device, cmd, &transitions);
         device.cmd_begin_rendering(cmd, &rendering);
         device.cmd_set_viewport(cmd, 0, &[viewport]);
         device.cmd_set_scissor(cmd, 0, &[area]);
+    }
+}
+
+/// # Safety
+/// As for `record_prepass`, between `begin_pass` and the end of rendering.
+unsafe fn draw_scene(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    layout: vk::PipelineLayout,
+    pipeline: &Pipeline,
+    scene: &GpuScene,
+    settings: &RenderSettings,
+) {
+    let flat = settings.shading.model == ShadingModel::Flat;
+    // SAFETY: per the function's contract.
+    unsafe {
         device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
         device.cmd_bind_descriptor_sets(
             cmd,
@@ -445,7 +550,75 @@ unsafe fn record_pass(
                 0,
             );
         }
-        device.cmd_end_rendering(cmd);
+    }
+}
+
+/// The frame's query pools, where the device has them.
+struct Queries<'a> {
+    timestamps: Option<&'a QueryPool>,
+    fragments: Option<&'a QueryPool>,
+}
+
+impl Queries<'_> {
+    /// # Safety
+    /// `cmd` is recording, outside a render pass; the pools live until the submission ends.
+    unsafe fn start(&self, device: &ash::Device, cmd: vk::CommandBuffer) {
+        // SAFETY: per the function's contract.
+        unsafe {
+            for pool in [self.timestamps, self.fragments].into_iter().flatten() {
+                device.cmd_reset_query_pool(cmd, pool.raw, 0, pool.count);
+            }
+            if let Some(pool) = self.timestamps {
+                device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::TOP_OF_PIPE, pool.raw, 0);
+            }
+        }
+    }
+
+    /// # Safety
+    /// As for `start`.
+    unsafe fn begin_fragments(&self, device: &ash::Device, cmd: vk::CommandBuffer) {
+        if let Some(pool) = self.fragments {
+            // SAFETY: per the function's contract.
+            unsafe { device.cmd_begin_query(cmd, pool.raw, 0, vk::QueryControlFlags::empty()) };
+        }
+    }
+
+    /// # Safety
+    /// After `begin_fragments`, outside the pass.
+    unsafe fn end_fragments(&self, device: &ash::Device, cmd: vk::CommandBuffer) {
+        if let Some(pool) = self.fragments {
+            // SAFETY: per the function's contract.
+            unsafe { device.cmd_end_query(cmd, pool.raw, 0) };
+        }
+    }
+
+    /// # Safety
+    /// As for `start`, last in the command buffer.
+    unsafe fn end(&self, device: &ash::Device, cmd: vk::CommandBuffer) {
+        if let Some(pool) = self.timestamps {
+            // SAFETY: per the function's contract.
+            unsafe {
+                device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, pool.raw, 1)
+            };
+        }
+    }
+
+    fn stats(&self, device: &Device, start: std::time::Instant) -> Result<FrameStats> {
+        let gpu_ms = match self.timestamps {
+            Some(pool) => {
+                let t = pool.results()?;
+                let bits = device.info.candidates[device.info.choice.index].timestamp_bits;
+                let mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };
+                let ticks = t[1].wrapping_sub(t[0]) & mask;
+                Some(ticks as f64 * device.info.limits.timestamp_period as f64 / 1e6)
+            }
+            None => None,
+        };
+        let fragments = match self.fragments {
+            Some(pool) => Some(pool.results()?[0]),
+            None => None,
+        };
+        Ok(FrameStats { gpu_ms, wall_ms: start.elapsed().as_secs_f64() * 1e3, fragments })
     }
 }
 

@@ -26,6 +26,10 @@ pub struct Candidate {
     pub synchronization2: bool,
     /// Needed for gl_PrimitiveID in the flat fragment shader.
     pub geometry_shader: bool,
+    /// Optional: fragment counts in the benchmark.
+    pub pipeline_statistics: bool,
+    /// Optional: timestamp bits of the chosen queue family (0: no GPU timing).
+    pub timestamp_bits: u32,
 }
 
 /// The device picked and why, with a line per device that was passed over.
@@ -168,12 +172,14 @@ fn candidate(instance: &Instance, index: usize, physical: vk::PhysicalDevice) ->
         let wanted = vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE;
         let queue_family =
             families.iter().position(|f| f.queue_flags.contains(wanted)).map(|i| i as u32);
+        let timestamp_bits = queue_family.map_or(0, |f| families[f as usize].timestamp_valid_bits);
         let mut features13 = vk::PhysicalDeviceVulkan13Features::default();
         let mut features = vk::PhysicalDeviceFeatures2::default().push_next(&mut features13);
         if properties.api_version >= vk::API_VERSION_1_1 {
             instance.raw.get_physical_device_features2(physical, &mut features);
         }
         let geometry_shader = features.features.geometry_shader == vk::TRUE;
+        let pipeline_statistics = features.features.pipeline_statistics_query == vk::TRUE;
         Candidate {
             index,
             name: properties
@@ -186,6 +192,8 @@ fn candidate(instance: &Instance, index: usize, physical: vk::PhysicalDevice) ->
             dynamic_rendering: features13.dynamic_rendering == vk::TRUE,
             synchronization2: features13.synchronization2 == vk::TRUE,
             geometry_shader,
+            pipeline_statistics,
+            timestamp_bits,
         }
     }
 }
@@ -209,7 +217,9 @@ impl Device {
         let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
             .synchronization2(true);
-        let features = vk::PhysicalDeviceFeatures::default().geometry_shader(true);
+        let features = vk::PhysicalDeviceFeatures::default()
+            .geometry_shader(true)
+            .pipeline_statistics_query(chosen.pipeline_statistics);
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
             .enabled_features(&features)
@@ -336,6 +346,8 @@ mod tests {
             dynamic_rendering: true,
             synchronization2: true,
             geometry_shader: true,
+            pipeline_statistics: true,
+            timestamp_bits: 64,
         }
     }
 

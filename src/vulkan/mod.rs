@@ -10,4 +10,5 @@ pub mod device;
 pub mod image;
 pub mod instance;
 pub mod pipeline;
+pub mod query;
 pub mod shader;

@@ -99,30 +99,78 @@ impl Constants {
     }
 }
 
+/// What differs between graphics pipelines beyond the fixed state they all share.
+struct GraphicsDesc<'a> {
+    vert: &'a [u8],
+    frag: &'a [u8],
+    /// Vertex streams read: 0 none, 1 positions, 2 positions and normals.
+    streams: usize,
+    cull: vk::CullModeFlags,
+    format: ColorFormat,
+    samples: u32,
+    constants: Option<Constants>,
+}
+
+/// A shading variant's pipeline.
 pub fn graphics(
     device: &Arc<Device>,
     layout: &PipelineLayout,
     key: &PipelineKey,
 ) -> Result<Pipeline> {
     let (vert, frag) = shader::graphics_programs(key.model, key.interpolation);
-    let vert = ShaderModule::new(device, vert)?;
-    let frag = ShaderModule::new(device, frag)?;
-    let constants = Constants::new(key.specular, key.two_sided);
-    let specialization = constants.info();
+    build(
+        device,
+        layout,
+        &GraphicsDesc {
+            vert,
+            frag,
+            // Flat reads positions only; its colour comes from the pre-pass.
+            streams: if key.model == ShadingModel::Flat { 1 } else { 2 },
+            cull: conv::cull_mode(key.cull),
+            format: key.format,
+            samples: key.samples,
+            constants: Some(Constants::new(key.specular, key.two_sided)),
+        },
+    )
+}
+
+/// The physical floor: two screen-covering triangles of one colour, same targets.
+pub fn floor(
+    device: &Arc<Device>,
+    layout: &PipelineLayout,
+    format: ColorFormat,
+    samples: u32,
+) -> Result<Pipeline> {
+    let desc = GraphicsDesc {
+        vert: shader::FLOOR_VERT,
+        frag: shader::FLOOR_FRAG,
+        streams: 0,
+        cull: vk::CullModeFlags::NONE,
+        format,
+        samples,
+        constants: None,
+    };
+    build(device, layout, &desc)
+}
+
+fn build(device: &Arc<Device>, layout: &PipelineLayout, desc: &GraphicsDesc) -> Result<Pipeline> {
+    let vert = ShaderModule::new(device, desc.vert)?;
+    let frag = ShaderModule::new(device, desc.frag)?;
+    let specialization = desc.constants.as_ref().map(Constants::info);
+    let stage = |stage, module| {
+        let info =
+            vk::PipelineShaderStageCreateInfo::default().stage(stage).module(module).name(c"main");
+        match &specialization {
+            Some(s) => info.specialization_info(s),
+            None => info,
+        }
+    };
     let stages = [
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::VERTEX)
-            .module(vert.raw)
-            .name(c"main")
-            .specialization_info(&specialization),
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::FRAGMENT)
-            .module(frag.raw)
-            .name(c"main")
-            .specialization_info(&specialization),
+        stage(vk::ShaderStageFlags::VERTEX, vert.raw),
+        stage(vk::ShaderStageFlags::FRAGMENT, frag.raw),
     ];
-    // Positions in binding 0, normals in binding 1; flat reads positions only.
-    let vertex_bindings_all = [
+    // Positions in binding 0, normals in binding 1.
+    let bindings = [
         vk::VertexInputBindingDescription {
             binding: 0,
             stride: 12,
@@ -134,7 +182,7 @@ pub fn graphics(
             input_rate: vk::VertexInputRate::VERTEX,
         },
     ];
-    let attributes_all = [
+    let attributes = [
         vk::VertexInputAttributeDescription {
             location: 0,
             binding: 0,
@@ -148,20 +196,19 @@ pub fn graphics(
             offset: 0,
         },
     ];
-    let streams = if key.model == ShadingModel::Flat { 1 } else { 2 };
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
-        .vertex_binding_descriptions(&vertex_bindings_all[..streams])
-        .vertex_attribute_descriptions(&attributes_all[..streams]);
+        .vertex_binding_descriptions(&bindings[..desc.streams])
+        .vertex_attribute_descriptions(&attributes[..desc.streams]);
     let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
         .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
     let viewport =
         vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
     let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
         .polygon_mode(vk::PolygonMode::FILL)
-        .cull_mode(conv::cull_mode(key.cull))
+        .cull_mode(desc.cull)
         .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
         .line_width(1.0);
-    let samples = conv::sample_count(key.samples).unwrap_or(vk::SampleCountFlags::TYPE_1);
+    let samples = conv::sample_count(desc.samples).unwrap_or(vk::SampleCountFlags::TYPE_1);
     let multisample =
         vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(samples);
     // Reversed Z: nearer is greater.
@@ -174,7 +221,7 @@ pub fn graphics(
     let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
     let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
     let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-    let color_formats = [conv::color_format(key.format)];
+    let color_formats = [conv::color_format(desc.format)];
     let mut rendering = vk::PipelineRenderingCreateInfo::default()
         .color_attachment_formats(&color_formats)
         .depth_attachment_format(DEPTH_FORMAT);

@@ -14,6 +14,8 @@ macro_rules! spirv {
 }
 
 pub const FLAT_COMP: &[u8] = spirv!("flat.comp.spv");
+pub const FLOOR_VERT: &[u8] = spirv!("floor.vert.spv");
+pub const FLOOR_FRAG: &[u8] = spirv!("floor.frag.spv");
 
 /// The vertex and fragment programs of a variant. Flat interpolates nothing, so it has one.
 pub fn graphics_programs(
