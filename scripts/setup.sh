@@ -10,6 +10,7 @@ packages=(
   libvulkan1 libvulkan-dev vulkan-tools
   vulkan-validationlayers # VK_LAYER_KHRONOS_validation, on in the tests
   libshaderc-dev glslang-dev spirv-tools  # build.rs compiles the shaders with them
+  fonts-dejavu-core       # text in the benchmark's plot
   gcc g++ curl ca-certificates
 )
 missing=()

@@ -24,6 +24,7 @@
 //! The scene file, the command line and the colour of a pixel are specified in
 //! `docs/scene-format.md`; what is done where the equation is undefined, in `docs/numerics.md`.
 
+pub mod bench;
 pub mod camera;
 pub mod error;
 pub mod gpu_scene;

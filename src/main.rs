@@ -49,6 +49,46 @@ enum Command {
         /// The Vulkan device: an index or part of the name from `vkshade info`.
         #[arg(long, value_name = "NAME-OR-INDEX")]
         device: Option<String>,
+        /// Pick the cheapest variant, tessellation and sample count whose RMSE against the
+        /// exact reference is at most E, by measuring this scene first; say why, then render.
+        #[arg(long, value_name = "E")]
+        max_error: Option<f64>,
+    },
+    /// Measure what accuracy costs in time: a sweep of variant x specular x tessellation x
+    /// samples x size, timed against the physical floor and scored against the exact truth.
+    /// Writes bench.csv, bench.md and bench.png.
+    Bench {
+        /// Scenes to sweep [default: the shipped sphere and shapes scenes].
+        scenes: Vec<PathBuf>,
+        /// Folder for the results.
+        #[arg(long, default_value = "bench-results")]
+        out: PathBuf,
+        #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
+        shading: Vec<ShadingArg>,
+        #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
+        specular: Vec<SpecularArg>,
+        /// Segments of spheres, tori and cylinders, e.g. 8,16,32.
+        #[arg(long, value_delimiter = ',', value_name = "LIST")]
+        tessellation: Vec<u32>,
+        /// MSAA sample counts, e.g. 1,4.
+        #[arg(long, value_delimiter = ',', value_name = "LIST")]
+        samples: Vec<u32>,
+        /// Image sizes, e.g. 512x512,1024x1024.
+        #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = parse_size)]
+        sizes: Vec<(u32, u32)>,
+        /// Timed frames per point.
+        #[arg(long, default_value_t = 10)]
+        frames: usize,
+        #[arg(long, default_value_t = 2)]
+        warmup: usize,
+        /// The truth averages N x N samples per pixel.
+        #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=8))]
+        reference_samples: u32,
+        /// Colour target: png (8-bit) or exr (float).
+        #[arg(long, default_value = "png", value_parser = ["png", "exr"])]
+        format: String,
+        #[arg(long, value_name = "NAME-OR-INDEX")]
+        device: Option<String>,
     },
     /// Render the ground truth on the CPU in f64: procedural shapes exactly (ray cast with
     /// their true normals), meshes as their triangles with per-pixel Phong shading.
@@ -148,6 +188,18 @@ fn parse_rgb(text: &str) -> Result<glam::DVec3, String> {
     }
 }
 
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let (w, h) = text.split_once('x').ok_or("expected WIDTHxHEIGHT, e.g. 512x512")?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&v| v > 0)
+            .ok_or(format!("`{v}` is not a size of at least 1"))
+    };
+    Ok((parse(w)?, parse(h)?))
+}
+
 fn validation_from_env() -> bool {
     std::env::var("VKSHADE_VALIDATION").is_ok_and(|v| v == "1")
 }
@@ -179,9 +231,74 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        Command::Render { scene, output, shading, specular, width, height, samples, device } => {
+        Command::Render {
+            scene,
+            output,
+            shading,
+            specular,
+            width,
+            height,
+            samples,
+            device,
+            max_error,
+        } => {
             let overrides = Overrides { shading, specular, width, height, samples };
-            render(&scene, &output, &overrides, device)
+            render(&scene, &output, &overrides, device, max_error)
+        }
+        Command::Bench {
+            scenes,
+            out,
+            shading,
+            specular,
+            tessellation,
+            samples,
+            sizes,
+            frames,
+            warmup,
+            reference_samples,
+            format,
+            device,
+        } => {
+            let mut spec = vkshade::bench::BenchSpec::defaults()?;
+            if !scenes.is_empty() {
+                spec.scenes = scenes
+                    .iter()
+                    .map(|p| {
+                        Ok((
+                            p.file_stem()
+                                .map(|s| s.to_string_lossy().into_owned())
+                                .unwrap_or_default(),
+                            Scene::load(p)?,
+                        ))
+                    })
+                    .collect::<vkshade::Result<Vec<_>>>()?;
+            }
+            if !shading.is_empty() {
+                spec.models = shading.iter().map(|&s| shading_model(s)).collect();
+            }
+            if !specular.is_empty() {
+                spec.speculars = specular.iter().map(|&s| specular_model(s)).collect();
+            }
+            if !tessellation.is_empty() {
+                if let Some(bad) = tessellation.iter().find(|&&t| !(3..=16384).contains(&t)) {
+                    return Err(anyhow!("--tessellation: {bad} is outside 3..=16384"));
+                }
+                spec.tessellations = tessellation;
+            }
+            if !samples.is_empty() {
+                spec.samples = samples;
+            }
+            if !sizes.is_empty() {
+                spec.sizes = sizes;
+            }
+            (spec.frames, spec.warmup, spec.reference_samples_per_axis) =
+                (frames.max(1), warmup, reference_samples);
+            spec.format = if format == "exr" {
+                vkshade::ColorFormat::Float32
+            } else {
+                vkshade::ColorFormat::Unorm8
+            };
+            bench(&spec, &out, device)
         }
     }
 }
@@ -194,29 +311,164 @@ struct Overrides {
     samples: Option<u32>,
 }
 
+fn shading_model(arg: ShadingArg) -> ShadingModel {
+    match arg {
+        ShadingArg::Flat => ShadingModel::Flat,
+        ShadingArg::Gouraud => ShadingModel::Gouraud,
+        ShadingArg::Phong => ShadingModel::Phong,
+    }
+}
+
+fn specular_model(arg: SpecularArg) -> SpecularModel {
+    match arg {
+        SpecularArg::Phong => SpecularModel::Phong,
+        SpecularArg::Blinn => SpecularModel::Blinn,
+    }
+}
+
+/// A progress bar on a terminal; on anything else a line at every tenth.
+fn progress() -> impl FnMut(usize, usize, &str) {
+    use std::io::{IsTerminal, Write};
+    let terminal = std::io::stderr().is_terminal();
+    let mut last_tenth = usize::MAX;
+    move |done, total, what| {
+        let total = total.max(1);
+        if terminal {
+            let filled = 30 * done / total;
+            eprint!(
+                "\r\x1b[2K[{}{}] {done}/{total} {what}",
+                "#".repeat(filled),
+                "-".repeat(30 - filled)
+            );
+            if done == total {
+                eprintln!();
+            }
+            let _ = std::io::stderr().flush();
+        } else if 10 * done / total != last_tenth {
+            last_tenth = 10 * done / total;
+            eprintln!("bench: {done}/{total} {what}");
+        }
+    }
+}
+
+fn bench(
+    spec: &vkshade::bench::BenchSpec,
+    out: &Path,
+    device: Option<String>,
+) -> anyhow::Result<()> {
+    let mut renderer = Renderer::new(&RendererDesc { device, validation: validation_from_env() })?;
+    let report = vkshade::bench::run(&mut renderer, spec, &mut progress())?;
+    let plotted = vkshade::bench::report::write_all(&report, out);
+    println!(
+        "{} points on {}; results in {}",
+        report.points.len(),
+        report.machine.device,
+        out.display()
+    );
+    for target in vkshade::bench::report::targets(&report) {
+        let status = match target.met {
+            Some(true) => "met",
+            Some(false) => "missed",
+            None => "not measured",
+        };
+        println!("target {status}: {}: {}", target.name, target.detail);
+    }
+    plotted?;
+    Ok(())
+}
+
+/// Measures the scene's configurations and returns the cheapest within `max_error`, with
+/// a sentence that says why.
+fn pick(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    settings: &RenderSettings,
+    overrides: &Overrides,
+    max_error: f64,
+) -> anyhow::Result<(Scene, RenderSettings, String)> {
+    let mut spec = vkshade::bench::BenchSpec::defaults()?;
+    spec.scenes = vec![("scene".into(), scene.clone())];
+    spec.models = match overrides.shading {
+        Some(s) => vec![shading_model(s)],
+        None => vec![ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong],
+    };
+    spec.speculars = vec![settings.shading.specular];
+    spec.tessellations = vec![8, 16, 32, 64, 128, 256, 512];
+    spec.samples = match overrides.samples {
+        Some(n) => vec![n],
+        None => renderer
+            .sample_counts(settings.format)
+            .into_iter()
+            .filter(|n| [1, 2, 4, 8].contains(n))
+            .collect(),
+    };
+    spec.sizes = vec![(settings.width, settings.height)];
+    (spec.frames, spec.warmup, spec.format) = (3, 1, settings.format);
+    let report = vkshade::bench::run(renderer, &spec, &mut progress())?;
+    let label = |p: &vkshade::bench::Point| {
+        format!(
+            "{:?} shading, {} segments, {} sample(s)",
+            p.model,
+            p.tessellation.map_or("the file's".into(), |t| t.to_string()),
+            p.samples
+        )
+    };
+    let Some(best) = vkshade::bench::cheapest_within(&report.points, max_error) else {
+        let closest = report.points.iter().min_by(|a, b| a.rmse.total_cmp(&b.rmse));
+        return Err(anyhow!(
+            "--max-error: none of the {} configurations measured reaches RMSE {max_error}; the most accurate, {}, has RMSE {:.5}",
+            report.points.len(),
+            closest.map_or(String::new(), label),
+            closest.map_or(f64::NAN, |p| p.rmse)
+        ));
+    };
+    let mut picked = *settings;
+    picked.shading.model = best.model;
+    picked.samples = best.samples;
+    let scene =
+        best.tessellation.map_or_else(|| scene.clone(), |t| vkshade::bench::tessellate(scene, t));
+    let faster = report
+        .points
+        .iter()
+        .filter(|p| p.time_ms() < best.time_ms())
+        .min_by(|a, b| a.rmse.total_cmp(&b.rmse));
+    let why = format!(
+        "--max-error {max_error}: picked {}: RMSE {:.5} in {:.2} ms, the cheapest of {} measured configurations within {max_error}{}",
+        label(best),
+        best.rmse,
+        best.time_ms(),
+        report.points.len(),
+        faster.map_or(String::new(), |f| format!(
+            "; the most accurate faster one, {}, has RMSE {:.5}",
+            label(f),
+            f.rmse
+        ))
+    );
+    Ok((scene, picked, why))
+}
+
 fn render(
     scene_path: &Path,
     output: &Path,
     overrides: &Overrides,
     device: Option<String>,
+    max_error: Option<f64>,
 ) -> anyhow::Result<()> {
     // Everything that can be checked without a device is checked before one is opened.
     let kind = OutputKind::from_path(output)?;
+    if let Some(e) = max_error {
+        if !(e.is_finite() && e > 0.0) {
+            return Err(anyhow!("--max-error: expected a positive RMSE, found {e}"));
+        }
+    }
     let scene = Scene::load(scene_path)?;
-    let meshes = vkshade::mesh::scene_meshes(&scene)?;
+    let mut meshes = vkshade::mesh::scene_meshes(&scene)?;
     let mut settings = RenderSettings::new(&scene, kind.color_format());
     if let Some(model) = overrides.shading {
-        settings.shading.model = match model {
-            ShadingArg::Flat => ShadingModel::Flat,
-            ShadingArg::Gouraud => ShadingModel::Gouraud,
-            ShadingArg::Phong => ShadingModel::Phong,
-        };
+        settings.shading.model = shading_model(model);
     }
     if let Some(specular) = overrides.specular {
-        settings.shading.specular = match specular {
-            SpecularArg::Phong => SpecularModel::Phong,
-            SpecularArg::Blinn => SpecularModel::Blinn,
-        };
+        settings.shading.specular = specular_model(specular);
     }
     settings.width = overrides.width.unwrap_or(settings.width);
     settings.height = overrides.height.unwrap_or(settings.height);
@@ -241,6 +493,14 @@ fn render(
         }
         other => other.into(),
     })?;
+    let mut scene = scene;
+    if let Some(max_error) = max_error {
+        let (picked_scene, picked, why) =
+            pick(&mut renderer, &scene, &settings, overrides, max_error)?;
+        eprintln!("{why}");
+        meshes = vkshade::mesh::scene_meshes(&picked_scene)?;
+        (scene, settings) = (picked_scene, picked);
+    }
     let mut uploaded = renderer.upload_meshes(&scene, &meshes)?;
     let image = renderer
         .render(&mut uploaded, &settings)

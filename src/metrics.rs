@@ -14,6 +14,9 @@ use crate::renderer::RenderedImage;
 /// One 8-bit step: the default threshold.
 pub const DEFAULT_THRESHOLD: f64 = 1.0 / 255.0;
 
+/// A pixel within this of the background colour (in every channel) counts as background.
+pub const BACKGROUND_TOLERANCE: f64 = 0.5 / 255.0 + 1e-6;
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Highlight {
     /// The brightest luminance in the reference, and where.
@@ -79,7 +82,8 @@ pub fn compare_with(
         ));
     }
     let background = background.unwrap_or_else(|| rgb(reference, 0, 0));
-    let is_background = |c: DVec3| (c - background).abs().max_element() <= 1e-6;
+    // Half an 8-bit step, so that an 8-bit image's rounded background still counts as one.
+    let is_background = |c: DVec3| (c - background).abs().max_element() <= BACKGROUND_TOLERANCE;
     let (mut sum, mut worst, mut worst_at, mut beyond, mut mismatch) =
         (0.0, 0.0, (0, 0), 0usize, 0usize);
     let (mut reference_peak, mut reference_at, mut test_peak) =

@@ -248,13 +248,10 @@ impl Renderer {
         Ok(self.render_with_stats(scene, settings)?.0)
     }
 
-    /// Renders and says what the frame cost.
-    pub fn render_with_stats(
-        &mut self,
-        scene: &mut GpuScene,
-        settings: &RenderSettings,
-    ) -> Result<(RenderedImage, FrameStats)> {
-        let start = std::time::Instant::now();
+    /// Builds (or finds) everything a render with these settings needs: its pipelines and
+    /// render targets. Rendering calls it; an engine may call it ahead to move pipeline
+    /// creation out of its first frame.
+    pub fn prepare(&mut self, settings: &RenderSettings) -> Result<PipelineKey> {
         self.check(settings)?;
         let shading = settings.shading;
         let key = PipelineKey {
@@ -282,6 +279,27 @@ impl Renderer {
             self.prepasses.insert(prepass_key, pipeline);
         }
         self.ensure_targets(settings)?;
+        Ok(key)
+    }
+
+    /// Drops every cached pipeline (they are rebuilt on next use).
+    pub fn forget_pipelines(&mut self) {
+        self.pipelines.clear();
+        self.prepasses.clear();
+        self.floors.clear();
+    }
+
+    /// Renders and says what the frame cost.
+    pub fn render_with_stats(
+        &mut self,
+        scene: &mut GpuScene,
+        settings: &RenderSettings,
+    ) -> Result<(RenderedImage, FrameStats)> {
+        let start = std::time::Instant::now();
+        let key = self.prepare(settings)?;
+        let shading = settings.shading;
+        let flat = shading.model == ShadingModel::Flat;
+        let prepass_key = (shading.specular, shading.two_sided);
 
         let view_proj = camera::view_projection(&settings.camera, settings.width, settings.height);
         let frame = GpuFrame::new(view_proj, settings.camera.eye, scene.ambient, scene.light_count);

@@ -227,3 +227,182 @@ fn unsupported_sample_count_lists_the_devices_counts() {
         }
     }
 }
+
+#[test]
+fn bench_writes_a_well_formed_csv_table_and_plot() {
+    let dir = scratch("bench");
+    let scene = assets().join("sphere_phong.toml");
+    let args = [
+        "bench",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--sizes",
+        "48x32",
+        "--tessellation",
+        "8,16",
+        "--samples",
+        "1",
+        "--specular",
+        "phong,blinn",
+        "--frames",
+        "2",
+        "--warmup",
+        "1",
+        "--reference-samples",
+        "2",
+    ];
+    let run = vkshade(&args);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let csv = std::fs::read_to_string(dir.join("bench.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert!(
+        header.contains(&"rmse")
+            && header.contains(&"floor_multiple")
+            && header.contains(&"pareto"),
+        "{header:?}"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // 3 variants x 2 specular models x 2 tessellations.
+    assert_eq!(rows.len(), 12);
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for row in &rows {
+        assert_eq!(row.len(), header.len(), "{row:?}");
+        let rmse: f64 = row[column("rmse")].parse().unwrap();
+        assert!(rmse.is_finite() && rmse > 0.0);
+        let wall: f64 = row[column("wall_ms_median")].parse().unwrap();
+        assert!(wall > 0.0);
+        assert_eq!(row[column("width")], "48");
+    }
+    assert!(rows.iter().any(|r| r[column("pareto")] == "true"));
+    let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
+    assert!(
+        md.contains("## Floor") && md.contains("## Targets") && md.contains("| variant |"),
+        "{md}"
+    );
+    assert!(md.contains("llvmpipe") || md.contains("Device:"));
+    let plot = image::open(dir.join("bench.png")).unwrap();
+    assert!(plot.width() >= 600 && plot.height() >= 400);
+}
+
+#[test]
+fn max_error_picks_a_configuration_and_says_why() {
+    let dir = scratch("max-error");
+    let scene = assets().join("sphere_phong.toml");
+    let out = dir.join("picked.png");
+    let run = vkshade(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--max-error",
+        "0.05",
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    let why = stderr
+        .lines()
+        .find(|l| l.starts_with("--max-error 0.05: picked"))
+        .unwrap_or_else(|| panic!("{stderr}"));
+    assert!(why.contains("RMSE") && why.contains("segments"), "{why}");
+    // The RMSE it reports is within the bound.
+    let rmse: f64 =
+        why.split("RMSE ").nth(1).unwrap().split_whitespace().next().unwrap().parse().unwrap();
+    assert!(rmse <= 0.05, "{why}");
+    assert_eq!(image::open(&out).unwrap().width(), 64);
+    // An unreachable bound fails with one line and no image.
+    let none = dir.join("none.png");
+    let run = vkshade(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        none.to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--max-error",
+        "1e-9",
+    ]);
+    assert!(!run.status.success());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.lines().last().unwrap().contains("none of the"), "{stderr}");
+    assert!(!none.exists());
+}
+
+#[test]
+fn reference_and_diff_report_what_gouraud_loses() {
+    let dir = scratch("diff");
+    let scene = assets().join("sphere_phong.toml");
+    let truth = dir.join("truth.exr");
+    let run = vkshade(&[
+        "reference",
+        scene.to_str().unwrap(),
+        "-o",
+        truth.to_str().unwrap(),
+        "--width",
+        "128",
+        "--height",
+        "96",
+        "--samples-per-axis",
+        "2",
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let mut peaks = Vec::new();
+    for model in ["gouraud", "phong"] {
+        let image = dir.join(format!("{model}.exr"));
+        let run = vkshade(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            image.to_str().unwrap(),
+            "--width",
+            "128",
+            "--height",
+            "96",
+            "--shading",
+            model,
+        ]);
+        assert!(run.status.success());
+        let diff = dir.join(format!("{model}-difference.png"));
+        let run = vkshade(&[
+            "diff",
+            image.to_str().unwrap(),
+            truth.to_str().unwrap(),
+            "--difference",
+            diff.to_str().unwrap(),
+        ]);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let report = String::from_utf8(run.stdout).unwrap();
+        for field in ["RMSE", "PSNR", "worst pixel", "beyond", "coverage mismatch", "highlight"] {
+            assert!(report.contains(field), "{report}");
+        }
+        let highlight = report.lines().find(|l| l.starts_with("highlight")).unwrap();
+        let error: f64 = highlight
+            .split(": ")
+            .nth(1)
+            .unwrap()
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        peaks.push(error);
+        assert!(image::open(&diff).is_ok());
+    }
+    assert!(
+        peaks[0] < -0.1 && peaks[1].abs() < 0.05,
+        "highlight errors: Gouraud {}, Phong {}",
+        peaks[0],
+        peaks[1]
+    );
+    let run =
+        vkshade(&["diff", truth.to_str().unwrap(), assets().join("roof.obj").to_str().unwrap()]);
+    assert!(!run.status.success());
+    assert_eq!(String::from_utf8_lossy(&run.stderr).trim_end().lines().count(), 1);
+}

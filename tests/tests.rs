@@ -4,5 +4,6 @@
 
 mod common;
 
+mod accuracy;
 mod cli;
 mod render;
