@@ -6,7 +6,7 @@ use glam::DVec3;
 use std::sync::Arc;
 
 use crate::error::{Error, Result};
-use crate::gpu_types::{slice_bytes, GpuLight, GpuObject};
+use crate::gpu_types::{slice_bytes, GpuObject};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
 use crate::vulkan::buffer::{Buffer, BufferDesc};
@@ -32,7 +32,7 @@ pub struct GpuScene {
     pub(crate) descriptors: DescriptorSet,
     pub(crate) draws: Vec<Draw>,
     pub(crate) ambient: DVec3,
-    pub(crate) light_count: u32,
+    pub(crate) light_counts: crate::gpu_types::LightCounts,
     pub triangle_count: u64,
     pub vertex_count: u64,
     // Bound through the descriptor set only; kept alive with it.
@@ -77,7 +77,7 @@ impl GpuScene {
         }
         let objects: Vec<GpuObject> =
             scene.objects.iter().map(|o| GpuObject::new(&o.transform, &o.material)).collect();
-        let lights: Vec<GpuLight> = scene.lights.iter().filter_map(GpuLight::new).collect();
+        let (lights, light_counts) = crate::gpu_types::sorted_lights(&scene.lights);
 
         let max_range = device.info.limits.max_storage_buffer_range as u64;
         let face_bytes = triangles * 32;
@@ -140,7 +140,7 @@ impl GpuScene {
             descriptors,
             draws,
             ambient: scene.ambient_sum(),
-            light_count: lights.len() as u32,
+            light_counts,
             triangle_count: triangles,
             vertex_count: positions.len() as u64,
             _lights: lights_buffer,

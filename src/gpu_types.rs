@@ -67,8 +67,11 @@ pub struct GpuFrame {
     pub view_proj: [[f32; 4]; 4],
     pub eye: [f32; 4],
     pub ambient: [f32; 4],
-    pub light_count: u32,
-    pub pad: [u32; 3],
+    /// The lights are sorted by kind: directional, point, spot.
+    pub directional_count: u32,
+    pub point_count: u32,
+    pub spot_count: u32,
+    pub pad: u32,
 }
 
 #[repr(C)]
@@ -142,14 +145,42 @@ impl GpuObject {
     }
 }
 
+/// How many lights of each kind, in the order the shaders loop over them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LightCounts {
+    pub directional: u32,
+    pub point: u32,
+    pub spot: u32,
+}
+
+/// The scene's direct lights for the GPU, sorted by kind as `shade` in lighting.glsl reads
+/// them (directional, point, spot); ambient lights stay in the ambient sum.
+pub fn sorted_lights(lights: &[Light]) -> (Vec<GpuLight>, LightCounts) {
+    let mut gpu: Vec<GpuLight> = lights.iter().filter_map(GpuLight::new).collect();
+    gpu.sort_by_key(|l| match l.kind {
+        LIGHT_DIRECTIONAL => 0,
+        LIGHT_POINT => 1,
+        _ => 2,
+    });
+    let count = |kind| gpu.iter().filter(|l| l.kind == kind).count() as u32;
+    let counts = LightCounts {
+        directional: count(LIGHT_DIRECTIONAL),
+        point: count(LIGHT_POINT),
+        spot: count(LIGHT_SPOT),
+    };
+    (gpu, counts)
+}
+
 impl GpuFrame {
-    pub fn new(view_proj: DMat4, eye: DVec3, ambient: DVec3, light_count: u32) -> GpuFrame {
+    pub fn new(view_proj: DMat4, eye: DVec3, ambient: DVec3, lights: LightCounts) -> GpuFrame {
         GpuFrame {
             view_proj: mat4(view_proj),
             eye: v4(eye, 1.0),
             ambient: v4(ambient, 0.0),
-            light_count,
-            pad: [0; 3],
+            directional_count: lights.directional,
+            point_count: lights.point,
+            spot_count: lights.spot,
+            pad: 0,
         }
     }
 }
@@ -165,6 +196,23 @@ mod tests {
         assert_eq!(spot.kind, LIGHT_SPOT);
         assert_eq!(spot.direction, [0.0, -1.0, 0.0]);
         assert!((spot.cos_cutoff - 0.5).abs() < 1e-7);
+    }
+
+    #[test]
+    fn lights_are_sorted_by_kind_and_counted() {
+        let lights = [
+            Light::spot(DVec3::Y, -DVec3::Y, 30.0, 1.0),
+            Light::point(DVec3::X, DVec3::ONE, DVec3::ONE),
+            Light::ambient(DVec3::ONE),
+            Light::directional(-DVec3::Y, DVec3::ONE, DVec3::ONE),
+            Light::point(DVec3::Z, DVec3::ONE, DVec3::ONE),
+        ];
+        let (gpu, counts) = sorted_lights(&lights);
+        let kinds: Vec<u32> = gpu.iter().map(|l| l.kind).collect();
+        assert_eq!(kinds, [LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_POINT, LIGHT_SPOT]);
+        assert_eq!(counts, LightCounts { directional: 1, point: 2, spot: 1 });
+        // The sort is stable: points keep their order.
+        assert_eq!(gpu[1].position, [1.0, 0.0, 0.0]);
     }
 
     #[test]

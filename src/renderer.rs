@@ -302,7 +302,8 @@ impl Renderer {
         let prepass_key = (shading.specular, shading.two_sided);
 
         let view_proj = camera::view_projection(&settings.camera, settings.width, settings.height);
-        let frame = GpuFrame::new(view_proj, settings.camera.eye, scene.ambient, scene.light_count);
+        let frame =
+            GpuFrame::new(view_proj, settings.camera.eye, scene.ambient, scene.light_counts);
         scene.frame.write(0, bytes_of(&frame))?;
 
         let (Some(pipeline), Some(targets)) = (self.pipelines.get(&key), self.targets.as_ref())

@@ -45,10 +45,11 @@ layout(set = 0, binding = BINDING_FRAME, std140) uniform Frame {
     mat4 view_proj;
     vec4 eye;           // xyz
     vec4 ambient;       // rgb: global ambient plus every light's own ambient
-    uint light_count;
+    // The lights are sorted by kind: directional, then point, then spot.
+    uint directional_count;
+    uint point_count;
+    uint spot_count;
     uint pad0;
-    uint pad1;
-    uint pad2;
 } frame;
 
 layout(set = 0, binding = BINDING_LIGHTS, std430) readonly buffer Lights {

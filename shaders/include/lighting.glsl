@@ -33,40 +33,56 @@ float safe_pow(float x, float e) {
     return x == 0.0 ? 0.0 : pow(x, e);
 }
 
+// One light's direct contribution, given l (unit or zero) and the attenuation and cone
+// factor. S = 0 and no diffuse where n.l <= 0 (or NaN).
+vec3 direct(vec3 n, vec3 v, vec3 l, float factor, uint i, vec3 k_d, vec4 k_s, float beta) {
+    float n_dot_l = dot(n, l);
+    if (!(n_dot_l > 0.0)) {
+        return vec3(0.0);
+    }
+    float s;
+    if (SPECULAR_MODEL == 0u) {
+        vec3 r = 2.0 * n_dot_l * n - l;
+        s = safe_pow(dot(v, r), k_s.w);
+    } else {
+        vec3 h = safe_normalize(l + v);
+        s = safe_pow(dot(n, h), beta);
+    }
+    return factor * (k_d * lights.items[i].diffuse * n_dot_l + k_s.rgb * lights.items[i].specular * s);
+}
+
+// 1 / (a + b d + c d^2) for light i at distance d, the denominator clamped.
+float attenuation(uint i, float d) {
+    vec3 a = lights.items[i].attenuation;
+    return 1.0 / max(a.x + a.y * d + a.z * d * d, ATTENUATION_DENOM_MIN);
+}
+
 // p: world position, n: unit normal (or zero), v: unit vector to the eye.
+//
+// One loop per kind of light over the kind-sorted list: the GPU, and llvmpipe above all,
+// cannot know that a light's kind is the same in every lane, so a single loop that branches
+// on the kind runs every kind's code, spot cone and all, for every light.
 vec3 shade(vec3 p, vec3 n, vec3 v, uint object_index) {
-    Object o = objects.items[object_index];
-    vec3 color = o.emission.rgb + o.ambient.rgb * frame.ambient.rgb;
-    for (uint i = 0u; i < frame.light_count; ++i) {
-        Light light = lights.items[i];
-        vec3 l;
-        float factor = 1.0;
-        if (light.kind == LIGHT_DIRECTIONAL) {
-            l = -light.direction;
-        } else {
-            vec3 to_light = light.position - p;
-            float d = length(to_light);
-            l = safe_normalize(to_light);
-            float denom = light.attenuation.x + light.attenuation.y * d + light.attenuation.z * d * d;
-            factor = 1.0 / max(denom, ATTENUATION_DENOM_MIN);
-            if (light.kind == LIGHT_SPOT) {
-                float c = -dot(l, light.direction);
-                factor *= c >= light.cos_cutoff ? safe_pow(c, light.exponent) : 0.0;
-            }
-        }
-        float n_dot_l = dot(n, l);
-        if (!(n_dot_l > 0.0)) {
-            continue;
-        }
-        float s;
-        if (SPECULAR_MODEL == 0u) {
-            vec3 r = 2.0 * n_dot_l * n - l;
-            s = safe_pow(dot(v, r), o.specular.w);
-        } else {
-            vec3 h = safe_normalize(l + v);
-            s = safe_pow(dot(n, h), o.emission.w);
-        }
-        color += factor * (o.diffuse.rgb * light.diffuse * n_dot_l + o.specular.rgb * light.specular * s);
+    vec3 k_a = objects.items[object_index].ambient.rgb;
+    vec3 k_d = objects.items[object_index].diffuse.rgb;
+    vec4 k_s = objects.items[object_index].specular;
+    vec4 k_e = objects.items[object_index].emission;
+    vec3 color = k_e.rgb + k_a * frame.ambient.rgb;
+    uint i = 0u;
+    for (uint end = frame.directional_count; i < end; ++i) {
+        color += direct(n, v, -lights.items[i].direction, 1.0, i, k_d, k_s, k_e.w);
+    }
+    for (uint end = i + frame.point_count; i < end; ++i) {
+        vec3 to_light = lights.items[i].position - p;
+        float factor = attenuation(i, length(to_light));
+        color += direct(n, v, safe_normalize(to_light), factor, i, k_d, k_s, k_e.w);
+    }
+    for (uint end = i + frame.spot_count; i < end; ++i) {
+        vec3 to_light = lights.items[i].position - p;
+        vec3 l = safe_normalize(to_light);
+        float c = -dot(l, lights.items[i].direction);
+        float cone = c >= lights.items[i].cos_cutoff ? safe_pow(c, lights.items[i].exponent) : 0.0;
+        color += direct(n, v, l, attenuation(i, length(to_light)) * cone, i, k_d, k_s, k_e.w);
     }
     return min(color, vec3(FLOAT_MAX));
 }
