@@ -314,32 +314,19 @@ impl Renderer {
         let device = &self.device.raw;
         let layout = self.layout.raw;
         let scene_ref = &*scene;
-        let queries =
-            Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() };
-        self.device.submit_and_wait(|cmd| {
-            // SAFETY: every handle recorded here (pipelines, targets, query pools, the
-            // scene's buffers and set) is borrowed for the duration of this call, which waits
-            // for the GPU.
-            unsafe {
-                queries.start(device, cmd);
-                // Begun before the pre-pass, not inside the pass: lavapipe 22.3 crashes in
-                // its worker thread when a statistics query begins after a dispatch. Compute
-                // adds no fragment-shader invocations, so the count is the same.
-                queries.begin_fragments(device, cmd);
+        self.frame(
+            targets,
+            settings,
+            start,
+            |cmd| {
                 if let Some(prepass) = prepass {
-                    record_prepass(device, cmd, layout, prepass, scene_ref);
+                    // SAFETY: the pipeline and the scene are borrowed until the wait ends.
+                    unsafe { record_prepass(device, cmd, layout, prepass, scene_ref) };
                 }
-                begin_pass(device, cmd, targets, settings);
-                draw_scene(device, cmd, layout, pipeline, scene_ref, settings);
-                device.cmd_end_rendering(cmd);
-                queries.end_fragments(device, cmd);
-                record_readback(device, cmd, targets, settings);
-                queries.end(device, cmd);
-            }
-        })?;
-        let image = read_pixels(targets, settings)?;
-        let stats = queries.stats(&self.device, start)?;
-        Ok((image, stats))
+            },
+            // SAFETY: as above.
+            |cmd| unsafe { draw_scene(device, cmd, layout, pipeline, scene_ref, settings) },
+        )
     }
 
     /// The physical floor at these settings' size, format and samples: a clear, two
@@ -361,16 +348,46 @@ impl Renderer {
             return Err(Error::setting("pipeline", "internal: floor pipeline or targets missing"));
         };
         let device = &self.device.raw;
+        self.frame(
+            targets,
+            settings,
+            start,
+            |_| {},
+            |cmd| {
+                // SAFETY: the pipeline is borrowed until the wait ends.
+                unsafe {
+                    device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+                    device.cmd_draw(cmd, 6, 1, 0, 0);
+                }
+            },
+        )
+    }
+
+    /// One measured frame: queries, `before_pass` (outside any pass), the pass with
+    /// `in_pass` recorded inside it, the readback; then the pixels and the statistics.
+    fn frame(
+        &self,
+        targets: &Targets,
+        settings: &RenderSettings,
+        start: std::time::Instant,
+        before_pass: impl FnOnce(vk::CommandBuffer),
+        in_pass: impl FnOnce(vk::CommandBuffer),
+    ) -> Result<(RenderedImage, FrameStats)> {
+        let device = &self.device.raw;
         let queries =
             Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() };
         self.device.submit_and_wait(|cmd| {
-            // SAFETY: as in render_with_stats.
+            // SAFETY: the targets and query pools are borrowed for the duration of this call,
+            // which waits for the GPU.
             unsafe {
                 queries.start(device, cmd);
+                // Begun before the pre-pass, not inside the pass: lavapipe 22.3 crashes in
+                // its worker thread when a statistics query begins after a dispatch. Compute
+                // adds no fragment-shader invocations, so the count is the same.
                 queries.begin_fragments(device, cmd);
+                before_pass(cmd);
                 begin_pass(device, cmd, targets, settings);
-                device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-                device.cmd_draw(cmd, 6, 1, 0, 0);
+                in_pass(cmd);
                 device.cmd_end_rendering(cmd);
                 queries.end_fragments(device, cmd);
                 record_readback(device, cmd, targets, settings);
