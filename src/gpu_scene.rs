@@ -35,10 +35,13 @@ pub struct GpuScene {
     pub(crate) light_counts: crate::gpu_types::LightCounts,
     pub triangle_count: u64,
     pub vertex_count: u64,
+    /// Why flat shading cannot render this scene on this device, if it cannot.
+    pub flat_unsupported: Option<String>,
     // Bound through the descriptor set only; kept alive with it.
     _lights: Buffer,
     _objects: Buffer,
     _face_colors: Buffer,
+    _placeholder: Option<Buffer>,
 }
 
 fn too_large(what: &str) -> Error {
@@ -79,17 +82,24 @@ impl GpuScene {
             scene.objects.iter().map(|o| GpuObject::new(&o.transform, &o.material)).collect();
         let (lights, light_counts) = crate::gpu_types::sorted_lights(&scene.lights);
 
+        // Only the flat pre-pass reads positions, indices and face colours as storage buffers,
+        // whose bindings the device caps at maxStorageBufferRange. A scene beyond it still
+        // renders with Gouraud and Phong shading; flat says why it cannot.
         let max_range = device.info.limits.max_storage_buffer_range as u64;
         let face_bytes = triangles * 32;
-        for (what, bytes) in [
+        let flat_unsupported = [
             ("face colours", face_bytes),
             ("positions", positions.len() as u64 * 12),
             ("indices", indices.len() as u64 * 4),
-        ] {
-            if bytes > max_range {
-                return Err(Error::setting("scene", format!("{what} take {bytes} bytes, more than the device's maxStorageBufferRange {max_range}")));
-            }
-        }
+        ]
+        .into_iter()
+        .find(|&(_, bytes)| bytes > max_range)
+        .map(|(what, bytes)| {
+            format!(
+                "flat shading of this scene needs {bytes} bytes of {what} in one storage buffer; \
+                 the device allows {max_range} (maxStorageBufferRange); use gouraud or phong"
+            )
+        });
         let position_buffer = Buffer::with_data(
             device,
             &BufferDesc::vertex("positions", positions.len() as u64 * 12),
@@ -115,7 +125,17 @@ impl GpuScene {
             &BufferDesc::storage("lights", std::mem::size_of_val(lights.as_slice()) as u64),
             slice_bytes(&lights),
         )?;
-        let face_colors = Buffer::new(device, &BufferDesc::storage("face colours", face_bytes))?;
+        let placeholder = match flat_unsupported {
+            Some(_) => Some(Buffer::new(device, &BufferDesc::storage("unused flat bindings", 16))?),
+            None => None,
+        };
+        let face_colors = Buffer::new(
+            device,
+            &BufferDesc::storage(
+                "face colours",
+                if placeholder.is_some() { 16 } else { face_bytes },
+            ),
+        )?;
         let frame = Buffer::new(
             device,
             &BufferDesc::uniform("frame", std::mem::size_of::<crate::gpu_types::GpuFrame>() as u64),
@@ -128,8 +148,8 @@ impl GpuScene {
                 lights: &lights_buffer,
                 objects: &objects_buffer,
                 face_colors: &face_colors,
-                positions: &position_buffer,
-                indices: &index_buffer,
+                positions: placeholder.as_ref().unwrap_or(&position_buffer),
+                indices: placeholder.as_ref().unwrap_or(&index_buffer),
             },
         )?;
         Ok(GpuScene {
@@ -145,7 +165,9 @@ impl GpuScene {
             vertex_count: positions.len() as u64,
             _lights: lights_buffer,
             _objects: objects_buffer,
+            flat_unsupported,
             _face_colors: face_colors,
+            _placeholder: placeholder,
         })
     }
 }

@@ -296,6 +296,9 @@ impl Renderer {
         settings: &RenderSettings,
     ) -> Result<(RenderedImage, FrameStats)> {
         let start = std::time::Instant::now();
+        if let (ShadingModel::Flat, Some(why)) = (settings.shading.model, &scene.flat_unsupported) {
+            return Err(Error::setting("shading", why.clone()));
+        }
         let key = self.prepare(settings)?;
         let shading = settings.shading;
         let flat = shading.model == ShadingModel::Flat;

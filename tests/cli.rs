@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn vkshade(args: &[&str]) -> Output {
+pub(crate) fn vkshade(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_vkshade"))
         .args(args)
         .env("VKSHADE_VALIDATION", "1")
@@ -12,7 +12,7 @@ fn vkshade(args: &[&str]) -> Output {
         .expect("run vkshade")
 }
 
-fn scratch(name: &str) -> PathBuf {
+pub(crate) fn scratch(name: &str) -> PathBuf {
     let dir = crate::common::output_dir("cli").join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();

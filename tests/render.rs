@@ -19,7 +19,7 @@ use vkshade::{
 /// finer than one 8-bit step (0.0039).
 const TOLERANCE: Tolerance = Tolerance { mean: 5e-6, max: 1e-4 };
 
-const ALL_LIGHTS: &str = r#"
+pub(crate) const ALL_LIGHTS: &str = r#"
 [output]
 width = 96
 height = 72

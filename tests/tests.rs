@@ -7,3 +7,5 @@ mod common;
 mod accuracy;
 mod cli;
 mod render;
+mod robustness;
+mod soak;

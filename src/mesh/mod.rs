@@ -8,6 +8,7 @@ mod shapes;
 
 pub(crate) use normals::unit_or_zero;
 pub use normals::{corner_angles, face_normal, flat_corner_normals, smooth_corner_normals};
+pub use obj::parse as parse_obj;
 pub use shapes::{sphere_implicit_normal, sphere_parametric_normal};
 
 use glam::DVec3;
@@ -78,6 +79,21 @@ pub fn object_mesh(object: &Object) -> Result<Mesh> {
         Geometry::Shape(shape) => shape_topology(shape),
     };
     Ok(mesh_with_normals(&topology, object.normals, object.crease_angle))
+}
+
+/// The most triangles one procedural shape may have: beyond this the CPU-side mesh alone
+/// would take gigabytes. Checked when the scene is read.
+pub const MAX_SHAPE_TRIANGLES: u64 = 1 << 25;
+
+/// How many triangles `shape_topology` makes, without making them.
+pub fn shape_triangle_count(shape: &Shape) -> u64 {
+    match *shape {
+        Shape::Sphere { segments, rings, .. } => 2 * segments as u64 * (rings as u64 - 1),
+        Shape::Plane { subdivisions, .. } => 2 * subdivisions as u64 * subdivisions as u64,
+        Shape::Cube { .. } => 12,
+        Shape::Torus { segments, rings, .. } => 2 * segments as u64 * rings as u64,
+        Shape::Cylinder { segments, caps, .. } => segments as u64 * if caps { 4 } else { 2 },
+    }
 }
 
 pub fn shape_topology(shape: &Shape) -> Topology {

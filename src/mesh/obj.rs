@@ -21,7 +21,12 @@ struct Summary {
 
 pub fn load(path: &Path) -> Result<Topology> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let text = std::str::from_utf8(&bytes).map_err(|e| {
+    parse(&bytes, path)
+}
+
+/// An OBJ file's bytes; `path` names it in messages.
+pub fn parse(bytes: &[u8], path: &Path) -> Result<Topology> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
         let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
         Error::input(format!("{}:{line}", path.display()), "not UTF-8 text")
     })?;

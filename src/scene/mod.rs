@@ -299,13 +299,16 @@ impl Scene {
     pub fn load(path: impl AsRef<Path>) -> Result<Scene> {
         let path = path.as_ref();
         let bytes = std::fs::read(path).map_err(|e| crate::Error::io(path, e))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            crate::Error::input(
-                path.display().to_string(),
-                format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
-            )
+        Self::from_bytes(&bytes, path)
+    }
+
+    /// A scene file's bytes; `path` names it in messages and anchors relative mesh paths.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Scene> {
+        let text = std::str::from_utf8(bytes).map_err(|e| {
+            let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
+            crate::Error::input(format!("{}:{line}", path.display()), "not UTF-8 text")
         })?;
-        Self::from_toml(&text, path)
+        Self::from_toml(text, path)
     }
 
     /// Parses scene text; `path` names it in messages and anchors relative mesh paths.

@@ -629,7 +629,21 @@ impl Ctx<'_> {
                 let folder = self.path.parent().unwrap_or(Path::new(""));
                 Geometry::Mesh(folder.join(mesh.get_ref()))
             }
-            (None, Some(shape)) => Geometry::Shape(self.shape(raw, index, *shape.get_ref())?),
+            (None, Some(shape)) => {
+                let built = self.shape(raw, index, *shape.get_ref())?;
+                let triangles = crate::mesh::shape_triangle_count(&built);
+                if triangles > crate::mesh::MAX_SHAPE_TRIANGLES {
+                    return Err(self.error(
+                        &shape.span(),
+                        &format!("object[{index}]"),
+                        format!(
+                            "this tessellation makes {triangles} triangles; at most {} are allowed",
+                            crate::mesh::MAX_SHAPE_TRIANGLES
+                        ),
+                    ));
+                }
+                Geometry::Shape(built)
+            }
         };
         let normals = match raw.normals.unwrap_or(RawNormals::Auto) {
             RawNormals::Auto => NormalMode::Auto,
@@ -1015,6 +1029,10 @@ material = { diffuse = [1, 0, 0], shininess = 10 }
             ("[[object]]\nshape = \"sphere\"\ncrease_angle = 200\n", "crease_angle"),
             ("[[object]]\nshape = \"sphere\"\nradius = \"big\"\n", "invalid type"),
             ("[[object]\n", "dir/scene.toml:1"),
+            (
+                "[[object]]\nshape = \"sphere\"\nsegments = 16384\nrings = 16384\n",
+                "at most 33554432",
+            ),
         ];
         for (text, expected) in cases {
             let m = message(text);
