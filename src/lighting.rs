@@ -11,6 +11,11 @@ use crate::scene::{Light, LightKind, Material, SpecularModel};
 /// The attenuation denominator is clamped below by this, as on the GPU.
 pub const ATTENUATION_DENOM_MIN: f64 = 1e-30;
 
+/// A point within this of a spot's cone (in cosine) is inside it, as on the GPU: a point
+/// exactly on the cone is lit however the cosine rounds (in f64, cos 45 degrees and the
+/// cosine at a point on a 45-degree cone differ in the last bit).
+pub const CONE_EPSILON: f64 = 1e-6;
+
 /// x^e with x clamped to [0, 1] and x^0 = 1 for every x (0^0 included).
 pub fn safe_pow(x: f64, e: f64) -> f64 {
     if e == 0.0 {
@@ -49,7 +54,7 @@ pub fn shade(
                 let mut factor = 1.0 / (a.x + a.y * d + a.z * d * d).max(ATTENUATION_DENOM_MIN);
                 if light.kind == LightKind::Spot {
                     let c = -l.dot(light.direction);
-                    factor *= if c >= light.cutoff.to_radians().cos() {
+                    factor *= if c >= light.cutoff.to_radians().cos() - CONE_EPSILON {
                         safe_pow(c, light.exponent)
                     } else {
                         0.0
@@ -179,6 +184,19 @@ mod tests {
         close(at(1.0), m.diffuse * 0.8 * (2.0 / 5f64.sqrt()));
         // At x = 2: 45 degrees, outside the cone.
         close(at(2.0), DVec3::ZERO);
+        // Exactly on a 45-degree cone (cos 45 and c differ in the last bit): lit.
+        let mut wide = light;
+        wide.cutoff = 45.0;
+        let on_cone = shade(
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::Y,
+            DVec3::Y,
+            &m,
+            &[wide],
+            DVec3::ZERO,
+            SpecularModel::Phong,
+        );
+        assert!(on_cone.x > 0.0, "{on_cone}");
         // Exponent 0 inside the cone: no falloff (c^0 = 1).
         light.exponent = 0.0;
         let flat = shade(

@@ -78,6 +78,19 @@ fn check(
     interior: Interior,
     min_compared: usize,
 ) {
+    check_with(name, scene, variants, interior, min_compared, TOLERANCE);
+}
+
+/// As `check`, with a stated tolerance; every variant is rendered twice and the two images
+/// must be bit-identical.
+pub(crate) fn check_with(
+    name: &str,
+    scene: &Scene,
+    variants: &[(ShadingModel, SpecularModel)],
+    interior: Interior,
+    min_compared: usize,
+    tolerance: Tolerance,
+) {
     let mut gpu = Gpu::new();
     let meshes = scene_meshes(scene).unwrap();
     let mut uploaded = gpu.renderer.upload_meshes(scene, &meshes).unwrap();
@@ -86,6 +99,8 @@ fn check(
         settings.shading.model = model;
         settings.shading.specular = specular;
         let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        let again = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        assert!(image == again, "{name} {model:?} {specular:?}: two renders differ");
         let reference = Reference::new(scene, &meshes, &settings);
         let interior = if model == ShadingModel::Flat { Interior::SameTriangle } else { interior };
         let c = assert_matches(
@@ -93,7 +108,7 @@ fn check(
             &reference,
             &image,
             interior,
-            TOLERANCE,
+            tolerance,
             min_compared,
         );
         eprintln!(
@@ -105,7 +120,7 @@ fn check(
     gpu.finish();
 }
 
-const EVERY_VARIANT: [(ShadingModel, SpecularModel); 6] = [
+pub(crate) const EVERY_VARIANT: [(ShadingModel, SpecularModel); 6] = [
     (ShadingModel::Flat, SpecularModel::Phong),
     (ShadingModel::Flat, SpecularModel::Blinn),
     (ShadingModel::Gouraud, SpecularModel::Phong),

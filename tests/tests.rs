@@ -6,6 +6,7 @@ mod common;
 
 mod accuracy;
 mod cli;
+mod hard_cases;
 mod render;
 mod robustness;
 mod soak;

@@ -5,6 +5,7 @@
 //   - x^0 = 1 for every x, including 0^0; the base is clamped to [0, 1] first, so an ulp over 1
 //     at the mirror direction cannot overshoot with a large exponent;
 //   - the attenuation denominator is clamped below by ATTENUATION_DENOM_MIN;
+//   - a point within CONE_EPSILON (in cosine) of a spot's cone is inside it;
 //   - the sum is clamped to the largest finite float.
 #ifndef VKSHADE_LIGHTING_GLSL
 #define VKSHADE_LIGHTING_GLSL
@@ -12,6 +13,9 @@
 #include "interface.glsl"
 
 const float ATTENUATION_DENOM_MIN = 1e-30;
+// A point within this of the spot cone's surface (in cosine) is inside it, so that a point
+// exactly on the cone is lit, as the contract says, however the cosine rounds.
+const float CONE_EPSILON = 1e-6;
 const float FLOAT_MAX = 3.4028235e38;
 
 // Scaled first so that huge vectors do not overflow the dot product and tiny ones do not
@@ -81,7 +85,7 @@ vec3 shade(vec3 p, vec3 n, vec3 v, uint object_index) {
         vec3 to_light = lights.items[i].position - p;
         vec3 l = safe_normalize(to_light);
         float c = -dot(l, lights.items[i].direction);
-        float cone = c >= lights.items[i].cos_cutoff ? safe_pow(c, lights.items[i].exponent) : 0.0;
+        float cone = c >= lights.items[i].cos_cutoff - CONE_EPSILON ? safe_pow(c, lights.items[i].exponent) : 0.0;
         color += direct(n, v, l, attenuation(i, length(to_light)) * cone, i, k_d, k_s, k_e.w);
     }
     return min(color, vec3(FLOAT_MAX));

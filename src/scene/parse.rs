@@ -15,18 +15,28 @@ use crate::error::{Error, Result};
 /// The most segments or rings of a procedural shape: 16384^2 quads is already 2^29 triangles.
 const MAX_TESSELLATION: u32 = 16384;
 
-/// A finite number; TOML's `nan` and `inf` are rejected where they are read.
+/// The largest magnitude of any number in a scene. The GPU computes in f32: with every input
+/// at most 1e18, a product of two (a material coefficient and a light's colour) stays finite,
+/// so no term can be infinite when it is multiplied by zero (which would give NaN).
+pub const MAX_MAGNITUDE: f64 = 1e18;
+
+fn check_number<E: de::Error>(value: f64) -> std::result::Result<f64, E> {
+    if !value.is_finite() {
+        Err(E::custom(format!("expected a finite number, found {value}")))
+    } else if value.abs() > MAX_MAGNITUDE {
+        Err(E::custom(format!("expected a number within +-1e18, found {value:e}")))
+    } else {
+        Ok(value)
+    }
+}
+
+/// A finite number within +-1e18; TOML's `nan` and `inf` are rejected where they are read.
 #[derive(Clone, Copy, Debug)]
 struct Num(f64);
 
 impl<'de> Deserialize<'de> for Num {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
-        let value = f64::deserialize(deserializer)?;
-        if value.is_finite() {
-            Ok(Num(value))
-        } else {
-            Err(de::Error::custom(format!("expected a finite number, found {value}")))
-        }
+        check_number(f64::deserialize(deserializer)?).map(Num)
     }
 }
 
@@ -60,17 +70,13 @@ impl<'de> Deserialize<'de> for Numbers {
                 f.write_str("a number or an array of numbers")
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Numbers, E> {
-                if v.is_finite() {
-                    Ok(Numbers(vec![v]))
-                } else {
-                    Err(E::custom(format!("expected a finite number, found {v}")))
-                }
+                check_number(v).map(|v| Numbers(vec![v]))
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<Numbers, E> {
-                Ok(Numbers(vec![v as f64]))
+                check_number(v as f64).map(|v| Numbers(vec![v]))
             }
             fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Numbers, E> {
-                Ok(Numbers(vec![v as f64]))
+                check_number(v as f64).map(|v| Numbers(vec![v]))
             }
             fn visit_seq<A: SeqAccess<'de>>(
                 self,
@@ -977,6 +983,11 @@ material = { diffuse = [1, 0, 0], shininess = 10 }
         let cases = [
             ("[camera]\nfov_y = nan\n", "finite"),
             ("[camera]\nnear = inf\n", "finite"),
+            (
+                "[[light]]\ntype = \"point\"\nposition = [0, 0, 0]\ndiffuse = [1e39, 1, 1]\n",
+                "within +-1e18",
+            ),
+            ("[camera]\neye = [0, 0, -2e20]\n", "within +-1e18"),
             ("[output]\nbackground = [1, 2]\n", "3 numbers"),
             ("[output]\nsamples = 3\n", "expected 1, 2, 4 or 8"),
             ("[output]\nheight = -4\n", "u32"),

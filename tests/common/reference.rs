@@ -327,7 +327,9 @@ pub fn compare(reference: &Reference, image: &RenderedImage, interior: Interior)
             {
                 result.coverage_errors += 1;
             }
-            let error = (got - centre.color).abs();
+            // Absolute below 1, relative above: colours far beyond 1 are compared in their
+            // own scale.
+            let error = (got - centre.color).abs() / centre.color.abs().max(DVec3::ONE);
             sum += error.x + error.y + error.z;
             result.compared += 1;
             if error.max_element() > result.max {
