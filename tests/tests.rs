@@ -7,6 +7,7 @@ mod common;
 mod accuracy;
 mod cli;
 mod hard_cases;
+mod properties;
 mod render;
 mod robustness;
 mod soak;
