@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # scripts/render.sh SCENE.toml -o OUT.png [vkshade render flags]: installs what is missing,
-# builds vkshade (release) and renders.
+# builds vkshade (release) and renders. Paths are relative to where you run it.
 set -euo pipefail
-cd "$(dirname "$0")/.."
-source scripts/setup.sh
-exec cargo run --release --quiet -- render "$@"
+root="$(cd "$(dirname "$0")/.." && pwd)"
+source "$root/scripts/setup.sh"
+exec cargo run --release --quiet --manifest-path "$root/Cargo.toml" -- render "$@"
