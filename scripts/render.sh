@@ -4,4 +4,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 source "$root/scripts/setup.sh"
-exec cargo run --release --quiet --manifest-path "$root/Cargo.toml" -- render "$@"
+# Built from the repository root: cargo reads .cargo/config.toml (how shaderc is linked)
+# from the current folder upwards, not from the manifest's.
+(cd "$root" && cargo build --release --quiet)
+exec "$root/target/release/vkshade" render "$@"

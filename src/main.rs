@@ -15,7 +15,7 @@ use vkshade::{Error, RenderSettings, Renderer, RendererDesc, Scene, ShadingModel
 #[command(
     name = "vkshade",
     version,
-    after_help = "Scene format: docs/scene-format.md. Set VKSHADE_VALIDATION=1 to run under the Vulkan validation layer (any message is then an error)."
+    after_help = "Example: vkshade render assets/goblet.toml -o goblet.png --shading gouraud\n\nScene format: docs/scene-format.md. Set VKSHADE_VALIDATION=1 to run under the Vulkan validation layer (any message is then an error)."
 )]
 struct Cli {
     #[command(subcommand)]
