@@ -12,6 +12,28 @@ pub(crate) fn vkshade(args: &[&str]) -> Output {
         .expect("run vkshade")
 }
 
+/// `vkshade render SCENE -o OUT --width W --height H [extra...]`.
+pub(crate) fn render_at(
+    scene: &Path,
+    out: &Path,
+    (width, height): (u32, u32),
+    extra: &[&str],
+) -> Output {
+    let (width, height) = (width.to_string(), height.to_string());
+    let mut args = vec![
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        &width,
+        "--height",
+        &height,
+    ];
+    args.extend_from_slice(extra);
+    vkshade(&args)
+}
+
 pub(crate) fn scratch(name: &str) -> PathBuf {
     let dir = crate::common::output_dir("cli").join(name);
     let _ = std::fs::remove_dir_all(&dir);
@@ -37,16 +59,7 @@ fn every_shipped_scene_renders() {
         let name = scene.file_stem().unwrap().to_string_lossy().into_owned();
         let out = dir.join(format!("{name}.png"));
         // Small sizes keep the run short; the scene's own size is checked below.
-        let run = vkshade(&[
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--width",
-            "160",
-            "--height",
-            "120",
-        ]);
+        let run = render_at(&scene, &out, (160, 120), &[]);
         assert!(run.status.success(), "{name}: {}", String::from_utf8_lossy(&run.stderr));
         assert!(run.stderr.is_empty(), "{name} printed: {}", String::from_utf8_lossy(&run.stderr));
         let image = image::open(&out).unwrap().to_rgba8();
@@ -291,18 +304,7 @@ fn max_error_picks_a_configuration_and_says_why() {
     let dir = scratch("max-error");
     let scene = assets().join("sphere_phong.toml");
     let out = dir.join("picked.png");
-    let run = vkshade(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--width",
-        "64",
-        "--height",
-        "48",
-        "--max-error",
-        "0.05",
-    ]);
+    let run = render_at(&scene, &out, (64, 48), &["--max-error", "0.05"]);
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "{stderr}");
     let why = stderr
@@ -317,18 +319,7 @@ fn max_error_picks_a_configuration_and_says_why() {
     assert_eq!(image::open(&out).unwrap().width(), 64);
     // An unreachable bound fails with one line and no image.
     let none = dir.join("none.png");
-    let run = vkshade(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        none.to_str().unwrap(),
-        "--width",
-        "32",
-        "--height",
-        "24",
-        "--max-error",
-        "1e-9",
-    ]);
+    let run = render_at(&scene, &none, (32, 24), &["--max-error", "1e-9"]);
     assert!(!run.status.success());
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.lines().last().unwrap().contains("none of the"), "{stderr}");
@@ -356,18 +347,7 @@ fn reference_and_diff_report_what_gouraud_loses() {
     let mut peaks = Vec::new();
     for model in ["gouraud", "phong"] {
         let image = dir.join(format!("{model}.exr"));
-        let run = vkshade(&[
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            image.to_str().unwrap(),
-            "--width",
-            "128",
-            "--height",
-            "96",
-            "--shading",
-            model,
-        ]);
+        let run = render_at(&scene, &image, (128, 96), &["--shading", model]);
         assert!(run.status.success());
         let diff = dir.join(format!("{model}-difference.png"));
         let run = vkshade(&[

@@ -5,7 +5,7 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
-use crate::cli::{scratch, vkshade};
+use crate::cli::{render_at, scratch, vkshade};
 use vkshade::Scene;
 
 fn parse(text: &str) -> Result<Scene, String> {
@@ -200,16 +200,7 @@ fn an_mtl_file_that_crashes_tobj_is_never_read() {
     let dir = scratch("mtl");
     let out = dir.join("mtl.png");
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/mtl/scene.toml");
-    let run = vkshade(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--width",
-        "32",
-        "--height",
-        "32",
-    ]);
+    let run = render_at(&scene, &out, (32, 32), &[]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     assert!(out.exists());
 }
