@@ -20,15 +20,16 @@ fn renderer() -> Renderer {
 fn pipeline_creation(c: &mut Criterion) {
     let scene = sphere_scene();
     let mut renderer = renderer();
+    let uploaded = renderer.upload(&scene).unwrap();
     let mut group = c.benchmark_group("pipeline creation");
     for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
         let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
         settings.shading.model = model;
-        renderer.prepare(&settings).unwrap();
+        renderer.prepare(&uploaded, &settings).unwrap();
         group.bench_function(format!("{model:?}"), |b| {
             b.iter(|| {
                 renderer.forget_pipelines();
-                renderer.prepare(&settings).unwrap()
+                renderer.prepare(&uploaded, &settings).unwrap()
             })
         });
     }
@@ -62,7 +63,7 @@ fn render_and_readback(c: &mut Criterion) {
         for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
             let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
             (settings.width, settings.height, settings.shading.model) = (size, size, model);
-            renderer.prepare(&settings).unwrap();
+            renderer.prepare(&uploaded, &settings).unwrap();
             group.bench_function(
                 BenchmarkId::new(format!("{model:?}"), format!("{size}x{size}")),
                 |b| b.iter(|| renderer.render(&mut uploaded, &settings).unwrap()),

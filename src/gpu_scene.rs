@@ -35,6 +35,8 @@ pub struct GpuScene {
     pub(crate) light_counts: crate::gpu_types::LightCounts,
     pub triangle_count: u64,
     pub vertex_count: u64,
+    /// What the scene calls for: what its pipelines are specialized to.
+    pub features: crate::features::SceneFeatures,
     /// Why flat shading cannot render this scene on this device, if it cannot.
     pub flat_unsupported: Option<String>,
     // Bound through the descriptor set only; kept alive with it.
@@ -165,6 +167,7 @@ impl GpuScene {
             vertex_count: positions.len() as u64,
             _lights: lights_buffer,
             _objects: objects_buffer,
+            features: crate::features::SceneFeatures::of(scene),
             flat_unsupported,
             _face_colors: face_colors,
             _placeholder: placeholder,

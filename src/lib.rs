@@ -27,6 +27,7 @@
 pub mod bench;
 pub mod camera;
 pub mod error;
+pub mod features;
 pub mod fuzzing;
 pub mod gpu_scene;
 pub mod gpu_types;

@@ -53,6 +53,13 @@ enum Command {
         /// exact reference is at most E, by measuring this scene first; say why, then render.
         #[arg(long, value_name = "E")]
         max_error: Option<f64>,
+        /// Use the general pipeline that handles every effect from uniforms, instead of one
+        /// specialized to what the scene calls for.
+        #[arg(long)]
+        uber: bool,
+        /// Print the scene's feature key and which pipeline variant rendered it.
+        #[arg(long)]
+        explain: bool,
     },
     /// Measure what accuracy costs in time: a sweep of variant x specular x tessellation x
     /// samples x size, timed against the physical floor and scored against the exact truth.
@@ -241,8 +248,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             samples,
             device,
             max_error,
+            uber,
+            explain,
         } => {
-            let overrides = Overrides { shading, specular, width, height, samples };
+            let overrides = Overrides { shading, specular, width, height, samples, uber, explain };
             render(&scene, &output, &overrides, device, max_error)
         }
         Command::Bench {
@@ -309,6 +318,8 @@ struct Overrides {
     width: Option<u32>,
     height: Option<u32>,
     samples: Option<u32>,
+    uber: bool,
+    explain: bool,
 }
 
 fn shading_model(arg: ShadingArg) -> ShadingModel {
@@ -473,6 +484,7 @@ fn render(
     settings.width = overrides.width.unwrap_or(settings.width);
     settings.height = overrides.height.unwrap_or(settings.height);
     settings.samples = overrides.samples.unwrap_or(settings.samples);
+    settings.uber = overrides.uber;
 
     let validation = validation_from_env();
     let mut renderer = Renderer::new(&RendererDesc { device, validation })?;
@@ -506,6 +518,28 @@ fn render(
         .render(&mut uploaded, &settings)
         .context(format!("rendering {}", scene_path.display()))?;
     drop(uploaded);
+    if overrides.explain {
+        if let Some(e) = renderer.explanation() {
+            let p = e.pipeline;
+            println!("feature key: {}", e.feature_key);
+            println!(
+                "pipeline: {:?} shading, {:?} specular, {:?} interpolation, {} sample(s), {}",
+                p.model,
+                p.specular,
+                p.interpolation,
+                p.samples,
+                if p.features.is_some() {
+                    "specialized to the feature key"
+                } else {
+                    "uber (every effect from uniforms)"
+                }
+            );
+            println!(
+                "pipeline cache: {} (pipelines are kept per process; no cache file yet)",
+                if e.built_now { "built for this render" } else { "reused from this process" }
+            );
+        }
+    }
     let messages = renderer.validation_messages();
     if messages > 0 {
         return Err(anyhow!("the Vulkan validation layer reported {messages} message(s) (printed above); no image written"));

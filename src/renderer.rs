@@ -17,6 +17,7 @@ use std::sync::Arc;
 
 use crate::camera;
 use crate::error::{Error, Result};
+use crate::features::SceneFeatures;
 use crate::gpu_scene::GpuScene;
 use crate::gpu_types::{bytes_of, DrawPush, GpuFrame};
 use crate::mesh::Mesh;
@@ -50,6 +51,18 @@ pub struct RenderSettings {
     pub camera: Camera,
     pub shading: Shading,
     pub format: ColorFormat,
+    /// Use the general pipeline that handles every effect from uniforms, instead of one
+    /// specialized to the scene's feature key (for comparison).
+    pub uber: bool,
+}
+
+/// Which pipeline the last render used and why: for `vkshade render --explain`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Explanation {
+    pub feature_key: crate::features::FeatureKey,
+    pub pipeline: PipelineKey,
+    /// False: found among the pipelines this renderer had already built.
+    pub built_now: bool,
 }
 
 impl RenderSettings {
@@ -62,6 +75,7 @@ impl RenderSettings {
             camera: scene.camera,
             shading: scene.shading,
             format,
+            uber: false,
         }
     }
 }
@@ -114,9 +128,10 @@ pub struct FrameStats {
 
 pub struct Renderer {
     pipelines: HashMap<PipelineKey, Pipeline>,
-    prepasses: HashMap<(SpecularModel, bool), Pipeline>,
+    prepasses: HashMap<(SpecularModel, bool, Option<SceneFeatures>), Pipeline>,
     floors: HashMap<(ColorFormat, u32), Pipeline>,
     targets: Option<Targets>,
+    explanation: Option<Explanation>,
     timestamps: Option<QueryPool>,
     fragments: Option<QueryPool>,
     layout: PipelineLayout,
@@ -144,6 +159,7 @@ impl Renderer {
             prepasses: HashMap::new(),
             floors: HashMap::new(),
             targets: None,
+            explanation: None,
             timestamps,
             fragments,
             layout,
@@ -251,9 +267,10 @@ impl Renderer {
     /// Builds (or finds) everything a render with these settings needs: its pipelines and
     /// render targets. Rendering calls it; an engine may call it ahead to move pipeline
     /// creation out of its first frame.
-    pub fn prepare(&mut self, settings: &RenderSettings) -> Result<PipelineKey> {
+    pub fn prepare(&mut self, scene: &GpuScene, settings: &RenderSettings) -> Result<PipelineKey> {
         self.check(settings)?;
         let shading = settings.shading;
+        let features = if settings.uber { None } else { Some(scene.features) };
         let key = PipelineKey {
             model: shading.model,
             specular: shading.specular,
@@ -262,24 +279,39 @@ impl Renderer {
             two_sided: shading.two_sided,
             format: settings.format,
             samples: settings.samples,
+            features,
         };
-        if !self.pipelines.contains_key(&key) {
+        let built_now = !self.pipelines.contains_key(&key);
+        if built_now {
             let pipeline = pipeline::graphics(&self.device, &self.layout, &key)?;
             self.pipelines.insert(key, pipeline);
         }
         let flat = shading.model == ShadingModel::Flat;
-        let prepass_key = (shading.specular, shading.two_sided);
+        let prepass_key = (shading.specular, shading.two_sided, features);
         if flat && !self.prepasses.contains_key(&prepass_key) {
             let pipeline = pipeline::flat_prepass(
                 &self.device,
                 &self.layout,
                 shading.specular,
                 shading.two_sided,
+                features,
             )?;
             self.prepasses.insert(prepass_key, pipeline);
         }
         self.ensure_targets(settings)?;
+        let feature_key = crate::features::FeatureKey::new(scene.features, settings);
+        self.explanation = Some(Explanation { feature_key, pipeline: key, built_now });
         Ok(key)
+    }
+
+    /// Which pipeline the last render (or `prepare`) used, and whether it was built for it.
+    pub fn explanation(&self) -> Option<Explanation> {
+        self.explanation
+    }
+
+    /// How many graphics pipelines this renderer holds.
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
     }
 
     /// Drops every cached pipeline (they are rebuilt on next use).
@@ -299,10 +331,10 @@ impl Renderer {
         if let (ShadingModel::Flat, Some(why)) = (settings.shading.model, &scene.flat_unsupported) {
             return Err(Error::setting("shading", why.clone()));
         }
-        let key = self.prepare(settings)?;
+        let key = self.prepare(scene, settings)?;
         let shading = settings.shading;
         let flat = shading.model == ShadingModel::Flat;
-        let prepass_key = (shading.specular, shading.two_sided);
+        let prepass_key = (shading.specular, shading.two_sided, key.features);
 
         let view_proj = camera::view_projection(&settings.camera, settings.width, settings.height);
         let frame =

@@ -438,3 +438,82 @@ fn settings_beyond_the_device_are_refused() {
     }
     gpu.finish();
 }
+
+#[test]
+fn specialized_and_uber_pipelines_give_the_same_image() {
+    // Feature combinations: each light kind alone and together, with and without attenuation,
+    // specular and emission, one- and two-sided, both interpolations.
+    let lights = [
+        "[[light]]\ntype = \"directional\"\ndirection = [-0.5, -1, -0.3]\ndiffuse = [0.8, 0.8, 0.8]\nspecular = [1, 1, 1]\n",
+        "[[light]]\ntype = \"point\"\nposition = [2, 2, 2]\ndiffuse = [0.7, 0.6, 0.5]\nspecular = [1, 1, 1]\nattenuation = [1, 0.1, 0.05]\n",
+        "[[light]]\ntype = \"point\"\nposition = [-2, 1, 2]\ndiffuse = [0.4, 0.5, 0.7]\n",
+        "[[light]]\ntype = \"spot\"\nposition = [0, 3, 0]\ndirection = [0, -1, 0]\ncutoff = 40\nexponent = 4\ndiffuse = [1, 1, 1]\nspecular = [0.5, 0.5, 0.5]\n",
+        "[[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n",
+    ];
+    let materials = [
+        "material = { diffuse = [0.7, 0.3, 0.2], specular = [0.5, 0.5, 0.5], shininess = 30 }",
+        "material = { diffuse = [0.2, 0.6, 0.3], specular = [0, 0, 0], emission = [0.1, 0, 0] }",
+    ];
+    let mut gpu = Gpu::new();
+    let mut shared = Vec::new();
+    for (mask, material) in [
+        (0b00001, 0),
+        (0b00010, 0),
+        (0b00100, 1),
+        (0b01000, 0),
+        (0b10000, 1),
+        (0b11111, 0),
+        (0b01011, 1),
+    ] {
+        for shading in
+            ["", "[shading]\ntwo_sided = true\ncull = \"none\"\ninterpolation = \"screen\"\n"]
+        {
+            let mut text = format!(
+                "[output]\nwidth = 64\nheight = 48\n[camera]\neye = [0, 1.5, 3.5]\n{shading}"
+            );
+            for (i, light) in lights.iter().enumerate() {
+                if mask & (1 << i) != 0 {
+                    text.push_str(light);
+                }
+            }
+            text.push_str(&format!(
+                "[[object]]\nshape = \"sphere\"\nsegments = 16\nrings = 8\n{}\n",
+                materials[material]
+            ));
+            text.push_str("[[object]]\nshape = \"plane\"\nsize = 4\ntranslate = [0, -1, 0]\n");
+            let scene = scene(&text);
+            let mut uploaded = gpu.renderer.upload(&scene).unwrap();
+            for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
+                let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+                settings.shading.model = model;
+                let specialized = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+                assert!(gpu.renderer.explanation().unwrap().pipeline.features.is_some());
+                settings.uber = true;
+                let uber = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+                assert!(gpu.renderer.explanation().unwrap().pipeline.features.is_none());
+                let (Pixels::Float32(a), Pixels::Float32(b)) = (&specialized.pixels, &uber.pixels)
+                else {
+                    panic!("float")
+                };
+                let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+                assert!(worst <= 1e-5, "lights {mask:05b}, material {material}, {model:?}: specialized and uber differ by {worst}");
+            }
+            shared.push(uploaded.features);
+        }
+    }
+    // Two scenes with the same key share one pipeline: re-rendering the first scene's key
+    // from a fresh upload builds nothing.
+    let count = gpu.renderer.pipeline_count();
+    let scene = scene(&format!(
+        "[output]\nwidth = 64\nheight = 48\n{}[[object]]\nshape = \"cube\"\n",
+        lights[0]
+    ));
+    let mut uploaded = gpu.renderer.upload(&scene).unwrap();
+    let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+    settings.shading.model = ShadingModel::Flat;
+    gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    assert_eq!(gpu.renderer.pipeline_count(), count);
+    assert!(!gpu.renderer.explanation().unwrap().built_now);
+    drop(uploaded);
+    gpu.finish();
+}

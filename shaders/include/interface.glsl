@@ -18,6 +18,16 @@
 layout(constant_id = 0) const uint SPECULAR_MODEL = 0u;
 // A back face is lit with its normal flipped.
 layout(constant_id = 1) const bool TWO_SIDED = false;
+// The scene's feature key (src/features.rs). SPECIALIZED = false is the uber pipeline: light
+// counts come from the frame uniform and every effect's code is present. Specialized, the
+// counts are constants (the loops unroll) and absent effects' code is compiled out.
+layout(constant_id = 2) const bool SPECIALIZED = false;
+layout(constant_id = 3) const uint DIRECTIONAL_COUNT = 0u;
+layout(constant_id = 4) const uint POINT_COUNT = 0u;
+layout(constant_id = 5) const uint SPOT_COUNT = 0u;
+layout(constant_id = 6) const bool HAS_ATTENUATION = true;
+layout(constant_id = 7) const bool HAS_SPECULAR = true;
+layout(constant_id = 8) const bool HAS_EMISSION = true;
 
 struct Light {
     vec3 position;      // point, spot

@@ -44,6 +44,10 @@ vec3 direct(vec3 n, vec3 v, vec3 l, float factor, uint i, vec3 k_d, vec4 k_s, fl
     if (!(n_dot_l > 0.0)) {
         return vec3(0.0);
     }
+    if (SPECIALIZED && !HAS_SPECULAR) {
+        // k_s I_s S would be exactly 0 for every light.
+        return factor * (k_d * lights.items[i].diffuse * n_dot_l);
+    }
     float s;
     if (SPECULAR_MODEL == 0u) {
         vec3 r = 2.0 * n_dot_l * n - l;
@@ -55,8 +59,12 @@ vec3 direct(vec3 n, vec3 v, vec3 l, float factor, uint i, vec3 k_d, vec4 k_s, fl
     return factor * (k_d * lights.items[i].diffuse * n_dot_l + k_s.rgb * lights.items[i].specular * s);
 }
 
-// 1 / (a + b d + c d^2) for light i at distance d, the denominator clamped.
+// 1 / (a + b d + c d^2) for light i at distance d, the denominator clamped; exactly 1 for
+// every light of a scene without attenuation, so specialized it is not computed.
 float attenuation(uint i, float d) {
+    if (SPECIALIZED && !HAS_ATTENUATION) {
+        return 1.0;
+    }
     vec3 a = lights.items[i].attenuation;
     return 1.0 / max(a.x + a.y * d + a.z * d * d, ATTENUATION_DENOM_MIN);
 }
@@ -71,17 +79,21 @@ vec3 shade(vec3 p, vec3 n, vec3 v, uint object_index) {
     vec3 k_d = objects.items[object_index].diffuse.rgb;
     vec4 k_s = objects.items[object_index].specular;
     vec4 k_e = objects.items[object_index].emission;
-    vec3 color = k_e.rgb + k_a * frame.ambient.rgb;
+    // Without emission k_e is 0 and 0 + x is x: the same bits either way.
+    vec3 color = (!SPECIALIZED || HAS_EMISSION) ? k_e.rgb + k_a * frame.ambient.rgb : k_a * frame.ambient.rgb;
+    uint directional_count = SPECIALIZED ? DIRECTIONAL_COUNT : frame.directional_count;
+    uint point_count = SPECIALIZED ? POINT_COUNT : frame.point_count;
+    uint spot_count = SPECIALIZED ? SPOT_COUNT : frame.spot_count;
     uint i = 0u;
-    for (uint end = frame.directional_count; i < end; ++i) {
+    for (uint end = directional_count; i < end; ++i) {
         color += direct(n, v, -lights.items[i].direction, 1.0, i, k_d, k_s, k_e.w);
     }
-    for (uint end = i + frame.point_count; i < end; ++i) {
+    for (uint end = i + point_count; i < end; ++i) {
         vec3 to_light = lights.items[i].position - p;
         float factor = attenuation(i, length(to_light));
         color += direct(n, v, safe_normalize(to_light), factor, i, k_d, k_s, k_e.w);
     }
-    for (uint end = i + frame.spot_count; i < end; ++i) {
+    for (uint end = i + spot_count; i < end; ++i) {
         vec3 to_light = lights.items[i].position - p;
         vec3 l = safe_normalize(to_light);
         float c = -dot(l, lights.items[i].direction);

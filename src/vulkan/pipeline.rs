@@ -11,6 +11,7 @@ use super::device::Device;
 use super::image::DEPTH_FORMAT;
 use super::shader::{self, ShaderModule};
 use crate::error::{Result, VkResultExt};
+use crate::features::SceneFeatures;
 use crate::gpu_types::DrawPush;
 use crate::scene::{CullMode, Interpolation, ShadingModel, SpecularModel};
 
@@ -62,6 +63,8 @@ pub struct PipelineKey {
     pub two_sided: bool,
     pub format: ColorFormat,
     pub samples: u32,
+    /// The scene's features the pipeline is specialized to; None: the uber pipeline.
+    pub features: Option<SceneFeatures>,
 }
 
 pub struct Pipeline {
@@ -76,21 +79,39 @@ impl Drop for Pipeline {
     }
 }
 
-/// Specialization data: SPECULAR_MODEL (id 0) and TWO_SIDED (id 1).
+/// Specialization data, ids as in shaders/include/interface.glsl: 0 SPECULAR_MODEL,
+/// 1 TWO_SIDED, 2 SPECIALIZED, 3-5 the light counts per kind, 6 HAS_ATTENUATION,
+/// 7 HAS_SPECULAR, 8 HAS_EMISSION. `features` None is the uber pipeline.
 struct Constants {
-    data: [u32; 2],
-    entries: [vk::SpecializationMapEntry; 2],
+    data: [u32; 9],
+    entries: [vk::SpecializationMapEntry; 9],
 }
 
 impl Constants {
-    fn new(specular: SpecularModel, two_sided: bool) -> Self {
-        Constants {
-            data: [conv::specular_constant(specular), u32::from(two_sided)],
-            entries: [
-                vk::SpecializationMapEntry { constant_id: 0, offset: 0, size: 4 },
-                vk::SpecializationMapEntry { constant_id: 1, offset: 4, size: 4 },
-            ],
-        }
+    fn new(specular: SpecularModel, two_sided: bool, features: Option<SceneFeatures>) -> Self {
+        let f = features.unwrap_or(SceneFeatures {
+            attenuation: true,
+            specular: true,
+            emission: true,
+            ..SceneFeatures::default()
+        });
+        let data = [
+            conv::specular_constant(specular),
+            u32::from(two_sided),
+            u32::from(features.is_some()),
+            f.directional,
+            f.point,
+            f.spot,
+            u32::from(f.attenuation),
+            u32::from(f.specular),
+            u32::from(f.emission),
+        ];
+        let entries = std::array::from_fn(|i| vk::SpecializationMapEntry {
+            constant_id: i as u32,
+            offset: 4 * i as u32,
+            size: 4,
+        });
+        Constants { data, entries }
     }
 
     fn info(&self) -> vk::SpecializationInfo<'_> {
@@ -129,7 +150,7 @@ pub fn graphics(
             cull: conv::cull_mode(key.cull),
             format: key.format,
             samples: key.samples,
-            constants: Some(Constants::new(key.specular, key.two_sided)),
+            constants: Some(Constants::new(key.specular, key.two_sided, key.features)),
         },
     )
 }
@@ -250,9 +271,10 @@ pub fn flat_prepass(
     layout: &PipelineLayout,
     specular: SpecularModel,
     two_sided: bool,
+    features: Option<SceneFeatures>,
 ) -> Result<Pipeline> {
     let module = ShaderModule::new(device, shader::FLAT_COMP)?;
-    let constants = Constants::new(specular, two_sided);
+    let constants = Constants::new(specular, two_sided, features);
     let specialization = constants.info();
     let stage = vk::PipelineShaderStageCreateInfo::default()
         .stage(vk::ShaderStageFlags::COMPUTE)
