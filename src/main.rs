@@ -60,6 +60,13 @@ enum Command {
         /// Print the scene's feature key and which pipeline variant rendered it.
         #[arg(long)]
         explain: bool,
+        /// Folder of the pipeline cache [default: $VKSHADE_CACHE_DIR, else
+        /// $XDG_CACHE_HOME/vkshade, else ~/.cache/vkshade].
+        #[arg(long, value_name = "DIR", conflicts_with = "no_pipeline_cache")]
+        pipeline_cache: Option<PathBuf>,
+        /// Keep no pipeline cache file.
+        #[arg(long)]
+        no_pipeline_cache: bool,
     },
     /// Measure what accuracy costs in time: a sweep of variant x specular x tessellation x
     /// samples x size, timed against the physical floor and scored against the exact truth.
@@ -207,6 +214,14 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
     Ok((parse(w)?, parse(h)?))
 }
 
+/// $VKSHADE_CACHE_DIR, else $XDG_CACHE_HOME/vkshade, else ~/.cache/vkshade.
+fn default_cache_dir() -> Option<PathBuf> {
+    let from = |name: &str| std::env::var_os(name).filter(|v| !v.is_empty()).map(PathBuf::from);
+    from("VKSHADE_CACHE_DIR")
+        .or_else(|| from("XDG_CACHE_HOME").map(|d| d.join("vkshade")))
+        .or_else(|| from("HOME").map(|d| d.join(".cache").join("vkshade")))
+}
+
 fn validation_from_env() -> bool {
     std::env::var("VKSHADE_VALIDATION").is_ok_and(|v| v == "1")
 }
@@ -250,9 +265,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             max_error,
             uber,
             explain,
+            pipeline_cache,
+            no_pipeline_cache,
         } => {
             let overrides = Overrides { shading, specular, width, height, samples, uber, explain };
-            render(&scene, &output, &overrides, device, max_error)
+            let cache =
+                if no_pipeline_cache { None } else { pipeline_cache.or_else(default_cache_dir) };
+            render(&scene, &output, &overrides, device, max_error, cache)
         }
         Command::Bench {
             scenes,
@@ -367,8 +386,14 @@ fn bench(
     out: &Path,
     device: Option<String>,
 ) -> anyhow::Result<()> {
-    let mut renderer = Renderer::new(&RendererDesc { device, validation: validation_from_env() })?;
+    let desc = RendererDesc {
+        device,
+        validation: validation_from_env(),
+        pipeline_cache: default_cache_dir(),
+    };
+    let mut renderer = Renderer::new(&desc)?;
     let report = vkshade::bench::run(&mut renderer, spec, &mut progress())?;
+    let _ = renderer.save_pipeline_cache();
     let plotted = vkshade::bench::report::write_all(&report, out);
     println!(
         "{} points on {}; results in {}",
@@ -464,6 +489,7 @@ fn render(
     overrides: &Overrides,
     device: Option<String>,
     max_error: Option<f64>,
+    pipeline_cache: Option<PathBuf>,
 ) -> anyhow::Result<()> {
     // Everything that can be checked without a device is checked before one is opened.
     let kind = OutputKind::from_path(output)?;
@@ -487,7 +513,12 @@ fn render(
     settings.uber = overrides.uber;
 
     let validation = validation_from_env();
-    let mut renderer = Renderer::new(&RendererDesc { device, validation })?;
+    let mut renderer = Renderer::new(&RendererDesc { device, validation, pipeline_cache })?;
+    if let vkshade::vulkan::pipeline_cache::CacheStatus::Ignored { reason } =
+        renderer.pipeline_cache_status()
+    {
+        eprintln!("warning: the pipeline cache is ignored and will be rewritten: {reason}");
+    }
     // Name the flag if one set the value, else the scene file and its key.
     renderer.check(&settings).map_err(|e| match e {
         Error::Setting { key, message } => {
@@ -534,10 +565,20 @@ fn render(
                     "uber (every effect from uniforms)"
                 }
             );
-            println!(
-                "pipeline cache: {} (pipelines are kept per process; no cache file yet)",
-                if e.built_now { "built for this render" } else { "reused from this process" }
-            );
+            use vkshade::vulkan::pipeline_cache::CacheStatus;
+            let file = match renderer.pipeline_cache_status() {
+                CacheStatus::Disabled => "no cache file".to_string(),
+                CacheStatus::New => "no cache file yet (written now)".to_string(),
+                CacheStatus::Loaded { bytes } => format!("cache file loaded ({bytes} bytes)"),
+                CacheStatus::Ignored { .. } => "cache file ignored (rewritten now)".to_string(),
+            };
+            let this = match (e.built_now, e.from_cache) {
+                (false, _) => "reused within this process",
+                (true, Some(true)) => "built from the pipeline cache",
+                (true, Some(false)) => "compiled (not in the pipeline cache)",
+                (true, None) => "built (the driver does not say whether from the cache)",
+            };
+            println!("pipeline cache: {file}; this pipeline: {this}");
         }
     }
     let messages = renderer.validation_messages();
@@ -545,6 +586,9 @@ fn render(
         return Err(anyhow!("the Vulkan validation layer reported {messages} message(s) (printed above); no image written"));
     }
     write_image(output, &image)?;
+    if let Err(e) = renderer.save_pipeline_cache() {
+        eprintln!("warning: the pipeline cache was not saved: {e}");
+    }
     Ok(())
 }
 
@@ -574,7 +618,11 @@ fn reference(
 }
 
 fn info(device: Option<String>) -> anyhow::Result<()> {
-    let renderer = Renderer::new(&RendererDesc { device, validation: validation_from_env() })?;
+    let renderer = Renderer::new(&RendererDesc {
+        device,
+        validation: validation_from_env(),
+        pipeline_cache: None,
+    })?;
     let info = renderer.info();
     println!("Vulkan devices seen:");
     for c in &info.candidates {

@@ -30,6 +30,7 @@ use crate::vulkan::device::{Device, DeviceInfo};
 use crate::vulkan::image::{Image, ImageDesc};
 use crate::vulkan::instance::Instance;
 use crate::vulkan::pipeline::{self, Pipeline, PipelineKey, PipelineLayout, PUSH_STAGES};
+use crate::vulkan::pipeline_cache::{CacheStatus, PipelineCache};
 use crate::vulkan::query::QueryPool;
 
 /// How to create a renderer.
@@ -39,6 +40,9 @@ pub struct RendererDesc {
     pub device: Option<String>,
     /// Enable the Khronos validation layer (an error if it is not installed).
     pub validation: bool,
+    /// A folder whose `pipelines.bin` persists the pipeline cache between runs (see
+    /// `save_pipeline_cache`); None: pipelines are cached for this process only.
+    pub pipeline_cache: Option<std::path::PathBuf>,
 }
 
 /// What one render call draws: the scene's own settings, overridable one by one.
@@ -63,6 +67,9 @@ pub struct Explanation {
     pub pipeline: PipelineKey,
     /// False: found among the pipelines this renderer had already built.
     pub built_now: bool,
+    /// When built now: whether the pipeline cache supplied it (None: the driver gave no
+    /// creation feedback).
+    pub from_cache: Option<bool>,
 }
 
 impl RenderSettings {
@@ -134,6 +141,7 @@ pub struct Renderer {
     explanation: Option<Explanation>,
     timestamps: Option<QueryPool>,
     fragments: Option<QueryPool>,
+    cache: PipelineCache,
     layout: PipelineLayout,
     device: Arc<Device>,
 }
@@ -146,6 +154,7 @@ impl Renderer {
         let instance = Instance::new(desc.validation)?;
         let device = Device::new(instance, desc.device.as_deref())?;
         let layout = PipelineLayout::new(&device)?;
+        let cache = PipelineCache::open(&device, desc.pipeline_cache.as_deref())?;
         let chosen = &device.info.candidates[device.info.choice.index];
         let timestamps =
             if chosen.timestamp_bits > 0 { Some(QueryPool::timestamps(&device)?) } else { None };
@@ -162,6 +171,7 @@ impl Renderer {
             explanation: None,
             timestamps,
             fragments,
+            cache,
             layout,
             device,
         })
@@ -282,8 +292,10 @@ impl Renderer {
             features,
         };
         let built_now = !self.pipelines.contains_key(&key);
+        let mut from_cache = None;
         if built_now {
-            let pipeline = pipeline::graphics(&self.device, &self.layout, &key)?;
+            let pipeline = pipeline::graphics(&self.device, &self.layout, self.cache.raw, &key)?;
+            from_cache = pipeline.from_cache;
             self.pipelines.insert(key, pipeline);
         }
         let flat = shading.model == ShadingModel::Flat;
@@ -292,6 +304,7 @@ impl Renderer {
             let pipeline = pipeline::flat_prepass(
                 &self.device,
                 &self.layout,
+                self.cache.raw,
                 shading.specular,
                 shading.two_sided,
                 features,
@@ -300,13 +313,23 @@ impl Renderer {
         }
         self.ensure_targets(settings)?;
         let feature_key = crate::features::FeatureKey::new(scene.features, settings);
-        self.explanation = Some(Explanation { feature_key, pipeline: key, built_now });
+        self.explanation = Some(Explanation { feature_key, pipeline: key, built_now, from_cache });
         Ok(key)
     }
 
     /// Which pipeline the last render (or `prepare`) used, and whether it was built for it.
     pub fn explanation(&self) -> Option<Explanation> {
         self.explanation
+    }
+
+    /// What became of the pipeline cache file when the renderer started.
+    pub fn pipeline_cache_status(&self) -> &CacheStatus {
+        &self.cache.status
+    }
+
+    /// Writes the pipeline cache to its folder (nothing without one).
+    pub fn save_pipeline_cache(&self) -> Result<()> {
+        self.cache.save()
     }
 
     /// How many graphics pipelines this renderer holds.
@@ -374,8 +397,13 @@ impl Renderer {
         self.check(settings)?;
         let key = (settings.format, settings.samples);
         if !self.floors.contains_key(&key) {
-            let pipeline =
-                pipeline::floor(&self.device, &self.layout, settings.format, settings.samples)?;
+            let pipeline = pipeline::floor(
+                &self.device,
+                &self.layout,
+                self.cache.raw,
+                settings.format,
+                settings.samples,
+            )?;
             self.floors.insert(key, pipeline);
         }
         self.ensure_targets(settings)?;

@@ -5,8 +5,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 pub(crate) fn vkshade(args: &[&str]) -> Output {
+    // The pipeline cache goes to the test output, not the user's cache folder.
+    let cache = crate::common::output_dir("pipeline-cache");
     Command::new(env!("CARGO_BIN_EXE_vkshade"))
         .args(args)
+        .env("VKSHADE_CACHE_DIR", cache)
         .env("VKSHADE_VALIDATION", "1")
         .output()
         .expect("run vkshade")
@@ -385,4 +388,56 @@ fn reference_and_diff_report_what_gouraud_loses() {
         vkshade(&["diff", truth.to_str().unwrap(), assets().join("roof.obj").to_str().unwrap()]);
     assert!(!run.status.success());
     assert_eq!(String::from_utf8_lossy(&run.stderr).trim_end().lines().count(), 1);
+}
+
+#[test]
+fn the_pipeline_cache_persists_and_a_corrupt_one_is_ignored_with_a_warning() {
+    let dir = scratch("cache");
+    let cache = dir.join("cache");
+    let scene = assets().join("sphere_phong.toml");
+    let out = dir.join("a.png");
+    let explain = |extra: &[&str]| {
+        let mut args = vec!["--explain", "--pipeline-cache", cache.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let run = render_at(&scene, &out, (48, 32), &args);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        (String::from_utf8(run.stdout).unwrap(), String::from_utf8(run.stderr).unwrap())
+    };
+    let (first, _) = explain(&[]);
+    assert!(first.contains("feature key: 1 directional, 1 point, 0 spot lights"), "{first}");
+    assert!(first.contains("specialized to the feature key"), "{first}");
+    assert!(first.contains("no cache file yet"), "{first}");
+    let file = cache.join("pipelines.bin");
+    let saved = std::fs::read(&file).unwrap();
+    assert!(saved.len() >= 32, "{} bytes", saved.len());
+    // A second run loads the file.
+    let (second, stderr) = explain(&[]);
+    assert!(second.contains("cache file loaded"), "{second}");
+    assert!(stderr.is_empty(), "{stderr}");
+    // Truncated, corrupt, foreign: each ignored with a one-line warning, the image still right.
+    let reference = image::open(&out).unwrap().to_rgba8();
+    let mut foreign = saved.clone();
+    foreign[16] ^= 0xff;
+    for (what, bytes) in [
+        ("truncated", saved[..20].to_vec()),
+        ("corrupt", b"not a pipeline cache at all, no".to_vec()),
+        ("foreign", foreign),
+    ] {
+        std::fs::write(&file, &bytes).unwrap();
+        let (stdout, stderr) = explain(&[]);
+        assert!(stdout.contains("cache file ignored"), "{what}: {stdout}");
+        assert_eq!(stderr.lines().count(), 1, "{what}: {stderr}");
+        assert!(stderr.starts_with("warning: the pipeline cache is ignored"), "{what}: {stderr}");
+        assert_eq!(image::open(&out).unwrap().to_rgba8(), reference, "{what}: the image changed");
+        // It was rewritten, valid again.
+        assert!(std::fs::read(&file).unwrap().len() >= 32);
+    }
+    // --uber and --no-pipeline-cache.
+    let run = render_at(&scene, &out, (48, 32), &["--explain", "--uber", "--no-pipeline-cache"]);
+    let stdout = String::from_utf8(run.stdout).unwrap();
+    assert!(
+        stdout.contains("uber (every effect from uniforms)") && stdout.contains("no cache file;"),
+        "{stdout}"
+    );
+    assert_eq!(image::open(&out).unwrap().to_rgba8(), reference, "uber differs from specialized");
 }

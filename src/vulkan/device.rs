@@ -149,6 +149,9 @@ pub struct DeviceInfo {
     pub driver_name: String,
     pub driver_info: String,
     pub limits: vk::PhysicalDeviceLimits,
+    pub vendor_id: u32,
+    pub device_id: u32,
+    pub pipeline_cache_uuid: [u8; vk::UUID_SIZE],
     pub choice: Choice,
     pub candidates: Vec<Candidate>,
 }
@@ -283,6 +286,9 @@ impl Device {
             driver_name: driver.0,
             driver_info: driver.1,
             limits: properties.limits,
+            vendor_id: properties.vendor_id,
+            device_id: properties.device_id,
+            pipeline_cache_uuid: properties.pipeline_cache_uuid,
             choice,
             candidates,
         };

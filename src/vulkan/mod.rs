@@ -10,5 +10,6 @@ pub mod device;
 pub mod image;
 pub mod instance;
 pub mod pipeline;
+pub mod pipeline_cache;
 pub mod query;
 pub mod shader;

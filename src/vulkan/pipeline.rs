@@ -69,7 +69,16 @@ pub struct PipelineKey {
 
 pub struct Pipeline {
     pub raw: vk::Pipeline,
+    /// The driver reported that the pipeline cache supplied it (creation feedback); None
+    /// where the driver says nothing.
+    pub from_cache: Option<bool>,
     device: Arc<Device>,
+}
+
+fn cache_hit(feedback: &vk::PipelineCreationFeedback) -> Option<bool> {
+    feedback.flags.contains(vk::PipelineCreationFeedbackFlags::VALID).then(|| {
+        feedback.flags.contains(vk::PipelineCreationFeedbackFlags::APPLICATION_PIPELINE_CACHE_HIT)
+    })
 }
 
 impl Drop for Pipeline {
@@ -136,12 +145,14 @@ struct GraphicsDesc<'a> {
 pub fn graphics(
     device: &Arc<Device>,
     layout: &PipelineLayout,
+    cache: vk::PipelineCache,
     key: &PipelineKey,
 ) -> Result<Pipeline> {
     let (vert, frag) = shader::graphics_programs(key.model, key.interpolation);
     build(
         device,
         layout,
+        cache,
         &GraphicsDesc {
             vert,
             frag,
@@ -159,6 +170,7 @@ pub fn graphics(
 pub fn floor(
     device: &Arc<Device>,
     layout: &PipelineLayout,
+    cache: vk::PipelineCache,
     format: ColorFormat,
     samples: u32,
 ) -> Result<Pipeline> {
@@ -171,10 +183,15 @@ pub fn floor(
         samples,
         constants: None,
     };
-    build(device, layout, &desc)
+    build(device, layout, cache, &desc)
 }
 
-fn build(device: &Arc<Device>, layout: &PipelineLayout, desc: &GraphicsDesc) -> Result<Pipeline> {
+fn build(
+    device: &Arc<Device>,
+    layout: &PipelineLayout,
+    cache: vk::PipelineCache,
+    desc: &GraphicsDesc,
+) -> Result<Pipeline> {
     let vert = ShaderModule::new(device, desc.vert)?;
     let frag = ShaderModule::new(device, desc.frag)?;
     let specialization = desc.constants.as_ref().map(Constants::info);
@@ -258,17 +275,21 @@ fn build(device: &Arc<Device>, layout: &PipelineLayout, desc: &GraphicsDesc) -> 
         .dynamic_state(&dynamic)
         .layout(layout.raw)
         .push_next(&mut rendering);
-    // SAFETY: all referenced state lives until the call returns.
-    let raw =
-        unsafe { device.raw.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) }
-            .map_err(|(_, e)| crate::Error::vulkan("vkCreateGraphicsPipelines", e))?;
-    Ok(Pipeline { raw: raw[0], device: device.clone() })
+    let mut feedback = vk::PipelineCreationFeedback::default();
+    let mut feedback_info =
+        vk::PipelineCreationFeedbackCreateInfo::default().pipeline_creation_feedback(&mut feedback);
+    let info = info.push_next(&mut feedback_info);
+    // SAFETY: all referenced state lives until the call returns; the cache is this device's.
+    let raw = unsafe { device.raw.create_graphics_pipelines(cache, &[info], None) }
+        .map_err(|(_, e)| crate::Error::vulkan("vkCreateGraphicsPipelines", e))?;
+    Ok(Pipeline { raw: raw[0], from_cache: cache_hit(&feedback), device: device.clone() })
 }
 
 /// The flat pre-pass: one lighting evaluation per triangle.
 pub fn flat_prepass(
     device: &Arc<Device>,
     layout: &PipelineLayout,
+    cache: vk::PipelineCache,
     specular: SpecularModel,
     two_sided: bool,
     features: Option<SceneFeatures>,
@@ -281,10 +302,15 @@ pub fn flat_prepass(
         .module(module.raw)
         .name(c"main")
         .specialization_info(&specialization);
-    let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout.raw);
+    let mut feedback = vk::PipelineCreationFeedback::default();
+    let mut feedback_info =
+        vk::PipelineCreationFeedbackCreateInfo::default().pipeline_creation_feedback(&mut feedback);
+    let info = vk::ComputePipelineCreateInfo::default()
+        .stage(stage)
+        .layout(layout.raw)
+        .push_next(&mut feedback_info);
     // SAFETY: as for graphics pipelines.
-    let raw =
-        unsafe { device.raw.create_compute_pipelines(vk::PipelineCache::null(), &[info], None) }
-            .map_err(|(_, e)| crate::Error::vulkan("vkCreateComputePipelines", e))?;
-    Ok(Pipeline { raw: raw[0], device: device.clone() })
+    let raw = unsafe { device.raw.create_compute_pipelines(cache, &[info], None) }
+        .map_err(|(_, e)| crate::Error::vulkan("vkCreateComputePipelines", e))?;
+    Ok(Pipeline { raw: raw[0], from_cache: cache_hit(&feedback), device: device.clone() })
 }
