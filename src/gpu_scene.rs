@@ -26,7 +26,8 @@ pub struct Draw {
 
 pub struct GpuScene {
     pub(crate) positions: Buffer,
-    pub(crate) normals: Buffer,
+    /// None for a flat-only upload: no normal buffer is made.
+    pub(crate) normals: Option<Buffer>,
     pub(crate) indices: Buffer,
     pub(crate) frame: Buffer,
     pub(crate) descriptors: DescriptorSet,
@@ -35,6 +36,8 @@ pub struct GpuScene {
     pub(crate) light_counts: crate::gpu_types::LightCounts,
     pub triangle_count: u64,
     pub vertex_count: u64,
+    /// Whether vertex normals were uploaded (not for a flat-only upload).
+    pub has_normals: bool,
     /// What the scene calls for: what its pipelines are specialized to.
     pub features: crate::features::SceneFeatures,
     /// Why flat shading cannot render this scene on this device, if it cannot.
@@ -107,11 +110,15 @@ impl GpuScene {
             &BufferDesc::vertex("positions", positions.len() as u64 * 12),
             slice_bytes(&positions),
         )?;
-        let normal_buffer = Buffer::with_data(
-            device,
-            &BufferDesc::vertex("normals", normals.len() as u64 * 12),
-            slice_bytes(&normals),
-        )?;
+        let normal_buffer = if normals.is_empty() {
+            None
+        } else {
+            Some(Buffer::with_data(
+                device,
+                &BufferDesc::vertex("normals", normals.len() as u64 * 12),
+                slice_bytes(&normals),
+            )?)
+        };
         let index_buffer = Buffer::with_data(
             device,
             &BufferDesc::index("indices", indices.len() as u64 * 4),
@@ -167,6 +174,7 @@ impl GpuScene {
             vertex_count: positions.len() as u64,
             _lights: lights_buffer,
             _objects: objects_buffer,
+            has_normals: !normals.is_empty() || positions.is_empty(),
             features: crate::features::SceneFeatures::of(scene),
             flat_unsupported,
             _face_colors: face_colors,

@@ -499,11 +499,14 @@ fn render(
         }
     }
     let scene = Scene::load(scene_path)?;
-    let mut meshes = vkshade::mesh::scene_meshes(&scene)?;
     let mut settings = RenderSettings::new(&scene, kind.color_format());
     if let Some(model) = overrides.shading {
         settings.shading.model = shading_model(model);
     }
+    // One variant is rendered: build only what it reads (flat needs no vertex normals).
+    // --max-error may pick another variant, so it builds everything.
+    let normals = settings.shading.model != ShadingModel::Flat || max_error.is_some();
+    let mut meshes = vkshade::mesh::scene_meshes_with(&scene, normals)?;
     if let Some(specular) = overrides.specular {
         settings.shading.specular = specular_model(specular);
     }

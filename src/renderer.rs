@@ -192,9 +192,18 @@ impl Renderer {
         self.device.instance.validation_counter()
     }
 
-    /// Builds every object's mesh on the CPU and uploads the scene.
+    /// Builds every object's mesh on the CPU and uploads the scene, for every variant.
     pub fn upload(&self, scene: &Scene) -> Result<GpuScene> {
         let meshes = crate::mesh::scene_meshes(scene)?;
+        self.upload_meshes(scene, &meshes)
+    }
+
+    /// Uploads what `models` read and nothing more: for flat shading alone no vertex normals
+    /// are computed and no normal buffer is made (rendering Gouraud or Phong from such an
+    /// upload is then an error).
+    pub fn upload_for(&self, scene: &Scene, models: &[ShadingModel]) -> Result<GpuScene> {
+        let normals = models.iter().any(|&m| m != ShadingModel::Flat);
+        let meshes = crate::mesh::scene_meshes_with(scene, normals)?;
         self.upload_meshes(scene, &meshes)
     }
 
@@ -353,6 +362,12 @@ impl Renderer {
         let start = std::time::Instant::now();
         if let (ShadingModel::Flat, Some(why)) = (settings.shading.model, &scene.flat_unsupported) {
             return Err(Error::setting("shading", why.clone()));
+        }
+        if settings.shading.model != ShadingModel::Flat && !scene.has_normals {
+            return Err(Error::setting(
+                "shading",
+                format!("{:?} shading needs vertex normals; this scene was uploaded for flat shading only", settings.shading.model),
+            ));
         }
         let key = self.prepare(scene, settings)?;
         let shading = settings.shading;
@@ -622,15 +637,18 @@ unsafe fn draw_scene(
             &[scene.descriptors.raw],
             &[],
         );
-        if flat {
-            device.cmd_bind_vertex_buffers(cmd, 0, &[scene.positions.raw], &[0]);
-        } else {
-            device.cmd_bind_vertex_buffers(
-                cmd,
-                0,
-                &[scene.positions.raw, scene.normals.raw],
-                &[0, 0],
-            );
+        match (&scene.normals, flat) {
+            (Some(normals), false) => {
+                device.cmd_bind_vertex_buffers(
+                    cmd,
+                    0,
+                    &[scene.positions.raw, normals.raw],
+                    &[0, 0],
+                );
+            }
+            // Flat reads positions only (render_with_stats refused the other variants when
+            // there are no normals).
+            _ => device.cmd_bind_vertex_buffers(cmd, 0, &[scene.positions.raw], &[0]),
         }
         device.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
         for draw in scene.draws.iter().filter(|d| d.index_count > 0) {

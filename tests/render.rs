@@ -517,3 +517,33 @@ fn specialized_and_uber_pipelines_give_the_same_image() {
     drop(uploaded);
     gpu.finish();
 }
+
+#[test]
+fn a_flat_only_upload_computes_no_normals_and_gives_the_same_image() {
+    // A cube's face normals split its 8 corners into 24 vertices; flat needs only the 8.
+    let scene = scene(&format!(
+        "{ALL_LIGHTS}[[object]]\nshape = \"cube\"\nsize = 0.8\ntranslate = [1.2, 0.0, 0.5]\n"
+    ));
+    let mut gpu = Gpu::new();
+    let mut full = gpu.renderer.upload(&scene).unwrap();
+    let mut flat_only = gpu.renderer.upload_for(&scene, &[ShadingModel::Flat]).unwrap();
+    assert!(full.has_normals && !flat_only.has_normals);
+    // One vertex per position: normals no longer split vertices.
+    assert!(
+        flat_only.vertex_count < full.vertex_count,
+        "{} vs {}",
+        flat_only.vertex_count,
+        full.vertex_count
+    );
+    assert_eq!(flat_only.triangle_count, full.triangle_count);
+    let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+    settings.shading.model = ShadingModel::Flat;
+    let a = gpu.renderer.render(&mut full, &settings).unwrap();
+    let b = gpu.renderer.render(&mut flat_only, &settings).unwrap();
+    assert!(a == b, "flat from a flat-only upload differs");
+    settings.shading.model = ShadingModel::Gouraud;
+    let e = gpu.renderer.render(&mut flat_only, &settings).unwrap_err().to_string();
+    assert!(e.contains("needs vertex normals") && !e.contains('\n'), "{e}");
+    drop((full, flat_only));
+    gpu.finish();
+}

@@ -74,11 +74,24 @@ impl Mesh {
 
 /// The object's geometry with the normals its `normals` mode asks for.
 pub fn object_mesh(object: &Object) -> Result<Mesh> {
-    let topology = match &object.geometry {
+    Ok(mesh_with_normals(&object_topology(object)?, object.normals, object.crease_angle))
+}
+
+fn object_topology(object: &Object) -> Result<Topology> {
+    Ok(match &object.geometry {
         Geometry::Mesh(path) => obj::load(path)?,
         Geometry::Shape(shape) => shape_topology(shape),
-    };
-    Ok(mesh_with_normals(&topology, object.normals, object.crease_angle))
+    })
+}
+
+/// Positions and triangles only, one vertex per position: what flat shading reads (it takes
+/// its face normals from the positions). No vertex normal is computed.
+pub fn positions_only(topology: &Topology) -> Mesh {
+    Mesh {
+        positions: topology.positions.iter().map(|p| p.as_vec3().to_array()).collect(),
+        normals: Vec::new(),
+        indices: topology.triangles.iter().flatten().copied().collect(),
+    }
 }
 
 /// The most triangles one procedural shape may have: beyond this the CPU-side mesh alone
@@ -140,11 +153,20 @@ fn weld(triangles: &[[DVec3; 3]], corner_normals: Option<Vec<[DVec3; 3]>>) -> To
 /// Every object's mesh in scene order, with the winding of mirrored objects reversed so that
 /// front faces stay front faces after the transform. What the GPU draws.
 pub fn scene_meshes(scene: &crate::scene::Scene) -> Result<Vec<Mesh>> {
+    scene_meshes_with(scene, true)
+}
+
+/// As `scene_meshes`; without `normals`, positions and triangles only (`positions_only`).
+pub fn scene_meshes_with(scene: &crate::scene::Scene, normals: bool) -> Result<Vec<Mesh>> {
     scene
         .objects
         .iter()
         .map(|object| {
-            let mut mesh = object_mesh(object)?;
+            let mut mesh = if normals {
+                object_mesh(object)?
+            } else {
+                positions_only(&object_topology(object)?)
+            };
             if object.transform.mirrors() {
                 mesh.flip_winding();
             }
