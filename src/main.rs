@@ -101,6 +101,11 @@ enum Command {
         /// Colour target: png (8-bit) or exr (float).
         #[arg(long, default_value = "png", value_parser = ["png", "exr"])]
         format: String,
+        /// Instead of the sweep: what each effect costs (specialized against uber pipelines
+        /// for 1-16 lights of each kind, pipeline creation with and without a cache), at the
+        /// first --sizes entry (default 512x512). Writes effects.csv and effects.md.
+        #[arg(long)]
+        effects: bool,
         #[arg(long, value_name = "NAME-OR-INDEX")]
         device: Option<String>,
     },
@@ -286,7 +291,33 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             reference_samples,
             format,
             device,
+            effects,
         } => {
+            if effects {
+                let desc = RendererDesc {
+                    device,
+                    validation: validation_from_env(),
+                    pipeline_cache: None,
+                };
+                let size = sizes.first().map_or(512, |s| s.0);
+                let report = vkshade::bench::effects::run(
+                    &desc,
+                    &[1, 2, 4, 8, 16],
+                    size,
+                    frames.max(1),
+                    warmup,
+                    &out.join("pipeline-cache"),
+                    &mut progress(),
+                )?;
+                vkshade::bench::effects::write_all(&report, &out)?;
+                println!(
+                    "{} points on {}; results in {}",
+                    report.points.len(),
+                    report.machine.device,
+                    out.display()
+                );
+                return Ok(());
+            }
             let mut spec = vkshade::bench::BenchSpec::defaults()?;
             if !scenes.is_empty() {
                 spec.scenes = scenes

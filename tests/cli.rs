@@ -441,3 +441,35 @@ fn the_pipeline_cache_persists_and_a_corrupt_one_is_ignored_with_a_warning() {
     );
     assert_eq!(image::open(&out).unwrap().to_rgba8(), reference, "uber differs from specialized");
 }
+
+#[test]
+fn bench_effects_writes_a_well_formed_report() {
+    let dir = scratch("effects");
+    let run = vkshade(&[
+        "bench",
+        "--effects",
+        "--sizes",
+        "32x32",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let csv = std::fs::read_to_string(dir.join("effects.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    // 3 kinds x 5 counts x 2 variants.
+    assert_eq!(rows.len(), 30, "{csv}");
+    for row in &rows {
+        assert_eq!(row.len(), 6);
+        assert!(row[3].parse::<f64>().unwrap() > 0.0 && row[4].parse::<f64>().unwrap() > 0.0);
+    }
+    let md = std::fs::read_to_string(dir.join("effects.md")).unwrap();
+    for section in
+        ["## Specialized against uber", "## Pipeline creation", "cold: compiled", "## Shadows"]
+    {
+        assert!(md.contains(section), "{md}");
+    }
+}

@@ -8,6 +8,7 @@
 //! physical floor (clear, two screen-covering triangles, readback), and every point is also
 //! reported as a multiple of it. `report` writes the CSV, Markdown and plot.
 
+pub mod effects;
 pub mod report;
 
 use std::collections::HashMap;
