@@ -67,6 +67,7 @@ pub fn light_scene(kind: LightKind, count: u32) -> Scene {
     Scene::new(lights, vec![sphere, floor])
 }
 
+/// The frame's median time: GPU where the device has timestamps, else wall.
 fn median_ms(
     renderer: &mut Renderer,
     scene: &mut crate::GpuScene,
@@ -74,14 +75,9 @@ fn median_ms(
     frames: usize,
     warmup: usize,
 ) -> Result<f64> {
-    let mut times = Vec::new();
-    for i in 0..warmup + frames.max(1) {
-        let (_, stats) = renderer.render_with_stats(scene, settings)?;
-        if i >= warmup {
-            times.push(stats.gpu_ms.unwrap_or(stats.wall_ms));
-        }
-    }
-    Timing::of(&times).map(|t| t.median).ok_or_else(|| Error::setting("frames", "no timing"))
+    let (_, wall, gpu, _) =
+        super::measure(frames, warmup, || renderer.render_with_stats(scene, settings))?;
+    Ok(gpu.map_or(wall.median, |g| g.median))
 }
 
 pub fn run(

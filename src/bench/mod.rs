@@ -241,7 +241,8 @@ fn as_output(truth: &RenderedImage, format: ColorFormat) -> RenderedImage {
     }
 }
 
-fn measure(
+/// Times `frame` after `warmup` untimed runs; the last image, wall and GPU timings, fragments.
+pub(crate) fn measure(
     frames: usize,
     warmup: usize,
     mut frame: impl FnMut() -> Result<(RenderedImage, crate::FrameStats)>,
