@@ -6,7 +6,7 @@ use std::cell::RefCell;
 use std::fmt::Write as _;
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngSeed, TestRunner};
 
 use crate::common::reference::{compare, Interior, Reference};
 use crate::common::Gpu;
@@ -112,38 +112,84 @@ fn scene() -> impl Strategy<Value = (String, Vec<(String, String)>)> {
     )
 }
 
+/// One case: render, compare with the reference, and return the number of pixels compared.
+fn check(
+    gpu: &mut Gpu,
+    dir: &std::path::Path,
+    text: &str,
+    files: &[(String, String)],
+) -> Result<usize, TestCaseError> {
+    for (name, content) in files {
+        std::fs::write(dir.join(name), content).unwrap();
+    }
+    let scene = Scene::from_toml(text, &dir.join("scene.toml"))
+        .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+    let meshes = scene_meshes(&scene).unwrap();
+    let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes).unwrap();
+    let settings = RenderSettings::new(&scene, ColorFormat::Float32);
+    let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    let reference = Reference::new(&scene, &meshes, &settings);
+    // `compare` asserts every pixel finite. Random triangles may cut through each other
+    // and spot cones cross surfaces anywhere, so only pixels wholly inside one triangle
+    // are compared; the bound stays below half an 8-bit step.
+    let c = compare(&reference, &image, Interior::SameTriangle);
+    prop_assert!(
+        c.coverage_errors == 0,
+        "{} coverage errors, first at {:?}\n{text}",
+        c.coverage_errors,
+        c.coverage_error_at
+    );
+    prop_assert!(
+        c.max < 2e-3 && c.mean < 2e-5,
+        "mean {:.2e}, worst {:.2e} at {:?}\n{text}",
+        c.mean,
+        c.max,
+        c.worst
+    );
+    Ok(c.compared)
+}
+
+/// Cases that random runs once found, kept so that they are run every time.
+const FOUND: &[(&str, &[(&str, &str)])] = &[(
+    "[output]\nwidth = 96\nheight = 72\nbackground = [0.05, 0.05, 0.1]\n[camera]\neye = [-1.7983, -0.2975, 4.2339]\nfov_y = 67.90\n[shading]\nmodel = \"flat\"\nspecular = \"phong\"\ninterpolation = \"perspective\"\ncull = \"none\"\ntwo_sided = false\n[[light]]\ntype = \"ambient\"\ncolor = [0.0000, 0.0000, 0.0000]\n[[object]]\nmesh = \"mesh0.obj\"\nnormals = \"smooth\"\ntranslate = [-0.0657, 0.9250, -0.6569]\nrotate = [-152.2839, 75.9967, -142.0858]\nscale = [1.1612, 1.0086, 1.2043]\nmaterial = { ambient = [0.0000, 0.0000, 0.0000], diffuse = [0.0000, 0.0000, 0.0000], specular = [0.0000, 0.0000, 0.0000], shininess = 0.00, emission = [0.0000, 0.0000, 0.0000] }\n",
+    &[(
+        "mesh0.obj",
+        "v 0.0000 0.0000 0.0000\nv 0.0000 0.0000 0.0000\nv 0.0000 0.0000 0.0000\nv -0.7622 -0.2544 -0.9215\nv 0.0000 -0.0870 0.0000\nv -0.9482 -0.5606 0.5270\nf 1 2 3\nf 4 5 6\n",
+    )],
+)];
+
+#[test]
+fn cases_found_by_earlier_random_runs_still_pass() {
+    let mut gpu = Gpu::new();
+    let dir = crate::common::output_dir("properties_found");
+    for (text, files) in FOUND {
+        let files: Vec<_> = files.iter().map(|(n, c)| (n.to_string(), c.to_string())).collect();
+        if let Err(e) = check(&mut gpu, &dir, text, &files) {
+            panic!("{e}");
+        }
+    }
+    gpu.finish();
+}
+
 #[test]
 fn random_scenes_render_finite_and_agree_with_the_f64_evaluation() {
     let gpu = RefCell::new(Gpu::new());
     let compared = std::cell::Cell::new(0usize);
     let dir = crate::common::output_dir("properties");
+    // The test command runs the same 32 scenes every time, so that CI never turns red by
+    // chance; PROPTEST_RNG_SEED and PROPTEST_CASES explore others (what they find goes into
+    // FOUND).
+    let defaults = Config::default();
+    let cases = if std::env::var_os("PROPTEST_CASES").is_some() { defaults.cases } else { 32 };
+    let rng_seed = match defaults.rng_seed {
+        RngSeed::Random => RngSeed::Fixed(0x5eed_0005),
+        seed => seed,
+    };
     let mut runner =
-        TestRunner::new(Config { cases: 32, failure_persistence: None, ..Config::default() });
+        TestRunner::new(Config { cases, rng_seed, failure_persistence: None, ..defaults });
     let result = runner.run(&scene(), |(text, files)| {
-        for (name, content) in &files {
-            std::fs::write(dir.join(name), content).unwrap();
-        }
-        let scene = Scene::from_toml(&text, &dir.join("scene.toml"))
-            .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
-        let meshes = scene_meshes(&scene).unwrap();
-        let mut gpu = gpu.borrow_mut();
-        let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes).unwrap();
-        let settings = RenderSettings::new(&scene, ColorFormat::Float32);
-        let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
-        let reference = Reference::new(&scene, &meshes, &settings);
-        // `compare` asserts every pixel finite. Random triangles may cut through each other
-        // and spot cones cross surfaces anywhere, so only pixels wholly inside one triangle
-        // are compared; the bound stays below half an 8-bit step.
-        let c = compare(&reference, &image, Interior::SameTriangle);
-        compared.set(compared.get() + c.compared);
-        prop_assert!(c.coverage_errors == 0, "{} coverage errors\n{text}", c.coverage_errors);
-        prop_assert!(
-            c.max < 2e-3 && c.mean < 2e-5,
-            "mean {:.2e}, worst {:.2e} at {:?}\n{text}",
-            c.mean,
-            c.max,
-            c.worst
-        );
+        let n = check(&mut gpu.borrow_mut(), &dir, &text, &files)?;
+        compared.set(compared.get() + n);
         Ok(())
     });
     if let Err(e) = result {
@@ -151,7 +197,7 @@ fn random_scenes_render_finite_and_agree_with_the_f64_evaluation() {
     }
     // The property says something only if pixels were compared: hundreds of each case's
     // 6912, on average.
-    eprintln!("properties: {} pixels compared over 32 scenes", compared.get());
-    assert!(compared.get() > 32 * 200, "only {} pixels compared", compared.get());
+    eprintln!("properties: {} pixels compared over {cases} scenes", compared.get());
+    assert!(compared.get() > cases as usize * 200, "only {} pixels compared", compared.get());
     gpu.into_inner().finish();
 }

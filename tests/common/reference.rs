@@ -208,6 +208,14 @@ impl<'a> Reference<'a> {
         sum / positions.len() as f64
     }
 
+    /// Whether nothing is hit at four points `radius` pixels away from pixel (i, j)'s centre.
+    pub fn clear_around_centre(&self, i: u32, j: u32, radius: f64) -> bool {
+        [(-radius, 0.0), (radius, 0.0), (0.0, -radius), (0.0, radius)].iter().all(|&(dx, dy)| {
+            let (x, y) = self.ndc_of(i as f64 + 0.5 + dx, j as f64 + 0.5 + dy);
+            self.hit(x, y).is_none()
+        })
+    }
+
     /// Pixel (i, j): the sample at its centre, and the samples at four points near its
     /// corners, used to tell interior pixels from edge pixels.
     pub fn pixel(&self, i: u32, j: u32) -> (Option<Sample>, [Option<Sample>; 4]) {
@@ -273,6 +281,8 @@ pub struct Comparison {
     /// Pixels where every sample missed but the GPU drew something, or where every sample
     /// hit but the GPU left the background.
     pub coverage_errors: usize,
+    /// The first pixel with a coverage error.
+    pub coverage_error_at: Option<(u32, u32)>,
     /// The reference colour per pixel (None: background).
     pub expected: Vec<Option<DVec3>>,
 }
@@ -287,6 +297,7 @@ pub fn compare(reference: &Reference, image: &RenderedImage, interior: Interior)
         max: 0.0,
         worst: (0, 0),
         coverage_errors: 0,
+        coverage_error_at: None,
         expected: Vec::new(),
     };
     for j in 0..h {
@@ -297,10 +308,17 @@ pub fn compare(reference: &Reference, image: &RenderedImage, interior: Interior)
             result.expected.push(centre.map(|s| s.color));
             assert_eq!(px[3], 1.0, "alpha must be 1 at ({i}, {j})");
             assert!(got.is_finite(), "non-finite pixel at ({i}, {j}): {got}");
-            let all_miss = centre.is_none() && corners.iter().all(Option::is_none);
+            // A pixel counts as missed only if no triangle comes within the coarsest
+            // sub-pixel grid Vulkan allows (4 bits, 1/16 pixel) of its centre: a sliver
+            // thinner than a pixel can pass between the corners and graze the centre, and
+            // the rasteriser's snapped vertices then decide the centre either way.
+            let all_miss = centre.is_none()
+                && corners.iter().all(Option::is_none)
+                && reference.clear_around_centre(i, j, 1.0 / 16.0);
             if all_miss {
                 if (got - background).abs().max_element() > 1e-6 {
                     result.coverage_errors += 1;
+                    result.coverage_error_at.get_or_insert((i, j));
                 }
                 continue;
             }
@@ -326,6 +344,7 @@ pub fn compare(reference: &Reference, image: &RenderedImage, interior: Interior)
                 && (centre.color - background).abs().max_element() > 1e-3
             {
                 result.coverage_errors += 1;
+                result.coverage_error_at.get_or_insert((i, j));
             }
             // Absolute below 1, relative above: colours far beyond 1 are compared in their
             // own scale.
@@ -360,8 +379,8 @@ pub fn assert_matches(
     if !ok {
         write_failure(name, image, &c.expected);
         panic!(
-            "{name}: compared {} pixels (need {min_compared}), mean error {:.3e} (allowed {:.1e}), worst {:.3e} at {:?} (allowed {:.1e}), {} coverage errors; images in tests/output/{name}/",
-            c.compared, c.mean, tolerance.mean, c.max, c.worst, tolerance.max, c.coverage_errors
+            "{name}: compared {} pixels (need {min_compared}), mean error {:.3e} (allowed {:.1e}), worst {:.3e} at {:?} (allowed {:.1e}), {} coverage errors (first at {:?}); images in tests/output/{name}/",
+            c.compared, c.mean, tolerance.mean, c.max, c.worst, tolerance.max, c.coverage_errors, c.coverage_error_at
         );
     }
     c
