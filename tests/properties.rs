@@ -150,7 +150,12 @@ fn check(
 }
 
 /// Cases that random runs once found, kept so that they are run every time.
-const FOUND: &[(&str, &[(&str, &str)])] = &[(
+const FOUND: &[(&str, &[(&str, &str)])] = &[
+    (
+        "[output]\nwidth = 96\nheight = 72\nbackground = [0.05, 0.05, 0.1]\n[camera]\neye = [0.2544, -3.6153, -3.7977]\nfov_y = 38.78\n[shading]\nmodel = \"flat\"\nspecular = \"phong\"\ninterpolation = \"perspective\"\ncull = \"none\"\ntwo_sided = false\n[[light]]\ntype = \"ambient\"\ncolor = [0.0000, 0.0000, 0.0000]\n[[object]]\nmesh = \"mesh0.obj\"\nnormals = \"smooth\"\ntranslate = [0.0000, 0.0000, 0.0000]\nrotate = [0.0000, 0.0000, 0.0000]\nscale = [0.5000, 0.5000, 0.5000]\nmaterial = { ambient = [0.0000, 0.0000, 0.0000], diffuse = [0.0000, 0.0000, 0.0000], specular = [0.0000, 0.0000, 0.0000], shininess = 0.00, emission = [0.0000, 0.0000, 0.0000] }\n[[object]]\nmesh = \"mesh1.obj\"\nnormals = \"smooth\"\ntranslate = [0.3764, 0.0957, 0.7334]\nrotate = [41.8408, 50.4735, -170.9605]\nscale = [1.0532, 0.5025, 0.9136]\nmaterial = { ambient = [0.0000, 0.0000, 0.0000], diffuse = [0.0000, 0.0000, 0.0000], specular = [0.0000, 0.0000, 0.0000], shininess = 0.00, emission = [0.0000, 0.0000, 0.0000] }\n",
+        &[("mesh0.obj", "v 0.0000 0.0000 0.0000\nv 0.0000 0.0000 0.0000\nv 0.0000 0.0000 0.0000\nf 1 2 3\n"), ("mesh1.obj", "v 0.5119 0.4183 -0.3787\nv 0.0896 -0.6398 0.9037\nv -0.2979 0.4790 0.1916\nf 1 2 3\n"), ],
+    ),
+(
     "[output]\nwidth = 96\nheight = 72\nbackground = [0.05, 0.05, 0.1]\n[camera]\neye = [-1.7983, -0.2975, 4.2339]\nfov_y = 67.90\n[shading]\nmodel = \"flat\"\nspecular = \"phong\"\ninterpolation = \"perspective\"\ncull = \"none\"\ntwo_sided = false\n[[light]]\ntype = \"ambient\"\ncolor = [0.0000, 0.0000, 0.0000]\n[[object]]\nmesh = \"mesh0.obj\"\nnormals = \"smooth\"\ntranslate = [-0.0657, 0.9250, -0.6569]\nrotate = [-152.2839, 75.9967, -142.0858]\nscale = [1.1612, 1.0086, 1.2043]\nmaterial = { ambient = [0.0000, 0.0000, 0.0000], diffuse = [0.0000, 0.0000, 0.0000], specular = [0.0000, 0.0000, 0.0000], shininess = 0.00, emission = [0.0000, 0.0000, 0.0000] }\n",
     &[(
         "mesh0.obj",

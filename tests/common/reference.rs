@@ -8,7 +8,7 @@
 //! against hand-computed values. Ray barycentrics are the perspective-correct ones; for
 //! `interpolation = "screen"` the barycentrics are taken in NDC instead.
 
-use glam::{DMat3, DVec3};
+use glam::{DMat3, DVec2, DVec3};
 use vkshade::mesh::Mesh;
 use vkshade::{CullMode, Interpolation, RenderSettings, RenderedImage, Scene, ShadingModel};
 
@@ -38,6 +38,9 @@ pub struct Reference<'a> {
     up: DVec3,
     tan_y: f64,
     tan_x: f64,
+    /// Each triangle's vertices in pixel coordinates and their bounding box (None where it
+    /// reaches behind the near plane).
+    projected: Vec<Option<(DVec2, DVec2, [DVec2; 3])>>,
 }
 
 fn to_world(m: &glam::DMat4, p: [f32; 3]) -> DVec3 {
@@ -67,7 +70,26 @@ impl<'a> Reference<'a> {
         let up = right.cross(forward);
         let tan_y = (c.fov_y.to_radians() / 2.0).tan();
         let tan_x = tan_y * settings.width as f64 / settings.height as f64;
+        let (w, h) = (settings.width as f64, settings.height as f64);
+        let projected = triangles
+            .iter()
+            .map(|tri: &Triangle| {
+                let v = tri.p.map(|p| {
+                    let d = p - c.eye;
+                    let z = d.dot(forward);
+                    let x = d.dot(right) / (z * tan_x);
+                    let y = d.dot(up) / (z * tan_y);
+                    (z, DVec2::new((x + 1.0) / 2.0 * w, (1.0 - y) / 2.0 * h))
+                });
+                if v.iter().any(|(z, _)| *z < c.near) {
+                    return None;
+                }
+                let p = v.map(|(_, p)| p);
+                Some((p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]), p))
+            })
+            .collect();
         Reference {
+            projected,
             scene,
             settings: *settings,
             triangles,
@@ -208,11 +230,28 @@ impl<'a> Reference<'a> {
         sum / positions.len() as f64
     }
 
-    /// Whether nothing is hit at four points `radius` pixels away from pixel (i, j)'s centre.
+    /// Whether pixel (i, j)'s centre is at least `radius` pixels from every triangle's
+    /// projection (triangles reaching behind the near plane are not considered).
     pub fn clear_around_centre(&self, i: u32, j: u32, radius: f64) -> bool {
-        [(-radius, 0.0), (radius, 0.0), (0.0, -radius), (0.0, radius)].iter().all(|&(dx, dy)| {
-            let (x, y) = self.ndc_of(i as f64 + 0.5 + dx, j as f64 + 0.5 + dy);
-            self.hit(x, y).is_none()
+        let c = DVec2::new(i as f64 + 0.5, j as f64 + 0.5);
+        let segment = |a: DVec2, b: DVec2| {
+            let ab = b - a;
+            let t = if ab.length_squared() > 0.0 {
+                ((c - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            c.distance(a + t * ab)
+        };
+        self.projected.iter().flatten().all(|&(lo, hi, [a, b, q])| {
+            if c.cmplt(lo - radius).any() || c.cmpgt(hi + radius).any() {
+                return true;
+            }
+            let side = |o: DVec2, x: DVec2| (x - o).perp_dot(c - o);
+            let (d0, d1, d2) = (side(a, b), side(b, q), side(q, a));
+            let inside =
+                (d0 >= 0.0 && d1 >= 0.0 && d2 >= 0.0) || (d0 <= 0.0 && d1 <= 0.0 && d2 <= 0.0);
+            !inside && segment(a, b).min(segment(b, q)).min(segment(q, a)) >= radius
         })
     }
 
