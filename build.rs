@@ -2,7 +2,8 @@
 //!
 //! Each entry of `PROGRAMS` is one output file; the screen-space variants are compile-time
 //! permutations of the same source (`SCREEN_SPACE` 0 or 1), because they change the
-//! shaders' interfaces, which a specialization constant cannot. `#include "x.glsl"` resolves
+//! shaders' interfaces, which a specialization constant cannot; so are the shadowed variants
+//! of the stages that light (`SHADOWS` 0 or 1), which add a descriptor set. `#include "x.glsl"` resolves
 //! against the including file's folder, then `shaders/include/`. A compile error fails the
 //! build with glslang's `file:line: message`. How shaderc is linked is in .cargo/config.toml.
 
@@ -17,6 +18,10 @@ struct Program {
 
 const PERSPECTIVE: &[(&str, &str)] = &[("SCREEN_SPACE", "0")];
 const SCREEN: &[(&str, &str)] = &[("SCREEN_SPACE", "1")];
+// The shadow permutations of the stages that light (shaders/include/shadows.glsl).
+const SHADOWS: &[(&str, &str)] = &[("SHADOWS", "1")];
+const PERSPECTIVE_SHADOWS: &[(&str, &str)] = &[("SCREEN_SPACE", "0"), ("SHADOWS", "1")];
+const SCREEN_SHADOWS: &[(&str, &str)] = &[("SCREEN_SPACE", "1"), ("SHADOWS", "1")];
 
 const PROGRAMS: &[Program] = &[
     Program {
@@ -84,6 +89,42 @@ const PROGRAMS: &[Program] = &[
         output: "phong_screen.frag.spv",
         kind: shaderc::ShaderKind::Fragment,
         defines: SCREEN,
+    },
+    Program {
+        source: "flat.comp",
+        output: "flat_shadows.comp.spv",
+        kind: shaderc::ShaderKind::Compute,
+        defines: SHADOWS,
+    },
+    Program {
+        source: "gouraud.vert",
+        output: "gouraud_shadows.vert.spv",
+        kind: shaderc::ShaderKind::Vertex,
+        defines: PERSPECTIVE_SHADOWS,
+    },
+    Program {
+        source: "gouraud.vert",
+        output: "gouraud_screen_shadows.vert.spv",
+        kind: shaderc::ShaderKind::Vertex,
+        defines: SCREEN_SHADOWS,
+    },
+    Program {
+        source: "phong.frag",
+        output: "phong_shadows.frag.spv",
+        kind: shaderc::ShaderKind::Fragment,
+        defines: PERSPECTIVE_SHADOWS,
+    },
+    Program {
+        source: "phong.frag",
+        output: "phong_screen_shadows.frag.spv",
+        kind: shaderc::ShaderKind::Fragment,
+        defines: SCREEN_SHADOWS,
+    },
+    Program {
+        source: "shadow.vert",
+        output: "shadow.vert.spv",
+        kind: shaderc::ShaderKind::Vertex,
+        defines: &[],
     },
     Program {
         source: "floor.vert",

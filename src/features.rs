@@ -17,6 +17,8 @@ pub struct SceneFeatures {
     pub specular: bool,
     /// Some object has a non-zero k_e.
     pub emission: bool,
+    /// Some directional or spot light casts shadows.
+    pub shadows: bool,
 }
 
 impl SceneFeatures {
@@ -34,6 +36,7 @@ impl SceneFeatures {
             specular: scene.objects.iter().any(|o| o.material.specular.max_element() > 0.0)
                 && direct().any(|l| l.specular.max_element() > 0.0),
             emission: scene.objects.iter().any(|o| o.material.emission.max_element() > 0.0),
+            shadows: !crate::shadow::shadowed(&scene.lights).is_empty(),
         }
     }
 }
@@ -45,7 +48,7 @@ pub struct FeatureKey {
     pub two_sided: bool,
     pub screen_space: bool,
     pub msaa: bool,
-    /// Shadow maps are not implemented yet; always false.
+    /// Some light casts shadows: shadow passes and the shadowed shader permutation.
     pub shadows: bool,
 }
 
@@ -56,7 +59,7 @@ impl FeatureKey {
             two_sided: settings.shading.two_sided,
             screen_space: settings.shading.interpolation == Interpolation::Screen,
             msaa: settings.samples > 1,
-            shadows: false,
+            shadows: scene.shadows,
         }
     }
 }

@@ -6,13 +6,14 @@ use glam::DVec3;
 use std::sync::Arc;
 
 use crate::error::{Error, Result};
-use crate::gpu_types::{slice_bytes, GpuObject};
+use crate::gpu_types::{slice_bytes, GpuObject, GpuShadowView};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
 use crate::vulkan::buffer::{Buffer, BufferDesc};
 use crate::vulkan::descriptor::{DescriptorSet, SceneBindings};
 use crate::vulkan::device::Device;
 use crate::vulkan::pipeline::PipelineLayout;
+use crate::vulkan::shadow::ShadowMaps;
 
 /// One object's draw: its ranges in the shared buffers.
 #[derive(Clone, Copy, Debug)]
@@ -42,6 +43,8 @@ pub struct GpuScene {
     pub features: crate::features::SceneFeatures,
     /// Why flat shading cannot render this scene on this device, if it cannot.
     pub flat_unsupported: Option<String>,
+    /// The shadow maps, only where some light casts shadows.
+    pub(crate) shadows: Option<ShadowMaps>,
     // Bound through the descriptor set only; kept alive with it.
     _lights: Buffer,
     _objects: Buffer,
@@ -54,6 +57,16 @@ fn too_large(what: &str) -> Error {
 }
 
 impl GpuScene {
+    /// How many lights cast shadows (one shadow pass each per frame).
+    pub fn shadow_map_count(&self) -> u32 {
+        self.shadows.as_ref().map_or(0, |s| s.layers)
+    }
+
+    /// Device memory taken by shadow maps, in bytes (0 without shadowed lights).
+    pub fn shadow_map_bytes(&self) -> u64 {
+        self.shadows.as_ref().map_or(0, ShadowMaps::bytes)
+    }
+
     pub(crate) fn new(
         device: &Arc<Device>,
         layout: &PipelineLayout,
@@ -161,7 +174,21 @@ impl GpuScene {
                 indices: placeholder.as_ref().unwrap_or(&index_buffer),
             },
         )?;
+        let shadowed = crate::shadow::shadowed(&scene.lights);
+        let shadows = if shadowed.is_empty() {
+            None
+        } else {
+            let (centre, radius) = crate::shadow::bounds(scene, meshes);
+            let size = crate::shadow::SHADOW_MAP_SIZE;
+            let views: Vec<GpuShadowView> = shadowed
+                .iter()
+                .filter_map(|l| crate::shadow::view(l, centre, radius, size))
+                .map(|v| GpuShadowView::new(&v, size))
+                .collect();
+            Some(ShadowMaps::new(device, &layout.shadow_set_layout, size, &views)?)
+        };
         Ok(GpuScene {
+            shadows,
             positions: position_buffer,
             normals: normal_buffer,
             indices: index_buffer,

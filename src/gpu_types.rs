@@ -43,7 +43,8 @@ pub struct GpuLight {
     pub diffuse: [f32; 3],
     pub exponent: f32,
     pub specular: [f32; 3],
-    pub pad0: f32,
+    /// The light's layer in the shadow maps, -1 for a light without shadows.
+    pub shadow_layer: i32,
     pub attenuation: [f32; 3],
     pub pad1: f32,
 }
@@ -82,18 +83,46 @@ pub struct DrawPush {
     pub triangle_count: u32,
     pub first_index: u32,
     pub vertex_offset: i32,
+    /// Shadow pass only: the light's layer.
+    pub shadow_layer: u32,
+}
+
+/// One shadowed light's view (`shadow::ShadowView`), as shaders/include/shadows.glsl reads it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GpuShadowView {
+    pub view_proj: [[f32; 4]; 4],
+    /// x: 1 for a perspective view, y: the world size of a texel (per unit distance when
+    /// perspective), z: one texel in texture coordinates, w: unused.
+    pub params: [f32; 4],
+}
+
+impl GpuShadowView {
+    pub fn new(view: &crate::shadow::ShadowView, size: u32) -> GpuShadowView {
+        GpuShadowView {
+            view_proj: mat4(view.view_proj),
+            params: [
+                f32::from(u8::from(view.perspective)),
+                view.texel as f32,
+                1.0 / size as f32,
+                0.0,
+            ],
+        }
+    }
 }
 
 const _: () = assert!(std::mem::size_of::<GpuLight>() == 80);
 const _: () = assert!(std::mem::size_of::<GpuObject>() == 192);
 const _: () = assert!(std::mem::size_of::<GpuFrame>() == 112);
-const _: () = assert!(std::mem::size_of::<DrawPush>() == 20);
+const _: () = assert!(std::mem::size_of::<DrawPush>() == 24);
+const _: () = assert!(std::mem::size_of::<GpuShadowView>() == 80);
 
 // SAFETY: repr(C), only 4-byte fields, sizes asserted above to equal the sum of the fields.
 unsafe impl Pod for GpuLight {}
 unsafe impl Pod for GpuObject {}
 unsafe impl Pod for GpuFrame {}
 unsafe impl Pod for DrawPush {}
+unsafe impl Pod for GpuShadowView {}
 
 fn v3(v: DVec3) -> [f32; 3] {
     v.as_vec3().to_array()
@@ -124,7 +153,7 @@ impl GpuLight {
             diffuse: v3(light.diffuse),
             exponent: light.exponent as f32,
             specular: v3(light.specular),
-            pad0: 0.0,
+            shadow_layer: -1,
             attenuation: v3(light.attenuation),
             pad1: 0.0,
         })
@@ -156,12 +185,22 @@ pub struct LightCounts {
 /// The scene's direct lights for the GPU, sorted by kind as `shade` in lighting.glsl reads
 /// them (directional, point, spot); ambient lights stay in the ambient sum.
 pub fn sorted_lights(lights: &[Light]) -> (Vec<GpuLight>, LightCounts) {
-    let mut gpu: Vec<GpuLight> = lights.iter().filter_map(GpuLight::new).collect();
-    gpu.sort_by_key(|l| match l.kind {
+    let mut pairs: Vec<(GpuLight, bool)> =
+        lights.iter().filter_map(|l| GpuLight::new(l).map(|g| (g, l.shadows))).collect();
+    pairs.sort_by_key(|(l, _)| match l.kind {
         LIGHT_DIRECTIONAL => 0,
         LIGHT_POINT => 1,
         _ => 2,
     });
+    // Shadow layers in this order, as `shadow::shadowed` lists them; point lights cast none.
+    let mut layer = 0;
+    for (light, shadows) in &mut pairs {
+        if *shadows && light.kind != LIGHT_POINT {
+            light.shadow_layer = layer;
+            layer += 1;
+        }
+    }
+    let gpu: Vec<GpuLight> = pairs.into_iter().map(|(l, _)| l).collect();
     let count = |kind| gpu.iter().filter(|l| l.kind == kind).count() as u32;
     let counts = LightCounts {
         directional: count(LIGHT_DIRECTIONAL),

@@ -38,6 +38,7 @@ pub mod output;
 pub mod reference;
 pub mod renderer;
 pub mod scene;
+pub mod shadow;
 pub mod vulkan;
 
 pub use error::{Error, Result};

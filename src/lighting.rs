@@ -41,8 +41,24 @@ pub fn shade(
     ambient_sum: DVec3,
     specular: SpecularModel,
 ) -> DVec3 {
+    shade_visible(p, n, v, material, lights, ambient_sum, specular, |_, _| 1.0)
+}
+
+/// `shade` with each direct light's term scaled by `visibility(index, light)` in [0, 1]
+/// (shadows: 0 where the light is hidden from p). It is asked only where n.l > 0.
+#[allow(clippy::too_many_arguments)]
+pub fn shade_visible(
+    p: DVec3,
+    n: DVec3,
+    v: DVec3,
+    material: &Material,
+    lights: &[Light],
+    ambient_sum: DVec3,
+    specular: SpecularModel,
+    mut visibility: impl FnMut(usize, &Light) -> f64,
+) -> DVec3 {
     let mut color = material.emission + material.ambient * ambient_sum;
-    for light in lights {
+    for (index, light) in lights.iter().enumerate() {
         let (l, factor) = match light.kind {
             LightKind::Ambient => continue,
             LightKind::Directional => (-light.direction, 1.0),
@@ -68,6 +84,7 @@ pub fn shade(
         if n_dot_l.is_nan() || n_dot_l <= 0.0 {
             continue;
         }
+        let factor = if light.shadows { factor * visibility(index, light) } else { factor };
         let s = match specular {
             SpecularModel::Phong => {
                 let r = 2.0 * n_dot_l * n - l;

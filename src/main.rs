@@ -579,9 +579,10 @@ fn render(
         (scene, settings) = (picked_scene, picked);
     }
     let mut uploaded = renderer.upload_meshes(&scene, &meshes)?;
-    let image = renderer
-        .render(&mut uploaded, &settings)
+    let (image, stats) = renderer
+        .render_with_stats(&mut uploaded, &settings)
         .context(format!("rendering {}", scene_path.display()))?;
+    let shadow_bytes = uploaded.shadow_map_bytes();
     drop(uploaded);
     if overrides.explain {
         if let Some(e) = renderer.explanation() {
@@ -613,6 +614,16 @@ fn render(
                 (true, None) => "built (the driver does not say whether from the cache)",
             };
             println!("pipeline cache: {file}; this pipeline: {this}");
+            if stats.shadow_passes == 0 {
+                println!("shadows: none (no shadow pass, no shadow map, no shadow code)");
+            } else {
+                let size = vkshade::shadow::SHADOW_MAP_SIZE;
+                println!(
+                    "shadows: {} shadow pass(es) of {size}x{size} (depth bias, 3x3 PCF); {:.1} MiB of shadow maps",
+                    stats.shadow_passes,
+                    shadow_bytes as f64 / (1u64 << 20) as f64
+                );
+            }
         }
     }
     let messages = renderer.validation_messages();

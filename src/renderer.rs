@@ -131,11 +131,15 @@ pub struct FrameStats {
     pub wall_ms: f64,
     /// Fragment-shader invocations (pipelineStatisticsQuery), if the device counts them.
     pub fragments: Option<u64>,
+    /// Shadow-map passes recorded (one per shadowed light; 0 for a scene without).
+    pub shadow_passes: u32,
 }
 
 pub struct Renderer {
     pipelines: HashMap<PipelineKey, Pipeline>,
-    prepasses: HashMap<(SpecularModel, bool, Option<SceneFeatures>), Pipeline>,
+    prepasses: HashMap<PrepassKey, Pipeline>,
+    /// Built on the first render of a scene with shadows.
+    shadow_pass: Option<Pipeline>,
     floors: HashMap<(ColorFormat, u32), Pipeline>,
     targets: Option<Targets>,
     explanation: Option<Explanation>,
@@ -145,6 +149,9 @@ pub struct Renderer {
     layout: PipelineLayout,
     device: Arc<Device>,
 }
+
+/// The flat pre-pass's pipelines: specular model, two-sided, features (None: uber), shadows.
+type PrepassKey = (SpecularModel, bool, Option<SceneFeatures>, bool);
 
 /// Work groups of the flat pre-pass, and the most triangles one dispatch covers.
 const PREPASS_GROUP: u32 = 64;
@@ -166,6 +173,7 @@ impl Renderer {
         Ok(Renderer {
             pipelines: HashMap::new(),
             prepasses: HashMap::new(),
+            shadow_pass: None,
             floors: HashMap::new(),
             targets: None,
             explanation: None,
@@ -299,6 +307,7 @@ impl Renderer {
             format: settings.format,
             samples: settings.samples,
             features,
+            shadows: scene.features.shadows,
         };
         let built_now = !self.pipelines.contains_key(&key);
         let mut from_cache = None;
@@ -308,7 +317,7 @@ impl Renderer {
             self.pipelines.insert(key, pipeline);
         }
         let flat = shading.model == ShadingModel::Flat;
-        let prepass_key = (shading.specular, shading.two_sided, features);
+        let prepass_key = (shading.specular, shading.two_sided, features, key.shadows);
         if flat && !self.prepasses.contains_key(&prepass_key) {
             let pipeline = pipeline::flat_prepass(
                 &self.device,
@@ -317,8 +326,13 @@ impl Renderer {
                 shading.specular,
                 shading.two_sided,
                 features,
+                key.shadows,
             )?;
             self.prepasses.insert(prepass_key, pipeline);
+        }
+        if key.shadows && self.shadow_pass.is_none() {
+            self.shadow_pass =
+                Some(pipeline::shadow_pass(&self.device, &self.layout, self.cache.raw)?);
         }
         self.ensure_targets(settings)?;
         let feature_key = crate::features::FeatureKey::new(scene.features, settings);
@@ -350,6 +364,7 @@ impl Renderer {
     pub fn forget_pipelines(&mut self) {
         self.pipelines.clear();
         self.prepasses.clear();
+        self.shadow_pass = None;
         self.floors.clear();
     }
 
@@ -372,7 +387,7 @@ impl Renderer {
         let key = self.prepare(scene, settings)?;
         let shading = settings.shading;
         let flat = shading.model == ShadingModel::Flat;
-        let prepass_key = (shading.specular, shading.two_sided, key.features);
+        let prepass_key = (shading.specular, shading.two_sided, key.features, key.shadows);
 
         let view_proj = camera::view_projection(&settings.camera, settings.width, settings.height);
         let frame =
@@ -385,21 +400,34 @@ impl Renderer {
         };
         let prepass = if flat { self.prepasses.get(&prepass_key) } else { None };
         let device = &self.device.raw;
-        let layout = self.layout.raw;
+        let layout = self.layout.get(key.shadows);
         let scene_ref = &*scene;
-        self.frame(
+        let shadow_pass = match (&scene.shadows, &self.shadow_pass) {
+            (Some(maps), Some(pipeline)) => Some((maps, pipeline)),
+            (None, _) => None,
+            (Some(_), None) => {
+                return Err(Error::setting("pipeline", "internal: shadow pipeline missing"))
+            }
+        };
+        let (image, mut stats) = self.frame(
             targets,
             settings,
             start,
             |cmd| {
-                if let Some(prepass) = prepass {
+                if let Some((maps, pipeline)) = shadow_pass {
                     // SAFETY: the pipeline and the scene are borrowed until the wait ends.
+                    unsafe { record_shadow_passes(device, cmd, layout, pipeline, scene_ref, maps) };
+                }
+                if let Some(prepass) = prepass {
+                    // SAFETY: as above.
                     unsafe { record_prepass(device, cmd, layout, prepass, scene_ref) };
                 }
             },
             // SAFETY: as above.
             |cmd| unsafe { draw_scene(device, cmd, layout, pipeline, scene_ref, settings) },
-        )
+        )?;
+        stats.shadow_passes = scene.shadow_map_count();
+        Ok((image, stats))
     }
 
     /// The physical floor at these settings' size, format and samples: a clear, two
@@ -504,6 +532,102 @@ impl Renderer {
     }
 }
 
+/// Binds the scene's set 0 and, for a scene with shadows, its set 1 (`layout` is then the
+/// shadowed layout).
+///
+/// # Safety
+/// `cmd` is recording; every handle is alive until the submission completes.
+unsafe fn bind_sets(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    point: vk::PipelineBindPoint,
+    layout: vk::PipelineLayout,
+    scene: &GpuScene,
+) {
+    let mut sets = vec![scene.descriptors.raw];
+    if let Some(maps) = &scene.shadows {
+        sets.push(maps.set);
+    }
+    // SAFETY: per the function's contract.
+    unsafe { device.cmd_bind_descriptor_sets(cmd, point, layout, 0, &sets, &[]) };
+}
+
+/// One depth-only pass per shadowed light into its layer of the shadow maps, then the maps
+/// made readable to every lighting stage.
+///
+/// # Safety
+/// As for `bind_sets`, outside any pass; `layout` is the shadowed layout.
+unsafe fn record_shadow_passes(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    layout: vk::PipelineLayout,
+    pipeline: &Pipeline,
+    scene: &GpuScene,
+    maps: &crate::vulkan::shadow::ShadowMaps,
+) {
+    let extent = vk::Extent2D { width: maps.size, height: maps.size };
+    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+    let viewport = vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: maps.size as f32,
+        height: maps.size as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    };
+    let clear =
+        vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } };
+    // SAFETY: per the function's contract.
+    unsafe {
+        barrier::transition(
+            device,
+            cmd,
+            &[Transition::shadow_maps_to_attachment(maps.image.raw, maps.layers)],
+        );
+        for (layer, &view) in maps.layer_views.iter().enumerate() {
+            let depth = vk::RenderingAttachmentInfo::default()
+                .image_view(view)
+                .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .clear_value(clear);
+            let rendering = vk::RenderingInfo::default()
+                .render_area(area)
+                .layer_count(1)
+                .depth_attachment(&depth);
+            device.cmd_begin_rendering(cmd, &rendering);
+            device.cmd_set_viewport(cmd, 0, &[viewport]);
+            device.cmd_set_scissor(cmd, 0, &[area]);
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+            bind_sets(device, cmd, vk::PipelineBindPoint::GRAPHICS, layout, scene);
+            device.cmd_bind_vertex_buffers(cmd, 0, &[scene.positions.raw], &[0]);
+            device.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
+            for draw in scene.draws.iter().filter(|d| d.index_count > 0) {
+                let push = DrawPush {
+                    object_index: draw.object_index,
+                    shadow_layer: layer as u32,
+                    ..DrawPush::default()
+                };
+                device.cmd_push_constants(cmd, layout, PUSH_STAGES, 0, bytes_of(&push));
+                device.cmd_draw_indexed(
+                    cmd,
+                    draw.index_count,
+                    1,
+                    draw.first_index,
+                    draw.vertex_offset,
+                    0,
+                );
+            }
+            device.cmd_end_rendering(cmd);
+        }
+        barrier::transition(
+            device,
+            cmd,
+            &[Transition::shadow_maps_to_sampled(maps.image.raw, maps.layers)],
+        );
+    }
+}
+
 /// # Safety
 /// `cmd` is recording; every handle is alive until the submission completes.
 unsafe fn record_prepass(
@@ -516,14 +640,7 @@ unsafe fn record_prepass(
     // SAFETY: per the function's contract.
     unsafe {
         device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, prepass.raw);
-        device.cmd_bind_descriptor_sets(
-            cmd,
-            vk::PipelineBindPoint::COMPUTE,
-            layout,
-            0,
-            &[scene.descriptors.raw],
-            &[],
-        );
+        bind_sets(device, cmd, vk::PipelineBindPoint::COMPUTE, layout, scene);
         // 65535 groups is the least maxComputeWorkGroupCount[0] a device may have.
         let per_dispatch = 65535 * PREPASS_GROUP;
         for draw in &scene.draws {
@@ -537,6 +654,7 @@ unsafe fn record_prepass(
                     triangle_count: count,
                     first_index: draw.first_index + 3 * done,
                     vertex_offset: draw.vertex_offset,
+                    shadow_layer: 0,
                 };
                 device.cmd_push_constants(cmd, layout, PUSH_STAGES, 0, bytes_of(&push));
                 device.cmd_dispatch(cmd, count.div_ceil(PREPASS_GROUP), 1, 1);
@@ -629,14 +747,7 @@ unsafe fn draw_scene(
     // SAFETY: per the function's contract.
     unsafe {
         device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        device.cmd_bind_descriptor_sets(
-            cmd,
-            vk::PipelineBindPoint::GRAPHICS,
-            layout,
-            0,
-            &[scene.descriptors.raw],
-            &[],
-        );
+        bind_sets(device, cmd, vk::PipelineBindPoint::GRAPHICS, layout, scene);
         match (&scene.normals, flat) {
             (Some(normals), false) => {
                 device.cmd_bind_vertex_buffers(
@@ -735,7 +846,12 @@ impl Queries<'_> {
             Some(pool) => Some(pool.results()?[0]),
             None => None,
         };
-        Ok(FrameStats { gpu_ms, wall_ms: start.elapsed().as_secs_f64() * 1e3, fragments })
+        Ok(FrameStats {
+            gpu_ms,
+            wall_ms: start.elapsed().as_secs_f64() * 1e3,
+            fragments,
+            shadow_passes: 0,
+        })
     }
 }
 

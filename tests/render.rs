@@ -442,13 +442,15 @@ fn settings_beyond_the_device_are_refused() {
 #[test]
 fn specialized_and_uber_pipelines_give_the_same_image() {
     // Feature combinations: each light kind alone and together, with and without attenuation,
-    // specular and emission, one- and two-sided, both interpolations.
+    // specular, emission and shadows, one- and two-sided, both interpolations.
     let lights = [
         "[[light]]\ntype = \"directional\"\ndirection = [-0.5, -1, -0.3]\ndiffuse = [0.8, 0.8, 0.8]\nspecular = [1, 1, 1]\n",
         "[[light]]\ntype = \"point\"\nposition = [2, 2, 2]\ndiffuse = [0.7, 0.6, 0.5]\nspecular = [1, 1, 1]\nattenuation = [1, 0.1, 0.05]\n",
         "[[light]]\ntype = \"point\"\nposition = [-2, 1, 2]\ndiffuse = [0.4, 0.5, 0.7]\n",
         "[[light]]\ntype = \"spot\"\nposition = [0, 3, 0]\ndirection = [0, -1, 0]\ncutoff = 40\nexponent = 4\ndiffuse = [1, 1, 1]\nspecular = [0.5, 0.5, 0.5]\n",
         "[[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n",
+        "[[light]]\ntype = \"directional\"\ndirection = [0.3, -1, -0.2]\ndiffuse = [0.5, 0.5, 0.5]\nspecular = [1, 1, 1]\nshadows = true\n",
+        "[[light]]\ntype = \"spot\"\nposition = [1, 3, 1]\ndirection = [-0.3, -1, -0.3]\ncutoff = 35\nexponent = 2\ndiffuse = [0.6, 0.6, 0.6]\nshadows = true\n",
     ];
     let materials = [
         "material = { diffuse = [0.7, 0.3, 0.2], specular = [0.5, 0.5, 0.5], shininess = 30 }",
@@ -464,6 +466,9 @@ fn specialized_and_uber_pipelines_give_the_same_image() {
         (0b10000, 1),
         (0b11111, 0),
         (0b01011, 1),
+        (0b0100000, 0),
+        (0b1000000, 1),
+        (0b1111111, 0),
     ] {
         for shading in
             ["", "[shading]\ntwo_sided = true\ncull = \"none\"\ninterpolation = \"screen\"\n"]

@@ -10,4 +10,5 @@ mod hard_cases;
 mod properties;
 mod render;
 mod robustness;
+mod shadows;
 mod soak;

@@ -37,7 +37,7 @@ struct Light {
     vec3 diffuse;
     float exponent;     // spot
     vec3 specular;
-    float pad0;
+    int shadow_layer;   // the light's shadow-map layer, -1 without shadows
     vec3 attenuation;   // a, b, c of 1 / (a + b d + c d^2)
     float pad1;
 };
@@ -76,6 +76,7 @@ layout(push_constant, std430) uniform Draw {
     uint triangle_count; // flat pre-pass only
     uint first_index;    // flat pre-pass only
     int vertex_offset;   // flat pre-pass only
+    uint shadow_layer;   // shadow pass only
 } draw;
 
 // Screen-space ("screen") interpolation. `noperspective` is not used: on lavapipe it yields
@@ -85,6 +86,13 @@ layout(push_constant, std430) uniform Draw {
 // (w >= near > 0 there). SCREEN_SPACE (0 or 1) is set by build.rs.
 #ifndef SCREEN_SPACE
 #define SCREEN_SPACE 0
+#endif
+
+// Shadow maps (set 1, shaders/include/shadows.glsl): a compile-time permutation (SHADOWS 0 or
+// 1, set by build.rs), so that a pipeline for a scene without shadows has no shadow code and
+// no shadow bindings at all.
+#ifndef SHADOWS
+#define SHADOWS 0
 #endif
 
 #endif

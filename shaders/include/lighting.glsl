@@ -37,6 +37,55 @@ float safe_pow(float x, float e) {
     return x == 0.0 ? 0.0 : pow(x, e);
 }
 
+#if SHADOWS
+#include "shadows.glsl"
+
+layout(set = SET_SHADOWS, binding = BINDING_SHADOW_MAPS) uniform sampler2DArrayShadow shadow_maps;
+
+// How far (in texels) the looked-up point is moved along the normal: enough that a surface
+// never shadows itself through the map's texel steps and the 3 x 3 filter's footprint.
+const float SHADOW_NORMAL_OFFSET = 1.5;
+
+// The fraction of light i that reaches p (normal n, unit l towards the light): 1 without a
+// shadow map, else a 3 x 3 percentage-closer filter of the map (each tap bilinear where the
+// device filters depth). Outside the map, and behind a spot, the point is lit.
+float visibility(uint i, vec3 p, vec3 n, vec3 l) {
+    int layer = lights.items[i].shadow_layer;
+    float n_dot_l = dot(n, l);
+    if (layer < 0 || !(n_dot_l > 0.0)) {
+        return 1.0;
+    }
+    ShadowView view = shadow_views.items[layer];
+    float texel = view.params.y;
+    if (view.params.x > 0.5) {
+        texel *= max(dot(p - lights.items[i].position, lights.items[i].direction), 0.0);
+    }
+    // Grows to 1 + 1 texels as the light grazes the surface.
+    float slope = sqrt(max(1.0 - n_dot_l * n_dot_l, 0.0));
+    vec3 q = p + n * (texel * SHADOW_NORMAL_OFFSET * (1.0 + slope));
+    vec4 c = view.view_proj * vec4(q, 1.0);
+    if (!(c.w > 0.0)) {
+        return 1.0;
+    }
+    vec3 s = c.xyz / c.w;
+    vec2 uv = s.xy * 0.5 + 0.5;
+    float depth = min(s.z, 1.0);
+    float sum = 0.0;
+    for (int y = -1; y <= 1; ++y) {
+        for (int x = -1; x <= 1; ++x) {
+            vec4 at = vec4(uv + vec2(x, y) * view.params.z, float(layer), depth);
+            // Explicit zero gradients: the same lookup in compute, vertex and fragment stages.
+            sum += textureGrad(shadow_maps, at, vec2(0.0), vec2(0.0));
+        }
+    }
+    return sum / 9.0;
+}
+#else
+float visibility(uint i, vec3 p, vec3 n, vec3 l) {
+    return 1.0;
+}
+#endif
+
 // One light's direct contribution, given l (unit or zero) and the attenuation and cone
 // factor. S = 0 and no diffuse where n.l <= 0 (or NaN).
 vec3 direct(vec3 n, vec3 v, vec3 l, float factor, uint i, vec3 k_d, vec4 k_s, float beta) {
@@ -86,7 +135,8 @@ vec3 shade(vec3 p, vec3 n, vec3 v, uint object_index) {
     uint spot_count = SPECIALIZED ? SPOT_COUNT : frame.spot_count;
     uint i = 0u;
     for (uint end = directional_count; i < end; ++i) {
-        color += direct(n, v, -lights.items[i].direction, 1.0, i, k_d, k_s, k_e.w);
+        vec3 l = -lights.items[i].direction;
+        color += direct(n, v, l, visibility(i, p, n, l), i, k_d, k_s, k_e.w);
     }
     for (uint end = i + point_count; i < end; ++i) {
         vec3 to_light = lights.items[i].position - p;
@@ -98,7 +148,11 @@ vec3 shade(vec3 p, vec3 n, vec3 v, uint object_index) {
         vec3 l = safe_normalize(to_light);
         float c = -dot(l, lights.items[i].direction);
         float cone = c >= lights.items[i].cos_cutoff - CONE_EPSILON ? safe_pow(c, lights.items[i].exponent) : 0.0;
-        color += direct(n, v, l, attenuation(i, length(to_light)) * cone, i, k_d, k_s, k_e.w);
+        float factor = attenuation(i, length(to_light)) * cone;
+        if (factor > 0.0) {
+            factor *= visibility(i, p, n, l);
+        }
+        color += direct(n, v, l, factor, i, k_d, k_s, k_e.w);
     }
     return min(color, vec3(FLOAT_MAX));
 }

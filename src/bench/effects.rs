@@ -1,7 +1,7 @@
 //! `vkshade bench --effects`: what each effect costs. For 1 to 16 lights of each kind, the
 //! pipeline specialized to the scene's feature key against the uber pipeline; and pipeline
 //! creation cold (compiled), reused within the process, and from a loaded pipeline-cache
-//! file. Shadows are not implemented yet, and the report says so rather than measure them.
+//! file; and a scene with and without shadows (directional and spot lights, each variant).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -28,12 +28,24 @@ pub struct Creation {
     pub cache_file_bytes: Option<u64>,
 }
 
+/// One variant's frame with the scene's lights casting shadows or not.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShadowPoint {
+    pub lights: &'static str,
+    pub model: ShadingModel,
+    pub without_ms: f64,
+    pub with_ms: f64,
+    pub shadow_passes: u32,
+    pub shadow_map_bytes: u64,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct EffectsReport {
     pub machine: Machine,
     pub size: u32,
     pub points: Vec<EffectPoint>,
     pub creation: Creation,
+    pub shadows: Vec<ShadowPoint>,
 }
 
 /// A sphere over a floor lit by `count` lights of `kind`, spread around it.
@@ -110,6 +122,35 @@ pub fn run(
             }
         }
     }
+    progress(total, total, "shadows");
+    let mut shadows = Vec::new();
+    for (lights, kind, count) in [
+        ("1 directional", LightKind::Directional, 1),
+        ("1 spot", LightKind::Spot, 1),
+        ("4 spots", LightKind::Spot, 4),
+    ] {
+        let plain = light_scene(kind, count);
+        let mut shadowed = plain.clone();
+        for light in &mut shadowed.lights {
+            light.shadows = true;
+        }
+        let mut without = renderer.upload(&plain)?;
+        let mut with = renderer.upload(&shadowed)?;
+        for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
+            let mut settings = RenderSettings::new(&plain, ColorFormat::Unorm8);
+            (settings.width, settings.height, settings.shading.model) = (size, size, model);
+            let without_ms = median_ms(&mut renderer, &mut without, &settings, frames, warmup)?;
+            let with_ms = median_ms(&mut renderer, &mut with, &settings, frames, warmup)?;
+            shadows.push(ShadowPoint {
+                lights,
+                model,
+                without_ms,
+                with_ms,
+                shadow_passes: with.shadow_map_count(),
+                shadow_map_bytes: with.shadow_map_bytes(),
+            });
+        }
+    }
     progress(total, total, "pipeline creation");
     // Pipeline creation: cold, reused in this process, and from a cache file a first
     // renderer saved (a second renderer loads it).
@@ -174,6 +215,7 @@ pub fn run(
         size,
         points,
         creation: Creation { rows, cache_file_bytes },
+        shadows,
     })
 }
 
@@ -189,6 +231,26 @@ pub fn csv(report: &EffectsReport) -> String {
             p.specialized_ms,
             p.uber_ms,
             p.uber_ms / p.specialized_ms
+        );
+    }
+    out
+}
+
+pub fn shadows_csv(report: &EffectsReport) -> String {
+    let mut out = String::from(
+        "lights,model,without_ms,with_ms,with_over_without,shadow_passes,shadow_map_bytes\n",
+    );
+    for p in &report.shadows {
+        let _ = writeln!(
+            out,
+            "{},{:?},{:.4},{:.4},{:.3},{},{}",
+            p.lights,
+            p.model,
+            p.without_ms,
+            p.with_ms,
+            p.with_ms / p.without_ms,
+            p.shadow_passes,
+            p.shadow_map_bytes
         );
     }
     out
@@ -220,13 +282,34 @@ pub fn markdown(report: &EffectsReport) -> String {
     if let Some(bytes) = report.creation.cache_file_bytes {
         let _ = writeln!(out, "\nThe cache file holds {bytes} bytes (a header is 32).");
     }
-    out.push_str("\n## Shadows\n\nNot measured: shadow maps are not implemented yet.\n");
+    let size = crate::shadow::SHADOW_MAP_SIZE;
+    let _ = write!(
+        out,
+        "\n## Shadows ({size}x{size} maps, one depth pass per shadowed light per frame)\n\n| lights | variant | without shadows ms | with shadows ms | with / without | shadow passes | shadow-map MiB |\n|---|---|---|---|---|---|---|\n"
+    );
+    for p in &report.shadows {
+        let _ = writeln!(
+            out,
+            "| {} | {:?} | {:.2} | {:.2} | {:.2} | {} | {:.0} |",
+            p.lights,
+            p.model,
+            p.without_ms,
+            p.with_ms,
+            p.with_ms / p.without_ms,
+            p.shadow_passes,
+            p.shadow_map_bytes as f64 / (1u64 << 20) as f64
+        );
+    }
     out
 }
 
 pub fn write_all(report: &EffectsReport, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    for (name, text) in [("effects.csv", csv(report)), ("effects.md", markdown(report))] {
+    for (name, text) in [
+        ("effects.csv", csv(report)),
+        ("effects_shadows.csv", shadows_csv(report)),
+        ("effects.md", markdown(report)),
+    ] {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
     }

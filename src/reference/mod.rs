@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::lighting;
 use crate::mesh::{object_mesh, unit_or_zero};
 use crate::renderer::{Pixels, RenderSettings, RenderedImage};
-use crate::scene::{CullMode, Geometry, Scene, Shape};
+use crate::scene::{CullMode, Geometry, Light, LightKind, Scene, Shape};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferenceOptions {
@@ -192,14 +192,22 @@ pub fn render(
                             let flip =
                                 if settings.shading.two_sided && !hit.front { -1.0 } else { 1.0 };
                             let material = &scene.objects[hit.object].material;
-                            lighting::shade(
+                            let n = flip * hit.normal;
+                            lighting::shade_visible(
                                 p,
-                                flip * hit.normal,
+                                n,
                                 -d,
                                 material,
                                 &scene.lights,
                                 ambient,
                                 settings.shading.specular,
+                                |_, light| {
+                                    if occluded(p, light, &exact, &triangles) {
+                                        0.0
+                                    } else {
+                                        1.0
+                                    }
+                                },
                             )
                         }
                     };
@@ -214,6 +222,29 @@ pub fn render(
         width: settings.width,
         height: settings.height,
         pixels: Pixels::Float32(pixels),
+    })
+}
+
+/// Exact hard shadows: whether anything lies between p and the light (towards a directional
+/// light, anything along -direction). Crossings nearer than a relative 1e-7 of p's scale are
+/// p's own surface.
+fn occluded(p: DVec3, light: &Light, exact: &[Exact], triangles: &[Triangle]) -> bool {
+    let (d, t_max) = match light.kind {
+        LightKind::Directional => (-light.direction, f64::INFINITY),
+        LightKind::Spot | LightKind::Point => {
+            let to_light = light.position - p;
+            (unit_or_zero(to_light), to_light.length())
+        }
+        LightKind::Ambient => return false,
+    };
+    let t_min = 1e-7 * (1.0 + p.length());
+    let blocks = |t: f64| t > t_min && t < t_max;
+    exact.iter().any(|surface| {
+        let o = surface.inverse.transform_point3(p);
+        let od = surface.inverse.transform_vector3(d);
+        crossings(&surface.shape, o, od).iter().any(|c| blocks(c.t))
+    }) || triangles.iter().any(|tri| {
+        plane_hit(tri, p, d).is_some_and(|(t, b)| b.iter().all(|&x| x >= 0.0) && blocks(t))
     })
 }
 

@@ -101,6 +101,9 @@ pub struct Light {
     pub specular: DVec3,
     /// a, b, c of 1 / (a + b d + c d^2).
     pub attenuation: DVec3,
+    /// The light casts shadows (directional and spot lights): its direct term is scaled by
+    /// the visibility of the light from the shaded point.
+    pub shadows: bool,
 }
 
 impl Light {
@@ -144,6 +147,7 @@ impl Light {
             diffuse: DVec3::ZERO,
             specular: DVec3::ZERO,
             attenuation: DVec3::X,
+            shadows: false,
         }
     }
 }

@@ -95,6 +95,10 @@ impl<'de> Deserialize<'de> for Numbers {
 
 type Field<T> = Option<Spanned<T>>;
 
+/// The widest spot cone that casts shadows: one perspective shadow map covers it (a wider
+/// cone would need a cube map).
+pub const MAX_SHADOW_CUTOFF: f64 = 80.0;
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawScene {
@@ -189,6 +193,7 @@ struct RawLight {
     diffuse: Field<V3>,
     specular: Field<V3>,
     attenuation: Field<V3>,
+    shadows: Field<bool>,
 }
 
 #[derive(Deserialize, Clone, Copy, PartialEq)]
@@ -505,7 +510,7 @@ impl Ctx<'_> {
         let directed = matches!(kind, LightKind::Directional | LightKind::Spot);
         let spot = kind == LightKind::Spot;
         let ambient_only = kind == LightKind::Ambient;
-        let applies: [(&str, Option<Range<usize>>, bool, &str); 8] = [
+        let applies: [(&str, Option<Range<usize>>, bool, &str); 9] = [
             (
                 "position",
                 raw.position.as_ref().map(|s| s.span()),
@@ -525,6 +530,12 @@ impl Ctx<'_> {
                 raw.attenuation.as_ref().map(|s| s.span()),
                 positional,
                 "point and spot lights",
+            ),
+            (
+                "shadows",
+                raw.shadows.as_ref().map(|s| s.span()),
+                directed,
+                "directional and spot lights",
             ),
             (
                 "color",
@@ -601,6 +612,18 @@ impl Ctx<'_> {
             |v| non_negative(v) && v.max_element() > 0.0,
             "[a, b, c], none negative and not all zero",
         )?;
+        let shadows = raw.shadows.as_ref().is_some_and(|s| *s.get_ref());
+        if let (true, true, Some(span)) =
+            (shadows, spot && cutoff > MAX_SHADOW_CUTOFF, raw.shadows.as_ref().map(|s| s.span()))
+        {
+            return Err(self.error(
+                &span,
+                &key("shadows"),
+                format!(
+                    "a spot's shadow map covers cutoffs up to {MAX_SHADOW_CUTOFF} degrees; this one's is {cutoff}"
+                ),
+            ));
+        }
         let color = self.color(&raw.color, &key("color"), DVec3::ZERO)?;
         let own_ambient = self.color(&raw.ambient, &key("ambient"), DVec3::ZERO)?;
         Ok(Light {
@@ -613,6 +636,7 @@ impl Ctx<'_> {
             diffuse: self.color(&raw.diffuse, &key("diffuse"), DVec3::ZERO)?,
             specular: self.color(&raw.specular, &key("specular"), DVec3::ZERO)?,
             attenuation,
+            shadows,
         })
     }
 
@@ -976,6 +1000,24 @@ material = { diffuse = [1, 0, 0], shininess = 10 }
             m.starts_with("dir/scene.toml:4: light[0] (point).cutoff: applies only to spot"),
             "{m}"
         );
+    }
+
+    #[test]
+    fn shadows_are_for_directional_lights_and_spots_a_map_can_cover() {
+        let m = message("[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\nshadows = true\n[[object]]\nshape = \"cube\"\n");
+        assert!(
+            m.starts_with(
+                "dir/scene.toml:4: light[0] (point).shadows: applies only to directional and spot"
+            ),
+            "{m}"
+        );
+        let m = message("[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\ncutoff = 85\nshadows = true\n[[object]]\nshape = \"cube\"\n");
+        assert!(m.starts_with("dir/scene.toml:6: light[0] (spot).shadows: a spot's shadow map covers cutoffs up to 80"), "{m}");
+        let text = "[[light]]\ntype = \"directional\"\ndirection = [0, -1, 0]\nshadows = true\n[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\ncutoff = 80\nshadows = false\n[[object]]\nshape = \"cube\"\n";
+        let scene = Scene::from_toml(text, Path::new("dir/scene.toml")).unwrap();
+        assert!(scene.lights[0].shadows && !scene.lights[1].shadows);
+        let m = message("[[light]]\ntype = \"directional\"\ndirection = [0, -1, 0]\nshadows = 1\n[[object]]\nshape = \"cube\"\n");
+        assert!(m.starts_with("dir/scene.toml:4"), "{m}");
     }
 
     #[test]

@@ -2,12 +2,13 @@
 
 use ash::vk;
 
-use super::image::subresource_range;
+use super::image::subresource_layers;
 
 /// A layout transition for a whole single-mip image.
 pub struct Transition {
     pub image: vk::Image,
     pub aspect: vk::ImageAspectFlags,
+    pub layers: u32,
     pub old_layout: vk::ImageLayout,
     pub new_layout: vk::ImageLayout,
     pub src: (vk::PipelineStageFlags2, vk::AccessFlags2),
@@ -19,6 +20,7 @@ impl Transition {
     pub fn to_color_attachment(image: vk::Image) -> Self {
         Transition {
             image,
+            layers: 1,
             aspect: vk::ImageAspectFlags::COLOR,
             old_layout: vk::ImageLayout::UNDEFINED,
             new_layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
@@ -35,6 +37,7 @@ impl Transition {
             | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS;
         Transition {
             image,
+            layers: 1,
             aspect: vk::ImageAspectFlags::DEPTH,
             old_layout: vk::ImageLayout::UNDEFINED,
             new_layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
@@ -51,6 +54,7 @@ impl Transition {
     pub fn color_to_transfer_src(image: vk::Image) -> Self {
         Transition {
             image,
+            layers: 1,
             aspect: vk::ImageAspectFlags::COLOR,
             old_layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
             new_layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
@@ -59,6 +63,33 @@ impl Transition {
                 vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
             ),
             dst: (vk::PipelineStageFlags2::COPY, vk::AccessFlags2::TRANSFER_READ),
+        }
+    }
+
+    /// Every layer of the shadow maps, contents discarded, to be rendered.
+    pub fn shadow_maps_to_attachment(image: vk::Image, layers: u32) -> Self {
+        Transition { layers, ..Self::to_depth_attachment(image) }
+    }
+
+    /// After the shadow passes, before any lighting stage samples the maps.
+    pub fn shadow_maps_to_sampled(image: vk::Image, layers: u32) -> Self {
+        Transition {
+            image,
+            layers,
+            aspect: vk::ImageAspectFlags::DEPTH,
+            old_layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+            new_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            src: (
+                vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
+                    | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            ),
+            dst: (
+                vk::PipelineStageFlags2::COMPUTE_SHADER
+                    | vk::PipelineStageFlags2::VERTEX_SHADER
+                    | vk::PipelineStageFlags2::FRAGMENT_SHADER,
+                vk::AccessFlags2::SHADER_SAMPLED_READ,
+            ),
         }
     }
 
@@ -73,7 +104,7 @@ impl Transition {
             .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
             .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
             .image(self.image)
-            .subresource_range(subresource_range(self.aspect))
+            .subresource_range(subresource_layers(self.aspect, 0, self.layers))
     }
 }
 

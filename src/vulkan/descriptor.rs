@@ -40,9 +40,37 @@ pub struct DescriptorSetLayout {
     device: Arc<Device>,
 }
 
+/// Set 1 of the shadowed pipelines (shaders/include/shadows.glsl): the shadow maps and the
+/// lights' views, read by whichever stage lights.
+pub const BINDING_SHADOW_MAPS: u32 = 0;
+pub const BINDING_SHADOW_VIEWS: u32 = 1;
+
+fn shadow_bindings() -> [(u32, vk::DescriptorType, vk::ShaderStageFlags); 2] {
+    let lighting = vk::ShaderStageFlags::VERTEX
+        | vk::ShaderStageFlags::FRAGMENT
+        | vk::ShaderStageFlags::COMPUTE;
+    [
+        (BINDING_SHADOW_MAPS, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, lighting),
+        (BINDING_SHADOW_VIEWS, vk::DescriptorType::STORAGE_BUFFER, lighting),
+    ]
+}
+
 impl DescriptorSetLayout {
+    /// Set 0: the scene's buffers.
     pub fn new(device: &Arc<Device>) -> Result<DescriptorSetLayout> {
-        let bindings: Vec<_> = bindings()
+        Self::with_bindings(device, &bindings())
+    }
+
+    /// Set 1 of the shadowed pipelines.
+    pub fn shadows(device: &Arc<Device>) -> Result<DescriptorSetLayout> {
+        Self::with_bindings(device, &shadow_bindings())
+    }
+
+    fn with_bindings(
+        device: &Arc<Device>,
+        list: &[(u32, vk::DescriptorType, vk::ShaderStageFlags)],
+    ) -> Result<DescriptorSetLayout> {
+        let bindings: Vec<_> = list
             .iter()
             .map(|&(binding, kind, stages)| {
                 vk::DescriptorSetLayoutBinding::default()

@@ -20,6 +20,9 @@ pub struct ImageDesc {
     pub samples: vk::SampleCountFlags,
     pub usage: vk::ImageUsageFlags,
     pub aspect: vk::ImageAspectFlags,
+    /// Array layers; with more than one (or `array_view`) the view is a 2D array of them all.
+    pub layers: u32,
+    pub array_view: bool,
 }
 
 impl ImageDesc {
@@ -47,6 +50,8 @@ impl ImageDesc {
             samples,
             usage,
             aspect: vk::ImageAspectFlags::COLOR,
+            layers: 1,
+            array_view: false,
         }
     }
 
@@ -59,6 +64,23 @@ impl ImageDesc {
             samples,
             usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             aspect: vk::ImageAspectFlags::DEPTH,
+            layers: 1,
+            array_view: false,
+        }
+    }
+
+    /// Shadow maps: one square depth layer per shadowed light, rendered, then sampled.
+    pub fn shadow_maps(size: u32, layers: u32) -> Self {
+        ImageDesc {
+            name: "shadow maps".into(),
+            format: DEPTH_FORMAT,
+            width: size,
+            height: size,
+            samples: vk::SampleCountFlags::TYPE_1,
+            usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
+            aspect: vk::ImageAspectFlags::DEPTH,
+            layers,
+            array_view: true,
         }
     }
 }
@@ -78,7 +100,7 @@ impl Image {
             .format(desc.format)
             .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
             .mip_levels(1)
-            .array_layers(1)
+            .array_layers(desc.layers)
             .samples(desc.samples)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(desc.usage)
@@ -117,11 +139,16 @@ impl Image {
             unsafe { device.raw.destroy_image(raw, None) };
             return Err(Error::vulkan("vkBindImageMemory", e));
         }
+        let view_type = if desc.layers > 1 || desc.array_view {
+            vk::ImageViewType::TYPE_2D_ARRAY
+        } else {
+            vk::ImageViewType::TYPE_2D
+        };
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
-            .view_type(vk::ImageViewType::TYPE_2D)
+            .view_type(view_type)
             .format(desc.format)
-            .subresource_range(subresource_range(desc.aspect));
+            .subresource_range(subresource_layers(desc.aspect, 0, desc.layers));
         // SAFETY: a bound image of this format.
         let view = match unsafe { device.raw.create_image_view(&view_info, None) } {
             Ok(v) => v,
@@ -143,12 +170,21 @@ impl Image {
 }
 
 pub fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    subresource_layers(aspect, 0, 1)
+}
+
+/// Mip 0 of `count` layers from `first`.
+pub fn subresource_layers(
+    aspect: vk::ImageAspectFlags,
+    first: u32,
+    count: u32,
+) -> vk::ImageSubresourceRange {
     vk::ImageSubresourceRange {
         aspect_mask: aspect,
         base_mip_level: 0,
         level_count: 1,
-        base_array_layer: 0,
-        layer_count: 1,
+        base_array_layer: first,
+        layer_count: count,
     }
 }
 

@@ -13,3 +13,4 @@ pub mod pipeline;
 pub mod pipeline_cache;
 pub mod query;
 pub mod shader;
+pub mod shadow;

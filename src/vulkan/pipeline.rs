@@ -21,35 +21,72 @@ pub const PUSH_STAGES: vk::ShaderStageFlags = vk::ShaderStageFlags::from_raw(
         | vk::ShaderStageFlags::COMPUTE.as_raw(),
 );
 
+/// The two pipeline layouts: set 0 (the scene) alone, and set 0 plus set 1 (the shadow maps)
+/// for the shadowed permutations. Set 0 is the same layout in both, so a scene's set suits
+/// either.
 pub struct PipelineLayout {
     pub raw: vk::PipelineLayout,
+    pub shadow_raw: vk::PipelineLayout,
     pub set_layout: DescriptorSetLayout,
+    pub shadow_set_layout: DescriptorSetLayout,
     device: Arc<Device>,
+}
+
+fn create_layout(
+    device: &Arc<Device>,
+    set_layouts: &[vk::DescriptorSetLayout],
+) -> Result<vk::PipelineLayout> {
+    let ranges = [vk::PushConstantRange {
+        stage_flags: PUSH_STAGES,
+        offset: 0,
+        size: std::mem::size_of::<DrawPush>() as u32,
+    }];
+    let info = vk::PipelineLayoutCreateInfo::default()
+        .set_layouts(set_layouts)
+        .push_constant_ranges(&ranges);
+    // SAFETY: a valid create info on a live device.
+    unsafe { device.raw.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")
 }
 
 impl PipelineLayout {
     pub fn new(device: &Arc<Device>) -> Result<PipelineLayout> {
         let set_layout = DescriptorSetLayout::new(device)?;
-        let set_layouts = [set_layout.raw];
-        let ranges = [vk::PushConstantRange {
-            stage_flags: PUSH_STAGES,
-            offset: 0,
-            size: std::mem::size_of::<DrawPush>() as u32,
-        }];
-        let info = vk::PipelineLayoutCreateInfo::default()
-            .set_layouts(&set_layouts)
-            .push_constant_ranges(&ranges);
-        // SAFETY: a valid create info on a live device.
-        let raw = unsafe { device.raw.create_pipeline_layout(&info, None) }
-            .vk("vkCreatePipelineLayout")?;
-        Ok(PipelineLayout { raw, set_layout, device: device.clone() })
+        let shadow_set_layout = DescriptorSetLayout::shadows(device)?;
+        let raw = create_layout(device, &[set_layout.raw])?;
+        let shadow_raw = match create_layout(device, &[set_layout.raw, shadow_set_layout.raw]) {
+            Ok(layout) => layout,
+            Err(e) => {
+                // SAFETY: unused.
+                unsafe { device.raw.destroy_pipeline_layout(raw, None) };
+                return Err(e);
+            }
+        };
+        Ok(PipelineLayout {
+            raw,
+            shadow_raw,
+            set_layout,
+            shadow_set_layout,
+            device: device.clone(),
+        })
+    }
+
+    /// The layout of a pipeline with (`shadows`) or without the shadow set.
+    pub fn get(&self, shadows: bool) -> vk::PipelineLayout {
+        if shadows {
+            self.shadow_raw
+        } else {
+            self.raw
+        }
     }
 }
 
 impl Drop for PipelineLayout {
     fn drop(&mut self) {
-        // SAFETY: pipelines made with it are dropped before it.
-        unsafe { self.device.raw.destroy_pipeline_layout(self.raw, None) };
+        // SAFETY: pipelines made with them are dropped before them.
+        unsafe {
+            self.device.raw.destroy_pipeline_layout(self.shadow_raw, None);
+            self.device.raw.destroy_pipeline_layout(self.raw, None);
+        }
     }
 }
 
@@ -65,6 +102,8 @@ pub struct PipelineKey {
     pub samples: u32,
     /// The scene's features the pipeline is specialized to; None: the uber pipeline.
     pub features: Option<SceneFeatures>,
+    /// The permutation that reads shadow maps (some light casts shadows; uber too).
+    pub shadows: bool,
 }
 
 pub struct Pipeline {
@@ -132,13 +171,19 @@ impl Constants {
 /// What differs between graphics pipelines beyond the fixed state they all share.
 struct GraphicsDesc<'a> {
     vert: &'a [u8],
-    frag: &'a [u8],
+    /// None: no fragment shader (the shadow pass writes depth only).
+    frag: Option<&'a [u8]>,
+    layout: vk::PipelineLayout,
     /// Vertex streams read: 0 none, 1 positions, 2 positions and normals.
     streams: usize,
     cull: vk::CullModeFlags,
-    format: ColorFormat,
+    /// None: no colour attachment (the shadow pass).
+    format: Option<ColorFormat>,
     samples: u32,
     constants: Option<Constants>,
+    /// The shadow pass: standard depth (less is nearer) with slope-scaled bias; otherwise
+    /// reversed Z.
+    shadow_pass: bool,
 }
 
 /// A shading variant's pipeline.
@@ -148,20 +193,21 @@ pub fn graphics(
     cache: vk::PipelineCache,
     key: &PipelineKey,
 ) -> Result<Pipeline> {
-    let (vert, frag) = shader::graphics_programs(key.model, key.interpolation);
+    let (vert, frag) = shader::graphics_programs(key.model, key.interpolation, key.shadows);
     build(
         device,
-        layout,
         cache,
         &GraphicsDesc {
             vert,
-            frag,
+            frag: Some(frag),
+            layout: layout.get(key.shadows),
             // Flat reads positions only; its colour comes from the pre-pass.
             streams: if key.model == ShadingModel::Flat { 1 } else { 2 },
             cull: conv::cull_mode(key.cull),
-            format: key.format,
+            format: Some(key.format),
             samples: key.samples,
             constants: Some(Constants::new(key.specular, key.two_sided, key.features)),
+            shadow_pass: false,
         },
     )
 }
@@ -176,24 +222,47 @@ pub fn floor(
 ) -> Result<Pipeline> {
     let desc = GraphicsDesc {
         vert: shader::FLOOR_VERT,
-        frag: shader::FLOOR_FRAG,
+        frag: Some(shader::FLOOR_FRAG),
+        layout: layout.raw,
         streams: 0,
         cull: vk::CullModeFlags::NONE,
-        format,
+        format: Some(format),
         samples,
         constants: None,
+        shadow_pass: false,
     };
-    build(device, layout, cache, &desc)
+    build(device, cache, &desc)
 }
 
-fn build(
+/// The shadow pass: every object's depth from one light, into one layer of the shadow maps.
+/// Both faces are drawn (a mirrored object's winding does not matter).
+pub fn shadow_pass(
     device: &Arc<Device>,
     layout: &PipelineLayout,
     cache: vk::PipelineCache,
-    desc: &GraphicsDesc,
 ) -> Result<Pipeline> {
+    let desc = GraphicsDesc {
+        vert: shader::SHADOW_VERT,
+        frag: None,
+        layout: layout.shadow_raw,
+        streams: 1,
+        cull: vk::CullModeFlags::NONE,
+        format: None,
+        samples: 1,
+        constants: None,
+        shadow_pass: true,
+    };
+    build(device, cache, &desc)
+}
+
+/// Slope-scaled depth bias of the shadow pass (in units of the depth slope per texel), with
+/// the shaders' normal offset what keeps a lit surface from shadowing itself.
+pub const SHADOW_SLOPE_BIAS: f32 = 2.0;
+pub const SHADOW_CONSTANT_BIAS: f32 = 4.0;
+
+fn build(device: &Arc<Device>, cache: vk::PipelineCache, desc: &GraphicsDesc) -> Result<Pipeline> {
     let vert = ShaderModule::new(device, desc.vert)?;
-    let frag = ShaderModule::new(device, desc.frag)?;
+    let frag = desc.frag.map(|code| ShaderModule::new(device, code)).transpose()?;
     let specialization = desc.constants.as_ref().map(Constants::info);
     let stage = |stage, module| {
         let info =
@@ -203,10 +272,10 @@ fn build(
             None => info,
         }
     };
-    let stages = [
-        stage(vk::ShaderStageFlags::VERTEX, vert.raw),
-        stage(vk::ShaderStageFlags::FRAGMENT, frag.raw),
-    ];
+    let mut stages = vec![stage(vk::ShaderStageFlags::VERTEX, vert.raw)];
+    if let Some(frag) = &frag {
+        stages.push(stage(vk::ShaderStageFlags::FRAGMENT, frag.raw));
+    }
     // Positions in binding 0, normals in binding 1.
     let bindings = [
         vk::VertexInputBindingDescription {
@@ -245,21 +314,26 @@ fn build(
         .polygon_mode(vk::PolygonMode::FILL)
         .cull_mode(desc.cull)
         .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-        .line_width(1.0);
+        .line_width(1.0)
+        .depth_bias_enable(desc.shadow_pass)
+        .depth_bias_constant_factor(if desc.shadow_pass { SHADOW_CONSTANT_BIAS } else { 0.0 })
+        .depth_bias_slope_factor(if desc.shadow_pass { SHADOW_SLOPE_BIAS } else { 0.0 });
     let samples = conv::sample_count(desc.samples).unwrap_or(vk::SampleCountFlags::TYPE_1);
     let multisample =
         vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(samples);
-    // Reversed Z: nearer is greater.
+    // Reversed Z in the frame (nearer is greater); standard depth in the shadow maps.
+    let compare = if desc.shadow_pass { vk::CompareOp::LESS } else { vk::CompareOp::GREATER };
     let depth = vk::PipelineDepthStencilStateCreateInfo::default()
         .depth_test_enable(true)
         .depth_write_enable(true)
-        .depth_compare_op(vk::CompareOp::GREATER);
+        .depth_compare_op(compare);
     let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
         .color_write_mask(vk::ColorComponentFlags::RGBA)];
-    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+    let attachments = if desc.format.is_some() { &blend_attachments[..] } else { &[] };
+    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(attachments);
     let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
     let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-    let color_formats = [conv::color_format(desc.format)];
+    let color_formats: Vec<vk::Format> = desc.format.map(conv::color_format).into_iter().collect();
     let mut rendering = vk::PipelineRenderingCreateInfo::default()
         .color_attachment_formats(&color_formats)
         .depth_attachment_format(DEPTH_FORMAT);
@@ -273,7 +347,7 @@ fn build(
         .depth_stencil_state(&depth)
         .color_blend_state(&blend)
         .dynamic_state(&dynamic)
-        .layout(layout.raw)
+        .layout(desc.layout)
         .push_next(&mut rendering);
     let mut feedback = vk::PipelineCreationFeedback::default();
     let mut feedback_info =
@@ -293,8 +367,10 @@ pub fn flat_prepass(
     specular: SpecularModel,
     two_sided: bool,
     features: Option<SceneFeatures>,
+    shadows: bool,
 ) -> Result<Pipeline> {
-    let module = ShaderModule::new(device, shader::FLAT_COMP)?;
+    let code = if shadows { shader::FLAT_SHADOWS_COMP } else { shader::FLAT_COMP };
+    let module = ShaderModule::new(device, code)?;
     let constants = Constants::new(specular, two_sided, features);
     let specialization = constants.info();
     let stage = vk::PipelineShaderStageCreateInfo::default()
@@ -307,7 +383,7 @@ pub fn flat_prepass(
         vk::PipelineCreationFeedbackCreateInfo::default().pipeline_creation_feedback(&mut feedback);
     let info = vk::ComputePipelineCreateInfo::default()
         .stage(stage)
-        .layout(layout.raw)
+        .layout(layout.get(shadows))
         .push_next(&mut feedback_info);
     // SAFETY: as for graphics pipelines.
     let raw = unsafe { device.raw.create_compute_pipelines(cache, &[info], None) }

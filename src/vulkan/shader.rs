@@ -14,26 +14,45 @@ macro_rules! spirv {
 }
 
 pub const FLAT_COMP: &[u8] = spirv!("flat.comp.spv");
+pub const FLAT_SHADOWS_COMP: &[u8] = spirv!("flat_shadows.comp.spv");
+pub const SHADOW_VERT: &[u8] = spirv!("shadow.vert.spv");
 pub const FLOOR_VERT: &[u8] = spirv!("floor.vert.spv");
 pub const FLOOR_FRAG: &[u8] = spirv!("floor.frag.spv");
 
-/// The vertex and fragment programs of a variant. Flat interpolates nothing, so it has one.
+/// The vertex and fragment programs of a variant; `shadows` picks the permutation that reads
+/// the shadow maps in the stage that lights. Flat interpolates nothing, so it has one pair
+/// (its lighting is in the pre-pass).
 pub fn graphics_programs(
     model: ShadingModel,
     interpolation: Interpolation,
+    shadows: bool,
 ) -> (&'static [u8], &'static [u8]) {
     use Interpolation::*;
-    match (model, interpolation) {
-        (ShadingModel::Flat, _) => (spirv!("flat.vert.spv"), spirv!("flat.frag.spv")),
-        (ShadingModel::Gouraud, Perspective) => {
+    match (model, interpolation, shadows) {
+        (ShadingModel::Flat, _, _) => (spirv!("flat.vert.spv"), spirv!("flat.frag.spv")),
+        (ShadingModel::Gouraud, Perspective, false) => {
             (spirv!("gouraud.vert.spv"), spirv!("gouraud.frag.spv"))
         }
-        (ShadingModel::Gouraud, Screen) => {
+        (ShadingModel::Gouraud, Perspective, true) => {
+            (spirv!("gouraud_shadows.vert.spv"), spirv!("gouraud.frag.spv"))
+        }
+        (ShadingModel::Gouraud, Screen, false) => {
             (spirv!("gouraud_screen.vert.spv"), spirv!("gouraud_screen.frag.spv"))
         }
-        (ShadingModel::Phong, Perspective) => (spirv!("phong.vert.spv"), spirv!("phong.frag.spv")),
-        (ShadingModel::Phong, Screen) => {
+        (ShadingModel::Gouraud, Screen, true) => {
+            (spirv!("gouraud_screen_shadows.vert.spv"), spirv!("gouraud_screen.frag.spv"))
+        }
+        (ShadingModel::Phong, Perspective, false) => {
+            (spirv!("phong.vert.spv"), spirv!("phong.frag.spv"))
+        }
+        (ShadingModel::Phong, Perspective, true) => {
+            (spirv!("phong.vert.spv"), spirv!("phong_shadows.frag.spv"))
+        }
+        (ShadingModel::Phong, Screen, false) => {
             (spirv!("phong_screen.vert.spv"), spirv!("phong_screen.frag.spv"))
+        }
+        (ShadingModel::Phong, Screen, true) => {
+            (spirv!("phong_screen.vert.spv"), spirv!("phong_screen_shadows.frag.spv"))
         }
     }
 }

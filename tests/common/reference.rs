@@ -198,6 +198,59 @@ impl<'a> Reference<'a> {
         )
     }
 
+    /// Whether a triangle lies between p and the light (exact hard shadows; towards a
+    /// directional light, anything along -direction).
+    pub fn occluded(&self, p: DVec3, light: &vkshade::scene::Light) -> bool {
+        use vkshade::scene::LightKind;
+        let (d, t_max) = match light.kind {
+            LightKind::Directional => (-light.direction, f64::INFINITY),
+            _ => ((light.position - p).normalize(), (light.position - p).length()),
+        };
+        let t_min = 1e-7 * (1.0 + p.length());
+        self.triangles.iter().any(|tri| {
+            let e1 = tri.p[1] - tri.p[0];
+            let e2 = tri.p[2] - tri.p[0];
+            let pv = d.cross(e2);
+            let det = e1.dot(pv);
+            if det.abs() < 1e-300 {
+                return false;
+            }
+            let tv = p - tri.p[0];
+            let u = tv.dot(pv) / det;
+            let qv = tv.cross(e1);
+            let v = d.dot(qv) / det;
+            let t = e2.dot(qv) / det;
+            u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > t_min && t < t_max
+        })
+    }
+
+    /// Phong shading at pixel (i, j)'s centre with each shadowed light's term scaled by
+    /// `visibility(p, light)`: (colour, world point, object), or None where nothing is hit.
+    pub fn phong_at(
+        &self,
+        i: u32,
+        j: u32,
+        visibility: impl Fn(DVec3, &vkshade::scene::Light) -> f64,
+    ) -> Option<(DVec3, DVec3, usize)> {
+        let (x, y) = self.ndc_of(i as f64 + 0.5, j as f64 + 0.5);
+        let (index, _) = self.hit(x, y)?;
+        let tri = &self.triangles[index];
+        let (_, b) = self.plane_hit(tri, self.ray(x, y))?;
+        let p = tri.p[0] * b[0] + tri.p[1] * b[1] + tri.p[2] * b[2];
+        let n = (tri.n[0] * b[0] + tri.n[1] * b[1] + tri.n[2] * b[2]).normalize_or_zero();
+        let color = vkshade::lighting::shade_visible(
+            p,
+            n,
+            (self.eye - p).normalize(),
+            &self.scene.objects[tri.object].material,
+            &self.scene.lights,
+            self.scene.ambient_sum(),
+            self.settings.shading.specular,
+            |_, light| visibility(p, light),
+        );
+        Some((color, p, tri.object))
+    }
+
     /// The colour at NDC (x, y), or None where no triangle is hit.
     pub fn sample(&self, x: f64, y: f64) -> Option<Sample> {
         let (index, front) = self.hit(x, y)?;

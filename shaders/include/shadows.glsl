@@ -1,0 +1,21 @@
+// Shadow maps: set 1 exists only in the SHADOWS permutation (src/vulkan/shadow.rs).
+#ifndef VKSHADE_SHADOWS_GLSL
+#define VKSHADE_SHADOWS_GLSL
+
+#include "interface.glsl"
+
+#define SET_SHADOWS 1
+#define BINDING_SHADOW_MAPS 0
+#define BINDING_SHADOW_VIEWS 1
+
+struct ShadowView {
+    mat4 view_proj;     // world to the light's clip space, depth 0 (near) to 1 (far)
+    vec4 params;        // x: 1 perspective, y: world texel (per unit distance if perspective),
+                        // z: one texel in texture coordinates
+};
+
+layout(set = SET_SHADOWS, binding = BINDING_SHADOW_VIEWS, std430) readonly buffer ShadowViews {
+    ShadowView items[];
+} shadow_views;
+
+#endif
