@@ -29,6 +29,7 @@ pub mod camera;
 pub mod error;
 pub mod features;
 pub mod fuzzing;
+pub mod gallery;
 pub mod gpu_scene;
 pub mod gpu_types;
 pub mod lighting;

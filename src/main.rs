@@ -144,6 +144,19 @@ enum Command {
         #[arg(long, value_name = "OUT.png")]
         difference: Option<PathBuf>,
     },
+    /// Render the shading gallery: labelled contact sheets of every phenomenon of classic
+    /// shading, with their numbers, index.html, gallery.md and numbers.csv.
+    Gallery {
+        /// Output folder (created if needed).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Width and height of each render in the sheets, in pixels (32 to 1024).
+        #[arg(long, value_name = "N", default_value_t = 192)]
+        tile: u32,
+        /// The Vulkan device: an index or part of the name from `vkshade info`.
+        #[arg(long, value_name = "NAME-OR-INDEX")]
+        device: Option<String>,
+    },
     /// List the Vulkan devices seen, the one chosen and why, and its limits.
     Info {
         /// The Vulkan device to choose: an index or part of its name.
@@ -234,6 +247,7 @@ fn validation_from_env() -> bool {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Info { device } => info(device),
+        Command::Gallery { out, tile, device } => gallery(&out, tile, device),
         Command::Reference { scene, output, samples_per_axis, tessellated, width, height } => {
             reference(&scene, &output, samples_per_axis, tessellated, width, height)
         }
@@ -389,6 +403,10 @@ fn specular_model(arg: SpecularArg) -> SpecularModel {
 
 /// A progress bar on a terminal; on anything else a line at every tenth.
 fn progress() -> impl FnMut(usize, usize, &str) {
+    progress_named("bench")
+}
+
+fn progress_named(name: &'static str) -> impl FnMut(usize, usize, &str) {
     use std::io::{IsTerminal, Write};
     let terminal = std::io::stderr().is_terminal();
     let mut last_tenth = usize::MAX;
@@ -407,7 +425,7 @@ fn progress() -> impl FnMut(usize, usize, &str) {
             let _ = std::io::stderr().flush();
         } else if 10 * done / total != last_tenth {
             last_tenth = 10 * done / total;
-            eprintln!("bench: {done}/{total} {what}");
+            eprintln!("{name}: {done}/{total} {what}");
         }
     }
 }
@@ -659,6 +677,35 @@ fn reference(
         vkshade::reference::ReferenceOptions { samples_per_axis, exact_shapes: !tessellated };
     let image = vkshade::reference::render(&scene, &settings, &options)?;
     write_image(output, &image)?;
+    Ok(())
+}
+
+fn gallery(out: &Path, tile: u32, device: Option<String>) -> anyhow::Result<()> {
+    let desc = RendererDesc {
+        device,
+        validation: validation_from_env(),
+        pipeline_cache: default_cache_dir(),
+    };
+    let mut renderer = Renderer::new(&desc)?;
+    let gallery = vkshade::gallery::run(&mut renderer, out, tile, &mut progress_named("gallery"))?;
+    let _ = renderer.save_pipeline_cache();
+    let messages = renderer.validation_messages();
+    if messages > 0 {
+        return Err(anyhow!("the Vulkan validation layer reported {messages} message(s)"));
+    }
+    let claims: Vec<_> = gallery.figures.iter().flat_map(|f| &f.claims).collect();
+    let holding = claims.iter().filter(|c| c.holds).count();
+    println!(
+        "{} figures, {holding} of {} claims hold; {}",
+        gallery.figures.len(),
+        claims.len(),
+        out.join("index.html").display()
+    );
+    for f in &gallery.figures {
+        for c in f.claims.iter().filter(|c| !c.holds) {
+            println!("does not hold: {}: {}", f.name, c.text);
+        }
+    }
     Ok(())
 }
 

@@ -239,7 +239,7 @@ pub fn markdown(report: &BenchReport) -> String {
 
 /// Makes a system sans-serif font available to plotters (text needs one); Debian's
 /// fonts-dejavu-core provides it.
-fn load_font() -> Result<()> {
+pub(crate) fn load_font() -> Result<()> {
     static LOADED: std::sync::OnceLock<std::result::Result<(), String>> =
         std::sync::OnceLock::new();
     LOADED

@@ -1,0 +1,164 @@
+//! `vkshade gallery` at a reduced size: it writes every figure and the index, the index links
+//! only files that exist, and each figure's claim holds on its numbers.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use crate::cli::{scratch, vkshade};
+
+const FIGURES: [&str; 11] = [
+    "components",
+    "variants",
+    "mach_bands",
+    "lost_highlight",
+    "shininess",
+    "lights",
+    "normals",
+    "perspective",
+    "orientation",
+    "t_junction",
+    "silhouette",
+];
+
+/// (figure, number) -> value, from numbers.csv.
+type Numbers = HashMap<(String, String), f64>;
+
+/// The gallery rendered once for these tests (tiles of 48 pixels), and its numbers.
+fn gallery() -> &'static (PathBuf, Numbers) {
+    static ONCE: OnceLock<(PathBuf, Numbers)> = OnceLock::new();
+    ONCE.get_or_init(|| {
+        let dir = scratch("gallery");
+        let run = vkshade(&["gallery", "--out", dir.to_str().unwrap(), "--tile", "48"]);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let stdout = String::from_utf8_lossy(&run.stdout);
+        assert!(stdout.contains("11 figures"), "{stdout}");
+        let csv = std::fs::read_to_string(dir.join("numbers.csv")).unwrap();
+        let mut numbers = HashMap::new();
+        for line in csv.lines().skip(1) {
+            let fields: Vec<&str> = line.split(',').collect();
+            assert_eq!(fields.len(), 3, "{line}");
+            let value: f64 = fields[2].parse().unwrap();
+            assert!(value.is_finite(), "{line}");
+            numbers.insert((fields[0].to_string(), fields[1].to_string()), value);
+        }
+        (dir, numbers)
+    })
+}
+
+fn number(figure: &str, name: &str) -> f64 {
+    let (_, numbers) = gallery();
+    *numbers
+        .get(&(figure.to_string(), name.to_string()))
+        .unwrap_or_else(|| panic!("no number {figure}: {name}"))
+}
+
+/// Every `attribute="..."` value in `text`.
+fn attribute_values<'a>(text: &'a str, attribute: &str) -> Vec<&'a str> {
+    let key = format!("{attribute}=\"");
+    text.match_indices(&key)
+        .filter_map(|(i, _)| {
+            let rest = &text[i + key.len()..];
+            rest.find('"').map(|end| &rest[..end])
+        })
+        .collect()
+}
+
+#[test]
+fn the_gallery_writes_every_figure_and_its_index_links_only_existing_files() {
+    let (dir, _) = gallery();
+    for figure in FIGURES {
+        let sheet = image::open(dir.join(format!("{figure}.png")))
+            .unwrap_or_else(|e| panic!("{figure}.png: {e}"));
+        // A title, one row of 48-pixel tiles with labels at least.
+        assert!(sheet.width() >= 48 && sheet.height() > 48 + 30, "{figure}");
+    }
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    let sources = attribute_values(&html, "src");
+    assert!(sources.len() >= FIGURES.len() + 2, "{sources:?}");
+    for figure in FIGURES {
+        assert!(sources.contains(&format!("{figure}.png").as_str()), "{figure} not in the index");
+        assert!(html.contains(&format!("id=\"{figure}\"")));
+    }
+    let md = std::fs::read_to_string(dir.join("gallery.md")).unwrap();
+    let md_links: Vec<&str> = md
+        .match_indices("](")
+        .filter_map(|(i, _)| md[i + 2..].find(')').map(|end| &md[i + 2..i + 2 + end]))
+        .collect();
+    assert_eq!(md_links.len(), sources.len());
+    for link in sources.iter().chain(&md_links).chain(&attribute_values(&html, "href")) {
+        assert!(!link.contains('/') && !link.contains(".."), "{link} leaves the folder");
+        assert!(dir.join(link).is_file(), "the index links {link}, which does not exist");
+    }
+    // Every claim shown is marked, and all of them hold at this size too.
+    assert!(!html.contains("does NOT hold"), "a claim does not hold:\n{html}");
+    assert!(html.matches("(holds)").count() >= 20);
+}
+
+#[test]
+fn each_figure_claim_holds_on_its_numbers() {
+    // The lost highlight: Gouraud misses it, Phong finds the exact peak.
+    let (g, p, t) = (
+        number("lost_highlight", "peak gouraud"),
+        number("lost_highlight", "peak phong"),
+        number("lost_highlight", "peak exact"),
+    );
+    assert!(g < p - 0.2, "Gouraud peak {g}, Phong {p}");
+    assert!((p - t).abs() < 0.02, "Phong peak {p}, exact {t}");
+    // The roof's ridge normals differ with and without crease splitting; parametric and
+    // implicit sphere normals agree.
+    assert!(number("normals", "ridge normal angle degrees") > 10.0);
+    assert!(number("normals", "rmse roof averaged vs creased") > 0.01);
+    assert!(number("normals", "largest angle parametric vs implicit degrees") < 1e-3);
+    assert!(
+        number("normals", "mean luminance cube inward")
+            < number("normals", "mean luminance cube outward")
+    );
+    // Screen-space and perspective-correct Gouraud differ on the receding plane.
+    assert!(number("perspective", "rmse screen vs perspective") > 0.005);
+    // The two diagonals differ under Gouraud and agree under Phong.
+    assert!(number("orientation", "rmse gouraud diagonals") > 0.01);
+    assert!(number("orientation", "rmse phong diagonals") < 1e-4);
+    assert!(number("orientation", "centre spread rotating") > 0.01);
+    // Mach bands: flat steps, Gouraud does not.
+    assert!(
+        number("mach_bands", "largest step flat")
+            > 3.0 * number("mach_bands", "largest step gouraud")
+    );
+    // T-junctions: a seam, and a crack once the vertex is off the edge.
+    assert!(
+        number("t_junction", "seam jump t-junction")
+            > number("t_junction", "seam jump fixed") + 0.02
+    );
+    assert!(number("t_junction", "crack pixels off the edge") > 0.0);
+    assert_eq!(number("t_junction", "crack pixels fixed"), 0.0);
+    // Shininess: Blinn with beta = 4 alpha is the closer match to Phong.
+    assert!(
+        number("shininess", "mean rmse blinn beta=4alpha vs phong")
+            < number("shininess", "mean rmse blinn beta=alpha vs phong")
+    );
+    assert!(
+        number("shininess", "highlight area phong alpha 200")
+            < number("shininess", "highlight area phong alpha 1")
+    );
+    // Variants: Phong converges with tessellation and beats flat.
+    assert!(number("variants", "rmse phong 24") < number("variants", "rmse phong 6"));
+    assert!(number("variants", "rmse flat 24") > number("variants", "rmse phong 24"));
+    // Attenuation: constant < linear < quadratic fall-off.
+    let falloff = |k: &str| number("lights", &format!("near over far {k}"));
+    assert!(falloff("constant [1; 0; 0]") < falloff("linear [0; 1; 0]"));
+    assert!(falloff("linear [0; 1; 0]") < falloff("quadratic [0; 0; 1]"));
+    // The silhouette: the coarse outline is not the exact one.
+    assert!(number("silhouette", "coverage mismatch 10 segments") > 0.0);
+}
+
+#[test]
+fn a_tile_size_out_of_range_is_refused_on_one_line() {
+    let dir = scratch("gallery-bad");
+    let run = vkshade(&["gallery", "--out", dir.to_str().unwrap(), "--tile", "8"]);
+    assert!(!run.status.success());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("--tile"), "{stderr}");
+    assert!(!dir.join("index.html").exists());
+}
