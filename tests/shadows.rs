@@ -11,8 +11,10 @@ use vkshade::mesh::scene_meshes;
 use vkshade::scene::Light;
 use vkshade::{ColorFormat, RenderSettings, Scene, ShadingModel};
 
-/// A floor, a sphere and a box; a shadowed sun, a shadowed spot, an unshadowed point light.
-fn shadow_scene(shadows: bool) -> String {
+/// A floor, a sphere and a box; a shadowed sun, a shadowed spot, an unshadowed point light;
+/// every length multiplied by `scale` (the image does not depend on it: no attenuation).
+fn shadow_scene(shadows: bool, scale: f64) -> String {
+    let v = |x: f64, y: f64, z: f64| format!("[{}, {}, {}]", x * scale, y * scale, z * scale);
     format!(
         r#"
 [output]
@@ -20,9 +22,11 @@ width = 160
 height = 120
 background = [0.0, 0.0, 0.0]
 [camera]
-eye = [0.0, 3.5, 5.0]
-target = [0.0, 0.2, 0.0]
+eye = {eye}
+target = {target}
 fov_y = 45
+near = {near}
+far = {far}
 [shading]
 model = "phong"
 [[light]]
@@ -36,7 +40,7 @@ specular = [0.5, 0.5, 0.5]
 shadows = {shadows}
 [[light]]
 type = "spot"
-position = [1.2, 3.0, 0.8]
+position = {spot}
 direction = [-0.35, -1.0, -0.25]
 cutoff = 35
 exponent = 1
@@ -44,75 +48,85 @@ diffuse = [0.5, 0.4, 0.3]
 shadows = {shadows}
 [[light]]
 type = "point"
-position = [-2.0, 2.0, 2.0]
+position = {point}
 diffuse = [0.2, 0.2, 0.2]
 [[object]]
 shape = "sphere"
-radius = 0.6
+radius = {radius}
 segments = 32
 rings = 16
-translate = [-0.6, 0.9, 0.0]
+translate = {ball}
 material = {{ diffuse = [0.3, 0.5, 0.9], specular = [0.5, 0.5, 0.5], shininess = 40 }}
 [[object]]
 shape = "cube"
-size = 0.7
-translate = [0.8, 0.35, -0.3]
+size = {cube}
+translate = {box_at}
 rotate = [0, 25, 0]
 material = {{ diffuse = [0.9, 0.6, 0.2], specular = [0.2, 0.2, 0.2], shininess = 10 }}
 [[object]]
 shape = "plane"
-size = 5
+size = {floor}
 subdivisions = 4
 material = {{ ambient = [0.8, 0.8, 0.8], diffuse = [0.8, 0.8, 0.8], specular = [0.1, 0.1, 0.1], shininess = 5 }}
-"#
+"#,
+        eye = v(0.0, 3.5, 5.0),
+        target = v(0.0, 0.2, 0.0),
+        near = 0.1 * scale,
+        far = 100.0 * scale,
+        spot = v(1.2, 3.0, 0.8),
+        point = v(-2.0, 2.0, 2.0),
+        radius = 0.6 * scale,
+        ball = v(-0.6, 0.9, 0.0),
+        cube = 0.7 * scale,
+        box_at = v(0.8, 0.35, -0.3),
+        floor = 5.0 * scale,
     )
 }
 
-#[test]
-fn shadows_fall_where_a_cpu_ray_test_says_the_floor_is_occluded() {
-    let mut gpu = Gpu::new();
-    let scene: Scene = scene(&shadow_scene(true));
+/// Renders the shadow scene with `model` and compares every floor pixel whose lighting is
+/// clearly lit or clearly occluded with exact hard shadows; returns (compared, shadowed).
+fn compare_with_exact_shadows(gpu: &mut Gpu, model: ShadingModel, scale: f64) -> (usize, usize) {
+    let scene: Scene = scene(&shadow_scene(true, scale));
     let meshes = scene_meshes(&scene).unwrap();
     let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes).unwrap();
-    let settings = RenderSettings::new(&scene, ColorFormat::Float32);
+    let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+    settings.shading.model = model;
     let (image, stats) = gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
     assert_eq!(stats.shadow_passes, 2, "one shadow pass per shadowed light");
     assert!(uploaded.features.shadows);
     let reference = Reference::new(&scene, &meshes, &settings);
 
-    // Away from the penumbra: the ray test gives the same answer at the point and at points
-    // four shadow-map texels of the directional map (the coarser one here) around it on the
-    // floor, for every shadowed light.
-    let delta = 4.0 * 2.0 * 3.6 / vkshade::shadow::SHADOW_MAP_SIZE as f64;
+    // Away from the penumbra: the ray test gives the same answer at each point where the
+    // variant evaluates the equation (the centroid, the vertices, the pixel's point) and at
+    // points four shadow-map texels of the directional map (the coarser one here) around it
+    // on the floor, for every shadowed light.
+    let delta = 4.0 * 2.0 * 3.6 * scale / vkshade::shadow::SHADOW_MAP_SIZE as f64;
     let floor = 2;
-    let (mut lit, mut shadowed, mut compared, mut worst) = (0, 0, 0, 0.0f64);
+    let visible = |p: DVec3, light: &Light| if reference.occluded(p, light) { 0.0 } else { 1.0 };
+    let (mut lit, mut shadowed, mut worst) = (0, 0, 0.0f64);
     for j in 0..settings.height {
         for i in 0..settings.width {
-            let visible = |p: DVec3, light: &Light| {
-                if reference.occluded(p, light) {
-                    0.0
-                } else {
-                    1.0
-                }
-            };
-            let Some((expected, p, object)) = reference.phong_at(i, j, visible) else {
+            let Some((expected, points, object)) = reference.shaded_at(i, j, &visible) else {
                 continue;
             };
             if object != floor {
                 continue;
             }
-            let clear = scene.lights.iter().filter(|l| l.shadows).all(|light| {
-                let here = reference.occluded(p, light);
-                [DVec3::X, -DVec3::X, DVec3::Z, -DVec3::Z]
-                    .iter()
-                    .all(|&t| reference.occluded(p + delta * t, light) == here)
+            let clear = points.iter().all(|&p| {
+                scene.lights.iter().filter(|l| l.shadows).all(|light| {
+                    let here = reference.occluded(p, light);
+                    [DVec3::X, -DVec3::X, DVec3::Z, -DVec3::Z]
+                        .iter()
+                        .all(|&t| reference.occluded(p + delta * t, light) == here)
+                })
             });
-            // The pixel must lie wholly on the floor, and its corners in the same shadow state.
-            let (_, corners) = reference.pixel(i, j);
-            if !clear || corners.iter().any(|c| c.is_none_or(|c| c.object != floor)) {
+            // The pixel must lie wholly inside one triangle (flat shading is discontinuous
+            // across edges, and a pixel centre on an edge may go either way).
+            let (Some(centre), corners) = reference.pixel(i, j) else { continue };
+            if !clear || corners.iter().any(|c| c.is_none_or(|c| c.triangle != centre.triangle)) {
                 continue;
             }
-            let unshadowed = reference.phong_at(i, j, |_, _| 1.0).unwrap().0;
+            let unshadowed = reference.shaded_at(i, j, &|_, _| 1.0).unwrap().0;
             if (unshadowed - expected).abs().max_element() > 0.05 {
                 shadowed += 1;
             } else {
@@ -123,24 +137,53 @@ fn shadows_fall_where_a_cpu_ray_test_says_the_floor_is_occluded() {
             let error = (got - expected).abs().max_element();
             assert!(
                 error < 1e-4,
-                "pixel ({i}, {j}) on the floor at {p}: GPU {got}, exact shadows {expected} \
-                 (unshadowed {unshadowed})"
+                "{model:?} at scale {scale}, pixel ({i}, {j}): GPU {got}, exact shadows \
+                 {expected} (unshadowed {unshadowed})"
             );
             worst = worst.max(error);
-            compared += 1;
         }
     }
     eprintln!(
-        "shadows: {compared} floor pixels compared ({shadowed} in shadow), worst {worst:.2e}"
+        "shadows, {model:?} at scale {scale}: {} floor pixels compared ({shadowed} in shadow), worst {worst:.2e}",
+        lit + shadowed
     );
-    assert!(shadowed > 300 && lit > 2000, "{shadowed} shadowed and {lit} lit pixels compared");
+    (lit + shadowed, shadowed)
+}
+
+#[test]
+fn shadows_fall_where_a_cpu_ray_test_says_the_floor_is_occluded() {
+    let mut gpu = Gpu::new();
+    // Each variant evaluates the visibility where it evaluates the equation: flat at the
+    // centroid, Gouraud at the vertices, Phong per pixel; the floor's 32 triangles leave
+    // fewer clear pixels to flat and Gouraud.
+    for (model, min_shadowed, min_compared) in [
+        (ShadingModel::Phong, 300, 2300),
+        (ShadingModel::Gouraud, 100, 1000),
+        (ShadingModel::Flat, 100, 1000),
+    ] {
+        let (compared, shadowed) = compare_with_exact_shadows(&mut gpu, model, 1.0);
+        assert!(
+            shadowed >= min_shadowed && compared >= min_compared,
+            "{model:?}: {shadowed} shadowed of {compared} compared"
+        );
+    }
+    gpu.finish();
+}
+
+#[test]
+fn shadows_hold_at_very_small_and_very_large_scene_scales() {
+    let mut gpu = Gpu::new();
+    for scale in [1e-4, 1e5] {
+        let (compared, shadowed) = compare_with_exact_shadows(&mut gpu, ShadingModel::Phong, scale);
+        assert!(shadowed >= 300 && compared >= 2300, "scale {scale}: {shadowed} of {compared}");
+    }
     gpu.finish();
 }
 
 #[test]
 fn no_shadow_pass_and_no_shadow_memory_without_a_shadowed_light() {
     let mut gpu = Gpu::new();
-    let plain: Scene = scene(&shadow_scene(false));
+    let plain: Scene = scene(&shadow_scene(false, 1.0));
     let mut uploaded = gpu.renderer.upload(&plain).unwrap();
     assert!(!uploaded.features.shadows);
     assert_eq!((uploaded.shadow_map_count(), uploaded.shadow_map_bytes()), (0, 0));
@@ -152,7 +195,7 @@ fn no_shadow_pass_and_no_shadow_memory_without_a_shadowed_light() {
         let explanation = gpu.renderer.explanation().unwrap();
         assert!(!explanation.pipeline.shadows && !explanation.feature_key.shadows);
     }
-    let shadowed: Scene = scene(&shadow_scene(true));
+    let shadowed: Scene = scene(&shadow_scene(true, 1.0));
     let mut uploaded = gpu.renderer.upload(&shadowed).unwrap();
     let size = vkshade::shadow::SHADOW_MAP_SIZE as u64;
     assert_eq!(uploaded.shadow_map_count(), 2);
@@ -172,8 +215,8 @@ fn every_variant_darkens_the_floor_under_the_sphere() {
     // Flat (visibility at the centroid) and Gouraud (at the vertices) too: a pixel deep in
     // the sun's shadow of the sphere is darker with shadows than without, in every variant.
     let mut gpu = Gpu::new();
-    let with: Scene = scene(&shadow_scene(true));
-    let without: Scene = scene(&shadow_scene(false));
+    let with: Scene = scene(&shadow_scene(true, 1.0));
+    let without: Scene = scene(&shadow_scene(false, 1.0));
     let mut a = gpu.renderer.upload(&with).unwrap();
     let mut b = gpu.renderer.upload(&without).unwrap();
     // The sun's shadow of the sphere's centre on the floor, and the pixel that shows it.

@@ -153,6 +153,20 @@ impl<'a> Reference<'a> {
 
     /// Triangle `index`'s colour at NDC (x, y), extrapolated if (x, y) is outside it.
     fn color_at(&self, index: usize, front: bool, x: f64, y: f64) -> DVec3 {
+        self.color_at_visible(index, front, x, y, &|_, _| 1.0).0
+    }
+
+    /// `color_at` with each shadowed light's term scaled by `visibility(p, light)` at the
+    /// points p where the variant evaluates the equation; also returns those points (the
+    /// centroid, the three vertices, or the interpolated point).
+    fn color_at_visible(
+        &self,
+        index: usize,
+        front: bool,
+        x: f64,
+        y: f64,
+        visibility: &dyn Fn(DVec3, &vkshade::scene::Light) -> f64,
+    ) -> (DVec3, Vec<DVec3>) {
         let tri = &self.triangles[index];
         let shading = self.settings.shading;
         let flip = if shading.two_sided && !front { -1.0 } else { 1.0 };
@@ -170,24 +184,32 @@ impl<'a> Reference<'a> {
             }
         };
         let mix = |v: [DVec3; 3]| v[0] * bary[0] + v[1] * bary[1] + v[2] * bary[2];
+        let shade = |p: DVec3, n: DVec3| self.shade(tri.object, p, n, visibility);
         match shading.model {
             ShadingModel::Flat => {
                 let centroid = (tri.p[0] + tri.p[1] + tri.p[2]) / 3.0;
-                self.shade(tri.object, centroid, flip * tri.face)
+                (shade(centroid, flip * tri.face), vec![centroid])
             }
             ShadingModel::Gouraud => {
-                mix([0, 1, 2].map(|k| self.shade(tri.object, tri.p[k], flip * tri.n[k])))
+                (mix([0, 1, 2].map(|k| shade(tri.p[k], flip * tri.n[k]))), tri.p.to_vec())
             }
             ShadingModel::Phong => {
-                self.shade(tri.object, mix(tri.p), flip * mix(tri.n).normalize_or_zero())
+                let p = mix(tri.p);
+                (shade(p, flip * mix(tri.n).normalize_or_zero()), vec![p])
             }
         }
     }
 
-    fn shade(&self, object: usize, p: DVec3, n: DVec3) -> DVec3 {
+    fn shade(
+        &self,
+        object: usize,
+        p: DVec3,
+        n: DVec3,
+        visibility: &dyn Fn(DVec3, &vkshade::scene::Light) -> f64,
+    ) -> DVec3 {
         let v = (self.eye - p).normalize();
         let material = &self.scene.objects[object].material;
-        vkshade::lighting::shade(
+        vkshade::lighting::shade_visible(
             p,
             n,
             v,
@@ -195,6 +217,7 @@ impl<'a> Reference<'a> {
             &self.scene.lights,
             self.scene.ambient_sum(),
             self.settings.shading.specular,
+            |_, light| visibility(p, light),
         )
     }
 
@@ -224,31 +247,19 @@ impl<'a> Reference<'a> {
         })
     }
 
-    /// Phong shading at pixel (i, j)'s centre with each shadowed light's term scaled by
-    /// `visibility(p, light)`: (colour, world point, object), or None where nothing is hit.
-    pub fn phong_at(
+    /// The variant's colour at pixel (i, j)'s centre with each shadowed light's term scaled
+    /// by `visibility(p, light)`: (colour, the points where the equation was evaluated,
+    /// object), or None where nothing is hit.
+    pub fn shaded_at(
         &self,
         i: u32,
         j: u32,
-        visibility: impl Fn(DVec3, &vkshade::scene::Light) -> f64,
-    ) -> Option<(DVec3, DVec3, usize)> {
+        visibility: &dyn Fn(DVec3, &vkshade::scene::Light) -> f64,
+    ) -> Option<(DVec3, Vec<DVec3>, usize)> {
         let (x, y) = self.ndc_of(i as f64 + 0.5, j as f64 + 0.5);
-        let (index, _) = self.hit(x, y)?;
-        let tri = &self.triangles[index];
-        let (_, b) = self.plane_hit(tri, self.ray(x, y))?;
-        let p = tri.p[0] * b[0] + tri.p[1] * b[1] + tri.p[2] * b[2];
-        let n = (tri.n[0] * b[0] + tri.n[1] * b[1] + tri.n[2] * b[2]).normalize_or_zero();
-        let color = vkshade::lighting::shade_visible(
-            p,
-            n,
-            (self.eye - p).normalize(),
-            &self.scene.objects[tri.object].material,
-            &self.scene.lights,
-            self.scene.ambient_sum(),
-            self.settings.shading.specular,
-            |_, light| visibility(p, light),
-        );
-        Some((color, p, tri.object))
+        let (index, front) = self.hit(x, y)?;
+        let (color, points) = self.color_at_visible(index, front, x, y, visibility);
+        Some((color, points, self.triangles[index].object))
     }
 
     /// The colour at NDC (x, y), or None where no triangle is hit.
