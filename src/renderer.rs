@@ -601,23 +601,11 @@ unsafe fn record_shadow_passes(
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
             bind_sets(device, cmd, vk::PipelineBindPoint::GRAPHICS, layout, scene);
             device.cmd_bind_vertex_buffers(cmd, 0, &[scene.positions.raw], &[0]);
-            device.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
-            for draw in scene.draws.iter().filter(|d| d.index_count > 0) {
-                let push = DrawPush {
-                    object_index: draw.object_index,
-                    shadow_layer: layer as u32,
-                    ..DrawPush::default()
-                };
-                device.cmd_push_constants(cmd, layout, PUSH_STAGES, 0, bytes_of(&push));
-                device.cmd_draw_indexed(
-                    cmd,
-                    draw.index_count,
-                    1,
-                    draw.first_index,
-                    draw.vertex_offset,
-                    0,
-                );
-            }
+            draw_objects(device, cmd, layout, scene, |draw| DrawPush {
+                object_index: draw.object_index,
+                shadow_layer: layer as u32,
+                ..DrawPush::default()
+            });
             device.cmd_end_rendering(cmd);
         }
         barrier::transition(
@@ -761,14 +749,30 @@ unsafe fn draw_scene(
             // there are no normals).
             _ => device.cmd_bind_vertex_buffers(cmd, 0, &[scene.positions.raw], &[0]),
         }
+        draw_objects(device, cmd, layout, scene, |draw| DrawPush {
+            object_index: draw.object_index,
+            first_triangle: draw.first_triangle,
+            ..DrawPush::default()
+        });
+    }
+}
+
+/// Binds the index buffer and draws every object with the push constants `push` gives it.
+///
+/// # Safety
+/// As for `draw_scene`, with a graphics pipeline and the vertex buffers bound.
+unsafe fn draw_objects(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    layout: vk::PipelineLayout,
+    scene: &GpuScene,
+    push: impl Fn(&crate::gpu_scene::Draw) -> DrawPush,
+) {
+    // SAFETY: per the function's contract.
+    unsafe {
         device.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
         for draw in scene.draws.iter().filter(|d| d.index_count > 0) {
-            let push = DrawPush {
-                object_index: draw.object_index,
-                first_triangle: draw.first_triangle,
-                ..DrawPush::default()
-            };
-            device.cmd_push_constants(cmd, layout, PUSH_STAGES, 0, bytes_of(&push));
+            device.cmd_push_constants(cmd, layout, PUSH_STAGES, 0, bytes_of(&push(draw)));
             device.cmd_draw_indexed(
                 cmd,
                 draw.index_count,

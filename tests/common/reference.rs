@@ -109,6 +109,11 @@ impl<'a> Reference<'a> {
     /// Where the ray d meets the triangle's plane: (t, perspective-correct barycentrics),
     /// barycentrics outside [0, 1] when the point is outside the triangle.
     fn plane_hit(&self, tri: &Triangle, d: DVec3) -> Option<(f64, [f64; 3])> {
+        Self::plane_hit_from(tri, self.eye, d)
+    }
+
+    /// As `plane_hit`, for the ray from `origin`.
+    fn plane_hit_from(tri: &Triangle, origin: DVec3, d: DVec3) -> Option<(f64, [f64; 3])> {
         // Moller-Trumbore without the bounds test.
         let e1 = tri.p[1] - tri.p[0];
         let e2 = tri.p[2] - tri.p[0];
@@ -117,7 +122,7 @@ impl<'a> Reference<'a> {
         if det.abs() < 1e-300 {
             return None;
         }
-        let tv = self.eye - tri.p[0];
+        let tv = origin - tri.p[0];
         let u = tv.dot(pv) / det;
         let qv = tv.cross(e1);
         let v = d.dot(qv) / det;
@@ -231,19 +236,8 @@ impl<'a> Reference<'a> {
         };
         let t_min = 1e-7 * (1.0 + p.length());
         self.triangles.iter().any(|tri| {
-            let e1 = tri.p[1] - tri.p[0];
-            let e2 = tri.p[2] - tri.p[0];
-            let pv = d.cross(e2);
-            let det = e1.dot(pv);
-            if det.abs() < 1e-300 {
-                return false;
-            }
-            let tv = p - tri.p[0];
-            let u = tv.dot(pv) / det;
-            let qv = tv.cross(e1);
-            let v = d.dot(qv) / det;
-            let t = e2.dot(qv) / det;
-            u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > t_min && t < t_max
+            Self::plane_hit_from(tri, p, d)
+                .is_some_and(|(t, b)| b.iter().all(|&x| x >= 0.0) && t > t_min && t < t_max)
         })
     }
 
