@@ -25,12 +25,6 @@ const SCREEN_SHADOWS: &[(&str, &str)] = &[("SCREEN_SPACE", "1"), ("SHADOWS", "1"
 
 const PROGRAMS: &[Program] = &[
     Program {
-        source: "flat.comp",
-        output: "flat.comp.spv",
-        kind: shaderc::ShaderKind::Compute,
-        defines: &[],
-    },
-    Program {
         source: "flat.vert",
         output: "flat.vert.spv",
         kind: shaderc::ShaderKind::Vertex,
@@ -91,9 +85,9 @@ const PROGRAMS: &[Program] = &[
         defines: SCREEN,
     },
     Program {
-        source: "flat.comp",
-        output: "flat_shadows.comp.spv",
-        kind: shaderc::ShaderKind::Compute,
+        source: "flat.vert",
+        output: "flat_shadows.vert.spv",
+        kind: shaderc::ShaderKind::Vertex,
         defines: SHADOWS,
     },
     Program {
@@ -165,8 +159,8 @@ fn run() -> Result<(), String> {
             std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let mut options = shaderc::CompileOptions::new()
             .map_err(|e| format!("cannot create shaderc options: {e}"))?;
-        // SPIR-V 1.5 (Vulkan 1.2 environment): with 1.6 glslang declares compute work-group
-        // sizes with LocalSizeId, which needs the maintenance4 feature; nothing here needs 1.6.
+        // SPIR-V 1.5 (Vulkan 1.2 environment): nothing here needs 1.6 (with which glslang
+        // would declare compute work-group sizes with LocalSizeId, needing maintenance4).
         options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
         options.set_optimization_level(shaderc::OptimizationLevel::Performance);
         options.set_generate_debug_info();

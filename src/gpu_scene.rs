@@ -1,5 +1,5 @@
-//! A scene uploaded once: vertex streams, indices, objects, lights and the flat pre-pass's
-//! face colours in device-local buffers, a host-visible frame uniform, and one descriptor set.
+//! A scene uploaded once: vertex streams, indices, objects, lights and flat shading's colour
+//! slots in device-local buffers, a host-visible frame uniform, and one descriptor set.
 //! Dropping it frees them (the set's pool first); it holds the device alive.
 
 use glam::DVec3;
@@ -15,41 +15,52 @@ use crate::vulkan::device::Device;
 use crate::vulkan::pipeline::PipelineLayout;
 use crate::vulkan::shadow::ShadowMaps;
 
-/// One object's draw: its ranges in the shared buffers.
+/// One object's draw: its ranges in the shared buffers (the same in the smooth and the flat
+/// index buffers: both hold the object's triangles in the same order).
 #[derive(Clone, Copy, Debug)]
 pub struct Draw {
     pub object_index: u32,
     pub first_index: u32,
     pub index_count: u32,
     pub vertex_offset: i32,
-    pub first_triangle: u32,
 }
 
 pub struct GpuScene {
+    /// Every object's vertices, then (for flat) the copies its provoking-vertex layout adds.
     pub(crate) positions: Buffer,
     /// None for a flat-only upload: no normal buffer is made.
     pub(crate) normals: Option<Buffer>,
-    pub(crate) indices: Buffer,
+    /// The triangles as built, for Gouraud and Phong (None for a flat-only upload).
+    pub(crate) indices: Option<Buffer>,
+    /// Flat shading's triangles, each starting with a vertex of its own (`mesh::provoking`),
+    /// and for each vertex the other two corners of the triangle it starts (24 bytes a
+    /// vertex): flat's vertex shader evaluates that triangle's colour. None where flat was
+    /// not asked for.
+    pub(crate) flat: Option<FlatBuffers>,
     pub(crate) frame: Buffer,
     pub(crate) descriptors: DescriptorSet,
     pub(crate) draws: Vec<Draw>,
     pub(crate) ambient: DVec3,
     pub(crate) light_counts: crate::gpu_types::LightCounts,
     pub triangle_count: u64,
+    /// Vertices uploaded, flat's copies included.
     pub vertex_count: u64,
     /// Whether vertex normals were uploaded (not for a flat-only upload).
     pub has_normals: bool,
     /// What the scene calls for: what its pipelines are specialized to.
     pub features: crate::features::SceneFeatures,
-    /// Why flat shading cannot render this scene on this device, if it cannot.
+    /// Why flat shading cannot render this upload on this device, if it cannot.
     pub flat_unsupported: Option<String>,
     /// The shadow maps, only where some light casts shadows.
     pub(crate) shadows: Option<ShadowMaps>,
     // Bound through the descriptor set only; kept alive with it.
     _lights: Buffer,
     _objects: Buffer,
-    _face_colors: Buffer,
-    _placeholder: Option<Buffer>,
+}
+
+pub(crate) struct FlatBuffers {
+    pub indices: Buffer,
+    pub corners: Buffer,
 }
 
 fn too_large(what: &str) -> Error {
@@ -67,19 +78,31 @@ impl GpuScene {
         self.shadows.as_ref().map_or(0, ShadowMaps::bytes)
     }
 
+    /// The index buffer for passes that only need the geometry (the shadow pass).
+    pub(crate) fn any_indices(&self) -> Option<&Buffer> {
+        self.indices.as_ref().or(self.flat.as_ref().map(|f| &f.indices))
+    }
+
+    /// `flat`: also build flat shading's buffers. Vertex normals are uploaded where the meshes
+    /// have them.
     pub(crate) fn new(
         device: &Arc<Device>,
         layout: &PipelineLayout,
         scene: &Scene,
         meshes: &[Mesh],
+        flat: bool,
     ) -> Result<GpuScene> {
         let mut positions: Vec<[f32; 3]> = Vec::new();
         let mut normals: Vec<[f32; 3]> = Vec::new();
         let mut indices: Vec<u32> = Vec::new();
+        let mut flat_indices: Vec<u32> = Vec::new();
+        let mut corners: Vec<[[f32; 3]; 2]> = Vec::new();
         let mut draws = Vec::with_capacity(meshes.len());
         let mut triangles: u64 = 0;
+        let with_normals = meshes.iter().any(|m| !m.normals.is_empty());
         for (object_index, mesh) in meshes.iter().enumerate() {
-            let first_index = u32::try_from(indices.len()).map_err(|_| too_large("indices"))?;
+            let first_index = u32::try_from(indices.len().max(flat_indices.len()))
+                .map_err(|_| too_large("indices"))?;
             let vertex_offset =
                 i32::try_from(positions.len()).map_err(|_| too_large("vertices"))?;
             let index_count =
@@ -89,35 +112,40 @@ impl GpuScene {
                 first_index,
                 index_count,
                 vertex_offset,
-                first_triangle: u32::try_from(triangles).map_err(|_| too_large("triangles"))?,
             });
             positions.extend_from_slice(&mesh.positions);
-            normals.extend_from_slice(&mesh.normals);
-            indices.extend_from_slice(&mesh.indices);
+            if with_normals {
+                normals.extend_from_slice(&mesh.normals);
+            }
+            if flat {
+                let layout = crate::mesh::provoking_layout(&mesh.indices, mesh.positions.len());
+                let own = positions.len() - mesh.positions.len();
+                for &copy in &layout.copies {
+                    positions.push(mesh.positions[copy as usize]);
+                    if with_normals {
+                        normals.push(mesh.normals[copy as usize]);
+                    }
+                }
+                // Each vertex carries the other two corners of the triangle it starts.
+                corners.resize(positions.len(), [[0.0; 3]; 2]);
+                for t in layout.indices.chunks_exact(3) {
+                    corners[own + t[0] as usize] =
+                        [positions[own + t[1] as usize], positions[own + t[2] as usize]];
+                }
+                flat_indices.extend_from_slice(&layout.indices);
+            }
+            if with_normals {
+                indices.extend_from_slice(&mesh.indices);
+            }
             triangles += mesh.triangle_count() as u64;
         }
+        u32::try_from(positions.len()).map_err(|_| too_large("vertices"))?;
         let objects: Vec<GpuObject> =
             scene.objects.iter().map(|o| GpuObject::new(&o.transform, &o.material)).collect();
         let (lights, light_counts) = crate::gpu_types::sorted_lights(&scene.lights);
 
-        // Only the flat pre-pass reads positions, indices and face colours as storage buffers,
-        // whose bindings the device caps at maxStorageBufferRange. A scene beyond it still
-        // renders with Gouraud and Phong shading; flat says why it cannot.
-        let max_range = device.info.limits.max_storage_buffer_range as u64;
-        let face_bytes = triangles * 32;
-        let flat_unsupported = [
-            ("face colours", face_bytes),
-            ("positions", positions.len() as u64 * 12),
-            ("indices", indices.len() as u64 * 4),
-        ]
-        .into_iter()
-        .find(|&(_, bytes)| bytes > max_range)
-        .map(|(what, bytes)| {
-            format!(
-                "flat shading of this scene needs {bytes} bytes of {what} in one storage buffer; \
-                 the device allows {max_range} (maxStorageBufferRange); use gouraud or phong"
-            )
-        });
+        let flat_unsupported =
+            (!flat).then(|| "this scene was uploaded without flat shading's buffers".to_string());
         let position_buffer = Buffer::with_data(
             device,
             &BufferDesc::vertex("positions", positions.len() as u64 * 12),
@@ -132,11 +160,31 @@ impl GpuScene {
                 slice_bytes(&normals),
             )?)
         };
-        let index_buffer = Buffer::with_data(
-            device,
-            &BufferDesc::index("indices", indices.len() as u64 * 4),
-            slice_bytes(&indices),
-        )?;
+        let index_buffer = if with_normals {
+            Some(Buffer::with_data(
+                device,
+                &BufferDesc::index("indices", indices.len() as u64 * 4),
+                slice_bytes(&indices),
+            )?)
+        } else {
+            None
+        };
+        let flat_buffers = if flat {
+            Some(FlatBuffers {
+                indices: Buffer::with_data(
+                    device,
+                    &BufferDesc::index("flat indices", flat_indices.len() as u64 * 4),
+                    slice_bytes(&flat_indices),
+                )?,
+                corners: Buffer::with_data(
+                    device,
+                    &BufferDesc::vertex("flat corners", corners.len() as u64 * 24),
+                    slice_bytes(&corners),
+                )?,
+            })
+        } else {
+            None
+        };
         let objects_buffer = Buffer::with_data(
             device,
             &BufferDesc::storage("objects", std::mem::size_of_val(objects.as_slice()) as u64),
@@ -147,17 +195,6 @@ impl GpuScene {
             &BufferDesc::storage("lights", std::mem::size_of_val(lights.as_slice()) as u64),
             slice_bytes(&lights),
         )?;
-        let placeholder = match flat_unsupported {
-            Some(_) => Some(Buffer::new(device, &BufferDesc::storage("unused flat bindings", 16))?),
-            None => None,
-        };
-        let face_colors = Buffer::new(
-            device,
-            &BufferDesc::storage(
-                "face colours",
-                if placeholder.is_some() { 16 } else { face_bytes },
-            ),
-        )?;
         let frame = Buffer::new(
             device,
             &BufferDesc::uniform("frame", std::mem::size_of::<crate::gpu_types::GpuFrame>() as u64),
@@ -165,14 +202,7 @@ impl GpuScene {
         let descriptors = DescriptorSet::new(
             device,
             &layout.set_layout,
-            &SceneBindings {
-                frame: &frame,
-                lights: &lights_buffer,
-                objects: &objects_buffer,
-                face_colors: &face_colors,
-                positions: placeholder.as_ref().unwrap_or(&position_buffer),
-                indices: placeholder.as_ref().unwrap_or(&index_buffer),
-            },
+            &SceneBindings { frame: &frame, lights: &lights_buffer, objects: &objects_buffer },
         )?;
         let shadowed = crate::shadow::shadowed(&scene.lights);
         let shadows = if shadowed.is_empty() {
@@ -192,6 +222,7 @@ impl GpuScene {
             positions: position_buffer,
             normals: normal_buffer,
             indices: index_buffer,
+            flat: flat_buffers,
             frame,
             descriptors,
             draws,
@@ -201,11 +232,9 @@ impl GpuScene {
             vertex_count: positions.len() as u64,
             _lights: lights_buffer,
             _objects: objects_buffer,
-            has_normals: !normals.is_empty() || positions.is_empty(),
+            has_normals: with_normals || positions.is_empty(),
             features: crate::features::SceneFeatures::of(scene),
             flat_unsupported,
-            _face_colors: face_colors,
-            _placeholder: placeholder,
         })
     }
 }

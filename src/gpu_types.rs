@@ -27,6 +27,7 @@ pub fn slice_bytes<T: Pod>(values: &[T]) -> &[u8] {
 
 // SAFETY: arrays of f32 and u32 have no padding.
 unsafe impl Pod for [f32; 3] {}
+unsafe impl Pod for [[f32; 3]; 2] {}
 unsafe impl Pod for u32 {}
 
 pub const LIGHT_POINT: u32 = 0;
@@ -79,10 +80,6 @@ pub struct GpuFrame {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DrawPush {
     pub object_index: u32,
-    pub first_triangle: u32,
-    pub triangle_count: u32,
-    pub first_index: u32,
-    pub vertex_offset: i32,
     /// Shadow pass only: the light's layer.
     pub shadow_layer: u32,
 }
@@ -114,7 +111,7 @@ impl GpuShadowView {
 const _: () = assert!(std::mem::size_of::<GpuLight>() == 80);
 const _: () = assert!(std::mem::size_of::<GpuObject>() == 192);
 const _: () = assert!(std::mem::size_of::<GpuFrame>() == 112);
-const _: () = assert!(std::mem::size_of::<DrawPush>() == 24);
+const _: () = assert!(std::mem::size_of::<DrawPush>() == 8);
 const _: () = assert!(std::mem::size_of::<GpuShadowView>() == 80);
 
 // SAFETY: repr(C), only 4-byte fields, sizes asserted above to equal the sum of the fields.

@@ -1,7 +1,7 @@
 //! The renderer: created once for a device, it uploads scenes and renders them into images in
 //! memory, as often as asked. The frame is ordered here and nowhere else:
 //!
-//! 1. flat only: the pre-pass computes one colour per triangle (compute), then a barrier;
+//! 1. shadows only: one depth pass per shadowed light into the shadow maps, then a barrier;
 //! 2. the targets go to attachment layouts (contents discarded: they are cleared);
 //! 3. one dynamic-rendering pass draws every object, resolving MSAA into a single-sample image;
 //! 4. the final image is copied to a host-visible buffer, made visible to the host, and read.
@@ -17,11 +17,10 @@ use std::sync::Arc;
 
 use crate::camera;
 use crate::error::{Error, Result};
-use crate::features::SceneFeatures;
 use crate::gpu_scene::GpuScene;
 use crate::gpu_types::{bytes_of, DrawPush, GpuFrame};
 use crate::mesh::Mesh;
-use crate::scene::{Camera, Scene, Shading, ShadingModel, SpecularModel};
+use crate::scene::{Camera, Scene, Shading, ShadingModel};
 use crate::vulkan::barrier::{self, Transition};
 use crate::vulkan::buffer::{Buffer, BufferDesc};
 use crate::vulkan::conv;
@@ -137,7 +136,6 @@ pub struct FrameStats {
 
 pub struct Renderer {
     pipelines: HashMap<PipelineKey, Pipeline>,
-    prepasses: HashMap<PrepassKey, Pipeline>,
     /// Built on the first render of a scene with shadows.
     shadow_pass: Option<Pipeline>,
     floors: HashMap<(ColorFormat, u32), Pipeline>,
@@ -149,12 +147,6 @@ pub struct Renderer {
     layout: PipelineLayout,
     device: Arc<Device>,
 }
-
-/// The flat pre-pass's pipelines: specular model, two-sided, features (None: uber), shadows.
-type PrepassKey = (SpecularModel, bool, Option<SceneFeatures>, bool);
-
-/// Work groups of the flat pre-pass, and the most triangles one dispatch covers.
-const PREPASS_GROUP: u32 = 64;
 
 impl Renderer {
     pub fn new(desc: &RendererDesc) -> Result<Renderer> {
@@ -172,7 +164,6 @@ impl Renderer {
         };
         Ok(Renderer {
             pipelines: HashMap::new(),
-            prepasses: HashMap::new(),
             shadow_pass: None,
             floors: HashMap::new(),
             targets: None,
@@ -207,23 +198,30 @@ impl Renderer {
     }
 
     /// Uploads what `models` read and nothing more: for flat shading alone no vertex normals
-    /// are computed and no normal buffer is made (rendering Gouraud or Phong from such an
-    /// upload is then an error).
+    /// are computed and no normal buffer is made; without flat, none of flat shading's
+    /// buffers (its provoking-vertex triangles and corner attributes). Rendering a variant the
+    /// upload was not made for is an error.
     pub fn upload_for(&self, scene: &Scene, models: &[ShadingModel]) -> Result<GpuScene> {
         let normals = models.iter().any(|&m| m != ShadingModel::Flat);
+        let flat = models.contains(&ShadingModel::Flat);
         let meshes = crate::mesh::scene_meshes_with(scene, normals)?;
-        self.upload_meshes(scene, &meshes)
+        self.upload_meshes_for(scene, &meshes, flat)
     }
 
-    /// Uploads a scene whose meshes are already built (one per object, in order).
+    /// Uploads a scene whose meshes are already built (one per object, in order), for every
+    /// variant their normals allow.
     pub fn upload_meshes(&self, scene: &Scene, meshes: &[Mesh]) -> Result<GpuScene> {
+        self.upload_meshes_for(scene, meshes, true)
+    }
+
+    fn upload_meshes_for(&self, scene: &Scene, meshes: &[Mesh], flat: bool) -> Result<GpuScene> {
         if meshes.len() != scene.objects.len() {
             return Err(Error::setting(
                 "meshes",
                 format!("{} meshes for {} objects", meshes.len(), scene.objects.len()),
             ));
         }
-        GpuScene::new(&self.device, &self.layout, scene, meshes)
+        GpuScene::new(&self.device, &self.layout, scene, meshes, flat)
     }
 
     /// The sample counts the device can render `format` with (colour and depth together).
@@ -316,20 +314,6 @@ impl Renderer {
             from_cache = pipeline.from_cache;
             self.pipelines.insert(key, pipeline);
         }
-        let flat = shading.model == ShadingModel::Flat;
-        let prepass_key = (shading.specular, shading.two_sided, features, key.shadows);
-        if flat && !self.prepasses.contains_key(&prepass_key) {
-            let pipeline = pipeline::flat_prepass(
-                &self.device,
-                &self.layout,
-                self.cache.raw,
-                shading.specular,
-                shading.two_sided,
-                features,
-                key.shadows,
-            )?;
-            self.prepasses.insert(prepass_key, pipeline);
-        }
         if key.shadows && self.shadow_pass.is_none() {
             self.shadow_pass =
                 Some(pipeline::shadow_pass(&self.device, &self.layout, self.cache.raw)?);
@@ -363,7 +347,6 @@ impl Renderer {
     /// Drops every cached pipeline (they are rebuilt on next use).
     pub fn forget_pipelines(&mut self) {
         self.pipelines.clear();
-        self.prepasses.clear();
         self.shadow_pass = None;
         self.floors.clear();
     }
@@ -385,9 +368,6 @@ impl Renderer {
             ));
         }
         let key = self.prepare(scene, settings)?;
-        let shading = settings.shading;
-        let flat = shading.model == ShadingModel::Flat;
-        let prepass_key = (shading.specular, shading.two_sided, key.features, key.shadows);
 
         let view_proj = camera::view_projection(&settings.camera, settings.width, settings.height);
         let frame =
@@ -398,7 +378,6 @@ impl Renderer {
         else {
             return Err(Error::setting("pipeline", "internal: pipeline or targets missing"));
         };
-        let prepass = if flat { self.prepasses.get(&prepass_key) } else { None };
         let device = &self.device.raw;
         let layout = self.layout.get(key.shadows);
         let scene_ref = &*scene;
@@ -417,10 +396,6 @@ impl Renderer {
                 if let Some((maps, pipeline)) = shadow_pass {
                     // SAFETY: the pipeline and the scene are borrowed until the wait ends.
                     unsafe { record_shadow_passes(device, cmd, layout, pipeline, scene_ref, maps) };
-                }
-                if let Some(prepass) = prepass {
-                    // SAFETY: as above.
-                    unsafe { record_prepass(device, cmd, layout, prepass, scene_ref) };
                 }
             },
             // SAFETY: as above.
@@ -487,9 +462,9 @@ impl Renderer {
             // which waits for the GPU.
             unsafe {
                 queries.start(device, cmd);
-                // Begun before the pre-pass, not inside the pass: lavapipe 22.3 crashes in
-                // its worker thread when a statistics query begins after a dispatch. Compute
-                // adds no fragment-shader invocations, so the count is the same.
+                // Begun before the shadow passes: they have no fragment shader, so the count
+                // is the main pass's. (lavapipe 22.3 also crashes when a statistics query
+                // begins after a compute dispatch; vkshade records none.)
                 queries.begin_fragments(device, cmd);
                 before_pass(cmd);
                 begin_pass(device, cmd, targets, settings);
@@ -565,6 +540,7 @@ unsafe fn record_shadow_passes(
     scene: &GpuScene,
     maps: &crate::vulkan::shadow::ShadowMaps,
 ) {
+    let Some(indices) = scene.any_indices() else { return };
     let extent = vk::Extent2D { width: maps.size, height: maps.size };
     let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
     let viewport = vk::Viewport {
@@ -601,10 +577,9 @@ unsafe fn record_shadow_passes(
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
             bind_sets(device, cmd, vk::PipelineBindPoint::GRAPHICS, layout, scene);
             device.cmd_bind_vertex_buffers(cmd, 0, &[scene.positions.raw], &[0]);
-            draw_objects(device, cmd, layout, scene, |draw| DrawPush {
+            draw_objects(device, cmd, layout, indices, scene, |draw| DrawPush {
                 object_index: draw.object_index,
                 shadow_layer: layer as u32,
-                ..DrawPush::default()
             });
             device.cmd_end_rendering(cmd);
         }
@@ -616,48 +591,11 @@ unsafe fn record_shadow_passes(
     }
 }
 
-/// # Safety
-/// `cmd` is recording; every handle is alive until the submission completes.
-unsafe fn record_prepass(
-    device: &ash::Device,
-    cmd: vk::CommandBuffer,
-    layout: vk::PipelineLayout,
-    prepass: &Pipeline,
-    scene: &GpuScene,
-) {
-    // SAFETY: per the function's contract.
-    unsafe {
-        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, prepass.raw);
-        bind_sets(device, cmd, vk::PipelineBindPoint::COMPUTE, layout, scene);
-        // 65535 groups is the least maxComputeWorkGroupCount[0] a device may have.
-        let per_dispatch = 65535 * PREPASS_GROUP;
-        for draw in &scene.draws {
-            let triangles = draw.index_count / 3;
-            let mut done = 0;
-            while done < triangles {
-                let count = (triangles - done).min(per_dispatch);
-                let push = DrawPush {
-                    object_index: draw.object_index,
-                    first_triangle: draw.first_triangle + done,
-                    triangle_count: count,
-                    first_index: draw.first_index + 3 * done,
-                    vertex_offset: draw.vertex_offset,
-                    shadow_layer: 0,
-                };
-                device.cmd_push_constants(cmd, layout, PUSH_STAGES, 0, bytes_of(&push));
-                device.cmd_dispatch(cmd, count.div_ceil(PREPASS_GROUP), 1, 1);
-                done += count;
-            }
-        }
-        barrier::memory(device, cmd, barrier::COMPUTE_WRITE, barrier::FRAGMENT_READ);
-    }
-}
-
 /// Transitions the targets and begins dynamic rendering with the background and far depth
 /// cleared, the viewport and scissor set.
 ///
 /// # Safety
-/// As for `record_prepass`.
+/// As for `bind_sets`.
 unsafe fn begin_pass(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
@@ -722,7 +660,7 @@ unsafe fn begin_pass(
 }
 
 /// # Safety
-/// As for `record_prepass`, between `begin_pass` and the end of rendering.
+/// As for `bind_sets`, between `begin_pass` and the end of rendering.
 unsafe fn draw_scene(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
@@ -732,27 +670,21 @@ unsafe fn draw_scene(
     settings: &RenderSettings,
 ) {
     let flat = settings.shading.model == ShadingModel::Flat;
+    // The variant's vertex streams and triangles (render_with_stats checked that the upload
+    // has them).
+    let (streams, indices) = match (flat, &scene.flat, &scene.normals, &scene.indices) {
+        (true, Some(f), _, _) => ([scene.positions.raw, f.corners.raw], &f.indices),
+        (false, _, Some(normals), Some(indices)) => ([scene.positions.raw, normals.raw], indices),
+        _ => return,
+    };
     // SAFETY: per the function's contract.
     unsafe {
         device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
         bind_sets(device, cmd, vk::PipelineBindPoint::GRAPHICS, layout, scene);
-        match (&scene.normals, flat) {
-            (Some(normals), false) => {
-                device.cmd_bind_vertex_buffers(
-                    cmd,
-                    0,
-                    &[scene.positions.raw, normals.raw],
-                    &[0, 0],
-                );
-            }
-            // Flat reads positions only (render_with_stats refused the other variants when
-            // there are no normals).
-            _ => device.cmd_bind_vertex_buffers(cmd, 0, &[scene.positions.raw], &[0]),
-        }
-        draw_objects(device, cmd, layout, scene, |draw| DrawPush {
+        device.cmd_bind_vertex_buffers(cmd, 0, &streams, &[0, 0]);
+        draw_objects(device, cmd, layout, indices, scene, |draw| DrawPush {
             object_index: draw.object_index,
-            first_triangle: draw.first_triangle,
-            ..DrawPush::default()
+            shadow_layer: 0,
         });
     }
 }
@@ -765,12 +697,13 @@ unsafe fn draw_objects(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     layout: vk::PipelineLayout,
+    indices: &Buffer,
     scene: &GpuScene,
     push: impl Fn(&crate::gpu_scene::Draw) -> DrawPush,
 ) {
     // SAFETY: per the function's contract.
     unsafe {
-        device.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
+        device.cmd_bind_index_buffer(cmd, indices.raw, 0, vk::IndexType::UINT32);
         for draw in scene.draws.iter().filter(|d| d.index_count > 0) {
             device.cmd_push_constants(cmd, layout, PUSH_STAGES, 0, bytes_of(&push(draw)));
             device.cmd_draw_indexed(
@@ -860,7 +793,7 @@ impl Queries<'_> {
 }
 
 /// # Safety
-/// As for `record_prepass`.
+/// As for `bind_sets`.
 unsafe fn record_readback(
     device: &ash::Device,
     cmd: vk::CommandBuffer,

@@ -6,9 +6,6 @@
 #define BINDING_FRAME 0
 #define BINDING_LIGHTS 1
 #define BINDING_OBJECTS 2
-#define BINDING_FACE_COLORS 3
-#define BINDING_POSITIONS 4
-#define BINDING_INDICES 5
 
 #define LIGHT_POINT 0u
 #define LIGHT_DIRECTIONAL 1u
@@ -72,10 +69,6 @@ layout(set = 0, binding = BINDING_OBJECTS, std430) readonly buffer Objects {
 
 layout(push_constant, std430) uniform Draw {
     uint object_index;
-    uint first_triangle; // this draw's first entry in the face colours
-    uint triangle_count; // flat pre-pass only
-    uint first_index;    // flat pre-pass only
-    int vertex_offset;   // flat pre-pass only
     uint shadow_layer;   // shadow pass only
 } draw;
 

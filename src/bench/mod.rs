@@ -263,7 +263,73 @@ pub(crate) fn measure(
     Ok((image, wall, Timing::of(&gpu), fragments))
 }
 
-/// Runs the sweep. `progress(done, total, what)` is called before each point.
+/// One configuration's frames in a round-robin measurement.
+#[derive(Default)]
+struct Frames {
+    wall: Vec<f64>,
+    gpu: Vec<f64>,
+    fragments: Option<u64>,
+    last: Option<RenderedImage>,
+}
+
+impl Frames {
+    fn record(&mut self, image: RenderedImage, stats: crate::FrameStats) {
+        self.wall.push(stats.wall_ms);
+        self.gpu.extend(stats.gpu_ms);
+        self.fragments = stats.fragments;
+        self.last = Some(image);
+    }
+
+    fn finish(self) -> Result<Measured> {
+        let image = self.last.ok_or_else(|| Error::setting("frames", "no frame was rendered"))?;
+        let wall = Timing::of(&self.wall).ok_or_else(|| Error::setting("frames", "no timing"))?;
+        Ok((image, wall, Timing::of(&self.gpu), self.fragments))
+    }
+}
+
+/// Times the floor and every configuration of one group (one scene, tessellation, size and
+/// sample count) round-robin: after `warmup` untimed rounds, each of `frames` rounds renders
+/// the floor and each configuration once, starting one further along each round. On a
+/// shared machine whose speed drifts, every configuration and its floor then see the same
+/// conditions, so their ratios can be trusted more than their absolute times.
+fn measure_group(
+    renderer: &mut Renderer,
+    scene: &mut crate::GpuScene,
+    floor: &RenderSettings,
+    configs: &[RenderSettings],
+    frames: usize,
+    warmup: usize,
+) -> Result<(FloorTiming, Vec<Measured>)> {
+    let count = configs.len() + 1;
+    let mut all: Vec<Frames> = (0..count).map(|_| Frames::default()).collect();
+    for round in 0..warmup + frames.max(1) {
+        for k in 0..count {
+            let which = (round + k) % count;
+            let (image, stats) = match which {
+                0 => renderer.render_floor(floor)?,
+                i => renderer.render_with_stats(scene, &configs[i - 1])?,
+            };
+            if round >= warmup {
+                all[which].record(image, stats);
+            }
+        }
+    }
+    let mut results = all.into_iter().map(Frames::finish);
+    let (_, wall, gpu, _) =
+        results.next().ok_or_else(|| Error::setting("frames", "no floor frames"))??;
+    Ok((FloorTiming { wall, gpu }, results.collect::<Result<Vec<_>>>()?))
+}
+
+/// A configuration's last image, wall and GPU timings, and fragment count.
+type Measured = (RenderedImage, Timing, Option<Timing>, Option<u64>);
+
+struct FloorTiming {
+    wall: Timing,
+    gpu: Option<Timing>,
+}
+
+/// Runs the sweep. `progress(done, total, what)` is called before each group of points (a
+/// scene at one tessellation, size and sample count, measured together: `measure_group`).
 pub fn run(
     renderer: &mut Renderer,
     spec: &BenchSpec,
@@ -283,24 +349,17 @@ pub fn run(
         for tessellation in tessellations {
             let scene = tessellation.map_or_else(|| base.clone(), |t| tessellate(base, t));
             let mut uploaded = renderer.upload(&scene)?;
+            let label = tessellation.map_or("mesh".to_string(), |t| format!("{t} segments"));
             for &(width, height) in &spec.sizes {
                 for &samples in &spec.samples {
                     let mut settings = RenderSettings::new(&scene, spec.format);
                     (settings.width, settings.height, settings.samples) = (width, height, samples);
                     renderer.check(&settings)?;
-                    let floor = match floors.entry((width, height, samples)) {
-                        std::collections::hash_map::Entry::Occupied(e) => e.get().clone(),
-                        std::collections::hash_map::Entry::Vacant(e) => {
-                            let (_, wall, gpu, _) = measure(spec.frames, spec.warmup, || {
-                                renderer.render_floor(&settings)
-                            })?;
-                            e.insert(Floor { width, height, samples, wall, gpu }).clone()
-                        }
-                    };
+                    let mut configs = Vec::new();
                     for &specular in &spec.speculars {
                         settings.shading.specular = specular;
                         let key = (name.clone(), width, height, specular);
-                        if !truths.contains_key(&key) {
+                        if let std::collections::hash_map::Entry::Vacant(slot) = truths.entry(key) {
                             progress(
                                 done,
                                 total,
@@ -311,44 +370,53 @@ pub fn run(
                                 exact_shapes: true,
                             };
                             let truth = reference::render(base, &settings, &options)?;
-                            truths.insert(key.clone(), as_output(&truth, spec.format));
+                            slot.insert(as_output(&truth, spec.format));
                         }
                         for &model in &spec.models {
                             settings.shading.model = model;
-                            let what = format!(
-                                "{name} {model:?}/{specular:?} {} x{samples} {width}x{height}",
-                                tessellation
-                                    .map_or("mesh".to_string(), |t| format!("{t} segments"))
-                            );
-                            progress(done, total, &what);
-                            let (image, wall, gpu, fragments) =
-                                measure(spec.frames, spec.warmup, || {
-                                    renderer.render_with_stats(&mut uploaded, &settings)
-                                })?;
-                            let m =
-                                metrics::compare(&image, &truths[&key], Some(settings.background))?;
-                            points.push(Point {
-                                scene: name.clone(),
-                                model,
-                                specular,
-                                tessellation,
-                                samples,
-                                width,
-                                height,
-                                triangles: uploaded.triangle_count,
-                                fragments,
-                                wall,
-                                gpu,
-                                floor_wall_ms: floor.wall.median,
-                                floor_gpu_ms: floor.gpu.map(|g| g.median),
-                                rmse: m.rmse,
-                                psnr: m.psnr,
-                                highlight_error: m.highlight.error,
-                                coverage_mismatch: m.coverage_mismatch,
-                                pareto: false,
-                            });
-                            done += 1;
+                            configs.push(settings);
                         }
+                    }
+                    progress(done, total, &format!("{name} {label} x{samples} {width}x{height}"));
+                    let (floor, measured) = measure_group(
+                        renderer,
+                        &mut uploaded,
+                        &settings,
+                        &configs,
+                        spec.frames,
+                        spec.warmup,
+                    )?;
+                    floors.entry((width, height, samples)).or_insert_with(|| Floor {
+                        width,
+                        height,
+                        samples,
+                        wall: floor.wall,
+                        gpu: floor.gpu,
+                    });
+                    for (config, (image, wall, gpu, fragments)) in configs.iter().zip(measured) {
+                        let key = (name.clone(), width, height, config.shading.specular);
+                        let m = metrics::compare(&image, &truths[&key], Some(config.background))?;
+                        points.push(Point {
+                            scene: name.clone(),
+                            model: config.shading.model,
+                            specular: config.shading.specular,
+                            tessellation,
+                            samples,
+                            width,
+                            height,
+                            triangles: uploaded.triangle_count,
+                            fragments,
+                            wall,
+                            gpu,
+                            floor_wall_ms: floor.wall.median,
+                            floor_gpu_ms: floor.gpu.map(|g| g.median),
+                            rmse: m.rmse,
+                            psnr: m.psnr,
+                            highlight_error: m.highlight.error,
+                            coverage_mismatch: m.coverage_mismatch,
+                            pareto: false,
+                        });
+                        done += 1;
                     }
                 }
             }

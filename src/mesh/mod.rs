@@ -4,11 +4,13 @@
 
 mod normals;
 mod obj;
+mod provoking;
 mod shapes;
 
 pub(crate) use normals::unit_or_zero;
 pub use normals::{corner_angles, face_normal, flat_corner_normals, smooth_corner_normals};
 pub use obj::parse as parse_obj;
+pub use provoking::{provoking_layout, ProvokingLayout};
 pub use shapes::{sphere_implicit_normal, sphere_parametric_normal};
 
 use glam::DVec3;

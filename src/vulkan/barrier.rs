@@ -85,9 +85,7 @@ impl Transition {
                 vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
             ),
             dst: (
-                vk::PipelineStageFlags2::COMPUTE_SHADER
-                    | vk::PipelineStageFlags2::VERTEX_SHADER
-                    | vk::PipelineStageFlags2::FRAGMENT_SHADER,
+                vk::PipelineStageFlags2::VERTEX_SHADER | vk::PipelineStageFlags2::FRAGMENT_SHADER,
                 vk::AccessFlags2::SHADER_SAMPLED_READ,
             ),
         }
@@ -117,8 +115,7 @@ pub unsafe fn transition(device: &ash::Device, cmd: vk::CommandBuffer, transitio
     unsafe { device.cmd_pipeline_barrier2(cmd, &info) };
 }
 
-/// Shader writes of one stage made visible to shader reads of another (the flat pre-pass's
-/// face colours, read by the fragment shader), or transfer writes made visible to the host.
+/// Writes of one stage made visible to reads of another: transfer writes to the host.
 ///
 /// # Safety
 /// `cmd` is recording.
@@ -138,10 +135,6 @@ pub unsafe fn memory(
     unsafe { device.cmd_pipeline_barrier2(cmd, &info) };
 }
 
-pub const COMPUTE_WRITE: (vk::PipelineStageFlags2, vk::AccessFlags2) =
-    (vk::PipelineStageFlags2::COMPUTE_SHADER, vk::AccessFlags2::SHADER_STORAGE_WRITE);
-pub const FRAGMENT_READ: (vk::PipelineStageFlags2, vk::AccessFlags2) =
-    (vk::PipelineStageFlags2::FRAGMENT_SHADER, vk::AccessFlags2::SHADER_STORAGE_READ);
 pub const TRANSFER_WRITE: (vk::PipelineStageFlags2, vk::AccessFlags2) =
     (vk::PipelineStageFlags2::COPY, vk::AccessFlags2::TRANSFER_WRITE);
 pub const HOST_READ: (vk::PipelineStageFlags2, vk::AccessFlags2) =

@@ -11,27 +11,15 @@ use crate::error::{Result, VkResultExt};
 pub const BINDING_FRAME: u32 = 0;
 pub const BINDING_LIGHTS: u32 = 1;
 pub const BINDING_OBJECTS: u32 = 2;
-pub const BINDING_FACE_COLORS: u32 = 3;
-pub const BINDING_POSITIONS: u32 = 4;
-pub const BINDING_INDICES: u32 = 5;
 
 /// (binding, type, stages)
-fn bindings() -> [(u32, vk::DescriptorType, vk::ShaderStageFlags); 6] {
-    let all = vk::ShaderStageFlags::VERTEX
-        | vk::ShaderStageFlags::FRAGMENT
-        | vk::ShaderStageFlags::COMPUTE;
+fn bindings() -> [(u32, vk::DescriptorType, vk::ShaderStageFlags); 3] {
+    let all = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
     let storage = vk::DescriptorType::STORAGE_BUFFER;
     [
         (BINDING_FRAME, vk::DescriptorType::UNIFORM_BUFFER, all),
         (BINDING_LIGHTS, storage, all),
         (BINDING_OBJECTS, storage, all),
-        (
-            BINDING_FACE_COLORS,
-            storage,
-            vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE,
-        ),
-        (BINDING_POSITIONS, storage, vk::ShaderStageFlags::COMPUTE),
-        (BINDING_INDICES, storage, vk::ShaderStageFlags::COMPUTE),
     ]
 }
 
@@ -46,9 +34,7 @@ pub const BINDING_SHADOW_MAPS: u32 = 0;
 pub const BINDING_SHADOW_VIEWS: u32 = 1;
 
 fn shadow_bindings() -> [(u32, vk::DescriptorType, vk::ShaderStageFlags); 2] {
-    let lighting = vk::ShaderStageFlags::VERTEX
-        | vk::ShaderStageFlags::FRAGMENT
-        | vk::ShaderStageFlags::COMPUTE;
+    let lighting = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
     [
         (BINDING_SHADOW_MAPS, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, lighting),
         (BINDING_SHADOW_VIEWS, vk::DescriptorType::STORAGE_BUFFER, lighting),
@@ -100,9 +86,6 @@ pub struct SceneBindings<'a> {
     pub frame: &'a Buffer,
     pub lights: &'a Buffer,
     pub objects: &'a Buffer,
-    pub face_colors: &'a Buffer,
-    pub positions: &'a Buffer,
-    pub indices: &'a Buffer,
 }
 
 pub struct DescriptorSet {
@@ -119,7 +102,7 @@ impl DescriptorSet {
     ) -> Result<DescriptorSet> {
         let sizes = [
             vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 1 },
-            vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 5 },
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 2 },
         ];
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes);
         // SAFETY: a valid create info on a live device.
@@ -138,14 +121,7 @@ impl DescriptorSet {
             }
         };
         let set = DescriptorSet { raw, pool, device: device.clone() };
-        let order = [
-            buffers.frame,
-            buffers.lights,
-            buffers.objects,
-            buffers.face_colors,
-            buffers.positions,
-            buffers.indices,
-        ];
+        let order = [buffers.frame, buffers.lights, buffers.objects];
         let infos: Vec<[vk::DescriptorBufferInfo; 1]> = order
             .iter()
             .map(|b| [vk::DescriptorBufferInfo { buffer: b.raw, offset: 0, range: vk::WHOLE_SIZE }])

@@ -24,8 +24,6 @@ pub struct Candidate {
     pub queue_family: Option<u32>,
     pub dynamic_rendering: bool,
     pub synchronization2: bool,
-    /// Needed for gl_PrimitiveID in the flat fragment shader.
-    pub geometry_shader: bool,
     /// Optional: fragment counts in the benchmark.
     pub pipeline_statistics: bool,
     /// Optional: timestamp bits of the chosen queue family (0: no GPU timing).
@@ -74,9 +72,6 @@ fn unusable(c: &Candidate) -> Option<String> {
     }
     if !c.synchronization2 {
         missing.push("synchronization2".to_string());
-    }
-    if !c.geometry_shader {
-        missing.push("geometryShader (for gl_PrimitiveID)".to_string());
     }
     if missing.is_empty() {
         None
@@ -181,7 +176,6 @@ fn candidate(instance: &Instance, index: usize, physical: vk::PhysicalDevice) ->
         if properties.api_version >= vk::API_VERSION_1_1 {
             instance.raw.get_physical_device_features2(physical, &mut features);
         }
-        let geometry_shader = features.features.geometry_shader == vk::TRUE;
         let pipeline_statistics = features.features.pipeline_statistics_query == vk::TRUE;
         Candidate {
             index,
@@ -194,7 +188,6 @@ fn candidate(instance: &Instance, index: usize, physical: vk::PhysicalDevice) ->
             queue_family,
             dynamic_rendering: features13.dynamic_rendering == vk::TRUE,
             synchronization2: features13.synchronization2 == vk::TRUE,
-            geometry_shader,
             pipeline_statistics,
             timestamp_bits,
         }
@@ -221,7 +214,6 @@ impl Device {
             .dynamic_rendering(true)
             .synchronization2(true);
         let features = vk::PhysicalDeviceFeatures::default()
-            .geometry_shader(true)
             .pipeline_statistics_query(chosen.pipeline_statistics);
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
@@ -351,7 +343,6 @@ mod tests {
             queue_family: Some(0),
             dynamic_rendering: true,
             synchronization2: true,
-            geometry_shader: true,
             pipeline_statistics: true,
             timestamp_bits: 64,
         }
@@ -378,14 +369,14 @@ mod tests {
     fn reports_why_it_rejected_a_device() {
         let mut old = device(0, "Old GPU", vk::PhysicalDeviceType::DISCRETE_GPU);
         old.api_version = vk::API_VERSION_1_1;
-        old.geometry_shader = false;
+        old.dynamic_rendering = false;
         let lavapipe = device(1, "llvmpipe", vk::PhysicalDeviceType::CPU);
         let choice = choose(&[old.clone(), lavapipe], None).unwrap();
         assert_eq!(choice.index, 1);
         assert_eq!(choice.rejected.len(), 1);
         assert!(
             choice.rejected[0].contains("Vulkan 1.3")
-                && choice.rejected[0].contains("geometryShader")
+                && choice.rejected[0].contains("dynamicRendering")
         );
         assert!(choose(&[old.clone()], Some("0")).unwrap_err().contains("lacks"));
         assert!(choose(&[old], None).unwrap_err().contains("no device is usable"));

@@ -16,9 +16,7 @@ use crate::gpu_types::DrawPush;
 use crate::scene::{CullMode, Interpolation, ShadingModel, SpecularModel};
 
 pub const PUSH_STAGES: vk::ShaderStageFlags = vk::ShaderStageFlags::from_raw(
-    vk::ShaderStageFlags::VERTEX.as_raw()
-        | vk::ShaderStageFlags::FRAGMENT.as_raw()
-        | vk::ShaderStageFlags::COMPUTE.as_raw(),
+    vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw(),
 );
 
 /// The two pipeline layouts: set 0 (the scene) alone, and set 0 plus set 1 (the shadow maps)
@@ -168,14 +166,57 @@ impl Constants {
     }
 }
 
+/// The vertex streams a pipeline reads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum VertexInput {
+    None,
+    /// Binding 0: positions (the shadow pass).
+    Positions,
+    /// Binding 0: positions, binding 1: normals (Gouraud and Phong).
+    PositionsNormals,
+    /// Binding 0: positions, binding 1: the other two corners of the triangle the vertex
+    /// starts, at locations 1 and 2 (flat).
+    FlatCorners,
+}
+
+impl VertexInput {
+    fn describe(
+        self,
+    ) -> (Vec<vk::VertexInputBindingDescription>, Vec<vk::VertexInputAttributeDescription>) {
+        let binding = |binding, stride| vk::VertexInputBindingDescription {
+            binding,
+            stride,
+            input_rate: vk::VertexInputRate::VERTEX,
+        };
+        let attribute = |location, binding, format, offset| vk::VertexInputAttributeDescription {
+            location,
+            binding,
+            format,
+            offset,
+        };
+        let vec3 = vk::Format::R32G32B32_SFLOAT;
+        match self {
+            VertexInput::None => (vec![], vec![]),
+            VertexInput::Positions => (vec![binding(0, 12)], vec![attribute(0, 0, vec3, 0)]),
+            VertexInput::PositionsNormals => (
+                vec![binding(0, 12), binding(1, 12)],
+                vec![attribute(0, 0, vec3, 0), attribute(1, 1, vec3, 0)],
+            ),
+            VertexInput::FlatCorners => (
+                vec![binding(0, 12), binding(1, 24)],
+                vec![attribute(0, 0, vec3, 0), attribute(1, 1, vec3, 0), attribute(2, 1, vec3, 12)],
+            ),
+        }
+    }
+}
+
 /// What differs between graphics pipelines beyond the fixed state they all share.
 struct GraphicsDesc<'a> {
     vert: &'a [u8],
     /// None: no fragment shader (the shadow pass writes depth only).
     frag: Option<&'a [u8]>,
     layout: vk::PipelineLayout,
-    /// Vertex streams read: 0 none, 1 positions, 2 positions and normals.
-    streams: usize,
+    input: VertexInput,
     cull: vk::CullModeFlags,
     /// None: no colour attachment (the shadow pass).
     format: Option<ColorFormat>,
@@ -202,7 +243,11 @@ pub fn graphics(
             frag: Some(frag),
             layout: layout.get(key.shadows),
             // Flat reads positions only; its colour comes from the pre-pass.
-            streams: if key.model == ShadingModel::Flat { 1 } else { 2 },
+            input: if key.model == ShadingModel::Flat {
+                VertexInput::FlatCorners
+            } else {
+                VertexInput::PositionsNormals
+            },
             cull: conv::cull_mode(key.cull),
             format: Some(key.format),
             samples: key.samples,
@@ -224,7 +269,7 @@ pub fn floor(
         vert: shader::FLOOR_VERT,
         frag: Some(shader::FLOOR_FRAG),
         layout: layout.raw,
-        streams: 0,
+        input: VertexInput::None,
         cull: vk::CullModeFlags::NONE,
         format: Some(format),
         samples,
@@ -245,7 +290,7 @@ pub fn shadow_pass(
         vert: shader::SHADOW_VERT,
         frag: None,
         layout: layout.shadow_raw,
-        streams: 1,
+        input: VertexInput::Positions,
         cull: vk::CullModeFlags::NONE,
         format: None,
         samples: 1,
@@ -276,36 +321,10 @@ fn build(device: &Arc<Device>, cache: vk::PipelineCache, desc: &GraphicsDesc) ->
     if let Some(frag) = &frag {
         stages.push(stage(vk::ShaderStageFlags::FRAGMENT, frag.raw));
     }
-    // Positions in binding 0, normals in binding 1.
-    let bindings = [
-        vk::VertexInputBindingDescription {
-            binding: 0,
-            stride: 12,
-            input_rate: vk::VertexInputRate::VERTEX,
-        },
-        vk::VertexInputBindingDescription {
-            binding: 1,
-            stride: 12,
-            input_rate: vk::VertexInputRate::VERTEX,
-        },
-    ];
-    let attributes = [
-        vk::VertexInputAttributeDescription {
-            location: 0,
-            binding: 0,
-            format: vk::Format::R32G32B32_SFLOAT,
-            offset: 0,
-        },
-        vk::VertexInputAttributeDescription {
-            location: 1,
-            binding: 1,
-            format: vk::Format::R32G32B32_SFLOAT,
-            offset: 0,
-        },
-    ];
+    let (bindings, attributes) = desc.input.describe();
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
-        .vertex_binding_descriptions(&bindings[..desc.streams])
-        .vertex_attribute_descriptions(&attributes[..desc.streams]);
+        .vertex_binding_descriptions(&bindings)
+        .vertex_attribute_descriptions(&attributes);
     let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
         .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
     let viewport =
@@ -356,37 +375,5 @@ fn build(device: &Arc<Device>, cache: vk::PipelineCache, desc: &GraphicsDesc) ->
     // SAFETY: all referenced state lives until the call returns; the cache is this device's.
     let raw = unsafe { device.raw.create_graphics_pipelines(cache, &[info], None) }
         .map_err(|(_, e)| crate::Error::vulkan("vkCreateGraphicsPipelines", e))?;
-    Ok(Pipeline { raw: raw[0], from_cache: cache_hit(&feedback), device: device.clone() })
-}
-
-/// The flat pre-pass: one lighting evaluation per triangle.
-pub fn flat_prepass(
-    device: &Arc<Device>,
-    layout: &PipelineLayout,
-    cache: vk::PipelineCache,
-    specular: SpecularModel,
-    two_sided: bool,
-    features: Option<SceneFeatures>,
-    shadows: bool,
-) -> Result<Pipeline> {
-    let code = if shadows { shader::FLAT_SHADOWS_COMP } else { shader::FLAT_COMP };
-    let module = ShaderModule::new(device, code)?;
-    let constants = Constants::new(specular, two_sided, features);
-    let specialization = constants.info();
-    let stage = vk::PipelineShaderStageCreateInfo::default()
-        .stage(vk::ShaderStageFlags::COMPUTE)
-        .module(module.raw)
-        .name(c"main")
-        .specialization_info(&specialization);
-    let mut feedback = vk::PipelineCreationFeedback::default();
-    let mut feedback_info =
-        vk::PipelineCreationFeedbackCreateInfo::default().pipeline_creation_feedback(&mut feedback);
-    let info = vk::ComputePipelineCreateInfo::default()
-        .stage(stage)
-        .layout(layout.get(shadows))
-        .push_next(&mut feedback_info);
-    // SAFETY: as for graphics pipelines.
-    let raw = unsafe { device.raw.create_compute_pipelines(cache, &[info], None) }
-        .map_err(|(_, e)| crate::Error::vulkan("vkCreateComputePipelines", e))?;
     Ok(Pipeline { raw: raw[0], from_cache: cache_hit(&feedback), device: device.clone() })
 }

@@ -13,15 +13,12 @@ macro_rules! spirv {
     };
 }
 
-pub const FLAT_COMP: &[u8] = spirv!("flat.comp.spv");
-pub const FLAT_SHADOWS_COMP: &[u8] = spirv!("flat_shadows.comp.spv");
 pub const SHADOW_VERT: &[u8] = spirv!("shadow.vert.spv");
 pub const FLOOR_VERT: &[u8] = spirv!("floor.vert.spv");
 pub const FLOOR_FRAG: &[u8] = spirv!("floor.frag.spv");
 
 /// The vertex and fragment programs of a variant; `shadows` picks the permutation that reads
-/// the shadow maps in the stage that lights. Flat interpolates nothing, so it has one pair
-/// (its lighting is in the pre-pass).
+/// the shadow maps in the stage that lights (the vertex stage for flat and Gouraud).
 pub fn graphics_programs(
     model: ShadingModel,
     interpolation: Interpolation,
@@ -29,7 +26,8 @@ pub fn graphics_programs(
 ) -> (&'static [u8], &'static [u8]) {
     use Interpolation::*;
     match (model, interpolation, shadows) {
-        (ShadingModel::Flat, _, _) => (spirv!("flat.vert.spv"), spirv!("flat.frag.spv")),
+        (ShadingModel::Flat, _, false) => (spirv!("flat.vert.spv"), spirv!("flat.frag.spv")),
+        (ShadingModel::Flat, _, true) => (spirv!("flat_shadows.vert.spv"), spirv!("flat.frag.spv")),
         (ShadingModel::Gouraud, Perspective, false) => {
             (spirv!("gouraud.vert.spv"), spirv!("gouraud.frag.spv"))
         }
