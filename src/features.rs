@@ -15,6 +15,9 @@ pub struct SceneFeatures {
     pub attenuation: bool,
     /// Some object has a non-zero k_s and some direct light a non-zero I_s.
     pub specular: bool,
+    /// Per kind of light (bit 0 directional, 1 point, 2 spot): some object has a non-zero
+    /// k_s and some light of that kind a non-zero I_s.
+    pub specular_kinds: u32,
     /// Some object has a non-zero k_e.
     pub emission: bool,
     /// Some directional or spot light casts shadows.
@@ -25,6 +28,14 @@ impl SceneFeatures {
     pub fn of(scene: &Scene) -> SceneFeatures {
         let count = |kind| scene.lights.iter().filter(|l| l.kind == kind).count() as u32;
         let direct = || scene.lights.iter().filter(|l| l.kind != LightKind::Ambient);
+        let any_k_s = scene.objects.iter().any(|o| o.material.specular.max_element() > 0.0);
+        let specular_kinds = [LightKind::Directional, LightKind::Point, LightKind::Spot]
+            .iter()
+            .enumerate()
+            .filter(|&(_, &kind)| {
+                any_k_s && direct().any(|l| l.kind == kind && l.specular.max_element() > 0.0)
+            })
+            .fold(0, |mask, (bit, _)| mask | 1 << bit);
         SceneFeatures {
             directional: count(LightKind::Directional),
             point: count(LightKind::Point),
@@ -33,8 +44,8 @@ impl SceneFeatures {
                 matches!(l.kind, LightKind::Point | LightKind::Spot)
                     && l.attenuation != glam::DVec3::X
             }),
-            specular: scene.objects.iter().any(|o| o.material.specular.max_element() > 0.0)
-                && direct().any(|l| l.specular.max_element() > 0.0),
+            specular: specular_kinds != 0,
+            specular_kinds,
             emission: scene.objects.iter().any(|o| o.material.emission.max_element() > 0.0),
             shadows: !crate::shadow::shadowed(&scene.lights).is_empty(),
         }
@@ -121,8 +132,10 @@ mod tests {
         let scene = Scene::new(lights.clone(), vec![sphere(Material::default()), sphere(emissive)]);
         let f = SceneFeatures::of(&scene);
         assert_eq!((f.directional, f.point, f.spot), (0, 1, 2));
-        // The spots have specular colour and the default material has k_s.
+        // The spots have specular colour and the default material has k_s; the point light
+        // has none, so only the spot loop computes specular.
         assert!(f.specular && f.emission && !f.attenuation);
+        assert_eq!(f.specular_kinds, 0b100);
         point.attenuation = DVec3::new(1.0, 0.1, 0.0);
         let attenuated = Scene::new(vec![point], vec![sphere(Material::default())]);
         let f = SceneFeatures::of(&attenuated);

@@ -23,8 +23,11 @@ layout(constant_id = 3) const uint DIRECTIONAL_COUNT = 0u;
 layout(constant_id = 4) const uint POINT_COUNT = 0u;
 layout(constant_id = 5) const uint SPOT_COUNT = 0u;
 layout(constant_id = 6) const bool HAS_ATTENUATION = true;
-layout(constant_id = 7) const bool HAS_SPECULAR = true;
+// Bit k set: some light of kind k (0 directional, 1 point, 2 spot) has a non-zero I_s and
+// some object a non-zero k_s.
+layout(constant_id = 7) const uint SPECULAR_KINDS = 7u;
 layout(constant_id = 8) const bool HAS_EMISSION = true;
+
 
 struct Light {
     vec3 position;      // point, spot

@@ -18,9 +18,15 @@ const float ATTENUATION_DENOM_MIN = 1e-30;
 const float CONE_EPSILON = 1e-6;
 const float FLOAT_MAX = 3.4028235e38;
 
-// Scaled first so that huge vectors do not overflow the dot product and tiny ones do not
-// underflow it.
+// Where the squared length is safely inside f32's range, the plain formula; otherwise
+// scaled by the largest component first, so that huge vectors do not overflow the dot
+// product and tiny ones do not underflow it (NaN and infinite vectors give zero).
 vec3 safe_normalize(vec3 v) {
+    // The common case first: a squared length far from underflow and overflow.
+    float d = dot(v, v);
+    if (d > 1e-30 && d < 1e30) {
+        return v * inversesqrt(d);
+    }
     float m = max(max(abs(v.x), abs(v.y)), abs(v.z));
     if (!(m > 0.0) || isinf(m)) {
         return vec3(0.0);
@@ -88,13 +94,15 @@ float visibility(uint i, vec3 p, vec3 n, vec3 l) {
 
 // One light's direct contribution, given l (unit or zero) and the attenuation and cone
 // factor. S = 0 and no diffuse where n.l <= 0 (or NaN).
-vec3 direct(vec3 n, vec3 v, vec3 l, float factor, uint i, vec3 k_d, vec4 k_s, float beta) {
+// `specular` false (a constant per kind of light): k_s I_s S is exactly 0 for every light of
+// this kind, so it is not computed.
+vec3 direct(vec3 n, vec3 v, vec3 l, float factor, uint i, vec3 k_d, vec4 k_s, float beta,
+            bool specular) {
     float n_dot_l = dot(n, l);
     if (!(n_dot_l > 0.0)) {
         return vec3(0.0);
     }
-    if (SPECIALIZED && !HAS_SPECULAR) {
-        // k_s I_s S would be exactly 0 for every light.
+    if (!specular) {
         return factor * (k_d * lights.items[i].diffuse * n_dot_l);
     }
     float s;
@@ -133,15 +141,20 @@ vec3 shade(vec3 p, vec3 n, vec3 v, uint object_index) {
     uint directional_count = SPECIALIZED ? DIRECTIONAL_COUNT : frame.directional_count;
     uint point_count = SPECIALIZED ? POINT_COUNT : frame.point_count;
     uint spot_count = SPECIALIZED ? SPOT_COUNT : frame.spot_count;
+    // Which kinds compute specular at all (the uber pipeline: every kind).
+    uint specular_kinds = SPECIALIZED ? SPECULAR_KINDS : 7u;
+    bool directional_specular = (specular_kinds & 1u) != 0u;
+    bool point_specular = (specular_kinds & 2u) != 0u;
+    bool spot_specular = (specular_kinds & 4u) != 0u;
     uint i = 0u;
     for (uint end = directional_count; i < end; ++i) {
         vec3 l = -lights.items[i].direction;
-        color += direct(n, v, l, visibility(i, p, n, l), i, k_d, k_s, k_e.w);
+        color += direct(n, v, l, visibility(i, p, n, l), i, k_d, k_s, k_e.w, directional_specular);
     }
     for (uint end = i + point_count; i < end; ++i) {
         vec3 to_light = lights.items[i].position - p;
         float factor = attenuation(i, length(to_light));
-        color += direct(n, v, safe_normalize(to_light), factor, i, k_d, k_s, k_e.w);
+        color += direct(n, v, safe_normalize(to_light), factor, i, k_d, k_s, k_e.w, point_specular);
     }
     for (uint end = i + spot_count; i < end; ++i) {
         vec3 to_light = lights.items[i].position - p;
@@ -152,7 +165,7 @@ vec3 shade(vec3 p, vec3 n, vec3 v, uint object_index) {
         if (factor > 0.0) {
             factor *= visibility(i, p, n, l);
         }
-        color += direct(n, v, l, factor, i, k_d, k_s, k_e.w);
+        color += direct(n, v, l, factor, i, k_d, k_s, k_e.w, spot_specular);
     }
     return min(color, vec3(FLOAT_MAX));
 }

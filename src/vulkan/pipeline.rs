@@ -127,7 +127,7 @@ impl Drop for Pipeline {
 
 /// Specialization data, ids as in shaders/include/interface.glsl: 0 SPECULAR_MODEL,
 /// 1 TWO_SIDED, 2 SPECIALIZED, 3-5 the light counts per kind, 6 HAS_ATTENUATION,
-/// 7 HAS_SPECULAR, 8 HAS_EMISSION. `features` None is the uber pipeline.
+/// 7 SPECULAR_KINDS, 8 HAS_EMISSION. `features` None is the uber pipeline.
 struct Constants {
     data: [u32; 9],
     entries: [vk::SpecializationMapEntry; 9],
@@ -138,6 +138,7 @@ impl Constants {
         let f = features.unwrap_or(SceneFeatures {
             attenuation: true,
             specular: true,
+            specular_kinds: 0b111,
             emission: true,
             ..SceneFeatures::default()
         });
@@ -149,7 +150,7 @@ impl Constants {
             f.point,
             f.spot,
             u32::from(f.attenuation),
-            u32::from(f.specular),
+            f.specular_kinds,
             u32::from(f.emission),
         ];
         let entries = std::array::from_fn(|i| vk::SpecializationMapEntry {
