@@ -122,8 +122,8 @@ struct Targets {
 }
 
 /// What one frame cost. GPU time comes from timestamps around the whole command buffer
-/// (pre-pass, pass and the copy to the host buffer); wall time covers recording, submission,
-/// the wait and the copy of the pixels into memory.
+/// (shadow passes, the pass and the copy to the host buffer); wall time covers recording,
+/// submission, the wait and the copy of the pixels into memory.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FrameStats {
     pub gpu_ms: Option<f64>,

@@ -23,18 +23,14 @@ impl BufferDesc {
         BufferDesc { name: name.to_string(), size: size.max(16), usage, location }
     }
 
-    /// Vertex data, also read as a storage buffer by the flat pre-pass.
+    /// Vertex data, uploaded through staging.
     pub fn vertex(name: &str, size: u64) -> Self {
-        let usage = vk::BufferUsageFlags::VERTEX_BUFFER
-            | vk::BufferUsageFlags::STORAGE_BUFFER
-            | vk::BufferUsageFlags::TRANSFER_DST;
+        let usage = vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
         Self::new(name, size, usage, MemoryLocation::GpuOnly)
     }
 
     pub fn index(name: &str, size: u64) -> Self {
-        let usage = vk::BufferUsageFlags::INDEX_BUFFER
-            | vk::BufferUsageFlags::STORAGE_BUFFER
-            | vk::BufferUsageFlags::TRANSFER_DST;
+        let usage = vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
         Self::new(name, size, usage, MemoryLocation::GpuOnly)
     }
 

@@ -243,7 +243,7 @@ pub fn graphics(
             vert,
             frag: Some(frag),
             layout: layout.get(key.shadows),
-            // Flat reads positions only; its colour comes from the pre-pass.
+            // Flat reads positions and the corners of the triangle each vertex starts.
             input: if key.model == ShadingModel::Flat {
                 VertexInput::FlatCorners
             } else {
