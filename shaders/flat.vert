@@ -22,6 +22,6 @@ void main() {
     vec3 n = safe_normalize(cross(p1 - p0, p2 - p0));
     vec3 center = (p0 + p1 + p2) / 3.0;
     vec3 v = safe_normalize(frame.eye.xyz - center);
-    front_color = shade(center, n, v, draw.object_index);
-    back_color = TWO_SIDED ? shade(center, -n, v, draw.object_index) : front_color;
+    front_color = shade(center, n, v);
+    back_color = TWO_SIDED ? shade(center, -n, v) : front_color;
 }

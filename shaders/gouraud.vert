@@ -24,7 +24,7 @@ void main() {
 #else
     float k = 1.0;
 #endif
-    vec3 front = shade(p, n, v, draw.object_index);
+    vec3 front = shade(p, n, v);
     front_color = k * front;
-    back_color = k * (TWO_SIDED ? shade(p, -n, v, draw.object_index) : front);
+    back_color = k * (TWO_SIDED ? shade(p, -n, v) : front);
 }

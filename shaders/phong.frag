@@ -21,5 +21,5 @@ void main() {
         n = -n;
     }
     vec3 v = safe_normalize(frame.eye.xyz - p);
-    out_color = vec4(shade(p, n, v, draw.object_index), 1.0);
+    out_color = vec4(shade(p, n, v), 1.0);
 }

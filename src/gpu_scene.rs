@@ -6,7 +6,7 @@ use glam::DVec3;
 use std::sync::Arc;
 
 use crate::error::{Error, Result};
-use crate::gpu_types::{slice_bytes, GpuObject, GpuShadowView};
+use crate::gpu_types::{slice_bytes, GpuMaterial, GpuObject, GpuShadowView};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
 use crate::vulkan::buffer::{Buffer, BufferDesc};
@@ -23,6 +23,8 @@ pub struct Draw {
     pub first_index: u32,
     pub index_count: u32,
     pub vertex_offset: i32,
+    /// Pushed with the draw.
+    pub material: GpuMaterial,
 }
 
 pub struct GpuScene {
@@ -112,6 +114,7 @@ impl GpuScene {
                 first_index,
                 index_count,
                 vertex_offset,
+                material: GpuMaterial::new(&scene.objects[object_index].material),
             });
             positions.extend_from_slice(&mesh.positions);
             if with_normals {
@@ -141,7 +144,7 @@ impl GpuScene {
         }
         u32::try_from(positions.len()).map_err(|_| too_large("vertices"))?;
         let objects: Vec<GpuObject> =
-            scene.objects.iter().map(|o| GpuObject::new(&o.transform, &o.material)).collect();
+            scene.objects.iter().map(|o| GpuObject::new(&o.transform)).collect();
         let (lights, light_counts) = crate::gpu_types::sorted_lights(&scene.lights);
 
         let flat_unsupported =

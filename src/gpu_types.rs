@@ -55,6 +55,14 @@ pub struct GpuLight {
 pub struct GpuObject {
     pub model: [[f32; 4]; 4],
     pub normal_matrix: [[f32; 4]; 4],
+}
+
+/// An object's material, pushed with each of its draws: the lighting stage reads it as a
+/// constant (per fragment, a storage-buffer load of it cost Phong about a fifth of its frame
+/// on lavapipe).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GpuMaterial {
     pub ambient: [f32; 4],
     pub diffuse: [f32; 4],
     /// w: alpha.
@@ -82,6 +90,8 @@ pub struct DrawPush {
     pub object_index: u32,
     /// Shadow pass only: the light's layer.
     pub shadow_layer: u32,
+    pub pad: [u32; 2],
+    pub material: GpuMaterial,
 }
 
 /// One shadowed light's view (`shadow::ShadowView`), as shaders/include/shadows.glsl reads it.
@@ -109,14 +119,17 @@ impl GpuShadowView {
 }
 
 const _: () = assert!(std::mem::size_of::<GpuLight>() == 80);
-const _: () = assert!(std::mem::size_of::<GpuObject>() == 192);
+const _: () = assert!(std::mem::size_of::<GpuObject>() == 128);
+const _: () = assert!(std::mem::size_of::<GpuMaterial>() == 64);
 const _: () = assert!(std::mem::size_of::<GpuFrame>() == 112);
-const _: () = assert!(std::mem::size_of::<DrawPush>() == 8);
+// Within the 128 bytes of push constants every device has.
+const _: () = assert!(std::mem::size_of::<DrawPush>() == 80);
 const _: () = assert!(std::mem::size_of::<GpuShadowView>() == 80);
 
 // SAFETY: repr(C), only 4-byte fields, sizes asserted above to equal the sum of the fields.
 unsafe impl Pod for GpuLight {}
 unsafe impl Pod for GpuObject {}
+unsafe impl Pod for GpuMaterial {}
 unsafe impl Pod for GpuFrame {}
 unsafe impl Pod for DrawPush {}
 unsafe impl Pod for GpuShadowView {}
@@ -158,11 +171,15 @@ impl GpuLight {
 }
 
 impl GpuObject {
-    pub fn new(transform: &Transform, material: &Material) -> GpuObject {
+    pub fn new(transform: &Transform) -> GpuObject {
         let normal: DMat3 = transform.normal_matrix();
-        GpuObject {
-            model: mat4(transform.matrix()),
-            normal_matrix: mat4(DMat4::from_mat3(normal)),
+        GpuObject { model: mat4(transform.matrix()), normal_matrix: mat4(DMat4::from_mat3(normal)) }
+    }
+}
+
+impl GpuMaterial {
+    pub fn new(material: &Material) -> GpuMaterial {
+        GpuMaterial {
             ambient: v4(material.ambient, 0.0),
             diffuse: v4(material.diffuse, 0.0),
             specular: v4(material.specular, material.shininess),
@@ -252,11 +269,12 @@ mod tests {
     }
 
     #[test]
-    fn object_packs_shininess_into_w() {
-        let o = GpuObject::new(&Transform::default(), &Material::default());
-        assert_eq!(o.specular[3], 50.0);
-        assert_eq!(o.emission[3], 200.0);
+    fn material_packs_shininess_into_w() {
+        let m = GpuMaterial::new(&Material::default());
+        assert_eq!(m.specular[3], 50.0);
+        assert_eq!(m.emission[3], 200.0);
+        let o = GpuObject::new(&Transform::default());
         assert_eq!(o.model, glam::Mat4::IDENTITY.to_cols_array_2d());
-        assert_eq!(bytes_of(&o).len(), 192);
+        assert_eq!(bytes_of(&o).len(), 128);
     }
 }

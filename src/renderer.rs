@@ -580,6 +580,7 @@ unsafe fn record_shadow_passes(
             draw_objects(device, cmd, layout, indices, scene, |draw| DrawPush {
                 object_index: draw.object_index,
                 shadow_layer: layer as u32,
+                ..DrawPush::default()
             });
             device.cmd_end_rendering(cmd);
         }
@@ -684,7 +685,8 @@ unsafe fn draw_scene(
         device.cmd_bind_vertex_buffers(cmd, 0, &streams, &[0, 0]);
         draw_objects(device, cmd, layout, indices, scene, |draw| DrawPush {
             object_index: draw.object_index,
-            shadow_layer: 0,
+            material: draw.material,
+            ..DrawPush::default()
         });
     }
 }

@@ -45,10 +45,6 @@ struct Light {
 struct Object {
     mat4 model;
     mat4 normal_matrix; // inverse transpose of the model's linear part
-    vec4 ambient;       // rgb: k_a
-    vec4 diffuse;       // rgb: k_d
-    vec4 specular;      // rgb: k_s, w: alpha
-    vec4 emission;      // rgb: k_e, w: beta
 };
 
 layout(set = 0, binding = BINDING_FRAME, std140) uniform Frame {
@@ -70,9 +66,17 @@ layout(set = 0, binding = BINDING_OBJECTS, std430) readonly buffer Objects {
     Object items[];
 } objects;
 
+// The object drawn, and its material: a constant for the whole draw (a storage-buffer load
+// per fragment cost Phong a fifth of its frame on lavapipe).
 layout(push_constant, std430) uniform Draw {
     uint object_index;
     uint shadow_layer;   // shadow pass only
+    uint pad0;
+    uint pad1;
+    vec4 ambient;        // rgb: k_a
+    vec4 diffuse;        // rgb: k_d
+    vec4 specular;       // rgb: k_s, w: alpha
+    vec4 emission;       // rgb: k_e, w: beta
 } draw;
 
 // Screen-space ("screen") interpolation. `noperspective` is not used: on lavapipe it yields

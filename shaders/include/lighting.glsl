@@ -126,16 +126,17 @@ float attenuation(uint i, float d) {
     return 1.0 / max(a.x + a.y * d + a.z * d * d, ATTENUATION_DENOM_MIN);
 }
 
-// p: world position, n: unit normal (or zero), v: unit vector to the eye.
+// p: world position, n: unit normal (or zero), v: unit vector to the eye; the material is
+// the draw's.
 //
 // One loop per kind of light over the kind-sorted list: the GPU, and llvmpipe above all,
 // cannot know that a light's kind is the same in every lane, so a single loop that branches
 // on the kind runs every kind's code, spot cone and all, for every light.
-vec3 shade(vec3 p, vec3 n, vec3 v, uint object_index) {
-    vec3 k_a = objects.items[object_index].ambient.rgb;
-    vec3 k_d = objects.items[object_index].diffuse.rgb;
-    vec4 k_s = objects.items[object_index].specular;
-    vec4 k_e = objects.items[object_index].emission;
+vec3 shade(vec3 p, vec3 n, vec3 v) {
+    vec3 k_a = draw.ambient.rgb;
+    vec3 k_d = draw.diffuse.rgb;
+    vec4 k_s = draw.specular;
+    vec4 k_e = draw.emission;
     // Without emission k_e is 0 and 0 + x is x: the same bits either way.
     vec3 color = (!SPECIALIZED || HAS_EMISSION) ? k_e.rgb + k_a * frame.ambient.rgb : k_a * frame.ambient.rgb;
     uint directional_count = SPECIALIZED ? DIRECTIONAL_COUNT : frame.directional_count;
