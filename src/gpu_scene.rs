@@ -193,10 +193,14 @@ impl GpuScene {
             &BufferDesc::storage("objects", std::mem::size_of_val(objects.as_slice()) as u64),
             slice_bytes(&objects),
         )?;
+        // At least one light's worth: the light block is declared with at least one.
+        let light_bytes = std::mem::size_of_val(lights.as_slice()).max(80) as u64;
+        let mut light_data = slice_bytes(&lights).to_vec();
+        light_data.resize(light_bytes as usize, 0);
         let lights_buffer = Buffer::with_data(
             device,
-            &BufferDesc::storage("lights", std::mem::size_of_val(lights.as_slice()) as u64),
-            slice_bytes(&lights),
+            &BufferDesc::storage_and_uniform("lights", light_bytes),
+            &light_data,
         )?;
         let frame = Buffer::new(
             device,

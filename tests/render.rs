@@ -440,6 +440,42 @@ fn settings_beyond_the_device_are_refused() {
 }
 
 #[test]
+fn lights_beyond_one_uniform_block_are_read_from_the_storage_buffer() {
+    // Specialized pipelines read their lights from a uniform block when they fit in one
+    // (maxUniformBufferRange), else from the storage buffer; both must give the uber image.
+    let mut gpu = Gpu::new();
+    let fit = gpu.renderer.info().limits.max_uniform_buffer_range as usize / 80;
+    for count in [3, fit + 1] {
+        let mut text =
+            String::from("[output]\nwidth = 24\nheight = 24\n[camera]\neye = [0, 0, 3]\n");
+        for i in 0..count {
+            let a = i as f64 * 2.399;
+            text.push_str(&format!(
+                "[[light]]\ntype = \"point\"\nposition = [{:.3}, {:.3}, 2]\ndiffuse = [{d}, {d}, {d}]\nspecular = [{d}, {d}, {d}]\n",
+                2.0 * a.cos(),
+                2.0 * a.sin(),
+                d = 1.5 / count as f64
+            ));
+        }
+        text.push_str("[[object]]\nshape = \"sphere\"\nsegments = 12\nrings = 6\n");
+        let scene = scene(&text);
+        let mut uploaded = gpu.renderer.upload(&scene).unwrap();
+        let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+        let specialized = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        settings.uber = true;
+        let uber = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        let (Pixels::Float32(a), Pixels::Float32(b)) = (&specialized.pixels, &uber.pixels) else {
+            panic!("float")
+        };
+        let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+        assert!(worst <= 1e-5, "{count} lights: specialized and uber differ by {worst}");
+        // Lit at all: the sphere's centre is brighter than the background.
+        assert!(specialized.pixel(12, 12)[0] > 0.1, "{count} lights");
+    }
+    gpu.finish();
+}
+
+#[test]
 fn specialized_and_uber_pipelines_give_the_same_image() {
     // Feature combinations: each light kind alone and together, with and without attenuation,
     // specular, emission and shadows, one- and two-sided, both interpolations.

@@ -6,6 +6,7 @@
 #define BINDING_FRAME 0
 #define BINDING_LIGHTS 1
 #define BINDING_OBJECTS 2
+#define BINDING_LIGHT_BLOCK 3
 
 #define LIGHT_POINT 0u
 #define LIGHT_DIRECTIONAL 1u
@@ -27,6 +28,12 @@ layout(constant_id = 6) const bool HAS_ATTENUATION = true;
 // some object a non-zero k_s.
 layout(constant_id = 7) const uint SPECULAR_KINDS = 7u;
 layout(constant_id = 8) const bool HAS_EMISSION = true;
+// Specialized pipelines whose lights fit read them from a uniform block of exactly their count
+// (a storage-buffer load per light per fragment cost Phong a fifth of its frame on lavapipe);
+// the uber pipeline, and scenes with more lights than a uniform block holds, from the storage
+// buffer. Both bindings view the same buffer.
+layout(constant_id = 9) const bool LIGHTS_IN_BLOCK = false;
+layout(constant_id = 10) const uint LIGHT_BLOCK_COUNT = 1u;
 
 
 struct Light {
@@ -61,6 +68,13 @@ layout(set = 0, binding = BINDING_FRAME, std140) uniform Frame {
 layout(set = 0, binding = BINDING_LIGHTS, std430) readonly buffer Lights {
     Light items[];
 } lights;
+
+layout(set = 0, binding = BINDING_LIGHT_BLOCK, std140) uniform LightBlock {
+    Light items[LIGHT_BLOCK_COUNT];
+} light_block;
+
+// Field f of light i, from whichever binding the pipeline reads.
+#define LIGHT(i, f) ((SPECIALIZED && LIGHTS_IN_BLOCK) ? light_block.items[i].f : lights.items[i].f)
 
 layout(set = 0, binding = BINDING_OBJECTS, std430) readonly buffer Objects {
     Object items[];

@@ -56,7 +56,7 @@ const float SHADOW_NORMAL_OFFSET = 1.5;
 // shadow map, else a 3 x 3 percentage-closer filter of the map (each tap bilinear where the
 // device filters depth). Outside the map, and behind a spot, the point is lit.
 float visibility(uint i, vec3 p, vec3 n, vec3 l) {
-    int layer = lights.items[i].shadow_layer;
+    int layer = LIGHT(i, shadow_layer);
     float n_dot_l = dot(n, l);
     if (layer < 0 || !(n_dot_l > 0.0)) {
         return 1.0;
@@ -64,7 +64,7 @@ float visibility(uint i, vec3 p, vec3 n, vec3 l) {
     ShadowView view = shadow_views.items[layer];
     float texel = view.params.y;
     if (view.params.x > 0.5) {
-        texel *= max(dot(p - lights.items[i].position, lights.items[i].direction), 0.0);
+        texel *= max(dot(p - LIGHT(i, position), LIGHT(i, direction)), 0.0);
     }
     // Grows to 1 + 1 texels as the light grazes the surface.
     float slope = sqrt(max(1.0 - n_dot_l * n_dot_l, 0.0));
@@ -103,7 +103,7 @@ vec3 direct(vec3 n, vec3 v, vec3 l, float factor, uint i, vec3 k_d, vec4 k_s, fl
         return vec3(0.0);
     }
     if (!specular) {
-        return factor * (k_d * lights.items[i].diffuse * n_dot_l);
+        return factor * (k_d * LIGHT(i, diffuse) * n_dot_l);
     }
     float s;
     if (SPECULAR_MODEL == 0u) {
@@ -113,7 +113,7 @@ vec3 direct(vec3 n, vec3 v, vec3 l, float factor, uint i, vec3 k_d, vec4 k_s, fl
         vec3 h = safe_normalize(l + v);
         s = safe_pow(dot(n, h), beta);
     }
-    return factor * (k_d * lights.items[i].diffuse * n_dot_l + k_s.rgb * lights.items[i].specular * s);
+    return factor * (k_d * LIGHT(i, diffuse) * n_dot_l + k_s.rgb * LIGHT(i, specular) * s);
 }
 
 // 1 / (a + b d + c d^2) for light i at distance d, the denominator clamped; exactly 1 for
@@ -122,7 +122,7 @@ float attenuation(uint i, float d) {
     if (SPECIALIZED && !HAS_ATTENUATION) {
         return 1.0;
     }
-    vec3 a = lights.items[i].attenuation;
+    vec3 a = LIGHT(i, attenuation);
     return 1.0 / max(a.x + a.y * d + a.z * d * d, ATTENUATION_DENOM_MIN);
 }
 
@@ -149,19 +149,19 @@ vec3 shade(vec3 p, vec3 n, vec3 v) {
     bool spot_specular = (specular_kinds & 4u) != 0u;
     uint i = 0u;
     for (uint end = directional_count; i < end; ++i) {
-        vec3 l = -lights.items[i].direction;
+        vec3 l = -LIGHT(i, direction);
         color += direct(n, v, l, visibility(i, p, n, l), i, k_d, k_s, k_e.w, directional_specular);
     }
     for (uint end = i + point_count; i < end; ++i) {
-        vec3 to_light = lights.items[i].position - p;
+        vec3 to_light = LIGHT(i, position) - p;
         float factor = attenuation(i, length(to_light));
         color += direct(n, v, safe_normalize(to_light), factor, i, k_d, k_s, k_e.w, point_specular);
     }
     for (uint end = i + spot_count; i < end; ++i) {
-        vec3 to_light = lights.items[i].position - p;
+        vec3 to_light = LIGHT(i, position) - p;
         vec3 l = safe_normalize(to_light);
-        float c = -dot(l, lights.items[i].direction);
-        float cone = c >= lights.items[i].cos_cutoff - CONE_EPSILON ? safe_pow(c, lights.items[i].exponent) : 0.0;
+        float c = -dot(l, LIGHT(i, direction));
+        float cone = c >= LIGHT(i, cos_cutoff) - CONE_EPSILON ? safe_pow(c, LIGHT(i, exponent)) : 0.0;
         float factor = attenuation(i, length(to_light)) * cone;
         if (factor > 0.0) {
             factor *= visibility(i, p, n, l);

@@ -34,6 +34,14 @@ impl BufferDesc {
         Self::new(name, size, usage, MemoryLocation::GpuOnly)
     }
 
+    /// Read both as a storage buffer and as a uniform block (the lights).
+    pub fn storage_and_uniform(name: &str, size: u64) -> Self {
+        let usage = vk::BufferUsageFlags::STORAGE_BUFFER
+            | vk::BufferUsageFlags::UNIFORM_BUFFER
+            | vk::BufferUsageFlags::TRANSFER_DST;
+        Self::new(name, size, usage, MemoryLocation::GpuOnly)
+    }
+
     pub fn storage(name: &str, size: u64) -> Self {
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
         Self::new(name, size, usage, MemoryLocation::GpuOnly)

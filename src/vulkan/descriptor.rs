@@ -11,15 +11,18 @@ use crate::error::{Result, VkResultExt};
 pub const BINDING_FRAME: u32 = 0;
 pub const BINDING_LIGHTS: u32 = 1;
 pub const BINDING_OBJECTS: u32 = 2;
+/// The lights again, as a uniform block (specialized pipelines whose lights fit in one).
+pub const BINDING_LIGHT_BLOCK: u32 = 3;
 
 /// (binding, type, stages)
-fn bindings() -> [(u32, vk::DescriptorType, vk::ShaderStageFlags); 3] {
+fn bindings() -> [(u32, vk::DescriptorType, vk::ShaderStageFlags); 4] {
     let all = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
     let storage = vk::DescriptorType::STORAGE_BUFFER;
     [
         (BINDING_FRAME, vk::DescriptorType::UNIFORM_BUFFER, all),
         (BINDING_LIGHTS, storage, all),
         (BINDING_OBJECTS, storage, all),
+        (BINDING_LIGHT_BLOCK, vk::DescriptorType::UNIFORM_BUFFER, all),
     ]
 }
 
@@ -101,7 +104,7 @@ impl DescriptorSet {
         buffers: &SceneBindings,
     ) -> Result<DescriptorSet> {
         let sizes = [
-            vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 1 },
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 2 },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 2 },
         ];
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes);
@@ -121,10 +124,20 @@ impl DescriptorSet {
             }
         };
         let set = DescriptorSet { raw, pool, device: device.clone() };
-        let order = [buffers.frame, buffers.lights, buffers.objects];
+        // The light block views at most what a uniform binding may (pipelines read it only
+        // when all their lights fit).
+        let block = buffers.lights.size.min(device.info.limits.max_uniform_buffer_range as u64);
+        let order = [
+            (buffers.frame, vk::WHOLE_SIZE),
+            (buffers.lights, vk::WHOLE_SIZE),
+            (buffers.objects, vk::WHOLE_SIZE),
+            (buffers.lights, block),
+        ];
         let infos: Vec<[vk::DescriptorBufferInfo; 1]> = order
             .iter()
-            .map(|b| [vk::DescriptorBufferInfo { buffer: b.raw, offset: 0, range: vk::WHOLE_SIZE }])
+            .map(|(b, range)| {
+                [vk::DescriptorBufferInfo { buffer: b.raw, offset: 0, range: *range }]
+            })
             .collect();
         let writes: Vec<_> = bindings()
             .iter()

@@ -127,14 +127,20 @@ impl Drop for Pipeline {
 
 /// Specialization data, ids as in shaders/include/interface.glsl: 0 SPECULAR_MODEL,
 /// 1 TWO_SIDED, 2 SPECIALIZED, 3-5 the light counts per kind, 6 HAS_ATTENUATION,
-/// 7 SPECULAR_KINDS, 8 HAS_EMISSION. `features` None is the uber pipeline.
+/// 7 SPECULAR_KINDS, 8 HAS_EMISSION, 9 LIGHTS_IN_BLOCK, 10 LIGHT_BLOCK_COUNT. `features`
+/// None is the uber pipeline; `max_block_bytes` is the device's maxUniformBufferRange.
 struct Constants {
-    data: [u32; 9],
-    entries: [vk::SpecializationMapEntry; 9],
+    data: [u32; 11],
+    entries: [vk::SpecializationMapEntry; 11],
 }
 
 impl Constants {
-    fn new(specular: SpecularModel, two_sided: bool, features: Option<SceneFeatures>) -> Self {
+    fn new(
+        specular: SpecularModel,
+        two_sided: bool,
+        features: Option<SceneFeatures>,
+        max_block_bytes: u32,
+    ) -> Self {
         let f = features.unwrap_or(SceneFeatures {
             attenuation: true,
             specular: true,
@@ -142,7 +148,7 @@ impl Constants {
             emission: true,
             ..SceneFeatures::default()
         });
-        let data = [
+        let mut data = [
             conv::specular_constant(specular),
             u32::from(two_sided),
             u32::from(features.is_some()),
@@ -152,7 +158,13 @@ impl Constants {
             u32::from(f.attenuation),
             f.specular_kinds,
             u32::from(f.emission),
+            0,
+            1,
         ];
+        let lights = f.directional + f.point + f.spot;
+        if features.is_some() && lights > 0 && lights as u64 * 80 <= max_block_bytes as u64 {
+            (data[9], data[10]) = (1, lights);
+        }
         let entries = std::array::from_fn(|i| vk::SpecializationMapEntry {
             constant_id: i as u32,
             offset: 4 * i as u32,
@@ -252,7 +264,12 @@ pub fn graphics(
             cull: conv::cull_mode(key.cull),
             format: Some(key.format),
             samples: key.samples,
-            constants: Some(Constants::new(key.specular, key.two_sided, key.features)),
+            constants: Some(Constants::new(
+                key.specular,
+                key.two_sided,
+                key.features,
+                device.info.limits.max_uniform_buffer_range,
+            )),
             shadow_pass: false,
         },
     )
@@ -377,4 +394,23 @@ fn build(device: &Arc<Device>, cache: vk::PipelineCache, desc: &GraphicsDesc) ->
     let raw = unsafe { device.raw.create_graphics_pipelines(cache, &[info], None) }
         .map_err(|(_, e)| crate::Error::vulkan("vkCreateGraphicsPipelines", e))?;
     Ok(Pipeline { raw: raw[0], from_cache: cache_hit(&feedback), device: device.clone() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lights_go_in_a_uniform_block_only_when_specialized_and_they_fit() {
+        let f = SceneFeatures { directional: 2, point: 3, spot: 1, ..SceneFeatures::default() };
+        let fits = Constants::new(SpecularModel::Phong, false, Some(f), 65536);
+        assert_eq!((fits.data[9], fits.data[10]), (1, 6));
+        // 6 lights are 480 bytes.
+        let too_many = Constants::new(SpecularModel::Phong, false, Some(f), 479);
+        assert_eq!((too_many.data[9], too_many.data[10]), (0, 1));
+        let uber = Constants::new(SpecularModel::Blinn, true, None, 65536);
+        assert_eq!((uber.data[2], uber.data[9], uber.data[7]), (0, 0, 0b111));
+        let none = Constants::new(SpecularModel::Phong, false, Some(SceneFeatures::default()), 1);
+        assert_eq!((none.data[9], none.data[10]), (0, 1));
+    }
 }
