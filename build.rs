@@ -22,6 +22,9 @@ const SCREEN: &[(&str, &str)] = &[("SCREEN_SPACE", "1")];
 const SHADOWS: &[(&str, &str)] = &[("SHADOWS", "1")];
 const PERSPECTIVE_SHADOWS: &[(&str, &str)] = &[("SCREEN_SPACE", "0"), ("SHADOWS", "1")];
 const SCREEN_SHADOWS: &[(&str, &str)] = &[("SCREEN_SPACE", "1"), ("SHADOWS", "1")];
+// Flat shading evaluated per fragment (see shaders/flat.vert).
+const PER_FRAGMENT: &[(&str, &str)] = &[("FLAT_PER_FRAGMENT", "1")];
+const PER_FRAGMENT_SHADOWS: &[(&str, &str)] = &[("FLAT_PER_FRAGMENT", "1"), ("SHADOWS", "1")];
 
 const PROGRAMS: &[Program] = &[
     Program {
@@ -89,6 +92,24 @@ const PROGRAMS: &[Program] = &[
         output: "flat_shadows.vert.spv",
         kind: shaderc::ShaderKind::Vertex,
         defines: SHADOWS,
+    },
+    Program {
+        source: "flat.vert",
+        output: "flat_fragment.vert.spv",
+        kind: shaderc::ShaderKind::Vertex,
+        defines: PER_FRAGMENT,
+    },
+    Program {
+        source: "flat.frag",
+        output: "flat_fragment.frag.spv",
+        kind: shaderc::ShaderKind::Fragment,
+        defines: PER_FRAGMENT,
+    },
+    Program {
+        source: "flat.frag",
+        output: "flat_fragment_shadows.frag.spv",
+        kind: shaderc::ShaderKind::Fragment,
+        defines: PER_FRAGMENT_SHADOWS,
     },
     Program {
         source: "gouraud.vert",

@@ -1,11 +1,29 @@
 #version 450
-#include "interface.glsl"
+// Flat shading's fragments: the triangle's colour from its provoking vertex, or (with
+// FLAT_PER_FRAGMENT) the equation evaluated here at the triangle's centroid with its face
+// normal, the same value for every fragment of the triangle. See flat.vert.
+#include "lighting.glsl"
 
+#ifndef FLAT_PER_FRAGMENT
+#define FLAT_PER_FRAGMENT 0
+#endif
+
+#if FLAT_PER_FRAGMENT
+layout(location = 0) flat in vec3 triangle_centroid;
+layout(location = 1) flat in vec3 normal;
+#else
 layout(location = 0) flat in vec3 front_color;
 layout(location = 1) flat in vec3 back_color;
+#endif
 
 layout(location = 0) out vec4 out_color;
 
 void main() {
+#if FLAT_PER_FRAGMENT
+    vec3 v = safe_normalize(frame.eye.xyz - triangle_centroid);
+    vec3 n = (TWO_SIDED && !gl_FrontFacing) ? -normal : normal;
+    out_color = vec4(shade(triangle_centroid, n, v), 1.0);
+#else
     out_color = vec4(gl_FrontFacing ? front_color : back_color, 1.0);
+#endif
 }

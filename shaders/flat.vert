@@ -2,16 +2,30 @@
 // Flat shading: one colour per triangle, the equation evaluated once at its centroid with its
 // face normal. Each triangle starts with a vertex no other triangle starts with (its
 // provoking vertex, src/mesh/provoking.rs), which carries the triangle's other two corners;
-// that vertex's invocation lights the triangle, and the `flat` outputs take its colour across
-// the whole triangle. Other invocations' colours are never used.
+// `flat` outputs take that vertex's values across the whole triangle, and other vertices'
+// values are never used.
+//
+// FLAT_PER_FRAGMENT 0: this invocation evaluates the triangle's colour. 1 (for meshes much
+// denser than the pixels, on devices whose vertex stage evaluates the equation more slowly
+// than their fragment stage): it passes the centroid and face normal, and the fragment shader
+// evaluates the same equation with them.
 #include "lighting.glsl"
+
+#ifndef FLAT_PER_FRAGMENT
+#define FLAT_PER_FRAGMENT 0
+#endif
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_second;
 layout(location = 2) in vec3 in_third;
 
+#if FLAT_PER_FRAGMENT
+layout(location = 0) flat out vec3 triangle_centroid;
+layout(location = 1) flat out vec3 normal_out;
+#else
 layout(location = 0) flat out vec3 front_color;
 layout(location = 1) flat out vec3 back_color;
+#endif
 
 void main() {
     Object o = objects.items[draw.object_index];
@@ -21,7 +35,12 @@ void main() {
     gl_Position = frame.view_proj * vec4(p0, 1.0);
     vec3 n = safe_normalize(cross(p1 - p0, p2 - p0));
     vec3 center = (p0 + p1 + p2) / 3.0;
+#if FLAT_PER_FRAGMENT
+    triangle_centroid = center;
+    normal_out = n;
+#else
     vec3 v = safe_normalize(frame.eye.xyz - center);
     front_color = shade(center, n, v);
     back_color = TWO_SIDED ? shade(center, -n, v) : front_color;
+#endif
 }

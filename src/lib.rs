@@ -45,7 +45,8 @@ pub mod vulkan;
 pub use error::{Error, Result};
 pub use gpu_scene::GpuScene;
 pub use renderer::{
-    ColorFormat, FrameStats, Pixels, RenderSettings, RenderedImage, Renderer, RendererDesc,
+    ColorFormat, FlatEvaluation, FrameStats, Pixels, RenderSettings, RenderedImage, Renderer,
+    RendererDesc,
 };
 pub use scene::{
     Camera, CullMode, Geometry, Interpolation, Light, LightKind, Material, NormalMode, Object,

@@ -60,6 +60,11 @@ enum Command {
         /// Print the scene's feature key and which pipeline variant rendered it.
         #[arg(long)]
         explain: bool,
+        /// Where flat shading evaluates its colour per triangle: once in the triangle's
+        /// provoking vertex, or in each fragment (the same value); auto picks per fragment
+        /// only on CPU devices for meshes of more than one triangle per two pixels.
+        #[arg(long, value_enum, default_value = "auto")]
+        flat_evaluation: FlatEvaluationArg,
         /// Folder of the pipeline cache [default: $VKSHADE_CACHE_DIR, else
         /// $XDG_CACHE_HOME/vkshade, else ~/.cache/vkshade].
         #[arg(long, value_name = "DIR", conflicts_with = "no_pipeline_cache")]
@@ -170,6 +175,13 @@ enum ShadingArg {
     Flat,
     Gouraud,
     Phong,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FlatEvaluationArg {
+    Auto,
+    Vertex,
+    Fragment,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -284,10 +296,25 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             max_error,
             uber,
             explain,
+            flat_evaluation,
             pipeline_cache,
             no_pipeline_cache,
         } => {
-            let overrides = Overrides { shading, specular, width, height, samples, uber, explain };
+            let flat_evaluation = match flat_evaluation {
+                FlatEvaluationArg::Auto => vkshade::FlatEvaluation::Auto,
+                FlatEvaluationArg::Vertex => vkshade::FlatEvaluation::PerVertex,
+                FlatEvaluationArg::Fragment => vkshade::FlatEvaluation::PerFragment,
+            };
+            let overrides = Overrides {
+                shading,
+                specular,
+                width,
+                height,
+                samples,
+                uber,
+                explain,
+                flat_evaluation,
+            };
             let cache =
                 if no_pipeline_cache { None } else { pipeline_cache.or_else(default_cache_dir) };
             render(&scene, &output, &overrides, device, max_error, cache)
@@ -384,6 +411,7 @@ struct Overrides {
     samples: Option<u32>,
     uber: bool,
     explain: bool,
+    flat_evaluation: vkshade::FlatEvaluation,
 }
 
 fn shading_model(arg: ShadingArg) -> ShadingModel {
@@ -563,6 +591,7 @@ fn render(
     settings.height = overrides.height.unwrap_or(settings.height);
     settings.samples = overrides.samples.unwrap_or(settings.samples);
     settings.uber = overrides.uber;
+    settings.flat_evaluation = overrides.flat_evaluation;
 
     let validation = validation_from_env();
     let mut renderer = Renderer::new(&RendererDesc { device, validation, pipeline_cache })?;
@@ -618,6 +647,16 @@ fn render(
                     "uber (every effect from uniforms)"
                 }
             );
+            if p.model == ShadingModel::Flat {
+                println!(
+                    "flat: one colour per triangle, evaluated {}",
+                    if p.flat_per_fragment {
+                        "in each fragment from the triangle's centroid and face normal"
+                    } else {
+                        "once, in the triangle's provoking vertex"
+                    }
+                );
+            }
             use vkshade::vulkan::pipeline_cache::CacheStatus;
             let file = match renderer.pipeline_cache_status() {
                 CacheStatus::Disabled => "no cache file".to_string(),

@@ -57,7 +57,27 @@ pub struct RenderSettings {
     /// Use the general pipeline that handles every effect from uniforms, instead of one
     /// specialized to the scene's feature key (for comparison).
     pub uber: bool,
+    /// Where flat shading evaluates its one colour per triangle (the same value either way).
+    pub flat_evaluation: FlatEvaluation,
 }
+
+/// Where flat shading evaluates the equation for a triangle: in its provoking vertex (once),
+/// or in each of its fragments with the triangle's centroid and face normal as flat inputs
+/// (the same value, evaluated as often as the triangle has fragments).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum FlatEvaluation {
+    /// Per fragment only where that is cheaper: on a CPU device (llvmpipe's vertex stage
+    /// evaluates the equation several times more slowly than its fragment stage) and for a
+    /// mesh of more than one triangle per two pixels; per vertex everywhere else. (Measured on
+    /// lavapipe at 1024 x 1024: per vertex is faster at 262k triangles, per fragment at 1M.)
+    #[default]
+    Auto,
+    PerVertex,
+    PerFragment,
+}
+
+/// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
+pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
 
 /// Which pipeline the last render used and why: for `vkshade render --explain`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -82,6 +102,7 @@ impl RenderSettings {
             shading: scene.shading,
             format,
             uber: false,
+            flat_evaluation: FlatEvaluation::Auto,
         }
     }
 }
@@ -306,6 +327,8 @@ impl Renderer {
             samples: settings.samples,
             features,
             shadows: scene.features.shadows,
+            flat_per_fragment: shading.model == ShadingModel::Flat
+                && self.flat_per_fragment(scene, settings),
         };
         let built_now = !self.pipelines.contains_key(&key);
         let mut from_cache = None;
@@ -322,6 +345,20 @@ impl Renderer {
         let feature_key = crate::features::FeatureKey::new(scene.features, settings);
         self.explanation = Some(Explanation { feature_key, pipeline: key, built_now, from_cache });
         Ok(key)
+    }
+
+    /// Whether flat shading evaluates per fragment for this scene and these settings.
+    fn flat_per_fragment(&self, scene: &GpuScene, settings: &RenderSettings) -> bool {
+        match settings.flat_evaluation {
+            FlatEvaluation::PerVertex => false,
+            FlatEvaluation::PerFragment => true,
+            FlatEvaluation::Auto => {
+                let cpu = self.device.info.candidates[self.device.info.choice.index].device_type
+                    == vk::PhysicalDeviceType::CPU;
+                let pixels = settings.width as u64 * settings.height as u64;
+                cpu && scene.triangle_count.saturating_mul(FLAT_PER_FRAGMENT_RATIO) > pixels
+            }
+        }
     }
 
     /// Which pipeline the last render (or `prepare`) used, and whether it was built for it.

@@ -440,6 +440,16 @@ fn the_pipeline_cache_persists_and_a_corrupt_one_is_ignored_with_a_warning() {
         "{stdout}"
     );
     assert_eq!(image::open(&out).unwrap().to_rgba8(), reference, "uber differs from specialized");
+    // Flat shading says where it evaluates, and both places give the same 8-bit image.
+    let mut flat = Vec::new();
+    for (evaluation, said) in [("vertex", "provoking vertex"), ("fragment", "in each fragment")] {
+        let args = ["--explain", "--shading", "flat", "--flat-evaluation", evaluation];
+        let run = render_at(&scene, &out, (48, 32), &args);
+        let stdout = String::from_utf8(run.stdout).unwrap();
+        assert!(stdout.contains(said), "{stdout}");
+        flat.push(image::open(&out).unwrap().to_rgba8());
+    }
+    assert_eq!(flat[0], flat[1], "flat per vertex and per fragment differ");
 }
 
 #[test]

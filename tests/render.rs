@@ -9,7 +9,8 @@ use crate::common::reference::{
 use crate::common::Gpu;
 use vkshade::mesh::scene_meshes;
 use vkshade::{
-    ColorFormat, Interpolation, Pixels, RenderSettings, Scene, ShadingModel, SpecularModel,
+    ColorFormat, FlatEvaluation, Interpolation, Pixels, RenderSettings, Scene, ShadingModel,
+    SpecularModel,
 };
 
 /// Float images from a float target against the f64 reference. The differences are f32
@@ -132,6 +133,61 @@ pub(crate) const EVERY_VARIANT: [(ShadingModel, SpecularModel); 6] = [
 #[test]
 fn every_variant_and_specular_model_with_every_light_kind() {
     check("all-lights", &scene(ALL_LIGHTS), &EVERY_VARIANT, Interior::SameObject, 2500);
+}
+
+#[test]
+fn flat_evaluated_per_fragment_gives_the_per_vertex_image() {
+    // Flat's colour per triangle, evaluated once in the provoking vertex or in every fragment
+    // from the triangle's flat centroid and normal: both are the contract's flat colour, so
+    // both match the reference, and each other to float rounding; also two-sided, under
+    // shadows and with the uber pipeline.
+    let mut gpu = Gpu::new();
+    let two_sided = format!("{ALL_LIGHTS}\n[shading]\ntwo_sided = true\ncull = \"none\"\n");
+    for (name, text) in [("all-lights", ALL_LIGHTS.to_string()), ("two-sided", two_sided)] {
+        let scene = scene(&text);
+        let meshes = scene_meshes(&scene).unwrap();
+        let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes).unwrap();
+        for (specular, uber) in [(SpecularModel::Phong, false), (SpecularModel::Blinn, true)] {
+            let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+            (settings.shading.model, settings.shading.specular) = (ShadingModel::Flat, specular);
+            settings.uber = uber;
+            let mut images = Vec::new();
+            for evaluation in [FlatEvaluation::PerVertex, FlatEvaluation::PerFragment] {
+                settings.flat_evaluation = evaluation;
+                let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+                let used = gpu.renderer.explanation().unwrap().pipeline.flat_per_fragment;
+                assert_eq!(used, evaluation == FlatEvaluation::PerFragment);
+                let reference = Reference::new(&scene, &meshes, &settings);
+                assert_matches(
+                    &format!("flat-{name}-{evaluation:?}-{specular:?}"),
+                    &reference,
+                    &image,
+                    Interior::SameTriangle,
+                    TOLERANCE,
+                    2000,
+                );
+                images.push(image);
+            }
+            let (Pixels::Float32(a), Pixels::Float32(b)) = (&images[0].pixels, &images[1].pixels)
+            else {
+                panic!("float")
+            };
+            let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+            assert!(
+                worst <= 1e-5,
+                "{name} {specular:?}: per vertex and per fragment differ by {worst}"
+            );
+        }
+    }
+    // Auto evaluates per vertex for a mesh much coarser than the pixels.
+    let scene = scene(ALL_LIGHTS);
+    let mut uploaded = gpu.renderer.upload(&scene).unwrap();
+    let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    settings.shading.model = ShadingModel::Flat;
+    gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    assert!(!gpu.renderer.explanation().unwrap().pipeline.flat_per_fragment);
+    drop(uploaded);
+    gpu.finish();
 }
 
 #[test]

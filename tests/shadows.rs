@@ -9,7 +9,7 @@ use crate::common::Gpu;
 use crate::render::scene;
 use vkshade::mesh::scene_meshes;
 use vkshade::scene::Light;
-use vkshade::{ColorFormat, RenderSettings, Scene, ShadingModel};
+use vkshade::{ColorFormat, FlatEvaluation, RenderSettings, Scene, ShadingModel};
 
 /// A floor, a sphere and a box; a shadowed sun, a shadowed spot, an unshadowed point light;
 /// every length multiplied by `scale` (the image does not depend on it: no attenuation).
@@ -85,12 +85,18 @@ material = {{ ambient = [0.8, 0.8, 0.8], diffuse = [0.8, 0.8, 0.8], specular = [
 
 /// Renders the shadow scene with `model` and compares every floor pixel whose lighting is
 /// clearly lit or clearly occluded with exact hard shadows; returns (compared, shadowed).
-fn compare_with_exact_shadows(gpu: &mut Gpu, model: ShadingModel, scale: f64) -> (usize, usize) {
+fn compare_with_exact_shadows(
+    gpu: &mut Gpu,
+    model: ShadingModel,
+    scale: f64,
+    flat: FlatEvaluation,
+) -> (usize, usize) {
     let scene: Scene = scene(&shadow_scene(true, scale));
     let meshes = scene_meshes(&scene).unwrap();
     let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes).unwrap();
     let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
     settings.shading.model = model;
+    settings.flat_evaluation = flat;
     let (image, stats) = gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
     assert_eq!(stats.shadow_passes, 2, "one shadow pass per shadowed light");
     assert!(uploaded.features.shadows);
@@ -156,12 +162,16 @@ fn shadows_fall_where_a_cpu_ray_test_says_the_floor_is_occluded() {
     // Each variant evaluates the visibility where it evaluates the equation: flat at the
     // centroid, Gouraud at the vertices, Phong per pixel; the floor's 32 triangles leave
     // fewer clear pixels to flat and Gouraud.
-    for (model, min_shadowed, min_compared) in [
-        (ShadingModel::Phong, 300, 2300),
-        (ShadingModel::Gouraud, 100, 1000),
-        (ShadingModel::Flat, 100, 1000),
+    // Flat's visibility at the centroid is the same whether its colour is evaluated in the
+    // provoking vertex or per fragment.
+    let auto = FlatEvaluation::Auto;
+    for (model, flat, min_shadowed, min_compared) in [
+        (ShadingModel::Phong, auto, 300, 2300),
+        (ShadingModel::Gouraud, auto, 100, 1000),
+        (ShadingModel::Flat, FlatEvaluation::PerVertex, 100, 1000),
+        (ShadingModel::Flat, FlatEvaluation::PerFragment, 100, 1000),
     ] {
-        let (compared, shadowed) = compare_with_exact_shadows(&mut gpu, model, 1.0);
+        let (compared, shadowed) = compare_with_exact_shadows(&mut gpu, model, 1.0, flat);
         assert!(
             shadowed >= min_shadowed && compared >= min_compared,
             "{model:?}: {shadowed} shadowed of {compared} compared"
@@ -174,7 +184,8 @@ fn shadows_fall_where_a_cpu_ray_test_says_the_floor_is_occluded() {
 fn shadows_hold_at_very_small_and_very_large_scene_scales() {
     let mut gpu = Gpu::new();
     for scale in [1e-4, 1e5] {
-        let (compared, shadowed) = compare_with_exact_shadows(&mut gpu, ShadingModel::Phong, scale);
+        let (compared, shadowed) =
+            compare_with_exact_shadows(&mut gpu, ShadingModel::Phong, scale, FlatEvaluation::Auto);
         assert!(shadowed >= 300 && compared >= 2300, "scale {scale}: {shadowed} of {compared}");
     }
     gpu.finish();

@@ -102,6 +102,9 @@ pub struct PipelineKey {
     pub features: Option<SceneFeatures>,
     /// The permutation that reads shadow maps (some light casts shadows; uber too).
     pub shadows: bool,
+    /// Flat only: the equation evaluated per fragment with the triangle's flat centroid and
+    /// normal, instead of once in its provoking vertex (`RenderSettings::flat_evaluation`).
+    pub flat_per_fragment: bool,
 }
 
 pub struct Pipeline {
@@ -247,7 +250,8 @@ pub fn graphics(
     cache: vk::PipelineCache,
     key: &PipelineKey,
 ) -> Result<Pipeline> {
-    let (vert, frag) = shader::graphics_programs(key.model, key.interpolation, key.shadows);
+    let (vert, frag) =
+        shader::graphics_programs(key.model, key.interpolation, key.shadows, key.flat_per_fragment);
     build(
         device,
         cache,

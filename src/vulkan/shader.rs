@@ -23,9 +23,16 @@ pub fn graphics_programs(
     model: ShadingModel,
     interpolation: Interpolation,
     shadows: bool,
+    flat_per_fragment: bool,
 ) -> (&'static [u8], &'static [u8]) {
     use Interpolation::*;
     match (model, interpolation, shadows) {
+        (ShadingModel::Flat, _, false) if flat_per_fragment => {
+            (spirv!("flat_fragment.vert.spv"), spirv!("flat_fragment.frag.spv"))
+        }
+        (ShadingModel::Flat, _, true) if flat_per_fragment => {
+            (spirv!("flat_fragment.vert.spv"), spirv!("flat_fragment_shadows.frag.spv"))
+        }
         (ShadingModel::Flat, _, false) => (spirv!("flat.vert.spv"), spirv!("flat.frag.spv")),
         (ShadingModel::Flat, _, true) => (spirv!("flat_shadows.vert.spv"), spirv!("flat.frag.spv")),
         (ShadingModel::Gouraud, Perspective, false) => {
