@@ -219,7 +219,7 @@ impl GpuScene {
             let size = crate::shadow::SHADOW_MAP_SIZE;
             let views: Vec<GpuShadowView> = shadowed
                 .iter()
-                .filter_map(|l| crate::shadow::view(l, centre, radius, size))
+                .flat_map(|l| crate::shadow::views(l, centre, radius, size))
                 .map(|v| GpuShadowView::new(&v, size))
                 .collect();
             Some(ShadowMaps::new(device, &layout.shadow_set_layout, size, &views)?)

@@ -99,9 +99,11 @@ pub struct DrawPush {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GpuShadowView {
     pub view_proj: [[f32; 4]; 4],
-    /// x: 1 for a perspective view, y: the world size of a texel (per unit distance when
-    /// perspective), z: one texel in texture coordinates, w: unused.
+    /// x: 1 for a perspective view, y: the world size of a texel (per unit distance along
+    /// `axis` when perspective), z: one texel in texture coordinates, w: unused.
     pub params: [f32; 4],
+    /// xyz: the view's direction.
+    pub axis: [f32; 4],
 }
 
 impl GpuShadowView {
@@ -114,6 +116,7 @@ impl GpuShadowView {
                 1.0 / size as f32,
                 0.0,
             ],
+            axis: v4(view.axis, 0.0),
         }
     }
 }
@@ -124,7 +127,7 @@ const _: () = assert!(std::mem::size_of::<GpuMaterial>() == 64);
 const _: () = assert!(std::mem::size_of::<GpuFrame>() == 112);
 // Within the 128 bytes of push constants every device has.
 const _: () = assert!(std::mem::size_of::<DrawPush>() == 80);
-const _: () = assert!(std::mem::size_of::<GpuShadowView>() == 80);
+const _: () = assert!(std::mem::size_of::<GpuShadowView>() == 96);
 
 // SAFETY: repr(C), only 4-byte fields, sizes asserted above to equal the sum of the fields.
 unsafe impl Pod for GpuLight {}
@@ -206,12 +209,13 @@ pub fn sorted_lights(lights: &[Light]) -> (Vec<GpuLight>, LightCounts) {
         LIGHT_POINT => 1,
         _ => 2,
     });
-    // Shadow layers in this order, as `shadow::shadowed` lists them; point lights cast none.
+    // Shadow layers in this order, as `shadow::shadowed` lists them: a point light's six
+    // faces from its first.
     let mut layer = 0;
     for (light, shadows) in &mut pairs {
-        if *shadows && light.kind != LIGHT_POINT {
+        if *shadows {
             light.shadow_layer = layer;
-            layer += 1;
+            layer += if light.kind == LIGHT_POINT { 6 } else { 1 };
         }
     }
     let gpu: Vec<GpuLight> = pairs.into_iter().map(|(l, _)| l).collect();
@@ -266,6 +270,15 @@ mod tests {
         assert_eq!(counts, LightCounts { directional: 1, point: 2, spot: 1 });
         // The sort is stable: points keep their order.
         assert_eq!(gpu[1].position, [1.0, 0.0, 0.0]);
+        assert!(gpu.iter().all(|l| l.shadow_layer == -1));
+        // Shadow layers in GPU order: a point light takes six.
+        let mut shadowed = lights;
+        for light in &mut shadowed {
+            light.shadows = true;
+        }
+        let (gpu, _) = sorted_lights(&shadowed);
+        let layers: Vec<i32> = gpu.iter().map(|l| l.shadow_layer).collect();
+        assert_eq!(layers, [0, 1, 7, 13]);
     }
 
     #[test]

@@ -3,8 +3,10 @@
 //!
 //! A directional light looks at the scene's bounding sphere with an orthographic projection
 //! that just holds it; a spot looks down its axis with a perspective projection whose field of
-//! view is the cone plus a margin for the filter, from a near plane close to the light to a far
-//! plane just past the sphere. Depth runs 0 (near) to 1 (far), cleared to 1; the shaders
+//! view is the cone plus a margin for the filter; a point light looks along the six axes (the
+//! faces of a cube map, as six layers) with 92-degree perspective views, so that the 3 x 3
+//! filter near a face's edge stays inside the face. Perspective views run from a near plane
+//! close to the light to a far plane just past the sphere. Depth runs 0 (near) to 1 (far), cleared to 1; the shaders
 //! compare with `LESS_OR_EQUAL`, so a point is lit when no recorded depth is nearer than it.
 
 use glam::{DMat4, DVec3};
@@ -15,8 +17,14 @@ use crate::scene::{Light, LightKind, Scene};
 /// The width and height of each light's shadow map, in texels.
 pub const SHADOW_MAP_SIZE: u32 = 2048;
 
-/// Degrees added around a spot's cone so that the 3 x 3 filter at its edge stays inside the map.
+/// Degrees added around a spot's cone (and to each side of a point light's 90-degree faces)
+/// so that the 3 x 3 filter at its edge stays inside the map.
 const SPOT_MARGIN_DEGREES: f64 = 2.0;
+
+/// A point light's six faces in layer order: +x, -x, +y, -y, +z, -z (as the shaders pick them
+/// from the major axis of the light-to-point vector).
+pub const CUBE_FACES: [DVec3; 6] =
+    [DVec3::X, DVec3::NEG_X, DVec3::Y, DVec3::NEG_Y, DVec3::Z, DVec3::NEG_Z];
 
 /// One shadowed light's view of the scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,8 +33,10 @@ pub struct ShadowView {
     pub view_proj: DMat4,
     pub perspective: bool,
     /// The world size of one texel: absolute for an orthographic view, per unit of distance
-    /// along the light's axis for a perspective one.
+    /// along `axis` for a perspective one.
     pub texel: f64,
+    /// The view's direction (unit).
+    pub axis: DVec3,
 }
 
 /// The centre and radius of a sphere holding every vertex of the scene in world space.
@@ -53,15 +63,26 @@ pub fn bounds(scene: &Scene, meshes: &[Mesh]) -> (DVec3, f64) {
 }
 
 /// The lights that cast shadows, in the order of their shadow-map layers: the GPU's light
-/// order (directional first, then spots), each kind in scene order.
+/// order (directional, point, spot), each kind in scene order.
 pub fn shadowed(lights: &[Light]) -> Vec<&Light> {
-    let rank = |l: &&Light| if l.kind == LightKind::Directional { 0 } else { 1 };
-    let mut list: Vec<&Light> = lights
-        .iter()
-        .filter(|l| l.shadows && matches!(l.kind, LightKind::Directional | LightKind::Spot))
-        .collect();
+    let rank = |l: &&Light| match l.kind {
+        LightKind::Directional => 0,
+        LightKind::Point => 1,
+        _ => 2,
+    };
+    let mut list: Vec<&Light> =
+        lights.iter().filter(|l| l.shadows && l.kind != LightKind::Ambient).collect();
     list.sort_by_key(rank);
     list
+}
+
+/// Shadow-map layers a light takes: six for a point light (a cube), one for the others.
+pub fn layers(light: &Light) -> u32 {
+    if light.kind == LightKind::Point {
+        6
+    } else {
+        1
+    }
 }
 
 /// Any vector not parallel to `d`, for a look-at.
@@ -73,7 +94,44 @@ fn up_for(d: DVec3) -> DVec3 {
     }
 }
 
-/// The light's view of a scene bounded by (centre, radius); None for lights that cast none.
+/// A perspective view from `eye` along `axis` with half-angle `half` (radians) of a scene
+/// bounded by (centre, radius).
+fn perspective(
+    eye: DVec3,
+    axis: DVec3,
+    half: f64,
+    centre: DVec3,
+    radius: f64,
+    size: u32,
+) -> ShadowView {
+    let far = 1.01 * (eye.distance(centre) + radius);
+    let near = (eye.distance(centre) - radius).max(far * 1e-3);
+    let view = DMat4::look_at_rh(eye, eye + axis, up_for(axis));
+    let proj = DMat4::perspective_rh(2.0 * half, 1.0, near, far);
+    ShadowView {
+        view_proj: proj * view,
+        perspective: true,
+        texel: 2.0 * half.tan() / size as f64,
+        axis,
+    }
+}
+
+/// The light's views of a scene bounded by (centre, radius), one per layer it takes; none for
+/// an ambient light.
+pub fn views(light: &Light, centre: DVec3, radius: f64, size: u32) -> Vec<ShadowView> {
+    match light.kind {
+        LightKind::Point => {
+            let half = (45.0 + SPOT_MARGIN_DEGREES / 2.0).to_radians();
+            CUBE_FACES
+                .iter()
+                .map(|&axis| perspective(light.position, axis, half, centre, radius, size))
+                .collect()
+        }
+        _ => view(light, centre, radius, size).into_iter().collect(),
+    }
+}
+
+/// The view of a directional light or a spot; None for the others (see `views`).
 pub fn view(light: &Light, centre: DVec3, radius: f64, size: u32) -> Option<ShadowView> {
     let d = light.direction;
     match light.kind {
@@ -93,19 +151,12 @@ pub fn view(light: &Light, centre: DVec3, radius: f64, size: u32) -> Option<Shad
                 view_proj: proj * view,
                 perspective: false,
                 texel: 2.0 * radius / size as f64,
+                axis: d,
             })
         }
         LightKind::Spot => {
             let half = (light.cutoff + SPOT_MARGIN_DEGREES).min(89.0).to_radians();
-            let far = 1.01 * (light.position.distance(centre) + radius);
-            let near = (light.position.distance(centre) - radius).max(far * 1e-3);
-            let view = DMat4::look_at_rh(light.position, light.position + d, up_for(d));
-            let proj = DMat4::perspective_rh(2.0 * half, 1.0, near, far);
-            Some(ShadowView {
-                view_proj: proj * view,
-                perspective: true,
-                texel: 2.0 * half.tan() / size as f64,
-            })
+            Some(perspective(light.position, d, half, centre, radius, size))
         }
         LightKind::Point | LightKind::Ambient => None,
     }
@@ -171,6 +222,32 @@ mod tests {
         assert!(
             view(&Light::point(DVec3::ZERO, DVec3::ONE, DVec3::ONE), DVec3::ZERO, 1.0, 8).is_none()
         );
+    }
+
+    #[test]
+    fn a_point_light_has_six_faces_that_cover_every_direction() {
+        let mut light = Light::point(DVec3::new(0.0, 2.0, 0.0), DVec3::ONE, DVec3::ONE);
+        light.shadows = true;
+        let faces = views(&light, DVec3::ZERO, 3.0, 1024);
+        assert_eq!((faces.len(), layers(&light)), (6, 6));
+        for (face, axis) in faces.iter().zip(CUBE_FACES) {
+            assert_eq!(face.axis, axis);
+            let centre = project(face, light.position + axis);
+            assert!(centre.x.abs() < 1e-9 && centre.y.abs() < 1e-9, "{centre}");
+        }
+        // Any direction lies inside the face of its major axis, with a margin for the filter.
+        for d in [DVec3::new(1.0, 0.99, -0.98), DVec3::new(-0.3, -1.0, 0.999), DVec3::Z] {
+            let a = d.abs();
+            let face = if a.x >= a.y && a.x >= a.z {
+                usize::from(d.x < 0.0)
+            } else if a.y >= a.z {
+                2 + usize::from(d.y < 0.0)
+            } else {
+                4 + usize::from(d.z < 0.0)
+            };
+            let q = project(&faces[face], light.position + d.normalize());
+            assert!(q.x.abs() < 0.98 && q.y.abs() < 0.98 && (0.0..1.0).contains(&q.z), "{d}: {q}");
+        }
     }
 
     #[test]

@@ -85,28 +85,65 @@ material = {{ ambient = [0.8, 0.8, 0.8], diffuse = [0.8, 0.8, 0.8], specular = [
 
 /// Renders the shadow scene with `model` and compares every floor pixel whose lighting is
 /// clearly lit or clearly occluded with exact hard shadows; returns (compared, shadowed).
+/// The same scene with only the point light casting shadows, moved over the middle and made
+/// brighter: six cube faces of shadow map.
+fn point_shadow_scene(scale: f64) -> String {
+    let p = |x: f64, y: f64, z: f64| format!("[{}, {}, {}]", x * scale, y * scale, z * scale);
+    shadow_scene(false, scale).replace(
+        &format!("position = {}\ndiffuse = [0.2, 0.2, 0.2]\n", p(-2.0, 2.0, 2.0)),
+        &format!("position = {}\ndiffuse = [0.6, 0.6, 0.6]\nshadows = true\n", p(0.0, 2.2, 0.6)),
+    )
+}
+
 fn compare_with_exact_shadows(
     gpu: &mut Gpu,
     model: ShadingModel,
     scale: f64,
     flat: FlatEvaluation,
 ) -> (usize, usize) {
-    let scene: Scene = scene(&shadow_scene(true, scale));
+    compare_scene_with_exact_shadows(gpu, &shadow_scene(true, scale), 2, model, scale, flat)
+}
+
+fn compare_scene_with_exact_shadows(
+    gpu: &mut Gpu,
+    text: &str,
+    passes: u32,
+    model: ShadingModel,
+    scale: f64,
+    flat: FlatEvaluation,
+) -> (usize, usize) {
+    let scene: Scene = scene(text);
     let meshes = scene_meshes(&scene).unwrap();
     let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes).unwrap();
     let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
     settings.shading.model = model;
     settings.flat_evaluation = flat;
     let (image, stats) = gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
-    assert_eq!(stats.shadow_passes, 2, "one shadow pass per shadowed light");
+    assert_eq!(stats.shadow_passes, passes, "one shadow pass per layer");
     assert!(uploaded.features.shadows);
     let reference = Reference::new(&scene, &meshes, &settings);
 
     // Away from the penumbra: the ray test gives the same answer at each point where the
     // variant evaluates the equation (the centroid, the vertices, the pixel's point) and at
-    // points four shadow-map texels of the directional map (the coarser one here) around it
-    // on the floor, for every shadowed light.
-    let delta = 4.0 * 2.0 * 3.6 * scale / vkshade::shadow::SHADOW_MAP_SIZE as f64;
+    // points four shadow-map texels around it on the floor, for every shadowed light. A
+    // texel's footprint on the floor: its size where p is, over the cosine of the light's
+    // incidence (a grazing light stretches it).
+    let size = vkshade::shadow::SHADOW_MAP_SIZE as f64;
+    let delta = |p: DVec3, light: &Light| {
+        use vkshade::scene::LightKind;
+        let (texel, l) = match light.kind {
+            LightKind::Directional => (2.0 * 3.6 * scale / size, -light.direction),
+            LightKind::Spot => (
+                2.0 * 37f64.to_radians().tan() * p.distance(light.position) / size,
+                (light.position - p).normalize(),
+            ),
+            _ => (
+                2.0 * 46f64.to_radians().tan() * p.distance(light.position) / size,
+                (light.position - p).normalize(),
+            ),
+        };
+        4.0 * texel / l.y.abs().max(0.2)
+    };
     let floor = 2;
     let visible = |p: DVec3, light: &Light| if reference.occluded(p, light) { 0.0 } else { 1.0 };
     let (mut lit, mut shadowed, mut worst) = (0, 0, 0.0f64);
@@ -123,7 +160,7 @@ fn compare_with_exact_shadows(
                     let here = reference.occluded(p, light);
                     [DVec3::X, -DVec3::X, DVec3::Z, -DVec3::Z]
                         .iter()
-                        .all(|&t| reference.occluded(p + delta * t, light) == here)
+                        .all(|&t| reference.occluded(p + delta(p, light) * t, light) == here)
                 })
             });
             // The pixel must lie wholly inside one triangle (flat shading is discontinuous
@@ -172,6 +209,24 @@ fn shadows_fall_where_a_cpu_ray_test_says_the_floor_is_occluded() {
         (ShadingModel::Flat, FlatEvaluation::PerFragment, 100, 1000),
     ] {
         let (compared, shadowed) = compare_with_exact_shadows(&mut gpu, model, 1.0, flat);
+        assert!(
+            shadowed >= min_shadowed && compared >= min_compared,
+            "{model:?}: {shadowed} shadowed of {compared} compared"
+        );
+    }
+    gpu.finish();
+}
+
+#[test]
+fn a_point_light_casts_shadows_through_six_cube_faces() {
+    let mut gpu = Gpu::new();
+    let text = point_shadow_scene(1.0);
+    assert!(text.contains("diffuse = [0.6, 0.6, 0.6]\nshadows = true\n"), "{text}");
+    for (model, min_shadowed, min_compared) in
+        [(ShadingModel::Phong, 300, 2300), (ShadingModel::Gouraud, 100, 1000)]
+    {
+        let (compared, shadowed) =
+            compare_scene_with_exact_shadows(&mut gpu, &text, 6, model, 1.0, FlatEvaluation::Auto);
         assert!(
             shadowed >= min_shadowed && compared >= min_compared,
             "{model:?}: {shadowed} shadowed of {compared} compared"

@@ -54,17 +54,29 @@ const float SHADOW_NORMAL_OFFSET = 1.5;
 
 // The fraction of light i that reaches p (normal n, unit l towards the light): 1 without a
 // shadow map, else a 3 x 3 percentage-closer filter of the map (each tap bilinear where the
-// device filters depth). Outside the map, and behind a spot, the point is lit.
-float visibility(uint i, vec3 p, vec3 n, vec3 l) {
+// device filters depth). Outside the map, and behind a spot, the point is lit. A point light
+// (`cube`) has six layers from its first, +x, -x, +y, -y, +z, -z: the one facing p is read.
+float visibility(uint i, vec3 p, vec3 n, vec3 l, bool cube) {
     int layer = LIGHT(i, shadow_layer);
     float n_dot_l = dot(n, l);
     if (layer < 0 || !(n_dot_l > 0.0)) {
         return 1.0;
     }
+    if (cube) {
+        vec3 d = p - LIGHT(i, position);
+        vec3 a = abs(d);
+        if (a.x >= a.y && a.x >= a.z) {
+            layer += d.x >= 0.0 ? 0 : 1;
+        } else if (a.y >= a.z) {
+            layer += d.y >= 0.0 ? 2 : 3;
+        } else {
+            layer += d.z >= 0.0 ? 4 : 5;
+        }
+    }
     ShadowView view = shadow_views.items[layer];
     float texel = view.params.y;
     if (view.params.x > 0.5) {
-        texel *= max(dot(p - LIGHT(i, position), LIGHT(i, direction)), 0.0);
+        texel *= max(dot(p - LIGHT(i, position), view.axis.xyz), 0.0);
     }
     // Grows to 1 + 1 texels as the light grazes the surface.
     float slope = sqrt(max(1.0 - n_dot_l * n_dot_l, 0.0));
@@ -87,7 +99,7 @@ float visibility(uint i, vec3 p, vec3 n, vec3 l) {
     return sum / 9.0;
 }
 #else
-float visibility(uint i, vec3 p, vec3 n, vec3 l) {
+float visibility(uint i, vec3 p, vec3 n, vec3 l, bool cube) {
     return 1.0;
 }
 #endif
@@ -150,12 +162,13 @@ vec3 shade(vec3 p, vec3 n, vec3 v) {
     uint i = 0u;
     for (uint end = directional_count; i < end; ++i) {
         vec3 l = -LIGHT(i, direction);
-        color += direct(n, v, l, visibility(i, p, n, l), i, k_d, k_s, k_e.w, directional_specular);
+        color += direct(n, v, l, visibility(i, p, n, l, false), i, k_d, k_s, k_e.w, directional_specular);
     }
     for (uint end = i + point_count; i < end; ++i) {
         vec3 to_light = LIGHT(i, position) - p;
-        float factor = attenuation(i, length(to_light));
-        color += direct(n, v, safe_normalize(to_light), factor, i, k_d, k_s, k_e.w, point_specular);
+        vec3 l = safe_normalize(to_light);
+        float factor = attenuation(i, length(to_light)) * visibility(i, p, n, l, true);
+        color += direct(n, v, l, factor, i, k_d, k_s, k_e.w, point_specular);
     }
     for (uint end = i + spot_count; i < end; ++i) {
         vec3 to_light = LIGHT(i, position) - p;
@@ -164,7 +177,7 @@ vec3 shade(vec3 p, vec3 n, vec3 v) {
         float cone = c >= LIGHT(i, cos_cutoff) - CONE_EPSILON ? safe_pow(c, LIGHT(i, exponent)) : 0.0;
         float factor = attenuation(i, length(to_light)) * cone;
         if (factor > 0.0) {
-            factor *= visibility(i, p, n, l);
+            factor *= visibility(i, p, n, l, false);
         }
         color += direct(n, v, l, factor, i, k_d, k_s, k_e.w, spot_specular);
     }

@@ -10,8 +10,9 @@
 
 struct ShadowView {
     mat4 view_proj;     // world to the light's clip space, depth 0 (near) to 1 (far)
-    vec4 params;        // x: 1 perspective, y: world texel (per unit distance if perspective),
-                        // z: one texel in texture coordinates
+    vec4 params;        // x: 1 perspective, y: world texel (per unit distance along the axis
+                        // if perspective), z: one texel in texture coordinates
+    vec4 axis;          // xyz: the view's direction
 };
 
 layout(set = SET_SHADOWS, binding = BINDING_SHADOW_VIEWS, std430) readonly buffer ShadowViews {

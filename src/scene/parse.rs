@@ -534,8 +534,8 @@ impl Ctx<'_> {
             (
                 "shadows",
                 raw.shadows.as_ref().map(|s| s.span()),
-                directed,
-                "directional and spot lights",
+                !ambient_only,
+                "point, directional and spot lights",
             ),
             (
                 "color",
@@ -1003,14 +1003,16 @@ material = { diffuse = [1, 0, 0], shininess = 10 }
     }
 
     #[test]
-    fn shadows_are_for_directional_lights_and_spots_a_map_can_cover() {
-        let m = message("[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\nshadows = true\n[[object]]\nshape = \"cube\"\n");
+    fn shadows_are_for_direct_lights_and_spots_a_map_can_cover() {
+        let m = message("[[light]]\ntype = \"ambient\"\ncolor = [1, 1, 1]\nshadows = true\n[[object]]\nshape = \"cube\"\n");
         assert!(
             m.starts_with(
-                "dir/scene.toml:4: light[0] (point).shadows: applies only to directional and spot"
+                "dir/scene.toml:4: light[0] (ambient).shadows: applies only to point, directional and spot"
             ),
             "{m}"
         );
+        let point = "[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\nshadows = true\n[[object]]\nshape = \"cube\"\n";
+        assert!(Scene::from_toml(point, Path::new("dir/scene.toml")).unwrap().lights[0].shadows);
         let m = message("[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\ncutoff = 85\nshadows = true\n[[object]]\nshape = \"cube\"\n");
         assert!(m.starts_with("dir/scene.toml:6: light[0] (spot).shadows: a spot's shadow map covers cutoffs up to 80"), "{m}");
         let text = "[[light]]\ntype = \"directional\"\ndirection = [0, -1, 0]\nshadows = true\n[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\ncutoff = 80\nshadows = false\n[[object]]\nshape = \"cube\"\n";
