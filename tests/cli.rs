@@ -476,14 +476,15 @@ fn bench_effects_writes_a_well_formed_report() {
         assert_eq!(row.len(), 6);
         assert!(row[3].parse::<f64>().unwrap() > 0.0 && row[4].parse::<f64>().unwrap() > 0.0);
     }
-    // With and without shadows: 3 light sets x 3 variants, each with its shadow passes and
-    // the shadow maps' memory (16 MiB per light at 2048 x 2048 x 4 bytes).
+    // With and without shadows: 4 light sets x 3 variants, each with its shadow passes and
+    // the shadow maps' memory (16 MiB per layer at 2048 x 2048 x 4 bytes; a point light has
+    // six layers).
     let shadows = std::fs::read_to_string(dir.join("effects_shadows.csv")).unwrap();
     let rows: Vec<Vec<&str>> = shadows.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 9, "{shadows}");
+    assert_eq!(rows.len(), 12, "{shadows}");
     for row in &rows {
         let passes: u64 = row[5].parse().unwrap();
-        assert!(passes == 1 || passes == 4, "{shadows}");
+        assert!([1, 4, 6].contains(&passes), "{shadows}");
         assert_eq!(row[6].parse::<u64>().unwrap(), passes * 2048 * 2048 * 4);
         assert!(row[2].parse::<f64>().unwrap() > 0.0 && row[3].parse::<f64>().unwrap() > 0.0);
     }

@@ -1,7 +1,8 @@
 //! `vkshade bench --effects`: what each effect costs. For 1 to 16 lights of each kind, the
 //! pipeline specialized to the scene's feature key against the uber pipeline; and pipeline
 //! creation cold (compiled), reused within the process, and from a loaded pipeline-cache
-//! file; and a scene with and without shadows (directional and spot lights, each variant).
+//! file; and a scene with and without shadows (directional, point and spot lights, each
+//! variant).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -126,6 +127,7 @@ pub fn run(
     let mut shadows = Vec::new();
     for (lights, kind, count) in [
         ("1 directional", LightKind::Directional, 1),
+        ("1 point (6 faces)", LightKind::Point, 1),
         ("1 spot", LightKind::Spot, 1),
         ("4 spots", LightKind::Spot, 4),
     ] {
