@@ -101,7 +101,7 @@ pub struct Light {
     pub specular: DVec3,
     /// a, b, c of 1 / (a + b d + c d^2).
     pub attenuation: DVec3,
-    /// The light casts shadows (directional and spot lights): its direct term is scaled by
+    /// The light casts shadows (point, directional and spot lights): its direct term is scaled by
     /// the visibility of the light from the shaded point.
     pub shadows: bool,
 }
