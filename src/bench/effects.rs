@@ -287,7 +287,7 @@ pub fn markdown(report: &EffectsReport) -> String {
     let size = crate::shadow::SHADOW_MAP_SIZE;
     let _ = write!(
         out,
-        "\n## Shadows ({size}x{size} maps, one depth pass per shadowed light per frame)\n\n| lights | variant | without shadows ms | with shadows ms | with / without | shadow passes | shadow-map MiB |\n|---|---|---|---|---|---|---|\n"
+        "\n## Shadows ({size}x{size} maps, one depth pass per layer per frame: six for a point light)\n\n| lights | variant | without shadows ms | with shadows ms | with / without | shadow passes | shadow-map MiB |\n|---|---|---|---|---|---|---|\n"
     );
     for p in &report.shadows {
         let _ = writeln!(
