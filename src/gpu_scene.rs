@@ -216,7 +216,14 @@ impl GpuScene {
             None
         } else {
             let (centre, radius) = crate::shadow::bounds(scene, meshes);
-            let size = crate::shadow::SHADOW_MAP_SIZE;
+            let size = scene.output.shadow_map_size;
+            let max = device.info.limits.max_image_dimension2_d;
+            if size > max {
+                return Err(Error::setting(
+                    "output.shadow_map_size",
+                    format!("{size} is beyond the device's largest image, {max}"),
+                ));
+            }
             let views: Vec<GpuShadowView> = shadowed
                 .iter()
                 .flat_map(|l| crate::shadow::views(l, centre, radius, size))

@@ -625,7 +625,9 @@ fn render(
         meshes = vkshade::mesh::scene_meshes(&picked_scene)?;
         (scene, settings) = (picked_scene, picked);
     }
-    let mut uploaded = renderer.upload_meshes(&scene, &meshes)?;
+    let mut uploaded = renderer
+        .upload_meshes(&scene, &meshes)
+        .context(format!("uploading {}", scene_path.display()))?;
     let (image, stats) = renderer
         .render_with_stats(&mut uploaded, &settings)
         .context(format!("rendering {}", scene_path.display()))?;
@@ -674,7 +676,7 @@ fn render(
             if stats.shadow_passes == 0 {
                 println!("shadows: none (no shadow pass, no shadow map, no shadow code)");
             } else {
-                let size = vkshade::shadow::SHADOW_MAP_SIZE;
+                let size = scene.output.shadow_map_size;
                 println!(
                     "shadows: {} shadow pass(es) of {size}x{size} (depth bias, 3x3 PCF); {:.1} MiB of shadow maps",
                     stats.shadow_passes,

@@ -14,7 +14,8 @@ use glam::{DMat4, DVec3};
 use crate::mesh::Mesh;
 use crate::scene::{Light, LightKind, Scene};
 
-/// The width and height of each light's shadow map, in texels.
+/// The width and height of each shadow-map layer, in texels, unless the scene's
+/// `output.shadow_map_size` says otherwise.
 pub const SHADOW_MAP_SIZE: u32 = 2048;
 
 /// Degrees added around a spot's cone (and to each side of a point light's 90-degree faces)

@@ -266,6 +266,12 @@ fn no_shadow_pass_and_no_shadow_memory_without_a_shadowed_light() {
     let size = vkshade::shadow::SHADOW_MAP_SIZE as u64;
     assert_eq!(uploaded.shadow_map_count(), 2);
     assert_eq!(uploaded.shadow_map_bytes(), 2 * size * size * 4);
+    // The scene may size its maps.
+    let small =
+        shadow_scene(true, 1.0).replacen("[output]\n", "[output]\nshadow_map_size = 512\n", 1);
+    let small = gpu.renderer.upload(&scene(&small)).unwrap();
+    assert_eq!(small.shadow_map_bytes(), 2 * 512 * 512 * 4);
+    drop(small);
     for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
         let mut settings = RenderSettings::new(&shadowed, ColorFormat::Unorm8);
         settings.shading.model = model;

@@ -28,6 +28,8 @@ pub struct Output {
     pub height: u32,
     pub background: DVec3,
     pub samples: u32,
+    /// Width and height of each shadow-map layer, in texels (used only by shadowed lights).
+    pub shadow_map_size: u32,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -269,7 +271,13 @@ impl Object {
 
 impl Default for Output {
     fn default() -> Self {
-        Output { width: 640, height: 480, background: DVec3::ZERO, samples: 1 }
+        Output {
+            width: 640,
+            height: 480,
+            background: DVec3::ZERO,
+            samples: 1,
+            shadow_map_size: crate::shadow::SHADOW_MAP_SIZE,
+        }
     }
 }
 

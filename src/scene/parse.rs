@@ -118,6 +118,7 @@ struct RawOutput {
     height: Field<u32>,
     background: Field<V3>,
     samples: Field<u32>,
+    shadow_map_size: Field<u32>,
 }
 
 #[derive(Deserialize)]
@@ -444,7 +445,15 @@ impl Ctx<'_> {
                 value
             }
         };
-        Ok(Output { width, height, background, samples })
+        // The device's limit is checked when a shadowed scene is uploaded.
+        let shadow_map_size = self.count(
+            &raw.shadow_map_size,
+            "output.shadow_map_size",
+            defaults.shadow_map_size,
+            16,
+            u32::MAX,
+        )?;
+        Ok(Output { width, height, background, samples, shadow_map_size })
     }
 
     fn camera(&self, raw: Option<RawCamera>) -> Result<Camera> {
@@ -1020,6 +1029,18 @@ material = { diffuse = [1, 0, 0], shininess = 10 }
         assert!(scene.lights[0].shadows && !scene.lights[1].shadows);
         let m = message("[[light]]\ntype = \"directional\"\ndirection = [0, -1, 0]\nshadows = 1\n[[object]]\nshape = \"cube\"\n");
         assert!(m.starts_with("dir/scene.toml:4"), "{m}");
+        let m = message("[output]\nshadow_map_size = 8\n[[object]]\nshape = \"cube\"\n");
+        assert!(
+            m.starts_with(
+                "dir/scene.toml:2: output.shadow_map_size: expected a whole number in 16.."
+            ),
+            "{m}"
+        );
+        let sized = "[output]\nshadow_map_size = 512\n[[object]]\nshape = \"cube\"\n";
+        assert_eq!(
+            Scene::from_toml(sized, Path::new("dir/scene.toml")).unwrap().output.shadow_map_size,
+            512
+        );
     }
 
     #[test]

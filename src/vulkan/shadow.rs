@@ -45,7 +45,6 @@ impl ShadowMaps {
                 ),
             ));
         }
-        let size = size.min(limits.max_image_dimension2_d);
         let image = Image::new(device, &ImageDesc::shadow_maps(size, layers))?;
         let views_buffer = Buffer::with_data(
             device,
