@@ -625,8 +625,9 @@ fn render(
         meshes = vkshade::mesh::scene_meshes(&picked_scene)?;
         (scene, settings) = (picked_scene, picked);
     }
+    // Only the rendered variant's buffers (no flat layout for Gouraud or Phong).
     let mut uploaded = renderer
-        .upload_meshes(&scene, &meshes)
+        .upload_meshes_for(&scene, &meshes, &[settings.shading.model])
         .context(format!("uploading {}", scene_path.display()))?;
     let (image, stats) = renderer
         .render_with_stats(&mut uploaded, &settings)

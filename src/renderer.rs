@@ -224,18 +224,25 @@ impl Renderer {
     /// upload was not made for is an error.
     pub fn upload_for(&self, scene: &Scene, models: &[ShadingModel]) -> Result<GpuScene> {
         let normals = models.iter().any(|&m| m != ShadingModel::Flat);
-        let flat = models.contains(&ShadingModel::Flat);
         let meshes = crate::mesh::scene_meshes_with(scene, normals)?;
-        self.upload_meshes_for(scene, &meshes, flat)
+        self.upload_meshes_for(scene, &meshes, models)
     }
 
     /// Uploads a scene whose meshes are already built (one per object, in order), for every
     /// variant their normals allow.
     pub fn upload_meshes(&self, scene: &Scene, meshes: &[Mesh]) -> Result<GpuScene> {
-        self.upload_meshes_for(scene, meshes, true)
+        self.upload_meshes_for(scene, meshes, &[ShadingModel::Flat])
     }
 
-    fn upload_meshes_for(&self, scene: &Scene, meshes: &[Mesh], flat: bool) -> Result<GpuScene> {
+    /// Uploads built meshes with flat shading's buffers only if `models` has flat (vertex
+    /// normals are uploaded where the meshes have them).
+    pub fn upload_meshes_for(
+        &self,
+        scene: &Scene,
+        meshes: &[Mesh],
+        models: &[ShadingModel],
+    ) -> Result<GpuScene> {
+        let flat = models.contains(&ShadingModel::Flat);
         if meshes.len() != scene.objects.len() {
             return Err(Error::setting(
                 "meshes",

@@ -641,6 +641,16 @@ fn a_flat_only_upload_computes_no_normals_and_gives_the_same_image() {
     settings.shading.model = ShadingModel::Gouraud;
     let e = gpu.renderer.render(&mut flat_only, &settings).unwrap_err().to_string();
     assert!(e.contains("needs vertex normals") && !e.contains('\n'), "{e}");
-    drop((full, flat_only));
+    // The converse: an upload for Gouraud alone makes none of flat's buffers (no provoking-
+    // vertex copies), renders Gouraud as the full upload does, and refuses flat.
+    let mut smooth_only = gpu.renderer.upload_for(&scene, &[ShadingModel::Gouraud]).unwrap();
+    assert!(smooth_only.vertex_count < full.vertex_count);
+    let c = gpu.renderer.render(&mut full, &settings).unwrap();
+    let d = gpu.renderer.render(&mut smooth_only, &settings).unwrap();
+    assert!(c == d, "Gouraud from a Gouraud-only upload differs");
+    settings.shading.model = ShadingModel::Flat;
+    let e = gpu.renderer.render(&mut smooth_only, &settings).unwrap_err().to_string();
+    assert!(e.contains("without flat") && !e.contains('\n'), "{e}");
+    drop((full, flat_only, smooth_only));
     gpu.finish();
 }

@@ -130,7 +130,8 @@ impl Ctx<'_> {
     ) -> Result<RenderedImage> {
         let mut settings = self.settings(scene);
         change(&mut settings);
-        let mut uploaded = self.renderer.upload_meshes(scene, meshes)?;
+        let mut uploaded =
+            self.renderer.upload_meshes_for(scene, meshes, &[settings.shading.model])?;
         self.renderer.render(&mut uploaded, &settings)
     }
 
