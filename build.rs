@@ -1,159 +1,23 @@
 //! Compiles every GLSL shader under `shaders/` to SPIR-V in `OUT_DIR` with shaderc (glslang).
 //!
-//! Each entry of `PROGRAMS` is one output file; the screen-space variants are compile-time
-//! permutations of the same source (`SCREEN_SPACE` 0 or 1), because they change the
-//! shaders' interfaces, which a specialization constant cannot; so are the shadowed variants
-//! of the stages that light (`SHADOWS` 0 or 1), which add a descriptor set. `#include "x.glsl"` resolves
+//! The programs are those of the shading-variant table in `src/gpu/variant.rs`, each one
+//! output file. The screen-space permutations (`SCREEN_SPACE` 0 or 1) are compile-time
+//! because they change the shaders' interfaces, which a specialization constant cannot; so are
+//! the shadowed permutations of the stage that lights (`SHADOWS`), which add a descriptor set,
+//! and flat's per-fragment evaluation (`FLAT_PER_FRAGMENT`). `programs.rs` in `OUT_DIR` embeds
+//! them all, by output name, for `vkshade::gpu::shaders`. `#include "x.glsl"` resolves
 //! against the including file's folder, then `shaders/include/`. A compile error fails the
 //! build with glslang's `file:line: message`. How shaderc is linked is in .cargo/config.toml.
 
 use std::path::{Path, PathBuf};
 
-struct Program {
-    source: &'static str,
-    output: &'static str,
-    kind: shaderc::ShaderKind,
-    defines: &'static [(&'static str, &'static str)],
-}
+// The shading-variant table, shared with the library (`vkshade::gpu::variant`): the programs
+// compiled here are the ones the renderer looks up, listed once.
+#[allow(dead_code, reason = "the library reads the rest of the table")]
+#[path = "src/gpu/variant.rs"]
+mod variant;
 
-const PERSPECTIVE: &[(&str, &str)] = &[("SCREEN_SPACE", "0")];
-const SCREEN: &[(&str, &str)] = &[("SCREEN_SPACE", "1")];
-// The shadow permutations of the stages that light (shaders/include/shadows.glsl).
-const SHADOWS: &[(&str, &str)] = &[("SHADOWS", "1")];
-const PERSPECTIVE_SHADOWS: &[(&str, &str)] = &[("SCREEN_SPACE", "0"), ("SHADOWS", "1")];
-const SCREEN_SHADOWS: &[(&str, &str)] = &[("SCREEN_SPACE", "1"), ("SHADOWS", "1")];
-// Flat shading evaluated per fragment (see shaders/flat.vert).
-const PER_FRAGMENT: &[(&str, &str)] = &[("FLAT_PER_FRAGMENT", "1")];
-const PER_FRAGMENT_SHADOWS: &[(&str, &str)] = &[("FLAT_PER_FRAGMENT", "1"), ("SHADOWS", "1")];
-
-const PROGRAMS: &[Program] = &[
-    Program {
-        source: "flat.vert",
-        output: "flat.vert.spv",
-        kind: shaderc::ShaderKind::Vertex,
-        defines: &[],
-    },
-    Program {
-        source: "flat.frag",
-        output: "flat.frag.spv",
-        kind: shaderc::ShaderKind::Fragment,
-        defines: &[],
-    },
-    Program {
-        source: "gouraud.vert",
-        output: "gouraud.vert.spv",
-        kind: shaderc::ShaderKind::Vertex,
-        defines: PERSPECTIVE,
-    },
-    Program {
-        source: "gouraud.frag",
-        output: "gouraud.frag.spv",
-        kind: shaderc::ShaderKind::Fragment,
-        defines: PERSPECTIVE,
-    },
-    Program {
-        source: "gouraud.vert",
-        output: "gouraud_screen.vert.spv",
-        kind: shaderc::ShaderKind::Vertex,
-        defines: SCREEN,
-    },
-    Program {
-        source: "gouraud.frag",
-        output: "gouraud_screen.frag.spv",
-        kind: shaderc::ShaderKind::Fragment,
-        defines: SCREEN,
-    },
-    Program {
-        source: "phong.vert",
-        output: "phong.vert.spv",
-        kind: shaderc::ShaderKind::Vertex,
-        defines: PERSPECTIVE,
-    },
-    Program {
-        source: "phong.frag",
-        output: "phong.frag.spv",
-        kind: shaderc::ShaderKind::Fragment,
-        defines: PERSPECTIVE,
-    },
-    Program {
-        source: "phong.vert",
-        output: "phong_screen.vert.spv",
-        kind: shaderc::ShaderKind::Vertex,
-        defines: SCREEN,
-    },
-    Program {
-        source: "phong.frag",
-        output: "phong_screen.frag.spv",
-        kind: shaderc::ShaderKind::Fragment,
-        defines: SCREEN,
-    },
-    Program {
-        source: "flat.vert",
-        output: "flat_shadows.vert.spv",
-        kind: shaderc::ShaderKind::Vertex,
-        defines: SHADOWS,
-    },
-    Program {
-        source: "flat.vert",
-        output: "flat_fragment.vert.spv",
-        kind: shaderc::ShaderKind::Vertex,
-        defines: PER_FRAGMENT,
-    },
-    Program {
-        source: "flat.frag",
-        output: "flat_fragment.frag.spv",
-        kind: shaderc::ShaderKind::Fragment,
-        defines: PER_FRAGMENT,
-    },
-    Program {
-        source: "flat.frag",
-        output: "flat_fragment_shadows.frag.spv",
-        kind: shaderc::ShaderKind::Fragment,
-        defines: PER_FRAGMENT_SHADOWS,
-    },
-    Program {
-        source: "gouraud.vert",
-        output: "gouraud_shadows.vert.spv",
-        kind: shaderc::ShaderKind::Vertex,
-        defines: PERSPECTIVE_SHADOWS,
-    },
-    Program {
-        source: "gouraud.vert",
-        output: "gouraud_screen_shadows.vert.spv",
-        kind: shaderc::ShaderKind::Vertex,
-        defines: SCREEN_SHADOWS,
-    },
-    Program {
-        source: "phong.frag",
-        output: "phong_shadows.frag.spv",
-        kind: shaderc::ShaderKind::Fragment,
-        defines: PERSPECTIVE_SHADOWS,
-    },
-    Program {
-        source: "phong.frag",
-        output: "phong_screen_shadows.frag.spv",
-        kind: shaderc::ShaderKind::Fragment,
-        defines: SCREEN_SHADOWS,
-    },
-    Program {
-        source: "shadow.vert",
-        output: "shadow.vert.spv",
-        kind: shaderc::ShaderKind::Vertex,
-        defines: &[],
-    },
-    Program {
-        source: "floor.vert",
-        output: "floor.vert.spv",
-        kind: shaderc::ShaderKind::Vertex,
-        defines: &[],
-    },
-    Program {
-        source: "floor.frag",
-        output: "floor.frag.spv",
-        kind: shaderc::ShaderKind::Fragment,
-        defines: &[],
-    },
-];
+use variant::{all_programs, Stage};
 
 fn main() {
     if let Err(message) = run() {
@@ -171,10 +35,23 @@ fn run() -> Result<(), String> {
     let include_dir = shader_dir.join("include");
 
     watch(&shader_dir)?;
+    println!("cargo:rerun-if-changed=src/gpu/variant.rs");
 
     let compiler = shaderc::Compiler::new().map_err(|e| format!("cannot start shaderc: {e}"))?;
     let mut failures = Vec::new();
-    for program in PROGRAMS {
+    let programs = all_programs();
+    let mut table = String::from(
+        "/// Every compiled program, by output name (generated by build.rs).\npub static PROGRAMS: &[(&str, &[u8])] = &[\n",
+    );
+    for program in &programs {
+        let output_name = program.output_name();
+        table.push_str(&format!(
+            "    ({output_name:?}, include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{output_name}\"))),\n"
+        ));
+        let kind = match program.stage {
+            Stage::Vertex => shaderc::ShaderKind::Vertex,
+            Stage::Fragment => shaderc::ShaderKind::Fragment,
+        };
         let path = shader_dir.join(program.source);
         let text =
             std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -185,7 +62,7 @@ fn run() -> Result<(), String> {
         options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
         options.set_optimization_level(shaderc::OptimizationLevel::Performance);
         options.set_generate_debug_info();
-        for (name, value) in program.defines {
+        for (name, value) in &program.defines {
             options.add_macro_definition(name, Some(value));
         }
         let include_dir = include_dir.clone();
@@ -203,7 +80,7 @@ fn run() -> Result<(), String> {
             Err(format!("cannot find include \"{requested}\" (looked beside {requester} and in shaders/include)"))
         });
         let name = path.display().to_string();
-        match compiler.compile_into_spirv(&text, program.kind, &name, "main", Some(&options)) {
+        match compiler.compile_into_spirv(&text, kind, &name, "main", Some(&options)) {
             Ok(artifact) => {
                 if artifact.get_num_warnings() > 0 {
                     println!(
@@ -211,15 +88,18 @@ fn run() -> Result<(), String> {
                         artifact.get_warning_messages().replace('\n', " ")
                     );
                 }
-                let output = out_dir.join(program.output);
+                let output = out_dir.join(&output_name);
                 std::fs::write(&output, artifact.as_binary_u8())
                     .map_err(|e| format!("{}: {e}", output.display()))?;
             }
             Err(error) => {
-                failures.push(format!("shader {} ({}): {error}", program.output, program.source))
+                failures.push(format!("shader {output_name} ({}): {error}", program.source))
             }
         }
     }
+    table.push_str("];\n");
+    let table_path = out_dir.join("programs.rs");
+    std::fs::write(&table_path, table).map_err(|e| format!("{}: {e}", table_path.display()))?;
     if failures.is_empty() {
         Ok(())
     } else {

@@ -20,7 +20,7 @@ fn renderer() -> Renderer {
 fn pipeline_creation(c: &mut Criterion) {
     let scene = sphere_scene();
     let mut renderer = renderer();
-    let uploaded = renderer.upload(&scene).unwrap();
+    let uploaded = renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
     let mut group = c.benchmark_group("pipeline creation");
     for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
         let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
@@ -41,22 +41,26 @@ fn mesh_upload(c: &mut Criterion) {
     let mut group = c.benchmark_group("mesh upload");
     group.sample_size(20);
     for segments in [64, 256, 1024] {
-        let scene = vkshade::bench::tessellate(&sphere_scene(), segments);
-        let meshes = vkshade::mesh::scene_meshes(&scene).unwrap();
+        let scene = vkshade::tools::bench::tessellate(&sphere_scene(), segments);
+        let meshes = vkshade::model::mesh::scene_meshes(&scene).unwrap();
         let triangles = meshes[0].triangle_count();
         group.bench_with_input(
             BenchmarkId::new("sphere triangles", triangles),
             &meshes,
-            |b, meshes| b.iter(|| renderer.upload_meshes(&scene, meshes).unwrap()),
+            |b, meshes| {
+                b.iter(|| {
+                    renderer.upload_meshes(&scene, meshes, &vkshade::ShadingModel::ALL).unwrap()
+                })
+            },
         );
     }
     group.finish();
 }
 
 fn render_and_readback(c: &mut Criterion) {
-    let scene = vkshade::bench::tessellate(&sphere_scene(), 64);
+    let scene = vkshade::tools::bench::tessellate(&sphere_scene(), 64);
     let mut renderer = renderer();
-    let mut uploaded = renderer.upload(&scene).unwrap();
+    let mut uploaded = renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
     let mut group = c.benchmark_group("render + readback");
     group.sample_size(20);
     for size in [256, 512, 1024] {

@@ -1,22 +1,116 @@
 //! The one error type of the library and its `Result` alias.
 //!
-//! Input mistakes carry the file and the key or line so that the command line can print them
-//! as one line; Vulkan failures carry the name of the call, with device loss and memory
-//! exhaustion as their own variants.
+//! Every error falls in a category a caller can act on ([`ErrorKind`]): bad input (a file and
+//! its line or key, or a value given in code, named by [`Setting`]), something this device
+//! does not support, the environment (no Vulkan loader, no validation layer, no device), a
+//! Vulkan failure (with the call's name; device loss and memory exhaustion are their own
+//! variants), file-system failures, and internal invariants, which are bugs and say so.
 
 use ash::vk;
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// A setting of a render or an upload that an error concerns, as data: the command line names
+/// the flag that set it, or the scene's key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Setting {
+    Width,
+    Height,
+    Samples,
+    Shading,
+    /// `output.shadow_map_size`.
+    ShadowMapSize,
+    /// The lights that cast shadows.
+    Shadows,
+    /// The meshes given with a scene.
+    Meshes,
+    /// The scene as a whole (its size).
+    Scene,
+    /// The `--max-error` bound.
+    MaxError,
+    /// The gallery's tile size.
+    Tile,
+    /// The benchmark's sweep or frame counts.
+    Bench,
+    /// The sizes of two images compared.
+    ImageSize,
+    /// The size of a reference render.
+    ReferenceSize,
+}
+
+impl Setting {
+    /// The name it is printed with: the scene key where there is one (`output.shadow_map_size`),
+    /// else the setting's own name (`width`, `samples`...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Setting::Width => "width",
+            Setting::Height => "height",
+            Setting::Samples => "samples",
+            Setting::Shading => "shading",
+            Setting::ShadowMapSize => "output.shadow_map_size",
+            Setting::Shadows => "shadows",
+            Setting::Meshes => "meshes",
+            Setting::Scene => "scene",
+            Setting::MaxError => "--max-error",
+            Setting::Tile => "--tile",
+            Setting::Bench => "bench",
+            Setting::ImageSize => "size",
+            Setting::ReferenceSize => "reference",
+        }
+    }
+
+    /// The key in a scene file that holds it, if one does.
+    pub fn scene_key(self) -> Option<&'static str> {
+        match self {
+            Setting::Width => Some("output.width"),
+            Setting::Height => Some("output.height"),
+            Setting::Samples => Some("output.samples"),
+            Setting::Shading => Some("shading.model"),
+            Setting::ShadowMapSize => Some("output.shadow_map_size"),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Setting {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What kind of failure an [`Error`] is, for a caller deciding what to do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// The input is wrong: fix the file or the value.
+    Input,
+    /// The device (or this build) cannot do what was asked: ask for less, or another device.
+    Unsupported,
+    /// The machine lacks something: a Vulkan loader, a device, the validation layer.
+    Environment,
+    /// A Vulkan call failed, the device was lost or memory ran out.
+    Device,
+    /// Reading or writing a file failed.
+    FileSystem,
+    /// An invariant of vkshade broke: a bug, to be reported.
+    Internal,
+}
+
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A mistake in a user's file: `where_` is `path`, `path:line` or `path:line:column`.
     #[error("{where_}: {message}")]
     Input { where_: String, message: String },
 
-    /// A setting that the device or the library cannot honour (`key` names it).
-    #[error("{key}: {message}")]
-    Setting { key: String, message: String },
+    /// A value given in code or on the command line that is not valid.
+    #[error("{setting}: {message}")]
+    Invalid { setting: Setting, message: String },
+
+    /// A setting that this device cannot honour.
+    #[error("{setting}: {message}")]
+    Unsupported { setting: Setting, message: String },
 
     // The causes are part of the message, not `source`s, so that a chain printer does not
     // repeat them.
@@ -32,6 +126,10 @@ pub enum Error {
     #[error("no usable Vulkan device: {0}")]
     NoDevice(String),
 
+    /// The Khronos validation layer was asked for and is not installed.
+    #[error("the Vulkan validation layer VK_LAYER_KHRONOS_validation is not installed (Debian package vulkan-validationlayers)")]
+    NoValidationLayer,
+
     #[error("{call} failed: {result}")]
     Vulkan { call: &'static str, result: vk::Result },
 
@@ -43,6 +141,14 @@ pub enum Error {
 
     #[error("GPU memory for `{name}` ({size} bytes): {message}")]
     Allocation { name: String, size: u64, message: String },
+
+    /// A failure of a tool's own output (a plot, a report), named by `what`.
+    #[error("{what}: {message}")]
+    Tool { what: &'static str, message: String },
+
+    /// An invariant of vkshade broke: a bug.
+    #[error("internal error (a bug in vkshade, please report it): {0}")]
+    Internal(String),
 }
 
 impl Error {
@@ -50,12 +156,26 @@ impl Error {
         Error::Input { where_: where_.into(), message: message.into() }
     }
 
-    pub fn setting(key: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::Setting { key: key.into(), message: message.into() }
+    /// A value given in code or on the command line is not valid.
+    pub fn invalid(setting: Setting, message: impl Into<String>) -> Self {
+        Error::Invalid { setting, message: message.into() }
+    }
+
+    /// The device cannot honour a setting.
+    pub fn unsupported(setting: Setting, message: impl Into<String>) -> Self {
+        Error::Unsupported { setting, message: message.into() }
     }
 
     pub fn io(path: impl AsRef<std::path::Path>, error: std::io::Error) -> Self {
         Error::Io { path: path.as_ref().display().to_string(), error }
+    }
+
+    pub fn tool(what: &'static str, message: impl Into<String>) -> Self {
+        Error::Tool { what, message: message.into() }
+    }
+
+    pub fn internal(message: impl Into<String>) -> Self {
+        Error::Internal(message.into())
     }
 
     /// Maps a failed Vulkan call, naming device loss and memory exhaustion.
@@ -65,6 +185,31 @@ impl Error {
             vk::Result::ERROR_OUT_OF_HOST_MEMORY => Error::OutOfMemory { call, kind: "host" },
             vk::Result::ERROR_OUT_OF_DEVICE_MEMORY => Error::OutOfMemory { call, kind: "device" },
             result => Error::Vulkan { call, result },
+        }
+    }
+
+    /// The category of the failure.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Input { .. } | Error::Invalid { .. } => ErrorKind::Input,
+            Error::Unsupported { .. } => ErrorKind::Unsupported,
+            Error::Loader(_) | Error::NoDevice(_) | Error::NoValidationLayer => {
+                ErrorKind::Environment
+            }
+            Error::Vulkan { .. }
+            | Error::DeviceLost { .. }
+            | Error::OutOfMemory { .. }
+            | Error::Allocation { .. } => ErrorKind::Device,
+            Error::Io { .. } | Error::Image { .. } | Error::Tool { .. } => ErrorKind::FileSystem,
+            Error::Internal(_) => ErrorKind::Internal,
+        }
+    }
+
+    /// The setting an `Invalid` or `Unsupported` error concerns.
+    pub fn setting(&self) -> Option<Setting> {
+        match self {
+            Error::Invalid { setting, .. } | Error::Unsupported { setting, .. } => Some(*setting),
+            _ => None,
         }
     }
 }
@@ -77,5 +222,26 @@ pub trait VkResultExt<T> {
 impl<T> VkResultExt<T> for std::result::Result<T, vk::Result> {
     fn vk(self, call: &'static str) -> Result<T> {
         self.map_err(|result| Error::vulkan(call, result))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_error_has_a_category_and_settings_are_data() {
+        let e = Error::unsupported(Setting::Samples, "8 samples are not supported");
+        assert_eq!(e.kind(), ErrorKind::Unsupported);
+        assert_eq!(e.setting(), Some(Setting::Samples));
+        assert_eq!(e.to_string(), "samples: 8 samples are not supported");
+        assert_eq!(Setting::Samples.scene_key(), Some("output.samples"));
+        assert_eq!(Error::NoValidationLayer.kind(), ErrorKind::Environment);
+        assert!(Error::internal("x").to_string().contains("a bug"));
+        assert_eq!(
+            Error::vulkan("vkQueueSubmit2", vk::Result::ERROR_DEVICE_LOST).kind(),
+            ErrorKind::Device
+        );
+        assert_eq!(Error::input("a.toml:3", "bad").kind(), ErrorKind::Input);
     }
 }

@@ -5,14 +5,14 @@
 //! upload a scene once and render it as often as it likes:
 //!
 //! ```no_run
-//! use vkshade::{ColorFormat, RenderSettings, Renderer, RendererDesc, Scene};
+//! use vkshade::{ColorFormat, RenderSettings, Renderer, RendererDesc, Scene, ShadingModel};
 //!
 //! # fn main() -> vkshade::Result<()> {
 //! let scene = Scene::load("assets/sphere_phong.toml")?;
 //! let mut renderer = Renderer::new(&RendererDesc::default())?;
-//! let mut uploaded = renderer.upload(&scene)?;
+//! let mut uploaded = renderer.upload(&scene, &ShadingModel::ALL)?;
 //! let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
-//! for model in [vkshade::ShadingModel::Flat, vkshade::ShadingModel::Gouraud, vkshade::ShadingModel::Phong] {
+//! for model in ShadingModel::ALL {
 //!     settings.shading.model = model;
 //!     let image = renderer.render(&mut uploaded, &settings)?;
 //!     println!("{model:?}: centre pixel {:?}", image.pixel(image.width / 2, image.height / 2));
@@ -21,34 +21,34 @@
 //! # }
 //! ```
 //!
+//! # Layers
+//!
+//! The crate is a house of five layers, each a folder; a module imports only from the layers
+//! below it, never sideways into `cpu` from `gpu` or upwards (`tests/layers.rs` checks every
+//! `use` and path in `src/`; `ARCHITECTURE.md` draws it):
+//!
+//! - `main.rs` (the command line) → [`tools`] (bench, gallery, `--max-error`, fuzzing)
+//! - [`tools`] → [`gpu`] (renderer, uploads, pipelines, shading-variant table, feature key)
+//!   and [`cpu`] (the f64 lighting equation, the reference renderer, metrics, image files)
+//! - [`gpu`] → [`vulkan`] (ash wrappers: plain descriptions in, handles out) and [`model`]
+//! - [`cpu`] → [`model`] (scenes, meshes, camera, render settings, images)
+//! - every layer → [`error`]; [`vulkan`] → [`error`] only.
+//!
 //! The scene file, the command line and the colour of a pixel are specified in
 //! `docs/scene-format.md`; what is done where the equation is undefined, in `docs/numerics.md`.
 
-pub mod bench;
-pub mod camera;
+pub mod cpu;
 pub mod error;
-pub mod features;
-pub mod fuzzing;
-pub mod gallery;
-pub mod gpu_scene;
-pub mod gpu_types;
-pub mod lighting;
-pub mod mesh;
-pub mod metrics;
-pub mod output;
-pub mod reference;
-pub mod renderer;
-pub mod scene;
-pub mod shadow;
+pub mod gpu;
+pub mod model;
+pub mod tools;
 pub mod vulkan;
 
-pub use error::{Error, Result};
-pub use gpu_scene::GpuScene;
-pub use renderer::{
-    ColorFormat, FlatEvaluation, FrameStats, Pixels, RenderSettings, RenderedImage, Renderer,
-    RendererDesc,
-};
-pub use scene::{
-    Camera, CullMode, Geometry, Interpolation, Light, LightKind, Material, NormalMode, Object,
-    Scene, Shading, ShadingModel, Shape, SpecularModel, Transform,
+pub use error::{Error, ErrorKind, Result, Setting};
+pub use gpu::renderer::{FrameStats, Renderer, RendererDesc};
+pub use gpu::uploaded::GpuScene;
+pub use model::{
+    Camera, ColorFormat, CullMode, FlatEvaluation, Geometry, Interpolation, Light, LightKind,
+    Material, NormalMode, Object, Pixels, RenderSettings, RenderedImage, Scene, Shading,
+    ShadingModel, Shape, SpecularModel, Transform,
 };

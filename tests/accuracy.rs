@@ -1,11 +1,11 @@
 //! What accuracy the variants reach: Phong shading converges to the exact truth as the
 //! tessellation grows, beats Gouraud at equal tessellation on a tight highlight, and flat is
-//! worst. The truth is `vkshade::reference` (ray cast against the exact sphere).
+//! worst. The truth is `vkshade::cpu::reference` (ray cast against the exact sphere).
 
 use crate::common::Gpu;
 use crate::render::scene;
-use vkshade::metrics::compare;
-use vkshade::reference::{self, ReferenceOptions};
+use vkshade::cpu::metrics::compare;
+use vkshade::cpu::reference::{self, ReferenceOptions};
 use vkshade::{ColorFormat, RenderSettings, ShadingModel};
 
 /// A sphere with a tight highlight (shininess 200) from a light near the eye.
@@ -38,8 +38,8 @@ fn phong_converges_beats_gouraud_and_flat_is_worst() {
     let mut gpu = Gpu::new();
     let mut previous_phong = f64::INFINITY;
     for segments in [8, 16, 32, 64, 128, 256] {
-        let scene = vkshade::bench::tessellate(&base, segments);
-        let mut uploaded = gpu.renderer.upload(&scene).unwrap();
+        let scene = vkshade::tools::bench::tessellate(&base, segments);
+        let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
         let mut errors = Vec::new();
         let mut highlight = Vec::new();
         for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {

@@ -112,7 +112,7 @@ fn renders_exr_at_the_scene_size_with_flag_overrides() {
     let png = image::open(&png).unwrap().to_rgba8();
     for (f, u) in image.pixels().zip(png.pixels()) {
         for c in 0..3 {
-            let expected = vkshade::output::to_unorm8(f.0[c]) as i32;
+            let expected = vkshade::cpu::image_file::to_unorm8(f.0[c]) as i32;
             assert!((expected - u.0[c] as i32).abs() <= 1);
         }
     }

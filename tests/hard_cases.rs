@@ -211,5 +211,5 @@ fn the_same_choices_on_the_cpu_as_on_the_gpu() {
     // The documented values, through the library's f64 twin of the shader.
     let scene = scene("choices", &format!("{HEAD}[[object]]\nshape = \"sphere\"\n"), &[]);
     assert!(Path::new(&scene.source).ends_with("scene.toml"));
-    assert_eq!(vkshade::lighting::safe_pow(0.0, 0.0), 1.0);
+    assert_eq!(vkshade::cpu::lighting::safe_pow(0.0, 0.0), 1.0);
 }

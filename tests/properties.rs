@@ -10,7 +10,7 @@ use proptest::test_runner::{Config, RngSeed, TestRunner};
 
 use crate::common::reference::{compare, Interior, Reference};
 use crate::common::Gpu;
-use vkshade::mesh::scene_meshes;
+use vkshade::model::mesh::scene_meshes;
 use vkshade::{ColorFormat, RenderSettings, Scene};
 
 fn v3(range: std::ops::Range<f64>) -> impl Strategy<Value = [f64; 3]> + Clone {
@@ -125,7 +125,8 @@ fn check(
     let scene = Scene::from_toml(text, &dir.join("scene.toml"))
         .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
     let meshes = scene_meshes(&scene).unwrap();
-    let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes).unwrap();
+    let mut uploaded =
+        gpu.renderer.upload_meshes(&scene, &meshes, &vkshade::ShadingModel::ALL).unwrap();
     let settings = RenderSettings::new(&scene, ColorFormat::Float32);
     let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
     let reference = Reference::new(&scene, &meshes, &settings);

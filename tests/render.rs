@@ -7,7 +7,7 @@ use crate::common::reference::{
     assert_matches, compare, standard_sample_positions, Interior, Reference, Tolerance,
 };
 use crate::common::Gpu;
-use vkshade::mesh::scene_meshes;
+use vkshade::model::mesh::scene_meshes;
 use vkshade::{
     ColorFormat, FlatEvaluation, Interpolation, Pixels, RenderSettings, Scene, ShadingModel,
     SpecularModel,
@@ -94,7 +94,8 @@ pub(crate) fn check_with(
 ) {
     let mut gpu = Gpu::new();
     let meshes = scene_meshes(scene).unwrap();
-    let mut uploaded = gpu.renderer.upload_meshes(scene, &meshes).unwrap();
+    let mut uploaded =
+        gpu.renderer.upload_meshes(scene, &meshes, &vkshade::ShadingModel::ALL).unwrap();
     for &(model, specular) in variants {
         let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
         settings.shading.model = model;
@@ -146,7 +147,8 @@ fn flat_evaluated_per_fragment_gives_the_per_vertex_image() {
     for (name, text) in [("all-lights", ALL_LIGHTS.to_string()), ("two-sided", two_sided)] {
         let scene = scene(&text);
         let meshes = scene_meshes(&scene).unwrap();
-        let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes).unwrap();
+        let mut uploaded =
+            gpu.renderer.upload_meshes(&scene, &meshes, &vkshade::ShadingModel::ALL).unwrap();
         for (specular, uber) in [(SpecularModel::Phong, false), (SpecularModel::Blinn, true)] {
             let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
             (settings.shading.model, settings.shading.specular) = (ShadingModel::Flat, specular);
@@ -181,7 +183,7 @@ fn flat_evaluated_per_fragment_gives_the_per_vertex_image() {
     }
     // Auto evaluates per vertex for a mesh much coarser than the pixels.
     let scene = scene(ALL_LIGHTS);
-    let mut uploaded = gpu.renderer.upload(&scene).unwrap();
+    let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
     let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
     settings.shading.model = ShadingModel::Flat;
     gpu.renderer.render(&mut uploaded, &settings).unwrap();
@@ -237,7 +239,7 @@ material = { ambient = [0.0, 0.0, 0.0], diffuse = [0.6, 0.6, 0.6], specular = [0
 
     // The two interpolations must visibly differ on this scene, or the test shows nothing.
     let mut gpu = Gpu::new();
-    let mut uploaded = gpu.renderer.upload(&screen).unwrap();
+    let mut uploaded = gpu.renderer.upload(&screen, &vkshade::ShadingModel::ALL).unwrap();
     let mut settings = RenderSettings::new(&screen, ColorFormat::Float32);
     settings.shading.model = ShadingModel::Phong;
     let a = gpu.renderer.render(&mut uploaded, &settings).unwrap();
@@ -362,7 +364,8 @@ fn msaa_shades_at_the_pixel_centre_and_resolves_the_mean() {
     let mut gpu = Gpu::new();
     let counts = gpu.renderer.sample_counts(ColorFormat::Float32);
     let meshes = scene_meshes(&scene).unwrap();
-    let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes).unwrap();
+    let mut uploaded =
+        gpu.renderer.upload_meshes(&scene, &meshes, &vkshade::ShadingModel::ALL).unwrap();
     for &samples in counts.iter().filter(|&&n| n > 1) {
         let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
         settings.samples = samples;
@@ -427,7 +430,7 @@ fn msaa_shades_at_the_pixel_centre_and_resolves_the_mean() {
 fn the_8_bit_target_rounds_the_float_image() {
     let scene = scene(ALL_LIGHTS);
     let mut gpu = Gpu::new();
-    let mut uploaded = gpu.renderer.upload(&scene).unwrap();
+    let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
     for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
         let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
         settings.shading.model = model;
@@ -440,7 +443,7 @@ fn the_8_bit_target_rounds_the_float_image() {
         let worst = f
             .iter()
             .zip(u)
-            .map(|(&f, &u)| (vkshade::output::to_unorm8(f) as i32 - u as i32).abs())
+            .map(|(&f, &u)| (vkshade::cpu::image_file::to_unorm8(f) as i32 - u as i32).abs())
             .max()
             .unwrap();
         assert!(worst <= 1, "{model:?}: 8-bit target differs from round(255 clamp(I)) by {worst}");
@@ -454,7 +457,8 @@ fn rendering_again_gives_the_same_bits_and_the_comparison_can_fail() {
     let scene = scene(ALL_LIGHTS);
     let mut gpu = Gpu::new();
     let meshes = scene_meshes(&scene).unwrap();
-    let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes).unwrap();
+    let mut uploaded =
+        gpu.renderer.upload_meshes(&scene, &meshes, &vkshade::ShadingModel::ALL).unwrap();
     let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
     settings.shading.model = ShadingModel::Gouraud;
     let first = gpu.renderer.render(&mut uploaded, &settings).unwrap();
@@ -515,7 +519,7 @@ fn lights_beyond_one_uniform_block_are_read_from_the_storage_buffer() {
         }
         text.push_str("[[object]]\nshape = \"sphere\"\nsegments = 12\nrings = 6\n");
         let scene = scene(&text);
-        let mut uploaded = gpu.renderer.upload(&scene).unwrap();
+        let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
         let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
         let specialized = gpu.renderer.render(&mut uploaded, &settings).unwrap();
         settings.uber = true;
@@ -579,7 +583,7 @@ fn specialized_and_uber_pipelines_give_the_same_image() {
             ));
             text.push_str("[[object]]\nshape = \"plane\"\nsize = 4\ntranslate = [0, -1, 0]\n");
             let scene = scene(&text);
-            let mut uploaded = gpu.renderer.upload(&scene).unwrap();
+            let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
             for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
                 let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
                 settings.shading.model = model;
@@ -605,7 +609,7 @@ fn specialized_and_uber_pipelines_give_the_same_image() {
         "[output]\nwidth = 64\nheight = 48\n{}[[object]]\nshape = \"cube\"\n",
         lights[0]
     ));
-    let mut uploaded = gpu.renderer.upload(&scene).unwrap();
+    let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
     let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
     settings.shading.model = ShadingModel::Flat;
     gpu.renderer.render(&mut uploaded, &settings).unwrap();
@@ -622,8 +626,8 @@ fn a_flat_only_upload_computes_no_normals_and_gives_the_same_image() {
         "{ALL_LIGHTS}[[object]]\nshape = \"cube\"\nsize = 0.8\ntranslate = [1.2, 0.0, 0.5]\n"
     ));
     let mut gpu = Gpu::new();
-    let mut full = gpu.renderer.upload(&scene).unwrap();
-    let mut flat_only = gpu.renderer.upload_for(&scene, &[ShadingModel::Flat]).unwrap();
+    let mut full = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
+    let mut flat_only = gpu.renderer.upload(&scene, &[ShadingModel::Flat]).unwrap();
     assert!(full.has_normals && !flat_only.has_normals);
     // One vertex per position: normals no longer split vertices.
     assert!(
@@ -643,7 +647,7 @@ fn a_flat_only_upload_computes_no_normals_and_gives_the_same_image() {
     assert!(e.contains("needs vertex normals") && !e.contains('\n'), "{e}");
     // The converse: an upload for Gouraud alone makes none of flat's buffers (no provoking-
     // vertex copies), renders Gouraud as the full upload does, and refuses flat.
-    let mut smooth_only = gpu.renderer.upload_for(&scene, &[ShadingModel::Gouraud]).unwrap();
+    let mut smooth_only = gpu.renderer.upload(&scene, &[ShadingModel::Gouraud]).unwrap();
     assert!(smooth_only.vertex_count < full.vertex_count);
     let c = gpu.renderer.render(&mut full, &settings).unwrap();
     let d = gpu.renderer.render(&mut smooth_only, &settings).unwrap();

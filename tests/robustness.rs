@@ -117,7 +117,7 @@ fn nan_and_infinity_in_every_numeric_field_are_refused_on_their_line() {
 #[test]
 fn nan_and_infinity_in_every_obj_number_are_refused_on_their_line() {
     let obj = "v 0.0 0.0 0.0\nv 1.0 0.0 0.0\nv 0.0 1.0 0.0\nvt 0.5 0.5\nvn 0.0 0.0 1.0\nf 1/1/1 2/1/1 3/1/1\n";
-    assert!(vkshade::mesh::parse_obj(obj.as_bytes(), Path::new("p.obj")).is_ok());
+    assert!(vkshade::model::mesh::parse_obj(obj.as_bytes(), Path::new("p.obj")).is_ok());
     for (start, end) in numbers(obj) {
         let line = obj[..start].matches('\n').count() + 1;
         if obj.lines().nth(line - 1).unwrap().starts_with('f') {
@@ -125,7 +125,7 @@ fn nan_and_infinity_in_every_obj_number_are_refused_on_their_line() {
         }
         for poison in ["nan", "inf", "-inf", "1e999"] {
             let text = format!("{}{poison}{}", &obj[..start], &obj[end..]);
-            let message = vkshade::mesh::parse_obj(text.as_bytes(), Path::new("p.obj"))
+            let message = vkshade::model::mesh::parse_obj(text.as_bytes(), Path::new("p.obj"))
                 .unwrap_err()
                 .to_string();
             assert!(
@@ -285,7 +285,7 @@ fn bounded_mutation_fuzz_of_the_scene_parser() {
     let mut seeds = files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"), "toml");
     seeds.extend(files(&corpus(), "toml"));
     seeds.push(EVERY_NUMBER.as_bytes().to_vec());
-    fuzz("scene", &seeds, 4000, vkshade::fuzzing::scene);
+    fuzz("scene", &seeds, 4000, vkshade::tools::fuzzing::scene);
 }
 
 #[test]
@@ -297,5 +297,5 @@ fn bounded_mutation_fuzz_of_the_obj_loader() {
     );
     // The goblet is large; fuzz mostly the small seeds.
     seeds.retain(|s| s.len() < 20_000);
-    fuzz("obj", &seeds, 4000, vkshade::fuzzing::obj);
+    fuzz("obj", &seeds, 4000, vkshade::tools::fuzzing::obj);
 }

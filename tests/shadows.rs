@@ -7,8 +7,8 @@ use glam::DVec3;
 use crate::common::reference::Reference;
 use crate::common::Gpu;
 use crate::render::scene;
-use vkshade::mesh::scene_meshes;
-use vkshade::scene::Light;
+use vkshade::model::mesh::scene_meshes;
+use vkshade::model::scene::Light;
 use vkshade::{ColorFormat, FlatEvaluation, RenderSettings, Scene, ShadingModel};
 
 /// A floor, a sphere and a box; a shadowed sun, a shadowed spot, an unshadowed point light;
@@ -114,7 +114,8 @@ fn compare_scene_with_exact_shadows(
 ) -> (usize, usize) {
     let scene: Scene = scene(text);
     let meshes = scene_meshes(&scene).unwrap();
-    let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes).unwrap();
+    let mut uploaded =
+        gpu.renderer.upload_meshes(&scene, &meshes, &vkshade::ShadingModel::ALL).unwrap();
     let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
     settings.shading.model = model;
     settings.flat_evaluation = flat;
@@ -128,9 +129,9 @@ fn compare_scene_with_exact_shadows(
     // points four shadow-map texels around it on the floor, for every shadowed light. A
     // texel's footprint on the floor: its size where p is, over the cosine of the light's
     // incidence (a grazing light stretches it).
-    let size = vkshade::shadow::SHADOW_MAP_SIZE as f64;
+    let size = vkshade::model::scene::SHADOW_MAP_SIZE as f64;
     let delta = |p: DVec3, light: &Light| {
-        use vkshade::scene::LightKind;
+        use vkshade::model::scene::LightKind;
         let (texel, l) = match light.kind {
             LightKind::Directional => (2.0 * 3.6 * scale / size, -light.direction),
             LightKind::Spot => (
@@ -250,7 +251,7 @@ fn shadows_hold_at_very_small_and_very_large_scene_scales() {
 fn no_shadow_pass_and_no_shadow_memory_without_a_shadowed_light() {
     let mut gpu = Gpu::new();
     let plain: Scene = scene(&shadow_scene(false, 1.0));
-    let mut uploaded = gpu.renderer.upload(&plain).unwrap();
+    let mut uploaded = gpu.renderer.upload(&plain, &vkshade::ShadingModel::ALL).unwrap();
     assert!(!uploaded.features.shadows);
     assert_eq!((uploaded.shadow_map_count(), uploaded.shadow_map_bytes()), (0, 0));
     for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
@@ -262,14 +263,14 @@ fn no_shadow_pass_and_no_shadow_memory_without_a_shadowed_light() {
         assert!(!explanation.pipeline.shadows && !explanation.feature_key.shadows);
     }
     let shadowed: Scene = scene(&shadow_scene(true, 1.0));
-    let mut uploaded = gpu.renderer.upload(&shadowed).unwrap();
-    let size = vkshade::shadow::SHADOW_MAP_SIZE as u64;
+    let mut uploaded = gpu.renderer.upload(&shadowed, &vkshade::ShadingModel::ALL).unwrap();
+    let size = vkshade::model::scene::SHADOW_MAP_SIZE as u64;
     assert_eq!(uploaded.shadow_map_count(), 2);
     assert_eq!(uploaded.shadow_map_bytes(), 2 * size * size * 4);
     // The scene may size its maps.
     let small =
         shadow_scene(true, 1.0).replacen("[output]\n", "[output]\nshadow_map_size = 512\n", 1);
-    let small = gpu.renderer.upload(&scene(&small)).unwrap();
+    let small = gpu.renderer.upload(&scene(&small), &vkshade::ShadingModel::ALL).unwrap();
     assert_eq!(small.shadow_map_bytes(), 2 * 512 * 512 * 4);
     drop(small);
     for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
@@ -289,15 +290,16 @@ fn every_variant_darkens_the_floor_under_the_sphere() {
     let mut gpu = Gpu::new();
     let with: Scene = scene(&shadow_scene(true, 1.0));
     let without: Scene = scene(&shadow_scene(false, 1.0));
-    let mut a = gpu.renderer.upload(&with).unwrap();
-    let mut b = gpu.renderer.upload(&without).unwrap();
+    let mut a = gpu.renderer.upload(&with, &vkshade::ShadingModel::ALL).unwrap();
+    let mut b = gpu.renderer.upload(&without, &vkshade::ShadingModel::ALL).unwrap();
     // The sun's shadow of the sphere's centre on the floor, and the pixel that shows it.
     let centre = DVec3::new(-0.6, 0.9, 0.0);
     let d = DVec3::new(-0.4, -1.0, -0.3).normalize();
     let on_floor = centre + d * (centre.y / -d.y);
     let settings = RenderSettings::new(&with, ColorFormat::Float32);
-    let clip = vkshade::camera::view_projection(&settings.camera, settings.width, settings.height)
-        .project_point3(on_floor);
+    let clip =
+        vkshade::model::camera::view_projection(&settings.camera, settings.width, settings.height)
+            .project_point3(on_floor);
     let (x, y) = (
         ((clip.x + 1.0) / 2.0 * settings.width as f64) as u32,
         ((clip.y + 1.0) / 2.0 * settings.height as f64) as u32,

@@ -19,7 +19,7 @@ fn soak(frames: usize) {
     let scene = scene(ALL_LIGHTS);
     let mut gpu = Gpu::new();
     let counts = gpu.renderer.sample_counts(ColorFormat::Unorm8);
-    let mut uploaded = gpu.renderer.upload(&scene).unwrap();
+    let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
     let frame = |gpu: &mut Gpu, i: usize, uploaded: &mut vkshade::GpuScene| {
         let mut settings = RenderSettings::new(
             &scene,
@@ -41,7 +41,7 @@ fn soak(frames: usize) {
     for i in 0..frames {
         frame(&mut gpu, i, &mut uploaded);
         if i % 97 == 96 {
-            uploaded = gpu.renderer.upload(&scene).unwrap();
+            uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
         }
     }
     let after = resident_bytes();

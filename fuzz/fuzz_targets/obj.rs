@@ -1,6 +1,6 @@
 #![no_main]
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    if let Some(problem) = vkshade::fuzzing::obj(data) {
+    if let Some(problem) = vkshade::tools::fuzzing::obj(data) {
         panic!("{problem}");
     }
 });

@@ -1,25 +1,28 @@
-//! The few pipeline barriers the frame needs, as named synchronization2 helpers.
+//! The few pipeline barriers the frame needs, as named synchronization2 helpers. They are
+//! recorded through `command::Recorder::transition` and `::memory_barrier`.
 
 use ash::vk;
+use std::marker::PhantomData;
 
-use super::image::subresource_layers;
+use super::image::{subresource_layers, Image};
 
-/// A layout transition for a whole single-mip image.
-pub struct Transition {
-    pub image: vk::Image,
+/// A layout transition for a whole single-mip image, borrowed for `'a`.
+pub struct Transition<'a> {
+    image: vk::Image,
     pub aspect: vk::ImageAspectFlags,
     pub layers: u32,
     pub old_layout: vk::ImageLayout,
     pub new_layout: vk::ImageLayout,
     pub src: (vk::PipelineStageFlags2, vk::AccessFlags2),
     pub dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    _image: PhantomData<&'a Image>,
 }
 
-impl Transition {
+impl<'a> Transition<'a> {
     /// Contents discarded: a target about to be cleared.
-    pub fn to_color_attachment(image: vk::Image) -> Self {
+    pub fn to_color_attachment(image: &'a Image) -> Self {
         Transition {
-            image,
+            image: image.raw,
             layers: 1,
             aspect: vk::ImageAspectFlags::COLOR,
             old_layout: vk::ImageLayout::UNDEFINED,
@@ -29,14 +32,15 @@ impl Transition {
                 vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
                 vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
             ),
+            _image: PhantomData,
         }
     }
 
-    pub fn to_depth_attachment(image: vk::Image) -> Self {
+    pub fn to_depth_attachment(image: &'a Image) -> Self {
         let tests = vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
             | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS;
         Transition {
-            image,
+            image: image.raw,
             layers: 1,
             aspect: vk::ImageAspectFlags::DEPTH,
             old_layout: vk::ImageLayout::UNDEFINED,
@@ -47,13 +51,14 @@ impl Transition {
                 vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE
                     | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ,
             ),
+            _image: PhantomData,
         }
     }
 
     /// After rendering (or resolving) into it, before copying it to the host.
-    pub fn color_to_transfer_src(image: vk::Image) -> Self {
+    pub fn color_to_transfer_src(image: &'a Image) -> Self {
         Transition {
-            image,
+            image: image.raw,
             layers: 1,
             aspect: vk::ImageAspectFlags::COLOR,
             old_layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
@@ -63,18 +68,19 @@ impl Transition {
                 vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
             ),
             dst: (vk::PipelineStageFlags2::COPY, vk::AccessFlags2::TRANSFER_READ),
+            _image: PhantomData,
         }
     }
 
     /// Every layer of the shadow maps, contents discarded, to be rendered.
-    pub fn shadow_maps_to_attachment(image: vk::Image, layers: u32) -> Self {
+    pub fn shadow_maps_to_attachment(image: &'a Image, layers: u32) -> Self {
         Transition { layers, ..Self::to_depth_attachment(image) }
     }
 
     /// After the shadow passes, before any lighting stage samples the maps.
-    pub fn shadow_maps_to_sampled(image: vk::Image, layers: u32) -> Self {
+    pub fn shadow_maps_to_sampled(image: &'a Image, layers: u32) -> Self {
         Transition {
-            image,
+            image: image.raw,
             layers,
             aspect: vk::ImageAspectFlags::DEPTH,
             old_layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
@@ -88,10 +94,11 @@ impl Transition {
                 vk::PipelineStageFlags2::VERTEX_SHADER | vk::PipelineStageFlags2::FRAGMENT_SHADER,
                 vk::AccessFlags2::SHADER_SAMPLED_READ,
             ),
+            _image: PhantomData,
         }
     }
 
-    fn barrier(&self) -> vk::ImageMemoryBarrier2<'static> {
+    pub(super) fn barrier(&self) -> vk::ImageMemoryBarrier2<'static> {
         vk::ImageMemoryBarrier2::default()
             .src_stage_mask(self.src.0)
             .src_access_mask(self.src.1)
@@ -106,36 +113,9 @@ impl Transition {
     }
 }
 
-/// # Safety
-/// `cmd` is recording and every image in `transitions` is alive.
-pub unsafe fn transition(device: &ash::Device, cmd: vk::CommandBuffer, transitions: &[Transition]) {
-    let barriers: Vec<_> = transitions.iter().map(Transition::barrier).collect();
-    let info = vk::DependencyInfo::default().image_memory_barriers(&barriers);
-    // SAFETY: per the function's contract.
-    unsafe { device.cmd_pipeline_barrier2(cmd, &info) };
-}
-
-/// Writes of one stage made visible to reads of another: transfer writes to the host.
-///
-/// # Safety
-/// `cmd` is recording.
-pub unsafe fn memory(
-    device: &ash::Device,
-    cmd: vk::CommandBuffer,
-    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
-    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
-) {
-    let barriers = [vk::MemoryBarrier2::default()
-        .src_stage_mask(src.0)
-        .src_access_mask(src.1)
-        .dst_stage_mask(dst.0)
-        .dst_access_mask(dst.1)];
-    let info = vk::DependencyInfo::default().memory_barriers(&barriers);
-    // SAFETY: per the function's contract.
-    unsafe { device.cmd_pipeline_barrier2(cmd, &info) };
-}
-
+/// A stage and the accesses of it that a memory barrier orders.
 pub const TRANSFER_WRITE: (vk::PipelineStageFlags2, vk::AccessFlags2) =
     (vk::PipelineStageFlags2::COPY, vk::AccessFlags2::TRANSFER_WRITE);
+/// The host reading what was copied.
 pub const HOST_READ: (vk::PipelineStageFlags2, vk::AccessFlags2) =
     (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ);

@@ -120,11 +120,8 @@ impl Buffer {
             &BufferDesc::staging(&format!("{} (staging)", desc.name), bytes.len() as u64),
         )?;
         staging.write(0, bytes)?;
-        device.submit_and_wait(|cmd| {
-            let region = [vk::BufferCopy::default().size(bytes.len() as u64)];
-            // SAFETY: both buffers are alive until the wait returns; sizes fit.
-            unsafe { device.raw.cmd_copy_buffer(cmd, staging.raw, buffer.raw, &region) };
-        })?;
+        let size = bytes.len() as u64;
+        device.submit_and_wait(|recorder| recorder.copy_buffer(&staging, &buffer, size))?;
         Ok(buffer)
     }
 

@@ -1,79 +1,50 @@
-//! The one descriptor-set layout (the bindings of shaders/include/interface.glsl) and a
-//! scene's descriptor set in a pool of its own. The pool's drop frees its set.
+//! Descriptor-set layouts from plain binding lists, and descriptor sets, each in a pool of its
+//! own sized from its layout. The pool's drop frees its set. Which binding holds what is the
+//! caller's to say (`crate::gpu::interface` names every binding once).
 
 use ash::vk;
 use std::sync::Arc;
 
 use super::buffer::Buffer;
 use super::device::Device;
-use crate::error::{Result, VkResultExt};
+use crate::error::{Error, Result, VkResultExt};
 
-pub const BINDING_FRAME: u32 = 0;
-pub const BINDING_LIGHTS: u32 = 1;
-pub const BINDING_OBJECTS: u32 = 2;
-/// The lights again, as a uniform block (specialized pipelines whose lights fit in one).
-pub const BINDING_LIGHT_BLOCK: u32 = 3;
-
-/// (binding, type, stages)
-fn bindings() -> [(u32, vk::DescriptorType, vk::ShaderStageFlags); 4] {
-    let all = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-    let storage = vk::DescriptorType::STORAGE_BUFFER;
-    [
-        (BINDING_FRAME, vk::DescriptorType::UNIFORM_BUFFER, all),
-        (BINDING_LIGHTS, storage, all),
-        (BINDING_OBJECTS, storage, all),
-        (BINDING_LIGHT_BLOCK, vk::DescriptorType::UNIFORM_BUFFER, all),
-    ]
+/// One binding of a set layout: its number, what it holds, and the stages that read it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BindingDesc {
+    pub binding: u32,
+    pub kind: vk::DescriptorType,
+    pub stages: vk::ShaderStageFlags,
 }
 
 pub struct DescriptorSetLayout {
     pub raw: vk::DescriptorSetLayout,
+    bindings: Vec<BindingDesc>,
     device: Arc<Device>,
 }
 
-/// Set 1 of the shadowed pipelines (shaders/include/shadows.glsl): the shadow maps and the
-/// lights' views, read by whichever stage lights.
-pub const BINDING_SHADOW_MAPS: u32 = 0;
-pub const BINDING_SHADOW_VIEWS: u32 = 1;
-
-fn shadow_bindings() -> [(u32, vk::DescriptorType, vk::ShaderStageFlags); 2] {
-    let lighting = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-    [
-        (BINDING_SHADOW_MAPS, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, lighting),
-        (BINDING_SHADOW_VIEWS, vk::DescriptorType::STORAGE_BUFFER, lighting),
-    ]
-}
-
 impl DescriptorSetLayout {
-    /// Set 0: the scene's buffers.
-    pub fn new(device: &Arc<Device>) -> Result<DescriptorSetLayout> {
-        Self::with_bindings(device, &bindings())
-    }
-
-    /// Set 1 of the shadowed pipelines.
-    pub fn shadows(device: &Arc<Device>) -> Result<DescriptorSetLayout> {
-        Self::with_bindings(device, &shadow_bindings())
-    }
-
-    fn with_bindings(
-        device: &Arc<Device>,
-        list: &[(u32, vk::DescriptorType, vk::ShaderStageFlags)],
-    ) -> Result<DescriptorSetLayout> {
+    pub fn new(device: &Arc<Device>, list: &[BindingDesc]) -> Result<DescriptorSetLayout> {
         let bindings: Vec<_> = list
             .iter()
-            .map(|&(binding, kind, stages)| {
+            .map(|b| {
                 vk::DescriptorSetLayoutBinding::default()
-                    .binding(binding)
-                    .descriptor_type(kind)
+                    .binding(b.binding)
+                    .descriptor_type(b.kind)
                     .descriptor_count(1)
-                    .stage_flags(stages)
+                    .stage_flags(b.stages)
             })
             .collect();
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
         // SAFETY: a valid create info on a live device.
         let raw = unsafe { device.raw.create_descriptor_set_layout(&info, None) }
             .vk("vkCreateDescriptorSetLayout")?;
-        Ok(DescriptorSetLayout { raw, device: device.clone() })
+        Ok(DescriptorSetLayout { raw, bindings: list.to_vec(), device: device.clone() })
+    }
+
+    /// The bindings it was made with.
+    pub fn bindings(&self) -> &[BindingDesc] {
+        &self.bindings
     }
 }
 
@@ -84,11 +55,13 @@ impl Drop for DescriptorSetLayout {
     }
 }
 
-/// The buffers a scene binds, in binding order.
-pub struct SceneBindings<'a> {
-    pub frame: &'a Buffer,
-    pub lights: &'a Buffer,
-    pub objects: &'a Buffer,
+/// What one binding of a set is given.
+#[derive(Clone, Copy)]
+pub enum Resource<'a> {
+    /// `range` bytes of the buffer from its start (`vk::WHOLE_SIZE`: all of it).
+    Buffer { buffer: &'a Buffer, range: u64 },
+    /// A view read through a sampler, in the given layout.
+    SampledImage { view: vk::ImageView, sampler: vk::Sampler, layout: vk::ImageLayout },
 }
 
 pub struct DescriptorSet {
@@ -98,15 +71,36 @@ pub struct DescriptorSet {
 }
 
 impl DescriptorSet {
+    /// A set of `layout` with every binding written: `resources` gives each binding of the
+    /// layout, by number, exactly once.
     pub fn new(
         device: &Arc<Device>,
         layout: &DescriptorSetLayout,
-        buffers: &SceneBindings,
+        resources: &[(u32, Resource)],
     ) -> Result<DescriptorSet> {
-        let sizes = [
-            vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 2 },
-            vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 2 },
-        ];
+        let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
+        for b in layout.bindings() {
+            match sizes.iter_mut().find(|s| s.ty == b.kind) {
+                Some(size) => size.descriptor_count += 1,
+                None => sizes.push(vk::DescriptorPoolSize { ty: b.kind, descriptor_count: 1 }),
+            }
+        }
+        let kinds: Vec<vk::DescriptorType> =
+            resources
+                .iter()
+                .map(|(binding, _)| {
+                    layout.bindings().iter().find(|b| b.binding == *binding).map(|b| b.kind).ok_or(
+                        Error::internal(format!("binding {binding} is not in the set's layout")),
+                    )
+                })
+                .collect::<Result<_>>()?;
+        if resources.len() != layout.bindings().len() {
+            return Err(Error::internal(format!(
+                "{} resources for a layout of {} bindings",
+                resources.len(),
+                layout.bindings().len()
+            )));
+        }
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes);
         // SAFETY: a valid create info on a live device.
         let pool = unsafe { device.raw.create_descriptor_pool(&info, None) }
@@ -120,37 +114,46 @@ impl DescriptorSet {
             Err(e) => {
                 // SAFETY: the pool is unused.
                 unsafe { device.raw.destroy_descriptor_pool(pool, None) };
-                return Err(crate::Error::vulkan("vkAllocateDescriptorSets", e));
+                return Err(Error::vulkan("vkAllocateDescriptorSets", e));
             }
         };
         let set = DescriptorSet { raw, pool, device: device.clone() };
-        // The light block views at most what a uniform binding may (pipelines read it only
-        // when all their lights fit).
-        let block = buffers.lights.size.min(device.info.limits.max_uniform_buffer_range as u64);
-        let order = [
-            (buffers.frame, vk::WHOLE_SIZE),
-            (buffers.lights, vk::WHOLE_SIZE),
-            (buffers.objects, vk::WHOLE_SIZE),
-            (buffers.lights, block),
-        ];
-        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = order
+        let buffer_infos: Vec<[vk::DescriptorBufferInfo; 1]> = resources
             .iter()
-            .map(|(b, range)| {
-                [vk::DescriptorBufferInfo { buffer: b.raw, offset: 0, range: *range }]
+            .map(|(_, r)| match r {
+                Resource::Buffer { buffer, range } => {
+                    [vk::DescriptorBufferInfo { buffer: buffer.raw, offset: 0, range: *range }]
+                }
+                Resource::SampledImage { .. } => [vk::DescriptorBufferInfo::default()],
             })
             .collect();
-        let writes: Vec<_> = bindings()
+        let image_infos: Vec<[vk::DescriptorImageInfo; 1]> = resources
             .iter()
-            .zip(&infos)
-            .map(|(&(binding, kind, _), info)| {
-                vk::WriteDescriptorSet::default()
+            .map(|(_, r)| match r {
+                Resource::SampledImage { view, sampler, layout } => [vk::DescriptorImageInfo {
+                    sampler: *sampler,
+                    image_view: *view,
+                    image_layout: *layout,
+                }],
+                Resource::Buffer { .. } => [vk::DescriptorImageInfo::default()],
+            })
+            .collect();
+        let writes: Vec<_> = resources
+            .iter()
+            .zip(&kinds)
+            .zip(buffer_infos.iter().zip(&image_infos))
+            .map(|(((binding, resource), &kind), (buffer_info, image_info))| {
+                let write = vk::WriteDescriptorSet::default()
                     .dst_set(raw)
-                    .dst_binding(binding)
-                    .descriptor_type(kind)
-                    .buffer_info(info)
+                    .dst_binding(*binding)
+                    .descriptor_type(kind);
+                match resource {
+                    Resource::Buffer { .. } => write.buffer_info(buffer_info),
+                    Resource::SampledImage { .. } => write.image_info(image_info),
+                }
             })
             .collect();
-        // SAFETY: every buffer is alive and has the usage its descriptor type needs.
+        // SAFETY: every resource is alive and has the usage its descriptor type needs.
         unsafe { device.raw.update_descriptor_sets(&writes, &[]) };
         Ok(set)
     }

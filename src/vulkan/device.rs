@@ -303,8 +303,11 @@ impl Device {
     }
 
     /// Records `record` into a one-shot command buffer, submits it and waits for its fence.
-    /// The only place that submits work.
-    pub fn submit_and_wait(&self, record: impl FnOnce(vk::CommandBuffer)) -> Result<()> {
+    /// The only place that submits work, and the only one that hands out a `Recorder`.
+    pub fn submit_and_wait<'a>(
+        &self,
+        record: impl FnOnce(&mut super::command::Recorder<'a>) -> Result<()>,
+    ) -> Result<()> {
         let commands = self.commands.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         commands.submit_and_wait(&self.raw, self.queue, record)
     }

@@ -43,11 +43,7 @@ impl Instance {
             let found =
                 available.iter().any(|layer| layer.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
             if !found {
-                return Err(Error::NoDevice(
-                    "the Vulkan validation layer VK_LAYER_KHRONOS_validation is not installed \
-                     (Debian package vulkan-validationlayers)"
-                        .into(),
-                ));
+                return Err(Error::NoValidationLayer);
             }
             layers.push(VALIDATION_LAYER.as_ptr());
             extensions.push(ash::ext::debug_utils::NAME.as_ptr());

@@ -1,16 +1,18 @@
-//! Explicit Vulkan through ash, one module per concept. Nothing here knows about scenes
-//! beyond the settings that select a pipeline; the frame is ordered in `crate::renderer`.
+//! The Vulkan layer: explicit Vulkan through ash, one module per concept. It knows nothing of
+//! scenes, shading variants or the frame: it takes plain descriptions (formats, SPIR-V bytes,
+//! binding lists, byte slices) and imports only `ash`, `gpu-allocator` and `crate::error`. The
+//! frame is ordered in `crate::gpu::renderer`.
 
 pub mod barrier;
 pub mod buffer;
 pub mod command;
-pub mod conv;
 pub mod descriptor;
 pub mod device;
 pub mod image;
 pub mod instance;
 pub mod pipeline;
 pub mod pipeline_cache;
+pub mod pod;
 pub mod query;
 pub mod shader;
-pub mod shadow;
+pub mod shadow_maps;

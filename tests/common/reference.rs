@@ -4,12 +4,20 @@
 //! from the contract's camera definition (eye, target, up, fov_y; NDC x = 2(i + 0.5)/W - 1,
 //! y = 1 - 2(j + 0.5)/H), intersected in f64 with the same triangles the GPU draws (the
 //! library's meshes, moved to world space here), and shaded by the contract's rule for each
-//! variant with `vkshade::lighting::shade`, the f64 equation that its unit tests check
+//! variant with `vkshade::cpu::lighting::shade`, the f64 equation that its unit tests check
 //! against hand-computed values. Ray barycentrics are the perspective-correct ones; for
 //! `interpolation = "screen"` the barycentrics are taken in NDC instead.
+//!
+//! It stays independent of the library's own reference renderer (`src/cpu/reference/`) on
+//! purpose: that one is what `vkshade reference` and the benchmark measure against, and a bug
+//! shared by the renderer and its judge would pass unseen. Where the contract fixes a number
+//! both use it, written here again rather than imported: the shadow ray starts `1e-7 * (1 +
+//! |p|)` from the shaded point (as `cpu::reference::occluded` does), and the lighting
+//! equation's own guards (the cone's epsilon, the attenuation floor) are the contract's, in
+//! `cpu::lighting`.
 
 use glam::{DMat3, DVec2, DVec3};
-use vkshade::mesh::Mesh;
+use vkshade::model::mesh::Mesh;
 use vkshade::{CullMode, Interpolation, RenderSettings, RenderedImage, Scene, ShadingModel};
 
 struct Triangle {
@@ -170,7 +178,7 @@ impl<'a> Reference<'a> {
         front: bool,
         x: f64,
         y: f64,
-        visibility: &dyn Fn(DVec3, &vkshade::scene::Light) -> f64,
+        visibility: &dyn Fn(DVec3, &vkshade::model::scene::Light) -> f64,
     ) -> (DVec3, Vec<DVec3>) {
         let tri = &self.triangles[index];
         let shading = self.settings.shading;
@@ -210,11 +218,11 @@ impl<'a> Reference<'a> {
         object: usize,
         p: DVec3,
         n: DVec3,
-        visibility: &dyn Fn(DVec3, &vkshade::scene::Light) -> f64,
+        visibility: &dyn Fn(DVec3, &vkshade::model::scene::Light) -> f64,
     ) -> DVec3 {
         let v = (self.eye - p).normalize();
         let material = &self.scene.objects[object].material;
-        vkshade::lighting::shade_visible(
+        vkshade::cpu::lighting::shade_visible(
             p,
             n,
             v,
@@ -228,8 +236,8 @@ impl<'a> Reference<'a> {
 
     /// Whether a triangle lies between p and the light (exact hard shadows; towards a
     /// directional light, anything along -direction).
-    pub fn occluded(&self, p: DVec3, light: &vkshade::scene::Light) -> bool {
-        use vkshade::scene::LightKind;
+    pub fn occluded(&self, p: DVec3, light: &vkshade::model::scene::Light) -> bool {
+        use vkshade::model::scene::LightKind;
         let (d, t_max) = match light.kind {
             LightKind::Directional => (-light.direction, f64::INFINITY),
             _ => ((light.position - p).normalize(), (light.position - p).length()),
@@ -248,7 +256,7 @@ impl<'a> Reference<'a> {
         &self,
         i: u32,
         j: u32,
-        visibility: &dyn Fn(DVec3, &vkshade::scene::Light) -> f64,
+        visibility: &dyn Fn(DVec3, &vkshade::model::scene::Light) -> f64,
     ) -> Option<(DVec3, Vec<DVec3>, usize)> {
         let (x, y) = self.ndc_of(i as f64 + 0.5, j as f64 + 0.5);
         let (index, front) = self.hit(x, y)?;

@@ -1,0 +1,498 @@
+//! The ground truth: a CPU renderer in f64 that every shading variant is measured against.
+//!
+//! Procedural shapes are exact: each sample's ray is intersected with the true surface (the
+//! implicit sphere, the box, the cylinder, the plane, and the torus by sphere tracing its exact
+//! distance function) and lit with the surface's exact normal. Meshes are rasterised as the
+//! given triangles with per-pixel Phong shading (interpolated, renormalised vertex normals;
+//! perspective-correct barycentrics from the exact ray-plane intersection), because for a
+//! mesh the triangles are the truth. Every sample is lit by the contract's equation
+//! (`crate::cpu::lighting`). With `samples_per_axis = n` each pixel is the mean of an n x n grid of
+//! samples (an anti-aliased truth); with 1 it is the sample at the pixel centre.
+
+mod surfaces;
+
+pub use surfaces::{crossings, Crossing};
+
+use glam::{DMat3, DMat4, DVec3};
+
+use crate::cpu::lighting;
+use crate::error::{Error, Result, Setting};
+use crate::model::mesh::{object_mesh, unit_or_zero};
+use crate::model::scene::{CullMode, Geometry, Light, LightKind, Scene, Shape};
+use crate::model::{Pixels, RenderSettings, RenderedImage};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferenceOptions {
+    /// n: each pixel averages n x n samples.
+    pub samples_per_axis: u32,
+    /// Ray-cast procedural shapes exactly (true) or rasterise their tessellation (false).
+    pub exact_shapes: bool,
+}
+
+impl Default for ReferenceOptions {
+    fn default() -> Self {
+        ReferenceOptions { samples_per_axis: 1, exact_shapes: true }
+    }
+}
+
+struct Exact {
+    object: usize,
+    shape: Shape,
+    inverse: DMat4,
+    normal_matrix: DMat3,
+}
+
+struct Triangle {
+    p: [DVec3; 3],
+    n: [DVec3; 3],
+    face: DVec3,
+    object: usize,
+}
+
+#[derive(Clone, Copy)]
+struct Hit {
+    t: f64,
+    object: usize,
+    normal: DVec3,
+    front: bool,
+}
+
+struct Camera {
+    eye: DVec3,
+    forward: DVec3,
+    right: DVec3,
+    up: DVec3,
+    tan_x: f64,
+    tan_y: f64,
+    near: f64,
+    far: f64,
+}
+
+impl Camera {
+    fn new(settings: &RenderSettings) -> Camera {
+        let c = settings.camera;
+        let forward = (c.target - c.eye).normalize();
+        let right = forward.cross(c.up).normalize();
+        let up = right.cross(forward);
+        let tan_y = (c.fov_y.to_radians() / 2.0).tan();
+        Camera {
+            eye: c.eye,
+            forward,
+            right,
+            up,
+            tan_x: tan_y * settings.width as f64 / settings.height as f64,
+            tan_y,
+            near: c.near,
+            far: c.far,
+        }
+    }
+
+    fn ray(&self, x: f64, y: f64) -> DVec3 {
+        (self.forward + x * self.tan_x * self.right + y * self.tan_y * self.up).normalize()
+    }
+
+    fn depth(&self, p: DVec3) -> f64 {
+        (p - self.eye).dot(self.forward)
+    }
+}
+
+struct Grid {
+    width: usize,
+    height: usize,
+}
+
+impl Grid {
+    fn ndc(&self, x: usize, y: usize) -> (f64, f64) {
+        (
+            2.0 * (x as f64 + 0.5) / self.width as f64 - 1.0,
+            1.0 - 2.0 * (y as f64 + 0.5) / self.height as f64,
+        )
+    }
+}
+
+/// Renders the truth at the settings' size and camera (the settings' shading variant is not
+/// used: the truth is per sample; specular model, culling and two-sided lighting are).
+pub fn render(
+    scene: &Scene,
+    settings: &RenderSettings,
+    options: &ReferenceOptions,
+) -> Result<RenderedImage> {
+    let n = options.samples_per_axis.max(1) as usize;
+    let (width, height) = (settings.width as usize, settings.height as usize);
+    if width == 0 || height == 0 || width.saturating_mul(height).saturating_mul(n * n) > 1 << 30 {
+        return Err(Error::invalid(
+            Setting::ReferenceSize,
+            format!("{width} x {height} with {n} x {n} samples is too large"),
+        ));
+    }
+    let mut exact = Vec::new();
+    let mut triangles = Vec::new();
+    for (index, object) in scene.objects.iter().enumerate() {
+        let m = object.transform.matrix();
+        let normal_matrix = object.transform.normal_matrix();
+        match (&object.geometry, options.exact_shapes) {
+            (Geometry::Shape(shape), true) => exact.push(Exact {
+                object: index,
+                shape: *shape,
+                inverse: m.inverse(),
+                normal_matrix,
+            }),
+            _ => {
+                let mut mesh = object_mesh(object)?;
+                if object.transform.mirrors() {
+                    mesh.flip_winding();
+                }
+                let world = |p: [f32; 3]| m.transform_point3(glam::Vec3::from(p).as_dvec3());
+                for t in mesh.indices.chunks_exact(3) {
+                    let p = [0, 1, 2].map(|k| world(mesh.positions[t[k] as usize]));
+                    let n = [0, 1, 2].map(|k| {
+                        unit_or_zero(
+                            normal_matrix
+                                * glam::Vec3::from(mesh.normals[t[k] as usize]).as_dvec3(),
+                        )
+                    });
+                    let face = crate::model::mesh::face_normal(p[0], p[1], p[2]);
+                    triangles.push(Triangle { p, n, face, object: index });
+                }
+            }
+        }
+    }
+    let camera = Camera::new(settings);
+    let grid = Grid { width: width * n, height: height * n };
+    let mut samples: Vec<Option<Hit>> = vec![None; grid.width * grid.height];
+    let threads = std::thread::available_parallelism().map_or(1, |t| t.get()).min(16);
+    let band = grid.height.div_ceil(threads).max(1);
+    std::thread::scope(|scope| {
+        for (b, rows) in samples.chunks_mut(band * grid.width).enumerate() {
+            let (exact, triangles, camera, grid) = (&exact, &triangles, &camera, &grid);
+            let cull = settings.shading.cull;
+            scope.spawn(move || {
+                let first_row = b * band;
+                trace_exact(rows, first_row, grid, camera, exact, cull);
+                rasterise(rows, first_row, grid, camera, triangles, cull);
+            });
+        }
+    });
+
+    // Shade every sample and average each pixel's samples.
+    let ambient = scene.ambient_sum();
+    let mut pixels = vec![0.0f32; width * height * 4];
+    for y in 0..height {
+        for x in 0..width {
+            let mut sum = DVec3::ZERO;
+            for sy in 0..n {
+                for sx in 0..n {
+                    let (gx, gy) = (x * n + sx, y * n + sy);
+                    sum += match samples[gy * grid.width + gx] {
+                        None => settings.background,
+                        Some(hit) => {
+                            let (nx, ny) = grid.ndc(gx, gy);
+                            let d = camera.ray(nx, ny);
+                            let p = camera.eye + hit.t * d;
+                            let flip =
+                                if settings.shading.two_sided && !hit.front { -1.0 } else { 1.0 };
+                            let material = &scene.objects[hit.object].material;
+                            let n = flip * hit.normal;
+                            lighting::shade_visible(
+                                p,
+                                n,
+                                -d,
+                                material,
+                                &scene.lights,
+                                ambient,
+                                settings.shading.specular,
+                                |_, light| {
+                                    if occluded(p, light, &exact, &triangles) {
+                                        0.0
+                                    } else {
+                                        1.0
+                                    }
+                                },
+                            )
+                        }
+                    };
+                }
+            }
+            let c = sum / (n * n) as f64;
+            let i = 4 * (y * width + x);
+            pixels[i..i + 4].copy_from_slice(&[c.x as f32, c.y as f32, c.z as f32, 1.0]);
+        }
+    }
+    Ok(RenderedImage {
+        width: settings.width,
+        height: settings.height,
+        pixels: Pixels::Float32(pixels),
+    })
+}
+
+/// Exact hard shadows: whether anything lies between p and the light (towards a directional
+/// light, anything along -direction). Crossings nearer than a relative 1e-7 of p's scale are
+/// p's own surface.
+fn occluded(p: DVec3, light: &Light, exact: &[Exact], triangles: &[Triangle]) -> bool {
+    let (d, t_max) = match light.kind {
+        LightKind::Directional => (-light.direction, f64::INFINITY),
+        LightKind::Spot | LightKind::Point => {
+            let to_light = light.position - p;
+            (unit_or_zero(to_light), to_light.length())
+        }
+        LightKind::Ambient => return false,
+    };
+    let t_min = 1e-7 * (1.0 + p.length());
+    let blocks = |t: f64| t > t_min && t < t_max;
+    exact.iter().any(|surface| {
+        let o = surface.inverse.transform_point3(p);
+        let od = surface.inverse.transform_vector3(d);
+        crossings(&surface.shape, o, od).iter().any(|c| blocks(c.t))
+    }) || triangles.iter().any(|tri| {
+        plane_hit(tri, p, d).is_some_and(|(t, b)| b.iter().all(|&x| x >= 0.0) && blocks(t))
+    })
+}
+
+fn keep(slot: &mut Option<Hit>, hit: Hit) {
+    if slot.is_none_or(|old| hit.t < old.t) {
+        *slot = Some(hit);
+    }
+}
+
+fn trace_exact(
+    rows: &mut [Option<Hit>],
+    first_row: usize,
+    grid: &Grid,
+    camera: &Camera,
+    exact: &[Exact],
+    cull: CullMode,
+) {
+    if exact.is_empty() {
+        return;
+    }
+    for (i, slot) in rows.iter_mut().enumerate() {
+        let (x, y) = (i % grid.width, first_row + i / grid.width);
+        let (nx, ny) = grid.ndc(x, y);
+        let d = camera.ray(nx, ny);
+        for surface in exact {
+            let o = surface.inverse.transform_point3(camera.eye);
+            let od = surface.inverse.transform_vector3(d);
+            for crossing in crossings(&surface.shape, o, od) {
+                let normal = unit_or_zero(surface.normal_matrix * crossing.normal);
+                let front = normal.dot(d) < 0.0;
+                let depth = crossing.t * d.dot(camera.forward);
+                if (cull == CullMode::Back && !front) || depth < camera.near || depth > camera.far {
+                    continue;
+                }
+                keep(slot, Hit { t: crossing.t, object: surface.object, normal, front });
+                break;
+            }
+        }
+    }
+}
+
+/// The part of a triangle in front of the near plane, as a polygon (Sutherland-Hodgman on
+/// one plane), so that triangles reaching behind the eye still rasterise correctly.
+fn clip_near(p: &[DVec3; 3], camera: &Camera) -> Vec<DVec3> {
+    let mut out = Vec::with_capacity(4);
+    for k in 0..3 {
+        let (a, b) = (p[k], p[(k + 1) % 3]);
+        let (da, db) = (camera.depth(a) - camera.near, camera.depth(b) - camera.near);
+        if da >= 0.0 {
+            out.push(a);
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            out.push(a + (b - a) * (da / (da - db)));
+        }
+    }
+    out
+}
+
+fn rasterise(
+    rows: &mut [Option<Hit>],
+    first_row: usize,
+    grid: &Grid,
+    camera: &Camera,
+    triangles: &[Triangle],
+    cull: CullMode,
+) {
+    let band_rows = rows.len() / grid.width;
+    let (gw, gh) = (grid.width as f64, grid.height as f64);
+    // Continuous sample coordinates: sample (x, y) has its centre at (x + 0.5, y + 0.5).
+    let to_grid = |p: DVec3| {
+        let q = p - camera.eye;
+        let z = q.dot(camera.forward);
+        let nx = q.dot(camera.right) / (z * camera.tan_x);
+        let ny = q.dot(camera.up) / (z * camera.tan_y);
+        glam::DVec2::new((nx + 1.0) / 2.0 * gw, (1.0 - ny) / 2.0 * gh)
+    };
+    for tri in triangles {
+        let front_facing = tri.face.dot(tri.p[0] - camera.eye) < 0.0;
+        if cull == CullMode::Back && !front_facing {
+            continue;
+        }
+        let polygon = clip_near(&tri.p, camera);
+        if polygon.len() < 3 {
+            continue;
+        }
+        let projected: Vec<glam::DVec2> = polygon.iter().map(|&p| to_grid(p)).collect();
+        let (mut lo, mut hi) = (projected[0], projected[0]);
+        for p in &projected {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let x0 = (lo.x - 0.5).ceil().max(0.0) as usize;
+        let x1 = ((hi.x - 0.5).floor().min(gw - 1.0)).max(-1.0);
+        let y0 = ((lo.y - 0.5).ceil().max(first_row as f64)) as usize;
+        let y1 = (hi.y - 0.5).floor().min((first_row + band_rows) as f64 - 1.0);
+        if x1 < 0.0 || y1 < y0 as f64 {
+            continue;
+        }
+        let (x1, y1) = (x1 as usize, y1 as usize);
+        // Fan of the clipped polygon; each sample inside one of its triangles is tested
+        // against the exact original plane.
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let s = glam::DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                let inside = (1..projected.len() - 1)
+                    .any(|k| in_triangle(s, projected[0], projected[k], projected[k + 1]));
+                if !inside {
+                    continue;
+                }
+                let (nx, ny) = grid.ndc(x, y);
+                let d = camera.ray(nx, ny);
+                let Some((t, bary)) = plane_hit(tri, camera.eye, d) else { continue };
+                let depth = t * d.dot(camera.forward);
+                if t <= 0.0 || depth < camera.near || depth > camera.far {
+                    continue;
+                }
+                let n = unit_or_zero(tri.n[0] * bary[0] + tri.n[1] * bary[1] + tri.n[2] * bary[2]);
+                let slot = &mut rows[(y - first_row) * grid.width + x];
+                keep(slot, Hit { t, object: tri.object, normal: n, front: front_facing });
+            }
+        }
+    }
+}
+
+fn in_triangle(p: glam::DVec2, a: glam::DVec2, b: glam::DVec2, c: glam::DVec2) -> bool {
+    let e = |u: glam::DVec2, v: glam::DVec2| (v - u).perp_dot(p - u);
+    let (w0, w1, w2) = (e(a, b), e(b, c), e(c, a));
+    (w0 >= 0.0 && w1 >= 0.0 && w2 >= 0.0) || (w0 <= 0.0 && w1 <= 0.0 && w2 <= 0.0)
+}
+
+/// Ray-plane intersection: t along the unit ray and the perspective-correct barycentrics.
+fn plane_hit(tri: &Triangle, eye: DVec3, d: DVec3) -> Option<(f64, [f64; 3])> {
+    let e1 = tri.p[1] - tri.p[0];
+    let e2 = tri.p[2] - tri.p[0];
+    let pv = d.cross(e2);
+    let det = e1.dot(pv);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let tv = eye - tri.p[0];
+    let u = tv.dot(pv) / det;
+    let qv = tv.cross(e1);
+    let v = d.dot(qv) / det;
+    Some((e2.dot(qv) / det, [1.0 - u - v, u, v]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::scene::{Light, Material, Object};
+    use crate::model::ColorFormat;
+
+    fn head_on() -> (Scene, RenderSettings) {
+        let material = Material {
+            ambient: DVec3::new(0.2, 0.1, 0.0),
+            diffuse: DVec3::new(0.5, 0.25, 0.125),
+            specular: DVec3::splat(0.25),
+            shininess: 10.0,
+            blinn_shininess: 40.0,
+            emission: DVec3::ZERO,
+        };
+        let sphere = Object::shape(Shape::Sphere { radius: 1.0, segments: 8, rings: 4 }, material);
+        let lights = vec![
+            Light::ambient(DVec3::splat(0.5)),
+            Light::directional(-DVec3::Z, DVec3::ONE, DVec3::ONE),
+        ];
+        let mut scene = Scene::new(lights, vec![sphere]);
+        scene.camera.eye = DVec3::new(0.0, 0.0, 5.0);
+        scene.camera.target = DVec3::ZERO;
+        scene.camera.fov_y = 30.0;
+        let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+        settings.width = 33;
+        settings.height = 33;
+        (scene, settings)
+    }
+
+    fn pixel(image: &RenderedImage, x: u32, y: u32) -> DVec3 {
+        let p = image.pixel(x, y);
+        DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)
+    }
+
+    #[test]
+    fn sphere_lit_head_on_matches_hand_computed_values() {
+        let (scene, settings) = head_on();
+        let image = render(&scene, &settings, &ReferenceOptions::default()).unwrap();
+        // Centre: n = v = l = +z, so n.l = 1 and v.r = 1: I = k_a I_a + k_d + k_s.
+        let centre = pixel(&image, 16, 16);
+        let expected =
+            DVec3::new(0.1, 0.05, 0.0) + DVec3::new(0.5, 0.25, 0.125) + DVec3::splat(0.25);
+        assert!((centre - expected).abs().max_element() < 1e-6, "{centre}");
+        // Pixel (20, 16): NDC x = 2 * 20.5 / 33 - 1 = 8/33, ray (x tan 15deg, 0, -1) from z = 5.
+        let x = 8.0 / 33.0 * (15f64).to_radians().tan();
+        let d = DVec3::new(x, 0.0, -1.0).normalize();
+        let o = DVec3::new(0.0, 0.0, 5.0);
+        let b = o.dot(d);
+        let t = -b - (b * b - (o.dot(o) - 1.0)).sqrt();
+        let n = o + t * d; // on the unit sphere, the point is its normal
+        let r = 2.0 * n.z * n - DVec3::Z;
+        let expected = DVec3::new(0.1, 0.05, 0.0)
+            + DVec3::new(0.5, 0.25, 0.125) * n.z
+            + DVec3::splat(0.25) * (-d).dot(r).powi(10);
+        let got = pixel(&image, 20, 16);
+        assert!((got - expected).abs().max_element() < 1e-6, "{got} vs {expected}");
+        // Outside the sphere: the background.
+        assert_eq!(pixel(&image, 0, 0), DVec3::ZERO);
+    }
+
+    #[test]
+    fn tessellated_truth_approaches_the_exact_one() {
+        let (mut scene, settings) = head_on();
+        let exact = render(&scene, &settings, &ReferenceOptions::default()).unwrap();
+        let mut previous = f64::INFINITY;
+        for segments in [8, 32, 128] {
+            scene.objects[0].geometry =
+                Geometry::Shape(Shape::Sphere { radius: 1.0, segments, rings: segments / 2 });
+            let mesh = render(
+                &scene,
+                &settings,
+                &ReferenceOptions { exact_shapes: false, ..Default::default() },
+            )
+            .unwrap();
+            let error = crate::cpu::metrics::compare(&mesh, &exact, None).unwrap().rmse;
+            assert!(error < previous, "{segments}: {error} after {previous}");
+            previous = error;
+        }
+        assert!(previous < 0.01, "{previous}");
+    }
+
+    #[test]
+    fn supersampling_blends_the_silhouette() {
+        let (scene, settings) = head_on();
+        let single = render(&scene, &settings, &ReferenceOptions::default()).unwrap();
+        let aa = render(
+            &scene,
+            &settings,
+            &ReferenceOptions { samples_per_axis: 4, ..Default::default() },
+        )
+        .unwrap();
+        // Inside, the shading is smooth, so averaging 16 samples changes little (the centre
+        // pixel holds the highlight, whose curvature across one pixel is about 0.4%); on the
+        // silhouette a pixel is partly covered and lies between the background and the sphere.
+        assert!((pixel(&aa, 16, 16) - pixel(&single, 16, 16)).abs().max_element() < 1e-2);
+        let partial = (0..33 * 33)
+            .filter(|i| {
+                let (a, s) = (pixel(&aa, i % 33, i / 33), pixel(&single, i % 33, i / 33));
+                a.x > 0.0 && (a.x - s.x).abs() > 0.02
+            })
+            .count();
+        assert!(partial >= 8, "{partial}");
+    }
+}

@@ -1,0 +1,154 @@
+//! Which pipeline a render used and why (`vkshade render --explain`): the feature key, the
+//! pipeline, where flat evaluated, what became of the pipeline cache, and the shadow passes.
+
+use super::features::FeatureKey;
+use super::pipelines::PipelineKey;
+use super::renderer::FrameStats;
+use crate::model::ShadingModel;
+use crate::vulkan::pipeline_cache::CacheStatus;
+
+/// Which pipeline the last render used and why.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Explanation {
+    pub feature_key: FeatureKey,
+    pub pipeline: PipelineKey,
+    /// False: found among the pipelines this renderer had already built.
+    pub built_now: bool,
+    /// When built now: whether the pipeline cache supplied it (None: the driver gave no
+    /// creation feedback).
+    pub from_cache: Option<bool>,
+}
+
+/// What a render's explanation says beyond the explanation itself.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameFacts<'a> {
+    pub cache: &'a CacheStatus,
+    pub stats: &'a FrameStats,
+    /// Width and height of a shadow-map layer.
+    pub shadow_map_size: u32,
+    /// Device memory of the shadow maps.
+    pub shadow_map_bytes: u64,
+}
+
+impl Explanation {
+    /// The explanation as lines of text, as `--explain` prints them.
+    pub fn lines(&self, facts: &FrameFacts) -> Vec<String> {
+        let p = self.pipeline;
+        let mut lines = vec![
+            format!("feature key: {}", self.feature_key),
+            format!(
+                "pipeline: {:?} shading, {:?} specular, {:?} interpolation, {} sample(s), {}",
+                p.model,
+                p.specular,
+                p.interpolation,
+                p.samples,
+                if p.features.is_some() {
+                    "specialized to the feature key"
+                } else {
+                    "uber (every effect from uniforms)"
+                }
+            ),
+        ];
+        if p.model == ShadingModel::Flat {
+            lines.push(format!(
+                "flat: one colour per triangle, evaluated {}",
+                if p.flat_per_fragment {
+                    "in each fragment from the triangle's centroid and face normal"
+                } else {
+                    "once, in the triangle's provoking vertex"
+                }
+            ));
+        }
+        let file = match facts.cache {
+            CacheStatus::Disabled => "no cache file".to_string(),
+            CacheStatus::New => "no cache file yet (written now)".to_string(),
+            CacheStatus::Loaded { bytes } => format!("cache file loaded ({bytes} bytes)"),
+            CacheStatus::Ignored { .. } => "cache file ignored (rewritten now)".to_string(),
+        };
+        let this = match (self.built_now, self.from_cache) {
+            (false, _) => "reused within this process",
+            (true, Some(true)) => "built from the pipeline cache",
+            (true, Some(false)) => "compiled (not in the pipeline cache)",
+            (true, None) => "built (the driver does not say whether from the cache)",
+        };
+        lines.push(format!("pipeline cache: {file}; this pipeline: {this}"));
+        if facts.stats.shadow_passes == 0 {
+            lines.push("shadows: none (no shadow pass, no shadow map, no shadow code)".into());
+        } else {
+            let size = facts.shadow_map_size;
+            lines.push(format!(
+                "shadows: {} shadow pass(es) of {size}x{size} (depth bias, 3x3 PCF); {:.1} MiB of shadow maps",
+                facts.stats.shadow_passes,
+                facts.shadow_map_bytes as f64 / (1u64 << 20) as f64
+            ));
+        }
+        lines
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gpu::features::SceneFeatures;
+    use crate::model::{ColorFormat, CullMode, Interpolation, SpecularModel};
+
+    fn explanation(model: ShadingModel, specialized: bool) -> Explanation {
+        let scene = SceneFeatures { point: 2, ..SceneFeatures::default() };
+        Explanation {
+            feature_key: FeatureKey {
+                scene,
+                two_sided: false,
+                screen_space: false,
+                msaa: false,
+                shadows: false,
+            },
+            pipeline: PipelineKey {
+                model,
+                specular: SpecularModel::Blinn,
+                interpolation: Interpolation::Perspective,
+                cull: CullMode::Back,
+                two_sided: false,
+                format: ColorFormat::Unorm8,
+                samples: 4,
+                features: specialized.then_some(scene),
+                shadows: false,
+                flat_per_fragment: true,
+            },
+            built_now: true,
+            from_cache: Some(false),
+        }
+    }
+
+    #[test]
+    fn the_explanation_says_what_was_chosen() {
+        let stats = FrameStats { shadow_passes: 6, ..FrameStats::default() };
+        let facts = FrameFacts {
+            cache: &CacheStatus::Loaded { bytes: 32 },
+            stats: &stats,
+            shadow_map_size: 1024,
+            shadow_map_bytes: 6 << 22,
+        };
+        let lines = explanation(ShadingModel::Flat, true).lines(&facts);
+        assert!(lines[0].starts_with("feature key: 0 directional, 2 point, 0 spot lights"));
+        assert_eq!(
+            lines[1],
+            "pipeline: Flat shading, Blinn specular, Perspective interpolation, 4 sample(s), specialized to the feature key"
+        );
+        assert!(lines[2].contains("in each fragment"));
+        assert_eq!(
+            lines[3],
+            "pipeline cache: cache file loaded (32 bytes); this pipeline: compiled (not in the pipeline cache)"
+        );
+        assert_eq!(
+            lines[4],
+            "shadows: 6 shadow pass(es) of 1024x1024 (depth bias, 3x3 PCF); 24.0 MiB of shadow maps"
+        );
+        let stats = FrameStats::default();
+        let facts = FrameFacts { stats: &stats, cache: &CacheStatus::Disabled, ..facts };
+        let lines = explanation(ShadingModel::Phong, false).lines(&facts);
+        assert!(lines[1].ends_with("uber (every effect from uniforms)"));
+        assert_eq!(lines.len(), 4, "no flat line for Phong");
+        assert!(lines[2].starts_with("pipeline cache: no cache file;"));
+        assert!(lines[3].starts_with("shadows: none"));
+    }
+}

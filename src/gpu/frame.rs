@@ -1,0 +1,302 @@
+//! One frame's commands, in order, recorded through the safe `vulkan::command::Recorder`:
+//!
+//! 1. the queries are reset and the start timestamp written;
+//! 2. shadows only: one depth pass per shadow layer into the shadow maps, then a barrier;
+//! 3. the targets go to attachment layouts (contents discarded: they are cleared);
+//! 4. one dynamic-rendering pass draws every object, resolving MSAA into a single-sample image;
+//! 5. the final image is copied to a host-visible buffer and made visible to the host;
+//! 6. the end timestamp is written.
+//!
+//! The render targets live here too: kept by the renderer while the size, format and sample
+//! count stay the same, freed before new ones are made.
+
+use ash::vk;
+use std::sync::Arc;
+
+use super::conv;
+use super::interface::SHADER_STAGES;
+use super::pipelines::Layouts;
+use super::types::DrawPush;
+use super::uploaded::{Draw, GpuScene};
+use crate::error::{Error, Result};
+use crate::model::{ColorFormat, Pixels, RenderSettings, RenderedImage, ShadingModel};
+use crate::vulkan::barrier::{self, Transition};
+use crate::vulkan::buffer::{Buffer, BufferDesc};
+use crate::vulkan::command::{ColorAttachment, DepthAttachment, Recorder};
+use crate::vulkan::device::Device;
+use crate::vulkan::image::{Image, ImageDesc};
+use crate::vulkan::pipeline::{Pipeline, PipelineLayout};
+use crate::vulkan::query::QueryPool;
+
+/// The colour (and, with MSAA, resolve) and depth targets and the host readback buffer.
+pub(crate) struct Targets {
+    pub key: (u32, u32, ColorFormat, u32),
+    pub color: Image,
+    pub resolve: Option<Image>,
+    pub depth: Image,
+    pub readback: Buffer,
+}
+
+impl Targets {
+    pub fn new(device: &Arc<Device>, settings: &RenderSettings) -> Result<Targets> {
+        let key = (settings.width, settings.height, settings.format, settings.samples);
+        let format = conv::color_format(settings.format);
+        let samples = conv::sample_flags(settings.samples);
+        let (w, h) = (settings.width, settings.height);
+        let single = vk::SampleCountFlags::TYPE_1;
+        let color = Image::new(device, &ImageDesc::color_target(format, w, h, samples))?;
+        let resolve = if samples == single {
+            None
+        } else {
+            let mut desc = ImageDesc::color_target(format, w, h, single);
+            desc.name = "resolved colour target".into();
+            Some(Image::new(device, &desc)?)
+        };
+        let depth = Image::new(device, &ImageDesc::depth_target(w, h, samples))?;
+        let bytes = w as u64 * h as u64 * settings.format.bytes_per_pixel();
+        let readback = Buffer::new(device, &BufferDesc::readback("readback", bytes))?;
+        Ok(Targets { key, color, resolve, depth, readback })
+    }
+
+    /// The single-sample image the frame ends in.
+    fn final_image(&self) -> &Image {
+        self.resolve.as_ref().unwrap_or(&self.color)
+    }
+
+    /// The pixels of the last frame, from the readback buffer.
+    pub fn read_pixels(&self, settings: &RenderSettings) -> Result<RenderedImage> {
+        let count = settings.width as usize
+            * settings.height as usize
+            * settings.format.bytes_per_pixel() as usize;
+        let bytes = self.readback.read()?;
+        let bytes = bytes
+            .get(..count)
+            .ok_or_else(|| Error::internal("the readback buffer is smaller than the image"))?;
+        let pixels = match settings.format {
+            ColorFormat::Unorm8 => Pixels::Unorm8(bytes.to_vec()),
+            ColorFormat::Float32 => Pixels::Float32(
+                bytes
+                    .chunks_exact(4)
+                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                    .collect(),
+            ),
+        };
+        Ok(RenderedImage { width: settings.width, height: settings.height, pixels })
+    }
+}
+
+/// The frame's query pools, where the device has them.
+pub(crate) struct Queries<'a> {
+    pub timestamps: Option<&'a QueryPool>,
+    pub fragments: Option<&'a QueryPool>,
+}
+
+impl<'a> Queries<'a> {
+    /// Outside any pass, first in the command buffer.
+    pub fn start(&self, recorder: &mut Recorder<'a>) -> Result<()> {
+        for pool in [self.timestamps, self.fragments].into_iter().flatten() {
+            recorder.reset_queries(pool);
+        }
+        if let Some(pool) = self.timestamps {
+            recorder.write_timestamp(pool, vk::PipelineStageFlags2::TOP_OF_PIPE, 0)?;
+        }
+        Ok(())
+    }
+
+    /// Begun before the shadow passes: they have no fragment shader, so the count is the main
+    /// pass's. (lavapipe 22.3 also crashes when a statistics query begins after a compute
+    /// dispatch; vkshade records none.)
+    pub fn begin_fragments(&self, recorder: &mut Recorder<'a>) {
+        if let Some(pool) = self.fragments {
+            recorder.begin_query(pool);
+        }
+    }
+
+    pub fn end_fragments(&self, recorder: &mut Recorder<'a>) {
+        if let Some(pool) = self.fragments {
+            recorder.end_query(pool);
+        }
+    }
+
+    /// Last in the command buffer.
+    pub fn end(&self, recorder: &mut Recorder<'a>) -> Result<()> {
+        if let Some(pool) = self.timestamps {
+            recorder.write_timestamp(pool, vk::PipelineStageFlags2::ALL_COMMANDS, 1)?;
+        }
+        Ok(())
+    }
+
+    /// The frame's GPU time and fragment count, waiting for them.
+    pub fn results(&self, device: &Device) -> Result<(Option<f64>, Option<u64>)> {
+        let gpu_ms = match self.timestamps {
+            Some(pool) => {
+                let t = pool.results()?;
+                let bits = device.info.candidates[device.info.choice.index].timestamp_bits;
+                let mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };
+                let ticks = t[1].wrapping_sub(t[0]) & mask;
+                Some(ticks as f64 * device.info.limits.timestamp_period as f64 / 1e6)
+            }
+            None => None,
+        };
+        let fragments = match self.fragments {
+            Some(pool) => Some(pool.results()?[0]),
+            None => None,
+        };
+        Ok((gpu_ms, fragments))
+    }
+}
+
+/// What the main pass draws.
+pub(crate) enum PassContent<'a> {
+    /// A scene with its variant's pipeline (and the shadow pass where it has shadows).
+    Scene {
+        scene: &'a GpuScene,
+        pipeline: &'a Pipeline,
+        shadow_pass: Option<&'a Pipeline>,
+        layouts: &'a Layouts,
+        model: ShadingModel,
+    },
+    /// The floor: two screen-covering triangles.
+    Floor { pipeline: &'a Pipeline },
+}
+
+/// Records the whole frame into `recorder` (steps 1 to 6 of the module's list).
+pub(crate) fn record<'a>(
+    recorder: &mut Recorder<'a>,
+    queries: &Queries<'a>,
+    targets: &'a Targets,
+    settings: &RenderSettings,
+    content: &PassContent<'a>,
+) -> Result<()> {
+    queries.start(recorder)?;
+    queries.begin_fragments(recorder);
+    if let PassContent::Scene { scene, shadow_pass: Some(pipeline), layouts, .. } = content {
+        record_shadow_passes(recorder, layouts, pipeline, scene)?;
+    }
+    begin_main_pass(recorder, targets, settings);
+    match content {
+        PassContent::Scene { scene, pipeline, layouts, model, .. } => {
+            draw_scene(recorder, layouts, pipeline, scene, *model)?
+        }
+        PassContent::Floor { pipeline } => {
+            recorder.bind_pipeline(pipeline);
+            recorder.draw(6);
+        }
+    }
+    recorder.end_rendering();
+    queries.end_fragments(recorder);
+    let image = targets.final_image();
+    recorder.transition(&[Transition::color_to_transfer_src(image)]);
+    recorder.copy_image_to_buffer(image, &targets.readback, settings.width, settings.height);
+    recorder.memory_barrier(barrier::TRANSFER_WRITE, barrier::HOST_READ);
+    queries.end(recorder)
+}
+
+/// Binds the scene's set 0 and, for a scene with shadows, its set 1 (`layout` is then the
+/// shadowed layout).
+fn bind_sets<'a>(recorder: &mut Recorder<'a>, layout: &'a PipelineLayout, scene: &'a GpuScene) {
+    let mut sets = vec![&scene.descriptors];
+    if let Some(shadows) = &scene.shadows {
+        sets.push(&shadows.set);
+    }
+    recorder.bind_descriptor_sets(layout, &sets);
+}
+
+/// One depth-only pass per shadow layer, then the maps made readable to every lighting stage.
+fn record_shadow_passes<'a>(
+    recorder: &mut Recorder<'a>,
+    layouts: &'a Layouts,
+    pipeline: &'a Pipeline,
+    scene: &'a GpuScene,
+) -> Result<()> {
+    let (Some(shadows), Some(indices)) = (&scene.shadows, scene.any_indices()) else {
+        return Ok(());
+    };
+    let maps = &shadows.maps;
+    let layout = &layouts.shadowed;
+    recorder.transition(&[Transition::shadow_maps_to_attachment(&maps.image, maps.layers)]);
+    for layer in 0..maps.layer_views.len() as u32 {
+        let depth = DepthAttachment::ShadowLayer { maps, layer, clear: 1.0 };
+        recorder.begin_rendering(maps.size, maps.size, None, depth);
+        recorder.bind_pipeline(pipeline);
+        bind_sets(recorder, layout, scene);
+        recorder.bind_vertex_buffers(&[&scene.positions]);
+        draw_objects(recorder, layout, indices, scene, |draw| DrawPush {
+            object_index: draw.object_index,
+            shadow_layer: layer,
+            ..DrawPush::default()
+        })?;
+        recorder.end_rendering();
+    }
+    recorder.transition(&[Transition::shadow_maps_to_sampled(&maps.image, maps.layers)]);
+    Ok(())
+}
+
+/// Transitions the targets and begins the pass with the background and far depth cleared.
+fn begin_main_pass<'a>(
+    recorder: &mut Recorder<'a>,
+    targets: &'a Targets,
+    settings: &RenderSettings,
+) {
+    let mut transitions = vec![
+        Transition::to_color_attachment(&targets.color),
+        Transition::to_depth_attachment(&targets.depth),
+    ];
+    if let Some(resolve) = &targets.resolve {
+        transitions.push(Transition::to_color_attachment(resolve));
+    }
+    recorder.transition(&transitions);
+    let bg = settings.background.as_vec3();
+    let color = ColorAttachment {
+        image: &targets.color,
+        clear: [bg.x, bg.y, bg.z, 1.0],
+        resolve: targets.resolve.as_ref(),
+    };
+    // Reversed Z: the far plane is 0.
+    let depth = DepthAttachment::Image { image: &targets.depth, clear: 0.0 };
+    recorder.begin_rendering(settings.width, settings.height, Some(color), depth);
+}
+
+/// The variant's vertex streams and triangles, and every object drawn with its material.
+fn draw_scene<'a>(
+    recorder: &mut Recorder<'a>,
+    layouts: &'a Layouts,
+    pipeline: &'a Pipeline,
+    scene: &'a GpuScene,
+    model: ShadingModel,
+) -> Result<()> {
+    // The variant's vertex streams and triangles (the renderer checked that the upload has
+    // them; an upload with no vertices at all has none, and draws nothing).
+    let variant = super::variant_of(model);
+    let streams = if variant.needs_flat_buffers {
+        scene.flat.as_ref().map(|flat| (&flat.corners, &flat.indices))
+    } else {
+        scene.normals.as_ref().zip(scene.indices.as_ref())
+    };
+    let Some((second_stream, indices)) = streams else { return Ok(()) };
+    let layout = layouts.get(scene.shadows.is_some());
+    recorder.bind_pipeline(pipeline);
+    bind_sets(recorder, layout, scene);
+    recorder.bind_vertex_buffers(&[&scene.positions, second_stream]);
+    draw_objects(recorder, layout, indices, scene, |draw| DrawPush {
+        object_index: draw.object_index,
+        material: draw.material,
+        ..DrawPush::default()
+    })
+}
+
+/// Binds the index buffer and draws every object with the push constants `push` gives it.
+fn draw_objects<'a>(
+    recorder: &mut Recorder<'a>,
+    layout: &'a PipelineLayout,
+    indices: &'a Buffer,
+    scene: &'a GpuScene,
+    push: impl Fn(&Draw) -> DrawPush,
+) -> Result<()> {
+    recorder.bind_index_buffer(indices);
+    for draw in scene.draws.iter().filter(|d| d.index_count > 0) {
+        recorder.push_constants(layout, SHADER_STAGES, &push(draw));
+        recorder.draw_indexed(draw.index_count, draw.first_index, draw.vertex_offset)?;
+    }
+    Ok(())
+}

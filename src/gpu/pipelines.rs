@@ -1,0 +1,250 @@
+//! What makes one pipeline differ from another (`PipelineKey`), the two pipeline layouts
+//! (without and with the shadow set), and the pipelines themselves: a shading variant's, the
+//! shadow pass's and the floor's, described from the variant table and the feature key and
+//! built by `vulkan::pipeline`. Drop order: `Layouts` drops the pipeline layouts, then the set
+//! layouts; its owner drops every pipeline first.
+
+use ash::vk;
+use std::sync::Arc;
+
+use super::conv;
+use super::features::SceneFeatures;
+use super::interface::{self, SpecConstant, SpecValues, LIGHT_BYTES, SHADER_STAGES};
+use super::shaders;
+use super::types::DrawPush;
+use super::variant::{self, Permutation, Stage, VertexLayout};
+use crate::error::Result;
+use crate::model::{ColorFormat, CullMode, Interpolation, ShadingModel, SpecularModel};
+use crate::vulkan::descriptor::DescriptorSetLayout;
+use crate::vulkan::device::Device;
+use crate::vulkan::pipeline::{DepthMode, GraphicsDesc, Pipeline, PipelineLayout};
+
+/// The set layouts and the two pipeline layouts: set 0 (the scene) alone, and set 0 plus set
+/// 1 (the shadow maps) for the shadowed permutations. Set 0 is the same layout in both, so a
+/// scene's set suits either.
+pub struct Layouts {
+    pub plain: PipelineLayout,
+    pub shadowed: PipelineLayout,
+    pub scene_set: DescriptorSetLayout,
+    pub shadow_set: DescriptorSetLayout,
+}
+
+impl Layouts {
+    pub fn new(device: &Arc<Device>) -> Result<Layouts> {
+        let scene_set = DescriptorSetLayout::new(device, &interface::scene_bindings())?;
+        let shadow_set = DescriptorSetLayout::new(device, &interface::shadow_bindings())?;
+        let push = std::mem::size_of::<DrawPush>() as u32;
+        let plain = PipelineLayout::new(device, &[&scene_set], SHADER_STAGES, push)?;
+        let shadowed =
+            PipelineLayout::new(device, &[&scene_set, &shadow_set], SHADER_STAGES, push)?;
+        Ok(Layouts { plain, shadowed, scene_set, shadow_set })
+    }
+
+    /// The layout of a pipeline with (`shadows`) or without the shadow set.
+    pub fn get(&self, shadows: bool) -> &PipelineLayout {
+        if shadows {
+            &self.shadowed
+        } else {
+            &self.plain
+        }
+    }
+}
+
+/// Everything that makes one graphics pipeline differ from another.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PipelineKey {
+    pub model: ShadingModel,
+    pub specular: SpecularModel,
+    pub interpolation: Interpolation,
+    pub cull: CullMode,
+    pub two_sided: bool,
+    pub format: ColorFormat,
+    pub samples: u32,
+    /// The scene's features the pipeline is specialized to; None: the uber pipeline.
+    pub features: Option<SceneFeatures>,
+    /// The permutation that reads shadow maps (some light casts shadows; uber too).
+    pub shadows: bool,
+    /// Flat only: the equation evaluated per fragment with the triangle's flat centroid and
+    /// normal, instead of once in its provoking vertex (`RenderSettings::flat_evaluation`).
+    pub flat_per_fragment: bool,
+}
+
+impl PipelineKey {
+    /// The shader permutation the key selects.
+    pub fn permutation(&self) -> Permutation {
+        Permutation {
+            screen_space: self.interpolation == Interpolation::Screen,
+            shadows: self.shadows,
+            flat_per_fragment: self.flat_per_fragment,
+        }
+    }
+}
+
+/// The specialization constants of a pipeline. `features` None is the uber pipeline;
+/// `max_block_bytes` is the device's maxUniformBufferRange.
+pub fn spec_values(
+    specular: SpecularModel,
+    two_sided: bool,
+    features: Option<SceneFeatures>,
+    max_block_bytes: u32,
+) -> SpecValues {
+    let f = features.unwrap_or(SceneFeatures {
+        attenuation: true,
+        specular: true,
+        specular_kinds: 0b111,
+        emission: true,
+        ..SceneFeatures::default()
+    });
+    let mut values = SpecValues::new();
+    values.set(SpecConstant::SpecularModel, conv::specular_constant(specular));
+    values.set(SpecConstant::TwoSided, u32::from(two_sided));
+    values.set(SpecConstant::Specialized, u32::from(features.is_some()));
+    values.set(SpecConstant::DirectionalCount, f.directional);
+    values.set(SpecConstant::PointCount, f.point);
+    values.set(SpecConstant::SpotCount, f.spot);
+    values.set(SpecConstant::HasAttenuation, u32::from(f.attenuation));
+    values.set(SpecConstant::SpecularKinds, f.specular_kinds);
+    values.set(SpecConstant::HasEmission, u32::from(f.emission));
+    values.set(SpecConstant::LightBlockCount, 1);
+    let lights = f.directional + f.point + f.spot;
+    if features.is_some() && lights > 0 && lights as u64 * LIGHT_BYTES <= max_block_bytes as u64 {
+        values.set(SpecConstant::LightsInBlock, 1);
+        values.set(SpecConstant::LightBlockCount, lights);
+    }
+    values
+}
+
+/// The Vulkan description of a vertex layout: bindings and attributes.
+pub fn vertex_input(
+    layout: VertexLayout,
+) -> (Vec<vk::VertexInputBindingDescription>, Vec<vk::VertexInputAttributeDescription>) {
+    let binding = |binding, stride| vk::VertexInputBindingDescription {
+        binding,
+        stride,
+        input_rate: vk::VertexInputRate::VERTEX,
+    };
+    let attribute = |location, binding, format, offset| vk::VertexInputAttributeDescription {
+        location,
+        binding,
+        format,
+        offset,
+    };
+    let vec3 = vk::Format::R32G32B32_SFLOAT;
+    match layout {
+        VertexLayout::None => (vec![], vec![]),
+        VertexLayout::Positions => (vec![binding(0, 12)], vec![attribute(0, 0, vec3, 0)]),
+        VertexLayout::PositionsNormals => (
+            vec![binding(0, 12), binding(1, 12)],
+            vec![attribute(0, 0, vec3, 0), attribute(1, 1, vec3, 0)],
+        ),
+        VertexLayout::FlatCorners => (
+            vec![binding(0, 12), binding(1, 24)],
+            vec![attribute(0, 0, vec3, 0), attribute(1, 1, vec3, 0), attribute(2, 1, vec3, 12)],
+        ),
+    }
+}
+
+/// A shading variant's pipeline.
+pub fn graphics(
+    device: &Arc<Device>,
+    layouts: &Layouts,
+    cache: vk::PipelineCache,
+    key: &PipelineKey,
+) -> Result<Pipeline> {
+    let variant = super::variant_of(key.model);
+    let (vert, frag) = shaders::variant_programs(variant, key.permutation())?;
+    let (bindings, attributes) = vertex_input(variant.vertex_layout);
+    let constants = spec_values(
+        key.specular,
+        key.two_sided,
+        key.features,
+        device.info.limits.max_uniform_buffer_range,
+    );
+    let desc = GraphicsDesc {
+        vert,
+        frag: Some(frag),
+        layout: layouts.get(key.shadows).raw,
+        bindings: &bindings,
+        attributes: &attributes,
+        cull: conv::cull_mode(key.cull),
+        color_format: Some(conv::color_format(key.format)),
+        samples: conv::sample_flags(key.samples),
+        constants: Some(constants.as_slice()),
+        depth: DepthMode::Reversed,
+    };
+    Pipeline::graphics(device, cache, &desc)
+}
+
+/// The physical floor: two screen-covering triangles of one colour, same targets.
+pub fn floor(
+    device: &Arc<Device>,
+    layouts: &Layouts,
+    cache: vk::PipelineCache,
+    format: ColorFormat,
+    samples: u32,
+) -> Result<Pipeline> {
+    let desc = GraphicsDesc {
+        vert: shaders::fixed(variant::FLOOR_VERTEX, Stage::Vertex)?,
+        frag: Some(shaders::fixed(variant::FLOOR_FRAGMENT, Stage::Fragment)?),
+        layout: layouts.plain.raw,
+        bindings: &[],
+        attributes: &[],
+        cull: vk::CullModeFlags::NONE,
+        color_format: Some(conv::color_format(format)),
+        samples: conv::sample_flags(samples),
+        constants: None,
+        depth: DepthMode::Reversed,
+    };
+    Pipeline::graphics(device, cache, &desc)
+}
+
+/// Slope-scaled depth bias of the shadow pass (in units of the depth slope per texel), with
+/// the shaders' normal offset what keeps a lit surface from shadowing itself.
+pub const SHADOW_SLOPE_BIAS: f32 = 2.0;
+pub const SHADOW_CONSTANT_BIAS: f32 = 4.0;
+
+/// The shadow pass: every object's depth from one light, into one layer of the shadow maps.
+/// Both faces are drawn (a mirrored object's winding does not matter).
+pub fn shadow_pass(
+    device: &Arc<Device>,
+    layouts: &Layouts,
+    cache: vk::PipelineCache,
+) -> Result<Pipeline> {
+    let (bindings, attributes) = vertex_input(VertexLayout::Positions);
+    let desc = GraphicsDesc {
+        vert: shaders::fixed(variant::SHADOW_PASS_VERTEX, Stage::Vertex)?,
+        frag: None,
+        layout: layouts.shadowed.raw,
+        bindings: &bindings,
+        attributes: &attributes,
+        cull: vk::CullModeFlags::NONE,
+        color_format: None,
+        samples: vk::SampleCountFlags::TYPE_1,
+        constants: None,
+        depth: DepthMode::Biased { constant: SHADOW_CONSTANT_BIAS, slope: SHADOW_SLOPE_BIAS },
+    };
+    Pipeline::graphics(device, cache, &desc)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lights_go_in_a_uniform_block_only_when_specialized_and_they_fit() {
+        use SpecConstant::{LightBlockCount, LightsInBlock, Specialized, SpecularKinds};
+        let f = SceneFeatures { directional: 2, point: 3, spot: 1, ..SceneFeatures::default() };
+        let fits = spec_values(SpecularModel::Phong, false, Some(f), 65536);
+        assert_eq!((fits.get(LightsInBlock), fits.get(LightBlockCount)), (1, 6));
+        // 6 lights are 480 bytes.
+        let too_many = spec_values(SpecularModel::Phong, false, Some(f), 479);
+        assert_eq!((too_many.get(LightsInBlock), too_many.get(LightBlockCount)), (0, 1));
+        let uber = spec_values(SpecularModel::Blinn, true, None, 65536);
+        assert_eq!(
+            (uber.get(Specialized), uber.get(LightsInBlock), uber.get(SpecularKinds)),
+            (0, 0, 0b111)
+        );
+        let none = spec_values(SpecularModel::Phong, false, Some(SceneFeatures::default()), 1);
+        assert_eq!((none.get(LightsInBlock), none.get(LightBlockCount)), (0, 1));
+    }
+}

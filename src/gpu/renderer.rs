@@ -1,0 +1,396 @@
+//! The renderer: created once for a device, it uploads scenes and renders them into images in
+//! memory, as often as asked. The frame's commands are ordered in `gpu::frame` and nowhere
+//! else; this module decides what a render needs (pipelines, targets) and submits it.
+//!
+//! Pipelines are built on first use and kept per `PipelineKey`; the render targets are kept
+//! while the size, format and sample count stay the same. Drop order: pipelines, targets,
+//! layouts, then the device (and with it the allocator and the instance).
+
+use ash::vk;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use super::conv;
+use super::explain::Explanation;
+use super::features::FeatureKey;
+use super::frame::{self, PassContent, Queries, Targets};
+use super::pipelines::{self, Layouts, PipelineKey};
+use super::types::GpuFrame;
+use super::uploaded::GpuScene;
+use crate::error::{Error, Result, Setting};
+use crate::model::camera;
+use crate::model::mesh::Mesh;
+use crate::model::{
+    ColorFormat, FlatEvaluation, RenderSettings, RenderedImage, Scene, ShadingModel,
+};
+use crate::vulkan::device::{Device, DeviceInfo};
+use crate::vulkan::instance::Instance;
+use crate::vulkan::pipeline::Pipeline;
+use crate::vulkan::pipeline_cache::{CacheStatus, PipelineCache};
+use crate::vulkan::pod::bytes_of;
+use crate::vulkan::query::QueryPool;
+
+/// How to create a renderer.
+#[derive(Clone, Debug, Default)]
+pub struct RendererDesc {
+    /// A device index or part of its name (as `vkshade info` lists them); None: the best.
+    pub device: Option<String>,
+    /// Enable the Khronos validation layer (an error if it is not installed).
+    pub validation: bool,
+    /// A folder whose `pipelines.bin` persists the pipeline cache between runs (see
+    /// `save_pipeline_cache`); None: pipelines are cached for this process only.
+    pub pipeline_cache: Option<std::path::PathBuf>,
+}
+
+/// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
+pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
+
+/// What one frame cost. GPU time comes from timestamps around the whole command buffer
+/// (shadow passes, the pass and the copy to the host buffer); wall time covers recording,
+/// submission, the wait and the copy of the pixels into memory.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameStats {
+    pub gpu_ms: Option<f64>,
+    pub wall_ms: f64,
+    /// Fragment-shader invocations (pipelineStatisticsQuery), if the device counts them.
+    pub fragments: Option<u64>,
+    /// Shadow-map passes recorded (one per shadowed light; 0 for a scene without).
+    pub shadow_passes: u32,
+}
+
+pub struct Renderer {
+    pipelines: HashMap<PipelineKey, Pipeline>,
+    /// Built on the first render of a scene with shadows.
+    shadow_pass: Option<Pipeline>,
+    floors: HashMap<(ColorFormat, u32), Pipeline>,
+    targets: Option<Targets>,
+    explanation: Option<Explanation>,
+    timestamps: Option<QueryPool>,
+    fragments: Option<QueryPool>,
+    cache: PipelineCache,
+    layouts: Layouts,
+    device: Arc<Device>,
+}
+
+impl Renderer {
+    pub fn new(desc: &RendererDesc) -> Result<Renderer> {
+        let instance = Instance::new(desc.validation)?;
+        let device = Device::new(instance, desc.device.as_deref())?;
+        let layouts = Layouts::new(&device)?;
+        let cache = PipelineCache::open(&device, desc.pipeline_cache.as_deref())?;
+        let chosen = &device.info.candidates[device.info.choice.index];
+        let timestamps =
+            if chosen.timestamp_bits > 0 { Some(QueryPool::timestamps(&device)?) } else { None };
+        let fragments = if chosen.pipeline_statistics {
+            Some(QueryPool::fragment_invocations(&device)?)
+        } else {
+            None
+        };
+        Ok(Renderer {
+            pipelines: HashMap::new(),
+            shadow_pass: None,
+            floors: HashMap::new(),
+            targets: None,
+            explanation: None,
+            timestamps,
+            fragments,
+            cache,
+            layouts,
+            device,
+        })
+    }
+
+    pub fn info(&self) -> &DeviceInfo {
+        &self.device.info
+    }
+
+    /// Validation messages of warning or error severity so far (0 without validation).
+    pub fn validation_messages(&self) -> u32 {
+        self.device.instance.validation_messages()
+    }
+
+    /// The validation counter, still readable after the renderer is dropped: the layer
+    /// reports leaked objects when the device is destroyed.
+    pub fn validation_counter(&self) -> Arc<std::sync::atomic::AtomicU32> {
+        self.device.instance.validation_counter()
+    }
+
+    /// Builds every object's mesh on the CPU and uploads the scene for the shading variants
+    /// `variants` (`&ShadingModel::ALL`: every one): only what they read is built and uploaded
+    /// (flat alone needs no vertex normals; without flat, none of flat's provoking-vertex
+    /// buffers). Rendering a variant the upload was not made for is an error.
+    pub fn upload(&self, scene: &Scene, variants: &[ShadingModel]) -> Result<GpuScene> {
+        let normals = variants.iter().any(|&m| super::variant_of(m).needs_normals);
+        let meshes = crate::model::mesh::scene_meshes_with(scene, normals)?;
+        self.upload_meshes(scene, &meshes, variants)
+    }
+
+    /// Uploads a scene whose meshes are already built (one per object, in order) for the
+    /// shading variants `variants`; vertex normals are uploaded where the meshes have them.
+    pub fn upload_meshes(
+        &self,
+        scene: &Scene,
+        meshes: &[Mesh],
+        variants: &[ShadingModel],
+    ) -> Result<GpuScene> {
+        let flat = variants.iter().any(|&m| super::variant_of(m).needs_flat_buffers);
+        if meshes.len() != scene.objects.len() {
+            return Err(Error::invalid(
+                Setting::Meshes,
+                format!("{} meshes for {} objects", meshes.len(), scene.objects.len()),
+            ));
+        }
+        GpuScene::new(&self.device, &self.layouts, scene, meshes, flat)
+    }
+
+    /// The sample counts the device can render `format` with (colour and depth together).
+    pub fn sample_counts(&self, format: ColorFormat) -> Vec<u32> {
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        // SAFETY: a query on the renderer's physical device.
+        let properties = unsafe {
+            self.device.instance.raw.get_physical_device_image_format_properties(
+                self.device.physical,
+                conv::color_format(format),
+                vk::ImageType::TYPE_2D,
+                vk::ImageTiling::OPTIMAL,
+                usage,
+                vk::ImageCreateFlags::empty(),
+            )
+        };
+        let format_counts =
+            properties.map(|p| p.sample_counts).unwrap_or(vk::SampleCountFlags::TYPE_1);
+        conv::sample_counts(format_counts & self.device.sample_counts())
+    }
+
+    /// The largest width and height a target may have.
+    pub fn max_size(&self) -> (u32, u32) {
+        let l = &self.device.info.limits;
+        (
+            l.max_image_dimension2_d.min(l.max_framebuffer_width),
+            l.max_image_dimension2_d.min(l.max_framebuffer_height),
+        )
+    }
+
+    /// Whether the device can honour the settings; the error's key is `width`, `height` or
+    /// `samples`.
+    pub fn check(&self, settings: &RenderSettings) -> Result<()> {
+        let (max_width, max_height) = self.max_size();
+        for (key, value, max) in [
+            (Setting::Width, settings.width, max_width),
+            (Setting::Height, settings.height, max_height),
+        ] {
+            if value == 0 || value > max {
+                return Err(Error::unsupported(
+                    key,
+                    format!("{value} is outside 1..={max}, the device's limit"),
+                ));
+            }
+        }
+        let counts = self.sample_counts(settings.format);
+        if !counts.contains(&settings.samples) {
+            let list: Vec<String> = counts.iter().map(u32::to_string).collect();
+            return Err(Error::unsupported(
+                Setting::Samples,
+                format!(
+                    "{} samples are not supported by this device; it has {}",
+                    settings.samples,
+                    list.join(", ")
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    pub fn render(
+        &mut self,
+        scene: &mut GpuScene,
+        settings: &RenderSettings,
+    ) -> Result<RenderedImage> {
+        Ok(self.render_with_stats(scene, settings)?.0)
+    }
+
+    /// Builds (or finds) everything a render with these settings needs: its pipelines and
+    /// render targets. Rendering calls it; an engine may call it ahead to move pipeline
+    /// creation out of its first frame.
+    pub fn prepare(&mut self, scene: &GpuScene, settings: &RenderSettings) -> Result<PipelineKey> {
+        self.check(settings)?;
+        let shading = settings.shading;
+        let features = if settings.uber { None } else { Some(scene.features) };
+        let key = PipelineKey {
+            model: shading.model,
+            specular: shading.specular,
+            interpolation: shading.interpolation,
+            cull: shading.cull,
+            two_sided: shading.two_sided,
+            format: settings.format,
+            samples: settings.samples,
+            features,
+            shadows: scene.features.shadows,
+            flat_per_fragment: shading.model == ShadingModel::Flat
+                && self.flat_per_fragment(scene, settings),
+        };
+        let built_now = !self.pipelines.contains_key(&key);
+        let mut from_cache = None;
+        if built_now {
+            let pipeline = pipelines::graphics(&self.device, &self.layouts, self.cache.raw, &key)?;
+            from_cache = pipeline.from_cache;
+            self.pipelines.insert(key, pipeline);
+        }
+        if key.shadows && self.shadow_pass.is_none() {
+            self.shadow_pass =
+                Some(pipelines::shadow_pass(&self.device, &self.layouts, self.cache.raw)?);
+        }
+        self.ensure_targets(settings)?;
+        let feature_key = FeatureKey::new(scene.features, settings);
+        self.explanation = Some(Explanation { feature_key, pipeline: key, built_now, from_cache });
+        Ok(key)
+    }
+
+    /// Whether flat shading evaluates per fragment for this scene and these settings.
+    fn flat_per_fragment(&self, scene: &GpuScene, settings: &RenderSettings) -> bool {
+        match settings.flat_evaluation {
+            FlatEvaluation::PerVertex => false,
+            FlatEvaluation::PerFragment => true,
+            FlatEvaluation::Auto => {
+                let cpu = self.device.info.candidates[self.device.info.choice.index].device_type
+                    == vk::PhysicalDeviceType::CPU;
+                let pixels = settings.width as u64 * settings.height as u64;
+                cpu && scene.triangle_count.saturating_mul(FLAT_PER_FRAGMENT_RATIO) > pixels
+            }
+        }
+    }
+
+    /// Which pipeline the last render (or `prepare`) used, and whether it was built for it.
+    pub fn explanation(&self) -> Option<Explanation> {
+        self.explanation
+    }
+
+    /// What became of the pipeline cache file when the renderer started.
+    pub fn pipeline_cache_status(&self) -> &CacheStatus {
+        &self.cache.status
+    }
+
+    /// Writes the pipeline cache to its folder (nothing without one).
+    pub fn save_pipeline_cache(&self) -> Result<()> {
+        self.cache.save()
+    }
+
+    /// How many graphics pipelines this renderer holds.
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
+    }
+
+    /// Drops every cached pipeline (they are rebuilt on next use).
+    pub fn forget_pipelines(&mut self) {
+        self.pipelines.clear();
+        self.shadow_pass = None;
+        self.floors.clear();
+    }
+
+    /// Renders and says what the frame cost.
+    pub fn render_with_stats(
+        &mut self,
+        scene: &mut GpuScene,
+        settings: &RenderSettings,
+    ) -> Result<(RenderedImage, FrameStats)> {
+        let start = std::time::Instant::now();
+        let variant = super::variant_of(settings.shading.model);
+        if let (true, Some(why)) = (variant.needs_flat_buffers, &scene.flat_unsupported) {
+            return Err(Error::invalid(Setting::Shading, why.clone()));
+        }
+        if variant.needs_normals && !scene.has_normals {
+            return Err(Error::invalid(
+                Setting::Shading,
+                format!("{:?} shading needs vertex normals; this scene was uploaded for flat shading only", settings.shading.model),
+            ));
+        }
+        let key = self.prepare(scene, settings)?;
+
+        let view_proj = camera::view_projection(&settings.camera, settings.width, settings.height);
+        let frame =
+            GpuFrame::new(view_proj, settings.camera.eye, scene.ambient, scene.light_counts);
+        scene.frame.write(0, bytes_of(&frame))?;
+
+        let (Some(pipeline), Some(targets)) = (self.pipelines.get(&key), self.targets.as_ref())
+        else {
+            return Err(Error::internal("the pipeline or the targets of a render are missing"));
+        };
+        let shadow_pass = match (&scene.shadows, &self.shadow_pass) {
+            (Some(_), Some(pipeline)) => Some(pipeline),
+            (None, _) => None,
+            (Some(_), None) => return Err(Error::internal("the shadow pipeline is missing")),
+        };
+        let content = PassContent::Scene {
+            scene,
+            pipeline,
+            shadow_pass,
+            layouts: &self.layouts,
+            model: settings.shading.model,
+        };
+        let (image, mut stats) = self.frame(targets, settings, start, &content)?;
+        stats.shadow_passes = scene.shadow_map_count();
+        Ok((image, stats))
+    }
+
+    /// The physical floor at these settings' size, format and samples: a clear, two
+    /// screen-covering triangles of one colour, and the readback, measured like a frame.
+    pub fn render_floor(
+        &mut self,
+        settings: &RenderSettings,
+    ) -> Result<(RenderedImage, FrameStats)> {
+        let start = std::time::Instant::now();
+        self.check(settings)?;
+        let key = (settings.format, settings.samples);
+        if !self.floors.contains_key(&key) {
+            let pipeline = pipelines::floor(
+                &self.device,
+                &self.layouts,
+                self.cache.raw,
+                settings.format,
+                settings.samples,
+            )?;
+            self.floors.insert(key, pipeline);
+        }
+        self.ensure_targets(settings)?;
+        let (Some(pipeline), Some(targets)) = (self.floors.get(&key), self.targets.as_ref()) else {
+            return Err(Error::internal("the floor pipeline or the targets are missing"));
+        };
+        self.frame(targets, settings, start, &PassContent::Floor { pipeline })
+    }
+
+    /// One measured frame: records it (`gpu::frame`), submits it and waits, then the pixels
+    /// and the statistics.
+    fn frame(
+        &self,
+        targets: &Targets,
+        settings: &RenderSettings,
+        start: std::time::Instant,
+        content: &PassContent,
+    ) -> Result<(RenderedImage, FrameStats)> {
+        let queries =
+            Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() };
+        self.device.submit_and_wait(|recorder| {
+            frame::record(recorder, &queries, targets, settings, content)
+        })?;
+        let image = targets.read_pixels(settings)?;
+        let (gpu_ms, fragments) = queries.results(&self.device)?;
+        let stats = FrameStats {
+            gpu_ms,
+            wall_ms: start.elapsed().as_secs_f64() * 1e3,
+            fragments,
+            shadow_passes: 0,
+        };
+        Ok((image, stats))
+    }
+
+    fn ensure_targets(&mut self, settings: &RenderSettings) -> Result<()> {
+        let key = (settings.width, settings.height, settings.format, settings.samples);
+        if self.targets.as_ref().is_some_and(|t| t.key == key) {
+            return Ok(());
+        }
+        // Free the old targets before allocating new ones.
+        self.targets = None;
+        self.targets = Some(Targets::new(&self.device, settings)?);
+        Ok(())
+    }
+}

@@ -1,0 +1,292 @@
+//! A scene uploaded once: vertex streams, indices, objects, lights and flat shading's colour
+//! slots in device-local buffers, a host-visible frame uniform, and one descriptor set.
+//! Dropping it frees them (the set's pool first); it holds the device alive.
+
+use glam::DVec3;
+use std::sync::Arc;
+
+use super::features::SceneFeatures;
+use super::interface::{
+    BINDING_FRAME, BINDING_LIGHTS, BINDING_LIGHT_BLOCK, BINDING_OBJECTS, BINDING_SHADOW_MAPS,
+    BINDING_SHADOW_VIEWS, LIGHT_BYTES,
+};
+use super::pipelines::Layouts;
+use super::types::{GpuFrame, GpuMaterial, GpuObject, GpuShadowView, LightCounts};
+use crate::error::{Error, Result, Setting};
+use crate::model::mesh::Mesh;
+use crate::model::scene::Scene;
+use crate::vulkan::buffer::{Buffer, BufferDesc};
+use crate::vulkan::descriptor::{DescriptorSet, Resource};
+use crate::vulkan::device::Device;
+use crate::vulkan::pod::slice_bytes;
+use crate::vulkan::shadow_maps::ShadowMaps;
+
+/// One object's draw: its ranges in the shared buffers (the same in the smooth and the flat
+/// index buffers: both hold the object's triangles in the same order).
+#[derive(Clone, Copy, Debug)]
+pub struct Draw {
+    pub object_index: u32,
+    pub first_index: u32,
+    pub index_count: u32,
+    pub vertex_offset: i32,
+    /// Pushed with the draw.
+    pub material: GpuMaterial,
+}
+
+pub struct GpuScene {
+    /// Every object's vertices, then (for flat) the copies its provoking-vertex layout adds.
+    pub(crate) positions: Buffer,
+    /// None for a flat-only upload: no normal buffer is made.
+    pub(crate) normals: Option<Buffer>,
+    /// The triangles as built, for Gouraud and Phong (None for a flat-only upload).
+    pub(crate) indices: Option<Buffer>,
+    /// Flat shading's triangles, each starting with a vertex of its own (`mesh::provoking`),
+    /// and for each vertex the other two corners of the triangle it starts (24 bytes a
+    /// vertex): flat's vertex shader evaluates that triangle's colour. None where flat was
+    /// not asked for.
+    pub(crate) flat: Option<FlatBuffers>,
+    pub(crate) frame: Buffer,
+    pub(crate) descriptors: DescriptorSet,
+    pub(crate) draws: Vec<Draw>,
+    pub(crate) ambient: DVec3,
+    pub(crate) light_counts: LightCounts,
+    pub triangle_count: u64,
+    /// Vertices uploaded, flat's copies included.
+    pub vertex_count: u64,
+    /// Whether vertex normals were uploaded (not for a flat-only upload).
+    pub has_normals: bool,
+    /// What the scene calls for: what its pipelines are specialized to.
+    pub features: SceneFeatures,
+    /// Why flat shading cannot render this upload on this device, if it cannot.
+    pub flat_unsupported: Option<String>,
+    /// The shadow maps and their descriptor set, only where some light casts shadows.
+    pub(crate) shadows: Option<SceneShadows>,
+    // Bound through the descriptor set only; kept alive with it.
+    _lights: Buffer,
+    _objects: Buffer,
+}
+
+/// A scene's shadow maps and set 1, which binds them (dropped first).
+pub(crate) struct SceneShadows {
+    pub set: DescriptorSet,
+    pub maps: ShadowMaps,
+}
+
+pub(crate) struct FlatBuffers {
+    pub indices: Buffer,
+    pub corners: Buffer,
+}
+
+fn too_large(what: &str) -> Error {
+    Error::invalid(Setting::Scene, format!("too many {what} for 32-bit indices"))
+}
+
+impl GpuScene {
+    /// How many lights cast shadows (one shadow pass each per frame).
+    pub fn shadow_map_count(&self) -> u32 {
+        self.shadows.as_ref().map_or(0, |s| s.maps.layers)
+    }
+
+    /// Device memory taken by shadow maps, in bytes (0 without shadowed lights).
+    pub fn shadow_map_bytes(&self) -> u64 {
+        self.shadows.as_ref().map_or(0, |s| s.maps.bytes())
+    }
+
+    /// The index buffer for passes that only need the geometry (the shadow pass).
+    pub(crate) fn any_indices(&self) -> Option<&Buffer> {
+        self.indices.as_ref().or(self.flat.as_ref().map(|f| &f.indices))
+    }
+
+    /// `flat`: also build flat shading's buffers. Vertex normals are uploaded where the meshes
+    /// have them.
+    pub(crate) fn new(
+        device: &Arc<Device>,
+        layouts: &Layouts,
+        scene: &Scene,
+        meshes: &[Mesh],
+        flat: bool,
+    ) -> Result<GpuScene> {
+        let mut positions: Vec<[f32; 3]> = Vec::new();
+        let mut normals: Vec<[f32; 3]> = Vec::new();
+        let mut indices: Vec<u32> = Vec::new();
+        let mut flat_indices: Vec<u32> = Vec::new();
+        let mut corners: Vec<[[f32; 3]; 2]> = Vec::new();
+        let mut draws = Vec::with_capacity(meshes.len());
+        let mut triangles: u64 = 0;
+        let with_normals = meshes.iter().any(|m| !m.normals.is_empty());
+        for (object_index, mesh) in meshes.iter().enumerate() {
+            let first_index = u32::try_from(indices.len().max(flat_indices.len()))
+                .map_err(|_| too_large("indices"))?;
+            let vertex_offset =
+                i32::try_from(positions.len()).map_err(|_| too_large("vertices"))?;
+            let index_count =
+                u32::try_from(mesh.indices.len()).map_err(|_| too_large("indices"))?;
+            draws.push(Draw {
+                object_index: object_index as u32,
+                first_index,
+                index_count,
+                vertex_offset,
+                material: GpuMaterial::new(&scene.objects[object_index].material),
+            });
+            positions.extend_from_slice(&mesh.positions);
+            if with_normals {
+                normals.extend_from_slice(&mesh.normals);
+            }
+            if flat {
+                let layout =
+                    crate::gpu::provoking::provoking_layout(&mesh.indices, mesh.positions.len());
+                let own = positions.len() - mesh.positions.len();
+                for &copy in &layout.copies {
+                    positions.push(mesh.positions[copy as usize]);
+                    if with_normals {
+                        normals.push(mesh.normals[copy as usize]);
+                    }
+                }
+                // Each vertex carries the other two corners of the triangle it starts.
+                corners.resize(positions.len(), [[0.0; 3]; 2]);
+                for t in layout.indices.chunks_exact(3) {
+                    corners[own + t[0] as usize] =
+                        [positions[own + t[1] as usize], positions[own + t[2] as usize]];
+                }
+                flat_indices.extend_from_slice(&layout.indices);
+            }
+            if with_normals {
+                indices.extend_from_slice(&mesh.indices);
+            }
+            triangles += mesh.triangle_count() as u64;
+        }
+        u32::try_from(positions.len()).map_err(|_| too_large("vertices"))?;
+        let objects: Vec<GpuObject> =
+            scene.objects.iter().map(|o| GpuObject::new(&o.transform)).collect();
+        let (lights, light_counts) = crate::gpu::types::sorted_lights(&scene.lights);
+
+        let flat_unsupported =
+            (!flat).then(|| "this scene was uploaded without flat shading's buffers".to_string());
+        let position_buffer = Buffer::with_data(
+            device,
+            &BufferDesc::vertex("positions", positions.len() as u64 * 12),
+            slice_bytes(&positions),
+        )?;
+        let normal_buffer = if normals.is_empty() {
+            None
+        } else {
+            Some(Buffer::with_data(
+                device,
+                &BufferDesc::vertex("normals", normals.len() as u64 * 12),
+                slice_bytes(&normals),
+            )?)
+        };
+        let index_buffer = if with_normals {
+            Some(Buffer::with_data(
+                device,
+                &BufferDesc::index("indices", indices.len() as u64 * 4),
+                slice_bytes(&indices),
+            )?)
+        } else {
+            None
+        };
+        let flat_buffers = if flat {
+            Some(FlatBuffers {
+                indices: Buffer::with_data(
+                    device,
+                    &BufferDesc::index("flat indices", flat_indices.len() as u64 * 4),
+                    slice_bytes(&flat_indices),
+                )?,
+                corners: Buffer::with_data(
+                    device,
+                    &BufferDesc::vertex("flat corners", corners.len() as u64 * 24),
+                    slice_bytes(&corners),
+                )?,
+            })
+        } else {
+            None
+        };
+        let objects_buffer = Buffer::with_data(
+            device,
+            &BufferDesc::storage("objects", std::mem::size_of_val(objects.as_slice()) as u64),
+            slice_bytes(&objects),
+        )?;
+        // At least one light's worth: the light block is declared with at least one.
+        let light_bytes = (std::mem::size_of_val(lights.as_slice()) as u64).max(LIGHT_BYTES);
+        let mut light_data = slice_bytes(&lights).to_vec();
+        light_data.resize(light_bytes as usize, 0);
+        let lights_buffer = Buffer::with_data(
+            device,
+            &BufferDesc::storage_and_uniform("lights", light_bytes),
+            &light_data,
+        )?;
+        let frame = Buffer::new(
+            device,
+            &BufferDesc::uniform("frame", std::mem::size_of::<GpuFrame>() as u64),
+        )?;
+        // The light block views at most what a uniform binding may (pipelines read it only
+        // when all their lights fit).
+        let block = lights_buffer.size.min(device.info.limits.max_uniform_buffer_range as u64);
+        let whole = |buffer| Resource::Buffer { buffer, range: ash::vk::WHOLE_SIZE };
+        let descriptors = DescriptorSet::new(
+            device,
+            &layouts.scene_set,
+            &[
+                (BINDING_FRAME, whole(&frame)),
+                (BINDING_LIGHTS, whole(&lights_buffer)),
+                (BINDING_OBJECTS, whole(&objects_buffer)),
+                (BINDING_LIGHT_BLOCK, Resource::Buffer { buffer: &lights_buffer, range: block }),
+            ],
+        )?;
+        let shadowed = crate::gpu::shadow_views::shadowed(&scene.lights);
+        let shadows = if shadowed.is_empty() {
+            None
+        } else {
+            let (centre, radius) = crate::gpu::shadow_views::bounds(scene, meshes);
+            let size = scene.output.shadow_map_size;
+            let max = device.info.limits.max_image_dimension2_d;
+            if size > max {
+                return Err(Error::unsupported(
+                    Setting::ShadowMapSize,
+                    format!("{size} is beyond the device's largest image, {max}"),
+                ));
+            }
+            let views: Vec<GpuShadowView> = shadowed
+                .iter()
+                .flat_map(|l| crate::gpu::shadow_views::views(l, centre, radius, size))
+                .map(|v| GpuShadowView::new(&v, size))
+                .collect();
+            let maps = ShadowMaps::new(device, size, views.len() as u32, slice_bytes(&views))?;
+            let set = DescriptorSet::new(
+                device,
+                &layouts.shadow_set,
+                &[
+                    (
+                        BINDING_SHADOW_MAPS,
+                        Resource::SampledImage {
+                            view: maps.image.view,
+                            sampler: maps.sampler,
+                            layout: ash::vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                        },
+                    ),
+                    (BINDING_SHADOW_VIEWS, whole(&maps.views)),
+                ],
+            )?;
+            Some(SceneShadows { set, maps })
+        };
+        Ok(GpuScene {
+            shadows,
+            positions: position_buffer,
+            normals: normal_buffer,
+            indices: index_buffer,
+            flat: flat_buffers,
+            frame,
+            descriptors,
+            draws,
+            ambient: scene.ambient_sum(),
+            light_counts,
+            triangle_count: triangles,
+            vertex_count: positions.len() as u64,
+            _lights: lights_buffer,
+            _objects: objects_buffer,
+            has_normals: with_normals || positions.is_empty(),
+            features: SceneFeatures::of(scene),
+            flat_unsupported,
+        })
+    }
+}

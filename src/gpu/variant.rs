@@ -1,0 +1,207 @@
+//! The shading variants as one table: for each of flat, Gouraud and Phong, its shader sources,
+//! the vertex streams it reads, whether it needs vertex normals, which stage evaluates the
+//! lighting equation (and so reads the shadow maps), and which compile-time permutations it
+//! has. `build.rs` compiles exactly the programs this table lists (it includes this file), and
+//! upload, pipeline creation and shader lookup read the same table.
+//!
+//! Plain `core` Rust only: `build.rs` includes this file with `#[path]`, outside the crate.
+
+/// A shader stage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Stage {
+    Vertex,
+    Fragment,
+}
+
+/// The vertex streams a pipeline reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum VertexLayout {
+    /// No vertex buffers (the floor's screen-covering triangles).
+    None,
+    /// Binding 0: positions (the shadow pass).
+    Positions,
+    /// Binding 0: positions, binding 1: normals (Gouraud and Phong).
+    PositionsNormals,
+    /// Binding 0: positions, binding 1: the other two corners of the triangle the vertex
+    /// starts, at locations 1 and 2 (flat, `gpu::provoking`).
+    FlatCorners,
+}
+
+/// One shading variant's row of the table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VariantDesc {
+    /// As in the scene file: `flat`, `gouraud`, `phong`.
+    pub name: &'static str,
+    pub vertex_source: &'static str,
+    pub fragment_source: &'static str,
+    pub vertex_layout: VertexLayout,
+    /// Reads vertex normals (an upload for this variant builds them).
+    pub needs_normals: bool,
+    /// Reads flat shading's provoking-vertex buffers (an upload for this variant builds them).
+    pub needs_flat_buffers: bool,
+    /// The stage that evaluates the equation, and so reads the shadow maps.
+    pub lighting_stage: Stage,
+    /// Has the screen-space interpolation permutation (`SCREEN_SPACE` 0 or 1); without it, the
+    /// variant interpolates nothing that the choice would change.
+    pub interpolates: bool,
+    /// Has the per-fragment evaluation permutation (`FLAT_PER_FRAGMENT`), which moves the
+    /// lighting stage to the fragment shader.
+    pub per_fragment_option: bool,
+}
+
+pub const FLAT: VariantDesc = VariantDesc {
+    name: "flat",
+    vertex_source: "flat.vert",
+    fragment_source: "flat.frag",
+    vertex_layout: VertexLayout::FlatCorners,
+    needs_normals: false,
+    needs_flat_buffers: true,
+    lighting_stage: Stage::Vertex,
+    interpolates: false,
+    per_fragment_option: true,
+};
+
+pub const GOURAUD: VariantDesc = VariantDesc {
+    name: "gouraud",
+    vertex_source: "gouraud.vert",
+    fragment_source: "gouraud.frag",
+    vertex_layout: VertexLayout::PositionsNormals,
+    needs_normals: true,
+    needs_flat_buffers: false,
+    lighting_stage: Stage::Vertex,
+    interpolates: true,
+    per_fragment_option: false,
+};
+
+pub const PHONG: VariantDesc = VariantDesc {
+    name: "phong",
+    vertex_source: "phong.vert",
+    fragment_source: "phong.frag",
+    vertex_layout: VertexLayout::PositionsNormals,
+    needs_normals: true,
+    needs_flat_buffers: false,
+    lighting_stage: Stage::Fragment,
+    interpolates: true,
+    per_fragment_option: false,
+};
+
+/// Every variant, in the order of `model::ShadingModel`.
+pub const VARIANTS: [VariantDesc; 3] = [FLAT, GOURAUD, PHONG];
+
+/// One compile-time permutation of a variant.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Permutation {
+    pub screen_space: bool,
+    pub shadows: bool,
+    pub flat_per_fragment: bool,
+}
+
+/// One SPIR-V program: a source compiled with some defines.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Program {
+    pub source: &'static str,
+    pub stage: Stage,
+    pub defines: Vec<(&'static str, &'static str)>,
+}
+
+impl Program {
+    /// The SPIR-V file's name: the source's stem, a suffix per define, the stage, `.spv`
+    /// (`phong_screen_shadows.frag.spv`).
+    pub fn output_name(&self) -> String {
+        let (stem, extension) = self.source.split_once('.').unwrap_or((self.source, ""));
+        let mut name = stem.to_string();
+        for (define, value) in &self.defines {
+            let suffix = match (*define, *value) {
+                ("SCREEN_SPACE", "1") => "_screen",
+                ("FLAT_PER_FRAGMENT", "1") => "_fragment",
+                ("SHADOWS", "1") => "_shadows",
+                _ => "",
+            };
+            name.push_str(suffix);
+        }
+        name.push('.');
+        name.push_str(extension);
+        name.push_str(".spv");
+        name
+    }
+}
+
+/// The programs that are not a shading variant's: the shadow pass's depth-only vertex shader
+/// and the floor's (a clear and two screen-covering triangles).
+pub const SHADOW_PASS_VERTEX: &str = "shadow.vert";
+pub const FLOOR_VERTEX: &str = "floor.vert";
+pub const FLOOR_FRAGMENT: &str = "floor.frag";
+
+impl VariantDesc {
+    /// Every permutation this variant has.
+    pub fn permutations(&self) -> Vec<Permutation> {
+        let mut all = Vec::new();
+        for screen_space in [false, true] {
+            for flat_per_fragment in [false, true] {
+                for shadows in [false, true] {
+                    if (screen_space && !self.interpolates)
+                        || (flat_per_fragment && !self.per_fragment_option)
+                    {
+                        continue;
+                    }
+                    all.push(Permutation { screen_space, shadows, flat_per_fragment });
+                }
+            }
+        }
+        all
+    }
+
+    /// The stage that lights in a permutation.
+    pub fn lighting_stage_of(&self, permutation: Permutation) -> Stage {
+        if permutation.flat_per_fragment && self.per_fragment_option {
+            Stage::Fragment
+        } else {
+            self.lighting_stage
+        }
+    }
+
+    /// The program of one stage in one permutation. Defines are given only where they mean
+    /// something: `SCREEN_SPACE` for a variant that interpolates, `FLAT_PER_FRAGMENT` and
+    /// `SHADOWS` when on (`SHADOWS` only to the stage that lights).
+    pub fn program(&self, stage: Stage, permutation: Permutation) -> Program {
+        let source = match stage {
+            Stage::Vertex => self.vertex_source,
+            Stage::Fragment => self.fragment_source,
+        };
+        let mut defines = Vec::new();
+        if self.interpolates {
+            defines.push(("SCREEN_SPACE", if permutation.screen_space { "1" } else { "0" }));
+        }
+        if self.per_fragment_option && permutation.flat_per_fragment {
+            defines.push(("FLAT_PER_FRAGMENT", "1"));
+        }
+        if permutation.shadows && self.lighting_stage_of(permutation) == stage {
+            defines.push(("SHADOWS", "1"));
+        }
+        Program { source, stage, defines }
+    }
+}
+
+/// Every program to compile, each once: every variant's stages in every permutation, then the
+/// shadow pass and the floor.
+pub fn all_programs() -> Vec<Program> {
+    let mut programs: Vec<Program> = Vec::new();
+    for variant in VARIANTS {
+        for permutation in variant.permutations() {
+            for stage in [Stage::Vertex, Stage::Fragment] {
+                let program = variant.program(stage, permutation);
+                if !programs.contains(&program) {
+                    programs.push(program);
+                }
+            }
+        }
+    }
+    for (source, stage) in [
+        (SHADOW_PASS_VERTEX, Stage::Vertex),
+        (FLOOR_VERTEX, Stage::Vertex),
+        (FLOOR_FRAGMENT, Stage::Fragment),
+    ] {
+        programs.push(Program { source, stage, defines: Vec::new() });
+    }
+    programs
+}

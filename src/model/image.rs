@@ -1,0 +1,28 @@
+//! An image in memory, as a render or the reference produced it.
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pixels {
+    /// RGBA, 8 bits a channel, as the UNORM target stored them.
+    Unorm8(Vec<u8>),
+    /// RGBA, linear and unclamped.
+    Float32(Vec<f32>),
+}
+
+/// An image in memory, row 0 at the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderedImage {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Pixels,
+}
+
+impl RenderedImage {
+    /// The pixel at column x, row y as floats (8-bit values divided by 255).
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
+        let i = 4 * (y as usize * self.width as usize + x as usize);
+        match &self.pixels {
+            Pixels::Unorm8(p) => [0, 1, 2, 3].map(|c| p[i + c] as f32 / 255.0),
+            Pixels::Float32(p) => [p[i], p[i + 1], p[i + 2], p[i + 3]],
+        }
+    }
+}

@@ -1,0 +1,163 @@
+//! Geometry on the CPU: procedural shapes and OBJ files become a `Topology` (welded positions,
+//! counter-clockwise triangles, optionally a normal per corner), a normal mode fills in the
+//! corner normals, and `Mesh::from_corners` turns that into the indexed f32 mesh the GPU gets.
+
+mod normals;
+mod obj;
+mod shapes;
+
+pub(crate) use normals::unit_or_zero;
+pub use normals::{corner_angles, face_normal, flat_corner_normals, smooth_corner_normals};
+pub use obj::parse as parse_obj;
+pub use shapes::{sphere_implicit_normal, sphere_parametric_normal};
+
+use glam::DVec3;
+use std::collections::HashMap;
+
+use crate::error::Result;
+use crate::model::scene::{Geometry, NormalMode, Object, Shape};
+
+/// Welded positions and triangles, counter-clockwise seen from outside.
+#[derive(Clone, Debug, Default)]
+pub struct Topology {
+    pub positions: Vec<DVec3>,
+    pub triangles: Vec<[u32; 3]>,
+    /// A normal per corner (analytic for shapes, the file's for OBJ), if the source has them.
+    pub corner_normals: Option<Vec<[DVec3; 3]>>,
+}
+
+impl Topology {
+    pub fn corner(&self, triangle: usize, k: usize) -> DVec3 {
+        self.positions[self.triangles[triangle][k] as usize]
+    }
+}
+
+/// The indexed mesh that is uploaded: what the GPU draws and the CPU reference rasterises.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    pub positions: Vec<[f32; 3]>,
+    pub normals: Vec<[f32; 3]>,
+    pub indices: Vec<u32>,
+}
+
+impl Mesh {
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// One vertex per distinct (position, normal) pair.
+    pub fn from_corners(topology: &Topology, corner_normals: &[[DVec3; 3]]) -> Mesh {
+        let mut mesh = Mesh::default();
+        let mut seen: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
+        for (triangle, normals) in topology.triangles.iter().zip(corner_normals) {
+            for (&position, normal) in triangle.iter().zip(normals) {
+                let normal = normal.as_vec3().to_array();
+                let key = (position, normal.map(f32::to_bits));
+                let index = *seen.entry(key).or_insert_with(|| {
+                    mesh.positions.push(topology.positions[position as usize].as_vec3().to_array());
+                    mesh.normals.push(normal);
+                    (mesh.positions.len() - 1) as u32
+                });
+                mesh.indices.push(index);
+            }
+        }
+        mesh
+    }
+
+    /// Reverses every triangle's winding (for mirroring transforms).
+    pub fn flip_winding(&mut self) {
+        for triangle in self.indices.chunks_exact_mut(3) {
+            triangle.swap(1, 2);
+        }
+    }
+}
+
+/// The object's geometry with the normals its `normals` mode asks for.
+pub fn object_mesh(object: &Object) -> Result<Mesh> {
+    Ok(mesh_with_normals(&object_topology(object)?, object.normals, object.crease_angle))
+}
+
+fn object_topology(object: &Object) -> Result<Topology> {
+    Ok(match &object.geometry {
+        Geometry::Mesh(path) => obj::load(path)?,
+        Geometry::Shape(shape) => shape_topology(shape),
+    })
+}
+
+/// Positions and triangles only, one vertex per position: what flat shading reads (it takes
+/// its face normals from the positions). No vertex normal is computed.
+pub fn positions_only(topology: &Topology) -> Mesh {
+    Mesh {
+        positions: topology.positions.iter().map(|p| p.as_vec3().to_array()).collect(),
+        normals: Vec::new(),
+        indices: topology.triangles.iter().flatten().copied().collect(),
+    }
+}
+
+pub use crate::model::scene::{shape_triangle_count, MAX_SHAPE_TRIANGLES};
+
+pub fn shape_topology(shape: &Shape) -> Topology {
+    match *shape {
+        Shape::Sphere { radius, segments, rings } => shapes::sphere(radius, segments, rings),
+        Shape::Plane { size, subdivisions } => shapes::plane(size, subdivisions),
+        Shape::Cube { size } => shapes::cube(size),
+        Shape::Torus { major_radius, minor_radius, segments, rings } => {
+            shapes::torus(major_radius, minor_radius, segments, rings)
+        }
+        Shape::Cylinder { radius, height, segments, caps } => {
+            shapes::cylinder(radius, height, segments, caps)
+        }
+    }
+}
+
+pub fn mesh_with_normals(topology: &Topology, mode: NormalMode, crease_angle: f64) -> Mesh {
+    let corners = match (mode, &topology.corner_normals) {
+        (NormalMode::Auto | NormalMode::Analytic, Some(given)) => given.clone(),
+        (NormalMode::Flat, _) => flat_corner_normals(topology),
+        // Smooth, or auto / analytic for a source without normals (analytic is refused for
+        // meshes when the scene is read, so only an OBJ without normals gets here).
+        _ => smooth_corner_normals(topology, crease_angle),
+    };
+    Mesh::from_corners(topology, &corners)
+}
+
+/// Joins triangles given by their corner positions, merging bit-identical positions.
+fn weld(triangles: &[[DVec3; 3]], corner_normals: Option<Vec<[DVec3; 3]>>) -> Topology {
+    let mut topology = Topology { corner_normals, ..Topology::default() };
+    let mut seen: HashMap<[u64; 3], u32> = HashMap::new();
+    for triangle in triangles {
+        let indices = triangle.map(|p| {
+            *seen.entry(p.to_array().map(f64::to_bits)).or_insert_with(|| {
+                topology.positions.push(p);
+                (topology.positions.len() - 1) as u32
+            })
+        });
+        topology.triangles.push(indices);
+    }
+    topology
+}
+
+/// Every object's mesh in scene order, with the winding of mirrored objects reversed so that
+/// front faces stay front faces after the transform. What the GPU draws.
+pub fn scene_meshes(scene: &crate::model::scene::Scene) -> Result<Vec<Mesh>> {
+    scene_meshes_with(scene, true)
+}
+
+/// As `scene_meshes`; without `normals`, positions and triangles only (`positions_only`).
+pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> Result<Vec<Mesh>> {
+    scene
+        .objects
+        .iter()
+        .map(|object| {
+            let mut mesh = if normals {
+                object_mesh(object)?
+            } else {
+                positions_only(&object_topology(object)?)
+            };
+            if object.transform.mirrors() {
+                mesh.flip_winding();
+            }
+            Ok(mesh)
+        })
+        .collect()
+}

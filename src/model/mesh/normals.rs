@@ -1,0 +1,218 @@
+//! Face normals, corner angles, and averaged vertex normals with crease splitting.
+
+use glam::DVec3;
+
+use super::Topology;
+
+/// normalize((p1 - p0) x (p2 - p0)): out of the counter-clockwise side; zero for a
+/// degenerate triangle.
+pub fn face_normal(p0: DVec3, p1: DVec3, p2: DVec3) -> DVec3 {
+    // The edges are scaled to unit size first: the cross product of two 1e-200 edges would
+    // underflow to zero (and of two 1e200 edges overflow) although the direction is clear.
+    let scaled = |e: DVec3| {
+        let m = e.abs().max_element();
+        if m > 0.0 && m.is_finite() {
+            e / m
+        } else {
+            e
+        }
+    };
+    unit_or_zero(scaled(p1 - p0).cross(scaled(p2 - p0)))
+}
+
+/// The interior angle at each corner, in radians; 0 at a corner with a zero-length edge.
+pub fn corner_angles(p0: DVec3, p1: DVec3, p2: DVec3) -> [f64; 3] {
+    let angle = |a: DVec3, b: DVec3| a.cross(b).length().atan2(a.dot(b));
+    [angle(p1 - p0, p2 - p0), angle(p2 - p1, p0 - p1), angle(p0 - p2, p1 - p2)]
+}
+
+/// A unit vector, or zero where the length is zero (scaled first so that neither huge nor
+/// tiny vectors over- or underflow).
+pub(crate) fn unit_or_zero(v: DVec3) -> DVec3 {
+    let m = v.abs().max_element();
+    if m == 0.0 || !m.is_finite() {
+        return DVec3::ZERO;
+    }
+    let s = v / m;
+    s / s.length()
+}
+
+pub fn flat_corner_normals(topology: &Topology) -> Vec<[DVec3; 3]> {
+    (0..topology.triangles.len())
+        .map(|t| {
+            let n =
+                face_normal(topology.corner(t, 0), topology.corner(t, 1), topology.corner(t, 2));
+            [n; 3]
+        })
+        .collect()
+}
+
+/// Each corner's normal is the corner-angle-weighted mean of the face normals around its
+/// vertex, taking only faces whose normal is within `crease_angle` degrees of this corner's
+/// own face (so a ridge sharper than the crease keeps two normals). A vertex whose weighted
+/// sum is zero (opposite faces cancelling) falls back to its own face's normal.
+pub fn smooth_corner_normals(topology: &Topology, crease_angle: f64) -> Vec<[DVec3; 3]> {
+    let count = topology.triangles.len();
+    let mut faces = Vec::with_capacity(count);
+    let mut angles = Vec::with_capacity(count);
+    for t in 0..count {
+        let [p0, p1, p2] = [0, 1, 2].map(|k| topology.corner(t, k));
+        faces.push(face_normal(p0, p1, p2));
+        angles.push(corner_angles(p0, p1, p2));
+    }
+    // The corners around each vertex, as (triangle, corner) pairs.
+    let mut around: Vec<Vec<(u32, u8)>> = vec![Vec::new(); topology.positions.len()];
+    for (t, triangle) in topology.triangles.iter().enumerate() {
+        for (k, &v) in triangle.iter().enumerate() {
+            around[v as usize].push((t as u32, k as u8));
+        }
+    }
+    // Slightly below the cosine so that a dihedral angle equal to the crease stays smooth.
+    let threshold = crease_angle.to_radians().cos() - 1e-9;
+    let splitting = crease_angle < 180.0;
+    // The all-faces mean, shared by every corner of a vertex when nothing is split.
+    let mean = |v: usize, own: usize| -> DVec3 {
+        let mut sum = DVec3::ZERO;
+        for &(t, k) in &around[v] {
+            let (t, k) = (t as usize, k as usize);
+            if !splitting || t == own || faces[t].dot(faces[own]) >= threshold {
+                sum += angles[t][k] * faces[t];
+            }
+        }
+        let n = unit_or_zero(sum);
+        if n == DVec3::ZERO {
+            faces[own]
+        } else {
+            n
+        }
+    };
+    topology
+        .triangles
+        .iter()
+        .enumerate()
+        .map(|(t, triangle)| triangle.map(|v| mean(v as usize, t)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::mesh::{shapes, weld};
+
+    #[test]
+    fn face_normal_points_out_of_the_counter_clockwise_side() {
+        let n = face_normal(DVec3::ZERO, DVec3::X, DVec3::Y);
+        assert_eq!(n, DVec3::Z);
+        let n = face_normal(DVec3::ZERO, DVec3::Y, DVec3::X);
+        assert_eq!(n, -DVec3::Z);
+        assert_eq!(face_normal(DVec3::ZERO, DVec3::X, DVec3::X * 2.0), DVec3::ZERO);
+        assert_eq!(face_normal(DVec3::ONE, DVec3::ONE, DVec3::ONE), DVec3::ZERO);
+        let tiny = face_normal(DVec3::ZERO, DVec3::X * 1e-200, DVec3::Y * 1e-200);
+        assert_eq!(tiny, DVec3::Z);
+    }
+
+    #[test]
+    fn corner_angles_sum_to_pi() {
+        let a = corner_angles(DVec3::ZERO, DVec3::X, DVec3::new(0.3, 2.0, 0.0));
+        assert!((a.iter().sum::<f64>() - std::f64::consts::PI).abs() < 1e-12);
+        let right = corner_angles(DVec3::ZERO, DVec3::X, DVec3::Y);
+        assert!((right[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert_eq!(corner_angles(DVec3::ZERO, DVec3::ZERO, DVec3::X)[0], 0.0);
+    }
+
+    #[test]
+    fn cube_face_normals_are_the_axes() {
+        let cube = shapes::cube(2.0);
+        let normals = flat_corner_normals(&cube);
+        for (t, corners) in normals.iter().enumerate() {
+            let n = corners[0];
+            assert_eq!(n.abs().max_element(), 1.0, "triangle {t}: {n}");
+            assert_eq!(n.abs().min_element(), 0.0);
+            // Outward: the face centre lies on the normal's side.
+            let centre = (cube.corner(t, 0) + cube.corner(t, 1) + cube.corner(t, 2)) / 3.0;
+            assert!(centre.dot(n) > 0.0);
+        }
+        let mut axes: Vec<_> = normals.iter().map(|c| c[0].to_array().map(|x| x as i32)).collect();
+        axes.sort();
+        axes.dedup();
+        assert_eq!(axes.len(), 6);
+    }
+
+    #[test]
+    fn smooth_cube_corners_point_along_the_diagonals() {
+        // Angle weighting gives each of the three faces at a corner a total weight of pi/2,
+        // whatever way each face is split into triangles.
+        let cube = shapes::cube(2.0);
+        for corners in smooth_corner_normals(&cube, 180.0) {
+            for n in corners {
+                let expected = DVec3::new(n.x.signum(), n.y.signum(), n.z.signum()).normalize();
+                assert!((n - expected).length() < 1e-12, "{n}");
+            }
+        }
+        // With a crease below 90 degrees every face keeps its own normal.
+        assert_eq!(smooth_corner_normals(&cube, 89.0), flat_corner_normals(&cube));
+    }
+
+    #[test]
+    fn smooth_sphere_normals_approach_the_analytic_ones() {
+        let mut previous = f64::INFINITY;
+        for segments in [8, 16, 32, 64] {
+            let sphere = shapes::sphere(1.0, segments, segments / 2);
+            let smooth = smooth_corner_normals(&sphere, 180.0);
+            let exact = sphere.corner_normals.clone().unwrap();
+            let worst = smooth
+                .iter()
+                .flatten()
+                .zip(exact.iter().flatten())
+                .map(|(a, b)| a.angle_between(*b))
+                .fold(0.0, f64::max);
+            // Symmetric rings: the averaged normal of a vertex on a sphere is radial except
+            // for the asymmetry of the triangle split, which shrinks with the tessellation.
+            assert!(worst < previous || worst < 1e-9, "{segments}: {worst} after {previous}");
+            assert!(worst < 0.2, "{segments}: {worst}");
+            previous = worst;
+        }
+    }
+
+    /// Two faces meeting at a ridge along the z axis at the top, at a right angle.
+    fn roof() -> Topology {
+        let ridge = [DVec3::new(0.0, 1.0, -1.0), DVec3::new(0.0, 1.0, 1.0)];
+        let left = [DVec3::new(-1.0, 0.0, -1.0), DVec3::new(-1.0, 0.0, 1.0)];
+        let right = [DVec3::new(1.0, 0.0, -1.0), DVec3::new(1.0, 0.0, 1.0)];
+        weld(
+            &[
+                [left[0], left[1], ridge[1]],
+                [left[0], ridge[1], ridge[0]],
+                [right[1], right[0], ridge[0]],
+                [right[1], ridge[0], ridge[1]],
+            ],
+            None,
+        )
+    }
+
+    #[test]
+    fn roof_ridge_is_flattened_without_crease_and_kept_with_it() {
+        let roof = roof();
+        let faces = flat_corner_normals(&roof);
+        assert!((faces[0][0] - DVec3::new(-1.0, 1.0, 0.0).normalize()).length() < 1e-12);
+        assert!((faces[2][0] - DVec3::new(1.0, 1.0, 0.0).normalize()).length() < 1e-12);
+        let averaged = smooth_corner_normals(&roof, 180.0);
+        // Triangle 0's corner 2 is on the ridge: straight up, the ridge flattened.
+        assert!((averaged[0][2] - DVec3::Y).length() < 1e-12, "{}", averaged[0][2]);
+        // The faces meet at 90 degrees; a 60 degree crease splits the ridge.
+        let creased = smooth_corner_normals(&roof, 60.0);
+        assert_eq!(creased, faces);
+        // Exactly at the crease angle the edge stays smooth.
+        assert!((smooth_corner_normals(&roof, 90.0)[0][2] - DVec3::Y).length() < 1e-12);
+    }
+
+    #[test]
+    fn cancelling_normals_fall_back_to_the_face() {
+        // Two faces back to back on the same three points.
+        let p = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        let topology = weld(&[p, [p[0], p[2], p[1]]], None);
+        let n = smooth_corner_normals(&topology, 180.0);
+        assert_eq!(n[0], [DVec3::Z; 3]);
+        assert_eq!(n[1], [-DVec3::Z; 3]);
+    }
+}

@@ -1,0 +1,17 @@
+//! The model layer: what is to be rendered and what comes out, as plain data with no device
+//! behind it. Scenes (validated, from TOML or built in code), meshes (procedural shapes and OBJ
+//! files, normals), the camera's matrices, the settings of one render and the image it gives.
+//! Everything above builds on these types; this layer imports only `crate::error`.
+
+pub mod camera;
+pub mod image;
+pub mod mesh;
+pub mod scene;
+pub mod settings;
+
+pub use image::{Pixels, RenderedImage};
+pub use scene::{
+    Camera, CullMode, Geometry, Interpolation, Light, LightKind, Material, NormalMode, Object,
+    Output, Scene, Shading, ShadingModel, Shape, SpecularModel, Transform,
+};
+pub use settings::{ColorFormat, FlatEvaluation, RenderSettings};

@@ -1,0 +1,465 @@
+//! A validated scene, as docs/scene-format.md defines it.
+//!
+//! `Scene::load` and `Scene::from_toml` are the only ways in from a file; every value here has
+//! passed the checks in `parse.rs` (finite numbers, ranges, required keys, no unknown keys),
+//! so the renderer and the CPU reference can trust it.
+
+mod parse;
+
+use glam::{DMat3, DMat4, DVec3};
+use std::path::{Path, PathBuf};
+
+use crate::error::Result;
+
+/// The width and height of each shadow-map layer, in texels, unless the scene's
+/// `output.shadow_map_size` says otherwise.
+pub const SHADOW_MAP_SIZE: u32 = 2048;
+
+/// The most triangles one procedural shape may have: beyond this the CPU-side mesh alone
+/// would take gigabytes. Checked when the scene is read.
+pub const MAX_SHAPE_TRIANGLES: u64 = 1 << 25;
+
+/// How many triangles `shape_topology` makes, without making them.
+pub fn shape_triangle_count(shape: &Shape) -> u64 {
+    match *shape {
+        Shape::Sphere { segments, rings, .. } => 2 * segments as u64 * (rings as u64 - 1),
+        Shape::Plane { subdivisions, .. } => 2 * subdivisions as u64 * subdivisions as u64,
+        Shape::Cube { .. } => 12,
+        Shape::Torus { segments, rings, .. } => 2 * segments as u64 * rings as u64,
+        Shape::Cylinder { segments, caps, .. } => segments as u64 * if caps { 4 } else { 2 },
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub output: Output,
+    pub camera: Camera,
+    pub shading: Shading,
+    pub lights: Vec<Light>,
+    pub objects: Vec<Object>,
+    /// The file it came from, for messages; empty for scenes built in code.
+    pub source: PathBuf,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Output {
+    pub width: u32,
+    pub height: u32,
+    pub background: DVec3,
+    pub samples: u32,
+    /// Width and height of each shadow-map layer, in texels (used only by shadowed lights).
+    pub shadow_map_size: u32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub eye: DVec3,
+    pub target: DVec3,
+    pub up: DVec3,
+    /// Vertical field of view in degrees.
+    pub fov_y: f64,
+    pub near: f64,
+    pub far: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ShadingModel {
+    Flat,
+    Gouraud,
+    Phong,
+}
+
+impl ShadingModel {
+    /// Every variant, in table order (`gpu::variant::VARIANTS`).
+    pub const ALL: [ShadingModel; 3] =
+        [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong];
+}
+
+/// A name that is not one of an enum's, with the names it could have been.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownName {
+    pub found: String,
+    pub expected: &'static [&'static str],
+}
+
+impl std::fmt::Display for UnknownName {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "`{}` is not one of {}", self.found, self.expected.join(", "))
+    }
+}
+
+impl std::error::Error for UnknownName {}
+
+/// Enums named in scene files and on the command line: each name once, in `NAMES`, in the
+/// order of `ALL`.
+macro_rules! named_enum {
+    ($type:ty, [$($variant:expr => $name:literal),+ $(,)?]) => {
+        impl $type {
+            /// The names, as the scene file and the command line spell them.
+            pub const NAMES: &'static [&'static str] = &[$($name),+];
+
+            /// The name, as the scene file and the command line spell it.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(v if v == $variant => $name,)+
+                    _ => "",
+                }
+            }
+        }
+
+        impl std::str::FromStr for $type {
+            type Err = UnknownName;
+
+            fn from_str(text: &str) -> std::result::Result<Self, UnknownName> {
+                match text {
+                    $($name => Ok($variant),)+
+                    _ => Err(UnknownName { found: text.to_string(), expected: Self::NAMES }),
+                }
+            }
+        }
+    };
+}
+
+named_enum!(ShadingModel, [ShadingModel::Flat => "flat", ShadingModel::Gouraud => "gouraud", ShadingModel::Phong => "phong"]);
+named_enum!(SpecularModel, [SpecularModel::Phong => "phong", SpecularModel::Blinn => "blinn"]);
+named_enum!(Interpolation, [Interpolation::Perspective => "perspective", Interpolation::Screen => "screen"]);
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SpecularModel {
+    /// `(v . r)^alpha`
+    Phong,
+    /// `(n . h)^beta`
+    Blinn,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Interpolation {
+    Perspective,
+    Screen,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum CullMode {
+    Back,
+    None,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shading {
+    pub model: ShadingModel,
+    pub specular: SpecularModel,
+    pub interpolation: Interpolation,
+    pub cull: CullMode,
+    pub two_sided: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightKind {
+    Ambient,
+    Point,
+    Directional,
+    Spot,
+}
+
+/// One light. Fields a kind does not use are zero; colours left out are black.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    pub kind: LightKind,
+    pub position: DVec3,
+    /// Unit vector, the way the light travels (directional and spot).
+    pub direction: DVec3,
+    /// Half-angle of a spot's cone, degrees.
+    pub cutoff: f64,
+    pub exponent: f64,
+    /// This light's I_a; for an ambient light also its `color`.
+    pub ambient: DVec3,
+    pub diffuse: DVec3,
+    pub specular: DVec3,
+    /// a, b, c of 1 / (a + b d + c d^2).
+    pub attenuation: DVec3,
+    /// The light casts shadows (point, directional and spot lights): its direct term is scaled by
+    /// the visibility of the light from the shaded point.
+    pub shadows: bool,
+}
+
+impl Light {
+    pub fn ambient(color: DVec3) -> Self {
+        Light { kind: LightKind::Ambient, ambient: color, ..Self::black(LightKind::Ambient) }
+    }
+
+    pub fn point(position: DVec3, diffuse: DVec3, specular: DVec3) -> Self {
+        Light { position, diffuse, specular, ..Self::black(LightKind::Point) }
+    }
+
+    pub fn directional(direction: DVec3, diffuse: DVec3, specular: DVec3) -> Self {
+        Light {
+            direction: direction.normalize_or_zero(),
+            diffuse,
+            specular,
+            ..Self::black(LightKind::Directional)
+        }
+    }
+
+    pub fn spot(position: DVec3, direction: DVec3, cutoff: f64, exponent: f64) -> Self {
+        Light {
+            position,
+            direction: direction.normalize_or_zero(),
+            cutoff,
+            exponent,
+            diffuse: DVec3::ONE,
+            specular: DVec3::ONE,
+            ..Self::black(LightKind::Spot)
+        }
+    }
+
+    fn black(kind: LightKind) -> Self {
+        Light {
+            kind,
+            position: DVec3::ZERO,
+            direction: DVec3::ZERO,
+            cutoff: 0.0,
+            exponent: 0.0,
+            ambient: DVec3::ZERO,
+            diffuse: DVec3::ZERO,
+            specular: DVec3::ZERO,
+            attenuation: DVec3::X,
+            shadows: false,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    pub ambient: DVec3,
+    pub diffuse: DVec3,
+    pub specular: DVec3,
+    /// alpha, the Phong exponent.
+    pub shininess: f64,
+    /// beta, the Blinn exponent (4 alpha unless given).
+    pub blinn_shininess: f64,
+    pub emission: DVec3,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            ambient: DVec3::splat(0.1),
+            diffuse: DVec3::new(0.7, 0.2, 0.2),
+            specular: DVec3::splat(0.5),
+            shininess: 50.0,
+            blinn_shininess: 200.0,
+            emission: DVec3::ZERO,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Geometry {
+    /// A Wavefront OBJ, the path already resolved against the scene's folder.
+    Mesh(PathBuf),
+    Shape(Shape),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// Centred at the origin, poles on the y axis.
+    Sphere { radius: f64, segments: u32, rings: u32 },
+    /// In the xz plane facing +y, `size` along x and z, `subdivisions` quads per side.
+    Plane { size: [f64; 2], subdivisions: u32 },
+    /// Axis-aligned, edge length `size`, centred.
+    Cube { size: f64 },
+    /// Around the y axis.
+    Torus { major_radius: f64, minor_radius: f64, segments: u32, rings: u32 },
+    /// Around the y axis, centred, with or without caps.
+    Cylinder { radius: f64, height: f64, segments: u32, caps: bool },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NormalMode {
+    /// The file's normals where it has them for every corner, else smooth; for a procedural
+    /// shape, its analytic normals.
+    Auto,
+    Flat,
+    Smooth,
+    Analytic,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    pub translate: DVec3,
+    /// Euler angles in degrees, applied X, then Y, then Z.
+    pub rotate: DVec3,
+    pub scale: DVec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform { translate: DVec3::ZERO, rotate: DVec3::ZERO, scale: DVec3::ONE }
+    }
+}
+
+impl Transform {
+    /// M = T * Rz * Ry * Rx * S.
+    pub fn matrix(&self) -> DMat4 {
+        DMat4::from_translation(self.translate)
+            * DMat4::from_rotation_z(self.rotate.z.to_radians())
+            * DMat4::from_rotation_y(self.rotate.y.to_radians())
+            * DMat4::from_rotation_x(self.rotate.x.to_radians())
+            * DMat4::from_scale(self.scale)
+    }
+
+    /// The inverse transpose of M's linear part. Scale components are never zero (validated),
+    /// so it exists.
+    pub fn normal_matrix(&self) -> DMat3 {
+        DMat3::from_mat4(self.matrix()).inverse().transpose()
+    }
+
+    /// A mirroring transform turns counter-clockwise triangles clockwise; the renderer
+    /// reverses their winding so that front faces stay front faces.
+    pub fn mirrors(&self) -> bool {
+        self.scale.x * self.scale.y * self.scale.z < 0.0
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Object {
+    pub geometry: Geometry,
+    pub normals: NormalMode,
+    /// Degrees; with smooth normals, edges sharper than this keep separate normals.
+    pub crease_angle: f64,
+    pub transform: Transform,
+    pub material: Material,
+}
+
+impl Object {
+    pub fn shape(shape: Shape, material: Material) -> Self {
+        Object {
+            geometry: Geometry::Shape(shape),
+            normals: NormalMode::Auto,
+            crease_angle: 180.0,
+            transform: Transform::default(),
+            material,
+        }
+    }
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            width: 640,
+            height: 480,
+            background: DVec3::ZERO,
+            samples: 1,
+            shadow_map_size: SHADOW_MAP_SIZE,
+        }
+    }
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera {
+            eye: DVec3::new(0.0, 1.0, 4.0),
+            target: DVec3::ZERO,
+            up: DVec3::Y,
+            fov_y: 45.0,
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+}
+
+impl Default for Shading {
+    fn default() -> Self {
+        Shading {
+            model: ShadingModel::Phong,
+            specular: SpecularModel::Phong,
+            interpolation: Interpolation::Perspective,
+            cull: CullMode::Back,
+            two_sided: false,
+        }
+    }
+}
+
+impl Scene {
+    /// Reads and validates a scene file. Every error names the file and the key or line.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scene> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|e| crate::error::Error::io(path, e))?;
+        Self::from_bytes(&bytes, path)
+    }
+
+    /// A scene file's bytes; `path` names it in messages and anchors relative mesh paths.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Scene> {
+        let text = std::str::from_utf8(bytes).map_err(|e| {
+            let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
+            crate::error::Error::input(format!("{}:{line}", path.display()), "not UTF-8 text")
+        })?;
+        Self::from_toml(text, path)
+    }
+
+    /// Parses scene text; `path` names it in messages and anchors relative mesh paths.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Scene> {
+        parse::parse(text, path)
+    }
+
+    /// A scene built in code: default output, camera and shading.
+    pub fn new(lights: Vec<Light>, objects: Vec<Object>) -> Scene {
+        Scene {
+            output: Output::default(),
+            camera: Camera::default(),
+            shading: Shading::default(),
+            lights,
+            objects,
+            source: PathBuf::new(),
+        }
+    }
+
+    /// The global ambient plus every light's own ambient: the I_a sum of the equation.
+    pub fn ambient_sum(&self) -> DVec3 {
+        self.lights.iter().map(|light| light.ambient).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: DVec3, b: DVec3) {
+        assert!((a - b).length() < 1e-12, "{a} != {b}");
+    }
+
+    #[test]
+    fn rotations_apply_x_then_y_then_z() {
+        let rotate = |r: DVec3, v: DVec3| {
+            Transform { rotate: r, ..Transform::default() }.matrix().transform_vector3(v)
+        };
+        close(rotate(DVec3::new(90.0, 0.0, 0.0), DVec3::Y), DVec3::Z);
+        close(rotate(DVec3::new(0.0, 90.0, 0.0), DVec3::Z), DVec3::X);
+        close(rotate(DVec3::new(0.0, 0.0, 90.0), DVec3::X), DVec3::Y);
+        // X first: Y -> Z, then Y: Z -> X. (Y first would give Z.)
+        close(rotate(DVec3::new(90.0, 90.0, 0.0), DVec3::Y), DVec3::X);
+    }
+
+    #[test]
+    fn scale_then_rotate_then_translate() {
+        let t = Transform {
+            translate: DVec3::X,
+            rotate: DVec3::new(0.0, 0.0, 90.0),
+            scale: DVec3::splat(2.0),
+        };
+        close(t.matrix().transform_point3(DVec3::X), DVec3::new(1.0, 2.0, 0.0));
+    }
+
+    #[test]
+    fn normals_use_the_inverse_transpose() {
+        // Stretching x by 2 tilts a 45-degree surface towards the x axis: its normal tilts away.
+        let t = Transform { scale: DVec3::new(2.0, 1.0, 1.0), ..Transform::default() };
+        let n = (t.normal_matrix() * DVec3::new(1.0, 1.0, 0.0)).normalize();
+        close(n, DVec3::new(0.5, 1.0, 0.0).normalize());
+        // The transformed normal stays perpendicular to a transformed tangent.
+        let tangent = t.matrix().transform_vector3(DVec3::new(1.0, -1.0, 0.0));
+        assert!(n.dot(tangent).abs() < 1e-12);
+        assert!(Transform { scale: DVec3::new(-1.0, 1.0, 1.0), ..Transform::default() }.mirrors());
+        assert!(!Transform { scale: DVec3::new(-1.0, -1.0, 1.0), ..Transform::default() }.mirrors());
+    }
+}

@@ -1,0 +1,231 @@
+//! The `[output]`, `[camera]` and `[[light]]` sections: each key checked, defaults filled in,
+//! the keys of other light kinds refused.
+
+use super::*;
+
+impl Ctx<'_> {
+    pub(super) fn output(&self, raw: Option<RawOutput>) -> Result<Output> {
+        let defaults = Output::default();
+        let Some(raw) = raw else { return Ok(defaults) };
+        // The device's own limit is checked when rendering; u32::MAX here only rules out 0.
+        let width = self.count(&raw.width, "output.width", defaults.width, 1, u32::MAX)?;
+        let height = self.count(&raw.height, "output.height", defaults.height, 1, u32::MAX)?;
+        let background = self.color(&raw.background, "output.background", defaults.background)?;
+        let samples = match &raw.samples {
+            None => defaults.samples,
+            Some(spanned) => {
+                let value = *spanned.get_ref();
+                if ![1, 2, 4, 8].contains(&value) {
+                    return Err(self.error(
+                        &spanned.span(),
+                        "output.samples",
+                        format!("expected 1, 2, 4 or 8, found {value}"),
+                    ));
+                }
+                value
+            }
+        };
+        // The device's limit is checked when a shadowed scene is uploaded.
+        let shadow_map_size = self.count(
+            &raw.shadow_map_size,
+            "output.shadow_map_size",
+            defaults.shadow_map_size,
+            16,
+            u32::MAX,
+        )?;
+        Ok(Output { width, height, background, samples, shadow_map_size })
+    }
+
+    pub(super) fn camera(&self, raw: Option<RawCamera>) -> Result<Camera> {
+        let d = Camera::default();
+        let Some(raw) = raw else { return Ok(d) };
+        let any = |_: DVec3| true;
+        let eye = self.vector(&raw.eye, "camera.eye", d.eye, any, "3 numbers")?;
+        let target = self.vector(&raw.target, "camera.target", d.target, any, "3 numbers")?;
+        let up = self.vector(
+            &raw.up,
+            "camera.up",
+            d.up,
+            |v| v.length_squared() > 0.0,
+            "a non-zero vector",
+        )?;
+        let fov_y = self.number(
+            &raw.fov_y,
+            "camera.fov_y",
+            d.fov_y,
+            |v| v > 0.0 && v < 180.0,
+            "an angle in degrees strictly between 0 and 180",
+        )?;
+        let near = self.number(
+            &raw.near,
+            "camera.near",
+            d.near,
+            |v| v > 0.0,
+            "a distance greater than 0",
+        )?;
+        let far = self.number(
+            &raw.far,
+            "camera.far",
+            d.far,
+            |v| v > near,
+            "a distance greater than camera.near",
+        )?;
+        let forward = target - eye;
+        if forward.length_squared() == 0.0 {
+            let span = raw.target.as_ref().or(raw.eye.as_ref()).map(|s| s.span()).unwrap_or(0..0);
+            return Err(self.error(&span, "camera.target", "must differ from camera.eye"));
+        }
+        if forward.normalize().cross(up.normalize()).length_squared() < 1e-12 {
+            let span = raw.up.as_ref().map(|s| s.span()).unwrap_or(0..0);
+            return Err(self.error(
+                &span,
+                "camera.up",
+                "must not be parallel to the view direction (target - eye)",
+            ));
+        }
+        Ok(Camera { eye, target, up, fov_y, near, far })
+    }
+
+    pub(super) fn light(&self, index: usize, spanned: &Spanned<RawLight>) -> Result<Light> {
+        let raw = spanned.get_ref();
+        let (kind, name) = match raw.kind {
+            RawLightKind::Ambient => (LightKind::Ambient, "ambient"),
+            RawLightKind::Point => (LightKind::Point, "point"),
+            RawLightKind::Directional => (LightKind::Directional, "directional"),
+            RawLightKind::Spot => (LightKind::Spot, "spot"),
+        };
+        let key = |field: &str| format!("light[{index}] ({name}).{field}");
+        let positional = matches!(kind, LightKind::Point | LightKind::Spot);
+        let directed = matches!(kind, LightKind::Directional | LightKind::Spot);
+        let spot = kind == LightKind::Spot;
+        let ambient_only = kind == LightKind::Ambient;
+        let applies: [(&str, Option<Range<usize>>, bool, &str); 9] = [
+            (
+                "position",
+                raw.position.as_ref().map(|s| s.span()),
+                positional,
+                "point and spot lights",
+            ),
+            (
+                "direction",
+                raw.direction.as_ref().map(|s| s.span()),
+                directed,
+                "directional and spot lights",
+            ),
+            ("cutoff", raw.cutoff.as_ref().map(|s| s.span()), spot, "spot lights"),
+            ("exponent", raw.exponent.as_ref().map(|s| s.span()), spot, "spot lights"),
+            (
+                "attenuation",
+                raw.attenuation.as_ref().map(|s| s.span()),
+                positional,
+                "point and spot lights",
+            ),
+            (
+                "shadows",
+                raw.shadows.as_ref().map(|s| s.span()),
+                !ambient_only,
+                "point, directional and spot lights",
+            ),
+            (
+                "color",
+                raw.color.as_ref().map(|s| s.span()),
+                ambient_only,
+                "ambient lights (others use ambient, diffuse, specular)",
+            ),
+            (
+                "diffuse",
+                raw.diffuse.as_ref().map(|s| s.span()),
+                !ambient_only,
+                "point, directional and spot lights",
+            ),
+            (
+                "specular",
+                raw.specular.as_ref().map(|s| s.span()),
+                !ambient_only,
+                "point, directional and spot lights",
+            ),
+        ];
+        for (field, span, allowed, which) in applies {
+            if let (Some(span), false) = (span, allowed) {
+                return Err(self.error(&span, &key(field), format!("applies only to {which}")));
+            }
+        }
+        let required = |present: bool, field: &str| {
+            if present {
+                Ok(())
+            } else {
+                Err(self.error(
+                    &spanned.span(),
+                    &key(field),
+                    format!("is required for {name} lights"),
+                ))
+            }
+        };
+        if positional {
+            required(raw.position.is_some(), "position")?;
+        }
+        if directed {
+            required(raw.direction.is_some(), "direction")?;
+        }
+        if spot {
+            required(raw.cutoff.is_some(), "cutoff")?;
+        }
+        let nonzero = |v: DVec3| v.length_squared() > 0.0 && v.length_squared().is_finite();
+        let position =
+            self.vector(&raw.position, &key("position"), DVec3::ZERO, |_| true, "3 numbers")?;
+        let direction = self.vector(
+            &raw.direction,
+            &key("direction"),
+            DVec3::ZERO,
+            nonzero,
+            "a non-zero vector",
+        )?;
+        let cutoff = self.number(
+            &raw.cutoff,
+            &key("cutoff"),
+            0.0,
+            |v| (0.0..=180.0).contains(&v),
+            "an angle in degrees in 0..=180",
+        )?;
+        let exponent = self.number(
+            &raw.exponent,
+            &key("exponent"),
+            0.0,
+            |v| v >= 0.0,
+            "a number of at least 0",
+        )?;
+        let attenuation = self.vector(
+            &raw.attenuation,
+            &key("attenuation"),
+            DVec3::X,
+            |v| non_negative(v) && v.max_element() > 0.0,
+            "[a, b, c], none negative and not all zero",
+        )?;
+        let shadows = raw.shadows.as_ref().is_some_and(|s| *s.get_ref());
+        if let (true, true, Some(span)) =
+            (shadows, spot && cutoff > MAX_SHADOW_CUTOFF, raw.shadows.as_ref().map(|s| s.span()))
+        {
+            return Err(self.error(
+                &span,
+                &key("shadows"),
+                format!(
+                    "a spot's shadow map covers cutoffs up to {MAX_SHADOW_CUTOFF} degrees; this one's is {cutoff}"
+                ),
+            ));
+        }
+        let color = self.color(&raw.color, &key("color"), DVec3::ZERO)?;
+        let own_ambient = self.color(&raw.ambient, &key("ambient"), DVec3::ZERO)?;
+        Ok(Light {
+            kind,
+            position,
+            direction: if directed { direction.normalize() } else { DVec3::ZERO },
+            cutoff,
+            exponent,
+            ambient: color + own_ambient,
+            diffuse: self.color(&raw.diffuse, &key("diffuse"), DVec3::ZERO)?,
+            specular: self.color(&raw.specular, &key("specular"), DVec3::ZERO)?,
+            attenuation,
+            shadows,
+        })
+    }
+}

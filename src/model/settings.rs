@@ -1,0 +1,90 @@
+//! What one render asks for: the size, samples, camera and shading of a render (the scene's
+//! own, overridable one by one), the colour format of its target, and where flat shading
+//! evaluates. Plain data, shared by the GPU renderer and the CPU reference.
+
+use glam::DVec3;
+
+use super::scene::{Camera, Scene, Shading};
+
+/// The colour target's format follows the output: 8-bit UNORM for PNG, 32-bit float for EXR.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ColorFormat {
+    Unorm8,
+    Float32,
+}
+
+impl ColorFormat {
+    /// Bytes of one RGBA pixel.
+    pub fn bytes_per_pixel(self) -> u64 {
+        match self {
+            ColorFormat::Unorm8 => 4,
+            ColorFormat::Float32 => 16,
+        }
+    }
+}
+
+/// What one render call draws: the scene's own settings, overridable one by one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub background: DVec3,
+    pub camera: Camera,
+    pub shading: Shading,
+    pub format: ColorFormat,
+    /// Use the general pipeline that handles every effect from uniforms, instead of one
+    /// specialized to the scene's feature key (for comparison).
+    pub uber: bool,
+    /// Where flat shading evaluates its one colour per triangle (the same value either way).
+    pub flat_evaluation: FlatEvaluation,
+}
+
+/// Where flat shading evaluates the equation for a triangle: in its provoking vertex (once),
+/// or in each of its fragments with the triangle's centroid and face normal as flat inputs
+/// (the same value, evaluated as often as the triangle has fragments).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum FlatEvaluation {
+    /// Per fragment only where that is cheaper: on a CPU device (llvmpipe's vertex stage
+    /// evaluates the equation several times more slowly than its fragment stage) and for a
+    /// mesh of more than one triangle per two pixels; per vertex everywhere else. (Measured on
+    /// lavapipe at 1024 x 1024: per vertex is faster at 262k triangles, per fragment at 1M.)
+    #[default]
+    Auto,
+    PerVertex,
+    PerFragment,
+}
+
+impl RenderSettings {
+    pub fn new(scene: &Scene, format: ColorFormat) -> Self {
+        RenderSettings {
+            width: scene.output.width,
+            height: scene.output.height,
+            samples: scene.output.samples,
+            background: scene.output.background,
+            camera: scene.camera,
+            shading: scene.shading,
+            format,
+            uber: false,
+            flat_evaluation: FlatEvaluation::Auto,
+        }
+    }
+}
+
+impl FlatEvaluation {
+    /// The names, as the command line spells them.
+    pub const NAMES: &'static [&'static str] = &["auto", "vertex", "fragment"];
+}
+
+impl std::str::FromStr for FlatEvaluation {
+    type Err = super::scene::UnknownName;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        match text {
+            "auto" => Ok(FlatEvaluation::Auto),
+            "vertex" => Ok(FlatEvaluation::PerVertex),
+            "fragment" => Ok(FlatEvaluation::PerFragment),
+            _ => Err(super::scene::UnknownName { found: text.into(), expected: Self::NAMES }),
+        }
+    }
+}

@@ -1,0 +1,380 @@
+//! The benchmark's outputs: `bench.csv` (one row per point), `bench.md` (the machine, the
+//! floors, a table per scene and size, and the performance targets checked against the
+//! measurements) and `bench.png` (RMSE against time per scene and size, the Pareto front
+//! drawn through the configurations nothing beats).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::table::{self, Column};
+use super::{BenchReport, Point};
+use crate::error::{Error, Result};
+use crate::model::scene::ShadingModel;
+use crate::model::ColorFormat;
+
+fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
+    v.map_or(String::new(), |v| v.to_string())
+}
+
+fn gpu_cell(p: &Point, f: fn(&super::Timing) -> f64) -> String {
+    opt(p.gpu.map(|g| format!("{:.4}", f(&g))))
+}
+
+/// The columns of the sweep: every one in `bench.csv`, the most telling in `bench.md`.
+/// The columns of the sweep's tables: every one in `bench.csv`, the most telling in `bench.md`.
+const POINT_COLUMNS: &[Column<Point>] = &[
+    Column::csv(("scene", |p| p.scene.clone())),
+    Column::both(
+        ("model", |p| format!("{:?}", p.model)),
+        ("variant", |p| format!("{:?}", p.model)),
+    ),
+    Column::both(
+        ("specular", |p| format!("{:?}", p.specular)),
+        ("specular", |p| format!("{:?}", p.specular)),
+    ),
+    Column::both(
+        ("tessellation", |p| opt(p.tessellation)),
+        ("segments", |p| p.tessellation.map_or("mesh".into(), |t| t.to_string())),
+    ),
+    Column::both(("samples", |p| p.samples.to_string()), ("samples", |p| p.samples.to_string())),
+    Column::csv(("width", |p| p.width.to_string())),
+    Column::csv(("height", |p| p.height.to_string())),
+    Column::both(
+        ("triangles", |p| p.triangles.to_string()),
+        ("triangles", |p| p.triangles.to_string()),
+    ),
+    Column::both(("fragments", |p| opt(p.fragments)), ("fragments", |p| opt(p.fragments))),
+    Column::both(
+        ("gpu_ms_median", |p| gpu_cell(p, |g| g.median)),
+        ("GPU ms", |p| p.gpu.map_or("-".into(), |g| format!("{:.2}", g.median))),
+    ),
+    Column::csv(("gpu_ms_min", |p| gpu_cell(p, |g| g.min))),
+    Column::csv(("gpu_ms_max", |p| gpu_cell(p, |g| g.max))),
+    Column::both(
+        ("wall_ms_median", |p| format!("{:.4}", p.wall.median)),
+        ("wall ms", |p| format!("{:.2} ({:.2}-{:.2})", p.wall.median, p.wall.min, p.wall.max)),
+    ),
+    Column::csv(("wall_ms_min", |p| format!("{:.4}", p.wall.min))),
+    Column::csv(("wall_ms_max", |p| format!("{:.4}", p.wall.max))),
+    Column::csv(("floor_wall_ms", |p| format!("{:.4}", p.floor_wall_ms))),
+    Column::csv(("floor_gpu_ms", |p| opt(p.floor_gpu_ms.map(|g| format!("{g:.4}"))))),
+    Column::both(
+        ("floor_multiple", |p| format!("{:.3}", p.floor_multiple())),
+        ("x floor", |p| format!("{:.2}", p.floor_multiple())),
+    ),
+    Column::both(("rmse", |p| format!("{:.6}", p.rmse)), ("RMSE", |p| format!("{:.5}", p.rmse))),
+    Column::both(("psnr", |p| format!("{:.3}", p.psnr)), ("PSNR dB", |p| format!("{:.1}", p.psnr))),
+    Column::both(
+        ("highlight_error", |p| format!("{:.6}", p.highlight_error)),
+        ("highlight", |p| format!("{:+.3}", p.highlight_error)),
+    ),
+    Column::csv(("coverage_mismatch", |p| format!("{:.6}", p.coverage_mismatch))),
+    Column::both(
+        ("pareto", |p| p.pareto.to_string()),
+        ("front", |p| if p.pareto { "*".into() } else { String::new() }),
+    ),
+];
+
+pub fn csv(report: &BenchReport) -> String {
+    table::csv(POINT_COLUMNS, &report.points)
+}
+
+/// One performance target and where the measurements leave it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Target {
+    pub name: String,
+    /// None: the sweep did not measure what the target needs.
+    pub met: Option<bool>,
+    pub detail: String,
+}
+
+/// The targets on lavapipe at 1024x1024, from the points measured. The sphere scene is
+/// the one whose name contains "sphere" (the default is named so; a file by its stem).
+pub fn targets(report: &BenchReport) -> Vec<Target> {
+    let at = |p: &&Point| {
+        p.scene.contains("sphere") && (p.width, p.height) == (1024, 1024) && p.samples == 1
+    };
+    let mut out = Vec::new();
+    for (models, limit, name) in [
+        (
+            &[ShadingModel::Flat, ShadingModel::Gouraud][..],
+            1.2,
+            "flat and Gouraud, sphere of up to 64 segments, within 1.2x the floor",
+        ),
+        (
+            &[ShadingModel::Phong][..],
+            3.0,
+            "Phong, sphere of up to 64 segments, within 3x the floor",
+        ),
+    ] {
+        let points: Vec<&Point> = report
+            .points
+            .iter()
+            .filter(at)
+            .filter(|p| models.contains(&p.model) && p.tessellation.is_some_and(|t| t <= 64))
+            .collect();
+        let worst = points.iter().max_by(|a, b| a.floor_multiple().total_cmp(&b.floor_multiple()));
+        out.push(match worst {
+            None => Target {
+                name: name.into(),
+                met: None,
+                detail:
+                    "not measured (needs the sphere scene at 1024x1024, 1 sample, <= 64 segments)"
+                        .into(),
+            },
+            Some(w) => Target {
+                name: name.into(),
+                met: Some(w.floor_multiple() <= limit),
+                detail: format!(
+                    "worst {:.2}x ({:?}/{:?}, {} segments: {:.2} ms against a floor of {:.2} ms)",
+                    w.floor_multiple(),
+                    w.model,
+                    w.specular,
+                    opt(w.tessellation),
+                    w.wall.median,
+                    w.floor_wall_ms
+                ),
+            },
+        });
+    }
+    let big: Vec<&Point> =
+        report.points.iter().filter(at).filter(|p| p.triangles >= 1_000_000).collect();
+    let name = "a 1M-triangle mesh: flat no slower than Phong";
+    let pairs: Vec<(&Point, &Point)> = big
+        .iter()
+        .filter(|p| p.model == ShadingModel::Flat)
+        .filter_map(|f| {
+            big.iter()
+                .find(|p| {
+                    p.model == ShadingModel::Phong
+                        && p.specular == f.specular
+                        && p.tessellation == f.tessellation
+                })
+                .map(|p| (*f, *p))
+        })
+        .collect();
+    out.push(if pairs.is_empty() {
+        Target {
+            name: name.into(),
+            met: None,
+            detail: "not measured (needs the sphere at 1024 segments, 1024x1024)".into(),
+        }
+    } else {
+        let met = pairs.iter().all(|(f, p)| f.time_ms() <= p.time_ms());
+        let detail = pairs
+            .iter()
+            .map(|(f, p)| {
+                format!(
+                    "{:?}: flat {:.2} ms, Phong {:.2} ms ({} triangles)",
+                    f.specular,
+                    f.time_ms(),
+                    p.time_ms(),
+                    f.triangles
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
+        Target { name: name.into(), met: Some(met), detail }
+    });
+    out
+}
+
+fn groups(report: &BenchReport) -> Vec<(String, u32, u32)> {
+    let mut groups: Vec<(String, u32, u32)> = Vec::new();
+    for p in &report.points {
+        let key = (p.scene.clone(), p.width, p.height);
+        if !groups.contains(&key) {
+            groups.push(key);
+        }
+    }
+    groups
+}
+
+pub fn markdown(report: &BenchReport) -> String {
+    let m = &report.machine;
+    let mut out = String::new();
+    let _ = writeln!(out, "# vkshade bench\n");
+    let _ = writeln!(out, "- Device: {} ({}), {}", m.device, m.driver, m.api);
+    let _ = writeln!(out, "- CPU: {} ({} cores)", m.cpu, m.cores);
+    let target = match report.format {
+        ColorFormat::Unorm8 => "8-bit UNORM (as for PNG output)",
+        ColorFormat::Float32 => "32-bit float (as for EXR output)",
+    };
+    let _ = writeln!(out, "- Colour target: {target}; {} frames per point after {} warm-up frames; times are medians, ranges min-max", report.frames, report.warmup);
+    let _ = writeln!(out, "- x floor: wall time (render + readback) over the floor's wall time at the same size, format and samples");
+    let _ = writeln!(out, "- Error: RMSE against the exact, anti-aliased truth (`vkshade reference`); highlight: peak luminance error (negative: lost)\n");
+    let _ = writeln!(out, "## Floor: clear, two screen-covering triangles, readback\n");
+    let _ = writeln!(out, "| size | samples | wall ms | GPU ms |\n|---|---|---|---|");
+    for f in &report.floors {
+        let _ = writeln!(
+            out,
+            "| {}x{} | {} | {:.2} ({:.2}-{:.2}) | {} |",
+            f.width,
+            f.height,
+            f.samples,
+            f.wall.median,
+            f.wall.min,
+            f.wall.max,
+            f.gpu.map_or("-".into(), |g| format!("{:.2}", g.median))
+        );
+    }
+    let _ = writeln!(out, "\n## Targets\n");
+    for t in targets(report) {
+        let status = match t.met {
+            Some(true) => "met",
+            Some(false) => "missed",
+            None => "not measured",
+        };
+        let _ = writeln!(out, "- **{}**: {status}: {}", t.name, t.detail);
+    }
+    for (scene, width, height) in groups(report) {
+        let mut points: Vec<&Point> = report
+            .points
+            .iter()
+            .filter(|p| p.scene == scene && (p.width, p.height) == (width, height))
+            .collect();
+        points.sort_by(|a, b| a.time_ms().total_cmp(&b.time_ms()));
+        let _ = writeln!(out, "\n## {scene} at {width}x{height}\n");
+        out.push_str(&table::markdown(POINT_COLUMNS, points.iter().copied()));
+    }
+    out
+}
+
+/// Makes a system sans-serif font available to plotters (text needs one); Debian's
+/// fonts-dejavu-core provides it.
+pub(crate) fn load_font() -> Result<()> {
+    static LOADED: std::sync::OnceLock<std::result::Result<(), String>> =
+        std::sync::OnceLock::new();
+    LOADED
+        .get_or_init(|| {
+            let candidates = [
+                "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+                "/usr/share/fonts/TTF/DejaVuSans.ttf",
+                "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+                "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+            ];
+            let bytes = candidates.iter().find_map(|p| std::fs::read(p).ok()).ok_or(
+                "no DejaVu Sans font found (install the Debian package fonts-dejavu-core)",
+            )?;
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
+                .map_err(|_| "the font file is not a usable TrueType font".to_string())
+        })
+        .clone()
+        .map_err(|e| Error::tool("plot", e))
+}
+
+fn color(model: ShadingModel) -> RGBColor {
+    match model {
+        ShadingModel::Flat => RGBColor(214, 39, 40),
+        ShadingModel::Gouraud => RGBColor(44, 160, 44),
+        ShadingModel::Phong => RGBColor(31, 119, 180),
+    }
+}
+
+pub fn plot(report: &BenchReport, path: &Path) -> Result<()> {
+    load_font()?;
+    let groups = groups(report);
+    if groups.is_empty() {
+        return Err(Error::tool("plot", "no points to plot"));
+    }
+    let cols = groups.len().min(2);
+    let rows = groups.len().div_ceil(cols);
+    let plot_error = |e: String| Error::tool("plot", format!("{}: {e}", path.display()));
+    let (width, height) = (720 * cols as u32, 520 * rows as u32);
+    // Drawn into memory and encoded with the image crate the project already uses.
+    let mut buffer = vec![0u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_error(e.to_string()))?;
+        for (panel, (scene, width, height)) in root.split_evenly((rows, cols)).iter().zip(&groups) {
+            let points: Vec<&Point> = report
+                .points
+                .iter()
+                .filter(|p| &p.scene == scene && (p.width, p.height) == (*width, *height))
+                .collect();
+            let (mut t0, mut t1, mut e0, mut e1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
+            for p in &points {
+                t0 = t0.min(p.time_ms());
+                t1 = t1.max(p.time_ms());
+                e0 = e0.min(p.rmse.max(1e-5));
+                e1 = e1.max(p.rmse.max(1e-5));
+            }
+            let mut chart = ChartBuilder::on(panel)
+                .caption(
+                    format!("{scene} at {width}x{height}: error against time"),
+                    ("sans-serif", 20),
+                )
+                .margin(12)
+                .x_label_area_size(42)
+                .y_label_area_size(64)
+                .build_cartesian_2d(
+                    (t0 * 0.8..t1 * 1.25).log_scale(),
+                    (e0 * 0.8..e1 * 1.25).log_scale(),
+                )
+                .map_err(|e| plot_error(e.to_string()))?;
+            chart
+                .configure_mesh()
+                .x_desc("time per frame, ms (log)")
+                .y_desc("RMSE against the truth (log)")
+                .label_style(("sans-serif", 13))
+                .draw()
+                .map_err(|e| plot_error(e.to_string()))?;
+            let mut front: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|p| p.pareto)
+                .map(|p| (p.time_ms(), p.rmse.max(1e-5)))
+                .collect();
+            front.sort_by(|a, b| a.0.total_cmp(&b.0));
+            chart
+                .draw_series(LineSeries::new(front.clone(), BLACK.stroke_width(2)))
+                .map_err(|e| plot_error(e.to_string()))?
+                .label("Pareto front")
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK.stroke_width(2)));
+            for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
+                let c = color(model);
+                let mine: Vec<&&Point> = points.iter().filter(|p| p.model == model).collect();
+                if mine.is_empty() {
+                    continue;
+                }
+                chart
+                    .draw_series(mine.iter().map(|p| {
+                        let at = (p.time_ms(), p.rmse.max(1e-5));
+                        let style = if p.samples > 1 { c.stroke_width(2) } else { c.filled() };
+                        Circle::new(at, if p.pareto { 6 } else { 4 }, style)
+                    }))
+                    .map_err(|e| plot_error(e.to_string()))?
+                    .label(format!("{model:?} (hollow: MSAA)"))
+                    .legend(move |(x, y)| Circle::new((x + 8, y), 4, c.filled()));
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 13))
+                .draw()
+                .map_err(|e| plot_error(e.to_string()))?;
+        }
+        root.present().map_err(|e| plot_error(e.to_string()))?;
+    }
+    let image = image::RgbImage::from_raw(width, height, buffer)
+        .ok_or_else(|| plot_error("buffer size".into()))?;
+    let temporary = path.with_extension("png.partial");
+    image
+        .save_with_format(&temporary, image::ImageFormat::Png)
+        .map_err(|e| plot_error(e.to_string()))?;
+    std::fs::rename(&temporary, path).map_err(|e| Error::io(path, e))
+}
+
+/// Writes bench.csv, bench.md and bench.png into `dir`; the plot's failure (no font) is
+/// returned after the other two are written.
+pub fn write_all(report: &BenchReport, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let csv_path = dir.join("bench.csv");
+    std::fs::write(&csv_path, csv(report)).map_err(|e| Error::io(&csv_path, e))?;
+    let md_path = dir.join("bench.md");
+    std::fs::write(&md_path, markdown(report)).map_err(|e| Error::io(&md_path, e))?;
+    plot(report, &dir.join("bench.png"))
+}

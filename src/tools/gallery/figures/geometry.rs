@@ -1,0 +1,341 @@
+//! Figures of normals and geometry: averaged, creased, parametric and implicit normals,
+//! perspective, orientation, T-junctions and the polygonal silhouette.
+
+use glam::DVec3;
+use std::path::Path;
+
+use super::super::sheet::{Sheet, Tile};
+use super::super::Figure;
+use super::*;
+use crate::error::{Error, Result};
+use crate::model::mesh::{mesh_with_normals, Mesh, Topology};
+use crate::model::scene::{Interpolation, NormalMode, ShadingModel};
+use crate::model::{ColorFormat, RenderedImage};
+
+fn topology(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Topology {
+    Topology {
+        positions: positions.iter().map(|&p| DVec3::from(p)).collect(),
+        triangles: triangles.to_vec(),
+        corner_normals: None,
+    }
+}
+
+/// The largest angle, in degrees, between normals of vertices at the same position.
+fn largest_angle(a: &Mesh, b: &Mesh, at: impl Fn([f32; 3]) -> bool) -> f64 {
+    let mut worst = 0.0f64;
+    for (pa, na) in a.positions.iter().zip(&a.normals) {
+        if !at(*pa) {
+            continue;
+        }
+        for (pb, nb) in b.positions.iter().zip(&b.normals) {
+            if pa == pb {
+                let (u, v) = (glam::Vec3::from(*na).as_dvec3(), glam::Vec3::from(*nb).as_dvec3());
+                worst = worst.max(u.angle_between(v).to_degrees());
+            }
+        }
+    }
+    worst
+}
+
+pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
+    // The roof, averaged and with crease splitting.
+    let roof = crate::model::mesh::parse_obj(
+        include_bytes!("../../../../assets/roof.obj"),
+        Path::new("roof.obj"),
+    )?;
+    let smooth = mesh_with_normals(&roof, NormalMode::Smooth, 180.0);
+    let creased = mesh_with_normals(&roof, NormalMode::Smooth, 60.0);
+    let top = smooth.positions.iter().map(|p| p[1]).fold(f32::NEG_INFINITY, f32::max);
+    let ridge = largest_angle(&smooth, &creased, |p| p[1] == top);
+    let roof_scene = scene("[output]\nbackground = [0.55, 0.65, 0.8]\n[camera]\neye = [1.3, 2.6, 3.3]\ntarget = [0, 0.35, 0]\nfov_y = 40\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.2, 0.2, 0.2]\n[[light]]\ntype = \"directional\"\ndirection = [-1.0, -0.5, -0.4]\ndiffuse = [0.9, 0.85, 0.75]\nspecular = [0.4, 0.4, 0.4]\n[[object]]\nshape = \"cube\"\nmaterial = { ambient = [0.6, 0.25, 0.2], diffuse = [0.7, 0.3, 0.22], specular = [0.2, 0.2, 0.2], shininess = 12 }\n")?;
+    let a = ctx.render_meshes(&roof_scene, std::slice::from_ref(&smooth), |_| {})?;
+    let b = ctx.render_meshes(&roof_scene, std::slice::from_ref(&creased), |_| {})?;
+    let roof_difference = rmse(&a, &b);
+
+    // A sphere's parametric normals (the cross product of the partial derivatives) against
+    // its implicit ones (the gradient of x^2 + y^2 + z^2 - r^2, the position normalised).
+    let ball = scene(&sphere_scene(
+        16,
+        "phong",
+        "diffuse = [0.3, 0.6, 0.3], specular = [0.5, 0.5, 0.5], shininess = 30",
+        POINT,
+    ))?;
+    let parametric = crate::model::mesh::object_mesh(&ball.objects[0])?;
+    let mut implicit = parametric.clone();
+    for (p, normal) in implicit.positions.iter().zip(implicit.normals.iter_mut()) {
+        let g = crate::model::mesh::sphere_implicit_normal(glam::Vec3::from(*p).as_dvec3());
+        *normal = g.as_vec3().to_array();
+    }
+    let sphere_angle = largest_angle(&parametric, &implicit, |_| true);
+    let c = ctx.render_meshes(&ball, std::slice::from_ref(&parametric), |_| {})?;
+    let d = ctx.render_meshes(&ball, std::slice::from_ref(&implicit), |_| {})?;
+    let sphere_difference = rmse(&c, &d);
+
+    // A cube whose faces are wound the wrong way: face normals point inwards.
+    let cube = scene("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [1.8, 1.5, 2.4]\nfov_y = 40\n[shading]\nmodel = \"flat\"\ncull = \"none\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.15, 0.15, 0.15]\n[[light]]\ntype = \"directional\"\ndirection = [-0.4, -1.0, -0.7]\ndiffuse = [0.9, 0.9, 0.9]\n[[object]]\nshape = \"cube\"\nsize = 1.2\nnormals = \"flat\"\nmaterial = { ambient = [0.9, 0.6, 0.2], diffuse = [0.9, 0.6, 0.2], specular = [0, 0, 0] }\n")?;
+    let outward = crate::model::mesh::scene_meshes(&cube)?;
+    let mut reversed =
+        crate::model::mesh::shape_topology(&crate::model::scene::Shape::Cube { size: 1.2 });
+    for t in &mut reversed.triangles {
+        t.swap(1, 2);
+    }
+    let inward = mesh_with_normals(&reversed, NormalMode::Flat, 180.0);
+    let e = ctx.render_meshes(&cube, &outward, |_| {})?;
+    let f = ctx.render_meshes(&cube, std::slice::from_ref(&inward), |_| {})?;
+    let (good, bad) = (mean_luminance(&e, BACKGROUND), mean_luminance(&f, BACKGROUND));
+
+    let mut sheet = Sheet::new(
+        "Normals: averaged against creased, parametric against implicit, outward against inward",
+    );
+    sheet.row(vec![
+        Tile::new(a, "roof, averaged normals", "the ridge is rounded off"),
+        Tile::new(b, "roof, crease angle 60", format!("ridge normals {:.1} deg apart", ridge)),
+    ]);
+    sheet.row(vec![
+        Tile::new(c, "sphere, parametric normals", "dp/dtheta x dp/dphi"),
+        Tile::new(d, "sphere, implicit normals", format!("largest angle {sphere_angle:.1e} deg")),
+    ]);
+    sheet.row(vec![
+        Tile::new(e, "cube, normals outward", format!("mean {}", fmt(good))),
+        Tile::new(f, "cube, wound backwards", format!("mean {}", fmt(bad))),
+    ]);
+    let file = ctx.write(&sheet, "normals")?;
+    Ok(Figure {
+        name: "normals",
+        title: "Unrepresentative and wrong normals",
+        text: "Averaging the face normals at a vertex is right on a smooth surface and wrong at a sharp edge: the roof's ridge gets one vertical normal and the two slopes blend into a rounded ridge. Crease splitting keeps a normal per side where faces meet at more than the crease angle. On the sphere the parametric normal (the cross product of the partial derivatives) and the implicit one (the gradient) are the same vector, and render the same. A face wound the wrong way has its normal pointing inwards: lit from outside it sees only ambient light.",
+        files: vec![file],
+        claims: vec![
+            claim("the roof's ridge normals differ with and without crease splitting (by more than 10 degrees)", ridge > 10.0),
+            claim("parametric and implicit sphere normals agree within 0.001 degrees", sphere_angle < 1e-3),
+            claim("a cube wound backwards is darker than the right one", bad < good),
+        ],
+        numbers: vec![
+            n("ridge normal angle degrees", ridge),
+            n("rmse roof averaged vs creased", roof_difference),
+            n("largest angle parametric vs implicit degrees", sphere_angle),
+            n("rmse sphere parametric vs implicit", sphere_difference),
+            n("mean luminance cube outward", good),
+            n("mean luminance cube inward", bad),
+        ],
+    })
+}
+
+pub(super) fn perspective(ctx: &mut Ctx) -> Result<Figure> {
+    let text = "[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 1.2, 5.5]\ntarget = [0, 0, -2]\nfov_y = 50\n[shading]\nmodel = \"gouraud\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.05, 0.05, 0.05]\n[[light]]\ntype = \"point\"\nposition = [3, 1.5, 4]\ndiffuse = [1, 1, 1]\n[[object]]\nshape = \"plane\"\nsize = 8\nsubdivisions = 1\nmaterial = { ambient = [0.8, 0.8, 0.8], diffuse = [0.8, 0.8, 0.8], specular = [0, 0, 0] }\n";
+    let s = scene(text)?;
+    let correct = ctx.render(&s, |st| st.shading.interpolation = Interpolation::Perspective)?;
+    let screen = ctx.render(&s, |st| st.shading.interpolation = Interpolation::Screen)?;
+    let phong = ctx.render(&s, |st| st.shading.model = ShadingModel::Phong)?;
+    let between = rmse(&correct, &screen);
+    let (e_correct, e_screen) = (rmse(&correct, &phong), rmse(&screen, &phong));
+    let mut sheet = Sheet::new(
+        "Perspective distortion: a plane of two triangles receding, Gouraud under a point light",
+    );
+    sheet.row(vec![
+        Tile::new(correct, "Gouraud, perspective", format!("vs Phong {}", fmt(e_correct))),
+        Tile::new(screen, "Gouraud, screen space", format!("vs Phong {}", fmt(e_screen))),
+        Tile::new(phong, "Phong (per pixel)", "for comparison"),
+    ]);
+    let file = ctx.write(&sheet, "perspective")?;
+    Ok(Figure {
+        name: "perspective",
+        title: "Perspective distortion",
+        text: "Interpolating linearly in screen space is not interpolating linearly on the surface: a triangle receding from the camera is squeezed towards its far end, and its colours with it. Two large triangles make it plain: the screen-space image bends the light along the diagonal, the perspective-correct one does not (both are still Gouraud: the light's fall-off inside each triangle is lost either way).",
+        files: vec![file],
+        claims: vec![claim("the screen-space and perspective-correct renders differ", between > 0.005)],
+        numbers: vec![n("rmse screen vs perspective", between), n("rmse perspective vs phong", e_correct), n("rmse screen vs phong", e_screen)],
+    })
+}
+
+/// A unit quad in the xz plane facing +y, split along v0-v2 (a) or v1-v3 (b), rotated by
+/// `angle` degrees about y.
+fn quad(split_a: bool, angle: f64) -> Mesh {
+    let r = angle.to_radians();
+    let corners = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+        .map(|[x, z]: [f64; 2]| [x * r.cos() + z * r.sin(), 0.0, -x * r.sin() + z * r.cos()]);
+    let triangles: &[[u32; 3]] =
+        if split_a { &[[0, 3, 2], [0, 2, 1]] } else { &[[0, 3, 1], [1, 3, 2]] };
+    mesh_with_normals(&topology(&corners, triangles), NormalMode::Smooth, 180.0)
+}
+
+pub(super) fn orientation(ctx: &mut Ctx) -> Result<Figure> {
+    let s = scene("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 3.2, 1.2]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"gouraud\"\ncull = \"none\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.05, 0.05, 0.05]\n[[light]]\ntype = \"point\"\nposition = [0.7, 0.5, 0.7]\ndiffuse = [1, 1, 1]\nattenuation = [0.2, 0, 1]\n[[object]]\nshape = \"plane\"\nmaterial = { ambient = [0.8, 0.8, 0.8], diffuse = [0.8, 0.8, 0.8], specular = [0, 0, 0] }\n")?;
+    let mut images = Vec::new();
+    for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+        for split in [true, false] {
+            images.push(ctx.render_meshes(&s, &[quad(split, 0.0)], |st| st.shading.model = model)?);
+        }
+    }
+    let gouraud = rmse(&images[0], &images[1]);
+    let phong = rmse(&images[2], &images[3]);
+    let centre = ctx.pixel_of(&s, DVec3::ZERO);
+    let mut rotating = Vec::new();
+    let mut values = Vec::new();
+    for angle in [0.0, 30.0, 60.0, 90.0] {
+        let image = ctx.render_meshes(&s, &[quad(true, angle)], |_| {})?;
+        let v = lum(&image, centre.0, centre.1);
+        values.push(v);
+        rotating.push(Tile::new(
+            image,
+            format!("Gouraud, turned {angle} deg"),
+            format!("centre {}", fmt(v)),
+        ));
+    }
+    let spread = values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - values.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut sheet = Sheet::new(
+        "Orientation dependence: one quad, two diagonals; the same quad turned under a fixed light",
+    );
+    let mut it = images.into_iter();
+    let (ga, gb, pa, pb) = (it.next(), it.next(), it.next(), it.next());
+    let (Some(ga), Some(gb), Some(pa), Some(pb)) = (ga, gb, pa, pb) else {
+        return Err(Error::internal("the orientation renders are missing"));
+    };
+    sheet.row(vec![
+        Tile::new(ga, "Gouraud, diagonal v0-v2", "through the bright corner"),
+        Tile::new(gb, "Gouraud, diagonal v1-v3", format!("differs by {}", fmt(gouraud))),
+        Tile::new(pa, "Phong, diagonal v0-v2", ""),
+        Tile::new(pb, "Phong, diagonal v1-v3", format!("differs by {}", fmt(phong))),
+    ]);
+    sheet.row(rotating);
+    let file = ctx.write(&sheet, "orientation")?;
+    let mut numbers = vec![
+        n("rmse gouraud diagonals", gouraud),
+        n("rmse phong diagonals", phong),
+        n("centre spread rotating", spread),
+    ];
+    for (angle, v) in [0, 30, 60, 90].iter().zip(&values) {
+        numbers.push(n(format!("centre luminance turned {angle}"), *v));
+    }
+    Ok(Figure {
+        name: "orientation",
+        title: "Orientation dependence",
+        text: "Gouraud interpolation inside a quad depends on how it is split into triangles: the diagonal through the bright corner spreads its light along the diagonal, the other diagonal confines it. Turning the same quad under a fixed light changes the shade at its centre, which should not happen to a flat square. Phong shading interpolates normals and positions, which are linear on the plane whatever the split, and gives the same image for both.",
+        files: vec![file],
+        claims: vec![
+            claim("the two splits differ under Gouraud", gouraud > 0.01),
+            claim("the two splits agree under Phong (RMSE below 1e-4)", phong < 1e-4),
+            claim("the centre of the turning quad changes shade", spread > 0.01),
+        ],
+        numbers,
+    })
+}
+
+pub(super) fn t_junction(ctx: &mut Ctx) -> Result<Figure> {
+    let s = scene("[output]\nbackground = [0.9, 0.1, 0.1]\n[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"gouraud\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.05, 0.05, 0.05]\n[[light]]\ntype = \"point\"\nposition = [0.15, 0, 0.4]\ndiffuse = [1, 1, 1]\nattenuation = [0.2, 0, 2]\n[[object]]\nshape = \"plane\"\nmaterial = { ambient = [0.7, 0.7, 0.8], diffuse = [0.7, 0.7, 0.8], specular = [0, 0, 0] }\n")?;
+    // Left: two quads meeting the right quad's edge at a vertex (0, 0) that the right side
+    // does not have. Vertices: 0..5 left, 6, 7 right corners.
+    let world_per_pixel = 2.0 * 3.0 * 22.5f64.to_radians().tan() / ctx.tile as f64;
+    let build = |t: [f64; 3], fixed: bool| {
+        let p = [
+            [-1.0, -1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            t,
+            [-1.0, 0.0, 0.0],
+            [-1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, -1.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0],
+        ];
+        let mut tris = vec![[0, 1, 2], [0, 2, 3], [3, 2, 5], [3, 5, 4]];
+        if fixed {
+            tris.extend([[8, 1, 6], [8, 6, 7], [8, 7, 5]]);
+        } else {
+            tris.extend([[1, 6, 7], [1, 7, 5]]);
+        }
+        mesh_with_normals(&topology(&p, &tris), NormalMode::Flat, 180.0)
+    };
+    let with_t = ctx.render_meshes(&s, &[build([0.0, 0.0, 0.0], false)], |_| {})?;
+    let fixed = ctx.render_meshes(&s, &[build([0.0, 0.0, 0.0], true)], |_| {})?;
+    let cracked =
+        ctx.render_meshes(&s, &[build([-2.5 * world_per_pixel, 0.0, 0.0], false)], |_| {})?;
+    // The seam: the largest jump between the two columns beside x = 0.
+    let seam = |image: &RenderedImage| {
+        let (x, _) = ctx.pixel_of(&s, DVec3::ZERO);
+        let (_, y0) = ctx.pixel_of(&s, DVec3::new(0.0, 0.6, 0.0));
+        let (_, y1) = ctx.pixel_of(&s, DVec3::new(0.0, -0.6, 0.0));
+        (y0.min(y1)..=y0.max(y1))
+            .map(|y| (lum(image, x.saturating_sub(2), y) - lum(image, x + 1, y)).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let background = DVec3::new(0.9, 0.1, 0.1);
+    let cracks = |image: &RenderedImage| {
+        let (x0, y0) = ctx.pixel_of(&s, DVec3::new(-0.9, 0.9, 0.0));
+        let (x1, y1) = ctx.pixel_of(&s, DVec3::new(0.9, -0.9, 0.0));
+        let mut count = 0.0;
+        for y in y0.min(y1)..=y0.max(y1) {
+            for x in x0.min(x1)..=x0.max(x1) {
+                if (rgb(image, x, y) - background).abs().max_element() < 1e-4 {
+                    count += 1.0;
+                }
+            }
+        }
+        count
+    };
+    let (seam_t, seam_fixed) = (seam(&with_t), seam(&fixed));
+    let (cracks_t, cracks_fixed) = (cracks(&cracked), cracks(&fixed));
+    let mut sheet =
+        Sheet::new("T-junctions: a vertex on an edge that the other side does not share");
+    sheet.row(vec![
+        Tile::new(with_t, "T-junction, Gouraud", format!("seam {}", fmt(seam_t))),
+        Tile::new(fixed, "fixed: the vertex shared", format!("seam {}", fmt(seam_fixed))),
+        Tile::new(cracked, "T-vertex off the edge", format!("{cracks_t} crack pixels")),
+    ]);
+    let file = ctx.write(&sheet, "t_junction")?;
+    Ok(Figure {
+        name: "t_junction",
+        title: "T-junctions",
+        text: "Two small quads on the left meet one large quad on the right; the left side has a vertex in the middle of the shared edge that the right side lacks (a T-junction). Under Gouraud shading the T-vertex gets its own colour, lit brightly by the light beside it, while the right side interpolates along the edge between its two far corners: a shading seam. If the T-vertex is a hair off the edge (here 2.5 pixels, as a transform or a simplification may leave it) the surface cracks open and the background shows through. Splitting the large quad so that it shares the vertex fixes both.",
+        files: vec![file],
+        claims: vec![
+            claim("the T-junction leaves a shading seam that the fixed mesh does not have", seam_t > seam_fixed + 0.02),
+            claim("a T-vertex off the edge cracks the surface; the fixed mesh has no crack", cracks_t > 0.0 && cracks_fixed == 0.0),
+        ],
+        numbers: vec![n("seam jump t-junction", seam_t), n("seam jump fixed", seam_fixed), n("crack pixels off the edge", cracks_t), n("crack pixels fixed", cracks_fixed)],
+    })
+}
+
+pub(super) fn silhouette(ctx: &mut Ctx) -> Result<Figure> {
+    let material = "diffuse = [0.3, 0.5, 0.9], specular = [0.5, 0.5, 0.5], shininess = 30";
+    let s = scene(&sphere_scene(10, "phong", material, POINT))?;
+    let exact = ctx.truth(&s, 1)?;
+    let smooth = ctx.truth(&s, 8)?;
+    let supported = ctx.renderer.sample_counts(ColorFormat::Float32);
+    let mut tiles = Vec::new();
+    let mut numbers = Vec::new();
+    let mut errors = Vec::new();
+    for samples in [1u32, 4, 8].into_iter().filter(|c| supported.contains(c)) {
+        let image = ctx.render(&s, |st| st.samples = samples)?;
+        let e = rmse(&image, &smooth);
+        if samples == 1 {
+            let m = crate::cpu::metrics::compare(&image, &exact, Some(BACKGROUND))?;
+            numbers.push(n("coverage mismatch 10 segments", m.coverage_mismatch));
+        }
+        numbers.push(n(format!("rmse msaa {samples}"), e));
+        errors.push(e);
+        tiles.push(Tile::new(
+            image,
+            format!("10 segments, MSAA {samples}"),
+            format!("vs exact AA {}", fmt(e)),
+        ));
+    }
+    tiles.push(Tile::new(smooth, "exact, 64 samples a pixel", "the truth"));
+    let mut sheet =
+        Sheet::new("The polygonal silhouette: a 10-segment sphere against the exact outline");
+    sheet.row(tiles);
+    let file = ctx.write(&sheet, "silhouette")?;
+    let mismatch = numbers.first().map_or(0.0, |x| x.value);
+    Ok(Figure {
+        name: "silhouette",
+        title: "The polygonal silhouette",
+        text: "Interpolated normals make the inside of a coarse sphere look round, but nothing can round its outline: the silhouette is the polygon the mesh is. MSAA smooths the staircase of each edge (errors against an anti-aliased exact image fall with the sample count) but the corners of the polygon stay; only more triangles remove them. The sheet has MSAA 1, 4 and 8 where the device offers them (lavapipe offers 1 and 4).",
+        files: vec![file],
+        claims: vec![
+            claim("the coarse sphere's outline covers other pixels than the exact one", mismatch > 0.0),
+            claim("MSAA brings the image closer to the anti-aliased truth", errors.len() < 2 || errors[errors.len() - 1] < errors[0]),
+        ],
+        numbers,
+    })
+}

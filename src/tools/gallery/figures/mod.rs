@@ -1,0 +1,181 @@
+//! The figures of the gallery, one function each: the scenes, the renders, the numbers
+//! measured on them and the claims those numbers support. The figures of the equation and
+//! its lights are in `shading`, those of normals and geometry in `geometry`; the helpers they
+//! share are here.
+
+mod geometry;
+mod shading;
+
+use geometry::{normals, orientation, perspective, silhouette, t_junction};
+use shading::{components, lights, lost_highlight, mach_bands, shininess, variants};
+
+use glam::DVec3;
+use std::path::Path;
+
+use super::sheet::Sheet;
+use super::{Claim, Figure, Number};
+use crate::cpu::metrics::luminance;
+use crate::cpu::reference::ReferenceOptions;
+use crate::error::Result;
+use crate::gpu::renderer::Renderer;
+use crate::model::mesh::Mesh;
+use crate::model::scene::Scene;
+use crate::model::{ColorFormat, RenderSettings, RenderedImage};
+
+pub struct Ctx<'a> {
+    pub renderer: &'a mut Renderer,
+    pub tile: u32,
+    pub dir: &'a Path,
+}
+
+type Make = fn(&mut Ctx) -> Result<Figure>;
+
+pub fn all() -> Vec<(&'static str, Make)> {
+    vec![
+        ("components", components),
+        ("variants", variants),
+        ("mach_bands", mach_bands),
+        ("lost_highlight", lost_highlight),
+        ("shininess", shininess),
+        ("lights", lights),
+        ("normals", normals),
+        ("perspective", perspective),
+        ("orientation", orientation),
+        ("t_junction", t_junction),
+        ("silhouette", silhouette),
+    ]
+}
+
+fn scene(text: &str) -> Result<Scene> {
+    Scene::from_toml(text, Path::new("gallery.toml"))
+}
+
+fn n(name: impl Into<String>, value: f64) -> Number {
+    Number { name: name.into(), value }
+}
+
+fn claim(text: impl Into<String>, holds: bool) -> Claim {
+    Claim { text: text.into(), holds }
+}
+
+fn rgb(image: &RenderedImage, x: u32, y: u32) -> DVec3 {
+    let p = image.pixel(x, y);
+    DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)
+}
+
+fn lum(image: &RenderedImage, x: u32, y: u32) -> f64 {
+    luminance(rgb(image, x, y))
+}
+
+/// Root mean square difference over every pixel and channel.
+fn rmse(a: &RenderedImage, b: &RenderedImage) -> f64 {
+    let mut sum = 0.0;
+    for y in 0..a.height {
+        for x in 0..a.width {
+            sum += (rgb(a, x, y) - rgb(b, x, y)).length_squared();
+        }
+    }
+    (sum / (3.0 * a.width as f64 * a.height as f64)).sqrt()
+}
+
+/// Pixels that differ from `background`.
+fn covered(image: &RenderedImage, background: DVec3) -> Vec<(u32, u32)> {
+    let mut out = Vec::new();
+    for y in 0..image.height {
+        for x in 0..image.width {
+            if (rgb(image, x, y) - background).abs().max_element() > 1e-4 {
+                out.push((x, y));
+            }
+        }
+    }
+    out
+}
+
+fn mean_luminance(image: &RenderedImage, background: DVec3) -> f64 {
+    let pixels = covered(image, background);
+    pixels.iter().map(|&(x, y)| lum(image, x, y)).sum::<f64>() / pixels.len().max(1) as f64
+}
+
+fn peak(image: &RenderedImage) -> f64 {
+    let mut best = 0.0f64;
+    for y in 0..image.height {
+        for x in 0..image.width {
+            best = best.max(lum(image, x, y));
+        }
+    }
+    best
+}
+
+fn fmt(v: f64) -> String {
+    if v.abs() >= 0.01 || v == 0.0 {
+        format!("{v:.3}")
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
+impl Ctx<'_> {
+    fn settings(&self, scene: &Scene) -> RenderSettings {
+        let mut s = RenderSettings::new(scene, ColorFormat::Float32);
+        (s.width, s.height, s.samples) = (self.tile, self.tile, 1);
+        s
+    }
+
+    fn render(
+        &mut self,
+        scene: &Scene,
+        change: impl FnOnce(&mut RenderSettings),
+    ) -> Result<RenderedImage> {
+        let meshes = crate::model::mesh::scene_meshes(scene)?;
+        self.render_meshes(scene, &meshes, change)
+    }
+
+    fn render_meshes(
+        &mut self,
+        scene: &Scene,
+        meshes: &[Mesh],
+        change: impl FnOnce(&mut RenderSettings),
+    ) -> Result<RenderedImage> {
+        let mut settings = self.settings(scene);
+        change(&mut settings);
+        let mut uploaded = self.renderer.upload_meshes(scene, meshes, &[settings.shading.model])?;
+        self.renderer.render(&mut uploaded, &settings)
+    }
+
+    /// The exact truth (procedural shapes ray cast), `n` x `n` samples a pixel.
+    fn truth(&self, scene: &Scene, n: u32) -> Result<RenderedImage> {
+        let settings = self.settings(scene);
+        crate::cpu::reference::render(
+            scene,
+            &settings,
+            &ReferenceOptions { samples_per_axis: n, exact_shapes: true },
+        )
+    }
+
+    fn write(&self, sheet: &Sheet, name: &str) -> Result<String> {
+        let file = format!("{name}.png");
+        sheet.write(&self.dir.join(&file))?;
+        Ok(file)
+    }
+
+    /// The pixel that shows world point p.
+    fn pixel_of(&self, scene: &Scene, p: DVec3) -> (u32, u32) {
+        let s = self.settings(scene);
+        let q =
+            crate::model::camera::view_projection(&s.camera, s.width, s.height).project_point3(p);
+        let x = ((q.x + 1.0) / 2.0 * s.width as f64).clamp(0.0, s.width as f64 - 1.0);
+        let y = ((q.y + 1.0) / 2.0 * s.height as f64).clamp(0.0, s.height as f64 - 1.0);
+        (x as u32, y as u32)
+    }
+}
+
+const BACKGROUND: DVec3 = DVec3::new(0.1, 0.1, 0.12);
+
+fn sphere_scene(segments: u32, model: &str, material: &str, lights: &str) -> String {
+    format!(
+        "[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 0, 3.2]\nfov_y = 40\n[shading]\nmodel = \"{model}\"\n{lights}\n[[object]]\nshape = \"sphere\"\nsegments = {segments}\nrings = {}\nmaterial = {{ {material} }}\n",
+        (segments / 2).max(2)
+    )
+}
+
+const POINT: &str = "[[light]]\ntype = \"ambient\"\ncolor = [0.15, 0.15, 0.15]\n[[light]]\ntype = \"point\"\nposition = [2.0, 2.0, 3.0]\ndiffuse = [0.8, 0.8, 0.8]\nspecular = [1, 1, 1]\n";

@@ -1,0 +1,158 @@
+//! `vkshade gallery`: every phenomenon of classic shading, rendered, measured and explained.
+//!
+//! Each figure is a labelled contact sheet (PNG) of small renders, with the numbers that go
+//! with it and the claims those numbers support (each checked here, and shown as holding or
+//! not). `write` puts the sheets, `index.html`, `gallery.md` and `numbers.csv` in a folder.
+//! Scenes are built in code or from TOML text, so the gallery needs no file of its own.
+
+mod figures;
+mod sheet;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::error::{Error, Result, Setting};
+use crate::gpu::renderer::Renderer;
+
+pub use sheet::{Sheet, Tile};
+
+/// One number of a figure, by name (the tests and `numbers.csv` use the names).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Number {
+    pub name: String,
+    pub value: f64,
+}
+
+/// A statement the figure's numbers support, and whether they did this time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Claim {
+    pub text: String,
+    pub holds: bool,
+}
+
+#[derive(Clone, Debug)]
+pub struct Figure {
+    /// The file name stem: `NAME.png` (and `NAME_profile.png` where there is a plot).
+    pub name: &'static str,
+    pub title: &'static str,
+    /// A few lines of explanation.
+    pub text: &'static str,
+    /// Every image this figure wrote, file names in the output folder.
+    pub files: Vec<String>,
+    pub numbers: Vec<Number>,
+    pub claims: Vec<Claim>,
+}
+
+impl Figure {
+    pub fn number(&self, name: &str) -> Option<f64> {
+        self.numbers.iter().find(|n| n.name == name).map(|n| n.value)
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Gallery {
+    pub figures: Vec<Figure>,
+    /// The device and machine it was rendered on.
+    pub machine: String,
+    pub tile: u32,
+}
+
+/// Renders every figure with tiles of `tile` x `tile` pixels into `dir` (created if needed),
+/// then writes the index pages and the numbers.
+pub fn run(
+    renderer: &mut Renderer,
+    dir: &Path,
+    tile: u32,
+    progress: &mut dyn FnMut(usize, usize, &str),
+) -> Result<Gallery> {
+    if !(32..=1024).contains(&tile) {
+        return Err(Error::invalid(Setting::Tile, format!("{tile} is outside 32..=1024")));
+    }
+    crate::tools::bench::report::load_font()?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let list = figures::all();
+    let mut done = Vec::with_capacity(list.len());
+    let mut ctx = figures::Ctx { renderer, tile, dir };
+    for (i, (name, make)) in list.iter().enumerate() {
+        progress(i, list.len(), name);
+        done.push(make(&mut ctx)?);
+    }
+    progress(list.len(), list.len(), "index");
+    let m = crate::tools::bench::Machine::of(ctx.renderer);
+    let gallery = Gallery {
+        figures: done,
+        machine: format!("{} ({}), {}; {} ({} cores)", m.device, m.driver, m.api, m.cpu, m.cores),
+        tile,
+    };
+    write_pages(&gallery, dir)?;
+    Ok(gallery)
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+fn format_value(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e5).contains(&v.abs()) {
+        let s = format!("{v:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// `index.html`, `gallery.md` and `numbers.csv`.
+pub fn write_pages(gallery: &Gallery, dir: &Path) -> Result<()> {
+    let mut html = String::from(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>vkshade: the shading gallery</title>\n<style>body{font-family:sans-serif;max-width:70em;margin:auto;padding:1em;background:#fafafa}img{max-width:100%;border:1px solid #ccc}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 8px;text-align:left}.no{color:#b00}.yes{color:#070}</style>\n</head>\n<body>\n<h1>The shading gallery</h1>\n",
+    );
+    let _ = writeln!(
+        html,
+        "<p>Rendered by <code>vkshade gallery</code> on {}, tiles of {t}x{t} pixels. Every number is measured on the images shown; each claim below a figure is checked against them.</p>",
+        html_escape(&gallery.machine),
+        t = gallery.tile
+    );
+    let mut md = format!(
+        "# The shading gallery\n\nRendered by `vkshade gallery` on {}, tiles of {t}x{t} pixels. Every number is measured on the images shown; each claim below a figure is checked against them.\n\n",
+        gallery.machine,
+        t = gallery.tile
+    );
+    let mut csv = String::from("figure,number,value\n");
+    for f in &gallery.figures {
+        let _ = writeln!(html, "<h2 id=\"{}\">{}</h2>", f.name, html_escape(f.title));
+        let _ = writeln!(md, "## {}\n", f.title);
+        for file in &f.files {
+            let _ = writeln!(html, "<p><img src=\"{file}\" alt=\"{}\"></p>", html_escape(f.title));
+            let _ = writeln!(md, "![{}]({file})\n", f.title);
+        }
+        let _ = writeln!(html, "<p>{}</p>", html_escape(f.text));
+        let _ = writeln!(md, "{}\n", f.text);
+        html.push_str("<ul>\n");
+        for c in &f.claims {
+            let (class, mark) = if c.holds { ("yes", "holds") } else { ("no", "does NOT hold") };
+            let _ = writeln!(
+                html,
+                "<li class=\"{class}\">{} <b>({mark})</b></li>",
+                html_escape(&c.text)
+            );
+            let _ = writeln!(md, "- {} **({mark})**", c.text);
+        }
+        html.push_str("</ul>\n<table><tr><th>number</th><th>value</th></tr>\n");
+        md.push_str("\n| number | value |\n|---|---|\n");
+        for n in &f.numbers {
+            let v = format_value(n.value);
+            let _ = writeln!(html, "<tr><td>{}</td><td>{v}</td></tr>", html_escape(&n.name));
+            let _ = writeln!(md, "| {} | {v} |", n.name);
+            let _ = writeln!(csv, "{},{},{:e}", f.name, n.name.replace(',', ";"), n.value);
+        }
+        html.push_str("</table>\n");
+        md.push('\n');
+    }
+    html.push_str("</body>\n</html>\n");
+    for (name, text) in [("index.html", html), ("gallery.md", md), ("numbers.csv", csv)] {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
+    }
+    Ok(())
+}

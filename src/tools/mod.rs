@@ -1,0 +1,8 @@
+//! The tools layer: what the command line offers beyond one render, built on the renderer and
+//! the CPU layer: the benchmark, the shading gallery, the `--max-error` choice, and the fuzzing
+//! entry points. Imports `gpu`, `cpu`, `model` and `error`; nothing below imports it.
+
+pub mod bench;
+pub mod fuzzing;
+pub mod gallery;
+pub mod pick;

@@ -1,0 +1,135 @@
+//! `vkshade render --max-error E`: measure a scene's configurations (variant x tessellation x
+//! sample count at the render's size) against the exact reference, and pick the cheapest whose
+//! RMSE is within E, with a sentence that says why.
+
+use super::bench::{self, BenchSpec, Point};
+use crate::error::{Error, Result, Setting};
+use crate::gpu::renderer::Renderer;
+use crate::model::{RenderSettings, Scene, ShadingModel};
+
+/// The tessellations `--max-error` measures.
+pub const TESSELLATIONS: [u32; 7] = [8, 16, 32, 64, 128, 256, 512];
+
+/// What `--max-error` picked: the scene as it will be rendered (tessellated as picked), its
+/// settings (variant and samples as picked), and why.
+#[derive(Clone, Debug)]
+pub struct Picked {
+    pub scene: Scene,
+    pub settings: RenderSettings,
+    pub why: String,
+}
+
+/// Measures the scene's configurations and picks the cheapest within `max_error`. `shading`
+/// and `samples` fix the variant or the sample count instead of sweeping them (the flags
+/// that set them).
+pub fn pick(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    settings: &RenderSettings,
+    shading: Option<ShadingModel>,
+    samples: Option<u32>,
+    max_error: f64,
+    progress: &mut dyn FnMut(usize, usize, &str),
+) -> Result<Picked> {
+    if !(max_error.is_finite() && max_error > 0.0) {
+        return Err(Error::invalid(
+            Setting::MaxError,
+            format!("expected a positive RMSE, found {max_error}"),
+        ));
+    }
+    let mut spec = BenchSpec::defaults()?;
+    spec.scenes = vec![("scene".into(), scene.clone())];
+    spec.models = match shading {
+        Some(model) => vec![model],
+        None => ShadingModel::ALL.to_vec(),
+    };
+    spec.speculars = vec![settings.shading.specular];
+    spec.tessellations = TESSELLATIONS.to_vec();
+    spec.samples = match samples {
+        Some(n) => vec![n],
+        None => renderer
+            .sample_counts(settings.format)
+            .into_iter()
+            .filter(|n| [1, 2, 4, 8].contains(n))
+            .collect(),
+    };
+    spec.sizes = vec![(settings.width, settings.height)];
+    (spec.frames, spec.warmup, spec.format) = (3, 1, settings.format);
+    let report = bench::run(renderer, &spec, progress)?;
+    let (best, why) = choose(&report.points, max_error)?;
+    let mut picked = *settings;
+    picked.shading.model = best.model;
+    picked.samples = best.samples;
+    let scene = best.tessellation.map_or_else(|| scene.clone(), |t| bench::tessellate(scene, t));
+    Ok(Picked { scene, settings: picked, why })
+}
+
+fn label(p: &Point) -> String {
+    format!(
+        "{:?} shading, {} segments, {} sample(s)",
+        p.model,
+        p.tessellation.map_or("the file's".into(), |t| t.to_string()),
+        p.samples
+    )
+}
+
+/// The cheapest measured point within `max_error`, and the sentence that says why (and what
+/// the most accurate faster point would have cost in error). An error where none is within.
+pub fn choose(points: &[Point], max_error: f64) -> Result<(&Point, String)> {
+    let Some(best) = bench::cheapest_within(points, max_error) else {
+        let closest = points.iter().min_by(|a, b| a.rmse.total_cmp(&b.rmse));
+        return Err(Error::invalid(
+            Setting::MaxError,
+            format!(
+                "none of the {} configurations measured reaches RMSE {max_error}; the most accurate, {}, has RMSE {:.5}",
+                points.len(),
+                closest.map_or(String::new(), label),
+                closest.map_or(f64::NAN, |p| p.rmse)
+            ),
+        ));
+    };
+    let faster = points
+        .iter()
+        .filter(|p| p.time_ms() < best.time_ms())
+        .min_by(|a, b| a.rmse.total_cmp(&b.rmse));
+    let why = format!(
+        "--max-error {max_error}: picked {}: RMSE {:.5} in {:.2} ms, the cheapest of {} measured configurations within {max_error}{}",
+        label(best),
+        best.rmse,
+        best.time_ms(),
+        points.len(),
+        faster.map_or(String::new(), |f| format!(
+            "; the most accurate faster one, {}, has RMSE {:.5}",
+            label(f),
+            f.rmse
+        ))
+    );
+    Ok((best, why))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tools::bench::tests::test_point as point;
+
+    #[test]
+    fn the_cheapest_point_within_the_bound_is_chosen_and_explained() {
+        let points = [
+            point(ShadingModel::Flat, 8, 1.0, 0.05),
+            point(ShadingModel::Gouraud, 32, 2.0, 0.009),
+            point(ShadingModel::Phong, 64, 3.0, 0.002),
+            point(ShadingModel::Phong, 512, 9.0, 0.0001),
+        ];
+        let (best, why) = choose(&points, 0.01).unwrap();
+        assert_eq!((best.model, best.tessellation), (ShadingModel::Gouraud, Some(32)));
+        assert!(why.starts_with("--max-error 0.01: picked Gouraud shading, 32 segments, 1 sample(s): RMSE 0.00900 in 2.00 ms"));
+        assert!(why.ends_with(
+            "the most accurate faster one, Flat shading, 8 segments, 1 sample(s), has RMSE 0.05000"
+        ));
+        let (best, _) = choose(&points, 0.001).unwrap();
+        assert_eq!(best.tessellation, Some(512));
+        let error = choose(&points, 0.00001).unwrap_err();
+        assert_eq!(error.setting(), Some(Setting::MaxError));
+        assert!(error.to_string().contains("the most accurate, Phong shading, 512 segments"));
+    }
+}
