@@ -8,6 +8,7 @@ mod accuracy;
 mod cli;
 mod gallery;
 mod hard_cases;
+mod layers;
 mod properties;
 mod render;
 mod robustness;
