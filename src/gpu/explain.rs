@@ -3,7 +3,7 @@
 
 use super::features::FeatureKey;
 use super::pipelines::PipelineKey;
-use super::renderer::FrameStats;
+use super::stats::FrameStats;
 use crate::model::ShadingModel;
 use crate::vulkan::pipeline_cache::CacheStatus;
 

@@ -22,11 +22,11 @@ use crate::error::{Error, Result};
 use crate::model::{ColorFormat, Pixels, RenderSettings, RenderedImage, ShadingModel};
 use crate::vulkan::barrier::{self, Transition};
 use crate::vulkan::buffer::{Buffer, BufferDesc};
-use crate::vulkan::command::{ColorAttachment, DepthAttachment, Recorder};
 use crate::vulkan::device::Device;
 use crate::vulkan::image::{Image, ImageDesc};
 use crate::vulkan::pipeline::{Pipeline, PipelineLayout};
 use crate::vulkan::query::QueryPool;
+use crate::vulkan::recorder::{ColorAttachment, DepthAttachment, Recorder};
 
 /// The colour (and, with MSAA, resolve) and depth targets and the host readback buffer.
 pub(crate) struct Targets {

@@ -16,6 +16,7 @@ pub mod shaders;
 pub mod shadow_views;
 #[cfg(test)]
 mod spirv_check;
+pub mod stats;
 pub mod types;
 pub mod uploaded;
 pub mod variant;

@@ -15,6 +15,7 @@ use super::explain::Explanation;
 use super::features::FeatureKey;
 use super::frame::{self, PassContent, Queries, Targets};
 use super::pipelines::{self, Layouts, PipelineKey};
+pub use super::stats::FrameStats;
 use super::types::GpuFrame;
 use super::uploaded::GpuScene;
 use crate::error::{Error, Result, Setting};
@@ -44,19 +45,6 @@ pub struct RendererDesc {
 
 /// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
 pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
-
-/// What one frame cost. GPU time comes from timestamps around the whole command buffer
-/// (shadow passes, the pass and the copy to the host buffer); wall time covers recording,
-/// submission, the wait and the copy of the pixels into memory.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct FrameStats {
-    pub gpu_ms: Option<f64>,
-    pub wall_ms: f64,
-    /// Fragment-shader invocations (pipelineStatisticsQuery), if the device counts them.
-    pub fragments: Option<u64>,
-    /// Shadow-map passes recorded (one per shadowed light; 0 for a scene without).
-    pub shadow_passes: u32,
-}
 
 pub struct Renderer {
     pipelines: HashMap<PipelineKey, Pipeline>,

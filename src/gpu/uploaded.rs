@@ -251,7 +251,15 @@ impl GpuScene {
                 .flat_map(|l| crate::gpu::shadow_views::views(l, centre, radius, size))
                 .map(|v| GpuShadowView::new(&v, size))
                 .collect();
-            let maps = ShadowMaps::new(device, size, views.len() as u32, slice_bytes(&views))?;
+            let views_buffer = Buffer::with_data(
+                device,
+                &BufferDesc::storage(
+                    "shadow views",
+                    std::mem::size_of_val(views.as_slice()) as u64,
+                ),
+                slice_bytes(&views),
+            )?;
+            let maps = ShadowMaps::new(device, size, views.len() as u32, views_buffer)?;
             let set = DescriptorSet::new(
                 device,
                 &layouts.shadow_set,

@@ -109,22 +109,6 @@ impl Buffer {
         Ok(buffer)
     }
 
-    /// A GPU-only buffer filled with `bytes` through a staging buffer.
-    pub fn with_data(device: &Arc<Device>, desc: &BufferDesc, bytes: &[u8]) -> Result<Buffer> {
-        let buffer = Buffer::new(device, desc)?;
-        if bytes.is_empty() {
-            return Ok(buffer);
-        }
-        let mut staging = Buffer::new(
-            device,
-            &BufferDesc::staging(&format!("{} (staging)", desc.name), bytes.len() as u64),
-        )?;
-        staging.write(0, bytes)?;
-        let size = bytes.len() as u64;
-        device.submit_and_wait(|recorder| recorder.copy_buffer(&staging, &buffer, size))?;
-        Ok(buffer)
-    }
-
     /// Writes into a host-visible buffer.
     pub fn write(&mut self, offset: usize, bytes: &[u8]) -> Result<()> {
         let name = "host write";

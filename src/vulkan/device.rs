@@ -302,11 +302,11 @@ impl Device {
         self.allocator.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
-    /// Records `record` into a one-shot command buffer, submits it and waits for its fence.
-    /// The only place that submits work, and the only one that hands out a `Recorder`.
-    pub fn submit_and_wait<'a>(
+    /// Submits what `record` records into the one-shot command buffer and waits for it; only
+    /// `recorder.rs` calls it, through `submit_and_wait`.
+    pub(super) fn submit_raw(
         &self,
-        record: impl FnOnce(&mut super::command::Recorder<'a>) -> Result<()>,
+        record: impl FnOnce(vk::CommandBuffer) -> Result<()>,
     ) -> Result<()> {
         let commands = self.commands.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         commands.submit_and_wait(&self.raw, self.queue, record)

@@ -14,5 +14,7 @@ pub mod pipeline;
 pub mod pipeline_cache;
 pub mod pod;
 pub mod query;
+pub mod recorder;
 pub mod shader;
 pub mod shadow_maps;
+pub mod staging;

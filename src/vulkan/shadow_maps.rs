@@ -6,7 +6,7 @@
 use ash::vk;
 use std::sync::Arc;
 
-use super::buffer::{Buffer, BufferDesc};
+use super::buffer::Buffer;
 use super::device::Device;
 use super::image::{subresource_layers, Image, ImageDesc, DEPTH_FORMAT};
 use crate::error::{Error, Result, Setting, VkResultExt};
@@ -25,8 +25,9 @@ pub struct ShadowMaps {
 }
 
 impl ShadowMaps {
-    /// `layers` maps of `size` x `size`; `views` the bytes of the lights' views.
-    pub fn new(device: &Arc<Device>, size: u32, layers: u32, views: &[u8]) -> Result<ShadowMaps> {
+    /// `layers` maps of `size` x `size`; `views` holds the lights' views, as the shaders read
+    /// them.
+    pub fn new(device: &Arc<Device>, size: u32, layers: u32, views: Buffer) -> Result<ShadowMaps> {
         let limits = &device.info.limits;
         if layers > limits.max_image_array_layers {
             return Err(Error::unsupported(
@@ -38,18 +39,13 @@ impl ShadowMaps {
             ));
         }
         let image = Image::new(device, &ImageDesc::shadow_maps(size, layers))?;
-        let views_buffer = Buffer::with_data(
-            device,
-            &BufferDesc::storage("shadow views", views.len() as u64),
-            views,
-        )?;
         let mut maps = ShadowMaps {
             layer_views: Vec::with_capacity(layers as usize),
             size,
             layers,
             sampler: vk::Sampler::null(),
             image,
-            views: views_buffer,
+            views,
             device: device.clone(),
         };
         // From here `maps` owns what is made, and its Drop frees it on an error.

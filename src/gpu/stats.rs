@@ -1,0 +1,14 @@
+//! What a frame cost, as the renderer measured it.
+
+/// What one frame cost. GPU time comes from timestamps around the whole command buffer
+/// (shadow passes, the pass and the copy to the host buffer); wall time covers recording,
+/// submission, the wait and the copy of the pixels into memory.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameStats {
+    pub gpu_ms: Option<f64>,
+    pub wall_ms: f64,
+    /// Fragment-shader invocations (pipelineStatisticsQuery), if the device counts them.
+    pub fragments: Option<u64>,
+    /// Shadow-map passes recorded (one per shadowed light; 0 for a scene without).
+    pub shadow_passes: u32,
+}

@@ -1,0 +1,322 @@
+//! The `Recorder` through which every command is recorded, and `Device::submit_and_wait`, the
+//! only place that makes one and the only place that submits work.
+//!
+//! The recorder's safe methods take the wrappers (`Image`, `Buffer`, `Pipeline`...) borrowed
+//! for its lifetime `'a`, a lifetime parameter of `submit_and_wait` that therefore outlives
+//! the call, which waits for the GPU: nothing recorded can be destroyed while the GPU may use
+//! it. What the recorder cannot check is documented on the method (the draws' vertex range).
+
+use ash::vk;
+use std::marker::PhantomData;
+
+use super::barrier::Transition;
+use super::buffer::Buffer;
+use super::descriptor::DescriptorSet;
+use super::device::Device;
+use super::image::Image;
+use super::pipeline::{Pipeline, PipelineLayout};
+use super::pod::{bytes_of, Pod};
+use super::query::QueryPool;
+use super::shadow_maps::ShadowMaps;
+use crate::error::{Error, Result};
+
+impl Device {
+    /// Records `record` into a one-shot command buffer, submits it and waits for its fence.
+    /// The only place that submits work, and the only one that hands out a `Recorder`.
+    pub fn submit_and_wait<'a>(
+        &self,
+        record: impl FnOnce(&mut Recorder<'a>) -> Result<()>,
+    ) -> Result<()> {
+        self.submit_raw(|cmd| {
+            let mut recorder =
+                Recorder { device: self.raw.clone(), cmd, index_bytes: 0, _borrows: PhantomData };
+            record(&mut recorder)
+        })
+    }
+}
+
+/// Where a pass renders its colour: the target, its clear colour, and the single-sample image
+/// that a multisampled target resolves into (averaging).
+pub struct ColorAttachment<'a> {
+    pub image: &'a Image,
+    pub clear: [f32; 4],
+    pub resolve: Option<&'a Image>,
+}
+
+/// The depth attachment of a pass, cleared to `clear` and discarded after the pass unless it is
+/// a shadow-map layer (kept, to be sampled).
+pub enum DepthAttachment<'a> {
+    Image { image: &'a Image, clear: f32 },
+    ShadowLayer { maps: &'a ShadowMaps, layer: u32, clear: f32 },
+}
+
+/// A command buffer being recorded, with every resource it names borrowed for `'a`.
+pub struct Recorder<'a> {
+    device: ash::Device,
+    cmd: vk::CommandBuffer,
+    /// Size of the bound index buffer, for the draws' range check.
+    index_bytes: u64,
+    _borrows: PhantomData<&'a ()>,
+}
+
+impl<'a> Recorder<'a> {
+    /// Image layout transitions.
+    pub fn transition(&mut self, transitions: &[Transition<'a>]) {
+        let barriers: Vec<_> = transitions.iter().map(Transition::barrier).collect();
+        let info = vk::DependencyInfo::default().image_memory_barriers(&barriers);
+        // SAFETY: recording; every image is borrowed for 'a.
+        unsafe { self.device.cmd_pipeline_barrier2(self.cmd, &info) };
+    }
+
+    /// Writes of one stage made visible to reads of another (`barrier::TRANSFER_WRITE`...).
+    pub fn memory_barrier(
+        &mut self,
+        src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+        dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    ) {
+        let barriers = [vk::MemoryBarrier2::default()
+            .src_stage_mask(src.0)
+            .src_access_mask(src.1)
+            .dst_stage_mask(dst.0)
+            .dst_access_mask(dst.1)];
+        let info = vk::DependencyInfo::default().memory_barriers(&barriers);
+        // SAFETY: recording.
+        unsafe { self.device.cmd_pipeline_barrier2(self.cmd, &info) };
+    }
+
+    /// Begins dynamic rendering over `width` x `height` with the attachments cleared, and sets
+    /// the viewport (depth 0 to 1) and scissor to that whole area. The attachments must be in
+    /// their attachment layouts (`Transition::to_color_attachment`...).
+    pub fn begin_rendering(
+        &mut self,
+        width: u32,
+        height: u32,
+        color: Option<ColorAttachment<'a>>,
+        depth: DepthAttachment<'a>,
+    ) {
+        let colors: Vec<vk::RenderingAttachmentInfo> = color
+            .iter()
+            .map(|c| {
+                let clear = vk::ClearValue { color: vk::ClearColorValue { float32: c.clear } };
+                let info = vk::RenderingAttachmentInfo::default()
+                    .image_view(c.image.view)
+                    .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                    .load_op(vk::AttachmentLoadOp::CLEAR)
+                    .store_op(vk::AttachmentStoreOp::STORE)
+                    .clear_value(clear);
+                match c.resolve {
+                    Some(resolve) => info
+                        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                        .resolve_mode(vk::ResolveModeFlags::AVERAGE)
+                        .resolve_image_view(resolve.view)
+                        .resolve_image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL),
+                    None => info,
+                }
+            })
+            .collect();
+        let (view, clear, store) = match depth {
+            DepthAttachment::Image { image, clear } => {
+                (image.view, clear, vk::AttachmentStoreOp::DONT_CARE)
+            }
+            DepthAttachment::ShadowLayer { maps, layer, clear } => (
+                maps.layer_views.get(layer as usize).copied().unwrap_or(vk::ImageView::null()),
+                clear,
+                vk::AttachmentStoreOp::STORE,
+            ),
+        };
+        let clear = vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue { depth: clear, stencil: 0 },
+        };
+        let depth = vk::RenderingAttachmentInfo::default()
+            .image_view(view)
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(store)
+            .clear_value(clear);
+        let area =
+            vk::Rect2D { offset: vk::Offset2D::default(), extent: vk::Extent2D { width, height } };
+        let rendering = vk::RenderingInfo::default()
+            .render_area(area)
+            .layer_count(1)
+            .color_attachments(&colors)
+            .depth_attachment(&depth);
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: width as f32,
+            height: height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        // SAFETY: recording, outside a pass; the views are borrowed for 'a.
+        unsafe {
+            self.device.cmd_begin_rendering(self.cmd, &rendering);
+            self.device.cmd_set_viewport(self.cmd, 0, &[viewport]);
+            self.device.cmd_set_scissor(self.cmd, 0, &[area]);
+        }
+    }
+
+    pub fn end_rendering(&mut self) {
+        // SAFETY: recording, inside the pass `begin_rendering` began.
+        unsafe { self.device.cmd_end_rendering(self.cmd) };
+    }
+
+    pub fn bind_pipeline(&mut self, pipeline: &'a Pipeline) {
+        // SAFETY: recording; the pipeline is borrowed for 'a.
+        unsafe {
+            self.device.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw)
+        };
+    }
+
+    /// Binds `sets` as sets 0, 1... of `layout`.
+    pub fn bind_descriptor_sets(&mut self, layout: &'a PipelineLayout, sets: &[&'a DescriptorSet]) {
+        let raw: Vec<vk::DescriptorSet> = sets.iter().map(|s| s.raw).collect();
+        // SAFETY: recording; the sets and layout are borrowed for 'a.
+        unsafe {
+            self.device.cmd_bind_descriptor_sets(
+                self.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                layout.raw,
+                0,
+                &raw,
+                &[],
+            )
+        };
+    }
+
+    /// Binds `buffers` as vertex bindings 0, 1..., each from its start.
+    pub fn bind_vertex_buffers(&mut self, buffers: &[&'a Buffer]) {
+        let raw: Vec<vk::Buffer> = buffers.iter().map(|b| b.raw).collect();
+        let offsets = vec![0; raw.len()];
+        // SAFETY: recording; the buffers are borrowed for 'a.
+        unsafe { self.device.cmd_bind_vertex_buffers(self.cmd, 0, &raw, &offsets) };
+    }
+
+    /// Binds 32-bit indices from the buffer's start.
+    pub fn bind_index_buffer(&mut self, buffer: &'a Buffer) {
+        self.index_bytes = buffer.size;
+        // SAFETY: recording; the buffer is borrowed for 'a.
+        unsafe {
+            self.device.cmd_bind_index_buffer(self.cmd, buffer.raw, 0, vk::IndexType::UINT32)
+        };
+    }
+
+    /// Pushes `value` at offset 0 for `stages` (within the layout's push range).
+    pub fn push_constants<T: Pod>(
+        &mut self,
+        layout: &'a PipelineLayout,
+        stages: vk::ShaderStageFlags,
+        value: &T,
+    ) {
+        // SAFETY: recording; the bytes are copied into the command buffer.
+        unsafe { self.device.cmd_push_constants(self.cmd, layout.raw, stages, 0, bytes_of(value)) };
+    }
+
+    /// Draws `vertices` vertices without vertex buffers (the shaders make the positions).
+    pub fn draw(&mut self, vertices: u32) {
+        // SAFETY: recording, inside a pass with a pipeline bound.
+        unsafe { self.device.cmd_draw(self.cmd, vertices, 1, 0, 0) };
+    }
+
+    /// Draws `count` indices from `first`, offset by `vertex_offset`. An index range beyond the
+    /// bound index buffer is an error; that every index, offset, names a vertex inside the bound
+    /// vertex buffers is the caller's to ensure (an upload builds them so), because checking it
+    /// would read every index.
+    pub fn draw_indexed(&mut self, count: u32, first: u32, vertex_offset: i32) -> Result<()> {
+        let end = (first as u64 + count as u64) * 4;
+        if end > self.index_bytes {
+            return Err(Error::internal(format!(
+                "a draw of indices {first}..{} beyond the {} bound",
+                first as u64 + count as u64,
+                self.index_bytes / 4
+            )));
+        }
+        // SAFETY: recording, inside a pass with a pipeline and buffers bound; the index range
+        // is inside the index buffer (checked above).
+        unsafe { self.device.cmd_draw_indexed(self.cmd, count, 1, first, vertex_offset, 0) };
+        Ok(())
+    }
+
+    /// Resets every query of the pool (outside a pass).
+    pub fn reset_queries(&mut self, pool: &'a QueryPool) {
+        // SAFETY: recording; the pool is borrowed for 'a.
+        unsafe { self.device.cmd_reset_query_pool(self.cmd, pool.raw, 0, pool.count) };
+    }
+
+    /// Writes timestamp `index` of the pool after `stage`.
+    pub fn write_timestamp(
+        &mut self,
+        pool: &'a QueryPool,
+        stage: vk::PipelineStageFlags2,
+        index: u32,
+    ) -> Result<()> {
+        if index >= pool.count {
+            return Err(Error::internal(format!("timestamp {index} of a pool of {}", pool.count)));
+        }
+        // SAFETY: recording; the query exists and was reset.
+        unsafe { self.device.cmd_write_timestamp2(self.cmd, stage, pool.raw, index) };
+        Ok(())
+    }
+
+    /// Begins query 0 of the pool.
+    pub fn begin_query(&mut self, pool: &'a QueryPool) {
+        // SAFETY: recording; the query exists and was reset.
+        unsafe {
+            self.device.cmd_begin_query(self.cmd, pool.raw, 0, vk::QueryControlFlags::empty())
+        };
+    }
+
+    /// Ends query 0 of the pool.
+    pub fn end_query(&mut self, pool: &'a QueryPool) {
+        // SAFETY: recording, after `begin_query` on the pool.
+        unsafe { self.device.cmd_end_query(self.cmd, pool.raw, 0) };
+    }
+
+    /// Copies the first `size` bytes of `source` to the start of `destination`.
+    pub fn copy_buffer(
+        &mut self,
+        source: &'a Buffer,
+        destination: &'a Buffer,
+        size: u64,
+    ) -> Result<()> {
+        if size > source.size || size > destination.size {
+            return Err(Error::internal(format!(
+                "a copy of {size} bytes between buffers of {} and {}",
+                source.size, destination.size
+            )));
+        }
+        let region = [vk::BufferCopy::default().size(size)];
+        // SAFETY: recording, outside a pass; both are borrowed for 'a and large enough.
+        unsafe { self.device.cmd_copy_buffer(self.cmd, source.raw, destination.raw, &region) };
+        Ok(())
+    }
+
+    /// Copies `width` x `height` texels of a single-sample colour image in the transfer-source
+    /// layout to the start of `buffer`, tightly packed.
+    pub fn copy_image_to_buffer(
+        &mut self,
+        image: &'a Image,
+        buffer: &'a Buffer,
+        width: u32,
+        height: u32,
+    ) {
+        let region = vk::BufferImageCopy::default()
+            .image_subresource(vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            })
+            .image_extent(vk::Extent3D { width, height, depth: 1 });
+        // SAFETY: recording, outside a pass; both are borrowed for 'a.
+        unsafe {
+            self.device.cmd_copy_image_to_buffer(
+                self.cmd,
+                image.raw,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buffer.raw,
+                &[region],
+            )
+        };
+    }
+}
