@@ -134,19 +134,7 @@ impl Renderer {
     /// The sample counts the device can render `format` with (colour and depth together).
     pub fn sample_counts(&self, format: ColorFormat) -> Vec<u32> {
         let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-        // SAFETY: a query on the renderer's physical device.
-        let properties = unsafe {
-            self.device.instance.raw.get_physical_device_image_format_properties(
-                self.device.physical,
-                conv::color_format(format),
-                vk::ImageType::TYPE_2D,
-                vk::ImageTiling::OPTIMAL,
-                usage,
-                vk::ImageCreateFlags::empty(),
-            )
-        };
-        let format_counts =
-            properties.map(|p| p.sample_counts).unwrap_or(vk::SampleCountFlags::TYPE_1);
+        let format_counts = self.device.image_sample_counts(conv::color_format(format), usage);
         conv::sample_counts(format_counts & self.device.sample_counts())
     }
 

@@ -312,6 +312,27 @@ impl Device {
         commands.submit_and_wait(&self.raw, self.queue, record)
     }
 
+    /// The sample counts a 2D optimal-tiling image of `format` with `usage` may have (just 1
+    /// where the device does not support the combination).
+    pub fn image_sample_counts(
+        &self,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+    ) -> vk::SampleCountFlags {
+        // SAFETY: a query on this device's physical device.
+        let properties = unsafe {
+            self.instance.raw.get_physical_device_image_format_properties(
+                self.physical,
+                format,
+                vk::ImageType::TYPE_2D,
+                vk::ImageTiling::OPTIMAL,
+                usage,
+                vk::ImageCreateFlags::empty(),
+            )
+        };
+        properties.map(|p| p.sample_counts).unwrap_or(vk::SampleCountFlags::TYPE_1)
+    }
+
     /// Sample counts usable for both a colour target of `format` and the depth target.
     pub fn sample_counts(&self) -> vk::SampleCountFlags {
         let limits = &self.info.limits;
