@@ -7,9 +7,13 @@
 //! and flat's per-fragment evaluation (`FLAT_PER_FRAGMENT`). `programs.rs` in `OUT_DIR` embeds
 //! them all, by output name, for `vkshade::gpu::shaders`. `#include "x.glsl"` resolves
 //! against the including file's folder, then `shaders/include/`. A compile error fails the
-//! build with glslang's `file:line: message`. How shaderc is linked is in .cargo/config.toml.
+//! build with glslang's `file:line: message`. How shaderc is linked is in glslang-link/build.rs.
 
 use std::path::{Path, PathBuf};
+
+// Links glslang's static libraries into this build script (Debian's and Ubuntu's shaderc
+// lacks them); it has no items to call.
+use vkshade_glslang_link as _;
 
 // The shading-variant table, shared with the library (`vkshade::gpu::variant`): the programs
 // compiled here are the ones the renderer looks up, listed once.

@@ -4,7 +4,5 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 source "$root/scripts/setup.sh"
-# Built from the repository root: cargo reads .cargo/config.toml (how shaderc is linked)
-# from the current folder upwards, not from the manifest's.
 (cd "$root" && cargo build --release --quiet)
 exec "$root/target/release/vkshade" render "$@"

@@ -6,6 +6,7 @@ mod common;
 
 mod accuracy;
 mod cli;
+mod dependent;
 mod gallery;
 mod hard_cases;
 mod layers;
