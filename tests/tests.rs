@@ -15,3 +15,4 @@ mod render;
 mod robustness;
 mod shadows;
 mod soak;
+mod validation;

@@ -90,7 +90,7 @@ pub fn shade_visible(
                 let r = 2.0 * n_dot_l * n - l;
                 safe_pow(v.dot(r), material.shininess)
             }
-            SpecularModel::Blinn => safe_pow(n.dot(unit_or_zero(l + v)), material.blinn_shininess),
+            SpecularModel::Blinn => safe_pow(n.dot(unit_or_zero(l + v)), material.blinn_exponent()),
         };
         color += factor
             * (material.diffuse * light.diffuse * n_dot_l + material.specular * light.specular * s);
@@ -109,7 +109,7 @@ mod tests {
             diffuse: DVec3::new(0.5, 0.25, 1.0),
             specular: DVec3::splat(0.5),
             shininess: 10.0,
-            blinn_shininess: 40.0,
+            blinn_shininess: Some(40.0),
             emission: DVec3::ZERO,
         }
     }
@@ -240,7 +240,7 @@ mod tests {
 
     #[test]
     fn undefined_cases_give_the_documented_finite_values() {
-        let m = Material { shininess: 0.0, blinn_shininess: 0.0, ..material() };
+        let m = Material { shininess: 0.0, blinn_shininess: Some(0.0), ..material() };
         let light = Light::point(DVec3::ZERO, DVec3::ONE, DVec3::ONE);
         // Zero normal: ambient and emission only.
         close(

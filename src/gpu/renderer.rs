@@ -128,6 +128,18 @@ impl Renderer {
                 format!("{} meshes for {} objects", meshes.len(), scene.objects.len()),
             ));
         }
+        scene.validate()?;
+        for (index, mesh) in meshes.iter().enumerate() {
+            mesh.validate(index)?;
+        }
+        if let Some(&model) = variants.iter().find(|&&m| super::variant_of(m).needs_normals) {
+            if let Some(index) = meshes.iter().position(|m| !m.has_normals()) {
+                return Err(Error::invalid(
+                    Setting::Meshes,
+                    format!("object[{index}]'s mesh has no vertex normals, which {model:?} shading needs (upload it for flat only, or give it normals)"),
+                ));
+            }
+        }
         GpuScene::new(&self.device, &self.layouts, scene, meshes, flat)
     }
 

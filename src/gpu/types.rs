@@ -164,7 +164,7 @@ impl GpuMaterial {
             ambient: v4(material.ambient, 0.0),
             diffuse: v4(material.diffuse, 0.0),
             specular: v4(material.specular, material.shininess),
-            emission: v4(material.emission, material.blinn_shininess),
+            emission: v4(material.emission, material.blinn_exponent()),
         }
     }
 }

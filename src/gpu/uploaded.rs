@@ -66,6 +66,20 @@ pub struct GpuScene {
     _objects: Buffer,
 }
 
+impl std::fmt::Debug for GpuScene {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.debug_struct("GpuScene")
+            .field("objects", &self.draws.len())
+            .field("triangle_count", &self.triangle_count)
+            .field("vertex_count", &self.vertex_count)
+            .field("has_normals", &self.has_normals)
+            .field("flat", &self.flat.is_some())
+            .field("features", &self.features)
+            .field("shadow_layers", &self.shadow_map_count())
+            .finish_non_exhaustive()
+    }
+}
+
 /// A scene's shadow maps and set 1, which binds them (dropped first).
 pub(crate) struct SceneShadows {
     pub set: DescriptorSet,
@@ -113,7 +127,10 @@ impl GpuScene {
         let mut corners: Vec<[[f32; 3]; 2]> = Vec::new();
         let mut draws = Vec::with_capacity(meshes.len());
         let mut triangles: u64 = 0;
-        let with_normals = meshes.iter().any(|m| !m.normals.is_empty());
+        // Normals only where every mesh has them (the renderer refuses a variant that needs
+        // them otherwise): a mesh without them beside one with them uploads none.
+        let with_normals =
+            meshes.iter().any(|m| !m.normals.is_empty()) && meshes.iter().all(|m| m.has_normals());
         for (object_index, mesh) in meshes.iter().enumerate() {
             let first_index = u32::try_from(indices.len().max(flat_indices.len()))
                 .map_err(|_| too_large("indices"))?;

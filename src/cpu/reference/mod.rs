@@ -403,7 +403,7 @@ mod tests {
             diffuse: DVec3::new(0.5, 0.25, 0.125),
             specular: DVec3::splat(0.25),
             shininess: 10.0,
-            blinn_shininess: 40.0,
+            blinn_shininess: Some(40.0),
             emission: DVec3::ZERO,
         };
         let sphere = Object::shape(Shape::Sphere { radius: 1.0, segments: 8, rings: 4 }, material);

@@ -45,6 +45,54 @@ impl Mesh {
         self.indices.len() / 3
     }
 
+    /// Whether it has a normal for every vertex (an empty mesh has).
+    pub fn has_normals(&self) -> bool {
+        self.normals.len() == self.positions.len()
+    }
+
+    /// Checks a mesh built in code (an OBJ's is checked as it is read): whole triangles,
+    /// indices that name vertices, finite positions within the scene's bound, and either no
+    /// normals or one finite normal per vertex. `object` names it in the error.
+    pub fn validate(&self, object: usize) -> crate::error::Result<()> {
+        let fail = |message: String| {
+            crate::error::Error::input("scene", format!("object[{object}] mesh: {message}"))
+        };
+        if self.indices.len() % 3 != 0 {
+            return Err(fail(format!("{} indices are not whole triangles", self.indices.len())));
+        }
+        if let Some((at, &index)) =
+            self.indices.iter().enumerate().find(|(_, &i)| i as usize >= self.positions.len())
+        {
+            return Err(fail(format!(
+                "index {at} is {index}, but there are {} vertices",
+                self.positions.len()
+            )));
+        }
+        let bound = crate::model::scene::rules::MAX_MAGNITUDE as f32;
+        if let Some(at) =
+            self.positions.iter().position(|p| p.iter().any(|c| !c.is_finite() || c.abs() > bound))
+        {
+            return Err(fail(format!(
+                "vertex {at} is {:?}: expected finite numbers within +-1e18",
+                self.positions[at]
+            )));
+        }
+        if !self.normals.is_empty() && !self.has_normals() {
+            return Err(fail(format!(
+                "{} normals for {} vertices: give one per vertex or none",
+                self.normals.len(),
+                self.positions.len()
+            )));
+        }
+        if let Some(at) = self.normals.iter().position(|n| n.iter().any(|c| !c.is_finite())) {
+            return Err(fail(format!(
+                "normal {at} is {:?}: expected finite numbers",
+                self.normals[at]
+            )));
+        }
+        Ok(())
+    }
+
     /// One vertex per distinct (position, normal) pair.
     pub fn from_corners(topology: &Topology, corner_normals: &[[DVec3; 3]]) -> Mesh {
         let mut mesh = Mesh::default();

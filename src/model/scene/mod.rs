@@ -5,6 +5,8 @@
 //! so the renderer and the CPU reference can trust it.
 
 mod parse;
+pub mod rules;
+mod validate;
 
 use glam::{DMat3, DMat4, DVec3};
 use std::path::{Path, PathBuf};
@@ -235,9 +237,17 @@ pub struct Material {
     pub specular: DVec3,
     /// alpha, the Phong exponent.
     pub shininess: f64,
-    /// beta, the Blinn exponent (4 alpha unless given).
-    pub blinn_shininess: f64,
+    /// beta, the Blinn exponent; None: 4 alpha, as in a scene file that leaves it out (see
+    /// `blinn_exponent`).
+    pub blinn_shininess: Option<f64>,
     pub emission: DVec3,
+}
+
+impl Material {
+    /// beta, the Blinn exponent: `blinn_shininess`, else 4 alpha.
+    pub fn blinn_exponent(&self) -> f64 {
+        self.blinn_shininess.unwrap_or(4.0 * self.shininess)
+    }
 }
 
 impl Default for Material {
@@ -247,7 +257,7 @@ impl Default for Material {
             diffuse: DVec3::new(0.7, 0.2, 0.2),
             specular: DVec3::splat(0.5),
             shininess: 50.0,
-            blinn_shininess: 200.0,
+            blinn_shininess: None,
             emission: DVec3::ZERO,
         }
     }
@@ -399,7 +409,15 @@ impl Scene {
 
     /// Parses scene text; `path` names it in messages and anchors relative mesh paths.
     pub fn from_toml(text: &str, path: &Path) -> Result<Scene> {
-        parse::parse(text, path)
+        parse::parse(text, path, path.parent().unwrap_or(Path::new("")))
+    }
+
+    /// Parses scene text held in memory: messages name it `scene` (`scene:7: ...`) and
+    /// relative mesh paths resolve against `base_dir`.
+    pub fn from_toml_str(text: &str, base_dir: &Path) -> Result<Scene> {
+        let mut scene = parse::parse(text, Path::new("scene"), base_dir)?;
+        scene.source = PathBuf::new();
+        Ok(scene)
     }
 
     /// A scene built in code: default output, camera and shading.

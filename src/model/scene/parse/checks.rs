@@ -4,8 +4,9 @@
 use glam::DVec3;
 use std::ops::Range;
 
-use super::{non_negative, Ctx, Field, Num, V3};
+use super::{Ctx, Field, Num, V3};
 use crate::error::Result;
+use crate::model::scene::rules::{self, Rule};
 
 impl Ctx<'_> {
     /// The field's value if `ok` accepts it, the default if it is absent, else an error
@@ -52,7 +53,29 @@ impl Ctx<'_> {
     }
 
     pub(super) fn color(&self, field: &Field<V3>, key: &str, default: DVec3) -> Result<DVec3> {
-        self.vector(field, key, default, non_negative, "a colour of 3 numbers, none negative")
+        self.vector_rule(field, key, default, rules::COLOUR)
+    }
+
+    /// A number checked by a rule of `scene::rules`.
+    pub(super) fn number_rule(
+        &self,
+        field: &Field<Num>,
+        key: &str,
+        default: f64,
+        rule: Rule<f64>,
+    ) -> Result<f64> {
+        self.number(field, key, default, rule.ok, rule.expected)
+    }
+
+    /// A vector checked by a rule of `scene::rules`.
+    pub(super) fn vector_rule(
+        &self,
+        field: &Field<V3>,
+        key: &str,
+        default: DVec3,
+        rule: Rule<DVec3>,
+    ) -> Result<DVec3> {
+        self.vector(field, key, default, rule.ok, rule.expected)
     }
 
     pub(super) fn count(
@@ -63,7 +86,7 @@ impl Ctx<'_> {
         min: u32,
         max: u32,
     ) -> Result<u32> {
-        let expected = format!("a whole number in {min}..={max}");
+        let expected = rules::count_expected(min, max);
         let found = field.as_ref().map(|s| (*s.get_ref(), s.span()));
         self.checked(
             found,

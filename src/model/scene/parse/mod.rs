@@ -18,21 +18,13 @@ mod tests;
 use super::*;
 use crate::error::{Error, Result};
 
-/// The most segments or rings of a procedural shape: 16384^2 quads is already 2^29 triangles.
-const MAX_TESSELLATION: u32 = 16384;
-
-/// The largest magnitude of any number in a scene. The GPU computes in f32: with every input
-/// at most 1e18, a product of two (a material coefficient and a light's colour) stays finite,
-/// so no term can be infinite when it is multiplied by zero (which would give NaN).
-pub const MAX_MAGNITUDE: f64 = 1e18;
+use super::rules::MAX_SHADOW_CUTOFF;
+use super::rules::{self, number_problem};
 
 fn check_number<E: de::Error>(value: f64) -> std::result::Result<f64, E> {
-    if !value.is_finite() {
-        Err(E::custom(format!("expected a finite number, found {value}")))
-    } else if value.abs() > MAX_MAGNITUDE {
-        Err(E::custom(format!("expected a number within +-1e18, found {value:e}")))
-    } else {
-        Ok(value)
+    match number_problem(value) {
+        Some(problem) => Err(E::custom(problem)),
+        None => Ok(value),
     }
 }
 
@@ -100,10 +92,6 @@ impl<'de> Deserialize<'de> for Numbers {
 }
 
 type Field<T> = Option<Spanned<T>>;
-
-/// The widest spot cone that casts shadows: one perspective shadow map covers it (a wider
-/// cone would need a cube map).
-pub const MAX_SHADOW_CUTOFF: f64 = 80.0;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -255,8 +243,9 @@ struct RawMaterial {
     emission: Field<V3>,
 }
 
-pub(super) fn parse(text: &str, path: &Path) -> Result<Scene> {
-    let ctx = Ctx { text, path };
+/// `path` names the text in messages; meshes resolve against `folder`.
+pub(super) fn parse(text: &str, path: &Path, folder: &Path) -> Result<Scene> {
+    let ctx = Ctx { text, path, folder };
     let raw: RawScene = toml::from_str(text).map_err(|e| ctx.toml_error(&e))?;
 
     let output = ctx.output(raw.output)?;
@@ -282,7 +271,11 @@ pub(super) fn parse(text: &str, path: &Path) -> Result<Scene> {
         .map(|(index, object)| ctx.object(index, object))
         .collect::<Result<Vec<_>>>()?;
 
-    Ok(Scene { output, camera, shading, lights, objects, source: path.to_path_buf() })
+    let scene = Scene { output, camera, shading, lights, objects, source: path.to_path_buf() };
+    // Every rule was applied above, where each key was read; this is the same check a scene
+    // built in code gets, and the net for any rule the reading above would miss.
+    scene.validate()?;
+    Ok(scene)
 }
 
 fn shading(raw: RawShading) -> Shading {
@@ -312,10 +305,7 @@ fn shading(raw: RawShading) -> Shading {
 struct Ctx<'a> {
     text: &'a str,
     path: &'a Path,
-}
-
-fn non_negative(v: DVec3) -> bool {
-    v.min_element() >= 0.0
+    folder: &'a Path,
 }
 
 impl Ctx<'_> {

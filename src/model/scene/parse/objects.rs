@@ -20,8 +20,7 @@ impl Ctx<'_> {
             }
             (Some(mesh), None) => {
                 self.no_shape_keys(raw, index, None)?;
-                let folder = self.path.parent().unwrap_or(Path::new(""));
-                Geometry::Mesh(folder.join(mesh.get_ref()))
+                Geometry::Mesh(self.folder.join(mesh.get_ref()))
             }
             (None, Some(shape)) => {
                 let built = self.shape(raw, index, *shape.get_ref())?;
@@ -30,10 +29,7 @@ impl Ctx<'_> {
                     return Err(self.error(
                         &shape.span(),
                         &format!("object[{index}]"),
-                        format!(
-                            "this tessellation makes {triangles} triangles; at most {} are allowed",
-                            super::MAX_SHAPE_TRIANGLES
-                        ),
+                        rules::too_many_triangles(triangles),
                     ));
                 }
                 Geometry::Shape(built)
@@ -46,24 +42,13 @@ impl Ctx<'_> {
             RawNormals::Analytic => NormalMode::Analytic,
         };
         if normals == NormalMode::Analytic && matches!(geometry, Geometry::Mesh(_)) {
-            return Err(self.error(
-                &spanned.span(),
-                &key("normals"),
-                "\"analytic\" needs a procedural `shape`; a mesh has auto, flat or smooth",
-            ));
+            return Err(self.error(&spanned.span(), &key("normals"), rules::ANALYTIC_MESH));
         }
-        let crease_angle = self.number(
-            &raw.crease_angle,
-            &key("crease_angle"),
-            180.0,
-            |v| (0.0..=180.0).contains(&v),
-            "an angle in degrees in 0..=180",
-        )?;
-        let any = |_: DVec3| true;
+        let crease_angle =
+            self.number_rule(&raw.crease_angle, &key("crease_angle"), 180.0, rules::ANGLE_0_180)?;
         let translate =
-            self.vector(&raw.translate, &key("translate"), DVec3::ZERO, any, "3 numbers")?;
-        let rotate =
-            self.vector(&raw.rotate, &key("rotate"), DVec3::ZERO, any, "3 angles in degrees")?;
+            self.vector_rule(&raw.translate, &key("translate"), DVec3::ZERO, rules::ANY_VECTOR)?;
+        let rotate = self.vector_rule(&raw.rotate, &key("rotate"), DVec3::ZERO, rules::ANGLES)?;
         let scale = match &raw.scale {
             None => DVec3::ONE,
             Some(s) => {
@@ -82,11 +67,7 @@ impl Ctx<'_> {
                     }
                 };
                 if v.x == 0.0 || v.y == 0.0 || v.z == 0.0 {
-                    return Err(self.error(
-                        &s.span(),
-                        &key("scale"),
-                        "no component may be 0 (the normal matrix would not exist)",
-                    ));
+                    return Err(self.error(&s.span(), &key("scale"), rules::SCALE_ZERO));
                 }
                 v
             }
@@ -107,25 +88,22 @@ impl Ctx<'_> {
     pub(super) fn material(&self, raw: &RawMaterial, index: usize) -> Result<Material> {
         let d = Material::default();
         let key = |field: &str| format!("object[{index}].material.{field}");
-        let shininess = self.number(
-            &raw.shininess,
-            &key("shininess"),
-            d.shininess,
-            |v| v >= 0.0,
-            "a number of at least 0",
-        )?;
+        let shininess =
+            self.number_rule(&raw.shininess, &key("shininess"), d.shininess, rules::AT_LEAST_0)?;
         Ok(Material {
             ambient: self.color(&raw.ambient, &key("ambient"), d.ambient)?,
             diffuse: self.color(&raw.diffuse, &key("diffuse"), d.diffuse)?,
             specular: self.color(&raw.specular, &key("specular"), d.specular)?,
             shininess,
-            blinn_shininess: self.number(
-                &raw.blinn_shininess,
-                &key("blinn_shininess"),
-                4.0 * shininess,
-                |v| v >= 0.0,
-                "a number of at least 0",
-            )?,
+            blinn_shininess: match raw.blinn_shininess {
+                None => None,
+                Some(_) => Some(self.number_rule(
+                    &raw.blinn_shininess,
+                    &key("blinn_shininess"),
+                    0.0,
+                    rules::AT_LEAST_0,
+                )?),
+            },
             emission: self.color(&raw.emission, &key("emission"), DVec3::ZERO)?,
         })
     }
@@ -171,14 +149,16 @@ impl Ctx<'_> {
     pub(super) fn shape(&self, raw: &RawObject, index: usize, shape: RawShape) -> Result<Shape> {
         self.no_shape_keys(raw, index, Some(shape))?;
         let key = |field: &str| format!("object[{index}].{field}");
-        let positive = |v: f64| v > 0.0;
-        let length = "a length greater than 0";
-        let m = MAX_TESSELLATION;
+        let positive = rules::LENGTH.ok;
+        let length = rules::LENGTH.expected;
+        let count = |field: &Field<u32>, name: &str, default: u32, (min, max): (u32, u32)| {
+            self.count(field, &key(name), default, min, max)
+        };
         Ok(match shape {
             RawShape::Sphere => Shape::Sphere {
                 radius: self.number(&raw.radius, &key("radius"), 1.0, positive, length)?,
-                segments: self.count(&raw.segments, &key("segments"), 32, 3, m)?,
-                rings: self.count(&raw.rings, &key("rings"), 16, 2, m)?,
+                segments: count(&raw.segments, "segments", 32, rules::SEGMENTS)?,
+                rings: count(&raw.rings, "rings", 16, rules::SPHERE_RINGS)?,
             },
             RawShape::Plane => {
                 let size = match &raw.size {
@@ -186,18 +166,12 @@ impl Ctx<'_> {
                     Some(s) => match s.get_ref().0.as_slice() {
                         [k] if *k > 0.0 => [*k, *k],
                         [x, z] if *x > 0.0 && *z > 0.0 => [*x, *z],
-                        _ => {
-                            return Err(self.error(
-                                &s.span(),
-                                &key("size"),
-                                "expected one length or [x, z], each greater than 0",
-                            ))
-                        }
+                        _ => return Err(self.error(&s.span(), &key("size"), rules::PLANE_SIZE)),
                     },
                 };
                 Shape::Plane {
                     size,
-                    subdivisions: self.count(&raw.subdivisions, &key("subdivisions"), 1, 1, m)?,
+                    subdivisions: count(&raw.subdivisions, "subdivisions", 1, rules::SUBDIVISIONS)?,
                 }
             }
             RawShape::Cube => {
@@ -205,13 +179,7 @@ impl Ctx<'_> {
                     None => 1.0,
                     Some(s) => match s.get_ref().0.as_slice() {
                         [k] if *k > 0.0 => *k,
-                        _ => {
-                            return Err(self.error(
-                                &s.span(),
-                                &key("size"),
-                                "expected one edge length greater than 0",
-                            ))
-                        }
+                        _ => return Err(self.error(&s.span(), &key("size"), rules::CUBE_SIZE)),
                     },
                 };
                 Shape::Cube { size }
@@ -223,20 +191,20 @@ impl Ctx<'_> {
                     &raw.minor_radius,
                     &key("minor_radius"),
                     0.25,
-                    |v| v > 0.0 && v < major_radius,
-                    "a length greater than 0 and less than major_radius",
+                    |v| rules::minor_radius_ok(v, major_radius),
+                    rules::MINOR_RADIUS_EXPECTED,
                 )?;
                 Shape::Torus {
                     major_radius,
                     minor_radius,
-                    segments: self.count(&raw.segments, &key("segments"), 32, 3, m)?,
-                    rings: self.count(&raw.rings, &key("rings"), 16, 3, m)?,
+                    segments: count(&raw.segments, "segments", 32, rules::SEGMENTS)?,
+                    rings: count(&raw.rings, "rings", 16, rules::TORUS_RINGS)?,
                 }
             }
             RawShape::Cylinder => Shape::Cylinder {
                 radius: self.number(&raw.radius, &key("radius"), 1.0, positive, length)?,
                 height: self.number(&raw.height, &key("height"), 2.0, positive, length)?,
-                segments: self.count(&raw.segments, &key("segments"), 32, 3, m)?,
+                segments: count(&raw.segments, "segments", 32, rules::SEGMENTS)?,
                 caps: raw.caps.as_ref().is_none_or(|c| *c.get_ref()),
             },
         })

@@ -8,18 +8,19 @@ impl Ctx<'_> {
         let defaults = Output::default();
         let Some(raw) = raw else { return Ok(defaults) };
         // The device's own limit is checked when rendering; u32::MAX here only rules out 0.
-        let width = self.count(&raw.width, "output.width", defaults.width, 1, u32::MAX)?;
-        let height = self.count(&raw.height, "output.height", defaults.height, 1, u32::MAX)?;
+        let (min, max) = rules::OUTPUT_SIZE;
+        let width = self.count(&raw.width, "output.width", defaults.width, min, max)?;
+        let height = self.count(&raw.height, "output.height", defaults.height, min, max)?;
         let background = self.color(&raw.background, "output.background", defaults.background)?;
         let samples = match &raw.samples {
             None => defaults.samples,
             Some(spanned) => {
                 let value = *spanned.get_ref();
-                if ![1, 2, 4, 8].contains(&value) {
+                if !(rules::SAMPLES.ok)(value) {
                     return Err(self.error(
                         &spanned.span(),
                         "output.samples",
-                        format!("expected 1, 2, 4 or 8, found {value}"),
+                        format!("expected {}, found {value}", rules::SAMPLES.expected),
                     ));
                 }
                 value
@@ -30,8 +31,8 @@ impl Ctx<'_> {
             &raw.shadow_map_size,
             "output.shadow_map_size",
             defaults.shadow_map_size,
-            16,
-            u32::MAX,
+            rules::SHADOW_MAP_SIZE.0,
+            rules::SHADOW_MAP_SIZE.1,
         )?;
         Ok(Output { width, height, background, samples, shadow_map_size })
     }
@@ -39,49 +40,26 @@ impl Ctx<'_> {
     pub(super) fn camera(&self, raw: Option<RawCamera>) -> Result<Camera> {
         let d = Camera::default();
         let Some(raw) = raw else { return Ok(d) };
-        let any = |_: DVec3| true;
-        let eye = self.vector(&raw.eye, "camera.eye", d.eye, any, "3 numbers")?;
-        let target = self.vector(&raw.target, "camera.target", d.target, any, "3 numbers")?;
-        let up = self.vector(
-            &raw.up,
-            "camera.up",
-            d.up,
-            |v| v.length_squared() > 0.0,
-            "a non-zero vector",
-        )?;
-        let fov_y = self.number(
-            &raw.fov_y,
-            "camera.fov_y",
-            d.fov_y,
-            |v| v > 0.0 && v < 180.0,
-            "an angle in degrees strictly between 0 and 180",
-        )?;
-        let near = self.number(
-            &raw.near,
-            "camera.near",
-            d.near,
-            |v| v > 0.0,
-            "a distance greater than 0",
-        )?;
+        let eye = self.vector_rule(&raw.eye, "camera.eye", d.eye, rules::ANY_VECTOR)?;
+        let target = self.vector_rule(&raw.target, "camera.target", d.target, rules::ANY_VECTOR)?;
+        let up = self.vector_rule(&raw.up, "camera.up", d.up, rules::NON_ZERO_VECTOR)?;
+        let fov_y = self.number_rule(&raw.fov_y, "camera.fov_y", d.fov_y, rules::FIELD_OF_VIEW)?;
+        let near = self.number_rule(&raw.near, "camera.near", d.near, rules::NEAR)?;
         let far = self.number(
             &raw.far,
             "camera.far",
             d.far,
-            |v| v > near,
-            "a distance greater than camera.near",
+            |v| rules::far_ok(v, near),
+            rules::FAR_EXPECTED,
         )?;
         let forward = target - eye;
         if forward.length_squared() == 0.0 {
             let span = raw.target.as_ref().or(raw.eye.as_ref()).map(|s| s.span()).unwrap_or(0..0);
-            return Err(self.error(&span, "camera.target", "must differ from camera.eye"));
+            return Err(self.error(&span, "camera.target", rules::EYE_IS_TARGET));
         }
-        if forward.normalize().cross(up.normalize()).length_squared() < 1e-12 {
+        if rules::up_parallel(eye, target, up) {
             let span = raw.up.as_ref().map(|s| s.span()).unwrap_or(0..0);
-            return Err(self.error(
-                &span,
-                "camera.up",
-                "must not be parallel to the view direction (target - eye)",
-            ));
+            return Err(self.error(&span, "camera.up", rules::UP_PARALLEL));
         }
         Ok(Camera { eye, target, up, fov_y, near, far })
     }
@@ -170,48 +148,23 @@ impl Ctx<'_> {
         if spot {
             required(raw.cutoff.is_some(), "cutoff")?;
         }
-        let nonzero = |v: DVec3| v.length_squared() > 0.0 && v.length_squared().is_finite();
         let position =
-            self.vector(&raw.position, &key("position"), DVec3::ZERO, |_| true, "3 numbers")?;
-        let direction = self.vector(
+            self.vector_rule(&raw.position, &key("position"), DVec3::ZERO, rules::ANY_VECTOR)?;
+        let direction = self.vector_rule(
             &raw.direction,
             &key("direction"),
             DVec3::ZERO,
-            nonzero,
-            "a non-zero vector",
+            rules::NON_ZERO_VECTOR,
         )?;
-        let cutoff = self.number(
-            &raw.cutoff,
-            &key("cutoff"),
-            0.0,
-            |v| (0.0..=180.0).contains(&v),
-            "an angle in degrees in 0..=180",
-        )?;
-        let exponent = self.number(
-            &raw.exponent,
-            &key("exponent"),
-            0.0,
-            |v| v >= 0.0,
-            "a number of at least 0",
-        )?;
-        let attenuation = self.vector(
-            &raw.attenuation,
-            &key("attenuation"),
-            DVec3::X,
-            |v| non_negative(v) && v.max_element() > 0.0,
-            "[a, b, c], none negative and not all zero",
-        )?;
+        let cutoff = self.number_rule(&raw.cutoff, &key("cutoff"), 0.0, rules::ANGLE_0_180)?;
+        let exponent = self.number_rule(&raw.exponent, &key("exponent"), 0.0, rules::AT_LEAST_0)?;
+        let attenuation =
+            self.vector_rule(&raw.attenuation, &key("attenuation"), DVec3::X, rules::ATTENUATION)?;
         let shadows = raw.shadows.as_ref().is_some_and(|s| *s.get_ref());
         if let (true, true, Some(span)) =
             (shadows, spot && cutoff > MAX_SHADOW_CUTOFF, raw.shadows.as_ref().map(|s| s.span()))
         {
-            return Err(self.error(
-                &span,
-                &key("shadows"),
-                format!(
-                    "a spot's shadow map covers cutoffs up to {MAX_SHADOW_CUTOFF} degrees; this one's is {cutoff}"
-                ),
-            ));
+            return Err(self.error(&span, &key("shadows"), rules::wide_shadowed_spot(cutoff)));
         }
         let color = self.color(&raw.color, &key("color"), DVec3::ZERO)?;
         let own_ambient = self.color(&raw.ambient, &key("ambient"), DVec3::ZERO)?;

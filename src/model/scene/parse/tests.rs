@@ -2,7 +2,7 @@
 use super::*;
 
 fn parse_str(text: &str) -> Result<Scene> {
-    parse(text, Path::new("dir/scene.toml"))
+    parse(text, Path::new("dir/scene.toml"), Path::new("dir"))
 }
 
 const MINIMAL: &str = "[[object]]\nshape = \"sphere\"\n";
@@ -27,7 +27,7 @@ fn defaults_are_the_contracts() {
         object.geometry,
         Geometry::Shape(Shape::Sphere { radius: 1.0, segments: 32, rings: 16 })
     );
-    assert_eq!(object.material.blinn_shininess, 200.0);
+    assert_eq!(object.material.blinn_exponent(), 200.0);
     assert_eq!(object.crease_angle, 180.0);
 }
 
@@ -89,7 +89,7 @@ material = { diffuse = [1, 0, 0], shininess = 10 }
     assert_eq!(object.geometry, Geometry::Mesh(Path::new("dir/meshes/roof.obj").to_path_buf()));
     assert_eq!(object.transform.scale, DVec3::splat(2.0));
     assert_eq!(object.material.diffuse, DVec3::X);
-    assert_eq!(object.material.blinn_shininess, 40.0);
+    assert_eq!(object.material.blinn_exponent(), 40.0);
     assert_eq!(object.material.ambient, DVec3::splat(0.1));
 }
 
