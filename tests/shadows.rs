@@ -273,12 +273,19 @@ fn no_shadow_pass_and_no_shadow_memory_without_a_shadowed_light() {
     let small = gpu.renderer.upload(&scene(&small), &vkshade::ShadingModel::ALL).unwrap();
     assert_eq!(small.shadow_map_bytes(), 2 * 512 * 512 * 4);
     drop(small);
-    for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
+    // The first frame draws both maps; later frames reuse them while nothing moves, and a
+    // frame after `invalidate_shadows` draws them again.
+    for (frame, model) in
+        [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong].into_iter().enumerate()
+    {
         let mut settings = RenderSettings::new(&shadowed, ColorFormat::Unorm8);
         settings.shading.model = model;
         let (_, stats) = gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
-        assert_eq!(stats.shadow_passes, 2, "{model:?}");
+        assert_eq!(stats.shadow_passes, if frame == 0 { 2 } else { 0 }, "{model:?}");
         assert!(gpu.renderer.explanation().unwrap().pipeline.shadows);
+        uploaded.invalidate_shadows();
+        let (_, stats) = gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
+        assert_eq!(stats.shadow_passes, 2, "{model:?} after invalidate_shadows");
     }
     gpu.finish();
 }

@@ -15,4 +15,5 @@ mod render;
 mod robustness;
 mod shadows;
 mod soak;
+mod update;
 mod validation;

@@ -171,7 +171,9 @@ pub(crate) fn record<'a>(
     queries.start(recorder)?;
     queries.begin_fragments(recorder);
     if let PassContent::Scene { scene, shadow_pass: Some(pipeline), layouts, .. } = content {
-        record_shadow_passes(recorder, layouts, pipeline, scene)?;
+        if scene.shadows_dirty {
+            record_shadow_passes(recorder, layouts, pipeline, scene)?;
+        }
     }
     begin_main_pass(recorder, targets, settings);
     match content {
@@ -294,7 +296,7 @@ fn draw_objects<'a>(
     push: impl Fn(&Draw) -> DrawPush,
 ) -> Result<()> {
     recorder.bind_index_buffer(indices);
-    for draw in scene.draws.iter().filter(|d| d.index_count > 0) {
+    for draw in scene.draws.iter().filter(|d| d.index_count > 0 && d.visible) {
         recorder.push_constants(layout, SHADER_STAGES, &push(draw));
         recorder.draw_indexed(draw.index_count, draw.first_index, draw.vertex_offset)?;
     }

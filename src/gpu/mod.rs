@@ -18,6 +18,7 @@ pub mod shadow_views;
 mod spirv_check;
 pub mod stats;
 pub mod types;
+pub mod update;
 pub mod uploaded;
 pub mod variant;
 

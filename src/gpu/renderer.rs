@@ -17,6 +17,7 @@ use super::frame::{self, PassContent, Queries, Targets};
 use super::pipelines::{self, Layouts, PipelineKey};
 pub use super::stats::FrameStats;
 use super::types::GpuFrame;
+use super::update::UpdateReport;
 use super::uploaded::GpuScene;
 use crate::error::{Error, Result, Setting};
 use crate::model::camera;
@@ -141,6 +142,16 @@ impl Renderer {
             }
         }
         GpuScene::new(&self.device, &self.layouts, scene, meshes, flat)
+    }
+
+    /// Brings an upload up to date with `scene`, without uploading again: every light's
+    /// parameters (and lights added or removed), each object's transform, material and
+    /// visibility. `scene` must have the objects of the upload, in order, with the geometry
+    /// they were uploaded with (upload again to swap a mesh). The next render gives what
+    /// uploading `scene` from scratch would; the report says what had to be rebuilt.
+    pub fn update(&self, uploaded: &mut GpuScene, scene: &Scene) -> Result<UpdateReport> {
+        scene.validate()?;
+        uploaded.apply(&self.device, &self.layouts, scene)
     }
 
     /// The sample counts the device can render `format` with (colour and depth together).
@@ -315,8 +326,12 @@ impl Renderer {
             layouts: &self.layouts,
             model: settings.shading.model,
         };
+        let redraw = scene.shadows_dirty;
         let (image, mut stats) = self.frame(targets, settings, start, &content)?;
-        stats.shadow_passes = scene.shadow_map_count();
+        if redraw && scene.shadows.is_some() {
+            stats.shadow_passes = scene.shadow_map_count();
+            scene.shadows_dirty = false;
+        }
         Ok((image, stats))
     }
 

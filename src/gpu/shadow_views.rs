@@ -12,7 +12,7 @@
 use glam::{DMat4, DVec3};
 
 use crate::model::mesh::Mesh;
-use crate::model::{Light, LightKind, Scene};
+use crate::model::{Light, LightKind, Scene, Transform};
 
 /// Degrees added around a spot's cone (and to each side of a point light's 90-degree faces)
 /// so that the 3 x 3 filter at its edge stays inside the map.
@@ -38,12 +38,23 @@ pub struct ShadowView {
 
 /// The centre and radius of a sphere holding every vertex of the scene in world space.
 pub fn bounds(scene: &Scene, meshes: &[Mesh]) -> (DVec3, f64) {
+    let objects: Vec<(&Transform, &[[f32; 3]])> = scene
+        .objects
+        .iter()
+        .zip(meshes)
+        .map(|(o, m)| (&o.transform, m.positions.as_slice()))
+        .collect();
+    bounds_of(&objects)
+}
+
+/// `bounds` of objects given as (transform, vertices).
+pub fn bounds_of(objects: &[(&Transform, &[[f32; 3]])]) -> (DVec3, f64) {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     let mut points = Vec::new();
-    for (object, mesh) in scene.objects.iter().zip(meshes) {
-        let m = object.transform.matrix();
-        for p in &mesh.positions {
+    for (transform, positions) in objects {
+        let m = transform.matrix();
+        for p in positions.iter() {
             let w = m.transform_point3(glam::Vec3::from(*p).as_dvec3());
             lo = lo.min(w);
             hi = hi.max(w);

@@ -6,17 +6,14 @@ use glam::DVec3;
 use std::sync::Arc;
 
 use super::features::SceneFeatures;
-use super::interface::{
-    BINDING_FRAME, BINDING_LIGHTS, BINDING_LIGHT_BLOCK, BINDING_OBJECTS, BINDING_SHADOW_MAPS,
-    BINDING_SHADOW_VIEWS, LIGHT_BYTES,
-};
 use super::pipelines::Layouts;
-use super::types::{GpuFrame, GpuMaterial, GpuObject, GpuShadowView, LightCounts};
+use super::types::{GpuFrame, GpuMaterial, GpuObject, LightCounts};
+use super::update::{light_capacity, scene_set};
 use crate::error::{Error, Result, Setting};
 use crate::model::mesh::Mesh;
 use crate::model::scene::Scene;
 use crate::vulkan::buffer::{Buffer, BufferDesc};
-use crate::vulkan::descriptor::{DescriptorSet, Resource};
+use crate::vulkan::descriptor::DescriptorSet;
 use crate::vulkan::device::Device;
 use crate::vulkan::pod::slice_bytes;
 use crate::vulkan::shadow_maps::ShadowMaps;
@@ -31,6 +28,8 @@ pub struct Draw {
     pub vertex_offset: i32,
     /// Pushed with the draw.
     pub material: GpuMaterial,
+    /// Hidden objects are not drawn (`Object::visible`).
+    pub visible: bool,
 }
 
 pub struct GpuScene {
@@ -61,9 +60,17 @@ pub struct GpuScene {
     pub flat_unsupported: Option<String>,
     /// The shadow maps and their descriptor set, only where some light casts shadows.
     pub(crate) shadows: Option<SceneShadows>,
-    // Bound through the descriptor set only; kept alive with it.
-    _lights: Buffer,
-    _objects: Buffer,
+    /// Every direct light (host-visible: written again by `Renderer::update`), bound through
+    /// the descriptor set.
+    pub(crate) lights: Buffer,
+    /// Every object's matrices (host-visible, likewise).
+    pub(crate) objects: Buffer,
+    /// Each object's vertices as built, for fitting the shadow maps after objects move.
+    pub(crate) local_positions: Vec<Vec<[f32; 3]>>,
+    /// Each object's transform and visibility as last applied.
+    pub(crate) placed: Vec<(crate::model::Transform, bool)>,
+    /// The shadow maps no longer hold what the lights see: the next frame redraws them.
+    pub(crate) shadows_dirty: bool,
 }
 
 impl std::fmt::Debug for GpuScene {
@@ -144,6 +151,7 @@ impl GpuScene {
                 index_count,
                 vertex_offset,
                 material: GpuMaterial::new(&scene.objects[object_index].material),
+                visible: scene.objects[object_index].visible,
             });
             positions.extend_from_slice(&mesh.positions);
             if with_normals {
@@ -173,10 +181,6 @@ impl GpuScene {
             triangles += mesh.triangle_count() as u64;
         }
         u32::try_from(positions.len()).map_err(|_| too_large("vertices"))?;
-        let objects: Vec<GpuObject> =
-            scene.objects.iter().map(|o| GpuObject::new(&o.transform)).collect();
-        let (lights, light_counts) = crate::gpu::types::sorted_lights(&scene.lights);
-
         let flat_unsupported =
             (!flat).then(|| "this scene was uploaded without flat shading's buffers".to_string());
         let position_buffer = Buffer::with_data(
@@ -218,84 +222,24 @@ impl GpuScene {
         } else {
             None
         };
-        let objects_buffer = Buffer::with_data(
+        let objects = Buffer::new(
             device,
-            &BufferDesc::storage("objects", std::mem::size_of_val(objects.as_slice()) as u64),
-            slice_bytes(&objects),
+            &BufferDesc::dynamic_storage(
+                "objects",
+                (scene.objects.len() * std::mem::size_of::<GpuObject>()) as u64,
+            ),
         )?;
-        // At least one light's worth: the light block is declared with at least one.
-        let light_bytes = (std::mem::size_of_val(lights.as_slice()) as u64).max(LIGHT_BYTES);
-        let mut light_data = slice_bytes(&lights).to_vec();
-        light_data.resize(light_bytes as usize, 0);
-        let lights_buffer = Buffer::with_data(
+        let lights = Buffer::new(
             device,
-            &BufferDesc::storage_and_uniform("lights", light_bytes),
-            &light_data,
+            &BufferDesc::dynamic_storage_and_uniform("lights", light_capacity(&scene.lights)),
         )?;
         let frame = Buffer::new(
             device,
             &BufferDesc::uniform("frame", std::mem::size_of::<GpuFrame>() as u64),
         )?;
-        // The light block views at most what a uniform binding may (pipelines read it only
-        // when all their lights fit).
-        let block = lights_buffer.size.min(device.info.limits.max_uniform_buffer_range as u64);
-        let whole = |buffer| Resource::Buffer { buffer, range: ash::vk::WHOLE_SIZE };
-        let descriptors = DescriptorSet::new(
-            device,
-            &layouts.scene_set,
-            &[
-                (BINDING_FRAME, whole(&frame)),
-                (BINDING_LIGHTS, whole(&lights_buffer)),
-                (BINDING_OBJECTS, whole(&objects_buffer)),
-                (BINDING_LIGHT_BLOCK, Resource::Buffer { buffer: &lights_buffer, range: block }),
-            ],
-        )?;
-        let shadowed = crate::gpu::shadow_views::shadowed(&scene.lights);
-        let shadows = if shadowed.is_empty() {
-            None
-        } else {
-            let (centre, radius) = crate::gpu::shadow_views::bounds(scene, meshes);
-            let size = scene.output.shadow_map_size;
-            let max = device.info.limits.max_image_dimension2_d;
-            if size > max {
-                return Err(Error::unsupported(
-                    Setting::ShadowMapSize,
-                    format!("{size} is beyond the device's largest image, {max}"),
-                ));
-            }
-            let views: Vec<GpuShadowView> = shadowed
-                .iter()
-                .flat_map(|l| crate::gpu::shadow_views::views(l, centre, radius, size))
-                .map(|v| GpuShadowView::new(&v, size))
-                .collect();
-            let views_buffer = Buffer::with_data(
-                device,
-                &BufferDesc::storage(
-                    "shadow views",
-                    std::mem::size_of_val(views.as_slice()) as u64,
-                ),
-                slice_bytes(&views),
-            )?;
-            let maps = ShadowMaps::new(device, size, views.len() as u32, views_buffer)?;
-            let set = DescriptorSet::new(
-                device,
-                &layouts.shadow_set,
-                &[
-                    (
-                        BINDING_SHADOW_MAPS,
-                        Resource::SampledImage {
-                            view: maps.image.view,
-                            sampler: maps.sampler,
-                            layout: ash::vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                        },
-                    ),
-                    (BINDING_SHADOW_VIEWS, whole(&maps.views)),
-                ],
-            )?;
-            Some(SceneShadows { set, maps })
-        };
-        Ok(GpuScene {
-            shadows,
+        let descriptors = scene_set(device, layouts, &frame, &lights, &objects)?;
+        let mut uploaded = GpuScene {
+            shadows: None,
             positions: position_buffer,
             normals: normal_buffer,
             indices: index_buffer,
@@ -303,15 +247,21 @@ impl GpuScene {
             frame,
             descriptors,
             draws,
-            ambient: scene.ambient_sum(),
-            light_counts,
+            ambient: DVec3::ZERO,
+            light_counts: LightCounts::default(),
             triangle_count: triangles,
             vertex_count: positions.len() as u64,
-            _lights: lights_buffer,
-            _objects: objects_buffer,
+            lights,
+            objects,
+            local_positions: meshes.iter().map(|m| m.positions.clone()).collect(),
+            placed: Vec::new(),
+            shadows_dirty: true,
             has_normals: with_normals || positions.is_empty(),
-            features: SceneFeatures::of(scene),
+            features: SceneFeatures::default(),
             flat_unsupported,
-        })
+        };
+        // The lights, objects, materials and shadow maps: the same path an update takes.
+        uploaded.apply(device, layouts, scene)?;
+        Ok(uploaded)
     }
 }

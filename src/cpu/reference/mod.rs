@@ -127,7 +127,7 @@ pub fn render(
     }
     let mut exact = Vec::new();
     let mut triangles = Vec::new();
-    for (index, object) in scene.objects.iter().enumerate() {
+    for (index, object) in scene.objects.iter().enumerate().filter(|(_, o)| o.visible) {
         let m = object.transform.matrix();
         let normal_matrix = object.transform.normal_matrix();
         match (&object.geometry, options.exact_shapes) {

@@ -339,6 +339,10 @@ pub struct Object {
     pub crease_angle: f64,
     pub transform: Transform,
     pub material: Material,
+    /// Drawn (true) or hidden: a hidden object is not drawn, casts no shadow and counts for
+    /// nothing, as if it were not in the scene (an engine hides and shows objects through
+    /// `Renderer::update` without uploading again). Scene files have every object visible.
+    pub visible: bool,
 }
 
 impl Object {
@@ -349,6 +353,15 @@ impl Object {
             crease_angle: 180.0,
             transform: Transform::default(),
             material,
+            visible: true,
+        }
+    }
+
+    /// An OBJ mesh (the path as given, not resolved against any folder).
+    pub fn mesh(path: impl Into<PathBuf>, material: Material) -> Self {
+        Object {
+            geometry: Geometry::Mesh(path.into()),
+            ..Object::shape(Shape::Cube { size: 1.0 }, material)
         }
     }
 }
@@ -433,6 +446,13 @@ impl Scene {
     }
 
     /// The global ambient plus every light's own ambient: the I_a sum of the equation.
+    /// The scene as the renderer sees it: hidden objects removed.
+    pub fn visible_objects(&self) -> Scene {
+        let mut scene = self.clone();
+        scene.objects.retain(|o| o.visible);
+        scene
+    }
+
     pub fn ambient_sum(&self) -> DVec3 {
         self.lights.iter().map(|light| light.ambient).sum()
     }

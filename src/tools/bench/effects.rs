@@ -90,8 +90,12 @@ fn median_ms(
     frames: usize,
     warmup: usize,
 ) -> Result<f64> {
-    let (_, wall, gpu, _) =
-        super::measure(frames, warmup, || renderer.render_with_stats(scene, settings))?;
+    // Every frame redraws the shadow maps (they would be reused while nothing moves): this
+    // measures what a frame in which the shadowed lights or objects move costs.
+    let (_, wall, gpu, _) = super::measure(frames, warmup, || {
+        scene.invalidate_shadows();
+        renderer.render_with_stats(scene, settings)
+    })?;
     Ok(gpu.map_or(wall.median, |g| g.median))
 }
 

@@ -82,6 +82,7 @@ impl Ctx<'_> {
             crease_angle,
             transform: Transform { translate, rotate, scale },
             material,
+            visible: true,
         })
     }
 

@@ -1,0 +1,204 @@
+//! Frames that change without a new upload: the lights (every parameter), each object's
+//! transform, material and visibility, written into the upload's host-visible buffers and
+//! push constants. An upload applies its scene through the same code (`GpuScene::apply`), so
+//! an update gives exactly what uploading the changed scene would.
+//!
+//! What an update may not change is the geometry: the same objects, in the same order, with
+//! the meshes they were uploaded with (upload again to swap a mesh). A change that alters the
+//! feature key (a light added, a kind changed, an effect switched on) makes the next render
+//! build or find the pipelines for the new key; more lights than the light buffer holds
+//! reallocate it; a different count of shadow layers or map size reallocates the shadow maps.
+//! The shadow maps are redrawn only when a shadowed light's view or an object moved, appeared
+//! or disappeared.
+
+use std::sync::Arc;
+
+use super::features::SceneFeatures;
+use super::interface::{
+    BINDING_FRAME, BINDING_LIGHTS, BINDING_LIGHT_BLOCK, BINDING_OBJECTS, BINDING_SHADOW_MAPS,
+    BINDING_SHADOW_VIEWS, LIGHT_BYTES,
+};
+use super::pipelines::Layouts;
+use super::shadow_views;
+use super::types::{sorted_lights, GpuMaterial, GpuObject, GpuShadowView};
+use super::uploaded::{GpuScene, SceneShadows};
+use crate::error::{Error, Result, Setting};
+use crate::model::{Light, Scene};
+use crate::vulkan::buffer::{Buffer, BufferDesc};
+use crate::vulkan::descriptor::{DescriptorSet, Resource};
+use crate::vulkan::device::Device;
+use crate::vulkan::pod::slice_bytes;
+use crate::vulkan::shadow_maps::ShadowMaps;
+
+/// What an update changed beyond the buffers' contents.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct UpdateReport {
+    /// The scene's feature key changed: the next render uses other pipelines (built then if
+    /// this renderer has not built them before).
+    pub feature_key_changed: bool,
+    /// The light buffer grew (and the descriptor set was written again).
+    pub lights_reallocated: bool,
+    /// The shadow maps were made anew (another count of layers or another size).
+    pub shadow_maps_reallocated: bool,
+    /// The next frame redraws the shadow maps.
+    pub shadows_redrawn: bool,
+}
+
+/// Bytes for the lights' buffer: at least one light's worth (the light block is declared
+/// with at least one).
+pub(crate) fn light_capacity(lights: &[Light]) -> u64 {
+    let direct = lights.iter().filter(|l| l.kind != crate::model::LightKind::Ambient).count();
+    (direct as u64 * LIGHT_BYTES).max(LIGHT_BYTES)
+}
+
+/// Set 0: the frame uniform, the lights (storage and, as much as a uniform binding may view,
+/// block) and the objects.
+pub(crate) fn scene_set(
+    device: &Arc<Device>,
+    layouts: &Layouts,
+    frame: &Buffer,
+    lights: &Buffer,
+    objects: &Buffer,
+) -> Result<DescriptorSet> {
+    // The light block views at most what a uniform binding may (pipelines read it only when
+    // all their lights fit).
+    let block = lights.size.min(device.info.limits.max_uniform_buffer_range as u64);
+    let whole = |buffer| Resource::Buffer { buffer, range: ash::vk::WHOLE_SIZE };
+    DescriptorSet::new(
+        device,
+        &layouts.scene_set,
+        &[
+            (BINDING_FRAME, whole(frame)),
+            (BINDING_LIGHTS, whole(lights)),
+            (BINDING_OBJECTS, whole(objects)),
+            (BINDING_LIGHT_BLOCK, Resource::Buffer { buffer: lights, range: block }),
+        ],
+    )
+}
+
+impl GpuScene {
+    /// Writes everything of `scene` that is not geometry into this upload (see the module).
+    pub(crate) fn apply(
+        &mut self,
+        device: &Arc<Device>,
+        layouts: &Layouts,
+        scene: &Scene,
+    ) -> Result<UpdateReport> {
+        if scene.objects.len() != self.draws.len() {
+            return Err(Error::invalid(
+                Setting::Meshes,
+                format!(
+                    "{} objects for an upload of {}: an update keeps the objects (upload again to change them)",
+                    scene.objects.len(),
+                    self.draws.len()
+                ),
+            ));
+        }
+        let mut report = UpdateReport::default();
+        let seen = scene.visible_objects();
+        let features = SceneFeatures::of(&seen);
+        report.feature_key_changed = features != self.features;
+
+        let (lights, counts) = sorted_lights(&scene.lights);
+        let capacity = light_capacity(&scene.lights);
+        if capacity > self.lights.size {
+            let lights =
+                Buffer::new(device, &BufferDesc::dynamic_storage_and_uniform("lights", capacity))?;
+            self.descriptors = scene_set(device, layouts, &self.frame, &lights, &self.objects)?;
+            self.lights = lights;
+            report.lights_reallocated = true;
+        }
+        let mut light_data = slice_bytes(&lights).to_vec();
+        light_data.resize(self.lights.size as usize, 0);
+        self.lights.write(0, &light_data)?;
+
+        let objects: Vec<GpuObject> =
+            scene.objects.iter().map(|o| GpuObject::new(&o.transform)).collect();
+        self.objects.write(0, slice_bytes(&objects))?;
+        for (draw, object) in self.draws.iter_mut().zip(&scene.objects) {
+            draw.material = GpuMaterial::new(&object.material);
+            draw.visible = object.visible;
+        }
+        let placed: Vec<_> = scene.objects.iter().map(|o| (o.transform, o.visible)).collect();
+        let moved = placed != self.placed;
+        self.placed = placed;
+        self.ambient = scene.ambient_sum();
+        self.light_counts = counts;
+        self.features = features;
+
+        let shadowed = shadow_views::shadowed(&scene.lights);
+        if shadowed.is_empty() {
+            report.shadow_maps_reallocated = self.shadows.take().is_some();
+            return Ok(report);
+        }
+        let size = scene.output.shadow_map_size;
+        let max = device.info.limits.max_image_dimension2_d;
+        if size > max {
+            return Err(Error::unsupported(
+                Setting::ShadowMapSize,
+                format!("{size} is beyond the device's largest image, {max}"),
+            ));
+        }
+        let visible: Vec<(&crate::model::Transform, &[[f32; 3]])> = scene
+            .objects
+            .iter()
+            .zip(&self.local_positions)
+            .filter(|(o, _)| o.visible)
+            .map(|(o, p)| (&o.transform, p.as_slice()))
+            .collect();
+        let (centre, radius) = shadow_views::bounds_of(&visible);
+        let views: Vec<GpuShadowView> = shadowed
+            .iter()
+            .flat_map(|l| shadow_views::views(l, centre, radius, size))
+            .map(|v| GpuShadowView::new(&v, size))
+            .collect();
+        let bytes = slice_bytes(&views);
+        let layers = views.len() as u32;
+        match &mut self.shadows {
+            Some(s) if s.maps.layers == layers && s.maps.size == size => {
+                if s.maps.views.read()?.get(..bytes.len()) != Some(bytes) || moved {
+                    s.maps.views.write(0, bytes)?;
+                    self.shadows_dirty = true;
+                }
+            }
+            _ => {
+                self.shadows = None;
+                let mut buffer = Buffer::new(
+                    device,
+                    &BufferDesc::dynamic_storage("shadow views", bytes.len() as u64),
+                )?;
+                buffer.write(0, bytes)?;
+                let maps = ShadowMaps::new(device, size, layers, buffer)?;
+                let set = DescriptorSet::new(
+                    device,
+                    &layouts.shadow_set,
+                    &[
+                        (
+                            BINDING_SHADOW_MAPS,
+                            Resource::SampledImage {
+                                view: maps.image.view,
+                                sampler: maps.sampler,
+                                layout: ash::vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                            },
+                        ),
+                        (
+                            BINDING_SHADOW_VIEWS,
+                            Resource::Buffer { buffer: &maps.views, range: ash::vk::WHOLE_SIZE },
+                        ),
+                    ],
+                )?;
+                self.shadows = Some(SceneShadows { set, maps });
+                self.shadows_dirty = true;
+                report.shadow_maps_reallocated = true;
+            }
+        }
+        report.shadows_redrawn = self.shadows_dirty;
+        Ok(report)
+    }
+
+    /// Makes the next frame redraw the shadow maps even though nothing moved (to measure what
+    /// a redraw costs).
+    pub fn invalidate_shadows(&mut self) {
+        self.shadows_dirty = true;
+    }
+}

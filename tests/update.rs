@@ -1,0 +1,219 @@
+//! Frames that change without a new upload: after `Renderer::update`, a render equals (float,
+//! within 1e-6) the render of the changed scene uploaded from scratch, for every variant;
+//! hiding an object equals removing it; the shadow maps are redrawn only when something they
+//! see moved; a changed feature key, more lights or shadows switched on are handled and said.
+
+use std::path::Path;
+
+use crate::common::Gpu;
+use glam::DVec3;
+use vkshade::{ColorFormat, Pixels, RenderSettings, Scene, ShadingModel};
+
+const SCENE: &str = r#"[output]
+width = 48
+height = 36
+[camera]
+eye = [0.0, 2.0, 5.0]
+[[light]]
+type = "ambient"
+color = [0.1, 0.1, 0.1]
+[[light]]
+type = "directional"
+direction = [-0.3, -1.0, -0.2]
+diffuse = [0.5, 0.5, 0.5]
+specular = [0.5, 0.5, 0.5]
+shadows = true
+[[light]]
+type = "point"
+position = [2.0, 3.0, 2.0]
+diffuse = [0.6, 0.5, 0.4]
+specular = [1.0, 1.0, 1.0]
+attenuation = [1.0, 0.05, 0.0]
+[[light]]
+type = "spot"
+position = [0.0, 4.0, 0.0]
+direction = [0.0, -1.0, 0.0]
+cutoff = 40.0
+exponent = 4.0
+diffuse = [0.4, 0.4, 0.6]
+[[object]]
+shape = "sphere"
+segments = 24
+rings = 12
+material = { diffuse = [0.7, 0.2, 0.2], specular = [0.5, 0.5, 0.5], shininess = 30.0 }
+[[object]]
+shape = "plane"
+size = 6.0
+translate = [0.0, -1.0, 0.0]
+material = { diffuse = [0.5, 0.5, 0.5], specular = [0.0, 0.0, 0.0] }
+[[object]]
+shape = "cube"
+size = 0.6
+translate = [1.4, -0.5, 0.6]
+material = { diffuse = [0.2, 0.6, 0.3], emission = [0.0, 0.05, 0.0] }
+"#;
+
+fn scene() -> Scene {
+    Scene::from_toml(SCENE, Path::new("update.toml")).unwrap()
+}
+
+fn pixels(
+    gpu: &mut Gpu,
+    uploaded: &mut vkshade::GpuScene,
+    scene: &Scene,
+    model: ShadingModel,
+) -> Vec<f32> {
+    let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
+    settings.shading.model = model;
+    let image = gpu.renderer.render(uploaded, &settings).unwrap();
+    let Pixels::Float32(values) = image.pixels else { unreachable!() };
+    values
+}
+
+/// Renders `scene` from a fresh upload.
+fn fresh(gpu: &mut Gpu, scene: &Scene, model: ShadingModel) -> Vec<f32> {
+    let mut uploaded = gpu.renderer.upload(scene, &ShadingModel::ALL).unwrap();
+    pixels(gpu, &mut uploaded, scene, model)
+}
+
+fn worst(a: &[f32], b: &[f32]) -> f32 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max)
+}
+
+/// Every light's parameters, two transforms and two materials changed.
+fn changed(mut s: Scene) -> Scene {
+    s.lights[1].direction = DVec3::new(0.4, -1.0, 0.1).normalize();
+    s.lights[1].diffuse = DVec3::new(0.3, 0.6, 0.3);
+    s.lights[2].position = DVec3::new(-2.0, 2.5, 1.5);
+    s.lights[2].specular = DVec3::new(0.2, 0.2, 1.0);
+    s.lights[2].attenuation = DVec3::new(1.0, 0.0, 0.02);
+    s.lights[3].cutoff = 25.0;
+    s.lights[3].exponent = 1.0;
+    s.lights[3].position = DVec3::new(0.5, 3.5, 0.0);
+    s.lights[0].ambient = DVec3::splat(0.2);
+    s.objects[0].transform.translate = DVec3::new(-0.4, 0.2, 0.0);
+    s.objects[0].transform.rotate = DVec3::new(10.0, 30.0, 0.0);
+    s.objects[2].transform.scale = DVec3::new(1.0, 2.0, 1.0);
+    s.objects[0].material.diffuse = DVec3::new(0.2, 0.2, 0.8);
+    s.objects[1].material.shininess = 5.0;
+    s.objects[1].material.specular = DVec3::splat(0.3);
+    s
+}
+
+#[test]
+fn an_update_renders_what_a_fresh_upload_of_the_changed_scene_renders() {
+    let mut gpu = Gpu::new();
+    let base = scene();
+    let after = changed(base.clone());
+    for model in ShadingModel::ALL {
+        let mut uploaded = gpu.renderer.upload(&base, &ShadingModel::ALL).unwrap();
+        let before = pixels(&mut gpu, &mut uploaded, &base, model);
+        let report = gpu.renderer.update(&mut uploaded, &after).unwrap();
+        assert!(report.shadows_redrawn && !report.shadow_maps_reallocated, "{report:?}");
+        let updated = pixels(&mut gpu, &mut uploaded, &after, model);
+        let expected = fresh(&mut gpu, &after, model);
+        assert!(worst(&updated, &expected) <= 1e-6, "{model:?}: {}", worst(&updated, &expected));
+        assert!(worst(&before, &expected) > 0.05, "{model:?}: the change is visible");
+    }
+    gpu.finish();
+}
+
+#[test]
+fn hiding_an_object_equals_removing_it() {
+    let mut gpu = Gpu::new();
+    let base = scene();
+    let mut hidden = base.clone();
+    hidden.objects[2].visible = false;
+    let mut removed = base.clone();
+    removed.objects.remove(2);
+    for model in ShadingModel::ALL {
+        let mut uploaded = gpu.renderer.upload(&base, &ShadingModel::ALL).unwrap();
+        let shown = pixels(&mut gpu, &mut uploaded, &base, model);
+        // The cube's emission was the only emission: hiding it changes the feature key.
+        let report = gpu.renderer.update(&mut uploaded, &hidden).unwrap();
+        assert!(report.feature_key_changed && report.shadows_redrawn, "{report:?}");
+        let without = pixels(&mut gpu, &mut uploaded, &hidden, model);
+        let expected = fresh(&mut gpu, &removed, model);
+        assert!(worst(&without, &expected) <= 1e-6, "{model:?}: {}", worst(&without, &expected));
+        assert!(worst(&shown, &expected) > 0.05, "{model:?}: the cube was visible");
+        // Shown again, it is back (and so is its shadow).
+        gpu.renderer.update(&mut uploaded, &base).unwrap();
+        let again = pixels(&mut gpu, &mut uploaded, &base, model);
+        assert!(worst(&again, &shown) <= 1e-6, "{model:?}");
+    }
+    gpu.finish();
+}
+
+#[test]
+fn shadow_maps_are_redrawn_only_when_what_they_see_moves() {
+    let mut gpu = Gpu::new();
+    let base = scene();
+    let mut uploaded = gpu.renderer.upload(&base, &ShadingModel::ALL).unwrap();
+    let settings = RenderSettings::new(&base, ColorFormat::Float32);
+    let passes = |gpu: &mut Gpu, uploaded: &mut vkshade::GpuScene| {
+        gpu.renderer.render_with_stats(uploaded, &settings).unwrap().1.shadow_passes
+    };
+    assert_eq!(passes(&mut gpu, &mut uploaded), 1, "the first frame draws the map");
+    assert_eq!(passes(&mut gpu, &mut uploaded), 0, "nothing moved");
+    // A material and an unshadowed light's colour: the map still holds.
+    let mut recoloured = base.clone();
+    recoloured.objects[0].material.diffuse = DVec3::new(0.1, 0.9, 0.1);
+    recoloured.lights[2].diffuse = DVec3::splat(0.9);
+    let report = gpu.renderer.update(&mut uploaded, &recoloured).unwrap();
+    assert!(!report.shadows_redrawn, "{report:?}");
+    assert_eq!(passes(&mut gpu, &mut uploaded), 0);
+    // The shadowed light turns: redrawn once.
+    let mut turned = recoloured.clone();
+    turned.lights[1].direction = DVec3::new(0.2, -1.0, 0.0).normalize();
+    assert!(gpu.renderer.update(&mut uploaded, &turned).unwrap().shadows_redrawn);
+    assert_eq!(passes(&mut gpu, &mut uploaded), 1);
+    assert_eq!(passes(&mut gpu, &mut uploaded), 0);
+    // An object moves: redrawn.
+    let mut moved = turned.clone();
+    moved.objects[2].transform.translate.x = -1.0;
+    assert!(gpu.renderer.update(&mut uploaded, &moved).unwrap().shadows_redrawn);
+    assert_eq!(passes(&mut gpu, &mut uploaded), 1);
+    gpu.finish();
+}
+
+#[test]
+fn more_lights_and_shadows_switched_on_are_rebuilt_and_said() {
+    let mut gpu = Gpu::new();
+    let mut base = scene();
+    base.lights[1].shadows = false;
+    let mut uploaded = gpu.renderer.upload(&base, &ShadingModel::ALL).unwrap();
+    assert_eq!(uploaded.shadow_map_count(), 0);
+    let mut more = base.clone();
+    for i in 0..5 {
+        more.lights.push(vkshade::Light::point(
+            DVec3::new(i as f64 - 2.0, 2.0, 3.0),
+            DVec3::splat(0.1),
+            DVec3::splat(0.1),
+        ));
+    }
+    more.lights[3].shadows = true;
+    let report = gpu.renderer.update(&mut uploaded, &more).unwrap();
+    assert!(report.feature_key_changed && report.lights_reallocated, "{report:?}");
+    assert!(report.shadow_maps_reallocated && report.shadows_redrawn, "{report:?}");
+    assert_eq!(uploaded.shadow_map_count(), 1);
+    for model in ShadingModel::ALL {
+        let updated = pixels(&mut gpu, &mut uploaded, &more, model);
+        uploaded.invalidate_shadows();
+        let expected = fresh(&mut gpu, &more, model);
+        assert!(worst(&updated, &expected) <= 1e-6, "{model:?}: {}", worst(&updated, &expected));
+    }
+    // Back to no shadows: the maps go.
+    let report = gpu.renderer.update(&mut uploaded, &base).unwrap();
+    assert!(report.shadow_maps_reallocated && uploaded.shadow_map_count() == 0, "{report:?}");
+    // Other objects are another upload.
+    let mut fewer = base.clone();
+    fewer.objects.pop();
+    let error = gpu.renderer.update(&mut uploaded, &fewer).unwrap_err();
+    assert!(error.to_string().contains("2 objects for an upload of 3"), "{error}");
+    // A bad value in an update is refused like one in an upload.
+    let mut bad = base.clone();
+    bad.lights[2].position.y = f64::NAN;
+    assert!(gpu.renderer.update(&mut uploaded, &bad).is_err());
+    gpu.finish();
+}
