@@ -33,6 +33,8 @@ pub enum Setting {
     Tile,
     /// The benchmark's sweep or frame counts.
     Bench,
+    /// Frames in flight (a renderer's count, a frame's ticket).
+    FramesInFlight,
     /// The sizes of two images compared.
     ImageSize,
     /// The size of a reference render.
@@ -55,6 +57,7 @@ impl Setting {
             Setting::MaxError => "--max-error",
             Setting::Tile => "--tile",
             Setting::Bench => "bench",
+            Setting::FramesInFlight => "frames_in_flight",
             Setting::ImageSize => "size",
             Setting::ReferenceSize => "reference",
         }

@@ -92,7 +92,12 @@ pub fn render(
     settings.flat_evaluation = overrides.flat_evaluation;
 
     let validation = validation_from_env();
-    let mut renderer = Renderer::new(&RendererDesc { device, validation, pipeline_cache })?;
+    let mut renderer = Renderer::new(&RendererDesc {
+        device,
+        validation,
+        pipeline_cache,
+        ..RendererDesc::default()
+    })?;
     if let CacheStatus::Ignored { reason } = renderer.pipeline_cache_status() {
         eprintln!("warning: the pipeline cache is ignored and will be rewritten: {reason}");
     }
@@ -226,7 +231,12 @@ pub fn bench_effects(
     frames: usize,
     warmup: usize,
 ) -> anyhow::Result<()> {
-    let desc = RendererDesc { device, validation: validation_from_env(), pipeline_cache: None };
+    let desc = RendererDesc {
+        device,
+        validation: validation_from_env(),
+        pipeline_cache: None,
+        ..RendererDesc::default()
+    };
     let report = vkshade::tools::bench::effects::run(
         &desc,
         &[1, 2, 4, 8, 16],
@@ -280,6 +290,7 @@ pub fn bench(spec: &BenchSpec, out: &Path, device: Option<String>) -> anyhow::Re
         device,
         validation: validation_from_env(),
         pipeline_cache: default_cache_dir(),
+        ..RendererDesc::default()
     };
     let mut renderer = Renderer::new(&desc)?;
     let report = vkshade::tools::bench::run(&mut renderer, spec, &mut progress())?;
@@ -333,6 +344,7 @@ pub fn gallery(out: &Path, tile: u32, device: Option<String>) -> anyhow::Result<
         device,
         validation: validation_from_env(),
         pipeline_cache: default_cache_dir(),
+        ..RendererDesc::default()
     };
     let mut renderer = Renderer::new(&desc)?;
     let gallery =
@@ -363,6 +375,7 @@ pub fn info(device: Option<String>) -> anyhow::Result<()> {
         device,
         validation: validation_from_env(),
         pipeline_cache: None,
+        ..RendererDesc::default()
     })?;
     let info = renderer.info();
     println!("Vulkan devices seen:");

@@ -63,6 +63,17 @@ impl Targets {
         self.resolve.as_ref().unwrap_or(&self.color)
     }
 
+    /// Copies the last frame's pixels, as the readback buffer holds them, into `out` (exactly
+    /// as long as the image).
+    pub fn copy_pixels(&self, out: &mut [u8]) -> Result<()> {
+        let bytes = self.readback.read()?;
+        let bytes = bytes
+            .get(..out.len())
+            .ok_or_else(|| Error::internal("the readback buffer is smaller than the image"))?;
+        out.copy_from_slice(bytes);
+        Ok(())
+    }
+
     /// The pixels of the last frame, from the readback buffer.
     pub fn read_pixels(&self, settings: &RenderSettings) -> Result<RenderedImage> {
         let count = settings.width as usize
@@ -151,6 +162,8 @@ pub(crate) enum PassContent<'a> {
     /// A scene with its variant's pipeline (and the shadow pass where it has shadows).
     Scene {
         scene: &'a GpuScene,
+        /// The frame slot whose scene buffers (frame uniform, lights, objects) it reads.
+        slot: usize,
         pipeline: &'a Pipeline,
         shadow_pass: Option<&'a Pipeline>,
         layouts: &'a Layouts,
@@ -172,13 +185,13 @@ pub(crate) fn record<'a>(
     queries.begin_fragments(recorder);
     if let PassContent::Scene { scene, shadow_pass: Some(pipeline), layouts, .. } = content {
         if scene.shadows_dirty {
-            record_shadow_passes(recorder, layouts, pipeline, scene)?;
+            record_shadow_passes(recorder, layouts, pipeline, scene, content_slot(content))?;
         }
     }
     begin_main_pass(recorder, targets, settings);
     match content {
-        PassContent::Scene { scene, pipeline, layouts, model, .. } => {
-            draw_scene(recorder, layouts, pipeline, scene, *model)?
+        PassContent::Scene { scene, slot, pipeline, layouts, model, .. } => {
+            draw_scene(recorder, layouts, pipeline, scene, *slot, *model)?
         }
         PassContent::Floor { pipeline } => {
             recorder.bind_pipeline(pipeline);
@@ -196,12 +209,26 @@ pub(crate) fn record<'a>(
 
 /// Binds the scene's set 0 and, for a scene with shadows, its set 1 (`layout` is then the
 /// shadowed layout).
-fn bind_sets<'a>(recorder: &mut Recorder<'a>, layout: &'a PipelineLayout, scene: &'a GpuScene) {
-    let mut sets = vec![&scene.descriptors];
+fn content_slot(content: &PassContent) -> usize {
+    match content {
+        PassContent::Scene { slot, .. } => *slot,
+        PassContent::Floor { .. } => 0,
+    }
+}
+
+fn bind_sets<'a>(
+    recorder: &mut Recorder<'a>,
+    layout: &'a PipelineLayout,
+    scene: &'a GpuScene,
+    slot: usize,
+) -> Result<()> {
+    let state = scene.slots.get(slot).ok_or(Error::internal("a frame slot the scene lacks"))?;
+    let mut sets = vec![&state.descriptors];
     if let Some(shadows) = &scene.shadows {
         sets.push(&shadows.set);
     }
     recorder.bind_descriptor_sets(layout, &sets);
+    Ok(())
 }
 
 /// One depth-only pass per shadow layer, then the maps made readable to every lighting stage.
@@ -210,6 +237,7 @@ fn record_shadow_passes<'a>(
     layouts: &'a Layouts,
     pipeline: &'a Pipeline,
     scene: &'a GpuScene,
+    slot: usize,
 ) -> Result<()> {
     let (Some(shadows), Some(indices)) = (&scene.shadows, scene.any_indices()) else {
         return Ok(());
@@ -221,7 +249,7 @@ fn record_shadow_passes<'a>(
         let depth = DepthAttachment::ShadowLayer { maps, layer, clear: 1.0 };
         recorder.begin_rendering(maps.size, maps.size, None, depth);
         recorder.bind_pipeline(pipeline);
-        bind_sets(recorder, layout, scene);
+        bind_sets(recorder, layout, scene, slot)?;
         recorder.bind_vertex_buffers(&[&scene.positions]);
         draw_objects(recorder, layout, indices, scene, |draw| DrawPush {
             object_index: draw.object_index,
@@ -265,6 +293,7 @@ fn draw_scene<'a>(
     layouts: &'a Layouts,
     pipeline: &'a Pipeline,
     scene: &'a GpuScene,
+    slot: usize,
     model: ShadingModel,
 ) -> Result<()> {
     // The variant's vertex streams and triangles (the renderer checked that the upload has
@@ -278,7 +307,7 @@ fn draw_scene<'a>(
     let Some((second_stream, indices)) = streams else { return Ok(()) };
     let layout = layouts.get(scene.shadows.is_some());
     recorder.bind_pipeline(pipeline);
-    bind_sets(recorder, layout, scene);
+    bind_sets(recorder, layout, scene, slot)?;
     recorder.bind_vertex_buffers(&[&scene.positions, second_stream]);
     draw_objects(recorder, layout, indices, scene, |draw| DrawPush {
         object_index: draw.object_index,

@@ -7,6 +7,7 @@
 pub mod conv;
 pub mod explain;
 pub mod features;
+pub mod flight;
 mod frame;
 pub mod interface;
 pub mod pipelines;

@@ -13,7 +13,8 @@ use std::sync::Arc;
 use super::conv;
 use super::explain::Explanation;
 use super::features::FeatureKey;
-use super::frame::{self, PassContent, Queries, Targets};
+use super::flight::{FrameSlot, Ticket};
+use super::frame::PassContent;
 use super::pipelines::{self, Layouts, PipelineKey};
 pub use super::stats::FrameStats;
 use super::types::GpuFrame;
@@ -30,7 +31,6 @@ use crate::vulkan::instance::Instance;
 use crate::vulkan::pipeline::Pipeline;
 use crate::vulkan::pipeline_cache::{CacheStatus, PipelineCache};
 use crate::vulkan::pod::bytes_of;
-use crate::vulkan::query::QueryPool;
 
 /// How to create a renderer.
 #[derive(Clone, Debug, Default)]
@@ -42,7 +42,14 @@ pub struct RendererDesc {
     /// A folder whose `pipelines.bin` persists the pipeline cache between runs (see
     /// `save_pipeline_cache`); None: pipelines are cached for this process only.
     pub pipeline_cache: Option<std::path::PathBuf>,
+    /// How many frames may be in flight at once (`Renderer::submit`), each with its own
+    /// command buffer, targets, readback buffer, queries and per-frame scene buffers; 0 or 1:
+    /// one. At most `MAX_FRAMES_IN_FLIGHT`.
+    pub frames_in_flight: u32,
 }
+
+/// The most frames a renderer keeps in flight.
+pub const MAX_FRAMES_IN_FLIGHT: u32 = 8;
 
 /// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
 pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
@@ -52,10 +59,12 @@ pub struct Renderer {
     /// Built on the first render of a scene with shadows.
     shadow_pass: Option<Pipeline>,
     floors: HashMap<(ColorFormat, u32), Pipeline>,
-    targets: Option<Targets>,
+    /// One per frame in flight; first, so that their frames are waited for (in `Drop`) and
+    /// they are gone before the pipelines and layouts they use.
+    pub(super) slots: Vec<FrameSlot>,
+    pub(super) next_slot: usize,
+    pub(super) serial: u64,
     explanation: Option<Explanation>,
-    timestamps: Option<QueryPool>,
-    fragments: Option<QueryPool>,
     cache: PipelineCache,
     layouts: Layouts,
     device: Arc<Device>,
@@ -67,26 +76,31 @@ impl Renderer {
         let device = Device::new(instance, desc.device.as_deref())?;
         let layouts = Layouts::new(&device)?;
         let cache = PipelineCache::open(&device, desc.pipeline_cache.as_deref())?;
-        let chosen = &device.info.candidates[device.info.choice.index];
-        let timestamps =
-            if chosen.timestamp_bits > 0 { Some(QueryPool::timestamps(&device)?) } else { None };
-        let fragments = if chosen.pipeline_statistics {
-            Some(QueryPool::fragment_invocations(&device)?)
-        } else {
-            None
-        };
+        if desc.frames_in_flight > MAX_FRAMES_IN_FLIGHT {
+            return Err(Error::invalid(
+                Setting::FramesInFlight,
+                format!("{} is more than {MAX_FRAMES_IN_FLIGHT}", desc.frames_in_flight),
+            ));
+        }
+        let slots = (0..desc.frames_in_flight.max(1))
+            .map(|_| FrameSlot::new(&device))
+            .collect::<Result<Vec<_>>>()?;
         Ok(Renderer {
             pipelines: HashMap::new(),
             shadow_pass: None,
             floors: HashMap::new(),
-            targets: None,
+            slots,
+            next_slot: 0,
+            serial: 0,
             explanation: None,
-            timestamps,
-            fragments,
             cache,
             layouts,
             device,
         })
+    }
+
+    pub(super) fn device(&self) -> &Arc<Device> {
+        &self.device
     }
 
     pub fn info(&self) -> &DeviceInfo {
@@ -149,8 +163,13 @@ impl Renderer {
     /// visibility. `scene` must have the objects of the upload, in order, with the geometry
     /// they were uploaded with (upload again to swap a mesh). The next render gives what
     /// uploading `scene` from scratch would; the report says what had to be rebuilt.
-    pub fn update(&self, uploaded: &mut GpuScene, scene: &Scene) -> Result<UpdateReport> {
+    pub fn update(&mut self, uploaded: &mut GpuScene, scene: &Scene) -> Result<UpdateReport> {
         scene.validate()?;
+        // Every frame in flight has its own lights and objects; the shadow maps are shared,
+        // so a scene with shadows waits for its frames in flight first.
+        if uploaded.shadows.is_some() || !super::shadow_views::shadowed(&scene.lights).is_empty() {
+            self.wait_all()?;
+        }
         uploaded.apply(&self.device, &self.layouts, scene)
     }
 
@@ -239,7 +258,8 @@ impl Renderer {
             self.shadow_pass =
                 Some(pipelines::shadow_pass(&self.device, &self.layouts, self.cache.raw)?);
         }
-        self.ensure_targets(settings)?;
+        let slot = self.next_slot;
+        self.slots[slot].ensure_targets(&self.device, settings)?;
         let feature_key = FeatureKey::new(scene.features, settings);
         self.explanation = Some(Explanation { feature_key, pipeline: key, built_now, from_cache });
         Ok(key)
@@ -279,19 +299,30 @@ impl Renderer {
         self.pipelines.len()
     }
 
-    /// Drops every cached pipeline (they are rebuilt on next use).
+    /// Drops every cached pipeline (they are rebuilt on next use), once no frame in flight
+    /// uses them.
     pub fn forget_pipelines(&mut self) {
+        let _ = self.wait_all();
         self.pipelines.clear();
         self.shadow_pass = None;
         self.floors.clear();
     }
 
-    /// Renders and says what the frame cost.
+    /// Renders, waits for the frame and says what it cost.
     pub fn render_with_stats(
         &mut self,
         scene: &mut GpuScene,
         settings: &RenderSettings,
     ) -> Result<(RenderedImage, FrameStats)> {
+        let ticket = self.submit(scene, settings)?;
+        self.wait(ticket)
+    }
+
+    /// Submits a frame of `scene` and returns at once with its ticket: `wait` or `wait_into`
+    /// collects the image, `is_done` polls. With `frames_in_flight` of N, N frames may be in
+    /// flight; submitting another first waits for the oldest (whose image, if not collected,
+    /// is lost: its ticket expires). `scene` may be updated and submitted again meanwhile.
+    pub fn submit(&mut self, scene: &mut GpuScene, settings: &RenderSettings) -> Result<Ticket> {
         let start = std::time::Instant::now();
         let variant = super::variant_of(settings.shading.model);
         if let (true, Some(why)) = (variant.needs_flat_buffers, &scene.flat_unsupported) {
@@ -303,36 +334,58 @@ impl Renderer {
                 format!("{:?} shading needs vertex normals; this scene was uploaded for flat shading only", settings.shading.model),
             ));
         }
+        let slot = self.next_slot;
+        // The slot's last frame is finished before anything of it is reused.
+        self.slots[slot].retire()?;
         let key = self.prepare(scene, settings)?;
-
         let view_proj = camera::view_projection(&settings.camera, settings.width, settings.height);
         let frame =
             GpuFrame::new(view_proj, settings.camera.eye, scene.ambient, scene.light_counts);
-        scene.frame.write(0, bytes_of(&frame))?;
-
-        let (Some(pipeline), Some(targets)) = (self.pipelines.get(&key), self.targets.as_ref())
-        else {
-            return Err(Error::internal("the pipeline or the targets of a render are missing"));
+        scene.slot(&self.device, &self.layouts, slot)?.frame.write(0, bytes_of(&frame))?;
+        let Some(pipeline) = self.pipelines.get(&key) else {
+            return Err(Error::internal("the pipeline of a render is missing"));
         };
         let shadow_pass = match (&scene.shadows, &self.shadow_pass) {
             (Some(_), Some(pipeline)) => Some(pipeline),
             (None, _) => None,
             (Some(_), None) => return Err(Error::internal("the shadow pipeline is missing")),
         };
+        let shadow_passes = if scene.shadows_dirty && scene.shadows.is_some() {
+            scene.shadow_map_count()
+        } else {
+            0
+        };
         let content = PassContent::Scene {
             scene,
+            slot,
             pipeline,
             shadow_pass,
             layouts: &self.layouts,
             model: settings.shading.model,
         };
-        let redraw = scene.shadows_dirty;
-        let (image, mut stats) = self.frame(targets, settings, start, &content)?;
-        if redraw && scene.shadows.is_some() {
-            stats.shadow_passes = scene.shadow_map_count();
+        self.serial += 1;
+        let serial = self.serial;
+        // SAFETY: what the frame names outlives its use by the GPU: the slot's targets and
+        // queries are replaced only after `retire` waits; pipelines go only after `wait_all`
+        // (forget_pipelines, Drop); the scene's slot buffers are rewritten only when this slot
+        // is reused (after `retire`), its shared shadow maps only after `wait_all` (update),
+        // and a scene submitted here waits for the device when dropped.
+        unsafe {
+            self.slots[slot].submit(
+                &self.device,
+                settings,
+                &content,
+                start,
+                serial,
+                shadow_passes,
+            )?
+        };
+        if scene.shadows.is_some() {
             scene.shadows_dirty = false;
         }
-        Ok((image, stats))
+        scene.submitted_async = true;
+        self.next_slot = (slot + 1) % self.slots.len();
+        Ok(Ticket { slot, serial })
     }
 
     /// The physical floor at these settings' size, format and samples: a clear, two
@@ -354,46 +407,18 @@ impl Renderer {
             )?;
             self.floors.insert(key, pipeline);
         }
-        self.ensure_targets(settings)?;
-        let (Some(pipeline), Some(targets)) = (self.floors.get(&key), self.targets.as_ref()) else {
-            return Err(Error::internal("the floor pipeline or the targets are missing"));
+        let slot = self.next_slot;
+        self.slots[slot].retire()?;
+        self.slots[slot].ensure_targets(&self.device, settings)?;
+        let Some(pipeline) = self.floors.get(&key) else {
+            return Err(Error::internal("the floor pipeline is missing"));
         };
-        self.frame(targets, settings, start, &PassContent::Floor { pipeline })
-    }
-
-    /// One measured frame: records it (`gpu::frame`), submits it and waits, then the pixels
-    /// and the statistics.
-    fn frame(
-        &self,
-        targets: &Targets,
-        settings: &RenderSettings,
-        start: std::time::Instant,
-        content: &PassContent,
-    ) -> Result<(RenderedImage, FrameStats)> {
-        let queries =
-            Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() };
-        self.device.submit_and_wait(|recorder| {
-            frame::record(recorder, &queries, targets, settings, content)
-        })?;
-        let image = targets.read_pixels(settings)?;
-        let (gpu_ms, fragments) = queries.results(&self.device)?;
-        let stats = FrameStats {
-            gpu_ms,
-            wall_ms: start.elapsed().as_secs_f64() * 1e3,
-            fragments,
-            shadow_passes: 0,
-        };
-        Ok((image, stats))
-    }
-
-    fn ensure_targets(&mut self, settings: &RenderSettings) -> Result<()> {
-        let key = (settings.width, settings.height, settings.format, settings.samples);
-        if self.targets.as_ref().is_some_and(|t| t.key == key) {
-            return Ok(());
-        }
-        // Free the old targets before allocating new ones.
-        self.targets = None;
-        self.targets = Some(Targets::new(&self.device, settings)?);
-        Ok(())
+        self.serial += 1;
+        let serial = self.serial;
+        let content = PassContent::Floor { pipeline };
+        // SAFETY: as in `submit`; the floor names only the slot's targets and a pipeline.
+        unsafe { self.slots[slot].submit(&self.device, settings, &content, start, serial, 0)? };
+        self.next_slot = (slot + 1) % self.slots.len();
+        self.wait(Ticket { slot, serial })
     }
 }

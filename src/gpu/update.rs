@@ -20,8 +20,8 @@ use super::interface::{
 };
 use super::pipelines::Layouts;
 use super::shadow_views;
-use super::types::{sorted_lights, GpuMaterial, GpuObject, GpuShadowView};
-use super::uploaded::{GpuScene, SceneShadows};
+use super::types::{sorted_lights, GpuFrame, GpuMaterial, GpuObject, GpuShadowView};
+use super::uploaded::{GpuScene, SceneShadows, SlotState};
 use crate::error::{Error, Result, Setting};
 use crate::model::{Light, Scene};
 use crate::vulkan::buffer::{Buffer, BufferDesc};
@@ -101,20 +101,12 @@ impl GpuScene {
 
         let (lights, counts) = sorted_lights(&scene.lights);
         let capacity = light_capacity(&scene.lights);
-        if capacity > self.lights.size {
-            let lights =
-                Buffer::new(device, &BufferDesc::dynamic_storage_and_uniform("lights", capacity))?;
-            self.descriptors = scene_set(device, layouts, &self.frame, &lights, &self.objects)?;
-            self.lights = lights;
-            report.lights_reallocated = true;
-        }
-        let mut light_data = slice_bytes(&lights).to_vec();
-        light_data.resize(self.lights.size as usize, 0);
-        self.lights.write(0, &light_data)?;
-
+        report.lights_reallocated = self.slots.iter().any(|slot| capacity > slot.lights.size);
+        self.light_bytes = slice_bytes(&lights).to_vec();
         let objects: Vec<GpuObject> =
             scene.objects.iter().map(|o| GpuObject::new(&o.transform)).collect();
-        self.objects.write(0, slice_bytes(&objects))?;
+        self.object_bytes = slice_bytes(&objects).to_vec();
+        self.version += 1;
         for (draw, object) in self.draws.iter_mut().zip(&scene.objects) {
             draw.material = GpuMaterial::new(&object.material);
             draw.visible = object.visible;
@@ -194,6 +186,56 @@ impl GpuScene {
         }
         report.shadows_redrawn = self.shadows_dirty;
         Ok(report)
+    }
+
+    /// The state of frame slot `index`, made on first use, with the lights and objects as last
+    /// applied (copied when the slot is behind; the slot's last frame must be finished).
+    pub(crate) fn slot(
+        &mut self,
+        device: &Arc<Device>,
+        layouts: &Layouts,
+        index: usize,
+    ) -> Result<&mut SlotState> {
+        while self.slots.len() <= index {
+            let objects = Buffer::new(
+                device,
+                &BufferDesc::dynamic_storage("objects", self.object_bytes.len() as u64),
+            )?;
+            let lights = Buffer::new(
+                device,
+                &BufferDesc::dynamic_storage_and_uniform(
+                    "lights",
+                    (self.light_bytes.len() as u64).max(LIGHT_BYTES),
+                ),
+            )?;
+            let frame = Buffer::new(
+                device,
+                &BufferDesc::uniform("frame", std::mem::size_of::<GpuFrame>() as u64),
+            )?;
+            let descriptors = scene_set(device, layouts, &frame, &lights, &objects)?;
+            self.slots.push(SlotState { descriptors, frame, lights, objects, version: 0 });
+        }
+        let version = self.version;
+        let (light_bytes, object_bytes) = (&self.light_bytes, &self.object_bytes);
+        let slot = &mut self.slots[index];
+        if slot.version != version {
+            let capacity = (light_bytes.len() as u64).max(LIGHT_BYTES);
+            if capacity > slot.lights.size {
+                let lights = Buffer::new(
+                    device,
+                    &BufferDesc::dynamic_storage_and_uniform("lights", capacity),
+                )?;
+                slot.descriptors = scene_set(device, layouts, &slot.frame, &lights, &slot.objects)?;
+                slot.lights = lights;
+            }
+            // Zeros after the lights: the block is declared with at least one.
+            let mut data = light_bytes.clone();
+            data.resize(slot.lights.size as usize, 0);
+            slot.lights.write(0, &data)?;
+            slot.objects.write(0, object_bytes)?;
+            slot.version = version;
+        }
+        Ok(slot)
     }
 
     /// Makes the next frame redraw the shadow maps even though nothing moved (to measure what

@@ -1,5 +1,6 @@
 //! A scene uploaded once: vertex streams, indices, objects, lights and flat shading's colour
-//! slots in device-local buffers, a host-visible frame uniform, and one descriptor set.
+//! slots in device-local buffers; for each frame slot of the renderer (frames in flight), a
+//! frame uniform, the lights and the objects in host-visible buffers and a descriptor set.
 //! Dropping it frees them (the set's pool first); it holds the device alive.
 
 use glam::DVec3;
@@ -7,8 +8,7 @@ use std::sync::Arc;
 
 use super::features::SceneFeatures;
 use super::pipelines::Layouts;
-use super::types::{GpuFrame, GpuMaterial, GpuObject, LightCounts};
-use super::update::{light_capacity, scene_set};
+use super::types::{GpuMaterial, LightCounts};
 use crate::error::{Error, Result, Setting};
 use crate::model::mesh::Mesh;
 use crate::model::scene::Scene;
@@ -44,8 +44,13 @@ pub struct GpuScene {
     /// vertex): flat's vertex shader evaluates that triangle's colour. None where flat was
     /// not asked for.
     pub(crate) flat: Option<FlatBuffers>,
-    pub(crate) frame: Buffer,
-    pub(crate) descriptors: DescriptorSet,
+    /// One per frame slot of the renderer, made on the slot's first frame.
+    pub(crate) slots: Vec<SlotState>,
+    /// The lights and the objects' matrices as the shaders read them, as last applied; each
+    /// slot copies them when its `version` is behind.
+    pub(crate) light_bytes: Vec<u8>,
+    pub(crate) object_bytes: Vec<u8>,
+    pub(crate) version: u64,
     pub(crate) draws: Vec<Draw>,
     pub(crate) ambient: DVec3,
     pub(crate) light_counts: LightCounts,
@@ -60,11 +65,9 @@ pub struct GpuScene {
     pub flat_unsupported: Option<String>,
     /// The shadow maps and their descriptor set, only where some light casts shadows.
     pub(crate) shadows: Option<SceneShadows>,
-    /// Every direct light (host-visible: written again by `Renderer::update`), bound through
-    /// the descriptor set.
-    pub(crate) lights: Buffer,
-    /// Every object's matrices (host-visible, likewise).
-    pub(crate) objects: Buffer,
+    /// A frame was submitted without waiting: drop waits for the device first.
+    pub(crate) submitted_async: bool,
+    device: Arc<Device>,
     /// Each object's vertices as built, for fitting the shadow maps after objects move.
     pub(crate) local_positions: Vec<Vec<[f32; 3]>>,
     /// Each object's transform and visibility as last applied.
@@ -84,6 +87,25 @@ impl std::fmt::Debug for GpuScene {
             .field("features", &self.features)
             .field("shadow_layers", &self.shadow_map_count())
             .finish_non_exhaustive()
+    }
+}
+
+/// What one frame in flight reads of the scene and the host writes: the frame uniform, the
+/// lights and the objects, and set 0 binding them.
+pub(crate) struct SlotState {
+    pub descriptors: DescriptorSet,
+    pub frame: Buffer,
+    pub lights: Buffer,
+    pub objects: Buffer,
+    pub version: u64,
+}
+
+impl Drop for GpuScene {
+    fn drop(&mut self) {
+        if self.submitted_async {
+            // Frames in flight may still read the buffers: they go only once the GPU is done.
+            let _ = self.device.wait_idle();
+        }
     }
 }
 
@@ -222,37 +244,23 @@ impl GpuScene {
         } else {
             None
         };
-        let objects = Buffer::new(
-            device,
-            &BufferDesc::dynamic_storage(
-                "objects",
-                (scene.objects.len() * std::mem::size_of::<GpuObject>()) as u64,
-            ),
-        )?;
-        let lights = Buffer::new(
-            device,
-            &BufferDesc::dynamic_storage_and_uniform("lights", light_capacity(&scene.lights)),
-        )?;
-        let frame = Buffer::new(
-            device,
-            &BufferDesc::uniform("frame", std::mem::size_of::<GpuFrame>() as u64),
-        )?;
-        let descriptors = scene_set(device, layouts, &frame, &lights, &objects)?;
         let mut uploaded = GpuScene {
             shadows: None,
             positions: position_buffer,
             normals: normal_buffer,
             indices: index_buffer,
             flat: flat_buffers,
-            frame,
-            descriptors,
+            slots: Vec::new(),
+            light_bytes: Vec::new(),
+            object_bytes: Vec::new(),
+            version: 0,
             draws,
             ambient: DVec3::ZERO,
             light_counts: LightCounts::default(),
             triangle_count: triangles,
             vertex_count: positions.len() as u64,
-            lights,
-            objects,
+            submitted_async: false,
+            device: device.clone(),
             local_positions: meshes.iter().map(|m| m.positions.clone()).collect(),
             placed: Vec::new(),
             shadows_dirty: true,
@@ -262,6 +270,7 @@ impl GpuScene {
         };
         // The lights, objects, materials and shadow maps: the same path an update takes.
         uploaded.apply(device, layouts, scene)?;
+        uploaded.slot(device, layouts, 0)?;
         Ok(uploaded)
     }
 }

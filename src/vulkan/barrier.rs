@@ -72,9 +72,16 @@ impl<'a> Transition<'a> {
         }
     }
 
-    /// Every layer of the shadow maps, contents discarded, to be rendered.
+    /// Every layer of the shadow maps, contents discarded, to be rendered: after the lighting
+    /// stages of earlier frames (still in flight) have read them.
     pub fn shadow_maps_to_attachment(image: &'a Image, layers: u32) -> Self {
-        Transition { layers, ..Self::to_depth_attachment(image) }
+        let readers =
+            vk::PipelineStageFlags2::VERTEX_SHADER | vk::PipelineStageFlags2::FRAGMENT_SHADER;
+        Transition {
+            layers,
+            src: (readers, vk::AccessFlags2::NONE),
+            ..Self::to_depth_attachment(image)
+        }
     }
 
     /// After the shadow passes, before any lighting stage samples the maps.

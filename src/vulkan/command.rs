@@ -50,8 +50,19 @@ impl CommandContext {
         queue: vk::Queue,
         record: impl FnOnce(vk::CommandBuffer) -> Result<()>,
     ) -> Result<()> {
-        // SAFETY: the buffer is not in flight (every submission is waited for before the
-        // lock on this context is released), so it may be reset and re-recorded.
+        self.record(device, record)?;
+        self.submit(device, queue)?;
+        self.wait(device)
+    }
+
+    /// Resets the buffer, begins it, lets `record` record into it and ends it. The buffer must
+    /// not be in flight (its last submission waited for).
+    pub fn record(
+        &self,
+        device: &ash::Device,
+        record: impl FnOnce(vk::CommandBuffer) -> Result<()>,
+    ) -> Result<()> {
+        // SAFETY: the caller waited for the last submission, so the buffer may be reset.
         unsafe {
             device
                 .reset_command_buffer(self.buffer, vk::CommandBufferResetFlags::empty())
@@ -62,15 +73,33 @@ impl CommandContext {
             let recorded = record(self.buffer);
             let ended = device.end_command_buffer(self.buffer).vk("vkEndCommandBuffer");
             recorded?;
-            ended?;
-            let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.buffer)];
-            let submit = [vk::SubmitInfo2::default().command_buffer_infos(&buffers)];
-            device.queue_submit2(queue, &submit, self.fence).vk("vkQueueSubmit2")?;
+            ended
+        }
+    }
+
+    /// Submits the recorded buffer with the fence (the caller holds the queue).
+    pub fn submit(&self, device: &ash::Device, queue: vk::Queue) -> Result<()> {
+        let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.buffer)];
+        let submit = [vk::SubmitInfo2::default().command_buffer_infos(&buffers)];
+        // SAFETY: a recorded buffer of this device; the fence is unsignalled.
+        unsafe { device.queue_submit2(queue, &submit, self.fence) }.vk("vkQueueSubmit2")
+    }
+
+    /// Waits for the submission and makes the fence ready for the next.
+    pub fn wait(&self, device: &ash::Device) -> Result<()> {
+        // SAFETY: the fence belongs to this device.
+        unsafe {
             let waited =
                 device.wait_for_fences(&[self.fence], true, u64::MAX).vk("vkWaitForFences");
             device.reset_fences(&[self.fence]).vk("vkResetFences")?;
             waited
         }
+    }
+
+    /// Whether the submission has finished (without waiting).
+    pub fn is_done(&self, device: &ash::Device) -> Result<bool> {
+        // SAFETY: the fence belongs to this device.
+        unsafe { device.get_fence_status(self.fence) }.vk("vkGetFenceStatus")
     }
 
     /// # Safety

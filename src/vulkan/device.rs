@@ -302,6 +302,18 @@ impl Device {
         self.allocator.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
+    /// Runs `submit` with the queue, which it may submit to, while no other submission does.
+    pub(super) fn with_queue<R>(&self, submit: impl FnOnce(vk::Queue) -> R) -> R {
+        let _commands = self.commands.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        submit(self.queue)
+    }
+
+    /// Waits until the device has no work left.
+    pub fn wait_idle(&self) -> Result<()> {
+        // SAFETY: a live device.
+        unsafe { self.raw.device_wait_idle() }.vk("vkDeviceWaitIdle")
+    }
+
     /// Submits what `record` records into the one-shot command buffer and waits for it; only
     /// `recorder.rs` calls it, through `submit_and_wait`.
     pub(super) fn submit_raw(

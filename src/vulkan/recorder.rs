@@ -9,8 +9,11 @@
 use ash::vk;
 use std::marker::PhantomData;
 
+use std::sync::Arc;
+
 use super::barrier::Transition;
 use super::buffer::Buffer;
+use super::command::CommandContext;
 use super::descriptor::DescriptorSet;
 use super::device::Device;
 use super::image::Image;
@@ -32,6 +35,77 @@ impl Device {
                 Recorder { device: self.raw.clone(), cmd, index_bytes: 0, _borrows: PhantomData };
             record(&mut recorder)
         })
+    }
+}
+
+/// A command buffer and a fence of their own, for frames submitted without waiting (frames in
+/// flight). Drop waits for the last submission, then destroys them.
+pub struct FrameCommands {
+    context: Option<CommandContext>,
+    in_flight: bool,
+    device: Arc<Device>,
+}
+
+impl FrameCommands {
+    pub fn new(device: &Arc<Device>) -> Result<FrameCommands> {
+        let context = CommandContext::new(&device.raw, device.queue_family)?;
+        Ok(FrameCommands { context: Some(context), in_flight: false, device: device.clone() })
+    }
+
+    fn context(&self) -> Result<&CommandContext> {
+        self.context.as_ref().ok_or_else(|| Error::internal("frame commands already destroyed"))
+    }
+
+    /// Records a frame and submits it without waiting (after waiting for this buffer's last
+    /// frame, if that is still in flight).
+    ///
+    /// # Safety
+    /// Everything `record` names must stay alive, and host-visible memory it reads must not be
+    /// written, until `wait` returns or `is_done` says true: the recorder's borrows end when
+    /// this returns, but the GPU's use ends only then.
+    pub unsafe fn submit<'a>(
+        &mut self,
+        record: impl FnOnce(&mut Recorder<'a>) -> Result<()>,
+    ) -> Result<()> {
+        self.wait()?;
+        let device = self.device.clone();
+        let context = self.context()?;
+        context.record(&device.raw, |cmd| {
+            let mut recorder =
+                Recorder { device: device.raw.clone(), cmd, index_bytes: 0, _borrows: PhantomData };
+            record(&mut recorder)
+        })?;
+        device.with_queue(|queue| context.submit(&device.raw, queue))?;
+        self.in_flight = true;
+        Ok(())
+    }
+
+    /// Waits for the last submission (nothing when none is in flight).
+    pub fn wait(&mut self) -> Result<()> {
+        if self.in_flight {
+            self.context()?.wait(&self.device.raw)?;
+            self.in_flight = false;
+        }
+        Ok(())
+    }
+
+    /// Whether the last submission has finished (true when none is in flight).
+    pub fn is_done(&self) -> Result<bool> {
+        if !self.in_flight {
+            return Ok(true);
+        }
+        self.context()?.is_done(&self.device.raw)
+    }
+}
+
+impl Drop for FrameCommands {
+    fn drop(&mut self) {
+        let _ = self.wait();
+        if let Some(context) = self.context.take() {
+            // SAFETY: its last submission was waited for just above (or failed, in which case
+            // the device is lost and idle); it is never used again.
+            unsafe { context.destroy(&self.device.raw) };
+        }
     }
 }
 

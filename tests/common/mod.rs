@@ -16,15 +16,19 @@ pub struct Gpu {
 
 impl Gpu {
     pub fn new() -> Gpu {
-        let renderer =
-            Renderer::new(&RendererDesc { device: None, validation: true, pipeline_cache: None })
-                .unwrap_or_else(|e| {
-                    panic!(
-                        "no Vulkan device for the tests: {e}\n\
+        let renderer = Renderer::new(&RendererDesc {
+            device: None,
+            validation: true,
+            pipeline_cache: None,
+            ..RendererDesc::default()
+        })
+        .unwrap_or_else(|e| {
+            panic!(
+                "no Vulkan device for the tests: {e}\n\
                  install the Debian packages mesa-vulkan-drivers (lavapipe), libvulkan1 and \
                  vulkan-validationlayers"
-                    )
-                });
+            )
+        });
         let counter = renderer.validation_counter();
         Gpu { renderer, counter }
     }

@@ -1,0 +1,216 @@
+//! Frames in flight: each frame slot of a renderer has its own command buffer and fence, render
+//! targets, readback buffer and queries (and each upload has, per slot, its own frame uniform,
+//! lights and objects), so that while the GPU renders one frame the host records, submits and
+//! reads back another. `Renderer::submit` gives a `Ticket`; `wait` and `wait_into` collect the
+//! image (`wait_into` into the caller's buffer, with no allocation), `is_done` polls.
+
+use std::time::Instant;
+
+use super::frame::{self, PassContent, Queries, Targets};
+use super::renderer::Renderer;
+use super::stats::FrameStats;
+use crate::error::{Error, Result, Setting};
+use crate::model::{RenderSettings, RenderedImage};
+use crate::vulkan::device::Device;
+use crate::vulkan::query::QueryPool;
+use crate::vulkan::recorder::FrameCommands;
+
+/// A submitted frame, to collect with `Renderer::wait` or `wait_into`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[must_use = "a submitted frame's image is collected with Renderer::wait"]
+pub struct Ticket {
+    pub(crate) slot: usize,
+    pub(crate) serial: u64,
+}
+
+/// What a slot's submitted frame needs to be collected.
+struct Pending {
+    serial: u64,
+    settings: RenderSettings,
+    start: Instant,
+    shadow_passes: u32,
+}
+
+/// One frame in flight's own resources. Dropping it waits for its frame.
+pub(crate) struct FrameSlot {
+    commands: FrameCommands,
+    targets: Option<Targets>,
+    timestamps: Option<QueryPool>,
+    fragments: Option<QueryPool>,
+    pending: Option<Pending>,
+}
+
+impl FrameSlot {
+    pub fn new(device: &std::sync::Arc<Device>) -> Result<FrameSlot> {
+        let chosen = &device.info.candidates[device.info.choice.index];
+        let timestamps =
+            if chosen.timestamp_bits > 0 { Some(QueryPool::timestamps(device)?) } else { None };
+        let fragments = if chosen.pipeline_statistics {
+            Some(QueryPool::fragment_invocations(device)?)
+        } else {
+            None
+        };
+        Ok(FrameSlot {
+            commands: FrameCommands::new(device)?,
+            targets: None,
+            timestamps,
+            fragments,
+            pending: None,
+        })
+    }
+
+    /// Waits for the slot's frame, if one is in flight, and forgets it (its ticket expires).
+    pub fn retire(&mut self) -> Result<()> {
+        self.commands.wait()?;
+        self.pending = None;
+        Ok(())
+    }
+
+    /// Targets of this size, format and samples (the old ones freed first). The slot's frame
+    /// must be retired.
+    pub fn ensure_targets(
+        &mut self,
+        device: &std::sync::Arc<Device>,
+        settings: &RenderSettings,
+    ) -> Result<()> {
+        let key = (settings.width, settings.height, settings.format, settings.samples);
+        if self.targets.as_ref().is_some_and(|t| t.key == key) {
+            return Ok(());
+        }
+        self.commands.wait()?;
+        self.targets = None;
+        self.targets = Some(Targets::new(device, settings)?);
+        Ok(())
+    }
+
+    /// Records and submits a frame into this slot.
+    ///
+    /// # Safety
+    /// As `FrameCommands::submit`: what `content` names outlives the frame's use by the GPU.
+    pub unsafe fn submit(
+        &mut self,
+        device: &std::sync::Arc<Device>,
+        settings: &RenderSettings,
+        content: &PassContent,
+        start: Instant,
+        serial: u64,
+        shadow_passes: u32,
+    ) -> Result<()> {
+        self.ensure_targets(device, settings)?;
+        let Some(targets) = self.targets.as_ref() else {
+            return Err(Error::internal("a frame slot has no targets"));
+        };
+        let queries =
+            Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() };
+        // SAFETY: per this function's contract; the targets and queries are the slot's, kept
+        // until it is retired.
+        unsafe {
+            self.commands
+                .submit(|recorder| frame::record(recorder, &queries, targets, settings, content))?
+        };
+        self.pending = Some(Pending { serial, settings: *settings, start, shadow_passes });
+        Ok(())
+    }
+
+    /// Waits for the frame of `serial` and returns its settings, start and shadow passes.
+    fn finish(&mut self, serial: u64) -> Result<(RenderSettings, FrameStatsParts)> {
+        match &self.pending {
+            Some(p) if p.serial == serial => {}
+            _ => {
+                return Err(Error::invalid(
+                    Setting::FramesInFlight,
+                    "this frame's ticket expired: its slot was reused (collect each frame before submitting frames_in_flight more)",
+                ))
+            }
+        }
+        self.commands.wait()?;
+        let pending = self.pending.take().ok_or(Error::internal("the pending frame vanished"))?;
+        Ok((pending.settings, FrameStatsParts(pending.start, pending.shadow_passes)))
+    }
+
+    fn stats(&self, device: &Device, parts: FrameStatsParts) -> Result<FrameStats> {
+        let queries =
+            Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() };
+        let (gpu_ms, fragments) = queries.results(device)?;
+        Ok(FrameStats {
+            gpu_ms,
+            wall_ms: parts.0.elapsed().as_secs_f64() * 1e3,
+            fragments,
+            shadow_passes: parts.1,
+        })
+    }
+}
+
+/// A frame's start and shadow passes, carried to its statistics.
+struct FrameStatsParts(Instant, u32);
+
+impl Renderer {
+    /// Waits for a submitted frame and returns its image and what it cost.
+    pub fn wait(&mut self, ticket: Ticket) -> Result<(RenderedImage, FrameStats)> {
+        let device = self.device().clone();
+        let slot = self.slot_of(ticket)?;
+        let (settings, parts) = slot.finish(ticket.serial)?;
+        let targets = slot.targets.as_ref().ok_or(Error::internal("a frame without targets"))?;
+        let image = targets.read_pixels(&settings)?;
+        Ok((image, slot.stats(&device, parts)?))
+    }
+
+    /// Waits for a submitted frame and copies its pixels into `pixels`, which must hold
+    /// exactly width x height x the format's bytes per pixel (RGBA8, or RGBA f32 in the
+    /// machine's byte order): no allocation per frame.
+    pub fn wait_into(&mut self, ticket: Ticket, pixels: &mut [u8]) -> Result<FrameStats> {
+        let device = self.device().clone();
+        let slot = self.slot_of(ticket)?;
+        if let Some(p) = slot.pending.as_ref().filter(|p| p.serial == ticket.serial) {
+            let s = &p.settings;
+            let needed = s.width as u64 * s.height as u64 * s.format.bytes_per_pixel();
+            if pixels.len() as u64 != needed {
+                return Err(Error::invalid(
+                    Setting::Width,
+                    format!(
+                        "the pixel buffer holds {} bytes; this frame has {needed}",
+                        pixels.len()
+                    ),
+                ));
+            }
+        }
+        let (_, parts) = slot.finish(ticket.serial)?;
+        let targets = slot.targets.as_ref().ok_or(Error::internal("a frame without targets"))?;
+        targets.copy_pixels(pixels)?;
+        slot.stats(&device, parts)
+    }
+
+    /// Whether a submitted frame has finished on the GPU (its `wait` will not block).
+    pub fn is_done(&self, ticket: Ticket) -> Result<bool> {
+        let slot =
+            self.slots.get(ticket.slot).ok_or(Error::internal("a ticket of another renderer"))?;
+        match &slot.pending {
+            Some(p) if p.serial == ticket.serial => slot.commands.is_done(),
+            _ => Err(Error::invalid(Setting::FramesInFlight, "this frame's ticket expired")),
+        }
+    }
+
+    /// How many frames this renderer keeps in flight.
+    pub fn frames_in_flight(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Waits for every frame in flight (their images stay collectable).
+    pub fn wait_all(&mut self) -> Result<()> {
+        for slot in &mut self.slots {
+            slot.commands.wait()?;
+        }
+        Ok(())
+    }
+
+    fn slot_of(&mut self, ticket: Ticket) -> Result<&mut FrameSlot> {
+        self.slots.get_mut(ticket.slot).ok_or(Error::internal("a ticket of another renderer"))
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        // Frames in flight use the pipelines and layouts dropped after this.
+        let _ = self.wait_all();
+    }
+}
