@@ -4,7 +4,7 @@
 //! The library is what the command line uses; an engine can hold a [`Renderer`] for a device,
 //! upload a scene once and render it as often as it likes:
 //!
-//! ```no_run
+//! ```
 //! use vkshade::{ColorFormat, RenderSettings, Renderer, RendererDesc, Scene, ShadingModel};
 //!
 //! # fn main() -> vkshade::Result<()> {
@@ -44,8 +44,14 @@ pub mod model;
 pub mod tools;
 pub mod vulkan;
 
+/// The vector and matrix types of the public API (`DVec3`, `DMat4`...), re-exported so that a
+/// user's glam and vkshade's are the same.
+pub use glam;
+
 pub use error::{Error, ErrorKind, Result, Setting};
+pub use gpu::flight::Ticket;
 pub use gpu::renderer::{FrameStats, Renderer, RendererDesc};
+pub use gpu::update::UpdateReport;
 pub use gpu::uploaded::GpuScene;
 pub use model::{
     Camera, ColorFormat, CullMode, FlatEvaluation, Geometry, Interpolation, Light, LightKind,

@@ -7,6 +7,7 @@ mod common;
 mod accuracy;
 mod cli;
 mod dependent;
+mod examples;
 mod flight;
 mod gallery;
 mod hard_cases;
