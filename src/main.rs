@@ -61,6 +61,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             max_error,
             uber,
             explain,
+            depth,
             flat_evaluation,
             pipeline_cache,
             no_pipeline_cache,
@@ -74,6 +75,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 uber,
                 explain,
                 flat_evaluation,
+                depth,
             };
             let cache = if no_pipeline_cache {
                 None

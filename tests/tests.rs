@@ -12,6 +12,7 @@ mod flight;
 mod gallery;
 mod hard_cases;
 mod layers;
+mod outputs;
 mod properties;
 mod render;
 mod robustness;

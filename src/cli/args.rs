@@ -92,6 +92,10 @@ pub enum Command {
         /// Print the scene's feature key and which pipeline variant rendered it.
         #[arg(long)]
         explain: bool,
+        /// Also write each pixel's view-space depth (the distance along the camera's axis;
+        /// camera.far where nothing covers it) as the EXR's Z channel (.exr, 1 sample).
+        #[arg(long)]
+        depth: bool,
         /// Where flat shading evaluates its colour per triangle: once in the triangle's
         /// provoking vertex, or in each fragment (the same value); auto picks per fragment
         /// only on CPU devices for meshes of more than one triangle per two pixels.

@@ -35,6 +35,7 @@ pub struct Overrides {
     pub uber: bool,
     pub explain: bool,
     pub flat_evaluation: FlatEvaluation,
+    pub depth: bool,
 }
 
 /// Names the flag if one set the value, else the scene file and its key.
@@ -68,6 +69,11 @@ pub fn render(
 ) -> anyhow::Result<()> {
     // Everything that can be checked without a device is checked before one is opened.
     let kind = OutputKind::from_path(output)?;
+    if overrides.depth && kind != OutputKind::Exr {
+        return Err(anyhow!(
+            "--depth: the depth is written as an EXR's Z channel; the output must end in .exr"
+        ));
+    }
     if let Some(e) = max_error {
         if !(e.is_finite() && e > 0.0) {
             return Err(anyhow!("--max-error: expected a positive RMSE, found {e}"));
@@ -90,6 +96,7 @@ pub fn render(
     settings.samples = overrides.samples.unwrap_or(settings.samples);
     settings.uber = overrides.uber;
     settings.flat_evaluation = overrides.flat_evaluation;
+    settings.depth = overrides.depth;
 
     let validation = validation_from_env();
     let mut renderer = Renderer::new(&RendererDesc {

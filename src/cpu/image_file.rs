@@ -59,6 +59,9 @@ pub fn write_image(path: &Path, image: &RenderedImage) -> Result<()> {
                 })?
                 .save_with_format(&temporary, image::ImageFormat::Png)
         }
+        OutputKind::Exr if image.depth.is_some() => {
+            return write_exr_with_depth(path, &temporary, image);
+        }
         OutputKind::Exr => {
             let values = match &image.pixels {
                 Pixels::Float32(values) => values.clone(),
@@ -84,6 +87,53 @@ pub fn write_image(path: &Path, image: &RenderedImage) -> Result<()> {
     })
 }
 
+/// An EXR with R, G, B, A and a Z channel (the view-space depth), 32-bit float, through the
+/// temporary file like every image.
+fn write_exr_with_depth(path: &Path, temporary: &Path, image: &RenderedImage) -> Result<()> {
+    use exr::prelude::{
+        AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, SmallVec,
+        WritableImage,
+    };
+    let values: Vec<f32> = match &image.pixels {
+        Pixels::Float32(values) => values.clone(),
+        Pixels::Unorm8(bytes) => bytes.iter().map(|&b| b as f32 / 255.0).collect(),
+    };
+    let pixels = image.width as usize * image.height as usize;
+    let depth = image.depth.clone().unwrap_or_default();
+    if values.len() != 4 * pixels || depth.len() != pixels {
+        return Err(Error::input(
+            path.display().to_string(),
+            "pixel buffer does not match the image size",
+        ));
+    }
+    let channel = |c: usize| values.iter().skip(c).step_by(4).copied().collect::<Vec<f32>>();
+    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = SmallVec::from_vec(vec![
+        AnyChannel::new("R", FlatSamples::F32(channel(0))),
+        AnyChannel::new("G", FlatSamples::F32(channel(1))),
+        AnyChannel::new("B", FlatSamples::F32(channel(2))),
+        AnyChannel::new("A", FlatSamples::F32(channel(3))),
+        AnyChannel::new("Z", FlatSamples::F32(depth)),
+    ]);
+    let layer = Layer::new(
+        (image.width as usize, image.height as usize),
+        LayerAttributes::default(),
+        Encoding::SMALL_LOSSLESS,
+        AnyChannels::sort(list),
+    );
+    let written = Image::from_layer(layer).write().to_file(temporary);
+    if let Err(error) = written {
+        let _ = std::fs::remove_file(temporary);
+        return Err(Error::input(
+            path.display().to_string(),
+            format!("cannot write the image: {error}"),
+        ));
+    }
+    std::fs::rename(temporary, path).map_err(|e| {
+        let _ = std::fs::remove_file(temporary);
+        Error::io(path, e)
+    })
+}
+
 /// Reads a PNG or EXR (any format the image crate knows) as linear float RGBA; 8-bit
 /// values become value / 255.
 pub fn read_image(path: &Path) -> Result<RenderedImage> {
@@ -98,6 +148,7 @@ pub fn read_image(path: &Path) -> Result<RenderedImage> {
         width: image.width(),
         height: image.height(),
         pixels: Pixels::Float32(image.into_raw()),
+        depth: None,
     })
 }
 
@@ -140,6 +191,7 @@ mod tests {
             width: 2,
             height: 1,
             pixels: Pixels::Float32(vec![0.25, 2.0, -1.0, 1.0, 0.0, 0.5, 1.0, 1.0]),
+            depth: None,
         };
         let png = dir.join("t.png");
         write_image(&png, &image).unwrap();

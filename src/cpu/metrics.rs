@@ -150,6 +150,7 @@ pub fn difference_image(
         width: reference.width,
         height: reference.height,
         pixels: crate::model::Pixels::Unorm8(bytes),
+        depth: None,
     }
 }
 
@@ -192,7 +193,7 @@ mod tests {
                 pixels.extend([v, v, v, 1.0]);
             }
         }
-        RenderedImage { width, height, pixels: Pixels::Float32(pixels) }
+        RenderedImage { width, height, pixels: Pixels::Float32(pixels), depth: None }
     }
 
     #[test]

@@ -73,7 +73,7 @@ impl FrameSlot {
         device: &std::sync::Arc<Device>,
         settings: &RenderSettings,
     ) -> Result<()> {
-        let key = (settings.width, settings.height, settings.format, settings.samples);
+        let key = Targets::key_of(settings);
         if self.targets.as_ref().is_some_and(|t| t.key == key) {
             return Ok(());
         }

@@ -30,16 +30,19 @@ use crate::vulkan::recorder::{ColorAttachment, DepthAttachment, Recorder};
 
 /// The colour (and, with MSAA, resolve) and depth targets and the host readback buffer.
 pub(crate) struct Targets {
-    pub key: (u32, u32, ColorFormat, u32),
+    pub key: (u32, u32, ColorFormat, u32, bool),
     pub color: Image,
     pub resolve: Option<Image>,
     pub depth: Image,
     pub readback: Buffer,
+    /// Where depth is read back (single-sample targets only; the depth target itself is
+    /// then readable).
+    pub depth_readback: Option<Buffer>,
 }
 
 impl Targets {
     pub fn new(device: &Arc<Device>, settings: &RenderSettings) -> Result<Targets> {
-        let key = (settings.width, settings.height, settings.format, settings.samples);
+        let key = Self::key_of(settings);
         let format = conv::color_format(settings.format);
         let samples = conv::sample_flags(settings.samples);
         let (w, h) = (settings.width, settings.height);
@@ -52,10 +55,56 @@ impl Targets {
             desc.name = "resolved colour target".into();
             Some(Image::new(device, &desc)?)
         };
-        let depth = Image::new(device, &ImageDesc::depth_target(w, h, samples))?;
+        let readable = settings.depth && samples == single;
+        let depth_desc = if readable {
+            ImageDesc::readable_depth(w, h)
+        } else {
+            ImageDesc::depth_target(w, h, samples)
+        };
+        let depth = Image::new(device, &depth_desc)?;
+        let depth_readback = if readable {
+            Some(Buffer::new(
+                device,
+                &BufferDesc::readback("depth readback", w as u64 * h as u64 * 4),
+            )?)
+        } else {
+            None
+        };
         let bytes = w as u64 * h as u64 * settings.format.bytes_per_pixel();
         let readback = Buffer::new(device, &BufferDesc::readback("readback", bytes))?;
-        Ok(Targets { key, color, resolve, depth, readback })
+        Ok(Targets { key, color, resolve, depth, readback, depth_readback })
+    }
+
+    /// What the targets are made for: size, format, samples, and whether depth is read back.
+    pub fn key_of(settings: &RenderSettings) -> (u32, u32, ColorFormat, u32, bool) {
+        (settings.width, settings.height, settings.format, settings.samples, settings.depth)
+    }
+
+    /// The single-sample depth image that is read back, when depth is.
+    fn readable_depth(&self) -> Option<&Image> {
+        self.depth_readback.as_ref().map(|_| &self.depth)
+    }
+
+    /// The last frame's depth as view-space distances (see `RenderedImage::depth`): the
+    /// reversed-Z depth d of `model::camera::projection` is z = b / (d + a).
+    pub fn read_depth(&self, settings: &RenderSettings) -> Result<Option<Vec<f32>>> {
+        let Some(buffer) = &self.depth_readback else { return Ok(None) };
+        let count = settings.width as usize * settings.height as usize;
+        let bytes = buffer.read()?;
+        let bytes = bytes.get(..count * 4).ok_or_else(|| {
+            Error::internal("the depth readback buffer is smaller than the image")
+        })?;
+        let (n, f) = (settings.camera.near, settings.camera.far);
+        let (a, b) = (n / (f - n), n * f / (f - n));
+        Ok(Some(
+            bytes
+                .chunks_exact(4)
+                .map(|d| {
+                    let d = f32::from_le_bytes([d[0], d[1], d[2], d[3]]) as f64;
+                    (b / (d.max(0.0) + a)) as f32
+                })
+                .collect(),
+        ))
     }
 
     /// The single-sample image the frame ends in.
@@ -92,7 +141,8 @@ impl Targets {
                     .collect(),
             ),
         };
-        Ok(RenderedImage { width: settings.width, height: settings.height, pixels })
+        let depth = self.read_depth(settings)?;
+        Ok(RenderedImage { width: settings.width, height: settings.height, pixels, depth })
     }
 }
 
@@ -203,6 +253,10 @@ pub(crate) fn record<'a>(
     let image = targets.final_image();
     recorder.transition(&[Transition::color_to_transfer_src(image)]);
     recorder.copy_image_to_buffer(image, &targets.readback, settings.width, settings.height);
+    if let (Some(depth), Some(buffer)) = (targets.readable_depth(), &targets.depth_readback) {
+        recorder.transition(&[Transition::depth_to_transfer_src(depth)]);
+        recorder.copy_depth_to_buffer(depth, buffer, settings.width, settings.height);
+    }
     recorder.memory_barrier(barrier::TRANSFER_WRITE, barrier::HOST_READ);
     queries.end(recorder)
 }
@@ -279,11 +333,16 @@ fn begin_main_pass<'a>(
     let bg = settings.background.as_vec3();
     let color = ColorAttachment {
         image: &targets.color,
-        clear: [bg.x, bg.y, bg.z, 1.0],
+        clear: [bg.x, bg.y, bg.z, if settings.transparent_background { 0.0 } else { 1.0 }],
         resolve: targets.resolve.as_ref(),
     };
     // Reversed Z: the far plane is 0.
-    let depth = DepthAttachment::Image { image: &targets.depth, clear: 0.0 };
+    let depth = DepthAttachment::Image {
+        image: &targets.depth,
+        clear: 0.0,
+        keep: targets.depth_readback.is_some(),
+        resolve: None,
+    };
     recorder.begin_rendering(settings.width, settings.height, Some(color), depth);
 }
 

@@ -204,6 +204,12 @@ impl Renderer {
                 ));
             }
         }
+        if settings.depth && settings.samples > 1 {
+            return Err(Error::unsupported(
+                Setting::Samples,
+                format!("depth is read back from single-sample targets only; this render has {} samples (render depth with 1)", settings.samples),
+            ));
+        }
         let counts = self.sample_counts(settings.format);
         if !counts.contains(&settings.samples) {
             let list: Vec<String> = counts.iter().map(u32::to_string).collect();

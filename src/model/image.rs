@@ -14,6 +14,10 @@ pub struct RenderedImage {
     pub width: u32,
     pub height: u32,
     pub pixels: Pixels,
+    /// Per pixel, row 0 at the top: the view-space depth (distance along the camera's axis)
+    /// of the nearest surface, `camera.far` where none covers it; only where asked for
+    /// (`RenderSettings::depth`).
+    pub depth: Option<Vec<f32>>,
 }
 
 impl RenderedImage {

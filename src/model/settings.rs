@@ -38,6 +38,12 @@ pub struct RenderSettings {
     pub uber: bool,
     /// Where flat shading evaluates its one colour per triangle (the same value either way).
     pub flat_evaluation: FlatEvaluation,
+    /// Alpha 0 where no object covers the pixel (with MSAA, the covered share of its
+    /// samples), 1 where one does; false: alpha 1 everywhere. From `output.transparent_background`.
+    pub transparent_background: bool,
+    /// Also read back each pixel's depth (`RenderedImage::depth`): the view-space distance
+    /// along the camera's axis to the nearest surface, `camera.far` where none covers it.
+    pub depth: bool,
 }
 
 /// Where flat shading evaluates the equation for a triangle: in its provoking vertex (once),
@@ -67,6 +73,8 @@ impl RenderSettings {
             format,
             uber: false,
             flat_evaluation: FlatEvaluation::Auto,
+            transparent_background: scene.output.transparent_background,
+            depth: false,
         }
     }
 }

@@ -72,6 +72,25 @@ impl<'a> Transition<'a> {
         }
     }
 
+    /// After rendering (or resolving) depth into it, before copying it to the host.
+    pub fn depth_to_transfer_src(image: &'a Image) -> Self {
+        Transition {
+            image: image.raw,
+            layers: 1,
+            aspect: vk::ImageAspectFlags::DEPTH,
+            old_layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+            new_layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            src: (
+                vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
+                    | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS
+                    | vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            ),
+            dst: (vk::PipelineStageFlags2::COPY, vk::AccessFlags2::TRANSFER_READ),
+            _image: PhantomData,
+        }
+    }
+
     /// Every layer of the shadow maps, contents discarded, to be rendered: after the lighting
     /// stages of earlier frames (still in flight) have read them.
     pub fn shadow_maps_to_attachment(image: &'a Image, layers: u32) -> Self {

@@ -69,6 +69,23 @@ impl ImageDesc {
         }
     }
 
+    /// A single-sample depth image that is read back: the depth target itself without MSAA,
+    /// the target's resolve (sample 0) with it.
+    pub fn readable_depth(width: u32, height: u32) -> Self {
+        ImageDesc {
+            name: "readable depth".into(),
+            format: DEPTH_FORMAT,
+            width,
+            height,
+            samples: vk::SampleCountFlags::TYPE_1,
+            usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                | vk::ImageUsageFlags::TRANSFER_SRC,
+            aspect: vk::ImageAspectFlags::DEPTH,
+            layers: 1,
+            array_view: false,
+        }
+    }
+
     /// Shadow maps: one square depth layer per shadowed light, rendered, then sampled.
     pub fn shadow_maps(size: u32, layers: u32) -> Self {
         ImageDesc {

@@ -120,8 +120,19 @@ pub struct ColorAttachment<'a> {
 /// The depth attachment of a pass, cleared to `clear` and discarded after the pass unless it is
 /// a shadow-map layer (kept, to be sampled).
 pub enum DepthAttachment<'a> {
-    Image { image: &'a Image, clear: f32 },
-    ShadowLayer { maps: &'a ShadowMaps, layer: u32, clear: f32 },
+    /// `keep`: stored after the pass (to be read back); `resolve`: the single-sample image
+    /// a multisampled depth target resolves into (sample 0).
+    Image {
+        image: &'a Image,
+        clear: f32,
+        keep: bool,
+        resolve: Option<&'a Image>,
+    },
+    ShadowLayer {
+        maps: &'a ShadowMaps,
+        layer: u32,
+        clear: f32,
+    },
 }
 
 /// A command buffer being recorded, with every resource it names borrowed for `'a`.
@@ -188,25 +199,37 @@ impl<'a> Recorder<'a> {
                 }
             })
             .collect();
-        let (view, clear, store) = match depth {
-            DepthAttachment::Image { image, clear } => {
-                (image.view, clear, vk::AttachmentStoreOp::DONT_CARE)
+        let (view, clear, store, resolve) = match depth {
+            DepthAttachment::Image { image, clear, keep, resolve } => {
+                let store = if keep {
+                    vk::AttachmentStoreOp::STORE
+                } else {
+                    vk::AttachmentStoreOp::DONT_CARE
+                };
+                (image.view, clear, store, resolve)
             }
             DepthAttachment::ShadowLayer { maps, layer, clear } => (
                 maps.layer_views.get(layer as usize).copied().unwrap_or(vk::ImageView::null()),
                 clear,
                 vk::AttachmentStoreOp::STORE,
+                None,
             ),
         };
         let clear = vk::ClearValue {
             depth_stencil: vk::ClearDepthStencilValue { depth: clear, stencil: 0 },
         };
-        let depth = vk::RenderingAttachmentInfo::default()
+        let mut depth = vk::RenderingAttachmentInfo::default()
             .image_view(view)
             .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(store)
             .clear_value(clear);
+        if let Some(resolve) = resolve {
+            depth = depth
+                .resolve_mode(vk::ResolveModeFlags::SAMPLE_ZERO)
+                .resolve_image_view(resolve.view)
+                .resolve_image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL);
+        }
         let area =
             vk::Rect2D { offset: vk::Offset2D::default(), extent: vk::Extent2D { width, height } };
         let rendering = vk::RenderingInfo::default()
@@ -363,6 +386,35 @@ impl<'a> Recorder<'a> {
         // SAFETY: recording, outside a pass; both are borrowed for 'a and large enough.
         unsafe { self.device.cmd_copy_buffer(self.cmd, source.raw, destination.raw, &region) };
         Ok(())
+    }
+
+    /// Copies the depth of a single-sample depth image in the transfer-source layout to the
+    /// start of `buffer`, 4 bytes a texel.
+    pub fn copy_depth_to_buffer(
+        &mut self,
+        image: &'a Image,
+        buffer: &'a Buffer,
+        width: u32,
+        height: u32,
+    ) {
+        let region = vk::BufferImageCopy::default()
+            .image_subresource(vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::DEPTH,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            })
+            .image_extent(vk::Extent3D { width, height, depth: 1 });
+        // SAFETY: recording, outside a pass; both are borrowed for 'a.
+        unsafe {
+            self.device.cmd_copy_image_to_buffer(
+                self.cmd,
+                image.raw,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buffer.raw,
+                &[region],
+            )
+        };
     }
 
     /// Copies `width` x `height` texels of a single-sample colour image in the transfer-source

@@ -180,9 +180,11 @@ pub fn render(
     for y in 0..height {
         for x in 0..width {
             let mut sum = DVec3::ZERO;
+            let mut covered = 0usize;
             for sy in 0..n {
                 for sx in 0..n {
                     let (gx, gy) = (x * n + sx, y * n + sy);
+                    covered += usize::from(samples[gy * grid.width + gx].is_some());
                     sum += match samples[gy * grid.width + gx] {
                         None => settings.background,
                         Some(hit) => {
@@ -215,13 +217,17 @@ pub fn render(
             }
             let c = sum / (n * n) as f64;
             let i = 4 * (y * width + x);
-            pixels[i..i + 4].copy_from_slice(&[c.x as f32, c.y as f32, c.z as f32, 1.0]);
+            // Alpha: 1, or with a transparent background the covered share of the samples.
+            let alpha =
+                if settings.transparent_background { covered as f64 / (n * n) as f64 } else { 1.0 };
+            pixels[i..i + 4].copy_from_slice(&[c.x as f32, c.y as f32, c.z as f32, alpha as f32]);
         }
     }
     Ok(RenderedImage {
         width: settings.width,
         height: settings.height,
         pixels: Pixels::Float32(pixels),
+        depth: None,
     })
 }
 

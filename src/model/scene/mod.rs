@@ -51,6 +51,8 @@ pub struct Output {
     pub samples: u32,
     /// Width and height of each shadow-map layer, in texels (used only by shadowed lights).
     pub shadow_map_size: u32,
+    /// Alpha 0 where no object covers a pixel (1 where one does); false: alpha 1 everywhere.
+    pub transparent_background: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -374,6 +376,7 @@ impl Default for Output {
             background: DVec3::ZERO,
             samples: 1,
             shadow_map_size: SHADOW_MAP_SIZE,
+            transparent_background: false,
         }
     }
 }

@@ -238,6 +238,7 @@ fn as_output(truth: &RenderedImage, format: ColorFormat) -> RenderedImage {
             width: truth.width,
             height: truth.height,
             pixels: Pixels::Float32(values.iter().map(|v| v.clamp(0.0, 1.0)).collect()),
+            depth: None,
         },
         _ => truth.clone(),
     }

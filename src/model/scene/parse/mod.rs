@@ -113,6 +113,7 @@ struct RawOutput {
     background: Field<V3>,
     samples: Field<u32>,
     shadow_map_size: Field<u32>,
+    transparent_background: Option<bool>,
 }
 
 #[derive(Deserialize)]

@@ -34,7 +34,9 @@ impl Ctx<'_> {
             rules::SHADOW_MAP_SIZE.0,
             rules::SHADOW_MAP_SIZE.1,
         )?;
-        Ok(Output { width, height, background, samples, shadow_map_size })
+        let transparent_background =
+            raw.transparent_background.unwrap_or(defaults.transparent_background);
+        Ok(Output { width, height, background, samples, shadow_map_size, transparent_background })
     }
 
     pub(super) fn camera(&self, raw: Option<RawCamera>) -> Result<Camera> {
