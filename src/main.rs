@@ -98,7 +98,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             format,
             device,
             effects,
+            engine,
         } => {
+            if engine {
+                return commands::bench_engine(device, &out, frames);
+            }
             if effects {
                 let size = sizes.first().map_or(512, |s| s.0);
                 return commands::bench_effects(device, &out, size, frames, warmup);

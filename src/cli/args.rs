@@ -147,6 +147,11 @@ pub enum Command {
         /// first --sizes entry (default 512x512). Writes effects.csv and effects.md.
         #[arg(long)]
         effects: bool,
+        /// Instead of the sweep: what an engine's frame costs (camera only against lights and
+        /// transforms changing, 1-3 frames in flight, at 4k and 261k triangles). Writes
+        /// engine.csv and engine.md.
+        #[arg(long, conflicts_with = "effects")]
+        engine: bool,
         #[arg(long, value_name = "NAME-OR-INDEX")]
         device: Option<String>,
     },

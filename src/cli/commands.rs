@@ -231,6 +231,26 @@ pub fn bench_spec(args: BenchArgs) -> anyhow::Result<BenchSpec> {
     Ok(spec)
 }
 
+pub fn bench_engine(device: Option<String>, out: &Path, frames: usize) -> anyhow::Result<()> {
+    let report = vkshade::tools::bench::engine::run(device, frames.max(30), 300, &mut progress())?;
+    vkshade::tools::bench::engine::write_all(&report, out)?;
+    println!(
+        "{} points on {}; results in {}",
+        report.points.len(),
+        report.machine.device,
+        out.display()
+    );
+    for (name, met, detail) in vkshade::tools::bench::engine::targets(&report) {
+        let status = match met {
+            Some(true) => "met",
+            Some(false) => "missed",
+            None => "not measured",
+        };
+        println!("target {status}: {name}: {detail}");
+    }
+    Ok(())
+}
+
 pub fn bench_effects(
     device: Option<String>,
     out: &Path,

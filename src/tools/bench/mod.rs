@@ -9,6 +9,7 @@
 //! reported as a multiple of it. `report` writes the CSV, Markdown and plot.
 
 pub mod effects;
+pub mod engine;
 pub mod report;
 pub mod table;
 
