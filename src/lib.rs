@@ -44,13 +44,16 @@ pub mod model;
 pub mod tools;
 pub mod vulkan;
 
+/// The Vulkan bindings of `Renderer::from_external` and `TargetImage`, re-exported so that an
+/// engine's ash and vkshade's are the same.
+pub use ash;
 /// The vector and matrix types of the public API (`DVec3`, `DMat4`...), re-exported so that a
 /// user's glam and vkshade's are the same.
 pub use glam;
 
 pub use error::{Error, ErrorKind, Result, Setting};
 pub use gpu::flight::Ticket;
-pub use gpu::renderer::{FrameStats, Renderer, RendererDesc};
+pub use gpu::renderer::{ExternalVulkan, FrameStats, Renderer, RendererDesc, TargetImage};
 pub use gpu::update::UpdateReport;
 pub use gpu::uploaded::GpuScene;
 pub use model::{

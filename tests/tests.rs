@@ -8,6 +8,7 @@ mod accuracy;
 mod cli;
 mod dependent;
 mod examples;
+mod external;
 mod flight;
 mod gallery;
 mod hard_cases;

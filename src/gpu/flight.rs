@@ -6,7 +6,7 @@
 
 use std::time::Instant;
 
-use super::frame::{self, PassContent, Queries, Targets};
+use super::frame::{self, ExternalCopy, PassContent, Queries, Targets};
 use super::renderer::Renderer;
 use super::stats::FrameStats;
 use crate::error::{Error, Result, Setting};
@@ -96,6 +96,36 @@ impl FrameSlot {
         serial: u64,
         shadow_passes: u32,
     ) -> Result<()> {
+        // SAFETY: per this function's contract, with no external image.
+        unsafe {
+            self.submit_to(
+                device,
+                settings,
+                content,
+                (start, serial, shadow_passes),
+                None,
+                &[],
+                &[],
+            )
+        }
+    }
+
+    /// `submit`, into a caller's image instead of the host readback, with semaphores.
+    ///
+    /// # Safety
+    /// As `submit`, and `external` as `Recorder::copy_to_external` requires, the semaphores as
+    /// `FrameCommands::submit_with` requires.
+    #[allow(clippy::too_many_arguments, reason = "a frame's parts, each needed once")]
+    pub unsafe fn submit_to(
+        &mut self,
+        device: &std::sync::Arc<Device>,
+        settings: &RenderSettings,
+        content: &PassContent,
+        (start, serial, shadow_passes): (Instant, u64, u32),
+        external: Option<ExternalCopy>,
+        wait: &[ash::vk::Semaphore],
+        signal: &[ash::vk::Semaphore],
+    ) -> Result<()> {
         self.ensure_targets(device, settings)?;
         let Some(targets) = self.targets.as_ref() else {
             return Err(Error::internal("a frame slot has no targets"));
@@ -105,8 +135,11 @@ impl FrameSlot {
         // SAFETY: per this function's contract; the targets and queries are the slot's, kept
         // until it is retired.
         unsafe {
-            self.commands
-                .submit(|recorder| frame::record(recorder, &queries, targets, settings, content))?
+            self.commands.submit_with(
+                |recorder| frame::record(recorder, &queries, targets, settings, content, external),
+                wait,
+                signal,
+            )?
         };
         self.pending = Some(Pending { serial, settings: *settings, start, shadow_passes });
         Ok(())
@@ -126,6 +159,12 @@ impl FrameSlot {
         self.commands.wait()?;
         let pending = self.pending.take().ok_or(Error::internal("the pending frame vanished"))?;
         Ok((pending.settings, FrameStatsParts(pending.start, pending.shadow_passes)))
+    }
+
+    /// Waits for a frame rendered into a caller's image (nothing to read back).
+    pub fn finish_external(&mut self, device: &Device, serial: u64) -> Result<FrameStats> {
+        let (_, parts) = self.finish(serial)?;
+        self.stats(device, parts)
     }
 
     fn stats(&self, device: &Device, parts: FrameStatsParts) -> Result<FrameStats> {

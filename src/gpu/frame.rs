@@ -223,13 +223,26 @@ pub(crate) enum PassContent<'a> {
     Floor { pipeline: &'a Pipeline },
 }
 
-/// Records the whole frame into `recorder` (steps 1 to 6 of the module's list).
-pub(crate) fn record<'a>(
+/// A caller's image that receives the frame instead of the host readback.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ExternalCopy {
+    pub image: ash::vk::Image,
+    pub before: ash::vk::ImageLayout,
+    pub after: ash::vk::ImageLayout,
+}
+
+/// Records the whole frame into `recorder` (steps 1 to 6 of the module's list); with
+/// `external`, step 5 copies into the caller's image instead of the host buffer.
+///
+/// # Safety
+/// `external`, if given, satisfies `Recorder::copy_to_external`'s contract.
+pub(crate) unsafe fn record<'a>(
     recorder: &mut Recorder<'a>,
     queries: &Queries<'a>,
     targets: &'a Targets,
     settings: &RenderSettings,
     content: &PassContent<'a>,
+    external: Option<ExternalCopy>,
 ) -> Result<()> {
     queries.start(recorder)?;
     queries.begin_fragments(recorder);
@@ -252,6 +265,20 @@ pub(crate) fn record<'a>(
     queries.end_fragments(recorder);
     let image = targets.final_image();
     recorder.transition(&[Transition::color_to_transfer_src(image)]);
+    if let Some(e) = external {
+        // SAFETY: per this function's contract.
+        unsafe {
+            recorder.copy_to_external(
+                image,
+                e.image,
+                e.before,
+                e.after,
+                settings.width,
+                settings.height,
+            )
+        };
+        return queries.end(recorder);
+    }
     recorder.copy_image_to_buffer(image, &targets.readback, settings.width, settings.height);
     if let (Some(depth), Some(buffer)) = (targets.readable_depth(), &targets.depth_readback) {
         recorder.transition(&[Transition::depth_to_transfer_src(depth)]);

@@ -14,7 +14,7 @@ use super::conv;
 use super::explain::Explanation;
 use super::features::FeatureKey;
 use super::flight::{FrameSlot, Ticket};
-use super::frame::PassContent;
+use super::frame::{ExternalCopy, PassContent};
 use super::pipelines::{self, Layouts, PipelineKey};
 pub use super::stats::FrameStats;
 use super::types::GpuFrame;
@@ -48,6 +48,37 @@ pub struct RendererDesc {
     pub frames_in_flight: u32,
 }
 
+/// The engine's own Vulkan, for `Renderer::from_external`. Requirements: an instance of
+/// Vulkan 1.3; a device of `physical_device` made with the Vulkan 1.3 features
+/// `dynamicRendering` and `synchronization2` enabled (no extension is needed); a queue of
+/// `queue_family` with graphics at `queue_index`, which vkshade submits to during its calls
+/// (render, upload) and so must not be used by another thread meanwhile.
+pub struct ExternalVulkan {
+    pub entry: ash::Entry,
+    pub instance: ash::Instance,
+    pub physical_device: vk::PhysicalDevice,
+    pub device: ash::Device,
+    pub queue_family: u32,
+    pub queue_index: u32,
+}
+
+/// A caller's image to render into instead of reading back to the host: a 2D image of the
+/// render's colour format (`ColorFormat::Unorm8`: R8G8B8A8_UNORM, `Float32`:
+/// R32G32B32A32_SFLOAT), at least the render's size, one mip level and layer, with
+/// TRANSFER_DST usage. It is in `layout_before` when the frame's commands run (after `wait`
+/// is signalled) and in `layout_after` when they are done (`signal` is signalled then, and
+/// `render_to_image` returns after that).
+pub struct TargetImage<'a> {
+    pub image: vk::Image,
+    pub format: vk::Format,
+    pub layout_before: vk::ImageLayout,
+    pub layout_after: vk::ImageLayout,
+    /// Binary semaphores the frame waits for before any of its commands.
+    pub wait: &'a [vk::Semaphore],
+    /// Binary semaphores signalled when the frame is done.
+    pub signal: &'a [vk::Semaphore],
+}
+
 /// The most frames a renderer keeps in flight.
 pub const MAX_FRAMES_IN_FLIGHT: u32 = 8;
 
@@ -71,9 +102,38 @@ pub struct Renderer {
 }
 
 impl Renderer {
+    /// A renderer on its own Vulkan instance and device: the best device, or the one
+    /// `desc.device` names; with `desc.validation`, under the Khronos validation layer.
     pub fn new(desc: &RendererDesc) -> Result<Renderer> {
         let instance = Instance::new(desc.validation)?;
         let device = Device::new(instance, desc.device.as_deref())?;
+        Self::on(device, desc)
+    }
+
+    /// A renderer on the engine's own instance, device and queue (see `ExternalVulkan` for
+    /// what they need); vkshade destroys none of them. `desc.device` and `desc.validation`
+    /// are not used (validation is the engine's).
+    ///
+    /// # Safety
+    /// As `ExternalVulkan` documents: the handles are valid, made for each other, with the
+    /// features enabled, outlive the renderer and everything it made, and the queue is not
+    /// used by others during vkshade's calls.
+    pub unsafe fn from_external(vulkan: ExternalVulkan, desc: &RendererDesc) -> Result<Renderer> {
+        // SAFETY: per this function's contract.
+        let device = unsafe {
+            let instance = Instance::from_raw(vulkan.entry, vulkan.instance);
+            Device::from_raw(
+                instance,
+                vulkan.physical_device,
+                vulkan.device,
+                vulkan.queue_family,
+                vulkan.queue_index,
+            )?
+        };
+        Self::on(device, desc)
+    }
+
+    fn on(device: Arc<Device>, desc: &RendererDesc) -> Result<Renderer> {
         let layouts = Layouts::new(&device)?;
         let cache = PipelineCache::open(&device, desc.pipeline_cache.as_deref())?;
         if desc.frames_in_flight > MAX_FRAMES_IN_FLIGHT {
@@ -392,6 +452,86 @@ impl Renderer {
         scene.submitted_async = true;
         self.next_slot = (slot + 1) % self.slots.len();
         Ok(Ticket { slot, serial })
+    }
+
+    /// Renders into the caller's image (`TargetImage`) instead of the host: the same frame,
+    /// whose final image is copied into `target` rather than read back. Returns when the frame
+    /// is done on the GPU.
+    ///
+    /// # Safety
+    /// `target` is as `TargetImage` documents: a valid image of this renderer's device in
+    /// `layout_before` when the frame runs, kept alive until this returns; the semaphores are
+    /// binary semaphores of the device, each `wait` one with a signal pending.
+    pub unsafe fn render_to_image(
+        &mut self,
+        scene: &mut GpuScene,
+        settings: &RenderSettings,
+        target: &TargetImage,
+    ) -> Result<FrameStats> {
+        let format = conv::color_format(settings.format);
+        if target.format != format {
+            return Err(Error::invalid(
+                Setting::Shading,
+                format!(
+                    "the target image is {:?}; this render's colour format is {format:?}",
+                    target.format
+                ),
+            ));
+        }
+        let start = std::time::Instant::now();
+        let slot = self.next_slot;
+        self.slots[slot].retire()?;
+        let key = self.prepare(scene, settings)?;
+        let view_proj = camera::view_projection(&settings.camera, settings.width, settings.height);
+        let frame =
+            GpuFrame::new(view_proj, settings.camera.eye, scene.ambient, scene.light_counts);
+        scene.slot(&self.device, &self.layouts, slot)?.frame.write(0, bytes_of(&frame))?;
+        let Some(pipeline) = self.pipelines.get(&key) else {
+            return Err(Error::internal("the pipeline of a render is missing"));
+        };
+        let shadow_pass = match (&scene.shadows, &self.shadow_pass) {
+            (Some(_), Some(pipeline)) => Some(pipeline),
+            (None, _) => None,
+            (Some(_), None) => return Err(Error::internal("the shadow pipeline is missing")),
+        };
+        let shadow_passes = if scene.shadows_dirty && scene.shadows.is_some() {
+            scene.shadow_map_count()
+        } else {
+            0
+        };
+        let content = PassContent::Scene {
+            scene,
+            slot,
+            pipeline,
+            shadow_pass,
+            layouts: &self.layouts,
+            model: settings.shading.model,
+        };
+        self.serial += 1;
+        let serial = self.serial;
+        let external = ExternalCopy {
+            image: target.image,
+            before: target.layout_before,
+            after: target.layout_after,
+        };
+        // SAFETY: as in `submit` for vkshade's own objects; the target and the semaphores per
+        // this function's contract; the frame is waited for below, before returning.
+        unsafe {
+            self.slots[slot].submit_to(
+                &self.device,
+                settings,
+                &content,
+                (start, serial, shadow_passes),
+                Some(external),
+                target.wait,
+                target.signal,
+            )?
+        };
+        if scene.shadows.is_some() {
+            scene.shadows_dirty = false;
+        }
+        self.next_slot = (slot + 1) % self.slots.len();
+        self.slots[slot].finish_external(&self.device, serial)
     }
 
     /// The physical floor at these settings' size, format and samples: a clear, two

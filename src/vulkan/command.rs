@@ -51,7 +51,7 @@ impl CommandContext {
         record: impl FnOnce(vk::CommandBuffer) -> Result<()>,
     ) -> Result<()> {
         self.record(device, record)?;
-        self.submit(device, queue)?;
+        self.submit(device, queue, &[], &[])?;
         self.wait(device)
     }
 
@@ -77,10 +77,27 @@ impl CommandContext {
         }
     }
 
-    /// Submits the recorded buffer with the fence (the caller holds the queue).
-    pub fn submit(&self, device: &ash::Device, queue: vk::Queue) -> Result<()> {
+    /// Submits the recorded buffer with the fence (the caller holds the queue), waiting for
+    /// `wait` (all commands wait) and signalling `signal` when done.
+    pub fn submit(
+        &self,
+        device: &ash::Device,
+        queue: vk::Queue,
+        wait: &[vk::Semaphore],
+        signal: &[vk::Semaphore],
+    ) -> Result<()> {
         let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.buffer)];
-        let submit = [vk::SubmitInfo2::default().command_buffer_infos(&buffers)];
+        let info = |s: &vk::Semaphore| {
+            vk::SemaphoreSubmitInfo::default()
+                .semaphore(*s)
+                .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)
+        };
+        let waits: Vec<_> = wait.iter().map(info).collect();
+        let signals: Vec<_> = signal.iter().map(info).collect();
+        let submit = [vk::SubmitInfo2::default()
+            .command_buffer_infos(&buffers)
+            .wait_semaphore_infos(&waits)
+            .signal_semaphore_infos(&signals)];
         // SAFETY: a recorded buffer of this device; the fence is unsignalled.
         unsafe { device.queue_submit2(queue, &submit, self.fence) }.vk("vkQueueSubmit2")
     }

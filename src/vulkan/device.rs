@@ -160,6 +160,8 @@ pub struct Device {
     pub info: DeviceInfo,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     commands: ManuallyDrop<Mutex<CommandContext>>,
+    /// Made here (destroyed in Drop), or the engine's (left alone).
+    owned: bool,
 }
 
 fn candidate(instance: &Instance, index: usize, physical: vk::PhysicalDevice) -> Candidate {
@@ -224,6 +226,71 @@ impl Device {
             unsafe { instance.raw.create_device(physical, &info, None) }.vk("vkCreateDevice")?;
         // SAFETY: family and index 0 exist: one queue was asked for in that family.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
+        // SAFETY: made here, from this instance and physical device.
+        unsafe {
+            Self::finish(instance, physical, raw, queue, queue_family, choice, candidates, true)
+        }
+    }
+
+    /// A device the caller made and keeps (an engine's): vkshade never destroys it.
+    ///
+    /// # Safety
+    /// `raw` was created from `physical` of `instance` with Vulkan 1.3's `dynamicRendering`
+    /// and `synchronization2` features enabled and a queue of `queue_family` (graphics)
+    /// at `queue_index`; it outlives every vkshade object made from it; while vkshade submits
+    /// to that queue (in its calls), nothing else does.
+    pub unsafe fn from_raw(
+        instance: Arc<Instance>,
+        physical: vk::PhysicalDevice,
+        raw: ash::Device,
+        queue_family: u32,
+        queue_index: u32,
+    ) -> Result<Arc<Device>> {
+        let mut chosen = candidate(&instance, 0, physical);
+        if chosen.api_version < vk::API_VERSION_1_3
+            || !chosen.dynamic_rendering
+            || !chosen.synchronization2
+        {
+            return Err(Error::NoDevice(format!(
+                "{}: vkshade needs Vulkan 1.3 with dynamicRendering and synchronization2",
+                chosen.name
+            )));
+        }
+        // Whether the engine enabled pipelineStatisticsQuery is not known: not used.
+        chosen.pipeline_statistics = false;
+        // SAFETY: per this function's contract, the queue exists.
+        let queue = unsafe { raw.get_device_queue(queue_family, queue_index) };
+        let choice =
+            Choice { index: 0, reason: "the device the engine gave".into(), rejected: Vec::new() };
+        // SAFETY: per this function's contract.
+        unsafe {
+            Self::finish(instance, physical, raw, queue, queue_family, choice, vec![chosen], false)
+        }
+    }
+
+    /// The allocator, the command context and the device's description around a made device.
+    ///
+    /// # Safety
+    /// `raw` is a device of `physical` with `queue` in `queue_family`; `owned`: destroy it
+    /// (here on failure too) when done.
+    #[allow(clippy::too_many_arguments, reason = "the parts of a device, each needed once")]
+    unsafe fn finish(
+        instance: Arc<Instance>,
+        physical: vk::PhysicalDevice,
+        raw: ash::Device,
+        queue: vk::Queue,
+        queue_family: u32,
+        choice: Choice,
+        candidates: Vec<Candidate>,
+        owned: bool,
+    ) -> Result<Arc<Device>> {
+        let destroy = |raw: &ash::Device| {
+            if owned {
+                // SAFETY: nothing made from the device is alive.
+                unsafe { raw.destroy_device(None) };
+            }
+        };
+        let chosen_name = candidates[choice.index].name.clone();
 
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.raw.clone(),
@@ -236,8 +303,7 @@ impl Device {
         let allocator = match allocator {
             Ok(a) => a,
             Err(e) => {
-                // SAFETY: nothing was created from the device yet.
-                unsafe { raw.destroy_device(None) };
+                destroy(&raw);
                 return Err(Error::Allocation {
                     name: "allocator".into(),
                     size: 0,
@@ -249,8 +315,7 @@ impl Device {
             Ok(c) => c,
             Err(e) => {
                 drop(allocator);
-                // SAFETY: as above.
-                unsafe { raw.destroy_device(None) };
+                destroy(&raw);
                 return Err(e);
             }
         };
@@ -271,7 +336,7 @@ impl Device {
             (properties, (driver_name, driver_info))
         };
         let info = DeviceInfo {
-            name: chosen.name.clone(),
+            name: chosen_name,
             device_type: properties.device_type,
             api_version: properties.api_version,
             driver_version: properties.driver_version,
@@ -293,6 +358,7 @@ impl Device {
             info,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             commands: ManuallyDrop::new(Mutex::new(commands)),
+            owned,
         }))
     }
 
@@ -361,7 +427,9 @@ impl Drop for Device {
             let commands = ManuallyDrop::take(&mut self.commands);
             commands.into_inner().unwrap_or_else(|p| p.into_inner()).destroy(&self.raw);
             ManuallyDrop::drop(&mut self.allocator);
-            self.raw.destroy_device(None);
+            if self.owned {
+                self.raw.destroy_device(None);
+            }
         }
     }
 }

@@ -17,6 +17,8 @@ pub struct Instance {
     pub entry: ash::Entry,
     pub raw: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    /// Made here (destroyed in Drop), or the engine's (left alone).
+    owned: bool,
     // Shared so that a caller can read it after the instance is gone (leak reports come
     // when the device is destroyed); the pointer handed to the messenger stays put.
     validation_messages: Arc<AtomicU32>,
@@ -85,7 +87,23 @@ impl Instance {
         } else {
             None
         };
-        Ok(Arc::new(Instance { entry, raw, debug, validation_messages }))
+        Ok(Arc::new(Instance { entry, raw, debug, validation_messages, owned: true }))
+    }
+
+    /// An instance the caller made and keeps: vkshade never destroys it and installs no
+    /// messenger (validation, if any, is the caller's).
+    ///
+    /// # Safety
+    /// `raw` was created from `entry`, with Vulkan 1.3, and outlives every vkshade object made
+    /// from it.
+    pub unsafe fn from_raw(entry: ash::Entry, raw: ash::Instance) -> Arc<Instance> {
+        Arc::new(Instance {
+            entry,
+            raw,
+            debug: None,
+            validation_messages: Arc::new(AtomicU32::new(0)),
+            owned: false,
+        })
     }
 
     pub fn validation_enabled(&self) -> bool {
@@ -110,7 +128,9 @@ impl Drop for Instance {
             if let Some((loader, messenger)) = self.debug.take() {
                 loader.destroy_debug_utils_messenger(messenger, None);
             }
-            self.raw.destroy_instance(None);
+            if self.owned {
+                self.raw.destroy_instance(None);
+            }
         }
     }
 }

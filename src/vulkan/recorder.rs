@@ -67,6 +67,22 @@ impl FrameCommands {
         &mut self,
         record: impl FnOnce(&mut Recorder<'a>) -> Result<()>,
     ) -> Result<()> {
+        // SAFETY: per this function's contract.
+        unsafe { self.submit_with(record, &[], &[]) }
+    }
+
+    /// `submit`, waiting for the `wait` semaphores before any command and signalling `signal`
+    /// when the frame is done (an engine's synchronisation with its own work).
+    ///
+    /// # Safety
+    /// As `submit`; the semaphores are binary semaphores of this device, `wait` ones pending a
+    /// signal.
+    pub unsafe fn submit_with<'a>(
+        &mut self,
+        record: impl FnOnce(&mut Recorder<'a>) -> Result<()>,
+        wait: &[vk::Semaphore],
+        signal: &[vk::Semaphore],
+    ) -> Result<()> {
         self.wait()?;
         let device = self.device.clone();
         let context = self.context()?;
@@ -75,7 +91,7 @@ impl FrameCommands {
                 Recorder { device: device.raw.clone(), cmd, index_bytes: 0, _borrows: PhantomData };
             record(&mut recorder)
         })?;
-        device.with_queue(|queue| context.submit(&device.raw, queue))?;
+        device.with_queue(|queue| context.submit(&device.raw, queue, wait, signal))?;
         self.in_flight = true;
         Ok(())
     }
@@ -367,6 +383,79 @@ impl<'a> Recorder<'a> {
     pub fn end_query(&mut self, pool: &'a QueryPool) {
         // SAFETY: recording, after `begin_query` on the pool.
         unsafe { self.device.cmd_end_query(self.cmd, pool.raw, 0) };
+    }
+
+    /// Copies `width` x `height` texels of a single-sample colour image in the transfer-source
+    /// layout into a caller's image, which goes from `before` to the transfer-destination
+    /// layout, receives them, and goes to `after`.
+    ///
+    /// # Safety
+    /// `target` is a live 2D image of this device with the format of `image`, at least
+    /// `width` x `height`, one mip level and layer, created with TRANSFER_DST usage, in layout
+    /// `before` when the commands run, and not destroyed before the frame is done.
+    pub unsafe fn copy_to_external(
+        &mut self,
+        image: &'a Image,
+        target: vk::Image,
+        before: vk::ImageLayout,
+        after: vk::ImageLayout,
+        width: u32,
+        height: u32,
+    ) {
+        let range = super::image::subresource_range(vk::ImageAspectFlags::COLOR);
+        let barrier = |old,
+                       new,
+                       src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+                       dst: (vk::PipelineStageFlags2, vk::AccessFlags2)| {
+            vk::ImageMemoryBarrier2::default()
+                .src_stage_mask(src.0)
+                .src_access_mask(src.1)
+                .dst_stage_mask(dst.0)
+                .dst_access_mask(dst.1)
+                .old_layout(old)
+                .new_layout(new)
+                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .image(target)
+                .subresource_range(range)
+        };
+        let everything = (
+            vk::PipelineStageFlags2::ALL_COMMANDS,
+            vk::AccessFlags2::MEMORY_READ | vk::AccessFlags2::MEMORY_WRITE,
+        );
+        let copy = (vk::PipelineStageFlags2::COPY, vk::AccessFlags2::TRANSFER_WRITE);
+        let layers = vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
+        let region = vk::ImageCopy::default()
+            .src_subresource(layers)
+            .dst_subresource(layers)
+            .extent(vk::Extent3D { width, height, depth: 1 });
+        let to_dst = [barrier(before, vk::ImageLayout::TRANSFER_DST_OPTIMAL, everything, copy)];
+        let to_after = [barrier(vk::ImageLayout::TRANSFER_DST_OPTIMAL, after, copy, everything)];
+        // SAFETY: recording, outside a pass; `image` is borrowed for 'a, `target` is valid per
+        // this function's contract.
+        unsafe {
+            self.device.cmd_pipeline_barrier2(
+                self.cmd,
+                &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
+            );
+            self.device.cmd_copy_image(
+                self.cmd,
+                image.raw,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                target,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[region],
+            );
+            self.device.cmd_pipeline_barrier2(
+                self.cmd,
+                &vk::DependencyInfo::default().image_memory_barriers(&to_after),
+            );
+        }
     }
 
     /// Copies the first `size` bytes of `source` to the start of `destination`.

@@ -1,0 +1,240 @@
+//! The engine's own Vulkan: this test makes its own ash instance (with the validation layer
+//! and its own messenger), device, queue and image, has vkshade render into the image, copies
+//! the image to a buffer itself, and finds the pixels of vkshade's host-readback path; then it
+//! destroys everything it made, after vkshade, with no validation message.
+
+use std::ffi::c_void;
+use std::path::Path;
+use std::sync::atomic::{AtomicU32, Ordering};
+
+use vkshade::ash::{self, vk};
+use vkshade::{
+    ColorFormat, ExternalVulkan, Pixels, RenderSettings, Renderer, RendererDesc, Scene,
+    ShadingModel, TargetImage,
+};
+
+static MESSAGES: AtomicU32 = AtomicU32::new(0);
+
+unsafe extern "system" fn count(
+    severity: vk::DebugUtilsMessageSeverityFlagsEXT,
+    _kind: vk::DebugUtilsMessageTypeFlagsEXT,
+    data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
+    _user: *mut c_void,
+) -> vk::Bool32 {
+    MESSAGES.fetch_add(1, Ordering::SeqCst);
+    let message = unsafe { data.as_ref() }
+        .and_then(|d| unsafe { d.message_as_c_str() })
+        .map(|m| m.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    eprintln!("engine's messenger, {severity:?}: {message}");
+    vk::FALSE
+}
+
+const SCENE: &str = r#"[output]
+width = 40
+height = 30
+[camera]
+eye = [0.0, 0.5, 3.0]
+[[light]]
+type = "point"
+position = [2.0, 2.0, 2.0]
+diffuse = [0.9, 0.8, 0.7]
+specular = [1.0, 1.0, 1.0]
+[[object]]
+shape = "sphere"
+segments = 24
+rings = 12
+"#;
+
+fn memory_type(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    bits: u32,
+    wanted: vk::MemoryPropertyFlags,
+) -> u32 {
+    let properties = unsafe { instance.get_physical_device_memory_properties(physical) };
+    (0..properties.memory_type_count)
+        .find(|&i| {
+            bits & (1 << i) != 0
+                && properties.memory_types[i as usize].property_flags.contains(wanted)
+        })
+        .expect("a memory type")
+}
+
+#[test]
+fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
+    let entry = unsafe { ash::Entry::load() }.unwrap();
+    let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
+    let layers = [c"VK_LAYER_KHRONOS_validation".as_ptr()];
+    let extensions = [ash::ext::debug_utils::NAME.as_ptr()];
+    let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()
+        .message_severity(
+            vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+        )
+        .message_type(
+            vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+        )
+        .pfn_user_callback(Some(count));
+    let info = vk::InstanceCreateInfo::default()
+        .application_info(&app)
+        .enabled_layer_names(&layers)
+        .enabled_extension_names(&extensions)
+        .push_next(&mut messenger_info);
+    let instance = unsafe { entry.create_instance(&info, None) }.expect(
+        "an instance with the validation layer (Debian packages libvulkan1, mesa-vulkan-drivers, vulkan-validationlayers)",
+    );
+    let debug = ash::ext::debug_utils::Instance::new(&entry, &instance);
+    let messenger = unsafe { debug.create_debug_utils_messenger(&messenger_info, None) }.unwrap();
+    let physical = unsafe { instance.enumerate_physical_devices() }.unwrap()[0];
+    let family = unsafe { instance.get_physical_device_queue_family_properties(physical) }
+        .iter()
+        .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+        .unwrap() as u32;
+    let priorities = [1.0];
+    let queues = [vk::DeviceQueueCreateInfo::default()
+        .queue_family_index(family)
+        .queue_priorities(&priorities)];
+    let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
+        .dynamic_rendering(true)
+        .synchronization2(true);
+    let device_info =
+        vk::DeviceCreateInfo::default().queue_create_infos(&queues).push_next(&mut features13);
+    let device = unsafe { instance.create_device(physical, &device_info, None) }.unwrap();
+    let queue = unsafe { device.get_device_queue(family, 0) };
+
+    // The engine's image, and a buffer to read it back through.
+    let (width, height) = (40u32, 30u32);
+    let image_info = vk::ImageCreateInfo::default()
+        .image_type(vk::ImageType::TYPE_2D)
+        .format(vk::Format::R8G8B8A8_UNORM)
+        .extent(vk::Extent3D { width, height, depth: 1 })
+        .mip_levels(1)
+        .array_layers(1)
+        .samples(vk::SampleCountFlags::TYPE_1)
+        .tiling(vk::ImageTiling::OPTIMAL)
+        .usage(vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC);
+    let image = unsafe { device.create_image(&image_info, None) }.unwrap();
+    let requirements = unsafe { device.get_image_memory_requirements(image) };
+    let alloc = vk::MemoryAllocateInfo::default()
+        .allocation_size(requirements.size)
+        .memory_type_index(memory_type(
+            &instance,
+            physical,
+            requirements.memory_type_bits,
+            vk::MemoryPropertyFlags::DEVICE_LOCAL,
+        ));
+    let image_memory = unsafe { device.allocate_memory(&alloc, None) }.unwrap();
+    unsafe { device.bind_image_memory(image, image_memory, 0) }.unwrap();
+    let bytes = (width * height * 4) as u64;
+    let buffer_info =
+        vk::BufferCreateInfo::default().size(bytes).usage(vk::BufferUsageFlags::TRANSFER_DST);
+    let buffer = unsafe { device.create_buffer(&buffer_info, None) }.unwrap();
+    let requirements = unsafe { device.get_buffer_memory_requirements(buffer) };
+    let host = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
+    let alloc = vk::MemoryAllocateInfo::default()
+        .allocation_size(requirements.size)
+        .memory_type_index(memory_type(&instance, physical, requirements.memory_type_bits, host));
+    let buffer_memory = unsafe { device.allocate_memory(&alloc, None) }.unwrap();
+    unsafe { device.bind_buffer_memory(buffer, buffer_memory, 0) }.unwrap();
+    let semaphore =
+        unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }.unwrap();
+
+    let scene = Scene::from_toml(SCENE, Path::new("external.toml")).unwrap();
+    let external = ExternalVulkan {
+        entry: entry.clone(),
+        instance: instance.clone(),
+        physical_device: physical,
+        device: device.clone(),
+        queue_family: family,
+        queue_index: 0,
+    };
+    let mut renderer =
+        unsafe { Renderer::from_external(external, &RendererDesc::default()) }.unwrap();
+    let mut uploaded = renderer.upload(&scene, &ShadingModel::ALL).unwrap();
+    let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    settings.shading.model = ShadingModel::Phong;
+    let target = TargetImage {
+        image,
+        format: vk::Format::R8G8B8A8_UNORM,
+        layout_before: vk::ImageLayout::UNDEFINED,
+        layout_after: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        wait: &[],
+        signal: &[semaphore],
+    };
+    unsafe { renderer.render_to_image(&mut uploaded, &settings, &target) }.unwrap();
+    let host = renderer.render(&mut uploaded, &settings).unwrap();
+    drop(uploaded);
+    drop(renderer);
+
+    // The engine copies its image to its buffer, waiting for vkshade's semaphore.
+    let pool = unsafe {
+        device.create_command_pool(
+            &vk::CommandPoolCreateInfo::default().queue_family_index(family),
+            None,
+        )
+    }
+    .unwrap();
+    let cmd = unsafe {
+        device.allocate_command_buffers(
+            &vk::CommandBufferAllocateInfo::default().command_pool(pool).command_buffer_count(1),
+        )
+    }
+    .unwrap()[0];
+    unsafe {
+        device.begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default()).unwrap();
+        let region = vk::BufferImageCopy::default()
+            .image_subresource(vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            })
+            .image_extent(vk::Extent3D { width, height, depth: 1 });
+        device.cmd_copy_image_to_buffer(
+            cmd,
+            image,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            buffer,
+            &[region],
+        );
+        let to_host = [vk::MemoryBarrier2::default()
+            .src_stage_mask(vk::PipelineStageFlags2::COPY)
+            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+            .dst_access_mask(vk::AccessFlags2::HOST_READ)];
+        device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().memory_barriers(&to_host));
+        device.end_command_buffer(cmd).unwrap();
+        let fence = device.create_fence(&vk::FenceCreateInfo::default(), None).unwrap();
+        let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+        let waits = [vk::SemaphoreSubmitInfo::default()
+            .semaphore(semaphore)
+            .stage_mask(vk::PipelineStageFlags2::COPY)];
+        let submit = [vk::SubmitInfo2::default()
+            .command_buffer_infos(&buffers)
+            .wait_semaphore_infos(&waits)];
+        device.queue_submit2(queue, &submit, fence).unwrap();
+        device.wait_for_fences(&[fence], true, u64::MAX).unwrap();
+        let mapped =
+            device.map_memory(buffer_memory, 0, bytes, vk::MemoryMapFlags::empty()).unwrap();
+        let engines = std::slice::from_raw_parts(mapped.cast::<u8>(), bytes as usize).to_vec();
+        device.unmap_memory(buffer_memory);
+        let Pixels::Unorm8(ours) = host.pixels else { unreachable!() };
+        assert_eq!(engines, ours, "the engine's image holds the host-readback pixels");
+        assert!(engines.chunks_exact(4).any(|p| p[0] > 100), "a lit sphere");
+        // Everything the engine made, by the engine, after vkshade is gone.
+        device.destroy_fence(fence, None);
+        device.destroy_command_pool(pool, None);
+        device.destroy_semaphore(semaphore, None);
+        device.destroy_buffer(buffer, None);
+        device.free_memory(buffer_memory, None);
+        device.destroy_image(image, None);
+        device.free_memory(image_memory, None);
+        device.destroy_device(None);
+        debug.destroy_debug_utils_messenger(messenger, None);
+        instance.destroy_instance(None);
+    }
+    assert_eq!(MESSAGES.load(Ordering::SeqCst), 0, "validation messages (printed above)");
+}
