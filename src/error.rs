@@ -8,6 +8,7 @@
 
 use ash::vk;
 
+/// The library's result: `Error` unless said otherwise.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// A setting of a render or an upload that an error concerns, as data: the command line names
@@ -15,9 +16,13 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Setting {
+    /// The image width (`output.width`, `--width`).
     Width,
+    /// The image height (`output.height`, `--height`).
     Height,
+    /// MSAA samples per pixel (`output.samples`, `--samples`).
     Samples,
+    /// The shading variant, or what an upload holds for it.
     Shading,
     /// `output.shadow_map_size`.
     ShadowMapSize,
@@ -155,6 +160,7 @@ pub enum Error {
 }
 
 impl Error {
+    /// A mistake in a user's file, at `path`, `path:line` or `path:line:column`.
     pub fn input(where_: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Input { where_: where_.into(), message: message.into() }
     }
@@ -169,14 +175,17 @@ impl Error {
         Error::Unsupported { setting, message: message.into() }
     }
 
+    /// A file-system failure on `path`.
     pub fn io(path: impl AsRef<std::path::Path>, error: std::io::Error) -> Self {
         Error::Io { path: path.as_ref().display().to_string(), error }
     }
 
+    /// A failure of a tool's own output (`what`: "plot", "gallery"...).
     pub fn tool(what: &'static str, message: impl Into<String>) -> Self {
         Error::Tool { what, message: message.into() }
     }
 
+    /// A broken invariant: a bug in vkshade.
     pub fn internal(message: impl Into<String>) -> Self {
         Error::Internal(message.into())
     }
@@ -219,6 +228,7 @@ impl Error {
 
 /// `.vk("vkCreateBuffer")?` on an ash result.
 pub trait VkResultExt<T> {
+    /// The result with a failure named by the Vulkan call that gave it.
     fn vk(self, call: &'static str) -> Result<T>;
 }
 

@@ -52,6 +52,7 @@ pub use ash;
 pub use glam;
 
 pub use error::{Error, ErrorKind, Result, Setting};
+pub use gpu::features::SceneFeatures;
 pub use gpu::flight::Ticket;
 pub use gpu::renderer::{ExternalVulkan, FrameStats, Renderer, RendererDesc, TargetImage};
 pub use gpu::update::UpdateReport;

@@ -10,7 +10,9 @@ use crate::vulkan::pipeline_cache::CacheStatus;
 /// Which pipeline the last render used and why.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Explanation {
+    /// What the scene and the settings call for.
     pub feature_key: FeatureKey,
+    /// The pipeline that rendered it.
     pub pipeline: PipelineKey,
     /// False: found among the pipelines this renderer had already built.
     pub built_now: bool,
@@ -22,7 +24,9 @@ pub struct Explanation {
 /// What a render's explanation says beyond the explanation itself.
 #[derive(Clone, Copy, Debug)]
 pub struct FrameFacts<'a> {
+    /// What became of the pipeline cache file.
     pub cache: &'a CacheStatus,
+    /// What the frame cost (its shadow passes).
     pub stats: &'a FrameStats,
     /// Width and height of a shadow-map layer.
     pub shadow_map_size: u32,

@@ -7,8 +7,11 @@ use crate::model::{Interpolation, LightKind, RenderSettings, Scene};
 /// What the scene itself calls for (fixed at upload).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct SceneFeatures {
+    /// Directional lights.
     pub directional: u32,
+    /// Point lights.
     pub point: u32,
+    /// Spot lights.
     pub spot: u32,
     /// Some point or spot light's attenuation is not (1, 0, 0).
     pub attenuation: bool,
@@ -24,6 +27,7 @@ pub struct SceneFeatures {
 }
 
 impl SceneFeatures {
+    /// What `scene` calls for.
     pub fn of(scene: &Scene) -> SceneFeatures {
         let count = |kind| scene.lights.iter().filter(|l| l.kind == kind).count() as u32;
         let direct = || scene.lights.iter().filter(|l| l.kind != LightKind::Ambient);
@@ -54,15 +58,20 @@ impl SceneFeatures {
 /// The whole key: the scene's features and the settings' effects.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct FeatureKey {
+    /// What the scene calls for.
     pub scene: SceneFeatures,
+    /// Back faces lit with the normal flipped.
     pub two_sided: bool,
+    /// Screen-space (not perspective-correct) interpolation.
     pub screen_space: bool,
+    /// More than one sample per pixel.
     pub msaa: bool,
     /// Some light casts shadows: shadow passes and the shadowed shader permutation.
     pub shadows: bool,
 }
 
 impl FeatureKey {
+    /// The key of a render of a scene with these features and these settings.
     pub fn new(scene: SceneFeatures, settings: &RenderSettings) -> FeatureKey {
         FeatureKey {
             scene,

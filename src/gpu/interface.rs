@@ -9,9 +9,12 @@ use ash::vk;
 use super::types::GpuLight;
 use crate::vulkan::descriptor::BindingDesc;
 
-/// Set 0: the scene's buffers.
+/// Set 0: the scene's buffers. (The layouts list the sets in this order; `spirv_check`
+/// checks the shaders' `set =` against these.)
+#[cfg_attr(not(test), allow(dead_code, reason = "the layouts' order; checked by spirv_check"))]
 pub const SCENE_SET: u32 = 0;
 /// Set 1 of the shadowed permutations: the shadow maps.
+#[cfg_attr(not(test), allow(dead_code, reason = "the layouts' order; checked by spirv_check"))]
 pub const SHADOW_SET: u32 = 1;
 
 /// The frame uniform (`Frame frame`): camera, ambient sum, light counts.

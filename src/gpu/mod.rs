@@ -4,30 +4,30 @@
 //! shader interface is named once (`interface`), and the feature key (`features`) decides
 //! what each pipeline contains. Imports `vulkan`, `model` and `error`; never `cpu` or `tools`.
 
-pub mod conv;
+pub(crate) mod conv;
 pub mod explain;
 pub mod features;
 pub mod flight;
 mod frame;
-pub mod interface;
+pub(crate) mod interface;
 pub mod pipelines;
-pub mod provoking;
+pub(crate) mod provoking;
 pub mod renderer;
-pub mod shaders;
-pub mod shadow_views;
+pub(crate) mod shaders;
+pub(crate) mod shadow_views;
 #[cfg(test)]
 mod spirv_check;
 pub mod stats;
-pub mod types;
-pub mod update;
+pub(crate) mod types;
+pub(crate) mod update;
 pub mod uploaded;
-pub mod variant;
+pub(crate) mod variant;
 
 use crate::model::ShadingModel;
 use variant::VariantDesc;
 
 /// The row of the variant table for a shading model.
-pub fn variant_of(model: ShadingModel) -> &'static VariantDesc {
+pub(crate) fn variant_of(model: ShadingModel) -> &'static VariantDesc {
     match model {
         ShadingModel::Flat => &variant::FLAT,
         ShadingModel::Gouraud => &variant::GOURAUD,

@@ -54,11 +54,17 @@ pub struct RendererDesc {
 /// `queue_family` with graphics at `queue_index`, which vkshade submits to during its calls
 /// (render, upload) and so must not be used by another thread meanwhile.
 pub struct ExternalVulkan {
+    /// The loader the instance was made with.
     pub entry: ash::Entry,
+    /// The engine's instance (Vulkan 1.3).
     pub instance: ash::Instance,
+    /// The physical device the device was made from.
     pub physical_device: vk::PhysicalDevice,
+    /// The engine's device, with dynamicRendering and synchronization2 enabled.
     pub device: ash::Device,
+    /// A queue family with graphics.
     pub queue_family: u32,
+    /// The queue of that family vkshade submits to.
     pub queue_index: u32,
 }
 
@@ -69,9 +75,13 @@ pub struct ExternalVulkan {
 /// is signalled) and in `layout_after` when they are done (`signal` is signalled then, and
 /// `render_to_image` returns after that).
 pub struct TargetImage<'a> {
+    /// The image that receives the frame.
     pub image: vk::Image,
+    /// Its format: the render's colour format (checked).
     pub format: vk::Format,
+    /// Its layout when the frame's commands run (UNDEFINED: contents discarded).
     pub layout_before: vk::ImageLayout,
+    /// The layout it is left in.
     pub layout_after: vk::ImageLayout,
     /// Binary semaphores the frame waits for before any of its commands.
     pub wait: &'a [vk::Semaphore],
@@ -85,6 +95,10 @@ pub const MAX_FRAMES_IN_FLIGHT: u32 = 8;
 /// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
 pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
 
+/// A renderer for one Vulkan device: it uploads scenes (`upload`), keeps their pipelines and
+/// render targets, brings uploads up to date (`update`) and renders them, synchronously
+/// (`render`), with frames in flight (`submit`, `wait`), or into an engine's image
+/// (`render_to_image`). Send and Sync: an engine may move it to its render thread.
 pub struct Renderer {
     pipelines: HashMap<PipelineKey, Pipeline>,
     /// Built on the first render of a scene with shadows.
@@ -163,6 +177,7 @@ impl Renderer {
         &self.device
     }
 
+    /// The device it renders on: every candidate seen, why this one was chosen, its limits.
     pub fn info(&self) -> &DeviceInfo {
         &self.device.info
     }
@@ -285,6 +300,7 @@ impl Renderer {
         Ok(())
     }
 
+    /// Renders `scene` with `settings` and waits for the image (the host readback).
     pub fn render(
         &mut self,
         scene: &mut GpuScene,
@@ -568,3 +584,15 @@ impl Renderer {
         self.wait(Ticket { slot, serial })
     }
 }
+
+// A renderer and its uploads may move to another thread (an engine's render thread): they
+// are Send. Their methods take `&mut self` for anything that records or submits; sharing one
+// between threads needs the caller's own lock (a `Renderer` is Sync too: its `&self` methods
+// only read).
+const _: () = {
+    const fn send_and_sync<T: Send + Sync>() {}
+    send_and_sync::<Renderer>();
+    send_and_sync::<GpuScene>();
+    send_and_sync::<crate::model::Scene>();
+    send_and_sync::<crate::model::RenderedImage>();
+};

@@ -11,8 +11,11 @@
 
 use glam::{DMat4, DVec3};
 
+#[cfg(test)]
 use crate::model::mesh::Mesh;
-use crate::model::{Light, LightKind, Scene, Transform};
+#[cfg(test)]
+use crate::model::Scene;
+use crate::model::{Light, LightKind, Transform};
 
 /// Degrees added around a spot's cone (and to each side of a point light's 90-degree faces)
 /// so that the 3 x 3 filter at its edge stays inside the map.
@@ -37,6 +40,7 @@ pub struct ShadowView {
 }
 
 /// The centre and radius of a sphere holding every vertex of the scene in world space.
+#[cfg(test)]
 pub fn bounds(scene: &Scene, meshes: &[Mesh]) -> (DVec3, f64) {
     let objects: Vec<(&Transform, &[[f32; 3]])> = scene
         .objects
@@ -85,6 +89,7 @@ pub fn shadowed(lights: &[Light]) -> Vec<&Light> {
 }
 
 /// Shadow-map layers a light takes: six for a point light (a cube), one for the others.
+#[cfg(test)]
 pub fn layers(light: &Light) -> u32 {
     if light.kind == LightKind::Point {
         6

@@ -5,7 +5,9 @@
 /// submission, the wait and the copy of the pixels into memory.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FrameStats {
+    /// GPU time between the frame's timestamps, where the device has them.
     pub gpu_ms: Option<f64>,
+    /// Wall time from submission (recording included) to the pixels in memory.
     pub wall_ms: f64,
     /// Fragment-shader invocations (pipelineStatisticsQuery), if the device counts them.
     pub fragments: Option<u64>,

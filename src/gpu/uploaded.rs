@@ -22,9 +22,13 @@ use crate::vulkan::shadow_maps::ShadowMaps;
 /// index buffers: both hold the object's triangles in the same order).
 #[derive(Clone, Copy, Debug)]
 pub struct Draw {
+    /// The object's index in the scene (and in the objects buffer).
     pub object_index: u32,
+    /// Its first index in the index buffers.
     pub first_index: u32,
+    /// How many indices it draws.
     pub index_count: u32,
+    /// Added to each of its indices.
     pub vertex_offset: i32,
     /// Pushed with the draw.
     pub material: GpuMaterial,
@@ -32,6 +36,9 @@ pub struct Draw {
     pub visible: bool,
 }
 
+/// A scene uploaded to one renderer's device: geometry in device-local buffers, lights,
+/// objects and frame uniforms per frame slot, shadow maps where a light casts shadows. Made by
+/// `Renderer::upload`, brought up to date by `Renderer::update`, rendered by the same renderer.
 pub struct GpuScene {
     /// Every object's vertices, then (for flat) the copies its provoking-vertex layout adds.
     pub(crate) positions: Buffer,
@@ -54,6 +61,7 @@ pub struct GpuScene {
     pub(crate) draws: Vec<Draw>,
     pub(crate) ambient: DVec3,
     pub(crate) light_counts: LightCounts,
+    /// Triangles uploaded.
     pub triangle_count: u64,
     /// Vertices uploaded, flat's copies included.
     pub vertex_count: u64,

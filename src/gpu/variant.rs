@@ -86,6 +86,7 @@ pub const PHONG: VariantDesc = VariantDesc {
 };
 
 /// Every variant, in the order of `model::ShadingModel`.
+#[cfg_attr(not(test), allow(dead_code, reason = "build.rs and the tests read it"))]
 pub const VARIANTS: [VariantDesc; 3] = [FLAT, GOURAUD, PHONG];
 
 /// One compile-time permutation of a variant.
@@ -134,6 +135,7 @@ pub const FLOOR_FRAGMENT: &str = "floor.frag";
 
 impl VariantDesc {
     /// Every permutation this variant has.
+    #[cfg_attr(not(test), allow(dead_code, reason = "build.rs and the tests read it"))]
     pub fn permutations(&self) -> Vec<Permutation> {
         let mut all = Vec::new();
         for screen_space in [false, true] {
@@ -184,6 +186,7 @@ impl VariantDesc {
 
 /// Every program to compile, each once: every variant's stages in every permutation, then the
 /// shadow pass and the floor.
+#[cfg_attr(not(test), allow(dead_code, reason = "build.rs and the tests read it"))]
 pub fn all_programs() -> Vec<Program> {
     let mut programs: Vec<Program> = Vec::new();
     for variant in VARIANTS {

@@ -11,8 +11,11 @@ pub enum Pixels {
 /// An image in memory, row 0 at the top.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderedImage {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
+    /// The colour, as the render's target stored it.
     pub pixels: Pixels,
     /// Per pixel, row 0 at the top: the view-space depth (distance along the camera's axis)
     /// of the nearest surface, `camera.far` where none covers it; only where asked for

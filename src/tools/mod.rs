@@ -3,6 +3,7 @@
 //! entry points. Imports `gpu`, `cpu`, `model` and `error`; nothing below imports it.
 
 pub mod bench;
+#[doc(hidden)]
 pub mod fuzzing;
 pub mod gallery;
 pub mod pick;

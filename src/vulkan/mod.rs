@@ -3,18 +3,18 @@
 //! binding lists, byte slices) and imports only `ash`, `gpu-allocator` and `crate::error`. The
 //! frame is ordered in `crate::gpu::renderer`.
 
-pub mod barrier;
-pub mod buffer;
-pub mod command;
-pub mod descriptor;
+pub(crate) mod barrier;
+pub(crate) mod buffer;
+pub(crate) mod command;
+pub(crate) mod descriptor;
 pub mod device;
-pub mod image;
+pub(crate) mod image;
 pub mod instance;
-pub mod pipeline;
+pub(crate) mod pipeline;
 pub mod pipeline_cache;
-pub mod pod;
-pub mod query;
-pub mod recorder;
-pub mod shader;
-pub mod shadow_maps;
-pub mod staging;
+pub(crate) mod pod;
+pub(crate) mod query;
+pub(crate) mod recorder;
+pub(crate) mod shader;
+pub(crate) mod shadow_maps;
+pub(crate) mod staging;

@@ -57,26 +57,14 @@ impl FrameCommands {
     }
 
     /// Records a frame and submits it without waiting (after waiting for this buffer's last
-    /// frame, if that is still in flight).
+    /// frame, if that is still in flight), waiting for the `wait` semaphores before any command
+    /// and signalling `signal` when the frame is done (an engine's synchronisation).
     ///
     /// # Safety
     /// Everything `record` names must stay alive, and host-visible memory it reads must not be
     /// written, until `wait` returns or `is_done` says true: the recorder's borrows end when
-    /// this returns, but the GPU's use ends only then.
-    pub unsafe fn submit<'a>(
-        &mut self,
-        record: impl FnOnce(&mut Recorder<'a>) -> Result<()>,
-    ) -> Result<()> {
-        // SAFETY: per this function's contract.
-        unsafe { self.submit_with(record, &[], &[]) }
-    }
-
-    /// `submit`, waiting for the `wait` semaphores before any command and signalling `signal`
-    /// when the frame is done (an engine's synchronisation with its own work).
-    ///
-    /// # Safety
-    /// As `submit`; the semaphores are binary semaphores of this device, `wait` ones pending a
-    /// signal.
+    /// this returns, but the GPU's use ends only then. The semaphores are binary semaphores of
+    /// this device, `wait` ones with a signal pending.
     pub unsafe fn submit_with<'a>(
         &mut self,
         record: impl FnOnce(&mut Recorder<'a>) -> Result<()>,

@@ -20,13 +20,16 @@ use crate::model::scene::{Geometry, NormalMode, Object, Shape};
 /// Welded positions and triangles, counter-clockwise seen from outside.
 #[derive(Clone, Debug, Default)]
 pub struct Topology {
+    /// The welded positions.
     pub positions: Vec<DVec3>,
+    /// Counter-clockwise triangles of position indices.
     pub triangles: Vec<[u32; 3]>,
     /// A normal per corner (analytic for shapes, the file's for OBJ), if the source has them.
     pub corner_normals: Option<Vec<[DVec3; 3]>>,
 }
 
 impl Topology {
+    /// Corner `k` (0, 1, 2) of `triangle`.
     pub fn corner(&self, triangle: usize, k: usize) -> DVec3 {
         self.positions[self.triangles[triangle][k] as usize]
     }
@@ -35,12 +38,16 @@ impl Topology {
 /// The indexed mesh that is uploaded: what the GPU draws and the CPU reference rasterises.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
+    /// Vertex positions, object space.
     pub positions: Vec<[f32; 3]>,
+    /// One unit normal per vertex, or none (flat shading needs none).
     pub normals: Vec<[f32; 3]>,
+    /// Counter-clockwise triangles, three indices each.
     pub indices: Vec<u32>,
 }
 
 impl Mesh {
+    /// Whole triangles.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
@@ -144,6 +151,7 @@ pub fn positions_only(topology: &Topology) -> Mesh {
 
 pub use crate::model::scene::{shape_triangle_count, MAX_SHAPE_TRIANGLES};
 
+/// A procedural shape's welded triangles.
 pub fn shape_topology(shape: &Shape) -> Topology {
     match *shape {
         Shape::Sphere { radius, segments, rings } => shapes::sphere(radius, segments, rings),
@@ -158,6 +166,8 @@ pub fn shape_topology(shape: &Shape) -> Topology {
     }
 }
 
+/// A mesh of `topology` with vertex normals by `mode` (smooth ones split at edges sharper than
+/// `crease_angle` degrees).
 pub fn mesh_with_normals(topology: &Topology, mode: NormalMode, crease_angle: f64) -> Mesh {
     let corners = match (mode, &topology.corner_normals) {
         (NormalMode::Auto | NormalMode::Analytic, Some(given)) => given.clone(),

@@ -5,7 +5,7 @@
 //! so the renderer and the CPU reference can trust it.
 
 mod parse;
-pub mod rules;
+pub(crate) mod rules;
 mod validate;
 
 use glam::{DMat3, DMat4, DVec3};
