@@ -405,6 +405,21 @@ impl Renderer {
     /// flight; submitting another first waits for the oldest (whose image, if not collected,
     /// is lost: its ticket expires). `scene` may be updated and submitted again meanwhile.
     pub fn submit(&mut self, scene: &mut GpuScene, settings: &RenderSettings) -> Result<Ticket> {
+        // SAFETY: no external image or semaphore.
+        unsafe { self.submit_frame(scene, settings, None) }
+    }
+
+    /// `submit`, into the host readback or, with `external`, into a caller's image with
+    /// semaphores.
+    ///
+    /// # Safety
+    /// `external`, if given, is as `render_to_image` requires.
+    unsafe fn submit_frame(
+        &mut self,
+        scene: &mut GpuScene,
+        settings: &RenderSettings,
+        external: Option<(ExternalCopy, &[vk::Semaphore], &[vk::Semaphore])>,
+    ) -> Result<Ticket> {
         let start = std::time::Instant::now();
         let variant = super::variant_of(settings.shading.model);
         if let (true, Some(why)) = (variant.needs_flat_buffers, &scene.flat_unsupported) {
@@ -451,15 +466,21 @@ impl Renderer {
         // queries are replaced only after `retire` waits; pipelines go only after `wait_all`
         // (forget_pipelines, Drop); the scene's slot buffers are rewritten only when this slot
         // is reused (after `retire`), its shared shadow maps only after `wait_all` (update),
-        // and a scene submitted here waits for the device when dropped.
+        // and a scene submitted here waits for the device when dropped; `external` per this
+        // function's contract.
+        let (copy, wait, signal) = match external {
+            Some((copy, wait, signal)) => (Some(copy), wait, signal),
+            None => (None, &[][..], &[][..]),
+        };
         unsafe {
-            self.slots[slot].submit(
+            self.slots[slot].submit_to(
                 &self.device,
                 settings,
                 &content,
-                start,
-                serial,
-                shadow_passes,
+                (start, serial, shadow_passes),
+                copy,
+                wait,
+                signal,
             )?
         };
         if scene.shadows.is_some() {
@@ -494,60 +515,17 @@ impl Renderer {
                 ),
             ));
         }
-        let start = std::time::Instant::now();
-        let slot = self.next_slot;
-        self.slots[slot].retire()?;
-        let key = self.prepare(scene, settings)?;
-        let view_proj = camera::view_projection(&settings.camera, settings.width, settings.height);
-        let frame =
-            GpuFrame::new(view_proj, settings.camera.eye, scene.ambient, scene.light_counts);
-        scene.slot(&self.device, &self.layouts, slot)?.frame.write(0, bytes_of(&frame))?;
-        let Some(pipeline) = self.pipelines.get(&key) else {
-            return Err(Error::internal("the pipeline of a render is missing"));
-        };
-        let shadow_pass = match (&scene.shadows, &self.shadow_pass) {
-            (Some(_), Some(pipeline)) => Some(pipeline),
-            (None, _) => None,
-            (Some(_), None) => return Err(Error::internal("the shadow pipeline is missing")),
-        };
-        let shadow_passes = if scene.shadows_dirty && scene.shadows.is_some() {
-            scene.shadow_map_count()
-        } else {
-            0
-        };
-        let content = PassContent::Scene {
-            scene,
-            slot,
-            pipeline,
-            shadow_pass,
-            layouts: &self.layouts,
-            model: settings.shading.model,
-        };
-        self.serial += 1;
-        let serial = self.serial;
         let external = ExternalCopy {
             image: target.image,
             before: target.layout_before,
             after: target.layout_after,
         };
-        // SAFETY: as in `submit` for vkshade's own objects; the target and the semaphores per
-        // this function's contract; the frame is waited for below, before returning.
-        unsafe {
-            self.slots[slot].submit_to(
-                &self.device,
-                settings,
-                &content,
-                (start, serial, shadow_passes),
-                Some(external),
-                target.wait,
-                target.signal,
-            )?
+        // SAFETY: the target and the semaphores per this function's contract; the frame is
+        // waited for below, before returning.
+        let ticket = unsafe {
+            self.submit_frame(scene, settings, Some((external, target.wait, target.signal)))?
         };
-        if scene.shadows.is_some() {
-            scene.shadows_dirty = false;
-        }
-        self.next_slot = (slot + 1) % self.slots.len();
-        self.slots[slot].finish_external(&self.device, serial)
+        self.slots[ticket.slot].finish_external(&self.device, ticket.serial)
     }
 
     /// The physical floor at these settings' size, format and samples: a clear, two

@@ -474,24 +474,7 @@ impl<'a> Recorder<'a> {
         width: u32,
         height: u32,
     ) {
-        let region = vk::BufferImageCopy::default()
-            .image_subresource(vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::DEPTH,
-                mip_level: 0,
-                base_array_layer: 0,
-                layer_count: 1,
-            })
-            .image_extent(vk::Extent3D { width, height, depth: 1 });
-        // SAFETY: recording, outside a pass; both are borrowed for 'a.
-        unsafe {
-            self.device.cmd_copy_image_to_buffer(
-                self.cmd,
-                image.raw,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                buffer.raw,
-                &[region],
-            )
-        };
+        self.copy_aspect_to_buffer(image, buffer, vk::ImageAspectFlags::DEPTH, width, height);
     }
 
     /// Copies `width` x `height` texels of a single-sample colour image in the transfer-source
@@ -503,9 +486,20 @@ impl<'a> Recorder<'a> {
         width: u32,
         height: u32,
     ) {
+        self.copy_aspect_to_buffer(image, buffer, vk::ImageAspectFlags::COLOR, width, height);
+    }
+
+    fn copy_aspect_to_buffer(
+        &mut self,
+        image: &'a Image,
+        buffer: &'a Buffer,
+        aspect: vk::ImageAspectFlags,
+        width: u32,
+        height: u32,
+    ) {
         let region = vk::BufferImageCopy::default()
             .image_subresource(vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
+                aspect_mask: aspect,
                 mip_level: 0,
                 base_array_layer: 0,
                 layer_count: 1,
