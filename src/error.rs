@@ -105,32 +105,62 @@ pub enum ErrorKind {
     Internal,
 }
 
+/// Every failure of the library; `kind()` sorts it (see `ErrorKind`).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
     /// A mistake in a user's file: `where_` is `path`, `path:line` or `path:line:column`.
     #[error("{where_}: {message}")]
-    Input { where_: String, message: String },
+    Input {
+        /// `path`, `path:line` or `path:line:column` (or `scene` for a scene built in code).
+        where_: String,
+        /// What is wrong and what was expected.
+        message: String,
+    },
 
     /// A value given in code or on the command line that is not valid.
     #[error("{setting}: {message}")]
-    Invalid { setting: Setting, message: String },
+    Invalid {
+        /// The setting.
+        setting: Setting,
+        /// What is wrong and what was expected.
+        message: String,
+    },
 
     /// A setting that this device cannot honour.
     #[error("{setting}: {message}")]
-    Unsupported { setting: Setting, message: String },
+    Unsupported {
+        /// The setting.
+        setting: Setting,
+        /// What the device has instead.
+        message: String,
+    },
 
     // The causes are part of the message, not `source`s, so that a chain printer does not
     // repeat them.
+    /// Reading or writing a file failed.
     #[error("{path}: {error}")]
-    Io { path: String, error: std::io::Error },
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's error.
+        error: std::io::Error,
+    },
 
+    /// An image file could not be written.
     #[error("{path}: cannot write the image: {error}")]
-    Image { path: String, error: image::ImageError },
+    Image {
+        /// The file.
+        path: String,
+        /// The image codec's error.
+        error: image::ImageError,
+    },
 
+    /// The Vulkan loader could not be loaded (the message says why).
     #[error("cannot load the Vulkan loader (install the Debian package libvulkan1): {0}")]
     Loader(String),
 
+    /// No Vulkan device fits (the message lists what each lacked).
     #[error("no usable Vulkan device: {0}")]
     NoDevice(String),
 
@@ -138,21 +168,50 @@ pub enum Error {
     #[error("the Vulkan validation layer VK_LAYER_KHRONOS_validation is not installed (Debian package vulkan-validationlayers)")]
     NoValidationLayer,
 
+    /// A Vulkan call failed.
     #[error("{call} failed: {result}")]
-    Vulkan { call: &'static str, result: vk::Result },
+    Vulkan {
+        /// The Vulkan call.
+        call: &'static str,
+        /// What it returned.
+        result: vk::Result,
+    },
 
+    /// The device was lost.
     #[error("the Vulkan device was lost during {call}")]
-    DeviceLost { call: &'static str },
+    DeviceLost {
+        /// The Vulkan call that saw it.
+        call: &'static str,
+    },
 
+    /// Host or device memory ran out.
     #[error("out of {kind} memory during {call}")]
-    OutOfMemory { call: &'static str, kind: &'static str },
+    OutOfMemory {
+        /// The Vulkan call.
+        call: &'static str,
+        /// "host" or "device".
+        kind: &'static str,
+    },
 
+    /// gpu-allocator could not place a resource.
     #[error("GPU memory for `{name}` ({size} bytes): {message}")]
-    Allocation { name: String, size: u64, message: String },
+    Allocation {
+        /// The resource's name.
+        name: String,
+        /// The bytes asked for.
+        size: u64,
+        /// The allocator's reason.
+        message: String,
+    },
 
     /// A failure of a tool's own output (a plot, a report), named by `what`.
     #[error("{what}: {message}")]
-    Tool { what: &'static str, message: String },
+    Tool {
+        /// The output: "plot", "gallery"...
+        what: &'static str,
+        /// What failed.
+        message: String,
+    },
 
     /// An invariant of vkshade broke: a bug.
     #[error("internal error (a bug in vkshade, please report it): {0}")]

@@ -37,10 +37,13 @@
 //! The scene file, the command line and the colour of a pixel are specified in
 //! `docs/scene-format.md`; what is done where the equation is undefined, in `docs/numerics.md`.
 
+#![warn(missing_docs)]
+
 pub mod cpu;
 pub mod error;
 pub mod gpu;
 pub mod model;
+#[doc(hidden)]
 pub mod tools;
 pub mod vulkan;
 

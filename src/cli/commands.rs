@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use vkshade::cpu::image_file::{read_image, write_image, OutputKind};
 use vkshade::gpu::explain::FrameFacts;
 use vkshade::tools::bench::BenchSpec;
-use vkshade::vulkan::pipeline_cache::CacheStatus;
+use vkshade::vulkan::CacheStatus;
 use vkshade::{
     ColorFormat, Error, FlatEvaluation, RenderSettings, Renderer, RendererDesc, Scene,
     ShadingModel, SpecularModel,
@@ -412,7 +412,7 @@ pub fn info(device: Option<String>) -> anyhow::Result<()> {
             "  #{} {} ({}, Vulkan {}.{}.{}){chosen}",
             c.index,
             c.name,
-            vkshade::vulkan::device::type_name(c.device_type),
+            vkshade::vulkan::type_name(c.device_type),
             ash::vk::api_version_major(c.api_version),
             ash::vk::api_version_minor(c.api_version),
             ash::vk::api_version_patch(c.api_version),

@@ -8,13 +8,17 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::model::{ColorFormat, Pixels, RenderedImage};
 
+/// Which file format an output path asks for, by its extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OutputKind {
+    /// `.png`: 8-bit RGBA, clamped.
     Png,
+    /// `.exr`: 32-bit float RGBA (and Z where depth was read back), unclamped.
     Exr,
 }
 
 impl OutputKind {
+    /// The kind `path` names by its extension; an error naming the path for any other.
     pub fn from_path(path: &Path) -> Result<OutputKind> {
         let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
         match extension.as_deref() {
@@ -41,6 +45,8 @@ pub fn to_unorm8(value: f32) -> u8 {
     (value.clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
+/// Writes `image` to `path` (PNG or EXR by the extension) through a temporary file renamed over
+/// it only when complete: a failure leaves no partial file and an existing one untouched.
 pub fn write_image(path: &Path, image: &RenderedImage) -> Result<()> {
     let kind = OutputKind::from_path(path)?;
     let temporary = temporary_path(path);

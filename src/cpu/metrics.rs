@@ -17,10 +17,12 @@ pub const DEFAULT_THRESHOLD: f64 = 1.0 / 255.0;
 /// A pixel within this of the background colour (in every channel) counts as background.
 pub const BACKGROUND_TOLERANCE: f64 = 0.5 / 255.0 + 1e-6;
 
+/// The brightest highlight: its peak luminance in the reference and in the test image.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Highlight {
     /// The brightest luminance in the reference, and where.
     pub reference_peak: f64,
+    /// Where the reference's peak is.
     pub reference_at: (u32, u32),
     /// The brightest luminance anywhere in the test image.
     pub test_peak: f64,
@@ -30,19 +32,26 @@ pub struct Highlight {
     pub relative: f64,
 }
 
+/// How far an image is from its reference.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Metrics {
+    /// Pixels compared.
     pub pixels: usize,
+    /// Root-mean-square error over every channel of every pixel.
     pub rmse: f64,
     /// 10 log10(1 / MSE); infinite for identical images.
     pub psnr: f64,
+    /// The largest channel difference.
     pub worst: f64,
+    /// Where it is.
     pub worst_at: (u32, u32),
+    /// The threshold the share of pixels beyond is counted for.
     pub threshold: f64,
     /// Fraction of pixels with some channel off by more than `threshold`.
     pub beyond: f64,
     /// Fraction of pixels that are background in exactly one of the two images.
     pub coverage_mismatch: f64,
+    /// The brightest highlight's error.
     pub highlight: Highlight,
 }
 
@@ -66,6 +75,7 @@ pub fn compare(
     compare_with(test, reference, background, DEFAULT_THRESHOLD)
 }
 
+/// `compare` with an explicit background (the colour that counts as uncovered) and threshold.
 pub fn compare_with(
     test: &RenderedImage,
     reference: &RenderedImage,

@@ -94,6 +94,7 @@ impl SpecConstant {
     ];
 
     /// Its name in the GLSL.
+    #[cfg(test)]
     pub fn glsl_name(self) -> &'static str {
         match self {
             SpecConstant::SpecularModel => "SPECULAR_MODEL",
@@ -124,6 +125,7 @@ impl SpecValues {
         self.0[constant as usize] = value;
     }
 
+    #[cfg(test)]
     pub fn get(&self, constant: SpecConstant) -> u32 {
         self.0[constant as usize]
     }

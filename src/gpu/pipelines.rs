@@ -22,7 +22,7 @@ use crate::vulkan::pipeline::{DepthMode, GraphicsDesc, Pipeline, PipelineLayout}
 /// The set layouts and the two pipeline layouts: set 0 (the scene) alone, and set 0 plus set
 /// 1 (the shadow maps) for the shadowed permutations. Set 0 is the same layout in both, so a
 /// scene's set suits either.
-pub struct Layouts {
+pub(crate) struct Layouts {
     pub plain: PipelineLayout,
     pub shadowed: PipelineLayout,
     pub scene_set: DescriptorSetLayout,
@@ -53,12 +53,19 @@ impl Layouts {
 /// Everything that makes one graphics pipeline differ from another.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PipelineKey {
+    /// The shading variant.
     pub model: ShadingModel,
+    /// Phong or Blinn specular.
     pub specular: SpecularModel,
+    /// Perspective-correct or screen-space interpolation.
     pub interpolation: Interpolation,
+    /// Which faces are culled.
     pub cull: CullMode,
+    /// Back faces lit with the normal flipped.
     pub two_sided: bool,
+    /// The colour target's format.
     pub format: ColorFormat,
+    /// MSAA samples per pixel.
     pub samples: u32,
     /// The scene's features the pipeline is specialized to; None: the uber pipeline.
     pub features: Option<SceneFeatures>,
@@ -82,7 +89,7 @@ impl PipelineKey {
 
 /// The specialization constants of a pipeline. `features` None is the uber pipeline;
 /// `max_block_bytes` is the device's maxUniformBufferRange.
-pub fn spec_values(
+pub(crate) fn spec_values(
     specular: SpecularModel,
     two_sided: bool,
     features: Option<SceneFeatures>,
@@ -115,7 +122,7 @@ pub fn spec_values(
 }
 
 /// The Vulkan description of a vertex layout: bindings and attributes.
-pub fn vertex_input(
+pub(crate) fn vertex_input(
     layout: VertexLayout,
 ) -> (Vec<vk::VertexInputBindingDescription>, Vec<vk::VertexInputAttributeDescription>) {
     let binding = |binding, stride| vk::VertexInputBindingDescription {
@@ -131,7 +138,6 @@ pub fn vertex_input(
     };
     let vec3 = vk::Format::R32G32B32_SFLOAT;
     match layout {
-        VertexLayout::None => (vec![], vec![]),
         VertexLayout::Positions => (vec![binding(0, 12)], vec![attribute(0, 0, vec3, 0)]),
         VertexLayout::PositionsNormals => (
             vec![binding(0, 12), binding(1, 12)],
@@ -145,7 +151,7 @@ pub fn vertex_input(
 }
 
 /// A shading variant's pipeline.
-pub fn graphics(
+pub(crate) fn graphics(
     device: &Arc<Device>,
     layouts: &Layouts,
     cache: vk::PipelineCache,
@@ -176,7 +182,7 @@ pub fn graphics(
 }
 
 /// The physical floor: two screen-covering triangles of one colour, same targets.
-pub fn floor(
+pub(crate) fn floor(
     device: &Arc<Device>,
     layouts: &Layouts,
     cache: vk::PipelineCache,
@@ -200,12 +206,12 @@ pub fn floor(
 
 /// Slope-scaled depth bias of the shadow pass (in units of the depth slope per texel), with
 /// the shaders' normal offset what keeps a lit surface from shadowing itself.
-pub const SHADOW_SLOPE_BIAS: f32 = 2.0;
-pub const SHADOW_CONSTANT_BIAS: f32 = 4.0;
+pub(crate) const SHADOW_SLOPE_BIAS: f32 = 2.0;
+pub(crate) const SHADOW_CONSTANT_BIAS: f32 = 4.0;
 
 /// The shadow pass: every object's depth from one light, into one layer of the shadow maps.
 /// Both faces are drawn (a mirrored object's winding does not matter).
-pub fn shadow_pass(
+pub(crate) fn shadow_pass(
     device: &Arc<Device>,
     layouts: &Layouts,
     cache: vk::PipelineCache,

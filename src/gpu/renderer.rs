@@ -404,6 +404,31 @@ impl Renderer {
     /// collects the image, `is_done` polls. With `frames_in_flight` of N, N frames may be in
     /// flight; submitting another first waits for the oldest (whose image, if not collected,
     /// is lost: its ticket expires). `scene` may be updated and submitted again meanwhile.
+    ///
+    /// ```
+    /// use vkshade::glam::DVec3;
+    /// use vkshade::{ColorFormat, Light, Material, Object, RenderSettings, Renderer, RendererDesc, Scene, ShadingModel, Shape};
+    ///
+    /// # fn main() -> vkshade::Result<()> {
+    /// let sphere = Object::shape(Shape::Sphere { radius: 1.0, segments: 16, rings: 8 }, Material::default());
+    /// let mut scene = Scene::new(vec![Light::point(DVec3::new(2.0, 2.0, 2.0), DVec3::ONE, DVec3::ONE)], vec![sphere]);
+    /// (scene.output.width, scene.output.height) = (32, 24);
+    /// let mut renderer = Renderer::new(&RendererDesc { frames_in_flight: 2, ..RendererDesc::default() })?;
+    /// let mut uploaded = renderer.upload(&scene, &[ShadingModel::Phong])?;
+    /// let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    /// settings.shading.model = ShadingModel::Phong;
+    /// let mut pixels = vec![0u8; 32 * 24 * 4];
+    /// let first = renderer.submit(&mut uploaded, &settings)?;
+    /// scene.lights[0].position.x = -2.0; // the next frame's light, without a new upload
+    /// renderer.update(&mut uploaded, &scene)?;
+    /// let second = renderer.submit(&mut uploaded, &settings)?;
+    /// renderer.wait_into(first, &mut pixels)?;
+    /// let lit_right = pixels.clone();
+    /// renderer.wait_into(second, &mut pixels)?;
+    /// assert_ne!(lit_right, pixels, "the light moved between the two frames");
+    /// # Ok(())
+    /// # }
+    /// ```
     pub fn submit(&mut self, scene: &mut GpuScene, settings: &RenderSettings) -> Result<Ticket> {
         // SAFETY: no external image or semaphore.
         unsafe { self.submit_frame(scene, settings, None) }

@@ -16,8 +16,6 @@ pub enum Stage {
 /// The vertex streams a pipeline reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum VertexLayout {
-    /// No vertex buffers (the floor's screen-covering triangles).
-    None,
     /// Binding 0: positions (the shadow pass).
     Positions,
     /// Binding 0: positions, binding 1: normals (Gouraud and Phong).

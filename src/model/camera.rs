@@ -6,6 +6,7 @@ use glam::{DMat4, DVec4};
 
 use crate::model::scene::Camera;
 
+/// World to view space (right-handed, looking down -z).
 pub fn view(camera: &Camera) -> DMat4 {
     DMat4::look_at_rh(camera.eye, camera.target, camera.up)
 }
@@ -24,6 +25,7 @@ pub fn projection(camera: &Camera, aspect: f64) -> DMat4 {
     )
 }
 
+/// World to Vulkan clip space for an image of `width` x `height` (reversed Z).
 pub fn view_projection(camera: &Camera, width: u32, height: u32) -> DMat4 {
     projection(camera, width as f64 / height as f64) * view(camera)
 }

@@ -1,5 +1,6 @@
 //! An image in memory, as a render or the reference produced it.
 
+/// An image's pixels, RGBA, row 0 at the top.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Pixels {
     /// RGBA, 8 bits a channel, as the UNORM target stored them.

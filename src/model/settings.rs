@@ -9,7 +9,9 @@ use super::scene::{Camera, Scene, Shading};
 /// The colour target's format follows the output: 8-bit UNORM for PNG, 32-bit float for EXR.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ColorFormat {
+    /// 8-bit UNORM RGBA (PNG).
     Unorm8,
+    /// 32-bit float RGBA (EXR).
     Float32,
 }
 
@@ -26,12 +28,19 @@ impl ColorFormat {
 /// What one render call draws: the scene's own settings, overridable one by one.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
+    /// MSAA samples per pixel.
     pub samples: u32,
+    /// The colour where nothing covers a pixel.
     pub background: DVec3,
+    /// The view.
     pub camera: Camera,
+    /// The variant, specular model, interpolation, culling and two-sidedness.
     pub shading: Shading,
+    /// The colour target's format.
     pub format: ColorFormat,
     /// Use the general pipeline that handles every effect from uniforms, instead of one
     /// specialized to the scene's feature key (for comparison).
@@ -57,11 +66,14 @@ pub enum FlatEvaluation {
     /// lavapipe at 1024 x 1024: per vertex is faster at 262k triangles, per fragment at 1M.)
     #[default]
     Auto,
+    /// Once per triangle, in its provoking vertex.
     PerVertex,
+    /// In every fragment, from the triangle's flat centroid and face normal.
     PerFragment,
 }
 
 impl RenderSettings {
+    /// The scene's own settings, with the colour target `format`.
     pub fn new(scene: &Scene, format: ColorFormat) -> Self {
         RenderSettings {
             width: scene.output.width,

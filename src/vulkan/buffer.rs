@@ -34,14 +34,6 @@ impl BufferDesc {
         Self::new(name, size, usage, MemoryLocation::GpuOnly)
     }
 
-    /// Read both as a storage buffer and as a uniform block (the lights).
-    pub fn storage_and_uniform(name: &str, size: u64) -> Self {
-        let usage = vk::BufferUsageFlags::STORAGE_BUFFER
-            | vk::BufferUsageFlags::UNIFORM_BUFFER
-            | vk::BufferUsageFlags::TRANSFER_DST;
-        Self::new(name, size, usage, MemoryLocation::GpuOnly)
-    }
-
     /// Read both as a storage buffer and as a uniform block, and written by the host between
     /// frames (the lights, which change without a new upload).
     pub fn dynamic_storage_and_uniform(name: &str, size: u64) -> Self {
@@ -52,11 +44,6 @@ impl BufferDesc {
     /// A storage buffer written by the host between frames (the objects' matrices).
     pub fn dynamic_storage(name: &str, size: u64) -> Self {
         Self::new(name, size, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::CpuToGpu)
-    }
-
-    pub fn storage(name: &str, size: u64) -> Self {
-        let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
-        Self::new(name, size, usage, MemoryLocation::GpuOnly)
     }
 
     /// Written by the host every frame.

@@ -16,13 +16,19 @@ use crate::error::{Error, Result, VkResultExt};
 /// What the scoring needs to know of a physical device.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Candidate {
+    /// Its position in the loader's list (what `--device N` names).
     pub index: usize,
+    /// The device's name.
     pub name: String,
+    /// Discrete, integrated, virtual, CPU or other.
     pub device_type: vk::PhysicalDeviceType,
+    /// The Vulkan version it supports.
     pub api_version: u32,
     /// A queue family with graphics and compute.
     pub queue_family: Option<u32>,
+    /// Whether it has dynamic rendering (Vulkan 1.3).
     pub dynamic_rendering: bool,
+    /// Whether it has synchronization2 (Vulkan 1.3).
     pub synchronization2: bool,
     /// Optional: fragment counts in the benchmark.
     pub pipeline_statistics: bool,
@@ -33,8 +39,11 @@ pub struct Candidate {
 /// The device picked and why, with a line per device that was passed over.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Choice {
+    /// The chosen candidate.
     pub index: usize,
+    /// Why it was chosen, in words.
     pub reason: String,
+    /// Each candidate passed over, and why.
     pub rejected: Vec<String>,
 }
 
@@ -48,6 +57,7 @@ fn type_score(device_type: vk::PhysicalDeviceType) -> u32 {
     }
 }
 
+/// A device type in words ("CPU", "discrete GPU"...).
 pub fn type_name(device_type: vk::PhysicalDeviceType) -> &'static str {
     match device_type {
         vk::PhysicalDeviceType::DISCRETE_GPU => "discrete GPU",
@@ -137,17 +147,29 @@ pub fn choose(
 /// Properties the renderer checks settings against and `vkshade info` prints.
 #[derive(Clone, Debug)]
 pub struct DeviceInfo {
+    /// The device's name.
     pub name: String,
+    /// Its type.
     pub device_type: vk::PhysicalDeviceType,
+    /// The Vulkan version it supports.
     pub api_version: u32,
+    /// The driver's version, as the driver encodes it.
     pub driver_version: u32,
+    /// The driver's name.
     pub driver_name: String,
+    /// The driver's own description of its version.
     pub driver_info: String,
+    /// Its limits.
     pub limits: vk::PhysicalDeviceLimits,
+    /// The PCI vendor id.
     pub vendor_id: u32,
+    /// The device id.
     pub device_id: u32,
+    /// What pipeline caches of this device are keyed by.
     pub pipeline_cache_uuid: [u8; vk::UUID_SIZE],
+    /// Which candidate was chosen, and why.
     pub choice: Choice,
+    /// Every device the loader listed.
     pub candidates: Vec<Candidate>,
 }
 

@@ -105,6 +105,8 @@ impl ImageDesc {
 pub struct Image {
     pub raw: vk::Image,
     pub view: vk::ImageView,
+    /// What it was made as (its size, format, samples and usage).
+    #[allow(dead_code, reason = "kept for debugging and future readers of a target")]
     pub desc: ImageDesc,
     allocation: Option<Allocation>,
     device: Arc<Device>,

@@ -14,6 +14,8 @@ use crate::error::{Error, Result, VkResultExt};
 pub const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
 pub struct Instance {
+    /// The loader, loaded for as long as the instance lives.
+    #[allow(dead_code, reason = "kept so that the loader outlives the instance")]
     pub entry: ash::Entry,
     pub raw: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
@@ -104,10 +106,6 @@ impl Instance {
             validation_messages: Arc::new(AtomicU32::new(0)),
             owned: false,
         })
-    }
-
-    pub fn validation_enabled(&self) -> bool {
-        self.debug.is_some()
     }
 
     /// Validation-type messages of warning or error severity so far.

@@ -21,9 +21,17 @@ pub enum CacheStatus {
     /// No file yet; one is written on save.
     New,
     /// The file was valid and loaded.
-    Loaded { bytes: usize },
+    /// The file was read and its header matched this device.
+    Loaded {
+        /// Bytes read.
+        bytes: usize,
+    },
     /// The file was unusable and is ignored; `reason` says why (one line).
-    Ignored { reason: String },
+    /// The file was not usable (the reason says why); it is rewritten.
+    Ignored {
+        /// Why.
+        reason: String,
+    },
 }
 
 /// The identity a cache file must carry (VkPipelineCacheHeaderVersionOne).

@@ -21,6 +21,7 @@ use crate::model::mesh::{object_mesh, unit_or_zero};
 use crate::model::scene::{CullMode, Geometry, Light, LightKind, Scene, Shape};
 use crate::model::{Pixels, RenderSettings, RenderedImage};
 
+/// How the reference renders: samples per axis per pixel, and whether shapes are ray cast exactly.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferenceOptions {
     /// n: each pixel averages n x n samples.

@@ -7,8 +7,10 @@ use glam::{DVec2, DVec3};
 use crate::model::mesh::unit_or_zero;
 use crate::model::scene::Shape;
 
+/// A ray's crossing of an exact surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Crossing {
+    /// The ray parameter of the crossing.
     pub t: f64,
     /// Outward, unit, object space.
     pub normal: DVec3,

@@ -37,6 +37,7 @@ pub(crate) fn unit_or_zero(v: DVec3) -> DVec3 {
     s / s.length()
 }
 
+/// Each corner's normal for flat shading: its triangle's plane normal.
 pub fn flat_corner_normals(topology: &Topology) -> Vec<[DVec3; 3]> {
     (0..topology.triangles.len())
         .map(|t| {

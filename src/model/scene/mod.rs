@@ -32,22 +32,35 @@ pub fn shape_triangle_count(shape: &Shape) -> u64 {
     }
 }
 
+/// A scene: output, camera, shading, lights and objects, as `docs/scene-format.md` defines
+/// them. Read from TOML (`Scene::load`, `from_toml`, `from_toml_str`) or built in code
+/// (`Scene::new`); either way `validate` applies the same rules.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
+    /// Image size, background, samples, shadow-map size, transparency.
     pub output: Output,
+    /// The view.
     pub camera: Camera,
+    /// The shading variant and its options.
     pub shading: Shading,
+    /// Every light, in file order.
     pub lights: Vec<Light>,
+    /// Every object, in file order.
     pub objects: Vec<Object>,
     /// The file it came from, for messages; empty for scenes built in code.
     pub source: PathBuf,
 }
 
+/// The `[output]` section.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Output {
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
+    /// The colour where nothing covers a pixel.
     pub background: DVec3,
+    /// MSAA samples per pixel: 1, 2, 4 or 8.
     pub samples: u32,
     /// Width and height of each shadow-map layer, in texels (used only by shadowed lights).
     pub shadow_map_size: u32,
@@ -55,21 +68,31 @@ pub struct Output {
     pub transparent_background: bool,
 }
 
+/// The `[camera]` section: a perspective camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// Where the camera is.
     pub eye: DVec3,
+    /// The point it looks at.
     pub target: DVec3,
+    /// Which way is up (not parallel to the view).
     pub up: DVec3,
     /// Vertical field of view in degrees.
     pub fov_y: f64,
+    /// The near plane's distance (greater than 0).
     pub near: f64,
+    /// The far plane's distance (beyond `near`).
     pub far: f64,
 }
 
+/// The shading variant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ShadingModel {
+    /// One colour per triangle, evaluated at its centroid with its face normal.
     Flat,
+    /// The equation at the vertices, colours interpolated.
     Gouraud,
+    /// Positions and normals interpolated, the equation per pixel.
     Phong,
 }
 
@@ -82,7 +105,9 @@ impl ShadingModel {
 /// A name that is not one of an enum's, with the names it could have been.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct UnknownName {
+    /// The name given.
     pub found: String,
+    /// The names it could have been.
     pub expected: &'static [&'static str],
 }
 
@@ -128,6 +153,7 @@ named_enum!(ShadingModel, [ShadingModel::Flat => "flat", ShadingModel::Gouraud =
 named_enum!(SpecularModel, [SpecularModel::Phong => "phong", SpecularModel::Blinn => "blinn"]);
 named_enum!(Interpolation, [Interpolation::Perspective => "perspective", Interpolation::Screen => "screen"]);
 
+/// The specular term.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SpecularModel {
     /// `(v . r)^alpha`
@@ -136,48 +162,70 @@ pub enum SpecularModel {
     Blinn,
 }
 
+/// How vertex outputs are interpolated across a triangle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Interpolation {
+    /// Perspective-correct.
     Perspective,
+    /// Linear in screen space (the classic artefact).
     Screen,
 }
 
+/// Which faces are culled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum CullMode {
+    /// Back faces (counter-clockwise is front).
     Back,
+    /// None: both faces drawn.
     None,
 }
 
+/// The `[shading]` section.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Shading {
+    /// Flat, Gouraud or Phong.
     pub model: ShadingModel,
+    /// Phong or Blinn specular.
     pub specular: SpecularModel,
+    /// Perspective-correct or screen-space interpolation.
     pub interpolation: Interpolation,
+    /// Which faces are culled.
     pub cull: CullMode,
+    /// Back faces lit with the normal flipped.
     pub two_sided: bool,
 }
 
+/// The kind of a light.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LightKind {
+    /// Light from everywhere, never attenuated (`color`).
     Ambient,
+    /// From a point, in every direction.
     Point,
+    /// From one direction, infinitely far.
     Directional,
+    /// From a point, in a cone.
     Spot,
 }
 
 /// One light. Fields a kind does not use are zero; colours left out are black.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
+    /// Which kind of light.
     pub kind: LightKind,
+    /// Where it is (point and spot lights).
     pub position: DVec3,
     /// Unit vector, the way the light travels (directional and spot).
     pub direction: DVec3,
     /// Half-angle of a spot's cone, degrees.
     pub cutoff: f64,
+    /// The spot's falloff exponent towards the cone's edge.
     pub exponent: f64,
     /// This light's I_a; for an ambient light also its `color`.
     pub ambient: DVec3,
+    /// I_d, its diffuse colour.
     pub diffuse: DVec3,
+    /// I_s, its specular colour.
     pub specular: DVec3,
     /// a, b, c of 1 / (a + b d + c d^2).
     pub attenuation: DVec3,
@@ -187,14 +235,17 @@ pub struct Light {
 }
 
 impl Light {
+    /// An ambient light of `color`.
     pub fn ambient(color: DVec3) -> Self {
         Light { kind: LightKind::Ambient, ambient: color, ..Self::black(LightKind::Ambient) }
     }
 
+    /// A point light at `position` with diffuse and specular colours, unattenuated.
     pub fn point(position: DVec3, diffuse: DVec3, specular: DVec3) -> Self {
         Light { position, diffuse, specular, ..Self::black(LightKind::Point) }
     }
 
+    /// A directional light travelling along `direction` (normalized here).
     pub fn directional(direction: DVec3, diffuse: DVec3, specular: DVec3) -> Self {
         Light {
             direction: direction.normalize_or_zero(),
@@ -204,6 +255,8 @@ impl Light {
         }
     }
 
+    /// A white spot light at `position` pointing along `direction`, with a half-angle of
+    /// `cutoff` degrees and falloff `exponent`.
     pub fn spot(position: DVec3, direction: DVec3, cutoff: f64, exponent: f64) -> Self {
         Light {
             position,
@@ -232,16 +285,21 @@ impl Light {
     }
 }
 
+/// An object's material: the coefficients of the Phong reflection model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
+    /// k_a, the ambient coefficient per channel.
     pub ambient: DVec3,
+    /// k_d, the diffuse coefficient per channel.
     pub diffuse: DVec3,
+    /// k_s, the specular coefficient per channel.
     pub specular: DVec3,
     /// alpha, the Phong exponent.
     pub shininess: f64,
     /// beta, the Blinn exponent; None: 4 alpha, as in a scene file that leaves it out (see
     /// `blinn_exponent`).
     pub blinn_shininess: Option<f64>,
+    /// k_e, light the surface emits itself.
     pub emission: DVec3,
 }
 
@@ -265,42 +323,85 @@ impl Default for Material {
     }
 }
 
+/// What an object is made of.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Geometry {
     /// A Wavefront OBJ, the path already resolved against the scene's folder.
     Mesh(PathBuf),
+    /// A procedural shape, tessellated (and ray cast exactly by the reference).
     Shape(Shape),
 }
 
+/// The procedural shapes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
     /// Centred at the origin, poles on the y axis.
-    Sphere { radius: f64, segments: u32, rings: u32 },
+    Sphere {
+        /// Its radius.
+        radius: f64,
+        /// Divisions around the y axis.
+        segments: u32,
+        /// Divisions from pole to pole.
+        rings: u32,
+    },
     /// In the xz plane facing +y, `size` along x and z, `subdivisions` quads per side.
-    Plane { size: [f64; 2], subdivisions: u32 },
+    Plane {
+        /// Its extent along x and z.
+        size: [f64; 2],
+        /// Quads per side.
+        subdivisions: u32,
+    },
     /// Axis-aligned, edge length `size`, centred.
-    Cube { size: f64 },
+    Cube {
+        /// Its edge length.
+        size: f64,
+    },
     /// Around the y axis.
-    Torus { major_radius: f64, minor_radius: f64, segments: u32, rings: u32 },
+    Torus {
+        /// From the y axis to the tube's centre.
+        major_radius: f64,
+        /// The tube's radius.
+        minor_radius: f64,
+        /// Divisions around the y axis.
+        segments: u32,
+        /// Divisions around the tube.
+        rings: u32,
+    },
     /// Around the y axis, centred, with or without caps.
-    Cylinder { radius: f64, height: f64, segments: u32, caps: bool },
+    Cylinder {
+        /// Its radius.
+        radius: f64,
+        /// Its height along y.
+        height: f64,
+        /// Divisions around the y axis.
+        segments: u32,
+        /// Whether its ends are closed.
+        caps: bool,
+    },
 }
 
+/// How vertex normals are made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NormalMode {
     /// The file's normals where it has them for every corner, else smooth; for a procedural
     /// shape, its analytic normals.
     Auto,
+    /// Each triangle's plane normal.
     Flat,
+    /// Face normals averaged at shared vertices (split at the crease angle).
     Smooth,
+    /// The shape's exact normals (procedural shapes only).
     Analytic,
 }
 
+/// An object's placement: M = T * Rz * Ry * Rx * S.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transform {
+    /// T, the translation.
     pub translate: DVec3,
     /// Euler angles in degrees, applied X, then Y, then Z.
     pub rotate: DVec3,
+    /// S, the scale per axis (no component zero).
     pub scale: DVec3,
 }
 
@@ -333,13 +434,18 @@ impl Transform {
     }
 }
 
+/// One object of a scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Object {
+    /// A mesh file or a procedural shape.
     pub geometry: Geometry,
+    /// How its vertex normals are made.
     pub normals: NormalMode,
     /// Degrees; with smooth normals, edges sharper than this keep separate normals.
     pub crease_angle: f64,
+    /// Where it is.
     pub transform: Transform,
+    /// What it is made of.
     pub material: Material,
     /// Drawn (true) or hidden: a hidden object is not drawn, casts no shadow and counts for
     /// nothing, as if it were not in the scene (an engine hides and shows objects through
@@ -348,6 +454,7 @@ pub struct Object {
 }
 
 impl Object {
+    /// A visible procedural shape at the origin with `material`, auto normals.
     pub fn shape(shape: Shape, material: Material) -> Self {
         Object {
             geometry: Geometry::Shape(shape),
@@ -456,6 +563,7 @@ impl Scene {
         scene
     }
 
+    /// The sum of every light's ambient colour: the ambient term's light.
     pub fn ambient_sum(&self) -> DVec3 {
         self.lights.iter().map(|light| light.ambient).sum()
     }
