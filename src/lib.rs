@@ -41,6 +41,7 @@
 
 pub mod cpu;
 pub mod error;
+pub mod files;
 pub mod gpu;
 pub mod model;
 #[doc(hidden)]

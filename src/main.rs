@@ -10,6 +10,8 @@ use cli::args::{Cli, Command};
 use cli::commands::{self, BenchArgs, Overrides};
 
 fn main() -> ExitCode {
+    // An interrupted write leaves no temporary file behind.
+    vkshade::cpu::image_file::install_interrupt_cleanup();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

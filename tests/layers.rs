@@ -12,7 +12,7 @@ fn layer_of(file: &Path) -> &'static str {
     match first {
         "main.rs" | "cli" => "main",
         "lib.rs" => "lib",
-        "error.rs" => "error",
+        "error.rs" | "files.rs" => "error",
         "tools" => "tools",
         "gpu" => "gpu",
         "cpu" => "cpu",
@@ -141,7 +141,7 @@ fn layer_named(module: &str) -> Option<&'static str> {
         "cpu" => "cpu",
         "model" => "model",
         "vulkan" => "vulkan",
-        "error" => "error",
+        "error" | "files" => "error",
         // Items the crate root re-exports: their layer, as lib.rs defines them.
         "Error" | "ErrorKind" | "Result" | "Setting" => "error",
         "Renderer" | "RendererDesc" | "FrameStats" | "GpuScene" => "gpu",

@@ -9,6 +9,7 @@ mod cli;
 mod dependent;
 mod examples;
 mod external;
+mod faults;
 mod flight;
 mod gallery;
 mod hard_cases;

@@ -162,8 +162,27 @@ pub fn diff(
     background: Option<glam::DVec3>,
     difference: Option<PathBuf>,
 ) -> anyhow::Result<()> {
+    if !(threshold.is_finite() && threshold >= 0.0) {
+        return Err(anyhow!(
+            "--threshold: expected a finite number of at least 0, found {threshold}"
+        ));
+    }
     let test_image = read_image(test)?;
     let reference_image = read_image(reference)?;
+    for (path, image) in [(test, &test_image), (reference, &reference_image)] {
+        if let vkshade::Pixels::Float32(values) = &image.pixels {
+            if let Some(at) = values.iter().position(|v| !v.is_finite()) {
+                let pixel = at / 4;
+                return Err(anyhow!(
+                    "{}: pixel ({}, {}) holds {}: diff compares finite images only",
+                    path.display(),
+                    pixel % image.width.max(1) as usize,
+                    pixel / image.width.max(1) as usize,
+                    values[at]
+                ));
+            }
+        }
+    }
     let metrics =
         vkshade::cpu::metrics::compare_with(&test_image, &reference_image, background, threshold)
             .map_err(|e| anyhow!("{} and {}: {e}", test.display(), reference.display()))?;

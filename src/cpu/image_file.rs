@@ -4,6 +4,7 @@
 //! never leaves a half-written image, and an existing file is untouched on failure.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicPtr, Ordering};
 
 use crate::error::{Error, Result};
 use crate::model::{ColorFormat, Pixels, RenderedImage};
@@ -47,55 +48,50 @@ pub fn to_unorm8(value: f32) -> u8 {
 
 /// Writes `image` to `path` (PNG or EXR by the extension) through a temporary file renamed over
 /// it only when complete: a failure leaves no partial file and an existing one untouched.
+/// Writes `image` to `path` (PNG or EXR by the extension): encoded in memory, written to a
+/// temporary file beside the target, flushed to the disk (`sync_all`), every error checked,
+/// then renamed over the target. A failure (a full disk, a short write, a signal) leaves no
+/// partial file and an existing one untouched. A symlinked output is written through: the
+/// link stays, its target is replaced atomically in the target's folder.
 pub fn write_image(path: &Path, image: &RenderedImage) -> Result<()> {
     let kind = OutputKind::from_path(path)?;
-    let temporary = temporary_path(path);
-    let written = match kind {
+    let bytes = encode(path, kind, image)?;
+    write_atomically(path, &bytes)
+}
+
+/// The file's bytes, encoded in memory.
+fn encode(path: &Path, kind: OutputKind, image: &RenderedImage) -> Result<Vec<u8>> {
+    let mismatch =
+        || Error::input(path.display().to_string(), "pixel buffer does not match the image size");
+    let mut out = std::io::Cursor::new(Vec::new());
+    let encoded = match kind {
         OutputKind::Png => {
             let bytes = match &image.pixels {
                 Pixels::Unorm8(bytes) => bytes.clone(),
                 Pixels::Float32(values) => values.iter().map(|&v| to_unorm8(v)).collect(),
             };
             image::RgbaImage::from_raw(image.width, image.height, bytes)
-                .ok_or_else(|| {
-                    Error::input(
-                        path.display().to_string(),
-                        "pixel buffer does not match the image size",
-                    )
-                })?
-                .save_with_format(&temporary, image::ImageFormat::Png)
+                .ok_or_else(mismatch)?
+                .write_to(&mut out, image::ImageFormat::Png)
         }
-        OutputKind::Exr if image.depth.is_some() => {
-            return write_exr_with_depth(path, &temporary, image);
-        }
+        OutputKind::Exr if image.depth.is_some() => return encode_exr_with_depth(path, image),
         OutputKind::Exr => {
             let values = match &image.pixels {
                 Pixels::Float32(values) => values.clone(),
                 Pixels::Unorm8(bytes) => bytes.iter().map(|&b| b as f32 / 255.0).collect(),
             };
             image::Rgba32FImage::from_raw(image.width, image.height, values)
-                .ok_or_else(|| {
-                    Error::input(
-                        path.display().to_string(),
-                        "pixel buffer does not match the image size",
-                    )
-                })?
-                .save_with_format(&temporary, image::ImageFormat::OpenExr)
+                .ok_or_else(mismatch)?
+                .write_to(&mut out, image::ImageFormat::OpenExr)
         }
     };
-    if let Err(error) = written {
-        let _ = std::fs::remove_file(&temporary);
-        return Err(Error::Image { path: path.display().to_string(), error });
-    }
-    std::fs::rename(&temporary, path).map_err(|e| {
-        let _ = std::fs::remove_file(&temporary);
-        Error::io(path, e)
-    })
+    encoded.map_err(|error| Error::Image { path: path.display().to_string(), error })?;
+    Ok(out.into_inner())
 }
 
-/// An EXR with R, G, B, A and a Z channel (the view-space depth), 32-bit float, through the
-/// temporary file like every image.
-fn write_exr_with_depth(path: &Path, temporary: &Path, image: &RenderedImage) -> Result<()> {
+/// An EXR with R, G, B, A and a Z channel (the view-space depth), 32-bit float, encoded in
+/// memory.
+fn encode_exr_with_depth(path: &Path, image: &RenderedImage) -> Result<Vec<u8>> {
     use exr::prelude::{
         AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, SmallVec,
         WritableImage,
@@ -126,16 +122,59 @@ fn write_exr_with_depth(path: &Path, temporary: &Path, image: &RenderedImage) ->
         Encoding::SMALL_LOSSLESS,
         AnyChannels::sort(list),
     );
-    let written = Image::from_layer(layer).write().to_file(temporary);
-    if let Err(error) = written {
-        let _ = std::fs::remove_file(temporary);
-        return Err(Error::input(
-            path.display().to_string(),
-            format!("cannot write the image: {error}"),
-        ));
+    let mut out = std::io::Cursor::new(Vec::new());
+    Image::from_layer(layer).write().to_buffered(&mut out).map_err(|error| {
+        Error::input(path.display().to_string(), format!("cannot encode the image: {error}"))
+    })?;
+    Ok(out.into_inner())
+}
+
+/// Where the bytes of `path` really go: through a symlink (or a chain of them) to its target.
+fn resolve_output(path: &Path) -> Result<PathBuf> {
+    let mut target = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&target) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let link = std::fs::read_link(&target).map_err(|e| Error::io(&target, e))?;
+                target = match target.parent() {
+                    Some(folder) if link.is_relative() => folder.join(link),
+                    _ => link,
+                };
+            }
+            _ => return Ok(target),
+        }
     }
-    std::fs::rename(temporary, path).map_err(|e| {
-        let _ = std::fs::remove_file(temporary);
+    Err(Error::input(path.display().to_string(), "too many levels of symbolic links"))
+}
+
+/// `bytes` into `path` through a temporary file in the same folder, complete or not at all.
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let target = resolve_output(path)?;
+    let temporary = temporary_path(&target);
+    let _guard = TemporaryGuard::register(&temporary);
+    let written = (|| -> std::io::Result<()> {
+        let mut file = std::fs::File::create(&temporary)?;
+        // Fault injection for the tests: a pause with the temporary file open, so that a
+        // signal can be sent during the write.
+        if let Some(ms) =
+            std::env::var("VKSHADE_FAULT_WRITE_PAUSE_MS").ok().and_then(|v| v.parse().ok())
+        {
+            std::thread::sleep(std::time::Duration::from_millis(ms));
+        }
+        file.write_all(bytes)?;
+        file.flush()?;
+        file.sync_all()
+    })();
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&temporary);
+        return Err(Error::Io {
+            path: path.display().to_string(),
+            error: std::io::Error::new(e.kind(), format!("writing: {e}")),
+        });
+    }
+    std::fs::rename(&temporary, &target).map_err(|e| {
+        let _ = std::fs::remove_file(&temporary);
         Error::io(path, e)
     })
 }
@@ -158,9 +197,69 @@ pub fn read_image(path: &Path) -> Result<RenderedImage> {
     })
 }
 
+/// A temporary name beside `path` that fits any file system's 255-byte name limit: the
+/// target's name shortened if need be, the process id, `.partial`.
 fn temporary_path(path: &Path) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.partial", std::process::id()))
+    let suffix = format!(".{}.partial", std::process::id());
+    let mut stem = String::new();
+    for c in name.chars() {
+        if 1 + stem.len() + c.len_utf8() + suffix.len() > 255 {
+            break;
+        }
+        stem.push(c);
+    }
+    path.with_file_name(format!(".{stem}{suffix}"))
+}
+
+/// The temporary file being written, removed if the process is interrupted (SIGINT, SIGTERM)
+/// while it exists, by the handler `install_interrupt_cleanup` installs. The path is held as a
+/// C string behind an atomic pointer, which is all an async-signal-safe handler may read.
+struct TemporaryGuard;
+
+static PENDING: AtomicPtr<libc::c_char> = AtomicPtr::new(std::ptr::null_mut());
+
+impl TemporaryGuard {
+    fn register(path: &Path) -> TemporaryGuard {
+        use std::os::unix::ffi::OsStrExt;
+        if let Ok(c) = std::ffi::CString::new(path.as_os_str().as_bytes()) {
+            // Never freed: a handler may be reading the previous one (a few bytes a write).
+            PENDING.store(c.into_raw(), Ordering::SeqCst);
+        }
+        TemporaryGuard
+    }
+}
+
+impl Drop for TemporaryGuard {
+    fn drop(&mut self) {
+        PENDING.store(std::ptr::null_mut(), Ordering::SeqCst);
+    }
+}
+
+extern "C" fn remove_and_exit(signal: libc::c_int) {
+    let path = PENDING.load(Ordering::SeqCst);
+    // SAFETY: unlink and _exit are async-signal-safe; `path` is null or a C string never freed.
+    unsafe {
+        if !path.is_null() {
+            libc::unlink(path);
+        }
+        libc::_exit(128 + signal);
+    }
+}
+
+/// Installs handlers for SIGINT and SIGTERM that remove the temporary file of a write in
+/// progress and exit with the conventional status (128 + the signal). For programs (the
+/// command line); a library user with handlers of its own may leave it alone.
+pub fn install_interrupt_cleanup() {
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: a plain handler that only calls async-signal-safe functions.
+        unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = remove_and_exit as *const () as libc::sighandler_t;
+            libc::sigemptyset(&mut action.sa_mask);
+            libc::sigaction(signal, &action, std::ptr::null_mut());
+        }
+    }
 }
 
 #[cfg(test)]

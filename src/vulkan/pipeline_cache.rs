@@ -90,14 +90,16 @@ impl PipelineCache {
         };
         let (initial, status) = match &file {
             None => (Vec::new(), CacheStatus::Disabled),
-            Some(path) => match std::fs::read(path) {
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                    (Vec::new(), CacheStatus::New)
-                }
-                Err(e) => (
-                    Vec::new(),
-                    CacheStatus::Ignored { reason: format!("{}: {e}", path.display()) },
-                ),
+            Some(path) if !path.exists() && std::fs::symlink_metadata(path).is_err() => {
+                (Vec::new(), CacheStatus::New)
+            }
+            // Only a regular file of at most 256 MiB: a FIFO there does not hang the start.
+            Some(path) => match crate::files::read_regular(
+                path,
+                crate::files::MAX_CACHE_BYTES,
+                "pipeline cache",
+            ) {
+                Err(e) => (Vec::new(), CacheStatus::Ignored { reason: e.to_string() }),
                 Ok(bytes) => match check_header(&bytes, &identity) {
                     Ok(()) => {
                         let n = bytes.len();

@@ -20,7 +20,7 @@ struct Summary {
 }
 
 pub fn load(path: &Path) -> Result<Topology> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;
     parse(&bytes, path)
 }
 
@@ -168,6 +168,24 @@ fn check(text: &str, path: &Path) -> Result<Summary> {
                         .ok_or_else(|| {
                             at(format!("`{keyword}`: `{word}` is not a finite number"))
                         })?;
+                }
+                // A homogeneous vertex: tobj divides by w; what it gets must be finite too.
+                if keyword == "v" && words.len() == 4 {
+                    let w = values[3];
+                    if w == 0.0 {
+                        return Err(at("`v` has w = 0 (a point at infinity)".to_string()));
+                    }
+                    if values[..3]
+                        .iter()
+                        .any(|&v| !((v / w).is_finite() && (v / w).abs() <= f32::MAX as f64))
+                    {
+                        return Err(at(format!(
+                            "`v`: x/w, y/w, z/w = {}, {}, {} is not finite",
+                            values[0] / w,
+                            values[1] / w,
+                            values[2] / w
+                        )));
+                    }
                 }
                 if keyword == "vn" && values[..3].iter().all(|&v| v == 0.0) {
                     return Err(at("`vn` has zero length".to_string()));

@@ -517,7 +517,7 @@ impl Scene {
     /// Reads and validates a scene file. Every error names the file and the key or line.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|e| crate::error::Error::io(path, e))?;
+        let bytes = crate::files::read_regular(path, crate::files::MAX_SCENE_BYTES, "scene")?;
         Self::from_bytes(&bytes, path)
     }
 

@@ -1,0 +1,83 @@
+//! Reading input files safely: only regular files (a FIFO, a device or a directory is a
+//! one-line error before any read could block), opened without blocking, and never more than
+//! a stated size. The base of the house beside `error`: every layer may use it.
+
+use std::io::Read;
+use std::os::unix::fs::OpenOptionsExt;
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// The largest scene file read: 64 MiB (a scene is text that names its meshes).
+pub const MAX_SCENE_BYTES: u64 = 64 << 20;
+/// The largest OBJ file read: 2 GiB.
+pub const MAX_MESH_BYTES: u64 = 2 << 30;
+/// The largest pipeline cache file read: 256 MiB.
+pub const MAX_CACHE_BYTES: u64 = 256 << 20;
+
+/// The bytes of the regular file at `path`, at most `limit` of them; `what` names the kind of
+/// file in the errors ("scene", "mesh"...).
+pub fn read_regular(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>> {
+    let not_regular = || {
+        Error::input(
+            path.display().to_string(),
+            format!("is not a regular file (a FIFO, device or directory); a {what} must be a file"),
+        )
+    };
+    let metadata = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if !metadata.is_file() {
+        return Err(not_regular());
+    }
+    // Opened without blocking, and checked again once open: the path may have changed since.
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)
+        .map_err(|e| Error::io(path, e))?;
+    let metadata = file.metadata().map_err(|e| Error::io(path, e))?;
+    if !metadata.is_file() {
+        return Err(not_regular());
+    }
+    if metadata.len() > limit {
+        return Err(Error::input(
+            path.display().to_string(),
+            format!("{} bytes is larger than a {what} may be ({limit} bytes)", metadata.len()),
+        ));
+    }
+    let mut bytes = Vec::with_capacity(metadata.len() as usize);
+    file.take(limit + 1).read_to_end(&mut bytes).map_err(|e| Error::io(path, e))?;
+    if bytes.len() as u64 > limit {
+        return Err(Error::input(
+            path.display().to_string(),
+            format!("grew beyond what a {what} may be ({limit} bytes) while it was read"),
+        ));
+    }
+    Ok(bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_regular_files_within_the_limit_are_read() {
+        let dir = std::env::temp_dir().join(format!("vkshade-files-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("a.toml");
+        std::fs::write(&file, b"0123456789").unwrap();
+        assert_eq!(read_regular(&file, 10, "scene").unwrap(), b"0123456789");
+        let big = read_regular(&file, 9, "scene").unwrap_err().to_string();
+        assert!(big.contains("10 bytes is larger than a scene may be (9 bytes)"), "{big}");
+        let folder = read_regular(&dir, 100, "scene").unwrap_err().to_string();
+        assert!(folder.contains("is not a regular file"), "{folder}");
+        let fifo = dir.join("fifo");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: a valid C string.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let error = read_regular(&fifo, 100, "mesh").unwrap_err().to_string();
+        assert!(error.contains("is not a regular file") && error.contains("fifo"), "{error}");
+        let device = read_regular(Path::new("/dev/zero"), 100, "mesh").unwrap_err().to_string();
+        assert!(device.contains("is not a regular file"), "{device}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

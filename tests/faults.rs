@@ -1,0 +1,281 @@
+//! Writes are complete or absent, through the file system's faults: a full disk (a 64 KiB
+//! tmpfs, where this machine lets the tests mount one), a signal during the write, a name at
+//! the file system's limit, a symlinked output. After every fault: an error naming the path, a
+//! non-zero exit, no partial file, an existing output byte-identical.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn vkshade() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vkshade"));
+    command.env_remove("VKSHADE_VALIDATION");
+    command
+}
+
+fn sphere() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sphere_phong.toml")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vkshade-faults-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn partials(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains("partial"))
+        .collect()
+}
+
+fn render(out: &Path) -> std::process::Output {
+    vkshade()
+        .args(["render", sphere().to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .args(["--width", "64", "--height", "48", "--no-pipeline-cache"])
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_full_disk_is_an_error_and_the_old_file_stays() {
+    let dir = scratch("full");
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs", dir.to_str().unwrap()])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !mounted {
+        eprintln!("skipped: mounting a small tmpfs is not allowed here (needs root)");
+        return;
+    }
+    let out = dir.join("out.png");
+    let made = render(&out);
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    let before = std::fs::read(&out).unwrap();
+    // Fill the disk.
+    let filler = dir.join("filler");
+    let mut size = 64 * 1024;
+    while size >= 1 {
+        let _ = std::fs::OpenOptions::new()
+            .append(true)
+            .create(true)
+            .open(&filler)
+            .and_then(|mut f| std::io::Write::write_all(&mut f, &vec![0u8; size]));
+        size /= 2;
+    }
+    for target in [out.clone(), dir.join("new.png"), dir.join("new.exr")] {
+        let failed = render(&target);
+        let stderr = String::from_utf8_lossy(&failed.stderr);
+        assert!(!failed.status.success(), "{}: a full disk must fail", target.display());
+        assert!(
+            stderr.contains(target.to_str().unwrap()) && stderr.contains("writing"),
+            "{stderr}"
+        );
+        assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+        assert!(partials(&dir).is_empty(), "{:?}", partials(&dir));
+    }
+    assert_eq!(std::fs::read(&out).unwrap(), before, "the old output is byte-identical");
+    assert!(!dir.join("new.png").exists() && !dir.join("new.exr").exists());
+    let _ = Command::new("umount").arg(&dir).output();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_signal_during_the_write_leaves_no_partial_file() {
+    let dir = scratch("signal");
+    let out = dir.join("out.png");
+    assert!(render(&out).status.success());
+    let before = std::fs::read(&out).unwrap();
+    for (signal, status) in [("-TERM", 128 + 15), ("-INT", 128 + 2)] {
+        let mut child = vkshade()
+            .args(["render", sphere().to_str().unwrap(), "-o", out.to_str().unwrap()])
+            .args(["--width", "64", "--height", "48", "--no-pipeline-cache"])
+            .env("VKSHADE_FAULT_WRITE_PAUSE_MS", "5000")
+            .spawn()
+            .unwrap();
+        // Wait for the temporary file to exist: the write has begun.
+        let start = std::time::Instant::now();
+        while partials(&dir).is_empty() {
+            assert!(start.elapsed().as_secs() < 60, "the write never began");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let killed = Command::new("kill").arg(signal).arg(child.id().to_string()).status().unwrap();
+        assert!(killed.success());
+        let exit = child.wait().unwrap();
+        assert_eq!(exit.code(), Some(status), "{signal}: the conventional status");
+        assert!(partials(&dir).is_empty(), "{signal}: {:?}", partials(&dir));
+        assert_eq!(std::fs::read(&out).unwrap(), before, "{signal}: the old output is untouched");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_name_at_the_limit_and_a_symlinked_output_are_written() {
+    let dir = scratch("names");
+    // 249 characters: the temporary name must still fit in 255.
+    let long = dir.join(format!("{}.png", "n".repeat(245)));
+    let made = render(&long);
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    assert!(image::open(&long).is_ok());
+    // Through a symlink: the link stays a link, its target gets the image.
+    let target = dir.join("real.png");
+    std::fs::write(&target, b"old").unwrap();
+    let link = dir.join("link.png");
+    std::os::unix::fs::symlink("real.png", &link).unwrap();
+    let made = render(&link);
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(image::open(&target).is_ok(), "the link's target holds the image");
+    assert!(partials(&dir).is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Runs `command`, failing the test if it has not finished within 30 s (a hang).
+fn within_30_s(mut command: Command) -> std::process::Output {
+    let mut child = command
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed().as_secs() > 30 {
+            let _ = child.kill();
+            panic!("hung: {command:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn mkfifo(path: &Path) {
+    let made = Command::new("mkfifo").arg(path).status().unwrap();
+    assert!(made.success());
+}
+
+#[test]
+fn fifos_and_special_files_are_refused_before_any_read_blocks() {
+    let dir = scratch("fifo");
+    let out = dir.join("out.png");
+    // The scene itself, and special files named as the scene.
+    let fifo_scene = dir.join("scene.toml");
+    mkfifo(&fifo_scene);
+    for scene in [fifo_scene.clone(), PathBuf::from("/dev/zero"), dir.clone()] {
+        let mut command = vkshade();
+        command.args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        let run = within_30_s(command);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(!run.status.success() && !out.exists(), "{}", scene.display());
+        assert!(
+            stderr.contains("is not a regular file") && stderr.contains(scene.to_str().unwrap()),
+            "{stderr}"
+        );
+        assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    }
+    // A mesh that is a FIFO.
+    let mesh = dir.join("mesh.obj");
+    mkfifo(&mesh);
+    let scene = dir.join("mesh_scene.toml");
+    std::fs::write(&scene, "[[object]]\nmesh = \"mesh.obj\"\n").unwrap();
+    let mut command = vkshade();
+    command.args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let run = within_30_s(command);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        !run.status.success() && stderr.contains("mesh.obj: is not a regular file"),
+        "{stderr}"
+    );
+    // A pipeline cache that is a FIFO: ignored with a warning, the render goes on.
+    let cache = dir.join("cache");
+    std::fs::create_dir_all(&cache).unwrap();
+    mkfifo(&cache.join("pipelines.bin"));
+    let mut command = vkshade();
+    command.args(["render", sphere().to_str().unwrap(), "-o", out.to_str().unwrap()]).args([
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--pipeline-cache",
+        cache.to_str().unwrap(),
+    ]);
+    let run = within_30_s(command);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("warning: the pipeline cache is ignored")
+            && stderr.contains("not a regular file"),
+        "{stderr}"
+    );
+    assert!(run.status.success() && out.exists(), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn homogeneous_vertices_are_divided_before_the_finiteness_check() {
+    let dir = scratch("homogeneous");
+    let out = dir.join("out.png");
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, "[[object]]\nmesh = \"m.obj\"\n").unwrap();
+    for (vertex, expected) in [
+        ("v 1 0 0 1e-40", "m.obj:1: `v`: x/w, y/w, z/w"),
+        ("v 1e38 0 0 0.01", "m.obj:1: `v`: x/w, y/w, z/w"),
+        ("v 1 0 0 0", "m.obj:1: `v` has w = 0"),
+    ] {
+        std::fs::write(dir.join("m.obj"), format!("{vertex}\nv 0 1 0\nv 0 0 1\nf 1 2 3\n"))
+            .unwrap();
+        let run = render_scene(&scene, &out);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(!run.status.success() && !out.exists(), "{vertex}");
+        assert!(stderr.contains(expected), "{vertex}: {stderr}");
+    }
+    // A proper w divides: this renders.
+    std::fs::write(dir.join("m.obj"), "v 2 0 0 2\nv 0 2 0 2\nv 0 0 2 2\nf 1 2 3\n").unwrap();
+    assert!(render_scene(&scene, &out).status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn render_scene(scene: &Path, out: &Path) -> std::process::Output {
+    vkshade()
+        .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .args(["--width", "16", "--height", "12", "--no-pipeline-cache"])
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn diff_refuses_non_finite_images_and_thresholds() {
+    let dir = scratch("diff");
+    let good = dir.join("good.exr");
+    let image = |value: f32| vkshade::RenderedImage {
+        width: 2,
+        height: 1,
+        pixels: vkshade::Pixels::Float32(vec![0.5, 0.5, 0.5, 1.0, value, 0.2, 0.3, 1.0]),
+        depth: None,
+    };
+    vkshade::cpu::image_file::write_image(&good, &image(0.1)).unwrap();
+    for (name, value) in [("nan.exr", f32::NAN), ("inf.exr", f32::INFINITY)] {
+        let bad = dir.join(name);
+        vkshade::cpu::image_file::write_image(&bad, &image(value)).unwrap();
+        let run = vkshade()
+            .args(["diff", bad.to_str().unwrap(), good.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(!run.status.success(), "{name}");
+        assert!(stderr.contains(&format!("{name}: pixel (1, 0) holds")), "{stderr}");
+    }
+    for threshold in ["nan", "-1", "inf"] {
+        let run = vkshade()
+            .args(["diff", good.to_str().unwrap(), good.to_str().unwrap()])
+            .arg(format!("--threshold={threshold}"))
+            .output()
+            .unwrap();
+        assert!(!run.status.success(), "--threshold {threshold}");
+        assert!(String::from_utf8_lossy(&run.stderr).contains("--threshold: "), "{threshold}");
+    }
+    let run =
+        vkshade().args(["diff", good.to_str().unwrap(), good.to_str().unwrap()]).output().unwrap();
+    assert!(run.status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+}
