@@ -80,18 +80,43 @@ pub fn smooth_corner_normals(topology: &Topology, crease_angle: f64) -> Vec<[DVe
                 sum += angles[t][k] * faces[t];
             }
         }
-        let n = unit_or_zero(sum);
-        if n == DVec3::ZERO {
-            faces[own]
-        } else {
-            n
-        }
+        unit_or_zero(sum)
     };
+    // Linear in the corners for the usual meshes: which faces a corner's mean takes depends on
+    // its own face only through that face's normal (and not at all without splitting), so the
+    // mean is computed once per vertex and distinct own-face normal, the same sum in the same
+    // order as computing it for each corner. (A degenerate own face, whose zero normal is
+    // included by identity, is computed directly.)
+    const MEMO: usize = 16;
+    let mut memo: Vec<Vec<([u64; 3], DVec3)>> = vec![Vec::new(); topology.positions.len()];
     topology
         .triangles
         .iter()
         .enumerate()
-        .map(|(t, triangle)| triangle.map(|v| mean(v as usize, t)))
+        .map(|(t, triangle)| {
+            triangle.map(|v| {
+                let v = v as usize;
+                let cacheable = !splitting || faces[t] != DVec3::ZERO;
+                let key = if splitting { faces[t].to_array().map(f64::to_bits) } else { [0; 3] };
+                let cached = memo[v].iter().find(|(k, _)| cacheable && *k == key).map(|e| e.1);
+                let n = match cached {
+                    Some(n) => n,
+                    None => {
+                        let n = mean(v, t);
+                        if cacheable && memo[v].len() < MEMO {
+                            memo[v].push((key, n));
+                        }
+                        n
+                    }
+                };
+                // A zero mean (opposite faces cancelling) falls back to the corner's own face.
+                if n == DVec3::ZERO {
+                    faces[t]
+                } else {
+                    n
+                }
+            })
+        })
         .collect()
 }
 
@@ -215,5 +240,81 @@ mod tests {
         let n = smooth_corner_normals(&topology, 180.0);
         assert_eq!(n[0], [DVec3::Z; 3]);
         assert_eq!(n[1], [-DVec3::Z; 3]);
+    }
+}
+
+#[cfg(test)]
+mod linear {
+    use super::*;
+
+    /// A hub vertex shared by `n` triangles of slightly different normals, with a crease
+    /// between every other pair.
+    fn fan(n: u32) -> Topology {
+        let mut positions = vec![DVec3::ZERO];
+        for i in 0..=n {
+            let a = i as f64 / n as f64 * std::f64::consts::PI;
+            positions.push(DVec3::new(a.cos(), a.sin(), 0.3 * (i % 3) as f64));
+        }
+        let triangles = (0..n).map(|i| [0, i + 1, i + 2]).collect();
+        Topology { positions, triangles, corner_normals: None }
+    }
+
+    /// The definition, corner by corner (quadratic in a vertex's valence).
+    fn direct(topology: &Topology, crease_angle: f64) -> Vec<[DVec3; 3]> {
+        let faces: Vec<DVec3> = (0..topology.triangles.len())
+            .map(|t| {
+                face_normal(topology.corner(t, 0), topology.corner(t, 1), topology.corner(t, 2))
+            })
+            .collect();
+        let threshold = crease_angle.to_radians().cos() - 1e-9;
+        topology
+            .triangles
+            .iter()
+            .enumerate()
+            .map(|(own, triangle)| {
+                triangle.map(|v| {
+                    let mut sum = DVec3::ZERO;
+                    for (t, other) in topology.triangles.iter().enumerate() {
+                        for (k, &w) in other.iter().enumerate() {
+                            let p = [0, 1, 2].map(|c| topology.corner(t, c));
+                            if w == v
+                                && (crease_angle >= 180.0
+                                    || t == own
+                                    || faces[t].dot(faces[own]) >= threshold)
+                            {
+                                sum += corner_angles(p[0], p[1], p[2])[k] * faces[t];
+                            }
+                        }
+                    }
+                    let n = unit_or_zero(sum);
+                    if n == DVec3::ZERO {
+                        faces[own]
+                    } else {
+                        n
+                    }
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_shared_means_equal_the_definition_bit_for_bit() {
+        for crease in [180.0, 60.0, 20.0] {
+            let topology = fan(300);
+            assert_eq!(
+                smooth_corner_normals(&topology, crease),
+                direct(&topology, crease),
+                "{crease}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_hub_of_many_corners_gets_one_normal() {
+        // 200 000 corners at one vertex: computed once (the definition would visit 4e10
+        // corners). What this costs is not asserted here.
+        let normals = smooth_corner_normals(&fan(200_000), 180.0);
+        assert_eq!(normals.len(), 200_000);
+        assert!(normals.iter().all(|c| c[0] == normals[0][0]));
     }
 }
