@@ -44,6 +44,54 @@ pub struct CacheIdentity {
 
 const HEADER_BYTES: usize = 16 + vk::UUID_SIZE;
 
+/// vkshade's own prefix before the driver's data: a magic, the body's length and its FNV-1a
+/// 64 checksum, so that a truncated, padded or corrupted body is caught before the driver sees
+/// it (a driver need not check what it is given).
+const MAGIC: &[u8; 8] = b"VKSHPC01";
+const PREFIX_BYTES: usize = 24;
+
+fn fnv1a64(data: &[u8]) -> u64 {
+    data.iter()
+        .fold(0xcbf2_9ce4_8422_2325, |hash, &b| (hash ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// The file's bytes for the driver's `body`.
+fn wrap(body: &[u8]) -> Vec<u8> {
+    let mut file = Vec::with_capacity(PREFIX_BYTES + body.len());
+    file.extend_from_slice(MAGIC);
+    file.extend_from_slice(&(body.len() as u64).to_le_bytes());
+    file.extend_from_slice(&fnv1a64(body).to_le_bytes());
+    file.extend_from_slice(body);
+    file
+}
+
+/// The driver's body in a cache file, or why the file is not a whole, intact one.
+fn unwrap(file: &[u8]) -> std::result::Result<&[u8], String> {
+    if file.len() < PREFIX_BYTES {
+        return Err(format!(
+            "truncated: {} bytes, vkshade's prefix alone is {PREFIX_BYTES}",
+            file.len()
+        ));
+    }
+    if &file[..8] != MAGIC {
+        return Err("not a vkshade pipeline cache (no VKSHPC01 prefix)".into());
+    }
+    let long = |at: usize| {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(&file[at..at + 8]);
+        u64::from_le_bytes(b)
+    };
+    let (length, checksum) = (long(8), long(16));
+    let body = &file[PREFIX_BYTES..];
+    if length != body.len() as u64 {
+        return Err(format!("its length field says {length} bytes; the body has {}", body.len()));
+    }
+    if checksum != fnv1a64(body) {
+        return Err("its checksum does not match its body (corrupt)".into());
+    }
+    Ok(body)
+}
+
 fn word(data: &[u8], at: usize) -> u32 {
     u32::from_le_bytes([data[at], data[at + 1], data[at + 2], data[at + 3]])
 }
@@ -100,10 +148,12 @@ impl PipelineCache {
                 "pipeline cache",
             ) {
                 Err(e) => (Vec::new(), CacheStatus::Ignored { reason: e.to_string() }),
-                Ok(bytes) => match check_header(&bytes, &identity) {
-                    Ok(()) => {
-                        let n = bytes.len();
-                        (bytes, CacheStatus::Loaded { bytes: n })
+                Ok(bytes) => match unwrap(&bytes)
+                    .and_then(|body| check_header(body, &identity).map(|()| body.to_vec()))
+                {
+                    Ok(body) => {
+                        let n = body.len();
+                        (body, CacheStatus::Loaded { bytes: n })
                     }
                     Err(why) => (
                         Vec::new(),
@@ -143,7 +193,16 @@ impl PipelineCache {
             std::fs::create_dir_all(folder).map_err(|e| Error::io(folder, e))?;
         }
         let temporary = path.with_extension(format!("{}.partial", std::process::id()));
-        std::fs::write(&temporary, &data).map_err(|e| Error::io(&temporary, e))?;
+        let written = (|| -> std::io::Result<()> {
+            use std::io::Write;
+            let mut file = std::fs::File::create(&temporary)?;
+            file.write_all(&wrap(&data))?;
+            file.sync_all()
+        })();
+        if let Err(e) = written {
+            let _ = std::fs::remove_file(&temporary);
+            return Err(Error::io(path, e));
+        }
         std::fs::rename(&temporary, path).map_err(|e| {
             let _ = std::fs::remove_file(&temporary);
             Error::io(path, e)
@@ -196,5 +255,26 @@ mod tests {
             .unwrap_err()
             .contains("pipelineCacheUUID"));
         assert!(check_header(b"garbage", &id).is_err());
+    }
+
+    #[test]
+    fn a_cache_file_is_whole_and_intact_or_ignored() {
+        let body = header(32, 1, 0x10005, 0, [7; 16]);
+        let file = wrap(&body);
+        assert_eq!(unwrap(&file), Ok(&body[..]));
+        // A valid Vulkan header followed by random bytes, without vkshade's prefix.
+        assert!(unwrap(&body).unwrap_err().contains("not a vkshade pipeline cache"));
+        // A length field that lies: the body padded, or cut.
+        let mut padded = file.clone();
+        padded.extend([0u8; 100]);
+        assert!(unwrap(&padded)
+            .unwrap_err()
+            .contains("length field says 96 bytes; the body has 196"));
+        assert!(unwrap(&file[..50]).unwrap_err().contains("length field"));
+        // One flipped bit in the body.
+        let mut flipped = file.clone();
+        flipped[40] ^= 1;
+        assert!(unwrap(&flipped).unwrap_err().contains("checksum"));
+        assert!(unwrap(&file[..10]).unwrap_err().contains("truncated"));
     }
 }
