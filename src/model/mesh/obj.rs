@@ -12,7 +12,10 @@ use std::path::Path;
 use super::Topology;
 use crate::error::{Error, Result};
 
-/// What the check learned that the loader needs.
+/// What the check learned that the loader needs. (The check also gives the text tobj reads:
+/// comments removed, a lone texture coordinate padded, faces with absolute indices after all
+/// the vertex data, so that comments at line ends, `vt u` and forward references, which tobj
+/// 4.0.5 rejects or misreads, load as the OBJ format defines them.)
 struct Summary {
     faces: usize,
     /// Every face corner names a normal.
@@ -30,7 +33,9 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Topology> {
         let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
         Error::input(format!("{}:{line}", path.display()), "not UTF-8 text")
     })?;
-    let summary = check(text, path)?;
+    // A byte-order mark is not part of the first line.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let (summary, sanitized) = check(text, path)?;
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
@@ -38,7 +43,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Topology> {
         ignore_lines: true,
     };
     let loaded = std::panic::catch_unwind(|| {
-        let mut reader = std::io::BufReader::new(text.as_bytes());
+        let mut reader = std::io::BufReader::new(sanitized.as_bytes());
         tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed))
     });
     let models = match loaded {
@@ -125,8 +130,11 @@ fn weld_positions(topology: Topology) -> Topology {
     Topology { positions, triangles, corner_normals: topology.corner_normals }
 }
 
-/// Checks every line tobj reads; returns the first problem as `file:line: message`.
-fn check(text: &str, path: &Path) -> Result<Summary> {
+/// Checks every line tobj reads; returns the first problem as `file:line: message`, or the
+/// summary and the text for tobj (see `Summary`).
+fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
+    let mut vertex_lines = String::new();
+    let mut other_lines = String::new();
     // Forward references are legal for positive indices, so count first.
     let mut totals = [0usize; 3];
     for line in text.lines() {
@@ -146,6 +154,26 @@ fn check(text: &str, path: &Path) -> Result<Summary> {
         let mut words = line.split_whitespace();
         let Some(keyword) = words.next() else { continue };
         let words: Vec<&str> = words.collect();
+        match keyword {
+            "vt" if words.len() == 1 => {
+                vertex_lines.push_str(&format!("vt {} 0\n", words[0]));
+            }
+            "v" | "vt" | "vn" => {
+                vertex_lines.push_str(keyword);
+                for w in &words {
+                    vertex_lines.push(' ');
+                    vertex_lines.push_str(w);
+                }
+                vertex_lines.push('\n');
+            }
+            // Materials come from the scene; a bare `usemtl` names nothing.
+            "mtllib" | "usemtl" => {}
+            "f" => {}
+            _ => {
+                other_lines.push_str(line.trim());
+                other_lines.push('\n');
+            }
+        }
         match keyword {
             "v" | "vt" | "vn" => {
                 let (slot, min, max) = match keyword {
@@ -232,6 +260,21 @@ fn check(text: &str, path: &Path) -> Result<Summary> {
                         summary.all_normals = false;
                     }
                 }
+                // The face again with absolute indices (checked above).
+                other_lines.push('f');
+                for word in &words {
+                    other_lines.push(' ');
+                    let corner: Vec<String> = word
+                        .split('/')
+                        .enumerate()
+                        .map(|(slot, part)| match part.parse::<i64>() {
+                            Ok(i) if i < 0 => (seen[slot] as i64 + i + 1).to_string(),
+                            _ => part.to_string(),
+                        })
+                        .collect();
+                    other_lines.push_str(&corner.join("/"));
+                }
+                other_lines.push('\n');
                 summary.faces += 1;
             }
             _ => {}
@@ -240,7 +283,8 @@ fn check(text: &str, path: &Path) -> Result<Summary> {
     if summary.faces == 0 {
         return Err(Error::input(path.display().to_string(), "the OBJ has no faces (f lines)"));
     }
-    Ok(summary)
+    vertex_lines.push_str(&other_lines);
+    Ok((summary, vertex_lines))
 }
 
 #[cfg(test)]
@@ -253,6 +297,25 @@ mod tests {
         let path = dir.join(name);
         std::fs::write(&path, text).unwrap();
         path
+    }
+
+    #[test]
+    fn valid_obj_that_tobj_mishandles_loads() {
+        let plain = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        let expected = load(&write("plain.obj", plain)).unwrap();
+        for (name, text) in [
+            ("comments.obj", "v 0 0 0 # c\nv 1 0 0 # c\nv 0 1 0\nf 1 2 3 # c\n"),
+            ("vt.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0.5\nf 1/1 2/1 3/1\n"),
+            ("forward.obj", "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"),
+            ("bom.obj", "\u{feff}v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+            ("usemtl.obj", "usemtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+            ("relative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\nv 5 5 5\n"),
+        ] {
+            let got = load(&write(name, text)).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(got.triangles.len(), 1, "{name}");
+            let corners = |t: &Topology| t.triangles[0].map(|i| t.positions[i as usize]);
+            assert_eq!(corners(&got), corners(&expected), "{name}");
+        }
     }
 
     #[test]
