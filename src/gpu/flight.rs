@@ -1,13 +1,13 @@
 //! Frames in flight: each frame slot of a renderer has its own command buffer and fence, render
 //! targets, readback buffer and queries (and each upload has, per slot, its own frame uniform,
 //! lights and objects), so that while the GPU renders one frame the host records, submits and
-//! reads back another. `Renderer::submit` gives a `Ticket`; `wait` and `wait_into` collect the
-//! image (`wait_into` into the caller's buffer, with no allocation), `is_done` polls.
+//! reads back another. `Renderer::submit` gives a `Ticket`; `Renderer::wait` and `wait_into`
+//! collect the image through its slot (`wait_into` into the caller's buffer, with no
+//! allocation), `is_done` polls.
 
 use std::time::Instant;
 
 use super::frame::{self, ExternalCopy, PassContent, Queries, Targets};
-use super::renderer::Renderer;
 use super::stats::FrameStats;
 use crate::error::{Error, Result, Setting};
 use crate::model::{RenderSettings, RenderedImage};
@@ -167,6 +167,54 @@ impl FrameSlot {
         self.stats(device, parts)
     }
 
+    /// Waits for the frame of `serial` and reads its image back.
+    pub fn collect(&mut self, device: &Device, serial: u64) -> Result<(RenderedImage, FrameStats)> {
+        let (settings, parts) = self.finish(serial)?;
+        let targets = self.targets.as_ref().ok_or(Error::internal("a frame without targets"))?;
+        let image = targets.read_pixels(&settings)?;
+        Ok((image, self.stats(device, parts)?))
+    }
+
+    /// Waits for the frame of `serial` and copies its pixels into `pixels`, which must be
+    /// exactly as long as the image.
+    pub fn collect_into(
+        &mut self,
+        device: &Device,
+        serial: u64,
+        pixels: &mut [u8],
+    ) -> Result<FrameStats> {
+        if let Some(p) = self.pending.as_ref().filter(|p| p.serial == serial) {
+            let s = &p.settings;
+            let needed = s.width as u64 * s.height as u64 * s.format.bytes_per_pixel();
+            if pixels.len() as u64 != needed {
+                return Err(Error::invalid(
+                    Setting::Width,
+                    format!(
+                        "the pixel buffer holds {} bytes; this frame has {needed}",
+                        pixels.len()
+                    ),
+                ));
+            }
+        }
+        let (_, parts) = self.finish(serial)?;
+        let targets = self.targets.as_ref().ok_or(Error::internal("a frame without targets"))?;
+        targets.copy_pixels(pixels)?;
+        self.stats(device, parts)
+    }
+
+    /// Whether the frame of `serial` has finished on the GPU.
+    pub fn is_done(&self, serial: u64) -> Result<bool> {
+        match &self.pending {
+            Some(p) if p.serial == serial => self.commands.is_done(),
+            _ => Err(Error::invalid(Setting::FramesInFlight, "this frame's ticket expired")),
+        }
+    }
+
+    /// Waits for the slot's frame, if one is in flight (its image stays collectable).
+    pub fn wait(&mut self) -> Result<()> {
+        self.commands.wait()
+    }
+
     fn stats(&self, device: &Device, parts: FrameStatsParts) -> Result<FrameStats> {
         let queries =
             Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() };
@@ -182,74 +230,3 @@ impl FrameSlot {
 
 /// A frame's start and shadow passes, carried to its statistics.
 struct FrameStatsParts(Instant, u32);
-
-impl Renderer {
-    /// Waits for a submitted frame and returns its image and what it cost.
-    pub fn wait(&mut self, ticket: Ticket) -> Result<(RenderedImage, FrameStats)> {
-        let device = self.device().clone();
-        let slot = self.slot_of(ticket)?;
-        let (settings, parts) = slot.finish(ticket.serial)?;
-        let targets = slot.targets.as_ref().ok_or(Error::internal("a frame without targets"))?;
-        let image = targets.read_pixels(&settings)?;
-        Ok((image, slot.stats(&device, parts)?))
-    }
-
-    /// Waits for a submitted frame and copies its pixels into `pixels`, which must hold
-    /// exactly width x height x the format's bytes per pixel (RGBA8, or RGBA f32 in the
-    /// machine's byte order): no allocation per frame.
-    pub fn wait_into(&mut self, ticket: Ticket, pixels: &mut [u8]) -> Result<FrameStats> {
-        let device = self.device().clone();
-        let slot = self.slot_of(ticket)?;
-        if let Some(p) = slot.pending.as_ref().filter(|p| p.serial == ticket.serial) {
-            let s = &p.settings;
-            let needed = s.width as u64 * s.height as u64 * s.format.bytes_per_pixel();
-            if pixels.len() as u64 != needed {
-                return Err(Error::invalid(
-                    Setting::Width,
-                    format!(
-                        "the pixel buffer holds {} bytes; this frame has {needed}",
-                        pixels.len()
-                    ),
-                ));
-            }
-        }
-        let (_, parts) = slot.finish(ticket.serial)?;
-        let targets = slot.targets.as_ref().ok_or(Error::internal("a frame without targets"))?;
-        targets.copy_pixels(pixels)?;
-        slot.stats(&device, parts)
-    }
-
-    /// Whether a submitted frame has finished on the GPU (its `wait` will not block).
-    pub fn is_done(&self, ticket: Ticket) -> Result<bool> {
-        let slot =
-            self.slots.get(ticket.slot).ok_or(Error::internal("a ticket of another renderer"))?;
-        match &slot.pending {
-            Some(p) if p.serial == ticket.serial => slot.commands.is_done(),
-            _ => Err(Error::invalid(Setting::FramesInFlight, "this frame's ticket expired")),
-        }
-    }
-
-    /// How many frames this renderer keeps in flight.
-    pub fn frames_in_flight(&self) -> usize {
-        self.slots.len()
-    }
-
-    /// Waits for every frame in flight (their images stay collectable).
-    pub fn wait_all(&mut self) -> Result<()> {
-        for slot in &mut self.slots {
-            slot.commands.wait()?;
-        }
-        Ok(())
-    }
-
-    fn slot_of(&mut self, ticket: Ticket) -> Result<&mut FrameSlot> {
-        self.slots.get_mut(ticket.slot).ok_or(Error::internal("a ticket of another renderer"))
-    }
-}
-
-impl Drop for Renderer {
-    fn drop(&mut self) {
-        // Frames in flight use the pipelines and layouts dropped after this.
-        let _ = self.wait_all();
-    }
-}

@@ -106,9 +106,9 @@ pub struct Renderer {
     floors: HashMap<(ColorFormat, u32), Pipeline>,
     /// One per frame in flight; first, so that their frames are waited for (in `Drop`) and
     /// they are gone before the pipelines and layouts they use.
-    pub(super) slots: Vec<FrameSlot>,
-    pub(super) next_slot: usize,
-    pub(super) serial: u64,
+    slots: Vec<FrameSlot>,
+    next_slot: usize,
+    serial: u64,
     explanation: Option<Explanation>,
     cache: PipelineCache,
     layouts: Layouts,
@@ -171,10 +171,6 @@ impl Renderer {
             layouts,
             device,
         })
-    }
-
-    pub(super) fn device(&self) -> &Arc<Device> {
-        &self.device
     }
 
     /// The device it renders on: every candidate seen, why this one was chosen, its limits.
@@ -585,6 +581,48 @@ impl Renderer {
         unsafe { self.slots[slot].submit(&self.device, settings, &content, start, serial, 0)? };
         self.next_slot = (slot + 1) % self.slots.len();
         self.wait(Ticket { slot, serial })
+    }
+
+    /// Waits for a submitted frame and returns its image and what it cost.
+    pub fn wait(&mut self, ticket: Ticket) -> Result<(RenderedImage, FrameStats)> {
+        let device = self.device.clone();
+        self.slot_of(ticket)?.collect(&device, ticket.serial)
+    }
+
+    /// Waits for a submitted frame and copies its pixels into `pixels`, which must hold
+    /// exactly width x height x the format's bytes per pixel (RGBA8, or RGBA f32 in the
+    /// machine's byte order): no allocation per frame.
+    pub fn wait_into(&mut self, ticket: Ticket, pixels: &mut [u8]) -> Result<FrameStats> {
+        let device = self.device.clone();
+        self.slot_of(ticket)?.collect_into(&device, ticket.serial, pixels)
+    }
+
+    /// Whether a submitted frame has finished on the GPU (its `wait` will not block).
+    pub fn is_done(&self, ticket: Ticket) -> Result<bool> {
+        let slot =
+            self.slots.get(ticket.slot).ok_or(Error::internal("a ticket of another renderer"))?;
+        slot.is_done(ticket.serial)
+    }
+
+    /// How many frames this renderer keeps in flight.
+    pub fn frames_in_flight(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Waits for every frame in flight (their images stay collectable).
+    pub fn wait_all(&mut self) -> Result<()> {
+        self.slots.iter_mut().try_for_each(FrameSlot::wait)
+    }
+
+    fn slot_of(&mut self, ticket: Ticket) -> Result<&mut FrameSlot> {
+        self.slots.get_mut(ticket.slot).ok_or(Error::internal("a ticket of another renderer"))
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        // Frames in flight use the pipelines and layouts dropped after this.
+        let _ = self.wait_all();
     }
 }
 
