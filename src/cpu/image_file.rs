@@ -219,12 +219,22 @@ struct TemporaryGuard;
 
 static PENDING: AtomicPtr<libc::c_char> = AtomicPtr::new(std::ptr::null_mut());
 
+/// The last registered path's C string, freed when the next is registered: by then the
+/// guard that held it has taken it out of `PENDING`, so no handler can be reading it.
+static LAST: AtomicPtr<libc::c_char> = AtomicPtr::new(std::ptr::null_mut());
+
 impl TemporaryGuard {
     fn register(path: &Path) -> TemporaryGuard {
         use std::os::unix::ffi::OsStrExt;
         if let Ok(c) = std::ffi::CString::new(path.as_os_str().as_bytes()) {
-            // Never freed: a handler may be reading the previous one (a few bytes a write).
-            PENDING.store(c.into_raw(), Ordering::SeqCst);
+            let raw = c.into_raw();
+            PENDING.store(raw, Ordering::SeqCst);
+            let previous = LAST.swap(raw, Ordering::SeqCst);
+            if !previous.is_null() {
+                // SAFETY: made by `CString::into_raw` above, in an earlier call, and no longer
+                // in `PENDING` (its guard was dropped before this write began).
+                drop(unsafe { std::ffi::CString::from_raw(previous) });
+            }
         }
         TemporaryGuard
     }
@@ -238,7 +248,8 @@ impl Drop for TemporaryGuard {
 
 extern "C" fn remove_and_exit(signal: libc::c_int) {
     let path = PENDING.load(Ordering::SeqCst);
-    // SAFETY: unlink and _exit are async-signal-safe; `path` is null or a C string never freed.
+    // SAFETY: unlink and _exit are async-signal-safe; `path` is null or the C string of the
+    // write in progress, freed only after that write's guard is gone.
     unsafe {
         if !path.is_null() {
             libc::unlink(path);

@@ -113,6 +113,9 @@ impl GpuScene {
         }
         let placed: Vec<_> = scene.objects.iter().map(|o| (o.transform, o.visible)).collect();
         let moved = placed != self.placed;
+        if moved {
+            self.bounds = None;
+        }
         self.placed = placed;
         self.ambient = scene.ambient_sum();
         self.light_counts = counts;
@@ -131,14 +134,23 @@ impl GpuScene {
                 format!("{size} is beyond the device's largest image, {max}"),
             ));
         }
-        let visible: Vec<(&crate::model::Transform, &[[f32; 3]])> = scene
-            .objects
-            .iter()
-            .zip(&self.local_positions)
-            .filter(|(o, _)| o.visible)
-            .map(|(o, p)| (&o.transform, p.as_slice()))
-            .collect();
-        let (centre, radius) = shadow_views::bounds_of(&visible);
+        // The scene's bounds read every vertex: only again when an object moved, appeared or
+        // disappeared (a light moving every frame costs no pass over the geometry).
+        let (centre, radius) = match self.bounds {
+            Some(bounds) => bounds,
+            None => {
+                let visible: Vec<(&crate::model::Transform, &[[f32; 3]])> = scene
+                    .objects
+                    .iter()
+                    .zip(&self.local_positions)
+                    .filter(|(o, _)| o.visible)
+                    .map(|(o, p)| (&o.transform, p.as_slice()))
+                    .collect();
+                let bounds = shadow_views::bounds_of(&visible);
+                self.bounds = Some(bounds);
+                bounds
+            }
+        };
         let views: Vec<GpuShadowView> = shadowed
             .iter()
             .flat_map(|l| shadow_views::views(l, centre, radius, size))

@@ -80,6 +80,8 @@ pub struct GpuScene {
     pub(crate) local_positions: Vec<Vec<[f32; 3]>>,
     /// Each object's transform and visibility as last applied.
     pub(crate) placed: Vec<(crate::model::Transform, bool)>,
+    /// The visible objects' bounding sphere as last computed (for the shadow views).
+    pub(crate) bounds: Option<(DVec3, f64)>,
     /// The shadow maps no longer hold what the lights see: the next frame redraws them.
     pub(crate) shadows_dirty: bool,
 }
@@ -271,6 +273,7 @@ impl GpuScene {
             device: device.clone(),
             local_positions: meshes.iter().map(|m| m.positions.clone()).collect(),
             placed: Vec::new(),
+            bounds: None,
             shadows_dirty: true,
             has_normals: with_normals || positions.is_empty(),
             features: SceneFeatures::default(),
