@@ -44,6 +44,8 @@ pub enum Setting {
     ImageSize,
     /// The size of a reference render.
     ReferenceSize,
+    /// The memory budget (`--max-memory`, `RendererDesc::max_memory`).
+    MaxMemory,
 }
 
 impl Setting {
@@ -65,6 +67,7 @@ impl Setting {
             Setting::FramesInFlight => "frames_in_flight",
             Setting::ImageSize => "size",
             Setting::ReferenceSize => "reference",
+            Setting::MaxMemory => "--max-memory",
         }
     }
 

@@ -67,6 +67,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             flat_evaluation,
             pipeline_cache,
             no_pipeline_cache,
+            max_memory,
         } => {
             let overrides = Overrides {
                 shading,
@@ -84,7 +85,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             } else {
                 pipeline_cache.or_else(commands::default_cache_dir)
             };
-            commands::render(&scene, &output, &overrides, device, max_error, cache)
+            commands::render(&scene, &output, &overrides, device, max_error, cache, max_memory)
         }
         Command::Bench {
             scenes,

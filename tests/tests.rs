@@ -5,6 +5,7 @@
 mod common;
 
 mod accuracy;
+mod budget;
 mod cli;
 mod dependent;
 mod examples;
@@ -14,6 +15,7 @@ mod flight;
 mod gallery;
 mod hard_cases;
 mod layers;
+mod obj_text;
 mod outputs;
 mod properties;
 mod render;

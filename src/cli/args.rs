@@ -108,6 +108,10 @@ pub enum Command {
         /// Keep no pipeline cache file.
         #[arg(long)]
         no_pipeline_cache: bool,
+        /// Refuse a render whose estimated memory (geometry, targets, image, shadow maps) is
+        /// over SIZE, e.g. 512M or 8G [default: the memory available now].
+        #[arg(long, value_name = "SIZE", value_parser = vkshade::model::budget::parse_bytes)]
+        max_memory: Option<u64>,
     },
     /// Measure what accuracy costs in time: a sweep of variant x specular x tessellation x
     /// samples x size, timed against the physical floor and scored against the exact truth.

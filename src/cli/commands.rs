@@ -66,6 +66,7 @@ pub fn render(
     device: Option<String>,
     max_error: Option<f64>,
     pipeline_cache: Option<PathBuf>,
+    max_memory: Option<u64>,
 ) -> anyhow::Result<()> {
     // Everything that can be checked without a device is checked before one is opened.
     let kind = OutputKind::from_path(output)?;
@@ -84,10 +85,6 @@ pub fn render(
     if let Some(model) = overrides.shading {
         settings.shading.model = model;
     }
-    // One variant is rendered: build only what it reads (flat needs no vertex normals).
-    // --max-error may pick another variant, so it builds everything.
-    let normals = settings.shading.model != ShadingModel::Flat || max_error.is_some();
-    let mut meshes = vkshade::model::mesh::scene_meshes_with(&scene, normals)?;
     if let Some(specular) = overrides.specular {
         settings.shading.specular = specular;
     }
@@ -97,6 +94,17 @@ pub fn render(
     settings.uber = overrides.uber;
     settings.flat_evaluation = overrides.flat_evaluation;
     settings.depth = overrides.depth;
+    // One variant is rendered: build only what it reads (flat needs no vertex normals).
+    // --max-error may pick another variant, so it builds everything.
+    let variants: &[ShadingModel] =
+        if max_error.is_some() { &ShadingModel::ALL } else { &[settings.shading.model] };
+    if let Some(limit) = max_memory.or_else(vkshade::model::budget::default_limit) {
+        vkshade::model::budget::MemoryEstimate::of(&scene, &settings, variants)?
+            .check(limit)
+            .map_err(|e| anyhow!("{}: {e}", scene_path.display()))?;
+    }
+    let normals = variants.iter().any(|&m| m != ShadingModel::Flat);
+    let mut meshes = vkshade::model::mesh::scene_meshes_with(&scene, normals)?;
 
     let validation = validation_from_env();
     let mut renderer = Renderer::new(&RendererDesc {
@@ -132,6 +140,9 @@ pub fn render(
         .render_with_stats(&mut uploaded, &settings)
         .context(format!("rendering {}", scene_path.display()))?;
     let shadow_map_bytes = uploaded.shadow_map_bytes();
+    for warning in uploaded.warnings() {
+        eprintln!("warning: {}: {warning}", scene_path.display());
+    }
     drop(uploaded);
     if let (true, Some(explanation)) = (overrides.explain, renderer.explanation()) {
         let facts = FrameFacts {

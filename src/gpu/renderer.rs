@@ -46,6 +46,10 @@ pub struct RendererDesc {
     /// command buffer, targets, readback buffer, queries and per-frame scene buffers; 0 or 1:
     /// one. At most `MAX_FRAMES_IN_FLIGHT`.
     pub frames_in_flight: u32,
+    /// A memory budget in bytes: `upload` estimates what the scene takes
+    /// (`model::budget::MemoryEstimate`, with the scene's own image settings) before building
+    /// any mesh and refuses a scene over it. None: no budget.
+    pub max_memory: Option<u64>,
 }
 
 /// The engine's own Vulkan, for `Renderer::from_external`. Requirements: an instance of
@@ -111,6 +115,7 @@ pub struct Renderer {
     serial: u64,
     explanation: Option<Explanation>,
     cache: PipelineCache,
+    max_memory: Option<u64>,
     layouts: Layouts,
     device: Arc<Device>,
 }
@@ -168,6 +173,7 @@ impl Renderer {
             serial: 0,
             explanation: None,
             cache,
+            max_memory: desc.max_memory,
             layouts,
             device,
         })
@@ -194,6 +200,10 @@ impl Renderer {
     /// (flat alone needs no vertex normals; without flat, none of flat's provoking-vertex
     /// buffers). Rendering a variant the upload was not made for is an error.
     pub fn upload(&self, scene: &Scene, variants: &[ShadingModel]) -> Result<GpuScene> {
+        if let Some(limit) = self.max_memory {
+            let settings = RenderSettings::new(scene, ColorFormat::Unorm8);
+            crate::model::budget::MemoryEstimate::of(scene, &settings, variants)?.check(limit)?;
+        }
         let normals = variants.iter().any(|&m| super::variant_of(m).needs_normals);
         let meshes = crate::model::mesh::scene_meshes_with(scene, normals)?;
         self.upload_meshes(scene, &meshes, variants)

@@ -8,7 +8,7 @@ mod shapes;
 
 pub(crate) use normals::unit_or_zero;
 pub use normals::{corner_angles, face_normal, flat_corner_normals, smooth_corner_normals};
-pub use obj::parse as parse_obj;
+pub use obj::{count_triangles as count_obj_triangles, parse as parse_obj};
 pub use shapes::{sphere_implicit_normal, sphere_parametric_normal};
 
 use glam::DVec3;

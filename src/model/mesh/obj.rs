@@ -27,6 +27,21 @@ pub fn load(path: &Path) -> Result<Topology> {
     parse(&bytes, path)
 }
 
+/// How many triangles the OBJ's faces make once fanned (a face of n corners makes n - 2),
+/// counted from the bytes without building anything: what the memory budget charges.
+pub fn count_triangles(bytes: &[u8]) -> u64 {
+    let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
+    bytes
+        .split(|&b| b == b'\n')
+        .filter_map(|line| {
+            let line = line.split(|&b| b == b'#').next().unwrap_or_default();
+            let mut words = line.split(|b| b.is_ascii_whitespace()).filter(|w| !w.is_empty());
+            (words.next() == Some(b"f".as_slice())).then(|| words.count() as u64)
+        })
+        .map(|corners| corners.saturating_sub(2))
+        .sum()
+}
+
 /// An OBJ file's bytes; `path` names it in messages.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<Topology> {
     let text = std::str::from_utf8(bytes).map_err(|e| {

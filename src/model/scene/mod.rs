@@ -380,6 +380,19 @@ pub enum Shape {
     },
 }
 
+impl Shape {
+    /// The shape's name, as the scene file spells it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Shape::Sphere { .. } => "sphere",
+            Shape::Plane { .. } => "plane",
+            Shape::Cube { .. } => "cube",
+            Shape::Torus { .. } => "torus",
+            Shape::Cylinder { .. } => "cylinder",
+        }
+    }
+}
+
 /// How vertex normals are made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NormalMode {

@@ -1,0 +1,233 @@
+//! The memory budget: what a render will take, estimated before anything large is allocated,
+//! so that a scene that does not fit is refused with a line naming its biggest part instead
+//! of running the machine out of memory.
+//!
+//! The estimate is the sum of
+//! - the Vulkan instance, device and driver: `BASE_BYTES`;
+//! - each object's geometry: its triangles (counted from the shape's parameters, or from the
+//!   OBJ's face lines without building anything) times `BYTES_PER_TRIANGLE` (CPU topology,
+//!   corner normals, the indexed mesh, its staging copy and the device buffers, at their peak);
+//! - the targets: per pixel, `samples` x (colour + 4 bytes of depth), a resolve target with
+//!   MSAA, the readback buffer, the host image and its encoding (PNG: one more copy, EXR: two),
+//!   and 24 bytes more for a depth readback;
+//! - the shadow maps: 4 bytes a texel, one layer for a directional or spot light, six for a
+//!   point light.
+//!
+//! The constants were measured on lavapipe (peak resident set size against triangles and
+//! pixels); `tests/budget.rs` checks them against the measured RSS of real renders.
+
+use crate::error::{Error, Result};
+use crate::model::scene::{shape_triangle_count, Geometry, LightKind, Scene, ShadingModel};
+use crate::model::settings::{ColorFormat, RenderSettings};
+
+/// What the instance, device and driver take before the scene's own memory (measured: 86 MB).
+pub const BASE_BYTES: u64 = 96 << 20;
+/// Peak bytes per triangle with vertex normals (Gouraud, Phong; measured: 170 to 200).
+pub const BYTES_PER_TRIANGLE: u64 = 240;
+/// Peak bytes per triangle for flat shading alone, which builds no vertex normals but, for
+/// dense meshes, the per-triangle buffers of per-fragment evaluation (measured: 130 to 210).
+pub const BYTES_PER_FLAT_TRIANGLE: u64 = 224;
+
+/// One part of the estimate.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MemoryPart {
+    /// What it is: "object[2] (sphere, 4190208 triangles)", "targets (2048 x 2048, 4 samples)".
+    pub name: String,
+    /// Its bytes.
+    pub bytes: u64,
+}
+
+/// What a render of a scene takes, part by part.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct MemoryEstimate {
+    /// The parts, in the scene's order (base, objects, targets, shadow maps).
+    pub parts: Vec<MemoryPart>,
+}
+
+/// `bytes` in the largest binary unit that keeps it at least 1 ("1.5 GiB").
+pub fn format_bytes(bytes: u64) -> String {
+    const UNITS: [&str; 5] = ["bytes", "KiB", "MiB", "GiB", "TiB"];
+    let mut value = bytes as f64;
+    let mut unit = 0;
+    while value >= 1024.0 && unit + 1 < UNITS.len() {
+        value /= 1024.0;
+        unit += 1;
+    }
+    if unit == 0 {
+        format!("{bytes} bytes")
+    } else {
+        format!("{value:.1} {}", UNITS[unit])
+    }
+}
+
+/// Parses a memory size as the command line writes it: bytes, or a number with K, M, G or T
+/// (binary units; "1.5G", "512M", "800MiB").
+pub fn parse_bytes(text: &str) -> std::result::Result<u64, String> {
+    let trimmed = text.trim();
+    let split = trimmed.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(trimmed.len());
+    let (number, unit) = trimmed.split_at(split);
+    let scale: u64 = match unit.trim().to_ascii_uppercase().as_str() {
+        "" | "B" => 1,
+        "K" | "KB" | "KIB" => 1 << 10,
+        "M" | "MB" | "MIB" => 1 << 20,
+        "G" | "GB" | "GIB" => 1 << 30,
+        "T" | "TB" | "TIB" => 1 << 40,
+        other => return Err(format!("unknown unit `{other}` (use K, M, G or T)")),
+    };
+    let value: f64 =
+        number.parse().map_err(|_| format!("`{text}` is not a size like 512M or 8G"))?;
+    let bytes = value * scale as f64;
+    if !(bytes.is_finite() && bytes >= 1.0 && bytes < u64::MAX as f64) {
+        return Err(format!("`{text}` is not a size of at least one byte"));
+    }
+    Ok(bytes as u64)
+}
+
+impl MemoryEstimate {
+    /// The estimate for rendering `scene` with `settings`, for the shading variants
+    /// `variants` (vertex normals are counted unless flat is the only one). Reads each OBJ the
+    /// scene names to count its triangles (never more than `files::MAX_MESH_BYTES`).
+    pub fn of(
+        scene: &Scene,
+        settings: &RenderSettings,
+        variants: &[ShadingModel],
+    ) -> Result<MemoryEstimate> {
+        let per_triangle = if variants.iter().all(|&m| m == ShadingModel::Flat) {
+            BYTES_PER_FLAT_TRIANGLE
+        } else {
+            BYTES_PER_TRIANGLE
+        };
+        let mut parts =
+            vec![MemoryPart { name: "the Vulkan device and driver".into(), bytes: BASE_BYTES }];
+        for (index, object) in scene.objects.iter().enumerate() {
+            let (what, triangles) = match &object.geometry {
+                Geometry::Shape(shape) => (shape.name().to_string(), shape_triangle_count(shape)),
+                Geometry::Mesh(path) => {
+                    let bytes =
+                        crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;
+                    (path.display().to_string(), crate::model::mesh::count_obj_triangles(&bytes))
+                }
+            };
+            parts.push(MemoryPart {
+                name: format!("object[{index}] ({what}, {triangles} triangles)"),
+                bytes: triangles.saturating_mul(per_triangle),
+            });
+        }
+        parts.push(MemoryPart {
+            name: format!(
+                "the targets and the image ({} x {}, {} sample{})",
+                settings.width,
+                settings.height,
+                settings.samples,
+                if settings.samples == 1 { "" } else { "s" }
+            ),
+            bytes: (settings.width as u64 * settings.height as u64)
+                .saturating_mul(bytes_per_pixel(settings)),
+        });
+        let size = scene.output.shadow_map_size as u64;
+        let layers: u64 = scene
+            .lights
+            .iter()
+            .filter(|l| l.shadows && l.kind != LightKind::Ambient)
+            .map(|l| if l.kind == LightKind::Point { 6 } else { 1 })
+            .sum();
+        if layers > 0 {
+            parts.push(MemoryPart {
+                name: format!("the shadow maps ({layers} layers of {size} x {size})"),
+                bytes: layers * size * size * 4,
+            });
+        }
+        Ok(MemoryEstimate { parts })
+    }
+
+    /// The sum of the parts.
+    pub fn total(&self) -> u64 {
+        self.parts.iter().fold(0u64, |sum, p| sum.saturating_add(p.bytes))
+    }
+
+    /// The biggest part (the first of equals).
+    pub fn largest(&self) -> Option<&MemoryPart> {
+        self.parts.iter().fold(None, |best: Option<&MemoryPart>, p| match best {
+            Some(b) if b.bytes >= p.bytes => Some(b),
+            _ => Some(p),
+        })
+    }
+
+    /// An error (`Setting::MaxMemory`) naming the biggest part if the total is over `limit`.
+    pub fn check(&self, limit: u64) -> Result<()> {
+        let total = self.total();
+        if total <= limit {
+            return Ok(());
+        }
+        let biggest = self.largest().map_or(String::new(), |p| {
+            format!("; the biggest part is {}: {}", p.name, format_bytes(p.bytes))
+        });
+        Err(Error::invalid(
+            crate::error::Setting::MaxMemory,
+            format!(
+                "the render needs about {}, over the limit of {}{biggest}",
+                format_bytes(total),
+                format_bytes(limit)
+            ),
+        ))
+    }
+}
+
+/// Host and device bytes per pixel of the targets, the readback, the image and its encoding.
+fn bytes_per_pixel(settings: &RenderSettings) -> u64 {
+    let colour = settings.format.bytes_per_pixel();
+    let samples = settings.samples.max(1) as u64;
+    let resolve = if samples > 1 { colour } else { 0 };
+    // Readback + host image + encoding: PNG keeps one more copy, EXR two.
+    let host = match settings.format {
+        ColorFormat::Unorm8 => 3 * colour,
+        ColorFormat::Float32 => 4 * colour,
+    };
+    let depth = if settings.depth { 24 } else { 0 };
+    samples * (colour + 4) + resolve + host + depth
+}
+
+/// The default limit: the memory available now (`MemAvailable` of /proc/meminfo), or none
+/// where that cannot be read.
+pub fn default_limit() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib.saturating_mul(1024))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_and_print() {
+        assert_eq!(parse_bytes("512M"), Ok(512 << 20));
+        assert_eq!(parse_bytes("1.5G"), Ok(3 << 29));
+        assert_eq!(parse_bytes("800MiB"), Ok(800 << 20));
+        assert_eq!(parse_bytes("4096"), Ok(4096));
+        for bad in ["", "0", "-1G", "nan", "1X", "G"] {
+            assert!(parse_bytes(bad).is_err(), "{bad}");
+        }
+        assert_eq!(format_bytes(3 << 29), "1.5 GiB");
+        assert_eq!(format_bytes(10), "10 bytes");
+    }
+
+    #[test]
+    fn the_biggest_part_is_named() {
+        let mut scene = Scene::new(Vec::new(), Vec::new());
+        scene.objects.push(crate::model::scene::Object::shape(
+            crate::model::scene::Shape::Sphere { radius: 1.0, segments: 8192, rings: 4096 },
+            Default::default(),
+        ));
+        let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+        let estimate = MemoryEstimate::of(&scene, &settings, &[ShadingModel::Phong]).unwrap();
+        let triangles = 2 * 8192 * 4095u64;
+        assert_eq!(estimate.parts[1].bytes, triangles * BYTES_PER_TRIANGLE);
+        let error = estimate.check(1 << 30).unwrap_err().to_string();
+        assert!(error.contains("object[0] (sphere, 67092480 triangles)"), "{error}");
+        assert!(estimate.check(estimate.total()).is_ok());
+        let flat = MemoryEstimate::of(&scene, &settings, &[ShadingModel::Flat]).unwrap();
+        assert_eq!(flat.parts[1].bytes, triangles * BYTES_PER_FLAT_TRIANGLE);
+    }
+}

@@ -1,0 +1,147 @@
+//! The memory budget: the estimate against the measured peak resident set size of real
+//! renders, and a scene over the budget refused before anything large is allocated.
+
+use std::path::Path;
+use std::process::Command;
+
+use vkshade::model::budget::MemoryEstimate;
+use vkshade::{ColorFormat, RenderSettings, Scene, ShadingModel};
+
+/// Runs `vkshade render` and returns its peak resident set size in bytes (from `wait4`).
+#[allow(clippy::zombie_processes, reason = "reaped by wait4, which also gives its rusage")]
+fn peak_rss(args: &[&str]) -> u64 {
+    let child = Command::new(env!("CARGO_BIN_EXE_vkshade"))
+        .arg("render")
+        .args(args)
+        .env_remove("VKSHADE_VALIDATION")
+        .spawn()
+        .unwrap();
+    let mut status = 0;
+    // SAFETY: a zeroed rusage is a valid out-parameter; the pid is our own child, not yet waited.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
+    assert_eq!(pid, child.id() as i32);
+    assert!(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "render {args:?} failed");
+    usage.ru_maxrss as u64 * 1024
+}
+
+fn scene_file(dir: &Path, name: &str, model: &str, segments: u32, size: u32) -> String {
+    let text = format!(
+        "[output]\nwidth = {size}\nheight = {size}\n[camera]\neye = [0.0, 0.5, 3.5]\n\
+         target = [0.0, 0.0, 0.0]\n[shading]\nmodel = \"{model}\"\n[[light]]\ntype = \"point\"\n\
+         position = [2.0, 3.0, 3.0]\n[[object]]\nshape = \"sphere\"\nsegments = {segments}\n\
+         rings = {}\n",
+        segments / 2
+    );
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
+fn estimate(path: &str, format: ColorFormat, samples: u32, depth: bool) -> u64 {
+    let scene = Scene::load(path).unwrap();
+    let mut settings = RenderSettings::new(&scene, format);
+    settings.samples = samples;
+    settings.depth = depth;
+    MemoryEstimate::of(&scene, &settings, &[settings.shading.model]).unwrap().total()
+}
+
+/// What a render takes beyond a small one, measured and estimated: the estimate may be
+/// generous (at most 1.6 times what was measured) but not short (at least 0.9 times).
+#[test]
+fn the_estimate_follows_the_measured_memory() {
+    let dir = crate::common::output_dir("budget");
+    let out_png = dir.join("out.png").display().to_string();
+    let out_exr = dir.join("out.exr").display().to_string();
+    let small = scene_file(&dir, "small.toml", "phong", 32, 64);
+    let base_rss = peak_rss(&[&small, "-o", &out_png]);
+    let base_estimate = estimate(&small, ColorFormat::Unorm8, 1, false);
+    let cases = [
+        ("geometry, Phong", scene_file(&dir, "dense.toml", "phong", 768, 64), "png", 1, false),
+        ("geometry, flat", scene_file(&dir, "flat.toml", "flat", 768, 64), "png", 1, false),
+        ("pixels, PNG", scene_file(&dir, "big.toml", "phong", 32, 2048), "png", 1, false),
+        ("pixels, PNG, MSAA", scene_file(&dir, "msaa.toml", "phong", 32, 1536), "png", 4, false),
+        ("pixels, EXR", scene_file(&dir, "exr.toml", "phong", 32, 2048), "exr", 1, false),
+        ("pixels, EXR + depth", scene_file(&dir, "z.toml", "phong", 32, 1536), "exr", 1, true),
+    ];
+    for (what, scene, format, samples, depth) in cases {
+        let output = if format == "png" { &out_png } else { &out_exr };
+        let samples_text = samples.to_string();
+        let mut args = vec![scene.as_str(), "-o", output, "--samples", &samples_text];
+        if depth {
+            args.push("--depth");
+        }
+        let measured = peak_rss(&args).saturating_sub(base_rss) as f64;
+        let color = if format == "png" { ColorFormat::Unorm8 } else { ColorFormat::Float32 };
+        let estimated = (estimate(&scene, color, samples, depth) - base_estimate) as f64;
+        let ratio = estimated / measured;
+        eprintln!("{what}: measured {measured:.0}, estimated {estimated:.0}, ratio {ratio:.2}");
+        assert!((0.9..=1.6).contains(&ratio), "{what}: estimated {estimated:.0} bytes for a measured {measured:.0} (ratio {ratio:.2})");
+    }
+    // The base itself: the device and driver measured against the constant.
+    let base = vkshade::model::budget::BASE_BYTES as f64;
+    assert!((0.9..=1.6).contains(&(base / base_rss as f64)), "base: {base_rss} measured");
+}
+
+/// The issue's scene: four spheres of 2^25 triangles each, 415 bytes of TOML that used
+/// 10.8 GB. Refused at once, naming the first of the biggest parts; with a budget that holds
+/// it, the same check passes (shown on the estimate, not by rendering 134M triangles).
+#[test]
+fn a_scene_over_the_budget_is_refused_before_it_is_built() {
+    let dir = crate::common::output_dir("budget-refused");
+    let sphere = "[[object]]\nshape = \"sphere\"\nsegments = 4096\nrings = 4097\n";
+    let text = format!(
+        "[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n[[light]]\ntype = \"point\"\n\
+         position = [2.0, 2.0, 2.0]\n{}",
+        sphere.repeat(4)
+    );
+    let scene = dir.join("huge.toml");
+    std::fs::write(&scene, text).unwrap();
+    let out = dir.join("huge.png");
+    std::fs::write(&out, b"existing").unwrap();
+    let run = |limit: &str| {
+        Command::new(env!("CARGO_BIN_EXE_vkshade"))
+            .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()])
+            .args(["--max-memory", limit])
+            .output()
+            .unwrap()
+    };
+    let refused = run("16G");
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("huge.toml: --max-memory"), "{stderr}");
+    assert!(stderr.contains("object[0] (sphere, 33554432 triangles): 7.5 GiB"), "{stderr}");
+    assert_eq!(std::fs::read(&out).unwrap(), b"existing");
+    let parsed = Scene::load(&scene).unwrap();
+    let settings = RenderSettings::new(&parsed, ColorFormat::Unorm8);
+    let estimate = MemoryEstimate::of(&parsed, &settings, &[ShadingModel::Phong]).unwrap();
+    assert!(estimate.check(40 << 30).is_ok());
+    assert!(estimate.check(16 << 30).is_err());
+    // A bad size is a usage error naming the flag.
+    let bad = run("lots");
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--max-memory"));
+}
+
+/// The library's own budget: an upload over `RendererDesc::max_memory` is refused.
+#[test]
+fn an_upload_over_the_renderers_budget_is_refused() {
+    let renderer = vkshade::Renderer::new(&vkshade::RendererDesc {
+        validation: true,
+        max_memory: Some(64 << 20),
+        ..vkshade::RendererDesc::default()
+    })
+    .unwrap();
+    let scene = Scene::from_toml_str(
+        "[[light]]\ntype = \"ambient\"\n[[object]]\nshape = \"sphere\"\nsegments = 16\nrings = 8\n",
+        Path::new("."),
+    )
+    .unwrap();
+    let error = renderer.upload(&scene, &[ShadingModel::Phong]).unwrap_err();
+    assert_eq!(error.setting(), Some(vkshade::Setting::MaxMemory), "{error}");
+    assert!(error.to_string().contains("the Vulkan device and driver"), "{error}");
+    let counter = renderer.validation_counter();
+    drop(renderer);
+    assert_eq!(counter.load(std::sync::atomic::Ordering::SeqCst), 0);
+}
