@@ -323,3 +323,33 @@ fn every_variant_darkens_the_floor_under_the_sphere() {
     }
     gpu.finish();
 }
+
+/// A directional light's map holds the whole scene's bounding sphere: one far object makes
+/// its texels huge. That limit is not fixed but said: the upload carries a warning (and
+/// `render` prints it), naming the scene's radius, and none without the far object.
+#[test]
+fn a_far_object_under_a_directional_shadow_earns_a_warning() {
+    let mut gpu = Gpu::new();
+    let near = Scene::from_toml_str(&shadow_scene(true, 1.0), std::path::Path::new(".")).unwrap();
+    let mut far = near.clone();
+    let mut cube = vkshade::model::scene::Object::shape(
+        vkshade::model::scene::Shape::Cube { size: 1.0 },
+        Default::default(),
+    );
+    cube.transform.translate = DVec3::new(1e18, 0.0, 0.0);
+    far.objects.push(cube);
+    let quiet = gpu.renderer.upload(&near, &ShadingModel::ALL).unwrap();
+    assert!(quiet.warnings().is_empty(), "{:?}", quiet.warnings());
+    let warned = gpu.renderer.upload(&far, &ShadingModel::ALL).unwrap();
+    let warnings = warned.warnings();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(warnings[0].contains("directional") && warnings[0].contains("e17"), "{warnings:?}");
+    // Hiding the far object (an update, no upload) takes the warning away.
+    let mut warned = warned;
+    let mut hidden = far.clone();
+    hidden.objects.last_mut().unwrap().visible = false;
+    gpu.renderer.update(&mut warned, &hidden).unwrap();
+    assert!(warned.warnings().is_empty(), "{:?}", warned.warnings());
+    drop((quiet, warned));
+    gpu.finish();
+}

@@ -74,6 +74,83 @@ pub fn bounds_of(objects: &[(&Transform, &[[f32; 3]])]) -> (DVec3, f64) {
     (centre, radius.max(1e-6 * (1.0 + centre.length())))
 }
 
+/// How many times larger than what the camera sees the scene's sphere may be before a
+/// directional light's shadow map, which covers the whole sphere, earns a warning.
+pub const FIT_WARNING_RATIO: f64 = 4.0;
+
+/// One object's bounding sphere in world space (None for an empty mesh).
+pub fn object_sphere(transform: &Transform, positions: &[[f32; 3]]) -> Option<(DVec3, f64)> {
+    let m = transform.matrix();
+    let world = || positions.iter().map(|p| m.transform_point3(glam::Vec3::from(*p).as_dvec3()));
+    let (lo, hi) = world()
+        .fold((DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)), |(lo, hi), w| {
+            (lo.min(w), hi.max(w))
+        });
+    if positions.is_empty() {
+        return None;
+    }
+    let centre = (lo + hi) / 2.0;
+    Some((centre, world().map(|w| w.distance(centre)).fold(0.0, f64::max)))
+}
+
+/// Whether a sphere can show in the camera's view: it lies within the cone around the view
+/// axis that holds the frustum (the half-diagonal field of view), between near and far.
+fn seen(camera: &crate::model::Camera, aspect: f64, (centre, radius): (DVec3, f64)) -> bool {
+    let axis = (camera.target - camera.eye).normalize_or_zero();
+    let to = centre - camera.eye;
+    let distance = to.length();
+    if distance <= radius {
+        return true;
+    }
+    let along = to.dot(axis);
+    if along + radius < camera.near || along - radius > camera.far {
+        return false;
+    }
+    let half_y = (camera.fov_y.to_radians() / 2.0).tan();
+    let half_diagonal = (half_y * half_y * (1.0 + aspect * aspect)).sqrt().atan();
+    let angle = (along / distance).clamp(-1.0, 1.0).acos();
+    angle - (radius / distance).asin() <= half_diagonal
+}
+
+/// The warning for directional lights whose map, fitted to the whole scene's sphere
+/// (`scene_radius`), spends most of its texels outside what the camera sees: when the sphere
+/// holding the objects in view is `FIT_WARNING_RATIO` times smaller. None otherwise.
+pub fn fit_warning(
+    lights: &[&Light],
+    spheres: &[(DVec3, f64)],
+    scene_radius: f64,
+    camera: &crate::model::Camera,
+    aspect: f64,
+    size: u32,
+) -> Option<String> {
+    if !lights.iter().any(|l| l.kind == LightKind::Directional) {
+        return None;
+    }
+    let in_view: Vec<(DVec3, f64)> =
+        spheres.iter().copied().filter(|&s| seen(camera, aspect, s)).collect();
+    let (lo, hi) = in_view.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), &(c, r)| (lo.min(c - r), hi.max(c + r)),
+    );
+    if in_view.is_empty() {
+        return None;
+    }
+    let centre = (lo + hi) / 2.0;
+    let radius = in_view.iter().map(|&(c, r)| c.distance(centre) + r).fold(0.0, f64::max);
+    (scene_radius > FIT_WARNING_RATIO * radius).then(|| {
+        format!(
+            "a directional light's shadow map covers the whole scene (a sphere of radius {scene_radius:.3e}), \
+             {} times what the camera sees (radius {radius:.3}): each texel is {:.3e} units wide, so its shadows are coarse; \
+             move far objects out of the scene or hide them (docs/scene-format.md, shadows)",
+            {
+                let ratio = scene_radius / radius.max(f64::MIN_POSITIVE);
+                if ratio < 1e6 { format!("{ratio:.0}") } else { format!("{ratio:.1e}") }
+            },
+            2.0 * scene_radius / size as f64,
+        )
+    })
+}
+
 /// The lights that cast shadows, in the order of their shadow-map layers: the GPU's light
 /// order (directional, point, spot), each kind in scene order.
 pub fn shadowed(lights: &[Light]) -> Vec<&Light> {
@@ -275,5 +352,34 @@ mod tests {
         assert_eq!(list.len(), 2);
         assert_eq!(list[0].kind, LightKind::Directional);
         assert_eq!(list[1].kind, LightKind::Spot);
+    }
+
+    #[test]
+    fn a_far_object_earns_the_fit_warning() {
+        let camera = crate::model::Camera {
+            eye: DVec3::new(0.0, 0.0, 5.0),
+            target: DVec3::ZERO,
+            up: DVec3::Y,
+            fov_y: 45.0,
+            near: 0.1,
+            far: 100.0,
+        };
+        let sun = Light::directional(DVec3::new(0.0, -1.0, 0.0), DVec3::ONE, DVec3::ONE);
+        let near = (DVec3::ZERO, 1.0);
+        let far = (DVec3::new(1e18, 0.0, 0.0), 0.5);
+        let warn = |spheres: &[(DVec3, f64)], radius, lights: &[&Light]| {
+            fit_warning(lights, spheres, radius, &camera, 1.0, 2048)
+        };
+        let text = warn(&[near, far], 5e17, &[&sun]).unwrap();
+        assert!(text.contains("radius 5.000e17") && text.contains("radius 1.000"), "{text}");
+        // Without the far object, or with it in view, or for a spot light: no warning.
+        assert_eq!(warn(&[near], 1.0, &[&sun]), None);
+        let seen_far = (DVec3::new(0.0, 0.0, -80.0), 10.0);
+        assert_eq!(warn(&[near, seen_far], 45.0, &[&sun]), None);
+        let spot = Light::spot(DVec3::Y, DVec3::NEG_Y, 30.0, 0.0);
+        assert_eq!(warn(&[near, far], 5e17, &[&spot]), None);
+        // An object behind the camera is not seen.
+        let behind = (DVec3::new(0.0, 0.0, 50.0), 1.0);
+        assert!(warn(&[near, behind], 25.0, &[&sun]).is_some());
     }
 }

@@ -123,6 +123,7 @@ impl GpuScene {
 
         let shadowed = shadow_views::shadowed(&scene.lights);
         if shadowed.is_empty() {
+            self.shadow_warning = None;
             report.shadow_maps_reallocated = self.shadows.take().is_some();
             return Ok(report);
         }
@@ -147,10 +148,24 @@ impl GpuScene {
                     .map(|(o, p)| (&o.transform, p.as_slice()))
                     .collect();
                 let bounds = shadow_views::bounds_of(&visible);
+                let spheres: Vec<(glam::DVec3, f64)> = visible
+                    .iter()
+                    .filter_map(|&(t, p)| shadow_views::object_sphere(t, p))
+                    .collect();
+                self.object_spheres = spheres;
                 self.bounds = Some(bounds);
                 bounds
             }
         };
+        let (width, height) = (scene.output.width, scene.output.height);
+        self.shadow_warning = shadow_views::fit_warning(
+            &shadowed,
+            &self.object_spheres,
+            radius,
+            &scene.camera,
+            width as f64 / height.max(1) as f64,
+            size,
+        );
         let views: Vec<GpuShadowView> = shadowed
             .iter()
             .flat_map(|l| shadow_views::views(l, centre, radius, size))

@@ -82,6 +82,10 @@ pub struct GpuScene {
     pub(crate) placed: Vec<(crate::model::Transform, bool)>,
     /// The visible objects' bounding sphere as last computed (for the shadow views).
     pub(crate) bounds: Option<(DVec3, f64)>,
+    /// Each visible object's bounding sphere, computed with `bounds`.
+    pub(crate) object_spheres: Vec<(DVec3, f64)>,
+    /// Why the shadows may be coarser than the scene deserves (see `warnings`).
+    pub(crate) shadow_warning: Option<String>,
     /// The shadow maps no longer hold what the lights see: the next frame redraws them.
     pub(crate) shadows_dirty: bool,
 }
@@ -138,6 +142,13 @@ impl GpuScene {
     /// How many lights cast shadows (one shadow pass each per frame).
     pub fn shadow_map_count(&self) -> u32 {
         self.shadows.as_ref().map_or(0, |s| s.maps.layers)
+    }
+
+    /// What the user should know about this upload as it stands: today, a directional light's
+    /// shadow map spread over far more than the camera sees (one far object shrinks the
+    /// shadows' resolution; the map is fitted to the whole scene's bounding sphere).
+    pub fn warnings(&self) -> Vec<String> {
+        self.shadow_warning.iter().cloned().collect()
     }
 
     /// Device memory taken by shadow maps, in bytes (0 without shadowed lights).
@@ -274,6 +285,8 @@ impl GpuScene {
             local_positions: meshes.iter().map(|m| m.positions.clone()).collect(),
             placed: Vec::new(),
             bounds: None,
+            object_spheres: Vec::new(),
+            shadow_warning: None,
             shadows_dirty: true,
             has_normals: with_normals || positions.is_empty(),
             features: SceneFeatures::default(),
