@@ -132,6 +132,44 @@ fn a_name_at_the_limit_and_a_symlinked_output_are_written() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A folder the renderer may not write to, holding an output it may: the output is written
+/// in place. As root (who may write anywhere) the render runs as `nobody` in a root-owned
+/// folder; otherwise the folder is made read-only.
+#[test]
+fn a_writable_output_in_a_read_only_folder_is_written() {
+    use std::os::unix::fs::PermissionsExt;
+    use std::os::unix::process::CommandExt;
+    let dir = scratch("read-only");
+    let out = dir.join("out.png");
+    let other = dir.join("other.png");
+    std::fs::write(&out, b"old").unwrap();
+    std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o666)).unwrap();
+    let root = unsafe { libc::geteuid() } == 0;
+    std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o555)).unwrap();
+    let run = |target: &Path| {
+        let mut command = vkshade();
+        command
+            .args(["render", sphere().to_str().unwrap(), "-o", target.to_str().unwrap()])
+            .args(["--width", "64", "--height", "48", "--no-pipeline-cache"]);
+        if root {
+            command.uid(65534).gid(65534).env("HOME", "/");
+        }
+        command.output().unwrap()
+    };
+    let made = run(&out);
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    assert!(image::open(&out).is_ok(), "the output holds the image");
+    // A new file cannot be made there: an error naming the path, and nothing left behind.
+    let refused = run(&other);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("other.png") && stderr.contains("writing"), "{stderr}");
+    assert!(!other.exists());
+    std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
+    assert!(partials(&dir).is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Runs `command`, failing the test if it has not finished within 30 s (a hang).
 fn within_30_s(mut command: Command) -> std::process::Output {
     let mut child = command

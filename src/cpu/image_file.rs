@@ -46,13 +46,13 @@ pub fn to_unorm8(value: f32) -> u8 {
     (value.clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
-/// Writes `image` to `path` (PNG or EXR by the extension) through a temporary file renamed over
-/// it only when complete: a failure leaves no partial file and an existing one untouched.
 /// Writes `image` to `path` (PNG or EXR by the extension): encoded in memory, written to a
 /// temporary file beside the target, flushed to the disk (`sync_all`), every error checked,
 /// then renamed over the target. A failure (a full disk, a short write, a signal) leaves no
 /// partial file and an existing one untouched. A symlinked output is written through: the
-/// link stays, its target is replaced atomically in the target's folder.
+/// link stays, its target is replaced atomically in the target's folder. In a folder that may
+/// not be written, an existing output that may be is overwritten in place instead (not
+/// atomic: no temporary file can be made beside it).
 pub fn write_image(path: &Path, image: &RenderedImage) -> Result<()> {
     let kind = OutputKind::from_path(path)?;
     let bytes = encode(path, kind, image)?;
@@ -153,8 +153,27 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     let target = resolve_output(path)?;
     let temporary = temporary_path(&target);
     let _guard = TemporaryGuard::register(&temporary);
-    let written = (|| -> std::io::Result<()> {
-        let mut file = std::fs::File::create(&temporary)?;
+    // Ok(true): written in place; Ok(false): the temporary file is complete.
+    let written = (|| -> std::io::Result<bool> {
+        let mut file = match std::fs::File::create(&temporary) {
+            Ok(file) => file,
+            // A folder we may not write to, holding an output we may: no temporary file can
+            // be made beside it, so the output is overwritten in place (not atomically; the
+            // image is already encoded, so only the write itself can fail).
+            Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied => {
+                return write_in_place(&target, bytes).map(|()| true).map_err(|in_place| {
+                    if in_place.kind() == std::io::ErrorKind::PermissionDenied {
+                        std::io::Error::new(
+                            e.kind(),
+                            "neither the folder nor the file may be written",
+                        )
+                    } else {
+                        in_place
+                    }
+                });
+            }
+            Err(e) => return Err(e),
+        };
         // Fault injection for the tests: a pause with the temporary file open, so that a
         // signal can be sent during the write.
         if let Some(ms) =
@@ -164,14 +183,19 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         }
         file.write_all(bytes)?;
         file.flush()?;
-        file.sync_all()
+        file.sync_all()?;
+        Ok(false)
     })();
+    let in_place = written.as_ref().is_ok_and(|&in_place| in_place);
     if let Err(e) = written {
         let _ = std::fs::remove_file(&temporary);
         return Err(Error::Io {
             path: path.display().to_string(),
             error: std::io::Error::new(e.kind(), format!("writing: {e}")),
         });
+    }
+    if in_place {
+        return Ok(());
     }
     std::fs::rename(&temporary, &target).map_err(|e| {
         let _ = std::fs::remove_file(&temporary);
@@ -195,6 +219,23 @@ pub fn read_image(path: &Path) -> Result<RenderedImage> {
         pixels: Pixels::Float32(image.into_raw()),
         depth: None,
     })
+}
+
+/// Overwrites the existing regular file `target` with `bytes`: written, cut to length, synced.
+fn write_in_place(target: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let metadata = std::fs::metadata(target)?;
+    if !metadata.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::PermissionDenied,
+            "the folder may not be written",
+        ));
+    }
+    let mut file = std::fs::OpenOptions::new().write(true).open(target)?;
+    file.write_all(bytes)?;
+    file.set_len(bytes.len() as u64)?;
+    file.flush()?;
+    file.sync_all()
 }
 
 /// A temporary name beside `path` that fits any file system's 255-byte name limit: the
