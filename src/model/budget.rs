@@ -31,7 +31,7 @@ pub const BYTES_PER_FLAT_TRIANGLE: u64 = 224;
 /// One part of the estimate.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct MemoryPart {
-    /// What it is: "object[2] (sphere, 4190208 triangles)", "targets (2048 x 2048, 4 samples)".
+    /// What it is: `object[2] (sphere, 4190208 triangles)`, `the targets and the image (2048 x 2048, 4 samples)`.
     pub name: String,
     /// Its bytes.
     pub bytes: u64,
