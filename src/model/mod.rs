@@ -3,6 +3,7 @@
 //! files, normals), the camera's matrices, the settings of one render and the image it gives.
 //! Everything above builds on these types; this layer imports only `crate::error`.
 
+pub mod animation;
 pub mod budget;
 pub mod camera;
 pub mod image;

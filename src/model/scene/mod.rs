@@ -47,6 +47,8 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// Every object, in file order.
     pub objects: Vec<Object>,
+    /// Keyframed parameters (`[[keyframe]]`); empty: a still scene. `at_frame` applies them.
+    pub animation: crate::model::animation::Animation,
     /// The file it came from, for messages; empty for scenes built in code.
     pub source: PathBuf,
 }
@@ -564,15 +566,18 @@ impl Scene {
             shading: Shading::default(),
             lights,
             objects,
+            animation: Default::default(),
             source: PathBuf::new(),
         }
     }
 
     /// The global ambient plus every light's own ambient: the I_a sum of the equation.
-    /// The scene as the renderer sees it: hidden objects removed.
+    /// The scene as the renderer sees it: hidden objects removed (and the keyframes, whose
+    /// indices name the objects as written: apply them first, with `at_frame`).
     pub fn visible_objects(&self) -> Scene {
         let mut scene = self.clone();
         scene.objects.retain(|o| o.visible);
+        scene.animation = Default::default();
         scene
     }
 

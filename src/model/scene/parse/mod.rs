@@ -10,6 +10,7 @@ use std::path::Path;
 use toml::Spanned;
 
 mod checks;
+mod keyframes;
 mod objects;
 mod sections;
 #[cfg(test)]
@@ -103,6 +104,22 @@ struct RawScene {
     light: Vec<Spanned<RawLight>>,
     #[serde(default)]
     object: Vec<Spanned<RawObject>>,
+    animation: Option<RawAnimation>,
+    #[serde(default)]
+    keyframe: Vec<Spanned<toml::Table>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAnimation {
+    interpolation: Option<RawEasing>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum RawEasing {
+    Linear,
+    Smooth,
 }
 
 #[derive(Deserialize)]
@@ -272,7 +289,20 @@ pub(super) fn parse(text: &str, path: &Path, folder: &Path) -> Result<Scene> {
         .map(|(index, object)| ctx.object(index, object))
         .collect::<Result<Vec<_>>>()?;
 
-    let scene = Scene { output, camera, shading, lights, objects, source: path.to_path_buf() };
+    let mut scene = Scene {
+        output,
+        camera,
+        shading,
+        lights,
+        objects,
+        animation: Default::default(),
+        source: path.to_path_buf(),
+    };
+    let easing = match raw.animation.and_then(|a| a.interpolation) {
+        Some(RawEasing::Smooth) => crate::model::animation::Easing::Smooth,
+        _ => crate::model::animation::Easing::Linear,
+    };
+    scene.animation = ctx.keyframes(&scene, &raw.keyframe, easing)?;
     // Every rule was applied above, where each key was read; this is the same check a scene
     // built in code gets, and the net for any rule the reading above would miss.
     scene.validate()?;
