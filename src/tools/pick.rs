@@ -19,6 +19,16 @@ pub struct Picked {
     pub why: String,
 }
 
+/// What `--max-error` is asked: the variant or sample count the flags fix (None: swept), the
+/// bound, and the folder that keeps the measurements (None: measured every time).
+#[derive(Clone, Copy, Debug)]
+pub struct Ask<'a> {
+    pub shading: Option<ShadingModel>,
+    pub samples: Option<u32>,
+    pub max_error: f64,
+    pub cache: Option<&'a std::path::Path>,
+}
+
 /// Measures the scene's configurations and picks the cheapest within `max_error`. `shading`
 /// and `samples` fix the variant or the sample count instead of sweeping them (the flags
 /// that set them).
@@ -26,11 +36,10 @@ pub fn pick(
     renderer: &mut Renderer,
     scene: &Scene,
     settings: &RenderSettings,
-    shading: Option<ShadingModel>,
-    samples: Option<u32>,
-    max_error: f64,
+    ask: &Ask,
     progress: &mut dyn FnMut(usize, usize, &str),
 ) -> Result<Picked> {
+    let (shading, samples, max_error, cache) = (ask.shading, ask.samples, ask.max_error, ask.cache);
     if !(max_error.is_finite() && max_error > 0.0) {
         return Err(Error::invalid(
             Setting::MaxError,
@@ -55,13 +64,115 @@ pub fn pick(
     };
     spec.sizes = vec![(settings.width, settings.height)];
     (spec.frames, spec.warmup, spec.format) = (3, 1, settings.format);
-    let report = bench::run(renderer, &spec, progress)?;
-    let (best, why) = choose(&report.points, max_error)?;
+    // The measurements do not depend on the bound: kept per scene content, settings, device
+    // and version, a second call on the same scene measures nothing.
+    let key = cache_key(renderer, scene, settings, shading, samples)?;
+    let cached =
+        cache.and_then(|dir| read_cache(&dir.join(format!("max-error-{key:016x}.txt")), settings));
+    let points = match cached {
+        Some(points) => points,
+        None => {
+            let report = bench::run(renderer, &spec, progress)?;
+            if let Some(dir) = cache {
+                write_cache(dir, &format!("max-error-{key:016x}.txt"), &report.points);
+            }
+            report.points
+        }
+    };
+    let (best, why) = choose(&points, max_error)?;
     let mut picked = *settings;
     picked.shading.model = best.model;
     picked.samples = best.samples;
     let scene = best.tessellation.map_or_else(|| scene.clone(), |t| bench::tessellate(scene, t));
     Ok(Picked { scene, settings: picked, why })
+}
+
+/// FNV-1a over what the measurements depend on: vkshade's version, the device and driver,
+/// the scene as read (every value), the bytes of its meshes, and the settings.
+fn cache_key(
+    renderer: &Renderer,
+    scene: &Scene,
+    settings: &RenderSettings,
+    shading: Option<ShadingModel>,
+    samples: Option<u32>,
+) -> Result<u64> {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            hash = (hash ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    let info = renderer.info();
+    eat(env!("CARGO_PKG_VERSION").as_bytes());
+    eat(format!("{}|{}|{}", info.name, info.driver_name, info.driver_info).as_bytes());
+    let mut scene = scene.clone();
+    scene.source = Default::default();
+    eat(format!("{scene:?}|{settings:?}|{shading:?}|{samples:?}").as_bytes());
+    for object in &scene.objects {
+        if let crate::model::scene::Geometry::Mesh(path) = &object.geometry {
+            eat(&crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?);
+        }
+    }
+    Ok(hash)
+}
+
+/// The measured points a cache file holds: "model tessellation samples time_ms rmse" a line.
+fn read_cache(path: &std::path::Path, settings: &RenderSettings) -> Option<Vec<Point>> {
+    let bytes = crate::files::read_regular(path, 1 << 20, "cache").ok()?;
+    let text = String::from_utf8(bytes).ok()?;
+    let points: Option<Vec<Point>> = text
+        .lines()
+        .map(|line| {
+            let w: Vec<&str> = line.split_whitespace().collect();
+            let [model, tessellation, samples, time, rmse] = w.as_slice() else { return None };
+            let time: f64 = time.parse().ok()?;
+            Some(Point {
+                scene: "scene".into(),
+                model: model.parse().ok()?,
+                specular: settings.shading.specular,
+                tessellation: tessellation.parse().ok(),
+                samples: samples.parse().ok()?,
+                width: settings.width,
+                height: settings.height,
+                triangles: 0,
+                fragments: None,
+                wall: bench::Timing { median: time, min: time, max: time },
+                gpu: None,
+                floor_wall_ms: 1.0,
+                floor_gpu_ms: None,
+                rmse: rmse.parse().ok()?,
+                psnr: 0.0,
+                highlight_error: 0.0,
+                coverage_mismatch: 0.0,
+                pareto: false,
+            })
+        })
+        .collect();
+    points.filter(|p| !p.is_empty())
+}
+
+/// Keeps the points for the next call; a cache that cannot be written is skipped.
+fn write_cache(dir: &std::path::Path, name: &str, points: &[Point]) {
+    let text: String = points
+        .iter()
+        .map(|p| {
+            let tessellation = p.tessellation.map_or("file".to_string(), |t| t.to_string());
+            format!(
+                "{} {tessellation} {} {:e} {:e}\n",
+                p.model.name(),
+                p.samples,
+                p.time_ms(),
+                p.rmse
+            )
+        })
+        .collect();
+    let temporary = dir.join(format!(".{name}.{}.partial", std::process::id()));
+    let written = std::fs::create_dir_all(dir)
+        .and_then(|()| std::fs::write(&temporary, text))
+        .and_then(|()| std::fs::rename(&temporary, dir.join(name)));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
 }
 
 fn label(p: &Point) -> String {

@@ -273,7 +273,7 @@ pub fn targets(report: &EngineReport) -> Vec<(String, Option<bool>, String)> {
                 format!("{ratio:.3}x ({:.2} against {:.2} ms)", l.frame_ms.median, c.frame_ms.median),
             )
         }
-        _ => ("lights and transforms against camera only".into(), None, "not measured".into()),
+        _ => ("lights and transforms against camera only".into(), None, "needs both the camera-only and the lights-and-transforms points".into()),
     });
     for triangles in [0u64, 200_000] {
         let (one, two) = (find(triangles, 512, "1 in flight"), find(triangles, 512, "2 in flight"));

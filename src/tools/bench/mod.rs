@@ -109,7 +109,29 @@ impl Timing {
             if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
         Some(Timing { median, min: sorted[0], max: sorted[n - 1] })
     }
+
+    /// The range over the median: (max - min) / median.
+    pub fn spread(&self) -> f64 {
+        if self.median > 0.0 {
+            (self.max - self.min) / self.median
+        } else {
+            0.0
+        }
+    }
+
+    /// Whether the range is wider than `NOISY_SPREAD` of the median: the median is then not
+    /// to be trusted (flagged in the table and the plot).
+    pub fn noisy(&self) -> bool {
+        self.spread() > NOISY_SPREAD
+    }
 }
+
+/// A point whose timed frames range over more than this share of their median is flagged.
+pub const NOISY_SPREAD: f64 = 0.5;
+/// Fewer timed frames than this, or fewer warm-up frames than `MIN_WARMUP`, earn a warning.
+pub const MIN_FRAMES: usize = 5;
+/// See `MIN_FRAMES`.
+pub const MIN_WARMUP: usize = 1;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Floor {

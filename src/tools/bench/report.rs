@@ -54,8 +54,13 @@ const POINT_COLUMNS: &[Column<Point>] = &[
     Column::csv(("gpu_ms_max", |p| gpu_cell(p, |g| g.max))),
     Column::both(
         ("wall_ms_median", |p| format!("{:.4}", p.wall.median)),
-        ("wall ms", |p| format!("{:.2} ({:.2}-{:.2})", p.wall.median, p.wall.min, p.wall.max)),
+        ("wall ms", |p| {
+            let flag = if p.wall.noisy() { " **noisy**" } else { "" };
+            format!("{:.2} ({:.2}-{:.2}){flag}", p.wall.median, p.wall.min, p.wall.max)
+        }),
     ),
+    Column::csv(("wall_spread", |p| format!("{:.4}", p.wall.spread()))),
+    Column::csv(("noisy", |p| p.wall.noisy().to_string())),
     Column::csv(("wall_ms_min", |p| format!("{:.4}", p.wall.min))),
     Column::csv(("wall_ms_max", |p| format!("{:.4}", p.wall.max))),
     Column::csv(("floor_wall_ms", |p| format!("{:.4}", p.floor_wall_ms))),
@@ -120,9 +125,7 @@ pub fn targets(report: &BenchReport) -> Vec<Target> {
             None => Target {
                 name: name.into(),
                 met: None,
-                detail:
-                    "not measured (needs the sphere scene at 1024x1024, 1 sample, <= 64 segments)"
-                        .into(),
+                detail: "needs the sphere scene at 1024x1024, 1 sample, <= 64 segments".into(),
             },
             Some(w) => Target {
                 name: name.into(),
@@ -159,7 +162,7 @@ pub fn targets(report: &BenchReport) -> Vec<Target> {
         Target {
             name: name.into(),
             met: None,
-            detail: "not measured (needs the sphere at 1024 segments, 1024x1024)".into(),
+            detail: "needs the sphere at 1024 segments, 1024x1024".into(),
         }
     } else {
         let met = pairs.iter().all(|(f, p)| f.time_ms() <= p.time_ms());
@@ -202,7 +205,7 @@ pub fn markdown(report: &BenchReport) -> String {
         ColorFormat::Unorm8 => "8-bit UNORM (as for PNG output)",
         ColorFormat::Float32 => "32-bit float (as for EXR output)",
     };
-    let _ = writeln!(out, "- Colour target: {target}; {} frames per point after {} warm-up frames; times are medians, ranges min-max", report.frames, report.warmup);
+    let _ = writeln!(out, "- Colour target: {target}; {} frames per point after {} warm-up frames; times are medians, ranges min-max; **noisy**: a range wider than {:.0}% of the median (do not trust that median)", report.frames, report.warmup, 100.0 * super::NOISY_SPREAD);
     let _ = writeln!(out, "- x floor: wall time (render + readback) over the floor's wall time at the same size, format and samples");
     let _ = writeln!(out, "- Error: RMSE against the exact, anti-aliased truth (`vkshade reference`); highlight: peak luminance error (negative: lost)\n");
     let _ = writeln!(out, "## Floor: clear, two screen-covering triangles, readback\n");
@@ -274,6 +277,15 @@ fn color(model: ShadingModel) -> RGBColor {
     }
 }
 
+/// Widens `lo..hi` about its geometric middle to at least a factor of 10.
+fn at_least_a_decade(lo: f64, hi: f64) -> (f64, f64) {
+    if hi >= 10.0 * lo {
+        return (lo, hi);
+    }
+    let middle = (lo * hi).sqrt();
+    (middle / 10f64.sqrt(), middle * 10f64.sqrt())
+}
+
 pub fn plot(report: &BenchReport, path: &Path) -> Result<()> {
     load_font()?;
     let groups = groups(report);
@@ -302,6 +314,10 @@ pub fn plot(report: &BenchReport, path: &Path) -> Result<()> {
                 e0 = e0.min(p.rmse.max(1e-5));
                 e1 = e1.max(p.rmse.max(1e-5));
             }
+            // A log axis labels its powers of ten only: each axis spans at least a decade so
+            // that every panel has labels.
+            let (t0, t1) = at_least_a_decade(t0, t1);
+            let (e0, e1) = at_least_a_decade(e0, e1);
             let mut chart = ChartBuilder::on(panel)
                 .caption(
                     format!("{scene} at {width}x{height}: error against time"),
@@ -348,6 +364,22 @@ pub fn plot(report: &BenchReport, path: &Path) -> Result<()> {
                     .map_err(|e| plot_error(e.to_string()))?
                     .label(format!("{model:?} (hollow: MSAA)"))
                     .legend(move |(x, y)| Circle::new((x + 8, y), 4, c.filled()));
+            }
+            let noisy: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|p| p.wall.noisy())
+                .map(|p| (p.time_ms(), p.rmse.max(1e-5)))
+                .collect();
+            if !noisy.is_empty() {
+                let orange = RGBColor(255, 127, 14);
+                chart
+                    .draw_series(noisy.iter().map(|&at| Cross::new(at, 9, orange.stroke_width(2))))
+                    .map_err(|e| plot_error(e.to_string()))?
+                    .label(format!(
+                        "noisy: range > {:.0}% of the median",
+                        100.0 * super::NOISY_SPREAD
+                    ))
+                    .legend(move |(x, y)| Cross::new((x + 8, y), 5, orange.stroke_width(2)));
             }
             chart
                 .configure_series_labels()
