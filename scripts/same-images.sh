@@ -24,6 +24,8 @@ count=0
 rendered=0
 for scene in "${scenes[@]}"; do
   name="$(basename "$scene" .toml)"
+  # A scene added since REV has nothing to compare with.
+  if [ ! -e "$work/old/${scene#"$root"/}" ]; then continue; fi
   for flags in "--shading flat" "--shading gouraud" "--shading phong" \
                "--shading phong --specular blinn" "--shading gouraud --specular blinn" \
                "--shading phong --uber" "--shading flat --flat-evaluation fragment"; do
@@ -31,7 +33,9 @@ for scene in "${scenes[@]}"; do
     for side in old new; do
       bin="$old"; [ "$side" = new ] && bin="$new"
       (cd "$(dirname "$scene")" && "$bin" render "$scene" -o "$work/$side-$tag.exr" $flags \
-        --no-pipeline-cache) 2>"$work/$side-$tag.err" || echo "exit $?" >>"$work/$side-$tag.err"
+        --no-pipeline-cache) 2>"$work/$side-$tag.log" || echo "exit $?" >>"$work/$side-$tag.log"
+      # The line per rendered image (newer binaries print one) is not a difference.
+      grep -v '^rendered ' "$work/$side-$tag.log" >"$work/$side-$tag.err" || true
     done
     count=$((count + 1))
     if [ -s "$work/new-$tag.exr" ]; then rendered=$((rendered + 1)); fi

@@ -11,6 +11,7 @@ packages=(
   vulkan-validationlayers # VK_LAYER_KHRONOS_validation, on in the tests
   libshaderc-dev glslang-dev spirv-tools  # build.rs compiles the shaders with them
   fonts-dejavu-core       # text in the benchmark's plot
+  parallel                # the cluster example (examples/cluster/parallel.sh), run by the tests
   gcc g++ curl ca-certificates
 )
 missing=()

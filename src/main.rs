@@ -12,28 +12,18 @@ use cli::commands::{self, BenchArgs, Overrides};
 fn main() -> ExitCode {
     // An interrupted write leaves no temporary file behind.
     vkshade::cpu::image_file::install_interrupt_cleanup();
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
-        Err(e) => {
-            use clap::error::ErrorKind;
-            if matches!(
-                e.kind(),
-                ErrorKind::DisplayHelp
-                    | ErrorKind::DisplayVersion
-                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
-            ) {
-                let _ = e.print();
-                return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
-            }
-            // clap's own message spans lines (usage, hints); the contract wants one.
-            let text = e.to_string();
-            let line = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("invalid arguments");
-            eprintln!("{} (see vkshade --help)", line.trim());
-            return ExitCode::from(2);
-        }
-    };
+    // A closed pipe ends the process quietly, as for any filter (`vkshade man | head`).
+    // SAFETY: setting a signal's disposition to the default, before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+    // Usage errors keep clap's whole message (the argument named, the allowed values, "did
+    // you mean"), with exit status 2; input errors are one line each (below).
+    let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        // Each failure was reported on its own line already.
+        Err(e) if e.downcast_ref::<Failed>().is_some() => ExitCode::FAILURE,
         Err(e) => {
             eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
             ExitCode::FAILURE
@@ -41,19 +31,55 @@ fn main() -> ExitCode {
     }
 }
 
+/// Some of a batch's images failed; each said why.
+#[derive(Debug)]
+struct Failed;
+
+impl std::fmt::Display for Failed {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("some images failed")
+    }
+}
+
+impl std::error::Error for Failed {}
+
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Info { device } => commands::info(device),
+        Command::Info { device, json } => commands::info(device, json),
+        Command::Completions { shell } => {
+            use clap::CommandFactory;
+            clap_complete::generate(shell, &mut Cli::command(), "vkshade", &mut std::io::stdout());
+            Ok(())
+        }
+        Command::Man => {
+            use clap::CommandFactory;
+            clap_mangen::Man::new(Cli::command()).render(&mut std::io::stdout())?;
+            Ok(())
+        }
         Command::Gallery { out, tile, device } => commands::gallery(&out, tile, device),
         Command::Reference { scene, output, samples_per_axis, tessellated, width, height } => {
             commands::reference(&scene, &output, samples_per_axis, tessellated, width, height)
         }
-        Command::Diff { test, reference, threshold, background, difference } => {
-            commands::diff(&test, &reference, threshold, background, difference)
+        Command::Diff { test, reference, threshold, fail_above, json, background, difference } => {
+            let options =
+                commands::DiffOptions { threshold, background, difference, fail_above, json };
+            if commands::diff(&test, &reference, &options)? {
+                Ok(())
+            } else {
+                Err(Failed.into())
+            }
         }
         Command::Render {
-            scene,
+            scenes,
             output,
+            jobs,
+            frames,
+            shard,
+            skip_existing,
+            force,
+            quiet,
+            json,
+            format,
             shading,
             specular,
             width,
@@ -80,12 +106,61 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 flat_evaluation,
                 depth,
             };
-            let cache = if no_pipeline_cache {
+            let pipeline_cache = if no_pipeline_cache {
                 None
             } else {
                 pipeline_cache.or_else(commands::default_cache_dir)
             };
-            commands::render(&scene, &output, &overrides, device, max_error, cache, max_memory)
+            if let Some(e) = max_error {
+                if !(e.is_finite() && e > 0.0) {
+                    return Err(anyhow::anyhow!(
+                        "--max-error: expected a positive RMSE, found {e}"
+                    ));
+                }
+            }
+            let job_list = match (&jobs, output) {
+                (Some(path), _) => cli::batch::load_jobs(path)?,
+                (None, Some(output)) => {
+                    if scenes.len() > 1 && !output.contains("{name}") && output != "-" {
+                        return Err(anyhow::anyhow!(
+                            "-o {output}: several scenes need `{{name}}` in the output name (out/{{name}}.png)"
+                        ));
+                    }
+                    scenes
+                        .iter()
+                        .map(|scene| {
+                            Ok(cli::batch::Job {
+                                scene: scene.clone(),
+                                output: output.clone(),
+                                ..Default::default()
+                            })
+                        })
+                        .collect()
+                }
+                (None, None) => return Err(anyhow::anyhow!("-o: give an output (or --jobs FILE)")),
+            };
+            let options = cli::batch::Options {
+                overrides,
+                device,
+                max_error,
+                pipeline_cache,
+                max_memory,
+                frames,
+                shard,
+                skip_existing: (skip_existing || shard.is_some()) && !force,
+                quiet,
+                json,
+                stdout_format: if format == "exr" {
+                    vkshade::cpu::image_file::OutputKind::Exr
+                } else {
+                    vkshade::cpu::image_file::OutputKind::Png
+                },
+            };
+            if cli::batch::run(&job_list, &options)? {
+                Ok(())
+            } else {
+                Err(Failed.into())
+            }
         }
         Command::Bench {
             scenes,
@@ -102,7 +177,17 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             device,
             effects,
             engine,
+            baseline,
+            max_slowdown,
+            json,
         } => {
+            use vkshade::tools::bench::{MIN_FRAMES, MIN_WARMUP};
+            if frames < MIN_FRAMES {
+                eprintln!("warning: --frames {frames} is below {MIN_FRAMES}: a median of so few frames is unreliable");
+            }
+            if warmup < MIN_WARMUP {
+                eprintln!("warning: --warmup {warmup}: the first timed frame pays for cold caches and pipelines");
+            }
             if engine {
                 return commands::bench_engine(device, &out, frames);
             }
@@ -122,7 +207,36 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 reference_samples,
                 exr: format == "exr",
             })?;
-            commands::bench(&spec, &out, device)
+            let options = commands::BenchOptions { baseline, max_slowdown, json };
+            if commands::bench(&spec, &out, device, &options)? {
+                Ok(())
+            } else {
+                Err(Failed.into())
+            }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    /// Every subcommand, flag and argument says what it is for in --help.
+    #[test]
+    fn every_argument_has_help() {
+        let cli = Cli::command();
+        let mut missing = Vec::new();
+        for command in cli.get_subcommands() {
+            if command.get_about().is_none() {
+                missing.push(command.get_name().to_string());
+            }
+            for arg in command.get_arguments() {
+                if arg.get_help().is_none() && arg.get_id() != "help" {
+                    missing.push(format!("{} {}", command.get_name(), arg.get_id()));
+                }
+            }
+        }
+        assert!(missing.is_empty(), "no help text: {missing:?}");
     }
 }

@@ -7,22 +7,28 @@ use std::process::Command;
 use vkshade::model::budget::MemoryEstimate;
 use vkshade::{ColorFormat, RenderSettings, Scene, ShadingModel};
 
-/// Runs `vkshade render` and returns its peak resident set size in bytes (from `wait4`).
-#[allow(clippy::zombie_processes, reason = "reaped by wait4, which also gives its rusage")]
+/// Runs `vkshade render` and returns its peak resident set size in bytes, as it reports it
+/// (`--json`'s `peak_rss`, VmHWM: the process's own memory since it started, which a parent's
+/// `wait4` cannot give, since a spawned child counts its parent's pages until it execs).
 fn peak_rss(args: &[&str]) -> u64 {
-    let child = Command::new(env!("CARGO_BIN_EXE_vkshade"))
+    let run = Command::new(env!("CARGO_BIN_EXE_vkshade"))
         .arg("render")
         .args(args)
+        // Every run compiles its pipelines (a cached one would lower the peak by LLVM's share).
+        .args(["--force", "--json", "--no-pipeline-cache"])
         .env_remove("VKSHADE_VALIDATION")
-        .spawn()
+        .output()
         .unwrap();
-    let mut status = 0;
-    // SAFETY: a zeroed rusage is a valid out-parameter; the pid is our own child, not yet waited.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
-    assert_eq!(pid, child.id() as i32);
-    assert!(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "render {args:?} failed");
-    usage.ru_maxrss as u64 * 1024
+    assert!(run.status.success(), "render {args:?}: {}", String::from_utf8_lossy(&run.stderr));
+    let first = String::from_utf8_lossy(&run.stdout).lines().next().unwrap_or_default().to_string();
+    let object: serde_json::Value = serde_json::from_str(&first).unwrap();
+    object["peak_rss"].as_u64().unwrap()
+}
+
+/// The least peak of `runs` runs: a process's peak has noise that only adds (threads of the
+/// driver's shader compiler that overlap on a busy machine), never takes away.
+fn least_rss(args: &[&str], runs: usize) -> u64 {
+    (0..runs).map(|_| peak_rss(args)).min().unwrap_or(0)
 }
 
 fn scene_file(dir: &Path, name: &str, model: &str, segments: u32, size: u32) -> String {
@@ -54,7 +60,7 @@ fn the_estimate_follows_the_measured_memory() {
     let out_png = dir.join("out.png").display().to_string();
     let out_exr = dir.join("out.exr").display().to_string();
     let small = scene_file(&dir, "small.toml", "phong", 32, 64);
-    let base_rss = peak_rss(&[&small, "-o", &out_png]);
+    let base_rss = least_rss(&[&small, "-o", &out_png], 3);
     let base_estimate = estimate(&small, ColorFormat::Unorm8, 1, false);
     let cases = [
         ("geometry, Phong", scene_file(&dir, "dense.toml", "phong", 768, 64), "png", 1, false),
@@ -71,7 +77,8 @@ fn the_estimate_follows_the_measured_memory() {
         if depth {
             args.push("--depth");
         }
-        let measured = peak_rss(&args).saturating_sub(base_rss) as f64;
+        let peak = least_rss(&args, 2);
+        let measured = peak.saturating_sub(base_rss) as f64;
         let color = if format == "png" { ColorFormat::Unorm8 } else { ColorFormat::Float32 };
         let estimated = (estimate(&scene, color, samples, depth) - base_estimate) as f64;
         let ratio = estimated / measured;

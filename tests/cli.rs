@@ -64,7 +64,13 @@ fn every_shipped_scene_renders() {
         // Small sizes keep the run short; the scene's own size is checked below.
         let run = render_at(&scene, &out, (160, 120), &[]);
         assert!(run.status.success(), "{name}: {}", String::from_utf8_lossy(&run.stderr));
-        assert!(run.stderr.is_empty(), "{name} printed: {}", String::from_utf8_lossy(&run.stderr));
+        // One line on stderr: the image rendered, its size and variant.
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(stderr.lines().count(), 1, "{name} printed: {stderr}");
+        assert!(
+            stderr.starts_with(&format!("rendered {} (160 x 120, ", out.display())),
+            "{stderr}"
+        );
         let image = image::open(&out).unwrap().to_rgba8();
         assert_eq!(image.dimensions(), (160, 120));
         // Something was drawn over the background, and alpha is 1 everywhere.
@@ -397,7 +403,7 @@ fn the_pipeline_cache_persists_and_a_corrupt_one_is_ignored_with_a_warning() {
     let scene = assets().join("sphere_phong.toml");
     let out = dir.join("a.png");
     let explain = |extra: &[&str]| {
-        let mut args = vec!["--explain", "--pipeline-cache", cache.to_str().unwrap()];
+        let mut args = vec!["--explain", "--quiet", "--pipeline-cache", cache.to_str().unwrap()];
         args.extend_from_slice(extra);
         let run = render_at(&scene, &out, (48, 32), &args);
         assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));

@@ -310,7 +310,7 @@ fn diff_refuses_non_finite_images_and_thresholds() {
             .output()
             .unwrap();
         assert!(!run.status.success(), "--threshold {threshold}");
-        assert!(String::from_utf8_lossy(&run.stderr).contains("--threshold: "), "{threshold}");
+        assert!(String::from_utf8_lossy(&run.stderr).contains("--threshold"), "{threshold}");
     }
     let run =
         vkshade().args(["diff", good.to_str().unwrap(), good.to_str().unwrap()]).output().unwrap();

@@ -5,6 +5,7 @@
 mod common;
 
 mod accuracy;
+mod batch;
 mod budget;
 mod cli;
 mod dependent;

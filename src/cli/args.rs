@@ -29,6 +29,38 @@ pub fn parse_rgb(text: &str) -> Result<glam::DVec3, String> {
     }
 }
 
+/// A finite number of at least 0, or a fraction A/B of two.
+pub fn parse_fraction(text: &str) -> Result<f64, String> {
+    let value = match text.split_once('/') {
+        Some((a, b)) => {
+            let (a, b): (f64, f64) = (
+                a.trim().parse().map_err(|_| format!("`{a}` is not a number"))?,
+                b.trim().parse().map_err(|_| format!("`{b}` is not a number"))?,
+            );
+            a / b
+        }
+        None => text.trim().parse().map_err(|_| format!("`{text}` is not a number"))?,
+    };
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(format!("`{text}` is not a finite number of at least 0"))
+    }
+}
+
+/// The metrics `diff --fail-above` knows.
+pub const LIMIT_METRICS: [&str; 5] = ["rmse", "worst", "beyond", "coverage", "highlight"];
+
+/// METRIC=VALUE for `diff --fail-above`.
+pub fn parse_limit(text: &str) -> Result<(String, f64), String> {
+    let (metric, value) = text.split_once('=').ok_or("expected METRIC=VALUE, e.g. rmse=0.002")?;
+    let metric = metric.trim().to_ascii_lowercase();
+    if !LIMIT_METRICS.contains(&metric.as_str()) {
+        return Err(format!("unknown metric `{metric}`; one of {}", LIMIT_METRICS.join(", ")));
+    }
+    Ok((metric, parse_fraction(value)?))
+}
+
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let (w, h) = text.split_once('x').ok_or("expected WIDTHxHEIGHT, e.g. 512x512")?;
     let parse = |v: &str| {
@@ -56,13 +88,51 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
-    /// Render a scene file to a PNG (8-bit, clamped) or OpenEXR (32-bit float) image.
+    /// Render scenes to PNG (8-bit, clamped) or OpenEXR (32-bit float) images: one scene, many,
+    /// a job list, or a keyframed scene's frame range, in one process with one device; a
+    /// line on stderr per image and a summary for several.
+    #[command(
+        after_help = "Examples:\n  vkshade render assets/goblet.toml -o goblet.png\n  vkshade render assets/*.toml -o 'out/{name}.png' --width 256 --height 256\n  vkshade render orbit.toml -o 'frames/img_####.png' --frames 0..240\n  vkshade render --jobs jobs.jsonl --shard 2/8\n\nJob lists: one JSON object per line, {\"scene\": \"a.toml\", \"output\": \"a.png\"} and any of width, height, samples, shading, specular, frames; or TOML [[job]] tables with the same keys. Paths are relative to the job file's folder. With --shard (or --skip-existing) an output that exists is skipped unless --force: outputs are written whole or not at all, so an interrupted shard resumes by running it again."
+    )]
     Render {
-        /// The scene, a TOML file (see docs/scene-format.md).
-        scene: PathBuf,
-        /// Output image; the extension picks the format: .png or .exr.
-        #[arg(short, long, value_name = "OUT.png|OUT.exr")]
-        output: PathBuf,
+        /// Scene files (TOML, see docs/scene-format.md).
+        #[arg(value_name = "SCENE", required_unless_present = "jobs", conflicts_with = "jobs")]
+        scenes: Vec<PathBuf>,
+        /// Output image; .png or .exr picks the format. `{name}` is the scene's file name
+        /// without extension, a run of `#` the frame number zero-padded to its length, `-`
+        /// stdout (one image; the format from --format).
+        #[arg(
+            short,
+            long,
+            value_name = "OUT.png|OUT.exr|PATTERN|-",
+            required_unless_present = "jobs"
+        )]
+        output: Option<String>,
+        /// A job list: JSON Lines (.jsonl) or TOML (.toml) of scene, output and overrides.
+        #[arg(long, value_name = "FILE")]
+        jobs: Option<PathBuf>,
+        /// Render frames of the scene's keyframes: START..END (END excluded), START..=END or N.
+        #[arg(long, value_name = "RANGE", value_parser = super::batch::parse_frames)]
+        frames: Option<super::batch::Frames>,
+        /// Render only the I-th (from 0) of N equal, contiguous parts of the images.
+        #[arg(long, value_name = "I/N", value_parser = super::batch::parse_shard)]
+        shard: Option<(usize, usize)>,
+        /// Skip images whose output already exists and is complete (the default with
+        /// --shard, so that an interrupted shard resumes).
+        #[arg(long)]
+        skip_existing: bool,
+        /// Render every image, even with --shard or --skip-existing.
+        #[arg(long)]
+        force: bool,
+        /// No line per image and no summary (errors are still printed).
+        #[arg(short, long)]
+        quiet: bool,
+        /// One JSON object per image on stdout, then a summary object.
+        #[arg(long)]
+        json: bool,
+        /// The format written to stdout with `-o -`.
+        #[arg(long, default_value = "png", value_parser = ["png", "exr"])]
+        format: String,
         /// Shading variant [overrides shading.model].
         #[arg(long, value_parser = named::<ShadingModel>(ShadingModel::NAMES))]
         shading: Option<ShadingModel>,
@@ -122,8 +192,10 @@ pub enum Command {
         /// Folder for the results.
         #[arg(long, default_value = "bench-results")]
         out: PathBuf,
+        /// Shading variants to sweep, e.g. flat,phong [default: all three].
         #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = named::<ShadingModel>(ShadingModel::NAMES))]
         shading: Vec<ShadingModel>,
+        /// Specular terms to sweep, e.g. phong,blinn [default: both].
         #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = named::<SpecularModel>(SpecularModel::NAMES))]
         specular: Vec<SpecularModel>,
         /// Segments of spheres, tori and cylinders, e.g. 8,16,32.
@@ -135,9 +207,11 @@ pub enum Command {
         /// Image sizes, e.g. 512x512,1024x1024.
         #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = parse_size)]
         sizes: Vec<(u32, u32)>,
-        /// Timed frames per point.
+        /// Timed frames per point (fewer than 5 earn a warning: the median is then unreliable).
         #[arg(long, default_value_t = 10)]
         frames: usize,
+        /// Untimed frames before each point's timed ones (0 earns a warning: the first frame
+        /// pays for cold caches).
         #[arg(long, default_value_t = 2)]
         warmup: usize,
         /// The truth averages N x N samples per pixel.
@@ -156,12 +230,24 @@ pub enum Command {
         /// engine.csv and engine.md.
         #[arg(long, conflicts_with = "effects")]
         engine: bool,
+        /// Compare with a saved bench.csv point by point; exit with status 1 if a point's
+        /// median wall time is more than --max-slowdown times the saved one.
+        #[arg(long, value_name = "OLD.csv")]
+        baseline: Option<PathBuf>,
+        /// The slowdown --baseline tolerates, as a ratio of wall times.
+        #[arg(long, value_name = "RATIO", default_value_t = 1.10, requires = "baseline")]
+        max_slowdown: f64,
+        /// One JSON object per point on stdout (the CSV's columns), then the targets.
+        #[arg(long)]
+        json: bool,
+        /// The Vulkan device: an index or part of the name from `vkshade info`.
         #[arg(long, value_name = "NAME-OR-INDEX")]
         device: Option<String>,
     },
     /// Render the ground truth on the CPU in f64: procedural shapes exactly (ray cast with
     /// their true normals), meshes as their triangles with per-pixel Phong shading.
     Reference {
+        /// The scene, a TOML file (see docs/scene-format.md).
         scene: PathBuf,
         /// Output image: .exr (float, unclamped) or .png.
         #[arg(short, long, value_name = "OUT.exr|OUT.png")]
@@ -172,8 +258,10 @@ pub enum Command {
         /// Rasterise procedural shapes as tessellated instead of ray casting them exactly.
         #[arg(long)]
         tessellated: bool,
+        /// Image width in pixels [overrides output.width].
         #[arg(long, value_name = "W")]
         width: Option<u32>,
+        /// Image height in pixels [overrides output.height].
         #[arg(long, value_name = "H")]
         height: Option<u32>,
     },
@@ -184,9 +272,18 @@ pub enum Command {
         test: PathBuf,
         /// The reference (PNG or EXR), e.g. from `vkshade reference`.
         reference: PathBuf,
-        /// Count pixels with a channel off by more than this.
-        #[arg(long, default_value_t = vkshade::cpu::metrics::DEFAULT_THRESHOLD)]
+        /// Count pixels with a channel off by more than this: a number or a fraction (1/255,
+        /// one step of an 8-bit channel).
+        #[arg(long, value_name = "T", default_value = "1/255", value_parser = parse_fraction)]
         threshold: f64,
+        /// Exit with status 1 when a metric exceeds a value, e.g. rmse=0.002 (repeatable):
+        /// rmse, worst, beyond (share of pixels beyond --threshold), coverage (share of pixels
+        /// covered in one image only), highlight (relative error of the brightest highlight).
+        #[arg(long, value_name = "METRIC=VALUE", value_parser = parse_limit)]
+        fail_above: Vec<(String, f64)>,
+        /// The metrics as one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
         /// The background colour "R,G,B" that counts as uncovered [default: the reference's top-left pixel].
         #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
         background: Option<glam::DVec3>,
@@ -212,5 +309,17 @@ pub enum Command {
         /// The Vulkan device to choose: an index or part of its name.
         #[arg(long, value_name = "NAME-OR-INDEX")]
         device: Option<String>,
+        /// The same as one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
     },
+    /// Print a shell completion script for bash, zsh, fish, elvish or PowerShell, e.g.
+    /// `vkshade completions bash > /etc/bash_completion.d/vkshade`.
+    Completions {
+        /// The shell.
+        #[arg(value_parser = clap::value_parser!(clap_complete::Shell))]
+        shell: clap_complete::Shell,
+    },
+    /// Print the man page (roff), e.g. `vkshade man > vkshade.1 && man ./vkshade.1`.
+    Man,
 }

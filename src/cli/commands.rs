@@ -1,13 +1,13 @@
 //! What each subcommand does: it calls the library and prints. Every failure returns to
 //! `main`, which prints it as one line.
 
-use anyhow::{anyhow, Context};
+use anyhow::anyhow;
+
+use super::progress::Progress;
 use std::path::{Path, PathBuf};
 
 use vkshade::cpu::image_file::{read_image, write_image, OutputKind};
-use vkshade::gpu::explain::FrameFacts;
 use vkshade::tools::bench::BenchSpec;
-use vkshade::vulkan::CacheStatus;
 use vkshade::{
     ColorFormat, Error, FlatEvaluation, RenderSettings, Renderer, RendererDesc, Scene,
     ShadingModel, SpecularModel,
@@ -26,6 +26,7 @@ pub fn validation_from_env() -> bool {
 }
 
 /// What the command line overrides of a scene's own settings.
+#[derive(Clone)]
 pub struct Overrides {
     pub shading: Option<ShadingModel>,
     pub specular: Option<SpecularModel>,
@@ -39,7 +40,7 @@ pub struct Overrides {
 }
 
 /// Names the flag if one set the value, else the scene file and its key.
-fn name_the_setting(error: Error, overrides: &Overrides, scene_path: &Path) -> anyhow::Error {
+pub fn name_the_setting(error: Error, overrides: &Overrides, scene_path: &Path) -> anyhow::Error {
     use vkshade::Setting;
     let Some(setting) = error.setting() else { return error.into() };
     let flag = match setting {
@@ -59,120 +60,29 @@ fn name_the_setting(error: Error, overrides: &Overrides, scene_path: &Path) -> a
     }
 }
 
-pub fn render(
-    scene_path: &Path,
-    output: &Path,
-    overrides: &Overrides,
-    device: Option<String>,
-    max_error: Option<f64>,
-    pipeline_cache: Option<PathBuf>,
-    max_memory: Option<u64>,
-) -> anyhow::Result<()> {
-    // Everything that can be checked without a device is checked before one is opened.
-    let kind = OutputKind::from_path(output)?;
-    if overrides.depth && kind != OutputKind::Exr {
-        return Err(anyhow!(
-            "--depth: the depth is written as an EXR's Z channel; the output must end in .exr"
-        ));
-    }
-    if let Some(e) = max_error {
-        if !(e.is_finite() && e > 0.0) {
-            return Err(anyhow!("--max-error: expected a positive RMSE, found {e}"));
-        }
-    }
-    let scene = Scene::load(scene_path)?;
-    let mut settings = RenderSettings::new(&scene, kind.color_format());
-    if let Some(model) = overrides.shading {
-        settings.shading.model = model;
-    }
-    if let Some(specular) = overrides.specular {
-        settings.shading.specular = specular;
-    }
-    settings.width = overrides.width.unwrap_or(settings.width);
-    settings.height = overrides.height.unwrap_or(settings.height);
-    settings.samples = overrides.samples.unwrap_or(settings.samples);
-    settings.uber = overrides.uber;
-    settings.flat_evaluation = overrides.flat_evaluation;
-    settings.depth = overrides.depth;
-    // One variant is rendered: build only what it reads (flat needs no vertex normals).
-    // --max-error may pick another variant, so it builds everything.
-    let variants: &[ShadingModel] =
-        if max_error.is_some() { &ShadingModel::ALL } else { &[settings.shading.model] };
-    if let Some(limit) = max_memory.or_else(vkshade::model::budget::default_limit) {
-        vkshade::model::budget::MemoryEstimate::of(&scene, &settings, variants)?
-            .check(limit)
-            .map_err(|e| anyhow!("{}: {e}", scene_path.display()))?;
-    }
-    let normals = variants.iter().any(|&m| m != ShadingModel::Flat);
-    let mut meshes = vkshade::model::mesh::scene_meshes_with(&scene, normals)?;
-
-    let validation = validation_from_env();
-    let mut renderer = Renderer::new(&RendererDesc {
-        device,
-        validation,
-        pipeline_cache,
-        ..RendererDesc::default()
-    })?;
-    if let CacheStatus::Ignored { reason } = renderer.pipeline_cache_status() {
-        eprintln!("warning: the pipeline cache is ignored and will be rewritten: {reason}");
-    }
-    renderer.check(&settings).map_err(|e| name_the_setting(e, overrides, scene_path))?;
-    let mut scene = scene;
-    if let Some(max_error) = max_error {
-        let picked = vkshade::tools::pick::pick(
-            &mut renderer,
-            &scene,
-            &settings,
-            overrides.shading,
-            overrides.samples,
-            max_error,
-            &mut progress(),
-        )?;
-        eprintln!("{}", picked.why);
-        meshes = vkshade::model::mesh::scene_meshes(&picked.scene)?;
-        (scene, settings) = (picked.scene, picked.settings);
-    }
-    // Only the rendered variant's buffers (no flat layout for Gouraud or Phong).
-    let mut uploaded = renderer
-        .upload_meshes(&scene, &meshes, &[settings.shading.model])
-        .context(format!("uploading {}", scene_path.display()))?;
-    let (image, stats) = renderer
-        .render_with_stats(&mut uploaded, &settings)
-        .context(format!("rendering {}", scene_path.display()))?;
-    let shadow_map_bytes = uploaded.shadow_map_bytes();
-    for warning in uploaded.warnings() {
-        eprintln!("warning: {}: {warning}", scene_path.display());
-    }
-    drop(uploaded);
-    if let (true, Some(explanation)) = (overrides.explain, renderer.explanation()) {
-        let facts = FrameFacts {
-            cache: renderer.pipeline_cache_status(),
-            stats: &stats,
-            shadow_map_size: scene.output.shadow_map_size,
-            shadow_map_bytes,
-        };
-        for line in explanation.lines(&facts) {
-            println!("{line}");
-        }
-    }
-    let messages = renderer.validation_messages();
-    if messages > 0 {
-        return Err(anyhow!("the Vulkan validation layer reported {messages} message(s) (printed above); no image written"));
-    }
-    write_image(output, &image)?;
-    if let Err(e) = renderer.save_pipeline_cache() {
-        eprintln!("warning: the pipeline cache was not saved: {e}");
-    }
-    Ok(())
+/// What `diff` was asked for beyond the two images.
+pub struct DiffOptions {
+    pub threshold: f64,
+    pub background: Option<glam::DVec3>,
+    pub difference: Option<PathBuf>,
+    pub fail_above: Vec<(String, f64)>,
+    pub json: bool,
 }
 
-pub fn diff(
-    test: &Path,
-    reference: &Path,
-    threshold: f64,
-    background: Option<glam::DVec3>,
-    difference: Option<PathBuf>,
-) -> anyhow::Result<()> {
+/// The metric `diff --fail-above` names.
+fn metric(metrics: &vkshade::cpu::metrics::Metrics, name: &str) -> f64 {
+    match name {
+        "rmse" => metrics.rmse,
+        "worst" => metrics.worst,
+        "beyond" => metrics.beyond,
+        "coverage" => metrics.coverage_mismatch,
+        _ => metrics.highlight.relative,
+    }
+}
+
+/// Ok(false): a --fail-above limit was exceeded.
+pub fn diff(test: &Path, reference: &Path, options: &DiffOptions) -> anyhow::Result<bool> {
+    let threshold = options.threshold;
     if !(threshold.is_finite() && threshold >= 0.0) {
         return Err(anyhow!(
             "--threshold: expected a finite number of at least 0, found {threshold}"
@@ -194,19 +104,55 @@ pub fn diff(
             }
         }
     }
-    let metrics =
-        vkshade::cpu::metrics::compare_with(&test_image, &reference_image, background, threshold)
-            .map_err(|e| anyhow!("{} and {}: {e}", test.display(), reference.display()))?;
-    println!("{} against {}", test.display(), reference.display());
-    println!("{metrics}");
-    if let Some(path) = difference {
-        OutputKind::from_path(&path)?;
+    let metrics = vkshade::cpu::metrics::compare_with(
+        &test_image,
+        &reference_image,
+        options.background,
+        threshold,
+    )
+    .map_err(|e| anyhow!("{} and {}: {e}", test.display(), reference.display()))?;
+    let exceeded: Vec<String> = options
+        .fail_above
+        .iter()
+        .filter(|(name, limit)| metric(&metrics, name) > *limit)
+        .map(|(name, limit)| format!("{name} {:.6} is above {limit}", metric(&metrics, name)))
+        .collect();
+    if options.json {
+        let h = &metrics.highlight;
+        // PSNR is infinite for identical images: JSON has no infinity, so null.
+        let psnr = metrics.psnr.is_finite().then_some(metrics.psnr);
+        println!(
+            "{}",
+            serde_json::json!({
+                "test": test.display().to_string(),
+                "reference": reference.display().to_string(),
+                "pixels": metrics.pixels, "rmse": metrics.rmse, "psnr": psnr,
+                "worst": metrics.worst, "worst_at": [metrics.worst_at.0, metrics.worst_at.1],
+                "threshold": metrics.threshold, "beyond": metrics.beyond,
+                "coverage": metrics.coverage_mismatch,
+                "highlight": {
+                    "test_peak": h.test_peak, "reference_peak": h.reference_peak,
+                    "at": [h.reference_at.0, h.reference_at.1], "error": h.error,
+                    "relative": h.relative,
+                },
+                "exceeded": exceeded,
+            })
+        );
+    } else {
+        println!("{} against {}", test.display(), reference.display());
+        println!("{metrics}");
+    }
+    if let Some(path) = &options.difference {
+        OutputKind::from_path(path)?;
         write_image(
-            &path,
+            path,
             &vkshade::cpu::metrics::difference_image(&test_image, &reference_image, 10.0),
         )?;
     }
-    Ok(())
+    for line in &exceeded {
+        eprintln!("diff: {line} (--fail-above)");
+    }
+    Ok(exceeded.is_empty())
 }
 
 /// What `bench` was given beyond the sweep's defaults.
@@ -262,7 +208,12 @@ pub fn bench_spec(args: BenchArgs) -> anyhow::Result<BenchSpec> {
 }
 
 pub fn bench_engine(device: Option<String>, out: &Path, frames: usize) -> anyhow::Result<()> {
-    let report = vkshade::tools::bench::engine::run(device, frames.max(30), 300, &mut progress())?;
+    let report = vkshade::tools::bench::engine::run(
+        device,
+        frames.max(30),
+        300,
+        &mut progress().callback(),
+    )?;
     vkshade::tools::bench::engine::write_all(&report, out)?;
     println!(
         "{} points on {}; results in {}",
@@ -301,7 +252,7 @@ pub fn bench_effects(
         frames.max(1),
         warmup,
         &out.join("pipeline-cache"),
-        &mut progress(),
+        &mut progress().callback(),
     )?;
     vkshade::tools::bench::effects::write_all(&report, out)?;
     println!(
@@ -313,36 +264,86 @@ pub fn bench_effects(
     Ok(())
 }
 
-/// A progress bar on a terminal; on anything else a line at every tenth.
-pub fn progress() -> impl FnMut(usize, usize, &str) {
-    progress_named("bench")
+/// The bench's progress.
+fn progress() -> Progress {
+    Progress::new("bench", false)
 }
 
-fn progress_named(name: &'static str) -> impl FnMut(usize, usize, &str) {
-    use std::io::{IsTerminal, Write};
-    let terminal = std::io::stderr().is_terminal();
-    let mut last_tenth = usize::MAX;
-    move |done, total, what| {
-        let total = total.max(1);
-        if terminal {
-            let filled = 30 * done / total;
-            eprint!(
-                "\r\x1b[2K[{}{}] {done}/{total} {what}",
-                "#".repeat(filled),
-                "-".repeat(30 - filled)
-            );
-            if done == total {
-                eprintln!();
-            }
-            let _ = std::io::stderr().flush();
-        } else if 10 * done / total != last_tenth {
-            last_tenth = 10 * done / total;
-            eprintln!("{name}: {done}/{total} {what}");
-        }
+/// What `bench` does with the report beyond writing it.
+pub struct BenchOptions {
+    pub baseline: Option<PathBuf>,
+    pub max_slowdown: f64,
+    pub json: bool,
+}
+
+/// The rows of a CSV as (header, value) maps.
+fn csv_rows(text: &str) -> Vec<Vec<(String, String)>> {
+    let mut lines = text.lines();
+    let header: Vec<String> =
+        lines.next().unwrap_or_default().split(',').map(String::from).collect();
+    lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| header.iter().cloned().zip(l.split(',').map(String::from)).collect())
+        .collect()
+}
+
+/// A CSV cell as JSON: a number where it reads as one, true/false, null for an empty cell.
+fn json_cell(value: &str) -> serde_json::Value {
+    if value.is_empty() {
+        serde_json::Value::Null
+    } else if let Ok(n) = value.parse::<f64>() {
+        serde_json::json!(n)
+    } else if let Ok(b) = value.parse::<bool>() {
+        serde_json::json!(b)
+    } else {
+        serde_json::json!(value)
     }
 }
 
-pub fn bench(spec: &BenchSpec, out: &Path, device: Option<String>) -> anyhow::Result<()> {
+/// The columns that name a point (the rest are its measurements).
+const POINT_KEY: [&str; 7] =
+    ["scene", "model", "specular", "tessellation", "samples", "width", "height"];
+
+fn point_key(row: &[(String, String)]) -> Vec<String> {
+    POINT_KEY
+        .iter()
+        .map(|k| row.iter().find(|(h, _)| h == k).map_or(String::new(), |(_, v)| v.clone()))
+        .collect()
+}
+
+fn wall(row: &[(String, String)]) -> Option<f64> {
+    row.iter().find(|(h, _)| h == "wall_ms_median").and_then(|(_, v)| v.parse().ok())
+}
+
+/// Ok(false): a point is slower than the baseline allows.
+pub fn bench(
+    spec: &BenchSpec,
+    out: &Path,
+    device: Option<String>,
+    options: &BenchOptions,
+) -> anyhow::Result<bool> {
+    // The baseline is read first: a missing one fails before the sweep, not after.
+    let baseline = match &options.baseline {
+        Some(path) => {
+            let bytes =
+                vkshade::files::read_regular(path, vkshade::files::MAX_SCENE_BYTES, "baseline")?;
+            let rows = csv_rows(&String::from_utf8_lossy(&bytes));
+            if rows.is_empty() || wall(&rows[0]).is_none() {
+                return Err(anyhow!(
+                    "{}: not a bench.csv (no wall_ms_median column)",
+                    path.display()
+                ));
+            }
+            Some(rows)
+        }
+        None => None,
+    };
+    if !(options.max_slowdown.is_finite() && options.max_slowdown > 0.0) {
+        return Err(anyhow!(
+            "--max-slowdown: expected a positive ratio, found {}",
+            options.max_slowdown
+        ));
+    }
     let desc = RendererDesc {
         device,
         validation: validation_from_env(),
@@ -350,25 +351,77 @@ pub fn bench(spec: &BenchSpec, out: &Path, device: Option<String>) -> anyhow::Re
         ..RendererDesc::default()
     };
     let mut renderer = Renderer::new(&desc)?;
-    let report = vkshade::tools::bench::run(&mut renderer, spec, &mut progress())?;
+    let report = vkshade::tools::bench::run(&mut renderer, spec, &mut progress().callback())?;
     let _ = renderer.save_pipeline_cache();
     let plotted = vkshade::tools::bench::report::write_all(&report, out);
-    println!(
-        "{} points on {}; results in {}",
-        report.points.len(),
-        report.machine.device,
-        out.display()
-    );
-    for target in vkshade::tools::bench::report::targets(&report) {
-        let status = match target.met {
-            Some(true) => "met",
-            Some(false) => "missed",
-            None => "not measured",
-        };
-        println!("target {status}: {}: {}", target.name, target.detail);
+    let rows = csv_rows(&vkshade::tools::bench::report::csv(&report));
+    let targets = vkshade::tools::bench::report::targets(&report);
+    let status = |met: Option<bool>| match met {
+        Some(true) => "met",
+        Some(false) => "missed",
+        None => "not measured",
+    };
+    if options.json {
+        for row in &rows {
+            let object: serde_json::Map<String, serde_json::Value> =
+                row.iter().map(|(h, v)| (h.clone(), json_cell(v))).collect();
+            println!("{}", serde_json::Value::Object(object));
+        }
+        for t in &targets {
+            println!(
+                "{}",
+                serde_json::json!({"target": t.name, "status": status(t.met), "detail": t.detail})
+            );
+        }
+    } else {
+        println!(
+            "{} points on {}; results in {}",
+            report.points.len(),
+            report.machine.device,
+            out.display()
+        );
+        for t in &targets {
+            // "not measured" once: the detail says what the target needs.
+            println!("target {}: {}: {}", status(t.met), t.name, t.detail);
+        }
+        let noisy = report.points.iter().filter(|p| p.wall.noisy()).count();
+        if noisy > 0 {
+            println!("{noisy} point(s) flagged noisy (range over {:.0}% of the median); measure them again on a quieter machine", 100.0 * vkshade::tools::bench::NOISY_SPREAD);
+        }
+    }
+    let mut slower = 0;
+    if let Some(old) = &baseline {
+        let mut compared = 0;
+        for row in &rows {
+            let key = point_key(row);
+            let Some(before) = old.iter().find(|r| point_key(r) == key).and_then(|r| wall(r))
+            else {
+                continue;
+            };
+            let Some(now) = wall(row) else { continue };
+            compared += 1;
+            let ratio = now / before;
+            if ratio > options.max_slowdown {
+                slower += 1;
+                eprintln!(
+                    "slower: {}: {now:.3} ms against {before:.3} ms ({ratio:.2}x, over {:.2}x)",
+                    key.join(" "),
+                    options.max_slowdown
+                );
+            }
+        }
+        if !options.json {
+            println!(
+                "baseline: {compared} point(s) compared, {slower} slower than {:.2}x",
+                options.max_slowdown
+            );
+        }
+        if compared == 0 {
+            return Err(anyhow!("--baseline: no point of this sweep is in the baseline (same scene, variant, specular, tessellation, samples and size)"));
+        }
     }
     plotted?;
-    Ok(())
+    Ok(slower == 0)
 }
 
 pub fn reference(
@@ -404,8 +457,12 @@ pub fn gallery(out: &Path, tile: u32, device: Option<String>) -> anyhow::Result<
         ..RendererDesc::default()
     };
     let mut renderer = Renderer::new(&desc)?;
-    let gallery =
-        vkshade::tools::gallery::run(&mut renderer, out, tile, &mut progress_named("gallery"))?;
+    let gallery = vkshade::tools::gallery::run(
+        &mut renderer,
+        out,
+        tile,
+        &mut Progress::new("gallery", false).callback(),
+    )?;
     let _ = renderer.save_pipeline_cache();
     let messages = renderer.validation_messages();
     if messages > 0 {
@@ -427,7 +484,7 @@ pub fn gallery(out: &Path, tile: u32, device: Option<String>) -> anyhow::Result<
     Ok(())
 }
 
-pub fn info(device: Option<String>) -> anyhow::Result<()> {
+pub fn info(device: Option<String>, json: bool) -> anyhow::Result<()> {
     let renderer = Renderer::new(&RendererDesc {
         device,
         validation: validation_from_env(),
@@ -435,6 +492,48 @@ pub fn info(device: Option<String>) -> anyhow::Result<()> {
         ..RendererDesc::default()
     })?;
     let info = renderer.info();
+    if json {
+        let (max_w, max_h) = renderer.max_size();
+        let l = &info.limits;
+        let counts = |f| renderer.sample_counts(f);
+        let version = |v: u32| {
+            format!(
+                "{}.{}.{}",
+                ash::vk::api_version_major(v),
+                ash::vk::api_version_minor(v),
+                ash::vk::api_version_patch(v)
+            )
+        };
+        let candidates: Vec<serde_json::Value> = info
+            .candidates
+            .iter()
+            .map(|c| {
+                serde_json::json!({
+                    "index": c.index, "name": c.name,
+                    "type": vkshade::vulkan::type_name(c.device_type),
+                    "vulkan": version(c.api_version),
+                })
+            })
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({
+                "devices": candidates,
+                "chosen": {"index": info.choice.index, "name": info.name, "reason": info.choice.reason},
+                "passed_over": info.choice.rejected,
+                "driver": {"name": info.driver_name, "info": info.driver_info},
+                "limits": {
+                    "largest_image": [max_w, max_h],
+                    "samples_png": counts(ColorFormat::Unorm8),
+                    "samples_exr": counts(ColorFormat::Float32),
+                    "max_storage_buffer_range": l.max_storage_buffer_range,
+                    "max_push_constants_size": l.max_push_constants_size,
+                    "timestamp_period_ns": l.timestamp_period,
+                },
+            })
+        );
+        return Ok(());
+    }
     println!("Vulkan devices seen:");
     for c in &info.candidates {
         let chosen = if c.index == info.choice.index { "  <- chosen" } else { "" };

@@ -2,4 +2,6 @@
 //! the binary, not of the library; it calls the library's `tools`, `gpu`, `cpu` and `model`.
 
 pub mod args;
+pub mod batch;
 pub mod commands;
+pub mod progress;

@@ -60,7 +60,9 @@ pub fn write_image(path: &Path, image: &RenderedImage) -> Result<()> {
 }
 
 /// The file's bytes, encoded in memory.
-fn encode(path: &Path, kind: OutputKind, image: &RenderedImage) -> Result<Vec<u8>> {
+/// `image` encoded as `kind` in memory (what `write_image` writes; `vkshade render -o -`
+/// sends it to stdout); `path` names it in errors.
+pub fn encode(path: &Path, kind: OutputKind, image: &RenderedImage) -> Result<Vec<u8>> {
     let mismatch =
         || Error::input(path.display().to_string(), "pixel buffer does not match the image size");
     let mut out = std::io::Cursor::new(Vec::new());

@@ -1,0 +1,644 @@
+//! `vkshade render`: one image, many scenes, a job list (JSON Lines or TOML), a frame range
+//! of a keyframed scene, or the I-th of N shards of any of these, in one process with one
+//! device. Pipelines are shared by every job (the renderer keeps them); an upload is shared by
+//! consecutive images of the same geometry (the frames of a sequence, one scene at several
+//! sizes), which get `Renderer::update` instead of a new upload. Jobs are independent: a bad
+//! one gets its error line and the rest still render; the exit status says whether all did.
+
+use anyhow::{anyhow, Context};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::commands::{name_the_setting, validation_from_env, Overrides};
+use super::progress::Progress;
+use vkshade::cpu::image_file::{encode, write_image, OutputKind};
+use vkshade::gpu::explain::FrameFacts;
+use vkshade::model::budget::MemoryEstimate;
+use vkshade::model::scene::{Geometry, NormalMode};
+use vkshade::vulkan::CacheStatus;
+use vkshade::{
+    GpuScene, RenderSettings, Renderer, RendererDesc, Scene, ShadingModel, SpecularModel,
+};
+
+/// A frame range: `start..end` (end excluded), `start..=end`, or one frame `N`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Frames {
+    pub start: u32,
+    pub end: u32,
+}
+
+pub fn parse_frames(text: &str) -> Result<Frames, String> {
+    let number = |v: &str| {
+        v.trim().parse::<u32>().map_err(|_| format!("`{v}` is not a frame number (0 or more)"))
+    };
+    let (start, end) = if let Some((a, b)) = text.split_once("..=") {
+        (number(a)?, number(b)?.checked_add(1).ok_or("the last frame is too large")?)
+    } else if let Some((a, b)) = text.split_once("..") {
+        (number(a)?, number(b)?)
+    } else {
+        let n = number(text)?;
+        (n, n.checked_add(1).ok_or("the frame is too large")?)
+    };
+    if start >= end {
+        return Err(format!(
+            "`{text}` holds no frame (write START..END, END excluded, or START..=END)"
+        ));
+    }
+    Ok(Frames { start, end })
+}
+
+/// `I/N`: the I-th (0-based) of N parts.
+pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
+    let (i, n) = text.split_once('/').ok_or("expected I/N, e.g. 0/4 (I from 0 to N - 1)")?;
+    let i: usize = i.trim().parse().map_err(|_| format!("`{i}` is not a shard index"))?;
+    let n: usize = n.trim().parse().map_err(|_| format!("`{n}` is not a shard count"))?;
+    if n == 0 || i >= n {
+        return Err(format!("shard {i} of {n}: I must be at least 0 and below N"));
+    }
+    Ok((i, n))
+}
+
+/// What every job gets unless it says otherwise.
+pub struct Options {
+    pub overrides: Overrides,
+    pub device: Option<String>,
+    pub max_error: Option<f64>,
+    pub pipeline_cache: Option<PathBuf>,
+    pub max_memory: Option<u64>,
+    pub frames: Option<Frames>,
+    pub shard: Option<(usize, usize)>,
+    /// Skip an image whose output exists and is complete.
+    pub skip_existing: bool,
+    pub quiet: bool,
+    pub json: bool,
+    /// The format of `-o -` (stdout).
+    pub stdout_format: OutputKind,
+}
+
+/// One job: a scene, an output pattern and its own overrides.
+#[derive(Clone, Debug, Default)]
+pub struct Job {
+    pub scene: PathBuf,
+    /// `{name}`: the scene's file stem; a run of `#`: the frame, zero-padded to its length;
+    /// `-`: stdout.
+    pub output: String,
+    pub shading: Option<ShadingModel>,
+    pub specular: Option<SpecularModel>,
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub samples: Option<u32>,
+    pub frames: Option<Frames>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawJob {
+    scene: String,
+    output: String,
+    shading: Option<String>,
+    specular: Option<String>,
+    width: Option<u32>,
+    height: Option<u32>,
+    samples: Option<u32>,
+    frames: Option<String>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawJobFile {
+    job: Vec<RawJob>,
+}
+
+impl RawJob {
+    /// Paths relative to the job file's folder.
+    fn job(self, folder: &Path) -> Result<Job, String> {
+        let resolve = |p: &str| {
+            if p == "-" || Path::new(p).is_absolute() {
+                p.to_string()
+            } else {
+                folder.join(p).display().to_string()
+            }
+        };
+        Ok(Job {
+            scene: PathBuf::from(resolve(&self.scene)),
+            output: resolve(&self.output),
+            shading: self
+                .shading
+                .map(|s| s.parse().map_err(|e| format!("shading: {e}")))
+                .transpose()?,
+            specular: self
+                .specular
+                .map(|s| s.parse().map_err(|e| format!("specular: {e}")))
+                .transpose()?,
+            width: self.width,
+            height: self.height,
+            samples: self.samples,
+            frames: self
+                .frames
+                .map(|f| parse_frames(&f).map_err(|e| format!("frames: {e}")))
+                .transpose()?,
+        })
+    }
+}
+
+/// A job list: JSON Lines (`.jsonl`, `.ndjson`, `.json`: one object per line, blank lines
+/// skipped) or TOML (`[[job]]` tables). Each entry is a job or the one-line error that names
+/// where it is; a file that cannot be read at all is an error.
+pub fn load_jobs(path: &Path) -> anyhow::Result<Vec<Result<Job, String>>> {
+    let bytes = vkshade::files::read_regular(path, vkshade::files::MAX_SCENE_BYTES, "job list")?;
+    let text =
+        std::str::from_utf8(&bytes).map_err(|_| anyhow!("{}: not UTF-8 text", path.display()))?;
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let extension = path.extension().and_then(|e| e.to_str()).unwrap_or_default();
+    match extension {
+        "toml" => {
+            let file: RawJobFile = toml::from_str(text).map_err(|e| {
+                let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+                anyhow!("{}: {message}", path.display())
+            })?;
+            Ok(file
+                .job
+                .into_iter()
+                .enumerate()
+                .map(|(i, raw)| {
+                    raw.job(folder).map_err(|e| format!("{}: job[{i}]: {e}", path.display()))
+                })
+                .collect())
+        }
+        "jsonl" | "ndjson" | "json" => Ok(text
+            .lines()
+            .enumerate()
+            .filter(|(_, line)| !line.trim().is_empty())
+            .map(|(n, line)| {
+                let at = format!("{}:{}", path.display(), n + 1);
+                let raw: RawJob = serde_json::from_str(line).map_err(|e| {
+                    let message = e.to_string();
+                    let message = message.split(" at line").next().unwrap_or(&message);
+                    match e.classify() {
+                        serde_json::error::Category::Data => format!("{at}: {message}"),
+                        _ => format!("{at}: not a JSON object ({message})"),
+                    }
+                })?;
+                raw.job(folder).map_err(|e| format!("{at}: {e}"))
+            })
+            .collect()),
+        _ => Err(anyhow!("{}: a job list is JSON Lines (.jsonl) or TOML (.toml)", path.display())),
+    }
+}
+
+/// One image to make.
+#[derive(Clone, Debug)]
+pub struct Item {
+    pub job: usize,
+    pub frame: Option<u32>,
+    /// None: stdout.
+    pub output: Option<PathBuf>,
+}
+
+/// The output pattern filled in for a scene and a frame.
+fn expand_output(
+    pattern: &str,
+    scene: &Path,
+    frame: Option<u32>,
+) -> Result<Option<PathBuf>, String> {
+    if pattern == "-" {
+        return Ok(None);
+    }
+    let name = scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let mut out = String::new();
+    let mut chars = pattern.chars().peekable();
+    let mut hashes = false;
+    while let Some(c) = chars.next() {
+        if c == '#' {
+            let mut width = 1;
+            while chars.peek() == Some(&'#') {
+                chars.next();
+                width += 1;
+            }
+            let Some(frame) = frame else {
+                return Err(format!(
+                    "-o {pattern}: `#` stands for the frame number; give --frames"
+                ));
+            };
+            out += &format!("{frame:0width$}");
+            hashes = true;
+        } else {
+            out.push(c);
+        }
+    }
+    if frame.is_some() && !hashes {
+        return Err(format!(
+            "-o {pattern}: a frame range needs `#` in the output name (img_####.png)"
+        ));
+    }
+    Ok(Some(PathBuf::from(out.replace("{name}", &name))))
+}
+
+/// Every job's images in order, each job's frames in order; a job that cannot be expanded is
+/// one item carrying its error.
+pub fn expand(jobs: &[Result<Job, String>], frames: Option<Frames>) -> Vec<Result<Item, String>> {
+    let mut items = Vec::new();
+    for (index, job) in jobs.iter().enumerate() {
+        let job = match job {
+            Ok(job) => job,
+            Err(e) => {
+                items.push(Err(e.clone()));
+                continue;
+            }
+        };
+        match job.frames.or(frames) {
+            None => items.push(expand_output(&job.output, &job.scene, None).map(|output| Item {
+                job: index,
+                frame: None,
+                output,
+            })),
+            Some(range) => {
+                for frame in range.start..range.end {
+                    items.push(
+                        expand_output(&job.output, &job.scene, Some(frame)).map(|output| Item {
+                            job: index,
+                            frame: Some(frame),
+                            output,
+                        }),
+                    );
+                }
+            }
+        }
+    }
+    items
+}
+
+/// The `i`-th of `n` contiguous parts of `len` items (sizes differ by at most one).
+pub fn shard_range(len: usize, i: usize, n: usize) -> std::ops::Range<usize> {
+    (i * len / n)..((i + 1) * len / n)
+}
+
+/// An existing output counts as complete when its header reads as an image: vkshade writes
+/// through a temporary file renamed into place, so a file at the name is whole.
+fn complete(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.len() > 0)
+        && image::ImageReader::open(path)
+            .ok()
+            .and_then(|r| r.with_guessed_format().ok())
+            .is_some_and(|r| r.into_dimensions().is_ok())
+}
+
+/// What an upload was made from: the same key means `update` can bring it to a new scene.
+#[derive(PartialEq)]
+struct GeometryKey {
+    scene: PathBuf,
+    objects: Vec<(Geometry, NormalMode, u64, bool)>,
+    variant: ShadingModel,
+}
+
+fn geometry_key(path: &Path, scene: &Scene, variant: ShadingModel) -> GeometryKey {
+    GeometryKey {
+        scene: path.to_path_buf(),
+        objects: scene
+            .objects
+            .iter()
+            .map(|o| {
+                (o.geometry.clone(), o.normals, o.crease_angle.to_bits(), o.transform.mirrors())
+            })
+            .collect(),
+        variant,
+    }
+}
+
+/// What one rendered image reports.
+struct Rendered {
+    settings: RenderSettings,
+    ms: f64,
+    gpu_ms: Option<f64>,
+    triangles: u64,
+    updated: bool,
+}
+
+struct Session<'a> {
+    options: &'a Options,
+    renderer: Option<Renderer>,
+    upload: Option<(GeometryKey, GpuScene)>,
+    scene: Option<(usize, Scene)>,
+}
+
+impl Session<'_> {
+    fn renderer(&mut self) -> anyhow::Result<&mut Renderer> {
+        if self.renderer.is_none() {
+            let renderer = Renderer::new(&RendererDesc {
+                device: self.options.device.clone(),
+                validation: validation_from_env(),
+                pipeline_cache: self.options.pipeline_cache.clone(),
+                ..RendererDesc::default()
+            })?;
+            if let CacheStatus::Ignored { reason } = renderer.pipeline_cache_status() {
+                eprintln!("warning: the pipeline cache is ignored and will be rewritten: {reason}");
+            }
+            self.renderer = Some(renderer);
+        }
+        self.renderer.as_mut().ok_or_else(|| anyhow!("no renderer"))
+    }
+
+    fn render(
+        &mut self,
+        job: &Job,
+        index: usize,
+        item: &Item,
+        progress: &Progress,
+    ) -> anyhow::Result<Rendered> {
+        let started = Instant::now();
+        let options = self.options;
+        let o = &options.overrides;
+        let kind = match &item.output {
+            Some(path) => OutputKind::from_path(path)?,
+            None => options.stdout_format,
+        };
+        if o.depth && kind != OutputKind::Exr {
+            return Err(anyhow!(
+                "--depth: the depth is written as an EXR's Z channel; the output must end in .exr"
+            ));
+        }
+        if self.scene.as_ref().is_none_or(|(j, _)| *j != index) {
+            self.scene = Some((index, Scene::load(&job.scene)?));
+        }
+        let Some((_, base)) = &self.scene else { return Err(anyhow!("no scene")) };
+        let scene = base.at_frame(item.frame.unwrap_or(0) as f64);
+        let mut settings = RenderSettings::new(&scene, kind.color_format());
+        if let Some(model) = job.shading.or(o.shading) {
+            settings.shading.model = model;
+        }
+        if let Some(specular) = job.specular.or(o.specular) {
+            settings.shading.specular = specular;
+        }
+        settings.width = job.width.or(o.width).unwrap_or(settings.width);
+        settings.height = job.height.or(o.height).unwrap_or(settings.height);
+        settings.samples = job.samples.or(o.samples).unwrap_or(settings.samples);
+        settings.uber = o.uber;
+        settings.flat_evaluation = o.flat_evaluation;
+        settings.depth = o.depth;
+        let flagged = Overrides {
+            width: job.width.or(o.width),
+            height: job.height.or(o.height),
+            samples: job.samples.or(o.samples),
+            ..o.clone()
+        };
+        let scene_path = job.scene.clone();
+        let variants: &[ShadingModel] = if options.max_error.is_some() {
+            &ShadingModel::ALL
+        } else {
+            &[settings.shading.model]
+        };
+        let key = geometry_key(&scene_path, &scene, settings.shading.model);
+        let shared =
+            options.max_error.is_none() && self.upload.as_ref().is_some_and(|(k, _)| *k == key);
+        if !shared {
+            self.upload = None;
+            if let Some(limit) = options.max_memory.or_else(vkshade::model::budget::default_limit) {
+                MemoryEstimate::of(&scene, &settings, variants)?
+                    .check(limit)
+                    .map_err(|e| anyhow!("{}: {e}", scene_path.display()))?;
+            }
+        }
+        let renderer = self.renderer()?;
+        renderer.check(&settings).map_err(|e| name_the_setting(e, &flagged, &scene_path))?;
+        let messages_before = renderer.validation_messages();
+        let (scene, settings, mut uploaded) = if shared {
+            let Some((_, mut uploaded)) = self.upload.take() else {
+                return Err(anyhow!("no upload"));
+            };
+            let renderer = self.renderer()?;
+            renderer
+                .update(&mut uploaded, &scene)
+                .context(format!("updating {}", scene_path.display()))?;
+            (scene, settings, uploaded)
+        } else {
+            let normals = variants.iter().any(|&m| m != ShadingModel::Flat);
+            let mut meshes = vkshade::model::mesh::scene_meshes_with(&scene, normals)?;
+            let (mut scene, mut settings) = (scene, settings);
+            if let Some(max_error) = options.max_error {
+                let picked = vkshade::tools::pick::pick(
+                    renderer,
+                    &scene,
+                    &settings,
+                    &vkshade::tools::pick::Ask {
+                        shading: job.shading.or(o.shading),
+                        samples: job.samples.or(o.samples),
+                        max_error,
+                        cache: options.pipeline_cache.as_deref(),
+                    },
+                    &mut Progress::new("max-error", options.quiet).callback(),
+                )?;
+                progress.println(&picked.why);
+                meshes = vkshade::model::mesh::scene_meshes(&picked.scene)?;
+                (scene, settings) = (picked.scene, picked.settings);
+            }
+            let renderer = self.renderer()?;
+            let uploaded = renderer
+                .upload_meshes(&scene, &meshes, &[settings.shading.model])
+                .context(format!("uploading {}", scene_path.display()))?;
+            for warning in uploaded.warnings() {
+                progress.println(&format!("warning: {}: {warning}", scene_path.display()));
+            }
+            (scene, settings, uploaded)
+        };
+        let renderer = self.renderer()?;
+        let (image, stats) = renderer
+            .render_with_stats(&mut uploaded, &settings)
+            .context(format!("rendering {}", scene_path.display()))?;
+        if let (true, false, Some(explanation)) = (o.explain, options.json, renderer.explanation())
+        {
+            let facts = FrameFacts {
+                cache: renderer.pipeline_cache_status(),
+                stats: &stats,
+                shadow_map_size: scene.output.shadow_map_size,
+                shadow_map_bytes: uploaded.shadow_map_bytes(),
+            };
+            for line in explanation.lines(&facts) {
+                println!("{line}");
+            }
+        }
+        let messages = renderer.validation_messages() - messages_before;
+        if messages > 0 {
+            return Err(anyhow!("the Vulkan validation layer reported {messages} message(s) (printed above); no image written"));
+        }
+        let triangles = uploaded.triangle_count;
+        if options.max_error.is_none() {
+            self.upload = Some((key, uploaded));
+        }
+        match &item.output {
+            Some(path) => {
+                // A numbered sequence or a pattern names folders that may not exist yet.
+                if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty()) {
+                    std::fs::create_dir_all(folder)
+                        .with_context(|| format!("{}: creating the folder", path.display()))?;
+                }
+                write_image(path, &image)?
+            }
+            None => {
+                use std::io::Write;
+                let bytes = encode(Path::new("-"), kind, &image)?;
+                let mut stdout = std::io::stdout().lock();
+                stdout
+                    .write_all(&bytes)
+                    .and_then(|()| stdout.flush())
+                    .context("writing the image to stdout")?;
+            }
+        }
+        Ok(Rendered {
+            settings,
+            ms: started.elapsed().as_secs_f64() * 1e3,
+            gpu_ms: stats.gpu_ms,
+            triangles,
+            updated: shared,
+        })
+    }
+}
+
+/// This process's peak resident set size so far (VmHWM of /proc/self/status), in bytes.
+fn peak_rss() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
+}
+
+fn display(output: &Option<PathBuf>) -> String {
+    output.as_ref().map_or("-".to_string(), |p| p.display().to_string())
+}
+
+/// Renders every job's images (this shard's), one line or JSON object each; Ok(false) when
+/// any failed.
+pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bool> {
+    let mut items = expand(jobs, options.frames);
+    if let Some((i, n)) = options.shard {
+        items = items.drain(shard_range(items.len(), i, n)).collect();
+    }
+    let to_stdout = items.iter().filter(|i| matches!(i, Ok(Item { output: None, .. }))).count();
+    if to_stdout > 0 && (items.len() > 1 || options.json) {
+        return Err(anyhow!("-o -: stdout takes one image, and not with --json"));
+    }
+    let total = items.len();
+    let started = Instant::now();
+    let mut session = Session { options, renderer: None, upload: None, scene: None };
+    let mut progress = Progress::bar_only("render", options.quiet || total < 2);
+    let (mut rendered, mut skipped, mut failed) = (0usize, 0usize, 0usize);
+    // A job whose scene cannot be read fails once, not once per frame.
+    let mut unreadable: Option<usize> = None;
+    let single = total == 1;
+    for (n, item) in items.iter().enumerate() {
+        let label = match item {
+            Ok(item) => display(&item.output),
+            Err(_) => "a bad job".to_string(),
+        };
+        progress.step(n, total, &label);
+        let count = if single { String::new() } else { format!("[{}/{total}] ", n + 1) };
+        let item = match item {
+            Ok(item) => item,
+            Err(e) => {
+                failed += 1;
+                report_failure(options, &progress, None, None, e);
+                continue;
+            }
+        };
+        let Ok(job) = &jobs[item.job] else { continue };
+        if unreadable == Some(item.job) {
+            failed += 1;
+            continue;
+        }
+        if let Some(path) = &item.output {
+            if options.skip_existing && complete(path) {
+                skipped += 1;
+                if options.json {
+                    println!(
+                        "{}",
+                        serde_json::json!({
+                            "status": "skipped", "scene": job.scene.display().to_string(),
+                            "output": path.display().to_string(), "frame": item.frame,
+                        })
+                    );
+                } else if !options.quiet {
+                    progress.println(&format!(
+                        "{count}skipped {} (it exists; --force renders it)",
+                        path.display()
+                    ));
+                }
+                continue;
+            }
+        }
+        match session.render(job, item.job, item, &progress) {
+            Ok(r) => {
+                rendered += 1;
+                let s = &r.settings;
+                if options.json {
+                    println!(
+                        "{}",
+                        serde_json::json!({
+                            "status": "rendered", "scene": job.scene.display().to_string(),
+                            "output": display(&item.output), "frame": item.frame,
+                            "width": s.width, "height": s.height, "samples": s.samples,
+                            "shading": s.shading.model.name(), "specular": s.shading.specular.name(),
+                            "triangles": r.triangles, "ms": r.ms, "gpu_ms": r.gpu_ms, "updated": r.updated,
+                        "peak_rss": peak_rss(),
+                        })
+                    );
+                } else if !options.quiet {
+                    let frame = item.frame.map_or(String::new(), |f| format!(", frame {f}"));
+                    progress.println(&format!(
+                        "{count}rendered {} ({} x {}, {}{frame}, {:.1} ms)",
+                        display(&item.output),
+                        s.width,
+                        s.height,
+                        s.shading.model.name(),
+                        r.ms
+                    ));
+                }
+            }
+            Err(e) => {
+                failed += 1;
+                let message = format!("{e:#}").replace('\n', " ");
+                report_failure(options, &progress, Some(job), item.frame, &message);
+                // A failed job leaves nothing to share.
+                session.upload = None;
+                if session.scene.as_ref().is_none_or(|(j, _)| *j != item.job) {
+                    unreadable = Some(item.job);
+                }
+            }
+        }
+    }
+    progress.step(total, total, "done");
+    if let Some(renderer) = &session.renderer {
+        if let Err(e) = renderer.save_pipeline_cache() {
+            eprintln!("warning: the pipeline cache was not saved: {e}");
+        }
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    if options.json {
+        println!(
+            "{}",
+            serde_json::json!({"summary": {
+                "rendered": rendered, "skipped": skipped, "failed": failed, "seconds": seconds,
+            }})
+        );
+    } else if !options.quiet && !single {
+        eprintln!("{rendered} rendered, {skipped} skipped, {failed} failed, of {total}, in {seconds:.2} s");
+    }
+    Ok(failed == 0)
+}
+
+fn report_failure(
+    options: &Options,
+    progress: &Progress,
+    job: Option<&Job>,
+    frame: Option<u32>,
+    message: &str,
+) {
+    if options.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "status": "failed", "scene": job.map(|j| j.scene.display().to_string()),
+                "frame": frame, "error": message,
+            })
+        );
+    }
+    // The error line is printed even with --quiet: it is what went wrong.
+    progress.println(&format!("error: {message}"));
+}

@@ -1,0 +1,482 @@
+//! The command line for batches, sequences and clusters: job lists with good and bad jobs,
+//! shards that make the union exactly once, a shard killed midway that resumes, a keyframed
+//! frame equal to the still scene at that time, the GNU parallel example, `--json`,
+//! `diff --fail-above`, and clap's usage errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn vkshade() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vkshade"));
+    command.env_remove("VKSHADE_VALIDATION");
+    command
+}
+
+fn run(args: &[&str]) -> Output {
+    vkshade().args(args).output().unwrap()
+}
+
+fn assets() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = crate::common::output_dir(&format!("batch-{name}"));
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            std::fs::remove_dir_all(&path).unwrap();
+        } else {
+            std::fs::remove_file(&path).unwrap();
+        }
+    }
+    dir
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn json_lines(output: &Output) -> Vec<serde_json::Value> {
+    String::from_utf8_lossy(&output.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{e}: {l}")))
+        .collect()
+}
+
+fn partials(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            found.extend(partials(&path));
+        } else if path.to_string_lossy().contains("partial") {
+            found.push(path);
+        }
+    }
+    found
+}
+
+fn pixels(path: &Path) -> Vec<u8> {
+    image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgba8().into_raw()
+}
+
+/// Seven good jobs over three scenes and three bad ones (a missing scene, an unknown key, a
+/// line that is not JSON).
+fn job_list(dir: &Path) -> (PathBuf, Vec<PathBuf>) {
+    let a = assets();
+    let good = [
+        ("sphere_phong.toml", "phong", 64, 48),
+        ("sphere_phong.toml", "gouraud", 64, 48),
+        ("sphere_phong.toml", "flat", 80, 60),
+        ("shapes.toml", "phong", 64, 48),
+        ("shapes.toml", "flat", 64, 48),
+        ("goblet.toml", "phong", 48, 48),
+        ("roof_smooth.toml", "gouraud", 48, 32),
+    ];
+    let mut lines = Vec::new();
+    let mut outputs = Vec::new();
+    for (i, (scene, shading, w, h)) in good.iter().enumerate() {
+        let out = format!("out/{i}-{shading}.png");
+        lines.push(format!(
+            r#"{{"scene": "{}", "output": "{out}", "shading": "{shading}", "width": {w}, "height": {h}}}"#,
+            a.join(scene).display()
+        ));
+        outputs.push(dir.join(out));
+        if i == 2 {
+            lines.push(r#"{"scene": "missing.toml", "output": "out/missing.png"}"#.into());
+            lines.push(String::new());
+        }
+        if i == 4 {
+            lines.push(format!(
+                r#"{{"scene": "{}", "output": "out/bad.png", "widht": 64}}"#,
+                a.join(scene).display()
+            ));
+            lines.push("this is not JSON".into());
+        }
+    }
+    let path = dir.join("jobs.jsonl");
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    (path, outputs)
+}
+
+#[test]
+fn a_batch_renders_the_good_jobs_and_reports_each_bad_one() {
+    let dir = scratch("jobs");
+    let (jobs, outputs) = job_list(&dir);
+    let batch = run(&["render", "--jobs", jobs.to_str().unwrap()]);
+    let text = stderr(&batch);
+    assert_eq!(batch.status.code(), Some(1), "{text}");
+    let errors: Vec<&str> = text.lines().filter(|l| l.starts_with("error: ")).collect();
+    assert_eq!(errors.len(), 3, "{text}");
+    assert!(errors[0].contains("missing.toml"), "{text}");
+    assert!(errors[1].contains("jobs.jsonl:8: unknown field `widht`"), "{text}");
+    assert!(errors[2].contains("jobs.jsonl:9: not a JSON object"), "{text}");
+    assert!(text.contains("7 rendered, 0 skipped, 3 failed, of 10"), "{text}");
+    assert!(!dir.join("out/missing.png").exists() && !dir.join("out/bad.png").exists());
+    // Each good image is the one a separate `vkshade render` makes of the same job.
+    let a = assets();
+    let singles = [
+        ("sphere_phong.toml", "phong", "64", "48"),
+        ("sphere_phong.toml", "gouraud", "64", "48"),
+        ("sphere_phong.toml", "flat", "80", "60"),
+        ("shapes.toml", "phong", "64", "48"),
+        ("shapes.toml", "flat", "64", "48"),
+        ("goblet.toml", "phong", "48", "48"),
+        ("roof_smooth.toml", "gouraud", "48", "32"),
+    ];
+    for ((scene, shading, w, h), out) in singles.iter().zip(&outputs) {
+        let single = dir.join("single.png");
+        let made = run(&[
+            "render",
+            a.join(scene).to_str().unwrap(),
+            "-o",
+            single.to_str().unwrap(),
+            "--shading",
+            shading,
+            "--width",
+            w,
+            "--height",
+            h,
+            "--quiet",
+        ]);
+        assert!(made.status.success(), "{}", stderr(&made));
+        assert_eq!(pixels(out), pixels(&single), "{}", out.display());
+    }
+    assert!(partials(&dir).is_empty());
+}
+
+#[test]
+fn three_shards_render_the_union_exactly_once() {
+    let dir = scratch("shards");
+    let (jobs, outputs) = job_list(&dir);
+    let mut rendered = Vec::new();
+    for shard in 0..3 {
+        let part = run(&[
+            "render",
+            "--jobs",
+            jobs.to_str().unwrap(),
+            "--shard",
+            &format!("{shard}/3"),
+            "--json",
+        ]);
+        for object in json_lines(&part) {
+            if object["status"] == "rendered" {
+                rendered.push(PathBuf::from(object["output"].as_str().unwrap()));
+            }
+        }
+    }
+    let mut sorted = rendered.clone();
+    sorted.sort();
+    sorted.dedup();
+    assert_eq!(sorted.len(), rendered.len(), "an image rendered twice: {rendered:?}");
+    let mut expected = outputs.clone();
+    expected.sort();
+    assert_eq!(sorted, expected);
+    // A second pass over any shard skips what exists.
+    let again = run(&["render", "--jobs", jobs.to_str().unwrap(), "--shard", "1/3", "--json"]);
+    let objects = json_lines(&again);
+    assert!(objects.iter().all(|o| o["status"] != "rendered"), "{objects:?}");
+    let summary = objects.last().unwrap();
+    assert_eq!(summary["summary"]["rendered"], 0);
+    assert!(summary["summary"]["skipped"].as_u64().unwrap() >= 2, "{summary}");
+}
+
+#[test]
+fn a_killed_shard_resumes_and_renders_only_what_is_missing() {
+    let dir = scratch("resume");
+    let pattern = dir.join("frames/orbit_###.png");
+    let orbit = assets().join("orbit.toml");
+    let args: Vec<String> = [
+        "render",
+        orbit.to_str().unwrap(),
+        "-o",
+        pattern.to_str().unwrap(),
+        "--frames",
+        "0..24",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--shard",
+        "0/1",
+        "--quiet",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+
+    // Each write pauses 60 ms with its temporary file open: the kill lands mid-write.
+    let mut child =
+        vkshade().args(&args).env("VKSHADE_FAULT_WRITE_PAUSE_MS", "60").spawn().unwrap();
+    let frames = dir.join("frames");
+    let count = || {
+        std::fs::read_dir(&frames).map_or(0, |d| {
+            d.filter(|e| !e.as_ref().unwrap().file_name().to_string_lossy().starts_with('.'))
+                .count()
+        })
+    };
+    let start = std::time::Instant::now();
+    while count() < 5 && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(30));
+    // SAFETY: a signal to our own child.
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    let status = child.wait().unwrap();
+    assert!(!status.success());
+    assert!(partials(&dir).is_empty(), "{:?}", partials(&dir));
+    let before = count();
+    assert!((5..24).contains(&before), "{before} frames before the kill");
+    for entry in std::fs::read_dir(&frames).unwrap() {
+        let path = entry.unwrap().path();
+        assert!(image::open(&path).is_ok(), "{} is not whole", path.display());
+    }
+    let again = vkshade().args(&args[..args.len() - 1]).arg("--json").output().unwrap();
+    assert!(again.status.success(), "{}", stderr(&again));
+    let summary = json_lines(&again).pop().unwrap();
+    assert_eq!(summary["summary"]["skipped"].as_u64(), Some(before as u64), "{summary}");
+    assert_eq!(summary["summary"]["rendered"].as_u64(), Some(24 - before as u64), "{summary}");
+    assert_eq!(count(), 24);
+}
+
+/// A scene of linear keys whose values at frame 4 of 0..10 are exact in binary: the camera,
+/// a light, an object's transform and material.
+const ANIMATED: &str = r#"
+[output]
+width = 96
+height = 72
+[camera]
+eye = [0.0, 0.5, 4.0]
+target = [0.0, 0.0, 0.0]
+[[light]]
+type = "ambient"
+color = [0.1, 0.1, 0.1]
+[[light]]
+type = "point"
+position = [2.0, 3.0, 3.0]
+diffuse = [1.0, 1.0, 1.0]
+specular = [1.0, 1.0, 1.0]
+[[object]]
+shape = "torus"
+material = { diffuse = [0.75, 0.25, 0.25], specular = [0.5, 0.5, 0.5], shininess = 20.0 }
+[[keyframe]]
+frame = 0
+"camera.eye" = [0.0, 0.5, 4.0]
+light = [{}, { position = [2.0, 3.0, 3.0] }]
+"object[0].rotate" = [0.0, 0.0, 0.0]
+"object[0].material.diffuse" = [0.75, 0.25, 0.25]
+[[keyframe]]
+frame = 10
+"camera.eye" = [2.5, 3.0, 4.0]
+"light[1].position" = [-3.0, 3.0, 0.5]
+"object[0].rotate" = [50.0, 25.0, 0.0]
+"object[0].material.diffuse" = [0.25, 0.75, 0.25]
+"#;
+
+#[test]
+fn a_keyframed_frame_equals_the_still_scene_at_its_time() {
+    let dir = scratch("sequence");
+    let scene = dir.join("animated.toml");
+    std::fs::write(&scene, ANIMATED).unwrap();
+    let made = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        dir.join("f_##.exr").to_str().unwrap(),
+        "--frames",
+        "0..=10",
+        "--quiet",
+    ]);
+    assert!(made.status.success(), "{}", stderr(&made));
+    // Frame 4 of 0..10 is 0.4 of the way: written out by hand, as a still scene.
+    let still = ANIMATED
+        .split("[[keyframe]]")
+        .next()
+        .unwrap()
+        .replace("eye = [0.0, 0.5, 4.0]", "eye = [1.0, 1.5, 4.0]")
+        .replace("position = [2.0, 3.0, 3.0]", "position = [0.0, 3.0, 2.0]")
+        .replace("shape = \"torus\"", "shape = \"torus\"\nrotate = [20.0, 10.0, 0.0]")
+        .replace("diffuse = [0.75, 0.25, 0.25]", "diffuse = [0.55, 0.45, 0.25]");
+    let still_path = dir.join("still.toml");
+    std::fs::write(&still_path, still).unwrap();
+    let out = dir.join("still.exr");
+    let made =
+        run(&["render", still_path.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet"]);
+    assert!(made.status.success(), "{}", stderr(&made));
+    let a = image::open(dir.join("f_04.exr")).unwrap().to_rgba32f();
+    let b = image::open(&out).unwrap().to_rgba32f();
+    let worst =
+        a.as_raw().iter().zip(b.as_raw()).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+    assert!(worst <= 1e-6, "frame 4 differs from the still scene by {worst}");
+    // And it moved: frame 4 is not frame 0.
+    let first = image::open(dir.join("f_00.exr")).unwrap().to_rgba32f();
+    let moved =
+        first.as_raw().iter().zip(a.as_raw()).filter(|(x, y)| (*x - *y).abs() > 0.01).count();
+    assert!(moved > 100, "{moved}");
+    assert!(dir.join("f_10.exr").exists() && !dir.join("f_11.exr").exists());
+}
+
+#[test]
+fn the_gnu_parallel_example_renders_every_file_with_three_shards() {
+    assert!(
+        Command::new("parallel").arg("--version").output().is_ok_and(|o| o.status.success()),
+        "GNU parallel is not installed (scripts/setup.sh installs the Debian package parallel)"
+    );
+    let dir = scratch("parallel");
+    let (jobs, outputs) = job_list(&dir);
+    // The three bad jobs fail in their shards: the script's status says so.
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/cluster/parallel.sh");
+    let ran = Command::new("bash")
+        .arg(&script)
+        .args(["3", "--jobs", jobs.to_str().unwrap()])
+        .env("VKSHADE", env!("CARGO_BIN_EXE_vkshade"))
+        .env_remove("VKSHADE_VALIDATION")
+        .output()
+        .unwrap();
+    assert!(!ran.status.success(), "the bad jobs must fail the run");
+    for out in &outputs {
+        assert!(image::open(out).is_ok(), "{} missing", out.display());
+    }
+    // A frame range too, and every frame once.
+    let pattern = dir.join("seq/orbit_###.png");
+    let ran = Command::new("bash")
+        .arg(&script)
+        .args(["3", assets().join("orbit.toml").to_str().unwrap(), "-o", pattern.to_str().unwrap()])
+        .args(["--frames", "0..10", "--width", "48", "--height", "32"])
+        .env("VKSHADE", env!("CARGO_BIN_EXE_vkshade"))
+        .env_remove("VKSHADE_VALIDATION")
+        .output()
+        .unwrap();
+    assert!(ran.status.success(), "{}", stderr(&ran));
+    let files = std::fs::read_dir(dir.join("seq")).unwrap().count();
+    assert_eq!(files, 10);
+    assert!(partials(&dir).is_empty());
+}
+
+#[test]
+fn json_carries_the_numbers_of_the_text_and_fail_above_gates_on_them() {
+    let dir = scratch("json");
+    let a = dir.join("a.png");
+    let b = dir.join("b.png");
+    let scene = assets().join("sphere_phong.toml");
+    for (out, shading) in [(&a, "flat"), (&b, "phong")] {
+        let made = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--shading",
+            shading,
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--json",
+        ]);
+        let objects = json_lines(&made);
+        assert_eq!(objects[0]["status"], "rendered");
+        assert_eq!(objects[0]["width"], 64);
+        assert_eq!(objects[0]["shading"], shading);
+        assert_eq!(objects[1]["summary"]["rendered"], 1);
+    }
+    let text = run(&["diff", a.to_str().unwrap(), b.to_str().unwrap()]);
+    let json = run(&["diff", a.to_str().unwrap(), b.to_str().unwrap(), "--json"]);
+    let object = &json_lines(&json)[0];
+    let text = String::from_utf8_lossy(&text.stdout);
+    let rmse_line = text.lines().find(|l| l.starts_with("RMSE")).unwrap();
+    let rmse_text: f64 = rmse_line.split_whitespace().nth(1).unwrap().parse().unwrap();
+    let rmse = object["rmse"].as_f64().unwrap();
+    assert!((rmse - rmse_text).abs() < 1e-6, "{rmse} against {rmse_text}");
+    assert!(rmse > 0.0);
+    // --fail-above: status 1 exactly when the metric is above the value.
+    let gate = |value: f64| {
+        run(&[
+            "diff",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "--fail-above",
+            &format!("rmse={value}"),
+        ])
+        .status
+        .code()
+    };
+    assert_eq!(gate(rmse * 1.001), Some(0));
+    assert_eq!(gate(rmse * 0.999), Some(1));
+    let beyond = object["beyond"].as_f64().unwrap();
+    let both = run(&[
+        "diff",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--fail-above",
+        &format!("rmse={}", rmse * 2.0),
+        "--fail-above",
+        &format!("beyond={}", beyond * 0.5),
+    ]);
+    assert_eq!(both.status.code(), Some(1));
+    assert!(stderr(&both).contains("beyond"), "{}", stderr(&both));
+    // info --json parses and names the chosen device.
+    let info = json_lines(&run(&["info", "--json"]));
+    assert!(info[0]["chosen"]["name"].as_str().is_some_and(|n| !n.is_empty()));
+}
+
+#[test]
+fn usage_errors_keep_clap_s_message() {
+    let missing = run(&["render", "scene.toml"]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(stderr(&missing).contains("--output"), "{}", stderr(&missing));
+    let misspelled = run(&["rendr"]);
+    assert_eq!(misspelled.status.code(), Some(2));
+    assert!(
+        stderr(&misspelled).contains("similar subcommand exists: 'render'"),
+        "{}",
+        stderr(&misspelled)
+    );
+    let bad = run(&["render", "a.toml", "-o", "a.png", "--shading", "phongg"]);
+    assert!(stderr(&bad).contains("[possible values: flat, gouraud, phong]"), "{}", stderr(&bad));
+    let bad = run(&["diff", "a.png", "b.png", "--fail-above", "psnr=3"]);
+    assert!(stderr(&bad).contains("unknown metric `psnr`"), "{}", stderr(&bad));
+    // The default threshold is shown as written.
+    let help = String::from_utf8_lossy(&run(&["diff", "--help"]).stdout).into_owned();
+    assert!(help.contains("[default: 1/255]"), "{help}");
+    // Completions and the man page come from the same definition.
+    let bash = String::from_utf8_lossy(&run(&["completions", "bash"]).stdout).into_owned();
+    assert!(bash.contains("--max-memory") && bash.contains("--shard"));
+    let man = String::from_utf8_lossy(&run(&["man"]).stdout).into_owned();
+    assert!(man.contains(".TH vkshade 1") && man.contains("render"));
+    // Several scenes need {name}; stdout takes one image.
+    let several = run(&["render", "a.toml", "b.toml", "-o", "x.png"]);
+    assert!(stderr(&several).contains("{name}"), "{}", stderr(&several));
+}
+
+#[test]
+fn minus_o_writes_the_image_to_stdout() {
+    let made = run(&[
+        "render",
+        assets().join("sphere_phong.toml").to_str().unwrap(),
+        "-o",
+        "-",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--quiet",
+    ]);
+    assert!(made.status.success(), "{}", stderr(&made));
+    let image = image::load_from_memory(&made.stdout).unwrap();
+    assert_eq!((image.width(), image.height()), (32, 24));
+    let exr = run(&[
+        "render",
+        assets().join("sphere_phong.toml").to_str().unwrap(),
+        "-o",
+        "-",
+        "--format",
+        "exr",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--quiet",
+    ]);
+    assert!(image::load_from_memory(&exr.stdout).unwrap().as_rgba32f().is_some());
+}
