@@ -480,3 +480,81 @@ fn minus_o_writes_the_image_to_stdout() {
     ]);
     assert!(image::load_from_memory(&exr.stdout).unwrap().as_rgba32f().is_some());
 }
+
+#[test]
+fn bench_json_matches_its_csv_and_a_baseline_gates_on_slowdowns() {
+    let dir = scratch("bench");
+    let sweep = |out: &Path, extra: &[&str]| {
+        let mut command = vkshade();
+        command
+            .args(["bench", assets().join("sphere_phong.toml").to_str().unwrap()])
+            .args(["--shading", "flat,phong", "--specular", "phong", "--tessellation", "8"])
+            .args(["--samples", "1", "--sizes", "32x32", "--frames", "5", "--warmup", "1"])
+            .args(["--reference-samples", "1", "--out", out.to_str().unwrap()])
+            .args(extra);
+        command.output().unwrap()
+    };
+    let first = dir.join("first");
+    let ran = sweep(&first, &["--json"]);
+    assert!(ran.status.success(), "{}", stderr(&ran));
+    let objects = json_lines(&ran);
+    let csv = std::fs::read_to_string(first.join("bench.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    let points: Vec<&serde_json::Value> =
+        objects.iter().filter(|o| o.get("model").is_some()).collect();
+    assert_eq!(points.len(), rows.len());
+    for (point, row) in points.iter().zip(&rows) {
+        let median: f64 = row.split(',').nth(12).unwrap().parse().unwrap();
+        assert_eq!(point["wall_ms_median"].as_f64().unwrap(), median);
+        assert_eq!(point["width"], 32);
+    }
+    // A baseline 10 times faster than this run: every point is a slowdown, status 1.
+    let scaled = |factor: f64| {
+        let mut lines = csv.lines();
+        let mut text = lines.next().unwrap().to_string() + "\n";
+        for line in lines {
+            let mut cells: Vec<String> = line.split(',').map(String::from).collect();
+            let median: f64 = cells[12].parse().unwrap();
+            cells[12] = format!("{:.6}", median * factor);
+            text += &(cells.join(",") + "\n");
+        }
+        let path = dir.join(format!("baseline-{factor}.csv"));
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let fast = scaled(0.1);
+    let gated = sweep(&dir.join("second"), &["--baseline", fast.to_str().unwrap()]);
+    assert_eq!(gated.status.code(), Some(1), "{}", stderr(&gated));
+    assert!(
+        stderr(&gated).contains("slower: sphere_phong Flat Phong 8 1 32 32"),
+        "{}",
+        stderr(&gated)
+    );
+    let slow = scaled(10.0);
+    let passed = sweep(&dir.join("third"), &["--baseline", slow.to_str().unwrap()]);
+    assert!(passed.status.success(), "{}", stderr(&passed));
+    assert!(
+        String::from_utf8_lossy(&passed.stdout).contains("baseline: 2 point(s) compared, 0 slower")
+    );
+    // Too few frames earn a warning.
+    let few = vkshade()
+        .args(["bench", "--frames", "1", "--warmup", "0", "--sizes", "8x8", "--out"])
+        .arg(dir.join("few"))
+        .args([
+            "--shading",
+            "flat",
+            "--specular",
+            "phong",
+            "--tessellation",
+            "8",
+            "--samples",
+            "1",
+            "--reference-samples",
+            "1",
+        ])
+        .arg(assets().join("sphere_phong.toml"))
+        .output()
+        .unwrap();
+    assert!(stderr(&few).contains("warning: --frames 1 is below 5"), "{}", stderr(&few));
+    assert!(stderr(&few).contains("warning: --warmup 0"), "{}", stderr(&few));
+}

@@ -291,6 +291,8 @@ fn csv_rows(text: &str) -> Vec<Vec<(String, String)>> {
 fn json_cell(value: &str) -> serde_json::Value {
     if value.is_empty() {
         serde_json::Value::Null
+    } else if let Ok(n) = value.parse::<i64>() {
+        serde_json::json!(n)
     } else if let Ok(n) = value.parse::<f64>() {
         serde_json::json!(n)
     } else if let Ok(b) = value.parse::<bool>() {
