@@ -179,7 +179,12 @@ fn violations(file_name: &str, layer: &str, text: &str) -> Vec<String> {
         wrong.push(format!("{file_name} ({layer}) reaches the crate root through super::"));
     }
     for krate in forbidden_crates(layer) {
-        if code.contains(krate) {
+        // The crate's name as a path's first segment: not the end of another name
+        // (`FastHash::` does not name ash).
+        let named = code.match_indices(krate).any(|(at, _)| {
+            !code[..at].chars().next_back().is_some_and(|c| c.is_alphanumeric() || c == '_')
+        });
+        if named {
             wrong.push(format!("{file_name} ({layer}) uses {krate}"));
         }
     }

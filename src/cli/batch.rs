@@ -375,6 +375,8 @@ impl Session<'_> {
         settings.uber = o.uber;
         settings.flat_evaluation = o.flat_evaluation;
         settings.depth = o.depth;
+        // The GPU time and fragment count cost a little: recorded only when printed.
+        settings.statistics = o.explain || options.json;
         let flagged = Overrides {
             width: job.width.or(o.width),
             height: job.height.or(o.height),

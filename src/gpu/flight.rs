@@ -130,8 +130,12 @@ impl FrameSlot {
         let Some(targets) = self.targets.as_ref() else {
             return Err(Error::internal("a frame slot has no targets"));
         };
-        let queries =
-            Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() };
+        let queries = match settings.statistics {
+            true => {
+                Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() }
+            }
+            false => Queries { timestamps: None, fragments: None },
+        };
         // SAFETY: per this function's contract; the targets and queries are the slot's, kept
         // until it is retired.
         unsafe {
@@ -158,7 +162,8 @@ impl FrameSlot {
         }
         self.commands.wait()?;
         let pending = self.pending.take().ok_or(Error::internal("the pending frame vanished"))?;
-        Ok((pending.settings, FrameStatsParts(pending.start, pending.shadow_passes)))
+        let statistics = pending.settings.statistics;
+        Ok((pending.settings, FrameStatsParts(pending.start, pending.shadow_passes, statistics)))
     }
 
     /// Waits for a frame rendered into a caller's image (nothing to read back).
@@ -215,9 +220,18 @@ impl FrameSlot {
         self.commands.wait()
     }
 
+    /// The slot's query pools if the frame records statistics, else none.
+    fn queries(&self, statistics: bool) -> Queries<'_> {
+        match statistics {
+            true => {
+                Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() }
+            }
+            false => Queries { timestamps: None, fragments: None },
+        }
+    }
+
     fn stats(&self, device: &Device, parts: FrameStatsParts) -> Result<FrameStats> {
-        let queries =
-            Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() };
+        let queries = self.queries(parts.2);
         let (gpu_ms, fragments) = queries.results(device)?;
         Ok(FrameStats {
             gpu_ms,
@@ -228,5 +242,5 @@ impl FrameSlot {
     }
 }
 
-/// A frame's start and shadow passes, carried to its statistics.
-struct FrameStatsParts(Instant, u32);
+/// A frame's start, shadow passes and whether it recorded queries, carried to its statistics.
+struct FrameStatsParts(Instant, u32, bool);

@@ -53,6 +53,10 @@ pub struct RenderSettings {
     /// Also read back each pixel's depth (`RenderedImage::depth`): the view-space distance
     /// along the camera's axis to the nearest surface, `camera.far` where none covers it.
     pub depth: bool,
+    /// Record the GPU's timestamps and fragment count for `FrameStats::gpu_ms` and
+    /// `fragments` (None without). Off by default: the queries cost a frame time (on lavapipe
+    /// about a tenth of a 1024 x 1024 frame that only clears, draws and reads back).
+    pub statistics: bool,
 }
 
 /// Where flat shading evaluates the equation for a triangle: in its provoking vertex (once),
@@ -87,6 +91,7 @@ impl RenderSettings {
             flat_evaluation: FlatEvaluation::Auto,
             transparent_background: scene.output.transparent_background,
             depth: false,
+            statistics: false,
         }
     }
 }

@@ -102,18 +102,39 @@ impl Mesh {
 
     /// One vertex per distinct (position, normal) pair.
     pub fn from_corners(topology: &Topology, corner_normals: &[[DVec3; 3]]) -> Mesh {
-        let mut mesh = Mesh::default();
-        let mut seen: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
+        // Vertices are numbered in the order their (position, f32 normal) pair is first met.
+        // The vertices of one position form a chain (`first`, then `next`), almost always of
+        // one: a corner compares its normal with those, no hashing.
+        const NONE: u32 = u32::MAX;
+        let corners = 3 * topology.triangles.len();
+        let mut mesh = Mesh {
+            positions: Vec::with_capacity(topology.positions.len()),
+            normals: Vec::with_capacity(topology.positions.len()),
+            indices: Vec::with_capacity(corners),
+        };
+        let mut first = vec![NONE; topology.positions.len()];
+        let mut next: Vec<u32> = Vec::with_capacity(topology.positions.len());
         for (triangle, normals) in topology.triangles.iter().zip(corner_normals) {
             for (&position, normal) in triangle.iter().zip(normals) {
                 let normal = normal.as_vec3().to_array();
-                let key = (position, normal.map(f32::to_bits));
-                let index = *seen.entry(key).or_insert_with(|| {
+                let bits = normal.map(f32::to_bits);
+                let mut at = first[position as usize];
+                let mut last = NONE;
+                while at != NONE && mesh.normals[at as usize].map(f32::to_bits) != bits {
+                    last = at;
+                    at = next[at as usize];
+                }
+                if at == NONE {
+                    at = mesh.positions.len() as u32;
                     mesh.positions.push(topology.positions[position as usize].as_vec3().to_array());
                     mesh.normals.push(normal);
-                    (mesh.positions.len() - 1) as u32
-                });
-                mesh.indices.push(index);
+                    next.push(NONE);
+                    match last {
+                        NONE => first[position as usize] = at,
+                        _ => next[last as usize] = at,
+                    }
+                }
+                mesh.indices.push(at);
             }
         }
         mesh
@@ -170,7 +191,10 @@ pub fn shape_topology(shape: &Shape) -> Topology {
 /// `crease_angle` degrees).
 pub fn mesh_with_normals(topology: &Topology, mode: NormalMode, crease_angle: f64) -> Mesh {
     let corners = match (mode, &topology.corner_normals) {
-        (NormalMode::Auto | NormalMode::Analytic, Some(given)) => given.clone(),
+        // The source's own normals, read in place.
+        (NormalMode::Auto | NormalMode::Analytic, Some(given)) => {
+            return Mesh::from_corners(topology, given)
+        }
         (NormalMode::Flat, _) => flat_corner_normals(topology),
         // Smooth, or auto / analytic for a source without normals (analytic is refused for
         // meshes when the scene is read, so only an OBJ without normals gets here).
@@ -179,10 +203,46 @@ pub fn mesh_with_normals(topology: &Topology, mode: NormalMode, crease_angle: f6
     Mesh::from_corners(topology, &corners)
 }
 
+/// A fast, non-cryptographic hasher for the geometry's own keys (positions' bits), which no
+/// adversary chooses to collide: the Fx hash (a rotate, a xor and a multiply per word).
+#[derive(Clone, Copy, Default)]
+pub(crate) struct FxHasher(u64);
+
+impl std::hash::Hasher for FxHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u64(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn write_u32(&mut self, word: u32) {
+        self.write_u64(word as u64);
+    }
+
+    fn write_usize(&mut self, word: usize) {
+        self.write_u64(word as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+/// `FxHasher` for `HashMap`.
+pub(crate) type FastHash = std::hash::BuildHasherDefault<FxHasher>;
+
 /// Joins triangles given by their corner positions, merging bit-identical positions.
 fn weld(triangles: &[[DVec3; 3]], corner_normals: Option<Vec<[DVec3; 3]>>) -> Topology {
     let mut topology = Topology { corner_normals, ..Topology::default() };
-    let mut seen: HashMap<[u64; 3], u32> = HashMap::new();
+    let mut seen: HashMap<[u64; 3], u32, FastHash> =
+        HashMap::with_capacity_and_hasher(triangles.len() / 2 + 3, FastHash::default());
+    topology.triangles.reserve(triangles.len());
     for triangle in triangles {
         let indices = triangle.map(|p| {
             *seen.entry(p.to_array().map(f64::to_bits)).or_insert_with(|| {

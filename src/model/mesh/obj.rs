@@ -129,8 +129,12 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Topology> {
 /// two groups (a roof's slope and gable) would never be averaged. Bit-identical positions are
 /// merged back into one vertex; triangles and corner normals are unchanged.
 fn weld_positions(topology: Topology) -> Topology {
-    let mut seen = std::collections::HashMap::new();
-    let mut positions = Vec::new();
+    let mut seen: std::collections::HashMap<[u64; 3], u32, super::FastHash> =
+        std::collections::HashMap::with_capacity_and_hasher(
+            topology.positions.len(),
+            super::FastHash::default(),
+        );
+    let mut positions = Vec::with_capacity(topology.positions.len());
     let remap: Vec<u32> = topology
         .positions
         .iter()

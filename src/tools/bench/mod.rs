@@ -299,11 +299,17 @@ struct Frames {
 }
 
 impl Frames {
+    /// A timed frame: its wall time (recorded without queries) and its image.
     fn record(&mut self, image: RenderedImage, stats: crate::gpu::renderer::FrameStats) {
         self.wall.push(stats.wall_ms);
-        self.gpu.extend(stats.gpu_ms);
-        self.fragments = stats.fragments;
         self.last = Some(image);
+    }
+
+    /// A frame with statistics: its GPU time and fragment count (its wall time, which the
+    /// queries lengthen, is not used).
+    fn record_statistics(&mut self, stats: crate::gpu::renderer::FrameStats) {
+        self.gpu.extend(stats.gpu_ms);
+        self.fragments = stats.fragments.or(self.fragments);
     }
 
     fn finish(self) -> Result<Measured> {
@@ -313,11 +319,16 @@ impl Frames {
     }
 }
 
+/// Frames with GPU timestamps and the fragment count after the timed ones, per configuration.
+pub const STATISTICS_FRAMES: usize = 5;
+
 /// Times the floor and every configuration of one group (one scene, tessellation, size and
 /// sample count) round-robin: after `warmup` untimed rounds, each of `frames` rounds renders
 /// the floor and each configuration once, starting one further along each round. On a
 /// shared machine whose speed drifts, every configuration and its floor then see the same
-/// conditions, so their ratios can be trusted more than their absolute times.
+/// conditions, so their ratios can be trusted more than their absolute times. The timed
+/// frames record no queries (they would lengthen the frame); `STATISTICS_FRAMES` more rounds
+/// with timestamps and the fragment count give the GPU times.
 fn measure_group(
     renderer: &mut Renderer,
     scene: &mut crate::gpu::uploaded::GpuScene,
@@ -328,14 +339,20 @@ fn measure_group(
 ) -> Result<(FloorTiming, Vec<Measured>)> {
     let count = configs.len() + 1;
     let mut all: Vec<Frames> = (0..count).map(|_| Frames::default()).collect();
-    for round in 0..warmup + frames.max(1) {
+    let timed = warmup + frames.max(1);
+    for round in 0..timed + STATISTICS_FRAMES {
+        let statistics = round >= timed;
         for k in 0..count {
             let which = (round + k) % count;
+            let mut settings = if which == 0 { *floor } else { configs[which - 1] };
+            settings.statistics = statistics;
             let (image, stats) = match which {
-                0 => renderer.render_floor(floor)?,
-                i => renderer.render_with_stats(scene, &configs[i - 1])?,
+                0 => renderer.render_floor(&settings)?,
+                _ => renderer.render_with_stats(scene, &settings)?,
             };
-            if round >= warmup {
+            if statistics {
+                all[which].record_statistics(stats);
+            } else if round >= warmup {
                 all[which].record(image, stats);
             }
         }
