@@ -16,6 +16,7 @@ mod flight;
 mod gallery;
 mod hard_cases;
 mod layers;
+mod lecture;
 mod obj_text;
 mod outputs;
 mod properties;

@@ -7,7 +7,10 @@ mod obj;
 mod shapes;
 
 pub(crate) use normals::unit_or_zero;
-pub use normals::{corner_angles, face_normal, flat_corner_normals, smooth_corner_normals};
+pub use normals::{
+    corner_angles, face_normal, flat_corner_normals, smooth_corner_normals,
+    smooth_corner_normals_weighted,
+};
 pub use obj::{count_triangles as count_obj_triangles, parse as parse_obj};
 pub use shapes::{sphere_implicit_normal, sphere_parametric_normal};
 
@@ -15,7 +18,7 @@ use glam::DVec3;
 use std::collections::HashMap;
 
 use crate::error::Result;
-use crate::model::scene::{Geometry, NormalMode, Object, Shape};
+use crate::model::scene::{FrontFace, Geometry, NormalMode, NormalWeighting, Object, Shape};
 
 /// Welded positions and triangles, counter-clockwise seen from outside.
 #[derive(Clone, Debug, Default)]
@@ -150,14 +153,33 @@ impl Mesh {
 
 /// The object's geometry with the normals its `normals` mode asks for.
 pub fn object_mesh(object: &Object) -> Result<Mesh> {
-    Ok(mesh_with_normals(&object_topology(object)?, object.normals, object.crease_angle))
+    let topology = object_topology(object)?;
+    Ok(mesh_with_normals_weighted(
+        &topology,
+        object.normals,
+        object.crease_angle,
+        object.normal_weighting,
+    ))
 }
 
+/// The object's triangles, counter-clockwise seen from outside: a `front_face = "cw"`
+/// object's are reversed (with their corner normals) as they are read.
 fn object_topology(object: &Object) -> Result<Topology> {
-    Ok(match &object.geometry {
+    let mut topology = match &object.geometry {
         Geometry::Mesh(path) => obj::load(path)?,
         Geometry::Shape(shape) => shape_topology(shape),
-    })
+    };
+    if object.front_face == FrontFace::Cw {
+        for triangle in &mut topology.triangles {
+            triangle.swap(1, 2);
+        }
+        if let Some(normals) = &mut topology.corner_normals {
+            for corners in normals {
+                corners.swap(1, 2);
+            }
+        }
+    }
+    Ok(topology)
 }
 
 /// Positions and triangles only, one vertex per position: what flat shading reads (it takes
@@ -190,6 +212,16 @@ pub fn shape_topology(shape: &Shape) -> Topology {
 /// A mesh of `topology` with vertex normals by `mode` (smooth ones split at edges sharper than
 /// `crease_angle` degrees).
 pub fn mesh_with_normals(topology: &Topology, mode: NormalMode, crease_angle: f64) -> Mesh {
+    mesh_with_normals_weighted(topology, mode, crease_angle, NormalWeighting::Angle)
+}
+
+/// `mesh_with_normals` with smooth normals weighted by `weighting`.
+pub fn mesh_with_normals_weighted(
+    topology: &Topology,
+    mode: NormalMode,
+    crease_angle: f64,
+    weighting: NormalWeighting,
+) -> Mesh {
     let corners = match (mode, &topology.corner_normals) {
         // The source's own normals, read in place.
         (NormalMode::Auto | NormalMode::Analytic, Some(given)) => {
@@ -198,7 +230,7 @@ pub fn mesh_with_normals(topology: &Topology, mode: NormalMode, crease_angle: f6
         (NormalMode::Flat, _) => flat_corner_normals(topology),
         // Smooth, or auto / analytic for a source without normals (analytic is refused for
         // meshes when the scene is read, so only an OBJ without normals gets here).
-        _ => smooth_corner_normals(topology, crease_angle),
+        _ => smooth_corner_normals_weighted(topology, crease_angle, weighting),
     };
     Mesh::from_corners(topology, &corners)
 }
@@ -237,7 +269,13 @@ impl std::hash::Hasher for FxHasher {
 /// `FxHasher` for `HashMap`.
 pub(crate) type FastHash = std::hash::BuildHasherDefault<FxHasher>;
 
-/// Joins triangles given by their corner positions, merging bit-identical positions.
+/// A position's key for welding: equal values give equal keys (-0.0 and 0.0 are one point).
+pub(crate) fn value_bits(p: DVec3) -> [u64; 3] {
+    // Adding +0.0 turns -0.0 into +0.0 and changes nothing else (positions are finite).
+    (p + DVec3::ZERO).to_array().map(f64::to_bits)
+}
+
+/// Joins triangles given by their corner positions, merging positions equal in value.
 fn weld(triangles: &[[DVec3; 3]], corner_normals: Option<Vec<[DVec3; 3]>>) -> Topology {
     let mut topology = Topology { corner_normals, ..Topology::default() };
     let mut seen: HashMap<[u64; 3], u32, FastHash> =
@@ -245,7 +283,7 @@ fn weld(triangles: &[[DVec3; 3]], corner_normals: Option<Vec<[DVec3; 3]>>) -> To
     topology.triangles.reserve(triangles.len());
     for triangle in triangles {
         let indices = triangle.map(|p| {
-            *seen.entry(p.to_array().map(f64::to_bits)).or_insert_with(|| {
+            *seen.entry(value_bits(p)).or_insert_with(|| {
                 topology.positions.push(p);
                 (topology.positions.len() - 1) as u32
             })

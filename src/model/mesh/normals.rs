@@ -3,6 +3,7 @@
 use glam::DVec3;
 
 use super::Topology;
+use crate::model::scene::NormalWeighting;
 
 /// normalize((p1 - p0) x (p2 - p0)): out of the counter-clockwise side; zero for a
 /// degenerate triangle.
@@ -53,13 +54,27 @@ pub fn flat_corner_normals(topology: &Topology) -> Vec<[DVec3; 3]> {
 /// own face (so a ridge sharper than the crease keeps two normals). A vertex whose weighted
 /// sum is zero (opposite faces cancelling) falls back to its own face's normal.
 pub fn smooth_corner_normals(topology: &Topology, crease_angle: f64) -> Vec<[DVec3; 3]> {
+    smooth_corner_normals_weighted(topology, crease_angle, NormalWeighting::Angle)
+}
+
+/// `smooth_corner_normals` with the faces around a vertex weighted by `weighting`: the
+/// corner's angle, the face's area, or 1 each.
+pub fn smooth_corner_normals_weighted(
+    topology: &Topology,
+    crease_angle: f64,
+    weighting: NormalWeighting,
+) -> Vec<[DVec3; 3]> {
     let count = topology.triangles.len();
     let mut faces = Vec::with_capacity(count);
     let mut angles = Vec::with_capacity(count);
     for t in 0..count {
         let [p0, p1, p2] = [0, 1, 2].map(|k| topology.corner(t, k));
         faces.push(face_normal(p0, p1, p2));
-        angles.push(corner_angles(p0, p1, p2));
+        angles.push(match weighting {
+            NormalWeighting::Angle => corner_angles(p0, p1, p2),
+            NormalWeighting::Area => [0.5 * (p1 - p0).cross(p2 - p0).length(); 3],
+            NormalWeighting::Uniform => [1.0; 3],
+        });
     }
     // The corners around each vertex, as (triangle, corner) pairs.
     let mut around: Vec<Vec<(u32, u8)>> = vec![Vec::new(); topology.positions.len()];

@@ -126,8 +126,9 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Topology> {
 }
 
 /// tobj gives each `o`/`g` group its own copy of the vertices it uses, so a vertex shared by
-/// two groups (a roof's slope and gable) would never be averaged. Bit-identical positions are
-/// merged back into one vertex; triangles and corner normals are unchanged.
+/// two groups (a roof's slope and gable) would never be averaged; and a file may write one
+/// point twice (`-0.000000` and `0.000000`). Positions equal in value are merged into one
+/// vertex; triangles and corner normals are unchanged.
 fn weld_positions(topology: Topology) -> Topology {
     let mut seen: std::collections::HashMap<[u64; 3], u32, super::FastHash> =
         std::collections::HashMap::with_capacity_and_hasher(
@@ -139,7 +140,7 @@ fn weld_positions(topology: Topology) -> Topology {
         .positions
         .iter()
         .map(|p| {
-            *seen.entry(p.to_array().map(f64::to_bits)).or_insert_with(|| {
+            *seen.entry(super::value_bits(*p)).or_insert_with(|| {
                 positions.push(*p);
                 (positions.len() - 1) as u32
             })

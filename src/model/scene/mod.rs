@@ -409,6 +409,41 @@ pub enum NormalMode {
     Analytic,
 }
 
+/// How `smooth` normals weight the face normals summed at a vertex.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum NormalWeighting {
+    /// By the face's interior angle at the vertex: the default, since the normal then does not
+    /// depend on how a face is cut into triangles (a quad split into two triangles counts as
+    /// the quad).
+    #[default]
+    Angle,
+    /// By the face's area (the unnormalised cross product's length): large faces dominate.
+    Area,
+    /// The plain sum of the face normals, as the lecture writes it.
+    Uniform,
+}
+
+/// Which winding faces outward.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum FrontFace {
+    /// Counter-clockwise seen from outside (OBJ's convention; the default).
+    #[default]
+    Ccw,
+    /// Clockwise seen from outside: the lecture's plane normal (p2 - p0) x (p1 - p0) points
+    /// outward. The triangles are reversed as they are read.
+    Cw,
+}
+
+impl NormalWeighting {
+    /// The names, as a scene file spells them.
+    pub const NAMES: &'static [&'static str] = &["angle", "area", "uniform"];
+}
+
+impl FrontFace {
+    /// The names, as a scene file spells them.
+    pub const NAMES: &'static [&'static str] = &["ccw", "cw"];
+}
+
 /// An object's placement: M = T * Rz * Ry * Rx * S.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transform {
@@ -458,6 +493,10 @@ pub struct Object {
     pub normals: NormalMode,
     /// Degrees; with smooth normals, edges sharper than this keep separate normals.
     pub crease_angle: f64,
+    /// How smooth normals weight the faces around a vertex.
+    pub normal_weighting: NormalWeighting,
+    /// Which winding of its triangles faces outward.
+    pub front_face: FrontFace,
     /// Where it is.
     pub transform: Transform,
     /// What it is made of.
@@ -475,6 +514,8 @@ impl Object {
             geometry: Geometry::Shape(shape),
             normals: NormalMode::Auto,
             crease_angle: 180.0,
+            normal_weighting: NormalWeighting::Angle,
+            front_face: FrontFace::Ccw,
             transform: Transform::default(),
             material,
             visible: true,

@@ -228,6 +228,21 @@ enum RawNormals {
     Analytic,
 }
 
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum RawWeighting {
+    Angle,
+    Area,
+    Uniform,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum RawFrontFace {
+    Ccw,
+    Cw,
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawObject {
@@ -244,6 +259,8 @@ struct RawObject {
     caps: Field<bool>,
     normals: Option<RawNormals>,
     crease_angle: Field<Num>,
+    normal_weighting: Option<RawWeighting>,
+    front_face: Option<RawFrontFace>,
     translate: Field<V3>,
     rotate: Field<V3>,
     scale: Field<Numbers>,

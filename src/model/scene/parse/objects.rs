@@ -76,10 +76,21 @@ impl Ctx<'_> {
             None => Material::default(),
             Some(m) => self.material(m.get_ref(), index)?,
         };
+        let normal_weighting = match raw.normal_weighting {
+            None | Some(RawWeighting::Angle) => NormalWeighting::Angle,
+            Some(RawWeighting::Area) => NormalWeighting::Area,
+            Some(RawWeighting::Uniform) => NormalWeighting::Uniform,
+        };
+        let front_face = match raw.front_face {
+            None | Some(RawFrontFace::Ccw) => FrontFace::Ccw,
+            Some(RawFrontFace::Cw) => FrontFace::Cw,
+        };
         Ok(Object {
             geometry,
             normals,
             crease_angle,
+            normal_weighting,
+            front_face,
             transform: Transform { translate, rotate, scale },
             material,
             visible: true,
