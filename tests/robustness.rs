@@ -195,14 +195,18 @@ fn the_bad_input_corpus_fails_cleanly_from_the_command_line() {
     }
 }
 
+/// `Kd 1 2` panics tobj 4.0.5: vkshade reads MTL files itself and says where the line is.
 #[test]
-fn an_mtl_file_that_crashes_tobj_is_never_read() {
+fn an_mtl_file_that_crashes_tobj_is_a_one_line_error() {
     let dir = scratch("mtl");
     let out = dir.join("mtl.png");
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/mtl/scene.toml");
     let run = render_at(&scene, &out, (32, 32), &[]);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
-    assert!(out.exists());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("bad.mtl:2: `Kd` needs 3 numbers, found 2"), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(!out.exists());
 }
 
 /// xorshift64*: a fixed sequence, so a failure reproduces.

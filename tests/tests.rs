@@ -17,6 +17,7 @@ mod gallery;
 mod hard_cases;
 mod layers;
 mod lecture;
+mod materials;
 mod obj_text;
 mod outputs;
 mod properties;

@@ -415,6 +415,9 @@ impl Session<'_> {
         } else {
             let normals = variants.iter().any(|&m| m != ShadingModel::Flat);
             let mut meshes = vkshade::model::mesh::scene_meshes_with(&scene, normals)?;
+            for warning in meshes.iter().flat_map(|m| &m.warnings) {
+                progress.println(&format!("warning: {warning}"));
+            }
             let (mut scene, mut settings) = (scene, settings);
             if let Some(max_error) = options.max_error {
                 let picked = vkshade::tools::pick::pick(

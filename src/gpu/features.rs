@@ -29,9 +29,15 @@ pub struct SceneFeatures {
 impl SceneFeatures {
     /// What `scene` calls for.
     pub fn of(scene: &Scene) -> SceneFeatures {
+        Self::of_with(scene, &[])
+    }
+
+    /// `of`, with `more` materials in the scene beside its objects' (a mesh's own groups).
+    pub fn of_with(scene: &Scene, more: &[crate::model::Material]) -> SceneFeatures {
         let count = |kind| scene.lights.iter().filter(|l| l.kind == kind).count() as u32;
         let direct = || scene.lights.iter().filter(|l| l.kind != LightKind::Ambient);
-        let any_k_s = scene.objects.iter().any(|o| o.material.specular.max_element() > 0.0);
+        let materials = || scene.objects.iter().map(|o| &o.material).chain(more);
+        let any_k_s = materials().any(|m| m.specular.max_element() > 0.0);
         let specular_kinds = [LightKind::Directional, LightKind::Point, LightKind::Spot]
             .iter()
             .enumerate()
@@ -49,7 +55,7 @@ impl SceneFeatures {
             }),
             specular: specular_kinds != 0,
             specular_kinds,
-            emission: scene.objects.iter().any(|o| o.material.emission.max_element() > 0.0),
+            emission: materials().any(|m| m.emission.max_element() > 0.0),
             shadows: !crate::gpu::shadow_views::shadowed(&scene.lights).is_empty(),
         }
     }

@@ -84,19 +84,26 @@ impl GpuScene {
         layouts: &Layouts,
         scene: &Scene,
     ) -> Result<UpdateReport> {
-        if scene.objects.len() != self.draws.len() {
+        if scene.objects.len() != self.object_count {
             return Err(Error::invalid(
                 Setting::Meshes,
                 format!(
                     "{} objects for an upload of {}: an update keeps the objects (upload again to change them)",
                     scene.objects.len(),
-                    self.draws.len()
+                    self.object_count
                 ),
             ));
         }
         let mut report = UpdateReport::default();
         let seen = scene.visible_objects();
-        let features = SceneFeatures::of(&seen);
+        // The materials of visible objects' own groups call for effects too.
+        let groups: Vec<crate::model::Material> = self
+            .draws
+            .iter()
+            .filter(|d| scene.objects.get(d.object_index as usize).is_some_and(|o| o.visible))
+            .filter_map(|d| d.group_material)
+            .collect();
+        let features = SceneFeatures::of_with(&seen, &groups);
         report.feature_key_changed = features != self.features;
 
         let (lights, counts) = sorted_lights(&scene.lights);
@@ -107,8 +114,10 @@ impl GpuScene {
             scene.objects.iter().map(|o| GpuObject::new(&o.transform)).collect();
         self.object_bytes = slice_bytes(&objects).to_vec();
         self.version += 1;
-        for (draw, object) in self.draws.iter_mut().zip(&scene.objects) {
-            draw.material = GpuMaterial::new(&object.material);
+        for draw in &mut self.draws {
+            let object = &scene.objects[draw.object_index as usize];
+            draw.material =
+                GpuMaterial::new(draw.group_material.as_ref().unwrap_or(&object.material));
             draw.visible = object.visible;
         }
         let placed: Vec<_> = scene.objects.iter().map(|o| (o.transform, o.visible)).collect();

@@ -32,6 +32,9 @@ pub struct Draw {
     pub vertex_offset: i32,
     /// Pushed with the draw.
     pub material: GpuMaterial,
+    /// The material of the mesh's own group (an OBJ's `usemtl`), which the object's does not
+    /// replace; None: the object's material.
+    pub group_material: Option<crate::model::Material>,
     /// Hidden objects are not drawn (`Object::visible`).
     pub visible: bool,
 }
@@ -59,6 +62,8 @@ pub struct GpuScene {
     pub(crate) object_bytes: Vec<u8>,
     pub(crate) version: u64,
     pub(crate) draws: Vec<Draw>,
+    /// The objects uploaded (an object of several material groups has a draw for each).
+    pub(crate) object_count: usize,
     pub(crate) ambient: DVec3,
     pub(crate) light_counts: LightCounts,
     /// Triangles uploaded.
@@ -93,7 +98,7 @@ pub struct GpuScene {
 impl std::fmt::Debug for GpuScene {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         f.debug_struct("GpuScene")
-            .field("objects", &self.draws.len())
+            .field("objects", &self.object_count)
             .field("triangle_count", &self.triangle_count)
             .field("vertex_count", &self.vertex_count)
             .field("has_normals", &self.has_normals)
@@ -188,14 +193,25 @@ impl GpuScene {
                 i32::try_from(positions.len()).map_err(|_| too_large("vertices"))?;
             let index_count =
                 u32::try_from(mesh.indices.len()).map_err(|_| too_large("indices"))?;
-            draws.push(Draw {
-                object_index: object_index as u32,
-                first_index,
-                index_count,
-                vertex_offset,
-                material: GpuMaterial::new(&scene.objects[object_index].material),
-                visible: scene.objects[object_index].visible,
-            });
+            let object = &scene.objects[object_index];
+            let whole = [crate::model::mesh::FaceGroup {
+                first_triangle: 0,
+                triangle_count: index_count / 3,
+                material: None,
+            }];
+            let groups = if mesh.groups.is_empty() { &whole[..] } else { &mesh.groups[..] };
+            for group in groups {
+                let group_material = group.material;
+                draws.push(Draw {
+                    object_index: object_index as u32,
+                    first_index: first_index + 3 * group.first_triangle,
+                    index_count: 3 * group.triangle_count,
+                    vertex_offset,
+                    material: GpuMaterial::new(group_material.as_ref().unwrap_or(&object.material)),
+                    group_material,
+                    visible: object.visible,
+                });
+            }
             positions.extend_from_slice(&mesh.positions);
             if with_normals {
                 normals.extend_from_slice(&mesh.normals);
@@ -275,6 +291,7 @@ impl GpuScene {
             light_bytes: Vec::new(),
             object_bytes: Vec::new(),
             version: 0,
+            object_count: meshes.len(),
             draws,
             ambient: DVec3::ZERO,
             light_counts: LightCounts::default(),

@@ -48,12 +48,15 @@ struct Triangle {
     n: [DVec3; 3],
     face: DVec3,
     object: usize,
+    /// Its face group's own material (an OBJ's `usemtl`); None: the object's.
+    material: Option<crate::model::Material>,
 }
 
 #[derive(Clone, Copy)]
 struct Hit {
     t: f64,
     object: usize,
+    material: Option<crate::model::Material>,
     normal: DVec3,
     front: bool,
 }
@@ -144,8 +147,10 @@ pub fn render(
                     mesh.flip_winding();
                 }
                 let world = |p: [f32; 3]| m.transform_point3(glam::Vec3::from(p).as_dvec3());
-                for t in mesh.indices.chunks_exact(3) {
+                for (number, t) in mesh.indices.chunks_exact(3).enumerate() {
                     let p = [0, 1, 2].map(|k| world(mesh.positions[t[k] as usize]));
+                    let material = Some(*mesh.material_of(number, &object.material))
+                        .filter(|m| *m != object.material);
                     let n = [0, 1, 2].map(|k| {
                         unit_or_zero(
                             normal_matrix
@@ -153,7 +158,7 @@ pub fn render(
                         )
                     });
                     let face = crate::model::mesh::face_normal(p[0], p[1], p[2]);
-                    triangles.push(Triangle { p, n, face, object: index });
+                    triangles.push(Triangle { p, n, face, object: index, material });
                 }
             }
         }
@@ -194,7 +199,10 @@ pub fn render(
                             let p = camera.eye + hit.t * d;
                             let flip =
                                 if settings.shading.two_sided && !hit.front { -1.0 } else { 1.0 };
-                            let material = &scene.objects[hit.object].material;
+                            let material = hit
+                                .material
+                                .as_ref()
+                                .unwrap_or(&scene.objects[hit.object].material);
                             let n = flip * hit.normal;
                             lighting::shade_visible(
                                 p,
@@ -286,7 +294,10 @@ fn trace_exact(
                 if (cull == CullMode::Back && !front) || depth < camera.near || depth > camera.far {
                     continue;
                 }
-                keep(slot, Hit { t: crossing.t, object: surface.object, normal, front });
+                keep(
+                    slot,
+                    Hit { t: crossing.t, object: surface.object, material: None, normal, front },
+                );
                 break;
             }
         }
@@ -370,7 +381,16 @@ fn rasterise(
                 }
                 let n = unit_or_zero(tri.n[0] * bary[0] + tri.n[1] * bary[1] + tri.n[2] * bary[2]);
                 let slot = &mut rows[(y - first_row) * grid.width + x];
-                keep(slot, Hit { t, object: tri.object, normal: n, front: front_facing });
+                keep(
+                    slot,
+                    Hit {
+                        t,
+                        object: tri.object,
+                        material: tri.material,
+                        normal: n,
+                        front: front_facing,
+                    },
+                );
             }
         }
     }

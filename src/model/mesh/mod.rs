@@ -2,6 +2,7 @@
 //! counter-clockwise triangles, optionally a normal per corner), a normal mode fills in the
 //! corner normals, and `Mesh::from_corners` turns that into the indexed f32 mesh the GPU gets.
 
+pub mod mtl;
 mod normals;
 mod obj;
 mod shapes;
@@ -29,6 +30,13 @@ pub struct Topology {
     pub triangles: Vec<[u32; 3]>,
     /// A normal per corner (analytic for shapes, the file's for OBJ), if the source has them.
     pub corner_normals: Option<Vec<[DVec3; 3]>>,
+    /// The materials an OBJ's `usemtl` groups name (from its `mtllib` files).
+    pub materials: Vec<crate::model::scene::Material>,
+    /// Each triangle's index into `materials` (`u32::MAX`: none, the default material); empty
+    /// where the source names no material.
+    pub triangle_materials: Vec<u32>,
+    /// What reading the source found worth saying (an MTL `illum` rendered as another).
+    pub warnings: Vec<String>,
 }
 
 impl Topology {
@@ -47,6 +55,40 @@ pub struct Mesh {
     pub normals: Vec<[f32; 3]>,
     /// Counter-clockwise triangles, three indices each.
     pub indices: Vec<u32>,
+    /// Runs of triangles with a material of their own (an OBJ's `usemtl` groups, in order of
+    /// the materials' first use); empty: every triangle takes the object's material.
+    pub groups: Vec<FaceGroup>,
+    /// What reading the mesh found worth saying (an MTL `illum` rendered as another).
+    pub warnings: Vec<String>,
+}
+
+/// A run of a mesh's triangles that share a material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FaceGroup {
+    /// Its first triangle.
+    pub first_triangle: u32,
+    /// How many triangles.
+    pub triangle_count: u32,
+    /// Its material; None: the object's.
+    pub material: Option<crate::model::scene::Material>,
+}
+
+impl Mesh {
+    /// The material of triangle `t`: its group's, else `object`'s.
+    pub fn material_of<'a>(
+        &'a self,
+        t: usize,
+        object: &'a crate::model::scene::Material,
+    ) -> &'a crate::model::scene::Material {
+        self.groups
+            .iter()
+            .find(|g| {
+                (g.first_triangle as usize..(g.first_triangle + g.triangle_count) as usize)
+                    .contains(&t)
+            })
+            .and_then(|g| g.material.as_ref())
+            .unwrap_or(object)
+    }
 }
 
 impl Mesh {
@@ -67,6 +109,38 @@ impl Mesh {
         let fail = |message: String| {
             crate::error::Error::input("scene", format!("object[{object}] mesh: {message}"))
         };
+        let triangles = (self.indices.len() / 3) as u64;
+        let mut next = 0u64;
+        for (g, group) in self.groups.iter().enumerate() {
+            let end = group.first_triangle as u64 + group.triangle_count as u64;
+            if group.first_triangle as u64 != next || end > triangles {
+                return Err(fail(format!(
+                    "group {g} covers triangles {}..{end}: the groups must follow each other from 0 within the {triangles} triangles",
+                    group.first_triangle
+                )));
+            }
+            next = end;
+            if let Some(m) = &group.material {
+                let colours = [m.ambient, m.diffuse, m.specular, m.emission];
+                let values = colours
+                    .iter()
+                    .flat_map(|c| c.to_array())
+                    .chain([m.shininess, m.blinn_exponent()]);
+                let bound = crate::model::scene::rules::MAX_MAGNITUDE;
+                if let Some(v) =
+                    values.into_iter().find(|v| !(v.is_finite() && (0.0..=bound).contains(v)))
+                {
+                    return Err(fail(format!(
+                        "group {g}'s material holds {v}: coefficients are finite and at least 0"
+                    )));
+                }
+            }
+        }
+        if !self.groups.is_empty() && next != triangles {
+            return Err(fail(format!(
+                "the groups cover {next} of the {triangles} triangles; they must cover all"
+            )));
+        }
         if self.indices.len() % 3 != 0 {
             return Err(fail(format!("{} indices are not whole triangles", self.indices.len())));
         }
@@ -114,6 +188,7 @@ impl Mesh {
             positions: Vec::with_capacity(topology.positions.len()),
             normals: Vec::with_capacity(topology.positions.len()),
             indices: Vec::with_capacity(corners),
+            ..Mesh::default()
         };
         let mut first = vec![NONE; topology.positions.len()];
         let mut next: Vec<u32> = Vec::with_capacity(topology.positions.len());
@@ -151,24 +226,68 @@ impl Mesh {
     }
 }
 
-/// The object's geometry with the normals its `normals` mode asks for.
+/// The object's geometry with the normals its `normals` mode asks for, and its material
+/// groups.
 pub fn object_mesh(object: &Object) -> Result<Mesh> {
     let topology = object_topology(object)?;
-    Ok(mesh_with_normals_weighted(
+    let mut mesh = mesh_with_normals_weighted(
         &topology,
         object.normals,
         object.crease_angle,
         object.normal_weighting,
-    ))
+    );
+    (mesh.groups, mesh.warnings) = (groups_of(&topology), topology.warnings);
+    Ok(mesh)
+}
+
+/// The runs of `triangle_materials` (sorted by `object_topology`).
+fn groups_of(topology: &Topology) -> Vec<FaceGroup> {
+    let mut groups: Vec<FaceGroup> = Vec::new();
+    for (t, &m) in topology.triangle_materials.iter().enumerate() {
+        match groups.last_mut() {
+            Some(g) if topology.triangle_materials[g.first_triangle as usize] == m => {
+                g.triangle_count += 1
+            }
+            _ => groups.push(FaceGroup {
+                first_triangle: t as u32,
+                triangle_count: 1,
+                material: topology.materials.get(m as usize).copied(),
+            }),
+        }
+    }
+    groups
+}
+
+/// Puts the triangles of each material together (stable: in file order within a material,
+/// the materials in order of first use, triangles without one last), corner normals with them.
+fn sort_by_material(topology: &mut Topology) {
+    let keys = &topology.triangle_materials;
+    if keys.is_empty() || keys.windows(2).all(|w| w[0] <= w[1]) {
+        return;
+    }
+    let mut order: Vec<usize> = (0..keys.len()).collect();
+    order.sort_by_key(|&t| keys[t]);
+    topology.triangles = order.iter().map(|&t| topology.triangles[t]).collect();
+    if let Some(normals) = &topology.corner_normals {
+        topology.corner_normals = Some(order.iter().map(|&t| normals[t]).collect());
+    }
+    topology.triangle_materials = order.iter().map(|&t| keys[t]).collect();
 }
 
 /// The object's triangles, counter-clockwise seen from outside: a `front_face = "cw"`
 /// object's are reversed (with their corner normals) as they are read.
 fn object_topology(object: &Object) -> Result<Topology> {
     let mut topology = match &object.geometry {
-        Geometry::Mesh(path) => obj::load(path)?,
+        Geometry::Mesh(path) => obj::load_with(path, object.use_file_materials)?,
         Geometry::Shape(shape) => shape_topology(shape),
     };
+    // A scene material on the object overrides the file's; else each group's own.
+    if object.use_file_materials {
+        sort_by_material(&mut topology);
+    } else {
+        topology.materials.clear();
+        topology.triangle_materials.clear();
+    }
     if object.front_face == FrontFace::Cw {
         for triangle in &mut topology.triangles {
             triangle.swap(1, 2);
@@ -189,6 +308,7 @@ pub fn positions_only(topology: &Topology) -> Mesh {
         positions: topology.positions.iter().map(|p| p.as_vec3().to_array()).collect(),
         normals: Vec::new(),
         indices: topology.triangles.iter().flatten().copied().collect(),
+        ..Mesh::default()
     }
 }
 
@@ -308,7 +428,10 @@ pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> R
             let mut mesh = if normals {
                 object_mesh(object)?
             } else {
-                positions_only(&object_topology(object)?)
+                let topology = object_topology(object)?;
+                let mut mesh = positions_only(&topology);
+                (mesh.groups, mesh.warnings) = (groups_of(&topology), topology.warnings);
+                mesh
             };
             if object.transform.mirrors() {
                 mesh.flip_winding();

@@ -271,7 +271,7 @@ mod linear {
             positions.push(DVec3::new(a.cos(), a.sin(), 0.3 * (i % 3) as f64));
         }
         let triangles = (0..n).map(|i| [0, i + 1, i + 2]).collect();
-        Topology { positions, triangles, corner_normals: None }
+        Topology { positions, triangles, ..Topology::default() }
     }
 
     /// The definition, corner by corner (quadratic in a vertex's valence).

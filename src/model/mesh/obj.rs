@@ -20,11 +20,25 @@ struct Summary {
     faces: usize,
     /// Every face corner names a normal.
     all_normals: bool,
+    /// `mtllib` files, with their lines.
+    libraries: Vec<(String, usize)>,
+    /// Each `usemtl` name, with the line of its first use.
+    material_names: Vec<(String, usize)>,
+    /// Each face's triangles (corners - 2) and the `usemtl` in force (an index into
+    /// `material_names`), in file order.
+    faces_materials: Vec<(u32, Option<u32>)>,
 }
 
+#[cfg(test)]
 pub fn load(path: &Path) -> Result<Topology> {
+    load_with(path, true)
+}
+
+/// `load`; without `materials`, the `mtllib` files are not read (a scene material replaces
+/// them) and the topology has none.
+pub fn load_with(path: &Path, materials: bool) -> Result<Topology> {
     let bytes = crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;
-    parse(&bytes, path)
+    parse_with(&bytes, path, materials)
 }
 
 /// How many triangles the OBJ's faces make once fanned (a face of n corners makes n - 2),
@@ -42,8 +56,12 @@ pub fn count_triangles(bytes: &[u8]) -> u64 {
         .sum()
 }
 
-/// An OBJ file's bytes; `path` names it in messages.
+/// An OBJ file's bytes; `path` names it in messages (and its folder holds the `mtllib` files).
 pub fn parse(bytes: &[u8], path: &Path) -> Result<Topology> {
+    parse_with(bytes, path, true)
+}
+
+fn parse_with(bytes: &[u8], path: &Path, read_materials: bool) -> Result<Topology> {
     let text = std::str::from_utf8(bytes).map_err(|e| {
         let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
         Error::input(format!("{}:{line}", path.display()), "not UTF-8 text")
@@ -122,7 +140,63 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Topology> {
     if summary.all_normals {
         topology.corner_normals = Some(corner_normals);
     }
+    if read_materials {
+        materials(&mut topology, &summary, path)?;
+    }
     Ok(weld_positions(topology))
+}
+
+/// The `usemtl` groups' materials from the `mtllib` files (relative to the OBJ's folder):
+/// `topology.materials` and a material per triangle. Nothing for an OBJ without `usemtl`.
+fn materials(topology: &mut Topology, summary: &Summary, path: &Path) -> Result<()> {
+    if summary.material_names.is_empty() {
+        return Ok(());
+    }
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let mut library: Vec<super::mtl::MtlMaterial> = Vec::new();
+    for (name, line) in &summary.libraries {
+        let file = folder.join(name);
+        let bytes =
+            crate::files::read_regular(&file, crate::files::MAX_SCENE_BYTES, "material library")
+                .map_err(|e| {
+                    Error::input(
+                        format!("{}:{line}", path.display()),
+                        format!("mtllib {name}: {e}"),
+                    )
+                })?;
+        let (materials, warnings) = super::mtl::parse(&bytes, &file)?;
+        topology.warnings.extend(warnings);
+        library.extend(materials);
+    }
+    for (name, line) in &summary.material_names {
+        let Some(found) = library.iter().find(|m| m.name == *name) else {
+            let libraries: Vec<&str> = summary.libraries.iter().map(|(n, _)| n.as_str()).collect();
+            return Err(Error::input(
+                format!("{}:{line}", path.display()),
+                match libraries.is_empty() {
+                    true => format!("usemtl {name}: no `mtllib` names a material library"),
+                    false => format!("usemtl {name}: no such material in {}", libraries.join(", ")),
+                },
+            ));
+        };
+        topology.materials.push(found.material);
+    }
+    let mut per_triangle = Vec::with_capacity(topology.triangles.len());
+    for &(triangles, material) in &summary.faces_materials {
+        per_triangle.extend(std::iter::repeat_n(material.unwrap_or(u32::MAX), triangles as usize));
+    }
+    if per_triangle.len() != topology.triangles.len() {
+        return Err(Error::input(
+            path.display().to_string(),
+            format!(
+                "the faces make {} triangles, but the OBJ reader gave {}: cannot assign their materials",
+                per_triangle.len(),
+                topology.triangles.len()
+            ),
+        ));
+    }
+    topology.triangle_materials = per_triangle;
+    Ok(())
 }
 
 /// tobj gives each `o`/`g` group its own copy of the vertices it uses, so a vertex shared by
@@ -147,7 +221,7 @@ fn weld_positions(topology: Topology) -> Topology {
         })
         .collect();
     let triangles = topology.triangles.iter().map(|t| t.map(|i| remap[i as usize])).collect();
-    Topology { positions, triangles, corner_normals: topology.corner_normals }
+    Topology { positions, triangles, ..topology }
 }
 
 /// Checks every line tobj reads; returns the first problem as `file:line: message`, or the
@@ -166,7 +240,14 @@ fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
         }
     }
     let mut seen = [0usize; 3];
-    let mut summary = Summary { faces: 0, all_normals: true };
+    let mut summary = Summary {
+        faces: 0,
+        all_normals: true,
+        libraries: Vec::new(),
+        material_names: Vec::new(),
+        faces_materials: Vec::new(),
+    };
+    let mut current_material: Option<u32> = None;
     for (number, line) in text.lines().enumerate() {
         let at =
             |message: String| Error::input(format!("{}:{}", path.display(), number + 1), message);
@@ -186,8 +267,24 @@ fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
                 }
                 vertex_lines.push('\n');
             }
-            // Materials come from the scene; a bare `usemtl` names nothing.
-            "mtllib" | "usemtl" => {}
+            // Read here, not by tobj; a bare `usemtl` names nothing (the default material).
+            "mtllib" => {
+                for name in &words {
+                    summary.libraries.push((name.to_string(), number + 1));
+                }
+            }
+            "usemtl" => {
+                let name = words.join(" ");
+                current_material = if name.is_empty() {
+                    None
+                } else {
+                    let found = summary.material_names.iter().position(|(n, _)| *n == name);
+                    Some(found.unwrap_or_else(|| {
+                        summary.material_names.push((name, number + 1));
+                        summary.material_names.len() - 1
+                    }) as u32)
+                };
+            }
             "f" => {}
             _ => {
                 other_lines.push_str(line.trim());
@@ -296,6 +393,7 @@ fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
                 }
                 other_lines.push('\n');
                 summary.faces += 1;
+                summary.faces_materials.push(((words.len() - 2) as u32, current_material));
             }
             _ => {}
         }

@@ -166,7 +166,7 @@ fn with_vertex_normals(
     normals: &[DVec3],
 ) -> Topology {
     let corner_normals = triangles.iter().map(|t| t.map(|v| normals[v as usize])).collect();
-    Topology { positions, triangles, corner_normals: Some(corner_normals) }
+    Topology { positions, triangles, corner_normals: Some(corner_normals), ..Topology::default() }
 }
 
 #[cfg(test)]

@@ -501,6 +501,9 @@ pub struct Object {
     pub transform: Transform,
     /// What it is made of.
     pub material: Material,
+    /// Whether an OBJ's own materials (`usemtl` groups) apply: true for a scene file's object
+    /// without a `material` key; false: `material` applies to every triangle.
+    pub use_file_materials: bool,
     /// Drawn (true) or hidden: a hidden object is not drawn, casts no shadow and counts for
     /// nothing, as if it were not in the scene (an engine hides and shows objects through
     /// `Renderer::update` without uploading again). Scene files have every object visible.
@@ -518,6 +521,7 @@ impl Object {
             front_face: FrontFace::Ccw,
             transform: Transform::default(),
             material,
+            use_file_materials: false,
             visible: true,
         }
     }

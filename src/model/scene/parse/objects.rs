@@ -93,6 +93,7 @@ impl Ctx<'_> {
             front_face,
             transform: Transform { translate, rotate, scale },
             material,
+            use_file_materials: raw.material.is_none(),
             visible: true,
         })
     }

@@ -16,7 +16,7 @@ fn topology(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Topology {
     Topology {
         positions: positions.iter().map(|&p| DVec3::from(p)).collect(),
         triangles: triangles.to_vec(),
-        corner_normals: None,
+        ..Topology::default()
     }
 }
 
@@ -39,10 +39,13 @@ fn largest_angle(a: &Mesh, b: &Mesh, at: impl Fn([f32; 3]) -> bool) -> f64 {
 
 pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     // The roof, averaged and with crease splitting.
-    let roof = crate::model::mesh::parse_obj(
-        include_bytes!("../../../../assets/roof.obj"),
-        Path::new("roof.obj"),
-    )?;
+    // Its geometry only: the figure's materials are its own (and the MTL file is not at hand).
+    let geometry: String = include_str!("../../../../assets/roof.obj")
+        .lines()
+        .filter(|l| !l.starts_with("mtllib") && !l.starts_with("usemtl"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let roof = crate::model::mesh::parse_obj(geometry.as_bytes(), Path::new("roof.obj"))?;
     let smooth = mesh_with_normals(&roof, NormalMode::Smooth, 180.0);
     let creased = mesh_with_normals(&roof, NormalMode::Smooth, 60.0);
     let top = smooth.positions.iter().map(|p| p[1]).fold(f32::NEG_INFINITY, f32::max);

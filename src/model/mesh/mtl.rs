@@ -1,0 +1,174 @@
+//! Wavefront MTL, read here (tobj 4.0.5 panics on a short colour line such as `Kd 1 2`): the
+//! Phong coefficients an OBJ's `usemtl` groups take. `Ka`, `Kd`, `Ks`, `Ke` (three numbers
+//! each, at least 0), `Ns` (the Phong exponent, at least 0) and `illum` as the MTL format
+//! defines it: 0 the colour Kd unlit, 1 ambient and diffuse without specular, 2 the full
+//! Phong model; other values take the nearest of these (3 to 10 are full models with ray
+//! traced extras: 2), with a warning. A key the material leaves out takes the scene's default.
+//! Every other statement (textures, `d`, `Ni`, `Tf`...) is skipped: none changes the equation.
+//! Every error names the file and line.
+
+use glam::DVec3;
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::model::scene::Material;
+
+/// One `newmtl` with its line, and what `illum` asked for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MtlMaterial {
+    /// The name `usemtl` refers to.
+    pub name: String,
+    /// The Phong material it becomes (illum applied).
+    pub material: Material,
+}
+
+/// The materials of an MTL file's bytes, and its warnings; `path` names it in messages.
+pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>)> {
+    let text = std::str::from_utf8(bytes)
+        .map_err(|_| Error::input(path.display().to_string(), "not UTF-8 text"))?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut materials: Vec<(MtlMaterial, u8)> = Vec::new();
+    let mut warnings = Vec::new();
+    for (number, line) in text.lines().enumerate() {
+        let at =
+            |message: String| Error::input(format!("{}:{}", path.display(), number + 1), message);
+        let line = line.split('#').next().unwrap_or("");
+        let mut words = line.split_whitespace();
+        let Some(keyword) = words.next() else { continue };
+        let words: Vec<&str> = words.collect();
+        if keyword == "newmtl" {
+            let name = words.join(" ");
+            if name.is_empty() {
+                return Err(at("`newmtl` needs a name".into()));
+            }
+            if materials.iter().any(|(m, _)| m.name == name) {
+                return Err(at(format!("material `{name}` is defined twice")));
+            }
+            materials.push((MtlMaterial { name, material: Material::default() }, 2));
+            continue;
+        }
+        let known = ["Ka", "Kd", "Ks", "Ke", "Ns", "illum"];
+        if !known.contains(&keyword) {
+            continue;
+        }
+        let Some((current, illum)) = materials.last_mut() else {
+            return Err(at(format!("`{keyword}` before any `newmtl`")));
+        };
+        let numbers = |count: usize| -> Result<Vec<f64>> {
+            if words.len() != count {
+                return Err(at(format!(
+                    "`{keyword}` needs {count} number{}, found {}",
+                    if count == 1 { "" } else { "s" },
+                    words.len()
+                )));
+            }
+            words
+                .iter()
+                .map(|w| {
+                    w.parse::<f64>()
+                        .ok()
+                        .filter(|v| v.is_finite() && *v >= 0.0 && *v <= 1e18)
+                        .ok_or_else(|| {
+                            at(format!("`{keyword}`: `{w}` is not a finite number of at least 0"))
+                        })
+                })
+                .collect()
+        };
+        let m = &mut current.material;
+        match keyword {
+            "Ka" | "Kd" | "Ks" | "Ke" => {
+                let v = numbers(3)?;
+                let colour = DVec3::new(v[0], v[1], v[2]);
+                match keyword {
+                    "Ka" => m.ambient = colour,
+                    "Kd" => m.diffuse = colour,
+                    "Ks" => m.specular = colour,
+                    _ => m.emission = colour,
+                }
+            }
+            "Ns" => m.shininess = numbers(1)?[0],
+            _ => {
+                let v = numbers(1)?[0];
+                if v.fract() != 0.0 || v > 10.0 {
+                    return Err(at(format!("`illum` is an integer from 0 to 10, found {v}")));
+                }
+                *illum = match v as u8 {
+                    n @ 0..=2 => n,
+                    n => {
+                        warnings.push(format!(
+                            "{}:{}: illum {n} is rendered as illum 2 (the full Phong model)",
+                            path.display(),
+                            number + 1
+                        ));
+                        2
+                    }
+                };
+            }
+        }
+    }
+    Ok((
+        materials
+            .into_iter()
+            .map(|(mut m, illum)| {
+                let mat = &mut m.material;
+                match illum {
+                    // The colour Kd, whatever the lights: emitted, nothing reflected.
+                    0 => {
+                        *mat = Material {
+                            ambient: DVec3::ZERO,
+                            diffuse: DVec3::ZERO,
+                            specular: DVec3::ZERO,
+                            shininess: mat.shininess,
+                            blinn_shininess: None,
+                            emission: mat.diffuse,
+                        }
+                    }
+                    1 => mat.specular = DVec3::ZERO,
+                    _ => {}
+                }
+                m
+            })
+            .collect(),
+        warnings,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn materials_read_with_illum_applied() {
+        let text = "# two\nnewmtl red\nKa 0.1 0 0\nKd 0.8 0.1 0.1\nKs 0.5 0.5 0.5\nNs 32\nillum 2\n\
+                    newmtl matte\nKd 0 0.5 0\nKs 1 1 1\nillum 1\nnewmtl glow\nKd 0.2 0.3 0.4\nillum 0\n\
+                    newmtl glass\nKd 1 1 1\nillum 7\nmap_Kd tex.png\nd 0.5\n";
+        let (materials, warnings) = parse(text.as_bytes(), Path::new("a.mtl")).unwrap();
+        assert_eq!(materials.len(), 4);
+        let red = &materials[0].material;
+        assert_eq!(red.ambient, DVec3::new(0.1, 0.0, 0.0));
+        assert_eq!(red.diffuse, DVec3::new(0.8, 0.1, 0.1));
+        assert_eq!(red.shininess, 32.0);
+        assert_eq!(materials[1].material.specular, DVec3::ZERO);
+        let glow = &materials[2].material;
+        assert_eq!(glow.emission, DVec3::new(0.2, 0.3, 0.4));
+        assert_eq!(glow.diffuse + glow.ambient + glow.specular, DVec3::ZERO);
+        assert_eq!(warnings.len(), 1);
+        assert!(warnings[0].contains("a.mtl:17: illum 7"), "{warnings:?}");
+    }
+
+    #[test]
+    fn malformed_lines_name_the_file_and_line() {
+        for (text, expected) in [
+            ("newmtl a\nKd 1 2\n", "a.mtl:2: `Kd` needs 3 numbers, found 2"),
+            ("Kd 1 1 1\n", "a.mtl:1: `Kd` before any `newmtl`"),
+            ("newmtl a\nNs nan\n", "a.mtl:2: `Ns`: `nan` is not a finite number"),
+            ("newmtl a\nKs -1 0 0\n", "a.mtl:2: `Ks`: `-1`"),
+            ("newmtl a\nillum 2.5\n", "a.mtl:2: `illum` is an integer"),
+            ("newmtl a\nnewmtl a\n", "a.mtl:2: material `a` is defined twice"),
+            ("newmtl\n", "a.mtl:1: `newmtl` needs a name"),
+        ] {
+            let error = parse(text.as_bytes(), Path::new("a.mtl")).unwrap_err().to_string();
+            assert!(error.contains(expected), "{text:?}: {error}");
+        }
+    }
+}
