@@ -162,3 +162,30 @@ fn a_tile_size_out_of_range_is_refused_on_one_line() {
     assert!(stderr.contains("--tile"), "{stderr}");
     assert!(!dir.join("index.html").exists());
 }
+
+/// The claims can fail: against a deliberately wrong renderer (a swapped sign, a missing term,
+/// screen space where perspective is asked), some claim of the gallery does not hold.
+#[test]
+fn a_wrong_renderer_fails_some_claim() {
+    use vkshade::tools::gallery::{run_with, Sabotage};
+    let mut gpu = crate::common::Gpu::new();
+    for sabotage in [
+        Sabotage::SwappedSign,
+        Sabotage::NoSpecular,
+        Sabotage::NoAttenuation,
+        Sabotage::ScreenSpace,
+    ] {
+        let dir = scratch(&format!("gallery-{sabotage:?}"));
+        let gallery = run_with(&mut gpu.renderer, &dir, 48, sabotage, &mut |_, _, _| {}).unwrap();
+        let failing: Vec<String> = gallery
+            .figures
+            .iter()
+            .flat_map(|f| {
+                f.claims.iter().filter(|c| !c.holds).map(move |c| format!("{}: {}", f.name, c.text))
+            })
+            .collect();
+        eprintln!("{sabotage:?}: {} claims fail: {failing:#?}", failing.len());
+        assert!(!failing.is_empty(), "{sabotage:?}: every claim still holds");
+    }
+    gpu.finish();
+}

@@ -57,12 +57,40 @@ pub struct Gallery {
     pub tile: u32,
 }
 
+/// A deliberately wrong renderer, for checking that the claims can fail: each changes what
+/// the gallery asks for before it is rendered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sabotage {
+    /// Render as asked.
+    None,
+    /// A swapped sign: every light comes from the opposite side (point and spot positions
+    /// mirrored through the origin, directions reversed).
+    SwappedSign,
+    /// A missing term: no specular.
+    NoSpecular,
+    /// Another missing term: no distance attenuation (every light's a, b, c = 1, 0, 0).
+    NoAttenuation,
+    /// Screen-space interpolation where perspective-correct is asked.
+    ScreenSpace,
+}
+
 /// Renders every figure with tiles of `tile` x `tile` pixels into `dir` (created if needed),
 /// then writes the index pages and the numbers.
 pub fn run(
     renderer: &mut Renderer,
     dir: &Path,
     tile: u32,
+    progress: &mut dyn FnMut(usize, usize, &str),
+) -> Result<Gallery> {
+    run_with(renderer, dir, tile, Sabotage::None, progress)
+}
+
+/// `run`, with the renders changed by `sabotage` (the claims' own test).
+pub fn run_with(
+    renderer: &mut Renderer,
+    dir: &Path,
+    tile: u32,
+    sabotage: Sabotage,
     progress: &mut dyn FnMut(usize, usize, &str),
 ) -> Result<Gallery> {
     if !(32..=1024).contains(&tile) {
@@ -72,7 +100,7 @@ pub fn run(
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let list = figures::all();
     let mut done = Vec::with_capacity(list.len());
-    let mut ctx = figures::Ctx { renderer, tile, dir };
+    let mut ctx = figures::Ctx { renderer, tile, dir, sabotage };
     for (i, (name, make)) in list.iter().enumerate() {
         progress(i, list.len(), name);
         done.push(make(&mut ctx)?);

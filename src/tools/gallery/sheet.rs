@@ -27,7 +27,6 @@ pub struct Sheet {
 }
 
 const PAD: u32 = 8;
-const TITLE: u32 = 30;
 const LABEL: u32 = 36;
 
 impl Sheet {
@@ -39,20 +38,41 @@ impl Sheet {
         self.rows.push(tiles);
     }
 
-    /// Writes the sheet as a PNG (atomically: a partial file is renamed into place).
-    pub fn write(&self, path: &Path) -> Result<()> {
+    /// Where everything goes: the sheet is as wide as its tiles (a title too long for them is
+    /// wrapped onto more lines), and each label and note is measured against its cell and cut
+    /// with an ellipsis where it would run into the next one.
+    pub fn layout(&self) -> Result<Layout> {
         let tile_w = self.rows.iter().flatten().map(|t| t.image.width).max().unwrap_or(1);
         let tile_h = self.rows.iter().flatten().map(|t| t.image.height).max().unwrap_or(1);
         let cols = self.rows.iter().map(Vec::len).max().unwrap_or(1) as u32;
-        // Wide enough for the title (about 10 pixels a character at 18 points).
-        let title_width = 2 * PAD + 10 * self.title.chars().count() as u32;
-        let width = (PAD + cols * (tile_w + PAD)).max(title_width);
-        let height = TITLE + self.rows.len() as u32 * (tile_h + LABEL + PAD) + PAD;
+        let content = PAD + cols * (tile_w + PAD);
+        // At least room for a short title line on a sheet of one small tile.
+        let width = content.max(240);
+        let title_lines = wrap(&self.title, ("sans-serif", 18), width - 2 * PAD)?;
+        let title_h = TITLE_LINE * title_lines.len() as u32 + 8;
+        let height = title_h + self.rows.len() as u32 * (tile_h + LABEL + PAD) + PAD;
+        let cell = tile_w + PAD / 2;
+        let mut texts = Vec::new();
+        for (r, row) in self.rows.iter().enumerate() {
+            for (c, tile) in row.iter().enumerate() {
+                let x = PAD + c as u32 * (tile_w + PAD);
+                let y = title_h + r as u32 * (tile_h + LABEL + PAD) + tile_h;
+                texts.push(Placed::fit(&tile.label, LABEL_FONT, x, y + 3, cell)?);
+                texts.push(Placed::fit(&tile.note, NOTE_FONT, x, y + 19, cell)?);
+            }
+        }
+        Ok(Layout { width, height, tile_w, tile_h, title_lines, title_h, texts })
+    }
+
+    /// Writes the sheet as a PNG (atomically: a partial file is renamed into place).
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let layout = self.layout()?;
+        let (width, height) = (layout.width, layout.height);
         let mut buffer = vec![255u8; width as usize * height as usize * 3];
         for (r, row) in self.rows.iter().enumerate() {
             for (c, tile) in row.iter().enumerate() {
-                let x0 = PAD + c as u32 * (tile_w + PAD);
-                let y0 = TITLE + r as u32 * (tile_h + LABEL + PAD);
+                let x0 = PAD + c as u32 * (layout.tile_w + PAD);
+                let y0 = layout.title_h + r as u32 * (layout.tile_h + LABEL + PAD);
                 for y in 0..tile.image.height {
                     for x in 0..tile.image.width {
                         let p = tile.image.pixel(x, y);
@@ -68,24 +88,102 @@ impl Sheet {
         {
             let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
             let title = ("sans-serif", 18).into_font().color(&BLACK);
-            root.draw(&Text::new(self.title.clone(), (PAD as i32, 6), title))
+            for (i, line) in layout.title_lines.iter().enumerate() {
+                let y = 6 + (i as u32 * TITLE_LINE) as i32;
+                root.draw(&Text::new(line.clone(), (PAD as i32, y), title.clone()))
+                    .map_err(|e| fail(e.to_string()))?;
+            }
+            for placed in &layout.texts {
+                let colour = if placed.font == LABEL_FONT { BLACK } else { RGBColor(60, 60, 60) };
+                let font = ("sans-serif", placed.font).into_font().color(&colour);
+                root.draw(&Text::new(
+                    placed.text.clone(),
+                    (placed.x as i32, placed.y as i32),
+                    font,
+                ))
                 .map_err(|e| fail(e.to_string()))?;
-            let label = ("sans-serif", 13).into_font().color(&BLACK);
-            let note = ("sans-serif", 12).into_font().color(&RGBColor(60, 60, 60));
-            for (r, row) in self.rows.iter().enumerate() {
-                for (c, tile) in row.iter().enumerate() {
-                    let x = (PAD + c as u32 * (tile_w + PAD)) as i32;
-                    let y = (TITLE + r as u32 * (tile_h + LABEL + PAD) + tile_h) as i32;
-                    root.draw(&Text::new(tile.label.clone(), (x, y + 3), label.clone()))
-                        .map_err(|e| fail(e.to_string()))?;
-                    root.draw(&Text::new(tile.note.clone(), (x, y + 19), note.clone()))
-                        .map_err(|e| fail(e.to_string()))?;
-                }
             }
             root.present().map_err(|e| fail(e.to_string()))?;
         }
         write_rgb(path, width, height, buffer)
     }
+}
+
+const TITLE_LINE: u32 = 22;
+const LABEL_FONT: u32 = 13;
+const NOTE_FONT: u32 = 12;
+
+/// Where a sheet's parts go (`Sheet::layout`).
+#[derive(Clone, Debug)]
+pub struct Layout {
+    pub width: u32,
+    pub height: u32,
+    pub tile_w: u32,
+    pub tile_h: u32,
+    pub title_lines: Vec<String>,
+    pub title_h: u32,
+    /// Every label and note, placed and fitted.
+    pub texts: Vec<Placed>,
+}
+
+/// A line of text at (x, y), fitted to `room` pixels.
+#[derive(Clone, Debug)]
+pub struct Placed {
+    pub text: String,
+    pub font: u32,
+    pub x: u32,
+    pub y: u32,
+    /// Its measured width.
+    pub width: u32,
+    /// The width it had to fit.
+    pub room: u32,
+}
+
+fn measure(text: &str, size: u32) -> Result<u32> {
+    ("sans-serif", size)
+        .into_font()
+        .box_size(text)
+        .map(|(w, _)| w)
+        .map_err(|e| Error::tool("gallery", format!("measuring text: {e:?}")))
+}
+
+impl Placed {
+    /// `text` at (x, y), cut with an ellipsis to fit `room` pixels.
+    fn fit(text: &str, font: u32, x: u32, y: u32, room: u32) -> Result<Placed> {
+        let mut fitted = text.to_string();
+        let mut width = measure(&fitted, font)?;
+        if width > room {
+            let mut chars: Vec<char> = text.chars().collect();
+            loop {
+                chars.pop();
+                fitted = chars.iter().collect::<String>().trim_end().to_string() + "…";
+                width = measure(&fitted, font)?;
+                if width <= room || chars.is_empty() {
+                    break;
+                }
+            }
+        }
+        Ok(Placed { text: fitted, font, x, y, width, room })
+    }
+}
+
+/// `text` in lines no wider than `room` pixels, broken between words.
+fn wrap(text: &str, (_, size): (&str, u32), room: u32) -> Result<Vec<String>> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        let candidate = if line.is_empty() { word.to_string() } else { format!("{line} {word}") };
+        if !line.is_empty() && measure(&candidate, size)? > room {
+            lines.push(std::mem::take(&mut line));
+            line = word.to_string();
+        } else {
+            line = candidate;
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    Ok(lines)
 }
 
 pub(crate) fn write_rgb(path: &Path, width: u32, height: u32, buffer: Vec<u8>) -> Result<()> {
@@ -146,4 +244,51 @@ pub fn plot_profiles(
         root.present().map_err(|e| fail(e.to_string()))?;
     }
     write_rgb(path, width, height, buffer)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Pixels;
+
+    fn tile(size: u32, label: &str) -> Tile {
+        let image = RenderedImage {
+            width: size,
+            height: size,
+            pixels: Pixels::Float32(vec![0.5; (4 * size * size) as usize]),
+            depth: None,
+        };
+        Tile::new(image, label, "a note that is long enough to be cut at small tiles")
+    }
+
+    /// At three tile sizes: no label or note wider than its cell, the sheet as wide as its
+    /// tiles (the title wrapped to them), every title line within the sheet.
+    #[test]
+    fn labels_fit_their_cells_and_sheets_fit_their_content() {
+        crate::tools::bench::report::load_font().unwrap();
+        for size in [32, 64, 192] {
+            let mut sheet = Sheet::new(
+                "A title long enough to need more than one line on a sheet of small tiles, surely",
+            );
+            sheet.row(vec![
+                tile(size, "Flat, 12 segments"),
+                tile(size, "Flat, 24 segments"),
+                tile(size, "Gouraud, 48 segments"),
+            ]);
+            let layout = sheet.layout().unwrap();
+            let content = PAD + 3 * (size + PAD);
+            assert_eq!(layout.width, content.max(240), "tile {size}");
+            for placed in &layout.texts {
+                assert!(placed.width <= placed.room, "tile {size}: {placed:?}");
+                assert!(placed.x + placed.width <= layout.width, "tile {size}: {placed:?}");
+            }
+            for line in &layout.title_lines {
+                assert!(measure(line, 18).unwrap() <= layout.width - 2 * PAD, "{line}");
+            }
+            // Cut where needed, whole where there is room.
+            let cut =
+                layout.texts.iter().filter(|p| p.font == LABEL_FONT).any(|p| p.text.ends_with('…'));
+            assert_eq!(cut, size < 192, "tile {size}: labels {:?}", layout.texts);
+        }
+    }
 }

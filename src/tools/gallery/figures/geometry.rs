@@ -50,6 +50,13 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     let creased = mesh_with_normals(&roof, NormalMode::Smooth, 60.0);
     let top = smooth.positions.iter().map(|p| p[1]).fold(f32::NEG_INFINITY, f32::max);
     let ridge = largest_angle(&smooth, &creased, |p| p[1] == top);
+    // The averaged normal at a ridge vertex, against the vertical and a slope's own normal.
+    let at_ridge = smooth.positions.iter().position(|p| p[1] == top).unwrap_or(0);
+    let averaged = glam::Vec3::from(smooth.normals[at_ridge]).as_dvec3();
+    let tilt = averaged.angle_between(DVec3::Y).to_degrees();
+    let slope =
+        crate::model::mesh::face_normal(roof.corner(0, 0), roof.corner(0, 1), roof.corner(0, 2));
+    let from_slope = averaged.angle_between(slope).to_degrees();
     let roof_scene = scene("[output]\nbackground = [0.55, 0.65, 0.8]\n[camera]\neye = [1.3, 2.6, 3.3]\ntarget = [0, 0.35, 0]\nfov_y = 40\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.2, 0.2, 0.2]\n[[light]]\ntype = \"directional\"\ndirection = [-1.0, -0.5, -0.4]\ndiffuse = [0.9, 0.85, 0.75]\nspecular = [0.4, 0.4, 0.4]\n[[object]]\nshape = \"cube\"\nmaterial = { ambient = [0.6, 0.25, 0.2], diffuse = [0.7, 0.3, 0.22], specular = [0.2, 0.2, 0.2], shininess = 12 }\n")?;
     let a = ctx.render_meshes(&roof_scene, std::slice::from_ref(&smooth), |_| {})?;
     let b = ctx.render_meshes(&roof_scene, std::slice::from_ref(&creased), |_| {})?;
@@ -106,15 +113,18 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     Ok(Figure {
         name: "normals",
         title: "Unrepresentative and wrong normals",
-        text: "Averaging the face normals at a vertex is right on a smooth surface and wrong at a sharp edge: the roof's ridge gets one vertical normal and the two slopes blend into a rounded ridge. Crease splitting keeps a normal per side where faces meet at more than the crease angle. On the sphere the parametric normal (the cross product of the partial derivatives) and the implicit one (the gradient) are the same vector, and render the same. A face wound the wrong way has its normal pointing inwards: lit from outside it sees only ambient light.",
+        text: "Averaging the face normals at a vertex is right on a smooth surface and wrong at a sharp edge: at the roof's ridge the two slopes and the gable end are averaged into one normal (tilted towards the gable, not vertical), and the slopes blend into a rounded ridge. Crease splitting keeps a normal per side where faces meet at more than the crease angle. On the sphere the parametric normal (the cross product of the partial derivatives) and the implicit one (the gradient) are the same vector, and render the same. A face wound the wrong way has its normal pointing inwards: lit from outside it sees only ambient light.",
         files: vec![file],
         claims: vec![
-            claim("the roof's ridge normals differ with and without crease splitting (by more than 10 degrees)", ridge > 10.0),
+            claim(format!("the averaged ridge normal is not vertical: the gable end tilts it {tilt:.1} degrees (more than 10)"), tilt > 10.0),
+            claim(format!("crease splitting gives the ridge its slope's own normal back: the averaged one is {from_slope:.1} degrees from it"), from_slope > 10.0),
             claim("parametric and implicit sphere normals agree within 0.001 degrees", sphere_angle < 1e-3),
             claim("a cube wound backwards is darker than the right one", bad < good),
         ],
         numbers: vec![
             n("ridge normal angle degrees", ridge),
+            n("averaged ridge normal from vertical degrees", tilt),
+            n("averaged ridge normal from a slope's normal degrees", from_slope),
             n("rmse roof averaged vs creased", roof_difference),
             n("largest angle parametric vs implicit degrees", sphere_angle),
             n("rmse sphere parametric vs implicit", sphere_difference),
@@ -132,6 +142,8 @@ pub(super) fn perspective(ctx: &mut Ctx) -> Result<Figure> {
     let phong = ctx.render(&s, |st| st.shading.model = ShadingModel::Phong)?;
     let between = rmse(&correct, &screen);
     let (e_correct, e_screen) = (rmse(&correct, &phong), rmse(&screen, &phong));
+    let (jump_correct, jump_screen, jump_phong) =
+        (slope_jump(&correct), slope_jump(&screen), slope_jump(&phong));
     let mut sheet = Sheet::new(
         "Perspective distortion: a plane of two triangles receding, Gouraud under a point light",
     );
@@ -144,11 +156,32 @@ pub(super) fn perspective(ctx: &mut Ctx) -> Result<Figure> {
     Ok(Figure {
         name: "perspective",
         title: "Perspective distortion",
-        text: "Interpolating linearly in screen space is not interpolating linearly on the surface: a triangle receding from the camera is squeezed towards its far end, and its colours with it. Two large triangles make it plain: the screen-space image bends the light along the diagonal, the perspective-correct one does not (both are still Gouraud: the light's fall-off inside each triangle is lost either way).",
+        text: "Gouraud's colours are linear on the surface of each triangle (the perspective-correct interpolation): where the plane's two triangles meet at the diagonal, the slope of the light changes at once, a crease across the floor. Interpolated linearly in screen space instead, each triangle's colours are squeezed towards its far end: the light moves, and the break at the diagonal is smaller. Phong, evaluating the light in every pixel, has no crease at all.",
         files: vec![file],
-        claims: vec![claim("the screen-space and perspective-correct renders differ", between > 0.005)],
-        numbers: vec![n("rmse screen vs perspective", between), n("rmse perspective vs phong", e_correct), n("rmse screen vs phong", e_screen)],
+        claims: vec![
+            claim(format!("perspective-correct Gouraud breaks the light's slope at the diagonal by {} levels a pixel, more than twice screen space's {}", fmt(jump_correct), fmt(jump_screen)), jump_correct > 2.0 * jump_screen),
+            claim(format!("Phong, the control, has no crease there: its slope changes by {}, under a quarter of Gouraud's", fmt(jump_phong)), jump_phong < 0.25 * jump_correct),
+        ],
+        numbers: vec![n("rmse screen vs perspective", between), n("rmse perspective vs phong", e_correct), n("rmse screen vs phong", e_screen), n("slope jump perspective (levels per pixel)", jump_correct), n("slope jump screen", jump_screen), n("slope jump phong", jump_phong)],
     })
+}
+
+/// The largest change of the luminance's slope along the image's middle row, in 8-bit levels
+/// per pixel: the slopes over 3 pixels either side of each pixel, away from the plane's edges.
+fn slope_jump(image: &RenderedImage) -> f64 {
+    let y = image.height / 2;
+    let row: Vec<f64> = (0..image.width).map(|x| 255.0 * super::lum(image, x, y)).collect();
+    let covered: Vec<usize> = (0..row.len())
+        .filter(|&x| (super::rgb(image, x as u32, y) - BACKGROUND).abs().max_element() > 1e-4)
+        .collect();
+    let (Some(&first), Some(&last)) = (covered.first(), covered.last()) else { return 0.0 };
+    let mut jump = 0.0f64;
+    for x in first + 4..last.saturating_sub(3) {
+        let left = (row[x] - row[x - 3]) / 3.0;
+        let right = (row[x + 3] - row[x]) / 3.0;
+        jump = jump.max((right - left).abs());
+    }
+    jump
 }
 
 /// A unit quad in the xz plane facing +y, split along v0-v2 (a) or v1-v3 (b), rotated by

@@ -26,6 +26,7 @@ pub struct Ctx<'a> {
     pub renderer: &'a mut Renderer,
     pub tile: u32,
     pub dir: &'a Path,
+    pub sabotage: super::Sabotage,
 }
 
 type Make = fn(&mut Ctx) -> Result<Figure>;
@@ -138,7 +139,27 @@ impl Ctx<'_> {
     ) -> Result<RenderedImage> {
         let mut settings = self.settings(scene);
         change(&mut settings);
-        let mut uploaded = self.renderer.upload_meshes(scene, meshes, &[settings.shading.model])?;
+        let mut scene = scene.clone();
+        match self.sabotage {
+            super::Sabotage::None => {}
+            super::Sabotage::SwappedSign => {
+                for light in &mut scene.lights {
+                    light.position = -light.position;
+                    light.direction = -light.direction;
+                }
+            }
+            super::Sabotage::NoSpecular => {
+                scene.lights.iter_mut().for_each(|l| l.specular = DVec3::ZERO)
+            }
+            super::Sabotage::NoAttenuation => {
+                scene.lights.iter_mut().for_each(|l| l.attenuation = DVec3::X)
+            }
+            super::Sabotage::ScreenSpace => {
+                settings.shading.interpolation = crate::model::Interpolation::Screen
+            }
+        }
+        let mut uploaded =
+            self.renderer.upload_meshes(&scene, meshes, &[settings.shading.model])?;
         self.renderer.render(&mut uploaded, &settings)
     }
 
@@ -156,6 +177,18 @@ impl Ctx<'_> {
         let file = format!("{name}.png");
         sheet.write(&self.dir.join(&file))?;
         Ok(file)
+    }
+
+    /// The point of the plane y = 0 that pixel (x, y)'s centre shows.
+    fn floor_point(&self, scene: &Scene, (x, y): (u32, u32)) -> DVec3 {
+        let s = self.settings(scene);
+        let inverse = crate::model::camera::view_projection(&s.camera, s.width, s.height).inverse();
+        let ndc_x = 2.0 * (x as f64 + 0.5) / s.width as f64 - 1.0;
+        let ndc_y = 2.0 * (y as f64 + 0.5) / s.height as f64 - 1.0;
+        let near = inverse.project_point3(DVec3::new(ndc_x, ndc_y, 1.0));
+        let far = inverse.project_point3(DVec3::new(ndc_x, ndc_y, 0.5));
+        let t = near.y / (near.y - far.y);
+        near + t * (far - near)
     }
 
     /// The pixel that shows world point p.

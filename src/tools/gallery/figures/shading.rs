@@ -225,7 +225,8 @@ pub(super) fn shininess(ctx: &mut Ctx) -> Result<Figure> {
         let (e1, e4) = (rmse(&b1, &p), rmse(&b4, &p));
         same += e1 / alphas.len() as f64;
         four += e4 / alphas.len() as f64;
-        let kind = if a <= 10.0 {
+        // The lecture's ranges: 5 to 10 for plastic, 100 to 200 for metal.
+        let kind = if (5.0..=10.0).contains(&a) {
             " (plastic)"
         } else if a >= 100.0 {
             " (metal)"
@@ -303,6 +304,29 @@ pub(super) fn lights(ctx: &mut Ctx) -> Result<Figure> {
         numbers.push(n(format!("lit share {label}"), share));
         numbers
             .push(n(format!("light added {label}"), added / (image.width * image.height) as f64));
+        // Where the cone ends on the floor, along +x from the sphere: the farthest point lit.
+        if let Some(cutoff) = label
+            .strip_prefix("spot ")
+            .and_then(|l| l.split(' ').next())
+            .and_then(|c| c.parse::<f64>().ok())
+            .filter(|c| *c < 40.0)
+        {
+            let s = scene(&format!("{head}{light}{objects}"))?;
+            let mut edge = 0.0f64;
+            for step in 0..700 {
+                let x = 0.55 + 0.002 * step as f64;
+                let (px, py) = ctx.pixel_of(&s, DVec3::new(x, 0.0, 0.0));
+                if lum(&image, px, py) - lum(&ambient, px, py) > 0.01 {
+                    edge = edge.max(ctx.floor_point(&s, (px, py)).x);
+                }
+            }
+            let expected = 3.0 * cutoff.to_radians().tan();
+            let at = ctx.pixel_of(&s, DVec3::new(expected, 0.0, 0.0));
+            let pixel = (ctx.floor_point(&s, (at.0 + 1, at.1)) - ctx.floor_point(&s, at)).length();
+            numbers.push(n(format!("cone edge {cutoff} deg, measured x"), edge));
+            numbers.push(n(format!("cone edge {cutoff} deg, 3 tan cutoff"), expected));
+            numbers.push(n(format!("cone edge {cutoff} deg, pixel width"), pixel));
+        }
         tiles.push(Tile::new(image, label.clone(), format!("lit {:.1}%", 100.0 * share)));
     }
     let rest = tiles.split_off(3);
@@ -319,34 +343,50 @@ pub(super) fn lights(ctx: &mut Ctx) -> Result<Figure> {
     );
     let mut row = Vec::new();
     let mut falloffs = Vec::new();
+    let light = DVec3::new(-1.5, 0.4, 0.0);
+    let mut distances = (0.0, 0.0);
     for (label, coefficients) in [
         ("constant [1, 0, 0]", "[1, 0, 0]"),
         ("linear [0, 1, 0]", "[0, 1, 0]"),
         ("quadratic [0, 0, 1]", "[0, 0, 1]"),
         ("all [1, 0.5, 0.25]", "[1, 0.5, 0.25]"),
     ] {
-        let text = format!("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 3.2, 3.2]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"point\"\nposition = [-1.5, 0.4, 0]\ndiffuse = [1, 1, 1]\nattenuation = {coefficients}\n[[object]]\nshape = \"plane\"\nsize = 4\nmaterial = {{ ambient = [0, 0, 0], diffuse = [0.8, 0.8, 0.8], specular = [0, 0, 0] }}\n");
+        // Dim enough that no tile saturates near the light (the sheet clamps at 1).
+        let text = format!("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 3.2, 3.2]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"point\"\nposition = [-1.5, 0.4, 0]\ndiffuse = [0.25, 0.25, 0.25]\nattenuation = {coefficients}\n[[object]]\nshape = \"plane\"\nsize = 4\nmaterial = {{ ambient = [0, 0, 0], diffuse = [0.8, 0.8, 0.8], specular = [0, 0, 0] }}\n");
         let s = scene(&text)?;
         let image = ctx.render(&s, |_| {})?;
         let near = ctx.pixel_of(&s, DVec3::new(-1.2, 0.0, 0.0));
         let far = ctx.pixel_of(&s, DVec3::new(1.6, 0.0, 0.0));
+        distances =
+            (ctx.floor_point(&s, near).distance(light), ctx.floor_point(&s, far).distance(light));
         let ratio = lum(&image, near.0, near.1) / lum(&image, far.0, far.1).max(1e-9);
         falloffs.push(ratio);
         numbers.push(n(format!("near over far {label}"), ratio));
         row.push(Tile::new(image, label, format!("near / far {}", fmt(ratio))));
     }
+    // The same two pixels in every tile: the cosine's share of the ratio is the constant
+    // tile's, and what the terms add is the distance ratio to the power 1 and 2.
+    let d_ratio = distances.1 / distances.0;
+    numbers.push(n("far over near distance", d_ratio));
+    let linear_law = falloffs[1] / falloffs[0];
+    let quadratic_law = falloffs[2] / falloffs[0];
+    numbers.push(n("linear over constant", linear_law));
+    numbers.push(n("quadratic over constant", quadratic_law));
     att.row(row);
     let att_file = ctx.write(&att, "attenuation")?;
     let get = |k: &str| numbers.iter().find(|x| x.name == k).map_or(f64::NAN, |x| x.value);
     Ok(Figure {
         name: "lights",
         title: "Light sources and attenuation",
-        text: "Ambient light is uniform and shows no shape. A point light's direction changes across the scene; a directional light's does not. A spot lights a cone: the cutoff sets its width and the exponent concentrates the light towards the axis. Distance attenuation 1/(a + b d + c d^2) makes the floor fall off with distance from the light: not at all with a constant term, as 1/d with a linear one, as 1/d^2 with a quadratic one.",
+        text: "Ambient light is uniform and shows no shape. A point light's direction changes across the scene; a directional light's does not. A spot lights a cone: the cutoff sets its width (on the floor 3 units below, a circle of radius 3 tan cutoff) and the exponent concentrates the light towards the axis. Distance attenuation 1/(a + b d + c d^2) on a floor lit from low on one side: with a constant term the near/far ratio is the cosine's alone (the light grazes the far floor); a linear term multiplies it by the ratio of the distances, a quadratic one by its square, not its cube.",
         files: vec![file, att_file],
         claims: vec![
             claim("a wider spot cutoff lights more of the scene (15, 30, 45 degrees)", get("lit share spot 15 deg, exp 2") < get("lit share spot 30 deg, exp 2") && get("lit share spot 30 deg, exp 2") < get("lit share spot 45 deg, exp 2")),
             claim("a larger spot exponent adds less light (0, 8, 32)", get("light added spot 45 deg, exp 0") > get("light added spot 45 deg, exp 8") && get("light added spot 45 deg, exp 8") > get("light added spot 45 deg, exp 32")),
-            claim("the fall-off grows from constant to linear to quadratic attenuation", falloffs[0] < falloffs[1] && falloffs[1] < falloffs[2]),
+            claim(format!("a linear term divides by d: (near/far) over the constant's is {} against a distance ratio of {} (within 3%)", fmt(linear_law), fmt(d_ratio)), (linear_law / d_ratio - 1.0).abs() < 0.03),
+            claim(format!("a quadratic term divides by d^2: {} against {} (within 3%), not d^3 ({})", fmt(quadratic_law), fmt(d_ratio * d_ratio), fmt(d_ratio.powi(3))), (quadratic_law / (d_ratio * d_ratio) - 1.0).abs() < 0.03 && (quadratic_law / d_ratio.powi(3) - 1.0).abs() > 0.1),
+            claim(format!("the 15-degree cone ends where 3 tan 15 = {} puts it, within 1.5 pixels (at {})", fmt(get("cone edge 15 deg, 3 tan cutoff")), fmt(get("cone edge 15 deg, measured x"))), (get("cone edge 15 deg, measured x") - get("cone edge 15 deg, 3 tan cutoff")).abs() <= 1.5 * get("cone edge 15 deg, pixel width")),
+            claim(format!("the 30-degree cone ends where 3 tan 30 = {} puts it, within 1.5 pixels (at {})", fmt(get("cone edge 30 deg, 3 tan cutoff")), fmt(get("cone edge 30 deg, measured x"))), (get("cone edge 30 deg, measured x") - get("cone edge 30 deg, 3 tan cutoff")).abs() <= 1.5 * get("cone edge 30 deg, pixel width")),
         ],
         numbers,
     })
