@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 use crate::cli::{scratch, vkshade};
 
-const FIGURES: [&str; 11] = [
+const FIGURES: [&str; 16] = [
     "components",
     "variants",
     "mach_bands",
@@ -19,6 +19,11 @@ const FIGURES: [&str; 11] = [
     "orientation",
     "t_junction",
     "silhouette",
+    "viewer",
+    "coloured_light",
+    "ambient_distance",
+    "weighting",
+    "corrugated",
 ];
 
 /// (figure, number) -> value, from numbers.csv.
@@ -32,7 +37,18 @@ fn gallery() -> &'static (PathBuf, Numbers) {
         let run = vkshade(&["gallery", "--out", dir.to_str().unwrap(), "--tile", "48"]);
         assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
         let stdout = String::from_utf8_lossy(&run.stdout);
-        assert!(stdout.contains("11 figures"), "{stdout}");
+        assert!(stdout.contains("16 figures"), "{stdout}");
+        // Every claim of every figure holds (each is a measured, quantitative statement).
+        let (held, total) = stdout
+            .split(", ")
+            .nth(1)
+            .and_then(|t| t.split_once(" of "))
+            .and_then(|(h, rest)| {
+                Some((h.parse::<u32>().ok()?, rest.split(' ').next()?.parse::<u32>().ok()?))
+            })
+            .unwrap_or_else(|| panic!("no claim count in {stdout}"));
+        assert_eq!(held, total, "claims that do not hold:\n{stdout}");
+        assert!(total >= 39, "{stdout}");
         let csv = std::fs::read_to_string(dir.join("numbers.csv")).unwrap();
         let mut numbers = HashMap::new();
         for line in csv.lines().skip(1) {

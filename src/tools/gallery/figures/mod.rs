@@ -4,9 +4,11 @@
 //! share are here.
 
 mod geometry;
+mod lecture;
 mod shading;
 
 use geometry::{normals, orientation, perspective, silhouette, t_junction};
+use lecture::{ambient_distance, coloured_light, corrugated, viewer, weighting};
 use shading::{components, lights, lost_highlight, mach_bands, shininess, variants};
 
 use glam::DVec3;
@@ -44,6 +46,11 @@ pub fn all() -> Vec<(&'static str, Make)> {
         ("orientation", orientation),
         ("t_junction", t_junction),
         ("silhouette", silhouette),
+        ("viewer", viewer),
+        ("coloured_light", coloured_light),
+        ("ambient_distance", ambient_distance),
+        ("weighting", weighting),
+        ("corrugated", corrugated),
     ]
 }
 

@@ -1,0 +1,332 @@
+//! The lecture's cases that need a figure of their own: the specular term moving with the eye
+//! while the diffuse one stays, coloured light on a coloured material, ambient light that
+//! distance does not attenuate, how vertex normals are weighted, and the corrugated surface
+//! whose averaged normals are all parallel.
+
+use glam::DVec3;
+
+use super::super::sheet::{Sheet, Tile};
+use super::super::Figure;
+use super::*;
+use crate::error::Result;
+use crate::model::mesh::{smooth_corner_normals_weighted, Mesh, Topology};
+use crate::model::scene::NormalWeighting;
+
+/// The luminance of world point `p` as `scene`'s camera sees it in `image`.
+fn at(ctx: &Ctx, scene: &Scene, image: &RenderedImage, p: DVec3) -> f64 {
+    let (x, y) = ctx.pixel_of(scene, p);
+    lum(image, x, y)
+}
+
+pub(super) fn viewer(ctx: &mut Ctx) -> Result<Figure> {
+    let light = "[[light]]\ntype = \"point\"\nposition = [2.0, 2.0, 3.0]\ndiffuse = [0.8, 0.8, 0.8]\nspecular = [1, 1, 1]\n";
+    let with_eye = |eye: &str, material: &str| {
+        scene(&format!("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = {eye}\nfov_y = 40\n[shading]\nmodel = \"phong\"\n{light}[[object]]\nshape = \"sphere\"\nsegments = 64\nrings = 32\nmaterial = {{ {material} }}\n"))
+    };
+    let diffuse = "ambient = [0, 0, 0], diffuse = [0.6, 0.3, 0.2], specular = [0, 0, 0]";
+    let specular = "ambient = [0, 0, 0], diffuse = [0, 0, 0], specular = [1, 1, 1], shininess = 60";
+    let eyes = ["[0.0, 0.0, 3.2]", "[2.2, 0.8, 2.2]"];
+    let mut images = Vec::new();
+    for eye in eyes {
+        for material in [diffuse, specular] {
+            let s = with_eye(eye, material)?;
+            images.push((s.clone(), ctx.render(&s, |_| {})?));
+        }
+    }
+    // Points of the sphere both eyes see: the diffuse term must agree at each, the specular
+    // term moves with the eye (its peak is where r meets v).
+    // Near each eye's highlight: where the unit sphere's normal is the halfway vector of the
+    // directions to the light and to the eye.
+    let to_light = DVec3::new(2.0, 2.0, 3.0).normalize();
+    let highlight = |eye: DVec3| (to_light + eye.normalize()).normalize();
+    let (a, b) = (highlight(DVec3::new(0.0, 0.0, 3.2)), highlight(DVec3::new(2.2, 0.8, 2.2)));
+    let points = [a, b, (a + b).normalize()];
+    let diffuse_gap = points
+        .iter()
+        .map(|&p| {
+            (at(ctx, &images[0].0, &images[0].1, p) - at(ctx, &images[2].0, &images[2].1, p)).abs()
+        })
+        .fold(0.0, f64::max);
+    let specular_gap = points
+        .iter()
+        .map(|&p| {
+            (at(ctx, &images[1].0, &images[1].1, p) - at(ctx, &images[3].0, &images[3].1, p)).abs()
+        })
+        .fold(0.0, f64::max);
+    let mut sheet = Sheet::new(
+        "One scene, two eyes: diffuse stays on the surface, specular moves with the eye",
+    );
+    let labels = [
+        "diffuse, eye in front",
+        "specular, eye in front",
+        "diffuse, eye to the right",
+        "specular, eye to the right",
+    ];
+    let row: Vec<Tile> = images
+        .into_iter()
+        .zip(labels)
+        .map(|((_, image), label)| Tile::new(image, label, ""))
+        .collect();
+    sheet.row(row);
+    let file = ctx.write(&sheet, "viewer")?;
+    Ok(Figure {
+        name: "viewer",
+        title: "The viewer: specular moves, diffuse stays",
+        text: "Lambert's diffuse term depends on the light and the surface only, so a point of the sphere is as bright from any eye. The specular term compares the reflected light direction with the direction to the eye: the highlight slides over the surface as the eye moves. Three points of the sphere seen from both eyes show it.",
+        files: vec![file],
+        claims: vec![
+            claim(format!("the diffuse term at three points is the same from both eyes (largest difference {}, under 0.01)", fmt(diffuse_gap)), diffuse_gap < 0.01),
+            claim(format!("the specular term at the same points changes with the eye (by {}, more than 0.1)", fmt(specular_gap)), specular_gap > 0.1),
+        ],
+        numbers: vec![n("diffuse difference between eyes", diffuse_gap), n("specular difference between eyes", specular_gap)],
+    })
+}
+
+pub(super) fn coloured_light(ctx: &mut Ctx) -> Result<Figure> {
+    let material = "ambient = [0, 0, 0], diffuse = [0.8, 0.1, 0.1], specular = [0, 0, 0]";
+    let lights = [
+        ("white light", [1.0, 1.0, 1.0]),
+        ("green light", [0.0, 1.0, 0.0]),
+        ("magenta light", [1.0, 0.0, 1.0]),
+        ("orange light", [1.0, 0.5, 0.0]),
+    ];
+    let centre = DVec3::new(0.3, 0.3, 0.9).normalize();
+    let mut tiles = Vec::new();
+    let mut colours = Vec::new();
+    let mut s0 = None;
+    for (label, c) in lights {
+        let s = scene(&sphere_scene(64, "phong", material, &format!("[[light]]\ntype = \"directional\"\ndirection = [-0.3, -0.3, -1]\ndiffuse = [{}, {}, {}]\n", c[0], c[1], c[2])))?;
+        let image = ctx.render(&s, |_| {})?;
+        let (x, y) = ctx.pixel_of(&s, centre);
+        let rgb = rgb(&image, x, y);
+        colours.push((DVec3::from(c), rgb));
+        tiles.push(Tile::new(image, label, format!("rgb {:.2} {:.2} {:.2}", rgb.x, rgb.y, rgb.z)));
+        s0.get_or_insert(s);
+    }
+    // Per channel, coloured over white is the light's own channel: k_d (x) I_d.
+    let white = colours[0].1;
+    let worst = colours
+        .iter()
+        .skip(1)
+        .flat_map(|(light, got)| (0..3).map(move |c| (got[c] - light[c] * white[c]).abs()))
+        .fold(0.0, f64::max);
+    let mut sheet =
+        Sheet::new("A red material (k_d = 0.8, 0.1, 0.1) under white and coloured light");
+    sheet.row(tiles);
+    let file = ctx.write(&sheet, "coloured_light")?;
+    Ok(Figure {
+        name: "coloured_light",
+        title: "Coloured light on a coloured material",
+        text: "The equation works per channel: the reflected colour is the product of the material's coefficient and the light's colour, channel by channel. A red material under green light reflects only its small green part and looks nearly black; under magenta it keeps its red; under orange, red and half its green.",
+        files: vec![file],
+        claims: vec![claim(format!("each channel under coloured light is the light's channel times the white-light value (largest difference {})", fmt(worst)), worst < 2e-3)],
+        numbers: vec![n("largest per-channel product error", worst)],
+    })
+}
+
+pub(super) fn ambient_distance(ctx: &mut Ctx) -> Result<Figure> {
+    // Two equal spheres, near and far from a point light with strong attenuation; the light
+    // also has an ambient colour, which the equation does not attenuate.
+    let objects = |material: &str| {
+        format!("[[object]]\nshape = \"sphere\"\nradius = 0.5\ntranslate = [-1.2, 0, 0]\nmaterial = {{ {material} }}\n[[object]]\nshape = \"sphere\"\nradius = 0.5\ntranslate = [1.2, 0, 0]\nmaterial = {{ {material} }}\n")
+    };
+    let head = "[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 0, 4.5]\nfov_y = 45\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"point\"\nposition = [-2.2, 0, 1.0]\nambient = [0.3, 0.3, 0.3]\ndiffuse = [1, 1, 1]\nattenuation = [0.2, 0, 1]\n";
+    let ambient_only = scene(&format!(
+        "{head}{}",
+        objects("ambient = [0.8, 0.6, 0.3], diffuse = [0, 0, 0], specular = [0, 0, 0]")
+    ))?;
+    let with_diffuse = scene(&format!(
+        "{head}{}",
+        objects("ambient = [0.8, 0.6, 0.3], diffuse = [0.8, 0.6, 0.3], specular = [0, 0, 0]")
+    ))?;
+    let a = ctx.render(&ambient_only, |_| {})?;
+    let d = ctx.render(&with_diffuse, |_| {})?;
+    let near = DVec3::new(-1.2, 0.0, 0.5);
+    let far = DVec3::new(1.2, 0.0, 0.5);
+    let (a_near, a_far) = (at(ctx, &ambient_only, &a, near), at(ctx, &ambient_only, &a, far));
+    let (d_near, d_far) = (at(ctx, &with_diffuse, &d, near), at(ctx, &with_diffuse, &d, far));
+    let mut sheet = Sheet::new("A light's ambient part is not attenuated; its diffuse part is");
+    sheet.row(vec![
+        Tile::new(a, "ambient part only", format!("near {} far {}", fmt(a_near), fmt(a_far))),
+        Tile::new(d, "ambient + diffuse", format!("near {} far {}", fmt(d_near), fmt(d_far))),
+    ]);
+    let file = ctx.write(&sheet, "ambient_distance")?;
+    Ok(Figure {
+        name: "ambient_distance",
+        title: "Ambient light and distance",
+        text: "In the equation the ambient term k_a I_a stands outside the attenuation: ambient light stands for light scattered everywhere and has no distance. Two equal spheres, one near a strongly attenuated point light and one far from it, get the same ambient light from it; its diffuse light reaches the near one many times more strongly.",
+        files: vec![file],
+        claims: vec![
+            claim(format!("the ambient part is the same near and far ({} and {})", fmt(a_near), fmt(a_far)), (a_near - a_far).abs() < 1e-4 && a_near > 0.05),
+            claim(format!("the diffuse part is attenuated: near over far {} (more than 2)", fmt((d_near - a_near) / (d_far - a_far).max(1e-9))), (d_near - a_near) > 2.0 * (d_far - a_far)),
+        ],
+        numbers: vec![n("ambient near", a_near), n("ambient far", a_far), n("with diffuse near", d_near), n("with diffuse far", d_far)],
+    })
+}
+
+/// A unit cube's corner at the origin: three faces, the +x face cut into `cuts` triangles fanned
+/// from the corner (the others two each), every triangle counter-clockwise from outside.
+fn corner(cuts: u32) -> Topology {
+    let mut positions = vec![DVec3::ZERO];
+    let mut triangles = Vec::new();
+    let add = |p: DVec3, positions: &mut Vec<DVec3>| {
+        positions.push(p);
+        (positions.len() - 1) as u32
+    };
+    // The y = 0 face (normal -y), the z = 0 face (normal -z): two triangles each.
+    let (a, b, c) = (
+        add(DVec3::X, &mut positions),
+        add(DVec3::new(1.0, 0.0, 1.0), &mut positions),
+        add(DVec3::Z, &mut positions),
+    );
+    triangles.extend([[0, a, b], [0, b, c]]);
+    let (d, e) = (add(DVec3::new(1.0, 1.0, 0.0), &mut positions), add(DVec3::Y, &mut positions));
+    triangles.extend([[0, e, d], [0, d, a]]);
+    // The x = 0 face (normal -x), fanned from the corner over its far edges.
+    let mut rim = vec![c];
+    for k in 1..cuts {
+        let t = k as f64 / cuts as f64 * 2.0;
+        let p = if t <= 1.0 { DVec3::new(0.0, t, 1.0) } else { DVec3::new(0.0, 1.0, 2.0 - t) };
+        rim.push(add(p, &mut positions));
+    }
+    rim.push(e);
+    for w in rim.windows(2) {
+        triangles.push([0, w[0], w[1]]);
+    }
+    Topology { positions, triangles, ..Topology::default() }
+}
+
+pub(super) fn weighting(ctx: &mut Ctx) -> Result<Figure> {
+    let topology = corner(6);
+    let diagonal = DVec3::splat(-1.0).normalize();
+    let mut numbers = Vec::new();
+    let mut angles = Vec::new();
+    for weighting in [NormalWeighting::Uniform, NormalWeighting::Area, NormalWeighting::Angle] {
+        let normal = smooth_corner_normals_weighted(&topology, 180.0, weighting)[0][0];
+        let angle = normal.angle_between(diagonal).to_degrees();
+        numbers.push(n(format!("corner normal from the diagonal, {weighting:?}, degrees"), angle));
+        angles.push(angle);
+    }
+    // Rendered: a cube with smooth normals whose front face is cut finer (uniform weighting
+    // tilts the normals of its corners toward it).
+    let mut tiles = Vec::new();
+    for (label, weighting) in [
+        ("uniform", NormalWeighting::Uniform),
+        ("area", NormalWeighting::Area),
+        ("angle", NormalWeighting::Angle),
+    ] {
+        let mut topology =
+            crate::model::mesh::shape_topology(&crate::model::scene::Shape::Cube { size: 1.2 });
+        // Cut one face's triangles again so that its corners count more in a plain sum.
+        split_first_face(&mut topology);
+        let corners = smooth_corner_normals_weighted(&topology, 180.0, weighting);
+        let mesh = Mesh::from_corners(&topology, &corners);
+        let cube = scene(&s_cube())?;
+        let image = ctx.render_meshes(&cube, &[mesh], |_| {})?;
+        tiles.push(Tile::new(image, format!("{label} weighting"), ""));
+    }
+    let mut sheet = Sheet::new("Vertex normals weighted uniformly, by area and by angle: a cube whose front face is cut finer");
+    sheet.row(tiles);
+    let file = ctx.write(&sheet, "weighting")?;
+    Ok(Figure {
+        name: "weighting",
+        title: "How vertex normals are weighted",
+        text: "A vertex normal is a weighted mean of the face normals around it. The lecture's plain sum counts triangles, so a face cut into many triangles pulls the normal toward itself; weighting by area or by the corner's angle counts the face itself, however it is cut. At a cube's corner whose one face is cut into six triangles, the angle-weighted (and here also the area-weighted) normal is the corner's diagonal; the plain sum is not. vkshade's default is angle (normal_weighting = \"angle\").",
+        files: vec![file],
+        claims: vec![
+            claim(format!("angle weighting gives the corner's diagonal ({:.2e} degrees off)", angles[2]), angles[2] < 1e-9),
+            claim(format!("area weighting does too on equal faces ({:.2e} degrees)", angles[1]), angles[1] < 1e-9),
+            claim(format!("the plain sum tilts toward the cut face by {:.1} degrees (more than 5)", angles[0]), angles[0] > 5.0),
+        ],
+        numbers,
+    })
+}
+
+fn s_cube() -> String {
+    "[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [1.6, 1.4, 2.4]\nfov_y = 40\n[shading]\nmodel = \"gouraud\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n[[light]]\ntype = \"point\"\nposition = [2.0, 2.5, 3.0]\ndiffuse = [0.9, 0.9, 0.9]\nspecular = [0.6, 0.6, 0.6]\n[[object]]\nshape = \"cube\"\nsize = 1.2\nmaterial = { ambient = [0.7, 0.5, 0.3], diffuse = [0.7, 0.5, 0.3], specular = [0.4, 0.4, 0.4], shininess = 20 }\n".into()
+}
+
+/// Splits the +z face's triangles of a cube topology into three each at their centroids.
+fn split_first_face(topology: &mut Topology) {
+    let mut out = Vec::new();
+    for t in std::mem::take(&mut topology.triangles) {
+        let p = t.map(|i| topology.positions[i as usize]);
+        let face = crate::model::mesh::face_normal(p[0], p[1], p[2]);
+        if face.z > 0.9 {
+            topology.positions.push((p[0] + p[1] + p[2]) / 3.0);
+            let m = (topology.positions.len() - 1) as u32;
+            out.extend([[t[0], t[1], m], [t[1], t[2], m], [t[2], t[0], m]]);
+        } else {
+            out.push(t);
+        }
+    }
+    topology.triangles = out;
+    topology.corner_normals = None;
+}
+
+pub(super) fn corrugated(ctx: &mut Ctx) -> Result<Figure> {
+    // A strip folded up and down along x: every inner vertex is a ridge or a valley between two
+    // faces tilted equally either way, so their mean normal is vertical at every vertex.
+    let folds = 8;
+    let mut positions = Vec::new();
+    for i in 0..=folds {
+        let x = -1.2 + 2.4 * i as f64 / folds as f64;
+        let y = if i % 2 == 0 { 0.0 } else { 0.25 };
+        positions.push(DVec3::new(x, y, 1.0));
+        positions.push(DVec3::new(x, y, -1.0));
+    }
+    let mut triangles = Vec::new();
+    for i in 0..folds as u32 {
+        let (a, b, c, d) = (2 * i, 2 * i + 1, 2 * i + 2, 2 * i + 3);
+        triangles.extend([[a, c, b], [b, c, d]]);
+    }
+    let topology = Topology { positions, triangles, ..Topology::default() };
+    let smooth = smooth_corner_normals_weighted(&topology, 180.0, NormalWeighting::Angle);
+    let smooth_mesh = Mesh::from_corners(&topology, &smooth);
+    let flat_mesh =
+        Mesh::from_corners(&topology, &crate::model::mesh::flat_corner_normals(&topology));
+    let s = scene("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 2.2, 2.4]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"gouraud\"\ncull = \"none\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n[[light]]\ntype = \"directional\"\ndirection = [-1, -1, -0.3]\ndiffuse = [0.9, 0.9, 0.9]\n[[object]]\nshape = \"plane\"\nmaterial = { ambient = [0.6, 0.6, 0.7], diffuse = [0.6, 0.6, 0.7], specular = [0, 0, 0] }\n")?;
+    let g = ctx.render_meshes(&s, std::slice::from_ref(&smooth_mesh), |_| {})?;
+    let p = ctx.render_meshes(&s, std::slice::from_ref(&smooth_mesh), |st| {
+        st.shading.model = crate::model::scene::ShadingModel::Phong
+    })?;
+    let f = ctx.render_meshes(&s, std::slice::from_ref(&flat_mesh), |_| {})?;
+    // The inner vertices' normals, against the vertical.
+    let tilt = smooth_mesh
+        .positions
+        .iter()
+        .zip(&smooth_mesh.normals)
+        .filter(|(q, _)| q[0].abs() < 1.0)
+        .map(|(_, nrm)| glam::Vec3::from(*nrm).as_dvec3().angle_between(DVec3::Y).to_degrees())
+        .fold(0.0, f64::max);
+    // How much the shading varies over the strip's middle.
+    let spread = |image: &RenderedImage| {
+        let values: Vec<f64> = (-6..=6)
+            .map(|k| at(ctx, &s, image, DVec3::new(0.8 * k as f64 / 6.0, 0.125, 0.0)))
+            .collect();
+        values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - values.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let (sg, sp, sf) = (spread(&g), spread(&p), spread(&f));
+    let mut sheet = Sheet::new(
+        "A corrugated strip: averaged normals are all vertical, and smooth shading shows it flat",
+    );
+    sheet.row(vec![
+        Tile::new(f, "flat shading", format!("spread {}", fmt(sf))),
+        Tile::new(g, "Gouraud, averaged normals", format!("spread {}", fmt(sg))),
+        Tile::new(p, "Phong, averaged normals", format!("spread {}", fmt(sp))),
+    ]);
+    let file = ctx.write(&sheet, "corrugated")?;
+    Ok(Figure {
+        name: "corrugated",
+        title: "Unrepresentative vertex normals: the corrugated surface",
+        text: "Averaged vertex normals can all be parallel on a surface that is not flat: on a strip folded up and down, every inner vertex sits on a ridge or in a valley between two faces tilted equally either way, and its mean normal is vertical. Gouraud and Phong shading with those normals light the strip as if it were flat; only flat shading, with the faces' own normals, shows the folds.",
+        files: vec![file],
+        claims: vec![
+            claim(format!("every inner vertex normal is vertical ({:.1e} degrees off at most)", tilt), tilt < 1e-6),
+            claim(format!("smooth shading is flat across the folds: Gouraud varies by {}, Phong by {} (under 0.01)", fmt(sg), fmt(sp)), sg < 0.01 && sp < 0.01),
+            claim(format!("flat shading shows them: it varies by {} (more than 0.1)", fmt(sf)), sf > 0.1),
+        ],
+        numbers: vec![n("largest inner normal tilt degrees", tilt), n("spread gouraud", sg), n("spread phong", sp), n("spread flat", sf)],
+    })
+}
