@@ -39,8 +39,12 @@ for scene in "${scenes[@]}"; do
     done
     count=$((count + 1))
     if [ -s "$work/new-$tag.exr" ]; then rendered=$((rendered + 1)); fi
-    if ! cmp -s "$work/old-$tag.exr" "$work/new-$tag.exr" \
-       || ! cmp -s "$work/old-$tag.err" "$work/new-$tag.err"; then
+    same_image=1
+    if [ -e "$work/old-$tag.exr" ] || [ -e "$work/new-$tag.exr" ]; then
+      cmp -s "$work/old-$tag.exr" "$work/new-$tag.exr" || same_image=0
+    fi
+    # A render refused by both (no image) is alike when the messages are.
+    if [ "$same_image" -ne 1 ] || ! cmp -s "$work/old-$tag.err" "$work/new-$tag.err"; then
       echo "differs: $name $flags" >&2
       failed=1
     fi

@@ -28,8 +28,11 @@ pub struct Topology {
     pub positions: Vec<DVec3>,
     /// Counter-clockwise triangles of position indices.
     pub triangles: Vec<[u32; 3]>,
-    /// A normal per corner (analytic for shapes, the file's for OBJ), if the source has them.
+    /// A normal per corner (the file's for OBJ, a cube's faces'), if the source has them.
     pub corner_normals: Option<Vec<[DVec3; 3]>>,
+    /// A normal per position, where the source has exactly one at each (the analytic normals
+    /// of a sphere, torus, cylinder or plane): read in place of corner normals.
+    pub vertex_normals: Option<Vec<DVec3>>,
     /// The materials an OBJ's `usemtl` groups name (from its `mtllib` files).
     pub materials: Vec<crate::model::scene::Material>,
     /// Each triangle's index into `materials` (`u32::MAX`: none, the default material); empty
@@ -40,6 +43,17 @@ pub struct Topology {
 }
 
 impl Topology {
+    /// The source's normals, corner by corner (from `vertex_normals` where it has those).
+    pub fn given_corner_normals(&self) -> Option<Vec<[DVec3; 3]>> {
+        match (&self.corner_normals, &self.vertex_normals) {
+            (Some(corners), _) => Some(corners.clone()),
+            (None, Some(normals)) => {
+                Some(self.triangles.iter().map(|t| t.map(|v| normals[v as usize])).collect())
+            }
+            (None, None) => None,
+        }
+    }
+
     /// Corner `k` (0, 1, 2) of `triangle`.
     pub fn corner(&self, triangle: usize, k: usize) -> DVec3 {
         self.positions[self.triangles[triangle][k] as usize]
@@ -342,6 +356,17 @@ pub fn mesh_with_normals_weighted(
     crease_angle: f64,
     weighting: NormalWeighting,
 ) -> Mesh {
+    if let (NormalMode::Auto | NormalMode::Analytic, Some(normals)) =
+        (mode, &topology.vertex_normals)
+    {
+        // One normal per position: the mesh is the topology itself, nothing to split.
+        return Mesh {
+            positions: topology.positions.iter().map(|p| p.as_vec3().to_array()).collect(),
+            normals: normals.iter().map(|n| n.as_vec3().to_array()).collect(),
+            indices: topology.triangles.iter().flatten().copied().collect(),
+            ..Mesh::default()
+        };
+    }
     let corners = match (mode, &topology.corner_normals) {
         // The source's own normals, read in place.
         (NormalMode::Auto | NormalMode::Analytic, Some(given)) => {

@@ -200,7 +200,7 @@ mod tests {
         for segments in [8, 16, 32, 64] {
             let sphere = shapes::sphere(1.0, segments, segments / 2);
             let smooth = smooth_corner_normals(&sphere, 180.0);
-            let exact = sphere.corner_normals.clone().unwrap();
+            let exact = sphere.given_corner_normals().unwrap();
             let worst = smooth
                 .iter()
                 .flatten()

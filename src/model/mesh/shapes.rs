@@ -8,6 +8,7 @@ use std::f64::consts::{PI, TAU};
 use super::{weld, Topology};
 
 /// p(theta, phi) = r (sin theta cos phi, cos theta, -sin theta sin phi); theta from +y.
+#[cfg(test)]
 fn sphere_point(radius: f64, theta: f64, phi: f64) -> DVec3 {
     radius * DVec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin())
 }
@@ -28,19 +29,27 @@ pub fn sphere(radius: f64, segments: u32, rings: u32) -> Topology {
     let (segments, rings) = (segments as usize, rings as usize);
     let mut positions = Vec::with_capacity(segments * (rings - 1) + 2);
     let mut normals = Vec::with_capacity(positions.capacity());
-    let mut push = |theta: f64, phi: f64| {
-        let p = sphere_point(radius, theta, phi);
-        let n = sphere_parametric_normal(theta, phi);
+    // The same values as `sphere_point` and `sphere_parametric_normal` at each (theta, phi),
+    // with each ring's and each segment's sine and cosine computed once.
+    let mut push = |(st, ct): (f64, f64), (sp, cp): (f64, f64)| {
+        let p = radius * DVec3::new(st * cp, ct, -st * sp);
+        let d_theta = DVec3::new(ct * cp, -st, -ct * sp);
+        let d_phi = DVec3::new(-st * sp, 0.0, -st * cp);
+        let n = super::normals::unit_or_zero(d_theta.cross(d_phi));
         positions.push(p);
         normals.push(if n == DVec3::ZERO { sphere_implicit_normal(p) } else { n });
     };
-    push(0.0, 0.0);
+    let trig = |a: f64| (a.sin(), a.cos());
+    let around: Vec<(f64, f64)> =
+        (0..segments).map(|j| trig(TAU * j as f64 / segments as f64)).collect();
+    push(trig(0.0), trig(0.0));
     for i in 1..rings {
-        for j in 0..segments {
-            push(PI * i as f64 / rings as f64, TAU * j as f64 / segments as f64);
+        let ring = trig(PI * i as f64 / rings as f64);
+        for &phi in &around {
+            push(ring, phi);
         }
     }
-    push(PI, 0.0);
+    push(trig(PI), trig(0.0));
     let north = 0u32;
     let south = (positions.len() - 1) as u32;
     let ring = |i: usize, j: usize| (1 + (i - 1) * segments + j % segments) as u32;
@@ -165,8 +174,7 @@ fn with_vertex_normals(
     triangles: Vec<[u32; 3]>,
     normals: &[DVec3],
 ) -> Topology {
-    let corner_normals = triangles.iter().map(|t| t.map(|v| normals[v as usize])).collect();
-    Topology { positions, triangles, corner_normals: Some(corner_normals), ..Topology::default() }
+    Topology { positions, triangles, vertex_normals: Some(normals.to_vec()), ..Topology::default() }
 }
 
 #[cfg(test)]
@@ -176,7 +184,7 @@ mod tests {
 
     /// Every triangle's face normal agrees in direction with its corners' analytic normals.
     fn assert_outward(name: &str, topology: &Topology) {
-        let normals = topology.corner_normals.as_ref().unwrap();
+        let normals = topology.given_corner_normals().unwrap();
         for (t, corners) in normals.iter().enumerate() {
             let face =
                 face_normal(topology.corner(t, 0), topology.corner(t, 1), topology.corner(t, 2));
@@ -216,7 +224,7 @@ mod tests {
         for p in &s.positions {
             assert!((p.length() - 2.5).abs() < 1e-12);
         }
-        for (t, corners) in s.corner_normals.as_ref().unwrap().iter().enumerate() {
+        for (t, corners) in s.given_corner_normals().unwrap().iter().enumerate() {
             for (k, n) in corners.iter().enumerate() {
                 let radial = s.corner(t, k) / 2.5;
                 assert!((*n - radial).length() < 1e-12);
@@ -235,5 +243,23 @@ mod tests {
         assert_eq!(sphere_parametric_normal(0.0, 1.0), DVec3::ZERO);
         assert_eq!(sphere_implicit_normal(DVec3::new(0.0, 3.0, 0.0)), DVec3::Y);
         assert_eq!(sphere_implicit_normal(DVec3::ZERO), DVec3::ZERO);
+    }
+
+    #[test]
+    fn the_sphere_is_its_definition_bit_for_bit() {
+        let (segments, rings) = (24usize, 12usize);
+        let s = sphere(1.5, segments as u32, rings as u32);
+        let normals = s.vertex_normals.as_ref().unwrap();
+        let mut k = 1;
+        for i in 1..rings {
+            for j in 0..segments {
+                let (theta, phi) = (PI * i as f64 / rings as f64, TAU * j as f64 / segments as f64);
+                assert_eq!(s.positions[k], sphere_point(1.5, theta, phi));
+                assert_eq!(normals[k], sphere_parametric_normal(theta, phi));
+                k += 1;
+            }
+        }
+        assert_eq!(s.positions[0], sphere_point(1.5, 0.0, 0.0));
+        assert_eq!(s.positions[k], sphere_point(1.5, PI, 0.0));
     }
 }
