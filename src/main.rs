@@ -7,7 +7,7 @@ use clap::Parser;
 use std::process::ExitCode;
 
 use cli::args::{Cli, Command};
-use cli::commands::{self, BenchArgs, Overrides};
+use cli::commands::{self, BenchArgs};
 
 fn main() -> ExitCode {
     // An interrupted write leaves no temporary file behind.
@@ -69,94 +69,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 Err(Failed.into())
             }
         }
-        Command::Render {
-            scenes,
-            output,
-            jobs,
-            frames,
-            shard,
-            skip_existing,
-            force,
-            quiet,
-            json,
-            format,
-            shading,
-            specular,
-            width,
-            height,
-            samples,
-            device,
-            max_error,
-            uber,
-            explain,
-            depth,
-            flat_evaluation,
-            pipeline_cache,
-            no_pipeline_cache,
-            max_memory,
-        } => {
-            let overrides = Overrides {
-                shading,
-                specular,
-                width,
-                height,
-                samples,
-                uber,
-                explain,
-                flat_evaluation,
-                depth,
-            };
-            let pipeline_cache = if no_pipeline_cache {
-                None
-            } else {
-                pipeline_cache.or_else(commands::default_cache_dir)
-            };
-            if let Some(e) = max_error {
-                if !(e.is_finite() && e > 0.0) {
-                    return Err(anyhow::anyhow!(
-                        "--max-error: expected a positive RMSE, found {e}"
-                    ));
-                }
-            }
-            let job_list = match (&jobs, output) {
-                (Some(path), _) => cli::batch::load_jobs(path)?,
-                (None, Some(output)) => {
-                    if scenes.len() > 1 && !output.contains("{name}") && output != "-" {
-                        return Err(anyhow::anyhow!(
-                            "-o {output}: several scenes need `{{name}}` in the output name (out/{{name}}.png)"
-                        ));
-                    }
-                    scenes
-                        .iter()
-                        .map(|scene| {
-                            Ok(cli::batch::Job {
-                                scene: scene.clone(),
-                                output: output.clone(),
-                                ..Default::default()
-                            })
-                        })
-                        .collect()
-                }
-                (None, None) => return Err(anyhow::anyhow!("-o: give an output (or --jobs FILE)")),
-            };
-            let options = cli::batch::Options {
-                overrides,
-                device,
-                max_error,
-                pipeline_cache,
-                max_memory,
-                frames,
-                shard,
-                skip_existing: (skip_existing || shard.is_some()) && !force,
-                quiet,
-                json,
-                stdout_format: if format == "exr" {
-                    vkshade::cpu::image_file::OutputKind::Exr
-                } else {
-                    vkshade::cpu::image_file::OutputKind::Png
-                },
-            };
-            if cli::batch::run(&job_list, &options)? {
+        Command::Render(args) => {
+            if cli::batch::render(args)? {
                 Ok(())
             } else {
                 Err(Failed.into())

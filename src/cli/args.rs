@@ -94,95 +94,7 @@ pub enum Command {
     #[command(
         after_help = "Examples:\n  vkshade render assets/goblet.toml -o goblet.png\n  vkshade render assets/*.toml -o 'out/{name}.png' --width 256 --height 256\n  vkshade render orbit.toml -o 'frames/img_####.png' --frames 0..240\n  vkshade render --jobs jobs.jsonl --shard 2/8\n\nJob lists: one JSON object per line, {\"scene\": \"a.toml\", \"output\": \"a.png\"} and any of width, height, samples, shading, specular, frames; or TOML [[job]] tables with the same keys. Paths are relative to the job file's folder. With --shard (or --skip-existing) an output that exists is skipped unless --force: outputs are written whole or not at all, so an interrupted shard resumes by running it again."
     )]
-    Render {
-        /// Scene files (TOML, see docs/scene-format.md).
-        #[arg(value_name = "SCENE", required_unless_present = "jobs", conflicts_with = "jobs")]
-        scenes: Vec<PathBuf>,
-        /// Output image; .png or .exr picks the format. `{name}` is the scene's file name
-        /// without extension, a run of `#` the frame number zero-padded to its length, `-`
-        /// stdout (one image; the format from --format).
-        #[arg(
-            short,
-            long,
-            value_name = "OUT.png|OUT.exr|PATTERN|-",
-            required_unless_present = "jobs"
-        )]
-        output: Option<String>,
-        /// A job list: JSON Lines (.jsonl) or TOML (.toml) of scene, output and overrides.
-        #[arg(long, value_name = "FILE")]
-        jobs: Option<PathBuf>,
-        /// Render frames of the scene's keyframes: START..END (END excluded), START..=END or N.
-        #[arg(long, value_name = "RANGE", value_parser = super::batch::parse_frames)]
-        frames: Option<super::batch::Frames>,
-        /// Render only the I-th (from 0) of N equal, contiguous parts of the images.
-        #[arg(long, value_name = "I/N", value_parser = super::batch::parse_shard)]
-        shard: Option<(usize, usize)>,
-        /// Skip images whose output already exists and is complete (the default with
-        /// --shard, so that an interrupted shard resumes).
-        #[arg(long)]
-        skip_existing: bool,
-        /// Render every image, even with --shard or --skip-existing.
-        #[arg(long)]
-        force: bool,
-        /// No line per image and no summary (errors are still printed).
-        #[arg(short, long)]
-        quiet: bool,
-        /// One JSON object per image on stdout, then a summary object.
-        #[arg(long)]
-        json: bool,
-        /// The format written to stdout with `-o -`.
-        #[arg(long, default_value = "png", value_parser = ["png", "exr"])]
-        format: String,
-        /// Shading variant [overrides shading.model].
-        #[arg(long, value_parser = named::<ShadingModel>(ShadingModel::NAMES))]
-        shading: Option<ShadingModel>,
-        /// Specular term [overrides shading.specular].
-        #[arg(long, value_parser = named::<SpecularModel>(SpecularModel::NAMES))]
-        specular: Option<SpecularModel>,
-        /// Image width in pixels [overrides output.width].
-        #[arg(long, value_name = "W")]
-        width: Option<u32>,
-        /// Image height in pixels [overrides output.height].
-        #[arg(long, value_name = "H")]
-        height: Option<u32>,
-        /// MSAA samples per pixel: 1, 2, 4 or 8 [overrides output.samples].
-        #[arg(long, value_name = "N")]
-        samples: Option<u32>,
-        /// The Vulkan device: an index or part of the name from `vkshade info`.
-        #[arg(long, value_name = "NAME-OR-INDEX")]
-        device: Option<String>,
-        /// Pick the cheapest variant, tessellation and sample count whose RMSE against the
-        /// exact reference is at most E, by measuring this scene first; say why, then render.
-        #[arg(long, value_name = "E")]
-        max_error: Option<f64>,
-        /// Use the general pipeline that handles every effect from uniforms, instead of one
-        /// specialized to what the scene calls for.
-        #[arg(long)]
-        uber: bool,
-        /// Print the scene's feature key and which pipeline variant rendered it.
-        #[arg(long)]
-        explain: bool,
-        /// Also write each pixel's view-space depth (the distance along the camera's axis;
-        /// camera.far where nothing covers it) as the EXR's Z channel (.exr, 1 sample).
-        #[arg(long)]
-        depth: bool,
-        /// Where flat shading evaluates its colour per triangle: once in the triangle's
-        /// provoking vertex, or in each fragment (the same value); auto picks per fragment
-        /// only on CPU devices for meshes of more than one triangle per two pixels.
-        #[arg(long, default_value = "auto", value_parser = named::<FlatEvaluation>(FlatEvaluation::NAMES))]
-        flat_evaluation: FlatEvaluation,
-        /// Folder of the pipeline cache [default: $VKSHADE_CACHE_DIR, else
-        /// $XDG_CACHE_HOME/vkshade, else ~/.cache/vkshade].
-        #[arg(long, value_name = "DIR", conflicts_with = "no_pipeline_cache")]
-        pipeline_cache: Option<PathBuf>,
-        /// Keep no pipeline cache file.
-        #[arg(long)]
-        no_pipeline_cache: bool,
-        /// Refuse a render whose estimated memory (geometry, targets, image, shadow maps) is
-        /// over SIZE, e.g. 512M or 8G [default: the memory available now].
-        #[arg(long, value_name = "SIZE", value_parser = vkshade::model::budget::parse_bytes)]
-        max_memory: Option<u64>,
-    },
+    Render(RenderArgs),
     /// Measure what accuracy costs in time: a sweep of variant x specular x tessellation x
     /// samples x size, timed against the physical floor and scored against the exact truth.
     /// Writes bench.csv, bench.md and bench.png.
@@ -322,4 +234,91 @@ pub enum Command {
     },
     /// Print the man page (roff), e.g. `vkshade man > vkshade.1 && man ./vkshade.1`.
     Man,
+}
+
+/// `vkshade render`'s arguments.
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// Scene files (TOML, see docs/scene-format.md).
+    #[arg(value_name = "SCENE", required_unless_present = "jobs", conflicts_with = "jobs")]
+    pub scenes: Vec<PathBuf>,
+    /// Output image; .png or .exr picks the format. `{name}` is the scene's file name
+    /// without extension, a run of `#` the frame number zero-padded to its length, `-`
+    /// stdout (one image; the format from --format).
+    #[arg(short, long, value_name = "OUT.png|OUT.exr|PATTERN|-", required_unless_present = "jobs")]
+    pub output: Option<String>,
+    /// A job list: JSON Lines (.jsonl) or TOML (.toml) of scene, output and overrides.
+    #[arg(long, value_name = "FILE")]
+    pub jobs: Option<PathBuf>,
+    /// Render frames of the scene's keyframes: START..END (END excluded), START..=END or N.
+    #[arg(long, value_name = "RANGE", value_parser = super::jobs::parse_frames)]
+    pub frames: Option<super::jobs::Frames>,
+    /// Render only the I-th (from 0) of N equal, contiguous parts of the images.
+    #[arg(long, value_name = "I/N", value_parser = super::jobs::parse_shard)]
+    pub shard: Option<(usize, usize)>,
+    /// Skip images whose output already exists and is complete (the default with
+    /// --shard, so that an interrupted shard resumes).
+    #[arg(long)]
+    pub skip_existing: bool,
+    /// Render every image, even with --shard or --skip-existing.
+    #[arg(long)]
+    pub force: bool,
+    /// No line per image and no summary (errors are still printed).
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// One JSON object per image on stdout, then a summary object.
+    #[arg(long)]
+    pub json: bool,
+    /// The format written to stdout with `-o -`.
+    #[arg(long, default_value = "png", value_parser = ["png", "exr"])]
+    pub format: String,
+    /// Shading variant [overrides shading.model].
+    #[arg(long, value_parser = named::<ShadingModel>(ShadingModel::NAMES))]
+    pub shading: Option<ShadingModel>,
+    /// Specular term [overrides shading.specular].
+    #[arg(long, value_parser = named::<SpecularModel>(SpecularModel::NAMES))]
+    pub specular: Option<SpecularModel>,
+    /// Image width in pixels [overrides output.width].
+    #[arg(long, value_name = "W")]
+    pub width: Option<u32>,
+    /// Image height in pixels [overrides output.height].
+    #[arg(long, value_name = "H")]
+    pub height: Option<u32>,
+    /// MSAA samples per pixel: 1, 2, 4 or 8 [overrides output.samples].
+    #[arg(long, value_name = "N")]
+    pub samples: Option<u32>,
+    /// The Vulkan device: an index or part of the name from `vkshade info`.
+    #[arg(long, value_name = "NAME-OR-INDEX")]
+    pub device: Option<String>,
+    /// Pick the cheapest variant, tessellation and sample count whose RMSE against the
+    /// exact reference is at most E, by measuring this scene first; say why, then render.
+    #[arg(long, value_name = "E")]
+    pub max_error: Option<f64>,
+    /// Use the general pipeline that handles every effect from uniforms, instead of one
+    /// specialized to what the scene calls for.
+    #[arg(long)]
+    pub uber: bool,
+    /// Print the scene's feature key and which pipeline variant rendered it.
+    #[arg(long)]
+    pub explain: bool,
+    /// Also write each pixel's view-space depth (the distance along the camera's axis;
+    /// camera.far where nothing covers it) as the EXR's Z channel (.exr, 1 sample).
+    #[arg(long)]
+    pub depth: bool,
+    /// Where flat shading evaluates its colour per triangle: once in the triangle's
+    /// provoking vertex, or in each fragment (the same value); auto picks per fragment
+    /// only on CPU devices for meshes of more than one triangle per two pixels.
+    #[arg(long, default_value = "auto", value_parser = named::<FlatEvaluation>(FlatEvaluation::NAMES))]
+    pub flat_evaluation: FlatEvaluation,
+    /// Folder of the pipeline cache [default: $VKSHADE_CACHE_DIR, else
+    /// $XDG_CACHE_HOME/vkshade, else ~/.cache/vkshade].
+    #[arg(long, value_name = "DIR", conflicts_with = "no_pipeline_cache")]
+    pub pipeline_cache: Option<PathBuf>,
+    /// Keep no pipeline cache file.
+    #[arg(long)]
+    pub no_pipeline_cache: bool,
+    /// Refuse a render whose estimated memory (geometry, targets, image, shadow maps) is
+    /// over SIZE, e.g. 512M or 8G [default: the memory available now].
+    #[arg(long, value_name = "SIZE", value_parser = vkshade::model::budget::parse_bytes)]
+    pub max_memory: Option<u64>,
 }

@@ -10,7 +10,6 @@
 use glam::DVec3;
 
 use crate::error::{Error, Result};
-use crate::model::scene::Scene;
 
 /// How values between keys are made.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -140,88 +139,6 @@ impl Param {
                 | Param::MaterialShininess(_)
         )
     }
-
-    /// The parameter's value in `scene` (a scalar in `x`).
-    pub fn get(self, scene: &Scene) -> DVec3 {
-        let s = DVec3::splat;
-        match self {
-            Param::CameraEye => scene.camera.eye,
-            Param::CameraTarget => scene.camera.target,
-            Param::CameraUp => scene.camera.up,
-            Param::CameraFov => s(scene.camera.fov_y),
-            Param::LightPosition(i) => scene.lights[i].position,
-            Param::LightDirection(i) => scene.lights[i].direction,
-            Param::LightAmbient(i) => scene.lights[i].ambient,
-            Param::LightDiffuse(i) => scene.lights[i].diffuse,
-            Param::LightSpecular(i) => scene.lights[i].specular,
-            Param::LightAttenuation(i) => scene.lights[i].attenuation,
-            Param::LightCutoff(i) => s(scene.lights[i].cutoff),
-            Param::LightExponent(i) => s(scene.lights[i].exponent),
-            Param::ObjectTranslate(i) => scene.objects[i].transform.translate,
-            Param::ObjectRotate(i) => scene.objects[i].transform.rotate,
-            Param::ObjectScale(i) => scene.objects[i].transform.scale,
-            Param::MaterialAmbient(i) => scene.objects[i].material.ambient,
-            Param::MaterialDiffuse(i) => scene.objects[i].material.diffuse,
-            Param::MaterialSpecular(i) => scene.objects[i].material.specular,
-            Param::MaterialEmission(i) => scene.objects[i].material.emission,
-            Param::MaterialShininess(i) => s(scene.objects[i].material.shininess),
-        }
-    }
-
-    /// Sets the parameter in `scene` (a scalar from `x`). Indices were checked when the key
-    /// was read; an index beyond the scene (a scene edited in code) is ignored.
-    fn set(self, scene: &mut Scene, v: DVec3) {
-        match self {
-            Param::CameraEye => scene.camera.eye = v,
-            Param::CameraTarget => scene.camera.target = v,
-            Param::CameraUp => scene.camera.up = v,
-            Param::CameraFov => scene.camera.fov_y = v.x,
-            Param::LightPosition(i)
-            | Param::LightDirection(i)
-            | Param::LightAmbient(i)
-            | Param::LightDiffuse(i)
-            | Param::LightSpecular(i)
-            | Param::LightAttenuation(i)
-            | Param::LightCutoff(i)
-            | Param::LightExponent(i) => {
-                let Some(l) = scene.lights.get_mut(i) else { return };
-                match self {
-                    Param::LightPosition(_) => l.position = v,
-                    Param::LightDirection(_) => l.direction = v.normalize_or(v),
-                    Param::LightAmbient(_) => l.ambient = v,
-                    Param::LightDiffuse(_) => l.diffuse = v,
-                    Param::LightSpecular(_) => l.specular = v,
-                    Param::LightAttenuation(_) => l.attenuation = v,
-                    Param::LightCutoff(_) => l.cutoff = v.x,
-                    _ => l.exponent = v.x,
-                }
-            }
-            _ => {
-                let i = match self {
-                    Param::ObjectTranslate(i)
-                    | Param::ObjectRotate(i)
-                    | Param::ObjectScale(i)
-                    | Param::MaterialAmbient(i)
-                    | Param::MaterialDiffuse(i)
-                    | Param::MaterialSpecular(i)
-                    | Param::MaterialEmission(i)
-                    | Param::MaterialShininess(i) => i,
-                    _ => return,
-                };
-                let Some(o) = scene.objects.get_mut(i) else { return };
-                match self {
-                    Param::ObjectTranslate(_) => o.transform.translate = v,
-                    Param::ObjectRotate(_) => o.transform.rotate = v,
-                    Param::ObjectScale(_) => o.transform.scale = v,
-                    Param::MaterialAmbient(_) => o.material.ambient = v,
-                    Param::MaterialDiffuse(_) => o.material.diffuse = v,
-                    Param::MaterialSpecular(_) => o.material.specular = v,
-                    Param::MaterialEmission(_) => o.material.emission = v,
-                    _ => o.material.shininess = v.x,
-                }
-            }
-        }
-    }
 }
 
 /// One parameter's keys, sorted by frame, no frame twice.
@@ -281,7 +198,7 @@ impl Animation {
 }
 
 /// A track's value at `frame`.
-fn sample(keys: &[(f64, DVec3)], easing: Easing, frame: f64) -> DVec3 {
+pub(crate) fn sample(keys: &[(f64, DVec3)], easing: Easing, frame: f64) -> DVec3 {
     let (Some(first), Some(last)) = (keys.first(), keys.last()) else { return DVec3::ZERO };
     if frame <= first.0 {
         return first.1;
@@ -319,18 +236,6 @@ fn sample(keys: &[(f64, DVec3)], easing: Easing, frame: f64) -> DVec3 {
             // Rounding never leaves the keys' range.
             v.clamp(v0.min(v1), v0.max(v1))
         }
-    }
-}
-
-impl Scene {
-    /// The scene at `frame`: every animated parameter at its interpolated value, the rest as
-    /// written. A scene without keyframes is the same at every frame.
-    pub fn at_frame(&self, frame: f64) -> Scene {
-        let mut scene = self.clone();
-        for track in &self.animation.tracks {
-            track.param.set(&mut scene, sample(&track.keys, self.animation.easing, frame));
-        }
-        scene
     }
 }
 

@@ -4,6 +4,7 @@
 //! passed the checks in `parse.rs` (finite numbers, ranges, required keys, no unknown keys),
 //! so the renderer and the CPU reference can trust it.
 
+mod frames;
 mod parse;
 pub(crate) mod rules;
 mod validate;
