@@ -220,6 +220,15 @@ pub(super) fn orientation(ctx: &mut Ctx) -> Result<Figure> {
     }
     let spread = values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
         - values.iter().copied().fold(f64::INFINITY, f64::min);
+    // The control: the same turning quad under Phong keeps its centre's shade.
+    let mut phong_values = Vec::new();
+    for angle in [0.0, 30.0, 60.0, 90.0] {
+        let image = ctx
+            .render_meshes(&s, &[quad(true, angle)], |st| st.shading.model = ShadingModel::Phong)?;
+        phong_values.push(lum(&image, centre.0, centre.1));
+    }
+    let phong_spread = phong_values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - phong_values.iter().copied().fold(f64::INFINITY, f64::min);
     let mut sheet = Sheet::new(
         "Orientation dependence: one quad, two diagonals; the same quad turned under a fixed light",
     );
@@ -240,6 +249,7 @@ pub(super) fn orientation(ctx: &mut Ctx) -> Result<Figure> {
         n("rmse gouraud diagonals", gouraud),
         n("rmse phong diagonals", phong),
         n("centre spread rotating", spread),
+        n("centre spread rotating phong", phong_spread),
     ];
     for (angle, v) in [0, 30, 60, 90].iter().zip(&values) {
         numbers.push(n(format!("centre luminance turned {angle}"), *v));
@@ -252,7 +262,7 @@ pub(super) fn orientation(ctx: &mut Ctx) -> Result<Figure> {
         claims: vec![
             claim("the two splits differ under Gouraud", gouraud > 0.01),
             claim("the two splits agree under Phong (RMSE below 1e-4)", phong < 1e-4),
-            claim("the centre of the turning quad changes shade", spread > 0.01),
+            claim(format!("the centre of the turning quad changes shade under Gouraud by {} (more than 0.01), and under Phong, the control, by {} (under 1e-4)", fmt(spread), fmt(phong_spread)), spread > 0.01 && phong_spread < 1e-4),
         ],
         numbers,
     })

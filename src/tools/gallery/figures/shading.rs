@@ -38,17 +38,50 @@ pub(super) fn components(ctx: &mut Ctx) -> Result<Figure> {
     let mut sheet = Sheet::new("The sphere: adding up the components (Phong shading)");
     sheet.row(tiles);
     let file = ctx.write(&sheet, "components")?;
+    // The terms add: the full render is the ambient render plus the diffuse term alone plus
+    // the specular term alone (each rendered on its own), pixel for pixel.
+    let mut alone = |material: String| -> Result<RenderedImage> {
+        ctx.render(&scene(&sphere_scene(64, "phong", &material, lights))?, |_| {})
+    };
+    let full = alone(format!(
+        "ambient = {colour}, diffuse = {colour}, specular = [0.6, 0.6, 0.6], shininess = 40"
+    ))?;
+    let parts = [
+        alone(format!("ambient = {colour}, diffuse = [0, 0, 0], specular = [0, 0, 0]"))?,
+        alone(format!("ambient = [0, 0, 0], diffuse = {colour}, specular = [0, 0, 0]"))?,
+        alone(
+            "ambient = [0, 0, 0], diffuse = [0, 0, 0], specular = [0.6, 0.6, 0.6], shininess = 40"
+                .into(),
+        )?,
+    ];
+    let mut additivity = 0.0f64;
+    for y in 0..full.height {
+        for x in 0..full.width {
+            let sum = parts.iter().map(|p| rgb(p, x, y)).sum::<DVec3>()
+                - 2.0 * BACKGROUND * DVec3::from(covered_mask(&parts[0], x, y));
+            additivity = additivity.max((rgb(&full, x, y) - sum).abs().max_element());
+        }
+    }
+    numbers.push(n("largest difference full vs sum of terms", additivity));
     let get = |k: &str| numbers.iter().find(|x| x.name == k).map_or(f64::NAN, |x| x.value);
-    let holds = get("mean luminance ambient") < get("mean luminance diffuse")
-        && get("peak luminance diffuse") < get("peak luminance specular");
     Ok(Figure {
         name: "components",
         title: "Ball or plate? Adding up the components",
         text: "Colour alone gives a flat disc: nothing tells a ball from a plate. Ambient light is the same everywhere, so the disc stays flat; the diffuse term k_d I_d (n.l) shades it by the angle to the light and the ball appears; the specular term k_s I_s (v.r)^alpha adds the highlight.",
         files: vec![file],
-        claims: vec![claim("each component adds light: the mean rises with diffuse, the peak with specular", holds)],
+        claims: vec![
+            claim(format!("the terms add up: the full render equals ambient + diffuse + specular rendered alone, to {} in every pixel", fmt(additivity)), additivity < 1e-5),
+            claim(format!("the diffuse term shades the disc into a ball: the peak rises from {} (ambient) to {}", fmt(get("peak luminance ambient")), fmt(get("peak luminance diffuse"))), get("peak luminance diffuse") > get("peak luminance ambient") + 0.1),
+        ],
         numbers,
     })
+}
+
+/// Where `image` shows the background: each of the three parts shows it there, and the sum
+/// would count it three times; this gives the two extra counts to take away.
+fn covered_mask(image: &RenderedImage, x: u32, y: u32) -> [f64; 3] {
+    let background = (rgb(image, x, y) - BACKGROUND).abs().max_element() < 1e-6;
+    [if background { 1.0 } else { 0.0 }; 3]
 }
 
 pub(super) fn variants(ctx: &mut Ctx) -> Result<Figure> {
