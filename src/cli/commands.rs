@@ -446,7 +446,14 @@ pub fn reference(
     }
     let options =
         vkshade::cpu::reference::ReferenceOptions { samples_per_axis, exact_shapes: !tessellated };
-    let image = vkshade::cpu::reference::render(&scene, &settings, &options)?;
+    let mut progress = Progress::new("reference", false);
+    let image = vkshade::cpu::reference::render_with_progress(
+        &scene,
+        &settings,
+        &options,
+        &mut progress.callback(),
+    )?;
+    progress.step(settings.height as usize, settings.height as usize, "done");
     write_image(output, &image)?;
     Ok(())
 }

@@ -121,6 +121,17 @@ pub fn render(
     settings: &RenderSettings,
     options: &ReferenceOptions,
 ) -> Result<RenderedImage> {
+    render_with_progress(scene, settings, options, &mut |_, _, _| {})
+}
+
+/// `render`, calling `progress(done, total, what)` as it goes: once when the samples are
+/// found, then at every twentieth of the rows shaded.
+pub fn render_with_progress(
+    scene: &Scene,
+    settings: &RenderSettings,
+    options: &ReferenceOptions,
+    progress: &mut dyn FnMut(usize, usize, &str),
+) -> Result<RenderedImage> {
     let n = options.samples_per_axis.max(1) as usize;
     let (width, height) = (settings.width as usize, settings.height as usize);
     if width == 0 || height == 0 || width.saturating_mul(height).saturating_mul(n * n) > 1 << 30 {
@@ -183,7 +194,12 @@ pub fn render(
     // Shade every sample and average each pixel's samples.
     let ambient = scene.ambient_sum();
     let mut pixels = vec![0.0f32; width * height * 4];
+    let step = height.div_ceil(20).max(1);
+    progress(0, height, "shading");
     for y in 0..height {
+        if y % step == 0 && y > 0 {
+            progress(y, height, "shading");
+        }
         for x in 0..width {
             let mut sum = DVec3::ZERO;
             let mut covered = 0usize;
