@@ -154,6 +154,21 @@ pub(super) fn mach_bands(ctx: &mut Ctx) -> Result<Figure> {
         let name = format!("{model:?}").to_lowercase();
         numbers.push(n(format!("largest step {name}"), step));
         numbers.push(n(format!("largest slope change {name}"), bend));
+        // Where the row's luminance changes between neighbours by more than 1e-4 (a step), and
+        // the largest change between the others (zero where the profile is flat).
+        let (mut steps, mut still) = (0usize, 0.0f64);
+        for x in 1..profile.len() {
+            if on[x - 1] && on[x] {
+                let d = (profile[x] - profile[x - 1]).abs();
+                if d > 1e-4 {
+                    steps += 1;
+                } else {
+                    still = still.max(d);
+                }
+            }
+        }
+        numbers.push(n(format!("steps {name}"), steps as f64));
+        numbers.push(n(format!("largest change between steps {name}"), still));
         tiles.push(Tile::new(
             image,
             format!("{model:?}, 10 segments"),
@@ -185,7 +200,8 @@ pub(super) fn mach_bands(ctx: &mut Ctx) -> Result<Figure> {
         files: vec![file, plot],
         claims: vec![
             claim("flat's largest step between neighbouring pixels is several times Gouraud's", get("largest step flat") > 3.0 * get("largest step gouraud")),
-            claim("Gouraud's profile still bends at edges (its slope changes)", get("largest slope change gouraud") > 0.0),
+            claim(format!("flat's profile is constant between its steps: {} steps along the row, and between them no change above {} (under 1e-6)", get("steps flat"), fmt(get("largest change between steps flat"))), (2.0..=16.0).contains(&get("steps flat")) && get("largest change between steps flat") < 1e-6),
+            claim(format!("Gouraud's profile is continuous but not constant: it changes at {} of its columns", get("steps gouraud")), get("steps gouraud") > 2.0 * get("steps flat")),
         ],
         numbers,
     })
