@@ -379,8 +379,8 @@ pub(super) fn silhouette(ctx: &mut Ctx) -> Result<Figure> {
         text: "Interpolated normals make the inside of a coarse sphere look round, but nothing can round its outline: the silhouette is the polygon the mesh is. MSAA smooths the staircase of each edge (errors against an anti-aliased exact image fall with the sample count) but the corners of the polygon stay; only more triangles remove them. The sheet has MSAA 1, 4 and 8 where the device offers them (lavapipe offers 1 and 4).",
         files: vec![file],
         claims: vec![
-            claim("the coarse sphere's outline covers other pixels than the exact one", mismatch > 0.0),
-            claim("MSAA brings the image closer to the anti-aliased truth", errors.len() < 2 || errors[errors.len() - 1] < errors[0]),
+            claim(format!("the coarse sphere's outline covers other pixels than the exact one: {:.2}% of the image (more than 1%)", 100.0 * mismatch), mismatch > 0.01),
+            claim(format!("MSAA smooths the staircase but not the polygon: the error against the anti-aliased truth falls from {} to {}, and stays above half", fmt(errors[0]), fmt(errors[errors.len() - 1])), errors.len() >= 2 && errors[errors.len() - 1] < errors[0] && errors[errors.len() - 1] > 0.5 * errors[0]),
         ],
         numbers,
     })
