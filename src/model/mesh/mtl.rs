@@ -29,13 +29,9 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut materials: Vec<(MtlMaterial, u8)> = Vec::new();
     let mut warnings = Vec::new();
-    for (number, line) in text.lines().enumerate() {
+    for (number, _, keyword, words) in super::obj::statements(text) {
         let at =
             |message: String| Error::input(format!("{}:{}", path.display(), number + 1), message);
-        let line = line.split('#').next().unwrap_or("");
-        let mut words = line.split_whitespace();
-        let Some(keyword) = words.next() else { continue };
-        let words: Vec<&str> = words.collect();
         if keyword == "newmtl" {
             let name = words.join(" ");
             if name.is_empty() {

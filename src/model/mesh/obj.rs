@@ -224,6 +224,17 @@ fn weld_positions(topology: Topology) -> Topology {
     Topology { positions, triangles, ..topology }
 }
 
+/// The statements of an OBJ or MTL text: (0-based line number, the line without its
+/// comment, keyword, the words after it); blank and comment-only lines are skipped.
+pub(super) fn statements(text: &str) -> impl Iterator<Item = (usize, &str, &str, Vec<&str>)> {
+    text.lines().enumerate().filter_map(|(number, line)| {
+        let line = line.split('#').next().unwrap_or("");
+        let mut words = line.split_whitespace();
+        let keyword = words.next()?;
+        Some((number, line, keyword, words.collect()))
+    })
+}
+
 /// Checks every line tobj reads; returns the first problem as `file:line: message`, or the
 /// summary and the text for tobj (see `Summary`).
 fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
@@ -248,13 +259,9 @@ fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
         faces_materials: Vec::new(),
     };
     let mut current_material: Option<u32> = None;
-    for (number, line) in text.lines().enumerate() {
+    for (number, line, keyword, words) in statements(text) {
         let at =
             |message: String| Error::input(format!("{}:{}", path.display(), number + 1), message);
-        let line = line.split('#').next().unwrap_or("");
-        let mut words = line.split_whitespace();
-        let Some(keyword) = words.next() else { continue };
-        let words: Vec<&str> = words.collect();
         match keyword {
             "vt" if words.len() == 1 => {
                 vertex_lines.push_str(&format!("vt {} 0\n", words[0]));
