@@ -44,6 +44,37 @@ fn scene_file(dir: &Path, name: &str, model: &str, segments: u32, size: u32) -> 
     path.display().to_string()
 }
 
+/// A scene of one OBJ: a rippled grid of `n` x `n` quads (2 n² triangles), written as text
+/// the way exporters write it, so that the file's own size counts as it does for real meshes.
+fn obj_scene_file(dir: &Path, name: &str, model: &str, n: usize) -> String {
+    use std::fmt::Write;
+    let mut obj = String::new();
+    for i in 0..=n {
+        for j in 0..=n {
+            let (x, y) = (i as f64 / n as f64 * 2.0 - 1.0, j as f64 / n as f64 * 2.0 - 1.0);
+            let z = 0.1 * (5.0 * x).sin() * (4.0 * y).cos();
+            let _ = writeln!(obj, "v {x:.6} {y:.6} {z:.6}");
+        }
+    }
+    for i in 0..n {
+        for j in 0..n {
+            let a = i * (n + 1) + j + 1;
+            let (b, c, d) = (a + 1, a + n + 1, a + n + 2);
+            let _ = writeln!(obj, "f {a} {c} {d}\nf {a} {d} {b}");
+        }
+    }
+    let mesh = dir.join(format!("{name}.obj"));
+    std::fs::write(&mesh, obj).unwrap();
+    let text = format!(
+        "[output]\nwidth = 64\nheight = 64\n[camera]\neye = [0.0, 0.5, 3.5]\n\
+         target = [0.0, 0.0, 0.0]\n[shading]\nmodel = \"{model}\"\n[[light]]\ntype = \"point\"\n\
+         position = [2.0, 3.0, 3.0]\n[[object]]\nmesh = \"{name}.obj\"\n"
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
 fn estimate(path: &str, format: ColorFormat, samples: u32, depth: bool) -> u64 {
     let scene = Scene::load(path).unwrap();
     let mut settings = RenderSettings::new(&scene, format);
@@ -65,6 +96,8 @@ fn the_estimate_follows_the_measured_memory() {
     let cases = [
         ("geometry, Phong", scene_file(&dir, "dense.toml", "phong", 768, 64), "png", 1, false),
         ("geometry, flat", scene_file(&dir, "flat.toml", "flat", 768, 64), "png", 1, false),
+        ("OBJ, Phong", obj_scene_file(&dir, "grid", "phong", 448), "png", 1, false),
+        ("OBJ, flat", obj_scene_file(&dir, "flatgrid", "flat", 448), "png", 1, false),
         ("pixels, PNG", scene_file(&dir, "big.toml", "phong", 32, 2048), "png", 1, false),
         ("pixels, PNG, MSAA", scene_file(&dir, "msaa.toml", "phong", 32, 1536), "png", 4, false),
         ("pixels, EXR", scene_file(&dir, "exr.toml", "phong", 32, 2048), "exr", 1, false),
@@ -118,7 +151,7 @@ fn a_scene_over_the_budget_is_refused_before_it_is_built() {
     assert_eq!(refused.status.code(), Some(1), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(stderr.contains("huge.toml: --max-memory"), "{stderr}");
-    assert!(stderr.contains("object[0] (sphere, 33554432 triangles): 7.5 GiB"), "{stderr}");
+    assert!(stderr.contains("object[0] (sphere, 33554432 triangles): 6.5 GiB"), "{stderr}");
     assert_eq!(std::fs::read(&out).unwrap(), b"existing");
     let parsed = Scene::load(&scene).unwrap();
     let settings = RenderSettings::new(&parsed, ColorFormat::Unorm8);

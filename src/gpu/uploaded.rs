@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use super::features::SceneFeatures;
 use super::pipelines::Layouts;
+use super::provoking::{provoking_layout, ProvokingLayout};
 use super::types::{GpuMaterial, LightCounts};
 use crate::error::{Error, Result, Setting};
 use crate::model::mesh::Mesh;
@@ -175,17 +176,32 @@ impl GpuScene {
         meshes: &[Mesh],
         flat: bool,
     ) -> Result<GpuScene> {
-        let mut positions: Vec<[f32; 3]> = Vec::new();
-        let mut normals: Vec<[f32; 3]> = Vec::new();
-        let mut indices: Vec<u32> = Vec::new();
-        let mut flat_indices: Vec<u32> = Vec::new();
-        let mut corners: Vec<[[f32; 3]; 2]> = Vec::new();
-        let mut draws = Vec::with_capacity(meshes.len());
-        let mut triangles: u64 = 0;
         // Normals only where every mesh has them (the renderer refuses a variant that needs
         // them otherwise): a mesh without them beside one with them uploads none.
         let with_normals =
             meshes.iter().any(|m| !m.normals.is_empty()) && meshes.iter().all(|m| m.has_normals());
+        // Flat shading's layouts first, so that every array is allocated once at its final
+        // size: growing them by doubling would hold up to three times the geometry at once,
+        // beyond what the memory budget charges.
+        let mut provoking: Vec<ProvokingLayout> = if flat {
+            meshes.iter().map(|m| provoking_layout(&m.indices, m.positions.len())).collect()
+        } else {
+            Vec::new()
+        };
+        let vertex_total: usize = meshes.iter().map(|m| m.positions.len()).sum::<usize>()
+            + provoking.iter().map(|l| l.copies.len()).sum::<usize>();
+        let index_total: usize = meshes.iter().map(|m| m.indices.len()).sum();
+        let mut positions: Vec<[f32; 3]> = Vec::with_capacity(vertex_total);
+        let mut normals: Vec<[f32; 3]> =
+            Vec::with_capacity(if with_normals { vertex_total } else { 0 });
+        let mut indices: Vec<u32> = Vec::with_capacity(if with_normals { index_total } else { 0 });
+        // One mesh's flat indices are its layout's own (moved, not copied).
+        let mut flat_indices: Vec<u32> =
+            Vec::with_capacity(if flat && meshes.len() > 1 { index_total } else { 0 });
+        let mut corners: Vec<[[f32; 3]; 2]> =
+            Vec::with_capacity(if flat { vertex_total } else { 0 });
+        let mut draws = Vec::with_capacity(meshes.len());
+        let mut triangles: u64 = 0;
         for (object_index, mesh) in meshes.iter().enumerate() {
             let first_index = u32::try_from(indices.len().max(flat_indices.len()))
                 .map_err(|_| too_large("indices"))?;
@@ -216,9 +232,7 @@ impl GpuScene {
             if with_normals {
                 normals.extend_from_slice(&mesh.normals);
             }
-            if flat {
-                let layout =
-                    crate::gpu::provoking::provoking_layout(&mesh.indices, mesh.positions.len());
+            if let Some(layout) = provoking.get_mut(object_index) {
                 let own = positions.len() - mesh.positions.len();
                 for &copy in &layout.copies {
                     positions.push(mesh.positions[copy as usize]);
@@ -232,7 +246,12 @@ impl GpuScene {
                     corners[own + t[0] as usize] =
                         [positions[own + t[1] as usize], positions[own + t[2] as usize]];
                 }
-                flat_indices.extend_from_slice(&layout.indices);
+                let own_indices = std::mem::take(&mut layout.indices);
+                if meshes.len() == 1 {
+                    flat_indices = own_indices;
+                } else {
+                    flat_indices.extend_from_slice(&own_indices);
+                }
             }
             if with_normals {
                 indices.extend_from_slice(&mesh.indices);

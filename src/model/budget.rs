@@ -6,7 +6,9 @@
 //! - the Vulkan instance, device and driver: `BASE_BYTES`;
 //! - each object's geometry: its triangles (counted from the shape's parameters, or from the
 //!   OBJ's face lines without building anything) times `BYTES_PER_TRIANGLE` (CPU topology,
-//!   corner normals, the indexed mesh, its staging copy and the device buffers, at their peak);
+//!   corner normals, the indexed mesh, its staging copy and the device buffers, at their peak),
+//!   and for an OBJ `OBJ_BYTES_PER_TRIANGLE` more and twice its file's size (its text and the
+//!   checked copy the reader parses);
 //! - the targets: per pixel, `samples` x (colour + 4 bytes of depth), a resolve target with
 //!   MSAA, the readback buffer, the host image and its encoding (PNG: one more copy, EXR: two),
 //!   and 24 bytes more for a depth readback;
@@ -22,11 +24,19 @@ use crate::model::settings::{ColorFormat, RenderSettings};
 
 /// What the instance, device and driver take before the scene's own memory (measured: 86 MB).
 pub const BASE_BYTES: u64 = 96 << 20;
-/// Peak bytes per triangle with vertex normals (Gouraud, Phong; measured: 170 to 200).
-pub const BYTES_PER_TRIANGLE: u64 = 240;
-/// Peak bytes per triangle for flat shading alone, which builds no vertex normals but, for
-/// dense meshes, the per-triangle buffers of per-fragment evaluation (measured: 130 to 210).
-pub const BYTES_PER_FLAT_TRIANGLE: u64 = 224;
+/// Peak bytes per triangle of a shape with vertex normals (Gouraud, Phong; measured: 160 to
+/// 165 for spheres of 0.6M and 1M triangles).
+pub const BYTES_PER_TRIANGLE: u64 = 208;
+/// Peak bytes per triangle of a shape for flat shading alone, which builds no vertex normals
+/// but its own layout (`gpu::provoking`) and, for dense meshes, the corners of per-fragment
+/// evaluation (measured: 170 to 196).
+pub const BYTES_PER_FLAT_TRIANGLE: u64 = 216;
+/// What an OBJ's triangle takes beyond a shape's: the reader's arrays and the corner topology
+/// welded from them (measured with the text's copies: 200 to 260 bytes a triangle in all).
+pub const OBJ_BYTES_PER_TRIANGLE: u64 = 64;
+/// How many copies of an OBJ's text are alive while it is read: the file's bytes and the
+/// checked text handed to the reader.
+pub const OBJ_TEXT_COPIES: u64 = 2;
 
 /// One part of the estimate.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -100,17 +110,23 @@ impl MemoryEstimate {
         let mut parts =
             vec![MemoryPart { name: "the Vulkan device and driver".into(), bytes: BASE_BYTES }];
         for (index, object) in scene.objects.iter().enumerate() {
-            let (what, triangles) = match &object.geometry {
-                Geometry::Shape(shape) => (shape.name().to_string(), shape_triangle_count(shape)),
+            let (what, triangles, reading) = match &object.geometry {
+                Geometry::Shape(shape) => {
+                    (shape.name().to_string(), shape_triangle_count(shape), 0)
+                }
                 Geometry::Mesh(path) => {
                     let bytes =
                         crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;
-                    (path.display().to_string(), crate::model::mesh::count_obj_triangles(&bytes))
+                    let triangles = crate::model::mesh::count_obj_triangles(&bytes);
+                    let reading = (bytes.len() as u64)
+                        .saturating_mul(OBJ_TEXT_COPIES)
+                        .saturating_add(triangles.saturating_mul(OBJ_BYTES_PER_TRIANGLE));
+                    (path.display().to_string(), triangles, reading)
                 }
             };
             parts.push(MemoryPart {
                 name: format!("object[{index}] ({what}, {triangles} triangles)"),
-                bytes: triangles.saturating_mul(per_triangle),
+                bytes: triangles.saturating_mul(per_triangle).saturating_add(reading),
             });
         }
         parts.push(MemoryPart {
