@@ -46,6 +46,8 @@ pub enum Setting {
     ReferenceSize,
     /// The memory budget (`--max-memory`, `RendererDesc::max_memory`).
     MaxMemory,
+    /// How the pixels reach the host (`RenderSettings::readback`).
+    Readback,
 }
 
 impl Setting {
@@ -68,6 +70,7 @@ impl Setting {
             Setting::ImageSize => "size",
             Setting::ReferenceSize => "reference",
             Setting::MaxMemory => "--max-memory",
+            Setting::Readback => "readback",
         }
     }
 

@@ -63,6 +63,6 @@ pub use gpu::update::UpdateReport;
 pub use gpu::uploaded::GpuScene;
 pub use model::{
     Camera, ColorFormat, CullMode, FlatEvaluation, Geometry, Interpolation, Light, LightKind,
-    Material, NormalMode, Object, Pixels, RenderSettings, RenderedImage, Scene, Shading,
+    Material, NormalMode, Object, Pixels, Readback, RenderSettings, RenderedImage, Scene, Shading,
     ShadingModel, Shape, SpecularModel, Transform,
 };

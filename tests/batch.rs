@@ -508,7 +508,8 @@ fn bench_json_matches_its_csv_and_a_baseline_gates_on_slowdowns() {
         assert_eq!(point["wall_ms_median"].as_f64().unwrap(), median);
         assert_eq!(point["width"], 32);
     }
-    // A baseline 10 times faster than this run: every point is a slowdown, status 1.
+    // A baseline 100 times faster than this run: every point is a slowdown, status 1 (frames
+    // of 32 x 32 pixels vary by over 10x between runs on a shared machine).
     let scaled = |factor: f64| {
         let mut lines = csv.lines();
         let mut text = lines.next().unwrap().to_string() + "\n";
@@ -522,7 +523,7 @@ fn bench_json_matches_its_csv_and_a_baseline_gates_on_slowdowns() {
         std::fs::write(&path, text).unwrap();
         path
     };
-    let fast = scaled(0.1);
+    let fast = scaled(0.01);
     let gated = sweep(&dir.join("second"), &["--baseline", fast.to_str().unwrap()]);
     assert_eq!(gated.status.code(), Some(1), "{}", stderr(&gated));
     assert!(
@@ -530,7 +531,8 @@ fn bench_json_matches_its_csv_and_a_baseline_gates_on_slowdowns() {
         "{}",
         stderr(&gated)
     );
-    let slow = scaled(10.0);
+    // And 100 times slower: none is.
+    let slow = scaled(100.0);
     let passed = sweep(&dir.join("third"), &["--baseline", slow.to_str().unwrap()]);
     assert!(passed.status.success(), "{}", stderr(&passed));
     assert!(

@@ -80,6 +80,12 @@ fn estimate(path: &str, format: ColorFormat, samples: u32, depth: bool) -> u64 {
     let mut settings = RenderSettings::new(&scene, format);
     settings.samples = samples;
     settings.depth = depth;
+    // As `render` resolves it on the device at hand (lavapipe reads its target in place).
+    let renderer = vkshade::Renderer::new(&vkshade::RendererDesc::default()).unwrap();
+    settings.readback = match renderer.reads_in_place(&settings).unwrap_or(false) {
+        true => vkshade::Readback::InPlace,
+        false => vkshade::Readback::Copy,
+    };
     MemoryEstimate::of(&scene, &settings, &[settings.shading.model]).unwrap().total()
 }
 

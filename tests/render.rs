@@ -658,3 +658,75 @@ fn a_flat_only_upload_computes_no_normals_and_gives_the_same_image() {
     drop((full, flat_only, smooth_only));
     gpu.finish();
 }
+
+#[test]
+fn pixels_read_in_place_are_the_pixels_copied() {
+    // The host reads the final image in place (a linear, host-visible target) or from a
+    // buffer it was copied into: the same bytes for every variant, format and sample count,
+    // through `render` and `wait_into`, with depth too. The odd width gives the linear
+    // image a row pitch of its own to honour.
+    let mut gpu = Gpu::new();
+    let mut scene = scene(ALL_LIGHTS);
+    scene.output.width = 97;
+    let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
+    let mut base = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    base.readback = vkshade::Readback::InPlace;
+    if let Err(e) = gpu.renderer.reads_in_place(&base) {
+        // A GPU need not render to linear images; lavapipe does, and Auto uses it there.
+        eprintln!("skipped: {e}");
+        drop(uploaded);
+        gpu.finish();
+        return;
+    }
+    base.readback = vkshade::Readback::Auto;
+    let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
+    assert_eq!(gpu.renderer.reads_in_place(&base).unwrap(), cpu);
+    let mut cases = 0;
+    for model in ShadingModel::ALL {
+        for format in [ColorFormat::Unorm8, ColorFormat::Float32] {
+            for (samples, depth) in [(1, false), (1, true), (4, false)] {
+                let mut settings = base;
+                (settings.shading.model, settings.format) = (model, format);
+                (settings.samples, settings.depth) = (samples, depth);
+                let mut images = Vec::new();
+                for readback in [vkshade::Readback::Copy, vkshade::Readback::InPlace] {
+                    settings.readback = readback;
+                    assert_eq!(
+                        gpu.renderer.reads_in_place(&settings).unwrap(),
+                        readback == vkshade::Readback::InPlace
+                    );
+                    let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+                    let ticket = gpu.renderer.submit(&mut uploaded, &settings).unwrap();
+                    let expected = pixel_bytes(&image.pixels);
+                    let mut bytes = vec![0u8; expected.len()];
+                    gpu.renderer.wait_into(ticket, &mut bytes).unwrap();
+                    assert!(bytes == expected, "{model:?} {format:?} {readback:?}");
+                    assert_eq!(image.depth.is_some(), depth);
+                    images.push(image);
+                }
+                let same = images[0] == images[1];
+                assert!(same, "{model:?} {format:?} {samples} samples, depth {depth}");
+                cases += 1;
+            }
+        }
+    }
+    assert_eq!(cases, 18);
+    // The comparison can fail: another light gives other bytes.
+    let mut settings = base;
+    settings.readback = vkshade::Readback::InPlace;
+    let before = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    scene.lights[1].diffuse *= 0.5;
+    gpu.renderer.update(&mut uploaded, &scene).unwrap();
+    let after = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    assert!(before != after);
+    drop(uploaded);
+    gpu.finish();
+}
+
+/// The pixels as `wait_into` writes them: RGBA8, or RGBA f32 in the machine's byte order.
+fn pixel_bytes(pixels: &Pixels) -> Vec<u8> {
+    match pixels {
+        Pixels::Unorm8(bytes) => bytes.clone(),
+        Pixels::Float32(values) => values.iter().flat_map(|v| v.to_ne_bytes()).collect(),
+    }
+}

@@ -17,7 +17,7 @@ use vkshade::gpu::explain::FrameFacts;
 use vkshade::model::budget::MemoryEstimate;
 use vkshade::model::scene::{Geometry, NormalMode};
 use vkshade::vulkan::CacheStatus;
-use vkshade::{GpuScene, RenderSettings, Renderer, RendererDesc, Scene, ShadingModel};
+use vkshade::{GpuScene, Readback, RenderSettings, Renderer, RendererDesc, Scene, ShadingModel};
 
 /// What every job gets unless it says otherwise.
 pub struct Options {
@@ -147,13 +147,21 @@ impl Session<'_> {
             options.max_error.is_none() && self.upload.as_ref().is_some_and(|(k, _)| *k == key);
         if !shared {
             self.upload = None;
+        }
+        let renderer = self.renderer()?;
+        if !shared {
             if let Some(limit) = options.max_memory.or_else(vkshade::model::budget::default_limit) {
-                MemoryEstimate::of(&scene, &settings, variants)?
+                // The budget counts the readback buffer only where the device copies into one.
+                let mut budgeted = settings;
+                budgeted.readback = match renderer.reads_in_place(&settings) {
+                    Ok(true) => Readback::InPlace,
+                    _ => Readback::Copy,
+                };
+                MemoryEstimate::of(&scene, &budgeted, variants)?
                     .check(limit)
                     .map_err(|e| anyhow!("{}: {e}", scene_path.display()))?;
             }
         }
-        let renderer = self.renderer()?;
         renderer.check(&settings).map_err(|e| name_the_setting(e, &flagged, &scene_path))?;
         let messages_before = renderer.validation_messages();
         let (scene, settings, mut uploaded) = if shared {

@@ -201,9 +201,9 @@ impl FrameSlot {
                 ));
             }
         }
-        let (_, parts) = self.finish(serial)?;
+        let (settings, parts) = self.finish(serial)?;
         let targets = self.targets.as_ref().ok_or(Error::internal("a frame without targets"))?;
-        targets.copy_pixels(pixels)?;
+        targets.copy_pixels(&settings, pixels)?;
         self.stats(device, parts)
     }
 

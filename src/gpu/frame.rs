@@ -4,7 +4,8 @@
 //! 2. shadows only: one depth pass per shadow layer into the shadow maps, then a barrier;
 //! 3. the targets go to attachment layouts (contents discarded: they are cleared);
 //! 4. one dynamic-rendering pass draws every object, resolving MSAA into a single-sample image;
-//! 5. the final image is copied to a host-visible buffer and made visible to the host;
+//! 5. the final image is copied to a host-visible buffer and made visible to the host, or,
+//!    where it is itself linear and host-visible (`Readback`), only made visible;
 //! 6. the end timestamp is written.
 //!
 //! The render targets live here too: kept by the renderer while the size, format and sample
@@ -18,26 +19,51 @@ use super::interface::SHADER_STAGES;
 use super::pipelines::Layouts;
 use super::types::DrawPush;
 use super::uploaded::{Draw, GpuScene};
+use crate::error::Setting;
 use crate::error::{Error, Result};
-use crate::model::{ColorFormat, Pixels, RenderSettings, RenderedImage, ShadingModel};
+use crate::model::{ColorFormat, Pixels, Readback, RenderSettings, RenderedImage, ShadingModel};
 use crate::vulkan::barrier::{self, Transition};
 use crate::vulkan::buffer::{Buffer, BufferDesc};
 use crate::vulkan::device::Device;
-use crate::vulkan::image::{Image, ImageDesc};
+use crate::vulkan::image::{Image, ImageDesc, MappedRows};
 use crate::vulkan::pipeline::{Pipeline, PipelineLayout};
 use crate::vulkan::query::QueryPool;
 use crate::vulkan::recorder::{ColorAttachment, DepthAttachment, Recorder};
 
+/// What a frame slot's targets are made for: size, format, samples, whether depth is read
+/// back, and how the colour is.
+pub(crate) type TargetKey = (u32, u32, ColorFormat, u32, bool, Readback);
+
 /// The colour (and, with MSAA, resolve) and depth targets and the host readback buffer.
 pub(crate) struct Targets {
-    pub key: (u32, u32, ColorFormat, u32, bool),
+    pub key: TargetKey,
     pub color: Image,
     pub resolve: Option<Image>,
     pub depth: Image,
-    pub readback: Buffer,
+    /// Where the colour is copied for the host; None where the host reads the final image in
+    /// place (`Readback::InPlace`: it is linear and host-visible).
+    pub readback: Option<Buffer>,
     /// Where depth is read back (single-sample targets only; the depth target itself is
     /// then readable).
     pub depth_readback: Option<Buffer>,
+}
+
+/// Whether the final image of a render with `settings` is read in place (`Readback`).
+pub(crate) fn reads_in_place(device: &Device, settings: &RenderSettings) -> Result<bool> {
+    let format = conv::color_format(settings.format);
+    let possible = || device.renders_to_linear(format, settings.width, settings.height);
+    match settings.readback {
+        Readback::Copy => Ok(false),
+        Readback::Auto => Ok(device.info.device_type == vk::PhysicalDeviceType::CPU && possible()),
+        Readback::InPlace if possible() => Ok(true),
+        Readback::InPlace => Err(Error::unsupported(
+            Setting::Readback,
+            format!(
+                "this device cannot render to a linear {} x {} image for the host to read in place; use Readback::Copy",
+                settings.width, settings.height
+            ),
+        )),
+    }
 }
 
 impl Targets {
@@ -47,12 +73,16 @@ impl Targets {
         let samples = conv::sample_flags(settings.samples);
         let (w, h) = (settings.width, settings.height);
         let single = vk::SampleCountFlags::TYPE_1;
-        let color = Image::new(device, &ImageDesc::color_target(format, w, h, samples))?;
+        let in_place = reads_in_place(device, settings)?;
+        let mut color_desc = ImageDesc::color_target(format, w, h, samples);
+        color_desc.host_readable = in_place && samples == single;
+        let color = Image::new(device, &color_desc)?;
         let resolve = if samples == single {
             None
         } else {
             let mut desc = ImageDesc::color_target(format, w, h, single);
             desc.name = "resolved colour target".into();
+            desc.host_readable = in_place;
             Some(Image::new(device, &desc)?)
         };
         let readable = settings.depth && samples == single;
@@ -71,13 +101,49 @@ impl Targets {
             None
         };
         let bytes = w as u64 * h as u64 * settings.format.bytes_per_pixel();
-        let readback = Buffer::new(device, &BufferDesc::readback("readback", bytes))?;
+        let readback = match in_place {
+            true => None,
+            false => Some(Buffer::new(device, &BufferDesc::readback("readback", bytes))?),
+        };
         Ok(Targets { key, color, resolve, depth, readback, depth_readback })
     }
 
-    /// What the targets are made for: size, format, samples, and whether depth is read back.
-    pub fn key_of(settings: &RenderSettings) -> (u32, u32, ColorFormat, u32, bool) {
-        (settings.width, settings.height, settings.format, settings.samples, settings.depth)
+    /// What the targets are made for: size, format, samples, whether depth is read back, and
+    /// how the colour is.
+    pub fn key_of(settings: &RenderSettings) -> TargetKey {
+        let s = settings;
+        (s.width, s.height, s.format, s.samples, s.depth, s.readback)
+    }
+
+    /// Whether the host reads the final image in place.
+    pub fn reads_in_place(&self) -> bool {
+        self.readback.is_none()
+    }
+
+    /// The last frame's colour as the host sees it: `row(y)` for each row, or all of them at
+    /// once where they are packed.
+    fn with_pixels<T>(
+        &self,
+        settings: &RenderSettings,
+        read: impl FnOnce(Rows<'_>) -> Result<T>,
+    ) -> Result<T> {
+        let row_bytes = settings.width as usize * settings.format.bytes_per_pixel() as usize;
+        let count = row_bytes * settings.height as usize;
+        match &self.readback {
+            Some(buffer) => {
+                let bytes = buffer.read()?.get(..count).ok_or_else(|| {
+                    Error::internal("the readback buffer is smaller than the image")
+                })?;
+                read(Rows::Packed(bytes))
+            }
+            None => {
+                let rows = self.final_image().mapped_rows(settings.format.bytes_per_pixel())?;
+                match rows.packed() {
+                    Some(bytes) if bytes.len() == count => read(Rows::Packed(bytes)),
+                    _ => read(Rows::Pitched(rows)),
+                }
+            }
+        }
     }
 
     /// The single-sample depth image that is read back, when depth is.
@@ -112,28 +178,19 @@ impl Targets {
         self.resolve.as_ref().unwrap_or(&self.color)
     }
 
-    /// Copies the last frame's pixels, as the readback buffer holds them, into `out` (exactly
-    /// as long as the image).
-    pub fn copy_pixels(&self, out: &mut [u8]) -> Result<()> {
-        let bytes = self.readback.read()?;
-        let bytes = bytes
-            .get(..out.len())
-            .ok_or_else(|| Error::internal("the readback buffer is smaller than the image"))?;
-        out.copy_from_slice(bytes);
-        Ok(())
+    /// Copies the last frame's pixels into `out` (exactly as long as the image).
+    pub fn copy_pixels(&self, settings: &RenderSettings, out: &mut [u8]) -> Result<()> {
+        self.with_pixels(settings, |rows| rows.copy_to(out))
     }
 
-    /// The pixels of the last frame, from the readback buffer.
+    /// The pixels of the last frame.
     pub fn read_pixels(&self, settings: &RenderSettings) -> Result<RenderedImage> {
         let count = settings.width as usize
             * settings.height as usize
             * settings.format.bytes_per_pixel() as usize;
-        let bytes = self.readback.read()?;
-        let bytes = bytes
-            .get(..count)
-            .ok_or_else(|| Error::internal("the readback buffer is smaller than the image"))?;
+        let bytes = self.with_pixels(settings, |rows| rows.to_vec(count))?;
         let pixels = match settings.format {
-            ColorFormat::Unorm8 => Pixels::Unorm8(bytes.to_vec()),
+            ColorFormat::Unorm8 => Pixels::Unorm8(bytes),
             ColorFormat::Float32 => Pixels::Float32(
                 bytes
                     .chunks_exact(4)
@@ -143,6 +200,48 @@ impl Targets {
         };
         let depth = self.read_depth(settings)?;
         Ok(RenderedImage { width: settings.width, height: settings.height, pixels, depth })
+    }
+}
+
+/// A frame's pixels where the host reads them: packed rows, or a linear image's rows with
+/// their pitch.
+enum Rows<'a> {
+    Packed(&'a [u8]),
+    Pitched(MappedRows<'a>),
+}
+
+impl Rows<'_> {
+    /// The first `count` bytes, rows packed, in a new vector (no zeroing first).
+    fn to_vec(&self, count: usize) -> Result<Vec<u8>> {
+        let short = || Error::internal("the pixels read back are fewer than the image's");
+        match self {
+            Rows::Packed(bytes) => Ok(bytes.get(..count).ok_or_else(short)?.to_vec()),
+            Rows::Pitched(rows) => {
+                let mut out = Vec::with_capacity(count);
+                let mut y = 0;
+                while out.len() < count {
+                    out.extend_from_slice(rows.row(y).ok_or_else(short)?);
+                    y += 1;
+                }
+                Ok(out)
+            }
+        }
+    }
+
+    fn copy_to(&self, out: &mut [u8]) -> Result<()> {
+        let short = || Error::internal("the pixels read back are fewer than the image's");
+        match self {
+            Rows::Packed(bytes) => {
+                out.copy_from_slice(bytes.get(..out.len()).ok_or_else(short)?);
+            }
+            Rows::Pitched(rows) => {
+                let width = rows.row(0).map_or(0, <[u8]>::len).max(1);
+                for (y, line) in out.chunks_exact_mut(width).enumerate() {
+                    line.copy_from_slice(rows.row(y).ok_or_else(short)?);
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -264,6 +363,16 @@ pub(crate) unsafe fn record<'a>(
     recorder.end_rendering();
     queries.end_fragments(recorder);
     let image = targets.final_image();
+    if external.is_none() && targets.reads_in_place() {
+        // The host reads the linear target itself once the frame's fence has signalled.
+        recorder.transition(&[Transition::color_to_host_read(image)]);
+        if let (Some(depth), Some(buffer)) = (targets.readable_depth(), &targets.depth_readback) {
+            recorder.transition(&[Transition::depth_to_transfer_src(depth)]);
+            recorder.copy_depth_to_buffer(depth, buffer, settings.width, settings.height);
+            recorder.memory_barrier(barrier::TRANSFER_WRITE, barrier::HOST_READ);
+        }
+        return queries.end(recorder);
+    }
     recorder.transition(&[Transition::color_to_transfer_src(image)]);
     if let Some(e) = external {
         // SAFETY: per this function's contract.
@@ -279,7 +388,10 @@ pub(crate) unsafe fn record<'a>(
         };
         return queries.end(recorder);
     }
-    recorder.copy_image_to_buffer(image, &targets.readback, settings.width, settings.height);
+    let Some(readback) = &targets.readback else {
+        return Err(Error::internal("a copied readback without its buffer"));
+    };
+    recorder.copy_image_to_buffer(image, readback, settings.width, settings.height);
     if let (Some(depth), Some(buffer)) = (targets.readable_depth(), &targets.depth_readback) {
         recorder.transition(&[Transition::depth_to_transfer_src(depth)]);
         recorder.copy_depth_to_buffer(depth, buffer, settings.width, settings.height);

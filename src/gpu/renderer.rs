@@ -367,6 +367,13 @@ impl Renderer {
         }
     }
 
+    /// Whether a render with `settings` has the host read its pixels in place from a linear,
+    /// host-visible target instead of copying them into a readback buffer
+    /// (`RenderSettings::readback`); an error where `Readback::InPlace` cannot be honoured.
+    pub fn reads_in_place(&self, settings: &RenderSettings) -> Result<bool> {
+        super::frame::reads_in_place(&self.device, settings)
+    }
+
     /// Which pipeline the last render (or `prepare`) used, and whether it was built for it.
     pub fn explanation(&self) -> Option<Explanation> {
         self.explanation

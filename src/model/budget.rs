@@ -10,7 +10,8 @@
 //!   and for an OBJ `OBJ_BYTES_PER_TRIANGLE` more and twice its file's size (its text and the
 //!   checked copy the reader parses);
 //! - the targets: per pixel, `samples` x (colour + 4 bytes of depth), a resolve target with
-//!   MSAA, the readback buffer, the host image and its encoding (PNG: one more copy, EXR: two),
+//!   MSAA, the readback buffer (none where the host reads the target in place), the host
+//!   image and its encoding (PNG: one more copy, EXR: two),
 //!   and 24 bytes more for a depth readback;
 //! - the shadow maps: 4 bytes a texel, one layer for a directional or spot light, six for a
 //!   point light.
@@ -20,7 +21,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::scene::{shape_triangle_count, Geometry, LightKind, Scene, ShadingModel};
-use crate::model::settings::{ColorFormat, RenderSettings};
+use crate::model::settings::{ColorFormat, Readback, RenderSettings};
 
 /// What the instance, device and driver take before the scene's own memory (measured: 86 MB).
 pub const BASE_BYTES: u64 = 96 << 20;
@@ -194,11 +195,15 @@ fn bytes_per_pixel(settings: &RenderSettings) -> u64 {
     let colour = settings.format.bytes_per_pixel();
     let samples = settings.samples.max(1) as u64;
     let resolve = if samples > 1 { colour } else { 0 };
-    // Readback + host image + encoding: PNG keeps one more copy, EXR two.
-    let host = match settings.format {
-        ColorFormat::Unorm8 => 3 * colour,
-        ColorFormat::Float32 => 4 * colour,
-    };
+    // Readback (none where the host reads the target in place: `Readback::InPlace`; `Auto`
+    // is counted as a copy, the larger) + host image + encoding: PNG keeps one more copy, EXR
+    // two.
+    let readback = if settings.readback == Readback::InPlace { 0 } else { colour };
+    let host = readback
+        + match settings.format {
+            ColorFormat::Unorm8 => 2 * colour,
+            ColorFormat::Float32 => 3 * colour,
+        };
     let depth = if settings.depth { 24 } else { 0 };
     samples * (colour + 4) + resolve + host + depth
 }

@@ -57,6 +57,25 @@ pub struct RenderSettings {
     /// `fragments` (None without). Off by default: the queries cost a frame time (on lavapipe
     /// about a tenth of a 1024 x 1024 frame that only clears, draws and reads back).
     pub statistics: bool,
+    /// How the host gets the pixels: copied from the target into a readback buffer, or read
+    /// in place from a linear, host-visible target (the same bytes either way).
+    pub readback: Readback,
+}
+
+/// How the finished image reaches the host.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Readback {
+    /// In place on a CPU device whose linear images can be rendered to (there the render
+    /// target already lies in host memory, and the copy is a memcpy of the whole image: on
+    /// lavapipe about a sixth of a frame that only clears, draws and reads back); by copy
+    /// everywhere else (a GPU renders to linear images slowly, if at all).
+    #[default]
+    Auto,
+    /// The target is copied into a host-visible buffer, which the host reads.
+    Copy,
+    /// The single-sample target (or MSAA's resolve target) is a linear image in host-visible
+    /// memory, read in place; refused where the device cannot render to one.
+    InPlace,
 }
 
 /// Where flat shading evaluates the equation for a triangle: in its provoking vertex (once),
@@ -92,6 +111,7 @@ impl RenderSettings {
             transparent_background: scene.output.transparent_background,
             depth: false,
             statistics: false,
+            readback: Readback::Auto,
         }
     }
 }

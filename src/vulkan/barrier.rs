@@ -72,6 +72,16 @@ impl<'a> Transition<'a> {
         }
     }
 
+    /// After rendering (or resolving) into a linear, host-visible image, before the host
+    /// reads it in place (host access needs the GENERAL layout).
+    pub fn color_to_host_read(image: &'a Image) -> Self {
+        Transition {
+            new_layout: vk::ImageLayout::GENERAL,
+            dst: HOST_READ,
+            ..Self::color_to_transfer_src(image)
+        }
+    }
+
     /// After rendering (or resolving) depth into it, before copying it to the host.
     pub fn depth_to_transfer_src(image: &'a Image) -> Self {
         Transition {

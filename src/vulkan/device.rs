@@ -433,6 +433,34 @@ impl Device {
         properties.map(|p| p.sample_counts).unwrap_or(vk::SampleCountFlags::TYPE_1)
     }
 
+    /// Whether a single-sample, linear-tiling 2D image of `format` can be rendered to (and
+    /// copied from) at `width` x `height`: a colour target the host can read in place.
+    pub fn renders_to_linear(&self, format: vk::Format, width: u32, height: u32) -> bool {
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        // SAFETY: queries on this device's physical device.
+        let (features, properties) = unsafe {
+            (
+                self.instance.raw.get_physical_device_format_properties(self.physical, format),
+                self.instance.raw.get_physical_device_image_format_properties(
+                    self.physical,
+                    format,
+                    vk::ImageType::TYPE_2D,
+                    vk::ImageTiling::LINEAR,
+                    usage,
+                    vk::ImageCreateFlags::empty(),
+                ),
+            )
+        };
+        let needed =
+            vk::FormatFeatureFlags::COLOR_ATTACHMENT | vk::FormatFeatureFlags::TRANSFER_SRC;
+        features.linear_tiling_features.contains(needed)
+            && properties.is_ok_and(|p| {
+                p.max_extent.width >= width
+                    && p.max_extent.height >= height
+                    && p.sample_counts.contains(vk::SampleCountFlags::TYPE_1)
+            })
+    }
+
     /// Sample counts usable for both a colour target of `format` and the depth target.
     pub fn sample_counts(&self) -> vk::SampleCountFlags {
         let limits = &self.info.limits;

@@ -23,6 +23,9 @@ pub struct ImageDesc {
     /// Array layers; with more than one (or `array_view`) the view is a 2D array of them all.
     pub layers: u32,
     pub array_view: bool,
+    /// Linear tiling in host-visible memory, so that the host reads the pixels in place
+    /// (`Image::mapped_rows`); optimal tiling in device memory otherwise.
+    pub host_readable: bool,
 }
 
 impl ImageDesc {
@@ -52,6 +55,7 @@ impl ImageDesc {
             aspect: vk::ImageAspectFlags::COLOR,
             layers: 1,
             array_view: false,
+            host_readable: false,
         }
     }
 
@@ -66,6 +70,7 @@ impl ImageDesc {
             aspect: vk::ImageAspectFlags::DEPTH,
             layers: 1,
             array_view: false,
+            host_readable: false,
         }
     }
 
@@ -83,6 +88,7 @@ impl ImageDesc {
             aspect: vk::ImageAspectFlags::DEPTH,
             layers: 1,
             array_view: false,
+            host_readable: false,
         }
     }
 
@@ -98,6 +104,7 @@ impl ImageDesc {
             aspect: vk::ImageAspectFlags::DEPTH,
             layers,
             array_view: true,
+            host_readable: false,
         }
     }
 }
@@ -106,13 +113,66 @@ pub struct Image {
     pub raw: vk::Image,
     pub view: vk::ImageView,
     /// What it was made as (its size, format, samples and usage).
-    #[allow(dead_code, reason = "kept for debugging and future readers of a target")]
     pub desc: ImageDesc,
     allocation: Option<Allocation>,
     device: Arc<Device>,
 }
 
+/// The mapped memory of a host-readable image, row by row.
+pub struct MappedRows<'a> {
+    bytes: &'a [u8],
+    pitch: usize,
+    row_bytes: usize,
+    rows: usize,
+}
+
+impl<'a> MappedRows<'a> {
+    /// Row `y`'s `row_bytes` bytes (None past the last row).
+    pub fn row(&self, y: usize) -> Option<&'a [u8]> {
+        if y >= self.rows {
+            return None;
+        }
+        self.bytes.get(y * self.pitch..y * self.pitch + self.row_bytes)
+    }
+
+    /// Every row in order, as one slice where the rows are packed (no padding between them).
+    pub fn packed(&self) -> Option<&'a [u8]> {
+        (self.pitch == self.row_bytes).then_some(self.bytes)
+    }
+}
+
 impl Image {
+    /// A host-readable image's pixels in place, `bytes_per_pixel` each: after the frame that
+    /// wrote them has finished and made them visible to the host, in the GENERAL layout.
+    pub fn mapped_rows(&self, bytes_per_pixel: u64) -> Result<MappedRows<'_>> {
+        let not_mapped = || Error::Allocation {
+            name: format!("host read of the {}", self.desc.name),
+            size: 0,
+            message: "image is not host readable".into(),
+        };
+        if !self.desc.host_readable {
+            return Err(not_mapped());
+        }
+        let mapped =
+            self.allocation.as_ref().and_then(|a| a.mapped_slice()).ok_or_else(not_mapped)?;
+        let subresource = vk::ImageSubresource {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            array_layer: 0,
+        };
+        // SAFETY: a linear image of this device, colour aspect, mip 0, layer 0.
+        let layout = unsafe { self.device.raw.get_image_subresource_layout(self.raw, subresource) };
+        let row_bytes = self.desc.width as usize * bytes_per_pixel as usize;
+        let rows = self.desc.height as usize;
+        let pitch = layout.row_pitch as usize;
+        let offset = layout.offset as usize;
+        let end = offset + pitch * rows.saturating_sub(1) + row_bytes;
+        if pitch < row_bytes || end > mapped.len() {
+            return Err(Error::internal("a host-readable image's layout lies outside its memory"));
+        }
+        Ok(MappedRows { bytes: &mapped[offset..end], pitch, row_bytes, rows })
+    }
+
     pub fn new(device: &Arc<Device>, desc: &ImageDesc) -> Result<Image> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
@@ -121,7 +181,11 @@ impl Image {
             .mip_levels(1)
             .array_layers(desc.layers)
             .samples(desc.samples)
-            .tiling(vk::ImageTiling::OPTIMAL)
+            .tiling(if desc.host_readable {
+                vk::ImageTiling::LINEAR
+            } else {
+                vk::ImageTiling::OPTIMAL
+            })
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
@@ -133,8 +197,12 @@ impl Image {
         let allocation = device.allocator().allocate(&AllocationCreateDesc {
             name: &desc.name,
             requirements,
-            location: MemoryLocation::GpuOnly,
-            linear: false,
+            location: if desc.host_readable {
+                MemoryLocation::GpuToCpu
+            } else {
+                MemoryLocation::GpuOnly
+            },
+            linear: desc.host_readable,
             allocation_scheme: AllocationScheme::GpuAllocatorManaged,
         });
         let allocation = match allocation {
