@@ -62,7 +62,7 @@ pub use gpu::renderer::{ExternalVulkan, FrameStats, Renderer, RendererDesc, Targ
 pub use gpu::update::UpdateReport;
 pub use gpu::uploaded::GpuScene;
 pub use model::{
-    Camera, ColorFormat, CullMode, FlatEvaluation, Geometry, Interpolation, Light, LightKind,
-    Material, NormalMode, Object, Pixels, Readback, RenderSettings, RenderedImage, Scene, Shading,
-    ShadingModel, Shape, SpecularModel, Transform,
+    Camera, ColorFormat, CullMode, DepthTest, FlatEvaluation, Geometry, Interpolation, Light,
+    LightKind, Material, NormalMode, Object, Pixels, Readback, RenderSettings, RenderedImage,
+    Scene, Shading, ShadingModel, Shape, SpecularModel, Transform,
 };

@@ -603,10 +603,10 @@ fn specialized_and_uber_pipelines_give_the_same_image() {
         }
     }
     // Two scenes with the same key share one pipeline: re-rendering the first scene's key
-    // from a fresh upload builds nothing.
+    // from a fresh upload builds nothing (two objects, so depth-tested like the first).
     let count = gpu.renderer.pipeline_count();
     let scene = scene(&format!(
-        "[output]\nwidth = 64\nheight = 48\n{}[[object]]\nshape = \"cube\"\n",
+        "[output]\nwidth = 64\nheight = 48\n{}[[object]]\nshape = \"cube\"\n[[object]]\nshape = \"plane\"\n",
         lights[0]
     ));
     let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
@@ -729,4 +729,120 @@ fn pixel_bytes(pixels: &Pixels) -> Vec<u8> {
         Pixels::Unorm8(bytes) => bytes.clone(),
         Pixels::Float32(values) => values.iter().flat_map(|v| v.to_ne_bytes()).collect(),
     }
+}
+
+/// One convex shape alone, back faces culled: `DepthTest::Auto` draws it without a depth
+/// buffer, and the image is the depth-tested one, byte for byte, from views all around it,
+/// close enough for the near plane to cut it, and from inside; with every variant, MSAA,
+/// mirrored and sheared transforms. A torus, two objects, `cull = "none"` and a depth
+/// readback keep the test; and a torus marked convex against the truth does change the image,
+/// so the comparison can fail.
+#[test]
+fn one_convex_object_needs_no_depth_test_and_gives_the_same_image() {
+    let mut gpu = Gpu::new();
+    // The lights and camera of ALL_LIGHTS, without its objects.
+    let lights = &ALL_LIGHTS[..ALL_LIGHTS.find("[[object]]").unwrap()];
+    let shapes = [
+        "shape = \"sphere\"\nsegments = 24\nrings = 12",
+        "shape = \"sphere\"\nsegments = 5\nrings = 3",
+        "shape = \"cube\"\nsize = 1.4",
+        "shape = \"cylinder\"\nradius = 0.6\nheight = 1.5\nsegments = 16\ncaps = true",
+        "shape = \"cylinder\"\nradius = 0.6\nheight = 1.5\nsegments = 16\ncaps = false",
+        "shape = \"plane\"\nsize = [2.0, 2.0]\nsubdivisions = 4",
+    ];
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut random = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut compared = 0;
+    for (index, shape) in shapes.iter().enumerate() {
+        for view in 0..6 {
+            // Distances from inside (0.3) through the near plane's reach to well outside.
+            let distance = [0.3, 0.75, 1.05, 2.0, 3.5, 6.0][view];
+            let direction =
+                glam::DVec3::new(random(), random(), random()).normalize_or(glam::DVec3::Z);
+            let eye = direction * distance;
+            let transform = match view % 3 {
+                0 => String::new(),
+                1 => "scale = [1.3, -0.7, 1.0]\nrotate = [20.0, 35.0, -10.0]\n".to_string(),
+                _ => format!(
+                    "scale = [0.6, 1.4, 0.9]\nrotate = [{:.1}, {:.1}, 0.0]\n",
+                    90.0 * random(),
+                    90.0 * random()
+                ),
+            };
+            let camera = format!(
+                "eye = [{:.4}, {:.4}, {:.4}]\ntarget = [0.0, 0.0, 0.0]\nnear = 0.3",
+                eye.x, eye.y, eye.z
+            );
+            let text = lights.replace("eye = [0.0, 1.5, 4.0]\ntarget = [0.0, 0.2, 0.0]", &camera)
+                + &format!("[[object]]\n{shape}\n{transform}");
+            let scene = match Scene::from_toml(
+                &text,
+                &Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/test.toml"),
+            ) {
+                Ok(scene) => scene,
+                Err(e) => panic!("{e}\n{text}"),
+            };
+            assert_eq!(scene.objects.len(), 1, "{text}");
+            let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
+            for model in ShadingModel::ALL {
+                let samples = if (index + view) % 2 == 0 { 1 } else { 4 };
+                let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+                (settings.shading.model, settings.samples) = (model, samples);
+                settings.depth_test = vkshade::DepthTest::Always;
+                let tested = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+                assert!(gpu.renderer.explanation().unwrap().pipeline.depth_test);
+                settings.depth_test = vkshade::DepthTest::Auto;
+                let untested = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+                assert!(!gpu.renderer.explanation().unwrap().pipeline.depth_test, "{shape}");
+                assert!(tested == untested, "{shape}, eye {eye}, {model:?}, {samples} samples");
+                compared += 1;
+            }
+        }
+    }
+    assert_eq!(compared, 6 * 6 * 3);
+    // What keeps the depth test under Auto.
+    let torus = "[[object]]\nshape = \"torus\"\nmajor_radius = 0.8\nminor_radius = 0.3\nsegments = 24\nrings = 12\n";
+    let sphere = "[[object]]\nshape = \"sphere\"\nsegments = 24\nrings = 12\n";
+    let two = format!(
+        "{lights}{sphere}[[object]]\nshape = \"cube\"\nsize = 0.5\ntranslate = [0.8, 0.0, 0.0]\n"
+    );
+    let with_torus = format!("{lights}{torus}");
+    for (what, text, change) in [
+        ("a torus", with_torus.clone(), None),
+        ("two objects", two.clone(), None),
+        ("no culling", format!("{lights}[shading]\ncull = \"none\"\n{sphere}"), None),
+        ("a depth readback", format!("{lights}{sphere}"), Some(())),
+    ] {
+        let scene = scene(&text);
+        let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
+        let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+        settings.depth = change.is_some();
+        gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        assert!(gpu.renderer.explanation().unwrap().pipeline.depth_test, "{what}");
+    }
+    // The second object hidden: one convex object is left.
+    let mut hidden = scene(&two);
+    hidden.objects[1].visible = false;
+    let mut uploaded = gpu.renderer.upload(&hidden, &ShadingModel::ALL).unwrap();
+    let settings = RenderSettings::new(&hidden, ColorFormat::Float32);
+    gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    assert!(!gpu.renderer.explanation().unwrap().pipeline.depth_test);
+    // A torus claimed convex: drawn without the test, its far side shows through.
+    let scene = scene(&with_torus);
+    let mut meshes = scene_meshes(&scene).unwrap();
+    let mut uploaded = gpu.renderer.upload_meshes(&scene, &meshes, &ShadingModel::ALL).unwrap();
+    let settings = RenderSettings::new(&scene, ColorFormat::Float32);
+    let right = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    meshes[0].convex = true;
+    let mut lied = gpu.renderer.upload_meshes(&scene, &meshes, &ShadingModel::ALL).unwrap();
+    let wrong = gpu.renderer.render(&mut lied, &settings).unwrap();
+    assert!(!gpu.renderer.explanation().unwrap().pipeline.depth_test);
+    assert!(right != wrong, "a torus without the depth test should show its far side");
+    drop((uploaded, lied));
+    gpu.finish();
 }

@@ -86,6 +86,11 @@ impl Explanation {
                 facts.shadow_map_bytes as f64 / (1u64 << 20) as f64
             ));
         }
+        lines.push(if p.depth_test {
+            "hidden surfaces: depth buffer, cleared and tested".into()
+        } else {
+            "hidden surfaces: no depth buffer (one convex object, back faces culled: no two of its triangles cover each other)".into()
+        });
         lines
     }
 }
@@ -117,6 +122,7 @@ mod tests {
                 features: specialized.then_some(scene),
                 shadows: false,
                 flat_per_fragment: true,
+                depth_test: model != ShadingModel::Phong,
             },
             built_now: true,
             from_cache: Some(false),
@@ -147,12 +153,14 @@ mod tests {
             lines[4],
             "shadows: 6 shadow pass(es) of 1024x1024 (depth bias, 3x3 PCF); 24.0 MiB of shadow maps"
         );
+        assert_eq!(lines[5], "hidden surfaces: depth buffer, cleared and tested");
         let stats = FrameStats::default();
         let facts = FrameFacts { stats: &stats, cache: &CacheStatus::Disabled, ..facts };
         let lines = explanation(ShadingModel::Phong, false).lines(&facts);
         assert!(lines[1].ends_with("uber (every effect from uniforms)"));
-        assert_eq!(lines.len(), 4, "no flat line for Phong");
+        assert_eq!(lines.len(), 5, "no flat line for Phong");
         assert!(lines[2].starts_with("pipeline cache: no cache file;"));
         assert!(lines[3].starts_with("shadows: none"));
+        assert!(lines[4].starts_with("hidden surfaces: no depth buffer"));
     }
 }

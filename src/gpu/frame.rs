@@ -317,6 +317,8 @@ pub(crate) enum PassContent<'a> {
         shadow_pass: Option<&'a Pipeline>,
         layouts: &'a Layouts,
         model: ShadingModel,
+        /// Whether the pass has a depth attachment and tests it (`PipelineKey::depth_test`).
+        depth_test: bool,
     },
     /// The floor: two screen-covering triangles.
     Floor { pipeline: &'a Pipeline },
@@ -350,7 +352,8 @@ pub(crate) unsafe fn record<'a>(
             record_shadow_passes(recorder, layouts, pipeline, scene, content_slot(content))?;
         }
     }
-    begin_main_pass(recorder, targets, settings);
+    let depth_test = matches!(content, PassContent::Scene { depth_test: true, .. });
+    begin_main_pass(recorder, targets, settings, depth_test);
     match content {
         PassContent::Scene { scene, slot, pipeline, layouts, model, .. } => {
             draw_scene(recorder, layouts, pipeline, scene, *slot, *model)?
@@ -366,7 +369,9 @@ pub(crate) unsafe fn record<'a>(
     if external.is_none() && targets.reads_in_place() {
         // The host reads the linear target itself once the frame's fence has signalled.
         recorder.transition(&[Transition::color_to_host_read(image)]);
-        if let (Some(depth), Some(buffer)) = (targets.readable_depth(), &targets.depth_readback) {
+        if let (Some(depth), Some(buffer), true) =
+            (targets.readable_depth(), &targets.depth_readback, depth_test)
+        {
             recorder.transition(&[Transition::depth_to_transfer_src(depth)]);
             recorder.copy_depth_to_buffer(depth, buffer, settings.width, settings.height);
             recorder.memory_barrier(barrier::TRANSFER_WRITE, barrier::HOST_READ);
@@ -392,7 +397,9 @@ pub(crate) unsafe fn record<'a>(
         return Err(Error::internal("a copied readback without its buffer"));
     };
     recorder.copy_image_to_buffer(image, readback, settings.width, settings.height);
-    if let (Some(depth), Some(buffer)) = (targets.readable_depth(), &targets.depth_readback) {
+    if let (Some(depth), Some(buffer), true) =
+        (targets.readable_depth(), &targets.depth_readback, depth_test)
+    {
         recorder.transition(&[Transition::depth_to_transfer_src(depth)]);
         recorder.copy_depth_to_buffer(depth, buffer, settings.width, settings.height);
     }
@@ -460,11 +467,12 @@ fn begin_main_pass<'a>(
     recorder: &mut Recorder<'a>,
     targets: &'a Targets,
     settings: &RenderSettings,
+    depth_test: bool,
 ) {
-    let mut transitions = vec![
-        Transition::to_color_attachment(&targets.color),
-        Transition::to_depth_attachment(&targets.depth),
-    ];
+    let mut transitions = vec![Transition::to_color_attachment(&targets.color)];
+    if depth_test {
+        transitions.push(Transition::to_depth_attachment(&targets.depth));
+    }
     if let Some(resolve) = &targets.resolve {
         transitions.push(Transition::to_color_attachment(resolve));
     }
@@ -476,11 +484,14 @@ fn begin_main_pass<'a>(
         resolve: targets.resolve.as_ref(),
     };
     // Reversed Z: the far plane is 0.
-    let depth = DepthAttachment::Image {
-        image: &targets.depth,
-        clear: 0.0,
-        keep: targets.depth_readback.is_some(),
-        resolve: None,
+    let depth = match depth_test {
+        true => DepthAttachment::Image {
+            image: &targets.depth,
+            clear: 0.0,
+            keep: targets.depth_readback.is_some(),
+            resolve: None,
+        },
+        false => DepthAttachment::None,
     };
     recorder.begin_rendering(settings.width, settings.height, Some(color), depth);
 }

@@ -74,6 +74,9 @@ pub struct PipelineKey {
     /// Flat only: the equation evaluated per fragment with the triangle's flat centroid and
     /// normal, instead of once in its provoking vertex (`RenderSettings::flat_evaluation`).
     pub flat_per_fragment: bool,
+    /// Depth tested (and a depth attachment); false where no two drawn triangles can cover
+    /// the same sample (`RenderSettings::depth_test`).
+    pub depth_test: bool,
 }
 
 impl PipelineKey {
@@ -176,12 +179,13 @@ pub(crate) fn graphics(
         color_format: Some(conv::color_format(key.format)),
         samples: conv::sample_flags(key.samples),
         constants: Some(constants.as_slice()),
-        depth: DepthMode::Reversed,
+        depth: if key.depth_test { DepthMode::Reversed } else { DepthMode::None },
     };
     Pipeline::graphics(device, cache, &desc)
 }
 
-/// The physical floor: two screen-covering triangles of one colour, same targets.
+/// The physical floor: two screen-covering triangles of one colour, same colour target, no
+/// depth (two triangles that do not overlap need none).
 pub(crate) fn floor(
     device: &Arc<Device>,
     layouts: &Layouts,
@@ -199,7 +203,7 @@ pub(crate) fn floor(
         color_format: Some(conv::color_format(format)),
         samples: conv::sample_flags(samples),
         constants: None,
-        depth: DepthMode::Reversed,
+        depth: DepthMode::None,
     };
     Pipeline::graphics(device, cache, &desc)
 }

@@ -24,7 +24,8 @@ use crate::error::{Error, Result, Setting};
 use crate::model::camera;
 use crate::model::mesh::Mesh;
 use crate::model::{
-    ColorFormat, FlatEvaluation, RenderSettings, RenderedImage, Scene, ShadingModel,
+    ColorFormat, CullMode, DepthTest, FlatEvaluation, RenderSettings, RenderedImage, Scene,
+    ShadingModel,
 };
 use crate::vulkan::device::{Device, DeviceInfo};
 use crate::vulkan::instance::Instance;
@@ -98,6 +99,16 @@ pub const MAX_FRAMES_IN_FLIGHT: u32 = 8;
 
 /// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
 pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
+
+/// Whether the main pass of `scene` with `settings` tests depth (`DepthTest`).
+fn needs_depth_test(scene: &GpuScene, settings: &RenderSettings) -> bool {
+    match settings.depth_test {
+        DepthTest::Always => true,
+        DepthTest::Auto => {
+            settings.depth || settings.shading.cull != CullMode::Back || !scene.one_convex_object
+        }
+    }
+}
 
 /// A renderer for one Vulkan device: it uploads scenes (`upload`), keeps their pipelines and
 /// render targets, brings uploads up to date (`update`) and renders them, synchronously
@@ -334,6 +345,7 @@ impl Renderer {
             shadows: scene.features.shadows,
             flat_per_fragment: shading.model == ShadingModel::Flat
                 && self.flat_per_fragment(scene, settings),
+            depth_test: needs_depth_test(scene, settings),
         };
         let built_now = !self.pipelines.contains_key(&key);
         let mut from_cache = None;
@@ -497,6 +509,7 @@ impl Renderer {
             shadow_pass,
             layouts: &self.layouts,
             model: settings.shading.model,
+            depth_test: key.depth_test,
         };
         self.serial += 1;
         let serial = self.serial;

@@ -126,6 +126,9 @@ impl GpuScene {
             self.bounds = None;
         }
         self.placed = placed;
+        let mut visible = scene.objects.iter().zip(&self.convex).filter(|(o, _)| o.visible);
+        self.one_convex_object =
+            matches!((visible.next(), visible.next()), (Some((_, true)), None));
         self.ambient = scene.ambient_sum();
         self.light_counts = counts;
         self.features = features;

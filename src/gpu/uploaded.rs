@@ -75,6 +75,11 @@ pub struct GpuScene {
     pub has_normals: bool,
     /// What the scene calls for: what its pipelines are specialized to.
     pub features: SceneFeatures,
+    /// Each object's mesh is `Mesh::convex`.
+    pub(crate) convex: Vec<bool>,
+    /// Exactly one object is visible and its mesh is convex: with back faces culled, no two
+    /// drawn triangles cover each other (`DepthTest::Auto` tests no depth).
+    pub(crate) one_convex_object: bool,
     /// Why flat shading cannot render this upload on this device, if it cannot.
     pub flat_unsupported: Option<String>,
     /// The shadow maps and their descriptor set, only where some light casts shadows.
@@ -326,6 +331,8 @@ impl GpuScene {
             shadows_dirty: true,
             has_normals: with_normals || positions.is_empty(),
             features: SceneFeatures::default(),
+            convex: meshes.iter().map(|m| m.convex).collect(),
+            one_convex_object: false,
             flat_unsupported,
         };
         // The lights, objects, materials and shadow maps: the same path an update takes.

@@ -60,6 +60,23 @@ pub struct RenderSettings {
     /// How the host gets the pixels: copied from the target into a readback buffer, or read
     /// in place from a linear, host-visible target (the same bytes either way).
     pub readback: Readback,
+    /// Whether the main pass tests depth (the same image either way).
+    pub depth_test: DepthTest,
+}
+
+/// Whether the main pass has a depth buffer.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum DepthTest {
+    /// None where no two drawn triangles can cover the same sample: one visible object, a
+    /// convex shape (sphere, cube, cylinder, or the flat plane), with back faces culled and no
+    /// depth read back. A ray from the eye meets a convex surface at most twice, once going
+    /// in (facing the eye) and once going out (facing away, culled), so which triangle covers
+    /// a sample does not depend on depth, and clearing and testing it is work the image does
+    /// not need (on lavapipe a sixth of a 1024 x 1024 Gouraud frame of a 4k-triangle sphere).
+    #[default]
+    Auto,
+    /// Always: a depth buffer cleared and tested in every frame.
+    Always,
 }
 
 /// How the finished image reaches the host.
@@ -112,6 +129,7 @@ impl RenderSettings {
             depth: false,
             statistics: false,
             readback: Readback::Auto,
+            depth_test: DepthTest::Auto,
         }
     }
 }

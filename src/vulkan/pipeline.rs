@@ -54,6 +54,8 @@ pub enum DepthMode {
     Reversed,
     /// Standard depth (less is nearer) with a constant and a slope-scaled bias.
     Biased { constant: f32, slope: f32 },
+    /// No depth attachment and no test: for passes whose triangles never cover each other.
+    None,
 }
 
 /// Everything one graphics pipeline is made from, as plain values.
@@ -135,9 +137,10 @@ impl Pipeline {
         let viewport =
             vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
         let (compare, bias) = match desc.depth {
-            DepthMode::Reversed => (vk::CompareOp::GREATER, None),
+            DepthMode::Reversed | DepthMode::None => (vk::CompareOp::GREATER, None),
             DepthMode::Biased { constant, slope } => (vk::CompareOp::LESS, Some((constant, slope))),
         };
+        let tested = desc.depth != DepthMode::None;
         let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(desc.cull)
@@ -149,8 +152,8 @@ impl Pipeline {
         let multisample =
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(true)
-            .depth_write_enable(true)
+            .depth_test_enable(tested)
+            .depth_write_enable(tested)
             .depth_compare_op(compare);
         let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
             .color_write_mask(vk::ColorComponentFlags::RGBA)];
@@ -161,7 +164,7 @@ impl Pipeline {
         let color_formats: Vec<vk::Format> = desc.color_format.into_iter().collect();
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(&color_formats)
-            .depth_attachment_format(DEPTH_FORMAT);
+            .depth_attachment_format(if tested { DEPTH_FORMAT } else { vk::Format::UNDEFINED });
         let info = vk::GraphicsPipelineCreateInfo::default()
             .stages(&stages)
             .vertex_input_state(&vertex_input)

@@ -124,6 +124,8 @@ pub struct ColorAttachment<'a> {
 /// The depth attachment of a pass, cleared to `clear` and discarded after the pass unless it is
 /// a shadow-map layer (kept, to be sampled).
 pub enum DepthAttachment<'a> {
+    /// No depth attachment: a pass whose pipelines test no depth (nothing is cleared).
+    None,
     /// `keep`: stored after the pass (to be read back); `resolve`: the single-sample image
     /// a multisampled depth target resolves into (sample 0).
     Image {
@@ -204,6 +206,9 @@ impl<'a> Recorder<'a> {
             })
             .collect();
         let (view, clear, store, resolve) = match depth {
+            DepthAttachment::None => {
+                (vk::ImageView::null(), 0.0, vk::AttachmentStoreOp::NONE, None)
+            }
             DepthAttachment::Image { image, clear, keep, resolve } => {
                 let store = if keep {
                     vk::AttachmentStoreOp::STORE
@@ -239,8 +244,11 @@ impl<'a> Recorder<'a> {
         let rendering = vk::RenderingInfo::default()
             .render_area(area)
             .layer_count(1)
-            .color_attachments(&colors)
-            .depth_attachment(&depth);
+            .color_attachments(&colors);
+        let rendering = match view == vk::ImageView::null() {
+            true => rendering,
+            false => rendering.depth_attachment(&depth),
+        };
         let viewport = vk::Viewport {
             x: 0.0,
             y: 0.0,

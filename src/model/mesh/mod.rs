@@ -40,6 +40,10 @@ pub struct Topology {
     pub triangle_materials: Vec<u32>,
     /// What reading the source found worth saying (an MTL `illum` rendered as another).
     pub warnings: Vec<String>,
+    /// Every triangle lies on the boundary of one convex solid, facing out, or all lie in one
+    /// plane facing one way (the sphere, cube, cylinder and plane shapes): seen from any
+    /// point, no two front faces cover each other.
+    pub convex: bool,
 }
 
 impl Topology {
@@ -74,6 +78,10 @@ pub struct Mesh {
     pub groups: Vec<FaceGroup>,
     /// What reading the mesh found worth saying (an MTL `illum` rendered as another).
     pub warnings: Vec<String>,
+    /// As `Topology::convex`: no two front faces can cover each other, so one such mesh
+    /// alone in a pass needs no depth test (`RenderSettings::depth_test`). False unless the
+    /// mesh was built from a convex shape; a mesh changed after that must clear it.
+    pub convex: bool,
 }
 
 /// A run of a mesh's triangles that share a material.
@@ -250,6 +258,7 @@ pub fn object_mesh(object: &Object) -> Result<Mesh> {
         object.crease_angle,
         object.normal_weighting,
     );
+    mesh.convex = topology.convex;
     (mesh.groups, mesh.warnings) = (groups_of(&topology), topology.warnings);
     Ok(mesh)
 }
@@ -330,7 +339,7 @@ pub use crate::model::scene::{shape_triangle_count, MAX_SHAPE_TRIANGLES};
 
 /// A procedural shape's welded triangles.
 pub fn shape_topology(shape: &Shape) -> Topology {
-    match *shape {
+    let mut topology = match *shape {
         Shape::Sphere { radius, segments, rings } => shapes::sphere(radius, segments, rings),
         Shape::Plane { size, subdivisions } => shapes::plane(size, subdivisions),
         Shape::Cube { size } => shapes::cube(size),
@@ -340,7 +349,9 @@ pub fn shape_topology(shape: &Shape) -> Topology {
         Shape::Cylinder { radius, height, segments, caps } => {
             shapes::cylinder(radius, height, segments, caps)
         }
-    }
+    };
+    topology.convex = !matches!(shape, Shape::Torus { .. });
+    topology
 }
 
 /// A mesh of `topology` with vertex normals by `mode` (smooth ones split at edges sharper than
@@ -455,6 +466,7 @@ pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> R
             } else {
                 let topology = object_topology(object)?;
                 let mut mesh = positions_only(&topology);
+                mesh.convex = topology.convex;
                 (mesh.groups, mesh.warnings) = (groups_of(&topology), topology.warnings);
                 mesh
             };
