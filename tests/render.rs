@@ -846,3 +846,59 @@ fn one_convex_object_needs_no_depth_test_and_gives_the_same_image() {
     drop((uploaded, lied));
     gpu.finish();
 }
+
+/// Cluster back-face culling leaves out only what the rasteriser would cull: with it and
+/// without, the same bytes, for a dense sphere alone (drawn without depth), beside a floor,
+/// mirrored, from inside, near and far, for a dense torus (not convex, depth-tested), every
+/// variant and MSAA; and it does leave out triangles (`FrameStats::triangles`), none with
+/// `cull = "none"`.
+#[test]
+fn clusters_that_face_away_are_skipped_and_the_image_is_the_same() {
+    let mut gpu = Gpu::new();
+    let lights = &ALL_LIGHTS[..ALL_LIGHTS.find("[[object]]").unwrap()];
+    let sphere = "[[object]]\nshape = \"sphere\"\nsegments = 256\nrings = 128\n";
+    let torus = "[[object]]\nshape = \"torus\"\nmajor_radius = 0.8\nminor_radius = 0.3\nsegments = 256\nrings = 128\nrotate = [30.0, 0.0, 10.0]\n";
+    let floor = "[[object]]\nshape = \"plane\"\nsize = 4\ntranslate = [0.0, -1.2, 0.0]\n";
+    let mirrored = "[[object]]\nshape = \"sphere\"\nsegments = 256\nrings = 128\nscale = [1.0, -0.8, 1.2]\nrotate = [10.0, 40.0, 0.0]\n";
+    let cases = [
+        ("sphere", format!("{lights}{sphere}"), [0.0, 1.5, 4.0]),
+        ("sphere near", format!("{lights}{sphere}"), [0.3, 0.6, 1.25]),
+        ("sphere inside", format!("{lights}{sphere}"), [0.1, 0.2, 0.3]),
+        ("sphere and floor", format!("{lights}{sphere}{floor}"), [2.0, 1.0, 3.0]),
+        ("mirrored", format!("{lights}{mirrored}"), [-2.0, 0.5, 3.0]),
+        ("torus", format!("{lights}{torus}"), [0.0, 1.5, 4.0]),
+    ];
+    for (what, text, eye) in cases {
+        let camera = format!(
+            "eye = [{}, {}, {}]\ntarget = [0.0, 0.0, 0.0]\nnear = 0.05",
+            eye[0], eye[1], eye[2]
+        );
+        let text = text.replace("eye = [0.0, 1.5, 4.0]\ntarget = [0.0, 0.2, 0.0]", &camera);
+        let scene = scene(&text);
+        let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
+        let total = uploaded.triangle_count;
+        for (model, samples) in
+            [(ShadingModel::Flat, 1), (ShadingModel::Gouraud, 4), (ShadingModel::Phong, 1)]
+        {
+            let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+            (settings.shading.model, settings.samples) = (model, samples);
+            settings.cluster_culling = false;
+            let (all, all_stats) =
+                gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
+            settings.cluster_culling = true;
+            let (some, stats) = gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
+            assert_eq!(all_stats.triangles, total, "{what}");
+            assert!(
+                stats.triangles < total * 9 / 10,
+                "{what}: {} of {total} drawn",
+                stats.triangles
+            );
+            assert!(all == some, "{what}, {model:?}: culling clusters changed the image");
+        }
+        let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+        settings.shading.cull = vkshade::CullMode::None;
+        let (_, stats) = gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
+        assert_eq!(stats.triangles, total, "{what}: nothing is left out without back-face culling");
+    }
+    gpu.finish();
+}

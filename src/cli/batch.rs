@@ -64,6 +64,8 @@ struct Rendered {
     ms: f64,
     gpu_ms: Option<f64>,
     triangles: u64,
+    /// The triangles the frame drew (less the clusters facing away).
+    drawn: u64,
     updated: bool,
 }
 
@@ -254,6 +256,7 @@ impl Session<'_> {
             ms: started.elapsed().as_secs_f64() * 1e3,
             gpu_ms: stats.gpu_ms,
             triangles,
+            drawn: stats.triangles,
             updated: shared,
         })
     }
@@ -341,7 +344,7 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
                             "output": display(&item.output), "frame": item.frame,
                             "width": s.width, "height": s.height, "samples": s.samples,
                             "shading": s.shading.model.name(), "specular": s.shading.specular.name(),
-                            "triangles": r.triangles, "ms": r.ms, "gpu_ms": r.gpu_ms, "updated": r.updated,
+                            "triangles": r.triangles, "triangles_drawn": r.drawn, "ms": r.ms, "gpu_ms": r.gpu_ms, "updated": r.updated,
                         "peak_rss": peak_rss(),
                         })
                     );

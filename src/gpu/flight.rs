@@ -29,6 +29,7 @@ struct Pending {
     settings: RenderSettings,
     start: Instant,
     shadow_passes: u32,
+    triangles: u64,
 }
 
 /// One frame in flight's own resources. Dropping it waits for its frame.
@@ -138,14 +139,20 @@ impl FrameSlot {
         };
         // SAFETY: per this function's contract; the targets and queries are the slot's, kept
         // until it is retired.
+        let mut triangles = 0;
         unsafe {
             self.commands.submit_with(
-                |recorder| frame::record(recorder, &queries, targets, settings, content, external),
+                |recorder| {
+                    triangles =
+                        frame::record(recorder, &queries, targets, settings, content, external)?;
+                    Ok(())
+                },
                 wait,
                 signal,
             )?
         };
-        self.pending = Some(Pending { serial, settings: *settings, start, shadow_passes });
+        self.pending =
+            Some(Pending { serial, settings: *settings, start, shadow_passes, triangles });
         Ok(())
     }
 
@@ -163,7 +170,9 @@ impl FrameSlot {
         self.commands.wait()?;
         let pending = self.pending.take().ok_or(Error::internal("the pending frame vanished"))?;
         let statistics = pending.settings.statistics;
-        Ok((pending.settings, FrameStatsParts(pending.start, pending.shadow_passes, statistics)))
+        let parts =
+            FrameStatsParts(pending.start, pending.shadow_passes, statistics, pending.triangles);
+        Ok((pending.settings, parts))
     }
 
     /// Waits for a frame rendered into a caller's image (nothing to read back).
@@ -238,9 +247,11 @@ impl FrameSlot {
             wall_ms: parts.0.elapsed().as_secs_f64() * 1e3,
             fragments,
             shadow_passes: parts.1,
+            triangles: parts.3,
         })
     }
 }
 
-/// A frame's start, shadow passes and whether it recorded queries, carried to its statistics.
-struct FrameStatsParts(Instant, u32, bool);
+/// A frame's start, shadow passes, whether it recorded queries and the triangles it drew,
+/// carried to its statistics.
+struct FrameStatsParts(Instant, u32, bool, u64);

@@ -14,6 +14,7 @@
 use ash::vk;
 use std::sync::Arc;
 
+use super::clusters;
 use super::conv;
 use super::interface::SHADER_STAGES;
 use super::pipelines::Layouts;
@@ -21,7 +22,9 @@ use super::types::DrawPush;
 use super::uploaded::{Draw, GpuScene};
 use crate::error::Setting;
 use crate::error::{Error, Result};
-use crate::model::{ColorFormat, Pixels, Readback, RenderSettings, RenderedImage, ShadingModel};
+use crate::model::{
+    ColorFormat, CullMode, Pixels, Readback, RenderSettings, RenderedImage, ShadingModel,
+};
 use crate::vulkan::barrier::{self, Transition};
 use crate::vulkan::buffer::{Buffer, BufferDesc};
 use crate::vulkan::device::Device;
@@ -344,7 +347,7 @@ pub(crate) unsafe fn record<'a>(
     settings: &RenderSettings,
     content: &PassContent<'a>,
     external: Option<ExternalCopy>,
-) -> Result<()> {
+) -> Result<u64> {
     queries.start(recorder)?;
     queries.begin_fragments(recorder);
     if let PassContent::Scene { scene, shadow_pass: Some(pipeline), layouts, .. } = content {
@@ -354,15 +357,16 @@ pub(crate) unsafe fn record<'a>(
     }
     let depth_test = matches!(content, PassContent::Scene { depth_test: true, .. });
     begin_main_pass(recorder, targets, settings, depth_test);
-    match content {
+    let triangles = match content {
         PassContent::Scene { scene, slot, pipeline, layouts, model, .. } => {
-            draw_scene(recorder, layouts, pipeline, scene, *slot, *model)?
+            draw_scene(recorder, layouts, pipeline, scene, *slot, *model, settings)?
         }
         PassContent::Floor { pipeline } => {
             recorder.bind_pipeline(pipeline);
             recorder.draw(6);
+            2
         }
-    }
+    };
     recorder.end_rendering();
     queries.end_fragments(recorder);
     let image = targets.final_image();
@@ -376,7 +380,8 @@ pub(crate) unsafe fn record<'a>(
             recorder.copy_depth_to_buffer(depth, buffer, settings.width, settings.height);
             recorder.memory_barrier(barrier::TRANSFER_WRITE, barrier::HOST_READ);
         }
-        return queries.end(recorder);
+        queries.end(recorder)?;
+        return Ok(triangles);
     }
     recorder.transition(&[Transition::color_to_transfer_src(image)]);
     if let Some(e) = external {
@@ -391,7 +396,8 @@ pub(crate) unsafe fn record<'a>(
                 settings.height,
             )
         };
-        return queries.end(recorder);
+        queries.end(recorder)?;
+        return Ok(triangles);
     }
     let Some(readback) = &targets.readback else {
         return Err(Error::internal("a copied readback without its buffer"));
@@ -404,7 +410,8 @@ pub(crate) unsafe fn record<'a>(
         recorder.copy_depth_to_buffer(depth, buffer, settings.width, settings.height);
     }
     recorder.memory_barrier(barrier::TRANSFER_WRITE, barrier::HOST_READ);
-    queries.end(recorder)
+    queries.end(recorder)?;
+    Ok(triangles)
 }
 
 /// Binds the scene's set 0 and, for a scene with shadows, its set 1 (`layout` is then the
@@ -504,7 +511,8 @@ fn draw_scene<'a>(
     scene: &'a GpuScene,
     slot: usize,
     model: ShadingModel,
-) -> Result<()> {
+    settings: &RenderSettings,
+) -> Result<u64> {
     // The variant's vertex streams and triangles (the renderer checked that the upload has
     // them; an upload with no vertices at all has none, and draws nothing).
     let variant = super::variant_of(model);
@@ -513,16 +521,45 @@ fn draw_scene<'a>(
     } else {
         scene.normals.as_ref().zip(scene.indices.as_ref())
     };
-    let Some((second_stream, indices)) = streams else { return Ok(()) };
+    let Some((second_stream, indices)) = streams else { return Ok(0) };
     let layout = layouts.get(scene.shadows.is_some());
     recorder.bind_pipeline(pipeline);
     bind_sets(recorder, layout, scene, slot)?;
     recorder.bind_vertex_buffers(&[&scene.positions, second_stream]);
-    draw_objects(recorder, layout, indices, scene, |draw| DrawPush {
-        object_index: draw.object_index,
-        material: draw.material,
-        ..DrawPush::default()
-    })
+    recorder.bind_index_buffer(indices);
+    // Back faces are culled: the runs of a dense mesh that face away are not even drawn.
+    let culled = settings.shading.cull == CullMode::Back && settings.cluster_culling;
+    let mut triangles = 0u64;
+    for (draw, clusters) in scene.draws.iter().zip(&scene.clusters) {
+        if draw.index_count == 0 || !draw.visible {
+            continue;
+        }
+        let push = DrawPush {
+            object_index: draw.object_index,
+            material: draw.material,
+            ..DrawPush::default()
+        };
+        recorder.push_constants(layout, SHADER_STAGES, &push);
+        let transform = scene.placed.get(draw.object_index as usize).map(|p| p.0.matrix());
+        match transform.filter(|_| culled && !clusters.is_empty()) {
+            Some(m) => {
+                let eye = m.inverse().transform_point3(settings.camera.eye);
+                let orientation = m.determinant().signum();
+                let mut runs = Vec::new();
+                clusters::visible_runs(clusters, eye, orientation, |first, count| {
+                    runs.push((draw.first_index + 3 * first, 3 * count));
+                    Ok(())
+                })?;
+                recorder.draw_indexed_runs(&runs, draw.vertex_offset)?;
+                triangles += runs.iter().map(|r| r.1 as u64 / 3).sum::<u64>();
+            }
+            None => {
+                recorder.draw_indexed(draw.index_count, draw.first_index, draw.vertex_offset)?;
+                triangles += draw.index_count as u64 / 3;
+            }
+        }
+    }
+    Ok(triangles)
 }
 
 /// Binds the index buffer and draws every object with the push constants `push` gives it.

@@ -4,6 +4,7 @@
 //! shader interface is named once (`interface`), and the feature key (`features`) decides
 //! what each pipeline contains. Imports `vulkan`, `model` and `error`; never `cpu` or `tools`.
 
+pub(crate) mod clusters;
 pub(crate) mod conv;
 pub mod explain;
 pub mod features;

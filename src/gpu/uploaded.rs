@@ -75,6 +75,8 @@ pub struct GpuScene {
     pub has_normals: bool,
     /// What the scene calls for: what its pipelines are specialized to.
     pub features: SceneFeatures,
+    /// Each draw's clusters (`gpu::clusters`), in the order of `draws`; empty for small draws.
+    pub(crate) clusters: Vec<Vec<super::clusters::Cluster>>,
     /// Each object's mesh is `Mesh::convex`.
     pub(crate) convex: Vec<bool>,
     /// Exactly one object is visible and its mesh is convex: with back faces culled, no two
@@ -206,6 +208,7 @@ impl GpuScene {
         let mut corners: Vec<[[f32; 3]; 2]> =
             Vec::with_capacity(if flat { vertex_total } else { 0 });
         let mut draws = Vec::with_capacity(meshes.len());
+        let mut clusters = Vec::with_capacity(meshes.len());
         let mut triangles: u64 = 0;
         for (object_index, mesh) in meshes.iter().enumerate() {
             let first_index = u32::try_from(indices.len().max(flat_indices.len()))
@@ -222,6 +225,12 @@ impl GpuScene {
             }];
             let groups = if mesh.groups.is_empty() { &whole[..] } else { &mesh.groups[..] };
             for group in groups {
+                let start = 3 * group.first_triangle as usize;
+                let end = start + 3 * group.triangle_count as usize;
+                clusters.push(super::clusters::build(
+                    &mesh.positions,
+                    mesh.indices.get(start..end).unwrap_or_default(),
+                ));
                 let group_material = group.material;
                 draws.push(Draw {
                     object_index: object_index as u32,
@@ -332,6 +341,7 @@ impl GpuScene {
             has_normals: with_normals || positions.is_empty(),
             features: SceneFeatures::default(),
             convex: meshes.iter().map(|m| m.convex).collect(),
+            clusters,
             one_convex_object: false,
             flat_unsupported,
         };

@@ -62,6 +62,11 @@ pub struct RenderSettings {
     pub readback: Readback,
     /// Whether the main pass tests depth (the same image either way).
     pub depth_test: DepthTest,
+    /// With back faces culled, leave out the runs of 64 consecutive triangles of a dense
+    /// mesh (16k triangles or more) whose every triangle faces away from the eye by a margin,
+    /// instead of having the device shade and set them up only to cull them (the same image
+    /// either way; `FrameStats::triangles` says how many were drawn). Default on.
+    pub cluster_culling: bool,
 }
 
 /// Whether the main pass has a depth buffer.
@@ -130,6 +135,7 @@ impl RenderSettings {
             statistics: false,
             readback: Readback::Auto,
             depth_test: DepthTest::Auto,
+            cluster_culling: true,
         }
     }
 }

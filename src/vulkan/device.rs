@@ -180,10 +180,39 @@ pub struct Device {
     pub queue: vk::Queue,
     pub queue_family: u32,
     pub info: DeviceInfo,
+    /// VK_EXT_multi_draw, where the device has it and vkshade made the device: many index
+    /// ranges in one draw command (`Recorder::draw_indexed_runs`).
+    pub multi_draw: Option<MultiDraw>,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     commands: ManuallyDrop<Mutex<CommandContext>>,
     /// Made here (destroyed in Drop), or the engine's (left alone).
     owned: bool,
+}
+
+/// VK_EXT_multi_draw's functions and its limit on ranges per command.
+#[derive(Clone)]
+pub struct MultiDraw {
+    pub functions: ash::ext::multi_draw::Device,
+    pub max_draw_count: u32,
+}
+
+/// Whether `physical` has VK_EXT_multi_draw with its `multiDraw` feature.
+fn has_multi_draw(instance: &Instance, physical: vk::PhysicalDevice) -> bool {
+    // SAFETY: queries on a physical device of this instance.
+    unsafe {
+        let listed = instance
+            .raw
+            .enumerate_device_extension_properties(physical)
+            .unwrap_or_default()
+            .iter()
+            .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::multi_draw::NAME));
+        let mut multi = vk::PhysicalDeviceMultiDrawFeaturesEXT::default();
+        let mut features = vk::PhysicalDeviceFeatures2::default().push_next(&mut multi);
+        if listed {
+            instance.raw.get_physical_device_features2(physical, &mut features);
+        }
+        listed && multi.multi_draw == vk::TRUE
+    }
 }
 
 fn candidate(instance: &Instance, index: usize, physical: vk::PhysicalDevice) -> Candidate {
@@ -239,10 +268,16 @@ impl Device {
             .synchronization2(true);
         let features = vk::PhysicalDeviceFeatures::default()
             .pipeline_statistics_query(chosen.pipeline_statistics);
-        let info = vk::DeviceCreateInfo::default()
+        let multi_draw = has_multi_draw(&instance, physical);
+        let mut multi_features = vk::PhysicalDeviceMultiDrawFeaturesEXT::default().multi_draw(true);
+        let extensions = [ash::ext::multi_draw::NAME.as_ptr()];
+        let mut info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
             .enabled_features(&features)
             .push_next(&mut features13);
+        if multi_draw {
+            info = info.enabled_extension_names(&extensions).push_next(&mut multi_features);
+        }
         // SAFETY: the features enabled were checked as supported in `choose`.
         let raw =
             unsafe { instance.raw.create_device(physical, &info, None) }.vk("vkCreateDevice")?;
@@ -250,7 +285,17 @@ impl Device {
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
         // SAFETY: made here, from this instance and physical device.
         unsafe {
-            Self::finish(instance, physical, raw, queue, queue_family, choice, candidates, true)
+            Self::finish(
+                instance,
+                physical,
+                raw,
+                queue,
+                queue_family,
+                choice,
+                candidates,
+                true,
+                multi_draw,
+            )
         }
     }
 
@@ -285,8 +330,19 @@ impl Device {
         let choice =
             Choice { index: 0, reason: "the device the engine gave".into(), rejected: Vec::new() };
         // SAFETY: per this function's contract.
+        // Whether the engine enabled VK_EXT_multi_draw is not known either: not used.
         unsafe {
-            Self::finish(instance, physical, raw, queue, queue_family, choice, vec![chosen], false)
+            Self::finish(
+                instance,
+                physical,
+                raw,
+                queue,
+                queue_family,
+                choice,
+                vec![chosen],
+                false,
+                false,
+            )
         }
     }
 
@@ -305,6 +361,7 @@ impl Device {
         choice: Choice,
         candidates: Vec<Candidate>,
         owned: bool,
+        multi_draw: bool,
     ) -> Result<Arc<Device>> {
         let destroy = |raw: &ash::Device| {
             if owned {
@@ -342,9 +399,13 @@ impl Device {
             }
         };
         // SAFETY: queries on the chosen physical device.
-        let (properties, driver) = unsafe {
+        let (properties, driver, max_draw_count) = unsafe {
             let mut driver = vk::PhysicalDeviceDriverProperties::default();
+            let mut multi = vk::PhysicalDeviceMultiDrawPropertiesEXT::default();
             let mut properties2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+            if multi_draw {
+                properties2 = properties2.push_next(&mut multi);
+            }
             instance.raw.get_physical_device_properties2(physical, &mut properties2);
             let properties = properties2.properties;
             let driver_name = driver
@@ -355,8 +416,12 @@ impl Device {
                 .driver_info_as_c_str()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            (properties, (driver_name, driver_info))
+            (properties, (driver_name, driver_info), multi.max_multi_draw_count)
         };
+        let multi_draw = (multi_draw && max_draw_count > 1).then(|| MultiDraw {
+            functions: ash::ext::multi_draw::Device::new(&instance.raw, &raw),
+            max_draw_count,
+        });
         let info = DeviceInfo {
             name: chosen_name,
             device_type: properties.device_type,
@@ -378,6 +443,7 @@ impl Device {
             queue,
             queue_family,
             info,
+            multi_draw,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             commands: ManuallyDrop::new(Mutex::new(commands)),
             owned,

@@ -31,8 +31,13 @@ impl Device {
         record: impl FnOnce(&mut Recorder<'a>) -> Result<()>,
     ) -> Result<()> {
         self.submit_raw(|cmd| {
-            let mut recorder =
-                Recorder { device: self.raw.clone(), cmd, index_bytes: 0, _borrows: PhantomData };
+            let mut recorder = Recorder {
+                device: self.raw.clone(),
+                multi_draw: self.multi_draw.clone(),
+                cmd,
+                index_bytes: 0,
+                _borrows: PhantomData,
+            };
             record(&mut recorder)
         })
     }
@@ -75,8 +80,13 @@ impl FrameCommands {
         let device = self.device.clone();
         let context = self.context()?;
         context.record(&device.raw, |cmd| {
-            let mut recorder =
-                Recorder { device: device.raw.clone(), cmd, index_bytes: 0, _borrows: PhantomData };
+            let mut recorder = Recorder {
+                device: device.raw.clone(),
+                multi_draw: device.multi_draw.clone(),
+                cmd,
+                index_bytes: 0,
+                _borrows: PhantomData,
+            };
             record(&mut recorder)
         })?;
         device.with_queue(|queue| context.submit(&device.raw, queue, wait, signal))?;
@@ -144,6 +154,7 @@ pub enum DepthAttachment<'a> {
 /// A command buffer being recorded, with every resource it names borrowed for `'a`.
 pub struct Recorder<'a> {
     device: ash::Device,
+    multi_draw: Option<super::device::MultiDraw>,
     cmd: vk::CommandBuffer,
     /// Size of the bound index buffer, for the draws' range check.
     index_bytes: u64,
@@ -343,6 +354,49 @@ impl<'a> Recorder<'a> {
         // SAFETY: recording, inside a pass with a pipeline and buffers bound; the index range
         // is inside the index buffer (checked above).
         unsafe { self.device.cmd_draw_indexed(self.cmd, count, 1, first, vertex_offset, 0) };
+        Ok(())
+    }
+
+    /// Draws the index ranges `runs` (first index, index count) with one vertex offset: in
+    /// one command per `maxMultiDrawCount` ranges with VK_EXT_multi_draw, else one each.
+    pub fn draw_indexed_runs(&mut self, runs: &[(u32, u32)], vertex_offset: i32) -> Result<()> {
+        if let Some(&(first, count)) = runs
+            .iter()
+            .find(|&&(first, count)| (first as u64 + count as u64) * 4 > self.index_bytes)
+        {
+            return self.draw_indexed(count, first, vertex_offset);
+        }
+        let Some(multi) = &self.multi_draw else {
+            return runs
+                .iter()
+                .try_for_each(|&(first, count)| self.draw_indexed(count, first, vertex_offset));
+        };
+        let infos: Vec<vk::MultiDrawIndexedInfoEXT> = runs
+            .iter()
+            .map(|&(first_index, index_count)| vk::MultiDrawIndexedInfoEXT {
+                first_index,
+                index_count,
+                vertex_offset,
+            })
+            .collect();
+        // drawCount must be less than maxMultiDrawCount.
+        for chunk in infos.chunks(multi.max_draw_count.saturating_sub(1).max(1) as usize) {
+            let stride = std::mem::size_of::<vk::MultiDrawIndexedInfoEXT>() as u32;
+            // SAFETY: recording, inside a pass with a pipeline and buffers bound; every range
+            // is inside the index buffer (checked above); the chunk is shorter than the
+            // device's maxMultiDrawCount, and a null vertex offset reads each range's own.
+            unsafe {
+                (multi.functions.fp().cmd_draw_multi_indexed_ext)(
+                    self.cmd,
+                    chunk.len() as u32,
+                    chunk.as_ptr(),
+                    1,
+                    0,
+                    stride,
+                    std::ptr::null(),
+                )
+            };
+        }
         Ok(())
     }
 

@@ -1,0 +1,288 @@
+//! Cluster back-face culling: a dense mesh's triangles in runs of `CLUSTER_TRIANGLES`
+//! consecutive ones, each run with a bounding sphere and a cone around its face normals, so
+//! that a frame skips the runs that face away from the eye as a whole. The device would shade
+//! their vertices and set them up only to cull every one of them (on lavapipe a back face
+//! costs about half of a front one); skipping them keeps the image, since only triangles the
+//! rasteriser culls are left out, and the rest are drawn in their own order.
+//!
+//! A run is left out only when every one of its triangles faces away by a margin: the cosine
+//! between its normal and the direction to the eye is below `-MARGIN` at every point of it, so
+//! that neither f32 transforms nor the rasteriser's snapping of vertices to its sub-pixel grid
+//! could turn one of them towards the eye.
+
+use glam::DVec3;
+
+/// Triangles per cluster: small enough that a sphere's run spans a few degrees of normals,
+/// large enough that the per-frame test and the draws it splits into stay cheap.
+pub(crate) const CLUSTER_TRIANGLES: usize = 64;
+/// Draws of fewer triangles are not clustered (their back faces cost less than the test).
+pub(crate) const MIN_CLUSTERED_TRIANGLES: usize = 16 * 1024;
+/// How far past edge-on (in cosine) every triangle of a skipped cluster is.
+const MARGIN: f64 = 0.1;
+
+/// A run of consecutive triangles of one draw, in object space and the winding uploaded.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Cluster {
+    /// Its first triangle, counted from the draw's first.
+    pub first: u32,
+    /// How many triangles.
+    pub count: u32,
+    centre: [f32; 3],
+    /// Over every corner's distance from `centre` (inflated for rounding); infinite: never
+    /// skipped.
+    radius: f32,
+    /// The unit mean of its face normals.
+    axis: [f32; 3],
+    /// Cosine and sine of the cone's half-angle: the widest angle between `axis` and a face
+    /// normal (with a little room for rounding). A cosine of 0 or less: never skipped.
+    cos_spread: f32,
+    sin_spread: f32,
+}
+
+/// Relative room for the f32 arithmetic of `build` in the radius and the spread.
+const ROUNDING: f32 = 1e-4;
+
+/// The clusters of the triangles `indices` (three per triangle) of `positions`, or none for
+/// fewer than `MIN_CLUSTERED_TRIANGLES`.
+pub(crate) fn build(positions: &[[f32; 3]], indices: &[u32]) -> Vec<Cluster> {
+    if indices.len() / 3 < MIN_CLUSTERED_TRIANGLES {
+        return Vec::new();
+    }
+    let runs = indices.len().div_ceil(3 * CLUSTER_TRIANGLES);
+    // Two halves on two threads where there is enough to share (a 1M-triangle mesh: about
+    // 10 ms in all).
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(2);
+    let split = match threads > 1 && runs >= 4096 {
+        true => runs / 2 * 3 * CLUSTER_TRIANGLES,
+        false => indices.len(),
+    };
+    let (head, tail) = indices.split_at(split);
+    let (mut clusters, rest) = std::thread::scope(|scope| {
+        let second = (!tail.is_empty()).then(|| scope.spawn(|| build_runs(positions, tail, 0)));
+        let first = build_runs(positions, head, 0);
+        (first, second.map(|h| h.join()))
+    });
+    match rest {
+        Some(Ok(rest)) => {
+            let offset = (split / 3) as u32;
+            clusters.extend(rest.into_iter().map(|c| Cluster { first: c.first + offset, ..c }));
+        }
+        // A panicked thread (it cannot: no indexing without a check) gives no culling.
+        Some(Err(_)) => return Vec::new(),
+        None => {}
+    }
+    clusters
+}
+
+/// The clusters of `indices`, numbered from triangle `first`.
+fn build_runs(positions: &[[f32; 3]], indices: &[u32], first: u32) -> Vec<Cluster> {
+    let mut clusters = Vec::with_capacity(indices.len() / 3 / CLUSTER_TRIANGLES + 1);
+    let mut normals: Vec<glam::Vec3> = Vec::with_capacity(CLUSTER_TRIANGLES);
+    for (k, run) in indices.chunks(3 * CLUSTER_TRIANGLES).enumerate() {
+        let first = first + (k * CLUSTER_TRIANGLES) as u32;
+        let count = (run.len() / 3) as u32;
+        let never = Cluster {
+            first,
+            count,
+            centre: [0.0; 3],
+            radius: f32::INFINITY,
+            axis: [0.0; 3],
+            cos_spread: -1.0,
+            sin_spread: 0.0,
+        };
+        let found = cluster(positions, run, &mut normals);
+        clusters.push(found.map_or(never, |c| Cluster { first, count, ..c }));
+    }
+    clusters
+}
+
+/// One run's sphere and cone; None where an index is out of range or a corner not finite
+/// (never skipped: such a mesh is the renderer's to refuse, not this test's).
+fn cluster(positions: &[[f32; 3]], run: &[u32], normals: &mut Vec<glam::Vec3>) -> Option<Cluster> {
+    use glam::Vec3;
+    let corner = |i: u32| positions.get(i as usize).map(|&p| Vec3::from(p));
+    let (mut low, mut high) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    normals.clear();
+    let mut sum = Vec3::ZERO;
+    for t in run.chunks_exact(3) {
+        let (a, b, c) = (corner(t[0])?, corner(t[1])?, corner(t[2])?);
+        low = low.min(a).min(b).min(c);
+        high = high.max(a).max(b).max(c);
+        // Degenerate triangles are never drawn: they add no normal.
+        if let Some(n) = (b - a).cross(c - a).try_normalize() {
+            normals.push(n);
+            sum += n;
+        }
+    }
+    if !low.is_finite() || !high.is_finite() {
+        return None;
+    }
+    // The box's centre and half-diagonal: a sphere around every corner, found in one pass.
+    let centre = (low + high) * 0.5;
+    let radius =
+        (high - low).length() * 0.5 * (1.0 + ROUNDING) + ROUNDING * centre.abs().max_element();
+    let axis = sum.try_normalize()?;
+    let least = normals.iter().map(|n| n.dot(axis)).fold(1.0, f32::min) - ROUNDING;
+    let cos_spread = least.clamp(-1.0, 1.0);
+    let sin_spread = (1.0 - cos_spread * cos_spread).max(0.0).sqrt();
+    Some(Cluster {
+        first: 0,
+        count: 0,
+        centre: centre.to_array(),
+        radius,
+        axis: axis.to_array(),
+        cos_spread,
+        sin_spread,
+    })
+}
+
+impl Cluster {
+    /// Whether every triangle faces away from `eye` (object space) by the margin. `orientation`
+    /// is the sign of the object transform's determinant: a mirroring transform turns the
+    /// uploaded winding's normals around.
+    pub(crate) fn faces_away(&self, eye: DVec3, orientation: f64) -> bool {
+        if self.cos_spread <= 0.0 || !self.radius.is_finite() {
+            return false;
+        }
+        let radius = self.radius as f64;
+        let d = eye - DVec3::from(self.centre.map(f64::from));
+        let distance = d.length();
+        if distance.is_nan() || distance <= radius {
+            return false;
+        }
+        // The angle beta between the direction to the eye and the cone's axis, less the
+        // cone's half-angle alpha: how far the cone's nearest normal is from facing the eye.
+        let axis = DVec3::from(self.axis.map(f64::from)) * orientation;
+        let cos_beta = (d.dot(axis) / distance).clamp(-1.0, 1.0);
+        let (cos_alpha, sin_alpha) = (self.cos_spread as f64, self.sin_spread as f64);
+        if cos_beta >= cos_alpha {
+            return false;
+        }
+        let sin_beta = (1.0 - cos_beta * cos_beta).max(0.0).sqrt();
+        let cos_nearest = cos_beta * cos_alpha + sin_beta * sin_alpha;
+        // The largest (e - p) . n over the cluster's sphere and cone, against the margin.
+        distance * cos_nearest + radius < -MARGIN * (distance + radius)
+    }
+}
+
+/// The runs of `clusters` that do not face away from `eye`, merged: (first triangle, count).
+pub(crate) fn visible_runs(
+    clusters: &[Cluster],
+    eye: DVec3,
+    orientation: f64,
+    mut emit: impl FnMut(u32, u32) -> crate::error::Result<()>,
+) -> crate::error::Result<()> {
+    let mut run: Option<(u32, u32)> = None;
+    for cluster in clusters {
+        if cluster.faces_away(eye, orientation) {
+            if let Some((first, count)) = run.take() {
+                emit(first, count)?;
+            }
+            continue;
+        }
+        run = match run {
+            Some((first, count)) => Some((first, count + cluster.count)),
+            None => Some((cluster.first, cluster.count)),
+        };
+    }
+    if let Some((first, count)) = run {
+        emit(first, count)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::mesh::{mesh_with_normals, shape_topology};
+    use crate::model::scene::{NormalMode, Shape};
+
+    fn sphere(segments: u32) -> crate::model::mesh::Mesh {
+        let shape = Shape::Sphere { radius: 1.0, segments, rings: segments / 2 };
+        mesh_with_normals(&shape_topology(&shape), NormalMode::Analytic, 180.0)
+    }
+
+    /// Every triangle of a skipped cluster faces away from the eye by the margin, checked
+    /// triangle by triangle at its corners; and a good share of a sphere's back is skipped.
+    #[test]
+    fn skipped_clusters_face_away_triangle_by_triangle() {
+        let mesh = sphere(256);
+        let clusters = build(&mesh.positions, &mesh.indices);
+        assert_eq!(clusters.len(), (mesh.indices.len() / 3).div_ceil(CLUSTER_TRIANGLES));
+        let corner = |i: u32| DVec3::from(mesh.positions[i as usize].map(f64::from));
+        // From inside, every face of the sphere faces away (the rasteriser culls them all).
+        for eye in [
+            DVec3::new(0.0, 0.0, 3.0),
+            DVec3::new(1.5, -2.0, 0.5),
+            DVec3::new(0.0, 1.02, 0.0),
+            DVec3::new(0.0, 0.0, 0.5),
+        ] {
+            let mut skipped = 0;
+            for cluster in &clusters {
+                if !cluster.faces_away(eye, 1.0) {
+                    continue;
+                }
+                let start = 3 * cluster.first as usize;
+                let end = start + 3 * cluster.count as usize;
+                for t in mesh.indices[start..end].chunks_exact(3) {
+                    let (a, b, c) = (corner(t[0]), corner(t[1]), corner(t[2]));
+                    let Some(n) = (b - a).cross(c - a).try_normalize() else { continue };
+                    for p in [a, b, c] {
+                        let cosine = (eye - p).normalize().dot(n);
+                        assert!(
+                            cosine < -MARGIN * 0.9,
+                            "a skipped triangle faces the eye: {cosine}"
+                        );
+                    }
+                }
+                skipped += cluster.count;
+            }
+            let total = (mesh.indices.len() / 3) as u32;
+            if eye.length() > 2.0 {
+                assert!(skipped > total / 4, "{skipped} of {total} skipped from {eye}");
+            }
+            // Mirrored, the same clusters face the other way.
+            let mirrored = clusters.iter().filter(|c| c.faces_away(eye, -1.0)).count();
+            assert!(mirrored > 0 || eye.length() < 2.0);
+            assert!(clusters.iter().all(|c| !(c.faces_away(eye, 1.0) && c.faces_away(eye, -1.0))));
+        }
+        // Built on two threads, the clusters of one.
+        let big = sphere(1024);
+        assert_eq!(
+            build(&big.positions, &big.indices),
+            build_runs(&big.positions, &big.indices, 0)
+        );
+    }
+
+    #[test]
+    fn small_meshes_and_degenerate_runs_are_never_skipped() {
+        let small = sphere(32);
+        assert!(build(&small.positions, &small.indices).is_empty());
+        // A run of one triangle and its reverse: the normals cancel, no cone.
+        let positions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let indices: Vec<u32> = [0, 1, 2, 0, 2, 1].repeat(MIN_CLUSTERED_TRIANGLES / 2);
+        let clusters = build(&positions, &indices);
+        assert!(clusters.iter().all(|c| !c.faces_away(DVec3::new(0.0, 0.0, -5.0), 1.0)));
+        // Indices past the positions: never skipped.
+        let clusters = build(&positions, &vec![7; 3 * MIN_CLUSTERED_TRIANGLES]);
+        assert!(clusters.iter().all(|c| !c.faces_away(DVec3::new(0.0, 0.0, -5.0), 1.0)));
+    }
+
+    #[test]
+    fn visible_runs_merge_neighbours_and_skip_the_rest() {
+        let mesh = sphere(256);
+        let clusters = build(&mesh.positions, &mesh.indices);
+        let eye = DVec3::new(0.0, 0.0, 3.0);
+        let mut runs = Vec::new();
+        visible_runs(&clusters, eye, 1.0, |first, count| {
+            runs.push((first, count));
+            Ok(())
+        })
+        .unwrap();
+        let kept: u32 = clusters.iter().filter(|c| !c.faces_away(eye, 1.0)).map(|c| c.count).sum();
+        assert_eq!(runs.iter().map(|r| r.1).sum::<u32>(), kept);
+        // Runs are in order, apart, and each starts where a kept cluster does.
+        assert!(runs.windows(2).all(|w| w[0].0 + w[0].1 < w[1].0));
+        assert!(runs.len() < clusters.len() / 4, "{} runs", runs.len());
+    }
+}
