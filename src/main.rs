@@ -10,6 +10,7 @@ use cli::args::{Cli, Command};
 use cli::commands::{self, BenchArgs};
 
 fn main() -> ExitCode {
+    cli::batch::mark_process_start();
     // An interrupted write leaves no temporary file behind.
     vkshade::cpu::image_file::install_interrupt_cleanup();
     // A closed pipe ends the process quietly, as for any filter (`vkshade man | head`).

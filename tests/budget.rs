@@ -31,12 +31,14 @@ fn least_rss(args: &[&str], runs: usize) -> u64 {
     (0..runs).map(|_| peak_rss(args)).min().unwrap_or(0)
 }
 
+/// A sphere and, behind it, a small cube: two objects, so that the pass tests depth (a lone
+/// convex object needs no depth buffer, and its memory would go untouched).
 fn scene_file(dir: &Path, name: &str, model: &str, segments: u32, size: u32) -> String {
     let text = format!(
         "[output]\nwidth = {size}\nheight = {size}\n[camera]\neye = [0.0, 0.5, 3.5]\n\
          target = [0.0, 0.0, 0.0]\n[shading]\nmodel = \"{model}\"\n[[light]]\ntype = \"point\"\n\
          position = [2.0, 3.0, 3.0]\n[[object]]\nshape = \"sphere\"\nsegments = {segments}\n\
-         rings = {}\n",
+         rings = {}\n[[object]]\nshape = \"cube\"\nsize = 0.1\ntranslate = [0.0, 0.0, -5.0]\n",
         segments / 2
     );
     let path = dir.join(name);
@@ -157,7 +159,7 @@ fn a_scene_over_the_budget_is_refused_before_it_is_built() {
     assert_eq!(refused.status.code(), Some(1), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(stderr.contains("huge.toml: --max-memory"), "{stderr}");
-    assert!(stderr.contains("object[0] (sphere, 33554432 triangles): 6.5 GiB"), "{stderr}");
+    assert!(stderr.contains("object[0] (sphere, 33554432 triangles): 4.2 GiB"), "{stderr}");
     assert_eq!(std::fs::read(&out).unwrap(), b"existing");
     let parsed = Scene::load(&scene).unwrap();
     let settings = RenderSettings::new(&parsed, ColorFormat::Unorm8);

@@ -67,10 +67,38 @@ struct Rendered {
     /// The triangles the frame drew (less the clusters facing away).
     drawn: u64,
     updated: bool,
+    /// The set-up, for the image that started the device.
+    setup: Option<Setup>,
+}
+
+/// When `main` started: the set-up report's "ready" counts from there.
+static PROCESS_START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+
+/// Marks the start of the process (call first thing in `main`).
+pub fn mark_process_start() {
+    PROCESS_START.get_or_init(Instant::now);
+}
+
+/// The set-up of the image that started the device, stage by stage, in milliseconds: the
+/// device, the meshes (built meanwhile on another thread), their upload, the pipeline, and
+/// from the start of the process to the first frame ready to record (`--json`'s "setup").
+#[derive(Clone, Copy, Debug, Default)]
+struct Setup {
+    device: f64,
+    meshes: f64,
+    upload: f64,
+    pipeline: f64,
+    ready: f64,
+}
+
+fn ms_since(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64() * 1e3
 }
 
 struct Session<'a> {
     options: &'a Options,
+    /// The set-up being measured, until the first image reports it.
+    setup: Option<Setup>,
     renderer: Option<Renderer>,
     upload: Option<(GeometryKey, GpuScene)>,
     scene: Option<(usize, Scene)>,
@@ -147,22 +175,50 @@ impl Session<'_> {
         let key = geometry_key(&scene_path, &scene, settings.shading.model);
         let shared =
             options.max_error.is_none() && self.upload.as_ref().is_some_and(|(k, _)| *k == key);
+        let limit = options.max_memory.or_else(vkshade::model::budget::default_limit);
+        let budget = |readback: Readback| -> anyhow::Result<()> {
+            let Some(limit) = limit else { return Ok(()) };
+            let budgeted = RenderSettings { readback, ..settings };
+            MemoryEstimate::of(&scene, &budgeted, variants)?
+                .check(limit)
+                .map_err(|e| anyhow!("{}: {e}", scene_path.display()))
+        };
+        let normals = variants.iter().any(|&m| m != ShadingModel::Flat);
+        let mut early_meshes = None;
         if !shared {
             self.upload = None;
+            // What the render needs at the least (no readback buffer), before anything is built.
+            budget(Readback::InPlace)?;
+            let shapes_only =
+                scene.objects.iter().all(|o| matches!(o.geometry, Geometry::Shape(_)));
+            if self.renderer.is_none() && options.max_error.is_none() && shapes_only {
+                // The first scene's meshes are built while the device starts: each takes tens
+                // of milliseconds for a dense mesh, and neither needs the other. (Shapes only:
+                // an OBJ's reading leaves memory behind in the second thread's malloc arena,
+                // beyond what the memory budget charges.)
+                let (meshes, started) = std::thread::scope(|scope| {
+                    let meshes = scope.spawn(|| {
+                        let start = Instant::now();
+                        (vkshade::model::mesh::scene_meshes_with(&scene, normals), ms_since(start))
+                    });
+                    let start = Instant::now();
+                    let started = self.renderer().map(|_| ms_since(start));
+                    (meshes.join(), started)
+                });
+                let device = started?;
+                let (meshes, meshes_ms) =
+                    meshes.map_err(|_| anyhow!("building the meshes failed"))?;
+                self.setup = Some(Setup { device, meshes: meshes_ms, ..Setup::default() });
+                early_meshes = Some(meshes?);
+            }
         }
         let renderer = self.renderer()?;
         if !shared {
-            if let Some(limit) = options.max_memory.or_else(vkshade::model::budget::default_limit) {
-                // The budget counts the readback buffer only where the device copies into one.
-                let mut budgeted = settings;
-                budgeted.readback = match renderer.reads_in_place(&settings) {
-                    Ok(true) => Readback::InPlace,
-                    _ => Readback::Copy,
-                };
-                MemoryEstimate::of(&scene, &budgeted, variants)?
-                    .check(limit)
-                    .map_err(|e| anyhow!("{}: {e}", scene_path.display()))?;
-            }
+            // The budget counts the readback buffer only where the device copies into one.
+            budget(match renderer.reads_in_place(&settings) {
+                Ok(true) => Readback::InPlace,
+                _ => Readback::Copy,
+            })?;
         }
         renderer.check(&settings).map_err(|e| name_the_setting(e, &flagged, &scene_path))?;
         let messages_before = renderer.validation_messages();
@@ -176,8 +232,10 @@ impl Session<'_> {
                 .context(format!("updating {}", scene_path.display()))?;
             (scene, settings, uploaded)
         } else {
-            let normals = variants.iter().any(|&m| m != ShadingModel::Flat);
-            let mut meshes = vkshade::model::mesh::scene_meshes_with(&scene, normals)?;
+            let mut meshes = match early_meshes {
+                Some(meshes) => meshes,
+                None => vkshade::model::mesh::scene_meshes_with(&scene, normals)?,
+            };
             for warning in meshes.iter().flat_map(|m| &m.warnings) {
                 progress.println(&format!("warning: {warning}"));
             }
@@ -200,9 +258,20 @@ impl Session<'_> {
                 (scene, settings) = (picked.scene, picked.settings);
             }
             let renderer = self.renderer()?;
+            let start = Instant::now();
             let uploaded = renderer
                 .upload_meshes(&scene, &meshes, &[settings.shading.model])
                 .context(format!("uploading {}", scene_path.display()))?;
+            if let Some(mut setup) = self.setup {
+                setup.upload = ms_since(start);
+                let start = Instant::now();
+                self.renderer()?
+                    .prepare(&uploaded, &settings)
+                    .context(format!("preparing {}", scene_path.display()))?;
+                setup.pipeline = ms_since(start);
+                setup.ready = PROCESS_START.get().map_or(0.0, |t| ms_since(*t));
+                self.setup = Some(setup);
+            }
             for warning in uploaded.warnings() {
                 progress.println(&format!("warning: {}: {warning}", scene_path.display()));
             }
@@ -258,6 +327,7 @@ impl Session<'_> {
             triangles,
             drawn: stats.triangles,
             updated: shared,
+            setup: self.setup.take().filter(|s| s.ready > 0.0),
         })
     }
 }
@@ -286,7 +356,7 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
     }
     let total = items.len();
     let started = Instant::now();
-    let mut session = Session { options, renderer: None, upload: None, scene: None };
+    let mut session = Session { options, setup: None, renderer: None, upload: None, scene: None };
     let mut progress = Progress::bar_only("render", options.quiet || total < 2);
     let (mut rendered, mut skipped, mut failed) = (0usize, 0usize, 0usize);
     // A job whose scene cannot be read fails once, not once per frame.
@@ -345,6 +415,10 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
                             "width": s.width, "height": s.height, "samples": s.samples,
                             "shading": s.shading.model.name(), "specular": s.shading.specular.name(),
                             "triangles": r.triangles, "triangles_drawn": r.drawn, "ms": r.ms, "gpu_ms": r.gpu_ms, "updated": r.updated,
+                            "setup": r.setup.map(|s| serde_json::json!({
+                                "device_ms": s.device, "meshes_ms": s.meshes, "upload_ms": s.upload,
+                                "pipeline_ms": s.pipeline, "ready_ms": s.ready,
+                            })),
                         "peak_rss": peak_rss(),
                         })
                     );

@@ -19,6 +19,43 @@ use crate::vulkan::device::Device;
 use crate::vulkan::pod::slice_bytes;
 use crate::vulkan::shadow_maps::ShadowMaps;
 
+/// What flat shading adds to one mesh's vertices: the copies its provoking-vertex layout
+/// appends (positions, and normals where the upload has them), and for each vertex, own and
+/// copied, the other two corners of the triangle it starts.
+struct FlatPart {
+    copy_positions: Vec<[f32; 3]>,
+    copy_normals: Vec<[f32; 3]>,
+    corners: Vec<[[f32; 3]; 2]>,
+}
+
+impl FlatPart {
+    fn new(mesh: &Mesh, layout: &ProvokingLayout, with_normals: bool) -> FlatPart {
+        let take = |from: &[[f32; 3]]| -> Vec<[f32; 3]> {
+            layout
+                .copies
+                .iter()
+                .map(|&c| from.get(c as usize).copied().unwrap_or_default())
+                .collect()
+        };
+        let copy_positions = take(&mesh.positions);
+        let copy_normals = if with_normals { take(&mesh.normals) } else { Vec::new() };
+        let own = mesh.positions.len();
+        let position = |v: u32| {
+            let v = v as usize;
+            mesh.positions.get(v).or_else(|| copy_positions.get(v.wrapping_sub(own))).copied()
+        };
+        let mut corners = vec![[[0.0; 3]; 2]; own + layout.copies.len()];
+        for t in layout.indices.chunks_exact(3) {
+            if let (Some(slot), Some(b), Some(c)) =
+                (corners.get_mut(t[0] as usize), position(t[1]), position(t[2]))
+            {
+                *slot = [b, c];
+            }
+        }
+        FlatPart { copy_positions, copy_normals, corners }
+    }
+}
+
 /// One object's draw: its ranges in the shared buffers (the same in the smooth and the flat
 /// index buffers: both hold the object's triangles in the same order).
 #[derive(Clone, Copy, Debug)]
@@ -187,34 +224,22 @@ impl GpuScene {
         // them otherwise): a mesh without them beside one with them uploads none.
         let with_normals =
             meshes.iter().any(|m| !m.normals.is_empty()) && meshes.iter().all(|m| m.has_normals());
-        // Flat shading's layouts first, so that every array is allocated once at its final
-        // size: growing them by doubling would hold up to three times the geometry at once,
-        // beyond what the memory budget charges.
-        let mut provoking: Vec<ProvokingLayout> = if flat {
+        // Flat shading's layouts (each triangle rotated to start with a vertex of its own,
+        // or given a copy of its first), then each mesh's part of every buffer: the meshes'
+        // own arrays are written into the buffers in place, with no array of all of them.
+        let provoking: Vec<ProvokingLayout> = if flat {
             meshes.iter().map(|m| provoking_layout(&m.indices, m.positions.len())).collect()
         } else {
             Vec::new()
         };
-        let vertex_total: usize = meshes.iter().map(|m| m.positions.len()).sum::<usize>()
-            + provoking.iter().map(|l| l.copies.len()).sum::<usize>();
-        let index_total: usize = meshes.iter().map(|m| m.indices.len()).sum();
-        let mut positions: Vec<[f32; 3]> = Vec::with_capacity(vertex_total);
-        let mut normals: Vec<[f32; 3]> =
-            Vec::with_capacity(if with_normals { vertex_total } else { 0 });
-        let mut indices: Vec<u32> = Vec::with_capacity(if with_normals { index_total } else { 0 });
-        // One mesh's flat indices are its layout's own (moved, not copied).
-        let mut flat_indices: Vec<u32> =
-            Vec::with_capacity(if flat && meshes.len() > 1 { index_total } else { 0 });
-        let mut corners: Vec<[[f32; 3]; 2]> =
-            Vec::with_capacity(if flat { vertex_total } else { 0 });
+        let mut flat_parts: Vec<FlatPart> = Vec::with_capacity(provoking.len());
         let mut draws = Vec::with_capacity(meshes.len());
         let mut clusters = Vec::with_capacity(meshes.len());
         let mut triangles: u64 = 0;
+        let (mut vertex_total, mut index_total) = (0usize, 0usize);
         for (object_index, mesh) in meshes.iter().enumerate() {
-            let first_index = u32::try_from(indices.len().max(flat_indices.len()))
-                .map_err(|_| too_large("indices"))?;
-            let vertex_offset =
-                i32::try_from(positions.len()).map_err(|_| too_large("vertices"))?;
+            let first_index = u32::try_from(index_total).map_err(|_| too_large("indices"))?;
+            let vertex_offset = i32::try_from(vertex_total).map_err(|_| too_large("vertices"))?;
             let index_count =
                 u32::try_from(mesh.indices.len()).map_err(|_| too_large("indices"))?;
             let object = &scene.objects[object_index];
@@ -242,78 +267,72 @@ impl GpuScene {
                     visible: object.visible,
                 });
             }
-            positions.extend_from_slice(&mesh.positions);
-            if with_normals {
-                normals.extend_from_slice(&mesh.normals);
+            vertex_total += mesh.positions.len();
+            if let Some(layout) = provoking.get(object_index) {
+                let part = FlatPart::new(mesh, layout, with_normals);
+                vertex_total += layout.copies.len();
+                flat_parts.push(part);
             }
-            if let Some(layout) = provoking.get_mut(object_index) {
-                let own = positions.len() - mesh.positions.len();
-                for &copy in &layout.copies {
-                    positions.push(mesh.positions[copy as usize]);
-                    if with_normals {
-                        normals.push(mesh.normals[copy as usize]);
-                    }
-                }
-                // Each vertex carries the other two corners of the triangle it starts.
-                corners.resize(positions.len(), [[0.0; 3]; 2]);
-                for t in layout.indices.chunks_exact(3) {
-                    corners[own + t[0] as usize] =
-                        [positions[own + t[1] as usize], positions[own + t[2] as usize]];
-                }
-                let own_indices = std::mem::take(&mut layout.indices);
-                if meshes.len() == 1 {
-                    flat_indices = own_indices;
-                } else {
-                    flat_indices.extend_from_slice(&own_indices);
-                }
-            }
-            if with_normals {
-                indices.extend_from_slice(&mesh.indices);
-            }
+            index_total += mesh.indices.len();
             triangles += mesh.triangle_count() as u64;
         }
-        u32::try_from(positions.len()).map_err(|_| too_large("vertices"))?;
+        u32::try_from(vertex_total).map_err(|_| too_large("vertices"))?;
         let flat_unsupported =
             (!flat).then(|| "this scene was uploaded without flat shading's buffers".to_string());
-        let position_buffer = Buffer::with_data(
+        // Each mesh's vertices, then the copies its flat layout adds.
+        let mut position_parts: Vec<&[u8]> = Vec::with_capacity(2 * meshes.len());
+        let mut normal_parts: Vec<&[u8]> = Vec::with_capacity(2 * meshes.len());
+        for (index, mesh) in meshes.iter().enumerate() {
+            position_parts.push(slice_bytes(&mesh.positions));
+            normal_parts.push(slice_bytes(&mesh.normals));
+            if let Some(part) = flat_parts.get(index) {
+                position_parts.push(slice_bytes(&part.copy_positions));
+                normal_parts.push(slice_bytes(&part.copy_normals));
+            }
+        }
+        let position_buffer = Buffer::with_parts(
             device,
-            &BufferDesc::vertex("positions", positions.len() as u64 * 12),
-            slice_bytes(&positions),
+            &BufferDesc::vertex("positions", vertex_total as u64 * 12),
+            &position_parts,
         )?;
-        let normal_buffer = if normals.is_empty() {
-            None
-        } else {
-            Some(Buffer::with_data(
+        let normal_buffer = if with_normals && vertex_total > 0 {
+            Some(Buffer::with_parts(
                 device,
-                &BufferDesc::vertex("normals", normals.len() as u64 * 12),
-                slice_bytes(&normals),
+                &BufferDesc::vertex("normals", vertex_total as u64 * 12),
+                &normal_parts,
             )?)
+        } else {
+            None
         };
         let index_buffer = if with_normals {
-            Some(Buffer::with_data(
+            let parts: Vec<&[u8]> = meshes.iter().map(|m| slice_bytes(&m.indices)).collect();
+            Some(Buffer::with_parts(
                 device,
-                &BufferDesc::index("indices", indices.len() as u64 * 4),
-                slice_bytes(&indices),
+                &BufferDesc::index("indices", index_total as u64 * 4),
+                &parts,
             )?)
         } else {
             None
         };
         let flat_buffers = if flat {
+            let indices: Vec<&[u8]> = provoking.iter().map(|l| slice_bytes(&l.indices)).collect();
+            let corners: Vec<&[u8]> = flat_parts.iter().map(|p| slice_bytes(&p.corners)).collect();
             Some(FlatBuffers {
-                indices: Buffer::with_data(
+                indices: Buffer::with_parts(
                     device,
-                    &BufferDesc::index("flat indices", flat_indices.len() as u64 * 4),
-                    slice_bytes(&flat_indices),
+                    &BufferDesc::index("flat indices", index_total as u64 * 4),
+                    &indices,
                 )?,
-                corners: Buffer::with_data(
+                corners: Buffer::with_parts(
                     device,
-                    &BufferDesc::vertex("flat corners", corners.len() as u64 * 24),
-                    slice_bytes(&corners),
+                    &BufferDesc::vertex("flat corners", vertex_total as u64 * 24),
+                    &corners,
                 )?,
             })
         } else {
             None
         };
+        drop((provoking, flat_parts));
         let mut uploaded = GpuScene {
             shadows: None,
             positions: position_buffer,
@@ -329,7 +348,7 @@ impl GpuScene {
             ambient: DVec3::ZERO,
             light_counts: LightCounts::default(),
             triangle_count: triangles,
-            vertex_count: positions.len() as u64,
+            vertex_count: vertex_total as u64,
             submitted_async: false,
             device: device.clone(),
             local_positions: meshes.iter().map(|m| m.positions.clone()).collect(),
@@ -338,7 +357,7 @@ impl GpuScene {
             object_spheres: Vec::new(),
             shadow_warning: None,
             shadows_dirty: true,
-            has_normals: with_normals || positions.is_empty(),
+            has_normals: with_normals || vertex_total == 0,
             features: SceneFeatures::default(),
             convex: meshes.iter().map(|m| m.convex).collect(),
             clusters,

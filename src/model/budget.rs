@@ -25,16 +25,17 @@ use crate::model::settings::{ColorFormat, Readback, RenderSettings};
 
 /// What the instance, device and driver take before the scene's own memory (measured: 86 MB).
 pub const BASE_BYTES: u64 = 96 << 20;
-/// Peak bytes per triangle of a shape with vertex normals (Gouraud, Phong; measured: 160 to
-/// 165 for spheres of 0.6M and 1M triangles).
-pub const BYTES_PER_TRIANGLE: u64 = 208;
+/// Peak bytes per triangle of a shape with vertex normals (Gouraud, Phong; measured: 106 to
+/// 109 for spheres of 0.6M and 1M triangles, the meshes written into the device buffers in
+/// place).
+pub const BYTES_PER_TRIANGLE: u64 = 136;
 /// Peak bytes per triangle of a shape for flat shading alone, which builds no vertex normals
 /// but its own layout (`gpu::provoking`) and, for dense meshes, the corners of per-fragment
-/// evaluation (measured: 170 to 196).
-pub const BYTES_PER_FLAT_TRIANGLE: u64 = 216;
+/// evaluation (measured: 145 to 160).
+pub const BYTES_PER_FLAT_TRIANGLE: u64 = 192;
 /// What an OBJ's triangle takes beyond a shape's: the reader's arrays and the corner topology
-/// welded from them (measured with the text's copies: 200 to 260 bytes a triangle in all).
-pub const OBJ_BYTES_PER_TRIANGLE: u64 = 64;
+/// welded from them (measured with the text's copies: 195 to 223 bytes a triangle in all).
+pub const OBJ_BYTES_PER_TRIANGLE: u64 = 96;
 /// How many copies of an OBJ's text are alive while it is read: the file's bytes and the
 /// checked text handed to the reader.
 pub const OBJ_TEXT_COPIES: u64 = 2;

@@ -108,6 +108,15 @@ impl Buffer {
         Ok(buffer)
     }
 
+    /// Whether the buffer's memory is mapped and host-coherent: the host may write it
+    /// directly, with no flush.
+    pub fn host_coherent(&self) -> bool {
+        let wanted = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
+        self.allocation
+            .as_ref()
+            .is_some_and(|a| a.memory_properties().contains(wanted) && a.mapped_ptr().is_some())
+    }
+
     /// Writes into a host-visible buffer.
     pub fn write(&mut self, offset: usize, bytes: &[u8]) -> Result<()> {
         let name = "host write";
