@@ -560,3 +560,54 @@ fn bench_json_matches_its_csv_and_a_baseline_gates_on_slowdowns() {
     assert!(stderr(&few).contains("warning: --frames 1 is below 5"), "{}", stderr(&few));
     assert!(stderr(&few).contains("warning: --warmup 0"), "{}", stderr(&few));
 }
+
+/// The set-up report: the image that started the device says what each stage took, and the
+/// stages fit in the time to the first frame ready (the meshes were built while the device
+/// started, so those two overlap); a later image of the same process reports none. The
+/// triangles drawn are the scene's, less the clusters of a dense sphere that face away.
+#[test]
+fn the_first_image_reports_its_set_up_by_stage() {
+    let dir = scratch("setup");
+    let dense = dir.join("dense.toml");
+    std::fs::write(
+        &dense,
+        "[output]\nwidth = 64\nheight = 48\n[camera]\neye = [0.0, 0.0, 3.0]\n[[light]]\n\
+         type = \"point\"\nposition = [2.0, 2.0, 2.0]\n[[object]]\nshape = \"sphere\"\n\
+         segments = 256\nrings = 128\n",
+    )
+    .unwrap();
+    let scene = assets().join("sphere_phong.toml");
+    let out = dir.join("{name}.png");
+    let made = run(&[
+        "render",
+        dense.to_str().unwrap(),
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--json",
+        "--force",
+    ]);
+    assert!(made.status.success(), "{}", stderr(&made));
+    let objects = json_lines(&made);
+    let setup = &objects[0]["setup"];
+    let stage = |name: &str| setup[name].as_f64().unwrap_or_else(|| panic!("{name}: {setup}"));
+    let (device, meshes, upload, pipeline, ready) = (
+        stage("device_ms"),
+        stage("meshes_ms"),
+        stage("upload_ms"),
+        stage("pipeline_ms"),
+        stage("ready_ms"),
+    );
+    for (name, value) in
+        [("device", device), ("meshes", meshes), ("upload", upload), ("pipeline", pipeline)]
+    {
+        assert!(value > 0.0, "{name}: {setup}");
+    }
+    assert!(ready >= device.max(meshes) + upload + pipeline, "{setup}");
+    assert!(objects[1]["setup"].is_null(), "{}", objects[1]);
+    let (all, drawn) = (
+        objects[0]["triangles"].as_u64().unwrap(),
+        objects[0]["triangles_drawn"].as_u64().unwrap(),
+    );
+    assert!(drawn > 0 && drawn < all * 3 / 4, "{drawn} of {all} drawn");
+}
