@@ -118,11 +118,6 @@ impl Targets {
         (s.width, s.height, s.format, s.samples, s.depth, s.readback)
     }
 
-    /// Whether the host reads the final image in place.
-    pub fn reads_in_place(&self) -> bool {
-        self.readback.is_none()
-    }
-
     /// The last frame's colour as the host sees it: `row(y)` for each row, or all of them at
     /// once where they are packed.
     fn with_pixels<T>(
@@ -370,21 +365,8 @@ pub(crate) unsafe fn record<'a>(
     recorder.end_rendering();
     queries.end_fragments(recorder);
     let image = targets.final_image();
-    if external.is_none() && targets.reads_in_place() {
-        // The host reads the linear target itself once the frame's fence has signalled.
-        recorder.transition(&[Transition::color_to_host_read(image)]);
-        if let (Some(depth), Some(buffer), true) =
-            (targets.readable_depth(), &targets.depth_readback, depth_test)
-        {
-            recorder.transition(&[Transition::depth_to_transfer_src(depth)]);
-            recorder.copy_depth_to_buffer(depth, buffer, settings.width, settings.height);
-            recorder.memory_barrier(barrier::TRANSFER_WRITE, barrier::HOST_READ);
-        }
-        queries.end(recorder)?;
-        return Ok(triangles);
-    }
-    recorder.transition(&[Transition::color_to_transfer_src(image)]);
     if let Some(e) = external {
+        recorder.transition(&[Transition::color_to_transfer_src(image)]);
         // SAFETY: per this function's contract.
         unsafe {
             recorder.copy_to_external(
@@ -399,10 +381,14 @@ pub(crate) unsafe fn record<'a>(
         queries.end(recorder)?;
         return Ok(triangles);
     }
-    let Some(readback) = &targets.readback else {
-        return Err(Error::internal("a copied readback without its buffer"));
-    };
-    recorder.copy_image_to_buffer(image, readback, settings.width, settings.height);
+    match &targets.readback {
+        // The host reads the linear target itself once the frame's fence has signalled.
+        None => recorder.transition(&[Transition::color_to_host_read(image)]),
+        Some(readback) => {
+            recorder.transition(&[Transition::color_to_transfer_src(image)]);
+            recorder.copy_image_to_buffer(image, readback, settings.width, settings.height);
+        }
+    }
     if let (Some(depth), Some(buffer), true) =
         (targets.readable_depth(), &targets.depth_readback, depth_test)
     {

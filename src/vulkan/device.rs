@@ -189,6 +189,16 @@ pub struct Device {
     owned: bool,
 }
 
+/// Who made a raw device, and so whether vkshade destroys it and which of its extensions it
+/// may use.
+#[derive(Clone, Copy, Debug)]
+enum Origin {
+    /// Made here, with VK_EXT_multi_draw enabled or not.
+    Here { multi_draw: bool },
+    /// The engine's (`Device::from_raw`): kept, and only core features used.
+    Engine,
+}
+
 /// VK_EXT_multi_draw's functions and its limit on ranges per command.
 #[derive(Clone)]
 pub struct MultiDraw {
@@ -284,18 +294,9 @@ impl Device {
         // SAFETY: family and index 0 exist: one queue was asked for in that family.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
         // SAFETY: made here, from this instance and physical device.
+        let origin = Origin::Here { multi_draw };
         unsafe {
-            Self::finish(
-                instance,
-                physical,
-                raw,
-                queue,
-                queue_family,
-                choice,
-                candidates,
-                true,
-                multi_draw,
-            )
+            Self::finish(instance, physical, raw, queue, queue_family, choice, candidates, origin)
         }
     }
 
@@ -329,28 +330,20 @@ impl Device {
         let queue = unsafe { raw.get_device_queue(queue_family, queue_index) };
         let choice =
             Choice { index: 0, reason: "the device the engine gave".into(), rejected: Vec::new() };
-        // SAFETY: per this function's contract.
-        // Whether the engine enabled VK_EXT_multi_draw is not known either: not used.
+        // SAFETY: per this function's contract. (Whether the engine enabled VK_EXT_multi_draw
+        // is not known either: not used.)
+        let candidates = vec![chosen];
+        let origin = Origin::Engine;
         unsafe {
-            Self::finish(
-                instance,
-                physical,
-                raw,
-                queue,
-                queue_family,
-                choice,
-                vec![chosen],
-                false,
-                false,
-            )
+            Self::finish(instance, physical, raw, queue, queue_family, choice, candidates, origin)
         }
     }
 
     /// The allocator, the command context and the device's description around a made device.
     ///
     /// # Safety
-    /// `raw` is a device of `physical` with `queue` in `queue_family`; `owned`: destroy it
-    /// (here on failure too) when done.
+    /// `raw` is a device of `physical` with `queue` in `queue_family`; made here (`origin`):
+    /// destroy it (here on failure too) when done.
     #[allow(clippy::too_many_arguments, reason = "the parts of a device, each needed once")]
     unsafe fn finish(
         instance: Arc<Instance>,
@@ -360,9 +353,10 @@ impl Device {
         queue_family: u32,
         choice: Choice,
         candidates: Vec<Candidate>,
-        owned: bool,
-        multi_draw: bool,
+        origin: Origin,
     ) -> Result<Arc<Device>> {
+        let owned = matches!(origin, Origin::Here { .. });
+        let multi_draw = matches!(origin, Origin::Here { multi_draw: true });
         let destroy = |raw: &ash::Device| {
             if owned {
                 // SAFETY: nothing made from the device is alive.

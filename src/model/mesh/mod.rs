@@ -6,6 +6,7 @@ pub mod mtl;
 mod normals;
 mod obj;
 mod shapes;
+mod statements;
 
 pub(crate) use normals::unit_or_zero;
 pub use normals::{

@@ -224,17 +224,6 @@ fn weld_positions(topology: Topology) -> Topology {
     Topology { positions, triangles, ..topology }
 }
 
-/// The statements of an OBJ or MTL text: (0-based line number, the line without its
-/// comment, keyword, the words after it); blank and comment-only lines are skipped.
-pub(super) fn statements(text: &str) -> impl Iterator<Item = (usize, &str, &str, Vec<&str>)> {
-    text.lines().enumerate().filter_map(|(number, line)| {
-        let line = line.split('#').next().unwrap_or("");
-        let mut words = line.split_whitespace();
-        let keyword = words.next()?;
-        Some((number, line, keyword, words.collect()))
-    })
-}
-
 /// Checks every line tobj reads; returns the first problem as `file:line: message`, or the
 /// summary and the text for tobj (see `Summary`).
 fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
@@ -259,7 +248,7 @@ fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
         faces_materials: Vec::new(),
     };
     let mut current_material: Option<u32> = None;
-    for (number, line, keyword, words) in statements(text) {
+    for (number, line, keyword, words) in super::statements::statements(text) {
         let at =
             |message: String| Error::input(format!("{}:{}", path.display(), number + 1), message);
         match keyword {
