@@ -166,6 +166,30 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
     };
     unsafe { renderer.render_to_image(&mut uploaded, &settings, &target) }.unwrap();
     let host = renderer.render(&mut uploaded, &settings).unwrap();
+    // On the engine's device vkshade enables no extension: the runs of a dense sphere that
+    // cluster culling keeps are drawn one draw each, and give the image drawn whole.
+    let dense = Scene::from_toml(
+        "[output]\nwidth = 64\nheight = 48\nbackground = [0.2, 0.2, 0.3]\n[camera]\n\
+         eye = [0.5, 0.8, 3.0]\n[[light]]\ntype = \"point\"\nposition = [2.0, 2.0, 2.0]\n\
+         diffuse = [1.0, 1.0, 1.0]\nspecular = [1.0, 1.0, 1.0]\n[[object]]\n\
+         shape = \"sphere\"\nsegments = 256\nrings = 128\n",
+        Path::new("dense.toml"),
+    )
+    .unwrap();
+    let mut dense_upload = renderer.upload(&dense, &[ShadingModel::Phong]).unwrap();
+    let mut dense_settings = RenderSettings::new(&dense, ColorFormat::Float32);
+    dense_settings.cluster_culling = false;
+    let (whole, whole_stats) =
+        renderer.render_with_stats(&mut dense_upload, &dense_settings).unwrap();
+    dense_settings.cluster_culling = true;
+    let (culled, stats) = renderer.render_with_stats(&mut dense_upload, &dense_settings).unwrap();
+    assert!(stats.triangles < whole_stats.triangles * 3 / 4, "{stats:?}");
+    assert!(whole == culled, "culled runs drawn one by one changed the image");
+    // The comparison can fail: the lit sphere is not the background.
+    let Pixels::Float32(values) = &culled.pixels else { panic!("float") };
+    let lit = values.chunks_exact(4).filter(|p| p[0] > 0.3).count();
+    assert!(lit > 200, "{lit} pixels of the sphere lit");
+    drop(dense_upload);
     drop(uploaded);
     drop(renderer);
 
