@@ -413,6 +413,12 @@ fn the_pipeline_cache_persists_and_a_corrupt_one_is_ignored_with_a_warning() {
     assert!(first.contains("feature key: 1 directional, 1 point, 0 spot lights"), "{first}");
     assert!(first.contains("specialized to the feature key"), "{first}");
     assert!(first.contains("no cache file yet"), "{first}");
+    // The one image of the process built its pipeline (the set-up report's preparation of it
+    // does not make it "reused").
+    assert!(
+        first.contains("this pipeline: compiled") || first.contains("this pipeline: built"),
+        "{first}"
+    );
     let file = cache.join("pipelines.bin");
     let saved = std::fs::read(&file).unwrap();
     assert!(saved.len() >= 32, "{} bytes", saved.len());

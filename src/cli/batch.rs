@@ -185,6 +185,7 @@ impl Session<'_> {
         };
         let normals = variants.iter().any(|&m| m != ShadingModel::Flat);
         let mut early_meshes = None;
+        let mut prepared = None;
         if !shared {
             self.upload = None;
             // What the render needs at the least (no readback buffer), before anything is built.
@@ -265,10 +266,14 @@ impl Session<'_> {
             if let Some(mut setup) = self.setup {
                 setup.upload = ms_since(start);
                 let start = Instant::now();
-                self.renderer()?
+                let renderer = self.renderer()?;
+                renderer
                     .prepare(&uploaded, &settings)
                     .context(format!("preparing {}", scene_path.display()))?;
                 setup.pipeline = ms_since(start);
+                // What --explain says of the pipeline is what this preparation did (the
+                // render then finds it built).
+                prepared = renderer.explanation();
                 setup.ready = PROCESS_START.get().map_or(0.0, |t| ms_since(*t));
                 self.setup = Some(setup);
             }
@@ -281,8 +286,11 @@ impl Session<'_> {
         let (image, stats) = renderer
             .render_with_stats(&mut uploaded, &settings)
             .context(format!("rendering {}", scene_path.display()))?;
-        if let (true, false, Some(explanation)) = (o.explain, options.json, renderer.explanation())
-        {
+        let explanation = match (prepared, renderer.explanation()) {
+            (Some(p), Some(e)) if p.pipeline == e.pipeline => Some(p),
+            (_, e) => e,
+        };
+        if let (true, false, Some(explanation)) = (o.explain, options.json, explanation) {
             let facts = FrameFacts {
                 cache: renderer.pipeline_cache_status(),
                 stats: &stats,

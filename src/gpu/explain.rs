@@ -91,6 +91,10 @@ impl Explanation {
         } else {
             "hidden surfaces: no depth buffer (one convex object, back faces culled: no two of its triangles cover each other)".into()
         });
+        lines.push(format!(
+            "triangles drawn: {} (runs of a dense mesh that face away are left out)",
+            facts.stats.triangles
+        ));
         lines
     }
 }
@@ -131,7 +135,7 @@ mod tests {
 
     #[test]
     fn the_explanation_says_what_was_chosen() {
-        let stats = FrameStats { shadow_passes: 6, ..FrameStats::default() };
+        let stats = FrameStats { shadow_passes: 6, triangles: 1234, ..FrameStats::default() };
         let facts = FrameFacts {
             cache: &CacheStatus::Loaded { bytes: 32 },
             stats: &stats,
@@ -154,11 +158,12 @@ mod tests {
             "shadows: 6 shadow pass(es) of 1024x1024 (depth bias, 3x3 PCF); 24.0 MiB of shadow maps"
         );
         assert_eq!(lines[5], "hidden surfaces: depth buffer, cleared and tested");
+        assert!(lines[6].starts_with("triangles drawn: 1234 "), "{}", lines[6]);
         let stats = FrameStats::default();
         let facts = FrameFacts { stats: &stats, cache: &CacheStatus::Disabled, ..facts };
         let lines = explanation(ShadingModel::Phong, false).lines(&facts);
         assert!(lines[1].ends_with("uber (every effect from uniforms)"));
-        assert_eq!(lines.len(), 5, "no flat line for Phong");
+        assert_eq!(lines.len(), 6, "no flat line for Phong");
         assert!(lines[2].starts_with("pipeline cache: no cache file;"));
         assert!(lines[3].starts_with("shadows: none"));
         assert!(lines[4].starts_with("hidden surfaces: no depth buffer"));
