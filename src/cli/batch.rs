@@ -197,14 +197,20 @@ impl Session<'_> {
                 // of milliseconds for a dense mesh, and neither needs the other. (Shapes only:
                 // an OBJ's reading leaves memory behind in the second thread's malloc arena,
                 // beyond what the memory budget charges.)
+                let build = || {
+                    let start = Instant::now();
+                    (vkshade::model::mesh::scene_meshes_with(&scene, normals), ms_since(start))
+                };
                 let (meshes, started) = std::thread::scope(|scope| {
-                    let meshes = scope.spawn(|| {
-                        let start = Instant::now();
-                        (vkshade::model::mesh::scene_meshes_with(&scene, normals), ms_since(start))
-                    });
+                    let thread = std::thread::Builder::new().spawn_scoped(scope, build);
                     let start = Instant::now();
                     let started = self.renderer().map(|_| ms_since(start));
-                    (meshes.join(), started)
+                    // Where no thread could be made, the meshes are built here, after.
+                    let meshes = match thread {
+                        Ok(handle) => handle.join().map_err(|_| ()),
+                        Err(_) => Ok(build()),
+                    };
+                    (meshes, started)
                 });
                 let device = started?;
                 let (meshes, meshes_ms) =

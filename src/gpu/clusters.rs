@@ -57,21 +57,24 @@ pub(crate) fn build(positions: &[[f32; 3]], indices: &[u32]) -> Vec<Cluster> {
         false => indices.len(),
     };
     let (head, tail) = indices.split_at(split);
-    let (mut clusters, rest) = std::thread::scope(|scope| {
-        let second = (!tail.is_empty()).then(|| scope.spawn(|| build_runs(positions, tail, 0)));
-        let first = build_runs(positions, head, 0);
-        (first, second.map(|h| h.join()))
-    });
-    match rest {
-        Some(Ok(rest)) => {
-            let offset = (split / 3) as u32;
-            clusters.extend(rest.into_iter().map(|c| Cluster { first: c.first + offset, ..c }));
+    let offset = (split / 3) as u32;
+    std::thread::scope(|scope| {
+        // Where no thread can be made, this one builds the second half too.
+        let second = (!tail.is_empty()).then(|| {
+            std::thread::Builder::new().spawn_scoped(scope, || build_runs(positions, tail, offset))
+        });
+        let mut clusters = build_runs(positions, head, 0);
+        match second {
+            Some(Ok(handle)) => match handle.join() {
+                Ok(rest) => clusters.extend(rest),
+                // A panicked thread (it cannot: no indexing without a check) gives no culling.
+                Err(_) => clusters.clear(),
+            },
+            Some(Err(_)) => clusters.extend(build_runs(positions, tail, offset)),
+            None => {}
         }
-        // A panicked thread (it cannot: no indexing without a check) gives no culling.
-        Some(Err(_)) => return Vec::new(),
-        None => {}
-    }
-    clusters
+        clusters
+    })
 }
 
 /// The clusters of `indices`, numbered from triangle `first`.
