@@ -169,29 +169,15 @@ impl Cluster {
 }
 
 /// The runs of `clusters` that do not face away from `eye`, merged: (first triangle, count).
-pub(crate) fn visible_runs(
-    clusters: &[Cluster],
-    eye: DVec3,
-    orientation: f64,
-    mut emit: impl FnMut(u32, u32) -> crate::error::Result<()>,
-) -> crate::error::Result<()> {
-    let mut run: Option<(u32, u32)> = None;
-    for cluster in clusters {
-        if cluster.faces_away(eye, orientation) {
-            if let Some((first, count)) = run.take() {
-                emit(first, count)?;
-            }
-            continue;
+pub(crate) fn visible_runs(clusters: &[Cluster], eye: DVec3, orientation: f64) -> Vec<(u32, u32)> {
+    let mut runs: Vec<(u32, u32)> = Vec::new();
+    for cluster in clusters.iter().filter(|c| !c.faces_away(eye, orientation)) {
+        match runs.last_mut() {
+            Some((first, count)) if *first + *count == cluster.first => *count += cluster.count,
+            _ => runs.push((cluster.first, cluster.count)),
         }
-        run = match run {
-            Some((first, count)) => Some((first, count + cluster.count)),
-            None => Some((cluster.first, cluster.count)),
-        };
     }
-    if let Some((first, count)) = run {
-        emit(first, count)?;
-    }
-    Ok(())
+    runs
 }
 
 #[cfg(test)]
@@ -276,12 +262,7 @@ mod tests {
         let mesh = sphere(256);
         let clusters = build(&mesh.positions, &mesh.indices);
         let eye = DVec3::new(0.0, 0.0, 3.0);
-        let mut runs = Vec::new();
-        visible_runs(&clusters, eye, 1.0, |first, count| {
-            runs.push((first, count));
-            Ok(())
-        })
-        .unwrap();
+        let runs = visible_runs(&clusters, eye, 1.0);
         let kept: u32 = clusters.iter().filter(|c| !c.faces_away(eye, 1.0)).map(|c| c.count).sum();
         assert_eq!(runs.iter().map(|r| r.1).sum::<u32>(), kept);
         // Runs are in order, apart, and each starts where a kept cluster does.

@@ -444,7 +444,7 @@ fn record_shadow_passes<'a>(
         recorder.bind_pipeline(pipeline);
         bind_sets(recorder, layout, scene, slot)?;
         recorder.bind_vertex_buffers(&[&scene.positions]);
-        draw_objects(recorder, layout, indices, scene, |draw| DrawPush {
+        draw_objects(recorder, layout, indices, scene, None, |draw| DrawPush {
             object_index: draw.object_index,
             shadow_layer: layer,
             ..DrawPush::default()
@@ -512,54 +512,47 @@ fn draw_scene<'a>(
     recorder.bind_pipeline(pipeline);
     bind_sets(recorder, layout, scene, slot)?;
     recorder.bind_vertex_buffers(&[&scene.positions, second_stream]);
-    recorder.bind_index_buffer(indices);
     // Back faces are culled: the runs of a dense mesh that face away are not even drawn.
     let culled = settings.shading.cull == CullMode::Back && settings.cluster_culling;
-    let mut triangles = 0u64;
-    for (draw, clusters) in scene.draws.iter().zip(&scene.clusters) {
-        if draw.index_count == 0 || !draw.visible {
-            continue;
-        }
-        let push = DrawPush {
-            object_index: draw.object_index,
-            material: draw.material,
-            ..DrawPush::default()
-        };
-        recorder.push_constants(layout, SHADER_STAGES, &push);
-        let transform = scene.placed.get(draw.object_index as usize).map(|p| p.0.matrix());
-        match transform.filter(|_| culled && !clusters.is_empty()) {
-            Some(m) => {
-                let eye = m.inverse().transform_point3(settings.camera.eye);
-                let orientation = m.determinant().signum();
-                let mut runs = Vec::new();
-                clusters::visible_runs(clusters, eye, orientation, |first, count| {
-                    runs.push((draw.first_index + 3 * first, 3 * count));
-                    Ok(())
-                })?;
-                recorder.draw_indexed_runs(&runs, draw.vertex_offset)?;
-                triangles += runs.iter().map(|r| r.1 as u64 / 3).sum::<u64>();
-            }
-            None => {
-                recorder.draw_indexed(draw.index_count, draw.first_index, draw.vertex_offset)?;
-                triangles += draw.index_count as u64 / 3;
-            }
-        }
-    }
-    Ok(triangles)
+    let eye = culled.then_some(settings.camera.eye);
+    draw_objects(recorder, layout, indices, scene, eye, |draw| DrawPush {
+        object_index: draw.object_index,
+        material: draw.material,
+        ..DrawPush::default()
+    })
 }
 
-/// Binds the index buffer and draws every object with the push constants `push` gives it.
+/// Binds the index buffer and draws every visible object with the push constants `push`
+/// gives it; with `eye` (back faces culled), without the clusters that face away from it
+/// (`gpu::clusters`). Returns the triangles drawn.
 fn draw_objects<'a>(
     recorder: &mut Recorder<'a>,
     layout: &'a PipelineLayout,
     indices: &'a Buffer,
     scene: &'a GpuScene,
+    eye: Option<glam::DVec3>,
     push: impl Fn(&Draw) -> DrawPush,
-) -> Result<()> {
+) -> Result<u64> {
     recorder.bind_index_buffer(indices);
-    for draw in scene.draws.iter().filter(|d| d.index_count > 0 && d.visible) {
+    let mut triangles = 0u64;
+    let drawn =
+        scene.draws.iter().zip(&scene.clusters).filter(|(d, _)| d.index_count > 0 && d.visible);
+    for (draw, clusters) in drawn {
         recorder.push_constants(layout, SHADER_STAGES, &push(draw));
-        recorder.draw_indexed(draw.index_count, draw.first_index, draw.vertex_offset)?;
+        let placed = scene.placed.get(draw.object_index as usize);
+        let runs = match (eye, placed) {
+            (Some(eye), Some((transform, _))) if !clusters.is_empty() => {
+                let m = transform.matrix();
+                let local = m.inverse().transform_point3(eye);
+                clusters::visible_runs(clusters, local, m.determinant().signum())
+                    .into_iter()
+                    .map(|(first, count)| (draw.first_index + 3 * first, 3 * count))
+                    .collect()
+            }
+            _ => vec![(draw.first_index, draw.index_count)],
+        };
+        recorder.draw_indexed_runs(&runs, draw.vertex_offset)?;
+        triangles += runs.iter().map(|&(_, count)| u64::from(count) / 3).sum::<u64>();
     }
-    Ok(())
+    Ok(triangles)
 }

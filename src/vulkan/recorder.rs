@@ -358,7 +358,8 @@ impl<'a> Recorder<'a> {
     }
 
     /// Draws the index ranges `runs` (first index, index count) with one vertex offset: in
-    /// one command per `maxMultiDrawCount` ranges with VK_EXT_multi_draw, else one each.
+    /// one command per `maxMultiDrawCount` ranges with VK_EXT_multi_draw, else (and for one
+    /// range) one each.
     pub fn draw_indexed_runs(&mut self, runs: &[(u32, u32)], vertex_offset: i32) -> Result<()> {
         if let Some(&(first, count)) = runs
             .iter()
@@ -366,7 +367,7 @@ impl<'a> Recorder<'a> {
         {
             return self.draw_indexed(count, first, vertex_offset);
         }
-        let Some(multi) = &self.multi_draw else {
+        let Some(multi) = self.multi_draw.as_ref().filter(|_| runs.len() > 1) else {
             return runs
                 .iter()
                 .try_for_each(|&(first, count)| self.draw_indexed(count, first, vertex_offset));
