@@ -500,11 +500,13 @@ fn bench_json_matches_its_csv_and_a_baseline_gates_on_slowdowns() {
     let objects = json_lines(&ran);
     let csv = std::fs::read_to_string(first.join("bench.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().skip(1).collect();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let median_column = header.iter().position(|&c| c == "wall_ms_median").unwrap();
     let points: Vec<&serde_json::Value> =
         objects.iter().filter(|o| o.get("model").is_some()).collect();
     assert_eq!(points.len(), rows.len());
     for (point, row) in points.iter().zip(&rows) {
-        let median: f64 = row.split(',').nth(12).unwrap().parse().unwrap();
+        let median: f64 = row.split(',').nth(median_column).unwrap().parse().unwrap();
         assert_eq!(point["wall_ms_median"].as_f64().unwrap(), median);
         assert_eq!(point["width"], 32);
     }
@@ -515,8 +517,8 @@ fn bench_json_matches_its_csv_and_a_baseline_gates_on_slowdowns() {
         let mut text = lines.next().unwrap().to_string() + "\n";
         for line in lines {
             let mut cells: Vec<String> = line.split(',').map(String::from).collect();
-            let median: f64 = cells[12].parse().unwrap();
-            cells[12] = format!("{:.6}", median * factor);
+            let median: f64 = cells[median_column].parse().unwrap();
+            cells[median_column] = format!("{:.6}", median * factor);
             text += &(cells.join(",") + "\n");
         }
         let path = dir.join(format!("baseline-{factor}.csv"));

@@ -46,11 +46,8 @@ impl FrameSlot {
         let chosen = &device.info.candidates[device.info.choice.index];
         let timestamps =
             if chosen.timestamp_bits > 0 { Some(QueryPool::timestamps(device)?) } else { None };
-        let fragments = if chosen.pipeline_statistics {
-            Some(QueryPool::fragment_invocations(device)?)
-        } else {
-            None
-        };
+        let fragments =
+            if chosen.pipeline_statistics { Some(QueryPool::invocations(device)?) } else { None };
         Ok(FrameSlot {
             commands: FrameCommands::new(device)?,
             targets: None,
@@ -241,11 +238,12 @@ impl FrameSlot {
 
     fn stats(&self, device: &Device, parts: FrameStatsParts) -> Result<FrameStats> {
         let queries = self.queries(parts.2);
-        let (gpu_ms, fragments) = queries.results(device)?;
+        let (gpu_ms, invocations) = queries.results(device)?;
         Ok(FrameStats {
             gpu_ms,
             wall_ms: parts.0.elapsed().as_secs_f64() * 1e3,
-            fragments,
+            fragments: invocations.map(|[_, fragments]| fragments),
+            vertices: invocations.map(|[vertices, _]| vertices),
             shadow_passes: parts.1,
             triangles: parts.3,
         })

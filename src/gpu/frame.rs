@@ -284,8 +284,8 @@ impl<'a> Queries<'a> {
         Ok(())
     }
 
-    /// The frame's GPU time and fragment count, waiting for them.
-    pub fn results(&self, device: &Device) -> Result<(Option<f64>, Option<u64>)> {
+    /// The frame's GPU time and its vertex- and fragment-shader invocations, waiting for them.
+    pub fn results(&self, device: &Device) -> Result<(Option<f64>, Option<[u64; 2]>)> {
         let gpu_ms = match self.timestamps {
             Some(pool) => {
                 let t = pool.results()?;
@@ -296,11 +296,14 @@ impl<'a> Queries<'a> {
             }
             None => None,
         };
-        let fragments = match self.fragments {
-            Some(pool) => Some(pool.results()?[0]),
+        let invocations = match self.fragments {
+            Some(pool) => match pool.results()?[..] {
+                [vertices, fragments, ..] => Some([vertices, fragments]),
+                _ => None,
+            },
             None => None,
         };
-        Ok((gpu_ms, fragments))
+        Ok((gpu_ms, invocations))
     }
 }
 

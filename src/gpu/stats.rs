@@ -11,6 +11,10 @@ pub struct FrameStats {
     pub wall_ms: f64,
     /// Fragment-shader invocations (pipelineStatisticsQuery), if the device counts them.
     pub fragments: Option<u64>,
+    /// Vertex-shader invocations, shadow passes included, where `fragments` is counted: how
+    /// well the device's vertex cache reused the shared vertices (a triangle mesh has about
+    /// half a vertex a triangle; a device that shades every corner, three).
+    pub vertices: Option<u64>,
     /// Shadow-map passes recorded (one per shadowed light; 0 for a scene without).
     pub shadow_passes: u32,
     /// Triangles the main pass drew: the scene's, less the clusters left out because every

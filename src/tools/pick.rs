@@ -136,6 +136,7 @@ fn read_cache(path: &std::path::Path, settings: &RenderSettings) -> Option<Vec<P
                 height: settings.height,
                 triangles: 0,
                 fragments: None,
+                vertices: None,
                 wall: bench::Timing { median: time, min: time, max: time },
                 gpu: None,
                 floor_wall_ms: 1.0,

@@ -153,6 +153,8 @@ pub struct Point {
     pub height: u32,
     pub triangles: u64,
     pub fragments: Option<u64>,
+    /// Vertex-shader invocations of a frame (shadow passes included), where counted.
+    pub vertices: Option<u64>,
     pub wall: Timing,
     pub gpu: Option<Timing>,
     pub floor_wall_ms: f64,
@@ -267,26 +269,41 @@ fn as_output(truth: &RenderedImage, format: ColorFormat) -> RenderedImage {
     }
 }
 
-/// Times `frame` after `warmup` untimed runs; the last image, wall and GPU timings, fragments.
+/// Times `frame` after `warmup` untimed runs; the last image, wall and GPU timings,
+/// invocations.
 pub(crate) fn measure(
     frames: usize,
     warmup: usize,
     mut frame: impl FnMut() -> Result<(RenderedImage, crate::gpu::renderer::FrameStats)>,
-) -> Result<(RenderedImage, Timing, Option<Timing>, Option<u64>)> {
+) -> Result<Measured> {
     for _ in 0..warmup {
         frame()?;
     }
-    let (mut wall, mut gpu, mut last, mut fragments) = (Vec::new(), Vec::new(), None, None);
+    let (mut wall, mut gpu, mut last, mut counts) =
+        (Vec::new(), Vec::new(), None, Invocations::default());
     for _ in 0..frames.max(1) {
         let (image, stats) = frame()?;
         wall.push(stats.wall_ms);
         gpu.extend(stats.gpu_ms);
-        fragments = stats.fragments;
+        counts = Invocations::of(&stats);
         last = Some(image);
     }
     let image = last.ok_or_else(|| Error::internal("no frame was rendered"))?;
     let wall = Timing::of(&wall).ok_or_else(|| Error::internal("no timing"))?;
-    Ok((image, wall, Timing::of(&gpu), fragments))
+    Ok((image, wall, Timing::of(&gpu), counts))
+}
+
+/// A frame's shader invocations, where the device counts them.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Invocations {
+    pub fragments: Option<u64>,
+    pub vertices: Option<u64>,
+}
+
+impl Invocations {
+    fn of(stats: &crate::gpu::renderer::FrameStats) -> Invocations {
+        Invocations { fragments: stats.fragments, vertices: stats.vertices }
+    }
 }
 
 /// One configuration's frames in a round-robin measurement.
@@ -294,7 +311,7 @@ pub(crate) fn measure(
 struct Frames {
     wall: Vec<f64>,
     gpu: Vec<f64>,
-    fragments: Option<u64>,
+    counts: Invocations,
     last: Option<RenderedImage>,
 }
 
@@ -309,13 +326,14 @@ impl Frames {
     /// queries lengthen, is not used).
     fn record_statistics(&mut self, stats: crate::gpu::renderer::FrameStats) {
         self.gpu.extend(stats.gpu_ms);
-        self.fragments = stats.fragments.or(self.fragments);
+        self.counts.fragments = stats.fragments.or(self.counts.fragments);
+        self.counts.vertices = stats.vertices.or(self.counts.vertices);
     }
 
     fn finish(self) -> Result<Measured> {
         let image = self.last.ok_or_else(|| Error::internal("no frame was rendered"))?;
         let wall = Timing::of(&self.wall).ok_or_else(|| Error::internal("no timing"))?;
-        Ok((image, wall, Timing::of(&self.gpu), self.fragments))
+        Ok((image, wall, Timing::of(&self.gpu), self.counts))
     }
 }
 
@@ -363,7 +381,7 @@ fn measure_group(
 }
 
 /// A configuration's last image, wall and GPU timings, and fragment count.
-type Measured = (RenderedImage, Timing, Option<Timing>, Option<u64>);
+type Measured = (RenderedImage, Timing, Option<Timing>, Invocations);
 
 struct FloorTiming {
     wall: Timing,
@@ -435,7 +453,7 @@ pub fn run(
                         wall: floor.wall,
                         gpu: floor.gpu,
                     });
-                    for (config, (image, wall, gpu, fragments)) in configs.iter().zip(measured) {
+                    for (config, (image, wall, gpu, counts)) in configs.iter().zip(measured) {
                         let key = (name.clone(), width, height, config.shading.specular);
                         let m = metrics::compare(&image, &truths[&key], Some(config.background))?;
                         points.push(Point {
@@ -447,7 +465,8 @@ pub fn run(
                             width,
                             height,
                             triangles: uploaded.triangle_count,
-                            fragments,
+                            fragments: counts.fragments,
+                            vertices: counts.vertices,
                             wall,
                             gpu,
                             floor_wall_ms: floor.wall.median,
@@ -532,6 +551,7 @@ pub(crate) mod tests {
             height: 8,
             triangles: 1,
             fragments: None,
+            vertices: None,
             wall: Timing { median: time, min: time, max: time },
             gpu: None,
             floor_wall_ms: 1.0,

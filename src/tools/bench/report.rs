@@ -46,6 +46,7 @@ const POINT_COLUMNS: &[Column<Point>] = &[
         ("triangles", |p| p.triangles.to_string()),
     ),
     Column::both(("fragments", |p| opt(p.fragments)), ("fragments", |p| opt(p.fragments))),
+    Column::csv(("vertex_invocations", |p| opt(p.vertices))),
     Column::both(
         ("gpu_ms_median", |p| gpu_cell(p, |g| g.median)),
         ("GPU ms", |p| p.gpu.map_or("-".into(), |g| format!("{:.2}", g.median))),
