@@ -902,3 +902,55 @@ fn clusters_that_face_away_are_skipped_and_the_image_is_the_same() {
     }
     gpu.finish();
 }
+
+/// Renumbering the vertices for the vertex cache (`Mesh::order_for_cache`, done for every
+/// scene's meshes) gives the same bytes as the mesh numbered as it was built, in every
+/// variant; and on lavapipe, whose draw module looks vertices up at `index % 256`, a sphere of
+/// 256 segments (a ring of 256 vertices puts each vertex beside its neighbour in the next ring
+/// in the table) is shaded about once a triangle drawn, not twice.
+#[test]
+fn vertices_numbered_for_the_cache_are_shaded_once_and_the_image_is_the_same() {
+    let mut gpu = Gpu::new();
+    let lights = &ALL_LIGHTS[..ALL_LIGHTS.find("[[object]]").unwrap()];
+    let text = format!(
+        "{lights}[[object]]\nshape = \"sphere\"\nsegments = 256\nrings = 128\nrotate = [20.0, 30.0, 0.0]\n"
+    );
+    let scene = scene(&text);
+    let ordered = scene_meshes(&scene).unwrap();
+    // The mesh as built, numbered ring by ring: what the renumbering started from.
+    let object = &scene.objects[0];
+    let as_built = vkshade::model::mesh::mesh_with_normals(
+        &vkshade::model::mesh::shape_topology(match &object.geometry {
+            vkshade::model::Geometry::Shape(shape) => shape,
+            _ => unreachable!(),
+        }),
+        object.normals,
+        object.crease_angle,
+    );
+    assert_ne!(as_built.indices, ordered[0].indices, "the scene's mesh is renumbered");
+    let lavapipe = gpu.renderer.info().name.contains("llvmpipe");
+    for (model, samples) in
+        [(ShadingModel::Flat, 1), (ShadingModel::Gouraud, 4), (ShadingModel::Phong, 1)]
+    {
+        let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+        (settings.shading.model, settings.samples, settings.statistics) = (model, samples, true);
+        let mut images = Vec::new();
+        let mut per_triangle = Vec::new();
+        for meshes in [std::slice::from_ref(&as_built), &ordered[..]] {
+            let mut uploaded = gpu.renderer.upload_meshes(&scene, meshes, &[model]).unwrap();
+            let (image, stats) = gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
+            images.push(image);
+            if let Some(vertices) = stats.vertices {
+                per_triangle.push(vertices as f64 / stats.triangles as f64);
+            }
+        }
+        assert!(images[0] == images[1], "{model:?}: the numbering changed the image");
+        // Flat shading's own layout gives each triangle a vertex of its own where it can.
+        if lavapipe && model != ShadingModel::Flat {
+            let [before, after] = per_triangle[..] else { panic!("lavapipe counts invocations") };
+            assert!(before > 1.8, "{model:?}: {before:.2} vertices a triangle as built");
+            assert!(after < 1.1, "{model:?}: {after:.2} vertices a triangle renumbered");
+        }
+    }
+    gpu.finish();
+}

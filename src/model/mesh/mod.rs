@@ -5,6 +5,7 @@
 pub mod mtl;
 mod normals;
 mod obj;
+mod order;
 mod shapes;
 mod statements;
 
@@ -471,6 +472,8 @@ pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> R
                 (mesh.groups, mesh.warnings) = (groups_of(&topology), topology.warnings);
                 mesh
             };
+            // Renumbered for the device's vertex cache: the same triangles in the same order.
+            mesh.order_for_cache();
             if object.transform.mirrors() {
                 mesh.flip_winding();
             }
