@@ -18,6 +18,16 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    // One malloc arena for every thread: with glibc's default of one per thread, memory that
+    // a second thread freed stays resident beside the main arena's, and the peak of the same
+    // render of a 400k-triangle OBJ measured 196 or 270 MB from run to run, against an
+    // estimate (the memory budget) of the first. One arena measured no slower here.
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: an allocator setting, made before any thread exists; on failure (0) glibc
+    // keeps its default.
+    unsafe {
+        libc::mallopt(libc::M_ARENA_MAX, 1);
+    }
     // Usage errors keep clap's whole message (the argument named, the allowed values, "did
     // you mean"), with exit status 2; input errors are one line each (below).
     let cli = Cli::parse();
