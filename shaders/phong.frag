@@ -20,6 +20,6 @@ void main() {
     if (TWO_SIDED && !gl_FrontFacing) {
         n = -n;
     }
-    vec3 v = safe_normalize(frame.eye.xyz - p);
+    vec3 v = normalize_apart(frame.eye.xyz - p, EYE_APART);
     out_color = vec4(shade(p, n, v), 1.0);
 }

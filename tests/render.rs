@@ -954,3 +954,53 @@ fn vertices_numbered_for_the_cache_are_shaded_once_and_the_image_is_the_same() {
     }
     gpu.finish();
 }
+
+/// A light or an eye apart from every surface has the vector to it normalised with the plain
+/// formula alone (`RenderSettings::plain_normalisation`): the same bytes as the guarded
+/// path, in every variant and both specular models; and nothing is taken as apart where a
+/// light or the eye lies in an object's bounds, after an update moves a light into one, or
+/// with MSAA (whose pixel centres may lie off the triangle).
+#[test]
+fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_image_is_the_same() {
+    use vkshade::gpu::features::Apart;
+    let mut gpu = Gpu::new();
+    let floor = "[[object]]\nshape = \"plane\"\nsize = 4\ntranslate = [0.0, -1.0, 0.0]\n";
+    let text = format!("{ALL_LIGHTS}{floor}");
+    let mut scene = scene(&text);
+    let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
+    let used = |gpu: &mut Gpu, uploaded: &mut vkshade::GpuScene, settings: &RenderSettings| {
+        let image = gpu.renderer.render(uploaded, settings).unwrap();
+        (image, gpu.renderer.explanation().unwrap().pipeline.apart)
+    };
+    for model in ShadingModel::ALL {
+        for specular in [SpecularModel::Phong, SpecularModel::Blinn] {
+            let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+            (settings.shading.model, settings.shading.specular) = (model, specular);
+            let (plain, apart) = used(&mut gpu, &mut uploaded, &settings);
+            assert_eq!(apart, Apart { lights: true, eye: true }, "{model:?}");
+            settings.plain_normalisation = false;
+            let (guarded, apart) = used(&mut gpu, &mut uploaded, &settings);
+            assert_eq!(apart, Apart::default(), "{model:?}: turned off");
+            assert!(plain == guarded, "{model:?}, {specular:?}: the plain path changed the image");
+        }
+    }
+    let settings = RenderSettings::new(&scene, ColorFormat::Float32);
+    // The eye inside the sphere's bounds (but outside the sphere: it still sees the floor).
+    let mut inside = settings;
+    inside.camera.eye = glam::DVec3::new(0.0, 1.2, 0.9);
+    assert_eq!(used(&mut gpu, &mut uploaded, &inside).1, Apart { lights: true, eye: false });
+    // With MSAA, nothing.
+    let mut msaa = settings;
+    msaa.samples = 4;
+    assert_eq!(used(&mut gpu, &mut uploaded, &msaa).1, Apart::default());
+    // The point light moved onto the floor by an update: the lights are no longer apart.
+    let point = scene.lights.iter().position(|l| l.kind == vkshade::LightKind::Point).unwrap();
+    scene.lights[point].position = glam::DVec3::new(1.0, -1.0, 0.5);
+    gpu.renderer.update(&mut uploaded, &scene).unwrap();
+    let (image, apart) = used(&mut gpu, &mut uploaded, &settings);
+    assert_eq!(apart, Apart { lights: false, eye: true });
+    if let Pixels::Float32(pixels) = &image.pixels {
+        assert!(pixels.iter().all(|v| v.is_finite()), "a light on the floor stays finite");
+    }
+    gpu.finish();
+}

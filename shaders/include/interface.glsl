@@ -34,6 +34,11 @@ layout(constant_id = 8) const bool HAS_EMISSION = true;
 // buffer. Both bindings view the same buffer.
 layout(constant_id = 9) const bool LIGHTS_IN_BLOCK = false;
 layout(constant_id = 10) const uint LIGHT_BLOCK_COUNT = 1u;
+// Every point and spot light (LIGHTS_APART), or the eye (EYE_APART), lies well apart from
+// every surface the frame draws and within range of it (`Apart`, src/gpu/features.rs): the
+// vector from a surface to it is normalised with the plain formula alone (normalize_apart).
+layout(constant_id = 11) const bool LIGHTS_APART = false;
+layout(constant_id = 12) const bool EYE_APART = false;
 
 
 struct Light {

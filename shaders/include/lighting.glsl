@@ -35,6 +35,16 @@ vec3 safe_normalize(vec3 v) {
     return s * inversesqrt(dot(s, s));
 }
 
+// safe_normalize of a vector known to be inside its plain case (`apart`, a constant): the
+// same bits, without the guarded path's code, which llvmpipe runs masked for every fragment
+// whether or not a lane takes it.
+vec3 normalize_apart(vec3 v, bool apart) {
+    if (apart) {
+        return v * inversesqrt(dot(v, v));
+    }
+    return safe_normalize(v);
+}
+
 float safe_pow(float x, float e) {
     if (e == 0.0) {
         return 1.0;
@@ -166,13 +176,13 @@ vec3 shade(vec3 p, vec3 n, vec3 v) {
     }
     for (uint end = i + point_count; i < end; ++i) {
         vec3 to_light = LIGHT(i, position) - p;
-        vec3 l = safe_normalize(to_light);
+        vec3 l = normalize_apart(to_light, LIGHTS_APART);
         float factor = attenuation(i, length(to_light)) * visibility(i, p, n, l, true);
         color += direct(n, v, l, factor, i, k_d, k_s, k_e.w, point_specular);
     }
     for (uint end = i + spot_count; i < end; ++i) {
         vec3 to_light = LIGHT(i, position) - p;
-        vec3 l = safe_normalize(to_light);
+        vec3 l = normalize_apart(to_light, LIGHTS_APART);
         float c = -dot(l, LIGHT(i, direction));
         float cone = c >= LIGHT(i, cos_cutoff) - CONE_EPSILON ? safe_pow(c, LIGHT(i, exponent)) : 0.0;
         float factor = attenuation(i, length(to_light)) * cone;

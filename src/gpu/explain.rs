@@ -95,6 +95,15 @@ impl Explanation {
             "triangles drawn: {} (runs of a dense mesh that face away are left out)",
             facts.stats.triangles
         ));
+        let apart = |yes: bool, what: &str| match yes {
+            true => format!("{what} apart from every surface (plain normalisation)"),
+            false => format!("{what} not known apart (guarded normalisation)"),
+        };
+        lines.push(format!(
+            "vectors to lights and eye: {}; {}",
+            apart(p.apart.lights, "point and spot lights"),
+            apart(p.apart.eye, "eye")
+        ));
         lines
     }
 }
@@ -127,6 +136,7 @@ mod tests {
                 shadows: false,
                 flat_per_fragment: true,
                 depth_test: model != ShadingModel::Phong,
+                apart: crate::gpu::features::Apart { lights: true, eye: false },
             },
             built_now: true,
             from_cache: Some(false),
@@ -159,11 +169,15 @@ mod tests {
         );
         assert_eq!(lines[5], "hidden surfaces: depth buffer, cleared and tested");
         assert!(lines[6].starts_with("triangles drawn: 1234 "), "{}", lines[6]);
+        assert_eq!(
+            lines[7],
+            "vectors to lights and eye: point and spot lights apart from every surface (plain normalisation); eye not known apart (guarded normalisation)"
+        );
         let stats = FrameStats::default();
         let facts = FrameFacts { stats: &stats, cache: &CacheStatus::Disabled, ..facts };
         let lines = explanation(ShadingModel::Phong, false).lines(&facts);
         assert!(lines[1].ends_with("uber (every effect from uniforms)"));
-        assert_eq!(lines.len(), 6, "no flat line for Phong");
+        assert_eq!(lines.len(), 7, "no flat line for Phong");
         assert!(lines[2].starts_with("pipeline cache: no cache file;"));
         assert!(lines[3].starts_with("shadows: none"));
         assert!(lines[4].starts_with("hidden surfaces: no depth buffer"));

@@ -2,6 +2,8 @@
 //! contains only their code (specialization constants 2-8 of shaders/include/interface.glsl).
 //! Pure: derived from the scene and the render settings, unit-tested here.
 
+use glam::{DMat4, DVec3};
+
 use crate::model::{Interpolation, LightKind, RenderSettings, Scene};
 
 /// What the scene itself calls for (fixed at upload).
@@ -110,6 +112,59 @@ impl std::fmt::Display for FeatureKey {
     }
 }
 
+/// Which vectors from the surfaces a frame draws are known to stay well inside f32's range,
+/// so that the shaders normalise them with the plain formula alone: the bits `safe_normalize`
+/// gives them, without its guarded path for tiny and huge vectors, whose code a GPU runs
+/// masked wherever lanes diverge (and llvmpipe always: with eight point lights it is a
+/// quarter of a Phong frame). Specialization constants 11 and 12.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Apart {
+    /// The vector to every point and spot light.
+    pub lights: bool,
+    /// The vector to the eye.
+    pub eye: bool,
+}
+
+/// Relative room in `apart_from` for the f32 arithmetic that places a surface point: far
+/// over the few ulps of a transform and an interpolation.
+const APART_MARGIN: f64 = 1e-3;
+/// Under this distance to every corner of every box, the squared length of a vector from a
+/// surface to the point stays below 1e24, inside `safe_normalize`'s plain case (under 1e30).
+const APART_RANGE: f64 = 1e12;
+
+/// Whether every vector from a point of these boxes (lowest and highest corner, world space)
+/// to `point` has a length between a margin (at least 1e-12, so a squared length over 1e-24)
+/// and `APART_RANGE`: what `safe_normalize` takes its plain case for (1e-30 to 1e30).
+///
+/// It holds for a surface point only where it lies in its object's box: a fragment's
+/// interpolated position does, up to rounding, as a convex combination of its triangle's
+/// corners; with MSAA a pixel centre outside the triangle extrapolates, and the caller asks
+/// nothing apart there.
+pub fn apart_from(point: DVec3, boxes: &[(DVec3, DVec3)]) -> bool {
+    point.is_finite()
+        && boxes.iter().all(|&(lo, hi)| {
+            let nearest = (lo - point).max(point - hi).max(DVec3::ZERO).length();
+            let farthest = (point - lo).abs().max((hi - point).abs()).length();
+            let scale = point.length() + lo.length() + hi.length();
+            nearest > APART_MARGIN * scale + 1e-12 && farthest < APART_RANGE
+        })
+}
+
+/// A mesh's box in world space, from its object-space box (lowest and highest corner) and
+/// the object's matrix: the box around the eight corners moved (it holds the whole moved
+/// box, a parallelepiped).
+pub fn world_box(matrix: &DMat4, (lo, hi): (DVec3, DVec3)) -> (DVec3, DVec3) {
+    (0..8).fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), i| {
+        let corner = DVec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        );
+        let world = matrix.transform_point3(corner);
+        (a.min(world), b.max(world))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -162,5 +217,41 @@ mod tests {
             !SceneFeatures::of(&Scene::new(vec![ambient], vec![sphere(Material::default())]))
                 .attenuation
         );
+    }
+
+    #[test]
+    fn a_point_is_apart_only_outside_every_box_by_a_margin_and_within_range() {
+        let floor = (DVec3::new(-3.0, -1.0, -3.0), DVec3::new(3.0, -1.0, 3.0));
+        let ball = (DVec3::new(4.0, -1.0, -1.0), DVec3::new(6.0, 1.0, 1.0));
+        let boxes = [floor, ball];
+        // Above the floor (inside any sphere around it), and beside the ball.
+        assert!(apart_from(DVec3::new(0.0, 0.5, 0.0), &boxes));
+        assert!(apart_from(DVec3::new(7.0, 0.0, 0.0), &boxes));
+        // On the floor, in the ball, and just off the floor within the margin.
+        assert!(!apart_from(DVec3::new(1.0, -1.0, 1.0), &boxes));
+        assert!(!apart_from(DVec3::new(5.0, 0.5, 0.0), &boxes));
+        assert!(!apart_from(DVec3::new(1.0, -0.999, 1.0), &boxes));
+        // Too far from a box, and not a point.
+        assert!(!apart_from(DVec3::new(0.0, 2e12, 0.0), &boxes));
+        assert!(!apart_from(DVec3::new(f64::NAN, 3.0, 0.0), &boxes));
+        // Apart from nothing.
+        assert!(apart_from(DVec3::ZERO, &[]));
+    }
+
+    #[test]
+    fn a_world_box_holds_every_transformed_point_of_the_box() {
+        let t = crate::model::Transform {
+            translate: DVec3::new(1.0, -2.0, 3.0),
+            rotate: DVec3::new(30.0, 45.0, 60.0),
+            scale: DVec3::new(2.0, 0.5, -3.0),
+        };
+        let (lo, hi) = (DVec3::new(-1.0, -2.0, 0.0), DVec3::new(1.0, 0.5, 4.0));
+        let (a, b) = world_box(&t.matrix(), (lo, hi));
+        for i in 0..=10 {
+            let f = i as f64 / 10.0;
+            let inside = lo + (hi - lo) * DVec3::new(f, 1.0 - f, (f * 7.0).fract());
+            let world = t.matrix().transform_point3(inside);
+            assert!(world.cmpge(a - 1e-12).all() && world.cmple(b + 1e-12).all(), "{i}");
+        }
     }
 }

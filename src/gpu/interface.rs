@@ -75,11 +75,15 @@ pub enum SpecConstant {
     HasEmission = 8,
     LightsInBlock = 9,
     LightBlockCount = 10,
+    /// `features::Apart::lights`.
+    LightsApart = 11,
+    /// `features::Apart::eye`.
+    EyeApart = 12,
 }
 
 impl SpecConstant {
     /// Every constant, in id order.
-    pub const ALL: [SpecConstant; 11] = [
+    pub const ALL: [SpecConstant; 13] = [
         SpecConstant::SpecularModel,
         SpecConstant::TwoSided,
         SpecConstant::Specialized,
@@ -91,6 +95,8 @@ impl SpecConstant {
         SpecConstant::HasEmission,
         SpecConstant::LightsInBlock,
         SpecConstant::LightBlockCount,
+        SpecConstant::LightsApart,
+        SpecConstant::EyeApart,
     ];
 
     /// Its name in the GLSL.
@@ -108,6 +114,8 @@ impl SpecConstant {
             SpecConstant::HasEmission => "HAS_EMISSION",
             SpecConstant::LightsInBlock => "LIGHTS_IN_BLOCK",
             SpecConstant::LightBlockCount => "LIGHT_BLOCK_COUNT",
+            SpecConstant::LightsApart => "LIGHTS_APART",
+            SpecConstant::EyeApart => "EYE_APART",
         }
     }
 }

@@ -8,7 +8,7 @@ use ash::vk;
 use std::sync::Arc;
 
 use super::conv;
-use super::features::SceneFeatures;
+use super::features::{Apart, SceneFeatures};
 use super::interface::{self, SpecConstant, SpecValues, LIGHT_BYTES, SHADER_STAGES};
 use super::shaders;
 use super::types::DrawPush;
@@ -77,6 +77,8 @@ pub struct PipelineKey {
     /// Depth tested (and a depth attachment); false where no two drawn triangles can cover
     /// the same sample (`RenderSettings::depth_test`).
     pub depth_test: bool,
+    /// The vectors to the lights and the eye normalised without the guarded path.
+    pub apart: Apart,
 }
 
 impl PipelineKey {
@@ -96,6 +98,7 @@ pub(crate) fn spec_values(
     specular: SpecularModel,
     two_sided: bool,
     features: Option<SceneFeatures>,
+    apart: Apart,
     max_block_bytes: u32,
 ) -> SpecValues {
     let f = features.unwrap_or(SceneFeatures {
@@ -116,6 +119,9 @@ pub(crate) fn spec_values(
     values.set(SpecConstant::SpecularKinds, f.specular_kinds);
     values.set(SpecConstant::HasEmission, u32::from(f.emission));
     values.set(SpecConstant::LightBlockCount, 1);
+    // Specialized only: the uber pipeline keeps every guard.
+    values.set(SpecConstant::LightsApart, u32::from(features.is_some() && apart.lights));
+    values.set(SpecConstant::EyeApart, u32::from(features.is_some() && apart.eye));
     let lights = f.directional + f.point + f.spot;
     if features.is_some() && lights > 0 && lights as u64 * LIGHT_BYTES <= max_block_bytes as u64 {
         values.set(SpecConstant::LightsInBlock, 1);
@@ -167,6 +173,7 @@ pub(crate) fn graphics(
         key.specular,
         key.two_sided,
         key.features,
+        key.apart,
         device.info.limits.max_uniform_buffer_range,
     );
     let desc = GraphicsDesc {
@@ -244,17 +251,29 @@ mod tests {
     fn lights_go_in_a_uniform_block_only_when_specialized_and_they_fit() {
         use SpecConstant::{LightBlockCount, LightsInBlock, Specialized, SpecularKinds};
         let f = SceneFeatures { directional: 2, point: 3, spot: 1, ..SceneFeatures::default() };
-        let fits = spec_values(SpecularModel::Phong, false, Some(f), 65536);
+        let fits = spec_values(SpecularModel::Phong, false, Some(f), Apart::default(), 65536);
         assert_eq!((fits.get(LightsInBlock), fits.get(LightBlockCount)), (1, 6));
         // 6 lights are 480 bytes.
-        let too_many = spec_values(SpecularModel::Phong, false, Some(f), 479);
+        let too_many = spec_values(SpecularModel::Phong, false, Some(f), Apart::default(), 479);
         assert_eq!((too_many.get(LightsInBlock), too_many.get(LightBlockCount)), (0, 1));
-        let uber = spec_values(SpecularModel::Blinn, true, None, 65536);
+        let uber =
+            spec_values(SpecularModel::Blinn, true, None, Apart { lights: true, eye: true }, 65536);
         assert_eq!(
             (uber.get(Specialized), uber.get(LightsInBlock), uber.get(SpecularKinds)),
             (0, 0, 0b111)
         );
-        let none = spec_values(SpecularModel::Phong, false, Some(SceneFeatures::default()), 1);
+        assert_eq!(
+            (uber.get(SpecConstant::LightsApart), uber.get(SpecConstant::EyeApart)),
+            (0, 0),
+            "the uber pipeline keeps the guards"
+        );
+        let none = spec_values(
+            SpecularModel::Phong,
+            false,
+            Some(SceneFeatures::default()),
+            Apart::default(),
+            1,
+        );
         assert_eq!((none.get(LightsInBlock), none.get(LightBlockCount)), (0, 1));
     }
 }

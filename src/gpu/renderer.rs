@@ -100,6 +100,17 @@ pub const MAX_FRAMES_IN_FLIGHT: u32 = 8;
 /// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
 pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
 
+/// Which vectors to a light or the eye a specialized pipeline may normalise without the
+/// guarded path (`features::Apart`): only with one sample a pixel, where every shaded point
+/// lies in its triangle.
+fn apart(scene: &GpuScene, settings: &RenderSettings) -> super::features::Apart {
+    let specialized = !settings.uber && settings.samples == 1 && settings.plain_normalisation;
+    super::features::Apart {
+        lights: specialized && scene.lights_apart,
+        eye: specialized && super::features::apart_from(settings.camera.eye, &scene.world_boxes),
+    }
+}
+
 /// Whether the main pass of `scene` with `settings` tests depth (`DepthTest`).
 fn needs_depth_test(scene: &GpuScene, settings: &RenderSettings) -> bool {
     match settings.depth_test {
@@ -346,6 +357,7 @@ impl Renderer {
             flat_per_fragment: shading.model == ShadingModel::Flat
                 && self.flat_per_fragment(scene, settings),
             depth_test: needs_depth_test(scene, settings),
+            apart: apart(scene, settings),
         };
         let built_now = !self.pipelines.contains_key(&key);
         let mut from_cache = None;

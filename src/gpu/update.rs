@@ -13,7 +13,7 @@
 
 use std::sync::Arc;
 
-use super::features::SceneFeatures;
+use super::features::{self, SceneFeatures};
 use super::interface::{
     BINDING_FRAME, BINDING_LIGHTS, BINDING_LIGHT_BLOCK, BINDING_OBJECTS, BINDING_SHADOW_MAPS,
     BINDING_SHADOW_VIEWS, LIGHT_BYTES,
@@ -23,7 +23,7 @@ use super::shadow_views;
 use super::types::{sorted_lights, GpuFrame, GpuMaterial, GpuObject, GpuShadowView};
 use super::uploaded::{GpuScene, SceneShadows, SlotState};
 use crate::error::{Error, Result, Setting};
-use crate::model::{Light, Scene};
+use crate::model::{Light, LightKind, Scene};
 use crate::vulkan::buffer::{Buffer, BufferDesc};
 use crate::vulkan::descriptor::{DescriptorSet, Resource};
 use crate::vulkan::device::Device;
@@ -126,6 +126,18 @@ impl GpuScene {
             self.bounds = None;
         }
         self.placed = placed;
+        self.world_boxes = scene
+            .objects
+            .iter()
+            .zip(&self.local_boxes)
+            .filter(|(o, _)| o.visible)
+            .filter_map(|(o, b)| b.map(|b| features::world_box(&o.transform.matrix(), b)))
+            .collect();
+        self.lights_apart = scene
+            .lights
+            .iter()
+            .filter(|l| matches!(l.kind, LightKind::Point | LightKind::Spot))
+            .all(|l| features::apart_from(l.position, &self.world_boxes));
         let mut visible = scene.objects.iter().zip(&self.convex).filter(|(o, _)| o.visible);
         self.one_convex_object =
             matches!((visible.next(), visible.next()), (Some((_, true)), None));

@@ -128,6 +128,12 @@ pub struct GpuScene {
     device: Arc<Device>,
     /// Each object's vertices as built, for fitting the shadow maps after objects move.
     pub(crate) local_positions: Vec<Vec<[f32; 3]>>,
+    /// Each object's box in object space (lowest and highest corner; None for no vertex).
+    pub(crate) local_boxes: Vec<Option<(DVec3, DVec3)>>,
+    /// Each visible object's box in world space as last applied.
+    pub(crate) world_boxes: Vec<(DVec3, DVec3)>,
+    /// Every point and spot light is apart from every visible object (`features::Apart`).
+    pub(crate) lights_apart: bool,
     /// Each object's transform and visibility as last applied.
     pub(crate) placed: Vec<(crate::model::Transform, bool)>,
     /// The visible objects' bounding sphere as last computed (for the shadow views).
@@ -352,6 +358,9 @@ impl GpuScene {
             submitted_async: false,
             device: device.clone(),
             local_positions: meshes.iter().map(|m| m.positions.clone()).collect(),
+            local_boxes: meshes.iter().map(|m| local_box(&m.positions)).collect(),
+            world_boxes: Vec::new(),
+            lights_apart: false,
             placed: Vec::new(),
             bounds: None,
             object_spheres: Vec::new(),
@@ -369,4 +378,14 @@ impl GpuScene {
         uploaded.slot(device, layouts, 0)?;
         Ok(uploaded)
     }
+}
+
+/// The lowest and highest corner of `positions`' box, None for none.
+fn local_box(positions: &[[f32; 3]]) -> Option<(DVec3, DVec3)> {
+    let first = glam::Vec3::from(*positions.first()?);
+    let (lo, hi) = positions.iter().fold((first, first), |(lo, hi), p| {
+        let p = glam::Vec3::from(*p);
+        (lo.min(p), hi.max(p))
+    });
+    Some((lo.as_dvec3(), hi.as_dvec3()))
 }

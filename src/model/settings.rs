@@ -53,8 +53,8 @@ pub struct RenderSettings {
     /// Also read back each pixel's depth (`RenderedImage::depth`): the view-space distance
     /// along the camera's axis to the nearest surface, `camera.far` where none covers it.
     pub depth: bool,
-    /// Record the GPU's timestamps and fragment count for `FrameStats::gpu_ms` and
-    /// `fragments` (None without). Off by default: the queries cost a frame time (on lavapipe
+    /// Record the GPU's timestamps and shader invocations for `FrameStats::gpu_ms`,
+    /// `fragments` and `vertices` (None without). Off by default: the queries cost a frame time (on lavapipe
     /// about a tenth of a 1024 x 1024 frame that only clears, draws and reads back).
     pub statistics: bool,
     /// How the host gets the pixels: copied from the target into a readback buffer, or read
@@ -67,6 +67,12 @@ pub struct RenderSettings {
     /// instead of having the device shade and set them up only to cull them (the same image
     /// either way; `FrameStats::triangles` says how many were drawn). Default on.
     pub cluster_culling: bool,
+    /// Where every point and spot light, or the eye, lies well apart from every visible
+    /// object's box (and within 1e12 of it), a specialized pipeline with one
+    /// sample a pixel normalises the vector to it with the plain formula alone, without the
+    /// guarded path for tiny and huge vectors (the same image either way; `--explain` says
+    /// which). Default on.
+    pub plain_normalisation: bool,
 }
 
 /// Whether the main pass has a depth buffer.
@@ -136,6 +142,7 @@ impl RenderSettings {
             readback: Readback::Auto,
             depth_test: DepthTest::Auto,
             cluster_culling: true,
+            plain_normalisation: true,
         }
     }
 }
