@@ -16,7 +16,7 @@ void main() {
     float k = 1.0;
 #endif
     vec3 p = k * world_position;
-    vec3 n = safe_normalize(world_normal);
+    vec3 n = normalize_apart(world_normal, NORMALS_APART);
     if (TWO_SIDED && !gl_FrontFacing) {
         n = -n;
     }

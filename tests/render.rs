@@ -977,7 +977,7 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
             let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
             (settings.shading.model, settings.shading.specular) = (model, specular);
             let (plain, apart) = used(&mut gpu, &mut uploaded, &settings);
-            assert_eq!(apart, Apart { lights: true, eye: true }, "{model:?}");
+            assert_eq!(apart, Apart { lights: true, eye: true, normals: true }, "{model:?}");
             settings.plain_normalisation = false;
             let (guarded, apart) = used(&mut gpu, &mut uploaded, &settings);
             assert_eq!(apart, Apart::default(), "{model:?}: turned off");
@@ -988,7 +988,8 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
     // The eye inside the sphere's bounds (but outside the sphere: it still sees the floor).
     let mut inside = settings;
     inside.camera.eye = glam::DVec3::new(0.0, 1.2, 0.9);
-    assert_eq!(used(&mut gpu, &mut uploaded, &inside).1, Apart { lights: true, eye: false });
+    let expected = Apart { lights: true, eye: false, normals: true };
+    assert_eq!(used(&mut gpu, &mut uploaded, &inside).1, expected);
     // With MSAA, nothing.
     let mut msaa = settings;
     msaa.samples = 4;
@@ -998,9 +999,23 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
     scene.lights[point].position = glam::DVec3::new(1.0, -1.0, 0.5);
     gpu.renderer.update(&mut uploaded, &scene).unwrap();
     let (image, apart) = used(&mut gpu, &mut uploaded, &settings);
-    assert_eq!(apart, Apart { lights: false, eye: true });
+    assert_eq!(apart, Apart { lights: false, eye: true, normals: true });
     if let Pixels::Float32(pixels) = &image.pixels {
         assert!(pixels.iter().all(|v| v.is_finite()), "a light on the floor stays finite");
     }
+    // A scale that is not uniform can turn normals more than a right angle apart.
+    scene.objects[0].transform.scale = glam::DVec3::new(1.0, 0.3, 1.0);
+    gpu.renderer.update(&mut uploaded, &scene).unwrap();
+    assert_eq!(used(&mut gpu, &mut uploaded, &settings).1, Apart { eye: true, ..Apart::default() });
+    // Corner normals more than a right angle apart: a three-segment torus.
+    let torus =
+        "[[object]]\nshape = \"torus\"\nsegments = 3\nrings = 3\ntranslate = [0.0, 0.3, 0.0]\n";
+    let coarse = crate::render::scene(&format!(
+        "{}{torus}",
+        &ALL_LIGHTS[..ALL_LIGHTS.find("[[object]]").unwrap()]
+    ));
+    let mut uploaded = gpu.renderer.upload(&coarse, &ShadingModel::ALL).unwrap();
+    let settings = RenderSettings::new(&coarse, ColorFormat::Float32);
+    assert!(!used(&mut gpu, &mut uploaded, &settings).1.normals, "a coarse torus");
     gpu.finish();
 }

@@ -100,9 +100,13 @@ impl Explanation {
             false => format!("{what} not known apart (guarded normalisation)"),
         };
         lines.push(format!(
-            "vectors to lights and eye: {}; {}",
+            "vectors to lights and eye: {}; {}; interpolated normals {}",
             apart(p.apart.lights, "point and spot lights"),
-            apart(p.apart.eye, "eye")
+            apart(p.apart.eye, "eye"),
+            match p.apart.normals {
+                true => "agree within a right angle (plain normalisation)",
+                false => "not known to agree (guarded normalisation)",
+            }
         ));
         lines
     }
@@ -136,7 +140,7 @@ mod tests {
                 shadows: false,
                 flat_per_fragment: true,
                 depth_test: model != ShadingModel::Phong,
-                apart: crate::gpu::features::Apart { lights: true, eye: false },
+                apart: crate::gpu::features::Apart { lights: true, eye: false, normals: true },
             },
             built_now: true,
             from_cache: Some(false),
@@ -171,7 +175,7 @@ mod tests {
         assert!(lines[6].starts_with("triangles drawn: 1234 "), "{}", lines[6]);
         assert_eq!(
             lines[7],
-            "vectors to lights and eye: point and spot lights apart from every surface (plain normalisation); eye not known apart (guarded normalisation)"
+            "vectors to lights and eye: point and spot lights apart from every surface (plain normalisation); eye not known apart (guarded normalisation); interpolated normals agree within a right angle (plain normalisation)"
         );
         let stats = FrameStats::default();
         let facts = FrameFacts { stats: &stats, cache: &CacheStatus::Disabled, ..facts };

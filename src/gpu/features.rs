@@ -116,13 +116,34 @@ impl std::fmt::Display for FeatureKey {
 /// so that the shaders normalise them with the plain formula alone: the bits `safe_normalize`
 /// gives them, without its guarded path for tiny and huge vectors, whose code a GPU runs
 /// masked wherever lanes diverge (and llvmpipe always: with eight point lights it is a
-/// quarter of a Phong frame). Specialization constants 11 and 12.
+/// quarter of a Phong frame). Specialization constants 11, 12 and 13.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Apart {
     /// The vector to every point and spot light.
     pub lights: bool,
     /// The vector to the eye.
     pub eye: bool,
+    /// The interpolated normal: every visible object's triangles have non-zero corner normals
+    /// no two of which point apart by more than a right angle (a transform that only rotates,
+    /// scales uniformly or mirrors keeps that), so that an interpolated normal has a squared
+    /// length of at least a third (`Mesh`'s corners, `normals_agree`).
+    pub normals: bool,
+}
+
+/// Whether every triangle's corner normals are of about unit length and pairwise at most a
+/// right angle apart: then any convex combination of them has a squared length of at least
+/// a third (the sum of the squared weights), far inside `safe_normalize`'s plain case. A
+/// mesh without normals (flat only) has nothing to interpolate: true.
+pub fn normals_agree(normals: &[[f32; 3]], indices: &[u32]) -> bool {
+    let unit = |i: u32| {
+        let n = glam::Vec3::from(*normals.get(i as usize)?);
+        (0.25..=4.0).contains(&n.length_squared()).then_some(n)
+    };
+    normals.is_empty()
+        || indices.chunks_exact(3).all(|t| match (unit(t[0]), unit(t[1]), unit(t[2])) {
+            (Some(a), Some(b), Some(c)) => a.dot(b) >= 0.0 && b.dot(c) >= 0.0 && a.dot(c) >= 0.0,
+            _ => false,
+        })
 }
 
 /// Relative room in `apart_from` for the f32 arithmetic that places a surface point: far
@@ -253,5 +274,15 @@ mod tests {
             let world = t.matrix().transform_point3(inside);
             assert!(world.cmpge(a - 1e-12).all() && world.cmple(b + 1e-12).all(), "{i}");
         }
+    }
+
+    #[test]
+    fn normals_agree_only_within_a_right_angle_and_of_unit_length() {
+        let normals = [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [0.0, 0.6, 0.8], [0.0, -0.1, -1.0]];
+        assert!(normals_agree(&normals, &[0, 1, 2]), "a right angle at most");
+        assert!(!normals_agree(&normals, &[0, 2, 3]), "opposite corners");
+        assert!(!normals_agree(&[[0.0; 3], [0.0, 0.0, 1.0]], &[0, 1, 1]), "a zero normal");
+        assert!(!normals_agree(&normals, &[0, 1, 9]), "an index out of range");
+        assert!(normals_agree(&[], &[0, 1, 2]), "no normals to interpolate");
     }
 }

@@ -79,11 +79,13 @@ pub enum SpecConstant {
     LightsApart = 11,
     /// `features::Apart::eye`.
     EyeApart = 12,
+    /// `features::Apart::normals`.
+    NormalsApart = 13,
 }
 
 impl SpecConstant {
     /// Every constant, in id order.
-    pub const ALL: [SpecConstant; 13] = [
+    pub const ALL: [SpecConstant; 14] = [
         SpecConstant::SpecularModel,
         SpecConstant::TwoSided,
         SpecConstant::Specialized,
@@ -97,6 +99,7 @@ impl SpecConstant {
         SpecConstant::LightBlockCount,
         SpecConstant::LightsApart,
         SpecConstant::EyeApart,
+        SpecConstant::NormalsApart,
     ];
 
     /// Its name in the GLSL.
@@ -116,6 +119,7 @@ impl SpecConstant {
             SpecConstant::LightBlockCount => "LIGHT_BLOCK_COUNT",
             SpecConstant::LightsApart => "LIGHTS_APART",
             SpecConstant::EyeApart => "EYE_APART",
+            SpecConstant::NormalsApart => "NORMALS_APART",
         }
     }
 }

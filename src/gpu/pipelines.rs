@@ -77,7 +77,8 @@ pub struct PipelineKey {
     /// Depth tested (and a depth attachment); false where no two drawn triangles can cover
     /// the same sample (`RenderSettings::depth_test`).
     pub depth_test: bool,
-    /// The vectors to the lights and the eye normalised without the guarded path.
+    /// The vectors to the lights and the eye, and the interpolated normal, normalised without
+    /// the guarded path.
     pub apart: Apart,
 }
 
@@ -122,6 +123,7 @@ pub(crate) fn spec_values(
     // Specialized only: the uber pipeline keeps every guard.
     values.set(SpecConstant::LightsApart, u32::from(features.is_some() && apart.lights));
     values.set(SpecConstant::EyeApart, u32::from(features.is_some() && apart.eye));
+    values.set(SpecConstant::NormalsApart, u32::from(features.is_some() && apart.normals));
     let lights = f.directional + f.point + f.spot;
     if features.is_some() && lights > 0 && lights as u64 * LIGHT_BYTES <= max_block_bytes as u64 {
         values.set(SpecConstant::LightsInBlock, 1);
@@ -256,15 +258,24 @@ mod tests {
         // 6 lights are 480 bytes.
         let too_many = spec_values(SpecularModel::Phong, false, Some(f), Apart::default(), 479);
         assert_eq!((too_many.get(LightsInBlock), too_many.get(LightBlockCount)), (0, 1));
-        let uber =
-            spec_values(SpecularModel::Blinn, true, None, Apart { lights: true, eye: true }, 65536);
+        let uber = spec_values(
+            SpecularModel::Blinn,
+            true,
+            None,
+            Apart { lights: true, eye: true, normals: true },
+            65536,
+        );
         assert_eq!(
             (uber.get(Specialized), uber.get(LightsInBlock), uber.get(SpecularKinds)),
             (0, 0, 0b111)
         );
         assert_eq!(
-            (uber.get(SpecConstant::LightsApart), uber.get(SpecConstant::EyeApart)),
-            (0, 0),
+            (
+                uber.get(SpecConstant::LightsApart),
+                uber.get(SpecConstant::EyeApart),
+                uber.get(SpecConstant::NormalsApart)
+            ),
+            (0, 0, 0),
             "the uber pipeline keeps the guards"
         );
         let none = spec_values(

@@ -100,14 +100,15 @@ pub const MAX_FRAMES_IN_FLIGHT: u32 = 8;
 /// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
 pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
 
-/// Which vectors to a light or the eye a specialized pipeline may normalise without the
-/// guarded path (`features::Apart`): only with one sample a pixel, where every shaded point
-/// lies in its triangle.
+/// Which vectors a specialized pipeline may normalise without the guarded path
+/// (`features::Apart`): only with one sample a pixel, where every shaded point lies in its
+/// triangle.
 fn apart(scene: &GpuScene, settings: &RenderSettings) -> super::features::Apart {
     let specialized = !settings.uber && settings.samples == 1 && settings.plain_normalisation;
     super::features::Apart {
         lights: specialized && scene.lights_apart,
         eye: specialized && super::features::apart_from(settings.camera.eye, &scene.world_boxes),
+        normals: specialized && scene.normals_apart,
     }
 }
 

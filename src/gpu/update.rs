@@ -138,6 +138,14 @@ impl GpuScene {
             .iter()
             .filter(|l| matches!(l.kind, LightKind::Point | LightKind::Spot))
             .all(|l| features::apart_from(l.position, &self.world_boxes));
+        // Rotations, uniform scales and mirrors keep the angles between normals.
+        let keeps_angles = |s: glam::DVec3| s.x.abs() == s.y.abs() && s.y.abs() == s.z.abs();
+        self.normals_apart = scene
+            .objects
+            .iter()
+            .zip(&self.normals_agree)
+            .filter(|(o, _)| o.visible)
+            .all(|(o, &agree)| agree && keeps_angles(o.transform.scale));
         let mut visible = scene.objects.iter().zip(&self.convex).filter(|(o, _)| o.visible);
         self.one_convex_object =
             matches!((visible.next(), visible.next()), (Some((_, true)), None));

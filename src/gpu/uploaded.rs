@@ -134,6 +134,10 @@ pub struct GpuScene {
     pub(crate) world_boxes: Vec<(DVec3, DVec3)>,
     /// Every point and spot light is apart from every visible object (`features::Apart`).
     pub(crate) lights_apart: bool,
+    /// Each object's corner normals agree (`features::normals_agree`).
+    pub(crate) normals_agree: Vec<bool>,
+    /// Every visible object's normals agree and its transform keeps angles.
+    pub(crate) normals_apart: bool,
     /// Each object's transform and visibility as last applied.
     pub(crate) placed: Vec<(crate::model::Transform, bool)>,
     /// The visible objects' bounding sphere as last computed (for the shadow views).
@@ -361,6 +365,11 @@ impl GpuScene {
             local_boxes: meshes.iter().map(|m| local_box(&m.positions)).collect(),
             world_boxes: Vec::new(),
             lights_apart: false,
+            normals_agree: meshes
+                .iter()
+                .map(|m| super::features::normals_agree(&m.normals, &m.indices))
+                .collect(),
+            normals_apart: false,
             placed: Vec::new(),
             bounds: None,
             object_spheres: Vec::new(),

@@ -67,7 +67,7 @@ pub fn sphere(radius: f64, segments: u32, rings: u32) -> Topology {
     for j in 0..segments {
         triangles.push([ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
     }
-    with_vertex_normals(positions, triangles, &normals)
+    with_vertex_normals(positions, triangles, normals)
 }
 
 pub fn plane(size: [f64; 2], subdivisions: u32) -> Topology {
@@ -90,7 +90,7 @@ pub fn plane(size: [f64; 2], subdivisions: u32) -> Topology {
         }
     }
     let normals = vec![DVec3::Y; positions.len()];
-    with_vertex_normals(positions, triangles, &normals)
+    with_vertex_normals(positions, triangles, normals)
 }
 
 pub fn cube(size: f64) -> Topology {
@@ -138,7 +138,7 @@ pub fn torus(major: f64, minor: f64, segments: u32, rings: u32) -> Topology {
             triangles.push([b, d, c]);
         }
     }
-    with_vertex_normals(positions, triangles, &normals)
+    with_vertex_normals(positions, triangles, normals)
 }
 
 pub fn cylinder(radius: f64, height: f64, segments: u32, caps: bool) -> Topology {
@@ -172,9 +172,9 @@ pub fn cylinder(radius: f64, height: f64, segments: u32, caps: bool) -> Topology
 fn with_vertex_normals(
     positions: Vec<DVec3>,
     triangles: Vec<[u32; 3]>,
-    normals: &[DVec3],
+    normals: Vec<DVec3>,
 ) -> Topology {
-    Topology { positions, triangles, vertex_normals: Some(normals.to_vec()), ..Topology::default() }
+    Topology { positions, triangles, vertex_normals: Some(normals), ..Topology::default() }
 }
 
 #[cfg(test)]
