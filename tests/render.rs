@@ -917,15 +917,14 @@ fn vertices_numbered_for_the_cache_are_shaded_once_and_the_image_is_the_same() {
     );
     let scene = scene(&text);
     let ordered = scene_meshes(&scene).unwrap();
-    // The mesh as built, numbered ring by ring: what the renumbering started from.
-    let object = &scene.objects[0];
-    let as_built = vkshade::model::mesh::mesh_with_normals(
-        &vkshade::model::mesh::shape_topology(match &object.geometry {
-            vkshade::model::Geometry::Shape(shape) => shape,
-            _ => unreachable!(),
-        }),
-        object.normals,
-        object.crease_angle,
+    // The mesh numbered ring by ring, as its topology is: what the renumbering starts from.
+    let topology = vkshade::model::mesh::shape_topology(match &scene.objects[0].geometry {
+        vkshade::model::Geometry::Shape(shape) => shape,
+        _ => unreachable!(),
+    });
+    let as_built = vkshade::model::mesh::Mesh::from_corners(
+        &topology,
+        &topology.given_corner_normals().unwrap(),
     );
     assert_ne!(as_built.indices, ordered[0].indices, "the scene's mesh is renumbered");
     let lavapipe = gpu.renderer.info().name.contains("llvmpipe");

@@ -139,11 +139,33 @@ pub fn normals_agree(normals: &[[f32; 3]], indices: &[u32]) -> bool {
         let n = glam::Vec3::from(*normals.get(i as usize)?);
         (0.25..=4.0).contains(&n.length_squared()).then_some(n)
     };
-    normals.is_empty()
-        || indices.chunks_exact(3).all(|t| match (unit(t[0]), unit(t[1]), unit(t[2])) {
+    let agree = |triangles: &[u32]| {
+        triangles.chunks_exact(3).all(|t| match (unit(t[0]), unit(t[1]), unit(t[2])) {
             (Some(a), Some(b), Some(c)) => a.dot(b) >= 0.0 && b.dot(c) >= 0.0 && a.dot(c) >= 0.0,
             _ => false,
         })
+    };
+    if normals.is_empty() {
+        return true;
+    }
+    // A dense mesh (256k triangles or more) in two halves on two threads (a 1M-triangle
+    // mesh: about 7 ms on one).
+    const SPLIT_INDICES: usize = 3 << 18;
+    if indices.len() < SPLIT_INDICES {
+        return agree(indices);
+    }
+    let (head, tail) = indices.split_at(indices.len() / 6 * 3);
+    std::thread::scope(|scope| {
+        let second = std::thread::Builder::new().spawn_scoped(scope, || agree(tail));
+        let first = agree(head);
+        match second.map(|handle| handle.join()) {
+            Ok(Ok(rest)) => first && rest,
+            // Where no thread could be made, this one checks the second half too.
+            Err(_) => first && agree(tail),
+            // A panicked thread (it cannot: every index is checked) claims nothing.
+            Ok(Err(_)) => false,
+        }
+    })
 }
 
 /// Relative room in `apart_from` for the f32 arithmetic that places a surface point: far
@@ -284,5 +306,13 @@ mod tests {
         assert!(!normals_agree(&[[0.0; 3], [0.0, 0.0, 1.0]], &[0, 1, 1]), "a zero normal");
         assert!(!normals_agree(&normals, &[0, 1, 9]), "an index out of range");
         assert!(normals_agree(&[], &[0, 1, 2]), "no normals to interpolate");
+        // Halves on two threads: a bad triangle in either is found.
+        let many: Vec<u32> = [0u32, 1, 2].repeat(300_000);
+        assert!(normals_agree(&normals, &many));
+        for at in [3, many.len() - 3] {
+            let mut bad = many.clone();
+            bad[at..at + 3].copy_from_slice(&[0, 2, 3]);
+            assert!(!normals_agree(&normals, &bad), "a bad triangle at {at}");
+        }
     }
 }

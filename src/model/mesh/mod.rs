@@ -329,12 +329,19 @@ fn object_topology(object: &Object) -> Result<Topology> {
 /// Positions and triangles only, one vertex per position: what flat shading reads (it takes
 /// its face normals from the positions). No vertex normal is computed.
 pub fn positions_only(topology: &Topology) -> Mesh {
-    Mesh {
+    let indices = topology.triangles.iter().flatten().copied();
+    let position = |v: usize| topology.positions[v].as_vec3().to_array();
+    if let Some(mesh) = order::ordered_mesh(topology.positions.len(), indices, position, None) {
+        return mesh;
+    }
+    let mut mesh = Mesh {
         positions: topology.positions.iter().map(|p| p.as_vec3().to_array()).collect(),
         normals: Vec::new(),
         indices: topology.triangles.iter().flatten().copied().collect(),
         ..Mesh::default()
-    }
+    };
+    mesh.order_for_cache();
+    mesh
 }
 
 pub use crate::model::scene::{shape_triangle_count, MAX_SHAPE_TRIANGLES};
@@ -372,25 +379,47 @@ pub fn mesh_with_normals_weighted(
     if let (NormalMode::Auto | NormalMode::Analytic, Some(normals)) =
         (mode, &topology.vertex_normals)
     {
-        // One normal per position: the mesh is the topology itself, nothing to split.
-        return Mesh {
+        // One normal per position: the mesh is the topology itself, nothing to split; a
+        // shape's, numbered as its triangles first use its vertices, ordered for the vertex
+        // cache as it is built.
+        let indices = topology.triangles.iter().flatten().copied();
+        let normal = |v: usize| normals[v].as_vec3().to_array();
+        let position = |v: usize| topology.positions[v].as_vec3().to_array();
+        if normals.len() == topology.positions.len() {
+            let ordered = order::ordered_mesh(
+                topology.positions.len(),
+                indices.clone(),
+                position,
+                Some(&normal),
+            );
+            if let Some(mesh) = ordered {
+                return mesh;
+            }
+        }
+        let mut mesh = Mesh {
             positions: topology.positions.iter().map(|p| p.as_vec3().to_array()).collect(),
             normals: normals.iter().map(|n| n.as_vec3().to_array()).collect(),
-            indices: topology.triangles.iter().flatten().copied().collect(),
+            indices: indices.collect(),
             ..Mesh::default()
         };
+        mesh.order_for_cache();
+        return mesh;
     }
     let corners = match (mode, &topology.corner_normals) {
         // The source's own normals, read in place.
         (NormalMode::Auto | NormalMode::Analytic, Some(given)) => {
-            return Mesh::from_corners(topology, given)
+            let mut mesh = Mesh::from_corners(topology, given);
+            mesh.order_for_cache();
+            return mesh;
         }
         (NormalMode::Flat, _) => flat_corner_normals(topology),
         // Smooth, or auto / analytic for a source without normals (analytic is refused for
         // meshes when the scene is read, so only an OBJ without normals gets here).
         _ => smooth_corner_normals_weighted(topology, crease_angle, weighting),
     };
-    Mesh::from_corners(topology, &corners)
+    let mut mesh = Mesh::from_corners(topology, &corners);
+    mesh.order_for_cache();
+    mesh
 }
 
 /// A fast, non-cryptographic hasher for the geometry's own keys (positions' bits), which no
@@ -472,8 +501,6 @@ pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> R
                 (mesh.groups, mesh.warnings) = (groups_of(&topology), topology.warnings);
                 mesh
             };
-            // Renumbered for the device's vertex cache: the same triangles in the same order.
-            mesh.order_for_cache();
             if object.transform.mirrors() {
                 mesh.flip_winding();
             }

@@ -36,6 +36,50 @@ fn slot(rank: u32, count: u32) -> u32 {
     block * CACHE_ENTRIES + (rank % CACHE_ENTRIES + shift) % CACHE_ENTRIES
 }
 
+/// The vertex first used `rank`-th, of `count`: the inverse of `slot`.
+fn rank_at(slot: u32, count: u32) -> u32 {
+    let block = slot / CACHE_ENTRIES;
+    if (block + 1) * CACHE_ENTRIES > count {
+        return slot;
+    }
+    let shift = block.wrapping_mul(BLOCK_ROTATION) % CACHE_ENTRIES;
+    block * CACHE_ENTRIES + (slot % CACHE_ENTRIES + CACHE_ENTRIES - shift) % CACHE_ENTRIES
+}
+
+/// A mesh ordered for the cache, built in one pass from vertex values numbered in the
+/// order `indices` first use them (what `order_for_cache` would make of it, without the
+/// rotations and the second pass over the indices); None where they are not so numbered or
+/// an index is out of range. `position` and `normal` give vertex v's values (`normal` is
+/// not called without normals).
+pub(crate) fn ordered_mesh(
+    count: usize,
+    indices: impl Iterator<Item = u32> + Clone,
+    position: impl Fn(usize) -> [f32; 3],
+    normal: Option<&dyn Fn(usize) -> [f32; 3]>,
+) -> Option<Mesh> {
+    let count32 = u32::try_from(count).ok()?;
+    if !first_use_numbered(indices.clone(), count) {
+        return None;
+    }
+    let source = |slot: usize| rank_at(slot as u32, count32) as usize;
+    Some(Mesh {
+        positions: (0..count).map(|s| position(source(s))).collect(),
+        normals: normal.map_or_else(Vec::new, |n| (0..count).map(|s| n(source(s))).collect()),
+        indices: indices.map(|i| slot(i, count32)).collect(),
+        ..Mesh::default()
+    })
+}
+
+/// Whether `indices` number their vertices in the order of first use (each index at most one
+/// past the largest before it) and all lie below `count`.
+fn first_use_numbered(mut indices: impl Iterator<Item = u32>, count: usize) -> bool {
+    let mut next = 0u32;
+    indices.all(|i| {
+        next += u32::from(i == next);
+        i < next
+    }) && next as usize <= count
+}
+
 impl Mesh {
     /// Renumbers the vertices for the vertex cache (see the module): the triangles, their
     /// order and their corners' order stay as they are. Every mesh vkshade builds is already
@@ -52,6 +96,10 @@ impl Mesh {
         }
         // The rank of each vertex in the order of first use, unused vertices after the rest;
         // None where that order is the numbering already (every mesh built here).
+        // Already ordered (built so): nothing to do.
+        if first_use_numbered(self.indices.iter().map(|&i| rank_at(i, count32)), count) {
+            return;
+        }
         let ranks = first_use_ranks(&self.indices, count);
         if let Some(ranks) = &ranks {
             self.positions = permuted(&self.positions, ranks);
@@ -79,15 +127,7 @@ impl Mesh {
 /// Each vertex's rank in the order `indices` first use them (unused ones after, in their
 /// order), or None where every vertex's rank is its number.
 fn first_use_ranks(indices: &[u32], count: usize) -> Option<Vec<u32>> {
-    // Numbered in first-use order: each index is at most one past the largest before it.
-    let mut next = 0u32;
-    let in_order = indices.iter().all(|&i| {
-        if i == next {
-            next += 1;
-        }
-        i < next
-    });
-    if in_order {
+    if first_use_numbered(indices.iter().copied(), count) {
         return None;
     }
     const NONE: u32 = u32::MAX;
@@ -216,6 +256,42 @@ mod tests {
         let before = mesh.clone();
         mesh.order_for_cache();
         assert_eq!(mesh, before);
+    }
+
+    #[test]
+    fn a_mesh_built_ordered_is_the_mesh_ordered_after() {
+        for (columns, rows) in [(1023, 3), (255, 4), (7, 5)] {
+            let mut mesh = grid(columns, rows);
+            // The grid's numbering is row by row; first-use order is what the builder takes.
+            mesh.order_for_cache();
+            let ranks = first_use_ranks(&mesh.indices, mesh.positions.len());
+            let (positions, normals) = match &ranks {
+                Some(r) => (permuted(&mesh.positions, r), permuted(&mesh.normals, r)),
+                None => (mesh.positions.clone(), mesh.normals.clone()),
+            };
+            let indices: Vec<u32> =
+                mesh.indices.iter().map(|&i| ranks.as_ref().map_or(i, |r| r[i as usize])).collect();
+            let normal = |v: usize| normals[v];
+            let built = ordered_mesh(
+                positions.len(),
+                indices.iter().copied(),
+                |v| positions[v],
+                Some(&normal),
+            )
+            .unwrap();
+            assert_eq!(built, mesh, "{columns} x {rows}");
+            let numbered_otherwise =
+                ordered_mesh(3, [1u32, 0, 2].into_iter(), |v| positions[v], None);
+            assert!(numbered_otherwise.is_none());
+            assert!(ordered_mesh(2, [0u32, 1, 2].into_iter(), |v| positions[v], None).is_none());
+        }
+    }
+
+    #[test]
+    fn rank_at_undoes_slot() {
+        for count in [0u32, 1, 255, 256, 257, 1000, 4096] {
+            assert!((0..count).all(|r| rank_at(slot(r, count), count) == r), "{count}");
+        }
     }
 
     #[test]
