@@ -971,16 +971,22 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
         let image = gpu.renderer.render(uploaded, settings).unwrap();
         (image, gpu.renderer.explanation().unwrap().pipeline.apart)
     };
-    for model in ShadingModel::ALL {
+    let interpolations = [Interpolation::Perspective, Interpolation::Screen];
+    let variants = ShadingModel::ALL.into_iter().flat_map(|m| interpolations.map(|i| (m, i)));
+    for (model, interpolation) in variants {
         for specular in [SpecularModel::Phong, SpecularModel::Blinn] {
             let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
             (settings.shading.model, settings.shading.specular) = (model, specular);
+            settings.shading.interpolation = interpolation;
             let (plain, apart) = used(&mut gpu, &mut uploaded, &settings);
             assert_eq!(apart, Apart { lights: true, eye: true, normals: true }, "{model:?}");
             settings.plain_normalisation = false;
             let (guarded, apart) = used(&mut gpu, &mut uploaded, &settings);
             assert_eq!(apart, Apart::default(), "{model:?}: turned off");
-            assert!(plain == guarded, "{model:?}, {specular:?}: the plain path changed the image");
+            assert!(
+                plain == guarded,
+                "{model:?}, {specular:?}, {interpolation:?}: the plain path changed the image"
+            );
         }
     }
     let settings = RenderSettings::new(&scene, ColorFormat::Float32);
@@ -989,6 +995,13 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
     inside.camera.eye = glam::DVec3::new(0.0, 1.2, 0.9);
     let expected = Apart { lights: true, eye: false, normals: true };
     assert_eq!(used(&mut gpu, &mut uploaded, &inside).1, expected);
+    // Interpolated in screen space, the normal's length follows the clip w: not with a near
+    // plane at 1e-9, which lets it shrink out of range.
+    let mut screen = settings;
+    screen.shading.interpolation = Interpolation::Screen;
+    assert!(used(&mut gpu, &mut uploaded, &screen).1.normals, "screen space, near 0.1");
+    screen.camera.near = 1e-9;
+    assert!(!used(&mut gpu, &mut uploaded, &screen).1.normals, "screen space, near 1e-9");
     // With MSAA, nothing.
     let mut msaa = settings;
     msaa.samples = 4;

@@ -126,7 +126,9 @@ pub struct Apart {
     /// The interpolated normal: every visible object's triangles have non-zero corner normals
     /// no two of which point apart by more than a right angle (a transform that only rotates,
     /// scales uniformly or mirrors keeps that), so that an interpolated normal has a squared
-    /// length of at least a third (`Mesh`'s corners, `normals_agree`).
+    /// length of at least a third (`Mesh`'s corners, `normals_agree`); interpolated in screen
+    /// space, where the normal is scaled by the clip w, only with the near plane at 1e-6 or
+    /// more and the far plane at 1e12 or less.
     pub normals: bool,
 }
 

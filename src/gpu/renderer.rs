@@ -108,7 +108,12 @@ fn apart(scene: &GpuScene, settings: &RenderSettings) -> super::features::Apart 
     super::features::Apart {
         lights: specialized && scene.lights_apart,
         eye: specialized && super::features::apart_from(settings.camera.eye, &scene.world_boxes),
-        normals: specialized && scene.normals_apart,
+        // Interpolated in screen space, the normal is scaled by the fragment's clip w, which
+        // lies between the near and the far plane.
+        normals: specialized
+            && scene.normals_apart
+            && (settings.shading.interpolation == crate::model::Interpolation::Perspective
+                || (settings.camera.near >= 1e-6 && settings.camera.far <= 1e12)),
     }
 }
 
