@@ -15,7 +15,7 @@ layout(location = 2) out float screen_w;
 void main() {
     Object o = objects.items[draw.object_index];
     vec3 p = (o.model * vec4(in_position, 1.0)).xyz;
-    vec3 n = safe_normalize(mat3(o.normal_matrix) * in_normal);
+    vec3 n = normalize_apart(mat3(o.normal_matrix) * in_normal, NORMALS_APART);
     vec3 v = normalize_apart(frame.eye.xyz - p, EYE_APART);
     gl_Position = frame.view_proj * vec4(p, 1.0);
 #if SCREEN_SPACE

@@ -23,5 +23,5 @@ void main() {
     float k = 1.0;
 #endif
     world_position = k * p;
-    world_normal = k * safe_normalize(mat3(o.normal_matrix) * in_normal);
+    world_normal = k * normalize_apart(mat3(o.normal_matrix) * in_normal, NORMALS_APART);
 }

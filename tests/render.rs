@@ -1015,10 +1015,14 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
     if let Pixels::Float32(pixels) = &image.pixels {
         assert!(pixels.iter().all(|v| v.is_finite()), "a light on the floor stays finite");
     }
-    // A scale that is not uniform can turn normals more than a right angle apart.
-    scene.objects[0].transform.scale = glam::DVec3::new(1.0, 0.3, 1.0);
-    gpu.renderer.update(&mut uploaded, &scene).unwrap();
-    assert_eq!(used(&mut gpu, &mut uploaded, &settings).1, Apart { eye: true, ..Apart::default() });
+    // A scale that is not uniform can turn normals more than a right angle apart; a tiny
+    // uniform one makes a transformed normal's squared length 1e14.
+    for scale in [glam::DVec3::new(1.0, 0.3, 1.0), glam::DVec3::splat(1e-7)] {
+        scene.objects[0].transform.scale = scale;
+        gpu.renderer.update(&mut uploaded, &scene).unwrap();
+        let apart = used(&mut gpu, &mut uploaded, &settings).1;
+        assert_eq!(apart, Apart { eye: true, ..Apart::default() }, "{scale}");
+    }
     // Corner normals more than a right angle apart: a three-segment torus.
     let torus =
         "[[object]]\nshape = \"torus\"\nsegments = 3\nrings = 3\ntranslate = [0.0, 0.3, 0.0]\n";

@@ -39,8 +39,9 @@ layout(constant_id = 10) const uint LIGHT_BLOCK_COUNT = 1u;
 // vector from a surface to it is normalised with the plain formula alone (normalize_apart).
 layout(constant_id = 11) const bool LIGHTS_APART = false;
 layout(constant_id = 12) const bool EYE_APART = false;
-// Every interpolated normal has a squared length of at least a third (its triangle's corner
-// normals agree within a right angle): normalised with the plain formula alone.
+// Every vertex normal, transformed, and every interpolated normal has a squared length well
+// in range (corner normals of unit length that agree within a right angle, a transform that
+// keeps angles and scales by 1e-6..1e6): normalised with the plain formula alone.
 layout(constant_id = 13) const bool NORMALS_APART = false;
 
 

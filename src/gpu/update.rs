@@ -138,8 +138,12 @@ impl GpuScene {
             .iter()
             .filter(|l| matches!(l.kind, LightKind::Point | LightKind::Spot))
             .all(|l| features::apart_from(l.position, &self.world_boxes));
-        // Rotations, uniform scales and mirrors keep the angles between normals.
-        let keeps_angles = |s: glam::DVec3| s.x.abs() == s.y.abs() && s.y.abs() == s.z.abs();
+        // Rotations, uniform scales and mirrors keep the angles between normals; a scale
+        // within 1e-6..1e6 keeps a transformed unit normal's squared length (1 / scale^2)
+        // in range too.
+        let keeps_angles = |s: glam::DVec3| {
+            s.x.abs() == s.y.abs() && s.y.abs() == s.z.abs() && (1e-6..=1e6).contains(&s.x.abs())
+        };
         self.normals_apart = scene
             .objects
             .iter()
