@@ -37,7 +37,7 @@ pub(crate) struct FrameSlot {
     commands: FrameCommands,
     targets: Option<Targets>,
     timestamps: Option<QueryPool>,
-    fragments: Option<QueryPool>,
+    invocations: Option<QueryPool>,
     pending: Option<Pending>,
 }
 
@@ -46,13 +46,13 @@ impl FrameSlot {
         let chosen = &device.info.candidates[device.info.choice.index];
         let timestamps =
             if chosen.timestamp_bits > 0 { Some(QueryPool::timestamps(device)?) } else { None };
-        let fragments =
+        let invocations =
             if chosen.pipeline_statistics { Some(QueryPool::invocations(device)?) } else { None };
         Ok(FrameSlot {
             commands: FrameCommands::new(device)?,
             targets: None,
             timestamps,
-            fragments,
+            invocations,
             pending: None,
         })
     }
@@ -129,10 +129,11 @@ impl FrameSlot {
             return Err(Error::internal("a frame slot has no targets"));
         };
         let queries = match settings.statistics {
-            true => {
-                Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() }
-            }
-            false => Queries { timestamps: None, fragments: None },
+            true => Queries {
+                timestamps: self.timestamps.as_ref(),
+                invocations: self.invocations.as_ref(),
+            },
+            false => Queries { timestamps: None, invocations: None },
         };
         // SAFETY: per this function's contract; the targets and queries are the slot's, kept
         // until it is retired.
@@ -229,10 +230,11 @@ impl FrameSlot {
     /// The slot's query pools if the frame records statistics, else none.
     fn queries(&self, statistics: bool) -> Queries<'_> {
         match statistics {
-            true => {
-                Queries { timestamps: self.timestamps.as_ref(), fragments: self.fragments.as_ref() }
-            }
-            false => Queries { timestamps: None, fragments: None },
+            true => Queries {
+                timestamps: self.timestamps.as_ref(),
+                invocations: self.invocations.as_ref(),
+            },
+            false => Queries { timestamps: None, invocations: None },
         }
     }
 

@@ -246,13 +246,13 @@ impl Rows<'_> {
 /// The frame's query pools, where the device has them.
 pub(crate) struct Queries<'a> {
     pub timestamps: Option<&'a QueryPool>,
-    pub fragments: Option<&'a QueryPool>,
+    pub invocations: Option<&'a QueryPool>,
 }
 
 impl<'a> Queries<'a> {
     /// Outside any pass, first in the command buffer.
     pub fn start(&self, recorder: &mut Recorder<'a>) -> Result<()> {
-        for pool in [self.timestamps, self.fragments].into_iter().flatten() {
+        for pool in [self.timestamps, self.invocations].into_iter().flatten() {
             recorder.reset_queries(pool);
         }
         if let Some(pool) = self.timestamps {
@@ -261,17 +261,17 @@ impl<'a> Queries<'a> {
         Ok(())
     }
 
-    /// Begun before the shadow passes: they have no fragment shader, so the count is the main
-    /// pass's. (lavapipe 22.3 also crashes when a statistics query begins after a compute
+    /// Begun before the shadow passes: they have no fragment shader, so the fragment count is
+    /// the main pass's (their vertices are counted too). (lavapipe 22.3 also crashes when a statistics query begins after a compute
     /// dispatch; vkshade records none.)
-    pub fn begin_fragments(&self, recorder: &mut Recorder<'a>) {
-        if let Some(pool) = self.fragments {
+    pub fn begin_invocations(&self, recorder: &mut Recorder<'a>) {
+        if let Some(pool) = self.invocations {
             recorder.begin_query(pool);
         }
     }
 
-    pub fn end_fragments(&self, recorder: &mut Recorder<'a>) {
-        if let Some(pool) = self.fragments {
+    pub fn end_invocations(&self, recorder: &mut Recorder<'a>) {
+        if let Some(pool) = self.invocations {
             recorder.end_query(pool);
         }
     }
@@ -296,7 +296,7 @@ impl<'a> Queries<'a> {
             }
             None => None,
         };
-        let invocations = match self.fragments {
+        let invocations = match self.invocations {
             Some(pool) => match pool.results()?[..] {
                 [vertices, fragments, ..] => Some([vertices, fragments]),
                 _ => None,
@@ -347,7 +347,7 @@ pub(crate) unsafe fn record<'a>(
     external: Option<ExternalCopy>,
 ) -> Result<u64> {
     queries.start(recorder)?;
-    queries.begin_fragments(recorder);
+    queries.begin_invocations(recorder);
     if let PassContent::Scene { scene, shadow_pass: Some(pipeline), layouts, .. } = content {
         if scene.shadows_dirty {
             record_shadow_passes(recorder, layouts, pipeline, scene, content_slot(content))?;
@@ -366,7 +366,7 @@ pub(crate) unsafe fn record<'a>(
         }
     };
     recorder.end_rendering();
-    queries.end_fragments(recorder);
+    queries.end_invocations(recorder);
     let image = targets.final_image();
     if let Some(e) = external {
         recorder.transition(&[Transition::color_to_transfer_src(image)]);

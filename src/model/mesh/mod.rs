@@ -331,17 +331,7 @@ fn object_topology(object: &Object) -> Result<Topology> {
 pub fn positions_only(topology: &Topology) -> Mesh {
     let indices = topology.triangles.iter().flatten().copied();
     let position = |v: usize| topology.positions[v].as_vec3().to_array();
-    if let Some(mesh) = order::ordered_mesh(topology.positions.len(), indices, position, None) {
-        return mesh;
-    }
-    let mut mesh = Mesh {
-        positions: topology.positions.iter().map(|p| p.as_vec3().to_array()).collect(),
-        normals: Vec::new(),
-        indices: topology.triangles.iter().flatten().copied().collect(),
-        ..Mesh::default()
-    };
-    mesh.order_for_cache();
-    mesh
+    order::build_ordered(topology.positions.len(), indices, position, None)
 }
 
 pub use crate::model::scene::{shape_triangle_count, MAX_SHAPE_TRIANGLES};
@@ -379,31 +369,12 @@ pub fn mesh_with_normals_weighted(
     if let (NormalMode::Auto | NormalMode::Analytic, Some(normals)) =
         (mode, &topology.vertex_normals)
     {
-        // One normal per position: the mesh is the topology itself, nothing to split; a
-        // shape's, numbered as its triangles first use its vertices, ordered for the vertex
-        // cache as it is built.
+        // One normal per position: the mesh is the topology itself, nothing to split (a
+        // position without a normal gets NaN, which `Mesh::validate` refuses).
         let indices = topology.triangles.iter().flatten().copied();
-        let normal = |v: usize| normals[v].as_vec3().to_array();
+        let normal = |v: usize| normals.get(v).map_or([f32::NAN; 3], |n| n.as_vec3().to_array());
         let position = |v: usize| topology.positions[v].as_vec3().to_array();
-        if normals.len() == topology.positions.len() {
-            let ordered = order::ordered_mesh(
-                topology.positions.len(),
-                indices.clone(),
-                position,
-                Some(&normal),
-            );
-            if let Some(mesh) = ordered {
-                return mesh;
-            }
-        }
-        let mut mesh = Mesh {
-            positions: topology.positions.iter().map(|p| p.as_vec3().to_array()).collect(),
-            normals: normals.iter().map(|n| n.as_vec3().to_array()).collect(),
-            indices: indices.collect(),
-            ..Mesh::default()
-        };
-        mesh.order_for_cache();
-        return mesh;
+        return order::build_ordered(topology.positions.len(), indices, position, Some(&normal));
     }
     let corners = match (mode, &topology.corner_normals) {
         // The source's own normals, read in place.

@@ -28,46 +28,66 @@ const BLOCK_ROTATION: u32 = 97;
 /// Where the vertex first used `rank`-th goes, of `count` vertices: rotated within its full
 /// block of `CACHE_ENTRIES`; a last, partial block keeps its order.
 fn slot(rank: u32, count: u32) -> u32 {
-    let block = rank / CACHE_ENTRIES;
-    if (block + 1) * CACHE_ENTRIES > count {
-        return rank;
-    }
-    let shift = block.wrapping_mul(BLOCK_ROTATION) % CACHE_ENTRIES;
-    block * CACHE_ENTRIES + (rank % CACHE_ENTRIES + shift) % CACHE_ENTRIES
+    rotated(rank, count, false)
 }
 
 /// The vertex first used `rank`-th, of `count`: the inverse of `slot`.
 fn rank_at(slot: u32, count: u32) -> u32 {
-    let block = slot / CACHE_ENTRIES;
-    if (block + 1) * CACHE_ENTRIES > count {
-        return slot;
-    }
-    let shift = block.wrapping_mul(BLOCK_ROTATION) % CACHE_ENTRIES;
-    block * CACHE_ENTRIES + (slot % CACHE_ENTRIES + CACHE_ENTRIES - shift) % CACHE_ENTRIES
+    rotated(slot, count, true)
 }
 
-/// A mesh ordered for the cache, built in one pass from vertex values numbered in the
-/// order `indices` first use them (what `order_for_cache` would make of it, without the
-/// rotations and the second pass over the indices); None where they are not so numbered or
-/// an index is out of range. `position` and `normal` give vertex v's values (`normal` is
-/// not called without normals).
-pub(crate) fn ordered_mesh(
+/// `value` rotated within its full block by the block's shift, or back by it (`inverse`).
+fn rotated(value: u32, count: u32, inverse: bool) -> u32 {
+    let block = value / CACHE_ENTRIES;
+    if (block + 1) * CACHE_ENTRIES > count {
+        return value;
+    }
+    let shift = block.wrapping_mul(BLOCK_ROTATION) % CACHE_ENTRIES;
+    let shift = if inverse { CACHE_ENTRIES - shift } else { shift };
+    block * CACHE_ENTRIES + (value % CACHE_ENTRIES + shift) % CACHE_ENTRIES
+}
+
+/// The mesh of these vertex values and triangles, ordered for the cache. Where the values
+/// are numbered in the order `indices` first use them (a shape's), in one pass: what
+/// `order_for_cache` would make of it, without the rotations and the second pass over the
+/// indices; else built as given and then ordered. `position` and `normal` give vertex v's
+/// values (no normals without `normal`).
+pub(crate) fn build_ordered(
     count: usize,
     indices: impl Iterator<Item = u32> + Clone,
     position: impl Fn(usize) -> [f32; 3],
     normal: Option<&dyn Fn(usize) -> [f32; 3]>,
-) -> Option<Mesh> {
-    let count32 = u32::try_from(count).ok()?;
-    if !first_use_numbered(indices.clone(), count) {
-        return None;
+) -> Mesh {
+    match u32::try_from(count) {
+        Ok(count32) if first_use_numbered(indices.clone(), count) => {
+            let source = |slot: usize| rank_at(slot as u32, count32) as usize;
+            Mesh {
+                positions: gather(count, position, source),
+                normals: normal.map_or_else(Vec::new, |n| gather(count, n, source)),
+                indices: indices.map(|i| slot(i, count32)).collect(),
+                ..Mesh::default()
+            }
+        }
+        _ => {
+            let mut mesh = Mesh {
+                positions: gather(count, position, |v| v),
+                normals: normal.map_or_else(Vec::new, |n| gather(count, n, |v| v)),
+                indices: indices.collect(),
+                ..Mesh::default()
+            };
+            mesh.order_for_cache();
+            mesh
+        }
     }
-    let source = |slot: usize| rank_at(slot as u32, count32) as usize;
-    Some(Mesh {
-        positions: (0..count).map(|s| position(source(s))).collect(),
-        normals: normal.map_or_else(Vec::new, |n| (0..count).map(|s| n(source(s))).collect()),
-        indices: indices.map(|i| slot(i, count32)).collect(),
-        ..Mesh::default()
-    })
+}
+
+/// The values of vertices `source(0)`, `source(1)`... `source(count - 1)`.
+fn gather(
+    count: usize,
+    value: impl Fn(usize) -> [f32; 3],
+    source: impl Fn(usize) -> usize,
+) -> Vec<[f32; 3]> {
+    (0..count).map(|v| value(source(v))).collect()
 }
 
 /// Whether `indices` number their vertices in the order of first use (each index at most one
@@ -272,19 +292,28 @@ mod tests {
             let indices: Vec<u32> =
                 mesh.indices.iter().map(|&i| ranks.as_ref().map_or(i, |r| r[i as usize])).collect();
             let normal = |v: usize| normals[v];
-            let built = ordered_mesh(
+            let built = build_ordered(
                 positions.len(),
                 indices.iter().copied(),
                 |v| positions[v],
                 Some(&normal),
-            )
-            .unwrap();
+            );
             assert_eq!(built, mesh, "{columns} x {rows}");
-            let numbered_otherwise =
-                ordered_mesh(3, [1u32, 0, 2].into_iter(), |v| positions[v], None);
-            assert!(numbered_otherwise.is_none());
-            assert!(ordered_mesh(2, [0u32, 1, 2].into_iter(), |v| positions[v], None).is_none());
         }
+        // Numbered otherwise: built as given, then ordered; the same triangles either way.
+        let mut mesh = grid(300, 4);
+        mesh.indices.reverse();
+        let normal = |v: usize| mesh.normals[v];
+        let built = build_ordered(
+            mesh.positions.len(),
+            mesh.indices.iter().copied(),
+            |v| mesh.positions[v],
+            Some(&normal),
+        );
+        let mut ordered = mesh.clone();
+        ordered.order_for_cache();
+        assert_eq!(built, ordered);
+        assert_eq!(corners(&built), corners(&mesh));
     }
 
     #[test]
