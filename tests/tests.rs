@@ -8,6 +8,7 @@ mod accuracy;
 mod batch;
 mod budget;
 mod cli;
+mod culling;
 mod dependent;
 mod examples;
 mod external;

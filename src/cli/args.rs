@@ -298,6 +298,10 @@ pub struct RenderArgs {
     /// specialized to what the scene calls for.
     #[arg(long)]
     pub uber: bool,
+    /// Loop over every light in every object, instead of only over the lights that reach
+    /// the object's box (the same image; for comparison).
+    #[arg(long)]
+    pub no_light_culling: bool,
     /// Print the scene's feature key and which pipeline variant rendered it.
     #[arg(long)]
     pub explain: bool,

@@ -156,6 +156,7 @@ impl Session<'_> {
         settings.height = job.height.or(o.height).unwrap_or(settings.height);
         settings.samples = job.samples.or(o.samples).unwrap_or(settings.samples);
         settings.uber = o.uber;
+        settings.light_culling = !o.no_light_culling;
         settings.flat_evaluation = o.flat_evaluation;
         settings.depth = o.depth;
         // The GPU time and fragment count cost a little: recorded only when printed.
@@ -521,6 +522,7 @@ pub fn render(args: super::args::RenderArgs) -> anyhow::Result<bool> {
         device,
         max_error,
         uber,
+        no_light_culling,
         explain,
         depth,
         flat_evaluation,
@@ -536,6 +538,7 @@ pub fn render(args: super::args::RenderArgs) -> anyhow::Result<bool> {
         height,
         samples,
         uber,
+        no_light_culling,
         explain,
         flat_evaluation,
         depth,

@@ -34,6 +34,7 @@ pub struct Overrides {
     pub height: Option<u32>,
     pub samples: Option<u32>,
     pub uber: bool,
+    pub no_light_culling: bool,
     pub explain: bool,
     pub flat_evaluation: FlatEvaluation,
     pub depth: bool,

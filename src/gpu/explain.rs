@@ -19,6 +19,45 @@ pub struct Explanation {
     /// When built now: whether the pipeline cache supplied it (None: the driver gave no
     /// creation feedback).
     pub from_cache: Option<bool>,
+    /// What light culling left each draw (None: every draw loops over every light).
+    pub light_culling: Option<LightCulling>,
+}
+
+/// How many lights the draws of a render kept (`RenderSettings::light_culling`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LightCulling {
+    /// The scene's direct lights.
+    pub lights: u32,
+    /// The fewest a visible draw kept.
+    pub fewest: u32,
+    /// The most a visible draw kept.
+    pub most: u32,
+    /// The distinct lists of lights, the full one included.
+    pub lists: u32,
+    /// The distinct pipelines they are drawn with (lists padded to the same counts share one).
+    pub pipelines: u32,
+}
+
+impl LightCulling {
+    /// The culling of `scene`'s visible draws, drawn with the pipelines `keys` (one per list).
+    pub(crate) fn of(scene: &crate::gpu::uploaded::GpuScene, keys: &[PipelineKey]) -> Self {
+        let lists = &scene.light_lists;
+        let kept = scene
+            .draws
+            .iter()
+            .zip(&lists.of_draw)
+            .filter(|(d, _)| d.visible && d.index_count > 0)
+            .filter_map(|(_, &l)| lists.lists.get(l).map(|list| list.kept));
+        let (fewest, most) = kept.fold((u32::MAX, 0), |(lo, hi), k| (lo.min(k), hi.max(k)));
+        let distinct: std::collections::HashSet<&PipelineKey> = keys.iter().collect();
+        LightCulling {
+            lights: lists.lists.first().map_or(0, |l| l.kept),
+            fewest: fewest.min(most),
+            most,
+            lists: lists.lists.len() as u32,
+            pipelines: distinct.len() as u32,
+        }
+    }
 }
 
 /// What a render's explanation says beyond the explanation itself.
@@ -108,6 +147,13 @@ impl Explanation {
                 false => "not known to agree (guarded normalisation)",
             }
         ));
+        lines.push(match self.light_culling {
+            Some(c) => format!(
+                "light culling: each object loops over the lights that reach its box: {} to {} of {} ({} lists, {} pipelines)",
+                c.fewest, c.most, c.lights, c.lists, c.pipelines
+            ),
+            None => "light culling: none (every object loops over every light)".into(),
+        });
         lines
     }
 }
@@ -144,6 +190,13 @@ mod tests {
             },
             built_now: true,
             from_cache: Some(false),
+            light_culling: specialized.then_some(LightCulling {
+                lights: 2,
+                fewest: 0,
+                most: 1,
+                lists: 3,
+                pipelines: 2,
+            }),
         }
     }
 
@@ -177,11 +230,16 @@ mod tests {
             lines[7],
             "vectors to lights and eye: point and spot lights apart from every surface (plain normalisation); eye not known apart (guarded normalisation); interpolated normals agree within a right angle (plain normalisation)"
         );
+        assert_eq!(
+            lines[8],
+            "light culling: each object loops over the lights that reach its box: 0 to 1 of 2 (3 lists, 2 pipelines)"
+        );
         let stats = FrameStats::default();
         let facts = FrameFacts { stats: &stats, cache: &CacheStatus::Disabled, ..facts };
         let lines = explanation(ShadingModel::Phong, false).lines(&facts);
         assert!(lines[1].ends_with("uber (every effect from uniforms)"));
-        assert_eq!(lines.len(), 7, "no flat line for Phong");
+        assert_eq!(lines.len(), 8, "no flat line for Phong");
+        assert_eq!(lines[7], "light culling: none (every object loops over every light)");
         assert!(lines[2].starts_with("pipeline cache: no cache file;"));
         assert!(lines[3].starts_with("shadows: none"));
         assert!(lines[4].starts_with("hidden surfaces: no depth buffer"));

@@ -315,6 +315,10 @@ pub(crate) enum PassContent<'a> {
         /// The frame slot whose scene buffers (frame uniform, lights, objects) it reads.
         slot: usize,
         pipeline: &'a Pipeline,
+        /// With light culling, each light list's pipeline (`GpuScene::light_lists`, list 0's
+        /// is `pipeline`): each draw is drawn with its list's, the light block bound at its
+        /// list. None: every draw with `pipeline` and the full list.
+        list_pipelines: Option<Vec<&'a Pipeline>>,
         shadow_pass: Option<&'a Pipeline>,
         layouts: &'a Layouts,
         model: ShadingModel,
@@ -356,8 +360,9 @@ pub(crate) unsafe fn record<'a>(
     let depth_test = matches!(content, PassContent::Scene { depth_test: true, .. });
     begin_main_pass(recorder, targets, settings, depth_test);
     let triangles = match content {
-        PassContent::Scene { scene, slot, pipeline, layouts, model, .. } => {
-            draw_scene(recorder, layouts, pipeline, scene, *slot, *model, settings)?
+        PassContent::Scene { scene, slot, pipeline, list_pipelines, layouts, model, .. } => {
+            let pipelines = (*pipeline, list_pipelines.as_deref());
+            draw_scene(recorder, layouts, pipelines, scene, *slot, *model, settings)?
         }
         PassContent::Floor { pipeline } => {
             recorder.bind_pipeline(pipeline);
@@ -403,8 +408,7 @@ pub(crate) unsafe fn record<'a>(
     Ok(triangles)
 }
 
-/// Binds the scene's set 0 and, for a scene with shadows, its set 1 (`layout` is then the
-/// shadowed layout).
+/// The frame slot whose scene buffers a pass reads.
 fn content_slot(content: &PassContent) -> usize {
     match content {
         PassContent::Scene { slot, .. } => *slot,
@@ -412,18 +416,24 @@ fn content_slot(content: &PassContent) -> usize {
     }
 }
 
+/// Binds the scene's set 0, its light block at light list `list`, and, for a scene with
+/// shadows, its set 1 (`layout` is then the shadowed layout).
 fn bind_sets<'a>(
     recorder: &mut Recorder<'a>,
     layout: &'a PipelineLayout,
     scene: &'a GpuScene,
     slot: usize,
+    list: usize,
 ) -> Result<()> {
     let state = scene.slots.get(slot).ok_or(Error::internal("a frame slot the scene lacks"))?;
+    let offset = scene.light_lists.lists.get(list).map_or(0, |l| l.offset);
+    let offset = u32::try_from(offset)
+        .map_err(|_| Error::internal("a light list beyond 4 GiB into its buffer"))?;
     let mut sets = vec![&state.descriptors];
     if let Some(shadows) = &scene.shadows {
         sets.push(&shadows.set);
     }
-    recorder.bind_descriptor_sets(layout, &sets);
+    recorder.bind_descriptor_sets(layout, &sets, &[offset]);
     Ok(())
 }
 
@@ -445,13 +455,14 @@ fn record_shadow_passes<'a>(
         let depth = DepthAttachment::ShadowLayer { maps, layer, clear: 1.0 };
         recorder.begin_rendering(maps.size, maps.size, None, depth);
         recorder.bind_pipeline(pipeline);
-        bind_sets(recorder, layout, scene, slot)?;
+        bind_sets(recorder, layout, scene, slot, 0)?;
         recorder.bind_vertex_buffers(&[&scene.positions]);
-        draw_objects(recorder, layout, indices, scene, None, |draw| DrawPush {
+        let push = |draw: &Draw| DrawPush {
             object_index: draw.object_index,
             shadow_layer: layer,
             ..DrawPush::default()
-        })?;
+        };
+        draw_objects(recorder, layout, indices, scene, None, |_, _| Ok(()), push)?;
         recorder.end_rendering();
     }
     recorder.transition(&[Transition::shadow_maps_to_sampled(&maps.image, maps.layers)]);
@@ -492,11 +503,12 @@ fn begin_main_pass<'a>(
     recorder.begin_rendering(settings.width, settings.height, Some(color), depth);
 }
 
-/// The variant's vertex streams and triangles, and every object drawn with its material.
+/// The variant's vertex streams and triangles, and every object drawn with its material; with
+/// list pipelines (light culling), each with its list's pipeline and lights.
 fn draw_scene<'a>(
     recorder: &mut Recorder<'a>,
     layouts: &'a Layouts,
-    pipeline: &'a Pipeline,
+    (pipeline, list_pipelines): (&'a Pipeline, Option<&[&'a Pipeline]>),
     scene: &'a GpuScene,
     slot: usize,
     model: ShadingModel,
@@ -513,20 +525,36 @@ fn draw_scene<'a>(
     let Some((second_stream, indices)) = streams else { return Ok(0) };
     let layout = layouts.get(scene.shadows.is_some());
     recorder.bind_pipeline(pipeline);
-    bind_sets(recorder, layout, scene, slot)?;
+    bind_sets(recorder, layout, scene, slot, 0)?;
     recorder.bind_vertex_buffers(&[&scene.positions, second_stream]);
     // Back faces are culled: the runs of a dense mesh that face away are not even drawn.
     let culled = settings.shading.cull == CullMode::Back && settings.cluster_culling;
     let eye = culled.then_some(settings.camera.eye);
-    draw_objects(recorder, layout, indices, scene, eye, |draw| DrawPush {
+    // The list bound now: a draw of another list binds its pipeline and its lights.
+    let mut bound = 0;
+    let lists = |recorder: &mut Recorder<'a>, index: usize| {
+        let Some(pipelines) = list_pipelines else { return Ok(()) };
+        let list = scene.light_lists.of_draw.get(index).copied().unwrap_or(0);
+        if list != bound {
+            let pipeline =
+                *pipelines.get(list).ok_or(Error::internal("a light list without its pipeline"))?;
+            recorder.bind_pipeline(pipeline);
+            bind_sets(recorder, layout, scene, slot, list)?;
+            bound = list;
+        }
+        Ok(())
+    };
+    let push = |draw: &Draw| DrawPush {
         object_index: draw.object_index,
         material: draw.material,
         ..DrawPush::default()
-    })
+    };
+    draw_objects(recorder, layout, indices, scene, eye, lists, push)
 }
 
 /// Binds the index buffer and draws every visible object with the push constants `push`
-/// gives it; with `eye` (back faces culled), without the clusters that face away from it
+/// gives it, after `before` (given its index in `scene.draws`) has bound what else it needs;
+/// with `eye` (back faces culled), without the clusters that face away from it
 /// (`gpu::clusters`). Returns the triangles drawn.
 fn draw_objects<'a>(
     recorder: &mut Recorder<'a>,
@@ -534,13 +562,19 @@ fn draw_objects<'a>(
     indices: &'a Buffer,
     scene: &'a GpuScene,
     eye: Option<glam::DVec3>,
+    mut before: impl FnMut(&mut Recorder<'a>, usize) -> Result<()>,
     push: impl Fn(&Draw) -> DrawPush,
 ) -> Result<u64> {
     recorder.bind_index_buffer(indices);
     let mut triangles = 0u64;
-    let drawn =
-        scene.draws.iter().zip(&scene.clusters).filter(|(d, _)| d.index_count > 0 && d.visible);
-    for (draw, clusters) in drawn {
+    let drawn = scene
+        .draws
+        .iter()
+        .zip(&scene.clusters)
+        .enumerate()
+        .filter(|(_, (d, _))| d.index_count > 0 && d.visible);
+    for (index, (draw, clusters)) in drawn {
+        before(recorder, index)?;
         recorder.push_constants(layout, SHADER_STAGES, &push(draw));
         let placed = scene.placed.get(draw.object_index as usize);
         let runs = match (eye, placed) {

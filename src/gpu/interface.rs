@@ -24,7 +24,8 @@ pub const BINDING_LIGHTS: u32 = 1;
 /// Every object's matrices (`Objects objects`).
 pub const BINDING_OBJECTS: u32 = 2;
 /// The lights again, as a uniform block (`LightBlock light_block`), for specialized pipelines
-/// whose lights fit in one.
+/// whose lights fit in one. A dynamic uniform buffer: each draw binds it at its own list of
+/// lights (`gpu::light_lists`), the scene's full list at offset 0.
 pub const BINDING_LIGHT_BLOCK: u32 = 3;
 /// Set 1: the shadow maps, through a comparison sampler (`shadow_maps`).
 pub const BINDING_SHADOW_MAPS: u32 = 0;
@@ -46,7 +47,7 @@ pub fn scene_bindings() -> [BindingDesc; 4] {
         binding(BINDING_FRAME, vk::DescriptorType::UNIFORM_BUFFER),
         binding(BINDING_LIGHTS, vk::DescriptorType::STORAGE_BUFFER),
         binding(BINDING_OBJECTS, vk::DescriptorType::STORAGE_BUFFER),
-        binding(BINDING_LIGHT_BLOCK, vk::DescriptorType::UNIFORM_BUFFER),
+        binding(BINDING_LIGHT_BLOCK, vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC),
     ]
 }
 

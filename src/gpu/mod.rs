@@ -11,6 +11,7 @@ pub mod features;
 pub mod flight;
 mod frame;
 pub(crate) mod interface;
+pub(crate) mod light_lists;
 pub mod pipelines;
 pub(crate) mod provoking;
 pub mod renderer;

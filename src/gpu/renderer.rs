@@ -11,8 +11,8 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use super::conv;
-use super::explain::Explanation;
-use super::features::FeatureKey;
+use super::explain::{Explanation, LightCulling};
+use super::features::{FeatureKey, SceneFeatures};
 use super::flight::{FrameSlot, Ticket};
 use super::frame::{ExternalCopy, PassContent};
 use super::pipelines::{self, Layouts, PipelineKey};
@@ -115,6 +115,37 @@ fn apart(scene: &GpuScene, settings: &RenderSettings) -> super::features::Apart 
             && (settings.shading.interpolation == crate::model::Interpolation::Perspective
                 || (settings.camera.near >= 1e-6 && settings.camera.far <= 1e12)),
     }
+}
+
+/// With light culling (`RenderSettings::light_culling`), each light list's pipeline key: the
+/// render's `key` with the list's counts; None where every draw reads the full list (culling
+/// off, the uber pipeline, MSAA, whose pixel centres may lie outside a triangle and so
+/// outside its object's box, or no list shorter than the full one).
+fn list_keys(
+    scene: &GpuScene,
+    settings: &RenderSettings,
+    key: &PipelineKey,
+) -> Option<Vec<PipelineKey>> {
+    let features = key.features?;
+    if !settings.light_culling || settings.samples != 1 || !scene.light_lists.culls() {
+        return None;
+    }
+    Some(
+        scene
+            .light_lists
+            .lists
+            .iter()
+            .map(|list| PipelineKey {
+                features: Some(SceneFeatures {
+                    directional: list.counts.directional,
+                    point: list.counts.point,
+                    spot: list.counts.spot,
+                    ..features
+                }),
+                ..*key
+            })
+            .collect(),
+    )
 }
 
 /// Whether the main pass of `scene` with `settings` tests depth (`DepthTest`).
@@ -372,6 +403,14 @@ impl Renderer {
             from_cache = pipeline.from_cache;
             self.pipelines.insert(key, pipeline);
         }
+        let list_keys = list_keys(scene, settings, &key);
+        for list_key in list_keys.iter().flatten() {
+            if !self.pipelines.contains_key(list_key) {
+                let pipeline =
+                    pipelines::graphics(&self.device, &self.layouts, self.cache.raw, list_key)?;
+                self.pipelines.insert(*list_key, pipeline);
+            }
+        }
         if key.shadows && self.shadow_pass.is_none() {
             self.shadow_pass =
                 Some(pipelines::shadow_pass(&self.device, &self.layouts, self.cache.raw)?);
@@ -379,7 +418,9 @@ impl Renderer {
         let slot = self.next_slot;
         self.slots[slot].ensure_targets(&self.device, settings)?;
         let feature_key = FeatureKey::new(scene.features, settings);
-        self.explanation = Some(Explanation { feature_key, pipeline: key, built_now, from_cache });
+        let light_culling = list_keys.map(|keys| LightCulling::of(scene, &keys));
+        self.explanation =
+            Some(Explanation { feature_key, pipeline: key, built_now, from_cache, light_culling });
         Ok(key)
     }
 
@@ -510,6 +551,15 @@ impl Renderer {
         let Some(pipeline) = self.pipelines.get(&key) else {
             return Err(Error::internal("the pipeline of a render is missing"));
         };
+        let list_pipelines = match list_keys(scene, settings, &key) {
+            Some(keys) => Some(
+                keys.iter()
+                    .map(|k| self.pipelines.get(k))
+                    .collect::<Option<Vec<&Pipeline>>>()
+                    .ok_or(Error::internal("the pipeline of a light list is missing"))?,
+            ),
+            None => None,
+        };
         let shadow_pass = match (&scene.shadows, &self.shadow_pass) {
             (Some(_), Some(pipeline)) => Some(pipeline),
             (None, _) => None,
@@ -524,6 +574,7 @@ impl Renderer {
             scene,
             slot,
             pipeline,
+            list_pipelines,
             shadow_pass,
             layouts: &self.layouts,
             model: settings.shading.model,

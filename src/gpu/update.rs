@@ -18,6 +18,7 @@ use super::interface::{
     BINDING_FRAME, BINDING_LIGHTS, BINDING_LIGHT_BLOCK, BINDING_OBJECTS, BINDING_SHADOW_MAPS,
     BINDING_SHADOW_VIEWS, LIGHT_BYTES,
 };
+use super::light_lists;
 use super::pipelines::Layouts;
 use super::shadow_views;
 use super::types::{sorted_lights, GpuFrame, GpuMaterial, GpuObject, GpuShadowView};
@@ -44,25 +45,26 @@ pub struct UpdateReport {
     pub shadows_redrawn: bool,
 }
 
-/// Bytes for the lights' buffer: at least one light's worth (the light block is declared
-/// with at least one).
-pub(crate) fn light_capacity(lights: &[Light]) -> u64 {
+/// Bytes the light block views from each draw's offset: the scene's every direct light, at
+/// least one light's worth (the block is declared with at least one), at most what a uniform
+/// binding may view (pipelines read the block only when all their lights fit).
+pub(crate) fn block_range(device: &Device, lights: &[Light]) -> u64 {
     let direct = lights.iter().filter(|l| l.kind != crate::model::LightKind::Ambient).count();
-    (direct as u64 * LIGHT_BYTES).max(LIGHT_BYTES)
+    (direct as u64 * LIGHT_BYTES)
+        .max(LIGHT_BYTES)
+        .min(device.info.limits.max_uniform_buffer_range as u64)
 }
 
-/// Set 0: the frame uniform, the lights (storage and, as much as a uniform binding may view,
-/// block) and the objects.
+/// Set 0: the frame uniform, the lights (storage, and `block` bytes of them as the block, from
+/// each draw's dynamic offset) and the objects.
 pub(crate) fn scene_set(
     device: &Arc<Device>,
     layouts: &Layouts,
     frame: &Buffer,
     lights: &Buffer,
     objects: &Buffer,
+    block: u64,
 ) -> Result<DescriptorSet> {
-    // The light block views at most what a uniform binding may (pipelines read it only when
-    // all their lights fit).
-    let block = lights.size.min(device.info.limits.max_uniform_buffer_range as u64);
     let whole = |buffer| Resource::Buffer { buffer, range: ash::vk::WHOLE_SIZE };
     DescriptorSet::new(
         device,
@@ -107,9 +109,6 @@ impl GpuScene {
         report.feature_key_changed = features != self.features;
 
         let (lights, counts) = sorted_lights(&scene.lights);
-        let capacity = light_capacity(&scene.lights);
-        report.lights_reallocated = self.slots.iter().any(|slot| capacity > slot.lights.size);
-        self.light_bytes = slice_bytes(&lights).to_vec();
         let objects: Vec<GpuObject> =
             scene.objects.iter().map(|o| GpuObject::new(&o.transform)).collect();
         self.object_bytes = slice_bytes(&objects).to_vec();
@@ -126,13 +125,42 @@ impl GpuScene {
             self.bounds = None;
         }
         self.placed = placed;
-        self.world_boxes = scene
+        // Each visible object's box in the world (None: hidden, or no vertex).
+        let object_boxes: Vec<Option<(glam::DVec3, glam::DVec3)>> = scene
             .objects
             .iter()
             .zip(&self.local_boxes)
-            .filter(|(o, _)| o.visible)
-            .filter_map(|(o, b)| b.map(|b| features::world_box(&o.transform.matrix(), b)))
+            .map(|(o, b)| {
+                b.filter(|_| o.visible).map(|b| features::world_box(&o.transform.matrix(), b))
+            })
             .collect();
+        self.world_boxes = object_boxes.iter().flatten().copied().collect();
+        // Each draw's own list of the lights that reach its box, where the block holds every
+        // light (pipelines that read the storage buffer, or the uber pipeline, read the full
+        // list at its start).
+        self.block_range = block_range(device, &scene.lights);
+        let fits = lights.len() as u64 * LIGHT_BYTES <= self.block_range;
+        let spaces: Vec<light_lists::DrawSpace> = self
+            .draws
+            .iter()
+            .map(|d| light_lists::DrawSpace {
+                world_box: object_boxes.get(d.object_index as usize).copied().flatten(),
+                material: d.material,
+            })
+            .collect();
+        self.light_lists = if fits && !lights.is_empty() {
+            let alignment = device.info.limits.min_uniform_buffer_offset_alignment;
+            light_lists::build(&lights, counts, &spaces, alignment)
+        } else {
+            light_lists::LightLists::full(&lights, counts, spaces.len())
+        };
+        // Every list's offset, with the block's range after it, lies inside the buffer.
+        let mut light_bytes = self.light_lists.bytes();
+        let last = self.light_lists.lists.iter().map(|l| l.offset).max().unwrap_or(0);
+        light_bytes.resize(light_bytes.len().max((last + self.block_range) as usize), 0);
+        report.lights_reallocated =
+            self.slots.iter().any(|slot| light_bytes.len() as u64 > slot.lights.size);
+        self.light_bytes = light_bytes;
         self.lights_apart = scene
             .lights
             .iter()
@@ -275,11 +303,13 @@ impl GpuScene {
                 device,
                 &BufferDesc::uniform("frame", std::mem::size_of::<GpuFrame>() as u64),
             )?;
-            let descriptors = scene_set(device, layouts, &frame, &lights, &objects)?;
-            self.slots.push(SlotState { descriptors, frame, lights, objects, version: 0 });
+            let block = self.block_range;
+            let descriptors = scene_set(device, layouts, &frame, &lights, &objects, block)?;
+            self.slots.push(SlotState { descriptors, frame, lights, objects, version: 0, block });
         }
         let version = self.version;
         let (light_bytes, object_bytes) = (&self.light_bytes, &self.object_bytes);
+        let block = self.block_range;
         let slot = &mut self.slots[index];
         if slot.version != version {
             let capacity = (light_bytes.len() as u64).max(LIGHT_BYTES);
@@ -288,8 +318,14 @@ impl GpuScene {
                     device,
                     &BufferDesc::dynamic_storage_and_uniform("lights", capacity),
                 )?;
-                slot.descriptors = scene_set(device, layouts, &slot.frame, &lights, &slot.objects)?;
+                slot.descriptors =
+                    scene_set(device, layouts, &slot.frame, &lights, &slot.objects, block)?;
                 slot.lights = lights;
+                slot.block = block;
+            } else if block != slot.block {
+                slot.descriptors =
+                    scene_set(device, layouts, &slot.frame, &slot.lights, &slot.objects, block)?;
+                slot.block = block;
             }
             // Zeros after the lights: the block is declared with at least one.
             let mut data = light_bytes.clone();

@@ -104,6 +104,10 @@ pub struct GpuScene {
     pub(crate) object_count: usize,
     pub(crate) ambient: DVec3,
     pub(crate) light_counts: LightCounts,
+    /// Each draw's lights (`gpu::light_lists`), as last applied; list 0 is the full one.
+    pub(crate) light_lists: super::light_lists::LightLists,
+    /// The bytes the light block views from each draw's offset.
+    pub(crate) block_range: u64,
     /// Triangles uploaded.
     pub triangle_count: u64,
     /// Vertices uploaded, flat's copies included.
@@ -172,6 +176,8 @@ pub(crate) struct SlotState {
     pub lights: Buffer,
     pub objects: Buffer,
     pub version: u64,
+    /// The bytes its set's light block views from each draw's offset.
+    pub block: u64,
 }
 
 impl Drop for GpuScene {
@@ -357,6 +363,8 @@ impl GpuScene {
             draws,
             ambient: DVec3::ZERO,
             light_counts: LightCounts::default(),
+            light_lists: super::light_lists::LightLists::default(),
+            block_range: super::interface::LIGHT_BYTES,
             triangle_count: triangles,
             vertex_count: vertex_total as u64,
             submitted_async: false,

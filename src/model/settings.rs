@@ -73,6 +73,12 @@ pub struct RenderSettings {
     /// guarded path for tiny and huge vectors (the same image either way; `--explain` says
     /// which). Default on.
     pub plain_normalisation: bool,
+    /// Each object drawn by a specialized pipeline with one sample a pixel loops only over the
+    /// lights that can reach its box (`gpu::light_lists`): a spot whose cone misses it is left
+    /// out (the same image to the bit), and lights too far to add more than 1e-7 together
+    /// (the image within that). `--explain` says how many lights each object kept. Default
+    /// on.
+    pub light_culling: bool,
 }
 
 /// Whether the main pass has a depth buffer.
@@ -143,6 +149,7 @@ impl RenderSettings {
             depth_test: DepthTest::Auto,
             cluster_culling: true,
             plain_normalisation: true,
+            light_culling: true,
         }
     }
 }

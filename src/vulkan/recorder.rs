@@ -288,8 +288,14 @@ impl<'a> Recorder<'a> {
         };
     }
 
-    /// Binds `sets` as sets 0, 1... of `layout`.
-    pub fn bind_descriptor_sets(&mut self, layout: &'a PipelineLayout, sets: &[&'a DescriptorSet]) {
+    /// Binds `sets` as sets 0, 1... of `layout`, with one offset for each dynamic buffer of
+    /// theirs, in binding order (each within its buffer, with the range it was written with).
+    pub fn bind_descriptor_sets(
+        &mut self,
+        layout: &'a PipelineLayout,
+        sets: &[&'a DescriptorSet],
+        dynamic_offsets: &[u32],
+    ) {
         let raw: Vec<vk::DescriptorSet> = sets.iter().map(|s| s.raw).collect();
         // SAFETY: recording; the sets and layout are borrowed for 'a.
         unsafe {
@@ -299,7 +305,7 @@ impl<'a> Recorder<'a> {
                 layout.raw,
                 0,
                 &raw,
-                &[],
+                dynamic_offsets,
             )
         };
     }

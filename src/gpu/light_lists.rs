@@ -1,0 +1,437 @@
+//! Light culling per draw: for each object drawn, the lights that can reach it, as a list of
+//! its own in the light buffer, so that its pipeline loops over those lights only (each kind's
+//! count is a specialization constant: the loops stay unrolled).
+//!
+//! A light is left out of a draw's list only where its whole contribution to every point of
+//! the object's world box is either exactly zero or, summed over every light so left out, at
+//! most `RANGE_TOLERANCE`:
+//!
+//! - a spot light whose cone (widened by the shaders' `CONE_EPSILON` and a margin for f32
+//!   arithmetic) misses the sphere around the box, or with a non-zero exponent lies behind
+//!   it: its cone factor is exactly 0 there, and so is what it adds (the image is the same to
+//!   the bit: the remaining lights are added in the same order);
+//! - a point or spot light whose attenuation over the distance to the box bounds its
+//!   contribution, `att · (k_d I_d + k_s I_s)` in every channel, by so little that the sum
+//!   of such bounds stays within `RANGE_TOLERANCE` (a light without colour, or an object
+//!   without k_d and k_s, bounds it by exactly 0);
+//! - directional lights reach everything and are always kept.
+//!
+//! A list's count of each kind is rounded up to one of a few sizes (`padded`) with lights
+//! that add exactly zero (no colour; a spot's cone that nothing is in), so that a scene of many
+//! objects needs a few pipelines, not one for every count. Lists that are the same are stored
+//! once; the full list is the scene's, at the buffer's start. Pure: unit-tested here.
+
+use glam::DVec3;
+use std::collections::HashMap;
+
+use super::types::{GpuLight, GpuMaterial, LightCounts, LIGHT_POINT, LIGHT_SPOT};
+
+/// The most a draw's left-out lights may add together, in every channel, before the image is
+/// clamped: the culled image is within this of the full one (plus the rounding of a sum of
+/// fewer terms), far inside the 1e-6 the renderer promises.
+pub const RANGE_TOLERANCE: f64 = 1e-7;
+
+/// The shaders' `CONE_EPSILON` (shaders/include/lighting.glsl): a point within this of the
+/// cone's surface, in cosine, is inside it.
+const CONE_EPSILON: f64 = 1e-6;
+/// Room in cosine for the f32 arithmetic of the shaders' cone test (a normalisation and a dot
+/// product: a few ulps of 1).
+const COS_MARGIN: f64 = 1e-5;
+/// Room for where the shaders place a surface point, relative to the magnitudes involved (as
+/// in `features::apart_from`).
+const POSITION_MARGIN: f64 = 1e-3;
+/// Room for the f32 arithmetic of the attenuation and the colour products.
+const BOUND_MARGIN: f64 = 1.001;
+/// A light whose colour on a material reaches this may overflow f32 in the shaders' sum.
+const COLOUR_MAX: f64 = 1e38;
+/// The most bytes all lists but the full one may take in the light buffer (per frame slot);
+/// a draw whose list would not fit gets the full list.
+pub const LIST_BYTES_MAX: u64 = 1 << 20;
+
+/// One draw's lights: the scene's sorted lights it keeps, then the zero lights that pad each
+/// kind's count, with where the list lies in the light buffer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LightList {
+    /// Bytes from the light buffer's start.
+    pub offset: u64,
+    /// Each kind's count, padding included: what its pipeline is specialized to.
+    pub counts: LightCounts,
+    /// The lights as the shaders read them, sorted by kind (padding last in each kind).
+    pub lights: Vec<GpuLight>,
+    /// How many of them are the scene's (the rest add exactly zero).
+    pub kept: u32,
+}
+
+/// Every draw's list. List 0 is the scene's full list (offset 0, not padded).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LightLists {
+    pub lists: Vec<LightList>,
+    /// For each draw, in the upload's order, the index of its list.
+    pub of_draw: Vec<usize>,
+}
+
+/// What the culling needs of one draw: its object's world box (None: no vertex, or hidden:
+/// it keeps the full list) and its material.
+#[derive(Clone, Copy, Debug)]
+pub struct DrawSpace {
+    pub world_box: Option<(DVec3, DVec3)>,
+    pub material: GpuMaterial,
+}
+
+/// The count a list of `n` lights of one kind is padded to: 0 to 4, then 6, 8, 12, 16, 24,
+/// 32, 48, 64... (at most half again), never more than the scene's `all`.
+pub fn padded(n: u32, all: u32) -> u32 {
+    let mut size = 4u32;
+    while size < n {
+        // 4, 6, 8, 12, 16, 24...: 1.5x, then 1.33x, alternately.
+        size = if size.is_power_of_two() { size + size / 2 } else { (size / 3) * 4 };
+    }
+    let size = if n <= 4 { n } else { size };
+    size.min(all).max(n)
+}
+
+fn vec(v: [f32; 3]) -> DVec3 {
+    DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)
+}
+
+/// Whether `light`'s cone factor is exactly 0 at every point within `radius` of `centre`.
+fn cone_misses(light: &GpuLight, centre: DVec3, radius: f64) -> bool {
+    let apex = vec(light.position);
+    let axis = vec(light.direction);
+    let to_centre = centre - apex;
+    let distance = to_centre.length();
+    let axis_length = axis.length();
+    // (Written so that a NaN anywhere culls nothing.)
+    let apart = distance > radius && axis_length > 0.0 && distance.is_finite();
+    if !apart {
+        return false;
+    }
+    // The largest cosine between the axis and a ray from the apex into the sphere.
+    let cos_centre = (to_centre.dot(axis) / (distance * axis_length)).clamp(-1.0, 1.0);
+    let half = (radius / distance).clamp(0.0, 1.0).asin();
+    let nearest = (cos_centre.acos() - half).max(0.0);
+    // The shaders' c = -l.direction, with `direction` as stored (of length `axis_length`).
+    let most = nearest.cos() * axis_length;
+    let mut threshold = light.cos_cutoff as f64 - CONE_EPSILON;
+    if light.exponent != 0.0 {
+        // max(c, 0)^e is 0 wherever c <= 0.
+        threshold = threshold.max(0.0);
+    }
+    most.is_finite() && most < threshold - COS_MARGIN
+}
+
+/// A bound on what a point or spot light adds at any point within `radius` of `centre`, in
+/// any channel, for `material`; None where the attenuation is not monotone (a negative
+/// coefficient) or anything is not finite.
+fn contribution_bound(
+    light: &GpuLight,
+    centre: DVec3,
+    radius: f64,
+    material: &GpuMaterial,
+) -> Option<f64> {
+    let [a, b, c] = light.attenuation.map(f64::from);
+    if a < 0.0 || b < 0.0 || c < 0.0 {
+        return None;
+    }
+    let nearest = ((centre - vec(light.position)).length() - radius).max(0.0);
+    let attenuation = 1.0 / (a + b * nearest + c * nearest * nearest).max(1e-30);
+    let bound = attenuation * colour(light, material) * BOUND_MARGIN;
+    bound.is_finite().then_some(bound)
+}
+
+/// The most `k_d I_d + k_s I_s` of `light` on `material`, in any channel: what it adds
+/// before attenuation and cone, at most.
+fn colour(light: &GpuLight, material: &GpuMaterial) -> f64 {
+    (0..3)
+        .map(|k| {
+            (material.diffuse[k] as f64 * light.diffuse[k] as f64).abs()
+                + (material.specular[k] as f64 * light.specular[k] as f64).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The indices (into `lights`) that a draw in `space` keeps, in order.
+fn kept(lights: &[GpuLight], space: &DrawSpace) -> Option<Vec<u32>> {
+    let (lo, hi) = space.world_box?;
+    let centre = (lo + hi) * 0.5;
+    let half = (hi - lo).length() * 0.5;
+    let mut keep = vec![true; lights.len()];
+    let mut candidates: Vec<(f64, usize)> = Vec::new();
+    for (i, light) in lights.iter().enumerate() {
+        if light.kind != LIGHT_POINT && light.kind != LIGHT_SPOT {
+            continue;
+        }
+        let scale = centre.length() + half + vec(light.position).length();
+        let radius = half + POSITION_MARGIN * scale + 1e-12;
+        // Left out, a light adds +0 exactly where its cone factor 0 times the rest is 0: not
+        // where that rest could overflow f32 (0 times infinity is NaN).
+        let finite = colour(light, &space.material) < COLOUR_MAX;
+        if light.kind == LIGHT_SPOT && finite && cone_misses(light, centre, radius) {
+            keep[i] = false;
+        } else if let Some(bound) = contribution_bound(light, centre, radius, &space.material) {
+            candidates.push((bound, i));
+        }
+    }
+    // The faintest first, while their sum stays within the tolerance.
+    candidates.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut sum = 0.0;
+    for (bound, i) in candidates {
+        sum += bound;
+        if sum > RANGE_TOLERANCE {
+            break;
+        }
+        keep[i] = false;
+    }
+    Some((0..lights.len() as u32).filter(|&i| keep[i as usize]).collect())
+}
+
+/// A light of `kind` that adds exactly zero wherever it is evaluated: no colour, attenuation
+/// 1, no shadow, and (a spot) a cone no cosine reaches; at `position` (a real light's, so that
+/// the vector to it is as apart from the surfaces as theirs).
+fn zero_light(kind: u32, position: [f32; 3], direction: [f32; 3]) -> GpuLight {
+    GpuLight {
+        position,
+        kind,
+        direction,
+        cos_cutoff: 2.0,
+        attenuation: [1.0, 0.0, 0.0],
+        shadow_layer: -1,
+        ..GpuLight::default()
+    }
+}
+
+/// Every draw's list for the scene's `lights` (sorted by kind, counted by `counts`), each
+/// list's offset a multiple of `alignment` (the device's minUniformBufferOffsetAlignment).
+pub fn build(
+    lights: &[GpuLight],
+    counts: LightCounts,
+    draws: &[DrawSpace],
+    alignment: u64,
+) -> LightLists {
+    let full = LightList { offset: 0, counts, lights: lights.to_vec(), kept: lights.len() as u32 };
+    let mut end = lights.len() as u64 * super::interface::LIGHT_BYTES;
+    let align = |at: u64| at.div_ceil(alignment.max(1)) * alignment.max(1);
+    let mut lists = vec![full];
+    let mut index: HashMap<Vec<u32>, usize> = HashMap::new();
+    let mut of_draw = Vec::with_capacity(draws.len());
+    let mut extra = 0u64;
+    for space in draws {
+        let list = match kept(lights, space) {
+            Some(k) if k.len() < lights.len() => k,
+            _ => {
+                of_draw.push(0);
+                continue;
+            }
+        };
+        if let Some(&at) = index.get(&list) {
+            of_draw.push(at);
+            continue;
+        }
+        let made = padded_list(lights, counts, &list);
+        let bytes = made.len() as u64 * super::interface::LIGHT_BYTES;
+        let offset = align(end);
+        if extra + (offset - end) + bytes > LIST_BYTES_MAX {
+            of_draw.push(0);
+            continue;
+        }
+        extra += offset - end + bytes;
+        end = offset + bytes;
+        let kind_count = |kind| made.iter().filter(|l| l.kind == kind).count() as u32;
+        lists.push(LightList {
+            offset,
+            counts: LightCounts {
+                directional: kind_count(super::types::LIGHT_DIRECTIONAL),
+                point: kind_count(LIGHT_POINT),
+                spot: kind_count(LIGHT_SPOT),
+            },
+            lights: made,
+            kept: list.len() as u32,
+        });
+        index.insert(list, lists.len() - 1);
+        of_draw.push(lists.len() - 1);
+    }
+    LightLists { lists, of_draw }
+}
+
+/// The lights `list` names, each kind padded (`padded`) with zero lights after its own.
+fn padded_list(lights: &[GpuLight], counts: LightCounts, list: &[u32]) -> Vec<GpuLight> {
+    let mut out = Vec::new();
+    for (kind, all) in [
+        (super::types::LIGHT_DIRECTIONAL, counts.directional),
+        (LIGHT_POINT, counts.point),
+        (LIGHT_SPOT, counts.spot),
+    ] {
+        let own: Vec<GpuLight> = list
+            .iter()
+            .filter_map(|&i| lights.get(i as usize))
+            .filter(|l| l.kind == kind)
+            .copied()
+            .collect();
+        let Some(last) = own.last().copied() else { continue };
+        let size = padded(own.len() as u32, all) as usize;
+        let end = out.len() + size;
+        out.extend_from_slice(&own);
+        out.resize(end, zero_light(kind, last.position, last.direction));
+    }
+    out
+}
+
+impl LightLists {
+    /// The full list alone, for each of `draws` draws.
+    pub fn full(lights: &[GpuLight], counts: LightCounts, draws: usize) -> LightLists {
+        let full =
+            LightList { offset: 0, counts, lights: lights.to_vec(), kept: lights.len() as u32 };
+        LightLists { lists: vec![full], of_draw: vec![0; draws] }
+    }
+
+    /// The bytes of every list, each at its offset, zeros between (the full list first).
+    pub fn bytes(&self) -> Vec<u8> {
+        let end = self
+            .lists
+            .iter()
+            .map(|l| l.offset + l.lights.len() as u64 * super::interface::LIGHT_BYTES)
+            .max()
+            .unwrap_or(0);
+        let mut bytes = vec![0u8; end as usize];
+        for list in &self.lists {
+            let data = crate::vulkan::pod::slice_bytes(&list.lights);
+            let at = list.offset as usize;
+            if let Some(slot) = bytes.get_mut(at..at + data.len()) {
+                slot.copy_from_slice(data);
+            }
+        }
+        bytes
+    }
+
+    /// Whether some draw gets fewer lights than the scene's.
+    pub fn culls(&self) -> bool {
+        self.lists.len() > 1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gpu::types::sorted_lights;
+    use crate::model::{Light, Material};
+
+    fn material() -> GpuMaterial {
+        GpuMaterial::new(&Material::default())
+    }
+
+    fn unit_box(at: DVec3) -> DrawSpace {
+        DrawSpace { world_box: Some((at - 0.5, at + 0.5)), material: material() }
+    }
+
+    #[test]
+    fn counts_are_padded_to_a_few_sizes_within_the_scene_s() {
+        let sizes: Vec<u32> = (0..=20).map(|n| padded(n, 64)).collect();
+        assert_eq!(
+            sizes,
+            [0, 1, 2, 3, 4, 6, 6, 8, 8, 12, 12, 12, 12, 16, 16, 16, 16, 24, 24, 24, 24]
+        );
+        assert_eq!(padded(9, 10), 10);
+        assert_eq!(padded(33, 40), 40);
+        assert!((0..300).all(|n| padded(n, 300) >= n && padded(n, 300) * 2 <= 3 * n.max(2)));
+    }
+
+    #[test]
+    fn a_spot_is_left_out_only_where_its_cone_misses_the_box() {
+        // A spot 3 above the origin, straight down, 20 degrees: its cone meets the ground
+        // within 3 tan 20 = 1.09 of the origin.
+        let spot = Light::spot(DVec3::new(0.0, 3.0, 0.0), -DVec3::Y, 20.0, 2.0);
+        let (lights, counts) = sorted_lights(&[spot]);
+        let draws = [
+            unit_box(DVec3::ZERO),               // under it
+            unit_box(DVec3::new(1.5, 0.0, 0.0)), // its edge 1.0 from the axis: reached
+            unit_box(DVec3::new(4.0, 0.0, 0.0)), // far beside it
+            unit_box(DVec3::new(0.0, 5.0, 0.0)), // behind it
+            DrawSpace { world_box: None, material: material() },
+        ];
+        let lists = build(&lights, counts, &draws, 16);
+        let lengths: Vec<u32> = lists.of_draw.iter().map(|&l| lists.lists[l].kept).collect();
+        assert_eq!(lengths, [1, 1, 0, 0, 1]);
+        // A wider cone reaches the third box; a box just outside the cone by less than the
+        // margins keeps it.
+        let wide = Light::spot(DVec3::new(0.0, 3.0, 0.0), -DVec3::Y, 55.0, 2.0);
+        let (lights, counts) = sorted_lights(&[wide]);
+        assert_eq!(build(&lights, counts, &draws[2..3], 16).of_draw, [0]);
+        // A box whose surrounding sphere the cone just reaches.
+        let edge = DVec3::new(3.0 * 20f64.to_radians().tan() + 0.75f64.sqrt(), 0.0, 0.0);
+        let (lights, counts) = sorted_lights(&[spot]);
+        assert_eq!(build(&lights, counts, &[unit_box(edge)], 16).of_draw, [0]);
+    }
+
+    #[test]
+    fn faint_lights_are_left_out_while_their_sum_stays_within_the_tolerance() {
+        let mut faint = Light::point(DVec3::new(100.0, 0.0, 0.0), DVec3::ONE, DVec3::ZERO);
+        // 1 / (c d^2) at d about 99: 1e-9 with c = 1e5.
+        faint.attenuation = DVec3::new(0.0, 0.0, 1e5);
+        let bright = Light::point(DVec3::new(0.0, 3.0, 0.0), DVec3::ONE, DVec3::ONE);
+        let dark = Light::point(DVec3::new(0.0, 3.0, 0.0), DVec3::ZERO, DVec3::ZERO);
+        let (lights, counts) = sorted_lights(&[bright, faint, dark]);
+        let lists = build(&lights, counts, &[unit_box(DVec3::ZERO)], 16);
+        let list = &lists.lists[lists.of_draw[0]];
+        assert_eq!(list.kept, 1, "the faint and the dark light are left out");
+        assert_eq!(list.lights[0], lights[0]);
+        // A thousand faint lights: only as many as the tolerance allows go.
+        let many: Vec<Light> = std::iter::repeat_n(faint, 1000).collect();
+        let (lights, counts) = sorted_lights(&many);
+        let lists = build(&lights, counts, &[unit_box(DVec3::ZERO)], 16);
+        let list = &lists.lists[lists.of_draw[0]];
+        let left_out = 1000 - list.kept;
+        let (centre, radius) =
+            (DVec3::ZERO, 0.75f64.sqrt() + POSITION_MARGIN * (100.0 + 0.75f64.sqrt()) + 1e-12);
+        let each = contribution_bound(&lights[0], centre, radius, &material()).unwrap();
+        assert!(each > 1e-10 && each < 1e-8, "{each}");
+        assert!(left_out > 10 && left_out < 1000, "{left_out}");
+        assert!(f64::from(left_out) * each <= RANGE_TOLERANCE, "{left_out}");
+        assert!(f64::from(left_out + 1) * each > RANGE_TOLERANCE, "as many as fit");
+        // A negative coefficient bounds nothing.
+        faint.attenuation = DVec3::new(1.0, -0.1, 1e5);
+        let (lights, counts) = sorted_lights(&[faint]);
+        assert_eq!(build(&lights, counts, &[unit_box(DVec3::ZERO)], 16).of_draw, [0]);
+    }
+
+    #[test]
+    fn lists_are_shared_padded_aligned_and_their_padding_adds_nothing() {
+        let spots: Vec<Light> = (0..10)
+            .map(|i| Light::spot(DVec3::new(10.0 * i as f64, 3.0, 0.0), -DVec3::Y, 10.0, 1.0))
+            .collect();
+        let mut all = spots.clone();
+        all.push(Light::directional(-DVec3::Y, DVec3::ONE, DVec3::ONE));
+        let (lights, counts) = sorted_lights(&all);
+        // Boxes under spots 0, 1 and 0 again, and one between spots 4 to 8 (all of them).
+        let mut wide = unit_box(DVec3::new(60.0, 0.0, 0.0));
+        wide.world_box = Some((DVec3::new(38.0, -0.5, -0.5), DVec3::new(82.0, 0.5, 0.5)));
+        let draws = [
+            unit_box(DVec3::ZERO),
+            unit_box(DVec3::new(10.0, 0.0, 0.0)),
+            unit_box(DVec3::ZERO),
+            wide,
+        ];
+        let lists = build(&lights, counts, &draws, 256);
+        assert_eq!(lists.of_draw[0], lists.of_draw[2]);
+        assert_ne!(lists.of_draw[0], lists.of_draw[1]);
+        let under = &lists.lists[lists.of_draw[0]];
+        assert_eq!(under.counts, LightCounts { directional: 1, point: 0, spot: 1 });
+        assert_eq!(under.lights[1], lights[1], "the directional light, then spot 0");
+        let between = &lists.lists[lists.of_draw[3]];
+        assert_eq!((between.kept, between.counts.spot), (6, 6));
+        assert!(lists.lists.iter().all(|l| l.offset % 256 == 0));
+        assert!(lists.culls());
+        let bytes = lists.bytes();
+        for list in &lists.lists {
+            let at = list.offset as usize;
+            let data = crate::vulkan::pod::slice_bytes(&list.lights);
+            assert_eq!(&bytes[at..at + data.len()], data);
+        }
+        // Four spots kept of ten pad to four; five to six, with zero lights.
+        let five: Vec<u32> = vec![0, 1, 2, 3, 4, 5];
+        let made = padded_list(&lights, counts, &five);
+        assert_eq!(made.len(), 7);
+        let zero = made[6];
+        assert!(zero.cos_cutoff > 1.5 && zero.diffuse == [0.0; 3] && zero.specular == [0.0; 3]);
+        assert_eq!(zero.shadow_layer, -1);
+    }
+}
