@@ -23,19 +23,32 @@ points = [
     ("lights8-256-512", "phong"), ("lights8-256-1024", "phong"),
 ]
 if os.environ.get("VKSHADE_BENCH_POINTS"):
-    wanted = os.environ["VKSHADE_BENCH_POINTS"].split(",")
-    points = [p for p in points if f"{p[0]}/{p[1]}" in wanted]
+    # SCENE/MODEL each; a scene beyond the issue's list (benches/scenes' spots-N-SIZE, say)
+    # is measured at its own first shape's tessellation.
+    wanted = [tuple(p.split("/")) for p in os.environ["VKSHADE_BENCH_POINTS"].split(",")]
+    points = wanted
+own_tessellation = not all(p[0].startswith(("sphere-", "lights8-")) for p in points)
 
 def segments(name):
     return name.split("-")[1]
+
+def own_segments(name):
+    """The segments of the scene's first tessellated shape (the bench's --tessellation sets
+    every shape's)."""
+    with open(os.path.join(scenes, name + ".toml")) as f:
+        for line in f:
+            if line.startswith("segments"):
+                return line.split("=")[1].strip()
+    return "32"
 
 def size(name):
     n = name.split("-")[2]
     return f"{n}x{n}"
 
 def bench(binary, scene, model, out):
+    tessellation = ["--tessellation", own_segments(scene) if own_tessellation else segments(scene)]
     args = [binary, "bench", os.path.join(scenes, scene + ".toml"), "--shading", model,
-            "--specular", "phong", "--tessellation", segments(scene), "--samples", "1",
+            "--specular", "phong", *tessellation, "--samples", "1",
             "--sizes", size(scene), "--frames", "20", "--warmup", "2",
             "--reference-samples", "1", "--out", out]
     subprocess.run(args, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -59,7 +72,8 @@ with tempfile.TemporaryDirectory() as work:
                 ms, floor = bench(binary, scene, model, os.path.join(work, side))
                 results.setdefault((scene, model, side), []).append(ms)
                 results.setdefault((size(scene) + " floor", "", side), []).append(floor)
-            results.setdefault(("set-up, 1M Phong 512", "", side), []).append(setup(binary, work))
+            if os.path.exists(os.path.join(scenes, "sphere-1024-512.toml")):
+                results.setdefault(("set-up, 1M Phong 512", "", side), []).append(setup(binary, work))
         print(f"round {r + 1} of {rounds} done", file=sys.stderr)
 
 print("| point | old ms | new ms | new / old |")
