@@ -44,6 +44,10 @@ const POSITION_MARGIN: f64 = 1e-3;
 const BOUND_MARGIN: f64 = 1.001;
 /// A light whose colour on a material reaches this may overflow f32 in the shaders' sum.
 const COLOUR_MAX: f64 = 1e38;
+/// The most pairs of a draw and a point or spot light the lists are made for (about 15 ns a
+/// pair here: 60 ms at every update of the scene); a scene with more gets the full list for
+/// every draw.
+pub const PAIRS_MAX: usize = 1 << 22;
 /// The most bytes all lists but the full one may take in the light buffer (per frame slot);
 /// a draw whose list would not fit gets the full list.
 pub const LIST_BYTES_MAX: u64 = 1 << 20;
@@ -94,30 +98,53 @@ fn vec(v: [f32; 3]) -> DVec3 {
     DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)
 }
 
-/// Whether `light`'s cone factor is exactly 0 at every point within `radius` of `centre`.
-fn cone_misses(light: &GpuLight, centre: DVec3, radius: f64) -> bool {
-    let apex = vec(light.position);
-    let axis = vec(light.direction);
-    let to_centre = centre - apex;
-    let distance = to_centre.length();
-    let axis_length = axis.length();
-    // (Written so that a NaN anywhere culls nothing.)
-    let apart = distance > radius && axis_length > 0.0 && distance.is_finite();
-    if !apart {
-        return false;
+/// What the culling tests of a point or spot light need, computed once per light.
+struct Reach {
+    apex: DVec3,
+    /// |apex|, for the position margin.
+    apex_length: f64,
+    /// A spot whose cone can be tested: its unit axis and the cosine and sine of the widest
+    /// angle from it at which its cone factor is still not exactly 0.
+    cone: Option<(DVec3, f64, f64)>,
+}
+
+impl Reach {
+    fn new(light: &GpuLight) -> Reach {
+        let apex = vec(light.position);
+        let axis = vec(light.direction);
+        let axis_length = axis.length();
+        let cone = (light.kind == LIGHT_SPOT && axis_length > 0.0 && axis_length.is_finite())
+            .then(|| {
+                // The shaders' c = -l.direction, with `direction` as stored (of length
+                // `axis_length`); the factor is 0 where c < cos_cutoff - CONE_EPSILON, and with
+                // a non-zero exponent also where c <= 0 (max(c, 0)^e).
+                let mut threshold = light.cos_cutoff as f64 - CONE_EPSILON;
+                if light.exponent != 0.0 {
+                    threshold = threshold.max(0.0);
+                }
+                let cos = ((threshold - COS_MARGIN) / axis_length).clamp(-1.0, 1.0);
+                (axis / axis_length, cos, (1.0 - cos * cos).max(0.0).sqrt())
+            })
+            .filter(|(_, cos, _)| cos.is_finite());
+        Reach { apex, apex_length: apex.length(), cone }
     }
-    // The largest cosine between the axis and a ray from the apex into the sphere.
-    let cos_centre = (to_centre.dot(axis) / (distance * axis_length)).clamp(-1.0, 1.0);
-    let half = (radius / distance).clamp(0.0, 1.0).asin();
-    let nearest = (cos_centre.acos() - half).max(0.0);
-    // The shaders' c = -l.direction, with `direction` as stored (of length `axis_length`).
-    let most = nearest.cos() * axis_length;
-    let mut threshold = light.cos_cutoff as f64 - CONE_EPSILON;
-    if light.exponent != 0.0 {
-        // max(c, 0)^e is 0 wherever c <= 0.
-        threshold = threshold.max(0.0);
+
+    /// Whether the cone factor is exactly 0 at every point within `radius` of `centre`: the
+    /// sphere lies outside the cone, farther from it than its radius. In the plane of the axis
+    /// and the centre, the nearest point of the cone to an outside centre is on the surface's
+    /// ray there (the perpendicular distance to it) or, where the perpendicular's foot would lie
+    /// behind the apex, the apex (a sphere holding the apex is never outside).
+    fn cone_misses(&self, centre: DVec3, radius: f64) -> bool {
+        let Some((axis, cos, sin)) = self.cone else { return false };
+        let v = centre - self.apex;
+        let along = v.dot(axis);
+        let across = (v.length_squared() - along * along).max(0.0).sqrt();
+        // Positive outside the cone: the signed distance to the surface's line.
+        let beyond = cos * across - along * sin;
+        let foot = along * cos + across * sin;
+        let distance = if foot < 0.0 { v.length() } else { beyond };
+        beyond > 0.0 && distance.is_finite() && distance > radius
     }
-    most.is_finite() && most < threshold - COS_MARGIN
 }
 
 /// A bound on what a point or spot light adds at any point within `radius` of `centre`, in
@@ -125,6 +152,7 @@ fn cone_misses(light: &GpuLight, centre: DVec3, radius: f64) -> bool {
 /// coefficient) or anything is not finite.
 fn contribution_bound(
     light: &GpuLight,
+    reach: &Reach,
     centre: DVec3,
     radius: f64,
     material: &GpuMaterial,
@@ -133,7 +161,7 @@ fn contribution_bound(
     if a < 0.0 || b < 0.0 || c < 0.0 {
         return None;
     }
-    let nearest = ((centre - vec(light.position)).length() - radius).max(0.0);
+    let nearest = ((centre - reach.apex).length() - radius).max(0.0);
     let attenuation = 1.0 / (a + b * nearest + c * nearest * nearest).max(1e-30);
     let bound = attenuation * colour(light, material) * BOUND_MARGIN;
     bound.is_finite().then_some(bound)
@@ -150,25 +178,27 @@ fn colour(light: &GpuLight, material: &GpuMaterial) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The indices (into `lights`) that a draw in `space` keeps, in order.
-fn kept(lights: &[GpuLight], space: &DrawSpace) -> Option<Vec<u32>> {
+/// The indices (into `lights`) that a draw in `space` keeps, in order (`reach`: each light's
+/// `Reach`, None for a directional light).
+fn kept(lights: &[GpuLight], reach: &[Option<Reach>], space: &DrawSpace) -> Option<Vec<u32>> {
     let (lo, hi) = space.world_box?;
     let centre = (lo + hi) * 0.5;
     let half = (hi - lo).length() * 0.5;
+    let centre_length = centre.length();
     let mut keep = vec![true; lights.len()];
     let mut candidates: Vec<(f64, usize)> = Vec::new();
-    for (i, light) in lights.iter().enumerate() {
-        if light.kind != LIGHT_POINT && light.kind != LIGHT_SPOT {
-            continue;
-        }
-        let scale = centre.length() + half + vec(light.position).length();
+    for (i, (light, reach)) in lights.iter().zip(reach).enumerate() {
+        let Some(reach) = reach else { continue };
+        let scale = centre_length + half + reach.apex_length;
         let radius = half + POSITION_MARGIN * scale + 1e-12;
         // Left out, a light adds +0 exactly where its cone factor 0 times the rest is 0: not
         // where that rest could overflow f32 (0 times infinity is NaN).
         let finite = colour(light, &space.material) < COLOUR_MAX;
-        if light.kind == LIGHT_SPOT && finite && cone_misses(light, centre, radius) {
+        if finite && reach.cone_misses(centre, radius) {
             keep[i] = false;
-        } else if let Some(bound) = contribution_bound(light, centre, radius, &space.material) {
+        } else if let Some(bound) =
+            contribution_bound(light, reach, centre, radius, &space.material)
+        {
             candidates.push((bound, i));
         }
     }
@@ -202,12 +232,26 @@ fn zero_light(kind: u32, position: [f32; 3], direction: [f32; 3]) -> GpuLight {
 
 /// Every draw's list for the scene's `lights` (sorted by kind, counted by `counts`), each
 /// list's offset a multiple of `alignment` (the device's minUniformBufferOffsetAlignment).
+/// With more than `PAIRS_MAX` pairs of a draw and a light, every draw gets the full list.
 pub fn build(
     lights: &[GpuLight],
     counts: LightCounts,
     draws: &[DrawSpace],
     alignment: u64,
 ) -> LightLists {
+    build_within(lights, counts, draws, alignment, PAIRS_MAX)
+}
+
+fn build_within(
+    lights: &[GpuLight],
+    counts: LightCounts,
+    draws: &[DrawSpace],
+    alignment: u64,
+    pairs_max: usize,
+) -> LightLists {
+    if lights.len().saturating_mul(draws.len()) > pairs_max {
+        return LightLists::full(lights, counts, draws.len());
+    }
     let full = LightList { offset: 0, counts, lights: lights.to_vec(), kept: lights.len() as u32 };
     let mut end = lights.len() as u64 * super::interface::LIGHT_BYTES;
     let align = |at: u64| at.div_ceil(alignment.max(1)) * alignment.max(1);
@@ -215,8 +259,12 @@ pub fn build(
     let mut index: HashMap<Vec<u32>, usize> = HashMap::new();
     let mut of_draw = Vec::with_capacity(draws.len());
     let mut extra = 0u64;
+    let reach: Vec<Option<Reach>> = lights
+        .iter()
+        .map(|l| matches!(l.kind, LIGHT_POINT | LIGHT_SPOT).then(|| Reach::new(l)))
+        .collect();
     for space in draws {
-        let list = match kept(lights, space) {
+        let list = match kept(lights, &reach, space) {
             Some(k) if k.len() < lights.len() => k,
             _ => {
                 of_draw.push(0);
@@ -382,7 +430,9 @@ mod tests {
         let left_out = 1000 - list.kept;
         let (centre, radius) =
             (DVec3::ZERO, 0.75f64.sqrt() + POSITION_MARGIN * (100.0 + 0.75f64.sqrt()) + 1e-12);
-        let each = contribution_bound(&lights[0], centre, radius, &material()).unwrap();
+        let each =
+            contribution_bound(&lights[0], &Reach::new(&lights[0]), centre, radius, &material())
+                .unwrap();
         assert!(each > 1e-10 && each < 1e-8, "{each}");
         assert!(left_out > 10 && left_out < 1000, "{left_out}");
         assert!(f64::from(left_out) * each <= RANGE_TOLERANCE, "{left_out}");
@@ -420,6 +470,9 @@ mod tests {
         assert_eq!((between.kept, between.counts.spot), (6, 6));
         assert!(lists.lists.iter().all(|l| l.offset % 256 == 0));
         assert!(lists.culls());
+        // Beyond the most pairs, nothing is culled.
+        let capped = build_within(&lights, counts, &draws, 256, lights.len() * draws.len() - 1);
+        assert!(!capped.culls() && capped.of_draw == [0; 4]);
         let bytes = lists.bytes();
         for list in &lists.lists {
             let at = list.offset as usize;
@@ -433,5 +486,49 @@ mod tests {
         let zero = made[6];
         assert!(zero.cos_cutoff > 1.5 && zero.diffuse == [0.0; 3] && zero.specular == [0.0; 3]);
         assert_eq!(zero.shadow_layer, -1);
+    }
+
+    #[test]
+    fn a_cone_said_to_miss_a_sphere_misses_every_point_of_it() {
+        // Random cones and spheres (a fixed LCG); wherever the test says the cone misses, no
+        // sampled point of the sphere (surface and inside) has the shaders' c at or above
+        // the threshold; and it does say so for a good share of them.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut r3 = move || DVec3::new(next(), next(), next()) * 2.0 - 1.0;
+        let mut missed = 0;
+        for _ in 0..2000 {
+            let (apex, axis, centre) = (r3() * 3.0, r3(), r3() * 3.0);
+            if axis.length() < 0.1 {
+                continue;
+            }
+            let cutoff = 1.0 + 85.0 * (r3().x + 1.0);
+            let exponent = if r3().x < 0.0 { 0.0 } else { 3.0 };
+            let light = Light::spot(apex, axis, cutoff, exponent);
+            let gpu = GpuLight::new(&light).unwrap();
+            let radius = 0.05 + (r3().x + 1.0) * 0.5;
+            let reach = Reach::new(&gpu);
+            if !reach.cone_misses(centre, radius) {
+                continue;
+            }
+            missed += 1;
+            let threshold = gpu.cos_cutoff as f64 - CONE_EPSILON;
+            let dir = vec(gpu.direction);
+            for k in 0..400 {
+                let mut d = r3();
+                d = if k % 2 == 0 { d.normalize() } else { d * 0.7 };
+                let p = centre + d * radius;
+                let c = -(vec(gpu.position) - p).normalize().dot(dir);
+                let lit = c >= threshold && (exponent == 0.0 || c > 0.0);
+                assert!(
+                    !lit,
+                    "cone {cutoff} {exponent} at {apex} {axis}, sphere {centre} {radius}"
+                );
+            }
+        }
+        assert!(missed > 300, "{missed}");
     }
 }

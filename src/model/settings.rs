@@ -76,8 +76,10 @@ pub struct RenderSettings {
     /// Each object drawn by a specialized pipeline with one sample a pixel loops only over the
     /// lights that can reach its box (`gpu::light_lists`): a spot whose cone misses it is left
     /// out (the same image to the bit), and lights too far to add more than 1e-7 together
-    /// (the image within that). `--explain` says how many lights each object kept. Default
-    /// on.
+    /// (the image within that). `--explain` says how many lights each object kept. Not with
+    /// MSAA (a pixel centre may lie off its triangle, outside the box), nor for a scene of more
+    /// than 4M pairs of an object and a light (the lists are made again at every update).
+    /// Default on.
     pub light_culling: bool,
 }
 
