@@ -195,6 +195,9 @@ pub(crate) struct SceneShadows {
     pub maps: ShadowMaps,
 }
 
+/// The positions, normals, indices and flat buffers of an upload.
+type SceneBuffers = (Buffer, Option<Buffer>, Option<Buffer>, Option<FlatBuffers>);
+
 pub(crate) struct FlatBuffers {
     pub indices: Buffer,
     pub corners: Buffer,
@@ -250,7 +253,8 @@ impl GpuScene {
         };
         let mut flat_parts: Vec<FlatPart> = Vec::with_capacity(provoking.len());
         let mut draws = Vec::with_capacity(meshes.len());
-        let mut clusters = Vec::with_capacity(meshes.len());
+        // Each draw's mesh and range of indices, for its clusters.
+        let mut ranges: Vec<(usize, usize, usize)> = Vec::with_capacity(meshes.len());
         let mut triangles: u64 = 0;
         let (mut vertex_total, mut index_total) = (0usize, 0usize);
         for (object_index, mesh) in meshes.iter().enumerate() {
@@ -268,10 +272,7 @@ impl GpuScene {
             for group in groups {
                 let start = 3 * group.first_triangle as usize;
                 let end = start + 3 * group.triangle_count as usize;
-                clusters.push(super::clusters::build(
-                    &mesh.positions,
-                    mesh.indices.get(start..end).unwrap_or_default(),
-                ));
+                ranges.push((object_index, start, end));
                 let group_material = group.material;
                 draws.push(Draw {
                     object_index: object_index as u32,
@@ -295,59 +296,96 @@ impl GpuScene {
         u32::try_from(vertex_total).map_err(|_| too_large("vertices"))?;
         let flat_unsupported =
             (!flat).then(|| "this scene was uploaded without flat shading's buffers".to_string());
-        // Each mesh's vertices, then the copies its flat layout adds.
-        let mut position_parts: Vec<&[u8]> = Vec::with_capacity(2 * meshes.len());
-        let mut normal_parts: Vec<&[u8]> = Vec::with_capacity(2 * meshes.len());
-        for (index, mesh) in meshes.iter().enumerate() {
-            position_parts.push(slice_bytes(&mesh.positions));
-            normal_parts.push(slice_bytes(&mesh.normals));
-            if let Some(part) = flat_parts.get(index) {
-                position_parts.push(slice_bytes(&part.copy_positions));
-                normal_parts.push(slice_bytes(&part.copy_normals));
+        // What is read from the meshes and not written to the device (each draw's clusters,
+        // whether the normals agree, the boxes: 10-15 ms for a 1M-triangle mesh) on a second
+        // thread while this one fills the buffers (as long again).
+        let analyse = || {
+            let clusters: Vec<Vec<super::clusters::Cluster>> = ranges
+                .iter()
+                .map(|&(m, start, end)| {
+                    meshes.get(m).map_or_else(Vec::new, |mesh| {
+                        let indices = mesh.indices.get(start..end).unwrap_or_default();
+                        super::clusters::build(&mesh.positions, indices)
+                    })
+                })
+                .collect();
+            let agree: Vec<bool> = meshes
+                .iter()
+                .map(|m| super::features::normals_agree(&m.normals, &m.indices))
+                .collect();
+            let boxes: Vec<Option<(DVec3, DVec3)>> =
+                meshes.iter().map(|m| local_box(&m.positions)).collect();
+            (clusters, agree, boxes)
+        };
+        let fill = || -> Result<SceneBuffers> {
+            // Each mesh's vertices, then the copies its flat layout adds.
+            let mut position_parts: Vec<&[u8]> = Vec::with_capacity(2 * meshes.len());
+            let mut normal_parts: Vec<&[u8]> = Vec::with_capacity(2 * meshes.len());
+            for (index, mesh) in meshes.iter().enumerate() {
+                position_parts.push(slice_bytes(&mesh.positions));
+                normal_parts.push(slice_bytes(&mesh.normals));
+                if let Some(part) = flat_parts.get(index) {
+                    position_parts.push(slice_bytes(&part.copy_positions));
+                    normal_parts.push(slice_bytes(&part.copy_normals));
+                }
             }
-        }
-        let position_buffer = Buffer::with_parts(
-            device,
-            &BufferDesc::vertex("positions", vertex_total as u64 * 12),
-            &position_parts,
-        )?;
-        let normal_buffer = if with_normals && vertex_total > 0 {
-            Some(Buffer::with_parts(
+            let position_buffer = Buffer::with_parts(
                 device,
-                &BufferDesc::vertex("normals", vertex_total as u64 * 12),
-                &normal_parts,
-            )?)
-        } else {
-            None
-        };
-        let index_buffer = if with_normals {
-            let parts: Vec<&[u8]> = meshes.iter().map(|m| slice_bytes(&m.indices)).collect();
-            Some(Buffer::with_parts(
-                device,
-                &BufferDesc::index("indices", index_total as u64 * 4),
-                &parts,
-            )?)
-        } else {
-            None
-        };
-        let flat_buffers = if flat {
-            let indices: Vec<&[u8]> = provoking.iter().map(|l| slice_bytes(&l.indices)).collect();
-            let corners: Vec<&[u8]> = flat_parts.iter().map(|p| slice_bytes(&p.corners)).collect();
-            Some(FlatBuffers {
-                indices: Buffer::with_parts(
+                &BufferDesc::vertex("positions", vertex_total as u64 * 12),
+                &position_parts,
+            )?;
+            let normal_buffer = if with_normals && vertex_total > 0 {
+                Some(Buffer::with_parts(
                     device,
-                    &BufferDesc::index("flat indices", index_total as u64 * 4),
-                    &indices,
-                )?,
-                corners: Buffer::with_parts(
+                    &BufferDesc::vertex("normals", vertex_total as u64 * 12),
+                    &normal_parts,
+                )?)
+            } else {
+                None
+            };
+            let index_buffer = if with_normals {
+                let parts: Vec<&[u8]> = meshes.iter().map(|m| slice_bytes(&m.indices)).collect();
+                Some(Buffer::with_parts(
                     device,
-                    &BufferDesc::vertex("flat corners", vertex_total as u64 * 24),
-                    &corners,
-                )?,
-            })
-        } else {
-            None
+                    &BufferDesc::index("indices", index_total as u64 * 4),
+                    &parts,
+                )?)
+            } else {
+                None
+            };
+            let flat_buffers = if flat {
+                let indices: Vec<&[u8]> =
+                    provoking.iter().map(|l| slice_bytes(&l.indices)).collect();
+                let corners: Vec<&[u8]> =
+                    flat_parts.iter().map(|p| slice_bytes(&p.corners)).collect();
+                Some(FlatBuffers {
+                    indices: Buffer::with_parts(
+                        device,
+                        &BufferDesc::index("flat indices", index_total as u64 * 4),
+                        &indices,
+                    )?,
+                    corners: Buffer::with_parts(
+                        device,
+                        &BufferDesc::vertex("flat corners", vertex_total as u64 * 24),
+                        &corners,
+                    )?,
+                })
+            } else {
+                None
+            };
+            Ok((position_buffer, normal_buffer, index_buffer, flat_buffers))
         };
+        let (analysed, filled, local_positions) = std::thread::scope(|scope| {
+            let helper = std::thread::Builder::new().spawn_scoped(scope, analyse);
+            let filled = fill();
+            let local_positions: Vec<Vec<[f32; 3]>> =
+                meshes.iter().map(|m| m.positions.clone()).collect();
+            // Where no thread could be made (or it failed, which it cannot), here.
+            let analysed = helper.ok().and_then(|h| h.join().ok());
+            (analysed, filled, local_positions)
+        });
+        let (position_buffer, normal_buffer, index_buffer, flat_buffers) = filled?;
+        let (clusters, normals_agree, local_boxes) = analysed.unwrap_or_else(analyse);
         drop((provoking, flat_parts));
         let mut uploaded = GpuScene {
             shadows: None,
@@ -369,14 +407,11 @@ impl GpuScene {
             vertex_count: vertex_total as u64,
             submitted_async: false,
             device: device.clone(),
-            local_positions: meshes.iter().map(|m| m.positions.clone()).collect(),
-            local_boxes: meshes.iter().map(|m| local_box(&m.positions)).collect(),
+            local_positions,
+            local_boxes,
             world_boxes: Vec::new(),
             lights_apart: false,
-            normals_agree: meshes
-                .iter()
-                .map(|m| super::features::normals_agree(&m.normals, &m.indices))
-                .collect(),
+            normals_agree,
             normals_apart: false,
             placed: Vec::new(),
             bounds: None,
