@@ -1035,3 +1035,32 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
     assert!(!used(&mut gpu, &mut uploaded, &settings).1.normals, "a coarse torus");
     gpu.finish();
 }
+
+/// `Renderer::prepare_ahead` guesses, from the scene alone, the pipeline its upload will need
+/// (so that `render` compiles it while the meshes are built): for the shipped shape scenes, in
+/// Phong and Gouraud shading, the guess is the pipeline the render then uses, and the
+/// explanation still says it was built for this render.
+#[test]
+fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut gpu = Gpu::new();
+    for name in ["sphere_phong", "shapes", "orbit", "shadows"] {
+        let scene = Scene::load(root.join("assets").join(format!("{name}.toml"))).unwrap();
+        for model in [ShadingModel::Phong, ShadingModel::Gouraud] {
+            gpu.renderer.forget_pipelines();
+            let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+            settings.shading.model = model;
+            let ahead = gpu.renderer.prepare_ahead(&scene, &settings).unwrap();
+            assert_eq!(gpu.renderer.pipeline_count(), 1, "{name}: built ahead");
+            let mut uploaded = gpu.renderer.upload(&scene, &[model]).unwrap();
+            gpu.renderer.render(&mut uploaded, &settings).unwrap();
+            let explanation = gpu.renderer.explanation().unwrap();
+            assert_eq!(ahead, Some(explanation.pipeline), "{name} {model:?}: the guess");
+            assert!(explanation.built_now, "{name} {model:?}: built for this render, ahead");
+        }
+    }
+    let scene = Scene::load(root.join("assets/sphere_flat.toml")).unwrap();
+    let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    assert_eq!(gpu.renderer.prepare_ahead(&scene, &settings).unwrap(), None, "not for flat");
+    gpu.finish();
+}

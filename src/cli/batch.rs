@@ -206,6 +206,12 @@ impl Session<'_> {
                     let thread = std::thread::Builder::new().spawn_scoped(scope, build);
                     let start = Instant::now();
                     let started = self.renderer().map(|_| ms_since(start));
+                    // While the meshes are still being built: the pipeline the render most
+                    // likely needs (a wrong guess, or a failure, leaves it to `prepare`,
+                    // which reports its own errors).
+                    if let Ok(renderer) = self.renderer() {
+                        renderer.prepare_ahead(&scene, &settings).ok();
+                    }
                     // Where no thread could be made, the meshes are built here, after.
                     let meshes = match thread {
                         Ok(handle) => handle.join().map_err(|_| ()),

@@ -148,13 +148,40 @@ fn list_keys(
     )
 }
 
-/// Whether the main pass of `scene` with `settings` tests depth (`DepthTest`).
-fn needs_depth_test(scene: &GpuScene, settings: &RenderSettings) -> bool {
+/// Whether the main pass with `settings` of a scene (of one visible convex object, or not)
+/// tests depth (`DepthTest`).
+fn needs_depth_test(one_convex_object: bool, settings: &RenderSettings) -> bool {
     match settings.depth_test {
         DepthTest::Always => true,
         DepthTest::Auto => {
-            settings.depth || settings.shading.cull != CullMode::Back || !scene.one_convex_object
+            settings.depth || settings.shading.cull != CullMode::Back || !one_convex_object
         }
+    }
+}
+
+/// The pipeline of a render with `settings` of a scene with these features, flat evaluation,
+/// depth test and vectors apart.
+fn pipeline_key(
+    settings: &RenderSettings,
+    features: SceneFeatures,
+    flat_per_fragment: bool,
+    depth_test: bool,
+    apart: super::features::Apart,
+) -> PipelineKey {
+    let shading = settings.shading;
+    PipelineKey {
+        model: shading.model,
+        specular: shading.specular,
+        interpolation: shading.interpolation,
+        cull: shading.cull,
+        two_sided: shading.two_sided,
+        format: settings.format,
+        samples: settings.samples,
+        features: (!settings.uber).then_some(features),
+        shadows: features.shadows,
+        flat_per_fragment,
+        depth_test,
+        apart,
     }
 }
 
@@ -173,6 +200,9 @@ pub struct Renderer {
     next_slot: usize,
     serial: u64,
     explanation: Option<Explanation>,
+    /// The pipeline `prepare_ahead` built, and whether the pipeline cache supplied it, until
+    /// the next `prepare`.
+    ahead: Option<(PipelineKey, Option<bool>)>,
     cache: PipelineCache,
     max_memory: Option<u64>,
     layouts: Layouts,
@@ -231,6 +261,7 @@ impl Renderer {
             next_slot: 0,
             serial: 0,
             explanation: None,
+            ahead: None,
             cache,
             max_memory: desc.max_memory,
             layouts,
@@ -379,26 +410,20 @@ impl Renderer {
     /// creation out of its first frame.
     pub fn prepare(&mut self, scene: &GpuScene, settings: &RenderSettings) -> Result<PipelineKey> {
         self.check(settings)?;
-        let shading = settings.shading;
-        let features = if settings.uber { None } else { Some(scene.features) };
-        let key = PipelineKey {
-            model: shading.model,
-            specular: shading.specular,
-            interpolation: shading.interpolation,
-            cull: shading.cull,
-            two_sided: shading.two_sided,
-            format: settings.format,
-            samples: settings.samples,
-            features,
-            shadows: scene.features.shadows,
-            flat_per_fragment: shading.model == ShadingModel::Flat
-                && self.flat_per_fragment(scene, settings),
-            depth_test: needs_depth_test(scene, settings),
-            apart: apart(scene, settings),
-        };
-        let built_now = !self.pipelines.contains_key(&key);
-        let mut from_cache = None;
-        if built_now {
+        let flat_per_fragment =
+            settings.shading.model == ShadingModel::Flat && self.flat_per_fragment(scene, settings);
+        let key = pipeline_key(
+            settings,
+            scene.features,
+            flat_per_fragment,
+            needs_depth_test(scene.one_convex_object, settings),
+            apart(scene, settings),
+        );
+        // Built ahead (`prepare_ahead`) counts as built now.
+        let ahead = self.ahead.take().filter(|(k, _)| *k == key);
+        let built_now = ahead.is_some() || !self.pipelines.contains_key(&key);
+        let mut from_cache = ahead.and_then(|(_, from_cache)| from_cache);
+        if !self.pipelines.contains_key(&key) {
             let pipeline = pipelines::graphics(&self.device, &self.layouts, self.cache.raw, &key)?;
             from_cache = pipeline.from_cache;
             self.pipelines.insert(key, pipeline);
@@ -422,6 +447,55 @@ impl Renderer {
         self.explanation =
             Some(Explanation { feature_key, pipeline: key, built_now, from_cache, light_culling });
         Ok(key)
+    }
+
+    /// Builds, from the scene alone (before its meshes exist), the pipeline that rendering
+    /// its upload with `settings` most likely needs, so that the set-up can compile it while
+    /// the meshes are still being built (`render` does, for its first scene): the upload's
+    /// feature key, with every vector apart from the surfaces (`features::Apart`) and, for a
+    /// single convex shape, no depth buffer. Where the upload turns out otherwise, `prepare`
+    /// builds its own pipeline and this one was time spent for nothing. Not for flat shading
+    /// (where it evaluates depends on the meshes' triangles). Returns the pipeline's key.
+    pub fn prepare_ahead(
+        &mut self,
+        scene: &Scene,
+        settings: &RenderSettings,
+    ) -> Result<Option<PipelineKey>> {
+        self.check(settings)?;
+        if settings.shading.model == ShadingModel::Flat {
+            return Ok(None);
+        }
+        let seen = scene.visible_objects();
+        let mut visible = seen.objects.iter();
+        let one_convex_shape = match (visible.next(), visible.next()) {
+            (Some(object), None) => matches!(
+                object.geometry,
+                crate::model::Geometry::Shape(ref shape) if !matches!(shape, crate::model::Shape::Torus { .. })
+            ),
+            _ => false,
+        };
+        let apart = super::features::Apart { lights: true, eye: true, normals: true };
+        let plain = !settings.uber && settings.samples == 1 && settings.plain_normalisation;
+        let normals_plain = settings.shading.interpolation
+            == crate::model::Interpolation::Perspective
+            || (settings.camera.near >= 1e-6 && settings.camera.far <= 1e12);
+        let apart = match plain {
+            true => super::features::Apart { normals: normals_plain, ..apart },
+            false => super::features::Apart::default(),
+        };
+        let key = pipeline_key(
+            settings,
+            SceneFeatures::of(&seen),
+            false,
+            needs_depth_test(one_convex_shape, settings),
+            apart,
+        );
+        if !self.pipelines.contains_key(&key) {
+            let pipeline = pipelines::graphics(&self.device, &self.layouts, self.cache.raw, &key)?;
+            self.ahead = Some((key, pipeline.from_cache));
+            self.pipelines.insert(key, pipeline);
+        }
+        Ok(Some(key))
     }
 
     /// Whether flat shading evaluates per fragment for this scene and these settings.
