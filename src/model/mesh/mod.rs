@@ -253,11 +253,6 @@ impl Mesh {
 /// The object's geometry with the normals its `normals` mode asks for, and its material
 /// groups.
 pub fn object_mesh(object: &Object) -> Result<Mesh> {
-    if let (Some(mesh), NormalMode::Auto | NormalMode::Analytic) =
-        (sphere_mesh(object, true), object.normals)
-    {
-        return Ok(mesh);
-    }
     let topology = object_topology(object)?;
     let mut mesh = mesh_with_normals_weighted(
         &topology,
@@ -329,31 +324,6 @@ fn object_topology(object: &Object) -> Result<Topology> {
         }
     }
     Ok(topology)
-}
-
-/// A sphere object's mesh, with its analytic normals or (`normals` false) none, built in cache
-/// order straight from its grid of angles: the mesh `object_mesh` (or `positions_only`) makes
-/// from its topology, to the bit, without the topology's f64 arrays (for a 1M-triangle sphere
-/// 40 MB written and read again, half the time of its mesh). None for any other object.
-fn sphere_mesh(object: &Object, normals: bool) -> Option<Mesh> {
-    let Geometry::Shape(Shape::Sphere { radius, segments, rings }) = object.geometry else {
-        return None;
-    };
-    let grid = shapes::SphereGrid::new(radius, segments, rings);
-    let grid = &grid;
-    let cw = object.front_face == FrontFace::Cw;
-    let indices = grid.triangles().flat_map(move |mut corners| {
-        if cw {
-            corners.swap(1, 2);
-        }
-        corners
-    });
-    let position = |v: usize| grid.position(v).as_vec3().to_array();
-    let normal = |v: usize| grid.normal(v).as_vec3().to_array();
-    let normal: Option<&dyn Fn(usize) -> [f32; 3]> = if normals { Some(&normal) } else { None };
-    let mut mesh = order::build_ordered(grid.count(), indices, position, normal);
-    mesh.convex = true;
-    Some(mesh)
 }
 
 /// Positions and triangles only, one vertex per position: what flat shading reads (it takes
@@ -495,8 +465,6 @@ pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> R
         .map(|object| {
             let mut mesh = if normals {
                 object_mesh(object)?
-            } else if let Some(mesh) = sphere_mesh(object, false) {
-                mesh
             } else {
                 let topology = object_topology(object)?;
                 let mut mesh = positions_only(&topology);
@@ -510,41 +478,4 @@ pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> R
             Ok(mesh)
         })
         .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::model::{Material, Object};
-
-    /// A sphere's mesh built straight from its grid is the mesh its topology gives, to the
-    /// bit, with and without normals, either front face, from the fewest rings up.
-    #[test]
-    fn a_sphere_built_from_its_grid_is_the_mesh_of_its_topology() {
-        for (segments, rings) in [(3, 2), (4, 3), (16, 8), (37, 19), (300, 150)] {
-            for front_face in [FrontFace::Ccw, FrontFace::Cw] {
-                let shape = Shape::Sphere { radius: 1.7, segments, rings };
-                let mut object = Object::shape(shape, Material::default());
-                object.front_face = front_face;
-                let topology = object_topology(&object).unwrap();
-                let direct = sphere_mesh(&object, true).unwrap();
-                let mut built = mesh_with_normals(&topology, NormalMode::Auto, 30.0);
-                built.convex = topology.convex;
-                let at = format!("{segments} x {rings}, {front_face:?}");
-                assert_eq!(direct.positions, built.positions, "{at}: positions");
-                assert_eq!(direct.normals, built.normals, "{at}: normals");
-                assert_eq!(direct.indices, built.indices, "{at}: indices");
-                assert!(direct.convex && built.convex && direct.groups.is_empty(), "{at}");
-                let bare = sphere_mesh(&object, false).unwrap();
-                let plain = positions_only(&topology);
-                assert_eq!(
-                    (bare.positions, bare.indices, bare.normals.len()),
-                    (plain.positions, plain.indices, 0),
-                    "{at}: positions only"
-                );
-            }
-        }
-        let cube = Object::shape(Shape::Cube { size: 1.0 }, Material::default());
-        assert!(sphere_mesh(&cube, true).is_none());
-    }
 }

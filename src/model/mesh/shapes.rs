@@ -25,96 +25,48 @@ pub fn sphere_implicit_normal(p: DVec3) -> DVec3 {
     super::normals::unit_or_zero(2.0 * p)
 }
 
-/// A UV sphere's vertices and triangles, computed on demand from a table of each ring's and
-/// each segment's sine and cosine: vertex 0 the north pole, then each ring's `segments`
-/// vertices from the north, then the south pole; the north cap's triangles, two per quad of
-/// each band, then the south cap's.
-pub(crate) struct SphereGrid {
-    radius: f64,
-    segments: usize,
-    rings: usize,
-    /// (sin, cos) of theta for vertices 0 to `count() - 1`'s rings: the poles' own at 0 and
-    /// `rings`.
-    ring: Vec<(f64, f64)>,
-    /// (sin, cos) of phi for each segment.
-    around: Vec<(f64, f64)>,
-}
-
-impl SphereGrid {
-    /// `segments` of at least 3 and `rings` of at least 2 (as the scene is validated).
-    pub(crate) fn new(radius: f64, segments: u32, rings: u32) -> SphereGrid {
-        let (segments, rings) = (segments.max(3) as usize, rings.max(2) as usize);
-        let trig = |a: f64| (a.sin(), a.cos());
-        let mut ring: Vec<(f64, f64)> =
-            (0..rings).map(|i| trig(PI * i as f64 / rings as f64)).collect();
-        // The poles: theta 0 (as computed above) and pi.
-        ring.push(trig(PI));
-        let around = (0..segments).map(|j| trig(TAU * j as f64 / segments as f64)).collect();
-        SphereGrid { radius, segments, rings, ring, around }
-    }
-
-    pub(crate) fn count(&self) -> usize {
-        self.segments * (self.rings - 1) + 2
-    }
-
-    /// Vertex v's ((sin, cos) of theta, (sin, cos) of phi); the poles at phi 0.
-    fn angles(&self, v: usize) -> ((f64, f64), (f64, f64)) {
-        let zero = (0.0f64.sin(), 0.0f64.cos());
-        if v == 0 {
-            return (self.ring[0], zero);
-        }
-        if v + 1 >= self.count() {
-            return (self.ring[self.rings], zero);
-        }
-        let (i, j) = (1 + (v - 1) / self.segments, (v - 1) % self.segments);
-        (self.ring[i], self.around[j])
-    }
-
-    /// The same values as `sphere_point` at vertex v's (theta, phi).
-    pub(crate) fn position(&self, v: usize) -> DVec3 {
-        let ((st, ct), (sp, cp)) = self.angles(v);
-        self.radius * DVec3::new(st * cp, ct, -st * sp)
-    }
-
-    /// `sphere_parametric_normal` at vertex v, and at the poles (where it is zero) the
-    /// implicit normal.
-    pub(crate) fn normal(&self, v: usize) -> DVec3 {
-        let ((st, ct), (sp, cp)) = self.angles(v);
+pub fn sphere(radius: f64, segments: u32, rings: u32) -> Topology {
+    let (segments, rings) = (segments as usize, rings as usize);
+    let mut positions = Vec::with_capacity(segments * (rings - 1) + 2);
+    let mut normals = Vec::with_capacity(positions.capacity());
+    // The same values as `sphere_point` and `sphere_parametric_normal` at each (theta, phi),
+    // with each ring's and each segment's sine and cosine computed once.
+    let mut push = |(st, ct): (f64, f64), (sp, cp): (f64, f64)| {
+        let p = radius * DVec3::new(st * cp, ct, -st * sp);
         let d_theta = DVec3::new(ct * cp, -st, -ct * sp);
         let d_phi = DVec3::new(-st * sp, 0.0, -st * cp);
         let n = super::normals::unit_or_zero(d_theta.cross(d_phi));
-        if n == DVec3::ZERO {
-            sphere_implicit_normal(self.position(v))
-        } else {
-            n
+        positions.push(p);
+        normals.push(if n == DVec3::ZERO { sphere_implicit_normal(p) } else { n });
+    };
+    let trig = |a: f64| (a.sin(), a.cos());
+    let around: Vec<(f64, f64)> =
+        (0..segments).map(|j| trig(TAU * j as f64 / segments as f64)).collect();
+    push(trig(0.0), trig(0.0));
+    for i in 1..rings {
+        let ring = trig(PI * i as f64 / rings as f64);
+        for &phi in &around {
+            push(ring, phi);
         }
     }
-
-    /// The triangles' corners in order, counter-clockwise from outside (no division a
-    /// triangle: this runs twice over a dense sphere's millions of indices).
-    pub(crate) fn triangles(&self) -> impl Iterator<Item = [u32; 3]> + Clone + '_ {
-        let (segments, rings) = (self.segments, self.rings);
-        let ring = move |i: usize, j: usize| (1 + (i - 1) * segments + j) as u32;
-        // Vertex j + 1 of ring i, around to 0 after the last.
-        let next = move |i: usize, j: usize| ring(i, if j + 1 == segments { 0 } else { j + 1 });
-        let south = (self.count() - 1) as u32;
-        let north_cap = (0..segments).map(move |j| [0, ring(1, j), next(1, j)]);
-        let bands = (1..rings - 1).flat_map(move |i| {
-            (0..segments).flat_map(move |j| {
-                let (a, b, c, d) = (ring(i, j), ring(i + 1, j), next(i, j), next(i + 1, j));
-                [[a, b, c], [c, b, d]]
-            })
-        });
-        let south_cap = (0..segments).map(move |j| [ring(rings - 1, j), south, next(rings - 1, j)]);
-        north_cap.chain(bands).chain(south_cap)
+    push(trig(PI), trig(0.0));
+    let north = 0u32;
+    let south = (positions.len() - 1) as u32;
+    let ring = |i: usize, j: usize| (1 + (i - 1) * segments + j % segments) as u32;
+    let mut triangles = Vec::with_capacity(2 * segments * (rings - 1));
+    for j in 0..segments {
+        triangles.push([north, ring(1, j), ring(1, j + 1)]);
     }
-}
-
-pub fn sphere(radius: f64, segments: u32, rings: u32) -> Topology {
-    let grid = SphereGrid::new(radius, segments, rings);
-    let positions = (0..grid.count()).map(|v| grid.position(v)).collect();
-    let normals = (0..grid.count()).map(|v| grid.normal(v)).collect();
-    let triangles = grid.triangles().collect();
+    for i in 1..rings - 1 {
+        for j in 0..segments {
+            let (a, b, c, d) = (ring(i, j), ring(i + 1, j), ring(i, j + 1), ring(i + 1, j + 1));
+            triangles.push([a, b, c]);
+            triangles.push([c, b, d]);
+        }
+    }
+    for j in 0..segments {
+        triangles.push([ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
+    }
     with_vertex_normals(positions, triangles, normals)
 }
 
