@@ -4,5 +4,7 @@
 pub mod args;
 pub mod batch;
 pub mod commands;
+#[cfg(target_os = "linux")]
+pub mod huge;
 pub mod jobs;
 pub mod progress;
