@@ -6,6 +6,7 @@
 
 use crate::common::Gpu;
 use crate::render::scene;
+use vkshade::gpu::explain::{LightCulling, NoCulling};
 use vkshade::{
     ColorFormat, Interpolation, Pixels, RenderSettings, Scene, ShadingModel, SpecularModel,
 };
@@ -140,13 +141,14 @@ fn both(
     gpu: &mut Gpu,
     uploaded: &mut vkshade::GpuScene,
     settings: &RenderSettings,
-) -> (vkshade::RenderedImage, vkshade::RenderedImage, Option<vkshade::gpu::explain::LightCulling>) {
+) -> (vkshade::RenderedImage, vkshade::RenderedImage, Result<LightCulling, NoCulling>) {
     let culled = gpu.renderer.render(uploaded, settings).unwrap();
     let culling = gpu.renderer.explanation().unwrap().light_culling;
     let mut off = *settings;
     off.light_culling = false;
     let full = gpu.renderer.render(uploaded, &off).unwrap();
-    assert!(gpu.renderer.explanation().unwrap().light_culling.is_none(), "culling off");
+    let off_said = gpu.renderer.explanation().unwrap().light_culling;
+    assert_eq!(off_said, Err(NoCulling::Off), "culling off");
     (culled, full, culling)
 }
 
@@ -192,7 +194,7 @@ fn cones_that_miss_an_object_are_left_out_of_it_and_the_image_is_the_same_to_the
     gpu.renderer.update(&mut uploaded, &scene).unwrap();
     for settings in every_variant(&scene).into_iter().step_by(3) {
         let (culled, full, culling) = both(&mut gpu, &mut uploaded, &settings);
-        assert!(culling.is_some());
+        assert!(culling.is_ok());
         assert!(culled == full, "{:?}: after the update", settings.shading.model);
     }
     // A crowd of spots over the middle of the grid: lists of five or more spots, padded with
@@ -219,10 +221,21 @@ fn cones_that_miss_an_object_are_left_out_of_it_and_the_image_is_the_same_to_the
     // MSAA's pixel centres may lie off the triangle, outside its object's box: no culling.
     let mut msaa = RenderSettings::new(&scene, ColorFormat::Float32);
     msaa.samples = 4;
-    assert!(both(&mut gpu, &mut uploaded, &msaa).2.is_none(), "MSAA culls nothing");
+    assert_eq!(both(&mut gpu, &mut uploaded, &msaa).2, Err(NoCulling::Msaa), "MSAA");
     let mut uber = RenderSettings::new(&scene, ColorFormat::Float32);
     uber.uber = true;
-    assert!(both(&mut gpu, &mut uploaded, &uber).2.is_none(), "the uber pipeline culls nothing");
+    assert_eq!(both(&mut gpu, &mut uploaded, &uber).2, Err(NoCulling::Uber), "uber");
+    // One object under every light: nothing to leave out.
+    let lights = GRID[..GRID.find("[[object]]").unwrap()].replace(
+        "position = [0.0, 3.0, 0.0]\ndirection = [0.0, 1.0, 0.0]",
+        "position = [0.0, 3.0, 0.0]\ndirection = [0.0, -1.0, 0.0]",
+    );
+    let lone =
+        crate::render::scene(&format!("{lights}[[object]]\nshape = \"plane\"\nsize = 8.0\n"));
+    let mut lone_upload = gpu.renderer.upload(&lone, &ShadingModel::ALL).unwrap();
+    let settings = RenderSettings::new(&lone, ColorFormat::Float32);
+    let lone_said = both(&mut gpu, &mut lone_upload, &settings).2;
+    assert_eq!(lone_said, Err(NoCulling::NothingToLeaveOut), "one floor under every light");
     gpu.finish();
 }
 

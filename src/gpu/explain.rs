@@ -2,6 +2,7 @@
 //! pipeline, where flat evaluated, what became of the pipeline cache, and the shadow passes.
 
 use super::features::FeatureKey;
+pub use super::light_lists::NoCulling;
 use super::pipelines::PipelineKey;
 use super::stats::FrameStats;
 use crate::model::ShadingModel;
@@ -19,8 +20,8 @@ pub struct Explanation {
     /// When built now: whether the pipeline cache supplied it (None: the driver gave no
     /// creation feedback).
     pub from_cache: Option<bool>,
-    /// What light culling left each draw (None: every draw loops over every light).
-    pub light_culling: Option<LightCulling>,
+    /// What light culling left each draw, or why every draw loops over every light.
+    pub light_culling: Result<LightCulling, NoCulling>,
 }
 
 /// How many lights the draws of a render kept (`RenderSettings::light_culling`).
@@ -148,11 +149,11 @@ impl Explanation {
             }
         ));
         lines.push(match self.light_culling {
-            Some(c) => format!(
+            Ok(c) => format!(
                 "light culling: each object loops over the lights that reach its box: {} to {} of {} ({} lists, {} pipelines)",
                 c.fewest, c.most, c.lights, c.lists, c.pipelines
             ),
-            None => "light culling: none (every object loops over every light)".into(),
+            Err(why) => format!("light culling: {why}; every object loops over every light"),
         });
         lines
     }
@@ -190,13 +191,10 @@ mod tests {
             },
             built_now: true,
             from_cache: Some(false),
-            light_culling: specialized.then_some(LightCulling {
-                lights: 2,
-                fewest: 0,
-                most: 1,
-                lists: 3,
-                pipelines: 2,
-            }),
+            light_culling: match specialized {
+                true => Ok(LightCulling { lights: 2, fewest: 0, most: 1, lists: 3, pipelines: 2 }),
+                false => Err(NoCulling::Uber),
+            },
         }
     }
 
@@ -239,7 +237,10 @@ mod tests {
         let lines = explanation(ShadingModel::Phong, false).lines(&facts);
         assert!(lines[1].ends_with("uber (every effect from uniforms)"));
         assert_eq!(lines.len(), 8, "no flat line for Phong");
-        assert_eq!(lines[7], "light culling: none (every object loops over every light)");
+        assert_eq!(
+            lines[7],
+            "light culling: none with the uber pipeline; every object loops over every light"
+        );
         assert!(lines[2].starts_with("pipeline cache: no cache file;"));
         assert!(lines[3].starts_with("shadows: none"));
         assert!(lines[4].starts_with("hidden surfaces: no depth buffer"));

@@ -72,6 +72,41 @@ pub struct LightLists {
     pub lists: Vec<LightList>,
     /// For each draw, in the upload's order, the index of its list.
     pub of_draw: Vec<usize>,
+    /// Why every draw has the full list, where no list was made for the scene.
+    pub unmade: Option<NoCulling>,
+}
+
+/// Why a render loops over every light in every object.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NoCulling {
+    /// `RenderSettings::light_culling` is off.
+    Off,
+    /// The uber pipeline reads its counts from uniforms.
+    Uber,
+    /// With MSAA a pixel centre may lie off its triangle, outside the object's box.
+    Msaa,
+    /// The scene has no point or spot light.
+    NoLights,
+    /// The lights do not fit one uniform block (the pipelines read the storage buffer).
+    TooManyLights,
+    /// More than `PAIRS_MAX` pairs of a draw and a light.
+    TooManyPairs,
+    /// Every light reaches every object.
+    NothingToLeaveOut,
+}
+
+impl std::fmt::Display for NoCulling {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(match self {
+            NoCulling::Off => "off (RenderSettings::light_culling, --no-light-culling)",
+            NoCulling::Uber => "none with the uber pipeline",
+            NoCulling::Msaa => "none with MSAA (a pixel centre may lie off its triangle)",
+            NoCulling::NoLights => "none (no point or spot light)",
+            NoCulling::TooManyLights => "none (more lights than one uniform block holds)",
+            NoCulling::TooManyPairs => "none (more than 4M pairs of an object and a light)",
+            NoCulling::NothingToLeaveOut => "none (every light reaches every object)",
+        })
+    }
 }
 
 /// What the culling needs of one draw: its object's world box (None: no vertex, or hidden:
@@ -250,7 +285,7 @@ fn build_within(
     pairs_max: usize,
 ) -> LightLists {
     if lights.len().saturating_mul(draws.len()) > pairs_max {
-        return LightLists::full(lights, counts, draws.len());
+        return LightLists::full(lights, counts, draws.len(), NoCulling::TooManyPairs);
     }
     let full = LightList { offset: 0, counts, lights: lights.to_vec(), kept: lights.len() as u32 };
     let mut end = lights.len() as u64 * super::interface::LIGHT_BYTES;
@@ -298,7 +333,8 @@ fn build_within(
         index.insert(list, lists.len() - 1);
         of_draw.push(lists.len() - 1);
     }
-    LightLists { lists, of_draw }
+    let unmade = (lists.len() == 1).then_some(NoCulling::NothingToLeaveOut);
+    LightLists { lists, of_draw, unmade }
 }
 
 /// The lights `list` names, each kind padded (`padded`) with zero lights after its own.
@@ -325,11 +361,16 @@ fn padded_list(lights: &[GpuLight], counts: LightCounts, list: &[u32]) -> Vec<Gp
 }
 
 impl LightLists {
-    /// The full list alone, for each of `draws` draws.
-    pub fn full(lights: &[GpuLight], counts: LightCounts, draws: usize) -> LightLists {
+    /// The full list alone, for each of `draws` draws, and why.
+    pub fn full(
+        lights: &[GpuLight],
+        counts: LightCounts,
+        draws: usize,
+        why: NoCulling,
+    ) -> LightLists {
         let full =
             LightList { offset: 0, counts, lights: lights.to_vec(), kept: lights.len() as u32 };
-        LightLists { lists: vec![full], of_draw: vec![0; draws] }
+        LightLists { lists: vec![full], of_draw: vec![0; draws], unmade: Some(why) }
     }
 
     /// The bytes of every list, each at its offset, zeros between (the full list first).
@@ -473,6 +514,8 @@ mod tests {
         // Beyond the most pairs, nothing is culled.
         let capped = build_within(&lights, counts, &draws, 256, lights.len() * draws.len() - 1);
         assert!(!capped.culls() && capped.of_draw == [0; 4]);
+        assert_eq!(capped.unmade, Some(NoCulling::TooManyPairs));
+        assert_eq!(lists.unmade, None);
         let bytes = lists.bytes();
         for list in &lists.lists {
             let at = list.offset as usize;

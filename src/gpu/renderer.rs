@@ -15,6 +15,7 @@ use super::explain::{Explanation, LightCulling};
 use super::features::{FeatureKey, SceneFeatures};
 use super::flight::{FrameSlot, Ticket};
 use super::frame::{ExternalCopy, PassContent};
+use super::light_lists::NoCulling;
 use super::pipelines::{self, Layouts, PipelineKey};
 pub use super::stats::FrameStats;
 use super::types::GpuFrame;
@@ -118,34 +119,38 @@ fn apart(scene: &GpuScene, settings: &RenderSettings) -> super::features::Apart 
 }
 
 /// With light culling (`RenderSettings::light_culling`), each light list's pipeline key: the
-/// render's `key` with the list's counts; None where every draw reads the full list (culling
+/// render's `key` with the list's counts; else why every draw reads the full list (culling
 /// off, the uber pipeline, MSAA, whose pixel centres may lie outside a triangle and so
 /// outside its object's box, or no list shorter than the full one).
 fn list_keys(
     scene: &GpuScene,
     settings: &RenderSettings,
     key: &PipelineKey,
-) -> Option<Vec<PipelineKey>> {
-    let features = key.features?;
-    if !settings.light_culling || settings.samples != 1 || !scene.light_lists.culls() {
-        return None;
+) -> std::result::Result<Vec<PipelineKey>, NoCulling> {
+    if !settings.light_culling {
+        return Err(NoCulling::Off);
     }
-    Some(
-        scene
-            .light_lists
-            .lists
-            .iter()
-            .map(|list| PipelineKey {
-                features: Some(SceneFeatures {
-                    directional: list.counts.directional,
-                    point: list.counts.point,
-                    spot: list.counts.spot,
-                    ..features
-                }),
-                ..*key
-            })
-            .collect(),
-    )
+    let features = key.features.ok_or(NoCulling::Uber)?;
+    if settings.samples != 1 {
+        return Err(NoCulling::Msaa);
+    }
+    if !scene.light_lists.culls() {
+        return Err(scene.light_lists.unmade.unwrap_or(NoCulling::NothingToLeaveOut));
+    }
+    Ok(scene
+        .light_lists
+        .lists
+        .iter()
+        .map(|list| PipelineKey {
+            features: Some(SceneFeatures {
+                directional: list.counts.directional,
+                point: list.counts.point,
+                spot: list.counts.spot,
+                ..features
+            }),
+            ..*key
+        })
+        .collect())
 }
 
 /// Whether the main pass with `settings` of a scene (of one visible convex object, or not)
@@ -626,13 +631,13 @@ impl Renderer {
             return Err(Error::internal("the pipeline of a render is missing"));
         };
         let list_pipelines = match list_keys(scene, settings, &key) {
-            Some(keys) => Some(
+            Ok(keys) => Some(
                 keys.iter()
                     .map(|k| self.pipelines.get(k))
                     .collect::<Option<Vec<&Pipeline>>>()
                     .ok_or(Error::internal("the pipeline of a light list is missing"))?,
             ),
-            None => None,
+            Err(_) => None,
         };
         let shadow_pass = match (&scene.shadows, &self.shadow_pass) {
             (Some(_), Some(pipeline)) => Some(pipeline),

@@ -148,11 +148,16 @@ impl GpuScene {
                 material: d.material,
             })
             .collect();
-        self.light_lists = if fits && !lights.is_empty() {
+        let reach = counts.point + counts.spot > 0;
+        self.light_lists = if fits && reach {
             let alignment = device.info.limits.min_uniform_buffer_offset_alignment;
             light_lists::build(&lights, counts, &spaces, alignment)
         } else {
-            light_lists::LightLists::full(&lights, counts, spaces.len())
+            let why = match reach {
+                true => light_lists::NoCulling::TooManyLights,
+                false => light_lists::NoCulling::NoLights,
+            };
+            light_lists::LightLists::full(&lights, counts, spaces.len(), why)
         };
         // Every list's offset, with the block's range after it, lies inside the buffer.
         let mut light_bytes = self.light_lists.bytes();
