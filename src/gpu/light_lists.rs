@@ -66,6 +66,13 @@ pub struct LightList {
     pub kept: u32,
 }
 
+impl LightList {
+    /// The scene's every light, at the buffer's start.
+    fn full(lights: &[GpuLight], counts: LightCounts) -> LightList {
+        LightList { offset: 0, counts, lights: lights.to_vec(), kept: lights.len() as u32 }
+    }
+}
+
 /// Every draw's list. List 0 is the scene's full list (offset 0, not padded).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LightLists {
@@ -287,7 +294,7 @@ fn build_within(
     if lights.len().saturating_mul(draws.len()) > pairs_max {
         return LightLists::full(lights, counts, draws.len(), NoCulling::TooManyPairs);
     }
-    let full = LightList { offset: 0, counts, lights: lights.to_vec(), kept: lights.len() as u32 };
+    let full = LightList::full(lights, counts);
     let mut end = lights.len() as u64 * super::interface::LIGHT_BYTES;
     let align = |at: u64| at.div_ceil(alignment.max(1)) * alignment.max(1);
     let mut lists = vec![full];
@@ -368,8 +375,7 @@ impl LightLists {
         draws: usize,
         why: NoCulling,
     ) -> LightLists {
-        let full =
-            LightList { offset: 0, counts, lights: lights.to_vec(), kept: lights.len() as u32 };
+        let full = LightList::full(lights, counts);
         LightLists { lists: vec![full], of_draw: vec![0; draws], unmade: Some(why) }
     }
 

@@ -105,14 +105,25 @@ pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
 /// (`features::Apart`): only with one sample a pixel, where every shaded point lies in its
 /// triangle.
 fn apart(scene: &GpuScene, settings: &RenderSettings) -> super::features::Apart {
+    let eye = super::features::apart_from(settings.camera.eye, &scene.world_boxes);
+    apart_where(settings, scene.lights_apart, eye, scene.normals_apart)
+}
+
+/// `apart` for a scene whose lights, eye and normals are (or are taken to be) apart as given.
+fn apart_where(
+    settings: &RenderSettings,
+    lights: bool,
+    eye: bool,
+    normals: bool,
+) -> super::features::Apart {
     let specialized = !settings.uber && settings.samples == 1 && settings.plain_normalisation;
     super::features::Apart {
-        lights: specialized && scene.lights_apart,
-        eye: specialized && super::features::apart_from(settings.camera.eye, &scene.world_boxes),
+        lights: specialized && lights,
+        eye: specialized && eye,
         // Interpolated in screen space, the normal is scaled by the fragment's clip w, which
         // lies between the near and the far plane.
         normals: specialized
-            && scene.normals_apart
+            && normals
             && (settings.shading.interpolation == crate::model::Interpolation::Perspective
                 || (settings.camera.near >= 1e-6 && settings.camera.far <= 1e12)),
     }
@@ -475,25 +486,16 @@ impl Renderer {
         let one_convex_shape = match (visible.next(), visible.next()) {
             (Some(object), None) => matches!(
                 object.geometry,
-                crate::model::Geometry::Shape(ref shape) if !matches!(shape, crate::model::Shape::Torus { .. })
+                crate::model::Geometry::Shape(ref shape) if crate::model::mesh::shape_is_convex(shape)
             ),
             _ => false,
-        };
-        let apart = super::features::Apart { lights: true, eye: true, normals: true };
-        let plain = !settings.uber && settings.samples == 1 && settings.plain_normalisation;
-        let normals_plain = settings.shading.interpolation
-            == crate::model::Interpolation::Perspective
-            || (settings.camera.near >= 1e-6 && settings.camera.far <= 1e12);
-        let apart = match plain {
-            true => super::features::Apart { normals: normals_plain, ..apart },
-            false => super::features::Apart::default(),
         };
         let key = pipeline_key(
             settings,
             SceneFeatures::of(&seen),
             false,
             needs_depth_test(one_convex_shape, settings),
-            apart,
+            apart_where(settings, true, true, true),
         );
         if !self.pipelines.contains_key(&key) {
             let pipeline = pipelines::graphics(&self.device, &self.layouts, self.cache.raw, &key)?;

@@ -349,8 +349,14 @@ pub fn shape_topology(shape: &Shape) -> Topology {
             shapes::cylinder(radius, height, segments, caps)
         }
     };
-    topology.convex = !matches!(shape, Shape::Torus { .. });
+    topology.convex = shape_is_convex(shape);
     topology
+}
+
+/// Whether the shape is the boundary of a convex solid, facing out (or a plane): all but the
+/// torus (`Topology::convex`).
+pub fn shape_is_convex(shape: &Shape) -> bool {
+    !matches!(shape, Shape::Torus { .. })
 }
 
 /// A mesh of `topology` with vertex normals by `mode` (smooth ones split at edges sharper than
