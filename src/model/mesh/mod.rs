@@ -168,8 +168,17 @@ impl Mesh {
         if self.indices.len() % 3 != 0 {
             return Err(fail(format!("{} indices are not whole triangles", self.indices.len())));
         }
-        if let Some((at, &index)) =
-            self.indices.iter().enumerate().find(|(_, &i)| i as usize >= self.positions.len())
+        // Each check is first a reduction over the whole array (vectorised: a 1M-triangle mesh
+        // in a few milliseconds), then, where it fails, the search for the first culprit.
+        let in_range = match self.indices.iter().copied().max() {
+            Some(max) => (max as usize) < self.positions.len(),
+            None => true,
+        };
+        if let Some((at, &index)) = (!in_range)
+            .then(|| {
+                self.indices.iter().enumerate().find(|(_, &i)| i as usize >= self.positions.len())
+            })
+            .flatten()
         {
             return Err(fail(format!(
                 "index {at} is {index}, but there are {} vertices",
@@ -177,8 +186,17 @@ impl Mesh {
             )));
         }
         let bound = crate::model::scene::rules::MAX_MAGNITUDE as f32;
-        if let Some(at) =
-            self.positions.iter().position(|p| p.iter().any(|c| !c.is_finite() || c.abs() > bound))
+        // NaN compares false: not within the bound.
+        let within = |values: &[[f32; 3]], bound: f32| {
+            values.as_flattened().iter().fold(true, |all, c| all & (c.abs() <= bound))
+        };
+        if let Some(at) = (!within(&self.positions, bound))
+            .then(|| {
+                self.positions
+                    .iter()
+                    .position(|p| p.iter().any(|c| !c.is_finite() || c.abs() > bound))
+            })
+            .flatten()
         {
             return Err(fail(format!(
                 "vertex {at} is {:?}: expected finite numbers within +-1e18",
@@ -192,7 +210,10 @@ impl Mesh {
                 self.positions.len()
             )));
         }
-        if let Some(at) = self.normals.iter().position(|n| n.iter().any(|c| !c.is_finite())) {
+        if let Some(at) = (!within(&self.normals, f32::MAX))
+            .then(|| self.normals.iter().position(|n| n.iter().any(|c| !c.is_finite())))
+            .flatten()
+        {
             return Err(fail(format!(
                 "normal {at} is {:?}: expected finite numbers",
                 self.normals[at]
@@ -253,6 +274,11 @@ impl Mesh {
 /// The object's geometry with the normals its `normals` mode asks for, and its material
 /// groups.
 pub fn object_mesh(object: &Object) -> Result<Mesh> {
+    if let (Some(mesh), NormalMode::Auto | NormalMode::Analytic) =
+        (direct_mesh(object, true), object.normals)
+    {
+        return Ok(mesh);
+    }
     let topology = object_topology(object)?;
     let mut mesh = mesh_with_normals_weighted(
         &topology,
@@ -324,6 +350,20 @@ fn object_topology(object: &Object) -> Result<Topology> {
         }
     }
     Ok(topology)
+}
+
+/// A counter-clockwise sphere's mesh built straight into its arrays (`shapes::sphere_mesh`),
+/// with its analytic normals or (`normals` false) none; None for any other object, whose mesh
+/// comes from its topology.
+fn direct_mesh(object: &Object, normals: bool) -> Option<Mesh> {
+    match object.geometry {
+        Geometry::Shape(Shape::Sphere { radius, segments, rings })
+            if object.front_face == FrontFace::Ccw =>
+        {
+            Some(shapes::sphere_mesh(radius, segments, rings, normals))
+        }
+        _ => None,
+    }
 }
 
 /// Positions and triangles only, one vertex per position: what flat shading reads (it takes
@@ -471,6 +511,8 @@ pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> R
         .map(|object| {
             let mut mesh = if normals {
                 object_mesh(object)?
+            } else if let Some(mesh) = direct_mesh(object, false) {
+                mesh
             } else {
                 let topology = object_topology(object)?;
                 let mut mesh = positions_only(&topology);
@@ -484,4 +526,45 @@ pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> R
             Ok(mesh)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Material, Object};
+
+    /// A sphere's mesh written straight into its arrays is the mesh its topology gives, to the
+    /// bit, with and without normals, from the fewest rings up (and a clockwise sphere, which
+    /// takes the topology's path, too).
+    #[test]
+    fn a_sphere_built_directly_is_the_mesh_of_its_topology() {
+        for (segments, rings) in [(3, 2), (4, 3), (16, 8), (37, 19), (256, 128), (300, 150)] {
+            for front_face in [FrontFace::Ccw, FrontFace::Cw] {
+                let shape = Shape::Sphere { radius: 1.7, segments, rings };
+                let mut object = Object::shape(shape, Material::default());
+                object.front_face = front_face;
+                let topology = object_topology(&object).unwrap();
+                let mut built = mesh_with_normals(&topology, NormalMode::Auto, 30.0);
+                built.convex = topology.convex;
+                let at = format!("{segments} x {rings}, {front_face:?}");
+                let direct = object_mesh(&object).unwrap();
+                assert_eq!(direct.positions, built.positions, "{at}: positions");
+                assert_eq!(direct.normals, built.normals, "{at}: normals");
+                assert_eq!(direct.indices, built.indices, "{at}: indices");
+                assert!(direct.convex && built.convex && direct.groups.is_empty(), "{at}");
+                let bare = direct_mesh(&object, false).unwrap_or_else(|| Mesh {
+                    convex: topology.convex,
+                    ..positions_only(&topology)
+                });
+                let plain = positions_only(&topology);
+                assert_eq!(
+                    (bare.positions, bare.indices, bare.normals.len(), bare.convex),
+                    (plain.positions, plain.indices, 0, true),
+                    "{at}: positions only"
+                );
+            }
+        }
+        let cube = Object::shape(Shape::Cube { size: 1.0 }, Material::default());
+        assert!(direct_mesh(&cube, true).is_none());
+    }
 }

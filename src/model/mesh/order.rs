@@ -27,12 +27,12 @@ const BLOCK_ROTATION: u32 = 97;
 
 /// Where the vertex first used `rank`-th goes, of `count` vertices: rotated within its full
 /// block of `CACHE_ENTRIES`; a last, partial block keeps its order.
-fn slot(rank: u32, count: u32) -> u32 {
+pub(super) fn slot(rank: u32, count: u32) -> u32 {
     rotated(rank, count, false)
 }
 
 /// The vertex first used `rank`-th, of `count`: the inverse of `slot`.
-fn rank_at(slot: u32, count: u32) -> u32 {
+pub(super) fn rank_at(slot: u32, count: u32) -> u32 {
     rotated(slot, count, true)
 }
 

@@ -25,49 +25,102 @@ pub fn sphere_implicit_normal(p: DVec3) -> DVec3 {
     super::normals::unit_or_zero(2.0 * p)
 }
 
-pub fn sphere(radius: f64, segments: u32, rings: u32) -> Topology {
-    let (segments, rings) = (segments as usize, rings as usize);
-    let mut positions = Vec::with_capacity(segments * (rings - 1) + 2);
-    let mut normals = Vec::with_capacity(positions.capacity());
-    // The same values as `sphere_point` and `sphere_parametric_normal` at each (theta, phi),
-    // with each ring's and each segment's sine and cosine computed once.
-    let mut push = |(st, ct): (f64, f64), (sp, cp): (f64, f64)| {
+/// A UV sphere's (sin, cos) of theta for each ring (the poles' own first and last) and of phi
+/// for each segment: every vertex's values are computed from these.
+struct SphereAngles {
+    rings: Vec<(f64, f64)>,
+    around: Vec<(f64, f64)>,
+}
+
+impl SphereAngles {
+    fn new(segments: usize, rings: usize) -> SphereAngles {
+        let trig = |a: f64| (a.sin(), a.cos());
+        let mut theta: Vec<(f64, f64)> = vec![trig(0.0)];
+        theta.extend((1..rings).map(|i| trig(PI * i as f64 / rings as f64)));
+        theta.push(trig(PI));
+        let around = (0..segments).map(|j| trig(TAU * j as f64 / segments as f64)).collect();
+        SphereAngles { rings: theta, around }
+    }
+
+    /// Vertex v's point and its normal (`sphere_point` and `sphere_parametric_normal`, the
+    /// implicit normal where that is zero, at the poles): vertex 0 the north pole, then each
+    /// ring's `segments` vertices from the north, then the south pole.
+    fn vertex(&self, radius: f64, v: usize) -> (DVec3, DVec3) {
+        let segments = self.around.len();
+        let pole_phi = (0.0f64.sin(), 0.0f64.cos());
+        let ((st, ct), (sp, cp)) = match v {
+            0 => (self.rings[0], pole_phi),
+            v if v > segments * (self.rings.len() - 2) => {
+                (self.rings[self.rings.len() - 1], pole_phi)
+            }
+            v => (self.rings[1 + (v - 1) / segments], self.around[(v - 1) % segments]),
+        };
         let p = radius * DVec3::new(st * cp, ct, -st * sp);
         let d_theta = DVec3::new(ct * cp, -st, -ct * sp);
         let d_phi = DVec3::new(-st * sp, 0.0, -st * cp);
         let n = super::normals::unit_or_zero(d_theta.cross(d_phi));
-        positions.push(p);
-        normals.push(if n == DVec3::ZERO { sphere_implicit_normal(p) } else { n });
-    };
-    let trig = |a: f64| (a.sin(), a.cos());
-    let around: Vec<(f64, f64)> =
-        (0..segments).map(|j| trig(TAU * j as f64 / segments as f64)).collect();
-    push(trig(0.0), trig(0.0));
-    for i in 1..rings {
-        let ring = trig(PI * i as f64 / rings as f64);
-        for &phi in &around {
-            push(ring, phi);
-        }
+        (p, if n == DVec3::ZERO { sphere_implicit_normal(p) } else { n })
     }
-    push(trig(PI), trig(0.0));
-    let north = 0u32;
-    let south = (positions.len() - 1) as u32;
+}
+
+/// Calls `triangle` with each of a UV sphere's triangles, counter-clockwise from outside: the
+/// north cap's, two for each quad of each band, then the south cap's.
+fn sphere_triangles(segments: usize, rings: usize, mut triangle: impl FnMut([u32; 3])) {
     let ring = |i: usize, j: usize| (1 + (i - 1) * segments + j % segments) as u32;
-    let mut triangles = Vec::with_capacity(2 * segments * (rings - 1));
+    let south = (segments * (rings - 1) + 1) as u32;
     for j in 0..segments {
-        triangles.push([north, ring(1, j), ring(1, j + 1)]);
+        triangle([0, ring(1, j), ring(1, j + 1)]);
     }
     for i in 1..rings - 1 {
         for j in 0..segments {
             let (a, b, c, d) = (ring(i, j), ring(i + 1, j), ring(i, j + 1), ring(i + 1, j + 1));
-            triangles.push([a, b, c]);
-            triangles.push([c, b, d]);
+            triangle([a, b, c]);
+            triangle([c, b, d]);
         }
     }
     for j in 0..segments {
-        triangles.push([ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
+        triangle([ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
     }
+}
+
+pub fn sphere(radius: f64, segments: u32, rings: u32) -> Topology {
+    let (segments, rings) = (segments as usize, rings as usize);
+    let angles = SphereAngles::new(segments, rings);
+    let count = segments * (rings - 1) + 2;
+    let (positions, normals) = (0..count).map(|v| angles.vertex(radius, v)).unzip();
+    let mut triangles = Vec::with_capacity(2 * segments * (rings - 1));
+    sphere_triangles(segments, rings, |t| triangles.push(t));
     with_vertex_normals(positions, triangles, normals)
+}
+
+/// A UV sphere's mesh with its analytic normals (or none), counter-clockwise, ordered for the
+/// vertex cache: the mesh its topology gives (`mesh_with_normals` or `positions_only`, then
+/// `Mesh::order_for_cache`), to the bit, written straight into its arrays. Its vertices are
+/// numbered in the order its triangles first use them, so `order::slot` alone places them;
+/// without the topology's f64 arrays, a 1M-triangle sphere touches 38 MB less fresh memory.
+pub(crate) fn sphere_mesh(radius: f64, segments: u32, rings: u32, normals: bool) -> super::Mesh {
+    let (segments, rings) = (segments as usize, rings as usize);
+    let angles = SphereAngles::new(segments, rings);
+    let count = segments * (rings - 1) + 2;
+    let count32 = count as u32;
+    let mut mesh = super::Mesh {
+        positions: Vec::with_capacity(count),
+        normals: Vec::with_capacity(if normals { count } else { 0 }),
+        indices: Vec::with_capacity(6 * segments * (rings - 1)),
+        convex: true,
+        ..super::Mesh::default()
+    };
+    for slot in 0..count32 {
+        let (p, n) = angles.vertex(radius, super::order::rank_at(slot, count32) as usize);
+        mesh.positions.push(p.as_vec3().to_array());
+        if normals {
+            mesh.normals.push(n.as_vec3().to_array());
+        }
+    }
+    sphere_triangles(segments, rings, |t| {
+        mesh.indices.extend(t.map(|v| super::order::slot(v, count32)));
+    });
+    mesh
 }
 
 pub fn plane(size: [f64; 2], subdivisions: u32) -> Topology {
