@@ -80,7 +80,7 @@ pub(crate) fn build(positions: &[[f32; 3]], indices: &[u32]) -> Vec<Cluster> {
 /// The clusters of `indices`, numbered from triangle `first`.
 fn build_runs(positions: &[[f32; 3]], indices: &[u32], first: u32) -> Vec<Cluster> {
     let mut clusters = Vec::with_capacity(indices.len() / 3 / CLUSTER_TRIANGLES + 1);
-    let mut normals: Vec<glam::Vec3> = Vec::with_capacity(CLUSTER_TRIANGLES);
+    let mut scratch = Scratch::default();
     for (k, run) in indices.chunks(3 * CLUSTER_TRIANGLES).enumerate() {
         let first = first + (k * CLUSTER_TRIANGLES) as u32;
         let count = (run.len() / 3) as u32;
@@ -93,39 +93,63 @@ fn build_runs(positions: &[[f32; 3]], indices: &[u32], first: u32) -> Vec<Cluste
             cos_spread: -1.0,
             sin_spread: 0.0,
         };
-        let found = cluster(positions, run, &mut normals);
+        let found = cluster(positions, run, &mut scratch);
         clusters.push(found.map_or(never, |c| Cluster { first, count, ..c }));
     }
     clusters
 }
 
+/// One run's face normals, a component to an array: their lengths are taken four or eight
+/// at a time (the square root and the division are most of a cluster's cost, and lane by
+/// lane give what `Vec3::try_normalize` gives).
+struct Scratch {
+    x: [f32; CLUSTER_TRIANGLES],
+    y: [f32; CLUSTER_TRIANGLES],
+    z: [f32; CLUSTER_TRIANGLES],
+    recip: [f32; CLUSTER_TRIANGLES],
+}
+
+impl Default for Scratch {
+    fn default() -> Scratch {
+        let zero = [0.0; CLUSTER_TRIANGLES];
+        Scratch { x: zero, y: zero, z: zero, recip: zero }
+    }
+}
+
 /// One run's sphere and cone; None where an index is out of range or a corner not finite
 /// (never skipped: such a mesh is the renderer's to refuse, not this test's).
-fn cluster(positions: &[[f32; 3]], run: &[u32], normals: &mut Vec<glam::Vec3>) -> Option<Cluster> {
+fn cluster(positions: &[[f32; 3]], run: &[u32], scratch: &mut Scratch) -> Option<Cluster> {
     use glam::Vec3;
     let corner = |i: u32| positions.get(i as usize).map(|&p| Vec3::from(p));
     let (mut low, mut high) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-    normals.clear();
-    let mut sum = Vec3::ZERO;
-    for t in run.chunks_exact(3) {
+    let count = run.len() / 3;
+    for (k, t) in run.chunks_exact(3).enumerate().take(CLUSTER_TRIANGLES) {
         let (a, b, c) = (corner(t[0])?, corner(t[1])?, corner(t[2])?);
         low = low.min(a).min(b).min(c);
         high = high.max(a).max(b).max(c);
-        // Degenerate triangles are never drawn: they add no normal.
-        if let Some(n) = (b - a).cross(c - a).try_normalize() {
-            normals.push(n);
-            sum += n;
-        }
+        let n = (b - a).cross(c - a);
+        (scratch.x[k], scratch.y[k], scratch.z[k]) = (n.x, n.y, n.z);
     }
     if !low.is_finite() || !high.is_finite() {
         return None;
     }
+    // 1 / |n|, as `Vec3::length_recip` computes it.
+    let Scratch { x, y, z, recip } = scratch;
+    for k in 0..CLUSTER_TRIANGLES {
+        recip[k] = 1.0 / (x[k] * x[k] + y[k] * y[k] + z[k] * z[k]).sqrt();
+    }
+    // Degenerate triangles are never drawn: they add no normal.
+    let unit = |k: usize| {
+        let r = recip[k];
+        (r.is_finite() && r > 0.0).then(|| Vec3::new(x[k], y[k], z[k]) * r)
+    };
+    let sum = (0..count).filter_map(unit).fold(Vec3::ZERO, |sum, n| sum + n);
     // The box's centre and half-diagonal: a sphere around every corner, found in one pass.
     let centre = (low + high) * 0.5;
     let radius =
         (high - low).length() * 0.5 * (1.0 + ROUNDING) + ROUNDING * centre.abs().max_element();
     let axis = sum.try_normalize()?;
-    let least = normals.iter().map(|n| n.dot(axis)).fold(1.0, f32::min) - ROUNDING;
+    let least = (0..count).filter_map(unit).map(|n| n.dot(axis)).fold(1.0, f32::min) - ROUNDING;
     let cos_spread = least.clamp(-1.0, 1.0);
     let sin_spread = (1.0 - cos_spread * cos_spread).max(0.0).sqrt();
     Some(Cluster {
@@ -241,6 +265,71 @@ mod tests {
             build(&big.positions, &big.indices),
             build_runs(&big.positions, &big.indices, 0)
         );
+    }
+
+    /// A run's sphere and cone as first written, triangle by triangle with `Vec3`'s own
+    /// normalisation: the lane-wise lengths of `cluster` must give the same bits.
+    fn reference(positions: &[[f32; 3]], run: &[u32]) -> Option<Cluster> {
+        use glam::Vec3;
+        let corner = |i: u32| positions.get(i as usize).map(|&p| Vec3::from(p));
+        let (mut low, mut high) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        let mut normals = Vec::new();
+        let mut sum = Vec3::ZERO;
+        for t in run.chunks_exact(3) {
+            let (a, b, c) = (corner(t[0])?, corner(t[1])?, corner(t[2])?);
+            low = low.min(a).min(b).min(c);
+            high = high.max(a).max(b).max(c);
+            if let Some(n) = (b - a).cross(c - a).try_normalize() {
+                normals.push(n);
+                sum += n;
+            }
+        }
+        if !low.is_finite() || !high.is_finite() {
+            return None;
+        }
+        let centre = (low + high) * 0.5;
+        let radius =
+            (high - low).length() * 0.5 * (1.0 + ROUNDING) + ROUNDING * centre.abs().max_element();
+        let axis = sum.try_normalize()?;
+        let least = normals.iter().map(|n| n.dot(axis)).fold(1.0, f32::min) - ROUNDING;
+        let cos_spread = least.clamp(-1.0, 1.0);
+        let sin_spread = (1.0 - cos_spread * cos_spread).max(0.0).sqrt();
+        Some(Cluster {
+            first: 0,
+            count: 0,
+            centre: centre.to_array(),
+            radius,
+            axis: axis.to_array(),
+            cos_spread,
+            sin_spread,
+        })
+    }
+
+    #[test]
+    fn clusters_are_the_reference_to_the_bit() {
+        let mut mesh = sphere(300);
+        // Degenerate triangles (repeated and collinear corners) and a short last run.
+        mesh.indices.extend([0, 0, 1, 5, 5, 5]);
+        mesh.positions.extend([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [2.0, 2.0, 2.0]]);
+        let n = mesh.positions.len() as u32;
+        mesh.indices.extend([n - 3, n - 2, n - 1]);
+        let mut scratch = Scratch::default();
+        for run in mesh.indices.chunks(3 * CLUSTER_TRIANGLES) {
+            let made = cluster(&mesh.positions, run, &mut scratch);
+            let expected = reference(&mesh.positions, run);
+            let bits = |c: Option<Cluster>| {
+                c.map(|c| {
+                    let mut v = vec![c.radius, c.cos_spread, c.sin_spread];
+                    v.extend(c.centre.iter().chain(&c.axis));
+                    v.iter().map(|f| f.to_bits()).collect::<Vec<_>>()
+                })
+            };
+            assert_eq!(bits(made), bits(expected));
+        }
+        // A run whose corner is out of range, and one with a corner at infinity.
+        assert_eq!(cluster(&mesh.positions, &[0, 1, n + 4], &mut scratch), None);
+        let far = [[0.0, 0.0, 0.0], [f32::INFINITY, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        assert_eq!(cluster(&far, &[0, 1, 2], &mut scratch), None);
     }
 
     #[test]
