@@ -22,6 +22,11 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    // Mesa's hardware drivers stay closed where no render node exists (`cli::drivers`).
+    // SAFETY: before any thread exists.
+    unsafe {
+        cli::drivers::skip_absent_hardware();
+    }
     // One malloc arena for every thread: with glibc's default of one per thread, memory that
     // a second thread freed stays resident beside the main arena's, and the peak of the same
     // render of a 400k-triangle OBJ measured 196 or 270 MB from run to run, against an

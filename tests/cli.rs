@@ -507,3 +507,60 @@ fn bench_effects_writes_a_well_formed_report() {
         assert!(md.contains(section), "{md}");
     }
 }
+
+/// Without a DRM render node, the command line leaves Mesa's hardware drivers closed (the
+/// loader says so under `VK_LOADER_DEBUG`), and sees the same devices and renders the same
+/// image as with every driver open (the user's own `VK_LOADER_DRIVERS_DISABLE`, even empty,
+/// wins).
+#[test]
+fn mesa_hardware_drivers_stay_closed_without_a_render_node() {
+    let render_node = std::fs::read_dir("/dev/dri").is_ok_and(|entries| {
+        entries.flatten().any(|e| e.file_name().to_string_lossy().starts_with("renderD"))
+    });
+    if render_node {
+        eprintln!("skipped: this machine has a DRM render node, so every driver stays open");
+        return;
+    }
+    let dir = crate::common::output_dir("cli/drivers");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sphere_phong.toml");
+    let run = |args: &[&str], user: Option<&str>| {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_vkshade"));
+        command
+            .args(args)
+            .env("VKSHADE_CACHE_DIR", crate::common::output_dir("pipeline-cache"))
+            .env_remove("VKSHADE_VALIDATION")
+            .env_remove("VK_LOADER_DRIVERS_DISABLE")
+            .env("VK_LOADER_DEBUG", "driver");
+        if let Some(value) = user {
+            command.env("VK_LOADER_DRIVERS_DISABLE", value);
+        }
+        let output = command.output().expect("run vkshade");
+        let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+        assert!(output.status.success(), "{args:?}: {stderr}");
+        (String::from_utf8_lossy(&output.stdout).into_owned(), stderr)
+    };
+    let closed_note = |driver: &str| {
+        format!("\"{driver}.x86_64.json\" ignored because it was disabled by env var")
+    };
+    let installed =
+        |driver: &str| Path::new(&format!("/usr/share/vulkan/icd.d/{driver}.x86_64.json")).exists();
+    let mut images = Vec::new();
+    let mut devices = Vec::new();
+    for (name, user) in [("closed.png", None), ("open.png", Some(""))] {
+        let out = dir.join(name);
+        let (_, log) = run(
+            &["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "48"],
+            user,
+        );
+        for driver in ["intel_icd", "radeon_icd"].into_iter().filter(|d| installed(d)) {
+            let closed = log.contains(&closed_note(driver));
+            assert_eq!(closed, user.is_none(), "{name}: {driver} closed: {closed}\n{log}");
+        }
+        assert!(!log.contains(&closed_note("lvp_icd")), "{name}: lavapipe was closed");
+        images.push(std::fs::read(&out).unwrap());
+        devices.push(run(&["info"], user).0);
+    }
+    assert_eq!(images[0], images[1], "the same image");
+    assert_eq!(devices[0], devices[1], "the same devices seen and chosen");
+    assert!(devices[0].contains("<- chosen"), "{}", devices[0]);
+}
