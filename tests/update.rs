@@ -115,6 +115,13 @@ fn an_update_renders_what_a_fresh_upload_of_the_changed_scene_renders() {
         let expected = fresh(&mut gpu, &after, model);
         assert!(worst(&updated, &expected) <= 1e-6, "{model:?}: {}", worst(&updated, &expected));
         assert!(worst(&before, &expected) > 0.05, "{model:?}: the change is visible");
+        // `upload` gives its meshes by value (the upload keeps their positions for the
+        // shadow maps' fitting); borrowed meshes (copied) give the same frames.
+        let meshes = vkshade::model::mesh::scene_meshes(&base).unwrap();
+        let mut borrowed = gpu.renderer.upload_meshes(&base, &meshes, &ShadingModel::ALL).unwrap();
+        assert_eq!(pixels(&mut gpu, &mut borrowed, &base, model), before, "{model:?}");
+        gpu.renderer.update(&mut borrowed, &after).unwrap();
+        assert_eq!(pixels(&mut gpu, &mut borrowed, &after, model), updated, "{model:?}");
     }
     gpu.finish();
 }

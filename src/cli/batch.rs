@@ -274,7 +274,7 @@ impl Session<'_> {
             let renderer = self.renderer()?;
             let start = Instant::now();
             let uploaded = renderer
-                .upload_meshes(&scene, &meshes, &[settings.shading.model])
+                .upload_meshes(&scene, meshes, &[settings.shading.model])
                 .context(format!("uploading {}", scene_path.display()))?;
             // The set-up's large arrays are built: frames' buffers come from the system
             // allocator, reused (`cli::huge`).

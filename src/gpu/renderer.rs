@@ -312,17 +312,21 @@ impl Renderer {
         }
         let normals = variants.iter().any(|&m| super::variant_of(m).needs_normals);
         let meshes = crate::model::mesh::scene_meshes_with(scene, normals)?;
-        self.upload_meshes(scene, &meshes, variants)
+        self.upload_meshes(scene, meshes, variants)
     }
 
     /// Uploads a scene whose meshes are already built (one per object, in order) for the
     /// shading variants `variants`; vertex normals are uploaded where the meshes have them.
-    pub fn upload_meshes(
+    ///
+    /// Meshes given by value (a `Vec<Mesh>`) are kept in part (the positions the shadow maps
+    /// are fitted to); borrowed ones (`&meshes`) are copied that far.
+    pub fn upload_meshes<'m>(
         &self,
         scene: &Scene,
-        meshes: &[Mesh],
+        meshes: impl Into<std::borrow::Cow<'m, [Mesh]>>,
         variants: &[ShadingModel],
     ) -> Result<GpuScene> {
+        let meshes = meshes.into();
         let flat = variants.iter().any(|&m| super::variant_of(m).needs_flat_buffers);
         if meshes.len() != scene.objects.len() {
             return Err(Error::invalid(

@@ -236,9 +236,10 @@ impl GpuScene {
         device: &Arc<Device>,
         layouts: &Layouts,
         scene: &Scene,
-        meshes: &[Mesh],
+        given: std::borrow::Cow<'_, [Mesh]>,
         flat: bool,
     ) -> Result<GpuScene> {
+        let meshes: &[Mesh] = &given;
         // Normals only where every mesh has them (the renderer refuses a variant that needs
         // them otherwise): a mesh without them beside one with them uploads none.
         let with_normals =
@@ -375,18 +376,27 @@ impl GpuScene {
             };
             Ok((position_buffer, normal_buffer, index_buffer, flat_buffers))
         };
-        let (analysed, filled, local_positions) = std::thread::scope(|scope| {
+        // Meshes given by value keep their positions for the shadow maps' fitting; borrowed
+        // ones are copied (beside the analysis).
+        let borrowed = matches!(given, std::borrow::Cow::Borrowed(_));
+        let (analysed, filled, copied) = std::thread::scope(|scope| {
             let helper = std::thread::Builder::new().spawn_scoped(scope, analyse);
             let filled = fill();
-            let local_positions: Vec<Vec<[f32; 3]>> =
-                meshes.iter().map(|m| m.positions.clone()).collect();
+            let copied: Option<Vec<Vec<[f32; 3]>>> =
+                borrowed.then(|| meshes.iter().map(|m| m.positions.clone()).collect());
             // Where no thread could be made (or it failed, which it cannot), here.
             let analysed = helper.ok().and_then(|h| h.join().ok());
-            (analysed, filled, local_positions)
+            (analysed, filled, copied)
         });
         let (position_buffer, normal_buffer, index_buffer, flat_buffers) = filled?;
         let (clusters, normals_agree, local_boxes) = analysed.unwrap_or_else(analyse);
         drop((provoking, flat_parts));
+        let convex: Vec<bool> = meshes.iter().map(|m| m.convex).collect();
+        let object_count = meshes.len();
+        let local_positions = match (copied, given) {
+            (Some(copied), _) => copied,
+            (None, given) => given.into_owned().into_iter().map(|m| m.positions).collect(),
+        };
         let mut uploaded = GpuScene {
             shadows: None,
             positions: position_buffer,
@@ -397,7 +407,7 @@ impl GpuScene {
             light_bytes: Vec::new(),
             object_bytes: Vec::new(),
             version: 0,
-            object_count: meshes.len(),
+            object_count,
             draws,
             ambient: DVec3::ZERO,
             light_counts: LightCounts::default(),
@@ -420,7 +430,7 @@ impl GpuScene {
             shadows_dirty: true,
             has_normals: with_normals || vertex_total == 0,
             features: SceneFeatures::default(),
-            convex: meshes.iter().map(|m| m.convex).collect(),
+            convex,
             clusters,
             one_convex_object: false,
             flat_unsupported,
