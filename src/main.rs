@@ -3,10 +3,6 @@
 
 mod cli;
 
-#[cfg(target_os = "linux")]
-#[global_allocator]
-static ALLOCATOR: cli::huge::HugeForLarge = cli::huge::HugeForLarge;
-
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -64,12 +60,6 @@ impl std::fmt::Display for Failed {
 impl std::error::Error for Failed {}
 
 fn run(cli: Cli) -> anyhow::Result<()> {
-    // Huge-page mappings serve `render`'s set-up only (`cli::huge`); every other command
-    // allocates as the system does.
-    #[cfg(target_os = "linux")]
-    if !matches!(cli.command, Command::Render(_)) {
-        cli::huge::stop();
-    }
     match cli.command {
         Command::Info { device, json } => commands::info(device, json),
         Command::Completions { shell } => {

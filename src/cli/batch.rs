@@ -276,10 +276,6 @@ impl Session<'_> {
             let uploaded = renderer
                 .upload_meshes(&scene, meshes, &[settings.shading.model])
                 .context(format!("uploading {}", scene_path.display()))?;
-            // The set-up's large arrays are built: frames' buffers come from the system
-            // allocator, reused (`cli::huge`).
-            #[cfg(target_os = "linux")]
-            super::huge::stop();
             if let Some(mut setup) = self.setup {
                 setup.upload = ms_since(start);
                 let start = Instant::now();

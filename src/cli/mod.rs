@@ -5,7 +5,5 @@ pub mod args;
 pub mod batch;
 pub mod commands;
 pub mod drivers;
-#[cfg(target_os = "linux")]
-pub mod huge;
 pub mod jobs;
 pub mod progress;
