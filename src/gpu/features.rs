@@ -141,15 +141,26 @@ pub fn normals_agree(normals: &[[f32; 3]], indices: &[u32]) -> bool {
         let n = glam::Vec3::from(*normals.get(i as usize)?);
         (0.25..=4.0).contains(&n.length_squared()).then_some(n)
     };
+    if normals.is_empty() {
+        return true;
+    }
+    // Where every normal is of about unit length (one pass over the vertices, not three over
+    // the corners), a triangle only needs its corners in range and its dot products.
+    let all_unit = normals.iter().fold(true, |all, n| {
+        let l = glam::Vec3::from(*n).length_squared();
+        all & (0.25..=4.0).contains(&l)
+    });
+    let normal = |i: u32| normals.get(i as usize).map(|&n| glam::Vec3::from(n));
     let agree = |triangles: &[u32]| {
-        triangles.chunks_exact(3).all(|t| match (unit(t[0]), unit(t[1]), unit(t[2])) {
+        let corners = |t: &[u32]| match all_unit {
+            true => (normal(t[0]), normal(t[1]), normal(t[2])),
+            false => (unit(t[0]), unit(t[1]), unit(t[2])),
+        };
+        triangles.chunks_exact(3).all(|t| match corners(t) {
             (Some(a), Some(b), Some(c)) => a.dot(b) >= 0.0 && b.dot(c) >= 0.0 && a.dot(c) >= 0.0,
             _ => false,
         })
     };
-    if normals.is_empty() {
-        return true;
-    }
     // A dense mesh (256k triangles or more) in two halves on two threads (a 1M-triangle
     // mesh: about 7 ms on one).
     const SPLIT_INDICES: usize = 3 << 18;
@@ -308,6 +319,12 @@ mod tests {
         assert!(!normals_agree(&[[0.0; 3], [0.0, 0.0, 1.0]], &[0, 1, 1]), "a zero normal");
         assert!(!normals_agree(&normals, &[0, 1, 9]), "an index out of range");
         assert!(normals_agree(&[], &[0, 1, 2]), "no normals to interpolate");
+        // Every normal of unit length (the one-pass case), or one that no triangle uses.
+        let unit = [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [0.0, 0.6, 0.8]];
+        assert!(normals_agree(&unit, &[0, 1, 2]));
+        assert!(!normals_agree(&unit, &[0, 1, 3]), "an index out of range, all of unit length");
+        assert!(normals_agree(&[unit[0], unit[1], unit[2], [0.0; 3]], &[0, 1, 2]), "unused");
+        assert!(!normals_agree(&[unit[0], unit[1], [0.0, 0.0, 3.0]], &[0, 1, 2]), "too long");
         // Halves on two threads: a bad triangle in either is found.
         let many: Vec<u32> = [0u32, 1, 2].repeat(300_000);
         assert!(normals_agree(&normals, &many));

@@ -32,7 +32,7 @@ pub(super) fn slot(rank: u32, count: u32) -> u32 {
 }
 
 /// The vertex first used `rank`-th, of `count`: the inverse of `slot`.
-pub(super) fn rank_at(slot: u32, count: u32) -> u32 {
+fn rank_at(slot: u32, count: u32) -> u32 {
     rotated(slot, count, true)
 }
 

@@ -42,24 +42,32 @@ impl SphereAngles {
         SphereAngles { rings: theta, around }
     }
 
-    /// Vertex v's point and its normal (`sphere_point` and `sphere_parametric_normal`, the
-    /// implicit normal where that is zero, at the poles): vertex 0 the north pole, then each
-    /// ring's `segments` vertices from the north, then the south pole.
-    fn vertex(&self, radius: f64, v: usize) -> (DVec3, DVec3) {
-        let segments = self.around.len();
-        let pole_phi = (0.0f64.sin(), 0.0f64.cos());
-        let ((st, ct), (sp, cp)) = match v {
-            0 => (self.rings[0], pole_phi),
-            v if v > segments * (self.rings.len() - 2) => {
-                (self.rings[self.rings.len() - 1], pole_phi)
-            }
-            v => (self.rings[1 + (v - 1) / segments], self.around[(v - 1) % segments]),
+    /// Calls `vertex` with each vertex's number, point and normal (`sphere_point` and
+    /// `sphere_parametric_normal`, the implicit normal where that is zero, at the poles), in
+    /// order: vertex 0 the north pole, then each ring's `segments` vertices from the north,
+    /// then the south pole.
+    fn each_vertex(&self, radius: f64, mut vertex: impl FnMut(usize, DVec3, DVec3)) {
+        let at = |(st, ct): (f64, f64), (sp, cp): (f64, f64)| {
+            let p = radius * DVec3::new(st * cp, ct, -st * sp);
+            let d_theta = DVec3::new(ct * cp, -st, -ct * sp);
+            let d_phi = DVec3::new(-st * sp, 0.0, -st * cp);
+            let n = super::normals::unit_or_zero(d_theta.cross(d_phi));
+            (p, if n == DVec3::ZERO { sphere_implicit_normal(p) } else { n })
         };
-        let p = radius * DVec3::new(st * cp, ct, -st * sp);
-        let d_theta = DVec3::new(ct * cp, -st, -ct * sp);
-        let d_phi = DVec3::new(-st * sp, 0.0, -st * cp);
-        let n = super::normals::unit_or_zero(d_theta.cross(d_phi));
-        (p, if n == DVec3::ZERO { sphere_implicit_normal(p) } else { n })
+        let pole_phi = (0.0f64.sin(), 0.0f64.cos());
+        let (north, south) = (self.rings[0], self.rings[self.rings.len() - 1]);
+        let (p, n) = at(north, pole_phi);
+        vertex(0, p, n);
+        let mut v = 1;
+        for &ring in &self.rings[1..self.rings.len() - 1] {
+            for &phi in &self.around {
+                let (p, n) = at(ring, phi);
+                vertex(v, p, n);
+                v += 1;
+            }
+        }
+        let (p, n) = at(south, pole_phi);
+        vertex(v, p, n);
     }
 }
 
@@ -87,7 +95,11 @@ pub fn sphere(radius: f64, segments: u32, rings: u32) -> Topology {
     let (segments, rings) = (segments as usize, rings as usize);
     let angles = SphereAngles::new(segments, rings);
     let count = segments * (rings - 1) + 2;
-    let (positions, normals) = (0..count).map(|v| angles.vertex(radius, v)).unzip();
+    let (mut positions, mut normals) = (Vec::with_capacity(count), Vec::with_capacity(count));
+    angles.each_vertex(radius, |_, p, n| {
+        positions.push(p);
+        normals.push(n);
+    });
     let mut triangles = Vec::with_capacity(2 * segments * (rings - 1));
     sphere_triangles(segments, rings, |t| triangles.push(t));
     with_vertex_normals(positions, triangles, normals)
@@ -104,19 +116,22 @@ pub(crate) fn sphere_mesh(radius: f64, segments: u32, rings: u32, normals: bool)
     let count = segments * (rings - 1) + 2;
     let count32 = count as u32;
     let mut mesh = super::Mesh {
-        positions: Vec::with_capacity(count),
-        normals: Vec::with_capacity(if normals { count } else { 0 }),
+        positions: vec![[0.0; 3]; count],
+        normals: vec![[0.0; 3]; if normals { count } else { 0 }],
         indices: Vec::with_capacity(6 * segments * (rings - 1)),
         convex: true,
         ..super::Mesh::default()
     };
-    for slot in 0..count32 {
-        let (p, n) = angles.vertex(radius, super::order::rank_at(slot, count32) as usize);
-        mesh.positions.push(p.as_vec3().to_array());
-        if normals {
-            mesh.normals.push(n.as_vec3().to_array());
+    // Each vertex where its slot is (`order::slot` moves it within its block of 256 only).
+    angles.each_vertex(radius, |v, p, n| {
+        let slot = super::order::slot(v as u32, count32) as usize;
+        if let Some(position) = mesh.positions.get_mut(slot) {
+            *position = p.as_vec3().to_array();
         }
-    }
+        if let Some(normal) = mesh.normals.get_mut(slot) {
+            *normal = n.as_vec3().to_array();
+        }
+    });
     sphere_triangles(segments, rings, |t| {
         mesh.indices.extend(t.map(|v| super::order::slot(v, count32)));
     });
