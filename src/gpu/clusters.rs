@@ -144,15 +144,21 @@ fn cluster(positions: &[[f32; 3]], run: &[u32], scratch: &mut Scratch) -> Option
         (r.is_finite() && r > 0.0).then(|| Vec3::new(x[k], y[k], z[k]) * r)
     };
     let sum = (0..count).filter_map(unit).fold(Vec3::ZERO, |sum, n| sum + n);
+    let axis = sum.try_normalize()?;
+    let least = (0..count).filter_map(unit).map(|n| n.dot(axis)).fold(1.0, f32::min);
+    Some(sphere_and_cone(low, high, axis, least))
+}
+
+/// The cluster of a run whose corners span the box `low`..`high`, whose face normals' unit
+/// mean is `axis` and whose least cosine to it is `least`.
+fn sphere_and_cone(low: glam::Vec3, high: glam::Vec3, axis: glam::Vec3, least: f32) -> Cluster {
     // The box's centre and half-diagonal: a sphere around every corner, found in one pass.
     let centre = (low + high) * 0.5;
     let radius =
         (high - low).length() * 0.5 * (1.0 + ROUNDING) + ROUNDING * centre.abs().max_element();
-    let axis = sum.try_normalize()?;
-    let least = (0..count).filter_map(unit).map(|n| n.dot(axis)).fold(1.0, f32::min) - ROUNDING;
-    let cos_spread = least.clamp(-1.0, 1.0);
+    let cos_spread = (least - ROUNDING).clamp(-1.0, 1.0);
     let sin_spread = (1.0 - cos_spread * cos_spread).max(0.0).sqrt();
-    Some(Cluster {
+    Cluster {
         first: 0,
         count: 0,
         centre: centre.to_array(),
@@ -160,7 +166,7 @@ fn cluster(positions: &[[f32; 3]], run: &[u32], scratch: &mut Scratch) -> Option
         axis: axis.to_array(),
         cos_spread,
         sin_spread,
-    })
+    }
 }
 
 impl Cluster {
@@ -267,7 +273,7 @@ mod tests {
         );
     }
 
-    /// A run's sphere and cone as first written, triangle by triangle with `Vec3`'s own
+    /// A run's normals as first written, triangle by triangle with `Vec3`'s own
     /// normalisation: the lane-wise lengths of `cluster` must give the same bits.
     fn reference(positions: &[[f32; 3]], run: &[u32]) -> Option<Cluster> {
         use glam::Vec3;
@@ -287,22 +293,9 @@ mod tests {
         if !low.is_finite() || !high.is_finite() {
             return None;
         }
-        let centre = (low + high) * 0.5;
-        let radius =
-            (high - low).length() * 0.5 * (1.0 + ROUNDING) + ROUNDING * centre.abs().max_element();
         let axis = sum.try_normalize()?;
-        let least = normals.iter().map(|n| n.dot(axis)).fold(1.0, f32::min) - ROUNDING;
-        let cos_spread = least.clamp(-1.0, 1.0);
-        let sin_spread = (1.0 - cos_spread * cos_spread).max(0.0).sqrt();
-        Some(Cluster {
-            first: 0,
-            count: 0,
-            centre: centre.to_array(),
-            radius,
-            axis: axis.to_array(),
-            cos_spread,
-            sin_spread,
-        })
+        let least = normals.iter().map(|n| n.dot(axis)).fold(1.0, f32::min);
+        Some(sphere_and_cone(low, high, axis, least))
     }
 
     #[test]
