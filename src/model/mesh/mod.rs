@@ -274,10 +274,10 @@ impl Mesh {
 /// The object's geometry with the normals its `normals` mode asks for, and its material
 /// groups.
 pub fn object_mesh(object: &Object) -> Result<Mesh> {
-    if let (Some(mesh), NormalMode::Auto | NormalMode::Analytic) =
-        (direct_mesh(object, true), object.normals)
-    {
-        return Ok(mesh);
+    if matches!(object.normals, NormalMode::Auto | NormalMode::Analytic) {
+        if let Some(mesh) = direct_mesh(object, true) {
+            return Ok(mesh);
+        }
     }
     let topology = object_topology(object)?;
     let mut mesh = mesh_with_normals_weighted(
