@@ -224,3 +224,77 @@ fn more_lights_and_shadows_switched_on_are_rebuilt_and_said() {
     assert!(gpu.renderer.update(&mut uploaded, &bad).is_err());
     gpu.finish();
 }
+
+/// A dense sphere seen from the side, lit by a point light that moves in `changed_dense`.
+const DENSE: &str = r#"[output]
+width = 64
+height = 48
+[camera]
+eye = [0.0, 0.5, 3.0]
+[[light]]
+type = "ambient"
+color = [0.1, 0.1, 0.1]
+[[light]]
+type = "point"
+position = [2.0, 2.0, 2.0]
+diffuse = [0.8, 0.7, 0.6]
+specular = [1.0, 1.0, 1.0]
+[[object]]
+shape = "sphere"
+segments = 512
+rings = 256
+material = { diffuse = [0.7, 0.2, 0.2], specular = [0.5, 0.5, 0.5], shininess = 60.0 }
+"#;
+
+/// The two frames are the same to the bit (said as a count, not as two long arrays).
+fn same(got: &[f32], expected: &[f32], model: ShadingModel) {
+    let differ = got.iter().zip(expected).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+    assert!(got.len() == expected.len() && differ == 0, "{model:?}: {differ} values differ");
+}
+
+#[test]
+fn a_dense_mesh_given_by_value_is_read_in_place_and_renders_as_a_copy_does() {
+    let mut gpu = Gpu::new();
+    let base = Scene::from_toml(DENSE, Path::new("dense.toml")).unwrap();
+    let mut after = base.clone();
+    after.lights[1].position = DVec3::new(-2.0, 1.0, 2.5);
+    after.objects[0].transform.rotate = DVec3::new(0.0, 40.0, 20.0);
+    let meshes = vkshade::model::mesh::scene_meshes(&base).unwrap();
+    let bytes = |m: &vkshade::model::mesh::Mesh| {
+        (12 * m.positions.len() + 12 * m.normals.len() + 4 * m.indices.len()) as u64
+    };
+    let (all, indices) = (bytes(&meshes[0]), 4 * meshes[0].indices.len() as u64);
+    assert!(indices > 1 << 20, "dense enough to be read in place");
+    // A CPU device (lavapipe) reads the three streams where the mesh holds them; a GPU with
+    // memory of its own copies them.
+    let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
+    let smooth = [ShadingModel::Gouraud, ShadingModel::Phong];
+    let mut copied = gpu.renderer.upload_meshes(&base, &meshes, &smooth).unwrap();
+    let mut in_place = gpu.renderer.upload_meshes(&base, meshes.clone(), &smooth).unwrap();
+    assert_eq!(copied.host_bytes_in_place(), 0, "borrowed meshes are copied");
+    assert_eq!(in_place.host_bytes_in_place(), if cpu { all } else { 0 });
+    // With flat shading's buffers, only the indices are one of the mesh's arrays as they are
+    // (flat appends its copies to the positions and normals).
+    let mut with_flat = gpu.renderer.upload_meshes(&base, meshes, &ShadingModel::ALL).unwrap();
+    assert_eq!(with_flat.host_bytes_in_place(), if cpu { indices } else { 0 });
+    for model in smooth {
+        let expected = pixels(&mut gpu, &mut copied, &base, model);
+        assert!(expected.iter().any(|&v| v > 0.3), "{model:?}: the sphere is lit");
+        same(&pixels(&mut gpu, &mut in_place, &base, model), &expected, model);
+        same(&pixels(&mut gpu, &mut with_flat, &base, model), &expected, model);
+    }
+    for uploaded in [&mut copied, &mut in_place, &mut with_flat] {
+        gpu.renderer.update(uploaded, &after).unwrap();
+    }
+    for model in smooth {
+        let expected = pixels(&mut gpu, &mut copied, &after, model);
+        same(&pixels(&mut gpu, &mut in_place, &after, model), &expected, model);
+        same(&pixels(&mut gpu, &mut with_flat, &after, model), &expected, model);
+    }
+    // Dropped with a frame in flight: it waits for the frame before the arrays go.
+    let settings = RenderSettings::new(&after, ColorFormat::Float32);
+    let _pending = gpu.renderer.submit(&mut in_place, &settings).unwrap();
+    drop(in_place);
+    drop((copied, with_flat));
+    gpu.finish();
+}

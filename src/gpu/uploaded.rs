@@ -130,8 +130,16 @@ pub struct GpuScene {
     /// A frame was submitted without waiting: drop waits for the device first.
     pub(crate) submitted_async: bool,
     device: Arc<Device>,
-    /// Each object's vertices as built, for fitting the shadow maps after objects move.
+    /// Each object's vertices as built, for fitting the shadow maps after objects move; never
+    /// changed: `positions` may read them in place (`Buffer::import_host`), so they are
+    /// declared (and dropped) after it.
     pub(crate) local_positions: Vec<Vec<[f32; 3]>>,
+    /// The meshes' normals and indices that `normals` and `indices` read in place, kept
+    /// unchanged and dropped after them.
+    _held_normals: Vec<Vec<[f32; 3]>>,
+    _held_indices: Vec<Vec<u32>>,
+    /// The bytes of the meshes that the device reads where they are (none copied).
+    imported_bytes: u64,
     /// Each object's box in object space (lowest and highest corner; None for no vertex).
     pub(crate) local_boxes: Vec<Option<(DVec3, DVec3)>>,
     /// Each visible object's box in world space as last applied.
@@ -195,8 +203,22 @@ pub(crate) struct SceneShadows {
     pub maps: ShadowMaps,
 }
 
-/// The positions, normals, indices and flat buffers of an upload.
-type SceneBuffers = (Buffer, Option<Buffer>, Option<Buffer>, Option<FlatBuffers>);
+/// The positions, normals, indices and flat buffers of an upload, and which of the first
+/// three read the meshes' own arrays.
+type SceneBuffers = (Buffer, Option<Buffer>, Option<Buffer>, Option<FlatBuffers>, Imported);
+
+/// The bytes of each of an upload's streams that its buffer reads where the mesh holds them
+/// (`Buffer::import_host`); 0: copied.
+#[derive(Clone, Copy, Default)]
+struct Imported {
+    positions: u64,
+    normals: u64,
+    indices: u64,
+}
+
+/// A stream of at least this many bytes is read in place where it can be (below it, a copy
+/// takes under a tenth of a millisecond).
+const IMPORT_BYTES: usize = 1 << 20;
 
 pub(crate) struct FlatBuffers {
     pub indices: Buffer,
@@ -218,6 +240,13 @@ impl GpuScene {
     /// shadows' resolution; the map is fitted to the whole scene's bounding sphere).
     pub fn warnings(&self) -> Vec<String> {
         self.shadow_warning.iter().cloned().collect()
+    }
+
+    /// The bytes of the meshes (given by value) that the device reads in place, with no copy
+    /// made: a CPU device (lavapipe) imports a dense mesh's arrays as they are
+    /// (VK_EXT_external_memory_host). 0 where every stream was copied into device memory.
+    pub fn host_bytes_in_place(&self) -> u64 {
+        self.imported_bytes
     }
 
     /// Device memory taken by shadow maps, in bytes (0 without shadowed lights).
@@ -318,6 +347,22 @@ impl GpuScene {
                 meshes.iter().map(|m| local_box(&m.positions)).collect();
             (clusters, agree, boxes)
         };
+        // Meshes given by value are the upload's to hold: a stream that is one of their arrays
+        // is read where it is, where the device can (a CPU device such as lavapipe: no copy,
+        // no fresh memory), and the array is kept with the upload, unchanged.
+        let owned = matches!(given, std::borrow::Cow::Owned(_));
+        let stream = |desc: BufferDesc, parts: &[&[u8]]| -> Result<(Buffer, u64)> {
+            if let ([bytes], true) = (parts, owned) {
+                if bytes.len() >= IMPORT_BYTES {
+                    // SAFETY: `bytes` are one array of a mesh given by value: the upload keeps
+                    // it, unwritten, in a field dropped after the buffers (`GpuScene`'s order).
+                    if let Some(buffer) = unsafe { Buffer::import_host(device, &desc, bytes) }? {
+                        return Ok((buffer, bytes.len() as u64));
+                    }
+                }
+            }
+            Ok((Buffer::with_parts(device, &desc, parts)?, 0))
+        };
         let fill = || -> Result<SceneBuffers> {
             // Each mesh's vertices, then the copies its flat layout adds.
             let mut position_parts: Vec<&[u8]> = Vec::with_capacity(2 * meshes.len());
@@ -330,29 +375,27 @@ impl GpuScene {
                     normal_parts.push(slice_bytes(&part.copy_normals));
                 }
             }
-            let position_buffer = Buffer::with_parts(
-                device,
-                &BufferDesc::vertex("positions", vertex_total as u64 * 12),
-                &position_parts,
-            )?;
-            let normal_buffer = if with_normals && vertex_total > 0 {
-                Some(Buffer::with_parts(
-                    device,
-                    &BufferDesc::vertex("normals", vertex_total as u64 * 12),
-                    &normal_parts,
-                )?)
+            let (position_buffer, positions_imported) =
+                stream(BufferDesc::vertex("positions", vertex_total as u64 * 12), &position_parts)?;
+            let (normal_buffer, normals_imported) = if with_normals && vertex_total > 0 {
+                let desc = BufferDesc::vertex("normals", vertex_total as u64 * 12);
+                let (buffer, imported) = stream(desc, &normal_parts)?;
+                (Some(buffer), imported)
             } else {
-                None
+                (None, 0)
             };
-            let index_buffer = if with_normals {
+            let (index_buffer, indices_imported) = if with_normals {
                 let parts: Vec<&[u8]> = meshes.iter().map(|m| slice_bytes(&m.indices)).collect();
-                Some(Buffer::with_parts(
-                    device,
-                    &BufferDesc::index("indices", index_total as u64 * 4),
-                    &parts,
-                )?)
+                let desc = BufferDesc::index("indices", index_total as u64 * 4);
+                let (buffer, imported) = stream(desc, &parts)?;
+                (Some(buffer), imported)
             } else {
-                None
+                (None, 0)
+            };
+            let imported = Imported {
+                positions: positions_imported,
+                normals: normals_imported,
+                indices: indices_imported,
             };
             let flat_buffers = if flat {
                 let indices: Vec<&[u8]> =
@@ -374,7 +417,7 @@ impl GpuScene {
             } else {
                 None
             };
-            Ok((position_buffer, normal_buffer, index_buffer, flat_buffers))
+            Ok((position_buffer, normal_buffer, index_buffer, flat_buffers, imported))
         };
         // Meshes given by value keep their positions for the shadow maps' fitting; borrowed
         // ones are copied (beside the analysis).
@@ -388,15 +431,29 @@ impl GpuScene {
             let analysed = helper.ok().and_then(|h| h.join().ok());
             (analysed, filled, copied)
         });
-        let (position_buffer, normal_buffer, index_buffer, flat_buffers) = filled?;
+        let (position_buffer, normal_buffer, index_buffer, flat_buffers, imported) = filled?;
         let (clusters, normals_agree, local_boxes) = analysed.unwrap_or_else(analyse);
         drop((provoking, flat_parts));
         let convex: Vec<bool> = meshes.iter().map(|m| m.convex).collect();
         let object_count = meshes.len();
+        let (mut held_normals, mut held_indices) = (Vec::new(), Vec::new());
         let local_positions = match (copied, given) {
             (Some(copied), _) => copied,
-            (None, given) => given.into_owned().into_iter().map(|m| m.positions).collect(),
+            (None, given) => given
+                .into_owned()
+                .into_iter()
+                .map(|m| {
+                    if imported.normals > 0 {
+                        held_normals.push(m.normals);
+                    }
+                    if imported.indices > 0 {
+                        held_indices.push(m.indices);
+                    }
+                    m.positions
+                })
+                .collect(),
         };
+        let imported_bytes = imported.positions + imported.normals + imported.indices;
         let mut uploaded = GpuScene {
             shadows: None,
             positions: position_buffer,
@@ -418,6 +475,9 @@ impl GpuScene {
             submitted_async: false,
             device: device.clone(),
             local_positions,
+            _held_normals: held_normals,
+            _held_indices: held_indices,
+            imported_bytes,
             local_boxes,
             world_boxes: Vec::new(),
             lights_apart: false,

@@ -62,8 +62,14 @@ impl BufferDesc {
 
 pub struct Buffer {
     pub raw: vk::Buffer,
+    /// The bytes it holds, from `data_offset`.
     pub size: u64,
+    /// Where its bytes start in `raw`: 0 but for host memory imported from a pointer that is
+    /// not aligned as the device asks (`import_host`), whose buffer starts below it.
+    pub data_offset: u64,
     allocation: Option<Allocation>,
+    /// The memory of an imported buffer (freed in Drop), else null.
+    imported: vk::DeviceMemory,
     device: Arc<Device>,
 }
 
@@ -96,8 +102,14 @@ impl Buffer {
                 });
             }
         };
-        let buffer =
-            Buffer { raw, size: desc.size, allocation: Some(allocation), device: device.clone() };
+        let buffer = Buffer {
+            raw,
+            size: desc.size,
+            data_offset: 0,
+            allocation: Some(allocation),
+            imported: vk::DeviceMemory::null(),
+            device: device.clone(),
+        };
         // SAFETY: memory and offset come from an allocation made for these requirements.
         unsafe {
             let a = buffer.allocation.as_ref().map(|a| (a.memory(), a.offset()));
@@ -106,6 +118,105 @@ impl Buffer {
             }
         }
         Ok(buffer)
+    }
+
+    /// A buffer that reads `bytes` where they are, with no copy (VK_EXT_external_memory_host):
+    /// None where the device cannot import them into device-local memory (no such extension,
+    /// a device with memory of its own, or the driver declining), for the caller to copy them
+    /// instead (`with_parts`). Memory is imported in whole pages of the device's alignment
+    /// around `bytes`, and the buffer starts at the first of them: its bytes are at
+    /// `data_offset`. `desc`'s usage is kept (so a transfer destination can be asked for, not
+    /// used); its location is not used.
+    ///
+    /// # Safety
+    /// `bytes` stay allocated, unwritten and unmoved until the buffer is dropped, and the
+    /// device only reads the buffer.
+    pub unsafe fn import_host(
+        device: &Arc<Device>,
+        desc: &BufferDesc,
+        bytes: &[u8],
+    ) -> Result<Option<Buffer>> {
+        let Some(import) = &device.host_import else { return Ok(None) };
+        let handle = vk::ExternalMemoryHandleTypeFlags::HOST_ALLOCATION_EXT;
+        let address = bytes.as_ptr() as u64;
+        let start = address & !(import.alignment - 1);
+        let data_offset = address - start;
+        let Some(size) =
+            (data_offset + bytes.len() as u64).checked_next_multiple_of(import.alignment)
+        else {
+            return Ok(None);
+        };
+        if bytes.is_empty() {
+            return Ok(None);
+        }
+        let base = start as *mut std::ffi::c_void;
+        let mut host = vk::MemoryHostPointerPropertiesEXT::default();
+        // SAFETY: `base` begins the host pages that hold `bytes`, mapped while they live.
+        let found = unsafe {
+            (import.functions.fp().get_memory_host_pointer_properties_ext)(
+                device.raw.handle(),
+                handle,
+                base,
+                &mut host,
+            )
+        };
+        if found != vk::Result::SUCCESS {
+            return Ok(None);
+        }
+        // SAFETY: a query on the device's physical device.
+        let types =
+            unsafe { device.instance.raw.get_physical_device_memory_properties(device.physical) };
+        let local = |index: u32| {
+            host.memory_type_bits & (1 << index) != 0
+                && types.memory_types_as_slice().get(index as usize).is_some_and(|t| {
+                    t.property_flags.contains(vk::MemoryPropertyFlags::DEVICE_LOCAL)
+                })
+        };
+        let Some(memory_type) = (0..types.memory_type_count).find(|&i| local(i)) else {
+            return Ok(None);
+        };
+        let mut external = vk::ExternalMemoryBufferCreateInfo::default().handle_types(handle);
+        let info = vk::BufferCreateInfo::default()
+            .size(data_offset + bytes.len() as u64)
+            .usage(desc.usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .push_next(&mut external);
+        // SAFETY: a valid create info on a live device.
+        let raw = unsafe { device.raw.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
+        // SAFETY: raw was just created on this device.
+        let requirements = unsafe { device.raw.get_buffer_memory_requirements(raw) };
+        let fits =
+            requirements.size <= size && requirements.memory_type_bits & (1 << memory_type) != 0;
+        let mut from =
+            vk::ImportMemoryHostPointerInfoEXT::default().handle_type(handle).host_pointer(base);
+        let allocate = vk::MemoryAllocateInfo::default()
+            .allocation_size(size)
+            .memory_type_index(memory_type)
+            .push_next(&mut from);
+        // SAFETY: `base` is aligned as the device asks and `size` bytes from it are the
+        // caller's host pages (this function's contract), of a type the device reported for
+        // them; the buffer's requirements fit in them.
+        let memory = match fits {
+            true => unsafe { device.raw.allocate_memory(&allocate, None) }.ok(),
+            false => None,
+        };
+        let Some(memory) = memory else {
+            // SAFETY: the buffer is unused and unbound.
+            unsafe { device.raw.destroy_buffer(raw, None) };
+            return Ok(None);
+        };
+        let buffer = Buffer {
+            raw,
+            size: bytes.len() as u64,
+            data_offset,
+            allocation: None,
+            imported: memory,
+            device: device.clone(),
+        };
+        // SAFETY: the memory fits the buffer's requirements at offset 0 (checked above); on
+        // failure the buffer's Drop destroys both.
+        unsafe { device.raw.bind_buffer_memory(raw, memory, 0) }.vk("vkBindBufferMemory")?;
+        Ok(Some(buffer))
     }
 
     /// Whether the buffer's memory is mapped and host-coherent: the host may write it
@@ -156,7 +267,12 @@ impl Drop for Buffer {
             let _ = self.device.allocator().free(allocation);
         }
         // SAFETY: callers only drop buffers that no pending GPU work uses (every submission
-        // is waited for).
-        unsafe { self.device.raw.destroy_buffer(self.raw, None) };
+        // is waited for); imported memory is this buffer's alone.
+        unsafe {
+            self.device.raw.destroy_buffer(self.raw, None);
+            if self.imported != vk::DeviceMemory::null() {
+                self.device.raw.free_memory(self.imported, None);
+            }
+        }
     }
 }

@@ -6,6 +6,7 @@
 
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use std::ffi::CStr;
 use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex, MutexGuard};
 
@@ -183,6 +184,9 @@ pub struct Device {
     /// VK_EXT_multi_draw, where the device has it and vkshade made the device: many index
     /// ranges in one draw command (`Recorder::draw_indexed_runs`).
     pub multi_draw: Option<MultiDraw>,
+    /// VK_EXT_external_memory_host, where the device has it and vkshade made the device: host
+    /// memory read in place by the device (`Buffer::import_host`).
+    pub host_import: Option<HostImport>,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     commands: ManuallyDrop<Mutex<CommandContext>>,
     /// Made here (destroyed in Drop), or the engine's (left alone).
@@ -193,8 +197,8 @@ pub struct Device {
 /// may use.
 #[derive(Clone, Copy, Debug)]
 enum Origin {
-    /// Made here, with VK_EXT_multi_draw enabled or not.
-    Here { multi_draw: bool },
+    /// Made here, with VK_EXT_multi_draw and VK_EXT_external_memory_host enabled or not.
+    Here { multi_draw: bool, host_import: bool },
     /// The engine's (`Device::from_raw`): kept, and only core features used.
     Engine,
 }
@@ -206,16 +210,27 @@ pub struct MultiDraw {
     pub max_draw_count: u32,
 }
 
+/// VK_EXT_external_memory_host's function and the alignment it asks of a pointer and a size.
+#[derive(Clone)]
+pub struct HostImport {
+    pub functions: ash::ext::external_memory_host::Device,
+    pub alignment: u64,
+}
+
+/// Whether `physical` lists the device extension `name`.
+fn lists_extension(instance: &Instance, physical: vk::PhysicalDevice, name: &CStr) -> bool {
+    // SAFETY: a query on a physical device of this instance.
+    unsafe { instance.raw.enumerate_device_extension_properties(physical) }
+        .unwrap_or_default()
+        .iter()
+        .any(|e| e.extension_name_as_c_str() == Ok(name))
+}
+
 /// Whether `physical` has VK_EXT_multi_draw with its `multiDraw` feature.
 fn has_multi_draw(instance: &Instance, physical: vk::PhysicalDevice) -> bool {
+    let listed = lists_extension(instance, physical, ash::ext::multi_draw::NAME);
     // SAFETY: queries on a physical device of this instance.
     unsafe {
-        let listed = instance
-            .raw
-            .enumerate_device_extension_properties(physical)
-            .unwrap_or_default()
-            .iter()
-            .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::multi_draw::NAME));
         let mut multi = vk::PhysicalDeviceMultiDrawFeaturesEXT::default();
         let mut features = vk::PhysicalDeviceFeatures2::default().push_next(&mut multi);
         if listed {
@@ -279,14 +294,23 @@ impl Device {
         let features = vk::PhysicalDeviceFeatures::default()
             .pipeline_statistics_query(chosen.pipeline_statistics);
         let multi_draw = has_multi_draw(&instance, physical);
+        let host_import =
+            lists_extension(&instance, physical, ash::ext::external_memory_host::NAME);
         let mut multi_features = vk::PhysicalDeviceMultiDrawFeaturesEXT::default().multi_draw(true);
-        let extensions = [ash::ext::multi_draw::NAME.as_ptr()];
+        let mut extensions = Vec::with_capacity(2);
+        if multi_draw {
+            extensions.push(ash::ext::multi_draw::NAME.as_ptr());
+        }
+        if host_import {
+            extensions.push(ash::ext::external_memory_host::NAME.as_ptr());
+        }
         let mut info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
             .enabled_features(&features)
+            .enabled_extension_names(&extensions)
             .push_next(&mut features13);
         if multi_draw {
-            info = info.enabled_extension_names(&extensions).push_next(&mut multi_features);
+            info = info.push_next(&mut multi_features);
         }
         // SAFETY: the features enabled were checked as supported in `choose`.
         let raw =
@@ -294,7 +318,7 @@ impl Device {
         // SAFETY: family and index 0 exist: one queue was asked for in that family.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
         // SAFETY: made here, from this instance and physical device.
-        let origin = Origin::Here { multi_draw };
+        let origin = Origin::Here { multi_draw, host_import };
         unsafe {
             Self::finish(instance, physical, raw, queue, queue_family, choice, candidates, origin)
         }
@@ -356,7 +380,8 @@ impl Device {
         origin: Origin,
     ) -> Result<Arc<Device>> {
         let owned = matches!(origin, Origin::Here { .. });
-        let multi_draw = matches!(origin, Origin::Here { multi_draw: true });
+        let multi_draw = matches!(origin, Origin::Here { multi_draw: true, .. });
+        let host_import = matches!(origin, Origin::Here { host_import: true, .. });
         let destroy = |raw: &ash::Device| {
             if owned {
                 // SAFETY: nothing made from the device is alive.
@@ -393,12 +418,16 @@ impl Device {
             }
         };
         // SAFETY: queries on the chosen physical device.
-        let (properties, driver, max_draw_count) = unsafe {
+        let (properties, driver, max_draw_count, host_alignment) = unsafe {
             let mut driver = vk::PhysicalDeviceDriverProperties::default();
             let mut multi = vk::PhysicalDeviceMultiDrawPropertiesEXT::default();
+            let mut host = vk::PhysicalDeviceExternalMemoryHostPropertiesEXT::default();
             let mut properties2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
             if multi_draw {
                 properties2 = properties2.push_next(&mut multi);
+            }
+            if host_import {
+                properties2 = properties2.push_next(&mut host);
             }
             instance.raw.get_physical_device_properties2(physical, &mut properties2);
             let properties = properties2.properties;
@@ -410,11 +439,17 @@ impl Device {
                 .driver_info_as_c_str()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            (properties, (driver_name, driver_info), multi.max_multi_draw_count)
+            let host_alignment = host.min_imported_host_pointer_alignment;
+            (properties, (driver_name, driver_info), multi.max_multi_draw_count, host_alignment)
         };
         let multi_draw = (multi_draw && max_draw_count > 1).then(|| MultiDraw {
             functions: ash::ext::multi_draw::Device::new(&instance.raw, &raw),
             max_draw_count,
+        });
+        // The alignment is a power of two by the specification; anything else is not used.
+        let host_import = (host_import && host_alignment.is_power_of_two()).then(|| HostImport {
+            functions: ash::ext::external_memory_host::Device::new(&instance.raw, &raw),
+            alignment: host_alignment,
         });
         let info = DeviceInfo {
             name: chosen_name,
@@ -438,6 +473,7 @@ impl Device {
             queue_family,
             info,
             multi_draw,
+            host_import,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             commands: ManuallyDrop::new(Mutex::new(commands)),
             owned,

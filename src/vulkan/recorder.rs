@@ -310,20 +310,21 @@ impl<'a> Recorder<'a> {
         };
     }
 
-    /// Binds `buffers` as vertex bindings 0, 1..., each from its start.
+    /// Binds `buffers` as vertex bindings 0, 1..., each from its first byte.
     pub fn bind_vertex_buffers(&mut self, buffers: &[&'a Buffer]) {
         let raw: Vec<vk::Buffer> = buffers.iter().map(|b| b.raw).collect();
-        let offsets = vec![0; raw.len()];
+        let offsets: Vec<u64> = buffers.iter().map(|b| b.data_offset).collect();
         // SAFETY: recording; the buffers are borrowed for 'a.
         unsafe { self.device.cmd_bind_vertex_buffers(self.cmd, 0, &raw, &offsets) };
     }
 
-    /// Binds 32-bit indices from the buffer's start.
+    /// Binds 32-bit indices from the buffer's first byte.
     pub fn bind_index_buffer(&mut self, buffer: &'a Buffer) {
         self.index_bytes = buffer.size;
+        let offset = buffer.data_offset;
         // SAFETY: recording; the buffer is borrowed for 'a.
         unsafe {
-            self.device.cmd_bind_index_buffer(self.cmd, buffer.raw, 0, vk::IndexType::UINT32)
+            self.device.cmd_bind_index_buffer(self.cmd, buffer.raw, offset, vk::IndexType::UINT32)
         };
     }
 
@@ -528,7 +529,10 @@ impl<'a> Recorder<'a> {
                 source.size, destination.size
             )));
         }
-        let region = [vk::BufferCopy::default().size(size)];
+        let region = [vk::BufferCopy::default()
+            .src_offset(source.data_offset)
+            .dst_offset(destination.data_offset)
+            .size(size)];
         // SAFETY: recording, outside a pass; both are borrowed for 'a and large enough.
         unsafe { self.device.cmd_copy_buffer(self.cmd, source.raw, destination.raw, &region) };
         Ok(())
