@@ -7,7 +7,7 @@ use std::path::Path;
 
 use crate::common::Gpu;
 use glam::DVec3;
-use vkshade::{ColorFormat, Pixels, RenderSettings, Scene, ShadingModel};
+use vkshade::{ColorFormat, FlatEvaluation, Pixels, RenderSettings, Scene, ShadingModel};
 
 const SCENE: &str = r#"[output]
 width = 48
@@ -246,6 +246,20 @@ rings = 256
 material = { diffuse = [0.7, 0.2, 0.2], specular = [0.5, 0.5, 0.5], shininess = 60.0 }
 "#;
 
+/// A flat frame, evaluated per vertex (from each vertex's corners) or per fragment.
+fn flat_pixels(
+    gpu: &mut Gpu,
+    uploaded: &mut vkshade::GpuScene,
+    scene: &Scene,
+    evaluation: FlatEvaluation,
+) -> Vec<f32> {
+    let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
+    (settings.shading.model, settings.flat_evaluation) = (ShadingModel::Flat, evaluation);
+    let image = gpu.renderer.render(uploaded, &settings).unwrap();
+    let Pixels::Float32(values) = image.pixels else { unreachable!() };
+    values
+}
+
 /// The two frames are the same to the bit (said as a count, not as two long arrays).
 fn same(got: &[f32], expected: &[f32], model: ShadingModel) {
     let differ = got.iter().zip(expected).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
@@ -253,48 +267,77 @@ fn same(got: &[f32], expected: &[f32], model: ShadingModel) {
 }
 
 #[test]
-fn a_dense_mesh_given_by_value_is_read_in_place_and_renders_as_a_copy_does() {
+fn a_dense_mesh_given_by_value_and_flat_arrays_are_read_in_place_and_render_as_copies_do() {
     let mut gpu = Gpu::new();
     let base = Scene::from_toml(DENSE, Path::new("dense.toml")).unwrap();
     let mut after = base.clone();
     after.lights[1].position = DVec3::new(-2.0, 1.0, 2.5);
     after.objects[0].transform.rotate = DVec3::new(0.0, 40.0, 20.0);
+    // The same scenes with a hidden cube besides (hidden is the same as absent, above): with
+    // two meshes no stream is one array as it is, so everything is copied, the path that
+    // every upload took before.
+    let with_cube = |scene: &Scene| {
+        let mut scene = scene.clone();
+        let shape = vkshade::Shape::Cube { size: 0.5 };
+        let mut cube = vkshade::Object::shape(shape, vkshade::Material::default());
+        cube.visible = false;
+        scene.objects.push(cube);
+        scene
+    };
+    let (base_two, after_two) = (with_cube(&base), with_cube(&after));
     let meshes = vkshade::model::mesh::scene_meshes(&base).unwrap();
     let bytes = |m: &vkshade::model::mesh::Mesh| {
         (12 * m.positions.len() + 12 * m.normals.len() + 4 * m.indices.len()) as u64
     };
     let (all, indices) = (bytes(&meshes[0]), 4 * meshes[0].indices.len() as u64);
+    let vertices = meshes[0].positions.len() as u64;
     assert!(indices > 1 << 20, "dense enough to be read in place");
+    let mut copied = gpu.renderer.upload(&base_two, &ShadingModel::ALL).unwrap();
+    assert_eq!((copied.host_bytes_in_place(), copied.flat_bytes_in_place()), (0, 0));
     // A CPU device (lavapipe) reads the three streams where the mesh holds them; a GPU with
-    // memory of its own copies them.
+    // memory of its own copies them. Borrowed, they are copied.
     let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
     let smooth = [ShadingModel::Gouraud, ShadingModel::Phong];
-    let mut copied = gpu.renderer.upload_meshes(&base, &meshes, &smooth).unwrap();
+    let mut borrowed = gpu.renderer.upload_meshes(&base, &meshes, &smooth).unwrap();
     let mut in_place = gpu.renderer.upload_meshes(&base, meshes.clone(), &smooth).unwrap();
-    assert_eq!(copied.host_bytes_in_place(), 0, "borrowed meshes are copied");
+    assert_eq!(borrowed.host_bytes_in_place(), 0, "borrowed meshes are copied");
     assert_eq!(in_place.host_bytes_in_place(), if cpu { all } else { 0 });
+    assert_eq!(in_place.flat_bytes_in_place(), 0, "no flat buffers");
     // With flat shading's buffers, only the indices are one of the mesh's arrays as they are
-    // (flat appends its copies to the positions and normals).
+    // (flat appends its copies to the positions and normals); flat's own triangles and
+    // corners, made by the upload, are read where it made them.
     let mut with_flat = gpu.renderer.upload_meshes(&base, meshes, &ShadingModel::ALL).unwrap();
     assert_eq!(with_flat.host_bytes_in_place(), if cpu { indices } else { 0 });
-    for model in smooth {
-        let expected = pixels(&mut gpu, &mut copied, &base, model);
-        assert!(expected.iter().any(|&v| v > 0.3), "{model:?}: the sphere is lit");
-        same(&pixels(&mut gpu, &mut in_place, &base, model), &expected, model);
-        same(&pixels(&mut gpu, &mut with_flat, &base, model), &expected, model);
-    }
-    for uploaded in [&mut copied, &mut in_place, &mut with_flat] {
+    let flat_made = with_flat.flat_bytes_in_place();
+    assert!(if cpu { flat_made >= indices + 24 * vertices } else { flat_made == 0 }, "{flat_made}");
+    let check = |gpu: &mut Gpu, uploads: [&mut vkshade::GpuScene; 4], scenes: [&Scene; 2]| {
+        let [copied, borrowed, in_place, with_flat] = uploads;
+        let [two, one] = scenes;
+        for evaluation in [FlatEvaluation::PerVertex, FlatEvaluation::PerFragment] {
+            let expected = flat_pixels(gpu, copied, two, evaluation);
+            assert!(expected.iter().any(|&v| v > 0.3), "flat: the sphere is lit");
+            same(&flat_pixels(gpu, with_flat, one, evaluation), &expected, ShadingModel::Flat);
+        }
+        for model in smooth {
+            let expected = pixels(gpu, copied, two, model);
+            assert!(expected.iter().any(|&v| v > 0.3), "{model:?}: the sphere is lit");
+            for uploaded in [&mut *borrowed, &mut *in_place, &mut *with_flat] {
+                same(&pixels(gpu, uploaded, one, model), &expected, model);
+            }
+        }
+    };
+    let uploads = [&mut copied, &mut borrowed, &mut in_place, &mut with_flat];
+    check(&mut gpu, uploads, [&base_two, &base]);
+    gpu.renderer.update(&mut copied, &after_two).unwrap();
+    for uploaded in [&mut borrowed, &mut in_place, &mut with_flat] {
         gpu.renderer.update(uploaded, &after).unwrap();
     }
-    for model in smooth {
-        let expected = pixels(&mut gpu, &mut copied, &after, model);
-        same(&pixels(&mut gpu, &mut in_place, &after, model), &expected, model);
-        same(&pixels(&mut gpu, &mut with_flat, &after, model), &expected, model);
-    }
+    let uploads = [&mut copied, &mut borrowed, &mut in_place, &mut with_flat];
+    check(&mut gpu, uploads, [&after_two, &after]);
     // Dropped with a frame in flight: it waits for the frame before the arrays go.
     let settings = RenderSettings::new(&after, ColorFormat::Float32);
-    let _pending = gpu.renderer.submit(&mut in_place, &settings).unwrap();
-    drop(in_place);
-    drop((copied, with_flat));
+    let _pending = gpu.renderer.submit(&mut with_flat, &settings).unwrap();
+    drop(with_flat);
+    drop((copied, borrowed, in_place));
     gpu.finish();
 }

@@ -138,8 +138,14 @@ pub struct GpuScene {
     /// unchanged and dropped after them.
     _held_normals: Vec<Vec<[f32; 3]>>,
     _held_indices: Vec<Vec<u32>>,
+    /// Flat shading's indices and corners that its buffers read in place (made by the upload).
+    _held_flat_indices: Vec<Vec<u32>>,
+    _held_corners: Vec<Vec<[[f32; 3]; 2]>>,
     /// The bytes of the meshes that the device reads where they are (none copied).
     imported_bytes: u64,
+    /// The bytes of flat shading's arrays, made by the upload, that the device reads where
+    /// they are.
+    made_bytes_in_place: u64,
     /// Each object's box in object space (lowest and highest corner; None for no vertex).
     pub(crate) local_boxes: Vec<Option<(DVec3, DVec3)>>,
     /// Each visible object's box in world space as last applied.
@@ -214,6 +220,8 @@ struct Imported {
     positions: u64,
     normals: u64,
     indices: u64,
+    flat_indices: u64,
+    flat_corners: u64,
 }
 
 /// A stream of at least this many bytes is read in place where it can be (below it, a copy
@@ -247,6 +255,13 @@ impl GpuScene {
     /// (VK_EXT_external_memory_host). 0 where every stream was copied into device memory.
     pub fn host_bytes_in_place(&self) -> u64 {
         self.imported_bytes
+    }
+
+    /// The bytes of flat shading's arrays (its triangles and each vertex's other corners,
+    /// made by the upload) that the device reads where the upload made them, with no copy:
+    /// on a CPU device, for one dense mesh. 0 where they were copied or flat was not asked for.
+    pub fn flat_bytes_in_place(&self) -> u64 {
+        self.made_bytes_in_place
     }
 
     /// Device memory taken by shadow maps, in bytes (0 without shadowed lights).
@@ -347,15 +362,17 @@ impl GpuScene {
                 meshes.iter().map(|m| local_box(&m.positions)).collect();
             (clusters, agree, boxes)
         };
-        // Meshes given by value are the upload's to hold: a stream that is one of their arrays
-        // is read where it is, where the device can (a CPU device such as lavapipe: no copy,
-        // no fresh memory), and the array is kept with the upload, unchanged.
+        // Meshes given by value are the upload's to hold, as are flat shading's arrays made
+        // here: a stream that is one such array is read where it is, where the device can (a
+        // CPU device such as lavapipe: no copy, no fresh memory), and the array is kept with
+        // the upload, unchanged (`hold`: the upload may keep it).
         let owned = matches!(given, std::borrow::Cow::Owned(_));
-        let stream = |desc: BufferDesc, parts: &[&[u8]]| -> Result<(Buffer, u64)> {
-            if let ([bytes], true) = (parts, owned) {
+        let stream = |desc: BufferDesc, parts: &[&[u8]], hold: bool| -> Result<(Buffer, u64)> {
+            if let ([bytes], true) = (parts, hold) {
                 if bytes.len() >= IMPORT_BYTES {
-                    // SAFETY: `bytes` are one array of a mesh given by value: the upload keeps
-                    // it, unwritten, in a field dropped after the buffers (`GpuScene`'s order).
+                    // SAFETY: `bytes` are one array of a mesh given by value or one made here:
+                    // the upload keeps it, unwritten, in a field dropped after the buffers
+                    // (`GpuScene`'s order).
                     if let Some(buffer) = unsafe { Buffer::import_host(device, &desc, bytes) }? {
                         return Ok((buffer, bytes.len() as u64));
                     }
@@ -375,11 +392,14 @@ impl GpuScene {
                     normal_parts.push(slice_bytes(&part.copy_normals));
                 }
             }
-            let (position_buffer, positions_imported) =
-                stream(BufferDesc::vertex("positions", vertex_total as u64 * 12), &position_parts)?;
+            let (position_buffer, positions_imported) = stream(
+                BufferDesc::vertex("positions", vertex_total as u64 * 12),
+                &position_parts,
+                owned,
+            )?;
             let (normal_buffer, normals_imported) = if with_normals && vertex_total > 0 {
                 let desc = BufferDesc::vertex("normals", vertex_total as u64 * 12);
-                let (buffer, imported) = stream(desc, &normal_parts)?;
+                let (buffer, imported) = stream(desc, &normal_parts, owned)?;
                 (Some(buffer), imported)
             } else {
                 (None, 0)
@@ -387,33 +407,28 @@ impl GpuScene {
             let (index_buffer, indices_imported) = if with_normals {
                 let parts: Vec<&[u8]> = meshes.iter().map(|m| slice_bytes(&m.indices)).collect();
                 let desc = BufferDesc::index("indices", index_total as u64 * 4);
-                let (buffer, imported) = stream(desc, &parts)?;
+                let (buffer, imported) = stream(desc, &parts, owned)?;
                 (Some(buffer), imported)
             } else {
                 (None, 0)
             };
-            let imported = Imported {
+            let mut imported = Imported {
                 positions: positions_imported,
                 normals: normals_imported,
                 indices: indices_imported,
+                ..Imported::default()
             };
             let flat_buffers = if flat {
                 let indices: Vec<&[u8]> =
                     provoking.iter().map(|l| slice_bytes(&l.indices)).collect();
                 let corners: Vec<&[u8]> =
                     flat_parts.iter().map(|p| slice_bytes(&p.corners)).collect();
-                Some(FlatBuffers {
-                    indices: Buffer::with_parts(
-                        device,
-                        &BufferDesc::index("flat indices", index_total as u64 * 4),
-                        &indices,
-                    )?,
-                    corners: Buffer::with_parts(
-                        device,
-                        &BufferDesc::vertex("flat corners", vertex_total as u64 * 24),
-                        &corners,
-                    )?,
-                })
+                let desc = BufferDesc::index("flat indices", index_total as u64 * 4);
+                let (indices, flat_indices) = stream(desc, &indices, true)?;
+                let desc = BufferDesc::vertex("flat corners", vertex_total as u64 * 24);
+                let (corners, flat_corners) = stream(desc, &corners, true)?;
+                (imported.flat_indices, imported.flat_corners) = (flat_indices, flat_corners);
+                Some(FlatBuffers { indices, corners })
             } else {
                 None
             };
@@ -433,7 +448,21 @@ impl GpuScene {
         });
         let (position_buffer, normal_buffer, index_buffer, flat_buffers, imported) = filled?;
         let (clusters, normals_agree, local_boxes) = analysed.unwrap_or_else(analyse);
-        drop((provoking, flat_parts));
+        // Flat's arrays that its buffers read in place stay; the rest go.
+        let held_flat_indices: Vec<Vec<u32>> = match imported.flat_indices > 0 {
+            true => provoking.into_iter().map(|l| l.indices).collect(),
+            false => {
+                drop(provoking);
+                Vec::new()
+            }
+        };
+        let held_corners: Vec<Vec<[[f32; 3]; 2]>> = match imported.flat_corners > 0 {
+            true => flat_parts.into_iter().map(|p| p.corners).collect(),
+            false => {
+                drop(flat_parts);
+                Vec::new()
+            }
+        };
         let convex: Vec<bool> = meshes.iter().map(|m| m.convex).collect();
         let object_count = meshes.len();
         let (mut held_normals, mut held_indices) = (Vec::new(), Vec::new());
@@ -454,6 +483,7 @@ impl GpuScene {
                 .collect(),
         };
         let imported_bytes = imported.positions + imported.normals + imported.indices;
+        let made_bytes_in_place = imported.flat_indices + imported.flat_corners;
         let mut uploaded = GpuScene {
             shadows: None,
             positions: position_buffer,
@@ -477,6 +507,9 @@ impl GpuScene {
             local_positions,
             _held_normals: held_normals,
             _held_indices: held_indices,
+            _held_flat_indices: held_flat_indices,
+            _held_corners: held_corners,
+            made_bytes_in_place,
             imported_bytes,
             local_boxes,
             world_boxes: Vec::new(),
