@@ -63,8 +63,19 @@ fn pixels(
     scene: &Scene,
     model: ShadingModel,
 ) -> Vec<f32> {
+    shaded(gpu, uploaded, scene, model, FlatEvaluation::Auto)
+}
+
+/// `pixels`, flat evaluated per vertex (from each vertex's corners) or per fragment as asked.
+fn shaded(
+    gpu: &mut Gpu,
+    uploaded: &mut vkshade::GpuScene,
+    scene: &Scene,
+    model: ShadingModel,
+    evaluation: FlatEvaluation,
+) -> Vec<f32> {
     let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
-    settings.shading.model = model;
+    (settings.shading.model, settings.flat_evaluation) = (model, evaluation);
     let image = gpu.renderer.render(uploaded, &settings).unwrap();
     let Pixels::Float32(values) = image.pixels else { unreachable!() };
     values
@@ -225,7 +236,7 @@ fn more_lights_and_shadows_switched_on_are_rebuilt_and_said() {
     gpu.finish();
 }
 
-/// A dense sphere seen from the side, lit by a point light that moves in `changed_dense`.
+/// A dense sphere lit by a point light (the test moves the light and turns the sphere).
 const DENSE: &str = r#"[output]
 width = 64
 height = 48
@@ -245,20 +256,6 @@ segments = 512
 rings = 256
 material = { diffuse = [0.7, 0.2, 0.2], specular = [0.5, 0.5, 0.5], shininess = 60.0 }
 "#;
-
-/// A flat frame, evaluated per vertex (from each vertex's corners) or per fragment.
-fn flat_pixels(
-    gpu: &mut Gpu,
-    uploaded: &mut vkshade::GpuScene,
-    scene: &Scene,
-    evaluation: FlatEvaluation,
-) -> Vec<f32> {
-    let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
-    (settings.shading.model, settings.flat_evaluation) = (ShadingModel::Flat, evaluation);
-    let image = gpu.renderer.render(uploaded, &settings).unwrap();
-    let Pixels::Float32(values) = image.pixels else { unreachable!() };
-    values
-}
 
 /// The two frames are the same to the bit (said as a count, not as two long arrays).
 fn same(got: &[f32], expected: &[f32], model: ShadingModel) {
@@ -314,9 +311,10 @@ fn a_dense_mesh_given_by_value_and_flat_arrays_are_read_in_place_and_render_as_c
         let [copied, borrowed, in_place, with_flat] = uploads;
         let [two, one] = scenes;
         for evaluation in [FlatEvaluation::PerVertex, FlatEvaluation::PerFragment] {
-            let expected = flat_pixels(gpu, copied, two, evaluation);
+            let expected = shaded(gpu, copied, two, ShadingModel::Flat, evaluation);
             assert!(expected.iter().any(|&v| v > 0.3), "flat: the sphere is lit");
-            same(&flat_pixels(gpu, with_flat, one, evaluation), &expected, ShadingModel::Flat);
+            let got = shaded(gpu, with_flat, one, ShadingModel::Flat, evaluation);
+            same(&got, &expected, ShadingModel::Flat);
         }
         for model in smooth {
             let expected = pixels(gpu, copied, two, model);
