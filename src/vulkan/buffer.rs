@@ -136,7 +136,9 @@ impl Buffer {
         desc: &BufferDesc,
         bytes: &[u8],
     ) -> Result<Option<Buffer>> {
-        let Some(import) = &device.host_import else { return Ok(None) };
+        let Some(import) = device.host_import.as_ref().filter(|_| !bytes.is_empty()) else {
+            return Ok(None);
+        };
         let handle = vk::ExternalMemoryHandleTypeFlags::HOST_ALLOCATION_EXT;
         let address = bytes.as_ptr() as u64;
         let start = address & !(import.alignment - 1);
@@ -146,9 +148,6 @@ impl Buffer {
         else {
             return Ok(None);
         };
-        if bytes.is_empty() {
-            return Ok(None);
-        }
         let base = start as *mut std::ffi::c_void;
         let mut host = vk::MemoryHostPointerPropertiesEXT::default();
         // SAFETY: `base` begins the host pages that hold `bytes`, mapped while they live.
