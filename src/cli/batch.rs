@@ -203,7 +203,15 @@ impl Session<'_> {
                     (vkshade::model::mesh::scene_meshes_with(&scene, normals), ms_since(start))
                 };
                 let (meshes, started) = std::thread::scope(|scope| {
-                    let thread = std::thread::Builder::new().spawn_scoped(scope, build);
+                    // The device's start begins once the thread runs: a thread started while
+                    // the Vulkan loader opens lavapipe (`dlopen`, 25-30 ms) waits for the
+                    // loader's lock until it is done, to set up its thread-local storage.
+                    let (entered, running) = std::sync::mpsc::channel::<()>();
+                    let thread = std::thread::Builder::new().spawn_scoped(scope, move || {
+                        entered.send(()).ok();
+                        build()
+                    });
+                    running.recv().ok();
                     let start = Instant::now();
                     let started = self.renderer().map(|_| ms_since(start));
                     // While the meshes are still being built: the pipeline the render most
