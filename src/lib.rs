@@ -58,6 +58,7 @@ pub use glam;
 pub use error::{Error, ErrorKind, Result, Setting};
 pub use gpu::features::SceneFeatures;
 pub use gpu::flight::Ticket;
+pub use gpu::prepared::PreparedMeshes;
 pub use gpu::renderer::{ExternalVulkan, FrameStats, Renderer, RendererDesc, TargetImage};
 pub use gpu::update::UpdateReport;
 pub use gpu::uploaded::GpuScene;

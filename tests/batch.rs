@@ -593,19 +593,26 @@ fn the_first_image_reports_its_set_up_by_stage() {
     let objects = json_lines(&made);
     let setup = &objects[0]["setup"];
     let stage = |name: &str| setup[name].as_f64().unwrap_or_else(|| panic!("{name}: {setup}"));
-    let (device, meshes, upload, pipeline, ready) = (
+    let (device, meshes, analysis, upload, pipeline, ready) = (
         stage("device_ms"),
         stage("meshes_ms"),
+        stage("analysis_ms"),
         stage("upload_ms"),
         stage("pipeline_ms"),
         stage("ready_ms"),
     );
-    for (name, value) in
-        [("device", device), ("meshes", meshes), ("upload", upload), ("pipeline", pipeline)]
-    {
+    let stages = [
+        ("device", device),
+        ("meshes", meshes),
+        ("analysis", analysis),
+        ("upload", upload),
+        ("pipeline", pipeline),
+    ];
+    for (name, value) in stages {
         assert!(value > 0.0, "{name}: {setup}");
     }
-    assert!(ready >= device.max(meshes) + upload + pipeline, "{setup}");
+    // The meshes' check and analysis follow them on their thread, beside the device.
+    assert!(ready >= device.max(meshes + analysis) + upload + pipeline, "{setup}");
     assert!(objects[1]["setup"].is_null(), "{}", objects[1]);
     let (all, drawn) = (
         objects[0]["triangles"].as_u64().unwrap(),

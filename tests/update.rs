@@ -339,3 +339,85 @@ fn a_dense_mesh_given_by_value_and_flat_arrays_are_read_in_place_and_render_as_c
     drop((copied, borrowed, in_place));
     gpu.finish();
 }
+
+#[test]
+fn meshes_prepared_on_another_thread_upload_as_given_ones_do() {
+    let mut gpu = Gpu::new();
+    // The dense sphere beside a cube, and a second sphere whose triangles are two material
+    // groups (each dense enough for clusters of its own): three meshes, four draws.
+    let mut scene = Scene::from_toml(DENSE, Path::new("dense.toml")).unwrap();
+    let mut two_groups = scene.objects[0].clone();
+    two_groups.transform.translate = DVec3::new(0.9, -0.4, -1.0);
+    two_groups.transform.rotate = DVec3::new(30.0, 0.0, 10.0);
+    let cube = vkshade::Object::shape(vkshade::Shape::Cube { size: 0.4 }, Default::default());
+    scene.objects.push(cube);
+    scene.objects.push(two_groups);
+    scene.objects[1].transform.translate = DVec3::new(-1.0, 0.3, 0.5);
+    // A narrow spot on the grouped sphere's right side, which the light culling keeps for
+    // that sphere alone (by its box: it misses the others').
+    let (at, down) = (DVec3::new(1.414, 2.5, -0.165), DVec3::new(0.0, -1.0, 0.0));
+    let mut spot = vkshade::Light::spot(at, down, 6.0, 2.0);
+    (spot.diffuse, spot.specular) = (DVec3::ONE, DVec3::ONE);
+    scene.lights.push(spot);
+    let mut meshes = vkshade::model::mesh::scene_meshes(&scene).unwrap();
+    let triangles = (meshes[2].indices.len() / 3) as u32;
+    let (first, second) = (triangles / 3, triangles - triangles / 3);
+    assert!(first >= 16 * 1024, "each group is clustered");
+    let group = |first_triangle, triangle_count, diffuse| vkshade::model::mesh::FaceGroup {
+        first_triangle,
+        triangle_count,
+        material: Some(vkshade::Material { diffuse, ..Default::default() }),
+    };
+    meshes[2].groups = vec![
+        group(0, first, DVec3::new(0.2, 0.3, 0.8)),
+        group(first, second, DVec3::new(0.9, 0.8, 0.1)),
+    ];
+    let given = meshes.clone();
+    let prepared =
+        std::thread::spawn(move || vkshade::PreparedMeshes::new(meshes)).join().unwrap().unwrap();
+    assert_eq!(prepared.meshes().len(), 3);
+    let variants = &ShadingModel::ALL;
+    let mut by_value = gpu.renderer.upload_meshes(&scene, given.clone(), variants).unwrap();
+    let mut ahead = gpu.renderer.upload_prepared(&scene, prepared, variants).unwrap();
+    let mut after = scene.clone();
+    after.lights[1].position = DVec3::new(-2.0, 1.0, 2.5);
+    after.objects[2].transform.rotate = DVec3::new(-20.0, 70.0, 0.0);
+    for (moved, scene) in [&scene, &after].into_iter().enumerate() {
+        for uploaded in [&mut by_value, &mut ahead] {
+            gpu.renderer.update(uploaded, scene).unwrap();
+        }
+        for model in ShadingModel::ALL {
+            let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
+            settings.shading.model = model;
+            let mut frame = |uploaded: &mut vkshade::GpuScene| {
+                let (image, stats) = gpu.renderer.render_with_stats(uploaded, &settings).unwrap();
+                let Pixels::Float32(values) = image.pixels else { unreachable!() };
+                (values, stats.triangles)
+            };
+            let (expected, drawn) = frame(&mut by_value);
+            let (got, drawn_ahead) = frame(&mut ahead);
+            same(&got, &expected, model);
+            // The clusters are the same: the same triangles are left out, and some are.
+            let all = given.iter().map(|m| m.indices.len() as u64 / 3).sum::<u64>();
+            assert_eq!(drawn_ahead, drawn, "{model:?}");
+            assert!(drawn < all * 3 / 4, "{model:?}: {drawn} of {all} drawn");
+            // Both groups' colours show (lit from the right: before the light moves).
+            let blue = expected.chunks(4).any(|p| p[2] > 2.0 * p[0] && p[2] > 0.2);
+            let yellow = expected.chunks(4).any(|p| p[1] > 3.0 * p[2] && p[0] > 0.3);
+            assert!(moved > 0 || blue && yellow, "{model:?}: both groups are seen");
+        }
+    }
+    // A bad mesh is refused when it is prepared, as its upload would refuse it.
+    let mut bad = given.clone();
+    bad[1].indices[4] = bad[1].positions.len() as u32;
+    let refused = gpu.renderer.upload_meshes(&scene, bad.clone(), variants).unwrap_err();
+    let refused_ahead = vkshade::PreparedMeshes::new(bad).unwrap_err();
+    assert_eq!(refused_ahead.to_string(), refused.to_string());
+    assert!(refused.to_string().contains("object[1]"), "{refused}");
+    // Meshes for another scene are refused at the upload.
+    let prepared = vkshade::PreparedMeshes::new(given[..2].to_vec()).unwrap();
+    let error = gpu.renderer.upload_prepared(&scene, prepared, variants).unwrap_err();
+    assert!(error.to_string().contains("2 meshes for 3 objects"), "{error}");
+    drop((by_value, ahead));
+    gpu.finish();
+}

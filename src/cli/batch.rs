@@ -80,15 +80,34 @@ pub fn mark_process_start() {
 }
 
 /// The set-up of the image that started the device, stage by stage, in milliseconds: the
-/// device, the meshes (built meanwhile on another thread), their upload, the pipeline, and
+/// device, the meshes (built meanwhile on another thread) and their check and analysis for
+/// the upload (`PreparedMeshes`, on the same thread after them), their upload, the pipeline, and
 /// from the start of the process to the first frame ready to record (`--json`'s "setup").
 #[derive(Clone, Copy, Debug, Default)]
 struct Setup {
     device: f64,
     meshes: f64,
+    analysis: f64,
     upload: f64,
     pipeline: f64,
     ready: f64,
+}
+
+/// A scene's meshes for its upload: prepared while the device started (or the error that
+/// checking them found), or built after.
+enum Meshes {
+    Prepared(vkshade::Result<vkshade::gpu::prepared::PreparedMeshes>),
+    Built(Vec<vkshade::model::mesh::Mesh>),
+}
+
+impl Meshes {
+    fn get(&self) -> &[vkshade::model::mesh::Mesh] {
+        match self {
+            Meshes::Prepared(Ok(prepared)) => prepared.meshes(),
+            Meshes::Prepared(Err(_)) => &[],
+            Meshes::Built(built) => built,
+        }
+    }
 }
 
 fn ms_since(start: Instant) -> f64 {
@@ -197,10 +216,17 @@ impl Session<'_> {
                 // The first scene's meshes are built while the device starts: each takes tens
                 // of milliseconds for a dense mesh, and neither needs the other. (Shapes only:
                 // an OBJ's reading leaves memory behind in the second thread's malloc arena,
-                // beyond what the memory budget charges.)
+                // beyond what the memory budget charges.) Then checked and analysed for the
+                // upload (`PreparedMeshes`), which needs no device either: the upload is left
+                // the writing of its buffers. A bad mesh's error waits for the upload, where
+                // it would have come.
                 let build = || {
                     let start = Instant::now();
-                    (vkshade::model::mesh::scene_meshes_with(&scene, normals), ms_since(start))
+                    let meshes = vkshade::model::mesh::scene_meshes_with(&scene, normals);
+                    let built = ms_since(start);
+                    let start = Instant::now();
+                    let prepared = meshes.map(vkshade::gpu::prepared::PreparedMeshes::new);
+                    (prepared, built, ms_since(start))
                 };
                 let (meshes, started) = std::thread::scope(|scope| {
                     // The device's start begins once the thread runs: a thread started while
@@ -228,10 +254,10 @@ impl Session<'_> {
                     (meshes, started)
                 });
                 let device = started?;
-                let (meshes, meshes_ms) =
+                let (prepared, meshes, analysis) =
                     meshes.map_err(|_| anyhow!("building the meshes failed"))?;
-                self.setup = Some(Setup { device, meshes: meshes_ms, ..Setup::default() });
-                early_meshes = Some(meshes?);
+                self.setup = Some(Setup { device, meshes, analysis, ..Setup::default() });
+                early_meshes = Some(prepared?);
             }
         }
         let renderer = self.renderer()?;
@@ -255,10 +281,10 @@ impl Session<'_> {
             (scene, settings, uploaded)
         } else {
             let mut meshes = match early_meshes {
-                Some(meshes) => meshes,
-                None => vkshade::model::mesh::scene_meshes_with(&scene, normals)?,
+                Some(prepared) => Meshes::Prepared(prepared),
+                None => Meshes::Built(vkshade::model::mesh::scene_meshes_with(&scene, normals)?),
             };
-            for warning in meshes.iter().flat_map(|m| &m.warnings) {
+            for warning in meshes.get().iter().flat_map(|m| &m.warnings) {
                 progress.println(&format!("warning: {warning}"));
             }
             let (mut scene, mut settings) = (scene, settings);
@@ -276,14 +302,19 @@ impl Session<'_> {
                     &mut Progress::new("max-error", options.quiet).callback(),
                 )?;
                 progress.println(&picked.why);
-                meshes = vkshade::model::mesh::scene_meshes(&picked.scene)?;
+                meshes = Meshes::Built(vkshade::model::mesh::scene_meshes(&picked.scene)?);
                 (scene, settings) = (picked.scene, picked.settings);
             }
             let renderer = self.renderer()?;
             let start = Instant::now();
-            let uploaded = renderer
-                .upload_meshes(&scene, meshes, &[settings.shading.model])
-                .context(format!("uploading {}", scene_path.display()))?;
+            let variants = [settings.shading.model];
+            let uploaded = match meshes {
+                Meshes::Prepared(prepared) => {
+                    prepared.and_then(|p| renderer.upload_prepared(&scene, p, &variants))
+                }
+                Meshes::Built(built) => renderer.upload_meshes(&scene, built, &variants),
+            }
+            .context(format!("uploading {}", scene_path.display()))?;
             if let Some(mut setup) = self.setup {
                 setup.upload = ms_since(start);
                 let start = Instant::now();
@@ -445,7 +476,7 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
                             "shading": s.shading.model.name(), "specular": s.shading.specular.name(),
                             "triangles": r.triangles, "triangles_drawn": r.drawn, "ms": r.ms, "gpu_ms": r.gpu_ms, "updated": r.updated,
                             "setup": r.setup.map(|s| serde_json::json!({
-                                "device_ms": s.device, "meshes_ms": s.meshes, "upload_ms": s.upload,
+                                "device_ms": s.device, "meshes_ms": s.meshes, "analysis_ms": s.analysis, "upload_ms": s.upload,
                                 "pipeline_ms": s.pipeline, "ready_ms": s.ready,
                             })),
                         "peak_rss": peak_rss(),

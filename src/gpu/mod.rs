@@ -13,6 +13,7 @@ mod frame;
 pub(crate) mod interface;
 pub(crate) mod light_lists;
 pub mod pipelines;
+pub mod prepared;
 pub(crate) mod provoking;
 pub mod renderer;
 pub(crate) mod shaders;

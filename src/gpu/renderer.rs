@@ -326,7 +326,31 @@ impl Renderer {
         meshes: impl Into<std::borrow::Cow<'m, [Mesh]>>,
         variants: &[ShadingModel],
     ) -> Result<GpuScene> {
-        let meshes = meshes.into();
+        self.upload_from(scene, meshes.into(), None, variants)
+    }
+
+    /// Uploads meshes checked and analysed beforehand (`PreparedMeshes`, made without a
+    /// device: on a thread that loads assets, or while the device starts), as `upload_meshes`
+    /// uploads the same meshes by value: the same images, with less to do here.
+    pub fn upload_prepared(
+        &self,
+        scene: &Scene,
+        prepared: super::prepared::PreparedMeshes,
+        variants: &[ShadingModel],
+    ) -> Result<GpuScene> {
+        let super::prepared::PreparedMeshes { meshes, analysis } = prepared;
+        self.upload_from(scene, std::borrow::Cow::Owned(meshes), Some(analysis), variants)
+    }
+
+    /// The upload of meshes, with their analysis where it was made ahead (and they were
+    /// checked then).
+    fn upload_from(
+        &self,
+        scene: &Scene,
+        meshes: std::borrow::Cow<'_, [Mesh]>,
+        analysis: Option<super::prepared::Analysis>,
+        variants: &[ShadingModel],
+    ) -> Result<GpuScene> {
         let flat = variants.iter().any(|&m| super::variant_of(m).needs_flat_buffers);
         if meshes.len() != scene.objects.len() {
             return Err(Error::invalid(
@@ -335,8 +359,10 @@ impl Renderer {
             ));
         }
         scene.validate()?;
-        for (index, mesh) in meshes.iter().enumerate() {
-            mesh.validate(index)?;
+        if analysis.is_none() {
+            for (index, mesh) in meshes.iter().enumerate() {
+                mesh.validate(index)?;
+            }
         }
         if let Some(&model) = variants.iter().find(|&&m| super::variant_of(m).needs_normals) {
             if let Some(index) = meshes.iter().position(|m| !m.has_normals()) {
@@ -346,7 +372,7 @@ impl Renderer {
                 ));
             }
         }
-        GpuScene::new(&self.device, &self.layouts, scene, meshes, flat)
+        GpuScene::new(&self.device, &self.layouts, scene, meshes, analysis, flat)
     }
 
     /// Brings an upload up to date with `scene`, without uploading again: every light's

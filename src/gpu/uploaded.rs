@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use super::features::SceneFeatures;
 use super::pipelines::Layouts;
+use super::prepared::{draw_groups, Analysis};
 use super::provoking::{provoking_layout, ProvokingLayout};
 use super::types::{GpuMaterial, LightCounts};
 use crate::error::{Error, Result, Setting};
@@ -281,6 +282,7 @@ impl GpuScene {
         layouts: &Layouts,
         scene: &Scene,
         given: std::borrow::Cow<'_, [Mesh]>,
+        analysed: Option<Analysis>,
         flat: bool,
     ) -> Result<GpuScene> {
         let meshes: &[Mesh] = &given;
@@ -298,26 +300,14 @@ impl GpuScene {
         };
         let mut flat_parts: Vec<FlatPart> = Vec::with_capacity(provoking.len());
         let mut draws = Vec::with_capacity(meshes.len());
-        // Each draw's mesh and range of indices, for its clusters.
-        let mut ranges: Vec<(usize, usize, usize)> = Vec::with_capacity(meshes.len());
         let mut triangles: u64 = 0;
         let (mut vertex_total, mut index_total) = (0usize, 0usize);
         for (object_index, mesh) in meshes.iter().enumerate() {
             let first_index = u32::try_from(index_total).map_err(|_| too_large("indices"))?;
             let vertex_offset = i32::try_from(vertex_total).map_err(|_| too_large("vertices"))?;
-            let index_count =
-                u32::try_from(mesh.indices.len()).map_err(|_| too_large("indices"))?;
+            u32::try_from(mesh.indices.len()).map_err(|_| too_large("indices"))?;
             let object = &scene.objects[object_index];
-            let whole = [crate::model::mesh::FaceGroup {
-                first_triangle: 0,
-                triangle_count: index_count / 3,
-                material: None,
-            }];
-            let groups = if mesh.groups.is_empty() { &whole[..] } else { &mesh.groups[..] };
-            for group in groups {
-                let start = 3 * group.first_triangle as usize;
-                let end = start + 3 * group.triangle_count as usize;
-                ranges.push((object_index, start, end));
+            for group in draw_groups(mesh).iter() {
                 let group_material = group.material;
                 draws.push(Draw {
                     object_index: object_index as u32,
@@ -341,27 +331,11 @@ impl GpuScene {
         u32::try_from(vertex_total).map_err(|_| too_large("vertices"))?;
         let flat_unsupported =
             (!flat).then(|| "this scene was uploaded without flat shading's buffers".to_string());
-        // What is read from the meshes and not written to the device (each draw's clusters,
-        // whether the normals agree, the boxes: 10-15 ms for a 1M-triangle mesh) on a second
-        // thread while this one fills the buffers (as long again).
-        let analyse = || {
-            let clusters: Vec<Vec<super::clusters::Cluster>> = ranges
-                .iter()
-                .map(|&(m, start, end)| {
-                    meshes.get(m).map_or_else(Vec::new, |mesh| {
-                        let indices = mesh.indices.get(start..end).unwrap_or_default();
-                        super::clusters::build(&mesh.positions, indices)
-                    })
-                })
-                .collect();
-            let agree: Vec<bool> = meshes
-                .iter()
-                .map(|m| super::features::normals_agree(&m.normals, &m.indices))
-                .collect();
-            let boxes: Vec<Option<(DVec3, DVec3)>> =
-                meshes.iter().map(|m| local_box(&m.positions)).collect();
-            (clusters, agree, boxes)
-        };
+        // What is read from the meshes and not written to the device (`Analysis`: 10-15 ms
+        // for a 1M-triangle mesh): prepared meshes come with it; for the others it is made on
+        // a second thread while this one fills the buffers.
+        let analyse = || Analysis::of(meshes);
+        let ahead = analysed.is_some();
         // Meshes given by value are the upload's to hold, as are flat shading's arrays made
         // here: a stream that is one such array is read where it is, where the device can (a
         // CPU device such as lavapipe: no copy, no fresh memory), and the array is kept with
@@ -437,17 +411,20 @@ impl GpuScene {
         // Meshes given by value keep their positions for the shadow maps' fitting; borrowed
         // ones are copied (beside the analysis).
         let borrowed = matches!(given, std::borrow::Cow::Borrowed(_));
-        let (analysed, filled, copied) = std::thread::scope(|scope| {
-            let helper = std::thread::Builder::new().spawn_scoped(scope, analyse);
+        let (made, filled, copied) = std::thread::scope(|scope| {
+            let helper = (!ahead).then(|| std::thread::Builder::new().spawn_scoped(scope, analyse));
             let filled = fill();
             let copied: Option<Vec<Vec<[f32; 3]>>> =
                 borrowed.then(|| meshes.iter().map(|m| m.positions.clone()).collect());
-            // Where no thread could be made (or it failed, which it cannot), here.
-            let analysed = helper.ok().and_then(|h| h.join().ok());
-            (analysed, filled, copied)
+            let made = helper.and_then(|h| h.ok()).and_then(|h| h.join().ok());
+            (made, filled, copied)
         });
         let (position_buffer, normal_buffer, index_buffer, flat_buffers, imported) = filled?;
-        let (clusters, normals_agree, local_boxes) = analysed.unwrap_or_else(analyse);
+        // Where no thread could be made (or it failed, which it cannot), here.
+        let Analysis { clusters, normals_agree, boxes: local_boxes } = match analysed.or(made) {
+            Some(analysis) => analysis,
+            None => analyse(),
+        };
         // Flat's arrays that its buffers read in place stay; the rest go.
         let held_flat_indices: Vec<Vec<u32>> = match imported.flat_indices > 0 {
             true => provoking.into_iter().map(|l| l.indices).collect(),
@@ -533,14 +510,4 @@ impl GpuScene {
         uploaded.slot(device, layouts, 0)?;
         Ok(uploaded)
     }
-}
-
-/// The lowest and highest corner of `positions`' box, None for none.
-fn local_box(positions: &[[f32; 3]]) -> Option<(DVec3, DVec3)> {
-    let first = glam::Vec3::from(*positions.first()?);
-    let (lo, hi) = positions.iter().fold((first, first), |(lo, hi), p| {
-        let p = glam::Vec3::from(*p);
-        (lo.min(p), hi.max(p))
-    });
-    Some((lo.as_dvec3(), hi.as_dvec3()))
 }
