@@ -1038,18 +1038,36 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
 
 /// `Renderer::prepare_ahead` guesses, from the scene alone, the pipeline its upload will need
 /// (so that `render` compiles it while the meshes are built): for the shipped shape scenes, in
-/// Phong and Gouraud shading, the guess is the pipeline the render then uses, and the
-/// explanation still says it was built for this render.
+/// every shading model (flat evaluated per vertex or, at a size with fewer pixels than twice
+/// the triangles, per fragment), the guess is the pipeline the render then uses, and the
+/// explanation still says it was built for this render. Flat for a mesh file: no guess.
 #[test]
 fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut gpu = Gpu::new();
-    for name in ["sphere_phong", "shapes", "orbit", "shadows"] {
+    let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
+    let mut per_fragment = 0;
+    for name in ["sphere_phong", "sphere_flat", "shapes", "orbit", "shadows"] {
         let scene = Scene::load(root.join("assets").join(format!("{name}.toml"))).unwrap();
-        for model in [ShadingModel::Phong, ShadingModel::Gouraud] {
+        let triangles = vkshade::model::mesh::scene_meshes(&scene)
+            .unwrap()
+            .iter()
+            .map(|m| m.triangle_count() as u64)
+            .sum::<u64>();
+        for (model, size) in [
+            (ShadingModel::Phong, None),
+            (ShadingModel::Gouraud, None),
+            (ShadingModel::Flat, None),
+            // Within two pixels of the rule's two sides.
+            (ShadingModel::Flat, Some(triangles - 1)),
+            (ShadingModel::Flat, Some(triangles)),
+        ] {
             gpu.renderer.forget_pipelines();
             let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
             settings.shading.model = model;
+            if let Some(width) = size {
+                (settings.width, settings.height) = (width as u32, 2);
+            }
             let ahead = gpu.renderer.prepare_ahead(&scene, &settings).unwrap();
             assert_eq!(gpu.renderer.pipeline_count(), 1, "{name}: built ahead");
             let mut uploaded = gpu.renderer.upload(&scene, &[model]).unwrap();
@@ -1057,10 +1075,15 @@ fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
             let explanation = gpu.renderer.explanation().unwrap();
             assert_eq!(ahead, Some(explanation.pipeline), "{name} {model:?}: the guess");
             assert!(explanation.built_now, "{name} {model:?}: built for this render, ahead");
+            per_fragment += explanation.pipeline.flat_per_fragment as u32;
         }
     }
-    let scene = Scene::load(root.join("assets/sphere_flat.toml")).unwrap();
-    let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
-    assert_eq!(gpu.renderer.prepare_ahead(&scene, &settings).unwrap(), None, "not for flat");
+    // Each scene's flat at its smaller size is evaluated per fragment (on a CPU device).
+    assert_eq!(per_fragment, if cpu { 5 } else { 0 });
+    let scene = Scene::load(root.join("assets/roof_smooth.toml")).unwrap();
+    let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    settings.shading.model = ShadingModel::Flat;
+    let guess = gpu.renderer.prepare_ahead(&scene, &settings).unwrap();
+    assert_eq!(guess, None, "flat for a mesh file: its triangles are not known");
     gpu.finish();
 }

@@ -373,22 +373,37 @@ fn meshes_prepared_on_another_thread_upload_as_given_ones_do() {
         group(first, second, DVec3::new(0.9, 0.8, 0.1)),
     ];
     let given = meshes.clone();
-    let prepared =
-        std::thread::spawn(move || vkshade::PreparedMeshes::new(meshes)).join().unwrap().unwrap();
-    assert_eq!(prepared.meshes().len(), 3);
     let variants = &ShadingModel::ALL;
+    let prepare = |meshes, variants: &'static [ShadingModel]| {
+        std::thread::spawn(move || vkshade::PreparedMeshes::new(meshes, variants))
+            .join()
+            .unwrap()
+            .unwrap()
+    };
+    let prepared = prepare(meshes, variants);
+    assert_eq!(prepared.meshes().len(), 3);
     let mut by_value = gpu.renderer.upload_meshes(&scene, given.clone(), variants).unwrap();
     let mut ahead = gpu.renderer.upload_prepared(&scene, prepared, variants).unwrap();
+    // Prepared for Phong alone and uploaded for every variant: flat's arrays are the
+    // upload's to make.
+    let smooth = prepare(given.clone(), &[ShadingModel::Phong]);
+    let mut smooth_ahead = gpu.renderer.upload_prepared(&scene, smooth, variants).unwrap();
     let mut after = scene.clone();
     after.lights[1].position = DVec3::new(-2.0, 1.0, 2.5);
     after.objects[2].transform.rotate = DVec3::new(-20.0, 70.0, 0.0);
     for (moved, scene) in [&scene, &after].into_iter().enumerate() {
-        for uploaded in [&mut by_value, &mut ahead] {
+        for uploaded in [&mut by_value, &mut ahead, &mut smooth_ahead] {
             gpu.renderer.update(uploaded, scene).unwrap();
         }
-        for model in ShadingModel::ALL {
+        let flat = ShadingModel::Flat;
+        for (model, evaluation) in [
+            (flat, FlatEvaluation::PerVertex),
+            (flat, FlatEvaluation::PerFragment),
+            (ShadingModel::Gouraud, FlatEvaluation::Auto),
+            (ShadingModel::Phong, FlatEvaluation::Auto),
+        ] {
             let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
-            settings.shading.model = model;
+            (settings.shading.model, settings.flat_evaluation) = (model, evaluation);
             let mut frame = |uploaded: &mut vkshade::GpuScene| {
                 let (image, stats) = gpu.renderer.render_with_stats(uploaded, &settings).unwrap();
                 let Pixels::Float32(values) = image.pixels else { unreachable!() };
@@ -397,6 +412,7 @@ fn meshes_prepared_on_another_thread_upload_as_given_ones_do() {
             let (expected, drawn) = frame(&mut by_value);
             let (got, drawn_ahead) = frame(&mut ahead);
             same(&got, &expected, model);
+            same(&frame(&mut smooth_ahead).0, &expected, model);
             // The clusters are the same: the same triangles are left out, and some are.
             let all = given.iter().map(|m| m.indices.len() as u64 / 3).sum::<u64>();
             assert_eq!(drawn_ahead, drawn, "{model:?}");
@@ -411,13 +427,13 @@ fn meshes_prepared_on_another_thread_upload_as_given_ones_do() {
     let mut bad = given.clone();
     bad[1].indices[4] = bad[1].positions.len() as u32;
     let refused = gpu.renderer.upload_meshes(&scene, bad.clone(), variants).unwrap_err();
-    let refused_ahead = vkshade::PreparedMeshes::new(bad).unwrap_err();
+    let refused_ahead = vkshade::PreparedMeshes::new(bad, variants).unwrap_err();
     assert_eq!(refused_ahead.to_string(), refused.to_string());
     assert!(refused.to_string().contains("object[1]"), "{refused}");
     // Meshes for another scene are refused at the upload.
-    let prepared = vkshade::PreparedMeshes::new(given[..2].to_vec()).unwrap();
+    let prepared = vkshade::PreparedMeshes::new(given[..2].to_vec(), variants).unwrap();
     let error = gpu.renderer.upload_prepared(&scene, prepared, variants).unwrap_err();
     assert!(error.to_string().contains("2 meshes for 3 objects"), "{error}");
-    drop((by_value, ahead));
+    drop((by_value, ahead, smooth_ahead));
     gpu.finish();
 }

@@ -225,7 +225,8 @@ impl Session<'_> {
                     let meshes = vkshade::model::mesh::scene_meshes_with(&scene, normals);
                     let built = ms_since(start);
                     let start = Instant::now();
-                    let prepared = meshes.map(vkshade::gpu::prepared::PreparedMeshes::new);
+                    let prepared =
+                        meshes.map(|m| vkshade::gpu::prepared::PreparedMeshes::new(m, variants));
                     (prepared, built, ms_since(start))
                 };
                 let (meshes, started) = std::thread::scope(|scope| {

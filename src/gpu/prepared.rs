@@ -7,8 +7,17 @@
 use glam::DVec3;
 
 use super::clusters::Cluster;
+use super::provoking::{provoking_layout, ProvokingLayout};
 use crate::error::Result;
 use crate::model::mesh::{FaceGroup, Mesh};
+use crate::model::ShadingModel;
+
+/// Whether an upload of `meshes` has vertex normals: only where every mesh has them (the
+/// renderer refuses a variant that needs them otherwise); a mesh without them beside one with
+/// them uploads none.
+pub(crate) fn with_normals(meshes: &[Mesh]) -> bool {
+    meshes.iter().any(|m| !m.normals.is_empty()) && meshes.iter().all(|m| m.has_normals())
+}
 
 /// Each mesh's draws, in the upload's order: one per material group, or one for the whole
 /// mesh where it has none.
@@ -23,13 +32,71 @@ pub(crate) fn draw_groups(mesh: &Mesh) -> std::borrow::Cow<'_, [FaceGroup]> {
     }
 }
 
+/// What flat shading adds to one mesh's vertices: the copies its provoking-vertex layout
+/// appends (positions, and normals where the upload has them), and for each vertex, own and
+/// copied, the other two corners of the triangle it starts.
+pub(crate) struct FlatPart {
+    pub copy_positions: Vec<[f32; 3]>,
+    pub copy_normals: Vec<[f32; 3]>,
+    pub corners: Vec<[[f32; 3]; 2]>,
+}
+
+impl FlatPart {
+    fn new(mesh: &Mesh, layout: &ProvokingLayout, with_normals: bool) -> FlatPart {
+        let take = |from: &[[f32; 3]]| -> Vec<[f32; 3]> {
+            layout
+                .copies
+                .iter()
+                .map(|&c| from.get(c as usize).copied().unwrap_or_default())
+                .collect()
+        };
+        let copy_positions = take(&mesh.positions);
+        let copy_normals = if with_normals { take(&mesh.normals) } else { Vec::new() };
+        let own = mesh.positions.len();
+        let position = |v: u32| {
+            let v = v as usize;
+            mesh.positions.get(v).or_else(|| copy_positions.get(v.wrapping_sub(own))).copied()
+        };
+        let mut corners = vec![[[0.0; 3]; 2]; own + layout.copies.len()];
+        for t in layout.indices.chunks_exact(3) {
+            if let (Some(slot), Some(b), Some(c)) =
+                (corners.get_mut(t[0] as usize), position(t[1]), position(t[2]))
+            {
+                *slot = [b, c];
+            }
+        }
+        FlatPart { copy_positions, copy_normals, corners }
+    }
+}
+
+/// Flat shading's arrays for every mesh, from the meshes alone: its provoking-vertex layout
+/// (each triangle rotated to start with a vertex of its own, or given a copy of its first)
+/// and what that adds to its vertices.
+pub(crate) struct FlatArrays {
+    pub layouts: Vec<ProvokingLayout>,
+    pub parts: Vec<FlatPart>,
+}
+
+impl FlatArrays {
+    pub(crate) fn of(meshes: &[Mesh]) -> FlatArrays {
+        let normals = with_normals(meshes);
+        let layouts: Vec<ProvokingLayout> =
+            meshes.iter().map(|m| provoking_layout(&m.indices, m.positions.len())).collect();
+        let parts =
+            meshes.iter().zip(&layouts).map(|(m, l)| FlatPart::new(m, l, normals)).collect();
+        FlatArrays { layouts, parts }
+    }
+}
+
 /// Everything an upload derives from its meshes alone, in its order: the clusters of each
 /// draw (`draw_groups` of each mesh in turn), whether each mesh's normals agree
-/// (`features::normals_agree`), and each mesh's box (None for no vertices).
+/// (`features::normals_agree`), each mesh's box (None for no vertices), and flat shading's
+/// arrays where they were made ahead.
 pub(crate) struct Analysis {
     pub clusters: Vec<Vec<Cluster>>,
     pub normals_agree: Vec<bool>,
     pub boxes: Vec<Option<(DVec3, DVec3)>>,
+    pub flat: Option<FlatArrays>,
 }
 
 impl Analysis {
@@ -53,7 +120,7 @@ impl Analysis {
         let normals_agree =
             meshes.iter().map(|m| super::features::normals_agree(&m.normals, &m.indices)).collect();
         let boxes = meshes.iter().map(|m| local_box(&m.positions)).collect();
-        Analysis { clusters, normals_agree, boxes }
+        Analysis { clusters, normals_agree, boxes, flat: None }
     }
 }
 
@@ -68,9 +135,10 @@ fn local_box(positions: &[[f32; 3]]) -> Option<(DVec3, DVec3)> {
 }
 
 /// Meshes, one per object, checked (`Mesh::validate`) and analysed for an upload ahead of it
-/// and without a device; `Renderer::upload_prepared` uploads them as `upload_meshes` would
-/// the same meshes by value, with the same images, leaving it only the writing of its
-/// buffers. The meshes cannot change in between: they are the upload's to keep.
+/// and without a device (with flat shading's arrays where flat is among the variants);
+/// `Renderer::upload_prepared` uploads them as `upload_meshes` would the same meshes by
+/// value, with the same images, leaving it only the writing of its buffers. The meshes cannot
+/// change in between: they are the upload's to keep.
 ///
 /// ```no_run
 /// use vkshade::{PreparedMeshes, Renderer, RendererDesc, Scene, ShadingModel};
@@ -79,11 +147,12 @@ fn local_box(positions: &[[f32; 3]]) -> Option<(DVec3, DVec3)> {
 /// let scene = Scene::load("assets/sphere_phong.toml")?;
 /// // On a thread that loads assets: the meshes, checked and analysed.
 /// let meshes = vkshade::model::mesh::scene_meshes(&scene)?;
-/// let prepared = std::thread::spawn(move || PreparedMeshes::new(meshes));
+/// let variants = [ShadingModel::Phong];
+/// let prepared = std::thread::spawn(move || PreparedMeshes::new(meshes, &variants));
 /// // On the renderer's: the upload.
 /// let renderer = Renderer::new(&RendererDesc::default())?;
 /// if let Ok(prepared) = prepared.join() {
-///     let uploaded = renderer.upload_prepared(&scene, prepared?, &[ShadingModel::Phong])?;
+///     let uploaded = renderer.upload_prepared(&scene, prepared?, &variants)?;
 /// }
 /// # Ok(())
 /// # }
@@ -95,12 +164,31 @@ pub struct PreparedMeshes {
 
 impl PreparedMeshes {
     /// Checks every mesh (the error names the first bad one, as an upload's would) and
-    /// analyses them, on this thread and, for a dense mesh, a second one.
-    pub fn new(meshes: Vec<Mesh>) -> Result<PreparedMeshes> {
-        for (index, mesh) in meshes.iter().enumerate() {
-            mesh.validate(index)?;
-        }
-        let analysis = Analysis::of(&meshes);
+    /// analyses them for an upload for `variants` (as `upload_prepared` will be given: with
+    /// other variants, the upload makes or drops flat shading's arrays itself), on this thread
+    /// and, for a dense mesh, a second one.
+    pub fn new(meshes: Vec<Mesh>, variants: &[ShadingModel]) -> Result<PreparedMeshes> {
+        let flat = variants.iter().any(|&m| super::variant_of(m).needs_flat_buffers);
+        // Flat's arrays on a second thread, beside the check and the rest (where no thread
+        // can be made, after them).
+        let (checked, analysis, flat_arrays) = std::thread::scope(|scope| {
+            let helper = flat.then(|| {
+                std::thread::Builder::new().spawn_scoped(scope, || FlatArrays::of(&meshes)).ok()
+            });
+            let checked = meshes.iter().enumerate().try_for_each(|(i, m)| m.validate(i));
+            let analysis = checked.is_ok().then(|| Analysis::of(&meshes));
+            let arrays = match helper {
+                Some(Some(handle)) => handle.join().ok(),
+                _ => None,
+            };
+            (checked, analysis, arrays)
+        });
+        checked?;
+        let mut analysis = analysis.unwrap_or_else(|| Analysis::of(&meshes));
+        analysis.flat = match flat {
+            true => Some(flat_arrays.unwrap_or_else(|| FlatArrays::of(&meshes))),
+            false => None,
+        };
         Ok(PreparedMeshes { meshes, analysis })
     }
 

@@ -500,17 +500,33 @@ impl Renderer {
     /// the meshes are still being built (`render` does, for its first scene): the upload's
     /// feature key, with every vector apart from the surfaces (`features::Apart`) and, for a
     /// single convex shape, no depth buffer. Where the upload turns out otherwise, `prepare`
-    /// builds its own pipeline and this one was time spent for nothing. Not for flat shading
-    /// (where it evaluates depends on the meshes' triangles). Returns the pipeline's key.
+    /// builds its own pipeline and this one was time spent for nothing. Flat shading evaluates
+    /// where the shapes' triangle count says (a scene with a mesh file: nothing is built).
+    /// Returns the pipeline's key.
     pub fn prepare_ahead(
         &mut self,
         scene: &Scene,
         settings: &RenderSettings,
     ) -> Result<Option<PipelineKey>> {
         self.check(settings)?;
-        if settings.shading.model == ShadingModel::Flat {
-            return Ok(None);
-        }
+        let flat_per_fragment = match settings.shading.model {
+            ShadingModel::Flat => {
+                let mut triangles = Some(0u64);
+                for object in &scene.objects {
+                    triangles = match (&object.geometry, triangles) {
+                        (crate::model::Geometry::Shape(shape), Some(sum)) => {
+                            sum.checked_add(crate::model::scene::shape_triangle_count(shape))
+                        }
+                        _ => None,
+                    };
+                }
+                match triangles {
+                    Some(triangles) => self.flat_per_fragment_at(triangles, settings),
+                    None => return Ok(None),
+                }
+            }
+            _ => false,
+        };
         let seen = scene.visible_objects();
         let mut visible = seen.objects.iter();
         let one_convex_shape = match (visible.next(), visible.next()) {
@@ -523,7 +539,7 @@ impl Renderer {
         let key = pipeline_key(
             settings,
             SceneFeatures::of(&seen),
-            false,
+            flat_per_fragment,
             needs_depth_test(one_convex_shape, settings),
             apart_where(settings, true, true, true),
         );
@@ -537,6 +553,11 @@ impl Renderer {
 
     /// Whether flat shading evaluates per fragment for this scene and these settings.
     fn flat_per_fragment(&self, scene: &GpuScene, settings: &RenderSettings) -> bool {
+        self.flat_per_fragment_at(scene.triangle_count, settings)
+    }
+
+    /// Whether flat shading evaluates per fragment for a scene of `triangles` triangles.
+    fn flat_per_fragment_at(&self, triangles: u64, settings: &RenderSettings) -> bool {
         match settings.flat_evaluation {
             FlatEvaluation::PerVertex => false,
             FlatEvaluation::PerFragment => true,
@@ -544,7 +565,7 @@ impl Renderer {
                 let cpu = self.device.info.candidates[self.device.info.choice.index].device_type
                     == vk::PhysicalDeviceType::CPU;
                 let pixels = settings.width as u64 * settings.height as u64;
-                cpu && scene.triangle_count.saturating_mul(FLAT_PER_FRAGMENT_RATIO) > pixels
+                cpu && triangles.saturating_mul(FLAT_PER_FRAGMENT_RATIO) > pixels
             }
         }
     }

@@ -8,8 +8,7 @@ use std::sync::Arc;
 
 use super::features::SceneFeatures;
 use super::pipelines::Layouts;
-use super::prepared::{draw_groups, Analysis};
-use super::provoking::{provoking_layout, ProvokingLayout};
+use super::prepared::{draw_groups, with_normals, Analysis, FlatArrays};
 use super::types::{GpuMaterial, LightCounts};
 use crate::error::{Error, Result, Setting};
 use crate::model::mesh::Mesh;
@@ -19,43 +18,6 @@ use crate::vulkan::descriptor::DescriptorSet;
 use crate::vulkan::device::Device;
 use crate::vulkan::pod::slice_bytes;
 use crate::vulkan::shadow_maps::ShadowMaps;
-
-/// What flat shading adds to one mesh's vertices: the copies its provoking-vertex layout
-/// appends (positions, and normals where the upload has them), and for each vertex, own and
-/// copied, the other two corners of the triangle it starts.
-struct FlatPart {
-    copy_positions: Vec<[f32; 3]>,
-    copy_normals: Vec<[f32; 3]>,
-    corners: Vec<[[f32; 3]; 2]>,
-}
-
-impl FlatPart {
-    fn new(mesh: &Mesh, layout: &ProvokingLayout, with_normals: bool) -> FlatPart {
-        let take = |from: &[[f32; 3]]| -> Vec<[f32; 3]> {
-            layout
-                .copies
-                .iter()
-                .map(|&c| from.get(c as usize).copied().unwrap_or_default())
-                .collect()
-        };
-        let copy_positions = take(&mesh.positions);
-        let copy_normals = if with_normals { take(&mesh.normals) } else { Vec::new() };
-        let own = mesh.positions.len();
-        let position = |v: u32| {
-            let v = v as usize;
-            mesh.positions.get(v).or_else(|| copy_positions.get(v.wrapping_sub(own))).copied()
-        };
-        let mut corners = vec![[[0.0; 3]; 2]; own + layout.copies.len()];
-        for t in layout.indices.chunks_exact(3) {
-            if let (Some(slot), Some(b), Some(c)) =
-                (corners.get_mut(t[0] as usize), position(t[1]), position(t[2]))
-            {
-                *slot = [b, c];
-            }
-        }
-        FlatPart { copy_positions, copy_normals, corners }
-    }
-}
 
 /// One object's draw: its ranges in the shared buffers (the same in the smooth and the flat
 /// index buffers: both hold the object's triangles in the same order).
@@ -282,23 +244,22 @@ impl GpuScene {
         layouts: &Layouts,
         scene: &Scene,
         given: std::borrow::Cow<'_, [Mesh]>,
-        analysed: Option<Analysis>,
+        mut analysed: Option<Analysis>,
         flat: bool,
     ) -> Result<GpuScene> {
         let meshes: &[Mesh] = &given;
-        // Normals only where every mesh has them (the renderer refuses a variant that needs
-        // them otherwise): a mesh without them beside one with them uploads none.
-        let with_normals =
-            meshes.iter().any(|m| !m.normals.is_empty()) && meshes.iter().all(|m| m.has_normals());
-        // Flat shading's layouts (each triangle rotated to start with a vertex of its own,
-        // or given a copy of its first), then each mesh's part of every buffer: the meshes'
-        // own arrays are written into the buffers in place, with no array of all of them.
-        let provoking: Vec<ProvokingLayout> = if flat {
-            meshes.iter().map(|m| provoking_layout(&m.indices, m.positions.len())).collect()
-        } else {
-            Vec::new()
+        let with_normals = with_normals(meshes);
+        // Flat shading's arrays (made ahead with the analysis, or here), then each mesh's
+        // part of every buffer: the meshes' own arrays are written into the buffers in place,
+        // with no array of all of them.
+        let ahead_flat = analysed.as_mut().and_then(|a| a.flat.take());
+        let (provoking, flat_parts) = match flat {
+            true => {
+                let arrays = ahead_flat.unwrap_or_else(|| FlatArrays::of(meshes));
+                (arrays.layouts, arrays.parts)
+            }
+            false => (Vec::new(), Vec::new()),
         };
-        let mut flat_parts: Vec<FlatPart> = Vec::with_capacity(provoking.len());
         let mut draws = Vec::with_capacity(meshes.len());
         let mut triangles: u64 = 0;
         let (mut vertex_total, mut index_total) = (0usize, 0usize);
@@ -321,9 +282,7 @@ impl GpuScene {
             }
             vertex_total += mesh.positions.len();
             if let Some(layout) = provoking.get(object_index) {
-                let part = FlatPart::new(mesh, layout, with_normals);
                 vertex_total += layout.copies.len();
-                flat_parts.push(part);
             }
             index_total += mesh.indices.len();
             triangles += mesh.triangle_count() as u64;
@@ -421,7 +380,7 @@ impl GpuScene {
         });
         let (position_buffer, normal_buffer, index_buffer, flat_buffers, imported) = filled?;
         // Where no thread could be made (or it failed, which it cannot), here.
-        let Analysis { clusters, normals_agree, boxes: local_boxes } = match analysed.or(made) {
+        let Analysis { clusters, normals_agree, boxes: local_boxes, .. } = match analysed.or(made) {
             Some(analysis) => analysis,
             None => analyse(),
         };
