@@ -340,15 +340,23 @@ fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
                         words.len()
                     )));
                 }
+                // Each corner checked and written again with absolute indices, in one pass
+                // and without an allocation (a dense OBJ has millions of corners).
+                other_lines.push('f');
                 for word in &words {
-                    let parts: Vec<&str> = word.split('/').collect();
-                    if parts.len() > 3 || parts[0].is_empty() {
+                    let count = word.bytes().filter(|&b| b == b'/').count() + 1;
+                    if count > 3 || word.starts_with('/') {
                         return Err(at(format!(
                             "`{word}` is not a face corner (v, v/t, v//n or v/t/n)"
                         )));
                     }
                     let names = ["vertex", "texture coordinate", "normal"];
-                    for (slot, part) in parts.iter().enumerate() {
+                    other_lines.push(' ');
+                    let mut has_normal = false;
+                    for (slot, part) in word.split('/').enumerate() {
+                        if slot > 0 {
+                            other_lines.push('/');
+                        }
                         if part.is_empty() {
                             continue;
                         }
@@ -368,24 +376,17 @@ fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
                                 if index > 0 { "" } else { " before this line" }
                             )));
                         }
+                        has_normal |= slot == 2;
+                        if index < 0 {
+                            use std::fmt::Write;
+                            let _ = write!(other_lines, "{}", seen[slot] as i64 + index + 1);
+                        } else {
+                            other_lines.push_str(part);
+                        }
                     }
-                    if parts.get(2).is_none_or(|p| p.is_empty()) {
+                    if !has_normal {
                         summary.all_normals = false;
                     }
-                }
-                // The face again with absolute indices (checked above).
-                other_lines.push('f');
-                for word in &words {
-                    other_lines.push(' ');
-                    let corner: Vec<String> = word
-                        .split('/')
-                        .enumerate()
-                        .map(|(slot, part)| match part.parse::<i64>() {
-                            Ok(i) if i < 0 => (seen[slot] as i64 + i + 1).to_string(),
-                            _ => part.to_string(),
-                        })
-                        .collect();
-                    other_lines.push_str(&corner.join("/"));
                 }
                 other_lines.push('\n');
                 summary.faces += 1;
