@@ -210,16 +210,14 @@ impl Session<'_> {
             self.upload = None;
             // What the render needs at the least (no readback buffer), before anything is built.
             budget(Readback::InPlace)?;
-            let shapes_only =
-                scene.objects.iter().all(|o| matches!(o.geometry, Geometry::Shape(_)));
-            if self.renderer.is_none() && options.max_error.is_none() && shapes_only {
-                // The first scene's meshes are built while the device starts: each takes tens
-                // of milliseconds for a dense mesh, and neither needs the other. (Shapes only:
-                // an OBJ's reading leaves memory behind in the second thread's malloc arena,
-                // beyond what the memory budget charges.) Then checked and analysed for the
+            if self.renderer.is_none() && options.max_error.is_none() {
+                // The first scene's meshes are built (or read) while the device starts: each
+                // takes tens of milliseconds for a dense mesh, and neither needs the other.
+                // (The binary's one malloc arena keeps what an OBJ's reading frees on the
+                // second thread from staying resident.) Then checked and analysed for the
                 // upload (`PreparedMeshes`), which needs no device either: the upload is left
                 // the writing of its buffers. A bad mesh's error waits for the upload, where
-                // it would have come.
+                // it would have come; one that cannot be read or built, for the step before.
                 let build = || {
                     let start = Instant::now();
                     let meshes = vkshade::model::mesh::scene_meshes_with(&scene, normals);
@@ -258,7 +256,8 @@ impl Session<'_> {
                 let (prepared, meshes, analysis) =
                     meshes.map_err(|_| anyhow!("building the meshes failed"))?;
                 self.setup = Some(Setup { device, meshes, analysis, ..Setup::default() });
-                early_meshes = Some(prepared?);
+                // A mesh that cannot be read or built is said where it would have been.
+                early_meshes = Some(prepared);
             }
         }
         let renderer = self.renderer()?;
@@ -282,7 +281,7 @@ impl Session<'_> {
             (scene, settings, uploaded)
         } else {
             let mut meshes = match early_meshes {
-                Some(prepared) => Meshes::Prepared(prepared),
+                Some(prepared) => Meshes::Prepared(prepared?),
                 None => Meshes::Built(vkshade::model::mesh::scene_meshes_with(&scene, normals)?),
             };
             for warning in meshes.get().iter().flat_map(|m| &m.warnings) {
