@@ -29,7 +29,8 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut materials: Vec<(MtlMaterial, u8)> = Vec::new();
     let mut warnings = Vec::new();
-    for (number, _, keyword, words) in super::statements::statements(text) {
+    for (number, _, keyword, rest) in super::statements::statements(text) {
+        let words: Vec<&str> = rest.split_whitespace().collect();
         let at =
             |message: String| Error::input(format!("{}:{}", path.display(), number + 1), message);
         if keyword == "newmtl" {

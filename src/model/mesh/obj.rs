@@ -232,10 +232,10 @@ fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
     // Forward references are legal for positive indices, so count first.
     let mut totals = [0usize; 3];
     for line in text.lines() {
-        match line.split_whitespace().next() {
-            Some("v") => totals[0] += 1,
-            Some("vt") => totals[1] += 1,
-            Some("vn") => totals[2] += 1,
+        match super::statements::first_word(line).0 {
+            "v" => totals[0] += 1,
+            "vt" => totals[1] += 1,
+            "vn" => totals[2] += 1,
             _ => {}
         }
     }
@@ -248,7 +248,11 @@ fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
         faces_materials: Vec::new(),
     };
     let mut current_material: Option<u32> = None;
-    for (number, line, keyword, words) in super::statements::statements(text) {
+    // One list of words for every line (a dense OBJ has millions of lines).
+    let mut words: Vec<&str> = Vec::new();
+    for (number, line, keyword, rest) in super::statements::statements(text) {
+        words.clear();
+        words.extend(rest.split_whitespace());
         let at =
             |message: String| Error::input(format!("{}:{}", path.display(), number + 1), message);
         match keyword {
@@ -425,6 +429,8 @@ mod tests {
             ("bom.obj", "\u{feff}v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
             ("usemtl.obj", "usemtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
             ("relative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\nv 5 5 5\n"),
+            // Indented with spaces and tabs, words apart by tabs, CRLF line ends.
+            ("indented.obj", "  v 0 0 0\r\n\tv\t1 0 0\r\n \t v 0\t1 0 \r\n\t f 1 2\t3\r\n"),
         ] {
             let got = load(&write(name, text)).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(got.triangles.len(), 1, "{name}");
