@@ -261,12 +261,11 @@ impl Session<'_> {
             }
         }
         let renderer = self.renderer()?;
-        if !shared {
-            // The budget counts the readback buffer only where the device copies into one.
-            budget(match renderer.reads_in_place(&settings) {
-                Ok(true) => Readback::InPlace,
-                _ => Readback::Copy,
-            })?;
+        // The budget counts the readback buffer only where the device copies into one (where
+        // it reads the target in place, the check above was this one: an OBJ is not read and
+        // counted again).
+        if !shared && !matches!(renderer.reads_in_place(&settings), Ok(true)) {
+            budget(Readback::Copy)?;
         }
         renderer.check(&settings).map_err(|e| name_the_setting(e, &flagged, &scene_path))?;
         let messages_before = renderer.validation_messages();
