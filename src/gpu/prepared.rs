@@ -169,10 +169,12 @@ impl PreparedMeshes {
     /// and, for a dense mesh, a second one.
     pub fn new(meshes: Vec<Mesh>, variants: &[ShadingModel]) -> Result<PreparedMeshes> {
         let flat = variants.iter().any(|&m| super::variant_of(m).needs_flat_buffers);
-        // Flat's arrays on a second thread, beside the check and the rest (where no thread
-        // can be made, after them).
+        // Flat's arrays for dense meshes on a second thread, beside the check and the rest
+        // (for small ones, or where no thread can be made, after them).
+        let triangles: usize = meshes.iter().map(|m| m.indices.len() / 3).sum();
+        let beside = flat && triangles >= super::clusters::MIN_CLUSTERED_TRIANGLES;
         let (checked, analysis, flat_arrays) = std::thread::scope(|scope| {
-            let helper = flat.then(|| {
+            let helper = beside.then(|| {
                 std::thread::Builder::new().spawn_scoped(scope, || FlatArrays::of(&meshes)).ok()
             });
             let checked = meshes.iter().enumerate().try_for_each(|(i, m)| m.validate(i));
