@@ -45,15 +45,24 @@ pub fn load_with(path: &Path, materials: bool) -> Result<Topology> {
 /// counted from the bytes without building anything: what the memory budget charges.
 pub fn count_triangles(bytes: &[u8]) -> u64 {
     let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
-    bytes
-        .split(|&b| b == b'\n')
-        .filter_map(|line| {
-            let line = line.split(|&b| b == b'#').next().unwrap_or_default();
-            let mut words = line.split(|b| b.is_ascii_whitespace()).filter(|w| !w.is_empty());
-            (words.next() == Some(b"f".as_slice())).then(|| words.count() as u64)
-        })
-        .map(|corners| corners.saturating_sub(2))
-        .sum()
+    let mut triangles = 0u64;
+    for line in bytes.split(|&b| b == b'\n') {
+        // The keyword first: a line that is not a face is done with after a byte or two.
+        let start = line.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(line.len());
+        let Some((b'f', rest)) = line[start..].split_first() else { continue };
+        if rest.first().is_some_and(|&b| !b.is_ascii_whitespace() && b != b'#') {
+            continue;
+        }
+        // Its corners: the words up to a comment.
+        let (mut corners, mut in_word) = (0u64, false);
+        for &b in rest.iter().take_while(|&&b| b != b'#') {
+            let word = !b.is_ascii_whitespace();
+            corners += (word && !in_word) as u64;
+            in_word = word;
+        }
+        triangles += corners.saturating_sub(2);
+    }
+    triangles
 }
 
 /// An OBJ file's bytes; `path` names it in messages (and its folder holds the `mtllib` files).
@@ -437,6 +446,32 @@ mod tests {
             let corners = |t: &Topology| t.triangles[0].map(|i| t.positions[i as usize]);
             assert_eq!(corners(&got), corners(&expected), "{name}");
         }
+    }
+
+    /// The budget's count as it was first written (words split, the first compared), for
+    /// any bytes: the same as the count that reads only a face's line through.
+    #[test]
+    fn triangles_are_counted_as_the_words_say() {
+        use proptest::prelude::*;
+        fn by_words(bytes: &[u8]) -> u64 {
+            let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
+            bytes
+                .split(|&b| b == b'\n')
+                .filter_map(|line| {
+                    let line = line.split(|&b| b == b'#').next().unwrap_or_default();
+                    let mut words =
+                        line.split(|b| b.is_ascii_whitespace()).filter(|w| !w.is_empty());
+                    (words.next() == Some(b"f".as_slice())).then(|| words.count() as u64)
+                })
+                .map(|corners| corners.saturating_sub(2))
+                .sum()
+        }
+        let alphabet = b"fv 1/#\t\r\n\x0b\x0co\xef\xbb\xbf".to_vec();
+        let bytes = proptest::collection::vec(proptest::sample::select(alphabet), 0..200);
+        proptest!(ProptestConfig::with_cases(2000), |(text in bytes)| {
+            prop_assert_eq!(count_triangles(&text), by_words(&text), "{:?}", String::from_utf8_lossy(&text));
+        });
+        assert_eq!(count_triangles(b"\xef\xbb\xbff 1 2 3 4\n  f\t1 2 3#4 5\nf#\nfo 1 2 3\n"), 3);
     }
 
     #[test]
