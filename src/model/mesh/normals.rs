@@ -76,20 +76,36 @@ pub fn smooth_corner_normals_weighted(
             NormalWeighting::Uniform => [1.0; 3],
         });
     }
-    // The corners around each vertex, as (triangle, corner) pairs.
-    let mut around: Vec<Vec<(u32, u8)>> = vec![Vec::new(); topology.positions.len()];
-    for (t, triangle) in topology.triangles.iter().enumerate() {
-        for (k, &v) in triangle.iter().enumerate() {
-            around[v as usize].push((t as u32, k as u8));
+    // The corners around each vertex, as (triangle, corner) pairs, in triangle order: vertex
+    // v's are `corners[first[v]..first[v + 1]]` (one array for all, not a list a vertex).
+    let vertices = topology.positions.len();
+    let mut first = vec![0usize; vertices + 1];
+    for &v in topology.triangles.iter().flatten() {
+        if let Some(slot) = first.get_mut(v as usize + 1) {
+            *slot += 1;
         }
     }
+    for v in 0..vertices {
+        first[v + 1] += first[v];
+    }
+    let mut next = first.clone();
+    let mut corners = vec![(0u32, 0u8); first[vertices]];
+    for (t, triangle) in topology.triangles.iter().enumerate() {
+        for (k, &v) in triangle.iter().enumerate() {
+            if let Some(at) = next.get_mut(v as usize) {
+                corners[*at] = (t as u32, k as u8);
+                *at += 1;
+            }
+        }
+    }
+    let around = |v: usize| &corners[first[v]..first[v + 1]];
     // Slightly below the cosine so that a dihedral angle equal to the crease stays smooth.
     let threshold = crease_angle.to_radians().cos() - 1e-9;
     let splitting = crease_angle < 180.0;
     // The all-faces mean, shared by every corner of a vertex when nothing is split.
     let mean = |v: usize, own: usize| -> DVec3 {
         let mut sum = DVec3::ZERO;
-        for &(t, k) in &around[v] {
+        for &(t, k) in around(v) {
             let (t, k) = (t as usize, k as usize);
             if !splitting || t == own || faces[t].dot(faces[own]) >= threshold {
                 sum += angles[t][k] * faces[t];
