@@ -511,15 +511,13 @@ impl Renderer {
         self.check(settings)?;
         let flat_per_fragment = match settings.shading.model {
             ShadingModel::Flat => {
-                let mut triangles = Some(0u64);
-                for object in &scene.objects {
-                    triangles = match (&object.geometry, triangles) {
-                        (crate::model::Geometry::Shape(shape), Some(sum)) => {
+                let triangles =
+                    scene.objects.iter().try_fold(0u64, |sum, object| match &object.geometry {
+                        crate::model::Geometry::Shape(shape) => {
                             sum.checked_add(crate::model::scene::shape_triangle_count(shape))
                         }
-                        _ => None,
-                    };
-                }
+                        crate::model::Geometry::Mesh(_) => None,
+                    });
                 match triangles {
                     Some(triangles) => self.flat_per_fragment_at(triangles, settings),
                     None => return Ok(None),
