@@ -16,7 +16,7 @@ void main() {
     Object o = objects.items[draw.object_index];
     vec3 p = (o.model * vec4(in_position, 1.0)).xyz;
     vec3 n = normalize_apart(mat3(o.normal_matrix) * in_normal, NORMALS_APART);
-    vec3 v = normalize_apart(frame.eye.xyz - p, EYE_APART);
+    vec3 v = normalize_apart(term_eye() - p, EYE_APART);
     gl_Position = frame.view_proj * vec4(p, 1.0);
 #if SCREEN_SPACE
     float k = gl_Position.w;

@@ -1,4 +1,7 @@
 #version 450
+#extension GL_EXT_control_flow_attributes : enable
+// The terms of the equation from the vertex stage in the TERMS_BY_VERTEX permutation (terms.glsl).
+#define TERMS_IN
 #include "lighting.glsl"
 
 layout(location = 0) in vec3 world_position;
@@ -20,6 +23,6 @@ void main() {
     if (TWO_SIDED && !gl_FrontFacing) {
         n = -n;
     }
-    vec3 v = normalize_apart(frame.eye.xyz - p, EYE_APART);
+    vec3 v = normalize_apart(term_eye() - p, EYE_APART);
     out_color = vec4(shade(p, n, v), 1.0);
 }

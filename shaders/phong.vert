@@ -1,6 +1,9 @@
 #version 450
+#extension GL_EXT_control_flow_attributes : enable
 // Phong shading: world positions and unit vertex normals go to the rasteriser; the
 // equation runs per fragment. Screen-space interpolation: see interface.glsl.
+// In the TERMS_BY_VERTEX permutation it also passes the equation's terms (terms.glsl).
+#define TERMS_OUT
 #include "lighting.glsl"
 
 layout(location = 0) in vec3 in_position;
@@ -24,4 +27,7 @@ void main() {
 #endif
     world_position = k * p;
     world_normal = k * normalize_apart(mat3(o.normal_matrix) * in_normal, NORMALS_APART);
+#if TERMS_BY_VERTEX
+    write_terms();
+#endif
 }

@@ -65,5 +65,6 @@ pub use gpu::uploaded::GpuScene;
 pub use model::{
     Camera, ColorFormat, CullMode, DepthTest, FlatEvaluation, Geometry, Interpolation, Light,
     LightKind, Material, NormalMode, Object, Pixels, Readback, RenderSettings, RenderedImage,
-    Scene, Shading, ShadingModel, Shape, SpecularModel, Transform,
+    Scene, Shading, ShadingModel, Shape, SpecularModel, TermSource, Transform,
+    TERMS_PIXELS_PER_TRIANGLE,
 };

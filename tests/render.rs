@@ -10,7 +10,7 @@ use crate::common::Gpu;
 use vkshade::model::mesh::scene_meshes;
 use vkshade::{
     ColorFormat, FlatEvaluation, Interpolation, Pixels, RenderSettings, Scene, ShadingModel,
-    SpecularModel,
+    SpecularModel, TermSource,
 };
 
 /// Float images from a float target against the f64 reference. The differences are f32
@@ -1085,5 +1085,128 @@ fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
     settings.shading.model = ShadingModel::Flat;
     let guess = gpu.renderer.prepare_ahead(&scene, &settings).unwrap();
     assert_eq!(guess, None, "flat for a mesh file: its triangles are not known");
+    gpu.finish();
+}
+
+/// Renders `scene` in Phong with the terms read from the uniforms and from the vertex stage;
+/// asserts the two float images are the same to the bit and returns the vertex stage's slots
+/// (0 where the pipeline could not take them so).
+fn terms_both_ways(gpu: &mut Gpu, scene: &Scene, specular: SpecularModel, samples: u32) -> u32 {
+    let mut uploaded = gpu.renderer.upload(scene, &[ShadingModel::Phong]).unwrap();
+    let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
+    (settings.shading.model, settings.shading.specular, settings.samples) =
+        (ShadingModel::Phong, specular, samples);
+    settings.term_source = TermSource::Uniforms;
+    let uniforms = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    assert_eq!(gpu.renderer.explanation().unwrap().pipeline.term_slots, 0);
+    settings.term_source = TermSource::Vertex;
+    let vertex = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    let slots = gpu.renderer.explanation().unwrap().pipeline.term_slots;
+    let (Pixels::Float32(a), Pixels::Float32(b)) = (&uniforms.pixels, &vertex.pixels) else {
+        panic!("float")
+    };
+    let differ = a.iter().zip(b).filter(|(x, y)| x.to_bits() != y.to_bits()).count();
+    assert_eq!(differ, 0, "{specular:?}, {samples} samples, {slots} slots: {differ} values differ");
+    // Not an empty picture: the lights reach the objects.
+    assert!(a.iter().any(|&v| v > 0.3), "nothing lit");
+    slots
+}
+
+#[test]
+fn phong_terms_from_the_vertex_stage_are_the_uniforms_own_bits() {
+    // Every kind of light alone and together, with and without attenuation, specular on some
+    // kinds only, emission, a second object (its own material, and its own light list where a
+    // spot misses it), two-sided and screen-space, MSAA; both specular models. The slots are
+    // those `features::term_slots` counts, in the smallest tier that holds them.
+    let lights = [
+        "[[light]]\ntype = \"directional\"\ndirection = [-0.5, -1, -0.3]\ndiffuse = [0.8, 0.8, 0.8]\nspecular = [1, 1, 1]\n",
+        "[[light]]\ntype = \"point\"\nposition = [2, 2, 2]\ndiffuse = [0.7, 0.6, 0.5]\nspecular = [1, 1, 1]\nattenuation = [1, 0.1, 0.05]\n",
+        "[[light]]\ntype = \"point\"\nposition = [-2, 1, 2]\ndiffuse = [0.4, 0.5, 0.7]\nspecular = [0, 0, 0]\n",
+        "[[light]]\ntype = \"spot\"\nposition = [0, 3, 0]\ndirection = [0, -1, 0]\ncutoff = 40\nexponent = 4\ndiffuse = [1, 1, 1]\nspecular = [0.5, 0.5, 0.5]\n",
+        "[[light]]\ntype = \"spot\"\nposition = [3, 0.5, 0]\ndirection = [-1, 0, 0]\ncutoff = 20\nexponent = 1\ndiffuse = [0.9, 0.2, 0.2]\nspecular = [0, 0, 0]\nattenuation = [0.5, 0.2, 0]\n",
+        "[[light]]\ntype = \"directional\"\ndirection = [0.3, -1, 0.5]\ndiffuse = [0.2, 0.3, 0.2]\nspecular = [0, 0, 0]\n",
+        "[[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n",
+    ];
+    let materials = [
+        "material = { diffuse = [0.7, 0.3, 0.2], specular = [0.5, 0.5, 0.5], shininess = 30 }",
+        "material = { ambient = [0.3, 0.3, 0.3], diffuse = [0.2, 0.6, 0.3], specular = [0.8, 0.8, 0.8], shininess = 120, emission = [0.1, 0, 0.05] }",
+    ];
+    let mut gpu = Gpu::new();
+    // (lights, material, the slots: 2, then per light as terms.glsl lays them out)
+    for (mask, material, slots) in [
+        (0b0000001, 0, 8),  // 2 + directional with specular 3
+        (0b0100000, 1, 8),  // 2 + directional without specular 2
+        (0b0000010, 0, 8),  // 2 + point with attenuation 3
+        (0b0000100, 1, 8),  // 2 + point, no specular, no attenuation 2
+        (0b0001000, 0, 8),  // 2 + spot with specular 4
+        (0b0010000, 1, 8),  // 2 + spot with attenuation 4 (the scene's attenuation)
+        (0b0011000, 0, 16), // 2 + two spots with specular and attenuation, 5 each
+        (0b1111111, 1, 28), // 2 + 3 + 3 + 3 + 3 + 5 + 5 = 24
+    ] {
+        for shading in
+            ["", "[shading]\ntwo_sided = true\ncull = \"none\"\ninterpolation = \"screen\"\n"]
+        {
+            let mut text = format!(
+                "[output]\nwidth = 64\nheight = 48\n[camera]\neye = [0, 1.5, 3.5]\n{shading}"
+            );
+            for (i, light) in lights.iter().enumerate() {
+                if mask & (1 << i) != 0 {
+                    text.push_str(light);
+                }
+            }
+            text.push_str(&format!(
+                "[[object]]\nshape = \"sphere\"\nsegments = 16\nrings = 8\n{}\n",
+                materials[material]
+            ));
+            text.push_str(&format!(
+                "[[object]]\nshape = \"cube\"\nsize = 0.6\ntranslate = [-1.2, -0.5, 0.5]\n{}\n",
+                materials[1 - material]
+            ));
+            let scene = scene(&text);
+            for specular in [SpecularModel::Phong, SpecularModel::Blinn] {
+                let used = terms_both_ways(&mut gpu, &scene, specular, 1);
+                assert_eq!(used, slots, "lights {mask:07b}, material {material}");
+            }
+        }
+    }
+    // MSAA, where no light list is made.
+    let msaa = scene(&format!(
+        "[output]\nwidth = 48\nheight = 48\n{}{}[[object]]\nshape = \"sphere\"\n{}\n",
+        lights[1], lights[3], materials[0]
+    ));
+    assert_eq!(terms_both_ways(&mut gpu, &msaa, SpecularModel::Phong, 4), 16);
+    // Eight point lights with attenuation and specular take 26 of the 28 slots; a ninth does
+    // not fit, and the terms come from the uniforms.
+    let points = |n: usize| {
+        let mut text = String::from("[output]\nwidth = 48\nheight = 48\n");
+        for i in 0..n {
+            let a = i as f64 * 0.7;
+            text.push_str(&format!(
+                "[[light]]\ntype = \"point\"\nposition = [{:.3}, 1, {:.3}]\ndiffuse = [0.2, 0.2, 0.2]\nspecular = [0.3, 0.3, 0.3]\nattenuation = [1, 0.05, 0.01]\n",
+                3.0 * a.cos(),
+                3.0 * a.sin()
+            ));
+        }
+        text.push_str(&format!("[[object]]\nshape = \"sphere\"\n{}\n", materials[0]));
+        scene(&text)
+    };
+    assert_eq!(terms_both_ways(&mut gpu, &points(8), SpecularModel::Phong, 1), 28);
+    assert_eq!(terms_both_ways(&mut gpu, &points(9), SpecularModel::Phong, 1), 0);
+    // Auto: from the vertex stage on a CPU device for a scene of at least 2 pixels a triangle
+    // (here 2304 pixels and about a thousand triangles), from the uniforms for one of fewer.
+    let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
+    let scene = scene(&format!(
+        "[output]\nwidth = 48\nheight = 48\n{}[[object]]\nshape = \"sphere\"\n[[object]]\nshape = \"cube\"\ntranslate = [2, 0, 0]\n",
+        lights[1]
+    ));
+    let mut uploaded = gpu.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap();
+    let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    settings.shading.model = ShadingModel::Phong;
+    gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    assert_eq!(gpu.renderer.explanation().unwrap().pipeline.term_slots > 0, cpu);
+    (settings.width, settings.height) = (16, 16);
+    gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    assert_eq!(gpu.renderer.explanation().unwrap().pipeline.term_slots, 0);
+    drop(uploaded);
     gpu.finish();
 }

@@ -11,6 +11,7 @@
 #define VKSHADE_LIGHTING_GLSL
 
 #include "interface.glsl"
+#include "terms.glsl"
 
 const float ATTENUATION_DENOM_MIN = 1e-30;
 // A point within this of the spot cone's surface (in cosine) is inside it, so that a point
@@ -115,27 +116,28 @@ float visibility(uint i, vec3 p, vec3 n, vec3 l, bool cube) {
 #endif
 
 // One light's direct contribution, given l (unit or zero) and the attenuation and cone
-// factor. S = 0 and no diffuse where n.l <= 0 (or NaN).
+// factor; `diffuse` is k_d I_d and `specular_term` k_s I_s (terms.glsl), `exponent` the
+// material's alpha (Phong) or beta (Blinn). S = 0 and no diffuse where n.l <= 0 (or NaN).
 // `specular` false (a constant per kind of light): k_s I_s S is exactly 0 for every light of
 // this kind, so it is not computed.
-vec3 direct(vec3 n, vec3 v, vec3 l, float factor, uint i, vec3 k_d, vec4 k_s, float beta,
-            bool specular) {
+vec3 direct(vec3 n, vec3 v, vec3 l, float factor, vec3 diffuse, vec3 specular_term,
+            float exponent, bool specular) {
     float n_dot_l = dot(n, l);
     if (!(n_dot_l > 0.0)) {
         return vec3(0.0);
     }
     if (!specular) {
-        return factor * (k_d * LIGHT(i, diffuse) * n_dot_l);
+        return factor * (diffuse * n_dot_l);
     }
     float s;
     if (SPECULAR_MODEL == 0u) {
         vec3 r = 2.0 * n_dot_l * n - l;
-        s = safe_pow(dot(v, r), k_s.w);
+        s = safe_pow(dot(v, r), exponent);
     } else {
         vec3 h = safe_normalize(l + v);
-        s = safe_pow(dot(n, h), beta);
+        s = safe_pow(dot(n, h), exponent);
     }
-    return factor * (k_d * LIGHT(i, diffuse) * n_dot_l + k_s.rgb * LIGHT(i, specular) * s);
+    return factor * (diffuse * n_dot_l + specular_term * s);
 }
 
 // 1 / (a + b d + c d^2) for light i at distance d, the denominator clamped; exactly 1 for
@@ -144,7 +146,7 @@ float attenuation(uint i, float d) {
     if (SPECIALIZED && !HAS_ATTENUATION) {
         return 1.0;
     }
-    vec3 a = LIGHT(i, attenuation);
+    vec3 a = term_attenuation(i);
     return 1.0 / max(a.x + a.y * d + a.z * d * d, ATTENUATION_DENOM_MIN);
 }
 
@@ -155,41 +157,37 @@ float attenuation(uint i, float d) {
 // cannot know that a light's kind is the same in every lane, so a single loop that branches
 // on the kind runs every kind's code, spot cone and all, for every light.
 vec3 shade(vec3 p, vec3 n, vec3 v) {
-    vec3 k_a = draw.ambient.rgb;
-    vec3 k_d = draw.diffuse.rgb;
-    vec4 k_s = draw.specular;
-    vec4 k_e = draw.emission;
-    // Without emission k_e is 0 and 0 + x is x: the same bits either way.
-    vec3 color = (!SPECIALIZED || HAS_EMISSION) ? k_e.rgb + k_a * frame.ambient.rgb : k_a * frame.ambient.rgb;
+    vec3 color = term_ambient();
     uint directional_count = SPECIALIZED ? DIRECTIONAL_COUNT : frame.directional_count;
     uint point_count = SPECIALIZED ? POINT_COUNT : frame.point_count;
     uint spot_count = SPECIALIZED ? SPOT_COUNT : frame.spot_count;
-    // Which kinds compute specular at all (the uber pipeline: every kind).
-    uint specular_kinds = SPECIALIZED ? SPECULAR_KINDS : 7u;
-    bool directional_specular = (specular_kinds & 1u) != 0u;
-    bool point_specular = (specular_kinds & 2u) != 0u;
-    bool spot_specular = (specular_kinds & 4u) != 0u;
+    float alpha = term_alpha();
+    float beta = term_beta();
+    float exponent = SPECULAR_MODEL == 0u ? alpha : beta;
     uint i = 0u;
-    for (uint end = directional_count; i < end; ++i) {
-        vec3 l = -LIGHT(i, direction);
-        color += direct(n, v, l, visibility(i, p, n, l, false), i, k_d, k_s, k_e.w, directional_specular);
+    TERMS_UNROLL for (uint end = directional_count; i < end; ++i) {
+        vec3 l = -term_direction(i);
+        color += direct(n, v, l, visibility(i, p, n, l, false), term_diffuse(i),
+                        term_specular(i), exponent, directional_specular());
     }
-    for (uint end = i + point_count; i < end; ++i) {
-        vec3 to_light = LIGHT(i, position) - p;
+    TERMS_UNROLL for (uint end = i + point_count; i < end; ++i) {
+        vec3 to_light = term_position(i) - p;
         vec3 l = normalize_apart(to_light, LIGHTS_APART);
         float factor = attenuation(i, length(to_light)) * visibility(i, p, n, l, true);
-        color += direct(n, v, l, factor, i, k_d, k_s, k_e.w, point_specular);
+        color += direct(n, v, l, factor, term_diffuse(i), term_specular(i), exponent,
+                        point_specular());
     }
-    for (uint end = i + spot_count; i < end; ++i) {
-        vec3 to_light = LIGHT(i, position) - p;
+    TERMS_UNROLL for (uint end = i + spot_count; i < end; ++i) {
+        vec3 to_light = term_position(i) - p;
         vec3 l = normalize_apart(to_light, LIGHTS_APART);
-        float c = -dot(l, LIGHT(i, direction));
-        float cone = c >= LIGHT(i, cos_cutoff) - CONE_EPSILON ? safe_pow(c, LIGHT(i, exponent)) : 0.0;
+        float c = -dot(l, term_direction(i));
+        float cone = c >= term_cos_cutoff(i) - CONE_EPSILON ? safe_pow(c, term_spot_exponent(i)) : 0.0;
         float factor = attenuation(i, length(to_light)) * cone;
         if (factor > 0.0) {
             factor *= visibility(i, p, n, l, false);
         }
-        color += direct(n, v, l, factor, i, k_d, k_s, k_e.w, spot_specular);
+        color += direct(n, v, l, factor, term_diffuse(i), term_specular(i), exponent,
+                        spot_specular());
     }
     return min(color, vec3(FLOAT_MAX));
 }

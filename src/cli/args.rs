@@ -6,7 +6,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::str::FromStr;
 
-use vkshade::{FlatEvaluation, ShadingModel, SpecularModel};
+use vkshade::{FlatEvaluation, ShadingModel, SpecularModel, TermSource};
 
 /// A parser for one of the library's named enums: clap lists the names in help and errors.
 fn named<T>(names: &'static [&'static str]) -> impl TypedValueParser<Value = T>
@@ -314,6 +314,12 @@ pub struct RenderArgs {
     /// only on CPU devices for meshes of more than one triangle per two pixels.
     #[arg(long, default_value = "auto", value_parser = named::<FlatEvaluation>(FlatEvaluation::NAMES))]
     pub flat_evaluation: FlatEvaluation,
+    /// Where Phong's fragment stage reads the equation's per-draw terms (the eye, the ambient
+    /// term, each light's k_d I_d, k_s I_s, position and direction): from the uniforms, or as
+    /// flat inputs from the vertex stage (the same image to the bit); auto picks the vertex
+    /// stage only on CPU devices for scenes of at least 2 pixels a triangle.
+    #[arg(long, default_value = "auto", value_parser = named::<TermSource>(TermSource::NAMES))]
+    pub term_source: TermSource,
     /// Folder of the pipeline cache [default: $VKSHADE_CACHE_DIR, else
     /// $XDG_CACHE_HOME/vkshade, else ~/.cache/vkshade].
     #[arg(long, value_name = "DIR", conflicts_with = "no_pipeline_cache")]

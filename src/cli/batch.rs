@@ -177,6 +177,7 @@ impl Session<'_> {
         settings.uber = o.uber;
         settings.light_culling = !o.no_light_culling;
         settings.flat_evaluation = o.flat_evaluation;
+        settings.term_source = o.term_source;
         settings.depth = o.depth;
         // The GPU time and fragment count cost a little: recorded only when printed.
         settings.statistics = o.explain || options.json;
@@ -570,6 +571,7 @@ pub fn render(args: super::args::RenderArgs) -> anyhow::Result<bool> {
         explain,
         depth,
         flat_evaluation,
+        term_source,
         pipeline_cache,
         no_pipeline_cache,
         max_memory,
@@ -585,6 +587,7 @@ pub fn render(args: super::args::RenderArgs) -> anyhow::Result<bool> {
         no_light_culling,
         explain,
         flat_evaluation,
+        term_source,
         depth,
     };
     let pipeline_cache = if no_pipeline_cache {

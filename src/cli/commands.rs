@@ -10,7 +10,7 @@ use vkshade::cpu::image_file::{read_image, write_image, OutputKind};
 use vkshade::tools::bench::BenchSpec;
 use vkshade::{
     ColorFormat, Error, FlatEvaluation, RenderSettings, Renderer, RendererDesc, Scene,
-    ShadingModel, SpecularModel,
+    ShadingModel, SpecularModel, TermSource,
 };
 
 /// $VKSHADE_CACHE_DIR, else $XDG_CACHE_HOME/vkshade, else ~/.cache/vkshade.
@@ -37,6 +37,7 @@ pub struct Overrides {
     pub no_light_culling: bool,
     pub explain: bool,
     pub flat_evaluation: FlatEvaluation,
+    pub term_source: TermSource,
     pub depth: bool,
 }
 

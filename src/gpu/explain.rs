@@ -103,6 +103,15 @@ impl Explanation {
                 }
             ));
         }
+        if p.model == ShadingModel::Phong {
+            lines.push(match p.term_slots {
+                0 => "phong: the equation's per-draw terms read from the uniforms where they are used"
+                    .to_string(),
+                slots => format!(
+                    "phong: the equation's per-draw terms formed in the vertex stage, read as {slots} flat input slots"
+                ),
+            });
+        }
         let file = match facts.cache {
             CacheStatus::Disabled => "no cache file".to_string(),
             CacheStatus::New => "no cache file yet (written now)".to_string(),
@@ -188,6 +197,7 @@ mod tests {
                 flat_per_fragment: true,
                 depth_test: model != ShadingModel::Phong,
                 apart: crate::gpu::features::Apart { lights: true, eye: false, normals: true },
+                term_slots: 0,
             },
             built_now: true,
             from_cache: Some(false),
@@ -236,13 +246,23 @@ mod tests {
         let facts = FrameFacts { stats: &stats, cache: &CacheStatus::Disabled, ..facts };
         let lines = explanation(ShadingModel::Phong, false).lines(&facts);
         assert!(lines[1].ends_with("uber (every effect from uniforms)"));
-        assert_eq!(lines.len(), 8, "no flat line for Phong");
+        assert_eq!(lines.len(), 9, "a Phong line, no flat line");
         assert_eq!(
-            lines[7],
+            lines[2],
+            "phong: the equation's per-draw terms read from the uniforms where they are used"
+        );
+        assert_eq!(
+            lines[8],
             "light culling: none with the uber pipeline; every object loops over every light"
         );
-        assert!(lines[2].starts_with("pipeline cache: no cache file;"));
-        assert!(lines[3].starts_with("shadows: none"));
-        assert!(lines[4].starts_with("hidden surfaces: no depth buffer"));
+        assert!(lines[3].starts_with("pipeline cache: no cache file;"));
+        assert!(lines[4].starts_with("shadows: none"));
+        assert!(lines[5].starts_with("hidden surfaces: no depth buffer"));
+        let mut terms = explanation(ShadingModel::Phong, true);
+        terms.pipeline.term_slots = 8;
+        assert_eq!(
+            terms.lines(&facts)[2],
+            "phong: the equation's per-draw terms formed in the vertex stage, read as 8 flat input slots"
+        );
     }
 }

@@ -63,6 +63,21 @@ impl SceneFeatures {
     }
 }
 
+/// The slots (a vec4 each) that the TERMS_BY_VERTEX permutation of a pipeline specialized to
+/// `features` passes from the vertex to the fragment stage, as shaders/include/terms.glsl lays
+/// them out: 2 for the eye and the ambient term, then per directional light 2 (3 with
+/// specular), per point light 2 (3 with specular or attenuation), per spot light 3 (one more
+/// with specular, one more with attenuation).
+pub fn term_slots(features: &SceneFeatures) -> u64 {
+    let specular = |bit: u32| features.specular_kinds & (1 << bit) != 0;
+    let directional = 2 + u64::from(specular(0));
+    let point = 2 + u64::from(specular(1) || features.attenuation);
+    let spot = 3 + u64::from(specular(2)) + u64::from(features.attenuation);
+    2 + u64::from(features.directional) * directional
+        + u64::from(features.point) * point
+        + u64::from(features.spot) * spot
+}
+
 /// The whole key: the scene's features and the settings' effects.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct FeatureKey {
@@ -229,6 +244,34 @@ mod tests {
 
     fn sphere(material: Material) -> Object {
         Object::shape(Shape::Sphere { radius: 1.0, segments: 8, rings: 4 }, material)
+    }
+
+    #[test]
+    fn the_terms_slots_are_counted_per_kind_and_the_largest_tier_is_the_interfaces() {
+        let none = SceneFeatures::default();
+        assert_eq!(term_slots(&none), 2);
+        // The bench scenes' eight point lights with attenuation and specular.
+        let lights8 = SceneFeatures {
+            point: 8,
+            attenuation: true,
+            specular: true,
+            specular_kinds: 0b010,
+            ..none
+        };
+        assert_eq!(term_slots(&lights8), 2 + 8 * 3);
+        let plain_points = SceneFeatures { point: 4, ..none };
+        assert_eq!(term_slots(&plain_points), 2 + 4 * 2);
+        let mixed = SceneFeatures {
+            directional: 2,
+            spot: 3,
+            attenuation: true,
+            specular: true,
+            specular_kinds: 0b101,
+            ..none
+        };
+        assert_eq!(term_slots(&mixed), 2 + 2 * 3 + 3 * 5);
+        let largest = crate::gpu::variant::TERM_TIERS.into_iter().max();
+        assert_eq!(largest, Some(crate::gpu::interface::TERM_SLOTS));
     }
 
     #[test]

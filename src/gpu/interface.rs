@@ -32,6 +32,13 @@ pub const BINDING_SHADOW_MAPS: u32 = 0;
 /// Set 1: each shadow layer's view (`ShadowViews shadow_views`).
 pub const BINDING_SHADOW_VIEWS: u32 = 1;
 
+/// The most slots (a vec4 each, one flat input each) of the TERMS_BY_VERTEX permutations
+/// (shaders/include/terms.glsl, `variant::TERM_TIERS`), from location `TERM_LOCATION` to
+/// location 30 (one of 32 left for the built-in outputs, which the validation layer counts).
+pub const TERM_SLOTS: u32 = 28;
+/// The first location of the terms' slots.
+pub const TERM_LOCATION: u32 = 3;
+
 /// The stages that read the push constants (`Draw draw`) and the sets.
 pub const SHADER_STAGES: vk::ShaderStageFlags = vk::ShaderStageFlags::from_raw(
     vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw(),

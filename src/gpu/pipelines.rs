@@ -80,6 +80,10 @@ pub struct PipelineKey {
     /// The vectors to the lights and the eye, and the interpolated normal, normalised without
     /// the guarded path.
     pub apart: Apart,
+    /// Phong only: the fragment stage reads the equation's per-draw terms as flat inputs from
+    /// the vertex stage (`RenderSettings::term_source`), in this many slots (one of
+    /// `variant::TERM_TIERS`); 0: from the uniforms.
+    pub term_slots: u32,
 }
 
 impl PipelineKey {
@@ -89,6 +93,7 @@ impl PipelineKey {
             screen_space: self.interpolation == Interpolation::Screen,
             shadows: self.shadows,
             flat_per_fragment: self.flat_per_fragment,
+            term_slots: self.term_slots,
         }
     }
 }

@@ -15,6 +15,7 @@ use super::explain::{Explanation, LightCulling};
 use super::features::{FeatureKey, SceneFeatures};
 use super::flight::{FrameSlot, Ticket};
 use super::frame::{ExternalCopy, PassContent};
+use super::interface;
 use super::light_lists::NoCulling;
 use super::pipelines::{self, Layouts, PipelineKey};
 pub use super::stats::FrameStats;
@@ -26,7 +27,7 @@ use crate::model::camera;
 use crate::model::mesh::Mesh;
 use crate::model::{
     ColorFormat, CullMode, DepthTest, FlatEvaluation, RenderSettings, RenderedImage, Scene,
-    ShadingModel,
+    ShadingModel, TermSource, TERMS_PIXELS_PER_TRIANGLE,
 };
 use crate::vulkan::device::{Device, DeviceInfo};
 use crate::vulkan::instance::Instance;
@@ -176,15 +177,28 @@ fn needs_depth_test(one_convex_object: bool, settings: &RenderSettings) -> bool 
 }
 
 /// The pipeline of a render with `settings` of a scene with these features, flat evaluation,
-/// depth test and vectors apart.
+/// depth test and vectors apart; `terms_wanted`: the terms from the vertex stage where the
+/// pipeline can take them so (`TermSource::Vertex`).
 fn pipeline_key(
     settings: &RenderSettings,
     features: SceneFeatures,
     flat_per_fragment: bool,
     depth_test: bool,
     apart: super::features::Apart,
+    terms_wanted: bool,
 ) -> PipelineKey {
     let shading = settings.shading;
+    let term_slots = match terms_wanted
+        && shading.model == ShadingModel::Phong
+        && !settings.uber
+        && !features.shadows
+    {
+        true => {
+            let needed = super::features::term_slots(&features);
+            super::variant::TERM_TIERS.into_iter().find(|&tier| needed <= u64::from(tier))
+        }
+        false => None,
+    };
     PipelineKey {
         model: shading.model,
         specular: shading.specular,
@@ -198,6 +212,7 @@ fn pipeline_key(
         flat_per_fragment,
         depth_test,
         apart,
+        term_slots: term_slots.unwrap_or(0),
     }
 }
 
@@ -464,6 +479,7 @@ impl Renderer {
             flat_per_fragment,
             needs_depth_test(scene.one_convex_object, settings),
             apart(scene, settings),
+            self.terms_by_vertex_at(scene.triangle_count, settings),
         );
         // Built ahead (`prepare_ahead`) counts as built now.
         let ahead = self.ahead.take().filter(|(k, _)| *k == key);
@@ -509,22 +525,20 @@ impl Renderer {
         settings: &RenderSettings,
     ) -> Result<Option<PipelineKey>> {
         self.check(settings)?;
-        let flat_per_fragment = match settings.shading.model {
-            ShadingModel::Flat => {
-                let triangles =
-                    scene.objects.iter().try_fold(0u64, |sum, object| match &object.geometry {
-                        crate::model::Geometry::Shape(shape) => {
-                            sum.checked_add(crate::model::scene::shape_triangle_count(shape))
-                        }
-                        crate::model::Geometry::Mesh(_) => None,
-                    });
-                match triangles {
-                    Some(triangles) => self.flat_per_fragment_at(triangles, settings),
-                    None => return Ok(None),
-                }
+        // The shapes' triangles; None with a mesh file, whose count only its reading tells.
+        let triangles = scene.objects.iter().try_fold(0u64, |sum, object| match &object.geometry {
+            crate::model::Geometry::Shape(shape) => {
+                sum.checked_add(crate::model::scene::shape_triangle_count(shape))
             }
+            crate::model::Geometry::Mesh(_) => None,
+        });
+        let flat_per_fragment = match (settings.shading.model, triangles) {
+            (ShadingModel::Flat, Some(triangles)) => self.flat_per_fragment_at(triangles, settings),
+            (ShadingModel::Flat, None) => return Ok(None),
             _ => false,
         };
+        // A mesh file's scene: the guess of a dense mesh, whose frames are the vertex stage's.
+        let terms_wanted = self.terms_by_vertex_at(triangles.unwrap_or(u64::MAX), settings);
         let seen = scene.visible_objects();
         let mut visible = seen.objects.iter();
         let one_convex_shape = match (visible.next(), visible.next()) {
@@ -540,6 +554,7 @@ impl Renderer {
             flat_per_fragment,
             needs_depth_test(one_convex_shape, settings),
             apart_where(settings, true, true, true),
+            terms_wanted,
         );
         if !self.pipelines.contains_key(&key) {
             let pipeline = pipelines::graphics(&self.device, &self.layouts, self.cache.raw, &key)?;
@@ -564,6 +579,28 @@ impl Renderer {
                     == vk::PhysicalDeviceType::CPU;
                 let pixels = settings.width as u64 * settings.height as u64;
                 cpu && triangles.saturating_mul(FLAT_PER_FRAGMENT_RATIO) > pixels
+            }
+        }
+    }
+
+    /// Whether a Phong pipeline for a scene of `triangles` triangles takes the equation's terms
+    /// from the vertex stage (`RenderSettings::term_source`), where it can.
+    fn terms_by_vertex_at(&self, triangles: u64, settings: &RenderSettings) -> bool {
+        let limits = &self.device.info.limits;
+        let components =
+            limits.max_vertex_output_components.min(limits.max_fragment_input_components);
+        // One location more for the built-in outputs.
+        if components / 4 < interface::TERM_LOCATION + interface::TERM_SLOTS + 1 {
+            return false;
+        }
+        match settings.term_source {
+            TermSource::Uniforms => false,
+            TermSource::Vertex => true,
+            TermSource::Auto => {
+                let cpu = self.device.info.candidates[self.device.info.choice.index].device_type
+                    == vk::PhysicalDeviceType::CPU;
+                let pixels = settings.width as u64 * settings.height as u64;
+                cpu && pixels >= triangles.saturating_mul(TERMS_PIXELS_PER_TRIANGLE)
             }
         }
     }

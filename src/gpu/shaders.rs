@@ -48,7 +48,7 @@ mod tests {
             }
         }
         assert_eq!(PROGRAMS.len(), all_programs().len());
-        assert_eq!(PROGRAMS.len(), 21);
+        assert_eq!(PROGRAMS.len(), 33);
     }
 
     #[test]

@@ -45,6 +45,10 @@ pub struct VariantDesc {
     /// Has the per-fragment evaluation permutation (`FLAT_PER_FRAGMENT`), which moves the
     /// lighting stage to the fragment shader.
     pub per_fragment_option: bool,
+    /// Has the permutation whose vertex stage passes the equation's per-draw terms to the
+    /// fragment stage as flat inputs (`TERMS_BY_VERTEX`, shaders/include/terms.glsl): the
+    /// variant that lights per fragment. Not with shadows, whose lookups read the lights.
+    pub terms_option: bool,
 }
 
 pub const FLAT: VariantDesc = VariantDesc {
@@ -57,6 +61,7 @@ pub const FLAT: VariantDesc = VariantDesc {
     lighting_stage: Stage::Vertex,
     interpolates: false,
     per_fragment_option: true,
+    terms_option: false,
 };
 
 pub const GOURAUD: VariantDesc = VariantDesc {
@@ -69,6 +74,7 @@ pub const GOURAUD: VariantDesc = VariantDesc {
     lighting_stage: Stage::Vertex,
     interpolates: true,
     per_fragment_option: false,
+    terms_option: false,
 };
 
 pub const PHONG: VariantDesc = VariantDesc {
@@ -81,6 +87,7 @@ pub const PHONG: VariantDesc = VariantDesc {
     lighting_stage: Stage::Fragment,
     interpolates: true,
     per_fragment_option: false,
+    terms_option: true,
 };
 
 /// Every variant, in the order of `model::ShadingModel`.
@@ -93,6 +100,23 @@ pub struct Permutation {
     pub screen_space: bool,
     pub shadows: bool,
     pub flat_per_fragment: bool,
+    /// The slots of the equation's terms passed from the vertex stage (`TERMS_BY_VERTEX`,
+    /// one of `TERM_TIERS`); 0: none, the terms read from the uniforms.
+    pub term_slots: u32,
+}
+
+/// The slot counts the terms' permutations declare (`TERM_SLOTS`): every slot declared costs
+/// llvmpipe its set-up in every triangle, so a scene's pipeline takes the smallest that holds
+/// its terms.
+pub const TERM_TIERS: [u32; 3] = [8, 16, 28];
+
+/// `TERM_SLOTS`'s value for a tier, as a define.
+fn tier_define(slots: u32) -> &'static str {
+    match slots {
+        8 => "8",
+        16 => "16",
+        _ => "28",
+    }
 }
 
 /// One SPIR-V program: a source compiled with some defines.
@@ -114,6 +138,9 @@ impl Program {
                 ("SCREEN_SPACE", "1") => "_screen",
                 ("FLAT_PER_FRAGMENT", "1") => "_fragment",
                 ("SHADOWS", "1") => "_shadows",
+                ("TERM_SLOTS", "8") => "_terms8",
+                ("TERM_SLOTS", "16") => "_terms16",
+                ("TERM_SLOTS", _) => "_terms28",
                 _ => "",
             };
             name.push_str(suffix);
@@ -139,12 +166,20 @@ impl VariantDesc {
         for screen_space in [false, true] {
             for flat_per_fragment in [false, true] {
                 for shadows in [false, true] {
-                    if (screen_space && !self.interpolates)
-                        || (flat_per_fragment && !self.per_fragment_option)
-                    {
-                        continue;
+                    for term_slots in [0, TERM_TIERS[0], TERM_TIERS[1], TERM_TIERS[2]] {
+                        if (screen_space && !self.interpolates)
+                            || (flat_per_fragment && !self.per_fragment_option)
+                            || (term_slots > 0 && (!self.terms_option || shadows))
+                        {
+                            continue;
+                        }
+                        all.push(Permutation {
+                            screen_space,
+                            shadows,
+                            flat_per_fragment,
+                            term_slots,
+                        });
                     }
-                    all.push(Permutation { screen_space, shadows, flat_per_fragment });
                 }
             }
         }
@@ -161,8 +196,8 @@ impl VariantDesc {
     }
 
     /// The program of one stage in one permutation. Defines are given only where they mean
-    /// something: `SCREEN_SPACE` for a variant that interpolates, `FLAT_PER_FRAGMENT` and
-    /// `SHADOWS` when on (`SHADOWS` only to the stage that lights).
+    /// something: `SCREEN_SPACE` for a variant that interpolates, `FLAT_PER_FRAGMENT`,
+    /// `SHADOWS` and `TERMS_BY_VERTEX` when on (`SHADOWS` only to the stage that lights).
     pub fn program(&self, stage: Stage, permutation: Permutation) -> Program {
         let source = match stage {
             Stage::Vertex => self.vertex_source,
@@ -177,6 +212,10 @@ impl VariantDesc {
         }
         if permutation.shadows && self.lighting_stage_of(permutation) == stage {
             defines.push(("SHADOWS", "1"));
+        }
+        if self.terms_option && permutation.term_slots > 0 {
+            defines.push(("TERMS_BY_VERTEX", "1"));
+            defines.push(("TERM_SLOTS", tier_define(permutation.term_slots)));
         }
         Program { source, stage, defines }
     }

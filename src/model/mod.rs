@@ -16,4 +16,7 @@ pub use scene::{
     Camera, CullMode, Geometry, Interpolation, Light, LightKind, Material, NormalMode, Object,
     Output, Scene, Shading, ShadingModel, Shape, SpecularModel, Transform,
 };
-pub use settings::{ColorFormat, DepthTest, FlatEvaluation, Readback, RenderSettings};
+pub use settings::{
+    ColorFormat, DepthTest, FlatEvaluation, Readback, RenderSettings, TermSource,
+    TERMS_PIXELS_PER_TRIANGLE,
+};

@@ -81,6 +81,9 @@ pub struct RenderSettings {
     /// than 4M pairs of an object and a light (the lists are made again at every update).
     /// Default on.
     pub light_culling: bool,
+    /// Where a Phong pipeline's fragment stage reads the equation's per-draw terms (the same
+    /// floats either way, so the same image to the bit).
+    pub term_source: TermSource,
 }
 
 /// Whether the main pass has a depth buffer.
@@ -131,6 +134,51 @@ pub enum FlatEvaluation {
     PerFragment,
 }
 
+/// Where a Phong pipeline's fragment stage reads the equation's per-draw terms: the eye, the
+/// ambient term k_e + k_a I_a, the exponents, and each light's k_d I_d, k_s I_s, position,
+/// direction, cone and attenuation. From the frame uniform, the lights and the draw's push
+/// constants, or as flat inputs that the vertex stage formed from those same values with the
+/// same expressions (`shaders/include/terms.glsl`). `--explain` says which.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum TermSource {
+    /// From the vertex stage where that is cheaper: on a CPU device, for a scene of at least
+    /// `TERMS_PIXELS_PER_TRIANGLE` pixels a triangle (llvmpipe makes each uniform load of a
+    /// fragment shader a bounds-checked gather of eight lanes, a flat input one load a 4 x 4
+    /// block, but every drawn triangle sets up each flat input); from the uniforms elsewhere.
+    #[default]
+    Auto,
+    /// From the uniforms and push constants, where they are used.
+    Uniforms,
+    /// From the vertex stage wherever the pipeline can take them so: Phong, specialized to
+    /// the scene, without shadows, on a device with 32 interface locations, and with the
+    /// lights' terms in the 26 slots left (as many as 8 point lights with attenuation and
+    /// specular, or 13 directional lights without specular); from the uniforms elsewhere.
+    Vertex,
+}
+
+/// `TermSource::Auto` takes the terms from the vertex stage for a scene of at least this many
+/// pixels a triangle (measured on lavapipe: at 1 pixel a triangle both take the same time, at
+/// 4 the vertex stage's terms are faster, at 16 a third faster).
+pub const TERMS_PIXELS_PER_TRIANGLE: u64 = 2;
+
+impl TermSource {
+    /// The names, as the command line spells them.
+    pub const NAMES: &'static [&'static str] = &["auto", "uniforms", "vertex"];
+}
+
+impl std::str::FromStr for TermSource {
+    type Err = super::scene::UnknownName;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        match text {
+            "auto" => Ok(TermSource::Auto),
+            "uniforms" => Ok(TermSource::Uniforms),
+            "vertex" => Ok(TermSource::Vertex),
+            _ => Err(super::scene::UnknownName { found: text.into(), expected: Self::NAMES }),
+        }
+    }
+}
+
 impl RenderSettings {
     /// The scene's own settings, with the colour target `format`.
     pub fn new(scene: &Scene, format: ColorFormat) -> Self {
@@ -152,6 +200,7 @@ impl RenderSettings {
             cluster_culling: true,
             plain_normalisation: true,
             light_culling: true,
+            term_source: TermSource::Auto,
         }
     }
 }

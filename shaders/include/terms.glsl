@@ -1,0 +1,266 @@
+// The per-draw terms of the lighting equation, and where the stage that lights reads them.
+//
+// By default (and in every stage but TERMS_IN's) each term is read from the frame uniform,
+// the lights and the draw's push constants where it is used: k_d I_d and k_s I_s are formed
+// there, as shade() always formed them.
+//
+// TERMS_BY_VERTEX (a compile-time permutation of Phong, specialized pipelines only, set by
+// build.rs): the vertex stage forms the same terms from the same values with the same
+// expressions (TERMS_OUT, write_terms) and passes them as flat outputs, which the fragment
+// stage reads (TERMS_IN). llvmpipe makes every uniform and push-constant load of a fragment
+// shader a bounds-checked gather of eight lanes, while a flat input is one load a block: on
+// lavapipe a third of a Phong frame of small triangles went to those gathers. The terms are
+// the same floats either way, so the image is the same to the bit.
+//
+// The slots, in order (the lights in the kind-sorted order of the list, each kind's slots as
+// its specialization says; src/gpu/features.rs `term_slots` counts them the same way):
+//   0: the eye's position, alpha;   1: k_e + k_a I_a (the ambient term), beta;
+//   a directional light: its direction; k_d I_d; k_s I_s where directional lights have specular;
+//   a point light: its position, a; k_d I_d, b; k_s I_s (or 0), c where points have specular or
+//     the scene attenuation (a, b, c: the attenuation's coefficients);
+//   a spot light: its position, cos_cutoff; its direction, exponent; k_d I_d; k_s I_s where
+//     spots have specular; (a, b, c) where the scene has attenuation.
+#ifndef VKSHADE_TERMS_GLSL
+#define VKSHADE_TERMS_GLSL
+
+#include "interface.glsl"
+
+#ifndef TERMS_BY_VERTEX
+#define TERMS_BY_VERTEX 0
+#endif
+// The loops over the lights, unrolled where the terms come from the vertex stage: a slot is
+// one input of its own, read where its index is a constant (the counts are specialization
+// constants); llvmpipe's heuristic leaves a long loop body rolled. (The stages that include
+// this declare GL_EXT_control_flow_attributes.)
+#if TERMS_BY_VERTEX
+#define TERMS_UNROLL [[unroll]]
+#else
+#define TERMS_UNROLL
+#endif
+// The slots declared (8, 16 or 28, set by build.rs: the smallest that holds the scene's; every
+// slot declared costs llvmpipe its set-up in every triangle, read or not), from location 3 to
+// at most location 30: lavapipe has 32 (128 components), and the validation layer counts the
+// built-in outputs against them too. (The Vulkan minimum is 16 locations: the renderer uses
+// this permutation only where the device has 32.)
+#ifndef TERM_SLOTS
+#define TERM_SLOTS 28
+#endif
+#define TERM_LOCATION 3
+
+// Which kinds of light compute specular at all (the uber pipeline: every kind).
+bool directional_specular() {
+    return !SPECIALIZED || (SPECULAR_KINDS & 1u) != 0u;
+}
+bool point_specular() {
+    return !SPECIALIZED || (SPECULAR_KINDS & 2u) != 0u;
+}
+bool spot_specular() {
+    return !SPECIALIZED || (SPECULAR_KINDS & 4u) != 0u;
+}
+
+#if TERMS_BY_VERTEX
+// The slots of one light of each kind, and the first slot of light i.
+uint directional_slots() {
+    return directional_specular() ? 3u : 2u;
+}
+uint point_slots() {
+    return (point_specular() || HAS_ATTENUATION) ? 3u : 2u;
+}
+uint spot_slots() {
+    return 3u + (spot_specular() ? 1u : 0u) + (HAS_ATTENUATION ? 1u : 0u);
+}
+uint light_slot(uint i) {
+    uint points = DIRECTIONAL_COUNT;
+    uint spots = points + POINT_COUNT;
+    uint point_base = 2u + DIRECTIONAL_COUNT * directional_slots();
+    uint spot_base = point_base + POINT_COUNT * point_slots();
+    if (i < points) {
+        return 2u + i * directional_slots();
+    }
+    if (i < spots) {
+        return point_base + (i - points) * point_slots();
+    }
+    return spot_base + (i - spots) * spot_slots();
+}
+bool is_point(uint i) {
+    return i >= DIRECTIONAL_COUNT && i < DIRECTIONAL_COUNT + POINT_COUNT;
+}
+bool is_spot(uint i) {
+    return i >= DIRECTIONAL_COUNT + POINT_COUNT;
+}
+#endif
+
+#if TERMS_BY_VERTEX && defined(TERMS_IN)
+// One input a slot (not an array, whose every element llvmpipe would set up).
+#define TERM_INPUT(k) layout(location = TERM_LOCATION + k) flat in vec4 term_##k;
+TERM_INPUT(0) TERM_INPUT(1) TERM_INPUT(2) TERM_INPUT(3) TERM_INPUT(4) TERM_INPUT(5) TERM_INPUT(6) TERM_INPUT(7)
+#if TERM_SLOTS > 8
+TERM_INPUT(8) TERM_INPUT(9) TERM_INPUT(10) TERM_INPUT(11) TERM_INPUT(12) TERM_INPUT(13) TERM_INPUT(14) TERM_INPUT(15)
+#endif
+#if TERM_SLOTS > 16
+TERM_INPUT(16) TERM_INPUT(17) TERM_INPUT(18) TERM_INPUT(19) TERM_INPUT(20) TERM_INPUT(21) TERM_INPUT(22) TERM_INPUT(23)
+TERM_INPUT(24) TERM_INPUT(25) TERM_INPUT(26) TERM_INPUT(27) 
+#endif
+
+// Slot k (a constant once specialized).
+vec4 term(uint k) {
+    switch (k) {
+    case 0u: return term_0; case 1u: return term_1; case 2u: return term_2; case 3u: return term_3;
+    case 4u: return term_4; case 5u: return term_5; case 6u: return term_6; case 7u: return term_7;
+#if TERM_SLOTS > 8
+    case 8u: return term_8; case 9u: return term_9; case 10u: return term_10; case 11u: return term_11;
+    case 12u: return term_12; case 13u: return term_13; case 14u: return term_14; case 15u: return term_15;
+#endif
+#if TERM_SLOTS > 16
+    case 16u: return term_16; case 17u: return term_17; case 18u: return term_18; case 19u: return term_19;
+    case 20u: return term_20; case 21u: return term_21; case 22u: return term_22; case 23u: return term_23;
+    case 24u: return term_24; case 25u: return term_25; case 26u: return term_26; case 27u: return term_27;
+   
+#endif
+    }
+    return vec4(0.0);
+}
+
+vec3 term_eye() {
+    return term(0u).xyz;
+}
+float term_alpha() {
+    return term(0u).w;
+}
+vec3 term_ambient() {
+    return term(1u).xyz;
+}
+float term_beta() {
+    return term(1u).w;
+}
+vec3 term_position(uint i) {
+    return term(light_slot(i)).xyz;
+}
+vec3 term_direction(uint i) {
+    return term(light_slot(i) + (is_spot(i) ? 1u : 0u)).xyz;
+}
+float term_cos_cutoff(uint i) {
+    return term(light_slot(i)).w;
+}
+float term_spot_exponent(uint i) {
+    return term(light_slot(i) + 1u).w;
+}
+vec3 term_diffuse(uint i) {
+    return term(light_slot(i) + (is_spot(i) ? 2u : 1u)).xyz;
+}
+vec3 term_specular(uint i) {
+    return term(light_slot(i) + (is_spot(i) ? 3u : 2u)).xyz;
+}
+vec3 term_attenuation(uint i) {
+    uint at = light_slot(i);
+    if (is_point(i)) {
+        return vec3(term(at).w, term(at + 1u).w, term(at + 2u).w);
+    }
+    return term(at + (spot_specular() ? 4u : 3u)).xyz;
+}
+#else
+vec3 term_eye() {
+    return frame.eye.xyz;
+}
+float term_alpha() {
+    return draw.specular.w;
+}
+// Without emission k_e is 0 and 0 + x is x: the same bits either way.
+vec3 term_ambient() {
+    vec3 k_a = draw.ambient.rgb;
+    return (!SPECIALIZED || HAS_EMISSION) ? draw.emission.rgb + k_a * frame.ambient.rgb
+                                          : k_a * frame.ambient.rgb;
+}
+float term_beta() {
+    return draw.emission.w;
+}
+vec3 term_position(uint i) {
+    return LIGHT(i, position);
+}
+vec3 term_direction(uint i) {
+    return LIGHT(i, direction);
+}
+float term_cos_cutoff(uint i) {
+    return LIGHT(i, cos_cutoff);
+}
+float term_spot_exponent(uint i) {
+    return LIGHT(i, exponent);
+}
+vec3 term_diffuse(uint i) {
+    return draw.diffuse.rgb * LIGHT(i, diffuse);
+}
+vec3 term_specular(uint i) {
+    return draw.specular.rgb * LIGHT(i, specular);
+}
+vec3 term_attenuation(uint i) {
+    return LIGHT(i, attenuation);
+}
+#endif
+
+#if TERMS_BY_VERTEX && defined(TERMS_OUT)
+#define TERM_OUTPUT(k) layout(location = TERM_LOCATION + k) flat out vec4 term_##k;
+TERM_OUTPUT(0) TERM_OUTPUT(1) TERM_OUTPUT(2) TERM_OUTPUT(3) TERM_OUTPUT(4) TERM_OUTPUT(5) TERM_OUTPUT(6) TERM_OUTPUT(7)
+#if TERM_SLOTS > 8
+TERM_OUTPUT(8) TERM_OUTPUT(9) TERM_OUTPUT(10) TERM_OUTPUT(11) TERM_OUTPUT(12) TERM_OUTPUT(13) TERM_OUTPUT(14) TERM_OUTPUT(15)
+#endif
+#if TERM_SLOTS > 16
+TERM_OUTPUT(16) TERM_OUTPUT(17) TERM_OUTPUT(18) TERM_OUTPUT(19) TERM_OUTPUT(20) TERM_OUTPUT(21) TERM_OUTPUT(22) TERM_OUTPUT(23)
+TERM_OUTPUT(24) TERM_OUTPUT(25) TERM_OUTPUT(26) TERM_OUTPUT(27) 
+#endif
+
+// Sets slot k (a constant once specialized).
+void set_term(uint k, vec4 value) {
+    switch (k) {
+    case 0u: term_0 = value; break; case 1u: term_1 = value; break; case 2u: term_2 = value; break; case 3u: term_3 = value; break;
+    case 4u: term_4 = value; break; case 5u: term_5 = value; break; case 6u: term_6 = value; break; case 7u: term_7 = value; break;
+#if TERM_SLOTS > 8
+    case 8u: term_8 = value; break; case 9u: term_9 = value; break; case 10u: term_10 = value; break; case 11u: term_11 = value; break;
+    case 12u: term_12 = value; break; case 13u: term_13 = value; break; case 14u: term_14 = value; break; case 15u: term_15 = value; break;
+#endif
+#if TERM_SLOTS > 16
+    case 16u: term_16 = value; break; case 17u: term_17 = value; break; case 18u: term_18 = value; break; case 19u: term_19 = value; break;
+    case 20u: term_20 = value; break; case 21u: term_21 = value; break; case 22u: term_22 = value; break; case 23u: term_23 = value; break;
+    case 24u: term_24 = value; break; case 25u: term_25 = value; break; case 26u: term_26 = value; break; case 27u: term_27 = value; break;
+   
+#endif
+    }
+}
+
+// Every slot the fragment stage reads, from the uniform accessors above.
+void write_terms() {
+    set_term(0u, vec4(term_eye(), term_alpha()));
+    set_term(1u, vec4(term_ambient(), term_beta()));
+    uint i = 0u;
+    TERMS_UNROLL for (uint end = DIRECTIONAL_COUNT; i < end; ++i) {
+        uint at = light_slot(i);
+        set_term(at, vec4(term_direction(i), 0.0));
+        set_term(at + 1u, vec4(term_diffuse(i), 0.0));
+        if (directional_specular()) {
+            set_term(at + 2u, vec4(term_specular(i), 0.0));
+        }
+    }
+    TERMS_UNROLL for (uint end = i + POINT_COUNT; i < end; ++i) {
+        uint at = light_slot(i);
+        vec3 a = HAS_ATTENUATION ? term_attenuation(i) : vec3(1.0, 0.0, 0.0);
+        set_term(at, vec4(term_position(i), a.x));
+        set_term(at + 1u, vec4(term_diffuse(i), a.y));
+        if (point_specular() || HAS_ATTENUATION) {
+            set_term(at + 2u, vec4(point_specular() ? term_specular(i) : vec3(0.0), a.z));
+        }
+    }
+    TERMS_UNROLL for (uint end = i + SPOT_COUNT; i < end; ++i) {
+        uint at = light_slot(i);
+        set_term(at, vec4(term_position(i), term_cos_cutoff(i)));
+        set_term(at + 1u, vec4(term_direction(i), term_spot_exponent(i)));
+        set_term(at + 2u, vec4(term_diffuse(i), 0.0));
+        if (spot_specular()) {
+            set_term(at + 3u, vec4(term_specular(i), 0.0));
+        }
+        if (HAS_ATTENUATION) {
+            set_term(at + (spot_specular() ? 4u : 3u), vec4(term_attenuation(i), 0.0));
+        }
+    }
+}
+#endif
+
+#endif
