@@ -462,6 +462,16 @@ fn the_pipeline_cache_persists_and_a_corrupt_one_is_ignored_with_a_warning() {
         flat.push(image::open(&out).unwrap().to_rgba8());
     }
     assert_eq!(flat[0], flat[1], "flat per vertex and per fragment differ");
+    // Phong says where its terms come from, and both give the same image.
+    let mut phong = Vec::new();
+    for (source, said) in [("uniforms", "read from the uniforms"), ("vertex", "flat input slots")] {
+        let args = ["--explain", "--shading", "phong", "--term-source", source];
+        let run = render_at(&scene, &out, (48, 32), &args);
+        let stdout = String::from_utf8(run.stdout).unwrap();
+        assert!(stdout.contains(said), "{stdout}");
+        phong.push(image::open(&out).unwrap().to_rgba8());
+    }
+    assert_eq!(phong[0], phong[1], "Phong's terms from the uniforms and the vertex stage differ");
 }
 
 #[test]
