@@ -1040,13 +1040,14 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
 /// (so that `render` compiles it while the meshes are built): for the shipped shape scenes, in
 /// every shading model (flat evaluated per vertex or, at a size with fewer pixels than twice
 /// the triangles, per fragment), the guess is the pipeline the render then uses, and the
-/// explanation still says it was built for this render. Flat for a mesh file: no guess.
+/// explanation still says it was built for this render; Phong on both sides of its terms'
+/// rule. Flat for a mesh file: no guess, unless told the file's triangles.
 #[test]
 fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut gpu = Gpu::new();
     let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
-    let mut per_fragment = 0;
+    let (mut per_fragment, mut terms) = (0, 0);
     for name in ["sphere_phong", "sphere_flat", "shapes", "orbit", "shadows"] {
         let scene = Scene::load(root.join("assets").join(format!("{name}.toml"))).unwrap();
         let triangles = vkshade::model::mesh::scene_meshes(&scene)
@@ -1058,9 +1059,11 @@ fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
             (ShadingModel::Phong, None),
             (ShadingModel::Gouraud, None),
             (ShadingModel::Flat, None),
-            // Within two pixels of the rule's two sides.
+            // Within two pixels of the rules' two sides (flat's evaluation, Phong's terms).
             (ShadingModel::Flat, Some(triangles - 1)),
             (ShadingModel::Flat, Some(triangles)),
+            (ShadingModel::Phong, Some(triangles - 1)),
+            (ShadingModel::Phong, Some(triangles)),
         ] {
             gpu.renderer.forget_pipelines();
             let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
@@ -1076,15 +1079,44 @@ fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
             assert_eq!(ahead, Some(explanation.pipeline), "{name} {model:?}: the guess");
             assert!(explanation.built_now, "{name} {model:?}: built for this render, ahead");
             per_fragment += explanation.pipeline.flat_per_fragment as u32;
+            if model == ShadingModel::Phong && size == Some(triangles - 1) {
+                assert_eq!(explanation.pipeline.term_slots, 0, "{name}: under 2 pixels a triangle");
+            }
+            terms += (explanation.pipeline.term_slots > 0) as u32;
         }
     }
-    // Each scene's flat at its smaller size is evaluated per fragment (on a CPU device).
+    // Each scene's flat at its smaller size is evaluated per fragment (on a CPU device), and
+    // Phong takes its terms from the vertex stage at the larger sizes of the scenes without
+    // shadows.
     assert_eq!(per_fragment, if cpu { 5 } else { 0 });
+    assert!(if cpu { terms >= 4 } else { terms == 0 }, "{terms} renders with the terms by vertex");
     let scene = Scene::load(root.join("assets/roof_smooth.toml")).unwrap();
     let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
     settings.shading.model = ShadingModel::Flat;
     let guess = gpu.renderer.prepare_ahead(&scene, &settings).unwrap();
     assert_eq!(guess, None, "flat for a mesh file: its triangles are not known");
+    // Told the triangles, as the memory estimate counts them from the file, the guess holds
+    // for a mesh file too: flat, and Phong (whose terms depend on them).
+    for model in [ShadingModel::Flat, ShadingModel::Phong] {
+        gpu.renderer.forget_pipelines();
+        settings.shading.model = model;
+        let counted = vkshade::model::budget::MemoryEstimate::of(&scene, &settings, &[model])
+            .unwrap()
+            .triangles;
+        let ahead = gpu.renderer.prepare_ahead_counted(&scene, &settings, Some(counted)).unwrap();
+        let mut uploaded = gpu.renderer.upload(&scene, &[model]).unwrap();
+        assert_eq!(counted, uploaded.triangle_count, "the file's triangles");
+        gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        let used = gpu.renderer.explanation().unwrap().pipeline;
+        let ahead = ahead.unwrap();
+        assert_eq!(ahead.flat_per_fragment, used.flat_per_fragment, "{model:?}");
+        assert_eq!(ahead.term_slots, used.term_slots, "{model:?}");
+        // All the rest, but for Phong the normals: the roof's crease has smooth normals more
+        // than a right angle apart, which the scene alone does not tell (the guess takes every
+        // vector apart).
+        let apart = vkshade::gpu::features::Apart { normals: used.apart.normals, ..ahead.apart };
+        assert_eq!(vkshade::gpu::pipelines::PipelineKey { apart, ..ahead }, used, "{model:?}");
+    }
     gpu.finish();
 }
 

@@ -29,16 +29,18 @@
 #define TERMS_BY_VERTEX 0
 #endif
 // The loops over the lights, unrolled where the terms come from the vertex stage: a slot is
-// one input of its own, read where its index is a constant (the counts are specialization
-// constants); llvmpipe's heuristic leaves a long loop body rolled. (The stages that include
-// this declare GL_EXT_control_flow_attributes.)
+// read as one load where its index is a constant (the counts are specialization constants),
+// and as an indexed load from the whole array where it is not; llvmpipe's heuristic leaves a
+// long loop body rolled. (The stages that include this declare GL_EXT_control_flow_attributes.)
 #if TERMS_BY_VERTEX
 #define TERMS_UNROLL [[unroll]]
 #else
 #define TERMS_UNROLL
 #endif
-// The slots declared (8, 16 or 28, set by build.rs: the smallest that holds the scene's; every
-// slot declared costs llvmpipe its set-up in every triangle, read or not), from location 3 to
+// The slots declared, one flat input array (8, 16 or 28, set by build.rs: the smallest that
+// holds the scene's; llvmpipe sets an input array up whole in every triangle, read or not; one
+// input a slot, selected by a switch, set up only the slots read but compiled 50-75 ms slower
+// at pipeline creation for the same frame time), from location 3 to
 // at most location 30: lavapipe has 32 (128 components), and the validation layer counts the
 // built-in outputs against them too. (The Vulkan minimum is 16 locations: the renderer uses
 // this permutation only where the device has 32.)
@@ -91,34 +93,11 @@ bool is_spot(uint i) {
 #endif
 
 #if TERMS_BY_VERTEX && defined(TERMS_IN)
-// One input a slot (not an array, whose every element llvmpipe would set up).
-#define TERM_INPUT(k) layout(location = TERM_LOCATION + k) flat in vec4 term_##k;
-TERM_INPUT(0) TERM_INPUT(1) TERM_INPUT(2) TERM_INPUT(3) TERM_INPUT(4) TERM_INPUT(5) TERM_INPUT(6) TERM_INPUT(7)
-#if TERM_SLOTS > 8
-TERM_INPUT(8) TERM_INPUT(9) TERM_INPUT(10) TERM_INPUT(11) TERM_INPUT(12) TERM_INPUT(13) TERM_INPUT(14) TERM_INPUT(15)
-#endif
-#if TERM_SLOTS > 16
-TERM_INPUT(16) TERM_INPUT(17) TERM_INPUT(18) TERM_INPUT(19) TERM_INPUT(20) TERM_INPUT(21) TERM_INPUT(22) TERM_INPUT(23)
-TERM_INPUT(24) TERM_INPUT(25) TERM_INPUT(26) TERM_INPUT(27) 
-#endif
+layout(location = TERM_LOCATION) flat in vec4 terms[TERM_SLOTS];
 
 // Slot k (a constant once specialized).
 vec4 term(uint k) {
-    switch (k) {
-    case 0u: return term_0; case 1u: return term_1; case 2u: return term_2; case 3u: return term_3;
-    case 4u: return term_4; case 5u: return term_5; case 6u: return term_6; case 7u: return term_7;
-#if TERM_SLOTS > 8
-    case 8u: return term_8; case 9u: return term_9; case 10u: return term_10; case 11u: return term_11;
-    case 12u: return term_12; case 13u: return term_13; case 14u: return term_14; case 15u: return term_15;
-#endif
-#if TERM_SLOTS > 16
-    case 16u: return term_16; case 17u: return term_17; case 18u: return term_18; case 19u: return term_19;
-    case 20u: return term_20; case 21u: return term_21; case 22u: return term_22; case 23u: return term_23;
-    case 24u: return term_24; case 25u: return term_25; case 26u: return term_26; case 27u: return term_27;
-   
-#endif
-    }
-    return vec4(0.0);
+    return terms[k];
 }
 
 vec3 term_eye() {
@@ -198,32 +177,11 @@ vec3 term_attenuation(uint i) {
 #endif
 
 #if TERMS_BY_VERTEX && defined(TERMS_OUT)
-#define TERM_OUTPUT(k) layout(location = TERM_LOCATION + k) flat out vec4 term_##k;
-TERM_OUTPUT(0) TERM_OUTPUT(1) TERM_OUTPUT(2) TERM_OUTPUT(3) TERM_OUTPUT(4) TERM_OUTPUT(5) TERM_OUTPUT(6) TERM_OUTPUT(7)
-#if TERM_SLOTS > 8
-TERM_OUTPUT(8) TERM_OUTPUT(9) TERM_OUTPUT(10) TERM_OUTPUT(11) TERM_OUTPUT(12) TERM_OUTPUT(13) TERM_OUTPUT(14) TERM_OUTPUT(15)
-#endif
-#if TERM_SLOTS > 16
-TERM_OUTPUT(16) TERM_OUTPUT(17) TERM_OUTPUT(18) TERM_OUTPUT(19) TERM_OUTPUT(20) TERM_OUTPUT(21) TERM_OUTPUT(22) TERM_OUTPUT(23)
-TERM_OUTPUT(24) TERM_OUTPUT(25) TERM_OUTPUT(26) TERM_OUTPUT(27) 
-#endif
+layout(location = TERM_LOCATION) flat out vec4 terms_out[TERM_SLOTS];
 
 // Sets slot k (a constant once specialized).
 void set_term(uint k, vec4 value) {
-    switch (k) {
-    case 0u: term_0 = value; break; case 1u: term_1 = value; break; case 2u: term_2 = value; break; case 3u: term_3 = value; break;
-    case 4u: term_4 = value; break; case 5u: term_5 = value; break; case 6u: term_6 = value; break; case 7u: term_7 = value; break;
-#if TERM_SLOTS > 8
-    case 8u: term_8 = value; break; case 9u: term_9 = value; break; case 10u: term_10 = value; break; case 11u: term_11 = value; break;
-    case 12u: term_12 = value; break; case 13u: term_13 = value; break; case 14u: term_14 = value; break; case 15u: term_15 = value; break;
-#endif
-#if TERM_SLOTS > 16
-    case 16u: term_16 = value; break; case 17u: term_17 = value; break; case 18u: term_18 = value; break; case 19u: term_19 = value; break;
-    case 20u: term_20 = value; break; case 21u: term_21 = value; break; case 22u: term_22 = value; break; case 23u: term_23 = value; break;
-    case 24u: term_24 = value; break; case 25u: term_25 = value; break; case 26u: term_26 = value; break; case 27u: term_27 = value; break;
-   
-#endif
-    }
+    terms_out[k] = value;
 }
 
 // Every slot the fragment stage reads, from the uniform accessors above.

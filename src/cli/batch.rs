@@ -197,12 +197,13 @@ impl Session<'_> {
         let shared =
             options.max_error.is_none() && self.upload.as_ref().is_some_and(|(k, _)| *k == key);
         let limit = options.max_memory.or_else(vkshade::model::budget::default_limit);
-        let budget = |readback: Readback| -> anyhow::Result<()> {
-            let Some(limit) = limit else { return Ok(()) };
+        // The scene's triangles, where the estimate counted them.
+        let budget = |readback: Readback| -> anyhow::Result<Option<u64>> {
+            let Some(limit) = limit else { return Ok(None) };
             let budgeted = RenderSettings { readback, ..settings };
-            MemoryEstimate::of(&scene, &budgeted, variants)?
-                .check(limit)
-                .map_err(|e| anyhow!("{}: {e}", scene_path.display()))
+            let estimate = MemoryEstimate::of(&scene, &budgeted, variants)?;
+            estimate.check(limit).map_err(|e| anyhow!("{}: {e}", scene_path.display()))?;
+            Ok(Some(estimate.triangles))
         };
         let normals = variants.iter().any(|&m| m != ShadingModel::Flat);
         let mut early_meshes = None;
@@ -210,7 +211,7 @@ impl Session<'_> {
         if !shared {
             self.upload = None;
             // What the render needs at the least (no readback buffer), before anything is built.
-            budget(Readback::InPlace)?;
+            let triangles = budget(Readback::InPlace)?;
             if self.renderer.is_none() && options.max_error.is_none() {
                 // The first scene's meshes are built (or read) while the device starts: each
                 // takes tens of milliseconds for a dense mesh, and neither needs the other.
@@ -244,7 +245,7 @@ impl Session<'_> {
                     // likely needs (a wrong guess, or a failure, leaves it to `prepare`,
                     // which reports its own errors).
                     if let Ok(renderer) = self.renderer() {
-                        renderer.prepare_ahead(&scene, &settings).ok();
+                        renderer.prepare_ahead_counted(&scene, &settings, triangles).ok();
                     }
                     // Where no thread could be made, the meshes are built here, after.
                     let meshes = match thread {

@@ -524,13 +524,28 @@ impl Renderer {
         scene: &Scene,
         settings: &RenderSettings,
     ) -> Result<Option<PipelineKey>> {
+        self.prepare_ahead_counted(scene, settings, None)
+    }
+
+    /// `prepare_ahead`, told the scene's triangles where they are known, its mesh files'
+    /// included (`MemoryEstimate::triangles` counts them from the files' face lines): flat's
+    /// evaluation and Phong's terms depend on them, and without them a scene with a mesh file
+    /// builds nothing for flat and guesses a dense mesh for Phong.
+    pub fn prepare_ahead_counted(
+        &mut self,
+        scene: &Scene,
+        settings: &RenderSettings,
+        triangles: Option<u64>,
+    ) -> Result<Option<PipelineKey>> {
         self.check(settings)?;
         // The shapes' triangles; None with a mesh file, whose count only its reading tells.
-        let triangles = scene.objects.iter().try_fold(0u64, |sum, object| match &object.geometry {
-            crate::model::Geometry::Shape(shape) => {
-                sum.checked_add(crate::model::scene::shape_triangle_count(shape))
-            }
-            crate::model::Geometry::Mesh(_) => None,
+        let triangles = triangles.or_else(|| {
+            scene.objects.iter().try_fold(0u64, |sum, object| match &object.geometry {
+                crate::model::Geometry::Shape(shape) => {
+                    sum.checked_add(crate::model::scene::shape_triangle_count(shape))
+                }
+                crate::model::Geometry::Mesh(_) => None,
+            })
         });
         let flat_per_fragment = match (settings.shading.model, triangles) {
             (ShadingModel::Flat, Some(triangles)) => self.flat_per_fragment_at(triangles, settings),

@@ -54,6 +54,8 @@ pub struct MemoryPart {
 pub struct MemoryEstimate {
     /// The parts, in the scene's order (base, objects, targets, shadow maps).
     pub parts: Vec<MemoryPart>,
+    /// The scene's triangles, its mesh files' counted from their face lines.
+    pub triangles: u64,
 }
 
 /// `bytes` in the largest binary unit that keeps it at least 1 ("1.5 GiB").
@@ -111,6 +113,7 @@ impl MemoryEstimate {
         };
         let mut parts =
             vec![MemoryPart { name: "the Vulkan device and driver".into(), bytes: BASE_BYTES }];
+        let mut all_triangles = 0u64;
         for (index, object) in scene.objects.iter().enumerate() {
             let (what, triangles, reading) = match &object.geometry {
                 Geometry::Shape(shape) => {
@@ -126,6 +129,7 @@ impl MemoryEstimate {
                     (path.display().to_string(), triangles, reading)
                 }
             };
+            all_triangles = all_triangles.saturating_add(triangles);
             parts.push(MemoryPart {
                 name: format!("object[{index}] ({what}, {triangles} triangles)"),
                 bytes: triangles.saturating_mul(per_triangle).saturating_add(reading),
@@ -155,7 +159,7 @@ impl MemoryEstimate {
                 bytes: layers * size * size * 4,
             });
         }
-        Ok(MemoryEstimate { parts })
+        Ok(MemoryEstimate { parts, triangles: all_triangles })
     }
 
     /// The sum of the parts.
