@@ -535,6 +535,22 @@ fn lights_beyond_one_uniform_block_are_read_from_the_storage_buffer() {
     gpu.finish();
 }
 
+/// The text of a 64 x 48 scene: the `lights` that `mask` picks (bit i, light i), the `shading`
+/// section, and a 16 x 8 sphere of `material`; the caller adds what else it needs.
+fn masked_scene(lights: &[&str], mask: u32, shading: &str, material: &str) -> String {
+    let mut text =
+        format!("[output]\nwidth = 64\nheight = 48\n[camera]\neye = [0, 1.5, 3.5]\n{shading}");
+    for (i, light) in lights.iter().enumerate() {
+        if mask & (1 << i) != 0 {
+            text.push_str(light);
+        }
+    }
+    text.push_str(&format!(
+        "[[object]]\nshape = \"sphere\"\nsegments = 16\nrings = 8\n{material}\n"
+    ));
+    text
+}
+
 #[test]
 fn specialized_and_uber_pipelines_give_the_same_image() {
     // Feature combinations: each light kind alone and together, with and without attenuation,
@@ -569,18 +585,7 @@ fn specialized_and_uber_pipelines_give_the_same_image() {
         for shading in
             ["", "[shading]\ntwo_sided = true\ncull = \"none\"\ninterpolation = \"screen\"\n"]
         {
-            let mut text = format!(
-                "[output]\nwidth = 64\nheight = 48\n[camera]\neye = [0, 1.5, 3.5]\n{shading}"
-            );
-            for (i, light) in lights.iter().enumerate() {
-                if mask & (1 << i) != 0 {
-                    text.push_str(light);
-                }
-            }
-            text.push_str(&format!(
-                "[[object]]\nshape = \"sphere\"\nsegments = 16\nrings = 8\n{}\n",
-                materials[material]
-            ));
+            let mut text = masked_scene(&lights, mask, shading, materials[material]);
             text.push_str("[[object]]\nshape = \"plane\"\nsize = 4\ntranslate = [0, -1, 0]\n");
             let scene = scene(&text);
             let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
@@ -1178,18 +1183,7 @@ fn phong_terms_from_the_vertex_stage_are_the_uniforms_own_bits() {
         for shading in
             ["", "[shading]\ntwo_sided = true\ncull = \"none\"\ninterpolation = \"screen\"\n"]
         {
-            let mut text = format!(
-                "[output]\nwidth = 64\nheight = 48\n[camera]\neye = [0, 1.5, 3.5]\n{shading}"
-            );
-            for (i, light) in lights.iter().enumerate() {
-                if mask & (1 << i) != 0 {
-                    text.push_str(light);
-                }
-            }
-            text.push_str(&format!(
-                "[[object]]\nshape = \"sphere\"\nsegments = 16\nrings = 8\n{}\n",
-                materials[material]
-            ));
+            let mut text = masked_scene(&lights, mask, shading, materials[material]);
             text.push_str(&format!(
                 "[[object]]\nshape = \"cube\"\nsize = 0.6\ntranslate = [-1.2, -0.5, 0.5]\n{}\n",
                 materials[1 - material]
