@@ -63,8 +63,8 @@ pub use gpu::renderer::{ExternalVulkan, FrameStats, Renderer, RendererDesc, Targ
 pub use gpu::update::UpdateReport;
 pub use gpu::uploaded::GpuScene;
 pub use model::{
-    Camera, ColorFormat, CullMode, DepthTest, FlatEvaluation, Geometry, Interpolation, Light,
-    LightKind, Material, NormalMode, Object, Pixels, Readback, RenderSettings, RenderedImage,
-    Scene, Shading, ShadingModel, Shape, SpecularModel, TermSource, Transform,
+    terms_pay, Camera, ColorFormat, CullMode, DepthTest, FlatEvaluation, Geometry, Interpolation,
+    Light, LightKind, Material, NormalMode, Object, Pixels, Readback, RenderSettings,
+    RenderedImage, Scene, Shading, ShadingModel, Shape, SpecularModel, TermSource, Transform,
     TERMS_PIXELS_PER_TRIANGLE,
 };

@@ -1060,21 +1060,27 @@ fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
             .iter()
             .map(|m| m.triangle_count() as u64)
             .sum::<u64>();
+        // Phong's rule: the slots its terms read and the tier that declares them.
+        let features = vkshade::gpu::features::SceneFeatures::of(&scene);
+        let read = vkshade::gpu::features::term_slots(&features);
+        let tier = [8, 16, 28].into_iter().find(|&tier| read <= tier).unwrap_or(28);
+        let least = (vkshade::TERMS_PIXELS_PER_TRIANGLE * triangles * tier).div_ceil(read);
         for (model, size) in [
             (ShadingModel::Phong, None),
             (ShadingModel::Gouraud, None),
             (ShadingModel::Flat, None),
-            // Within two pixels of the rules' two sides (flat's evaluation, Phong's terms).
-            (ShadingModel::Flat, Some(triangles - 1)),
-            (ShadingModel::Flat, Some(triangles)),
-            (ShadingModel::Phong, Some(triangles - 1)),
-            (ShadingModel::Phong, Some(triangles)),
+            // Within 2 and 16 pixels of the rules' two sides (flat's evaluation, Phong's terms).
+            (ShadingModel::Flat, Some((triangles - 1, 2))),
+            (ShadingModel::Flat, Some((triangles, 2))),
+            (ShadingModel::Phong, Some((triangles, 2))),
+            (ShadingModel::Phong, Some((least.div_ceil(16) - 1, 16))),
+            (ShadingModel::Phong, Some((least.div_ceil(16), 16))),
         ] {
             gpu.renderer.forget_pipelines();
             let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
             settings.shading.model = model;
-            if let Some(width) = size {
-                (settings.width, settings.height) = (width as u32, 2);
+            if let Some((width, height)) = size {
+                (settings.width, settings.height) = (width as u32, height);
             }
             let ahead = gpu.renderer.prepare_ahead(&scene, &settings).unwrap();
             assert_eq!(gpu.renderer.pipeline_count(), 1, "{name}: built ahead");
@@ -1084,8 +1090,8 @@ fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
             assert_eq!(ahead, Some(explanation.pipeline), "{name} {model:?}: the guess");
             assert!(explanation.built_now, "{name} {model:?}: built for this render, ahead");
             per_fragment += explanation.pipeline.flat_per_fragment as u32;
-            if model == ShadingModel::Phong && size == Some(triangles - 1) {
-                assert_eq!(explanation.pipeline.term_slots, 0, "{name}: under 2 pixels a triangle");
+            if model == ShadingModel::Phong && size.is_some_and(|(w, h)| w * u64::from(h) < least) {
+                assert_eq!(explanation.pipeline.term_slots, 0, "{name} {size:?}: too few pixels");
             }
             terms += (explanation.pipeline.term_slots > 0) as u32;
         }
@@ -1218,21 +1224,26 @@ fn phong_terms_from_the_vertex_stage_are_the_uniforms_own_bits() {
     };
     assert_eq!(terms_both_ways(&mut gpu, &points(8), SpecularModel::Phong, 1), 28);
     assert_eq!(terms_both_ways(&mut gpu, &points(9), SpecularModel::Phong, 1), 0);
-    // Auto: from the vertex stage on a CPU device for a scene of at least 2 pixels a triangle
-    // (here 2304 pixels and about a thousand triangles), from the uniforms for one of fewer.
+    // Auto: from the vertex stage on a CPU device for a scene of at least
+    // TERMS_PIXELS_PER_TRIANGLE pixels a triangle times the slots declared (8) over the slots
+    // read (5: the eye, the ambient term, a point light's 3), from the uniforms for one of
+    // fewer: each side of that line, 4 pixels apart.
     let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
     let scene = scene(&format!(
         "[output]\nwidth = 48\nheight = 48\n{}[[object]]\nshape = \"sphere\"\n[[object]]\nshape = \"cube\"\ntranslate = [2, 0, 0]\n",
         lights[1]
     ));
     let mut uploaded = gpu.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap();
+    let least = (vkshade::TERMS_PIXELS_PER_TRIANGLE * uploaded.triangle_count * 8).div_ceil(5);
+    let width = least.div_ceil(4) as u32;
     let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
     settings.shading.model = ShadingModel::Phong;
-    gpu.renderer.render(&mut uploaded, &settings).unwrap();
-    assert_eq!(gpu.renderer.explanation().unwrap().pipeline.term_slots > 0, cpu);
-    (settings.width, settings.height) = (16, 16);
-    gpu.renderer.render(&mut uploaded, &settings).unwrap();
-    assert_eq!(gpu.renderer.explanation().unwrap().pipeline.term_slots, 0);
+    for (width, by_vertex) in [(width, cpu), (width - 1, false), (16, false)] {
+        (settings.width, settings.height) = (width, 4);
+        gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        let slots = gpu.renderer.explanation().unwrap().pipeline.term_slots;
+        assert_eq!(slots, if by_vertex { 8 } else { 0 }, "{width} x 4");
+    }
     drop(uploaded);
     gpu.finish();
 }

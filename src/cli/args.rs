@@ -317,7 +317,7 @@ pub struct RenderArgs {
     /// Where Phong's fragment stage reads the equation's per-draw terms (the eye, the ambient
     /// term, each light's k_d I_d, k_s I_s, position and direction): from the uniforms, or as
     /// flat inputs from the vertex stage (the same image to the bit); auto picks the vertex
-    /// stage only on CPU devices for scenes of at least 2 pixels a triangle.
+    /// stage only on CPU devices for scenes of enough pixels a triangle (`vkshade::terms_pay`).
     #[arg(long, default_value = "auto", value_parser = named::<TermSource>(TermSource::NAMES))]
     pub term_source: TermSource,
     /// Folder of the pipeline cache [default: $VKSHADE_CACHE_DIR, else

@@ -26,8 +26,8 @@ use crate::error::{Error, Result, Setting};
 use crate::model::camera;
 use crate::model::mesh::Mesh;
 use crate::model::{
-    ColorFormat, CullMode, DepthTest, FlatEvaluation, RenderSettings, RenderedImage, Scene,
-    ShadingModel, TermSource, TERMS_PIXELS_PER_TRIANGLE,
+    terms_pay, ColorFormat, CullMode, DepthTest, FlatEvaluation, RenderSettings, RenderedImage,
+    Scene, ShadingModel, TermSource,
 };
 use crate::vulkan::device::{Device, DeviceInfo};
 use crate::vulkan::instance::Instance;
@@ -176,29 +176,41 @@ fn needs_depth_test(one_convex_object: bool, settings: &RenderSettings) -> bool 
     }
 }
 
+/// Where a render's Phong terms are wanted from the vertex stage (`Renderer::terms_wanted`).
+#[derive(Clone, Copy, Debug)]
+enum TermsWanted {
+    /// From the uniforms.
+    No,
+    /// From the vertex stage wherever the pipeline can take them so (`TermSource::Vertex`).
+    Yes,
+    /// Where they pay for a draw of this many triangles into this many pixels (`terms_pay`).
+    WherePaid { pixels: u64, triangles: u64 },
+}
+
 /// The pipeline of a render with `settings` of a scene with these features, flat evaluation,
-/// depth test and vectors apart; `terms_wanted`: the terms from the vertex stage where the
-/// pipeline can take them so (`TermSource::Vertex`).
+/// depth test and vectors apart; `terms`: where the terms are wanted from the vertex stage.
 fn pipeline_key(
     settings: &RenderSettings,
     features: SceneFeatures,
     flat_per_fragment: bool,
     depth_test: bool,
     apart: super::features::Apart,
-    terms_wanted: bool,
+    terms: TermsWanted,
 ) -> PipelineKey {
     let shading = settings.shading;
-    let term_slots = match terms_wanted
-        && shading.model == ShadingModel::Phong
-        && !settings.uber
-        && !features.shadows
-    {
-        true => {
-            let needed = super::features::term_slots(&features);
-            super::variant::TERM_TIERS.into_iter().find(|&tier| needed <= u64::from(tier))
-        }
-        false => None,
-    };
+    let possible = shading.model == ShadingModel::Phong && !settings.uber && !features.shadows;
+    let read = super::features::term_slots(&features);
+    let tier = super::variant::TERM_TIERS.into_iter().find(|&tier| read <= u64::from(tier));
+    let term_slots = tier.filter(|&tier| {
+        possible
+            && match terms {
+                TermsWanted::No => false,
+                TermsWanted::Yes => true,
+                TermsWanted::WherePaid { pixels, triangles } => {
+                    terms_pay(pixels, triangles, read, u64::from(tier))
+                }
+            }
+    });
     PipelineKey {
         model: shading.model,
         specular: shading.specular,
@@ -479,7 +491,7 @@ impl Renderer {
             flat_per_fragment,
             needs_depth_test(scene.one_convex_object, settings),
             apart(scene, settings),
-            self.terms_by_vertex_at(scene.triangle_count, settings),
+            self.terms_wanted(scene.triangle_count, settings),
         );
         // Built ahead (`prepare_ahead`) counts as built now.
         let ahead = self.ahead.take().filter(|(k, _)| *k == key);
@@ -553,7 +565,7 @@ impl Renderer {
             _ => false,
         };
         // A mesh file's scene: the guess of a dense mesh, whose frames are the vertex stage's.
-        let terms_wanted = self.terms_by_vertex_at(triangles.unwrap_or(u64::MAX), settings);
+        let terms_wanted = self.terms_wanted(triangles.unwrap_or(u64::MAX), settings);
         let seen = scene.visible_objects();
         let mut visible = seen.objects.iter();
         let one_convex_shape = match (visible.next(), visible.next()) {
@@ -598,25 +610,27 @@ impl Renderer {
         }
     }
 
-    /// Whether a Phong pipeline for a scene of `triangles` triangles takes the equation's terms
-    /// from the vertex stage (`RenderSettings::term_source`), where it can.
-    fn terms_by_vertex_at(&self, triangles: u64, settings: &RenderSettings) -> bool {
+    /// Where a Phong pipeline for a scene of `triangles` triangles takes the equation's terms
+    /// from the vertex stage (`RenderSettings::term_source`; `pipeline_key` decides with the
+    /// scene's slots).
+    fn terms_wanted(&self, triangles: u64, settings: &RenderSettings) -> TermsWanted {
         let limits = &self.device.info.limits;
         let components =
             limits.max_vertex_output_components.min(limits.max_fragment_input_components);
         // One location more for the built-in outputs.
         if components / 4 < interface::TERM_LOCATION + interface::TERM_SLOTS + 1 {
-            return false;
+            return TermsWanted::No;
         }
+        let cpu = self.device.info.candidates[self.device.info.choice.index].device_type
+            == vk::PhysicalDeviceType::CPU;
         match settings.term_source {
-            TermSource::Uniforms => false,
-            TermSource::Vertex => true,
-            TermSource::Auto => {
-                let cpu = self.device.info.candidates[self.device.info.choice.index].device_type
-                    == vk::PhysicalDeviceType::CPU;
-                let pixels = settings.width as u64 * settings.height as u64;
-                cpu && pixels >= triangles.saturating_mul(TERMS_PIXELS_PER_TRIANGLE)
-            }
+            TermSource::Uniforms => TermsWanted::No,
+            TermSource::Vertex => TermsWanted::Yes,
+            TermSource::Auto if cpu => TermsWanted::WherePaid {
+                pixels: u64::from(settings.width) * u64::from(settings.height),
+                triangles,
+            },
+            TermSource::Auto => TermsWanted::No,
         }
     }
 

@@ -17,6 +17,6 @@ pub use scene::{
     Output, Scene, Shading, ShadingModel, Shape, SpecularModel, Transform,
 };
 pub use settings::{
-    ColorFormat, DepthTest, FlatEvaluation, Readback, RenderSettings, TermSource,
+    terms_pay, ColorFormat, DepthTest, FlatEvaluation, Readback, RenderSettings, TermSource,
     TERMS_PIXELS_PER_TRIANGLE,
 };

@@ -141,10 +141,10 @@ pub enum FlatEvaluation {
 /// same expressions (`shaders/include/terms.glsl`). `--explain` says which.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum TermSource {
-    /// From the vertex stage where that is cheaper: on a CPU device, for a scene of at least
-    /// `TERMS_PIXELS_PER_TRIANGLE` pixels a triangle (llvmpipe makes each uniform load of a
-    /// fragment shader a bounds-checked gather of eight lanes, a flat input one load a 4 x 4
-    /// block, but every drawn triangle sets up each flat input); from the uniforms elsewhere.
+    /// From the vertex stage where that is cheaper: on a CPU device, where `terms_pay` says so
+    /// (llvmpipe makes each uniform load of a fragment shader a bounds-checked gather of eight
+    /// lanes, a flat input one load a 4 x 4 block, but every drawn triangle sets up each flat
+    /// input declared); from the uniforms elsewhere.
     #[default]
     Auto,
     /// From the uniforms and push constants, where they are used.
@@ -157,9 +157,25 @@ pub enum TermSource {
 }
 
 /// `TermSource::Auto` takes the terms from the vertex stage for a scene of at least this many
-/// pixels a triangle (measured on lavapipe: at 1 pixel a triangle both take the same time, at
-/// 4 the vertex stage's terms are faster, at 16 a third faster).
-pub const TERMS_PIXELS_PER_TRIANGLE: u64 = 2;
+/// pixels a triangle, times the slots declared over the slots read (`terms_pay`). Measured on
+/// lavapipe (`vkshade bench` and `render --jobs`, alternating with the uniforms): a sphere of
+/// 65k triangles, 5 slots read of 8, level or slower at 2 and 4 pixels a triangle (a third
+/// slower in `render --jobs`, each PNG written beside the next frame), level at 8, faster at
+/// 16 (products of 1.25, 2.5, 5 and 10 against this 3); the `shapes` scene at 132k triangles
+/// (9 slots read of 16; a torus and a sphere of 256 segments over a floor, the dense objects
+/// with fewer pixels a triangle than the scene) a fifth to a half slower at 4 pixels a
+/// triangle (2.2) and level or faster at 8 (4.5); 8 point lights, 26 slots read of 28, faster
+/// at 4 and at 16 (3.7, 15).
+pub const TERMS_PIXELS_PER_TRIANGLE: u64 = 3;
+
+/// Whether Phong's terms from the vertex stage pay on a CPU device (`TermSource::Auto`): a
+/// draw of `triangles` into `pixels` pixels, with `read` of the `declared` slots read by the
+/// fragment stage. The fragment stage saves the uniform loads of the slots read, in every
+/// fragment; each triangle sets up every slot declared.
+pub fn terms_pay(pixels: u64, triangles: u64, read: u64, declared: u64) -> bool {
+    u128::from(pixels) * u128::from(read)
+        >= u128::from(TERMS_PIXELS_PER_TRIANGLE) * u128::from(triangles) * u128::from(declared)
+}
 
 impl TermSource {
     /// The names, as the command line spells them.
