@@ -24,6 +24,7 @@ void main() {
     vec3 n = (TWO_SIDED && !gl_FrontFacing) ? -normal : normal;
     out_color = vec4(shade(triangle_centroid, n, v), 1.0);
 #else
-    out_color = vec4(gl_FrontFacing ? front_color : back_color, 1.0);
+    // One-sided, both colours are the same: the back colour is read only where it differs.
+    out_color = vec4(TWO_SIDED && !gl_FrontFacing ? back_color : front_color, 1.0);
 #endif
 }

@@ -15,5 +15,7 @@ void main() {
 #else
     float k = 1.0;
 #endif
-    out_color = vec4(k * (gl_FrontFacing ? front_color : back_color), 1.0);
+    // One-sided, both colours are the same: the back colour is read only where it differs, so
+    // that a one-sided pipeline interpolates one colour, not two.
+    out_color = vec4(k * (TWO_SIDED && !gl_FrontFacing ? back_color : front_color), 1.0);
 }
