@@ -4,8 +4,8 @@
 //! output file. The screen-space permutations (`SCREEN_SPACE` 0 or 1) are compile-time
 //! because they change the shaders' interfaces, which a specialization constant cannot; so are
 //! the shadowed permutations of the stage that lights (`SHADOWS`), which add a descriptor set,
-//! and flat's per-fragment evaluation (`FLAT_PER_FRAGMENT`). `programs.rs` in `OUT_DIR` embeds
-//! them all, by output name, for `vkshade::gpu::shaders`. `#include "x.glsl"` resolves
+//! and flat's per-fragment evaluation (`FLAT_PER_FRAGMENT`). `$OUT_DIR/programs.rs` embeds
+//! them all, by output name, for `vkshade::gpu::shaders`. `#include "NAME.glsl"` resolves
 //! against the including file's folder, then `shaders/include/`. A compile error fails the
 //! build with glslang's `file:line: message`. How shaderc is linked is in glslang-link/build.rs.
 
@@ -61,8 +61,8 @@ fn run() -> Result<(), String> {
             std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let mut options = shaderc::CompileOptions::new()
             .map_err(|e| format!("cannot create shaderc options: {e}"))?;
-        // SPIR-V 1.5 (Vulkan 1.2 environment): nothing here needs 1.6 (with which glslang
-        // would declare compute work-group sizes with LocalSizeId, needing maintenance4).
+        // SPIR-V 1.5 (Vulkan 1.2 environment): nothing here needs 1.6, which a Vulkan 1.3
+        // device need not take from every driver's compiler alike.
         options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
         options.set_optimization_level(shaderc::OptimizationLevel::Performance);
         options.set_generate_debug_info();

@@ -1,7 +1,7 @@
 #version 450
 // Flat shading: one colour per triangle, the equation evaluated once at its centroid with its
 // face normal. Each triangle starts with a vertex no other triangle starts with (its
-// provoking vertex, src/mesh/provoking.rs), which carries the triangle's other two corners;
+// provoking vertex, src/gpu/provoking.rs), which carries the triangle's other two corners;
 // `flat` outputs take that vertex's values across the whole triangle, and other vertices'
 // values are never used.
 //

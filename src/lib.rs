@@ -1,7 +1,8 @@
 //! vkshade: classic local illumination (the Phong reflection model with Phong or Blinn
 //! specular; flat, Gouraud and Phong shading) rendered headless with explicit Vulkan.
 //!
-//! The library is what the command line uses; an engine can hold a [`Renderer`] for a device,
+//! The library is what the command line (the `vkshade-cli` crate, which also holds the
+//! benchmark's reports and the gallery) uses; an engine can hold a [`Renderer`] for a device,
 //! upload a scene once and render it as often as it likes:
 //!
 //! ```
@@ -27,8 +28,8 @@
 //! below it, never sideways into `cpu` from `gpu` or upwards (`tests/layers.rs` checks every
 //! `use` and path in `src/`; `ARCHITECTURE.md` draws it):
 //!
-//! - `main.rs` (the command line) → [`tools`] (bench, gallery, `--max-error`, fuzzing)
-//! - [`tools`] → [`gpu`] (renderer, uploads, pipelines, shading-variant table, feature key)
+//! - [`tools`] (the benchmark's measuring, `--max-error`, fuzzing) → [`gpu`] (renderer,
+//!   render plan, uploads, pipelines, shading-variant table, feature key)
 //!   and [`cpu`] (the f64 lighting equation, the reference renderer, metrics, image files)
 //! - [`gpu`] → [`vulkan`] (ash wrappers: plain descriptions in, handles out) and [`model`]
 //! - [`cpu`] → [`model`] (scenes, meshes, camera, render settings, images)

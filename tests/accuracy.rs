@@ -2,8 +2,8 @@
 //! tessellation grows, beats Gouraud at equal tessellation on a tight highlight, and flat is
 //! worst. The truth is `vkshade::cpu::reference` (ray cast against the exact sphere).
 
+use crate::common::render::scene;
 use crate::common::Gpu;
-use crate::render::scene;
 use vkshade::cpu::metrics::compare;
 use vkshade::cpu::reference::{self, ReferenceOptions};
 use vkshade::{ColorFormat, RenderSettings, ShadingModel};

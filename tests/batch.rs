@@ -17,7 +17,7 @@ fn run(args: &[&str]) -> Output {
 }
 
 fn assets() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets")
+    crate::common::root().join("assets")
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -326,7 +326,7 @@ fn the_gnu_parallel_example_renders_every_file_with_three_shards() {
     let dir = scratch("parallel");
     let (jobs, outputs) = job_list(&dir);
     // The three bad jobs fail in their shards: the script's status says so.
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/cluster/parallel.sh");
+    let script = crate::common::root().join("examples/cluster/parallel.sh");
     let ran = Command::new("bash")
         .arg(&script)
         .args(["3", "--jobs", jobs.to_str().unwrap()])

@@ -1,51 +1,13 @@
 //! The command line as a user runs it: every shipped scene renders, every bad input fails
 //! with one line that names the file and the key or line, and nothing is written.
 
+use crate::common::cli::{render_at, scratch, vkshade};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-pub(crate) fn vkshade(args: &[&str]) -> Output {
-    // The pipeline cache goes to the test output, not the user's cache folder.
-    let cache = crate::common::output_dir("pipeline-cache");
-    Command::new(env!("CARGO_BIN_EXE_vkshade"))
-        .args(args)
-        .env("VKSHADE_CACHE_DIR", cache)
-        .env("VKSHADE_VALIDATION", "1")
-        .output()
-        .expect("run vkshade")
-}
-
-/// `vkshade render SCENE -o OUT --width W --height H [extra...]`.
-pub(crate) fn render_at(
-    scene: &Path,
-    out: &Path,
-    (width, height): (u32, u32),
-    extra: &[&str],
-) -> Output {
-    let (width, height) = (width.to_string(), height.to_string());
-    let mut args = vec![
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--width",
-        &width,
-        "--height",
-        &height,
-    ];
-    args.extend_from_slice(extra);
-    vkshade(&args)
-}
-
-pub(crate) fn scratch(name: &str) -> PathBuf {
-    let dir = crate::common::output_dir("cli").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::process::Command;
 
 fn assets() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets")
+    crate::common::root().join("assets")
 }
 
 #[test]
@@ -532,7 +494,7 @@ fn mesa_hardware_drivers_stay_closed_without_a_render_node() {
         return;
     }
     let dir = crate::common::output_dir("cli/drivers");
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sphere_phong.toml");
+    let scene = crate::common::root().join("assets/sphere_phong.toml");
     let run = |args: &[&str], user: Option<&str>| {
         let mut command = Command::new(env!("CARGO_BIN_EXE_vkshade"));
         command

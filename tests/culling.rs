@@ -4,8 +4,8 @@
 //! variant, both specular models, both interpolations, with shadows, after updates that move
 //! the lights and the objects, and for cones that cross the borders between objects.
 
+use crate::common::render::scene;
 use crate::common::Gpu;
-use crate::render::scene;
 use vkshade::gpu::explain::{LightCulling, NoCulling};
 use vkshade::{
     ColorFormat, Interpolation, Pixels, RenderSettings, Scene, ShadingModel, SpecularModel,
@@ -210,7 +210,7 @@ fn cones_that_miss_an_object_are_left_out_of_it_and_the_image_is_the_same_to_the
             6 + 2 * k,
         );
     }
-    let crowd = crate::render::scene(&crowd);
+    let crowd = crate::common::render::scene(&crowd);
     let mut crowded = gpu.renderer.upload(&crowd, &ShadingModel::ALL).unwrap();
     for settings in every_variant(&crowd).into_iter().step_by(2) {
         let (culled, full, culling) = both(&mut gpu, &mut crowded, &settings);
@@ -230,8 +230,9 @@ fn cones_that_miss_an_object_are_left_out_of_it_and_the_image_is_the_same_to_the
         "position = [0.0, 3.0, 0.0]\ndirection = [0.0, 1.0, 0.0]",
         "position = [0.0, 3.0, 0.0]\ndirection = [0.0, -1.0, 0.0]",
     );
-    let lone =
-        crate::render::scene(&format!("{lights}[[object]]\nshape = \"plane\"\nsize = 8.0\n"));
+    let lone = crate::common::render::scene(&format!(
+        "{lights}[[object]]\nshape = \"plane\"\nsize = 8.0\n"
+    ));
     let mut lone_upload = gpu.renderer.upload(&lone, &ShadingModel::ALL).unwrap();
     let settings = RenderSettings::new(&lone, ColorFormat::Float32);
     let lone_said = both(&mut gpu, &mut lone_upload, &settings).2;

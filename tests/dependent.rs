@@ -1,9 +1,11 @@
 //! A crate that depends on vkshade builds and renders with no configuration of its own: this
 //! writes one in a temporary folder (a manifest that names vkshade by path and nothing else,
-//! no `.cargo/config.toml`, no RUSTFLAGS), builds it with cargo, runs it, and compares its
-//! pixels, bit for bit, with the same render made here through the library.
+//! no `.cargo/config.toml`, no RUSTFLAGS), builds it with cargo into the workspace's target
+//! folder (the dependencies this suite built are reused; only the probe and the crates whose
+//! features differ outside the workspace are compiled), runs it, and compares its pixels, bit
+//! for bit, with the same render made here through the library.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use crate::common::Gpu;
@@ -68,14 +70,23 @@ fn library_lines() -> Vec<String> {
     lines
 }
 
+/// The workspace's target folder: this test binary lies in `TARGET/PROFILE/deps/`.
+fn workspace_target() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.ancestors().nth(3).unwrap().to_path_buf()
+}
+
 #[test]
 fn a_crate_that_depends_on_vkshade_builds_and_renders_the_same_pixels() {
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let repo = crate::common::root();
     let dir = std::env::temp_dir().join(format!("vkshade-dependent-{}", std::process::id()));
     std::fs::create_dir_all(dir.join("src")).unwrap();
-    // Only vkshade, by path; `[workspace]` keeps the crate out of any workspace above it.
+    // Only vkshade, by path; `[workspace]` keeps the crate out of any workspace above it. The
+    // profile is the workspace's own, so that the dependencies this suite built are reused.
     let manifest = format!(
-        "[package]\nname = \"engine-probe\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n[dependencies]\nvkshade = {{ path = {:?} }}\n\n[workspace]\n",
+        "[package]\nname = \"engine-probe\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n\
+         [dependencies]\nvkshade = {{ path = {:?} }}\n\n[workspace]\n\n\
+         [profile.dev]\nopt-level = 1\n\n[profile.dev.package.\"*\"]\nopt-level = 2\n",
         repo.display().to_string()
     );
     std::fs::write(dir.join("Cargo.toml"), manifest).unwrap();
@@ -84,12 +95,12 @@ fn a_crate_that_depends_on_vkshade_builds_and_renders_the_same_pixels() {
     std::fs::copy(repo.join("Cargo.lock"), dir.join("Cargo.lock")).unwrap();
 
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    // The repository's target folder, so that the dependencies already built are reused;
-    // nothing else of the environment that configures a build is passed on.
+    let target = workspace_target();
+    // Nothing of the environment that configures a build is passed on.
     let built = Command::new(&cargo)
-        .args(["build", "--release", "--quiet", "--offline"])
+        .args(["build", "--quiet", "--offline"])
         .current_dir(&dir)
-        .env("CARGO_TARGET_DIR", repo.join("target/dependent"))
+        .env("CARGO_TARGET_DIR", &target)
         .env_remove("RUSTFLAGS")
         .env_remove("CARGO_ENCODED_RUSTFLAGS")
         .env_remove("SHADERC_NO_PKG_CONFIG")
@@ -101,10 +112,8 @@ fn a_crate_that_depends_on_vkshade_builds_and_renders_the_same_pixels() {
         "the dependent crate did not build:\n{}",
         String::from_utf8_lossy(&built.stderr)
     );
-    let run = Command::new(repo.join("target/dependent/release/engine-probe"))
-        .env("SCENE_TEXT", SCENE)
-        .output()
-        .unwrap();
+    let run =
+        Command::new(target.join("debug/engine-probe")).env("SCENE_TEXT", SCENE).output().unwrap();
     assert!(run.status.success(), "engine-probe failed: {}", String::from_utf8_lossy(&run.stderr));
     let theirs: Vec<String> =
         String::from_utf8_lossy(&run.stdout).lines().map(str::to_string).collect();

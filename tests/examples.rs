@@ -15,14 +15,14 @@ fn example(name: &str) -> PathBuf {
 fn the_headless_example_writes_its_image() {
     let out = std::env::temp_dir().join(format!("vkshade-headless-{}.png", std::process::id()));
     let run = Command::new(example("headless"))
-        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/sphere_gouraud.toml"))
+        .arg(crate::common::root().to_path_buf().join("assets/sphere_gouraud.toml"))
         .arg(&out)
         .output()
         .unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let image = image::open(&out).unwrap();
     let scene = vkshade::Scene::load(
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/sphere_gouraud.toml"),
+        crate::common::root().to_path_buf().join("assets/sphere_gouraud.toml"),
     )
     .unwrap();
     assert_eq!((image.width(), image.height()), (scene.output.width, scene.output.height));

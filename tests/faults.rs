@@ -13,7 +13,7 @@ fn vkshade() -> Command {
 }
 
 fn sphere() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sphere_phong.toml")
+    crate::common::root().join("assets/sphere_phong.toml")
 }
 
 fn scratch(name: &str) -> PathBuf {

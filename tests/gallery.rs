@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use crate::cli::{scratch, vkshade};
+use crate::common::cli::{scratch, vkshade};
 
 const FIGURES: [&str; 16] = [
     "components",
@@ -183,7 +183,7 @@ fn a_tile_size_out_of_range_is_refused_on_one_line() {
 /// screen space where perspective is asked), some claim of the gallery does not hold.
 #[test]
 fn a_wrong_renderer_fails_some_claim() {
-    use vkshade::tools::gallery::{run_with, Sabotage};
+    use vkshade_cli::gallery::{run_with, Sabotage};
     let mut gpu = crate::common::Gpu::new();
     for sabotage in [
         Sabotage::SwappedSign,

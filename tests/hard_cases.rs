@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use crate::common::reference::{Interior, Tolerance};
-use crate::render::{check_with, EVERY_VARIANT};
+use crate::common::render::{check_with, EVERY_VARIANT};
 use vkshade::Scene;
 
 /// The default bound of tests/render.rs.

@@ -1,7 +1,8 @@
 //! The layers of `src/` (ARCHITECTURE.md): every module may import only from the layers below
 //! it. This reads every `crate::`, `super::` and `vkshade::` path in every source file (comments
 //! left out) and fails on an import that runs the wrong way: upwards, between `cpu` and
-//! `gpu`, from `vulkan` into anything but `error`, or from `model`/`cpu` into ash.
+//! `gpu`, from `vulkan` into anything but `error`, or from `model`/`cpu` into ash; and no
+//! layer into the command line's crates (`cli/`, vkshade-cli, may import anything).
 
 use std::path::{Path, PathBuf};
 
@@ -10,7 +11,6 @@ fn layer_of(file: &Path) -> &'static str {
     let relative = file.strip_prefix(src()).unwrap_or(file);
     let first = relative.components().next().and_then(|c| c.as_os_str().to_str()).unwrap_or("");
     match first {
-        "main.rs" | "cli" => "main",
         "lib.rs" => "lib",
         "error.rs" | "files.rs" => "error",
         "tools" => "tools",
@@ -36,16 +36,29 @@ fn allowed(layer: &str) -> &'static [&'static str] {
     }
 }
 
-/// Layers that must not name these external crates.
+/// External crates a layer must not name. No layer of the library names the command line's
+/// crates: an engine that depends on vkshade compiles none of them (`tests/package.rs`
+/// counts its dependency tree).
 fn forbidden_crates(layer: &str) -> &'static [&'static str] {
+    const COMMAND_LINE: [&str; 5] =
+        ["clap::", "plotters::", "indicatif::", "anyhow::", "vkshade_cli::"];
+    const NO_DEVICE: [&str; 7] = [
+        "ash::",
+        "gpu_allocator::",
+        "clap::",
+        "plotters::",
+        "indicatif::",
+        "anyhow::",
+        "vkshade_cli::",
+    ];
     match layer {
-        "model" | "cpu" => &["ash::", "gpu_allocator::"],
-        _ => &[],
+        "model" | "cpu" => &NO_DEVICE,
+        _ => &COMMAND_LINE,
     }
 }
 
 fn src() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
+    crate::common::root().join("src")
 }
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -220,6 +233,8 @@ fn a_wrong_import_is_caught() {
         ("gpu/frame.rs", "gpu", "use crate::tools::bench::run;"),
         ("gpu/frame.rs", "gpu", "use crate::cpu::lighting::shade;"),
         ("model/camera.rs", "model", "fn f(_: ash::vk::Format) {}"),
+        ("tools/pick.rs", "tools", "use vkshade_cli::gallery::Sabotage;"),
+        ("gpu/explain.rs", "gpu", "fn f() -> anyhow::Result<()> { Ok(()) }"),
     ];
     for (file, layer, line) in cases {
         assert!(!violations(file, layer, line).is_empty(), "{file}: `{line}` was not caught");

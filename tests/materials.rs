@@ -2,15 +2,13 @@
 //! against the independent f64 evaluation of that material), a scene material overrides them
 //! all, and each malformed MTL case is a one-line error naming the file and line.
 
-use std::path::Path;
-
 use crate::common::reference::Reference;
 use crate::common::Gpu;
 use vkshade::model::mesh::scene_meshes;
 use vkshade::{ColorFormat, RenderSettings, Scene, ShadingModel};
 
 fn roof() -> Scene {
-    Scene::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/roof_mtl.toml")).unwrap()
+    Scene::load(crate::common::root().join("assets/roof_mtl.toml")).unwrap()
 }
 
 #[test]
@@ -62,8 +60,7 @@ fn each_usemtl_group_renders_in_its_own_material() {
     let mut overridden = scene.clone();
     overridden.objects[0].use_file_materials = false;
     assert!(scene_meshes(&overridden).unwrap()[0].groups.is_empty());
-    let from_file =
-        Scene::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/roof_smooth.toml")).unwrap();
+    let from_file = Scene::load(crate::common::root().join("assets/roof_smooth.toml")).unwrap();
     assert!(!from_file.objects[0].use_file_materials, "roof_smooth.toml gives a material");
     drop(uploaded);
     gpu.finish();

@@ -5,7 +5,7 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
-use crate::cli::{render_at, scratch, vkshade};
+use crate::common::cli::{render_at, scratch, vkshade};
 use vkshade::Scene;
 
 fn parse(text: &str) -> Result<Scene, String> {
@@ -157,7 +157,7 @@ fn huge_and_deeply_nested_values_are_refused() {
 }
 
 fn corpus() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus")
+    crate::common::root().join("tests/corpus")
 }
 
 #[test]
@@ -200,7 +200,7 @@ fn the_bad_input_corpus_fails_cleanly_from_the_command_line() {
 fn an_mtl_file_that_crashes_tobj_is_a_one_line_error() {
     let dir = scratch("mtl");
     let out = dir.join("mtl.png");
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/mtl/scene.toml");
+    let scene = crate::common::root().join("tests/mtl/scene.toml");
     let run = render_at(&scene, &out, (32, 32), &[]);
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(1), "{stderr}");
@@ -286,7 +286,7 @@ fn files(dir: &Path, extension: &str) -> Vec<Vec<u8>> {
 
 #[test]
 fn bounded_mutation_fuzz_of_the_scene_parser() {
-    let mut seeds = files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"), "toml");
+    let mut seeds = files(&crate::common::root().join("assets"), "toml");
     seeds.extend(files(&corpus(), "toml"));
     seeds.push(EVERY_NUMBER.as_bytes().to_vec());
     fuzz("scene", &seeds, 4000, vkshade::tools::fuzzing::scene);
@@ -294,7 +294,7 @@ fn bounded_mutation_fuzz_of_the_scene_parser() {
 
 #[test]
 fn bounded_mutation_fuzz_of_the_obj_loader() {
-    let mut seeds = files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"), "obj");
+    let mut seeds = files(&crate::common::root().join("assets"), "obj");
     seeds.extend(files(&corpus(), "obj"));
     seeds.push(
         b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1\nf -3 -2 -1\n".to_vec(),

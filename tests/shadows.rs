@@ -5,8 +5,8 @@
 use glam::DVec3;
 
 use crate::common::reference::Reference;
+use crate::common::render::scene;
 use crate::common::Gpu;
-use crate::render::scene;
 use vkshade::model::mesh::scene_meshes;
 use vkshade::model::scene::Light;
 use vkshade::{ColorFormat, FlatEvaluation, RenderSettings, Scene, ShadingModel};

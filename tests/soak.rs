@@ -6,8 +6,8 @@
 //! `VKSHADE_SOAK_FRAMES` sets the count (CI runs the default; `soak_thousands` is ignored
 //! and runs 5000 with `cargo test -- --ignored`).
 
+use crate::common::render::{scene, ALL_LIGHTS};
 use crate::common::Gpu;
-use crate::render::{scene, ALL_LIGHTS};
 use vkshade::{ColorFormat, RenderSettings, ShadingModel};
 
 fn resident_bytes() -> u64 {

@@ -1,30 +1,42 @@
 //! The integration tests: renders on lavapipe (or any Vulkan device) under the validation
 //! layer, compared with an independent f64 evaluation of the contract, and the command line.
+//! One test binary (it belongs to `cli/`, vkshade-cli, beside the binary it runs); a module
+//! per topic, one line each below. Helpers and shared scenes are in `common/`.
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail by panicking")]
 
 mod common;
 
-mod accuracy;
-mod batch;
-mod budget;
-mod cli;
-mod culling;
-mod dependent;
-mod examples;
-mod external;
-mod faults;
-mod flight;
-mod gallery;
-mod hard_cases;
-mod layers;
-mod lecture;
-mod materials;
-mod obj_text;
-mod outputs;
-mod properties;
-mod render;
-mod robustness;
-mod shadows;
-mod soak;
-mod update;
-mod validation;
+// The images against the f64 reference.
+mod accuracy; // Phong converges with tessellation, beats Gouraud, flat is worst
+mod hard_cases; // every case of docs/numerics.md stays finite and within its tolerance
+mod lecture; // the lecture's choices: normal weighting, -0.0, outward winding
+mod materials; // OBJ materials (mtllib, usemtl) against the reference per material
+mod outputs; // depth against an f64 ray cast, alpha where nothing covers a pixel
+mod properties; // random scenes render finite and match the reference
+mod render; // every variant, light kind, interpolation, two-sided, transforms, MSAA, OBJ
+mod same_image; // what a frame leaves out (uber, culling of clusters, depth...) keeps the bits
+mod shadows; // shadow maps against exact hard shadows, and no cost without shadows
+
+// The library as an engine uses it.
+mod culling; // light culling per object: the same image, fewer lights looped over
+mod dependent; // a crate naming vkshade by path builds and renders the same pixels
+mod examples; // examples/ run: headless writes its PNG, engine_loop runs to the end
+mod external; // the engine's own instance, device and image (from_external, render_to_image)
+mod flight; // frames in flight give, in order, the images of a synchronous loop
+mod soak; // many frames in one process keep memory flat and leave no Vulkan object
+mod update; // update() equals a fresh upload of the changed scene
+mod validation; // a scene built in code gets the scene file's error, key and words
+
+// The command line, files and input.
+mod batch; // batches, job lists, shards, sequences, GNU parallel
+mod budget; // the memory estimate against measured peaks; over budget refused early
+mod cli; // every shipped scene renders; bad input fails with one line and writes nothing
+mod faults; // full disks, signals, long names: a write is complete or absent
+mod gallery; // the gallery's figures, index and claims, with its sabotages
+mod obj_text; // random valid OBJ text against tobj
+mod robustness; // NaN, infinities, huge values, broken files, a bounded mutation fuzz
+
+// The house.
+mod comments; // every repository path a comment names exists
+mod layers; // imports run down the library's layers
+mod package; // the library's dependency tree is lean and the workspace packages

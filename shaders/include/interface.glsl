@@ -1,5 +1,5 @@
 // Every binding number, interface block and push constant of vkshade, once.
-// Must match src/gpu_types.rs (sizes are asserted there) and src/vulkan/descriptor.rs.
+// Must match src/gpu/types.rs (src/gpu/spirv_check.rs asserts the sizes) and src/vulkan/descriptor.rs.
 #ifndef VKSHADE_INTERFACE_GLSL
 #define VKSHADE_INTERFACE_GLSL
 
@@ -16,7 +16,7 @@
 layout(constant_id = 0) const uint SPECULAR_MODEL = 0u;
 // A back face is lit with its normal flipped.
 layout(constant_id = 1) const bool TWO_SIDED = false;
-// The scene's feature key (src/features.rs). SPECIALIZED = false is the uber pipeline: light
+// The scene's feature key (src/gpu/features.rs). SPECIALIZED = false is the uber pipeline: light
 // counts come from the frame uniform and every effect's code is present. Specialized, the
 // counts are constants (the loops unroll) and absent effects' code is compiled out.
 layout(constant_id = 2) const bool SPECIALIZED = false;

@@ -1,5 +1,5 @@
 // The contract's lighting equation (docs/scene-format.md), the only copy on the GPU.
-// Its CPU twin is src/lighting.rs; both make the same choices where the equation is undefined
+// Its CPU twin is src/cpu/lighting.rs; both make the same choices where the equation is undefined
 // (docs/numerics.md):
 //   - a zero-length vector normalises to zero (a zero normal gets ambient and emission only);
 //   - x^0 = 1 for every x, including 0^0; the base is clamped to [0, 1] first, so an ulp over 1
@@ -103,7 +103,7 @@ float visibility(uint i, vec3 p, vec3 n, vec3 l, bool cube) {
     for (int y = -1; y <= 1; ++y) {
         for (int x = -1; x <= 1; ++x) {
             vec4 at = vec4(uv + vec2(x, y) * view.params.z, float(layer), depth);
-            // Explicit zero gradients: the same lookup in compute, vertex and fragment stages.
+            // Explicit zero gradients: the same lookup in the vertex and the fragment stage.
             sum += textureGrad(shadow_maps, at, vec2(0.0), vec2(0.0));
         }
     }

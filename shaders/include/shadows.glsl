@@ -1,4 +1,4 @@
-// Shadow maps: set 1 exists only in the SHADOWS permutation (src/vulkan/shadow.rs).
+// Shadow maps: set 1 exists only in the SHADOWS permutation (src/vulkan/shadow_maps.rs, src/gpu/shadow_views.rs).
 #ifndef VKSHADE_SHADOWS_GLSL
 #define VKSHADE_SHADOWS_GLSL
 

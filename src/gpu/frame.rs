@@ -262,8 +262,7 @@ impl<'a> Queries<'a> {
     }
 
     /// Begun before the shadow passes: they have no fragment shader, so the fragment count is
-    /// the main pass's (their vertices are counted too). (lavapipe 22.3 also crashes when a statistics query begins after a compute
-    /// dispatch; vkshade records none.)
+    /// the main pass's (their vertices are counted too).
     pub fn begin_invocations(&self, recorder: &mut Recorder<'a>) {
         if let Some(pool) = self.invocations {
             recorder.begin_query(pool);
@@ -517,7 +516,7 @@ fn draw_scene<'a>(
     // The variant's vertex streams and triangles (the renderer checked that the upload has
     // them; an upload with no vertices at all has none, and draws nothing).
     let variant = super::variant_of(model);
-    let streams = if variant.needs_flat_buffers {
+    let streams = if variant.needs_flat_buffers() {
         scene.flat.as_ref().map(|flat| (&flat.corners, &flat.indices))
     } else {
         scene.normals.as_ref().zip(scene.indices.as_ref())

@@ -80,7 +80,7 @@ pub struct LightLists {
     /// For each draw, in the upload's order, the index of its list.
     pub of_draw: Vec<usize>,
     /// Why every draw has the full list, where no list was made for the scene.
-    pub unmade: Option<NoCulling>,
+    pub not_made: Option<NoCulling>,
 }
 
 /// Why a render loops over every light in every object.
@@ -340,8 +340,8 @@ fn build_within(
         index.insert(list, lists.len() - 1);
         of_draw.push(lists.len() - 1);
     }
-    let unmade = (lists.len() == 1).then_some(NoCulling::NothingToLeaveOut);
-    LightLists { lists, of_draw, unmade }
+    let not_made = (lists.len() == 1).then_some(NoCulling::NothingToLeaveOut);
+    LightLists { lists, of_draw, not_made }
 }
 
 /// The lights `list` names, each kind padded (`padded`) with zero lights after its own.
@@ -376,7 +376,7 @@ impl LightLists {
         why: NoCulling,
     ) -> LightLists {
         let full = LightList::full(lights, counts);
-        LightLists { lists: vec![full], of_draw: vec![0; draws], unmade: Some(why) }
+        LightLists { lists: vec![full], of_draw: vec![0; draws], not_made: Some(why) }
     }
 
     /// The bytes of every list, each at its offset, zeros between (the full list first).
@@ -520,8 +520,8 @@ mod tests {
         // Beyond the most pairs, nothing is culled.
         let capped = build_within(&lights, counts, &draws, 256, lights.len() * draws.len() - 1);
         assert!(!capped.culls() && capped.of_draw == [0; 4]);
-        assert_eq!(capped.unmade, Some(NoCulling::TooManyPairs));
-        assert_eq!(lists.unmade, None);
+        assert_eq!(capped.not_made, Some(NoCulling::TooManyPairs));
+        assert_eq!(lists.not_made, None);
         let bytes = lists.bytes();
         for list in &lists.lists {
             let at = list.offset as usize;

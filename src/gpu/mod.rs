@@ -2,7 +2,8 @@
 //! device; `upload` turns a model `Scene` into GPU buffers (`GpuScene`), `render` orders the
 //! frame and reads the image back. The shading variants are one table (`variant`), the
 //! shader interface is named once (`interface`), and the feature key (`features`) decides
-//! what each pipeline contains. Imports `vulkan`, `model` and `error`; never `cpu` or `tools`.
+//! what each pipeline contains; the render plan (`plan`) makes every decision of a frame
+//! from plain facts. Imports `vulkan`, `model` and `error`; never `cpu` or `tools`.
 
 pub(crate) mod clusters;
 pub(crate) mod conv;
@@ -13,6 +14,7 @@ mod frame;
 pub(crate) mod interface;
 pub(crate) mod light_lists;
 pub mod pipelines;
+pub mod plan;
 pub mod prepared;
 pub(crate) mod provoking;
 pub mod renderer;
@@ -35,5 +37,23 @@ pub(crate) fn variant_of(model: ShadingModel) -> &'static VariantDesc {
         ShadingModel::Flat => &variant::FLAT,
         ShadingModel::Gouraud => &variant::GOURAUD,
         ShadingModel::Phong => &variant::PHONG,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::gpu::{variant, variant_of};
+    use crate::model::ShadingModel;
+
+    #[test]
+    fn the_model_and_the_variant_table_agree_on_what_a_variant_reads() {
+        for model in ShadingModel::ALL {
+            let variant = variant_of(model);
+            assert_eq!(model.needs_normals(), variant.needs_normals(), "{model:?}");
+            assert_eq!(variant.name, format!("{model:?}").to_lowercase());
+            assert_eq!(variant, &variant::VARIANTS[model as usize], "{model:?} in table order");
+        }
+        assert!(variant_of(ShadingModel::Flat).needs_flat_buffers());
+        assert!(!variant_of(ShadingModel::Phong).needs_flat_buffers());
     }
 }

@@ -168,7 +168,7 @@ impl PreparedMeshes {
     /// other variants, the upload makes or drops flat shading's arrays itself), on this thread
     /// and, for a dense mesh, a second one.
     pub fn new(meshes: Vec<Mesh>, variants: &[ShadingModel]) -> Result<PreparedMeshes> {
-        let flat = variants.iter().any(|&m| super::variant_of(m).needs_flat_buffers);
+        let flat = variants.iter().any(|&m| super::variant_of(m).needs_flat_buffers());
         // Flat's arrays for dense meshes on a second thread, beside the check and the rest
         // (for small ones, or where no thread can be made, after them).
         let triangles: usize = meshes.iter().map(|m| m.indices.len() / 3).sum();

@@ -12,12 +12,10 @@ use std::sync::Arc;
 
 use super::conv;
 use super::explain::{Explanation, LightCulling};
-use super::features::{FeatureKey, SceneFeatures};
 use super::flight::{FrameSlot, Ticket};
 use super::frame::{ExternalCopy, PassContent};
-use super::interface;
-use super::light_lists::NoCulling;
 use super::pipelines::{self, Layouts, PipelineKey};
+use super::plan::{DeviceCaps, RenderPlan};
 pub use super::stats::FrameStats;
 use super::types::GpuFrame;
 use super::update::UpdateReport;
@@ -25,10 +23,7 @@ use super::uploaded::GpuScene;
 use crate::error::{Error, Result, Setting};
 use crate::model::camera;
 use crate::model::mesh::Mesh;
-use crate::model::{
-    terms_pay, ColorFormat, CullMode, DepthTest, FlatEvaluation, RenderSettings, RenderedImage,
-    Scene, ShadingModel, TermSource,
-};
+use crate::model::{ColorFormat, RenderSettings, RenderedImage, Scene, ShadingModel};
 use crate::vulkan::device::{Device, DeviceInfo};
 use crate::vulkan::instance::Instance;
 use crate::vulkan::pipeline::Pipeline;
@@ -100,133 +95,7 @@ pub struct TargetImage<'a> {
 pub const MAX_FRAMES_IN_FLIGHT: u32 = 8;
 
 /// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
-pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
-
-/// Which vectors a specialized pipeline may normalise without the guarded path
-/// (`features::Apart`): only with one sample a pixel, where every shaded point lies in its
-/// triangle.
-fn apart(scene: &GpuScene, settings: &RenderSettings) -> super::features::Apart {
-    let eye = super::features::apart_from(settings.camera.eye, &scene.world_boxes);
-    apart_where(settings, scene.lights_apart, eye, scene.normals_apart)
-}
-
-/// `apart` for a scene whose lights, eye and normals are (or are taken to be) apart as given.
-fn apart_where(
-    settings: &RenderSettings,
-    lights: bool,
-    eye: bool,
-    normals: bool,
-) -> super::features::Apart {
-    let specialized = !settings.uber && settings.samples == 1 && settings.plain_normalisation;
-    super::features::Apart {
-        lights: specialized && lights,
-        eye: specialized && eye,
-        // Interpolated in screen space, the normal is scaled by the fragment's clip w, which
-        // lies between the near and the far plane.
-        normals: specialized
-            && normals
-            && (settings.shading.interpolation == crate::model::Interpolation::Perspective
-                || (settings.camera.near >= 1e-6 && settings.camera.far <= 1e12)),
-    }
-}
-
-/// With light culling (`RenderSettings::light_culling`), each light list's pipeline key: the
-/// render's `key` with the list's counts; else why every draw reads the full list (culling
-/// off, the uber pipeline, MSAA, whose pixel centres may lie outside a triangle and so
-/// outside its object's box, or no list shorter than the full one).
-fn list_keys(
-    scene: &GpuScene,
-    settings: &RenderSettings,
-    key: &PipelineKey,
-) -> std::result::Result<Vec<PipelineKey>, NoCulling> {
-    if !settings.light_culling {
-        return Err(NoCulling::Off);
-    }
-    let features = key.features.ok_or(NoCulling::Uber)?;
-    if settings.samples != 1 {
-        return Err(NoCulling::Msaa);
-    }
-    if !scene.light_lists.culls() {
-        return Err(scene.light_lists.unmade.unwrap_or(NoCulling::NothingToLeaveOut));
-    }
-    Ok(scene
-        .light_lists
-        .lists
-        .iter()
-        .map(|list| PipelineKey {
-            features: Some(SceneFeatures {
-                directional: list.counts.directional,
-                point: list.counts.point,
-                spot: list.counts.spot,
-                ..features
-            }),
-            ..*key
-        })
-        .collect())
-}
-
-/// Whether the main pass with `settings` of a scene (of one visible convex object, or not)
-/// tests depth (`DepthTest`).
-fn needs_depth_test(one_convex_object: bool, settings: &RenderSettings) -> bool {
-    match settings.depth_test {
-        DepthTest::Always => true,
-        DepthTest::Auto => {
-            settings.depth || settings.shading.cull != CullMode::Back || !one_convex_object
-        }
-    }
-}
-
-/// Where a render's Phong terms are wanted from the vertex stage (`Renderer::terms_wanted`).
-#[derive(Clone, Copy, Debug)]
-enum TermsWanted {
-    /// From the uniforms.
-    No,
-    /// From the vertex stage wherever the pipeline can take them so (`TermSource::Vertex`).
-    Yes,
-    /// Where they pay for a draw of this many triangles into this many pixels (`terms_pay`).
-    WherePaid { pixels: u64, triangles: u64 },
-}
-
-/// The pipeline of a render with `settings` of a scene with these features, flat evaluation,
-/// depth test and vectors apart; `terms`: where the terms are wanted from the vertex stage.
-fn pipeline_key(
-    settings: &RenderSettings,
-    features: SceneFeatures,
-    flat_per_fragment: bool,
-    depth_test: bool,
-    apart: super::features::Apart,
-    terms: TermsWanted,
-) -> PipelineKey {
-    let shading = settings.shading;
-    let possible = shading.model == ShadingModel::Phong && !settings.uber && !features.shadows;
-    let read = super::features::term_slots(&features);
-    let tier = super::variant::TERM_TIERS.into_iter().find(|&tier| read <= u64::from(tier));
-    let term_slots = tier.filter(|&tier| {
-        possible
-            && match terms {
-                TermsWanted::No => false,
-                TermsWanted::Yes => true,
-                TermsWanted::WherePaid { pixels, triangles } => {
-                    terms_pay(pixels, triangles, read, u64::from(tier))
-                }
-            }
-    });
-    PipelineKey {
-        model: shading.model,
-        specular: shading.specular,
-        interpolation: shading.interpolation,
-        cull: shading.cull,
-        two_sided: shading.two_sided,
-        format: settings.format,
-        samples: settings.samples,
-        features: (!settings.uber).then_some(features),
-        shadows: features.shadows,
-        flat_per_fragment,
-        depth_test,
-        apart,
-        term_slots: term_slots.unwrap_or(0),
-    }
-}
+pub use super::plan::FLAT_PER_FRAGMENT_RATIO;
 
 /// A renderer for one Vulkan device: it uploads scenes (`upload`), keeps their pipelines and
 /// render targets, brings uploads up to date (`update`) and renders them, synchronously
@@ -248,6 +117,8 @@ pub struct Renderer {
     ahead: Option<(PipelineKey, Option<bool>)>,
     cache: PipelineCache,
     max_memory: Option<u64>,
+    /// What the render plan needs of the device, read once.
+    caps: DeviceCaps,
     layouts: Layouts,
     device: Arc<Device>,
 }
@@ -296,6 +167,16 @@ impl Renderer {
         let slots = (0..desc.frames_in_flight.max(1))
             .map(|_| FrameSlot::new(&device))
             .collect::<Result<Vec<_>>>()?;
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        let sample_counts = [ColorFormat::Unorm8, ColorFormat::Float32]
+            .into_iter()
+            .map(|format| {
+                let counts = device.image_sample_counts(conv::color_format(format), usage);
+                (format, conv::sample_counts(counts & device.sample_counts()))
+            })
+            .collect();
+        let cpu = device.info.device_type == vk::PhysicalDeviceType::CPU;
+        let caps = DeviceCaps::new(cpu, &device.info.limits, sample_counts);
         Ok(Renderer {
             pipelines: HashMap::new(),
             shadow_pass: None,
@@ -307,6 +188,7 @@ impl Renderer {
             ahead: None,
             cache,
             max_memory: desc.max_memory,
+            caps,
             layouts,
             device,
         })
@@ -337,7 +219,7 @@ impl Renderer {
             let settings = RenderSettings::new(scene, ColorFormat::Unorm8);
             crate::model::budget::MemoryEstimate::of(scene, &settings, variants)?.check(limit)?;
         }
-        let normals = variants.iter().any(|&m| super::variant_of(m).needs_normals);
+        let normals = ShadingModel::any_needs_normals(variants);
         let meshes = crate::model::mesh::scene_meshes_with(scene, normals)?;
         self.upload_meshes(scene, meshes, variants)
     }
@@ -378,7 +260,7 @@ impl Renderer {
         analysis: Option<super::prepared::Analysis>,
         variants: &[ShadingModel],
     ) -> Result<GpuScene> {
-        let flat = variants.iter().any(|&m| super::variant_of(m).needs_flat_buffers);
+        let flat = variants.iter().any(|&m| super::variant_of(m).needs_flat_buffers());
         if meshes.len() != scene.objects.len() {
             return Err(Error::invalid(
                 Setting::Meshes,
@@ -391,7 +273,7 @@ impl Renderer {
                 mesh.validate(index)?;
             }
         }
-        if let Some(&model) = variants.iter().find(|&&m| super::variant_of(m).needs_normals) {
+        if let Some(&model) = variants.iter().find(|m| m.needs_normals()) {
             if let Some(index) = meshes.iter().position(|m| !m.has_normals()) {
                 return Err(Error::invalid(
                     Setting::Meshes,
@@ -419,54 +301,23 @@ impl Renderer {
 
     /// The sample counts the device can render `format` with (colour and depth together).
     pub fn sample_counts(&self, format: ColorFormat) -> Vec<u32> {
-        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-        let format_counts = self.device.image_sample_counts(conv::color_format(format), usage);
-        conv::sample_counts(format_counts & self.device.sample_counts())
+        self.caps.sample_counts(format).to_vec()
     }
 
     /// The largest width and height a target may have.
     pub fn max_size(&self) -> (u32, u32) {
-        let l = &self.device.info.limits;
-        (
-            l.max_image_dimension2_d.min(l.max_framebuffer_width),
-            l.max_image_dimension2_d.min(l.max_framebuffer_height),
-        )
+        self.caps.max_size
+    }
+
+    /// What the render plan knows of this renderer's device (`gpu::plan`).
+    pub fn caps(&self) -> &DeviceCaps {
+        &self.caps
     }
 
     /// Whether the device can honour the settings; the error's key is `width`, `height` or
     /// `samples`.
     pub fn check(&self, settings: &RenderSettings) -> Result<()> {
-        let (max_width, max_height) = self.max_size();
-        for (key, value, max) in [
-            (Setting::Width, settings.width, max_width),
-            (Setting::Height, settings.height, max_height),
-        ] {
-            if value == 0 || value > max {
-                return Err(Error::unsupported(
-                    key,
-                    format!("{value} is outside 1..={max}, the device's limit"),
-                ));
-            }
-        }
-        if settings.depth && settings.samples > 1 {
-            return Err(Error::unsupported(
-                Setting::Samples,
-                format!("depth is read back from single-sample targets only; this render has {} samples (render depth with 1)", settings.samples),
-            ));
-        }
-        let counts = self.sample_counts(settings.format);
-        if !counts.contains(&settings.samples) {
-            let list: Vec<String> = counts.iter().map(u32::to_string).collect();
-            return Err(Error::unsupported(
-                Setting::Samples,
-                format!(
-                    "{} samples are not supported by this device; it has {}",
-                    settings.samples,
-                    list.join(", ")
-                ),
-            ));
-        }
-        Ok(())
+        self.caps.check(settings)
     }
 
     /// Renders `scene` with `settings` and waits for the image (the host readback).
@@ -482,17 +333,13 @@ impl Renderer {
     /// render targets. Rendering calls it; an engine may call it ahead to move pipeline
     /// creation out of its first frame.
     pub fn prepare(&mut self, scene: &GpuScene, settings: &RenderSettings) -> Result<PipelineKey> {
-        self.check(settings)?;
-        let flat_per_fragment =
-            settings.shading.model == ShadingModel::Flat && self.flat_per_fragment(scene, settings);
-        let key = pipeline_key(
-            settings,
-            scene.features,
-            flat_per_fragment,
-            needs_depth_test(scene.one_convex_object, settings),
-            apart(scene, settings),
-            self.terms_wanted(scene.triangle_count, settings),
-        );
+        Ok(self.prepare_plan(scene, settings)?.key)
+    }
+
+    /// `prepare`, returning the frame's plan.
+    fn prepare_plan(&mut self, scene: &GpuScene, settings: &RenderSettings) -> Result<RenderPlan> {
+        let plan = RenderPlan::new(&self.caps, &scene.facts(settings.camera.eye), settings)?;
+        let key = plan.key;
         // Built ahead (`prepare_ahead`) counts as built now.
         let ahead = self.ahead.take().filter(|(k, _)| *k == key);
         let built_now = ahead.is_some() || !self.pipelines.contains_key(&key);
@@ -502,8 +349,7 @@ impl Renderer {
             from_cache = pipeline.from_cache;
             self.pipelines.insert(key, pipeline);
         }
-        let list_keys = list_keys(scene, settings, &key);
-        for list_key in list_keys.iter().flatten() {
+        for list_key in plan.list_keys.iter().flatten() {
             if !self.pipelines.contains_key(list_key) {
                 let pipeline =
                     pipelines::graphics(&self.device, &self.layouts, self.cache.raw, list_key)?;
@@ -516,20 +362,22 @@ impl Renderer {
         }
         let slot = self.next_slot;
         self.slots[slot].ensure_targets(&self.device, settings)?;
-        let feature_key = FeatureKey::new(scene.features, settings);
-        let light_culling = list_keys.map(|keys| LightCulling::of(scene, &keys));
-        self.explanation =
-            Some(Explanation { feature_key, pipeline: key, built_now, from_cache, light_culling });
-        Ok(key)
+        let light_culling = plan.list_keys.as_ref().map(|keys| LightCulling::of(scene, keys));
+        self.explanation = Some(Explanation {
+            feature_key: plan.feature_key,
+            pipeline: key,
+            built_now,
+            from_cache,
+            light_culling: light_culling.map_err(|why| *why),
+        });
+        Ok(plan)
     }
 
     /// Builds, from the scene alone (before its meshes exist), the pipeline that rendering
-    /// its upload with `settings` most likely needs, so that the set-up can compile it while
-    /// the meshes are still being built (`render` does, for its first scene): the upload's
-    /// feature key, with every vector apart from the surfaces (`features::Apart`) and, for a
-    /// single convex shape, no depth buffer. Where the upload turns out otherwise, `prepare`
-    /// builds its own pipeline and this one was time spent for nothing. Flat shading evaluates
-    /// where the shapes' triangle count says (a scene with a mesh file: nothing is built).
+    /// its upload with `settings` most likely needs (`RenderPlan::ahead`), so that the set-up
+    /// can compile it while the meshes are still being built (`render` does, for its first
+    /// scene). Where the upload turns out otherwise, `prepare` builds its own pipeline and
+    /// this one was time spent for nothing. A scene with a mesh file builds nothing for flat.
     /// Returns the pipeline's key.
     pub fn prepare_ahead(
         &mut self,
@@ -549,89 +397,15 @@ impl Renderer {
         settings: &RenderSettings,
         triangles: Option<u64>,
     ) -> Result<Option<PipelineKey>> {
-        self.check(settings)?;
-        // The shapes' triangles; None with a mesh file, whose count only its reading tells.
-        let triangles = triangles.or_else(|| {
-            scene.objects.iter().try_fold(0u64, |sum, object| match &object.geometry {
-                crate::model::Geometry::Shape(shape) => {
-                    sum.checked_add(crate::model::scene::shape_triangle_count(shape))
-                }
-                crate::model::Geometry::Mesh(_) => None,
-            })
-        });
-        let flat_per_fragment = match (settings.shading.model, triangles) {
-            (ShadingModel::Flat, Some(triangles)) => self.flat_per_fragment_at(triangles, settings),
-            (ShadingModel::Flat, None) => return Ok(None),
-            _ => false,
+        let Some(key) = RenderPlan::ahead(&self.caps, scene, settings, triangles)? else {
+            return Ok(None);
         };
-        // A mesh file's scene: the guess of a dense mesh, whose frames are the vertex stage's.
-        let terms_wanted = self.terms_wanted(triangles.unwrap_or(u64::MAX), settings);
-        let seen = scene.visible_objects();
-        let mut visible = seen.objects.iter();
-        let one_convex_shape = match (visible.next(), visible.next()) {
-            (Some(object), None) => matches!(
-                object.geometry,
-                crate::model::Geometry::Shape(ref shape) if crate::model::mesh::shape_is_convex(shape)
-            ),
-            _ => false,
-        };
-        let key = pipeline_key(
-            settings,
-            SceneFeatures::of(&seen),
-            flat_per_fragment,
-            needs_depth_test(one_convex_shape, settings),
-            apart_where(settings, true, true, true),
-            terms_wanted,
-        );
         if !self.pipelines.contains_key(&key) {
             let pipeline = pipelines::graphics(&self.device, &self.layouts, self.cache.raw, &key)?;
             self.ahead = Some((key, pipeline.from_cache));
             self.pipelines.insert(key, pipeline);
         }
         Ok(Some(key))
-    }
-
-    /// Whether flat shading evaluates per fragment for this scene and these settings.
-    fn flat_per_fragment(&self, scene: &GpuScene, settings: &RenderSettings) -> bool {
-        self.flat_per_fragment_at(scene.triangle_count, settings)
-    }
-
-    /// Whether flat shading evaluates per fragment for a scene of `triangles` triangles.
-    fn flat_per_fragment_at(&self, triangles: u64, settings: &RenderSettings) -> bool {
-        match settings.flat_evaluation {
-            FlatEvaluation::PerVertex => false,
-            FlatEvaluation::PerFragment => true,
-            FlatEvaluation::Auto => {
-                let cpu = self.device.info.candidates[self.device.info.choice.index].device_type
-                    == vk::PhysicalDeviceType::CPU;
-                let pixels = settings.width as u64 * settings.height as u64;
-                cpu && triangles.saturating_mul(FLAT_PER_FRAGMENT_RATIO) > pixels
-            }
-        }
-    }
-
-    /// Where a Phong pipeline for a scene of `triangles` triangles takes the equation's terms
-    /// from the vertex stage (`RenderSettings::term_source`; `pipeline_key` decides with the
-    /// scene's slots).
-    fn terms_wanted(&self, triangles: u64, settings: &RenderSettings) -> TermsWanted {
-        let limits = &self.device.info.limits;
-        let components =
-            limits.max_vertex_output_components.min(limits.max_fragment_input_components);
-        // One location more for the built-in outputs.
-        if components / 4 < interface::TERM_LOCATION + interface::TERM_SLOTS + 1 {
-            return TermsWanted::No;
-        }
-        let cpu = self.device.info.candidates[self.device.info.choice.index].device_type
-            == vk::PhysicalDeviceType::CPU;
-        match settings.term_source {
-            TermSource::Uniforms => TermsWanted::No,
-            TermSource::Vertex => TermsWanted::Yes,
-            TermSource::Auto if cpu => TermsWanted::WherePaid {
-                pixels: u64::from(settings.width) * u64::from(settings.height),
-                triangles,
-            },
-            TermSource::Auto => TermsWanted::No,
-        }
     }
 
     /// Whether a render with `settings` has the host read its pixels in place from a linear,
@@ -726,20 +500,11 @@ impl Renderer {
         external: Option<(ExternalCopy, &[vk::Semaphore], &[vk::Semaphore])>,
     ) -> Result<Ticket> {
         let start = std::time::Instant::now();
-        let variant = super::variant_of(settings.shading.model);
-        if let (true, Some(why)) = (variant.needs_flat_buffers, &scene.flat_unsupported) {
-            return Err(Error::invalid(Setting::Shading, why.clone()));
-        }
-        if variant.needs_normals && !scene.has_normals {
-            return Err(Error::invalid(
-                Setting::Shading,
-                format!("{:?} shading needs vertex normals; this scene was uploaded for flat shading only", settings.shading.model),
-            ));
-        }
         let slot = self.next_slot;
         // The slot's last frame is finished before anything of it is reused.
         self.slots[slot].retire()?;
-        let key = self.prepare(scene, settings)?;
+        let plan = self.prepare_plan(scene, settings)?;
+        let key = plan.key;
         let view_proj = camera::view_projection(&settings.camera, settings.width, settings.height);
         let frame =
             GpuFrame::new(view_proj, settings.camera.eye, scene.ambient, scene.light_counts);
@@ -747,7 +512,7 @@ impl Renderer {
         let Some(pipeline) = self.pipelines.get(&key) else {
             return Err(Error::internal("the pipeline of a render is missing"));
         };
-        let list_pipelines = match list_keys(scene, settings, &key) {
+        let list_pipelines = match &plan.list_keys {
             Ok(keys) => Some(
                 keys.iter()
                     .map(|k| self.pipelines.get(k))
@@ -761,11 +526,7 @@ impl Renderer {
             (None, _) => None,
             (Some(_), None) => return Err(Error::internal("the shadow pipeline is missing")),
         };
-        let shadow_passes = if scene.shadows_dirty && scene.shadows.is_some() {
-            scene.shadow_map_count()
-        } else {
-            0
-        };
+        let shadow_passes = plan.shadow_passes;
         let content = PassContent::Scene {
             scene,
             slot,

@@ -6,8 +6,9 @@
 use glam::DVec3;
 use std::sync::Arc;
 
-use super::features::SceneFeatures;
+use super::features::{Apart, SceneFeatures};
 use super::pipelines::Layouts;
+use super::plan::SceneFacts;
 use super::prepared::{draw_groups, with_normals, Analysis, FlatArrays};
 use super::types::{GpuMaterial, LightCounts};
 use crate::error::{Error, Result, Setting};
@@ -201,6 +202,24 @@ fn too_large(what: &str) -> Error {
 }
 
 impl GpuScene {
+    /// What the render plan reads of this upload as it stands, for a camera at `eye`.
+    pub fn facts(&self, eye: DVec3) -> SceneFacts<'_> {
+        SceneFacts {
+            features: self.features,
+            triangles: self.triangle_count,
+            one_convex_object: self.one_convex_object,
+            apart: Apart {
+                lights: self.lights_apart,
+                eye: super::features::apart_from(eye, &self.world_boxes),
+                normals: self.normals_apart,
+            },
+            has_normals: self.has_normals,
+            flat_unsupported: self.flat_unsupported.as_deref(),
+            light_lists: &self.light_lists,
+            shadow_passes: if self.shadows_dirty { self.shadow_map_count() } else { 0 },
+        }
+    }
+
     /// How many lights cast shadows (one shadow pass each per frame).
     pub fn shadow_map_count(&self) -> u32 {
         self.shadows.as_ref().map_or(0, |s| s.maps.layers)

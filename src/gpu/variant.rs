@@ -32,11 +32,9 @@ pub struct VariantDesc {
     pub name: &'static str,
     pub vertex_source: &'static str,
     pub fragment_source: &'static str,
+    /// The vertex streams it reads, and so what an upload for it builds
+    /// (`needs_normals`, `needs_flat_buffers`).
     pub vertex_layout: VertexLayout,
-    /// Reads vertex normals (an upload for this variant builds them).
-    pub needs_normals: bool,
-    /// Reads flat shading's provoking-vertex buffers (an upload for this variant builds them).
-    pub needs_flat_buffers: bool,
     /// The stage that evaluates the equation, and so reads the shadow maps.
     pub lighting_stage: Stage,
     /// Has the screen-space interpolation permutation (`SCREEN_SPACE` 0 or 1); without it, the
@@ -56,8 +54,6 @@ pub const FLAT: VariantDesc = VariantDesc {
     vertex_source: "flat.vert",
     fragment_source: "flat.frag",
     vertex_layout: VertexLayout::FlatCorners,
-    needs_normals: false,
-    needs_flat_buffers: true,
     lighting_stage: Stage::Vertex,
     interpolates: false,
     per_fragment_option: true,
@@ -69,8 +65,6 @@ pub const GOURAUD: VariantDesc = VariantDesc {
     vertex_source: "gouraud.vert",
     fragment_source: "gouraud.frag",
     vertex_layout: VertexLayout::PositionsNormals,
-    needs_normals: true,
-    needs_flat_buffers: false,
     lighting_stage: Stage::Vertex,
     interpolates: true,
     per_fragment_option: false,
@@ -82,8 +76,6 @@ pub const PHONG: VariantDesc = VariantDesc {
     vertex_source: "phong.vert",
     fragment_source: "phong.frag",
     vertex_layout: VertexLayout::PositionsNormals,
-    needs_normals: true,
-    needs_flat_buffers: false,
     lighting_stage: Stage::Fragment,
     interpolates: true,
     per_fragment_option: false,
@@ -110,13 +102,11 @@ pub struct Permutation {
 /// its terms.
 pub const TERM_TIERS: [u32; 3] = [8, 16, 28];
 
-/// `TERM_SLOTS`'s value for a tier, as a define.
-fn tier_define(slots: u32) -> &'static str {
-    match slots {
-        8 => "8",
-        16 => "16",
-        _ => "28",
-    }
+/// `TERM_SLOTS`'s value for each tier of `TERM_TIERS`, as a define; a count of no tier has
+/// none, so its program is never found (an error, not another tier's program).
+fn tier_define(slots: u32) -> Option<&'static str> {
+    const DEFINES: [&str; 3] = ["8", "16", "28"];
+    TERM_TIERS.iter().position(|&tier| tier == slots).map(|i| DEFINES[i])
 }
 
 /// One SPIR-V program: a source compiled with some defines.
@@ -138,9 +128,10 @@ impl Program {
                 ("SCREEN_SPACE", "1") => "_screen",
                 ("FLAT_PER_FRAGMENT", "1") => "_fragment",
                 ("SHADOWS", "1") => "_shadows",
-                ("TERM_SLOTS", "8") => "_terms8",
-                ("TERM_SLOTS", "16") => "_terms16",
-                ("TERM_SLOTS", _) => "_terms28",
+                ("TERM_SLOTS", slots) => {
+                    name.push_str("_terms");
+                    slots
+                }
                 _ => "",
             };
             name.push_str(suffix);
@@ -159,6 +150,16 @@ pub const FLOOR_VERTEX: &str = "floor.vert";
 pub const FLOOR_FRAGMENT: &str = "floor.frag";
 
 impl VariantDesc {
+    /// Reads vertex normals (an upload for this variant builds them).
+    pub fn needs_normals(&self) -> bool {
+        self.vertex_layout == VertexLayout::PositionsNormals
+    }
+
+    /// Reads flat shading's provoking-vertex buffers (an upload for this variant builds them).
+    pub fn needs_flat_buffers(&self) -> bool {
+        self.vertex_layout == VertexLayout::FlatCorners
+    }
+
     /// Every permutation this variant has.
     #[cfg_attr(not(test), allow(dead_code, reason = "build.rs and the tests read it"))]
     pub fn permutations(&self) -> Vec<Permutation> {
@@ -215,7 +216,9 @@ impl VariantDesc {
         }
         if self.terms_option && permutation.term_slots > 0 {
             defines.push(("TERMS_BY_VERTEX", "1"));
-            defines.push(("TERM_SLOTS", tier_define(permutation.term_slots)));
+            if let Some(slots) = tier_define(permutation.term_slots) {
+                defines.push(("TERM_SLOTS", slots));
+            }
         }
         Program { source, stage, defines }
     }

@@ -106,7 +106,7 @@ impl MemoryEstimate {
         settings: &RenderSettings,
         variants: &[ShadingModel],
     ) -> Result<MemoryEstimate> {
-        let per_triangle = if variants.iter().all(|&m| m == ShadingModel::Flat) {
+        let per_triangle = if !ShadingModel::any_needs_normals(variants) {
             BYTES_PER_FLAT_TRIANGLE
         } else {
             BYTES_PER_TRIANGLE

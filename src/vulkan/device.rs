@@ -1,4 +1,4 @@
-//! Physical-device choice, the logical device with one graphics+compute queue, and the
+//! Physical-device choice, the logical device with one graphics queue, and the
 //! gpu-allocator that owns all of its memory.
 //!
 //! Drop order: wait idle, the one-shot command context, the allocator, the device. Buffers,
@@ -25,7 +25,7 @@ pub struct Candidate {
     pub device_type: vk::PhysicalDeviceType,
     /// The Vulkan version it supports.
     pub api_version: u32,
-    /// A queue family with graphics and compute.
+    /// A queue family with graphics (vkshade records no compute work).
     pub queue_family: Option<u32>,
     /// Whether it has dynamic rendering (Vulkan 1.3).
     pub dynamic_rendering: bool,
@@ -76,7 +76,7 @@ fn unusable(c: &Candidate) -> Option<String> {
         missing.push("Vulkan 1.3".to_string());
     }
     if c.queue_family.is_none() {
-        missing.push("a graphics+compute queue".to_string());
+        missing.push("a graphics queue".to_string());
     }
     if !c.dynamic_rendering {
         missing.push("dynamicRendering".to_string());
@@ -245,7 +245,7 @@ fn candidate(instance: &Instance, index: usize, physical: vk::PhysicalDevice) ->
     unsafe {
         let properties = instance.raw.get_physical_device_properties(physical);
         let families = instance.raw.get_physical_device_queue_family_properties(physical);
-        let wanted = vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE;
+        let wanted = vk::QueueFlags::GRAPHICS;
         let queue_family =
             families.iter().position(|f| f.queue_flags.contains(wanted)).map(|i| i as u32);
         let timestamp_bits = queue_family.map_or(0, |f| families[f as usize].timestamp_valid_bits);

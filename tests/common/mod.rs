@@ -1,7 +1,10 @@
-//! Shared by the integration tests: a renderer under the validation layer, and the
-//! independent f64 reference (`reference.rs`) with the image comparison.
+//! Shared by the integration tests: a renderer under the validation layer (`Gpu`), the
+//! independent f64 reference with the image comparison (`reference.rs`), the render tests'
+//! scenes and check (`render.rs`), and the binary run as a user runs it (`cli.rs`).
 
+pub mod cli;
 pub mod reference;
+pub mod render;
 
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::Arc;
@@ -41,8 +44,15 @@ impl Gpu {
     }
 }
 
+/// The repository's top folder: the tests belong to `cli/` (vkshade-cli, beside the binary),
+/// and the scenes, sources and scripts they read are one level up.
+pub fn root() -> &'static std::path::Path {
+    let cli = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    cli.parent().unwrap_or(cli)
+}
+
 pub fn output_dir(name: &str) -> std::path::PathBuf {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/output").join(name);
+    let dir = crate::common::root().join("tests/output").join(name);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }

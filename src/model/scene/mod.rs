@@ -1,7 +1,7 @@
 //! A validated scene, as docs/scene-format.md defines it.
 //!
 //! `Scene::load` and `Scene::from_toml` are the only ways in from a file; every value here has
-//! passed the checks in `parse.rs` (finite numbers, ranges, required keys, no unknown keys),
+//! passed the checks in `parse/` (`parse/checks.rs`) (finite numbers, ranges, required keys, no unknown keys),
 //! so the renderer and the CPU reference can trust it.
 
 mod frames;
@@ -103,6 +103,18 @@ impl ShadingModel {
     /// Every variant, in table order (`gpu::variant::VARIANTS`).
     pub const ALL: [ShadingModel; 3] =
         [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong];
+
+    /// Whether the variant reads vertex normals: Gouraud and Phong interpolate them (a
+    /// memory estimate or an upload for flat alone makes none). The GPU's variant table
+    /// agrees (`gpu::variant`; a unit test there compares the two).
+    pub fn needs_normals(self) -> bool {
+        self != ShadingModel::Flat
+    }
+
+    /// Whether any of `variants` reads vertex normals.
+    pub fn any_needs_normals(variants: &[ShadingModel]) -> bool {
+        variants.iter().any(|model| model.needs_normals())
+    }
 }
 
 /// A name that is not one of an enum's, with the names it could have been.

@@ -10,9 +10,9 @@ use plotters::prelude::*;
 
 use super::table::{self, Column};
 use super::{BenchReport, Point};
-use crate::error::{Error, Result};
-use crate::model::scene::ShadingModel;
-use crate::model::ColorFormat;
+use vkshade::error::{Error, Result};
+use vkshade::model::scene::ShadingModel;
+use vkshade::model::ColorFormat;
 
 fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
     v.map_or(String::new(), |v| v.to_string())

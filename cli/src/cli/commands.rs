@@ -210,20 +210,16 @@ pub fn bench_spec(args: BenchArgs) -> anyhow::Result<BenchSpec> {
 }
 
 pub fn bench_engine(device: Option<String>, out: &Path, frames: usize) -> anyhow::Result<()> {
-    let report = vkshade::tools::bench::engine::run(
-        device,
-        frames.max(30),
-        300,
-        &mut progress().callback(),
-    )?;
-    vkshade::tools::bench::engine::write_all(&report, out)?;
+    let report =
+        vkshade_cli::bench::engine::run(device, frames.max(30), 300, &mut progress().callback())?;
+    vkshade_cli::bench::engine::write_all(&report, out)?;
     println!(
         "{} points on {}; results in {}",
         report.points.len(),
         report.machine.device,
         out.display()
     );
-    for (name, met, detail) in vkshade::tools::bench::engine::targets(&report) {
+    for (name, met, detail) in vkshade_cli::bench::engine::targets(&report) {
         let status = match met {
             Some(true) => "met",
             Some(false) => "missed",
@@ -247,7 +243,7 @@ pub fn bench_effects(
         pipeline_cache: None,
         ..RendererDesc::default()
     };
-    let report = vkshade::tools::bench::effects::run(
+    let report = vkshade_cli::bench::effects::run(
         &desc,
         &[1, 2, 4, 8, 16],
         size,
@@ -256,7 +252,7 @@ pub fn bench_effects(
         &out.join("pipeline-cache"),
         &mut progress().callback(),
     )?;
-    vkshade::tools::bench::effects::write_all(&report, out)?;
+    vkshade_cli::bench::effects::write_all(&report, out)?;
     println!(
         "{} points on {}; results in {}",
         report.points.len(),
@@ -357,9 +353,9 @@ pub fn bench(
     let mut renderer = Renderer::new(&desc)?;
     let report = vkshade::tools::bench::run(&mut renderer, spec, &mut progress().callback())?;
     let _ = renderer.save_pipeline_cache();
-    let plotted = vkshade::tools::bench::report::write_all(&report, out);
-    let rows = csv_rows(&vkshade::tools::bench::report::csv(&report));
-    let targets = vkshade::tools::bench::report::targets(&report);
+    let plotted = vkshade_cli::bench::report::write_all(&report, out);
+    let rows = csv_rows(&vkshade_cli::bench::report::csv(&report));
+    let targets = vkshade_cli::bench::report::targets(&report);
     let status = |met: Option<bool>| match met {
         Some(true) => "met",
         Some(false) => "missed",
@@ -468,7 +464,7 @@ pub fn gallery(out: &Path, tile: u32, device: Option<String>) -> anyhow::Result<
         ..RendererDesc::default()
     };
     let mut renderer = Renderer::new(&desc)?;
-    let gallery = vkshade::tools::gallery::run(
+    let gallery = vkshade_cli::gallery::run(
         &mut renderer,
         out,
         tile,
@@ -510,9 +506,9 @@ pub fn info(device: Option<String>, json: bool) -> anyhow::Result<()> {
         let version = |v: u32| {
             format!(
                 "{}.{}.{}",
-                ash::vk::api_version_major(v),
-                ash::vk::api_version_minor(v),
-                ash::vk::api_version_patch(v)
+                vkshade::ash::vk::api_version_major(v),
+                vkshade::ash::vk::api_version_minor(v),
+                vkshade::ash::vk::api_version_patch(v)
             )
         };
         let candidates: Vec<serde_json::Value> = info
@@ -553,9 +549,9 @@ pub fn info(device: Option<String>, json: bool) -> anyhow::Result<()> {
             c.index,
             c.name,
             vkshade::vulkan::type_name(c.device_type),
-            ash::vk::api_version_major(c.api_version),
-            ash::vk::api_version_minor(c.api_version),
-            ash::vk::api_version_patch(c.api_version),
+            vkshade::ash::vk::api_version_major(c.api_version),
+            vkshade::ash::vk::api_version_minor(c.api_version),
+            vkshade::ash::vk::api_version_patch(c.api_version),
         );
     }
     println!("Chosen: #{} {}, because it is {}", info.choice.index, info.name, info.choice.reason);

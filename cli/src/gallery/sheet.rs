@@ -5,9 +5,9 @@
 use plotters::prelude::*;
 use std::path::Path;
 
-use crate::cpu::image_file::to_unorm8;
-use crate::error::{Error, Result};
-use crate::model::RenderedImage;
+use vkshade::cpu::image_file::to_unorm8;
+use vkshade::error::{Error, Result};
+use vkshade::model::RenderedImage;
 
 pub struct Tile {
     pub image: RenderedImage,
@@ -249,7 +249,7 @@ pub fn plot_profiles(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Pixels;
+    use vkshade::model::Pixels;
 
     fn tile(size: u32, label: &str) -> Tile {
         let image = RenderedImage {
@@ -265,7 +265,7 @@ mod tests {
     /// tiles (the title wrapped to them), every title line within the sheet.
     #[test]
     fn labels_fit_their_cells_and_sheets_fit_their_content() {
-        crate::tools::bench::report::load_font().unwrap();
+        crate::bench::report::load_font().unwrap();
         for size in [32, 64, 192] {
             let mut sheet = Sheet::new(
                 "A title long enough to need more than one line on a sheet of small tiles, surely",

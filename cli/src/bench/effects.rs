@@ -9,11 +9,11 @@ use std::path::Path;
 
 use super::table::{self, Column};
 use super::{Machine, Timing};
-use crate::error::{Error, Result};
-use crate::gpu::renderer::{Renderer, RendererDesc};
-use crate::model::scene::{Light, LightKind, Material, Object, Scene, ShadingModel, Shape};
-use crate::model::{ColorFormat, RenderSettings};
 use glam::DVec3;
+use vkshade::error::{Error, Result};
+use vkshade::gpu::renderer::{Renderer, RendererDesc};
+use vkshade::model::scene::{Light, LightKind, Material, Object, Scene, ShadingModel, Shape};
+use vkshade::model::{ColorFormat, RenderSettings};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct EffectPoint {
@@ -85,7 +85,7 @@ pub fn light_scene(kind: LightKind, count: u32) -> Scene {
 /// The frame's median time: GPU where the device has timestamps, else wall.
 fn median_ms(
     renderer: &mut Renderer,
-    scene: &mut crate::gpu::uploaded::GpuScene,
+    scene: &mut vkshade::gpu::uploaded::GpuScene,
     settings: &RenderSettings,
     frames: usize,
     warmup: usize,
@@ -116,7 +116,7 @@ pub fn run(
     for &kind in &kinds {
         for &count in counts {
             let scene = light_scene(kind, count);
-            let mut uploaded = renderer.upload(&scene, &crate::model::ShadingModel::ALL)?;
+            let mut uploaded = renderer.upload(&scene, &vkshade::model::ShadingModel::ALL)?;
             for &model in &models {
                 progress(points.len(), total, &format!("{count} {kind:?} lights, {model:?}"));
                 let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
@@ -142,8 +142,8 @@ pub fn run(
         for light in &mut shadowed.lights {
             light.shadows = true;
         }
-        let mut without = renderer.upload(&plain, &crate::model::ShadingModel::ALL)?;
-        let mut with = renderer.upload(&shadowed, &crate::model::ShadingModel::ALL)?;
+        let mut without = renderer.upload(&plain, &vkshade::model::ShadingModel::ALL)?;
+        let mut with = renderer.upload(&shadowed, &vkshade::model::ShadingModel::ALL)?;
         for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
             let mut settings = RenderSettings::new(&plain, ColorFormat::Unorm8);
             (settings.width, settings.height, settings.shading.model) = (size, size, model);
@@ -165,7 +165,7 @@ pub fn run(
     let scene = light_scene(LightKind::Point, 4);
     let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
     (settings.width, settings.height, settings.shading.model) = (size, size, ShadingModel::Phong);
-    let uploaded = renderer.upload(&scene, &crate::model::ShadingModel::ALL)?;
+    let uploaded = renderer.upload(&scene, &vkshade::model::ShadingModel::ALL)?;
     let time = |renderer: &mut Renderer, forget: bool| -> Result<f64> {
         let mut times = Vec::new();
         for _ in 0..5 {
@@ -186,7 +186,7 @@ pub fn run(
         pipeline_cache: Some(cache_folder.to_path_buf()),
         ..desc.clone()
     })?;
-    let up = writer.upload(&scene, &crate::model::ShadingModel::ALL)?;
+    let up = writer.upload(&scene, &vkshade::model::ShadingModel::ALL)?;
     writer.prepare(&up, &settings)?;
     drop(up);
     writer.save_pipeline_cache()?;
@@ -195,7 +195,7 @@ pub fn run(
         pipeline_cache: Some(cache_folder.to_path_buf()),
         ..desc.clone()
     })?;
-    let up = reader.upload(&scene, &crate::model::ShadingModel::ALL)?;
+    let up = reader.upload(&scene, &vkshade::model::ShadingModel::ALL)?;
     let start = std::time::Instant::now();
     reader.prepare(&up, &settings)?;
     let from_file = start.elapsed().as_secs_f64() * 1e3;
@@ -304,7 +304,7 @@ pub fn markdown(report: &EffectsReport) -> String {
     if let Some(bytes) = report.creation.cache_file_bytes {
         let _ = writeln!(out, "\nThe cache file holds {bytes} bytes (a header is 32).");
     }
-    let size = crate::model::scene::SHADOW_MAP_SIZE;
+    let size = vkshade::model::scene::SHADOW_MAP_SIZE;
     let _ = write!(
         out,
         "\n## Shadows ({size}x{size} maps, one depth pass per layer per frame: six for a point light)\n\n"

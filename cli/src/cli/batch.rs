@@ -205,7 +205,7 @@ impl Session<'_> {
             estimate.check(limit).map_err(|e| anyhow!("{}: {e}", scene_path.display()))?;
             Ok(Some(estimate.triangles))
         };
-        let normals = variants.iter().any(|&m| m != ShadingModel::Flat);
+        let normals = ShadingModel::any_needs_normals(variants);
         let mut early_meshes = None;
         let mut prepared = None;
         if !shared {

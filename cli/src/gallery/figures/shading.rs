@@ -7,8 +7,8 @@ use plotters::style::RGBColor;
 use super::super::sheet::{plot_profiles, Sheet, Tile};
 use super::super::Figure;
 use super::*;
-use crate::error::Result;
-use crate::model::scene::{ShadingModel, SpecularModel};
+use vkshade::error::Result;
+use vkshade::model::scene::{ShadingModel, SpecularModel};
 
 pub(super) fn components(ctx: &mut Ctx) -> Result<Figure> {
     let colour = "[0.8, 0.3, 0.2]";
@@ -96,7 +96,7 @@ pub(super) fn variants(ctx: &mut Ctx) -> Result<Figure> {
     for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
         let mut row = Vec::new();
         for &seg in &segments {
-            let s = crate::tools::bench::tessellate(&base, seg);
+            let s = vkshade::tools::bench::tessellate(&base, seg);
             let image = ctx.render(&s, |st| st.shading.model = model)?;
             let e = rmse(&image, &truth);
             numbers.push(n(format!("rmse {model:?} {seg}").to_lowercase(), e));

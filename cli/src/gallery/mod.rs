@@ -11,8 +11,8 @@ mod sheet;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::error::{Error, Result, Setting};
-use crate::gpu::renderer::Renderer;
+use vkshade::error::{Error, Result, Setting};
+use vkshade::gpu::renderer::Renderer;
 
 pub use sheet::{Sheet, Tile};
 
@@ -96,7 +96,7 @@ pub fn run_with(
     if !(32..=1024).contains(&tile) {
         return Err(Error::invalid(Setting::Tile, format!("{tile} is outside 32..=1024")));
     }
-    crate::tools::bench::report::load_font()?;
+    crate::bench::report::load_font()?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let list = figures::all();
     let mut done = Vec::with_capacity(list.len());
@@ -106,7 +106,7 @@ pub fn run_with(
         done.push(make(&mut ctx)?);
     }
     progress(list.len(), list.len(), "index");
-    let m = crate::tools::bench::Machine::of(ctx.renderer);
+    let m = vkshade::tools::bench::Machine::of(ctx.renderer);
     let gallery = Gallery {
         figures: done,
         machine: format!("{} ({}), {}; {} ({} cores)", m.device, m.driver, m.api, m.cpu, m.cores),

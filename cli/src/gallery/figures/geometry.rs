@@ -7,10 +7,10 @@ use std::path::Path;
 use super::super::sheet::{Sheet, Tile};
 use super::super::Figure;
 use super::*;
-use crate::error::{Error, Result};
-use crate::model::mesh::{mesh_with_normals, Mesh, Topology};
-use crate::model::scene::{Interpolation, NormalMode, ShadingModel};
-use crate::model::{ColorFormat, RenderedImage};
+use vkshade::error::{Error, Result};
+use vkshade::model::mesh::{mesh_with_normals, Mesh, Topology};
+use vkshade::model::scene::{Interpolation, NormalMode, ShadingModel};
+use vkshade::model::{ColorFormat, RenderedImage};
 
 fn topology(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Topology {
     Topology {
@@ -40,12 +40,12 @@ fn largest_angle(a: &Mesh, b: &Mesh, at: impl Fn([f32; 3]) -> bool) -> f64 {
 pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     // The roof, averaged and with crease splitting.
     // Its geometry only: the figure's materials are its own (and the MTL file is not at hand).
-    let geometry: String = include_str!("../../../../assets/roof.obj")
+    let geometry: String = include_str!("../../../assets/roof.obj")
         .lines()
         .filter(|l| !l.starts_with("mtllib") && !l.starts_with("usemtl"))
         .map(|l| format!("{l}\n"))
         .collect();
-    let roof = crate::model::mesh::parse_obj(geometry.as_bytes(), Path::new("roof.obj"))?;
+    let roof = vkshade::model::mesh::parse_obj(geometry.as_bytes(), Path::new("roof.obj"))?;
     let smooth = mesh_with_normals(&roof, NormalMode::Smooth, 180.0);
     let creased = mesh_with_normals(&roof, NormalMode::Smooth, 60.0);
     let top = smooth.positions.iter().map(|p| p[1]).fold(f32::NEG_INFINITY, f32::max);
@@ -55,7 +55,7 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     let averaged = glam::Vec3::from(smooth.normals[at_ridge]).as_dvec3();
     let tilt = averaged.angle_between(DVec3::Y).to_degrees();
     let slope =
-        crate::model::mesh::face_normal(roof.corner(0, 0), roof.corner(0, 1), roof.corner(0, 2));
+        vkshade::model::mesh::face_normal(roof.corner(0, 0), roof.corner(0, 1), roof.corner(0, 2));
     let from_slope = averaged.angle_between(slope).to_degrees();
     let roof_scene = scene("[output]\nbackground = [0.55, 0.65, 0.8]\n[camera]\neye = [1.3, 2.6, 3.3]\ntarget = [0, 0.35, 0]\nfov_y = 40\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.2, 0.2, 0.2]\n[[light]]\ntype = \"directional\"\ndirection = [-1.0, -0.5, -0.4]\ndiffuse = [0.9, 0.85, 0.75]\nspecular = [0.4, 0.4, 0.4]\n[[object]]\nshape = \"cube\"\nmaterial = { ambient = [0.6, 0.25, 0.2], diffuse = [0.7, 0.3, 0.22], specular = [0.2, 0.2, 0.2], shininess = 12 }\n")?;
     let a = ctx.render_meshes(&roof_scene, std::slice::from_ref(&smooth), |_| {})?;
@@ -70,10 +70,10 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
         "diffuse = [0.3, 0.6, 0.3], specular = [0.5, 0.5, 0.5], shininess = 30",
         POINT,
     ))?;
-    let parametric = crate::model::mesh::object_mesh(&ball.objects[0])?;
+    let parametric = vkshade::model::mesh::object_mesh(&ball.objects[0])?;
     let mut implicit = parametric.clone();
     for (p, normal) in implicit.positions.iter().zip(implicit.normals.iter_mut()) {
-        let g = crate::model::mesh::sphere_implicit_normal(glam::Vec3::from(*p).as_dvec3());
+        let g = vkshade::model::mesh::sphere_implicit_normal(glam::Vec3::from(*p).as_dvec3());
         *normal = g.as_vec3().to_array();
     }
     let sphere_angle = largest_angle(&parametric, &implicit, |_| true);
@@ -83,9 +83,9 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
 
     // A cube whose faces are wound the wrong way: face normals point inwards.
     let cube = scene("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [1.8, 1.5, 2.4]\nfov_y = 40\n[shading]\nmodel = \"flat\"\ncull = \"none\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.15, 0.15, 0.15]\n[[light]]\ntype = \"directional\"\ndirection = [-0.4, -1.0, -0.7]\ndiffuse = [0.9, 0.9, 0.9]\n[[object]]\nshape = \"cube\"\nsize = 1.2\nnormals = \"flat\"\nmaterial = { ambient = [0.9, 0.6, 0.2], diffuse = [0.9, 0.6, 0.2], specular = [0, 0, 0] }\n")?;
-    let outward = crate::model::mesh::scene_meshes(&cube)?;
+    let outward = vkshade::model::mesh::scene_meshes(&cube)?;
     let mut reversed =
-        crate::model::mesh::shape_topology(&crate::model::scene::Shape::Cube { size: 1.2 });
+        vkshade::model::mesh::shape_topology(&vkshade::model::scene::Shape::Cube { size: 1.2 });
     for t in &mut reversed.triangles {
         t.swap(1, 2);
     }
@@ -356,7 +356,7 @@ pub(super) fn silhouette(ctx: &mut Ctx) -> Result<Figure> {
         let image = ctx.render(&s, |st| st.samples = samples)?;
         let e = rmse(&image, &smooth);
         if samples == 1 {
-            let m = crate::cpu::metrics::compare(&image, &exact, Some(BACKGROUND))?;
+            let m = vkshade::cpu::metrics::compare(&image, &exact, Some(BACKGROUND))?;
             numbers.push(n("coverage mismatch 10 segments", m.coverage_mismatch));
         }
         numbers.push(n(format!("rmse msaa {samples}"), e));

@@ -6,12 +6,8 @@
 //! fragments, and measures the error against the exact, anti-aliased truth of
 //! `crate::cpu::reference`. On the same device, size, format and sample count it times the
 //! physical floor (clear, two screen-covering triangles, readback), and every point is also
-//! reported as a multiple of it. `report` writes the CSV, Markdown and plot.
-
-pub mod effects;
-pub mod engine;
-pub mod report;
-pub mod table;
+//! reported as a multiple of it. vkshade-cli's `bench::report` writes the CSV, Markdown and
+//! plot.
 
 use std::collections::HashMap;
 
@@ -49,14 +45,14 @@ impl BenchSpec {
             (
                 "sphere".to_string(),
                 Scene::from_toml(
-                    include_str!("../../../assets/sphere_phong.toml"),
+                    include_str!("../../assets/sphere_phong.toml"),
                     &base.join("sphere_phong.toml"),
                 )?,
             ),
             (
                 "shapes".to_string(),
                 Scene::from_toml(
-                    include_str!("../../../assets/shapes.toml"),
+                    include_str!("../../assets/shapes.toml"),
                     &base.join("shapes.toml"),
                 )?,
             ),
@@ -271,7 +267,7 @@ fn as_output(truth: &RenderedImage, format: ColorFormat) -> RenderedImage {
 
 /// Times `frame` after `warmup` untimed runs; the last image, wall and GPU timings,
 /// invocations.
-pub(crate) fn measure(
+pub fn measure(
     frames: usize,
     warmup: usize,
     mut frame: impl FnMut() -> Result<(RenderedImage, crate::gpu::renderer::FrameStats)>,
@@ -295,7 +291,7 @@ pub(crate) fn measure(
 
 /// A frame's shader invocations, where the device counts them.
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Invocations {
+pub struct Invocations {
     pub fragments: Option<u64>,
     pub vertices: Option<u64>,
 }
@@ -381,7 +377,7 @@ fn measure_group(
 }
 
 /// A configuration's last image, wall and GPU timings, and fragment count.
-type Measured = (RenderedImage, Timing, Option<Timing>, Invocations);
+pub type Measured = (RenderedImage, Timing, Option<Timing>, Invocations);
 
 struct FloorTiming {
     wall: Timing,

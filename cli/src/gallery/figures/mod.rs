@@ -16,13 +16,13 @@ use std::path::Path;
 
 use super::sheet::Sheet;
 use super::{Claim, Figure, Number};
-use crate::cpu::metrics::luminance;
-use crate::cpu::reference::ReferenceOptions;
-use crate::error::Result;
-use crate::gpu::renderer::Renderer;
-use crate::model::mesh::Mesh;
-use crate::model::scene::Scene;
-use crate::model::{ColorFormat, RenderSettings, RenderedImage};
+use vkshade::cpu::metrics::luminance;
+use vkshade::cpu::reference::ReferenceOptions;
+use vkshade::error::Result;
+use vkshade::gpu::renderer::Renderer;
+use vkshade::model::mesh::Mesh;
+use vkshade::model::scene::Scene;
+use vkshade::model::{ColorFormat, RenderSettings, RenderedImage};
 
 pub struct Ctx<'a> {
     pub renderer: &'a mut Renderer,
@@ -134,7 +134,7 @@ impl Ctx<'_> {
         scene: &Scene,
         change: impl FnOnce(&mut RenderSettings),
     ) -> Result<RenderedImage> {
-        let meshes = crate::model::mesh::scene_meshes(scene)?;
+        let meshes = vkshade::model::mesh::scene_meshes(scene)?;
         self.render_meshes(scene, &meshes, change)
     }
 
@@ -162,7 +162,7 @@ impl Ctx<'_> {
                 scene.lights.iter_mut().for_each(|l| l.attenuation = DVec3::X)
             }
             super::Sabotage::ScreenSpace => {
-                settings.shading.interpolation = crate::model::Interpolation::Screen
+                settings.shading.interpolation = vkshade::model::Interpolation::Screen
             }
         }
         let mut uploaded =
@@ -173,7 +173,7 @@ impl Ctx<'_> {
     /// The exact truth (procedural shapes ray cast), `n` x `n` samples a pixel.
     fn truth(&self, scene: &Scene, n: u32) -> Result<RenderedImage> {
         let settings = self.settings(scene);
-        crate::cpu::reference::render(
+        vkshade::cpu::reference::render(
             scene,
             &settings,
             &ReferenceOptions { samples_per_axis: n, exact_shapes: true },
@@ -189,7 +189,8 @@ impl Ctx<'_> {
     /// The point of the plane y = 0 that pixel (x, y)'s centre shows.
     fn floor_point(&self, scene: &Scene, (x, y): (u32, u32)) -> DVec3 {
         let s = self.settings(scene);
-        let inverse = crate::model::camera::view_projection(&s.camera, s.width, s.height).inverse();
+        let inverse =
+            vkshade::model::camera::view_projection(&s.camera, s.width, s.height).inverse();
         let ndc_x = 2.0 * (x as f64 + 0.5) / s.width as f64 - 1.0;
         let ndc_y = 2.0 * (y as f64 + 0.5) / s.height as f64 - 1.0;
         let near = inverse.project_point3(DVec3::new(ndc_x, ndc_y, 1.0));
@@ -202,7 +203,7 @@ impl Ctx<'_> {
     fn pixel_of(&self, scene: &Scene, p: DVec3) -> (u32, u32) {
         let s = self.settings(scene);
         let q =
-            crate::model::camera::view_projection(&s.camera, s.width, s.height).project_point3(p);
+            vkshade::model::camera::view_projection(&s.camera, s.width, s.height).project_point3(p);
         let x = ((q.x + 1.0) / 2.0 * s.width as f64).clamp(0.0, s.width as f64 - 1.0);
         let y = ((q.y + 1.0) / 2.0 * s.height as f64).clamp(0.0, s.height as f64 - 1.0);
         (x as u32, y as u32)

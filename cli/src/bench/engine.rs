@@ -18,10 +18,10 @@ use glam::DVec3;
 
 use super::table::{self, Column};
 use super::{Machine, Timing};
-use crate::error::{Error, Result};
-use crate::gpu::renderer::{Renderer, RendererDesc};
-use crate::gpu::uploaded::GpuScene;
-use crate::model::{
+use vkshade::error::{Error, Result};
+use vkshade::gpu::renderer::{Renderer, RendererDesc};
+use vkshade::gpu::uploaded::GpuScene;
+use vkshade::model::{
     ColorFormat, Light, Material, Object, RenderSettings, Scene, ShadingModel, Shape,
 };
 

@@ -8,9 +8,9 @@ use glam::DVec3;
 use super::super::sheet::{Sheet, Tile};
 use super::super::Figure;
 use super::*;
-use crate::error::Result;
-use crate::model::mesh::{smooth_corner_normals_weighted, Mesh, Topology};
-use crate::model::scene::NormalWeighting;
+use vkshade::error::Result;
+use vkshade::model::mesh::{smooth_corner_normals_weighted, Mesh, Topology};
+use vkshade::model::scene::NormalWeighting;
 
 /// The luminance of world point `p` as `scene`'s camera sees it in `image`.
 fn at(ctx: &Ctx, scene: &Scene, image: &RenderedImage, p: DVec3) -> f64 {
@@ -216,7 +216,7 @@ pub(super) fn weighting(ctx: &mut Ctx) -> Result<Figure> {
         ("angle", NormalWeighting::Angle),
     ] {
         let mut topology =
-            crate::model::mesh::shape_topology(&crate::model::scene::Shape::Cube { size: 1.2 });
+            vkshade::model::mesh::shape_topology(&vkshade::model::scene::Shape::Cube { size: 1.2 });
         // Cut one face's triangles again so that its corners count more in a plain sum.
         split_first_face(&mut topology);
         let corners = smooth_corner_normals_weighted(&topology, 180.0, weighting);
@@ -251,7 +251,7 @@ fn split_first_face(topology: &mut Topology) {
     let mut out = Vec::new();
     for t in std::mem::take(&mut topology.triangles) {
         let p = t.map(|i| topology.positions[i as usize]);
-        let face = crate::model::mesh::face_normal(p[0], p[1], p[2]);
+        let face = vkshade::model::mesh::face_normal(p[0], p[1], p[2]);
         if face.z > 0.9 {
             topology.positions.push((p[0] + p[1] + p[2]) / 3.0);
             let m = (topology.positions.len() - 1) as u32;
@@ -284,11 +284,11 @@ pub(super) fn corrugated(ctx: &mut Ctx) -> Result<Figure> {
     let smooth = smooth_corner_normals_weighted(&topology, 180.0, NormalWeighting::Angle);
     let smooth_mesh = Mesh::from_corners(&topology, &smooth);
     let flat_mesh =
-        Mesh::from_corners(&topology, &crate::model::mesh::flat_corner_normals(&topology));
+        Mesh::from_corners(&topology, &vkshade::model::mesh::flat_corner_normals(&topology));
     let s = scene("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 2.2, 2.4]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"gouraud\"\ncull = \"none\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n[[light]]\ntype = \"directional\"\ndirection = [-1, -1, -0.3]\ndiffuse = [0.9, 0.9, 0.9]\n[[object]]\nshape = \"plane\"\nmaterial = { ambient = [0.6, 0.6, 0.7], diffuse = [0.6, 0.6, 0.7], specular = [0, 0, 0] }\n")?;
     let g = ctx.render_meshes(&s, std::slice::from_ref(&smooth_mesh), |_| {})?;
     let p = ctx.render_meshes(&s, std::slice::from_ref(&smooth_mesh), |st| {
-        st.shading.model = crate::model::scene::ShadingModel::Phong
+        st.shading.model = vkshade::model::scene::ShadingModel::Phong
     })?;
     let f = ctx.render_meshes(&s, std::slice::from_ref(&flat_mesh), |_| {})?;
     // The inner vertices' normals, against the vertical.

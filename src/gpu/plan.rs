@@ -1,0 +1,370 @@
+//! The render plan: every decision a frame needs, made from plain facts and nothing else. The
+//! device's capabilities (`DeviceCaps`, read once when a renderer starts), the upload's state
+//! (`SceneFacts`) and the settings go in; the pipeline key, the light lists' keys, the feature
+//! key and the shadow passes come out. `Renderer::prepare`, `prepare_ahead`, `submit` (and so
+//! the frame's recording) and `--explain` read one plan; none of them decides again. No device
+//! is needed, so each decision has a unit test of its own below.
+
+use super::features::{self, Apart, FeatureKey, SceneFeatures};
+use super::interface;
+use super::light_lists::{LightLists, NoCulling};
+use super::pipelines::PipelineKey;
+use crate::error::{Error, Result, Setting};
+use crate::model::{
+    terms_pay, ColorFormat, CullMode, DepthTest, FlatEvaluation, Geometry, Interpolation,
+    RenderSettings, Scene, ShadingModel, TermSource,
+};
+
+/// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
+pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
+
+/// What the plan needs to know of a device, read once when the renderer starts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeviceCaps {
+    /// A CPU device (lavapipe): flat may evaluate per fragment and Phong's terms may come
+    /// from the vertex stage where that pays, since llvmpipe's costs differ from a GPU's.
+    pub cpu: bool,
+    /// The vertex stage's outputs and the fragment stage's inputs hold Phong's term slots.
+    pub term_inputs_fit: bool,
+    /// The largest target width and height.
+    pub max_size: (u32, u32),
+    /// The sample counts a colour target of each format can have (colour and depth together).
+    pub sample_counts: Vec<(ColorFormat, Vec<u32>)>,
+}
+
+impl DeviceCaps {
+    /// The capabilities of a device whose limits and per-format sample counts are these.
+    pub fn new(
+        cpu: bool,
+        limits: &ash::vk::PhysicalDeviceLimits,
+        sample_counts: Vec<(ColorFormat, Vec<u32>)>,
+    ) -> DeviceCaps {
+        let components =
+            limits.max_vertex_output_components.min(limits.max_fragment_input_components);
+        DeviceCaps {
+            cpu,
+            // One location more for the built-in outputs.
+            term_inputs_fit: components / 4 > interface::TERM_LOCATION + interface::TERM_SLOTS,
+            max_size: (
+                limits.max_image_dimension2_d.min(limits.max_framebuffer_width),
+                limits.max_image_dimension2_d.min(limits.max_framebuffer_height),
+            ),
+            sample_counts,
+        }
+    }
+
+    /// The sample counts the device can render `format` with.
+    pub fn sample_counts(&self, format: ColorFormat) -> &[u32] {
+        self.sample_counts
+            .iter()
+            .find(|(f, _)| *f == format)
+            .map(|(_, counts)| counts.as_slice())
+            .unwrap_or(&[])
+    }
+
+    /// Whether the device can honour the settings; the error's key is `width`, `height` or
+    /// `samples`.
+    pub fn check(&self, settings: &RenderSettings) -> Result<()> {
+        let (max_width, max_height) = self.max_size;
+        for (key, value, max) in [
+            (Setting::Width, settings.width, max_width),
+            (Setting::Height, settings.height, max_height),
+        ] {
+            if value == 0 || value > max {
+                return Err(Error::unsupported(
+                    key,
+                    format!("{value} is outside 1..={max}, the device's limit"),
+                ));
+            }
+        }
+        if settings.depth && settings.samples > 1 {
+            return Err(Error::unsupported(
+                Setting::Samples,
+                format!("depth is read back from single-sample targets only; this render has {} samples (render depth with 1)", settings.samples),
+            ));
+        }
+        let counts = self.sample_counts(settings.format);
+        if !counts.contains(&settings.samples) {
+            let list: Vec<String> = counts.iter().map(u32::to_string).collect();
+            return Err(Error::unsupported(
+                Setting::Samples,
+                format!(
+                    "{} samples are not supported by this device; it has {}",
+                    settings.samples,
+                    list.join(", ")
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Whether flat shading evaluates per fragment for a scene of `triangles` triangles:
+    /// llvmpipe's vertex stage evaluates the equation several times more slowly than its
+    /// fragment stage, so a CPU device does where triangles outnumber pixels.
+    pub fn flat_per_fragment(&self, triangles: u64, settings: &RenderSettings) -> bool {
+        match settings.flat_evaluation {
+            FlatEvaluation::PerVertex => false,
+            FlatEvaluation::PerFragment => true,
+            FlatEvaluation::Auto => {
+                let pixels = u64::from(settings.width) * u64::from(settings.height);
+                self.cpu && triangles.saturating_mul(FLAT_PER_FRAGMENT_RATIO) > pixels
+            }
+        }
+    }
+
+    /// Where a Phong pipeline for a scene of `triangles` triangles takes the equation's terms
+    /// from the vertex stage (`RenderSettings::term_source`; `pipeline_key` decides with the
+    /// scene's slots).
+    fn terms_wanted(&self, triangles: u64, settings: &RenderSettings) -> TermsWanted {
+        if !self.term_inputs_fit {
+            return TermsWanted::No;
+        }
+        match settings.term_source {
+            TermSource::Uniforms => TermsWanted::No,
+            TermSource::Vertex => TermsWanted::Yes,
+            TermSource::Auto if self.cpu => TermsWanted::WherePaid {
+                pixels: u64::from(settings.width) * u64::from(settings.height),
+                triangles,
+            },
+            TermSource::Auto => TermsWanted::No,
+        }
+    }
+}
+
+/// What the plan reads of an upload: plain facts, no device objects (`GpuScene::facts`).
+#[derive(Clone, Copy, Debug)]
+pub struct SceneFacts<'a> {
+    /// What the scene calls for.
+    pub features: SceneFeatures,
+    /// Triangles uploaded.
+    pub triangles: u64,
+    /// Exactly one object is visible and its mesh is convex.
+    pub one_convex_object: bool,
+    /// The vectors to the lights, to the eye and the interpolated normals that may be
+    /// normalised without the guarded path (`features::Apart`), before the settings decide.
+    pub apart: Apart,
+    /// Whether vertex normals were uploaded.
+    pub has_normals: bool,
+    /// Why flat shading cannot render this upload on this device, if it cannot.
+    pub flat_unsupported: Option<&'a str>,
+    /// Each draw's lights, as last applied.
+    pub light_lists: &'a LightLists,
+    /// The shadow maps the next frame draws (0 where none changed or none are cast).
+    pub shadow_passes: u32,
+}
+
+/// Where a render's Phong terms are wanted from the vertex stage (`DeviceCaps::terms_wanted`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum TermsWanted {
+    /// From the uniforms.
+    No,
+    /// From the vertex stage wherever the pipeline can take them so (`TermSource::Vertex`).
+    Yes,
+    /// Where they pay for a draw of this many triangles into this many pixels (`terms_pay`).
+    WherePaid { pixels: u64, triangles: u64 },
+}
+
+/// Every decision of one frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderPlan {
+    /// The main pass's pipeline.
+    pub key: PipelineKey,
+    /// With light culling, each light list's pipeline; else why every draw reads the full list.
+    pub list_keys: std::result::Result<Vec<PipelineKey>, NoCulling>,
+    /// What the scene and the settings call for (`--explain`).
+    pub feature_key: FeatureKey,
+    /// The shadow maps this frame draws before the main pass.
+    pub shadow_passes: u32,
+}
+
+impl RenderPlan {
+    /// The plan of a frame of an upload with these facts: an error where the device cannot
+    /// honour the settings or the upload was not made for the variant asked for.
+    pub fn new(
+        caps: &DeviceCaps,
+        scene: &SceneFacts,
+        settings: &RenderSettings,
+    ) -> Result<RenderPlan> {
+        caps.check(settings)?;
+        let model = settings.shading.model;
+        let variant = super::variant_of(model);
+        if let (true, Some(why)) = (variant.needs_flat_buffers(), scene.flat_unsupported) {
+            return Err(Error::invalid(Setting::Shading, why.to_string()));
+        }
+        if variant.needs_normals() && !scene.has_normals {
+            return Err(Error::invalid(
+                Setting::Shading,
+                format!("{model:?} shading needs vertex normals; this scene was uploaded for flat shading only"),
+            ));
+        }
+        let flat_per_fragment =
+            model == ShadingModel::Flat && caps.flat_per_fragment(scene.triangles, settings);
+        let key = pipeline_key(
+            settings,
+            scene.features,
+            flat_per_fragment,
+            needs_depth_test(scene.one_convex_object, settings),
+            apart(settings, scene.apart),
+            caps.terms_wanted(scene.triangles, settings),
+        );
+        Ok(RenderPlan {
+            list_keys: list_keys(scene.light_lists, settings, &key),
+            key,
+            feature_key: FeatureKey::new(scene.features, settings),
+            shadow_passes: scene.shadow_passes,
+        })
+    }
+
+    /// The pipeline that rendering `scene`'s upload with `settings` most likely needs, from
+    /// the scene alone (before its meshes exist): its feature key, every vector apart from the
+    /// surfaces and, for a single convex shape, no depth buffer. `triangles`, where known (a
+    /// mesh file's from its face lines), sets flat's evaluation and Phong's terms; without
+    /// them a scene with a mesh file gets no guess for flat (None) and a dense mesh's for
+    /// Phong.
+    pub fn ahead(
+        caps: &DeviceCaps,
+        scene: &Scene,
+        settings: &RenderSettings,
+        triangles: Option<u64>,
+    ) -> Result<Option<PipelineKey>> {
+        caps.check(settings)?;
+        // The shapes' triangles; None with a mesh file, whose count only its reading tells.
+        let triangles = triangles.or_else(|| {
+            scene.objects.iter().try_fold(0u64, |sum, object| match &object.geometry {
+                Geometry::Shape(shape) => {
+                    sum.checked_add(crate::model::scene::shape_triangle_count(shape))
+                }
+                Geometry::Mesh(_) => None,
+            })
+        });
+        let flat_per_fragment = match (settings.shading.model, triangles) {
+            (ShadingModel::Flat, Some(triangles)) => caps.flat_per_fragment(triangles, settings),
+            (ShadingModel::Flat, None) => return Ok(None),
+            _ => false,
+        };
+        let seen = scene.visible_objects();
+        let mut visible = seen.objects.iter();
+        let one_convex_shape = match (visible.next(), visible.next()) {
+            (Some(object), None) => matches!(
+                object.geometry,
+                Geometry::Shape(ref shape) if crate::model::mesh::shape_is_convex(shape)
+            ),
+            _ => false,
+        };
+        Ok(Some(pipeline_key(
+            settings,
+            SceneFeatures::of(&seen),
+            flat_per_fragment,
+            needs_depth_test(one_convex_shape, settings),
+            apart(settings, Apart { lights: true, eye: true, normals: true }),
+            caps.terms_wanted(triangles.unwrap_or(u64::MAX), settings),
+        )))
+    }
+}
+
+/// Which of the vectors apart in the scene (`facts`) a pipeline may normalise without the
+/// guarded path: only specialized, with one sample a pixel, where every shaded point lies in
+/// its triangle.
+fn apart(settings: &RenderSettings, facts: Apart) -> Apart {
+    let specialized = !settings.uber && settings.samples == 1 && settings.plain_normalisation;
+    Apart {
+        lights: specialized && facts.lights,
+        eye: specialized && facts.eye,
+        // Interpolated in screen space, the normal is scaled by the fragment's clip w, which
+        // lies between the near and the far plane.
+        normals: specialized
+            && facts.normals
+            && (settings.shading.interpolation == Interpolation::Perspective
+                || (settings.camera.near >= 1e-6 && settings.camera.far <= 1e12)),
+    }
+}
+
+/// With light culling (`RenderSettings::light_culling`), each light list's pipeline key: the
+/// render's `key` with the list's counts; else why every draw reads the full list (culling
+/// off, the uber pipeline, MSAA, whose pixel centres may lie outside a triangle and so
+/// outside its object's box, or no list shorter than the full one).
+fn list_keys(
+    lists: &LightLists,
+    settings: &RenderSettings,
+    key: &PipelineKey,
+) -> std::result::Result<Vec<PipelineKey>, NoCulling> {
+    if !settings.light_culling {
+        return Err(NoCulling::Off);
+    }
+    let features = key.features.ok_or(NoCulling::Uber)?;
+    if settings.samples != 1 {
+        return Err(NoCulling::Msaa);
+    }
+    if !lists.culls() {
+        return Err(lists.not_made.unwrap_or(NoCulling::NothingToLeaveOut));
+    }
+    Ok(lists
+        .lists
+        .iter()
+        .map(|list| PipelineKey {
+            features: Some(SceneFeatures {
+                directional: list.counts.directional,
+                point: list.counts.point,
+                spot: list.counts.spot,
+                ..features
+            }),
+            ..*key
+        })
+        .collect())
+}
+
+/// Whether the main pass with `settings` of a scene (of one visible convex object, or not)
+/// tests depth (`DepthTest`).
+fn needs_depth_test(one_convex_object: bool, settings: &RenderSettings) -> bool {
+    match settings.depth_test {
+        DepthTest::Always => true,
+        DepthTest::Auto => {
+            settings.depth || settings.shading.cull != CullMode::Back || !one_convex_object
+        }
+    }
+}
+
+/// The pipeline of a render with `settings` of a scene with these features, flat evaluation,
+/// depth test and vectors apart; `terms`: where the terms are wanted from the vertex stage.
+fn pipeline_key(
+    settings: &RenderSettings,
+    features: SceneFeatures,
+    flat_per_fragment: bool,
+    depth_test: bool,
+    apart: Apart,
+    terms: TermsWanted,
+) -> PipelineKey {
+    let shading = settings.shading;
+    let possible =
+        super::variant_of(shading.model).terms_option && !settings.uber && !features.shadows;
+    let read = features::term_slots(&features);
+    let tier = super::variant::TERM_TIERS.into_iter().find(|&tier| read <= u64::from(tier));
+    let term_slots = tier.filter(|&tier| {
+        possible
+            && match terms {
+                TermsWanted::No => false,
+                TermsWanted::Yes => true,
+                TermsWanted::WherePaid { pixels, triangles } => {
+                    terms_pay(pixels, triangles, read, u64::from(tier))
+                }
+            }
+    });
+    PipelineKey {
+        model: shading.model,
+        specular: shading.specular,
+        interpolation: shading.interpolation,
+        cull: shading.cull,
+        two_sided: shading.two_sided,
+        format: settings.format,
+        samples: settings.samples,
+        features: (!settings.uber).then_some(features),
+        shadows: features.shadows,
+        flat_per_fragment,
+        depth_test,
+        apart,
+        term_slots: term_slots.unwrap_or(0),
+    }
+}
+
+#[cfg(test)]
+mod tests;

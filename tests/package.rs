@@ -1,0 +1,97 @@
+//! The library is what an engine compiles, and it can be published: its normal dependency
+//! tree stays small and holds none of the command line's crates, its package leaves out the
+//! figures and the test suite, and `cargo package --workspace` makes every crate of the
+//! workspace (the library, vkshade-cli, vkshade-glslang-link), each built from its package
+//! alone.
+
+use std::collections::BTreeSet;
+use std::process::Command;
+
+/// The most crates the library's normal dependency tree may hold, itself included.
+const MAX_LIBRARY_CRATES: usize = 75;
+/// The command line's crates, which an engine depending on vkshade must not compile.
+const COMMAND_LINE_CRATES: [&str; 6] =
+    ["clap", "clap_complete", "clap_mangen", "plotters", "indicatif", "anyhow"];
+
+fn cargo() -> Command {
+    let mut command = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    command.current_dir(crate::common::root());
+    command
+}
+
+/// The distinct crates (name and version) of a `cargo tree --prefix none` listing.
+fn crates_of(tree: &str) -> BTreeSet<(String, String)> {
+    tree.lines()
+        .filter_map(|line| {
+            let mut words = line.split_whitespace();
+            Some((words.next()?.to_string(), words.next()?.to_string()))
+        })
+        .collect()
+}
+
+#[test]
+fn the_library_compiles_a_lean_tree_without_the_command_lines_crates() {
+    let out = cargo()
+        .args(["tree", "-p", "vkshade", "-e", "normal", "--prefix", "none", "--offline"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "cargo tree: {}", String::from_utf8_lossy(&out.stderr));
+    let crates = crates_of(&String::from_utf8_lossy(&out.stdout));
+    let names: BTreeSet<&str> = crates.iter().map(|(name, _)| name.as_str()).collect();
+    assert!(names.contains("vkshade") && names.contains("ash"), "the listing was read: {names:?}");
+    for name in COMMAND_LINE_CRATES {
+        assert!(!names.contains(name), "the library depends on {name}");
+    }
+    assert!(
+        crates.len() <= MAX_LIBRARY_CRATES,
+        "the library's normal tree holds {} crates (at most {MAX_LIBRARY_CRATES}): {crates:?}",
+        crates.len()
+    );
+    // The vkshade-cli's tree has them: the check above reads a real listing.
+    let cli = cargo()
+        .args(["tree", "-p", "vkshade-cli", "-e", "normal", "--prefix", "none", "--offline"])
+        .output()
+        .unwrap();
+    let cli_crates = crates_of(&String::from_utf8_lossy(&cli.stdout));
+    assert!(cli_crates.iter().any(|(name, _)| name == "clap"), "vkshade-cli names clap");
+}
+
+#[test]
+fn the_workspace_packages_and_each_package_builds_alone() {
+    // The library's files: the sources, shaders and scenes, not the figures or the tests.
+    let listed = cargo()
+        .args(["package", "-p", "vkshade", "--list", "--offline", "--allow-dirty"])
+        .output()
+        .unwrap();
+    assert!(listed.status.success(), "{}", String::from_utf8_lossy(&listed.stderr));
+    let files = String::from_utf8_lossy(&listed.stdout).to_string();
+    for needed in ["LICENSE-MIT", "LICENSE-APACHE", "build.rs", "shaders/phong.frag", "src/lib.rs"]
+    {
+        assert!(files.lines().any(|f| f == needed), "the package lacks {needed}:\n{files}");
+    }
+    let unwanted: Vec<&str> = files
+        .lines()
+        .filter(|f| f.ends_with(".png") || f.starts_with("tests/") || f.starts_with("cli/"))
+        .collect();
+    assert!(unwanted.is_empty(), "the library's package holds {unwanted:?}");
+
+    // Every crate, verified: unpacked and built from its package, the path dependencies
+    // replaced by the packages just made. The workspace's target folder is reused.
+    let target = std::env::current_exe().unwrap().ancestors().nth(3).unwrap().to_path_buf();
+    let packaged = cargo()
+        .args(["package", "--workspace", "--offline", "--allow-dirty", "--quiet"])
+        .env("CARGO_TARGET_DIR", &target)
+        .output()
+        .unwrap();
+    assert!(
+        packaged.status.success(),
+        "cargo package --workspace failed:\n{}",
+        String::from_utf8_lossy(&packaged.stderr)
+    );
+    // One version for the workspace: vkshade-cli's is everyone's.
+    let version = env!("CARGO_PKG_VERSION");
+    for name in ["vkshade", "vkshade-cli", "vkshade-glslang-link"] {
+        let crate_file = target.join("package").join(format!("{name}-{version}.crate"));
+        assert!(crate_file.is_file(), "{} was not written", crate_file.display());
+    }
+}
