@@ -20,7 +20,7 @@ layout(location = 0) out vec4 out_color;
 
 void main() {
 #if FLAT_PER_FRAGMENT
-    vec3 v = normalize_apart(term_eye() - triangle_centroid, EYE_APART);
+    vec3 v = normalize_plain_if(term_eye() - triangle_centroid, PLAIN_EYE);
     vec3 n = (TWO_SIDED && !gl_FrontFacing) ? -normal : normal;
     out_color = vec4(shade(triangle_centroid, n, v), 1.0);
 #else

@@ -39,7 +39,7 @@ void main() {
     triangle_centroid = center;
     normal_out = n;
 #else
-    vec3 v = normalize_apart(term_eye() - center, EYE_APART);
+    vec3 v = normalize_plain_if(term_eye() - center, PLAIN_EYE);
     front_color = shade(center, n, v);
     back_color = TWO_SIDED ? shade(center, -n, v) : front_color;
 #endif

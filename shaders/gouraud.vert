@@ -15,8 +15,8 @@ layout(location = 2) out float screen_w;
 void main() {
     Object o = objects.items[draw.object_index];
     vec3 p = (o.model * vec4(in_position, 1.0)).xyz;
-    vec3 n = normalize_apart(mat3(o.normal_matrix) * in_normal, NORMALS_APART);
-    vec3 v = normalize_apart(term_eye() - p, EYE_APART);
+    vec3 n = normalize_plain_if(mat3(o.normal_matrix) * in_normal, PLAIN_NORMALS);
+    vec3 v = normalize_plain_if(term_eye() - p, PLAIN_EYE);
     gl_Position = frame.view_proj * vec4(p, 1.0);
 #if SCREEN_SPACE
     float k = gl_Position.w;

@@ -19,10 +19,10 @@ void main() {
     float k = 1.0;
 #endif
     vec3 p = k * world_position;
-    vec3 n = normalize_apart(world_normal, NORMALS_APART);
+    vec3 n = normalize_plain_if(world_normal, PLAIN_NORMALS);
     if (TWO_SIDED && !gl_FrontFacing) {
         n = -n;
     }
-    vec3 v = normalize_apart(term_eye() - p, EYE_APART);
+    vec3 v = normalize_plain_if(term_eye() - p, PLAIN_EYE);
     out_color = vec4(shade(p, n, v), 1.0);
 }

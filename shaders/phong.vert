@@ -26,7 +26,7 @@ void main() {
     float k = 1.0;
 #endif
     world_position = k * p;
-    world_normal = k * normalize_apart(mat3(o.normal_matrix) * in_normal, NORMALS_APART);
+    world_normal = k * normalize_plain_if(mat3(o.normal_matrix) * in_normal, PLAIN_NORMALS);
 #if TERMS_BY_VERTEX
     write_terms();
 #endif

@@ -32,10 +32,8 @@ pub enum Setting {
     Meshes,
     /// The scene as a whole (its size).
     Scene,
-    /// The `--max-error` bound.
+    /// The error bound a configuration is picked within (`tools::pick::Ask::max_error`).
     MaxError,
-    /// The gallery's tile size.
-    Tile,
     /// The benchmark's sweep or frame counts.
     Bench,
     /// Frames in flight (a renderer's count, a frame's ticket).
@@ -44,9 +42,9 @@ pub enum Setting {
     ImageSize,
     /// The size of a reference render.
     ReferenceSize,
-    /// The memory budget (`--max-memory`, `RendererDesc::max_memory`).
+    /// The memory budget (`RendererDesc::max_memory`).
     MaxMemory,
-    /// How the pixels reach the host (`RenderSettings::readback`).
+    /// How the pixels reach the host (`RenderOptions::readback`).
     Readback,
 }
 
@@ -63,13 +61,12 @@ impl Setting {
             Setting::Shadows => "shadows",
             Setting::Meshes => "meshes",
             Setting::Scene => "scene",
-            Setting::MaxError => "--max-error",
-            Setting::Tile => "--tile",
+            Setting::MaxError => "max_error",
             Setting::Bench => "bench",
             Setting::FramesInFlight => "frames_in_flight",
             Setting::ImageSize => "size",
             Setting::ReferenceSize => "reference",
-            Setting::MaxMemory => "--max-memory",
+            Setting::MaxMemory => "max_memory",
             Setting::Readback => "readback",
         }
     }

@@ -59,13 +59,16 @@ pub use glam;
 pub use error::{Error, ErrorKind, Result, Setting};
 pub use gpu::features::SceneFeatures;
 pub use gpu::flight::Ticket;
+pub use gpu::options::{
+    terms_pay, DepthTest, FlatEvaluation, Readback, RenderOptions, TermSource,
+    TERMS_PIXELS_PER_TRIANGLE,
+};
 pub use gpu::prepared::PreparedMeshes;
 pub use gpu::renderer::{ExternalVulkan, FrameStats, Renderer, RendererDesc, TargetImage};
 pub use gpu::update::UpdateReport;
 pub use gpu::uploaded::GpuScene;
 pub use model::{
-    terms_pay, Camera, ColorFormat, CullMode, DepthTest, FlatEvaluation, Geometry, Interpolation,
-    Light, LightKind, Material, NormalMode, Object, Pixels, Readback, RenderSettings,
-    RenderedImage, Scene, Shading, ShadingModel, Shape, SpecularModel, TermSource, Transform,
-    TERMS_PIXELS_PER_TRIANGLE,
+    Camera, ColorFormat, CullMode, Geometry, Interpolation, Light, LightKind, Material, NormalMode,
+    Object, Pixels, RenderSettings, RenderedImage, Scene, Shading, ShadingModel, Shape,
+    SpecularModel, Transform,
 };

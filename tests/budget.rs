@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use vkshade::model::budget::MemoryEstimate;
+use vkshade::gpu::budget::MemoryEstimate;
 use vkshade::{ColorFormat, RenderSettings, Scene, ShadingModel};
 
 /// Runs `vkshade render` and returns its peak resident set size in bytes, as it reports it
@@ -93,11 +93,11 @@ fn estimate(path: &str, format: ColorFormat, samples: u32, depth: bool) -> u64 {
     settings.depth = depth;
     // As `render` resolves it on the device at hand (lavapipe reads its target in place).
     let renderer = vkshade::Renderer::new(&vkshade::RendererDesc::default()).unwrap();
-    settings.readback = match renderer.reads_in_place(&settings).unwrap_or(false) {
+    let readback = match renderer.reads_in_place(&settings).unwrap_or(false) {
         true => vkshade::Readback::InPlace,
         false => vkshade::Readback::Copy,
     };
-    MemoryEstimate::of(&scene, &settings, &[settings.shading.model]).unwrap().total()
+    MemoryEstimate::of(&scene, &settings, readback, &[settings.shading.model]).unwrap().total()
 }
 
 /// What a render takes beyond a small one, measured and estimated: the estimate may be
@@ -139,7 +139,7 @@ fn the_estimate_follows_the_measured_memory() {
         assert!(ratio_most <= 1.6, "{what}: estimated {estimated:.0} bytes for a measured {measured_most:.0} (ratio {ratio_most:.2})");
     }
     // The base itself: the device and driver measured against the constant.
-    let base = vkshade::model::budget::BASE_BYTES as f64;
+    let base = vkshade::gpu::budget::BASE_BYTES as f64;
     assert!((0.9..=1.6).contains(&(base / base_rss as f64)), "base: {base_rss} measured");
 }
 
@@ -175,7 +175,9 @@ fn a_scene_over_the_budget_is_refused_before_it_is_built() {
     assert_eq!(std::fs::read(&out).unwrap(), b"existing");
     let parsed = Scene::load(&scene).unwrap();
     let settings = RenderSettings::new(&parsed, ColorFormat::Unorm8);
-    let estimate = MemoryEstimate::of(&parsed, &settings, &[ShadingModel::Phong]).unwrap();
+    let estimate =
+        MemoryEstimate::of(&parsed, &settings, vkshade::Readback::Auto, &[ShadingModel::Phong])
+            .unwrap();
     assert!(estimate.check(40 << 30).is_ok());
     assert!(estimate.check(16 << 30).is_err());
     // A bad size is a usage error naming the flag.

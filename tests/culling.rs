@@ -1,4 +1,4 @@
-//! Light culling per object (`RenderSettings::light_culling`): each object's pipeline loops
+//! Light culling per object (`RenderOptions::light_culling`): each object's pipeline loops
 //! only over the lights that reach its box. The image must not change: to the bit where only
 //! spot cones were left out, within 1e-6 where faint attenuated lights were too, in every
 //! variant, both specular models, both interpolations, with shadows, after updates that move
@@ -144,9 +144,9 @@ fn both(
 ) -> (vkshade::RenderedImage, vkshade::RenderedImage, Result<LightCulling, NoCulling>) {
     let culled = gpu.renderer.render(uploaded, settings).unwrap();
     let culling = gpu.renderer.explanation().unwrap().light_culling;
-    let mut off = *settings;
-    off.light_culling = false;
-    let full = gpu.renderer.render(uploaded, &off).unwrap();
+    crate::common::set_options(&mut gpu.renderer, |o| o.light_culling = false);
+    let full = gpu.renderer.render(uploaded, settings).unwrap();
+    crate::common::set_options(&mut gpu.renderer, |o| o.light_culling = true);
     let off_said = gpu.renderer.explanation().unwrap().light_culling;
     assert_eq!(off_said, Err(NoCulling::Off), "culling off");
     (culled, full, culling)
@@ -222,9 +222,10 @@ fn cones_that_miss_an_object_are_left_out_of_it_and_the_image_is_the_same_to_the
     let mut msaa = RenderSettings::new(&scene, ColorFormat::Float32);
     msaa.samples = 4;
     assert_eq!(both(&mut gpu, &mut uploaded, &msaa).2, Err(NoCulling::Msaa), "MSAA");
-    let mut uber = RenderSettings::new(&scene, ColorFormat::Float32);
-    uber.uber = true;
-    assert_eq!(both(&mut gpu, &mut uploaded, &uber).2, Err(NoCulling::Uber), "uber");
+    let plain = RenderSettings::new(&scene, ColorFormat::Float32);
+    crate::common::set_options(&mut gpu.renderer, |o| o.uber = true);
+    assert_eq!(both(&mut gpu, &mut uploaded, &plain).2, Err(NoCulling::Uber), "uber");
+    crate::common::set_options(&mut gpu.renderer, |o| o.uber = false);
     // One object under every light: nothing to leave out.
     let lights = GRID[..GRID.find("[[object]]").unwrap()].replace(
         "position = [0.0, 3.0, 0.0]\ndirection = [0.0, 1.0, 0.0]",

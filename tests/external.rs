@@ -177,11 +177,11 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
     )
     .unwrap();
     let mut dense_upload = renderer.upload(&dense, &[ShadingModel::Phong]).unwrap();
-    let mut dense_settings = RenderSettings::new(&dense, ColorFormat::Float32);
-    dense_settings.cluster_culling = false;
+    let dense_settings = RenderSettings::new(&dense, ColorFormat::Float32);
+    crate::common::set_options(&mut renderer, |o| o.cluster_culling = false);
     let (whole, whole_stats) =
         renderer.render_with_stats(&mut dense_upload, &dense_settings).unwrap();
-    dense_settings.cluster_culling = true;
+    crate::common::set_options(&mut renderer, |o| o.cluster_culling = true);
     let (culled, stats) = renderer.render_with_stats(&mut dense_upload, &dense_settings).unwrap();
     assert!(stats.triangles < whole_stats.triangles * 3 / 4, "{stats:?}");
     assert!(whole == culled, "culled runs drawn one by one changed the image");

@@ -29,6 +29,31 @@ fn crates_of(tree: &str) -> BTreeSet<(String, String)> {
         .collect()
 }
 
+/// Cargo unpacks the packages it verifies against (the library, for vkshade-cli) into its home
+/// under a folder named for the temporary registry, and reuses an unpacked copy of the same
+/// version without looking at it again: the last run's library would be built instead of
+/// today's. Those copies (in the folders of local registries, whose names start with `-`)
+/// are removed first.
+fn forget_unpacked_packages() {
+    let home = std::env::var_os("CARGO_HOME")
+        .map(std::path::PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| std::path::Path::new(&h).join(".cargo")));
+    let Some(sources) = home.map(|h| h.join("registry/src")) else { return };
+    let Ok(registries) = std::fs::read_dir(&sources) else { return };
+    let version = env!("CARGO_PKG_VERSION");
+    for registry in registries.flatten() {
+        if !registry.file_name().to_string_lossy().starts_with('-') {
+            continue;
+        }
+        for name in ["vkshade", "vkshade-glslang-link", "vkshade-cli"] {
+            let unpacked = registry.path().join(format!("{name}-{version}"));
+            if unpacked.is_dir() {
+                std::fs::remove_dir_all(&unpacked).unwrap();
+            }
+        }
+    }
+}
+
 #[test]
 fn the_library_compiles_a_lean_tree_without_the_command_lines_crates() {
     let out = cargo()
@@ -78,6 +103,7 @@ fn the_workspace_packages_and_each_package_builds_alone() {
     // Every crate, verified: unpacked and built from its package, the path dependencies
     // replaced by the packages just made. The workspace's target folder is reused.
     let target = std::env::current_exe().unwrap().ancestors().nth(3).unwrap().to_path_buf();
+    forget_unpacked_packages();
     let packaged = cargo()
         .args(["package", "--workspace", "--offline", "--allow-dirty", "--quiet"])
         .env("CARGO_TARGET_DIR", &target)

@@ -32,10 +32,11 @@ fn flat_evaluated_per_fragment_gives_the_per_vertex_image() {
         for (specular, uber) in [(SpecularModel::Phong, false), (SpecularModel::Blinn, true)] {
             let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
             (settings.shading.model, settings.shading.specular) = (ShadingModel::Flat, specular);
-            settings.uber = uber;
             let mut images = Vec::new();
             for evaluation in [FlatEvaluation::PerVertex, FlatEvaluation::PerFragment] {
-                settings.flat_evaluation = evaluation;
+                crate::common::set_options(&mut gpu.renderer, |o| {
+                    (o.uber, o.flat_evaluation) = (uber, evaluation)
+                });
                 let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
                 let used = gpu.renderer.explanation().unwrap().pipeline.flat_per_fragment;
                 assert_eq!(used, evaluation == FlatEvaluation::PerFragment);
@@ -62,6 +63,7 @@ fn flat_evaluated_per_fragment_gives_the_per_vertex_image() {
         }
     }
     // Auto evaluates per vertex for a mesh much coarser than the pixels.
+    crate::common::set_options(&mut gpu.renderer, |o| o.flat_evaluation = FlatEvaluation::Auto);
     let scene = scene(ALL_LIGHTS);
     let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
     let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
@@ -398,10 +400,11 @@ fn lights_beyond_one_uniform_block_are_read_from_the_storage_buffer() {
         text.push_str("[[object]]\nshape = \"sphere\"\nsegments = 12\nrings = 6\n");
         let scene = scene(&text);
         let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
-        let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+        let settings = RenderSettings::new(&scene, ColorFormat::Float32);
         let specialized = gpu.renderer.render(&mut uploaded, &settings).unwrap();
-        settings.uber = true;
+        crate::common::set_options(&mut gpu.renderer, |o| o.uber = true);
         let uber = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        crate::common::set_options(&mut gpu.renderer, |o| o.uber = false);
         let (Pixels::Float32(a), Pixels::Float32(b)) = (&specialized.pixels, &uber.pixels) else {
             panic!("float")
         };

@@ -1,31 +1,14 @@
 //! What a frame leaves out gives the same image to the bit: the specialized pipelines against
 //! the uber pipeline, a flat-only upload, pixels read in place, no depth test for one convex
-//! object, clusters that face away, the vertex-cache numbering, vectors normalised plainly,
-//! the pipeline built ahead, and Phong's terms from the vertex stage.
+//! object, clusters that face away, the vertex-cache numbering and vectors normalised plainly
+//! (the pipeline built ahead and Phong's terms from the vertex stage: `pipeline_choice`).
 
-use crate::common::render::{scene, ALL_LIGHTS};
+use crate::common::render::{masked_scene, scene, ALL_LIGHTS};
 use crate::common::Gpu;
 use vkshade::model::mesh::scene_meshes;
 use vkshade::{
     ColorFormat, Interpolation, Pixels, RenderSettings, Scene, ShadingModel, SpecularModel,
-    TermSource,
 };
-
-/// The text of a 64 x 48 scene: the `lights` that `mask` picks (bit i, light i), the `shading`
-/// section, and a 16 x 8 sphere of `material`; the caller adds what else it needs.
-fn masked_scene(lights: &[&str], mask: u32, shading: &str, material: &str) -> String {
-    let mut text =
-        format!("[output]\nwidth = 64\nheight = 48\n[camera]\neye = [0, 1.5, 3.5]\n{shading}");
-    for (i, light) in lights.iter().enumerate() {
-        if mask & (1 << i) != 0 {
-            text.push_str(light);
-        }
-    }
-    text.push_str(&format!(
-        "[[object]]\nshape = \"sphere\"\nsegments = 16\nrings = 8\n{material}\n"
-    ));
-    text
-}
 
 #[test]
 fn specialized_and_uber_pipelines_give_the_same_image() {
@@ -70,8 +53,9 @@ fn specialized_and_uber_pipelines_give_the_same_image() {
                 settings.shading.model = model;
                 let specialized = gpu.renderer.render(&mut uploaded, &settings).unwrap();
                 assert!(gpu.renderer.explanation().unwrap().pipeline.features.is_some());
-                settings.uber = true;
+                crate::common::set_options(&mut gpu.renderer, |o| o.uber = true);
                 let uber = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+                crate::common::set_options(&mut gpu.renderer, |o| o.uber = false);
                 assert!(gpu.renderer.explanation().unwrap().pipeline.features.is_none());
                 let (Pixels::Float32(a), Pixels::Float32(b)) = (&specialized.pixels, &uber.pixels)
                 else {
@@ -150,8 +134,8 @@ fn pixels_read_in_place_are_the_pixels_copied() {
     let mut scene = scene(ALL_LIGHTS);
     scene.output.width = 97;
     let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
-    let mut base = RenderSettings::new(&scene, ColorFormat::Unorm8);
-    base.readback = vkshade::Readback::InPlace;
+    let base = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    crate::common::set_options(&mut gpu.renderer, |o| o.readback = vkshade::Readback::InPlace);
     if let Err(e) = gpu.renderer.reads_in_place(&base) {
         // A GPU need not render to linear images; lavapipe does, and Auto uses it there.
         eprintln!("skipped: {e}");
@@ -159,7 +143,7 @@ fn pixels_read_in_place_are_the_pixels_copied() {
         gpu.finish();
         return;
     }
-    base.readback = vkshade::Readback::Auto;
+    crate::common::set_options(&mut gpu.renderer, |o| o.readback = vkshade::Readback::Auto);
     let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
     assert_eq!(gpu.renderer.reads_in_place(&base).unwrap(), cpu);
     let mut cases = 0;
@@ -171,7 +155,7 @@ fn pixels_read_in_place_are_the_pixels_copied() {
                 (settings.samples, settings.depth) = (samples, depth);
                 let mut images = Vec::new();
                 for readback in [vkshade::Readback::Copy, vkshade::Readback::InPlace] {
-                    settings.readback = readback;
+                    crate::common::set_options(&mut gpu.renderer, |o| o.readback = readback);
                     assert_eq!(
                         gpu.renderer.reads_in_place(&settings).unwrap(),
                         readback == vkshade::Readback::InPlace
@@ -193,8 +177,8 @@ fn pixels_read_in_place_are_the_pixels_copied() {
     }
     assert_eq!(cases, 18);
     // The comparison can fail: another light gives other bytes.
-    let mut settings = base;
-    settings.readback = vkshade::Readback::InPlace;
+    let settings = base;
+    crate::common::set_options(&mut gpu.renderer, |o| o.readback = vkshade::Readback::InPlace);
     let before = gpu.renderer.render(&mut uploaded, &settings).unwrap();
     scene.lights[1].diffuse *= 0.5;
     gpu.renderer.update(&mut uploaded, &scene).unwrap();
@@ -272,10 +256,14 @@ fn one_convex_object_needs_no_depth_test_and_gives_the_same_image() {
                 let samples = if (index + view) % 2 == 0 { 1 } else { 4 };
                 let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
                 (settings.shading.model, settings.samples) = (model, samples);
-                settings.depth_test = vkshade::DepthTest::Always;
+                crate::common::set_options(&mut gpu.renderer, |o| {
+                    o.depth_test = vkshade::DepthTest::Always
+                });
                 let tested = gpu.renderer.render(&mut uploaded, &settings).unwrap();
                 assert!(gpu.renderer.explanation().unwrap().pipeline.depth_test);
-                settings.depth_test = vkshade::DepthTest::Auto;
+                crate::common::set_options(&mut gpu.renderer, |o| {
+                    o.depth_test = vkshade::DepthTest::Auto
+                });
                 let untested = gpu.renderer.render(&mut uploaded, &settings).unwrap();
                 assert!(!gpu.renderer.explanation().unwrap().pipeline.depth_test, "{shape}");
                 assert!(tested == untested, "{shape}, eye {eye}, {model:?}, {samples} samples");
@@ -361,10 +349,10 @@ fn clusters_that_face_away_are_skipped_and_the_image_is_the_same() {
         {
             let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
             (settings.shading.model, settings.samples) = (model, samples);
-            settings.cluster_culling = false;
+            crate::common::set_options(&mut gpu.renderer, |o| o.cluster_culling = false);
             let (all, all_stats) =
                 gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
-            settings.cluster_culling = true;
+            crate::common::set_options(&mut gpu.renderer, |o| o.cluster_culling = true);
             let (some, stats) = gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
             assert_eq!(all_stats.triangles, total, "{what}");
             assert!(
@@ -411,7 +399,8 @@ fn vertices_numbered_for_the_cache_are_shaded_once_and_the_image_is_the_same() {
         [(ShadingModel::Flat, 1), (ShadingModel::Gouraud, 4), (ShadingModel::Phong, 1)]
     {
         let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
-        (settings.shading.model, settings.samples, settings.statistics) = (model, samples, true);
+        (settings.shading.model, settings.samples) = (model, samples);
+        crate::common::set_options(&mut gpu.renderer, |o| o.statistics = true);
         let mut images = Vec::new();
         let mut per_triangle = Vec::new();
         for meshes in [std::slice::from_ref(&as_built), &ordered[..]] {
@@ -434,13 +423,13 @@ fn vertices_numbered_for_the_cache_are_shaded_once_and_the_image_is_the_same() {
 }
 
 /// A light or an eye apart from every surface has the vector to it normalised with the plain
-/// formula alone (`RenderSettings::plain_normalisation`): the same bytes as the guarded
+/// formula alone (`RenderOptions::plain_normalisation`): the same bytes as the guarded
 /// path, in every variant and both specular models; and nothing is taken as apart where a
 /// light or the eye lies in an object's bounds, after an update moves a light into one, or
 /// with MSAA (whose pixel centres may lie off the triangle).
 #[test]
 fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_image_is_the_same() {
-    use vkshade::gpu::features::Apart;
+    use vkshade::gpu::features::PlainVectors;
     let mut gpu = Gpu::new();
     let floor = "[[object]]\nshape = \"plane\"\nsize = 4\ntranslate = [0.0, -1.0, 0.0]\n";
     let text = format!("{ALL_LIGHTS}{floor}");
@@ -448,7 +437,7 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
     let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
     let used = |gpu: &mut Gpu, uploaded: &mut vkshade::GpuScene, settings: &RenderSettings| {
         let image = gpu.renderer.render(uploaded, settings).unwrap();
-        (image, gpu.renderer.explanation().unwrap().pipeline.apart)
+        (image, gpu.renderer.explanation().unwrap().pipeline.plain_vectors)
     };
     let interpolations = [Interpolation::Perspective, Interpolation::Screen];
     let variants = ShadingModel::ALL.into_iter().flat_map(|m| interpolations.map(|i| (m, i)));
@@ -457,11 +446,16 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
             let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
             (settings.shading.model, settings.shading.specular) = (model, specular);
             settings.shading.interpolation = interpolation;
-            let (plain, apart) = used(&mut gpu, &mut uploaded, &settings);
-            assert_eq!(apart, Apart { lights: true, eye: true, normals: true }, "{model:?}");
-            settings.plain_normalisation = false;
-            let (guarded, apart) = used(&mut gpu, &mut uploaded, &settings);
-            assert_eq!(apart, Apart::default(), "{model:?}: turned off");
+            let (plain, plain_vectors) = used(&mut gpu, &mut uploaded, &settings);
+            assert_eq!(
+                plain_vectors,
+                PlainVectors { lights: true, eye: true, normals: true },
+                "{model:?}"
+            );
+            crate::common::set_options(&mut gpu.renderer, |o| o.plain_normalisation = false);
+            let (guarded, plain_vectors) = used(&mut gpu, &mut uploaded, &settings);
+            crate::common::set_options(&mut gpu.renderer, |o| o.plain_normalisation = true);
+            assert_eq!(plain_vectors, PlainVectors::default(), "{model:?}: turned off");
             assert!(
                 plain == guarded,
                 "{model:?}, {specular:?}, {interpolation:?}: the plain path changed the image"
@@ -472,7 +466,7 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
     // The eye inside the sphere's bounds (but outside the sphere: it still sees the floor).
     let mut inside = settings;
     inside.camera.eye = glam::DVec3::new(0.0, 1.2, 0.9);
-    let expected = Apart { lights: true, eye: false, normals: true };
+    let expected = PlainVectors { lights: true, eye: false, normals: true };
     assert_eq!(used(&mut gpu, &mut uploaded, &inside).1, expected);
     // Interpolated in screen space, the normal's length follows the clip w: not with a near
     // plane at 1e-9, which lets it shrink out of range.
@@ -484,13 +478,13 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
     // With MSAA, nothing.
     let mut msaa = settings;
     msaa.samples = 4;
-    assert_eq!(used(&mut gpu, &mut uploaded, &msaa).1, Apart::default());
+    assert_eq!(used(&mut gpu, &mut uploaded, &msaa).1, PlainVectors::default());
     // The point light moved onto the floor by an update: the lights are no longer apart.
     let point = scene.lights.iter().position(|l| l.kind == vkshade::LightKind::Point).unwrap();
     scene.lights[point].position = glam::DVec3::new(1.0, -1.0, 0.5);
     gpu.renderer.update(&mut uploaded, &scene).unwrap();
-    let (image, apart) = used(&mut gpu, &mut uploaded, &settings);
-    assert_eq!(apart, Apart { lights: false, eye: true, normals: true });
+    let (image, plain_vectors) = used(&mut gpu, &mut uploaded, &settings);
+    assert_eq!(plain_vectors, PlainVectors { lights: false, eye: true, normals: true });
     if let Pixels::Float32(pixels) = &image.pixels {
         assert!(pixels.iter().all(|v| v.is_finite()), "a light on the floor stays finite");
     }
@@ -499,8 +493,8 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
     for scale in [glam::DVec3::new(1.0, 0.3, 1.0), glam::DVec3::splat(1e-7)] {
         scene.objects[0].transform.scale = scale;
         gpu.renderer.update(&mut uploaded, &scene).unwrap();
-        let apart = used(&mut gpu, &mut uploaded, &settings).1;
-        assert_eq!(apart, Apart { eye: true, ..Apart::default() }, "{scale}");
+        let plain_vectors = used(&mut gpu, &mut uploaded, &settings).1;
+        assert_eq!(plain_vectors, PlainVectors { eye: true, ..PlainVectors::default() }, "{scale}");
     }
     // Corner normals more than a right angle apart: a three-segment torus.
     let torus =
@@ -512,212 +506,5 @@ fn lights_and_an_eye_apart_from_the_surfaces_are_normalised_plainly_and_the_imag
     let mut uploaded = gpu.renderer.upload(&coarse, &ShadingModel::ALL).unwrap();
     let settings = RenderSettings::new(&coarse, ColorFormat::Float32);
     assert!(!used(&mut gpu, &mut uploaded, &settings).1.normals, "a coarse torus");
-    gpu.finish();
-}
-
-/// `Renderer::prepare_ahead` guesses, from the scene alone, the pipeline its upload will need
-/// (so that `render` compiles it while the meshes are built): for the shipped shape scenes, in
-/// every shading model (flat evaluated per vertex or, at a size with fewer pixels than twice
-/// the triangles, per fragment), the guess is the pipeline the render then uses, and the
-/// explanation still says it was built for this render; Phong on both sides of its terms'
-/// rule. Flat for a mesh file: no guess, unless told the file's triangles.
-#[test]
-fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
-    let root = crate::common::root();
-    let mut gpu = Gpu::new();
-    let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
-    let (mut per_fragment, mut terms) = (0, 0);
-    for name in ["sphere_phong", "sphere_flat", "shapes", "orbit", "shadows"] {
-        let scene = Scene::load(root.join("assets").join(format!("{name}.toml"))).unwrap();
-        let triangles = vkshade::model::mesh::scene_meshes(&scene)
-            .unwrap()
-            .iter()
-            .map(|m| m.triangle_count() as u64)
-            .sum::<u64>();
-        // Phong's rule: the slots its terms read and the tier that declares them.
-        let features = vkshade::gpu::features::SceneFeatures::of(&scene);
-        let read = vkshade::gpu::features::term_slots(&features);
-        let tier = [8, 16, 28].into_iter().find(|&tier| read <= tier).unwrap_or(28);
-        let least = (vkshade::TERMS_PIXELS_PER_TRIANGLE * triangles * tier).div_ceil(read);
-        for (model, size) in [
-            (ShadingModel::Phong, None),
-            (ShadingModel::Gouraud, None),
-            (ShadingModel::Flat, None),
-            // Within 2 and 16 pixels of the rules' two sides (flat's evaluation, Phong's terms).
-            (ShadingModel::Flat, Some((triangles - 1, 2))),
-            (ShadingModel::Flat, Some((triangles, 2))),
-            (ShadingModel::Phong, Some((triangles, 2))),
-            (ShadingModel::Phong, Some((least.div_ceil(16) - 1, 16))),
-            (ShadingModel::Phong, Some((least.div_ceil(16), 16))),
-        ] {
-            gpu.renderer.forget_pipelines();
-            let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
-            settings.shading.model = model;
-            if let Some((width, height)) = size {
-                (settings.width, settings.height) = (width as u32, height);
-            }
-            let ahead = gpu.renderer.prepare_ahead(&scene, &settings).unwrap();
-            assert_eq!(gpu.renderer.pipeline_count(), 1, "{name}: built ahead");
-            let mut uploaded = gpu.renderer.upload(&scene, &[model]).unwrap();
-            gpu.renderer.render(&mut uploaded, &settings).unwrap();
-            let explanation = gpu.renderer.explanation().unwrap();
-            assert_eq!(ahead, Some(explanation.pipeline), "{name} {model:?}: the guess");
-            assert!(explanation.built_now, "{name} {model:?}: built for this render, ahead");
-            per_fragment += explanation.pipeline.flat_per_fragment as u32;
-            if model == ShadingModel::Phong && size.is_some_and(|(w, h)| w * u64::from(h) < least) {
-                assert_eq!(explanation.pipeline.term_slots, 0, "{name} {size:?}: too few pixels");
-            }
-            terms += (explanation.pipeline.term_slots > 0) as u32;
-        }
-    }
-    // Each scene's flat at its smaller size is evaluated per fragment (on a CPU device), and
-    // Phong takes its terms from the vertex stage at the larger sizes of the scenes without
-    // shadows.
-    assert_eq!(per_fragment, if cpu { 5 } else { 0 });
-    assert!(if cpu { terms >= 4 } else { terms == 0 }, "{terms} renders with the terms by vertex");
-    let scene = Scene::load(root.join("assets/roof_smooth.toml")).unwrap();
-    let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
-    settings.shading.model = ShadingModel::Flat;
-    let guess = gpu.renderer.prepare_ahead(&scene, &settings).unwrap();
-    assert_eq!(guess, None, "flat for a mesh file: its triangles are not known");
-    // Told the triangles, as the memory estimate counts them from the file, the guess holds
-    // for a mesh file too: flat, and Phong (whose terms depend on them).
-    for model in [ShadingModel::Flat, ShadingModel::Phong] {
-        gpu.renderer.forget_pipelines();
-        settings.shading.model = model;
-        let counted = vkshade::model::budget::MemoryEstimate::of(&scene, &settings, &[model])
-            .unwrap()
-            .triangles;
-        let ahead = gpu.renderer.prepare_ahead_counted(&scene, &settings, Some(counted)).unwrap();
-        let mut uploaded = gpu.renderer.upload(&scene, &[model]).unwrap();
-        assert_eq!(counted, uploaded.triangle_count, "the file's triangles");
-        gpu.renderer.render(&mut uploaded, &settings).unwrap();
-        let used = gpu.renderer.explanation().unwrap().pipeline;
-        let ahead = ahead.unwrap();
-        assert_eq!(ahead.flat_per_fragment, used.flat_per_fragment, "{model:?}");
-        assert_eq!(ahead.term_slots, used.term_slots, "{model:?}");
-        // All the rest, but for Phong the normals: the roof's crease has smooth normals more
-        // than a right angle apart, which the scene alone does not tell (the guess takes every
-        // vector apart).
-        let apart = vkshade::gpu::features::Apart { normals: used.apart.normals, ..ahead.apart };
-        assert_eq!(vkshade::gpu::pipelines::PipelineKey { apart, ..ahead }, used, "{model:?}");
-    }
-    gpu.finish();
-}
-
-/// Renders `scene` in Phong with the terms read from the uniforms and from the vertex stage;
-/// asserts the two float images are the same to the bit and returns the vertex stage's slots
-/// (0 where the pipeline could not take them so).
-fn terms_both_ways(gpu: &mut Gpu, scene: &Scene, specular: SpecularModel, samples: u32) -> u32 {
-    let mut uploaded = gpu.renderer.upload(scene, &[ShadingModel::Phong]).unwrap();
-    let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
-    (settings.shading.model, settings.shading.specular, settings.samples) =
-        (ShadingModel::Phong, specular, samples);
-    settings.term_source = TermSource::Uniforms;
-    let uniforms = gpu.renderer.render(&mut uploaded, &settings).unwrap();
-    assert_eq!(gpu.renderer.explanation().unwrap().pipeline.term_slots, 0);
-    settings.term_source = TermSource::Vertex;
-    let vertex = gpu.renderer.render(&mut uploaded, &settings).unwrap();
-    let slots = gpu.renderer.explanation().unwrap().pipeline.term_slots;
-    let (Pixels::Float32(a), Pixels::Float32(b)) = (&uniforms.pixels, &vertex.pixels) else {
-        panic!("float")
-    };
-    let differ = a.iter().zip(b).filter(|(x, y)| x.to_bits() != y.to_bits()).count();
-    assert_eq!(differ, 0, "{specular:?}, {samples} samples, {slots} slots: {differ} values differ");
-    // Not an empty picture: the lights reach the objects.
-    assert!(a.iter().any(|&v| v > 0.3), "nothing lit");
-    slots
-}
-
-#[test]
-fn phong_terms_from_the_vertex_stage_are_the_uniforms_own_bits() {
-    // Every kind of light alone and together, with and without attenuation, specular on some
-    // kinds only, emission, a second object (its own material, and its own light list where a
-    // spot misses it), two-sided and screen-space, MSAA; both specular models. The slots are
-    // those `features::term_slots` counts, in the smallest tier that holds them.
-    let lights = [
-        "[[light]]\ntype = \"directional\"\ndirection = [-0.5, -1, -0.3]\ndiffuse = [0.8, 0.8, 0.8]\nspecular = [1, 1, 1]\n",
-        "[[light]]\ntype = \"point\"\nposition = [2, 2, 2]\ndiffuse = [0.7, 0.6, 0.5]\nspecular = [1, 1, 1]\nattenuation = [1, 0.1, 0.05]\n",
-        "[[light]]\ntype = \"point\"\nposition = [-2, 1, 2]\ndiffuse = [0.4, 0.5, 0.7]\nspecular = [0, 0, 0]\n",
-        "[[light]]\ntype = \"spot\"\nposition = [0, 3, 0]\ndirection = [0, -1, 0]\ncutoff = 40\nexponent = 4\ndiffuse = [1, 1, 1]\nspecular = [0.5, 0.5, 0.5]\n",
-        "[[light]]\ntype = \"spot\"\nposition = [3, 0.5, 0]\ndirection = [-1, 0, 0]\ncutoff = 20\nexponent = 1\ndiffuse = [0.9, 0.2, 0.2]\nspecular = [0, 0, 0]\nattenuation = [0.5, 0.2, 0]\n",
-        "[[light]]\ntype = \"directional\"\ndirection = [0.3, -1, 0.5]\ndiffuse = [0.2, 0.3, 0.2]\nspecular = [0, 0, 0]\n",
-        "[[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n",
-    ];
-    let materials = [
-        "material = { diffuse = [0.7, 0.3, 0.2], specular = [0.5, 0.5, 0.5], shininess = 30 }",
-        "material = { ambient = [0.3, 0.3, 0.3], diffuse = [0.2, 0.6, 0.3], specular = [0.8, 0.8, 0.8], shininess = 120, emission = [0.1, 0, 0.05] }",
-    ];
-    let mut gpu = Gpu::new();
-    // (lights, material, the slots: 2, then per light as terms.glsl lays them out)
-    for (mask, material, slots) in [
-        (0b0000001, 0, 8),  // 2 + directional with specular 3
-        (0b0100000, 1, 8),  // 2 + directional without specular 2
-        (0b0000010, 0, 8),  // 2 + point with attenuation 3
-        (0b0000100, 1, 8),  // 2 + point, no specular, no attenuation 2
-        (0b0001000, 0, 8),  // 2 + spot with specular 4
-        (0b0010000, 1, 8),  // 2 + spot with attenuation 4 (the scene's attenuation)
-        (0b0011000, 0, 16), // 2 + two spots with specular and attenuation, 5 each
-        (0b1111111, 1, 28), // 2 + 3 + 3 + 3 + 3 + 5 + 5 = 24
-    ] {
-        for shading in
-            ["", "[shading]\ntwo_sided = true\ncull = \"none\"\ninterpolation = \"screen\"\n"]
-        {
-            let mut text = masked_scene(&lights, mask, shading, materials[material]);
-            text.push_str(&format!(
-                "[[object]]\nshape = \"cube\"\nsize = 0.6\ntranslate = [-1.2, -0.5, 0.5]\n{}\n",
-                materials[1 - material]
-            ));
-            let scene = scene(&text);
-            for specular in [SpecularModel::Phong, SpecularModel::Blinn] {
-                let used = terms_both_ways(&mut gpu, &scene, specular, 1);
-                assert_eq!(used, slots, "lights {mask:07b}, material {material}");
-            }
-        }
-    }
-    // MSAA, where no light list is made.
-    let msaa = scene(&format!(
-        "[output]\nwidth = 48\nheight = 48\n{}{}[[object]]\nshape = \"sphere\"\n{}\n",
-        lights[1], lights[3], materials[0]
-    ));
-    assert_eq!(terms_both_ways(&mut gpu, &msaa, SpecularModel::Phong, 4), 16);
-    // Eight point lights with attenuation and specular take 26 of the 28 slots; a ninth does
-    // not fit, and the terms come from the uniforms.
-    let points = |n: usize| {
-        let mut text = String::from("[output]\nwidth = 48\nheight = 48\n");
-        for i in 0..n {
-            let a = i as f64 * 0.7;
-            text.push_str(&format!(
-                "[[light]]\ntype = \"point\"\nposition = [{:.3}, 1, {:.3}]\ndiffuse = [0.2, 0.2, 0.2]\nspecular = [0.3, 0.3, 0.3]\nattenuation = [1, 0.05, 0.01]\n",
-                3.0 * a.cos(),
-                3.0 * a.sin()
-            ));
-        }
-        text.push_str(&format!("[[object]]\nshape = \"sphere\"\n{}\n", materials[0]));
-        scene(&text)
-    };
-    assert_eq!(terms_both_ways(&mut gpu, &points(8), SpecularModel::Phong, 1), 28);
-    assert_eq!(terms_both_ways(&mut gpu, &points(9), SpecularModel::Phong, 1), 0);
-    // Auto: from the vertex stage on a CPU device for a scene of at least
-    // TERMS_PIXELS_PER_TRIANGLE pixels a triangle times the slots declared (8) over the slots
-    // read (5: the eye, the ambient term, a point light's 3), from the uniforms for one of
-    // fewer: each side of that line, 4 pixels apart.
-    let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
-    let scene = scene(&format!(
-        "[output]\nwidth = 48\nheight = 48\n{}[[object]]\nshape = \"sphere\"\n[[object]]\nshape = \"cube\"\ntranslate = [2, 0, 0]\n",
-        lights[1]
-    ));
-    let mut uploaded = gpu.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap();
-    let least = (vkshade::TERMS_PIXELS_PER_TRIANGLE * uploaded.triangle_count * 8).div_ceil(5);
-    let width = least.div_ceil(4) as u32;
-    let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
-    settings.shading.model = ShadingModel::Phong;
-    for (width, by_vertex) in [(width, cpu), (width - 1, false), (16, false)] {
-        (settings.width, settings.height) = (width, 4);
-        gpu.renderer.render(&mut uploaded, &settings).unwrap();
-        let slots = gpu.renderer.explanation().unwrap().pipeline.term_slots;
-        assert_eq!(slots, if by_vertex { 8 } else { 0 }, "{width} x 4");
-    }
-    drop(uploaded);
     gpu.finish();
 }

@@ -118,7 +118,7 @@ fn compare_scene_with_exact_shadows(
         gpu.renderer.upload_meshes(&scene, &meshes, &vkshade::ShadingModel::ALL).unwrap();
     let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
     settings.shading.model = model;
-    settings.flat_evaluation = flat;
+    crate::common::set_options(&mut gpu.renderer, |o| o.flat_evaluation = flat);
     let (image, stats) = gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
     assert_eq!(stats.shadow_passes, passes, "one shadow pass per layer");
     assert!(uploaded.features.shadows);

@@ -12,6 +12,7 @@ mod hard_cases; // every case of docs/numerics.md stays finite and within its to
 mod lecture; // the lecture's choices: normal weighting, -0.0, outward winding
 mod materials; // OBJ materials (mtllib, usemtl) against the reference per material
 mod outputs; // depth against an f64 ray cast, alpha where nothing covers a pixel
+mod pipeline_choice; // the pipeline built ahead is the one used; terms by vertex keep the bits
 mod properties; // random scenes render finite and match the reference
 mod render; // every variant, light kind, interpolation, two-sided, transforms, MSAA, OBJ
 mod same_image; // what a frame leaves out (uber, culling of clusters, depth...) keeps the bits

@@ -75,7 +75,8 @@ fn shaded(
     evaluation: FlatEvaluation,
 ) -> Vec<f32> {
     let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
-    (settings.shading.model, settings.flat_evaluation) = (model, evaluation);
+    settings.shading.model = model;
+    crate::common::set_options(&mut gpu.renderer, |o| o.flat_evaluation = evaluation);
     let image = gpu.renderer.render(uploaded, &settings).unwrap();
     let Pixels::Float32(values) = image.pixels else { unreachable!() };
     values
@@ -403,7 +404,8 @@ fn meshes_prepared_on_another_thread_upload_as_given_ones_do() {
             (ShadingModel::Phong, FlatEvaluation::Auto),
         ] {
             let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
-            (settings.shading.model, settings.flat_evaluation) = (model, evaluation);
+            settings.shading.model = model;
+            crate::common::set_options(&mut gpu.renderer, |o| o.flat_evaluation = evaluation);
             let mut frame = |uploaded: &mut vkshade::GpuScene| {
                 let (image, stats) = gpu.renderer.render_with_stats(uploaded, &settings).unwrap();
                 let Pixels::Float32(values) = image.pixels else { unreachable!() };

@@ -24,9 +24,9 @@ fn main() -> ExitCode {
         cli::drivers::skip_absent_hardware();
     }
     // One malloc arena for every thread: with glibc's default of one per thread, memory that
-    // a second thread freed stays resident beside the main arena's, and the peak of the same
-    // render of a 400k-triangle OBJ measured 196 or 270 MB from run to run, against an
-    // estimate (the memory budget) of the first. One arena measured no slower here.
+    // a second thread freed stays resident beside the main arena's, so the peak of the same
+    // render varies from run to run and the memory budget's estimate cannot hold
+    // (docs/results.md, "Measurements behind the code's choices").
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: an allocator setting, made before any thread exists; on failure (0) glibc
     // keeps its default.

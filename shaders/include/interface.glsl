@@ -29,20 +29,20 @@ layout(constant_id = 6) const bool HAS_ATTENUATION = true;
 layout(constant_id = 7) const uint SPECULAR_KINDS = 7u;
 layout(constant_id = 8) const bool HAS_EMISSION = true;
 // Specialized pipelines whose lights fit read them from a uniform block of exactly their count
-// (a storage-buffer load per light per fragment cost Phong a fifth of its frame on lavapipe);
-// the uber pipeline, and scenes with more lights than a uniform block holds, from the storage
+// (on llvmpipe a storage-buffer load per light per fragment costs far more than a uniform
+// read); the uber pipeline, and scenes with more lights than a uniform block holds, from the storage
 // buffer. Both bindings view the same buffer.
 layout(constant_id = 9) const bool LIGHTS_IN_BLOCK = false;
 layout(constant_id = 10) const uint LIGHT_BLOCK_COUNT = 1u;
-// Every point and spot light (LIGHTS_APART), or the eye (EYE_APART), lies well apart from
-// every surface the frame draws and within range of it (`Apart`, src/gpu/features.rs): the
-// vector from a surface to it is normalised with the plain formula alone (normalize_apart).
-layout(constant_id = 11) const bool LIGHTS_APART = false;
-layout(constant_id = 12) const bool EYE_APART = false;
+// Every point and spot light (PLAIN_LIGHTS), or the eye (PLAIN_EYE), lies well apart from
+// every surface the frame draws and within range of it (`PlainVectors`, src/gpu/features.rs): the
+// vector from a surface to it is normalised with the plain formula alone (normalize_plain_if).
+layout(constant_id = 11) const bool PLAIN_LIGHTS = false;
+layout(constant_id = 12) const bool PLAIN_EYE = false;
 // Every vertex normal, transformed, and every interpolated normal has a squared length well
 // in range (corner normals of unit length that agree within a right angle, a transform that
 // keeps angles and scales by 1e-6..1e6): normalised with the plain formula alone.
-layout(constant_id = 13) const bool NORMALS_APART = false;
+layout(constant_id = 13) const bool PLAIN_NORMALS = false;
 
 
 struct Light {
@@ -89,8 +89,8 @@ layout(set = 0, binding = BINDING_OBJECTS, std430) readonly buffer Objects {
     Object items[];
 } objects;
 
-// The object drawn, and its material: a constant for the whole draw (a storage-buffer load
-// per fragment cost Phong a fifth of its frame on lavapipe).
+// The object drawn, and its material: a constant for the whole draw, not a storage-buffer load
+// per fragment.
 layout(push_constant, std430) uniform Draw {
     uint object_index;
     uint shadow_layer;   // shadow pass only

@@ -36,11 +36,11 @@ vec3 safe_normalize(vec3 v) {
     return s * inversesqrt(dot(s, s));
 }
 
-// safe_normalize of a vector known to be inside its plain case (`apart`, a constant): the
+// safe_normalize of a vector known to be inside its plain case (`plain`, a constant): the
 // same bits, without the guarded path's code, which llvmpipe runs masked for every fragment
 // whether or not a lane takes it.
-vec3 normalize_apart(vec3 v, bool apart) {
-    if (apart) {
+vec3 normalize_plain_if(vec3 v, bool plain) {
+    if (plain) {
         return v * inversesqrt(dot(v, v));
     }
     return safe_normalize(v);
@@ -172,14 +172,14 @@ vec3 shade(vec3 p, vec3 n, vec3 v) {
     }
     TERMS_UNROLL for (uint end = i + point_count; i < end; ++i) {
         vec3 to_light = term_position(i) - p;
-        vec3 l = normalize_apart(to_light, LIGHTS_APART);
+        vec3 l = normalize_plain_if(to_light, PLAIN_LIGHTS);
         float factor = attenuation(i, length(to_light)) * visibility(i, p, n, l, true);
         color += direct(n, v, l, factor, term_diffuse(i), term_specular(i), exponent,
                         point_specular());
     }
     TERMS_UNROLL for (uint end = i + spot_count; i < end; ++i) {
         vec3 to_light = term_position(i) - p;
-        vec3 l = normalize_apart(to_light, LIGHTS_APART);
+        vec3 l = normalize_plain_if(to_light, PLAIN_LIGHTS);
         float c = -dot(l, term_direction(i));
         float cone = c >= term_cos_cutoff(i) - CONE_EPSILON ? safe_pow(c, term_spot_exponent(i)) : 0.0;
         float factor = attenuation(i, length(to_light)) * cone;

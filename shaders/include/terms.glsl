@@ -38,9 +38,8 @@
 #define TERMS_UNROLL
 #endif
 // The slots declared, one flat input array (8, 16 or 28, set by build.rs: the smallest that
-// holds the scene's; llvmpipe sets an input array up whole in every triangle, read or not; one
-// input a slot, selected by a switch, set up only the slots read but compiled 50-75 ms slower
-// at pipeline creation for the same frame time), from location 3 to
+// holds the scene's, since llvmpipe sets an input array up whole in every triangle, read or
+// not; one input per slot would compile more slowly for the same frame), from location 3 to
 // at most location 30: lavapipe has 32 (128 components), and the validation layer counts the
 // built-in outputs against them too. (The Vulkan minimum is 16 locations: the renderer uses
 // this permutation only where the device has 32.)

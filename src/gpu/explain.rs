@@ -24,14 +24,14 @@ pub struct Explanation {
     pub light_culling: Result<LightCulling, NoCulling>,
 }
 
-/// How many lights the draws of a render kept (`RenderSettings::light_culling`).
+/// How many lights reach the draws of a render (`RenderOptions::light_culling`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LightCulling {
     /// The scene's direct lights.
     pub lights: u32,
-    /// The fewest a visible draw kept.
+    /// The fewest that reach a visible draw.
     pub fewest: u32,
-    /// The most a visible draw kept.
+    /// The most that reach a visible draw.
     pub most: u32,
     /// The distinct lists of lights, the full one included.
     pub lists: u32,
@@ -43,16 +43,16 @@ impl LightCulling {
     /// The culling of `scene`'s visible draws, drawn with the pipelines `keys` (one per list).
     pub(crate) fn of(scene: &crate::gpu::uploaded::GpuScene, keys: &[PipelineKey]) -> Self {
         let lists = &scene.light_lists;
-        let kept = scene
+        let reaching = scene
             .draws
             .iter()
             .zip(&lists.of_draw)
             .filter(|(d, _)| d.visible && d.index_count > 0)
-            .filter_map(|(_, &l)| lists.lists.get(l).map(|list| list.kept));
-        let (fewest, most) = kept.fold((u32::MAX, 0), |(lo, hi), k| (lo.min(k), hi.max(k)));
+            .filter_map(|(_, &l)| lists.lists.get(l).map(|list| list.reaching));
+        let (fewest, most) = reaching.fold((u32::MAX, 0), |(lo, hi), k| (lo.min(k), hi.max(k)));
         let distinct: std::collections::HashSet<&PipelineKey> = keys.iter().collect();
         LightCulling {
-            lights: lists.lists.first().map_or(0, |l| l.kept),
+            lights: lists.lists.first().map_or(0, |l| l.reaching),
             fewest: fewest.min(most),
             most,
             lists: lists.lists.len() as u32,
@@ -144,15 +144,15 @@ impl Explanation {
             "triangles drawn: {} (runs of a dense mesh that face away are left out)",
             facts.stats.triangles
         ));
-        let apart = |yes: bool, what: &str| match yes {
+        let plain_vectors = |yes: bool, what: &str| match yes {
             true => format!("{what} apart from every surface (plain normalisation)"),
             false => format!("{what} not known apart (guarded normalisation)"),
         };
         lines.push(format!(
             "vectors to lights and eye: {}; {}; interpolated normals {}",
-            apart(p.apart.lights, "point and spot lights"),
-            apart(p.apart.eye, "eye"),
-            match p.apart.normals {
+            plain_vectors(p.plain_vectors.lights, "point and spot lights"),
+            plain_vectors(p.plain_vectors.eye, "eye"),
+            match p.plain_vectors.normals {
                 true => "agree within a right angle (plain normalisation)",
                 false => "not known to agree (guarded normalisation)",
             }
@@ -196,7 +196,11 @@ mod tests {
                 shadows: false,
                 flat_per_fragment: true,
                 depth_test: model != ShadingModel::Phong,
-                apart: crate::gpu::features::Apart { lights: true, eye: false, normals: true },
+                plain_vectors: crate::gpu::features::PlainVectors {
+                    lights: true,
+                    eye: false,
+                    normals: true,
+                },
                 term_slots: 0,
             },
             built_now: true,

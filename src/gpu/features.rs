@@ -133,7 +133,7 @@ impl std::fmt::Display for FeatureKey {
 /// masked wherever lanes diverge (and llvmpipe always: with eight point lights it is a
 /// quarter of a Phong frame). Specialization constants 11, 12 and 13.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub struct Apart {
+pub struct PlainVectors {
     /// The vector to every point and spot light.
     pub lights: bool,
     /// The vector to the eye.
@@ -333,7 +333,7 @@ mod tests {
         // Too far from a box, and not a point.
         assert!(!apart_from(DVec3::new(0.0, 2e12, 0.0), &boxes));
         assert!(!apart_from(DVec3::new(f64::NAN, 3.0, 0.0), &boxes));
-        // Apart from nothing.
+        // PlainVectors from nothing.
         assert!(apart_from(DVec3::ZERO, &[]));
     }
 

@@ -8,9 +8,10 @@
 use std::time::Instant;
 
 use super::frame::{self, ExternalCopy, PassContent, Queries, Targets};
+use super::options::FrameSettings;
 use super::stats::FrameStats;
 use crate::error::{Error, Result, Setting};
-use crate::model::{RenderSettings, RenderedImage};
+use crate::model::RenderedImage;
 use crate::vulkan::device::Device;
 use crate::vulkan::query::QueryPool;
 use crate::vulkan::recorder::FrameCommands;
@@ -26,7 +27,7 @@ pub struct Ticket {
 /// What a slot's submitted frame needs to be collected.
 struct Pending {
     serial: u64,
-    settings: RenderSettings,
+    settings: FrameSettings,
     start: Instant,
     shadow_passes: u32,
     triangles: u64,
@@ -43,11 +44,15 @@ pub(crate) struct FrameSlot {
 
 impl FrameSlot {
     pub fn new(device: &std::sync::Arc<Device>) -> Result<FrameSlot> {
-        let chosen = &device.info.candidates[device.info.choice.index];
-        let timestamps =
-            if chosen.timestamp_bits > 0 { Some(QueryPool::timestamps(device)?) } else { None };
-        let invocations =
-            if chosen.pipeline_statistics { Some(QueryPool::invocations(device)?) } else { None };
+        let chosen = device.info.chosen();
+        let timestamps = match chosen.is_some_and(|c| c.timestamp_bits > 0) {
+            true => Some(QueryPool::timestamps(device)?),
+            false => None,
+        };
+        let invocations = match chosen.is_some_and(|c| c.pipeline_statistics) {
+            true => Some(QueryPool::invocations(device)?),
+            false => None,
+        };
         Ok(FrameSlot {
             commands: FrameCommands::new(device)?,
             targets: None,
@@ -69,7 +74,7 @@ impl FrameSlot {
     pub fn ensure_targets(
         &mut self,
         device: &std::sync::Arc<Device>,
-        settings: &RenderSettings,
+        settings: &FrameSettings,
     ) -> Result<()> {
         let key = Targets::key_of(settings);
         if self.targets.as_ref().is_some_and(|t| t.key == key) {
@@ -88,7 +93,7 @@ impl FrameSlot {
     pub unsafe fn submit(
         &mut self,
         device: &std::sync::Arc<Device>,
-        settings: &RenderSettings,
+        settings: &FrameSettings,
         content: &PassContent,
         start: Instant,
         serial: u64,
@@ -117,7 +122,7 @@ impl FrameSlot {
     pub unsafe fn submit_to(
         &mut self,
         device: &std::sync::Arc<Device>,
-        settings: &RenderSettings,
+        settings: &FrameSettings,
         content: &PassContent,
         (start, serial, shadow_passes): (Instant, u64, u32),
         external: Option<ExternalCopy>,
@@ -128,7 +133,7 @@ impl FrameSlot {
         let Some(targets) = self.targets.as_ref() else {
             return Err(Error::internal("a frame slot has no targets"));
         };
-        let queries = match settings.statistics {
+        let queries = match settings.options.statistics {
             true => Queries {
                 timestamps: self.timestamps.as_ref(),
                 invocations: self.invocations.as_ref(),
@@ -155,7 +160,7 @@ impl FrameSlot {
     }
 
     /// Waits for the frame of `serial` and returns its settings, start and shadow passes.
-    fn finish(&mut self, serial: u64) -> Result<(RenderSettings, FrameStatsParts)> {
+    fn finish(&mut self, serial: u64) -> Result<(FrameSettings, FrameStatsParts)> {
         match &self.pending {
             Some(p) if p.serial == serial => {}
             _ => {
@@ -167,7 +172,7 @@ impl FrameSlot {
         }
         self.commands.wait()?;
         let pending = self.pending.take().ok_or(Error::internal("the pending frame vanished"))?;
-        let statistics = pending.settings.statistics;
+        let statistics = pending.settings.options.statistics;
         let parts =
             FrameStatsParts(pending.start, pending.shadow_passes, statistics, pending.triangles);
         Ok((pending.settings, parts))

@@ -17,14 +17,13 @@ use std::sync::Arc;
 use super::clusters;
 use super::conv;
 use super::interface::SHADER_STAGES;
+use super::options::{FrameSettings, Readback};
 use super::pipelines::Layouts;
 use super::types::DrawPush;
 use super::uploaded::{Draw, GpuScene};
 use crate::error::Setting;
 use crate::error::{Error, Result};
-use crate::model::{
-    ColorFormat, CullMode, Pixels, Readback, RenderSettings, RenderedImage, ShadingModel,
-};
+use crate::model::{ColorFormat, CullMode, Pixels, RenderedImage, ShadingModel};
 use crate::vulkan::barrier::{self, Transition};
 use crate::vulkan::buffer::{Buffer, BufferDesc};
 use crate::vulkan::device::Device;
@@ -52,10 +51,10 @@ pub(crate) struct Targets {
 }
 
 /// Whether the final image of a render with `settings` is read in place (`Readback`).
-pub(crate) fn reads_in_place(device: &Device, settings: &RenderSettings) -> Result<bool> {
+pub(crate) fn reads_in_place(device: &Device, settings: &FrameSettings) -> Result<bool> {
     let format = conv::color_format(settings.format);
     let possible = || device.renders_to_linear(format, settings.width, settings.height);
-    match settings.readback {
+    match settings.options.readback {
         Readback::Copy => Ok(false),
         Readback::Auto => Ok(device.info.device_type == vk::PhysicalDeviceType::CPU && possible()),
         Readback::InPlace if possible() => Ok(true),
@@ -70,7 +69,7 @@ pub(crate) fn reads_in_place(device: &Device, settings: &RenderSettings) -> Resu
 }
 
 impl Targets {
-    pub fn new(device: &Arc<Device>, settings: &RenderSettings) -> Result<Targets> {
+    pub fn new(device: &Arc<Device>, settings: &FrameSettings) -> Result<Targets> {
         let key = Self::key_of(settings);
         let format = conv::color_format(settings.format);
         let samples = conv::sample_flags(settings.samples);
@@ -113,16 +112,16 @@ impl Targets {
 
     /// What the targets are made for: size, format, samples, whether depth is read back, and
     /// how the colour is.
-    pub fn key_of(settings: &RenderSettings) -> TargetKey {
+    pub fn key_of(settings: &FrameSettings) -> TargetKey {
         let s = settings;
-        (s.width, s.height, s.format, s.samples, s.depth, s.readback)
+        (s.width, s.height, s.format, s.samples, s.depth, s.options.readback)
     }
 
     /// The last frame's colour as the host sees it: `row(y)` for each row, or all of them at
     /// once where they are packed.
     fn with_pixels<T>(
         &self,
-        settings: &RenderSettings,
+        settings: &FrameSettings,
         read: impl FnOnce(Rows<'_>) -> Result<T>,
     ) -> Result<T> {
         let row_bytes = settings.width as usize * settings.format.bytes_per_pixel() as usize;
@@ -151,7 +150,7 @@ impl Targets {
 
     /// The last frame's depth as view-space distances (see `RenderedImage::depth`): the
     /// reversed-Z depth d of `model::camera::projection` is z = b / (d + a).
-    pub fn read_depth(&self, settings: &RenderSettings) -> Result<Option<Vec<f32>>> {
+    pub fn read_depth(&self, settings: &FrameSettings) -> Result<Option<Vec<f32>>> {
         let Some(buffer) = &self.depth_readback else { return Ok(None) };
         let count = settings.width as usize * settings.height as usize;
         let bytes = buffer.read()?;
@@ -177,12 +176,12 @@ impl Targets {
     }
 
     /// Copies the last frame's pixels into `out` (exactly as long as the image).
-    pub fn copy_pixels(&self, settings: &RenderSettings, out: &mut [u8]) -> Result<()> {
+    pub fn copy_pixels(&self, settings: &FrameSettings, out: &mut [u8]) -> Result<()> {
         self.with_pixels(settings, |rows| rows.copy_to(out))
     }
 
     /// The pixels of the last frame.
-    pub fn read_pixels(&self, settings: &RenderSettings) -> Result<RenderedImage> {
+    pub fn read_pixels(&self, settings: &FrameSettings) -> Result<RenderedImage> {
         let count = settings.width as usize
             * settings.height as usize
             * settings.format.bytes_per_pixel() as usize;
@@ -288,7 +287,7 @@ impl<'a> Queries<'a> {
         let gpu_ms = match self.timestamps {
             Some(pool) => {
                 let t = pool.results()?;
-                let bits = device.info.candidates[device.info.choice.index].timestamp_bits;
+                let bits = device.info.chosen().map_or(64, |c| c.timestamp_bits);
                 let mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };
                 let ticks = t[1].wrapping_sub(t[0]) & mask;
                 Some(ticks as f64 * device.info.limits.timestamp_period as f64 / 1e6)
@@ -345,7 +344,7 @@ pub(crate) unsafe fn record<'a>(
     recorder: &mut Recorder<'a>,
     queries: &Queries<'a>,
     targets: &'a Targets,
-    settings: &RenderSettings,
+    settings: &FrameSettings,
     content: &PassContent<'a>,
     external: Option<ExternalCopy>,
 ) -> Result<u64> {
@@ -472,7 +471,7 @@ fn record_shadow_passes<'a>(
 fn begin_main_pass<'a>(
     recorder: &mut Recorder<'a>,
     targets: &'a Targets,
-    settings: &RenderSettings,
+    settings: &FrameSettings,
     depth_test: bool,
 ) {
     let mut transitions = vec![Transition::to_color_attachment(&targets.color)];
@@ -511,7 +510,7 @@ fn draw_scene<'a>(
     scene: &'a GpuScene,
     slot: usize,
     model: ShadingModel,
-    settings: &RenderSettings,
+    settings: &FrameSettings,
 ) -> Result<u64> {
     // The variant's vertex streams and triangles (the renderer checked that the upload has
     // them; an upload with no vertices at all has none, and draws nothing).
@@ -527,7 +526,7 @@ fn draw_scene<'a>(
     bind_sets(recorder, layout, scene, slot, 0)?;
     recorder.bind_vertex_buffers(&[&scene.positions, second_stream]);
     // Back faces are culled: the runs of a dense mesh that face away are not even drawn.
-    let culled = settings.shading.cull == CullMode::Back && settings.cluster_culling;
+    let culled = settings.shading.cull == CullMode::Back && settings.options.cluster_culling;
     let eye = culled.then_some(settings.camera.eye);
     // The list bound now: a draw of another list binds its pipeline and its lights.
     let mut bound = 0;
@@ -575,8 +574,8 @@ fn draw_objects<'a>(
     for (index, (draw, clusters)) in drawn {
         before(recorder, index)?;
         recorder.push_constants(layout, SHADER_STAGES, &push(draw));
-        let placed = scene.placed.get(draw.object_index as usize);
-        let runs = match (eye, placed) {
+        let placement = scene.placements.get(draw.object_index as usize);
+        let runs = match (eye, placement) {
             (Some(eye), Some((transform, _))) if !clusters.is_empty() => {
                 let m = transform.matrix();
                 let local = m.inverse().transform_point3(eye);

@@ -83,12 +83,12 @@ pub enum SpecConstant {
     HasEmission = 8,
     LightsInBlock = 9,
     LightBlockCount = 10,
-    /// `features::Apart::lights`.
-    LightsApart = 11,
-    /// `features::Apart::eye`.
-    EyeApart = 12,
-    /// `features::Apart::normals`.
-    NormalsApart = 13,
+    /// `features::PlainVectors::lights`.
+    PlainLights = 11,
+    /// `features::PlainVectors::eye`.
+    PlainEye = 12,
+    /// `features::PlainVectors::normals`.
+    PlainNormals = 13,
 }
 
 impl SpecConstant {
@@ -105,9 +105,9 @@ impl SpecConstant {
         SpecConstant::HasEmission,
         SpecConstant::LightsInBlock,
         SpecConstant::LightBlockCount,
-        SpecConstant::LightsApart,
-        SpecConstant::EyeApart,
-        SpecConstant::NormalsApart,
+        SpecConstant::PlainLights,
+        SpecConstant::PlainEye,
+        SpecConstant::PlainNormals,
     ];
 
     /// Its name in the GLSL.
@@ -125,9 +125,9 @@ impl SpecConstant {
             SpecConstant::HasEmission => "HAS_EMISSION",
             SpecConstant::LightsInBlock => "LIGHTS_IN_BLOCK",
             SpecConstant::LightBlockCount => "LIGHT_BLOCK_COUNT",
-            SpecConstant::LightsApart => "LIGHTS_APART",
-            SpecConstant::EyeApart => "EYE_APART",
-            SpecConstant::NormalsApart => "NORMALS_APART",
+            SpecConstant::PlainLights => "PLAIN_LIGHTS",
+            SpecConstant::PlainEye => "PLAIN_EYE",
+            SpecConstant::PlainNormals => "PLAIN_NORMALS",
         }
     }
 }

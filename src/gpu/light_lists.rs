@@ -44,9 +44,8 @@ const POSITION_MARGIN: f64 = 1e-3;
 const BOUND_MARGIN: f64 = 1.001;
 /// A light whose colour on a material reaches this may overflow f32 in the shaders' sum.
 const COLOUR_MAX: f64 = 1e38;
-/// The most pairs of a draw and a point or spot light the lists are made for (about 15 ns a
-/// pair here: 60 ms at every update of the scene); a scene with more gets the full list for
-/// every draw.
+/// The most pairs of a draw and a point or spot light the lists are made for, which bounds the
+/// time every update spends making them; a scene with more gets the full list for every draw.
 pub const PAIRS_MAX: usize = 1 << 22;
 /// The most bytes all lists but the full one may take in the light buffer (per frame slot);
 /// a draw whose list would not fit gets the full list.
@@ -63,13 +62,13 @@ pub struct LightList {
     /// The lights as the shaders read them, sorted by kind (padding last in each kind).
     pub lights: Vec<GpuLight>,
     /// How many of them are the scene's (the rest add exactly zero).
-    pub kept: u32,
+    pub reaching: u32,
 }
 
 impl LightList {
     /// The scene's every light, at the buffer's start.
     fn full(lights: &[GpuLight], counts: LightCounts) -> LightList {
-        LightList { offset: 0, counts, lights: lights.to_vec(), kept: lights.len() as u32 }
+        LightList { offset: 0, counts, lights: lights.to_vec(), reaching: lights.len() as u32 }
     }
 }
 
@@ -86,7 +85,7 @@ pub struct LightLists {
 /// Why a render loops over every light in every object.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NoCulling {
-    /// `RenderSettings::light_culling` is off.
+    /// `RenderOptions::light_culling` is off.
     Off,
     /// The uber pipeline reads its counts from uniforms.
     Uber,
@@ -105,7 +104,7 @@ pub enum NoCulling {
 impl std::fmt::Display for NoCulling {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         f.write_str(match self {
-            NoCulling::Off => "off (RenderSettings::light_culling, --no-light-culling)",
+            NoCulling::Off => "off (RenderOptions::light_culling, --no-light-culling)",
             NoCulling::Uber => "none with the uber pipeline",
             NoCulling::Msaa => "none with MSAA (a pixel centre may lie off its triangle)",
             NoCulling::NoLights => "none (no point or spot light)",
@@ -222,7 +221,7 @@ fn colour(light: &GpuLight, material: &GpuMaterial) -> f64 {
 
 /// The indices (into `lights`) that a draw in `space` keeps, in order (`reach`: each light's
 /// `Reach`, None for a directional light).
-fn kept(lights: &[GpuLight], reach: &[Option<Reach>], space: &DrawSpace) -> Option<Vec<u32>> {
+fn reaching(lights: &[GpuLight], reach: &[Option<Reach>], space: &DrawSpace) -> Option<Vec<u32>> {
     let (lo, hi) = space.world_box?;
     let centre = (lo + hi) * 0.5;
     let half = (hi - lo).length() * 0.5;
@@ -306,7 +305,7 @@ fn build_within(
         .map(|l| matches!(l.kind, LIGHT_POINT | LIGHT_SPOT).then(|| Reach::new(l)))
         .collect();
     for space in draws {
-        let list = match kept(lights, &reach, space) {
+        let list = match reaching(lights, &reach, space) {
             Some(k) if k.len() < lights.len() => k,
             _ => {
                 of_draw.push(0);
@@ -335,7 +334,7 @@ fn build_within(
                 spot: kind_count(LIGHT_SPOT),
             },
             lights: made,
-            kept: list.len() as u32,
+            reaching: list.len() as u32,
         });
         index.insert(list, lists.len() - 1);
         of_draw.push(lists.len() - 1);
@@ -444,7 +443,7 @@ mod tests {
             DrawSpace { world_box: None, material: material() },
         ];
         let lists = build(&lights, counts, &draws, 16);
-        let lengths: Vec<u32> = lists.of_draw.iter().map(|&l| lists.lists[l].kept).collect();
+        let lengths: Vec<u32> = lists.of_draw.iter().map(|&l| lists.lists[l].reaching).collect();
         assert_eq!(lengths, [1, 1, 0, 0, 1]);
         // A wider cone reaches the third box; a box just outside the cone by less than the
         // margins keeps it.
@@ -467,14 +466,14 @@ mod tests {
         let (lights, counts) = sorted_lights(&[bright, faint, dark]);
         let lists = build(&lights, counts, &[unit_box(DVec3::ZERO)], 16);
         let list = &lists.lists[lists.of_draw[0]];
-        assert_eq!(list.kept, 1, "the faint and the dark light are left out");
+        assert_eq!(list.reaching, 1, "the faint and the dark light are left out");
         assert_eq!(list.lights[0], lights[0]);
         // A thousand faint lights: only as many as the tolerance allows go.
         let many: Vec<Light> = std::iter::repeat_n(faint, 1000).collect();
         let (lights, counts) = sorted_lights(&many);
         let lists = build(&lights, counts, &[unit_box(DVec3::ZERO)], 16);
         let list = &lists.lists[lists.of_draw[0]];
-        let left_out = 1000 - list.kept;
+        let left_out = 1000 - list.reaching;
         let (centre, radius) =
             (DVec3::ZERO, 0.75f64.sqrt() + POSITION_MARGIN * (100.0 + 0.75f64.sqrt()) + 1e-12);
         let each =
@@ -514,7 +513,7 @@ mod tests {
         assert_eq!(under.counts, LightCounts { directional: 1, point: 0, spot: 1 });
         assert_eq!(under.lights[1], lights[1], "the directional light, then spot 0");
         let between = &lists.lists[lists.of_draw[3]];
-        assert_eq!((between.kept, between.counts.spot), (6, 6));
+        assert_eq!((between.reaching, between.counts.spot), (6, 6));
         assert!(lists.lists.iter().all(|l| l.offset % 256 == 0));
         assert!(lists.culls());
         // Beyond the most pairs, nothing is culled.

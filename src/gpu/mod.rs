@@ -5,19 +5,23 @@
 //! what each pipeline contains; the render plan (`plan`) makes every decision of a frame
 //! from plain facts. Imports `vulkan`, `model` and `error`; never `cpu` or `tools`.
 
+pub mod budget;
 pub(crate) mod clusters;
 pub(crate) mod conv;
+pub mod desc;
 pub mod explain;
 pub mod features;
 pub mod flight;
 mod frame;
 pub(crate) mod interface;
 pub(crate) mod light_lists;
+pub mod options;
 pub mod pipelines;
 pub mod plan;
 pub mod prepared;
 pub(crate) mod provoking;
 pub mod renderer;
+pub(crate) mod scene_state;
 pub(crate) mod shaders;
 pub(crate) mod shadow_views;
 #[cfg(test)]

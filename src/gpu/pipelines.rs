@@ -8,11 +8,11 @@ use ash::vk;
 use std::sync::Arc;
 
 use super::conv;
-use super::features::{Apart, SceneFeatures};
+use super::features::{PlainVectors, SceneFeatures};
 use super::interface::{self, SpecConstant, SpecValues, LIGHT_BYTES, SHADER_STAGES};
 use super::shaders;
 use super::types::DrawPush;
-use super::variant::{self, Permutation, Stage, VertexLayout};
+use super::variant::{Permutation, VertexLayout};
 use crate::error::Result;
 use crate::model::{ColorFormat, CullMode, Interpolation, ShadingModel, SpecularModel};
 use crate::vulkan::descriptor::DescriptorSetLayout;
@@ -72,16 +72,16 @@ pub struct PipelineKey {
     /// The permutation that reads shadow maps (some light casts shadows; uber too).
     pub shadows: bool,
     /// Flat only: the equation evaluated per fragment with the triangle's flat centroid and
-    /// normal, instead of once in its provoking vertex (`RenderSettings::flat_evaluation`).
+    /// normal, instead of once in its provoking vertex (`RenderOptions::flat_evaluation`).
     pub flat_per_fragment: bool,
     /// Depth tested (and a depth attachment); false where no two drawn triangles can cover
-    /// the same sample (`RenderSettings::depth_test`).
+    /// the same sample (`RenderOptions::depth_test`).
     pub depth_test: bool,
     /// The vectors to the lights and the eye, and the interpolated normal, normalised without
     /// the guarded path.
-    pub apart: Apart,
+    pub plain_vectors: PlainVectors,
     /// Phong only: the fragment stage reads the equation's per-draw terms as flat inputs from
-    /// the vertex stage (`RenderSettings::term_source`), in this many slots (one of
+    /// the vertex stage (`RenderOptions::term_source`), in this many slots (one of
     /// `variant::TERM_TIERS`); 0: from the uniforms.
     pub term_slots: u32,
 }
@@ -104,7 +104,7 @@ pub(crate) fn spec_values(
     specular: SpecularModel,
     two_sided: bool,
     features: Option<SceneFeatures>,
-    apart: Apart,
+    plain_vectors: PlainVectors,
     max_block_bytes: u32,
 ) -> SpecValues {
     let f = features.unwrap_or(SceneFeatures {
@@ -126,9 +126,9 @@ pub(crate) fn spec_values(
     values.set(SpecConstant::HasEmission, u32::from(f.emission));
     values.set(SpecConstant::LightBlockCount, 1);
     // Specialized only: the uber pipeline keeps every guard.
-    values.set(SpecConstant::LightsApart, u32::from(features.is_some() && apart.lights));
-    values.set(SpecConstant::EyeApart, u32::from(features.is_some() && apart.eye));
-    values.set(SpecConstant::NormalsApart, u32::from(features.is_some() && apart.normals));
+    values.set(SpecConstant::PlainLights, u32::from(features.is_some() && plain_vectors.lights));
+    values.set(SpecConstant::PlainEye, u32::from(features.is_some() && plain_vectors.eye));
+    values.set(SpecConstant::PlainNormals, u32::from(features.is_some() && plain_vectors.normals));
     let lights = f.directional + f.point + f.spot;
     if features.is_some() && lights > 0 && lights as u64 * LIGHT_BYTES <= max_block_bytes as u64 {
         values.set(SpecConstant::LightsInBlock, 1);
@@ -174,13 +174,13 @@ pub(crate) fn graphics(
     key: &PipelineKey,
 ) -> Result<Pipeline> {
     let variant = super::variant_of(key.model);
-    let (vert, frag) = shaders::variant_programs(variant, key.permutation())?;
+    let (vert, frag) = shaders::variant_programs(key.model, key.permutation())?;
     let (bindings, attributes) = vertex_input(variant.vertex_layout);
     let constants = spec_values(
         key.specular,
         key.two_sided,
         key.features,
-        key.apart,
+        key.plain_vectors,
         device.info.limits.max_uniform_buffer_range,
     );
     let desc = GraphicsDesc {
@@ -208,8 +208,8 @@ pub(crate) fn floor(
     samples: u32,
 ) -> Result<Pipeline> {
     let desc = GraphicsDesc {
-        vert: shaders::fixed(variant::FLOOR_VERTEX, Stage::Vertex)?,
-        frag: Some(shaders::fixed(variant::FLOOR_FRAGMENT, Stage::Fragment)?),
+        vert: shaders::spirv(shaders::FLOOR_VERTEX)?,
+        frag: Some(shaders::spirv(shaders::FLOOR_FRAGMENT)?),
         layout: layouts.plain.raw,
         bindings: &[],
         attributes: &[],
@@ -236,7 +236,7 @@ pub(crate) fn shadow_pass(
 ) -> Result<Pipeline> {
     let (bindings, attributes) = vertex_input(VertexLayout::Positions);
     let desc = GraphicsDesc {
-        vert: shaders::fixed(variant::SHADOW_PASS_VERTEX, Stage::Vertex)?,
+        vert: shaders::spirv(shaders::SHADOW_PASS_VERTEX)?,
         frag: None,
         layout: layouts.shadowed.raw,
         bindings: &bindings,
@@ -258,16 +258,18 @@ mod tests {
     fn lights_go_in_a_uniform_block_only_when_specialized_and_they_fit() {
         use SpecConstant::{LightBlockCount, LightsInBlock, Specialized, SpecularKinds};
         let f = SceneFeatures { directional: 2, point: 3, spot: 1, ..SceneFeatures::default() };
-        let fits = spec_values(SpecularModel::Phong, false, Some(f), Apart::default(), 65536);
+        let fits =
+            spec_values(SpecularModel::Phong, false, Some(f), PlainVectors::default(), 65536);
         assert_eq!((fits.get(LightsInBlock), fits.get(LightBlockCount)), (1, 6));
         // 6 lights are 480 bytes.
-        let too_many = spec_values(SpecularModel::Phong, false, Some(f), Apart::default(), 479);
+        let too_many =
+            spec_values(SpecularModel::Phong, false, Some(f), PlainVectors::default(), 479);
         assert_eq!((too_many.get(LightsInBlock), too_many.get(LightBlockCount)), (0, 1));
         let uber = spec_values(
             SpecularModel::Blinn,
             true,
             None,
-            Apart { lights: true, eye: true, normals: true },
+            PlainVectors { lights: true, eye: true, normals: true },
             65536,
         );
         assert_eq!(
@@ -276,9 +278,9 @@ mod tests {
         );
         assert_eq!(
             (
-                uber.get(SpecConstant::LightsApart),
-                uber.get(SpecConstant::EyeApart),
-                uber.get(SpecConstant::NormalsApart)
+                uber.get(SpecConstant::PlainLights),
+                uber.get(SpecConstant::PlainEye),
+                uber.get(SpecConstant::PlainNormals)
             ),
             (0, 0, 0),
             "the uber pipeline keeps the guards"
@@ -287,7 +289,7 @@ mod tests {
             SpecularModel::Phong,
             false,
             Some(SceneFeatures::default()),
-            Apart::default(),
+            PlainVectors::default(),
             1,
         );
         assert_eq!((none.get(LightsInBlock), none.get(LightBlockCount)), (0, 1));

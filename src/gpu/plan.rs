@@ -5,14 +5,14 @@
 //! the frame's recording) and `--explain` read one plan; none of them decides again. No device
 //! is needed, so each decision has a unit test of its own below.
 
-use super::features::{self, Apart, FeatureKey, SceneFeatures};
+use super::features::{self, FeatureKey, PlainVectors, SceneFeatures};
 use super::interface;
 use super::light_lists::{LightLists, NoCulling};
+use super::options::{terms_pay, DepthTest, FlatEvaluation, RenderOptions, TermSource};
 use super::pipelines::PipelineKey;
 use crate::error::{Error, Result, Setting};
 use crate::model::{
-    terms_pay, ColorFormat, CullMode, DepthTest, FlatEvaluation, Geometry, Interpolation,
-    RenderSettings, Scene, ShadingModel, TermSource,
+    ColorFormat, CullMode, Geometry, Interpolation, RenderSettings, Scene, ShadingModel,
 };
 
 /// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
@@ -101,8 +101,13 @@ impl DeviceCaps {
     /// Whether flat shading evaluates per fragment for a scene of `triangles` triangles:
     /// llvmpipe's vertex stage evaluates the equation several times more slowly than its
     /// fragment stage, so a CPU device does where triangles outnumber pixels.
-    pub fn flat_per_fragment(&self, triangles: u64, settings: &RenderSettings) -> bool {
-        match settings.flat_evaluation {
+    pub fn flat_per_fragment(
+        &self,
+        triangles: u64,
+        settings: &RenderSettings,
+        options: &RenderOptions,
+    ) -> bool {
+        match options.flat_evaluation {
             FlatEvaluation::PerVertex => false,
             FlatEvaluation::PerFragment => true,
             FlatEvaluation::Auto => {
@@ -113,13 +118,18 @@ impl DeviceCaps {
     }
 
     /// Where a Phong pipeline for a scene of `triangles` triangles takes the equation's terms
-    /// from the vertex stage (`RenderSettings::term_source`; `pipeline_key` decides with the
+    /// from the vertex stage (`RenderOptions::term_source`; `pipeline_key` decides with the
     /// scene's slots).
-    fn terms_wanted(&self, triangles: u64, settings: &RenderSettings) -> TermsWanted {
+    fn terms_wanted(
+        &self,
+        triangles: u64,
+        settings: &RenderSettings,
+        options: &RenderOptions,
+    ) -> TermsWanted {
         if !self.term_inputs_fit {
             return TermsWanted::No;
         }
-        match settings.term_source {
+        match options.term_source {
             TermSource::Uniforms => TermsWanted::No,
             TermSource::Vertex => TermsWanted::Yes,
             TermSource::Auto if self.cpu => TermsWanted::WherePaid {
@@ -141,8 +151,8 @@ pub struct SceneFacts<'a> {
     /// Exactly one object is visible and its mesh is convex.
     pub one_convex_object: bool,
     /// The vectors to the lights, to the eye and the interpolated normals that may be
-    /// normalised without the guarded path (`features::Apart`), before the settings decide.
-    pub apart: Apart,
+    /// normalised without the guarded path (`features::PlainVectors`), before the settings decide.
+    pub plain_vectors: PlainVectors,
     /// Whether vertex normals were uploaded.
     pub has_normals: bool,
     /// Why flat shading cannot render this upload on this device, if it cannot.
@@ -178,12 +188,14 @@ pub struct RenderPlan {
 }
 
 impl RenderPlan {
-    /// The plan of a frame of an upload with these facts: an error where the device cannot
-    /// honour the settings or the upload was not made for the variant asked for.
+    /// The plan of a frame of an upload with these facts, rendered with `settings` as
+    /// `options` say: an error where the device cannot honour the settings or the upload was
+    /// not made for the variant asked for.
     pub fn new(
         caps: &DeviceCaps,
         scene: &SceneFacts,
         settings: &RenderSettings,
+        options: &RenderOptions,
     ) -> Result<RenderPlan> {
         caps.check(settings)?;
         let model = settings.shading.model;
@@ -197,18 +209,19 @@ impl RenderPlan {
                 format!("{model:?} shading needs vertex normals; this scene was uploaded for flat shading only"),
             ));
         }
-        let flat_per_fragment =
-            model == ShadingModel::Flat && caps.flat_per_fragment(scene.triangles, settings);
+        let flat_per_fragment = model == ShadingModel::Flat
+            && caps.flat_per_fragment(scene.triangles, settings, options);
         let key = pipeline_key(
             settings,
+            options,
             scene.features,
             flat_per_fragment,
-            needs_depth_test(scene.one_convex_object, settings),
-            apart(settings, scene.apart),
-            caps.terms_wanted(scene.triangles, settings),
+            needs_depth_test(scene.one_convex_object, settings, options),
+            plain_vectors(settings, options, scene.plain_vectors),
+            caps.terms_wanted(scene.triangles, settings, options),
         );
         Ok(RenderPlan {
-            list_keys: list_keys(scene.light_lists, settings, &key),
+            list_keys: list_keys(scene.light_lists, settings, options, &key),
             key,
             feature_key: FeatureKey::new(scene.features, settings),
             shadow_passes: scene.shadow_passes,
@@ -225,6 +238,7 @@ impl RenderPlan {
         caps: &DeviceCaps,
         scene: &Scene,
         settings: &RenderSettings,
+        options: &RenderOptions,
         triangles: Option<u64>,
     ) -> Result<Option<PipelineKey>> {
         caps.check(settings)?;
@@ -238,7 +252,9 @@ impl RenderPlan {
             })
         });
         let flat_per_fragment = match (settings.shading.model, triangles) {
-            (ShadingModel::Flat, Some(triangles)) => caps.flat_per_fragment(triangles, settings),
+            (ShadingModel::Flat, Some(triangles)) => {
+                caps.flat_per_fragment(triangles, settings, options)
+            }
             (ShadingModel::Flat, None) => return Ok(None),
             _ => false,
         };
@@ -253,11 +269,16 @@ impl RenderPlan {
         };
         Ok(Some(pipeline_key(
             settings,
+            options,
             SceneFeatures::of(&seen),
             flat_per_fragment,
-            needs_depth_test(one_convex_shape, settings),
-            apart(settings, Apart { lights: true, eye: true, normals: true }),
-            caps.terms_wanted(triangles.unwrap_or(u64::MAX), settings),
+            needs_depth_test(one_convex_shape, settings, options),
+            plain_vectors(
+                settings,
+                options,
+                PlainVectors { lights: true, eye: true, normals: true },
+            ),
+            caps.terms_wanted(triangles.unwrap_or(u64::MAX), settings, options),
         )))
     }
 }
@@ -265,9 +286,13 @@ impl RenderPlan {
 /// Which of the vectors apart in the scene (`facts`) a pipeline may normalise without the
 /// guarded path: only specialized, with one sample a pixel, where every shaded point lies in
 /// its triangle.
-fn apart(settings: &RenderSettings, facts: Apart) -> Apart {
-    let specialized = !settings.uber && settings.samples == 1 && settings.plain_normalisation;
-    Apart {
+fn plain_vectors(
+    settings: &RenderSettings,
+    options: &RenderOptions,
+    facts: PlainVectors,
+) -> PlainVectors {
+    let specialized = !options.uber && settings.samples == 1 && options.plain_normalisation;
+    PlainVectors {
         lights: specialized && facts.lights,
         eye: specialized && facts.eye,
         // Interpolated in screen space, the normal is scaled by the fragment's clip w, which
@@ -279,16 +304,17 @@ fn apart(settings: &RenderSettings, facts: Apart) -> Apart {
     }
 }
 
-/// With light culling (`RenderSettings::light_culling`), each light list's pipeline key: the
+/// With light culling (`RenderOptions::light_culling`), each light list's pipeline key: the
 /// render's `key` with the list's counts; else why every draw reads the full list (culling
 /// off, the uber pipeline, MSAA, whose pixel centres may lie outside a triangle and so
 /// outside its object's box, or no list shorter than the full one).
 fn list_keys(
     lists: &LightLists,
     settings: &RenderSettings,
+    options: &RenderOptions,
     key: &PipelineKey,
 ) -> std::result::Result<Vec<PipelineKey>, NoCulling> {
-    if !settings.light_culling {
+    if !options.light_culling {
         return Err(NoCulling::Off);
     }
     let features = key.features.ok_or(NoCulling::Uber)?;
@@ -315,8 +341,12 @@ fn list_keys(
 
 /// Whether the main pass with `settings` of a scene (of one visible convex object, or not)
 /// tests depth (`DepthTest`).
-fn needs_depth_test(one_convex_object: bool, settings: &RenderSettings) -> bool {
-    match settings.depth_test {
+fn needs_depth_test(
+    one_convex_object: bool,
+    settings: &RenderSettings,
+    options: &RenderOptions,
+) -> bool {
+    match options.depth_test {
         DepthTest::Always => true,
         DepthTest::Auto => {
             settings.depth || settings.shading.cull != CullMode::Back || !one_convex_object
@@ -328,15 +358,16 @@ fn needs_depth_test(one_convex_object: bool, settings: &RenderSettings) -> bool 
 /// depth test and vectors apart; `terms`: where the terms are wanted from the vertex stage.
 fn pipeline_key(
     settings: &RenderSettings,
+    options: &RenderOptions,
     features: SceneFeatures,
     flat_per_fragment: bool,
     depth_test: bool,
-    apart: Apart,
+    plain_vectors: PlainVectors,
     terms: TermsWanted,
 ) -> PipelineKey {
     let shading = settings.shading;
     let possible =
-        super::variant_of(shading.model).terms_option && !settings.uber && !features.shadows;
+        super::variant_of(shading.model).terms_option && !options.uber && !features.shadows;
     let read = features::term_slots(&features);
     let tier = super::variant::TERM_TIERS.into_iter().find(|&tier| read <= u64::from(tier));
     let term_slots = tier.filter(|&tier| {
@@ -357,11 +388,11 @@ fn pipeline_key(
         two_sided: shading.two_sided,
         format: settings.format,
         samples: settings.samples,
-        features: (!settings.uber).then_some(features),
+        features: (!options.uber).then_some(features),
         shadows: features.shadows,
         flat_per_fragment,
         depth_test,
-        apart,
+        plain_vectors,
         term_slots: term_slots.unwrap_or(0),
     }
 }

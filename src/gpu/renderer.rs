@@ -14,6 +14,7 @@ use super::conv;
 use super::explain::{Explanation, LightCulling};
 use super::flight::{FrameSlot, Ticket};
 use super::frame::{ExternalCopy, PassContent};
+use super::options::{FrameSettings, RenderOptions};
 use super::pipelines::{self, Layouts, PipelineKey};
 use super::plan::{DeviceCaps, RenderPlan};
 pub use super::stats::FrameStats;
@@ -30,69 +31,7 @@ use crate::vulkan::pipeline::Pipeline;
 use crate::vulkan::pipeline_cache::{CacheStatus, PipelineCache};
 use crate::vulkan::pod::bytes_of;
 
-/// How to create a renderer.
-#[derive(Clone, Debug, Default)]
-pub struct RendererDesc {
-    /// A device index or part of its name (as `vkshade info` lists them); None: the best.
-    pub device: Option<String>,
-    /// Enable the Khronos validation layer (an error if it is not installed).
-    pub validation: bool,
-    /// A folder whose `pipelines.bin` persists the pipeline cache between runs (see
-    /// `save_pipeline_cache`); None: pipelines are cached for this process only.
-    pub pipeline_cache: Option<std::path::PathBuf>,
-    /// How many frames may be in flight at once (`Renderer::submit`), each with its own
-    /// command buffer, targets, readback buffer, queries and per-frame scene buffers; 0 or 1:
-    /// one. At most `MAX_FRAMES_IN_FLIGHT`.
-    pub frames_in_flight: u32,
-    /// A memory budget in bytes: `upload` estimates what the scene takes
-    /// (`model::budget::MemoryEstimate`, with the scene's own image settings) before building
-    /// any mesh and refuses a scene over it. None: no budget.
-    pub max_memory: Option<u64>,
-}
-
-/// The engine's own Vulkan, for `Renderer::from_external`. Requirements: an instance of
-/// Vulkan 1.3; a device of `physical_device` made with the Vulkan 1.3 features
-/// `dynamicRendering` and `synchronization2` enabled (no extension is needed); a queue of
-/// `queue_family` with graphics at `queue_index`, which vkshade submits to during its calls
-/// (render, upload) and so must not be used by another thread meanwhile.
-pub struct ExternalVulkan {
-    /// The loader the instance was made with.
-    pub entry: ash::Entry,
-    /// The engine's instance (Vulkan 1.3).
-    pub instance: ash::Instance,
-    /// The physical device the device was made from.
-    pub physical_device: vk::PhysicalDevice,
-    /// The engine's device, with dynamicRendering and synchronization2 enabled.
-    pub device: ash::Device,
-    /// A queue family with graphics.
-    pub queue_family: u32,
-    /// The queue of that family vkshade submits to.
-    pub queue_index: u32,
-}
-
-/// A caller's image to render into instead of reading back to the host: a 2D image of the
-/// render's colour format (`ColorFormat::Unorm8`: R8G8B8A8_UNORM, `Float32`:
-/// R32G32B32A32_SFLOAT), at least the render's size, one mip level and layer, with
-/// TRANSFER_DST usage. It is in `layout_before` when the frame's commands run (after `wait`
-/// is signalled) and in `layout_after` when they are done (`signal` is signalled then, and
-/// `render_to_image` returns after that).
-pub struct TargetImage<'a> {
-    /// The image that receives the frame.
-    pub image: vk::Image,
-    /// Its format: the render's colour format (checked).
-    pub format: vk::Format,
-    /// Its layout when the frame's commands run (UNDEFINED: contents discarded).
-    pub layout_before: vk::ImageLayout,
-    /// The layout it is left in.
-    pub layout_after: vk::ImageLayout,
-    /// Binary semaphores the frame waits for before any of its commands.
-    pub wait: &'a [vk::Semaphore],
-    /// Binary semaphores signalled when the frame is done.
-    pub signal: &'a [vk::Semaphore],
-}
-
-/// The most frames a renderer keeps in flight.
-pub const MAX_FRAMES_IN_FLIGHT: u32 = 8;
+pub use super::desc::{ExternalVulkan, RendererDesc, TargetImage, MAX_FRAMES_IN_FLIGHT};
 
 /// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
 pub use super::plan::FLAT_PER_FRAGMENT_RATIO;
@@ -117,6 +56,7 @@ pub struct Renderer {
     ahead: Option<(PipelineKey, Option<bool>)>,
     cache: PipelineCache,
     max_memory: Option<u64>,
+    options: RenderOptions,
     /// What the render plan needs of the device, read once.
     caps: DeviceCaps,
     layouts: Layouts,
@@ -188,6 +128,7 @@ impl Renderer {
             ahead: None,
             cache,
             max_memory: desc.max_memory,
+            options: desc.options,
             caps,
             layouts,
             device,
@@ -217,7 +158,9 @@ impl Renderer {
     pub fn upload(&self, scene: &Scene, variants: &[ShadingModel]) -> Result<GpuScene> {
         if let Some(limit) = self.max_memory {
             let settings = RenderSettings::new(scene, ColorFormat::Unorm8);
-            crate::model::budget::MemoryEstimate::of(scene, &settings, variants)?.check(limit)?;
+            let readback = self.options.readback;
+            super::budget::MemoryEstimate::of(scene, &settings, readback, variants)?
+                .check(limit)?;
         }
         let normals = ShadingModel::any_needs_normals(variants);
         let meshes = crate::model::mesh::scene_meshes_with(scene, normals)?;
@@ -338,7 +281,8 @@ impl Renderer {
 
     /// `prepare`, returning the frame's plan.
     fn prepare_plan(&mut self, scene: &GpuScene, settings: &RenderSettings) -> Result<RenderPlan> {
-        let plan = RenderPlan::new(&self.caps, &scene.facts(settings.camera.eye), settings)?;
+        let facts = scene.facts(settings.camera.eye);
+        let plan = RenderPlan::new(&self.caps, &facts, settings, &self.options)?;
         let key = plan.key;
         // Built ahead (`prepare_ahead`) counts as built now.
         let ahead = self.ahead.take().filter(|(k, _)| *k == key);
@@ -361,7 +305,8 @@ impl Renderer {
                 Some(pipelines::shadow_pass(&self.device, &self.layouts, self.cache.raw)?);
         }
         let slot = self.next_slot;
-        self.slots[slot].ensure_targets(&self.device, settings)?;
+        let frame = self.frame_settings(settings);
+        self.slots[slot].ensure_targets(&self.device, &frame)?;
         let light_culling = plan.list_keys.as_ref().map(|keys| LightCulling::of(scene, keys));
         self.explanation = Some(Explanation {
             feature_key: plan.feature_key,
@@ -397,7 +342,8 @@ impl Renderer {
         settings: &RenderSettings,
         triangles: Option<u64>,
     ) -> Result<Option<PipelineKey>> {
-        let Some(key) = RenderPlan::ahead(&self.caps, scene, settings, triangles)? else {
+        let Some(key) = RenderPlan::ahead(&self.caps, scene, settings, &self.options, triangles)?
+        else {
             return Ok(None);
         };
         if !self.pipelines.contains_key(&key) {
@@ -410,9 +356,24 @@ impl Renderer {
 
     /// Whether a render with `settings` has the host read its pixels in place from a linear,
     /// host-visible target instead of copying them into a readback buffer
-    /// (`RenderSettings::readback`); an error where `Readback::InPlace` cannot be honoured.
+    /// (`RenderOptions::readback`); an error where `Readback::InPlace` cannot be honoured.
     pub fn reads_in_place(&self, settings: &RenderSettings) -> Result<bool> {
-        super::frame::reads_in_place(&self.device, settings)
+        super::frame::reads_in_place(&self.device, &self.frame_settings(settings))
+    }
+
+    /// How this renderer renders (`RenderOptions`).
+    pub fn options(&self) -> &RenderOptions {
+        &self.options
+    }
+
+    /// Renders from now on as `options` say; pipelines and targets already built are kept
+    /// for when they are asked for again. Frames in flight are not affected.
+    pub fn set_options(&mut self, options: RenderOptions) {
+        self.options = options;
+    }
+
+    fn frame_settings(&self, settings: &RenderSettings) -> FrameSettings {
+        FrameSettings { settings: *settings, options: self.options }
     }
 
     /// Which pipeline the last render (or `prepare`) used, and whether it was built for it.
@@ -549,10 +510,11 @@ impl Renderer {
             Some((copy, wait, signal)) => (Some(copy), wait, signal),
             None => (None, &[][..], &[][..]),
         };
+        let frame = self.frame_settings(settings);
         unsafe {
             self.slots[slot].submit_to(
                 &self.device,
-                settings,
+                &frame,
                 &content,
                 (start, serial, shadow_passes),
                 copy,
@@ -626,7 +588,8 @@ impl Renderer {
         }
         let slot = self.next_slot;
         self.slots[slot].retire()?;
-        self.slots[slot].ensure_targets(&self.device, settings)?;
+        let frame = self.frame_settings(settings);
+        self.slots[slot].ensure_targets(&self.device, &frame)?;
         let Some(pipeline) = self.floors.get(&key) else {
             return Err(Error::internal("the floor pipeline is missing"));
         };
@@ -634,7 +597,7 @@ impl Renderer {
         let serial = self.serial;
         let content = PassContent::Floor { pipeline };
         // SAFETY: as in `submit`; the floor names only the slot's targets and a pipeline.
-        unsafe { self.slots[slot].submit(&self.device, settings, &content, start, serial, 0)? };
+        unsafe { self.slots[slot].submit(&self.device, &frame, &content, start, serial, 0)? };
         self.next_slot = (slot + 1) % self.slots.len();
         self.wait(Ticket { slot, serial })
     }

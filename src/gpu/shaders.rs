@@ -1,52 +1,88 @@
 //! The SPIR-V that build.rs compiled from the shading-variant table, embedded, and the lookup
-//! of a variant's programs in a permutation.
+//! of a variant's programs in a permutation by typed index (`ProgramIndex`), never by name.
 
-use super::variant::{Permutation, Program, Stage, VariantDesc};
+use super::variant::{Permutation, Stage, VARIANTS};
 use crate::error::{Error, Result};
+use crate::model::ShadingModel;
+
+/// A program's place in `PROGRAMS`; only the generated table below makes one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ProgramIndex(usize);
 
 include!(concat!(env!("OUT_DIR"), "/programs.rs"));
 
 /// The SPIR-V of a program.
-pub fn spirv(program: &Program) -> Result<&'static [u8]> {
-    let name = program.output_name();
+pub fn spirv(program: ProgramIndex) -> Result<&'static [u8]> {
     PROGRAMS
-        .iter()
-        .find(|(n, _)| *n == name)
+        .get(program.0)
         .map(|(_, code)| *code)
-        .ok_or_else(|| Error::internal(format!("no compiled program {name}")))
+        .ok_or_else(|| Error::internal(format!("no compiled program {}", program.0)))
 }
 
-/// The SPIR-V of a program that is not a variant's (the shadow pass, the floor).
-pub fn fixed(source: &'static str, stage: Stage) -> Result<&'static [u8]> {
-    spirv(&Program { source, stage, defines: Vec::new() })
-}
-
-/// The vertex and fragment programs of a variant in a permutation.
+/// The vertex and fragment programs of a shading model's variant in a permutation; an error
+/// for a permutation the variant table does not list.
 pub fn variant_programs(
-    variant: &VariantDesc,
+    model: ShadingModel,
     permutation: Permutation,
 ) -> Result<(&'static [u8], &'static [u8])> {
-    Ok((
-        spirv(&variant.program(Stage::Vertex, permutation))?,
-        spirv(&variant.program(Stage::Fragment, permutation))?,
-    ))
+    let permutation = VARIANTS[model as usize].own(permutation);
+    let index = |stage| {
+        variant_program(model as usize, stage, permutation).ok_or_else(|| {
+            Error::internal(format!("no {stage:?} program of {model:?} in {permutation:?}"))
+        })
+    };
+    Ok((spirv(index(Stage::Vertex)?)?, spirv(index(Stage::Fragment)?)?))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gpu::variant::{all_programs, VARIANTS};
+    use crate::gpu::variant::{self, all_programs, Program};
 
+    /// Every permutation of every variant finds the program of its own name, each fixed
+    /// program too, and a permutation the table does not list finds none.
     #[test]
-    fn every_permutation_of_every_variant_was_compiled() {
-        for variant in VARIANTS {
+    fn every_program_is_found_by_its_index_and_no_other() {
+        for model in ShadingModel::ALL {
+            let variant = &VARIANTS[model as usize];
             for permutation in variant.permutations() {
-                assert!(
-                    variant_programs(&variant, permutation).is_ok(),
-                    "{variant:?} {permutation:?}"
-                );
+                assert!(variant_programs(model, permutation).is_ok(), "{model:?} {permutation:?}");
+                for stage in [Stage::Vertex, Stage::Fragment] {
+                    let index = variant_program(model as usize, stage, permutation).unwrap();
+                    let name = variant.program(stage, permutation).output_name();
+                    assert_eq!(PROGRAMS[index.0].0, name, "{model:?} {stage:?} {permutation:?}");
+                }
             }
         }
+        for (index, source, stage) in [
+            (SHADOW_PASS_VERTEX, variant::SHADOW_PASS_VERTEX, Stage::Vertex),
+            (FLOOR_VERTEX, variant::FLOOR_VERTEX, Stage::Vertex),
+            (FLOOR_FRAGMENT, variant::FLOOR_FRAGMENT, Stage::Fragment),
+        ] {
+            let name = Program { source, stage, defines: Vec::new() }.output_name();
+            assert_eq!(PROGRAMS[index.0].0, name);
+        }
+        // A choice the variant does not have is no choice: Gouraud has no terms permutation,
+        // flat no screen-space one. Terms in a tier that is none, or beside shadows: none.
+        let plain = |model| variant_programs(model, Permutation::default()).unwrap();
+        let terms = Permutation { term_slots: 8, ..Permutation::default() };
+        assert_eq!(
+            variant_programs(ShadingModel::Gouraud, terms).unwrap(),
+            plain(ShadingModel::Gouraud)
+        );
+        let screen = Permutation { screen_space: true, ..Permutation::default() };
+        assert_eq!(
+            variant_programs(ShadingModel::Flat, screen).unwrap(),
+            plain(ShadingModel::Flat)
+        );
+        assert_ne!(
+            variant_programs(ShadingModel::Phong, screen).unwrap(),
+            plain(ShadingModel::Phong)
+        );
+        let odd = Permutation { term_slots: 12, ..Permutation::default() };
+        assert!(variant_programs(ShadingModel::Phong, odd).is_err());
+        let shadowed = Permutation { shadows: true, ..terms };
+        assert!(variant_programs(ShadingModel::Phong, shadowed).is_err());
         assert_eq!(PROGRAMS.len(), all_programs().len());
         assert_eq!(PROGRAMS.len(), 33);
     }

@@ -18,6 +18,6 @@ pub struct FrameStats {
     /// Shadow-map passes recorded (one per shadowed light; 0 for a scene without).
     pub shadow_passes: u32,
     /// Triangles the main pass drew: the scene's, less the clusters left out because every
-    /// triangle of them faces away (`RenderSettings::cluster_culling`); 2 for the floor.
+    /// triangle of them faces away (`RenderOptions::cluster_culling`); 2 for the floor.
     pub triangles: u64,
 }

@@ -13,18 +13,17 @@
 
 use std::sync::Arc;
 
-use super::features::{self, SceneFeatures};
 use super::interface::{
     BINDING_FRAME, BINDING_LIGHTS, BINDING_LIGHT_BLOCK, BINDING_OBJECTS, BINDING_SHADOW_MAPS,
     BINDING_SHADOW_VIEWS, LIGHT_BYTES,
 };
-use super::light_lists;
 use super::pipelines::Layouts;
+use super::scene_state::{Geometry, Limits, SceneState};
 use super::shadow_views;
-use super::types::{sorted_lights, GpuFrame, GpuMaterial, GpuObject, GpuShadowView};
+use super::types::{GpuFrame, GpuShadowView};
 use super::uploaded::{GpuScene, SceneShadows, SlotState};
 use crate::error::{Error, Result, Setting};
-use crate::model::{Light, LightKind, Scene};
+use crate::model::Scene;
 use crate::vulkan::buffer::{Buffer, BufferDesc};
 use crate::vulkan::descriptor::{DescriptorSet, Resource};
 use crate::vulkan::device::Device;
@@ -43,16 +42,6 @@ pub struct UpdateReport {
     pub shadow_maps_reallocated: bool,
     /// The next frame redraws the shadow maps.
     pub shadows_redrawn: bool,
-}
-
-/// Bytes the light block views from each draw's offset: the scene's every direct light, at
-/// least one light's worth (the block is declared with at least one), at most what a uniform
-/// binding may view (pipelines read the block only when all their lights fit).
-pub(crate) fn block_range(device: &Device, lights: &[Light]) -> u64 {
-    let direct = lights.iter().filter(|l| l.kind != crate::model::LightKind::Ambient).count();
-    (direct as u64 * LIGHT_BYTES)
-        .max(LIGHT_BYTES)
-        .min(device.info.limits.max_uniform_buffer_range as u64)
 }
 
 /// Set 0: the frame uniform, the lights (storage, and `block` bytes of them as the block, from
@@ -86,109 +75,46 @@ impl GpuScene {
         layouts: &Layouts,
         scene: &Scene,
     ) -> Result<UpdateReport> {
-        if scene.objects.len() != self.object_count {
-            return Err(Error::invalid(
-                Setting::Meshes,
-                format!(
-                    "{} objects for an upload of {}: an update keeps the objects (upload again to change them)",
-                    scene.objects.len(),
-                    self.object_count
-                ),
-            ));
-        }
-        let mut report = UpdateReport::default();
-        let seen = scene.visible_objects();
-        // The materials of visible objects' own groups call for effects too.
-        let groups: Vec<crate::model::Material> = self
-            .draws
-            .iter()
-            .filter(|d| scene.objects.get(d.object_index as usize).is_some_and(|o| o.visible))
-            .filter_map(|d| d.group_material)
-            .collect();
-        let features = SceneFeatures::of_with(&seen, &groups);
-        report.feature_key_changed = features != self.features;
-
-        let (lights, counts) = sorted_lights(&scene.lights);
-        let objects: Vec<GpuObject> =
-            scene.objects.iter().map(|o| GpuObject::new(&o.transform)).collect();
-        self.object_bytes = slice_bytes(&objects).to_vec();
-        self.version += 1;
-        for draw in &mut self.draws {
-            let object = &scene.objects[draw.object_index as usize];
-            draw.material =
-                GpuMaterial::new(draw.group_material.as_ref().unwrap_or(&object.material));
-            draw.visible = object.visible;
-        }
-        let placed: Vec<_> = scene.objects.iter().map(|o| (o.transform, o.visible)).collect();
-        let moved = placed != self.placed;
+        let geometry = Geometry {
+            objects: self.object_count,
+            draws: &self.draws,
+            local_boxes: &self.local_boxes,
+            normals_agree: &self.normals_agree,
+            convex: &self.convex,
+        };
+        let limits = Limits {
+            max_uniform_range: u64::from(device.info.limits.max_uniform_buffer_range),
+            uniform_alignment: device.info.limits.min_uniform_buffer_offset_alignment,
+        };
+        let state = SceneState::derive(scene, &geometry, limits)?;
+        let mut report = UpdateReport {
+            feature_key_changed: state.features != self.features,
+            lights_reallocated: self
+                .slots
+                .iter()
+                .any(|slot| state.light_bytes.len() as u64 > slot.lights.size),
+            ..UpdateReport::default()
+        };
+        let moved = state.placements != self.placements;
         if moved {
             self.bounds = None;
         }
-        self.placed = placed;
-        // Each visible object's box in the world (None: hidden, or no vertex).
-        let object_boxes: Vec<Option<(glam::DVec3, glam::DVec3)>> = scene
-            .objects
-            .iter()
-            .zip(&self.local_boxes)
-            .map(|(o, b)| {
-                b.filter(|_| o.visible).map(|b| features::world_box(&o.transform.matrix(), b))
-            })
-            .collect();
-        self.world_boxes = object_boxes.iter().flatten().copied().collect();
-        // Each draw's own list of the lights that reach its box, where the block holds every
-        // light (pipelines that read the storage buffer, or the uber pipeline, read the full
-        // list at its start).
-        self.block_range = block_range(device, &scene.lights);
-        let fits = lights.len() as u64 * LIGHT_BYTES <= self.block_range;
-        let spaces: Vec<light_lists::DrawSpace> = self
-            .draws
-            .iter()
-            .map(|d| light_lists::DrawSpace {
-                world_box: object_boxes.get(d.object_index as usize).copied().flatten(),
-                material: d.material,
-            })
-            .collect();
-        let reach = counts.point + counts.spot > 0;
-        self.light_lists = if fits && reach {
-            let alignment = device.info.limits.min_uniform_buffer_offset_alignment;
-            light_lists::build(&lights, counts, &spaces, alignment)
-        } else {
-            let why = match reach {
-                true => light_lists::NoCulling::TooManyLights,
-                false => light_lists::NoCulling::NoLights,
-            };
-            light_lists::LightLists::full(&lights, counts, spaces.len(), why)
-        };
-        // Every list's offset, with the block's range after it, lies inside the buffer.
-        let mut light_bytes = self.light_lists.bytes();
-        let last = self.light_lists.lists.iter().map(|l| l.offset).max().unwrap_or(0);
-        light_bytes.resize(light_bytes.len().max((last + self.block_range) as usize), 0);
-        report.lights_reallocated =
-            self.slots.iter().any(|slot| light_bytes.len() as u64 > slot.lights.size);
-        self.light_bytes = light_bytes;
-        self.lights_apart = scene
-            .lights
-            .iter()
-            .filter(|l| matches!(l.kind, LightKind::Point | LightKind::Spot))
-            .all(|l| features::apart_from(l.position, &self.world_boxes));
-        // Rotations, uniform scales and mirrors keep the angles between normals; a scale
-        // within 1e-6..1e6 keeps a transformed unit normal's squared length (1 / scale^2)
-        // in range too.
-        let keeps_angles = |s: glam::DVec3| {
-            s.x.abs() == s.y.abs() && s.y.abs() == s.z.abs() && (1e-6..=1e6).contains(&s.x.abs())
-        };
-        self.normals_apart = scene
-            .objects
-            .iter()
-            .zip(&self.normals_agree)
-            .filter(|(o, _)| o.visible)
-            .all(|(o, &agree)| agree && keeps_angles(o.transform.scale));
-        let mut visible = scene.objects.iter().zip(&self.convex).filter(|(o, _)| o.visible);
-        self.one_convex_object =
-            matches!((visible.next(), visible.next()), (Some((_, true)), None));
-        self.ambient = scene.ambient_sum();
-        self.light_counts = counts;
-        self.features = features;
+        self.version += 1;
+        for (draw, &(material, visible)) in self.draws.iter_mut().zip(&state.draws) {
+            (draw.material, draw.visible) = (material, visible);
+        }
+        self.features = state.features;
+        self.object_bytes = state.object_bytes;
+        self.placements = state.placements;
+        self.world_boxes = state.world_boxes;
+        self.block_range = state.block_range;
+        self.light_lists = state.light_lists;
+        self.light_bytes = state.light_bytes;
+        self.light_counts = state.light_counts;
+        self.lights_apart = state.lights_apart;
+        self.normals_plain = state.normals_plain;
+        self.one_convex_object = state.one_convex_object;
+        self.ambient = state.ambient;
 
         let shadowed = shadow_views::shadowed(&scene.lights);
         if shadowed.is_empty() {

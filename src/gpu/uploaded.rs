@@ -6,7 +6,7 @@
 use glam::DVec3;
 use std::sync::Arc;
 
-use super::features::{Apart, SceneFeatures};
+use super::features::{PlainVectors, SceneFeatures};
 use super::pipelines::Layouts;
 use super::plan::SceneFacts;
 use super::prepared::{draw_groups, with_normals, Analysis, FlatArrays};
@@ -114,14 +114,14 @@ pub struct GpuScene {
     pub(crate) local_boxes: Vec<Option<(DVec3, DVec3)>>,
     /// Each visible object's box in world space as last applied.
     pub(crate) world_boxes: Vec<(DVec3, DVec3)>,
-    /// Every point and spot light is apart from every visible object (`features::Apart`).
+    /// Every point and spot light is apart from every visible object (`features::PlainVectors`).
     pub(crate) lights_apart: bool,
     /// Each object's corner normals agree (`features::normals_agree`).
     pub(crate) normals_agree: Vec<bool>,
     /// Every visible object's normals agree and its transform keeps angles.
-    pub(crate) normals_apart: bool,
+    pub(crate) normals_plain: bool,
     /// Each object's transform and visibility as last applied.
-    pub(crate) placed: Vec<(crate::model::Transform, bool)>,
+    pub(crate) placements: Vec<(crate::model::Transform, bool)>,
     /// The visible objects' bounding sphere as last computed (for the shadow views).
     pub(crate) bounds: Option<(DVec3, f64)>,
     /// Each visible object's bounding sphere, computed with `bounds`.
@@ -208,10 +208,10 @@ impl GpuScene {
             features: self.features,
             triangles: self.triangle_count,
             one_convex_object: self.one_convex_object,
-            apart: Apart {
+            plain_vectors: PlainVectors {
                 lights: self.lights_apart,
                 eye: super::features::apart_from(eye, &self.world_boxes),
-                normals: self.normals_apart,
+                normals: self.normals_plain,
             },
             has_normals: self.has_normals,
             flat_unsupported: self.flat_unsupported.as_deref(),
@@ -470,8 +470,8 @@ impl GpuScene {
             world_boxes: Vec::new(),
             lights_apart: false,
             normals_agree,
-            normals_apart: false,
-            placed: Vec::new(),
+            normals_plain: false,
+            placements: Vec::new(),
             bounds: None,
             object_spheres: Vec::new(),
             shadow_warning: None,

@@ -120,6 +120,7 @@ pub struct Program {
 impl Program {
     /// The SPIR-V file's name: the source's stem, a suffix per define, the stage, `.spv`
     /// (`phong_screen_shadows.frag.spv`).
+    #[cfg_attr(not(test), allow(dead_code, reason = "build.rs and the tests read it"))]
     pub fn output_name(&self) -> String {
         let (stem, extension) = self.source.split_once('.').unwrap_or((self.source, ""));
         let mut name = stem.to_string();
@@ -185,6 +186,18 @@ impl VariantDesc {
             }
         }
         all
+    }
+
+    /// A permutation with the choices this variant does not have cleared (flat has no
+    /// screen-space one, only Phong term slots...): a pipeline key names every choice, and
+    /// its program is the one of the choices the variant has.
+    pub fn own(&self, permutation: Permutation) -> Permutation {
+        Permutation {
+            screen_space: permutation.screen_space && self.interpolates,
+            shadows: permutation.shadows,
+            flat_per_fragment: permutation.flat_per_fragment && self.per_fragment_option,
+            term_slots: if self.terms_option { permutation.term_slots } else { 0 },
+        }
     }
 
     /// The stage that lights in a permutation.

@@ -4,7 +4,6 @@
 //! Everything above builds on these types; this layer imports only `crate::error`.
 
 pub mod animation;
-pub mod budget;
 pub mod camera;
 pub mod image;
 pub mod mesh;
@@ -16,7 +15,4 @@ pub use scene::{
     Camera, CullMode, Geometry, Interpolation, Light, LightKind, Material, NormalMode, Object,
     Output, Scene, Shading, ShadingModel, Shape, SpecularModel, Transform,
 };
-pub use settings::{
-    terms_pay, ColorFormat, DepthTest, FlatEvaluation, Readback, RenderSettings, TermSource,
-    TERMS_PIXELS_PER_TRIANGLE,
-};
+pub use settings::{ColorFormat, RenderSettings};

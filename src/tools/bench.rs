@@ -14,6 +14,7 @@ use std::collections::HashMap;
 use crate::cpu::metrics;
 use crate::cpu::reference::{self, ReferenceOptions};
 use crate::error::{Error, Result};
+use crate::gpu::options::RenderOptions;
 use crate::gpu::renderer::Renderer;
 use crate::model::scene::{Geometry, Scene, ShadingModel, Shape, SpecularModel};
 use crate::model::{ColorFormat, Pixels, RenderSettings, RenderedImage};
@@ -354,12 +355,13 @@ fn measure_group(
     let count = configs.len() + 1;
     let mut all: Vec<Frames> = (0..count).map(|_| Frames::default()).collect();
     let timed = warmup + frames.max(1);
+    let options = *renderer.options();
     for round in 0..timed + STATISTICS_FRAMES {
         let statistics = round >= timed;
         for k in 0..count {
             let which = (round + k) % count;
-            let mut settings = if which == 0 { *floor } else { configs[which - 1] };
-            settings.statistics = statistics;
+            let settings = if which == 0 { *floor } else { configs[which - 1] };
+            renderer.set_options(RenderOptions { statistics, ..options });
             let (image, stats) = match which {
                 0 => renderer.render_floor(&settings)?,
                 _ => renderer.render_with_stats(scene, &settings)?,
@@ -371,6 +373,7 @@ fn measure_group(
             }
         }
     }
+    renderer.set_options(options);
     let mut results = all.into_iter().map(Frames::finish);
     let (_, wall, gpu, _) = results.next().ok_or_else(|| Error::internal("no floor frames"))??;
     Ok((FloorTiming { wall, gpu }, results.collect::<Result<Vec<_>>>()?))

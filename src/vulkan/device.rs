@@ -174,6 +174,13 @@ pub struct DeviceInfo {
     pub candidates: Vec<Candidate>,
 }
 
+impl DeviceInfo {
+    /// The candidate this device is (`choice.index` into `candidates`).
+    pub fn chosen(&self) -> Option<&Candidate> {
+        self.candidates.get(self.choice.index)
+    }
+}
+
 pub struct Device {
     pub instance: Arc<Instance>,
     pub physical: vk::PhysicalDevice,

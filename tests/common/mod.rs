@@ -51,6 +51,13 @@ pub fn root() -> &'static std::path::Path {
     cli.parent().unwrap_or(cli)
 }
 
+/// Changes some of a renderer's options (`RenderOptions`), keeping the rest.
+pub fn set_options(renderer: &mut Renderer, change: impl FnOnce(&mut vkshade::RenderOptions)) {
+    let mut options = *renderer.options();
+    change(&mut options);
+    renderer.set_options(options);
+}
+
 pub fn output_dir(name: &str) -> std::path::PathBuf {
     let dir = crate::common::root().join("tests/output").join(name);
     std::fs::create_dir_all(&dir).unwrap();

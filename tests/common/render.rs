@@ -124,3 +124,19 @@ pub const EVERY_VARIANT: [(ShadingModel, SpecularModel); 6] = [
     (ShadingModel::Phong, SpecularModel::Phong),
     (ShadingModel::Phong, SpecularModel::Blinn),
 ];
+
+/// The text of a 64 x 48 scene: the `lights` that `mask` picks (bit i, light i), the `shading`
+/// section, and a 16 x 8 sphere of `material`; the caller adds what else it needs.
+pub fn masked_scene(lights: &[&str], mask: u32, shading: &str, material: &str) -> String {
+    let mut text =
+        format!("[output]\nwidth = 64\nheight = 48\n[camera]\neye = [0, 1.5, 3.5]\n{shading}");
+    for (i, light) in lights.iter().enumerate() {
+        if mask & (1 << i) != 0 {
+            text.push_str(light);
+        }
+    }
+    text.push_str(&format!(
+        "[[object]]\nshape = \"sphere\"\nsegments = 16\nrings = 8\n{material}\n"
+    ));
+    text
+}

@@ -123,8 +123,11 @@ pub fn run(
                 (settings.width, settings.height, settings.shading.model) = (size, size, model);
                 let specialized_ms =
                     median_ms(&mut renderer, &mut uploaded, &settings, frames, warmup)?;
-                settings.uber = true;
-                let uber_ms = median_ms(&mut renderer, &mut uploaded, &settings, frames, warmup)?;
+                let specialized = *renderer.options();
+                renderer.set_options(vkshade::RenderOptions { uber: true, ..specialized });
+                let uber_ms = median_ms(&mut renderer, &mut uploaded, &settings, frames, warmup);
+                renderer.set_options(specialized);
+                let uber_ms = uber_ms?;
                 points.push(EffectPoint { kind, lights: count, model, specialized_ms, uber_ms });
             }
         }

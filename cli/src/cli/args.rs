@@ -329,6 +329,6 @@ pub struct RenderArgs {
     pub no_pipeline_cache: bool,
     /// Refuse a render whose estimated memory (geometry, targets, image, shadow maps) is
     /// over SIZE, e.g. 512M or 8G [default: the memory available now].
-    #[arg(long, value_name = "SIZE", value_parser = vkshade::model::budget::parse_bytes)]
+    #[arg(long, value_name = "SIZE", value_parser = vkshade::gpu::budget::parse_bytes)]
     pub max_memory: Option<u64>,
 }

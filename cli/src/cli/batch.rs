@@ -13,11 +13,14 @@ use super::commands::{name_the_setting, validation_from_env, Overrides};
 use super::jobs::{complete, expand, load_jobs, shard_range, Frames, Item, Job};
 use super::progress::Progress;
 use vkshade::cpu::image_file::{encode, write_image, OutputKind};
+use vkshade::gpu::budget::MemoryEstimate;
 use vkshade::gpu::explain::FrameFacts;
-use vkshade::model::budget::MemoryEstimate;
 use vkshade::model::scene::{Geometry, NormalMode};
 use vkshade::vulkan::CacheStatus;
-use vkshade::{GpuScene, Readback, RenderSettings, Renderer, RendererDesc, Scene, ShadingModel};
+use vkshade::{
+    GpuScene, Readback, RenderOptions, RenderSettings, Renderer, RendererDesc, Scene, Setting,
+    ShadingModel,
+};
 
 /// What every job gets unless it says otherwise.
 pub struct Options {
@@ -124,12 +127,27 @@ struct Session<'a> {
 }
 
 impl Session<'_> {
+    /// How the GPU renders every job of the run: the command line's flags.
+    fn render_options(&self) -> RenderOptions {
+        let o = &self.options.overrides;
+        RenderOptions {
+            uber: o.uber,
+            light_culling: !o.no_light_culling,
+            flat_evaluation: o.flat_evaluation,
+            term_source: o.term_source,
+            // The GPU time and fragment count cost a little: recorded only when printed.
+            statistics: o.explain || self.options.json,
+            ..RenderOptions::default()
+        }
+    }
+
     fn renderer(&mut self) -> anyhow::Result<&mut Renderer> {
         if self.renderer.is_none() {
             let renderer = Renderer::new(&RendererDesc {
                 device: self.options.device.clone(),
                 validation: validation_from_env(),
                 pipeline_cache: self.options.pipeline_cache.clone(),
+                options: self.render_options(),
                 ..RendererDesc::default()
             })?;
             if let CacheStatus::Ignored { reason } = renderer.pipeline_cache_status() {
@@ -174,13 +192,7 @@ impl Session<'_> {
         settings.width = job.width.or(o.width).unwrap_or(settings.width);
         settings.height = job.height.or(o.height).unwrap_or(settings.height);
         settings.samples = job.samples.or(o.samples).unwrap_or(settings.samples);
-        settings.uber = o.uber;
-        settings.light_culling = !o.no_light_culling;
-        settings.flat_evaluation = o.flat_evaluation;
-        settings.term_source = o.term_source;
         settings.depth = o.depth;
-        // The GPU time and fragment count cost a little: recorded only when printed.
-        settings.statistics = o.explain || options.json;
         let flagged = Overrides {
             width: job.width.or(o.width),
             height: job.height.or(o.height),
@@ -196,13 +208,14 @@ impl Session<'_> {
         let key = geometry_key(&scene_path, &scene, settings.shading.model);
         let shared =
             options.max_error.is_none() && self.upload.as_ref().is_some_and(|(k, _)| *k == key);
-        let limit = options.max_memory.or_else(vkshade::model::budget::default_limit);
+        let limit = options.max_memory.or_else(vkshade::gpu::budget::default_limit);
         // The scene's triangles, where the estimate counted them.
         let budget = |readback: Readback| -> anyhow::Result<Option<u64>> {
             let Some(limit) = limit else { return Ok(None) };
-            let budgeted = RenderSettings { readback, ..settings };
-            let estimate = MemoryEstimate::of(&scene, &budgeted, variants)?;
-            estimate.check(limit).map_err(|e| anyhow!("{}: {e}", scene_path.display()))?;
+            let estimate = MemoryEstimate::of(&scene, &settings, readback, variants)?;
+            estimate
+                .check(limit)
+                .map_err(|e| anyhow!("{}: {}", scene_path.display(), said_with_flags(&e)))?;
             Ok(Some(estimate.triangles))
         };
         let normals = ShadingModel::any_needs_normals(variants);
@@ -301,7 +314,8 @@ impl Session<'_> {
                         cache: options.pipeline_cache.as_deref(),
                     },
                     &mut Progress::new("max-error", options.quiet).callback(),
-                )?;
+                )
+                .map_err(|e| anyhow!(said_with_flags(&e)))?;
                 progress.println(&picked.why);
                 meshes = Meshes::Built(vkshade::model::mesh::scene_meshes(&picked.scene)?);
                 (scene, settings) = (picked.scene, picked.settings);
@@ -636,4 +650,19 @@ pub fn render(args: super::args::RenderArgs) -> anyhow::Result<bool> {
         },
     };
     run(&job_list, &options)
+}
+
+/// A library error as the command line says it: a setting that one of its flags sets is named
+/// by the flag (`--max-memory`), the library's own name otherwise.
+fn said_with_flags(error: &vkshade::Error) -> String {
+    let text = error.to_string();
+    let flag = match error.setting() {
+        Some(Setting::MaxMemory) => "--max-memory",
+        Some(Setting::MaxError) => "--max-error",
+        _ => return text,
+    };
+    match error.setting().and_then(|s| text.strip_prefix(s.name())) {
+        Some(rest) => format!("{flag}{rest}"),
+        None => text,
+    }
 }

@@ -11,7 +11,7 @@ mod sheet;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use vkshade::error::{Error, Result, Setting};
+use vkshade::error::{Error, Result};
 use vkshade::gpu::renderer::Renderer;
 
 pub use sheet::{Sheet, Tile};
@@ -94,7 +94,7 @@ pub fn run_with(
     progress: &mut dyn FnMut(usize, usize, &str),
 ) -> Result<Gallery> {
     if !(32..=1024).contains(&tile) {
-        return Err(Error::invalid(Setting::Tile, format!("{tile} is outside 32..=1024")));
+        return Err(Error::input("--tile", format!("{tile} is outside 32..=1024")));
     }
     crate::bench::report::load_font()?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;

@@ -81,7 +81,7 @@ pub struct Mesh {
     /// What reading the mesh found worth saying (an MTL `illum` rendered as another).
     pub warnings: Vec<String>,
     /// As `Topology::convex`: no two front faces can cover each other, so one such mesh
-    /// alone in a pass needs no depth test (`RenderSettings::depth_test`). False unless the
+    /// alone in a pass needs no depth test (`RenderOptions::depth_test`). False unless the
     /// mesh was built from a convex shape; a mesh changed after that must clear it.
     pub convex: bool,
 }

@@ -19,9 +19,10 @@
 //! The constants were measured on lavapipe (peak resident set size against triangles and
 //! pixels); `tests/budget.rs` checks them against the measured RSS of real renders.
 
+use super::options::Readback;
 use crate::error::{Error, Result};
 use crate::model::scene::{shape_triangle_count, Geometry, LightKind, Scene, ShadingModel};
-use crate::model::settings::{ColorFormat, Readback, RenderSettings};
+use crate::model::settings::{ColorFormat, RenderSettings};
 
 /// What the instance, device and driver take before the scene's own memory (measured: 86 MB).
 pub const BASE_BYTES: u64 = 96 << 20;
@@ -98,12 +99,15 @@ pub fn parse_bytes(text: &str) -> std::result::Result<u64, String> {
 }
 
 impl MemoryEstimate {
-    /// The estimate for rendering `scene` with `settings`, for the shading variants
-    /// `variants` (vertex normals are counted unless flat is the only one). Reads each OBJ the
-    /// scene names to count its triangles (never more than `files::MAX_MESH_BYTES`).
+    /// The estimate for rendering `scene` with `settings`, its image read back as `readback`
+    /// says (`RenderOptions::readback`; `Auto` is counted as a copy, the larger), for the
+    /// shading variants `variants` (vertex normals are counted unless flat is the only one).
+    /// Reads each OBJ the scene names to count its triangles (never more than
+    /// `files::MAX_MESH_BYTES`).
     pub fn of(
         scene: &Scene,
         settings: &RenderSettings,
+        readback: Readback,
         variants: &[ShadingModel],
     ) -> Result<MemoryEstimate> {
         let per_triangle = if !ShadingModel::any_needs_normals(variants) {
@@ -144,7 +148,7 @@ impl MemoryEstimate {
                 if settings.samples == 1 { "" } else { "s" }
             ),
             bytes: (settings.width as u64 * settings.height as u64)
-                .saturating_mul(bytes_per_pixel(settings)),
+                .saturating_mul(bytes_per_pixel(settings, readback)),
         });
         let size = scene.output.shadow_map_size as u64;
         let layers: u64 = scene
@@ -196,14 +200,14 @@ impl MemoryEstimate {
 }
 
 /// Host and device bytes per pixel of the targets, the readback, the image and its encoding.
-fn bytes_per_pixel(settings: &RenderSettings) -> u64 {
+fn bytes_per_pixel(settings: &RenderSettings, readback: Readback) -> u64 {
     let colour = settings.format.bytes_per_pixel();
     let samples = settings.samples.max(1) as u64;
     let resolve = if samples > 1 { colour } else { 0 };
     // Readback (none where the host reads the target in place: `Readback::InPlace`; `Auto`
     // is counted as a copy, the larger) + host image + encoding: PNG keeps one more copy, EXR
     // two.
-    let readback = if settings.readback == Readback::InPlace { 0 } else { colour };
+    let readback = if readback == Readback::InPlace { 0 } else { colour };
     let host = readback
         + match settings.format {
             ColorFormat::Unorm8 => 2 * colour,
@@ -247,13 +251,15 @@ mod tests {
             Default::default(),
         ));
         let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
-        let estimate = MemoryEstimate::of(&scene, &settings, &[ShadingModel::Phong]).unwrap();
+        let estimate =
+            MemoryEstimate::of(&scene, &settings, Readback::Auto, &[ShadingModel::Phong]).unwrap();
         let triangles = 2 * 8192 * 4095u64;
         assert_eq!(estimate.parts[1].bytes, triangles * BYTES_PER_TRIANGLE);
         let error = estimate.check(1 << 30).unwrap_err().to_string();
         assert!(error.contains("object[0] (sphere, 67092480 triangles)"), "{error}");
         assert!(estimate.check(estimate.total()).is_ok());
-        let flat = MemoryEstimate::of(&scene, &settings, &[ShadingModel::Flat]).unwrap();
+        let flat =
+            MemoryEstimate::of(&scene, &settings, Readback::Auto, &[ShadingModel::Flat]).unwrap();
         assert_eq!(flat.parts[1].bytes, triangles * BYTES_PER_FLAT_TRIANGLE);
     }
 }
