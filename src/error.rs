@@ -104,6 +104,9 @@ pub enum ErrorKind {
     Device,
     /// Reading or writing a file failed.
     FileSystem,
+    /// The API was used wrongly: a handle passed to a renderer it does not belong to, an
+    /// engine's image that does not fit. Fix the calling code.
+    Misuse,
     /// An invariant of vkshade broke: a bug, to be reported.
     Internal,
 }
@@ -216,6 +219,16 @@ pub enum Error {
         message: String,
     },
 
+    /// A call given a handle of another renderer, or an engine's Vulkan object that does not
+    /// fit what the call documents (the call refused it before any Vulkan command).
+    #[error("{what}: {message}")]
+    Misuse {
+        /// The argument: "scene", "ticket", "target image"...
+        what: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
+
     /// An invariant of vkshade broke: a bug.
     #[error("internal error (a bug in vkshade, please report it): {0}")]
     Internal(String),
@@ -235,6 +248,11 @@ impl Error {
     /// The device cannot honour a setting.
     pub fn unsupported(setting: Setting, message: impl Into<String>) -> Self {
         Error::Unsupported { setting, message: message.into() }
+    }
+
+    /// The API used wrongly: a handle of another renderer, an engine's object that does not fit.
+    pub fn misuse(what: &'static str, message: impl Into<String>) -> Self {
+        Error::Misuse { what, message: message.into() }
     }
 
     /// A file-system failure on `path`.
@@ -275,6 +293,7 @@ impl Error {
             | Error::OutOfMemory { .. }
             | Error::Allocation { .. } => ErrorKind::Device,
             Error::Io { .. } | Error::Image { .. } | Error::Tool { .. } => ErrorKind::FileSystem,
+            Error::Misuse { .. } => ErrorKind::Misuse,
             Error::Internal(_) => ErrorKind::Internal,
         }
     }

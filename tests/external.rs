@@ -159,11 +159,31 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
     let target = TargetImage {
         image,
         format: vk::Format::R8G8B8A8_UNORM,
+        extent: vk::Extent2D { width, height },
+        usage: image_info.usage,
+        samples: vk::SampleCountFlags::TYPE_1,
         layout_before: vk::ImageLayout::UNDEFINED,
         layout_after: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
         wait: &[],
         signal: &[semaphore],
     };
+    // A target that does not fit the render is refused before anything is recorded (the
+    // validation layer, on for the engine's instance, would report a copy out of bounds).
+    let misfits = [
+        (
+            "smaller than the render",
+            TargetImage { extent: vk::Extent2D { width, height: height - 1 }, ..target },
+        ),
+        ("lacks TRANSFER_DST", TargetImage { usage: vk::ImageUsageFlags::TRANSFER_SRC, ..target }),
+        ("samples", TargetImage { samples: vk::SampleCountFlags::TYPE_4, ..target }),
+        ("colour format", TargetImage { format: vk::Format::B8G8R8A8_UNORM, ..target }),
+    ];
+    for (words, misfit) in misfits {
+        let error =
+            unsafe { renderer.render_to_image(&mut uploaded, &settings, &misfit) }.unwrap_err();
+        assert_eq!(error.kind(), vkshade::ErrorKind::Misuse, "{error}");
+        assert!(error.to_string().contains(words), "{words}: {error}");
+    }
     unsafe { renderer.render_to_image(&mut uploaded, &settings, &target) }.unwrap();
     let host = renderer.render(&mut uploaded, &settings).unwrap();
     // On the engine's device vkshade enables no extension: the runs of a dense sphere that

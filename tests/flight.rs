@@ -150,3 +150,43 @@ fn tickets_expire_and_buffers_must_fit() {
     let too_many = Renderer::new(&RendererDesc { frames_in_flight: 99, ..RendererDesc::default() });
     assert!(too_many.is_err());
 }
+
+/// A handle belongs to the renderer that gave it: another renderer refuses a `GpuScene` it did
+/// not upload (render, submit, prepare, update) and a `Ticket` it did not give (wait,
+/// wait_into, is_done) with `ErrorKind::Misuse`, before touching either; the owner then
+/// renders and collects them as if nothing had happened, and the validation layer says
+/// nothing. Two renderers of one process, each on its own device.
+#[test]
+fn another_renderers_scene_and_ticket_are_refused() {
+    let base = Scene::from_toml(SCENE, Path::new("flight.toml")).unwrap();
+    let mut owner = renderer(2);
+    let mut other = renderer(2);
+    let counters = [owner.validation_counter(), other.validation_counter()];
+    let mut uploaded = owner.upload(&base, &ShadingModel::ALL).unwrap();
+    let mut theirs = other.upload(&base, &ShadingModel::ALL).unwrap();
+    let settings = RenderSettings::new(&base, ColorFormat::Unorm8);
+    let misuse = |result: vkshade::Result<()>, what: &str| {
+        let error = result.unwrap_err();
+        assert_eq!(error.kind(), vkshade::ErrorKind::Misuse, "{what}: {error}");
+        assert!(error.to_string().contains("another renderer"), "{what}: {error}");
+    };
+    misuse(other.render(&mut uploaded, &settings).map(drop), "render");
+    misuse(other.submit(&mut uploaded, &settings).map(drop), "submit");
+    misuse(other.prepare(&uploaded, &settings).map(drop), "prepare");
+    misuse(other.update(&mut uploaded, &base).map(drop), "update");
+    let ticket = owner.submit(&mut uploaded, &settings).unwrap();
+    let their_ticket = other.submit(&mut theirs, &settings).unwrap();
+    misuse(other.wait(ticket).map(drop), "wait");
+    misuse(other.wait_into(ticket, &mut vec![0u8; 40 * 30 * 4]).map(drop), "wait_into");
+    misuse(other.is_done(ticket).map(drop), "is_done");
+    misuse(owner.wait(their_ticket).map(drop), "wait, the other way");
+    // Both still collect their own frames, the same image from the same scene.
+    let (mine, _) = owner.wait(ticket).unwrap();
+    let (yours, _) = other.wait(their_ticket).unwrap();
+    assert!(mine == yours, "the same scene on two renderers");
+    assert!(mine == owner.render(&mut uploaded, &settings).unwrap());
+    drop((uploaded, theirs, owner, other));
+    for counter in counters {
+        assert_eq!(counter.load(Ordering::SeqCst), 0, "validation messages");
+    }
+}

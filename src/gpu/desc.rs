@@ -49,15 +49,23 @@ pub struct ExternalVulkan {
 
 /// A caller's image to render into instead of reading back to the host: a 2D image of the
 /// render's colour format (`ColorFormat::Unorm8`: R8G8B8A8_UNORM, `Float32`:
-/// R32G32B32A32_SFLOAT), at least the render's size, one mip level and layer, with
+/// R32G32B32A32_SFLOAT), at least the render's size, one sample, one mip level and layer, with
 /// TRANSFER_DST usage. It is in `layout_before` when the frame's commands run (after `wait`
 /// is signalled) and in `layout_after` when they are done (`signal` is signalled then, and
-/// `render_to_image` returns after that).
+/// `render_to_image` returns after that). `format`, `extent`, `usage` and `samples` are those
+/// the image was created with: `render_to_image` refuses a target whose values do not fit
+/// the render (`ErrorKind::Misuse`) before recording anything.
 pub struct TargetImage<'a> {
     /// The image that receives the frame.
     pub image: vk::Image,
     /// Its format: the render's colour format (checked).
     pub format: vk::Format,
+    /// Its width and height: at least the render's (checked; the frame lands at the top left).
+    pub extent: vk::Extent2D,
+    /// The usage it was created with: TRANSFER_DST at least (checked).
+    pub usage: vk::ImageUsageFlags,
+    /// Its sample count: one (checked; the frame is resolved before it is copied).
+    pub samples: vk::SampleCountFlags,
     /// Its layout when the frame's commands run (UNDEFINED: contents discarded).
     pub layout_before: vk::ImageLayout,
     /// The layout it is left in.

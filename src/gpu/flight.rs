@@ -16,10 +16,12 @@ use crate::vulkan::device::Device;
 use crate::vulkan::query::QueryPool;
 use crate::vulkan::recorder::FrameCommands;
 
-/// A submitted frame, to collect with `Renderer::wait` or `wait_into`.
+/// A submitted frame, to collect with `Renderer::wait` or `wait_into` of the renderer that
+/// gave it (another renderer refuses it: `ErrorKind::Misuse`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[must_use = "a submitted frame's image is collected with Renderer::wait"]
 pub struct Ticket {
+    pub(crate) renderer: u64,
     pub(crate) slot: usize,
     pub(crate) serial: u64,
 }

@@ -8,6 +8,7 @@
 
 use ash::vk;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 use super::conv;
@@ -41,6 +42,8 @@ pub use super::plan::FLAT_PER_FRAGMENT_RATIO;
 /// (`render`), with frames in flight (`submit`, `wait`), or into an engine's image
 /// (`render_to_image`). Send and Sync: an engine may move it to its render thread.
 pub struct Renderer {
+    /// This renderer's number (`NEXT_RENDERER`), in every handle it gives.
+    id: u64,
     pipelines: HashMap<PipelineKey, Pipeline>,
     /// Built on the first render of a scene with shadows.
     shadow_pass: Option<Pipeline>,
@@ -62,6 +65,37 @@ pub struct Renderer {
     layouts: Layouts,
     device: Arc<Device>,
 }
+
+/// Refuses a target image that does not fit the render (see `TargetImage`).
+fn check_target(target: &TargetImage, settings: &RenderSettings) -> Result<()> {
+    let refuse = |message: String| Err(Error::misuse("target image", message));
+    let format = conv::color_format(settings.format);
+    if target.format != format {
+        return refuse(format!(
+            "the image is {:?}; this render's colour format is {format:?}",
+            target.format
+        ));
+    }
+    let vk::Extent2D { width, height } = target.extent;
+    if width < settings.width || height < settings.height {
+        return refuse(format!(
+            "the image is {width} x {height}, smaller than the render's {} x {}",
+            settings.width, settings.height
+        ));
+    }
+    if !target.usage.contains(vk::ImageUsageFlags::TRANSFER_DST) {
+        return refuse(format!("the image's usage {:?} lacks TRANSFER_DST", target.usage));
+    }
+    if target.samples != vk::SampleCountFlags::TYPE_1 {
+        return refuse(format!("the image has {:?} samples; it needs one", target.samples));
+    }
+    Ok(())
+}
+
+/// Every renderer's own number, so that a handle it gave (`GpuScene`, `Ticket`) is known
+/// for its: handles of another renderer name buffers, descriptor sets and frame slots that
+/// are not this renderer's, and recording them would be undefined behaviour.
+static NEXT_RENDERER: AtomicU64 = AtomicU64::new(1);
 
 impl Renderer {
     /// A renderer on its own Vulkan instance and device: the best device, or the one
@@ -118,6 +152,7 @@ impl Renderer {
         let cpu = device.info.device_type == vk::PhysicalDeviceType::CPU;
         let caps = DeviceCaps::new(cpu, &device.info.limits, sample_counts);
         Ok(Renderer {
+            id: NEXT_RENDERER.fetch_add(1, Ordering::Relaxed),
             pipelines: HashMap::new(),
             shadow_pass: None,
             floors: HashMap::new(),
@@ -224,7 +259,10 @@ impl Renderer {
                 ));
             }
         }
-        GpuScene::new(&self.device, &self.layouts, scene, meshes, analysis, flat)
+        let mut uploaded =
+            GpuScene::new(&self.device, &self.layouts, scene, meshes, analysis, flat)?;
+        uploaded.renderer = self.id;
+        Ok(uploaded)
     }
 
     /// Brings an upload up to date with `scene`, without uploading again: every light's
@@ -233,6 +271,7 @@ impl Renderer {
     /// they were uploaded with (upload again to swap a mesh). The next render gives what
     /// uploading `scene` from scratch would; the report says what had to be rebuilt.
     pub fn update(&mut self, uploaded: &mut GpuScene, scene: &Scene) -> Result<UpdateReport> {
+        self.owns(uploaded)?;
         scene.validate()?;
         // Every frame in flight has its own lights and objects; the shadow maps are shared,
         // so a scene with shadows waits for its frames in flight first.
@@ -281,6 +320,7 @@ impl Renderer {
 
     /// `prepare`, returning the frame's plan.
     fn prepare_plan(&mut self, scene: &GpuScene, settings: &RenderSettings) -> Result<RenderPlan> {
+        self.owns(scene)?;
         let facts = scene.facts(settings.camera.eye);
         let plan = RenderPlan::new(&self.caps, &facts, settings, &self.options)?;
         let key = plan.key;
@@ -527,7 +567,7 @@ impl Renderer {
         }
         scene.submitted_async = true;
         self.next_slot = (slot + 1) % self.slots.len();
-        Ok(Ticket { slot, serial })
+        Ok(Ticket { renderer: self.id, slot, serial })
     }
 
     /// Renders into the caller's image (`TargetImage`) instead of the host: the same frame,
@@ -544,16 +584,7 @@ impl Renderer {
         settings: &RenderSettings,
         target: &TargetImage,
     ) -> Result<FrameStats> {
-        let format = conv::color_format(settings.format);
-        if target.format != format {
-            return Err(Error::invalid(
-                Setting::Shading,
-                format!(
-                    "the target image is {:?}; this render's colour format is {format:?}",
-                    target.format
-                ),
-            ));
-        }
+        check_target(target, settings)?;
         let external = ExternalCopy {
             image: target.image,
             before: target.layout_before,
@@ -599,7 +630,7 @@ impl Renderer {
         // SAFETY: as in `submit`; the floor names only the slot's targets and a pipeline.
         unsafe { self.slots[slot].submit(&self.device, &frame, &content, start, serial, 0)? };
         self.next_slot = (slot + 1) % self.slots.len();
-        self.wait(Ticket { slot, serial })
+        self.wait(Ticket { renderer: self.id, slot, serial })
     }
 
     /// Waits for a submitted frame and returns its image and what it cost.
@@ -618,8 +649,11 @@ impl Renderer {
 
     /// Whether a submitted frame has finished on the GPU (its `wait` will not block).
     pub fn is_done(&self, ticket: Ticket) -> Result<bool> {
-        let slot =
-            self.slots.get(ticket.slot).ok_or(Error::internal("a ticket of another renderer"))?;
+        self.owns_ticket(ticket)?;
+        let slot = self
+            .slots
+            .get(ticket.slot)
+            .ok_or(Error::internal("a ticket beyond the frame slots"))?;
         slot.is_done(ticket.serial)
     }
 
@@ -634,7 +668,28 @@ impl Renderer {
     }
 
     fn slot_of(&mut self, ticket: Ticket) -> Result<&mut FrameSlot> {
-        self.slots.get_mut(ticket.slot).ok_or(Error::internal("a ticket of another renderer"))
+        self.owns_ticket(ticket)?;
+        self.slots.get_mut(ticket.slot).ok_or(Error::internal("a ticket beyond the frame slots"))
+    }
+
+    /// An error unless this renderer gave `ticket`.
+    fn owns_ticket(&self, ticket: Ticket) -> Result<()> {
+        match ticket.renderer == self.id {
+            true => Ok(()),
+            false => Err(Error::misuse("ticket", "a ticket of another renderer")),
+        }
+    }
+
+    /// An error unless this renderer uploaded `scene`: its buffers and descriptor sets are
+    /// another renderer's (perhaps of another device) otherwise.
+    fn owns(&self, scene: &GpuScene) -> Result<()> {
+        match scene.renderer == self.id {
+            true => Ok(()),
+            false => Err(Error::misuse(
+                "scene",
+                "a GpuScene uploaded by another renderer (upload the scene with this one)",
+            )),
+        }
     }
 }
 

@@ -45,6 +45,8 @@ pub struct Draw {
 /// objects and frame uniforms per frame slot, shadow maps where a light casts shadows. Made by
 /// `Renderer::upload`, brought up to date by `Renderer::update`, rendered by the same renderer.
 pub struct GpuScene {
+    /// The renderer that uploaded it (`Renderer`'s number); only it renders or updates it.
+    pub(crate) renderer: u64,
     /// Every object's vertices, then (for flat) the copies its provoking-vertex layout adds.
     pub(crate) positions: Buffer,
     /// None for a flat-only upload: no normal buffer is made.
@@ -440,6 +442,7 @@ impl GpuScene {
         let imported_bytes = imported.positions + imported.normals + imported.indices;
         let made_bytes_in_place = imported.flat_indices + imported.flat_corners;
         let mut uploaded = GpuScene {
+            renderer: 0,
             shadows: None,
             positions: position_buffer,
             normals: normal_buffer,
