@@ -56,6 +56,10 @@ pub use ash;
 /// user's glam and vkshade's are the same.
 pub use glam;
 
+/// The render session of `vkshade render`: one renderer, the budget checked first, an upload
+/// shared by consecutive images of one geometry, `max_error`'s pick.
+pub use tools::session;
+
 pub use error::{Error, ErrorKind, Result, Setting};
 pub use gpu::features::SceneFeatures;
 pub use gpu::flight::Ticket;

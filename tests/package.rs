@@ -31,10 +31,46 @@ fn crates_of(tree: &str) -> BTreeSet<(String, String)> {
 
 /// Cargo unpacks the packages it verifies against (the library, for vkshade-cli) into its home
 /// under a folder named for the temporary registry, and reuses an unpacked copy of the same
-/// version without looking at it again: the last run's library would be built instead of
-/// today's. Those copies (in the folders of local registries, whose names start with `-`)
-/// are removed first.
-fn forget_unpacked_packages() {
+/// version without looking at it again; and it takes the build of a registry package of the
+/// same version in the target folder as fresh without looking at its sources: the last run's
+/// library would be built, or reused, instead of today's. Those copies (in the folders of
+/// local registries, whose names start with `-`) and the builds made from them (those whose
+/// dependency files name such a folder) are removed first.
+fn forget_unpacked_packages(target: &std::path::Path) {
+    let debug = target.join("debug");
+    let from_registry = |file: &std::path::Path| {
+        std::fs::read_to_string(file).is_ok_and(|text| text.contains("/registry/src/-"))
+    };
+    // deps/NAME-HASH.d for the libraries, build/NAME-HASH/ for the build scripts: the unit's
+    // fingerprint is .fingerprint/NAME-HASH (dashes for a library's underscores).
+    let mut stale: Vec<String> = Vec::new();
+    for entry in std::fs::read_dir(debug.join("deps")).into_iter().flatten().flatten() {
+        let name = entry.file_name().to_string_lossy().to_string();
+        if let Some(unit) = name.strip_suffix(".d").filter(|n| n.starts_with("vkshade")) {
+            if from_registry(&entry.path()) {
+                stale.push(unit.replace('_', "-"));
+            }
+        }
+    }
+    for entry in std::fs::read_dir(debug.join("build")).into_iter().flatten().flatten() {
+        let unit = entry.file_name().to_string_lossy().to_string();
+        // A run's `output` names its sources (rerun-if-changed), a build script's own
+        // build its `.d` file.
+        let files = std::fs::read_dir(entry.path()).into_iter().flatten().flatten();
+        let named = files.map(|f| f.path()).filter(|f| {
+            f.file_name().is_some_and(|n| n == "output") || f.extension().is_some_and(|e| e == "d")
+        });
+        if unit.starts_with("vkshade") && named.into_iter().any(|f| from_registry(&f)) {
+            std::fs::remove_dir_all(entry.path()).unwrap();
+            stale.push(unit);
+        }
+    }
+    for unit in stale {
+        let fingerprint = debug.join(".fingerprint").join(unit);
+        if fingerprint.is_dir() {
+            std::fs::remove_dir_all(&fingerprint).unwrap();
+        }
+    }
     let home = std::env::var_os("CARGO_HOME")
         .map(std::path::PathBuf::from)
         .or_else(|| std::env::var_os("HOME").map(|h| std::path::Path::new(&h).join(".cargo")));
@@ -103,7 +139,7 @@ fn the_workspace_packages_and_each_package_builds_alone() {
     // Every crate, verified: unpacked and built from its package, the path dependencies
     // replaced by the packages just made. The workspace's target folder is reused.
     let target = std::env::current_exe().unwrap().ancestors().nth(3).unwrap().to_path_buf();
-    forget_unpacked_packages();
+    forget_unpacked_packages(&target);
     let packaged = cargo()
         .args(["package", "--workspace", "--offline", "--allow-dirty", "--quiet"])
         .env("CARGO_TARGET_DIR", &target)

@@ -11,3 +11,4 @@ pub mod bench;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod pick;
+pub mod session;

@@ -13,14 +13,9 @@ use super::commands::{name_the_setting, validation_from_env, Overrides};
 use super::jobs::{complete, expand, load_jobs, shard_range, Frames, Item, Job};
 use super::progress::Progress;
 use vkshade::cpu::image_file::{encode, write_image, OutputKind};
-use vkshade::gpu::budget::MemoryEstimate;
 use vkshade::gpu::explain::FrameFacts;
-use vkshade::model::scene::{Geometry, NormalMode};
-use vkshade::vulkan::CacheStatus;
-use vkshade::{
-    GpuScene, Readback, RenderOptions, RenderSettings, Renderer, RendererDesc, Scene, Setting,
-    ShadingModel,
-};
+use vkshade::session::{Note, Request, Session, SessionDesc, Setup, Step};
+use vkshade::{RenderOptions, RenderSettings, Renderer, RendererDesc, Scene, Setting};
 
 /// What every job gets unless it says otherwise.
 pub struct Options {
@@ -37,28 +32,6 @@ pub struct Options {
     pub json: bool,
     /// The format of `-o -` (stdout).
     pub stdout_format: OutputKind,
-}
-
-/// What an upload was made from: the same key means `update` can bring it to a new scene.
-#[derive(PartialEq)]
-struct GeometryKey {
-    scene: PathBuf,
-    objects: Vec<(Geometry, NormalMode, u64, bool)>,
-    variant: ShadingModel,
-}
-
-fn geometry_key(path: &Path, scene: &Scene, variant: ShadingModel) -> GeometryKey {
-    GeometryKey {
-        scene: path.to_path_buf(),
-        objects: scene
-            .objects
-            .iter()
-            .map(|o| {
-                (o.geometry.clone(), o.normals, o.crease_angle.to_bits(), o.transform.mirrors())
-            })
-            .collect(),
-        variant,
-    }
 }
 
 /// What one rendered image reports.
@@ -82,82 +55,28 @@ pub fn mark_process_start() {
     PROCESS_START.get_or_init(Instant::now);
 }
 
-/// The set-up of the image that started the device, stage by stage, in milliseconds: the
-/// device, the meshes (built meanwhile on another thread) and their check and analysis for
-/// the upload (`PreparedMeshes`, on the same thread after them), their upload, the pipeline, and
-/// from the start of the process to the first frame ready to record (`--json`'s "setup").
-#[derive(Clone, Copy, Debug, Default)]
-struct Setup {
-    device: f64,
-    meshes: f64,
-    analysis: f64,
-    upload: f64,
-    pipeline: f64,
-    ready: f64,
-}
-
-/// A scene's meshes for its upload: prepared while the device started (or the error that
-/// checking them found), or built after.
-enum Meshes {
-    Prepared(vkshade::Result<vkshade::gpu::prepared::PreparedMeshes>),
-    Built(Vec<vkshade::model::mesh::Mesh>),
-}
-
-impl Meshes {
-    fn get(&self) -> &[vkshade::model::mesh::Mesh] {
-        match self {
-            Meshes::Prepared(Ok(prepared)) => prepared.meshes(),
-            Meshes::Prepared(Err(_)) => &[],
-            Meshes::Built(built) => built,
-        }
-    }
-}
-
-fn ms_since(start: Instant) -> f64 {
-    start.elapsed().as_secs_f64() * 1e3
-}
-
-struct Session<'a> {
+/// The library's render session, with the scene last read (a job's frames read it once).
+struct Batch<'a> {
     options: &'a Options,
-    /// The set-up being measured, until the first image reports it.
-    setup: Option<Setup>,
-    renderer: Option<Renderer>,
-    upload: Option<(GeometryKey, GpuScene)>,
+    session: Session,
     scene: Option<(usize, Scene)>,
 }
 
-impl Session<'_> {
-    /// How the GPU renders every job of the run: the command line's flags.
-    fn render_options(&self) -> RenderOptions {
-        let o = &self.options.overrides;
-        RenderOptions {
-            uber: o.uber,
-            light_culling: !o.no_light_culling,
-            flat_evaluation: o.flat_evaluation,
-            term_source: o.term_source,
-            // The GPU time and fragment count cost a little: recorded only when printed.
-            statistics: o.explain || self.options.json,
-            ..RenderOptions::default()
-        }
+/// How the GPU renders every job of the run: the command line's flags.
+fn render_options(options: &Options) -> RenderOptions {
+    let o = &options.overrides;
+    RenderOptions {
+        uber: o.uber,
+        light_culling: !o.no_light_culling,
+        flat_evaluation: o.flat_evaluation,
+        term_source: o.term_source,
+        // The GPU time and fragment count cost a little: recorded only when printed.
+        statistics: o.explain || options.json,
+        ..RenderOptions::default()
     }
+}
 
-    fn renderer(&mut self) -> anyhow::Result<&mut Renderer> {
-        if self.renderer.is_none() {
-            let renderer = Renderer::new(&RendererDesc {
-                device: self.options.device.clone(),
-                validation: validation_from_env(),
-                pipeline_cache: self.options.pipeline_cache.clone(),
-                options: self.render_options(),
-                ..RendererDesc::default()
-            })?;
-            if let CacheStatus::Ignored { reason } = renderer.pipeline_cache_status() {
-                eprintln!("warning: the pipeline cache is ignored and will be rewritten: {reason}");
-            }
-            self.renderer = Some(renderer);
-        }
-        self.renderer.as_mut().ok_or_else(|| anyhow!("no renderer"))
-    }
-
+impl Batch<'_> {
     fn render(
         &mut self,
         job: &Job,
@@ -199,170 +118,51 @@ impl Session<'_> {
             samples: job.samples.or(o.samples),
             ..o.clone()
         };
-        let scene_path = job.scene.clone();
-        let variants: &[ShadingModel] = if options.max_error.is_some() {
-            &ShadingModel::ALL
-        } else {
-            &[settings.shading.model]
+        let scene_path = &job.scene;
+        let request = Request {
+            scene: &scene,
+            source: scene_path,
+            settings,
+            fixed_shading: job.shading.or(o.shading),
+            fixed_samples: job.samples.or(o.samples),
         };
-        let key = geometry_key(&scene_path, &scene, settings.shading.model);
-        let shared =
-            options.max_error.is_none() && self.upload.as_ref().is_some_and(|(k, _)| *k == key);
-        let limit = options.max_memory.or_else(vkshade::gpu::budget::default_limit);
-        // The scene's triangles, where the estimate counted them.
-        let budget = |readback: Readback| -> anyhow::Result<Option<u64>> {
-            let Some(limit) = limit else { return Ok(None) };
-            let estimate = MemoryEstimate::of(&scene, &settings, readback, variants)?;
-            estimate
-                .check(limit)
-                .map_err(|e| anyhow!("{}: {}", scene_path.display(), said_with_flags(&e)))?;
-            Ok(Some(estimate.triangles))
-        };
-        let normals = ShadingModel::any_needs_normals(variants);
-        let mut early_meshes = None;
-        let mut prepared = None;
-        if !shared {
-            self.upload = None;
-            // What the render needs at the least (no readback buffer), before anything is built.
-            let triangles = budget(Readback::InPlace)?;
-            if self.renderer.is_none() && options.max_error.is_none() {
-                // The first scene's meshes are built (or read) while the device starts: each
-                // takes tens of milliseconds for a dense mesh, and neither needs the other.
-                // (The binary's one malloc arena keeps what an OBJ's reading frees on the
-                // second thread from staying resident.) Then checked and analysed for the
-                // upload (`PreparedMeshes`), which needs no device either: the upload is left
-                // the writing of its buffers. A bad mesh's error waits for the upload, where
-                // it would have come; one that cannot be read or built, for the step before.
-                let build = || {
-                    let start = Instant::now();
-                    let meshes = vkshade::model::mesh::scene_meshes_with(&scene, normals);
-                    let built = ms_since(start);
-                    let start = Instant::now();
-                    let prepared =
-                        meshes.map(|m| vkshade::gpu::prepared::PreparedMeshes::new(m, variants));
-                    (prepared, built, ms_since(start))
-                };
-                let (meshes, started) = std::thread::scope(|scope| {
-                    // The device's start begins once the thread runs: a thread started while
-                    // the Vulkan loader opens lavapipe (`dlopen`, 25-30 ms) waits for the
-                    // loader's lock until it is done, to set up its thread-local storage.
-                    let (entered, running) = std::sync::mpsc::channel::<()>();
-                    let thread = std::thread::Builder::new().spawn_scoped(scope, move || {
-                        entered.send(()).ok();
-                        build()
-                    });
-                    running.recv().ok();
-                    let start = Instant::now();
-                    let started = self.renderer().map(|_| ms_since(start));
-                    // While the meshes are still being built: the pipeline the render most
-                    // likely needs (a wrong guess, or a failure, leaves it to `prepare`,
-                    // which reports its own errors).
-                    if let Ok(renderer) = self.renderer() {
-                        renderer.prepare_ahead_counted(&scene, &settings, triangles).ok();
-                    }
-                    // Where no thread could be made, the meshes are built here, after.
-                    let meshes = match thread {
-                        Ok(handle) => handle.join().map_err(|_| ()),
-                        Err(_) => Ok(build()),
-                    };
-                    (meshes, started)
-                });
-                let device = started?;
-                let (prepared, meshes, analysis) =
-                    meshes.map_err(|_| anyhow!("building the meshes failed"))?;
-                self.setup = Some(Setup { device, meshes, analysis, ..Setup::default() });
-                // A mesh that cannot be read or built is said where it would have been.
-                early_meshes = Some(prepared);
+        let messages_before = self.session.started().map_or(0, Renderer::validation_messages);
+        let mut sweep = options.max_error.map(|_| Progress::new("max-error", options.quiet));
+        let mut notes = |note: Note| match note {
+            Note::Mesh(warning) => progress.println(&format!("warning: {warning}")),
+            Note::Upload(warning) => {
+                progress.println(&format!("warning: {}: {warning}", scene_path.display()))
             }
-        }
-        let renderer = self.renderer()?;
-        // The budget counts the readback buffer only where the device copies into one (where
-        // it reads the target in place, the check above was this one: an OBJ is not read and
-        // counted again).
-        if !shared && !matches!(renderer.reads_in_place(&settings), Ok(true)) {
-            budget(Readback::Copy)?;
-        }
-        renderer.check(&settings).map_err(|e| name_the_setting(e, &flagged, &scene_path))?;
-        let messages_before = renderer.validation_messages();
-        let (scene, settings, mut uploaded) = if shared {
-            let Some((_, mut uploaded)) = self.upload.take() else {
-                return Err(anyhow!("no upload"));
-            };
-            let renderer = self.renderer()?;
-            renderer
-                .update(&mut uploaded, &scene)
-                .context(format!("updating {}", scene_path.display()))?;
-            (scene, settings, uploaded)
-        } else {
-            let mut meshes = match early_meshes {
-                Some(prepared) => Meshes::Prepared(prepared?),
-                None => Meshes::Built(vkshade::model::mesh::scene_meshes_with(&scene, normals)?),
-            };
-            for warning in meshes.get().iter().flat_map(|m| &m.warnings) {
-                progress.println(&format!("warning: {warning}"));
+            Note::Picked(why) => progress.println(why),
+            Note::CacheIgnored(reason) => {
+                eprintln!("warning: the pipeline cache is ignored and will be rewritten: {reason}")
             }
-            let (mut scene, mut settings) = (scene, settings);
-            if let Some(max_error) = options.max_error {
-                let picked = vkshade::tools::pick::pick(
-                    renderer,
-                    &scene,
-                    &settings,
-                    &vkshade::tools::pick::Ask {
-                        shading: job.shading.or(o.shading),
-                        samples: job.samples.or(o.samples),
-                        max_error,
-                        cache: options.pipeline_cache.as_deref(),
-                    },
-                    &mut Progress::new("max-error", options.quiet).callback(),
-                )
-                .map_err(|e| anyhow!(said_with_flags(&e)))?;
-                progress.println(&picked.why);
-                meshes = Meshes::Built(vkshade::model::mesh::scene_meshes(&picked.scene)?);
-                (scene, settings) = (picked.scene, picked.settings);
-            }
-            let renderer = self.renderer()?;
-            let start = Instant::now();
-            let variants = [settings.shading.model];
-            let uploaded = match meshes {
-                Meshes::Prepared(prepared) => {
-                    prepared.and_then(|p| renderer.upload_prepared(&scene, p, &variants))
+            Note::Progress(done, total, what) => {
+                if let Some(sweep) = &mut sweep {
+                    sweep.step(done, total, what);
                 }
-                Meshes::Built(built) => renderer.upload_meshes(&scene, built, &variants),
             }
-            .context(format!("uploading {}", scene_path.display()))?;
-            if let Some(mut setup) = self.setup {
-                setup.upload = ms_since(start);
-                let start = Instant::now();
-                let renderer = self.renderer()?;
-                renderer
-                    .prepare(&uploaded, &settings)
-                    .context(format!("preparing {}", scene_path.display()))?;
-                setup.pipeline = ms_since(start);
-                // What --explain says of the pipeline is what this preparation did (the
-                // render then finds it built).
-                prepared = renderer.explanation();
-                setup.ready = PROCESS_START.get().map_or(0.0, |t| ms_since(*t));
-                self.setup = Some(setup);
-            }
-            for warning in uploaded.warnings() {
-                progress.println(&format!("warning: {}: {warning}", scene_path.display()));
-            }
-            (scene, settings, uploaded)
         };
-        let renderer = self.renderer()?;
-        let (image, stats) = renderer
-            .render_with_stats(&mut uploaded, &settings)
-            .context(format!("rendering {}", scene_path.display()))?;
-        let explanation = match (prepared, renderer.explanation()) {
-            (Some(p), Some(e)) if p.pipeline == e.pipeline => Some(p),
-            (_, e) => e,
-        };
-        if let (true, false, Some(explanation)) = (o.explain, options.json, explanation) {
+        let frame = self.session.render(request, &mut notes).map_err(|e| {
+            let path = scene_path.display();
+            match e.step {
+                Step::Budget => anyhow!("{path}: {}", said_with_flags(&e.error)),
+                Step::Check => name_the_setting(e.error, &flagged, scene_path),
+                Step::MaxError => anyhow!(said_with_flags(&e.error)),
+                Step::Update => anyhow::Error::new(e.error).context(format!("updating {path}")),
+                Step::Upload => anyhow::Error::new(e.error).context(format!("uploading {path}")),
+                Step::Prepare => anyhow::Error::new(e.error).context(format!("preparing {path}")),
+                Step::Render => anyhow::Error::new(e.error).context(format!("rendering {path}")),
+                Step::Device | Step::Meshes => e.error.into(),
+            }
+        })?;
+        let renderer = self.session.renderer()?;
+        if let (true, false, Some(explanation)) = (o.explain, options.json, &frame.explanation) {
             let facts = FrameFacts {
                 cache: renderer.pipeline_cache_status(),
-                stats: &stats,
-                shadow_map_size: scene.output.shadow_map_size,
-                shadow_map_bytes: uploaded.shadow_map_bytes(),
+                stats: &frame.stats,
+                shadow_map_size: frame.scene.output.shadow_map_size,
+                shadow_map_bytes: frame.shadow_map_bytes,
             };
             for line in explanation.lines(&facts) {
                 println!("{line}");
@@ -372,10 +172,6 @@ impl Session<'_> {
         if messages > 0 {
             return Err(anyhow!("the Vulkan validation layer reported {messages} message(s) (printed above); no image written"));
         }
-        let triangles = uploaded.triangle_count;
-        if options.max_error.is_none() {
-            self.upload = Some((key, uploaded));
-        }
         match &item.output {
             Some(path) => {
                 // A numbered sequence or a pattern names folders that may not exist yet.
@@ -383,11 +179,11 @@ impl Session<'_> {
                     std::fs::create_dir_all(folder)
                         .with_context(|| format!("{}: creating the folder", path.display()))?;
                 }
-                write_image(path, &image)?
+                write_image(path, &frame.image)?
             }
             None => {
                 use std::io::Write;
-                let bytes = encode(Path::new("-"), kind, &image)?;
+                let bytes = encode(Path::new("-"), kind, &frame.image)?;
                 let mut stdout = std::io::stdout().lock();
                 stdout
                     .write_all(&bytes)
@@ -396,13 +192,13 @@ impl Session<'_> {
             }
         }
         Ok(Rendered {
-            settings,
+            settings: frame.settings,
             ms: started.elapsed().as_secs_f64() * 1e3,
-            gpu_ms: stats.gpu_ms,
-            triangles,
-            drawn: stats.triangles,
-            updated: shared,
-            setup: self.setup.take().filter(|s| s.ready > 0.0),
+            gpu_ms: frame.stats.gpu_ms,
+            triangles: frame.triangles,
+            drawn: frame.stats.triangles,
+            updated: frame.updated,
+            setup: frame.setup.filter(|s| s.ready > 0.0),
         })
     }
 }
@@ -431,7 +227,20 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
     }
     let total = items.len();
     let started = Instant::now();
-    let mut session = Session { options, setup: None, renderer: None, upload: None, scene: None };
+    let renderer = RendererDesc {
+        device: options.device.clone(),
+        validation: validation_from_env(),
+        pipeline_cache: options.pipeline_cache.clone(),
+        options: render_options(options),
+        ..RendererDesc::default()
+    };
+    let session = Session::new(SessionDesc {
+        renderer,
+        max_memory: options.max_memory,
+        max_error: options.max_error,
+        process_start: PROCESS_START.get().copied(),
+    });
+    let mut session = Batch { options, session, scene: None };
     let mut progress = Progress::bar_only("render", options.quiet || total < 2);
     let (mut rendered, mut skipped, mut failed) = (0usize, 0usize, 0usize);
     // A job whose scene cannot be read fails once, not once per frame.
@@ -514,7 +323,7 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
                 let message = format!("{e:#}").replace('\n', " ");
                 report_failure(options, &progress, Some(job), item.frame, &message);
                 // A failed job leaves nothing to share.
-                session.upload = None;
+                session.session.forget_upload();
                 if session.scene.as_ref().is_none_or(|(j, _)| *j != item.job) {
                     unreadable = Some(item.job);
                 }
@@ -522,7 +331,7 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
         }
     }
     progress.step(total, total, "done");
-    if let Some(renderer) = &session.renderer {
+    if let Some(renderer) = session.session.started() {
         if let Err(e) = renderer.save_pipeline_cache() {
             eprintln!("warning: the pipeline cache was not saved: {e}");
         }
