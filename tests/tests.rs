@@ -19,6 +19,7 @@ mod same_image; // what a frame leaves out (uber, culling of clusters, depth...)
 mod shadows; // shadow maps against exact hard shadows, and no cost without shadows
 
 // The library as an engine uses it.
+mod code_built; // a scene built in code gets the scene file's error, key and words
 mod culling; // light culling per object: the same image, fewer lights looped over
 mod dependent; // a crate naming vkshade by path builds and renders the same pixels
 mod examples; // examples/ run: headless writes its PNG, engine_loop runs to the end
@@ -27,7 +28,6 @@ mod flight; // frames in flight give, in order, the images of a synchronous loop
 mod session; // the render session: an upload shared within a geometry, the budget first
 mod soak; // many frames in one process keep memory flat and leave no Vulkan object
 mod update; // update() equals a fresh upload of the changed scene
-mod validation; // a scene built in code gets the scene file's error, key and words
 
 // The command line, files and input.
 mod batch; // batches, job lists, shards, sequences, GNU parallel

@@ -320,20 +320,20 @@ mod tests {
 
     #[test]
     fn a_point_is_apart_only_outside_every_box_by_a_margin_and_within_range() {
-        let floor = (DVec3::new(-3.0, -1.0, -3.0), DVec3::new(3.0, -1.0, 3.0));
+        let ground = (DVec3::new(-3.0, -1.0, -3.0), DVec3::new(3.0, -1.0, 3.0));
         let ball = (DVec3::new(4.0, -1.0, -1.0), DVec3::new(6.0, 1.0, 1.0));
-        let boxes = [floor, ball];
-        // Above the floor (inside any sphere around it), and beside the ball.
+        let boxes = [ground, ball];
+        // Above the ground (inside any sphere around it), and beside the ball.
         assert!(apart_from(DVec3::new(0.0, 0.5, 0.0), &boxes));
         assert!(apart_from(DVec3::new(7.0, 0.0, 0.0), &boxes));
-        // On the floor, in the ball, and just off the floor within the margin.
+        // On the ground, in the ball, and just off the ground within the margin.
         assert!(!apart_from(DVec3::new(1.0, -1.0, 1.0), &boxes));
         assert!(!apart_from(DVec3::new(5.0, 0.5, 0.0), &boxes));
         assert!(!apart_from(DVec3::new(1.0, -0.999, 1.0), &boxes));
         // Too far from a box, and not a point.
         assert!(!apart_from(DVec3::new(0.0, 2e12, 0.0), &boxes));
         assert!(!apart_from(DVec3::new(f64::NAN, 3.0, 0.0), &boxes));
-        // PlainVectors from nothing.
+        // Apart from nothing.
         assert!(apart_from(DVec3::ZERO, &[]));
     }
 

@@ -134,7 +134,7 @@ fn local_box(positions: &[[f32; 3]]) -> Option<(DVec3, DVec3)> {
     Some((lo.as_dvec3(), hi.as_dvec3()))
 }
 
-/// Meshes, one per object, checked (`Mesh::validate`) and analysed for an upload ahead of it
+/// Meshes, one per object, checked (`Mesh::check`) and analysed for an upload ahead of it
 /// and without a device (with flat shading's arrays where flat is among the variants);
 /// `Renderer::upload_prepared` uploads them as `upload_meshes` would the same meshes by
 /// value, with the same images, leaving it only the writing of its buffers. The meshes cannot
@@ -177,7 +177,7 @@ impl PreparedMeshes {
             let helper = beside.then(|| {
                 std::thread::Builder::new().spawn_scoped(scope, || FlatArrays::of(&meshes)).ok()
             });
-            let checked = meshes.iter().enumerate().try_for_each(|(i, m)| m.validate(i));
+            let checked = meshes.iter().enumerate().try_for_each(|(i, m)| m.check(i));
             let analysis = checked.is_ok().then(|| Analysis::of(&meshes));
             let arrays = match helper {
                 Some(Some(handle)) => handle.join().ok(),

@@ -245,10 +245,10 @@ impl Renderer {
                 format!("{} meshes for {} objects", meshes.len(), scene.objects.len()),
             ));
         }
-        scene.validate()?;
+        scene.check()?;
         if analysis.is_none() {
             for (index, mesh) in meshes.iter().enumerate() {
-                mesh.validate(index)?;
+                mesh.check(index)?;
             }
         }
         if let Some(&model) = variants.iter().find(|m| m.needs_normals()) {
@@ -272,7 +272,7 @@ impl Renderer {
     /// uploading `scene` from scratch would; the report says what had to be rebuilt.
     pub fn update(&mut self, uploaded: &mut GpuScene, scene: &Scene) -> Result<UpdateReport> {
         self.owns(uploaded)?;
-        scene.validate()?;
+        scene.check()?;
         // Every frame in flight has its own lights and objects; the shadow maps are shared,
         // so a scene with shadows waits for its frames in flight first.
         if uploaded.shadows.is_some() || !super::shadow_views::shadowed(&scene.lights).is_empty() {

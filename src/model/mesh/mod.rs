@@ -129,7 +129,7 @@ impl Mesh {
     /// Checks a mesh built in code (an OBJ's is checked as it is read): whole triangles,
     /// indices that name vertices, finite positions within the scene's bound, and either no
     /// normals or one finite normal per vertex. `object` names it in the error.
-    pub fn validate(&self, object: usize) -> crate::error::Result<()> {
+    pub fn check(&self, object: usize) -> crate::error::Result<()> {
         let fail = |message: String| {
             crate::error::Error::input("scene", format!("object[{object}] mesh: {message}"))
         };
@@ -416,7 +416,7 @@ pub fn mesh_with_normals_weighted(
         (mode, &topology.vertex_normals)
     {
         // One normal per position: the mesh is the topology itself, nothing to split (a
-        // position without a normal gets NaN, which `Mesh::validate` refuses).
+        // position without a normal gets NaN, which `Mesh::check` refuses).
         let indices = topology.triangles.iter().flatten().copied();
         let normal = |v: usize| normals.get(v).map_or([f32::NAN; 3], |n| n.as_vec3().to_array());
         let position = |v: usize| topology.positions[v].as_vec3().to_array();

@@ -104,7 +104,7 @@ impl Mesh {
     /// Renumbers the vertices for the vertex cache (see the module): the triangles, their
     /// order and their corners' order stay as they are. Every mesh vkshade builds is already
     /// ordered so; a mesh built in code can call this before it is uploaded. Time and memory
-    /// linear in the mesh; indices out of range are left for `validate` to report.
+    /// linear in the mesh; indices out of range are left for `check` to report.
     pub fn order_for_cache(&mut self) {
         let count = self.positions.len();
         let Ok(count32) = u32::try_from(count) else { return };

@@ -4,10 +4,10 @@
 //! passed the checks in `parse/` (`parse/checks.rs`) (finite numbers, ranges, required keys, no unknown keys),
 //! so the renderer and the CPU reference can trust it.
 
+mod check;
 mod frames;
 mod parse;
 pub(crate) mod rules;
-mod validate;
 
 use glam::{DMat3, DMat4, DVec3};
 use std::path::{Path, PathBuf};
@@ -35,7 +35,7 @@ pub fn shape_triangle_count(shape: &Shape) -> u64 {
 
 /// A scene: output, camera, shading, lights and objects, as `docs/scene-format.md` defines
 /// them. Read from TOML (`Scene::load`, `from_toml`, `from_toml_str`) or built in code
-/// (`Scene::new`); either way `validate` applies the same rules.
+/// (`Scene::new`); either way `check` applies the same rules.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
     /// Image size, background, samples, shadow-map size, transparency.

@@ -1,6 +1,6 @@
 //! What every value of a scene must be, once: each rule is a test and the words for what it
 //! expects. The TOML parser applies them where it reads a key (and so names the line), and
-//! `Scene::validate` applies the same rules to a scene however it was made, so a scene built
+//! `Scene::check` applies the same rules to a scene however it was made, so a scene built
 //! in code gets the errors a scene file gets.
 
 use glam::DVec3;

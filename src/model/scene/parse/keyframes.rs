@@ -82,7 +82,7 @@ impl Ctx<'_> {
         let animated = Scene { animation: animation.clone(), ..scene.clone() };
         for (index, spanned) in raw.iter().enumerate() {
             let frame = spanned.get_ref().get("frame").and_then(number).unwrap_or(0.0);
-            animated.at_frame(frame).validate().map_err(|e| {
+            animated.at_frame(frame).check().map_err(|e| {
                 let message = match &e {
                     Error::Input { message, .. } => message.clone(),
                     other => other.to_string(),

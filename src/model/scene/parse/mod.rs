@@ -322,7 +322,7 @@ pub(super) fn parse(text: &str, path: &Path, folder: &Path) -> Result<Scene> {
     scene.animation = ctx.keyframes(&scene, &raw.keyframe, easing)?;
     // Every rule was applied above, where each key was read; this is the same check a scene
     // built in code gets, and the net for any rule the reading above would miss.
-    scene.validate()?;
+    scene.check()?;
     Ok(scene)
 }
 

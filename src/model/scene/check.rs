@@ -1,4 +1,4 @@
-//! `Scene::validate`: the rules of `scene::rules` applied to a scene however it was made. The
+//! `Scene::check`: the rules of `scene::rules` applied to a scene however it was made. The
 //! TOML parser applies the same rules as it reads (naming lines) and this at the end; a scene
 //! built in code is checked here when it is uploaded. The keys and words are the parser's,
 //! so a code-built scene gets the scene file's errors, located at its `source` (or "scene").
@@ -213,7 +213,7 @@ impl Scene {
     /// same keys and the same words as the parser's errors, located at `source` (or "scene"
     /// for a scene built in code). `Renderer::upload` calls it, so nothing reaches the GPU that
     /// would panic, give NaN or silently drop a term.
-    pub fn validate(&self) -> Result<()> {
+    pub fn check(&self) -> Result<()> {
         let check = Check { scene: self };
         check.output()?;
         check.camera()?;

@@ -119,7 +119,7 @@ fn cases() -> Vec<Case> {
 
 #[test]
 fn a_code_built_scene_gets_the_scene_files_error() {
-    assert!(good().validate().is_ok());
+    assert!(good().check().is_ok());
     for (from, to, change) in cases() {
         assert!(GOOD.contains(from), "{from}");
         let text = GOOD.replacen(from, to, 1);
@@ -128,7 +128,7 @@ fn a_code_built_scene_gets_the_scene_files_error() {
         let mut scene = good();
         scene.source = std::path::PathBuf::new();
         change(&mut scene);
-        let from_code = scene.validate().expect_err(&format!("the code-built `{to}` is refused"));
+        let from_code = scene.check().expect_err(&format!("the code-built `{to}` is refused"));
         assert_eq!(message(&from_code), message(&from_file), "`{to}`");
         assert!(from_code.to_string().starts_with("scene: "), "{from_code}");
         assert_eq!(from_code.kind(), ErrorKind::Input);
@@ -144,7 +144,7 @@ fn a_non_finite_value_in_code_gets_the_files_words() {
     .unwrap_err();
     let mut scene = good();
     scene.lights[0].position.x = f64::NAN;
-    let from_code = scene.validate().unwrap_err();
+    let from_code = scene.check().unwrap_err();
     // The file's error comes from the number itself (before any key is known); the code's
     // names the key, with the same words.
     assert!(from_file.to_string().ends_with("expected a finite number, found NaN"), "{from_file}");
@@ -159,7 +159,7 @@ fn a_non_finite_value_in_code_gets_the_files_words() {
     .unwrap_err();
     let mut scene = good();
     scene.lights[0].position.z = 2e19;
-    let from_code = scene.validate().unwrap_err();
+    let from_code = scene.check().unwrap_err();
     assert!(from_file.to_string().ends_with("expected a number within +-1e18, found 2e19"));
     assert!(from_code
         .to_string()
@@ -331,5 +331,5 @@ fn no_code_built_scene_or_mesh_panics_the_api() {
 
 #[test]
 fn a_sphere_mesh_built_in_code_is_valid() {
-    assert!(sphere_mesh().validate(0).is_ok());
+    assert!(sphere_mesh().check(0).is_ok());
 }
