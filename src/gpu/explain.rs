@@ -5,7 +5,6 @@ use super::features::FeatureKey;
 pub use super::light_lists::NoCulling;
 use super::pipelines::PipelineKey;
 use super::stats::FrameStats;
-use crate::model::ShadingModel;
 use crate::vulkan::pipeline_cache::CacheStatus;
 
 /// Which pipeline the last render used and why.
@@ -93,9 +92,11 @@ impl Explanation {
                 }
             ),
         ];
-        if p.model == ShadingModel::Flat {
+        let variant = crate::gpu::variant_of(p.model);
+        if variant.per_fragment_option {
             lines.push(format!(
-                "flat: one colour per triangle, evaluated {}",
+                "{}: one colour per triangle, evaluated {}",
+                variant.name,
                 if p.flat_per_fragment {
                     "in each fragment from the triangle's centroid and face normal"
                 } else {
@@ -103,12 +104,12 @@ impl Explanation {
                 }
             ));
         }
-        if p.model == ShadingModel::Phong {
+        if variant.terms_option {
+            let name = variant.name;
             lines.push(match p.term_slots {
-                0 => "phong: the equation's per-draw terms read from the uniforms where they are used"
-                    .to_string(),
+                0 => format!("{name}: the equation's per-draw terms read from the uniforms where they are used"),
                 slots => format!(
-                    "phong: the equation's per-draw terms formed in the vertex stage, read as {slots} flat input slots"
+                    "{name}: the equation's per-draw terms formed in the vertex stage, read as {slots} flat input slots"
                 ),
             });
         }
@@ -172,7 +173,7 @@ impl Explanation {
 mod tests {
     use super::*;
     use crate::gpu::features::SceneFeatures;
-    use crate::model::{ColorFormat, CullMode, Interpolation, SpecularModel};
+    use crate::model::{ColorFormat, CullMode, Interpolation, ShadingModel, SpecularModel};
 
     fn explanation(model: ShadingModel, specialized: bool) -> Explanation {
         let scene = SceneFeatures { point: 2, ..SceneFeatures::default() };

@@ -11,9 +11,7 @@ use super::light_lists::{LightLists, NoCulling};
 use super::options::{terms_pay, DepthTest, FlatEvaluation, RenderOptions, TermSource};
 use super::pipelines::PipelineKey;
 use crate::error::{Error, Result, Setting};
-use crate::model::{
-    ColorFormat, CullMode, Geometry, Interpolation, RenderSettings, Scene, ShadingModel,
-};
+use crate::model::{ColorFormat, CullMode, Geometry, Interpolation, RenderSettings, Scene};
 
 /// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
 pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
@@ -209,7 +207,7 @@ impl RenderPlan {
                 format!("{model:?} shading needs vertex normals; this scene was uploaded for flat shading only"),
             ));
         }
-        let flat_per_fragment = model == ShadingModel::Flat
+        let flat_per_fragment = variant.per_fragment_option
             && caps.flat_per_fragment(scene.triangles, settings, options);
         let key = pipeline_key(
             settings,
@@ -251,12 +249,11 @@ impl RenderPlan {
                 Geometry::Mesh(_) => None,
             })
         });
-        let flat_per_fragment = match (settings.shading.model, triangles) {
-            (ShadingModel::Flat, Some(triangles)) => {
-                caps.flat_per_fragment(triangles, settings, options)
-            }
-            (ShadingModel::Flat, None) => return Ok(None),
-            _ => false,
+        let per_fragment_option = super::variant_of(settings.shading.model).per_fragment_option;
+        let flat_per_fragment = match (per_fragment_option, triangles) {
+            (true, Some(triangles)) => caps.flat_per_fragment(triangles, settings, options),
+            (true, None) => return Ok(None),
+            (false, _) => false,
         };
         let seen = scene.visible_objects();
         let mut visible = seen.objects.iter();

@@ -1,7 +1,7 @@
 //! One test per decision of the render plan, on made-up devices and scenes: no device.
 
 use super::*;
-use crate::model::{Geometry, Light, Material, Object, Shape};
+use crate::model::{Geometry, Light, Material, Object, ShadingModel, Shape};
 use glam::DVec3;
 
 fn caps(cpu: bool) -> DeviceCaps {
