@@ -25,6 +25,7 @@ mod dependent; // a crate naming vkshade by path builds and renders the same pix
 mod examples; // examples/ run: headless writes its PNG, engine_loop runs to the end
 mod external; // the engine's own instance, device and image (from_external, render_to_image)
 mod flight; // frames in flight give, in order, the images of a synchronous loop; foreign handles refused
+mod reshape; // update takes objects added, removed, reshaped: a fresh upload's image
 mod session; // the render session: an upload shared within a geometry, the budget first
 mod soak; // many frames in one process keep memory flat and leave no Vulkan object
 mod update; // update() equals a fresh upload of the changed scene

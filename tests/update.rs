@@ -1,7 +1,8 @@
 //! Frames that change without a new upload: after `Renderer::update`, a render equals (float,
 //! within 1e-6) the render of the changed scene uploaded from scratch, for every variant;
 //! hiding an object equals removing it; the shadow maps are redrawn only when something they
-//! see moved; a changed feature key, more lights or shadows switched on are handled and said.
+//! see moved; a changed feature key, more lights or shadows switched on are handled and said
+//! (other objects: `reshape`).
 
 use std::path::Path;
 
@@ -225,11 +226,10 @@ fn more_lights_and_shadows_switched_on_are_rebuilt_and_said() {
     // Back to no shadows: the maps go.
     let report = gpu.renderer.update(&mut uploaded, &base).unwrap();
     assert!(report.shadow_maps_reallocated && uploaded.shadow_map_count() == 0, "{report:?}");
-    // Other objects are another upload.
+    // Other objects are another upload (tests/reshape.rs), and said.
     let mut fewer = base.clone();
     fewer.objects.pop();
-    let error = gpu.renderer.update(&mut uploaded, &fewer).unwrap_err();
-    assert!(error.to_string().contains("2 objects for an upload of 3"), "{error}");
+    assert!(gpu.renderer.update(&mut uploaded, &fewer).unwrap().uploaded_again);
     // A bad value in an update is refused like one in an upload.
     let mut bad = base.clone();
     bad.lights[2].position.y = f64::NAN;

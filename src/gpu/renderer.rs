@@ -199,7 +199,10 @@ impl Renderer {
         }
         let normals = ShadingModel::any_needs_normals(variants);
         let meshes = crate::model::mesh::scene_meshes_with(scene, normals)?;
-        self.upload_meshes(scene, meshes, variants)
+        let mut uploaded = self.upload_meshes(scene, meshes, variants)?;
+        // Its meshes are the scene's own: an update whose objects' meshes differ builds them.
+        uploaded.built_from = Some(scene.objects.iter().map(|o| o.mesh_key()).collect());
+        Ok(uploaded)
     }
 
     /// Uploads a scene whose meshes are already built (one per object, in order) for the
@@ -262,17 +265,41 @@ impl Renderer {
         let mut uploaded =
             GpuScene::new(&self.device, &self.layouts, scene, meshes, analysis, flat)?;
         uploaded.renderer = self.id;
+        uploaded.variants = variants.to_vec();
         Ok(uploaded)
     }
 
-    /// Brings an upload up to date with `scene`, without uploading again: every light's
-    /// parameters (and lights added or removed), each object's transform, material and
-    /// visibility. `scene` must have the objects of the upload, in order, with the geometry
-    /// they were uploaded with (upload again to swap a mesh). The next render gives what
-    /// uploading `scene` from scratch would; the report says what had to be rebuilt.
+    /// Brings an upload up to date with `scene`: every light's parameters (and lights added
+    /// or removed), each object's transform, material and visibility, without uploading
+    /// again. An upload of the scene's own meshes (`upload`) takes any scene: where its
+    /// objects' meshes differ (objects added, removed or reordered, another geometry, normal
+    /// mode, winding or mirror), the scene is uploaded again for the same variants, after the
+    /// frames in flight (`UpdateReport::uploaded_again`; their tickets stay valid). An upload
+    /// of meshes given in code (`upload_meshes`, `upload_prepared`) keeps its objects: another
+    /// count is an error, and a changed geometry is the caller's to upload again. The next
+    /// render gives what uploading `scene` from scratch would; the report says what had to be
+    /// rebuilt.
     pub fn update(&mut self, uploaded: &mut GpuScene, scene: &Scene) -> Result<UpdateReport> {
         self.owns(uploaded)?;
         scene.check()?;
+        if let Some(built_from) = &uploaded.built_from {
+            let same = built_from.len() == scene.objects.len()
+                && built_from.iter().zip(&scene.objects).all(|(key, o)| *key == o.mesh_key());
+            if !same {
+                let variants = uploaded.variants.clone();
+                let fresh = self.upload(scene, &variants)?;
+                self.wait_all()?;
+                let had_shadows = uploaded.shadows.is_some();
+                *uploaded = fresh;
+                return Ok(UpdateReport {
+                    uploaded_again: true,
+                    feature_key_changed: true,
+                    lights_reallocated: true,
+                    shadow_maps_reallocated: had_shadows || uploaded.shadows.is_some(),
+                    shadows_redrawn: uploaded.shadows.is_some(),
+                });
+            }
+        }
         // Every frame in flight has its own lights and objects; the shadow maps are shared,
         // so a scene with shadows waits for its frames in flight first.
         if uploaded.shadows.is_some() || !super::shadow_views::shadowed(&scene.lights).is_empty() {

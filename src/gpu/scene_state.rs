@@ -82,7 +82,7 @@ impl SceneState {
             return Err(Error::invalid(
                 Setting::Meshes,
                 format!(
-                    "{} objects for an upload of {count}: an update keeps the objects (upload again to change them)",
+                    "{} objects for an upload of {count} meshes given in code: its update keeps the objects (upload the meshes again to change them)",
                     scene.objects.len(),
                 ),
             ));

@@ -42,6 +42,9 @@ pub struct UpdateReport {
     pub shadow_maps_reallocated: bool,
     /// The next frame redraws the shadow maps.
     pub shadows_redrawn: bool,
+    /// The objects' meshes differed from the upload's: the scene was uploaded again
+    /// (`Renderer::update`).
+    pub uploaded_again: bool,
 }
 
 /// Set 0: the frame uniform, the lights (storage, and `block` bytes of them as the block, from

@@ -14,6 +14,7 @@ use super::types::{GpuMaterial, LightCounts};
 use crate::error::{Error, Result, Setting};
 use crate::model::mesh::Mesh;
 use crate::model::scene::Scene;
+use crate::model::ShadingModel;
 use crate::vulkan::buffer::{Buffer, BufferDesc};
 use crate::vulkan::descriptor::DescriptorSet;
 use crate::vulkan::device::Device;
@@ -47,6 +48,11 @@ pub struct Draw {
 pub struct GpuScene {
     /// The renderer that uploaded it (`Renderer`'s number); only it renders or updates it.
     pub(crate) renderer: u64,
+    /// The variants it was uploaded for.
+    pub(crate) variants: Vec<ShadingModel>,
+    /// What each object's mesh was built from, where the upload built them from the scene
+    /// (`Renderer::upload`); None for meshes given in code.
+    pub(crate) built_from: Option<Vec<crate::model::scene::MeshKey>>,
     /// Every object's vertices, then (for flat) the copies its provoking-vertex layout adds.
     pub(crate) positions: Buffer,
     /// None for a flat-only upload: no normal buffer is made.
@@ -443,6 +449,8 @@ impl GpuScene {
         let made_bytes_in_place = imported.flat_indices + imported.flat_corners;
         let mut uploaded = GpuScene {
             renderer: 0,
+            variants: Vec::new(),
+            built_from: None,
             shadows: None,
             positions: position_buffer,
             normals: normal_buffer,

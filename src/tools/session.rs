@@ -17,7 +17,7 @@ use crate::gpu::prepared::PreparedMeshes;
 use crate::gpu::renderer::{FrameStats, Renderer, RendererDesc};
 use crate::gpu::uploaded::GpuScene;
 use crate::model::mesh::{scene_meshes, scene_meshes_with, Mesh};
-use crate::model::scene::{Geometry, NormalMode};
+use crate::model::scene::MeshKey;
 use crate::model::{RenderSettings, RenderedImage, Scene, ShadingModel};
 use crate::vulkan::CacheStatus;
 
@@ -156,28 +156,19 @@ pub struct Frame {
     pub setup: Option<Setup>,
 }
 
-/// What an upload was made from: the same key means `update` can bring it to a new scene.
+/// What an upload was made from: the same key means `update` can bring it to a new scene
+/// without building a mesh.
 #[derive(PartialEq)]
 struct GeometryKey {
     source: PathBuf,
-    objects: Vec<(Geometry, NormalMode, u64, bool)>,
+    objects: Vec<MeshKey>,
     variant: ShadingModel,
 }
 
 impl GeometryKey {
     fn of(source: &Path, scene: &Scene, variant: ShadingModel) -> GeometryKey {
-        GeometryKey {
-            source: source.to_path_buf(),
-            objects: scene
-                .objects
-                .iter()
-                .map(|o| {
-                    let mirrors = o.transform.mirrors();
-                    (o.geometry.clone(), o.normals, o.crease_angle.to_bits(), mirrors)
-                })
-                .collect(),
-            variant,
-        }
+        let objects = scene.objects.iter().map(|o| o.mesh_key()).collect();
+        GeometryKey { source: source.to_path_buf(), objects, variant }
     }
 }
 

@@ -523,7 +523,34 @@ pub struct Object {
     pub visible: bool,
 }
 
+/// Everything of an object that its mesh is built from (`Object::mesh_key`): two objects of
+/// equal keys get equal meshes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshKey {
+    geometry: Geometry,
+    normals: NormalMode,
+    crease_angle: u64,
+    normal_weighting: NormalWeighting,
+    front_face: FrontFace,
+    mirrors: bool,
+    use_file_materials: bool,
+}
+
 impl Object {
+    /// What its mesh is built from: the geometry, how normals are made, the winding and
+    /// whether the transform mirrors it (which reverses the winding), the file's materials.
+    pub fn mesh_key(&self) -> MeshKey {
+        MeshKey {
+            geometry: self.geometry.clone(),
+            normals: self.normals,
+            crease_angle: self.crease_angle.to_bits(),
+            normal_weighting: self.normal_weighting,
+            front_face: self.front_face,
+            mirrors: self.transform.mirrors(),
+            use_file_materials: self.use_file_materials,
+        }
+    }
+
     /// A visible procedural shape at the origin with `material`, auto normals.
     pub fn shape(shape: Shape, material: Material) -> Self {
         Object {
