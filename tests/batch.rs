@@ -240,6 +240,69 @@ fn a_killed_shard_resumes_and_renders_only_what_is_missing() {
     assert_eq!(count(), 24);
 }
 
+/// Resume keeps only whole images of the job: every broken or foreign output under an
+/// output's name (a PNG cut to half and to 100 bytes, a PNG with one compressed byte flipped,
+/// an EXR cut to half, a whole PNG of another size, an RGB PNG, an EXR named .png) is rendered
+/// again by `--skip-existing`, and only the whole image of the job's size is skipped.
+#[test]
+fn resume_renders_again_every_output_that_is_not_the_jobs_whole_image() {
+    let dir = scratch("whole");
+    let scene = assets().join("sphere_phong.toml");
+    let (w, h) = (40u32, 30u32);
+    let render = |out: &Path, extra: &[&str]| {
+        let mut args = vec!["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()];
+        args.extend(["--height", "30", "--json"]);
+        args.extend(extra);
+        if !extra.contains(&"--width") {
+            args.extend(["--width", "40"]);
+        }
+        let output = run(&args);
+        assert!(output.status.success(), "{}", stderr(&output));
+        json_lines(&output).into_iter().find(|o| o.get("status").is_some()).unwrap()
+    };
+    let png = dir.join("whole.png");
+    let exr = dir.join("whole.exr");
+    render(&png, &[]);
+    render(&exr, &[]);
+    let (png_bytes, exr_bytes) = (std::fs::read(&png).unwrap(), std::fs::read(&exr).unwrap());
+    let mut flipped = png_bytes.clone();
+    // A byte inside the image data (past the header chunks, before IEND).
+    let at = png_bytes.windows(4).position(|w| w == b"IDAT").unwrap() + 12;
+    flipped[at] ^= 0x40;
+    let mut other_size = Vec::new();
+    image::RgbaImage::new(w + 1, h)
+        .write_to(&mut std::io::Cursor::new(&mut other_size), image::ImageFormat::Png)
+        .unwrap();
+    let mut rgb = Vec::new();
+    image::RgbImage::new(w, h)
+        .write_to(&mut std::io::Cursor::new(&mut rgb), image::ImageFormat::Png)
+        .unwrap();
+    let broken: Vec<(&str, Vec<u8>)> = vec![
+        ("half.png", png_bytes[..png_bytes.len() / 2].to_vec()),
+        ("hundred.png", png_bytes[..100].to_vec()),
+        ("flipped.png", flipped),
+        ("half.exr", exr_bytes[..exr_bytes.len() / 2].to_vec()),
+        ("wide.png", other_size),
+        ("rgb.png", rgb),
+        ("exr.png", exr_bytes.clone()),
+    ];
+    for (name, bytes) in broken {
+        let out = dir.join(name);
+        std::fs::write(&out, &bytes).unwrap();
+        let said = render(&out, &["--skip-existing"]);
+        assert_eq!(said["status"], "rendered", "{name}: {said}");
+        let image = image::open(&out).unwrap();
+        assert_eq!((image.width(), image.height()), (w, h), "{name}");
+    }
+    for whole in [&png, &exr] {
+        let said = render(whole, &["--skip-existing"]);
+        assert_eq!(said["status"], "skipped", "{}: {said}", whole.display());
+    }
+    // The same whole image is not this job's at another size.
+    let said = render(&png, &["--skip-existing", "--width", "41"]);
+    assert_eq!(said["status"], "rendered", "{said}");
+}
+
 /// A scene of linear keys whose values at frame 4 of 0..10 are exact in binary: the camera,
 /// a light, an object's transform and material.
 const ANIMATED: &str = r#"

@@ -88,7 +88,16 @@ fn a_signal_during_the_write_leaves_no_partial_file() {
     let out = dir.join("out.png");
     assert!(render(&out).status.success());
     let before = std::fs::read(&out).unwrap();
-    for (signal, status) in [("-TERM", 128 + 15), ("-INT", 128 + 2)] {
+    let signals = [
+        ("-TERM", 128 + 15),
+        ("-INT", 128 + 2),
+        ("-HUP", 128 + 1),
+        ("-PIPE", 128 + 13),
+        ("-ALRM", 128 + 14),
+        ("-USR1", 128 + 10),
+        ("-USR2", 128 + 12),
+    ];
+    for (signal, status) in signals {
         let mut child = vkshade()
             .args(["render", sphere().to_str().unwrap(), "-o", out.to_str().unwrap()])
             .args(["--width", "64", "--height", "48", "--no-pipeline-cache"])
@@ -136,13 +145,15 @@ fn a_name_at_the_limit_and_a_symlinked_output_are_written() {
 /// in place. As root (who may write anywhere) the render runs as `nobody` in a root-owned
 /// folder; otherwise the folder is made read-only.
 #[test]
-fn a_writable_output_in_a_read_only_folder_is_written() {
+fn a_read_only_folder_is_an_error_and_its_writable_output_stays_as_it_was() {
     use std::os::unix::fs::PermissionsExt;
     use std::os::unix::process::CommandExt;
     let dir = scratch("read-only");
     let out = dir.join("out.png");
     let other = dir.join("other.png");
-    std::fs::write(&out, b"old").unwrap();
+    // A whole image the folder's owner made: the run may write the file, not the folder.
+    assert!(render(&out).status.success());
+    let before = std::fs::read(&out).unwrap();
     std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o666)).unwrap();
     let root = unsafe { libc::geteuid() } == 0;
     std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o555)).unwrap();
@@ -150,23 +161,113 @@ fn a_writable_output_in_a_read_only_folder_is_written() {
         let mut command = vkshade();
         command
             .args(["render", sphere().to_str().unwrap(), "-o", target.to_str().unwrap()])
-            .args(["--width", "64", "--height", "48", "--no-pipeline-cache"]);
+            .args(["--width", "32", "--height", "24", "--no-pipeline-cache"]);
         if root {
             command.uid(65534).gid(65534).env("HOME", "/");
         }
         command.output().unwrap()
     };
-    let made = run(&out);
-    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
-    assert!(image::open(&out).is_ok(), "the output holds the image");
-    // A new file cannot be made there: an error naming the path, and nothing left behind.
-    let refused = run(&other);
-    let stderr = String::from_utf8_lossy(&refused.stderr);
-    assert_eq!(refused.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("other.png") && stderr.contains("writing"), "{stderr}");
+    // Never written over in place (a full disk would leave it cut): an error that names the
+    // folder, the file byte for byte as it was; a new name likewise.
+    for target in [&out, &other] {
+        let refused = run(target);
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("may not be written") && stderr.contains("read-only"), "{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    }
+    assert_eq!(std::fs::read(&out).unwrap(), before, "the output is untouched");
     assert!(!other.exists());
     std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
     assert!(partials(&dir).is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Sets a file's modification time `seconds` into the past.
+fn age(path: &Path, seconds: i64) {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(path.as_os_str().as_bytes()).unwrap();
+    let mut now: libc::timespec = unsafe { std::mem::zeroed() };
+    unsafe { libc::clock_gettime(libc::CLOCK_REALTIME, &mut now) };
+    let then = libc::timespec { tv_sec: now.tv_sec - seconds, tv_nsec: 0 };
+    let times = [then, then];
+    assert_eq!(unsafe { libc::utimensat(libc::AT_FDCWD, c.as_ptr(), times.as_ptr(), 0) }, 0);
+}
+
+/// A temporary file that a killed run left (SIGKILL: no handler runs) is removed by the next
+/// run in that folder; one that a live writer holds locked, and one just made, are not.
+#[test]
+fn a_killed_runs_temporary_file_is_removed_by_the_next_run_in_its_folder() {
+    use std::os::unix::io::AsRawFd;
+    let dir = scratch("stale");
+    let out = dir.join("out.png");
+    let mut child = vkshade()
+        .args(["render", sphere().to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .args(["--width", "32", "--height", "24", "--no-pipeline-cache"])
+        .env("VKSHADE_FAULT_WRITE_PAUSE_MS", "20000")
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while partials(&dir).is_empty() {
+        assert!(start.elapsed().as_secs() < 60, "the write never began");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let killed = partials(&dir);
+    assert_eq!(killed.len(), 1, "SIGKILL leaves its file: {killed:?}");
+    age(&dir.join(&killed[0]), 60);
+    // A writer alive (this test holds the lock), and a file too new to judge.
+    let held = dir.join(".held.png.0123456789abcdef.partial");
+    let held_file = std::fs::File::create(&held).unwrap();
+    assert_eq!(unsafe { libc::flock(held_file.as_raw_fd(), libc::LOCK_EX) }, 0);
+    age(&held, 60);
+    let young = dir.join(".young.png.fedcba9876543210.partial");
+    std::fs::write(&young, b"").unwrap();
+    assert!(render(&dir.join("next.png")).status.success());
+    let mut left = partials(&dir);
+    left.sort();
+    assert_eq!(left, [".held.png.0123456789abcdef.partial", ".young.png.fedcba9876543210.partial"]);
+    drop(held_file);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Two renders of one output at once, each in a PID namespace of its own (two containers:
+/// both are PID 1): each writes its own temporary file, both succeed, and the output is one
+/// of the two images whole.
+#[test]
+fn two_pid_namespaces_writing_one_output_each_write_their_own_file() {
+    let probe = Command::new("unshare").args(["--pid", "--fork", "true"]).status();
+    if !probe.is_ok_and(|s| s.success()) {
+        eprintln!("skipped: `unshare --pid --fork` is not allowed here");
+        return;
+    }
+    let dir = scratch("namespaces");
+    let out = dir.join("out.png");
+    let sizes = [(64u32, 48u32), (40, 20)];
+    let children: Vec<_> = sizes
+        .iter()
+        .map(|(w, h)| {
+            Command::new("unshare")
+                .args(["--pid", "--fork", env!("CARGO_BIN_EXE_vkshade"), "render"])
+                .args([sphere().to_str().unwrap(), "-o", out.to_str().unwrap()])
+                .args(["--width", &w.to_string(), "--height", &h.to_string()])
+                .arg("--no-pipeline-cache")
+                .env_remove("VKSHADE_VALIDATION")
+                .env("VKSHADE_FAULT_WRITE_PAUSE_MS", "1500")
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for child in children {
+        let done = child.wait_with_output().unwrap();
+        assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    }
+    let image = image::open(&out).unwrap();
+    let size = (image.width(), image.height());
+    assert!(sizes.contains(&size), "{size:?}");
+    assert!(partials(&dir).is_empty(), "{:?}", partials(&dir));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -11,13 +11,10 @@ use cli::commands::{self, BenchArgs};
 
 fn main() -> ExitCode {
     cli::batch::mark_process_start();
-    // An interrupted write leaves no temporary file behind.
+    // An interrupted write leaves no temporary file behind; a closed pipe ends the process
+    // quietly (status 141), as for any filter (`vkshade man | head`), the write's temporary
+    // file removed first.
     vkshade::cpu::image_file::install_interrupt_cleanup();
-    // A closed pipe ends the process quietly, as for any filter (`vkshade man | head`).
-    // SAFETY: setting a signal's disposition to the default, before any thread exists.
-    unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
-    }
     // Mesa's hardware drivers stay closed where no render node exists (`cli::drivers`).
     // SAFETY: before any thread exists.
     unsafe {

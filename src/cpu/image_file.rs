@@ -50,9 +50,11 @@ pub fn to_unorm8(value: f32) -> u8 {
 /// temporary file beside the target, flushed to the disk (`sync_all`), every error checked,
 /// then renamed over the target. A failure (a full disk, a short write, a signal) leaves no
 /// partial file and an existing one untouched. A symlinked output is written through: the
-/// link stays, its target is replaced atomically in the target's folder. In a folder that may
-/// not be written, an existing output that may be is overwritten in place instead (not
-/// atomic: no temporary file can be made beside it).
+/// link stays, its target is replaced atomically in the target's folder. A folder that may not
+/// be written is an error that says so, even where the file itself may be: an image is never
+/// written over in place. The temporary file's name is unique across processes, hosts and PID
+/// namespaces (a random suffix, created exclusively), and it is locked while written, so that
+/// a later run in the folder removes those that killed runs left (`clean_stale_partials`).
 pub fn write_image(path: &Path, image: &RenderedImage) -> Result<()> {
     let kind = OutputKind::from_path(path)?;
     let bytes = encode(path, kind, image)?;
@@ -153,29 +155,34 @@ fn resolve_output(path: &Path) -> Result<PathBuf> {
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     use std::io::Write;
     let target = resolve_output(path)?;
-    let temporary = temporary_path(&target);
-    let _guard = TemporaryGuard::register(&temporary);
-    // Ok(true): written in place; Ok(false): the temporary file is complete.
-    let written = (|| -> std::io::Result<bool> {
-        let mut file = match std::fs::File::create(&temporary) {
-            Ok(file) => file,
-            // A folder we may not write to, holding an output we may: no temporary file can
-            // be made beside it, so the output is overwritten in place (not atomically; the
-            // image is already encoded, so only the write itself can fail).
-            Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied => {
-                return write_in_place(&target, bytes).map(|()| true).map_err(|in_place| {
-                    if in_place.kind() == std::io::ErrorKind::PermissionDenied {
-                        std::io::Error::new(
-                            e.kind(),
-                            "neither the folder nor the file may be written",
-                        )
-                    } else {
-                        in_place
-                    }
-                });
+    let folder = match target.parent() {
+        Some(f) if !f.as_os_str().is_empty() => f.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    clean_stale_partials(&folder);
+    let failed = |e: std::io::Error| Error::Io {
+        path: path.display().to_string(),
+        error: std::io::Error::new(e.kind(), format!("writing: {e}")),
+    };
+    let (temporary, mut file) = create_temporary(&target).map_err(|e| {
+        match e.kind() {
+            std::io::ErrorKind::PermissionDenied | std::io::ErrorKind::ReadOnlyFilesystem => {
+                Error::Io {
+                    path: path.display().to_string(),
+                    error: std::io::Error::new(
+                        e.kind(),
+                        format!(
+                            "the folder {} may not be written (an image is written beside its name, then renamed over it): {e}",
+                            folder.display()
+                        ),
+                    ),
+                }
             }
-            Err(e) => return Err(e),
-        };
+            _ => failed(e),
+        }
+    })?;
+    let _guard = TemporaryGuard::register(&temporary);
+    let written = (|| -> std::io::Result<()> {
         // Fault injection for the tests: a pause with the temporary file open, so that a
         // signal can be sent during the write.
         if let Some(ms) =
@@ -185,24 +192,92 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         }
         file.write_all(bytes)?;
         file.flush()?;
-        file.sync_all()?;
-        Ok(false)
+        file.sync_all()
     })();
-    let in_place = written.as_ref().is_ok_and(|&in_place| in_place);
     if let Err(e) = written {
         let _ = std::fs::remove_file(&temporary);
-        return Err(Error::Io {
-            path: path.display().to_string(),
-            error: std::io::Error::new(e.kind(), format!("writing: {e}")),
-        });
+        return Err(failed(e));
     }
-    if in_place {
-        return Ok(());
-    }
-    std::fs::rename(&temporary, &target).map_err(|e| {
+    // Renamed while still open and locked: a cleaner never sees it unlocked under its name.
+    let renamed = std::fs::rename(&temporary, &target);
+    drop(file);
+    renamed.map_err(|e| {
         let _ = std::fs::remove_file(&temporary);
         Error::io(path, e)
     })
+}
+
+/// A new temporary file beside `target`, created exclusively (`O_EXCL`) under a random name
+/// and locked (`flock`) until it is closed.
+fn create_temporary(target: &Path) -> std::io::Result<(PathBuf, std::fs::File)> {
+    use std::os::unix::io::AsRawFd;
+    let mut last = None;
+    for _ in 0..8 {
+        let temporary = temporary_path(target, random_suffix()?);
+        match std::fs::OpenOptions::new().write(true).create_new(true).open(&temporary) {
+            Ok(file) => {
+                // SAFETY: flock on a descriptor this function owns.
+                if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+                    let error = std::io::Error::last_os_error();
+                    let _ = std::fs::remove_file(&temporary);
+                    return Err(error);
+                }
+                return Ok((temporary, file));
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(last.unwrap_or_else(|| std::io::Error::other("no temporary name was free")))
+}
+
+/// 64 random bits from the kernel, as 16 hex digits.
+fn random_suffix() -> std::io::Result<String> {
+    let mut bytes = [0u8; 8];
+    // SAFETY: getrandom writes at most `bytes.len()` bytes into the buffer.
+    let got = unsafe { libc::getrandom(bytes.as_mut_ptr().cast(), bytes.len(), 0) };
+    if got != bytes.len() as isize {
+        return Err(std::io::Error::last_os_error());
+    }
+    Ok(bytes.iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// How old an unlocked temporary file must be before it is taken as a killed run's: older
+/// than any gap between a writer's creating its file and locking it.
+const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// Removes the temporary files (`.NAME.RANDOM.partial`) in `folder` that no process holds
+/// locked and that are older than `STALE_AFTER`: those of runs killed by a signal no handler
+/// sees (SIGKILL, the OOM killer, a lost host). Once per folder per process, so that a run
+/// of many images in one folder reads it once.
+pub fn clean_stale_partials(folder: &Path) {
+    use std::os::unix::io::AsRawFd;
+    static CLEANED: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+    {
+        let Ok(mut cleaned) = CLEANED.lock() else { return };
+        if cleaned.iter().any(|f| f == folder) {
+            return;
+        }
+        cleaned.push(folder.to_path_buf());
+    }
+    let Ok(entries) = std::fs::read_dir(folder) else { return };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if !(name.starts_with('.') && name.ends_with(".partial")) {
+            continue;
+        }
+        let Ok(metadata) = entry.metadata() else { continue };
+        let old = metadata.modified().ok().and_then(|m| m.elapsed().ok());
+        if !metadata.is_file() || old.is_none_or(|age| age < STALE_AFTER) {
+            continue;
+        }
+        let Ok(file) = std::fs::File::open(entry.path()) else { continue };
+        // SAFETY: flock on a descriptor this function owns; the lock goes with `file`.
+        if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } == 0 {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
 }
 
 /// Reads a PNG or EXR (any format the image crate knows) as linear float RGBA; 8-bit
@@ -223,28 +298,11 @@ pub fn read_image(path: &Path) -> Result<RenderedImage> {
     })
 }
 
-/// Overwrites the existing regular file `target` with `bytes`: written, cut to length, synced.
-fn write_in_place(target: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::io::Write;
-    let metadata = std::fs::metadata(target)?;
-    if !metadata.is_file() {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::PermissionDenied,
-            "the folder may not be written",
-        ));
-    }
-    let mut file = std::fs::OpenOptions::new().write(true).open(target)?;
-    file.write_all(bytes)?;
-    file.set_len(bytes.len() as u64)?;
-    file.flush()?;
-    file.sync_all()
-}
-
 /// A temporary name beside `path` that fits any file system's 255-byte name limit: the
-/// target's name shortened if need be, the process id, `.partial`.
-fn temporary_path(path: &Path) -> PathBuf {
+/// target's name shortened if need be, the random suffix, `.partial`.
+fn temporary_path(path: &Path, random: String) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let suffix = format!(".{}.partial", std::process::id());
+    let suffix = format!(".{random}.partial");
     let mut stem = String::new();
     for c in name.chars() {
         if 1 + stem.len() + c.len_utf8() + suffix.len() > 255 {
@@ -255,7 +313,7 @@ fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{stem}{suffix}"))
 }
 
-/// The temporary file being written, removed if the process is interrupted (SIGINT, SIGTERM)
+/// The temporary file being written, removed if the process is ended by a signal
 /// while it exists, by the handler `install_interrupt_cleanup` installs. The path is held as a
 /// C string behind an atomic pointer, which is all an async-signal-safe handler may read.
 struct TemporaryGuard;
@@ -301,11 +359,25 @@ extern "C" fn remove_and_exit(signal: libc::c_int) {
     }
 }
 
-/// Installs handlers for SIGINT and SIGTERM that remove the temporary file of a write in
-/// progress and exit with the conventional status (128 + the signal). For programs (the
-/// command line); a library user with handlers of its own may leave it alone.
+/// The signals whose default action ends the process and which a handler may catch: each
+/// removes the temporary file of a write in progress first.
+const ENDING_SIGNALS: [libc::c_int; 7] = [
+    libc::SIGINT,
+    libc::SIGTERM,
+    libc::SIGHUP,
+    libc::SIGPIPE,
+    libc::SIGALRM,
+    libc::SIGUSR1,
+    libc::SIGUSR2,
+];
+
+/// Installs handlers for the signals that end a process (SIGINT, SIGTERM, SIGHUP, SIGPIPE,
+/// SIGALRM, SIGUSR1, SIGUSR2) that remove the temporary file of a write in progress and exit
+/// with the conventional status (128 + the signal). For programs (the command line); a
+/// library user with handlers of its own may leave it alone. SIGKILL cannot be caught: its
+/// temporary file is removed by a later write in that folder (`clean_stale_partials`).
 pub fn install_interrupt_cleanup() {
-    for signal in [libc::SIGINT, libc::SIGTERM] {
+    for signal in ENDING_SIGNALS {
         // SAFETY: a plain handler that only calls async-signal-safe functions.
         unsafe {
             let mut action: libc::sigaction = std::mem::zeroed();

@@ -77,6 +77,19 @@ fn render_options(options: &Options) -> RenderOptions {
 }
 
 impl Batch<'_> {
+    /// The size the job's images are rendered at, where its scene can be read (it is kept
+    /// for the render).
+    fn size_of(&mut self, job: &Job, index: usize) -> Option<(u32, u32)> {
+        if self.scene.as_ref().is_none_or(|(j, _)| *j != index) {
+            self.scene = Some((index, Scene::load(&job.scene).ok()?));
+        }
+        let (_, scene) = self.scene.as_ref()?;
+        let o = &self.options.overrides;
+        let width = job.width.or(o.width).unwrap_or(scene.output.width);
+        let height = job.height.or(o.height).unwrap_or(scene.output.height);
+        Some((width, height))
+    }
+
     fn render(
         &mut self,
         job: &Job,
@@ -267,7 +280,9 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
             continue;
         }
         if let Some(path) = &item.output {
-            if options.skip_existing && complete(path) {
+            // A job whose scene cannot be read renders, to say why.
+            let size = options.skip_existing.then(|| session.size_of(job, item.job)).flatten();
+            if size.is_some_and(|size| complete(path, size)) {
                 skipped += 1;
                 if options.json {
                     println!(

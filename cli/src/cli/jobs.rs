@@ -242,12 +242,31 @@ pub fn shard_range(len: usize, i: usize, n: usize) -> std::ops::Range<usize> {
     (i * len / n)..((i + 1) * len / n)
 }
 
-/// An existing output counts as complete when its header reads as an image: vkshade writes
-/// through a temporary file renamed into place, so a file at the name is whole.
-pub fn complete(path: &Path) -> bool {
-    std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.len() > 0)
-        && image::ImageReader::open(path)
-            .ok()
-            .and_then(|r| r.with_guessed_format().ok())
-            .is_some_and(|r| r.into_dimensions().is_ok())
+/// An existing output counts as complete only when it decodes whole (every chunk and its
+/// checksum, every pixel), in the format its extension names (a PNG of 8-bit RGBA, an EXR of
+/// float RGBA), at the size the job asks for.
+/// Anything else, a file cut short, a corrupted byte, another size, an image another tool
+/// wrote, is rendered again: a header that reads proves nothing of the rest.
+pub fn complete(path: &Path, size: (u32, u32)) -> bool {
+    use vkshade::cpu::image_file::OutputKind;
+    if !std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.len() > 0) {
+        return false;
+    }
+    let Ok(kind) = OutputKind::from_path(path) else { return false };
+    let Ok(reader) = image::ImageReader::open(path).and_then(|r| r.with_guessed_format()) else {
+        return false;
+    };
+    let expected = match kind {
+        OutputKind::Png => image::ImageFormat::Png,
+        OutputKind::Exr => image::ImageFormat::OpenExr,
+    };
+    if reader.format() != Some(expected) {
+        return false;
+    }
+    let Ok(decoded) = reader.decode() else { return false };
+    let layout = match kind {
+        OutputKind::Png => matches!(decoded, image::DynamicImage::ImageRgba8(_)),
+        OutputKind::Exr => matches!(decoded, image::DynamicImage::ImageRgba32F(_)),
+    };
+    layout && size == (decoded.width(), decoded.height())
 }
