@@ -303,6 +303,82 @@ fn resume_renders_again_every_output_that_is_not_the_jobs_whole_image() {
     assert_eq!(said["status"], "rendered", "{said}");
 }
 
+/// The bounds of a run are real: a range of four billion frames split into two billion
+/// shards renders its shard's two frames (counted, never listed: no memory for the rest), and
+/// shard indices near 2^64 on a ten-image job list pick their parts exactly (no overflow, no
+/// panic).
+#[test]
+fn huge_frame_ranges_and_shard_counts_are_counted_not_listed() {
+    let dir = scratch("huge");
+    let orbit = assets().join("orbit.toml");
+    let pattern = dir.join("f_##########.png");
+    let started = std::time::Instant::now();
+    let two = run(&[
+        "render",
+        orbit.to_str().unwrap(),
+        "-o",
+        pattern.to_str().unwrap(),
+        "--frames",
+        "0..4294967294",
+        "--shard",
+        "0/2147483647",
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "--json",
+    ]);
+    assert!(two.status.success(), "{}", stderr(&two));
+    let summary = json_lines(&two).pop().unwrap();
+    assert_eq!(summary["summary"]["rendered"], 2, "{summary}");
+    assert!(dir.join("f_0000000001.png").is_file());
+    assert!(started.elapsed().as_secs() < 60, "the frames were listed");
+    // Ten images, shard i of n = 2^64 - 1: part i is i * 10 / n .. (i + 1) * 10 / n, without
+    // overflow: empty for n / 3 and 2n / 3 + 1, the last image for n - 1.
+    let (jobs, _) = job_list(&dir);
+    let n = u64::MAX;
+    for (i, expected) in [(n / 3, 0), (n / 3 * 2 + 1, 0), (n - 1, 1)] {
+        let out = run(&[
+            "render",
+            "--jobs",
+            jobs.to_str().unwrap(),
+            "--shard",
+            &format!("{i}/{n}"),
+            "--json",
+        ]);
+        assert!(!stderr(&out).contains("panicked"), "{}", stderr(&out));
+        let summary = json_lines(&out).pop().unwrap();
+        let seen = summary["summary"]["rendered"].as_u64().unwrap()
+            + summary["summary"]["failed"].as_u64().unwrap()
+            + summary["summary"]["skipped"].as_u64().unwrap();
+        assert_eq!(seen, expected, "shard {i}/{n}: {summary}");
+    }
+}
+
+/// `{name}` is the scene's stem made safe (a scene named `...toml` does not make `..`), and
+/// a job file's folder is joined to its outputs after they are filled in: a `#` or `{name}`
+/// in the folder's name stays as it is.
+#[test]
+fn names_fill_in_only_what_the_user_wrote_and_never_escape_the_folder() {
+    let dir = scratch("names").join("run#1 {name}");
+    std::fs::create_dir_all(&dir).unwrap();
+    let dots = dir.join("...toml");
+    std::fs::copy(assets().join("sphere_phong.toml"), &dots).unwrap();
+    let jobs = dir.join("jobs.jsonl");
+    std::fs::write(
+        &jobs,
+        format!(
+            "{{\"scene\": \"{}\", \"output\": \"out/{{name}}/img.png\", \"width\": 16, \"height\": 12}}\n",
+            dots.display()
+        ),
+    )
+    .unwrap();
+    let out = run(&["render", "--jobs", jobs.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(dir.join("out/%2E%2E/img.png").is_file(), "{}", stderr(&out));
+    assert!(!dir.join("img.png").exists(), "`..` escaped out/");
+}
+
 /// A scene of linear keys whose values at frame 4 of 0..10 are exact in binary: the camera,
 /// a light, an object's transform and material.
 const ANIMATED: &str = r#"

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::commands::{name_the_setting, validation_from_env, Overrides};
-use super::jobs::{complete, expand, load_jobs, shard_range, Frames, Item, Job};
+use super::jobs::{complete, load_jobs, shard_range, Frames, Item, Items, Job};
 use super::progress::Progress;
 use vkshade::cpu::image_file::{encode, write_image, OutputKind};
 use vkshade::gpu::explain::FrameFacts;
@@ -230,15 +230,16 @@ fn display(output: &Option<PathBuf>) -> String {
 /// Renders every job's images (this shard's), one line or JSON object each; Ok(false) when
 /// any failed.
 pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bool> {
-    let mut items = expand(jobs, options.frames);
-    if let Some((i, n)) = options.shard {
-        items = items.drain(shard_range(items.len(), i, n)).collect();
-    }
-    let to_stdout = items.iter().filter(|i| matches!(i, Ok(Item { output: None, .. }))).count();
-    if to_stdout > 0 && (items.len() > 1 || options.json) {
+    let all = Items::new(jobs, options.frames);
+    let range = match options.shard {
+        Some((i, n)) => shard_range(all.len(), i as u64, n as u64),
+        None => 0..all.len(),
+    };
+    let to_stdout = all.jobs_in(range.clone()).any(|job| job.output == "-");
+    if to_stdout && (range.end - range.start > 1 || options.json) {
         return Err(anyhow!("-o -: stdout takes one image, and not with --json"));
     }
-    let total = items.len();
+    let total = usize::try_from(range.end - range.start)?;
     let started = Instant::now();
     let renderer = RendererDesc {
         device: options.device.clone(),
@@ -259,7 +260,9 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
     // A job whose scene cannot be read fails once, not once per frame.
     let mut unreadable: Option<usize> = None;
     let single = total == 1;
-    for (n, item) in items.iter().enumerate() {
+    for (n, index) in range.enumerate() {
+        let Some(item) = all.get(index) else { break };
+        let item = &item;
         let label = match item {
             Ok(item) => display(&item.output),
             Err(_) => "a bad job".to_string(),

@@ -51,6 +51,8 @@ pub struct Job {
     /// `{name}`: the scene's file stem; a run of `#`: the frame, zero-padded to its length;
     /// `-`: stdout.
     pub output: String,
+    /// The folder a relative `output` is joined to after it is filled in (a job file's).
+    pub output_base: Option<PathBuf>,
     pub shading: Option<ShadingModel>,
     pub specular: Option<SpecularModel>,
     pub width: Option<u32>,
@@ -90,7 +92,9 @@ impl RawJob {
         };
         Ok(Job {
             scene: PathBuf::from(resolve(&self.scene)),
-            output: resolve(&self.output),
+            output_base: (self.output != "-" && Path::new(&self.output).is_relative())
+                .then(|| folder.to_path_buf()),
+            output: self.output,
             shading: self
                 .shading
                 .map(|s| s.parse().map_err(|e| format!("shading: {e}")))
@@ -164,16 +168,41 @@ pub struct Item {
     pub output: Option<PathBuf>,
 }
 
-/// The output pattern filled in for a scene and a frame.
-fn expand_output(
-    pattern: &str,
-    scene: &Path,
-    frame: Option<u32>,
-) -> Result<Option<PathBuf>, String> {
+/// What `{name}` stands for: the scene's file stem, made safe to be a file name in the output's
+/// folder: never empty, `.` or `..` (each dot of a name of dots as `%2E`), and distinct for
+/// distinct stems, bytes that are not UTF-8 kept as `%XX` (and `%` itself as `%25`).
+pub fn safe_name(scene: &Path) -> String {
+    use std::os::unix::ffi::OsStrExt;
+    let stem = scene.file_stem().map(|s| s.as_bytes()).unwrap_or_default();
+    let mut name = String::new();
+    for chunk in stem.utf8_chunks() {
+        for c in chunk.valid().chars() {
+            match c {
+                '%' => name.push_str("%25"),
+                c => name.push(c),
+            }
+        }
+        for byte in chunk.invalid() {
+            name.push_str(&format!("%{byte:02X}"));
+        }
+    }
+    if name.is_empty() || name.chars().all(|c| c == '.') {
+        name = name.replace('.', "%2E");
+        if name.is_empty() {
+            name.push_str("%00");
+        }
+    }
+    name
+}
+
+/// The job's output pattern filled in for a frame: `#` runs and `{name}` in the pattern the
+/// user wrote, never in the folder a job file's relative pattern is joined to.
+fn expand_output(job: &Job, frame: Option<u32>) -> Result<Option<PathBuf>, String> {
+    let pattern = job.output.as_str();
     if pattern == "-" {
         return Ok(None);
     }
-    let name = scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = safe_name(&job.scene);
     let mut out = String::new();
     let mut chars = pattern.chars().peekable();
     let mut hashes = false;
@@ -200,46 +229,76 @@ fn expand_output(
             "-o {pattern}: a frame range needs `#` in the output name (img_####.png)"
         ));
     }
-    Ok(Some(PathBuf::from(out.replace("{name}", &name))))
+    let path = PathBuf::from(out.replace("{name}", &name));
+    Ok(Some(match &job.output_base {
+        Some(base) => base.join(path),
+        None => path,
+    }))
 }
 
-/// Every job's images in order, each job's frames in order; a job that cannot be expanded is
-/// one item carrying its error.
-pub fn expand(jobs: &[Result<Job, String>], frames: Option<Frames>) -> Vec<Result<Item, String>> {
-    let mut items = Vec::new();
-    for (index, job) in jobs.iter().enumerate() {
-        let job = match job {
-            Ok(job) => job,
-            Err(e) => {
-                items.push(Err(e.clone()));
-                continue;
-            }
-        };
-        match job.frames.or(frames) {
-            None => items.push(expand_output(&job.output, &job.scene, None).map(|output| Item {
-                job: index,
-                frame: None,
-                output,
-            })),
-            Some(range) => {
-                for frame in range.start..range.end {
-                    items.push(
-                        expand_output(&job.output, &job.scene, Some(frame)).map(|output| Item {
-                            job: index,
-                            frame: Some(frame),
-                            output,
-                        }),
-                    );
-                }
-            }
-        }
+/// Every job's images in order, each job's frames in order, counted without listing them: a
+/// frame range of four billion frames takes no more memory than one frame. A job that cannot
+/// be expanded is one item carrying its error.
+pub struct Items<'a> {
+    jobs: &'a [Result<Job, String>],
+    frames: Option<Frames>,
+    /// Each job's items end at this index of the run (the running sum of their counts).
+    ends: Vec<u64>,
+}
+
+impl<'a> Items<'a> {
+    pub fn new(jobs: &'a [Result<Job, String>], frames: Option<Frames>) -> Items<'a> {
+        let mut end = 0u64;
+        let ends = jobs
+            .iter()
+            .map(|job| {
+                end += match job {
+                    Ok(job) => job.frames.or(frames).map_or(1, |r| u64::from(r.end - r.start)),
+                    Err(_) => 1,
+                };
+                end
+            })
+            .collect();
+        Items { jobs, frames, ends }
     }
-    items
+
+    /// How many images the run has.
+    pub fn len(&self) -> u64 {
+        self.ends.last().copied().unwrap_or(0)
+    }
+
+    /// The jobs with an image in `range` (each once, in order).
+    pub fn jobs_in(&self, range: std::ops::Range<u64>) -> impl Iterator<Item = &'a Job> {
+        let first = self.ends.partition_point(|&end| end <= range.start);
+        let past = match range.is_empty() {
+            true => first,
+            false => self.ends.partition_point(|&end| end < range.end) + 1,
+        };
+        let jobs = self.jobs;
+        (first..past).filter_map(move |j| jobs.get(j)?.as_ref().ok())
+    }
+
+    /// The `index`-th image of the run.
+    pub fn get(&self, index: u64) -> Option<Result<Item, String>> {
+        let job_index = self.ends.partition_point(|&end| end <= index);
+        let start = job_index.checked_sub(1).map_or(0, |j| self.ends[j]);
+        let job = match self.jobs.get(job_index)? {
+            Ok(job) => job,
+            Err(e) => return Some(Err(e.clone())),
+        };
+        let frame = match job.frames.or(self.frames) {
+            None => None,
+            Some(range) => Some(range.start + u32::try_from(index - start).ok()?),
+        };
+        Some(expand_output(job, frame).map(|output| Item { job: job_index, frame, output }))
+    }
 }
 
-/// The `i`-th of `n` contiguous parts of `len` items (sizes differ by at most one).
-pub fn shard_range(len: usize, i: usize, n: usize) -> std::ops::Range<usize> {
-    (i * len / n)..((i + 1) * len / n)
+/// The `i`-th of `n` contiguous parts of `len` items (sizes differ by at most one), in 128-bit
+/// arithmetic: any `i < n` of any size gives its own part, never an overflow.
+pub fn shard_range(len: u64, i: u64, n: u64) -> std::ops::Range<u64> {
+    let at = |k: u64| (u128::from(k) * u128::from(len) / u128::from(n.max(1))) as u64;
+    at(i)..at(i + 1)
 }
 
 /// An existing output counts as complete only when it decodes whole (every chunk and its
