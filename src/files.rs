@@ -12,6 +12,8 @@ use crate::error::{Error, Result};
 pub const MAX_SCENE_BYTES: u64 = 64 << 20;
 /// The largest OBJ file read: 2 GiB.
 pub const MAX_MESH_BYTES: u64 = 2 << 30;
+/// The largest image file read (`vkshade diff`, a resume's check): 1 GiB.
+pub const MAX_IMAGE_BYTES: u64 = 1 << 30;
 /// The largest pipeline cache file read: 256 MiB.
 pub const MAX_CACHE_BYTES: u64 = 256 << 20;
 

@@ -618,6 +618,33 @@ fn minus_o_writes_the_image_to_stdout() {
         "--quiet",
     ]);
     assert!(image::load_from_memory(&exr.stdout).unwrap().as_rgba32f().is_some());
+    // --explain beside -o -: the explanation on stderr, the stream the image alone.
+    let sphere = assets().join("sphere_phong.toml");
+    let sphere = sphere.to_str().unwrap();
+    let explained =
+        run(&["render", sphere, "-o", "-", "--width", "32", "--height", "24", "--explain"]);
+    assert!(explained.status.success(), "{}", stderr(&explained));
+    assert_eq!(image::load_from_memory(&explained.stdout).unwrap().width(), 32);
+    assert!(stderr(&explained).contains("pipeline"), "{}", stderr(&explained));
+    // A closed stdout is an error, not "rendered".
+    let closed = Command::new("sh")
+        .args(["-c", "exec \"$0\" render \"$1\" -o - --width 8 --height 8 >&-"])
+        .args([env!("CARGO_BIN_EXE_vkshade"), sphere])
+        .env_remove("VKSHADE_VALIDATION")
+        .output()
+        .unwrap();
+    assert_eq!(closed.status.code(), Some(1), "{}", stderr(&closed));
+    assert!(stderr(&closed).contains("stdout is closed"), "{}", stderr(&closed));
+    // --jobs beside -o: said, not ignored.
+    let dir = scratch("jobs-and-o");
+    let (jobs, _) = job_list(&dir);
+    let both = run(&["render", "--jobs", jobs.to_str().unwrap(), "-o", "x.png"]);
+    assert_eq!(both.status.code(), Some(1), "{}", stderr(&both));
+    assert!(
+        stderr(&both).contains("-o x.png: --jobs gives each job its own output"),
+        "{}",
+        stderr(&both)
+    );
 }
 
 #[test]

@@ -313,6 +313,16 @@ fn fifos_and_special_files_are_refused_before_any_read_blocks() {
         );
         assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
     }
+    // `diff` of a FIFO, either side.
+    assert!(render(&out).status.success());
+    for (test, reference) in [(&fifo_scene, &out), (&out, &fifo_scene)] {
+        let mut command = vkshade();
+        command.args(["diff", test.to_str().unwrap(), reference.to_str().unwrap()]);
+        let run = within_30_s(command);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(!run.status.success() && stderr.contains("is not a regular file"), "{stderr}");
+    }
+    std::fs::remove_file(&out).unwrap();
     // A mesh that is a FIFO.
     let mesh = dir.join("mesh.obj");
     mkfifo(&mesh);

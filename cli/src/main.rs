@@ -10,6 +10,7 @@ use cli::args::{Cli, Command};
 use cli::commands::{self, BenchArgs};
 
 fn main() -> ExitCode {
+    cli::batch::guard_standard_descriptors();
     cli::batch::mark_process_start();
     // An interrupted write leaves no temporary file behind; a closed pipe ends the process
     // quietly (status 141), as for any filter (`vkshade man | head`), the write's temporary

@@ -281,14 +281,20 @@ pub fn clean_stale_partials(folder: &Path) {
 }
 
 /// Reads a PNG or EXR (any format the image crate knows) as linear float RGBA; 8-bit
-/// values become value / 255.
+/// values become value / 255. Only from a regular file (a FIFO is an error before any read
+/// could block) of at most `files::MAX_IMAGE_BYTES`.
 pub fn read_image(path: &Path) -> Result<RenderedImage> {
-    let image = image::open(path).map_err(|source| match source {
-        image::ImageError::IoError(e) => Error::io(path, e),
-        other => {
-            Error::input(path.display().to_string(), format!("cannot read the image: {other}"))
-        }
-    })?;
+    let bytes = crate::files::read_regular(path, crate::files::MAX_IMAGE_BYTES, "image")?;
+    let image = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| Error::io(path, e))?
+        .decode()
+        .map_err(|source| match source {
+            image::ImageError::IoError(e) => Error::io(path, e),
+            other => {
+                Error::input(path.display().to_string(), format!("cannot read the image: {other}"))
+            }
+        })?;
     let image = image.to_rgba32f();
     Ok(RenderedImage {
         width: image.width(),

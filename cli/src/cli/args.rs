@@ -263,7 +263,8 @@ pub struct RenderArgs {
     /// Render every image, even with --shard or --skip-existing.
     #[arg(long)]
     pub force: bool,
-    /// No line per image and no summary (errors are still printed).
+    /// No line per image, no summary, no warnings and no --max-error reasons (errors are
+    /// still printed).
     #[arg(short, long)]
     pub quiet: bool,
     /// One JSON object per image on stdout, then a summary object.

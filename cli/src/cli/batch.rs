@@ -47,6 +47,27 @@ struct Rendered {
     setup: Option<Setup>,
 }
 
+/// Descriptor 1 was closed when the process started (`guard_standard_descriptors`).
+static STDOUT_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Notes whether stdout was closed when the process started, which `-o -` then refuses:
+/// Rust's runtime gives a closed descriptor 0, 1 or 2 /dev/null, opened read-write, before
+/// `main`, so the image would vanish and "rendered" be said. A descriptor 1 that is /dev/null
+/// open for reading and writing is taken as closed (a shell's `>/dev/null` opens it for
+/// writing only). Call first thing in `main`.
+pub fn guard_standard_descriptors() {
+    // SAFETY: fcntl(F_GETFL) and fstat only read the descriptor's flags and status.
+    let closed = unsafe {
+        let flags = libc::fcntl(1, libc::F_GETFL);
+        let mut status: libc::stat = std::mem::zeroed();
+        let null = libc::fstat(1, &mut status) == 0
+            && status.st_mode & libc::S_IFMT == libc::S_IFCHR
+            && status.st_rdev == libc::makedev(1, 3);
+        flags == -1 || (null && flags & libc::O_ACCMODE == libc::O_RDWR)
+    };
+    STDOUT_CLOSED.store(closed, std::sync::atomic::Ordering::SeqCst);
+}
+
 /// When `main` started: the set-up report's "ready" counts from there.
 static PROCESS_START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
 
@@ -142,6 +163,8 @@ impl Batch<'_> {
         let messages_before = self.session.started().map_or(0, Renderer::validation_messages);
         let mut sweep = options.max_error.map(|_| Progress::new("max-error", options.quiet));
         let mut notes = |note: Note| match note {
+            // --quiet: no warnings and no reasons; errors alone.
+            Note::Mesh(_) | Note::Upload(_) | Note::Picked(_) if options.quiet => {}
             Note::Mesh(warning) => progress.println(&format!("warning: {warning}")),
             Note::Upload(warning) => {
                 progress.println(&format!("warning: {}: {warning}", scene_path.display()))
@@ -177,8 +200,12 @@ impl Batch<'_> {
                 shadow_map_size: frame.scene.output.shadow_map_size,
                 shadow_map_bytes: frame.shadow_map_bytes,
             };
+            // With the image on stdout, the explanation goes to stderr: never into the image.
             for line in explanation.lines(&facts) {
-                println!("{line}");
+                match item.output {
+                    Some(_) => println!("{line}"),
+                    None => eprintln!("{line}"),
+                }
             }
         }
         let messages = renderer.validation_messages() - messages_before;
@@ -196,6 +223,9 @@ impl Batch<'_> {
             }
             None => {
                 use std::io::Write;
+                if STDOUT_CLOSED.load(std::sync::atomic::Ordering::SeqCst) {
+                    return Err(anyhow!("-o -: stdout is closed; the image was not written"));
+                }
                 let bytes = encode(Path::new("-"), kind, &frame.image)?;
                 let mut stdout = std::io::stdout().lock();
                 stdout
@@ -443,7 +473,12 @@ pub fn render(args: super::args::RenderArgs) -> anyhow::Result<bool> {
         }
     }
     let job_list = match (&jobs, output) {
-        (Some(path), _) => load_jobs(path)?,
+        (Some(_), Some(output)) => {
+            return Err(anyhow::anyhow!(
+                "-o {output}: --jobs gives each job its own output; -o is not taken beside it"
+            ))
+        }
+        (Some(path), None) => load_jobs(path)?,
         (None, Some(output)) => {
             if scenes.len() > 1 && !output.contains("{name}") && output != "-" {
                 return Err(anyhow::anyhow!(
