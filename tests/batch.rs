@@ -379,6 +379,66 @@ fn names_fill_in_only_what_the_user_wrote_and_never_escape_the_folder() {
     assert!(!dir.join("img.png").exists(), "`..` escaped out/");
 }
 
+/// Two images of one run never share a name: scenes of one stem in two folders under
+/// `out/{name}.png`, two jobs of one output (`./` or not), and two jobs whose frame ranges
+/// overlap under one pattern are refused before anything renders, naming both; frame ranges
+/// that do not overlap share a pattern.
+#[test]
+fn outputs_that_collide_are_refused_before_anything_renders() {
+    let dir = scratch("collide");
+    for colour in ["red", "green"] {
+        std::fs::create_dir_all(dir.join(colour)).unwrap();
+        std::fs::copy(assets().join("sphere_phong.toml"), dir.join(colour).join("s.toml")).unwrap();
+    }
+    let pattern = dir.join("out/{name}.png");
+    let (red, green) = (dir.join("red/s.toml"), dir.join("green/s.toml"));
+    let out = run(&[
+        "render",
+        red.to_str().unwrap(),
+        green.to_str().unwrap(),
+        "-o",
+        pattern.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let said = stderr(&out);
+    assert!(
+        said.contains("red/s.toml") && said.contains("green/s.toml") && said.contains("both write"),
+        "{said}"
+    );
+    assert!(!dir.join("out").exists(), "something rendered");
+    let scene = assets().join("orbit.toml");
+    let scene = scene.display();
+    let lists = [
+        (format!("{{\"scene\": \"{scene}\", \"output\": \"a.png\"}}\n{{\"scene\": \"{scene}\", \"output\": \"./a.png\"}}\n"), true),
+        (format!("{{\"scene\": \"{scene}\", \"output\": \"f_##.png\", \"frames\": \"0..4\"}}\n{{\"scene\": \"{scene}\", \"output\": \"f_##.png\", \"frames\": \"3..6\"}}\n"), true),
+        (format!("{{\"scene\": \"{scene}\", \"output\": \"g_##.png\", \"frames\": \"0..2\", \"width\": 8, \"height\": 8}}\n{{\"scene\": \"{scene}\", \"output\": \"g_##.png\", \"frames\": \"2..4\", \"width\": 8, \"height\": 8}}\n"), false),
+    ];
+    for (n, (text, collides)) in lists.iter().enumerate() {
+        let jobs = dir.join(format!("jobs{n}.jsonl"));
+        std::fs::write(&jobs, text).unwrap();
+        let out = run(&["render", "--jobs", jobs.to_str().unwrap(), "--quiet"]);
+        match collides {
+            true => {
+                assert_eq!(out.status.code(), Some(1), "list {n}: {}", stderr(&out));
+                assert!(
+                    stderr(&out).contains("job[0]") && stderr(&out).contains("job[1]"),
+                    "{}",
+                    stderr(&out)
+                );
+            }
+            false => assert!(out.status.success(), "list {n}: {}", stderr(&out)),
+        }
+    }
+    assert_eq!(
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".png"))
+            .count(),
+        4,
+        "the four frames of the list that does not collide"
+    );
+}
+
 /// A scene of linear keys whose values at frame 4 of 0..10 are exact in binary: the camera,
 /// a light, an object's transform and material.
 const ANIMATED: &str = r#"

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::commands::{name_the_setting, validation_from_env, Overrides};
-use super::jobs::{complete, load_jobs, shard_range, Frames, Item, Items, Job};
+use super::jobs::{collision, complete, load_jobs, shard_range, Frames, Item, Items, Job};
 use super::progress::Progress;
 use vkshade::cpu::image_file::{encode, write_image, OutputKind};
 use vkshade::gpu::explain::FrameFacts;
@@ -260,6 +260,9 @@ fn display(output: &Option<PathBuf>) -> String {
 /// Renders every job's images (this shard's), one line or JSON object each; Ok(false) when
 /// any failed.
 pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bool> {
+    if let Some(words) = collision(jobs, options.frames) {
+        return Err(anyhow!(words));
+    }
     let all = Items::new(jobs, options.frames);
     let range = match options.shard {
         Some((i, n)) => shard_range(all.len(), i as u64, n as u64),

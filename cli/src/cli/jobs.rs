@@ -294,6 +294,66 @@ impl<'a> Items<'a> {
     }
 }
 
+/// Where two jobs would write one file, the words that say so: jobs whose outputs, filled in
+/// with `#` runs standing for their frames, are the same path (lexically: `./` and `a/../`
+/// alike), and whose frames overlap (or which have none). Every job of the list, whatever the
+/// shard, so that every shard refuses the same list. Linear in the jobs (a map of their
+/// outputs), never in their frames.
+pub fn collision(jobs: &[Result<Job, String>], frames: Option<Frames>) -> Option<String> {
+    let mut seen: std::collections::HashMap<PathBuf, (usize, Option<Frames>)> =
+        std::collections::HashMap::new();
+    for (index, job) in jobs.iter().enumerate() {
+        let Ok(job) = job else { continue };
+        if job.output == "-" {
+            continue;
+        }
+        let range = job.frames.or(frames);
+        // `#` runs kept as they are: the same template and overlapping frames, the same files.
+        let template = job.output.replace("{name}", &safe_name(&job.scene));
+        let joined = match &job.output_base {
+            Some(base) => base.join(template),
+            None => PathBuf::from(template),
+        };
+        let path = normal(&joined);
+        let overlap = |a: Option<Frames>, b: Option<Frames>| match (a, b) {
+            (Some(a), Some(b)) => a.start < b.end && b.start < a.end,
+            _ => true,
+        };
+        if let Some(&(other, other_range)) = seen.get(&path) {
+            if overlap(range, other_range) {
+                let name = |i: usize| match &jobs[i] {
+                    Ok(j) => format!("job[{i}] ({})", j.scene.display()),
+                    Err(_) => format!("job[{i}]"),
+                };
+                return Some(format!(
+                    "{} and {} both write {}: each image needs its own output (`{{name}}` is the scene's file stem, `#` the frame)",
+                    name(other),
+                    name(index),
+                    joined.display()
+                ));
+            }
+        }
+        seen.insert(path, (index, range));
+    }
+    None
+}
+
+/// `path` with `.` dropped and `a/..` folded, as written (no file system look-up).
+fn normal(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut parts: Vec<Component> = Vec::new();
+    for part in path.components() {
+        match part {
+            Component::CurDir => {}
+            Component::ParentDir if matches!(parts.last(), Some(Component::Normal(_))) => {
+                parts.pop();
+            }
+            other => parts.push(other),
+        }
+    }
+    parts.iter().collect()
+}
+
 /// The `i`-th of `n` contiguous parts of `len` items (sizes differ by at most one), in 128-bit
 /// arithmetic: any `i < n` of any size gives its own part, never an overflow.
 pub fn shard_range(len: u64, i: u64, n: u64) -> std::ops::Range<u64> {
