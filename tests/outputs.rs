@@ -105,6 +105,31 @@ fn depth_matches_the_f64_plane_and_is_far_elsewhere() {
     // Without asking, no depth is read back.
     let settings = RenderSettings::new(&scene, ColorFormat::Float32);
     assert!(gpu.renderer.render(&mut uploaded, &settings).unwrap().depth.is_none());
+    // Into the caller's buffers (an engine's, no allocation): the depth `wait` gives, to the
+    // bit, and the pixels; a frame without depth, or a buffer of another length, refused.
+    let mut deep = RenderSettings::new(&scene, ColorFormat::Float32);
+    deep.depth = true;
+    let (image, _) = {
+        let ticket = gpu.renderer.submit(&mut uploaded, &deep).unwrap();
+        gpu.renderer.wait(ticket).unwrap()
+    };
+    let mut pixels = vec![0u8; 64 * 48 * 16];
+    let mut depth = vec![0f32; 64 * 48];
+    let ticket = gpu.renderer.submit(&mut uploaded, &deep).unwrap();
+    gpu.renderer.wait_into_with_depth(ticket, &mut pixels, &mut depth).unwrap();
+    let expected = image.depth.unwrap();
+    assert!(depth.iter().zip(&expected).all(|(a, b)| a.to_bits() == b.to_bits()), "the depth");
+    let Pixels::Float32(values) = &image.pixels else { unreachable!() };
+    assert!(pixels.chunks_exact(4).zip(values).all(|(b, v)| b == v.to_ne_bytes()), "the pixels");
+    let ticket = gpu.renderer.submit(&mut uploaded, &deep).unwrap();
+    let error =
+        gpu.renderer.wait_into_with_depth(ticket, &mut pixels, &mut depth[1..]).unwrap_err();
+    assert!(error.to_string().contains("the depth buffer holds 3071 values"), "{error}");
+    gpu.renderer.wait_into(ticket, &mut pixels).unwrap();
+    let ticket = gpu.renderer.submit(&mut uploaded, &settings).unwrap();
+    let error = gpu.renderer.wait_into_with_depth(ticket, &mut pixels, &mut depth).unwrap_err();
+    assert!(error.to_string().contains("read back no depth"), "{error}");
+    gpu.renderer.wait_into(ticket, &mut pixels).unwrap();
     gpu.finish();
 }
 

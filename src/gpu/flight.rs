@@ -201,6 +201,7 @@ impl FrameSlot {
         device: &Device,
         serial: u64,
         pixels: &mut [u8],
+        depth: Option<&mut [f32]>,
     ) -> Result<FrameStats> {
         if let Some(p) = self.pending.as_ref().filter(|p| p.serial == serial) {
             let s = &p.settings;
@@ -214,10 +215,36 @@ impl FrameSlot {
                     ),
                 ));
             }
+            if let Some(depth) = &depth {
+                let needed = s.width as u64 * s.height as u64;
+                if !s.depth || s.samples > 1 {
+                    return Err(Error::invalid(
+                        Setting::Readback,
+                        "this frame read back no depth (RenderSettings::depth, one sample)",
+                    ));
+                }
+                if depth.len() as u64 != needed {
+                    return Err(Error::invalid(
+                        Setting::Width,
+                        format!(
+                            "the depth buffer holds {} values; this frame has {needed}",
+                            depth.len()
+                        ),
+                    ));
+                }
+            }
         }
         let (settings, parts) = self.finish(serial)?;
         let targets = self.targets.as_ref().ok_or(Error::internal("a frame without targets"))?;
         targets.copy_pixels(&settings, pixels)?;
+        if let Some(depth) = depth {
+            if !targets.copy_depth(&settings, depth)? {
+                return Err(Error::invalid(
+                    Setting::Readback,
+                    "this frame read back no depth (with MSAA, depth is not read back)",
+                ));
+            }
+        }
         self.stats(device, parts)
     }
 

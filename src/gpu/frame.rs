@@ -151,23 +151,29 @@ impl Targets {
     /// The last frame's depth as view-space distances (see `RenderedImage::depth`): the
     /// reversed-Z depth d of `model::camera::projection` is z = b / (d + a).
     pub fn read_depth(&self, settings: &FrameSettings) -> Result<Option<Vec<f32>>> {
-        let Some(buffer) = &self.depth_readback else { return Ok(None) };
-        let count = settings.width as usize * settings.height as usize;
+        if self.depth_readback.is_none() {
+            return Ok(None);
+        }
+        let mut depth = vec![0.0; settings.width as usize * settings.height as usize];
+        self.copy_depth(settings, &mut depth)?;
+        Ok(Some(depth))
+    }
+
+    /// `read_depth` into `out` (exactly one value per pixel); false where depth was not read
+    /// back (`out` untouched).
+    pub fn copy_depth(&self, settings: &FrameSettings, out: &mut [f32]) -> Result<bool> {
+        let Some(buffer) = &self.depth_readback else { return Ok(false) };
         let bytes = buffer.read()?;
-        let bytes = bytes.get(..count * 4).ok_or_else(|| {
+        let bytes = bytes.get(..out.len() * 4).ok_or_else(|| {
             Error::internal("the depth readback buffer is smaller than the image")
         })?;
         let (n, f) = (settings.camera.near, settings.camera.far);
         let (a, b) = (n / (f - n), n * f / (f - n));
-        Ok(Some(
-            bytes
-                .chunks_exact(4)
-                .map(|d| {
-                    let d = f32::from_le_bytes([d[0], d[1], d[2], d[3]]) as f64;
-                    (b / (d.max(0.0) + a)) as f32
-                })
-                .collect(),
-        ))
+        for (z, d) in out.iter_mut().zip(bytes.chunks_exact(4)) {
+            let d = f32::from_le_bytes([d[0], d[1], d[2], d[3]]) as f64;
+            *z = (b / (d.max(0.0) + a)) as f32;
+        }
+        Ok(true)
     }
 
     /// The single-sample image the frame ends in.

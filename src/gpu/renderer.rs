@@ -671,7 +671,20 @@ impl Renderer {
     /// machine's byte order): no allocation per frame.
     pub fn wait_into(&mut self, ticket: Ticket, pixels: &mut [u8]) -> Result<FrameStats> {
         let device = self.device.clone();
-        self.slot_of(ticket)?.collect_into(&device, ticket.serial, pixels)
+        self.slot_of(ticket)?.collect_into(&device, ticket.serial, pixels, None)
+    }
+
+    /// `wait_into`, and the frame's depth (`RenderedImage::depth`: view-space distances, one
+    /// per pixel) into `depth`, which must hold exactly width x height values: a frame
+    /// rendered with `RenderSettings::depth` and one sample, else an error. No allocation.
+    pub fn wait_into_with_depth(
+        &mut self,
+        ticket: Ticket,
+        pixels: &mut [u8],
+        depth: &mut [f32],
+    ) -> Result<FrameStats> {
+        let device = self.device.clone();
+        self.slot_of(ticket)?.collect_into(&device, ticket.serial, pixels, Some(depth))
     }
 
     /// Whether a submitted frame has finished on the GPU (its `wait` will not block).
