@@ -100,8 +100,13 @@ pub enum ErrorKind {
     Unsupported,
     /// The machine lacks something: a Vulkan loader, a device, the validation layer.
     Environment,
-    /// A Vulkan call failed, the device was lost or memory ran out.
+    /// A Vulkan call failed or memory ran out.
     Device,
+    /// The device was lost (a GPU reset, a driver crash, a hung submission): nothing made on
+    /// it can be used again. Recovery: drop every `GpuScene` and the `Renderer`, make a new
+    /// renderer and upload the scenes again (their `Ticket`s are gone with it). An engine's own device (`from_external`) is the engine's
+    /// to recreate first.
+    DeviceLost,
     /// Reading or writing a file failed.
     FileSystem,
     /// The API was used wrongly: a handle passed to a renderer it does not belong to, an
@@ -288,10 +293,10 @@ impl Error {
             Error::Loader(_) | Error::NoDevice(_) | Error::NoValidationLayer => {
                 ErrorKind::Environment
             }
-            Error::Vulkan { .. }
-            | Error::DeviceLost { .. }
-            | Error::OutOfMemory { .. }
-            | Error::Allocation { .. } => ErrorKind::Device,
+            Error::DeviceLost { .. } => ErrorKind::DeviceLost,
+            Error::Vulkan { .. } | Error::OutOfMemory { .. } | Error::Allocation { .. } => {
+                ErrorKind::Device
+            }
             Error::Io { .. } | Error::Image { .. } | Error::Tool { .. } => ErrorKind::FileSystem,
             Error::Misuse { .. } => ErrorKind::Misuse,
             Error::Internal(_) => ErrorKind::Internal,
@@ -334,8 +339,13 @@ mod tests {
         assert!(Error::internal("x").to_string().contains("a bug"));
         assert_eq!(
             Error::vulkan("vkQueueSubmit2", vk::Result::ERROR_DEVICE_LOST).kind(),
+            ErrorKind::DeviceLost
+        );
+        assert_eq!(
+            Error::vulkan("vkAllocateMemory", vk::Result::ERROR_OUT_OF_DEVICE_MEMORY).kind(),
             ErrorKind::Device
         );
+        assert_eq!(Error::misuse("ticket", "another renderer's").kind(), ErrorKind::Misuse);
         assert_eq!(Error::input("a.toml:3", "bad").kind(), ErrorKind::Input);
     }
 }

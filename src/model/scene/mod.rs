@@ -8,9 +8,12 @@ mod check;
 mod frames;
 mod parse;
 pub(crate) mod rules;
+mod transform;
 
-use glam::{DMat3, DMat4, DVec3};
+use glam::DVec3;
+
 use std::path::{Path, PathBuf};
+pub use transform::Transform;
 
 use crate::error::Result;
 
@@ -455,46 +458,6 @@ impl NormalWeighting {
 impl FrontFace {
     /// The names, as a scene file spells them.
     pub const NAMES: &'static [&'static str] = &["ccw", "cw"];
-}
-
-/// An object's placement: M = T * Rz * Ry * Rx * S.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Transform {
-    /// T, the translation.
-    pub translate: DVec3,
-    /// Euler angles in degrees, applied X, then Y, then Z.
-    pub rotate: DVec3,
-    /// S, the scale per axis (no component zero).
-    pub scale: DVec3,
-}
-
-impl Default for Transform {
-    fn default() -> Self {
-        Transform { translate: DVec3::ZERO, rotate: DVec3::ZERO, scale: DVec3::ONE }
-    }
-}
-
-impl Transform {
-    /// M = T * Rz * Ry * Rx * S.
-    pub fn matrix(&self) -> DMat4 {
-        DMat4::from_translation(self.translate)
-            * DMat4::from_rotation_z(self.rotate.z.to_radians())
-            * DMat4::from_rotation_y(self.rotate.y.to_radians())
-            * DMat4::from_rotation_x(self.rotate.x.to_radians())
-            * DMat4::from_scale(self.scale)
-    }
-
-    /// The inverse transpose of M's linear part. Scale components are never zero (validated),
-    /// so it exists.
-    pub fn normal_matrix(&self) -> DMat3 {
-        DMat3::from_mat4(self.matrix()).inverse().transpose()
-    }
-
-    /// A mirroring transform turns counter-clockwise triangles clockwise; the renderer
-    /// reverses their winding so that front faces stay front faces.
-    pub fn mirrors(&self) -> bool {
-        self.scale.x * self.scale.y * self.scale.z < 0.0
-    }
 }
 
 /// One object of a scene.
