@@ -82,6 +82,24 @@ fn a_full_disk_is_an_error_and_the_old_file_stays() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A render into `out` whose write pauses `ms` with its temporary file open, returned once
+/// that file exists (the write has begun).
+fn paused_in_its_write(out: &Path, ms: u32) -> std::process::Child {
+    let child = vkshade()
+        .args(["render", sphere().to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .args(["--width", "32", "--height", "24", "--no-pipeline-cache"])
+        .env("VKSHADE_FAULT_WRITE_PAUSE_MS", ms.to_string())
+        .spawn()
+        .unwrap();
+    let dir = out.parent().unwrap();
+    let start = std::time::Instant::now();
+    while partials(dir).is_empty() {
+        assert!(start.elapsed().as_secs() < 60, "the write never began");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child
+}
+
 #[test]
 fn a_signal_during_the_write_leaves_no_partial_file() {
     let dir = scratch("signal");
@@ -98,18 +116,7 @@ fn a_signal_during_the_write_leaves_no_partial_file() {
         ("-USR2", 128 + 12),
     ];
     for (signal, status) in signals {
-        let mut child = vkshade()
-            .args(["render", sphere().to_str().unwrap(), "-o", out.to_str().unwrap()])
-            .args(["--width", "64", "--height", "48", "--no-pipeline-cache"])
-            .env("VKSHADE_FAULT_WRITE_PAUSE_MS", "5000")
-            .spawn()
-            .unwrap();
-        // Wait for the temporary file to exist: the write has begun.
-        let start = std::time::Instant::now();
-        while partials(&dir).is_empty() {
-            assert!(start.elapsed().as_secs() < 60, "the write never began");
-            std::thread::sleep(std::time::Duration::from_millis(20));
-        }
+        let mut child = paused_in_its_write(&out, 5000);
         let killed = Command::new("kill").arg(signal).arg(child.id().to_string()).status().unwrap();
         assert!(killed.success());
         let exit = child.wait().unwrap();
@@ -201,17 +208,7 @@ fn a_killed_runs_temporary_file_is_removed_by_the_next_run_in_its_folder() {
     use std::os::unix::io::AsRawFd;
     let dir = scratch("stale");
     let out = dir.join("out.png");
-    let mut child = vkshade()
-        .args(["render", sphere().to_str().unwrap(), "-o", out.to_str().unwrap()])
-        .args(["--width", "32", "--height", "24", "--no-pipeline-cache"])
-        .env("VKSHADE_FAULT_WRITE_PAUSE_MS", "20000")
-        .spawn()
-        .unwrap();
-    let start = std::time::Instant::now();
-    while partials(&dir).is_empty() {
-        assert!(start.elapsed().as_secs() < 60, "the write never began");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let mut child = paused_in_its_write(&out, 20000);
     child.kill().unwrap();
     child.wait().unwrap();
     let killed = partials(&dir);

@@ -34,6 +34,7 @@ mod update; // update() equals a fresh upload of the changed scene
 mod batch; // batches, job lists, shards, sequences, GNU parallel
 mod budget; // the memory estimate against measured peaks; over budget refused early
 mod cli; // every shipped scene renders; bad input fails with one line and writes nothing
+mod farm; // resume keeps whole images only; huge ranges counted; names never collide
 mod faults; // full disks, signals, long names: a write is complete or absent
 mod gallery; // the gallery's figures, index and claims, with its sabotages
 mod obj_text; // random valid OBJ text against tobj

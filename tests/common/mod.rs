@@ -2,6 +2,7 @@
 //! independent f64 reference with the image comparison (`reference.rs`), the render tests'
 //! scenes and check (`render.rs`), and the binary run as a user runs it (`cli.rs`).
 
+pub mod batch;
 pub mod cli;
 pub mod reference;
 pub mod render;

@@ -1,0 +1,94 @@
+//! The engine's own Vulkan: a renderer on its instance, device and queue (`from_external`)
+//! and a frame into its image (`render_to_image`), the two entry points that take raw
+//! handles, with what can be checked of them checked first.
+
+use ash::vk;
+
+use super::{
+    ExternalVulkan, FrameStats, GpuScene, RenderSettings, Renderer, RendererDesc, Result,
+    TargetImage,
+};
+use crate::error::Error;
+use crate::gpu::conv;
+use crate::gpu::frame::ExternalCopy;
+use crate::vulkan::device::Device;
+use crate::vulkan::instance::Instance;
+
+/// Refuses a target image that does not fit the render (see `TargetImage`).
+fn check_target(target: &TargetImage, settings: &RenderSettings) -> Result<()> {
+    let refuse = |message: String| Err(Error::misuse("target image", message));
+    let format = conv::color_format(settings.format);
+    if target.format != format {
+        return refuse(format!(
+            "the image is {:?}; this render's colour format is {format:?}",
+            target.format
+        ));
+    }
+    let vk::Extent2D { width, height } = target.extent;
+    if width < settings.width || height < settings.height {
+        return refuse(format!(
+            "the image is {width} x {height}, smaller than the render's {} x {}",
+            settings.width, settings.height
+        ));
+    }
+    if !target.usage.contains(vk::ImageUsageFlags::TRANSFER_DST) {
+        return refuse(format!("the image's usage {:?} lacks TRANSFER_DST", target.usage));
+    }
+    if target.samples != vk::SampleCountFlags::TYPE_1 {
+        return refuse(format!("the image has {:?} samples; it needs one", target.samples));
+    }
+    Ok(())
+}
+
+impl Renderer {
+    /// A renderer on the engine's own instance, device and queue (see `ExternalVulkan` for
+    /// what they need); vkshade destroys none of them. `desc.device` and `desc.validation`
+    /// are not used (validation is the engine's).
+    ///
+    /// # Safety
+    /// As `ExternalVulkan` documents: the handles are valid, made for each other, with the
+    /// features enabled, outlive the renderer and everything it made, and the queue is not
+    /// used by others during vkshade's calls.
+    pub unsafe fn from_external(vulkan: ExternalVulkan, desc: &RendererDesc) -> Result<Renderer> {
+        // SAFETY: per this function's contract.
+        let device = unsafe {
+            let instance = Instance::from_raw(vulkan.entry, vulkan.instance);
+            Device::from_raw(
+                instance,
+                vulkan.physical_device,
+                vulkan.device,
+                vulkan.queue_family,
+                vulkan.queue_index,
+            )?
+        };
+        Self::on(device, desc)
+    }
+
+    /// Renders into the caller's image (`TargetImage`) instead of the host: the same frame,
+    /// whose final image is copied into `target` rather than read back. Returns when the frame
+    /// is done on the GPU.
+    ///
+    /// # Safety
+    /// `target` is as `TargetImage` documents: a valid image of this renderer's device in
+    /// `layout_before` when the frame runs, kept alive until this returns; the semaphores are
+    /// binary semaphores of the device, each `wait` one with a signal pending.
+    pub unsafe fn render_to_image(
+        &mut self,
+        scene: &mut GpuScene,
+        settings: &RenderSettings,
+        target: &TargetImage,
+    ) -> Result<FrameStats> {
+        check_target(target, settings)?;
+        let external = ExternalCopy {
+            image: target.image,
+            before: target.layout_before,
+            after: target.layout_after,
+        };
+        // SAFETY: the target and the semaphores per this function's contract; the frame is
+        // waited for below, before returning.
+        let ticket = unsafe {
+            self.submit_frame(scene, settings, Some((external, target.wait, target.signal)))?
+        };
+        self.slots[ticket.slot].finish_external(&self.device, ticket.serial)
+    }
+}
