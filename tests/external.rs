@@ -109,7 +109,7 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
     let (width, height) = (40u32, 30u32);
     let image_info = vk::ImageCreateInfo::default()
         .image_type(vk::ImageType::TYPE_2D)
-        .format(vk::Format::R8G8B8A8_UNORM)
+        .format(vk::Format::B8G8R8A8_UNORM)
         .extent(vk::Extent3D { width, height, depth: 1 })
         .mip_levels(1)
         .array_layers(1)
@@ -156,9 +156,10 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
     let mut uploaded = renderer.upload(&scene, &ShadingModel::ALL).unwrap();
     let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
     settings.shading.model = ShadingModel::Phong;
+    // A swapchain's format: the render's RGBA8 reaches it through a converting blit.
     let target = TargetImage {
         image,
-        format: vk::Format::R8G8B8A8_UNORM,
+        format: vk::Format::B8G8R8A8_UNORM,
         extent: vk::Extent2D { width, height },
         usage: image_info.usage,
         samples: vk::SampleCountFlags::TYPE_1,
@@ -176,7 +177,7 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
         ),
         ("lacks TRANSFER_DST", TargetImage { usage: vk::ImageUsageFlags::TRANSFER_SRC, ..target }),
         ("samples", TargetImage { samples: vk::SampleCountFlags::TYPE_4, ..target }),
-        ("colour format", TargetImage { format: vk::Format::B8G8R8A8_UNORM, ..target }),
+        ("colour format", TargetImage { format: vk::Format::R8G8_UNORM, ..target }),
     ];
     for (words, misfit) in misfits {
         let error =
@@ -266,7 +267,9 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
         let engines = std::slice::from_raw_parts(mapped.cast::<u8>(), bytes as usize).to_vec();
         device.unmap_memory(buffer_memory);
         let Pixels::Unorm8(ours) = host.pixels else { unreachable!() };
-        assert_eq!(engines, ours, "the engine's image holds the host-readback pixels");
+        let swizzled: Vec<u8> =
+            ours.chunks_exact(4).flat_map(|p| [p[2], p[1], p[0], p[3]]).collect();
+        assert_eq!(engines, swizzled, "the engine's BGRA image holds the host-readback pixels");
         assert!(engines.chunks_exact(4).any(|p| p[0] > 100), "a lit sphere");
         // Everything the engine made, by the engine, after vkshade is gone.
         device.destroy_fence(fence, None);

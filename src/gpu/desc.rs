@@ -49,7 +49,10 @@ pub struct ExternalVulkan {
 
 /// A caller's image to render into instead of reading back to the host: a 2D image of the
 /// render's colour format (`ColorFormat::Unorm8`: R8G8B8A8_UNORM, `Float32`:
-/// R32G32B32A32_SFLOAT), at least the render's size, one sample, one mip level and layer, with
+/// R32G32B32A32_SFLOAT), copied into, or of one it is converted to by a blit where the device
+/// blits to it (R8G8B8A8 or B8G8R8A8, UNORM or SRGB: a swapchain's image; R16G16B16A16_SFLOAT;
+/// an sRGB image gets the linear values encoded, so render Float32 for it to keep the
+/// precision), at least the render's size, one sample, one mip level and layer, with
 /// TRANSFER_DST usage. It is in `layout_before` when the frame's commands run (after `wait`
 /// is signalled) and in `layout_after` when they are done (`signal` is signalled then, and
 /// `render_to_image` returns after that). `format`, `extent`, `usage` and `samples` are those
@@ -58,7 +61,7 @@ pub struct ExternalVulkan {
 pub struct TargetImage<'a> {
     /// The image that receives the frame.
     pub image: vk::Image,
-    /// Its format: the render's colour format (checked).
+    /// Its format: the render's colour format, or one it is converted to (checked).
     pub format: vk::Format,
     /// Its width and height: at least the render's (checked; the frame lands at the top left).
     pub extent: vk::Extent2D,

@@ -339,6 +339,8 @@ pub(crate) struct ExternalCopy {
     pub image: ash::vk::Image,
     pub before: ash::vk::ImageLayout,
     pub after: ash::vk::ImageLayout,
+    /// The target's format is not the render's: blitted (converted), not copied.
+    pub convert: bool,
 }
 
 /// Records the whole frame into `recorder` (steps 1 to 6 of the module's list); with
@@ -388,6 +390,7 @@ pub(crate) unsafe fn record<'a>(
                 e.after,
                 settings.width,
                 settings.height,
+                e.convert,
             )
         };
         queries.end(recorder)?;

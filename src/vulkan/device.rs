@@ -536,6 +536,13 @@ impl Device {
         properties.map(|p| p.sample_counts).unwrap_or(vk::SampleCountFlags::TYPE_1)
     }
 
+    /// The features of `format` in optimal tiling.
+    pub fn optimal_features(&self, format: vk::Format) -> vk::FormatFeatureFlags {
+        // SAFETY: a query on this device's physical device.
+        unsafe { self.instance.raw.get_physical_device_format_properties(self.physical, format) }
+            .optimal_tiling_features
+    }
+
     /// Whether a single-sample, linear-tiling 2D image of `format` can be rendered to (and
     /// copied from) at `width` x `height`: a colour target the host can read in place.
     pub fn renders_to_linear(&self, format: vk::Format, width: u32, height: u32) -> bool {

@@ -448,9 +448,12 @@ impl<'a> Recorder<'a> {
     /// layout, receives them, and goes to `after`.
     ///
     /// # Safety
-    /// `target` is a live 2D image of this device with the format of `image`, at least
-    /// `width` x `height`, one mip level and layer, created with TRANSFER_DST usage, in layout
-    /// `before` when the commands run, and not destroyed before the frame is done.
+    /// `target` is a live 2D image of this device with the format of `image` (or, with
+    /// `convert`, a format whose optimal tiling has BLIT_DST, `image`'s having BLIT_SRC), at
+    /// least `width` x `height`, one sample, mip level and layer, created with TRANSFER_DST
+    /// usage, in layout `before` when the commands run, and not destroyed before the frame is
+    /// done.
+    #[allow(clippy::too_many_arguments, reason = "one copy's images, layouts and size")]
     pub unsafe fn copy_to_external(
         &mut self,
         image: &'a Image,
@@ -459,6 +462,7 @@ impl<'a> Recorder<'a> {
         after: vk::ImageLayout,
         width: u32,
         height: u32,
+        convert: bool,
     ) {
         let range = super::image::subresource_range(vk::ImageAspectFlags::COLOR);
         let barrier = |old,
@@ -501,14 +505,34 @@ impl<'a> Recorder<'a> {
                 self.cmd,
                 &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
             );
-            self.device.cmd_copy_image(
-                self.cmd,
-                image.raw,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                target,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &[region],
-            );
+            if convert {
+                // The same size: NEAREST takes each pixel as it is, converted to the target's
+                // format (swizzled for BGRA, encoded for sRGB, rounded for half floats).
+                let corner = vk::Offset3D { x: width as i32, y: height as i32, z: 1 };
+                let blit = vk::ImageBlit::default()
+                    .src_subresource(layers)
+                    .dst_subresource(layers)
+                    .src_offsets([vk::Offset3D::default(), corner])
+                    .dst_offsets([vk::Offset3D::default(), corner]);
+                self.device.cmd_blit_image(
+                    self.cmd,
+                    image.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    target,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &[blit],
+                    vk::Filter::NEAREST,
+                );
+            } else {
+                self.device.cmd_copy_image(
+                    self.cmd,
+                    image.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    target,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &[region],
+                );
+            }
             self.device.cmd_pipeline_barrier2(
                 self.cmd,
                 &vk::DependencyInfo::default().image_memory_barriers(&to_after),

@@ -14,16 +14,21 @@ use crate::gpu::frame::ExternalCopy;
 use crate::vulkan::device::Device;
 use crate::vulkan::instance::Instance;
 
-/// Refuses a target image that does not fit the render (see `TargetImage`).
-fn check_target(target: &TargetImage, settings: &RenderSettings) -> Result<()> {
+/// The formats an engine's image may have beside the render's own, reached by a blit that
+/// converts each pixel (a swapchain's BGRA, sRGB encoding, half floats).
+const CONVERTED: [vk::Format; 6] = [
+    vk::Format::R8G8B8A8_UNORM,
+    vk::Format::R8G8B8A8_SRGB,
+    vk::Format::B8G8R8A8_UNORM,
+    vk::Format::B8G8R8A8_SRGB,
+    vk::Format::R16G16B16A16_SFLOAT,
+    vk::Format::R32G32B32A32_SFLOAT,
+];
+
+/// Refuses a target image that does not fit the render (see `TargetImage`); whether its format
+/// needs the converting blit.
+fn check_target(device: &Device, target: &TargetImage, settings: &RenderSettings) -> Result<bool> {
     let refuse = |message: String| Err(Error::misuse("target image", message));
-    let format = conv::color_format(settings.format);
-    if target.format != format {
-        return refuse(format!(
-            "the image is {:?}; this render's colour format is {format:?}",
-            target.format
-        ));
-    }
     let vk::Extent2D { width, height } = target.extent;
     if width < settings.width || height < settings.height {
         return refuse(format!(
@@ -37,7 +42,19 @@ fn check_target(target: &TargetImage, settings: &RenderSettings) -> Result<()> {
     if target.samples != vk::SampleCountFlags::TYPE_1 {
         return refuse(format!("the image has {:?} samples; it needs one", target.samples));
     }
-    Ok(())
+    let format = conv::color_format(settings.format);
+    if target.format == format {
+        return Ok(false);
+    }
+    let blits = device.optimal_features(format).contains(vk::FormatFeatureFlags::BLIT_SRC)
+        && device.optimal_features(target.format).contains(vk::FormatFeatureFlags::BLIT_DST);
+    if !CONVERTED.contains(&target.format) || !blits {
+        return refuse(format!(
+            "the image is {:?}: neither this render's colour format {format:?} nor one it is converted to (RGBA8 or BGRA8, UNORM or sRGB, RGBA16F, RGBA32F, where the device blits to it)",
+            target.format
+        ));
+    }
+    Ok(true)
 }
 
 impl Renderer {
@@ -78,11 +95,12 @@ impl Renderer {
         settings: &RenderSettings,
         target: &TargetImage,
     ) -> Result<FrameStats> {
-        check_target(target, settings)?;
+        let convert = check_target(&self.device, target, settings)?;
         let external = ExternalCopy {
             image: target.image,
             before: target.layout_before,
             after: target.layout_after,
+            convert,
         };
         // SAFETY: the target and the semaphores per this function's contract; the frame is
         // waited for below, before returning.
