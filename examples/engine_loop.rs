@@ -10,8 +10,8 @@ use std::collections::VecDeque;
 
 use vkshade::glam::DVec3;
 use vkshade::{
-    ColorFormat, Light, Material, Object, RenderSettings, Renderer, RendererDesc, Scene,
-    ShadingModel, Shape,
+    ColorFormat, Light, Material, Object, RenderOptions, RenderSettings, Renderer, RendererDesc,
+    Scene, ShadingModel, Shape,
 };
 
 fn scene(shape: Shape) -> Scene {
@@ -34,7 +34,10 @@ fn scene(shape: Shape) -> Scene {
 
 fn main() -> vkshade::Result<()> {
     let frames: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(300);
-    let desc = RendererDesc { frames_in_flight: 2, ..RendererDesc::default() };
+    // Two frames in flight, and pipeline compiles kept out of the frames (a new feature key is
+    // drawn with the uber pipeline, the same image, until its own is built).
+    let options = RenderOptions { background_compiles: true, ..RenderOptions::default() };
+    let desc = RendererDesc { frames_in_flight: 2, options, ..RendererDesc::default() };
     let mut renderer = Renderer::new(&desc)?;
     let sphere = scene(Shape::Sphere { radius: 1.0, segments: 64, rings: 32 });
     let torus =

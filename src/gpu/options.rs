@@ -47,6 +47,13 @@ pub struct RenderOptions {
     /// Where a Phong pipeline's fragment stage reads the equation's per-draw terms (the same
     /// floats either way, so the same image to the bit).
     pub term_source: TermSource,
+    /// Hide pipeline compiles from the frames (for an engine's loop): a frame whose
+    /// specialized pipelines are not built yet is drawn with the uber pipeline (the same image
+    /// to the bit, `tests/same_image.rs`) while they compile on worker threads, and the first
+    /// frame after they are ready uses them; the uber pipeline itself is compiled on a worker
+    /// after the first frame. `Explanation::pipeline` says which drew a frame. Off by default:
+    /// a one-shot render would compile the uber pipeline for nothing.
+    pub background_compiles: bool,
 }
 
 impl RenderOptions {
@@ -61,6 +68,7 @@ impl RenderOptions {
         plain_normalisation: true,
         light_culling: true,
         term_source: TermSource::Auto,
+        background_compiles: false,
     };
 }
 

@@ -62,8 +62,34 @@ pub struct Renderer {
     options: RenderOptions,
     /// What the render plan needs of the device, read once.
     caps: DeviceCaps,
-    layouts: Layouts,
+    /// Shared with the worker threads that compile pipelines (`background_compiles`).
+    layouts: Arc<Layouts>,
+    compiling: Compiling,
     device: Arc<Device>,
+}
+
+/// A compiled pipeline on its way from a worker thread.
+type Compiled = (PipelineKey, Result<Pipeline>);
+
+/// Pipelines compiling on worker threads (`RenderOptions::background_compiles`).
+struct Compiling {
+    sender: std::sync::mpsc::Sender<Compiled>,
+    receiver: std::sync::Mutex<std::sync::mpsc::Receiver<Compiled>>,
+    pending: std::collections::HashSet<PipelineKey>,
+    /// Joined before the pipeline cache and the layouts they use go (`Drop`).
+    threads: Vec<std::thread::JoinHandle<()>>,
+}
+
+impl Compiling {
+    fn new() -> Compiling {
+        let (sender, receiver) = std::sync::mpsc::channel();
+        Compiling {
+            sender,
+            receiver: std::sync::Mutex::new(receiver),
+            pending: Default::default(),
+            threads: Vec::new(),
+        }
+    }
 }
 
 mod external;
@@ -83,7 +109,7 @@ impl Renderer {
     }
 
     fn on(device: Arc<Device>, desc: &RendererDesc) -> Result<Renderer> {
-        let layouts = Layouts::new(&device)?;
+        let layouts = Arc::new(Layouts::new(&device)?);
         let cache = PipelineCache::open(&device, desc.pipeline_cache.as_deref())?;
         if desc.frames_in_flight > MAX_FRAMES_IN_FLIGHT {
             return Err(Error::invalid(
@@ -119,6 +145,7 @@ impl Renderer {
             options: desc.options,
             caps,
             layouts,
+            compiling: Compiling::new(),
             device,
         })
     }
@@ -298,11 +325,81 @@ impl Renderer {
         Ok(self.prepare_plan(scene, settings)?.key)
     }
 
+    /// Whether `plan`'s pipelines are all built.
+    fn built(&self, plan: &RenderPlan) -> bool {
+        self.pipelines.contains_key(&plan.key)
+            && plan.list_keys.iter().flatten().all(|k| self.pipelines.contains_key(k))
+    }
+
+    /// Compiles `key` on a worker thread, unless it is built or on its way.
+    fn compile_in_background(&mut self, key: PipelineKey) {
+        self.compiling.threads.retain(|t| !t.is_finished());
+        if self.pipelines.contains_key(&key) || !self.compiling.pending.insert(key) {
+            return;
+        }
+        let (device, layouts, sender) =
+            (self.device.clone(), self.layouts.clone(), self.compiling.sender.clone());
+        let cache = self.cache.raw;
+        let spawned = std::thread::Builder::new().name("vkshade-compile".into()).spawn(move || {
+            // The cache is internally synchronized (made without EXTERNALLY_SYNCHRONIZED) and
+            // outlives the thread (the renderer joins it first).
+            let pipeline = pipelines::graphics(&device, &layouts, cache, &key);
+            sender.send((key, pipeline)).ok();
+        });
+        match spawned {
+            Ok(thread) => self.compiling.threads.push(thread),
+            // No thread: the frame that needs it builds it.
+            Err(_) => {
+                self.compiling.pending.remove(&key);
+            }
+        }
+    }
+
+    /// Waits for every pipeline compiling on a worker thread (`background_compiles`) and takes
+    /// them: the next frame that needs one uses it (an engine's loading screen may call it).
+    pub fn wait_for_compiles(&mut self) {
+        for thread in self.compiling.threads.drain(..) {
+            let _ = thread.join();
+        }
+        self.collect_compiled();
+    }
+
+    /// Takes the pipelines the workers finished (a failed one is built, and its error said,
+    /// by the frame that needs it).
+    fn collect_compiled(&mut self) {
+        let Ok(receiver) = self.compiling.receiver.lock() else { return };
+        while let Ok((key, pipeline)) = receiver.try_recv() {
+            self.compiling.pending.remove(&key);
+            if let Ok(pipeline) = pipeline {
+                self.pipelines.entry(key).or_insert(pipeline);
+            }
+        }
+    }
+
     /// `prepare`, returning the frame's plan.
     fn prepare_plan(&mut self, scene: &GpuScene, settings: &RenderSettings) -> Result<RenderPlan> {
         self.owns(scene)?;
         let facts = scene.facts(settings.camera.eye);
-        let plan = RenderPlan::new(&self.caps, &facts, settings, &self.options)?;
+        let mut plan = RenderPlan::new(&self.caps, &facts, settings, &self.options)?;
+        if self.options.background_compiles && !self.options.uber {
+            self.collect_compiled();
+            let uber = RenderOptions { uber: true, ..self.options };
+            let general = RenderPlan::new(&self.caps, &facts, settings, &uber)?;
+            if !self.built(&plan) && self.built(&general) {
+                // Drawn with the uber pipeline (the same image) while the frame's own compile.
+                for key in std::iter::once(plan.key).chain(plan.list_keys.iter().flatten().copied())
+                {
+                    self.compile_in_background(key);
+                }
+                plan = general;
+            } else {
+                for key in
+                    std::iter::once(general.key).chain(general.list_keys.iter().flatten().copied())
+                {
+                    self.compile_in_background(key);
+                }
+            }
+        }
         let key = plan.key;
         // Built ahead (`prepare_ahead`) counts as built now.
         let ahead = self.ahead.take().filter(|(k, _)| *k == key);
@@ -660,8 +757,12 @@ impl Renderer {
 
 impl Drop for Renderer {
     fn drop(&mut self) {
-        // Frames in flight use the pipelines and layouts dropped after this.
+        // Frames in flight use the pipelines and layouts dropped after this; the workers use
+        // the pipeline cache.
         let _ = self.wait_all();
+        for thread in self.compiling.threads.drain(..) {
+            let _ = thread.join();
+        }
     }
 }
 
