@@ -68,31 +68,11 @@ pub struct Renderer {
     device: Arc<Device>,
 }
 
-/// A compiled pipeline on its way from a worker thread.
-type Compiled = (PipelineKey, Result<Pipeline>);
-
-/// Pipelines compiling on worker threads (`RenderOptions::background_compiles`).
-struct Compiling {
-    sender: std::sync::mpsc::Sender<Compiled>,
-    receiver: std::sync::Mutex<std::sync::mpsc::Receiver<Compiled>>,
-    pending: std::collections::HashSet<PipelineKey>,
-    /// Joined before the pipeline cache and the layouts they use go (`Drop`).
-    threads: Vec<std::thread::JoinHandle<()>>,
-}
-
-impl Compiling {
-    fn new() -> Compiling {
-        let (sender, receiver) = std::sync::mpsc::channel();
-        Compiling {
-            sender,
-            receiver: std::sync::Mutex::new(receiver),
-            pending: Default::default(),
-            threads: Vec::new(),
-        }
-    }
-}
-
+mod compiles;
 mod external;
+mod floor;
+
+use compiles::Compiling;
 
 /// Every renderer's own number, so that a handle it gave (`GpuScene`, `Ticket`) is known
 /// for its: handles of another renderer name buffers, descriptor sets and frame slots that
@@ -323,57 +303,6 @@ impl Renderer {
     /// creation out of its first frame.
     pub fn prepare(&mut self, scene: &GpuScene, settings: &RenderSettings) -> Result<PipelineKey> {
         Ok(self.prepare_plan(scene, settings)?.key)
-    }
-
-    /// Whether `plan`'s pipelines are all built.
-    fn built(&self, plan: &RenderPlan) -> bool {
-        self.pipelines.contains_key(&plan.key)
-            && plan.list_keys.iter().flatten().all(|k| self.pipelines.contains_key(k))
-    }
-
-    /// Compiles `key` on a worker thread, unless it is built or on its way.
-    fn compile_in_background(&mut self, key: PipelineKey) {
-        self.compiling.threads.retain(|t| !t.is_finished());
-        if self.pipelines.contains_key(&key) || !self.compiling.pending.insert(key) {
-            return;
-        }
-        let (device, layouts, sender) =
-            (self.device.clone(), self.layouts.clone(), self.compiling.sender.clone());
-        let cache = self.cache.raw;
-        let spawned = std::thread::Builder::new().name("vkshade-compile".into()).spawn(move || {
-            // The cache is internally synchronized (made without EXTERNALLY_SYNCHRONIZED) and
-            // outlives the thread (the renderer joins it first).
-            let pipeline = pipelines::graphics(&device, &layouts, cache, &key);
-            sender.send((key, pipeline)).ok();
-        });
-        match spawned {
-            Ok(thread) => self.compiling.threads.push(thread),
-            // No thread: the frame that needs it builds it.
-            Err(_) => {
-                self.compiling.pending.remove(&key);
-            }
-        }
-    }
-
-    /// Waits for every pipeline compiling on a worker thread (`background_compiles`) and takes
-    /// them: the next frame that needs one uses it (an engine's loading screen may call it).
-    pub fn wait_for_compiles(&mut self) {
-        for thread in self.compiling.threads.drain(..) {
-            let _ = thread.join();
-        }
-        self.collect_compiled();
-    }
-
-    /// Takes the pipelines the workers finished (a failed one is built, and its error said,
-    /// by the frame that needs it).
-    fn collect_compiled(&mut self) {
-        let Ok(receiver) = self.compiling.receiver.lock() else { return };
-        while let Ok((key, pipeline)) = receiver.try_recv() {
-            self.compiling.pending.remove(&key);
-            if let Ok(pipeline) = pipeline {
-                self.pipelines.entry(key).or_insert(pipeline);
-            }
-        }
     }
 
     /// `prepare`, returning the frame's plan.
@@ -647,41 +576,6 @@ impl Renderer {
         Ok(Ticket { renderer: self.id, slot, serial })
     }
 
-    /// The physical floor at these settings' size, format and samples: a clear, two
-    /// screen-covering triangles of one colour, and the readback, measured like a frame.
-    pub fn render_floor(
-        &mut self,
-        settings: &RenderSettings,
-    ) -> Result<(RenderedImage, FrameStats)> {
-        let start = std::time::Instant::now();
-        self.check(settings)?;
-        let key = (settings.format, settings.samples);
-        if !self.floors.contains_key(&key) {
-            let pipeline = pipelines::floor(
-                &self.device,
-                &self.layouts,
-                self.cache.raw,
-                settings.format,
-                settings.samples,
-            )?;
-            self.floors.insert(key, pipeline);
-        }
-        let slot = self.next_slot;
-        self.slots[slot].retire()?;
-        let frame = self.frame_settings(settings);
-        self.slots[slot].ensure_targets(&self.device, &frame)?;
-        let Some(pipeline) = self.floors.get(&key) else {
-            return Err(Error::internal("the floor pipeline is missing"));
-        };
-        self.serial += 1;
-        let serial = self.serial;
-        let content = PassContent::Floor { pipeline };
-        // SAFETY: as in `submit`; the floor names only the slot's targets and a pipeline.
-        unsafe { self.slots[slot].submit(&self.device, &frame, &content, start, serial, 0)? };
-        self.next_slot = (slot + 1) % self.slots.len();
-        self.wait(Ticket { renderer: self.id, slot, serial })
-    }
-
     /// Waits for a submitted frame and returns its image and what it cost.
     pub fn wait(&mut self, ticket: Ticket) -> Result<(RenderedImage, FrameStats)> {
         let device = self.device.clone();
@@ -760,9 +654,7 @@ impl Drop for Renderer {
         // Frames in flight use the pipelines and layouts dropped after this; the workers use
         // the pipeline cache.
         let _ = self.wait_all();
-        for thread in self.compiling.threads.drain(..) {
-            let _ = thread.join();
-        }
+        self.compiling.join();
     }
 }
 
