@@ -356,6 +356,28 @@ fn usage_errors_keep_clap_s_message() {
     assert!(stderr(&several).contains("{name}"), "{}", stderr(&several));
 }
 
+/// `--quiet` leaves errors alone on stderr: an upload's warning (a shadowed directional light
+/// over an object 1e18 away) is said without it and not with it.
+#[test]
+fn quiet_says_no_warnings() {
+    let dir = scratch("quiet");
+    let scene = dir.join("far.toml");
+    std::fs::write(
+        &scene,
+        "[output]\nwidth = 16\nheight = 12\n[[light]]\ntype = \"directional\"\n\
+         direction = [0, -1, 0]\ndiffuse = [1, 1, 1]\nshadows = true\n\
+         [[object]]\nshape = \"sphere\"\n[[object]]\nshape = \"cube\"\ntranslate = [1e18, 0, 0]\n",
+    )
+    .unwrap();
+    let out = dir.join("far.png");
+    let (scene, out) = (scene.to_str().unwrap(), out.to_str().unwrap());
+    let loud = run(&["render", scene, "-o", out]);
+    assert!(loud.status.success() && stderr(&loud).contains("warning:"), "{}", stderr(&loud));
+    let quiet = run(&["render", scene, "-o", out, "--quiet"]);
+    assert!(quiet.status.success(), "{}", stderr(&quiet));
+    assert_eq!(stderr(&quiet), "", "--quiet printed something");
+}
+
 #[test]
 fn minus_o_writes_the_image_to_stdout() {
     let made = run(&[
