@@ -166,6 +166,28 @@ fn a_non_finite_value_in_code_gets_the_files_words() {
         .ends_with("position: expected a number within +-1e18, found 2e19"));
 }
 
+/// A shininess whose derived Blinn exponent (4 alpha) is out of range is refused with the
+/// number the user wrote, from a file and from code; with its own blinn_shininess it is fine.
+#[test]
+fn a_shininess_out_of_blinns_range_is_refused_with_the_number_written() {
+    let text = |material: &str| {
+        format!("[[light]]\ntype = \"point\"\nposition = [0, 2, 2]\n[[object]]\nshape = \"sphere\"\nmaterial = {{ {material} }}\n")
+    };
+    let error = Scene::from_toml_str(&text("shininess = 3e17"), Path::new("big.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("object[0].material.shininess") && error.contains("found 3e17"),
+        "{error}"
+    );
+    assert!(!error.contains("1.2e18"), "the derived number: {error}");
+    let own = text("shininess = 3e17, blinn_shininess = 100.0");
+    assert!(Scene::from_toml_str(&own, Path::new("big.toml")).is_ok());
+    let mut coded = Scene::from_toml_str(&text("shininess = 10.0"), Path::new(".")).unwrap();
+    coded.objects[0].material.shininess = 3e17;
+    assert!(coded.check().unwrap_err().to_string().contains("found 3e17"));
+}
+
 #[test]
 fn defaults_agree_between_code_and_toml() {
     let text = "[[light]]\ntype = \"point\"\nposition = [0, 2, 2]\ndiffuse = [1, 1, 1]\n[[object]]\nshape = \"sphere\"\nmaterial = { shininess = 10.0 }\n";

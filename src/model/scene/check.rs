@@ -154,8 +154,17 @@ impl Check<'_> {
         if let Some(beta) = m.blinn_shininess {
             self.number(&key("blinn_shininess"), beta, rules::AT_LEAST_0)?;
         }
-        // 4 alpha within +-1e18 too, where it is the default.
-        self.finite(&key("shininess"), &[m.blinn_exponent()])?;
+        // 4 alpha within +-1e18 too, where it is Blinn's exponent: said with the number the
+        // user wrote, not the one derived from it.
+        if m.blinn_shininess.is_none() && number_problem(m.blinn_exponent()).is_some() {
+            return Err(self.fail(
+                &key("shininess"),
+                format!(
+                    "expected at most 2.5e17 (without blinn_shininess, Blinn's exponent is 4 x shininess, which must stay within 1e18), found {:e}",
+                    m.shininess
+                ),
+            ));
+        }
         self.vector(&key("emission"), m.emission, rules::COLOUR)
     }
 
