@@ -226,10 +226,10 @@ fn more_lights_and_shadows_switched_on_are_rebuilt_and_said() {
     // Back to no shadows: the maps go.
     let report = gpu.renderer.update(&mut uploaded, &base).unwrap();
     assert!(report.shadow_maps_reallocated && uploaded.shadow_map_count() == 0, "{report:?}");
-    // Other objects are another upload (tests/reshape.rs), and said.
+    // Other objects are taken too (tests/reshape.rs), and said.
     let mut fewer = base.clone();
     fewer.objects.pop();
-    assert!(gpu.renderer.update(&mut uploaded, &fewer).unwrap().uploaded_again);
+    assert!(gpu.renderer.update(&mut uploaded, &fewer).unwrap().objects_changed);
     // A bad value in an update is refused like one in an upload.
     let mut bad = base.clone();
     bad.lights[2].position.y = f64::NAN;
@@ -271,9 +271,8 @@ fn a_dense_mesh_given_by_value_and_flat_arrays_are_read_in_place_and_render_as_c
     let mut after = base.clone();
     after.lights[1].position = DVec3::new(-2.0, 1.0, 2.5);
     after.objects[0].transform.rotate = DVec3::new(0.0, 40.0, 20.0);
-    // The same scenes with a hidden cube besides (hidden is the same as absent, above): with
-    // two meshes no stream is one array as it is, so everything is copied, the path that
-    // every upload took before.
+    // The same scenes with a hidden cube besides (hidden is the same as absent, above),
+    // uploaded with every stream copied (`RenderOptions::meshes_in_place` off).
     let with_cube = |scene: &Scene| {
         let mut scene = scene.clone();
         let shape = vkshade::Shape::Cube { size: 0.5 };
@@ -290,7 +289,10 @@ fn a_dense_mesh_given_by_value_and_flat_arrays_are_read_in_place_and_render_as_c
     let (all, indices) = (bytes(&meshes[0]), 4 * meshes[0].indices.len() as u64);
     let vertices = meshes[0].positions.len() as u64;
     assert!(indices > 1 << 20, "dense enough to be read in place");
+    let options = *gpu.renderer.options();
+    gpu.renderer.set_options(vkshade::RenderOptions { meshes_in_place: false, ..options });
     let mut copied = gpu.renderer.upload(&base_two, &ShadingModel::ALL).unwrap();
+    gpu.renderer.set_options(options);
     assert_eq!((copied.host_bytes_in_place(), copied.flat_bytes_in_place()), (0, 0));
     // A CPU device (lavapipe) reads the three streams where the mesh holds them; a GPU with
     // memory of its own copies them. Borrowed, they are copied.

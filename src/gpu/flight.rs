@@ -42,6 +42,9 @@ pub(crate) struct FrameSlot {
     timestamps: Option<QueryPool>,
     invocations: Option<QueryPool>,
     pending: Option<Pending>,
+    /// The meshes the slot's frame draws, held until it is retired: an update may let them go
+    /// while the frame is in flight.
+    kept: Vec<std::sync::Arc<super::mesh_block::MeshBlock>>,
 }
 
 impl FrameSlot {
@@ -61,6 +64,7 @@ impl FrameSlot {
             timestamps,
             invocations,
             pending: None,
+            kept: Vec::new(),
         })
     }
 
@@ -68,6 +72,7 @@ impl FrameSlot {
     pub fn retire(&mut self) -> Result<()> {
         self.commands.wait()?;
         self.pending = None;
+        self.kept.clear();
         Ok(())
     }
 
@@ -158,6 +163,10 @@ impl FrameSlot {
         };
         self.pending =
             Some(Pending { serial, settings: *settings, start, shadow_passes, triangles });
+        self.kept.clear();
+        if let PassContent::Scene { scene, .. } = content {
+            self.kept.extend(scene.blocks.iter().cloned());
+        }
         Ok(())
     }
 

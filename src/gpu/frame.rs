@@ -17,6 +17,7 @@ use std::sync::Arc;
 use super::clusters;
 use super::conv;
 use super::interface::SHADER_STAGES;
+use super::mesh_block::MeshBlock;
 use super::options::{FrameSettings, Readback};
 use super::pipelines::Layouts;
 use super::types::DrawPush;
@@ -452,7 +453,7 @@ fn record_shadow_passes<'a>(
     scene: &'a GpuScene,
     slot: usize,
 ) -> Result<()> {
-    let (Some(shadows), Some(indices)) = (&scene.shadows, scene.any_indices()) else {
+    let Some(shadows) = &scene.shadows else {
         return Ok(());
     };
     let maps = &shadows.maps;
@@ -463,13 +464,15 @@ fn record_shadow_passes<'a>(
         recorder.begin_rendering(maps.size, maps.size, None, depth);
         recorder.bind_pipeline(pipeline);
         bind_sets(recorder, layout, scene, slot, 0)?;
-        recorder.bind_vertex_buffers(&[&scene.positions]);
         let push = |draw: &Draw| DrawPush {
             object_index: draw.object_index,
             shadow_layer: layer,
             ..DrawPush::default()
         };
-        draw_objects(recorder, layout, indices, scene, None, |_, _| Ok(()), push)?;
+        let streams = |block: &'a MeshBlock| {
+            block.any_indices().map(|indices| Streams { first: &block.positions, second: None, indices })
+        };
+        draw_objects(recorder, layout, streams, scene, None, |_, _| Ok(()), push)?;
         recorder.end_rendering();
     }
     recorder.transition(&[Transition::shadow_maps_to_sampled(&maps.image, maps.layers)]);
@@ -521,19 +524,23 @@ fn draw_scene<'a>(
     model: ShadingModel,
     settings: &FrameSettings,
 ) -> Result<u64> {
-    // The variant's vertex streams and triangles (the renderer checked that the upload has
-    // them; an upload with no vertices at all has none, and draws nothing).
+    // The variant's vertex streams and triangles, per mesh (the renderer checked that the
+    // upload has them).
     let variant = super::variant_of(model);
-    let streams = if variant.needs_flat_buffers() {
-        scene.flat.as_ref().map(|flat| (&flat.corners, &flat.indices))
-    } else {
-        scene.normals.as_ref().zip(scene.indices.as_ref())
+    let flat = variant.needs_flat_buffers();
+    let streams = move |block: &'a MeshBlock| match flat {
+        true => block.flat.as_ref().map(|f| Streams {
+            first: &block.positions,
+            second: Some(&f.corners),
+            indices: &f.indices,
+        }),
+        false => block.normals.as_ref().zip(block.indices.as_ref()).map(|(normals, indices)| {
+            Streams { first: &block.positions, second: Some(normals), indices }
+        }),
     };
-    let Some((second_stream, indices)) = streams else { return Ok(0) };
     let layout = layouts.get(scene.shadows.is_some());
     recorder.bind_pipeline(pipeline);
     bind_sets(recorder, layout, scene, slot, 0)?;
-    recorder.bind_vertex_buffers(&[&scene.positions, second_stream]);
     // Back faces are culled: the runs of a dense mesh that face away are not even drawn.
     let culled = settings.shading.cull == CullMode::Back && settings.options.cluster_culling;
     let eye = culled.then_some(settings.camera.eye);
@@ -556,34 +563,47 @@ fn draw_scene<'a>(
         material: draw.material,
         ..DrawPush::default()
     };
-    draw_objects(recorder, layout, indices, scene, eye, lists, push)
+    draw_objects(recorder, layout, streams, scene, eye, lists, push)
 }
 
-/// Binds the index buffer and draws every visible object with the push constants `push`
-/// gives it, after `before` (given its index in `scene.draws`) has bound what else it needs;
-/// with `eye` (back faces culled), without the clusters that face away from it
-/// (`gpu::clusters`). Returns the triangles drawn.
+/// One mesh's vertex streams and triangles as a pass binds them.
+struct Streams<'a> {
+    first: &'a Buffer,
+    second: Option<&'a Buffer>,
+    indices: &'a Buffer,
+}
+
+/// Draws every visible object with the push constants `push` gives it, binding its mesh's
+/// `streams` where the mesh changes (a mesh without them is not drawn), after `before` (given
+/// its index in `scene.draws`) has bound what else it needs; with `eye` (back faces culled),
+/// without the clusters that face away from it (`gpu::clusters`). Returns the triangles drawn.
 fn draw_objects<'a>(
     recorder: &mut Recorder<'a>,
     layout: &'a PipelineLayout,
-    indices: &'a Buffer,
+    streams: impl Fn(&'a MeshBlock) -> Option<Streams<'a>>,
     scene: &'a GpuScene,
     eye: Option<glam::DVec3>,
     mut before: impl FnMut(&mut Recorder<'a>, usize) -> Result<()>,
     push: impl Fn(&Draw) -> DrawPush,
 ) -> Result<u64> {
-    recorder.bind_index_buffer(indices);
     let mut triangles = 0u64;
-    let drawn = scene
-        .draws
-        .iter()
-        .zip(&scene.clusters)
-        .enumerate()
-        .filter(|(_, (d, _))| d.index_count > 0 && d.visible);
-    for (index, (draw, clusters)) in drawn {
+    let mut bound: Option<u32> = None;
+    let drawn = scene.draws.iter().enumerate().filter(|(_, d)| d.index_count > 0 && d.visible);
+    for (index, draw) in drawn {
+        let Some(block) = scene.blocks.get(draw.block as usize) else { continue };
+        let Some(mesh) = streams(block) else { continue };
+        if bound != Some(draw.block) {
+            match mesh.second {
+                Some(second) => recorder.bind_vertex_buffers(&[mesh.first, second]),
+                None => recorder.bind_vertex_buffers(&[mesh.first]),
+            }
+            recorder.bind_index_buffer(mesh.indices);
+            bound = Some(draw.block);
+        }
         before(recorder, index)?;
         recorder.push_constants(layout, SHADER_STAGES, &push(draw));
         let placement = scene.placements.get(draw.object_index as usize);
+        let clusters = block.clusters.get(draw.group as usize).map_or(&[][..], |c| &c[..]);
         let runs = match (eye, placement) {
             (Some(eye), Some((transform, _))) if !clusters.is_empty() => {
                 let m = transform.matrix();
@@ -595,7 +615,7 @@ fn draw_objects<'a>(
             }
             _ => vec![(draw.first_index, draw.index_count)],
         };
-        recorder.draw_indexed_runs(&runs, draw.vertex_offset)?;
+        recorder.draw_indexed_runs(&runs, 0)?;
         triangles += runs.iter().map(|&(_, count)| u64::from(count) / 3).sum::<u64>();
     }
     Ok(triangles)

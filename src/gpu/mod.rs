@@ -13,6 +13,7 @@ pub mod explain;
 pub mod features;
 pub mod flight;
 mod frame;
+pub(crate) mod mesh_block;
 pub(crate) mod interface;
 pub(crate) mod light_lists;
 pub mod options;
@@ -42,6 +43,11 @@ pub(crate) fn variant_of(model: ShadingModel) -> &'static VariantDesc {
         ShadingModel::Gouraud => &variant::GOURAUD,
         ShadingModel::Phong => &variant::PHONG,
     }
+}
+
+/// Whether an upload for `variants` needs flat shading's buffers.
+pub(crate) fn any_needs_flat_buffers(variants: &[ShadingModel]) -> bool {
+    variants.iter().any(|&m| variant_of(m).needs_flat_buffers())
 }
 
 #[cfg(test)]

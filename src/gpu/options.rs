@@ -54,6 +54,12 @@ pub struct RenderOptions {
     /// after the first frame. `Explanation::pipeline` says which drew a frame. Off by default:
     /// a one-shot render would compile the uber pipeline for nothing.
     pub background_compiles: bool,
+    /// Where the device can (a CPU device such as lavapipe), a mesh given by value is read
+    /// where it lies, with no copy and no fresh memory, for each of its streams of 1 MiB or
+    /// more that is one of its arrays as it is (and so are flat shading's arrays, made by the
+    /// upload); off: every stream is copied into device memory (the same images either way).
+    /// Default on.
+    pub meshes_in_place: bool,
 }
 
 impl RenderOptions {
@@ -69,6 +75,7 @@ impl RenderOptions {
         light_culling: true,
         term_source: TermSource::Auto,
         background_compiles: false,
+        meshes_in_place: true,
     };
 }
 

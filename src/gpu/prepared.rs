@@ -1,5 +1,5 @@
-//! What an upload reads of its meshes and does not write to the device (`Analysis`: each
-//! draw's clusters, whether each mesh's normals agree, each mesh's box), and meshes checked
+//! What an upload reads of a mesh and does not write to the device (`Analysis`: each of its
+//! draws' clusters, whether its normals agree, its box), and meshes checked
 //! and analysed ahead of their upload (`PreparedMeshes`), without a device: on a thread of an
 //! engine's own that loads its assets, or while the device starts. For a 1M-triangle mesh the
 //! check and the analysis are 25-40 ms of CPU time that the upload is then left without.
@@ -12,11 +12,10 @@ use crate::error::Result;
 use crate::model::mesh::{FaceGroup, Mesh};
 use crate::model::ShadingModel;
 
-/// Whether an upload of `meshes` has vertex normals: only where every mesh has them (the
-/// renderer refuses a variant that needs them otherwise); a mesh without them beside one with
-/// them uploads none.
-pub(crate) fn with_normals(meshes: &[Mesh]) -> bool {
-    meshes.iter().any(|m| !m.normals.is_empty()) && meshes.iter().all(|m| m.has_normals())
+/// Whether a mesh's vertex normals are uploaded: where it has one for every vertex (the
+/// renderer refuses a variant that needs them otherwise).
+pub(crate) fn with_normals(mesh: &Mesh) -> bool {
+    !mesh.normals.is_empty() && mesh.has_normals()
 }
 
 /// Each mesh's draws, in the upload's order: one per material group, or one for the whole
@@ -69,58 +68,47 @@ impl FlatPart {
     }
 }
 
-/// Flat shading's arrays for every mesh, from the meshes alone: its provoking-vertex layout
+/// Flat shading's arrays for one mesh, from the mesh alone: its provoking-vertex layout
 /// (each triangle rotated to start with a vertex of its own, or given a copy of its first)
 /// and what that adds to its vertices.
 pub(crate) struct FlatArrays {
-    pub layouts: Vec<ProvokingLayout>,
-    pub parts: Vec<FlatPart>,
+    pub layout: ProvokingLayout,
+    pub part: FlatPart,
 }
 
 impl FlatArrays {
-    pub(crate) fn of(meshes: &[Mesh]) -> FlatArrays {
-        let normals = with_normals(meshes);
-        let layouts: Vec<ProvokingLayout> =
-            meshes.iter().map(|m| provoking_layout(&m.indices, m.positions.len())).collect();
-        let parts =
-            meshes.iter().zip(&layouts).map(|(m, l)| FlatPart::new(m, l, normals)).collect();
-        FlatArrays { layouts, parts }
+    pub(crate) fn of(mesh: &Mesh) -> FlatArrays {
+        let layout = provoking_layout(&mesh.indices, mesh.positions.len());
+        let part = FlatPart::new(mesh, &layout, with_normals(mesh));
+        FlatArrays { layout, part }
     }
 }
 
-/// Everything an upload derives from its meshes alone, in its order: the clusters of each
-/// draw (`draw_groups` of each mesh in turn), whether each mesh's normals agree
-/// (`features::normals_agree`), each mesh's box (None for no vertices), and flat shading's
-/// arrays where they were made ahead.
+/// Everything an upload derives from one mesh alone: the clusters of each of its draws
+/// (`draw_groups`), whether its normals agree (`features::normals_agree`), its box (None for
+/// no vertices), and flat shading's arrays where they were made ahead.
 pub(crate) struct Analysis {
     pub clusters: Vec<Vec<Cluster>>,
-    pub normals_agree: Vec<bool>,
-    pub boxes: Vec<Option<(DVec3, DVec3)>>,
+    pub normals_agree: bool,
+    pub local_box: Option<(DVec3, DVec3)>,
     pub flat: Option<FlatArrays>,
 }
 
 impl Analysis {
-    /// The analysis of `meshes` (checked or not: a bad index or coordinate gives a cluster
-    /// that is never skipped and normals that do not agree, never a panic).
-    pub(crate) fn of(meshes: &[Mesh]) -> Analysis {
-        let clusters = meshes
+    /// The analysis of `mesh` (checked or not: a bad index or coordinate gives a cluster that
+    /// is never skipped and normals that do not agree, never a panic).
+    pub(crate) fn of(mesh: &Mesh) -> Analysis {
+        let clusters = draw_groups(mesh)
             .iter()
-            .flat_map(|mesh| {
-                draw_groups(mesh)
-                    .iter()
-                    .map(|group| {
-                        let start = 3 * group.first_triangle as usize;
-                        let end = start + 3 * group.triangle_count as usize;
-                        let indices = mesh.indices.get(start..end).unwrap_or_default();
-                        super::clusters::build(&mesh.positions, indices)
-                    })
-                    .collect::<Vec<_>>()
+            .map(|group| {
+                let start = 3 * group.first_triangle as usize;
+                let end = start + 3 * group.triangle_count as usize;
+                let indices = mesh.indices.get(start..end).unwrap_or_default();
+                super::clusters::build(&mesh.positions, indices)
             })
             .collect();
-        let normals_agree =
-            meshes.iter().map(|m| super::features::normals_agree(&m.normals, &m.indices)).collect();
-        let boxes = meshes.iter().map(|m| local_box(&m.positions)).collect();
-        Analysis { clusters, normals_agree, boxes, flat: None }
+        let normals_agree = super::features::normals_agree(&mesh.normals, &mesh.indices);
+        Analysis { clusters, normals_agree, local_box: local_box(&mesh.positions), flat: None }
     }
 }
 
@@ -159,7 +147,8 @@ fn local_box(positions: &[[f32; 3]]) -> Option<(DVec3, DVec3)> {
 /// ```
 pub struct PreparedMeshes {
     pub(crate) meshes: Vec<Mesh>,
-    pub(crate) analysis: Analysis,
+    /// One per mesh.
+    pub(crate) analysis: Vec<Analysis>,
 }
 
 impl PreparedMeshes {
@@ -175,10 +164,11 @@ impl PreparedMeshes {
         let beside = flat && triangles >= super::clusters::MIN_CLUSTERED_TRIANGLES;
         let (checked, analysis, flat_arrays) = std::thread::scope(|scope| {
             let helper = beside.then(|| {
-                std::thread::Builder::new().spawn_scoped(scope, || FlatArrays::of(&meshes)).ok()
+                let all = || meshes.iter().map(FlatArrays::of).collect::<Vec<_>>();
+                std::thread::Builder::new().spawn_scoped(scope, all).ok()
             });
             let checked = meshes.iter().enumerate().try_for_each(|(i, m)| m.check(i));
-            let analysis = checked.is_ok().then(|| Analysis::of(&meshes));
+            let analysis = checked.is_ok().then(|| meshes.iter().map(Analysis::of).collect());
             let arrays = match helper {
                 Some(Some(handle)) => handle.join().ok(),
                 _ => None,
@@ -186,11 +176,14 @@ impl PreparedMeshes {
             (checked, analysis, arrays)
         });
         checked?;
-        let mut analysis = analysis.unwrap_or_else(|| Analysis::of(&meshes));
-        analysis.flat = match flat {
-            true => Some(flat_arrays.unwrap_or_else(|| FlatArrays::of(&meshes))),
-            false => None,
-        };
+        let mut analysis: Vec<Analysis> =
+            analysis.unwrap_or_else(|| meshes.iter().map(Analysis::of).collect());
+        if flat {
+            let arrays = flat_arrays.unwrap_or_else(|| meshes.iter().map(FlatArrays::of).collect());
+            for (a, arrays) in analysis.iter_mut().zip(arrays) {
+                a.flat = Some(arrays);
+            }
+        }
         Ok(PreparedMeshes { meshes, analysis })
     }
 

@@ -20,12 +20,10 @@ use super::pipelines::{self, Layouts, PipelineKey};
 use super::plan::{DeviceCaps, RenderPlan};
 pub use super::stats::FrameStats;
 use super::types::GpuFrame;
-use super::update::UpdateReport;
 use super::uploaded::GpuScene;
 use crate::error::{Error, Result, Setting};
 use crate::model::camera;
-use crate::model::mesh::Mesh;
-use crate::model::{ColorFormat, RenderSettings, RenderedImage, Scene, ShadingModel};
+use crate::model::{ColorFormat, RenderSettings, RenderedImage, Scene};
 use crate::vulkan::device::{Device, DeviceInfo};
 use crate::vulkan::instance::Instance;
 use crate::vulkan::pipeline::Pipeline;
@@ -71,6 +69,7 @@ pub struct Renderer {
 mod compiles;
 mod external;
 mod floor;
+mod uploads;
 
 use compiles::Compiling;
 
@@ -144,128 +143,6 @@ impl Renderer {
     /// reports leaked objects when the device is destroyed.
     pub fn validation_counter(&self) -> Arc<std::sync::atomic::AtomicU32> {
         self.device.instance.validation_counter()
-    }
-
-    /// Builds every object's mesh on the CPU and uploads the scene for the shading variants
-    /// `variants` (`&ShadingModel::ALL`: every one): only what they read is built and uploaded
-    /// (flat alone needs no vertex normals; without flat, none of flat's provoking-vertex
-    /// buffers). Rendering a variant the upload was not made for is an error.
-    pub fn upload(&self, scene: &Scene, variants: &[ShadingModel]) -> Result<GpuScene> {
-        if let Some(limit) = self.max_memory {
-            let settings = RenderSettings::new(scene, ColorFormat::Unorm8);
-            let readback = self.options.readback;
-            super::budget::MemoryEstimate::of(scene, &settings, readback, variants)?
-                .check(limit)?;
-        }
-        let normals = ShadingModel::any_needs_normals(variants);
-        let meshes = crate::model::mesh::scene_meshes_with(scene, normals)?;
-        let mut uploaded = self.upload_meshes(scene, meshes, variants)?;
-        // Its meshes are the scene's own: an update whose objects' meshes differ builds them.
-        uploaded.built_from = Some(scene.objects.iter().map(|o| o.mesh_key()).collect());
-        Ok(uploaded)
-    }
-
-    /// Uploads a scene whose meshes are already built (one per object, in order) for the
-    /// shading variants `variants`; vertex normals are uploaded where the meshes have them.
-    ///
-    /// Meshes given by value (a `Vec<Mesh>`) are kept in part (the positions the shadow maps
-    /// are fitted to); borrowed ones (`&meshes`) are copied that far.
-    pub fn upload_meshes<'m>(
-        &self,
-        scene: &Scene,
-        meshes: impl Into<std::borrow::Cow<'m, [Mesh]>>,
-        variants: &[ShadingModel],
-    ) -> Result<GpuScene> {
-        self.upload_from(scene, meshes.into(), None, variants)
-    }
-
-    /// Uploads meshes checked and analysed beforehand (`PreparedMeshes`, made without a
-    /// device: on a thread that loads assets, or while the device starts), as `upload_meshes`
-    /// uploads the same meshes by value: the same images, with less to do here.
-    pub fn upload_prepared(
-        &self,
-        scene: &Scene,
-        prepared: super::prepared::PreparedMeshes,
-        variants: &[ShadingModel],
-    ) -> Result<GpuScene> {
-        let super::prepared::PreparedMeshes { meshes, analysis } = prepared;
-        self.upload_from(scene, std::borrow::Cow::Owned(meshes), Some(analysis), variants)
-    }
-
-    /// The upload of meshes, with their analysis where it was made ahead (and they were
-    /// checked then).
-    fn upload_from(
-        &self,
-        scene: &Scene,
-        meshes: std::borrow::Cow<'_, [Mesh]>,
-        analysis: Option<super::prepared::Analysis>,
-        variants: &[ShadingModel],
-    ) -> Result<GpuScene> {
-        let flat = variants.iter().any(|&m| super::variant_of(m).needs_flat_buffers());
-        if meshes.len() != scene.objects.len() {
-            return Err(Error::invalid(
-                Setting::Meshes,
-                format!("{} meshes for {} objects", meshes.len(), scene.objects.len()),
-            ));
-        }
-        scene.check()?;
-        if analysis.is_none() {
-            for (index, mesh) in meshes.iter().enumerate() {
-                mesh.check(index)?;
-            }
-        }
-        if let Some(&model) = variants.iter().find(|m| m.needs_normals()) {
-            if let Some(index) = meshes.iter().position(|m| !m.has_normals()) {
-                return Err(Error::invalid(
-                    Setting::Meshes,
-                    format!("object[{index}]'s mesh has no vertex normals, which {model:?} shading needs (upload it for flat only, or give it normals)"),
-                ));
-            }
-        }
-        let mut uploaded =
-            GpuScene::new(&self.device, &self.layouts, scene, meshes, analysis, flat)?;
-        uploaded.renderer = self.id;
-        uploaded.variants = variants.to_vec();
-        Ok(uploaded)
-    }
-
-    /// Brings an upload up to date with `scene`: every light's parameters (and lights added
-    /// or removed), each object's transform, material and visibility, without uploading
-    /// again. An upload of the scene's own meshes (`upload`) takes any scene: where its
-    /// objects' meshes differ (objects added, removed or reordered, another geometry, normal
-    /// mode, winding or mirror), the scene is uploaded again for the same variants, after the
-    /// frames in flight (`UpdateReport::uploaded_again`; their tickets stay valid). An upload
-    /// of meshes given in code (`upload_meshes`, `upload_prepared`) keeps its objects: another
-    /// count is an error, and a changed geometry is the caller's to upload again. The next
-    /// render gives what uploading `scene` from scratch would; the report says what had to be
-    /// rebuilt.
-    pub fn update(&mut self, uploaded: &mut GpuScene, scene: &Scene) -> Result<UpdateReport> {
-        self.owns(uploaded)?;
-        scene.check()?;
-        if let Some(built_from) = &uploaded.built_from {
-            let same = built_from.len() == scene.objects.len()
-                && built_from.iter().zip(&scene.objects).all(|(key, o)| *key == o.mesh_key());
-            if !same {
-                let variants = uploaded.variants.clone();
-                let fresh = self.upload(scene, &variants)?;
-                self.wait_all()?;
-                let had_shadows = uploaded.shadows.is_some();
-                *uploaded = fresh;
-                return Ok(UpdateReport {
-                    uploaded_again: true,
-                    feature_key_changed: true,
-                    lights_reallocated: true,
-                    shadow_maps_reallocated: had_shadows || uploaded.shadows.is_some(),
-                    shadows_redrawn: uploaded.shadows.is_some(),
-                });
-            }
-        }
-        // Every frame in flight has its own lights and objects; the shadow maps are shared,
-        // so a scene with shadows waits for its frames in flight first.
-        if uploaded.shadows.is_some() || !super::shadow_views::shadowed(&scene.lights).is_empty() {
-            self.wait_all()?;
-        }
-        uploaded.apply(&self.device, &self.layouts, scene)
     }
 
     /// The sample counts the device can render `format` with (colour and depth together).
@@ -550,8 +427,9 @@ impl Renderer {
         // queries are replaced only after `retire` waits; pipelines go only after `wait_all`
         // (forget_pipelines, Drop); the scene's slot buffers are rewritten only when this slot
         // is reused (after `retire`), its shared shadow maps only after `wait_all` (update),
-        // and a scene submitted here waits for the device when dropped; `external` per this
-        // function's contract.
+        // the meshes it draws are held by the slot until it is retired (an update may let
+        // them go), and a scene submitted here waits for the device when dropped; `external`
+        // per this function's contract.
         let (copy, wait, signal) = match external {
             Some((copy, wait, signal)) => (Some(copy), wait, signal),
             None => (None, &[][..], &[][..]),

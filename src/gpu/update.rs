@@ -3,8 +3,9 @@
 //! push constants. An upload applies its scene through the same code (`GpuScene::apply`), so
 //! an update gives exactly what uploading the changed scene would.
 //!
-//! What an update may not change is the geometry: the same objects, in the same order, with
-//! the meshes they were uploaded with (upload again to swap a mesh). A change that alters the
+//! An upload of the scene's own meshes also takes other objects (`Renderer::update`: only
+//! meshes it holds no block for are built); an upload of meshes given in code keeps its
+//! objects and their meshes (upload again to swap a mesh). A change that alters the
 //! feature key (a light added, a kind changed, an effect switched on) makes the next render
 //! build or find the pipelines for the new key; more lights than the light buffer holds
 //! reallocate it; a different count of shadow layers or map size reallocates the shadow maps.
@@ -42,9 +43,16 @@ pub struct UpdateReport {
     pub shadow_maps_reallocated: bool,
     /// The next frame redraws the shadow maps.
     pub shadows_redrawn: bool,
-    /// The objects' meshes differed from the upload's: the scene was uploaded again
-    /// (`Renderer::update`).
-    pub uploaded_again: bool,
+    /// The objects' meshes differed from the upload's (objects added, removed, reordered or
+    /// of another geometry): the upload took the scene's objects (`Renderer::update`).
+    pub objects_changed: bool,
+    /// Meshes built and uploaded for keys the upload held no mesh for (0: every object's
+    /// mesh was there already, as when objects are only removed or reordered).
+    pub meshes_uploaded: usize,
+    /// Meshes no object uses any more, let go (freed once the frames in flight are done).
+    pub meshes_released: usize,
+    /// The bytes of the meshes uploaded.
+    pub bytes_uploaded: u64,
 }
 
 /// Set 0: the frame uniform, the lights (storage, and `block` bytes of them as the block, from
@@ -141,9 +149,9 @@ impl GpuScene {
                 let visible: Vec<(&crate::model::Transform, &[[f32; 3]])> = scene
                     .objects
                     .iter()
-                    .zip(&self.local_positions)
+                    .zip(self.object_positions())
                     .filter(|(o, _)| o.visible)
-                    .map(|(o, p)| (&o.transform, p.as_slice()))
+                    .map(|(o, p)| (&o.transform, p))
                     .collect();
                 let bounds = shadow_views::bounds_of(&visible);
                 let spheres: Vec<(glam::DVec3, f64)> = visible
@@ -246,6 +254,16 @@ impl GpuScene {
         let block = self.block_range;
         let slot = &mut self.slots[index];
         if slot.version != version {
+            if object_bytes.len() as u64 > slot.objects.size {
+                // More objects than the slot's buffer holds (an update added them).
+                let objects = Buffer::new(
+                    device,
+                    &BufferDesc::dynamic_storage("objects", object_bytes.len() as u64),
+                )?;
+                slot.descriptors =
+                    scene_set(device, layouts, &slot.frame, &slot.lights, &objects, slot.block)?;
+                slot.objects = objects;
+            }
             let capacity = (light_bytes.len() as u64).max(LIGHT_BYTES);
             if capacity > slot.lights.size {
                 let lights = Buffer::new(

@@ -17,9 +17,10 @@ fn scene(light: [f64; 3]) -> Scene {
 fn draw(object_index: u32) -> Draw {
     Draw {
         object_index,
+        block: object_index,
+        group: 0,
         first_index: 0,
         index_count: 3,
-        vertex_offset: 0,
         material: GpuMaterial::default(),
         group_material: None,
         visible: true,

@@ -505,27 +505,27 @@ pub fn scene_meshes(scene: &crate::model::scene::Scene) -> Result<Vec<Mesh>> {
 
 /// As `scene_meshes`; without `normals`, positions and triangles only (`positions_only`).
 pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> Result<Vec<Mesh>> {
-    scene
-        .objects
-        .iter()
-        .map(|object| {
-            let mut mesh = if normals {
-                object_mesh(object)?
-            } else if let Some(mesh) = direct_mesh(object, false) {
-                mesh
-            } else {
-                let topology = object_topology(object)?;
-                let mut mesh = positions_only(&topology);
-                mesh.convex = topology.convex;
-                (mesh.groups, mesh.warnings) = (groups_of(&topology), topology.warnings);
-                mesh
-            };
-            if object.transform.mirrors() {
-                mesh.flip_winding();
-            }
-            Ok(mesh)
-        })
-        .collect()
+    scene.objects.iter().map(|object| object_mesh_with(object, normals)).collect()
+}
+
+/// One object's mesh as `scene_meshes_with` builds it: with or without `normals`, its winding
+/// reversed where its transform mirrors it.
+pub fn object_mesh_with(object: &crate::model::Object, normals: bool) -> Result<Mesh> {
+    let mut mesh = if normals {
+        object_mesh(object)?
+    } else if let Some(mesh) = direct_mesh(object, false) {
+        mesh
+    } else {
+        let topology = object_topology(object)?;
+        let mut mesh = positions_only(&topology);
+        mesh.convex = topology.convex;
+        (mesh.groups, mesh.warnings) = (groups_of(&topology), topology.warnings);
+        mesh
+    };
+    if object.transform.mirrors() {
+        mesh.flip_winding();
+    }
+    Ok(mesh)
 }
 
 #[cfg(test)]

@@ -499,6 +499,49 @@ pub struct MeshKey {
     use_file_materials: bool,
 }
 
+impl MeshKey {
+    /// A hash of the key: equal keys have equal fingerprints (so that an upload finds the
+    /// objects sharing a mesh in one pass, not by comparing every pair).
+    pub(crate) fn fingerprint(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        // Equal floats have equal bits but for the zeros: -0.0 is hashed as 0.0.
+        let float = |h: &mut std::collections::hash_map::DefaultHasher, x: f64| {
+            (if x == 0.0 { 0.0f64 } else { x }).to_bits().hash(h)
+        };
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        match &self.geometry {
+            Geometry::Mesh(path) => (0u8, path).hash(&mut h),
+            Geometry::Shape(shape) => {
+                (1u8, shape.name()).hash(&mut h);
+                match *shape {
+                    Shape::Sphere { radius, segments, rings } => {
+                        float(&mut h, radius);
+                        (segments, rings).hash(&mut h);
+                    }
+                    Shape::Plane { size, subdivisions } => {
+                        size.iter().for_each(|&x| float(&mut h, x));
+                        subdivisions.hash(&mut h);
+                    }
+                    Shape::Cube { size } => float(&mut h, size),
+                    Shape::Torus { major_radius, minor_radius, segments, rings } => {
+                        float(&mut h, major_radius);
+                        float(&mut h, minor_radius);
+                        (segments, rings).hash(&mut h);
+                    }
+                    Shape::Cylinder { radius, height, segments, caps } => {
+                        float(&mut h, radius);
+                        float(&mut h, height);
+                        (segments, caps).hash(&mut h);
+                    }
+                }
+            }
+        }
+        (self.normals as u8, self.crease_angle, self.normal_weighting).hash(&mut h);
+        (self.front_face, self.mirrors, self.use_file_materials).hash(&mut h);
+        h.finish()
+    }
+}
+
 impl Object {
     /// What its mesh is built from: the geometry, how normals are made, the winding and
     /// whether the transform mirrors it (which reverses the winding), the file's materials.

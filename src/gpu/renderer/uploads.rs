@@ -1,0 +1,290 @@
+//! Uploads and updates: the scene's meshes built (one per distinct mesh key: instances share
+//! one) and written into blocks of their own (`gpu::mesh_block`), and updates that take any
+//! scene, building and uploading only the meshes no block holds yet.
+
+use std::borrow::Cow;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use super::{Renderer, Result};
+use crate::error::{Error, Setting};
+use crate::gpu::mesh_block::{BlockInput, MeshBlock};
+use crate::gpu::prepared::{Analysis, PreparedMeshes};
+use crate::gpu::update::UpdateReport;
+use crate::gpu::uploaded::GpuScene;
+use crate::model::mesh::Mesh;
+use crate::model::scene::MeshKey;
+use crate::model::{ColorFormat, RenderSettings, Scene, ShadingModel};
+
+/// Blocks found by their mesh key (a hash, then the keys compared).
+#[derive(Default)]
+struct Keys {
+    by_print: HashMap<u64, Vec<u32>>,
+}
+
+impl Keys {
+    fn find(&self, key: &MeshKey, keys: &[MeshKey]) -> Option<u32> {
+        let found = self.by_print.get(&key.fingerprint())?;
+        found.iter().copied().find(|&b| keys.get(b as usize) == Some(key))
+    }
+
+    fn add(&mut self, key: &MeshKey, block: u32) {
+        self.by_print.entry(key.fingerprint()).or_default().push(block);
+    }
+}
+
+impl Renderer {
+    /// Builds every object's mesh on the CPU and uploads the scene for the shading variants
+    /// `variants` (`&ShadingModel::ALL`: every one): only what they read is built and uploaded
+    /// (flat alone needs no vertex normals; without flat, none of flat's provoking-vertex
+    /// buffers). Objects whose meshes are built from equal keys (`Object::mesh_key`: instances
+    /// of one shape or file) share one mesh, built and uploaded once. Rendering a variant the
+    /// upload was not made for is an error.
+    pub fn upload(&self, scene: &Scene, variants: &[ShadingModel]) -> Result<GpuScene> {
+        self.check_budget(scene, variants)?;
+        scene.check()?;
+        let normals = ShadingModel::any_needs_normals(variants);
+        let mut keys: Vec<MeshKey> = Vec::new();
+        let mut index = Keys::default();
+        let mut object_blocks = Vec::with_capacity(scene.objects.len());
+        let mut inputs = Vec::new();
+        for (object_index, object) in scene.objects.iter().enumerate() {
+            let key = object.mesh_key();
+            let block = match index.find(&key, &keys) {
+                Some(block) => block,
+                None => {
+                    let block = keys.len() as u32;
+                    let mesh = crate::model::mesh::object_mesh_with(object, normals)?;
+                    self.check_mesh(&mesh, object_index, variants)?;
+                    inputs.push(BlockInput { mesh: Cow::Owned(mesh), analysis: None });
+                    index.add(&key, block);
+                    keys.push(key);
+                    block
+                }
+            };
+            object_blocks.push(block);
+        }
+        self.upload_blocks(scene, inputs, object_blocks, Some(keys), variants)
+    }
+
+    /// Uploads a scene whose meshes are already built (one per object, in order) for the
+    /// shading variants `variants`; vertex normals are uploaded where the meshes have them.
+    ///
+    /// Meshes given by value (a `Vec<Mesh>`) are kept in part (the positions the shadow maps
+    /// are fitted to); borrowed ones (`&meshes`) are copied that far.
+    pub fn upload_meshes<'m>(
+        &self,
+        scene: &Scene,
+        meshes: impl Into<Cow<'m, [Mesh]>>,
+        variants: &[ShadingModel],
+    ) -> Result<GpuScene> {
+        self.upload_from(scene, meshes.into(), None, variants)
+    }
+
+    /// Uploads meshes checked and analysed beforehand (`PreparedMeshes`, made without a
+    /// device: on a thread that loads assets, or while the device starts), as `upload_meshes`
+    /// uploads the same meshes by value: the same images, with less to do here.
+    pub fn upload_prepared(
+        &self,
+        scene: &Scene,
+        prepared: PreparedMeshes,
+        variants: &[ShadingModel],
+    ) -> Result<GpuScene> {
+        let PreparedMeshes { meshes, analysis } = prepared;
+        self.upload_from(scene, Cow::Owned(meshes), Some(analysis), variants)
+    }
+
+    /// The upload of meshes given in code, with their analysis where it was made ahead (and
+    /// they were checked then): one block per object.
+    fn upload_from(
+        &self,
+        scene: &Scene,
+        meshes: Cow<'_, [Mesh]>,
+        analysis: Option<Vec<Analysis>>,
+        variants: &[ShadingModel],
+    ) -> Result<GpuScene> {
+        if meshes.len() != scene.objects.len() {
+            return Err(Error::invalid(
+                Setting::Meshes,
+                format!("{} meshes for {} objects", meshes.len(), scene.objects.len()),
+            ));
+        }
+        scene.check()?;
+        let ahead = analysis.is_some();
+        for (index, mesh) in meshes.iter().enumerate() {
+            if !ahead {
+                mesh.check(index)?;
+            }
+            self.check_mesh(mesh, index, variants)?;
+        }
+        let mut analyses = analysis.unwrap_or_default().into_iter();
+        let inputs: Vec<BlockInput<'_>> = match meshes {
+            Cow::Owned(meshes) => meshes
+                .into_iter()
+                .map(|m| BlockInput { mesh: Cow::Owned(m), analysis: analyses.next() })
+                .collect(),
+            Cow::Borrowed(meshes) => meshes
+                .iter()
+                .map(|m| BlockInput { mesh: Cow::Borrowed(m), analysis: analyses.next() })
+                .collect(),
+        };
+        let object_blocks = (0..inputs.len() as u32).collect();
+        self.upload_blocks(scene, inputs, object_blocks, None, variants)
+    }
+
+    fn upload_blocks(
+        &self,
+        scene: &Scene,
+        inputs: Vec<BlockInput<'_>>,
+        object_blocks: Vec<u32>,
+        keys: Option<Vec<MeshKey>>,
+        variants: &[ShadingModel],
+    ) -> Result<GpuScene> {
+        let flat = crate::gpu::any_needs_flat_buffers(variants);
+        let import = self.options.meshes_in_place;
+        let blocks = MeshBlock::build(&self.device, inputs, flat, import)?;
+        let blocks = blocks.into_iter().map(Arc::new).collect();
+        let geometry = (blocks, object_blocks);
+        let mut uploaded =
+            GpuScene::new(&self.device, &self.layouts, scene, geometry, keys, flat)?;
+        uploaded.renderer = self.id;
+        uploaded.variants = variants.to_vec();
+        Ok(uploaded)
+    }
+
+    /// Checks a scene's memory against the renderer's budget (`RendererDesc::max_memory`).
+    fn check_budget(&self, scene: &Scene, variants: &[ShadingModel]) -> Result<()> {
+        if let Some(limit) = self.max_memory {
+            let settings = RenderSettings::new(scene, ColorFormat::Unorm8);
+            let readback = self.options.readback;
+            crate::gpu::budget::MemoryEstimate::of(scene, &settings, readback, variants)?
+                .check(limit)?;
+        }
+        Ok(())
+    }
+
+    /// An error where a variant needs vertex normals that object `index`'s mesh lacks.
+    fn check_mesh(&self, mesh: &Mesh, index: usize, variants: &[ShadingModel]) -> Result<()> {
+        if let Some(&model) = variants.iter().find(|m| m.needs_normals()) {
+            if !mesh.has_normals() {
+                return Err(Error::invalid(
+                    Setting::Meshes,
+                    format!("object[{index}]'s mesh has no vertex normals, which {model:?} shading needs (upload it for flat only, or give it normals)"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Brings an upload up to date with `scene`: every light's parameters (and lights added
+    /// or removed), each object's transform, material and visibility, without uploading
+    /// again. An upload of the scene's own meshes (`upload`) takes any scene: objects added,
+    /// removed or reordered, another geometry, normal mode, winding or mirror; only the meshes
+    /// it holds no block for are built and uploaded, those no object uses any more are let go
+    /// (after the frames in flight that draw them), and the tickets of frames in flight stay
+    /// valid (`UpdateReport::meshes_uploaded`, `meshes_released`). An upload of meshes given
+    /// in code (`upload_meshes`, `upload_prepared`) keeps its objects: another count is an
+    /// error, and a changed geometry is the caller's to upload again. The next render gives
+    /// what uploading `scene` from scratch would; the report says what had to be rebuilt.
+    pub fn update(&mut self, uploaded: &mut GpuScene, scene: &Scene) -> Result<UpdateReport> {
+        self.owns(uploaded)?;
+        scene.check()?;
+        let mut reshaped = None;
+        if let Some(keys) = &uploaded.block_keys {
+            let same = uploaded.object_blocks.len() == scene.objects.len()
+                && uploaded.object_blocks.iter().zip(&scene.objects).all(|(&b, o)| {
+                    keys.get(b as usize).is_some_and(|key| *key == o.mesh_key())
+                });
+            if !same {
+                reshaped = Some(self.reshape(uploaded, scene)?);
+            }
+        }
+        // Every frame in flight has its own lights and objects; the shadow maps are shared,
+        // so a scene with shadows waits for its frames in flight first.
+        if uploaded.shadows.is_some() || !crate::gpu::shadow_views::shadowed(&scene.lights).is_empty()
+        {
+            self.wait_all()?;
+        }
+        let mut report = uploaded.apply(&self.device, &self.layouts, scene)?;
+        if let Some((uploaded_meshes, released, bytes)) = reshaped {
+            report.objects_changed = true;
+            (report.meshes_uploaded, report.meshes_released) = (uploaded_meshes, released);
+            report.bytes_uploaded = bytes;
+        }
+        Ok(report)
+    }
+
+    /// Gives `uploaded` the objects of `scene`: blocks kept where an object's key has one,
+    /// built for the keys that have none; returns the meshes uploaded and let go and the bytes
+    /// written.
+    fn reshape(&self, uploaded: &mut GpuScene, scene: &Scene) -> Result<(usize, usize, u64)> {
+        self.check_budget(scene, &uploaded.variants)?;
+        let old_keys = uploaded.block_keys.take().unwrap_or_default();
+        let mut old = Keys::default();
+        for (block, key) in old_keys.iter().enumerate() {
+            old.add(key, block as u32);
+        }
+        let variants = uploaded.variants.clone();
+        let normals = ShadingModel::any_needs_normals(&variants);
+        // The new blocks: the old ones still used, in order of first use, then the new.
+        let (mut keys, mut blocks, mut reused) = (Vec::new(), Vec::new(), vec![None; old_keys.len()]);
+        let mut index = Keys::default();
+        let (mut object_blocks, mut inputs, mut built) = (Vec::new(), Vec::new(), Vec::new());
+        let result = scene.objects.iter().enumerate().try_for_each(|(object_index, object)| {
+            let key = object.mesh_key();
+            if let Some(block) = index.find(&key, &keys) {
+                object_blocks.push(block);
+                return Ok(());
+            }
+            let block = keys.len() as u32;
+            match old.find(&key, &old_keys) {
+                Some(was) => {
+                    let kept = uploaded.blocks.get(was as usize).cloned();
+                    let kept = kept.ok_or(Error::internal("a mesh key without its block"))?;
+                    blocks.push(Some(kept));
+                    if let Some(r) = reused.get_mut(was as usize) {
+                        *r = Some(block);
+                    }
+                }
+                None => {
+                    let mesh = crate::model::mesh::object_mesh_with(object, normals)?;
+                    mesh.check(object_index)?;
+                    self.check_mesh(&mesh, object_index, &variants)?;
+                    inputs.push(BlockInput { mesh: Cow::Owned(mesh), analysis: None });
+                    built.push(block);
+                    blocks.push(None);
+                }
+            }
+            index.add(&key, block);
+            keys.push(key);
+            object_blocks.push(block);
+            Ok::<(), Error>(())
+        });
+        if let Err(e) = result {
+            // The upload is as it was.
+            uploaded.block_keys = Some(old_keys);
+            return Err(e);
+        }
+        let flat = uploaded.with_flat;
+        let made = match MeshBlock::build(&self.device, inputs, flat, self.options.meshes_in_place)
+        {
+            Ok(made) => made,
+            Err(e) => {
+                uploaded.block_keys = Some(old_keys);
+                return Err(e);
+            }
+        };
+        let (count, bytes) = (made.len(), made.iter().map(|b| b.bytes).sum());
+        for (slot, block) in built.into_iter().zip(made) {
+            if let Some(place) = blocks.get_mut(slot as usize) {
+                *place = Some(Arc::new(block));
+            }
+        }
+        let blocks: Option<Vec<Arc<MeshBlock>>> = blocks.into_iter().collect();
+        let blocks = blocks.ok_or(Error::internal("a block neither kept nor built"))?;
+        let released = reused.iter().filter(|r| r.is_none()).count();
+        uploaded.set_geometry(scene, blocks, object_blocks)?;
+        uploaded.block_keys = Some(keys);
+        Ok((count, released, bytes))
+    }
+}
