@@ -73,6 +73,6 @@ pub use gpu::update::UpdateReport;
 pub use gpu::uploaded::GpuScene;
 pub use model::{
     Camera, ColorFormat, CullMode, Geometry, Interpolation, Light, LightKind, Material, NormalMode,
-    Object, Pixels, RenderSettings, RenderedImage, Scene, Shading, ShadingModel, Shape,
+    Object, Pixels, RenderSettings, RenderedImage, Scene, Shading, ShadingModel, Shape, SharedMesh,
     SpecularModel, Transform,
 };

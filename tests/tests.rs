@@ -19,6 +19,7 @@ mod same_image; // what a frame leaves out (uber, culling of clusters, depth...)
 mod shadows; // shadow maps against exact hard shadows, and no cost without shadows
 
 // The library as an engine uses it.
+mod built_mesh; // meshes built in code as objects: shape-equal images, shared uploads
 mod code_built; // a scene built in code gets the scene file's error, key and words
 mod compiles; // a new feature key drawn with the uber pipeline while its own compiles
 mod culling; // light culling per object: the same image, fewer lights looped over
@@ -26,7 +27,7 @@ mod dependent; // a crate naming vkshade by path builds and renders the same pix
 mod examples; // examples/ run: headless writes its PNG, engine_loop runs to the end
 mod external; // the engine's own instance, device and image (from_external, render_to_image)
 mod flight; // frames in flight give, in order, the images of a synchronous loop; foreign handles refused
-mod reshape; // update takes objects added, removed, reshaped: a fresh upload's image
+mod reshape; // update takes objects added, removed, reshaped: a fresh upload's image, only new meshes uploaded
 mod session; // the render session: an upload shared within a geometry, the budget first
 mod soak; // many frames in one process keep memory flat and leave no Vulkan object
 mod update; // update() equals a fresh upload of the changed scene

@@ -123,6 +123,9 @@ impl MemoryEstimate {
                 Geometry::Shape(shape) => {
                     (shape.name().to_string(), shape_triangle_count(shape), 0)
                 }
+                Geometry::Built(mesh) => {
+                    ("a built mesh".to_string(), mesh.mesh().triangle_count() as u64, 0)
+                }
                 Geometry::Mesh(path) => {
                     let bytes =
                         crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;

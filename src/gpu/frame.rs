@@ -470,7 +470,11 @@ fn record_shadow_passes<'a>(
             ..DrawPush::default()
         };
         let streams = |block: &'a MeshBlock| {
-            block.any_indices().map(|indices| Streams { first: &block.positions, second: None, indices })
+            block.any_indices().map(|indices| Streams {
+                first: &block.positions,
+                second: None,
+                indices,
+            })
         };
         draw_objects(recorder, layout, streams, scene, None, |_, _| Ok(()), push)?;
         recorder.end_rendering();

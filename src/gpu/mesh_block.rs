@@ -197,16 +197,10 @@ impl MeshBlock {
         }
         // What is read from the meshes and not written to the device (`Analysis`: 10-15 ms for
         // a 1M-triangle mesh), beside the filling where there is enough of it.
-        let lacking: usize = inputs
-            .iter()
-            .filter(|i| i.analysis.is_none())
-            .map(|i| i.mesh.indices.len() / 3)
-            .sum();
+        let lacking: usize =
+            inputs.iter().filter(|i| i.analysis.is_none()).map(|i| i.mesh.indices.len() / 3).sum();
         let analyse = || -> Vec<Option<Analysis>> {
-            inputs
-                .iter()
-                .map(|i| i.analysis.is_none().then(|| Analysis::of(&i.mesh)))
-                .collect()
+            inputs.iter().map(|i| i.analysis.is_none().then(|| Analysis::of(&i.mesh))).collect()
         };
         let (made, filled) = std::thread::scope(|scope| {
             let beside = lacking >= super::clusters::MIN_CLUSTERED_TRIANGLES;
@@ -247,8 +241,8 @@ impl MeshBlock {
     fn of(mesh: Cow<'_, Mesh>, flat: Option<FlatArrays>, filled: Filled, a: Analysis) -> MeshBlock {
         let groups = draw_groups(&mesh).into_owned();
         let (triangles, convex) = (mesh.triangle_count() as u64, mesh.convex);
-        let vertices = (mesh.positions.len() + flat.as_ref().map_or(0, |f| f.layout.copies.len()))
-            as u64;
+        let vertices =
+            (mesh.positions.len() + flat.as_ref().map_or(0, |f| f.layout.copies.len())) as u64;
         let has_normals = filled.normals.is_some() || vertices == 0;
         let [positions_in, normals_in, indices_in] = filled.imported;
         let (held_flat_indices, held_corners) = match flat {

@@ -246,6 +246,7 @@ impl RenderPlan {
                 Geometry::Shape(shape) => {
                     sum.checked_add(crate::model::scene::shape_triangle_count(shape))
                 }
+                Geometry::Built(mesh) => sum.checked_add(mesh.mesh().triangle_count() as u64),
                 Geometry::Mesh(_) => None,
             })
         });

@@ -7,7 +7,9 @@
 //! - at 512 x 512, a loop of moving-light frames with 1, 2 and 3 frames in flight, each
 //!   image read into a buffer the loop owns: frames per second and the gain over 1.
 //!
-//! Writes `engine.csv` and `engine.md`.
+//! Then what changing the objects and instancing cost (`bench::changes`).
+//!
+//! Writes `engine.csv`, `engine-changes.csv` and `engine.md`.
 
 use std::collections::VecDeque;
 use std::fmt::Write as _;
@@ -43,6 +45,10 @@ pub struct EngineReport {
     pub machine: Machine,
     pub frames: usize,
     pub points: Vec<EnginePoint>,
+    /// Changing the objects, and instances (`bench::changes`).
+    pub changes: Vec<super::changes::ChangePoint>,
+    /// The rounds of the object changes.
+    pub change_rounds: usize,
 }
 
 /// The scene: a sphere of `segments` x `segments / 2` on a floor.
@@ -184,7 +190,7 @@ pub fn run(
     let mut renderer = Renderer::new(&desc)?;
     let machine = Machine::of(&renderer);
     let mut points = Vec::new();
-    let total = 4;
+    let total = 5;
     for (step, segments) in [64u32, 512].into_iter().enumerate() {
         progress(2 * step, total, &format!("{segments} segments, 1024x1024"));
         let scene = engine_scene(segments, 1024);
@@ -226,8 +232,11 @@ pub fn run(
             });
         }
     }
+    progress(4, total, "changing the objects, instances");
+    let change_rounds = 10;
+    let changes = super::changes::run(&mut renderer, change_rounds, frames)?;
     progress(total, total, "done");
-    Ok(EngineReport { machine, frames, points })
+    Ok(EngineReport { machine, frames, points, changes, change_rounds })
 }
 
 const ENGINE_COLUMNS: &[Column<EnginePoint>] = &[
@@ -286,6 +295,7 @@ pub fn targets(report: &EngineReport) -> Vec<(String, Option<bool>, String)> {
             ));
         }
     }
+    out.extend(super::changes::targets(&report.changes));
     out
 }
 
@@ -296,6 +306,10 @@ pub fn markdown(report: &EngineReport) -> String {
         m.device, m.driver, m.api, m.cpu, m.cores, report.frames
     );
     out.push_str(&table::markdown(ENGINE_COLUMNS, &report.points));
+    if !report.changes.is_empty() {
+        let (rounds, frames) = (report.change_rounds, report.frames);
+        out.push_str(&super::changes::markdown(&report.changes, rounds, frames));
+    }
     out.push_str("\n## Targets\n\n");
     for (name, met, detail) in targets(report) {
         let status = match met {
@@ -312,6 +326,7 @@ pub fn write_all(report: &EngineReport, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     for (name, text) in [
         ("engine.csv", table::csv(ENGINE_COLUMNS, &report.points)),
+        ("engine-changes.csv", table::csv(super::changes::CHANGE_COLUMNS, &report.changes)),
         ("engine.md", markdown(report)),
     ] {
         let path = dir.join(name);
@@ -353,6 +368,8 @@ mod tests {
                 point(261_122, 512, "1 in flight", 30.0),
                 point(261_122, 512, "2 in flight", 25.0),
             ],
+            changes: Vec::new(),
+            change_rounds: 0,
         };
         let targets = targets(&report);
         assert_eq!(targets[0].1, Some(false), "45/40 = 1.125 > 1.1: {:?}", targets[0]);

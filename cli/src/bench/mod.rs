@@ -1,7 +1,8 @@
 //! `vkshade bench`'s outputs: the sweep's CSV, Markdown and plot (`report`), what each effect
-//! costs (`effects`), an engine's frame (`engine`). The measuring itself is the library's
+//! costs (`effects`), an engine's frame (`engine`, with `changes`: changing the objects). The measuring itself is the library's
 //! `vkshade::tools::bench`, which `--max-error` uses too; it is re-exported here whole.
 
+pub mod changes;
 pub mod effects;
 pub mod engine;
 pub mod report;

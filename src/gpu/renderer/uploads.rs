@@ -145,8 +145,7 @@ impl Renderer {
         let blocks = MeshBlock::build(&self.device, inputs, flat, import)?;
         let blocks = blocks.into_iter().map(Arc::new).collect();
         let geometry = (blocks, object_blocks);
-        let mut uploaded =
-            GpuScene::new(&self.device, &self.layouts, scene, geometry, keys, flat)?;
+        let mut uploaded = GpuScene::new(&self.device, &self.layouts, scene, geometry, keys, flat)?;
         uploaded.renderer = self.id;
         uploaded.variants = variants.to_vec();
         Ok(uploaded)
@@ -191,17 +190,19 @@ impl Renderer {
         scene.check()?;
         let mut reshaped = None;
         if let Some(keys) = &uploaded.block_keys {
-            let same = uploaded.object_blocks.len() == scene.objects.len()
-                && uploaded.object_blocks.iter().zip(&scene.objects).all(|(&b, o)| {
-                    keys.get(b as usize).is_some_and(|key| *key == o.mesh_key())
-                });
+            let same =
+                uploaded.object_blocks.len() == scene.objects.len()
+                    && uploaded.object_blocks.iter().zip(&scene.objects).all(|(&b, o)| {
+                        keys.get(b as usize).is_some_and(|key| *key == o.mesh_key())
+                    });
             if !same {
                 reshaped = Some(self.reshape(uploaded, scene)?);
             }
         }
         // Every frame in flight has its own lights and objects; the shadow maps are shared,
         // so a scene with shadows waits for its frames in flight first.
-        if uploaded.shadows.is_some() || !crate::gpu::shadow_views::shadowed(&scene.lights).is_empty()
+        if uploaded.shadows.is_some()
+            || !crate::gpu::shadow_views::shadowed(&scene.lights).is_empty()
         {
             self.wait_all()?;
         }
@@ -227,7 +228,8 @@ impl Renderer {
         let variants = uploaded.variants.clone();
         let normals = ShadingModel::any_needs_normals(&variants);
         // The new blocks: the old ones still used, in order of first use, then the new.
-        let (mut keys, mut blocks, mut reused) = (Vec::new(), Vec::new(), vec![None; old_keys.len()]);
+        let (mut keys, mut blocks, mut reused) =
+            (Vec::new(), Vec::new(), vec![None; old_keys.len()]);
         let mut index = Keys::default();
         let (mut object_blocks, mut inputs, mut built) = (Vec::new(), Vec::new(), Vec::new());
         let result = scene.objects.iter().enumerate().try_for_each(|(object_index, object)| {

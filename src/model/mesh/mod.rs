@@ -130,9 +130,13 @@ impl Mesh {
     /// indices that name vertices, finite positions within the scene's bound, and either no
     /// normals or one finite normal per vertex. `object` names it in the error.
     pub fn check(&self, object: usize) -> crate::error::Result<()> {
-        let fail = |message: String| {
-            crate::error::Error::input("scene", format!("object[{object}] mesh: {message}"))
-        };
+        self.check_named(&format!("object[{object}] mesh"))
+    }
+
+    /// `check`, the error naming the mesh `name`.
+    pub(crate) fn check_named(&self, name: &str) -> crate::error::Result<()> {
+        let fail =
+            |message: String| crate::error::Error::input("scene", format!("{name}: {message}"));
         let triangles = (self.indices.len() / 3) as u64;
         let mut next = 0u64;
         for (g, group) in self.groups.iter().enumerate() {
@@ -274,6 +278,13 @@ impl Mesh {
 /// The object's geometry with the normals its `normals` mode asks for, and its material
 /// groups.
 pub fn object_mesh(object: &Object) -> Result<Mesh> {
+    if let Geometry::Built(shared) = &object.geometry {
+        let mut mesh = shared.mesh().clone();
+        if object.front_face == FrontFace::Cw {
+            mesh.flip_winding();
+        }
+        return Ok(mesh);
+    }
     if matches!(object.normals, NormalMode::Auto | NormalMode::Analytic) {
         if let Some(mesh) = direct_mesh(object, true) {
             return Ok(mesh);
@@ -331,6 +342,10 @@ fn object_topology(object: &Object) -> Result<Topology> {
     let mut topology = match &object.geometry {
         Geometry::Mesh(path) => obj::load_with(path, object.use_file_materials)?,
         Geometry::Shape(shape) => shape_topology(shape),
+        // Used as it is (`object_mesh`), never as a topology.
+        Geometry::Built(_) => {
+            return Err(crate::error::Error::internal("a built mesh read as a topology"))
+        }
     };
     // A scene material on the object overrides the file's; else each group's own.
     if object.use_file_materials {
@@ -511,7 +526,7 @@ pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> R
 /// One object's mesh as `scene_meshes_with` builds it: with or without `normals`, its winding
 /// reversed where its transform mirrors it.
 pub fn object_mesh_with(object: &crate::model::Object, normals: bool) -> Result<Mesh> {
-    let mut mesh = if normals {
+    let mut mesh = if normals || matches!(object.geometry, Geometry::Built(_)) {
         object_mesh(object)?
     } else if let Some(mesh) = direct_mesh(object, false) {
         mesh

@@ -131,10 +131,10 @@ impl Check<'_> {
     fn object(&self, index: usize, object: &Object) -> Result<()> {
         let key = |field: &str| format!("object[{index}].{field}");
         match &object.geometry {
-            Geometry::Mesh(_) if object.normals == NormalMode::Analytic => {
+            Geometry::Mesh(_) | Geometry::Built(_) if object.normals == NormalMode::Analytic => {
                 return Err(self.fail(&key("normals"), rules::ANALYTIC_MESH));
             }
-            Geometry::Mesh(_) => {}
+            Geometry::Mesh(_) | Geometry::Built(_) => {}
             Geometry::Shape(shape) => self.shape(index, shape)?,
         }
         self.number(&key("crease_angle"), object.crease_angle, rules::ANGLE_0_180)?;

@@ -348,6 +348,48 @@ pub enum Geometry {
     Mesh(PathBuf),
     /// A procedural shape, tessellated (and ray cast exactly by the reference).
     Shape(Shape),
+    /// A mesh built in code, used as it is: its vertex normals (checked, and needed by
+    /// Gouraud and Phong), its triangles (counter-clockwise seen from outside; `front_face`
+    /// and a mirroring transform reverse them) and its groups. The normal mode, crease angle
+    /// and weighting do not apply (`normals = Analytic` is refused). Objects holding clones of
+    /// one `SharedMesh` share its upload.
+    Built(SharedMesh),
+}
+
+/// A mesh built in code for `Geometry::Built`, checked once and unchangeable: two handles
+/// are equal when they are clones of one (`Arc::ptr_eq`), so comparing scenes never compares
+/// vertices; a changed mesh is a new `SharedMesh`.
+#[derive(Clone)]
+pub struct SharedMesh(std::sync::Arc<crate::model::mesh::Mesh>);
+
+impl SharedMesh {
+    /// The mesh, checked as `Mesh::check` checks one (whole triangles, indices that name
+    /// vertices, finite positions within the scene's bound, no normals or one finite normal
+    /// per vertex, groups that cover the triangles).
+    pub fn new(mesh: crate::model::mesh::Mesh) -> crate::error::Result<SharedMesh> {
+        mesh.check_named("a built mesh (SharedMesh::new)")?;
+        Ok(SharedMesh(std::sync::Arc::new(mesh)))
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &crate::model::mesh::Mesh {
+        &self.0
+    }
+}
+
+impl PartialEq for SharedMesh {
+    fn eq(&self, other: &SharedMesh) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl std::fmt::Debug for SharedMesh {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.debug_struct("SharedMesh")
+            .field("vertices", &self.0.positions.len())
+            .field("triangles", &self.0.triangle_count())
+            .finish()
+    }
 }
 
 /// The procedural shapes.
@@ -511,6 +553,7 @@ impl MeshKey {
         let mut h = std::collections::hash_map::DefaultHasher::new();
         match &self.geometry {
             Geometry::Mesh(path) => (0u8, path).hash(&mut h),
+            Geometry::Built(mesh) => (2u8, std::sync::Arc::as_ptr(&mesh.0) as usize).hash(&mut h),
             Geometry::Shape(shape) => {
                 (1u8, shape.name()).hash(&mut h);
                 match *shape {
@@ -569,6 +612,14 @@ impl Object {
             material,
             use_file_materials: false,
             visible: true,
+        }
+    }
+
+    /// A visible mesh built in code (`Geometry::Built`) at the origin with `material`.
+    pub fn built(mesh: SharedMesh, material: Material) -> Self {
+        Object {
+            geometry: Geometry::Built(mesh),
+            ..Object::shape(Shape::Cube { size: 1.0 }, material)
         }
     }
 
