@@ -353,3 +353,51 @@ fn a_far_object_under_a_directional_shadow_earns_a_warning() {
     drop((quiet, warned));
     gpu.finish();
 }
+
+/// Each frame slot has shadow maps of its own: with two frames in flight, a shadowed light
+/// moving between frames (the update waits for nothing), every frame's image is the
+/// synchronous render of its scene (a slot that skipped drawing its own maps would sample
+/// another frame's, or none).
+#[test]
+fn frames_in_flight_each_draw_their_own_shadow_maps() {
+    let desc = vkshade::RendererDesc {
+        validation: true,
+        frames_in_flight: 2,
+        ..vkshade::RendererDesc::default()
+    };
+    let mut renderer = vkshade::Renderer::new(&desc).unwrap();
+    let counter = renderer.validation_counter();
+    let base = Scene::from_toml(&shadow_scene(true, 1.0), std::path::Path::new("s.toml")).unwrap();
+    let scenes: Vec<Scene> = (0..5)
+        .map(|k| {
+            let mut scene = base.clone();
+            scene.lights[1].direction = DVec3::new(-0.4 + 0.2 * f64::from(k / 2), -1.0, -0.3);
+            scene
+        })
+        .collect();
+    let settings = RenderSettings::new(&base, ColorFormat::Float32);
+    let mut uploaded = renderer.upload(&base, &[ShadingModel::Phong]).unwrap();
+    let mut tickets = std::collections::VecDeque::new();
+    let mut images = Vec::new();
+    for scene in &scenes {
+        renderer.update(&mut uploaded, scene).unwrap();
+        tickets.push_back(renderer.submit(&mut uploaded, &settings).unwrap());
+        if tickets.len() == 2 {
+            images.push(renderer.wait(tickets.pop_front().unwrap()).unwrap().0);
+        }
+    }
+    while let Some(ticket) = tickets.pop_front() {
+        images.push(renderer.wait(ticket).unwrap().0);
+    }
+    assert_eq!(uploaded.shadow_map_bytes(), 2 * 2 * 4 * 2048 * 2048, "two slots, two layers");
+    let mut seen = Vec::new();
+    for (k, (scene, image)) in scenes.iter().zip(&images).enumerate() {
+        let mut fresh = renderer.upload(scene, &[ShadingModel::Phong]).unwrap();
+        let expected = renderer.render(&mut fresh, &settings).unwrap();
+        assert!(*image == expected, "frame {k}: its own scene's shadows");
+        seen.push(expected);
+    }
+    assert!(seen[0] != seen[4], "the light's move shows");
+    drop((uploaded, renderer));
+    assert_eq!(counter.load(std::sync::atomic::Ordering::SeqCst), 0, "validation messages");
+}

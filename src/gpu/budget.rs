@@ -48,6 +48,8 @@ pub struct MemoryPart {
     pub name: String,
     /// Its bytes.
     pub bytes: u64,
+    /// Each frame in flight has its own (the targets and the image, the shadow maps).
+    pub per_frame_slot: bool,
 }
 
 /// What a render of a scene takes, part by part.
@@ -115,8 +117,11 @@ impl MemoryEstimate {
         } else {
             BYTES_PER_TRIANGLE
         };
-        let mut parts =
-            vec![MemoryPart { name: "the Vulkan device and driver".into(), bytes: BASE_BYTES }];
+        let mut parts = vec![MemoryPart {
+            name: "the Vulkan device and driver".into(),
+            bytes: BASE_BYTES,
+            per_frame_slot: false,
+        }];
         let mut all_triangles = 0u64;
         for (index, object) in scene.objects.iter().enumerate() {
             let (what, triangles, reading) = match &object.geometry {
@@ -140,6 +145,7 @@ impl MemoryEstimate {
             parts.push(MemoryPart {
                 name: format!("object[{index}] ({what}, {triangles} triangles)"),
                 bytes: triangles.saturating_mul(per_triangle).saturating_add(reading),
+                per_frame_slot: false,
             });
         }
         parts.push(MemoryPart {
@@ -152,6 +158,7 @@ impl MemoryEstimate {
             ),
             bytes: (settings.width as u64 * settings.height as u64)
                 .saturating_mul(bytes_per_pixel(settings, readback)),
+            per_frame_slot: true,
         });
         let size = scene.output.shadow_map_size as u64;
         let layers: u64 = scene
@@ -164,9 +171,22 @@ impl MemoryEstimate {
             parts.push(MemoryPart {
                 name: format!("the shadow maps ({layers} layers of {size} x {size})"),
                 bytes: layers * size * size * 4,
+                per_frame_slot: true,
             });
         }
         Ok(MemoryEstimate { parts, triangles: all_triangles })
+    }
+
+    /// The estimate for `frames` frames in flight (`RendererDesc::frames_in_flight`): each
+    /// has its own targets, image and shadow maps.
+    pub fn in_flight(mut self, frames: usize) -> MemoryEstimate {
+        for part in self.parts.iter_mut().filter(|p| p.per_frame_slot) {
+            part.bytes = part.bytes.saturating_mul(frames.max(1) as u64);
+            if frames > 1 {
+                part.name = format!("{}, {frames} frames in flight", part.name);
+            }
+        }
+        self
     }
 
     /// The sum of the parts.
@@ -264,5 +284,31 @@ mod tests {
         let flat =
             MemoryEstimate::of(&scene, &settings, Readback::Auto, &[ShadingModel::Flat]).unwrap();
         assert_eq!(flat.parts[1].bytes, triangles * BYTES_PER_FLAT_TRIANGLE);
+    }
+
+    #[test]
+    fn frames_in_flight_multiply_the_targets_and_shadow_maps_only() {
+        let mut sun = crate::model::scene::Light::directional(
+            glam::DVec3::NEG_Y,
+            glam::DVec3::ONE,
+            glam::DVec3::ONE,
+        );
+        sun.shadows = true;
+        let cube = crate::model::scene::Shape::Cube { size: 1.0 };
+        let scene = Scene::new(
+            vec![sun],
+            vec![crate::model::scene::Object::shape(cube, Default::default())],
+        );
+        let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+        let one =
+            MemoryEstimate::of(&scene, &settings, Readback::Auto, &[ShadingModel::Phong]).unwrap();
+        let three = one.clone().in_flight(3);
+        for (a, b) in one.parts.iter().zip(&three.parts) {
+            let factor = if a.per_frame_slot { 3 } else { 1 };
+            assert_eq!(b.bytes, factor * a.bytes, "{}", b.name);
+        }
+        let per_slot = one.parts.iter().filter(|p| p.per_frame_slot).count();
+        assert_eq!(per_slot, 2, "the targets and the shadow maps");
+        assert!(three.parts.last().is_some_and(|p| p.name.ends_with("3 frames in flight")));
     }
 }

@@ -360,8 +360,9 @@ pub(crate) unsafe fn record<'a>(
     queries.start(recorder)?;
     queries.begin_invocations(recorder);
     if let PassContent::Scene { scene, shadow_pass: Some(pipeline), layouts, .. } = content {
-        if scene.shadows_dirty {
-            record_shadow_passes(recorder, layouts, pipeline, scene, content_slot(content))?;
+        let slot = content_slot(content);
+        if scene.shadow_redraw(slot) {
+            record_shadow_passes(recorder, layouts, pipeline, scene, slot)?;
         }
     }
     let depth_test = matches!(content, PassContent::Scene { depth_test: true, .. });
@@ -438,7 +439,7 @@ fn bind_sets<'a>(
     let offset = u32::try_from(offset)
         .map_err(|_| Error::internal("a light list beyond 4 GiB into its buffer"))?;
     let mut sets = vec![&state.descriptors];
-    if let Some(shadows) = &scene.shadows {
+    if let Some(shadows) = &state.shadows {
         sets.push(&shadows.set);
     }
     recorder.bind_descriptor_sets(layout, &sets, &[offset]);
@@ -453,7 +454,8 @@ fn record_shadow_passes<'a>(
     scene: &'a GpuScene,
     slot: usize,
 ) -> Result<()> {
-    let Some(shadows) = &scene.shadows else {
+    let state = scene.slots.get(slot).ok_or(Error::internal("a frame slot the scene lacks"))?;
+    let Some(shadows) = &state.shadows else {
         return Ok(());
     };
     let maps = &shadows.maps;
@@ -542,7 +544,8 @@ fn draw_scene<'a>(
             Streams { first: &block.positions, second: Some(normals), indices }
         }),
     };
-    let layout = layouts.get(scene.shadows.is_some());
+    let shadowed = scene.slots.get(slot).is_some_and(|s| s.shadows.is_some());
+    let layout = layouts.get(shadowed);
     recorder.bind_pipeline(pipeline);
     bind_sets(recorder, layout, scene, slot, 0)?;
     // Back faces are culled: the runs of a dense mesh that face away are not even drawn.

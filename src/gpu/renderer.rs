@@ -185,7 +185,7 @@ impl Renderer {
     /// `prepare`, returning the frame's plan.
     fn prepare_plan(&mut self, scene: &GpuScene, settings: &RenderSettings) -> Result<RenderPlan> {
         self.owns(scene)?;
-        let facts = scene.facts(settings.camera.eye);
+        let facts = scene.facts(settings.camera.eye, self.next_slot);
         let mut plan = RenderPlan::new(&self.caps, &facts, settings, &self.options)?;
         if self.options.background_compiles && !self.options.uber {
             self.collect_compiled();
@@ -405,7 +405,7 @@ impl Renderer {
             ),
             Err(_) => None,
         };
-        let shadow_pass = match (&scene.shadows, &self.shadow_pass) {
+        let shadow_pass = match (&scene.shadow_desc, &self.shadow_pass) {
             (Some(_), Some(pipeline)) => Some(pipeline),
             (None, _) => None,
             (Some(_), None) => return Err(Error::internal("the shadow pipeline is missing")),
@@ -426,7 +426,7 @@ impl Renderer {
         // SAFETY: what the frame names outlives its use by the GPU: the slot's targets and
         // queries are replaced only after `retire` waits; pipelines go only after `wait_all`
         // (forget_pipelines, Drop); the scene's slot buffers are rewritten only when this slot
-        // is reused (after `retire`), its shared shadow maps only after `wait_all` (update),
+        // is reused (after `retire`), and so are its shadow maps (one set per slot),
         // the meshes it draws are held by the slot until it is retired (an update may let
         // them go), and a scene submitted here waits for the device when dropped; `external`
         // per this function's contract.
@@ -446,9 +446,7 @@ impl Renderer {
                 signal,
             )?
         };
-        if scene.shadows.is_some() {
-            scene.shadows_dirty = false;
-        }
+        scene.shadows_drawn(slot);
         scene.submitted_async = true;
         self.next_slot = (slot + 1) % self.slots.len();
         Ok(Ticket { renderer: self.id, slot, serial })

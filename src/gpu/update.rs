@@ -10,7 +10,8 @@
 //! build or find the pipelines for the new key; more lights than the light buffer holds
 //! reallocate it; a different count of shadow layers or map size reallocates the shadow maps.
 //! The shadow maps are redrawn only when a shadowed light's view or an object moved, appeared
-//! or disappeared.
+//! or disappeared; each frame slot has its own, drawn by its next frame, so an update of a
+//! shadowed scene does not wait for the frames in flight.
 
 use std::sync::Arc;
 
@@ -22,7 +23,7 @@ use super::pipelines::Layouts;
 use super::scene_state::{Geometry, Limits, SceneState};
 use super::shadow_views;
 use super::types::{GpuFrame, GpuShadowView};
-use super::uploaded::{GpuScene, SceneShadows, SlotState};
+use super::uploaded::{GpuScene, ShadowDesc, SlotShadows, SlotState};
 use crate::error::{Error, Result, Setting};
 use crate::model::Scene;
 use crate::vulkan::buffer::{Buffer, BufferDesc};
@@ -80,12 +81,7 @@ pub(crate) fn scene_set(
 
 impl GpuScene {
     /// Writes everything of `scene` that is not geometry into this upload (see the module).
-    pub(crate) fn apply(
-        &mut self,
-        device: &Arc<Device>,
-        layouts: &Layouts,
-        scene: &Scene,
-    ) -> Result<UpdateReport> {
+    pub(crate) fn apply(&mut self, device: &Arc<Device>, scene: &Scene) -> Result<UpdateReport> {
         let geometry = Geometry {
             objects: self.object_count,
             draws: &self.draws,
@@ -130,7 +126,7 @@ impl GpuScene {
         let shadowed = shadow_views::shadowed(&scene.lights);
         if shadowed.is_empty() {
             self.shadow_warning = None;
-            report.shadow_maps_reallocated = self.shadows.take().is_some();
+            report.shadow_maps_reallocated = self.shadow_desc.take().is_some();
             return Ok(report);
         }
         let size = scene.output.shadow_map_size;
@@ -179,45 +175,24 @@ impl GpuScene {
             .collect();
         let bytes = slice_bytes(&views);
         let layers = views.len() as u32;
-        match &mut self.shadows {
-            Some(s) if s.maps.layers == layers && s.maps.size == size => {
-                if s.maps.views.read()?.get(..bytes.len()) != Some(bytes) || moved {
-                    s.maps.views.write(0, bytes)?;
-                    self.shadows_dirty = true;
+        // What the maps hold; each frame slot draws its own maps from it when its frame comes
+        // (`slot`), so that an update never waits for the frames in flight.
+        match &mut self.shadow_desc {
+            Some(d) if d.layers == layers && d.size == size => {
+                if d.views != bytes || moved {
+                    d.views = bytes.to_vec();
+                    d.version += 1;
                 }
             }
-            _ => {
-                self.shadows = None;
-                let mut buffer = Buffer::new(
-                    device,
-                    &BufferDesc::dynamic_storage("shadow views", bytes.len() as u64),
-                )?;
-                buffer.write(0, bytes)?;
-                let maps = ShadowMaps::new(device, size, layers, buffer)?;
-                let set = DescriptorSet::new(
-                    device,
-                    &layouts.shadow_set,
-                    &[
-                        (
-                            BINDING_SHADOW_MAPS,
-                            Resource::SampledImage {
-                                view: maps.image.view,
-                                sampler: maps.sampler,
-                                layout: ash::vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                            },
-                        ),
-                        (
-                            BINDING_SHADOW_VIEWS,
-                            Resource::Buffer { buffer: &maps.views, range: ash::vk::WHOLE_SIZE },
-                        ),
-                    ],
-                )?;
-                self.shadows = Some(SceneShadows { set, maps });
-                self.shadows_dirty = true;
+            other => {
+                let version = other.as_ref().map_or(0, |d| d.version + 1);
+                *other = Some(ShadowDesc { size, layers, views: bytes.to_vec(), version });
                 report.shadow_maps_reallocated = true;
             }
         }
-        report.shadows_redrawn = self.shadows_dirty;
+        report.shadows_redrawn = report.shadow_maps_reallocated
+            || self.slots.iter().any(|slot| self.shadow_redraw_of(slot))
+            || self.slots.is_empty();
         Ok(report)
     }
 
@@ -247,7 +222,17 @@ impl GpuScene {
             )?;
             let block = self.block_range;
             let descriptors = scene_set(device, layouts, &frame, &lights, &objects, block)?;
-            self.slots.push(SlotState { descriptors, frame, lights, objects, version: 0, block });
+            let shadows = None;
+            let version = 0;
+            self.slots.push(SlotState {
+                shadows,
+                descriptors,
+                frame,
+                lights,
+                objects,
+                version,
+                block,
+            });
         }
         let version = self.version;
         let (light_bytes, object_bytes) = (&self.light_bytes, &self.object_bytes);
@@ -286,12 +271,92 @@ impl GpuScene {
             slot.objects.write(0, object_bytes)?;
             slot.version = version;
         }
+        sync_shadows(device, layouts, self.shadow_desc.as_ref(), slot)?;
         Ok(slot)
     }
 
-    /// Makes the next frame redraw the shadow maps even though nothing moved (to measure what
-    /// a redraw costs).
-    pub fn invalidate_shadows(&mut self) {
-        self.shadows_dirty = true;
+    /// Whether `slot`'s shadow maps are behind what the lights see (its next frame redraws
+    /// them).
+    pub(crate) fn shadow_redraw_of(&self, slot: &SlotState) -> bool {
+        match (&self.shadow_desc, &slot.shadows) {
+            (None, _) => false,
+            (Some(d), Some(s)) => {
+                s.drawn != Some(d.version) || (s.size, s.layers) != (d.size, d.layers)
+            }
+            (Some(_), None) => true,
+        }
     }
+
+    /// Whether frame slot `index`'s next frame redraws its shadow maps.
+    pub(crate) fn shadow_redraw(&self, index: usize) -> bool {
+        match self.slots.get(index) {
+            Some(slot) => self.shadow_redraw_of(slot),
+            None => self.shadow_desc.is_some(),
+        }
+    }
+
+    /// Frame slot `index`'s shadow maps hold what the lights see (its frame was submitted).
+    pub(crate) fn shadows_drawn(&mut self, index: usize) {
+        let version = self.shadow_desc.as_ref().map(|d| d.version);
+        if let Some(shadows) = self.slots.get_mut(index).and_then(|s| s.shadows.as_mut()) {
+            shadows.drawn = version;
+        }
+    }
+
+    /// Makes the next frame redraw the shadow maps even though nothing moved (to measure what
+    /// a redraw costs); with frames in flight, each slot's next frame.
+    pub fn invalidate_shadows(&mut self) {
+        if let Some(d) = &mut self.shadow_desc {
+            d.version += 1;
+        }
+    }
+}
+
+/// Gives `slot` shadow maps as `desc` describes (made anew for another size or count of
+/// layers, the views written where they changed), or none. The slot's frame is finished.
+fn sync_shadows(
+    device: &Arc<Device>,
+    layouts: &Layouts,
+    desc: Option<&ShadowDesc>,
+    slot: &mut SlotState,
+) -> Result<()> {
+    let Some(desc) = desc else {
+        slot.shadows = None;
+        return Ok(());
+    };
+    if let Some(s) = &mut slot.shadows {
+        if (s.size, s.layers) == (desc.size, desc.layers) {
+            if s.written != desc.version {
+                s.maps.views.write(0, &desc.views)?;
+                s.written = desc.version;
+            }
+            return Ok(());
+        }
+    }
+    slot.shadows = None;
+    let mut buffer =
+        Buffer::new(device, &BufferDesc::dynamic_storage("shadow views", desc.views.len() as u64))?;
+    buffer.write(0, &desc.views)?;
+    let maps = ShadowMaps::new(device, desc.size, desc.layers, buffer)?;
+    let set = DescriptorSet::new(
+        device,
+        &layouts.shadow_set,
+        &[
+            (
+                BINDING_SHADOW_MAPS,
+                Resource::SampledImage {
+                    view: maps.image.view,
+                    sampler: maps.sampler,
+                    layout: ash::vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                },
+            ),
+            (
+                BINDING_SHADOW_VIEWS,
+                Resource::Buffer { buffer: &maps.views, range: ash::vk::WHOLE_SIZE },
+            ),
+        ],
+    )?;
+    let (size, layers, written) = (desc.size, desc.layers, desc.version);
+    slot.shadows = Some(SlotShadows { set, maps, size, layers, written, drawn: None });
+    Ok(())
 }

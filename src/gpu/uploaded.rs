@@ -91,8 +91,9 @@ pub struct GpuScene {
     pub(crate) one_convex_object: bool,
     /// Why flat shading cannot render this upload on this device, if it cannot.
     pub flat_unsupported: Option<String>,
-    /// The shadow maps and their descriptor set, only where some light casts shadows.
-    pub(crate) shadows: Option<SceneShadows>,
+    /// What the shadow maps hold, only where some light casts shadows (each frame slot has
+    /// its own maps, drawn from it).
+    pub(crate) shadow_desc: Option<ShadowDesc>,
     /// A frame was submitted without waiting: drop waits for the device first.
     pub(crate) submitted_async: bool,
     device: Arc<Device>,
@@ -119,8 +120,6 @@ pub struct GpuScene {
     pub(crate) object_spheres: Vec<(DVec3, f64)>,
     /// Why the shadows may be coarser than the scene deserves (see `warnings`).
     pub(crate) shadow_warning: Option<String>,
-    /// The shadow maps no longer hold what the lights see: the next frame redraws them.
-    pub(crate) shadows_dirty: bool,
 }
 
 impl std::fmt::Debug for GpuScene {
@@ -141,6 +140,8 @@ impl std::fmt::Debug for GpuScene {
 /// What one frame in flight reads of the scene and the host writes: the frame uniform, the
 /// lights and the objects, and set 0 binding them.
 pub(crate) struct SlotState {
+    /// The slot's shadow maps and set 1 (before the buffers: the set goes first).
+    pub shadows: Option<SlotShadows>,
     pub descriptors: DescriptorSet,
     pub frame: Buffer,
     pub lights: Buffer,
@@ -159,15 +160,31 @@ impl Drop for GpuScene {
     }
 }
 
-/// A scene's shadow maps and set 1, which binds them (dropped first).
-pub(crate) struct SceneShadows {
+/// One frame slot's shadow maps and set 1, which binds them (dropped first).
+pub(crate) struct SlotShadows {
     pub set: DescriptorSet,
     pub maps: ShadowMaps,
+    pub size: u32,
+    pub layers: u32,
+    /// The `ShadowDesc::version` its views buffer holds.
+    pub written: u64,
+    /// The version its maps were last drawn for (None: never).
+    pub drawn: Option<u64>,
+}
+
+/// What the shadow maps hold: their size, layers and the views' bytes; `version` grows with
+/// every change (a frame slot whose maps were drawn for another redraws them).
+pub(crate) struct ShadowDesc {
+    pub size: u32,
+    pub layers: u32,
+    pub views: Vec<u8>,
+    pub version: u64,
 }
 
 impl GpuScene {
-    /// What the render plan reads of this upload as it stands, for a camera at `eye`.
-    pub fn facts(&self, eye: DVec3) -> SceneFacts<'_> {
+    /// What the render plan reads of this upload as it stands, for a camera at `eye` and the
+    /// next frame of frame slot `slot` (whether it redraws its shadow maps).
+    pub fn facts(&self, eye: DVec3, slot: usize) -> SceneFacts<'_> {
         SceneFacts {
             features: self.features,
             triangles: self.triangle_count,
@@ -180,13 +197,13 @@ impl GpuScene {
             has_normals: self.has_normals,
             flat_unsupported: self.flat_unsupported.as_deref(),
             light_lists: &self.light_lists,
-            shadow_passes: if self.shadows_dirty { self.shadow_map_count() } else { 0 },
+            shadow_passes: if self.shadow_redraw(slot) { self.shadow_map_count() } else { 0 },
         }
     }
 
     /// How many lights cast shadows (one shadow pass each per frame).
     pub fn shadow_map_count(&self) -> u32 {
-        self.shadows.as_ref().map_or(0, |s| s.maps.layers)
+        self.shadow_desc.as_ref().map_or(0, |d| d.layers)
     }
 
     /// What the user should know about this upload as it stands: today, a directional light's
@@ -221,9 +238,10 @@ impl GpuScene {
         self.blocks.iter().map(|b| b.bytes).sum()
     }
 
-    /// Device memory taken by shadow maps, in bytes (0 without shadowed lights).
+    /// Device memory taken by shadow maps, in bytes, every frame slot's (0 without shadowed
+    /// lights).
     pub fn shadow_map_bytes(&self) -> u64 {
-        self.shadows.as_ref().map_or(0, |s| s.maps.bytes())
+        self.slots.iter().filter_map(|s| s.shadows.as_ref()).map(|s| s.maps.bytes()).sum()
     }
 
     /// An upload of `blocks`, object `i` drawing block `object_blocks[i]`; `keys`: what each
@@ -244,7 +262,7 @@ impl GpuScene {
             blocks: Vec::new(),
             object_blocks: Vec::new(),
             with_flat: flat,
-            shadows: None,
+            shadow_desc: None,
             slots: Vec::new(),
             light_bytes: Vec::new(),
             object_bytes: Vec::new(),
@@ -270,7 +288,6 @@ impl GpuScene {
             bounds: None,
             object_spheres: Vec::new(),
             shadow_warning: None,
-            shadows_dirty: true,
             has_normals: true,
             features: SceneFeatures::default(),
             convex: Vec::new(),
@@ -279,7 +296,7 @@ impl GpuScene {
         };
         uploaded.set_geometry(scene, blocks, object_blocks)?;
         // The lights, objects, materials and shadow maps: the same path an update takes.
-        uploaded.apply(device, layouts, scene)?;
+        uploaded.apply(device, scene)?;
         uploaded.slot(device, layouts, 0)?;
         Ok(uploaded)
     }

@@ -157,6 +157,7 @@ impl Renderer {
             let settings = RenderSettings::new(scene, ColorFormat::Unorm8);
             let readback = self.options.readback;
             crate::gpu::budget::MemoryEstimate::of(scene, &settings, readback, variants)?
+                .in_flight(self.slots.len())
                 .check(limit)?;
         }
         Ok(())
@@ -199,14 +200,9 @@ impl Renderer {
                 reshaped = Some(self.reshape(uploaded, scene)?);
             }
         }
-        // Every frame in flight has its own lights and objects; the shadow maps are shared,
-        // so a scene with shadows waits for its frames in flight first.
-        if uploaded.shadows.is_some()
-            || !crate::gpu::shadow_views::shadowed(&scene.lights).is_empty()
-        {
-            self.wait_all()?;
-        }
-        let mut report = uploaded.apply(&self.device, &self.layouts, scene)?;
+        // Every frame in flight has its own lights, objects and shadow maps: nothing to wait
+        // for.
+        let mut report = uploaded.apply(&self.device, scene)?;
         if let Some((uploaded_meshes, released, bytes)) = reshaped {
             report.objects_changed = true;
             (report.meshes_uploaded, report.meshes_released) = (uploaded_meshes, released);
