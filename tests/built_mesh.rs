@@ -2,43 +2,10 @@
 //! once when made, rendered by every variant and by the reference as the shape they were built
 //! from renders, shared by the objects holding clones of one, and swapped through `update`.
 
-use std::path::Path;
-
 use crate::common::Gpu;
+use crate::reshape::{image, same, scene};
 use vkshade::cpu::reference::{self, ReferenceOptions};
-use vkshade::{
-    ColorFormat, Geometry, GpuScene, Pixels, RenderSettings, Renderer, Scene, ShadingModel,
-    SharedMesh,
-};
-
-const SCENE: &str = r#"[output]
-width = 40
-height = 30
-[camera]
-eye = [0.0, 1.5, 4.5]
-[[light]]
-type = "ambient"
-color = [0.1, 0.1, 0.1]
-[[light]]
-type = "point"
-position = [2.0, 3.0, 2.0]
-diffuse = [0.8, 0.7, 0.6]
-specular = [1.0, 1.0, 1.0]
-[[object]]
-shape = "sphere"
-segments = 24
-rings = 12
-translate = [-0.8, 0.0, 0.0]
-material = { diffuse = [0.7, 0.2, 0.2], specular = [0.5, 0.5, 0.5], shininess = 30.0 }
-[[object]]
-shape = "torus"
-translate = [0.9, 0.0, 0.0]
-rotate = [60.0, 0.0, 0.0]
-"#;
-
-fn scene() -> Scene {
-    Scene::from_toml(SCENE, Path::new("built.toml")).unwrap()
-}
+use vkshade::{ColorFormat, Geometry, RenderSettings, Scene, ShadingModel, SharedMesh};
 
 /// The scene with each object's shape replaced by its own mesh, built in code.
 fn built(scene: &Scene) -> Scene {
@@ -50,20 +17,6 @@ fn built(scene: &Scene) -> Scene {
     built
 }
 
-fn image(
-    renderer: &mut Renderer,
-    uploaded: &mut GpuScene,
-    scene: &Scene,
-    model: ShadingModel,
-) -> Vec<u32> {
-    let mut settings = RenderSettings::new(scene, ColorFormat::Float32);
-    settings.shading.model = model;
-    let Pixels::Float32(values) = renderer.render(uploaded, &settings).unwrap().pixels else {
-        unreachable!()
-    };
-    values.iter().map(|v| v.to_bits()).collect()
-}
-
 #[test]
 fn a_built_mesh_renders_as_the_shape_it_was_built_from_on_the_gpu_and_in_the_reference() {
     let mut gpu = Gpu::new();
@@ -72,9 +25,9 @@ fn a_built_mesh_renders_as_the_shape_it_was_built_from_on_the_gpu_and_in_the_ref
     let mut from_meshes = gpu.renderer.upload(&meshes, &ShadingModel::ALL).unwrap();
     for model in ShadingModel::ALL {
         let expected = image(&mut gpu.renderer, &mut from_shapes, &shapes, model);
-        assert!(expected.iter().any(|&v| f32::from_bits(v) > 0.3), "{model:?}: lit");
+        assert!(expected.iter().any(|&v| v > 0.3), "{model:?}: lit");
         let got = image(&mut gpu.renderer, &mut from_meshes, &meshes, model);
-        assert!(got == expected, "{model:?}: the built meshes render as their shapes");
+        same(&got, &expected, &format!("{model:?}: the built meshes render as their shapes"));
     }
     // The reference rasterises a built mesh as it does the shape's tessellation.
     let settings = RenderSettings::new(&shapes, ColorFormat::Float32);
@@ -96,7 +49,7 @@ fn clones_of_one_built_mesh_share_its_upload_and_a_new_one_is_uploaded_by_update
         scene.objects.push(copy);
     }
     let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
-    assert_eq!(uploaded.mesh_count(), 2, "the sphere's and the torus's");
+    assert_eq!(uploaded.mesh_count(), 2, "the sphere's and the cube's");
     // An equal mesh in a new SharedMesh is another mesh (handles compare, not vertices); a
     // clone is the same one.
     let mut swapped = scene.clone();
@@ -111,7 +64,7 @@ fn clones_of_one_built_mesh_share_its_upload_and_a_new_one_is_uploaded_by_update
     gpu.renderer.update(&mut uploaded, &swapped).unwrap();
     for model in ShadingModel::ALL {
         let got = image(&mut gpu.renderer, &mut uploaded, &swapped, model);
-        assert!(got == image(&mut gpu.renderer, &mut fresh, &swapped, model), "{model:?}");
+        same(&got, &image(&mut gpu.renderer, &mut fresh, &swapped, model), &format!("{model:?}"));
     }
     drop((uploaded, fresh));
     gpu.finish();

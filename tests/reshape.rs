@@ -41,11 +41,11 @@ rotate = [20.0, 30.0, 0.0]
 material = { diffuse = [0.2, 0.6, 0.3] }
 "#;
 
-fn scene() -> Scene {
+pub(crate) fn scene() -> Scene {
     Scene::from_toml(SCENE, Path::new("reshape.toml")).unwrap()
 }
 
-fn image(
+pub(crate) fn image(
     renderer: &mut Renderer,
     uploaded: &mut vkshade::GpuScene,
     scene: &Scene,
@@ -59,7 +59,7 @@ fn image(
     values
 }
 
-fn same(got: &[f32], expected: &[f32], what: &str) {
+pub(crate) fn same(got: &[f32], expected: &[f32], what: &str) {
     let differ = got.iter().zip(expected).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
     assert!(got.len() == expected.len() && differ == 0, "{what}: {differ} values differ");
 }
