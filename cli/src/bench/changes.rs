@@ -47,9 +47,13 @@ fn ms_since(start: Instant) -> f64 {
     start.elapsed().as_secs_f64() * 1e3
 }
 
-/// Upload again, add, remove: `rounds` of each, alternating.
-fn object_changes(renderer: &mut Renderer, rounds: usize) -> Result<Vec<ChangePoint>> {
-    let base = super::engine::engine_scene(512, 512);
+/// Upload again, add, remove on `base`: `rounds` of each, alternating.
+fn object_changes(
+    renderer: &mut Renderer,
+    base: &Scene,
+    rounds: usize,
+) -> Result<Vec<ChangePoint>> {
+    let base = base.clone();
     let mut added = base.clone();
     let mut extra = small_sphere();
     extra.transform.translate = DVec3::new(1.6, 0.0, 0.5);
@@ -168,9 +172,14 @@ fn instancing(renderer: &mut Renderer, frames: usize) -> Result<Vec<ChangePoint>
     ])
 }
 
-/// Both parts, on `renderer`.
-pub fn run(renderer: &mut Renderer, rounds: usize, frames: usize) -> Result<Vec<ChangePoint>> {
-    let mut points = object_changes(renderer, rounds)?;
+/// Both parts, on `renderer`; the object changes on `base` (the engine scene).
+pub fn run(
+    renderer: &mut Renderer,
+    base: &Scene,
+    rounds: usize,
+    frames: usize,
+) -> Result<Vec<ChangePoint>> {
+    let mut points = object_changes(renderer, base, rounds)?;
     points.extend(instancing(renderer, frames)?);
     Ok(points)
 }

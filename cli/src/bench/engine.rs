@@ -234,7 +234,8 @@ pub fn run(
     }
     progress(4, total, "changing the objects, instances");
     let change_rounds = 10;
-    let changes = super::changes::run(&mut renderer, change_rounds, frames)?;
+    let base = engine_scene(512, 512);
+    let changes = super::changes::run(&mut renderer, &base, change_rounds, frames)?;
     progress(total, total, "done");
     Ok(EngineReport { machine, frames, points, changes, change_rounds })
 }

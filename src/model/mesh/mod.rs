@@ -2,6 +2,7 @@
 //! counter-clockwise triangles, optionally a normal per corner), a normal mode fills in the
 //! corner normals, and `Mesh::from_corners` turns that into the indexed f32 mesh the GPU gets.
 
+pub(crate) mod indexed;
 pub mod mtl;
 mod normals;
 mod obj;
@@ -66,166 +67,9 @@ impl Topology {
     }
 }
 
-/// The indexed mesh that is uploaded: what the GPU draws and the CPU reference rasterises.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Mesh {
-    /// Vertex positions, object space.
-    pub positions: Vec<[f32; 3]>,
-    /// One unit normal per vertex, or none (flat shading needs none).
-    pub normals: Vec<[f32; 3]>,
-    /// Counter-clockwise triangles, three indices each.
-    pub indices: Vec<u32>,
-    /// Runs of triangles with a material of their own (an OBJ's `usemtl` groups, in order of
-    /// the materials' first use); empty: every triangle takes the object's material.
-    pub groups: Vec<FaceGroup>,
-    /// What reading the mesh found worth saying (an MTL `illum` rendered as another).
-    pub warnings: Vec<String>,
-    /// As `Topology::convex`: no two front faces can cover each other, so one such mesh
-    /// alone in a pass needs no depth test (`RenderOptions::depth_test`). False unless the
-    /// mesh was built from a convex shape; a mesh changed after that must clear it.
-    pub convex: bool,
-}
-
-/// A run of a mesh's triangles that share a material.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FaceGroup {
-    /// Its first triangle.
-    pub first_triangle: u32,
-    /// How many triangles.
-    pub triangle_count: u32,
-    /// Its material; None: the object's.
-    pub material: Option<crate::model::scene::Material>,
-}
+pub use indexed::{FaceGroup, Mesh};
 
 impl Mesh {
-    /// The material of triangle `t`: its group's, else `object`'s.
-    pub fn material_of<'a>(
-        &'a self,
-        t: usize,
-        object: &'a crate::model::scene::Material,
-    ) -> &'a crate::model::scene::Material {
-        self.groups
-            .iter()
-            .find(|g| {
-                (g.first_triangle as usize..(g.first_triangle + g.triangle_count) as usize)
-                    .contains(&t)
-            })
-            .and_then(|g| g.material.as_ref())
-            .unwrap_or(object)
-    }
-}
-
-impl Mesh {
-    /// Whole triangles.
-    pub fn triangle_count(&self) -> usize {
-        self.indices.len() / 3
-    }
-
-    /// Whether it has a normal for every vertex (an empty mesh has).
-    pub fn has_normals(&self) -> bool {
-        self.normals.len() == self.positions.len()
-    }
-
-    /// Checks a mesh built in code (an OBJ's is checked as it is read): whole triangles,
-    /// indices that name vertices, finite positions within the scene's bound, and either no
-    /// normals or one finite normal per vertex. `object` names it in the error.
-    pub fn check(&self, object: usize) -> crate::error::Result<()> {
-        self.check_named(&format!("object[{object}] mesh"))
-    }
-
-    /// `check`, the error naming the mesh `name`.
-    pub(crate) fn check_named(&self, name: &str) -> crate::error::Result<()> {
-        let fail =
-            |message: String| crate::error::Error::input("scene", format!("{name}: {message}"));
-        let triangles = (self.indices.len() / 3) as u64;
-        let mut next = 0u64;
-        for (g, group) in self.groups.iter().enumerate() {
-            let end = group.first_triangle as u64 + group.triangle_count as u64;
-            if group.first_triangle as u64 != next || end > triangles {
-                return Err(fail(format!(
-                    "group {g} covers triangles {}..{end}: the groups must follow each other from 0 within the {triangles} triangles",
-                    group.first_triangle
-                )));
-            }
-            next = end;
-            if let Some(m) = &group.material {
-                let colours = [m.ambient, m.diffuse, m.specular, m.emission];
-                let values = colours
-                    .iter()
-                    .flat_map(|c| c.to_array())
-                    .chain([m.shininess, m.blinn_exponent()]);
-                let bound = crate::model::scene::rules::MAX_MAGNITUDE;
-                if let Some(v) =
-                    values.into_iter().find(|v| !(v.is_finite() && (0.0..=bound).contains(v)))
-                {
-                    return Err(fail(format!(
-                        "group {g}'s material holds {v}: coefficients are finite and at least 0"
-                    )));
-                }
-            }
-        }
-        if !self.groups.is_empty() && next != triangles {
-            return Err(fail(format!(
-                "the groups cover {next} of the {triangles} triangles; they must cover all"
-            )));
-        }
-        if self.indices.len() % 3 != 0 {
-            return Err(fail(format!("{} indices are not whole triangles", self.indices.len())));
-        }
-        // Each check is first a reduction over the whole array (vectorised: a 1M-triangle mesh
-        // in a few milliseconds), then, where it fails, the search for the first culprit.
-        let in_range = match self.indices.iter().copied().max() {
-            Some(max) => (max as usize) < self.positions.len(),
-            None => true,
-        };
-        if let Some((at, &index)) = (!in_range)
-            .then(|| {
-                self.indices.iter().enumerate().find(|(_, &i)| i as usize >= self.positions.len())
-            })
-            .flatten()
-        {
-            return Err(fail(format!(
-                "index {at} is {index}, but there are {} vertices",
-                self.positions.len()
-            )));
-        }
-        let bound = crate::model::scene::rules::MAX_MAGNITUDE as f32;
-        // NaN compares false: not within the bound.
-        let within = |values: &[[f32; 3]], bound: f32| {
-            values.as_flattened().iter().fold(true, |all, c| all & (c.abs() <= bound))
-        };
-        if let Some(at) = (!within(&self.positions, bound))
-            .then(|| {
-                self.positions
-                    .iter()
-                    .position(|p| p.iter().any(|c| !c.is_finite() || c.abs() > bound))
-            })
-            .flatten()
-        {
-            return Err(fail(format!(
-                "vertex {at} is {:?}: expected finite numbers within +-1e18",
-                self.positions[at]
-            )));
-        }
-        if !self.normals.is_empty() && !self.has_normals() {
-            return Err(fail(format!(
-                "{} normals for {} vertices: give one per vertex or none",
-                self.normals.len(),
-                self.positions.len()
-            )));
-        }
-        if let Some(at) = (!within(&self.normals, f32::MAX))
-            .then(|| self.normals.iter().position(|n| n.iter().any(|c| !c.is_finite())))
-            .flatten()
-        {
-            return Err(fail(format!(
-                "normal {at} is {:?}: expected finite numbers",
-                self.normals[at]
-            )));
-        }
-        Ok(())
-    }
-
     /// One vertex per distinct (position, normal) pair.
     pub fn from_corners(topology: &Topology, corner_normals: &[[DVec3; 3]]) -> Mesh {
         // Vertices are numbered in the order their (position, f32 normal) pair is first met.

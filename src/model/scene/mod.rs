@@ -6,9 +6,14 @@
 
 mod check;
 mod frames;
+pub(crate) mod material;
+mod mesh_key;
 mod parse;
 pub(crate) mod rules;
 mod transform;
+
+pub use material::Material;
+pub use mesh_key::{MeshKey, SharedMesh};
 
 use glam::DVec3;
 
@@ -303,44 +308,6 @@ impl Light {
     }
 }
 
-/// An object's material: the coefficients of the Phong reflection model.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Material {
-    /// k_a, the ambient coefficient per channel.
-    pub ambient: DVec3,
-    /// k_d, the diffuse coefficient per channel.
-    pub diffuse: DVec3,
-    /// k_s, the specular coefficient per channel.
-    pub specular: DVec3,
-    /// alpha, the Phong exponent.
-    pub shininess: f64,
-    /// beta, the Blinn exponent; None: 4 alpha, as in a scene file that leaves it out (see
-    /// `blinn_exponent`).
-    pub blinn_shininess: Option<f64>,
-    /// k_e, light the surface emits itself.
-    pub emission: DVec3,
-}
-
-impl Material {
-    /// beta, the Blinn exponent: `blinn_shininess`, else 4 alpha.
-    pub fn blinn_exponent(&self) -> f64 {
-        self.blinn_shininess.unwrap_or(4.0 * self.shininess)
-    }
-}
-
-impl Default for Material {
-    fn default() -> Self {
-        Material {
-            ambient: DVec3::splat(0.1),
-            diffuse: DVec3::new(0.7, 0.2, 0.2),
-            specular: DVec3::splat(0.5),
-            shininess: 50.0,
-            blinn_shininess: None,
-            emission: DVec3::ZERO,
-        }
-    }
-}
-
 /// What an object is made of.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Geometry {
@@ -354,42 +321,6 @@ pub enum Geometry {
     /// and weighting do not apply (`normals = Analytic` is refused). Objects holding clones of
     /// one `SharedMesh` share its upload.
     Built(SharedMesh),
-}
-
-/// A mesh built in code for `Geometry::Built`, checked once and unchangeable: two handles
-/// are equal when they are clones of one (`Arc::ptr_eq`), so comparing scenes never compares
-/// vertices; a changed mesh is a new `SharedMesh`.
-#[derive(Clone)]
-pub struct SharedMesh(std::sync::Arc<crate::model::mesh::Mesh>);
-
-impl SharedMesh {
-    /// The mesh, checked as `Mesh::check` checks one (whole triangles, indices that name
-    /// vertices, finite positions within the scene's bound, no normals or one finite normal
-    /// per vertex, groups that cover the triangles).
-    pub fn new(mesh: crate::model::mesh::Mesh) -> crate::error::Result<SharedMesh> {
-        mesh.check_named("a built mesh (SharedMesh::new)")?;
-        Ok(SharedMesh(std::sync::Arc::new(mesh)))
-    }
-
-    /// The mesh.
-    pub fn mesh(&self) -> &crate::model::mesh::Mesh {
-        &self.0
-    }
-}
-
-impl PartialEq for SharedMesh {
-    fn eq(&self, other: &SharedMesh) -> bool {
-        std::sync::Arc::ptr_eq(&self.0, &other.0)
-    }
-}
-
-impl std::fmt::Debug for SharedMesh {
-    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        f.debug_struct("SharedMesh")
-            .field("vertices", &self.0.positions.len())
-            .field("triangles", &self.0.triangle_count())
-            .finish()
-    }
 }
 
 /// The procedural shapes.
@@ -526,63 +457,6 @@ pub struct Object {
     /// nothing, as if it were not in the scene (an engine hides and shows objects through
     /// `Renderer::update` without uploading again). Scene files have every object visible.
     pub visible: bool,
-}
-
-/// Everything of an object that its mesh is built from (`Object::mesh_key`): two objects of
-/// equal keys get equal meshes.
-#[derive(Clone, Debug, PartialEq)]
-pub struct MeshKey {
-    geometry: Geometry,
-    normals: NormalMode,
-    crease_angle: u64,
-    normal_weighting: NormalWeighting,
-    front_face: FrontFace,
-    mirrors: bool,
-    use_file_materials: bool,
-}
-
-impl MeshKey {
-    /// A hash of the key: equal keys have equal fingerprints (so that an upload finds the
-    /// objects sharing a mesh in one pass, not by comparing every pair).
-    pub(crate) fn fingerprint(&self) -> u64 {
-        use std::hash::{Hash, Hasher};
-        // Equal floats have equal bits but for the zeros: -0.0 is hashed as 0.0.
-        let float = |h: &mut std::collections::hash_map::DefaultHasher, x: f64| {
-            (if x == 0.0 { 0.0f64 } else { x }).to_bits().hash(h)
-        };
-        let mut h = std::collections::hash_map::DefaultHasher::new();
-        match &self.geometry {
-            Geometry::Mesh(path) => (0u8, path).hash(&mut h),
-            Geometry::Built(mesh) => (2u8, std::sync::Arc::as_ptr(&mesh.0) as usize).hash(&mut h),
-            Geometry::Shape(shape) => {
-                (1u8, shape.name()).hash(&mut h);
-                match *shape {
-                    Shape::Sphere { radius, segments, rings } => {
-                        float(&mut h, radius);
-                        (segments, rings).hash(&mut h);
-                    }
-                    Shape::Plane { size, subdivisions } => {
-                        size.iter().for_each(|&x| float(&mut h, x));
-                        subdivisions.hash(&mut h);
-                    }
-                    Shape::Cube { size } => float(&mut h, size),
-                    Shape::Torus { major_radius, minor_radius, segments, rings } => {
-                        float(&mut h, major_radius);
-                        float(&mut h, minor_radius);
-                        (segments, rings).hash(&mut h);
-                    }
-                    Shape::Cylinder { radius, height, segments, caps } => {
-                        float(&mut h, radius);
-                        float(&mut h, height);
-                        (segments, caps).hash(&mut h);
-                    }
-                }
-            }
-        }
-        (self.normals as u8, self.crease_angle, self.normal_weighting).hash(&mut h);
-        (self.front_face, self.mirrors, self.use_file_materials).hash(&mut h);
-        h.finish()
-    }
 }
 
 impl Object {
