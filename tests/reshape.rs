@@ -67,19 +67,26 @@ pub(crate) fn same(got: &[f32], expected: &[f32], what: &str) {
 /// The meshes an update uploads and lets go (None: the objects stay).
 type Counts = Option<(usize, usize)>;
 
-/// The changes, each with its counts.
-fn changes() -> Vec<(&'static str, Scene, Counts)> {
-    let base = scene();
-    let mut added = base.clone();
+/// `scene` with a torus of tube `minor` and `segments` added, made from its first object.
+fn with_torus(scene: &Scene, minor: f64, segments: u32) -> Scene {
+    let mut added = scene.clone();
     let mut torus = added.objects[0].clone();
+    let rings = segments / 2;
     torus.geometry = vkshade::Geometry::Shape(Shape::Torus {
         major_radius: 0.5,
-        minor_radius: 0.15,
-        segments: 24,
-        rings: 12,
+        minor_radius: minor,
+        segments,
+        rings,
     });
     torus.transform.translate = DVec3::new(0.0, 1.0, -0.5);
     added.objects.push(torus);
+    added
+}
+
+/// The changes, each with its counts.
+fn changes() -> Vec<(&'static str, Scene, Counts)> {
+    let base = scene();
+    let added = with_torus(&base, 0.15, 24);
     let mut removed = base.clone();
     removed.objects.remove(0);
     let mut reordered = base.clone();
@@ -218,15 +225,7 @@ fn instances_share_one_mesh_and_a_hundred_objects_change_without_uploading_the_r
     fewer.objects.remove(37);
     let report = gpu.renderer.update(&mut uploaded, &fewer).unwrap();
     assert_eq!(reshaped(&report), Some((0, 0)), "{report:?}");
-    let mut more = fewer.clone();
-    let mut torus = more.objects[0].clone();
-    torus.geometry = vkshade::Geometry::Shape(Shape::Torus {
-        major_radius: 0.5,
-        minor_radius: 0.2,
-        segments: 16,
-        rings: 8,
-    });
-    more.objects.push(torus);
+    let more = with_torus(&fewer, 0.2, 16);
     let report = gpu.renderer.update(&mut uploaded, &more).unwrap();
     assert_eq!(reshaped(&report), Some((1, 0)), "{report:?}");
     let torus_bytes = report.bytes_uploaded;
