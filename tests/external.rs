@@ -151,8 +151,8 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
         queue_family: family,
         queue_index: 0,
     };
-    let mut renderer =
-        unsafe { Renderer::from_external(external, &RendererDesc::default()) }.unwrap();
+    let desc = RendererDesc { frames_in_flight: 2, ..RendererDesc::default() };
+    let mut renderer = unsafe { Renderer::from_external(external, &desc) }.unwrap();
     let mut uploaded = renderer.upload(&scene, &ShadingModel::ALL).unwrap();
     let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
     settings.shading.model = ShadingModel::Phong;
@@ -185,8 +185,23 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
         assert_eq!(error.kind(), vkshade::ErrorKind::Misuse, "{error}");
         assert!(error.to_string().contains(words), "{words}: {error}");
     }
-    unsafe { renderer.render_to_image(&mut uploaded, &settings, &target) }.unwrap();
-    let host = renderer.render(&mut uploaded, &settings).unwrap();
+    // A frame into the image is collected with wait_image, a host frame with wait: each
+    // refuses the other's ticket (and the ticket stays good for the right call).
+    let quiet = TargetImage { signal: &[], ..target };
+    let ticket = unsafe { renderer.submit_to_image(&mut uploaded, &settings, &quiet) }.unwrap();
+    let error = renderer.wait(ticket).unwrap_err();
+    assert_eq!(error.kind(), vkshade::ErrorKind::Misuse, "{error}");
+    assert!(error.to_string().contains("wait_image"), "{error}");
+    renderer.wait_image(ticket).unwrap();
+    let ticket = renderer.submit(&mut uploaded, &settings).unwrap();
+    assert_eq!(renderer.wait_image(ticket).unwrap_err().kind(), vkshade::ErrorKind::Misuse);
+    let host = renderer.wait(ticket).unwrap().0;
+    // Two frames in flight, one into the engine's image (signalling its semaphore), one for
+    // the host, collected in the other order.
+    let into = unsafe { renderer.submit_to_image(&mut uploaded, &settings, &target) }.unwrap();
+    let beside = renderer.submit(&mut uploaded, &settings).unwrap();
+    assert!(renderer.wait(beside).unwrap().0 == host, "the host frame beside it");
+    renderer.wait_image(into).unwrap();
     // On the engine's device vkshade enables no extension: the runs of a dense sphere that
     // cluster culling keeps are drawn one draw each, and give the image drawn whole.
     let dense = Scene::from_toml(

@@ -33,6 +33,8 @@ struct Pending {
     start: Instant,
     shadow_passes: u32,
     triangles: u64,
+    /// Rendered into a caller's image (`Renderer::submit_to_image`): nothing to read back.
+    into_image: bool,
 }
 
 /// One frame in flight's own resources. Dropping it waits for its frame.
@@ -161,8 +163,15 @@ impl FrameSlot {
                 signal,
             )?
         };
-        self.pending =
-            Some(Pending { serial, settings: *settings, start, shadow_passes, triangles });
+        let into_image = external.is_some();
+        self.pending = Some(Pending {
+            serial,
+            settings: *settings,
+            start,
+            shadow_passes,
+            triangles,
+            into_image,
+        });
         self.kept.clear();
         if let PassContent::Scene { scene, .. } = content {
             self.kept.extend(scene.blocks.iter().cloned());
@@ -170,9 +179,19 @@ impl FrameSlot {
         Ok(())
     }
 
-    /// Waits for the frame of `serial` and returns its settings, start and shadow passes.
-    fn finish(&mut self, serial: u64) -> Result<(FrameSettings, FrameStatsParts)> {
+    /// Waits for the frame of `serial` and returns its settings, start and shadow passes;
+    /// `into_image`: the caller collects a frame rendered into its image (else one read back).
+    fn finish(&mut self, serial: u64, into_image: bool) -> Result<(FrameSettings, FrameStatsParts)> {
         match &self.pending {
+            Some(p) if p.serial == serial && p.into_image != into_image => {
+                return Err(Error::misuse(
+                    "ticket",
+                    match p.into_image {
+                        true => "a frame rendered into the engine's image has no pixels to read back (collect it with wait_image)",
+                        false => "a frame rendered for the host is collected with wait or wait_into, not wait_image",
+                    },
+                ));
+            }
             Some(p) if p.serial == serial => {}
             _ => {
                 return Err(Error::invalid(
@@ -191,13 +210,13 @@ impl FrameSlot {
 
     /// Waits for a frame rendered into a caller's image (nothing to read back).
     pub fn finish_external(&mut self, device: &Device, serial: u64) -> Result<FrameStats> {
-        let (_, parts) = self.finish(serial)?;
+        let (_, parts) = self.finish(serial, true)?;
         self.stats(device, parts)
     }
 
     /// Waits for the frame of `serial` and reads its image back.
     pub fn collect(&mut self, device: &Device, serial: u64) -> Result<(RenderedImage, FrameStats)> {
-        let (settings, parts) = self.finish(serial)?;
+        let (settings, parts) = self.finish(serial, false)?;
         let targets = self.targets.as_ref().ok_or(Error::internal("a frame without targets"))?;
         let image = targets.read_pixels(&settings)?;
         Ok((image, self.stats(device, parts)?))
@@ -243,7 +262,7 @@ impl FrameSlot {
                 }
             }
         }
-        let (settings, parts) = self.finish(serial)?;
+        let (settings, parts) = self.finish(serial, false)?;
         let targets = self.targets.as_ref().ok_or(Error::internal("a frame without targets"))?;
         targets.copy_pixels(&settings, pixels)?;
         if let Some(depth) = depth {

@@ -6,7 +6,7 @@ use ash::vk;
 
 use super::{
     ExternalVulkan, FrameStats, GpuScene, RenderSettings, Renderer, RendererDesc, Result,
-    TargetImage,
+    TargetImage, Ticket,
 };
 use crate::error::Error;
 use crate::gpu::conv;
@@ -83,7 +83,7 @@ impl Renderer {
 
     /// Renders into the caller's image (`TargetImage`) instead of the host: the same frame,
     /// whose final image is copied into `target` rather than read back. Returns when the frame
-    /// is done on the GPU.
+    /// is done on the GPU (`submit_to_image` returns at once).
     ///
     /// # Safety
     /// `target` is as `TargetImage` documents: a valid image of this renderer's device in
@@ -95,6 +95,26 @@ impl Renderer {
         settings: &RenderSettings,
         target: &TargetImage,
     ) -> Result<FrameStats> {
+        // SAFETY: per this function's contract; the frame is waited for before returning.
+        let ticket = unsafe { self.submit_to_image(scene, settings, target)? };
+        self.wait_image(ticket)
+    }
+
+    /// `render_to_image` without waiting: submits the frame into `target` and returns its
+    /// ticket, so that frames into an engine's images are in flight as `submit`'s are (the
+    /// engine orders its own use of the image with `target.signal`); `wait_image` collects the
+    /// frame's statistics. The slot's next frame waits for this one first.
+    ///
+    /// # Safety
+    /// As `render_to_image`, but `target.image` is kept alive until the frame is known
+    /// finished: `wait_image(ticket)` or `wait_all` returned, `is_done(ticket)` said true, or
+    /// the renderer was dropped.
+    pub unsafe fn submit_to_image(
+        &mut self,
+        scene: &mut GpuScene,
+        settings: &RenderSettings,
+        target: &TargetImage,
+    ) -> Result<Ticket> {
         let convert = check_target(&self.device, target, settings)?;
         let external = ExternalCopy {
             image: target.image,
@@ -102,11 +122,14 @@ impl Renderer {
             after: target.layout_after,
             convert,
         };
-        // SAFETY: the target and the semaphores per this function's contract; the frame is
-        // waited for below, before returning.
-        let ticket = unsafe {
-            self.submit_frame(scene, settings, Some((external, target.wait, target.signal)))?
-        };
-        self.slots[ticket.slot].finish_external(&self.device, ticket.serial)
+        // SAFETY: the target and the semaphores per this function's contract.
+        unsafe { self.submit_frame(scene, settings, Some((external, target.wait, target.signal))) }
+    }
+
+    /// Waits for a frame submitted into an engine's image (`submit_to_image`) and returns
+    /// what it cost. A ticket of a frame read back by the host is refused (`wait` takes it).
+    pub fn wait_image(&mut self, ticket: Ticket) -> Result<FrameStats> {
+        let device = self.device.clone();
+        self.slot_of(ticket)?.finish_external(&device, ticket.serial)
     }
 }
