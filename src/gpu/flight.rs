@@ -181,7 +181,11 @@ impl FrameSlot {
 
     /// Waits for the frame of `serial` and returns its settings, start and shadow passes;
     /// `into_image`: the caller collects a frame rendered into its image (else one read back).
-    fn finish(&mut self, serial: u64, into_image: bool) -> Result<(FrameSettings, FrameStatsParts)> {
+    fn finish(
+        &mut self,
+        serial: u64,
+        into_image: bool,
+    ) -> Result<(FrameSettings, FrameStatsParts)> {
         match &self.pending {
             Some(p) if p.serial == serial && p.into_image != into_image => {
                 return Err(Error::misuse(

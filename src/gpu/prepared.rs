@@ -149,6 +149,9 @@ pub struct PreparedMeshes {
     pub(crate) meshes: Vec<Mesh>,
     /// One per mesh.
     pub(crate) analysis: Vec<Analysis>,
+    /// Made from a scene (`of_scene`): each object's mesh and each mesh's key; None: one mesh
+    /// per object, in order.
+    pub(crate) shared: Option<(Vec<u32>, Vec<crate::model::scene::MeshKey>)>,
 }
 
 impl PreparedMeshes {
@@ -157,6 +160,47 @@ impl PreparedMeshes {
     /// other variants, the upload makes or drops flat shading's arrays itself), on this thread
     /// and, for a dense mesh, a second one.
     pub fn new(meshes: Vec<Mesh>, variants: &[ShadingModel]) -> Result<PreparedMeshes> {
+        Self::prepare(meshes, variants, None)
+    }
+
+    /// The meshes of `scene`'s objects for an upload for `variants`, one per distinct mesh
+    /// key (`model::mesh::distinct_meshes`: instances share one), built, checked and
+    /// analysed; `Renderer::upload_prepared` uploads them as `upload` uploads the scene (and
+    /// its updates take any objects, as `upload`'s do). `meshes` are then the distinct ones.
+    pub fn of_scene(
+        scene: &crate::model::scene::Scene,
+        variants: &[ShadingModel],
+    ) -> Result<PreparedMeshes> {
+        let normals = ShadingModel::any_needs_normals(variants);
+        let (meshes, objects, keys) = crate::model::mesh::distinct_meshes(scene, normals)?;
+        Self::shared(meshes, objects, keys, variants)
+    }
+
+    /// `of_scene`, from what `distinct_meshes` gave.
+    pub(crate) fn shared(
+        meshes: Vec<Mesh>,
+        objects: Vec<u32>,
+        keys: Vec<crate::model::scene::MeshKey>,
+        variants: &[ShadingModel],
+    ) -> Result<PreparedMeshes> {
+        Self::prepare(meshes, variants, Some((objects, keys)))
+    }
+
+    fn prepare(
+        meshes: Vec<Mesh>,
+        variants: &[ShadingModel],
+        shared: Option<(Vec<u32>, Vec<crate::model::scene::MeshKey>)>,
+    ) -> Result<PreparedMeshes> {
+        // A shared mesh's error names the first object that uses it.
+        let mut first: Vec<usize> = (0..meshes.len()).collect();
+        if let Some((objects, _)) = &shared {
+            for (object, &mesh) in objects.iter().enumerate().rev() {
+                if let Some(slot) = first.get_mut(mesh as usize) {
+                    *slot = object;
+                }
+            }
+        }
+        let object_of = |mesh: usize| first.get(mesh).copied().unwrap_or(mesh);
         let flat = variants.iter().any(|&m| super::variant_of(m).needs_flat_buffers());
         // Flat's arrays for dense meshes on a second thread, beside the check and the rest
         // (for small ones, or where no thread can be made, after them).
@@ -167,7 +211,7 @@ impl PreparedMeshes {
                 let all = || meshes.iter().map(FlatArrays::of).collect::<Vec<_>>();
                 std::thread::Builder::new().spawn_scoped(scope, all).ok()
             });
-            let checked = meshes.iter().enumerate().try_for_each(|(i, m)| m.check(i));
+            let checked = meshes.iter().enumerate().try_for_each(|(i, m)| m.check(object_of(i)));
             let analysis = checked.is_ok().then(|| meshes.iter().map(Analysis::of).collect());
             let arrays = match helper {
                 Some(Some(handle)) => handle.join().ok(),
@@ -184,10 +228,10 @@ impl PreparedMeshes {
                 a.flat = Some(arrays);
             }
         }
-        Ok(PreparedMeshes { meshes, analysis })
+        Ok(PreparedMeshes { meshes, analysis, shared })
     }
 
-    /// The meshes, one per object, in order.
+    /// The meshes, one per object in order (`new`), or one per distinct mesh (`of_scene`).
     pub fn meshes(&self) -> &[Mesh] {
         &self.meshes
     }

@@ -16,7 +16,7 @@ use crate::gpu::options::Readback;
 use crate::gpu::prepared::PreparedMeshes;
 use crate::gpu::renderer::{FrameStats, Renderer, RendererDesc};
 use crate::gpu::uploaded::GpuScene;
-use crate::model::mesh::{scene_meshes, scene_meshes_with, Mesh};
+use crate::model::mesh::{distinct_meshes, Mesh};
 use crate::model::scene::MeshKey;
 use crate::model::{RenderSettings, RenderedImage, Scene, ShadingModel};
 use crate::vulkan::CacheStatus;
@@ -172,21 +172,12 @@ impl GeometryKey {
     }
 }
 
-/// A scene's meshes for its upload: prepared while the device started (or the error that
-/// checking them found), or built after.
-enum Meshes {
-    Prepared(Result<PreparedMeshes>),
-    Built(Vec<Mesh>),
-}
-
-impl Meshes {
-    fn get(&self) -> &[Mesh] {
-        match self {
-            Meshes::Prepared(Ok(prepared)) => prepared.meshes(),
-            Meshes::Prepared(Err(_)) => &[],
-            Meshes::Built(built) => built,
-        }
-    }
+/// A scene's meshes built (one per distinct mesh key), then checked and analysed for `model`
+/// (the error of the second part is the upload's).
+fn prepared_meshes(scene: &Scene, model: ShadingModel) -> Result<Result<PreparedMeshes>> {
+    let normals = ShadingModel::any_needs_normals(&[model]);
+    let (meshes, objects, keys) = distinct_meshes(scene, normals)?;
+    Ok(PreparedMeshes::shared(meshes, objects, keys, &[model]))
 }
 
 /// The renderer in `slot`, started now if it has not been.
@@ -272,7 +263,6 @@ impl Session {
             estimate.check(limit)?;
             Ok(Some(estimate.triangles))
         };
-        let normals = ShadingModel::any_needs_normals(variants);
         let mut early_meshes = None;
         let mut prepared = None;
         if !shared {
@@ -308,12 +298,12 @@ impl Session {
             }
             _ => {
                 let mut meshes = match early_meshes {
-                    Some(prepared) => Meshes::Prepared(prepared.map_err(at(Step::Meshes))?),
-                    None => {
-                        Meshes::Built(scene_meshes_with(scene, normals).map_err(at(Step::Meshes))?)
-                    }
-                };
-                for warning in meshes.get().iter().flat_map(|m| &m.warnings) {
+                    Some(prepared) => prepared,
+                    None => prepared_meshes(scene, settings.shading.model),
+                }
+                .map_err(at(Step::Meshes))?;
+                let built: &[Mesh] = meshes.as_ref().map_or(&[], |p| p.meshes());
+                for warning in built.iter().flat_map(|m| &m.warnings) {
                     notes(Note::Mesh(warning));
                 }
                 let (mut scene, mut settings) = (scene.clone(), settings);
@@ -330,18 +320,15 @@ impl Session {
                         crate::tools::pick::pick(renderer, &scene, &settings, &ask, &mut progress)
                             .map_err(at(Step::MaxError))?;
                     notes(Note::Picked(&picked.why));
-                    meshes = Meshes::Built(scene_meshes(&picked.scene).map_err(at(Step::Meshes))?);
+                    let model = picked.settings.shading.model;
+                    meshes = prepared_meshes(&picked.scene, model).map_err(at(Step::Meshes))?;
                     (scene, settings) = (picked.scene, picked.settings);
                 }
                 let start = Instant::now();
                 let variants = [settings.shading.model];
-                let uploaded = match meshes {
-                    Meshes::Prepared(prepared) => {
-                        prepared.and_then(|p| renderer.upload_prepared(&scene, p, &variants))
-                    }
-                    Meshes::Built(built) => renderer.upload_meshes(&scene, built, &variants),
-                }
-                .map_err(at(Step::Upload))?;
+                let uploaded = meshes
+                    .and_then(|p| renderer.upload_prepared(&scene, p, &variants))
+                    .map_err(at(Step::Upload))?;
                 if let Some(mut setup) = self.setup {
                     setup.upload = ms_since(start);
                     let start = Instant::now();
@@ -400,10 +387,12 @@ impl Session {
         let normals = ShadingModel::any_needs_normals(&variants);
         let build = || {
             let start = Instant::now();
-            let meshes = scene_meshes_with(scene, normals);
+            let meshes = distinct_meshes(scene, normals);
             let built = ms_since(start);
             let start = Instant::now();
-            let prepared = meshes.map(|m| PreparedMeshes::new(m, &variants));
+            let prepared = meshes.map(|(meshes, objects, keys)| {
+                PreparedMeshes::shared(meshes, objects, keys, &variants)
+            });
             (prepared, built, ms_since(start))
         };
         std::thread::scope(|scope| {

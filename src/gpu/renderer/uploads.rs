@@ -44,27 +44,49 @@ impl Renderer {
         self.check_budget(scene, variants)?;
         scene.check()?;
         let normals = ShadingModel::any_needs_normals(variants);
-        let mut keys: Vec<MeshKey> = Vec::new();
-        let mut index = Keys::default();
-        let mut object_blocks = Vec::with_capacity(scene.objects.len());
-        let mut inputs = Vec::new();
-        for (object_index, object) in scene.objects.iter().enumerate() {
-            let key = object.mesh_key();
-            let block = match index.find(&key, &keys) {
-                Some(block) => block,
-                None => {
-                    let block = keys.len() as u32;
-                    let mesh = crate::model::mesh::object_mesh_with(object, normals)?;
-                    self.check_mesh(&mesh, object_index, variants)?;
-                    inputs.push(BlockInput { mesh: Cow::Owned(mesh), analysis: None });
-                    index.add(&key, block);
-                    keys.push(key);
-                    block
-                }
-            };
-            object_blocks.push(block);
+        let (meshes, objects, keys) = crate::model::mesh::distinct_meshes(scene, normals)?;
+        self.upload_shared(scene, meshes, None, (objects, keys), variants)
+    }
+
+    /// The upload of meshes shared by objects (each object's mesh and each mesh's key), with
+    /// their analysis where it was made ahead.
+    fn upload_shared(
+        &self,
+        scene: &Scene,
+        meshes: Vec<Mesh>,
+        analysis: Option<Vec<Analysis>>,
+        (objects, keys): (Vec<u32>, Vec<MeshKey>),
+        variants: &[ShadingModel],
+    ) -> Result<GpuScene> {
+        let fits = objects.len() == scene.objects.len()
+            && meshes.len() == keys.len()
+            && objects
+                .iter()
+                .zip(&scene.objects)
+                .all(|(&m, o)| keys.get(m as usize).is_some_and(|key| *key == o.mesh_key()));
+        if !fits {
+            return Err(Error::invalid(
+                Setting::Meshes,
+                "the prepared meshes were made for another scene's objects (PreparedMeshes::of_scene)",
+            ));
         }
-        self.upload_blocks(scene, inputs, object_blocks, Some(keys), variants)
+        let mut checked = vec![false; meshes.len()];
+        for (object_index, &mesh) in objects.iter().enumerate() {
+            if let (Some(seen), Some(m)) =
+                (checked.get_mut(mesh as usize), meshes.get(mesh as usize))
+            {
+                if !*seen {
+                    self.check_mesh(m, object_index, variants)?;
+                    *seen = true;
+                }
+            }
+        }
+        let mut analyses = analysis.unwrap_or_default().into_iter();
+        let inputs = meshes
+            .into_iter()
+            .map(|m| BlockInput { mesh: Cow::Owned(m), analysis: analyses.next() })
+            .collect();
+        self.upload_blocks(scene, inputs, objects, Some(keys), variants)
     }
 
     /// Uploads a scene whose meshes are already built (one per object, in order) for the
@@ -83,15 +105,22 @@ impl Renderer {
 
     /// Uploads meshes checked and analysed beforehand (`PreparedMeshes`, made without a
     /// device: on a thread that loads assets, or while the device starts), as `upload_meshes`
-    /// uploads the same meshes by value: the same images, with less to do here.
+    /// uploads the same meshes by value (as `upload` uploads the scene, for
+    /// `PreparedMeshes::of_scene`): the same images, with less to do here.
     pub fn upload_prepared(
         &self,
         scene: &Scene,
         prepared: PreparedMeshes,
         variants: &[ShadingModel],
     ) -> Result<GpuScene> {
-        let PreparedMeshes { meshes, analysis } = prepared;
-        self.upload_from(scene, Cow::Owned(meshes), Some(analysis), variants)
+        let PreparedMeshes { meshes, analysis, shared } = prepared;
+        match shared {
+            Some(shared) => {
+                scene.check()?;
+                self.upload_shared(scene, meshes, Some(analysis), shared, variants)
+            }
+            None => self.upload_from(scene, Cow::Owned(meshes), Some(analysis), variants),
+        }
     }
 
     /// The upload of meshes given in code, with their analysis where it was made ahead (and

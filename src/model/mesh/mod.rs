@@ -367,6 +367,38 @@ pub fn scene_meshes_with(scene: &crate::model::scene::Scene, normals: bool) -> R
     scene.objects.iter().map(|object| object_mesh_with(object, normals)).collect()
 }
 
+/// The meshes of `scene`'s objects as `scene_meshes_with` builds them, one per distinct mesh
+/// key (`Object::mesh_key`: objects of equal keys get equal meshes, built once), with each
+/// object's mesh (an index into the meshes) and each mesh's key. Objects are grouped by a hash
+/// of their keys, then the keys compared: no pass over every pair.
+pub fn distinct_meshes(
+    scene: &crate::model::scene::Scene,
+    normals: bool,
+) -> Result<(Vec<Mesh>, Vec<u32>, Vec<crate::model::scene::MeshKey>)> {
+    let mut keys: Vec<crate::model::scene::MeshKey> = Vec::new();
+    let mut by_print: HashMap<u64, Vec<u32>> = HashMap::new();
+    let (mut meshes, mut objects) = (Vec::new(), Vec::with_capacity(scene.objects.len()));
+    for object in &scene.objects {
+        let key = object.mesh_key();
+        let print = key.fingerprint();
+        let found = by_print
+            .get(&print)
+            .and_then(|same| same.iter().copied().find(|&m| keys.get(m as usize) == Some(&key)));
+        let index = match found {
+            Some(index) => index,
+            None => {
+                let index = keys.len() as u32;
+                meshes.push(object_mesh_with(object, normals)?);
+                by_print.entry(print).or_default().push(index);
+                keys.push(key);
+                index
+            }
+        };
+        objects.push(index);
+    }
+    Ok((meshes, objects, keys))
+}
+
 /// One object's mesh as `scene_meshes_with` builds it: with or without `normals`, its winding
 /// reversed where its transform mirrors it.
 pub fn object_mesh_with(object: &crate::model::Object, normals: bool) -> Result<Mesh> {
