@@ -86,6 +86,25 @@ fn obj_scene_file(dir: &Path, name: &str, model: &str, n: usize) -> String {
     path.display().to_string()
 }
 
+/// `n` x `n` small cubes of one mesh key in a grid: what objects cost beyond their one mesh.
+fn cubes_file(dir: &Path, name: &str, n: usize) -> String {
+    let mut text = String::from(
+        "[output]\nwidth = 64\nheight = 64\n[camera]\neye = [0.0, 0.0, 200.0]\nfar = 500.0\n\
+         [[light]]\ntype = \"point\"\nposition = [10.0, 20.0, 250.0]\n",
+    );
+    for k in 0..n * n {
+        let (x, y) = ((k % n) as f64 - n as f64 / 2.0, (k / n) as f64 - n as f64 / 2.0);
+        text += &format!(
+            "[[object]]\nshape = \"cube\"\nsize = 0.3\ntranslate = [{}, {}, 0.0]\n",
+            0.5 * x,
+            0.5 * y
+        );
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
 fn estimate(path: &str, format: ColorFormat, samples: u32, depth: bool) -> u64 {
     let scene = Scene::load(path).unwrap();
     let mut settings = RenderSettings::new(&scene, format);
@@ -120,6 +139,7 @@ fn the_estimate_follows_the_measured_memory() {
         ("pixels, PNG, MSAA", scene_file(&dir, "msaa.toml", "phong", 32, 1536), "png", 4, false),
         ("pixels, EXR", scene_file(&dir, "exr.toml", "phong", 32, 2048), "exr", 1, false),
         ("pixels, EXR + depth", scene_file(&dir, "z.toml", "phong", 32, 1536), "exr", 1, true),
+        ("objects, 40k cubes of one mesh", cubes_file(&dir, "cubes.toml", 200), "png", 1, false),
     ];
     for (what, scene, format, samples, depth) in cases {
         let output = if format == "png" { &out_png } else { &out_exr };
@@ -149,11 +169,16 @@ fn the_estimate_follows_the_measured_memory() {
 #[test]
 fn a_scene_over_the_budget_is_refused_before_it_is_built() {
     let dir = crate::common::output_dir("budget-refused");
-    let sphere = "[[object]]\nshape = \"sphere\"\nsegments = 4096\nrings = 4097\n";
+    // Four spheres of their own (equal ones would share one mesh).
+    let spheres: String = (0..4)
+        .map(|k| {
+            let radius = 1.0 + 0.01 * f64::from(k);
+            format!("[[object]]\nshape = \"sphere\"\nradius = {radius}\nsegments = 4096\nrings = 4097\n")
+        })
+        .collect();
     let text = format!(
         "[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n[[light]]\ntype = \"point\"\n\
-         position = [2.0, 2.0, 2.0]\n{}",
-        sphere.repeat(4)
+         position = [2.0, 2.0, 2.0]\n{spheres}"
     );
     let scene = dir.join("huge.toml");
     std::fs::write(&scene, text).unwrap();

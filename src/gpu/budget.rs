@@ -4,11 +4,13 @@
 //!
 //! The estimate is the sum of
 //! - the Vulkan instance, device and driver: `BASE_BYTES`;
-//! - each object's geometry: its triangles (counted from the shape's parameters, or from the
-//!   OBJ's face lines without building anything) times `BYTES_PER_TRIANGLE` (CPU topology,
-//!   corner normals, the indexed mesh, its staging copy and the device buffers, at their peak),
-//!   and for an OBJ `OBJ_BYTES_PER_TRIANGLE` more and twice its file's size (its text and the
-//!   checked copy the reader parses);
+//! - each distinct mesh (objects of one mesh key share theirs, and an OBJ is read once): its
+//!   triangles (counted from the shape's parameters, or from the OBJ's face lines without
+//!   building anything) times `BYTES_PER_TRIANGLE` (CPU topology, corner normals, the indexed
+//!   mesh, its staging copy and the device buffers, at their peak), and for an OBJ
+//!   `OBJ_BYTES_PER_TRIANGLE` more and twice its file's size (its text and the checked copy
+//!   the reader parses);
+//! - each object beyond its mesh: `BYTES_PER_OBJECT`;
 //! - the targets: per pixel, `samples` x (colour + 4 bytes of depth), a resolve target with
 //!   MSAA, the readback buffer (none where the host reads the target in place), the host
 //!   image and its encoding (PNG: one more copy, EXR: two),
@@ -40,6 +42,10 @@ pub const OBJ_BYTES_PER_TRIANGLE: u64 = 96;
 /// How many copies of an OBJ's text are alive while it is read: the file's bytes and the
 /// checked text handed to the reader.
 pub const OBJ_TEXT_COPIES: u64 = 2;
+/// Peak bytes per object beyond its mesh (which objects of one mesh key share): the scene
+/// file's text and parse, the object, its draw, matrices, box and light list on the host and
+/// in each frame's buffers (measured: 3.1 KB a cube for 40k cubes of one mesh).
+pub const BYTES_PER_OBJECT: u64 = 3584;
 
 /// One part of the estimate.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -55,7 +61,8 @@ pub struct MemoryPart {
 /// What a render of a scene takes, part by part.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct MemoryEstimate {
-    /// The parts, in the scene's order (base, objects, targets, shadow maps).
+    /// The parts, in the scene's order (base, each distinct mesh, the objects, targets, shadow
+    /// maps).
     pub parts: Vec<MemoryPart>,
     /// The scene's triangles, its mesh files' counted from their face lines.
     pub triangles: u64,
@@ -123,7 +130,21 @@ impl MemoryEstimate {
             per_frame_slot: false,
         }];
         let mut all_triangles = 0u64;
+        // One part per distinct mesh (objects of one mesh key share it), named by its first
+        // object: (its key, its part, its triangles, how many objects use it).
+        let mut meshes: Vec<(crate::model::scene::MeshKey, usize, u64, u64)> = Vec::new();
+        let mut by_print: std::collections::HashMap<u64, Vec<usize>> = Default::default();
         for (index, object) in scene.objects.iter().enumerate() {
+            let key = object.mesh_key();
+            let print = key.fingerprint();
+            let found = by_print.get(&print).and_then(|same| {
+                same.iter().copied().find(|&m| meshes.get(m).is_some_and(|e| e.0 == key))
+            });
+            if let Some(entry) = found.and_then(|m| meshes.get_mut(m)) {
+                entry.3 += 1;
+                all_triangles = all_triangles.saturating_add(entry.2);
+                continue;
+            }
             let (what, triangles, reading) = match &object.geometry {
                 Geometry::Shape(shape) => {
                     (shape.name().to_string(), shape_triangle_count(shape), 0)
@@ -142,9 +163,24 @@ impl MemoryEstimate {
                 }
             };
             all_triangles = all_triangles.saturating_add(triangles);
+            by_print.entry(print).or_default().push(meshes.len());
+            meshes.push((key, parts.len(), triangles, 1));
             parts.push(MemoryPart {
                 name: format!("object[{index}] ({what}, {triangles} triangles)"),
                 bytes: triangles.saturating_mul(per_triangle).saturating_add(reading),
+                per_frame_slot: false,
+            });
+        }
+        for &(_, part, _, users) in &meshes {
+            if let (true, Some(part)) = (users > 1, parts.get_mut(part)) {
+                part.name = format!("{}, shared by {users} objects", part.name);
+            }
+        }
+        let objects = scene.objects.len() as u64;
+        if objects > 0 {
+            parts.push(MemoryPart {
+                name: format!("the objects ({objects}): their draws, matrices and light lists"),
+                bytes: objects.saturating_mul(BYTES_PER_OBJECT),
                 per_frame_slot: false,
             });
         }
@@ -310,5 +346,33 @@ mod tests {
         let per_slot = one.parts.iter().filter(|p| p.per_frame_slot).count();
         assert_eq!(per_slot, 2, "the targets and the shadow maps");
         assert!(three.parts.last().is_some_and(|p| p.name.ends_with("3 frames in flight")));
+    }
+
+    #[test]
+    fn objects_of_one_mesh_count_it_once_and_each_object_its_own_part() {
+        let sphere = crate::model::scene::Shape::Sphere { radius: 1.0, segments: 64, rings: 32 };
+        let object = crate::model::scene::Object::shape(sphere, Default::default());
+        let mut other = object.clone();
+        other.transform.translate.x = 3.0;
+        let mut mirrored = object.clone();
+        mirrored.transform.scale.x = -1.0;
+        let mut objects = vec![object; 999];
+        objects.push(other);
+        objects.push(mirrored);
+        let scene = Scene::new(Vec::new(), objects);
+        let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+        let estimate =
+            MemoryEstimate::of(&scene, &settings, Readback::Auto, &[ShadingModel::Phong]).unwrap();
+        let triangles = shape_triangle_count(&sphere);
+        assert_eq!(estimate.triangles, 1001 * triangles, "every object is drawn");
+        let names: Vec<&str> = estimate.parts.iter().map(|p| p.name.as_str()).collect();
+        let shared = format!("object[0] (sphere, {triangles} triangles), shared by 1000 objects");
+        assert!(names.contains(&shared.as_str()), "{names:?}");
+        // A mirror reverses the winding: a mesh of its own.
+        let mirrored = format!("object[1000] (sphere, {triangles} triangles)");
+        assert!(names.contains(&mirrored.as_str()), "{names:?}");
+        let objects = estimate.parts.iter().find(|p| p.name.starts_with("the objects (1001)"));
+        assert_eq!(objects.map(|p| p.bytes), Some(1001 * BYTES_PER_OBJECT));
+        assert_eq!(estimate.parts.len(), 5, "base, two meshes, the objects, targets: {names:?}");
     }
 }
