@@ -17,5 +17,7 @@ void main() {
 #endif
     // One-sided, both colours are the same: the back colour is read only where it differs, so
     // that a one-sided pipeline interpolates one colour, not two.
-    out_color = vec4(k * (TWO_SIDED && !gl_FrontFacing ? back_color : front_color), 1.0);
+    vec3 color = (k / GOURAUD_SCALE) * (TWO_SIDED && !gl_FrontFacing ? back_color : front_color);
+    // Scaled back (gouraud.vert), a colour beyond the largest float is clamped to it.
+    out_color = vec4(min(color, vec3(3.4028235e38)), 1.0);
 }

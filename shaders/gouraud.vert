@@ -24,7 +24,10 @@ void main() {
 #else
     float k = 1.0;
 #endif
+    // The colours travel scaled by 2^-64 (exact: a power of two, for every colour above
+    // 2^-62), so that the interpolation of colours up to the largest float cannot overflow
+    // and make an infinity or a NaN; the fragment stage scales them back and clamps.
     vec3 front = shade(p, n, v);
-    front_color = k * front;
-    back_color = k * (TWO_SIDED ? shade(p, -n, v) : front);
+    front_color = (k * GOURAUD_SCALE) * front;
+    back_color = (k * GOURAUD_SCALE) * (TWO_SIDED ? shade(p, -n, v) : front);
 }

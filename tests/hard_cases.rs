@@ -213,3 +213,39 @@ fn the_same_choices_on_the_cpu_as_on_the_gpu() {
     assert!(Path::new(&scene.source).ends_with("scene.toml"));
     assert_eq!(vkshade::cpu::lighting::safe_pow(0.0, 0.0), 1.0);
 }
+
+/// In-range inputs whose product is beyond f32 (a light of 1e18 over an attenuation of 1e-18
+/// on a diffuse coefficient of 1e3: 1e39): every variant, with both interpolations and two
+/// sides, writes the largest finite float where the light falls, never +inf (Gouraud's
+/// colours were clamped at the vertices, then their interpolation overflowed).
+#[test]
+fn products_beyond_f32_stay_at_the_largest_float_in_every_variant() {
+    let text = format!(
+        "{HEAD}[[light]]\ntype = \"point\"\nposition = [1, 2, 1]\ndiffuse = [1e18, 1e18, 1e18]\n\
+         attenuation = [1e-18, 0, 0]\n[[object]]\nshape = \"sphere\"\nsegments = 24\nrings = 12\n\
+         material = {{ diffuse = [1e3, 1e3, 1e3], specular = [0, 0, 0], ambient = [0, 0, 0] }}\n"
+    );
+    let scene = scene("beyond-f32", &text, &[]);
+    let mut gpu = crate::common::Gpu::new();
+    let mut uploaded = gpu.renderer.upload(&scene, &vkshade::ShadingModel::ALL).unwrap();
+    for model in vkshade::ShadingModel::ALL {
+        for interpolation in [vkshade::Interpolation::Perspective, vkshade::Interpolation::Screen] {
+            for two_sided in [false, true] {
+                let mut settings =
+                    vkshade::RenderSettings::new(&scene, vkshade::ColorFormat::Float32);
+                settings.shading.model = model;
+                settings.shading.interpolation = interpolation;
+                settings.shading.two_sided = two_sided;
+                let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+                let vkshade::Pixels::Float32(values) = image.pixels else { unreachable!() };
+                let what = format!("{model:?}, {interpolation:?}, two-sided {two_sided}");
+                let infinite = values.iter().filter(|v| !v.is_finite()).count();
+                assert_eq!(infinite, 0, "{what}: {infinite} values not finite");
+                let largest = values.iter().filter(|&&v| v == f32::MAX).count();
+                assert!(largest > 100, "{what}: {largest} values at the largest float");
+            }
+        }
+    }
+    drop(uploaded);
+    gpu.finish();
+}

@@ -12,6 +12,10 @@
 #define LIGHT_DIRECTIONAL 1u
 #define LIGHT_SPOT 2u
 
+// Gouraud's colours between its stages are scaled by 2^-64 (gouraud.vert): exactly
+// representable, and exact on every colour above 2^-62.
+const float GOURAUD_SCALE = 5.421010862427522e-20;
+
 // 0: Phong specular (v.r)^alpha, 1: Blinn specular (n.h)^beta.
 layout(constant_id = 0) const uint SPECULAR_MODEL = 0u;
 // A back face is lit with its normal flipped.
