@@ -83,7 +83,17 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
                     _ => m.emission = colour,
                 }
             }
-            "Ns" => m.shininess = numbers(1)?[0],
+            "Ns" => {
+                let alpha = numbers(1)?[0];
+                // Blinn's exponent is 4 alpha (no MTL keyword gives it), which must stay
+                // within the bound every scene number keeps.
+                if 4.0 * alpha > 1e18 {
+                    return Err(at(format!(
+                        "`Ns` is the Phong exponent: at most 2.5e17 (Blinn's exponent is 4 x Ns, which must stay within 1e18), found {alpha:e}"
+                    )));
+                }
+                m.shininess = alpha;
+            }
             _ => {
                 let v = numbers(1)?[0];
                 if v.fract() != 0.0 || v > 10.0 {
@@ -160,6 +170,7 @@ mod tests {
             ("Kd 1 1 1\n", "a.mtl:1: `Kd` before any `newmtl`"),
             ("newmtl a\nNs nan\n", "a.mtl:2: `Ns`: `nan` is not a finite number"),
             ("newmtl a\nKs -1 0 0\n", "a.mtl:2: `Ks`: `-1`"),
+            ("newmtl a\nNs 3e17\n", "a.mtl:2: `Ns` is the Phong exponent: at most 2.5e17"),
             ("newmtl a\nillum 2.5\n", "a.mtl:2: `illum` is an integer"),
             ("newmtl a\nnewmtl a\n", "a.mtl:2: material `a` is defined twice"),
             ("newmtl\n", "a.mtl:1: `newmtl` needs a name"),

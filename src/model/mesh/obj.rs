@@ -158,10 +158,19 @@ fn parse_with(bytes: &[u8], path: &Path, read_materials: bool) -> Result<Topolog
 /// The `usemtl` groups' materials from the `mtllib` files (relative to the OBJ's folder):
 /// `topology.materials` and a material per triangle. Nothing for an OBJ without `usemtl`.
 fn materials(topology: &mut Topology, summary: &Summary, path: &Path) -> Result<()> {
+    let folder = path.parent().unwrap_or(Path::new("."));
     if summary.material_names.is_empty() {
+        // Nothing uses the libraries, so they are not read; one that is missing is said.
+        for (name, line) in &summary.libraries {
+            if !folder.join(name).is_file() {
+                topology.warnings.push(format!(
+                    "{}:{line}: mtllib {name}: no such file (no `usemtl` uses it)",
+                    path.display()
+                ));
+            }
+        }
         return Ok(());
     }
-    let folder = path.parent().unwrap_or(Path::new("."));
     let mut library: Vec<super::mtl::MtlMaterial> = Vec::new();
     for (name, line) in &summary.libraries {
         let file = folder.join(name);
@@ -177,8 +186,13 @@ fn materials(topology: &mut Topology, summary: &Summary, path: &Path) -> Result<
         topology.warnings.extend(warnings);
         library.extend(materials);
     }
+    // By name, the first definition of each (no pass over the library per `usemtl`).
+    let mut by_name: std::collections::HashMap<&str, usize> = Default::default();
+    for (index, m) in library.iter().enumerate() {
+        by_name.entry(m.name.as_str()).or_insert(index);
+    }
     for (name, line) in &summary.material_names {
-        let Some(found) = library.iter().find(|m| m.name == *name) else {
+        let Some(found) = by_name.get(name.as_str()).and_then(|&i| library.get(i)) else {
             let libraries: Vec<&str> = summary.libraries.iter().map(|(n, _)| n.as_str()).collect();
             return Err(Error::input(
                 format!("{}:{line}", path.display()),
@@ -445,6 +459,30 @@ mod tests {
             assert_eq!(got.triangles.len(), 1, "{name}");
             let corners = |t: &Topology| t.triangles[0].map(|i| t.positions[i as usize]);
             assert_eq!(corners(&got), corners(&expected), "{name}");
+        }
+    }
+
+    /// A missing `mtllib` that no `usemtl` uses is said (file and line), not read; many
+    /// materials each find their own definition (the first of a name, across libraries).
+    #[test]
+    fn missing_libraries_are_said_and_materials_found_by_name() {
+        let text = "mtllib nowhere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        let path = write("unused-lib.obj", text);
+        let topology = load_with(&path, true).unwrap();
+        let said = format!("{}:1: mtllib nowhere.mtl: no such file", path.display());
+        assert!(topology.warnings.iter().any(|w| w.starts_with(&said)), "{:?}", topology.warnings);
+        let mut mtl = String::new();
+        let mut obj = String::from("mtllib many.mtl\nmtllib more.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
+        for k in 0..300 {
+            mtl += &format!("newmtl m{k}\nKd {} 0 0\n", f64::from(k) / 300.0);
+            obj += &format!("usemtl m{}\nf 1 2 3\n", 299 - k);
+        }
+        write("many.mtl", &mtl);
+        write("more.mtl", "newmtl m7\nKd 0 1 0\n");
+        let topology = load_with(&write("many.obj", &obj), true).unwrap();
+        assert_eq!(topology.materials.len(), 300);
+        for (k, m) in topology.materials.iter().enumerate() {
+            assert_eq!(m.diffuse.x, (299 - k) as f64 / 300.0, "usemtl m{}", 299 - k);
         }
     }
 
