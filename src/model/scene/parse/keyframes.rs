@@ -33,6 +33,25 @@ fn number(value: &toml::Value) -> Option<f64> {
     }
 }
 
+/// Which lights a keyframe's light field applies to, where the light it names is not of them
+/// (as the static keys are refused: a cutoff only on a spot, a position not on a directional
+/// light...).
+fn misapplied(param: &Param, scene: &Scene) -> Option<&'static str> {
+    use crate::model::scene::LightKind::{Directional, Point, Spot};
+    let (index, allowed, which): (usize, &[crate::model::scene::LightKind], &str) = match *param {
+        Param::LightPosition(i) => (i, &[Point, Spot], "point and spot lights"),
+        Param::LightDirection(i) => (i, &[Directional, Spot], "directional and spot lights"),
+        Param::LightCutoff(i) | Param::LightExponent(i) => (i, &[Spot], "spot lights"),
+        Param::LightAttenuation(i) => (i, &[Point, Spot], "point and spot lights"),
+        Param::LightDiffuse(i) | Param::LightSpecular(i) => {
+            (i, &[Point, Directional, Spot], "point, directional and spot lights")
+        }
+        _ => return None,
+    };
+    let kind = scene.lights.get(index)?.kind;
+    (!allowed.contains(&kind)).then_some(which)
+}
+
 impl Ctx<'_> {
     pub(super) fn keyframes(
         &self,
@@ -57,6 +76,9 @@ impl Ctx<'_> {
             for (key, value) in entries.iter().filter(|(k, _)| k != "frame") {
                 let param = Param::parse(key, scene.lights.len(), scene.objects.len())
                     .map_err(|e| fail(key, e))?;
+                if let Some(which) = misapplied(&param, scene) {
+                    return Err(fail(key, format!("applies only to {which}")));
+                }
                 let numbers: Option<Vec<f64>> = match value {
                     toml::Value::Array(items) => items.iter().map(number).collect(),
                     single => number(single).map(|v| vec![v]),

@@ -214,3 +214,24 @@ fn rejects_bad_objects() {
         assert!(!m.contains('\n'), "{m}");
     }
 }
+
+#[test]
+fn a_keyframe_sets_only_what_its_light_has() {
+    let head = "[[light]]\ntype = \"point\"\nposition = [0, 2, 0]\ndiffuse = [1, 1, 1]\n\
+                [[light]]\ntype = \"directional\"\ndirection = [0, -1, 0]\n\
+                [[object]]\nshape = \"cube\"\n[[keyframe]]\nframe = 0\n";
+    for (key, which) in [
+        ("\"light[0].cutoff\" = 30", "light[0].cutoff: applies only to spot lights"),
+        ("\"light[0].exponent\" = 2", "light[0].exponent: applies only to spot lights"),
+        ("\"light[1].position\" = [0, 1, 0]", "light[1].position: applies only to point and spot"),
+        ("\"light[1].attenuation\" = [1, 0, 0]", "light[1].attenuation: applies only to point"),
+        ("\"light[0].direction\" = [0, -1, 0]", "light[0].direction: applies only to directional"),
+    ] {
+        let m = message(&format!("{head}{key}\n"));
+        assert!(m.contains(&format!("keyframe[0].{which}")), "{key}: {m}");
+        assert!(m.starts_with("dir/scene.toml:"), "{key}: {m}");
+    }
+    // What the lights have is keyed as before.
+    let text = format!("{head}\"light[0].position\" = [1, 2, 0]\n\"light[1].direction\" = [0, -1, 1]\n\"light[0].ambient\" = [0.1, 0.1, 0.1]\n");
+    assert!(Scene::from_toml(&text, Path::new("dir/scene.toml")).is_ok());
+}
