@@ -69,9 +69,22 @@ impl Animated for Param {
 
 impl Scene {
     /// The scene at `frame`: every animated parameter at its interpolated value, the rest as
-    /// written. A scene without keyframes is the same at every frame.
+    /// written. A scene without keyframes is the same at every frame. The still scene keeps
+    /// no keyframes (a copy of every key per frame would make a check of each key, or a
+    /// sequence, quadratic in the keys).
     pub fn at_frame(&self, frame: f64) -> Scene {
-        let mut scene = self.clone();
+        let mut scene = Scene {
+            output: self.output,
+            camera: self.camera,
+            shading: self.shading,
+            lights: self.lights.clone(),
+            objects: self.objects.clone(),
+            animation: crate::model::animation::Animation {
+                easing: self.animation.easing,
+                tracks: Vec::new(),
+            },
+            source: self.source.clone(),
+        };
         for track in &self.animation.tracks {
             track.param.set(&mut scene, sample(&track.keys, self.animation.easing, frame));
         }

@@ -235,3 +235,18 @@ fn a_keyframe_sets_only_what_its_light_has() {
     let text = format!("{head}\"light[0].position\" = [1, 2, 0]\n\"light[1].direction\" = [0, -1, 1]\n\"light[0].ambient\" = [0.1, 0.1, 0.1]\n");
     assert!(Scene::from_toml(&text, Path::new("dir/scene.toml")).is_ok());
 }
+
+/// The scene at a frame holds the interpolated values and no keys (copying every key into
+/// every frame's scene made the check of each key quadratic in their count).
+#[test]
+fn a_frames_scene_is_still() {
+    let text = "[[light]]\ntype = \"point\"\nposition = [0, 2, 0]\n[[object]]\nshape = \"cube\"\n\
+                [[keyframe]]\nframe = 0\n\"camera.eye\" = [0, 1, 4]\n\
+                [[keyframe]]\nframe = 10\n\"camera.eye\" = [2, 1, 4]\n";
+    let scene = Scene::from_toml(text, Path::new("dir/scene.toml")).unwrap();
+    assert_eq!(scene.animation.tracks.len(), 1);
+    let still = scene.at_frame(5.0);
+    assert!(still.animation.tracks.is_empty());
+    assert!((still.camera.eye.x - 1.0).abs() < 1e-12, "{:?}", still.camera.eye);
+    assert_eq!(still.at_frame(9.0).camera.eye, still.camera.eye, "still at every frame");
+}
