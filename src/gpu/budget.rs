@@ -131,18 +131,14 @@ impl MemoryEstimate {
         }];
         let mut all_triangles = 0u64;
         // One part per distinct mesh (objects of one mesh key share it), named by its first
-        // object: (its key, its part, its triangles, how many objects use it).
-        let mut meshes: Vec<(crate::model::scene::MeshKey, usize, u64, u64)> = Vec::new();
-        let mut by_print: std::collections::HashMap<u64, Vec<usize>> = Default::default();
+        // object: (its part, its triangles, how many objects use it), by the key's index.
+        let mut keys = crate::model::scene::mesh_key::KeyIndex::default();
+        let mut meshes: Vec<(usize, u64, u64)> = Vec::new();
         for (index, object) in scene.objects.iter().enumerate() {
             let key = object.mesh_key();
-            let print = key.fingerprint();
-            let found = by_print.get(&print).and_then(|same| {
-                same.iter().copied().find(|&m| meshes.get(m).is_some_and(|e| e.0 == key))
-            });
-            if let Some(entry) = found.and_then(|m| meshes.get_mut(m)) {
-                entry.3 += 1;
-                all_triangles = all_triangles.saturating_add(entry.2);
+            if let Some(entry) = keys.find(&key).and_then(|m| meshes.get_mut(m as usize)) {
+                entry.2 += 1;
+                all_triangles = all_triangles.saturating_add(entry.1);
                 continue;
             }
             let (what, triangles, reading) = match &object.geometry {
@@ -163,15 +159,15 @@ impl MemoryEstimate {
                 }
             };
             all_triangles = all_triangles.saturating_add(triangles);
-            by_print.entry(print).or_default().push(meshes.len());
-            meshes.push((key, parts.len(), triangles, 1));
+            keys.push(key);
+            meshes.push((parts.len(), triangles, 1));
             parts.push(MemoryPart {
                 name: format!("object[{index}] ({what}, {triangles} triangles)"),
                 bytes: triangles.saturating_mul(per_triangle).saturating_add(reading),
                 per_frame_slot: false,
             });
         }
-        for &(_, part, _, users) in &meshes {
+        for &(part, _, users) in &meshes {
             if let (true, Some(part)) = (users > 1, parts.get_mut(part)) {
                 part.name = format!("{}, shared by {users} objects", part.name);
             }

@@ -3,7 +3,6 @@
 //! scene, building and uploading only the meshes no block holds yet.
 
 use std::borrow::Cow;
-use std::collections::HashMap;
 use std::sync::Arc;
 
 use super::{Renderer, Result};
@@ -13,25 +12,9 @@ use crate::gpu::prepared::{Analysis, PreparedMeshes};
 use crate::gpu::update::UpdateReport;
 use crate::gpu::uploaded::GpuScene;
 use crate::model::mesh::Mesh;
+use crate::model::scene::mesh_key::KeyIndex;
 use crate::model::scene::MeshKey;
 use crate::model::{ColorFormat, RenderSettings, Scene, ShadingModel};
-
-/// Blocks found by their mesh key (a hash, then the keys compared).
-#[derive(Default)]
-struct Keys {
-    by_print: HashMap<u64, Vec<u32>>,
-}
-
-impl Keys {
-    fn find(&self, key: &MeshKey, keys: &[MeshKey]) -> Option<u32> {
-        let found = self.by_print.get(&key.fingerprint())?;
-        found.iter().copied().find(|&b| keys.get(b as usize) == Some(key))
-    }
-
-    fn add(&mut self, key: &MeshKey, block: u32) {
-        self.by_print.entry(key.fingerprint()).or_default().push(block);
-    }
-}
 
 impl Renderer {
     /// Builds every object's mesh on the CPU and uploads the scene for the shading variants
@@ -246,25 +229,22 @@ impl Renderer {
     fn reshape(&self, uploaded: &mut GpuScene, scene: &Scene) -> Result<(usize, usize, u64)> {
         self.check_budget(scene, &uploaded.variants)?;
         let old_keys = uploaded.block_keys.take().unwrap_or_default();
-        let mut old = Keys::default();
-        for (block, key) in old_keys.iter().enumerate() {
-            old.add(key, block as u32);
-        }
+        let reused_len = old_keys.len();
+        let old = KeyIndex::of(old_keys);
         let variants = uploaded.variants.clone();
         let normals = ShadingModel::any_needs_normals(&variants);
         // The new blocks: the old ones still used, in order of first use, then the new.
-        let (mut keys, mut blocks, mut reused) =
-            (Vec::new(), Vec::new(), vec![None; old_keys.len()]);
-        let mut index = Keys::default();
+        let (mut blocks, mut reused) = (Vec::new(), vec![None; reused_len]);
+        let mut index = KeyIndex::default();
         let (mut object_blocks, mut inputs, mut built) = (Vec::new(), Vec::new(), Vec::new());
         let result = scene.objects.iter().enumerate().try_for_each(|(object_index, object)| {
             let key = object.mesh_key();
-            if let Some(block) = index.find(&key, &keys) {
+            if let Some(block) = index.find(&key) {
                 object_blocks.push(block);
                 return Ok(());
             }
-            let block = keys.len() as u32;
-            match old.find(&key, &old_keys) {
+            let block = blocks.len() as u32;
+            match old.find(&key) {
                 Some(was) => {
                     let kept = uploaded.blocks.get(was as usize).cloned();
                     let kept = kept.ok_or(Error::internal("a mesh key without its block"))?;
@@ -282,14 +262,13 @@ impl Renderer {
                     blocks.push(None);
                 }
             }
-            index.add(&key, block);
-            keys.push(key);
+            index.push(key);
             object_blocks.push(block);
             Ok::<(), Error>(())
         });
         if let Err(e) = result {
             // The upload is as it was.
-            uploaded.block_keys = Some(old_keys);
+            uploaded.block_keys = Some(old.into_keys());
             return Err(e);
         }
         let flat = uploaded.with_flat;
@@ -297,7 +276,7 @@ impl Renderer {
         {
             Ok(made) => made,
             Err(e) => {
-                uploaded.block_keys = Some(old_keys);
+                uploaded.block_keys = Some(old.into_keys());
                 return Err(e);
             }
         };
@@ -311,7 +290,7 @@ impl Renderer {
         let blocks = blocks.ok_or(Error::internal("a block neither kept nor built"))?;
         let released = reused.iter().filter(|r| r.is_none()).count();
         uploaded.set_geometry(scene, blocks, object_blocks)?;
-        uploaded.block_keys = Some(keys);
+        uploaded.block_keys = Some(index.into_keys());
         Ok((count, released, bytes))
     }
 }

@@ -375,27 +375,20 @@ pub fn distinct_meshes(
     scene: &crate::model::scene::Scene,
     normals: bool,
 ) -> Result<(Vec<Mesh>, Vec<u32>, Vec<crate::model::scene::MeshKey>)> {
-    let mut keys: Vec<crate::model::scene::MeshKey> = Vec::new();
-    let mut by_print: HashMap<u64, Vec<u32>> = HashMap::new();
+    let mut keys = crate::model::scene::mesh_key::KeyIndex::default();
     let (mut meshes, mut objects) = (Vec::new(), Vec::with_capacity(scene.objects.len()));
     for object in &scene.objects {
         let key = object.mesh_key();
-        let print = key.fingerprint();
-        let found = by_print
-            .get(&print)
-            .and_then(|same| same.iter().copied().find(|&m| keys.get(m as usize) == Some(&key)));
-        let index = match found {
+        let index = match keys.find(&key) {
             Some(index) => index,
             None => {
-                let index = keys.len() as u32;
                 meshes.push(object_mesh_with(object, normals)?);
-                by_print.entry(print).or_default().push(index);
-                keys.push(key);
-                index
+                keys.push(key)
             }
         };
         objects.push(index);
     }
+    let keys = keys.into_keys();
     Ok((meshes, objects, keys))
 }
 

@@ -95,3 +95,42 @@ impl std::fmt::Debug for SharedMesh {
             .finish()
     }
 }
+
+/// Mesh keys found by value in one step: a hash of each key (`fingerprint`), then the keys of
+/// that hash compared, so that grouping objects by mesh never compares every pair. Each key
+/// gets the index it was pushed at.
+#[derive(Default)]
+pub(crate) struct KeyIndex {
+    keys: Vec<MeshKey>,
+    by_print: std::collections::HashMap<u64, Vec<u32>>,
+}
+
+impl KeyIndex {
+    /// The index of `keys`, each at its position.
+    pub(crate) fn of(keys: Vec<MeshKey>) -> KeyIndex {
+        let mut index = KeyIndex::default();
+        for key in keys {
+            index.push(key);
+        }
+        index
+    }
+
+    /// Where a key equal to `key` was pushed.
+    pub(crate) fn find(&self, key: &MeshKey) -> Option<u32> {
+        let same = self.by_print.get(&key.fingerprint())?;
+        same.iter().copied().find(|&i| self.keys.get(i as usize) == Some(key))
+    }
+
+    /// Adds `key` (whether or not an equal one is there) and returns its index.
+    pub(crate) fn push(&mut self, key: MeshKey) -> u32 {
+        let index = self.keys.len() as u32;
+        self.by_print.entry(key.fingerprint()).or_default().push(index);
+        self.keys.push(key);
+        index
+    }
+
+    /// The keys, in the order pushed.
+    pub(crate) fn into_keys(self) -> Vec<MeshKey> {
+        self.keys
+    }
+}

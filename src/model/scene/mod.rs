@@ -7,7 +7,7 @@
 mod check;
 mod frames;
 pub(crate) mod material;
-mod mesh_key;
+pub(crate) mod mesh_key;
 mod parse;
 pub(crate) mod rules;
 mod transform;
