@@ -2,6 +2,7 @@
 //! counter-clockwise triangles, optionally a normal per corner), a normal mode fills in the
 //! corner normals, and `Mesh::from_corners` turns that into the indexed f32 mesh the GPU gets.
 
+mod cone_tree;
 pub(crate) mod indexed;
 pub mod mtl;
 mod normals;
@@ -74,8 +75,13 @@ impl Mesh {
     pub fn from_corners(topology: &Topology, corner_normals: &[[DVec3; 3]]) -> Mesh {
         // Vertices are numbered in the order their (position, f32 normal) pair is first met.
         // The vertices of one position form a chain (`first`, then `next`), almost always of
-        // one: a corner compares its normal with those, no hashing.
+        // one: a corner compares its normal with those, no hashing. A chain stops at `CHAIN`
+        // vertices; a position's further ones (a hub of many face normals: flat shading or
+        // creases around a vertex of high valence) are found through a map, so that no
+        // position costs more than `CHAIN` comparisons a corner.
         const NONE: u32 = u32::MAX;
+        const CHAIN: usize = 8;
+        let mut overflow: HashMap<(u32, [u32; 3]), u32, FastHash> = HashMap::default();
         let corners = 3 * topology.triangles.len();
         let mut mesh = Mesh {
             positions: Vec::with_capacity(topology.positions.len()),
@@ -90,10 +96,13 @@ impl Mesh {
                 let normal = normal.as_vec3().to_array();
                 let bits = normal.map(f32::to_bits);
                 let mut at = first[position as usize];
-                let mut last = NONE;
+                let (mut last, mut length) = (NONE, 0);
                 while at != NONE && mesh.normals[at as usize].map(f32::to_bits) != bits {
-                    last = at;
+                    (last, length) = (at, length + 1);
                     at = next[at as usize];
+                }
+                if at == NONE && length == CHAIN {
+                    at = overflow.get(&(position, bits)).copied().unwrap_or(NONE);
                 }
                 if at == NONE {
                     at = mesh.positions.len() as u32;
@@ -102,6 +111,9 @@ impl Mesh {
                     next.push(NONE);
                     match last {
                         NONE => first[position as usize] = at,
+                        _ if length == CHAIN => {
+                            overflow.insert((position, bits), at);
+                        }
                         _ => next[last as usize] = at,
                     }
                 }
@@ -416,6 +428,43 @@ pub fn object_mesh_with(object: &crate::model::Object, normals: bool) -> Result<
 mod tests {
     use super::*;
     use crate::model::{Material, Object};
+
+    /// One vertex per distinct (position, f32 normal) pair, numbered in the order first met:
+    /// the definition through one map.
+    fn from_corners_by_map(topology: &Topology, normals: &[[DVec3; 3]]) -> Vec<u32> {
+        let mut seen: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
+        let mut indices = Vec::new();
+        for (triangle, normals) in topology.triangles.iter().zip(normals) {
+            for (&p, n) in triangle.iter().zip(normals) {
+                let key = (p, n.as_vec3().to_array().map(f32::to_bits));
+                let next = seen.len() as u32;
+                indices.push(*seen.entry(key).or_insert(next));
+            }
+        }
+        indices
+    }
+
+    #[test]
+    fn a_flat_hub_of_many_faces_gets_a_vertex_per_face_in_linear_time() {
+        // A fan of n faces around one position, each face its own normal (flat): the hub's
+        // vertices pass the chain's length and continue through the map, numbered as before.
+        for n in [3u32, 8, 9, 200, 100_000] {
+            let mut positions = vec![DVec3::ZERO];
+            for i in 0..=n {
+                let a = i as f64 / n as f64 * 6.0;
+                positions.push(DVec3::new(a.cos(), a.sin(), 0.01 * (i % 7) as f64));
+            }
+            // Each face twice, so that the hub meets every normal again.
+            let triangles = (0..2 * n).map(|i| [0, i % n + 1, i % n + 2]).collect();
+            let fan = Topology { positions, triangles, ..Topology::default() };
+            let normals = flat_corner_normals(&fan);
+            let mesh = Mesh::from_corners(&fan, &normals);
+            assert_eq!(mesh.indices, from_corners_by_map(&fan, &normals), "{n}");
+            for (corner, &v) in normals.iter().flatten().zip(&mesh.indices) {
+                assert_eq!(mesh.normals[v as usize], corner.as_vec3().to_array());
+            }
+        }
+    }
 
     /// A sphere's mesh written straight into its arrays is the mesh its topology gives, to the
     /// bit, with and without normals, from the fewest rings up (and a clockwise sphere, which

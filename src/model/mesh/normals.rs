@@ -1,7 +1,9 @@
 //! Face normals, corner angles, and averaged vertex normals with crease splitting.
 
 use glam::DVec3;
+use std::collections::HashMap;
 
+use super::cone_tree::ConeTree;
 use super::Topology;
 use crate::model::scene::NormalWeighting;
 
@@ -37,6 +39,9 @@ pub(crate) fn unit_or_zero(v: DVec3) -> DVec3 {
     let s = v / m;
     s / s.length()
 }
+
+/// Above this many corners a vertex's creased means are summed through a `ConeTree`.
+const TREE_VALENCE: usize = 128;
 
 /// Each corner's normal for flat shading: its triangle's plane normal.
 pub fn flat_corner_normals(topology: &Topology) -> Vec<[DVec3; 3]> {
@@ -102,8 +107,36 @@ pub fn smooth_corner_normals_weighted(
     // Slightly below the cosine so that a dihedral angle equal to the crease stays smooth.
     let threshold = crease_angle.to_radians().cos() - 1e-9;
     let splitting = crease_angle < 180.0;
+    // Around a vertex of high valence the faces within the crease are summed through a tree
+    // of cones (the same faces, added in the tree's order: equal to the direct sum to within
+    // rounding); around the usual vertices, directly, face by face.
+    let limit = if threshold <= -1.0 { 4.0 } else { threshold.min(1.0).acos() };
+    let trees: HashMap<usize, ConeTree> = if splitting {
+        (0..vertices)
+            .filter(|&v| around(v).len() > TREE_VALENCE)
+            .map(|v| {
+                let faces = around(v).iter().map(|&(t, k)| {
+                    let (t, k) = (t as usize, k as usize);
+                    (faces[t], angles[t][k])
+                });
+                (v, ConeTree::new(faces))
+            })
+            .collect()
+    } else {
+        HashMap::new()
+    };
     // The all-faces mean, shared by every corner of a vertex when nothing is split.
     let mean = |v: usize, own: usize| -> DVec3 {
+        if let Some(tree) = trees.get(&v) {
+            let sum = match faces[own] {
+                // A degenerate own face takes the faces whose normal dots with zero above the
+                // threshold: all or none.
+                DVec3::ZERO if 0.0 >= threshold => tree.total(),
+                DVec3::ZERO => DVec3::ZERO,
+                direction => tree.sum_within(direction, threshold, limit),
+            };
+            return unit_or_zero(sum);
+        }
         let mut sum = DVec3::ZERO;
         for &(t, k) in around(v) {
             let (t, k) = (t as usize, k as usize);
@@ -331,11 +364,77 @@ mod linear {
     #[test]
     fn the_shared_means_equal_the_definition_bit_for_bit() {
         for crease in [180.0, 60.0, 20.0] {
-            let topology = fan(300);
+            let topology = fan(TREE_VALENCE as u32);
             assert_eq!(
                 smooth_corner_normals(&topology, crease),
                 direct(&topology, crease),
                 "{crease}"
+            );
+        }
+    }
+
+    /// A hub whose faces' normals are spread over a wide cone, each at its own angle, so that
+    /// a crease takes a different set of faces at nearly every corner.
+    fn spread_fan(n: u32) -> Topology {
+        let mut positions = vec![DVec3::ZERO];
+        for i in 0..=n {
+            let a = i as f64 / n as f64 * 2.0 * std::f64::consts::PI;
+            let lift = ((i as f64 * 0.618_033_988_75).fract() - 0.5) * 1.6;
+            positions.push(DVec3::new(a.cos(), a.sin(), lift));
+        }
+        let triangles = (0..n).map(|i| [0, i + 1, i + 2]).collect();
+        Topology { positions, triangles, ..Topology::default() }
+    }
+
+    #[test]
+    fn a_creased_hub_of_high_valence_takes_the_definitions_faces() {
+        // Past TREE_VALENCE the faces within the crease are summed through the cone tree: the
+        // same faces as the definition's, in another order.
+        for (topology, creases) in
+            [(fan(300), [60.0, 20.0, 5.0]), (spread_fan(2000), [40.0, 15.0, 1.0])]
+        {
+            for crease in creases {
+                let fast = smooth_corner_normals(&topology, crease);
+                let slow = direct(&topology, crease);
+                for (t, (a, b)) in fast.iter().zip(&slow).enumerate() {
+                    for k in 0..3 {
+                        let off = (a[k] - b[k]).length();
+                        assert!(off < 1e-12, "crease {crease}, triangle {t}: {} {}", a[k], b[k]);
+                    }
+                }
+                // Not every corner of the hub gets one normal: the crease does split it.
+                let hub: std::collections::HashSet<_> =
+                    fast.iter().map(|c| c[0].to_array().map(f64::to_bits)).collect();
+                assert!(hub.len() > 10, "crease {crease}: {} normals at the hub", hub.len());
+            }
+        }
+    }
+
+    #[test]
+    fn a_creased_hub_of_many_corners_is_not_quadratic() {
+        // 400 000 corners at one vertex with a crease (the definition: 1.6e11 face visits, past
+        // two minutes); a sample of corners checked against it. The time is not asserted.
+        let topology = spread_fan(400_000);
+        let fast = smooth_corner_normals(&topology, 10.0);
+        let faces: Vec<DVec3> = (0..topology.triangles.len())
+            .map(|t| {
+                face_normal(topology.corner(t, 0), topology.corner(t, 1), topology.corner(t, 2))
+            })
+            .collect();
+        let threshold = 10f64.to_radians().cos() - 1e-9;
+        for own in (0..topology.triangles.len()).step_by(39_999) {
+            let mut sum = DVec3::ZERO;
+            for (t, triangle) in topology.triangles.iter().enumerate() {
+                if faces[t].dot(faces[own]) >= threshold {
+                    let p = triangle.map(|v| topology.positions[v as usize]);
+                    sum += corner_angles(p[0], p[1], p[2])[0] * faces[t];
+                }
+            }
+            let expected = unit_or_zero(sum);
+            assert!(
+                (fast[own][0] - expected).length() < 1e-12,
+                "{own}: {} {expected}",
+                fast[own][0]
             );
         }
     }
