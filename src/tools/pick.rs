@@ -67,8 +67,9 @@ pub fn pick(
     // The measurements do not depend on the bound: kept per scene content, settings, device
     // and version, a second call on the same scene measures nothing.
     let key = cache_key(renderer, scene, settings, shading, samples)?;
-    let cached =
-        cache.and_then(|dir| read_cache(&dir.join(format!("max-error-{key:016x}.txt")), settings));
+    let cached = cache.and_then(|dir| {
+        read_cache(&dir.join(format!("max-error-{key:016x}.txt")), &spec, settings)
+    });
     let points = match cached {
         Some(points) => points,
         None => {
@@ -116,22 +117,58 @@ fn cache_key(
     Ok(hash)
 }
 
-/// The measured points a cache file holds: "model tessellation samples time_ms rmse" a line.
-fn read_cache(path: &std::path::Path, settings: &RenderSettings) -> Option<Vec<Point>> {
+/// The first line of a `--max-error` cache file: the format, then the points' count and the
+/// FNV-1a checksum of the lines after it.
+const CACHE_MAGIC: &str = "vkshade-max-error-cache 1";
+
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// The measured points a cache file holds: "model tessellation samples time_ms rmse" a line,
+/// under a header with their count and checksum. `None` (measured again) unless the file is
+/// whole and every point one `spec` could have measured: a known model and sample count, a
+/// tessellation of the sweep, a positive finite time, a finite RMSE of at least 0, no
+/// configuration twice. A cut, edited or damaged file is never trusted.
+fn read_cache(
+    path: &std::path::Path,
+    spec: &BenchSpec,
+    settings: &RenderSettings,
+) -> Option<Vec<Point>> {
     let bytes = crate::files::read_regular(path, 1 << 20, "cache").ok()?;
     let text = String::from_utf8(bytes).ok()?;
-    let points: Option<Vec<Point>> = text
+    let (header, body) = text.split_once('\n')?;
+    let rest = header.strip_prefix(CACHE_MAGIC)?;
+    let [count, checksum] = rest.split_whitespace().collect::<Vec<_>>()[..] else { return None };
+    if u64::from_str_radix(checksum, 16).ok()? != fnv1a(body.as_bytes()) {
+        return None;
+    }
+    let mut seen = std::collections::HashSet::new();
+    let points: Option<Vec<Point>> = body
         .lines()
         .map(|line| {
             let w: Vec<&str> = line.split_whitespace().collect();
             let [model, tessellation, samples, time, rmse] = w.as_slice() else { return None };
-            let time: f64 = time.parse().ok()?;
-            Some(Point {
+            let model: ShadingModel = model.parse().ok()?;
+            let tessellation = match *tessellation {
+                "file" => None,
+                t => Some(t.parse::<u32>().ok().filter(|t| spec.tessellations.contains(t))?),
+            };
+            let samples: u32 = samples.parse().ok()?;
+            let (time, rmse): (f64, f64) = (time.parse().ok()?, rmse.parse().ok()?);
+            let valid = spec.models.contains(&model)
+                && spec.samples.contains(&samples)
+                && time.is_finite()
+                && time > 0.0
+                && rmse.is_finite()
+                && rmse >= 0.0
+                && seen.insert((model, tessellation, samples));
+            valid.then(|| Point {
                 scene: "scene".into(),
-                model: model.parse().ok()?,
+                model,
                 specular: settings.shading.specular,
-                tessellation: tessellation.parse().ok(),
-                samples: samples.parse().ok()?,
+                tessellation,
+                samples,
                 width: settings.width,
                 height: settings.height,
                 triangles: 0,
@@ -141,7 +178,7 @@ fn read_cache(path: &std::path::Path, settings: &RenderSettings) -> Option<Vec<P
                 gpu: None,
                 floor_wall_ms: 1.0,
                 floor_gpu_ms: None,
-                rmse: rmse.parse().ok()?,
+                rmse,
                 psnr: 0.0,
                 highlight_error: 0.0,
                 coverage_mismatch: 0.0,
@@ -149,12 +186,12 @@ fn read_cache(path: &std::path::Path, settings: &RenderSettings) -> Option<Vec<P
             })
         })
         .collect();
-    points.filter(|p| !p.is_empty())
+    points.filter(|p| !p.is_empty() && count.parse() == Ok(p.len()))
 }
 
-/// Keeps the points for the next call; a cache that cannot be written is skipped.
-fn write_cache(dir: &std::path::Path, name: &str, points: &[Point]) {
-    let text: String = points
+/// The cache file's text for `points`: the header, then a line a point.
+fn cache_text(points: &[Point]) -> String {
+    let body: String = points
         .iter()
         .map(|p| {
             let tessellation = p.tessellation.map_or("file".to_string(), |t| t.to_string());
@@ -167,12 +204,17 @@ fn write_cache(dir: &std::path::Path, name: &str, points: &[Point]) {
             )
         })
         .collect();
-    let temporary = dir.join(format!(".{name}.{}.partial", std::process::id()));
-    let written = std::fs::create_dir_all(dir)
-        .and_then(|()| std::fs::write(&temporary, text))
-        .and_then(|()| std::fs::rename(&temporary, dir.join(name)));
-    if written.is_err() {
-        let _ = std::fs::remove_file(&temporary);
+    format!("{CACHE_MAGIC} {} {:016x}\n{body}", points.len(), fnv1a(body.as_bytes()))
+}
+
+/// Keeps the points for the next call, whole or not at all (a temporary file renamed over
+/// it); a cache that cannot be written is skipped.
+fn write_cache(dir: &std::path::Path, name: &str, points: &[Point]) {
+    if std::fs::create_dir_all(dir).is_ok() {
+        let _ = crate::cpu::image_file::write_atomically(
+            &dir.join(name),
+            cache_text(points).as_bytes(),
+        );
     }
 }
 
@@ -223,6 +265,63 @@ pub fn choose(points: &[Point], max_error: f64) -> Result<(&Point, String)> {
 mod tests {
     use super::*;
     use crate::tools::bench::tests::test_point as point;
+
+    #[test]
+    fn a_cache_is_trusted_only_whole_and_within_the_sweep() {
+        let dir = std::env::temp_dir().join(format!("vkshade-pick-cache-{}", std::process::id()));
+        let mut spec = BenchSpec::defaults().unwrap();
+        (spec.tessellations, spec.samples) = (TESSELLATIONS.to_vec(), vec![1, 2, 4]);
+        let settings = RenderSettings::new(&spec.scenes[0].1, crate::model::ColorFormat::Unorm8);
+        let points = [
+            point(ShadingModel::Flat, 8, 1.5, 0.05),
+            point(ShadingModel::Gouraud, 32, 2.25, 0.009),
+            point(ShadingModel::Phong, 64, 3.0, 0.002),
+        ];
+        write_cache(&dir, "c.txt", &points);
+        let path = dir.join("c.txt");
+        let read = read_cache(&path, &spec, &settings).expect("a whole cache is read");
+        let key = |p: &Point| (p.model, p.tessellation, p.samples, p.time_ms(), p.rmse);
+        assert_eq!(
+            read.iter().map(key).collect::<Vec<_>>(),
+            points.iter().map(key).collect::<Vec<_>>()
+        );
+        let text = std::fs::read_to_string(&path).unwrap();
+        let (header, body) = text.split_once('\n').unwrap();
+        let damaged = |body: &str| format!("{header}\n{body}");
+        let resealed = |body: &str| cache_text_of_body(body, 3);
+        for (what, bad) in [
+            ("cut", text[..text.len() - 9].to_string()),
+            ("cut to its header", format!("{header}\n")),
+            ("an RMSE edited", damaged(&body.replacen("5e-2", "-1e0", 1))),
+            ("a byte changed", damaged(&body.replacen("32", "33", 1))),
+            ("no header", body.to_string()),
+            ("a negative RMSE, resealed", resealed(&body.replacen("5e-2", "-1e0", 1))),
+            ("an infinite time, resealed", resealed(&body.replacen("1.5e0", "inf", 1))),
+            ("a tessellation outside the sweep, resealed", resealed(&body.replacen("32", "33", 1))),
+            (
+                "a sample count outside the sweep, resealed",
+                resealed(&body.replacen("32 1", "32 3", 1)),
+            ),
+            (
+                "a configuration twice, resealed",
+                resealed(&body.replacen("gouraud 32", "flat 8", 1)),
+            ),
+        ] {
+            std::fs::write(&path, &bad).unwrap();
+            assert!(read_cache(&path, &spec, &settings).is_none(), "{what}: {bad}");
+        }
+        // The count is part of the seal: a line left out with the checksum redone is refused.
+        let short: String = body.lines().skip(1).map(|l| format!("{l}\n")).collect();
+        std::fs::write(&path, cache_text_of_body(&short, 3)).unwrap();
+        assert!(read_cache(&path, &spec, &settings).is_none());
+        std::fs::write(&path, cache_text_of_body(&short, 2)).unwrap();
+        assert_eq!(read_cache(&path, &spec, &settings).unwrap().len(), 2);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    fn cache_text_of_body(body: &str, count: usize) -> String {
+        format!("{CACHE_MAGIC} {count} {:016x}\n{body}", fnv1a(body.as_bytes()))
+    }
 
     #[test]
     fn the_cheapest_point_within_the_bound_is_chosen_and_explained() {
