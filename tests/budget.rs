@@ -211,6 +211,45 @@ fn a_scene_over_the_budget_is_refused_before_it_is_built() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--max-memory"));
 }
 
+/// An OBJ larger than the budget by its size alone is refused before it is read: a sparse
+/// 1.5 GiB file under `--max-memory 100M` leaves the process far below the file's size (the
+/// peak measured by `wait4` on that child alone).
+#[test]
+fn an_obj_too_large_for_the_budget_is_refused_before_it_is_read() {
+    let dir = crate::common::output_dir("budget-obj-size");
+    let obj = dir.join("huge.obj");
+    std::fs::File::create(&obj).unwrap().set_len(3 << 29).unwrap();
+    let scene = dir.join("huge.toml");
+    std::fs::write(
+        &scene,
+        "[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n[[light]]\ntype = \"point\"\n\
+         position = [2.0, 2.0, 2.0]\n[[object]]\nmesh = \"huge.obj\"\n",
+    )
+    .unwrap();
+    let out = dir.join("huge.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vkshade"))
+        .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .args(["--max-memory", "100M"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    let (mut status, mut usage) = (0, unsafe { std::mem::zeroed::<libc::rusage>() });
+    // SAFETY: waits for this test's own child, writing into locals.
+    let waited = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
+    assert_eq!(waited, child.id() as i32);
+    assert_eq!(libc::WEXITSTATUS(status), 1, "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("huge.toml: --max-memory"), "{stderr}");
+    assert!(stderr.contains("object[0] ("), "{stderr}");
+    assert!(stderr.contains("huge.obj): 3.0 GiB of OBJ text, refused before it is read"), "{stderr}");
+    let peak = usage.ru_maxrss as u64 * 1024;
+    assert!(peak < 400 << 20, "peak {peak} bytes: the file was read");
+    assert!(!out.exists());
+    std::fs::remove_file(&obj).unwrap();
+}
+
 /// The library's own budget: an upload over `RendererDesc::max_memory` is refused.
 #[test]
 fn an_upload_over_the_renderers_budget_is_refused() {

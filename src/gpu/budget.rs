@@ -209,6 +209,42 @@ impl MemoryEstimate {
         Ok(MemoryEstimate { parts, triangles: all_triangles })
     }
 
+    /// Refuses a scene whose OBJ files alone, by their sizes, take more than `limit` to read,
+    /// before any is read (a 1 GB OBJ under a 100 MB budget is not read whole first). What it
+    /// counts (the device's base and each distinct file's text, `OBJ_TEXT_COPIES` times) is
+    /// part of what `of` counts, so it refuses no scene that `of` would let through.
+    pub fn check_files(scene: &Scene, limit: u64) -> Result<()> {
+        let mut total = BASE_BYTES;
+        let mut biggest: Option<(usize, &std::path::Path, u64)> = None;
+        let mut seen = std::collections::HashSet::new();
+        for (index, object) in scene.objects.iter().enumerate() {
+            let Geometry::Mesh(path) = &object.geometry else { continue };
+            // A file that cannot be looked at is said by `of`, which reads it.
+            let Ok(metadata) = std::fs::metadata(path) else { continue };
+            if !metadata.is_file() || !seen.insert(path.as_path()) {
+                continue;
+            }
+            let reading = metadata.len().saturating_mul(OBJ_TEXT_COPIES);
+            total = total.saturating_add(reading);
+            if biggest.is_none_or(|(_, _, b)| reading > b) {
+                biggest = Some((index, path, reading));
+            }
+        }
+        match biggest {
+            Some((index, path, reading)) if total > limit => Err(Error::invalid(
+                crate::error::Setting::MaxMemory,
+                format!(
+                    "the render needs at least {} to read its meshes, over the limit of {}; the biggest is object[{index}] ({}): {} of OBJ text, refused before it is read",
+                    format_bytes(total),
+                    format_bytes(limit),
+                    path.display(),
+                    format_bytes(reading)
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// The estimate for `frames` frames in flight (`RendererDesc::frames_in_flight`): each
     /// has its own targets, image and shadow maps.
     pub fn in_flight(mut self, frames: usize) -> MemoryEstimate {

@@ -259,6 +259,7 @@ impl Session {
         // The scene's triangles, where the estimate counted them.
         let budget = |readback: Readback| -> Result<Option<u64>> {
             let Some(limit) = limit else { return Ok(None) };
+            MemoryEstimate::check_files(scene, limit)?;
             let estimate = MemoryEstimate::of(scene, &settings, readback, variants)?;
             estimate.check(limit)?;
             Ok(Some(estimate.triangles))

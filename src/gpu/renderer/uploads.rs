@@ -168,6 +168,7 @@ impl Renderer {
         if let Some(limit) = self.max_memory {
             let settings = RenderSettings::new(scene, ColorFormat::Unorm8);
             let readback = self.options.readback;
+            crate::gpu::budget::MemoryEstimate::check_files(scene, limit)?;
             crate::gpu::budget::MemoryEstimate::of(scene, &settings, readback, variants)?
                 .in_flight(self.slots.len())
                 .check(limit)?;
