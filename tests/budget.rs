@@ -227,6 +227,7 @@ fn an_obj_too_large_for_the_budget_is_refused_before_it_is_read() {
     )
     .unwrap();
     let out = dir.join("huge.png");
+    #[allow(clippy::zombie_processes, reason = "reaped by the wait4 below, for its rusage")]
     let mut child = Command::new(env!("CARGO_BIN_EXE_vkshade"))
         .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()])
         .args(["--max-memory", "100M"])
@@ -243,11 +244,99 @@ fn an_obj_too_large_for_the_budget_is_refused_before_it_is_read() {
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(stderr.contains("huge.toml: --max-memory"), "{stderr}");
     assert!(stderr.contains("object[0] ("), "{stderr}");
-    assert!(stderr.contains("huge.obj): 3.0 GiB of OBJ text, refused before it is read"), "{stderr}");
+    assert!(
+        stderr.contains("huge.obj): 3.0 GiB of OBJ text, refused before it is read"),
+        "{stderr}"
+    );
     let peak = usage.ru_maxrss as u64 * 1024;
     assert!(peak < 400 << 20, "peak {peak} bytes: the file was read");
     assert!(!out.exists());
     std::fs::remove_file(&obj).unwrap();
+}
+
+/// A memory cgroup of `limit` bytes beside this process's own (version 1 or 2, where this
+/// process may make one), or why not.
+fn memory_cgroup(limit: u64) -> Result<std::path::PathBuf, String> {
+    let cgroups = std::fs::read_to_string("/proc/self/cgroup").map_err(|e| e.to_string())?;
+    let line = |f: &dyn Fn(&str) -> Option<String>| cgroups.lines().find_map(f);
+    let v1 = line(&|l| {
+        let mut parts = l.splitn(3, ':');
+        let (_, controllers, path) = (parts.next()?, parts.next()?, parts.next()?);
+        controllers.split(',').any(|c| c == "memory").then(|| path.to_string())
+    });
+    let (folder, file) = match v1 {
+        Some(path) => (
+            Path::new("/sys/fs/cgroup/memory").join(path.trim_start_matches('/')),
+            "memory.limit_in_bytes",
+        ),
+        None => {
+            let path =
+                line(&|l| l.strip_prefix("0::").map(str::to_string)).ok_or("no memory cgroup")?;
+            let parent = Path::new("/sys/fs/cgroup").join(path.trim_start_matches('/'));
+            // Version 2 lends the memory controller to children only where the parent says so.
+            std::fs::write(parent.join("cgroup.subtree_control"), "+memory").map_err(|e| {
+                format!("cannot enable the memory controller in {}: {e}", parent.display())
+            })?;
+            (parent, "memory.max")
+        }
+    };
+    let child = folder.join(format!("vkshade-test-{}", std::process::id()));
+    std::fs::create_dir(&child).map_err(|e| format!("cannot make {}: {e}", child.display()))?;
+    if let Err(e) = std::fs::write(child.join(file), limit.to_string()) {
+        let _ = std::fs::remove_dir(&child);
+        return Err(format!("cannot limit {}: {e}", child.display()));
+    }
+    Ok(child)
+}
+
+/// No `--max-memory` in a cgroup of 256 MiB (a pod, a Slurm job): the default is the cgroup's
+/// limit, not the host's free memory, and a scene that peaks at about 580 MB is refused with
+/// one line that says where the limit came from (with the host's free memory as the default
+/// it was OOM-killed, with no message).
+#[test]
+fn the_default_budget_is_the_cgroups_limit() {
+    let cgroup = match memory_cgroup(256 << 20) {
+        Ok(cgroup) => cgroup,
+        Err(why) => {
+            eprintln!("SKIPPED the_default_budget_is_the_cgroups_limit: {why}");
+            return;
+        }
+    };
+    let dir = crate::common::output_dir("budget-cgroup");
+    let spheres: String = (0..4)
+        .map(|k| {
+            let radius = 1.0 + 0.01 * f64::from(k);
+            format!("[[object]]\nshape = \"sphere\"\nradius = {radius}\nsegments = 2048\nrings = 1025\n")
+        })
+        .collect();
+    let scene = dir.join("pod.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n[[light]]\ntype = \"point\"\n\
+             position = [2.0, 2.0, 2.0]\n{spheres}"
+        ),
+    )
+    .unwrap();
+    let out = dir.join("pod.png");
+    let _ = std::fs::remove_file(&out);
+    let run = Command::new("sh")
+        .arg("-c")
+        .arg(r#"echo $$ > "$1/cgroup.procs" && exec "$2" render "$3" -o "$4""#)
+        .args(["sh", cgroup.to_str().unwrap(), env!("CARGO_BIN_EXE_vkshade")])
+        .args([scene.to_str().unwrap(), out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_dir(&cgroup);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("pod.toml: --max-memory: the render needs about"), "{stderr}");
+    assert!(
+        stderr.contains("no --max-memory was given: the limit is the cgroup's memory limit ("),
+        "{stderr}"
+    );
+    assert!(!out.exists());
 }
 
 /// The library's own budget: an upload over `RendererDesc::max_memory` is refused.

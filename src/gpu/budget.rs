@@ -308,13 +308,11 @@ fn bytes_per_pixel(settings: &RenderSettings, readback: Readback) -> u64 {
     samples * (colour + 4) + resolve + host + depth
 }
 
-/// The default limit: the memory available now (`MemAvailable` of /proc/meminfo), or none
-/// where that cannot be read.
+/// The default limit: the memory available now (`MemAvailable` of /proc/meminfo), or what
+/// the process's cgroup has left where that is less (`gpu::available`); none where neither can
+/// be read.
 pub fn default_limit() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib.saturating_mul(1024))
+    super::available::available().map(|a| a.bytes)
 }
 
 #[cfg(test)]

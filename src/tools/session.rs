@@ -9,8 +9,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::error::{Error, Result};
-use crate::gpu::budget::{default_limit, MemoryEstimate};
+use crate::error::{Error, Result, Setting};
+use crate::gpu::available::available;
+use crate::gpu::budget::MemoryEstimate;
 use crate::gpu::explain::Explanation;
 use crate::gpu::options::Readback;
 use crate::gpu::prepared::PreparedMeshes;
@@ -255,13 +256,32 @@ impl Session {
         };
         let key = GeometryKey::of(source, scene, settings.shading.model);
         let shared = max_error.is_none() && self.upload.as_ref().is_some_and(|(k, _)| *k == key);
-        let limit = self.desc.max_memory.or_else(default_limit);
+        // The budget given, or the default with where it came from (said where it refuses: a
+        // pod's cgroup limit, not a flag the user never gave).
+        let (limit, source) = match self.desc.max_memory {
+            Some(limit) => (Some(limit), None),
+            None => match available() {
+                Some(a) => (Some(a.bytes), Some(a.source)),
+                None => (None, None),
+            },
+        };
+        let said = |error: Error| match (&source, error) {
+            (Some(source), Error::Invalid { setting: Setting::MaxMemory, message }) => {
+                Error::Invalid {
+                    setting: Setting::MaxMemory,
+                    message: format!(
+                        "{message} (no --max-memory was given: the limit is {source})"
+                    ),
+                }
+            }
+            (_, error) => error,
+        };
         // The scene's triangles, where the estimate counted them.
         let budget = |readback: Readback| -> Result<Option<u64>> {
             let Some(limit) = limit else { return Ok(None) };
-            MemoryEstimate::check_files(scene, limit)?;
+            MemoryEstimate::check_files(scene, limit).map_err(said)?;
             let estimate = MemoryEstimate::of(scene, &settings, readback, variants)?;
-            estimate.check(limit)?;
+            estimate.check(limit).map_err(said)?;
             Ok(Some(estimate.triangles))
         };
         let mut early_meshes = None;

@@ -329,7 +329,8 @@ pub struct RenderArgs {
     #[arg(long)]
     pub no_pipeline_cache: bool,
     /// Refuse a render whose estimated memory (geometry, targets, image, shadow maps) is
-    /// over SIZE, e.g. 512M or 8G [default: the memory available now].
+    /// over SIZE, e.g. 512M or 8G [default: the memory available now, or the cgroup's limit where
+    /// that is less].
     #[arg(long, value_name = "SIZE", value_parser = vkshade::gpu::budget::parse_bytes)]
     pub max_memory: Option<u64>,
 }
