@@ -163,6 +163,53 @@ fn the_estimate_follows_the_measured_memory() {
     assert!((0.9..=1.6).contains(&(base / base_rss as f64)), "base: {base_rss} measured");
 }
 
+/// `--max-error` measures every variant at its finest tessellation against an f64 reference
+/// of the render's size: its estimate counts that (it took 2.8 GB at 1024² under a 300M
+/// budget, the reference's samples all held at once), within the same bounds as a render's,
+/// and a budget that holds the render but not the measurements refuses it.
+#[test]
+fn a_max_error_render_is_counted_with_its_measurements() {
+    let dir = crate::common::output_dir("budget-max-error");
+    let scene = assets_scene("sphere_phong.toml");
+    let out = dir.join("picked.png").display().to_string();
+    let size = ["--width", "768", "--height", "768"];
+    let measured =
+        peak_rss(&[&scene, "-o", &out, "--max-error", "0.05", size[0], size[1], size[2], size[3]]);
+    let parsed = Scene::load(&scene).unwrap();
+    let mut settings = RenderSettings::new(&parsed, ColorFormat::Unorm8);
+    (settings.width, settings.height) = (768, 768);
+    let readback = vkshade::Readback::InPlace;
+    let estimated =
+        vkshade::tools::pick::memory_estimate(&parsed, &settings, readback, None).unwrap().total();
+    let ratio = estimated as f64 / measured as f64;
+    eprintln!("--max-error at 768²: measured {measured}, estimated {estimated}, ratio {ratio:.2}");
+    assert!((0.9..=1.6).contains(&ratio), "estimated {estimated} for a measured {measured}");
+    let plain = MemoryEstimate::of(&parsed, &settings, readback, &[ShadingModel::Phong]).unwrap();
+    let between = (plain.total() + estimated) / 2;
+    let run = Command::new(env!("CARGO_BIN_EXE_vkshade"))
+        .args(["render", &scene, "-o", &out, "--force", "--max-error", "0.05"])
+        .args(size)
+        .args(["--max-memory", &between.to_string()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("--max-memory: the render needs about"), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    // Without --max-error the same budget holds the render.
+    let run = Command::new(env!("CARGO_BIN_EXE_vkshade"))
+        .args(["render", &scene, "-o", &out, "--force"])
+        .args(size)
+        .args(["--max-memory", &between.to_string()])
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+}
+
+fn assets_scene(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets").join(name).display().to_string()
+}
+
 /// The scene: four spheres of 2^25 triangles each, 415 bytes of TOML that used
 /// 10.8 GB. Refused at once, naming the first of the biggest parts; with a budget that holds
 /// it, the same check passes (shown on the estimate, not by rendering 134M triangles).

@@ -10,6 +10,47 @@ use crate::model::{RenderSettings, Scene, ShadingModel};
 /// The tessellations `--max-error` measures.
 pub const TESSELLATIONS: [u32; 7] = [8, 16, 32, 64, 128, 256, 512];
 
+/// Bytes `--max-error`'s measurements take beyond the render's own, whatever the size: every
+/// variant's pipelines, the reference's chunk of samples (`cpu::reference`), the metrics.
+/// Measured on lavapipe with the sizes' slope below (256² to 1536²: 183-315 MB against an
+/// estimate of 208-354 MB).
+pub const MEASUREMENT_BYTES: u64 = 64 << 20;
+
+/// The estimate of what `pick` takes for `scene` at `settings`: the render of the scene at
+/// the sweep's finest tessellation (or its own, where that has more triangles) with every
+/// variant and the sweep's most samples (`samples`, else 8), and the measurements: the f64
+/// reference and the truth in f32 (16 bytes a pixel each), and an image a variant.
+pub fn memory_estimate(
+    scene: &Scene,
+    settings: &RenderSettings,
+    readback: crate::gpu::options::Readback,
+    samples: Option<u32>,
+) -> Result<crate::gpu::budget::MemoryEstimate> {
+    use crate::gpu::budget::{MemoryEstimate, MemoryPart};
+    let mut swept = *settings;
+    swept.samples = samples.unwrap_or(8);
+    let finest = TESSELLATIONS.iter().copied().max().unwrap_or(512);
+    let own = MemoryEstimate::of(scene, &swept, readback, &ShadingModel::ALL)?;
+    let tessellated = MemoryEstimate::of(
+        &bench::tessellate(scene, finest),
+        &swept,
+        readback,
+        &ShadingModel::ALL,
+    )?;
+    let mut estimate = if tessellated.total() > own.total() { tessellated } else { own };
+    let pixels = settings.width as u64 * settings.height as u64;
+    let per_pixel = 32 + ShadingModel::ALL.len() as u64 * settings.format.bytes_per_pixel();
+    estimate.parts.push(MemoryPart {
+        name: format!(
+            "the --max-error measurements ({} x {}: the reference, the truth, an image a variant)",
+            settings.width, settings.height
+        ),
+        bytes: MEASUREMENT_BYTES.saturating_add(pixels.saturating_mul(per_pixel)),
+        per_frame_slot: false,
+    });
+    Ok(estimate)
+}
+
 /// What `--max-error` picked: the scene as it will be rendered (tessellated as picked), its
 /// settings (variant and samples as picked), and why.
 #[derive(Clone, Debug)]

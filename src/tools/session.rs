@@ -280,7 +280,12 @@ impl Session {
         let budget = |readback: Readback| -> Result<Option<u64>> {
             let Some(limit) = limit else { return Ok(None) };
             MemoryEstimate::check_files(scene, limit).map_err(said)?;
-            let estimate = MemoryEstimate::of(scene, &settings, readback, variants)?;
+            let estimate = match max_error {
+                None => MemoryEstimate::of(scene, &settings, readback, variants)?,
+                Some(_) => {
+                    crate::tools::pick::memory_estimate(scene, &settings, readback, fixed_samples)?
+                }
+            };
             estimate.check(limit).map_err(said)?;
             Ok(Some(estimate.triangles))
         };

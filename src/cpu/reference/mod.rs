@@ -53,10 +53,11 @@ struct Triangle {
 }
 
 #[derive(Clone, Copy)]
-struct Hit {
+struct Hit<'a> {
     t: f64,
     object: usize,
-    material: Option<crate::model::Material>,
+    /// The triangle's own material, borrowed (a copy a sample made a hit six times larger).
+    material: Option<&'a crate::model::Material>,
     normal: DVec3,
     front: bool,
 }
@@ -176,76 +177,96 @@ pub fn render_with_progress(
     }
     let camera = Camera::new(settings);
     let grid = Grid { width: width * n, height: height * n };
-    let mut samples: Vec<Option<Hit>> = vec![None; grid.width * grid.height];
     let threads = std::thread::available_parallelism().map_or(1, |t| t.get()).min(16);
-    let band = grid.height.div_ceil(threads).max(1);
-    std::thread::scope(|scope| {
-        for (b, rows) in samples.chunks_mut(band * grid.width).enumerate() {
-            let (exact, triangles, camera, grid) = (&exact, &triangles, &camera, &grid);
-            let cull = settings.shading.cull;
-            scope.spawn(move || {
-                let first_row = b * band;
-                trace_exact(rows, first_row, grid, camera, exact, cull);
-                rasterise(rows, first_row, grid, camera, triangles, cull);
-            });
-        }
-    });
-
-    // Shade every sample and average each pixel's samples.
+    // The samples are found and shaded a chunk of pixel rows at a time, so that their memory
+    // is bounded (about `CHUNK_SAMPLES` hits) whatever the size and the samples per pixel: all
+    // of a 1024 x 1024 image's 4 x 4 samples at once took 2.8 GB. Each sample is independent
+    // of the others: the image is the same to the bit for any chunking.
+    const CHUNK_SAMPLES: usize = 1 << 20;
+    let chunk_rows = (CHUNK_SAMPLES / (grid.width * n)).clamp(1, height);
+    let mut samples: Vec<Option<Hit>> = vec![None; chunk_rows * n * grid.width];
     let ambient = scene.ambient_sum();
     let mut pixels = vec![0.0f32; width * height * 4];
     let step = height.div_ceil(20).max(1);
     progress(0, height, "shading");
-    for y in 0..height {
-        if y % step == 0 && y > 0 {
-            progress(y, height, "shading");
-        }
-        for x in 0..width {
-            let mut sum = DVec3::ZERO;
-            let mut covered = 0usize;
-            for sy in 0..n {
-                for sx in 0..n {
-                    let (gx, gy) = (x * n + sx, y * n + sy);
-                    covered += usize::from(samples[gy * grid.width + gx].is_some());
-                    sum += match samples[gy * grid.width + gx] {
-                        None => settings.background,
-                        Some(hit) => {
-                            let (nx, ny) = grid.ndc(gx, gy);
-                            let d = camera.ray(nx, ny);
-                            let p = camera.eye + hit.t * d;
-                            let flip =
-                                if settings.shading.two_sided && !hit.front { -1.0 } else { 1.0 };
-                            let material = hit
-                                .material
-                                .as_ref()
-                                .unwrap_or(&scene.objects[hit.object].material);
-                            let n = flip * hit.normal;
-                            lighting::shade_visible(
-                                p,
-                                n,
-                                -d,
-                                material,
-                                &scene.lights,
-                                ambient,
-                                settings.shading.specular,
-                                |_, light| {
-                                    if occluded(p, light, &exact, &triangles) {
-                                        0.0
-                                    } else {
-                                        1.0
-                                    }
-                                },
-                            )
-                        }
-                    };
-                }
+    for first in (0..height).step_by(chunk_rows) {
+        let rows_here = chunk_rows.min(height - first);
+        let chunk = &mut samples[..rows_here * n * grid.width];
+        chunk.fill(None);
+        let band = (rows_here * n).div_ceil(threads).max(1);
+        std::thread::scope(|scope| {
+            for (b, rows) in chunk.chunks_mut(band * grid.width).enumerate() {
+                let (exact, triangles, camera, grid) = (&exact, &triangles, &camera, &grid);
+                let cull = settings.shading.cull;
+                scope.spawn(move || {
+                    let first_row = first * n + b * band;
+                    trace_exact(rows, first_row, grid, camera, exact, cull);
+                    rasterise(rows, first_row, grid, camera, triangles, cull);
+                });
             }
-            let c = sum / (n * n) as f64;
-            let i = 4 * (y * width + x);
-            // Alpha: 1, or with a transparent background the covered share of the samples.
-            let alpha =
-                if settings.transparent_background { covered as f64 / (n * n) as f64 } else { 1.0 };
-            pixels[i..i + 4].copy_from_slice(&[c.x as f32, c.y as f32, c.z as f32, alpha as f32]);
+        });
+        // Shade every sample and average each pixel's samples.
+        for y in first..first + rows_here {
+            if y % step == 0 && y > 0 {
+                progress(y, height, "shading");
+            }
+            for x in 0..width {
+                let mut sum = DVec3::ZERO;
+                let mut covered = 0usize;
+                for sy in 0..n {
+                    for sx in 0..n {
+                        let (gx, gy) = (x * n + sx, y * n + sy);
+                        let sample = chunk[(gy - first * n) * grid.width + gx];
+                        covered += usize::from(sample.is_some());
+                        sum += match sample {
+                            None => settings.background,
+                            Some(hit) => {
+                                let (nx, ny) = grid.ndc(gx, gy);
+                                let d = camera.ray(nx, ny);
+                                let p = camera.eye + hit.t * d;
+                                let flip = if settings.shading.two_sided && !hit.front {
+                                    -1.0
+                                } else {
+                                    1.0
+                                };
+                                let material =
+                                    hit.material.unwrap_or(&scene.objects[hit.object].material);
+                                let n = flip * hit.normal;
+                                lighting::shade_visible(
+                                    p,
+                                    n,
+                                    -d,
+                                    material,
+                                    &scene.lights,
+                                    ambient,
+                                    settings.shading.specular,
+                                    |_, light| {
+                                        if occluded(p, light, &exact, &triangles) {
+                                            0.0
+                                        } else {
+                                            1.0
+                                        }
+                                    },
+                                )
+                            }
+                        };
+                    }
+                }
+                let c = sum / (n * n) as f64;
+                let i = 4 * (y * width + x);
+                // Alpha: 1, or with a transparent background the covered share of the samples.
+                let alpha = if settings.transparent_background {
+                    covered as f64 / (n * n) as f64
+                } else {
+                    1.0
+                };
+                pixels[i..i + 4].copy_from_slice(&[
+                    c.x as f32,
+                    c.y as f32,
+                    c.z as f32,
+                    alpha as f32,
+                ]);
+            }
         }
     }
     Ok(RenderedImage {
@@ -279,7 +300,7 @@ fn occluded(p: DVec3, light: &Light, exact: &[Exact], triangles: &[Triangle]) ->
     })
 }
 
-fn keep(slot: &mut Option<Hit>, hit: Hit) {
+fn keep<'a>(slot: &mut Option<Hit<'a>>, hit: Hit<'a>) {
     if slot.is_none_or(|old| hit.t < old.t) {
         *slot = Some(hit);
     }
@@ -337,12 +358,12 @@ fn clip_near(p: &[DVec3; 3], camera: &Camera) -> Vec<DVec3> {
     out
 }
 
-fn rasterise(
-    rows: &mut [Option<Hit>],
+fn rasterise<'a>(
+    rows: &mut [Option<Hit<'a>>],
     first_row: usize,
     grid: &Grid,
     camera: &Camera,
-    triangles: &[Triangle],
+    triangles: &'a [Triangle],
     cull: CullMode,
 ) {
     let band_rows = rows.len() / grid.width;
@@ -402,7 +423,7 @@ fn rasterise(
                     Hit {
                         t,
                         object: tri.object,
-                        material: tri.material,
+                        material: tri.material.as_ref(),
                         normal: n,
                         front: front_facing,
                     },
