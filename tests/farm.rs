@@ -204,3 +204,66 @@ fn outputs_that_collide_are_refused_before_anything_renders() {
         "the four frames of the list that does not collide"
     );
 }
+
+/// One bad job is its own error, led by its job file's line and, mid-sequence, its frame, and
+/// the others render: a TOML list with a misspelt key, a mistyped value, a width the device
+/// refuses (named as the job's, not as a `--width` never given), a job writing to stdout
+/// beside others, and a sequence whose second frame cannot be written. With --json each
+/// failure is a record with its output, job and kind, and a failure of the whole run too.
+#[test]
+fn each_bad_job_fails_alone_at_its_line_and_frame() {
+    let dir = scratch("job-errors");
+    let scene = assets().join("sphere_phong.toml");
+    let scene = scene.display();
+    let jobs = dir.join("jobs.toml");
+    let text = format!(
+        "# jobs\n\n[[job]]\nscene = \"{scene}\"\noutput = \"a.png\"\nwidth = 16\nheight = 12\n\n\
+         [[job]]\nscene = \"{scene}\"\noutput = \"b.png\"\n\nwidht = 16\n\n\
+         [[job]]\nscene = \"{scene}\"\noutput = \"c.png\"\nwidth = \"wide\"\n\n\
+         [[job]]\nscene = \"{scene}\"\noutput = \"d.png\"\nwidth = 0\n\n\
+         [[job]]\nscene = \"{scene}\"\noutput = \"-\"\n\n\
+         [[job]]\nscene = \"{scene}\"\noutput = \"e_#.png\"\nframes = \"0..3\"\nwidth = 16\nheight = 12\n"
+    );
+    std::fs::write(&jobs, text).unwrap();
+    // Frame 1's output is a folder: that frame fails, frames 0 and 2 are written.
+    std::fs::create_dir_all(dir.join("e_1.png")).unwrap();
+    let out = run(&["render", "--jobs", jobs.to_str().unwrap(), "--force"]);
+    let text = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    let errors: Vec<&str> = text.lines().filter(|l| l.starts_with("error: ")).collect();
+    let at = |line: usize, job: usize| format!("error: {}:{line}: job[{job}]: ", jobs.display());
+    assert_eq!(errors.len(), 5, "{text}");
+    assert!(errors[0].starts_with(&at(13, 1)) && errors[0].contains("`widht`"), "{text}");
+    assert!(errors[1].starts_with(&at(18, 2)), "{text}");
+    assert!(
+        errors[1].contains("`width`: expected a whole number") && errors[1].contains("\"wide\""),
+        "{text}"
+    );
+    assert!(errors[2].starts_with(&at(20, 3)) && errors[2].contains("the job's `width`"), "{text}");
+    assert!(!errors[2].contains("--width"), "{text}");
+    assert!(errors[3].starts_with(&at(25, 4)) && errors[3].contains("stdout"), "{text}");
+    assert!(errors[4].starts_with(&format!("{}frame 1: ", at(29, 5))), "{text}");
+    for name in ["a.png", "e_0.png", "e_2.png"] {
+        assert!(dir.join(name).is_file(), "{name}: {text}");
+    }
+    assert!(text.contains("3 rendered, 0 skipped, 5 failed, of 8"), "{text}");
+
+    let out = run(&["render", "--jobs", jobs.to_str().unwrap(), "--force", "--json"]);
+    let records = json_lines(&out);
+    let failed: Vec<_> = records.iter().filter(|r| r["status"] == "failed").collect();
+    assert_eq!(failed.len(), 5, "{records:?}");
+    let d = dir.join("d.png").display().to_string();
+    let width = failed.iter().find(|r| r["output"] == d.as_str()).expect("the width's record");
+    assert_eq!(width["job"], format!("{}:20: job[3]", jobs.display()));
+    assert_eq!(width["kind"], "input");
+    let frame = failed.iter().find(|r| r["frame"] == 1).expect("frame 1's record");
+    assert_eq!(frame["output"], dir.join("e_1.png").display().to_string());
+    assert_eq!(frame["kind"], "file_system", "{frame}");
+    // A failure of the whole run is a record too.
+    let out = run(&["render", "--jobs", jobs.to_str().unwrap(), "-o", "x.png", "--json"]);
+    let records = json_lines(&out);
+    assert_eq!(records.len(), 1, "{records:?}");
+    assert_eq!(records[0]["status"], "failed");
+    assert_eq!(records[0]["run"], true);
+    assert!(records[0]["error"].as_str().unwrap().contains("--jobs gives each job its own output"));
+}

@@ -34,12 +34,29 @@ fn main() -> ExitCode {
     // Usage errors keep clap's whole message (the argument named, the allowed values, "did
     // you mean"), with exit status 2; input errors are one line each (below).
     let cli = Cli::parse();
+    let json = match &cli.command {
+        Command::Render(args) => args.json,
+        Command::Bench { json, .. } | Command::Diff { json, .. } | Command::Info { json, .. } => {
+            *json
+        }
+        _ => false,
+    };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         // Each failure was reported on its own line already.
         Err(e) if e.downcast_ref::<Failed>().is_some() => ExitCode::FAILURE,
         Err(e) => {
-            eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+            let line = format!("{e:#}").replace('\n', " ");
+            // With --json a failure of the whole run is a record too, on stdout where a
+            // reader of the records looks (and the line on stderr as ever).
+            if json {
+                let kind = cli::batch::kind_of(&e);
+                println!(
+                    "{}",
+                    serde_json::json!({"status": "failed", "run": true, "error": line, "kind": kind})
+                );
+            }
+            eprintln!("error: {line}");
             ExitCode::FAILURE
         }
     }

@@ -146,11 +146,18 @@ impl Batch<'_> {
         settings.height = job.height.or(o.height).unwrap_or(settings.height);
         settings.samples = job.samples.or(o.samples).unwrap_or(settings.samples);
         settings.depth = o.depth;
+        // A value the job set is the job's to name (its line starts the error), not a flag's.
         let flagged = Overrides {
-            width: job.width.or(o.width),
-            height: job.height.or(o.height),
-            samples: job.samples.or(o.samples),
+            width: o.width.filter(|_| job.width.is_none()),
+            height: o.height.filter(|_| job.height.is_none()),
+            samples: o.samples.filter(|_| job.samples.is_none()),
             ..o.clone()
+        };
+        let by_job = |setting: Option<Setting>| match setting {
+            Some(Setting::Width) => job.width.is_some(),
+            Some(Setting::Height) => job.height.is_some(),
+            Some(Setting::Samples) => job.samples.is_some(),
+            _ => false,
         };
         let scene_path = &job.scene;
         let request = Request {
@@ -183,6 +190,15 @@ impl Batch<'_> {
             let path = scene_path.display();
             match e.step {
                 Step::Budget => anyhow!("{path}: {}", said_with_flags(&e.error)),
+                Step::Check if by_job(e.error.setting()) => {
+                    let setting = e.error.setting().map_or(String::new(), |s| s.to_string());
+                    let message = match &e.error {
+                        vkshade::Error::Invalid { message, .. }
+                        | vkshade::Error::Unsupported { message, .. } => message.clone(),
+                        other => other.to_string(),
+                    };
+                    anyhow!("the job's `{setting}`: {message}")
+                }
                 Step::Check => name_the_setting(e.error, &flagged, scene_path),
                 Step::MaxError => anyhow!(said_with_flags(&e.error)),
                 Step::Update => anyhow::Error::new(e.error).context(format!("updating {path}")),
@@ -268,8 +284,12 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
         Some((i, n)) => shard_range(all.len(), i as u64, n as u64),
         None => 0..all.len(),
     };
-    let to_stdout = all.jobs_in(range.clone()).any(|job| job.output == "-");
-    if to_stdout && (range.end - range.start > 1 || options.json) {
+    // stdout takes one image, and not beside --json: a run that writes only there is refused
+    // whole; in a list, each job that names it fails on its own and the others render.
+    let stdout_refused = range.end - range.start > 1 || options.json;
+    let mut in_range = all.jobs_in(range.clone()).peekable();
+    let any = in_range.peek().is_some();
+    if stdout_refused && any && in_range.all(|job| job.output == "-") {
         return Err(anyhow!("-o -: stdout takes one image, and not with --json"));
     }
     let total = usize::try_from(range.end - range.start)?;
@@ -306,11 +326,26 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
             Ok(item) => item,
             Err(e) => {
                 failed += 1;
-                report_failure(options, &progress, None, None, e);
+                let failure =
+                    Failure { job: None, output: None, frame: None, message: e, kind: "input" };
+                report_failure(options, &progress, failure);
                 continue;
             }
         };
         let Ok(job) = &jobs[item.job] else { continue };
+        if item.output.is_none() && stdout_refused {
+            failed += 1;
+            let message = "output \"-\": stdout takes one image of one run, and not with --json; give this job a file";
+            let failure = Failure {
+                job: Some(job),
+                output: Some(&item.output),
+                frame: item.frame,
+                message,
+                kind: "input",
+            };
+            report_failure(options, &progress, failure);
+            continue;
+        }
         if unreadable == Some(item.job) {
             failed += 1;
             continue;
@@ -372,7 +407,14 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
             Err(e) => {
                 failed += 1;
                 let message = format!("{e:#}").replace('\n', " ");
-                report_failure(options, &progress, Some(job), item.frame, &message);
+                let failure = Failure {
+                    job: Some(job),
+                    output: Some(&item.output),
+                    frame: item.frame,
+                    message: &message,
+                    kind: kind_of(&e),
+                };
+                report_failure(options, &progress, failure);
                 // A failed job leaves nothing to share.
                 session.session.forget_upload();
                 if session.scene.as_ref().is_none_or(|(j, _)| *j != item.job) {
@@ -401,24 +443,69 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
     Ok(failed == 0)
 }
 
-fn report_failure(
-    options: &Options,
-    progress: &Progress,
-    job: Option<&Job>,
-    frame: Option<u32>,
-    message: &str,
-) {
+/// Says one image's failure: on stderr, led by where its job was given (the job file's line)
+/// and its frame; with --json, a record with the scene, the output, the frame, the job and
+/// the error's kind.
+fn report_failure(options: &Options, progress: &Progress, failure: Failure) {
+    let Failure { job, output, frame, message, kind } = failure;
+    let origin = job.and_then(|j| j.origin.as_deref());
+    let mut line = String::new();
+    if let Some(origin) = origin {
+        line += &format!("{origin}: ");
+    }
+    if let Some(frame) = frame {
+        line += &format!("frame {frame}: ");
+    }
+    line += message;
     if options.json {
         println!(
             "{}",
             serde_json::json!({
                 "status": "failed", "scene": job.map(|j| j.scene.display().to_string()),
-                "frame": frame, "error": message,
+                "output": output.map(display), "frame": frame, "job": origin,
+                "error": line, "kind": kind,
             })
         );
     }
     // The error line is printed even with --quiet: it is what went wrong.
-    progress.println(&format!("error: {message}"));
+    progress.println(&format!("error: {line}"));
+}
+
+/// One image's failure, for `report_failure`.
+struct Failure<'a> {
+    job: Option<&'a Job>,
+    output: Option<&'a Option<PathBuf>>,
+    frame: Option<u32>,
+    message: &'a str,
+    /// `Error::kind` of the library's error, in its words ("input", "device"...).
+    kind: &'static str,
+}
+
+/// The kind of a failure: the library error's (`ErrorKind`), a file system's, or input.
+pub fn kind_of(error: &anyhow::Error) -> &'static str {
+    if let Some(e) = error.chain().find_map(|c| c.downcast_ref::<vkshade::Error>()) {
+        return kind_name(e.kind());
+    }
+    if error.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some()) {
+        return "file_system";
+    }
+    "input"
+}
+
+/// `ErrorKind` as the JSON records write it.
+pub fn kind_name(kind: vkshade::ErrorKind) -> &'static str {
+    use vkshade::ErrorKind as K;
+    match kind {
+        K::Input => "input",
+        K::Unsupported => "unsupported",
+        K::Environment => "environment",
+        K::Device => "device",
+        K::DeviceLost => "device_lost",
+        K::FileSystem => "file_system",
+        K::Misuse => "misuse",
+        K::Internal => "internal",
+        _ => "other",
+    }
 }
 
 /// `vkshade render` from its arguments; Ok(false) when some image failed (each said why).

@@ -59,6 +59,9 @@ pub struct Job {
     pub height: Option<u32>,
     pub samples: Option<u32>,
     pub frames: Option<Frames>,
+    /// Where a job list gave it: `jobs.toml:12: job[3]`, `jobs.jsonl:5`; None for scenes on
+    /// the command line. Its errors start with it.
+    pub origin: Option<String>,
 }
 
 #[derive(serde::Deserialize)]
@@ -74,10 +77,12 @@ struct RawJob {
     frames: Option<String>,
 }
 
+/// A TOML job list as tables, each with where it starts: a job is read from its own table,
+/// so that one bad job is its own error, at its line, and the others still render.
 #[derive(serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawJobFile {
-    job: Vec<RawJob>,
+    job: Vec<toml::Spanned<toml::Table>>,
 }
 
 impl RawJob {
@@ -110,8 +115,42 @@ impl RawJob {
                 .frames
                 .map(|f| parse_frames(&f).map_err(|e| format!("frames: {e}")))
                 .transpose()?,
+            origin: None,
         })
     }
+}
+
+/// A job table's first value of the wrong type: the line of its key within `region` (the
+/// table's text, which starts at line `first`) and `` `key`: expected ..., found ...``; the
+/// TOML reader's own words name neither the key nor its line.
+fn mistyped_key(table: &toml::Table, region: &str, first: usize) -> Option<(usize, String)> {
+    for (key, value) in table {
+        let expected = match key.as_str() {
+            "width" | "height" | "samples" => match value.as_integer() {
+                Some(n) if u32::try_from(n).is_ok() => continue,
+                _ => "a whole number from 0 to 4294967295",
+            },
+            "scene" | "output" | "shading" | "specular" | "frames" if value.is_str() => continue,
+            "scene" | "output" | "shading" | "specular" | "frames" => "a string",
+            _ => "no such key: a job has scene, output, shading, specular, width, height, samples and frames",
+        };
+        let at = region
+            .lines()
+            .position(|l| {
+                let l = l.trim_start();
+                l.strip_prefix(key.as_str()).is_some_and(|r| r.trim_start().starts_with('='))
+            })
+            .map_or(first, |k| first + k);
+        let found = match value {
+            toml::Value::String(s) => format!("the string {s:?}"),
+            other => format!("{} {other}", other.type_str()),
+        };
+        if expected.starts_with("no such key") {
+            return Some((at, format!("`{key}`: {expected}")));
+        }
+        return Some((at, format!("`{key}`: expected {expected}, found {found}")));
+    }
+    None
 }
 
 /// A job list: JSON Lines (`.jsonl`, `.ndjson`, `.json`: one object per line, blank lines
@@ -129,12 +168,37 @@ pub fn load_jobs(path: &Path) -> anyhow::Result<Vec<Result<Job, String>>> {
                 let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
                 anyhow!("{}: {message}", path.display())
             })?;
+            // Lines counted once, forward: each job's line is found from the previous one's.
+            let (mut line, mut counted) = (1usize, 0usize);
+            // A job's text runs to the next job's start (its table's span is its header).
+            let starts: Vec<usize> =
+                file.job.iter().map(|j| j.span().start.min(text.len())).collect();
             Ok(file
                 .job
                 .into_iter()
                 .enumerate()
-                .map(|(i, raw)| {
-                    raw.job(folder).map_err(|e| format!("{}: job[{i}]: {e}", path.display()))
+                .map(|(i, spanned)| {
+                    let start = spanned.span().start.min(text.len());
+                    if start >= counted {
+                        line +=
+                            text.as_bytes()[counted..start].iter().filter(|&&b| b == b'\n').count();
+                        counted = start;
+                    }
+                    let origin = format!("{}:{line}: job[{i}]", path.display());
+                    let end = starts.get(i + 1).map_or(text.len(), |&e| e.max(start));
+                    if let Some((at, e)) = mistyped_key(spanned.get_ref(), &text[start..end], line)
+                    {
+                        return Err(format!("{}:{at}: job[{i}]: {e}", path.display()));
+                    }
+                    let raw: RawJob = toml::Value::Table(spanned.into_inner()).try_into().map_err(
+                        |e: toml::de::Error| {
+                            let message =
+                                e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+                            format!("{origin}: {message}")
+                        },
+                    )?;
+                    let job = raw.job(folder).map_err(|e| format!("{origin}: {e}"))?;
+                    Ok(Job { origin: Some(origin), ..job })
                 })
                 .collect())
         }
@@ -152,7 +216,8 @@ pub fn load_jobs(path: &Path) -> anyhow::Result<Vec<Result<Job, String>>> {
                         _ => format!("{at}: not a JSON object ({message})"),
                     }
                 })?;
-                raw.job(folder).map_err(|e| format!("{at}: {e}"))
+                let job = raw.job(folder).map_err(|e| format!("{at}: {e}"))?;
+                Ok(Job { origin: Some(at), ..job })
             })
             .collect()),
         _ => Err(anyhow!("{}: a job list is JSON Lines (.jsonl) or TOML (.toml)", path.display())),
