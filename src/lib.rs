@@ -45,6 +45,7 @@ pub mod error;
 pub mod files;
 pub mod gpu;
 pub mod model;
+pub mod threads;
 #[doc(hidden)]
 pub mod tools;
 pub mod vulkan;

@@ -354,6 +354,47 @@ fn usage_errors_keep_clap_s_message() {
     // Several scenes need {name}; stdout takes one image.
     let several = run(&["render", "a.toml", "b.toml", "-o", "x.png"]);
     assert!(stderr(&several).contains("{name}"), "{}", stderr(&several));
+    assert_eq!(several.status.code(), Some(2), "a usage error");
+    // A frame range without `#` in -o: one line, the usage status, nothing rendered.
+    let dir = scratch("conventions");
+    let orbit = assets().join("orbit.toml");
+    let one = dir.join("one.png");
+    let frames = run(&[
+        "render",
+        orbit.to_str().unwrap(),
+        "-o",
+        one.to_str().unwrap(),
+        "--frames",
+        "0..240",
+    ]);
+    assert_eq!(frames.status.code(), Some(2), "{}", stderr(&frames));
+    assert_eq!(stderr(&frames).lines().count(), 1, "{}", stderr(&frames));
+    assert!(stderr(&frames).contains("needs `#`") && !one.exists());
+    // Each subcommand has its own man page, as the top page's list names it.
+    let page = String::from_utf8_lossy(&run(&["man", "render"]).stdout).into_owned();
+    assert!(page.contains(".TH vkshade-render 1") && page.contains("\\-\\-frames"), "{page}");
+    // One convention: -o/--output for every output, -q/--quiet wherever there is progress.
+    for sub in ["bench", "gallery", "reference", "render"] {
+        let help = String::from_utf8_lossy(&run(&[sub, "--help"]).stdout).into_owned();
+        assert!(help.contains("-o, --output"), "{sub}: {help}");
+        assert!(help.contains("-q, --quiet"), "{sub}: {help}");
+    }
+    // --threads: the reference is the same to the bit on one thread as on all.
+    let scene = assets().join("sphere_phong.toml");
+    let mut images = Vec::new();
+    for threads in [None, Some("1")] {
+        let out = dir.join(format!("truth-{}.exr", threads.unwrap_or("all")));
+        let mut args = vec!["reference", scene.to_str().unwrap(), "-o", out.to_str().unwrap()];
+        args.extend(["--width", "64", "--height", "48", "--samples-per-axis", "3", "-q"]);
+        if let Some(n) = threads {
+            args.extend(["--threads", n]);
+        }
+        let made = run(&args);
+        assert!(made.status.success(), "{}", stderr(&made));
+        assert_eq!(stderr(&made), "", "-q printed something");
+        images.push(std::fs::read(&out).unwrap());
+    }
+    assert_eq!(images[0], images[1]);
 }
 
 /// `--quiet` leaves errors alone on stderr: an upload's warning (a shadowed directional light
@@ -429,7 +470,7 @@ fn minus_o_writes_the_image_to_stdout() {
     let dir = scratch("jobs-and-o");
     let (jobs, _) = job_list(&dir);
     let both = run(&["render", "--jobs", jobs.to_str().unwrap(), "-o", "x.png"]);
-    assert_eq!(both.status.code(), Some(1), "{}", stderr(&both));
+    assert_eq!(both.status.code(), Some(2), "a usage error: {}", stderr(&both));
     assert!(
         stderr(&both).contains("-o x.png: --jobs gives each job its own output"),
         "{}",

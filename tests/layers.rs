@@ -12,7 +12,7 @@ fn layer_of(file: &Path) -> &'static str {
     let first = relative.components().next().and_then(|c| c.as_os_str().to_str()).unwrap_or("");
     match first {
         "lib.rs" => "lib",
-        "error.rs" | "files.rs" => "error",
+        "error.rs" | "files.rs" | "threads.rs" => "error",
         "tools" => "tools",
         "gpu" => "gpu",
         "cpu" => "cpu",

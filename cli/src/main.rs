@@ -34,6 +34,15 @@ fn main() -> ExitCode {
     // Usage errors keep clap's whole message (the argument named, the allowed values, "did
     // you mean"), with exit status 2; input errors are one line each (below).
     let cli = Cli::parse();
+    let quiet = match &cli.command {
+        Command::Render(args) => args.quiet,
+        Command::Bench { quiet, .. }
+        | Command::Gallery { quiet, .. }
+        | Command::Reference { quiet, .. } => *quiet,
+        _ => false,
+    };
+    cli::progress::set_quiet(quiet);
+    cli::drivers::limit_threads(cli.threads);
     let json = match &cli.command {
         Command::Render(args) => args.json,
         Command::Bench { json, .. } | Command::Diff { json, .. } | Command::Info { json, .. } => {
@@ -46,6 +55,10 @@ fn main() -> ExitCode {
         // Each failure was reported on its own line already.
         Err(e) if e.downcast_ref::<Failed>().is_some() => ExitCode::FAILURE,
         Err(e) => {
+            let status = match e.downcast_ref::<cli::UsageError>() {
+                Some(_) => ExitCode::from(2),
+                None => ExitCode::FAILURE,
+            };
             let line = format!("{e:#}").replace('\n', " ");
             // With --json a failure of the whole run is a record too, on stdout where a
             // reader of the records looks (and the line on stderr as ever).
@@ -57,7 +70,7 @@ fn main() -> ExitCode {
                 );
             }
             eprintln!("error: {line}");
-            ExitCode::FAILURE
+            status
         }
     }
 }
@@ -82,15 +95,26 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             clap_complete::generate(shell, &mut Cli::command(), "vkshade", &mut std::io::stdout());
             Ok(())
         }
-        Command::Man => {
+        Command::Man { subcommand } => {
             use clap::CommandFactory;
-            clap_mangen::Man::new(Cli::command()).render(&mut std::io::stdout())?;
+            let top = Cli::command();
+            let page = match subcommand.as_deref().and_then(|name| top.find_subcommand(name)) {
+                // A subcommand's own page, named as the top page's SEE ALSO names it.
+                Some(sub) => {
+                    // Printed once, then the process ends: the name may live as long.
+                    let name: &'static str =
+                        Box::leak(format!("vkshade-{}", sub.get_name()).into_boxed_str());
+                    clap_mangen::Man::new(sub.clone().name(name).bin_name(name))
+                }
+                None => clap_mangen::Man::new(top),
+            };
+            page.render(&mut std::io::stdout())?;
             Ok(())
         }
-        Command::Gallery { out, tile, device } => commands::gallery(&out, tile, device),
-        Command::Reference { scene, output, samples_per_axis, tessellated, width, height } => {
-            commands::reference(&scene, &output, samples_per_axis, tessellated, width, height)
-        }
+        Command::Gallery { out, tile, device, .. } => commands::gallery(&out, tile, device),
+        Command::Reference {
+            scene, output, samples_per_axis, tessellated, width, height, ..
+        } => commands::reference(&scene, &output, samples_per_axis, tessellated, width, height),
         Command::Diff { test, reference, threshold, fail_above, json, background, difference } => {
             let options =
                 commands::DiffOptions { threshold, background, difference, fail_above, json };
@@ -125,6 +149,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             baseline,
             max_slowdown,
             json,
+            ..
         } => {
             use vkshade::tools::bench::{MIN_FRAMES, MIN_WARMUP};
             if frames < MIN_FRAMES {

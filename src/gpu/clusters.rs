@@ -51,7 +51,7 @@ pub(crate) fn build(positions: &[[f32; 3]], indices: &[u32]) -> Vec<Cluster> {
     let runs = indices.len().div_ceil(3 * CLUSTER_TRIANGLES);
     // Two halves on two threads where there is enough to share (a 1M-triangle mesh: about
     // 10 ms in all).
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(2);
+    let threads = crate::threads::cpu_threads().min(2);
     let split = match threads > 1 && runs >= 4096 {
         true => runs / 2 * 3 * CLUSTER_TRIANGLES,
         false => indices.len(),

@@ -84,6 +84,12 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// CPU threads for the process: vkshade's own work (the reference, the clusters'
+    /// analysis) and lavapipe's (LP_NUM_THREADS, where not set already) [default: the
+    /// process's allowance: its CPU affinity and its cgroup's CPU quota, e.g. Slurm's
+    /// --cpus-per-task or a Kubernetes CPU limit].
+    #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
 }
 
 #[derive(Subcommand)]
@@ -101,9 +107,18 @@ pub enum Command {
     Bench {
         /// Scenes to sweep [default: the shipped sphere and shapes scenes].
         scenes: Vec<PathBuf>,
-        /// Folder for the results.
-        #[arg(long, default_value = "bench-results")]
+        /// Folder for the results (created if needed).
+        #[arg(
+            short = 'o',
+            long = "output",
+            visible_alias = "out",
+            value_name = "DIR",
+            default_value = "bench-results"
+        )]
         out: PathBuf,
+        /// No progress lines (warnings and errors are still printed).
+        #[arg(short, long)]
+        quiet: bool,
         /// Shading variants to sweep, e.g. flat,phong [default: all three].
         #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = named::<ShadingModel>(ShadingModel::NAMES))]
         shading: Vec<ShadingModel>,
@@ -176,6 +191,9 @@ pub enum Command {
         /// Image height in pixels [overrides output.height].
         #[arg(long, value_name = "H")]
         height: Option<u32>,
+        /// No progress lines (errors are still printed).
+        #[arg(short, long)]
+        quiet: bool,
     },
     /// Compare an image with a reference: RMSE, PSNR, worst pixel, pixels beyond a threshold,
     /// coverage mismatch and the brightest highlight's error.
@@ -207,8 +225,11 @@ pub enum Command {
     /// shading, with their numbers, index.html, gallery.md and numbers.csv.
     Gallery {
         /// Output folder (created if needed).
-        #[arg(long, value_name = "DIR")]
+        #[arg(short = 'o', long = "output", visible_alias = "out", value_name = "DIR")]
         out: PathBuf,
+        /// No progress lines (errors are still printed).
+        #[arg(short, long)]
+        quiet: bool,
         /// Width and height of each render in the sheets, in pixels (32 to 1024).
         #[arg(long, value_name = "N", default_value_t = 192)]
         tile: u32,
@@ -232,8 +253,13 @@ pub enum Command {
         #[arg(value_parser = clap::value_parser!(clap_complete::Shell))]
         shell: clap_complete::Shell,
     },
-    /// Print the man page (roff), e.g. `vkshade man > vkshade.1 && man ./vkshade.1`.
-    Man,
+    /// Print a man page (roff): the top page, or a subcommand's (vkshade-render(1)...), e.g.
+    /// `vkshade man render > vkshade-render.1 && man ./vkshade-render.1`.
+    Man {
+        /// The subcommand whose page to print [default: the top page].
+        #[arg(value_parser = ["render", "bench", "reference", "diff", "gallery", "info", "completions", "man"])]
+        subcommand: Option<String>,
+    },
 }
 
 /// `vkshade render`'s arguments.

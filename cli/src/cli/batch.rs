@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::commands::{name_the_setting, validation_from_env, Overrides};
-use super::jobs::{collision, complete, load_jobs, shard_range, Frames, Item, Items, Job};
+use super::jobs::{
+    collision, complete, load_jobs, pattern_error, shard_range, Frames, Item, Items, Job,
+};
 use super::progress::Progress;
 use vkshade::cpu::image_file::{encode, write_image, OutputKind};
 use vkshade::gpu::explain::FrameFacts;
@@ -279,6 +281,14 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
     if let Some(words) = collision(jobs, options.frames) {
         return Err(anyhow!(words));
     }
+    // Scenes on the command line share one -o: a pattern that does not fit --frames is a
+    // mistake of the command, said once with the usage status (2), before anything renders.
+    let from_command_line = jobs.iter().all(|j| j.as_ref().is_ok_and(|j| j.origin.is_none()));
+    if from_command_line {
+        if let Some(words) = jobs.iter().flatten().find_map(|j| pattern_error(j, options.frames)) {
+            return Err(super::UsageError(words).into());
+        }
+    }
     let all = Items::new(jobs, options.frames);
     let range = match options.shard {
         Some((i, n)) => shard_range(all.len(), i as u64, n as u64),
@@ -313,8 +323,11 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
     // A job whose scene cannot be read fails once, not once per frame.
     let mut unreadable: Option<usize> = None;
     let single = total == 1;
+    // A job whose every image fails alike (its pattern does not fit its frames) says so on
+    // stderr once, for all its frames; --json still has a record per image.
+    let mut said_for: Option<usize> = None;
     for (n, index) in range.enumerate() {
-        let Some(item) = all.get(index) else { break };
+        let Some((job_index, frame, item)) = all.get(index) else { break };
         let item = &item;
         let label = match item {
             Ok(item) => display(&item.output),
@@ -326,9 +339,30 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
             Ok(item) => item,
             Err(e) => {
                 failed += 1;
+                let job = jobs.get(job_index).and_then(|j| j.as_ref().ok());
+                let frames = job.and_then(|j| j.frames.or(options.frames));
+                let message = match frames {
+                    Some(r) if r.end - r.start > 1 => {
+                        format!("{e} (each of its {} frames)", r.end - r.start)
+                    }
+                    _ => e.clone(),
+                };
                 let failure =
-                    Failure { job: None, output: None, frame: None, message: e, kind: "input" };
-                report_failure(options, &progress, failure);
+                    Failure { job, output: None, frame, message: &message, kind: "input" };
+                if said_for == Some(job_index) {
+                    if options.json {
+                        report_json(&failure);
+                    }
+                } else {
+                    if options.json {
+                        report_json(&failure);
+                    }
+                    // The line is for every frame of the job: it names none.
+                    let frame = frame.filter(|_| frames.is_none());
+                    let line = failure_line(job, frame, &message);
+                    progress.println(&format!("error: {line}"));
+                }
+                said_for = Some(job_index);
                 continue;
             }
         };
@@ -394,8 +428,11 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
                     );
                 } else if !options.quiet {
                     let frame = item.frame.map_or(String::new(), |f| format!(", frame {f}"));
+                    // In a log (no bar to show it), each line says the time left.
+                    let eta =
+                        if single { String::new() } else { progress.eta_without_bar(n + 1, total) };
                     progress.println(&format!(
-                        "{count}rendered {} ({} x {}, {}{frame}, {:.1} ms)",
+                        "{count}rendered {} ({} x {}, {}{frame}, {:.1} ms){eta}",
                         display(&item.output),
                         s.width,
                         s.height,
@@ -448,30 +485,42 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
 /// the error's kind.
 fn report_failure(options: &Options, progress: &Progress, failure: Failure) {
     let Failure { job, output, frame, message, kind } = failure;
-    let origin = job.and_then(|j| j.origin.as_deref());
-    let mut line = String::new();
-    if let Some(origin) = origin {
-        line += &format!("{origin}: ");
-    }
-    if let Some(frame) = frame {
-        line += &format!("frame {frame}: ");
-    }
-    line += message;
+    let line = failure_line(job, frame, message);
     if options.json {
-        println!(
-            "{}",
-            serde_json::json!({
-                "status": "failed", "scene": job.map(|j| j.scene.display().to_string()),
-                "output": output.map(display), "frame": frame, "job": origin,
-                "error": line, "kind": kind,
-            })
-        );
+        report_json(&Failure { job, output, frame, message, kind });
     }
     // The error line is printed even with --quiet: it is what went wrong.
     progress.println(&format!("error: {line}"));
 }
 
+/// The failure's words: where its job was given, its frame, what went wrong.
+fn failure_line(job: Option<&Job>, frame: Option<u32>, message: &str) -> String {
+    let mut line = String::new();
+    if let Some(origin) = job.and_then(|j| j.origin.as_deref()) {
+        line += &format!("{origin}: ");
+    }
+    if let Some(frame) = frame {
+        line += &format!("frame {frame}: ");
+    }
+    line + message
+}
+
+/// The failure's --json record.
+fn report_json(failure: &Failure) {
+    let Failure { job, output, frame, message, kind } = *failure;
+    println!(
+        "{}",
+        serde_json::json!({
+            "status": "failed", "scene": job.map(|j| j.scene.display().to_string()),
+            "output": output.map(display), "frame": frame,
+            "job": job.and_then(|j| j.origin.as_deref()),
+            "error": failure_line(job, frame, message), "kind": kind,
+        })
+    );
+}
+
 /// One image's failure, for `report_failure`.
+#[derive(Clone, Copy)]
 struct Failure<'a> {
     job: Option<&'a Job>,
     output: Option<&'a Option<PathBuf>>,
@@ -564,16 +613,18 @@ pub fn render(args: super::args::RenderArgs) -> anyhow::Result<bool> {
     }
     let job_list = match (&jobs, output) {
         (Some(_), Some(output)) => {
-            return Err(anyhow::anyhow!(
+            return Err(super::UsageError(format!(
                 "-o {output}: --jobs gives each job its own output; -o is not taken beside it"
             ))
+            .into())
         }
         (Some(path), None) => load_jobs(path)?,
         (None, Some(output)) => {
             if scenes.len() > 1 && !output.contains("{name}") && output != "-" {
-                return Err(anyhow::anyhow!(
+                return Err(super::UsageError(format!(
                     "-o {output}: several scenes need `{{name}}` in the output name (out/{{name}}.png)"
-                ));
+                ))
+                .into());
             }
             scenes
                 .iter()

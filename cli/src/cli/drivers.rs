@@ -72,6 +72,27 @@ pub unsafe fn skip_absent_hardware() {
     }
 }
 
+/// `--threads N`, or the process's CPU allowance where it is less than the machine's: what
+/// vkshade's own work takes (`vkshade::threads`) and, where `LP_NUM_THREADS` is not set,
+/// what lavapipe takes. lavapipe counts the machine's cores, not the process's affinity or
+/// cgroup quota: without this, two shards under `parallel -j2` (or a Slurm task of 2 CPUs
+/// on a 64-core node) each start a thread per core.
+pub fn limit_threads(threads: Option<u32>) {
+    let allowance = std::thread::available_parallelism().map_or(1, |n| n.get());
+    // SAFETY: sysconf reads a number and touches no memory of ours.
+    let online = usize::try_from(unsafe { libc::sysconf(libc::_SC_NPROCESSORS_ONLN) }).unwrap_or(0);
+    let threads = match threads {
+        Some(n) => n as usize,
+        None if allowance < online => allowance,
+        None => return,
+    };
+    vkshade::threads::set_cpu_threads(threads);
+    if std::env::var_os("LP_NUM_THREADS").is_none() {
+        // Called from `main` before any thread exists (the environment is not yet shared).
+        std::env::set_var("LP_NUM_THREADS", threads.to_string());
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -343,21 +343,31 @@ impl<'a> Items<'a> {
         (first..past).filter_map(move |j| jobs.get(j)?.as_ref().ok())
     }
 
-    /// The `index`-th image of the run.
-    pub fn get(&self, index: u64) -> Option<Result<Item, String>> {
+    /// The `index`-th image of the run: its job's index, and the item or why there is none
+    /// (the job could not be read, or its output pattern does not fit its frames).
+    pub fn get(&self, index: u64) -> Option<(usize, Option<u32>, Result<Item, String>)> {
         let job_index = self.ends.partition_point(|&end| end <= index);
         let start = job_index.checked_sub(1).map_or(0, |j| self.ends[j]);
         let job = match self.jobs.get(job_index)? {
             Ok(job) => job,
-            Err(e) => return Some(Err(e.clone())),
+            Err(e) => return Some((job_index, None, Err(e.clone()))),
         };
         let frame = match job.frames.or(self.frames) {
             None => None,
             Some(range) => Some(range.start + u32::try_from(index - start).ok()?),
         };
-        Some(expand_output(job, frame).map(|output| Item { job: job_index, frame, output }))
+        let item = expand_output(job, frame).map(|output| Item { job: job_index, frame, output });
+        Some((job_index, frame, item))
     }
 }
+
+/// Where a job's output pattern does not fit its frames (`#` without frames, frames without
+/// `#`): the words, found once for the job rather than at each of its frames.
+pub fn pattern_error(job: &Job, frames: Option<Frames>) -> Option<String> {
+    expand_output(job, job.frames.or(frames).map(|r| r.start)).err()
+}
+
+impl Items<'_> {}
 
 /// Where two jobs would write one file, the words that say so: jobs whose outputs, filled in
 /// with `#` runs standing for their frames, are the same path (lexically: `./` and `a/../`

@@ -7,3 +7,16 @@ pub mod commands;
 pub mod drivers;
 pub mod jobs;
 pub mod progress;
+
+/// A mistake in the command itself (flags that do not fit together, an output pattern that
+/// does not fit `--frames`): said once, with exit status 2 like clap's own usage errors.
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}

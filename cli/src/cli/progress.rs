@@ -5,6 +5,14 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::time::Instant;
 
+/// `--quiet` on any subcommand: no progress anywhere in the process.
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Silences every progress report of the process (`--quiet`).
+pub fn set_quiet(quiet: bool) {
+    QUIET.store(quiet, std::sync::atomic::Ordering::Relaxed);
+}
+
 /// Reports `done` of `total` steps under `name`.
 pub struct Progress {
     name: &'static str,
@@ -19,6 +27,7 @@ pub struct Progress {
 impl Progress {
     /// A progress report for `name`; `quiet`: nothing at all.
     pub fn new(name: &'static str, quiet: bool) -> Progress {
+        let quiet = quiet || QUIET.load(std::sync::atomic::Ordering::Relaxed);
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
             let style = ProgressStyle::with_template(
@@ -65,6 +74,15 @@ impl Progress {
         match &self.bar {
             Some(bar) if !bar.is_finished() => bar.println(line),
             _ => eprintln!("{line}"),
+        }
+    }
+
+    /// ` (eta 12 s)` where there is no bar to show it (a log, a CI job), else nothing: for a
+    /// caller's own line per step.
+    pub fn eta_without_bar(&self, done: usize, total: usize) -> String {
+        match &self.bar {
+            Some(_) => String::new(),
+            None => self.eta(done, total),
         }
     }
 

@@ -177,7 +177,7 @@ pub fn render_with_progress(
     }
     let camera = Camera::new(settings);
     let grid = Grid { width: width * n, height: height * n };
-    let threads = std::thread::available_parallelism().map_or(1, |t| t.get()).min(16);
+    let threads = crate::threads::cpu_threads().min(16);
     // The samples are found and shaded a chunk of pixel rows at a time, so that their memory
     // is bounded (about `CHUNK_SAMPLES` hits) whatever the size and the samples per pixel: all
     // of a 1024 x 1024 image's 4 x 4 samples at once took 2.8 GB. Each sample is independent
