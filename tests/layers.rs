@@ -154,7 +154,7 @@ fn layer_named(module: &str) -> Option<&'static str> {
         "cpu" => "cpu",
         "model" => "model",
         "vulkan" => "vulkan",
-        "error" | "files" => "error",
+        "error" | "files" | "threads" => "error",
         // Items the crate root re-exports: their layer, as lib.rs defines them.
         "Error" | "ErrorKind" | "Result" | "Setting" => "error",
         "Renderer" | "RendererDesc" | "FrameStats" | "GpuScene" => "gpu",

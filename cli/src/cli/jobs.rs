@@ -59,7 +59,7 @@ pub struct Job {
     pub height: Option<u32>,
     pub samples: Option<u32>,
     pub frames: Option<Frames>,
-    /// Where a job list gave it: `jobs.toml:12: job[3]`, `jobs.jsonl:5`; None for scenes on
+    /// Where a job list gave it: `FILE:12: job[3]` (TOML), `FILE:5` (JSON Lines); None for scenes on
     /// the command line. Its errors start with it.
     pub origin: Option<String>,
 }
