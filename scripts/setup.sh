@@ -14,6 +14,11 @@ packages=(
   parallel                # the cluster example (examples/cluster/parallel.sh), run by the tests
   gcc g++ curl ca-certificates
 )
+# What only the tests need (scripts/test.sh asks): a private one-node Slurm cluster
+# (examples/cluster/slurm-local.sh) runs the job array.
+if [ "${VKSHADE_SETUP_TESTS:-}" = 1 ]; then
+  packages+=(slurm-wlm munge)
+fi
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")

@@ -3,7 +3,7 @@
 # render tests run on lavapipe under the Vulkan validation layer).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-source scripts/setup.sh
+VKSHADE_SETUP_TESTS=1 source scripts/setup.sh
 cargo fmt --check
 cargo clippy --all-targets -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --quiet

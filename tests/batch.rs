@@ -617,3 +617,120 @@ fn the_first_image_reports_its_set_up_by_stage() {
     );
     assert!(drawn > 0 && drawn < all * 3 / 4, "{drawn} of {all} drawn");
 }
+
+/// A real Slurm job array: `examples/cluster/slurm-local.sh` starts a private one-node
+/// cluster (munged, slurmctld, slurmd) and submits `examples/cluster/slurm.sh` as
+/// `sbatch --array=0-3` over a job list; every image equals a single process's, byte for
+/// byte, and each is rendered by one task only. Then two images are lost and a third cut in
+/// half (what a task killed mid-way would leave, were writes not whole): submitting again
+/// renders those three and skips the rest. Skipped, saying why, where Slurm is not installed
+/// or its daemons cannot start (not root); scripts/test.sh installs it.
+#[test]
+fn a_slurm_job_array_renders_every_shard_and_resumes() {
+    let missing: Vec<&str> = ["munged", "slurmctld", "slurmd", "sbatch"]
+        .into_iter()
+        .filter(|tool| {
+            !Command::new("sh")
+                .args(["-c", &format!("command -v {tool}")])
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+        .collect();
+    // SAFETY: reads this process's user id.
+    let root = unsafe { libc::geteuid() } == 0;
+    if !missing.is_empty() || !root {
+        eprintln!(
+            "SKIPPED a_slurm_job_array_renders_every_shard_and_resumes: {}",
+            match root {
+                true => format!(
+                    "{} not installed (apt-get install slurm-wlm munge)",
+                    missing.join(", ")
+                ),
+                false => "the private cluster's daemons run as root".to_string(),
+            }
+        );
+        return;
+    }
+    let dir = scratch("slurm");
+    let a = assets();
+    let scenes = ["sphere_phong.toml", "shapes.toml", "goblet.toml", "roof_smooth.toml"];
+    let jobs: String = (0..8)
+        .map(|i| {
+            let scene = a.join(scenes[i % 4]);
+            let shading = ["phong", "gouraud"][i / 4];
+            format!(
+                "{{\"scene\": \"{}\", \"output\": \"out/{i}.png\", \"shading\": \"{shading}\", \"width\": 40, \"height\": 30}}\n",
+                scene.display()
+            )
+        })
+        .collect();
+    for folder in ["array", "single"] {
+        std::fs::create_dir_all(dir.join(folder)).unwrap();
+        std::fs::write(dir.join(folder).join("jobs.jsonl"), &jobs).unwrap();
+    }
+    let single =
+        run(&["render", "--jobs", dir.join("single/jobs.jsonl").to_str().unwrap(), "--quiet"]);
+    assert!(single.status.success(), "{}", stderr(&single));
+    let script = crate::common::root().join("examples/cluster/slurm-local.sh");
+    let submit = || {
+        Command::new("bash")
+            .arg(&script)
+            .args(["4", "--jobs", "jobs.jsonl", "--json"])
+            .current_dir(dir.join("array"))
+            .env("VKSHADE", env!("CARGO_BIN_EXE_vkshade"))
+            .env_remove("VKSHADE_VALIDATION")
+            .output()
+            .unwrap()
+    };
+    // Each task's records, as the script prints them: "task K: {json}".
+    let records = |out: &std::process::Output| -> Vec<(usize, serde_json::Value)> {
+        stderr(out)
+            .lines()
+            .filter_map(|l| {
+                let (task, json) = l.strip_prefix("task ")?.split_once(": ")?;
+                Some((task.parse().ok()?, serde_json::from_str(json).ok()?))
+            })
+            .collect()
+    };
+    let ran = submit();
+    assert!(ran.status.success(), "{}", stderr(&ran));
+    let first = records(&ran);
+    let rendered: Vec<&(usize, serde_json::Value)> =
+        first.iter().filter(|(_, r)| r["status"] == "rendered").collect();
+    assert_eq!(rendered.len(), 8, "every image once: {}", stderr(&ran));
+    let tasks: std::collections::HashSet<usize> = rendered.iter().map(|(t, _)| *t).collect();
+    assert_eq!(tasks.len(), 4, "four tasks, each its shard: {}", stderr(&ran));
+    for i in 0..8 {
+        let name = format!("out/{i}.png");
+        assert_eq!(
+            std::fs::read(dir.join("array").join(&name)).unwrap(),
+            std::fs::read(dir.join("single").join(&name)).unwrap(),
+            "{name}"
+        );
+    }
+    // Lost and broken outputs: only those are rendered again.
+    std::fs::remove_file(dir.join("array/out/1.png")).unwrap();
+    std::fs::remove_file(dir.join("array/out/6.png")).unwrap();
+    let cut = dir.join("array/out/3.png");
+    let bytes = std::fs::read(&cut).unwrap();
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let again = submit();
+    assert!(again.status.success(), "{}", stderr(&again));
+    let second = records(&again);
+    let mut made: Vec<String> = second
+        .iter()
+        .filter(|(_, r)| r["status"] == "rendered")
+        .map(|(_, r)| r["output"].as_str().unwrap().to_string())
+        .collect();
+    made.sort();
+    assert_eq!(made, ["out/1.png", "out/3.png", "out/6.png"], "{}", stderr(&again));
+    assert_eq!(second.iter().filter(|(_, r)| r["status"] == "skipped").count(), 5);
+    for i in [1, 3, 6] {
+        let name = format!("out/{i}.png");
+        assert_eq!(
+            std::fs::read(dir.join("array").join(&name)).unwrap(),
+            std::fs::read(dir.join("single").join(&name)).unwrap(),
+            "{name}"
+        );
+    }
+}

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# examples/cluster/slurm-local.sh N RENDER-ARGS...: starts a private one-node Slurm cluster
+# (munged, slurmctld and slurmd on this machine, their state, sockets and logs in a temporary
+# folder, nothing in /etc touched), submits examples/cluster/slurm.sh as a job array of N
+# tasks with RENDER-ARGS, waits for every task, prints each task's output, and stops the
+# cluster. The exit status is non-zero if any task failed. For trying the job array without
+# a cluster, and for the tests; on a real cluster run `sbatch` yourself. Needs the Debian
+# packages slurm-wlm and munge; run as root (the daemons run as this user). Paths in
+# RENDER-ARGS are taken from the current folder.
+set -euo pipefail
+if [ $# -lt 2 ]; then
+  echo "usage: $0 N RENDER-ARGS..." >&2
+  exit 2
+fi
+n="$1"
+shift
+for tool in munged slurmctld slurmd sbatch; do
+  if ! command -v "$tool" >/dev/null 2>&1; then
+    echo "$0: $tool is missing (apt-get install slurm-wlm munge)" >&2
+    exit 3
+  fi
+done
+here="$(cd "$(dirname "$0")" && pwd)"
+work="$(mktemp -d /tmp/vkshade-slurm.XXXXXX)"
+pids=()
+stop() {
+  for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
+  for pid in "${pids[@]}"; do
+    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+  done
+  rm -rf "$work"
+}
+trap stop EXIT
+mkdir -p "$work/state" "$work/spool" "$work/log"
+# A key of its own: this cluster trusts no other.
+head -c 1024 /dev/urandom > "$work/munge.key"
+chmod 600 "$work/munge.key"
+munged --force --socket="$work/munge.socket" --key-file="$work/munge.key" \
+  --pid-file="$work/munged.pid" --log-file="$work/munged.log" --seed-file="$work/munge.seed"
+pids+=("$(cat "$work/munged.pid")")
+# Ports of this run's own, so that two runs on one machine do not meet.
+port=$((20000 + $$ % 20000))
+host="$(hostname)"
+cat > "$work/slurm.conf" <<CONF
+ClusterName=vkshade
+SlurmctldHost=$host
+SlurmUser=$(id -un)
+SlurmdUser=$(id -un)
+AuthType=auth/munge
+AuthInfo=socket=$work/munge.socket
+CredType=cred/munge
+StateSaveLocation=$work/state
+SlurmdSpoolDir=$work/spool
+SlurmctldPidFile=$work/slurmctld.pid
+SlurmdPidFile=$work/slurmd.pid
+SlurmctldLogFile=$work/log/slurmctld.log
+SlurmdLogFile=$work/log/slurmd.log
+SlurmctldPort=$port
+SlurmdPort=$((port + 1))
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_CPU
+SchedulerType=sched/builtin
+MpiDefault=none
+ReturnToService=2
+JobCompType=jobcomp/none
+AccountingStorageType=accounting_storage/none
+JobAcctGatherType=jobacct_gather/none
+NodeName=$host CPUs=$(nproc) State=UNKNOWN
+PartitionName=main Nodes=ALL Default=YES MaxTime=INFINITE State=UP
+CONF
+export SLURM_CONF="$work/slurm.conf"
+slurmctld -i
+for _ in $(seq 100); do [ -s "$work/slurmctld.pid" ] && break; sleep 0.1; done
+pids+=("$(cat "$work/slurmctld.pid")")
+slurmd
+for _ in $(seq 100); do [ -s "$work/slurmd.pid" ] && break; sleep 0.1; done
+pids+=("$(cat "$work/slurmd.pid")")
+# The node is up once the controller says it is idle.
+for _ in $(seq 100); do
+  sinfo -h -o %t 2>/dev/null | grep -q idle && break
+  sleep 0.2
+done
+status=0
+sbatch --wait --quiet --array="0-$((n - 1))" --cpus-per-task=1 --chdir="$PWD" \
+  --output="$work/log/task-%a.out" --export=ALL "$here/slurm.sh" "$@" || status=$?
+for task in $(seq 0 $((n - 1))); do
+  if [ -f "$work/log/task-$task.out" ]; then
+    sed "s/^/task $task: /" "$work/log/task-$task.out" >&2
+  fi
+done
+exit "$status"
