@@ -285,7 +285,16 @@ fn json_carries_the_numbers_of_the_text_and_fail_above_gates_on_them() {
         assert_eq!(objects[0]["status"], "rendered");
         assert_eq!(objects[0]["width"], 64);
         assert_eq!(objects[0]["shading"], shading);
-        assert_eq!(objects[1]["summary"]["rendered"], 1);
+        assert_eq!(objects[1]["run"]["version"], env!("CARGO_PKG_VERSION"));
+        assert_eq!(objects[2]["summary"]["rendered"], 1);
+        // The split timings add up to no more than the image's whole time.
+        let t = &objects[0]["timings"];
+        let parts: f64 = ["setup_ms", "render_ms", "encode_ms", "write_ms"]
+            .iter()
+            .map(|k| t[*k].as_f64().unwrap_or(0.0))
+            .sum();
+        let ms = objects[0]["ms"].as_f64().unwrap();
+        assert!(parts > 0.0 && parts <= ms * 1.01 + 1.0, "{t} for {ms} ms");
     }
     let text = run(&["diff", a.to_str().unwrap(), b.to_str().unwrap()]);
     let json = run(&["diff", a.to_str().unwrap(), b.to_str().unwrap(), "--json"]);
@@ -733,4 +742,61 @@ fn a_slurm_job_array_renders_every_shard_and_resumes() {
             "{name}"
         );
     }
+}
+
+/// `--json`'s records have exactly the keys docs/command-line.md lists for their kind: a
+/// rendered image, a skipped one, a failed one, the run and the summary.
+#[test]
+fn json_records_follow_the_documented_schema() {
+    let doc = std::fs::read_to_string(crate::common::root().join("docs/command-line.md")).unwrap();
+    let block = doc
+        .split("<!-- json-schema -->")
+        .nth(1)
+        .unwrap()
+        .split("<!-- /json-schema -->")
+        .next()
+        .unwrap();
+    let schema: std::collections::HashMap<String, Vec<String>> = block
+        .lines()
+        .filter_map(|l| {
+            let (kind, keys) = l.trim().split_once(": ")?;
+            let mut keys: Vec<String> = keys.split_whitespace().map(str::to_string).collect();
+            keys.sort();
+            Some((kind.to_string(), keys))
+        })
+        .collect();
+    assert_eq!(schema.len(), 5, "{block}");
+    let dir = scratch("json-schema");
+    let scene = assets().join("sphere_phong.toml");
+    let jobs = dir.join("jobs.jsonl");
+    std::fs::write(
+        &jobs,
+        format!(
+            "{{\"scene\": \"{0}\", \"output\": \"a.png\", \"width\": 16, \"height\": 12}}\n\
+             {{\"scene\": \"{0}\", \"output\": \"b.png\", \"width\": 0}}\n",
+            scene.display()
+        ),
+    )
+    .unwrap();
+    let mut seen = std::collections::HashSet::new();
+    for extra in [&["--force"][..], &["--skip-existing"]] {
+        let mut args = vec!["render", "--jobs", jobs.to_str().unwrap(), "--json"];
+        args.extend(extra);
+        for record in json_lines(&run(&args)) {
+            let object = record.as_object().unwrap();
+            let kind = match object.get("status").and_then(|s| s.as_str()) {
+                Some(status) => status.to_string(),
+                None => object.keys().next().unwrap().clone(),
+            };
+            let fields = match kind.as_str() {
+                "run" | "summary" => record[&kind].as_object().unwrap().clone(),
+                _ => object.clone(),
+            };
+            let mut keys: Vec<String> = fields.keys().cloned().collect();
+            keys.sort();
+            assert_eq!(Some(&keys), schema.get(&kind), "{kind}: {record}");
+            seen.insert(kind);
+        }
+    }
+    assert_eq!(seen.len(), 5, "every kind of record was made: {seen:?}");
 }

@@ -61,7 +61,12 @@ pub fn write_image(path: &Path, image: &RenderedImage) -> Result<()> {
     write_atomically(path, &bytes)
 }
 
-/// The file's bytes, encoded in memory.
+/// `bytes` (an image `encode` made) into `path`, whole or not at all: through a temporary
+/// file beside it, renamed over it (`write_image` in two steps, for a caller that times them).
+pub fn write_encoded(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomically(path, bytes)
+}
+
 /// `image` encoded as `kind` in memory (what `write_image` writes; `vkshade render -o -`
 /// sends it to stdout); `path` names it in errors.
 pub fn encode(path: &Path, kind: OutputKind, image: &RenderedImage) -> Result<Vec<u8>> {

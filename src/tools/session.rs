@@ -155,6 +155,10 @@ pub struct Frame {
     pub updated: bool,
     /// The set-up, for the image that started the device.
     pub setup: Option<Setup>,
+    /// With `max_error`: the milliseconds its measurements took (and its cache's reading).
+    pub max_error_ms: Option<f64>,
+    /// The milliseconds of the render itself: recording, the device's work, the readback.
+    pub render_ms: f64,
 }
 
 /// What an upload was made from: the same key means `update` can bring it to a new scene
@@ -290,6 +294,7 @@ impl Session {
             Ok(Some(estimate.triangles))
         };
         let mut early_meshes = None;
+        let mut max_error_ms = None;
         let mut prepared = None;
         if !shared {
             self.upload = None;
@@ -334,6 +339,7 @@ impl Session {
                 }
                 let (mut scene, mut settings) = (scene.clone(), settings);
                 if let Some(max_error) = max_error {
+                    let searching = Instant::now();
                     let ask = crate::tools::pick::Ask {
                         shading: fixed_shading,
                         samples: fixed_samples,
@@ -349,6 +355,7 @@ impl Session {
                     let model = picked.settings.shading.model;
                     meshes = prepared_meshes(&picked.scene, model).map_err(at(Step::Meshes))?;
                     (scene, settings) = (picked.scene, picked.settings);
+                    max_error_ms = Some(searching.elapsed().as_secs_f64() * 1e3);
                 }
                 let start = Instant::now();
                 let variants = [settings.shading.model];
@@ -372,8 +379,10 @@ impl Session {
                 (scene, settings, uploaded)
             }
         };
+        let rendering = Instant::now();
         let (image, stats) =
             renderer.render_with_stats(&mut uploaded, &settings).map_err(at(Step::Render))?;
+        let render_ms = rendering.elapsed().as_secs_f64() * 1e3;
         let explanation = match (prepared, renderer.explanation()) {
             (Some(p), Some(e)) if p.pipeline == e.pipeline => Some(p),
             (_, e) => e,
@@ -392,6 +401,8 @@ impl Session {
             triangles,
             updated: shared,
             setup: self.setup.take(),
+            max_error_ms,
+            render_ms,
         })
     }
 

@@ -14,7 +14,7 @@ use super::jobs::{
     collision, complete, load_jobs, pattern_error, shard_range, Frames, Item, Items, Job,
 };
 use super::progress::Progress;
-use vkshade::cpu::image_file::{encode, write_image, OutputKind};
+use vkshade::cpu::image_file::{encode, write_encoded, OutputKind};
 use vkshade::gpu::explain::FrameFacts;
 use vkshade::session::{Note, Request, Session, SessionDesc, Setup, Step};
 use vkshade::{RenderOptions, RenderSettings, Renderer, RendererDesc, Scene, Setting};
@@ -47,6 +47,20 @@ struct Rendered {
     updated: bool,
     /// The set-up, for the image that started the device.
     setup: Option<Setup>,
+    /// Where the image's time went (`--json`'s `timings`).
+    timings: Timings,
+}
+
+/// An image's time by step, in milliseconds: the device's start and first upload (the image
+/// that started them), `--max-error`'s measurements, the render (recording, the device's work,
+/// the readback), the encoding, the write.
+#[derive(Clone, Copy, Debug, Default)]
+struct Timings {
+    setup: Option<f64>,
+    max_error: Option<f64>,
+    render: f64,
+    encode: f64,
+    write: f64,
 }
 
 /// Descriptor 1 was closed when the process started (`guard_standard_descriptors`).
@@ -230,6 +244,10 @@ impl Batch<'_> {
         if messages > 0 {
             return Err(anyhow!("the Vulkan validation layer reported {messages} message(s) (printed above); no image written"));
         }
+        let ms = |since: Instant| since.elapsed().as_secs_f64() * 1e3;
+        let encoding = Instant::now();
+        let bytes = encode(item.output.as_deref().unwrap_or(Path::new("-")), kind, &frame.image)?;
+        let (encode_ms, writing) = (ms(encoding), Instant::now());
         match &item.output {
             Some(path) => {
                 // A numbered sequence or a pattern names folders that may not exist yet.
@@ -237,14 +255,13 @@ impl Batch<'_> {
                     std::fs::create_dir_all(folder)
                         .with_context(|| format!("{}: creating the folder", path.display()))?;
                 }
-                write_image(path, &frame.image)?
+                write_encoded(path, &bytes)?
             }
             None => {
                 use std::io::Write;
                 if STDOUT_CLOSED.load(std::sync::atomic::Ordering::SeqCst) {
                     return Err(anyhow!("-o -: stdout is closed; the image was not written"));
                 }
-                let bytes = encode(Path::new("-"), kind, &frame.image)?;
                 let mut stdout = std::io::stdout().lock();
                 stdout
                     .write_all(&bytes)
@@ -252,6 +269,13 @@ impl Batch<'_> {
                     .context("writing the image to stdout")?;
             }
         }
+        let timings = Timings {
+            setup: frame.setup.filter(|s| s.ready > 0.0).map(|s| s.ready),
+            max_error: frame.max_error_ms,
+            render: frame.render_ms,
+            encode: encode_ms,
+            write: ms(writing),
+        };
         Ok(Rendered {
             settings: frame.settings,
             ms: started.elapsed().as_secs_f64() * 1e3,
@@ -260,8 +284,27 @@ impl Batch<'_> {
             drawn: frame.stats.triangles,
             updated: frame.updated,
             setup: frame.setup.filter(|s| s.ready > 0.0),
+            timings,
         })
     }
+}
+
+/// What a run ran on, for its `--json` record: vkshade's version and git commit (where the
+/// build knew it), the device and driver (None before one started), the host, and the CPU
+/// threads (vkshade's own, and lavapipe's where `LP_NUM_THREADS` says).
+pub fn run_record(renderer: Option<&Renderer>) -> serde_json::Value {
+    let host =
+        std::fs::read_to_string("/proc/sys/kernel/hostname").ok().map(|h| h.trim().to_string());
+    let lavapipe = std::env::var("LP_NUM_THREADS").ok().and_then(|t| t.parse::<u32>().ok());
+    serde_json::json!({
+        "version": env!("CARGO_PKG_VERSION"),
+        "commit": option_env!("VKSHADE_GIT_COMMIT"),
+        "device": renderer.map(|r| r.info().name.clone()),
+        "driver": renderer.map(|r| format!("{} {}", r.info().driver_name, r.info().driver_info)),
+        "host": host,
+        "threads": vkshade::threads::cpu_threads(),
+        "lavapipe_threads": lavapipe,
+    })
 }
 
 /// This process's peak resident set size so far (VmHWM of /proc/self/status), in bytes.
@@ -424,6 +467,11 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
                                 "pipeline_ms": s.pipeline, "ready_ms": s.ready,
                             })),
                         "peak_rss": peak_rss(),
+                        "timings": {
+                            "setup_ms": r.timings.setup, "max_error_ms": r.timings.max_error,
+                            "render_ms": r.timings.render, "encode_ms": r.timings.encode,
+                            "write_ms": r.timings.write,
+                        },
                         })
                     );
                 } else if !options.quiet {
@@ -468,6 +516,7 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
     }
     let seconds = started.elapsed().as_secs_f64();
     if options.json {
+        println!("{}", serde_json::json!({"run": run_record(session.session.started())}));
         println!(
             "{}",
             serde_json::json!({"summary": {
