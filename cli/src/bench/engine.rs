@@ -190,9 +190,14 @@ pub fn run(
     let mut renderer = Renderer::new(&desc)?;
     let machine = Machine::of(&renderer);
     let mut points = Vec::new();
-    let total = 5;
-    for (step, segments) in [64u32, 512].into_iter().enumerate() {
-        progress(2 * step, total, &format!("{segments} segments, 1024x1024"));
+    // Progress in frames weighted by their pixels (a 1024² frame counts 4, a 512² one 1), so
+    // that the time left follows the work: in steps, a 200 s step after a short one was
+    // said to need 11 s.
+    let (timed, looped, changing) = (2 * (frames + 5) * 4, loop_frames, 10 * frames);
+    let total = 2 * (timed + 9 * looped) + changing;
+    let mut done = 0;
+    for segments in [64u32, 512] {
+        progress(done, total, &format!("{segments} segments, 1024x1024"));
         let scene = engine_scene(segments, 1024);
         let mut uploaded = renderer.upload(&scene, &[ShadingModel::Phong])?;
         let triangles = uploaded.triangle_count;
@@ -209,7 +214,8 @@ pub fn run(
             });
         }
         drop(uploaded);
-        progress(2 * step + 1, total, &format!("{segments} segments, frames in flight"));
+        done += timed;
+        progress(done, total, &format!("{segments} segments, frames in flight"));
         let scene = engine_scene(segments, 512);
         let triangles_512 = triangles;
         // Alternate the in-flight counts over three rounds; the median of each.
@@ -217,6 +223,8 @@ pub fn run(
         for _ in 0..3 {
             for (i, in_flight) in [1u32, 2, 3].into_iter().enumerate() {
                 elapsed[i].push(in_flight_loop(&scene, loop_frames, in_flight, device.clone())?);
+                done += looped;
+                progress(done, total, &format!("{segments} segments, {in_flight} in flight"));
             }
         }
         for (i, in_flight) in [1u32, 2, 3].into_iter().enumerate() {
@@ -232,7 +240,7 @@ pub fn run(
             });
         }
     }
-    progress(4, total, "changing the objects, instances");
+    progress(done, total, "changing the objects, instances");
     let change_rounds = 10;
     let base = engine_scene(512, 512);
     let changes = super::changes::run(&mut renderer, &base, change_rounds, frames)?;
