@@ -51,11 +51,10 @@ fn gallery() -> &'static (PathBuf, Numbers) {
         assert!(total >= 39, "{stdout}");
         let csv = std::fs::read_to_string(dir.join("numbers.csv")).unwrap();
         let mut numbers = HashMap::new();
-        for line in csv.lines().skip(1) {
-            let fields: Vec<&str> = line.split(',').collect();
-            assert_eq!(fields.len(), 3, "{line}");
+        for fields in vkshade_cli::bench::table::parse(&csv).into_iter().skip(1) {
+            assert_eq!(fields.len(), 3, "{fields:?}");
             let value: f64 = fields[2].parse().unwrap();
-            assert!(value.is_finite(), "{line}");
+            assert!(value.is_finite(), "{fields:?}");
             numbers.insert((fields[0].to_string(), fields[1].to_string()), value);
         }
         (dir, numbers)

@@ -29,15 +29,60 @@ impl<T> Column<T> {
     }
 }
 
-/// The CSV: a header line of the names, then a line per row.
+/// The CSV: a header line of the names, then a line per row, every field quoted where it
+/// must be (RFC 4180): a scene named `a,b.toml` is one field.
 pub fn csv<'a, T: 'a>(columns: &[Column<T>], rows: impl IntoIterator<Item = &'a T>) -> String {
     let cells: Vec<Cell<T>> = columns.iter().filter_map(|c| c.csv).collect();
-    let mut out = cells.iter().map(|c| c.0).collect::<Vec<_>>().join(",");
+    let mut out = cells.iter().map(|c| field(c.0)).collect::<Vec<_>>().join(",");
     out.push('\n');
     for row in rows {
-        let _ = writeln!(out, "{}", cells.iter().map(|c| (c.1)(row)).collect::<Vec<_>>().join(","));
+        let line = cells.iter().map(|c| field(&(c.1)(row)).into_owned()).collect::<Vec<_>>();
+        let _ = writeln!(out, "{}", line.join(","));
     }
     out
+}
+
+/// One CSV field: as it is, or in double quotes (a quote doubled) where it holds a comma, a
+/// quote or a line break.
+pub fn field(text: &str) -> std::borrow::Cow<'_, str> {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\"")).into()
+    } else {
+        text.into()
+    }
+}
+
+/// The records of a CSV text (RFC 4180: quoted fields may hold commas, doubled quotes and
+/// line breaks), each a list of fields; blank lines are skipped.
+pub fn parse(text: &str) -> Vec<Vec<String>> {
+    let (mut records, mut record, mut field) = (Vec::new(), Vec::new(), String::new());
+    let (mut quoted, mut chars) = (false, text.chars().peekable());
+    while let Some(c) = chars.next() {
+        match (quoted, c) {
+            (true, '"') if chars.peek() == Some(&'"') => {
+                chars.next();
+                field.push('"');
+            }
+            (true, '"') => quoted = false,
+            (true, c) => field.push(c),
+            (false, '"') => quoted = true,
+            (false, ',') => record.push(std::mem::take(&mut field)),
+            (false, '\r') => {}
+            (false, '\n') => {
+                record.push(std::mem::take(&mut field));
+                if record.len() > 1 || !record[0].is_empty() {
+                    records.push(std::mem::take(&mut record));
+                }
+                record.clear();
+            }
+            (false, c) => field.push(c),
+        }
+    }
+    if !field.is_empty() || !record.is_empty() {
+        record.push(field);
+        records.push(record);
+    }
+    records
 }
 
 /// A Markdown table: the headings, the rule, then a line per row.
@@ -65,6 +110,19 @@ mod tests {
         ];
         let rows = [(1, 2.5), (2, 0.125)];
         assert_eq!(csv(&columns, &rows), "id,ms\n1,2.5000\n2,0.1250\n");
+        let named: [Column<&str>; 2] =
+            [Column::csv(("scene", |r| r.to_string())), Column::csv(("n", |_| "1".into()))];
+        let text = csv(&named, &["a,b.toml", "say \"hi\"", "two\nlines", "plain"]);
+        assert_eq!(
+            text,
+            "scene,n\n\"a,b.toml\",1\n\"say \"\"hi\"\"\",1\n\"two\nlines\",1\nplain,1\n"
+        );
+        let records = parse(&text);
+        assert_eq!(records.len(), 5);
+        assert!(records.iter().all(|r| r.len() == 2), "{records:?}");
+        assert_eq!(records[1][0], "a,b.toml");
+        assert_eq!(records[2][0], "say \"hi\"");
+        assert_eq!(records[3][0], "two\nlines");
         assert_eq!(
             markdown(&columns, &rows),
             "| time ms | note |\n|---|---|\n| 2.50 | * |\n| 0.12 |  |\n"

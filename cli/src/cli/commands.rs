@@ -277,13 +277,9 @@ pub struct BenchOptions {
 
 /// The rows of a CSV as (header, value) maps.
 fn csv_rows(text: &str) -> Vec<Vec<(String, String)>> {
-    let mut lines = text.lines();
-    let header: Vec<String> =
-        lines.next().unwrap_or_default().split(',').map(String::from).collect();
-    lines
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| header.iter().cloned().zip(l.split(',').map(String::from)).collect())
-        .collect()
+    let mut records = vkshade_cli::bench::table::parse(text).into_iter();
+    let header = records.next().unwrap_or_default();
+    records.map(|r| header.iter().cloned().zip(r).collect()).collect()
 }
 
 /// A CSV cell as JSON: a number where it reads as one, true/false, null for an empty cell.
@@ -394,10 +390,12 @@ pub fn bench(
     let mut slower = 0;
     if let Some(old) = &baseline {
         let mut compared = 0;
+        // The baseline's points by key, once: a search of it per point was quadratic.
+        let before_of: std::collections::HashMap<_, _> =
+            old.iter().rev().map(|r| (point_key(r), r)).collect();
         for row in &rows {
             let key = point_key(row);
-            let Some(before) = old.iter().find(|r| point_key(r) == key).and_then(|r| wall(r))
-            else {
+            let Some(before) = before_of.get(&key).and_then(|r| wall(r)) else {
                 continue;
             };
             let Some(now) = wall(row) else { continue };

@@ -172,7 +172,9 @@ pub fn write_pages(gallery: &Gallery, dir: &Path) -> Result<()> {
             let v = format_value(n.value);
             let _ = writeln!(html, "<tr><td>{}</td><td>{v}</td></tr>", html_escape(&n.name));
             let _ = writeln!(md, "| {} | {v} |", n.name);
-            let _ = writeln!(csv, "{},{},{:e}", f.name, n.name.replace(',', ";"), n.value);
+            let field = crate::bench::table::field;
+            let (figure, number) = (field(f.name), field(&n.name));
+            let _ = writeln!(csv, "{figure},{number},{:e}", n.value);
         }
         html.push_str("</table>\n");
         md.push('\n');
