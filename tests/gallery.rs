@@ -161,8 +161,8 @@ fn each_figure_claim_holds_on_its_numbers() {
     assert!(number("variants", "rmse flat 24") > number("variants", "rmse phong 24"));
     // Attenuation: constant < linear < quadratic fall-off.
     let falloff = |k: &str| number("lights", &format!("near over far {k}"));
-    assert!(falloff("constant [1; 0; 0]") < falloff("linear [0; 1; 0]"));
-    assert!(falloff("linear [0; 1; 0]") < falloff("quadratic [0; 0; 1]"));
+    assert!(falloff("constant [1, 0, 0]") < falloff("linear [0, 1, 0]"));
+    assert!(falloff("linear [0, 1, 0]") < falloff("quadratic [0, 0, 1]"));
     // The silhouette: the coarse outline is not the exact one.
     assert!(number("silhouette", "coverage mismatch 10 segments") > 0.0);
 }

@@ -30,7 +30,7 @@ impl<T> Column<T> {
 }
 
 /// The CSV: a header line of the names, then a line per row, every field quoted where it
-/// must be (RFC 4180): a scene named `a,b.toml` is one field.
+/// must be (RFC 4180): a scene whose name holds a comma is one field.
 pub fn csv<'a, T: 'a>(columns: &[Column<T>], rows: impl IntoIterator<Item = &'a T>) -> String {
     let cells: Vec<Cell<T>> = columns.iter().filter_map(|c| c.csv).collect();
     let mut out = cells.iter().map(|c| field(c.0)).collect::<Vec<_>>().join(",");
