@@ -63,7 +63,7 @@ fn main() -> ExitCode {
             // With --json a failure of the whole run is a record too, on stdout where a
             // reader of the records looks (and the line on stderr as ever).
             if json {
-                let kind = cli::batch::kind_of(&e);
+                let kind = cli::records::kind_of(&e);
                 println!(
                     "{}",
                     serde_json::json!({"status": "failed", "run": true, "error": line, "kind": kind})

@@ -41,6 +41,12 @@ pub fn available() -> Option<Available> {
     }
 }
 
+/// The default limit in bytes (`available`'s): the memory available, or what the cgroup has
+/// left where that is less; none where neither can be read.
+pub fn default_limit() -> Option<u64> {
+    available().map(|a| a.bytes)
+}
+
 /// `MemAvailable` of /proc/meminfo, in bytes.
 fn mem_available(meminfo: &str) -> Option<u64> {
     let line = meminfo.lines().find(|l| l.starts_with("MemAvailable:"))?;

@@ -308,13 +308,6 @@ fn bytes_per_pixel(settings: &RenderSettings, readback: Readback) -> u64 {
     samples * (colour + 4) + resolve + host + depth
 }
 
-/// The default limit: the memory available now (`MemAvailable` of /proc/meminfo), or what
-/// the process's cgroup has left where that is less (`gpu::available`); none where neither can
-/// be read.
-pub fn default_limit() -> Option<u64> {
-    super::available::available().map(|a| a.bytes)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -28,7 +28,7 @@ pub struct SessionDesc {
     /// The renderer it starts on its first render.
     pub renderer: RendererDesc,
     /// The memory budget in bytes; None: the memory the system has available
-    /// (`gpu::budget::default_limit`).
+    /// (`gpu::available::default_limit`).
     pub max_memory: Option<u64>,
     /// Pick, for every image, the cheapest shading model and sample count whose RMSE against
     /// the reference stays within this (`tools::pick`); None: render as asked.

@@ -289,24 +289,6 @@ impl Batch<'_> {
     }
 }
 
-/// What a run ran on, for its `--json` record: vkshade's version and git commit (where the
-/// build knew it), the device and driver (None before one started), the host, and the CPU
-/// threads (vkshade's own, and lavapipe's where `LP_NUM_THREADS` says).
-pub fn run_record(renderer: Option<&Renderer>) -> serde_json::Value {
-    let host =
-        std::fs::read_to_string("/proc/sys/kernel/hostname").ok().map(|h| h.trim().to_string());
-    let lavapipe = std::env::var("LP_NUM_THREADS").ok().and_then(|t| t.parse::<u32>().ok());
-    serde_json::json!({
-        "version": env!("CARGO_PKG_VERSION"),
-        "commit": option_env!("VKSHADE_GIT_COMMIT"),
-        "device": renderer.map(|r| r.info().name.clone()),
-        "driver": renderer.map(|r| format!("{} {}", r.info().driver_name, r.info().driver_info)),
-        "host": host,
-        "threads": vkshade::threads::cpu_threads(),
-        "lavapipe_threads": lavapipe,
-    })
-}
-
 /// This process's peak resident set size so far (VmHWM of /proc/self/status), in bytes.
 fn peak_rss() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -497,7 +479,7 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
                     output: Some(&item.output),
                     frame: item.frame,
                     message: &message,
-                    kind: kind_of(&e),
+                    kind: super::records::kind_of(&e),
                 };
                 report_failure(options, &progress, failure);
                 // A failed job leaves nothing to share.
@@ -516,7 +498,10 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
     }
     let seconds = started.elapsed().as_secs_f64();
     if options.json {
-        println!("{}", serde_json::json!({"run": run_record(session.session.started())}));
+        println!(
+            "{}",
+            serde_json::json!({"run": super::records::run_record(session.session.started())})
+        );
         println!(
             "{}",
             serde_json::json!({"summary": {
@@ -577,33 +562,6 @@ struct Failure<'a> {
     message: &'a str,
     /// `Error::kind` of the library's error, in its words ("input", "device"...).
     kind: &'static str,
-}
-
-/// The kind of a failure: the library error's (`ErrorKind`), a file system's, or input.
-pub fn kind_of(error: &anyhow::Error) -> &'static str {
-    if let Some(e) = error.chain().find_map(|c| c.downcast_ref::<vkshade::Error>()) {
-        return kind_name(e.kind());
-    }
-    if error.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some()) {
-        return "file_system";
-    }
-    "input"
-}
-
-/// `ErrorKind` as the JSON records write it.
-pub fn kind_name(kind: vkshade::ErrorKind) -> &'static str {
-    use vkshade::ErrorKind as K;
-    match kind {
-        K::Input => "input",
-        K::Unsupported => "unsupported",
-        K::Environment => "environment",
-        K::Device => "device",
-        K::DeviceLost => "device_lost",
-        K::FileSystem => "file_system",
-        K::Misuse => "misuse",
-        K::Internal => "internal",
-        _ => "other",
-    }
 }
 
 /// `vkshade render` from its arguments; Ok(false) when some image failed (each said why).

@@ -138,7 +138,7 @@ pub fn diff(test: &Path, reference: &Path, options: &DiffOptions) -> anyhow::Res
                     "relative": h.relative,
                 },
                 "exceeded": exceeded,
-                "run": super::batch::run_record(None),
+                "run": super::records::run_record(None),
             })
         );
     } else {
@@ -370,7 +370,7 @@ pub fn bench(
                 serde_json::json!({"target": t.name, "status": status(t.met), "detail": t.detail})
             );
         }
-        println!("{}", serde_json::json!({"run": super::batch::run_record(Some(&renderer))}));
+        println!("{}", serde_json::json!({"run": super::records::run_record(Some(&renderer))}));
     } else {
         println!(
             "{} points on {}; results in {}",
@@ -528,7 +528,7 @@ pub fn info(device: Option<String>, json: bool) -> anyhow::Result<()> {
                 "devices": candidates,
                 "chosen": {"index": info.choice.index, "name": info.name, "reason": info.choice.reason},
                 "passed_over": info.choice.rejected,
-                "run": super::batch::run_record(Some(&renderer)),
+                "run": super::records::run_record(Some(&renderer)),
                 "driver": {"name": info.driver_name, "info": info.driver_info},
                 "limits": {
                     "largest_image": [max_w, max_h],

@@ -7,6 +7,7 @@ pub mod commands;
 pub mod drivers;
 pub mod jobs;
 pub mod progress;
+pub mod records;
 
 /// A mistake in the command itself (flags that do not fit together, an output pattern that
 /// does not fit `--frames`): said once, with exit status 2 like clap's own usage errors.
