@@ -404,6 +404,33 @@ fn usage_errors_keep_clap_s_message() {
         images.push(std::fs::read(&out).unwrap());
     }
     assert_eq!(images[0], images[1]);
+    // `reference` and `gallery` say what they wrote as JSON too, with the run.
+    let out = dir.join("truth.exr");
+    let made = run(&[
+        "reference",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "--json",
+        "-q",
+    ]);
+    let record = &json_lines(&made)[0];
+    assert_eq!(record["status"], "written", "{record}");
+    assert_eq!(record["output"], out.display().to_string());
+    assert_eq!(record["run"]["version"], env!("CARGO_PKG_VERSION"));
+    let sheets = dir.join("sheets");
+    let made = run(&["gallery", "-o", sheets.to_str().unwrap(), "--tile", "32", "--json", "-q"]);
+    assert!(made.status.success(), "{}", stderr(&made));
+    let record = &json_lines(&made)[0];
+    assert_eq!(record["figures"], 16, "{record}");
+    assert!(record["run"]["device"].is_string(), "{record}");
+    let (claims, held) =
+        (record["claims"].as_u64().unwrap(), record["claims_held"].as_u64().unwrap());
+    assert_eq!(claims - held, record["not_holding"].as_array().unwrap().len() as u64, "{record}");
 }
 
 /// `--quiet` leaves errors alone on stderr: an upload's warning (a shadowed directional light

@@ -45,9 +45,11 @@ fn main() -> ExitCode {
     cli::drivers::limit_threads(cli.threads);
     let json = match &cli.command {
         Command::Render(args) => args.json,
-        Command::Bench { json, .. } | Command::Diff { json, .. } | Command::Info { json, .. } => {
-            *json
-        }
+        Command::Bench { json, .. }
+        | Command::Diff { json, .. }
+        | Command::Info { json, .. }
+        | Command::Reference { json, .. }
+        | Command::Gallery { json, .. } => *json,
         _ => false,
     };
     match run(cli) {
@@ -111,10 +113,21 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             page.render(&mut std::io::stdout())?;
             Ok(())
         }
-        Command::Gallery { out, tile, device, .. } => commands::gallery(&out, tile, device),
+        Command::Gallery { out, tile, device, json, .. } => {
+            commands::gallery(&out, tile, device, json)
+        }
         Command::Reference {
-            scene, output, samples_per_axis, tessellated, width, height, ..
-        } => commands::reference(&scene, &output, samples_per_axis, tessellated, width, height),
+            scene,
+            output,
+            samples_per_axis,
+            tessellated,
+            width,
+            height,
+            json,
+            ..
+        } => {
+            commands::reference(&scene, &output, samples_per_axis, tessellated, width, height, json)
+        }
         Command::Diff { test, reference, threshold, fail_above, json, background, difference } => {
             let options =
                 commands::DiffOptions { threshold, background, difference, fail_above, json };

@@ -194,6 +194,9 @@ pub enum Command {
         /// No progress lines (errors are still printed).
         #[arg(short, long)]
         quiet: bool,
+        /// One JSON object on stdout: what was written, and the run.
+        #[arg(long)]
+        json: bool,
     },
     /// Compare an image with a reference: RMSE, PSNR, worst pixel, pixels beyond a threshold,
     /// coverage mismatch and the brightest highlight's error.
@@ -230,6 +233,9 @@ pub enum Command {
         /// No progress lines (errors are still printed).
         #[arg(short, long)]
         quiet: bool,
+        /// One JSON object on stdout: the figures and claims written, and the run.
+        #[arg(long)]
+        json: bool,
         /// Width and height of each render in the sheets, in pixels (32 to 1024).
         #[arg(long, value_name = "N", default_value_t = 192)]
         tile: u32,

@@ -431,6 +431,7 @@ pub fn reference(
     tessellated: bool,
     width: Option<u32>,
     height: Option<u32>,
+    json: bool,
 ) -> anyhow::Result<()> {
     OutputKind::from_path(output)?;
     let scene = Scene::load(scene_path)?;
@@ -444,6 +445,7 @@ pub fn reference(
     }
     let options =
         vkshade::cpu::reference::ReferenceOptions { samples_per_axis, exact_shapes: !tessellated };
+    let started = std::time::Instant::now();
     let mut progress = Progress::new("reference", false);
     let image = vkshade::cpu::reference::render_with_progress(
         &scene,
@@ -453,10 +455,23 @@ pub fn reference(
     )?;
     progress.step(settings.height as usize, settings.height as usize, "done");
     write_image(output, &image)?;
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "status": "written", "scene": scene_path.display().to_string(),
+                "output": output.display().to_string(), "width": settings.width,
+                "height": settings.height, "samples_per_axis": samples_per_axis,
+                "ms": started.elapsed().as_secs_f64() * 1e3,
+                "run": super::records::run_record(None),
+            })
+        );
+    }
     Ok(())
 }
 
-pub fn gallery(out: &Path, tile: u32, device: Option<String>) -> anyhow::Result<()> {
+pub fn gallery(out: &Path, tile: u32, device: Option<String>, json: bool) -> anyhow::Result<()> {
+    let started = std::time::Instant::now();
     let desc = RendererDesc {
         device,
         validation: validation_from_env(),
@@ -477,6 +492,24 @@ pub fn gallery(out: &Path, tile: u32, device: Option<String>) -> anyhow::Result<
     }
     let claims: Vec<_> = gallery.figures.iter().flat_map(|f| &f.claims).collect();
     let holding = claims.iter().filter(|c| c.holds).count();
+    if json {
+        let failing: Vec<serde_json::Value> = gallery
+            .figures
+            .iter()
+            .flat_map(|f| f.claims.iter().filter(|c| !c.holds).map(move |c| (f, c)))
+            .map(|(f, c)| serde_json::json!({"figure": f.name, "claim": c.text}))
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({
+                "status": "written", "output": out.display().to_string(),
+                "figures": gallery.figures.len(), "claims": claims.len(), "claims_held": holding,
+                "not_holding": failing, "ms": started.elapsed().as_secs_f64() * 1e3,
+                "run": super::records::run_record(Some(&renderer)),
+            })
+        );
+        return Ok(());
+    }
     println!(
         "{} figures, {holding} of {} claims hold; {}",
         gallery.figures.len(),
