@@ -657,9 +657,9 @@ fn the_first_image_reports_its_set_up_by_stage() {
 /// A real Slurm job array: `examples/cluster/slurm-local.sh` starts a private one-node
 /// cluster (munged, slurmctld, slurmd) and submits `examples/cluster/slurm.sh` as
 /// `sbatch --array=0-3` over a job list; every image equals a single process's, byte for
-/// byte, and each is rendered by one task only. Then two images are lost and a third cut in
-/// half (what a task killed mid-way would leave, were writes not whole): submitting again
-/// renders those three and skips the rest. Skipped, saying why, where Slurm is not installed
+/// byte, and each is rendered by one task only. Then a task is cancelled mid-write (as a
+/// preemption), an image lost and another cut in half: submitting again renders those three
+/// and skips the rest. Skipped, saying why, where Slurm is not installed
 /// or its daemons cannot start (not root); scripts/test.sh installs it.
 #[test]
 fn a_slurm_job_array_renders_every_shard_and_resumes() {
@@ -744,10 +744,34 @@ fn a_slurm_job_array_renders_every_shard_and_resumes() {
             "{name}"
         );
     }
-    // Lost and broken outputs: only those are rendered again.
+    // A task preempted mid-way: every write pauses 1.5 s with its temporary file open, and
+    // task 1 is cancelled (SIGTERM) after its first image, while it writes its second. Its
+    // temporary file is removed, its second image is missing; the others are whole.
+    for i in 0..8 {
+        std::fs::remove_file(dir.join("array").join(format!("out/{i}.png"))).unwrap();
+    }
+    let cancelled = Command::new("bash")
+        .arg(&script)
+        .args(["4", "--jobs", "jobs.jsonl", "--json"])
+        .current_dir(dir.join("array"))
+        .env("VKSHADE", env!("CARGO_BIN_EXE_vkshade"))
+        .env("VKSHADE_SLURM_CANCEL", "1")
+        .env("VKSHADE_FAULT_WRITE_PAUSE_MS", "1500")
+        .env_remove("VKSHADE_VALIDATION")
+        .output()
+        .unwrap();
+    assert_eq!(cancelled.status.code(), Some(1), "{}", stderr(&cancelled));
+    let task_1: Vec<String> = records(&cancelled)
+        .iter()
+        .filter(|(t, r)| *t == 1 && r["status"] == "rendered")
+        .map(|(_, r)| r["output"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(task_1, ["out/2.png"], "task 1 wrote its first image only: {}", stderr(&cancelled));
+    assert!(!dir.join("array/out/3.png").exists(), "{}", stderr(&cancelled));
+    assert!(partials(&dir.join("array")).is_empty(), "the cancelled write left its temporary file");
+    // Also a lost and a broken output: only these three are rendered again.
     std::fs::remove_file(dir.join("array/out/1.png")).unwrap();
-    std::fs::remove_file(dir.join("array/out/6.png")).unwrap();
-    let cut = dir.join("array/out/3.png");
+    let cut = dir.join("array/out/6.png");
     let bytes = std::fs::read(&cut).unwrap();
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let again = submit();

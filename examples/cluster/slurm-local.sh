@@ -6,7 +6,10 @@
 # cluster. The exit status is non-zero if any task failed. For trying the job array without
 # a cluster, and for the tests; on a real cluster run `sbatch` yourself. Needs the Debian
 # packages slurm-wlm and munge; run as root (the daemons run as this user). Paths in
-# RENDER-ARGS are taken from the current folder.
+# RENDER-ARGS are taken from the current folder. With VKSHADE_SLURM_CANCEL=K, task K is
+# cancelled (scancel: SIGTERM, as a preemption) once it has said its first image, and the
+# status is 1 (the run is incomplete): for showing that a resubmission renders only what is
+# missing.
 set -euo pipefail
 if [ $# -lt 2 ]; then
   echo "usage: $0 N RENDER-ARGS..." >&2
@@ -83,8 +86,25 @@ for _ in $(seq 100); do
   sleep 0.2
 done
 status=0
-sbatch --wait --quiet --array="0-$((n - 1))" --cpus-per-task=1 --chdir="$PWD" \
-  --output="$work/log/task-%a.out" --export=ALL "$here/slurm.sh" "$@" || status=$?
+submit=(--array="0-$((n - 1))" --cpus-per-task=1 --chdir="$PWD" --output="$work/log/task-%a.out"
+  --export=ALL "$here/slurm.sh" "$@")
+if [ -n "${VKSHADE_SLURM_CANCEL:-}" ]; then
+  cancel="$VKSHADE_SLURM_CANCEL"
+  job="$(sbatch --parsable "${submit[@]}")"
+  job="${job%%;*}"
+  for _ in $(seq 600); do
+    grep -q '"rendered"' "$work/log/task-$cancel.out" 2>/dev/null && break
+    sleep 0.1
+  done
+  scancel "${job}_${cancel}"
+  for _ in $(seq 1200); do
+    [ -z "$(squeue -h -j "$job" 2>/dev/null)" ] && break
+    sleep 0.1
+  done
+  status=1
+else
+  sbatch --wait --quiet "${submit[@]}" || status=$?
+fi
 for task in $(seq 0 $((n - 1))); do
   if [ -f "$work/log/task-$task.out" ]; then
     sed "s/^/task $task: /" "$work/log/task-$task.out" >&2
