@@ -256,6 +256,11 @@ fn each_bad_job_fails_alone_at_its_line_and_frame() {
     let width = failed.iter().find(|r| r["output"] == d.as_str()).expect("the width's record");
     assert_eq!(width["job"], format!("{}:20: job[3]", jobs.display()));
     assert_eq!(width["kind"], "input");
+    // Every record names its job's place: one that could not be read, and one rendered.
+    let misspelt = failed.iter().find(|r| r["error"].as_str().unwrap().contains("widht")).unwrap();
+    assert_eq!(misspelt["job"], format!("{}:13: job[1]", jobs.display()), "{misspelt}");
+    let rendered = records.iter().find(|r| r["status"] == "rendered").unwrap();
+    assert_eq!(rendered["job"], format!("{}:3: job[0]", jobs.display()), "{rendered}");
     let frame = failed.iter().find(|r| r["frame"] == 1).expect("frame 1's record");
     assert_eq!(frame["output"], dir.join("e_1.png").display().to_string());
     assert_eq!(frame["kind"], "file_system", "{frame}");

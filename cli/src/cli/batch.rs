@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use super::commands::{name_the_setting, validation_from_env, Overrides};
 use super::jobs::{
-    collision, complete, load_jobs, pattern_error, shard_range, Frames, Item, Items, Job,
+    collision, complete, load_jobs, pattern_error, shard_range, Frames, Item, Items, Job, JobError,
 };
 use super::progress::Progress;
 use vkshade::cpu::image_file::{encode, write_encoded, OutputKind};
@@ -302,7 +302,7 @@ fn display(output: &Option<PathBuf>) -> String {
 
 /// Renders every job's images (this shard's), one line or JSON object each; Ok(false) when
 /// any failed.
-pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bool> {
+pub fn run(jobs: &[Result<Job, JobError>], options: &Options) -> anyhow::Result<bool> {
     if let Some(words) = collision(jobs, options.frames) {
         return Err(anyhow!(words));
     }
@@ -372,8 +372,16 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
                     }
                     _ => e.clone(),
                 };
-                let failure =
-                    Failure { job, output: None, frame, message: &message, kind: "input" };
+                // A job that could not be read still has its place in the file.
+                let origin = jobs.get(job_index).and_then(|j| j.as_ref().err());
+                let failure = Failure {
+                    job,
+                    origin: origin.map(|e| e.origin.as_str()),
+                    output: None,
+                    frame,
+                    message: &message,
+                    kind: "input",
+                };
                 if said_for == Some(job_index) {
                     if options.json {
                         report_json(&failure);
@@ -397,6 +405,7 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
             let message = "output \"-\": stdout takes one image of one run, and not with --json; give this job a file";
             let failure = Failure {
                 job: Some(job),
+                origin: None,
                 output: Some(&item.output),
                 frame: item.frame,
                 message,
@@ -419,6 +428,7 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
                         "{}",
                         serde_json::json!({
                             "status": "skipped", "scene": job.scene.display().to_string(),
+                            "job": job.origin,
                             "output": path.display().to_string(), "frame": item.frame,
                         })
                     );
@@ -440,6 +450,7 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
                         "{}",
                         serde_json::json!({
                             "status": "rendered", "scene": job.scene.display().to_string(),
+                            "job": job.origin,
                             "output": display(&item.output), "frame": item.frame,
                             "width": s.width, "height": s.height, "samples": s.samples,
                             "shading": s.shading.model.name(), "specular": s.shading.specular.name(),
@@ -476,6 +487,7 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
                 let message = format!("{e:#}").replace('\n', " ");
                 let failure = Failure {
                     job: Some(job),
+                    origin: None,
                     output: Some(&item.output),
                     frame: item.frame,
                     message: &message,
@@ -518,10 +530,9 @@ pub fn run(jobs: &[Result<Job, String>], options: &Options) -> anyhow::Result<bo
 /// and its frame; with --json, a record with the scene, the output, the frame, the job and
 /// the error's kind.
 fn report_failure(options: &Options, progress: &Progress, failure: Failure) {
-    let Failure { job, output, frame, message, kind } = failure;
-    let line = failure_line(job, frame, message);
+    let line = failure_line(failure.job, failure.frame, failure.message);
     if options.json {
-        report_json(&Failure { job, output, frame, message, kind });
+        report_json(&failure);
     }
     // The error line is printed even with --quiet: it is what went wrong.
     progress.println(&format!("error: {line}"));
@@ -541,13 +552,13 @@ fn failure_line(job: Option<&Job>, frame: Option<u32>, message: &str) -> String 
 
 /// The failure's --json record.
 fn report_json(failure: &Failure) {
-    let Failure { job, output, frame, message, kind } = *failure;
+    let Failure { job, origin, output, frame, message, kind } = *failure;
     println!(
         "{}",
         serde_json::json!({
             "status": "failed", "scene": job.map(|j| j.scene.display().to_string()),
             "output": output.map(display), "frame": frame,
-            "job": job.and_then(|j| j.origin.as_deref()),
+            "job": origin.or(job.and_then(|j| j.origin.as_deref())),
             "error": failure_line(job, frame, message), "kind": kind,
         })
     );
@@ -557,6 +568,8 @@ fn report_json(failure: &Failure) {
 #[derive(Clone, Copy)]
 struct Failure<'a> {
     job: Option<&'a Job>,
+    /// Where a job that could not be read is in its file (`job` is None for it).
+    origin: Option<&'a str>,
     output: Option<&'a Option<PathBuf>>,
     frame: Option<u32>,
     message: &'a str,

@@ -156,7 +156,7 @@ fn mistyped_key(table: &toml::Table, region: &str, first: usize) -> Option<(usiz
 /// A job list: JSON Lines (`.jsonl`, `.ndjson`, `.json`: one object per line, blank lines
 /// skipped) or TOML (`[[job]]` tables). Each entry is a job or the one-line error that names
 /// where it is; a file that cannot be read at all is an error.
-pub fn load_jobs(path: &Path) -> anyhow::Result<Vec<Result<Job, String>>> {
+pub fn load_jobs(path: &Path) -> anyhow::Result<Vec<Result<Job, JobError>>> {
     let bytes = vkshade::files::read_regular(path, vkshade::files::MAX_SCENE_BYTES, "job list")?;
     let text =
         std::str::from_utf8(&bytes).map_err(|_| anyhow!("{}: not UTF-8 text", path.display()))?;
@@ -188,16 +188,16 @@ pub fn load_jobs(path: &Path) -> anyhow::Result<Vec<Result<Job, String>>> {
                     let end = starts.get(i + 1).map_or(text.len(), |&e| e.max(start));
                     if let Some((at, e)) = mistyped_key(spanned.get_ref(), &text[start..end], line)
                     {
-                        return Err(format!("{}:{at}: job[{i}]: {e}", path.display()));
+                        let origin = format!("{}:{at}: job[{i}]", path.display());
+                        return Err(JobError { origin, message: e });
                     }
+                    let failed = |message: String| JobError { origin: origin.clone(), message };
                     let raw: RawJob = toml::Value::Table(spanned.into_inner()).try_into().map_err(
                         |e: toml::de::Error| {
-                            let message =
-                                e.message().split_whitespace().collect::<Vec<_>>().join(" ");
-                            format!("{origin}: {message}")
+                            failed(e.message().split_whitespace().collect::<Vec<_>>().join(" "))
                         },
                     )?;
-                    let job = raw.job(folder).map_err(|e| format!("{origin}: {e}"))?;
+                    let job = raw.job(folder).map_err(failed)?;
                     Ok(Job { origin: Some(origin), ..job })
                 })
                 .collect())
@@ -208,19 +208,34 @@ pub fn load_jobs(path: &Path) -> anyhow::Result<Vec<Result<Job, String>>> {
             .filter(|(_, line)| !line.trim().is_empty())
             .map(|(n, line)| {
                 let at = format!("{}:{}", path.display(), n + 1);
+                let failed = |message: String| JobError { origin: at.clone(), message };
                 let raw: RawJob = serde_json::from_str(line).map_err(|e| {
                     let message = e.to_string();
                     let message = message.split(" at line").next().unwrap_or(&message);
-                    match e.classify() {
-                        serde_json::error::Category::Data => format!("{at}: {message}"),
-                        _ => format!("{at}: not a JSON object ({message})"),
-                    }
+                    failed(match e.classify() {
+                        serde_json::error::Category::Data => message.to_string(),
+                        _ => format!("not a JSON object ({message})"),
+                    })
                 })?;
-                let job = raw.job(folder).map_err(|e| format!("{at}: {e}"))?;
+                let job = raw.job(folder).map_err(failed)?;
                 Ok(Job { origin: Some(at), ..job })
             })
             .collect()),
         _ => Err(anyhow!("{}: a job list is JSON Lines (.jsonl) or TOML (.toml)", path.display())),
+    }
+}
+
+/// A job that could not be read: where it is in its job file (`FILE:LINE`, with `job[I]`
+/// in TOML), and what is wrong.
+#[derive(Clone, Debug)]
+pub struct JobError {
+    pub origin: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for JobError {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{}: {}", self.origin, self.message)
     }
 }
 
@@ -305,14 +320,14 @@ fn expand_output(job: &Job, frame: Option<u32>) -> Result<Option<PathBuf>, Strin
 /// frame range of four billion frames takes no more memory than one frame. A job that cannot
 /// be expanded is one item carrying its error.
 pub struct Items<'a> {
-    jobs: &'a [Result<Job, String>],
+    jobs: &'a [Result<Job, JobError>],
     frames: Option<Frames>,
     /// Each job's items end at this index of the run (the running sum of their counts).
     ends: Vec<u64>,
 }
 
 impl<'a> Items<'a> {
-    pub fn new(jobs: &'a [Result<Job, String>], frames: Option<Frames>) -> Items<'a> {
+    pub fn new(jobs: &'a [Result<Job, JobError>], frames: Option<Frames>) -> Items<'a> {
         let mut end = 0u64;
         let ends = jobs
             .iter()
@@ -350,7 +365,7 @@ impl<'a> Items<'a> {
         let start = job_index.checked_sub(1).map_or(0, |j| self.ends[j]);
         let job = match self.jobs.get(job_index)? {
             Ok(job) => job,
-            Err(e) => return Some((job_index, None, Err(e.clone()))),
+            Err(e) => return Some((job_index, None, Err(e.to_string()))),
         };
         let frame = match job.frames.or(self.frames) {
             None => None,
@@ -374,7 +389,7 @@ impl Items<'_> {}
 /// alike), and whose frames overlap (or which have none). Every job of the list, whatever the
 /// shard, so that every shard refuses the same list. Linear in the jobs (a map of their
 /// outputs), never in their frames.
-pub fn collision(jobs: &[Result<Job, String>], frames: Option<Frames>) -> Option<String> {
+pub fn collision(jobs: &[Result<Job, JobError>], frames: Option<Frames>) -> Option<String> {
     let mut seen: std::collections::HashMap<PathBuf, (usize, Option<Frames>)> =
         std::collections::HashMap::new();
     for (index, job) in jobs.iter().enumerate() {
