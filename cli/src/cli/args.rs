@@ -276,7 +276,8 @@ pub struct RenderArgs {
     pub scenes: Vec<PathBuf>,
     /// Output image; .png or .exr picks the format. `{name}` is the scene's file name
     /// without extension, a run of `#` the frame number zero-padded to its length, `-`
-    /// stdout (one image; the format from --format).
+    /// stdout (one image; the format from --format). Missing folders are created (not where
+    /// a part of the path is a file).
     #[arg(short, long, value_name = "OUT.png|OUT.exr|PATTERN|-", required_unless_present = "jobs")]
     pub output: Option<String>,
     /// A job list: JSON Lines (.jsonl) or TOML (.toml) of scene, output and overrides.
