@@ -660,7 +660,8 @@ fn the_first_image_reports_its_set_up_by_stage() {
 /// byte, and each is rendered by one task only. Then a task is cancelled mid-write (as a
 /// preemption), an image lost and another cut in half: submitting again renders those three
 /// and skips the rest. Skipped, saying why, where Slurm is not installed
-/// or its daemons cannot start (not root); scripts/test.sh installs it.
+/// or its cluster cannot start (not root, or the script says status 3, with why); scripts/test.sh
+/// installs it.
 #[test]
 fn a_slurm_job_array_renders_every_shard_and_resumes() {
     let missing: Vec<&str> = ["munged", "slurmctld", "slurmd", "sbatch"]
@@ -729,6 +730,10 @@ fn a_slurm_job_array_renders_every_shard_and_resumes() {
             .collect()
     };
     let ran = submit();
+    if ran.status.code() == Some(3) {
+        eprintln!("SKIPPED a_slurm_job_array_renders_every_shard_and_resumes: {}", stderr(&ran));
+        return;
+    }
     assert!(ran.status.success(), "{}", stderr(&ran));
     let first = records(&ran);
     let rendered: Vec<&(usize, serde_json::Value)> =

@@ -38,8 +38,16 @@ mkdir -p "$work/state" "$work/spool" "$work/log"
 # A key of its own: this cluster trusts no other.
 head -c 1024 /dev/urandom > "$work/munge.key"
 chmod 600 "$work/munge.key"
+# Where the cluster cannot start (no root, no name for this host, a daemon that refuses),
+# status 3 says so, apart from a task's failure.
+cannot_start() {
+  echo "$0: the private Slurm cluster cannot start: $1 (logs in $work/log)" >&2
+  tail -n 5 "$work"/log/*.log "$work"/munged.log 2>/dev/null | sed 's/^/  /' >&2 || true
+  exit 3
+}
 munged --force --socket="$work/munge.socket" --key-file="$work/munge.key" \
-  --pid-file="$work/munged.pid" --log-file="$work/munged.log" --seed-file="$work/munge.seed"
+  --pid-file="$work/munged.pid" --log-file="$work/munged.log" --seed-file="$work/munge.seed" ||
+  cannot_start "munged did not start"
 pids+=("$(cat "$work/munged.pid")")
 # Ports of this run's own, so that two runs on one machine do not meet.
 port=$((20000 + $$ % 20000))
@@ -74,17 +82,21 @@ NodeName=$host CPUs=$(nproc) State=UNKNOWN
 PartitionName=main Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF="$work/slurm.conf"
-slurmctld -i
+slurmctld -i || cannot_start "slurmctld did not start"
 for _ in $(seq 100); do [ -s "$work/slurmctld.pid" ] && break; sleep 0.1; done
+[ -s "$work/slurmctld.pid" ] || cannot_start "slurmctld wrote no pid file"
 pids+=("$(cat "$work/slurmctld.pid")")
-slurmd
+slurmd || cannot_start "slurmd did not start"
 for _ in $(seq 100); do [ -s "$work/slurmd.pid" ] && break; sleep 0.1; done
+[ -s "$work/slurmd.pid" ] || cannot_start "slurmd wrote no pid file"
 pids+=("$(cat "$work/slurmd.pid")")
 # The node is up once the controller says it is idle.
-for _ in $(seq 100); do
-  sinfo -h -o %t 2>/dev/null | grep -q idle && break
+idle=""
+for _ in $(seq 150); do
+  if sinfo -h -o %t 2>/dev/null | grep -q idle; then idle=1; break; fi
   sleep 0.2
 done
+[ -n "$idle" ] || cannot_start "the node never became idle"
 status=0
 submit=(--array="0-$((n - 1))" --cpus-per-task=1 --chdir="$PWD" --output="$work/log/task-%a.out"
   --export=ALL "$here/slurm.sh" "$@")
