@@ -382,14 +382,10 @@ pub fn run(jobs: &[Result<Job, JobError>], options: &Options) -> anyhow::Result<
                     message: &message,
                     kind: "input",
                 };
-                if said_for == Some(job_index) {
-                    if options.json {
-                        report_json(&failure);
-                    }
-                } else {
-                    if options.json {
-                        report_json(&failure);
-                    }
+                if options.json {
+                    report_json(&failure);
+                }
+                if said_for != Some(job_index) {
                     // The line is for every frame of the job: it names none.
                     let frame = frame.filter(|_| frames.is_none());
                     let line = failure_line(job, frame, &message);
