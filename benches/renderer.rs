@@ -82,5 +82,49 @@ fn render_and_readback(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, pipeline_creation, mesh_upload, render_and_readback);
+/// The text `make-sphere-obj.py` writes (../shared/bench-scenes): a UV sphere of
+/// `segments` x `rings` quads as 2 triangles each, positions to 6 decimals.
+fn sphere_obj(segments: usize, rings: usize) -> String {
+    use std::f64::consts::PI;
+    use std::fmt::Write;
+    let mut text = String::new();
+    for j in 0..=rings {
+        let theta = PI * j as f64 / rings as f64;
+        for i in 0..segments {
+            let phi = 2.0 * PI * i as f64 / segments as f64;
+            let (x, y, z) = (theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
+            let _ = writeln!(text, "v {x:.6} {y:.6} {z:.6}");
+        }
+    }
+    for j in 0..rings {
+        for i in 0..segments {
+            let a = j * segments + i + 1;
+            let b = j * segments + (i + 1) % segments + 1;
+            let _ = writeln!(
+                text,
+                "f {a} {} {}\nf {a} {} {b}",
+                a + segments,
+                b + segments,
+                b + segments
+            );
+        }
+    }
+    text
+}
+
+/// Reading, checking and welding the 1M-triangle OBJ (39.5 MB) from memory: the part of
+/// start to PNG that is the file's (`cargo bench --bench renderer -- obj_reading`).
+fn obj_reading(c: &mut Criterion) {
+    let text = sphere_obj(1024, 512);
+    let mut group = c.benchmark_group("obj_reading");
+    group.throughput(criterion::Throughput::Bytes(text.len() as u64));
+    group.sample_size(10);
+    let path = std::path::Path::new("sphere-1m.obj");
+    group.bench_function("sphere_1m", |b| {
+        b.iter(|| vkshade::model::mesh::parse_obj(text.as_bytes(), path).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, pipeline_creation, mesh_upload, render_and_readback, obj_reading);
 criterion_main!(benches);

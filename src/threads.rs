@@ -22,3 +22,25 @@ pub fn cpu_threads() -> usize {
         n => n,
     }
 }
+
+/// Fills `out[i]` with `value(i)` for every i, in contiguous runs on up to `cpu_threads()`
+/// threads (one where `out` is shorter than `min_run` a thread): the same values as a loop,
+/// each computed once, whatever the thread count.
+pub(crate) fn fill<T: Send>(out: &mut [T], min_run: usize, value: impl Fn(usize) -> T + Sync) {
+    let threads = cpu_threads().min(out.len() / min_run.max(1)).max(1);
+    if threads == 1 {
+        out.iter_mut().enumerate().for_each(|(i, slot)| *slot = value(i));
+        return;
+    }
+    let run = out.len().div_ceil(threads);
+    let value = &value;
+    std::thread::scope(|scope| {
+        for (k, part) in out.chunks_mut(run).enumerate() {
+            scope.spawn(move || {
+                for (i, slot) in part.iter_mut().enumerate() {
+                    *slot = value(k * run + i);
+                }
+            });
+        }
+    });
+}

@@ -7,6 +7,8 @@ pub(crate) mod indexed;
 pub mod mtl;
 mod normals;
 mod obj;
+mod obj_fast;
+mod obj_lines;
 mod order;
 mod shapes;
 mod statements;

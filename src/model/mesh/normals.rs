@@ -70,17 +70,20 @@ pub fn smooth_corner_normals_weighted(
     weighting: NormalWeighting,
 ) -> Vec<[DVec3; 3]> {
     let count = topology.triangles.len();
-    let mut faces = Vec::with_capacity(count);
-    let mut angles = Vec::with_capacity(count);
-    for t in 0..count {
+    // Each face's normal and its corners' weights, on every core (a million faces' angles
+    // are a million arc tangents).
+    const RUN: usize = 1 << 14;
+    let mut weighted = vec![(DVec3::ZERO, [0.0; 3]); count];
+    crate::threads::fill(&mut weighted, RUN, |t| {
         let [p0, p1, p2] = [0, 1, 2].map(|k| topology.corner(t, k));
-        faces.push(face_normal(p0, p1, p2));
-        angles.push(match weighting {
+        let weights = match weighting {
             NormalWeighting::Angle => corner_angles(p0, p1, p2),
             NormalWeighting::Area => [0.5 * (p1 - p0).cross(p2 - p0).length(); 3],
             NormalWeighting::Uniform => [1.0; 3],
-        });
-    }
+        };
+        (face_normal(p0, p1, p2), weights)
+    });
+    let (faces, angles): (Vec<DVec3>, Vec<[f64; 3]>) = weighted.into_iter().unzip();
     // The corners around each vertex, as (triangle, corner) pairs, in triangle order: vertex
     // v's are `corners[first[v]..first[v + 1]]` (one array for all, not a list a vertex).
     let vertices = topology.positions.len();
@@ -151,6 +154,20 @@ pub fn smooth_corner_normals_weighted(
     // mean is computed once per vertex and distinct own-face normal, the same sum in the same
     // order as computing it for each corner. (A degenerate own face, whose zero normal is
     // included by identity, is computed directly.)
+    if !splitting {
+        // One mean a vertex, whatever the corner's face; a zero mean (opposite faces
+        // cancelling) falls back to the corner's own face.
+        let mut means = vec![DVec3::ZERO; vertices];
+        crate::threads::fill(&mut means, RUN, |v| mean(v, 0));
+        let mut normals = vec![[DVec3::ZERO; 3]; count];
+        crate::threads::fill(&mut normals, RUN, |t| {
+            topology.triangles[t].map(|v| match means[v as usize] {
+                DVec3::ZERO => faces[t],
+                n => n,
+            })
+        });
+        return normals;
+    }
     const MEMO: usize = 16;
     let mut memo: Vec<Vec<([u64; 3], DVec3)>> = vec![Vec::new(); topology.positions.len()];
     topology

@@ -1,33 +1,14 @@
-//! Wavefront OBJ through `tobj`, behind a line-by-line check of our own.
-//!
-//! tobj 4.0.5 accepts NaN and zero normals silently, panics in debug builds on out-of-range
-//! negative indices, and panics on short MTL colour lines. So every line tobj will read is
-//! checked here first (numbers finite, indices in range, faces of at least three corners) and
-//! reported as `file:line: what`; MTL files are never read (materials come from the scene);
-//! and the tobj call runs under `catch_unwind` in case a panic we have not found remains.
+//! Wavefront OBJ: the lines read and checked by `obj_lines` (on every core), the faces'
+//! vertices welded, the `usemtl` groups' materials found in their `mtllib` files (read by
+//! `mtl`, never by a general reader: tobj 4.0.5, used before, panicked on short MTL colour
+//! lines, accepted NaN and zero normals and read at about 30 MB/s).
 
 use glam::DVec3;
 use std::path::Path;
 
+use super::obj_lines::Lines;
 use super::Topology;
 use crate::error::{Error, Result};
-
-/// What the check learned that the loader needs. (The check also gives the text tobj reads:
-/// comments removed, a lone texture coordinate padded, faces with absolute indices after all
-/// the vertex data, so that comments at line ends, `vt u` and forward references, which tobj
-/// 4.0.5 rejects or misreads, load as the OBJ format defines them.)
-struct Summary {
-    faces: usize,
-    /// Every face corner names a normal.
-    all_normals: bool,
-    /// `mtllib` files, with their lines.
-    libraries: Vec<(String, usize)>,
-    /// Each `usemtl` name, with the line of its first use.
-    material_names: Vec<(String, usize)>,
-    /// Each face's triangles (corners - 2) and the `usemtl` in force (an index into
-    /// `material_names`), in file order.
-    faces_materials: Vec<(u32, Option<u32>)>,
-}
 
 #[cfg(test)]
 pub fn load(path: &Path) -> Result<Topology> {
@@ -46,7 +27,13 @@ pub fn load_with(path: &Path, materials: bool) -> Result<Topology> {
 pub fn count_triangles(bytes: &[u8]) -> u64 {
     let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
     let mut triangles = 0u64;
-    for line in bytes.split(|&b| b == b'\n') {
+    let mut start = 0;
+    let ends = memchr::memchr_iter(b'\n', bytes).chain([bytes.len()]);
+    for line in ends.map(|end| {
+        let line = &bytes[start.min(end)..end];
+        start = end + 1;
+        line
+    }) {
         // The keyword first: a line that is not a face is done with after a byte or two.
         let start = line.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(line.len());
         let Some((b'f', rest)) = line[start..].split_first() else { continue };
@@ -77,91 +64,101 @@ fn parse_with(bytes: &[u8], path: &Path, read_materials: bool) -> Result<Topolog
     })?;
     // A byte-order mark is not part of the first line.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let (summary, sanitized) = check(text, path)?;
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: false,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let loaded = std::panic::catch_unwind(|| {
-        let mut reader = std::io::BufReader::new(sanitized.as_bytes());
-        tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed))
-    });
-    let models = match loaded {
-        Ok(Ok((models, _materials))) => models,
-        Ok(Err(e)) => {
-            return Err(Error::input(
-                path.display().to_string(),
-                format!("cannot read the OBJ: {e}"),
-            ))
-        }
-        Err(_) => {
-            return Err(Error::input(
-                path.display().to_string(),
-                "the OBJ reader failed on this file",
-            ))
-        }
-    };
-    let mut topology = Topology::default();
-    let mut corner_normals = Vec::new();
-    for model in &models {
-        let mesh = &model.mesh;
-        let base = topology.positions.len() as u32;
-        topology.positions.extend(
-            mesh.positions
-                .chunks_exact(3)
-                .map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)),
-        );
-        let vertex_count = mesh.positions.len() / 3;
-        let normal_count = mesh.normals.len() / 3;
-        for (t, corners) in mesh.indices.chunks_exact(3).enumerate() {
-            if corners.iter().any(|&i| i as usize >= vertex_count) {
-                return Err(Error::input(
-                    path.display().to_string(),
-                    "a face refers to a vertex that is not defined",
-                ));
-            }
-            topology.triangles.push([corners[0] + base, corners[1] + base, corners[2] + base]);
-            if summary.all_normals {
-                let normal = |k: usize| -> Result<DVec3> {
-                    let i = *mesh.normal_indices.get(3 * t + k).unwrap_or(&u32::MAX) as usize;
-                    if i >= normal_count {
-                        return Err(Error::input(
-                            path.display().to_string(),
-                            "a face refers to a normal that is not defined",
-                        ));
-                    }
-                    let n = &mesh.normals[3 * i..3 * i + 3];
-                    Ok(super::normals::unit_or_zero(DVec3::new(
-                        n[0] as f64,
-                        n[1] as f64,
-                        n[2] as f64,
-                    )))
-                };
-                corner_normals.push([normal(0)?, normal(1)?, normal(2)?]);
-            }
-        }
-    }
-    if topology.triangles.is_empty() || summary.faces == 0 {
+    from_lines(super::obj_lines::read(text, path)?, path, read_materials)
+}
+
+/// The topology of the lines read (`obj_lines`).
+fn from_lines(lines: Lines, path: &Path, read_materials: bool) -> Result<Topology> {
+    if lines.faces == 0 {
         return Err(Error::input(path.display().to_string(), "the OBJ has no faces (f lines)"));
     }
-    if summary.all_normals {
-        topology.corner_normals = Some(corner_normals);
+    let mut topology = weld(&lines);
+    if let Some(normals) = &lines.triangle_normals {
+        topology.corner_normals = Some(corner_normals(&lines.normals, normals));
     }
     if read_materials {
-        materials(&mut topology, &summary, path)?;
+        materials(&mut topology, &lines, path)?;
     }
-    Ok(weld_positions(topology))
+    Ok(topology)
+}
+
+/// The faces' vertices joined: a file may write one point twice (`-0.000000` and
+/// `0.000000`, a sphere's pole once per segment) and its `o`/`g` groups share vertices (a
+/// roof's slope and gable), so positions equal in value are one vertex, numbered in the order
+/// the faces first use them; vertices no face uses are left out.
+fn weld(lines: &Lines) -> Topology {
+    const UNSEEN: u32 = u32::MAX;
+    let mut remap = vec![UNSEEN; lines.positions.len()];
+    // The welded positions' bits, found through a table of their indices (open addressing,
+    // at most half full): a quarter of a general map's memory, which a dense OBJ touches
+    // for the first time here.
+    let mut keys: Vec<[u32; 3]> = Vec::with_capacity(lines.positions.len());
+    let mut positions = Vec::with_capacity(lines.positions.len());
+    let size = (2 * lines.positions.len()).next_power_of_two().max(16);
+    let mut table = vec![UNSEEN; size];
+    let count: usize = lines.triangles.iter().map(Vec::len).sum();
+    let mut triangles = Vec::with_capacity(count);
+    for chunk in &lines.triangles {
+        for triangle in chunk {
+            let mut welded = [0u32; 3];
+            for (out, &raw) in welded.iter_mut().zip(triangle) {
+                let slot = &mut remap[raw as usize];
+                if *slot == UNSEEN {
+                    let p = lines.positions[raw as usize];
+                    // Adding +0.0 turns -0.0 into +0.0 and changes nothing else.
+                    let key = p.map(|v| (v + 0.0).to_bits());
+                    *slot = find_or_add(&mut table, &mut keys, key);
+                    // The first point of a value is the one kept (`-0.0` where it came first).
+                    if *slot as usize == positions.len() {
+                        positions.push(DVec3::new(p[0].into(), p[1].into(), p[2].into()));
+                    }
+                }
+                *out = *slot;
+            }
+            triangles.push(welded);
+        }
+    }
+    Topology { positions, triangles, ..Topology::default() }
+}
+
+/// The index of `key` in `keys`, added where it is not there; `table` (a power of two long,
+/// under half full) holds the indices by the key's hash, `u32::MAX` where empty.
+fn find_or_add(table: &mut [u32], keys: &mut Vec<[u32; 3]>, key: [u32; 3]) -> u32 {
+    let mask = table.len() - 1;
+    let hash = key
+        .iter()
+        .fold(0u64, |h, &k| (h.rotate_left(5) ^ u64::from(k)).wrapping_mul(0x517c_c1b7_2722_0a95));
+    let mut at = (hash >> 32) as usize & mask;
+    loop {
+        match table[at] {
+            u32::MAX => {
+                table[at] = keys.len() as u32;
+                keys.push(key);
+                return table[at];
+            }
+            index if keys[index as usize] == key => return index,
+            _ => at = (at + 1) & mask,
+        }
+    }
+}
+
+/// Each triangle's corners' normals from the file, of unit length (zero where a normal is too
+/// small or large to scale).
+fn corner_normals(normals: &[[f32; 3]], triangles: &[Vec<[u32; 3]>]) -> Vec<[DVec3; 3]> {
+    let unit = |i: u32| {
+        let n = normals[i as usize];
+        super::normals::unit_or_zero(DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64))
+    };
+    triangles.iter().flatten().map(|t| t.map(unit)).collect()
 }
 
 /// The `usemtl` groups' materials from the `mtllib` files (relative to the OBJ's folder):
 /// `topology.materials` and a material per triangle. Nothing for an OBJ without `usemtl`.
-fn materials(topology: &mut Topology, summary: &Summary, path: &Path) -> Result<()> {
+fn materials(topology: &mut Topology, lines: &Lines, path: &Path) -> Result<()> {
     let folder = path.parent().unwrap_or(Path::new("."));
-    if summary.material_names.is_empty() {
+    if lines.material_names.is_empty() {
         // Nothing uses the libraries, so they are not read; one that is missing is said.
-        for (name, line) in &summary.libraries {
+        for (name, line) in &lines.libraries {
             if !folder.join(name).is_file() {
                 topology.warnings.push(format!(
                     "{}:{line}: mtllib {name}: no such file (no `usemtl` uses it)",
@@ -172,7 +169,7 @@ fn materials(topology: &mut Topology, summary: &Summary, path: &Path) -> Result<
         return Ok(());
     }
     let mut library: Vec<super::mtl::MtlMaterial> = Vec::new();
-    for (name, line) in &summary.libraries {
+    for (name, line) in &lines.libraries {
         let file = folder.join(name);
         let bytes =
             crate::files::read_regular(&file, crate::files::MAX_SCENE_BYTES, "material library")
@@ -191,9 +188,9 @@ fn materials(topology: &mut Topology, summary: &Summary, path: &Path) -> Result<
     for (index, m) in library.iter().enumerate() {
         by_name.entry(m.name.as_str()).or_insert(index);
     }
-    for (name, line) in &summary.material_names {
+    for (name, line) in &lines.material_names {
         let Some(found) = by_name.get(name.as_str()).and_then(|&i| library.get(i)) else {
-            let libraries: Vec<&str> = summary.libraries.iter().map(|(n, _)| n.as_str()).collect();
+            let libraries: Vec<&str> = lines.libraries.iter().map(|(n, _)| n.as_str()).collect();
             return Err(Error::input(
                 format!("{}:{line}", path.display()),
                 match libraries.is_empty() {
@@ -204,230 +201,20 @@ fn materials(topology: &mut Topology, summary: &Summary, path: &Path) -> Result<
         };
         topology.materials.push(found.material);
     }
-    let mut per_triangle = Vec::with_capacity(topology.triangles.len());
-    for &(triangles, material) in &summary.faces_materials {
-        per_triangle.extend(std::iter::repeat_n(material.unwrap_or(u32::MAX), triangles as usize));
-    }
-    if per_triangle.len() != topology.triangles.len() {
-        return Err(Error::input(
-            path.display().to_string(),
-            format!(
-                "the faces make {} triangles, but the OBJ reader gave {}: cannot assign their materials",
-                per_triangle.len(),
-                topology.triangles.len()
-            ),
-        ));
+    // Each run of triangles the material in force; before the first `usemtl`, the default.
+    let count = topology.triangles.len();
+    let mut per_triangle = vec![u32::MAX; count];
+    for (k, &(start, material)) in lines.material_runs.iter().enumerate() {
+        let end = lines.material_runs.get(k + 1).map_or(count, |next| next.0);
+        per_triangle[start..end].fill(material.unwrap_or(u32::MAX));
     }
     topology.triangle_materials = per_triangle;
     Ok(())
 }
 
-/// tobj gives each `o`/`g` group its own copy of the vertices it uses, so a vertex shared by
-/// two groups (a roof's slope and gable) would never be averaged; and a file may write one
-/// point twice (`-0.000000` and `0.000000`). Positions equal in value are merged into one
-/// vertex; triangles and corner normals are unchanged.
-fn weld_positions(topology: Topology) -> Topology {
-    let mut seen: std::collections::HashMap<[u64; 3], u32, super::FastHash> =
-        std::collections::HashMap::with_capacity_and_hasher(
-            topology.positions.len(),
-            super::FastHash::default(),
-        );
-    let mut positions = Vec::with_capacity(topology.positions.len());
-    let remap: Vec<u32> = topology
-        .positions
-        .iter()
-        .map(|p| {
-            *seen.entry(super::value_bits(*p)).or_insert_with(|| {
-                positions.push(*p);
-                (positions.len() - 1) as u32
-            })
-        })
-        .collect();
-    let triangles = topology.triangles.iter().map(|t| t.map(|i| remap[i as usize])).collect();
-    Topology { positions, triangles, ..topology }
-}
-
-/// Checks every line tobj reads; returns the first problem as `file:line: message`, or the
-/// summary and the text for tobj (see `Summary`).
-fn check(text: &str, path: &Path) -> Result<(Summary, String)> {
-    let mut vertex_lines = String::new();
-    let mut other_lines = String::new();
-    // Forward references are legal for positive indices, so count first.
-    let mut totals = [0usize; 3];
-    for line in text.lines() {
-        match super::statements::first_word(line).0 {
-            "v" => totals[0] += 1,
-            "vt" => totals[1] += 1,
-            "vn" => totals[2] += 1,
-            _ => {}
-        }
-    }
-    let mut seen = [0usize; 3];
-    let mut summary = Summary {
-        faces: 0,
-        all_normals: true,
-        libraries: Vec::new(),
-        material_names: Vec::new(),
-        faces_materials: Vec::new(),
-    };
-    let mut current_material: Option<u32> = None;
-    // One list of words for every line (a dense OBJ has millions of lines).
-    let mut words: Vec<&str> = Vec::new();
-    for (number, line, keyword, rest) in super::statements::statements(text) {
-        words.clear();
-        words.extend(rest.split_whitespace());
-        let at =
-            |message: String| Error::input(format!("{}:{}", path.display(), number + 1), message);
-        match keyword {
-            "vt" if words.len() == 1 => {
-                vertex_lines.push_str(&format!("vt {} 0\n", words[0]));
-            }
-            "v" | "vt" | "vn" => {
-                vertex_lines.push_str(keyword);
-                for w in &words {
-                    vertex_lines.push(' ');
-                    vertex_lines.push_str(w);
-                }
-                vertex_lines.push('\n');
-            }
-            // Read here, not by tobj; a bare `usemtl` names nothing (the default material).
-            "mtllib" => {
-                for name in &words {
-                    summary.libraries.push((name.to_string(), number + 1));
-                }
-            }
-            "usemtl" => {
-                let name = words.join(" ");
-                current_material = if name.is_empty() {
-                    None
-                } else {
-                    let found = summary.material_names.iter().position(|(n, _)| *n == name);
-                    Some(found.unwrap_or_else(|| {
-                        summary.material_names.push((name, number + 1));
-                        summary.material_names.len() - 1
-                    }) as u32)
-                };
-            }
-            "f" => {}
-            _ => {
-                other_lines.push_str(line.trim());
-                other_lines.push('\n');
-            }
-        }
-        match keyword {
-            "v" | "vt" | "vn" => {
-                let (slot, min, max) = match keyword {
-                    "v" => (0, 3, 4),
-                    "vt" => (1, 1, 3),
-                    _ => (2, 3, 3),
-                };
-                if words.len() < min || words.len() > max {
-                    return Err(at(format!(
-                        "`{keyword}` needs {min} to {max} numbers, found {}",
-                        words.len()
-                    )));
-                }
-                let mut values = [0.0f64; 4];
-                for (value, word) in values.iter_mut().zip(&words) {
-                    *value = word
-                        .parse::<f64>()
-                        .ok()
-                        .filter(|v| v.is_finite() && v.abs() <= f32::MAX as f64)
-                        .ok_or_else(|| {
-                            at(format!("`{keyword}`: `{word}` is not a finite number"))
-                        })?;
-                }
-                // A homogeneous vertex: tobj divides by w; what it gets must be finite too.
-                if keyword == "v" && words.len() == 4 {
-                    let w = values[3];
-                    if w == 0.0 {
-                        return Err(at("`v` has w = 0 (a point at infinity)".to_string()));
-                    }
-                    if values[..3]
-                        .iter()
-                        .any(|&v| !((v / w).is_finite() && (v / w).abs() <= f32::MAX as f64))
-                    {
-                        return Err(at(format!(
-                            "`v`: x/w, y/w, z/w = {}, {}, {} is not finite",
-                            values[0] / w,
-                            values[1] / w,
-                            values[2] / w
-                        )));
-                    }
-                }
-                if keyword == "vn" && values[..3].iter().all(|&v| v == 0.0) {
-                    return Err(at("`vn` has zero length".to_string()));
-                }
-                seen[slot] += 1;
-            }
-            "f" => {
-                if words.len() < 3 {
-                    return Err(at(format!(
-                        "a face needs at least 3 corners, found {}",
-                        words.len()
-                    )));
-                }
-                // Each corner checked and written again with absolute indices, in one pass
-                // and without an allocation (a dense OBJ has millions of corners).
-                other_lines.push('f');
-                for word in &words {
-                    let count = word.bytes().filter(|&b| b == b'/').count() + 1;
-                    if count > 3 || word.starts_with('/') {
-                        return Err(at(format!(
-                            "`{word}` is not a face corner (v, v/t, v//n or v/t/n)"
-                        )));
-                    }
-                    let names = ["vertex", "texture coordinate", "normal"];
-                    other_lines.push(' ');
-                    let mut has_normal = false;
-                    for (slot, part) in word.split('/').enumerate() {
-                        if slot > 0 {
-                            other_lines.push('/');
-                        }
-                        if part.is_empty() {
-                            continue;
-                        }
-                        let index: i64 = part
-                            .parse()
-                            .map_err(|_| at(format!("`{word}`: `{part}` is not an index")))?;
-                        let valid = if index > 0 {
-                            index as usize <= totals[slot]
-                        } else {
-                            index != 0 && index.unsigned_abs() as usize <= seen[slot]
-                        };
-                        if !valid {
-                            let count = if index > 0 { totals[slot] } else { seen[slot] };
-                            return Err(at(format!(
-                                "`{word}` refers to {} {index}, but {count} are defined{}",
-                                names[slot],
-                                if index > 0 { "" } else { " before this line" }
-                            )));
-                        }
-                        has_normal |= slot == 2;
-                        if index < 0 {
-                            use std::fmt::Write;
-                            let _ = write!(other_lines, "{}", seen[slot] as i64 + index + 1);
-                        } else {
-                            other_lines.push_str(part);
-                        }
-                    }
-                    if !has_normal {
-                        summary.all_normals = false;
-                    }
-                }
-                other_lines.push('\n');
-                summary.faces += 1;
-                summary.faces_materials.push(((words.len() - 2) as u32, current_material));
-            }
-            _ => {}
-        }
-    }
-    if summary.faces == 0 {
-        return Err(Error::input(path.display().to_string(), "the OBJ has no faces (f lines)"));
-    }
-    vertex_lines.push_str(&other_lines);
-    Ok((summary, vertex_lines))
-}
+#[cfg(test)]
+#[path = "obj_tests.rs"]
+mod compared;
 
 #[cfg(test)]
 mod tests {
