@@ -523,6 +523,7 @@ fn bench_json_matches_its_csv_and_a_baseline_gates_on_slowdowns() {
             .args(["bench", assets().join("sphere_phong.toml").to_str().unwrap()])
             .args(["--shading", "flat,phong", "--specular", "phong", "--tessellation", "8"])
             .args(["--samples", "1", "--sizes", "32x32", "--frames", "5", "--warmup", "1"])
+            .args(["--max-seconds", "0.5"])
             .args(["--reference-samples", "1", "--out", out.to_str().unwrap()])
             .args(extra);
         command.output().unwrap()

@@ -231,6 +231,8 @@ fn bench_writes_a_well_formed_csv_table_and_plot() {
         "phong,blinn",
         "--frames",
         "2",
+        "--max-seconds",
+        "1",
         "--warmup",
         "1",
         "--reference-samples",
@@ -260,6 +262,30 @@ fn bench_writes_a_well_formed_csv_table_and_plot() {
         assert_eq!(row[column("width")], "48");
     }
     assert!(rows.iter().any(|r| r[column("pareto")] == "true"));
+    // samples.csv has every timed frame of each point: as many as its `frames`, their median
+    // its median, inside its interval (`wall_ms_low`, `wall_ms_high`), more frames than the
+    // minimum where the minimum did not settle it.
+    let samples = std::fs::read_to_string(dir.join("samples.csv")).unwrap();
+    let mut frames: std::collections::HashMap<String, Vec<f64>> = Default::default();
+    for line in samples.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        frames.entry(cells[..7].join(",")).or_default().push(cells[8].parse().unwrap());
+    }
+    for row in &rows {
+        let key = [0, 1, 2, 3, 4, 5, 6].map(|k| row[k]).join(",");
+        let mut times = frames.remove(&key).unwrap_or_else(|| panic!("{key} in samples.csv"));
+        assert_eq!(times.len().to_string(), row[column("frames")], "{key}");
+        times.sort_by(f64::total_cmp);
+        let n = times.len();
+        let median = 0.5 * (times[(n - 1) / 2] + times[n / 2]);
+        let cell = |name: &str| row[column(name)].parse::<f64>().unwrap();
+        assert!((median - cell("wall_ms_median")).abs() <= 1e-4, "{key}: {median}");
+        assert!(cell("wall_ms_low") <= median + 1e-4 && median <= cell("wall_ms_high") + 1e-4);
+        let settled = (cell("wall_ms_high") - cell("wall_ms_low")) / 2.0 <= 0.05 * median + 1e-4;
+        assert!(settled || row[column("capped")] == "true", "{key}: not settled, not capped");
+        assert!(n > 2 || settled || row[column("capped")] == "true", "{key}: {n} frames");
+    }
+    assert!(frames.is_empty(), "samples of no point: {:?}", frames.keys());
     let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
     assert!(
         md.contains("## Floor") && md.contains("## Targets") && md.contains("| variant |"),

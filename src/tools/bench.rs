@@ -30,7 +30,11 @@ pub struct BenchSpec {
     pub tessellations: Vec<u32>,
     pub samples: Vec<u32>,
     pub sizes: Vec<(u32, u32)>,
+    /// Timed frames a point has at least.
     pub frames: usize,
+    /// How long a group of points (a scene at one tessellation, size and sample count) may
+    /// go on past `frames` for its medians to settle (`SETTLED`).
+    pub max_seconds: f64,
     pub warmup: usize,
     /// The truth averages n x n samples per pixel.
     pub reference_samples_per_axis: u32,
@@ -66,6 +70,7 @@ impl BenchSpec {
             samples: vec![1, 4],
             sizes: vec![(512, 512), (1024, 1024)],
             frames: 10,
+            max_seconds: 5.0,
             warmup: 2,
             reference_samples_per_axis: 4,
             format: ColorFormat::Unorm8,
@@ -86,12 +91,17 @@ impl BenchSpec {
     }
 }
 
-/// Median and range of repeated measurements, in milliseconds.
+/// Median, range and the median's 95 % interval of repeated measurements, in milliseconds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Timing {
     pub median: f64,
     pub min: f64,
     pub max: f64,
+    /// The median's 95 % confidence interval from the order statistics: ranks n/2 - 1.96
+    /// sqrt(n)/2 and 1 + n/2 + 1.96 sqrt(n)/2, rounded (the binomial's, with no assumption on how the times are distributed, and
+    /// none of a bootstrap's randomness); the range itself below 6 measurements.
+    pub low: f64,
+    pub high: f64,
 }
 
 impl Timing {
@@ -104,7 +114,36 @@ impl Timing {
         let n = sorted.len();
         let median =
             if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
-        Some(Timing { median, min: sorted[0], max: sorted[n - 1] })
+        let half = 0.98 * (n as f64).sqrt();
+        // Rounded, not widened: the floor and ceiling cover 98 % at 30 frames.
+        let lower = ((n as f64 / 2.0 - half).round().max(1.0) as usize).min(n);
+        let upper = ((1.0 + n as f64 / 2.0 + half).round().max(1.0) as usize).min(n);
+        Some(Timing {
+            median,
+            min: sorted[0],
+            max: sorted[n - 1],
+            low: sorted[lower - 1],
+            high: sorted[upper - 1],
+        })
+    }
+
+    /// One measurement: a median without a spread.
+    pub fn single(ms: f64) -> Timing {
+        Timing { median: ms, min: ms, max: ms, low: ms, high: ms }
+    }
+
+    /// The interval's half-width over the median.
+    pub fn relative_half_width(&self) -> f64 {
+        if self.median > 0.0 {
+            0.5 * (self.high - self.low) / self.median
+        } else {
+            0.0
+        }
+    }
+
+    /// Whether the median is known to within `SETTLED` (its interval's half-width).
+    pub fn settled(&self) -> bool {
+        self.relative_half_width() <= SETTLED
     }
 
     /// The range over the median: (max - min) / median.
@@ -116,15 +155,17 @@ impl Timing {
         }
     }
 
-    /// Whether the range is wider than `NOISY_SPREAD` of the median: the median is then not
-    /// to be trusted (flagged in the table and the plot).
+    /// Whether the median is not known to within `SETTLED` (its interval is wider): it is
+    /// then not to be trusted (flagged in the table and the plot). (The range is not the
+    /// test: it only widens as frames are added, one stalled frame being enough.)
     pub fn noisy(&self) -> bool {
-        self.spread() > NOISY_SPREAD
+        !self.settled()
     }
 }
 
-/// A point whose timed frames range over more than this share of their median is flagged.
-pub const NOISY_SPREAD: f64 = 0.5;
+/// A point's frames go on (past `BenchSpec::frames`, within `BenchSpec::max_seconds`) until
+/// its median's interval is within this share of it.
+pub const SETTLED: f64 = 0.05;
 /// Fewer timed frames than this, or fewer warm-up frames than `MIN_WARMUP`, earn a warning.
 pub const MIN_FRAMES: usize = 5;
 /// See `MIN_FRAMES`.
@@ -153,6 +194,10 @@ pub struct Point {
     /// Vertex-shader invocations of a frame (shadow passes included), where counted.
     pub vertices: Option<u64>,
     pub wall: Timing,
+    /// Every timed frame's wall time, in order.
+    pub wall_samples: Vec<f64>,
+    /// The group's time ran out before this point's median settled (`SETTLED`).
+    pub capped: bool,
     pub gpu: Option<Timing>,
     pub floor_wall_ms: f64,
     pub floor_gpu_ms: Option<f64>,
@@ -332,6 +377,10 @@ impl Frames {
         let wall = Timing::of(&self.wall).ok_or_else(|| Error::internal("no timing"))?;
         Ok((image, wall, Timing::of(&self.gpu), self.counts))
     }
+
+    fn settled(&self) -> bool {
+        Timing::of(&self.wall).is_some_and(|t| t.settled())
+    }
 }
 
 /// Frames with GPU timestamps and the fragment count after the timed ones, per configuration.
@@ -349,15 +398,26 @@ fn measure_group(
     scene: &mut crate::gpu::uploaded::GpuScene,
     floor: &RenderSettings,
     configs: &[RenderSettings],
-    frames: usize,
-    warmup: usize,
-) -> Result<(FloorTiming, Vec<Measured>)> {
+    spec: &BenchSpec,
+) -> Result<(FloorTiming, Vec<Group>)> {
     let count = configs.len() + 1;
     let mut all: Vec<Frames> = (0..count).map(|_| Frames::default()).collect();
-    let timed = warmup + frames.max(1);
     let options = *renderer.options();
-    for round in 0..timed + STATISTICS_FRAMES {
-        let statistics = round >= timed;
+    let (warmup, frames) = (spec.warmup, spec.frames.max(1));
+    let mut started = None;
+    let mut round = 0;
+    // Timed rounds until each has `frames` and every median has settled, or the time is up;
+    // then the statistics rounds.
+    let mut statistics_left = STATISTICS_FRAMES;
+    while statistics_left > 0 {
+        let timed = round >= warmup;
+        let enough = round >= warmup + frames;
+        let time_up = started
+            .is_some_and(|t: std::time::Instant| t.elapsed().as_secs_f64() >= spec.max_seconds);
+        let statistics = enough && (time_up || all.iter().all(Frames::settled));
+        if timed && started.is_none() {
+            started = Some(std::time::Instant::now());
+        }
         for k in 0..count {
             let which = (round + k) % count;
             let settings = if which == 0 { *floor } else { configs[which - 1] };
@@ -368,16 +428,25 @@ fn measure_group(
             };
             if statistics {
                 all[which].record_statistics(stats);
-            } else if round >= warmup {
+            } else if timed {
                 all[which].record(image, stats);
             }
         }
+        statistics_left -= statistics as usize;
+        round += 1;
     }
     renderer.set_options(options);
-    let mut results = all.into_iter().map(Frames::finish);
-    let (_, wall, gpu, _) = results.next().ok_or_else(|| Error::internal("no floor frames"))??;
+    let mut results = all.into_iter().map(|frames| {
+        let (samples, capped) = (frames.wall.clone(), !frames.settled());
+        frames.finish().map(|measured| (measured, samples, capped))
+    });
+    let ((_, wall, gpu, _), _, _) =
+        results.next().ok_or_else(|| Error::internal("no floor frames"))??;
     Ok((FloorTiming { wall, gpu }, results.collect::<Result<Vec<_>>>()?))
 }
+
+/// A configuration's measurement, its frames' wall times and whether its time ran out.
+type Group = (Measured, Vec<f64>, bool);
 
 /// A configuration's last image, wall and GPU timings, and fragment count.
 pub type Measured = (RenderedImage, Timing, Option<Timing>, Invocations);
@@ -437,14 +506,8 @@ pub fn run(
                         }
                     }
                     progress(done, total, &format!("{name} {label} x{samples} {width}x{height}"));
-                    let (floor, measured) = measure_group(
-                        renderer,
-                        &mut uploaded,
-                        &settings,
-                        &configs,
-                        spec.frames,
-                        spec.warmup,
-                    )?;
+                    let (floor, measured) =
+                        measure_group(renderer, &mut uploaded, &settings, &configs, spec)?;
                     floors.entry((width, height, samples)).or_insert_with(|| Floor {
                         width,
                         height,
@@ -452,7 +515,8 @@ pub fn run(
                         wall: floor.wall,
                         gpu: floor.gpu,
                     });
-                    for (config, (image, wall, gpu, counts)) in configs.iter().zip(measured) {
+                    for (config, measured) in configs.iter().zip(measured) {
+                        let ((image, wall, gpu, counts), wall_samples, capped) = measured;
                         let key = (name.clone(), width, height, config.shading.specular);
                         let m = metrics::compare(&image, &truths[&key], Some(config.background))?;
                         points.push(Point {
@@ -467,6 +531,8 @@ pub fn run(
                             fragments: counts.fragments,
                             vertices: counts.vertices,
                             wall,
+                            wall_samples,
+                            capped,
                             gpu,
                             floor_wall_ms: floor.wall.median,
                             floor_gpu_ms: floor.gpu.map(|g| g.median),
@@ -529,6 +595,38 @@ pub fn cheapest_within(points: &[Point], max_error: f64) -> Option<&Point> {
 pub(crate) mod tests {
     use super::*;
 
+    /// The median's interval holds the distribution's median in about 95 % of samples (a
+    /// rank one off either way, or the range's ends, would cover 90 % or 100 %), and its
+    /// ranks are the tables' (40 and 61 of 100).
+    #[test]
+    fn the_medians_interval_covers_the_median_95_percent_of_the_time() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in [30usize, 100] {
+            let trials = 4000;
+            let covered = (0..trials)
+                .filter(|_| {
+                    // Skewed like frame times: a floor and a long tail; median 1 + ln 2.
+                    let times: Vec<f64> = (0..n).map(|_| 1.0 - (1.0 - uniform()).ln()).collect();
+                    let t = Timing::of(&times).unwrap();
+                    t.low <= 1.0 + std::f64::consts::LN_2 && std::f64::consts::LN_2 + 1.0 <= t.high
+                })
+                .count();
+            let share = covered as f64 / trials as f64;
+            assert!((0.935..0.975).contains(&share), "n = {n}: {share}");
+        }
+        let ranks: Vec<f64> = (1..=100).map(f64::from).collect();
+        let t = Timing::of(&ranks).unwrap();
+        assert_eq!((t.low, t.high, t.median), (40.0, 61.0, 50.5));
+        assert!(!Timing::of(&[1.0, 1.2, 0.9, 1.1, 1.0]).unwrap().settled());
+        assert!(Timing::of(&[1.0; 8]).unwrap().settled());
+    }
+
     fn point(time: f64, rmse: f64) -> Point {
         test_point(ShadingModel::Phong, 8, time, rmse)
     }
@@ -551,7 +649,9 @@ pub(crate) mod tests {
             triangles: 1,
             fragments: None,
             vertices: None,
-            wall: Timing { median: time, min: time, max: time },
+            wall: Timing::single(time),
+            wall_samples: vec![time],
+            capped: false,
             gpu: None,
             floor_wall_ms: 1.0,
             floor_gpu_ms: None,

@@ -238,7 +238,7 @@ mod tests {
     use super::*;
 
     fn point(case: &str, ms: f64) -> ChangePoint {
-        ChangePoint { case: case.into(), triangles: 1, ms: Timing { median: ms, min: ms, max: ms } }
+        ChangePoint { case: case.into(), triangles: 1, ms: Timing::single(ms) }
     }
 
     #[test]

@@ -354,7 +354,7 @@ mod tests {
             size,
             case: case.into(),
             frames_in_flight: 1,
-            frame_ms: Timing { median: ms, min: ms, max: ms },
+            frame_ms: Timing::single(ms),
             frames_per_second: 1e3 / ms,
         }
     }

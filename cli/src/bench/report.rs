@@ -22,7 +22,6 @@ fn gpu_cell(p: &Point, f: fn(&super::Timing) -> f64) -> String {
     opt(p.gpu.map(|g| format!("{:.4}", f(&g))))
 }
 
-/// The columns of the sweep: every one in `bench.csv`, the most telling in `bench.md`.
 /// The columns of the sweep's tables: every one in `bench.csv`, the most telling in `bench.md`.
 const POINT_COLUMNS: &[Column<Point>] = &[
     Column::csv(("scene", |p| p.scene.clone())),
@@ -57,9 +56,13 @@ const POINT_COLUMNS: &[Column<Point>] = &[
         ("wall_ms_median", |p| format!("{:.4}", p.wall.median)),
         ("wall ms", |p| {
             let flag = if p.wall.noisy() { " **noisy**" } else { "" };
-            format!("{:.2} ({:.2}-{:.2}){flag}", p.wall.median, p.wall.min, p.wall.max)
+            format!("{:.2} [{:.2}, {:.2}]{flag}", p.wall.median, p.wall.low, p.wall.high)
         }),
     ),
+    Column::csv(("wall_ms_low", |p| format!("{:.4}", p.wall.low))),
+    Column::csv(("wall_ms_high", |p| format!("{:.4}", p.wall.high))),
+    Column::csv(("frames", |p| p.wall_samples.len().to_string())),
+    Column::csv(("capped", |p| p.capped.to_string())),
     Column::csv(("wall_spread", |p| format!("{:.4}", p.wall.spread()))),
     Column::csv(("noisy", |p| p.wall.noisy().to_string())),
     Column::csv(("wall_ms_min", |p| format!("{:.4}", p.wall.min))),
@@ -206,7 +209,7 @@ pub fn markdown(report: &BenchReport) -> String {
         ColorFormat::Unorm8 => "8-bit UNORM (as for PNG output)",
         ColorFormat::Float32 => "32-bit float (as for EXR output)",
     };
-    let _ = writeln!(out, "- Colour target: {target}; {} frames per point after {} warm-up frames; times are medians, ranges min-max; **noisy**: a range wider than {:.0}% of the median (do not trust that median)", report.frames, report.warmup, 100.0 * super::NOISY_SPREAD);
+    let _ = writeln!(out, "- Colour target: {target}; at least {} frames per point after {} warm-up frames, more until the median's 95% interval is within {:.0}% of it or --max-seconds runs out (`samples.csv` has every frame); times are medians [95% interval]; **noisy**: the interval still wider (do not trust that median)", report.frames, report.warmup, 100.0 * vkshade::tools::bench::SETTLED);
     let _ = writeln!(out, "- x floor: wall time (render + readback) over the floor's wall time at the same size, format and samples");
     let _ = writeln!(out, "- Error: RMSE against the exact, anti-aliased truth (`vkshade reference`); highlight: peak luminance error (negative: lost)\n");
     let _ = writeln!(out, "## Floor: clear, two screen-covering triangles, readback\n");
@@ -377,8 +380,8 @@ pub fn plot(report: &BenchReport, path: &Path) -> Result<()> {
                     .draw_series(noisy.iter().map(|&at| Cross::new(at, 9, orange.stroke_width(2))))
                     .map_err(|e| plot_error(e.to_string()))?
                     .label(format!(
-                        "noisy: range > {:.0}% of the median",
-                        100.0 * super::NOISY_SPREAD
+                        "noisy: median's 95% interval over +-{:.0}%",
+                        100.0 * vkshade::tools::bench::SETTLED
                     ))
                     .legend(move |(x, y)| Cross::new((x + 8, y), 5, orange.stroke_width(2)));
             }
@@ -401,12 +404,38 @@ pub fn plot(report: &BenchReport, path: &Path) -> Result<()> {
     std::fs::rename(&temporary, path).map_err(|e| Error::io(path, e))
 }
 
-/// Writes bench.csv, bench.md and bench.png into `dir`; the plot's failure (no font) is
+/// Every timed frame's wall time: a row a frame, the point named by the columns `bench.csv`
+/// names it by.
+fn samples_csv(report: &BenchReport) -> String {
+    let mut rows = Vec::new();
+    for p in &report.points {
+        for (frame, ms) in p.wall_samples.iter().enumerate() {
+            rows.push((p, frame, *ms));
+        }
+    }
+    type Row<'a> = (&'a vkshade::tools::bench::Point, usize, f64);
+    let columns: [super::table::Column<Row>; 9] = [
+        Column::csv(("scene", |r| r.0.scene.clone())),
+        Column::csv(("model", |r| format!("{:?}", r.0.model))),
+        Column::csv(("specular", |r| format!("{:?}", r.0.specular))),
+        Column::csv(("tessellation", |r| opt(r.0.tessellation))),
+        Column::csv(("samples", |r| r.0.samples.to_string())),
+        Column::csv(("width", |r| r.0.width.to_string())),
+        Column::csv(("height", |r| r.0.height.to_string())),
+        Column::csv(("frame", |r| r.1.to_string())),
+        Column::csv(("wall_ms", |r| format!("{:.4}", r.2))),
+    ];
+    super::table::csv(&columns, &rows)
+}
+
+/// Writes bench.csv, samples.csv, bench.md and bench.png into `dir`; the plot's failure (no font) is
 /// returned after the other two are written.
 pub fn write_all(report: &BenchReport, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let csv_path = dir.join("bench.csv");
     std::fs::write(&csv_path, csv(report)).map_err(|e| Error::io(&csv_path, e))?;
+    let samples_path = dir.join("samples.csv");
+    std::fs::write(&samples_path, samples_csv(report)).map_err(|e| Error::io(&samples_path, e))?;
     let md_path = dir.join("bench.md");
     std::fs::write(&md_path, markdown(report)).map_err(|e| Error::io(&md_path, e))?;
     plot(report, &dir.join("bench.png"))

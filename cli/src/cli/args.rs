@@ -134,9 +134,16 @@ pub enum Command {
         /// Image sizes, e.g. 512x512,1024x1024.
         #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = parse_size)]
         sizes: Vec<(u32, u32)>,
-        /// Timed frames per point (fewer than 5 earn a warning: the median is then unreliable).
-        #[arg(long, default_value_t = 10)]
+        /// Timed frames each point has at least (fewer than 5 earn a warning: the median is
+        /// then unreliable); past them a point goes on until its median's 95 % interval is
+        /// within 5 % of it, or --max-seconds runs out.
+        #[arg(long, visible_alias = "min-frames", default_value_t = 10)]
         frames: usize,
+        /// How long each group of points (a scene at one tessellation, size and sample count)
+        /// may go on past --frames for its medians to settle; a point still unsettled then is
+        /// flagged `capped`. 0: exactly --frames frames.
+        #[arg(long, default_value_t = 5.0, value_name = "SECONDS", value_parser = parse_seconds)]
+        max_seconds: f64,
         /// Untimed frames before each point's timed ones (0 earns a warning: the first frame
         /// pays for cold caches).
         #[arg(long, default_value_t = 2)]
@@ -366,4 +373,12 @@ pub struct RenderArgs {
     /// that is less].
     #[arg(long, value_name = "SIZE", value_parser = vkshade::gpu::budget::parse_bytes)]
     pub max_memory: Option<u64>,
+}
+
+/// A time in seconds: finite and not negative.
+fn parse_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s >= 0.0 => Ok(s),
+        _ => Err(format!("`{text}` is not a number of seconds (0 or more)")),
+    }
 }

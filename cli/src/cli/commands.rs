@@ -167,6 +167,7 @@ pub struct BenchArgs {
     pub samples: Vec<u32>,
     pub sizes: Vec<(u32, u32)>,
     pub frames: usize,
+    pub max_seconds: f64,
     pub warmup: usize,
     pub reference_samples: u32,
     pub exr: bool,
@@ -206,6 +207,7 @@ pub fn bench_spec(args: BenchArgs) -> anyhow::Result<BenchSpec> {
     }
     (spec.frames, spec.warmup, spec.reference_samples_per_axis) =
         (args.frames.max(1), args.warmup, args.reference_samples);
+    spec.max_seconds = args.max_seconds;
     spec.format = if args.exr { ColorFormat::Float32 } else { ColorFormat::Unorm8 };
     Ok(spec)
 }
@@ -384,7 +386,7 @@ pub fn bench(
         }
         let noisy = report.points.iter().filter(|p| p.wall.noisy()).count();
         if noisy > 0 {
-            println!("{noisy} point(s) flagged noisy (range over {:.0}% of the median); measure them again on a quieter machine", 100.0 * vkshade::tools::bench::NOISY_SPREAD);
+            println!("{noisy} point(s) flagged noisy (the median's 95% interval wider than {:.0}% of it when --max-seconds ran out); measure them again on a quieter machine or with a larger --max-seconds", 100.0 * vkshade::tools::bench::SETTLED);
         }
     }
     let mut slower = 0;
