@@ -241,15 +241,17 @@ fn bench_writes_a_well_formed_csv_table_and_plot() {
     let run = vkshade(&args);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let csv = std::fs::read_to_string(dir.join("bench.csv")).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    // Parsed as RFC 4180 (the device's name, in every row, holds a comma).
+    let records = vkshade_cli::bench::table::parse(&csv);
+    let header: Vec<&str> = records[0].iter().map(String::as_str).collect();
     assert!(
         header.contains(&"rmse")
             && header.contains(&"floor_multiple")
             && header.contains(&"pareto"),
         "{header:?}"
     );
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let rows: Vec<Vec<&str>> =
+        records[1..].iter().map(|r| r.iter().map(String::as_str).collect()).collect();
     // 3 variants x 2 specular models x 2 tessellations.
     assert_eq!(rows.len(), 12);
     let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
@@ -267,8 +269,7 @@ fn bench_writes_a_well_formed_csv_table_and_plot() {
     // minimum where the minimum did not settle it.
     let samples = std::fs::read_to_string(dir.join("samples.csv")).unwrap();
     let mut frames: std::collections::HashMap<String, Vec<f64>> = Default::default();
-    for line in samples.lines().skip(1) {
-        let cells: Vec<&str> = line.split(',').collect();
+    for cells in vkshade_cli::bench::table::parse(&samples).iter().skip(1) {
         frames.entry(cells[..7].join(",")).or_default().push(cells[8].parse().unwrap());
     }
     for row in &rows {

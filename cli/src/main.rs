@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 use cli::args::{Cli, Command};
 use cli::commands::{self, BenchArgs};
+use cli::gate;
 
 fn main() -> ExitCode {
     cli::batch::guard_standard_descriptors();
@@ -161,6 +162,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             effects,
             engine,
             baseline,
+            against,
+            rounds,
             max_slowdown,
             json,
             ..
@@ -174,6 +177,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             if engine {
                 return commands::bench_engine(device, &out, frames);
+            }
+            if let Some(other) = against {
+                let sweep = gate::sweep_arguments(&std::env::args_os().skip(1).collect::<Vec<_>>());
+                let against = gate::Against { other, rounds, max_slowdown, out, json };
+                return if gate::run(&against, &sweep)? { Ok(()) } else { Err(Failed.into()) };
             }
             if effects {
                 let size = sizes.first().map_or(512, |s| s.0);

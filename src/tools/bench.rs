@@ -36,6 +36,9 @@ pub struct BenchSpec {
     /// go on past `frames` for its medians to settle (`SETTLED`).
     pub max_seconds: f64,
     pub warmup: usize,
+    /// Each timed frame made this many times as long, by waiting after it (1: as it is): a
+    /// slower candidate for testing the gates, never a measurement's own setting.
+    pub slowdown: f64,
     /// The truth averages n x n samples per pixel.
     pub reference_samples_per_axis: u32,
     pub format: ColorFormat,
@@ -72,6 +75,7 @@ impl BenchSpec {
             frames: 10,
             max_seconds: 5.0,
             warmup: 2,
+            slowdown: 1.0,
             reference_samples_per_axis: 4,
             format: ColorFormat::Unorm8,
         })
@@ -429,7 +433,7 @@ fn measure_group(
             if statistics {
                 all[which].record_statistics(stats);
             } else if timed {
-                all[which].record(image, stats);
+                all[which].record(image, slowed(stats, spec.slowdown));
             }
         }
         statistics_left -= statistics as usize;
@@ -443,6 +447,23 @@ fn measure_group(
     let ((_, wall, gpu, _), _, _) =
         results.next().ok_or_else(|| Error::internal("no floor frames"))??;
     Ok((FloorTiming { wall, gpu }, results.collect::<Result<Vec<_>>>()?))
+}
+
+/// `stats` of a frame made `slowdown` times as long: the wait is spent here, after the frame,
+/// and its wall time is the frame's and the wait's as they took.
+fn slowed(
+    mut stats: crate::gpu::renderer::FrameStats,
+    slowdown: f64,
+) -> crate::gpu::renderer::FrameStats {
+    if slowdown > 1.0 {
+        let start = std::time::Instant::now();
+        let wait = stats.wall_ms * (slowdown - 1.0) / 1e3;
+        while start.elapsed().as_secs_f64() < wait {
+            std::hint::spin_loop();
+        }
+        stats.wall_ms += start.elapsed().as_secs_f64() * 1e3;
+    }
+    stats
 }
 
 /// A configuration's measurement, its frames' wall times and whether its time ran out.

@@ -87,7 +87,43 @@ const POINT_COLUMNS: &[Column<Point>] = &[
 ];
 
 pub fn csv(report: &BenchReport) -> String {
-    table::csv(POINT_COLUMNS, &report.points)
+    table::csv_with(POINT_COLUMNS, &report.points, &machine_columns(report))
+}
+
+/// What every row of a results file carries of the run: vkshade's version and commit, the
+/// device and driver, the host, vkshade's CPU threads, and when (UTC). A baseline from
+/// another device or driver is refused by these.
+pub fn machine_columns(report: &BenchReport) -> Vec<(&'static str, String)> {
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+    vec![
+        ("version", env!("CARGO_PKG_VERSION").to_string()),
+        ("commit", option_env!("VKSHADE_GIT_COMMIT").unwrap_or_default().to_string()),
+        ("device", report.machine.device.clone()),
+        ("driver", report.machine.driver.clone()),
+        ("host", host.trim().to_string()),
+        ("threads", vkshade::threads::cpu_threads().to_string()),
+        ("date", utc_now()),
+    ]
+}
+
+/// Now, as `2026-12-24T06:30:00Z`.
+fn utc_now() -> String {
+    let seconds = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let (days, time) = ((seconds / 86400) as i64, seconds % 86400);
+    // Days to a civil date (Howard Hinnant's algorithm, proleptic Gregorian).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    let (h, m, sec) = (time / 3600, time / 60 % 60, time % 60);
+    format!("{year:04}-{month:02}-{day:02}T{h:02}:{m:02}:{sec:02}Z")
 }
 
 /// One performance target and where the measurements leave it.
@@ -205,6 +241,12 @@ pub fn markdown(report: &BenchReport) -> String {
     let _ = writeln!(out, "# vkshade bench\n");
     let _ = writeln!(out, "- Device: {} ({}), {}", m.device, m.driver, m.api);
     let _ = writeln!(out, "- CPU: {} ({} cores)", m.cpu, m.cores);
+    let run: Vec<String> = machine_columns(report)
+        .into_iter()
+        .filter(|(k, _)| !matches!(*k, "device" | "driver"))
+        .map(|(k, v)| format!("{k} {v}"))
+        .collect();
+    let _ = writeln!(out, "- Run: {}", run.join(", "));
     let target = match report.format {
         ColorFormat::Unorm8 => "8-bit UNORM (as for PNG output)",
         ColorFormat::Float32 => "32-bit float (as for EXR output)",
@@ -425,7 +467,7 @@ fn samples_csv(report: &BenchReport) -> String {
         Column::csv(("frame", |r| r.1.to_string())),
         Column::csv(("wall_ms", |r| format!("{:.4}", r.2))),
     ];
-    super::table::csv(&columns, &rows)
+    super::table::csv_with(&columns, &rows, &machine_columns(report))
 }
 
 /// Writes bench.csv, samples.csv, bench.md and bench.png into `dir`; the plot's failure (no font) is

@@ -32,12 +32,24 @@ impl<T> Column<T> {
 /// The CSV: a header line of the names, then a line per row, every field quoted where it
 /// must be (RFC 4180): a scene whose name holds a comma is one field.
 pub fn csv<'a, T: 'a>(columns: &[Column<T>], rows: impl IntoIterator<Item = &'a T>) -> String {
+    csv_with(columns, rows, &[])
+}
+
+/// `csv` with `shared` columns after the others, each the same on every row (what the whole
+/// run shares: its machine and version).
+pub fn csv_with<'a, T: 'a>(
+    columns: &[Column<T>],
+    rows: impl IntoIterator<Item = &'a T>,
+    shared: &[(&str, String)],
+) -> String {
     let cells: Vec<Cell<T>> = columns.iter().filter_map(|c| c.csv).collect();
-    let mut out = cells.iter().map(|c| field(c.0)).collect::<Vec<_>>().join(",");
+    let names = cells.iter().map(|c| field(c.0)).chain(shared.iter().map(|c| field(c.0)));
+    let mut out = names.collect::<Vec<_>>().join(",");
     out.push('\n');
+    let tail: String = shared.iter().map(|c| format!(",{}", field(&c.1))).collect();
     for row in rows {
         let line = cells.iter().map(|c| field(&(c.1)(row)).into_owned()).collect::<Vec<_>>();
-        let _ = writeln!(out, "{}", line.join(","));
+        let _ = writeln!(out, "{}{tail}", line.join(","));
     }
     out
 }

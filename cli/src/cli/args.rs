@@ -164,12 +164,22 @@ pub enum Command {
         /// engine.csv and engine.md.
         #[arg(long, conflicts_with = "effects")]
         engine: bool,
-        /// Compare with a saved bench.csv point by point; exit with status 1 if a point's
-        /// median wall time is more than --max-slowdown times the saved one.
-        #[arg(long, value_name = "OLD.csv")]
+        /// Compare with a saved bench.csv of the same device and driver, point by point, by
+        /// each point's multiple of the floor measured in its own run; exit with status 1 if
+        /// even the interval's lower bound of a point's slowdown is over --max-slowdown.
+        #[arg(long, value_name = "OLD.csv", conflicts_with_all = ["effects", "engine"])]
         baseline: Option<PathBuf>,
-        /// The slowdown --baseline tolerates, as a ratio of wall times.
-        #[arg(long, value_name = "RATIO", default_value_t = 1.10, requires = "baseline")]
+        /// An A/B gate: run the sweep with this binary and OTHER (another vkshade) in turn,
+        /// --rounds times each, in fresh processes; exit with status 1 where a point's ratio
+        /// (this over OTHER) has a 95% bootstrap interval wholly above --max-slowdown. Writes
+        /// against.csv.
+        #[arg(long, value_name = "OTHER", conflicts_with_all = ["effects", "engine", "baseline"])]
+        against: Option<PathBuf>,
+        /// Processes of each binary for --against.
+        #[arg(long, default_value_t = 5, requires = "against")]
+        rounds: usize,
+        /// The slowdown --baseline and --against tolerate, as a ratio.
+        #[arg(long, value_name = "RATIO", default_value_t = 1.10)]
         max_slowdown: f64,
         /// One JSON object per point on stdout (the CSV's columns), then the targets.
         #[arg(long)]

@@ -208,6 +208,14 @@ pub fn bench_spec(args: BenchArgs) -> anyhow::Result<BenchSpec> {
     (spec.frames, spec.warmup, spec.reference_samples_per_axis) =
         (args.frames.max(1), args.warmup, args.reference_samples);
     spec.max_seconds = args.max_seconds;
+    // The gates' own test: a candidate made slower (docs/testing.md).
+    if let Some(text) = std::env::var_os("VKSHADE_TEST_SLOWDOWN") {
+        let text = text.to_string_lossy();
+        spec.slowdown =
+            text.parse::<f64>().ok().filter(|f| f.is_finite() && *f >= 1.0).ok_or_else(|| {
+                anyhow!("VKSHADE_TEST_SLOWDOWN: expected a ratio of at least 1, found `{text}`")
+            })?;
+    }
     spec.format = if args.exr { ColorFormat::Float32 } else { ColorFormat::Unorm8 };
     Ok(spec)
 }
@@ -277,13 +285,6 @@ pub struct BenchOptions {
     pub json: bool,
 }
 
-/// The rows of a CSV as (header, value) maps.
-fn csv_rows(text: &str) -> Vec<Vec<(String, String)>> {
-    let mut records = vkshade_cli::bench::table::parse(text).into_iter();
-    let header = records.next().unwrap_or_default();
-    records.map(|r| header.iter().cloned().zip(r).collect()).collect()
-}
-
 /// A CSV cell as JSON: a number where it reads as one, true/false, null for an empty cell.
 fn json_cell(value: &str) -> serde_json::Value {
     if value.is_empty() {
@@ -299,21 +300,6 @@ fn json_cell(value: &str) -> serde_json::Value {
     }
 }
 
-/// The columns that name a point (the rest are its measurements).
-const POINT_KEY: [&str; 7] =
-    ["scene", "model", "specular", "tessellation", "samples", "width", "height"];
-
-fn point_key(row: &[(String, String)]) -> Vec<String> {
-    POINT_KEY
-        .iter()
-        .map(|k| row.iter().find(|(h, _)| h == k).map_or(String::new(), |(_, v)| v.clone()))
-        .collect()
-}
-
-fn wall(row: &[(String, String)]) -> Option<f64> {
-    row.iter().find(|(h, _)| h == "wall_ms_median").and_then(|(_, v)| v.parse().ok())
-}
-
 /// Ok(false): a point is slower than the baseline allows.
 pub fn bench(
     spec: &BenchSpec,
@@ -322,21 +308,7 @@ pub fn bench(
     options: &BenchOptions,
 ) -> anyhow::Result<bool> {
     // The baseline is read first: a missing one fails before the sweep, not after.
-    let baseline = match &options.baseline {
-        Some(path) => {
-            let bytes =
-                vkshade::files::read_regular(path, vkshade::files::MAX_SCENE_BYTES, "baseline")?;
-            let rows = csv_rows(&String::from_utf8_lossy(&bytes));
-            if rows.is_empty() || wall(&rows[0]).is_none() {
-                return Err(anyhow!(
-                    "{}: not a bench.csv (no wall_ms_median column)",
-                    path.display()
-                ));
-            }
-            Some(rows)
-        }
-        None => None,
-    };
+    let baseline = options.baseline.as_deref().map(super::gate::read_baseline).transpose()?;
     if !(options.max_slowdown.is_finite() && options.max_slowdown > 0.0) {
         return Err(anyhow!(
             "--max-slowdown: expected a positive ratio, found {}",
@@ -353,7 +325,7 @@ pub fn bench(
     let report = vkshade::tools::bench::run(&mut renderer, spec, &mut progress().callback())?;
     let _ = renderer.save_pipeline_cache();
     let plotted = vkshade_cli::bench::report::write_all(&report, out);
-    let rows = csv_rows(&vkshade_cli::bench::report::csv(&report));
+    let rows = super::gate::csv_rows(&vkshade_cli::bench::report::csv(&report));
     let targets = vkshade_cli::bench::report::targets(&report);
     let status = |met: Option<bool>| match met {
         Some(true) => "met",
@@ -390,36 +362,14 @@ pub fn bench(
         }
     }
     let mut slower = 0;
-    if let Some(old) = &baseline {
-        let mut compared = 0;
-        // The baseline's points by key, once: a search of it per point was quadratic.
-        let before_of: std::collections::HashMap<_, _> =
-            old.iter().rev().map(|r| (point_key(r), r)).collect();
-        for row in &rows {
-            let key = point_key(row);
-            let Some(before) = before_of.get(&key).and_then(|r| wall(r)) else {
-                continue;
-            };
-            let Some(now) = wall(row) else { continue };
-            compared += 1;
-            let ratio = now / before;
-            if ratio > options.max_slowdown {
-                slower += 1;
-                eprintln!(
-                    "slower: {}: {now:.3} ms against {before:.3} ms ({ratio:.2}x, over {:.2}x)",
-                    key.join(" "),
-                    options.max_slowdown
-                );
-            }
-        }
+    if let (Some(old), Some(path)) = (&baseline, &options.baseline) {
+        let compared;
+        (compared, slower) = super::gate::against_baseline(path, old, &rows, options.max_slowdown)?;
         if !options.json {
             println!(
                 "baseline: {compared} point(s) compared, {slower} slower than {:.2}x",
                 options.max_slowdown
             );
-        }
-        if compared == 0 {
-            return Err(anyhow!("--baseline: no point of this sweep is in the baseline (same scene, variant, specular, tessellation, samples and size)"));
         }
     }
     plotted?;

@@ -5,6 +5,7 @@ pub mod args;
 pub mod batch;
 pub mod commands;
 pub mod drivers;
+pub mod gate;
 pub mod jobs;
 pub mod progress;
 pub mod records;

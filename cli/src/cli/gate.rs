@@ -1,0 +1,313 @@
+//! `bench`'s CI gates. `--baseline OLD.csv`: each point's multiple of the floor measured in
+//! the same run (which a change of run, a busier or a quieter machine, moves far less than a
+//! raw time), with its interval, against the saved one; a baseline of another device or
+//! driver is refused. `--against OTHER`: this binary and another, alternating in fresh
+//! processes, each point a ratio with a bootstrap interval; a point fails only where the
+//! interval's lower bound is over `--max-slowdown`.
+
+use anyhow::anyhow;
+use std::collections::HashMap;
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+
+/// A CSV row as (header, value) pairs.
+pub type Row = Vec<(String, String)>;
+
+/// The rows of a CSV as (header, value) maps.
+pub fn csv_rows(text: &str) -> Vec<Row> {
+    let mut records = vkshade_cli::bench::table::parse(text).into_iter();
+    let header = records.next().unwrap_or_default();
+    records.map(|r| header.iter().cloned().zip(r).collect()).collect()
+}
+
+fn cell<'a>(row: &'a Row, name: &str) -> Option<&'a str> {
+    row.iter().find(|(h, _)| h == name).map(|(_, v)| v.as_str())
+}
+
+fn number(row: &Row, name: &str) -> Option<f64> {
+    cell(row, name).and_then(|v| v.parse().ok())
+}
+
+/// The columns that name a point (the rest are its measurements).
+const POINT_KEY: [&str; 7] =
+    ["scene", "model", "specular", "tessellation", "samples", "width", "height"];
+
+pub fn point_key(row: &Row) -> Vec<String> {
+    POINT_KEY.iter().map(|k| cell(row, k).unwrap_or_default().to_string()).collect()
+}
+
+/// A saved bench.csv, read before the sweep (a missing or foreign one fails first).
+pub fn read_baseline(path: &Path) -> anyhow::Result<Vec<Row>> {
+    let bytes = vkshade::files::read_regular(path, vkshade::files::MAX_SCENE_BYTES, "baseline")?;
+    let rows = csv_rows(&String::from_utf8_lossy(&bytes));
+    let needed = ["wall_ms_median", "wall_ms_low", "wall_ms_high", "floor_wall_ms", "device"];
+    if let Some(missing) = needed.iter().find(|c| rows.first().and_then(|r| cell(r, c)).is_none()) {
+        return Err(anyhow!(
+            "{}: not a bench.csv of this version (no {missing} column; a bench.csv from before the floor-relative gate cannot say its device): measure the baseline again",
+            path.display()
+        ));
+    }
+    Ok(rows)
+}
+
+/// The points slower than `max_slowdown` allows against the baseline, said on stderr, and
+/// how many were compared. The floor multiple's interval (the wall time's, over the floor's
+/// median of the same run) of now against then: slower where even its lower bound, now's low
+/// over then's high, is over `max_slowdown`.
+pub fn against_baseline(
+    path: &Path,
+    old: &[Row],
+    rows: &[Row],
+    max_slowdown: f64,
+) -> anyhow::Result<(usize, usize)> {
+    for column in ["device", "driver"] {
+        let (then, now) =
+            (old.first().and_then(|r| cell(r, column)), rows.first().and_then(|r| cell(r, column)));
+        if then != now {
+            return Err(anyhow!(
+                "--baseline {}: measured with {column} {:?}, this run with {:?}: times of another {column} say nothing of this change",
+                path.display(),
+                then.unwrap_or_default(),
+                now.unwrap_or_default()
+            ));
+        }
+    }
+    // The baseline's points by key, once: a search of it per point was quadratic.
+    let before_of: HashMap<_, _> = old.iter().rev().map(|r| (point_key(r), r)).collect();
+    let multiple =
+        |row: &Row, column: &str| Some(number(row, column)? / number(row, "floor_wall_ms")?);
+    let (mut compared, mut slower) = (0, 0);
+    for row in rows {
+        let key = point_key(row);
+        let Some(before) = before_of.get(&key) else { continue };
+        let (Some(now_low), Some(now), Some(then_high), Some(then)) = (
+            multiple(row, "wall_ms_low"),
+            multiple(row, "wall_ms_median"),
+            multiple(before, "wall_ms_high"),
+            multiple(before, "wall_ms_median"),
+        ) else {
+            continue;
+        };
+        compared += 1;
+        let at_least = now_low / then_high;
+        if at_least > max_slowdown {
+            slower += 1;
+            eprintln!(
+                "slower: {}: {now:.2}x the floor against {then:.2}x (at least {at_least:.2}x, over {max_slowdown:.2}x)",
+                key.join(" ")
+            );
+        }
+    }
+    if compared == 0 {
+        return Err(anyhow!("--baseline: no point of this sweep is in the baseline (same scene, variant, specular, tessellation, samples and size)"));
+    }
+    Ok((compared, slower))
+}
+
+/// What `--against` was given.
+pub struct Against {
+    pub other: PathBuf,
+    pub rounds: usize,
+    pub max_slowdown: f64,
+    pub out: PathBuf,
+    pub json: bool,
+}
+
+/// The options `--against` keeps to itself (with a value, or not); the rest of the command
+/// line is the sweep both binaries run.
+const OWN: [(&str, bool); 9] = [
+    ("--against", true),
+    ("--rounds", true),
+    ("--out", true),
+    ("--output", true),
+    ("-o", true),
+    ("--baseline", true),
+    ("--max-slowdown", true),
+    ("--json", false),
+    ("--quiet", false),
+];
+
+/// The sweep's own command line from this process's (everything but `OWN` and `-q`).
+pub fn sweep_arguments(arguments: &[OsString]) -> Vec<OsString> {
+    let mut kept = Vec::new();
+    let mut skip = false;
+    for argument in arguments {
+        if std::mem::take(&mut skip) {
+            continue;
+        }
+        let text = argument.to_string_lossy();
+        let own = OWN.iter().find(|(name, _)| {
+            text == *name || text.strip_prefix(name).is_some_and(|rest| rest.starts_with('='))
+        });
+        match own {
+            Some(&(name, takes_value)) => skip = takes_value && text == name,
+            None if text == "-q" => {}
+            None => kept.push(argument.clone()),
+        }
+    }
+    kept
+}
+
+/// Runs the sweep with this binary (the candidate) and `against.other` (the reference) in
+/// turn, `rounds` times each (A B B A A B ...: neither always first), each a fresh process;
+/// for each point the ratio of the candidate's median to the reference's in each round, and
+/// a bootstrap interval of the median ratio. Ok(false): a point is slower. The candidate's
+/// processes keep `VKSHADE_TEST_SLOWDOWN` (the gate's own test), the reference's do not.
+pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
+    if !(against.max_slowdown.is_finite() && against.max_slowdown > 0.0) {
+        return Err(anyhow!(
+            "--max-slowdown: expected a positive ratio, found {}",
+            against.max_slowdown
+        ));
+    }
+    if against.rounds < 2 {
+        return Err(anyhow!("--rounds: expected at least 2, found {}", against.rounds));
+    }
+    let candidate = std::env::current_exe()?;
+    std::fs::create_dir_all(&against.out).map_err(|e| anyhow!("{}: {e}", against.out.display()))?;
+    let work = tempdir(&against.out)?;
+    let mut medians: HashMap<Vec<String>, [Vec<f64>; 2]> = HashMap::new();
+    let mut order: Vec<Vec<String>> = Vec::new();
+    for round in 0..against.rounds {
+        let sides = if round % 2 == 0 { [1, 0] } else { [0, 1] };
+        for side in sides {
+            let binary = if side == 0 { &candidate } else { &against.other };
+            let dir = work.join(format!("{}-{round}", ["candidate", "reference"][side]));
+            let rows = sweep_once(binary, sweep, &dir, side == 1)?;
+            for row in rows {
+                let key = point_key(&row);
+                let Some(ms) = number(&row, "wall_ms_median") else { continue };
+                let entry = medians.entry(key.clone()).or_insert_with(|| {
+                    order.push(key);
+                    [Vec::new(), Vec::new()]
+                });
+                entry[side].push(ms);
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&work);
+    let mut table = String::from(
+        "scene,model,specular,tessellation,samples,width,height,rounds,candidate_ms,reference_ms,ratio,ratio_low,ratio_high,slower\n",
+    );
+    let (mut compared, mut slower) = (0, 0);
+    for key in &order {
+        let [ours, theirs] = &medians[key];
+        if ours.len() != against.rounds || theirs.len() != against.rounds {
+            continue;
+        }
+        let ratios: Vec<f64> = ours.iter().zip(theirs).map(|(a, b)| a / b).collect();
+        let (ratio, low, high) = bootstrap_median(&ratios);
+        let is_slower = low > against.max_slowdown;
+        compared += 1;
+        slower += is_slower as usize;
+        let fields: Vec<String> =
+            key.iter().map(|k| vkshade_cli::bench::table::field(k).into_owned()).collect();
+        table += &format!(
+            "{},{},{:.4},{:.4},{ratio:.4},{low:.4},{high:.4},{is_slower}\n",
+            fields.join(","),
+            against.rounds,
+            median(ours),
+            median(theirs)
+        );
+        if is_slower {
+            eprintln!(
+                "slower: {}: {ratio:.2}x the reference (95% interval {low:.2}-{high:.2}x, over {:.2}x)",
+                key.join(" "),
+                against.max_slowdown
+            );
+        }
+    }
+    if compared == 0 {
+        return Err(anyhow!(
+            "--against {}: no point measured by both binaries in every round",
+            against.other.display()
+        ));
+    }
+    let path = against.out.join("against.csv");
+    std::fs::write(&path, table).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    if against.json {
+        println!(
+            "{}",
+            serde_json::json!({"against": against.other.display().to_string(), "rounds": against.rounds, "compared": compared, "slower": slower, "max_slowdown": against.max_slowdown})
+        );
+    } else {
+        println!(
+            "against {}: {compared} point(s) compared over {} rounds, {slower} slower than {:.2}x; ratios in {}",
+            against.other.display(),
+            against.rounds,
+            against.max_slowdown,
+            path.display()
+        );
+    }
+    Ok(slower == 0)
+}
+
+/// A folder of our own under `out` for the runs' files.
+fn tempdir(out: &Path) -> anyhow::Result<PathBuf> {
+    for attempt in 0..100u32 {
+        let dir = out.join(format!(".against-{}-{attempt}", std::process::id()));
+        match std::fs::create_dir(&dir) {
+            Ok(()) => return Ok(dir),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(anyhow!("{}: {e}", dir.display())),
+        }
+    }
+    Err(anyhow!("{}: no free folder for the runs", out.display()))
+}
+
+/// One sweep by `binary` into `dir`: its bench.csv's rows.
+fn sweep_once(
+    binary: &Path,
+    sweep: &[OsString],
+    dir: &Path,
+    reference: bool,
+) -> anyhow::Result<Vec<Row>> {
+    let mut command = std::process::Command::new(binary);
+    command.args(sweep).arg("--out").arg(dir);
+    if reference {
+        command.env_remove("VKSHADE_TEST_SLOWDOWN");
+    }
+    let output = command
+        .stdin(std::process::Stdio::null())
+        .output()
+        .map_err(|e| anyhow!("--against: cannot run {}: {e}", binary.display()))?;
+    if !output.status.success() {
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        let last = stderr.lines().last().unwrap_or("no message");
+        return Err(anyhow!("--against: {} failed ({}): {last}", binary.display(), output.status));
+    }
+    let path = dir.join("bench.csv");
+    let text = std::fs::read_to_string(&path).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    Ok(csv_rows(&text))
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    0.5 * (sorted[(n - 1) / 2] + sorted[n / 2])
+}
+
+/// The median of `values` and its 95 % percentile-bootstrap interval (4000 resamples from a
+/// fixed seed: the same numbers give the same verdict).
+pub fn bootstrap_median(values: &[f64]) -> (f64, f64, f64) {
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move |n: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % n as u64) as usize
+    };
+    const RESAMPLES: usize = 4000;
+    let mut medians = Vec::with_capacity(RESAMPLES);
+    let mut sample = vec![0.0; values.len()];
+    for _ in 0..RESAMPLES {
+        for slot in &mut sample {
+            *slot = values[next(values.len())];
+        }
+        medians.push(median(&sample));
+    }
+    medians.sort_by(f64::total_cmp);
+    let at = |q: f64| medians[((q * RESAMPLES as f64) as usize).min(RESAMPLES - 1)];
+    (median(values), at(0.025), at(0.975))
+}

@@ -1,0 +1,133 @@
+//! `vkshade bench`'s gates as CI runs them. `--against`: the binary against itself passes,
+//! and against itself made slower (`VKSHADE_TEST_SLOWDOWN`, a real wait in each timed frame
+//! of the candidate's processes only) fails, naming the points. `--baseline`: a saved
+//! bench.csv of another device or driver is refused, one of this version's columns missing
+//! too.
+
+use crate::common::batch::{assets, scratch, stderr, vkshade};
+use std::path::Path;
+use vkshade_cli::bench::table::{field, parse};
+
+fn ab(out: &Path, slowdown: Option<&str>) -> std::process::Output {
+    let mut command = vkshade();
+    command
+        .args(["bench", assets().join("sphere_phong.toml").to_str().unwrap()])
+        .args(["--shading", "flat,phong", "--specular", "phong", "--tessellation", "16"])
+        .args(["--samples", "1", "--sizes", "48x48", "--frames", "10", "--warmup", "2"])
+        .args(["--max-seconds", "0.5", "--reference-samples", "1", "--rounds", "6"])
+        .arg("--against")
+        .arg(env!("CARGO_BIN_EXE_vkshade"))
+        .arg("-o")
+        .arg(out);
+    match slowdown {
+        Some(factor) => command.env("VKSHADE_TEST_SLOWDOWN", factor),
+        None => command.env_remove("VKSHADE_TEST_SLOWDOWN"),
+    };
+    command.output().unwrap()
+}
+
+/// against.csv's rows as (ratio, low, high, slower).
+fn ratios(dir: &Path) -> Vec<(f64, f64, f64, bool)> {
+    let text = std::fs::read_to_string(dir.join("against.csv")).unwrap();
+    let records = parse(&text);
+    let at = |name: &str| records[0].iter().position(|h| h == name).unwrap();
+    records[1..]
+        .iter()
+        .map(|cells| {
+            let number = |name: &str| cells[at(name)].parse::<f64>().unwrap();
+            (
+                number("ratio"),
+                number("ratio_low"),
+                number("ratio_high"),
+                cells[at("slower")] == "true",
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn the_ab_gate_passes_the_same_binary_and_fails_a_slower_one() {
+    let dir = scratch("gate-ab");
+    let same = ab(&dir.join("same"), None);
+    assert!(same.status.success(), "{}", stderr(&same));
+    let rows = ratios(&dir.join("same"));
+    assert_eq!(rows.len(), 2);
+    for (ratio, low, high, slower) in &rows {
+        assert!(low <= ratio && ratio <= high && !slower, "{rows:?}");
+        assert!(*low <= 1.1, "{rows:?}");
+    }
+    // The candidate's frames take twice as long: every point is caught, its ratio near 2.
+    let slowed = ab(&dir.join("slowed"), Some("2"));
+    assert_eq!(slowed.status.code(), Some(1), "{}", stderr(&slowed));
+    let rows = ratios(&dir.join("slowed"));
+    assert!(rows.iter().all(|r| r.3 && r.1 > 1.1 && (1.4..3.0).contains(&r.0)), "{rows:?}");
+    assert_eq!(
+        stderr(&slowed).lines().filter(|l| l.starts_with("slower: sphere_phong")).count(),
+        2
+    );
+    // The runs' own folders are gone.
+    let left: Vec<_> =
+        std::fs::read_dir(dir.join("slowed")).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left, ["against.csv"], "{left:?}");
+}
+
+#[test]
+fn a_baseline_of_another_device_or_an_older_file_is_refused() {
+    let dir = scratch("gate-baseline");
+    let sweep = |out: &Path, baseline: Option<&Path>| {
+        let mut command = vkshade();
+        command
+            .args(["bench", assets().join("sphere_phong.toml").to_str().unwrap()])
+            .args(["--shading", "flat", "--specular", "phong", "--tessellation", "8"])
+            .args(["--samples", "1", "--sizes", "32x32", "--frames", "5", "--max-seconds", "0"])
+            .args(["--reference-samples", "1", "-o"])
+            .arg(out);
+        if let Some(path) = baseline {
+            command.arg("--baseline").arg(path);
+        }
+        command.output().unwrap()
+    };
+    let first = sweep(&dir.join("first"), None);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let csv = std::fs::read_to_string(dir.join("first/bench.csv")).unwrap();
+    let records = parse(&csv);
+    let header = &records[0];
+    for column in ["version", "commit", "device", "driver", "host", "threads", "date"] {
+        assert!(header.iter().any(|h| h == column), "{column}: {header:?}");
+    }
+    // Itself: compared (whether noise made a point slower is not this test's question).
+    let same = sweep(&dir.join("same"), Some(&dir.join("first/bench.csv")));
+    assert!(
+        stderr(&same).is_empty() || !stderr(&same).contains("measured with"),
+        "{}",
+        stderr(&same)
+    );
+    assert!(String::from_utf8_lossy(&same.stdout).contains("baseline: 1 point(s) compared"));
+    let device = header.iter().position(|c| c == "device").unwrap();
+    let write = |name: &str, records: &[Vec<String>]| {
+        let text: String = records
+            .iter()
+            .map(|r| r.iter().map(|c| field(c).into_owned()).collect::<Vec<_>>().join(",") + "\n")
+            .collect();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let edit = |name: &str, change: &dyn Fn(&mut Vec<String>)| {
+        let mut records = records.clone();
+        records[1..].iter_mut().for_each(change);
+        write(name, &records)
+    };
+    let other = edit("other-device.csv", &|cells| cells[device] = "Some Other GPU".into());
+    let refused = sweep(&dir.join("other"), Some(&other));
+    assert_eq!(refused.status.code(), Some(1), "{}", stderr(&refused));
+    let message = stderr(&refused);
+    assert!(message.contains("measured with device \"Some Other GPU\""), "{message}");
+    // A bench.csv without this version's columns (an older one) is refused before the sweep.
+    let older: Vec<Vec<String>> = records.iter().map(|r| r[..device].to_vec()).collect();
+    let old_path = write("old.csv", &older);
+    let refused = sweep(&dir.join("old"), Some(&old_path));
+    assert!(!refused.status.success());
+    assert!(stderr(&refused).contains("not a bench.csv of this version"), "{}", stderr(&refused));
+    assert!(!dir.join("old/bench.csv").exists());
+}
