@@ -5,6 +5,7 @@
 pub mod changes;
 pub mod effects;
 pub mod engine;
+pub mod plot;
 pub mod report;
 pub mod table;
 

@@ -224,7 +224,7 @@ pub fn targets(report: &BenchReport) -> Vec<Target> {
     out
 }
 
-fn groups(report: &BenchReport) -> Vec<(String, u32, u32)> {
+pub(crate) fn groups(report: &BenchReport) -> Vec<(String, u32, u32)> {
     let mut groups: Vec<(String, u32, u32)> = Vec::new();
     for p in &report.points {
         let key = (p.scene.clone(), p.width, p.height);
@@ -315,137 +315,6 @@ pub(crate) fn load_font() -> Result<()> {
         .map_err(|e| Error::tool("plot", e))
 }
 
-fn color(model: ShadingModel) -> RGBColor {
-    match model {
-        ShadingModel::Flat => RGBColor(214, 39, 40),
-        ShadingModel::Gouraud => RGBColor(44, 160, 44),
-        ShadingModel::Phong => RGBColor(31, 119, 180),
-    }
-}
-
-/// Widens `lo..hi` about its geometric middle to at least a factor of 10.
-fn at_least_a_decade(lo: f64, hi: f64) -> (f64, f64) {
-    if hi >= 10.0 * lo {
-        return (lo, hi);
-    }
-    let middle = (lo * hi).sqrt();
-    (middle / 10f64.sqrt(), middle * 10f64.sqrt())
-}
-
-pub fn plot(report: &BenchReport, path: &Path) -> Result<()> {
-    load_font()?;
-    let groups = groups(report);
-    if groups.is_empty() {
-        return Err(Error::tool("plot", "no points to plot"));
-    }
-    let cols = groups.len().min(2);
-    let rows = groups.len().div_ceil(cols);
-    let plot_error = |e: String| Error::tool("plot", format!("{}: {e}", path.display()));
-    let (width, height) = (720 * cols as u32, 520 * rows as u32);
-    // Drawn into memory and encoded with the image crate the project already uses.
-    let mut buffer = vec![0u8; width as usize * height as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_error(e.to_string()))?;
-        for (panel, (scene, width, height)) in root.split_evenly((rows, cols)).iter().zip(&groups) {
-            let points: Vec<&Point> = report
-                .points
-                .iter()
-                .filter(|p| &p.scene == scene && (p.width, p.height) == (*width, *height))
-                .collect();
-            let (mut t0, mut t1, mut e0, mut e1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
-            for p in &points {
-                t0 = t0.min(p.time_ms());
-                t1 = t1.max(p.time_ms());
-                e0 = e0.min(p.rmse.max(1e-5));
-                e1 = e1.max(p.rmse.max(1e-5));
-            }
-            // A log axis labels its powers of ten only: each axis spans at least a decade so
-            // that every panel has labels.
-            let (t0, t1) = at_least_a_decade(t0, t1);
-            let (e0, e1) = at_least_a_decade(e0, e1);
-            let mut chart = ChartBuilder::on(panel)
-                .caption(
-                    format!("{scene} at {width}x{height}: error against time"),
-                    ("sans-serif", 20),
-                )
-                .margin(12)
-                .x_label_area_size(42)
-                .y_label_area_size(64)
-                .build_cartesian_2d(
-                    (t0 * 0.8..t1 * 1.25).log_scale(),
-                    (e0 * 0.8..e1 * 1.25).log_scale(),
-                )
-                .map_err(|e| plot_error(e.to_string()))?;
-            chart
-                .configure_mesh()
-                .x_desc("time per frame, ms (log)")
-                .y_desc("RMSE against the truth (log)")
-                .label_style(("sans-serif", 13))
-                .draw()
-                .map_err(|e| plot_error(e.to_string()))?;
-            let mut front: Vec<(f64, f64)> = points
-                .iter()
-                .filter(|p| p.pareto)
-                .map(|p| (p.time_ms(), p.rmse.max(1e-5)))
-                .collect();
-            front.sort_by(|a, b| a.0.total_cmp(&b.0));
-            chart
-                .draw_series(LineSeries::new(front.clone(), BLACK.stroke_width(2)))
-                .map_err(|e| plot_error(e.to_string()))?
-                .label("Pareto front")
-                .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK.stroke_width(2)));
-            for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
-                let c = color(model);
-                let mine: Vec<&&Point> = points.iter().filter(|p| p.model == model).collect();
-                if mine.is_empty() {
-                    continue;
-                }
-                chart
-                    .draw_series(mine.iter().map(|p| {
-                        let at = (p.time_ms(), p.rmse.max(1e-5));
-                        let style = if p.samples > 1 { c.stroke_width(2) } else { c.filled() };
-                        Circle::new(at, if p.pareto { 6 } else { 4 }, style)
-                    }))
-                    .map_err(|e| plot_error(e.to_string()))?
-                    .label(format!("{model:?} (hollow: MSAA)"))
-                    .legend(move |(x, y)| Circle::new((x + 8, y), 4, c.filled()));
-            }
-            let noisy: Vec<(f64, f64)> = points
-                .iter()
-                .filter(|p| p.wall.noisy())
-                .map(|p| (p.time_ms(), p.rmse.max(1e-5)))
-                .collect();
-            if !noisy.is_empty() {
-                let orange = RGBColor(255, 127, 14);
-                chart
-                    .draw_series(noisy.iter().map(|&at| Cross::new(at, 9, orange.stroke_width(2))))
-                    .map_err(|e| plot_error(e.to_string()))?
-                    .label(format!(
-                        "noisy: median's 95% interval over +-{:.0}%",
-                        100.0 * vkshade::tools::bench::SETTLED
-                    ))
-                    .legend(move |(x, y)| Cross::new((x + 8, y), 5, orange.stroke_width(2)));
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 13))
-                .draw()
-                .map_err(|e| plot_error(e.to_string()))?;
-        }
-        root.present().map_err(|e| plot_error(e.to_string()))?;
-    }
-    let image = image::RgbImage::from_raw(width, height, buffer)
-        .ok_or_else(|| plot_error("buffer size".into()))?;
-    let temporary = path.with_extension("png.partial");
-    image
-        .save_with_format(&temporary, image::ImageFormat::Png)
-        .map_err(|e| plot_error(e.to_string()))?;
-    std::fs::rename(&temporary, path).map_err(|e| Error::io(path, e))
-}
-
 /// Every timed frame's wall time: a row a frame, the point named by the columns `bench.csv`
 /// names it by.
 fn samples_csv(report: &BenchReport) -> String {
@@ -480,5 +349,5 @@ pub fn write_all(report: &BenchReport, dir: &Path) -> Result<()> {
     std::fs::write(&samples_path, samples_csv(report)).map_err(|e| Error::io(&samples_path, e))?;
     let md_path = dir.join("bench.md");
     std::fs::write(&md_path, markdown(report)).map_err(|e| Error::io(&md_path, e))?;
-    plot(report, &dir.join("bench.png"))
+    super::plot::plot(report, &dir.join("bench.png"))
 }
