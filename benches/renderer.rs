@@ -82,7 +82,8 @@ fn render_and_readback(c: &mut Criterion) {
     group.finish();
 }
 
-/// The text `make-sphere-obj.py` writes (../shared/bench-scenes): a UV sphere of
+/// The text the shared benchmark scenes' sphere script writes (make-sphere-obj, beside the
+/// project in shared/bench-scenes): a UV sphere of
 /// `segments` x `rings` quads as 2 triangles each, positions to 6 decimals.
 fn sphere_obj(segments: usize, rings: usize) -> String {
     use std::f64::consts::PI;

@@ -566,7 +566,7 @@ fn bench_json_matches_its_csv_and_a_baseline_gates_on_slowdowns() {
     let gated = sweep(&dir.join("second"), &["--baseline", fast.to_str().unwrap()]);
     assert_eq!(gated.status.code(), Some(1), "{}", stderr(&gated));
     assert!(
-        stderr(&gated).contains("slower: sphere_phong Flat Phong 8 1 32 32"),
+        stderr(&gated).contains("slower: sphere_phong flat phong 8 1 32 32"),
         "{}",
         stderr(&gated)
     );

@@ -479,26 +479,59 @@ fn bench_effects_writes_a_well_formed_report() {
         dir.to_str().unwrap(),
     ]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
-    let csv = std::fs::read_to_string(dir.join("effects.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    // By column name: effects.csv and effects_shadows.csv share bench.csv's vocabulary
+    // (lower-case `model`, `width`, `height`, the lights counted per kind, the machine).
+    let table = |name: &str| {
+        let records =
+            vkshade_cli::bench::table::parse(&std::fs::read_to_string(dir.join(name)).unwrap());
+        let header = records[0].clone();
+        let rows: Vec<std::collections::HashMap<String, String>> = records[1..]
+            .iter()
+            .map(|r| header.iter().cloned().zip(r.iter().cloned()).collect())
+            .collect();
+        for column in [
+            "model",
+            "width",
+            "height",
+            "lights_directional",
+            "lights_point",
+            "lights_spot",
+            "device",
+            "driver",
+            "version",
+            "date",
+        ] {
+            assert!(header.iter().any(|h| h == column), "{name}: {column} in {header:?}");
+        }
+        rows
+    };
+    let number = |row: &std::collections::HashMap<String, String>, column: &str| -> f64 {
+        row[column].parse().unwrap()
+    };
+    let rows = table("effects.csv");
     // 3 kinds x 5 counts x 2 variants.
-    assert_eq!(rows.len(), 30, "{csv}");
+    assert_eq!(rows.len(), 30);
     for row in &rows {
-        assert_eq!(row.len(), 6);
-        assert!(row[3].parse::<f64>().unwrap() > 0.0 && row[4].parse::<f64>().unwrap() > 0.0);
+        assert!(number(row, "specialized_ms") > 0.0 && number(row, "uber_ms") > 0.0);
+        assert!(["gouraud", "phong"].contains(&row["model"].as_str()), "{row:?}");
+        assert_eq!(row["width"], "32");
+        let kinds = ["lights_directional", "lights_point", "lights_spot"];
+        assert_eq!(kinds.iter().filter(|k| row[**k] != "0").count(), 1, "{row:?}");
     }
     // With and without shadows: 4 light sets x 3 variants, each with its shadow passes and
     // the shadow maps' memory (16 MiB per layer at 2048 x 2048 x 4 bytes; a point light has
     // six layers).
-    let shadows = std::fs::read_to_string(dir.join("effects_shadows.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = shadows.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 12, "{shadows}");
+    let rows = table("effects_shadows.csv");
+    assert_eq!(rows.len(), 12);
     for row in &rows {
-        let passes: u64 = row[5].parse().unwrap();
-        assert!([1, 4, 6].contains(&passes), "{shadows}");
-        assert_eq!(row[6].parse::<u64>().unwrap(), passes * 2048 * 2048 * 4);
-        assert!(row[2].parse::<f64>().unwrap() > 0.0 && row[3].parse::<f64>().unwrap() > 0.0);
+        let passes = number(row, "shadow_passes") as u64;
+        assert!([1, 4, 6].contains(&passes), "{row:?}");
+        assert_eq!(number(row, "shadow_map_bytes") as u64, passes * 2048 * 2048 * 4);
+        assert!(number(row, "without_ms") > 0.0 && number(row, "with_ms") > 0.0);
+        assert_eq!(passes == 6, row["lights_point"] == "1", "{row:?}");
     }
+    let plot = image::open(dir.join("effects.png")).unwrap();
+    assert!(plot.width() >= 1200 && plot.height() >= 500);
     let md = std::fs::read_to_string(dir.join("effects.md")).unwrap();
     for section in
         ["## Specialized against uber", "## Pipeline creation", "cold: compiled", "## Shadows"]

@@ -1,8 +1,8 @@
 //! `vkshade bench`'s gates as CI runs them. `--against`: the binary against itself passes,
 //! and against itself made slower (`VKSHADE_TEST_SLOWDOWN`, a real wait in each timed frame
-//! of the candidate's processes only) fails, naming the points. `--baseline`: a saved
-//! bench.csv of another device or driver is refused, one of this version's columns missing
-//! too.
+//! of the candidate's processes only) fails, naming the points. `--baseline`: a renderer
+//! made slower is caught by its floor multiple; a saved bench.csv of another device or driver
+//! is refused, one without this version's columns too.
 
 use crate::common::batch::{assets, scratch, stderr, vkshade};
 use std::path::Path;
@@ -74,8 +74,12 @@ fn the_ab_gate_passes_the_same_binary_and_fails_a_slower_one() {
 #[test]
 fn a_baseline_of_another_device_or_an_older_file_is_refused() {
     let dir = scratch("gate-baseline");
-    let sweep = |out: &Path, baseline: Option<&Path>| {
+    let sweep_slowed = |out: &Path, baseline: Option<&Path>, slowdown: Option<&str>| {
         let mut command = vkshade();
+        command.env_remove("VKSHADE_TEST_SLOWDOWN");
+        if let Some(factor) = slowdown {
+            command.env("VKSHADE_TEST_SLOWDOWN", factor);
+        }
         command
             .args(["bench", assets().join("sphere_phong.toml").to_str().unwrap()])
             .args(["--shading", "flat", "--specular", "phong", "--tessellation", "8"])
@@ -87,6 +91,7 @@ fn a_baseline_of_another_device_or_an_older_file_is_refused() {
         }
         command.output().unwrap()
     };
+    let sweep = |out: &Path, baseline: Option<&Path>| sweep_slowed(out, baseline, None);
     let first = sweep(&dir.join("first"), None);
     assert!(first.status.success(), "{}", stderr(&first));
     let csv = std::fs::read_to_string(dir.join("first/bench.csv")).unwrap();
@@ -103,6 +108,14 @@ fn a_baseline_of_another_device_or_an_older_file_is_refused() {
         stderr(&same)
     );
     assert!(String::from_utf8_lossy(&same.stdout).contains("baseline: 1 point(s) compared"));
+    // A renderer three times slower (its frames, not the floor's): caught by the multiple.
+    let slowed = sweep_slowed(&dir.join("slowed"), Some(&dir.join("first/bench.csv")), Some("3"));
+    assert_eq!(slowed.status.code(), Some(1), "{}", stderr(&slowed));
+    assert!(
+        stderr(&slowed).contains("slower: sphere_phong flat phong 8 1 32 32"),
+        "{}",
+        stderr(&slowed)
+    );
     let device = header.iter().position(|c| c == "device").unwrap();
     let write = |name: &str, records: &[Vec<String>]| {
         let text: String = records

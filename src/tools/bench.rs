@@ -36,8 +36,9 @@ pub struct BenchSpec {
     /// go on past `frames` for its medians to settle (`SETTLED`).
     pub max_seconds: f64,
     pub warmup: usize,
-    /// Each timed frame made this many times as long, by waiting after it (1: as it is): a
-    /// slower candidate for testing the gates, never a measurement's own setting.
+    /// Each timed frame of the configurations (not the floor's) made this many times as
+    /// long, by waiting after it (1: as it is): a slower candidate for testing the gates,
+    /// never a measurement's own setting.
     pub slowdown: f64,
     /// The truth averages n x n samples per pixel.
     pub reference_samples_per_axis: u32,
@@ -433,7 +434,9 @@ fn measure_group(
             if statistics {
                 all[which].record_statistics(stats);
             } else if timed {
-                all[which].record(image, slowed(stats, spec.slowdown));
+                // The floor is the device's, which a slower renderer does not slow.
+                let slowdown = if which == 0 { 1.0 } else { spec.slowdown };
+                all[which].record(image, slowed(stats, slowdown));
             }
         }
         statistics_left -= statistics as usize;

@@ -20,8 +20,8 @@ pub struct EffectPoint {
     pub kind: LightKind,
     pub lights: u32,
     pub model: ShadingModel,
-    pub specialized_ms: f64,
-    pub uber_ms: f64,
+    pub specialized: Timing,
+    pub uber: Timing,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -34,10 +34,12 @@ pub struct Creation {
 /// One variant's frame with the scene's lights casting shadows or not.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ShadowPoint {
-    pub lights: &'static str,
+    /// The scene's lights: their kind and count.
+    pub kind: LightKind,
+    pub lights: u32,
     pub model: ShadingModel,
-    pub without_ms: f64,
-    pub with_ms: f64,
+    pub without: Timing,
+    pub with: Timing,
     pub shadow_passes: u32,
     pub shadow_map_bytes: u64,
 }
@@ -83,20 +85,20 @@ pub fn light_scene(kind: LightKind, count: u32) -> Scene {
 }
 
 /// The frame's median time: GPU where the device has timestamps, else wall.
-fn median_ms(
+fn timing(
     renderer: &mut Renderer,
     scene: &mut vkshade::gpu::uploaded::GpuScene,
     settings: &RenderSettings,
     frames: usize,
     warmup: usize,
-) -> Result<f64> {
+) -> Result<Timing> {
     // Every frame redraws the shadow maps (they would be reused while nothing moves): this
     // measures what a frame in which the shadowed lights or objects move costs.
     let (_, wall, gpu, _) = super::measure(frames, warmup, || {
         scene.invalidate_shadows();
         renderer.render_with_stats(scene, settings)
     })?;
-    Ok(gpu.map_or(wall.median, |g| g.median))
+    Ok(gpu.unwrap_or(wall))
 }
 
 pub fn run(
@@ -121,24 +123,23 @@ pub fn run(
                 progress(points.len(), total, &format!("{count} {kind:?} lights, {model:?}"));
                 let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
                 (settings.width, settings.height, settings.shading.model) = (size, size, model);
-                let specialized_ms =
-                    median_ms(&mut renderer, &mut uploaded, &settings, frames, warmup)?;
-                let specialized = *renderer.options();
-                renderer.set_options(vkshade::RenderOptions { uber: true, ..specialized });
-                let uber_ms = median_ms(&mut renderer, &mut uploaded, &settings, frames, warmup);
-                renderer.set_options(specialized);
-                let uber_ms = uber_ms?;
-                points.push(EffectPoint { kind, lights: count, model, specialized_ms, uber_ms });
+                let specialized = timing(&mut renderer, &mut uploaded, &settings, frames, warmup)?;
+                let options = *renderer.options();
+                renderer.set_options(vkshade::RenderOptions { uber: true, ..options });
+                let uber = timing(&mut renderer, &mut uploaded, &settings, frames, warmup);
+                renderer.set_options(options);
+                let uber = uber?;
+                points.push(EffectPoint { kind, lights: count, model, specialized, uber });
             }
         }
     }
     progress(total, total, "shadows");
     let mut shadows = Vec::new();
-    for (lights, kind, count) in [
-        ("1 directional", LightKind::Directional, 1),
-        ("1 point (6 faces)", LightKind::Point, 1),
-        ("1 spot", LightKind::Spot, 1),
-        ("4 spots", LightKind::Spot, 4),
+    for (kind, count) in [
+        (LightKind::Directional, 1),
+        (LightKind::Point, 1),
+        (LightKind::Spot, 1),
+        (LightKind::Spot, 4),
     ] {
         let plain = light_scene(kind, count);
         let mut shadowed = plain.clone();
@@ -150,13 +151,14 @@ pub fn run(
         for model in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
             let mut settings = RenderSettings::new(&plain, ColorFormat::Unorm8);
             (settings.width, settings.height, settings.shading.model) = (size, size, model);
-            let without_ms = median_ms(&mut renderer, &mut without, &settings, frames, warmup)?;
-            let with_ms = median_ms(&mut renderer, &mut with, &settings, frames, warmup)?;
+            let without_ms = timing(&mut renderer, &mut without, &settings, frames, warmup)?;
+            let with_ms = timing(&mut renderer, &mut with, &settings, frames, warmup)?;
             shadows.push(ShadowPoint {
-                lights,
+                kind,
+                lights: count,
                 model,
-                without_ms,
-                with_ms,
+                without: without_ms,
+                with: with_ms,
                 shadow_passes: with.shadow_map_count(),
                 shadow_map_bytes: with.shadow_map_bytes(),
             });
@@ -230,66 +232,115 @@ pub fn run(
     })
 }
 
-/// Specialized against uber: one column list for `effects.csv` and `effects.md`.
-const EFFECT_COLUMNS: &[Column<EffectPoint>] = &[
-    Column::csv(("kind", |p| format!("{:?}", p.kind))),
+/// A light kind's name in the results' columns (`lights_directional`...).
+fn kind_name(kind: LightKind) -> &'static str {
+    match kind {
+        LightKind::Directional => "directional",
+        LightKind::Point => "point",
+        LightKind::Spot => "spot",
+        LightKind::Ambient => "ambient",
+    }
+}
+
+/// The lights of a point in the Markdown and the plot: `4 spot`.
+fn lights_label(kind: LightKind, count: u32) -> String {
+    format!("{count} {}", kind_name(kind))
+}
+
+/// A plot's label of the lights: `16 dir.`, `4 spot`.
+fn short_label(kind: LightKind, count: u32) -> String {
+    let name = if kind == LightKind::Directional { "dir." } else { kind_name(kind) };
+    format!("{count} {name}")
+}
+
+/// Specialized against uber: one column list for `effects.csv` and `effects.md`. The
+/// columns share the vocabulary of `bench.csv` and `engine.csv`: `model`, `width`, `height`,
+/// the lights as a count per kind.
+const EFFECT_COLUMNS: &[Column<(EffectPoint, u32)>] = &[
+    Column::csv(("lights_directional", |p| count_of(p.0.kind, p.0.lights, LightKind::Directional))),
+    Column::csv(("lights_point", |p| count_of(p.0.kind, p.0.lights, LightKind::Point))),
+    Column::csv(("lights_spot", |p| count_of(p.0.kind, p.0.lights, LightKind::Spot))),
+    Column::markdown(("lights", |p| lights_label(p.0.kind, p.0.lights))),
     Column::both(
-        ("lights", |p| p.lights.to_string()),
-        ("lights", |p| format!("{} {:?}", p.lights, p.kind)),
+        ("model", |p| p.0.model.name().to_string()),
+        ("variant", |p| format!("{:?}", p.0.model)),
+    ),
+    Column::csv(("width", |p| p.1.to_string())),
+    Column::csv(("height", |p| p.1.to_string())),
+    Column::both(
+        ("specialized_ms", |p| format!("{:.4}", p.0.specialized.median)),
+        ("specialized ms", |p| format!("{:.2}", p.0.specialized.median)),
     ),
     Column::both(
-        ("model", |p| format!("{:?}", p.model)),
-        ("variant", |p| format!("{:?}", p.model)),
+        ("uber_ms", |p| format!("{:.4}", p.0.uber.median)),
+        ("uber ms", |p| format!("{:.2}", p.0.uber.median)),
     ),
+    Column::csv(("specialized_ms_low", |p| format!("{:.4}", p.0.specialized.low))),
+    Column::csv(("specialized_ms_high", |p| format!("{:.4}", p.0.specialized.high))),
+    Column::csv(("uber_ms_low", |p| format!("{:.4}", p.0.uber.low))),
+    Column::csv(("uber_ms_high", |p| format!("{:.4}", p.0.uber.high))),
     Column::both(
-        ("specialized_ms", |p| format!("{:.4}", p.specialized_ms)),
-        ("specialized ms", |p| format!("{:.2}", p.specialized_ms)),
-    ),
-    Column::both(
-        ("uber_ms", |p| format!("{:.4}", p.uber_ms)),
-        ("uber ms", |p| format!("{:.2}", p.uber_ms)),
-    ),
-    Column::both(
-        ("uber_over_specialized", |p| format!("{:.3}", p.uber_ms / p.specialized_ms)),
-        ("uber / specialized", |p| format!("{:.2}", p.uber_ms / p.specialized_ms)),
+        ("uber_over_specialized", |p| format!("{:.3}", p.0.uber.median / p.0.specialized.median)),
+        ("uber / specialized", |p| format!("{:.2}", p.0.uber.median / p.0.specialized.median)),
     ),
 ];
+
+/// `count` where the point's lights are of `kind`, else 0.
+fn count_of(kind: LightKind, count: u32, column: LightKind) -> String {
+    if kind == column { count } else { 0 }.to_string()
+}
 
 /// What shadows cost: one column list for `effects_shadows.csv` and `effects.md`.
-const SHADOW_COLUMNS: &[Column<ShadowPoint>] = &[
-    Column::both(("lights", |p| p.lights.to_string()), ("lights", |p| p.lights.to_string())),
+const SHADOW_COLUMNS: &[Column<(ShadowPoint, u32)>] = &[
+    Column::csv(("lights_directional", |p| count_of(p.0.kind, p.0.lights, LightKind::Directional))),
+    Column::csv(("lights_point", |p| count_of(p.0.kind, p.0.lights, LightKind::Point))),
+    Column::csv(("lights_spot", |p| count_of(p.0.kind, p.0.lights, LightKind::Spot))),
+    Column::markdown(("lights", |p| lights_label(p.0.kind, p.0.lights))),
     Column::both(
-        ("model", |p| format!("{:?}", p.model)),
-        ("variant", |p| format!("{:?}", p.model)),
+        ("model", |p| p.0.model.name().to_string()),
+        ("variant", |p| format!("{:?}", p.0.model)),
+    ),
+    Column::csv(("width", |p| p.1.to_string())),
+    Column::csv(("height", |p| p.1.to_string())),
+    Column::both(
+        ("without_ms", |p| format!("{:.4}", p.0.without.median)),
+        ("without shadows ms", |p| format!("{:.2}", p.0.without.median)),
     ),
     Column::both(
-        ("without_ms", |p| format!("{:.4}", p.without_ms)),
-        ("without shadows ms", |p| format!("{:.2}", p.without_ms)),
+        ("with_ms", |p| format!("{:.4}", p.0.with.median)),
+        ("with shadows ms", |p| format!("{:.2}", p.0.with.median)),
+    ),
+    Column::csv(("without_ms_low", |p| format!("{:.4}", p.0.without.low))),
+    Column::csv(("without_ms_high", |p| format!("{:.4}", p.0.without.high))),
+    Column::csv(("with_ms_low", |p| format!("{:.4}", p.0.with.low))),
+    Column::csv(("with_ms_high", |p| format!("{:.4}", p.0.with.high))),
+    Column::both(
+        ("with_over_without", |p| format!("{:.3}", p.0.with.median / p.0.without.median)),
+        ("with / without", |p| format!("{:.2}", p.0.with.median / p.0.without.median)),
     ),
     Column::both(
-        ("with_ms", |p| format!("{:.4}", p.with_ms)),
-        ("with shadows ms", |p| format!("{:.2}", p.with_ms)),
+        ("shadow_passes", |p| p.0.shadow_passes.to_string()),
+        ("shadow passes", |p| p.0.shadow_passes.to_string()),
     ),
     Column::both(
-        ("with_over_without", |p| format!("{:.3}", p.with_ms / p.without_ms)),
-        ("with / without", |p| format!("{:.2}", p.with_ms / p.without_ms)),
-    ),
-    Column::both(
-        ("shadow_passes", |p| p.shadow_passes.to_string()),
-        ("shadow passes", |p| p.shadow_passes.to_string()),
-    ),
-    Column::both(
-        ("shadow_map_bytes", |p| p.shadow_map_bytes.to_string()),
-        ("shadow-map MiB", |p| format!("{:.0}", p.shadow_map_bytes as f64 / (1u64 << 20) as f64)),
+        ("shadow_map_bytes", |p| p.0.shadow_map_bytes.to_string()),
+        ("shadow-map MiB", |p| format!("{:.0}", p.0.shadow_map_bytes as f64 / (1u64 << 20) as f64)),
     ),
 ];
 
+/// Each point with the report's size (its width and height).
+fn sized<T: Clone>(points: &[T], size: u32) -> Vec<(T, u32)> {
+    points.iter().map(|p| (p.clone(), size)).collect()
+}
+
 pub fn csv(report: &EffectsReport) -> String {
-    table::csv(EFFECT_COLUMNS, &report.points)
+    let shared = super::report::machine_columns(&report.machine);
+    table::csv_with(EFFECT_COLUMNS, &sized(&report.points, report.size), &shared)
 }
 
 pub fn shadows_csv(report: &EffectsReport) -> String {
-    table::csv(SHADOW_COLUMNS, &report.shadows)
+    let shared = super::report::machine_columns(&report.machine);
+    table::csv_with(SHADOW_COLUMNS, &sized(&report.shadows, report.size), &shared)
 }
 
 pub fn markdown(report: &EffectsReport) -> String {
@@ -299,7 +350,7 @@ pub fn markdown(report: &EffectsReport) -> String {
         m.device, m.driver, m.api, m.cpu, m.cores, s = report.size
     );
     out.push_str("## Specialized against uber\n\n");
-    out.push_str(&table::markdown(EFFECT_COLUMNS, &report.points));
+    out.push_str(&table::markdown(EFFECT_COLUMNS, &sized(&report.points, report.size)));
     out.push_str("\n## Pipeline creation (Phong, 4 point lights)\n\n| case | ms |\n|---|---|\n");
     for (what, ms) in &report.creation.rows {
         let _ = writeln!(out, "| {what} | {ms:.2} |");
@@ -312,7 +363,7 @@ pub fn markdown(report: &EffectsReport) -> String {
         out,
         "\n## Shadows ({size}x{size} maps, one depth pass per layer per frame: six for a point light)\n\n"
     );
-    out.push_str(&table::markdown(SHADOW_COLUMNS, &report.shadows));
+    out.push_str(&table::markdown(SHADOW_COLUMNS, &sized(&report.shadows, report.size)));
     out
 }
 
@@ -326,5 +377,72 @@ pub fn write_all(report: &EffectsReport, dir: &Path) -> Result<()> {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
     }
-    Ok(())
+    super::dots::plot(&panels(report), &dir.join("effects.png"))
+}
+
+/// effects.png: specialized against uber by lights, and shadows' cost by light set.
+fn panels(report: &EffectsReport) -> Vec<super::dots::Panel> {
+    use super::dots::{Panel, Series, BLUE, GREEN, RED};
+    let color = |model| match model {
+        ShadingModel::Flat => RED,
+        ShadingModel::Gouraud => GREEN,
+        ShadingModel::Phong => BLUE,
+    };
+    let mut categories: Vec<String> = Vec::new();
+    let index = |label: String, categories: &mut Vec<String>| {
+        categories.iter().position(|c| *c == label).unwrap_or_else(|| {
+            categories.push(label);
+            categories.len() - 1
+        })
+    };
+    let mut series: Vec<Series> = Vec::new();
+    for p in &report.points {
+        let at = index(short_label(p.kind, p.lights), &mut categories);
+        for (pipeline, timing, filled) in
+            [("specialized", p.specialized, true), ("uber", p.uber, false)]
+        {
+            let name = format!("{:?}, {pipeline}", p.model);
+            match series.iter_mut().find(|s| s.name == name) {
+                Some(s) => s.points.push((at, timing)),
+                None => series.push(Series {
+                    name,
+                    color: color(p.model),
+                    filled,
+                    points: vec![(at, timing)],
+                }),
+            }
+        }
+    }
+    let first = Panel {
+        title: format!("Specialized against uber pipelines, {0}x{0}", report.size),
+        x_desc: "the scene's lights".into(),
+        categories,
+        series,
+    };
+    let mut categories: Vec<String> = Vec::new();
+    let mut series: Vec<Series> = Vec::new();
+    for p in &report.shadows {
+        let at = index(short_label(p.kind, p.lights), &mut categories);
+        for (case, timing, filled) in
+            [("without", p.without, false), ("with shadows", p.with, true)]
+        {
+            let name = format!("{:?}, {case}", p.model);
+            match series.iter_mut().find(|s| s.name == name) {
+                Some(s) => s.points.push((at, timing)),
+                None => series.push(Series {
+                    name,
+                    color: color(p.model),
+                    filled,
+                    points: vec![(at, timing)],
+                }),
+            }
+        }
+    }
+    let second = Panel {
+        title: "What shadows cost (maps redrawn every frame)".into(),
+        x_desc: "the lights casting shadows".into(),
+        categories,
+        series,
+    };
+    vec![first, second]
 }

@@ -253,7 +253,9 @@ const ENGINE_COLUMNS: &[Column<EnginePoint>] = &[
         ("triangles", |p| p.triangles.to_string()),
         ("triangles", |p| p.triangles.to_string()),
     ),
-    Column::both(("size", |p| p.size.to_string()), ("size", |p| format!("{0}x{0}", p.size))),
+    Column::csv(("width", |p| p.size.to_string())),
+    Column::csv(("height", |p| p.size.to_string())),
+    Column::markdown(("size", |p| format!("{0}x{0}", p.size))),
     Column::both(("case", |p| p.case.clone()), ("case", |p| p.case.clone())),
     Column::csv(("frames_in_flight", |p| p.frames_in_flight.to_string())),
     Column::both(
@@ -333,15 +335,65 @@ pub fn markdown(report: &EngineReport) -> String {
 
 pub fn write_all(report: &EngineReport, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let shared = super::report::machine_columns(&report.machine);
     for (name, text) in [
-        ("engine.csv", table::csv(ENGINE_COLUMNS, &report.points)),
-        ("engine-changes.csv", table::csv(super::changes::CHANGE_COLUMNS, &report.changes)),
+        ("engine.csv", table::csv_with(ENGINE_COLUMNS, &report.points, &shared)),
+        (
+            "engine-changes.csv",
+            table::csv_with(super::changes::CHANGE_COLUMNS, &report.changes, &shared),
+        ),
         ("engine.md", markdown(report)),
     ] {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
     }
-    Ok(())
+    super::dots::plot(&panels(report), &dir.join("engine.png"))
+}
+
+/// engine.png: the frame by case and mesh size, and what changing the objects costs.
+fn panels(report: &EngineReport) -> Vec<super::dots::Panel> {
+    use super::dots::{Panel, Series, BLUE, GREEN, ORANGE, PURPLE};
+    let mut categories: Vec<String> = Vec::new();
+    let mut series: Vec<Series> = Vec::new();
+    let colors = [BLUE, ORANGE, GREEN, PURPLE];
+    for p in &report.points {
+        let label = format!("{0}x{0}", p.size);
+        let at = categories.iter().position(|c| *c == p.case).unwrap_or_else(|| {
+            categories.push(p.case.clone());
+            categories.len() - 1
+        });
+        let name = format!("{} triangles at {label}", p.triangles);
+        let next = series.len();
+        match series.iter_mut().find(|s| s.name == name) {
+            Some(s) => s.points.push((at, p.frame_ms)),
+            None => series.push(Series {
+                name,
+                color: colors[next % colors.len()],
+                filled: true,
+                points: vec![(at, p.frame_ms)],
+            }),
+        }
+    }
+    let frames = Panel {
+        title: "An engine's frame".into(),
+        x_desc: "what changes each frame, or frames in flight".into(),
+        categories,
+        series,
+    };
+    let categories: Vec<String> = report.changes.iter().map(|c| c.case.clone()).collect();
+    let points = report.changes.iter().enumerate().map(|(k, c)| (k, c.ms)).collect();
+    let changes = Panel {
+        title: "Changing the objects (update) and instances".into(),
+        x_desc: "the change".into(),
+        categories,
+        series: vec![Series {
+            name: "the update, or a frame".into(),
+            color: BLUE,
+            filled: true,
+            points,
+        }],
+    };
+    vec![frames, changes]
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 //! `vkshade::tools::bench`, which `--max-error` uses too; it is re-exported here whole.
 
 pub mod changes;
+pub mod dots;
 pub mod effects;
 pub mod engine;
 pub mod plot;

@@ -26,11 +26,11 @@ fn gpu_cell(p: &Point, f: fn(&super::Timing) -> f64) -> String {
 const POINT_COLUMNS: &[Column<Point>] = &[
     Column::csv(("scene", |p| p.scene.clone())),
     Column::both(
-        ("model", |p| format!("{:?}", p.model)),
+        ("model", |p| p.model.name().to_string()),
         ("variant", |p| format!("{:?}", p.model)),
     ),
     Column::both(
-        ("specular", |p| format!("{:?}", p.specular)),
+        ("specular", |p| p.specular.name().to_string()),
         ("specular", |p| format!("{:?}", p.specular)),
     ),
     Column::both(
@@ -87,19 +87,19 @@ const POINT_COLUMNS: &[Column<Point>] = &[
 ];
 
 pub fn csv(report: &BenchReport) -> String {
-    table::csv_with(POINT_COLUMNS, &report.points, &machine_columns(report))
+    table::csv_with(POINT_COLUMNS, &report.points, &machine_columns(&report.machine))
 }
 
 /// What every row of a results file carries of the run: vkshade's version and commit, the
 /// device and driver, the host, vkshade's CPU threads, and when (UTC). A baseline from
 /// another device or driver is refused by these.
-pub fn machine_columns(report: &BenchReport) -> Vec<(&'static str, String)> {
+pub fn machine_columns(machine: &vkshade::tools::bench::Machine) -> Vec<(&'static str, String)> {
     let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
     vec![
         ("version", env!("CARGO_PKG_VERSION").to_string()),
         ("commit", option_env!("VKSHADE_GIT_COMMIT").unwrap_or_default().to_string()),
-        ("device", report.machine.device.clone()),
-        ("driver", report.machine.driver.clone()),
+        ("device", machine.device.clone()),
+        ("driver", machine.driver.clone()),
         ("host", host.trim().to_string()),
         ("threads", vkshade::threads::cpu_threads().to_string()),
         ("date", utc_now()),
@@ -241,7 +241,7 @@ pub fn markdown(report: &BenchReport) -> String {
     let _ = writeln!(out, "# vkshade bench\n");
     let _ = writeln!(out, "- Device: {} ({}), {}", m.device, m.driver, m.api);
     let _ = writeln!(out, "- CPU: {} ({} cores)", m.cpu, m.cores);
-    let run: Vec<String> = machine_columns(report)
+    let run: Vec<String> = machine_columns(&report.machine)
         .into_iter()
         .filter(|(k, _)| !matches!(*k, "device" | "driver"))
         .map(|(k, v)| format!("{k} {v}"))
@@ -327,8 +327,8 @@ fn samples_csv(report: &BenchReport) -> String {
     type Row<'a> = (&'a vkshade::tools::bench::Point, usize, f64);
     let columns: [super::table::Column<Row>; 9] = [
         Column::csv(("scene", |r| r.0.scene.clone())),
-        Column::csv(("model", |r| format!("{:?}", r.0.model))),
-        Column::csv(("specular", |r| format!("{:?}", r.0.specular))),
+        Column::csv(("model", |r| r.0.model.name().to_string())),
+        Column::csv(("specular", |r| r.0.specular.name().to_string())),
         Column::csv(("tessellation", |r| opt(r.0.tessellation))),
         Column::csv(("samples", |r| r.0.samples.to_string())),
         Column::csv(("width", |r| r.0.width.to_string())),
@@ -336,7 +336,7 @@ fn samples_csv(report: &BenchReport) -> String {
         Column::csv(("frame", |r| r.1.to_string())),
         Column::csv(("wall_ms", |r| format!("{:.4}", r.2))),
     ];
-    super::table::csv_with(&columns, &rows, &machine_columns(report))
+    super::table::csv_with(&columns, &rows, &machine_columns(&report.machine))
 }
 
 /// Writes bench.csv, samples.csv, bench.md and bench.png into `dir`; the plot's failure (no font) is
