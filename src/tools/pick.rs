@@ -220,6 +220,8 @@ fn read_cache(
                 capped: false,
                 gpu: None,
                 floor_wall_ms: 1.0,
+                floor_wall_low: 1.0,
+                floor_wall_high: 1.0,
                 floor_gpu_ms: None,
                 rmse,
                 psnr: 0.0,

@@ -68,6 +68,8 @@ const POINT_COLUMNS: &[Column<Point>] = &[
     Column::csv(("wall_ms_min", |p| format!("{:.4}", p.wall.min))),
     Column::csv(("wall_ms_max", |p| format!("{:.4}", p.wall.max))),
     Column::csv(("floor_wall_ms", |p| format!("{:.4}", p.floor_wall_ms))),
+    Column::csv(("floor_wall_ms_low", |p| format!("{:.4}", p.floor_wall_low))),
+    Column::csv(("floor_wall_ms_high", |p| format!("{:.4}", p.floor_wall_high))),
     Column::csv(("floor_gpu_ms", |p| opt(p.floor_gpu_ms.map(|g| format!("{g:.4}"))))),
     Column::both(
         ("floor_multiple", |p| format!("{:.3}", p.floor_multiple())),

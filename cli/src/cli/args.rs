@@ -175,8 +175,9 @@ pub enum Command {
         /// against.csv.
         #[arg(long, value_name = "OTHER", conflicts_with_all = ["effects", "engine", "baseline"])]
         against: Option<PathBuf>,
-        /// Processes of each binary for --against.
-        #[arg(long, default_value_t = 5, requires = "against")]
+        /// Processes of each binary for --against (fewer leave an outlying process a say in
+        /// the interval).
+        #[arg(long, default_value_t = 10, requires = "against")]
         rounds: usize,
         /// The slowdown --baseline and --against tolerate, as a ratio.
         #[arg(long, value_name = "RATIO", default_value_t = 1.10)]

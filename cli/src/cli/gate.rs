@@ -40,7 +40,15 @@ pub fn point_key(row: &Row) -> Vec<String> {
 pub fn read_baseline(path: &Path) -> anyhow::Result<Vec<Row>> {
     let bytes = vkshade::files::read_regular(path, vkshade::files::MAX_SCENE_BYTES, "baseline")?;
     let rows = csv_rows(&String::from_utf8_lossy(&bytes));
-    let needed = ["wall_ms_median", "wall_ms_low", "wall_ms_high", "floor_wall_ms", "device"];
+    let needed = [
+        "wall_ms_median",
+        "wall_ms_low",
+        "wall_ms_high",
+        "floor_wall_ms",
+        "floor_wall_ms_low",
+        "floor_wall_ms_high",
+        "device",
+    ];
     if let Some(missing) = needed.iter().find(|c| rows.first().and_then(|r| cell(r, c)).is_none()) {
         return Err(anyhow!(
             "{}: not a bench.csv of this version (no {missing} column; a bench.csv from before the floor-relative gate cannot say its device): measure the baseline again",
@@ -51,9 +59,9 @@ pub fn read_baseline(path: &Path) -> anyhow::Result<Vec<Row>> {
 }
 
 /// The points slower than `max_slowdown` allows against the baseline, said on stderr, and
-/// how many were compared. The floor multiple's interval (the wall time's, over the floor's
-/// median of the same run) of now against then: slower where even its lower bound, now's low
-/// over then's high, is over `max_slowdown`.
+/// how many were compared. The floor multiple's interval (the wall time's over the floor's of
+/// the same run, their intervals' ends crossed) of now against then: slower where even its
+/// lower bound, now's low over then's high, is over `max_slowdown`.
 pub fn against_baseline(
     path: &Path,
     old: &[Row],
@@ -74,17 +82,18 @@ pub fn against_baseline(
     }
     // The baseline's points by key, once: a search of it per point was quadratic.
     let before_of: HashMap<_, _> = old.iter().rev().map(|r| (point_key(r), r)).collect();
+    // A multiple's interval: the wall time's low over the floor's high, and the other way.
     let multiple =
-        |row: &Row, column: &str| Some(number(row, column)? / number(row, "floor_wall_ms")?);
+        |row: &Row, wall: &str, floor: &str| Some(number(row, wall)? / number(row, floor)?);
     let (mut compared, mut slower) = (0, 0);
     for row in rows {
         let key = point_key(row);
         let Some(before) = before_of.get(&key) else { continue };
         let (Some(now_low), Some(now), Some(then_high), Some(then)) = (
-            multiple(row, "wall_ms_low"),
-            multiple(row, "wall_ms_median"),
-            multiple(before, "wall_ms_high"),
-            multiple(before, "wall_ms_median"),
+            multiple(row, "wall_ms_low", "floor_wall_ms_high"),
+            multiple(row, "wall_ms_median", "floor_wall_ms"),
+            multiple(before, "wall_ms_high", "floor_wall_ms_low"),
+            multiple(before, "wall_ms_median", "floor_wall_ms"),
         ) else {
             continue;
         };
