@@ -551,7 +551,12 @@ fn bench_json_matches_its_csv_and_a_baseline_gates_on_slowdowns() {
         let mut text = lines.next().unwrap().to_string() + "\n";
         for line in lines {
             let mut cells: Vec<String> = line.split(',').map(String::from).collect();
-            for name in ["wall_ms_median", "wall_ms_low", "wall_ms_high"] {
+            for name in [
+                "wall_ms_median",
+                "floor_multiple_paired",
+                "floor_multiple_low",
+                "floor_multiple_high",
+            ] {
                 let column = header.iter().position(|&c| c == name).unwrap();
                 let ms: f64 = cells[column].parse().unwrap();
                 cells[column] = format!("{:.6}", ms * factor);

@@ -289,7 +289,10 @@ fn bench_writes_a_well_formed_csv_table_and_plot() {
     assert!(frames.is_empty(), "samples of no point: {:?}", frames.keys());
     let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
     assert!(
-        md.contains("## Floor") && md.contains("## Targets") && md.contains("| variant |"),
+        md.contains("## Floor")
+            && md.contains("## Targets")
+            && md.contains("| variant |")
+            && md.contains("- Run: version "),
         "{md}"
     );
     assert!(md.contains("llvmpipe") || md.contains("Device:"));
@@ -533,9 +536,13 @@ fn bench_effects_writes_a_well_formed_report() {
     let plot = image::open(dir.join("effects.png")).unwrap();
     assert!(plot.width() >= 1200 && plot.height() >= 500);
     let md = std::fs::read_to_string(dir.join("effects.md")).unwrap();
-    for section in
-        ["## Specialized against uber", "## Pipeline creation", "cold: compiled", "## Shadows"]
-    {
+    for section in [
+        "## Specialized against uber",
+        "## Pipeline creation",
+        "cold: compiled",
+        "## Shadows",
+        "- Run: version ",
+    ] {
         assert!(md.contains(section), "{md}");
     }
 }

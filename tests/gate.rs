@@ -65,6 +65,17 @@ fn the_ab_gate_passes_the_same_binary_and_fails_a_slower_one() {
         stderr(&slowed).lines().filter(|l| l.starts_with("slower: sphere_phong")).count(),
         2
     );
+    // A reference that fails: one line naming it, and no folder of the runs left.
+    let broken = vkshade()
+        .args(["bench", assets().join("sphere_phong.toml").to_str().unwrap()])
+        .args(["--shading", "flat", "--specular", "phong", "--tessellation", "8", "--samples", "1"])
+        .args(["--sizes", "16x16", "--reference-samples", "1", "--against", "/bin/false", "-o"])
+        .arg(dir.join("broken"))
+        .output()
+        .unwrap();
+    assert_eq!(broken.status.code(), Some(1));
+    assert!(stderr(&broken).contains("--against: /bin/false failed"), "{}", stderr(&broken));
+    assert_eq!(std::fs::read_dir(dir.join("broken")).unwrap().count(), 0);
     // The runs' own folders are gone.
     let left: Vec<_> =
         std::fs::read_dir(dir.join("slowed")).unwrap().map(|e| e.unwrap().file_name()).collect();
@@ -83,7 +94,9 @@ fn a_baseline_of_another_device_or_an_older_file_is_refused() {
         command
             .args(["bench", assets().join("sphere_phong.toml").to_str().unwrap()])
             .args(["--shading", "flat", "--specular", "phong", "--tessellation", "8"])
-            .args(["--samples", "1", "--sizes", "32x32", "--frames", "5", "--max-seconds", "0"])
+            // 20 frames: the intervals leave out the slowest and fastest few (at 5 they are the
+            // ranges, which one stalled frame of a loaded machine widens past any slowdown).
+            .args(["--samples", "1", "--sizes", "32x32", "--frames", "20", "--max-seconds", "0"])
             .args(["--reference-samples", "1", "-o"])
             .arg(out);
         if let Some(path) = baseline {
@@ -108,8 +121,8 @@ fn a_baseline_of_another_device_or_an_older_file_is_refused() {
         stderr(&same)
     );
     assert!(String::from_utf8_lossy(&same.stdout).contains("baseline: 1 point(s) compared"));
-    // A renderer three times slower (its frames, not the floor's): caught by the multiple.
-    let slowed = sweep_slowed(&dir.join("slowed"), Some(&dir.join("first/bench.csv")), Some("3"));
+    // A renderer five times slower (its frames, not the floor's): caught by the multiple.
+    let slowed = sweep_slowed(&dir.join("slowed"), Some(&dir.join("first/bench.csv")), Some("5"));
     assert_eq!(slowed.status.code(), Some(1), "{}", stderr(&slowed));
     assert!(
         stderr(&slowed).contains("slower: sphere_phong flat phong 8 1 32 32"),

@@ -2,14 +2,17 @@
 //!
 //! Sweeps shading variant x specular model x tessellation x MSAA samples x image size over a
 //! set of scenes. For each point it times repeated frames after a warm-up (GPU time from
-//! timestamps, wall time for render plus readback; median and range), counts triangles and
-//! fragments, and measures the error against the exact, anti-aliased truth of
-//! `crate::cpu::reference`. On the same device, size, format and sample count it times the
-//! physical floor (clear, two screen-covering triangles, readback), and every point is also
-//! reported as a multiple of it. vkshade-cli's `bench::report` writes the CSV, Markdown and
-//! plot.
+//! timestamps, wall time for render plus readback; the median and its interval, `timing`),
+//! counts triangles and fragments, and measures the error against the exact, anti-aliased
+//! truth of `crate::cpu::reference`. On the same device, size, format and sample count it
+//! times the physical floor (clear, two screen-covering triangles, readback), and every point
+//! is also reported as a multiple of it. vkshade-cli's `bench::report` writes the CSV,
+//! Markdown and plot.
 
 use std::collections::HashMap;
+
+mod timing;
+pub use timing::{Timing, MIN_FRAMES, MIN_WARMUP, SETTLED};
 
 use crate::cpu::metrics;
 use crate::cpu::reference::{self, ReferenceOptions};
@@ -96,86 +99,6 @@ impl BenchSpec {
     }
 }
 
-/// Median, range and the median's 95 % interval of repeated measurements, in milliseconds.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Timing {
-    pub median: f64,
-    pub min: f64,
-    pub max: f64,
-    /// The median's 95 % confidence interval from the order statistics: ranks n/2 - 1.96
-    /// sqrt(n)/2 and 1 + n/2 + 1.96 sqrt(n)/2, rounded (the binomial's, with no assumption on how the times are distributed, and
-    /// none of a bootstrap's randomness); the range itself below 6 measurements.
-    pub low: f64,
-    pub high: f64,
-}
-
-impl Timing {
-    pub fn of(values: &[f64]) -> Option<Timing> {
-        if values.is_empty() {
-            return None;
-        }
-        let mut sorted = values.to_vec();
-        sorted.sort_by(f64::total_cmp);
-        let n = sorted.len();
-        let median =
-            if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
-        let half = 0.98 * (n as f64).sqrt();
-        // Rounded, not widened: the floor and ceiling cover 98 % at 30 frames.
-        let lower = ((n as f64 / 2.0 - half).round().max(1.0) as usize).min(n);
-        let upper = ((1.0 + n as f64 / 2.0 + half).round().max(1.0) as usize).min(n);
-        Some(Timing {
-            median,
-            min: sorted[0],
-            max: sorted[n - 1],
-            low: sorted[lower - 1],
-            high: sorted[upper - 1],
-        })
-    }
-
-    /// One measurement: a median without a spread.
-    pub fn single(ms: f64) -> Timing {
-        Timing { median: ms, min: ms, max: ms, low: ms, high: ms }
-    }
-
-    /// The interval's half-width over the median.
-    pub fn relative_half_width(&self) -> f64 {
-        if self.median > 0.0 {
-            0.5 * (self.high - self.low) / self.median
-        } else {
-            0.0
-        }
-    }
-
-    /// Whether the median is known to within `SETTLED` (its interval's half-width).
-    pub fn settled(&self) -> bool {
-        self.relative_half_width() <= SETTLED
-    }
-
-    /// The range over the median: (max - min) / median.
-    pub fn spread(&self) -> f64 {
-        if self.median > 0.0 {
-            (self.max - self.min) / self.median
-        } else {
-            0.0
-        }
-    }
-
-    /// Whether the median is not known to within `SETTLED` (its interval is wider): it is
-    /// then not to be trusted (flagged in the table and the plot). (The range is not the
-    /// test: it only widens as frames are added, one stalled frame being enough.)
-    pub fn noisy(&self) -> bool {
-        !self.settled()
-    }
-}
-
-/// A point's frames go on (past `BenchSpec::frames`, within `BenchSpec::max_seconds`) until
-/// its median's interval is within this share of it.
-pub const SETTLED: f64 = 0.05;
-/// Fewer timed frames than this, or fewer warm-up frames than `MIN_WARMUP`, earn a warning.
-pub const MIN_FRAMES: usize = 5;
-/// See `MIN_FRAMES`.
-pub const MIN_WARMUP: usize = 1;
-
 #[derive(Clone, Debug, PartialEq)]
 pub struct Floor {
     pub width: u32,
@@ -205,9 +128,9 @@ pub struct Point {
     pub capped: bool,
     pub gpu: Option<Timing>,
     pub floor_wall_ms: f64,
-    /// The floor's median's 95 % interval (`Timing::low`, `Timing::high`).
-    pub floor_wall_low: f64,
-    pub floor_wall_high: f64,
+    /// Each timed round's wall time over the floor's of the same round: the median and its
+    /// interval (what `--baseline` compares across runs).
+    pub multiple: Timing,
     pub floor_gpu_ms: Option<f64>,
     pub rmse: f64,
     pub psnr: f64,
@@ -446,11 +369,16 @@ fn measure_group(
         round += 1;
     }
     renderer.set_options(options);
+    // Each round's frame over the same round's floor frame: the multiple with its interval,
+    // paired, so that a slow moment of the machine falls on both of a pair.
+    let floor_frames = all[0].wall.clone();
     let mut results = all.into_iter().map(|frames| {
         let (samples, capped) = (frames.wall.clone(), !frames.settled());
-        frames.finish().map(|measured| (measured, samples, capped))
+        let ratios: Vec<f64> = samples.iter().zip(&floor_frames).map(|(w, f)| w / f).collect();
+        let multiple = Timing::of(&ratios).ok_or_else(|| Error::internal("no floor frames"))?;
+        frames.finish().map(|measured| (measured, samples, capped, multiple))
     });
-    let ((_, wall, gpu, _), _, _) =
+    let ((_, wall, gpu, _), _, _, _) =
         results.next().ok_or_else(|| Error::internal("no floor frames"))??;
     Ok((FloorTiming { wall, gpu }, results.collect::<Result<Vec<_>>>()?))
 }
@@ -472,8 +400,9 @@ fn slowed(
     stats
 }
 
-/// A configuration's measurement, its frames' wall times and whether its time ran out.
-type Group = (Measured, Vec<f64>, bool);
+/// A configuration's measurement, its frames' wall times, whether its time ran out, and its
+/// multiple of the floor round by round.
+type Group = (Measured, Vec<f64>, bool, Timing);
 
 /// A configuration's last image, wall and GPU timings, and fragment count.
 pub type Measured = (RenderedImage, Timing, Option<Timing>, Invocations);
@@ -543,7 +472,7 @@ pub fn run(
                         gpu: floor.gpu,
                     });
                     for (config, measured) in configs.iter().zip(measured) {
-                        let ((image, wall, gpu, counts), wall_samples, capped) = measured;
+                        let ((image, wall, gpu, counts), wall_samples, capped, multiple) = measured;
                         let key = (name.clone(), width, height, config.shading.specular);
                         let m = metrics::compare(&image, &truths[&key], Some(config.background))?;
                         points.push(Point {
@@ -562,8 +491,7 @@ pub fn run(
                             capped,
                             gpu,
                             floor_wall_ms: floor.wall.median,
-                            floor_wall_low: floor.wall.low,
-                            floor_wall_high: floor.wall.high,
+                            multiple,
                             floor_gpu_ms: floor.gpu.map(|g| g.median),
                             rmse: m.rmse,
                             psnr: m.psnr,
@@ -624,38 +552,6 @@ pub fn cheapest_within(points: &[Point], max_error: f64) -> Option<&Point> {
 pub(crate) mod tests {
     use super::*;
 
-    /// The median's interval holds the distribution's median in about 95 % of samples (a
-    /// rank one off either way, or the range's ends, would cover 90 % or 100 %), and its
-    /// ranks are the tables' (40 and 61 of 100).
-    #[test]
-    fn the_medians_interval_covers_the_median_95_percent_of_the_time() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut uniform = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        for n in [30usize, 100] {
-            let trials = 4000;
-            let covered = (0..trials)
-                .filter(|_| {
-                    // Skewed like frame times: a floor and a long tail; median 1 + ln 2.
-                    let times: Vec<f64> = (0..n).map(|_| 1.0 - (1.0 - uniform()).ln()).collect();
-                    let t = Timing::of(&times).unwrap();
-                    t.low <= 1.0 + std::f64::consts::LN_2 && std::f64::consts::LN_2 + 1.0 <= t.high
-                })
-                .count();
-            let share = covered as f64 / trials as f64;
-            assert!((0.935..0.975).contains(&share), "n = {n}: {share}");
-        }
-        let ranks: Vec<f64> = (1..=100).map(f64::from).collect();
-        let t = Timing::of(&ranks).unwrap();
-        assert_eq!((t.low, t.high, t.median), (40.0, 61.0, 50.5));
-        assert!(!Timing::of(&[1.0, 1.2, 0.9, 1.1, 1.0]).unwrap().settled());
-        assert!(Timing::of(&[1.0; 8]).unwrap().settled());
-    }
-
     fn point(time: f64, rmse: f64) -> Point {
         test_point(ShadingModel::Phong, 8, time, rmse)
     }
@@ -683,8 +579,7 @@ pub(crate) mod tests {
             capped: false,
             gpu: None,
             floor_wall_ms: 1.0,
-            floor_wall_low: 1.0,
-            floor_wall_high: 1.0,
+            multiple: Timing::single(time),
             floor_gpu_ms: None,
             rmse,
             psnr: 0.0,

@@ -346,8 +346,8 @@ pub fn shadows_csv(report: &EffectsReport) -> String {
 pub fn markdown(report: &EffectsReport) -> String {
     let m = &report.machine;
     let mut out = format!(
-        "# vkshade bench --effects\n\n- Device: {} ({}), {}\n- CPU: {} ({} cores)\n- {s}x{s}, 8-bit target; GPU ms (wall where no timestamps), medians\n\n",
-        m.device, m.driver, m.api, m.cpu, m.cores, s = report.size
+        "# vkshade bench --effects\n\n- Device: {} ({}), {}\n- CPU: {} ({} cores)\n{}\n- {s}x{s}, 8-bit target; GPU ms (wall where no timestamps), medians\n\n",
+        m.device, m.driver, m.api, m.cpu, m.cores, super::report::run_line(m), s = report.size
     );
     out.push_str("## Specialized against uber\n\n");
     out.push_str(&table::markdown(EFFECT_COLUMNS, &sized(&report.points, report.size)));

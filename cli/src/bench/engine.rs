@@ -313,8 +313,8 @@ pub fn targets(report: &EngineReport) -> Vec<(String, Option<bool>, String)> {
 pub fn markdown(report: &EngineReport) -> String {
     let m = &report.machine;
     let mut out = format!(
-        "# vkshade bench --engine\n\n- Device: {} ({}), {}\n- CPU: {} ({} cores)\n- Phong; a frame is submit to pixels in the caller's buffer; 1024x1024 cases: {} frames each, camera-only and changing frames in alternating rounds of 5 after a warm-up; 512x512 loops: median of three alternating runs\n\n",
-        m.device, m.driver, m.api, m.cpu, m.cores, report.frames
+        "# vkshade bench --engine\n\n- Device: {} ({}), {}\n- CPU: {} ({} cores)\n{}\n- Phong; a frame is submit to pixels in the caller's buffer; 1024x1024 cases: {} frames each, camera-only and changing frames in alternating rounds of 5 after a warm-up; 512x512 loops: median of three alternating runs\n\n",
+        m.device, m.driver, m.api, m.cpu, m.cores, super::report::run_line(m), report.frames
     );
     out.push_str(&table::markdown(ENGINE_COLUMNS, &report.points));
     if !report.changes.is_empty() {

@@ -68,8 +68,9 @@ const POINT_COLUMNS: &[Column<Point>] = &[
     Column::csv(("wall_ms_min", |p| format!("{:.4}", p.wall.min))),
     Column::csv(("wall_ms_max", |p| format!("{:.4}", p.wall.max))),
     Column::csv(("floor_wall_ms", |p| format!("{:.4}", p.floor_wall_ms))),
-    Column::csv(("floor_wall_ms_low", |p| format!("{:.4}", p.floor_wall_low))),
-    Column::csv(("floor_wall_ms_high", |p| format!("{:.4}", p.floor_wall_high))),
+    Column::csv(("floor_multiple_paired", |p| format!("{:.4}", p.multiple.median))),
+    Column::csv(("floor_multiple_low", |p| format!("{:.4}", p.multiple.low))),
+    Column::csv(("floor_multiple_high", |p| format!("{:.4}", p.multiple.high))),
     Column::csv(("floor_gpu_ms", |p| opt(p.floor_gpu_ms.map(|g| format!("{g:.4}"))))),
     Column::both(
         ("floor_multiple", |p| format!("{:.3}", p.floor_multiple())),
@@ -106,6 +107,17 @@ pub fn machine_columns(machine: &vkshade::tools::bench::Machine) -> Vec<(&'stati
         ("threads", vkshade::threads::cpu_threads().to_string()),
         ("date", utc_now()),
     ]
+}
+
+/// The Markdown reports' line of what ran, beside the device's: `- Run: version 0.1.0,
+/// commit ..., host ..., threads 2, date ...`.
+pub fn run_line(machine: &vkshade::tools::bench::Machine) -> String {
+    let run: Vec<String> = machine_columns(machine)
+        .into_iter()
+        .filter(|(k, _)| !matches!(*k, "device" | "driver"))
+        .map(|(k, v)| format!("{k} {v}"))
+        .collect();
+    format!("- Run: {}", run.join(", "))
 }
 
 /// Now, as `2026-12-24T06:30:00Z`.
@@ -243,12 +255,7 @@ pub fn markdown(report: &BenchReport) -> String {
     let _ = writeln!(out, "# vkshade bench\n");
     let _ = writeln!(out, "- Device: {} ({}), {}", m.device, m.driver, m.api);
     let _ = writeln!(out, "- CPU: {} ({} cores)", m.cpu, m.cores);
-    let run: Vec<String> = machine_columns(&report.machine)
-        .into_iter()
-        .filter(|(k, _)| !matches!(*k, "device" | "driver"))
-        .map(|(k, v)| format!("{k} {v}"))
-        .collect();
-    let _ = writeln!(out, "- Run: {}", run.join(", "));
+    let _ = writeln!(out, "{}", run_line(&report.machine));
     let target = match report.format {
         ColorFormat::Unorm8 => "8-bit UNORM (as for PNG output)",
         ColorFormat::Float32 => "32-bit float (as for EXR output)",

@@ -44,9 +44,9 @@ pub fn read_baseline(path: &Path) -> anyhow::Result<Vec<Row>> {
         "wall_ms_median",
         "wall_ms_low",
         "wall_ms_high",
-        "floor_wall_ms",
-        "floor_wall_ms_low",
-        "floor_wall_ms_high",
+        "floor_multiple_paired",
+        "floor_multiple_low",
+        "floor_multiple_high",
         "device",
     ];
     if let Some(missing) = needed.iter().find(|c| rows.first().and_then(|r| cell(r, c)).is_none()) {
@@ -59,9 +59,9 @@ pub fn read_baseline(path: &Path) -> anyhow::Result<Vec<Row>> {
 }
 
 /// The points slower than `max_slowdown` allows against the baseline, said on stderr, and
-/// how many were compared. The floor multiple's interval (the wall time's over the floor's of
-/// the same run, their intervals' ends crossed) of now against then: slower where even its
-/// lower bound, now's low over then's high, is over `max_slowdown`.
+/// how many were compared. The floor multiple (each round's frame over the same round's floor
+/// frame, `Point::multiple`) with its interval, now against then: slower where even its lower
+/// bound, now's low over then's high, is over `max_slowdown`.
 pub fn against_baseline(
     path: &Path,
     old: &[Row],
@@ -82,18 +82,15 @@ pub fn against_baseline(
     }
     // The baseline's points by key, once: a search of it per point was quadratic.
     let before_of: HashMap<_, _> = old.iter().rev().map(|r| (point_key(r), r)).collect();
-    // A multiple's interval: the wall time's low over the floor's high, and the other way.
-    let multiple =
-        |row: &Row, wall: &str, floor: &str| Some(number(row, wall)? / number(row, floor)?);
     let (mut compared, mut slower) = (0, 0);
     for row in rows {
         let key = point_key(row);
         let Some(before) = before_of.get(&key) else { continue };
         let (Some(now_low), Some(now), Some(then_high), Some(then)) = (
-            multiple(row, "wall_ms_low", "floor_wall_ms_high"),
-            multiple(row, "wall_ms_median", "floor_wall_ms"),
-            multiple(before, "wall_ms_high", "floor_wall_ms_low"),
-            multiple(before, "wall_ms_median", "floor_wall_ms"),
+            number(row, "floor_multiple_low"),
+            number(row, "floor_multiple_paired"),
+            number(before, "floor_multiple_high"),
+            number(before, "floor_multiple_paired"),
         ) else {
             continue;
         };
@@ -174,14 +171,14 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
     }
     let candidate = std::env::current_exe()?;
     std::fs::create_dir_all(&against.out).map_err(|e| anyhow!("{}: {e}", against.out.display()))?;
-    let work = tempdir(&against.out)?;
+    let work = Work(tempdir(&against.out)?);
     let mut medians: HashMap<Vec<String>, [Vec<f64>; 2]> = HashMap::new();
     let mut order: Vec<Vec<String>> = Vec::new();
     for round in 0..against.rounds {
         let sides = if round % 2 == 0 { [1, 0] } else { [0, 1] };
         for side in sides {
             let binary = if side == 0 { &candidate } else { &against.other };
-            let dir = work.join(format!("{}-{round}", ["candidate", "reference"][side]));
+            let dir = work.0.join(format!("{}-{round}", ["candidate", "reference"][side]));
             let rows = sweep_once(binary, sweep, &dir, side == 1)?;
             for row in rows {
                 let key = point_key(&row);
@@ -194,7 +191,7 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
             }
         }
     }
-    let _ = std::fs::remove_dir_all(&work);
+    drop(work);
     let mut table = String::from(
         "scene,model,specular,tessellation,samples,width,height,rounds,candidate_ms,reference_ms,ratio,ratio_low,ratio_high,slower\n",
     );
@@ -249,6 +246,15 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
         );
     }
     Ok(slower == 0)
+}
+
+/// The runs' folder, removed however the gate ends (a run that failed included).
+struct Work(PathBuf);
+
+impl Drop for Work {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
 }
 
 /// A folder of our own under `out` for the runs' files.
