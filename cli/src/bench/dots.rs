@@ -64,6 +64,13 @@ pub fn plot(panels: &[Panel], path: &Path) -> Result<()> {
         }
         rest.present().map_err(|e| plot_error(e.to_string()))?;
     }
+    save_png(buffer, (width, height), path)
+}
+
+/// An RGB buffer drawn in memory, encoded with the image crate the project already uses,
+/// through a temporary file: a plot is written whole or not at all.
+pub fn save_png(buffer: Vec<u8>, (width, height): (u32, u32), path: &Path) -> Result<()> {
+    let plot_error = |e: String| Error::tool("plot", format!("{}: {e}", path.display()));
     let image = image::RgbImage::from_raw(width, height, buffer)
         .ok_or_else(|| plot_error("buffer size".into()))?;
     let temporary = path.with_extension("png.partial");
@@ -71,6 +78,20 @@ pub fn plot(panels: &[Panel], path: &Path) -> Result<()> {
         .save_with_format(&temporary, image::ImageFormat::Png)
         .map_err(|e| plot_error(e.to_string()))?;
     std::fs::rename(&temporary, path).map_err(|e| Error::io(path, e))
+}
+
+/// Adds `point` to the series named `name`, made (with `color` and `filled`) where there is
+/// none yet.
+pub fn add(
+    series: &mut Vec<Series>,
+    name: String,
+    (color, filled): (RGBColor, bool),
+    point: (usize, Timing),
+) {
+    match series.iter_mut().find(|s| s.name == name) {
+        Some(s) => s.points.push(point),
+        None => series.push(Series { name, color, filled, points: vec![point] }),
+    }
 }
 
 fn draw<DB: DrawingBackend>(

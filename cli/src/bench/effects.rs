@@ -382,7 +382,7 @@ pub fn write_all(report: &EffectsReport, dir: &Path) -> Result<()> {
 
 /// effects.png: specialized against uber by lights, and shadows' cost by light set.
 fn panels(report: &EffectsReport) -> Vec<super::dots::Panel> {
-    use super::dots::{Panel, Series, BLUE, GREEN, RED};
+    use super::dots::{add, Panel, Series, BLUE, GREEN, RED};
     let color = |model| match model {
         ShadingModel::Flat => RED,
         ShadingModel::Gouraud => GREEN,
@@ -402,15 +402,7 @@ fn panels(report: &EffectsReport) -> Vec<super::dots::Panel> {
             [("specialized", p.specialized, true), ("uber", p.uber, false)]
         {
             let name = format!("{:?}, {pipeline}", p.model);
-            match series.iter_mut().find(|s| s.name == name) {
-                Some(s) => s.points.push((at, timing)),
-                None => series.push(Series {
-                    name,
-                    color: color(p.model),
-                    filled,
-                    points: vec![(at, timing)],
-                }),
-            }
+            add(&mut series, name, (color(p.model), filled), (at, timing));
         }
     }
     let first = Panel {
@@ -427,15 +419,7 @@ fn panels(report: &EffectsReport) -> Vec<super::dots::Panel> {
             [("without", p.without, false), ("with shadows", p.with, true)]
         {
             let name = format!("{:?}, {case}", p.model);
-            match series.iter_mut().find(|s| s.name == name) {
-                Some(s) => s.points.push((at, timing)),
-                None => series.push(Series {
-                    name,
-                    color: color(p.model),
-                    filled,
-                    points: vec![(at, timing)],
-                }),
-            }
+            add(&mut series, name, (color(p.model), filled), (at, timing));
         }
     }
     let second = Panel {

@@ -363,16 +363,8 @@ fn panels(report: &EngineReport) -> Vec<super::dots::Panel> {
             categories.len() - 1
         });
         let name = format!("{} triangles at {label}", p.triangles);
-        let next = series.len();
-        match series.iter_mut().find(|s| s.name == name) {
-            Some(s) => s.points.push((at, p.frame_ms)),
-            None => series.push(Series {
-                name,
-                color: colors[next % colors.len()],
-                filled: true,
-                points: vec![(at, p.frame_ms)],
-            }),
-        }
+        let next = series.iter().position(|s| s.name == name).unwrap_or(series.len());
+        super::dots::add(&mut series, name, (colors[next % colors.len()], true), (at, p.frame_ms));
     }
     let frames = Panel {
         title: "An engine's frame".into(),

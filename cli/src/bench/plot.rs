@@ -89,13 +89,7 @@ pub fn plot(report: &BenchReport, path: &Path) -> Result<()> {
         }
         root.present().map_err(|e| plot_error(e.to_string()))?;
     }
-    let image = image::RgbImage::from_raw(width, height, buffer)
-        .ok_or_else(|| plot_error("buffer size".into()))?;
-    let temporary = path.with_extension("png.partial");
-    image
-        .save_with_format(&temporary, image::ImageFormat::Png)
-        .map_err(|e| plot_error(e.to_string()))?;
-    std::fs::rename(&temporary, path).map_err(|e| Error::io(path, e))
+    super::dots::save_png(buffer, (width, height), path)
 }
 
 fn panel_of<DB: DrawingBackend>(
