@@ -36,7 +36,7 @@ pub const PURPLE: RGBColor = RGBColor(148, 103, 189);
 
 /// Draws `panels` side by side into the PNG `path` (through a temporary file).
 pub fn plot(panels: &[Panel], path: &Path) -> Result<()> {
-    super::report::load_font()?;
+    super::draw::load_font()?;
     let plot_error = |e: String| Error::tool("plot", format!("{}: {e}", path.display()));
     if panels.iter().all(|p| p.series.iter().all(|s| s.points.is_empty())) {
         return Err(plot_error("nothing to plot".into()));
@@ -64,20 +64,7 @@ pub fn plot(panels: &[Panel], path: &Path) -> Result<()> {
         }
         rest.present().map_err(|e| plot_error(e.to_string()))?;
     }
-    save_png(buffer, (width, height), path)
-}
-
-/// An RGB buffer drawn in memory, encoded with the image crate the project already uses,
-/// through a temporary file: a plot is written whole or not at all.
-pub fn save_png(buffer: Vec<u8>, (width, height): (u32, u32), path: &Path) -> Result<()> {
-    let plot_error = |e: String| Error::tool("plot", format!("{}: {e}", path.display()));
-    let image = image::RgbImage::from_raw(width, height, buffer)
-        .ok_or_else(|| plot_error("buffer size".into()))?;
-    let temporary = path.with_extension("png.partial");
-    image
-        .save_with_format(&temporary, image::ImageFormat::Png)
-        .map_err(|e| plot_error(e.to_string()))?;
-    std::fs::rename(&temporary, path).map_err(|e| Error::io(path, e))
+    super::draw::save_png(buffer, (width, height), path)
 }
 
 /// Adds `point` to the series named `name`, made (with `color` and `filled`) where there is
@@ -108,9 +95,9 @@ fn draw<DB: DrawingBackend>(
         (lo, hi) = (0.1, 10.0);
     }
     let (lo, hi) = widen(lo / 1.3, hi * 1.3);
-    let ticks: Vec<f64> = super::plot::log_ticks(lo, hi).into_iter().map(|t| t.0).collect();
+    let ticks: Vec<f64> = super::draw::log_ticks(lo, hi).into_iter().map(|t| t.0).collect();
     let label = |v: &f64| {
-        super::plot::log_ticks(*v * 0.999, *v * 1.001)
+        super::draw::log_ticks(*v * 0.999, *v * 1.001)
             .first()
             .map_or(String::new(), |t| t.1.clone())
     };

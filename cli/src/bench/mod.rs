@@ -4,6 +4,7 @@
 
 pub mod changes;
 pub mod dots;
+pub mod draw;
 pub mod effects;
 pub mod engine;
 pub mod plot;

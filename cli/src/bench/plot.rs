@@ -8,7 +8,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::report::{groups, load_font};
+use super::draw::{groups, load_font, log_ticks};
 use super::{BenchReport, Point};
 use vkshade::error::{Error, Result};
 use vkshade::model::scene::{ShadingModel, SpecularModel};
@@ -28,29 +28,6 @@ fn at_least_a_decade(lo: f64, hi: f64) -> (f64, f64) {
     }
     let middle = (lo * hi).sqrt();
     (middle / 10f64.sqrt(), middle * 10f64.sqrt())
-}
-
-/// The ticks 1, 2 and 5 times every power of ten within `lo..=hi`, each with its label
-/// written from its digits (`0.002`, `50`), never from a rounded float.
-pub fn log_ticks(lo: f64, hi: f64) -> Vec<(f64, String)> {
-    let mut ticks = Vec::new();
-    if !(lo > 0.0 && hi >= lo && hi.is_finite()) {
-        return ticks;
-    }
-    let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
-    for k in first..=last {
-        for m in [1u32, 2, 5] {
-            let value = f64::from(m) * 10f64.powi(k);
-            if value >= lo && value <= hi {
-                let label = match k {
-                    k if k >= 0 => format!("{m}{}", "0".repeat(k as usize)),
-                    k => format!("0.{}{m}", "0".repeat((-k - 1) as usize)),
-                };
-                ticks.push((value, label));
-            }
-        }
-    }
-    ticks
 }
 
 /// The time a point is drawn at and its 95 % interval: GPU time where measured, else wall.
@@ -89,7 +66,7 @@ pub fn plot(report: &BenchReport, path: &Path) -> Result<()> {
         }
         root.present().map_err(|e| plot_error(e.to_string()))?;
     }
-    super::dots::save_png(buffer, (width, height), path)
+    super::draw::save_png(buffer, (width, height), path)
 }
 
 fn panel_of<DB: DrawingBackend>(
@@ -232,23 +209,4 @@ fn draw_key<DB: DrawingBackend>(
     let small = ("sans-serif", 11).into_font();
     key.draw(&Text::new("numbers: segments", (8, y), small.clone()))?;
     key.draw(&Text::new("(x N: N MSAA samples)", (8, y + 15), small))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn ticks_cover_every_decade_with_exact_labels() {
-        let ticks = log_ticks(0.0015, 30.0);
-        let labels: Vec<&str> = ticks.iter().map(|t| t.1.as_str()).collect();
-        assert_eq!(
-            labels,
-            [
-                "0.002", "0.005", "0.01", "0.02", "0.05", "0.1", "0.2", "0.5", "1", "2", "5", "10",
-                "20"
-            ]
-        );
-        assert!(log_ticks(0.0, 1.0).is_empty() && log_ticks(2.0, 1.0).is_empty());
-    }
 }

@@ -6,7 +6,6 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use plotters::prelude::*;
 
 use super::table::{self, Column};
 use super::{BenchReport, Point};
@@ -238,17 +237,6 @@ pub fn targets(report: &BenchReport) -> Vec<Target> {
     out
 }
 
-pub(crate) fn groups(report: &BenchReport) -> Vec<(String, u32, u32)> {
-    let mut groups: Vec<(String, u32, u32)> = Vec::new();
-    for p in &report.points {
-        let key = (p.scene.clone(), p.width, p.height);
-        if !groups.contains(&key) {
-            groups.push(key);
-        }
-    }
-    groups
-}
-
 pub fn markdown(report: &BenchReport) -> String {
     let m = &report.machine;
     let mut out = String::new();
@@ -287,7 +275,7 @@ pub fn markdown(report: &BenchReport) -> String {
         };
         let _ = writeln!(out, "- **{}**: {status}: {}", t.name, t.detail);
     }
-    for (scene, width, height) in groups(report) {
+    for (scene, width, height) in super::draw::groups(report) {
         let mut points: Vec<&Point> = report
             .points
             .iter()
@@ -298,30 +286,6 @@ pub fn markdown(report: &BenchReport) -> String {
         out.push_str(&table::markdown(POINT_COLUMNS, points.iter().copied()));
     }
     out
-}
-
-/// Makes a system sans-serif font available to plotters (text needs one); Debian's
-/// fonts-dejavu-core provides it.
-pub(crate) fn load_font() -> Result<()> {
-    static LOADED: std::sync::OnceLock<std::result::Result<(), String>> =
-        std::sync::OnceLock::new();
-    LOADED
-        .get_or_init(|| {
-            let candidates = [
-                "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-                "/usr/share/fonts/TTF/DejaVuSans.ttf",
-                "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-                "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-            ];
-            let bytes = candidates.iter().find_map(|p| std::fs::read(p).ok()).ok_or(
-                "no DejaVu Sans font found (install the Debian package fonts-dejavu-core)",
-            )?;
-            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
-                .map_err(|_| "the font file is not a usable TrueType font".to_string())
-        })
-        .clone()
-        .map_err(|e| Error::tool("plot", e))
 }
 
 /// Every timed frame's wall time: a row a frame, the point named by the columns `bench.csv`

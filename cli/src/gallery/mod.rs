@@ -96,7 +96,7 @@ pub fn run_with(
     if !(32..=1024).contains(&tile) {
         return Err(Error::input("--tile", format!("{tile} is outside 32..=1024")));
     }
-    crate::bench::report::load_font()?;
+    crate::bench::draw::load_font()?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let list = figures::all();
     let mut done = Vec::with_capacity(list.len());

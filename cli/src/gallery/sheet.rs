@@ -1,6 +1,6 @@
 //! Contact sheets: a title, then rows of tiles, each a render with a label and a line of
 //! numbers under it. Pixels are copied into an RGB buffer and the text drawn over it with
-//! plotters (the font comes from `bench::report::load_font`).
+//! plotters (the font comes from `bench::draw::load_font`).
 
 use plotters::prelude::*;
 use std::path::Path;
@@ -265,7 +265,7 @@ mod tests {
     /// tiles (the title wrapped to them), every title line within the sheet.
     #[test]
     fn labels_fit_their_cells_and_sheets_fit_their_content() {
-        crate::bench::report::load_font().unwrap();
+        crate::bench::draw::load_font().unwrap();
         for size in [32, 64, 192] {
             let mut sheet = Sheet::new(
                 "A title long enough to need more than one line on a sheet of small tiles, surely",
