@@ -6,7 +6,6 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-
 use super::table::{self, Column};
 use super::{BenchReport, Point};
 use vkshade::error::{Error, Result};
