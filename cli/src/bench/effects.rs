@@ -382,51 +382,61 @@ pub fn write_all(report: &EffectsReport, dir: &Path) -> Result<()> {
 
 /// effects.png: specialized against uber by lights, and shadows' cost by light set.
 fn panels(report: &EffectsReport) -> Vec<super::dots::Panel> {
-    use super::dots::{add, Panel, Series, BLUE, GREEN, RED};
-    let color = |model| match model {
-        ShadingModel::Flat => RED,
-        ShadingModel::Gouraud => GREEN,
-        ShadingModel::Phong => BLUE,
-    };
-    let mut categories: Vec<String> = Vec::new();
-    let index = |label: String, categories: &mut Vec<String>| {
-        categories.iter().position(|c| *c == label).unwrap_or_else(|| {
-            categories.push(label);
-            categories.len() - 1
+    use super::dots::Panel;
+    // Each configuration: its lights, its variant, and its two timings with their names and
+    // whether the marker is filled.
+    type Pair = [(&'static str, Timing, bool); 2];
+    let specialized: Vec<(LightKind, u32, ShadingModel, Pair)> = (report.points.iter())
+        .map(|p| {
+            (
+                p.kind,
+                p.lights,
+                p.model,
+                [("specialized", p.specialized, true), ("uber", p.uber, false)],
+            )
         })
-    };
-    let mut series: Vec<Series> = Vec::new();
-    for p in &report.points {
-        let at = index(short_label(p.kind, p.lights), &mut categories);
-        for (pipeline, timing, filled) in
-            [("specialized", p.specialized, true), ("uber", p.uber, false)]
-        {
-            let name = format!("{:?}, {pipeline}", p.model);
-            add(&mut series, name, (color(p.model), filled), (at, timing));
+        .collect();
+    let shadows: Vec<(LightKind, u32, ShadingModel, Pair)> = (report.shadows.iter())
+        .map(|p| {
+            (
+                p.kind,
+                p.lights,
+                p.model,
+                [("without", p.without, false), ("with shadows", p.with, true)],
+            )
+        })
+        .collect();
+    let panel = |title: String, x_desc: &str, rows: &[(LightKind, u32, ShadingModel, Pair)]| {
+        use super::dots::{add, BLUE, GREEN, RED};
+        let color = |model| match model {
+            ShadingModel::Flat => RED,
+            ShadingModel::Gouraud => GREEN,
+            ShadingModel::Phong => BLUE,
+        };
+        let (mut categories, mut series): (Vec<String>, _) = (Vec::new(), Vec::new());
+        for (kind, lights, model, pair) in rows {
+            let label = short_label(*kind, *lights);
+            let at = categories.iter().position(|c| *c == label).unwrap_or_else(|| {
+                categories.push(label);
+                categories.len() - 1
+            });
+            for (case, timing, filled) in pair {
+                let name = format!("{model:?}, {case}");
+                add(&mut series, name, (color(*model), *filled), (at, *timing));
+            }
         }
-    }
-    let first = Panel {
-        title: format!("Specialized against uber pipelines, {0}x{0}", report.size),
-        x_desc: "the scene's lights".into(),
-        categories,
-        series,
+        Panel { title, x_desc: x_desc.into(), categories, series }
     };
-    let mut categories: Vec<String> = Vec::new();
-    let mut series: Vec<Series> = Vec::new();
-    for p in &report.shadows {
-        let at = index(short_label(p.kind, p.lights), &mut categories);
-        for (case, timing, filled) in
-            [("without", p.without, false), ("with shadows", p.with, true)]
-        {
-            let name = format!("{:?}, {case}", p.model);
-            add(&mut series, name, (color(p.model), filled), (at, timing));
-        }
-    }
-    let second = Panel {
-        title: "What shadows cost (maps redrawn every frame)".into(),
-        x_desc: "the lights casting shadows".into(),
-        categories,
-        series,
-    };
-    vec![first, second]
+    vec![
+        panel(
+            format!("Specialized against uber pipelines, {0}x{0}", report.size),
+            "the scene's lights",
+            &specialized,
+        ),
+        panel(
+            "What shadows cost (maps redrawn every frame)".into(),
+            "the lights casting shadows",
+            &shadows,
+        ),
+    ]
 }
