@@ -15,9 +15,10 @@ packages=(
   gcc g++ curl ca-certificates
 )
 # What only the tests need (scripts/test.sh asks): a private one-node Slurm cluster
-# (examples/cluster/slurm-local.sh) runs the job array.
+# (examples/cluster/slurm-local.sh) runs the job array; Xvfb is the X server the window
+# example (examples/window.rs) presents to.
 if [ "${VKSHADE_SETUP_TESTS:-}" = 1 ]; then
-  packages+=(slurm-wlm munge)
+  packages+=(slurm-wlm munge xvfb)
 fi
 missing=()
 for package in "${packages[@]}"; do

@@ -24,7 +24,7 @@ mod code_built; // a scene built in code gets the scene file's error, key and wo
 mod compiles; // a new feature key drawn with the uber pipeline while its own compiles
 mod culling; // light culling per object: the same image, fewer lights looped over
 mod dependent; // a crate naming vkshade by path builds and renders the same pixels
-mod examples; // examples/ run: headless writes its PNG, engine_loop runs to the end
+mod examples; // examples/ run: headless writes its PNG, engine_loop runs, window presents under Xvfb
 mod external; // the engine's own instance, device and image (from_external, render_to_image)
 mod flight; // frames in flight give, in order, the images of a synchronous loop; foreign handles refused
 mod reshape; // update takes objects added, removed, reshaped: a fresh upload's image, only new meshes uploaded
