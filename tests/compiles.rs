@@ -73,3 +73,57 @@ fn a_new_feature_key_is_drawn_with_the_uber_pipeline_while_its_own_compiles() {
     drop(uploaded);
     gpu.finish();
 }
+
+/// `prepare_ahead_all`: the pipelines of several scenes (a light added, another specular
+/// model) built at once, side by side; each later frame uses its own, built before it (not in
+/// the frame), with the image of a fresh renderer. A setting a device cannot honour anywhere
+/// in the list is refused before anything is built.
+#[test]
+fn prepare_ahead_all_builds_every_scenes_pipeline_before_its_frame() {
+    let base = Scene::from_toml(SCENE, Path::new("compiles.toml")).unwrap();
+    let mut spotlit = base.clone();
+    let mut spot =
+        Light::point(glam::DVec3::new(0.0, 3.0, 0.0), glam::DVec3::ONE, glam::DVec3::ONE);
+    (spot.kind, spot.direction, spot.cutoff) = (vkshade::LightKind::Spot, glam::DVec3::NEG_Y, 30.0);
+    spotlit.lights.push(spot);
+    let mut settings = RenderSettings::new(&base, ColorFormat::Float32);
+    settings.shading.model = ShadingModel::Phong;
+    let mut blinn = settings.clone();
+    blinn.shading.specular = vkshade::SpecularModel::Blinn;
+
+    let mut fresh = Gpu::new();
+    let mut upload = fresh.renderer.upload(&spotlit, &[ShadingModel::Phong]).unwrap();
+    let expected = fresh.renderer.render(&mut upload, &settings).unwrap();
+    drop(upload);
+    fresh.finish();
+
+    let mut gpu = Gpu::new();
+    let mut impossible = settings.clone();
+    impossible.samples = 3;
+    let refused =
+        gpu.renderer.prepare_ahead_all(&[(&base, &settings), (&spotlit, &impossible)]).unwrap_err();
+    assert!(refused.to_string().contains("samples"), "{refused}");
+    let mut uploaded = gpu.renderer.upload(&base, &[ShadingModel::Phong]).unwrap();
+    gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    assert!(gpu.renderer.explanation().unwrap().built_now, "the refused list built nothing");
+
+    let keys = gpu
+        .renderer
+        .prepare_ahead_all(&[(&spotlit, &settings), (&base, &blinn), (&spotlit, &settings)])
+        .unwrap();
+    let keys: Vec<_> = keys.into_iter().map(Option::unwrap).collect();
+    assert_eq!(keys[0], keys[2], "one scene, one key");
+    assert_ne!(keys[0], keys[1]);
+    gpu.renderer.update(&mut uploaded, &spotlit).unwrap();
+    let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    let explanation = gpu.renderer.explanation().unwrap();
+    assert_eq!(explanation.pipeline, keys[0], "the spot-lit scene's key");
+    assert!(!explanation.built_now, "built by prepare_ahead_all, not in the frame");
+    assert!(image == expected, "the image of a fresh renderer");
+    gpu.renderer.update(&mut uploaded, &base).unwrap();
+    gpu.renderer.render(&mut uploaded, &blinn).unwrap();
+    let explanation = gpu.renderer.explanation().unwrap();
+    assert_eq!((explanation.pipeline, explanation.built_now), (keys[1], false));
+    drop(uploaded);
+    gpu.finish();
+}

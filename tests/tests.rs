@@ -21,7 +21,7 @@ mod shadows; // shadow maps against exact hard shadows, and no cost without shad
 // The library as an engine uses it.
 mod built_mesh; // meshes built in code as objects: shape-equal images, shared uploads
 mod code_built; // a scene built in code gets the scene file's error, key and words
-mod compiles; // a new feature key drawn with the uber pipeline while its own compiles
+mod compiles; // a new feature key drawn with the uber pipeline while its own compiles; prepare_ahead_all
 mod culling; // light culling per object: the same image, fewer lights looped over
 mod dependent; // a crate naming vkshade by path builds and renders the same pixels
 mod examples; // examples/ run: headless writes its PNG, engine_loop runs, window presents under Xvfb

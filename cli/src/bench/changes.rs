@@ -7,6 +7,11 @@
 //! - 1000 instances of one 2k-triangle sphere (one mesh, 1000 draws) against the same
 //!   triangles merged into one mesh given in code (one draw), Phong at 512 x 512, frames in
 //!   alternating rounds.
+//! - The first frame after a new feature key (a spot light added to the engine scene at
+//!   512 x 512) against the steady frame before it, with `background_compiles` off (the
+//!   frame waits for the compile) and on (drawn with the uber pipeline meanwhile), in
+//!   alternating rounds, each on a fresh renderer with no pipeline cache, so that every compile
+//!   is real.
 //!
 //! Writes `engine-changes.csv` and a section of `engine.md`.
 
@@ -17,7 +22,8 @@ use glam::DVec3;
 use super::table::{self, Column};
 use super::Timing;
 use vkshade::error::{Error, Result};
-use vkshade::gpu::renderer::Renderer;
+use vkshade::gpu::options::RenderOptions;
+use vkshade::gpu::renderer::{Renderer, RendererDesc};
 use vkshade::model::mesh::Mesh;
 use vkshade::model::{
     ColorFormat, Light, Material, Object, RenderSettings, Scene, ShadingModel, Shape,
@@ -172,15 +178,87 @@ fn instancing(renderer: &mut Renderer, frames: usize) -> Result<Vec<ChangePoint>
     ])
 }
 
-/// Both parts, on `renderer`; the object changes on `base` (the engine scene).
+/// One round of the new key: a fresh renderer, the steady frame (median of 5 after the
+/// pipelines, the uber one too, are built), then the frame after a spot light is added.
+fn new_key_round(
+    device: &Option<String>,
+    base: &Scene,
+    background: bool,
+) -> Result<(f64, f64, u64)> {
+    let options = RenderOptions { background_compiles: background, ..RenderOptions::default() };
+    let desc = RendererDesc { device: device.clone(), options, ..RendererDesc::default() };
+    let mut renderer = Renderer::new(&desc)?;
+    let mut uploaded = renderer.upload(base, &[ShadingModel::Phong])?;
+    let mut settings = RenderSettings::new(base, ColorFormat::Unorm8);
+    settings.shading.model = ShadingModel::Phong;
+    let mut pixels = vec![0u8; (settings.width * settings.height * 4) as usize];
+    let mut frame = |renderer: &mut Renderer, uploaded: &mut vkshade::gpu::uploaded::GpuScene| {
+        let start = Instant::now();
+        let ticket = renderer.submit(uploaded, &settings)?;
+        renderer.wait_into(ticket, &mut pixels)?;
+        Ok::<f64, Error>(ms_since(start))
+    };
+    frame(&mut renderer, &mut uploaded)?;
+    renderer.wait_for_compiles();
+    let mut steady = Vec::new();
+    for _ in 0..6 {
+        steady.push(frame(&mut renderer, &mut uploaded)?);
+    }
+    let mut spotlit = base.clone();
+    let spot = Light::spot(DVec3::new(-2.0, 3.0, 1.0), DVec3::new(0.6, -1.0, -0.3), 30.0, 8.0);
+    spotlit.lights.push(spot);
+    renderer.update(&mut uploaded, &spotlit)?;
+    let first = frame(&mut renderer, &mut uploaded)?;
+    // The first of the steady frames warms the targets up: left out.
+    Ok((timing(&steady[1..])?.median, first, uploaded.triangle_count))
+}
+
+/// The first frame after a new feature key, compiled in the frame and in the background:
+/// `rounds` of each, alternating, and the steady frame of all of them, on a small and on a
+/// dense engine scene (where the steady frame is short, a compile in the frame shows most).
+fn new_key(device: &Option<String>, rounds: usize) -> Result<Vec<ChangePoint>> {
+    let mut points = Vec::new();
+    for segments in [64, 512] {
+        let base = super::engine::engine_scene(segments, 512);
+        let (mut steady, mut waited, mut hidden) = (Vec::new(), Vec::new(), Vec::new());
+        let mut triangles = 0;
+        // Off, on, on, off, ...: neither gets the machine's drift alone.
+        for round in 0..2 * rounds {
+            let background = round % 4 == 1 || round % 4 == 2;
+            let (steady_ms, first_ms, drawn) = new_key_round(device, &base, background)?;
+            triangles = drawn;
+            steady.push(steady_ms);
+            if background {
+                hidden.push(first_ms)
+            } else {
+                waited.push(first_ms)
+            }
+        }
+        points.extend([
+            ChangePoint { case: STEADY.into(), triangles, ms: timing(&steady)? },
+            ChangePoint { case: WAITED.into(), triangles, ms: timing(&waited)? },
+            ChangePoint { case: HIDDEN.into(), triangles, ms: timing(&hidden)? },
+        ]);
+    }
+    Ok(points)
+}
+
+const STEADY: &str = "steady frame";
+const WAITED: &str = "new key, compiled in the frame";
+const HIDDEN: &str = "new key, background compiles";
+
+/// Every part: the object changes on `base` (the engine scene) and the instances on
+/// `renderer`, the new key on fresh renderers of `device`.
 pub fn run(
     renderer: &mut Renderer,
+    device: &Option<String>,
     base: &Scene,
     rounds: usize,
     frames: usize,
 ) -> Result<Vec<ChangePoint>> {
     let mut points = object_changes(renderer, base, rounds)?;
     points.extend(instancing(renderer, frames)?);
+    points.extend(new_key(device, rounds)?);
     Ok(points)
 }
 
@@ -199,26 +277,38 @@ pub const CHANGE_COLUMNS: &[Column<ChangePoint>] = &[
 ];
 
 /// The targets: adding and removing one object at most 0.2x uploading the scene again; 1000
-/// instances at most 1.2x the merged mesh's frame.
+/// instances at most 1.2x the merged mesh's frame; the first frame after a new key, with
+/// background compiles, at most 3x the steady frame.
 pub fn targets(points: &[ChangePoint]) -> Vec<(String, Option<bool>, String)> {
-    let find = |case: &str| points.iter().find(|p| p.case == case);
-    let mut out = Vec::new();
-    let pairs = [
-        ("add an object", "upload again", 0.2, "adding a 2k-triangle object to the 261k-triangle scene through update: at most 0.2x uploading the scene again"),
-        ("remove it", "upload again", 0.2, "removing it: at most 0.2x uploading the scene again"),
-        ("1000 instances", "one merged mesh", 1.2, "1000 instances of one 2k-triangle mesh: at most 1.2x the frame of one merged mesh (512x512)"),
+    let find = |case: &str, triangles: Option<u64>| {
+        points.iter().find(|p| p.case == case && triangles.is_none_or(|t| p.triangles == t))
+    };
+    let mut pairs = vec![
+        ("add an object", "upload again", None, 0.2, "adding a 2k-triangle object to the 261k-triangle scene through update: at most 0.2x uploading the scene again".to_string()),
+        ("remove it", "upload again", None, 0.2, "removing it: at most 0.2x uploading the scene again".into()),
+        ("1000 instances", "one merged mesh", None, 1.2, "1000 instances of one 2k-triangle mesh: at most 1.2x the frame of one merged mesh (512x512)".into()),
     ];
-    for (case, against, limit, name) in pairs {
-        out.push(match (find(case), find(against)) {
+    let mut dense =
+        points.iter().filter(|p| p.case == HIDDEN).map(|p| p.triangles).collect::<Vec<_>>();
+    dense.dedup();
+    if dense.is_empty() {
+        dense.push(0);
+    }
+    for triangles in dense {
+        pairs.push((HIDDEN, STEADY, Some(triangles), 3.0, format!("the first frame after a new feature key (a spot light added), with background compiles: at most 3x the steady frame ({triangles} triangles, 512x512)")));
+    }
+    let mut out = Vec::new();
+    for (case, against, triangles, limit, name) in pairs {
+        out.push(match (find(case, triangles), find(against, triangles)) {
             (Some(a), Some(b)) => {
                 let ratio = a.ms.median / b.ms.median;
                 (
-                    name.to_string(),
+                    name,
                     Some(ratio <= limit),
                     format!("{ratio:.3}x ({:.2} against {:.2} ms)", a.ms.median, b.ms.median),
                 )
             }
-            _ => (name.to_string(), None, format!("needs the {case} and {against} points")),
+            _ => (name, None, format!("needs the {case} and {against} points")),
         });
     }
     out
@@ -227,7 +317,8 @@ pub fn targets(points: &[ChangePoint]) -> Vec<(String, Option<bool>, String)> {
 /// The section of `engine.md`.
 pub fn markdown(points: &[ChangePoint], rounds: usize, frames: usize) -> String {
     let mut out = format!(
-        "\n## Changing the objects, and instances\n\nMedians (min-max) of {rounds} alternating rounds of: uploading the scene with a 2k-triangle sphere added, adding it through `update`, removing it through `update`; and of {frames} frames each (alternating rounds of 5, Phong, 512x512) of 1000 instances of that sphere against one merged mesh of the same triangles.\n\n"
+        "\n## Changing the objects, and instances\n\nMedians (min-max) of {rounds} alternating rounds of: uploading the scene with a 2k-triangle sphere added, adding it through `update`, removing it through `update`; and of {frames} frames each (alternating rounds of 5, Phong, 512x512) of 1000 instances of that sphere against one merged mesh of the same triangles; and of {rounds} rounds each, alternating, of the first frame after a spot light is added (a new feature key) to the engine scene of 64 and of 512 segments at 512x512, with the compile in the frame and with background compiles (the uber pipeline drawing it), each on a fresh renderer with no pipeline cache, beside the steady frame before it (the median of all {double} rounds).\n\n",
+        double = 2 * rounds
     );
     out.push_str(&table::markdown(CHANGE_COLUMNS, points));
     out
@@ -256,5 +347,17 @@ mod tests {
         assert!(targets[1].2.starts_with("0.300x"), "{:?}", targets[1]);
         assert_eq!(targets[2].1, Some(true), "12/10 = 1.2: {:?}", targets[2]);
         assert_eq!(super::targets(&points[..1])[0].1, None, "a missing point");
+        // The new key's pairs, per scene: each against its own steady frame.
+        let mut keyed = points.to_vec();
+        for (triangles, steady, hidden) in [(10, 5.0, 14.0), (20, 50.0, 160.0)] {
+            keyed.push(ChangePoint { triangles, ..point(STEADY, steady) });
+            keyed.push(ChangePoint { triangles, ..point(HIDDEN, hidden) });
+        }
+        let targets = super::targets(&keyed);
+        assert_eq!(targets.len(), 5, "{targets:?}");
+        assert_eq!(targets[3].1, Some(true), "14/5 = 2.8: {:?}", targets[3]);
+        assert!(targets[3].0.contains("(10 triangles"), "{:?}", targets[3]);
+        assert_eq!(targets[4].1, Some(false), "160/50 = 3.2: {:?}", targets[4]);
+        assert_eq!(super::targets(&points)[3].1, None, "no new-key points");
     }
 }

@@ -1,8 +1,9 @@
 //! Pipelines compiled on worker threads (`RenderOptions::background_compiles`), so that a
 //! frame whose own pipelines are not built yet is drawn with the uber pipeline meanwhile.
 
-use super::{PipelineKey, RenderPlan, Renderer, Result};
+use super::{PipelineKey, RenderPlan, RenderSettings, Renderer, Result};
 use crate::gpu::pipelines;
+use crate::model::scene::Scene;
 use crate::vulkan::pipeline::Pipeline;
 
 /// A compiled pipeline on its way from a worker thread.
@@ -65,6 +66,54 @@ impl Renderer {
                 self.compiling.pending.remove(&key);
             }
         }
+    }
+
+    /// `prepare_ahead` for several scenes at once, for an engine's loading screen: the scenes
+    /// (or the variants of one scene: a light added, an effect on) that the coming frames will
+    /// draw, each with its settings. The pipelines not built yet are compiled side by side, on
+    /// as many worker threads as vkshade's CPU threads allow (`threads::cpu_threads`), and
+    /// kept; returns when all are built, each scene's key in order (None where
+    /// `prepare_ahead` builds nothing). Every scene and setting is checked as
+    /// `prepare_ahead` checks it, before anything is compiled.
+    pub fn prepare_ahead_all(
+        &mut self,
+        scenes: &[(&Scene, &RenderSettings)],
+    ) -> Result<Vec<Option<PipelineKey>>> {
+        let mut keys = Vec::with_capacity(scenes.len());
+        for (scene, settings) in scenes {
+            keys.push(RenderPlan::ahead(&self.caps, scene, settings, &self.options, None)?);
+        }
+        let mut missing = Vec::new();
+        for key in keys.iter().flatten() {
+            if !self.pipelines.contains_key(key) && !missing.contains(key) {
+                missing.push(*key);
+            }
+        }
+        let workers = crate::threads::cpu_threads().clamp(1, missing.len().max(1));
+        let (device, layouts, cache) = (&self.device, &self.layouts, self.cache.raw);
+        let built: Vec<Compiled> = std::thread::scope(|scope| {
+            // Worker w takes keys w, w + workers, ...: each compile is one thread's.
+            let handles: Vec<_> = (0..workers)
+                .map(|w| {
+                    let mine: Vec<PipelineKey> =
+                        missing.iter().skip(w).step_by(workers).copied().collect();
+                    scope.spawn(move || {
+                        mine.into_iter()
+                            .map(|key| (key, pipelines::graphics(device, layouts, cache, &key)))
+                            .collect::<Vec<Compiled>>()
+                    })
+                })
+                .collect();
+            handles.into_iter().flat_map(|h| h.join().unwrap_or_default()).collect()
+        });
+        if built.len() != missing.len() {
+            return Err(crate::error::Error::internal("a pipeline compile's thread panicked"));
+        }
+        for (key, pipeline) in built {
+            let pipeline = pipeline?;
+            self.pipelines.entry(key).or_insert(pipeline);
+        }
+        Ok(keys)
     }
 
     /// Waits for every pipeline compiling on a worker thread (`background_compiles`) and takes
