@@ -253,8 +253,9 @@ struct Chain {
 }
 
 impl Chain {
-    /// A swapchain for the window's size, of a format vkshade writes exactly (BGRA8 or RGBA8
-    /// UNORM where the surface offers one: the render's 8-bit values land unchanged).
+    /// A swapchain for the window's size, of a format vkshade writes exactly where the surface
+    /// offers one: RGBA8 UNORM (the render's own: rendered straight into), else BGRA8 UNORM
+    /// (blitted into, swizzled); the render's 8-bit values land unchanged either way.
     fn new(vulkan: &Vulkan, size: PhysicalSize<u32>, old: vk::SwapchainKHR) -> Result<Chain> {
         // SAFETY: queries of a valid device and surface; the new swapchain replaces `old`.
         unsafe {
@@ -264,10 +265,10 @@ impl Chain {
             let formats = vulkan
                 .surfaces
                 .get_physical_device_surface_formats(vulkan.physical, vulkan.surface)?;
-            let exact = [vk::Format::B8G8R8A8_UNORM, vk::Format::R8G8B8A8_UNORM];
-            let format = formats
+            let exact = [vk::Format::R8G8B8A8_UNORM, vk::Format::B8G8R8A8_UNORM];
+            let format = exact
                 .iter()
-                .find(|f| exact.contains(&f.format))
+                .find_map(|e| formats.iter().find(|f| f.format == *e))
                 .or(formats.first())
                 .copied()
                 .ok_or("the surface offers no format")?;
@@ -283,7 +284,7 @@ impl Chain {
                         .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
                 }
             };
-            // vkshade copies (or blits) its frame into the image.
+            // vkshade renders into the image, or copies (or blits) its frame into it.
             let usage = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::COLOR_ATTACHMENT;
             if !caps.supported_usage_flags.contains(usage) {
                 return Err("the surface's images cannot be copied into".into());

@@ -69,11 +69,13 @@ pub use gpu::options::{
     TERMS_PIXELS_PER_TRIANGLE,
 };
 pub use gpu::prepared::PreparedMeshes;
-pub use gpu::renderer::{ExternalVulkan, FrameStats, Renderer, RendererDesc, TargetImage};
+pub use gpu::renderer::{
+    ExternalVulkan, FrameStats, Renderer, RendererDesc, TargetImage, TargetWrite,
+};
 pub use gpu::update::UpdateReport;
 pub use gpu::uploaded::GpuScene;
 pub use model::{
-    Camera, ColorFormat, CullMode, Geometry, Interpolation, Light, LightKind, Material, NormalMode,
-    Object, Pixels, RenderSettings, RenderedImage, Scene, Shading, ShadingModel, Shape, SharedMesh,
-    SpecularModel, Transform,
+    Alpha, Camera, ColorFormat, CullMode, Geometry, Interpolation, Light, LightKind, Material,
+    NormalMode, Object, Pixels, RenderSettings, RenderedImage, Scene, Shading, ShadingModel, Shape,
+    SharedMesh, SpecularModel, Transform,
 };

@@ -88,7 +88,7 @@ fn prepare_ahead_all_builds_every_scenes_pipeline_before_its_frame() {
     spotlit.lights.push(spot);
     let mut settings = RenderSettings::new(&base, ColorFormat::Float32);
     settings.shading.model = ShadingModel::Phong;
-    let mut blinn = settings.clone();
+    let mut blinn = settings;
     blinn.shading.specular = vkshade::SpecularModel::Blinn;
 
     let mut fresh = Gpu::new();
@@ -98,7 +98,7 @@ fn prepare_ahead_all_builds_every_scenes_pipeline_before_its_frame() {
     fresh.finish();
 
     let mut gpu = Gpu::new();
-    let mut impossible = settings.clone();
+    let mut impossible = settings;
     impossible.samples = 3;
     let refused =
         gpu.renderer.prepare_ahead_all(&[(&base, &settings), (&spotlit, &impossible)]).unwrap_err();

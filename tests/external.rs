@@ -116,21 +116,32 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
         .samples(vk::SampleCountFlags::TYPE_1)
         .tiling(vk::ImageTiling::OPTIMAL)
         .usage(vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC);
-    let image = unsafe { device.create_image(&image_info, None) }.unwrap();
-    let requirements = unsafe { device.get_image_memory_requirements(image) };
-    let alloc = vk::MemoryAllocateInfo::default()
-        .allocation_size(requirements.size)
-        .memory_type_index(memory_type(
-            &instance,
-            physical,
-            requirements.memory_type_bits,
-            vk::MemoryPropertyFlags::DEVICE_LOCAL,
-        ));
-    let image_memory = unsafe { device.allocate_memory(&alloc, None) }.unwrap();
-    unsafe { device.bind_image_memory(image, image_memory, 0) }.unwrap();
+    let make_image = |info: &vk::ImageCreateInfo| {
+        let image = unsafe { device.create_image(info, None) }.unwrap();
+        let requirements = unsafe { device.get_image_memory_requirements(image) };
+        let alloc = vk::MemoryAllocateInfo::default()
+            .allocation_size(requirements.size)
+            .memory_type_index(memory_type(
+                &instance,
+                physical,
+                requirements.memory_type_bits,
+                vk::MemoryPropertyFlags::DEVICE_LOCAL,
+            ));
+        let memory = unsafe { device.allocate_memory(&alloc, None) }.unwrap();
+        unsafe { device.bind_image_memory(image, memory, 0) }.unwrap();
+        (image, memory)
+    };
+    let (image, image_memory) = make_image(&image_info);
+    // Two of the render's own format that may be rendered into and not copied into: the frame
+    // is drawn straight into the first, and a 4x MSAA frame resolved into the second.
+    let direct_usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+    let direct_info = image_info.format(vk::Format::R8G8B8A8_UNORM).usage(direct_usage);
+    let (direct, direct_memory) = make_image(&direct_info);
+    let (resolved, resolved_memory) = make_image(&direct_info);
     let bytes = (width * height * 4) as u64;
+    // The three images one after another.
     let buffer_info =
-        vk::BufferCreateInfo::default().size(bytes).usage(vk::BufferUsageFlags::TRANSFER_DST);
+        vk::BufferCreateInfo::default().size(3 * bytes).usage(vk::BufferUsageFlags::TRANSFER_DST);
     let buffer = unsafe { device.create_buffer(&buffer_info, None) }.unwrap();
     let requirements = unsafe { device.get_buffer_memory_requirements(buffer) };
     let host = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
@@ -185,6 +196,12 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
         assert_eq!(error.kind(), vkshade::ErrorKind::Misuse, "{error}");
         assert!(error.to_string().contains(words), "{words}: {error}");
     }
+    // Straight alpha is made on the host: refused for an engine's image.
+    let mut straight = settings;
+    (straight.transparent_background, straight.alpha) = (true, vkshade::Alpha::Straight);
+    let error = unsafe { renderer.render_to_image(&mut uploaded, &straight, &target) }.unwrap_err();
+    assert_eq!(error.kind(), vkshade::ErrorKind::Misuse, "{error}");
+    assert!(error.to_string().contains("straight alpha"), "{error}");
     // A frame into the image is collected with wait_image, a host frame with wait: each
     // refuses the other's ticket (and the ticket stays good for the right call).
     let quiet = TargetImage { signal: &[], ..target };
@@ -201,7 +218,26 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
     let into = unsafe { renderer.submit_to_image(&mut uploaded, &settings, &target) }.unwrap();
     let beside = renderer.submit(&mut uploaded, &settings).unwrap();
     assert!(renderer.wait(beside).unwrap().0 == host, "the host frame beside it");
-    renderer.wait_image(into).unwrap();
+    assert_eq!(renderer.wait_image(into).unwrap().target, vkshade::TargetWrite::Converted);
+    // Into an image of the render's format with COLOR_ATTACHMENT usage: no copy.
+    let straight_in = TargetImage {
+        image: direct,
+        format: vk::Format::R8G8B8A8_UNORM,
+        usage: direct_usage,
+        wait: &[],
+        signal: &[],
+        ..target
+    };
+    let stats =
+        unsafe { renderer.render_to_image(&mut uploaded, &settings, &straight_in) }.unwrap();
+    assert_eq!(stats.target, vkshade::TargetWrite::Direct);
+    let mut multisampled = settings;
+    multisampled.samples = 4;
+    let host_msaa = renderer.render(&mut uploaded, &multisampled).unwrap();
+    let resolve_in = TargetImage { image: resolved, ..straight_in };
+    let stats =
+        unsafe { renderer.render_to_image(&mut uploaded, &multisampled, &resolve_in) }.unwrap();
+    assert_eq!(stats.target, vkshade::TargetWrite::Direct);
     // On the engine's device vkshade enables no extension: the runs of a dense sphere that
     // cluster culling keeps are drawn one draw each, and give the image drawn whole.
     let dense = Scene::from_toml(
@@ -253,13 +289,15 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
                 layer_count: 1,
             })
             .image_extent(vk::Extent3D { width, height, depth: 1 });
-        device.cmd_copy_image_to_buffer(
-            cmd,
-            image,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            buffer,
-            &[region],
-        );
+        for (k, from) in [image, direct, resolved].into_iter().enumerate() {
+            device.cmd_copy_image_to_buffer(
+                cmd,
+                from,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buffer,
+                &[region.buffer_offset(k as u64 * bytes)],
+            );
+        }
         let to_host = [vk::MemoryBarrier2::default()
             .src_stage_mask(vk::PipelineStageFlags2::COPY)
             .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
@@ -278,22 +316,32 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
         device.queue_submit2(queue, &submit, fence).unwrap();
         device.wait_for_fences(&[fence], true, u64::MAX).unwrap();
         let mapped =
-            device.map_memory(buffer_memory, 0, bytes, vk::MemoryMapFlags::empty()).unwrap();
-        let engines = std::slice::from_raw_parts(mapped.cast::<u8>(), bytes as usize).to_vec();
+            device.map_memory(buffer_memory, 0, 3 * bytes, vk::MemoryMapFlags::empty()).unwrap();
+        let all = std::slice::from_raw_parts(mapped.cast::<u8>(), 3 * bytes as usize).to_vec();
         device.unmap_memory(buffer_memory);
+        let (engines, rest) = all.split_at(bytes as usize);
+        let (rendered_into, resolved_into) = rest.split_at(bytes as usize);
         let Pixels::Unorm8(ours) = host.pixels else { unreachable!() };
         let swizzled: Vec<u8> =
             ours.chunks_exact(4).flat_map(|p| [p[2], p[1], p[0], p[3]]).collect();
         assert_eq!(engines, swizzled, "the engine's BGRA image holds the host-readback pixels");
         assert!(engines.chunks_exact(4).any(|p| p[0] > 100), "a lit sphere");
+        assert!(rendered_into == ours, "the image rendered into holds the host's pixels");
+        let Pixels::Unorm8(msaa) = &host_msaa.pixels else { unreachable!() };
+        assert!(resolved_into == msaa, "the image resolved into holds the host's 4x MSAA pixels");
+        assert!(msaa != &ours, "MSAA changes the edges");
         // Everything the engine made, by the engine, after vkshade is gone.
         device.destroy_fence(fence, None);
         device.destroy_command_pool(pool, None);
         device.destroy_semaphore(semaphore, None);
         device.destroy_buffer(buffer, None);
         device.free_memory(buffer_memory, None);
-        device.destroy_image(image, None);
-        device.free_memory(image_memory, None);
+        for (image, memory) in
+            [(image, image_memory), (direct, direct_memory), (resolved, resolved_memory)]
+        {
+            device.destroy_image(image, None);
+            device.free_memory(memory, None);
+        }
         device.destroy_device(None);
         debug.destroy_debug_utils_messenger(messenger, None);
         instance.destroy_instance(None);

@@ -190,3 +190,37 @@ fn another_renderers_scene_and_ticket_are_refused() {
         assert_eq!(counter.load(Ordering::SeqCst), 0, "validation messages");
     }
 }
+
+/// After a lost device (simulated: lavapipe cannot lose its own), every call that would use
+/// the device says `ErrorKind::DeviceLost` at once, with the recovery in its words: the
+/// ticket in flight, a new frame, an update, an upload, waiting for all. The recovery
+/// docs/library.md writes down then works: the scenes and the renderer dropped (no hang, no
+/// validation message), a new renderer, the scene uploaded again, the image of before.
+#[test]
+fn after_a_lost_device_every_call_says_so_and_a_new_renderer_recovers() {
+    let scene = Scene::from_toml(SCENE, Path::new("lost.toml")).unwrap();
+    let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    let mut gpu = crate::common::Gpu::new();
+    let mut uploaded = gpu.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap();
+    let before = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    let ticket = gpu.renderer.submit(&mut uploaded, &settings).unwrap();
+    gpu.renderer.simulate_device_loss();
+    let lost = |what: &str, error: vkshade::Error| {
+        assert_eq!(error.kind(), vkshade::ErrorKind::DeviceLost, "{what}: {error}");
+        assert!(error.to_string().contains("make a new renderer"), "{what}: {error}");
+    };
+    lost("wait", gpu.renderer.wait(ticket).unwrap_err());
+    lost("is_done", gpu.renderer.is_done(ticket).unwrap_err());
+    lost("submit", gpu.renderer.submit(&mut uploaded, &settings).unwrap_err());
+    lost("render", gpu.renderer.render(&mut uploaded, &settings).unwrap_err());
+    lost("update", gpu.renderer.update(&mut uploaded, &scene).unwrap_err());
+    lost("upload", gpu.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap_err());
+    lost("wait_all", gpu.renderer.wait_all().unwrap_err());
+    drop(uploaded);
+    gpu.finish();
+    let mut fresh = crate::common::Gpu::new();
+    let mut again = fresh.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap();
+    assert!(fresh.renderer.render(&mut again, &settings).unwrap() == before, "the image of before");
+    drop(again);
+    fresh.finish();
+}

@@ -3,6 +3,7 @@
 //! against the test oracle's coverage: 1 on every pixel whose centre and corners are covered,
 //! 0 on every pixel clear of every triangle, nothing in between without MSAA; with MSAA the
 //! coverage share. Without `transparent_background` alpha stays 1 and images are as before.
+//! `output.alpha` picks the edges' colour: blended (the default), premultiplied or straight.
 
 use std::path::Path;
 
@@ -235,4 +236,102 @@ fn the_command_line_writes_depth_as_the_exrs_z_channel() {
         .unwrap();
     assert!(!run.status.success() && !png.exists());
     assert!(String::from_utf8_lossy(&run.stderr).contains("--depth: "));
+}
+
+/// `output.alpha` with a transparent background and 4x MSAA: premultiplied is the blended
+/// image less the background's share, (1 - a) b, with uncovered pixels (0, 0, 0, 0); straight
+/// times alpha is premultiplied; covered pixels are the same in all three; in floats to
+/// rounding, in 8 bits to a step. The reference gives the same relations.
+#[test]
+fn premultiplied_and_straight_alpha_follow_from_the_blended_edges() {
+    let mut gpu = Gpu::new();
+    let base = scene();
+    let bg = base.output.background.as_vec3().to_array();
+    let mut uploaded = gpu.renderer.upload(&base, &[ShadingModel::Phong]).unwrap();
+    for format in [ColorFormat::Float32, ColorFormat::Unorm8] {
+        let mut images = Vec::new();
+        for alpha in
+            [vkshade::Alpha::Blended, vkshade::Alpha::Premultiplied, vkshade::Alpha::Straight]
+        {
+            let mut settings = RenderSettings::new(&base, format);
+            (settings.shading.model, settings.samples, settings.alpha) =
+                (ShadingModel::Phong, 4, alpha);
+            let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+            images.push(match image.pixels {
+                Pixels::Float32(values) => values,
+                Pixels::Unorm8(bytes) => bytes.iter().map(|&b| b as f32 / 255.0).collect(),
+            });
+        }
+        // A float is within rounding; an 8-bit value within a step (two roundings apart).
+        let step = if format == ColorFormat::Float32 { 1e-5 } else { 1.01 / 255.0 };
+        let (mut partial, mut lit_edges) = (0, 0);
+        for ((blended, premultiplied), straight) in
+            images[0].chunks_exact(4).zip(images[1].chunks_exact(4)).zip(images[2].chunks_exact(4))
+        {
+            let a = blended[3];
+            assert!(premultiplied[3] == a && straight[3] == a, "one alpha in all three");
+            if a == 1.0 {
+                assert!(blended == premultiplied && blended == straight, "covered: the same");
+                continue;
+            }
+            if a == 0.0 {
+                assert_eq!(premultiplied, &[0.0; 4], "uncovered: (0, 0, 0, 0)");
+                assert_eq!(straight, &[0.0; 4], "uncovered: (0, 0, 0, 0)");
+                continue;
+            }
+            partial += 1;
+            for c in 0..3 {
+                let expected = blended[c] - (1.0 - a) * bg[c];
+                assert!(
+                    (premultiplied[c] - expected).abs() <= step,
+                    "{format:?} premultiplied {premultiplied:?} from blended {blended:?}"
+                );
+                let back = straight[c] * a;
+                assert!(
+                    (back - premultiplied[c]).abs() <= step,
+                    "{format:?} straight {straight:?} times {a} against {premultiplied:?}"
+                );
+            }
+            lit_edges +=
+                usize::from(premultiplied[0] > 0.05 && straight[0] > premultiplied[0] + 2.0 * step);
+        }
+        assert!(
+            partial > 20 && lit_edges > 10,
+            "{format:?}: {partial} edge pixels, {lit_edges} lit ones straight made brighter"
+        );
+    }
+    drop(uploaded);
+    gpu.finish();
+    // The reference: the same relations, in f64 made f32.
+    let options =
+        vkshade::cpu::reference::ReferenceOptions { samples_per_axis: 2, exact_shapes: true };
+    let truth = |alpha| {
+        let mut settings = RenderSettings::new(&base, ColorFormat::Float32);
+        (settings.shading.model, settings.alpha) = (ShadingModel::Phong, alpha);
+        let image = vkshade::cpu::reference::render(&base, &settings, &options).unwrap();
+        let Pixels::Float32(values) = image.pixels else { unreachable!() };
+        values
+    };
+    let blended = truth(vkshade::Alpha::Blended);
+    let premultiplied = truth(vkshade::Alpha::Premultiplied);
+    let straight = truth(vkshade::Alpha::Straight);
+    let mut partial = 0;
+    for i in (0..blended.len()).step_by(4) {
+        let a = blended[i + 3];
+        partial += usize::from(a > 0.0 && a < 1.0);
+        for c in 0..3 {
+            let expected = blended[i + c] - (1.0 - a) * bg[c];
+            assert!(
+                (premultiplied[i + c] - expected).abs() < 1e-5,
+                "reference premultiplied at {}",
+                i / 4
+            );
+            assert!(
+                (straight[i + c] * a - premultiplied[i + c]).abs() < 1e-5,
+                "reference straight at {}",
+                i / 4
+            );
+        }
+    }
+    assert!(partial > 20, "{partial} edge pixels in the reference");
 }

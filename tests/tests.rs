@@ -26,7 +26,7 @@ mod culling; // light culling per object: the same image, fewer lights looped ov
 mod dependent; // a crate naming vkshade by path builds and renders the same pixels
 mod examples; // examples/ run: headless writes its PNG, engine_loop runs, window presents under Xvfb
 mod external; // the engine's own instance, device and image (from_external, render_to_image)
-mod flight; // frames in flight give, in order, the images of a synchronous loop; foreign handles refused
+mod flight; // frames in flight give, in order, the images of a synchronous loop; foreign handles refused; a lost device
 mod reshape; // update takes objects added, removed, reshaped: a fresh upload's image, only new meshes uploaded
 mod session; // the render session: an upload shared within a geometry, the budget first
 mod soak; // many frames in one process keep memory flat and leave no Vulkan object

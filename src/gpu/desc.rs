@@ -49,11 +49,13 @@ pub struct ExternalVulkan {
 
 /// A caller's image to render into instead of reading back to the host: a 2D image of the
 /// render's colour format (`ColorFormat::Unorm8`: R8G8B8A8_UNORM, `Float32`:
-/// R32G32B32A32_SFLOAT), copied into, or of one it is converted to by a blit where the device
-/// blits to it (R8G8B8A8 or B8G8R8A8, UNORM or SRGB: a swapchain's image; R16G16B16A16_SFLOAT;
-/// an sRGB image gets the linear values encoded, so render Float32 for it to keep the
-/// precision), at least the render's size, one sample, one mip level and layer, with
-/// TRANSFER_DST usage. It is in `layout_before` when the frame's commands run (after `wait`
+/// R32G32B32A32_SFLOAT), rendered straight into where its usage has COLOR_ATTACHMENT (with
+/// MSAA, resolved into; no copy) and copied into otherwise, or of one it is converted to by a
+/// blit where the device blits to it (R8G8B8A8 or B8G8R8A8, UNORM or SRGB: a swapchain's image;
+/// R16G16B16A16_SFLOAT; an sRGB image gets the linear values encoded, so render Float32 for it
+/// to keep the precision), at least the render's size (the frame lands at the top left), one
+/// sample, one mip level and layer, with TRANSFER_DST usage where it is copied or blitted into.
+/// `FrameStats::target` says which it was. It is in `layout_before` when the frame's commands run (after `wait`
 /// is signalled) and in `layout_after` when they are done (`signal` is signalled then, and
 /// `render_to_image` returns after that). `format`, `extent`, `usage` and `samples` are those
 /// the image was created with: `render_to_image` refuses a target whose values do not fit
@@ -65,9 +67,11 @@ pub struct TargetImage<'a> {
     pub format: vk::Format,
     /// Its width and height: at least the render's (checked; the frame lands at the top left).
     pub extent: vk::Extent2D,
-    /// The usage it was created with: TRANSFER_DST at least (checked).
+    /// The usage it was created with: COLOR_ATTACHMENT (rendered into, where the format is the
+    /// render's) or TRANSFER_DST (copied or blitted into) at least (checked).
     pub usage: vk::ImageUsageFlags,
-    /// Its sample count: one (checked; the frame is resolved before it is copied).
+    /// Its sample count: one (checked; a multisampled frame is resolved into it, or before it
+    /// is copied).
     pub samples: vk::SampleCountFlags,
     /// Its layout when the frame's commands run (UNDEFINED: contents discarded).
     pub layout_before: vk::ImageLayout,

@@ -35,6 +35,7 @@ struct Pending {
     triangles: u64,
     /// Rendered into a caller's image (`Renderer::submit_to_image`): nothing to read back.
     into_image: bool,
+    target: super::stats::TargetWrite,
 }
 
 /// One frame in flight's own resources. Dropping it waits for its frame.
@@ -47,6 +48,46 @@ pub(crate) struct FrameSlot {
     /// The meshes the slot's frame draws, held until it is retired: an update may let them go
     /// while the frame is in flight.
     kept: Vec<std::sync::Arc<super::mesh_block::MeshBlock>>,
+    /// The view of the engine's image the slot's frame renders into (`TargetWrite::Direct`),
+    /// destroyed once the frame is done (after `commands`, which waits for it on drop).
+    external_view: Option<ExternalView>,
+}
+
+/// A view of an engine's image, made for a frame that renders into it; destroyed on drop.
+pub(crate) struct ExternalView {
+    device: std::sync::Arc<Device>,
+    pub view: ash::vk::ImageView,
+}
+
+impl ExternalView {
+    /// A 2D colour view of `image` (one level, one layer, as `TargetImage` promises).
+    ///
+    /// # Safety
+    /// `image` is a valid image of `device` of `format`.
+    pub unsafe fn new(
+        device: &std::sync::Arc<Device>,
+        image: ash::vk::Image,
+        format: ash::vk::Format,
+    ) -> Result<ExternalView> {
+        use crate::error::VkResultExt;
+        let info = ash::vk::ImageViewCreateInfo::default()
+            .image(image)
+            .view_type(ash::vk::ImageViewType::TYPE_2D)
+            .format(format)
+            .subresource_range(crate::vulkan::image::subresource_range(
+                ash::vk::ImageAspectFlags::COLOR,
+            ));
+        // SAFETY: per this function's contract.
+        let view = unsafe { device.raw.create_image_view(&info, None) }.vk("vkCreateImageView")?;
+        Ok(ExternalView { device: device.clone(), view })
+    }
+}
+
+impl Drop for ExternalView {
+    fn drop(&mut self) {
+        // SAFETY: the frame that used the view is done (its slot waited before dropping it).
+        unsafe { self.device.raw.destroy_image_view(self.view, None) };
+    }
 }
 
 impl FrameSlot {
@@ -67,6 +108,7 @@ impl FrameSlot {
             invocations,
             pending: None,
             kept: Vec::new(),
+            external_view: None,
         })
     }
 
@@ -75,6 +117,7 @@ impl FrameSlot {
         self.commands.wait()?;
         self.pending = None;
         self.kept.clear();
+        self.external_view = None;
         Ok(())
     }
 
@@ -134,11 +177,18 @@ impl FrameSlot {
         settings: &FrameSettings,
         content: &PassContent,
         (start, serial, shadow_passes): (Instant, u64, u32),
-        external: Option<ExternalCopy>,
+        external: Option<(ExternalCopy, Option<ExternalView>)>,
         wait: &[ash::vk::Semaphore],
         signal: &[ash::vk::Semaphore],
     ) -> Result<()> {
         self.ensure_targets(device, settings)?;
+        // The slot's last frame is done (retired by the caller): its view can go.
+        let (external, view) = match external {
+            Some((copy, view)) => (Some(copy), view),
+            None => (None, None),
+        };
+        self.external_view = view;
+        let direct = self.external_view.as_ref().map(|v| v.view);
         let Some(targets) = self.targets.as_ref() else {
             return Err(Error::internal("a frame slot has no targets"));
         };
@@ -155,8 +205,9 @@ impl FrameSlot {
         unsafe {
             self.commands.submit_with(
                 |recorder| {
+                    let into = external.map(|e| (e, direct));
                     triangles =
-                        frame::record(recorder, &queries, targets, settings, content, external)?;
+                        frame::record(recorder, &queries, targets, settings, content, into)?;
                     Ok(())
                 },
                 wait,
@@ -164,6 +215,12 @@ impl FrameSlot {
             )?
         };
         let into_image = external.is_some();
+        let target = match external {
+            None => super::stats::TargetWrite::Host,
+            Some(_) if direct.is_some() => super::stats::TargetWrite::Direct,
+            Some(e) if e.convert => super::stats::TargetWrite::Converted,
+            Some(_) => super::stats::TargetWrite::Copied,
+        };
         self.pending = Some(Pending {
             serial,
             settings: *settings,
@@ -171,6 +228,7 @@ impl FrameSlot {
             shadow_passes,
             triangles,
             into_image,
+            target,
         });
         self.kept.clear();
         if let PassContent::Scene { scene, .. } = content {
@@ -207,8 +265,13 @@ impl FrameSlot {
         self.commands.wait()?;
         let pending = self.pending.take().ok_or(Error::internal("the pending frame vanished"))?;
         let statistics = pending.settings.options.statistics;
-        let parts =
-            FrameStatsParts(pending.start, pending.shadow_passes, statistics, pending.triangles);
+        let parts = FrameStatsParts(
+            pending.start,
+            pending.shadow_passes,
+            statistics,
+            pending.triangles,
+            pending.target,
+        );
         Ok((pending.settings, parts))
     }
 
@@ -314,10 +377,11 @@ impl FrameSlot {
             vertices: invocations.map(|[vertices, _]| vertices),
             shadow_passes: parts.1,
             triangles: parts.3,
+            target: parts.4,
         })
     }
 }
 
 /// A frame's start, shadow passes, whether it recorded queries and the triangles it drew,
 /// carried to its statistics.
-struct FrameStatsParts(Instant, u32, bool, u64);
+struct FrameStatsParts(Instant, u32, bool, u64, super::stats::TargetWrite);

@@ -24,14 +24,14 @@ use super::types::DrawPush;
 use super::uploaded::{Draw, GpuScene};
 use crate::error::Setting;
 use crate::error::{Error, Result};
-use crate::model::{ColorFormat, CullMode, Pixels, RenderedImage, ShadingModel};
+use crate::model::{Alpha, ColorFormat, CullMode, Pixels, RenderedImage, ShadingModel};
 use crate::vulkan::barrier::{self, Transition};
 use crate::vulkan::buffer::{Buffer, BufferDesc};
 use crate::vulkan::device::Device;
 use crate::vulkan::image::{Image, ImageDesc, MappedRows};
 use crate::vulkan::pipeline::{Pipeline, PipelineLayout};
 use crate::vulkan::query::QueryPool;
-use crate::vulkan::recorder::{ColorAttachment, DepthAttachment, Recorder};
+use crate::vulkan::recorder::{AttachmentView, ColorAttachment, DepthAttachment, Recorder};
 
 /// What a frame slot's targets are made for: size, format, samples, whether depth is read
 /// back, and how the colour is.
@@ -184,7 +184,25 @@ impl Targets {
 
     /// Copies the last frame's pixels into `out` (exactly as long as the image).
     pub fn copy_pixels(&self, settings: &FrameSettings, out: &mut [u8]) -> Result<()> {
-        self.with_pixels(settings, |rows| rows.copy_to(out))
+        self.with_pixels(settings, |rows| rows.copy_to(out))?;
+        if straight(settings) {
+            match settings.format {
+                ColorFormat::Unorm8 => unpremultiply_unorm8(out),
+                ColorFormat::Float32 => {
+                    for pixel in out.chunks_exact_mut(16) {
+                        let mut values = [0f32; 4];
+                        for (value, bytes) in values.iter_mut().zip(pixel.chunks_exact(4)) {
+                            *value = f32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]);
+                        }
+                        unpremultiply_f32(&mut values);
+                        for (value, bytes) in values.iter().zip(pixel.chunks_exact_mut(4)) {
+                            bytes.copy_from_slice(&value.to_le_bytes());
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The pixels of the last frame.
@@ -202,8 +220,45 @@ impl Targets {
                 Pixels::Float32(self.with_pixels(settings, |rows| rows.to_f32_vec(count / 4))?)
             }
         };
+        let mut pixels = pixels;
+        if straight(settings) {
+            match &mut pixels {
+                Pixels::Unorm8(bytes) => unpremultiply_unorm8(bytes),
+                Pixels::Float32(values) => values.chunks_exact_mut(4).for_each(unpremultiply_f32),
+            }
+        }
         let depth = self.read_depth(settings)?;
         Ok(RenderedImage { width: settings.width, height: settings.height, pixels, depth })
+    }
+}
+
+/// Whether the frame's pixels are to be made straight from premultiplied (`Alpha::Straight`).
+fn straight(settings: &FrameSettings) -> bool {
+    settings.transparent_background && settings.alpha == Alpha::Straight
+}
+
+/// Premultiplied to straight alpha, 8-bit RGBA: each colour over alpha, rounded (a pixel with
+/// alpha 0 or 255 stays as it is: (0, 0, 0, 0), or opaque).
+fn unpremultiply_unorm8(pixels: &mut [u8]) {
+    for pixel in pixels.chunks_exact_mut(4) {
+        let alpha = u32::from(pixel[3]);
+        if alpha == 0 || alpha == 255 {
+            continue;
+        }
+        for value in &mut pixel[..3] {
+            *value = ((u32::from(*value) * 255 + alpha / 2) / alpha).min(255) as u8;
+        }
+    }
+}
+
+/// Premultiplied to straight alpha, one float RGBA pixel (not clamped: a float target keeps
+/// values over 1); alpha 0 stays (0, 0, 0, 0).
+fn unpremultiply_f32(pixel: &mut [f32]) {
+    let alpha = pixel[3];
+    if alpha > 0.0 && alpha < 1.0 {
+        for value in &mut pixel[..3] {
+            *value /= alpha;
+        }
     }
 }
 
@@ -364,6 +419,11 @@ pub(crate) struct ExternalCopy {
     pub after: ash::vk::ImageLayout,
     /// The target's format is not the render's: blitted (converted), not copied.
     pub convert: bool,
+    /// Rendered straight into the target (its format the render's, COLOR_ATTACHMENT usage):
+    /// no copy at all.
+    pub direct: bool,
+    /// The target's format.
+    pub format: ash::vk::Format,
 }
 
 /// Records the whole frame into `recorder` (steps 1 to 6 of the module's list); with
@@ -377,7 +437,7 @@ pub(crate) unsafe fn record<'a>(
     targets: &'a Targets,
     settings: &FrameSettings,
     content: &PassContent<'a>,
-    external: Option<ExternalCopy>,
+    external: Option<(ExternalCopy, Option<ash::vk::ImageView>)>,
 ) -> Result<u64> {
     queries.start(recorder)?;
     queries.begin_invocations(recorder);
@@ -388,7 +448,14 @@ pub(crate) unsafe fn record<'a>(
         }
     }
     let depth_test = matches!(content, PassContent::Scene { depth_test: true, .. });
-    begin_main_pass(recorder, targets, settings, depth_test);
+    // Rendering straight into the engine's image: its view is the pass's colour attachment,
+    // or with MSAA its resolve attachment.
+    let direct = external.and_then(|(e, view)| view.map(|v| (e, v)));
+    if let Some((e, _)) = direct {
+        // SAFETY: per this function's contract (`external` as `copy_to_external` requires).
+        unsafe { recorder.external_layout(e.image, true, e.before, e.after) };
+    }
+    begin_main_pass(recorder, targets, settings, depth_test, direct.map(|(_, view)| view));
     let triangles = match content {
         PassContent::Scene { scene, slot, pipeline, list_pipelines, layouts, model, .. } => {
             let pipelines = (*pipeline, list_pipelines.as_deref());
@@ -403,7 +470,13 @@ pub(crate) unsafe fn record<'a>(
     recorder.end_rendering();
     queries.end_invocations(recorder);
     let image = targets.final_image();
-    if let Some(e) = external {
+    if let Some((e, _)) = direct {
+        // SAFETY: as above.
+        unsafe { recorder.external_layout(e.image, false, e.before, e.after) };
+        queries.end(recorder)?;
+        return Ok(triangles);
+    }
+    if let Some((e, _)) = external {
         recorder.transition(&[Transition::color_to_transfer_src(image)]);
         // SAFETY: per this function's contract.
         unsafe {
@@ -513,21 +586,34 @@ fn begin_main_pass<'a>(
     targets: &'a Targets,
     settings: &FrameSettings,
     depth_test: bool,
+    direct: Option<ash::vk::ImageView>,
 ) {
-    let mut transitions = vec![Transition::to_color_attachment(&targets.color)];
+    let multisampled = targets.resolve.is_some();
+    let mut transitions = Vec::with_capacity(3);
+    if direct.is_none() || multisampled {
+        transitions.push(Transition::to_color_attachment(&targets.color));
+    }
     if depth_test {
         transitions.push(Transition::to_depth_attachment(&targets.depth));
     }
-    if let Some(resolve) = &targets.resolve {
+    if let (Some(resolve), None) = (&targets.resolve, direct) {
         transitions.push(Transition::to_color_attachment(resolve));
     }
     recorder.transition(&transitions);
-    let bg = settings.background.as_vec3();
-    let color = ColorAttachment {
-        image: &targets.color,
-        clear: [bg.x, bg.y, bg.z, if settings.transparent_background { 0.0 } else { 1.0 }],
-        resolve: targets.resolve.as_ref(),
+    // Premultiplied and straight alpha clear to (0, 0, 0, 0): a resolved edge is then a c
+    // exactly, the covered samples' colours summed over all (straight divides by a later).
+    let clear = match (settings.transparent_background, settings.alpha) {
+        (false, _) => settings.background.as_vec3().extend(1.0),
+        (true, Alpha::Blended) => settings.background.as_vec3().extend(0.0),
+        (true, Alpha::Premultiplied | Alpha::Straight) => glam::Vec4::ZERO,
     };
+    let own = |image| AttachmentView::Own(image);
+    let (image, resolve) = match (direct, multisampled) {
+        (None, _) => (own(&targets.color), targets.resolve.as_ref().map(own)),
+        (Some(view), false) => (AttachmentView::External(view), None),
+        (Some(view), true) => (own(&targets.color), Some(AttachmentView::External(view))),
+    };
+    let color = ColorAttachment { image, clear: clear.to_array(), resolve };
     // Reversed Z: the far plane is 0.
     let depth = match depth_test {
         true => DepthAttachment::Image {

@@ -13,12 +13,12 @@ use std::sync::Arc;
 
 use super::conv;
 use super::explain::{Explanation, LightCulling};
-use super::flight::{FrameSlot, Ticket};
+use super::flight::{ExternalView, FrameSlot, Ticket};
 use super::frame::{ExternalCopy, PassContent};
 use super::options::{FrameSettings, RenderOptions};
 use super::pipelines::{self, Layouts, PipelineKey};
 use super::plan::{DeviceCaps, RenderPlan};
-pub use super::stats::FrameStats;
+pub use super::stats::{FrameStats, TargetWrite};
 use super::types::GpuFrame;
 use super::uploaded::GpuScene;
 use crate::error::{Error, Result, Setting};
@@ -369,7 +369,8 @@ impl Renderer {
     /// ```
     pub fn submit(&mut self, scene: &mut GpuScene, settings: &RenderSettings) -> Result<Ticket> {
         // SAFETY: no external image or semaphore.
-        unsafe { self.submit_frame(scene, settings, None) }
+        let submitted = unsafe { self.submit_frame(scene, settings, None) };
+        self.device.note(submitted)
     }
 
     /// `submit`, into the host readback or, with `external`, into a caller's image with
@@ -434,6 +435,18 @@ impl Renderer {
             Some((copy, wait, signal)) => (Some(copy), wait, signal),
             None => (None, &[][..], &[][..]),
         };
+        // A frame rendered straight into the engine's image renders through a view of it, kept
+        // by the slot until the frame is done.
+        let copy = match copy {
+            Some(c) if c.direct => {
+                // SAFETY: the image is valid, of this device and `format`, per this function's
+                // contract.
+                let view = unsafe { ExternalView::new(&self.device, c.image, c.format)? };
+                Some((c, Some(view)))
+            }
+            Some(c) => Some((c, None)),
+            None => None,
+        };
         let frame = self.frame_settings(settings);
         unsafe {
             self.slots[slot].submit_to(
@@ -455,7 +468,8 @@ impl Renderer {
     /// Waits for a submitted frame and returns its image and what it cost.
     pub fn wait(&mut self, ticket: Ticket) -> Result<(RenderedImage, FrameStats)> {
         let device = self.device.clone();
-        self.slot_of(ticket)?.collect(&device, ticket.serial)
+        let collected = self.slot_of(ticket).and_then(|s| s.collect(&device, ticket.serial));
+        device.note(collected)
     }
 
     /// Waits for a submitted frame and copies its pixels into `pixels`, which must hold
@@ -463,7 +477,9 @@ impl Renderer {
     /// machine's byte order): no allocation per frame.
     pub fn wait_into(&mut self, ticket: Ticket, pixels: &mut [u8]) -> Result<FrameStats> {
         let device = self.device.clone();
-        self.slot_of(ticket)?.collect_into(&device, ticket.serial, pixels, None)
+        let collected =
+            self.slot_of(ticket).and_then(|s| s.collect_into(&device, ticket.serial, pixels, None));
+        device.note(collected)
     }
 
     /// `wait_into`, and the frame's depth (`RenderedImage::depth`: view-space distances, one
@@ -476,7 +492,10 @@ impl Renderer {
         depth: &mut [f32],
     ) -> Result<FrameStats> {
         let device = self.device.clone();
-        self.slot_of(ticket)?.collect_into(&device, ticket.serial, pixels, Some(depth))
+        let collected = self
+            .slot_of(ticket)
+            .and_then(|s| s.collect_into(&device, ticket.serial, pixels, Some(depth)));
+        device.note(collected)
     }
 
     /// Whether a submitted frame has finished on the GPU (its `wait` will not block).
@@ -486,7 +505,17 @@ impl Renderer {
             .slots
             .get(ticket.slot)
             .ok_or(Error::internal("a ticket beyond the frame slots"))?;
-        slot.is_done(ticket.serial)
+        self.device.note(slot.is_done(ticket.serial))
+    }
+
+    /// Makes this renderer behave as after a lost device, for testing an engine's recovery
+    /// (lavapipe cannot lose its device): waits for the device to be idle, then every later
+    /// call that would use it returns `ErrorKind::DeviceLost`, as after a real loss.
+    #[doc(hidden)]
+    pub fn simulate_device_loss(&self) {
+        // SAFETY: a valid device; idle, nothing of it is in use when its objects are dropped.
+        let _ = unsafe { self.device.raw.device_wait_idle() };
+        self.device.mark_lost();
     }
 
     /// How many frames this renderer keeps in flight.
@@ -496,7 +525,9 @@ impl Renderer {
 
     /// Waits for every frame in flight (their images stay collectable).
     pub fn wait_all(&mut self) -> Result<()> {
-        self.slots.iter_mut().try_for_each(FrameSlot::wait)
+        self.device.alive()?;
+        let waited = self.slots.iter_mut().try_for_each(FrameSlot::wait);
+        self.device.note(waited)
     }
 
     fn slot_of(&mut self, ticket: Ticket) -> Result<&mut FrameSlot> {
@@ -506,6 +537,7 @@ impl Renderer {
 
     /// An error unless this renderer gave `ticket`.
     fn owns_ticket(&self, ticket: Ticket) -> Result<()> {
+        self.device.alive()?;
         match ticket.renderer == self.id {
             true => Ok(()),
             false => Err(Error::misuse("ticket", "a ticket of another renderer")),
@@ -515,6 +547,7 @@ impl Renderer {
     /// An error unless this renderer uploaded `scene`: its buffers and descriptor sets are
     /// another renderer's (perhaps of another device) otherwise.
     fn owns(&self, scene: &GpuScene) -> Result<()> {
+        self.device.alive()?;
         match scene.renderer == self.id {
             true => Ok(()),
             false => Err(Error::misuse(

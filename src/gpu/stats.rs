@@ -20,4 +20,24 @@ pub struct FrameStats {
     /// Triangles the main pass drew: the scene's, less the clusters left out because every
     /// triangle of them faces away (`RenderOptions::cluster_culling`); 2 for the floor.
     pub triangles: u64,
+    /// Where the frame's pixels went: read back for the host, or how they reached an engine's
+    /// image (`Renderer::submit_to_image`).
+    pub target: TargetWrite,
+}
+
+/// How a frame reached its target (`FrameStats::target`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TargetWrite {
+    /// Read back into host memory (`wait`, `wait_into`).
+    #[default]
+    Host,
+    /// Rendered straight into the engine's image (or, with MSAA, resolved into it): its format
+    /// is the render's and its usage has COLOR_ATTACHMENT. No copy.
+    Direct,
+    /// Rendered into vkshade's own target and copied into the engine's image (same format,
+    /// no COLOR_ATTACHMENT usage).
+    Copied,
+    /// Rendered into vkshade's own target and blitted into the engine's image, converting
+    /// each pixel to its format (BGRA, sRGB, half floats).
+    Converted,
 }

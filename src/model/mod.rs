@@ -12,7 +12,7 @@ pub mod settings;
 
 pub use image::{Pixels, RenderedImage};
 pub use scene::{
-    Camera, CullMode, Geometry, Interpolation, Light, LightKind, Material, NormalMode, Object,
-    Output, Scene, Shading, ShadingModel, Shape, SharedMesh, SpecularModel, Transform,
+    Alpha, Camera, CullMode, Geometry, Interpolation, Light, LightKind, Material, NormalMode,
+    Object, Output, Scene, Shading, ShadingModel, Shape, SharedMesh, SpecularModel, Transform,
 };
 pub use settings::{ColorFormat, RenderSettings};

@@ -5,7 +5,7 @@
 
 use glam::DVec3;
 
-use super::scene::{Camera, Scene, Shading};
+use super::scene::{Alpha, Camera, Scene, Shading};
 
 /// The colour target's format follows the output: 8-bit UNORM for PNG, 32-bit float for EXR.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -46,6 +46,9 @@ pub struct RenderSettings {
     /// Alpha 0 where no object covers the pixel (with MSAA, the covered share of its
     /// samples), 1 where one does; false: alpha 1 everywhere. From `output.transparent_background`.
     pub transparent_background: bool,
+    /// With a transparent background, the colour of a partly covered pixel (`Alpha`). From
+    /// `output.alpha`.
+    pub alpha: Alpha,
     /// Also read back each pixel's depth (`RenderedImage::depth`): the view-space distance
     /// along the camera's axis to the nearest surface, `camera.far` where none covers it.
     pub depth: bool,
@@ -63,6 +66,7 @@ impl RenderSettings {
             shading: scene.shading,
             format,
             transparent_background: scene.output.transparent_background,
+            alpha: scene.output.alpha,
             depth: false,
         }
     }

@@ -198,6 +198,9 @@ pub struct Device {
     commands: ManuallyDrop<Mutex<CommandContext>>,
     /// Made here (destroyed in Drop), or the engine's (left alone).
     owned: bool,
+    /// A call saw VK_ERROR_DEVICE_LOST (`note`): every later call that would use the device
+    /// says so at once (`alive`) instead of reaching the driver.
+    lost: std::sync::atomic::AtomicBool,
 }
 
 /// Who made a raw device, and so whether vkshade destroys it and which of its extensions it
@@ -484,7 +487,31 @@ impl Device {
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             commands: ManuallyDrop::new(Mutex::new(commands)),
             owned,
+            lost: std::sync::atomic::AtomicBool::new(false),
         }))
+    }
+
+    /// An error of kind `DeviceLost` once any call has seen the device lost.
+    pub fn alive(&self) -> Result<()> {
+        match self.lost.load(std::sync::atomic::Ordering::Acquire) {
+            false => Ok(()),
+            true => Err(Error::DeviceLost {
+                call: "an earlier call (drop the renderer and its scenes, make a new renderer and upload again)",
+            }),
+        }
+    }
+
+    /// Passes `result` on, remembering a lost device (`alive`).
+    pub fn note<T>(&self, result: Result<T>) -> Result<T> {
+        if matches!(&result, Err(e) if e.kind() == crate::error::ErrorKind::DeviceLost) {
+            self.mark_lost();
+        }
+        result
+    }
+
+    /// Marks the device lost (`note` does, on an error of kind `DeviceLost`).
+    pub fn mark_lost(&self) {
+        self.lost.store(true, std::sync::atomic::Ordering::Release);
     }
 
     pub fn allocator(&self) -> MutexGuard<'_, Allocator> {

@@ -126,9 +126,26 @@ impl Drop for FrameCommands {
 /// Where a pass renders its colour: the target, its clear colour, and the single-sample image
 /// that a multisampled target resolves into (averaging).
 pub struct ColorAttachment<'a> {
-    pub image: &'a Image,
+    pub image: AttachmentView<'a>,
     pub clear: [f32; 4],
-    pub resolve: Option<&'a Image>,
+    pub resolve: Option<AttachmentView<'a>>,
+}
+
+/// A colour attachment's view: one of vkshade's images, or a view of an engine's image that
+/// the frame's slot keeps until the frame is done (`gpu::flight::ExternalView`).
+#[derive(Clone, Copy)]
+pub enum AttachmentView<'a> {
+    Own(&'a Image),
+    External(vk::ImageView),
+}
+
+impl AttachmentView<'_> {
+    fn view(self) -> vk::ImageView {
+        match self {
+            AttachmentView::Own(image) => image.view,
+            AttachmentView::External(view) => view,
+        }
+    }
 }
 
 /// The depth attachment of a pass, cleared to `clear` and discarded after the pass unless it is
@@ -201,7 +218,7 @@ impl<'a> Recorder<'a> {
             .map(|c| {
                 let clear = vk::ClearValue { color: vk::ClearColorValue { float32: c.clear } };
                 let info = vk::RenderingAttachmentInfo::default()
-                    .image_view(c.image.view)
+                    .image_view(c.image.view())
                     .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
                     .load_op(vk::AttachmentLoadOp::CLEAR)
                     .store_op(vk::AttachmentStoreOp::STORE)
@@ -210,7 +227,7 @@ impl<'a> Recorder<'a> {
                     Some(resolve) => info
                         .store_op(vk::AttachmentStoreOp::DONT_CARE)
                         .resolve_mode(vk::ResolveModeFlags::AVERAGE)
-                        .resolve_image_view(resolve.view)
+                        .resolve_image_view(resolve.view())
                         .resolve_image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL),
                     None => info,
                 }
@@ -441,6 +458,52 @@ impl<'a> Recorder<'a> {
     pub fn end_query(&mut self, pool: &'a QueryPool) {
         // SAFETY: recording, after `begin_query` on the pool.
         unsafe { self.device.cmd_end_query(self.cmd, pool.raw, 0) };
+    }
+
+    /// Takes a caller's image from `before` to the colour-attachment layout, for a pass that
+    /// renders (or resolves) into it, or (`into_pass` false) from that layout to `after` once
+    /// the pass is done.
+    ///
+    /// # Safety
+    /// `target` is a live 2D colour image of this device, one mip level and layer, in layout
+    /// `before` when the commands run (for `into_pass`), not destroyed before the frame is done.
+    pub unsafe fn external_layout(
+        &mut self,
+        target: vk::Image,
+        into_pass: bool,
+        before: vk::ImageLayout,
+        after: vk::ImageLayout,
+    ) {
+        let attachment = (
+            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+        );
+        let everything = (
+            vk::PipelineStageFlags2::ALL_COMMANDS,
+            vk::AccessFlags2::MEMORY_READ | vk::AccessFlags2::MEMORY_WRITE,
+        );
+        let (old, new, src, dst) = match into_pass {
+            true => (before, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, everything, attachment),
+            false => (vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, after, attachment, everything),
+        };
+        let barrier = [vk::ImageMemoryBarrier2::default()
+            .src_stage_mask(src.0)
+            .src_access_mask(src.1)
+            .dst_stage_mask(dst.0)
+            .dst_access_mask(dst.1)
+            .old_layout(old)
+            .new_layout(new)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .image(target)
+            .subresource_range(super::image::subresource_range(vk::ImageAspectFlags::COLOR))];
+        // SAFETY: recording, outside a pass; `target` per this function's contract.
+        unsafe {
+            self.device.cmd_pipeline_barrier2(
+                self.cmd,
+                &vk::DependencyInfo::default().image_memory_barriers(&barrier),
+            )
+        };
     }
 
     /// Copies `width` x `height` texels of a single-sample colour image in the transfer-source

@@ -18,7 +18,7 @@ use glam::{DMat3, DMat4, DVec3};
 use crate::cpu::lighting;
 use crate::error::{Error, Result, Setting};
 use crate::model::mesh::{object_mesh, unit_or_zero};
-use crate::model::scene::{CullMode, Geometry, Light, LightKind, Scene, Shape};
+use crate::model::scene::{Alpha, CullMode, Geometry, Light, LightKind, Scene, Shape};
 use crate::model::{Pixels, RenderSettings, RenderedImage};
 
 /// How the reference renders: samples per axis per pixel, and whether shapes are ray cast exactly.
@@ -186,6 +186,11 @@ pub fn render_with_progress(
     let chunk_rows = (CHUNK_SAMPLES / (grid.width * n)).clamp(1, height);
     let mut samples: Vec<Option<Hit>> = vec![None; chunk_rows * n * grid.width];
     let ambient = scene.ambient_sum();
+    // What a sample that misses every surface adds: the background, or with premultiplied and
+    // straight alpha over a transparent background, nothing (`Alpha`).
+    let clear = settings.transparent_background && settings.alpha != Alpha::Blended;
+    let miss = if clear { DVec3::ZERO } else { settings.background };
+    let straight = settings.transparent_background && settings.alpha == Alpha::Straight;
     let mut pixels = vec![0.0f32; width * height * 4];
     let step = height.div_ceil(20).max(1);
     progress(0, height, "shading");
@@ -219,7 +224,7 @@ pub fn render_with_progress(
                         let sample = chunk[(gy - first * n) * grid.width + gx];
                         covered += usize::from(sample.is_some());
                         sum += match sample {
-                            None => settings.background,
+                            None => miss,
                             Some(hit) => {
                                 let (nx, ny) = grid.ndc(gx, gy);
                                 let d = camera.ray(nx, ny);
@@ -252,7 +257,12 @@ pub fn render_with_progress(
                         };
                     }
                 }
-                let c = sum / (n * n) as f64;
+                // Straight alpha: the covered samples' mean colour; otherwise every sample's.
+                let c = match (straight, covered) {
+                    (true, 0) => DVec3::ZERO,
+                    (true, _) => sum / covered as f64,
+                    (false, _) => sum / (n * n) as f64,
+                };
                 let i = 4 * (y * width + x);
                 // Alpha: 1, or with a transparent background the covered share of the samples.
                 let alpha = if settings.transparent_background {

@@ -11,6 +11,7 @@ use super::{
 use crate::error::Error;
 use crate::gpu::conv;
 use crate::gpu::frame::ExternalCopy;
+use crate::gpu::stats::TargetWrite;
 use crate::vulkan::device::Device;
 use crate::vulkan::instance::Instance;
 
@@ -25,9 +26,13 @@ const CONVERTED: [vk::Format; 6] = [
     vk::Format::R32G32B32A32_SFLOAT,
 ];
 
-/// Refuses a target image that does not fit the render (see `TargetImage`); whether its format
-/// needs the converting blit.
-fn check_target(device: &Device, target: &TargetImage, settings: &RenderSettings) -> Result<bool> {
+/// Refuses a target image that does not fit the render (see `TargetImage`); how the frame
+/// reaches it: rendered into, copied or blitted.
+fn check_target(
+    device: &Device,
+    target: &TargetImage,
+    settings: &RenderSettings,
+) -> Result<TargetWrite> {
     let refuse = |message: String| Err(Error::misuse("target image", message));
     let vk::Extent2D { width, height } = target.extent;
     if width < settings.width || height < settings.height {
@@ -36,15 +41,28 @@ fn check_target(device: &Device, target: &TargetImage, settings: &RenderSettings
             settings.width, settings.height
         ));
     }
-    if !target.usage.contains(vk::ImageUsageFlags::TRANSFER_DST) {
-        return refuse(format!("the image's usage {:?} lacks TRANSFER_DST", target.usage));
+    let attachment = target.usage.contains(vk::ImageUsageFlags::COLOR_ATTACHMENT);
+    let transfer = target.usage.contains(vk::ImageUsageFlags::TRANSFER_DST);
+    if settings.transparent_background && settings.alpha == crate::model::Alpha::Straight {
+        return refuse(
+            "straight alpha is divided out on the host after a readback; an engine's image gets premultiplied alpha (Alpha::Premultiplied), or blended".into(),
+        );
     }
     if target.samples != vk::SampleCountFlags::TYPE_1 {
         return refuse(format!("the image has {:?} samples; it needs one", target.samples));
     }
     let format = conv::color_format(settings.format);
+    if target.format == format && attachment {
+        return Ok(TargetWrite::Direct);
+    }
+    if !transfer {
+        return refuse(format!(
+            "the image's usage {:?} lacks TRANSFER_DST (to be copied into) and, with the render's format {format:?}, COLOR_ATTACHMENT (to be rendered into)",
+            target.usage
+        ));
+    }
     if target.format == format {
-        return Ok(false);
+        return Ok(TargetWrite::Copied);
     }
     let blits = device.optimal_features(format).contains(vk::FormatFeatureFlags::BLIT_SRC)
         && device.optimal_features(target.format).contains(vk::FormatFeatureFlags::BLIT_DST);
@@ -54,7 +72,7 @@ fn check_target(device: &Device, target: &TargetImage, settings: &RenderSettings
             target.format
         ));
     }
-    Ok(true)
+    Ok(TargetWrite::Converted)
 }
 
 impl Renderer {
@@ -82,7 +100,9 @@ impl Renderer {
     }
 
     /// Renders into the caller's image (`TargetImage`) instead of the host: the same frame,
-    /// whose final image is copied into `target` rather than read back. Returns when the frame
+    /// rendered straight into `target` where its format is the render's and its usage has
+    /// COLOR_ATTACHMENT, else copied (or blitted, converting) into it, rather than read back
+    /// (`FrameStats::target` says which). Returns when the frame
     /// is done on the GPU (`submit_to_image` returns at once).
     ///
     /// # Safety
@@ -115,21 +135,27 @@ impl Renderer {
         settings: &RenderSettings,
         target: &TargetImage,
     ) -> Result<Ticket> {
-        let convert = check_target(&self.device, target, settings)?;
+        let write = check_target(&self.device, target, settings)?;
         let external = ExternalCopy {
             image: target.image,
             before: target.layout_before,
             after: target.layout_after,
-            convert,
+            convert: write == TargetWrite::Converted,
+            direct: write == TargetWrite::Direct,
+            format: target.format,
         };
         // SAFETY: the target and the semaphores per this function's contract.
-        unsafe { self.submit_frame(scene, settings, Some((external, target.wait, target.signal))) }
+        let submitted = unsafe {
+            self.submit_frame(scene, settings, Some((external, target.wait, target.signal)))
+        };
+        self.device.note(submitted)
     }
 
     /// Waits for a frame submitted into an engine's image (`submit_to_image`) and returns
     /// what it cost. A ticket of a frame read back by the host is refused (`wait` takes it).
     pub fn wait_image(&mut self, ticket: Ticket) -> Result<FrameStats> {
         let device = self.device.clone();
-        self.slot_of(ticket)?.finish_external(&device, ticket.serial)
+        let finished = self.slot_of(ticket).and_then(|s| s.finish_external(&device, ticket.serial));
+        device.note(finished)
     }
 }

@@ -24,6 +24,8 @@ impl Renderer {
     /// of one shape or file) share one mesh, built and uploaded once. Rendering a variant the
     /// upload was not made for is an error.
     pub fn upload(&self, scene: &Scene, variants: &[ShadingModel]) -> Result<GpuScene> {
+        // Before the meshes are built: nothing of them could reach the device.
+        self.device.alive()?;
         self.check_budget(scene, variants)?;
         scene.check()?;
         let normals = ShadingModel::any_needs_normals(variants);
@@ -152,6 +154,20 @@ impl Renderer {
         keys: Option<Vec<MeshKey>>,
         variants: &[ShadingModel],
     ) -> Result<GpuScene> {
+        self.device.alive()?;
+        let uploaded = self.upload_blocks_now(scene, inputs, object_blocks, keys, variants);
+        self.device.note(uploaded)
+    }
+
+    /// `upload_blocks` on a device not known lost.
+    fn upload_blocks_now(
+        &self,
+        scene: &Scene,
+        inputs: Vec<BlockInput<'_>>,
+        object_blocks: Vec<u32>,
+        keys: Option<Vec<MeshKey>>,
+        variants: &[ShadingModel],
+    ) -> Result<GpuScene> {
         let flat = crate::gpu::any_needs_flat_buffers(variants);
         let import = self.options.meshes_in_place;
         let blocks = MeshBlock::build(&self.device, inputs, flat, import)?;
@@ -200,6 +216,12 @@ impl Renderer {
     /// error, and a changed geometry is the caller's to upload again. The next render gives
     /// what uploading `scene` from scratch would; the report says what had to be rebuilt.
     pub fn update(&mut self, uploaded: &mut GpuScene, scene: &Scene) -> Result<UpdateReport> {
+        let updated = self.update_now(uploaded, scene);
+        self.device.note(updated)
+    }
+
+    /// `update`, its errors not yet looked at for a lost device.
+    fn update_now(&mut self, uploaded: &mut GpuScene, scene: &Scene) -> Result<UpdateReport> {
         self.owns(uploaded)?;
         scene.check()?;
         let mut reshaped = None;

@@ -77,6 +77,27 @@ pub struct Output {
     pub shadow_map_size: u32,
     /// Alpha 0 where no object covers a pixel (1 where one does); false: alpha 1 everywhere.
     pub transparent_background: bool,
+    /// With a transparent background, what a pixel's colour is where alpha is fractional
+    /// (MSAA edges): `output.alpha`.
+    pub alpha: Alpha,
+}
+
+/// What the colour of a partly covered pixel is, with a transparent background (alpha a, the
+/// covered share of its samples; c the mean colour of its covered samples, b the background).
+/// Without a transparent background alpha is 1 everywhere and the three are the same image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Alpha {
+    /// a c + (1 - a) b: the edges blended into the background colour, as an opaque render's
+    /// are (premultiplied alpha where the background is black). The default.
+    #[default]
+    Blended,
+    /// a c, with uncovered pixels (0, 0, 0, 0): premultiplied alpha whatever the background
+    /// (OpenEXR's convention; composite with `out = colour + (1 - a) under`).
+    Premultiplied,
+    /// c, with uncovered pixels (0, 0, 0, 0): straight alpha (PNG's convention; composite
+    /// with `out = a colour + (1 - a) under`). Divided out on the host after the readback, so
+    /// not for an engine's image; in 8 bits, within 0.5 / a of a step (2 steps at a = 1/4).
+    Straight,
 }
 
 /// The `[camera]` section: a perspective camera.
@@ -515,6 +536,7 @@ impl Default for Output {
             samples: 1,
             shadow_map_size: SHADOW_MAP_SIZE,
             transparent_background: false,
+            alpha: Alpha::Blended,
         }
     }
 }

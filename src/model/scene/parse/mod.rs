@@ -131,6 +131,15 @@ struct RawOutput {
     samples: Field<u32>,
     shadow_map_size: Field<u32>,
     transparent_background: Option<bool>,
+    alpha: Option<RawAlpha>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum RawAlpha {
+    Blended,
+    Premultiplied,
+    Straight,
 }
 
 #[derive(Deserialize)]

@@ -36,7 +36,21 @@ impl Ctx<'_> {
         )?;
         let transparent_background =
             raw.transparent_background.unwrap_or(defaults.transparent_background);
-        Ok(Output { width, height, background, samples, shadow_map_size, transparent_background })
+        let alpha = match raw.alpha {
+            None => defaults.alpha,
+            Some(RawAlpha::Blended) => Alpha::Blended,
+            Some(RawAlpha::Premultiplied) => Alpha::Premultiplied,
+            Some(RawAlpha::Straight) => Alpha::Straight,
+        };
+        Ok(Output {
+            width,
+            height,
+            background,
+            samples,
+            shadow_map_size,
+            transparent_background,
+            alpha,
+        })
     }
 
     pub(super) fn camera(&self, raw: Option<RawCamera>) -> Result<Camera> {
