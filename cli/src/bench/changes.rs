@@ -243,9 +243,9 @@ fn new_key(device: &Option<String>, rounds: usize) -> Result<Vec<ChangePoint>> {
     Ok(points)
 }
 
-const STEADY: &str = "steady frame";
-const WAITED: &str = "new key, compiled in the frame";
-const HIDDEN: &str = "new key, background compiles";
+pub(super) const STEADY: &str = "steady frame";
+pub(super) const WAITED: &str = "new key, compiled in the frame";
+pub(super) const HIDDEN: &str = "new key, background compiles";
 
 /// Every part: the object changes on `base` (the engine scene) and the instances on
 /// `renderer`, the new key on fresh renderers of `device`.

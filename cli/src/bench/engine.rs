@@ -372,8 +372,12 @@ fn panels(report: &EngineReport) -> Vec<super::dots::Panel> {
         categories,
         series,
     };
-    let categories: Vec<String> = report.changes.iter().map(|c| c.case.clone()).collect();
-    let points = report.changes.iter().enumerate().map(|(k, c)| (k, c.ms)).collect();
+    // The object changes and instances one series; the new key's cases one series per scene.
+    use super::changes::{HIDDEN, STEADY, WAITED};
+    let is_key = |case: &str| [STEADY, WAITED, HIDDEN].contains(&case);
+    let (keyed, changed): (Vec<_>, Vec<_>) = report.changes.iter().partition(|c| is_key(&c.case));
+    let categories: Vec<String> = changed.iter().map(|c| c.case.clone()).collect();
+    let points = changed.iter().enumerate().map(|(k, c)| (k, c.ms)).collect();
     let changes = Panel {
         title: "Changing the objects (update) and instances".into(),
         x_desc: "the change".into(),
@@ -385,7 +389,21 @@ fn panels(report: &EngineReport) -> Vec<super::dots::Panel> {
             points,
         }],
     };
-    vec![frames, changes]
+    let cases = [STEADY, WAITED, HIDDEN];
+    let mut series: Vec<Series> = Vec::new();
+    for c in &keyed {
+        let name = format!("{} triangles at 512x512", c.triangles);
+        let next = series.iter().position(|s| s.name == name).unwrap_or(series.len());
+        let at = cases.iter().position(|k| *k == c.case).unwrap_or(0);
+        super::dots::add(&mut series, name, (colors[next % colors.len()], true), (at, c.ms));
+    }
+    let key = Panel {
+        title: "The first frame after a new feature key".into(),
+        x_desc: "the frame (a spot light added; fresh renderers, no pipeline cache)".into(),
+        categories: cases.iter().map(|c| c.to_string()).collect(),
+        series,
+    };
+    vec![frames, changes, key]
 }
 
 #[cfg(test)]

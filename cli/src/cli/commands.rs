@@ -254,15 +254,20 @@ pub fn bench_effects(
         pipeline_cache: None,
         ..RendererDesc::default()
     };
+    // The pipeline-cache file the cache's cost is measured with: a scratch folder beside the
+    // results, removed after (it is no result).
+    let cache_folder = out.join("pipeline-cache");
     let report = vkshade_cli::bench::effects::run(
         &desc,
         &[1, 2, 4, 8, 16],
         size,
         frames.max(1),
         warmup,
-        &out.join("pipeline-cache"),
+        &cache_folder,
         &mut progress().callback(),
-    )?;
+    );
+    let _ = std::fs::remove_dir_all(&cache_folder);
+    let report = report?;
     vkshade_cli::bench::effects::write_all(&report, out)?;
     println!(
         "{} points on {}; results in {}",
