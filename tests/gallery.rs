@@ -178,29 +178,99 @@ fn a_tile_size_out_of_range_is_refused_on_one_line() {
     assert!(!dir.join("index.html").exists());
 }
 
-/// The claims can fail: against a deliberately wrong renderer (a swapped sign, a missing term,
-/// screen space where perspective is asked), some claim of the gallery does not hold.
+/// The claims' own test, the whole matrix gallery.md carries (a gallery per sabotage): every
+/// sabotage breaks a claim of each figure it aims at, and the claims no sabotage breaks are
+/// exactly these (a list that may only shrink as claims are sharpened; docs/accuracy.md).
 #[test]
-fn a_wrong_renderer_fails_some_claim() {
-    use vkshade_cli::gallery::{run_with, Sabotage};
-    let mut gpu = crate::common::Gpu::new();
-    for sabotage in [
-        Sabotage::SwappedSign,
-        Sabotage::NoSpecular,
-        Sabotage::NoAttenuation,
-        Sabotage::ScreenSpace,
-    ] {
-        let dir = scratch(&format!("gallery-{sabotage:?}"));
-        let gallery = run_with(&mut gpu.renderer, &dir, 48, sabotage, &mut |_, _, _| {}).unwrap();
-        let failing: Vec<String> = gallery
-            .figures
+fn every_sabotage_breaks_the_figures_it_aims_at() {
+    let (dir, _) = gallery();
+    let md = std::fs::read_to_string(dir.join("gallery.md")).unwrap();
+    let table = md.split("| figure | claim |").nth(1).expect("gallery.md has the matrix");
+    let mut lines = table.lines();
+    let columns: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split('|')
+        .map(|c| c.trim().to_string())
+        .filter(|c| !c.is_empty())
+        .collect();
+    assert_eq!(columns.len(), 11, "{columns:?}");
+    lines.next(); // |---|
+                  // (figure, claim index in its figure) -> the sabotages that broke it.
+    let mut rows: Vec<(String, usize, Vec<String>)> = Vec::new();
+    for line in lines.take_while(|l| l.starts_with('|')) {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let figure = cells[1].to_string();
+        let index = rows.iter().filter(|r| r.0 == figure).count();
+        let broken_by = columns
             .iter()
-            .flat_map(|f| {
-                f.claims.iter().filter(|c| !c.holds).map(move |c| format!("{}: {}", f.name, c.text))
-            })
+            .zip(&cells[3..])
+            .filter(|(_, c)| **c == "x")
+            .map(|(n, _)| n.clone())
             .collect();
-        eprintln!("{sabotage:?}: {} claims fail: {failing:#?}", failing.len());
-        assert!(!failing.is_empty(), "{sabotage:?}: every claim still holds");
+        rows.push((figure, index, broken_by));
     }
-    gpu.finish();
+    assert!(rows.len() >= 40, "{} claims in the matrix", rows.len());
+    let aims: [(&str, &[&str]); 11] = [
+        ("swapped-sign", &["components", "viewer", "ambient_distance"]),
+        ("no-specular", &["viewer", "shininess", "lost_highlight"]),
+        ("no-attenuation", &["ambient_distance", "lights"]),
+        ("screen-space", &["perspective"]),
+        ("gouraud-for-phong", &["variants", "lost_highlight"]),
+        ("reversed-normals", &["variants", "ambient_distance"]),
+        ("uniform-weighting", &["weighting"]),
+        ("phong-for-blinn", &["shininess"]),
+        ("no-spot-exponent", &["lights"]),
+        ("beta-equals-alpha", &["shininess"]),
+        ("no-crease", &["normals"]),
+    ];
+    for (sabotage, figures) in aims {
+        for figure in figures {
+            assert!(
+                rows.iter().any(|(f, _, by)| f == figure && by.iter().any(|b| b == sabotage)),
+                "{sabotage} breaks no claim of {figure}"
+            );
+        }
+    }
+    let unbroken: Vec<String> =
+        rows.iter().filter(|r| r.2.is_empty()).map(|(f, i, _)| format!("{f} {i}")).collect();
+    let expected = [
+        "components 0",
+        "mach_bands 1",
+        "mach_bands 2",
+        "normals 0",
+        "normals 2",
+        "t_junction 1",
+        "silhouette 0",
+        "silhouette 1",
+        "viewer 0",
+        "coloured_light 0",
+        "ambient_distance 0",
+        "weighting 2",
+    ];
+    assert_eq!(unbroken, expected, "the claims no sabotage breaks");
+    assert!(md.contains(&format!("{} claims are broken by no sabotage.", expected.len())));
+}
+
+/// `vkshade gallery --sabotage NAME`: the gallery rendered wrong on purpose exits 1, naming
+/// the claims that no longer hold (here the creased roof's).
+#[test]
+fn a_sabotaged_gallery_exits_one_naming_its_broken_claims() {
+    let dir = scratch("gallery-no-crease");
+    let run = vkshade(&[
+        "gallery",
+        "--out",
+        dir.to_str().unwrap(),
+        "--tile",
+        "48",
+        "--sabotage",
+        "no-crease",
+        "-q",
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(stdout.contains("does not hold: normals: crease splitting"), "{stdout}");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("--sabotage no-crease"), "{stderr}");
 }

@@ -38,7 +38,7 @@ mod budget; // the memory estimate against measured peaks; over budget refused e
 mod cli; // every shipped scene renders; bad input fails with one line and writes nothing
 mod farm; // resume keeps whole images only; huge ranges counted; names never collide
 mod faults; // full disks, signals, long names: a write is complete or absent
-mod gallery; // the gallery's figures, index and claims, with its sabotages
+mod gallery; // the gallery's figures, index and claims, and the matrix of sabotages that break them
 mod gate; // bench's A/B gate and floor-relative baseline: the same binary passes, a slower fails
 mod obj_text; // random valid OBJ text against tobj
 mod robustness; // NaN, infinities, huge values, broken files, a bounded mutation fuzz

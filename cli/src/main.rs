@@ -114,8 +114,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             page.render(&mut std::io::stdout())?;
             Ok(())
         }
-        Command::Gallery { out, tile, device, json, .. } => {
-            commands::gallery(&out, tile, device, json)
+        Command::Gallery { out, tile, device, json, sabotage, .. } => {
+            commands::gallery(&out, tile, device, json, sabotage.as_deref())
         }
         Command::Reference {
             scene,

@@ -427,7 +427,19 @@ pub fn reference(
     Ok(())
 }
 
-pub fn gallery(out: &Path, tile: u32, device: Option<String>, json: bool) -> anyhow::Result<()> {
+pub fn gallery(
+    out: &Path,
+    tile: u32,
+    device: Option<String>,
+    json: bool,
+    sabotage: Option<&str>,
+) -> anyhow::Result<()> {
+    use vkshade_cli::gallery::Sabotage;
+    let sabotage = match sabotage {
+        None => Sabotage::None,
+        Some(name) => Sabotage::from_name(name)
+            .ok_or_else(|| anyhow!("--sabotage: no sabotage is called {name:?}"))?,
+    };
     let started = std::time::Instant::now();
     let desc = RendererDesc {
         device,
@@ -436,12 +448,19 @@ pub fn gallery(out: &Path, tile: u32, device: Option<String>, json: bool) -> any
         ..RendererDesc::default()
     };
     let mut renderer = Renderer::new(&desc)?;
-    let gallery = vkshade_cli::gallery::run(
-        &mut renderer,
-        out,
-        tile,
-        &mut Progress::new("gallery", false).callback(),
-    )?;
+    let mut progress = Progress::new("gallery", false);
+    let gallery = match sabotage {
+        Sabotage::None => {
+            vkshade_cli::gallery::run(&mut renderer, out, tile, &mut progress.callback())?
+        }
+        _ => vkshade_cli::gallery::run_with(
+            &mut renderer,
+            out,
+            tile,
+            sabotage,
+            &mut progress.callback(),
+        )?,
+    };
     let _ = renderer.save_pipeline_cache();
     let messages = renderer.validation_messages();
     if messages > 0 {
@@ -465,6 +484,9 @@ pub fn gallery(out: &Path, tile: u32, device: Option<String>, json: bool) -> any
                 "run": super::records::run_record(Some(&renderer)),
             })
         );
+        if sabotage != Sabotage::None && holding < claims.len() {
+            return Err(anyhow!("--sabotage {}: claims do not hold", sabotage.name()));
+        }
         return Ok(());
     }
     println!(
@@ -477,6 +499,14 @@ pub fn gallery(out: &Path, tile: u32, device: Option<String>, json: bool) -> any
         for c in f.claims.iter().filter(|c| !c.holds) {
             println!("does not hold: {}: {}", f.name, c.text);
         }
+    }
+    if sabotage != Sabotage::None && holding < claims.len() {
+        return Err(anyhow!(
+            "--sabotage {}: {} of {} claims do not hold (listed above)",
+            sabotage.name(),
+            claims.len() - holding,
+            claims.len()
+        ));
     }
     Ok(())
 }

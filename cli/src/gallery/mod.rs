@@ -55,10 +55,14 @@ pub struct Gallery {
     /// The device and machine it was rendered on.
     pub machine: String,
     pub tile: u32,
+    /// The claims' own test: what each sabotage broke (empty for a sabotaged run).
+    pub matrix: Vec<Broken>,
 }
 
 /// A deliberately wrong renderer, for checking that the claims can fail: each changes what
-/// the gallery asks for before it is rendered.
+/// the gallery asks for before it is rendered (or, for the normals the figures compute
+/// themselves, how they are computed). `vkshade gallery --sabotage NAME`; every run of the
+/// gallery tries them all for its matrix (`Gallery::matrix`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Sabotage {
     /// Render as asked.
@@ -72,21 +76,128 @@ pub enum Sabotage {
     NoAttenuation,
     /// Screen-space interpolation where perspective-correct is asked.
     ScreenSpace,
+    /// Gouraud shading where Phong is asked.
+    GouraudForPhong,
+    /// Every vertex normal pointing the other way (inwards).
+    ReversedNormals,
+    /// Vertex normals as the plain sum of the face normals, whatever weighting is asked.
+    UniformWeighting,
+    /// Phong's (v.r)^alpha where Blinn's (n.h)^beta is asked.
+    PhongForBlinn,
+    /// No spot exponent: every spot light's cone lit evenly (exponent 0).
+    NoSpotExponent,
+    /// Blinn's beta taken as alpha, not 4 alpha (every material's blinn_shininess = shininess).
+    BetaEqualsAlpha,
+    /// No crease splitting: normals averaged across every edge, whatever crease angle is asked.
+    NoCrease,
+}
+
+impl Sabotage {
+    /// Every sabotage (not `None`), in the matrix's order.
+    pub const ALL: [Sabotage; 11] = [
+        Sabotage::SwappedSign,
+        Sabotage::NoSpecular,
+        Sabotage::NoAttenuation,
+        Sabotage::ScreenSpace,
+        Sabotage::GouraudForPhong,
+        Sabotage::ReversedNormals,
+        Sabotage::UniformWeighting,
+        Sabotage::PhongForBlinn,
+        Sabotage::NoSpotExponent,
+        Sabotage::BetaEqualsAlpha,
+        Sabotage::NoCrease,
+    ];
+
+    /// The name `--sabotage` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sabotage::None => "none",
+            Sabotage::SwappedSign => "swapped-sign",
+            Sabotage::NoSpecular => "no-specular",
+            Sabotage::NoAttenuation => "no-attenuation",
+            Sabotage::ScreenSpace => "screen-space",
+            Sabotage::GouraudForPhong => "gouraud-for-phong",
+            Sabotage::ReversedNormals => "reversed-normals",
+            Sabotage::UniformWeighting => "uniform-weighting",
+            Sabotage::PhongForBlinn => "phong-for-blinn",
+            Sabotage::NoSpotExponent => "no-spot-exponent",
+            Sabotage::BetaEqualsAlpha => "beta-equals-alpha",
+            Sabotage::NoCrease => "no-crease",
+        }
+    }
+
+    /// The sabotage of that name.
+    pub fn from_name(name: &str) -> Option<Sabotage> {
+        Sabotage::ALL.into_iter().find(|s| s.name() == name)
+    }
+}
+
+/// What one sabotage broke: the claims, as (figure name, index of the claim in its figure),
+/// that hold as asked and not under the sabotage.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Broken {
+    pub sabotage: Sabotage,
+    pub claims: Vec<(&'static str, usize)>,
 }
 
 /// Renders every figure with tiles of `tile` x `tile` pixels into `dir` (created if needed),
-/// then writes the index pages and the numbers.
+/// then every figure again under each sabotage (their sheets in a scratch folder, removed) for
+/// the matrix, then writes the index pages and the numbers.
 pub fn run(
     renderer: &mut Renderer,
     dir: &Path,
     tile: u32,
     progress: &mut dyn FnMut(usize, usize, &str),
 ) -> Result<Gallery> {
-    run_with(renderer, dir, tile, Sabotage::None, progress)
+    let total = 1 + Sabotage::ALL.len();
+    let mut gallery = figures_of(renderer, dir, tile, Sabotage::None, &mut |_, _, name| {
+        progress(0, total, name)
+    })?;
+    let scratch = dir.join(".sabotaged");
+    let mut matrix = Vec::with_capacity(Sabotage::ALL.len());
+    for (k, sabotage) in Sabotage::ALL.into_iter().enumerate() {
+        progress(k + 1, total, sabotage.name());
+        let sabotaged = figures_of(renderer, &scratch, tile, sabotage, &mut |_, _, _| {});
+        let sabotaged = match sabotaged {
+            Ok(s) => s,
+            Err(e) => {
+                let _ = std::fs::remove_dir_all(&scratch);
+                return Err(e);
+            }
+        };
+        let mut claims = Vec::new();
+        for (asked, changed) in gallery.figures.iter().zip(&sabotaged.figures) {
+            for (i, (a, c)) in asked.claims.iter().zip(&changed.claims).enumerate() {
+                if a.holds && !c.holds {
+                    claims.push((asked.name, i));
+                }
+            }
+        }
+        matrix.push(Broken { sabotage, claims });
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+    progress(total, total, "index");
+    gallery.matrix = matrix;
+    write_pages(&gallery, dir)?;
+    Ok(gallery)
 }
 
-/// `run`, with the renders changed by `sabotage` (the claims' own test).
+/// `run` with the renders changed by `sabotage` (`vkshade gallery --sabotage`): the figures and
+/// pages, no matrix.
 pub fn run_with(
+    renderer: &mut Renderer,
+    dir: &Path,
+    tile: u32,
+    sabotage: Sabotage,
+    progress: &mut dyn FnMut(usize, usize, &str),
+) -> Result<Gallery> {
+    let gallery = figures_of(renderer, dir, tile, sabotage, progress)?;
+    write_pages(&gallery, dir)?;
+    Ok(gallery)
+}
+
+/// Every figure, rendered under `sabotage`, its sheets written into `dir`.
+fn figures_of(
     renderer: &mut Renderer,
     dir: &Path,
     tile: u32,
@@ -107,13 +218,50 @@ pub fn run_with(
     }
     progress(list.len(), list.len(), "index");
     let m = vkshade::tools::bench::Machine::of(ctx.renderer);
-    let gallery = Gallery {
+    Ok(Gallery {
         figures: done,
         machine: format!("{} ({}), {}; {} ({} cores)", m.device, m.driver, m.api, m.cpu, m.cores),
         tile,
-    };
-    write_pages(&gallery, dir)?;
-    Ok(gallery)
+        matrix: Vec::new(),
+    })
+}
+
+/// gallery.md's matrix: a row per claim, a column per sabotage, x where it broke the claim.
+fn matrix_markdown(gallery: &Gallery) -> String {
+    let mut md = String::from(
+        "## The claims' own test: which sabotage breaks which claim
+
+Each column is a deliberately wrong renderer (`vkshade gallery --sabotage NAME`); x: the claim holds as asked and not under it. A claim no column breaks could hold on a wrong renderer too.
+
+| figure | claim |",
+    );
+    for b in &gallery.matrix {
+        let _ = write!(md, " {} |", b.sabotage.name());
+    }
+    md.push_str(
+        "
+|---|---|",
+    );
+    md.push_str(&"---|".repeat(gallery.matrix.len()));
+    md.push('\n');
+    let mut unbroken = 0;
+    for f in &gallery.figures {
+        for (i, c) in f.claims.iter().enumerate() {
+            let text: String = c.text.chars().take(70).collect();
+            let ellipsis = if c.text.chars().count() > 70 { "..." } else { "" };
+            let _ = write!(md, "| {} | {}{ellipsis} |", f.name, text.replace('|', "/"));
+            let mut any = false;
+            for b in &gallery.matrix {
+                let hit = b.claims.contains(&(f.name, i));
+                any |= hit;
+                md.push_str(if hit { " x |" } else { " |" });
+            }
+            unbroken += usize::from(!any);
+            md.push('\n');
+        }
+    }
+    let _ = writeln!(md, "\n{unbroken} claims are broken by no sabotage.\n");
+    md
 }
 
 fn html_escape(s: &str) -> String {
@@ -178,6 +326,9 @@ pub fn write_pages(gallery: &Gallery, dir: &Path) -> Result<()> {
         }
         html.push_str("</table>\n");
         md.push('\n');
+    }
+    if !gallery.matrix.is_empty() {
+        md.push_str(&matrix_markdown(gallery));
     }
     html.push_str("</body>\n</html>\n");
     for (name, text) in [("index.html", html), ("gallery.md", md), ("numbers.csv", csv)] {

@@ -47,7 +47,7 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
         .collect();
     let roof = vkshade::model::mesh::parse_obj(geometry.as_bytes(), Path::new("roof.obj"))?;
     let smooth = mesh_with_normals(&roof, NormalMode::Smooth, 180.0);
-    let creased = mesh_with_normals(&roof, NormalMode::Smooth, 60.0);
+    let creased = mesh_with_normals(&roof, NormalMode::Smooth, ctx.crease(60.0));
     let top = smooth.positions.iter().map(|p| p[1]).fold(f32::NEG_INFINITY, f32::max);
     let ridge = largest_angle(&smooth, &creased, |p| p[1] == top);
     // The averaged normal at a ridge vertex, against the vertical and a slope's own normal.
@@ -57,6 +57,15 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     let slope =
         vkshade::model::mesh::face_normal(roof.corner(0, 0), roof.corner(0, 1), roof.corner(0, 2));
     let from_slope = averaged.angle_between(slope).to_degrees();
+    // The creased mesh's ridge: the vertex normal nearest the slope's own (split off from the
+    // other slope and the gable, it is that slope's normal).
+    let creased_from_slope = creased
+        .positions
+        .iter()
+        .zip(&creased.normals)
+        .filter(|(p, _)| p[1] == top)
+        .map(|(_, n)| glam::Vec3::from(*n).as_dvec3().angle_between(slope).to_degrees())
+        .fold(f64::INFINITY, f64::min);
     let roof_scene = scene("[output]\nbackground = [0.55, 0.65, 0.8]\n[camera]\neye = [1.3, 2.6, 3.3]\ntarget = [0, 0.35, 0]\nfov_y = 40\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.2, 0.2, 0.2]\n[[light]]\ntype = \"directional\"\ndirection = [-1.0, -0.5, -0.4]\ndiffuse = [0.9, 0.85, 0.75]\nspecular = [0.4, 0.4, 0.4]\n[[object]]\nshape = \"cube\"\nmaterial = { ambient = [0.6, 0.25, 0.2], diffuse = [0.7, 0.3, 0.22], specular = [0.2, 0.2, 0.2], shininess = 12 }\n")?;
     let a = ctx.render_meshes(&roof_scene, std::slice::from_ref(&smooth), |_| {})?;
     let b = ctx.render_meshes(&roof_scene, std::slice::from_ref(&creased), |_| {})?;
@@ -117,7 +126,7 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
         files: vec![file],
         claims: vec![
             claim(format!("the averaged ridge normal is not vertical: the gable end tilts it {tilt:.1} degrees (more than 10)"), tilt > 10.0),
-            claim(format!("crease splitting gives the ridge its slope's own normal back: the averaged one is {from_slope:.1} degrees from it"), from_slope > 10.0),
+            claim(format!("crease splitting gives the ridge its slope's own normal back: the creased ridge normal is {} degrees from the slope's (under 0.01), the averaged one {from_slope:.1}", fmt(creased_from_slope)), creased_from_slope < 0.01 && from_slope > 10.0),
             claim("parametric and implicit sphere normals agree within 0.001 degrees", sphere_angle < 1e-3),
             claim("a cube wound backwards is darker than the right one", bad < good),
         ],

@@ -145,6 +145,17 @@ pub(super) fn ambient_distance(ctx: &mut Ctx) -> Result<Figure> {
     let far = DVec3::new(1.2, 0.0, 0.5);
     let (a_near, a_far) = (at(ctx, &ambient_only, &a, near), at(ctx, &ambient_only, &a, far));
     let (d_near, d_far) = (at(ctx, &with_diffuse, &d, near), at(ctx, &with_diffuse, &d, far));
+    // The equation's prediction of the diffuse ratio, in f64: at both points the sphere's normal
+    // is +z; each gets cos = n.l over a + b d + c d^2 (a, b, c = 0.2, 0, 1).
+    let light = DVec3::new(-2.2, 0.0, 1.0);
+    let lit = |p: DVec3| {
+        let to = light - p;
+        (DVec3::Z.dot(to.normalize()), 0.2 + to.length_squared())
+    };
+    let ((cos_near, att_near), (cos_far, att_far)) = (lit(near), lit(far));
+    let predicted = (cos_near / att_near) / (cos_far / att_far);
+    let cosines_alone = cos_near / cos_far;
+    let measured = (d_near - a_near) / (d_far - a_far).max(1e-9);
     let mut sheet = Sheet::new("A light's ambient part is not attenuated; its diffuse part is");
     sheet.row(vec![
         Tile::new(a, "ambient part only", format!("near {} far {}", fmt(a_near), fmt(a_far))),
@@ -158,9 +169,9 @@ pub(super) fn ambient_distance(ctx: &mut Ctx) -> Result<Figure> {
         files: vec![file],
         claims: vec![
             claim(format!("the ambient part is the same near and far ({} and {})", fmt(a_near), fmt(a_far)), (a_near - a_far).abs() < 1e-4 && a_near > 0.05),
-            claim(format!("the diffuse part is attenuated: near over far {} (more than 2)", fmt((d_near - a_near) / (d_far - a_far).max(1e-9))), (d_near - a_near) > 2.0 * (d_far - a_far)),
+            claim(format!("the diffuse part is attenuated: near over far {}, the cosines over the attenuation predict {} (within 25 %: the pixel read is not exactly the point), the cosines alone {}", fmt(measured), fmt(predicted), fmt(cosines_alone)), (measured / predicted - 1.0).abs() < 0.25),
         ],
-        numbers: vec![n("ambient near", a_near), n("ambient far", a_far), n("with diffuse near", d_near), n("with diffuse far", d_far)],
+        numbers: vec![n("ambient near", a_near), n("ambient far", a_far), n("with diffuse near", d_near), n("with diffuse far", d_far), n("diffuse near over far, predicted", predicted)],
     })
 }
 
@@ -202,7 +213,8 @@ pub(super) fn weighting(ctx: &mut Ctx) -> Result<Figure> {
     let mut numbers = Vec::new();
     let mut angles = Vec::new();
     for weighting in [NormalWeighting::Uniform, NormalWeighting::Area, NormalWeighting::Angle] {
-        let normal = smooth_corner_normals_weighted(&topology, 180.0, weighting)[0][0];
+        let normal =
+            smooth_corner_normals_weighted(&topology, 180.0, ctx.weighting(weighting))[0][0];
         let angle = normal.angle_between(diagonal).to_degrees();
         numbers.push(n(format!("corner normal from the diagonal, {weighting:?}, degrees"), angle));
         angles.push(angle);
@@ -219,7 +231,7 @@ pub(super) fn weighting(ctx: &mut Ctx) -> Result<Figure> {
             vkshade::model::mesh::shape_topology(&vkshade::model::scene::Shape::Cube { size: 1.2 });
         // Cut one face's triangles again so that its corners count more in a plain sum.
         split_first_face(&mut topology);
-        let corners = smooth_corner_normals_weighted(&topology, 180.0, weighting);
+        let corners = smooth_corner_normals_weighted(&topology, 180.0, ctx.weighting(weighting));
         let mesh = Mesh::from_corners(&topology, &corners);
         let cube = scene(&s_cube())?;
         let image = ctx.render_meshes(&cube, &[mesh], |_| {})?;
@@ -281,7 +293,8 @@ pub(super) fn corrugated(ctx: &mut Ctx) -> Result<Figure> {
         triangles.extend([[a, c, b], [b, c, d]]);
     }
     let topology = Topology { positions, triangles, ..Topology::default() };
-    let smooth = smooth_corner_normals_weighted(&topology, 180.0, NormalWeighting::Angle);
+    let smooth =
+        smooth_corner_normals_weighted(&topology, 180.0, ctx.weighting(NormalWeighting::Angle));
     let smooth_mesh = Mesh::from_corners(&topology, &smooth);
     let flat_mesh =
         Mesh::from_corners(&topology, &vkshade::model::mesh::flat_corner_normals(&topology));

@@ -134,7 +134,8 @@ impl Ctx<'_> {
         scene: &Scene,
         change: impl FnOnce(&mut RenderSettings),
     ) -> Result<RenderedImage> {
-        let meshes = vkshade::model::mesh::scene_meshes(scene)?;
+        // The objects' own normals (weighting, crease) are built under the sabotage too.
+        let meshes = vkshade::model::mesh::scene_meshes(&self.sabotaged(scene))?;
         self.render_meshes(scene, &meshes, change)
     }
 
@@ -144,30 +145,88 @@ impl Ctx<'_> {
         meshes: &[Mesh],
         change: impl FnOnce(&mut RenderSettings),
     ) -> Result<RenderedImage> {
+        use super::Sabotage as S;
+        use vkshade::model::scene::{Interpolation, ShadingModel, SpecularModel};
         let mut settings = self.settings(scene);
         change(&mut settings);
+        let scene = self.sabotaged(scene);
+        match self.sabotage {
+            S::ScreenSpace => settings.shading.interpolation = Interpolation::Screen,
+            S::GouraudForPhong if settings.shading.model == ShadingModel::Phong => {
+                settings.shading.model = ShadingModel::Gouraud
+            }
+            S::PhongForBlinn => settings.shading.specular = SpecularModel::Phong,
+            _ => {}
+        }
+        let reversed: Vec<Mesh>;
+        let meshes = match self.sabotage {
+            S::ReversedNormals => {
+                reversed = meshes
+                    .iter()
+                    .map(|m| {
+                        let mut m = m.clone();
+                        m.normals.iter_mut().for_each(|n| *n = n.map(|c| -c));
+                        m
+                    })
+                    .collect();
+                &reversed[..]
+            }
+            _ => meshes,
+        };
+        let mut uploaded =
+            self.renderer.upload_meshes(&scene, meshes, &[settings.shading.model])?;
+        self.renderer.render(&mut uploaded, &settings)
+    }
+
+    /// `scene` as the sabotage changes it (lights, materials, the objects' normal options).
+    fn sabotaged(&self, scene: &Scene) -> Scene {
+        use super::Sabotage as S;
         let mut scene = scene.clone();
         match self.sabotage {
-            super::Sabotage::None => {}
-            super::Sabotage::SwappedSign => {
+            S::SwappedSign => {
                 for light in &mut scene.lights {
                     light.position = -light.position;
                     light.direction = -light.direction;
                 }
             }
-            super::Sabotage::NoSpecular => {
-                scene.lights.iter_mut().for_each(|l| l.specular = DVec3::ZERO)
+            S::NoSpecular => scene.lights.iter_mut().for_each(|l| l.specular = DVec3::ZERO),
+            S::NoAttenuation => scene.lights.iter_mut().for_each(|l| l.attenuation = DVec3::X),
+            S::NoSpotExponent => scene.lights.iter_mut().for_each(|l| l.exponent = 0.0),
+            S::BetaEqualsAlpha => {
+                for object in &mut scene.objects {
+                    object.material.blinn_shininess = Some(object.material.shininess);
+                }
             }
-            super::Sabotage::NoAttenuation => {
-                scene.lights.iter_mut().for_each(|l| l.attenuation = DVec3::X)
+            S::UniformWeighting => {
+                for object in &mut scene.objects {
+                    object.normal_weighting = vkshade::model::scene::NormalWeighting::Uniform;
+                }
             }
-            super::Sabotage::ScreenSpace => {
-                settings.shading.interpolation = vkshade::model::Interpolation::Screen
-            }
+            S::NoCrease => scene.objects.iter_mut().for_each(|o| o.crease_angle = 180.0),
+            _ => {}
         }
-        let mut uploaded =
-            self.renderer.upload_meshes(&scene, meshes, &[settings.shading.model])?;
-        self.renderer.render(&mut uploaded, &settings)
+        scene
+    }
+
+    /// The weighting a figure's own vertex normals use: `asked`, or the plain sum under
+    /// `Sabotage::UniformWeighting`.
+    fn weighting(
+        &self,
+        asked: vkshade::model::scene::NormalWeighting,
+    ) -> vkshade::model::scene::NormalWeighting {
+        match self.sabotage {
+            super::Sabotage::UniformWeighting => vkshade::model::scene::NormalWeighting::Uniform,
+            _ => asked,
+        }
+    }
+
+    /// The crease angle a figure's own vertex normals use: `asked`, or none (180 degrees)
+    /// under `Sabotage::NoCrease`.
+    fn crease(&self, asked: f64) -> f64 {
+        match self.sabotage {
+            super::Sabotage::NoCrease => 180.0,
+            _ => asked,
+        }
     }
 
     /// The exact truth (procedural shapes ray cast), `n` x `n` samples a pixel.

@@ -114,6 +114,7 @@ pub(super) fn variants(ctx: &mut Ctx) -> Result<Figure> {
         numbers.iter().find(|x| x.name == format!("rmse {m} {s}")).map_or(f64::NAN, |x| x.value)
     };
     let flat_worst = segments.iter().all(|&s| get("flat", s) > get("phong", s));
+    let phong_best = segments.iter().all(|&s| get("gouraud", s) > get("phong", s));
     Ok(Figure {
         name: "variants",
         title: "Flat, Gouraud and Phong shading against the exact sphere",
@@ -122,6 +123,7 @@ pub(super) fn variants(ctx: &mut Ctx) -> Result<Figure> {
         claims: vec![
             claim("Phong's error falls as the tessellation grows (6 to 24 segments)", get("phong", 24) < get("phong", 6)),
             claim("flat is further from the truth than Phong at every tessellation", flat_worst),
+            claim("Phong is closer to the truth than Gouraud at every tessellation", phong_best),
         ],
         numbers,
     })
