@@ -285,12 +285,12 @@ pub fn write_pages(gallery: &Gallery, dir: &Path) -> Result<()> {
     );
     let _ = writeln!(
         html,
-        "<p>Rendered by <code>vkshade gallery</code> on {}, tiles of {t}x{t} pixels. Every number is measured on the images shown; each claim below a figure is checked against them.</p>",
+        "<p>Rendered by <code>vkshade gallery</code> on {}, tiles of {t}x{t} pixels. Each number is measured on the images shown or, for the angles of normals (the roof, the weighting, the corrugated surface), on the meshes they are rendered from; each claim below a figure is checked against them, and the matrix at the end shows which deliberately wrong renderer breaks which claim.</p>",
         html_escape(&gallery.machine),
         t = gallery.tile
     );
     let mut md = format!(
-        "# The shading gallery\n\nRendered by `vkshade gallery` on {}, tiles of {t}x{t} pixels. Every number is measured on the images shown; each claim below a figure is checked against them.\n\n",
+        "# The shading gallery\n\nRendered by `vkshade gallery` on {}, tiles of {t}x{t} pixels. Each number is measured on the images shown or, for the angles of normals (the roof, the weighting, the corrugated surface), on the meshes they are rendered from; each claim below a figure is checked against them, and the matrix at the end shows which deliberately wrong renderer breaks which claim.\n\n",
         gallery.machine,
         t = gallery.tile
     );

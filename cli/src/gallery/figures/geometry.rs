@@ -57,6 +57,19 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     let slope =
         vkshade::model::mesh::face_normal(roof.corner(0, 0), roof.corner(0, 1), roof.corner(0, 2));
     let from_slope = averaged.angle_between(slope).to_degrees();
+    // The two slopes' normals, apart by the ridge's angle (the faces facing up, against the
+    // first one's; the gable ends face sideways).
+    let slopes_apart = (0..roof.triangles.len())
+        .map(|t| {
+            vkshade::model::mesh::face_normal(
+                roof.corner(t, 0),
+                roof.corner(t, 1),
+                roof.corner(t, 2),
+            )
+        })
+        .filter(|n| n.y > 0.1)
+        .map(|n| n.angle_between(slope).to_degrees())
+        .fold(0.0, f64::max);
     // The creased mesh's ridge: the vertex normal nearest the slope's own (split off from the
     // other slope and the gable, it is that slope's normal).
     let creased_from_slope = creased
@@ -108,7 +121,7 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     );
     sheet.row(vec![
         Tile::new(a, "roof, averaged normals", "the ridge is rounded off"),
-        Tile::new(b, "roof, crease angle 60", format!("ridge normals {:.1} deg apart", ridge)),
+        Tile::new(b, "roof, crease angle 60", format!("slopes {slopes_apart:.1} deg apart")),
     ]);
     sheet.row(vec![
         Tile::new(c, "sphere, parametric normals", "dp/dtheta x dp/dphi"),
@@ -132,6 +145,7 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
         ],
         numbers: vec![
             n("ridge normal angle degrees", ridge),
+            n("slopes apart degrees", slopes_apart),
             n("averaged ridge normal from vertical degrees", tilt),
             n("averaged ridge normal from a slope's normal degrees", from_slope),
             n("rmse roof averaged vs creased", roof_difference),

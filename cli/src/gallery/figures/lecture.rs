@@ -243,7 +243,7 @@ pub(super) fn weighting(ctx: &mut Ctx) -> Result<Figure> {
     Ok(Figure {
         name: "weighting",
         title: "How vertex normals are weighted",
-        text: "A vertex normal is a weighted mean of the face normals around it. The lecture's plain sum counts triangles, so a face cut into many triangles pulls the normal toward itself; weighting by area or by the corner's angle counts the face itself, however it is cut. At a cube's corner whose one face is cut into six triangles, the angle-weighted (and here also the area-weighted) normal is the corner's diagonal; the plain sum is not. vkshade's default is angle (normal_weighting = \"angle\").",
+        text: "A vertex normal is a weighted mean of the face normals around it. The lecture's plain sum counts the polygons around a vertex; a mesh of triangles has one polygon a triangle, so a face cut into many triangles pulls the normal toward itself (the lecture itself suggests weighting by area); weighting by area or by the corner's angle counts the face itself, however it is cut. At a cube's corner whose one face is cut into six triangles, the angle-weighted (and here also the area-weighted) normal is the corner's diagonal; the plain sum is not. vkshade's default is angle (normal_weighting = \"angle\").",
         files: vec![file],
         claims: vec![
             claim(format!("angle weighting gives the corner's diagonal ({:.2e} degrees off)", angles[2]), angles[2] < 1e-9),
