@@ -396,14 +396,19 @@ pub(super) fn lights(ctx: &mut Ctx) -> Result<Figure> {
     let mut falloffs = Vec::new();
     let light = DVec3::new(-1.5, 0.4, 0.0);
     let mut distances = (0.0, 0.0);
-    for (label, coefficients) in [
-        ("constant [1, 0, 0]", "[1, 0, 0]"),
-        ("linear [0, 1, 0]", "[0, 1, 0]"),
-        ("quadratic [0, 0, 1]", "[0, 0, 1]"),
-        ("all [1, 0.5, 0.25]", "[1, 0.5, 0.25]"),
+    for (label, [a, b, c]) in [
+        ("constant [1, 0, 0]", [1.0, 0.0, 0.0]),
+        ("linear [0, 1, 0]", [0.0, 1.0, 0.0]),
+        ("quadratic [0, 0, 1]", [0.0, 0.0, 1.0]),
+        ("all [1, 0.5, 0.25]", [1.0, 0.5, 0.25]),
     ] {
-        // Dim enough that no tile saturates near the light (the sheet clamps at 1).
-        let text = format!("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 3.2, 3.2]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"point\"\nposition = [-1.5, 0.4, 0]\ndiffuse = [0.25, 0.25, 0.25]\nattenuation = {coefficients}\n[[object]]\nshape = \"plane\"\nsize = 4\nmaterial = {{ ambient = [0, 0, 0], diffuse = [0.8, 0.8, 0.8], specular = [0, 0, 0] }}\n");
+        // Each tile's light as bright as makes the floor right under it (0.4 away, lit head
+        // on) 0.95: no tile clips (the sheet clamps at 1), the far floor shows, and the
+        // near/far ratios do not depend on it.
+        let d = light.y;
+        let intensity = 0.95 * (a + b * d + c * d * d) / 0.8;
+        let coefficients = format!("[{a}, {b}, {c}]");
+        let text = format!("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 3.2, 3.2]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"point\"\nposition = [-1.5, 0.4, 0]\ndiffuse = [{intensity}, {intensity}, {intensity}]\nattenuation = {coefficients}\n[[object]]\nshape = \"plane\"\nsize = 4\nmaterial = {{ ambient = [0, 0, 0], diffuse = [0.8, 0.8, 0.8], specular = [0, 0, 0] }}\n");
         let s = scene(&text)?;
         let image = ctx.render(&s, |_| {})?;
         let near = ctx.pixel_of(&s, DVec3::new(-1.2, 0.0, 0.0));
