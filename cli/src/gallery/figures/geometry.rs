@@ -219,7 +219,9 @@ fn quad(split_a: bool, angle: f64) -> Mesh {
 }
 
 pub(super) fn orientation(ctx: &mut Ctx) -> Result<Figure> {
-    let s = scene("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 3.2, 1.2]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"gouraud\"\ncull = \"none\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.05, 0.05, 0.05]\n[[light]]\ntype = \"point\"\nposition = [0.7, 0.5, 0.7]\ndiffuse = [1, 1, 1]\nattenuation = [0.2, 0, 1]\n[[object]]\nshape = \"plane\"\nmaterial = { ambient = [0.8, 0.8, 0.8], diffuse = [0.8, 0.8, 0.8], specular = [0, 0, 0] }\n")?;
+    // The light's peak on the floor (under it, 0.5 away): 0.05 x 0.8 + 0.5 x 0.8 / 0.45 = 0.93,
+    // so that Phong's highlight does not clip.
+    let s = scene("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 3.2, 1.2]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"gouraud\"\ncull = \"none\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.05, 0.05, 0.05]\n[[light]]\ntype = \"point\"\nposition = [0.7, 0.5, 0.7]\ndiffuse = [0.5, 0.5, 0.5]\nattenuation = [0.2, 0, 1]\n[[object]]\nshape = \"plane\"\nmaterial = { ambient = [0.8, 0.8, 0.8], diffuse = [0.8, 0.8, 0.8], specular = [0, 0, 0] }\n")?;
     let mut images = Vec::new();
     for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
         for split in [true, false] {

@@ -298,7 +298,8 @@ pub(super) fn corrugated(ctx: &mut Ctx) -> Result<Figure> {
     let smooth_mesh = Mesh::from_corners(&topology, &smooth);
     let flat_mesh =
         Mesh::from_corners(&topology, &vkshade::model::mesh::flat_corner_normals(&topology));
-    let s = scene("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 2.2, 2.4]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"gouraud\"\ncull = \"none\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n[[light]]\ntype = \"directional\"\ndirection = [-1, -1, -0.3]\ndiffuse = [0.9, 0.9, 0.9]\n[[object]]\nshape = \"plane\"\nmaterial = { ambient = [0.6, 0.6, 0.7], diffuse = [0.6, 0.6, 0.7], specular = [0, 0, 0] }\n")?;
+    // A light blue background: the flat tile's unlit faces (ambient only, 0.06) stand out.
+    let s = scene("[output]\nbackground = [0.35, 0.45, 0.6]\n[camera]\neye = [0, 2.2, 2.4]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"gouraud\"\ncull = \"none\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n[[light]]\ntype = \"directional\"\ndirection = [-1, -1, -0.3]\ndiffuse = [0.9, 0.9, 0.9]\n[[object]]\nshape = \"plane\"\nmaterial = { ambient = [0.6, 0.6, 0.7], diffuse = [0.6, 0.6, 0.7], specular = [0, 0, 0] }\n")?;
     let g = ctx.render_meshes(&s, std::slice::from_ref(&smooth_mesh), |_| {})?;
     let p = ctx.render_meshes(&s, std::slice::from_ref(&smooth_mesh), |st| {
         st.shading.model = vkshade::model::scene::ShadingModel::Phong
