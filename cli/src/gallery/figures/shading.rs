@@ -88,6 +88,7 @@ pub(super) fn variants(ctx: &mut Ctx) -> Result<Figure> {
     let material = "diffuse = [0.7, 0.3, 0.2], specular = [0.6, 0.6, 0.6], shininess = 30";
     let base = scene(&sphere_scene(64, "phong", material, POINT))?;
     let truth = ctx.truth(&base, 1)?;
+    let exact_peak = peak(&truth);
     let segments = [6u32, 12, 24];
     let mut sheet = Sheet::new(
         "Flat, Gouraud and Phong shading at 6, 12 and 24 segments; RMSE against the exact sphere",
@@ -100,6 +101,7 @@ pub(super) fn variants(ctx: &mut Ctx) -> Result<Figure> {
             let image = ctx.render(&s, |st| st.shading.model = model)?;
             let e = rmse(&image, &truth);
             numbers.push(n(format!("rmse {model:?} {seg}").to_lowercase(), e));
+            numbers.push(n(format!("peak {model:?} {seg}").to_lowercase(), peak(&image)));
             row.push(Tile::new(
                 image,
                 format!("{model:?}, {seg} segments"),
@@ -108,6 +110,7 @@ pub(super) fn variants(ctx: &mut Ctx) -> Result<Figure> {
         }
         sheet.row(row);
     }
+    numbers.push(n("peak exact", exact_peak));
     sheet.row(vec![Tile::new(truth, "exact (ray cast)", "the truth")]);
     let file = ctx.write(&sheet, "variants")?;
     let get = |m: &str, s: u32| {
@@ -115,15 +118,24 @@ pub(super) fn variants(ctx: &mut Ctx) -> Result<Figure> {
     };
     let flat_worst = segments.iter().all(|&s| get("flat", s) > get("phong", s));
     let phong_best = segments.iter().all(|&s| get("gouraud", s) > get("phong", s));
+    let peak_of = |m: &str, s: u32| {
+        numbers.iter().find(|x| x.name == format!("peak {m} {s}")).map_or(f64::NAN, |x| x.value)
+    };
+    // "Lost": Gouraud's brightest pixel at 6 and 12 segments well below the exact highlight's,
+    // where Phong's reaches it.
+    let lost = [6, 12].iter().all(|&s| {
+        peak_of("gouraud", s) < exact_peak - 0.1 && peak_of("phong", s) > exact_peak - 0.05
+    });
     Ok(Figure {
         name: "variants",
         title: "Flat, Gouraud and Phong shading against the exact sphere",
-        text: "Each variant at three tessellations, with its RMSE against the exact, ray-cast sphere. Flat shading shows every facet; Gouraud smooths the facets but bends the highlight with the mesh; Phong, evaluating the equation per pixel with interpolated normals, approaches the exact image as the tessellation grows (what remains is the polygonal outline).",
+        text: "Each variant at three tessellations, with its RMSE against the exact, ray-cast sphere. Flat shading shows every facet; Gouraud smooths the facets but loses the highlight at 6 and 12 segments (it falls between vertices, and the equation is evaluated only at them) and bends it with the mesh at 24; Phong, evaluating the equation per pixel with interpolated normals, approaches the exact image as the tessellation grows (what remains is the polygonal outline).",
         files: vec![file],
         claims: vec![
             claim("Phong's error falls as the tessellation grows (6 to 24 segments)", get("phong", 24) < get("phong", 6)),
             claim("flat is further from the truth than Phong at every tessellation", flat_worst),
             claim("Phong is closer to the truth than Gouraud at every tessellation", phong_best),
+            claim(format!("Gouraud loses the highlight at 6 and 12 segments: its brightest pixel is {} and {} against the exact {} (more than 0.1 below), where Phong's is {} and {} (within 0.05)", fmt(peak_of("gouraud", 6)), fmt(peak_of("gouraud", 12)), fmt(exact_peak), fmt(peak_of("phong", 6)), fmt(peak_of("phong", 12))), lost),
         ],
         numbers,
     })
