@@ -115,6 +115,11 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     let e = ctx.render_meshes(&cube, &outward, |_| {})?;
     let f = ctx.render_meshes(&cube, std::slice::from_ref(&inward), |_| {})?;
     let (good, bad) = (mean_luminance(&e, BACKGROUND), mean_luminance(&f, BACKGROUND));
+    // The right cube under its ambient light alone: what the inward one should show.
+    let mut unlit = cube.clone();
+    unlit.lights.retain(|l| l.kind == vkshade::model::scene::LightKind::Ambient);
+    let ambient_alone = ctx.render_meshes(&unlit, &outward, |_| {})?;
+    let inward_against_ambient = rmse(&f, &ambient_alone);
 
     let mut sheet = Sheet::new(
         "Normals: averaged against creased, parametric against implicit, outward against inward",
@@ -141,7 +146,7 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
             claim(format!("the averaged ridge normal is not vertical: the gable end tilts it {tilt:.1} degrees (more than 10)"), tilt > 10.0),
             claim(format!("crease splitting gives the ridge its slope's own normal back: the creased ridge normal is {} degrees from the slope's (under 0.01), the averaged one {from_slope:.1}", fmt(creased_from_slope)), creased_from_slope < 0.01 && from_slope > 10.0),
             claim("parametric and implicit sphere normals agree within 0.001 degrees", sphere_angle < 1e-3),
-            claim("a cube wound backwards is darker than the right one", bad < good),
+            claim(format!("a cube wound backwards sees only the ambient light: its image is the right cube's under the ambient light alone, to an RMSE of {} (under 0.02, where the same cube lit from the other side is 0.2 away; the right cube's mean {} against {})", fmt(inward_against_ambient), fmt(good), fmt(bad)), inward_against_ambient < 0.02 && bad < good),
         ],
         numbers: vec![
             n("ridge normal angle degrees", ridge),
@@ -153,6 +158,7 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
             n("rmse sphere parametric vs implicit", sphere_difference),
             n("mean luminance cube outward", good),
             n("mean luminance cube inward", bad),
+            n("rmse cube inward vs ambient alone", inward_against_ambient),
         ],
     })
 }
