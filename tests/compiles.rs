@@ -25,8 +25,8 @@ rings = 12
 material = { diffuse = [0.7, 0.2, 0.2], specular = [0.5, 0.5, 0.5], shininess = 30.0 }
 "#;
 
-#[test]
-fn a_new_feature_key_is_drawn_with_the_uber_pipeline_while_its_own_compiles() {
+/// The base scene, the same with a spot light (a new feature key), and Phong settings.
+fn scenes() -> (Scene, Scene, RenderSettings) {
     let base = Scene::from_toml(SCENE, Path::new("compiles.toml")).unwrap();
     let mut spotlit = base.clone();
     let mut spot =
@@ -35,6 +35,12 @@ fn a_new_feature_key_is_drawn_with_the_uber_pipeline_while_its_own_compiles() {
     spotlit.lights.push(spot);
     let mut settings = RenderSettings::new(&base, ColorFormat::Float32);
     settings.shading.model = ShadingModel::Phong;
+    (base, spotlit, settings)
+}
+
+#[test]
+fn a_new_feature_key_is_drawn_with_the_uber_pipeline_while_its_own_compiles() {
+    let (base, spotlit, settings) = scenes();
     // The image a renderer of its own gives the spot-lit scene, with its specialized pipeline.
     let mut fresh = Gpu::new();
     let mut upload = fresh.renderer.upload(&spotlit, &[ShadingModel::Phong]).unwrap();
@@ -80,14 +86,7 @@ fn a_new_feature_key_is_drawn_with_the_uber_pipeline_while_its_own_compiles() {
 /// in the list is refused before anything is built.
 #[test]
 fn prepare_ahead_all_builds_every_scenes_pipeline_before_its_frame() {
-    let base = Scene::from_toml(SCENE, Path::new("compiles.toml")).unwrap();
-    let mut spotlit = base.clone();
-    let mut spot =
-        Light::point(glam::DVec3::new(0.0, 3.0, 0.0), glam::DVec3::ONE, glam::DVec3::ONE);
-    (spot.kind, spot.direction, spot.cutoff) = (vkshade::LightKind::Spot, glam::DVec3::NEG_Y, 30.0);
-    spotlit.lights.push(spot);
-    let mut settings = RenderSettings::new(&base, ColorFormat::Float32);
-    settings.shading.model = ShadingModel::Phong;
+    let (base, spotlit, settings) = scenes();
     let mut blinn = settings;
     blinn.shading.specular = vkshade::SpecularModel::Blinn;
 

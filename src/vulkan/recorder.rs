@@ -486,17 +486,7 @@ impl<'a> Recorder<'a> {
             true => (before, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, everything, attachment),
             false => (vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, after, attachment, everything),
         };
-        let barrier = [vk::ImageMemoryBarrier2::default()
-            .src_stage_mask(src.0)
-            .src_access_mask(src.1)
-            .dst_stage_mask(dst.0)
-            .dst_access_mask(dst.1)
-            .old_layout(old)
-            .new_layout(new)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .image(target)
-            .subresource_range(super::image::subresource_range(vk::ImageAspectFlags::COLOR))];
+        let barrier = [colour_barrier(target, old, new, src, dst)];
         // SAFETY: recording, outside a pass; `target` per this function's contract.
         unsafe {
             self.device.cmd_pipeline_barrier2(
@@ -527,23 +517,7 @@ impl<'a> Recorder<'a> {
         height: u32,
         convert: bool,
     ) {
-        let range = super::image::subresource_range(vk::ImageAspectFlags::COLOR);
-        let barrier = |old,
-                       new,
-                       src: (vk::PipelineStageFlags2, vk::AccessFlags2),
-                       dst: (vk::PipelineStageFlags2, vk::AccessFlags2)| {
-            vk::ImageMemoryBarrier2::default()
-                .src_stage_mask(src.0)
-                .src_access_mask(src.1)
-                .dst_stage_mask(dst.0)
-                .dst_access_mask(dst.1)
-                .old_layout(old)
-                .new_layout(new)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .image(target)
-                .subresource_range(range)
-        };
+        let barrier = |old, new, src, dst| colour_barrier(target, old, new, src, dst);
         let everything = (
             vk::PipelineStageFlags2::ALL_COMMANDS,
             vk::AccessFlags2::MEMORY_READ | vk::AccessFlags2::MEMORY_WRITE,
@@ -676,4 +650,26 @@ impl<'a> Recorder<'a> {
             )
         };
     }
+}
+
+/// A layout transition of a caller's whole colour image (one level, one layer), from `src`'s
+/// stages and accesses to `dst`'s.
+fn colour_barrier(
+    target: vk::Image,
+    old: vk::ImageLayout,
+    new: vk::ImageLayout,
+    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+) -> vk::ImageMemoryBarrier2<'static> {
+    vk::ImageMemoryBarrier2::default()
+        .src_stage_mask(src.0)
+        .src_access_mask(src.1)
+        .dst_stage_mask(dst.0)
+        .dst_access_mask(dst.1)
+        .old_layout(old)
+        .new_layout(new)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(target)
+        .subresource_range(super::image::subresource_range(vk::ImageAspectFlags::COLOR))
 }
