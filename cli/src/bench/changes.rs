@@ -214,18 +214,18 @@ fn new_key_round(
 }
 
 /// The first frame after a new feature key, compiled in the frame and in the background:
-/// `rounds` of each, alternating, and the steady frame of all of them, on a small and on a
-/// dense engine scene (where the steady frame is short, a compile in the frame shows most).
-fn new_key(device: &Option<String>, rounds: usize) -> Result<Vec<ChangePoint>> {
+/// `rounds` of each, alternating, and the steady frame of all of them, on each of `scenes`
+/// (a small and a dense engine scene: where the steady frame is short, a compile in the frame
+/// shows most).
+fn new_key(device: &Option<String>, scenes: &[Scene], rounds: usize) -> Result<Vec<ChangePoint>> {
     let mut points = Vec::new();
-    for segments in [64, 512] {
-        let base = super::engine::engine_scene(segments, 512);
+    for base in scenes {
         let (mut steady, mut waited, mut hidden) = (Vec::new(), Vec::new(), Vec::new());
         let mut triangles = 0;
         // Off, on, on, off, ...: neither gets the machine's drift alone.
         for round in 0..2 * rounds {
             let background = round % 4 == 1 || round % 4 == 2;
-            let (steady_ms, first_ms, drawn) = new_key_round(device, &base, background)?;
+            let (steady_ms, first_ms, drawn) = new_key_round(device, base, background)?;
             triangles = drawn;
             steady.push(steady_ms);
             if background {
@@ -248,17 +248,17 @@ pub(super) const WAITED: &str = "new key, compiled in the frame";
 pub(super) const HIDDEN: &str = "new key, background compiles";
 
 /// Every part: the object changes on `base` (the engine scene) and the instances on
-/// `renderer`, the new key on fresh renderers of `device`.
+/// `renderer`, the new key on `key_scenes` on fresh renderers of `device`.
 pub fn run(
     renderer: &mut Renderer,
     device: &Option<String>,
-    base: &Scene,
+    (base, key_scenes): (&Scene, &[Scene]),
     rounds: usize,
     frames: usize,
 ) -> Result<Vec<ChangePoint>> {
     let mut points = object_changes(renderer, base, rounds)?;
     points.extend(instancing(renderer, frames)?);
-    points.extend(new_key(device, rounds)?);
+    points.extend(new_key(device, key_scenes, rounds)?);
     Ok(points)
 }
 

@@ -243,7 +243,13 @@ pub fn run(
     progress(done, total, "changing the objects, instances");
     let change_rounds = 10;
     let base = engine_scene(512, 512);
-    let changes = super::changes::run(&mut renderer, &device, &base, change_rounds, frames)?;
+    let changes = super::changes::run(
+        &mut renderer,
+        &device,
+        (&base, &[engine_scene(64, 512), engine_scene(512, 512)]),
+        change_rounds,
+        frames,
+    )?;
     progress(total, total, "done");
     Ok(EngineReport { machine, frames, points, changes, change_rounds })
 }
