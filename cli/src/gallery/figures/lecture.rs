@@ -62,10 +62,16 @@ pub(super) fn viewer(ctx: &mut Ctx) -> Result<Figure> {
         "diffuse, eye to the right",
         "specular, eye to the right",
     ];
+    // The three points marked (after they were measured) with a small green cross each.
     let row: Vec<Tile> = images
         .into_iter()
         .zip(labels)
-        .map(|((_, image), label)| Tile::new(image, label, ""))
+        .map(|((scene, mut image), label)| {
+            for &p in &points {
+                mark(&mut image, ctx.pixel_of(&scene, p));
+            }
+            Tile::new(image, label, "+: the three points")
+        })
         .collect();
     sheet.row(row);
     let file = ctx.write(&sheet, "viewer")?;
@@ -343,4 +349,19 @@ pub(super) fn corrugated(ctx: &mut Ctx) -> Result<Figure> {
         ],
         numbers: vec![n("largest inner normal tilt degrees", tilt), n("spread gouraud", sg), n("spread phong", sp), n("spread flat", sf)],
     })
+}
+
+/// A green cross of five pixels at (x, y) of a float image (clipped at its edges).
+fn mark(image: &mut RenderedImage, (x, y): (u32, u32)) {
+    let (w, h) = (image.width as i64, image.height as i64);
+    let vkshade::model::Pixels::Float32(values) = &mut image.pixels else { return };
+    for (dx, dy) in [(0, 0), (-1, 0), (1, 0), (0, -1), (0, 1)] {
+        let (px, py) = (x as i64 + dx, y as i64 + dy);
+        if (0..w).contains(&px) && (0..h).contains(&py) {
+            let i = 4 * (py * w + px) as usize;
+            if let Some(pixel) = values.get_mut(i..i + 3) {
+                pixel.copy_from_slice(&[0.1, 1.0, 0.2]);
+            }
+        }
+    }
 }
