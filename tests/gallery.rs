@@ -7,8 +7,9 @@ use std::sync::OnceLock;
 
 use crate::common::cli::{scratch, vkshade};
 
-const FIGURES: [&str; 16] = [
+const FIGURES: [&str; 17] = [
     "components",
+    "lambert",
     "variants",
     "mach_bands",
     "lost_highlight",
@@ -37,7 +38,7 @@ fn gallery() -> &'static (PathBuf, Numbers) {
         let run = vkshade(&["gallery", "--out", dir.to_str().unwrap(), "--tile", "48"]);
         assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
         let stdout = String::from_utf8_lossy(&run.stdout);
-        assert!(stdout.contains("16 figures"), "{stdout}");
+        assert!(stdout.contains("17 figures"), "{stdout}");
         // Every claim of every figure holds (each is a measured, quantitative statement).
         let (held, total) = stdout
             .split(", ")

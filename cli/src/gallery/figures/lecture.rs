@@ -1,4 +1,5 @@
-//! The lecture's cases that need a figure of their own: the specular term moving with the eye
+//! The lecture's cases that need a figure of their own: Lambert's cosine on its own, the
+//! specular term moving with the eye
 //! while the diffuse one stays, coloured light on a coloured material, ambient light that
 //! distance does not attenuate, how vertex normals are weighted, and the corrugated surface
 //! whose averaged normals are all parallel.
@@ -16,6 +17,47 @@ use vkshade::model::scene::NormalWeighting;
 fn at(ctx: &Ctx, scene: &Scene, image: &RenderedImage, p: DVec3) -> f64 {
     let (x, y) = ctx.pixel_of(scene, p);
     lum(image, x, y)
+}
+
+pub(super) fn lambert(ctx: &mut Ctx) -> Result<Figure> {
+    // A white directional light from the right and front, L = (1, 0, 1) / sqrt 2, on a grey
+    // sphere seen from +z, diffuse only: at the points whose normal is a degrees from L towards
+    // the left, (sin(45 - a), 0, cos(45 - a)), all facing the eye, the equation gives
+    // k_d I cos a.
+    let s = scene("[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 0, 3.2]\nfov_y = 40\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"directional\"\ndirection = [-1, 0, -1]\ndiffuse = [1, 1, 1]\nspecular = [0, 0, 0]\n[[object]]\nshape = \"sphere\"\nsegments = 64\nrings = 32\nmaterial = { ambient = [0, 0, 0], diffuse = [0.8, 0.8, 0.8], specular = [0, 0, 0] }\n")?;
+    let mut image = ctx.render(&s, |_| {})?;
+    let angles = [10.0f64, 30.0, 50.0, 70.0, 85.0];
+    let mut numbers = Vec::new();
+    let mut worst: f64 = 0.0;
+    let mut points = Vec::new();
+    for a in angles {
+        let b = (45.0 - a).to_radians();
+        let p = DVec3::new(b.sin(), 0.0, b.cos());
+        let measured = at(ctx, &s, &image, p);
+        let predicted = 0.8 * a.to_radians().cos();
+        worst = worst.max((measured - predicted).abs());
+        numbers.push(n(format!("diffuse at {a} degrees"), measured));
+        numbers.push(n(format!("0.8 cos {a} degrees"), predicted));
+        points.push(p);
+    }
+    for &p in &points {
+        mark(&mut image, ctx.pixel_of(&s, p));
+    }
+    numbers.push(n("largest difference from 0.8 cos a", worst));
+    let mut sheet = Sheet::new("Lambert's cosine: a light from the right and front, diffuse only");
+    sheet.row(vec![Tile::new(image, "k_d I cos a", "+: a = 10, 30, 50, 70, 85 deg")]);
+    let file = ctx.write(&sheet, "lambert")?;
+    Ok(Figure {
+        name: "lambert",
+        title: "Lambert's cosine",
+        text: "A matte surface sends the light it receives equally in every direction; what it receives falls with the cosine of the angle a between its normal and the direction to the light, as the same beam spreads over more surface. Lit from the right and front, the sphere is brightest where it faces the light and fades to black at the terminator, 90 degrees away. The marked points have normals 10 to 85 degrees from the light.",
+        files: vec![file],
+        claims: vec![claim(
+            format!("the diffuse term at five points is k_d I cos a (0.8 cos a) to within 0.03 (largest difference {}; a fall linear in a would be 0.16 off at 50 degrees)", fmt(worst)),
+            worst < 0.03,
+        )],
+        numbers,
+    })
 }
 
 pub(super) fn viewer(ctx: &mut Ctx) -> Result<Figure> {

@@ -8,7 +8,7 @@ mod lecture;
 mod shading;
 
 use geometry::{normals, orientation, perspective, silhouette, t_junction};
-use lecture::{ambient_distance, coloured_light, corrugated, viewer, weighting};
+use lecture::{ambient_distance, coloured_light, corrugated, lambert, viewer, weighting};
 use shading::{components, lights, lost_highlight, mach_bands, shininess, variants};
 
 use glam::DVec3;
@@ -36,6 +36,7 @@ type Make = fn(&mut Ctx) -> Result<Figure>;
 pub fn all() -> Vec<(&'static str, Make)> {
     vec![
         ("components", components),
+        ("lambert", lambert),
         ("variants", variants),
         ("mach_bands", mach_bands),
         ("lost_highlight", lost_highlight),
