@@ -185,22 +185,8 @@ impl Targets {
     /// Copies the last frame's pixels into `out` (exactly as long as the image).
     pub fn copy_pixels(&self, settings: &FrameSettings, out: &mut [u8]) -> Result<()> {
         self.with_pixels(settings, |rows| rows.copy_to(out))?;
-        if straight(settings) {
-            match settings.format {
-                ColorFormat::Unorm8 => unpremultiply_unorm8(out),
-                ColorFormat::Float32 => {
-                    for pixel in out.chunks_exact_mut(16) {
-                        let mut values = [0f32; 4];
-                        for (value, bytes) in values.iter_mut().zip(pixel.chunks_exact(4)) {
-                            *value = f32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]);
-                        }
-                        unpremultiply_f32(&mut values);
-                        for (value, bytes) in values.iter().zip(pixel.chunks_exact_mut(4)) {
-                            bytes.copy_from_slice(&value.to_le_bytes());
-                        }
-                    }
-                }
-            }
+        if super::alpha::straight(settings) {
+            super::alpha::straighten_bytes(settings.format, out);
         }
         Ok(())
     }
@@ -210,7 +196,7 @@ impl Targets {
         let count = settings.width as usize
             * settings.height as usize
             * settings.format.bytes_per_pixel() as usize;
-        let pixels = match settings.format {
+        let mut pixels = match settings.format {
             ColorFormat::Unorm8 => {
                 Pixels::Unorm8(self.with_pixels(settings, |rows| rows.to_vec(count))?)
             }
@@ -220,45 +206,11 @@ impl Targets {
                 Pixels::Float32(self.with_pixels(settings, |rows| rows.to_f32_vec(count / 4))?)
             }
         };
-        let mut pixels = pixels;
-        if straight(settings) {
-            match &mut pixels {
-                Pixels::Unorm8(bytes) => unpremultiply_unorm8(bytes),
-                Pixels::Float32(values) => values.chunks_exact_mut(4).for_each(unpremultiply_f32),
-            }
+        if super::alpha::straight(settings) {
+            super::alpha::straighten(&mut pixels);
         }
         let depth = self.read_depth(settings)?;
         Ok(RenderedImage { width: settings.width, height: settings.height, pixels, depth })
-    }
-}
-
-/// Whether the frame's pixels are to be made straight from premultiplied (`Alpha::Straight`).
-fn straight(settings: &FrameSettings) -> bool {
-    settings.transparent_background && settings.alpha == Alpha::Straight
-}
-
-/// Premultiplied to straight alpha, 8-bit RGBA: each colour over alpha, rounded (a pixel with
-/// alpha 0 or 255 stays as it is: (0, 0, 0, 0), or opaque).
-fn unpremultiply_unorm8(pixels: &mut [u8]) {
-    for pixel in pixels.chunks_exact_mut(4) {
-        let alpha = u32::from(pixel[3]);
-        if alpha == 0 || alpha == 255 {
-            continue;
-        }
-        for value in &mut pixel[..3] {
-            *value = ((u32::from(*value) * 255 + alpha / 2) / alpha).min(255) as u8;
-        }
-    }
-}
-
-/// Premultiplied to straight alpha, one float RGBA pixel (not clamped: a float target keeps
-/// values over 1); alpha 0 stays (0, 0, 0, 0).
-fn unpremultiply_f32(pixel: &mut [f32]) {
-    let alpha = pixel[3];
-    if alpha > 0.0 && alpha < 1.0 {
-        for value in &mut pixel[..3] {
-            *value /= alpha;
-        }
     }
 }
 

@@ -5,6 +5,7 @@
 //! what each pipeline contains; the render plan (`plan`) makes every decision of a frame
 //! from plain facts. Imports `vulkan`, `model` and `error`; never `cpu` or `tools`.
 
+pub(crate) mod alpha;
 pub mod available;
 pub mod budget;
 pub(crate) mod clusters;
