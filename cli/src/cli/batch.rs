@@ -269,8 +269,13 @@ impl Batch<'_> {
                     .context("writing the image to stdout")?;
             }
         }
+        // `ready` counts from the process's start, the image's `ms` from `started`: the image's
+        // share of the set-up is what came after `started` (the timings split `ms`).
+        let before = PROCESS_START
+            .get()
+            .map_or(0.0, |p| started.saturating_duration_since(*p).as_secs_f64() * 1e3);
         let timings = Timings {
-            setup: frame.setup.filter(|s| s.ready > 0.0).map(|s| s.ready),
+            setup: frame.setup.filter(|s| s.ready > 0.0).map(|s| (s.ready - before).max(0.0)),
             max_error: frame.max_error_ms,
             render: frame.render_ms,
             encode: encode_ms,
