@@ -7,14 +7,19 @@ use std::sync::OnceLock;
 
 use crate::common::cli::{scratch, vkshade};
 
-const FIGURES: [&str; 17] = [
+const FIGURES: [&str; 22] = [
     "components",
     "lambert",
     "variants",
+    "averaged_sphere",
     "mach_bands",
     "lost_highlight",
+    "vectors",
     "shininess",
+    "shininess_curve",
     "lights",
+    "soften",
+    "winding",
     "normals",
     "perspective",
     "orientation",
@@ -38,7 +43,7 @@ fn gallery() -> &'static (PathBuf, Numbers) {
         let run = vkshade(&["gallery", "--out", dir.to_str().unwrap(), "--tile", "48"]);
         assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
         let stdout = String::from_utf8_lossy(&run.stdout);
-        assert!(stdout.contains("17 figures"), "{stdout}");
+        assert!(stdout.contains("22 figures"), "{stdout}");
         // Every claim of every figure holds (each is a measured, quantitative statement).
         let (held, total) = stdout
             .split(", ")
@@ -49,7 +54,7 @@ fn gallery() -> &'static (PathBuf, Numbers) {
             })
             .unwrap_or_else(|| panic!("no claim count in {stdout}"));
         assert_eq!(held, total, "claims that do not hold:\n{stdout}");
-        assert!(total >= 39, "{stdout}");
+        assert!(total >= 53, "{stdout}");
         let csv = std::fs::read_to_string(dir.join("numbers.csv")).unwrap();
         let mut numbers = HashMap::new();
         for fields in vkshade_cli::bench::table::parse(&csv).into_iter().skip(1) {
@@ -168,6 +173,15 @@ fn each_figure_claim_holds_on_its_numbers() {
     assert!(number("silhouette", "coverage mismatch 10 segments") > 0.0);
 }
 
+/// Exposure: no figure's sheets clip a pixel (a channel above 1 shows as 1 and hides what it
+/// should show); a figure would have to say so where clipping were its point, and none is.
+#[test]
+fn no_sheet_clips() {
+    for figure in FIGURES {
+        assert_eq!(number(figure, "clipped pixels in its sheets"), 0.0, "{figure} clips");
+    }
+}
+
 #[test]
 fn a_tile_size_out_of_range_is_refused_on_one_line() {
     let dir = scratch("gallery-bad");
@@ -180,8 +194,8 @@ fn a_tile_size_out_of_range_is_refused_on_one_line() {
 }
 
 /// The claims' own test, the whole matrix gallery.md carries (a gallery per sabotage): every
-/// sabotage breaks a claim of each figure it aims at, and the claims no sabotage breaks are
-/// exactly these (a list that may only shrink as claims are sharpened; docs/accuracy.md).
+/// sabotage breaks a claim of each figure it aims at, and every claim is broken by one at
+/// least (none could hold on a wrong renderer as well; docs/accuracy.md).
 #[test]
 fn every_sabotage_breaks_the_figures_it_aims_at() {
     let (dir, _) = gallery();
@@ -195,7 +209,7 @@ fn every_sabotage_breaks_the_figures_it_aims_at() {
         .map(|c| c.trim().to_string())
         .filter(|c| !c.is_empty())
         .collect();
-    assert_eq!(columns.len(), 11, "{columns:?}");
+    assert_eq!(columns.len(), 15, "{columns:?}");
     lines.next(); // |---|
                   // (figure, claim index in its figure) -> the sabotages that broke it.
     let mut rows: Vec<(String, usize, Vec<String>)> = Vec::new();
@@ -212,18 +226,22 @@ fn every_sabotage_breaks_the_figures_it_aims_at() {
         rows.push((figure, index, broken_by));
     }
     assert!(rows.len() >= 40, "{} claims in the matrix", rows.len());
-    let aims: [(&str, &[&str]); 11] = [
-        ("swapped-sign", &["components", "viewer", "ambient_distance"]),
-        ("no-specular", &["viewer", "shininess", "lost_highlight"]),
-        ("no-attenuation", &["ambient_distance", "lights"]),
-        ("screen-space", &["perspective"]),
-        ("gouraud-for-phong", &["variants", "lost_highlight"]),
+    let aims: [(&str, &[&str]); 15] = [
+        ("swapped-sign", &["components", "viewer", "ambient_distance", "vectors", "winding"]),
+        ("no-specular", &["viewer", "shininess", "lost_highlight", "shininess_curve"]),
+        ("no-attenuation", &["ambient_distance", "lights", "soften"]),
+        ("attenuated-ambient", &["ambient_distance"]),
+        ("screen-space", &["perspective", "mach_bands"]),
+        ("gouraud-for-phong", &["variants", "lost_highlight", "shininess_curve"]),
         ("reversed-normals", &["variants", "ambient_distance"]),
-        ("uniform-weighting", &["weighting"]),
-        ("phong-for-blinn", &["shininess"]),
+        ("uniform-weighting", &["weighting", "averaged_sphere"]),
+        ("phong-for-blinn", &["shininess", "vectors"]),
         ("no-spot-exponent", &["lights"]),
-        ("beta-equals-alpha", &["shininess"]),
+        ("beta-equals-alpha", &["shininess", "vectors"]),
         ("no-crease", &["normals"]),
+        ("corner-sampling", &["silhouette", "t_junction", "winding"]),
+        ("no-msaa", &["silhouette"]),
+        ("reversed-winding", &["winding"]),
     ];
     for (sabotage, figures) in aims {
         for figure in figures {
@@ -235,20 +253,7 @@ fn every_sabotage_breaks_the_figures_it_aims_at() {
     }
     let unbroken: Vec<String> =
         rows.iter().filter(|r| r.2.is_empty()).map(|(f, i, _)| format!("{f} {i}")).collect();
-    let expected = [
-        "components 0",
-        "mach_bands 1",
-        "mach_bands 2",
-        "normals 0",
-        "normals 2",
-        "t_junction 1",
-        "silhouette 0",
-        "silhouette 1",
-        "viewer 0",
-        "coloured_light 0",
-        "ambient_distance 0",
-        "weighting 2",
-    ];
+    let expected: [&str; 0] = [];
     assert_eq!(unbroken, expected, "the claims no sabotage breaks");
     assert!(md.contains(&format!("{} claims are broken by no sabotage.", expected.len())));
 }

@@ -262,11 +262,9 @@ pub enum Command {
         device: Option<String>,
         /// Render with a deliberately wrong renderer (the claims' own test) and exit 1 naming
         /// the claims that no longer hold; no matrix is made.
-        #[arg(long, value_name = "NAME", value_parser = [
-            "swapped-sign", "no-specular", "no-attenuation", "screen-space", "gouraud-for-phong",
-            "reversed-normals", "uniform-weighting", "phong-for-blinn", "no-spot-exponent",
-            "beta-equals-alpha", "no-crease",
-        ])]
+        #[arg(long, value_name = "NAME", value_parser = clap::builder::PossibleValuesParser::new(
+            vkshade_cli::gallery::Sabotage::ALL.map(vkshade_cli::gallery::Sabotage::name),
+        ))]
         sabotage: Option<String>,
     },
     /// List the Vulkan devices seen, the one chosen and why, and its limits.

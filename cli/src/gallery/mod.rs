@@ -16,6 +16,10 @@ use vkshade::gpu::renderer::Renderer;
 
 pub use sheet::{Sheet, Tile};
 
+/// The number every figure carries: the pixels its sheets clip (a channel above 1), which
+/// must be none unless the figure says clipping is its point.
+pub const CLIPPED: &str = "clipped pixels in its sheets";
+
 /// One number of a figure, by name (the tests and `numbers.csv` use the names).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Number {
@@ -74,6 +78,10 @@ pub enum Sabotage {
     NoSpecular,
     /// Another missing term: no distance attenuation (every light's a, b, c = 1, 0, 0).
     NoAttenuation,
+    /// The ambient term put inside the attenuation: each point and spot light's ambient part
+    /// divided by a + b d + c d^2, d its distance to the object's origin (once an object: the
+    /// scene cannot say more, and it is enough to move an ambient that must not move).
+    AttenuatedAmbient,
     /// Screen-space interpolation where perspective-correct is asked.
     ScreenSpace,
     /// Gouraud shading where Phong is asked.
@@ -90,14 +98,22 @@ pub enum Sabotage {
     BetaEqualsAlpha,
     /// No crease splitting: normals averaged across every edge, whatever crease angle is asked.
     NoCrease,
+    /// Pixels sampled at their corners, not their centres: the image half a pixel off (the
+    /// camera turned by half a pixel right and down).
+    CornerSampling,
+    /// The sample count ignored: MSAA asked, one sample a pixel drawn.
+    NoMsaa,
+    /// The winding read the other way: every object's `front_face` reversed.
+    ReversedWinding,
 }
 
 impl Sabotage {
     /// Every sabotage (not `None`), in the matrix's order.
-    pub const ALL: [Sabotage; 11] = [
+    pub const ALL: [Sabotage; 15] = [
         Sabotage::SwappedSign,
         Sabotage::NoSpecular,
         Sabotage::NoAttenuation,
+        Sabotage::AttenuatedAmbient,
         Sabotage::ScreenSpace,
         Sabotage::GouraudForPhong,
         Sabotage::ReversedNormals,
@@ -106,6 +122,9 @@ impl Sabotage {
         Sabotage::NoSpotExponent,
         Sabotage::BetaEqualsAlpha,
         Sabotage::NoCrease,
+        Sabotage::CornerSampling,
+        Sabotage::NoMsaa,
+        Sabotage::ReversedWinding,
     ];
 
     /// The name `--sabotage` takes.
@@ -115,6 +134,7 @@ impl Sabotage {
             Sabotage::SwappedSign => "swapped-sign",
             Sabotage::NoSpecular => "no-specular",
             Sabotage::NoAttenuation => "no-attenuation",
+            Sabotage::AttenuatedAmbient => "attenuated-ambient",
             Sabotage::ScreenSpace => "screen-space",
             Sabotage::GouraudForPhong => "gouraud-for-phong",
             Sabotage::ReversedNormals => "reversed-normals",
@@ -123,6 +143,9 @@ impl Sabotage {
             Sabotage::NoSpotExponent => "no-spot-exponent",
             Sabotage::BetaEqualsAlpha => "beta-equals-alpha",
             Sabotage::NoCrease => "no-crease",
+            Sabotage::CornerSampling => "corner-sampling",
+            Sabotage::NoMsaa => "no-msaa",
+            Sabotage::ReversedWinding => "reversed-winding",
         }
     }
 
@@ -211,10 +234,13 @@ fn figures_of(
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let list = figures::all();
     let mut done = Vec::with_capacity(list.len());
-    let mut ctx = figures::Ctx { renderer, tile, dir, sabotage };
+    let mut ctx = figures::Ctx { renderer, tile, dir, sabotage, clipped: 0 };
     for (i, (name, make)) in list.iter().enumerate() {
         progress(i, list.len(), name);
-        done.push(make(&mut ctx)?);
+        ctx.clipped = 0;
+        let mut figure = make(&mut ctx)?;
+        figure.numbers.push(Number { name: CLIPPED.into(), value: ctx.clipped as f64 });
+        done.push(figure);
     }
     progress(list.len(), list.len(), "index");
     let m = vkshade::tools::bench::Machine::of(ctx.renderer);
@@ -285,12 +311,12 @@ pub fn write_pages(gallery: &Gallery, dir: &Path) -> Result<()> {
     );
     let _ = writeln!(
         html,
-        "<p>Rendered by <code>vkshade gallery</code> on {}, tiles of {t}x{t} pixels. Each number is measured on the images shown or, for the angles of normals (the roof, the weighting, the corrugated surface), on the meshes they are rendered from; each claim below a figure is checked against them, and the matrix at the end shows which deliberately wrong renderer breaks which claim.</p>",
+        "<p>Rendered by <code>vkshade gallery</code> on {}, tiles of {t}x{t} pixels. Each number is measured on the images shown or, for the angles of normals and vectors (the roof, the weighting, the averaged sphere, the corrugated surface, the vectors' diagram), on the meshes and scenes they are rendered from; most claims compare an image with the equation's own prediction in f64, and each claim below a figure is checked against its numbers, and the matrix at the end shows which deliberately wrong renderer breaks which claim.</p>",
         html_escape(&gallery.machine),
         t = gallery.tile
     );
     let mut md = format!(
-        "# The shading gallery\n\nRendered by `vkshade gallery` on {}, tiles of {t}x{t} pixels. Each number is measured on the images shown or, for the angles of normals (the roof, the weighting, the corrugated surface), on the meshes they are rendered from; each claim below a figure is checked against them, and the matrix at the end shows which deliberately wrong renderer breaks which claim.\n\n",
+        "# The shading gallery\n\nRendered by `vkshade gallery` on {}, tiles of {t}x{t} pixels. Each number is measured on the images shown or, for the angles of normals and vectors (the roof, the weighting, the averaged sphere, the corrugated surface, the vectors' diagram), on the meshes and scenes they are rendered from; most claims compare an image with the equation's own prediction in f64, and each claim below a figure is checked against its numbers, and the matrix at the end shows which deliberately wrong renderer breaks which claim.\n\n",
         gallery.machine,
         t = gallery.tile
     );

@@ -64,6 +64,18 @@ impl Sheet {
         Ok(Layout { width, height, tile_w, tile_h, title_lines, title_h, texts })
     }
 
+    /// The pixels of its tiles that the 8-bit sheet clips: a channel above 1 (the markers
+    /// drawn over them are at most 1).
+    pub fn clipped(&self) -> usize {
+        let mut count = 0;
+        for tile in self.rows.iter().flatten() {
+            if let vkshade::model::Pixels::Float32(values) = &tile.image.pixels {
+                count += values.chunks_exact(4).filter(|p| p[..3].iter().any(|&c| c > 1.0)).count();
+            }
+        }
+        count
+    }
+
     /// Writes the sheet as a PNG (atomically: a partial file is renamed into place).
     pub fn write(&self, path: &Path) -> Result<()> {
         let layout = self.layout()?;

@@ -83,6 +83,52 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     let a = ctx.render_meshes(&roof_scene, std::slice::from_ref(&smooth), |_| {})?;
     let b = ctx.render_meshes(&roof_scene, std::slice::from_ref(&creased), |_| {})?;
     let roof_difference = rmse(&a, &b);
+    // What the averaged roof's pixels should be: the equation with its own normals, in f64.
+    let averaged_error = super::predict::phong_error(ctx, &roof_scene, &smooth, &a);
+    // The roof without its gable ends, two slopes only: averaged, its ridge normal is the two
+    // slopes' mean, vertical, and at the ridge the roof is lit as a horizontal plane would be.
+    let slopes_only = Topology {
+        triangles: (0..roof.triangles.len())
+            .filter(|&t| {
+                let f = vkshade::model::mesh::face_normal(
+                    roof.corner(t, 0),
+                    roof.corner(t, 1),
+                    roof.corner(t, 2),
+                );
+                f.y > 0.1
+            })
+            .map(|t| roof.triangles[t])
+            .collect(),
+        ..roof.clone()
+    };
+    let plane_like = mesh_with_normals(&slopes_only, NormalMode::Smooth, ctx.crease(180.0));
+    let ridge_from_vertical = plane_like
+        .positions
+        .iter()
+        .zip(&plane_like.normals)
+        .filter(|(p, _)| p[1] == top)
+        .map(|(_, n)| glam::Vec3::from(*n).as_dvec3().angle_between(DVec3::Y).to_degrees())
+        .fold(0.0, f64::max);
+    let g = ctx.render_meshes(&roof_scene, std::slice::from_ref(&plane_like), |_| {})?;
+    let plane_error = super::predict::phong_error(ctx, &roof_scene, &plane_like, &g);
+    // The same slopes rendered as a horizontal plane through the ridge would be: its normal
+    // everywhere the ridge's.
+    let mut flat_roof = plane_like.clone();
+    flat_roof.normals.iter_mut().for_each(|n| *n = [0.0, 1.0, 0.0]);
+    let ridge_pixels = {
+        let mut worst = 0.0f64;
+        let h = ctx.render_meshes(&roof_scene, std::slice::from_ref(&flat_roof), |_| {})?;
+        for p in &plane_like.positions {
+            if p[1] == top {
+                let q = glam::Vec3::from(*p).as_dvec3();
+                // A step inside the roof from the ridge's end, on the ridge line.
+                let inner = q + (DVec3::new(0.0, q.y, 0.0) - q) * 0.1;
+                let (x, y) = ctx.pixel_of(&roof_scene, inner);
+                worst = worst.max((lum(&g, x, y) - lum(&h, x, y)).abs());
+            }
+        }
+        worst
+    };
 
     // A sphere's parametric normals (the cross product of the partial derivatives) against
     // its implicit ones (the gradient of x^2 + y^2 + z^2 - r^2, the position normalised).
@@ -122,11 +168,12 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     let inward_against_ambient = rmse(&f, &ambient_alone);
 
     let mut sheet = Sheet::new(
-        "Normals: averaged against creased, parametric against implicit, outward against inward",
+        "Normals: averaged against creased, the roof becoming a plane, parametric against implicit, outward against inward",
     );
     sheet.row(vec![
         Tile::new(a, "roof, averaged normals", "the ridge is rounded off"),
         Tile::new(b, "roof, crease angle 60", format!("slopes {slopes_apart:.1} deg apart")),
+        Tile::new(g, "slopes only, averaged", "the ridge lit as a plane"),
     ]);
     sheet.row(vec![
         Tile::new(c, "sphere, parametric normals", "dp/dtheta x dp/dphi"),
@@ -140,12 +187,12 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
     Ok(Figure {
         name: "normals",
         title: "Unrepresentative and wrong normals",
-        text: "Averaging the face normals at a vertex is right on a smooth surface and wrong at a sharp edge: at the roof's ridge the two slopes and the gable end are averaged into one normal (tilted towards the gable, not vertical), and the slopes blend into a rounded ridge. Crease splitting keeps a normal per side where faces meet at more than the crease angle. On the sphere the parametric normal (the cross product of the partial derivatives) and the implicit one (the gradient) are the same vector, and render the same. A face wound the wrong way has its normal pointing inwards: lit from outside it sees only ambient light.",
+        text: "Averaging the face normals at a vertex is right on a smooth surface and wrong at a sharp edge: at the roof's ridge the two slopes and the gable end are averaged into one normal (tilted towards the gable, not vertical), and the slopes blend into a rounded ridge. Crease splitting keeps a normal per side where faces meet at more than the crease angle. Without the gable ends, the two slopes alone average to a vertical normal at the ridge: there the roof is lit as a plane, and the ridge disappears into a smooth hump. On the sphere the parametric normal (the cross product of the partial derivatives) and the implicit one (the gradient) are the same vector, and render the same (the same by construction, so no claim rests on it). A face wound the wrong way has its normal pointing inwards: lit from outside it sees only ambient light.",
         files: vec![file],
         claims: vec![
-            claim(format!("the averaged ridge normal is not vertical: the gable end tilts it {tilt:.1} degrees (more than 10)"), tilt > 10.0),
+            claim(format!("the averaged ridge normal is not vertical: the gable end tilts it {tilt:.1} degrees (more than 10); the render is the equation with those normals, interpolated per pixel (f64: largest difference {}, under 2e-3)", fmt(averaged_error)), tilt > 10.0 && averaged_error < 2e-3),
             claim(format!("crease splitting gives the ridge its slope's own normal back: the creased ridge normal is {} degrees from the slope's (under 0.01), the averaged one {from_slope:.1}", fmt(creased_from_slope)), creased_from_slope < 0.01 && from_slope > 10.0),
-            claim("parametric and implicit sphere normals agree within 0.001 degrees", sphere_angle < 1e-3),
+            claim(format!("without its gable ends the roof becomes a plane at its ridge: the averaged ridge normal is the slopes' mean, vertical ({:.1e} degrees off), the ridge's pixels are lit as a horizontal plane's (largest difference {}, under 0.01), and the render is the equation with those normals (f64: {}, under 2e-3)", ridge_from_vertical, fmt(ridge_pixels), fmt(plane_error)), ridge_from_vertical < 1e-3 && ridge_pixels < 0.01 && plane_error < 2e-3),
             claim(format!("a cube wound backwards sees only the ambient light: its image is the right cube's under the ambient light alone, to an RMSE of {} (under 0.02, where the same cube lit from the other side is 0.2 away; the right cube's mean {} against {})", fmt(inward_against_ambient), fmt(good), fmt(bad)), inward_against_ambient < 0.02 && bad < good),
         ],
         numbers: vec![
@@ -154,6 +201,10 @@ pub(super) fn normals(ctx: &mut Ctx) -> Result<Figure> {
             n("averaged ridge normal from vertical degrees", tilt),
             n("averaged ridge normal from a slope's normal degrees", from_slope),
             n("rmse roof averaged vs creased", roof_difference),
+            n("averaged roof largest difference from f64", averaged_error),
+            n("slopes only ridge normal from vertical degrees", ridge_from_vertical),
+            n("slopes only ridge against a plane's", ridge_pixels),
+            n("slopes only largest difference from f64", plane_error),
             n("largest angle parametric vs implicit degrees", sphere_angle),
             n("rmse sphere parametric vs implicit", sphere_difference),
             n("mean luminance cube outward", good),
@@ -300,7 +351,7 @@ pub(super) fn orientation(ctx: &mut Ctx) -> Result<Figure> {
 }
 
 pub(super) fn t_junction(ctx: &mut Ctx) -> Result<Figure> {
-    let s = scene("[output]\nbackground = [0.9, 0.1, 0.1]\n[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"gouraud\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.05, 0.05, 0.05]\n[[light]]\ntype = \"point\"\nposition = [0.15, 0, 0.4]\ndiffuse = [1, 1, 1]\nattenuation = [0.2, 0, 2]\n[[object]]\nshape = \"plane\"\nmaterial = { ambient = [0.7, 0.7, 0.8], diffuse = [0.7, 0.7, 0.8], specular = [0, 0, 0] }\n")?;
+    let s = scene("[output]\nbackground = [0.9, 0.1, 0.1]\n[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"gouraud\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.05, 0.05, 0.05]\n[[light]]\ntype = \"point\"\nposition = [0.15, 0, 0.4]\ndiffuse = [0.7, 0.7, 0.7]\nattenuation = [0.2, 0, 2]\n[[object]]\nshape = \"plane\"\nmaterial = { ambient = [0.7, 0.7, 0.8], diffuse = [0.7, 0.7, 0.8], specular = [0, 0, 0] }\n")?;
     // Left: two quads meeting the right quad's edge at a vertex (0, 0) that the right side
     // does not have. Vertices: 0..5 left, 6, 7 right corners.
     let world_per_pixel = 2.0 * 3.0 * 22.5f64.to_radians().tan() / ctx.tile as f64;
@@ -326,8 +377,8 @@ pub(super) fn t_junction(ctx: &mut Ctx) -> Result<Figure> {
     };
     let with_t = ctx.render_meshes(&s, &[build([0.0, 0.0, 0.0], false)], |_| {})?;
     let fixed = ctx.render_meshes(&s, &[build([0.0, 0.0, 0.0], true)], |_| {})?;
-    let cracked =
-        ctx.render_meshes(&s, &[build([-2.5 * world_per_pixel, 0.0, 0.0], false)], |_| {})?;
+    let off_edge = build([-2.5 * world_per_pixel, 0.0, 0.0], false);
+    let cracked = ctx.render_meshes(&s, std::slice::from_ref(&off_edge), |_| {})?;
     // The seam: the largest jump between the two columns beside x = 0.
     let seam = |image: &RenderedImage| {
         let (x, _) = ctx.pixel_of(&s, DVec3::ZERO);
@@ -353,6 +404,23 @@ pub(super) fn t_junction(ctx: &mut Ctx) -> Result<Figure> {
     };
     let (seam_t, seam_fixed) = (seam(&with_t), seam(&fixed));
     let (cracks_t, cracks_fixed) = (cracks(&cracked), cracks(&fixed));
+    // Where the geometry says the crack is: the pixels of the region whose centres no
+    // triangle covers, against the pixels that show the background.
+    let crack_misplaced = {
+        let (x0, y0) = ctx.pixel_of(&s, DVec3::new(-0.9, 0.9, 0.0));
+        let (x1, y1) = ctx.pixel_of(&s, DVec3::new(0.9, -0.9, 0.0));
+        let mut differ = 0.0;
+        for y in y0.min(y1)..=y0.max(y1) {
+            let hits = super::predict::row_hits(ctx, &s, &off_edge, y);
+            for x in x0.min(x1)..=x0.max(x1) {
+                let shown = (rgb(&cracked, x, y) - background).abs().max_element() < 1e-4;
+                if shown != hits[x as usize].is_none() {
+                    differ += 1.0;
+                }
+            }
+        }
+        differ
+    };
     let mut sheet =
         Sheet::new("T-junctions: a vertex on an edge that the other side does not share");
     sheet.row(vec![
@@ -368,9 +436,9 @@ pub(super) fn t_junction(ctx: &mut Ctx) -> Result<Figure> {
         files: vec![file],
         claims: vec![
             claim("the T-junction leaves a shading seam that the fixed mesh does not have", seam_t > seam_fixed + 0.02),
-            claim("a T-vertex off the edge cracks the surface; the fixed mesh has no crack", cracks_t > 0.0 && cracks_fixed == 0.0),
+            claim(format!("a T-vertex off the edge cracks the surface where its geometry says: {cracks_t} crack pixels, the pixels whose centres no triangle covers ({crack_misplaced} differ); the fixed mesh has no crack"), cracks_t > 0.0 && crack_misplaced == 0.0 && cracks_fixed == 0.0),
         ],
-        numbers: vec![n("seam jump t-junction", seam_t), n("seam jump fixed", seam_fixed), n("crack pixels off the edge", cracks_t), n("crack pixels fixed", cracks_fixed)],
+        numbers: vec![n("seam jump t-junction", seam_t), n("seam jump fixed", seam_fixed), n("crack pixels off the edge", cracks_t), n("crack pixels not where the geometry puts them", crack_misplaced), n("crack pixels fixed", cracks_fixed)],
     })
 }
 
@@ -389,6 +457,20 @@ pub(super) fn silhouette(ctx: &mut Ctx) -> Result<Figure> {
         if samples == 1 {
             let m = vkshade::cpu::metrics::compare(&image, &exact, Some(BACKGROUND))?;
             numbers.push(n("coverage mismatch 10 segments", m.coverage_mismatch));
+            // The pixels the polygons cover, from the geometry: those whose centres a
+            // triangle of the mesh covers.
+            let mesh = vkshade::model::mesh::scene_meshes(&s)?.remove(0);
+            let mut differ = 0.0;
+            for y in 0..image.height {
+                let hits = super::predict::row_hits(ctx, &s, &mesh, y);
+                for (x, hit) in hits.iter().enumerate() {
+                    let shown = (rgb(&image, x as u32, y) - BACKGROUND).abs().max_element() > 1e-4;
+                    if shown != hit.is_some() {
+                        differ += 1.0;
+                    }
+                }
+            }
+            numbers.push(n("pixels covered otherwise than the polygons say", differ));
         }
         numbers.push(n(format!("rmse msaa {samples}"), e));
         errors.push(e);
@@ -404,13 +486,17 @@ pub(super) fn silhouette(ctx: &mut Ctx) -> Result<Figure> {
     sheet.row(tiles);
     let file = ctx.write(&sheet, "silhouette")?;
     let mismatch = numbers.first().map_or(0.0, |x| x.value);
+    let polygon_differ = numbers
+        .iter()
+        .find(|x| x.name == "pixels covered otherwise than the polygons say")
+        .map_or(f64::INFINITY, |x| x.value);
     Ok(Figure {
         name: "silhouette",
         title: "The polygonal silhouette",
         text: "Interpolated normals make the inside of a coarse sphere look round, but nothing can round its outline: the silhouette is the polygon the mesh is. MSAA smooths the staircase of each edge (errors against an anti-aliased exact image fall with the sample count) but the corners of the polygon stay; only more triangles remove them. The sheet has MSAA 1, 4 and 8 where the device offers them (lavapipe offers 1 and 4).",
         files: vec![file],
         claims: vec![
-            claim(format!("the coarse sphere's outline covers other pixels than the exact one: {:.2}% of the image (more than 1%)", 100.0 * mismatch), mismatch > 0.01),
+            claim(format!("the coarse sphere covers the pixels whose centres its polygons cover ({} of {} differ, at most 1 in 1000) and so other pixels than the exact sphere: {:.2}% of the image (more than 1%)", polygon_differ, ctx.tile * ctx.tile, 100.0 * mismatch), mismatch > 0.01 && polygon_differ <= (ctx.tile * ctx.tile / 1000) as f64),
             claim(format!("MSAA smooths the staircase but not the polygon: the error against the anti-aliased truth falls from {} to {}, and stays above half", fmt(errors[0]), fmt(errors[errors.len() - 1])), errors.len() >= 2 && errors[errors.len() - 1] < errors[0] && errors[errors.len() - 1] > 0.5 * errors[0]),
         ],
         numbers,

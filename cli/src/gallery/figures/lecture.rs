@@ -95,6 +95,16 @@ pub(super) fn viewer(ctx: &mut Ctx) -> Result<Figure> {
             (at(ctx, &images[1].0, &images[1].1, p) - at(ctx, &images[3].0, &images[3].1, p)).abs()
         })
         .fold(0.0, f64::max);
+    // The equation's diffuse term at the points each eye's pixels show, in f64.
+    let diffuse_error = [0usize, 2]
+        .iter()
+        .flat_map(|&k| points.iter().map(move |&p| (k, p)))
+        .map(|(k, p)| {
+            let (measured, predicted) =
+                super::predict::measured_and_predicted(ctx, &images[k].0, &images[k].1, p);
+            (luminance(measured) - luminance(predicted)).abs()
+        })
+        .fold(0.0, f64::max);
     let mut sheet = Sheet::new(
         "One scene, two eyes: diffuse stays on the surface, specular moves with the eye",
     );
@@ -123,10 +133,10 @@ pub(super) fn viewer(ctx: &mut Ctx) -> Result<Figure> {
         text: "Lambert's diffuse term depends on the light and the surface only, so a point of the sphere is as bright from any eye. The specular term compares the reflected light direction with the direction to the eye: the highlight slides over the surface as the eye moves. Three points of the sphere seen from both eyes show it.",
         files: vec![file],
         claims: vec![
-            claim(format!("the diffuse term at three points is the same from both eyes (largest difference {}, under 0.01)", fmt(diffuse_gap)), diffuse_gap < 0.01),
+            claim(format!("the diffuse term at three points is the same from both eyes (largest difference {}, under 0.01) and is the equation's k_d I_d (n.l) there (f64 at the points the pixels show: largest difference {}, under 3e-3)", fmt(diffuse_gap), fmt(diffuse_error)), diffuse_gap < 0.01 && diffuse_error < 3e-3),
             claim(format!("the specular term at the same points changes with the eye (by {}, more than 0.1)", fmt(specular_gap)), specular_gap > 0.1),
         ],
-        numbers: vec![n("diffuse difference between eyes", diffuse_gap), n("specular difference between eyes", specular_gap)],
+        numbers: vec![n("diffuse difference between eyes", diffuse_gap), n("diffuse difference from f64", diffuse_error), n("specular difference between eyes", specular_gap)],
     })
 }
 
@@ -142,12 +152,13 @@ pub(super) fn coloured_light(ctx: &mut Ctx) -> Result<Figure> {
     let mut tiles = Vec::new();
     let mut colours = Vec::new();
     let mut s0 = None;
+    let mut from_f64 = 0.0f64;
     for (label, c) in lights {
         let s = scene(&sphere_scene(64, "phong", material, &format!("[[light]]\ntype = \"directional\"\ndirection = [-0.3, -0.3, -1]\ndiffuse = [{}, {}, {}]\n", c[0], c[1], c[2])))?;
         let image = ctx.render(&s, |_| {})?;
-        let (x, y) = ctx.pixel_of(&s, centre);
-        let rgb = rgb(&image, x, y);
+        let (rgb, predicted) = super::predict::measured_and_predicted(ctx, &s, &image, centre);
         colours.push((DVec3::from(c), rgb));
+        from_f64 = from_f64.max((rgb - predicted).abs().max_element());
         tiles.push(Tile::new(image, label, format!("rgb {:.2} {:.2} {:.2}", rgb.x, rgb.y, rgb.z)));
         s0.get_or_insert(s);
     }
@@ -167,8 +178,8 @@ pub(super) fn coloured_light(ctx: &mut Ctx) -> Result<Figure> {
         title: "Coloured light on a coloured material",
         text: "The equation works per channel: the reflected colour is the product of the material's coefficient and the light's colour, channel by channel. A red material under green light reflects only its small green part and looks nearly black; under magenta it keeps its red; under orange, red and half its green.",
         files: vec![file],
-        claims: vec![claim(format!("each channel under coloured light is the light's channel times the white-light value (largest difference {})", fmt(worst)), worst < 2e-3)],
-        numbers: vec![n("largest per-channel product error", worst)],
+        claims: vec![claim(format!("each channel is the equation's k_d I_d (n.l), channel by channel (f64 at the point the pixel shows: largest difference {}, under 3e-3), so coloured over white is the light's own channel (largest difference {})", fmt(from_f64), fmt(worst)), from_f64 < 3e-3 && worst < 2e-3)],
+        numbers: vec![n("largest per-channel product error", worst), n("largest per-channel difference from f64", from_f64)],
     })
 }
 
@@ -178,7 +189,7 @@ pub(super) fn ambient_distance(ctx: &mut Ctx) -> Result<Figure> {
     let objects = |material: &str| {
         format!("[[object]]\nshape = \"sphere\"\nradius = 0.5\ntranslate = [-1.2, 0, 0]\nmaterial = {{ {material} }}\n[[object]]\nshape = \"sphere\"\nradius = 0.5\ntranslate = [1.2, 0, 0]\nmaterial = {{ {material} }}\n")
     };
-    let head = "[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 0, 4.5]\nfov_y = 45\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"point\"\nposition = [-2.2, 0, 1.0]\nambient = [0.3, 0.3, 0.3]\ndiffuse = [1, 1, 1]\nattenuation = [0.2, 0, 1]\n";
+    let head = "[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 0, 4.5]\nfov_y = 45\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"point\"\nposition = [-2.2, 0, 1.0]\nambient = [0.3, 0.3, 0.3]\ndiffuse = [0.9, 0.9, 0.9]\nattenuation = [0.2, 0, 1]\n";
     let ambient_only = scene(&format!(
         "{head}{}",
         objects("ambient = [0.8, 0.6, 0.3], diffuse = [0, 0, 0], specular = [0, 0, 0]")
@@ -270,6 +281,7 @@ pub(super) fn weighting(ctx: &mut Ctx) -> Result<Figure> {
     // Rendered: a cube with smooth normals whose front face is cut finer (uniform weighting
     // tilts the normals of its corners toward it).
     let mut tiles = Vec::new();
+    let mut rendered = Vec::new();
     for (label, weighting) in [
         ("uniform", NormalWeighting::Uniform),
         ("area", NormalWeighting::Area),
@@ -283,8 +295,11 @@ pub(super) fn weighting(ctx: &mut Ctx) -> Result<Figure> {
         let mesh = Mesh::from_corners(&topology, &corners);
         let cube = scene(&s_cube())?;
         let image = ctx.render_meshes(&cube, &[mesh], |_| {})?;
+        rendered.push(image.clone());
         tiles.push(Tile::new(image, format!("{label} weighting"), ""));
     }
+    let shown = rmse(&rendered[0], &rendered[2]);
+    numbers.push(n("rmse uniform vs angle rendered", shown));
     let mut sheet = Sheet::new("Vertex normals weighted uniformly, by area and by angle: a cube whose front face is cut finer");
     sheet.row(tiles);
     let file = ctx.write(&sheet, "weighting")?;
@@ -296,7 +311,7 @@ pub(super) fn weighting(ctx: &mut Ctx) -> Result<Figure> {
         claims: vec![
             claim(format!("angle weighting gives the corner's diagonal ({:.2e} degrees off)", angles[2]), angles[2] < 1e-9),
             claim(format!("area weighting does too on equal faces ({:.2e} degrees)", angles[1]), angles[1] < 1e-9),
-            claim(format!("the plain sum tilts toward the cut face by {:.1} degrees (more than 5)", angles[0]), angles[0] > 5.0),
+            claim(format!("the plain sum tilts toward the cut face by {:.1} degrees (more than 5), and it shows: the uniform tile is {} from the angle tile (RMSE, more than 0.003)", angles[0], fmt(shown)), angles[0] > 5.0 && shown > 3e-3),
         ],
         numbers,
     })
@@ -391,19 +406,4 @@ pub(super) fn corrugated(ctx: &mut Ctx) -> Result<Figure> {
         ],
         numbers: vec![n("largest inner normal tilt degrees", tilt), n("spread gouraud", sg), n("spread phong", sp), n("spread flat", sf)],
     })
-}
-
-/// A green cross of five pixels at (x, y) of a float image (clipped at its edges).
-fn mark(image: &mut RenderedImage, (x, y): (u32, u32)) {
-    let (w, h) = (image.width as i64, image.height as i64);
-    let vkshade::model::Pixels::Float32(values) = &mut image.pixels else { return };
-    for (dx, dy) in [(0, 0), (-1, 0), (1, 0), (0, -1), (0, 1)] {
-        let (px, py) = (x as i64 + dx, y as i64 + dy);
-        if (0..w).contains(&px) && (0..h).contains(&py) {
-            let i = 4 * (py * w + px) as usize;
-            if let Some(pixel) = values.get_mut(i..i + 3) {
-                pixel.copy_from_slice(&[0.1, 1.0, 0.2]);
-            }
-        }
-    }
 }

@@ -3,13 +3,18 @@
 //! its lights are in `shading`, those of normals and geometry in `geometry`; the helpers they
 //! share are here.
 
+mod diagrams;
 mod geometry;
 mod lecture;
+mod predict;
 mod shading;
+mod surfaces;
 
+use diagrams::{shininess_curve, vectors};
 use geometry::{normals, orientation, perspective, silhouette, t_junction};
 use lecture::{ambient_distance, coloured_light, corrugated, lambert, viewer, weighting};
 use shading::{components, lights, lost_highlight, mach_bands, shininess, variants};
+use surfaces::{averaged_sphere, soften, winding};
 
 use glam::DVec3;
 use std::path::Path;
@@ -29,6 +34,8 @@ pub struct Ctx<'a> {
     pub tile: u32,
     pub dir: &'a Path,
     pub sabotage: super::Sabotage,
+    /// The pixels clipped in the sheets written since the figure began (`Sheet::clipped`).
+    pub clipped: usize,
 }
 
 type Make = fn(&mut Ctx) -> Result<Figure>;
@@ -38,10 +45,15 @@ pub fn all() -> Vec<(&'static str, Make)> {
         ("components", components),
         ("lambert", lambert),
         ("variants", variants),
+        ("averaged_sphere", averaged_sphere),
         ("mach_bands", mach_bands),
         ("lost_highlight", lost_highlight),
+        ("vectors", vectors),
         ("shininess", shininess),
+        ("shininess_curve", shininess_curve),
         ("lights", lights),
+        ("soften", soften),
+        ("winding", winding),
         ("normals", normals),
         ("perspective", perspective),
         ("orientation", orientation),
@@ -157,6 +169,16 @@ impl Ctx<'_> {
                 settings.shading.model = ShadingModel::Gouraud
             }
             S::PhongForBlinn => settings.shading.specular = SpecularModel::Phong,
+            S::NoMsaa => settings.samples = 1,
+            S::CornerSampling => {
+                let c = &mut settings.camera;
+                let forward = c.target - c.eye;
+                let right = forward.cross(c.up).normalize();
+                let down = -right.cross(forward).normalize();
+                let pixel = 2.0 * forward.length() * (c.fov_y.to_radians() / 2.0).tan()
+                    / settings.height as f64;
+                c.target += 0.5 * pixel * (right + down);
+            }
             _ => {}
         }
         let reversed: Vec<Mesh>;
@@ -192,6 +214,7 @@ impl Ctx<'_> {
             }
             S::NoSpecular => scene.lights.iter_mut().for_each(|l| l.specular = DVec3::ZERO),
             S::NoAttenuation => scene.lights.iter_mut().for_each(|l| l.attenuation = DVec3::X),
+            S::AttenuatedAmbient => attenuate_ambient(&mut scene),
             S::NoSpotExponent => scene.lights.iter_mut().for_each(|l| l.exponent = 0.0),
             S::BetaEqualsAlpha => {
                 for object in &mut scene.objects {
@@ -204,6 +227,15 @@ impl Ctx<'_> {
                 }
             }
             S::NoCrease => scene.objects.iter_mut().for_each(|o| o.crease_angle = 180.0),
+            S::ReversedWinding => {
+                use vkshade::model::scene::FrontFace;
+                for object in &mut scene.objects {
+                    object.front_face = match object.front_face {
+                        FrontFace::Ccw => FrontFace::Cw,
+                        FrontFace::Cw => FrontFace::Ccw,
+                    };
+                }
+            }
             _ => {}
         }
         scene
@@ -240,8 +272,9 @@ impl Ctx<'_> {
         )
     }
 
-    fn write(&self, sheet: &Sheet, name: &str) -> Result<String> {
+    fn write(&mut self, sheet: &Sheet, name: &str) -> Result<String> {
         let file = format!("{name}.png");
+        self.clipped += sheet.clipped();
         sheet.write(&self.dir.join(&file))?;
         Ok(file)
     }
@@ -259,6 +292,17 @@ impl Ctx<'_> {
         near + t * (far - near)
     }
 
+    /// A world point on the ray through pixel (x, y)'s centre from the eye (beyond the near
+    /// plane).
+    fn ray_point(&self, scene: &Scene, (x, y): (u32, u32)) -> DVec3 {
+        let s = self.settings(scene);
+        let inverse =
+            vkshade::model::camera::view_projection(&s.camera, s.width, s.height).inverse();
+        let ndc_x = 2.0 * (x as f64 + 0.5) / s.width as f64 - 1.0;
+        let ndc_y = 2.0 * (y as f64 + 0.5) / s.height as f64 - 1.0;
+        inverse.project_point3(DVec3::new(ndc_x, ndc_y, 0.5))
+    }
+
     /// The pixel that shows world point p.
     fn pixel_of(&self, scene: &Scene, p: DVec3) -> (u32, u32) {
         let s = self.settings(scene);
@@ -267,6 +311,53 @@ impl Ctx<'_> {
         let x = ((q.x + 1.0) / 2.0 * s.width as f64).clamp(0.0, s.width as f64 - 1.0);
         let y = ((q.y + 1.0) / 2.0 * s.height as f64).clamp(0.0, s.height as f64 - 1.0);
         (x as u32, y as u32)
+    }
+}
+
+/// `Sabotage::AttenuatedAmbient`: each object's k_a scaled, channel by channel, by what its
+/// ambient light would be with every point and spot light's ambient part attenuated at the
+/// object's origin, over what it is.
+fn attenuate_ambient(scene: &mut Scene) {
+    use vkshade::model::scene::LightKind;
+    let lights = scene.lights.clone();
+    for object in &mut scene.objects {
+        let at = object.transform.translate;
+        let (mut asked, mut attenuated) = (DVec3::ZERO, DVec3::ZERO);
+        for light in &lights {
+            let d = (light.position - at).length();
+            let a = light.attenuation;
+            let factor = match light.kind {
+                LightKind::Point | LightKind::Spot => 1.0 / (a.x + a.y * d + a.z * d * d).max(1e-6),
+                _ => 1.0,
+            };
+            asked += light.ambient;
+            attenuated += light.ambient * factor;
+        }
+        let ratio = DVec3::select(asked.cmpgt(DVec3::ZERO), attenuated / asked, DVec3::ONE);
+        object.material.ambient *= ratio;
+    }
+}
+
+/// A green cross of five pixels at (x, y) of a float image (clipped at its edges).
+fn mark(image: &mut RenderedImage, at: (u32, u32)) {
+    mark_with(image, at, [0.1, 1.0, 0.2], 1);
+}
+
+/// A cross of `colour` with arms `arm` pixels long at (x, y) of a float image (clipped at
+/// its edges).
+fn mark_with(image: &mut RenderedImage, (x, y): (u32, u32), colour: [f32; 3], arm: u32) {
+    let (w, h) = (image.width as i64, image.height as i64);
+    let vkshade::model::Pixels::Float32(values) = &mut image.pixels else { return };
+    let arm = arm as i64;
+    let offsets = (-arm..=arm).flat_map(|d| [(d, 0), (0, d)]);
+    for (dx, dy) in offsets {
+        let (px, py) = (x as i64 + dx, y as i64 + dy);
+        if (0..w).contains(&px) && (0..h).contains(&py) {
+            let i = 4 * (py * w + px) as usize;
+            if let Some(pixel) = values.get_mut(i..i + 3) {
+                pixel.copy_from_slice(&colour);
+            }
+        }
     }
 }
 
@@ -279,4 +370,6 @@ fn sphere_scene(segments: u32, model: &str, material: &str, lights: &str) -> Str
     )
 }
 
-const POINT: &str = "[[light]]\ntype = \"ambient\"\ncolor = [0.15, 0.15, 0.15]\n[[light]]\ntype = \"point\"\nposition = [2.0, 2.0, 3.0]\ndiffuse = [0.8, 0.8, 0.8]\nspecular = [1, 1, 1]\n";
+// Bright enough to show the shape, and no tile of a material below 0.7 diffuse and 0.5
+// specular clips (ambient 0.15 k_a + 0.7 k_d + 0.6 k_s stays under 1).
+const POINT: &str = "[[light]]\ntype = \"ambient\"\ncolor = [0.15, 0.15, 0.15]\n[[light]]\ntype = \"point\"\nposition = [2.0, 2.0, 3.0]\ndiffuse = [0.7, 0.7, 0.7]\nspecular = [0.6, 0.6, 0.6]\n";

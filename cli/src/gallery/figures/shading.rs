@@ -11,7 +11,7 @@ use vkshade::error::Result;
 use vkshade::model::scene::{ShadingModel, SpecularModel};
 
 pub(super) fn components(ctx: &mut Ctx) -> Result<Figure> {
-    let colour = "[0.8, 0.3, 0.2]";
+    let colour = "[0.7, 0.3, 0.2]";
     let cases = [
         ("colour only", format!("ambient = [0, 0, 0], diffuse = [0, 0, 0], specular = [0, 0, 0], emission = {colour}"), ""),
         ("ambient", format!("ambient = {colour}, diffuse = [0, 0, 0], specular = [0, 0, 0]"), "ambient"),
@@ -20,7 +20,7 @@ pub(super) fn components(ctx: &mut Ctx) -> Result<Figure> {
     ];
     let mut tiles = Vec::new();
     let mut numbers = Vec::new();
-    let lights = "[[light]]\ntype = \"ambient\"\ncolor = [0.35, 0.35, 0.35]\n[[light]]\ntype = \"point\"\nposition = [2.0, 2.0, 3.0]\ndiffuse = [0.7, 0.7, 0.7]\nspecular = [1, 1, 1]\n";
+    let lights = "[[light]]\ntype = \"ambient\"\ncolor = [0.25, 0.25, 0.25]\n[[light]]\ntype = \"point\"\nposition = [2.0, 2.0, 3.0]\ndiffuse = [0.6, 0.6, 0.6]\nspecular = [0.5, 0.5, 0.5]\n";
     for (label, material, key) in &cases {
         let lights = if label == &"colour only" { "" } else { lights };
         let s = scene(&sphere_scene(64, "phong", material, lights))?;
@@ -63,6 +63,19 @@ pub(super) fn components(ctx: &mut Ctx) -> Result<Figure> {
         }
     }
     numbers.push(n("largest difference full vs sum of terms", additivity));
+    // The diffuse term alone where the sphere faces the light (n.l = 1): k_d I_d, and the
+    // equation at the point the pixel shows, in f64.
+    let facing = DVec3::new(2.0, 2.0, 3.0).normalize();
+    let diffuse_scene = scene(&sphere_scene(
+        64,
+        "phong",
+        &format!("ambient = [0, 0, 0], diffuse = {colour}, specular = [0, 0, 0]"),
+        lights,
+    ))?;
+    let (measured, predicted) =
+        super::predict::measured_and_predicted(ctx, &diffuse_scene, &parts[1], facing);
+    let diffuse_error = (measured - predicted).abs().max_element();
+    numbers.push(n("diffuse facing the light, difference from f64", diffuse_error));
     let get = |k: &str| numbers.iter().find(|x| x.name == k).map_or(f64::NAN, |x| x.value);
     Ok(Figure {
         name: "components",
@@ -70,7 +83,7 @@ pub(super) fn components(ctx: &mut Ctx) -> Result<Figure> {
         text: "Colour alone gives a flat disc: nothing tells a ball from a plate. Ambient light is the same everywhere, so the disc stays flat; the diffuse term k_d I_d (n.l) shades it by the angle to the light and the ball appears; the specular term k_s I_s (v.r)^alpha adds the highlight.",
         files: vec![file],
         claims: vec![
-            claim(format!("the terms add up: the full render equals ambient + diffuse + specular rendered alone, to {} in every pixel", fmt(additivity)), additivity < 1e-5),
+            claim(format!("the terms add up: the full render equals ambient + diffuse + specular rendered alone, to {} in every pixel; and the diffuse term alone is k_d I_d (n.l) where the sphere faces the light (f64: largest difference {}, under 1e-3)", fmt(additivity), fmt(diffuse_error)), additivity < 1e-5 && diffuse_error < 1e-3),
             claim(format!("the diffuse term shades the disc into a ball: the peak rises from {} (ambient) to {}", fmt(get("peak luminance ambient")), fmt(get("peak luminance diffuse"))), get("peak luminance diffuse") > get("peak luminance ambient") + 0.1),
         ],
         numbers,
@@ -146,6 +159,12 @@ pub(super) fn mach_bands(ctx: &mut Ctx) -> Result<Figure> {
     let lights = "[[light]]\ntype = \"ambient\"\ncolor = [0.05, 0.05, 0.05]\n[[light]]\ntype = \"directional\"\ndirection = [1.0, -0.3, -0.6]\ndiffuse = [0.9, 0.9, 0.9]\n";
     let s = scene(&sphere_scene(10, "flat", material, lights))?;
     let row = ctx.tile / 2;
+    // The equation's own profiles, in f64 from the mesh as asked: flat's at each facet's
+    // centroid, Gouraud's at the vertices interpolated across the facet.
+    let mesh = vkshade::model::mesh::scene_meshes(&s)?.remove(0);
+    let hits = super::predict::row_hits(ctx, &s, &mesh, row);
+    let predicted_flat = super::predict::flat_row(ctx, &s, &mesh, row);
+    let predicted_gouraud = super::predict::gouraud_row(ctx, &s, &mesh, row);
     let mut tiles = Vec::new();
     let mut profiles = Vec::new();
     let mut numbers = Vec::new();
@@ -182,6 +201,35 @@ pub(super) fn mach_bands(ctx: &mut Ctx) -> Result<Figure> {
             }
         }
         numbers.push(n(format!("steps {name}"), steps as f64));
+        let predicted =
+            if model == ShadingModel::Flat { &predicted_flat } else { &predicted_gouraud };
+        let error = super::predict::row_error(&profile, &on, predicted, &hits);
+        numbers.push(n(format!("largest difference from the f64 profile {name}"), error));
+        if model == ShadingModel::Gouraud {
+            // The kinks: the slope's change where the row crosses from one facet to the next,
+            // against its change inside a facet (perspective's small curvature).
+            let same = |a: usize, b: usize| match (hits[a], hits[b]) {
+                (Some(p), Some(q)) => p.triangle == q.triangle,
+                _ => false,
+            };
+            let (mut at_edges, mut inside) = (0.0f64, 0.0f64);
+            for x in 1..profile.len().saturating_sub(1) {
+                if !(on[x - 1] && on[x] && on[x + 1])
+                    || hits[x - 1].is_none()
+                    || hits[x + 1].is_none()
+                {
+                    continue;
+                }
+                let bend_here = (profile[x + 1] - 2.0 * profile[x] + profile[x - 1]).abs();
+                if same(x - 1, x) && same(x, x + 1) {
+                    inside = inside.max(bend_here);
+                } else {
+                    at_edges = at_edges.max(bend_here);
+                }
+            }
+            numbers.push(n("largest slope change at facet edges gouraud", at_edges));
+            numbers.push(n("largest slope change inside facets gouraud", inside));
+        }
         numbers.push(n(format!("largest change between steps {name}"), still));
         tiles.push(Tile::new(
             image,
@@ -210,19 +258,19 @@ pub(super) fn mach_bands(ctx: &mut Ctx) -> Result<Figure> {
     Ok(Figure {
         name: "mach_bands",
         title: "Mach bands",
-        text: "Flat shading changes intensity in steps at every edge; the eye exaggerates each step into a light and a dark band beside it (Mach bands). Gouraud shading removes the steps but not the kinks: its intensity is continuous with a discontinuous slope at each edge, and the bands remain, fainter. The plot is the luminance along the middle row.",
+        text: "Flat shading changes intensity in steps at every edge; the eye exaggerates each step into a light and a dark band beside it (Mach bands). Gouraud shading removes the steps but not the kinks: its intensity is continuous with a discontinuous slope at each edge, where the eye sees bands again, fainter. The plot is the luminance along the middle row.",
         files: vec![file, plot],
         claims: vec![
             claim("flat's largest step between neighbouring pixels is several times Gouraud's", get("largest step flat") > 3.0 * get("largest step gouraud")),
-            claim(format!("flat's profile is constant between its steps: {} steps along the row, and between them no change above {} (under 1e-6)", get("steps flat"), fmt(get("largest change between steps flat"))), (2.0..=16.0).contains(&get("steps flat")) && get("largest change between steps flat") < 1e-6),
-            claim(format!("Gouraud's profile is continuous but not constant: it changes at {} of its columns", get("steps gouraud")), get("steps gouraud") > 2.0 * get("steps flat")),
+            claim(format!("flat's profile is the equation at each facet's centroid (f64, largest difference {}, under 2e-3), constant between its {} steps (no change above {})", fmt(get("largest difference from the f64 profile flat")), get("steps flat"), fmt(get("largest change between steps flat"))), get("largest difference from the f64 profile flat") < 2e-3 && (2.0..=16.0).contains(&get("steps flat")) && get("largest change between steps flat") < 1e-6),
+            claim(format!("Gouraud's profile is the equation at the vertices interpolated (f64, largest difference {}, under 2e-3), continuous with kinks at the facet edges: its slope changes there by up to {} levels a pixel, inside a facet by {} at most", fmt(get("largest difference from the f64 profile gouraud")), fmt(get("largest slope change at facet edges gouraud")), fmt(get("largest slope change inside facets gouraud"))), get("largest difference from the f64 profile gouraud") < 2e-3 && get("largest slope change at facet edges gouraud") > 4.0 * get("largest slope change inside facets gouraud")),
         ],
         numbers,
     })
 }
 
 pub(super) fn lost_highlight(ctx: &mut Ctx) -> Result<Figure> {
-    let text = "[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 3, 3]\ntarget = [0, 0, 0.3]\nfov_y = 50\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n[[light]]\ntype = \"point\"\nposition = [0, 1.5, 0]\ndiffuse = [0.5, 0.5, 0.5]\nspecular = [1, 1, 1]\n[[object]]\nshape = \"plane\"\nsize = 4\nsubdivisions = 1\nmaterial = { ambient = [0.4, 0.4, 0.6], diffuse = [0.4, 0.4, 0.6], specular = [0.8, 0.8, 0.8], shininess = 100 }\n";
+    let text = "[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 3, 3]\ntarget = [0, 0, 0.3]\nfov_y = 50\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n[[light]]\ntype = \"point\"\nposition = [0, 1.5, 0]\ndiffuse = [0.5, 0.5, 0.5]\nspecular = [1, 1, 1]\n[[object]]\nshape = \"plane\"\nsize = 4\nsubdivisions = 1\nmaterial = { ambient = [0.4, 0.4, 0.6], diffuse = [0.4, 0.4, 0.6], specular = [0.55, 0.55, 0.55], shininess = 100 }\n";
     let s = scene(text)?;
     let gouraud = ctx.render(&s, |st| st.shading.model = ShadingModel::Gouraud)?;
     let phong = ctx.render(&s, |st| st.shading.model = ShadingModel::Phong)?;
@@ -328,15 +376,15 @@ pub(super) fn shininess(ctx: &mut Ctx) -> Result<Figure> {
 }
 
 pub(super) fn lights(ctx: &mut Ctx) -> Result<Figure> {
-    let objects = "[[object]]\nshape = \"plane\"\nsize = 4\nsubdivisions = 16\nmaterial = { ambient = [0.7, 0.7, 0.7], diffuse = [0.7, 0.7, 0.7], specular = [0.2, 0.2, 0.2], shininess = 20 }\n[[object]]\nshape = \"sphere\"\nradius = 0.5\ntranslate = [0, 0.5, 0]\nmaterial = { ambient = [0.3, 0.5, 0.9], diffuse = [0.3, 0.5, 0.9], specular = [0.5, 0.5, 0.5], shininess = 40 }\n";
+    let objects = "[[object]]\nshape = \"plane\"\nsize = 4\nsubdivisions = 16\nmaterial = { ambient = [0.7, 0.7, 0.7], diffuse = [0.7, 0.7, 0.7], specular = [0.2, 0.2, 0.2], shininess = 20 }\n[[object]]\nshape = \"sphere\"\nradius = 0.5\ntranslate = [0, 0.5, 0]\nmaterial = { ambient = [0.3, 0.5, 0.7], diffuse = [0.3, 0.5, 0.7], specular = [0.4, 0.4, 0.4], shininess = 40 }\n";
     let head = "[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 3.2, 3.2]\ntarget = [0, 0, 0]\nfov_y = 45\n[shading]\nmodel = \"phong\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.08, 0.08, 0.08]\n";
     let spot = |cutoff: f64, exponent: f64| {
-        format!("[[light]]\ntype = \"spot\"\nposition = [0, 3, 0]\ndirection = [0, -1, 0]\ncutoff = {cutoff}\nexponent = {exponent}\ndiffuse = [1, 1, 1]\nspecular = [1, 1, 1]\n")
+        format!("[[light]]\ntype = \"spot\"\nposition = [0, 3, 0]\ndirection = [0, -1, 0]\ncutoff = {cutoff}\nexponent = {exponent}\ndiffuse = [1, 1, 1]\nspecular = [0.6, 0.6, 0.6]\n")
     };
     let cases: Vec<(String, String)> = vec![
         ("ambient only".into(), String::new()),
-        ("point".into(), "[[light]]\ntype = \"point\"\nposition = [1.5, 1.5, 1.0]\ndiffuse = [0.9, 0.9, 0.9]\nspecular = [1, 1, 1]\n".into()),
-        ("directional".into(), "[[light]]\ntype = \"directional\"\ndirection = [-1, -1, -0.5]\ndiffuse = [0.9, 0.9, 0.9]\nspecular = [1, 1, 1]\n".into()),
+        ("point".into(), "[[light]]\ntype = \"point\"\nposition = [1.5, 1.5, 1.0]\ndiffuse = [0.9, 0.9, 0.9]\nspecular = [0.6, 0.6, 0.6]\n".into()),
+        ("directional".into(), "[[light]]\ntype = \"directional\"\ndirection = [-1, -1, -0.5]\ndiffuse = [0.9, 0.9, 0.9]\nspecular = [0.6, 0.6, 0.6]\n".into()),
         ("spot 15 deg, exp 2".into(), spot(15.0, 2.0)),
         ("spot 30 deg, exp 2".into(), spot(30.0, 2.0)),
         ("spot 45 deg, exp 2".into(), spot(45.0, 2.0)),
