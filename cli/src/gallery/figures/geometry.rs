@@ -224,6 +224,31 @@ pub(super) fn perspective(ctx: &mut Ctx) -> Result<Figure> {
     let (e_correct, e_screen) = (rmse(&correct, &phong), rmse(&screen, &phong));
     let (jump_correct, jump_screen, jump_phong) =
         (slope_jump(&correct), slope_jump(&screen), slope_jump(&phong));
+    // Proportions: the equation at the four corners interpolated on the surface and on the
+    // screen, in f64, along the middle row and the middle column's rows; each render against
+    // both.
+    let mesh = vkshade::model::mesh::scene_meshes(&s)?.remove(0);
+    let (mut fits, mut gap) = ([[0.0f64; 2]; 2], 0.0f64);
+    for y in 0..ctx.tile {
+        let hits = super::predict::row_hits(ctx, &s, &mesh, y);
+        let surface = super::predict::gouraud_pixels(ctx, &s, &mesh, y, false);
+        let flat = super::predict::gouraud_pixels(ctx, &s, &mesh, y, true);
+        for (k, image) in [&correct, &screen].into_iter().enumerate() {
+            let row: Vec<f64> = (0..ctx.tile).map(|x| lum(image, x, y)).collect();
+            let on: Vec<bool> = (0..ctx.tile)
+                .map(|x| (rgb(image, x, y) - BACKGROUND).abs().max_element() > 1e-4)
+                .collect();
+            for (j, predicted) in [&surface, &flat].into_iter().enumerate() {
+                let e = super::predict::row_error(&row, &on, predicted, &hits);
+                fits[k][j] = fits[k][j].max(e);
+            }
+        }
+        for (a, b) in surface.iter().zip(&flat) {
+            if let (Some(a), Some(b)) = (a, b) {
+                gap = gap.max((a - b).abs());
+            }
+        }
+    }
     let mut sheet = Sheet::new(
         "Perspective distortion: a plane of two triangles receding, Gouraud under a point light",
     );
@@ -236,13 +261,14 @@ pub(super) fn perspective(ctx: &mut Ctx) -> Result<Figure> {
     Ok(Figure {
         name: "perspective",
         title: "Perspective distortion",
-        text: "Gouraud's colours are linear on the surface of each triangle (the perspective-correct interpolation): where the plane's two triangles meet at the diagonal, the slope of the light changes at once, a crease across the floor. Interpolated linearly in screen space instead, each triangle's colours are squeezed towards its far end: the light moves, and the break at the diagonal is smaller. Phong, evaluating the light in every pixel, has no crease at all.",
+        text: "Gouraud's colours are linear on the surface of each triangle (the perspective-correct interpolation): where the plane's two triangles meet at the diagonal, the slope of the light changes at once, a crease across the floor. Interpolated linearly in screen space instead, each triangle's colours are spread evenly over its image, which perspective shrinks towards the far end: the far half of the floor gets less of the colour range than its share of the surface, the proportions are distorted, the light moves, and the break at the diagonal is smaller. Phong, evaluating the light in every pixel, has no crease at all.",
         files: vec![file],
         claims: vec![
             claim(format!("perspective-correct Gouraud breaks the light's slope at the diagonal by {} levels a pixel, more than twice screen space's {}", fmt(jump_correct), fmt(jump_screen)), jump_correct > 2.0 * jump_screen),
             claim(format!("Phong, the control, has no crease there: its slope changes by {}, under a quarter of Gouraud's", fmt(jump_phong)), jump_phong < 0.25 * jump_correct),
+            claim(format!("screen space distorts the proportions: perspective-correct Gouraud is the corners' light interpolated on the surface (f64, largest difference {}), screen space's is it interpolated on the screen ({}; both under 2e-3), and the two interpolations differ by up to {} (more than 0.02)", fmt(fits[0][0]), fmt(fits[1][1]), fmt(gap)), fits[0][0] < 2e-3 && fits[1][1] < 2e-3 && gap > 0.02 && fits[0][1] > 0.01),
         ],
-        numbers: vec![n("rmse screen vs perspective", between), n("rmse perspective vs phong", e_correct), n("rmse screen vs phong", e_screen), n("slope jump perspective (levels per pixel)", jump_correct), n("slope jump screen", jump_screen), n("slope jump phong", jump_phong)],
+        numbers: vec![n("perspective render against surface interpolation", fits[0][0]), n("perspective render against screen interpolation", fits[0][1]), n("screen render against surface interpolation", fits[1][0]), n("screen render against screen interpolation", fits[1][1]), n("largest gap between the interpolations", gap),n("rmse screen vs perspective", between), n("rmse perspective vs phong", e_correct), n("rmse screen vs phong", e_screen), n("slope jump perspective (levels per pixel)", jump_correct), n("slope jump screen", jump_screen), n("slope jump phong", jump_phong)],
     })
 }
 

@@ -77,6 +77,33 @@ pub fn shade_at(ctx: &Ctx, scene: &Scene, p: DVec3, normal: DVec3) -> DVec3 {
 /// Gouraud's prediction along row `y`: the equation at the three vertices of the triangle
 /// each pixel shows, interpolated with the hit's barycentrics (luminance; None: background).
 pub fn gouraud_row(ctx: &Ctx, scene: &Scene, mesh: &Mesh, y: u32) -> Vec<Option<f64>> {
+    gouraud_pixels(ctx, scene, mesh, y, false)
+}
+
+/// Gouraud's prediction at the pixels of row `y`, interpolated on the surface (the hit's own
+/// barycentrics, perspective-correct) or, with `screen`, linearly on the screen (the
+/// barycentrics of the pixel's centre in the triangle's projection).
+pub fn gouraud_pixels(
+    ctx: &Ctx,
+    scene: &Scene,
+    mesh: &Mesh,
+    y: u32,
+    screen: bool,
+) -> Vec<Option<f64>> {
+    let s = ctx.settings(scene);
+    let to_pixel = |i: u32| {
+        let p = glam::Vec3::from(mesh.positions[i as usize]).as_dvec3();
+        let q = vkshade::model::camera::view_projection(&s.camera, s.width, s.height)
+            .project_point3(p);
+        glam::DVec2::new((q.x + 1.0) / 2.0 * s.width as f64, (q.y + 1.0) / 2.0 * s.height as f64)
+    };
+    let on_screen = |t: &[u32], x: usize| {
+        let [a, b, c] = [to_pixel(t[0]), to_pixel(t[1]), to_pixel(t[2])];
+        let p = glam::DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+        let area = (b - a).perp_dot(c - a);
+        let (wb, wc) = ((p - a).perp_dot(c - a) / area, (b - a).perp_dot(p - a) / area);
+        [1.0 - wb - wc, wb, wc]
+    };
     let at = |i: u32| {
         let (p, n) = (mesh.positions[i as usize], mesh.normals[i as usize]);
         let p = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
@@ -85,10 +112,12 @@ pub fn gouraud_row(ctx: &Ctx, scene: &Scene, mesh: &Mesh, y: u32) -> Vec<Option<
     };
     row_hits(ctx, scene, mesh, y)
         .into_iter()
-        .map(|hit| {
+        .enumerate()
+        .map(|(x, hit)| {
             let h = hit?;
             let t = &mesh.indices[3 * h.triangle..3 * h.triangle + 3];
-            Some((0..3).map(|k| h.weights[k] * at(t[k])).sum())
+            let weights = if screen { on_screen(t, x) } else { h.weights };
+            Some((0..3).map(|k| weights[k] * at(t[k])).sum())
         })
         .collect()
 }
