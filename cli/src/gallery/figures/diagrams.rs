@@ -83,11 +83,11 @@ pub(super) fn vectors(ctx: &mut Ctx) -> Result<Figure> {
     Ok(Figure {
         name: "vectors",
         title: "The vectors l, n, r, v and h",
-        text: "At a surface point the equation needs the unit normal n, the direction to the light l, the direction to the eye v, the mirror reflection of l about n, r = 2 (n.l) n - l, and the halfway vector h = (l + v) / |l + v|. Phong's specular term compares v with r, Blinn's compares n with h. If l, n and v are coplanar, the angle between n and h is exactly half the angle between v and r, which is why beta = 4 alpha makes (n.h)^beta close to (v.r)^alpha; out of that plane the relation is not exact. The diagram draws the vectors at the marked point, in the plane of the light, the eye and the sphere's centre.",
+        text: "At a surface point the equation needs the unit normal n, the direction to the light l, the direction to the eye v, the mirror reflection of l about n, r = 2 (n.l) n - l, and the halfway vector h = (l + v) / |l + v|. Phong's specular term compares v with r, Blinn's compares n with h. If l, n and v are coplanar, the angle between n and h is exactly half the angle between v and r, which is why beta = 4 alpha makes (n.h)^beta close to (v.r)^alpha; out of that plane the angle between n and h is more than half. The diagram draws the vectors at the marked point, in the plane of the light, the eye and the sphere's centre.",
         files: vec![plot, renders],
         claims: vec![claim(
-            format!("at the marked point the renders are the equation with these vectors: Phong's (v.r)^alpha and Blinn's (n.h)^(4 alpha) (f64, largest difference {}, under 1e-3); there, coplanar, n to h is {nh:.2} degrees, half of v to r ({vr:.2}); 20 degrees out of the plane it is {nh_aside:.2} against half of {vr_aside:.2}", fmt(worst)),
-            worst < 1e-3 && (2.0 * nh - vr).abs() < 1e-9 && (2.0 * nh_aside - vr_aside).abs() > 0.1,
+            format!("at the marked point the renders are the equation with these vectors: Phong's (v.r)^alpha and Blinn's (n.h)^(4 alpha) (f64, largest difference {}, under 1e-3); there, coplanar, n to h is {nh:.2} degrees, half of v to r ({vr:.2}); 20 degrees out of the plane it is more than half: {nh_aside:.2} against half of {vr_aside:.2}", fmt(worst)),
+            worst < 1e-3 && (2.0 * nh - vr).abs() < 1e-9 && 2.0 * nh_aside - vr_aside > 0.1,
         )],
         numbers: vec![
             n("angle v to r degrees", vr),

@@ -365,7 +365,7 @@ pub(super) fn shininess(ctx: &mut Ctx) -> Result<Figure> {
     Ok(Figure {
         name: "shininess",
         title: "Shininess, and Blinn against Phong",
-        text: "The exponent sets the size of the highlight: broad and soft near 5-10 (plastic), small and sharp near 100-200 (metal). Where l, n and v are coplanar, the halfway vector h is half as far from n as r is from v (the angle between n and h is half that between r and v; out of that plane it is less than half), so (n.h)^beta with beta = alpha gives a much broader highlight than Phong's (v.r)^alpha; with beta = 4 alpha the two nearly agree, which is why vkshade's default blinn_shininess is 4 alpha.",
+        text: "The exponent sets the size of the highlight: broad and soft near 5-10 (plastic), small and sharp near 100-200 (metal). Where l, n and v are coplanar, the halfway vector h is half as far from n as r is from v (the angle between n and h is half that between r and v; out of that plane it is more than half), so (n.h)^beta with beta = alpha gives a much broader highlight than Phong's (v.r)^alpha; with beta = 4 alpha the two nearly agree, which is why vkshade's default blinn_shininess is 4 alpha.",
         files: vec![file],
         claims: vec![
             claim("the highlight shrinks as the shininess grows", areas.windows(2).all(|w| w[1] <= w[0]) && areas[0] > areas[areas.len() - 1]),
