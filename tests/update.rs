@@ -441,3 +441,46 @@ fn meshes_prepared_on_another_thread_upload_as_given_ones_do() {
     drop((by_value, ahead, smooth_ahead));
     gpu.finish();
 }
+
+/// Uploads through staging buffers (`RenderOptions::staged_uploads`, what a GPU whose memory
+/// the host cannot write does): an upload of 24 distinct meshes (flat's buffers and the smooth
+/// variants', five buffers a mesh) waits once, not once a buffer, an update that adds six more
+/// meshes once again, and every variant renders what the in-place upload renders, to the bit.
+#[test]
+fn staged_uploads_of_many_meshes_wait_once_and_render_what_in_place_ones_do() {
+    let mut gpu = Gpu::new();
+    let mut text = String::from(
+        "[output]\nwidth = 48\nheight = 36\n[camera]\neye = [0.0, 0.0, 6.0]\n[[light]]\ntype = \"point\"\nposition = [2.0, 3.0, 4.0]\ndiffuse = [0.8, 0.8, 0.8]\nspecular = [0.5, 0.5, 0.5]\n",
+    );
+    for k in 0..30 {
+        let (x, y) = ((k % 6) as f64 - 2.5, (k / 6) as f64 - 2.0);
+        text.push_str(&format!(
+            "[[object]]\nshape = \"sphere\"\nradius = 0.4\nsegments = {}\nrings = 6\ntranslate = [{x}, {y}, 0.0]\n",
+            6 + k
+        ));
+    }
+    let all = Scene::from_toml(&text, Path::new("many.toml")).unwrap();
+    let mut first = all.clone();
+    first.objects.truncate(24);
+    let options = *gpu.renderer.options();
+    let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
+    let before = gpu.renderer.blocking_submissions();
+    let mut in_place = gpu.renderer.upload(&first, &ShadingModel::ALL).unwrap();
+    let in_place_waits = gpu.renderer.blocking_submissions() - before;
+    // On a CPU device every buffer is written where it is: no copy to wait for.
+    assert!(if cpu { in_place_waits == 0 } else { in_place_waits <= 1 }, "{in_place_waits}");
+    gpu.renderer.set_options(vkshade::RenderOptions { staged_uploads: true, ..options });
+    let before = gpu.renderer.blocking_submissions();
+    let mut staged = gpu.renderer.upload(&first, &ShadingModel::ALL).unwrap();
+    assert_eq!(gpu.renderer.blocking_submissions() - before, 1, "one wait for the upload");
+    let before = gpu.renderer.blocking_submissions();
+    gpu.renderer.update(&mut staged, &all).unwrap();
+    assert_eq!(gpu.renderer.blocking_submissions() - before, 1, "one wait for the update");
+    gpu.renderer.set_options(options);
+    gpu.renderer.update(&mut in_place, &all).unwrap();
+    for model in ShadingModel::ALL {
+        let expected = pixels(&mut gpu, &mut in_place, &all, model);
+        assert!(expected.iter().any(|&v| v > 0.3), "{model:?}: the spheres are lit");
+        same(&pixels(&mut gpu, &mut staged, &all, model), &expected, model);
+    }
+}

@@ -19,6 +19,7 @@ use crate::model::mesh::{FaceGroup, Mesh};
 use crate::vulkan::buffer::{Buffer, BufferDesc};
 use crate::vulkan::device::Device;
 use crate::vulkan::pod::slice_bytes;
+use crate::vulkan::staging::Uploads;
 
 /// A stream of at least this many bytes is read in place where it can be (below it, a copy
 /// takes under a tenth of a millisecond).
@@ -82,39 +83,68 @@ fn too_large(what: &str) -> Error {
     Error::invalid(Setting::Scene, format!("too many {what} for 32-bit indices"))
 }
 
-/// A block's buffers, and the bytes of each stream read in place.
-struct Filled {
-    positions: Buffer,
-    normals: Option<Buffer>,
-    indices: Option<Buffer>,
-    flat: Option<FlatBuffers>,
+/// A block's buffers (`B`: their indices in the upload's `Uploads` until its copies are done,
+/// then the buffers), and the bytes of each stream read in place.
+struct Filled<B> {
+    positions: B,
+    normals: Option<B>,
+    indices: Option<B>,
+    /// Flat's indices and corners.
+    flat: Option<[B; 2]>,
     imported: [u64; 3],
     made_in_place: [u64; 2],
     bytes: u64,
 }
 
+impl Filled<usize> {
+    /// The buffers themselves, taken from `buffers` (`Uploads::finish`'s, each taken once).
+    fn resolve(self, buffers: &mut [Option<Buffer>]) -> Result<Filled<Buffer>> {
+        let mut take = |i: usize| {
+            buffers
+                .get_mut(i)
+                .and_then(Option::take)
+                .ok_or(Error::internal("a mesh block's buffer missing from its upload"))
+        };
+        Ok(Filled {
+            positions: take(self.positions)?,
+            normals: self.normals.map(&mut take).transpose()?,
+            indices: self.indices.map(&mut take).transpose()?,
+            flat: match self.flat {
+                Some([a, b]) => Some([take(a)?, take(b)?]),
+                None => None,
+            },
+            imported: self.imported,
+            made_in_place: self.made_in_place,
+            bytes: self.bytes,
+        })
+    }
+}
+
 /// Fills one mesh's buffers. `owned`: the mesh is the block's to keep, so a stream that is one
 /// of its arrays may be read where it is (`import`: where the device can: a CPU device such as
 /// lavapipe; no copy, no fresh memory). Flat's arrays are always the block's.
+/// The buffers are added to `uploads`, whose copies (where memory is not host-visible) are
+/// submitted together for every mesh of the upload.
 fn fill(
+    uploads: &mut Uploads,
     device: &Arc<Device>,
     mesh: &Mesh,
     flat: Option<&FlatArrays>,
     owned: bool,
     import: bool,
-) -> Result<Filled> {
-    let stream = |desc: BufferDesc, parts: &[&[u8]], hold: bool| -> Result<(Buffer, u64)> {
+) -> Result<Filled<usize>> {
+    let mut stream = |desc: BufferDesc, parts: &[&[u8]], hold: bool| -> Result<(usize, u64)> {
         if let ([bytes], true, true) = (parts, hold, import) {
             if bytes.len() >= IMPORT_BYTES {
                 // SAFETY: `bytes` are one array of a mesh given by value or of flat's arrays
                 // made for the block: the block keeps it, unwritten, in a field dropped after
                 // the buffers (`MeshBlock`'s order).
                 if let Some(buffer) = unsafe { Buffer::import_host(device, &desc, bytes) }? {
-                    return Ok((buffer, bytes.len() as u64));
+                    return Ok((uploads.ready(buffer), bytes.len() as u64));
                 }
             }
         }
-        Ok((Buffer::with_parts(device, &desc, parts)?, 0))
+        Ok((uploads.add(&desc, parts)?, 0))
     };
     let copies = flat.map_or(0, |f| f.layout.copies.len());
     let vertices = mesh.positions.len() + copies;
@@ -159,7 +189,7 @@ fn fill(
             let desc = BufferDesc::vertex("flat corners", 24 * vertices as u64);
             let (corners, b) = stream(desc, &[slice_bytes(&f.part.corners)], true)?;
             made_in_place = [a, b];
-            Some(FlatBuffers { indices, corners })
+            Some([indices, corners])
         }
         None => None,
     };
@@ -178,11 +208,13 @@ impl MeshBlock {
     /// The blocks of `inputs`, in order; `flat`: with flat shading's buffers; `import`: a
     /// mesh given by value may be read in place (see `fill`). The analysis of the meshes
     /// without one is made on a second thread while this one fills the buffers.
+    /// `staged`: every buffer through staging (`RenderOptions::staged_uploads`).
     pub(crate) fn build(
         device: &Arc<Device>,
         inputs: Vec<BlockInput<'_>>,
         flat: bool,
         import: bool,
+        staged: bool,
     ) -> Result<Vec<MeshBlock>> {
         let mut inputs = inputs;
         let mut flats = Vec::with_capacity(inputs.len());
@@ -205,14 +237,21 @@ impl MeshBlock {
         let (made, filled) = std::thread::scope(|scope| {
             let beside = lacking >= super::clusters::MIN_CLUSTERED_TRIANGLES;
             let helper = beside.then(|| std::thread::Builder::new().spawn_scoped(scope, analyse));
-            let filled: Result<Vec<Filled>> = inputs
+            let mut uploads = Uploads::new(device, staged);
+            let filled = inputs
                 .iter()
                 .zip(&flats)
                 .map(|(i, f)| {
                     let owned = matches!(i.mesh, Cow::Owned(_));
-                    fill(device, &i.mesh, f.as_ref(), owned, import)
+                    fill(&mut uploads, device, &i.mesh, f.as_ref(), owned, import && !staged)
                 })
-                .collect();
+                .collect::<Result<Vec<Filled<usize>>>>()
+                .and_then(|filled| {
+                    let mut buffers: Vec<Option<Buffer>> =
+                        uploads.finish()?.into_iter().map(Some).collect();
+                    filled.into_iter().map(|f| f.resolve(&mut buffers)).collect()
+                });
+            let filled: Result<Vec<Filled<Buffer>>> = filled;
             let made = helper.and_then(|h| h.ok()).and_then(|h| h.join().ok());
             (made, filled)
         });
@@ -238,7 +277,12 @@ impl MeshBlock {
         Ok(blocks)
     }
 
-    fn of(mesh: Cow<'_, Mesh>, flat: Option<FlatArrays>, filled: Filled, a: Analysis) -> MeshBlock {
+    fn of(
+        mesh: Cow<'_, Mesh>,
+        flat: Option<FlatArrays>,
+        filled: Filled<Buffer>,
+        a: Analysis,
+    ) -> MeshBlock {
         let groups = draw_groups(&mesh).into_owned();
         let (triangles, convex) = (mesh.triangle_count() as u64, mesh.convex);
         let vertices =
@@ -264,7 +308,7 @@ impl MeshBlock {
             positions: filled.positions,
             normals: filled.normals,
             indices: filled.indices,
-            flat: filled.flat,
+            flat: filled.flat.map(|[indices, corners]| FlatBuffers { indices, corners }),
             groups,
             clusters: a.clusters,
             normals_agree: a.normals_agree,

@@ -60,6 +60,12 @@ pub struct RenderOptions {
     /// upload); off: every stream is copied into device memory (the same images either way).
     /// Default on.
     pub meshes_in_place: bool,
+    /// Upload every mesh buffer through staging buffers and copies, as on a GPU whose memory
+    /// the host cannot write, even where it could write them in place (a CPU device): for
+    /// testing that path where no such GPU is at hand (the same images either way). Off by
+    /// default. Either way an upload's copies are submitted together, one wait for every
+    /// 64 MiB of staging (`Renderer::blocking_submissions` counts them).
+    pub staged_uploads: bool,
 }
 
 impl RenderOptions {
@@ -76,6 +82,7 @@ impl RenderOptions {
         term_source: TermSource::Auto,
         background_compiles: false,
         meshes_in_place: true,
+        staged_uploads: false,
     };
 }
 

@@ -518,6 +518,14 @@ impl Renderer {
         self.device.mark_lost();
     }
 
+    /// How many times this renderer has submitted work and waited for it on the calling
+    /// thread: an upload's staged copies (one submission for every 64 MiB of staging, whatever
+    /// the number of meshes), and the one-shot commands of `render` and the like. An engine's
+    /// loop of `submit` and `wait` adds none.
+    pub fn blocking_submissions(&self) -> u64 {
+        self.device.blocking_submissions()
+    }
+
     /// How many frames this renderer keeps in flight.
     pub fn frames_in_flight(&self) -> usize {
         self.slots.len()

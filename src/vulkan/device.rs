@@ -201,6 +201,8 @@ pub struct Device {
     /// A call saw VK_ERROR_DEVICE_LOST (`note`): every later call that would use the device
     /// says so at once (`alive`) instead of reaching the driver.
     lost: std::sync::atomic::AtomicBool,
+    /// Submissions waited for on the submitting thread (`submit_and_wait`).
+    blocking_submissions: std::sync::atomic::AtomicU64,
 }
 
 /// Who made a raw device, and so whether vkshade destroys it and which of its extensions it
@@ -488,7 +490,13 @@ impl Device {
             commands: ManuallyDrop::new(Mutex::new(commands)),
             owned,
             lost: std::sync::atomic::AtomicBool::new(false),
+            blocking_submissions: std::sync::atomic::AtomicU64::new(0),
         }))
+    }
+
+    /// How many submissions have been waited for on the submitting thread so far.
+    pub fn blocking_submissions(&self) -> u64 {
+        self.blocking_submissions.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// An error of kind `DeviceLost` once any call has seen the device lost.
@@ -538,6 +546,7 @@ impl Device {
         &self,
         record: impl FnOnce(vk::CommandBuffer) -> Result<()>,
     ) -> Result<()> {
+        self.blocking_submissions.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let commands = self.commands.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         commands.submit_and_wait(&self.raw, self.queue, record)
     }

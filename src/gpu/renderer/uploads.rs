@@ -170,7 +170,8 @@ impl Renderer {
     ) -> Result<GpuScene> {
         let flat = crate::gpu::any_needs_flat_buffers(variants);
         let import = self.options.meshes_in_place;
-        let blocks = MeshBlock::build(&self.device, inputs, flat, import)?;
+        let staged = self.options.staged_uploads;
+        let blocks = MeshBlock::build(&self.device, inputs, flat, import, staged)?;
         let blocks = blocks.into_iter().map(Arc::new).collect();
         let geometry = (blocks, object_blocks);
         let mut uploaded = GpuScene::new(&self.device, &self.layouts, scene, geometry, keys, flat)?;
@@ -295,8 +296,13 @@ impl Renderer {
             return Err(e);
         }
         let flat = uploaded.with_flat;
-        let made = match MeshBlock::build(&self.device, inputs, flat, self.options.meshes_in_place)
-        {
+        let made = match MeshBlock::build(
+            &self.device,
+            inputs,
+            flat,
+            self.options.meshes_in_place,
+            self.options.staged_uploads,
+        ) {
             Ok(made) => made,
             Err(e) => {
                 uploaded.block_keys = Some(old.into_keys());
