@@ -442,10 +442,11 @@ fn meshes_prepared_on_another_thread_upload_as_given_ones_do() {
     gpu.finish();
 }
 
-/// Uploads through staging buffers (`RenderOptions::staged_uploads`, what a GPU whose memory
-/// the host cannot write does): an upload of 24 distinct meshes (flat's buffers and the smooth
-/// variants', five buffers a mesh) waits once, not once a buffer, an update that adds six more
-/// meshes once again, and every variant renders what the in-place upload renders, to the bit.
+/// Uploads through staging (`RenderOptions::staged_uploads`, what a GPU whose memory the host
+/// cannot write does): an upload of 25 distinct meshes (flat's buffers and the smooth
+/// variants', five buffers a mesh), one of them larger than the staging buffer, waits once for
+/// every 16 MiB staged, not once a buffer; an update that adds six small meshes once; and
+/// every variant renders what the in-place upload renders, to the bit.
 #[test]
 fn staged_uploads_of_many_meshes_wait_once_and_render_what_in_place_ones_do() {
     let mut gpu = Gpu::new();
@@ -459,9 +460,11 @@ fn staged_uploads_of_many_meshes_wait_once_and_render_what_in_place_ones_do() {
             6 + k
         ));
     }
+    // And a dense sphere, whose buffers outgrow the staging buffer: copied in pieces.
+    text.push_str("[[object]]\nshape = \"sphere\"\nradius = 0.3\nsegments = 512\nrings = 256\ntranslate = [0.0, 0.0, 2.0]\n");
     let all = Scene::from_toml(&text, Path::new("many.toml")).unwrap();
     let mut first = all.clone();
-    first.objects.truncate(24);
+    first.objects.drain(24..30);
     let options = *gpu.renderer.options();
     let cpu = gpu.renderer.info().device_type == vkshade::ash::vk::PhysicalDeviceType::CPU;
     let before = gpu.renderer.blocking_submissions();
@@ -472,7 +475,11 @@ fn staged_uploads_of_many_meshes_wait_once_and_render_what_in_place_ones_do() {
     gpu.renderer.set_options(vkshade::RenderOptions { staged_uploads: true, ..options });
     let before = gpu.renderer.blocking_submissions();
     let mut staged = gpu.renderer.upload(&first, &ShadingModel::ALL).unwrap();
-    assert_eq!(gpu.renderer.blocking_submissions() - before, 1, "one wait for the upload");
+    // One wait for every 16 MiB of staging (vulkan::staging::STAGING_BYTES).
+    let expected = staged.mesh_bytes().div_ceil(16 << 20);
+    assert!(expected >= 2, "the dense sphere outgrows one staging buffer");
+    let waits = gpu.renderer.blocking_submissions() - before;
+    assert_eq!(waits, expected, "{} bytes staged", staged.mesh_bytes());
     let before = gpu.renderer.blocking_submissions();
     gpu.renderer.update(&mut staged, &all).unwrap();
     assert_eq!(gpu.renderer.blocking_submissions() - before, 1, "one wait for the update");

@@ -64,7 +64,7 @@ pub struct RenderOptions {
     /// the host cannot write, even where it could write them in place (a CPU device): for
     /// testing that path where no such GPU is at hand (the same images either way). Off by
     /// default. Either way an upload's copies are submitted together, one wait for every
-    /// 64 MiB of staging (`Renderer::blocking_submissions` counts them).
+    /// 16 MiB of staging (`Renderer::blocking_submissions` counts them).
     pub staged_uploads: bool,
 }
 

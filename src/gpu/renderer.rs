@@ -519,7 +519,7 @@ impl Renderer {
     }
 
     /// How many times this renderer has submitted work and waited for it on the calling
-    /// thread: an upload's staged copies (one submission for every 64 MiB of staging, whatever
+    /// thread: an upload's staged copies (one submission for every 16 MiB of staging, whatever
     /// the number of meshes), and the one-shot commands of `render` and the like. An engine's
     /// loop of `submit` and `wait` adds none.
     pub fn blocking_submissions(&self) -> u64 {

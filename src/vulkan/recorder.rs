@@ -577,24 +577,30 @@ impl<'a> Recorder<'a> {
         }
     }
 
-    /// Copies the first `size` bytes of `source` to the start of `destination`.
-    pub fn copy_buffer(
+    /// Copies `size` bytes from `source_offset` of `source` to `destination_offset` of
+    /// `destination` (offsets from their data's start).
+    pub fn copy_buffer_region(
         &mut self,
         source: &'a Buffer,
         destination: &'a Buffer,
+        (source_offset, destination_offset): (u64, u64),
         size: u64,
     ) -> Result<()> {
-        if size > source.size || size > destination.size {
+        let fits = |offset: u64, buffer: &Buffer| {
+            offset.checked_add(size).is_some_and(|end| end <= buffer.size)
+        };
+        if !fits(source_offset, source) || !fits(destination_offset, destination) {
             return Err(Error::internal(format!(
-                "a copy of {size} bytes between buffers of {} and {}",
+                "a copy of {size} bytes from {source_offset} of {} bytes to {destination_offset} of {}",
                 source.size, destination.size
             )));
         }
         let region = [vk::BufferCopy::default()
-            .src_offset(source.data_offset)
-            .dst_offset(destination.data_offset)
+            .src_offset(source.data_offset + source_offset)
+            .dst_offset(destination.data_offset + destination_offset)
             .size(size)];
-        // SAFETY: recording, outside a pass; both are borrowed for 'a and large enough.
+        // SAFETY: recording, outside a pass; both are borrowed for 'a and the ranges lie within
+        // them (checked above).
         unsafe { self.device.cmd_copy_buffer(self.cmd, source.raw, destination.raw, &region) };
         Ok(())
     }

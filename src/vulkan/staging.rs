@@ -1,6 +1,8 @@
-//! Filling GPU-only buffers: in place where their memory is host-visible, else through staging
-//! buffers whose copies are gathered and submitted together, one submission and one wait for
-//! many buffers (an upload of a thousand small meshes would otherwise wait a thousand times).
+//! Filling GPU-only buffers: in place where their memory is host-visible, else through one
+//! staging buffer of `STAGING_BYTES`, reused: the bytes of many buffers are written into it one
+//! after another (a large one in pieces) and their copies submitted together when it is full
+//! or the upload is done. An upload of a thousand small meshes waits a few times, not once a
+//! buffer, and the staging memory is touched once, not once a buffer.
 
 use std::sync::Arc;
 
@@ -8,23 +10,27 @@ use super::buffer::{Buffer, BufferDesc};
 use super::device::Device;
 use crate::error::{Error, Result};
 
-/// The staging bytes an `Uploads` holds before it submits their copies: a bound on what the
-/// batching adds to an upload's peak memory (a buffer larger than this is staged on its own).
-pub const STAGING_BATCH_BYTES: u64 = 64 << 20;
+/// The staging buffer's size: what staging adds to an upload's peak memory, whatever its
+/// meshes' sizes.
+pub const STAGING_BYTES: u64 = 16 << 20;
+
+/// One copy out of the staging buffer: (target's index in `Uploads::buffers`, offset in the
+/// staging buffer, offset in the target, bytes).
+type Copy = (usize, u64, u64, u64);
 
 /// Buffers being filled: each `add` returns its index in the list `finish` returns, in the
-/// order added. Copies from staging buffers are recorded together, in submissions of at most
-/// `STAGING_BATCH_BYTES` of staging each (one where they fit), each waited for before its
-/// staging buffers are freed.
+/// order added.
 pub struct Uploads {
     device: Arc<Device>,
     /// Stage every buffer, even one whose memory the host could write (what a discrete GPU
     /// does; `RenderOptions::staged_uploads` tests that path on a CPU device).
     always_stage: bool,
     buffers: Vec<Buffer>,
-    /// (staging buffer, index of its target in `buffers`, bytes) not submitted yet.
-    pending: Vec<(Buffer, usize, u64)>,
-    pending_bytes: u64,
+    /// Made at the first staged byte.
+    staging: Option<Buffer>,
+    /// Its bytes written and not copied yet.
+    used: u64,
+    copies: Vec<Copy>,
 }
 
 impl Uploads {
@@ -33,8 +39,9 @@ impl Uploads {
             device: device.clone(),
             always_stage,
             buffers: Vec::new(),
-            pending: Vec::new(),
-            pending_bytes: 0,
+            staging: None,
+            used: 0,
+            copies: Vec::new(),
         }
     }
 
@@ -47,56 +54,64 @@ impl Uploads {
     /// A GPU-only buffer to be filled with the bytes of `parts`, one after another (no array
     /// of them all is built on the host first): written now where its memory is host-visible
     /// and coherent (a CPU device such as lavapipe, or a GPU with unified memory) and staging
-    /// is not forced, else into a staging buffer whose copy `finish` (or a full batch) submits.
+    /// is not forced, else through the staging buffer, its copies submitted by `finish` (or
+    /// when the staging buffer is full).
     pub fn add(&mut self, desc: &BufferDesc, parts: &[&[u8]]) -> Result<usize> {
         let mut buffer = Buffer::new(&self.device, desc)?;
-        let size: usize = parts.iter().map(|p| p.len()).sum();
-        let fill = |target: &mut Buffer| {
+        if buffer.host_coherent() && !self.always_stage {
+            // Host writes before a submission are visible to it (host-coherent memory).
             let mut offset = 0;
             for part in parts {
-                target.write(offset, part)?;
+                buffer.write(offset, part)?;
                 offset += part.len();
             }
-            Ok::<(), Error>(())
-        };
-        if size == 0 || (buffer.host_coherent() && !self.always_stage) {
-            // Host writes before a submission are visible to it (host-coherent memory).
-            fill(&mut buffer)?;
             return Ok(self.ready(buffer));
         }
-        let size = size as u64;
-        if self.pending_bytes + size > STAGING_BATCH_BYTES {
-            self.submit()?;
-        }
-        let mut staging = Buffer::new(
-            &self.device,
-            &BufferDesc::staging(&format!("{} (staging)", desc.name), size),
-        )?;
-        fill(&mut staging)?;
         let index = self.ready(buffer);
-        self.pending.push((staging, index, size));
-        self.pending_bytes += size;
+        let mut target_offset = 0u64;
+        for part in parts {
+            let mut rest: &[u8] = part;
+            while !rest.is_empty() {
+                if self.used == STAGING_BYTES {
+                    self.submit()?;
+                }
+                let staging = match &mut self.staging {
+                    Some(staging) => staging,
+                    None => self.staging.insert(Buffer::new(
+                        &self.device,
+                        &BufferDesc::staging("mesh uploads (staging)", STAGING_BYTES),
+                    )?),
+                };
+                let room = (STAGING_BYTES - self.used) as usize;
+                let (now, later) = rest.split_at(rest.len().min(room));
+                staging.write(self.used as usize, now)?;
+                self.copies.push((index, self.used, target_offset, now.len() as u64));
+                self.used += now.len() as u64;
+                target_offset += now.len() as u64;
+                rest = later;
+            }
+        }
         Ok(index)
     }
 
-    /// Records every pending copy into one command buffer, submits it and waits; then frees
-    /// the staging buffers.
+    /// Records every pending copy into one command buffer, submits it and waits (after which
+    /// the staging buffer may be written again).
     fn submit(&mut self) -> Result<()> {
-        if self.pending.is_empty() {
+        let (Some(staging), false) = (&self.staging, self.copies.is_empty()) else {
             return Ok(());
-        }
-        let (pending, buffers) = (&self.pending, &self.buffers);
+        };
+        let (copies, buffers) = (&self.copies, &self.buffers);
         self.device.submit_and_wait(|recorder| {
-            for (staging, index, size) in pending {
+            for &(index, from, to, size) in copies {
                 let target = buffers
-                    .get(*index)
+                    .get(index)
                     .ok_or(Error::internal("a staged copy's target beyond the uploads"))?;
-                recorder.copy_buffer(staging, target, *size)?;
+                recorder.copy_buffer_region(staging, target, (from, to), size)?;
             }
             Ok(())
         })?;
-        self.pending.clear();
-        self.pending_bytes = 0;
+        self.copies.clear();
+        self.used = 0;
         Ok(())
     }
 

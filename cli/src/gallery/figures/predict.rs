@@ -93,8 +93,8 @@ pub fn gouraud_pixels(
     let s = ctx.settings(scene);
     let to_pixel = |i: u32| {
         let p = glam::Vec3::from(mesh.positions[i as usize]).as_dvec3();
-        let q = vkshade::model::camera::view_projection(&s.camera, s.width, s.height)
-            .project_point3(p);
+        let q =
+            vkshade::model::camera::view_projection(&s.camera, s.width, s.height).project_point3(p);
         glam::DVec2::new((q.x + 1.0) / 2.0 * s.width as f64, (q.y + 1.0) / 2.0 * s.height as f64)
     };
     let on_screen = |t: &[u32], x: usize| {
