@@ -13,6 +13,12 @@ use std::path::Path;
 use crate::error::{Error, Result};
 use crate::model::scene::Material;
 
+/// The statements of texture maps, which are read over (with one warning a file).
+const MAPS: [&str; 11] = [
+    "map_Ka", "map_Kd", "map_Ks", "map_Ns", "map_d", "map_bump", "bump", "norm", "disp", "decal",
+    "refl",
+];
+
 /// One `newmtl` with its line, and what `illum` asked for.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MtlMaterial {
@@ -29,6 +35,8 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut materials: Vec<(MtlMaterial, u8)> = Vec::new();
     let mut warnings = Vec::new();
+    // The first texture map's line and keyword, and how many there are.
+    let mut maps: Option<(usize, String, usize)> = None;
     for (number, _, keyword, rest) in super::statements::statements(text) {
         let words: Vec<&str> = rest.split_whitespace().collect();
         let at =
@@ -45,6 +53,10 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
             continue;
         }
         let known = ["Ka", "Kd", "Ks", "Ke", "Ns", "illum"];
+        if MAPS.contains(&keyword) {
+            maps.get_or_insert((number, keyword.to_string(), 0)).2 += 1;
+            continue;
+        }
         if !known.contains(&keyword) {
             continue;
         }
@@ -113,6 +125,14 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
             }
         }
     }
+    if let Some((number, keyword, count)) = maps {
+        warnings.push(format!(
+            "{}:{}: {count} texture map{} (the first `{keyword}`) not rendered: vkshade does not sample textures yet, each material's own colours are used",
+            path.display(),
+            number + 1,
+            if count == 1 { "" } else { "s" }
+        ));
+    }
     Ok((
         materials
             .into_iter()
@@ -159,8 +179,12 @@ mod tests {
         let glow = &materials[2].material;
         assert_eq!(glow.emission, DVec3::new(0.2, 0.3, 0.4));
         assert_eq!(glow.diffuse + glow.ambient + glow.specular, DVec3::ZERO);
-        assert_eq!(warnings.len(), 1);
+        assert_eq!(warnings.len(), 2);
         assert!(warnings[0].contains("a.mtl:17: illum 7"), "{warnings:?}");
+        assert!(
+            warnings[1].contains("a.mtl:18: 1 texture map (the first `map_Kd`) not rendered"),
+            "{warnings:?}"
+        );
     }
 
     #[test]

@@ -343,6 +343,11 @@ mod tests {
             ("v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", ":1:", "finite"),
             ("v 0 0 1e999\nf 1 1 1\n", ":1:", "finite"),
             ("v 0 0\n", ":1:", "needs 3 to 4"),
+            (
+                "v 0 0 0\nv 1 0 0 1 0.5 0\nv 0 1 0\nf 1 2 3\n",
+                ":2:",
+                "vertex colours are not supported yet",
+            ),
             ("v 0 0 0\nv 1 0 0\nf 1 2\n", ":3:", "at least 3"),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nf 1//1 2//1 3//1\n", ":4:", "zero length"),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//2 2//1 3//1\n", ":4:", "normal 2"),

@@ -334,6 +334,16 @@ impl Reader<'_> {
             "vt" => (1, 1, 3),
             _ => (2, 3, 3),
         };
+        if keyword == "v" && (words.len() == 6 || words.len() == 7) {
+            // `v x y z r g b`, as MeshLab and others write vertex colours: named as what it
+            // is, not as a count gone wrong (docs/limitations.md).
+            return Err(self.at(
+                number,
+                "`v` with vertex colours (x y z r g b): vertex colours are not supported yet \
+                 (remove the colours to render the mesh with its materials)"
+                    .to_string(),
+            ));
+        }
         if words.len() < min || words.len() > max {
             return Err(self.at(
                 number,
