@@ -5,7 +5,7 @@
 use glam::DVec3;
 use plotters::prelude::*;
 
-use super::super::sheet::{write_rgb, Sheet, Tile};
+use super::super::sheet::{legend_and_present, write_rgb, Sheet, Tile};
 use super::super::Figure;
 use super::predict::{interpolate, on_sphere, row_hits, shade_at};
 use super::*;
@@ -314,14 +314,7 @@ fn draw_curves(
                 )
                 .map_err(|e| fail(e.to_string()))?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .draw()
-            .map_err(|e| fail(e.to_string()))?;
-        root.present().map_err(|e| fail(e.to_string()))?;
+        legend_and_present(&mut chart, &root).map_err(fail)?;
     }
     write_rgb(path, width, height, buffer)
 }

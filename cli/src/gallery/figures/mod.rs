@@ -280,27 +280,27 @@ impl Ctx<'_> {
     }
 
     /// The point of the plane y = 0 that pixel (x, y)'s centre shows.
-    fn floor_point(&self, scene: &Scene, (x, y): (u32, u32)) -> DVec3 {
-        let s = self.settings(scene);
-        let inverse =
-            vkshade::model::camera::view_projection(&s.camera, s.width, s.height).inverse();
-        let ndc_x = 2.0 * (x as f64 + 0.5) / s.width as f64 - 1.0;
-        let ndc_y = 2.0 * (y as f64 + 0.5) / s.height as f64 - 1.0;
-        let near = inverse.project_point3(DVec3::new(ndc_x, ndc_y, 1.0));
-        let far = inverse.project_point3(DVec3::new(ndc_x, ndc_y, 0.5));
+    fn floor_point(&self, scene: &Scene, pixel: (u32, u32)) -> DVec3 {
+        let near = self.pixel_at_depth(scene, pixel, 1.0);
+        let far = self.ray_point(scene, pixel);
         let t = near.y / (near.y - far.y);
         near + t * (far - near)
     }
 
     /// A world point on the ray through pixel (x, y)'s centre from the eye (beyond the near
     /// plane).
-    fn ray_point(&self, scene: &Scene, (x, y): (u32, u32)) -> DVec3 {
+    fn ray_point(&self, scene: &Scene, pixel: (u32, u32)) -> DVec3 {
+        self.pixel_at_depth(scene, pixel, 0.5)
+    }
+
+    /// The world point of pixel (x, y)'s centre at depth `z` (reversed: 1 on the near plane).
+    fn pixel_at_depth(&self, scene: &Scene, (x, y): (u32, u32), z: f64) -> DVec3 {
         let s = self.settings(scene);
         let inverse =
             vkshade::model::camera::view_projection(&s.camera, s.width, s.height).inverse();
         let ndc_x = 2.0 * (x as f64 + 0.5) / s.width as f64 - 1.0;
         let ndc_y = 2.0 * (y as f64 + 0.5) / s.height as f64 - 1.0;
-        inverse.project_point3(DVec3::new(ndc_x, ndc_y, 0.5))
+        inverse.project_point3(DVec3::new(ndc_x, ndc_y, z))
     }
 
     /// The pixel that shows world point p.
