@@ -305,7 +305,22 @@ pub fn mesh_with_normals_weighted(
         (NormalMode::Flat, _) => flat_corner_normals(topology),
         // Smooth, or auto / analytic for a source without normals (analytic is refused for
         // meshes when the scene is read, so only an OBJ without normals gets here).
-        _ => smooth_corner_normals_weighted(topology, crease_angle, weighting),
+        _ => match normals::smooth_normals(topology, crease_angle, weighting, true) {
+            normals::SmoothNormals::Corners(corners) => corners,
+            // One normal a position: built as a topology with vertex normals is (the same
+            // mesh as from its corners: vertices in the order of first use either way).
+            normals::SmoothNormals::Vertices(means) => {
+                let indices = topology.triangles.iter().flatten().copied();
+                let normal = |v: usize| means[v].as_vec3().to_array();
+                let position = |v: usize| topology.positions[v].as_vec3().to_array();
+                return order::build_ordered(
+                    topology.positions.len(),
+                    indices,
+                    position,
+                    Some(&normal),
+                );
+            }
+        },
     };
     let mut mesh = Mesh::from_corners(topology, &corners);
     mesh.order_for_cache();
@@ -464,6 +479,52 @@ mod tests {
             assert_eq!(mesh.indices, from_corners_by_map(&fan, &normals), "{n}");
             for (corner, &v) in normals.iter().flatten().zip(&mesh.indices) {
                 assert_eq!(mesh.normals[v as usize], corner.as_vec3().to_array());
+            }
+        }
+    }
+
+    /// Smooth normals without a crease, made a normal a position (`SmoothNormals::Vertices`,
+    /// no corner array): the mesh made from every corner's normal, to the bit, for every
+    /// weighting, on shapes whose meshes take that path; a position no triangle uses, or a
+    /// vertex whose faces cancel, takes the corners' path.
+    #[test]
+    fn smooth_meshes_made_a_normal_a_position_equal_those_made_from_corners() {
+        use crate::model::scene::NormalWeighting;
+        let shapes = [
+            Shape::Sphere { radius: 1.0, segments: 24, rings: 12 },
+            Shape::Sphere { radius: 2.5, segments: 301, rings: 150 },
+            Shape::Cube { size: 1.3 },
+            Shape::Torus { major_radius: 1.0, minor_radius: 0.3, segments: 40, rings: 17 },
+            Shape::Cylinder { radius: 0.5, height: 2.0, segments: 33, caps: true },
+            Shape::Plane { size: [2.0, 3.0], subdivisions: 7 },
+        ];
+        let mut topologies: Vec<Topology> = shapes.iter().map(shape_topology).collect();
+        let mut unused = shape_topology(&Shape::Cube { size: 1.0 });
+        unused.positions.push(DVec3::splat(9.0));
+        // Two faces back to back: their vertices' means are zero.
+        let cancelling = Topology {
+            positions: vec![DVec3::ZERO, DVec3::X, DVec3::Y],
+            triangles: vec![[0, 1, 2], [0, 2, 1]],
+            ..Topology::default()
+        };
+        topologies.extend([unused, cancelling]);
+        let last = topologies.len() - 2;
+        for (i, topology) in topologies.iter().enumerate() {
+            for weighting in
+                [NormalWeighting::Angle, NormalWeighting::Area, NormalWeighting::Uniform]
+            {
+                let at = format!("topology {i}, {weighting:?}");
+                let per_vertex = matches!(
+                    normals::smooth_normals(topology, 180.0, weighting, true),
+                    normals::SmoothNormals::Vertices(_)
+                );
+                assert_eq!(per_vertex, i < last, "{at}: the path taken");
+                let made =
+                    mesh_with_normals_weighted(topology, NormalMode::Smooth, 180.0, weighting);
+                let corners = smooth_corner_normals_weighted(topology, 180.0, weighting);
+                let mut expected = Mesh::from_corners(topology, &corners);
+                expected.order_for_cache();
+                assert_eq!(made, expected, "{at}");
             }
         }
     }

@@ -69,6 +69,34 @@ pub fn smooth_corner_normals_weighted(
     crease_angle: f64,
     weighting: NormalWeighting,
 ) -> Vec<[DVec3; 3]> {
+    match smooth_normals(topology, crease_angle, weighting, false) {
+        SmoothNormals::Corners(corners) => corners,
+        // Not asked for: every corner its vertex's normal.
+        SmoothNormals::Vertices(means) => {
+            topology.triangles.iter().map(|triangle| triangle.map(|v| means[v as usize])).collect()
+        }
+    }
+}
+
+/// Smooth normals as `smooth_corner_normals_weighted` makes them: a normal each corner, or,
+/// where every corner of a vertex has the same one, a normal each vertex.
+pub(crate) enum SmoothNormals {
+    Corners(Vec<[DVec3; 3]>),
+    /// Position v's normal for every corner at v: without a crease, where every position is
+    /// some triangle's corner and no vertex's mean is zero (which would fall back to each
+    /// corner's own face).
+    Vertices(Vec<DVec3>),
+}
+
+/// `smooth_corner_normals_weighted`, a normal each vertex where `per_vertex` allows it and the
+/// corners' normals are their vertices' (the same values: a mesh of one vertex a position
+/// needs no corner array three times the triangles' and no search for equal normals).
+pub(crate) fn smooth_normals(
+    topology: &Topology,
+    crease_angle: f64,
+    weighting: NormalWeighting,
+    per_vertex: bool,
+) -> SmoothNormals {
     let count = topology.triangles.len();
     // Each face's normal and its corners' weights, on every core (a million faces' angles
     // are a million arc tangents).
@@ -159,6 +187,10 @@ pub fn smooth_corner_normals_weighted(
         // cancelling) falls back to the corner's own face.
         let mut means = vec![DVec3::ZERO; vertices];
         crate::threads::fill(&mut means, RUN, |v| mean(v, 0));
+        let all_used = (0..vertices).all(|v| first[v + 1] > first[v]);
+        if per_vertex && all_used && means.iter().all(|&n| n != DVec3::ZERO) {
+            return SmoothNormals::Vertices(means);
+        }
         let mut normals = vec![[DVec3::ZERO; 3]; count];
         crate::threads::fill(&mut normals, RUN, |t| {
             topology.triangles[t].map(|v| match means[v as usize] {
@@ -166,11 +198,11 @@ pub fn smooth_corner_normals_weighted(
                 n => n,
             })
         });
-        return normals;
+        return SmoothNormals::Corners(normals);
     }
     const MEMO: usize = 16;
     let mut memo: Vec<Vec<([u64; 3], DVec3)>> = vec![Vec::new(); topology.positions.len()];
-    topology
+    let corners = topology
         .triangles
         .iter()
         .enumerate()
@@ -198,7 +230,8 @@ pub fn smooth_corner_normals_weighted(
                 }
             })
         })
-        .collect()
+        .collect();
+    SmoothNormals::Corners(corners)
 }
 
 #[cfg(test)]
