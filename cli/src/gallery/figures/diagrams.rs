@@ -205,7 +205,7 @@ pub(super) fn shininess_curve(ctx: &mut Ctx) -> Result<Figure> {
         let (_, row) = ctx.pixel_of(&s, peak_point);
         // Each pixel's point and normal as Phong shading has them: on the mesh's triangle,
         // the vertex normals interpolated and renormalised.
-        let mesh = vkshade::model::mesh::scene_meshes(&s)?.remove(0);
+        let mesh = first_mesh(&s)?;
         let mut points = Vec::new();
         for (x, hit) in row_hits(ctx, &s, &mesh, row).into_iter().enumerate() {
             let Some(hit) = hit else { continue };

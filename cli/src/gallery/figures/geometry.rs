@@ -227,7 +227,7 @@ pub(super) fn perspective(ctx: &mut Ctx) -> Result<Figure> {
     // Proportions: the equation at the four corners interpolated on the surface and on the
     // screen, in f64, along the middle row and the middle column's rows; each render against
     // both.
-    let mesh = vkshade::model::mesh::scene_meshes(&s)?.remove(0);
+    let mesh = first_mesh(&s)?;
     let (mut fits, mut gap) = ([[0.0f64; 2]; 2], 0.0f64);
     for y in 0..ctx.tile {
         let hits = super::predict::row_hits(ctx, &s, &mesh, y);
@@ -485,7 +485,7 @@ pub(super) fn silhouette(ctx: &mut Ctx) -> Result<Figure> {
             numbers.push(n("coverage mismatch 10 segments", m.coverage_mismatch));
             // The pixels the polygons cover, from the geometry: those whose centres a
             // triangle of the mesh covers.
-            let mesh = vkshade::model::mesh::scene_meshes(&s)?.remove(0);
+            let mesh = first_mesh(&s)?;
             let mut differ = 0.0;
             for y in 0..image.height {
                 let hits = super::predict::row_hits(ctx, &s, &mesh, y);

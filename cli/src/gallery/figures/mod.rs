@@ -71,6 +71,14 @@ fn scene(text: &str) -> Result<Scene> {
     Scene::from_toml(text, Path::new("gallery.toml"))
 }
 
+/// The mesh of a figure's scene's first object.
+fn first_mesh(scene: &Scene) -> Result<Mesh> {
+    vkshade::model::mesh::scene_meshes(scene)?
+        .into_iter()
+        .next()
+        .ok_or(vkshade::error::Error::internal("a gallery scene without an object"))
+}
+
 fn n(name: impl Into<String>, value: f64) -> Number {
     Number { name: name.into(), value }
 }

@@ -161,7 +161,7 @@ pub(super) fn mach_bands(ctx: &mut Ctx) -> Result<Figure> {
     let row = ctx.tile / 2;
     // The equation's own profiles, in f64 from the mesh as asked: flat's at each facet's
     // centroid, Gouraud's at the vertices interpolated across the facet.
-    let mesh = vkshade::model::mesh::scene_meshes(&s)?.remove(0);
+    let mesh = first_mesh(&s)?;
     let hits = super::predict::row_hits(ctx, &s, &mesh, row);
     let predicted_flat = super::predict::flat_row(ctx, &s, &mesh, row);
     let predicted_gouraud = super::predict::gouraud_row(ctx, &s, &mesh, row);

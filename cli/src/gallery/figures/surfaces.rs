@@ -166,7 +166,7 @@ pub(super) fn averaged_sphere(ctx: &mut Ctx) -> Result<Figure> {
         let between = if renders.len() == 3 { rmse(&renders[1], &renders[2]) } else { 0.0 };
         numbers.push(n(format!("rmse against the previous tile, {label}"), between));
         // How far the mesh's normals are from the sphere's (the position's direction).
-        let mesh = vkshade::model::mesh::scene_meshes(&ctx.sabotaged(&s))?.remove(0);
+        let mesh = first_mesh(&ctx.sabotaged(&s))?;
         let angles: Vec<f64> = mesh
             .positions
             .iter()
