@@ -519,9 +519,9 @@ impl Renderer {
     }
 
     /// How many times this renderer has submitted work and waited for it on the calling
-    /// thread: an upload's staged copies (one submission for every 16 MiB of staging, whatever
-    /// the number of meshes), and the one-shot commands of `render` and the like. An engine's
-    /// loop of `submit` and `wait` adds none.
+    /// thread: the staged copies of its uploads and updates (one submission for every 16 MiB
+    /// of staging, whatever the number of meshes; none where the host writes the device's
+    /// memory in place). Frames go through their frame slots and add none.
     pub fn blocking_submissions(&self) -> u64 {
         self.device.blocking_submissions()
     }
