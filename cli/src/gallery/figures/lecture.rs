@@ -204,12 +204,17 @@ pub(super) fn ambient_distance(ctx: &mut Ctx) -> Result<Figure> {
     let far = DVec3::new(1.2, 0.0, 0.5);
     let (a_near, a_far) = (at(ctx, &ambient_only, &a, near), at(ctx, &ambient_only, &a, far));
     let (d_near, d_far) = (at(ctx, &with_diffuse, &d, near), at(ctx, &with_diffuse, &d, far));
-    // The equation's prediction of the diffuse ratio, in f64: at both points the sphere's normal
-    // is +z; each gets cos = n.l over a + b d + c d^2 (a, b, c = 0.2, 0, 1).
+    // The equation's prediction of the diffuse ratio, in f64, at the points the two pixels'
+    // centres show (a pixel's width moves n.l near the light by several per cent): each gets
+    // cos = n.l over a + b d + c d^2 (a, b, c = 0.2, 0, 1).
     let light = DVec3::new(-2.2, 0.0, 1.0);
-    let lit = |p: DVec3| {
+    let lit = |nominal: DVec3| {
+        let centre = DVec3::new(nominal.x, 0.0, 0.0);
+        let pixel = ctx.pixel_of(&with_diffuse, nominal);
+        let p =
+            super::predict::on_sphere(ctx, &with_diffuse, pixel, centre, 0.5).unwrap_or(nominal);
         let to = light - p;
-        (DVec3::Z.dot(to.normalize()), 0.2 + to.length_squared())
+        ((p - centre).normalize().dot(to.normalize()), 0.2 + to.length_squared())
     };
     let ((cos_near, att_near), (cos_far, att_far)) = (lit(near), lit(far));
     let predicted = (cos_near / att_near) / (cos_far / att_far);
@@ -228,7 +233,7 @@ pub(super) fn ambient_distance(ctx: &mut Ctx) -> Result<Figure> {
         files: vec![file],
         claims: vec![
             claim(format!("the ambient part is the same near and far ({} and {})", fmt(a_near), fmt(a_far)), (a_near - a_far).abs() < 1e-4 && a_near > 0.05),
-            claim(format!("the diffuse part is attenuated: near over far {}, the cosines over the attenuation predict {} (within 25 %: the pixel read is not exactly the point), the cosines alone {}", fmt(measured), fmt(predicted), fmt(cosines_alone)), (measured / predicted - 1.0).abs() < 0.25),
+            claim(format!("the diffuse part is attenuated: near over far {}, the cosines over the attenuation predict {} at the points the pixels show (within 5 %), the cosines alone {}", fmt(measured), fmt(predicted), fmt(cosines_alone)), (measured / predicted - 1.0).abs() < 0.05),
         ],
         numbers: vec![n("ambient near", a_near), n("ambient far", a_far), n("with diffuse near", d_near), n("with diffuse far", d_far), n("diffuse near over far, predicted", predicted)],
     })
