@@ -91,10 +91,10 @@ pub fn gouraud_pixels(
     screen: bool,
 ) -> Vec<Option<f64>> {
     let s = ctx.settings(scene);
+    let view_projection = vkshade::model::camera::view_projection(&s.camera, s.width, s.height);
     let to_pixel = |i: u32| {
         let p = glam::Vec3::from(mesh.positions[i as usize]).as_dvec3();
-        let q =
-            vkshade::model::camera::view_projection(&s.camera, s.width, s.height).project_point3(p);
+        let q = view_projection.project_point3(p);
         glam::DVec2::new((q.x + 1.0) / 2.0 * s.width as f64, (q.y + 1.0) / 2.0 * s.height as f64)
     };
     let on_screen = |t: &[u32], x: usize| {
