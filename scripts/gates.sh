@@ -3,7 +3,7 @@
 # a slower candidate on this machine. Each run: --against with the binary against itself,
 # then against itself made 1.3x slower (VKSHADE_TEST_SLOWDOWN=1.3, the candidate's frames
 # only), then --baseline against a bench.csv saved at the start, plain and slowed. Prints one
-# line a run with each gate's exit status (0 passed, 1 a point slower). docs/results.md has
+# line a run with each gate's exit status (0 passed, 1 a point slower) and --against's rounds. docs/results.md has
 # the numbers ("The gates, ten runs each").
 set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -21,5 +21,7 @@ for i in $(seq "$runs"); do
   VKSHADE_TEST_SLOWDOWN=1.3 "$bin" "${sweep[@]}" --against "$bin" -o "$work/slow$i" -q >/dev/null 2>&1; b=$?
   env -u VKSHADE_TEST_SLOWDOWN "$bin" "${sweep[@]}" --baseline "$work/base/bench.csv" -o "$work/bs$i" -q >/dev/null 2>&1; c=$?
   VKSHADE_TEST_SLOWDOWN=1.3 "$bin" "${sweep[@]}" --baseline "$work/base/bench.csv" -o "$work/bslow$i" -q >/dev/null 2>&1; d=$?
-  echo "run $i: against-same $a against-slowed $b baseline-same $c baseline-slowed $d"
+  # The rounds --against took (more than --rounds where a point was undecided).
+  rounds() { awk -F, 'NR == 2 { print $8 }' "$1/against.csv" 2>/dev/null; }
+  echo "run $i: against-same $a ($(rounds "$work/same$i") rounds) against-slowed $b ($(rounds "$work/slow$i") rounds) baseline-same $c baseline-slowed $d"
 done

@@ -6,7 +6,7 @@
 
 use crate::common::batch::{assets, scratch, stderr, vkshade};
 use std::path::Path;
-use vkshade_cli::bench::table::{field, parse};
+use vkshade_cli::bench::table::{parse, records as csv_text};
 
 fn ab(out: &Path, slowdown: Option<&str>) -> std::process::Output {
     let mut command = vkshade();
@@ -15,6 +15,7 @@ fn ab(out: &Path, slowdown: Option<&str>) -> std::process::Output {
         .args(["--shading", "flat,phong", "--specular", "phong", "--tessellation", "16"])
         .args(["--samples", "1", "--sizes", "48x48", "--frames", "10", "--warmup", "2"])
         .args(["--max-seconds", "0.5", "--reference-samples", "1", "--rounds", "6"])
+        .args(["--max-rounds", "10"])
         .arg("--against")
         .arg(env!("CARGO_BIN_EXE_vkshade"))
         .arg("-o")
@@ -26,7 +27,8 @@ fn ab(out: &Path, slowdown: Option<&str>) -> std::process::Output {
     command.output().unwrap()
 }
 
-/// against.csv's rows as (ratio, low, high, slower).
+/// against.csv's rows as (ratio, low, high, slower), each row's rounds and undecided checked:
+/// 6 to 10 rounds, an even number.
 fn ratios(dir: &Path) -> Vec<(f64, f64, f64, bool)> {
     let text = std::fs::read_to_string(dir.join("against.csv")).unwrap();
     let records = parse(&text);
@@ -35,6 +37,10 @@ fn ratios(dir: &Path) -> Vec<(f64, f64, f64, bool)> {
         .iter()
         .map(|cells| {
             let number = |name: &str| cells[at(name)].parse::<f64>().unwrap();
+            let rounds = number("rounds");
+            assert!([6.0, 8.0, 10.0].contains(&rounds), "{cells:?}");
+            let undecided = cells[at("slower")] == "false" && number("ratio_high") > 1.1;
+            assert_eq!(cells[at("undecided")] == "true", undecided, "{cells:?}");
             (
                 number("ratio"),
                 number("ratio_low"),
@@ -131,12 +137,8 @@ fn a_baseline_of_another_device_or_an_older_file_is_refused() {
     );
     let device = header.iter().position(|c| c == "device").unwrap();
     let write = |name: &str, records: &[Vec<String>]| {
-        let text: String = records
-            .iter()
-            .map(|r| r.iter().map(|c| field(c).into_owned()).collect::<Vec<_>>().join(",") + "\n")
-            .collect();
         let path = dir.join(name);
-        std::fs::write(&path, text).unwrap();
+        std::fs::write(&path, csv_text(records)).unwrap();
         path
     };
     let edit = |name: &str, change: &dyn Fn(&mut Vec<String>)| {

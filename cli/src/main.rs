@@ -164,6 +164,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             baseline,
             against,
             rounds,
+            max_rounds,
             max_slowdown,
             json,
             ..
@@ -180,7 +181,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             if let Some(other) = against {
                 let sweep = gate::sweep_arguments(&std::env::args_os().skip(1).collect::<Vec<_>>());
-                let against = gate::Against { other, rounds, max_slowdown, out, json };
+                let max_rounds = max_rounds.unwrap_or(3 * rounds);
+                let against = gate::Against { other, rounds, max_rounds, max_slowdown, out, json };
                 return if gate::run(&against, &sweep)? { Ok(()) } else { Err(Failed.into()) };
             }
             if effects {

@@ -29,8 +29,9 @@ impl<T> Column<T> {
     }
 }
 
-/// The CSV: a header line of the names, then a line per row, every field quoted where it
-/// must be (RFC 4180): a scene whose name holds a comma is one field.
+/// The CSV: a header line of the names, then a line per row, written by the `csv` crate
+/// (RFC 4180: a field is quoted where it must be, so a scene whose name holds a comma is one
+/// field).
 pub fn csv<'a, T: 'a>(columns: &[Column<T>], rows: impl IntoIterator<Item = &'a T>) -> String {
     csv_with(columns, rows, &[])
 }
@@ -43,58 +44,41 @@ pub fn csv_with<'a, T: 'a>(
     shared: &[(&str, String)],
 ) -> String {
     let cells: Vec<Cell<T>> = columns.iter().filter_map(|c| c.csv).collect();
-    let names = cells.iter().map(|c| field(c.0)).chain(shared.iter().map(|c| field(c.0)));
-    let mut out = names.collect::<Vec<_>>().join(",");
-    out.push('\n');
-    let tail: String = shared.iter().map(|c| format!(",{}", field(&c.1))).collect();
-    for row in rows {
-        let line = cells.iter().map(|c| field(&(c.1)(row)).into_owned()).collect::<Vec<_>>();
-        let _ = writeln!(out, "{}{tail}", line.join(","));
-    }
-    out
+    let names = cells.iter().map(|c| c.0.to_string()).chain(shared.iter().map(|c| c.0.to_string()));
+    let header: Vec<String> = names.collect();
+    let lines = rows.into_iter().map(|row| {
+        let own = cells.iter().map(|c| (c.1)(row));
+        own.chain(shared.iter().map(|c| c.1.clone())).collect::<Vec<String>>()
+    });
+    records(std::iter::once(header).chain(lines))
 }
 
-/// One CSV field: as it is, or in double quotes (a quote doubled) where it holds a comma, a
-/// quote or a line break.
-pub fn field(text: &str) -> std::borrow::Cow<'_, str> {
-    if text.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", text.replace('"', "\"\"")).into()
-    } else {
-        text.into()
+/// CSV text of `records`, each a list of fields (the first, the header, is written like any).
+pub fn records<R: IntoIterator<Item = F>, F: AsRef<[u8]>>(
+    records: impl IntoIterator<Item = R>,
+) -> String {
+    let mut writer = ::csv::WriterBuilder::new().flexible(true).from_writer(Vec::new());
+    for record in records {
+        // Into memory, a write cannot fail.
+        let _ = writer.write_record(record);
     }
+    let bytes = writer.into_inner().unwrap_or_default();
+    // Every field came from a `str`, and the writer adds only ASCII.
+    String::from_utf8(bytes).unwrap_or_default()
 }
 
 /// The records of a CSV text (RFC 4180: quoted fields may hold commas, doubled quotes and
-/// line breaks), each a list of fields; blank lines are skipped.
+/// line breaks), each a list of fields, read by the `csv` crate; blank lines are skipped, and
+/// reading stops at a record it cannot read.
 pub fn parse(text: &str) -> Vec<Vec<String>> {
-    let (mut records, mut record, mut field) = (Vec::new(), Vec::new(), String::new());
-    let (mut quoted, mut chars) = (false, text.chars().peekable());
-    while let Some(c) = chars.next() {
-        match (quoted, c) {
-            (true, '"') if chars.peek() == Some(&'"') => {
-                chars.next();
-                field.push('"');
-            }
-            (true, '"') => quoted = false,
-            (true, c) => field.push(c),
-            (false, '"') => quoted = true,
-            (false, ',') => record.push(std::mem::take(&mut field)),
-            (false, '\r') => {}
-            (false, '\n') => {
-                record.push(std::mem::take(&mut field));
-                if record.len() > 1 || !record[0].is_empty() {
-                    records.push(std::mem::take(&mut record));
-                }
-                record.clear();
-            }
-            (false, c) => field.push(c),
-        }
+    let mut reader =
+        ::csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text.as_bytes());
+    let mut out = Vec::new();
+    for record in reader.records() {
+        let Ok(record) = record else { break };
+        out.push(record.iter().map(str::to_string).collect());
     }
-    if !field.is_empty() || !record.is_empty() {
-        record.push(field);
-        records.push(record);
-    }
-    records
+    out
 }
 
 /// A Markdown table: the headings, the rule, then a line per row.

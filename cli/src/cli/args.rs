@@ -179,6 +179,10 @@ pub enum Command {
         /// the interval).
         #[arg(long, default_value_t = 10, requires = "against")]
         rounds: usize,
+        /// Rounds at most for --against: where a point's interval still holds --max-slowdown
+        /// after --rounds, two more at a time up to this (3 x --rounds by default).
+        #[arg(long, value_name = "N", requires = "against")]
+        max_rounds: Option<usize>,
         /// The slowdown --baseline and --against tolerate, as a ratio.
         #[arg(long, value_name = "RATIO", default_value_t = 1.10)]
         max_slowdown: f64,

@@ -114,6 +114,8 @@ pub fn against_baseline(
 pub struct Against {
     pub other: PathBuf,
     pub rounds: usize,
+    /// Rounds at most, where a point's interval still holds `max_slowdown` after `rounds`.
+    pub max_rounds: usize,
     pub max_slowdown: f64,
     pub out: PathBuf,
     pub json: bool,
@@ -121,9 +123,10 @@ pub struct Against {
 
 /// The options `--against` keeps to itself (with a value, or not); the rest of the command
 /// line is the sweep both binaries run.
-const OWN: [(&str, bool); 9] = [
+const OWN: [(&str, bool); 10] = [
     ("--against", true),
     ("--rounds", true),
+    ("--max-rounds", true),
     ("--out", true),
     ("--output", true),
     ("-o", true),
@@ -157,8 +160,11 @@ pub fn sweep_arguments(arguments: &[OsString]) -> Vec<OsString> {
 /// Runs the sweep with this binary (the candidate) and `against.other` (the reference) in
 /// turn, `rounds` times each (A B B A A B ...: neither always first), each a fresh process;
 /// for each point the ratio of the candidate's median to the reference's in each round, and
-/// a bootstrap interval of the median ratio. Ok(false): a point is slower. The candidate's
-/// processes keep `VKSHADE_TEST_SLOWDOWN` (the gate's own test), the reference's do not.
+/// a bootstrap interval of the median ratio. Where no point is slower and a point's interval
+/// still holds `max_slowdown` after `rounds` (the data cannot yet say slower or not), two more
+/// rounds at a time, up to `max_rounds`: a disturbed process or two then weigh less in the
+/// median instead of deciding the verdict. Ok(false): a point is slower. The candidate's processes keep
+/// `VKSHADE_TEST_SLOWDOWN` (the gate's own test), the reference's do not.
 pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
     if !(against.max_slowdown.is_finite() && against.max_slowdown > 0.0) {
         return Err(anyhow!(
@@ -169,17 +175,27 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
     if against.rounds < 2 {
         return Err(anyhow!("--rounds: expected at least 2, found {}", against.rounds));
     }
+    if against.max_rounds < against.rounds {
+        return Err(anyhow!(
+            "--max-rounds: expected at least --rounds ({}), found {}",
+            against.rounds,
+            against.max_rounds
+        ));
+    }
     let candidate = std::env::current_exe()?;
     std::fs::create_dir_all(&against.out).map_err(|e| anyhow!("{}: {e}", against.out.display()))?;
     let work = Work(tempdir(&against.out)?);
-    let mut medians: HashMap<Vec<String>, [Vec<f64>; 2]> = HashMap::new();
+    let mut medians = HashMap::new();
     let mut order: Vec<Vec<String>> = Vec::new();
-    for round in 0..against.rounds {
+    type Medians = HashMap<Vec<String>, [Vec<f64>; 2]>;
+    let run_round = |round: usize, medians: &mut Medians, order: &mut Vec<Vec<String>>| {
         let sides = if round % 2 == 0 { [1, 0] } else { [0, 1] };
         for side in sides {
             let binary = if side == 0 { &candidate } else { &against.other };
             let dir = work.0.join(format!("{}-{round}", ["candidate", "reference"][side]));
             let rows = sweep_once(binary, sweep, &dir, side == 1)?;
+            // Each run's files are read; keeping them would grow the folder with the rounds.
+            let _ = std::fs::remove_dir_all(&dir);
             for row in rows {
                 let key = point_key(&row);
                 let Some(ms) = number(&row, "wall_ms_median") else { continue };
@@ -190,39 +206,50 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
                 entry[side].push(ms);
             }
         }
+        anyhow::Ok(())
+    };
+    for round in 0..against.rounds {
+        run_round(round, &mut medians, &mut order)?;
+    }
+    let mut rounds = against.rounds;
+    // Until the exit status is known: a point slower, or every point shown not to be.
+    while rounds + 2 <= against.max_rounds && {
+        let points = verdicts(&medians, &order, rounds, against.max_slowdown);
+        !points.iter().any(|v| v.slower) && points.iter().any(|v| v.undecided())
+    } {
+        run_round(rounds, &mut medians, &mut order)?;
+        run_round(rounds + 1, &mut medians, &mut order)?;
+        rounds += 2;
     }
     drop(work);
-    let mut table = String::from(
-        "scene,model,specular,tessellation,samples,width,height,rounds,candidate_ms,reference_ms,ratio,ratio_low,ratio_high,slower\n",
-    );
-    let (mut compared, mut slower) = (0, 0);
-    for key in &order {
-        let [ours, theirs] = &medians[key];
-        if ours.len() != against.rounds || theirs.len() != against.rounds {
-            continue;
+    let points = verdicts(&medians, &order, rounds, against.max_slowdown);
+    let header = "scene,model,specular,tessellation,samples,width,height,rounds,candidate_ms,reference_ms,ratio,ratio_low,ratio_high,slower,undecided";
+    let mut table = vec![header.split(',').map(String::from).collect::<Vec<_>>()];
+    let slower = points.iter().filter(|p| p.slower).count();
+    for point in &points {
+        let Verdict { ratio, low, high, slower: is_slower, .. } = *point;
+        let mut record = point.key.to_vec();
+        record.push(rounds.to_string());
+        for value in [point.candidate_ms, point.reference_ms, ratio, low, high] {
+            record.push(format!("{value:.4}"));
         }
-        let ratios: Vec<f64> = ours.iter().zip(theirs).map(|(a, b)| a / b).collect();
-        let (ratio, low, high) = bootstrap_median(&ratios);
-        let is_slower = low > against.max_slowdown;
-        compared += 1;
-        slower += is_slower as usize;
-        let fields: Vec<String> =
-            key.iter().map(|k| vkshade_cli::bench::table::field(k).into_owned()).collect();
-        table += &format!(
-            "{},{},{:.4},{:.4},{ratio:.4},{low:.4},{high:.4},{is_slower}\n",
-            fields.join(","),
-            against.rounds,
-            median(ours),
-            median(theirs)
-        );
+        record.extend([is_slower, point.undecided()].map(|b| b.to_string()));
+        table.push(record);
         if is_slower {
             eprintln!(
                 "slower: {}: {ratio:.2}x the reference (95% interval {low:.2}-{high:.2}x, over {:.2}x)",
-                key.join(" "),
+                point.key.join(" "),
+                against.max_slowdown
+            );
+        } else if point.undecided() {
+            eprintln!(
+                "warning: undecided after {rounds} rounds: {}: {ratio:.2}x the reference (95% interval {low:.2}-{high:.2}x holds {:.2}x); not counted as slower",
+                point.key.join(" "),
                 against.max_slowdown
             );
         }
     }
+    let compared = points.len();
     if compared == 0 {
         return Err(anyhow!(
             "--against {}: no point measured by both binaries in every round",
@@ -230,22 +257,70 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
         ));
     }
     let path = against.out.join("against.csv");
-    std::fs::write(&path, table).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    std::fs::write(&path, vkshade_cli::bench::table::records(table))
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     if against.json {
         println!(
             "{}",
-            serde_json::json!({"against": against.other.display().to_string(), "rounds": against.rounds, "compared": compared, "slower": slower, "max_slowdown": against.max_slowdown})
+            serde_json::json!({"against": against.other.display().to_string(), "rounds": rounds, "compared": compared, "slower": slower, "max_slowdown": against.max_slowdown})
         );
     } else {
         println!(
-            "against {}: {compared} point(s) compared over {} rounds, {slower} slower than {:.2}x; ratios in {}",
+            "against {}: {compared} point(s) compared over {rounds} rounds, {slower} slower than {:.2}x; ratios in {}",
             against.other.display(),
-            against.rounds,
             against.max_slowdown,
             path.display()
         );
     }
     Ok(slower == 0)
+}
+
+/// One point's ratio over the rounds so far.
+struct Verdict<'a> {
+    key: &'a [String],
+    candidate_ms: f64,
+    reference_ms: f64,
+    ratio: f64,
+    low: f64,
+    high: f64,
+    slower: bool,
+    max_slowdown: f64,
+}
+
+impl Verdict<'_> {
+    /// The interval holds the limit: neither slower nor shown not to be.
+    fn undecided(&self) -> bool {
+        !self.slower && self.high > self.max_slowdown
+    }
+}
+
+/// Each point measured by both binaries in every one of `rounds`, in the sweep's order.
+fn verdicts<'a>(
+    medians: &HashMap<Vec<String>, [Vec<f64>; 2]>,
+    order: &'a [Vec<String>],
+    rounds: usize,
+    max_slowdown: f64,
+) -> Vec<Verdict<'a>> {
+    let mut out = Vec::new();
+    for key in order {
+        let [ours, theirs] = &medians[key];
+        if ours.len() != rounds || theirs.len() != rounds {
+            continue;
+        }
+        let ratios: Vec<f64> = ours.iter().zip(theirs).map(|(a, b)| a / b).collect();
+        let (ratio, low, high) = bootstrap_median(&ratios);
+        out.push(Verdict {
+            key,
+            candidate_ms: median(ours),
+            reference_ms: median(theirs),
+            ratio,
+            low,
+            high,
+            slower: low > max_slowdown,
+            max_slowdown,
+        });
+    }
+    out
 }
 
 /// The runs' folder, removed however the gate ends (a run that failed included).
@@ -325,4 +400,34 @@ pub fn bootstrap_median(values: &[f64]) -> (f64, f64, f64) {
     medians.sort_by(f64::total_cmp);
     let at = |q: f64| medians[((q * RESAMPLES as f64) as usize).min(RESAMPLES - 1)];
     (median(values), at(0.025), at(0.975))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(candidate: &[f64], reference: &[f64]) -> HashMap<Vec<String>, [Vec<f64>; 2]> {
+        HashMap::from([(vec!["p".to_string()], [candidate.to_vec(), reference.to_vec()])])
+    }
+
+    #[test]
+    fn an_interval_that_holds_the_limit_is_undecided_and_more_rounds_decide_it() {
+        let order = vec![vec!["p".to_string()]];
+        // Ratios of 1.3 with three rounds disturbed to 0.9: the interval reaches under 1.1.
+        let (mut ours, mut theirs) = (vec![1.3; 7], vec![1.0; 7]);
+        ours.extend([0.9; 3]);
+        theirs.extend([1.0; 3]);
+        let v = verdicts(&point(&ours, &theirs), &order, 10, 1.1);
+        assert!(!v[0].slower && v[0].undecided(), "{} {}", v[0].low, v[0].high);
+        // Ten more undisturbed rounds: the three weigh less and the point is slower.
+        ours.extend([1.3; 10]);
+        theirs.extend([1.0; 10]);
+        let v = verdicts(&point(&ours, &theirs), &order, 20, 1.1);
+        assert!(v[0].slower && !v[0].undecided(), "{} {}", v[0].low, v[0].high);
+        // The same binary: decided, not slower, at once.
+        let v = verdicts(&point(&[1.0, 1.02, 0.98, 1.01], &[1.0; 4]), &order, 4, 1.1);
+        assert!(!v[0].slower && !v[0].undecided());
+        // A point missing a round is not compared.
+        assert!(verdicts(&point(&[1.0; 3], &[1.0; 4]), &order, 4, 1.1).is_empty());
+    }
 }

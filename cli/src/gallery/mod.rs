@@ -320,7 +320,7 @@ pub fn write_pages(gallery: &Gallery, dir: &Path) -> Result<()> {
         gallery.machine,
         t = gallery.tile
     );
-    let mut csv = String::from("figure,number,value\n");
+    let mut numbers = vec![["figure", "number", "value"].map(String::from)];
     for f in &gallery.figures {
         let _ = writeln!(html, "<h2 id=\"{}\">{}</h2>", f.name, html_escape(f.title));
         let _ = writeln!(md, "## {}\n", f.title);
@@ -346,9 +346,7 @@ pub fn write_pages(gallery: &Gallery, dir: &Path) -> Result<()> {
             let v = format_value(n.value);
             let _ = writeln!(html, "<tr><td>{}</td><td>{v}</td></tr>", html_escape(&n.name));
             let _ = writeln!(md, "| {} | {v} |", n.name);
-            let field = crate::bench::table::field;
-            let (figure, number) = (field(f.name), field(&n.name));
-            let _ = writeln!(csv, "{figure},{number},{:e}", n.value);
+            numbers.push([f.name.to_string(), n.name.clone(), format!("{:e}", n.value)]);
         }
         html.push_str("</table>\n");
         md.push('\n');
@@ -357,6 +355,7 @@ pub fn write_pages(gallery: &Gallery, dir: &Path) -> Result<()> {
         md.push_str(&matrix_markdown(gallery));
     }
     html.push_str("</body>\n</html>\n");
+    let csv = crate::bench::table::records(numbers);
     for (name, text) in [("index.html", html), ("gallery.md", md), ("numbers.csv", csv)] {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
