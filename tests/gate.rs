@@ -58,6 +58,16 @@ fn the_ab_gate_passes_the_same_binary_and_fails_a_slower_one() {
     assert!(same.status.success(), "{}", stderr(&same));
     let rows = ratios(&dir.join("same"));
     assert_eq!(rows.len(), 2);
+    // Each row says what ran: the candidate's machine and commit, the reference's commit.
+    let records = parse(&std::fs::read_to_string(dir.join("same/against.csv")).unwrap());
+    let at = |name: &str| records[0].iter().position(|h| h == name).expect(name);
+    for row in &records[1..] {
+        for name in ["version", "device", "driver", "host", "threads", "date", "reference_version"]
+        {
+            assert!(!row[at(name)].is_empty(), "{name}: {row:?}");
+        }
+        assert_eq!(row[at("commit")], row[at("reference_commit")], "{row:?}");
+    }
     for (ratio, low, high, slower) in &rows {
         assert!(low <= ratio && ratio <= high && !slower, "{rows:?}");
         assert!(*low <= 1.1, "{rows:?}");

@@ -119,7 +119,7 @@ pub fn run_line(machine: &vkshade::tools::bench::Machine) -> String {
 }
 
 /// Now, as `2026-12-24T06:30:00Z`.
-fn utc_now() -> String {
+pub fn utc_now() -> String {
     let seconds = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());

@@ -185,10 +185,8 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
     let candidate = std::env::current_exe()?;
     std::fs::create_dir_all(&against.out).map_err(|e| anyhow!("{}: {e}", against.out.display()))?;
     let work = Work(tempdir(&against.out)?);
-    let mut medians = HashMap::new();
-    let mut order: Vec<Vec<String>> = Vec::new();
-    type Medians = HashMap<Vec<String>, [Vec<f64>; 2]>;
-    let run_round = |round: usize, medians: &mut Medians, order: &mut Vec<Vec<String>>| {
+    let mut runs = Runs::default();
+    let run_round = |round: usize, runs: &mut Runs| {
         let sides = if round % 2 == 0 { [1, 0] } else { [0, 1] };
         for side in sides {
             let binary = if side == 0 { &candidate } else { &against.other };
@@ -196,11 +194,14 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
             let rows = sweep_once(binary, sweep, &dir, side == 1)?;
             // Each run's files are read; keeping them would grow the folder with the rounds.
             let _ = std::fs::remove_dir_all(&dir);
+            if runs.machine[side].is_empty() {
+                runs.machine[side] = rows.first().cloned().unwrap_or_default();
+            }
             for row in rows {
                 let key = point_key(&row);
                 let Some(ms) = number(&row, "wall_ms_median") else { continue };
-                let entry = medians.entry(key.clone()).or_insert_with(|| {
-                    order.push(key);
+                let entry = runs.medians.entry(key.clone()).or_insert_with(|| {
+                    runs.order.push(key);
                     [Vec::new(), Vec::new()]
                 });
                 entry[side].push(ms);
@@ -209,22 +210,34 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
         anyhow::Ok(())
     };
     for round in 0..against.rounds {
-        run_round(round, &mut medians, &mut order)?;
+        run_round(round, &mut runs)?;
     }
     let mut rounds = against.rounds;
     // Until the exit status is known: a point slower, or every point shown not to be.
     while rounds + 2 <= against.max_rounds && {
-        let points = verdicts(&medians, &order, rounds, against.max_slowdown);
+        let points = verdicts(&runs.medians, &runs.order, rounds, against.max_slowdown);
         !points.iter().any(|v| v.slower) && points.iter().any(|v| v.undecided())
     } {
-        run_round(rounds, &mut medians, &mut order)?;
-        run_round(rounds + 1, &mut medians, &mut order)?;
+        run_round(rounds, &mut runs)?;
+        run_round(rounds + 1, &mut runs)?;
         rounds += 2;
     }
     drop(work);
-    let points = verdicts(&medians, &order, rounds, against.max_slowdown);
+    let points = verdicts(&runs.medians, &runs.order, rounds, against.max_slowdown);
     let header = "scene,model,specular,tessellation,samples,width,height,rounds,candidate_ms,reference_ms,ratio,ratio_low,ratio_high,slower,undecided";
     let mut table = vec![header.split(',').map(String::from).collect::<Vec<_>>()];
+    // What ran: the candidate's version, commit, machine and date, the reference's version and
+    // commit, the same on every row (as every bench CSV carries its run).
+    let date = vkshade_cli::bench::report::utc_now();
+    let mut run: Vec<(String, String)> = MACHINE
+        .iter()
+        .map(|&c| (c.to_string(), cell(&runs.machine[0], c).unwrap_or_default().to_string()))
+        .collect();
+    run.push(("date".to_string(), date));
+    for c in ["version", "commit"] {
+        run.push((format!("reference_{c}"), cell(&runs.machine[1], c).unwrap_or_default().into()));
+    }
+    table[0].extend(run.iter().map(|(name, _)| name.clone()));
     let slower = points.iter().filter(|p| p.slower).count();
     for point in &points {
         let Verdict { ratio, low, high, slower: is_slower, .. } = *point;
@@ -234,6 +247,7 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
             record.push(format!("{value:.4}"));
         }
         record.extend([is_slower, point.undecided()].map(|b| b.to_string()));
+        record.extend(run.iter().map(|(_, value)| value.clone()));
         table.push(record);
         if is_slower {
             eprintln!(
@@ -262,7 +276,7 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
     if against.json {
         println!(
             "{}",
-            serde_json::json!({"against": against.other.display().to_string(), "rounds": rounds, "compared": compared, "slower": slower, "max_slowdown": against.max_slowdown})
+            serde_json::json!({"against": against.other.display().to_string(), "rounds": rounds, "compared": compared, "slower": slower, "max_slowdown": against.max_slowdown, "run": run.iter().map(|(k, v)| (k.clone(), serde_json::Value::from(v.as_str()))).collect::<serde_json::Map<_, _>>()})
         );
     } else {
         println!(
@@ -273,6 +287,18 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
         );
     }
     Ok(slower == 0)
+}
+
+/// The columns of a bench.csv that say what ran it and where.
+const MACHINE: [&str; 6] = ["version", "commit", "device", "driver", "host", "threads"];
+
+/// What the rounds so far measured: each point's medians (the candidate's, the reference's) in
+/// the order the sweep first gave them, and each side's first row (its machine columns).
+#[derive(Default)]
+struct Runs {
+    medians: HashMap<Vec<String>, [Vec<f64>; 2]>,
+    order: Vec<Vec<String>>,
+    machine: [Row; 2],
 }
 
 /// One point's ratio over the rounds so far.
