@@ -101,7 +101,7 @@ fn the_ab_gate_passes_the_same_binary_and_fails_a_slower_one() {
 #[test]
 fn a_baseline_of_another_device_or_an_older_file_is_refused() {
     let dir = scratch("gate-baseline");
-    let sweep_slowed = |out: &Path, baseline: Option<&Path>, slowdown: Option<&str>| {
+    let sweep_slowed = |out: &Path, baselines: &[&Path], slowdown: Option<&str>| {
         let mut command = vkshade();
         command.env_remove("VKSHADE_TEST_SLOWDOWN");
         if let Some(factor) = slowdown {
@@ -115,12 +115,12 @@ fn a_baseline_of_another_device_or_an_older_file_is_refused() {
             .args(["--samples", "1", "--sizes", "32x32", "--frames", "20", "--max-seconds", "0"])
             .args(["--reference-samples", "1", "-o"])
             .arg(out);
-        if let Some(path) = baseline {
+        for path in baselines {
             command.arg("--baseline").arg(path);
         }
         command.output().unwrap()
     };
-    let sweep = |out: &Path, baseline: Option<&Path>| sweep_slowed(out, baseline, None);
+    let sweep = |out: &Path, baseline: Option<&Path>| sweep_slowed(out, baseline.as_slice(), None);
     let first = sweep(&dir.join("first"), None);
     assert!(first.status.success(), "{}", stderr(&first));
     let csv = std::fs::read_to_string(dir.join("first/bench.csv")).unwrap();
@@ -136,9 +136,9 @@ fn a_baseline_of_another_device_or_an_older_file_is_refused() {
         "{}",
         stderr(&same)
     );
-    assert!(String::from_utf8_lossy(&same.stdout).contains("baseline: 1 point(s) compared"));
+    assert!(String::from_utf8_lossy(&same.stdout).contains("baseline: 1 point(s) compared with 1"));
     // A renderer five times slower (its frames, not the floor's): caught by the multiple.
-    let slowed = sweep_slowed(&dir.join("slowed"), Some(&dir.join("first/bench.csv")), Some("5"));
+    let slowed = sweep_slowed(&dir.join("slowed"), &[&dir.join("first/bench.csv")], Some("5"));
     assert_eq!(slowed.status.code(), Some(1), "{}", stderr(&slowed));
     assert!(
         stderr(&slowed).contains("slower: sphere_phong flat phong 8 1 32 32"),
@@ -156,6 +156,28 @@ fn a_baseline_of_another_device_or_an_older_file_is_refused() {
         records[1..].iter_mut().for_each(change);
         write(name, &records)
     };
+    // Several saved runs: the highest bound of theirs is the baseline's. A run saved five times
+    // faster alone makes this one slower; beside a run saved ten times slower, it does not.
+    let scaled = |name: &str, factor: f64| {
+        let columns = ["floor_multiple_paired", "floor_multiple_low", "floor_multiple_high"];
+        let at: Vec<usize> =
+            columns.iter().map(|c| header.iter().position(|h| h == c).unwrap()).collect();
+        edit(name, &|cells| {
+            for &i in &at {
+                cells[i] = (cells[i].parse::<f64>().unwrap() * factor).to_string();
+            }
+        })
+    };
+    let (fast, slow) = (scaled("fast.csv", 0.2), scaled("slow.csv", 10.0));
+    let alone = sweep(&dir.join("fast"), Some(&fast));
+    assert_eq!(alone.status.code(), Some(1), "{}", stderr(&alone));
+    let both = sweep_slowed(&dir.join("both"), &[&fast, &slow], None);
+    assert!(both.status.success(), "{}", stderr(&both));
+    assert!(
+        String::from_utf8_lossy(&both.stdout).contains("compared with 2 saved run(s), 0 slower"),
+        "{}",
+        String::from_utf8_lossy(&both.stdout)
+    );
     let other = edit("other-device.csv", &|cells| cells[device] = "Some Other GPU".into());
     let refused = sweep(&dir.join("other"), Some(&other));
     assert_eq!(refused.status.code(), Some(1), "{}", stderr(&refused));

@@ -166,9 +166,11 @@ pub enum Command {
         engine: bool,
         /// Compare with a saved bench.csv of the same device and driver, point by point, by
         /// each point's multiple of the floor measured in its own run; exit with status 1 if
-        /// even the interval's lower bound of a point's slowdown is over --max-slowdown.
+        /// even the interval's lower bound of a point's slowdown is over --max-slowdown. Given
+        /// again (several saved runs), the runs' highest bound is the baseline's: a run made in
+        /// a quiet moment then does not make the next ones look slower.
         #[arg(long, value_name = "OLD.csv", conflicts_with_all = ["effects", "engine"])]
-        baseline: Option<PathBuf>,
+        baseline: Vec<PathBuf>,
         /// An A/B gate: run the sweep with this binary and OTHER (another vkshade) in turn,
         /// --rounds times each, in fresh processes; exit with status 1 where a point's ratio
         /// (this over OTHER) has a 95% bootstrap interval wholly above --max-slowdown. Writes

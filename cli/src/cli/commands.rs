@@ -285,7 +285,8 @@ fn progress() -> Progress {
 
 /// What `bench` does with the report beyond writing it.
 pub struct BenchOptions {
-    pub baseline: Option<PathBuf>,
+    /// Saved runs to compare with (none: no comparison).
+    pub baseline: Vec<PathBuf>,
     pub max_slowdown: f64,
     pub json: bool,
 }
@@ -313,7 +314,11 @@ pub fn bench(
     options: &BenchOptions,
 ) -> anyhow::Result<bool> {
     // The baseline is read first: a missing one fails before the sweep, not after.
-    let baseline = options.baseline.as_deref().map(super::gate::read_baseline).transpose()?;
+    let baseline: Vec<_> = options
+        .baseline
+        .iter()
+        .map(|path| super::gate::read_baseline(path).map(|rows| (path.clone(), rows)))
+        .collect::<anyhow::Result<_>>()?;
     if !(options.max_slowdown.is_finite() && options.max_slowdown > 0.0) {
         return Err(anyhow!(
             "--max-slowdown: expected a positive ratio, found {}",
@@ -367,12 +372,13 @@ pub fn bench(
         }
     }
     let mut slower = 0;
-    if let (Some(old), Some(path)) = (&baseline, &options.baseline) {
+    if !baseline.is_empty() {
         let compared;
-        (compared, slower) = super::gate::against_baseline(path, old, &rows, options.max_slowdown)?;
+        (compared, slower) = super::gate::against_baseline(&baseline, &rows, options.max_slowdown)?;
         if !options.json {
             println!(
-                "baseline: {compared} point(s) compared, {slower} slower than {:.2}x",
+                "baseline: {compared} point(s) compared with {} saved run(s), {slower} slower than {:.2}x",
+                baseline.len(),
                 options.max_slowdown
             );
         }

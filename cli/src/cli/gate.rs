@@ -61,40 +61,60 @@ pub fn read_baseline(path: &Path) -> anyhow::Result<Vec<Row>> {
 /// The points slower than `max_slowdown` allows against the baseline, said on stderr, and
 /// how many were compared. The floor multiple (each round's frame over the same round's floor
 /// frame, `Point::multiple`) with its interval, now against then: slower where even its lower
-/// bound, now's low over then's high, is over `max_slowdown`.
+/// bound, now's low over then's high, is over `max_slowdown`. With several saved runs, then's
+/// high is the highest of theirs and then the median of their medians: a single run's interval
+/// says nothing of how far the next run, minutes later on a shared machine, may move.
 pub fn against_baseline(
-    path: &Path,
-    old: &[Row],
+    saved: &[(PathBuf, Vec<Row>)],
     rows: &[Row],
     max_slowdown: f64,
 ) -> anyhow::Result<(usize, usize)> {
-    for column in ["device", "driver"] {
-        let (then, now) =
-            (old.first().and_then(|r| cell(r, column)), rows.first().and_then(|r| cell(r, column)));
-        if then != now {
-            return Err(anyhow!(
-                "--baseline {}: measured with {column} {:?}, this run with {:?}: times of another {column} say nothing of this change",
-                path.display(),
-                then.unwrap_or_default(),
-                now.unwrap_or_default()
-            ));
+    for (path, old) in saved {
+        for column in ["device", "driver"] {
+            let (then, now) = (
+                old.first().and_then(|r| cell(r, column)),
+                rows.first().and_then(|r| cell(r, column)),
+            );
+            if then != now {
+                return Err(anyhow!(
+                    "--baseline {}: measured with {column} {:?}, this run with {:?}: times of another {column} say nothing of this change",
+                    path.display(),
+                    then.unwrap_or_default(),
+                    now.unwrap_or_default()
+                ));
+            }
         }
     }
-    // The baseline's points by key, once: a search of it per point was quadratic.
-    let before_of: HashMap<_, _> = old.iter().rev().map(|r| (point_key(r), r)).collect();
+    // The saved points by key, once: a search of them per point was quadratic. Each key's
+    // (medians, highest high) over the saved runs (a run's first row of a key counts).
+    let mut before_of: HashMap<Vec<String>, (Vec<f64>, f64)> = HashMap::new();
+    for (_, old) in saved {
+        let mut seen = std::collections::HashSet::new();
+        for r in old {
+            let key = point_key(r);
+            let (Some(then), Some(high)) =
+                (number(r, "floor_multiple_paired"), number(r, "floor_multiple_high"))
+            else {
+                continue;
+            };
+            if seen.insert(key.clone()) {
+                let entry = before_of.entry(key).or_insert((Vec::new(), f64::NEG_INFINITY));
+                entry.0.push(then);
+                entry.1 = entry.1.max(high);
+            }
+        }
+    }
     let (mut compared, mut slower) = (0, 0);
     for row in rows {
         let key = point_key(row);
-        let Some(before) = before_of.get(&key) else { continue };
-        let (Some(now_low), Some(now), Some(then_high), Some(then)) = (
-            number(row, "floor_multiple_low"),
-            number(row, "floor_multiple_paired"),
-            number(before, "floor_multiple_high"),
-            number(before, "floor_multiple_paired"),
-        ) else {
+        let Some((thens, then_high)) = before_of.get(&key) else { continue };
+        let (Some(now_low), Some(now)) =
+            (number(row, "floor_multiple_low"), number(row, "floor_multiple_paired"))
+        else {
             continue;
         };
         compared += 1;
+        let then = median(thens);
         let at_least = now_low / then_high;
         if at_least > max_slowdown {
             slower += 1;
