@@ -579,9 +579,8 @@ fn bench_json_matches_its_csv_and_a_baseline_gates_on_slowdowns() {
     let slow = scaled(100.0);
     let passed = sweep(&dir.join("third"), &["--baseline", slow.to_str().unwrap()]);
     assert!(passed.status.success(), "{}", stderr(&passed));
-    assert!(
-        String::from_utf8_lossy(&passed.stdout).contains("baseline: 2 point(s) compared, 0 slower")
-    );
+    assert!(String::from_utf8_lossy(&passed.stdout)
+        .contains("baseline: 2 point(s) compared with 1 saved run(s), 0 slower"));
     // Too few frames earn a warning.
     let few = vkshade()
         .args(["bench", "--frames", "1", "--warmup", "0", "--sizes", "8x8", "--out"])
