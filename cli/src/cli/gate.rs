@@ -183,8 +183,8 @@ pub fn sweep_arguments(arguments: &[OsString]) -> Vec<OsString> {
 /// a bootstrap interval of the median ratio. Where no point is slower and a point's interval
 /// still holds `max_slowdown` after `rounds` (the data cannot yet say slower or not), two more
 /// rounds at a time, up to `max_rounds`: a disturbed process or two then weigh less in the
-/// median instead of deciding the verdict. Ok(false): a point is slower. The candidate's processes keep
-/// `VKSHADE_TEST_SLOWDOWN` (the gate's own test), the reference's do not.
+/// median instead of deciding the verdict. Ok(false): a point is slower. The candidate's
+/// processes keep `VKSHADE_TEST_SLOWDOWN` (the gate's own test), the reference's do not.
 pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
     if !(against.max_slowdown.is_finite() && against.max_slowdown > 0.0) {
         return Err(anyhow!(
@@ -312,11 +312,14 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
 /// The columns of a bench.csv that say what ran it and where.
 const MACHINE: [&str; 6] = ["version", "commit", "device", "driver", "host", "threads"];
 
+/// Each point's medians of the rounds so far: the candidate's, the reference's.
+type Medians = HashMap<Vec<String>, [Vec<f64>; 2]>;
+
 /// What the rounds so far measured: each point's medians (the candidate's, the reference's) in
 /// the order the sweep first gave them, and each side's first row (its machine columns).
 #[derive(Default)]
 struct Runs {
-    medians: HashMap<Vec<String>, [Vec<f64>; 2]>,
+    medians: Medians,
     order: Vec<Vec<String>>,
     machine: [Row; 2],
 }
@@ -342,7 +345,7 @@ impl Verdict<'_> {
 
 /// Each point measured by both binaries in every one of `rounds`, in the sweep's order.
 fn verdicts<'a>(
-    medians: &HashMap<Vec<String>, [Vec<f64>; 2]>,
+    medians: &Medians,
     order: &'a [Vec<String>],
     rounds: usize,
     max_slowdown: f64,
@@ -452,7 +455,7 @@ pub fn bootstrap_median(values: &[f64]) -> (f64, f64, f64) {
 mod tests {
     use super::*;
 
-    fn point(candidate: &[f64], reference: &[f64]) -> HashMap<Vec<String>, [Vec<f64>; 2]> {
+    fn point(candidate: &[f64], reference: &[f64]) -> Medians {
         HashMap::from([(vec!["p".to_string()], [candidate.to_vec(), reference.to_vec()])])
     }
 

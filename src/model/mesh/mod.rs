@@ -265,20 +265,14 @@ fn inside_out(topology: &Topology) -> bool {
         (sum, area, volume)
     };
     // On every core for a large mesh (1M triangles: 14 ms on one here).
-    let per = topology.triangles.len().div_ceil(crate::threads::cpu_threads().max(1)).max(1 << 16);
-    let parts: Vec<(DVec3, f64, f64)> = std::thread::scope(|scope| {
-        let handles: Vec<_> = topology
-            .triangles
-            .chunks(per)
-            .map(|chunk| std::thread::Builder::new().spawn_scoped(scope, move || sums(chunk)))
-            .collect();
-        let chunks = topology.triangles.chunks(per);
-        // Where no thread could be made (or one failed), this thread sums that chunk itself.
-        handles
-            .into_iter()
-            .zip(chunks)
-            .map(|(h, chunk)| h.ok().and_then(|h| h.join().ok()).unwrap_or_else(|| sums(chunk)))
-            .collect()
+    let chunks = match topology.triangles.len() >= 1 << 16 {
+        true => crate::threads::cpu_threads().max(1),
+        false => 1,
+    };
+    let per = topology.triangles.len().div_ceil(chunks).max(1);
+    let mut parts = vec![(DVec3::ZERO, 0.0, 0.0); chunks];
+    crate::threads::fill(&mut parts, 1, |k| {
+        sums(topology.triangles.chunks(per).nth(k).unwrap_or_default())
     });
     let (sum, area, volume) = parts
         .into_iter()
