@@ -299,6 +299,9 @@ fn bounded_mutation_fuzz_of_the_obj_loader() {
     seeds.push(
         b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1\nf -3 -2 -1\n".to_vec(),
     );
+    // Vertex colours, one point in two colours, a vertex without one.
+    seeds
+        .push(b"v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0\nv 0 0 0 0 0 1\nf 1 2 3\nf 4 2 3\n".to_vec());
     // The goblet is large; fuzz mostly the small seeds.
     seeds.retain(|s| s.len() < 20_000);
     fuzz("obj", &seeds, 4000, vkshade::tools::fuzzing::obj);

@@ -46,6 +46,15 @@ pub fn obj(bytes: &[u8]) -> Option<String> {
             if !topology.positions.iter().all(|p| p.is_finite()) {
                 return Some("a non-finite position was accepted".into());
             }
+            if let Some(colors) = &topology.corner_colors {
+                if colors.len() != topology.triangles.len() {
+                    return Some("corner colours for another count of triangles".into());
+                }
+                let colour = |c: &f32| c.is_finite() && *c >= 0.0;
+                if !colors.iter().flatten().flatten().all(colour) {
+                    return Some("a colour below 0 or not finite was accepted".into());
+                }
+            }
             None
         }
         Err(e) => problem_with(&e.to_string(), "fuzz.obj"),

@@ -50,6 +50,8 @@ struct Triangle {
     object: usize,
     /// Its face group's own material (an OBJ's `usemtl`); None: the object's.
     material: Option<crate::model::Material>,
+    /// Its corners' vertex colours, where the mesh has them.
+    colors: Option<[DVec3; 3]>,
 }
 
 #[derive(Clone, Copy)]
@@ -60,6 +62,8 @@ struct Hit<'a> {
     material: Option<&'a crate::model::Material>,
     normal: DVec3,
     front: bool,
+    /// The vertex colours interpolated here (perspective-correctly), multiplying k_a and k_d.
+    tint: Option<DVec3>,
 }
 
 struct Camera {
@@ -170,7 +174,10 @@ pub fn render_with_progress(
                         )
                     });
                     let face = crate::model::mesh::face_normal(p[0], p[1], p[2]);
-                    triangles.push(Triangle { p, n, face, object: index, material });
+                    let colors = mesh.has_colors().then(|| {
+                        [0, 1, 2].map(|k| glam::Vec3::from(mesh.colors[t[k] as usize]).as_dvec3())
+                    });
+                    triangles.push(Triangle { p, n, face, object: index, material, colors });
                 }
             }
         }
@@ -236,6 +243,12 @@ pub fn render_with_progress(
                                 };
                                 let material =
                                     hit.material.unwrap_or(&scene.objects[hit.object].material);
+                                let tinted = hit.tint.map(|c| crate::model::Material {
+                                    ambient: material.ambient * c,
+                                    diffuse: material.diffuse * c,
+                                    ..*material
+                                });
+                                let material = tinted.as_ref().unwrap_or(material);
                                 let n = flip * hit.normal;
                                 lighting::shade_visible(
                                     p,
@@ -343,7 +356,14 @@ fn trace_exact(
                 }
                 keep(
                     slot,
-                    Hit { t: crossing.t, object: surface.object, material: None, normal, front },
+                    Hit {
+                        t: crossing.t,
+                        object: surface.object,
+                        material: None,
+                        normal,
+                        front,
+                        tint: None,
+                    },
                 );
                 break;
             }
@@ -427,6 +447,7 @@ fn rasterise<'a>(
                     continue;
                 }
                 let n = unit_or_zero(tri.n[0] * bary[0] + tri.n[1] * bary[1] + tri.n[2] * bary[2]);
+                let tint = tri.colors.map(|c| c[0] * bary[0] + c[1] * bary[1] + c[2] * bary[2]);
                 let slot = &mut rows[(y - first_row) * grid.width + x];
                 keep(
                     slot,
@@ -436,6 +457,7 @@ fn rasterise<'a>(
                         material: tri.material.as_ref(),
                         normal: n,
                         front: front_facing,
+                        tint,
                     },
                 );
             }

@@ -12,6 +12,9 @@ pub struct Mesh {
     pub positions: Vec<[f32; 3]>,
     /// One unit normal per vertex, or none (flat shading needs none).
     pub normals: Vec<[f32; 3]>,
+    /// One linear RGB colour per vertex multiplying the material's k_a and k_d (an OBJ's
+    /// `v x y z r g b`), or none: the material as it is.
+    pub colors: Vec<[f32; 3]>,
     /// Counter-clockwise triangles, three indices each.
     pub indices: Vec<u32>,
     /// Runs of triangles with a material of their own (an OBJ's `usemtl` groups, in order of
@@ -59,6 +62,11 @@ impl Mesh {
     /// Whether it has a normal for every vertex (an empty mesh has).
     pub fn has_normals(&self) -> bool {
         self.normals.len() == self.positions.len()
+    }
+
+    /// Whether it has vertex colours (then one for every vertex, once checked).
+    pub fn has_colors(&self) -> bool {
+        !self.colors.is_empty()
     }
 
     /// Checks a mesh built in code (an OBJ's is checked as it is read): whole triangles,
@@ -156,6 +164,25 @@ impl Mesh {
             return Err(fail(format!(
                 "normal {at} is {:?}: expected finite numbers",
                 self.normals[at]
+            )));
+        }
+        if self.has_colors() && self.colors.len() != self.positions.len() {
+            return Err(fail(format!(
+                "{} colours for {} vertices: give one per vertex or none",
+                self.colors.len(),
+                self.positions.len()
+            )));
+        }
+        // As a material's coefficients: finite and at least 0 (NaN fails `>=`).
+        let coefficient = |c: f32| c >= 0.0 && c <= bound;
+        if let Some(at) =
+            (!self.colors.as_flattened().iter().fold(true, |all, &c| all & coefficient(c)))
+                .then(|| self.colors.iter().position(|c| !c.iter().all(|&v| coefficient(v))))
+                .flatten()
+        {
+            return Err(fail(format!(
+                "colour {at} is {:?}: expected finite numbers of at least 0",
+                self.colors[at]
             )));
         }
         Ok(())

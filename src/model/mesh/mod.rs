@@ -18,7 +18,9 @@ pub use normals::{
     corner_angles, face_normal, flat_corner_normals, smooth_corner_normals,
     smooth_corner_normals_weighted,
 };
-pub use obj::{count_triangles as count_obj_triangles, parse as parse_obj};
+pub use obj::{
+    count_triangles as count_obj_triangles, has_colors as obj_has_colors, parse as parse_obj,
+};
 pub use shapes::{sphere_implicit_normal, sphere_parametric_normal};
 
 use glam::DVec3;
@@ -39,6 +41,10 @@ pub struct Topology {
     /// A normal per position, where the source has exactly one at each (the analytic normals
     /// of a sphere, torus, cylinder or plane): read in place of corner normals.
     pub vertex_normals: Option<Vec<DVec3>>,
+    /// A colour per corner (an OBJ's `v x y z r g b`, each corner its vertex line's), if the
+    /// source has them: a position of two colours is one point for the normals and two
+    /// vertices of the mesh.
+    pub corner_colors: Option<Vec<[[f32; 3]; 3]>>,
     /// The materials an OBJ's `usemtl` groups name (from its `mtllib` files).
     pub materials: Vec<crate::model::scene::Material>,
     /// Each triangle's index into `materials` (`u32::MAX`: none, the default material); empty
@@ -73,7 +79,8 @@ impl Topology {
 pub use indexed::{FaceGroup, Mesh};
 
 impl Mesh {
-    /// One vertex per distinct (position, normal) pair.
+    /// One vertex per distinct (position, normal) pair, or (position, normal, colour) where
+    /// the topology has corner colours.
     pub fn from_corners(topology: &Topology, corner_normals: &[[DVec3; 3]]) -> Mesh {
         // Vertices are numbered in the order their (position, f32 normal) pair is first met.
         // The vertices of one position form a chain (`first`, then `next`), almost always of
@@ -83,8 +90,9 @@ impl Mesh {
         // position costs more than `CHAIN` comparisons a corner.
         const NONE: u32 = u32::MAX;
         const CHAIN: usize = 8;
-        let mut overflow: HashMap<(u32, [u32; 3]), u32, FastHash> = HashMap::default();
+        let mut overflow: HashMap<(u32, [u32; 6]), u32, FastHash> = HashMap::default();
         let corners = 3 * topology.triangles.len();
+        let colors = topology.corner_colors.as_deref();
         let mut mesh = Mesh {
             positions: Vec::with_capacity(topology.positions.len()),
             normals: Vec::with_capacity(topology.positions.len()),
@@ -93,28 +101,40 @@ impl Mesh {
         };
         let mut first = vec![NONE; topology.positions.len()];
         let mut next: Vec<u32> = Vec::with_capacity(topology.positions.len());
-        for (triangle, normals) in topology.triangles.iter().zip(corner_normals) {
-            for (&position, normal) in triangle.iter().zip(normals) {
+        for (t, (triangle, normals)) in topology.triangles.iter().zip(corner_normals).enumerate() {
+            for (k, (&position, normal)) in triangle.iter().zip(normals).enumerate() {
                 let normal = normal.as_vec3().to_array();
+                let color = colors.and_then(|c| c.get(t)).map(|c| c[k]);
                 let bits = normal.map(f32::to_bits);
+                let color_bits = color.map_or([0; 3], |c| c.map(f32::to_bits));
+                let same = |at: u32| {
+                    mesh.normals[at as usize].map(f32::to_bits) == bits
+                        && color.is_none_or(|_| {
+                            mesh.colors[at as usize].map(f32::to_bits) == color_bits
+                        })
+                };
                 let mut at = first[position as usize];
                 let (mut last, mut length) = (NONE, 0);
-                while at != NONE && mesh.normals[at as usize].map(f32::to_bits) != bits {
+                while at != NONE && !same(at) {
                     (last, length) = (at, length + 1);
                     at = next[at as usize];
                 }
+                let key = [bits[0], bits[1], bits[2], color_bits[0], color_bits[1], color_bits[2]];
                 if at == NONE && length == CHAIN {
-                    at = overflow.get(&(position, bits)).copied().unwrap_or(NONE);
+                    at = overflow.get(&(position, key)).copied().unwrap_or(NONE);
                 }
                 if at == NONE {
                     at = mesh.positions.len() as u32;
                     mesh.positions.push(topology.positions[position as usize].as_vec3().to_array());
                     mesh.normals.push(normal);
+                    if let Some(color) = color {
+                        mesh.colors.push(color);
+                    }
                     next.push(NONE);
                     match last {
                         NONE => first[position as usize] = at,
                         _ if length == CHAIN => {
-                            overflow.insert((position, bits), at);
+                            overflow.insert((position, key), at);
                         }
                         _ => next[last as usize] = at,
                     }
@@ -179,7 +199,8 @@ fn groups_of(topology: &Topology) -> Vec<FaceGroup> {
 }
 
 /// Puts the triangles of each material together (stable: in file order within a material,
-/// the materials in order of first use, triangles without one last), corner normals with them.
+/// the materials in order of first use, triangles without one last), corner normals and
+/// colours with them.
 fn sort_by_material(topology: &mut Topology) {
     let keys = &topology.triangle_materials;
     if keys.is_empty() || keys.windows(2).all(|w| w[0] <= w[1]) {
@@ -190,6 +211,9 @@ fn sort_by_material(topology: &mut Topology) {
     topology.triangles = order.iter().map(|&t| topology.triangles[t]).collect();
     if let Some(normals) = &topology.corner_normals {
         topology.corner_normals = Some(order.iter().map(|&t| normals[t]).collect());
+    }
+    if let Some(colors) = &topology.corner_colors {
+        topology.corner_colors = Some(order.iter().map(|&t| colors[t]).collect());
     }
     topology.triangle_materials = order.iter().map(|&t| keys[t]).collect();
 }
@@ -217,9 +241,10 @@ fn object_topology(object: &Object) -> Result<Topology> {
             triangle.swap(1, 2);
         }
         if let Some(normals) = &mut topology.corner_normals {
-            for corners in normals {
-                corners.swap(1, 2);
-            }
+            normals.iter_mut().for_each(|corners| corners.swap(1, 2));
+        }
+        if let Some(colors) = &mut topology.corner_colors {
+            colors.iter_mut().for_each(|corners| corners.swap(1, 2));
         }
     }
     if let (Geometry::Mesh(path), true) = (&object.geometry, inside_out(&topology)) {
@@ -303,6 +328,13 @@ fn direct_mesh(object: &Object, normals: bool) -> Option<Mesh> {
 /// Positions and triangles only, one vertex per position: what flat shading reads (it takes
 /// its face normals from the positions). No vertex normal is computed.
 pub fn positions_only(topology: &Topology) -> Mesh {
+    if topology.corner_colors.is_some() {
+        // A vertex per (position, colour): from the corners, with one zero normal for all.
+        let zero = vec![[DVec3::ZERO; 3]; topology.triangles.len()];
+        let mut mesh = Mesh { normals: Vec::new(), ..Mesh::from_corners(topology, &zero) };
+        mesh.order_for_cache();
+        return mesh;
+    }
     let indices = topology.triangles.iter().flatten().copied();
     let position = |v: usize| topology.positions[v].as_vec3().to_array();
     order::build_ordered(topology.positions.len(), indices, position, None)
@@ -346,8 +378,9 @@ pub fn mesh_with_normals_weighted(
     crease_angle: f64,
     weighting: NormalWeighting,
 ) -> Mesh {
-    if let (NormalMode::Auto | NormalMode::Analytic, Some(normals)) =
-        (mode, &topology.vertex_normals)
+    let colored = topology.corner_colors.is_some();
+    if let (NormalMode::Auto | NormalMode::Analytic, Some(normals), false) =
+        (mode, &topology.vertex_normals, colored)
     {
         // One normal per position: the mesh is the topology itself, nothing to split (a
         // position without a normal gets NaN, which `Mesh::check` refuses).
@@ -363,6 +396,10 @@ pub fn mesh_with_normals_weighted(
             mesh.order_for_cache();
             return mesh;
         }
+        // Coloured: a vertex per (position, normal, colour), from the corners.
+        (NormalMode::Auto | NormalMode::Analytic, None) if topology.vertex_normals.is_some() => {
+            topology.given_corner_normals().unwrap_or_default()
+        }
         (NormalMode::Flat, _) => flat_corner_normals(topology),
         // Smooth, or auto / analytic for a source without normals (analytic is refused for
         // meshes when the scene is read, so only an OBJ without normals gets here).
@@ -370,6 +407,9 @@ pub fn mesh_with_normals_weighted(
             normals::SmoothNormals::Corners(corners) => corners,
             // One normal a position: built as a topology with vertex normals is (the same
             // mesh as from its corners: vertices in the order of first use either way).
+            normals::SmoothNormals::Vertices(means) if colored => {
+                topology.triangles.iter().map(|t| t.map(|v| means[v as usize])).collect()
+            }
             normals::SmoothNormals::Vertices(means) => {
                 let indices = topology.triangles.iter().flatten().copied();
                 let normal = |v: usize| means[v].as_vec3().to_array();

@@ -52,6 +52,22 @@ pub fn count_triangles(bytes: &[u8]) -> u64 {
     triangles
 }
 
+/// Whether the OBJ's first `v` line has six numbers (`v x y z r g b`: vertex colours), from
+/// the bytes without building anything: what the memory budget charges colours for (a file
+/// colours all its vertices or none, as the tools that write them do).
+pub fn has_colors(bytes: &[u8]) -> bool {
+    let blank = |b: &u8| b.is_ascii_whitespace();
+    let first_v = bytes.split(|&b| b == b'\n').find_map(|line| {
+        let start = line.iter().position(|b| !blank(b))?;
+        let rest = line[start..].strip_prefix(b"v")?;
+        rest.first().is_some_and(blank).then_some(rest)
+    });
+    first_v.is_some_and(|rest| {
+        let rest = rest.split(|&b| b == b'#').next().unwrap_or(rest);
+        rest.split(blank).filter(|w| !w.is_empty()).count() == 6
+    })
+}
+
 /// An OBJ file's bytes; `path` names it in messages (and its folder holds the `mtllib` files).
 pub fn parse(bytes: &[u8], path: &Path) -> Result<Topology> {
     parse_with(bytes, path, true)
@@ -75,6 +91,11 @@ fn from_lines(lines: Lines, path: &Path, read_materials: bool) -> Result<Topolog
     let mut topology = weld(&lines);
     if let Some(normals) = &lines.triangle_normals {
         topology.corner_normals = Some(corner_normals(&lines.normals, normals));
+    }
+    if let Some(colors) = &lines.colors {
+        // Each corner its vertex line's colour (welding joins positions, not colours).
+        let corner = |t: &[u32; 3]| t.map(|v| colors[v as usize]);
+        topology.corner_colors = Some(lines.triangles.iter().flatten().map(corner).collect());
     }
     if read_materials {
         materials(&mut topology, &lines, path)?;
@@ -336,6 +357,35 @@ mod tests {
     }
 
     #[test]
+    fn vertex_colours_go_to_the_corners_and_a_point_of_two_colours_is_one_position() {
+        // A quad of two triangles whose diagonal's ends are written twice, the second time in
+        // another colour (a colour seam), and a vertex line without a colour (white).
+        let text = "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 1 1 0 0 0 1\nv 0 1 0\n\
+                    v 0 0 0 0.5 0.5 0.5\nv 1 1 0 0.25 0.25 0.25\nf 1 2 3\nf 5 6 4\n";
+        let t = load(&write("colors.obj", text)).unwrap();
+        assert_eq!(t.positions.len(), 4, "the seam's points are welded for the normals");
+        let colors = t.corner_colors.as_ref().unwrap();
+        assert_eq!(colors[0], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        assert_eq!(colors[1], [[0.5; 3], [0.25; 3], [1.0; 3]]);
+        // The mesh: the two points of two colours each two vertices, one smooth normal.
+        let mesh =
+            super::super::mesh_with_normals(&t, crate::model::scene::NormalMode::Smooth, 180.0);
+        assert_eq!(mesh.positions.len(), 6);
+        assert_eq!(mesh.colors.len(), 6);
+        assert!(mesh.normals.iter().all(|n| *n == [0.0, 0.0, 1.0]));
+        let corner = |t: usize, k: usize| mesh.colors[mesh.indices[3 * t + k] as usize];
+        assert_eq!([corner(1, 0), corner(1, 1), corner(1, 2)], [[0.5; 3], [0.25; 3], [1.0; 3]]);
+        mesh.check(0).unwrap();
+        // Flat alone (no normals): still a vertex per (position, colour).
+        let flat = super::super::positions_only(&t);
+        assert_eq!((flat.positions.len(), flat.colors.len(), flat.normals.len()), (6, 6, 0));
+        // A file without colours has none.
+        let plain = load(&write("plain.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")).unwrap();
+        assert!(plain.corner_colors.is_none());
+        assert!(has_colors(text.as_bytes()) && !has_colors(b"v 0 0 0\nv 1 0 0 1 1 1\n"));
+    }
+
+    #[test]
     fn bad_lines_name_the_line() {
         let cases = [
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", ":4:", "vertex 4, but 3"),
@@ -343,11 +393,10 @@ mod tests {
             ("v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", ":1:", "finite"),
             ("v 0 0 1e999\nf 1 1 1\n", ":1:", "finite"),
             ("v 0 0\n", ":1:", "needs 3 to 4"),
-            (
-                "v 0 0 0\nv 1 0 0 1 0.5 0\nv 0 1 0\nf 1 2 3\n",
-                ":2:",
-                "vertex colours are not supported yet",
-            ),
+            ("v 0 0 0\nv 1 0 0 1 -0.5 0\nv 0 1 0\nf 1 2 3\n", ":2:", "`-0.5` is not a colour"),
+            ("v 0 0 0\nv 1 0 0 1 nan 0\nv 0 1 0\nf 1 2 3\n", ":2:", "`nan` is not a colour"),
+            ("v 0 0 0 1 0 0\nv 1 0 x 1 1 0\nf 1 2 2\n", ":2:", "`x` is not a finite number"),
+            ("v 0 0 0 1 0 0 1\nf 1 1 1\n", ":1:", "needs 3 to 4 numbers (or 6: x y z r g b)"),
             ("v 0 0 0\nv 1 0 0\nf 1 2\n", ":3:", "at least 3"),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nf 1//1 2//1 3//1\n", ":4:", "zero length"),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//2 2//1 3//1\n", ":4:", "normal 2"),

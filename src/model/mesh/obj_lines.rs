@@ -15,6 +15,10 @@ use std::path::Path;
 use super::obj_fast::{self, is_blank, Fast};
 use crate::error::{Error, Result};
 
+/// The colour of a `v` line without one in a file where others have one: k_a and k_d as
+/// they are.
+const WHITE: [f32; 3] = [1.0; 3];
+
 /// Below this, one chunk: threads cost more than they save.
 const MIN_CHUNK_BYTES: usize = 1 << 20;
 
@@ -22,6 +26,9 @@ const MIN_CHUNK_BYTES: usize = 1 << 20;
 #[derive(Default)]
 pub(super) struct Lines {
     pub positions: Vec<[f32; 3]>,
+    /// A colour per position where some `v` line has one (`v x y z r g b`; white for the
+    /// lines without); `None` where none has.
+    pub colors: Option<Vec<[f32; 3]>>,
     pub normals: Vec<[f32; 3]>,
     /// Per chunk, each triangle's position indices.
     pub triangles: Vec<Vec<[u32; 3]>>,
@@ -49,6 +56,9 @@ struct Counts {
 #[derive(Default)]
 struct Chunk {
     positions: Vec<[f32; 3]>,
+    /// A colour per position from the chunk's first coloured `v` on (white before it);
+    /// empty while it has none.
+    colors: Vec<[f32; 3]>,
     normals: Vec<[f32; 3]>,
     triangles: Vec<[u32; 3]>,
     triangle_normals: Vec<[u32; 3]>,
@@ -273,6 +283,9 @@ impl Reader<'_> {
         match line {
             Fast::Position(p) => {
                 self.chunk.positions.push(p);
+                if !self.chunk.colors.is_empty() {
+                    self.chunk.colors.push(WHITE);
+                }
                 self.seen[0] += 1;
             }
             Fast::Texture => self.seen[1] += 1,
@@ -334,20 +347,14 @@ impl Reader<'_> {
             "vt" => (1, 1, 3),
             _ => (2, 3, 3),
         };
-        if keyword == "v" && (words.len() == 6 || words.len() == 7) {
-            // `v x y z r g b`, as MeshLab and others write vertex colours: named as what it
-            // is, not as a count gone wrong (docs/limitations.md).
-            return Err(self.at(
-                number,
-                "`v` with vertex colours (x y z r g b): vertex colours are not supported yet \
-                 (remove the colours to render the mesh with its materials)"
-                    .to_string(),
-            ));
+        if keyword == "v" && words.len() == 6 {
+            return self.colored_vertex(words, number);
         }
         if words.len() < min || words.len() > max {
+            let colours = if keyword == "v" { " (or 6: x y z r g b)" } else { "" };
             return Err(self.at(
                 number,
-                format!("`{keyword}` needs {min} to {max} numbers, found {}", words.len()),
+                format!("`{keyword}` needs {min} to {max} numbers{colours}, found {}", words.len()),
             ));
         }
         let mut values = [0.0f32; 4];
@@ -374,6 +381,28 @@ impl Reader<'_> {
             }
             _ => {}
         }
+        if slot == 0 && !self.chunk.colors.is_empty() {
+            self.chunk.colors.push(WHITE);
+        }
+        Ok(())
+    }
+
+    /// `v x y z r g b`, as MeshLab and others write vertex colours: the colour linear RGB,
+    /// each value finite and at least 0, as a material's coefficients.
+    fn colored_vertex(&mut self, words: &[&str], number: usize) -> Result<()> {
+        let mut values = [0.0f32; 6];
+        for (k, (value, word)) in values.iter_mut().zip(words).enumerate() {
+            *value = finite(word).filter(|&v| k < 3 || v >= 0.0).ok_or_else(|| {
+                let what = if k < 3 { "a finite number" } else { "a colour (finite, at least 0)" };
+                self.at(number, format!("`v`: `{word}` is not {what}"))
+            })?;
+        }
+        if self.chunk.colors.is_empty() {
+            self.chunk.colors.resize(self.chunk.positions.len(), WHITE);
+        }
+        self.seen[0] += 1;
+        self.chunk.positions.push([values[0], values[1], values[2]]);
+        self.chunk.colors.push([values[3], values[4], values[5]]);
         Ok(())
     }
 
@@ -483,11 +512,19 @@ fn index(part: &str) -> Option<i64> {
 fn merge(chunks: Vec<Chunk>) -> Lines {
     let mut lines = Lines::default();
     let all_normals = chunks.iter().all(|c| c.all_normals);
+    let colored = chunks.iter().any(|c| !c.colors.is_empty());
+    let mut colors = Vec::new();
     let mut triangle_normals = Vec::new();
     let mut names: std::collections::HashMap<String, u32> = Default::default();
     let mut base = 0usize;
     for chunk in chunks {
         lines.positions.extend_from_slice(&chunk.positions);
+        if colored {
+            match chunk.colors.is_empty() {
+                true => colors.resize(lines.positions.len(), WHITE),
+                false => colors.extend_from_slice(&chunk.colors),
+            }
+        }
         lines.normals.extend_from_slice(&chunk.normals);
         lines.faces += chunk.faces;
         lines.libraries.extend(chunk.libraries);
@@ -508,5 +545,6 @@ fn merge(chunks: Vec<Chunk>) -> Lines {
         }
     }
     lines.triangle_normals = all_normals.then_some(triangle_normals);
+    lines.colors = colored.then_some(colors);
     lines
 }

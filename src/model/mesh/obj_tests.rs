@@ -25,6 +25,7 @@ fn through_tobj(text: &str) -> Topology {
         tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed))
             .unwrap();
     let (mut positions, mut triangles, mut normals) = (Vec::new(), Vec::new(), Vec::new());
+    let mut colors = Vec::new();
     // Where every corner names a normal (tobj makes up indices for those that do not).
     let all_normals = text.lines().filter(|l| l.starts_with("f ")).all(|face| {
         face.split_whitespace().skip(1).all(|c| c.split('/').nth(2).is_some_and(|n| !n.is_empty()))
@@ -39,6 +40,13 @@ fn through_tobj(text: &str) -> Topology {
         );
         for (t, corners) in mesh.indices.chunks_exact(3).enumerate() {
             triangles.push([corners[0] + base, corners[1] + base, corners[2] + base]);
+            if !mesh.vertex_color.is_empty() {
+                let color = |k: usize| {
+                    let c = &mesh.vertex_color[3 * mesh.indices[3 * t + k] as usize..];
+                    [c[0], c[1], c[2]]
+                };
+                colors.push([color(0), color(1), color(2)]);
+            }
             if all_normals {
                 let normal = |k: usize| {
                     let n = &mesh.normals[3 * mesh.normal_indices[3 * t + k] as usize..][..3];
@@ -67,6 +75,7 @@ fn through_tobj(text: &str) -> Topology {
         positions: welded,
         triangles: triangles.iter().map(|t| t.map(|i| remap[i as usize])).collect(),
         corner_normals: all_normals.then_some(normals),
+        corner_colors: (!colors.is_empty()).then_some(colors),
         ..Topology::default()
     }
 }
@@ -96,7 +105,13 @@ fn same(a: &Topology, b: &Topology) -> bool {
     let normals = |t: &Topology| {
         t.corner_normals.as_ref().map(|n| bits(&n.iter().flatten().copied().collect::<Vec<_>>()))
     };
-    bits(&a.positions) == bits(&b.positions)
+    let colors = |t: &Topology| {
+        t.corner_colors
+            .as_ref()
+            .map(|c| c.iter().flatten().flat_map(|c| c.map(f32::to_bits)).collect::<Vec<_>>())
+    };
+    colors(a) == colors(b)
+        && bits(&a.positions) == bits(&b.positions)
         && a.triangles == b.triangles
         && normals(a) == normals(b)
 }
@@ -138,9 +153,33 @@ fn valid_obj() -> impl Strategy<Value = String> {
         1 => prop::sample::select(vec!["g a", "o b", "usemtl m", "s 1", "# comment", "", "  "])
             .prop_map(str::to_string),
     ];
-    (prop::collection::vec(item, 1..60), 0u8..3, 0u8..4).prop_map(|(items, ends, form)| {
-        resolve(&items, if ends == 0 { "\r\n" } else { "\n" }, form)
+    let files = (prop::collection::vec(item, 1..60), 0u8..3, 0u8..4, 0u8..4);
+    files.prop_map(|(items, ends, form, colored)| {
+        let text = resolve(&items, if ends == 0 { "\r\n" } else { "\n" }, form);
+        if colored == 0 {
+            with_colors(&text)
+        } else {
+            text
+        }
     })
+}
+
+/// `text` with a colour on every `v` line (`v x y z r g b`; a homogeneous w dropped, as the
+/// two cannot go together), as files with vertex colours colour every vertex.
+fn with_colors(text: &str) -> String {
+    let mut out = String::new();
+    for (k, line) in text.split_inclusive('\n').enumerate() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        if words.first() == Some(&"v") {
+            let end = if line.ends_with("\r\n") { "\r\n" } else { "\n" };
+            let c = [k % 5, k % 3, k % 7].map(|i| i as f32 * 0.25);
+            let xyz = words[1..4].join(" ");
+            out += &format!("v {xyz} {} {} {}{end}", c[0], c[1], c[2]);
+        } else {
+            out += line;
+        }
+    }
+    out
 }
 
 /// The faces' placeholder corners (`RANDOM:NEGATIVE`) made indices to what is defined before

@@ -109,7 +109,9 @@ impl Mesh {
         let count = self.positions.len();
         let Ok(count32) = u32::try_from(count) else { return };
         let with_normals = self.normals.len() == count;
+        let with_colors = self.colors.len() == count;
         if (!with_normals && !self.normals.is_empty())
+            || (!with_colors && !self.colors.is_empty())
             || self.indices.iter().any(|&i| i as usize >= count)
         {
             return;
@@ -126,14 +128,16 @@ impl Mesh {
             if with_normals {
                 self.normals = permuted(&self.normals, ranks);
             }
+            if with_colors {
+                self.colors = permuted(&self.colors, ranks);
+            }
         }
         // Rotating a block by `shift` moves the vertex at `offset` to `offset + shift`.
         for (block, chunk) in self.positions.chunks_exact_mut(CACHE_ENTRIES as usize).enumerate() {
             chunk.rotate_right((block as u32).wrapping_mul(BLOCK_ROTATION) as usize % 256);
         }
-        if with_normals {
-            for (block, chunk) in self.normals.chunks_exact_mut(CACHE_ENTRIES as usize).enumerate()
-            {
+        for values in [&mut self.normals, &mut self.colors] {
+            for (block, chunk) in values.chunks_exact_mut(CACHE_ENTRIES as usize).enumerate() {
                 chunk.rotate_right((block as u32).wrapping_mul(BLOCK_ROTATION) as usize % 256);
             }
         }
