@@ -11,6 +11,9 @@
 #if FLAT_PER_FRAGMENT
 layout(location = 0) flat in vec3 triangle_centroid;
 layout(location = 1) flat in vec3 normal;
+#if VERTEX_COLORS
+layout(location = 2) flat in vec3 tint_in;
+#endif
 #else
 layout(location = 0) flat in vec3 front_color;
 layout(location = 1) flat in vec3 back_color;
@@ -22,6 +25,9 @@ void main() {
 #if FLAT_PER_FRAGMENT
     vec3 v = normalize_plain_if(term_eye() - triangle_centroid, PLAIN_EYE);
     vec3 n = (TWO_SIDED && !gl_FrontFacing) ? -normal : normal;
+#if VERTEX_COLORS
+    vertex_tint = tint_in;
+#endif
     out_color = vec4(shade(triangle_centroid, n, v), 1.0);
 #else
     // One-sided, both colours are the same: the back colour is read only where it differs.

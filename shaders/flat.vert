@@ -18,10 +18,17 @@
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_second;
 layout(location = 2) in vec3 in_third;
+#if VERTEX_COLORS
+// The mean of the triangle's three vertex colours (its colour at the centroid).
+layout(location = 3) in vec3 in_tint;
+#endif
 
 #if FLAT_PER_FRAGMENT
 layout(location = 0) flat out vec3 triangle_centroid;
 layout(location = 1) flat out vec3 normal_out;
+#if VERTEX_COLORS
+layout(location = 2) flat out vec3 tint_out;
+#endif
 #else
 layout(location = 0) flat out vec3 front_color;
 layout(location = 1) flat out vec3 back_color;
@@ -38,7 +45,13 @@ void main() {
 #if FLAT_PER_FRAGMENT
     triangle_centroid = center;
     normal_out = n;
+#if VERTEX_COLORS
+    tint_out = in_tint;
+#endif
 #else
+#if VERTEX_COLORS
+    vertex_tint = in_tint;
+#endif
     vec3 v = normalize_plain_if(term_eye() - center, PLAIN_EYE);
     front_color = shade(center, n, v);
     back_color = TWO_SIDED ? shade(center, -n, v) : front_color;

@@ -5,6 +5,9 @@
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
+#if VERTEX_COLORS
+layout(location = 2) in vec3 in_color;
+#endif
 
 layout(location = 0) out vec3 front_color;
 layout(location = 1) out vec3 back_color;
@@ -27,6 +30,9 @@ void main() {
     // The colours travel scaled by 2^-64 (exact: a power of two, for every colour above
     // 2^-62), so that the interpolation of colours up to the largest float cannot overflow
     // and make an infinity or a NaN; the fragment stage scales them back and clamps.
+#if VERTEX_COLORS
+    vertex_tint = in_color;
+#endif
     vec3 front = shade(p, n, v);
     front_color = (k * GOURAUD_SCALE) * front;
     back_color = (k * GOURAUD_SCALE) * (TWO_SIDED ? shade(p, -n, v) : front);

@@ -9,6 +9,9 @@ layout(location = 1) in vec3 world_normal;
 #if SCREEN_SPACE
 layout(location = 2) in float screen_w;
 #endif
+#if VERTEX_COLORS
+layout(location = 3) in vec3 color_in;
+#endif
 
 layout(location = 0) out vec4 out_color;
 
@@ -24,5 +27,8 @@ void main() {
         n = -n;
     }
     vec3 v = normalize_plain_if(term_eye() - p, PLAIN_EYE);
+#if VERTEX_COLORS
+    vertex_tint = k * color_in;
+#endif
     out_color = vec4(shade(p, n, v), 1.0);
 }

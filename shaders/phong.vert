@@ -8,11 +8,18 @@
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
+#if VERTEX_COLORS
+layout(location = 2) in vec3 in_color;
+#endif
 
 layout(location = 0) out vec3 world_position;
 layout(location = 1) out vec3 world_normal;
 #if SCREEN_SPACE
 layout(location = 2) out float screen_w;
+#endif
+#if VERTEX_COLORS
+// Interpolated as the position is (perspective-correctly, or in screen space).
+layout(location = 3) out vec3 color_out;
 #endif
 
 void main() {
@@ -27,6 +34,9 @@ void main() {
 #endif
     world_position = k * p;
     world_normal = k * normalize_plain_if(mat3(o.normal_matrix) * in_normal, PLAIN_NORMALS);
+#if VERTEX_COLORS
+    color_out = k * in_color;
+#endif
 #if TERMS_BY_VERTEX
     write_terms();
 #endif

@@ -8,6 +8,7 @@ mod common;
 
 // The images against the f64 reference.
 mod accuracy; // Phong converges with tessellation, beats Gouraud, flat is worst
+mod colors; // vertex colours multiply k_a and k_d in every variant, beside meshes without
 mod hard_cases; // every case of docs/numerics.md stays finite and within its tolerance
 mod lecture; // the lecture's choices: normal weighting, -0.0, outward winding
 mod materials; // OBJ materials (mtllib, usemtl) against the reference per material

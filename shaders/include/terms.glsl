@@ -28,6 +28,19 @@
 #ifndef TERMS_BY_VERTEX
 #define TERMS_BY_VERTEX 0
 #endif
+// VERTEX_COLORS (a compile-time permutation, never beside TERMS_BY_VERTEX): the stage that
+// lights multiplies k_a and k_d by the vertex colour it was given (its main sets vertex_tint
+// before shade()), as the contract says: k_e + (c k_a) I_a + sum (c k_d) I_d ... . Without it
+// the terms are the same expressions as ever, and so the same bits.
+#ifndef VERTEX_COLORS
+#define VERTEX_COLORS 0
+#endif
+#if VERTEX_COLORS
+vec3 vertex_tint;
+#define TINTED(k) ((k) * vertex_tint)
+#else
+#define TINTED(k) (k)
+#endif
 // The loops over the lights, unrolled where the terms come from the vertex stage: a slot is
 // read as one load where its index is a constant (the counts are specialization constants),
 // and as an indexed load from the whole array where it is not; llvmpipe's heuristic leaves a
@@ -145,7 +158,7 @@ float term_alpha() {
 }
 // Without emission k_e is 0 and 0 + x is x: the same bits either way.
 vec3 term_ambient() {
-    vec3 k_a = draw.ambient.rgb;
+    vec3 k_a = TINTED(draw.ambient.rgb);
     return (!SPECIALIZED || HAS_EMISSION) ? draw.emission.rgb + k_a * frame.ambient.rgb
                                           : k_a * frame.ambient.rgb;
 }
@@ -165,7 +178,7 @@ float term_spot_exponent(uint i) {
     return LIGHT(i, exponent);
 }
 vec3 term_diffuse(uint i) {
-    return draw.diffuse.rgb * LIGHT(i, diffuse);
+    return TINTED(draw.diffuse.rgb) * LIGHT(i, diffuse);
 }
 vec3 term_specular(uint i) {
     return draw.specular.rgb * LIGHT(i, specular);

@@ -10,6 +10,9 @@
 //!   mesh, its staging copy and the device buffers, at their peak), and for an OBJ
 //!   `OBJ_BYTES_PER_TRIANGLE` more and twice its file's size (its text and the checked copy
 //!   the reader parses);
+//! - where some mesh has vertex colours (an OBJ whose first `v` line has six numbers, or a
+//!   mesh built in code with colours), every mesh's colour streams: `COLOR_BYTES_PER_TRIANGLE`
+//!   a triangle of each distinct mesh (the upload gives every mesh of it the streams);
 //! - each object beyond its mesh: `BYTES_PER_OBJECT`;
 //! - the targets: per pixel, `samples` x (colour + 4 bytes of depth), a resolve target with
 //!   MSAA, the readback buffer (none where the host reads the target in place), the host
@@ -39,6 +42,11 @@ pub const BYTES_PER_FLAT_TRIANGLE: u64 = 192;
 /// What an OBJ's triangle takes beyond a shape's: the reader's arrays and the corner topology
 /// welded from them (measured with the text's copies: 195 to 223 bytes a triangle in all).
 pub const OBJ_BYTES_PER_TRIANGLE: u64 = 96;
+/// What vertex colours add to a triangle at the peak: the reader's colour a `v` line (12
+/// bytes, about 6 a triangle), the corners' colours (36), the mesh's a vertex and its copy for
+/// the cache order (about 12 with a seam's splits), and the device's streams with their
+/// staging (Gouraud and Phong's a vertex, flat's a vertex of its layout: about 24).
+pub const COLOR_BYTES_PER_TRIANGLE: u64 = 96;
 /// How many copies of an OBJ's text are alive while it is read: the file's bytes and the
 /// checked text handed to the reader.
 pub const OBJ_TEXT_COPIES: u64 = 2;
@@ -134,6 +142,7 @@ impl MemoryEstimate {
         // object: (its part, its triangles, how many objects use it), by the key's index.
         let mut keys = crate::model::scene::mesh_key::KeyIndex::default();
         let mut meshes: Vec<(usize, u64, u64)> = Vec::new();
+        let (mut colored, mut distinct_triangles) = (false, 0u64);
         for (index, object) in scene.objects.iter().enumerate() {
             let key = object.mesh_key();
             if let Some(entry) = keys.find(&key).and_then(|m| meshes.get_mut(m as usize)) {
@@ -146,12 +155,14 @@ impl MemoryEstimate {
                     (shape.name().to_string(), shape_triangle_count(shape), 0)
                 }
                 Geometry::Built(mesh) => {
+                    colored |= mesh.mesh().has_colors();
                     ("a built mesh".to_string(), mesh.mesh().triangle_count() as u64, 0)
                 }
                 Geometry::Mesh(path) => {
                     let bytes =
                         crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;
                     let triangles = crate::model::mesh::count_obj_triangles(&bytes);
+                    colored |= crate::model::mesh::obj_has_colors(&bytes);
                     let reading = (bytes.len() as u64)
                         .saturating_mul(OBJ_TEXT_COPIES)
                         .saturating_add(triangles.saturating_mul(OBJ_BYTES_PER_TRIANGLE));
@@ -159,6 +170,7 @@ impl MemoryEstimate {
                 }
             };
             all_triangles = all_triangles.saturating_add(triangles);
+            distinct_triangles = distinct_triangles.saturating_add(triangles);
             keys.push(key);
             meshes.push((parts.len(), triangles, 1));
             parts.push(MemoryPart {
@@ -171,6 +183,13 @@ impl MemoryEstimate {
             if let (true, Some(part)) = (users > 1, parts.get_mut(part)) {
                 part.name = format!("{}, shared by {users} objects", part.name);
             }
+        }
+        if colored {
+            parts.push(MemoryPart {
+                name: format!("the vertex colours ({distinct_triangles} triangles' streams)"),
+                bytes: distinct_triangles.saturating_mul(COLOR_BYTES_PER_TRIANGLE),
+                per_frame_slot: false,
+            });
         }
         let objects = scene.objects.len() as u64;
         if objects > 0 {

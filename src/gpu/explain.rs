@@ -184,6 +184,7 @@ mod tests {
                 screen_space: false,
                 msaa: false,
                 shadows: false,
+                vertex_colors: false,
             },
             pipeline: PipelineKey {
                 model,
@@ -203,6 +204,7 @@ mod tests {
                     normals: true,
                 },
                 term_slots: 0,
+                vertex_colors: false,
             },
             built_now: true,
             from_cache: Some(false),

@@ -91,6 +91,9 @@ pub struct FeatureKey {
     pub msaa: bool,
     /// Some light casts shadows: shadow passes and the shadowed shader permutation.
     pub shadows: bool,
+    /// The meshes have vertex colours: a colour stream and the shader permutation that reads
+    /// it (`VERTEX_COLORS`).
+    pub vertex_colors: bool,
 }
 
 impl FeatureKey {
@@ -102,6 +105,7 @@ impl FeatureKey {
             screen_space: settings.shading.interpolation == Interpolation::Screen,
             msaa: settings.samples > 1,
             shadows: scene.shadows,
+            vertex_colors: false,
         }
     }
 }
@@ -123,7 +127,12 @@ impl std::fmt::Display for FeatureKey {
             yes(self.screen_space),
             yes(self.msaa),
             yes(self.shadows)
-        )
+        )?;
+        // Said only where there are some: the keys of scenes without are as they were.
+        match self.vertex_colors {
+            true => write!(f, "; vertex colours yes"),
+            false => Ok(()),
+        }
     }
 }
 

@@ -522,6 +522,7 @@ fn record_shadow_passes<'a>(
             block.any_indices().map(|indices| Streams {
                 first: &block.positions,
                 second: None,
+                third: None,
                 indices,
             })
         };
@@ -594,15 +595,22 @@ fn draw_scene<'a>(
     // upload has them).
     let variant = super::variant_of(model);
     let flat = variant.needs_flat_buffers();
-    let streams = move |block: &'a MeshBlock| match flat {
-        true => block.flat.as_ref().map(|f| Streams {
-            first: &block.positions,
-            second: Some(&f.corners),
-            indices: &f.indices,
-        }),
-        false => block.normals.as_ref().zip(block.indices.as_ref()).map(|(normals, indices)| {
-            Streams { first: &block.positions, second: Some(normals), indices }
-        }),
+    // With vertex colours every block has their stream (`GpuScene::vertex_colors`), and the
+    // pipeline reads it: a block without one is not drawn (it cannot be, by construction).
+    let colors = scene.vertex_colors;
+    let streams = move |block: &'a MeshBlock| {
+        let (second, third, indices) = match flat {
+            true => {
+                let f = block.flat.as_ref()?;
+                (&f.corners, f.tints.as_ref(), &f.indices)
+            }
+            false => (block.normals.as_ref()?, block.colors.as_ref(), block.indices.as_ref()?),
+        };
+        let third = match colors {
+            true => Some(third?),
+            false => None,
+        };
+        Some(Streams { first: &block.positions, second: Some(second), third, indices })
     };
     let shadowed = scene.slots.get(slot).is_some_and(|s| s.shadows.is_some());
     let layout = layouts.get(shadowed);
@@ -637,6 +645,8 @@ fn draw_scene<'a>(
 struct Streams<'a> {
     first: &'a Buffer,
     second: Option<&'a Buffer>,
+    /// The vertex colours (binding 2), where the pipeline reads them.
+    third: Option<&'a Buffer>,
     indices: &'a Buffer,
 }
 
@@ -660,9 +670,12 @@ fn draw_objects<'a>(
         let Some(block) = scene.blocks.get(draw.block as usize) else { continue };
         let Some(mesh) = streams(block) else { continue };
         if bound != Some(draw.block) {
-            match mesh.second {
-                Some(second) => recorder.bind_vertex_buffers(&[mesh.first, second]),
-                None => recorder.bind_vertex_buffers(&[mesh.first]),
+            match (mesh.second, mesh.third) {
+                (Some(second), Some(third)) => {
+                    recorder.bind_vertex_buffers(&[mesh.first, second, third])
+                }
+                (Some(second), None) => recorder.bind_vertex_buffers(&[mesh.first, second]),
+                _ => recorder.bind_vertex_buffers(&[mesh.first]),
             }
             recorder.bind_index_buffer(mesh.indices);
             bound = Some(draw.block);

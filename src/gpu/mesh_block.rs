@@ -28,6 +28,8 @@ const IMPORT_BYTES: usize = 1 << 20;
 pub(crate) struct FlatBuffers {
     pub indices: Buffer,
     pub corners: Buffer,
+    /// In an upload with vertex colours: each triangle's colour at its provoking vertex.
+    pub tints: Option<Buffer>,
 }
 
 /// One mesh's buffers and facts (see the module). The buffers are declared first: they are
@@ -37,6 +39,9 @@ pub(crate) struct MeshBlock {
     pub positions: Buffer,
     /// None where the mesh has no vertex normals (a flat-only upload).
     pub normals: Option<Buffer>,
+    /// In an upload with vertex colours (`GpuScene::vertex_colors`), a colour per vertex for
+    /// Gouraud and Phong (white where this mesh has none); else None.
+    pub colors: Option<Buffer>,
     /// The triangles as built, for Gouraud and Phong (None without normals).
     pub indices: Option<Buffer>,
     /// Flat shading's triangles, each starting with a vertex of its own (`gpu::provoking`),
@@ -88,9 +93,11 @@ fn too_large(what: &str) -> Error {
 struct Filled<B> {
     positions: B,
     normals: Option<B>,
+    colors: Option<B>,
     indices: Option<B>,
     /// Flat's indices and corners.
     flat: Option<[B; 2]>,
+    flat_tints: Option<B>,
     imported: [u64; 3],
     made_in_place: [u64; 2],
     bytes: u64,
@@ -108,11 +115,13 @@ impl Filled<usize> {
         Ok(Filled {
             positions: take(self.positions)?,
             normals: self.normals.map(&mut take).transpose()?,
+            colors: self.colors.map(&mut take).transpose()?,
             indices: self.indices.map(&mut take).transpose()?,
             flat: match self.flat {
                 Some([a, b]) => Some([take(a)?, take(b)?]),
                 None => None,
             },
+            flat_tints: self.flat_tints.map(&mut take).transpose()?,
             imported: self.imported,
             made_in_place: self.made_in_place,
             bytes: self.bytes,
@@ -124,14 +133,15 @@ impl Filled<usize> {
 /// of its arrays may be read where it is (`import`: where the device can: a CPU device such as
 /// lavapipe; no copy, no fresh memory). Flat's arrays are always the block's.
 /// The buffers are added to `uploads`, whose copies (where memory is not host-visible) are
-/// submitted together for every mesh of the upload.
+/// submitted together for every mesh of the upload. `colors`: the upload has vertex colours,
+/// so every mesh has their streams (white where it has none; always copied, a coloured mesh
+/// being rare enough not to need reading in place).
 fn fill(
     uploads: &mut Uploads,
     device: &Arc<Device>,
     mesh: &Mesh,
     flat: Option<&FlatArrays>,
-    owned: bool,
-    import: bool,
+    (owned, import, colors): (bool, bool, bool),
 ) -> Result<Filled<usize>> {
     let mut stream = |desc: BufferDesc, parts: &[&[u8]], hold: bool| -> Result<(usize, u64)> {
         if let ([bytes], true, true) = (parts, hold, import) {
@@ -170,6 +180,18 @@ fn fill(
         }
         false => (None, 0),
     };
+    let white = |count: usize| vec![[1.0f32; 3]; count];
+    let color_buffer = match (colors && normals, mesh.has_colors()) {
+        (false, _) => None,
+        (true, has) => {
+            let own = mesh.positions.len();
+            let made = if has { Vec::new() } else { white(own) };
+            let values = if has { &mesh.colors } else { &made };
+            bytes += 12 * own as u64;
+            let desc = BufferDesc::vertex("colors", 12 * own.max(1) as u64);
+            Some(stream(desc, &[slice_bytes(values)], false)?.0)
+        }
+    };
     let index_bytes = 4 * mesh.indices.len() as u64;
     let (index_buffer, indices_imported) = match normals {
         true => {
@@ -193,11 +215,23 @@ fn fill(
         }
         None => None,
     };
+    let flat_tints = match (colors, flat) {
+        (true, Some(f)) => {
+            let made = if f.part.tints.is_empty() { white(vertices) } else { Vec::new() };
+            let values = if f.part.tints.is_empty() { &made } else { &f.part.tints };
+            bytes += 12 * vertices as u64;
+            let desc = BufferDesc::vertex("flat tints", 12 * vertices.max(1) as u64);
+            Some(stream(desc, &[slice_bytes(values)], false)?.0)
+        }
+        _ => None,
+    };
     Ok(Filled {
         positions,
         normals: normal_buffer,
+        colors: color_buffer,
         indices: index_buffer,
         flat: flat_buffers,
+        flat_tints,
         imported: [positions_imported, normals_imported, indices_imported],
         made_in_place,
         bytes,
@@ -208,13 +242,13 @@ impl MeshBlock {
     /// The blocks of `inputs`, in order; `flat`: with flat shading's buffers; `import`: a
     /// mesh given by value may be read in place (see `fill`). The analysis of the meshes
     /// without one is made on a second thread while this one fills the buffers.
-    /// `staged`: every buffer through staging (`RenderOptions::staged_uploads`).
+    /// `staged`: every buffer through staging (`RenderOptions::staged_uploads`); `colors`:
+    /// every block with vertex colour streams (see `fill`).
     pub(crate) fn build(
         device: &Arc<Device>,
         inputs: Vec<BlockInput<'_>>,
         flat: bool,
-        import: bool,
-        staged: bool,
+        (import, staged, colors): (bool, bool, bool),
     ) -> Result<Vec<MeshBlock>> {
         let mut inputs = inputs;
         let mut flats = Vec::with_capacity(inputs.len());
@@ -243,7 +277,8 @@ impl MeshBlock {
                 .zip(&flats)
                 .map(|(i, f)| {
                     let owned = matches!(i.mesh, Cow::Owned(_));
-                    fill(&mut uploads, device, &i.mesh, f.as_ref(), owned, import && !staged)
+                    let how = (owned, import && !staged, colors);
+                    fill(&mut uploads, device, &i.mesh, f.as_ref(), how)
                 })
                 .collect::<Result<Vec<Filled<usize>>>>()
                 .and_then(|filled| {
@@ -308,7 +343,12 @@ impl MeshBlock {
             positions: filled.positions,
             normals: filled.normals,
             indices: filled.indices,
-            flat: filled.flat.map(|[indices, corners]| FlatBuffers { indices, corners }),
+            colors: filled.colors,
+            flat: filled.flat.map(|[indices, corners]| FlatBuffers {
+                indices,
+                corners,
+                tints: filled.flat_tints,
+            }),
             groups,
             clusters: a.clusters,
             normals_agree: a.normals_agree,

@@ -84,6 +84,9 @@ pub struct PipelineKey {
     /// the vertex stage (`RenderOptions::term_source`), in this many slots (one of
     /// `variant::TERM_TIERS`); 0: from the uniforms.
     pub term_slots: u32,
+    /// Reads a colour per vertex multiplying k_a and k_d (the upload's meshes have a colour
+    /// stream: `GpuScene::vertex_colors`).
+    pub vertex_colors: bool,
 }
 
 impl PipelineKey {
@@ -94,6 +97,7 @@ impl PipelineKey {
             shadows: self.shadows,
             flat_per_fragment: self.flat_per_fragment,
             term_slots: self.term_slots,
+            vertex_colors: self.vertex_colors,
         }
     }
 }
@@ -137,9 +141,11 @@ pub(crate) fn spec_values(
     values
 }
 
-/// The Vulkan description of a vertex layout: bindings and attributes.
+/// The Vulkan description of a vertex layout, with (`colors`) a colour stream at binding 2
+/// after the layout's locations: bindings and attributes.
 pub(crate) fn vertex_input(
     layout: VertexLayout,
+    colors: bool,
 ) -> (Vec<vk::VertexInputBindingDescription>, Vec<vk::VertexInputAttributeDescription>) {
     let binding = |binding, stride| vk::VertexInputBindingDescription {
         binding,
@@ -153,7 +159,7 @@ pub(crate) fn vertex_input(
         offset,
     };
     let vec3 = vk::Format::R32G32B32_SFLOAT;
-    match layout {
+    let (mut bindings, mut attributes) = match layout {
         VertexLayout::Positions => (vec![binding(0, 12)], vec![attribute(0, 0, vec3, 0)]),
         VertexLayout::PositionsNormals => (
             vec![binding(0, 12), binding(1, 12)],
@@ -163,7 +169,12 @@ pub(crate) fn vertex_input(
             vec![binding(0, 12), binding(1, 24)],
             vec![attribute(0, 0, vec3, 0), attribute(1, 1, vec3, 0), attribute(2, 1, vec3, 12)],
         ),
+    };
+    if colors {
+        bindings.push(binding(2, 12));
+        attributes.push(attribute(attributes.len() as u32, 2, vec3, 0));
     }
+    (bindings, attributes)
 }
 
 /// A shading variant's pipeline.
@@ -175,7 +186,7 @@ pub(crate) fn graphics(
 ) -> Result<Pipeline> {
     let variant = super::variant_of(key.model);
     let (vert, frag) = shaders::variant_programs(key.model, key.permutation())?;
-    let (bindings, attributes) = vertex_input(variant.vertex_layout);
+    let (bindings, attributes) = vertex_input(variant.vertex_layout, key.vertex_colors);
     let constants = spec_values(
         key.specular,
         key.two_sided,
@@ -234,7 +245,7 @@ pub(crate) fn shadow_pass(
     layouts: &Layouts,
     cache: vk::PipelineCache,
 ) -> Result<Pipeline> {
-    let (bindings, attributes) = vertex_input(VertexLayout::Positions);
+    let (bindings, attributes) = vertex_input(VertexLayout::Positions, false);
     let desc = GraphicsDesc {
         vert: shaders::spirv(shaders::SHADOW_PASS_VERTEX)?,
         frag: None,

@@ -153,6 +153,8 @@ pub struct SceneFacts<'a> {
     pub plain_vectors: PlainVectors,
     /// Whether vertex normals were uploaded.
     pub has_normals: bool,
+    /// Whether the meshes were uploaded with a colour per vertex (`GpuScene::vertex_colors`).
+    pub vertex_colors: bool,
     /// Why flat shading cannot render this upload on this device, if it cannot.
     pub flat_unsupported: Option<&'a str>,
     /// Each draw's lights, as last applied.
@@ -216,12 +218,15 @@ impl RenderPlan {
             flat_per_fragment,
             needs_depth_test(scene.one_convex_object, settings, options),
             plain_vectors(settings, options, scene.plain_vectors),
-            caps.terms_wanted(scene.triangles, settings, options),
+            (caps.terms_wanted(scene.triangles, settings, options), scene.vertex_colors),
         );
         Ok(RenderPlan {
             list_keys: list_keys(scene.light_lists, settings, options, &key),
             key,
-            feature_key: FeatureKey::new(scene.features, settings),
+            feature_key: FeatureKey {
+                vertex_colors: scene.vertex_colors,
+                ..FeatureKey::new(scene.features, settings)
+            },
             shadow_passes: scene.shadow_passes,
         })
     }
@@ -276,7 +281,15 @@ impl RenderPlan {
                 options,
                 PlainVectors { lights: true, eye: true, normals: true },
             ),
-            caps.terms_wanted(triangles.unwrap_or(u64::MAX), settings, options),
+            (
+                caps.terms_wanted(triangles.unwrap_or(u64::MAX), settings, options),
+                // Known from the meshes built in code; a mesh file's only its reading tells
+                // (a miss: the pipeline is compiled at the first frame).
+                scene.objects.iter().any(|o| match &o.geometry {
+                    Geometry::Built(mesh) => mesh.mesh().has_colors(),
+                    _ => false,
+                }),
+            ),
         )))
     }
 }
@@ -353,7 +366,8 @@ fn needs_depth_test(
 }
 
 /// The pipeline of a render with `settings` of a scene with these features, flat evaluation,
-/// depth test and vectors apart; `terms`: where the terms are wanted from the vertex stage.
+/// depth test and vectors apart; `terms`: where the terms are wanted from the vertex stage;
+/// `vertex_colors`: the upload has a colour stream to read.
 fn pipeline_key(
     settings: &RenderSettings,
     options: &RenderOptions,
@@ -361,11 +375,13 @@ fn pipeline_key(
     flat_per_fragment: bool,
     depth_test: bool,
     plain_vectors: PlainVectors,
-    terms: TermsWanted,
+    (terms, vertex_colors): (TermsWanted, bool),
 ) -> PipelineKey {
     let shading = settings.shading;
-    let possible =
-        super::variant_of(shading.model).terms_option && !options.uber && !features.shadows;
+    let possible = super::variant_of(shading.model).terms_option
+        && !options.uber
+        && !features.shadows
+        && !vertex_colors;
     let read = features::term_slots(&features);
     let tier = super::variant::TERM_TIERS.into_iter().find(|&tier| read <= u64::from(tier));
     let term_slots = tier.filter(|&tier| {
@@ -392,6 +408,7 @@ fn pipeline_key(
         depth_test,
         plain_vectors,
         term_slots: term_slots.unwrap_or(0),
+        vertex_colors,
     }
 }
 

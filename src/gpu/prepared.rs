@@ -38,6 +38,9 @@ pub(crate) struct FlatPart {
     pub copy_positions: Vec<[f32; 3]>,
     pub copy_normals: Vec<[f32; 3]>,
     pub corners: Vec<[[f32; 3]; 2]>,
+    /// Where the mesh has vertex colours: for each vertex that starts a triangle, the mean of
+    /// the triangle's three (its colour at the centroid, where flat evaluates); empty without.
+    pub tints: Vec<[f32; 3]>,
 }
 
 impl FlatPart {
@@ -64,7 +67,21 @@ impl FlatPart {
                 *slot = [b, c];
             }
         }
-        FlatPart { copy_positions, copy_normals, corners }
+        let mut tints = Vec::new();
+        if mesh.has_colors() {
+            // A copy's colour is its source vertex's.
+            let color = |v: u32| {
+                let v = layout.copies.get((v as usize).wrapping_sub(own)).copied().unwrap_or(v);
+                glam::Vec3::from(mesh.colors.get(v as usize).copied().unwrap_or_default())
+            };
+            tints = vec![[0.0; 3]; corners.len()];
+            for t in layout.indices.chunks_exact(3) {
+                if let Some(slot) = tints.get_mut(t[0] as usize) {
+                    *slot = ((color(t[0]) + color(t[1]) + color(t[2])) / 3.0).to_array();
+                }
+            }
+        }
+        FlatPart { copy_positions, copy_normals, corners, tints }
     }
 }
 

@@ -83,8 +83,22 @@ mod tests {
         assert!(variant_programs(ShadingModel::Phong, odd).is_err());
         let shadowed = Permutation { shadows: true, ..terms };
         assert!(variant_programs(ShadingModel::Phong, shadowed).is_err());
+        // Vertex colours: their own programs, never beside the terms from the vertex stage
+        // (a key asking for both gets the colours' program without terms).
+        let colors = Permutation { vertex_colors: true, ..Permutation::default() };
+        for model in ShadingModel::ALL {
+            assert_ne!(variant_programs(model, colors).unwrap(), plain(model), "{model:?}");
+        }
+        assert_eq!(
+            variant_programs(ShadingModel::Phong, Permutation { vertex_colors: true, ..terms })
+                .unwrap(),
+            variant_programs(ShadingModel::Phong, colors).unwrap()
+        );
+        let gouraud = &VARIANTS[1];
+        assert_eq!(gouraud.program(Stage::Vertex, colors).output_name(), "gouraud_colors.vert.spv");
+        assert_eq!(gouraud.program(Stage::Fragment, colors).output_name(), "gouraud.frag.spv");
         assert_eq!(PROGRAMS.len(), all_programs().len());
-        assert_eq!(PROGRAMS.len(), 33);
+        assert_eq!(PROGRAMS.len(), 48);
     }
 
     #[test]

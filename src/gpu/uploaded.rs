@@ -82,6 +82,9 @@ pub struct GpuScene {
     pub vertex_count: u64,
     /// Whether vertex normals were uploaded (not for a flat-only upload).
     pub has_normals: bool,
+    /// Whether every block has vertex colour streams (some mesh has vertex colours; those
+    /// without have white): the pipelines read them (`PipelineKey::vertex_colors`).
+    pub vertex_colors: bool,
     /// What the scene calls for: what its pipelines are specialized to.
     pub features: SceneFeatures,
     /// Each object's mesh is `Mesh::convex`.
@@ -195,6 +198,7 @@ impl GpuScene {
                 normals: self.normals_plain,
             },
             has_normals: self.has_normals,
+            vertex_colors: self.vertex_colors,
             flat_unsupported: self.flat_unsupported.as_deref(),
             light_lists: &self.light_lists,
             shadow_passes: if self.shadow_redraw(slot) { self.shadow_map_count() } else { 0 },
@@ -289,6 +293,7 @@ impl GpuScene {
             object_spheres: Vec::new(),
             shadow_warning: None,
             has_normals: true,
+            vertex_colors: false,
             features: SceneFeatures::default(),
             convex: Vec::new(),
             one_convex_object: false,

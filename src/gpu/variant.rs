@@ -95,6 +95,10 @@ pub struct Permutation {
     /// The slots of the equation's terms passed from the vertex stage (`TERMS_BY_VERTEX`,
     /// one of `TERM_TIERS`); 0: none, the terms read from the uniforms.
     pub term_slots: u32,
+    /// Reads a colour per vertex that multiplies k_a and k_d (`VERTEX_COLORS`: a third vertex
+    /// stream, binding 2). Not with the terms from the vertex stage, whose ambient slot holds
+    /// k_e + k_a I_a already summed.
+    pub vertex_colors: bool,
 }
 
 /// The slot counts the terms' permutations declare (`TERM_SLOTS`): every slot declared costs
@@ -133,6 +137,7 @@ impl Program {
                     name.push_str("_terms");
                     slots
                 }
+                ("VERTEX_COLORS", "1") => "_colors",
                 _ => "",
             };
             name.push_str(suffix);
@@ -169,18 +174,22 @@ impl VariantDesc {
             for flat_per_fragment in [false, true] {
                 for shadows in [false, true] {
                     for term_slots in [0, TERM_TIERS[0], TERM_TIERS[1], TERM_TIERS[2]] {
-                        if (screen_space && !self.interpolates)
-                            || (flat_per_fragment && !self.per_fragment_option)
-                            || (term_slots > 0 && (!self.terms_option || shadows))
-                        {
-                            continue;
+                        for vertex_colors in [false, true] {
+                            if (screen_space && !self.interpolates)
+                                || (flat_per_fragment && !self.per_fragment_option)
+                                || (term_slots > 0
+                                    && (!self.terms_option || shadows || vertex_colors))
+                            {
+                                continue;
+                            }
+                            all.push(Permutation {
+                                screen_space,
+                                shadows,
+                                flat_per_fragment,
+                                term_slots,
+                                vertex_colors,
+                            });
                         }
-                        all.push(Permutation {
-                            screen_space,
-                            shadows,
-                            flat_per_fragment,
-                            term_slots,
-                        });
                     }
                 }
             }
@@ -196,7 +205,12 @@ impl VariantDesc {
             screen_space: permutation.screen_space && self.interpolates,
             shadows: permutation.shadows,
             flat_per_fragment: permutation.flat_per_fragment && self.per_fragment_option,
-            term_slots: if self.terms_option { permutation.term_slots } else { 0 },
+            term_slots: if self.terms_option && !permutation.vertex_colors {
+                permutation.term_slots
+            } else {
+                0
+            },
+            vertex_colors: permutation.vertex_colors,
         }
     }
 
@@ -211,7 +225,9 @@ impl VariantDesc {
 
     /// The program of one stage in one permutation. Defines are given only where they mean
     /// something: `SCREEN_SPACE` for a variant that interpolates, `FLAT_PER_FRAGMENT`,
-    /// `SHADOWS` and `TERMS_BY_VERTEX` when on (`SHADOWS` only to the stage that lights).
+    /// `SHADOWS` and `TERMS_BY_VERTEX` when on (`SHADOWS` only to the stage that lights);
+    /// `VERTEX_COLORS` to the vertex stage, which reads the stream, and to a fragment stage
+    /// that lights (Phong, flat per fragment).
     pub fn program(&self, stage: Stage, permutation: Permutation) -> Program {
         let source = match stage {
             Stage::Vertex => self.vertex_source,
@@ -227,7 +243,12 @@ impl VariantDesc {
         if permutation.shadows && self.lighting_stage_of(permutation) == stage {
             defines.push(("SHADOWS", "1"));
         }
-        if self.terms_option && permutation.term_slots > 0 {
+        if permutation.vertex_colors
+            && (stage == Stage::Vertex || self.lighting_stage_of(permutation) == stage)
+        {
+            defines.push(("VERTEX_COLORS", "1"));
+        }
+        if self.terms_option && permutation.term_slots > 0 && !permutation.vertex_colors {
             defines.push(("TERMS_BY_VERTEX", "1"));
             if let Some(slots) = tier_define(permutation.term_slots) {
                 defines.push(("TERM_SLOTS", slots));

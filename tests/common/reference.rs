@@ -26,6 +26,8 @@ struct Triangle {
     n: [DVec3; 3],
     face: DVec3,
     object: usize,
+    /// The corners' vertex colours (white where the mesh has none): they multiply k_a and k_d.
+    c: [DVec3; 3],
 }
 
 /// What the reference found at one pixel.
@@ -69,7 +71,12 @@ impl<'a> Reference<'a> {
                         .normalize_or_zero()
                 });
                 let face = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-                triangles.push(Triangle { p, n, face, object });
+                let c = [0, 1, 2].map(|k| {
+                    mesh.colors
+                        .get(t[k] as usize)
+                        .map_or(DVec3::ONE, |v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64))
+                });
+                triangles.push(Triangle { p, n, face, object, c });
             }
         }
         let c = settings.camera;
@@ -197,18 +204,21 @@ impl<'a> Reference<'a> {
             }
         };
         let mix = |v: [DVec3; 3]| v[0] * bary[0] + v[1] * bary[1] + v[2] * bary[2];
-        let shade = |p: DVec3, n: DVec3| self.shade(tri.object, p, n, visibility);
+        // The contract: the vertex colour multiplies k_a and k_d where the equation is
+        // evaluated (the centroid's, a vertex's own, the interpolated one).
+        let shade = |p: DVec3, n: DVec3, c: DVec3| self.shade(tri.object, p, n, c, visibility);
         match shading.model {
             ShadingModel::Flat => {
                 let centroid = (tri.p[0] + tri.p[1] + tri.p[2]) / 3.0;
-                (shade(centroid, flip * tri.face), vec![centroid])
+                let c = (tri.c[0] + tri.c[1] + tri.c[2]) / 3.0;
+                (shade(centroid, flip * tri.face, c), vec![centroid])
             }
             ShadingModel::Gouraud => {
-                (mix([0, 1, 2].map(|k| shade(tri.p[k], flip * tri.n[k]))), tri.p.to_vec())
+                (mix([0, 1, 2].map(|k| shade(tri.p[k], flip * tri.n[k], tri.c[k]))), tri.p.to_vec())
             }
             ShadingModel::Phong => {
                 let p = mix(tri.p);
-                (shade(p, flip * mix(tri.n).normalize_or_zero()), vec![p])
+                (shade(p, flip * mix(tri.n).normalize_or_zero(), mix(tri.c)), vec![p])
             }
         }
     }
@@ -218,15 +228,21 @@ impl<'a> Reference<'a> {
         object: usize,
         p: DVec3,
         n: DVec3,
+        c: DVec3,
         visibility: &dyn Fn(DVec3, &vkshade::model::scene::Light) -> f64,
     ) -> DVec3 {
         let v = (self.eye - p).normalize();
-        let material = &self.scene.objects[object].material;
+        let object = &self.scene.objects[object].material;
+        let material = vkshade::model::Material {
+            ambient: object.ambient * c,
+            diffuse: object.diffuse * c,
+            ..*object
+        };
         vkshade::cpu::lighting::shade_visible(
             p,
             n,
             v,
-            material,
+            &material,
             &self.scene.lights,
             self.scene.ambient_sum(),
             self.settings.shading.specular,

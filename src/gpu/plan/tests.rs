@@ -49,6 +49,7 @@ fn facts(scene: &Scene, triangles: u64) -> SceneFacts<'static> {
         one_convex_object: true,
         plain_vectors: PlainVectors { lights: true, eye: true, normals: true },
         has_normals: true,
+        vertex_colors: false,
         flat_unsupported: None,
         light_lists: &NO_LISTS,
         shadow_passes: 0,

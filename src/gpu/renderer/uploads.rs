@@ -171,10 +171,13 @@ impl Renderer {
         let flat = crate::gpu::any_needs_flat_buffers(variants);
         let import = self.options.meshes_in_place;
         let staged = self.options.staged_uploads;
-        let blocks = MeshBlock::build(&self.device, inputs, flat, import, staged)?;
+        // One mesh with vertex colours: every block has their streams (one pipeline a pass).
+        let colors = inputs.iter().any(|i| i.mesh.has_colors());
+        let blocks = MeshBlock::build(&self.device, inputs, flat, (import, staged, colors))?;
         let blocks = blocks.into_iter().map(Arc::new).collect();
         let geometry = (blocks, object_blocks);
         let mut uploaded = GpuScene::new(&self.device, &self.layouts, scene, geometry, keys, flat)?;
+        uploaded.vertex_colors = colors;
         uploaded.renderer = self.id;
         uploaded.variants = variants.to_vec();
         Ok(uploaded)
@@ -233,7 +236,7 @@ impl Renderer {
                         keys.get(b as usize).is_some_and(|key| *key == o.mesh_key())
                     });
             if !same {
-                reshaped = Some(self.reshape(uploaded, scene)?);
+                reshaped = Some(self.reshape(uploaded, scene, false)?);
             }
         }
         // Every frame in flight has its own lights, objects and shadow maps: nothing to wait
@@ -248,13 +251,20 @@ impl Renderer {
     }
 
     /// Gives `uploaded` the objects of `scene`: blocks kept where an object's key has one,
-    /// built for the keys that have none; returns the meshes uploaded and let go and the bytes
-    /// written.
-    fn reshape(&self, uploaded: &mut GpuScene, scene: &Scene) -> Result<(usize, usize, u64)> {
+    /// built for the keys that have none (with `anew`, for every key); returns the meshes
+    /// uploaded and let go and the bytes written.
+    fn reshape(
+        &self,
+        uploaded: &mut GpuScene,
+        scene: &Scene,
+        anew: bool,
+    ) -> Result<(usize, usize, u64)> {
         self.check_budget(scene, &uploaded.variants)?;
         let old_keys = uploaded.block_keys.take().unwrap_or_default();
         let reused_len = old_keys.len();
         let old = KeyIndex::of(old_keys);
+        let none = KeyIndex::default();
+        let reusable = if anew { &none } else { &old };
         let variants = uploaded.variants.clone();
         let normals = ShadingModel::any_needs_normals(&variants);
         // The new blocks: the old ones still used, in order of first use, then the new.
@@ -268,7 +278,7 @@ impl Renderer {
                 return Ok(());
             }
             let block = blocks.len() as u32;
-            match old.find(&key) {
+            match reusable.find(&key) {
                 Some(was) => {
                     let kept = uploaded.blocks.get(was as usize).cloned();
                     let kept = kept.ok_or(Error::internal("a mesh key without its block"))?;
@@ -295,14 +305,18 @@ impl Renderer {
             uploaded.block_keys = Some(old.into_keys());
             return Err(e);
         }
+        let colors = uploaded.vertex_colors || inputs.iter().any(|i| i.mesh.has_colors());
+        if colors && !uploaded.vertex_colors && blocks.iter().any(Option::is_some) {
+            // The upload's first mesh with vertex colours: the blocks kept have no colour
+            // streams, so every mesh is built again with them (once; the upload has them
+            // from now on).
+            uploaded.block_keys = Some(old.into_keys());
+            let reshaped = self.reshape(uploaded, scene, true)?;
+            return Ok(reshaped);
+        }
         let flat = uploaded.with_flat;
-        let made = match MeshBlock::build(
-            &self.device,
-            inputs,
-            flat,
-            self.options.meshes_in_place,
-            self.options.staged_uploads,
-        ) {
+        let how = (self.options.meshes_in_place, self.options.staged_uploads, colors);
+        let made = match MeshBlock::build(&self.device, inputs, flat, how) {
             Ok(made) => made,
             Err(e) => {
                 uploaded.block_keys = Some(old.into_keys());
@@ -320,6 +334,7 @@ impl Renderer {
         let released = reused.iter().filter(|r| r.is_none()).count();
         uploaded.set_geometry(scene, blocks, object_blocks)?;
         uploaded.block_keys = Some(index.into_keys());
+        uploaded.vertex_colors = colors;
         Ok((count, released, bytes))
     }
 }
