@@ -12,6 +12,8 @@ pub(super) const MAX_CORNERS: usize = 16;
 /// A line read here.
 pub(super) enum Fast {
     Position([f32; 3]),
+    /// `v x y z r g b`: the position and its colour (each at least 0).
+    Colored([f32; 3], [f32; 3]),
     Normal([f32; 3]),
     Texture,
     /// The corners' position and normal indices, 0-based (the normal `u32::MAX` where the
@@ -134,7 +136,15 @@ pub(super) fn line(bytes: &[u8], at: usize, totals: &[usize; 3]) -> Option<(Fast
         _ => return None,
     };
     match keyword {
-        0 => floats::<3>(bytes, i + 1).map(|(p, next)| (Fast::Position(p), next)),
+        0 => floats::<3>(bytes, i + 1).map(|(p, next)| (Fast::Position(p), next)).or_else(|| {
+            // A vertex colour (read again from the start: only coloured files get here).
+            let (v, next) = floats::<6>(bytes, i + 1)?;
+            let color = [v[3], v[4], v[5]];
+            color
+                .iter()
+                .all(|&c| c >= 0.0)
+                .then_some((Fast::Colored([v[0], v[1], v[2]], color), next))
+        }),
         // A zero normal is an error the general reader names (it decides in f64).
         2 => floats::<3>(bytes, i + 2)
             .filter(|(n, _)| n.iter().any(|&v| v != 0.0))

@@ -288,6 +288,7 @@ impl Reader<'_> {
                 }
                 self.seen[0] += 1;
             }
+            Fast::Colored(p, color) => self.push_colored(p, color),
             Fast::Texture => self.seen[1] += 1,
             Fast::Normal(n) => {
                 self.chunk.normals.push(n);
@@ -397,13 +398,18 @@ impl Reader<'_> {
                 self.at(number, format!("`v`: `{word}` is not {what}"))
             })?;
         }
+        self.push_colored([values[0], values[1], values[2]], [values[3], values[4], values[5]]);
+        Ok(())
+    }
+
+    /// A position with its colour (the chunk's earlier positions white, where it is the first).
+    fn push_colored(&mut self, position: [f32; 3], color: [f32; 3]) {
         if self.chunk.colors.is_empty() {
             self.chunk.colors.resize(self.chunk.positions.len(), WHITE);
         }
         self.seen[0] += 1;
-        self.chunk.positions.push([values[0], values[1], values[2]]);
-        self.chunk.colors.push([values[3], values[4], values[5]]);
-        Ok(())
+        self.chunk.positions.push(position);
+        self.chunk.colors.push(color);
     }
 
     /// `v x y z w`: x/w, y/w, z/w in f32 as tobj divides, each finite (in f64, as the check
