@@ -3,6 +3,7 @@
 //! corner normals, and `Mesh::from_corners` turns that into the indexed f32 mesh the GPU gets.
 
 mod cone_tree;
+mod corners;
 pub(crate) mod indexed;
 pub mod mtl;
 mod normals;
@@ -79,72 +80,6 @@ impl Topology {
 pub use indexed::{FaceGroup, Mesh};
 
 impl Mesh {
-    /// One vertex per distinct (position, normal) pair, or (position, normal, colour) where
-    /// the topology has corner colours.
-    pub fn from_corners(topology: &Topology, corner_normals: &[[DVec3; 3]]) -> Mesh {
-        // Vertices are numbered in the order their (position, f32 normal) pair is first met.
-        // The vertices of one position form a chain (`first`, then `next`), almost always of
-        // one: a corner compares its normal with those, no hashing. A chain stops at `CHAIN`
-        // vertices; a position's further ones (a hub of many face normals: flat shading or
-        // creases around a vertex of high valence) are found through a map, so that no
-        // position costs more than `CHAIN` comparisons a corner.
-        const NONE: u32 = u32::MAX;
-        const CHAIN: usize = 8;
-        let mut overflow: HashMap<(u32, [u32; 6]), u32, FastHash> = HashMap::default();
-        let corners = 3 * topology.triangles.len();
-        let colors = topology.corner_colors.as_deref();
-        let mut mesh = Mesh {
-            positions: Vec::with_capacity(topology.positions.len()),
-            normals: Vec::with_capacity(topology.positions.len()),
-            indices: Vec::with_capacity(corners),
-            ..Mesh::default()
-        };
-        let mut first = vec![NONE; topology.positions.len()];
-        let mut next: Vec<u32> = Vec::with_capacity(topology.positions.len());
-        for (t, (triangle, normals)) in topology.triangles.iter().zip(corner_normals).enumerate() {
-            for (k, (&position, normal)) in triangle.iter().zip(normals).enumerate() {
-                let normal = normal.as_vec3().to_array();
-                let color = colors.and_then(|c| c.get(t)).map(|c| c[k]);
-                let bits = normal.map(f32::to_bits);
-                let color_bits = color.map_or([0; 3], |c| c.map(f32::to_bits));
-                let same = |at: u32| {
-                    mesh.normals[at as usize].map(f32::to_bits) == bits
-                        && color.is_none_or(|_| {
-                            mesh.colors[at as usize].map(f32::to_bits) == color_bits
-                        })
-                };
-                let mut at = first[position as usize];
-                let (mut last, mut length) = (NONE, 0);
-                while at != NONE && !same(at) {
-                    (last, length) = (at, length + 1);
-                    at = next[at as usize];
-                }
-                let key = [bits[0], bits[1], bits[2], color_bits[0], color_bits[1], color_bits[2]];
-                if at == NONE && length == CHAIN {
-                    at = overflow.get(&(position, key)).copied().unwrap_or(NONE);
-                }
-                if at == NONE {
-                    at = mesh.positions.len() as u32;
-                    mesh.positions.push(topology.positions[position as usize].as_vec3().to_array());
-                    mesh.normals.push(normal);
-                    if let Some(color) = color {
-                        mesh.colors.push(color);
-                    }
-                    next.push(NONE);
-                    match last {
-                        NONE => first[position as usize] = at,
-                        _ if length == CHAIN => {
-                            overflow.insert((position, key), at);
-                        }
-                        _ => next[last as usize] = at,
-                    }
-                }
-                mesh.indices.push(at);
-            }
-        }
-        mesh
-    }
-
     /// Reverses every triangle's winding (for mirroring transforms).
     pub fn flip_winding(&mut self) {
         for triangle in self.indices.chunks_exact_mut(3) {
@@ -328,8 +263,10 @@ fn direct_mesh(object: &Object, normals: bool) -> Option<Mesh> {
 /// Positions and triangles only, one vertex per position: what flat shading reads (it takes
 /// its face normals from the positions). No vertex normal is computed.
 pub fn positions_only(topology: &Topology) -> Mesh {
-    if topology.corner_colors.is_some() {
-        // A vertex per (position, colour): from the corners, with one zero normal for all.
+    let by_position = corners::per_position(topology);
+    if topology.corner_colors.is_some() && by_position.is_none() {
+        // A position of two colours: a vertex per (position, colour), from the corners, with
+        // one zero normal for all.
         let zero = vec![[DVec3::ZERO; 3]; topology.triangles.len()];
         let mut mesh = Mesh { normals: Vec::new(), ..Mesh::from_corners(topology, &zero) };
         mesh.order_for_cache();
@@ -337,7 +274,9 @@ pub fn positions_only(topology: &Topology) -> Mesh {
     }
     let indices = topology.triangles.iter().flatten().copied();
     let position = |v: usize| topology.positions[v].as_vec3().to_array();
-    order::build_ordered(topology.positions.len(), indices, position, None)
+    let color = by_position.as_ref().map(|c| move |v: usize| c[v]);
+    let color = color.as_ref().map(|c| c as &dyn Fn(usize) -> [f32; 3]);
+    order::build_ordered(topology.positions.len(), indices, position, None, color)
 }
 
 pub use crate::model::scene::{shape_triangle_count, MAX_SHAPE_TRIANGLES};
@@ -378,7 +317,12 @@ pub fn mesh_with_normals_weighted(
     crease_angle: f64,
     weighting: NormalWeighting,
 ) -> Mesh {
-    let colored = topology.corner_colors.is_some();
+    // Colours of one a position keep the paths of one vertex a position; a seam's (a
+    // position of two colours) takes the corners'.
+    let by_position = corners::per_position(topology);
+    let colored = topology.corner_colors.is_some() && by_position.is_none();
+    let color = by_position.as_ref().map(|c| move |v: usize| c[v]);
+    let color = color.as_ref().map(|c| c as &dyn Fn(usize) -> [f32; 3]);
     if let (NormalMode::Auto | NormalMode::Analytic, Some(normals), false) =
         (mode, &topology.vertex_normals, colored)
     {
@@ -387,7 +331,8 @@ pub fn mesh_with_normals_weighted(
         let indices = topology.triangles.iter().flatten().copied();
         let normal = |v: usize| normals.get(v).map_or([f32::NAN; 3], |n| n.as_vec3().to_array());
         let position = |v: usize| topology.positions[v].as_vec3().to_array();
-        return order::build_ordered(topology.positions.len(), indices, position, Some(&normal));
+        let count = topology.positions.len();
+        return order::build_ordered(count, indices, position, Some(&normal), color);
     }
     let corners = match (mode, &topology.corner_normals) {
         // The source's own normals, read in place.
@@ -419,6 +364,7 @@ pub fn mesh_with_normals_weighted(
                     indices,
                     position,
                     Some(&normal),
+                    color,
                 );
             }
         },

@@ -50,13 +50,14 @@ fn rotated(value: u32, count: u32, inverse: bool) -> u32 {
 /// The mesh of these vertex values and triangles, ordered for the cache. Where the values
 /// are numbered in the order `indices` first use them (a shape's), in one pass: what
 /// `order_for_cache` would make of it, without the rotations and the second pass over the
-/// indices; else built as given and then ordered. `position` and `normal` give vertex v's
-/// values (no normals without `normal`).
+/// indices; else built as given and then ordered. `position`, `normal` and `color` give vertex
+/// v's values (no normals without `normal`, no colours without `color`).
 pub(crate) fn build_ordered(
     count: usize,
     indices: impl Iterator<Item = u32> + Clone,
     position: impl Fn(usize) -> [f32; 3],
     normal: Option<&dyn Fn(usize) -> [f32; 3]>,
+    color: Option<&dyn Fn(usize) -> [f32; 3]>,
 ) -> Mesh {
     match u32::try_from(count) {
         Ok(count32) if first_use_numbered(indices.clone(), count) => {
@@ -64,6 +65,7 @@ pub(crate) fn build_ordered(
             Mesh {
                 positions: gather(count, position, source),
                 normals: normal.map_or_else(Vec::new, |n| gather(count, n, source)),
+                colors: color.map_or_else(Vec::new, |c| gather(count, c, source)),
                 indices: indices.map(|i| slot(i, count32)).collect(),
                 ..Mesh::default()
             }
@@ -72,6 +74,7 @@ pub(crate) fn build_ordered(
             let mut mesh = Mesh {
                 positions: gather(count, position, |v| v),
                 normals: normal.map_or_else(Vec::new, |n| gather(count, n, |v| v)),
+                colors: color.map_or_else(Vec::new, |c| gather(count, c, |v| v)),
                 indices: indices.collect(),
                 ..Mesh::default()
             };
@@ -301,6 +304,7 @@ mod tests {
                 indices.iter().copied(),
                 |v| positions[v],
                 Some(&normal),
+                None,
             );
             assert_eq!(built, mesh, "{columns} x {rows}");
         }
@@ -313,6 +317,7 @@ mod tests {
             mesh.indices.iter().copied(),
             |v| mesh.positions[v],
             Some(&normal),
+            None,
         );
         let mut ordered = mesh.clone();
         ordered.order_for_cache();
