@@ -107,6 +107,33 @@ fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
             "{model:?}"
         );
     }
+    // A mesh file with vertex colours: told so, as the memory estimate reads it from the
+    // file, the guess reads the colour stream, and is the pipeline the render uses; untold,
+    // it is not.
+    let scene = Scene::load(root.join("assets/painted_torus.toml")).unwrap();
+    for model in ShadingModel::ALL {
+        gpu.renderer.forget_pipelines();
+        let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+        settings.shading.model = model;
+        let estimate = vkshade::gpu::budget::MemoryEstimate::of(
+            &scene,
+            &settings,
+            vkshade::Readback::Auto,
+            &[model],
+        )
+        .unwrap();
+        assert!(estimate.vertex_colors);
+        let untold =
+            gpu.renderer.prepare_ahead_counted(&scene, &settings, Some(estimate.triangles));
+        assert!(!untold.unwrap().unwrap().vertex_colors);
+        let known = (Some(estimate.triangles), estimate.vertex_colors);
+        let ahead = gpu.renderer.prepare_ahead_known(&scene, &settings, known.0, known.1).unwrap();
+        let mut uploaded = gpu.renderer.upload(&scene, &[model]).unwrap();
+        gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        let used = gpu.renderer.explanation().unwrap().pipeline;
+        assert!(used.vertex_colors, "{model:?}");
+        assert_eq!(ahead, Some(used), "{model:?}: the guess");
+    }
     gpu.finish();
 }
 

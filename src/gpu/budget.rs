@@ -74,6 +74,9 @@ pub struct MemoryEstimate {
     pub parts: Vec<MemoryPart>,
     /// The scene's triangles, its mesh files' counted from their face lines.
     pub triangles: u64,
+    /// Some mesh has vertex colours (a file's first `v` line has six numbers, or a mesh built
+    /// in code has colours).
+    pub vertex_colors: bool,
 }
 
 /// `bytes` in the largest binary unit that keeps it at least 1 ("1.5 GiB").
@@ -225,7 +228,7 @@ impl MemoryEstimate {
                 per_frame_slot: true,
             });
         }
-        Ok(MemoryEstimate { parts, triangles: all_triangles })
+        Ok(MemoryEstimate { parts, triangles: all_triangles, vertex_colors: colored })
     }
 
     /// Refuses a scene whose OBJ files alone, by their sizes, take more than `limit` to read,

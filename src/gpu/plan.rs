@@ -236,13 +236,14 @@ impl RenderPlan {
     /// surfaces and, for a single convex shape, no depth buffer. `triangles`, where known (a
     /// mesh file's from its face lines), sets flat's evaluation and Phong's terms; without
     /// them a scene with a mesh file gets no guess for flat (None) and a dense mesh's for
-    /// Phong.
+    /// Phong. `file_colors`: some mesh file has vertex colours (`obj_has_colors`, known to a
+    /// caller that read the files for the budget); a mesh built in code says its own.
     pub fn ahead(
         caps: &DeviceCaps,
         scene: &Scene,
         settings: &RenderSettings,
         options: &RenderOptions,
-        triangles: Option<u64>,
+        (triangles, file_colors): (Option<u64>, bool),
     ) -> Result<Option<PipelineKey>> {
         caps.check(settings)?;
         // The shapes' triangles; None with a mesh file, whose count only its reading tells.
@@ -283,12 +284,13 @@ impl RenderPlan {
             ),
             (
                 caps.terms_wanted(triangles.unwrap_or(u64::MAX), settings, options),
-                // Known from the meshes built in code; a mesh file's only its reading tells
-                // (a miss: the pipeline is compiled at the first frame).
-                scene.objects.iter().any(|o| match &o.geometry {
-                    Geometry::Built(mesh) => mesh.mesh().has_colors(),
-                    _ => false,
-                }),
+                // Known from the meshes built in code; a mesh file's from its caller, who read
+                // it (a miss: the pipeline is compiled at the first frame).
+                file_colors
+                    || scene.objects.iter().any(|o| match &o.geometry {
+                        Geometry::Built(mesh) => mesh.mesh().has_colors(),
+                        _ => false,
+                    }),
             ),
         )))
     }

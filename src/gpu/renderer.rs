@@ -265,7 +265,22 @@ impl Renderer {
         settings: &RenderSettings,
         triangles: Option<u64>,
     ) -> Result<Option<PipelineKey>> {
-        let Some(key) = RenderPlan::ahead(&self.caps, scene, settings, &self.options, triangles)?
+        self.prepare_ahead_known(scene, settings, triangles, false)
+    }
+
+    /// `prepare_ahead_counted`, also told whether some mesh file of the scene has vertex
+    /// colours (`MemoryEstimate::vertex_colors` says it from the files): their pipeline reads a
+    /// colour stream, another pipeline than the scene's without (a mesh built in code says its
+    /// own).
+    pub fn prepare_ahead_known(
+        &mut self,
+        scene: &Scene,
+        settings: &RenderSettings,
+        triangles: Option<u64>,
+        file_colors: bool,
+    ) -> Result<Option<PipelineKey>> {
+        let known = (triangles, file_colors);
+        let Some(key) = RenderPlan::ahead(&self.caps, scene, settings, &self.options, known)?
         else {
             return Ok(None);
         };

@@ -280,8 +280,9 @@ impl Session {
             }
             (_, error) => error,
         };
-        // The scene's triangles, where the estimate counted them.
-        let budget = |readback: Readback| -> Result<Option<u64>> {
+        // The scene's triangles and whether some mesh has colours, where the estimate counted
+        // them.
+        let budget = |readback: Readback| -> Result<Option<(u64, bool)>> {
             let Some(limit) = limit else { return Ok(None) };
             MemoryEstimate::check_files(scene, limit).map_err(said)?;
             let estimate = match max_error {
@@ -291,7 +292,7 @@ impl Session {
                 }
             };
             estimate.check(limit).map_err(said)?;
-            Ok(Some(estimate.triangles))
+            Ok(Some((estimate.triangles, estimate.vertex_colors)))
         };
         let mut early_meshes = None;
         let mut max_error_ms = None;
@@ -418,7 +419,7 @@ impl Session {
         &mut self,
         scene: &Scene,
         settings: &RenderSettings,
-        triangles: Option<u64>,
+        known: Option<(u64, bool)>,
     ) -> (Result<f64>, Result<Built>) {
         let variants = [settings.shading.model];
         let normals = ShadingModel::any_needs_normals(&variants);
@@ -445,7 +446,8 @@ impl Session {
             let start = Instant::now();
             let started = self.renderer().map(|_| ms_since(start));
             if let Ok(renderer) = self.renderer() {
-                renderer.prepare_ahead_counted(scene, settings, triangles).ok();
+                let (triangles, colors) = (known.map(|k| k.0), known.is_some_and(|k| k.1));
+                renderer.prepare_ahead_known(scene, settings, triangles, colors).ok();
             }
             // Where no thread could be made, the meshes are built here, after.
             let meshes = match thread {

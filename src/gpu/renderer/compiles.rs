@@ -81,7 +81,13 @@ impl Renderer {
     ) -> Result<Vec<Option<PipelineKey>>> {
         let mut keys = Vec::with_capacity(scenes.len());
         for (scene, settings) in scenes {
-            keys.push(RenderPlan::ahead(&self.caps, scene, settings, &self.options, None)?);
+            keys.push(RenderPlan::ahead(
+                &self.caps,
+                scene,
+                settings,
+                &self.options,
+                (None, false),
+            )?);
         }
         let mut missing = Vec::new();
         for key in keys.iter().flatten() {
