@@ -58,20 +58,63 @@ fn scene_file(dir: &Path, name: &str, model: &str, segments: u32, size: u32) -> 
 /// A scene of one OBJ: a rippled grid of `n` x `n` quads (2 n² triangles), written as text
 /// the way exporters write it, so that the file's own size counts as it does for real meshes.
 fn obj_scene_file(dir: &Path, name: &str, model: &str, n: usize) -> String {
+    obj_scene_file_with(dir, name, model, n, Colors::None)
+}
+
+/// How `obj_scene_file_with` colours the grid's vertices.
+#[derive(Clone, Copy, PartialEq)]
+enum Colors {
+    None,
+    /// A colour a vertex line, one vertex line a point: no seam.
+    Smooth,
+    /// Each triangle its own three vertex lines in a colour of its own: every point a seam
+    /// (the corners' path, the most a colour costs).
+    Faceted,
+}
+
+/// `obj_scene_file`, its vertices coloured as `colors` says.
+fn obj_scene_file_with(dir: &Path, name: &str, model: &str, n: usize, colors: Colors) -> String {
     use std::fmt::Write;
     let mut obj = String::new();
-    for i in 0..=n {
-        for j in 0..=n {
-            let (x, y) = (i as f64 / n as f64 * 2.0 - 1.0, j as f64 / n as f64 * 2.0 - 1.0);
-            let z = 0.1 * (5.0 * x).sin() * (4.0 * y).cos();
-            let _ = writeln!(obj, "v {x:.6} {y:.6} {z:.6}");
+    let point = |i: usize, j: usize| {
+        let (x, y) = (i as f64 / n as f64 * 2.0 - 1.0, j as f64 / n as f64 * 2.0 - 1.0);
+        (x, y, 0.1 * (5.0 * x).sin() * (4.0 * y).cos())
+    };
+    if colors == Colors::Faceted {
+        let mut t = 0;
+        for i in 0..n {
+            for j in 0..n {
+                let corners = [point(i, j), point(i + 1, j), point(i + 1, j + 1), point(i, j + 1)];
+                for triangle in [[0, 2, 3], [0, 3, 1]] {
+                    let (r, g) = ((t * 7 % 10) as f64 / 10.0, (t * 3 % 10) as f64 / 10.0);
+                    for k in triangle {
+                        let (x, y, z) = corners[k];
+                        let _ = writeln!(obj, "v {x:.6} {y:.6} {z:.6} {r:.1} {g:.1} 0.5");
+                    }
+                    t += 1;
+                }
+            }
         }
-    }
-    for i in 0..n {
-        for j in 0..n {
-            let a = i * (n + 1) + j + 1;
-            let (b, c, d) = (a + 1, a + n + 1, a + n + 2);
-            let _ = writeln!(obj, "f {a} {c} {d}\nf {a} {d} {b}");
+        for t in 0..t {
+            let _ = writeln!(obj, "f {} {} {}", 3 * t + 1, 3 * t + 2, 3 * t + 3);
+        }
+    } else {
+        for i in 0..=n {
+            for j in 0..=n {
+                let (x, y, z) = point(i, j);
+                let color = match colors {
+                    Colors::Smooth => format!(" {:.4} 0.5 {:.4}", x.abs(), y.abs()),
+                    _ => String::new(),
+                };
+                let _ = writeln!(obj, "v {x:.6} {y:.6} {z:.6}{color}");
+            }
+        }
+        for i in 0..n {
+            for j in 0..n {
+                let a = i * (n + 1) + j + 1;
+                let (b, c, d) = (a + 1, a + n + 1, a + n + 2);
+                let _ = writeln!(obj, "f {a} {c} {d}\nf {a} {d} {b}");
+            }
         }
     }
     let mesh = dir.join(format!("{name}.obj"));
@@ -135,6 +178,20 @@ fn the_estimate_follows_the_measured_memory() {
         ("geometry, flat", scene_file(&dir, "flat.toml", "flat", 768, 64), "png", 1, false),
         ("OBJ, Phong", obj_scene_file(&dir, "grid", "phong", 448), "png", 1, false),
         ("OBJ, flat", obj_scene_file(&dir, "flatgrid", "flat", 448), "png", 1, false),
+        (
+            "coloured OBJ, Phong",
+            obj_scene_file_with(&dir, "cgrid", "phong", 448, Colors::Smooth),
+            "png",
+            1,
+            false,
+        ),
+        (
+            "coloured OBJ, flat",
+            obj_scene_file_with(&dir, "cflat", "flat", 448, Colors::Smooth),
+            "png",
+            1,
+            false,
+        ),
         ("pixels, PNG", scene_file(&dir, "big.toml", "phong", 32, 2048), "png", 1, false),
         ("pixels, PNG, MSAA", scene_file(&dir, "msaa.toml", "phong", 32, 1536), "png", 4, false),
         ("pixels, EXR", scene_file(&dir, "exr.toml", "phong", 32, 2048), "exr", 1, false),
@@ -158,6 +215,12 @@ fn the_estimate_follows_the_measured_memory() {
         assert!(ratio >= 0.9, "{what}: estimated {estimated:.0} bytes for a measured {measured:.0} (ratio {ratio:.2})");
         assert!(ratio_most <= 1.6, "{what}: estimated {estimated:.0} bytes for a measured {measured_most:.0} (ratio {ratio_most:.2})");
     }
+    // Vertex colours at their most (every corner a seam, the corners' path): never short.
+    // (Generous by 1.7: such a file's text is three times as long, counted twice.)
+    let faceted = obj_scene_file_with(&dir, "fgrid", "phong", 448, Colors::Faceted);
+    let measured = least_rss(&[&faceted, "-o", &out_png], 2).saturating_sub(base_rss) as f64;
+    let estimated = (estimate(&faceted, ColorFormat::Unorm8, 1, false) - base_estimate) as f64;
+    assert!(estimated >= measured, "faceted colours: estimated {estimated:.0} for {measured:.0}");
     // The base itself: the device and driver measured against the constant.
     let base = vkshade::gpu::budget::BASE_BYTES as f64;
     assert!((0.9..=1.6).contains(&(base / base_rss as f64)), "base: {base_rss} measured");

@@ -42,11 +42,12 @@ pub const BYTES_PER_FLAT_TRIANGLE: u64 = 192;
 /// What an OBJ's triangle takes beyond a shape's: the reader's arrays and the corner topology
 /// welded from them (measured with the text's copies: 195 to 223 bytes a triangle in all).
 pub const OBJ_BYTES_PER_TRIANGLE: u64 = 96;
-/// What vertex colours add to a triangle at the peak: the reader's colour a `v` line (12
-/// bytes, about 6 a triangle), the corners' colours (36), the mesh's a vertex and its copy for
-/// the cache order (about 12 with a seam's splits), and the device's streams with their
-/// staging (Gouraud and Phong's a vertex, flat's a vertex of its layout: about 24).
-pub const COLOR_BYTES_PER_TRIANGLE: u64 = 96;
+/// What vertex colours add to a triangle at the peak beyond the file's larger text (counted by
+/// its size): measured 8 to 15 bytes for a grid of 401k triangles coloured a vertex line each
+/// (the colours gathered a position). Where every corner is a seam (each triangle its own three
+/// vertex lines and colour: the corners' path) it was about 60, but such a file's text is three
+/// times as long, and the estimate of it then 1.7 times the measured peak.
+pub const COLOR_BYTES_PER_TRIANGLE: u64 = 16;
 /// How many copies of an OBJ's text are alive while it is read: the file's bytes and the
 /// checked text handed to the reader.
 pub const OBJ_TEXT_COPIES: u64 = 2;
