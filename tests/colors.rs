@@ -6,60 +6,30 @@
 //! are one-line errors.
 
 use crate::common::reference::{assert_matches, Interior, Reference};
-use crate::common::render::{check, scene, EVERY_VARIANT, TOLERANCE};
+use crate::common::render::{check, scene, ALL_LIGHTS, EVERY_VARIANT, TOLERANCE};
 use crate::common::Gpu;
 use vkshade::model::mesh::{scene_meshes, Mesh};
 use vkshade::model::scene::{Geometry, SharedMesh};
 use vkshade::{ColorFormat, Interpolation, RenderSettings, ShadingModel};
 
-/// The shipped painted torus (its colour seam in view) above a plane without colours, under a
-/// point, a spot and a directional light with specular: the colour must multiply k_a and
-/// k_d and leave k_s and k_e alone.
-const PAINTED: &str = r#"
-[output]
-width = 96
-height = 72
-background = [0.1, 0.1, 0.2]
-[camera]
-eye = [0.0, 2.2, 3.2]
-target = [0.0, 0.0, 0.0]
-fov_y = 45
-[[light]]
-type = "ambient"
-color = [0.2, 0.2, 0.2]
-[[light]]
-type = "point"
-position = [2.0, 3.0, 2.5]
-diffuse = [0.8, 0.8, 0.7]
-specular = [0.8, 0.8, 0.8]
-attenuation = [1.0, 0.02, 0.01]
-[[light]]
-type = "directional"
-direction = [-1.0, -0.3, -0.4]
-diffuse = [0.25, 0.25, 0.3]
-specular = [0.2, 0.2, 0.2]
-[[light]]
-type = "spot"
-position = [-1.0, 3.0, 1.0]
-direction = [0.3, -1.0, -0.3]
-cutoff = 30
-exponent = 2
-diffuse = [0.5, 0.4, 0.3]
-[[object]]
-mesh = "painted_torus.obj"
-rotate = [0.0, 200.0, 0.0]
-material = { ambient = [0.9, 0.8, 0.9], diffuse = [0.9, 0.9, 0.8], specular = [0.5, 0.5, 0.5], shininess = 30, emission = [0.02, 0.0, 0.01] }
-[[object]]
-shape = "plane"
-size = 5
-subdivisions = 4
-translate = [0.0, -0.6, 0.0]
-material = { diffuse = [0.5, 0.6, 0.5], specular = [0.2, 0.2, 0.2], shininess = 8 }
-"#;
+/// The shipped painted torus (its colour seam in view) in place of the render tests' sphere,
+/// above their plane without colours, under their ambient, point, directional and spot
+/// lights with specular and attenuation: the colour must multiply k_a and k_d and leave k_s
+/// and k_e alone.
+fn painted() -> String {
+    let mut parts = ALL_LIGHTS.split("[[object]]");
+    let (lights, plane) = (parts.next().unwrap_or(""), parts.nth(1).unwrap_or(""));
+    format!(
+        "{lights}[[object]]\nmesh = \"painted_torus.obj\"\nrotate = [0.0, 200.0, 0.0]\n\
+         translate = [0.0, 0.1, 0.0]\nmaterial = {{ ambient = [0.9, 0.8, 0.9], diffuse = [0.9, 0.9, 0.8], \
+         specular = [0.5, 0.5, 0.5], shininess = 30, emission = [0.02, 0.0, 0.01] }}\n\
+         [[object]]{plane}"
+    )
+}
 
 #[test]
 fn vertex_colours_multiply_ambient_and_diffuse_in_every_variant() {
-    let scene = scene(PAINTED);
+    let scene = scene(&painted());
     let meshes = scene_meshes(&scene).unwrap();
     assert!(meshes[0].has_colors() && !meshes[1].has_colors());
     // The colours are the file's: red at the seam's first column, white bands, never black.
@@ -73,7 +43,7 @@ fn vertex_colours_multiply_ambient_and_diffuse_in_every_variant() {
 
 #[test]
 fn colours_hold_through_the_uber_pipeline_flat_per_fragment_and_the_scenes_own_upload() {
-    let scene = scene(PAINTED);
+    let scene = scene(&painted());
     let meshes = scene_meshes(&scene).unwrap();
     let mut gpu = Gpu::new();
     let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
@@ -111,7 +81,7 @@ fn colours_hold_through_the_uber_pipeline_flat_per_fragment_and_the_scenes_own_u
 
 #[test]
 fn an_update_that_brings_the_first_colours_gives_a_fresh_uploads_image() {
-    let painted = scene(PAINTED);
+    let painted = scene(&painted());
     let mut plain = painted.clone();
     plain.objects.remove(0);
     let mut gpu = Gpu::new();
@@ -152,7 +122,7 @@ fn an_update_that_brings_the_first_colours_gives_a_fresh_uploads_image() {
 
 #[test]
 fn a_built_mesh_with_colours_is_checked_and_rendered() {
-    let scene = scene(PAINTED);
+    let scene = scene(&painted());
     let good: Mesh = scene_meshes(&scene).unwrap().remove(0);
     for (change, expected) in [
         (
