@@ -14,6 +14,14 @@ use vkshade::{
 /// the triangles, per fragment), the guess is the pipeline the render then uses, and the
 /// explanation still says it was built for this render; Phong on both sides of its terms'
 /// rule. Flat for a mesh file: no guess, unless told the file's triangles.
+/// The memory estimate of a render of `scene` with `settings`: what it reads of the mesh files
+/// (their triangles, their vertex colours) is what the render session tells `prepare_ahead`.
+fn estimated(scene: &Scene, settings: &RenderSettings) -> vkshade::gpu::budget::MemoryEstimate {
+    let model = [settings.shading.model];
+    vkshade::gpu::budget::MemoryEstimate::of(scene, settings, vkshade::Readback::Auto, &model)
+        .unwrap()
+}
+
 #[test]
 fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
     let root = crate::common::root();
@@ -78,14 +86,7 @@ fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
     for model in [ShadingModel::Flat, ShadingModel::Phong] {
         gpu.renderer.forget_pipelines();
         settings.shading.model = model;
-        let counted = vkshade::gpu::budget::MemoryEstimate::of(
-            &scene,
-            &settings,
-            vkshade::Readback::Auto,
-            &[model],
-        )
-        .unwrap()
-        .triangles;
+        let counted = estimated(&scene, &settings).triangles;
         let ahead = gpu.renderer.prepare_ahead_counted(&scene, &settings, Some(counted)).unwrap();
         let mut uploaded = gpu.renderer.upload(&scene, &[model]).unwrap();
         assert_eq!(counted, uploaded.triangle_count, "the file's triangles");
@@ -115,13 +116,7 @@ fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
         gpu.renderer.forget_pipelines();
         let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
         settings.shading.model = model;
-        let estimate = vkshade::gpu::budget::MemoryEstimate::of(
-            &scene,
-            &settings,
-            vkshade::Readback::Auto,
-            &[model],
-        )
-        .unwrap();
+        let estimate = estimated(&scene, &settings);
         assert!(estimate.vertex_colors);
         let untold =
             gpu.renderer.prepare_ahead_counted(&scene, &settings, Some(estimate.triangles));
