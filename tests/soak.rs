@@ -56,7 +56,30 @@ fn soak(frames: usize) {
 fn many_frames_keep_memory_flat_and_leave_nothing_alive() {
     let frames =
         std::env::var("VKSHADE_SOAK_FRAMES").ok().and_then(|v| v.parse().ok()).unwrap_or(400);
-    soak(frames);
+    in_a_process_of_its_own("soak::many_frames_keep_memory_flat_and_leave_nothing_alive", || {
+        soak(frames)
+    });
+}
+
+/// Runs `body` in a fresh process of this test binary running only the test `name`: the
+/// resident memory is the process's, and the other tests, which run beside this one on other
+/// threads, would count theirs (a full run once read 388 -> 432 MiB where the soak alone
+/// stays at 148).
+fn in_a_process_of_its_own(name: &str, body: impl FnOnce()) {
+    const CHILD: &str = "VKSHADE_SOAK_CHILD";
+    if std::env::var_os(CHILD).is_some() {
+        return body();
+    }
+    let run = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([name, "--exact", "--nocapture", "--test-threads=1"])
+        .env(CHILD, "1")
+        .output()
+        .unwrap();
+    let (out, err) = (String::from_utf8_lossy(&run.stdout), String::from_utf8_lossy(&run.stderr));
+    eprint!("{err}");
+    assert!(run.status.success(), "{name} in its own process failed:\n{out}\n{err}");
+    // The child ran the test, not nothing (a name that matched no test passes too).
+    assert!(out.contains("1 passed"), "{name} did not run in its own process:\n{out}");
 }
 
 #[test]

@@ -599,17 +599,11 @@ fn draw_scene<'a>(
     // pipeline reads it: a block without one is not drawn (it cannot be, by construction).
     let colors = scene.vertex_colors;
     let streams = move |block: &'a MeshBlock| {
-        let (second, third, indices) = match flat {
-            true => {
-                let f = block.flat.as_ref()?;
-                (&f.corners, f.tints.as_ref(), &f.indices)
-            }
-            false => (block.normals.as_ref()?, block.colors.as_ref(), block.indices.as_ref()?),
+        let (second, third, indices) = match (flat, &block.flat) {
+            (true, f) => f.as_ref().map(|f| (&f.corners, f.tints.as_ref(), &f.indices))?,
+            _ => (block.normals.as_ref()?, block.colors.as_ref(), block.indices.as_ref()?),
         };
-        let third = match colors {
-            true => Some(third?),
-            false => None,
-        };
+        let third = if colors { Some(third?) } else { None };
         Some(Streams { first: &block.positions, second: Some(second), third, indices })
     };
     let shadowed = scene.slots.get(slot).is_some_and(|s| s.shadows.is_some());
