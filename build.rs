@@ -133,9 +133,10 @@ fn index_table(programs: &[Program]) -> String {
                     flat_per_fragment,
                     term_slots,
                     vertex_colors,
+                    textured,
                 } = permutation;
                 arms.push_str(&format!(
-                    "        ({v}, Stage::{stage:?}, {screen_space}, {shadows}, {flat_per_fragment}, {term_slots}, {vertex_colors}) => Some(ProgramIndex({index})),\n"
+                    "        ({v}, Stage::{stage:?}, {screen_space}, {shadows}, {flat_per_fragment}, {term_slots}, {vertex_colors}, {textured}) => Some(ProgramIndex({index})),\n"
                 ));
             }
         }
@@ -143,7 +144,7 @@ fn index_table(programs: &[Program]) -> String {
     let mut text = String::from(
         "/// The program of a variant (its place in `VARIANTS`) for a stage in a permutation.\n\
          fn variant_program(variant: usize, stage: Stage, p: Permutation) -> Option<ProgramIndex> {\n\
-         \x20   match (variant, stage, p.screen_space, p.shadows, p.flat_per_fragment, p.term_slots, p.vertex_colors) {\n",
+         \x20   match (variant, stage, p.screen_space, p.shadows, p.flat_per_fragment, p.term_slots, p.vertex_colors, p.textured) {\n",
     );
     text.push_str(&arms);
     text.push_str("        _ => None,\n    }\n}\n");

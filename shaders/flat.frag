@@ -17,6 +17,14 @@ layout(location = 2) flat in vec3 tint_in;
 #else
 layout(location = 0) flat in vec3 front_color;
 layout(location = 1) flat in vec3 back_color;
+#if TEXTURED
+layout(location = 5) flat in vec3 front_specular;
+layout(location = 6) flat in vec3 back_specular;
+layout(location = 7) flat in vec3 ambient_in;
+#endif
+#endif
+#if TEXTURED
+layout(location = 4) in vec2 uv_in;
 #endif
 
 layout(location = 0) out vec4 out_color;
@@ -28,7 +36,19 @@ void main() {
 #if VERTEX_COLORS
     vertex_tint = tint_in;
 #endif
+#if TEXTURED
+    read_maps(uv_in);
+#endif
     out_color = vec4(shade(triangle_centroid, n, v), 1.0);
+#elif TEXTURED
+    // The triangle's sums of light, weighed here with the coefficients and their texels.
+    bool back = TWO_SIDED && !gl_FrontFacing;
+    read_maps(uv_in);
+    vec3 emission = (!SPECIALIZED || HAS_EMISSION) ? draw.emission.rgb : vec3(0.0);
+    vec3 color = emission + (draw.ambient.rgb * map_ka) * ambient_in
+               + (draw.diffuse.rgb * map_kd) * (back ? back_color : front_color)
+               + (draw.specular.rgb * map_ks) * (back ? back_specular : front_specular);
+    out_color = vec4(min(color, vec3(FLOAT_MAX)), 1.0);
 #else
     // One-sided, both colours are the same: the back colour is read only where it differs.
     out_color = vec4(TWO_SIDED && !gl_FrontFacing ? back_color : front_color, 1.0);

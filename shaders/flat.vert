@@ -9,11 +9,13 @@
 // denser than the pixels, on devices whose vertex stage evaluates the equation more slowly
 // than their fragment stage): it passes the centroid and face normal, and the fragment shader
 // evaluates the same equation with them.
-#include "lighting.glsl"
-
 #ifndef FLAT_PER_FRAGMENT
 #define FLAT_PER_FRAGMENT 0
 #endif
+#if TEXTURED && !FLAT_PER_FRAGMENT
+#define SPLIT_TERMS 1
+#endif
+#include "lighting.glsl"
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_second;
@@ -21,6 +23,11 @@ layout(location = 2) in vec3 in_third;
 #if VERTEX_COLORS
 // The mean of the triangle's three vertex colours (its colour at the centroid).
 layout(location = 3) in vec3 in_tint;
+#endif
+#if TEXTURED
+// Interpolated across the triangle, as every variant's texture coordinates are.
+layout(location = 4) in vec2 in_uv;
+layout(location = 4) out vec2 uv_out;
 #endif
 
 #if FLAT_PER_FRAGMENT
@@ -32,6 +39,13 @@ layout(location = 2) flat out vec3 tint_out;
 #else
 layout(location = 0) flat out vec3 front_color;
 layout(location = 1) flat out vec3 back_color;
+#if TEXTURED
+// With texture maps: the colours above are the diffuse light, these the specular light and
+// the ambient light, each without its coefficient (flat.frag weighs them).
+layout(location = 5) flat out vec3 front_specular;
+layout(location = 6) flat out vec3 back_specular;
+layout(location = 7) flat out vec3 ambient_out;
+#endif
 #endif
 
 void main() {
@@ -42,6 +56,9 @@ void main() {
     gl_Position = frame.view_proj * vec4(p0, 1.0);
     vec3 n = safe_normalize(cross(p1 - p0, p2 - p0));
     vec3 center = (p0 + p1 + p2) / 3.0;
+#if TEXTURED
+    uv_out = in_uv;
+#endif
 #if FLAT_PER_FRAGMENT
     triangle_centroid = center;
     normal_out = n;
@@ -53,7 +70,17 @@ void main() {
     vertex_tint = in_tint;
 #endif
     vec3 v = normalize_plain_if(term_eye() - center, PLAIN_EYE);
+#if TEXTURED
+    ambient_out = split_ambient();
+    split_specular = vec3(0.0);
+    front_color = shade(center, n, v);
+    front_specular = min(split_specular, vec3(FLOAT_MAX));
+    split_specular = vec3(0.0);
+    back_color = TWO_SIDED ? shade(center, -n, v) : front_color;
+    back_specular = TWO_SIDED ? min(split_specular, vec3(FLOAT_MAX)) : front_specular;
+#else
     front_color = shade(center, n, v);
     back_color = TWO_SIDED ? shade(center, -n, v) : front_color;
+#endif
 #endif
 }

@@ -1,10 +1,17 @@
 #version 450
 #include "interface.glsl"
+#include "maps.glsl"
 
 layout(location = 0) in vec3 front_color;
 layout(location = 1) in vec3 back_color;
 #if SCREEN_SPACE
 layout(location = 2) in float screen_w;
+#endif
+#if TEXTURED
+layout(location = 4) in vec2 uv_in;
+layout(location = 5) in vec3 front_specular;
+layout(location = 6) in vec3 back_specular;
+layout(location = 7) in vec3 ambient_in;
 #endif
 
 layout(location = 0) out vec4 out_color;
@@ -17,7 +24,18 @@ void main() {
 #endif
     // One-sided, both colours are the same: the back colour is read only where it differs, so
     // that a one-sided pipeline interpolates one colour, not two.
-    vec3 color = (k / GOURAUD_SCALE) * (TWO_SIDED && !gl_FrontFacing ? back_color : front_color);
+    bool back = TWO_SIDED && !gl_FrontFacing;
+    vec3 color = (k / GOURAUD_SCALE) * (back ? back_color : front_color);
+#if TEXTURED
+    // The vertex stage's sums of light, weighed here with the coefficients and their texels:
+    // k_e + (k_a t_a) I_a + (k_d t_d) D + (k_s t_s) S.
+    read_maps(k * uv_in);
+    vec3 specular = (k / GOURAUD_SCALE) * (back ? back_specular : front_specular);
+    vec3 ambient = (k / GOURAUD_SCALE) * ambient_in;
+    vec3 emission = (!SPECIALIZED || HAS_EMISSION) ? draw.emission.rgb : vec3(0.0);
+    color = emission + (draw.ambient.rgb * map_ka) * ambient + (draw.diffuse.rgb * map_kd) * color
+          + (draw.specular.rgb * map_ks) * specular;
+#endif
     // Scaled back (gouraud.vert), a colour beyond the largest float is clamped to it.
     out_color = vec4(min(color, vec3(3.4028235e38)), 1.0);
 }

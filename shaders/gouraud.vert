@@ -1,6 +1,9 @@
 #version 450
 // Gouraud shading: the equation at each vertex with its vertex normal; the colours are
 // interpolated (perspective-correctly, or in screen space: see interface.glsl).
+#if TEXTURED
+#define SPLIT_TERMS 1
+#endif
 #include "lighting.glsl"
 
 layout(location = 0) in vec3 in_position;
@@ -8,11 +11,22 @@ layout(location = 1) in vec3 in_normal;
 #if VERTEX_COLORS
 layout(location = 2) in vec3 in_color;
 #endif
+#if TEXTURED
+layout(location = 4) in vec2 in_uv;
+#endif
 
 layout(location = 0) out vec3 front_color;
 layout(location = 1) out vec3 back_color;
 #if SCREEN_SPACE
 layout(location = 2) out float screen_w;
+#endif
+#if TEXTURED
+// With texture maps: the colours above are the diffuse light's sums, and these the specular
+// light's and the ambient light, each without its coefficient (gouraud.frag weighs them).
+layout(location = 4) out vec2 uv_out;
+layout(location = 5) out vec3 front_specular;
+layout(location = 6) out vec3 back_specular;
+layout(location = 7) out vec3 ambient_out;
 #endif
 
 void main() {
@@ -33,7 +47,21 @@ void main() {
 #if VERTEX_COLORS
     vertex_tint = in_color;
 #endif
+#if TEXTURED
+    uv_out = k * in_uv;
+    ambient_out = (k * GOURAUD_SCALE) * split_ambient();
+    split_specular = vec3(0.0);
+#endif
     vec3 front = shade(p, n, v);
     front_color = (k * GOURAUD_SCALE) * front;
+#if TEXTURED
+    vec3 specular_sum = min(split_specular, vec3(FLOAT_MAX));
+    front_specular = (k * GOURAUD_SCALE) * specular_sum;
+    split_specular = vec3(0.0);
+    vec3 back = TWO_SIDED ? shade(p, -n, v) : front;
+    back_color = (k * GOURAUD_SCALE) * back;
+    back_specular = (k * GOURAUD_SCALE) * (TWO_SIDED ? min(split_specular, vec3(FLOAT_MAX)) : specular_sum);
+#else
     back_color = (k * GOURAUD_SCALE) * (TWO_SIDED ? shade(p, -n, v) : front);
+#endif
 }

@@ -12,6 +12,9 @@ layout(location = 2) in float screen_w;
 #if VERTEX_COLORS
 layout(location = 3) in vec3 color_in;
 #endif
+#if TEXTURED
+layout(location = 4) in vec2 uv_in;
+#endif
 
 layout(location = 0) out vec4 out_color;
 
@@ -29,6 +32,9 @@ void main() {
     vec3 v = normalize_plain_if(term_eye() - p, PLAIN_EYE);
 #if VERTEX_COLORS
     vertex_tint = k * color_in;
+#endif
+#if TEXTURED
+    read_maps(k * uv_in);
 #endif
     out_color = vec4(shade(p, n, v), 1.0);
 }

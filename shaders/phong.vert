@@ -11,6 +11,9 @@ layout(location = 1) in vec3 in_normal;
 #if VERTEX_COLORS
 layout(location = 2) in vec3 in_color;
 #endif
+#if TEXTURED
+layout(location = 4) in vec2 in_uv;
+#endif
 
 layout(location = 0) out vec3 world_position;
 layout(location = 1) out vec3 world_normal;
@@ -20,6 +23,9 @@ layout(location = 2) out float screen_w;
 #if VERTEX_COLORS
 // Interpolated as the position is (perspective-correctly, or in screen space).
 layout(location = 3) out vec3 color_out;
+#endif
+#if TEXTURED
+layout(location = 4) out vec2 uv_out;
 #endif
 
 void main() {
@@ -36,6 +42,9 @@ void main() {
     world_normal = k * normalize_plain_if(mat3(o.normal_matrix) * in_normal, PLAIN_NORMALS);
 #if VERTEX_COLORS
     color_out = k * in_color;
+#endif
+#if TEXTURED
+    uv_out = k * in_uv;
 #endif
 #if TERMS_BY_VERTEX
     write_terms();

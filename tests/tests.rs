@@ -17,7 +17,8 @@ mod pipeline_choice; // the pipeline built ahead is the one used; terms by verte
 mod properties; // random scenes render finite and match the reference
 mod render; // every variant, light kind, interpolation, two-sided, transforms, MSAA, OBJ
 mod same_image; // what a frame leaves out (uber, culling of clusters, depth...) keeps the bits
-mod shadows; // shadow maps against exact hard shadows, and no cost without shadows
+mod shadows;
+mod textures; // texture maps: texels reproduced in every variant, filters against the reference, bad files // shadow maps against exact hard shadows, and no cost without shadows
 
 // The library as an engine uses it.
 mod built_mesh; // meshes built in code as objects: shape-equal images, shared uploads

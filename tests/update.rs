@@ -370,6 +370,7 @@ fn meshes_prepared_on_another_thread_upload_as_given_ones_do() {
         first_triangle,
         triangle_count,
         material: Some(vkshade::Material { diffuse, ..Default::default() }),
+        maps: None,
     };
     meshes[2].groups = vec![
         group(0, first, DVec3::new(0.2, 0.3, 0.8)),

@@ -122,4 +122,15 @@ layout(push_constant, std430) uniform Draw {
 #define SHADOWS 0
 #endif
 
+// Texture maps (shaders/include/maps.glsl): a compile-time permutation (TEXTURED 0 or 1).
+#ifndef TEXTURED
+#define TEXTURED 0
+#endif
+// The vertex stage of a variant that lights there (Gouraud, flat) with texture maps passes
+// the sums of ambient, diffuse and specular light apart (terms.glsl), for the fragment stage
+// to weigh with the texels.
+#ifndef SPLIT_TERMS
+#define SPLIT_TERMS 0
+#endif
+
 #endif

@@ -115,6 +115,12 @@ float visibility(uint i, vec3 p, vec3 n, vec3 l, bool cube) {
 }
 #endif
 
+#if SPLIT_TERMS
+// The specular sum, apart from the diffuse one shade() returns (terms.glsl); cleared before
+// each shade().
+vec3 split_specular = vec3(0.0);
+#endif
+
 // One light's direct contribution, given l (unit or zero) and the attenuation and cone
 // factor; `diffuse` is k_d I_d and `specular_term` k_s I_s (terms.glsl), `exponent` the
 // material's alpha (Phong) or beta (Blinn). S = 0 and no diffuse where n.l <= 0 (or NaN).
@@ -137,7 +143,12 @@ vec3 direct(vec3 n, vec3 v, vec3 l, float factor, vec3 diffuse, vec3 specular_te
         vec3 h = safe_normalize(l + v);
         s = safe_pow(dot(n, h), exponent);
     }
+#if SPLIT_TERMS
+    split_specular += factor * (specular_term * s);
+    return factor * (diffuse * n_dot_l);
+#else
     return factor * (diffuse * n_dot_l + specular_term * s);
+#endif
 }
 
 // 1 / (a + b d + c d^2) for light i at distance d, the denominator clamped; exactly 1 for

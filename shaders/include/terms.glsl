@@ -24,6 +24,7 @@
 #define VKSHADE_TERMS_GLSL
 
 #include "interface.glsl"
+#include "maps.glsl"
 
 #ifndef TERMS_BY_VERTEX
 #define TERMS_BY_VERTEX 0
@@ -40,6 +41,16 @@ vec3 vertex_tint;
 #define TINTED(k) ((k) * vertex_tint)
 #else
 #define TINTED(k) (k)
+#endif
+// TEXTURED: k_a, k_d and k_s times their maps' texels (maps.glsl), where this stage has them;
+// SPLIT_TERMS: the coefficients left out (1), the light alone (Gouraud's and flat's vertex
+// stage, whose fragment stage weighs each sum).
+#if SPLIT_TERMS
+#define MAPPED(k, m) vec3(1.0)
+#elif TEXTURED
+#define MAPPED(k, m) ((k) * (m))
+#else
+#define MAPPED(k, m) (k)
 #endif
 // The loops over the lights, unrolled where the terms come from the vertex stage: a slot is
 // read as one load where its index is a constant (the counts are specialization constants),
@@ -158,10 +169,21 @@ float term_alpha() {
 }
 // Without emission k_e is 0 and 0 + x is x: the same bits either way.
 vec3 term_ambient() {
-    vec3 k_a = TINTED(draw.ambient.rgb);
+#if SPLIT_TERMS
+    // The ambient sum goes apart (`split_ambient`): the direct light alone here.
+    return vec3(0.0);
+#else
+    vec3 k_a = MAPPED(TINTED(draw.ambient.rgb), map_ka);
     return (!SPECIALIZED || HAS_EMISSION) ? draw.emission.rgb + k_a * frame.ambient.rgb
                                           : k_a * frame.ambient.rgb;
+#endif
 }
+#if SPLIT_TERMS
+// The ambient light the fragment stage weighs with k_a and its map: I_a, tinted.
+vec3 split_ambient() {
+    return TINTED(frame.ambient.rgb);
+}
+#endif
 float term_beta() {
     return draw.emission.w;
 }
@@ -178,10 +200,10 @@ float term_spot_exponent(uint i) {
     return LIGHT(i, exponent);
 }
 vec3 term_diffuse(uint i) {
-    return TINTED(draw.diffuse.rgb) * LIGHT(i, diffuse);
+    return TINTED(MAPPED(draw.diffuse.rgb, map_kd)) * LIGHT(i, diffuse);
 }
 vec3 term_specular(uint i) {
-    return draw.specular.rgb * LIGHT(i, specular);
+    return MAPPED(draw.specular.rgb, map_ks) * LIGHT(i, specular);
 }
 vec3 term_attenuation(uint i) {
     return LIGHT(i, attenuation);

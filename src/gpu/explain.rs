@@ -205,6 +205,7 @@ mod tests {
                 },
                 term_slots: 0,
                 vertex_colors: false,
+                textured: false,
             },
             built_now: true,
             from_cache: Some(false),

@@ -26,6 +26,10 @@ pub struct SceneFeatures {
     pub emission: bool,
     /// Some directional or spot light casts shadows.
     pub shadows: bool,
+    /// Which texture maps the drawn materials have, a bit each (1 k_a's, 2 k_d's, 4 k_s's):
+    /// what the textured pipelines sample (`MaterialMaps::bits`; set by the upload, which
+    /// knows the draws' maps).
+    pub texture_maps: u32,
 }
 
 impl SceneFeatures {
@@ -59,6 +63,7 @@ impl SceneFeatures {
             specular_kinds,
             emission: materials().any(|m| m.emission.max_element() > 0.0),
             shadows: !crate::gpu::shadow_views::shadowed(&scene.lights).is_empty(),
+            texture_maps: 0,
         }
     }
 }
@@ -129,10 +134,16 @@ impl std::fmt::Display for FeatureKey {
             yes(self.shadows)
         )?;
         // Said only where there are some: the keys of scenes without are as they were.
-        match self.vertex_colors {
-            true => write!(f, "; vertex colours yes"),
-            false => Ok(()),
+        if self.vertex_colors {
+            write!(f, "; vertex colours yes")?;
         }
+        if s.texture_maps != 0 {
+            let names = ["k_a", "k_d", "k_s"];
+            let maps: Vec<&str> =
+                (0..3).filter(|k| s.texture_maps & (1 << k) != 0).map(|k| names[k]).collect();
+            write!(f, "; texture maps on {}", maps.join(", "))?;
+        }
+        Ok(())
     }
 }
 

@@ -48,6 +48,8 @@ pub(crate) struct FrameSlot {
     /// The meshes the slot's frame draws, held until it is retired: an update may let them go
     /// while the frame is in flight.
     kept: Vec<std::sync::Arc<super::mesh_block::MeshBlock>>,
+    /// The texture maps the slot's frame binds, held as the meshes are.
+    kept_maps: Vec<std::sync::Arc<super::textures::GpuMaps>>,
     /// The view of the engine's image the slot's frame renders into (`TargetWrite::Direct`),
     /// destroyed once the frame is done (after `commands`, which waits for it on drop).
     external_view: Option<ExternalView>,
@@ -108,6 +110,7 @@ impl FrameSlot {
             invocations,
             pending: None,
             kept: Vec::new(),
+            kept_maps: Vec::new(),
             external_view: None,
         })
     }
@@ -117,6 +120,7 @@ impl FrameSlot {
         self.commands.wait()?;
         self.pending = None;
         self.kept.clear();
+        self.kept_maps.clear();
         self.external_view = None;
         Ok(())
     }
@@ -231,8 +235,10 @@ impl FrameSlot {
             target,
         });
         self.kept.clear();
+        self.kept_maps.clear();
         if let PassContent::Scene { scene, .. } = content {
             self.kept.extend(scene.blocks.iter().cloned());
+            self.kept_maps.extend(scene.textures.maps.iter().map(|(_, m)| m.clone()));
         }
         Ok(())
     }

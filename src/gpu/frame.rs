@@ -20,6 +20,7 @@ use super::interface::SHADER_STAGES;
 use super::mesh_block::MeshBlock;
 use super::options::{FrameSettings, Readback};
 use super::pipelines::Layouts;
+use super::textures::NO_MAPS;
 use super::types::DrawPush;
 use super::uploaded::{Draw, GpuScene};
 use crate::error::Setting;
@@ -523,6 +524,7 @@ fn record_shadow_passes<'a>(
                 first: &block.positions,
                 second: None,
                 third: None,
+                fourth: None,
                 indices,
             })
         };
@@ -597,17 +599,25 @@ fn draw_scene<'a>(
     let flat = variant.needs_flat_buffers();
     // With vertex colours every block has their stream (`GpuScene::vertex_colors`), and the
     // pipeline reads it: a block without one is not drawn (it cannot be, by construction).
-    let colors = scene.vertex_colors;
+    let (colors, textured) = (scene.vertex_colors, scene.textured);
     let streams = move |block: &'a MeshBlock| {
-        let (second, third, indices) = match (flat, &block.flat) {
-            (true, f) => f.as_ref().map(|f| (&f.corners, f.tints.as_ref(), &f.indices))?,
-            _ => (block.normals.as_ref()?, block.colors.as_ref(), block.indices.as_ref()?),
+        let (second, third, fourth, indices) = match (flat, &block.flat) {
+            (true, f) => {
+                f.as_ref().map(|f| (&f.corners, f.tints.as_ref(), f.uvs.as_ref(), &f.indices))?
+            }
+            _ => (
+                block.normals.as_ref()?,
+                block.colors.as_ref(),
+                block.uvs.as_ref(),
+                block.indices.as_ref()?,
+            ),
         };
         let third = if colors { Some(third?) } else { None };
-        Some(Streams { first: &block.positions, second: Some(second), third, indices })
+        let fourth = if textured { Some(fourth?) } else { None };
+        Some(Streams { first: &block.positions, second: Some(second), third, fourth, indices })
     };
     let shadowed = scene.slots.get(slot).is_some_and(|s| s.shadows.is_some());
-    let layout = layouts.get(shadowed);
+    let layout = layouts.get(shadowed, textured);
     recorder.bind_pipeline(pipeline);
     bind_sets(recorder, layout, scene, slot, 0)?;
     // Back faces are culled: the runs of a dense mesh that face away are not even drawn.
@@ -615,15 +625,31 @@ fn draw_scene<'a>(
     let eye = culled.then_some(settings.camera.eye);
     // The list bound now: a draw of another list binds its pipeline and its lights.
     let mut bound = 0;
+    // The maps bound now (textured: each draw's own, white for a draw without).
+    let mut bound_maps = None;
+    let filter = settings.shading.texture_filter;
     let lists = |recorder: &mut Recorder<'a>, index: usize| {
-        let Some(pipelines) = list_pipelines else { return Ok(()) };
-        let list = scene.light_lists.of_draw.get(index).copied().unwrap_or(0);
-        if list != bound {
-            let pipeline =
-                *pipelines.get(list).ok_or(Error::internal("a light list without its pipeline"))?;
-            recorder.bind_pipeline(pipeline);
-            bind_sets(recorder, layout, scene, slot, list)?;
-            bound = list;
+        if let Some(pipelines) = list_pipelines {
+            let list = scene.light_lists.of_draw.get(index).copied().unwrap_or(0);
+            if list != bound {
+                let pipeline = *pipelines
+                    .get(list)
+                    .ok_or(Error::internal("a light list without its pipeline"))?;
+                recorder.bind_pipeline(pipeline);
+                bind_sets(recorder, layout, scene, slot, list)?;
+                bound = list;
+            }
+        }
+        if textured {
+            let maps = scene.draws.get(index).map_or(NO_MAPS, |d| d.maps);
+            // A draw without maps reads the white ones (index 0).
+            let at = if maps == NO_MAPS { 0 } else { maps };
+            if bound_maps != Some(at) {
+                let set = scene.textures.maps.get(at as usize).and_then(|(_, m)| m.set(filter));
+                let set = set.ok_or(Error::internal("a draw's texture maps are not uploaded"))?;
+                recorder.bind_set_at(layout, if shadowed { 2 } else { 1 }, set);
+                bound_maps = Some(at);
+            }
         }
         Ok(())
     };
@@ -641,6 +667,8 @@ struct Streams<'a> {
     second: Option<&'a Buffer>,
     /// The vertex colours (binding 2), where the pipeline reads them.
     third: Option<&'a Buffer>,
+    /// The texture coordinates (the binding after the others), where the pipeline reads them.
+    fourth: Option<&'a Buffer>,
     indices: &'a Buffer,
 }
 
@@ -664,13 +692,11 @@ fn draw_objects<'a>(
         let Some(block) = scene.blocks.get(draw.block as usize) else { continue };
         let Some(mesh) = streams(block) else { continue };
         if bound != Some(draw.block) {
-            match (mesh.second, mesh.third) {
-                (Some(second), Some(third)) => {
-                    recorder.bind_vertex_buffers(&[mesh.first, second, third])
-                }
-                (Some(second), None) => recorder.bind_vertex_buffers(&[mesh.first, second]),
-                _ => recorder.bind_vertex_buffers(&[mesh.first]),
-            }
+            let buffers: Vec<&'a Buffer> = [Some(mesh.first), mesh.second, mesh.third, mesh.fourth]
+                .into_iter()
+                .flatten()
+                .collect();
+            recorder.bind_vertex_buffers(&buffers);
             recorder.bind_index_buffer(mesh.indices);
             bound = Some(draw.block);
         }

@@ -32,6 +32,19 @@ pub const BINDING_SHADOW_MAPS: u32 = 0;
 /// Set 1: each shadow layer's view (`ShadowViews shadow_views`).
 pub const BINDING_SHADOW_VIEWS: u32 = 1;
 
+/// The textured permutations' set of texture maps: k_a's, k_d's and k_k's maps at bindings 0,
+/// 1 and 2 (`map_ambient`, `map_diffuse`, `map_specular`), read by the fragment stage; the set
+/// after the scene's and the shadow maps' where a pipeline has them (`TEXTURE_SET`, a define
+/// build.rs gives).
+pub fn map_bindings() -> [BindingDesc; 3] {
+    let binding = |binding| BindingDesc {
+        binding,
+        kind: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+        stages: vk::ShaderStageFlags::FRAGMENT,
+    };
+    [binding(0), binding(1), binding(2)]
+}
+
 /// The most slots (a vec4 each, one flat input each) of the TERMS_BY_VERTEX permutations
 /// (shaders/include/terms.glsl, `variant::TERM_TIERS`), from location `TERM_LOCATION` to
 /// location 30 (one of 32 left for the built-in outputs, which the validation layer counts).
@@ -89,11 +102,13 @@ pub enum SpecConstant {
     PlainEye = 12,
     /// `features::PlainVectors::normals`.
     PlainNormals = 13,
+    /// Which texture maps some material has (`SceneFeatures::texture_maps`).
+    TextureMaps = 14,
 }
 
 impl SpecConstant {
     /// Every constant, in id order.
-    pub const ALL: [SpecConstant; 14] = [
+    pub const ALL: [SpecConstant; 15] = [
         SpecConstant::SpecularModel,
         SpecConstant::TwoSided,
         SpecConstant::Specialized,
@@ -108,6 +123,7 @@ impl SpecConstant {
         SpecConstant::PlainLights,
         SpecConstant::PlainEye,
         SpecConstant::PlainNormals,
+        SpecConstant::TextureMaps,
     ];
 
     /// Its name in the GLSL.
@@ -128,6 +144,7 @@ impl SpecConstant {
             SpecConstant::PlainLights => "PLAIN_LIGHTS",
             SpecConstant::PlainEye => "PLAIN_EYE",
             SpecConstant::PlainNormals => "PLAIN_NORMALS",
+            SpecConstant::TextureMaps => "TEXTURE_MAPS",
         }
     }
 }

@@ -30,6 +30,8 @@ pub(crate) struct FlatBuffers {
     pub corners: Buffer,
     /// In an upload with vertex colours: each triangle's colour at its provoking vertex.
     pub tints: Option<Buffer>,
+    /// In a textured upload: each vertex's texture coordinate, own and copied.
+    pub uvs: Option<Buffer>,
 }
 
 /// One mesh's buffers and facts (see the module). The buffers are declared first: they are
@@ -42,6 +44,11 @@ pub(crate) struct MeshBlock {
     /// In an upload with vertex colours (`GpuScene::vertex_colors`), a colour per vertex for
     /// Gouraud and Phong (white where this mesh has none); else None.
     pub colors: Option<Buffer>,
+    /// In a textured upload (`GpuScene::textured`), a texture coordinate per vertex for
+    /// Gouraud and Phong (zero where this mesh has none: its draws sample no map); else None.
+    pub uvs: Option<Buffer>,
+    /// Whether the mesh has texture coordinates of its own (its draws' maps are sampled).
+    pub has_uvs: bool,
     /// The triangles as built, for Gouraud and Phong (None without normals).
     pub indices: Option<Buffer>,
     /// Flat shading's triangles, each starting with a vertex of its own (`gpu::provoking`),
@@ -94,6 +101,8 @@ struct Filled<B> {
     positions: B,
     normals: Option<B>,
     colors: Option<B>,
+    uvs: Option<B>,
+    flat_uvs: Option<B>,
     indices: Option<B>,
     /// Flat's indices and corners.
     flat: Option<[B; 2]>,
@@ -116,6 +125,8 @@ impl Filled<usize> {
             positions: take(self.positions)?,
             normals: self.normals.map(&mut take).transpose()?,
             colors: self.colors.map(&mut take).transpose()?,
+            uvs: self.uvs.map(&mut take).transpose()?,
+            flat_uvs: self.flat_uvs.map(&mut take).transpose()?,
             indices: self.indices.map(&mut take).transpose()?,
             flat: match self.flat {
                 Some([a, b]) => Some([take(a)?, take(b)?]),
@@ -141,7 +152,7 @@ fn fill(
     device: &Arc<Device>,
     mesh: &Mesh,
     flat: Option<&FlatArrays>,
-    (owned, import, colors): (bool, bool, bool),
+    (owned, import, colors, uvs): (bool, bool, bool, bool),
 ) -> Result<Filled<usize>> {
     let mut stream = |desc: BufferDesc, parts: &[&[u8]], hold: bool| -> Result<(usize, u64)> {
         if let ([bytes], true, true) = (parts, hold, import) {
@@ -192,6 +203,17 @@ fn fill(
             Some(stream(desc, &[slice_bytes(values)], false)?.0)
         }
     };
+    let uv_buffer = match uvs && normals {
+        false => None,
+        true => {
+            let own = mesh.positions.len();
+            let made = if mesh.has_uvs() { Vec::new() } else { vec![[0.0f32; 2]; own] };
+            let values = if mesh.has_uvs() { &mesh.uvs } else { &made };
+            bytes += 8 * own as u64;
+            let desc = BufferDesc::vertex("texture coordinates", 8 * own.max(1) as u64);
+            Some(stream(desc, &[slice_bytes(values)], false)?.0)
+        }
+    };
     let index_bytes = 4 * mesh.indices.len() as u64;
     let (index_buffer, indices_imported) = match normals {
         true => {
@@ -225,10 +247,26 @@ fn fill(
         }
         _ => None,
     };
+    let flat_uvs = match (uvs, flat) {
+        (true, Some(f)) => {
+            let mut values = match mesh.has_uvs() {
+                true => mesh.uvs.clone(),
+                false => vec![[0.0f32; 2]; mesh.positions.len()],
+            };
+            values.extend_from_slice(&f.part.copy_uvs);
+            values.resize(vertices, [0.0; 2]);
+            bytes += 8 * vertices as u64;
+            let desc = BufferDesc::vertex("flat texture coordinates", 8 * vertices.max(1) as u64);
+            Some(stream(desc, &[slice_bytes(&values)], false)?.0)
+        }
+        _ => None,
+    };
     Ok(Filled {
         positions,
         normals: normal_buffer,
         colors: color_buffer,
+        uvs: uv_buffer,
+        flat_uvs,
         indices: index_buffer,
         flat: flat_buffers,
         flat_tints,
@@ -243,12 +281,13 @@ impl MeshBlock {
     /// mesh given by value may be read in place (see `fill`). The analysis of the meshes
     /// without one is made on a second thread while this one fills the buffers.
     /// `staged`: every buffer through staging (`RenderOptions::staged_uploads`); `colors`:
-    /// every block with vertex colour streams (see `fill`).
+    /// every block with vertex colour streams (see `fill`); `uvs`: with texture coordinate
+    /// streams (zero for a mesh without).
     pub(crate) fn build(
         device: &Arc<Device>,
         inputs: Vec<BlockInput<'_>>,
         flat: bool,
-        (import, staged, colors): (bool, bool, bool),
+        (import, staged, colors, uvs): (bool, bool, bool, bool),
     ) -> Result<Vec<MeshBlock>> {
         let mut inputs = inputs;
         let mut flats = Vec::with_capacity(inputs.len());
@@ -277,7 +316,7 @@ impl MeshBlock {
                 .zip(&flats)
                 .map(|(i, f)| {
                     let owned = matches!(i.mesh, Cow::Owned(_));
-                    let how = (owned, import && !staged, colors);
+                    let how = (owned, import && !staged, colors, uvs);
                     fill(&mut uploads, device, &i.mesh, f.as_ref(), how)
                 })
                 .collect::<Result<Vec<Filled<usize>>>>()
@@ -319,6 +358,7 @@ impl MeshBlock {
         a: Analysis,
     ) -> MeshBlock {
         let groups = draw_groups(&mesh).into_owned();
+        let has_uvs = mesh.has_uvs();
         let (triangles, convex) = (mesh.triangle_count() as u64, mesh.convex);
         let vertices =
             (mesh.positions.len() + flat.as_ref().map_or(0, |f| f.layout.copies.len())) as u64;
@@ -344,10 +384,13 @@ impl MeshBlock {
             normals: filled.normals,
             indices: filled.indices,
             colors: filled.colors,
+            uvs: filled.uvs,
+            has_uvs,
             flat: filled.flat.map(|[indices, corners]| FlatBuffers {
                 indices,
                 corners,
                 tints: filled.flat_tints,
+                uvs: filled.flat_uvs,
             }),
             groups,
             clusters: a.clusters,

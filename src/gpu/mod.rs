@@ -30,6 +30,7 @@ pub(crate) mod shadow_views;
 #[cfg(test)]
 mod spirv_check;
 pub mod stats;
+pub(crate) mod textures;
 pub(crate) mod types;
 pub(crate) mod update;
 pub mod uploaded;

@@ -25,6 +25,9 @@ use crate::vulkan::pipeline::{DepthMode, GraphicsDesc, Pipeline, PipelineLayout}
 pub(crate) struct Layouts {
     pub plain: PipelineLayout,
     pub shadowed: PipelineLayout,
+    /// With the texture maps' set after the others (the textured permutations).
+    pub plain_textured: PipelineLayout,
+    pub shadowed_textured: PipelineLayout,
     pub scene_set: DescriptorSetLayout,
     pub shadow_set: DescriptorSetLayout,
 }
@@ -37,15 +40,22 @@ impl Layouts {
         let plain = PipelineLayout::new(device, &[&scene_set], SHADER_STAGES, push)?;
         let shadowed =
             PipelineLayout::new(device, &[&scene_set, &shadow_set], SHADER_STAGES, push)?;
-        Ok(Layouts { plain, shadowed, scene_set, shadow_set })
+        let map_set = DescriptorSetLayout::new(device, &interface::map_bindings())?;
+        let plain_textured =
+            PipelineLayout::new(device, &[&scene_set, &map_set], SHADER_STAGES, push)?;
+        let shadowed_textured =
+            PipelineLayout::new(device, &[&scene_set, &shadow_set, &map_set], SHADER_STAGES, push)?;
+        Ok(Layouts { plain, shadowed, plain_textured, shadowed_textured, scene_set, shadow_set })
     }
 
-    /// The layout of a pipeline with (`shadows`) or without the shadow set.
-    pub fn get(&self, shadows: bool) -> &PipelineLayout {
-        if shadows {
-            &self.shadowed
-        } else {
-            &self.plain
+    /// The layout of a pipeline with (`shadows`) or without the shadow set, and with
+    /// (`textured`) or without the texture maps' set after it.
+    pub fn get(&self, shadows: bool, textured: bool) -> &PipelineLayout {
+        match (shadows, textured) {
+            (true, false) => &self.shadowed,
+            (false, false) => &self.plain,
+            (true, true) => &self.shadowed_textured,
+            (false, true) => &self.plain_textured,
         }
     }
 }
@@ -87,6 +97,9 @@ pub struct PipelineKey {
     /// Reads a colour per vertex multiplying k_a and k_d (the upload's meshes have a colour
     /// stream: `GpuScene::vertex_colors`).
     pub vertex_colors: bool,
+    /// Reads a texture coordinate per vertex and samples the draws' texture maps (the
+    /// upload's meshes have a coordinate stream: `GpuScene::textured`).
+    pub textured: bool,
 }
 
 impl PipelineKey {
@@ -98,6 +111,7 @@ impl PipelineKey {
             flat_per_fragment: self.flat_per_fragment,
             term_slots: self.term_slots,
             vertex_colors: self.vertex_colors,
+            textured: self.textured,
         }
     }
 }
@@ -116,6 +130,7 @@ pub(crate) fn spec_values(
         specular: true,
         specular_kinds: 0b111,
         emission: true,
+        texture_maps: 0b111,
         ..SceneFeatures::default()
     });
     let mut values = SpecValues::new();
@@ -129,6 +144,7 @@ pub(crate) fn spec_values(
     values.set(SpecConstant::SpecularKinds, f.specular_kinds);
     values.set(SpecConstant::HasEmission, u32::from(f.emission));
     values.set(SpecConstant::LightBlockCount, 1);
+    values.set(SpecConstant::TextureMaps, f.texture_maps);
     // Specialized only: the uber pipeline keeps every guard.
     values.set(SpecConstant::PlainLights, u32::from(features.is_some() && plain_vectors.lights));
     values.set(SpecConstant::PlainEye, u32::from(features.is_some() && plain_vectors.eye));
@@ -145,7 +161,7 @@ pub(crate) fn spec_values(
 /// after the layout's locations: bindings and attributes.
 pub(crate) fn vertex_input(
     layout: VertexLayout,
-    colors: bool,
+    (colors, uvs): (bool, bool),
 ) -> (Vec<vk::VertexInputBindingDescription>, Vec<vk::VertexInputAttributeDescription>) {
     let binding = |binding, stride| vk::VertexInputBindingDescription {
         binding,
@@ -174,6 +190,13 @@ pub(crate) fn vertex_input(
         bindings.push(binding(2, 12));
         attributes.push(attribute(attributes.len() as u32, 2, vec3, 0));
     }
+    // Texture coordinates: the binding after the others (the streams are bound in order),
+    // location 4 in every layout (the shaders' `in_uv`).
+    if uvs {
+        let next = bindings.len() as u32;
+        bindings.push(binding(next, 8));
+        attributes.push(attribute(4, next, vk::Format::R32G32_SFLOAT, 0));
+    }
     (bindings, attributes)
 }
 
@@ -186,7 +209,8 @@ pub(crate) fn graphics(
 ) -> Result<Pipeline> {
     let variant = super::variant_of(key.model);
     let (vert, frag) = shaders::variant_programs(key.model, key.permutation())?;
-    let (bindings, attributes) = vertex_input(variant.vertex_layout, key.vertex_colors);
+    let (bindings, attributes) =
+        vertex_input(variant.vertex_layout, (key.vertex_colors, key.textured));
     let constants = spec_values(
         key.specular,
         key.two_sided,
@@ -197,7 +221,7 @@ pub(crate) fn graphics(
     let desc = GraphicsDesc {
         vert,
         frag: Some(frag),
-        layout: layouts.get(key.shadows).raw,
+        layout: layouts.get(key.shadows, key.textured).raw,
         bindings: &bindings,
         attributes: &attributes,
         cull: conv::cull_mode(key.cull),
@@ -245,7 +269,7 @@ pub(crate) fn shadow_pass(
     layouts: &Layouts,
     cache: vk::PipelineCache,
 ) -> Result<Pipeline> {
-    let (bindings, attributes) = vertex_input(VertexLayout::Positions, false);
+    let (bindings, attributes) = vertex_input(VertexLayout::Positions, (false, false));
     let desc = GraphicsDesc {
         vert: shaders::spirv(shaders::SHADOW_PASS_VERTEX)?,
         frag: None,

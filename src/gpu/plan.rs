@@ -155,6 +155,8 @@ pub struct SceneFacts<'a> {
     pub has_normals: bool,
     /// Whether the meshes were uploaded with a colour per vertex (`GpuScene::vertex_colors`).
     pub vertex_colors: bool,
+    /// Whether the meshes were uploaded with texture coordinates (`GpuScene::textured`).
+    pub textured: bool,
     /// Why flat shading cannot render this upload on this device, if it cannot.
     pub flat_unsupported: Option<&'a str>,
     /// Each draw's lights, as last applied.
@@ -220,6 +222,11 @@ impl RenderPlan {
             plain_vectors(settings, options, scene.plain_vectors),
             (caps.terms_wanted(scene.triangles, settings, options), scene.vertex_colors),
         );
+        let key = PipelineKey { textured: scene.textured, ..key };
+        let key = match scene.textured {
+            true => PipelineKey { term_slots: 0, ..key },
+            false => key,
+        };
         Ok(RenderPlan {
             list_keys: list_keys(scene.light_lists, settings, options, &key),
             key,
@@ -411,6 +418,7 @@ fn pipeline_key(
         plain_vectors,
         term_slots: term_slots.unwrap_or(0),
         vertex_colors,
+        textured: false,
     }
 }
 

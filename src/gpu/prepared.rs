@@ -26,6 +26,7 @@ pub(crate) fn draw_groups(mesh: &Mesh) -> std::borrow::Cow<'_, [FaceGroup]> {
             first_triangle: 0,
             triangle_count: (mesh.indices.len() / 3) as u32,
             material: None,
+            maps: None,
         }]),
         false => std::borrow::Cow::Borrowed(&mesh.groups),
     }
@@ -41,6 +42,8 @@ pub(crate) struct FlatPart {
     /// Where the mesh has vertex colours: for each vertex that starts a triangle, the mean of
     /// the triangle's three (its colour at the centroid, where flat evaluates); empty without.
     pub tints: Vec<[f32; 3]>,
+    /// The copies' texture coordinates (their sources'), where the mesh has them.
+    pub copy_uvs: Vec<[f32; 2]>,
 }
 
 impl FlatPart {
@@ -81,7 +84,15 @@ impl FlatPart {
                 }
             }
         }
-        FlatPart { copy_positions, copy_normals, corners, tints }
+        let copy_uvs = match mesh.has_uvs() {
+            true => layout
+                .copies
+                .iter()
+                .map(|&c| mesh.uvs.get(c as usize).copied().unwrap_or_default())
+                .collect(),
+            false => Vec::new(),
+        };
+        FlatPart { copy_positions, copy_normals, corners, tints, copy_uvs }
     }
 }
 

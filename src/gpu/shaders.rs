@@ -98,7 +98,7 @@ mod tests {
         assert_eq!(gouraud.program(Stage::Vertex, colors).output_name(), "gouraud_colors.vert.spv");
         assert_eq!(gouraud.program(Stage::Fragment, colors).output_name(), "gouraud.frag.spv");
         assert_eq!(PROGRAMS.len(), all_programs().len());
-        assert_eq!(PROGRAMS.len(), 48);
+        assert_eq!(PROGRAMS.len(), 84);
     }
 
     #[test]

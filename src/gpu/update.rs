@@ -80,6 +80,45 @@ pub(crate) fn scene_set(
 }
 
 impl GpuScene {
+    /// Each draw's texture maps (its group's, else its object's) where its mesh has texture
+    /// coordinates, uploaded where they are new; returns which maps the visible draws have
+    /// (`SceneFeatures::texture_maps`).
+    fn apply_maps(&mut self, scene: &Scene) -> Result<u32> {
+        self.textured = self
+            .blocks
+            .iter()
+            .any(|b| b.uvs.is_some() || b.flat.as_ref().is_some_and(|f| f.uvs.is_some()));
+        if !self.textured {
+            return Ok(0);
+        }
+        let wanted: Vec<_> = self
+            .draws
+            .iter()
+            .map(|d| {
+                let block = self.blocks.get(d.block as usize).filter(|b| b.has_uvs)?;
+                let object = scene.objects.get(d.object_index as usize)?;
+                let group = block.groups.get(d.group as usize).and_then(|g| g.maps.clone());
+                group.or_else(|| object.maps.clone())
+            })
+            .collect();
+        let indices = self.textures.assign(&wanted)?;
+        let mut bits = 0;
+        for ((draw, maps), index) in self.draws.iter_mut().zip(&wanted).zip(indices) {
+            draw.maps = match maps {
+                Some(maps) => {
+                    let visible =
+                        scene.objects.get(draw.object_index as usize).is_some_and(|o| o.visible);
+                    if visible {
+                        bits |= maps.bits();
+                    }
+                    index
+                }
+                None => super::textures::NO_MAPS,
+            };
+        }
+        Ok(bits)
+    }
+
     /// Writes everything of `scene` that is not geometry into this upload (see the module).
     pub(crate) fn apply(&mut self, device: &Arc<Device>, scene: &Scene) -> Result<UpdateReport> {
         let geometry = Geometry {
@@ -93,7 +132,8 @@ impl GpuScene {
             max_uniform_range: u64::from(device.info.limits.max_uniform_buffer_range),
             uniform_alignment: device.info.limits.min_uniform_buffer_offset_alignment,
         };
-        let state = SceneState::derive(scene, &geometry, limits)?;
+        let mut state = SceneState::derive(scene, &geometry, limits)?;
+        state.features.texture_maps = self.apply_maps(scene)?;
         let mut report = UpdateReport {
             feature_key_changed: state.features != self.features,
             lights_reallocated: self

@@ -41,6 +41,9 @@ pub struct Draw {
     pub group_material: Option<crate::model::Material>,
     /// Hidden objects are not drawn (`Object::visible`).
     pub visible: bool,
+    /// Its texture maps, an index into `GpuScene::textures` (`textures::NO_MAPS`: none, or
+    /// an upload without texture coordinates).
+    pub maps: u32,
 }
 
 /// A scene uploaded to one renderer's device: geometry in device-local buffers, lights,
@@ -85,6 +88,11 @@ pub struct GpuScene {
     /// Whether every block has vertex colour streams (some mesh has vertex colours; those
     /// without have white): the pipelines read them (`PipelineKey::vertex_colors`).
     pub vertex_colors: bool,
+    /// Whether every block has texture coordinate streams (some mesh has them; those without
+    /// have zeros and no maps): the pipelines sample the draws' maps (`PipelineKey::textured`).
+    pub textured: bool,
+    /// The draws' texture maps on the device.
+    pub(crate) textures: super::textures::TextureStore,
     /// What the scene calls for: what its pipelines are specialized to.
     pub features: SceneFeatures,
     /// Each object's mesh is `Mesh::convex`.
@@ -199,6 +207,7 @@ impl GpuScene {
             },
             has_normals: self.has_normals,
             vertex_colors: self.vertex_colors,
+            textured: self.textured,
             flat_unsupported: self.flat_unsupported.as_deref(),
             light_lists: &self.light_lists,
             shadow_passes: if self.shadow_redraw(slot) { self.shadow_map_count() } else { 0 },
@@ -294,6 +303,8 @@ impl GpuScene {
             shadow_warning: None,
             has_normals: true,
             vertex_colors: false,
+            textured: false,
+            textures: super::textures::TextureStore::new(device),
             features: SceneFeatures::default(),
             convex: Vec::new(),
             one_convex_object: false,
@@ -338,6 +349,7 @@ impl GpuScene {
                     material: GpuMaterial::new(group_material.as_ref().unwrap_or(&object.material)),
                     group_material,
                     visible: object.visible,
+                    maps: super::textures::NO_MAPS,
                 });
             }
             triangles += block.triangles;

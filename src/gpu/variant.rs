@@ -99,6 +99,12 @@ pub struct Permutation {
     /// stream, binding 2). Not with the terms from the vertex stage, whose ambient slot holds
     /// k_e + k_a I_a already summed.
     pub vertex_colors: bool,
+    /// Reads a texture coordinate per vertex (binding 3) and samples the materials' texture
+    /// maps (`TEXTURED`, set `TEXTURE_SET`): in the fragment stage, multiplying k_a, k_d and
+    /// k_s there (Phong, flat per fragment), or weighing the sums of ambient, diffuse and
+    /// specular light the vertex stage passes apart (Gouraud, flat). Not with the terms from
+    /// the vertex stage.
+    pub textured: bool,
 }
 
 /// The slot counts the terms' permutations declare (`TERM_SLOTS`): every slot declared costs
@@ -138,6 +144,9 @@ impl Program {
                     slots
                 }
                 ("VERTEX_COLORS", "1") => "_colors",
+                ("TEXTURED", "1") => "_textured",
+                // A fragment stage that does not read the shadow maps still counts their set.
+                ("TEXTURE_SET", "2") => "_set2",
                 _ => "",
             };
             name.push_str(suffix);
@@ -174,11 +183,13 @@ impl VariantDesc {
             for flat_per_fragment in [false, true] {
                 for shadows in [false, true] {
                     for term_slots in [0, TERM_TIERS[0], TERM_TIERS[1], TERM_TIERS[2]] {
-                        for vertex_colors in [false, true] {
+                        for (vertex_colors, textured) in
+                            [(false, false), (true, false), (false, true), (true, true)]
+                        {
                             if (screen_space && !self.interpolates)
                                 || (flat_per_fragment && !self.per_fragment_option)
                                 || (term_slots > 0
-                                    && (!self.terms_option || shadows || vertex_colors))
+                                    && (!self.terms_option || shadows || vertex_colors || textured))
                             {
                                 continue;
                             }
@@ -188,6 +199,7 @@ impl VariantDesc {
                                 flat_per_fragment,
                                 term_slots,
                                 vertex_colors,
+                                textured,
                             });
                         }
                     }
@@ -205,12 +217,14 @@ impl VariantDesc {
             screen_space: permutation.screen_space && self.interpolates,
             shadows: permutation.shadows,
             flat_per_fragment: permutation.flat_per_fragment && self.per_fragment_option,
-            term_slots: if self.terms_option && !permutation.vertex_colors {
+            term_slots: if self.terms_option && !permutation.vertex_colors && !permutation.textured
+            {
                 permutation.term_slots
             } else {
                 0
             },
             vertex_colors: permutation.vertex_colors,
+            textured: permutation.textured,
         }
     }
 
@@ -248,7 +262,17 @@ impl VariantDesc {
         {
             defines.push(("VERTEX_COLORS", "1"));
         }
-        if self.terms_option && permutation.term_slots > 0 && !permutation.vertex_colors {
+        if permutation.textured {
+            defines.push(("TEXTURED", "1"));
+            if stage == Stage::Fragment {
+                defines.push(("TEXTURE_SET", if permutation.shadows { "2" } else { "1" }));
+            }
+        }
+        if self.terms_option
+            && permutation.term_slots > 0
+            && !permutation.vertex_colors
+            && !permutation.textured
+        {
             defines.push(("TERMS_BY_VERTEX", "1"));
             if let Some(slots) = tier_define(permutation.term_slots) {
                 defines.push(("TERM_SLOTS", slots));

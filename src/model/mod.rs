@@ -9,6 +9,7 @@ pub mod image;
 pub mod mesh;
 pub mod scene;
 pub mod settings;
+pub mod texture;
 
 pub use image::{Pixels, RenderedImage};
 pub use scene::{
@@ -16,3 +17,4 @@ pub use scene::{
     Object, Output, Scene, Shading, ShadingModel, Shape, SharedMesh, SpecularModel, Transform,
 };
 pub use settings::{ColorFormat, RenderSettings};
+pub use texture::{MaterialMaps, Texture, TextureFilter, TextureMap, Wrap};

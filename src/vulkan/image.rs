@@ -26,6 +26,8 @@ pub struct ImageDesc {
     /// Linear tiling in host-visible memory, so that the host reads the pixels in place
     /// (`Image::mapped_rows`); optimal tiling in device memory otherwise.
     pub host_readable: bool,
+    /// Mip levels (the view has them all).
+    pub levels: u32,
 }
 
 impl ImageDesc {
@@ -56,6 +58,7 @@ impl ImageDesc {
             layers: 1,
             array_view: false,
             host_readable: false,
+            levels: 1,
         }
     }
 
@@ -71,6 +74,7 @@ impl ImageDesc {
             layers: 1,
             array_view: false,
             host_readable: false,
+            levels: 1,
         }
     }
 
@@ -89,6 +93,24 @@ impl ImageDesc {
             layers: 1,
             array_view: false,
             host_readable: false,
+            levels: 1,
+        }
+    }
+
+    /// A texture of `levels` mip levels, copied into and then sampled (UNORM, or sRGB-encoded).
+    pub fn texture(width: u32, height: u32, levels: u32, srgb: bool) -> Self {
+        ImageDesc {
+            name: "texture".into(),
+            format: if srgb { vk::Format::R8G8B8A8_SRGB } else { vk::Format::R8G8B8A8_UNORM },
+            width,
+            height,
+            samples: vk::SampleCountFlags::TYPE_1,
+            usage: vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
+            aspect: vk::ImageAspectFlags::COLOR,
+            layers: 1,
+            array_view: false,
+            host_readable: false,
+            levels,
         }
     }
 
@@ -105,6 +127,7 @@ impl ImageDesc {
             layers,
             array_view: true,
             host_readable: false,
+            levels: 1,
         }
     }
 }
@@ -178,7 +201,7 @@ impl Image {
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)
             .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
-            .mip_levels(1)
+            .mip_levels(desc.levels)
             .array_layers(desc.layers)
             .samples(desc.samples)
             .tiling(if desc.host_readable {
@@ -235,7 +258,10 @@ impl Image {
             .image(raw)
             .view_type(view_type)
             .format(desc.format)
-            .subresource_range(subresource_layers(desc.aspect, 0, desc.layers));
+            .subresource_range(vk::ImageSubresourceRange {
+                level_count: desc.levels,
+                ..subresource_layers(desc.aspect, 0, desc.layers)
+            });
         // SAFETY: a bound image of this format.
         let view = match unsafe { device.raw.create_image_view(&view_info, None) } {
             Ok(v) => v,

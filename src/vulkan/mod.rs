@@ -15,6 +15,7 @@ pub(crate) mod pipeline_cache;
 pub(crate) mod pod;
 pub(crate) mod query;
 pub(crate) mod recorder;
+pub(crate) mod sampled;
 pub(crate) mod shader;
 pub(crate) mod shadow_maps;
 pub(crate) mod staging;

@@ -25,6 +25,8 @@ pub fn slice_bytes<T: Pod>(values: &[T]) -> &[u8] {
 
 // SAFETY: arrays of f32 and u32 have no padding.
 unsafe impl Pod for [f32; 3] {}
+// SAFETY: two f32s, no padding.
+unsafe impl Pod for [f32; 2] {}
 // SAFETY: as above.
 unsafe impl Pod for [[f32; 3]; 2] {}
 // SAFETY: a primitive.

@@ -170,9 +170,9 @@ pub enum DepthAttachment<'a> {
 
 /// A command buffer being recorded, with every resource it names borrowed for `'a`.
 pub struct Recorder<'a> {
-    device: ash::Device,
+    pub(super) device: ash::Device,
     multi_draw: Option<super::device::MultiDraw>,
-    cmd: vk::CommandBuffer,
+    pub(super) cmd: vk::CommandBuffer,
     /// Size of the bound index buffer, for the draws' range check.
     index_bytes: u64,
     _borrows: PhantomData<&'a ()>,

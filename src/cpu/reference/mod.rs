@@ -52,6 +52,9 @@ struct Triangle {
     material: Option<crate::model::Material>,
     /// Its corners' vertex colours, where the mesh has them.
     colors: Option<[DVec3; 3]>,
+    /// Its corners' texture coordinates and the maps they read (its group's, else its
+    /// object's), where the mesh has coordinates and there are maps.
+    maps: Option<([glam::DVec2; 3], std::sync::Arc<crate::model::MaterialMaps>)>,
 }
 
 #[derive(Clone, Copy)]
@@ -64,6 +67,8 @@ struct Hit<'a> {
     front: bool,
     /// The vertex colours interpolated here (perspective-correctly), multiplying k_a and k_d.
     tint: Option<DVec3>,
+    /// The maps' texels here (k_a's, k_d's, k_s's factors).
+    texels: Option<[DVec3; 3]>,
 }
 
 struct Camera {
@@ -177,7 +182,17 @@ pub fn render_with_progress(
                     let colors = mesh.has_colors().then(|| {
                         [0, 1, 2].map(|k| glam::Vec3::from(mesh.colors[t[k] as usize]).as_dvec3())
                     });
-                    triangles.push(Triangle { p, n, face, object: index, material, colors });
+                    let group = mesh.groups.iter().find(|g| {
+                        (g.first_triangle as usize..(g.first_triangle + g.triangle_count) as usize)
+                            .contains(&number)
+                    });
+                    let maps = group.and_then(|g| g.maps.clone()).or_else(|| object.maps.clone());
+                    let maps = maps.filter(|_| mesh.has_uvs()).map(|maps| {
+                        let uv =
+                            [0, 1, 2].map(|k| glam::Vec2::from(mesh.uvs[t[k] as usize]).as_dvec2());
+                        (uv, maps)
+                    });
+                    triangles.push(Triangle { p, n, face, object: index, material, colors, maps });
                 }
             }
         }
@@ -213,7 +228,8 @@ pub fn render_with_progress(
                 scope.spawn(move || {
                     let first_row = first * n + b * band;
                     trace_exact(rows, first_row, grid, camera, exact, cull);
-                    rasterise(rows, first_row, grid, camera, triangles, cull);
+                    let filter = settings.shading.texture_filter;
+                    rasterise(rows, first_row, (grid, n), camera, triangles, (cull, filter));
                 });
             }
         });
@@ -249,6 +265,13 @@ pub fn render_with_progress(
                                     ..*material
                                 });
                                 let material = tinted.as_ref().unwrap_or(material);
+                                let mapped = hit.texels.map(|[a, d, s]| crate::model::Material {
+                                    ambient: material.ambient * a,
+                                    diffuse: material.diffuse * d,
+                                    specular: material.specular * s,
+                                    ..*material
+                                });
+                                let material = mapped.as_ref().unwrap_or(material);
                                 let n = flip * hit.normal;
                                 lighting::shade_visible(
                                     p,
@@ -363,6 +386,7 @@ fn trace_exact(
                         normal,
                         front,
                         tint: None,
+                        texels: None,
                     },
                 );
                 break;
@@ -391,10 +415,10 @@ fn clip_near(p: &[DVec3; 3], camera: &Camera) -> Vec<DVec3> {
 fn rasterise<'a>(
     rows: &mut [Option<Hit<'a>>],
     first_row: usize,
-    grid: &Grid,
+    (grid, per_pixel): (&Grid, usize),
     camera: &Camera,
     triangles: &'a [Triangle],
-    cull: CullMode,
+    (cull, filter): (CullMode, crate::model::TextureFilter),
 ) {
     let band_rows = rows.len() / grid.width;
     let (gw, gh) = (grid.width as f64, grid.height as f64);
@@ -448,6 +472,20 @@ fn rasterise<'a>(
                 }
                 let n = unit_or_zero(tri.n[0] * bary[0] + tri.n[1] * bary[1] + tri.n[2] * bary[2]);
                 let tint = tri.colors.map(|c| c[0] * bary[0] + c[1] * bary[1] + c[2] * bary[2]);
+                // The maps at the perspective-correct coordinate; the footprint (trilinear's
+                // level of detail) from the rays one pixel across and down meeting the
+                // triangle's plane: the derivatives the GPU takes across a pixel quad.
+                let texels = tri.maps.as_ref().map(|(uv, maps)| {
+                    let at = |b: [f64; 3]| uv[0] * b[0] + uv[1] * b[1] + uv[2] * b[2];
+                    let here = at(bary);
+                    let step = |dx: usize, dy: usize| {
+                        let (nx, ny) = grid.ndc(x + dx, y + dy);
+                        plane_hit(tri, camera.eye, camera.ray(nx, ny))
+                            .map_or(glam::DVec2::ZERO, |(_, b)| at(b) - here)
+                    };
+                    let footprint = [step(per_pixel, 0), step(0, per_pixel)];
+                    maps.sample(here, filter, footprint)
+                });
                 let slot = &mut rows[(y - first_row) * grid.width + x];
                 keep(
                     slot,
@@ -458,6 +496,7 @@ fn rasterise<'a>(
                         normal: n,
                         front: front_facing,
                         tint,
+                        texels,
                     },
                 );
             }

@@ -50,6 +50,7 @@ fn facts(scene: &Scene, triangles: u64) -> SceneFacts<'static> {
         plain_vectors: PlainVectors { lights: true, eye: true, normals: true },
         has_normals: true,
         vertex_colors: false,
+        textured: false,
         flat_unsupported: None,
         light_lists: &NO_LISTS,
         shadow_passes: 0,

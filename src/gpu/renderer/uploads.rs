@@ -173,7 +173,9 @@ impl Renderer {
         let staged = self.options.staged_uploads;
         // One mesh with vertex colours: every block has their streams (one pipeline a pass).
         let colors = inputs.iter().any(|i| i.mesh.has_colors());
-        let blocks = MeshBlock::build(&self.device, inputs, flat, (import, staged, colors))?;
+        // And one with texture coordinates: every block has their stream.
+        let uvs = inputs.iter().any(|i| i.mesh.has_uvs());
+        let blocks = MeshBlock::build(&self.device, inputs, flat, (import, staged, colors, uvs))?;
         let blocks = blocks.into_iter().map(Arc::new).collect();
         let geometry = (blocks, object_blocks);
         let mut uploaded = GpuScene::new(&self.device, &self.layouts, scene, geometry, keys, flat)?;
@@ -306,16 +308,18 @@ impl Renderer {
             return Err(e);
         }
         let colors = uploaded.vertex_colors || inputs.iter().any(|i| i.mesh.has_colors());
-        if colors && !uploaded.vertex_colors && blocks.iter().any(Option::is_some) {
-            // The upload's first mesh with vertex colours: the blocks kept have no colour
-            // streams, so every mesh is built again with them (once; the upload has them
-            // from now on).
+        let uvs = uploaded.textured || inputs.iter().any(|i| i.mesh.has_uvs());
+        let first = (colors && !uploaded.vertex_colors) || (uvs && !uploaded.textured);
+        if first && blocks.iter().any(Option::is_some) {
+            // The upload's first mesh with vertex colours (or texture coordinates): the blocks
+            // kept have no such streams, so every mesh is built again with them (once; the
+            // upload has them from now on).
             uploaded.block_keys = Some(old.into_keys());
             let reshaped = self.reshape(uploaded, scene, true)?;
             return Ok(reshaped);
         }
         let flat = uploaded.with_flat;
-        let how = (self.options.meshes_in_place, self.options.staged_uploads, colors);
+        let how = (self.options.meshes_in_place, self.options.staged_uploads, colors, uvs);
         let made = match MeshBlock::build(&self.device, inputs, flat, how) {
             Ok(made) => made,
             Err(e) => {

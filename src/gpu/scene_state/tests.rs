@@ -24,6 +24,7 @@ fn draw(object_index: u32) -> Draw {
         material: GpuMaterial::default(),
         group_material: None,
         visible: true,
+        maps: crate::gpu::textures::NO_MAPS,
     }
 }
 

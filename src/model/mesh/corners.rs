@@ -8,8 +8,8 @@ use std::collections::HashMap;
 use super::{FastHash, Mesh, Topology};
 
 impl Mesh {
-    /// One vertex per distinct (position, normal) pair, or (position, normal, colour) where
-    /// the topology has corner colours.
+    /// One vertex per distinct (position, normal) pair, with colour and texture coordinate
+    /// where the topology has them per corner.
     pub fn from_corners(topology: &Topology, corner_normals: &[[DVec3; 3]]) -> Mesh {
         // Vertices are numbered in the order their (position, f32 normal) pair is first met.
         // The vertices of one position form a chain (`first`, then `next`), almost always of
@@ -19,9 +19,10 @@ impl Mesh {
         // position costs more than `CHAIN` comparisons a corner.
         const NONE: u32 = u32::MAX;
         const CHAIN: usize = 8;
-        let mut overflow: HashMap<(u32, [u32; 6]), u32, FastHash> = HashMap::default();
+        let mut overflow: HashMap<(u32, [u32; 8]), u32, FastHash> = HashMap::default();
         let corners = 3 * topology.triangles.len();
         let colors = topology.corner_colors.as_deref();
+        let uvs = topology.corner_uvs.as_deref();
         let mut mesh = Mesh {
             positions: Vec::with_capacity(topology.positions.len()),
             normals: Vec::with_capacity(topology.positions.len()),
@@ -36,11 +37,14 @@ impl Mesh {
                 let color = colors.and_then(|c| c.get(t)).map(|c| c[k]);
                 let bits = normal.map(f32::to_bits);
                 let color_bits = color.map_or([0; 3], |c| c.map(f32::to_bits));
+                let uv = uvs.and_then(|c| c.get(t)).map(|c| c[k]);
+                let uv_bits = uv.map_or([0; 2], |c| c.map(f32::to_bits));
                 let same = |at: u32| {
                     mesh.normals[at as usize].map(f32::to_bits) == bits
                         && color.is_none_or(|_| {
                             mesh.colors[at as usize].map(f32::to_bits) == color_bits
                         })
+                        && uv.is_none_or(|_| mesh.uvs[at as usize].map(f32::to_bits) == uv_bits)
                 };
                 let mut at = first[position as usize];
                 let (mut last, mut length) = (NONE, 0);
@@ -48,7 +52,16 @@ impl Mesh {
                     (last, length) = (at, length + 1);
                     at = next[at as usize];
                 }
-                let key = [bits[0], bits[1], bits[2], color_bits[0], color_bits[1], color_bits[2]];
+                let key = [
+                    bits[0],
+                    bits[1],
+                    bits[2],
+                    color_bits[0],
+                    color_bits[1],
+                    color_bits[2],
+                    uv_bits[0],
+                    uv_bits[1],
+                ];
                 if at == NONE && length == CHAIN {
                     at = overflow.get(&(position, key)).copied().unwrap_or(NONE);
                 }
@@ -58,6 +71,9 @@ impl Mesh {
                     mesh.normals.push(normal);
                     if let Some(color) = color {
                         mesh.colors.push(color);
+                    }
+                    if let Some(uv) = uv {
+                        mesh.uvs.push(uv);
                     }
                     next.push(NONE);
                     match last {

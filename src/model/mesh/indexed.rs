@@ -15,6 +15,9 @@ pub struct Mesh {
     /// One linear RGB colour per vertex multiplying the material's k_a and k_d (an OBJ's
     /// `v x y z r g b`), or none: the material as it is.
     pub colors: Vec<[f32; 3]>,
+    /// One texture coordinate per vertex (an OBJ's `vt`: u across, v = 0 at the bottom of the
+    /// image), or none: where the mesh has none, its maps are not sampled.
+    pub uvs: Vec<[f32; 2]>,
     /// Counter-clockwise triangles, three indices each.
     pub indices: Vec<u32>,
     /// Runs of triangles with a material of their own (an OBJ's `usemtl` groups, in order of
@@ -29,7 +32,7 @@ pub struct Mesh {
 }
 
 /// A run of a mesh's triangles that share a material.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct FaceGroup {
     /// Its first triangle.
     pub first_triangle: u32,
@@ -37,6 +40,8 @@ pub struct FaceGroup {
     pub triangle_count: u32,
     /// Its material; None: the object's.
     pub material: Option<Material>,
+    /// Its material's texture maps (an MTL's `map_Kd`...); None: the object's, if any.
+    pub maps: Option<std::sync::Arc<crate::model::texture::MaterialMaps>>,
 }
 
 impl Mesh {
@@ -67,6 +72,11 @@ impl Mesh {
     /// Whether it has vertex colours (then one for every vertex, once checked).
     pub fn has_colors(&self) -> bool {
         !self.colors.is_empty()
+    }
+
+    /// Whether it has texture coordinates (then one for every vertex, once checked).
+    pub fn has_uvs(&self) -> bool {
+        !self.uvs.is_empty()
     }
 
     /// Checks a mesh built in code (an OBJ's is checked as it is read): whole triangles,
@@ -183,6 +193,19 @@ impl Mesh {
             return Err(fail(format!(
                 "colour {at} is {:?}: expected finite numbers of at least 0",
                 self.colors[at]
+            )));
+        }
+        if self.has_uvs() && self.uvs.len() != self.positions.len() {
+            return Err(fail(format!(
+                "{} texture coordinates for {} vertices: give one per vertex or none",
+                self.uvs.len(),
+                self.positions.len()
+            )));
+        }
+        if let Some(at) = self.uvs.iter().position(|c| !c.iter().all(|v| v.abs() <= bound)) {
+            return Err(fail(format!(
+                "texture coordinate {at} is {:?}: expected finite numbers within +-1e18",
+                self.uvs[at]
             )));
         }
         Ok(())

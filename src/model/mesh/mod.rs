@@ -46,8 +46,13 @@ pub struct Topology {
     /// source has them: a position of two colours is one point for the normals and two
     /// vertices of the mesh.
     pub corner_colors: Option<Vec<[[f32; 3]; 3]>>,
+    /// A texture coordinate per corner (an OBJ's `vt`), where every face corner names one: a
+    /// position of two coordinates (a seam of the texture) is two vertices of the mesh.
+    pub corner_uvs: Option<Vec<[[f32; 2]; 3]>>,
     /// The materials an OBJ's `usemtl` groups name (from its `mtllib` files).
     pub materials: Vec<crate::model::scene::Material>,
+    /// Each material's texture maps (beside `materials`, in the same order), where it has any.
+    pub material_maps: Vec<Option<std::sync::Arc<crate::model::texture::MaterialMaps>>>,
     /// Each triangle's index into `materials` (`u32::MAX`: none, the default material); empty
     /// where the source names no material.
     pub triangle_materials: Vec<u32>,
@@ -103,7 +108,11 @@ pub fn object_mesh(object: &Object) -> Result<Mesh> {
             return Ok(mesh);
         }
     }
-    let topology = object_topology(object)?;
+    let mut topology = object_topology(object)?;
+    // Texture coordinates only where some map will read them (they split vertices at seams).
+    if object.maps.is_none() && topology.material_maps.iter().all(Option::is_none) {
+        topology.corner_uvs = None;
+    }
     let mut mesh = mesh_with_normals_weighted(
         &topology,
         object.normals,
@@ -127,6 +136,7 @@ fn groups_of(topology: &Topology) -> Vec<FaceGroup> {
                 first_triangle: t as u32,
                 triangle_count: 1,
                 material: topology.materials.get(m as usize).copied(),
+                maps: topology.material_maps.get(m as usize).cloned().flatten(),
             }),
         }
     }
@@ -150,6 +160,9 @@ fn sort_by_material(topology: &mut Topology) {
     if let Some(colors) = &topology.corner_colors {
         topology.corner_colors = Some(order.iter().map(|&t| colors[t]).collect());
     }
+    if let Some(uvs) = &topology.corner_uvs {
+        topology.corner_uvs = Some(order.iter().map(|&t| uvs[t]).collect());
+    }
     topology.triangle_materials = order.iter().map(|&t| keys[t]).collect();
 }
 
@@ -169,6 +182,7 @@ fn object_topology(object: &Object) -> Result<Topology> {
         sort_by_material(&mut topology);
     } else {
         topology.materials.clear();
+        topology.material_maps.clear();
         topology.triangle_materials.clear();
     }
     if object.front_face == FrontFace::Cw {
@@ -180,6 +194,9 @@ fn object_topology(object: &Object) -> Result<Topology> {
         }
         if let Some(colors) = &mut topology.corner_colors {
             colors.iter_mut().for_each(|corners| corners.swap(1, 2));
+        }
+        if let Some(uvs) = &mut topology.corner_uvs {
+            uvs.iter_mut().for_each(|corners| corners.swap(1, 2));
         }
     }
     if let (Geometry::Mesh(path), true) = (&object.geometry, inside_out(&topology)) {
@@ -264,8 +281,9 @@ fn direct_mesh(object: &Object, normals: bool) -> Option<Mesh> {
 /// its face normals from the positions). No vertex normal is computed.
 pub fn positions_only(topology: &Topology) -> Mesh {
     let by_position = corners::per_position(topology);
-    if topology.corner_colors.is_some() && by_position.is_none() {
-        // A position of two colours: a vertex per (position, colour), from the corners, with
+    if (topology.corner_colors.is_some() && by_position.is_none()) || topology.corner_uvs.is_some()
+    {
+        // A position of two colours (or with texture coordinates): a vertex per (position, colour), from the corners, with
         // one zero normal for all.
         let zero = vec![[DVec3::ZERO; 3]; topology.triangles.len()];
         let mut mesh = Mesh { normals: Vec::new(), ..Mesh::from_corners(topology, &zero) };
@@ -320,7 +338,9 @@ pub fn mesh_with_normals_weighted(
     // Colours of one a position keep the paths of one vertex a position; a seam's (a
     // position of two colours) takes the corners'.
     let by_position = corners::per_position(topology);
-    let colored = topology.corner_colors.is_some() && by_position.is_none();
+    // Texture coordinates are keyed per corner as a seam's colours are.
+    let colored = (topology.corner_colors.is_some() && by_position.is_none())
+        || topology.corner_uvs.is_some();
     let color = by_position.as_ref().map(|c| move |v: usize| c[v]);
     let color = color.as_ref().map(|c| c as &dyn Fn(usize) -> [f32; 3]);
     if let (NormalMode::Auto | NormalMode::Analytic, Some(normals), false) =

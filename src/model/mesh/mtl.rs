@@ -4,19 +4,37 @@
 //! defines it: 0 the colour Kd unlit, 1 ambient and diffuse without specular, 2 the full
 //! Phong model; other values take the nearest of these (3 to 10 are full models with ray
 //! traced extras: 2), with a warning. A key the material leaves out takes the scene's default.
-//! Every other statement (textures, `d`, `Ni`, `Tf`...) is skipped: none changes the equation.
+//! `map_Ka`, `map_Kd` and `map_Ks` are read (their files relative to the MTL's folder, each
+//! once) and multiply k_a, k_d and k_s texel by texel; `-clamp on` clamps, other options are
+//! read over with a warning. Every other statement (other maps, `d`, `Ni`, `Tf`...) is skipped.
 //! Every error names the file and line.
 
 use glam::DVec3;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use crate::error::{Error, Result};
 use crate::model::scene::Material;
 
-/// The statements of texture maps, which are read over (with one warning a file).
-const MAPS: [&str; 11] = [
-    "map_Ka", "map_Kd", "map_Ks", "map_Ns", "map_d", "map_bump", "bump", "norm", "disp", "decal",
-    "refl",
+use crate::model::texture::{MaterialMaps, Texture, TextureMap, Wrap};
+
+/// The statements of texture maps that are read over (with one warning a file).
+const MAPS: [&str; 8] = ["map_Ns", "map_d", "map_bump", "bump", "norm", "disp", "decal", "refl"];
+
+/// The options of a map statement and how many values each takes (the MTL format's list).
+const MAP_OPTIONS: [(&str, usize); 12] = [
+    ("-blendu", 1),
+    ("-blendv", 1),
+    ("-bm", 1),
+    ("-boost", 1),
+    ("-cc", 1),
+    ("-clamp", 1),
+    ("-imfchan", 1),
+    ("-mm", 2),
+    ("-o", 3),
+    ("-s", 3),
+    ("-t", 3),
+    ("-texres", 1),
 ];
 
 /// One `newmtl` with its line, and what `illum` asked for.
@@ -26,6 +44,8 @@ pub struct MtlMaterial {
     pub name: String,
     /// The Phong material it becomes (illum applied).
     pub material: Material,
+    /// Its `map_Ka`, `map_Kd` and `map_Ks`; None without any.
+    pub maps: Option<Arc<MaterialMaps>>,
 }
 
 /// The materials of an MTL file's bytes, and its warnings; `path` names it in messages.
@@ -35,6 +55,8 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut materials: Vec<(MtlMaterial, u8)> = Vec::new();
     let mut warnings = Vec::new();
+    let mut textures: Vec<(PathBuf, Arc<Texture>)> = Vec::new();
+    let folder = path.parent().unwrap_or(Path::new("."));
     // The first texture map's line and keyword, and how many there are.
     let mut maps: Option<(usize, String, usize)> = None;
     for (number, _, keyword, rest) in super::statements::statements(text) {
@@ -49,7 +71,39 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
             if materials.iter().any(|(m, _)| m.name == name) {
                 return Err(at(format!("material `{name}` is defined twice")));
             }
-            materials.push((MtlMaterial { name, material: Material::default() }, 2));
+            materials.push((MtlMaterial { name, material: Material::default(), maps: None }, 2));
+            continue;
+        }
+        if let "map_Ka" | "map_Kd" | "map_Ks" = keyword {
+            let Some((current, _)) = materials.last_mut() else {
+                return Err(at(format!("`{keyword}` before any `newmtl`")));
+            };
+            let (file, wrap, ignored) = map_statement(&words).map_err(&at)?;
+            if let Some(option) = ignored {
+                warnings.push(format!(
+                    "{}:{}: `{keyword}` option `{option}` is not applied",
+                    path.display(),
+                    number + 1
+                ));
+            }
+            let file_path = folder.join(file.replace('\\', "/"));
+            let texture = match textures.iter().find(|(p, _)| *p == file_path) {
+                Some((_, texture)) => texture.clone(),
+                None => {
+                    let texture = Texture::read(&file_path, false)
+                        .map_err(|e| at(format!("{keyword} {file}: {e}")))?;
+                    let texture = Arc::new(texture);
+                    textures.push((file_path, texture.clone()));
+                    texture
+                }
+            };
+            let maps = Arc::make_mut(current.maps.get_or_insert_with(Default::default));
+            let slot = match keyword {
+                "map_Ka" => &mut maps.ambient,
+                "map_Kd" => &mut maps.diffuse,
+                _ => &mut maps.specular,
+            };
+            *slot = Some(TextureMap { texture, wrap });
             continue;
         }
         let known = ["Ka", "Kd", "Ks", "Ke", "Ns", "illum"];
@@ -127,7 +181,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
     }
     if let Some((number, keyword, count)) = maps {
         warnings.push(format!(
-            "{}:{}: {count} texture map{} (the first `{keyword}`) not rendered: vkshade does not sample textures yet, each material's own colours are used",
+            "{}:{}: {count} texture map{} (the first `{keyword}`) not rendered: vkshade samples map_Ka, map_Kd and map_Ks only",
             path.display(),
             number + 1,
             if count == 1 { "" } else { "s" }
@@ -148,7 +202,9 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
                             shininess: mat.shininess,
                             blinn_shininess: None,
                             emission: mat.diffuse,
-                        }
+                        };
+                        // Nothing reflected: no map multiplies anything.
+                        m.maps = None;
                     }
                     1 => mat.specular = DVec3::ZERO,
                     _ => {}
@@ -160,6 +216,43 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
     ))
 }
 
+/// A map statement's file, its wrap mode (`-clamp on`: clamped), and the first option read
+/// over that changes what is sampled (`-o`, `-s`..., said as a warning), if any.
+fn map_statement<'a>(
+    words: &[&'a str],
+) -> std::result::Result<(String, Wrap, Option<&'a str>), String> {
+    let (mut at, mut wrap, mut ignored) = (0, Wrap::Repeat, None);
+    while let Some(&word) = words.get(at) {
+        let Some(&(option, count)) = MAP_OPTIONS.iter().find(|(o, _)| *o == word) else { break };
+        // `-o`, `-s` and `-t` take one to three numbers.
+        let mut values = 0;
+        while values < count
+            && words.get(at + 1 + values).is_some_and(|w| {
+                w.parse::<f64>().is_ok() || matches!(*w, "on" | "off") || option == "-imfchan"
+            })
+        {
+            values += 1;
+        }
+        if values == 0 {
+            return Err(format!("map option `{option}` needs a value"));
+        }
+        let taken = &words[at + 1..at + 1 + values];
+        match option {
+            "-clamp" => wrap = if taken[0] == "on" { Wrap::Clamp } else { Wrap::Repeat },
+            "-o" if taken.iter().all(|w| w.parse::<f64>() == Ok(0.0)) => {}
+            "-s" if taken.iter().all(|w| w.parse::<f64>() == Ok(1.0)) => {}
+            "-bm" | "-blendu" | "-blendv" | "-texres" => {}
+            _ => ignored = ignored.or(Some(option)),
+        }
+        at += 1 + values;
+    }
+    let file = words[at.min(words.len())..].join(" ");
+    if file.is_empty() {
+        return Err("a map needs a file name".to_string());
+    }
+    Ok((file, wrap, ignored))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -168,7 +261,7 @@ mod tests {
     fn materials_read_with_illum_applied() {
         let text = "# two\nnewmtl red\nKa 0.1 0 0\nKd 0.8 0.1 0.1\nKs 0.5 0.5 0.5\nNs 32\nillum 2\n\
                     newmtl matte\nKd 0 0.5 0\nKs 1 1 1\nillum 1\nnewmtl glow\nKd 0.2 0.3 0.4\nillum 0\n\
-                    newmtl glass\nKd 1 1 1\nillum 7\nmap_Kd tex.png\nd 0.5\n";
+                    newmtl glass\nKd 1 1 1\nillum 7\nbump tex.png\nd 0.5\n";
         let (materials, warnings) = parse(text.as_bytes(), Path::new("a.mtl")).unwrap();
         assert_eq!(materials.len(), 4);
         let red = &materials[0].material;
@@ -182,7 +275,7 @@ mod tests {
         assert_eq!(warnings.len(), 2);
         assert!(warnings[0].contains("a.mtl:17: illum 7"), "{warnings:?}");
         assert!(
-            warnings[1].contains("a.mtl:18: 1 texture map (the first `map_Kd`) not rendered"),
+            warnings[1].contains("a.mtl:18: 1 texture map (the first `bump`) not rendered"),
             "{warnings:?}"
         );
     }

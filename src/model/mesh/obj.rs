@@ -97,6 +97,10 @@ fn from_lines(lines: Lines, path: &Path, read_materials: bool) -> Result<Topolog
         let corner = |t: &[u32; 3]| t.map(|v| colors[v as usize]);
         topology.corner_colors = Some(lines.triangles.iter().flatten().map(corner).collect());
     }
+    if let Some(uvs) = &lines.triangle_uvs {
+        let corner = |t: &[u32; 3]| t.map(|k| lines.uvs[k as usize]);
+        topology.corner_uvs = Some(uvs.iter().flatten().map(corner).collect());
+    }
     if read_materials {
         materials(&mut topology, &lines, path)?;
     }
@@ -221,6 +225,7 @@ fn materials(topology: &mut Topology, lines: &Lines, path: &Path) -> Result<()> 
             ));
         };
         topology.materials.push(found.material);
+        topology.material_maps.push(found.maps.clone());
     }
     // Each run of triangles the material in force; before the first `usemtl`, the default.
     let count = topology.triangles.len();

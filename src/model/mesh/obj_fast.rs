@@ -15,10 +15,11 @@ pub(super) enum Fast {
     /// `v x y z r g b`: the position and its colour (each at least 0).
     Colored([f32; 3], [f32; 3]),
     Normal([f32; 3]),
-    Texture,
-    /// The corners' position and normal indices, 0-based (the normal `u32::MAX` where the
-    /// corner names none), and how many there are.
-    Face([[u32; 2]; MAX_CORNERS], usize),
+    /// `vt u v`.
+    Texture([f32; 2]),
+    /// The corners' position, texture coordinate and normal indices, 0-based (`u32::MAX`
+    /// where the corner names none), and how many there are.
+    Face([[u32; 3]; MAX_CORNERS], usize),
 }
 
 /// What `char::is_whitespace` says of an ASCII byte other than the line end.
@@ -97,19 +98,19 @@ fn index(bytes: &[u8], mut i: usize, count: usize) -> Option<(u32, usize)> {
 }
 
 /// A face corner `v`, `v/t`, `v//n` or `v/t/n` at `i` (`totals`: the file's `v`, `vt`, `vn`).
-fn corner(bytes: &[u8], i: usize, totals: &[usize; 3]) -> Option<([u32; 2], usize)> {
+fn corner(bytes: &[u8], i: usize, totals: &[usize; 3]) -> Option<([u32; 3], usize)> {
     let (position, mut i) = index(bytes, i, totals[0])?;
-    let mut normal = u32::MAX;
+    let (mut uv, mut normal) = (u32::MAX, u32::MAX);
     if bytes.get(i) == Some(&b'/') {
         i += 1;
         if bytes.get(i) != Some(&b'/') {
-            i = index(bytes, i, totals[1])?.1;
+            (uv, i) = index(bytes, i, totals[1])?;
         }
         if bytes.get(i) == Some(&b'/') {
             (normal, i) = index(bytes, i + 1, totals[2])?;
         }
     }
-    word_ends(bytes, i).then_some(([position, normal], i))
+    word_ends(bytes, i).then_some(([position, uv, normal], i))
 }
 
 /// `n` numbers after the keyword that ends at `i`, and where the next line starts.
@@ -150,9 +151,9 @@ pub(super) fn line(bytes: &[u8], at: usize, totals: &[usize; 3]) -> Option<(Fast
             .filter(|(n, _)| n.iter().any(|&v| v != 0.0))
             .map(|(n, next)| (Fast::Normal(n), next)),
         // The common two numbers; one or three go through the general reader.
-        1 => floats::<2>(bytes, i + 2).map(|(_, next)| (Fast::Texture, next)),
+        1 => floats::<2>(bytes, i + 2).map(|(t, next)| (Fast::Texture(t), next)),
         _ => {
-            let mut corners = [[0u32; 2]; MAX_CORNERS];
+            let mut corners = [[0u32; 3]; MAX_CORNERS];
             let (mut count, mut i) = (0, i + 1);
             loop {
                 let start = skip_blanks(bytes, i);

@@ -30,10 +30,15 @@ pub(super) struct Lines {
     /// lines without); `None` where none has.
     pub colors: Option<Vec<[f32; 3]>>,
     pub normals: Vec<[f32; 3]>,
+    /// `vt` lines' u and v (0 where a line gives only u).
+    pub uvs: Vec<[f32; 2]>,
     /// Per chunk, each triangle's position indices.
     pub triangles: Vec<Vec<[u32; 3]>>,
     /// Per chunk, each triangle's normal indices; `None` where some face names no normal.
     pub triangle_normals: Option<Vec<Vec<[u32; 3]>>>,
+    /// Per chunk, each triangle's texture coordinate indices; `None` where some face corner
+    /// names none.
+    pub triangle_uvs: Option<Vec<Vec<[u32; 3]>>>,
     pub faces: usize,
     /// `mtllib` files, with their lines.
     pub libraries: Vec<(String, usize)>,
@@ -60,9 +65,12 @@ struct Chunk {
     /// empty while it has none.
     colors: Vec<[f32; 3]>,
     normals: Vec<[f32; 3]>,
+    uvs: Vec<[f32; 2]>,
     triangles: Vec<[u32; 3]>,
     triangle_normals: Vec<[u32; 3]>,
     all_normals: bool,
+    triangle_uvs: Vec<[u32; 3]>,
+    all_uvs: bool,
     faces: usize,
     libraries: Vec<(String, usize)>,
     /// (the chunk's triangles before it, the name or `None`, its 1-based line).
@@ -106,8 +114,10 @@ pub(super) fn read_in(text: &str, path: &Path, way: Way) -> Result<Lines> {
         let lists = Chunk {
             positions: Vec::with_capacity(c.vertices[0]),
             normals: Vec::with_capacity(c.vertices[2]),
+            uvs: Vec::with_capacity(c.vertices[1]),
             triangles: Vec::with_capacity(c.lines - c.vertices.iter().sum::<usize>()),
             all_normals: true,
+            all_uvs: true,
             ..Chunk::default()
         };
         let mut reader = Reader { path, totals, seen: before, chunk: lists, fast: way.fast };
@@ -289,7 +299,10 @@ impl Reader<'_> {
                 self.seen[0] += 1;
             }
             Fast::Colored(p, color) => self.push_colored(p, color),
-            Fast::Texture => self.seen[1] += 1,
+            Fast::Texture(t) => {
+                self.chunk.uvs.push(t);
+                self.seen[1] += 1;
+            }
             Fast::Normal(n) => {
                 self.chunk.normals.push(n);
                 self.seen[2] += 1;
@@ -304,16 +317,26 @@ impl Reader<'_> {
         }
     }
 
-    /// The face's triangles' normal indices, while every face has them.
-    fn normals_of(&mut self, corners: &[[u32; 2]]) {
-        if corners.iter().any(|c| c[1] == u32::MAX) {
+    /// The face's triangles' normal and texture coordinate indices, each while every face
+    /// has them.
+    fn normals_of(&mut self, corners: &[[u32; 3]]) {
+        if self.chunk.all_normals && corners.iter().any(|c| c[2] == u32::MAX) {
             self.chunk.all_normals = false;
             self.chunk.triangle_normals = Vec::new();
         }
         if self.chunk.all_normals {
             for k in 2..corners.len() {
-                let normals = [corners[0][1], corners[k - 1][1], corners[k][1]];
+                let normals = [corners[0][2], corners[k - 1][2], corners[k][2]];
                 self.chunk.triangle_normals.push(normals);
+            }
+        }
+        if self.chunk.all_uvs && corners.iter().any(|c| c[1] == u32::MAX) {
+            self.chunk.all_uvs = false;
+            self.chunk.triangle_uvs = Vec::new();
+        }
+        if self.chunk.all_uvs {
+            for k in 2..corners.len() {
+                self.chunk.triangle_uvs.push([corners[0][1], corners[k - 1][1], corners[k][1]]);
             }
         }
     }
@@ -380,7 +403,7 @@ impl Reader<'_> {
                 }
                 self.chunk.normals.push([values[0], values[1], values[2]]);
             }
-            _ => {}
+            _ => self.chunk.uvs.push([values[0], values[1]]),
         }
         if slot == 0 && !self.chunk.colors.is_empty() {
             self.chunk.colors.push(WHITE);
@@ -452,15 +475,15 @@ impl Reader<'_> {
         Ok(())
     }
 
-    /// A corner's position and normal indices (0-based; the normal `u32::MAX` where it names
-    /// none).
-    fn corner(&mut self, word: &str, number: usize) -> Result<[u32; 2]> {
+    /// A corner's position, texture coordinate and normal indices (0-based; `u32::MAX` where
+    /// it names none).
+    fn corner(&mut self, word: &str, number: usize) -> Result<[u32; 3]> {
         let not_corner = || format!("`{word}` is not a face corner (v, v/t, v//n or v/t/n)");
         if word.bytes().filter(|&b| b == b'/').count() > 2 || word.starts_with('/') {
             return Err(self.at(number, not_corner()));
         }
         let names = ["vertex", "texture coordinate", "normal"];
-        let mut corner = [u32::MAX; 2];
+        let mut corner = [u32::MAX; 3];
         for (slot, part) in word.split('/').enumerate() {
             if part.is_empty() {
                 continue;
@@ -483,11 +506,7 @@ impl Reader<'_> {
                     ),
                 ));
             };
-            match slot {
-                0 => corner[0] = absolute as u32,
-                2 => corner[1] = absolute as u32,
-                _ => {}
-            }
+            corner[slot] = absolute as u32;
         }
         Ok(corner)
     }
@@ -518,6 +537,8 @@ fn index(part: &str) -> Option<i64> {
 fn merge(chunks: Vec<Chunk>) -> Lines {
     let mut lines = Lines::default();
     let all_normals = chunks.iter().all(|c| c.all_normals);
+    let all_uvs = chunks.iter().all(|c| c.all_uvs);
+    let mut triangle_uvs = Vec::new();
     let colored = chunks.iter().any(|c| !c.colors.is_empty());
     let mut colors = Vec::new();
     let mut triangle_normals = Vec::new();
@@ -532,6 +553,7 @@ fn merge(chunks: Vec<Chunk>) -> Lines {
             }
         }
         lines.normals.extend_from_slice(&chunk.normals);
+        lines.uvs.extend_from_slice(&chunk.uvs);
         lines.faces += chunk.faces;
         lines.libraries.extend(chunk.libraries);
         for (at, name, number) in chunk.usemtl {
@@ -549,7 +571,11 @@ fn merge(chunks: Vec<Chunk>) -> Lines {
         if all_normals {
             triangle_normals.push(chunk.triangle_normals);
         }
+        if all_uvs {
+            triangle_uvs.push(chunk.triangle_uvs);
+        }
     }
+    lines.triangle_uvs = all_uvs.then_some(triangle_uvs);
     lines.triangle_normals = all_normals.then_some(triangle_normals);
     lines.colors = colored.then_some(colors);
     lines

@@ -113,8 +113,10 @@ impl Mesh {
         let Ok(count32) = u32::try_from(count) else { return };
         let with_normals = self.normals.len() == count;
         let with_colors = self.colors.len() == count;
+        let with_uvs = self.uvs.len() == count;
         if (!with_normals && !self.normals.is_empty())
             || (!with_colors && !self.colors.is_empty())
+            || (!with_uvs && !self.uvs.is_empty())
             || self.indices.iter().any(|&i| i as usize >= count)
         {
             return;
@@ -134,6 +136,9 @@ impl Mesh {
             if with_colors {
                 self.colors = permuted(&self.colors, ranks);
             }
+            if with_uvs {
+                self.uvs = permuted(&self.uvs, ranks);
+            }
         }
         // Rotating a block by `shift` moves the vertex at `offset` to `offset + shift`.
         for (block, chunk) in self.positions.chunks_exact_mut(CACHE_ENTRIES as usize).enumerate() {
@@ -143,6 +148,9 @@ impl Mesh {
             for (block, chunk) in values.chunks_exact_mut(CACHE_ENTRIES as usize).enumerate() {
                 chunk.rotate_right((block as u32).wrapping_mul(BLOCK_ROTATION) as usize % 256);
             }
+        }
+        for (block, chunk) in self.uvs.chunks_exact_mut(CACHE_ENTRIES as usize).enumerate() {
+            chunk.rotate_right((block as u32).wrapping_mul(BLOCK_ROTATION) as usize % 256);
         }
         for index in &mut self.indices {
             let rank = ranks.as_ref().map_or(*index, |r| r[*index as usize]);
@@ -177,8 +185,8 @@ fn first_use_ranks(indices: &[u32], count: usize) -> Option<Vec<u32>> {
 }
 
 /// `values` with the value of vertex v at `ranks[v]`.
-fn permuted(values: &[[f32; 3]], ranks: &[u32]) -> Vec<[f32; 3]> {
-    let mut out = vec![[0.0; 3]; values.len()];
+fn permuted<const N: usize>(values: &[[f32; N]], ranks: &[u32]) -> Vec<[f32; N]> {
+    let mut out = vec![[0.0; N]; values.len()];
     for (value, &rank) in values.iter().zip(ranks) {
         out[rank as usize] = *value;
     }

@@ -14,6 +14,8 @@ pub struct MeshKey {
     pub(super) front_face: FrontFace,
     pub(super) mirrors: bool,
     pub(super) use_file_materials: bool,
+    /// The object has maps of its own (`Object::maps`): its mesh keeps texture coordinates.
+    pub(super) textured: bool,
 }
 
 impl MeshKey {

@@ -237,6 +237,8 @@ pub struct Shading {
     pub cull: CullMode,
     /// Back faces lit with the normal flipped.
     pub two_sided: bool,
+    /// How texture maps are filtered (`texture_filter`).
+    pub texture_filter: crate::model::texture::TextureFilter,
 }
 
 /// The kind of a light.
@@ -474,6 +476,9 @@ pub struct Object {
     /// Whether an OBJ's own materials (`usemtl` groups) apply: true for a scene file's object
     /// without a `material` key; false: `material` applies to every triangle.
     pub use_file_materials: bool,
+    /// Texture maps on `material` (a scene file's `material.diffuse_map`...), for every
+    /// triangle without maps of its own group's; None: none.
+    pub maps: Option<std::sync::Arc<crate::model::texture::MaterialMaps>>,
     /// Drawn (true) or hidden: a hidden object is not drawn, casts no shadow and counts for
     /// nothing, as if it were not in the scene (an engine hides and shows objects through
     /// `Renderer::update` without uploading again). Scene files have every object visible.
@@ -492,6 +497,7 @@ impl Object {
             front_face: self.front_face,
             mirrors: self.transform.mirrors(),
             use_file_materials: self.use_file_materials,
+            textured: self.maps.is_some(),
         }
     }
 
@@ -506,6 +512,7 @@ impl Object {
             transform: Transform::default(),
             material,
             use_file_materials: false,
+            maps: None,
             visible: true,
         }
     }
@@ -562,6 +569,7 @@ impl Default for Shading {
             interpolation: Interpolation::Perspective,
             cull: CullMode::Back,
             two_sided: false,
+            texture_filter: crate::model::texture::TextureFilter::Bilinear,
         }
     }
 }

@@ -18,6 +18,7 @@ mod tests;
 
 use super::*;
 use crate::error::{Error, Result};
+use crate::model::texture::TextureFilter;
 
 use super::rules::MAX_SHADOW_CUTOFF;
 use super::rules::{self, number_problem};
@@ -190,6 +191,15 @@ struct RawShading {
     interpolation: Option<RawInterpolation>,
     cull: Option<RawCull>,
     two_sided: Option<bool>,
+    texture_filter: Option<RawFilter>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum RawFilter {
+    Nearest,
+    Bilinear,
+    Trilinear,
 }
 
 #[derive(Deserialize, Clone, Copy, PartialEq)]
@@ -285,6 +295,33 @@ struct RawMaterial {
     shininess: Field<Num>,
     blinn_shininess: Field<Num>,
     emission: Field<V3>,
+    ambient_map: Field<RawMap>,
+    diffuse_map: Field<RawMap>,
+    specular_map: Field<RawMap>,
+}
+
+/// A texture map: its file, or a table with the file and how it is read.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawMap {
+    File(String),
+    Table(RawMapTable),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMapTable {
+    file: String,
+    wrap: Option<RawWrap>,
+    srgb: Option<bool>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum RawWrap {
+    Repeat,
+    Clamp,
+    Mirror,
 }
 
 /// `path` names the text in messages; meshes resolve against `folder`.
@@ -356,6 +393,11 @@ fn shading(raw: RawShading) -> Shading {
             RawCull::None => CullMode::None,
         }),
         two_sided: raw.two_sided.unwrap_or(defaults.two_sided),
+        texture_filter: raw.texture_filter.map_or(defaults.texture_filter, |f| match f {
+            RawFilter::Nearest => TextureFilter::Nearest,
+            RawFilter::Bilinear => TextureFilter::Bilinear,
+            RawFilter::Trilinear => TextureFilter::Trilinear,
+        }),
     }
 }
 

@@ -2,6 +2,8 @@
 //! normals, transform and material.
 
 use super::*;
+use crate::model::texture::{MaterialMaps, Texture, TextureMap, Wrap};
+use std::sync::Arc;
 
 impl Ctx<'_> {
     pub(super) fn object(&self, index: usize, spanned: &Spanned<RawObject>) -> Result<Object> {
@@ -85,6 +87,10 @@ impl Ctx<'_> {
             None | Some(RawFrontFace::Ccw) => FrontFace::Ccw,
             Some(RawFrontFace::Cw) => FrontFace::Cw,
         };
+        let maps = match &raw.material {
+            None => None,
+            Some(m) => self.maps(m.get_ref(), index)?,
+        };
         Ok(Object {
             geometry,
             normals,
@@ -94,6 +100,7 @@ impl Ctx<'_> {
             transform: Transform { translate, rotate, scale },
             material,
             use_file_materials: raw.material.is_none(),
+            maps,
             visible: true,
         })
     }
@@ -119,6 +126,44 @@ impl Ctx<'_> {
             },
             emission: self.color(&raw.emission, &key("emission"), DVec3::ZERO)?,
         })
+    }
+
+    /// The material's texture maps (`diffuse_map = "wood.png"`, or a table with `file`, `wrap`
+    /// and `srgb`), each file read once, relative to the scene's folder; None without any.
+    fn maps(&self, raw: &RawMaterial, index: usize) -> Result<Option<Arc<MaterialMaps>>> {
+        let mut read: Vec<((std::path::PathBuf, bool), Arc<Texture>)> = Vec::new();
+        let mut maps = MaterialMaps::default();
+        let fields = [
+            ("ambient_map", &raw.ambient_map, &mut maps.ambient),
+            ("diffuse_map", &raw.diffuse_map, &mut maps.diffuse),
+            ("specular_map", &raw.specular_map, &mut maps.specular),
+        ];
+        for (name, field, slot) in fields {
+            let Some(spanned) = field else { continue };
+            let (file, wrap, srgb) = match spanned.get_ref() {
+                RawMap::File(file) => (file, None, None),
+                RawMap::Table(t) => (&t.file, t.wrap, t.srgb),
+            };
+            let wrap = match wrap {
+                None | Some(RawWrap::Repeat) => Wrap::Repeat,
+                Some(RawWrap::Clamp) => Wrap::Clamp,
+                Some(RawWrap::Mirror) => Wrap::Mirror,
+            };
+            let key = (self.folder.join(file), srgb.unwrap_or(false));
+            let texture = match read.iter().find(|(k, _)| *k == key) {
+                Some((_, texture)) => texture.clone(),
+                None => {
+                    let texture = Texture::read(&key.0, key.1).map_err(|e| {
+                        self.error(&spanned.span(), &format!("object[{index}].material.{name}"), e)
+                    })?;
+                    let texture = Arc::new(texture);
+                    read.push((key, texture.clone()));
+                    texture
+                }
+            };
+            *slot = Some(TextureMap { texture, wrap });
+        }
+        Ok((!maps.is_empty()).then(|| Arc::new(maps)))
     }
 
     /// Rejects size keys that do not belong to `shape` (all of them for a mesh).

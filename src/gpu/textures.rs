@@ -1,0 +1,185 @@
+//! An upload's texture maps on the device: each texture image once (shared by every map that
+//! names it), and for each material's maps a descriptor set per filter (set `TEXTURE_SET` of
+//! the textured permutations: k_a's, k_d's and k_s's map, white where a material has none).
+//! Each draw names its maps by index (`Draw::maps`); a frame in flight holds the maps it
+//! binds, so an update may let them go.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::interface::map_bindings;
+use crate::error::Result;
+use crate::model::texture::{MaterialMaps, Texture, TextureFilter, Wrap};
+use crate::vulkan::descriptor::{DescriptorSet, DescriptorSetLayout, Resource};
+use crate::vulkan::device::Device;
+use crate::vulkan::sampled::{SampledImage, SamplerFilter, Samplers};
+
+/// A draw without maps (`Draw::maps`).
+pub(crate) const NO_MAPS: u32 = u32::MAX;
+
+/// One material's maps on the device.
+pub(crate) struct GpuMaps {
+    /// One set per `TextureFilter::ALL`.
+    pub sets: Vec<DescriptorSet>,
+    /// What the sets read, held while they may be bound.
+    _images: Vec<Arc<SampledImage>>,
+    _samplers: Arc<Samplers>,
+}
+
+impl GpuMaps {
+    /// The set for `filter`.
+    pub fn set(&self, filter: TextureFilter) -> Option<&DescriptorSet> {
+        let at = TextureFilter::ALL.iter().position(|&f| f == filter).unwrap_or(0);
+        self.sets.get(at)
+    }
+}
+
+/// The texture images and material maps of an upload.
+pub(crate) struct TextureStore {
+    device: Arc<Device>,
+    layout: Option<DescriptorSetLayout>,
+    samplers: Option<Arc<Samplers>>,
+    /// Each texture's image, by the texture's address (the Arc held beside it keeps that
+    /// address the texture's).
+    images: HashMap<usize, (Arc<Texture>, Arc<SampledImage>)>,
+    /// The maps draws name, by index; the maps of draws without any (white) first.
+    pub maps: Vec<(Option<Arc<MaterialMaps>>, Arc<GpuMaps>)>,
+}
+
+impl TextureStore {
+    pub fn new(device: &Arc<Device>) -> TextureStore {
+        TextureStore {
+            device: device.clone(),
+            layout: None,
+            samplers: None,
+            images: HashMap::new(),
+            maps: Vec::new(),
+        }
+    }
+
+    /// The maps of each draw (`wanted`, None: none) as indices into `maps`, every texture
+    /// uploaded that was not yet; what no draw names any more is let go (frames in flight hold
+    /// what they bind). Index 0 is white, for the draws without maps.
+    pub fn assign(&mut self, wanted: &[Option<Arc<MaterialMaps>>]) -> Result<Vec<u32>> {
+        let mut next: Vec<(Option<Arc<MaterialMaps>>, Arc<GpuMaps>)> = Vec::new();
+        let same = |a: &Option<Arc<MaterialMaps>>, b: &Option<Arc<MaterialMaps>>| match (a, b) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b) || a == b,
+            (None, None) => true,
+            _ => false,
+        };
+        let mut indices = Vec::with_capacity(wanted.len());
+        let mut order: Vec<Option<Arc<MaterialMaps>>> = vec![None];
+        order.extend(wanted.iter().cloned());
+        for maps in &order {
+            let found = next.iter().position(|(m, _)| same(m, maps));
+            let index = match found {
+                Some(i) => i,
+                None => {
+                    let old = self.maps.iter().find(|(m, _)| same(m, maps)).map(|(_, g)| g.clone());
+                    let gpu = match old {
+                        Some(gpu) => gpu,
+                        None => Arc::new(self.build(maps.as_deref())?),
+                    };
+                    next.push((maps.clone(), gpu));
+                    next.len() - 1
+                }
+            };
+            indices.push(index as u32);
+        }
+        indices.remove(0);
+        self.maps = next;
+        // Images no map reads any more are let go.
+        let mut used: Vec<usize> = Vec::new();
+        for (maps, _) in &self.maps {
+            for map in maps.iter().flat_map(|m| m.each()).flatten() {
+                used.push(Arc::as_ptr(&map.texture) as usize);
+            }
+        }
+        used.push(0);
+        self.images.retain(|key, _| used.contains(key));
+        Ok(indices)
+    }
+
+    /// The image of `texture`, uploaded now where it was not.
+    fn image(&mut self, texture: &Arc<Texture>) -> Result<Arc<SampledImage>> {
+        let key = Arc::as_ptr(texture) as usize;
+        if let Some((_, image)) = self.images.get(&key) {
+            return Ok(image.clone());
+        }
+        let levels: Vec<(u32, u32, &[u8])> =
+            texture.levels.iter().map(|l| (l.width, l.height, l.texels.as_flattened())).collect();
+        let image = Arc::new(SampledImage::new(&self.device, &levels, texture.srgb)?);
+        self.images.insert(key, (texture.clone(), image.clone()));
+        Ok(image)
+    }
+
+    /// The sets of `maps` (white for every map it lacks, and for None).
+    fn build(&mut self, maps: Option<&MaterialMaps>) -> Result<GpuMaps> {
+        if self.layout.is_none() {
+            self.layout = Some(DescriptorSetLayout::new(&self.device, &map_bindings())?);
+        }
+        let samplers = match &self.samplers {
+            Some(s) => s.clone(),
+            None => {
+                let s = Arc::new(Samplers::new(&self.device)?);
+                self.samplers = Some(s.clone());
+                s
+            }
+        };
+        let white = self.white()?;
+        let mut images = Vec::new();
+        let mut reads: Vec<(Arc<SampledImage>, usize)> = Vec::new();
+        for map in maps.map_or([None, None, None], |m| m.each()) {
+            let read = match map {
+                Some(map) => {
+                    let mode = Wrap::ALL.iter().position(|&w| w == map.wrap).unwrap_or(0);
+                    (self.image(&map.texture)?, mode)
+                }
+                None => (white.clone(), 0),
+            };
+            images.push(read.0.clone());
+            reads.push(read);
+        }
+        let Some(layout) = &self.layout else {
+            return Err(crate::error::Error::internal("the maps' set layout is missing"));
+        };
+        let mut sets = Vec::with_capacity(3);
+        for filter in TextureFilter::ALL {
+            let filter = match filter {
+                TextureFilter::Nearest => SamplerFilter::Nearest,
+                TextureFilter::Bilinear => SamplerFilter::Linear,
+                TextureFilter::Trilinear => SamplerFilter::LinearMipmaps,
+            };
+            let resources: Vec<(u32, Resource)> = reads
+                .iter()
+                .enumerate()
+                .map(|(binding, (image, mode))| {
+                    (
+                        binding as u32,
+                        Resource::SampledImage {
+                            view: image.image.view,
+                            sampler: samplers.get(filter, *mode),
+                            layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                        },
+                    )
+                })
+                .collect();
+            sets.push(DescriptorSet::new(&self.device, layout, &resources)?);
+        }
+        Ok(GpuMaps { sets, _images: images, _samplers: samplers })
+    }
+
+    /// A 1 x 1 white image (what a missing map reads: k as it is).
+    fn white(&mut self) -> Result<Arc<SampledImage>> {
+        // Kept among the images under a key no texture has (0).
+        if let Some((_, image)) = self.images.get(&0) {
+            return Ok(image.clone());
+        }
+        let image = Arc::new(SampledImage::new(&self.device, &[(1, 1, &[255u8; 4][..])], false)?);
+        let texture = Arc::new(Texture::new("white", 1, 1, vec![[255; 4]], false)?);
+        self.images.insert(0, (texture, image.clone()));
+        Ok(image)
+    }
+}

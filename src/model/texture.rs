@@ -1,0 +1,447 @@
+//! Texture maps: an image as stored (8-bit RGBA, row 0 the top), its mip chain, how it wraps,
+//! and its sampling in f64 exactly as Vulkan's filters define it (the reference's twin of the
+//! GPU's samplers). A texel is used as stored, value / 255, unless the map is sRGB-encoded,
+//! when the sRGB transfer function decodes it (as an `_SRGB` image format does).
+
+use glam::{DVec2, DVec3};
+use std::path::Path;
+use std::sync::Arc;
+
+use crate::error::{Error, Result};
+
+/// The longest side a texture may have: Vulkan guarantees 4096, every desktop device 16384.
+pub const MAX_TEXTURE_SIDE: u32 = 16384;
+
+/// How a texture is filtered (`[shading] texture_filter`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum TextureFilter {
+    /// The texel the point falls in; no mip levels.
+    Nearest,
+    /// The four nearest texels weighed by distance; no mip levels.
+    #[default]
+    Bilinear,
+    /// Bilinear in the two mip levels around the level of detail, blended.
+    Trilinear,
+}
+
+impl TextureFilter {
+    /// Every filter, cheapest first.
+    pub const ALL: [TextureFilter; 3] =
+        [TextureFilter::Nearest, TextureFilter::Bilinear, TextureFilter::Trilinear];
+
+    /// As in the scene file.
+    pub fn name(self) -> &'static str {
+        match self {
+            TextureFilter::Nearest => "nearest",
+            TextureFilter::Bilinear => "bilinear",
+            TextureFilter::Trilinear => "trilinear",
+        }
+    }
+}
+
+/// What a texture coordinate outside [0, 1] reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Wrap {
+    /// The image again (the fractional part).
+    #[default]
+    Repeat,
+    /// The edge texel.
+    Clamp,
+    /// The image mirrored every other time.
+    Mirror,
+}
+
+impl Wrap {
+    /// Every mode.
+    pub const ALL: [Wrap; 3] = [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror];
+
+    /// As in the scene file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Wrap::Repeat => "repeat",
+            Wrap::Clamp => "clamp",
+            Wrap::Mirror => "mirror",
+        }
+    }
+
+    /// Texel index `i` of a row of `size` as this mode reads it (Vulkan's rules for integer
+    /// texel coordinates).
+    fn texel(self, i: i64, size: u32) -> usize {
+        let size = i64::from(size);
+        let at = match self {
+            Wrap::Repeat => i.rem_euclid(size),
+            Wrap::Clamp => i.clamp(0, size - 1),
+            Wrap::Mirror => {
+                let m = i.rem_euclid(2 * size) - size;
+                let mirrored = if m >= 0 { m } else { -(1 + m) };
+                size - 1 - mirrored
+            }
+        };
+        at as usize
+    }
+}
+
+/// One level of a mip chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Level {
+    /// Texels across.
+    pub width: u32,
+    /// Texels down.
+    pub height: u32,
+    /// Row by row from the top, RGBA.
+    pub texels: Vec<[u8; 4]>,
+}
+
+/// A texture image and its mip chain (built once, when it is made: the GPU's copy and the
+/// reference's sampling read the same levels).
+#[derive(Debug, PartialEq)]
+pub struct Texture {
+    /// Where it came from, for messages (a file's path, or a name given in code).
+    pub name: String,
+    /// Whether texels are sRGB-encoded (decoded to linear when sampled).
+    pub srgb: bool,
+    /// Level 0 (the image) first, each level half the one before (rounded down, at least 1),
+    /// down to 1 x 1.
+    pub levels: Vec<Level>,
+}
+
+/// sRGB-encoded `c` (0..=1) as linear, the standard's transfer function.
+pub fn srgb_to_linear(c: f64) -> f64 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn linear_to_srgb(c: f64) -> f64 {
+    if c <= 0.0031308 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+impl Texture {
+    /// A texture of `width` x `height` texels (row by row from the top); `name` names it in
+    /// errors. Each side from 1 to `MAX_TEXTURE_SIDE`, one texel for each place.
+    pub fn new(
+        name: &str,
+        width: u32,
+        height: u32,
+        texels: Vec<[u8; 4]>,
+        srgb: bool,
+    ) -> Result<Texture> {
+        if !(1..=MAX_TEXTURE_SIDE).contains(&width) || !(1..=MAX_TEXTURE_SIDE).contains(&height) {
+            return Err(Error::input(
+                name,
+                format!("a texture is 1 to {MAX_TEXTURE_SIDE} texels a side, this one {width} x {height}"),
+            ));
+        }
+        if texels.len() as u64 != u64::from(width) * u64::from(height) {
+            return Err(Error::input(
+                name,
+                format!(
+                    "{width} x {height} texels need {} values, found {}",
+                    u64::from(width) * u64::from(height),
+                    texels.len()
+                ),
+            ));
+        }
+        let mut levels = vec![Level { width, height, texels }];
+        while let Some(last) = levels.last().filter(|l| l.width > 1 || l.height > 1) {
+            let next = half(last, srgb);
+            levels.push(next);
+        }
+        Ok(Texture { name: name.to_string(), srgb, levels })
+    }
+
+    /// The image file at `path` (PNG, or JPEG), its size checked before it is decoded; only a
+    /// regular file. Errors name the file.
+    pub fn read(path: &Path, srgb: bool) -> Result<Texture> {
+        let bytes = crate::files::read_regular(path, crate::files::MAX_IMAGE_BYTES, "texture")?;
+        let name = path.display().to_string();
+        let bad = |e: image::ImageError| match e {
+            image::ImageError::IoError(e) => Error::io(path, e),
+            other => Error::input(&name, format!("cannot read the texture: {other}")),
+        };
+        let reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+            .with_guessed_format()
+            .map_err(|e| Error::io(path, e))?;
+        let (width, height) = reader.into_dimensions().map_err(bad)?;
+        if width.max(height) > MAX_TEXTURE_SIDE || width.min(height) == 0 {
+            return Err(Error::input(
+                &name,
+                format!("a texture is 1 to {MAX_TEXTURE_SIDE} texels a side, this one {width} x {height}"),
+            ));
+        }
+        let mut reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+            .with_guessed_format()
+            .map_err(|e| Error::io(path, e))?;
+        reader.no_limits();
+        let image = reader.decode().map_err(bad)?.to_rgba8();
+        let texels = image.pixels().map(|p| p.0).collect();
+        Texture::new(&name, width, height, texels, srgb)
+    }
+
+    /// Level 0's width and height.
+    pub fn size(&self) -> (u32, u32) {
+        self.levels.first().map_or((1, 1), |l| (l.width, l.height))
+    }
+
+    /// Bytes of every level.
+    pub fn bytes(&self) -> u64 {
+        self.levels.iter().map(|l| 4 * l.texels.len() as u64).sum()
+    }
+
+    /// Texel `(x, y)` of `level`, wrapped, as linear RGB in [0, 1].
+    fn texel(&self, level: &Level, x: i64, y: i64, wrap: Wrap) -> DVec3 {
+        let (x, y) = (wrap.texel(x, level.width), wrap.texel(y, level.height));
+        let t = level.texels.get(y * level.width as usize + x).copied().unwrap_or([255; 4]);
+        let c = DVec3::new(t[0].into(), t[1].into(), t[2].into()) / 255.0;
+        match self.srgb {
+            true => DVec3::new(srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z)),
+            false => c,
+        }
+    }
+
+    /// Level `level` (clamped to the chain) at image coordinates `st` (0..1 across, s to the
+    /// right, t downwards), nearest or bilinear.
+    fn sample_level(&self, level: usize, st: DVec2, linear: bool, wrap: Wrap) -> DVec3 {
+        let Some(l) = self.levels.get(level.min(self.levels.len().saturating_sub(1))) else {
+            return DVec3::ONE;
+        };
+        let (u, v) = (st.x * f64::from(l.width), st.y * f64::from(l.height));
+        if !linear {
+            return self.texel(l, u.floor() as i64, v.floor() as i64, wrap);
+        }
+        let (u, v) = (u - 0.5, v - 0.5);
+        let (i, j) = (u.floor(), v.floor());
+        let (a, b) = (u - i, v - j);
+        let (i, j) = (i as i64, j as i64);
+        let top = self.texel(l, i, j, wrap) * (1.0 - a) + self.texel(l, i + 1, j, wrap) * a;
+        let bottom =
+            self.texel(l, i, j + 1, wrap) * (1.0 - a) + self.texel(l, i + 1, j + 1, wrap) * a;
+        top * (1.0 - b) + bottom * b
+    }
+
+    /// The texture at texture coordinate `uv` (OBJ's: v = 0 at the bottom of the image) with
+    /// `filter`; `footprint` is the change of `uv` from one pixel to the next across and down
+    /// (the level of detail of trilinear filtering, as Vulkan computes it from the derivatives:
+    /// the longer of the two in texels, its log2, clamped to the chain).
+    pub fn sample(
+        &self,
+        uv: DVec2,
+        filter: TextureFilter,
+        wrap: Wrap,
+        footprint: [DVec2; 2],
+    ) -> DVec3 {
+        let st = DVec2::new(uv.x, 1.0 - uv.y);
+        match filter {
+            TextureFilter::Nearest => self.sample_level(0, st, false, wrap),
+            TextureFilter::Bilinear => self.sample_level(0, st, true, wrap),
+            TextureFilter::Trilinear => {
+                let (w, h) = self.size();
+                let scale = DVec2::new(w.into(), h.into());
+                let rho = (footprint[0] * scale).length().max((footprint[1] * scale).length());
+                let lambda = if rho > 0.0 && rho.is_finite() { rho.log2() } else { 0.0 };
+                let top = (self.levels.len() - 1) as f64;
+                let lambda = lambda.clamp(0.0, top);
+                let (low, blend) = (lambda.floor(), lambda - lambda.floor());
+                let a = self.sample_level(low as usize, st, true, wrap);
+                if blend == 0.0 {
+                    return a;
+                }
+                let b = self.sample_level(low as usize + 1, st, true, wrap);
+                a * (1.0 - blend) + b * blend
+            }
+        }
+    }
+}
+
+/// The next level of a mip chain: each texel the mean of the (up to) 2 x 2 it covers, in
+/// linear light for an sRGB texture, rounded to the nearest step.
+fn half(level: &Level, srgb: bool) -> Level {
+    let (width, height) = ((level.width / 2).max(1), (level.height / 2).max(1));
+    let mut texels = Vec::with_capacity(width as usize * height as usize);
+    let at = |x: u32, y: u32| {
+        let (x, y) = (x.min(level.width - 1), y.min(level.height - 1));
+        level.texels.get((y * level.width + x) as usize).copied().unwrap_or([0; 4])
+    };
+    for y in 0..height {
+        for x in 0..width {
+            let four = [
+                at(2 * x, 2 * y),
+                at(2 * x + 1, 2 * y),
+                at(2 * x, 2 * y + 1),
+                at(2 * x + 1, 2 * y + 1),
+            ];
+            let mut texel = [0u8; 4];
+            for (c, out) in texel.iter_mut().enumerate() {
+                let values = four.map(|t| f64::from(t[c]) / 255.0);
+                let mean = match (srgb, c < 3) {
+                    (true, true) => {
+                        linear_to_srgb(values.iter().map(|&v| srgb_to_linear(v)).sum::<f64>() / 4.0)
+                    }
+                    _ => values.iter().sum::<f64>() / 4.0,
+                };
+                *out = (mean * 255.0).round().clamp(0.0, 255.0) as u8;
+            }
+            texels.push(texel);
+        }
+    }
+    Level { width, height, texels }
+}
+
+/// One map of a material: its texture and how it wraps.
+#[derive(Clone, Debug)]
+pub struct TextureMap {
+    /// The image (shared: a texture named by several maps is read and uploaded once).
+    pub texture: Arc<Texture>,
+    /// What coordinates outside [0, 1] read.
+    pub wrap: Wrap,
+}
+
+/// The same texture (one shared image, not two equal ones: comparing texels would cost a
+/// scene update a pass over every image) wrapped the same way.
+impl PartialEq for TextureMap {
+    fn eq(&self, other: &TextureMap) -> bool {
+        Arc::ptr_eq(&self.texture, &other.texture) && self.wrap == other.wrap
+    }
+}
+
+/// The maps of a material, each multiplying the coefficient it names texel by texel.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MaterialMaps {
+    /// `map_Ka`: k_a.
+    pub ambient: Option<TextureMap>,
+    /// `map_Kd`: k_d.
+    pub diffuse: Option<TextureMap>,
+    /// `map_Ks`: k_s.
+    pub specular: Option<TextureMap>,
+}
+
+impl MaterialMaps {
+    /// Whether it has no map at all.
+    pub fn is_empty(&self) -> bool {
+        self.ambient.is_none() && self.diffuse.is_none() && self.specular.is_none()
+    }
+
+    /// The maps in order: ambient, diffuse, specular.
+    pub fn each(&self) -> [Option<&TextureMap>; 3] {
+        [self.ambient.as_ref(), self.diffuse.as_ref(), self.specular.as_ref()]
+    }
+
+    /// Which maps there are, a bit each: 1 ambient, 2 diffuse, 4 specular.
+    pub fn bits(&self) -> u32 {
+        self.each().iter().enumerate().map(|(k, m)| (m.is_some() as u32) << k).sum()
+    }
+
+    /// Bytes of every distinct texture's levels.
+    pub fn bytes(&self) -> u64 {
+        let mut seen: Vec<*const Texture> = Vec::new();
+        let mut sum = 0;
+        for map in self.each().into_iter().flatten() {
+            let p = Arc::as_ptr(&map.texture);
+            if !seen.contains(&p) {
+                seen.push(p);
+                sum += map.texture.bytes();
+            }
+        }
+        sum
+    }
+
+    /// The three factors at `uv` (white where there is no map).
+    pub fn sample(&self, uv: DVec2, filter: TextureFilter, footprint: [DVec2; 2]) -> [DVec3; 3] {
+        self.each()
+            .map(|m| m.map_or(DVec3::ONE, |m| m.texture.sample(uv, filter, m.wrap, footprint)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn checker() -> Texture {
+        // 4 x 2: row 0 (top) red, green, blue, white; row 1 black, grey 128, grey 64, 255.
+        let texels = vec![
+            [255, 0, 0, 255],
+            [0, 255, 0, 255],
+            [0, 0, 255, 255],
+            [255, 255, 255, 255],
+            [0, 0, 0, 255],
+            [128, 128, 128, 255],
+            [64, 64, 64, 255],
+            [255, 255, 255, 255],
+        ];
+        Texture::new("checker", 4, 2, texels, false).unwrap()
+    }
+
+    #[test]
+    fn texel_centres_give_the_texel_with_every_filter() {
+        let t = checker();
+        let none = [DVec2::ZERO; 2];
+        for filter in TextureFilter::ALL {
+            // Texel (1, 0): u = 1.5 / 4, v = 1 - 0.5 / 2 (v = 0 at the bottom).
+            let c = t.sample(DVec2::new(0.375, 0.75), filter, Wrap::Repeat, none);
+            assert_eq!(c, DVec3::new(0.0, 1.0, 0.0), "{filter:?}");
+            let c = t.sample(DVec2::new(0.625, 0.25), filter, Wrap::Clamp, none);
+            assert_eq!(c, DVec3::splat(64.0 / 255.0), "{filter:?}");
+        }
+    }
+
+    #[test]
+    fn bilinear_weighs_the_four_texels_and_wraps() {
+        let t = checker();
+        let none = [DVec2::ZERO; 2];
+        // Half way between texels (0, 0) and (1, 0).
+        let c = t.sample(DVec2::new(0.25, 0.75), TextureFilter::Bilinear, Wrap::Clamp, none);
+        assert_eq!(c, DVec3::new(0.5, 0.5, 0.0));
+        // At u = 0 the left edge: repeat blends red with the row's last (white), clamp is red.
+        let repeat = t.sample(DVec2::new(0.0, 0.75), TextureFilter::Bilinear, Wrap::Repeat, none);
+        assert_eq!(repeat, DVec3::new(1.0, 0.5, 0.5));
+        let clamp = t.sample(DVec2::new(0.0, 0.75), TextureFilter::Bilinear, Wrap::Clamp, none);
+        assert_eq!(clamp, DVec3::new(1.0, 0.0, 0.0));
+        // Mirror: just past u = 1 reads the last texel again, repeat the first.
+        let mirror = t.sample(DVec2::new(1.1, 0.75), TextureFilter::Nearest, Wrap::Mirror, none);
+        assert_eq!(mirror, DVec3::ONE);
+        let repeat = t.sample(DVec2::new(1.1, 0.75), TextureFilter::Nearest, Wrap::Repeat, none);
+        assert_eq!(repeat, DVec3::new(1.0, 0.0, 0.0));
+        let before = t.sample(DVec2::new(-0.1, 0.75), TextureFilter::Nearest, Wrap::Mirror, none);
+        assert_eq!(before, DVec3::new(1.0, 0.0, 0.0));
+        let far = t.sample(DVec2::new(-0.9, 0.75), TextureFilter::Nearest, Wrap::Mirror, none);
+        assert_eq!(far, DVec3::ONE);
+    }
+
+    #[test]
+    fn mips_halve_to_one_texel_and_trilinear_reads_them_by_footprint() {
+        let t = checker();
+        let sizes: Vec<(u32, u32)> = t.levels.iter().map(|l| (l.width, l.height)).collect();
+        assert_eq!(sizes, [(4, 2), (2, 1), (1, 1)]);
+        // Level 1, texel 0: the mean of red, green, black and grey 128.
+        assert_eq!(t.levels[1].texels[0], [96, 96, 32, 255]);
+        // A footprint of two texels across: level 1 exactly.
+        let two = [DVec2::new(0.5, 0.0), DVec2::ZERO];
+        let c = t.sample(DVec2::new(0.25, 0.5), TextureFilter::Trilinear, Wrap::Clamp, two);
+        assert_eq!(c, DVec3::new(96.0, 96.0, 32.0) / 255.0);
+        // Far beyond the chain: the last level.
+        let huge = [DVec2::new(100.0, 0.0), DVec2::ZERO];
+        let last = t.levels[2].texels[0].map(|c| f64::from(c) / 255.0);
+        let c = t.sample(DVec2::new(0.3, 0.3), TextureFilter::Trilinear, Wrap::Repeat, huge);
+        assert_eq!(c, DVec3::new(last[0], last[1], last[2]));
+    }
+
+    #[test]
+    fn srgb_texels_decode_and_bad_sizes_are_refused() {
+        let t = Texture::new("s", 1, 1, vec![[255, 128, 0, 255]], true).unwrap();
+        let c = t.sample(DVec2::splat(0.5), TextureFilter::Nearest, Wrap::Repeat, [DVec2::ZERO; 2]);
+        assert_eq!(c.x, 1.0);
+        assert!((c.y - 0.2158605).abs() < 1e-6, "{c}");
+        assert!(Texture::new("z", 0, 1, vec![], false)
+            .unwrap_err()
+            .to_string()
+            .contains("z: a texture is 1 to 16384"));
+        let short = Texture::new("s", 2, 2, vec![[0; 4]; 3], false).unwrap_err().to_string();
+        assert!(short.contains("2 x 2 texels need 4 values, found 3"), "{short}");
+    }
+}

@@ -1,0 +1,242 @@
+//! Texture maps (`vt` kept through the weld, MTL `map_Ka`/`map_Kd`/`map_Ks`, the scene's
+//! `material.diffuse_map`): an 8 x 8 map on a quad that fills the image reproduces its texels
+//! in every variant (the texels are the independent truth); on a receding lit floor the GPU's
+//! nearest and bilinear filters match the f64 sampling of `vkshade reference`; bad textures are
+//! one-line errors naming the MTL file and line.
+
+use crate::common::Gpu;
+use std::path::{Path, PathBuf};
+use vkshade::{ColorFormat, RenderSettings, Scene, ShadingModel, TextureFilter};
+
+/// A folder of its own with an OBJ quad (two triangles, UVs at its corners), its MTL naming
+/// `map_line`, and the texture `tex.png` (an 8 x 8 pattern of distinct texels).
+fn quad_folder(name: &str, map_line: &str) -> PathBuf {
+    let dir = crate::common::output_dir(&format!("textures-{name}"));
+    let texture = image::RgbaImage::from_fn(8, 8, |x, y| {
+        image::Rgba([(31 * x + 7) as u8, (29 * y + 11) as u8, ((x * y * 13) % 256) as u8, 255])
+    });
+    texture.save(dir.join("tex.png")).unwrap();
+    std::fs::write(
+        dir.join("quad.obj"),
+        "mtllib quad.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n\
+         vn 0 0 1\nusemtl tex\nf 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/4/1\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("quad.mtl"),
+        format!("newmtl tex\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\n{map_line}\n"),
+    )
+    .unwrap();
+    dir
+}
+
+/// The quad head-on, filling the image exactly, under a white light along the view.
+fn quad_scene(dir: &Path, size: u32, filter: &str) -> Scene {
+    let text = format!(
+        "[output]\nwidth = {size}\nheight = {size}\n[camera]\neye = [0.0, 0.0, 3.0]\n\
+         target = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\nfov_y = 36.86989764584402\n\
+         [shading]\ntexture_filter = \"{filter}\"\n[[light]]\ntype = \"directional\"\n\
+         direction = [0.0, 0.0, -1.0]\ndiffuse = [1.0, 1.0, 1.0]\n[[object]]\nmesh = \"quad.obj\"\n"
+    );
+    Scene::from_toml(&text, &dir.join("scene.toml")).unwrap()
+}
+
+/// The rendered 8-bit pixels, RGBA.
+fn pixels(image: &vkshade::RenderedImage) -> Vec<u8> {
+    match &image.pixels {
+        vkshade::Pixels::Unorm8(p) => p.clone(),
+        other => panic!("not 8-bit: {other:?}"),
+    }
+}
+
+#[test]
+fn a_map_kd_on_a_quad_filling_the_image_gives_its_texels_in_every_variant() {
+    let dir = quad_folder("quad", "map_Kd tex.png");
+    let texels = image::open(dir.join("tex.png")).unwrap().to_rgba8();
+    let mut gpu = Gpu::new();
+    // Magnified 8 times with the nearest texel, and 1:1 (each pixel a texel's centre) with
+    // every filter: the texel itself.
+    for (size, filters) in [(64, &["nearest"][..]), (8, &["nearest", "bilinear", "trilinear"][..])]
+    {
+        for filter in filters {
+            let scene = quad_scene(&dir, size, filter);
+            let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
+            for model in ShadingModel::ALL {
+                let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+                settings.shading.model = model;
+                let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+                let explained = gpu.renderer.explanation().unwrap();
+                let key = explained.feature_key.to_string();
+                assert!(
+                    explained.pipeline.textured && key.contains("texture maps on k_d"),
+                    "{key}"
+                );
+                let got = pixels(&image);
+                let scale = size / 8;
+                for y in 0..size {
+                    for x in 0..size {
+                        let want = texels.get_pixel(x / scale, y / scale).0;
+                        let at = 4 * (y * size + x) as usize;
+                        let here = &got[at..at + 3];
+                        let off = here.iter().zip(&want).map(|(a, b)| a.abs_diff(*b)).max();
+                        assert!(
+                            off <= Some(1),
+                            "{model:?} {filter} {size}: pixel ({x}, {y}) is {here:?}, the texel {want:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    gpu.finish();
+}
+
+#[test]
+fn a_lit_receding_floor_matches_the_reference_sampling_with_each_filter() {
+    let dir = crate::common::output_dir("textures-floor");
+    let checker = image::RgbaImage::from_fn(64, 64, |x, y| match ((x / 8) + (y / 8)) % 2 {
+        0 => image::Rgba([30, 60, 140, 255]),
+        _ => image::Rgba([230, 220, 200, 255]),
+    });
+    checker.save(dir.join("checker.png")).unwrap();
+    std::fs::write(
+        dir.join("floor.obj"),
+        "mtllib floor.mtl\nv -8 0 4\nv 8 0 4\nv 8 0 -28\nv -8 0 -28\nvt 0 0\nvt 4 0\nvt 4 8\nvt 0 8\n\
+         vn 0 1 0\nusemtl c\nf 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/4/1\n",
+    )
+    .unwrap();
+    // k_a, k_d and k_s each from a map (k_s's clamped: a second wrap mode in one material).
+    std::fs::write(
+        dir.join("floor.mtl"),
+        "newmtl c\nKa 0.3 0.3 0.3\nKd 0.9 0.9 0.9\nKs 0.6 0.6 0.6\nNs 20\nmap_Ka checker.png\n\
+         map_Kd checker.png\nmap_Ks -clamp on checker.png\n",
+    )
+    .unwrap();
+    let mut gpu = Gpu::new();
+    for (filter, rmse, beyond) in [("nearest", 1e-6, 0.0), ("bilinear", 2e-3, 0.002)] {
+        let text = format!(
+            "[output]\nwidth = 96\nheight = 72\n[camera]\neye = [0.0, 1.0, 4.0]\n\
+             target = [0.0, 0.0, -4.0]\nup = [0.0, 1.0, 0.0]\nfov_y = 50.0\n[shading]\n\
+             texture_filter = \"{filter}\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.4, 0.4, 0.4]\n\
+             [[light]]\ntype = \"point\"\nposition = [1.0, 2.0, 1.0]\ndiffuse = [0.8, 0.8, 0.8]\n\
+             specular = [1.0, 1.0, 1.0]\nattenuation = [1.0, 0.1, 0.0]\n[[object]]\nmesh = \"floor.obj\"\n"
+        );
+        let scene = Scene::from_toml(&text, &dir.join("scene.toml")).unwrap();
+        let settings = RenderSettings::new(&scene, ColorFormat::Float32);
+        assert_eq!(settings.shading.texture_filter.name(), filter);
+        let truth =
+            vkshade::cpu::reference::render(&scene, &settings, &Default::default()).unwrap();
+        let mut uploaded = gpu.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap();
+        let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        let (vkshade::Pixels::Float32(a), vkshade::Pixels::Float32(b)) =
+            (&image.pixels, &truth.pixels)
+        else {
+            panic!("float images expected")
+        };
+        let (mut sum, mut far, mut count) = (0.0f64, 0usize, 0usize);
+        for (p, q) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+            for k in 0..3 {
+                let d = f64::from(p[k] - q[k]);
+                sum += d * d;
+                far += usize::from(d.abs() > 1.0 / 255.0);
+                count += 1;
+            }
+        }
+        let error = (sum / count as f64).sqrt();
+        assert!(error <= rmse, "{filter}: RMSE {error} against the reference");
+        assert!(far as f64 <= beyond * count as f64, "{filter}: {far} of {count} beyond 1/255");
+        // The floor is textured: the checker's two colours are both there, lit.
+        let blue = a.chunks_exact(4).filter(|p| p[2] > 1.5 * p[0] && p[2] > 0.1).count();
+        assert!(blue > 500, "{filter}: {blue} blue pixels");
+    }
+    gpu.finish();
+}
+
+#[test]
+fn bad_textures_are_one_line_errors_naming_the_mtl_line() {
+    let missing = quad_folder("missing", "map_Kd nowhere.png");
+    let scene = quad_scene(&missing, 8, "nearest");
+    let error = vkshade::model::mesh::scene_meshes(&scene).unwrap_err().to_string();
+    assert!(error.contains("quad.mtl:5: map_Kd nowhere.png:"), "{error}");
+    assert!(!error.contains('\n'), "{error}");
+    // Not an image; a PNG header that claims 100000 x 100000 texels (refused before any
+    // decoding); a FIFO (refused before any read could block).
+    let truncated = quad_folder("truncated", "map_Kd tex.png");
+    std::fs::write(truncated.join("tex.png"), b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR").unwrap();
+    let scene = quad_scene(&truncated, 8, "nearest");
+    let error = vkshade::model::mesh::scene_meshes(&scene).unwrap_err().to_string();
+    assert!(
+        error.contains("quad.mtl:5: map_Kd tex.png:") && error.contains("unexpected end of file"),
+        "{error}"
+    );
+    let huge = quad_folder("huge", "map_Kd tex.png");
+    let mut header = b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR".to_vec();
+    let ihdr =
+        [&100_000u32.to_be_bytes()[..], &100_000u32.to_be_bytes(), &[8, 6, 0, 0, 0]].concat();
+    let crc = crc32(&[b"IHDR".as_slice(), &ihdr].concat());
+    header.extend_from_slice(&ihdr);
+    header.extend_from_slice(&crc.to_be_bytes());
+    // An empty first IDAT: the header is whole, the image data is not there.
+    header.extend_from_slice(&[0, 0, 0, 0]);
+    header.extend_from_slice(b"IDAT");
+    header.extend_from_slice(&crc32(b"IDAT").to_be_bytes());
+    std::fs::write(huge.join("tex.png"), header).unwrap();
+    let scene = quad_scene(&huge, 8, "nearest");
+    let error = vkshade::model::mesh::scene_meshes(&scene).unwrap_err().to_string();
+    assert!(error.contains("1 to 16384 texels a side, this one 100000 x 100000"), "{error}");
+    let fifo = quad_folder("fifo", "map_Kd pipe.png");
+    let pipe = std::ffi::CString::new(fifo.join("pipe.png").to_str().unwrap()).unwrap();
+    let _ = std::fs::remove_file(fifo.join("pipe.png"));
+    // SAFETY: a path this test owns.
+    assert_eq!(unsafe { libc::mkfifo(pipe.as_ptr(), 0o600) }, 0);
+    let scene = quad_scene(&fifo, 8, "nearest");
+    let error = vkshade::model::mesh::scene_meshes(&scene).unwrap_err().to_string();
+    assert!(
+        error.contains("quad.mtl:5: map_Kd pipe.png:") && error.contains("not a regular file"),
+        "{error}"
+    );
+}
+
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            crc = if crc & 1 == 1 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
+        }
+    }
+    !crc
+}
+
+#[test]
+fn a_scene_material_takes_its_maps_and_a_filter_name_is_checked() {
+    let dir = quad_folder("scene-map", "");
+    let text = "[output]\nwidth = 8\nheight = 8\n[camera]\neye = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\n\
+                fov_y = 36.86989764584402\n[shading]\ntexture_filter = \"nearest\"\n[[light]]\n\
+                type = \"directional\"\ndirection = [0.0, 0.0, -1.0]\ndiffuse = [1.0, 1.0, 1.0]\n\
+                [[object]]\nmesh = \"quad.obj\"\n\
+                material = { ambient = [0.0, 0.0, 0.0], diffuse = [1.0, 1.0, 1.0], specular = [0.0, 0.0, 0.0], diffuse_map = { file = \"tex.png\", wrap = \"clamp\" } }\n";
+    let scene = Scene::from_toml(text, &dir.join("scene.toml")).unwrap();
+    let maps = scene.objects[0].maps.as_ref().expect("the object's maps");
+    assert_eq!(maps.diffuse.as_ref().map(|m| m.wrap), Some(vkshade::Wrap::Clamp));
+    let mut gpu = Gpu::new();
+    let mut uploaded = gpu.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap();
+    let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    let image = pixels(&gpu.renderer.render(&mut uploaded, &settings).unwrap());
+    let texels = image::open(dir.join("tex.png")).unwrap().to_rgba8().into_raw();
+    assert_eq!(image, texels);
+    gpu.finish();
+    let bad = text.replace("\"nearest\"", "\"cubic\"");
+    let error = Scene::from_toml(&bad, &dir.join("scene.toml")).unwrap_err().to_string();
+    assert!(
+        error.contains("scene.toml:9:") && error.contains("unknown variant `cubic`"),
+        "{error}"
+    );
+    let missing = text.replace("tex.png", "gone.png");
+    let error = Scene::from_toml(&missing, &dir.join("scene.toml")).unwrap_err().to_string();
+    assert!(
+        error.contains("object[0].material.diffuse_map") && error.contains("gone.png"),
+        "{error}"
+    );
+    assert_eq!(TextureFilter::default(), TextureFilter::Bilinear);
+}
