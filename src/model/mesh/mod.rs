@@ -11,6 +11,7 @@ mod obj;
 mod obj_fast;
 mod obj_lines;
 mod order;
+mod shape_uvs;
 mod shapes;
 mod statements;
 
@@ -108,11 +109,7 @@ pub fn object_mesh(object: &Object) -> Result<Mesh> {
             return Ok(mesh);
         }
     }
-    let mut topology = object_topology(object)?;
-    // Texture coordinates only where some map will read them (they split vertices at seams).
-    if object.maps.is_none() && topology.material_maps.iter().all(Option::is_none) {
-        topology.corner_uvs = None;
-    }
+    let topology = object_topology(object)?;
     let mut mesh = mesh_with_normals_weighted(
         &topology,
         object.normals,
@@ -171,7 +168,13 @@ fn sort_by_material(topology: &mut Topology) {
 fn object_topology(object: &Object) -> Result<Topology> {
     let mut topology = match &object.geometry {
         Geometry::Mesh(path) => obj::load_with(path, object.use_file_materials)?,
-        Geometry::Shape(shape) => shape_topology(shape),
+        Geometry::Shape(shape) => {
+            let mut topology = shape_topology(shape);
+            if object.maps.is_some() {
+                topology.corner_uvs = Some(shape_uvs::shape_uvs(shape, &topology));
+            }
+            topology
+        }
         // Used as it is (`object_mesh`), never as a topology.
         Geometry::Built(_) => {
             return Err(crate::error::Error::internal("a built mesh read as a topology"))
@@ -184,6 +187,10 @@ fn object_topology(object: &Object) -> Result<Topology> {
         topology.materials.clear();
         topology.material_maps.clear();
         topology.triangle_materials.clear();
+    }
+    // Texture coordinates only where some map will read them (they split vertices at seams).
+    if object.maps.is_none() && topology.material_maps.iter().all(Option::is_none) {
+        topology.corner_uvs = None;
     }
     if object.front_face == FrontFace::Cw {
         for triangle in &mut topology.triangles {
@@ -269,7 +276,7 @@ fn inside_out(topology: &Topology) -> bool {
 fn direct_mesh(object: &Object, normals: bool) -> Option<Mesh> {
     match object.geometry {
         Geometry::Shape(Shape::Sphere { radius, segments, rings })
-            if object.front_face == FrontFace::Ccw =>
+            if object.front_face == FrontFace::Ccw && object.maps.is_none() =>
         {
             Some(shapes::sphere_mesh(radius, segments, rings, normals))
         }
