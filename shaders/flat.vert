@@ -71,6 +71,8 @@ void main() {
 #endif
     vec3 v = normalize_plain_if(term_eye() - center, PLAIN_EYE);
 #if TEXTURED
+    // The triangle's alpha from its provoking vertex's texture coordinate.
+    read_shininess_at(in_uv);
     ambient_out = split_ambient();
     split_specular = vec3(0.0);
     front_color = shade(center, n, v);

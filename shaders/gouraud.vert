@@ -48,6 +48,7 @@ void main() {
     vertex_tint = in_color;
 #endif
 #if TEXTURED
+    read_shininess_at(in_uv);
     uv_out = k * in_uv;
     ambient_out = (k * GOURAUD_SCALE) * split_ambient();
     split_specular = vec3(0.0);

@@ -105,11 +105,12 @@ fn a_lit_receding_floor_matches_the_reference_sampling_with_each_filter() {
          vn 0 1 0\nusemtl c\nf 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/4/1\n",
     )
     .unwrap();
-    // k_a, k_d and k_s each from a map (k_s's clamped: a second wrap mode in one material).
+    // k_a, k_d, k_s and alpha each from a map (k_s's clamped: a second wrap mode in one
+    // material).
     std::fs::write(
         dir.join("floor.mtl"),
         "newmtl c\nKa 0.3 0.3 0.3\nKd 0.9 0.9 0.9\nKs 0.6 0.6 0.6\nNs 20\nmap_Ka checker.png\n\
-         map_Kd checker.png\nmap_Ks -clamp on checker.png\n",
+         map_Kd checker.png\nmap_Ks -clamp on checker.png\nmap_Ns checker.png\n",
     )
     .unwrap();
     let mut gpu = Gpu::new();
@@ -148,6 +149,40 @@ fn a_lit_receding_floor_matches_the_reference_sampling_with_each_filter() {
         // The floor is textured: the checker's two colours are both there, lit.
         let blue = a.chunks_exact(4).filter(|p| p[2] > 1.5 * p[0] && p[2] > 0.1).count();
         assert!(blue > 500, "{filter}: {blue} blue pixels");
+    }
+    gpu.finish();
+}
+
+#[test]
+fn a_map_d_cuts_out_where_its_alpha_is_below_a_half_in_every_variant() {
+    let dir = quad_folder("cut-out", "map_Kd tex.png\nmap_d holes.png");
+    // Every other texel (a checker) transparent.
+    let holes = image::RgbaImage::from_fn(8, 8, |x, y| {
+        image::Rgba([255, 255, 255, if (x + y) % 2 == 0 { 0 } else { 255 }])
+    });
+    holes.save(dir.join("holes.png")).unwrap();
+    let texels = image::open(dir.join("tex.png")).unwrap().to_rgba8();
+    let scene = quad_scene(&dir, 64, "nearest");
+    let mut gpu = Gpu::new();
+    let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
+    for model in ShadingModel::ALL {
+        let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+        settings.shading.model = model;
+        let got = pixels(&gpu.renderer.render(&mut uploaded, &settings).unwrap());
+        for y in 0..64 {
+            for x in 0..64 {
+                let (tx, ty) = (x / 8, y / 8);
+                let want = match (tx + ty) % 2 {
+                    0 => [0, 0, 0],
+                    _ => {
+                        let t = texels.get_pixel(tx, ty).0;
+                        [t[0], t[1], t[2]]
+                    }
+                };
+                let at = 4 * (y * 64 + x) as usize;
+                assert_eq!(got[at..at + 3], want, "{model:?}: pixel ({x}, {y})");
+            }
+        }
     }
     gpu.finish();
 }

@@ -165,7 +165,11 @@ vec3 term_eye() {
     return frame.eye.xyz;
 }
 float term_alpha() {
+#if TEXTURED
+    return draw.specular.w * map_ns;
+#else
     return draw.specular.w;
+#endif
 }
 // Without emission k_e is 0 and 0 + x is x: the same bits either way.
 vec3 term_ambient() {
@@ -185,7 +189,11 @@ vec3 split_ambient() {
 }
 #endif
 float term_beta() {
+#if TEXTURED
+    return draw.emission.w * map_ns;
+#else
     return draw.emission.w;
+#endif
 }
 vec3 term_position(uint i) {
     return LIGHT(i, position);

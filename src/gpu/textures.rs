@@ -1,6 +1,7 @@
 //! An upload's texture maps on the device: each texture image once (shared by every map that
 //! names it), and for each material's maps a descriptor set per filter (set `TEXTURE_SET` of
-//! the textured permutations: k_a's, k_d's and k_s's map, white where a material has none).
+//! the textured permutations: k_a's, k_d's, k_s's, alpha's and the cut-out's map, white
+//! where a material has none).
 //! Each draw names its maps by index (`Draw::maps`); a frame in flight holds the maps it
 //! binds, so an update may let them go.
 
@@ -131,7 +132,7 @@ impl TextureStore {
         let white = self.white()?;
         let mut images = Vec::new();
         let mut reads: Vec<(Arc<SampledImage>, usize)> = Vec::new();
-        for map in maps.map_or([None, None, None], |m| m.each()) {
+        for map in maps.map_or([None; 5], |m| m.each()) {
             let read = match map {
                 Some(map) => {
                     let mode = Wrap::ALL.iter().position(|&w| w == map.wrap).unwrap_or(0);
@@ -145,7 +146,7 @@ impl TextureStore {
         let Some(layout) = &self.layout else {
             return Err(crate::error::Error::internal("the maps' set layout is missing"));
         };
-        let mut sets = Vec::with_capacity(3);
+        let mut sets = Vec::with_capacity(TextureFilter::ALL.len());
         for filter in TextureFilter::ALL {
             let filter = match filter {
                 TextureFilter::Nearest => SamplerFilter::Nearest,

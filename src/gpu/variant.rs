@@ -264,7 +264,8 @@ impl VariantDesc {
         }
         if permutation.textured {
             defines.push(("TEXTURED", "1"));
-            if stage == Stage::Fragment {
+            // The fragment stage samples; a vertex stage that lights reads alpha's map.
+            if stage == Stage::Fragment || self.lighting_stage_of(permutation) == stage {
                 defines.push(("TEXTURE_SET", if permutation.shadows { "2" } else { "1" }));
             }
         }

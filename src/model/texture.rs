@@ -184,6 +184,23 @@ impl Texture {
         Texture::new(&name, width, height, texels, srgb)
     }
 
+    /// The cut-out `map_d` reads of this image: its alpha where some texel's alpha is below
+    /// 255 (an image with an alpha channel), else its red value, as every channel.
+    pub fn cut_out(&self) -> Result<Texture> {
+        let level =
+            self.levels.first().ok_or_else(|| Error::internal("a texture without levels"))?;
+        let alpha = level.texels.iter().any(|t| t[3] < 255);
+        let texels = level
+            .texels
+            .iter()
+            .map(|t| {
+                let c = if alpha { t[3] } else { t[0] };
+                [c, c, c, 255]
+            })
+            .collect();
+        Texture::new(&self.name, level.width, level.height, texels, false)
+    }
+
     /// Level 0's width and height.
     pub fn size(&self) -> (u32, u32) {
         self.levels.first().map_or((1, 1), |l| (l.width, l.height))
@@ -319,20 +336,32 @@ pub struct MaterialMaps {
     pub diffuse: Option<TextureMap>,
     /// `map_Ks`: k_s.
     pub specular: Option<TextureMap>,
+    /// `map_Ns`: alpha (and beta), by the texel's red value.
+    pub shininess: Option<TextureMap>,
+    /// `map_d`: a cut-out, drawn where the texel's red value is at least 0.5 (made from the
+    /// image's alpha where it has one: `Texture::cut_out`).
+    pub dissolve: Option<TextureMap>,
 }
 
 impl MaterialMaps {
     /// Whether it has no map at all.
     pub fn is_empty(&self) -> bool {
-        self.ambient.is_none() && self.diffuse.is_none() && self.specular.is_none()
+        self.each().iter().all(Option::is_none)
     }
 
-    /// The maps in order: ambient, diffuse, specular.
-    pub fn each(&self) -> [Option<&TextureMap>; 3] {
-        [self.ambient.as_ref(), self.diffuse.as_ref(), self.specular.as_ref()]
+    /// The maps in order: ambient, diffuse, specular, shininess, dissolve.
+    pub fn each(&self) -> [Option<&TextureMap>; 5] {
+        [
+            self.ambient.as_ref(),
+            self.diffuse.as_ref(),
+            self.specular.as_ref(),
+            self.shininess.as_ref(),
+            self.dissolve.as_ref(),
+        ]
     }
 
-    /// Which maps there are, a bit each: 1 ambient, 2 diffuse, 4 specular.
+    /// Which maps there are, a bit each: 1 ambient, 2 diffuse, 4 specular, 8 shininess, 16
+    /// dissolve.
     pub fn bits(&self) -> u32 {
         self.each().iter().enumerate().map(|(k, m)| (m.is_some() as u32) << k).sum()
     }
@@ -351,8 +380,8 @@ impl MaterialMaps {
         sum
     }
 
-    /// The three factors at `uv` (white where there is no map).
-    pub fn sample(&self, uv: DVec2, filter: TextureFilter, footprint: [DVec2; 2]) -> [DVec3; 3] {
+    /// The factors at `uv`, in `each`'s order (white where there is no map).
+    pub fn sample(&self, uv: DVec2, filter: TextureFilter, footprint: [DVec2; 2]) -> [DVec3; 5] {
         self.each()
             .map(|m| m.map_or(DVec3::ONE, |m| m.texture.sample(uv, filter, m.wrap, footprint)))
     }

@@ -67,8 +67,8 @@ struct Hit<'a> {
     front: bool,
     /// The vertex colours interpolated here (perspective-correctly), multiplying k_a and k_d.
     tint: Option<DVec3>,
-    /// The maps' texels here (k_a's, k_d's, k_s's factors).
-    texels: Option<[DVec3; 3]>,
+    /// The maps' texels here (k_a's, k_d's, k_s's, alpha's factors; the cut-out's).
+    texels: Option<[DVec3; 5]>,
 }
 
 struct Camera {
@@ -265,12 +265,15 @@ pub fn render_with_progress(
                                     ..*material
                                 });
                                 let material = tinted.as_ref().unwrap_or(material);
-                                let mapped = hit.texels.map(|[a, d, s]| crate::model::Material {
-                                    ambient: material.ambient * a,
-                                    diffuse: material.diffuse * d,
-                                    specular: material.specular * s,
-                                    ..*material
-                                });
+                                let mapped =
+                                    hit.texels.map(|[a, d, s, ns, _]| crate::model::Material {
+                                        ambient: material.ambient * a,
+                                        diffuse: material.diffuse * d,
+                                        specular: material.specular * s,
+                                        shininess: material.shininess * ns.x,
+                                        blinn_shininess: Some(material.blinn_exponent() * ns.x),
+                                        ..*material
+                                    });
                                 let material = mapped.as_ref().unwrap_or(material);
                                 let n = flip * hit.normal;
                                 lighting::shade_visible(
@@ -486,6 +489,10 @@ fn rasterise<'a>(
                     let footprint = [step(per_pixel, 0), step(0, per_pixel)];
                     maps.sample(here, filter, footprint)
                 });
+                // A cut-out (`map_d` below a half) lets the ray go on to what is behind.
+                if texels.is_some_and(|t| t[4].x < 0.5) {
+                    continue;
+                }
                 let slot = &mut rows[(y - first_row) * grid.width + x];
                 keep(
                     slot,

@@ -4,8 +4,8 @@
 //! defines it: 0 the colour Kd unlit, 1 ambient and diffuse without specular, 2 the full
 //! Phong model; other values take the nearest of these (3 to 10 are full models with ray
 //! traced extras: 2), with a warning. A key the material leaves out takes the scene's default.
-//! `map_Ka`, `map_Kd` and `map_Ks` are read (their files relative to the MTL's folder, each
-//! once) and multiply k_a, k_d and k_s texel by texel; `-clamp on` clamps, other options are
+//! `map_Ka`, `map_Kd`, `map_Ks` and `map_Ns` are read (their files relative to the MTL's
+//! folder, each once) and multiply k_a, k_d, k_s and alpha texel by texel, `map_d` cuts out; `-clamp on` clamps, other options are
 //! read over with a warning. Every other statement (other maps, `d`, `Ni`, `Tf`...) is skipped.
 //! Every error names the file and line.
 
@@ -19,7 +19,7 @@ use crate::model::scene::Material;
 use crate::model::texture::{MaterialMaps, Texture, TextureMap, Wrap};
 
 /// The statements of texture maps that are read over (with one warning a file).
-const MAPS: [&str; 8] = ["map_Ns", "map_d", "map_bump", "bump", "norm", "disp", "decal", "refl"];
+const MAPS: [&str; 6] = ["map_bump", "bump", "norm", "disp", "decal", "refl"];
 
 /// The options of a map statement and how many values each takes (the MTL format's list).
 const MAP_OPTIONS: [(&str, usize); 12] = [
@@ -74,7 +74,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
             materials.push((MtlMaterial { name, material: Material::default(), maps: None }, 2));
             continue;
         }
-        if let "map_Ka" | "map_Kd" | "map_Ks" = keyword {
+        if let "map_Ka" | "map_Kd" | "map_Ks" | "map_Ns" | "map_d" = keyword {
             let Some((current, _)) = materials.last_mut() else {
                 return Err(at(format!("`{keyword}` before any `newmtl`")));
             };
@@ -97,11 +97,19 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
                     texture
                 }
             };
+            let texture = match keyword {
+                "map_d" => {
+                    Arc::new(texture.cut_out().map_err(|e| at(format!("{keyword} {file}: {e}")))?)
+                }
+                _ => texture,
+            };
             let maps = Arc::make_mut(current.maps.get_or_insert_with(Default::default));
             let slot = match keyword {
                 "map_Ka" => &mut maps.ambient,
                 "map_Kd" => &mut maps.diffuse,
-                _ => &mut maps.specular,
+                "map_Ks" => &mut maps.specular,
+                "map_Ns" => &mut maps.shininess,
+                _ => &mut maps.dissolve,
             };
             *slot = Some(TextureMap { texture, wrap });
             continue;
@@ -181,7 +189,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
     }
     if let Some((number, keyword, count)) = maps {
         warnings.push(format!(
-            "{}:{}: {count} texture map{} (the first `{keyword}`) not rendered: vkshade samples map_Ka, map_Kd and map_Ks only",
+            "{}:{}: {count} texture map{} (the first `{keyword}`) not rendered: vkshade samples map_Ka, map_Kd, map_Ks, map_Ns and map_d only",
             path.display(),
             number + 1,
             if count == 1 { "" } else { "s" }

@@ -104,15 +104,16 @@ mod tests {
         assert!(
             all.contains(&[0.0, 1.0]) && all.contains(&[1.0, 0.0]) && all.contains(&[0.5, 0.5])
         );
-        for shape in [
-            Shape::Sphere { radius: 1.0, segments: 16, rings: 8 },
-            Shape::Torus { major_radius: 1.0, minor_radius: 0.3, segments: 16, rings: 8 },
-            Shape::Cylinder { radius: 1.0, height: 2.0, segments: 16, caps: true },
-            Shape::Cube { size: 1.0 },
+        // The axes that wrap round (the sphere's and the cylinder's longitude, both of the
+        // torus): no triangle spans more than a half of them.
+        for (shape, axes) in [
+            (Shape::Sphere { radius: 1.0, segments: 16, rings: 8 }, 1),
+            (Shape::Torus { major_radius: 1.0, minor_radius: 0.3, segments: 16, rings: 8 }, 2),
+            (Shape::Cylinder { radius: 1.0, height: 2.0, segments: 16, caps: true }, 1),
         ] {
             let uvs = shape_uvs(&shape, &shape_topology(&shape));
             for t in &uvs {
-                for axis in 0..2 {
+                for axis in 0..axes {
                     let (l, h) = t
                         .iter()
                         .fold((f32::MAX, f32::MIN), |(l, h), c| (l.min(c[axis]), h.max(c[axis])));

@@ -298,6 +298,8 @@ struct RawMaterial {
     ambient_map: Field<RawMap>,
     diffuse_map: Field<RawMap>,
     specular_map: Field<RawMap>,
+    shininess_map: Field<RawMap>,
+    dissolve_map: Field<RawMap>,
 }
 
 /// A texture map: its file, or a table with the file and how it is read.

@@ -137,6 +137,8 @@ impl Ctx<'_> {
             ("ambient_map", &raw.ambient_map, &mut maps.ambient),
             ("diffuse_map", &raw.diffuse_map, &mut maps.diffuse),
             ("specular_map", &raw.specular_map, &mut maps.specular),
+            ("shininess_map", &raw.shininess_map, &mut maps.shininess),
+            ("dissolve_map", &raw.dissolve_map, &mut maps.dissolve),
         ];
         for (name, field, slot) in fields {
             let Some(spanned) = field else { continue };
@@ -160,6 +162,12 @@ impl Ctx<'_> {
                     read.push((key, texture.clone()));
                     texture
                 }
+            };
+            let texture = match name {
+                "dissolve_map" => Arc::new(texture.cut_out().map_err(|e| {
+                    self.error(&spanned.span(), &format!("object[{index}].material.{name}"), e)
+                })?),
+                _ => texture,
             };
             *slot = Some(TextureMap { texture, wrap });
         }
