@@ -163,6 +163,23 @@ fn a_map_d_cuts_out_where_its_alpha_is_below_a_half_in_every_variant() {
     holes.save(dir.join("holes.png")).unwrap();
     let texels = image::open(dir.join("tex.png")).unwrap().to_rgba8();
     let scene = quad_scene(&dir, 64, "nearest");
+    // The budget charges the MTL's two images from their headers.
+    let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    let estimate = vkshade::gpu::budget::MemoryEstimate::of(
+        &scene,
+        &settings,
+        vkshade::Readback::Auto,
+        &[ShadingModel::Phong],
+    )
+    .unwrap();
+    let part = estimate.parts.iter().find(|p| p.name.starts_with("the texture maps"));
+    assert_eq!(
+        part.map(|p| (p.name.as_str(), p.bytes)),
+        Some((
+            "the texture maps (2 images, 128 texels)",
+            128 * vkshade::gpu::budget::TEXTURE_BYTES_PER_TEXEL
+        ))
+    );
     let mut gpu = Gpu::new();
     let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
     for model in ShadingModel::ALL {

@@ -13,6 +13,8 @@
 //! - where some mesh has vertex colours (an OBJ whose first `v` line has six numbers, or a
 //!   mesh built in code with colours), every mesh's colour streams: `COLOR_BYTES_PER_TRIANGLE`
 //!   a triangle of each distinct mesh (the upload gives every mesh of it the streams);
+//! - each distinct texture image (an object's scene maps, and the maps its OBJ's MTL files
+//!   name, sized from the image files' headers): `TEXTURE_BYTES_PER_TEXEL` a texel;
 //! - each object beyond its mesh: `BYTES_PER_OBJECT`;
 //! - the targets: per pixel, `samples` x (colour + 4 bytes of depth), a resolve target with
 //!   MSAA, the readback buffer (none where the host reads the target in place), the host
@@ -48,6 +50,10 @@ pub const OBJ_BYTES_PER_TRIANGLE: u64 = 96;
 /// vertex lines and colour: the corners' path) it was about 60, but such a file's text is three
 /// times as long, and the estimate of it then 1.7 times the measured peak.
 pub const COLOR_BYTES_PER_TRIANGLE: u64 = 16;
+/// Peak bytes per texel of a texture map's image (level 0): the decoded image, its mip chain
+/// (a third more) kept on the host, the staging copy and the device image with their levels
+/// (measured: 14.8 for a 4096 x 4096 PNG on lavapipe, 249 MB beside the same scene without).
+pub const TEXTURE_BYTES_PER_TEXEL: u64 = 24;
 /// How many copies of an OBJ's text are alive while it is read: the file's bytes and the
 /// checked text handed to the reader.
 pub const OBJ_TEXT_COPIES: u64 = 2;
@@ -147,6 +153,20 @@ impl MemoryEstimate {
         let mut keys = crate::model::scene::mesh_key::KeyIndex::default();
         let mut meshes: Vec<(usize, u64, u64)> = Vec::new();
         let (mut colored, mut distinct_triangles) = (false, 0u64);
+        // Each distinct texture: by its image's address (scene maps) or its file (an MTL's).
+        let mut images: Vec<usize> = Vec::new();
+        let mut files: Vec<std::path::PathBuf> = Vec::new();
+        let mut texels = 0u64;
+        for object in &scene.objects {
+            for map in object.maps.iter().flat_map(|m| m.each()).flatten() {
+                let at = std::sync::Arc::as_ptr(&map.texture) as usize;
+                if !images.contains(&at) {
+                    images.push(at);
+                    let (w, h) = map.texture.size();
+                    texels = texels.saturating_add(u64::from(w) * u64::from(h));
+                }
+            }
+        }
         for (index, object) in scene.objects.iter().enumerate() {
             let key = object.mesh_key();
             if let Some(entry) = keys.find(&key).and_then(|m| meshes.get_mut(m as usize)) {
@@ -167,6 +187,17 @@ impl MemoryEstimate {
                         crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;
                     let triangles = crate::model::mesh::count_obj_triangles(&bytes);
                     colored |= crate::model::mesh::obj_has_colors(&bytes);
+                    if object.use_file_materials {
+                        for file in crate::model::mesh::obj_texture_files(&bytes, path) {
+                            if files.contains(&file) {
+                                continue;
+                            }
+                            if let Some((w, h)) = crate::model::Texture::header_size(&file) {
+                                texels = texels.saturating_add(u64::from(w) * u64::from(h));
+                            }
+                            files.push(file);
+                        }
+                    }
                     let reading = (bytes.len() as u64)
                         .saturating_mul(OBJ_TEXT_COPIES)
                         .saturating_add(triangles.saturating_mul(OBJ_BYTES_PER_TRIANGLE));
@@ -192,6 +223,14 @@ impl MemoryEstimate {
             parts.push(MemoryPart {
                 name: format!("the vertex colours ({distinct_triangles} triangles' streams)"),
                 bytes: distinct_triangles.saturating_mul(COLOR_BYTES_PER_TRIANGLE),
+                per_frame_slot: false,
+            });
+        }
+        let textures = images.len() + files.len();
+        if texels > 0 {
+            parts.push(MemoryPart {
+                name: format!("the texture maps ({textures} images, {texels} texels)"),
+                bytes: texels.saturating_mul(TEXTURE_BYTES_PER_TEXEL),
                 per_frame_slot: false,
             });
         }

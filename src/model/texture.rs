@@ -201,6 +201,15 @@ impl Texture {
         Texture::new(&self.name, level.width, level.height, texels, false)
     }
 
+    /// The width and height an image file's header gives, without decoding it (None where it
+    /// is not a regular file or not an image): what the memory budget charges a texture.
+    pub fn header_size(path: &Path) -> Option<(u32, u32)> {
+        if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+            return None;
+        }
+        image::ImageReader::open(path).ok()?.with_guessed_format().ok()?.into_dimensions().ok()
+    }
+
     /// Level 0's width and height.
     pub fn size(&self) -> (u32, u32) {
         self.levels.first().map_or((1, 1), |l| (l.width, l.height))

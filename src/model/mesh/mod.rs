@@ -22,6 +22,7 @@ pub use normals::{
 };
 pub use obj::{
     count_triangles as count_obj_triangles, has_colors as obj_has_colors, parse as parse_obj,
+    texture_files as obj_texture_files,
 };
 pub use shapes::{sphere_implicit_normal, sphere_parametric_normal};
 

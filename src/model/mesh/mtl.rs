@@ -224,6 +224,27 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
     ))
 }
 
+/// The image files an MTL's sampled maps name (relative to its folder), without reading them:
+/// what the memory budget sizes from their headers. Lines it cannot read are left to `parse`.
+pub fn map_files(bytes: &[u8], path: &Path) -> Vec<PathBuf> {
+    let Ok(text) = std::str::from_utf8(bytes) else { return Vec::new() };
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let mut files: Vec<PathBuf> = Vec::new();
+    for (_, _, keyword, rest) in super::statements::statements(text) {
+        if !matches!(keyword, "map_Ka" | "map_Kd" | "map_Ks" | "map_Ns" | "map_d") {
+            continue;
+        }
+        let words: Vec<&str> = rest.split_whitespace().collect();
+        if let Ok((file, _, _)) = map_statement(&words) {
+            let file = folder.join(file.replace('\\', "/"));
+            if !files.contains(&file) {
+                files.push(file);
+            }
+        }
+    }
+    files
+}
+
 /// A map statement's file, its wrap mode (`-clamp on`: clamped), and the first option read
 /// over that changes what is sampled (`-o`, `-s`..., said as a warning), if any.
 fn map_statement<'a>(

@@ -68,6 +68,34 @@ pub fn has_colors(bytes: &[u8]) -> bool {
     })
 }
 
+/// The texture files the OBJ's material libraries name for their sampled maps (without
+/// decoding any): what the memory budget sizes. A library that cannot be read is left to the
+/// reading of the mesh, which names it.
+pub fn texture_files(bytes: &[u8], path: &Path) -> Vec<std::path::PathBuf> {
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let mut files = Vec::new();
+    for line in bytes.split(|&b| b == b'\n') {
+        let line = line.trim_ascii();
+        let Some(rest) = line.strip_prefix(b"mtllib") else { continue };
+        if !rest.first().is_some_and(u8::is_ascii_whitespace) {
+            continue;
+        }
+        for name in rest.split(u8::is_ascii_whitespace).filter(|w| !w.is_empty()) {
+            let Ok(name) = std::str::from_utf8(name) else { continue };
+            let library = folder.join(name);
+            let limit = crate::files::MAX_SCENE_BYTES;
+            if let Ok(text) = crate::files::read_regular(&library, limit, "material library") {
+                for file in super::mtl::map_files(&text, &library) {
+                    if !files.contains(&file) {
+                        files.push(file);
+                    }
+                }
+            }
+        }
+    }
+    files
+}
+
 /// An OBJ file's bytes; `path` names it in messages (and its folder holds the `mtllib` files).
 pub fn parse(bytes: &[u8], path: &Path) -> Result<Topology> {
     parse_with(bytes, path, true)
