@@ -39,6 +39,21 @@ fn the_engine_loop_example_runs_its_frames() {
     assert!(text.contains("2 in flight"), "{text}");
 }
 
+#[test]
+fn the_textured_example_turns_its_globe_and_writes_its_image() {
+    let out = std::env::temp_dir().join(format!("vkshade-textured-{}.png", std::process::id()));
+    let run = Command::new(example("textured")).arg("4").arg(&out).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(text.starts_with("4 textured frames at 384x288"), "{text}");
+    // The globe's blue oceans and the floor's two checker colours are in the image.
+    let image = image::open(&out).unwrap().to_rgb8();
+    let count = |f: &dyn Fn(&image::Rgb<u8>) -> bool| image.pixels().filter(|p| f(p)).count();
+    assert!(count(&|p| p[2] > 2 * p[0].max(1) && p[2] > 80) > 1000, "no ocean");
+    assert!(count(&|p| p[0] > 150 && p[1] > 150 && p[2] > 130) > 1000, "no light squares");
+    let _ = std::fs::remove_file(&out);
+}
+
 /// Xvfb's screen as its `-fbdir` file holds it (XWD: a big-endian header, a colour map, then
 /// the pixels, 32 bits each in the byte order the header gives): the RGB of the `width` x
 /// `height` pixels at the top left.

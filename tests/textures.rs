@@ -205,6 +205,29 @@ fn a_map_d_cuts_out_where_its_alpha_is_below_a_half_in_every_variant() {
 }
 
 #[test]
+fn a_jpeg_texture_is_read_as_a_png_is() {
+    let dir = quad_folder("jpeg", "map_Kd tex.jpg");
+    // Two flat halves (JPEG is lossy; flat colours survive it within a step or two).
+    let texture = image::RgbImage::from_fn(16, 16, |x, _| match x < 8 {
+        true => image::Rgb([200, 40, 30]),
+        false => image::Rgb([20, 90, 210]),
+    });
+    texture.save(dir.join("tex.jpg")).unwrap();
+    let scene = quad_scene(&dir, 32, "nearest");
+    let mut gpu = Gpu::new();
+    let mut uploaded = gpu.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap();
+    let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    let got = pixels(&gpu.renderer.render(&mut uploaded, &settings).unwrap());
+    let decoded = image::open(dir.join("tex.jpg")).unwrap().to_rgb8();
+    for (x, y) in [(4, 16), (27, 16)] {
+        let at = 4 * (y * 32 + x) as usize;
+        let want = decoded.get_pixel(x / 2, y / 2).0;
+        assert_eq!(got[at..at + 3], want, "pixel ({x}, {y})");
+    }
+    gpu.finish();
+}
+
+#[test]
 fn bad_textures_are_one_line_errors_naming_the_mtl_line() {
     let missing = quad_folder("missing", "map_Kd nowhere.png");
     let scene = quad_scene(&missing, 8, "nearest");
