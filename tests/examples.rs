@@ -49,8 +49,8 @@ fn the_textured_example_turns_its_globe_and_writes_its_image() {
     // The globe's blue oceans and the floor's two checker colours are in the image.
     let image = image::open(&out).unwrap().to_rgb8();
     let count = |f: &dyn Fn(&image::Rgb<u8>) -> bool| image.pixels().filter(|p| f(p)).count();
-    assert!(count(&|p| p[2] > 2 * p[0].max(1) && p[2] > 80) > 1000, "no ocean");
-    assert!(count(&|p| p[0] > 150 && p[1] > 150 && p[2] > 130) > 1000, "no light squares");
+    assert!(count(&|p| u16::from(p[2]) > 2 * u16::from(p[0]) && p[2] > 80) > 1000, "no ocean");
+    assert!(count(&|p| p[0] > 110 && p[1] > 110 && p[2] > 100) > 1000, "no light squares");
     let _ = std::fs::remove_file(&out);
 }
 

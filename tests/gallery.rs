@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 use crate::common::cli::{scratch, vkshade};
 
-const FIGURES: [&str; 22] = [
+const FIGURES: [&str; 23] = [
     "components",
     "lambert",
     "variants",
@@ -30,6 +30,7 @@ const FIGURES: [&str; 22] = [
     "ambient_distance",
     "weighting",
     "corrugated",
+    "filters",
 ];
 
 /// (figure, number) -> value, from numbers.csv.
@@ -43,7 +44,7 @@ fn gallery() -> &'static (PathBuf, Numbers) {
         let run = vkshade(&["gallery", "--out", dir.to_str().unwrap(), "--tile", "48"]);
         assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
         let stdout = String::from_utf8_lossy(&run.stdout);
-        assert!(stdout.contains("22 figures"), "{stdout}");
+        assert!(stdout.contains("23 figures"), "{stdout}");
         // Every claim of every figure holds (each is a measured, quantitative statement).
         let (held, total) = stdout
             .split(", ")
@@ -209,7 +210,7 @@ fn every_sabotage_breaks_the_figures_it_aims_at() {
         .map(|c| c.trim().to_string())
         .filter(|c| !c.is_empty())
         .collect();
-    assert_eq!(columns.len(), 15, "{columns:?}");
+    assert_eq!(columns.len(), 16, "{columns:?}");
     lines.next(); // |---|
                   // (figure, claim index in its figure) -> the sabotages that broke it.
     let mut rows: Vec<(String, usize, Vec<String>)> = Vec::new();
@@ -226,7 +227,7 @@ fn every_sabotage_breaks_the_figures_it_aims_at() {
         rows.push((figure, index, broken_by));
     }
     assert!(rows.len() >= 40, "{} claims in the matrix", rows.len());
-    let aims: [(&str, &[&str]); 15] = [
+    let aims: [(&str, &[&str]); 16] = [
         ("swapped-sign", &["components", "viewer", "ambient_distance", "vectors", "winding"]),
         ("no-specular", &["viewer", "shininess", "lost_highlight", "shininess_curve"]),
         ("no-attenuation", &["ambient_distance", "lights", "soften"]),
@@ -242,6 +243,7 @@ fn every_sabotage_breaks_the_figures_it_aims_at() {
         ("corner-sampling", &["silhouette", "t_junction", "winding"]),
         ("no-msaa", &["silhouette"]),
         ("reversed-winding", &["winding"]),
+        ("nearest-texels", &["filters"]),
     ];
     for (sabotage, figures) in aims {
         for figure in figures {

@@ -105,11 +105,13 @@ pub enum Sabotage {
     NoMsaa,
     /// The winding read the other way: every object's `front_face` reversed.
     ReversedWinding,
+    /// The texture filter ignored: the nearest texel, whatever filter is asked.
+    NearestTexels,
 }
 
 impl Sabotage {
     /// Every sabotage (not `None`), in the matrix's order.
-    pub const ALL: [Sabotage; 15] = [
+    pub const ALL: [Sabotage; 16] = [
         Sabotage::SwappedSign,
         Sabotage::NoSpecular,
         Sabotage::NoAttenuation,
@@ -125,6 +127,7 @@ impl Sabotage {
         Sabotage::CornerSampling,
         Sabotage::NoMsaa,
         Sabotage::ReversedWinding,
+        Sabotage::NearestTexels,
     ];
 
     /// The name `--sabotage` takes.
@@ -146,6 +149,7 @@ impl Sabotage {
             Sabotage::CornerSampling => "corner-sampling",
             Sabotage::NoMsaa => "no-msaa",
             Sabotage::ReversedWinding => "reversed-winding",
+            Sabotage::NearestTexels => "nearest-texels",
         }
     }
 

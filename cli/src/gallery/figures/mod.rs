@@ -9,12 +9,14 @@ mod lecture;
 mod predict;
 mod shading;
 mod surfaces;
+mod textures;
 
 use diagrams::{shininess_curve, vectors};
 use geometry::{normals, orientation, perspective, silhouette, t_junction};
 use lecture::{ambient_distance, coloured_light, corrugated, lambert, viewer, weighting};
 use shading::{components, lights, lost_highlight, mach_bands, shininess, variants};
 use surfaces::{averaged_sphere, soften, winding};
+use textures::filters;
 
 use glam::DVec3;
 use std::path::Path;
@@ -64,6 +66,7 @@ pub fn all() -> Vec<(&'static str, Make)> {
         ("ambient_distance", ambient_distance),
         ("weighting", weighting),
         ("corrugated", corrugated),
+        ("filters", filters),
     ]
 }
 
@@ -178,6 +181,9 @@ impl Ctx<'_> {
             }
             S::PhongForBlinn => settings.shading.specular = SpecularModel::Phong,
             S::NoMsaa => settings.samples = 1,
+            S::NearestTexels => {
+                settings.shading.texture_filter = vkshade::model::TextureFilter::Nearest
+            }
             S::CornerSampling => {
                 let c = &mut settings.camera;
                 let forward = c.target - c.eye;
