@@ -20,6 +20,7 @@ use crate::error::{Error, Result};
 use crate::gpu::options::RenderOptions;
 use crate::gpu::renderer::Renderer;
 use crate::model::scene::{Geometry, Scene, ShadingModel, Shape, SpecularModel};
+use crate::model::texture::TextureFilter;
 use crate::model::{ColorFormat, Pixels, RenderSettings, RenderedImage};
 
 #[derive(Clone, Debug)]
@@ -33,6 +34,8 @@ pub struct BenchSpec {
     pub tessellations: Vec<u32>,
     pub samples: Vec<u32>,
     pub sizes: Vec<(u32, u32)>,
+    /// Texture filters, for scenes with texture maps (ignored for scenes without).
+    pub filters: Vec<TextureFilter>,
     /// Timed frames a point has at least.
     pub frames: usize,
     /// How long a group of points (a scene at one tessellation, size and sample count) may
@@ -76,6 +79,7 @@ impl BenchSpec {
             tessellations: vec![8, 16, 32, 64, 128, 256, 512, 1024],
             samples: vec![1, 4],
             sizes: vec![(512, 512), (1024, 1024)],
+            filters: TextureFilter::ALL.to_vec(),
             frames: 10,
             max_seconds: 5.0,
             warmup: 2,
@@ -89,7 +93,10 @@ impl BenchSpec {
         let tessellations: usize = self
             .scenes
             .iter()
-            .map(|(_, s)| if tessellable(s) { self.tessellations.len() } else { 1 })
+            .map(|(_, s)| {
+                let filters = if textured(s) { self.filters.len().max(1) } else { 1 };
+                filters * if tessellable(s) { self.tessellations.len() } else { 1 }
+            })
             .sum();
         tessellations
             * self.sizes.len()
@@ -114,6 +121,8 @@ pub struct Point {
     pub model: ShadingModel,
     pub specular: SpecularModel,
     pub tessellation: Option<u32>,
+    /// The texture filter, for a scene with texture maps.
+    pub filter: Option<TextureFilter>,
     pub samples: u32,
     pub width: u32,
     pub height: u32,
@@ -412,6 +421,21 @@ struct FloorTiming {
     gpu: Option<Timing>,
 }
 
+/// Whether some object of the scene has texture maps (its own, or its OBJ's MTL's, which only
+/// reading it tells: an OBJ with a material library counts).
+fn textured(scene: &Scene) -> bool {
+    scene.objects.iter().any(|o| {
+        o.maps.is_some()
+            || match &o.geometry {
+                Geometry::Mesh(path) if o.use_file_materials => {
+                    crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")
+                        .is_ok_and(|b| !crate::model::mesh::obj_texture_files(&b, path).is_empty())
+                }
+                _ => false,
+            }
+    })
+}
+
 /// Runs the sweep. `progress(done, total, what)` is called before each group of points (a
 /// scene at one tessellation, size and sample count, measured together: `measure_group`).
 pub fn run(
@@ -440,6 +464,13 @@ pub fn run(
                     (settings.width, settings.height, settings.samples) = (width, height, samples);
                     renderer.check(&settings)?;
                     let mut configs = Vec::new();
+                    // A scene with maps: each filter, against one truth (the nearest texel
+                    // at every sample: the texture averaged over each pixel).
+                    let maps = textured(base);
+                    let filters: Vec<Option<TextureFilter>> = match maps {
+                        true => spec.filters.iter().map(|&f| Some(f)).collect(),
+                        false => vec![None],
+                    };
                     for &specular in &spec.speculars {
                         settings.shading.specular = specular;
                         let key = (name.clone(), width, height, specular);
@@ -449,16 +480,25 @@ pub fn run(
                                 total,
                                 &format!("{name}: the truth at {width}x{height} ({specular:?})"),
                             );
+                            // The exact shapes carry no texture coordinates: a textured
+                            // scene's truth is its tessellation's.
                             let options = ReferenceOptions {
                                 samples_per_axis: spec.reference_samples_per_axis,
-                                exact_shapes: true,
+                                exact_shapes: !maps,
                             };
-                            let truth = reference::render(base, &settings, &options)?;
+                            let mut truth_settings = settings;
+                            truth_settings.shading.texture_filter = TextureFilter::Nearest;
+                            let truth = reference::render(base, &truth_settings, &options)?;
                             slot.insert(as_output(&truth, spec.format));
                         }
                         for &model in &spec.models {
                             settings.shading.model = model;
-                            configs.push(settings);
+                            for filter in &filters {
+                                if let Some(filter) = filter {
+                                    settings.shading.texture_filter = *filter;
+                                }
+                                configs.push(settings);
+                            }
                         }
                     }
                     progress(done, total, &format!("{name} {label} x{samples} {width}x{height}"));
@@ -480,6 +520,7 @@ pub fn run(
                             model: config.shading.model,
                             specular: config.shading.specular,
                             tessellation,
+                            filter: maps.then_some(config.shading.texture_filter),
                             samples,
                             width,
                             height,
@@ -568,6 +609,7 @@ pub(crate) mod tests {
             model,
             specular: SpecularModel::Phong,
             tessellation: Some(tessellation),
+            filter: None,
             samples: 1,
             width: 8,
             height: 8,

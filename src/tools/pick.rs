@@ -209,6 +209,7 @@ fn read_cache(
                 model,
                 specular: settings.shading.specular,
                 tessellation,
+                filter: None,
                 samples,
                 width: settings.width,
                 height: settings.height,

@@ -148,7 +148,12 @@ fn panel_of<DB: DrawingBackend>(
     chart
         .draw_series(points.iter().map(|p| {
             let text = p.tessellation.map_or("mesh".to_string(), |t| t.to_string());
-            let samples = if p.samples > 1 { format!(" x{}", p.samples) } else { String::new() };
+            let mut samples =
+                if p.samples > 1 { format!(" x{}", p.samples) } else { String::new() };
+            if let Some(filter) = p.filter {
+                samples.push(' ');
+                samples.push_str(filter.name());
+            }
             // Blinn's below its marker, Phong's above: the two of one configuration stay apart.
             let offset = if p.specular == SpecularModel::Blinn { (7, 3) } else { (7, -13) };
             let font = ("sans-serif", 10).into_font().color(&grey);
@@ -208,5 +213,6 @@ fn draw_key<DB: DrawingBackend>(
     }
     let small = ("sans-serif", 11).into_font();
     key.draw(&Text::new("numbers: segments", (8, y), small.clone()))?;
-    key.draw(&Text::new("(x N: N MSAA samples)", (8, y + 15), small))
+    key.draw(&Text::new("(x N: N MSAA samples;", (8, y + 15), small.clone()))?;
+    key.draw(&Text::new("a filter: its texture filter)", (8, y + 30), small))
 }

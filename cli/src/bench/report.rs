@@ -35,6 +35,10 @@ const POINT_COLUMNS: &[Column<Point>] = &[
         ("tessellation", |p| opt(p.tessellation)),
         ("segments", |p| p.tessellation.map_or("mesh".into(), |t| t.to_string())),
     ),
+    Column::both(
+        ("filter", |p| p.filter.map_or(String::new(), |f| f.name().to_string())),
+        ("filter", |p| p.filter.map_or("-".to_string(), |f| f.name().to_string())),
+    ),
     Column::both(("samples", |p| p.samples.to_string()), ("samples", |p| p.samples.to_string())),
     Column::csv(("width", |p| p.width.to_string())),
     Column::csv(("height", |p| p.height.to_string())),
@@ -297,11 +301,12 @@ fn samples_csv(report: &BenchReport) -> String {
         }
     }
     type Row<'a> = (&'a vkshade::tools::bench::Point, usize, f64);
-    let columns: [super::table::Column<Row>; 9] = [
+    let columns: [super::table::Column<Row>; 10] = [
         Column::csv(("scene", |r| r.0.scene.clone())),
         Column::csv(("model", |r| r.0.model.name().to_string())),
         Column::csv(("specular", |r| r.0.specular.name().to_string())),
         Column::csv(("tessellation", |r| opt(r.0.tessellation))),
+        Column::csv(("filter", |r| r.0.filter.map_or(String::new(), |f| f.name().to_string()))),
         Column::csv(("samples", |r| r.0.samples.to_string())),
         Column::csv(("width", |r| r.0.width.to_string())),
         Column::csv(("height", |r| r.0.height.to_string())),

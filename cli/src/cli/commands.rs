@@ -165,6 +165,7 @@ pub struct BenchArgs {
     pub specular: Vec<SpecularModel>,
     pub tessellation: Vec<u32>,
     pub samples: Vec<u32>,
+    pub filters: Vec<String>,
     pub sizes: Vec<(u32, u32)>,
     pub frames: usize,
     pub max_seconds: f64,
@@ -201,6 +202,11 @@ pub fn bench_spec(args: BenchArgs) -> anyhow::Result<BenchSpec> {
     }
     if !args.samples.is_empty() {
         spec.samples = args.samples;
+    }
+    if !args.filters.is_empty() {
+        let all = vkshade::TextureFilter::ALL;
+        spec.filters =
+            args.filters.iter().filter_map(|n| all.into_iter().find(|f| f.name() == n)).collect();
     }
     if !args.sizes.is_empty() {
         spec.sizes = args.sizes;

@@ -29,8 +29,8 @@ fn number(row: &Row, name: &str) -> Option<f64> {
 }
 
 /// The columns that name a point (the rest are its measurements).
-const POINT_KEY: [&str; 7] =
-    ["scene", "model", "specular", "tessellation", "samples", "width", "height"];
+const POINT_KEY: [&str; 8] =
+    ["scene", "model", "specular", "tessellation", "filter", "samples", "width", "height"];
 
 pub fn point_key(row: &Row) -> Vec<String> {
     POINT_KEY.iter().map(|k| cell(row, k).unwrap_or_default().to_string()).collect()
