@@ -130,9 +130,14 @@ fn the_workspace_packages_and_each_package_builds_alone() {
     {
         assert!(files.lines().any(|f| f == needed), "the package lacks {needed}:\n{files}");
     }
+    // The shipped scenes' texture maps are the package's (assets/); no other image is.
     let unwanted: Vec<&str> = files
         .lines()
-        .filter(|f| f.ends_with(".png") || f.starts_with("tests/") || f.starts_with("cli/"))
+        .filter(|f| {
+            (f.ends_with(".png") && !f.starts_with("assets/"))
+                || f.starts_with("tests/")
+                || f.starts_with("cli/")
+        })
         .collect();
     assert!(unwanted.is_empty(), "the library's package holds {unwanted:?}");
 

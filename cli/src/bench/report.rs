@@ -35,13 +35,13 @@ const POINT_COLUMNS: &[Column<Point>] = &[
         ("tessellation", |p| opt(p.tessellation)),
         ("segments", |p| p.tessellation.map_or("mesh".into(), |t| t.to_string())),
     ),
+    Column::both(("samples", |p| p.samples.to_string()), ("samples", |p| p.samples.to_string())),
+    Column::csv(("width", |p| p.width.to_string())),
+    Column::csv(("height", |p| p.height.to_string())),
     Column::both(
         ("filter", |p| p.filter.map_or(String::new(), |f| f.name().to_string())),
         ("filter", |p| p.filter.map_or("-".to_string(), |f| f.name().to_string())),
     ),
-    Column::both(("samples", |p| p.samples.to_string()), ("samples", |p| p.samples.to_string())),
-    Column::csv(("width", |p| p.width.to_string())),
-    Column::csv(("height", |p| p.height.to_string())),
     Column::both(
         ("triangles", |p| p.triangles.to_string()),
         ("triangles", |p| p.triangles.to_string()),
@@ -306,12 +306,12 @@ fn samples_csv(report: &BenchReport) -> String {
         Column::csv(("model", |r| r.0.model.name().to_string())),
         Column::csv(("specular", |r| r.0.specular.name().to_string())),
         Column::csv(("tessellation", |r| opt(r.0.tessellation))),
-        Column::csv(("filter", |r| r.0.filter.map_or(String::new(), |f| f.name().to_string()))),
         Column::csv(("samples", |r| r.0.samples.to_string())),
         Column::csv(("width", |r| r.0.width.to_string())),
         Column::csv(("height", |r| r.0.height.to_string())),
         Column::csv(("frame", |r| r.1.to_string())),
         Column::csv(("wall_ms", |r| format!("{:.4}", r.2))),
+        Column::csv(("filter", |r| r.0.filter.map_or(String::new(), |f| f.name().to_string()))),
     ];
     super::table::csv_with(&columns, &rows, &machine_columns(&report.machine))
 }

@@ -30,7 +30,7 @@ fn number(row: &Row, name: &str) -> Option<f64> {
 
 /// The columns that name a point (the rest are its measurements).
 const POINT_KEY: [&str; 8] =
-    ["scene", "model", "specular", "tessellation", "filter", "samples", "width", "height"];
+    ["scene", "model", "specular", "tessellation", "samples", "width", "height", "filter"];
 
 pub fn point_key(row: &Row) -> Vec<String> {
     POINT_KEY.iter().map(|k| cell(row, k).unwrap_or_default().to_string()).collect()
@@ -120,7 +120,7 @@ pub fn against_baseline(
             slower += 1;
             eprintln!(
                 "slower: {}: {now:.2}x the floor against {then:.2}x (at least {at_least:.2}x, over {max_slowdown:.2}x)",
-                key.join(" ")
+                key.join(" ").trim_end()
             );
         }
     }
@@ -244,7 +244,7 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
     }
     drop(work);
     let points = verdicts(&runs.medians, &runs.order, rounds, against.max_slowdown);
-    let header = "scene,model,specular,tessellation,samples,width,height,rounds,candidate_ms,reference_ms,ratio,ratio_low,ratio_high,slower,undecided";
+    let header = "scene,model,specular,tessellation,samples,width,height,filter,rounds,candidate_ms,reference_ms,ratio,ratio_low,ratio_high,slower,undecided";
     let mut table = vec![header.split(',').map(String::from).collect::<Vec<_>>()];
     // What ran: the candidate's version, commit, machine and date, the reference's version and
     // commit, the same on every row (as every bench CSV carries its run).
@@ -272,13 +272,13 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
         if is_slower {
             eprintln!(
                 "slower: {}: {ratio:.2}x the reference (95% interval {low:.2}-{high:.2}x, over {:.2}x)",
-                point.key.join(" "),
+                point.key.join(" ").trim_end(),
                 against.max_slowdown
             );
         } else if point.undecided() {
             eprintln!(
                 "warning: undecided after {rounds} rounds: {}: {ratio:.2}x the reference (95% interval {low:.2}-{high:.2}x holds {:.2}x); not counted as slower",
-                point.key.join(" "),
+                point.key.join(" ").trim_end(),
                 against.max_slowdown
             );
         }
