@@ -64,41 +64,40 @@ impl TextureStore {
     /// uploaded that was not yet; what no draw names any more is let go (frames in flight hold
     /// what they bind). Index 0 is white, for the draws without maps.
     pub fn assign(&mut self, wanted: &[Option<Arc<MaterialMaps>>]) -> Result<Vec<u32>> {
+        // By the maps' address (0: none): an update of many draws finds each in one lookup,
+        // and the store holds every Arc it keys, so no address is reused while it is a key.
+        let key = |m: &Option<Arc<MaterialMaps>>| m.as_ref().map_or(0, |m| Arc::as_ptr(m) as usize);
+        let old: HashMap<usize, Arc<GpuMaps>> =
+            self.maps.iter().map(|(m, g)| (key(m), g.clone())).collect();
         let mut next: Vec<(Option<Arc<MaterialMaps>>, Arc<GpuMaps>)> = Vec::new();
-        let same = |a: &Option<Arc<MaterialMaps>>, b: &Option<Arc<MaterialMaps>>| match (a, b) {
-            (Some(a), Some(b)) => Arc::ptr_eq(a, b) || a == b,
-            (None, None) => true,
-            _ => false,
-        };
-        let mut indices = Vec::with_capacity(wanted.len());
-        let mut order: Vec<Option<Arc<MaterialMaps>>> = vec![None];
-        order.extend(wanted.iter().cloned());
-        for maps in &order {
-            let found = next.iter().position(|(m, _)| same(m, maps));
-            let index = match found {
-                Some(i) => i,
+        let mut at: HashMap<usize, u32> = HashMap::new();
+        let mut indices = Vec::with_capacity(wanted.len() + 1);
+        for maps in std::iter::once(&None).chain(wanted) {
+            let k = key(maps);
+            let index = match at.get(&k) {
+                Some(&i) => i,
                 None => {
-                    let old = self.maps.iter().find(|(m, _)| same(m, maps)).map(|(_, g)| g.clone());
-                    let gpu = match old {
-                        Some(gpu) => gpu,
+                    let gpu = match old.get(&k) {
+                        Some(gpu) => gpu.clone(),
                         None => Arc::new(self.build(maps.as_deref())?),
                     };
                     next.push((maps.clone(), gpu));
-                    next.len() - 1
+                    let i = (next.len() - 1) as u32;
+                    at.insert(k, i);
+                    i
                 }
             };
-            indices.push(index as u32);
+            indices.push(index);
         }
         indices.remove(0);
         self.maps = next;
         // Images no map reads any more are let go.
-        let mut used: Vec<usize> = Vec::new();
+        let mut used: std::collections::HashSet<usize> = std::collections::HashSet::from([0]);
         for (maps, _) in &self.maps {
             for map in maps.iter().flat_map(|m| m.each()).flatten() {
-                used.push(Arc::as_ptr(&map.texture) as usize);
+                used.insert(Arc::as_ptr(&map.texture) as usize);
             }
         }
-        used.push(0);
         self.images.retain(|key, _| used.contains(key));
         Ok(indices)
     }
