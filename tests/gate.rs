@@ -6,7 +6,34 @@
 
 use crate::common::batch::{assets, scratch, stderr, vkshade};
 use std::path::Path;
+use std::process::Output;
 use vkshade_cli::bench::table::{parse, records as csv_text};
+
+/// Whether a `bench --baseline` run failed the gate on the sphere's point, and what it said.
+fn caught(run: &Output) -> Result<(), String> {
+    let message = stderr(run);
+    if run.status.code() == Some(1)
+        && message.contains("slower: sphere_phong flat phong 8 1 32 32:")
+    {
+        return Ok(());
+    }
+    Err(format!("{:?}\n{}{message}", run.status.code(), String::from_utf8_lossy(&run.stdout)))
+}
+
+/// `attempt` must succeed once in three tries. The baseline gate's frames are a tenth of a
+/// millisecond, so a machine busy with other tests can stall enough of one run's frames to
+/// widen its interval past any factor (CI saw it once); a gate that does not compare, or
+/// compares the wrong way, fails all three.
+fn one_of_three(what: &str, mut attempt: impl FnMut(usize) -> Result<(), String>) {
+    let mut failures = Vec::new();
+    for k in 0..3 {
+        match attempt(k) {
+            Ok(()) => return,
+            Err(e) => failures.push(format!("try {k}: {e}")),
+        }
+    }
+    panic!("{what}:\n{}", failures.join("\n"));
+}
 
 fn ab(out: &Path, slowdown: Option<&str>) -> std::process::Output {
     let mut command = vkshade();
@@ -138,13 +165,14 @@ fn a_baseline_of_another_device_or_an_older_file_is_refused() {
     );
     assert!(String::from_utf8_lossy(&same.stdout).contains("baseline: 1 point(s) compared with 1"));
     // A renderer five times slower (its frames, not the floor's): caught by the multiple.
-    let slowed = sweep_slowed(&dir.join("slowed"), &[&dir.join("first/bench.csv")], Some("5"));
-    assert_eq!(slowed.status.code(), Some(1), "{}", stderr(&slowed));
-    assert!(
-        stderr(&slowed).contains("slower: sphere_phong flat phong 8 1 32 32"),
-        "{}",
-        stderr(&slowed)
-    );
+    one_of_three("a five times slower run passed the gate", |k| {
+        let base = dir.join(format!("base-{k}"));
+        let baseline = sweep(&base, None);
+        assert!(baseline.status.success(), "{}", stderr(&baseline));
+        let slowed =
+            sweep_slowed(&dir.join(format!("slowed-{k}")), &[&base.join("bench.csv")], Some("5"));
+        caught(&slowed)
+    });
     let device = header.iter().position(|c| c == "device").unwrap();
     let write = |name: &str, records: &[Vec<String>]| {
         let path = dir.join(name);
@@ -169,8 +197,10 @@ fn a_baseline_of_another_device_or_an_older_file_is_refused() {
         })
     };
     let (fast, slow) = (scaled("fast.csv", 0.2), scaled("slow.csv", 10.0));
-    let alone = sweep(&dir.join("fast"), Some(&fast));
-    assert_eq!(alone.status.code(), Some(1), "{}", stderr(&alone));
+    one_of_three("a run against one saved five times faster passed the gate", |k| {
+        let alone = sweep(&dir.join(format!("fast-{k}")), Some(&fast));
+        caught(&alone)
+    });
     let both = sweep_slowed(&dir.join("both"), &[&fast, &slow], None);
     assert!(both.status.success(), "{}", stderr(&both));
     assert!(
