@@ -2,7 +2,8 @@
 """Writes the shipped textured scene's files into assets/: globe.obj (a UV sphere with texture
 coordinates, its seam and poles split as a modelling tool writes them), globe.mtl (map_Kd a
 latitude-longitude pattern, map_Ks a mask that keeps the oceans shiny) and their PNGs, and
-checker.png for the floor. Plain Python (zlib), no image library."""
+checker.png for the floor; bumps.png, a tangent-space normal map of rounded studs (x along u,
+y along v, each texel 127.5 x (n + 1) rounded). Plain Python (zlib), no image library."""
 import math, os, struct, zlib
 
 root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "assets")
@@ -41,6 +42,23 @@ def shine(x, y):
 
 png("globe.png", 256, 128, globe)
 png("globe_shine.png", 256, 128, shine)
+def bumps(x, y, size=128, cells=4):
+    # Domes of radius 0.4 of a cell, their height h = sqrt(r^2 - d^2) / 2 over the cell's
+    # centre; the normal (-dh/du, -dh/dv, 1) normalized, with v up the image (rows go down).
+    cell = size / cells
+    cx, cy = (x % cell + 0.5) / cell - 0.5, (y % cell + 0.5) / cell - 0.5
+    du, dv = cx, -cy
+    r2, d2 = 0.4 ** 2, du * du + dv * dv
+    if d2 >= r2:
+        n = (0.0, 0.0, 1.0)
+    else:
+        h = math.sqrt(r2 - d2)
+        gx, gy = -du / h / 2, -dv / h / 2
+        n = (-gx, -gy, 1.0)
+    length = math.sqrt(sum(c * c for c in n))
+    return tuple(round(127.5 * (c / length + 1)) for c in n)
+
+png("bumps.png", 128, 128, bumps)
 png("checker.png", 256, 256, lambda x, y: (225, 220, 205) if ((x // 8) + (y // 8)) % 2 else (60, 70, 90))
 
 segments, rings = 48, 24

@@ -13,6 +13,7 @@ layout(location = 2) in vec3 in_color;
 #endif
 #if TEXTURED
 layout(location = 4) in vec2 in_uv;
+layout(location = 5) in vec4 in_tangent;
 #endif
 
 layout(location = 0) out vec3 world_position;
@@ -26,6 +27,9 @@ layout(location = 3) out vec3 color_out;
 #endif
 #if TEXTURED
 layout(location = 4) out vec2 uv_out;
+// World space: the model matrix carries a tangent (it lies along the surface); w the
+// handedness, turned by a mirroring transform (normal_matrix[3][3], GpuObject::new).
+layout(location = 5) out vec4 tangent_out;
 #endif
 
 void main() {
@@ -45,6 +49,7 @@ void main() {
 #endif
 #if TEXTURED
     uv_out = k * in_uv;
+    tangent_out = k * vec4(mat3(o.model) * in_tangent.xyz, in_tangent.w * o.normal_matrix[3][3]);
 #endif
 #if TERMS_BY_VERTEX
     write_terms();

@@ -12,13 +12,14 @@ mod colors; // vertex colours multiply k_a and k_d in every variant, beside mesh
 mod hard_cases; // every case of docs/numerics.md stays finite and within its tolerance
 mod lecture; // the lecture's choices: normal weighting, -0.0, outward winding
 mod materials; // OBJ materials (mtllib, usemtl) against the reference per material
+mod normal_maps; // normal maps: a uniform tilt lights as the tilted normal does, bumps match the reference
 mod outputs; // depth against an f64 ray cast, alpha where nothing covers a pixel
 mod pipeline_choice; // the pipeline built ahead is the one used; terms by vertex keep the bits
 mod properties; // random scenes render finite and match the reference
 mod render; // every variant, light kind, interpolation, two-sided, transforms, MSAA, OBJ
 mod same_image; // what a frame leaves out (uber, culling of clusters, depth...) keeps the bits
-mod shadows;
-mod textures; // texture maps: texels reproduced in every variant, filters against the reference, bad files // shadow maps against exact hard shadows, and no cost without shadows
+mod shadows; // shadow maps against exact hard shadows, and no cost without shadows
+mod textures; // texture maps: texels reproduced in every variant, filters against the reference, bad files
 
 // The library as an engine uses it.
 mod built_mesh; // meshes built in code as objects: shape-equal images, shared uploads

@@ -98,7 +98,7 @@ layout(set = 0, binding = BINDING_OBJECTS, std430) readonly buffer Objects {
 layout(push_constant, std430) uniform Draw {
     uint object_index;
     uint shadow_layer;   // shadow pass only
-    uint pad0;
+    float normal_scale;  // the normal map's x and y factor; 0 for a draw without one
     uint pad1;
     vec4 ambient;        // rgb: k_a
     vec4 diffuse;        // rgb: k_d

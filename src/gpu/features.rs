@@ -138,9 +138,11 @@ impl std::fmt::Display for FeatureKey {
             write!(f, "; vertex colours yes")?;
         }
         if s.texture_maps != 0 {
-            let names = ["k_a", "k_d", "k_s"];
-            let maps: Vec<&str> =
-                (0..3).filter(|k| s.texture_maps & (1 << k) != 0).map(|k| names[k]).collect();
+            let names = ["k_a", "k_d", "k_s", "alpha", "cut-out", "normal"];
+            let maps: Vec<&str> = (0..names.len())
+                .filter(|k| s.texture_maps & (1 << k) != 0)
+                .map(|k| names[k])
+                .collect();
             write!(f, "; texture maps on {}", maps.join(", "))?;
         }
         Ok(())

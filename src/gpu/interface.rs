@@ -32,18 +32,18 @@ pub const BINDING_SHADOW_MAPS: u32 = 0;
 /// Set 1: each shadow layer's view (`ShadowViews shadow_views`).
 pub const BINDING_SHADOW_VIEWS: u32 = 1;
 
-/// The textured permutations' set of texture maps: k_a's, k_d's, k_s's, alpha's and the
-/// cut-out's maps at bindings 0 to 4 (`map_ambient`, `map_diffuse`, `map_specular`,
-/// `map_shininess`, `map_dissolve`), read by the fragment stage (and alpha's by the vertex
+/// The textured permutations' set of texture maps: k_a's, k_d's, k_s's, alpha's, the
+/// cut-out's and the normal maps at bindings 0 to 5 (`map_ambient`, `map_diffuse`,
+/// `map_specular`, `map_shininess`, `map_dissolve`, `map_normal`), read by the fragment stage (and alpha's by the vertex
 /// stage of Gouraud and flat); the set after the scene's and the shadow maps' where a pipeline
 /// has them (`TEXTURE_SET`, a define build.rs gives).
-pub fn map_bindings() -> [BindingDesc; 5] {
+pub fn map_bindings() -> [BindingDesc; crate::model::texture::MAP_SLOTS] {
     let binding = |binding| BindingDesc {
         binding,
         kind: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
         stages: SHADER_STAGES,
     };
-    [binding(0), binding(1), binding(2), binding(3), binding(4)]
+    [binding(0), binding(1), binding(2), binding(3), binding(4), binding(5)]
 }
 
 /// The most slots (a vec4 each, one flat input each) of the TERMS_BY_VERTEX permutations

@@ -25,6 +25,10 @@ use crate::vulkan::staging::Uploads;
 /// takes under a tenth of a millisecond).
 const IMPORT_BYTES: usize = 1 << 20;
 
+/// The bytes a vertex of Gouraud's and Phong's texture stream takes: its coordinate (two
+/// floats) and its tangent (four). Flat's stream has the coordinate alone (8).
+pub(crate) const UV_STREAM_STRIDE: u64 = 24;
+
 pub(crate) struct FlatBuffers {
     pub indices: Buffer,
     pub corners: Buffer,
@@ -44,8 +48,9 @@ pub(crate) struct MeshBlock {
     /// In an upload with vertex colours (`GpuScene::vertex_colors`), a colour per vertex for
     /// Gouraud and Phong (white where this mesh has none); else None.
     pub colors: Option<Buffer>,
-    /// In a textured upload (`GpuScene::textured`), a texture coordinate per vertex for
-    /// Gouraud and Phong (zero where this mesh has none: its draws sample no map); else None.
+    /// In a textured upload (`GpuScene::textured`), a texture coordinate and a tangent per
+    /// vertex for Gouraud and Phong (`UV_STREAM_STRIDE`; zero where this mesh has none: its
+    /// draws sample no map); else None.
     pub uvs: Option<Buffer>,
     /// Whether the mesh has texture coordinates of its own (its draws' maps are sampled).
     pub has_uvs: bool,
@@ -203,15 +208,25 @@ fn fill(
             Some(stream(desc, &[slice_bytes(values)], false)?.0)
         }
     };
+    // Gouraud's and Phong's: each vertex's texture coordinate and tangent, interleaved (zeros
+    // where the mesh has none: its draws sample no map, or no normal map).
     let uv_buffer = match uvs && normals {
         false => None,
         true => {
             let own = mesh.positions.len();
-            let made = if mesh.has_uvs() { Vec::new() } else { vec![[0.0f32; 2]; own] };
-            let values = if mesh.has_uvs() { &mesh.uvs } else { &made };
-            bytes += 8 * own as u64;
-            let desc = BufferDesc::vertex("texture coordinates", 8 * own.max(1) as u64);
-            Some(stream(desc, &[slice_bytes(values)], false)?.0)
+            let values: Vec<[f32; 6]> = (0..own)
+                .map(|v| {
+                    let [a, b] = mesh.uvs.get(v).copied().unwrap_or_default();
+                    let [x, y, z, w] = mesh.tangents.get(v).copied().unwrap_or_default();
+                    [a, b, x, y, z, w]
+                })
+                .collect();
+            bytes += UV_STREAM_STRIDE * own as u64;
+            let desc = BufferDesc::vertex(
+                "texture coordinates and tangents",
+                UV_STREAM_STRIDE * own.max(1) as u64,
+            );
+            Some(stream(desc, &[slice_bytes(&values)], false)?.0)
         }
     };
     let index_bytes = 4 * mesh.indices.len() as u64;

@@ -130,7 +130,8 @@ pub(crate) fn spec_values(
         specular: true,
         specular_kinds: 0b111,
         emission: true,
-        texture_maps: 0b111,
+        // Every map (the uber pipeline samples whatever a draw binds).
+        texture_maps: 0b11_1111,
         ..SceneFeatures::default()
     });
     let mut values = SpecValues::new();
@@ -191,10 +192,17 @@ pub(crate) fn vertex_input(
         attributes.push(attribute(attributes.len() as u32, 2, vec3, 0));
     }
     // Texture coordinates: the binding after the others (the streams are bound in order),
-    // location 4 in every layout (the shaders' `in_uv`).
+    // location 4 in every layout (the shaders' `in_uv`); Gouraud's and Phong's stream has each
+    // vertex's tangent after it, location 5 (Phong's `in_tangent`; Gouraud reads none).
     if uvs {
         let next = bindings.len() as u32;
-        bindings.push(binding(next, 8));
+        match layout {
+            VertexLayout::FlatCorners => bindings.push(binding(next, 8)),
+            _ => {
+                bindings.push(binding(next, crate::gpu::mesh_block::UV_STREAM_STRIDE as u32));
+                attributes.push(attribute(5, next, vk::Format::R32G32B32A32_SFLOAT, 8));
+            }
+        }
         attributes.push(attribute(4, next, vk::Format::R32G32_SFLOAT, 0));
     }
     (bindings, attributes)

@@ -151,8 +151,8 @@ fn expected_structs() -> Vec<(&'static str, Vec<(&'static str, usize)>)> {
             vec![
                 ("object_index", offset_of!(DrawPush, object_index)),
                 ("shadow_layer", offset_of!(DrawPush, shadow_layer)),
-                ("pad0", offset_of!(DrawPush, pad)),
-                ("pad1", offset_of!(DrawPush, pad) + 4),
+                ("normal_scale", offset_of!(DrawPush, normal_scale)),
+                ("pad1", offset_of!(DrawPush, pad)),
                 ("ambient", material + offset_of!(GpuMaterial, ambient)),
                 ("diffuse", material + offset_of!(GpuMaterial, diffuse)),
                 ("specular", material + offset_of!(GpuMaterial, specular)),

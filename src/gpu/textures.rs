@@ -12,7 +12,7 @@ use ash::vk;
 
 use super::interface::map_bindings;
 use crate::error::Result;
-use crate::model::texture::{MaterialMaps, Texture, TextureFilter, Wrap};
+use crate::model::texture::{MaterialMaps, Texture, TextureFilter, Wrap, MAP_SLOTS};
 use crate::vulkan::descriptor::{DescriptorSet, DescriptorSetLayout, Resource};
 use crate::vulkan::device::Device;
 use crate::vulkan::sampled::{SampledImage, SamplerFilter, Samplers};
@@ -131,7 +131,7 @@ impl TextureStore {
         let white = self.white()?;
         let mut images = Vec::new();
         let mut reads: Vec<(Arc<SampledImage>, usize)> = Vec::new();
-        for map in maps.map_or([None; 5], |m| m.each()) {
+        for map in maps.map_or([None; MAP_SLOTS], |m| m.each()) {
             let read = match map {
                 Some(map) => {
                     let mode = Wrap::ALL.iter().position(|&w| w == map.wrap).unwrap_or(0);
@@ -169,6 +169,13 @@ impl TextureStore {
             sets.push(DescriptorSet::new(&self.device, layout, &resources)?);
         }
         Ok(GpuMaps { sets, _images: images, _samplers: samplers })
+    }
+
+    /// The normal map's x and y factor of the draws of maps `index` (0 without a normal map:
+    /// its white texel read with x and y at 0 is the normal itself).
+    pub fn normal_scale(&self, index: u32) -> f32 {
+        let maps = self.maps.get(index as usize).and_then(|(m, _)| m.as_deref());
+        maps.filter(|m| m.normal.is_some()).map_or(0.0, |m| m.normal_scale as f32)
     }
 
     /// A 1 x 1 white image (what a missing map reads: k as it is).

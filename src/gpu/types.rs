@@ -68,7 +68,10 @@ pub struct DrawPush {
     pub object_index: u32,
     /// Shadow pass only: the light's layer.
     pub shadow_layer: u32,
-    pub pad: [u32; 2],
+    /// The normal map's x and y factor (`MaterialMaps::normal_scale`); 0 for a draw without
+    /// a normal map, which then reads its white texel as the normal itself.
+    pub normal_scale: f32,
+    pub pad: u32,
     pub material: GpuMaterial,
 }
 
@@ -154,7 +157,11 @@ impl GpuLight {
 impl GpuObject {
     pub fn new(transform: &Transform) -> GpuObject {
         let normal: DMat3 = transform.normal_matrix();
-        GpuObject { model: mat4(transform.matrix()), normal_matrix: mat4(DMat4::from_mat3(normal)) }
+        let mut normal_matrix = mat4(DMat4::from_mat3(normal));
+        // The handedness a mirroring transform turns: a tangent frame's bitangent (b = w n x t)
+        // is taken after the transform, so a mirror flips its sign (maps.glsl).
+        normal_matrix[3][3] = if transform.mirrors() { -1.0 } else { 1.0 };
+        GpuObject { model: mat4(transform.matrix()), normal_matrix }
     }
 }
 

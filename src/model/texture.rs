@@ -201,6 +201,12 @@ impl Texture {
         Texture::new(&self.name, level.width, level.height, texels, false)
     }
 
+    /// Whether every texel of level 0 is grey (red, green and blue equal): a height map,
+    /// where a normal map is expected.
+    pub fn is_grey(&self) -> bool {
+        self.levels.first().is_some_and(|l| l.texels.iter().all(|t| t[0] == t[1] && t[1] == t[2]))
+    }
+
     /// The width and height an image file's header gives, without decoding it (None where it
     /// is not a regular file or not an image): what the memory budget charges a texture.
     pub fn header_size(path: &Path) -> Option<(u32, u32)> {
@@ -336,8 +342,9 @@ impl PartialEq for TextureMap {
     }
 }
 
-/// The maps of a material, each multiplying the coefficient it names texel by texel.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// The maps of a material, each multiplying the coefficient it names texel by texel, and a
+/// tangent-space normal map.
+#[derive(Clone, Debug, PartialEq)]
 pub struct MaterialMaps {
     /// `map_Ka`: k_a.
     pub ambient: Option<TextureMap>,
@@ -350,7 +357,30 @@ pub struct MaterialMaps {
     /// `map_d`: a cut-out, drawn where the texel's red value is at least 0.5 (made from the
     /// image's alpha where it has one: `Texture::cut_out`).
     pub dissolve: Option<TextureMap>,
+    /// `norm` (or `bump` / `map_bump`): the shading normal in the tangent frame, a texel's
+    /// (r, g, b) read as 2 x value - 1 (docs/scene-format.md, "Normal maps"). Phong shading
+    /// reads it per fragment; Gouraud and flat light the mesh's normals.
+    pub normal: Option<TextureMap>,
+    /// What the normal map's x and y are multiplied by (MTL `-bm`; 1 as it is, 0 flat).
+    pub normal_scale: f64,
 }
+
+impl Default for MaterialMaps {
+    fn default() -> MaterialMaps {
+        MaterialMaps {
+            ambient: None,
+            diffuse: None,
+            specular: None,
+            shininess: None,
+            dissolve: None,
+            normal: None,
+            normal_scale: 1.0,
+        }
+    }
+}
+
+/// How many maps a material has slots for (`MaterialMaps::each`).
+pub const MAP_SLOTS: usize = 6;
 
 impl MaterialMaps {
     /// Whether it has no map at all.
@@ -358,19 +388,20 @@ impl MaterialMaps {
         self.each().iter().all(Option::is_none)
     }
 
-    /// The maps in order: ambient, diffuse, specular, shininess, dissolve.
-    pub fn each(&self) -> [Option<&TextureMap>; 5] {
+    /// The maps in order: ambient, diffuse, specular, shininess, dissolve, normal.
+    pub fn each(&self) -> [Option<&TextureMap>; MAP_SLOTS] {
         [
             self.ambient.as_ref(),
             self.diffuse.as_ref(),
             self.specular.as_ref(),
             self.shininess.as_ref(),
             self.dissolve.as_ref(),
+            self.normal.as_ref(),
         ]
     }
 
     /// Which maps there are, a bit each: 1 ambient, 2 diffuse, 4 specular, 8 shininess, 16
-    /// dissolve.
+    /// dissolve, 32 normal.
     pub fn bits(&self) -> u32 {
         self.each().iter().enumerate().map(|(k, m)| (m.is_some() as u32) << k).sum()
     }
@@ -389,10 +420,37 @@ impl MaterialMaps {
         sum
     }
 
-    /// The factors at `uv`, in `each`'s order (white where there is no map).
-    pub fn sample(&self, uv: DVec2, filter: TextureFilter, footprint: [DVec2; 2]) -> [DVec3; 5] {
+    /// The factors at `uv`, in `each`'s order (white where there is no map; the normal map's
+    /// texel as it is, not yet a direction).
+    pub fn sample(
+        &self,
+        uv: DVec2,
+        filter: TextureFilter,
+        footprint: [DVec2; 2],
+    ) -> [DVec3; MAP_SLOTS] {
         self.each()
             .map(|m| m.map_or(DVec3::ONE, |m| m.texture.sample(uv, filter, m.wrap, footprint)))
+    }
+
+    /// The shading normal a normal-map `texel` gives in the frame of the unit normal `n`, the
+    /// tangent `t` (xyz, interpolated) and its handedness (w): (2 texel - 1) with x and y
+    /// scaled, on t, b = w (n x t) and n, normalized; `n` itself without a normal map, or where
+    /// that sum has no direction.
+    pub fn shading_normal(&self, texel: DVec3, n: DVec3, t: glam::DVec4) -> DVec3 {
+        if self.normal.is_none() {
+            return n;
+        }
+        let s = self.normal_scale;
+        let m = texel * 2.0 - DVec3::ONE;
+        let tangent = t.truncate();
+        let b = t.w.signum() * n.cross(tangent);
+        let sum = tangent * (s * m.x) + b * (s * m.y) + n * m.z;
+        let length = sum.length();
+        if length > 1e-10 && length.is_finite() {
+            sum / length
+        } else {
+            n
+        }
     }
 }
 

@@ -27,6 +27,8 @@ pub fn slice_bytes<T: Pod>(values: &[T]) -> &[u8] {
 unsafe impl Pod for [f32; 3] {}
 // SAFETY: two f32s, no padding.
 unsafe impl Pod for [f32; 2] {}
+// SAFETY: six f32s, no padding (a texture coordinate and a tangent).
+unsafe impl Pod for [f32; 6] {}
 // SAFETY: as above.
 unsafe impl Pod for [[f32; 3]; 2] {}
 // SAFETY: a primitive.

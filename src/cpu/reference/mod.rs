@@ -53,9 +53,13 @@ struct Triangle {
     /// Its corners' vertex colours, where the mesh has them.
     colors: Option<[DVec3; 3]>,
     /// Its corners' texture coordinates and the maps they read (its group's, else its
-    /// object's), where the mesh has coordinates and there are maps.
-    maps: Option<([glam::DVec2; 3], std::sync::Arc<crate::model::MaterialMaps>)>,
+    /// object's), where the mesh has coordinates and there are maps; with its corners'
+    /// tangents in world space (w: the handedness, turned by a mirroring transform).
+    maps: Option<TriangleMaps>,
 }
+
+type TriangleMaps =
+    ([glam::DVec2; 3], std::sync::Arc<crate::model::MaterialMaps>, [glam::DVec4; 3]);
 
 #[derive(Clone, Copy)]
 struct Hit<'a> {
@@ -68,7 +72,7 @@ struct Hit<'a> {
     /// The vertex colours interpolated here (perspective-correctly), multiplying k_a and k_d.
     tint: Option<DVec3>,
     /// The maps' texels here (k_a's, k_d's, k_s's, alpha's factors; the cut-out's).
-    texels: Option<[DVec3; 5]>,
+    texels: Option<[DVec3; crate::model::texture::MAP_SLOTS]>,
 }
 
 struct Camera {
@@ -155,7 +159,9 @@ pub fn render_with_progress(
     for (index, object) in scene.objects.iter().enumerate().filter(|(_, o)| o.visible) {
         let m = object.transform.matrix();
         let normal_matrix = object.transform.normal_matrix();
-        match (&object.geometry, options.exact_shapes) {
+        // A textured shape is traced as its triangles, which carry the texture coordinates
+        // (and tangents) the maps are read at: its exact surface has none.
+        match (&object.geometry, options.exact_shapes && object.maps.is_none()) {
             (Geometry::Shape(shape), true) => exact.push(Exact {
                 object: index,
                 shape: *shape,
@@ -187,10 +193,16 @@ pub fn render_with_progress(
                             .contains(&number)
                     });
                     let maps = group.and_then(|g| g.maps.clone()).or_else(|| object.maps.clone());
+                    let handedness = if object.transform.mirrors() { -1.0 } else { 1.0 };
                     let maps = maps.filter(|_| mesh.has_uvs()).map(|maps| {
                         let uv =
                             [0, 1, 2].map(|k| glam::Vec2::from(mesh.uvs[t[k] as usize]).as_dvec2());
-                        (uv, maps)
+                        let tangent = |k: usize| {
+                            let t = mesh.tangents.get(t[k] as usize).copied().unwrap_or_default();
+                            let t = glam::Vec4::from(t).as_dvec4();
+                            (m.transform_vector3(t.truncate())).extend(t.w * handedness)
+                        };
+                        (uv, maps, [0, 1, 2].map(tangent))
                     });
                     triangles.push(Triangle { p, n, face, object: index, material, colors, maps });
                 }
@@ -266,7 +278,7 @@ pub fn render_with_progress(
                                 });
                                 let material = tinted.as_ref().unwrap_or(material);
                                 let mapped =
-                                    hit.texels.map(|[a, d, s, ns, _]| crate::model::Material {
+                                    hit.texels.map(|[a, d, s, ns, ..]| crate::model::Material {
                                         ambient: material.ambient * a,
                                         diffuse: material.diffuse * d,
                                         specular: material.specular * s,
@@ -473,12 +485,13 @@ fn rasterise<'a>(
                 if t <= 0.0 || depth < camera.near || depth > camera.far {
                     continue;
                 }
-                let n = unit_or_zero(tri.n[0] * bary[0] + tri.n[1] * bary[1] + tri.n[2] * bary[2]);
+                let mut n =
+                    unit_or_zero(tri.n[0] * bary[0] + tri.n[1] * bary[1] + tri.n[2] * bary[2]);
                 let tint = tri.colors.map(|c| c[0] * bary[0] + c[1] * bary[1] + c[2] * bary[2]);
                 // The maps at the perspective-correct coordinate; the footprint (trilinear's
                 // level of detail) from the rays one pixel across and down meeting the
                 // triangle's plane: the derivatives the GPU takes across a pixel quad.
-                let texels = tri.maps.as_ref().map(|(uv, maps)| {
+                let texels = tri.maps.as_ref().map(|(uv, maps, _)| {
                     let at = |b: [f64; 3]| uv[0] * b[0] + uv[1] * b[1] + uv[2] * b[2];
                     let here = at(bary);
                     let step = |dx: usize, dy: usize| {
@@ -492,6 +505,11 @@ fn rasterise<'a>(
                 // A cut-out (`map_d` below a half) lets the ray go on to what is behind.
                 if texels.is_some_and(|t| t[4].x < 0.5) {
                     continue;
+                }
+                // The normal map, in the tangent frame interpolated as the normal is.
+                if let (Some((_, maps, tangents)), Some(texels)) = (&tri.maps, &texels) {
+                    let t = tangents[0] * bary[0] + tangents[1] * bary[1] + tangents[2] * bary[2];
+                    n = maps.shading_normal(texels[5], n, t);
                 }
                 let slot = &mut rows[(y - first_row) * grid.width + x];
                 keep(

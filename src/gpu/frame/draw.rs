@@ -91,6 +91,7 @@ pub(super) fn draw_scene<'a>(
     let push = |draw: &Draw| DrawPush {
         object_index: draw.object_index,
         material: draw.material,
+        normal_scale: scene.textures.normal_scale(draw.maps),
         ..DrawPush::default()
     };
     draw_objects(recorder, layout, streams, scene, eye, lists, push)

@@ -18,6 +18,9 @@ pub struct Mesh {
     /// One texture coordinate per vertex (an OBJ's `vt`: u across, v = 0 at the bottom of the
     /// image), or none: where the mesh has none, its maps are not sampled.
     pub uvs: Vec<[f32; 2]>,
+    /// One tangent per vertex (xyz, with its bitangent's handedness as w: b = w n x t), or
+    /// none; what a normal map is read in (`Mesh::generate_tangents`, MikkTSpace).
+    pub tangents: Vec<[f32; 4]>,
     /// Counter-clockwise triangles, three indices each.
     pub indices: Vec<u32>,
     /// Runs of triangles with a material of their own (an OBJ's `usemtl` groups, in order of
@@ -77,6 +80,11 @@ impl Mesh {
     /// Whether it has texture coordinates (then one for every vertex, once checked).
     pub fn has_uvs(&self) -> bool {
         !self.uvs.is_empty()
+    }
+
+    /// Whether it has tangents (then one for every vertex, once checked).
+    pub fn has_tangents(&self) -> bool {
+        !self.tangents.is_empty()
     }
 
     /// Checks a mesh built in code (an OBJ's is checked as it is read): whole triangles,
@@ -206,6 +214,19 @@ impl Mesh {
             return Err(fail(format!(
                 "texture coordinate {at} is {:?}: expected finite numbers within +-1e18",
                 self.uvs[at]
+            )));
+        }
+        if self.has_tangents() && self.tangents.len() != self.positions.len() {
+            return Err(fail(format!(
+                "{} tangents for {} vertices: give one per vertex or none",
+                self.tangents.len(),
+                self.positions.len()
+            )));
+        }
+        if let Some(at) = self.tangents.iter().position(|c| !c.iter().all(|v| v.abs() <= 2.0)) {
+            return Err(fail(format!(
+                "tangent {at} is {:?}: expected a unit direction and a handedness of +-1",
+                self.tangents[at]
             )));
         }
         Ok(())

@@ -5,8 +5,11 @@
 //! Phong model; other values take the nearest of these (3 to 10 are full models with ray
 //! traced extras: 2), with a warning. A key the material leaves out takes the scene's default.
 //! `map_Ka`, `map_Kd`, `map_Ks` and `map_Ns` are read (their files relative to the MTL's
-//! folder, each once) and multiply k_a, k_d, k_s and alpha texel by texel, `map_d` cuts out; `-clamp on` clamps, other options are
-//! read over with a warning. Every other statement (other maps, `d`, `Ni`, `Tf`...) is skipped.
+//! folder, each once) and multiply k_a, k_d, k_s and alpha texel by texel, `map_d` cuts out,
+//! `norm` (and `bump` / `map_bump`, which exporters write tangent-space normal maps to) is the
+//! normal map, `-bm` scaling its x and y; `-clamp on` clamps, other options are read over with
+//! a warning. A `bump` whose image is grey (a height map, which vkshade does not render) is
+//! left out with a warning. Every other statement (other maps, `d`, `Ni`, `Tf`...) is skipped.
 //! Every error names the file and line.
 
 use glam::DVec3;
@@ -19,7 +22,11 @@ use crate::model::scene::Material;
 use crate::model::texture::{MaterialMaps, Texture, TextureMap, Wrap};
 
 /// The statements of texture maps that are read over (with one warning a file).
-const MAPS: [&str; 6] = ["map_bump", "bump", "norm", "disp", "decal", "refl"];
+const MAPS: [&str; 3] = ["disp", "decal", "refl"];
+
+/// The map statements that are sampled.
+const SAMPLED: [&str; 8] =
+    ["map_Ka", "map_Kd", "map_Ks", "map_Ns", "map_d", "norm", "bump", "map_bump"];
 
 /// The options of a map statement and how many values each takes (the MTL format's list).
 const MAP_OPTIONS: [(&str, usize); 12] = [
@@ -74,11 +81,11 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
             materials.push((MtlMaterial { name, material: Material::default(), maps: None }, 2));
             continue;
         }
-        if let "map_Ka" | "map_Kd" | "map_Ks" | "map_Ns" | "map_d" = keyword {
+        if SAMPLED.contains(&keyword) {
             let Some((current, _)) = materials.last_mut() else {
                 return Err(at(format!("`{keyword}` before any `newmtl`")));
             };
-            let (file, wrap, ignored) = map_statement(&words).map_err(&at)?;
+            let (file, wrap, scale, ignored) = map_statement(&words).map_err(&at)?;
             if let Some(option) = ignored {
                 warnings.push(format!(
                     "{}:{}: `{keyword}` option `{option}` is not applied",
@@ -97,6 +104,15 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
                     texture
                 }
             };
+            let normal = matches!(keyword, "norm" | "bump" | "map_bump");
+            if normal && texture.is_grey() {
+                warnings.push(format!(
+                    "{}:{}: `{keyword} {file}` is grey, a height map: not rendered (vkshade reads tangent-space normal maps)",
+                    path.display(),
+                    number + 1
+                ));
+                continue;
+            }
             let texture = match keyword {
                 "map_d" => {
                     Arc::new(texture.cut_out().map_err(|e| at(format!("{keyword} {file}: {e}")))?)
@@ -109,7 +125,11 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
                 "map_Kd" => &mut maps.diffuse,
                 "map_Ks" => &mut maps.specular,
                 "map_Ns" => &mut maps.shininess,
-                _ => &mut maps.dissolve,
+                "map_d" => &mut maps.dissolve,
+                _ => {
+                    maps.normal_scale = scale;
+                    &mut maps.normal
+                }
             };
             *slot = Some(TextureMap { texture, wrap });
             continue;
@@ -189,7 +209,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
     }
     if let Some((number, keyword, count)) = maps {
         warnings.push(format!(
-            "{}:{}: {count} texture map{} (the first `{keyword}`) not rendered: vkshade samples map_Ka, map_Kd, map_Ks, map_Ns and map_d only",
+            "{}:{}: {count} texture map{} (the first `{keyword}`) not rendered: vkshade samples map_Ka, map_Kd, map_Ks, map_Ns, map_d and norm (bump) only",
             path.display(),
             number + 1,
             if count == 1 { "" } else { "s" }
@@ -231,11 +251,11 @@ pub fn map_files(bytes: &[u8], path: &Path) -> Vec<PathBuf> {
     let folder = path.parent().unwrap_or(Path::new("."));
     let mut files: Vec<PathBuf> = Vec::new();
     for (_, _, keyword, rest) in super::statements::statements(text) {
-        if !matches!(keyword, "map_Ka" | "map_Kd" | "map_Ks" | "map_Ns" | "map_d") {
+        if !SAMPLED.contains(&keyword) {
             continue;
         }
         let words: Vec<&str> = rest.split_whitespace().collect();
-        if let Ok((file, _, _)) = map_statement(&words) {
+        if let Ok((file, ..)) = map_statement(&words) {
             let file = folder.join(file.replace('\\', "/"));
             if !files.contains(&file) {
                 files.push(file);
@@ -245,12 +265,13 @@ pub fn map_files(bytes: &[u8], path: &Path) -> Vec<PathBuf> {
     files
 }
 
-/// A map statement's file, its wrap mode (`-clamp on`: clamped), and the first option read
-/// over that changes what is sampled (`-o`, `-s`..., said as a warning), if any.
+/// A map statement's file, its wrap mode (`-clamp on`: clamped), its `-bm` (1 without), and
+/// the first option read over that changes what is sampled (`-o`, `-s`..., said as a
+/// warning), if any.
 fn map_statement<'a>(
     words: &[&'a str],
-) -> std::result::Result<(String, Wrap, Option<&'a str>), String> {
-    let (mut at, mut wrap, mut ignored) = (0, Wrap::Repeat, None);
+) -> std::result::Result<(String, Wrap, f64, Option<&'a str>), String> {
+    let (mut at, mut wrap, mut scale, mut ignored) = (0, Wrap::Repeat, 1.0, None);
     while let Some(&word) = words.get(at) {
         let Some(&(option, count)) = MAP_OPTIONS.iter().find(|(o, _)| *o == word) else { break };
         // `-o`, `-s` and `-t` take one to three numbers.
@@ -270,7 +291,14 @@ fn map_statement<'a>(
             "-clamp" => wrap = if taken[0] == "on" { Wrap::Clamp } else { Wrap::Repeat },
             "-o" if taken.iter().all(|w| w.parse::<f64>() == Ok(0.0)) => {}
             "-s" if taken.iter().all(|w| w.parse::<f64>() == Ok(1.0)) => {}
-            "-bm" | "-blendu" | "-blendv" | "-texres" => {}
+            "-bm" => {
+                scale = taken[0]
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|s| s.is_finite() && s.abs() <= 1e6)
+                    .ok_or_else(|| format!("`-bm {}`: expected a finite number", taken[0]))?;
+            }
+            "-blendu" | "-blendv" | "-texres" => {}
             _ => ignored = ignored.or(Some(option)),
         }
         at += 1 + values;
@@ -279,7 +307,7 @@ fn map_statement<'a>(
     if file.is_empty() {
         return Err("a map needs a file name".to_string());
     }
-    Ok((file, wrap, ignored))
+    Ok((file, wrap, scale, ignored))
 }
 
 #[cfg(test)]
@@ -290,7 +318,7 @@ mod tests {
     fn materials_read_with_illum_applied() {
         let text = "# two\nnewmtl red\nKa 0.1 0 0\nKd 0.8 0.1 0.1\nKs 0.5 0.5 0.5\nNs 32\nillum 2\n\
                     newmtl matte\nKd 0 0.5 0\nKs 1 1 1\nillum 1\nnewmtl glow\nKd 0.2 0.3 0.4\nillum 0\n\
-                    newmtl glass\nKd 1 1 1\nillum 7\nbump tex.png\nd 0.5\n";
+                    newmtl glass\nKd 1 1 1\nillum 7\ndisp tex.png\nd 0.5\n";
         let (materials, warnings) = parse(text.as_bytes(), Path::new("a.mtl")).unwrap();
         assert_eq!(materials.len(), 4);
         let red = &materials[0].material;
@@ -304,7 +332,7 @@ mod tests {
         assert_eq!(warnings.len(), 2);
         assert!(warnings[0].contains("a.mtl:17: illum 7"), "{warnings:?}");
         assert!(
-            warnings[1].contains("a.mtl:18: 1 texture map (the first `bump`) not rendered"),
+            warnings[1].contains("a.mtl:18: 1 texture map (the first `disp`) not rendered"),
             "{warnings:?}"
         );
     }

@@ -114,9 +114,11 @@ impl Mesh {
         let with_normals = self.normals.len() == count;
         let with_colors = self.colors.len() == count;
         let with_uvs = self.uvs.len() == count;
+        let with_tangents = self.tangents.len() == count;
         if (!with_normals && !self.normals.is_empty())
             || (!with_colors && !self.colors.is_empty())
             || (!with_uvs && !self.uvs.is_empty())
+            || (!with_tangents && !self.tangents.is_empty())
             || self.indices.iter().any(|&i| i as usize >= count)
         {
             return;
@@ -139,6 +141,9 @@ impl Mesh {
             if with_uvs {
                 self.uvs = permuted(&self.uvs, ranks);
             }
+            if with_tangents {
+                self.tangents = permuted(&self.tangents, ranks);
+            }
         }
         // Rotating a block by `shift` moves the vertex at `offset` to `offset + shift`.
         for (block, chunk) in self.positions.chunks_exact_mut(CACHE_ENTRIES as usize).enumerate() {
@@ -150,6 +155,9 @@ impl Mesh {
             }
         }
         for (block, chunk) in self.uvs.chunks_exact_mut(CACHE_ENTRIES as usize).enumerate() {
+            chunk.rotate_right((block as u32).wrapping_mul(BLOCK_ROTATION) as usize % 256);
+        }
+        for (block, chunk) in self.tangents.chunks_exact_mut(CACHE_ENTRIES as usize).enumerate() {
             chunk.rotate_right((block as u32).wrapping_mul(BLOCK_ROTATION) as usize % 256);
         }
         for index in &mut self.indices {

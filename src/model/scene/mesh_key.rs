@@ -16,6 +16,8 @@ pub struct MeshKey {
     pub(super) use_file_materials: bool,
     /// The object has maps of its own (`Object::maps`): its mesh keeps texture coordinates.
     pub(super) textured: bool,
+    /// Its maps have a normal map: its mesh has tangents.
+    pub(super) tangents: bool,
 }
 
 impl MeshKey {

@@ -498,6 +498,7 @@ impl Object {
             mirrors: self.transform.mirrors(),
             use_file_materials: self.use_file_materials,
             textured: self.maps.is_some(),
+            tangents: self.maps.as_ref().is_some_and(|m| m.normal.is_some()),
         }
     }
 

@@ -300,6 +300,7 @@ struct RawMaterial {
     specular_map: Field<RawMap>,
     shininess_map: Field<RawMap>,
     dissolve_map: Field<RawMap>,
+    normal_map: Field<RawMap>,
 }
 
 /// A texture map: its file, or a table with the file and how it is read.
@@ -316,6 +317,8 @@ struct RawMapTable {
     file: String,
     wrap: Option<RawWrap>,
     srgb: Option<bool>,
+    /// A normal map's x and y factor (MTL `-bm`).
+    scale: Option<f64>,
 }
 
 #[derive(Deserialize, Clone, Copy)]

@@ -129,7 +129,7 @@ impl Ctx<'_> {
     }
 
     /// The material's texture maps (`diffuse_map = "wood.png"`, or a table with `file`, `wrap`
-    /// and `srgb`), each file read once, relative to the scene's folder; None without any.
+    /// and `srgb`; a `normal_map`'s with `scale`, never sRGB), each file read once, relative to the scene's folder; None without any.
     fn maps(&self, raw: &RawMaterial, index: usize) -> Result<Option<Arc<MaterialMaps>>> {
         let mut read: Vec<((std::path::PathBuf, bool), Arc<Texture>)> = Vec::new();
         let mut maps = MaterialMaps::default();
@@ -139,13 +139,33 @@ impl Ctx<'_> {
             ("specular_map", &raw.specular_map, &mut maps.specular),
             ("shininess_map", &raw.shininess_map, &mut maps.shininess),
             ("dissolve_map", &raw.dissolve_map, &mut maps.dissolve),
+            ("normal_map", &raw.normal_map, &mut maps.normal),
         ];
+        let mut normal_scale = 1.0;
         for (name, field, slot) in fields {
             let Some(spanned) = field else { continue };
-            let (file, wrap, srgb) = match spanned.get_ref() {
-                RawMap::File(file) => (file, None, None),
-                RawMap::Table(t) => (&t.file, t.wrap, t.srgb),
+            let (file, wrap, srgb, scale) = match spanned.get_ref() {
+                RawMap::File(file) => (file, None, None, None),
+                RawMap::Table(t) => (&t.file, t.wrap, t.srgb, t.scale),
             };
+            let problem = match (name, srgb, scale) {
+                ("normal_map", Some(true), _) => {
+                    Some("srgb = true: a normal map's texels are directions, read as stored")
+                }
+                ("normal_map", _, Some(s)) if !(s.is_finite() && s.abs() <= 1e6) => {
+                    Some("scale: expected a finite number of at most 1e6 in size")
+                }
+                ("normal_map", _, Some(s)) => {
+                    normal_scale = s;
+                    None
+                }
+                (_, _, Some(_)) => Some("scale is a normal map's key"),
+                _ => None,
+            };
+            if let Some(problem) = problem {
+                let key = format!("object[{index}].material.{name}");
+                return Err(self.error(&spanned.span(), &key, problem));
+            }
             let wrap = match wrap {
                 None | Some(RawWrap::Repeat) => Wrap::Repeat,
                 Some(RawWrap::Clamp) => Wrap::Clamp,
@@ -171,6 +191,7 @@ impl Ctx<'_> {
             };
             *slot = Some(TextureMap { texture, wrap });
         }
+        maps.normal_scale = normal_scale;
         Ok((!maps.is_empty()).then(|| Arc::new(maps)))
     }
 
