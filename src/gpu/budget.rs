@@ -59,8 +59,9 @@ pub const TEXTURE_BYTES_PER_TEXEL: u64 = 24;
 pub const OBJ_TEXT_COPIES: u64 = 2;
 /// Peak bytes per object beyond its mesh (which objects of one mesh key share): the scene
 /// file's text and parse, the object, its draw, matrices, box and light list on the host and
-/// in each frame's buffers (measured: 3.1 KB a cube for 40k cubes of one mesh).
-pub const BYTES_PER_OBJECT: u64 = 3584;
+/// in each frame's buffers (measured: 3.1 to 3.5 KB a cube for 40k cubes of one mesh alone, up
+/// to 4.0 KB beside the test suite's other renders on 2 cores).
+pub const BYTES_PER_OBJECT: u64 = 4096;
 
 /// One part of the estimate.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -71,8 +71,10 @@ struct Hit<'a> {
     front: bool,
     /// The vertex colours interpolated here (perspective-correctly), multiplying k_a and k_d.
     tint: Option<DVec3>,
-    /// The maps' texels here (k_a's, k_d's, k_s's, alpha's factors; the cut-out's).
-    texels: Option<[DVec3; crate::model::texture::MAP_SLOTS]>,
+    /// The maps' texels here: k_a's, k_d's, k_s's and alpha's factors (the cut-out and the
+    /// normal map are done with before a hit is kept; each slot more is 24 bytes on every
+    /// sample of a chunk, 50 MB across two threads' chunks).
+    texels: Option<[DVec3; 4]>,
 }
 
 struct Camera {
@@ -278,7 +280,7 @@ pub fn render_with_progress(
                                 });
                                 let material = tinted.as_ref().unwrap_or(material);
                                 let mapped =
-                                    hit.texels.map(|[a, d, s, ns, ..]| crate::model::Material {
+                                    hit.texels.map(|[a, d, s, ns]| crate::model::Material {
                                         ambient: material.ambient * a,
                                         diffuse: material.diffuse * d,
                                         specular: material.specular * s,
@@ -521,7 +523,7 @@ fn rasterise<'a>(
                         normal: n,
                         front: front_facing,
                         tint,
-                        texels,
+                        texels: texels.map(|t| [t[0], t[1], t[2], t[3]]),
                     },
                 );
             }
