@@ -426,7 +426,7 @@ fn usage_errors_keep_clap_s_message() {
     let made = run(&["gallery", "-o", sheets.to_str().unwrap(), "--tile", "32", "--json", "-q"]);
     assert!(made.status.success(), "{}", stderr(&made));
     let record = &json_lines(&made)[0];
-    assert_eq!(record["figures"], 23, "{record}");
+    assert_eq!(record["figures"], 24, "{record}");
     assert!(record["run"]["device"].is_string(), "{record}");
     let (claims, held) =
         (record["claims"].as_u64().unwrap(), record["claims_held"].as_u64().unwrap());

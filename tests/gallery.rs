@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 use crate::common::cli::{scratch, vkshade};
 
-const FIGURES: [&str; 23] = [
+const FIGURES: [&str; 24] = [
     "components",
     "lambert",
     "variants",
@@ -31,6 +31,7 @@ const FIGURES: [&str; 23] = [
     "weighting",
     "corrugated",
     "filters",
+    "normal_map",
 ];
 
 /// (figure, number) -> value, from numbers.csv.
@@ -44,7 +45,7 @@ fn gallery() -> &'static (PathBuf, Numbers) {
         let run = vkshade(&["gallery", "--out", dir.to_str().unwrap(), "--tile", "48"]);
         assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
         let stdout = String::from_utf8_lossy(&run.stdout);
-        assert!(stdout.contains("23 figures"), "{stdout}");
+        assert!(stdout.contains("24 figures"), "{stdout}");
         // Every claim of every figure holds (each is a measured, quantitative statement).
         let (held, total) = stdout
             .split(", ")
@@ -55,7 +56,7 @@ fn gallery() -> &'static (PathBuf, Numbers) {
             })
             .unwrap_or_else(|| panic!("no claim count in {stdout}"));
         assert_eq!(held, total, "claims that do not hold:\n{stdout}");
-        assert!(total >= 53, "{stdout}");
+        assert!(total >= 57, "{stdout}");
         let csv = std::fs::read_to_string(dir.join("numbers.csv")).unwrap();
         let mut numbers = HashMap::new();
         for fields in vkshade_cli::bench::table::parse(&csv).into_iter().skip(1) {
@@ -172,6 +173,10 @@ fn each_figure_claim_holds_on_its_numbers() {
     assert!(falloff("linear [0, 1, 0]") < falloff("quadratic [0, 0, 1]"));
     // The silhouette: the coarse outline is not the exact one.
     assert!(number("silhouette", "coverage mismatch 10 segments") > 0.0);
+    // The normal map: the GPU's studs are the reference's, and they are lit on one side.
+    assert!(number("normal_map", "normal-mapped RMSE") < 0.01);
+    assert!(number("normal_map", "flat twin RMSE") > 0.05);
+    assert!(number("normal_map", "least stud rim difference") > 0.1);
 }
 
 /// Exposure: no figure's sheets clip a pixel (a channel above 1 shows as 1 and hides what it
@@ -210,7 +215,7 @@ fn every_sabotage_breaks_the_figures_it_aims_at() {
         .map(|c| c.trim().to_string())
         .filter(|c| !c.is_empty())
         .collect();
-    assert_eq!(columns.len(), 16, "{columns:?}");
+    assert_eq!(columns.len(), 17, "{columns:?}");
     lines.next(); // |---|
                   // (figure, claim index in its figure) -> the sabotages that broke it.
     let mut rows: Vec<(String, usize, Vec<String>)> = Vec::new();
@@ -227,13 +232,13 @@ fn every_sabotage_breaks_the_figures_it_aims_at() {
         rows.push((figure, index, broken_by));
     }
     assert!(rows.len() >= 40, "{} claims in the matrix", rows.len());
-    let aims: [(&str, &[&str]); 16] = [
+    let aims: [(&str, &[&str]); 17] = [
         ("swapped-sign", &["components", "viewer", "ambient_distance", "vectors", "winding"]),
         ("no-specular", &["viewer", "shininess", "lost_highlight", "shininess_curve"]),
         ("no-attenuation", &["ambient_distance", "lights", "soften"]),
         ("attenuated-ambient", &["ambient_distance"]),
         ("screen-space", &["perspective", "mach_bands"]),
-        ("gouraud-for-phong", &["variants", "lost_highlight", "shininess_curve"]),
+        ("gouraud-for-phong", &["variants", "lost_highlight", "shininess_curve", "normal_map"]),
         ("reversed-normals", &["variants", "ambient_distance"]),
         ("uniform-weighting", &["weighting", "averaged_sphere"]),
         ("phong-for-blinn", &["shininess", "vectors"]),
@@ -244,6 +249,7 @@ fn every_sabotage_breaks_the_figures_it_aims_at() {
         ("no-msaa", &["silhouette"]),
         ("reversed-winding", &["winding"]),
         ("nearest-texels", &["filters"]),
+        ("flipped-green", &["normal_map"]),
     ];
     for (sabotage, figures) in aims {
         for figure in figures {

@@ -107,11 +107,14 @@ pub enum Sabotage {
     ReversedWinding,
     /// The texture filter ignored: the nearest texel, whatever filter is asked.
     NearestTexels,
+    /// A normal map's green channel read the other way (g = 255 - g: v down the image, the
+    /// DirectX convention, where OpenGL's and MikkTSpace's v is up).
+    FlippedGreen,
 }
 
 impl Sabotage {
     /// Every sabotage (not `None`), in the matrix's order.
-    pub const ALL: [Sabotage; 16] = [
+    pub const ALL: [Sabotage; 17] = [
         Sabotage::SwappedSign,
         Sabotage::NoSpecular,
         Sabotage::NoAttenuation,
@@ -128,6 +131,7 @@ impl Sabotage {
         Sabotage::NoMsaa,
         Sabotage::ReversedWinding,
         Sabotage::NearestTexels,
+        Sabotage::FlippedGreen,
     ];
 
     /// The name `--sabotage` takes.
@@ -150,6 +154,7 @@ impl Sabotage {
             Sabotage::NoMsaa => "no-msaa",
             Sabotage::ReversedWinding => "reversed-winding",
             Sabotage::NearestTexels => "nearest-texels",
+            Sabotage::FlippedGreen => "flipped-green",
         }
     }
 

@@ -16,10 +16,11 @@ use geometry::{normals, orientation, perspective, silhouette, t_junction};
 use lecture::{ambient_distance, coloured_light, corrugated, lambert, viewer, weighting};
 use shading::{components, lights, lost_highlight, mach_bands, shininess, variants};
 use surfaces::{averaged_sphere, soften, winding};
-use textures::filters;
+use textures::{filters, normal_map};
 
 use glam::DVec3;
 use std::path::Path;
+use std::sync::Arc;
 
 use super::sheet::Sheet;
 use super::{Claim, Figure, Number};
@@ -29,6 +30,7 @@ use vkshade::error::Result;
 use vkshade::gpu::renderer::Renderer;
 use vkshade::model::mesh::Mesh;
 use vkshade::model::scene::Scene;
+use vkshade::model::texture::{MaterialMaps, Texture};
 use vkshade::model::{ColorFormat, RenderSettings, RenderedImage};
 
 pub struct Ctx<'a> {
@@ -67,6 +69,7 @@ pub fn all() -> Vec<(&'static str, Make)> {
         ("weighting", weighting),
         ("corrugated", corrugated),
         ("filters", filters),
+        ("normal_map", normal_map),
     ]
 }
 
@@ -241,6 +244,11 @@ impl Ctx<'_> {
                 }
             }
             S::NoCrease => scene.objects.iter_mut().for_each(|o| o.crease_angle = 180.0),
+            S::FlippedGreen => {
+                for object in &mut scene.objects {
+                    object.maps = object.maps.as_ref().map(|maps| Arc::new(flip_green(maps)));
+                }
+            }
             S::ReversedWinding => {
                 use vkshade::model::scene::FrontFace;
                 for object in &mut scene.objects {
@@ -350,6 +358,25 @@ fn attenuate_ambient(scene: &mut Scene) {
         let ratio = DVec3::select(asked.cmpgt(DVec3::ZERO), attenuated / asked, DVec3::ONE);
         object.material.ambient *= ratio;
     }
+}
+
+/// `Sabotage::FlippedGreen`: `maps` with its normal map's green channel (the tangent frame's
+/// y, along v) read the other way, every level's texels g = 255 - g: the map of a tool that
+/// writes v down the image (DirectX's convention) read as one that writes it up.
+fn flip_green(maps: &MaterialMaps) -> MaterialMaps {
+    let mut maps = maps.clone();
+    if let Some(normal) = &mut maps.normal {
+        let mut texture = Texture {
+            name: normal.texture.name.clone(),
+            srgb: normal.texture.srgb,
+            levels: normal.texture.levels.clone(),
+        };
+        for level in &mut texture.levels {
+            level.texels.iter_mut().for_each(|t| t[1] = 255 - t[1]);
+        }
+        normal.texture = Arc::new(texture);
+    }
+    maps
 }
 
 /// A green cross of five pixels at (x, y) of a float image (clipped at its edges).

@@ -1,12 +1,14 @@
-//! Texture filtering: a checker floor receding to the horizon, sampled with the nearest texel
-//! and trilinearly, each against the truth (4 x 4 samples a pixel of the nearest texel: the
-//! texture averaged over each pixel's footprint), with what each took.
+//! Texture maps: a checker floor receding to the horizon, sampled with the nearest texel and
+//! trilinearly, each against the truth (4 x 4 samples a pixel of the nearest texel: the
+//! texture averaged over each pixel's footprint), with what each took; and a normal-mapped
+//! square beside its flat-normal twin.
 
 use std::sync::Arc;
 
 use super::super::sheet::{Sheet, Tile};
 use super::super::Figure;
 use super::*;
+use glam::DVec3;
 use vkshade::model::texture::{MaterialMaps, Texture, TextureFilter, TextureMap, Wrap};
 
 pub(super) fn filters(ctx: &mut Ctx) -> Result<Figure> {
@@ -73,6 +75,109 @@ pub(super) fn filters(ctx: &mut Ctx) -> Result<Figure> {
             n("trilinear RMSE", trilinear),
             n("nearest ms", times[0]),
             n("trilinear ms", times[1]),
+        ],
+    })
+}
+
+/// The studs of `assets/bumps.png` (scripts/make-textures.py makes the same texels): 4 x 4
+/// domes over 128 x 128 texels, each of radius 0.4 of its cell and height sqrt(r^2 - d^2) / 2,
+/// its normal (-dh/du, -dh/dv, 1) normalized and stored as 127.5 (n + 1) rounded, v up the
+/// image.
+fn studs() -> Result<Texture> {
+    let (size, cells) = (128u32, 4u32);
+    let cell = f64::from(size / cells);
+    let texels = (0..size * size)
+        .map(|i| {
+            let (x, y) = (f64::from(i % size), f64::from(i / size));
+            let du = (x % cell + 0.5) / cell - 0.5;
+            let dv = -((y % cell + 0.5) / cell - 0.5);
+            let (r2, d2) = (0.16, du * du + dv * dv);
+            let normal = match d2 < r2 {
+                true => {
+                    let h = (r2 - d2).sqrt();
+                    DVec3::new(du / h / 2.0, dv / h / 2.0, 1.0).normalize()
+                }
+                false => DVec3::Z,
+            };
+            let stored = |c: f64| (127.5 * (c + 1.0)).round() as u8;
+            [stored(normal.x), stored(normal.y), stored(normal.z), 255]
+        })
+        .collect();
+    Texture::new("studs", size, size, texels, false)
+}
+
+pub(super) fn normal_map(ctx: &mut Ctx) -> Result<Figure> {
+    // A square of side 2 facing the eye (the plane turned up about x: u along world x, v along
+    // world y), lit by a directional light from the upper left and front, L = (-1, 1, 1) / sqrt
+    // 3: the flat twin is one colour, and each stud of the map is lit on its upper-left side
+    // and shaded on its lower-right.
+    let flat = scene(
+        "[output]\nbackground = [0.1, 0.1, 0.12]\n[camera]\neye = [0, 0, 3.2]\nfov_y = 40\n[shading]\nmodel = \"phong\"\nspecular = \"blinn\"\n\
+         [[light]]\ntype = \"ambient\"\ncolor = [0.1, 0.1, 0.1]\n[[light]]\ntype = \"directional\"\ndirection = [1, -1, -1]\ndiffuse = [0.7, 0.7, 0.7]\nspecular = [0.4, 0.4, 0.4]\n\
+         [[object]]\nshape = \"plane\"\nsize = 2\nrotate = [90, 0, 0]\nmaterial = { ambient = [0.85, 0.6, 0.35], diffuse = [0.85, 0.6, 0.35], specular = [0.3, 0.3, 0.3], shininess = 30 }\n",
+    )?;
+    let mut mapped = flat.clone();
+    let map = TextureMap { texture: Arc::new(studs()?), wrap: Wrap::Repeat };
+    mapped.objects[0].maps =
+        Some(Arc::new(MaterialMaps { normal: Some(map), ..MaterialMaps::default() }));
+    let image = ctx.render(&mapped, |_| {})?;
+    let twin = ctx.render(&flat, |_| {})?;
+    let settings = ctx.settings(&mapped);
+    // One sample at each pixel's centre, as the GPU draws it: what is left is the arithmetic.
+    let options = ReferenceOptions { samples_per_axis: 1, exact_shapes: false };
+    let truth = vkshade::cpu::reference::render(&mapped, &settings, &options)?;
+    let (error, twin_error) = (rmse(&image, &truth), rmse(&twin, &truth));
+    // The four middle studs, centred at (+-0.25, +-0.25) with radius 0.2: the point 0.12 from
+    // the centre towards the light's side of the square, and the one 0.12 away from it.
+    let towards = DVec3::new(-1.0, 1.0, 0.0).normalize() * 0.12;
+    let at = |image: &RenderedImage, p: DVec3| {
+        let (x, y) = ctx.pixel_of(&mapped, p);
+        lum(image, x, y)
+    };
+    let rims = |image: &RenderedImage| {
+        let mut least = f64::MAX;
+        let mut most = 0.0f64;
+        for (x, y) in [(-0.25, 0.25), (0.25, 0.25), (-0.25, -0.25), (0.25, -0.25)] {
+            let centre = DVec3::new(x, y, 0.0);
+            let difference = at(image, centre + towards) - at(image, centre - towards);
+            least = least.min(difference);
+            most = most.max(difference.abs());
+        }
+        (least, most)
+    };
+    let (stud_least, _) = rims(&image);
+    let (_, twin_most) = rims(&twin);
+    let mut sheet = Sheet::new("A normal map: studs on a flat square, lit from the upper left");
+    sheet.row(vec![
+        Tile::new(
+            image,
+            format!("normal-mapped: RMSE {}", fmt(error)),
+            "Phong, the map per fragment",
+        ),
+        Tile::new(twin, format!("flat twin: RMSE {}", fmt(twin_error)), "the same square, no map"),
+        Tile::new(truth, "the truth", "f64, the same texels"),
+    ]);
+    let file = ctx.write(&sheet, "normal_map")?;
+    Ok(Figure {
+        name: "normal_map",
+        title: "A normal map on a flat square",
+        text: "A tangent-space normal map stores a shading normal for each texel, relative to the surface's tangent (along u), bitangent (along v) and normal: here studs, domes whose normals lean outwards. The square is two triangles with one normal, yet Phong shading, reading the map at each fragment in the frame MikkTSpace builds from the UVs, lights each stud on the side facing the light (upper left) and shades the other; its flat twin, the same square without the map, is one colour, a directional light meeting its one normal at one angle everywhere (and too far from the mirror direction for a highlight). The truth samples the same texels in f64, at the same pixel centres. A map whose green channel is read the other way (the DirectX convention, v down) lights the studs from the lower left instead.",
+        files: vec![file],
+        claims: vec![
+            claim(
+                format!("the normal-mapped square is the truth to within an RMSE of 0.01 ({}), where its flat twin is {} from it", fmt(error), fmt(twin_error)),
+                error < 0.01 && twin_error > 0.05,
+            ),
+            claim(
+                format!("at each of the four middle studs the side facing the light is brighter than the side away from it by at least 0.1 (least {}), where the flat twin's differ by at most 0.02 ({})", fmt(stud_least), fmt(twin_most)),
+                stud_least > 0.1 && twin_most < 0.02,
+            ),
+        ],
+        numbers: vec![
+            n("normal-mapped RMSE", error),
+            n("flat twin RMSE", twin_error),
+            n("least stud rim difference", stud_least),
+            n("largest flat twin rim difference", twin_most),
         ],
     })
 }
