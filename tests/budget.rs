@@ -55,6 +55,20 @@ fn scene_file(dir: &Path, name: &str, model: &str, segments: u32, size: u32) -> 
     path.display().to_string()
 }
 
+/// `scene_file`'s Phong scene with the sphere's material given the map `key` (`diffuse_map`,
+/// `normal_map`) of the shipped studs: texture coordinates, and for a normal map tangents.
+fn mapped_scene_file(dir: &Path, name: &str, key: &str, segments: u32) -> String {
+    let path = scene_file(dir, name, "phong", segments, 64);
+    let studs = assets_scene("bumps.png").replace('\\', "/");
+    let text = std::fs::read_to_string(&path).unwrap().replacen(
+        &format!("rings = {}\n", segments / 2),
+        &format!("rings = {}\nmaterial = {{ {key} = \"{studs}\" }}\n", segments / 2),
+        1,
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 /// A scene of one OBJ: a rippled grid of `n` x `n` quads (2 n² triangles), written as text
 /// the way exporters write it, so that the file's own size counts as it does for real meshes.
 fn obj_scene_file(dir: &Path, name: &str, model: &str, n: usize) -> String {
@@ -197,6 +211,20 @@ fn the_estimate_follows_the_measured_memory() {
         ("pixels, EXR", scene_file(&dir, "exr.toml", "phong", 32, 2048), "exr", 1, false),
         ("pixels, EXR + depth", scene_file(&dir, "z.toml", "phong", 32, 1536), "exr", 1, true),
         ("objects, 40k cubes of one mesh", cubes_file(&dir, "cubes.toml", 200), "png", 1, false),
+        (
+            "textured geometry, Phong",
+            mapped_scene_file(&dir, "uv.toml", "diffuse_map", 768),
+            "png",
+            1,
+            false,
+        ),
+        (
+            "normal-mapped geometry, Phong",
+            mapped_scene_file(&dir, "nm.toml", "normal_map", 768),
+            "png",
+            1,
+            false,
+        ),
     ];
     for (what, scene, format, samples, depth) in cases {
         let output = if format == "png" { &out_png } else { &out_exr };

@@ -15,6 +15,8 @@
 //!   a triangle of each distinct mesh (the upload gives every mesh of it the streams);
 //! - each distinct texture image (an object's scene maps, and the maps its OBJ's MTL files
 //!   name, sized from the image files' headers): `TEXTURE_BYTES_PER_TEXEL` a texel;
+//! - texture coordinates where a mesh has sampled maps, `UV_BYTES_PER_TRIANGLE`, and the
+//!   tangent frame of a normal map, `TANGENT_BYTES_PER_TRIANGLE`;
 //! - each object beyond its mesh: `BYTES_PER_OBJECT`;
 //! - the targets: per pixel, `samples` x (colour + 4 bytes of depth), a resolve target with
 //!   MSAA, the readback buffer (none where the host reads the target in place), the host
@@ -54,6 +56,16 @@ pub const COLOR_BYTES_PER_TRIANGLE: u64 = 16;
 /// (a third more) kept on the host, the staging copy and the device image with their levels
 /// (measured: 14.8 for a 4096 x 4096 PNG on lavapipe, 249 MB beside the same scene without).
 pub const TEXTURE_BYTES_PER_TEXEL: u64 = 24;
+/// What texture coordinates add to a triangle of a mesh with sampled maps: the host's and the
+/// upload's coordinate streams (measured on lavapipe, a sphere with a diffuse map against the
+/// same without: 38 to 58 bytes for 0.26M to 1M triangles, 97 at 2.1M where the sphere without
+/// took less than its share; with `BYTES_PER_TRIANGLE`, 1.3 times the whole at 2.1M).
+pub const UV_BYTES_PER_TRIANGLE: u64 = 64;
+/// What a normal map adds to a triangle beyond its coordinates, where some variant has vertex
+/// normals: MikkTSpace's working arrays (a frame, a group and a neighbour list a corner: the
+/// peak) and the tangent stream (measured on lavapipe, a sphere with a normal map against the
+/// same with a diffuse map: 259 to 279 bytes for 0.26M to 2.1M triangles).
+pub const TANGENT_BYTES_PER_TRIANGLE: u64 = 320;
 /// How many copies of an OBJ's text are alive while it is read: the file's bytes and the
 /// checked text handed to the reader.
 pub const OBJ_TEXT_COPIES: u64 = 2;
@@ -154,15 +166,15 @@ impl MemoryEstimate {
         let mut keys = crate::model::scene::mesh_key::KeyIndex::default();
         let mut meshes: Vec<(usize, u64, u64)> = Vec::new();
         let (mut colored, mut distinct_triangles) = (false, 0u64);
+        // The distinct meshes' triangles that carry texture coordinates, and tangents.
+        let (mut textured, mut tangented) = (0u64, 0u64);
         // Each distinct texture: by its image's address (scene maps) or its file (an MTL's).
-        let mut images: Vec<usize> = Vec::new();
-        let mut files: Vec<std::path::PathBuf> = Vec::new();
+        let mut images = std::collections::HashSet::new();
+        let mut files = std::collections::HashSet::new();
         let mut texels = 0u64;
         for object in &scene.objects {
             for map in object.maps.iter().flat_map(|m| m.each()).flatten() {
-                let at = std::sync::Arc::as_ptr(&map.texture) as usize;
-                if !images.contains(&at) {
-                    images.push(at);
+                if images.insert(std::sync::Arc::as_ptr(&map.texture) as usize) {
                     let (w, h) = map.texture.size();
                     texels = texels.saturating_add(u64::from(w) * u64::from(h));
                 }
@@ -175,13 +187,25 @@ impl MemoryEstimate {
                 all_triangles = all_triangles.saturating_add(entry.1);
                 continue;
             }
+            let own = object.maps.as_deref();
+            let (mut sampled, mut normal_mapped) =
+                (own.is_some_and(|m| !m.is_empty()), own.is_some_and(|m| m.normal.is_some()));
             let (what, triangles, reading) = match &object.geometry {
                 Geometry::Shape(shape) => {
                     (shape.name().to_string(), shape_triangle_count(shape), 0)
                 }
                 Geometry::Built(mesh) => {
-                    colored |= mesh.mesh().has_colors();
-                    ("a built mesh".to_string(), mesh.mesh().triangle_count() as u64, 0)
+                    let mesh = mesh.mesh();
+                    colored |= mesh.has_colors();
+                    for maps in mesh.groups.iter().filter_map(|g| g.maps.as_deref()) {
+                        sampled |= !maps.is_empty();
+                        normal_mapped |= maps.normal.is_some();
+                    }
+                    // Coordinates and tangents it brings are its own; only what is made here
+                    // is counted (no coordinates, no maps sampled).
+                    sampled &= mesh.has_uvs();
+                    normal_mapped &= sampled && !mesh.has_tangents();
+                    ("a built mesh".to_string(), mesh.triangle_count() as u64, 0)
                 }
                 Geometry::Mesh(path) => {
                     let bytes =
@@ -189,14 +213,16 @@ impl MemoryEstimate {
                     let triangles = crate::model::mesh::count_obj_triangles(&bytes);
                     colored |= crate::model::mesh::obj_has_colors(&bytes);
                     if object.use_file_materials {
-                        for file in crate::model::mesh::obj_texture_files(&bytes, path) {
-                            if files.contains(&file) {
+                        let maps = crate::model::mesh::obj_texture_files(&bytes, path);
+                        sampled |= !maps.files.is_empty();
+                        normal_mapped |= maps.normal_mapped;
+                        for file in maps.files {
+                            if !files.insert(file.clone()) {
                                 continue;
                             }
                             if let Some((w, h)) = crate::model::Texture::header_size(&file) {
                                 texels = texels.saturating_add(u64::from(w) * u64::from(h));
                             }
-                            files.push(file);
                         }
                     }
                     let reading = (bytes.len() as u64)
@@ -207,6 +233,12 @@ impl MemoryEstimate {
             };
             all_triangles = all_triangles.saturating_add(triangles);
             distinct_triangles = distinct_triangles.saturating_add(triangles);
+            if sampled {
+                textured = textured.saturating_add(triangles);
+            }
+            if normal_mapped {
+                tangented = tangented.saturating_add(triangles);
+            }
             keys.push(key);
             meshes.push((parts.len(), triangles, 1));
             parts.push(MemoryPart {
@@ -224,6 +256,21 @@ impl MemoryEstimate {
             parts.push(MemoryPart {
                 name: format!("the vertex colours ({distinct_triangles} triangles' streams)"),
                 bytes: distinct_triangles.saturating_mul(COLOR_BYTES_PER_TRIANGLE),
+                per_frame_slot: false,
+            });
+        }
+        if textured > 0 {
+            parts.push(MemoryPart {
+                name: format!("the texture coordinates ({textured} triangles' streams)"),
+                bytes: textured.saturating_mul(UV_BYTES_PER_TRIANGLE),
+                per_frame_slot: false,
+            });
+        }
+        // Flat shading alone builds no vertex normals, and so no tangent frame.
+        if tangented > 0 && ShadingModel::any_needs_normals(variants) {
+            parts.push(MemoryPart {
+                name: format!("the normal maps' tangents ({tangented} triangles, MikkTSpace)"),
+                bytes: tangented.saturating_mul(TANGENT_BYTES_PER_TRIANGLE),
                 per_frame_slot: false,
             });
         }
@@ -460,5 +507,37 @@ mod tests {
         let objects = estimate.parts.iter().find(|p| p.name.starts_with("the objects (1001)"));
         assert_eq!(objects.map(|p| p.bytes), Some(1001 * BYTES_PER_OBJECT));
         assert_eq!(estimate.parts.len(), 5, "base, two meshes, the objects, targets: {names:?}");
+    }
+
+    #[test]
+    fn maps_add_coordinates_and_a_normal_map_tangents_where_normals_are_built() {
+        use crate::model::texture::{MaterialMaps, Texture, TextureMap, Wrap};
+        let sphere = crate::model::scene::Shape::Sphere { radius: 1.0, segments: 64, rings: 32 };
+        let texture =
+            std::sync::Arc::new(Texture::new("t", 2, 2, vec![[128; 4]; 4], false).unwrap());
+        let map = TextureMap { texture, wrap: Wrap::Repeat };
+        let triangles = shape_triangle_count(&sphere);
+        let part = |maps: MaterialMaps, model: ShadingModel, what: &str| {
+            let mut object = crate::model::scene::Object::shape(sphere, Default::default());
+            object.maps = Some(std::sync::Arc::new(maps));
+            let scene = Scene::new(Vec::new(), vec![object]);
+            let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+            let estimate = MemoryEstimate::of(&scene, &settings, Readback::Auto, &[model]).unwrap();
+            estimate.parts.iter().find(|p| p.name.starts_with(what)).map(|p| p.bytes)
+        };
+        let diffuse = || MaterialMaps { diffuse: Some(map.clone()), ..MaterialMaps::default() };
+        let normal = || MaterialMaps { normal: Some(map.clone()), ..MaterialMaps::default() };
+        let (uv, tangents) = ("the texture coordinates", "the normal maps' tangents");
+        assert_eq!(
+            part(diffuse(), ShadingModel::Phong, uv),
+            Some(triangles * UV_BYTES_PER_TRIANGLE)
+        );
+        assert_eq!(part(diffuse(), ShadingModel::Phong, tangents), None);
+        let expected = Some(triangles * TANGENT_BYTES_PER_TRIANGLE);
+        assert_eq!(part(normal(), ShadingModel::Phong, tangents), expected);
+        assert_eq!(part(normal(), ShadingModel::Gouraud, tangents), expected);
+        assert_eq!(part(normal(), ShadingModel::Flat, tangents), None, "no normals, no frame");
+        assert!(part(normal(), ShadingModel::Flat, uv).is_some());
+        assert_eq!(part(MaterialMaps::default(), ShadingModel::Phong, uv), None);
     }
 }

@@ -429,7 +429,9 @@ fn textured(scene: &Scene) -> bool {
             || match &o.geometry {
                 Geometry::Mesh(path) if o.use_file_materials => {
                     crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")
-                        .is_ok_and(|b| !crate::model::mesh::obj_texture_files(&b, path).is_empty())
+                        .is_ok_and(|b| {
+                            !crate::model::mesh::obj_texture_files(&b, path).files.is_empty()
+                        })
                 }
                 _ => false,
             }

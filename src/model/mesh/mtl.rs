@@ -244,25 +244,44 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
     ))
 }
 
+/// The image files of an OBJ's or MTL's sampled maps, each once, and whether one of them is a
+/// normal map: what the memory budget sizes (the images from their headers, the tangents of a
+/// normal-mapped mesh) without reading the images.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MapFiles {
+    /// The files, in the order they are first named.
+    pub files: Vec<PathBuf>,
+    /// Some map is a normal map (`norm`, `bump`, `map_bump`).
+    pub normal_mapped: bool,
+}
+
+impl MapFiles {
+    /// Adds `file` where it is not there yet (`seen` holds the files there).
+    pub(crate) fn add(&mut self, file: PathBuf, seen: &mut std::collections::HashSet<PathBuf>) {
+        if seen.insert(file.clone()) {
+            self.files.push(file);
+        }
+    }
+}
+
 /// The image files an MTL's sampled maps name (relative to its folder), without reading them:
 /// what the memory budget sizes from their headers. Lines it cannot read are left to `parse`.
-pub fn map_files(bytes: &[u8], path: &Path) -> Vec<PathBuf> {
-    let Ok(text) = std::str::from_utf8(bytes) else { return Vec::new() };
+pub fn map_files(bytes: &[u8], path: &Path) -> MapFiles {
+    let mut found = MapFiles::default();
+    let Ok(text) = std::str::from_utf8(bytes) else { return found };
     let folder = path.parent().unwrap_or(Path::new("."));
-    let mut files: Vec<PathBuf> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     for (_, _, keyword, rest) in super::statements::statements(text) {
         if !SAMPLED.contains(&keyword) {
             continue;
         }
         let words: Vec<&str> = rest.split_whitespace().collect();
         if let Ok((file, ..)) = map_statement(&words) {
-            let file = folder.join(file.replace('\\', "/"));
-            if !files.contains(&file) {
-                files.push(file);
-            }
+            found.normal_mapped |= matches!(keyword, "norm" | "bump" | "map_bump");
+            found.add(folder.join(file.replace('\\', "/")), &mut seen);
         }
     }
-    files
+    found
 }
 
 /// A map statement's file, its wrap mode (`-clamp on`: clamped), its `-bm` (1 without), and

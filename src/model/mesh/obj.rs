@@ -69,11 +69,12 @@ pub fn has_colors(bytes: &[u8]) -> bool {
 }
 
 /// The texture files the OBJ's material libraries name for their sampled maps (without
-/// decoding any): what the memory budget sizes. A library that cannot be read is left to the
-/// reading of the mesh, which names it.
-pub fn texture_files(bytes: &[u8], path: &Path) -> Vec<std::path::PathBuf> {
+/// decoding any), and whether one is a normal map: what the memory budget sizes. A library
+/// that cannot be read is left to the reading of the mesh, which names it.
+pub fn texture_files(bytes: &[u8], path: &Path) -> super::mtl::MapFiles {
     let folder = path.parent().unwrap_or(Path::new("."));
-    let mut files = Vec::new();
+    let mut found = super::mtl::MapFiles::default();
+    let mut seen = std::collections::HashSet::new();
     for line in bytes.split(|&b| b == b'\n') {
         let line = line.trim_ascii();
         let Some(rest) = line.strip_prefix(b"mtllib") else { continue };
@@ -85,15 +86,15 @@ pub fn texture_files(bytes: &[u8], path: &Path) -> Vec<std::path::PathBuf> {
             let library = folder.join(name);
             let limit = crate::files::MAX_SCENE_BYTES;
             if let Ok(text) = crate::files::read_regular(&library, limit, "material library") {
-                for file in super::mtl::map_files(&text, &library) {
-                    if !files.contains(&file) {
-                        files.push(file);
-                    }
+                let maps = super::mtl::map_files(&text, &library);
+                found.normal_mapped |= maps.normal_mapped;
+                for file in maps.files {
+                    found.add(file, &mut seen);
                 }
             }
         }
     }
-    files
+    found
 }
 
 /// An OBJ file's bytes; `path` names it in messages (and its folder holds the `mtllib` files).
