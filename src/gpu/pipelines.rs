@@ -159,10 +159,12 @@ pub(crate) fn spec_values(
 }
 
 /// The Vulkan description of a vertex layout, with (`colors`) a colour stream at binding 2
-/// after the layout's locations: bindings and attributes.
+/// after the layout's locations, and (`uvs`) the texture coordinates' stream, its tangents
+/// read where `tangents` (Phong's vertex stage; the others declare none, and an attribute no
+/// stage reads is a validation warning): bindings and attributes.
 pub(crate) fn vertex_input(
     layout: VertexLayout,
-    (colors, uvs): (bool, bool),
+    (colors, uvs, tangents): (bool, bool, bool),
 ) -> (Vec<vk::VertexInputBindingDescription>, Vec<vk::VertexInputAttributeDescription>) {
     let binding = |binding, stride| vk::VertexInputBindingDescription {
         binding,
@@ -200,7 +202,9 @@ pub(crate) fn vertex_input(
             VertexLayout::FlatCorners => bindings.push(binding(next, 8)),
             _ => {
                 bindings.push(binding(next, crate::gpu::mesh_block::UV_STREAM_STRIDE as u32));
-                attributes.push(attribute(5, next, vk::Format::R32G32B32A32_SFLOAT, 8));
+                if tangents {
+                    attributes.push(attribute(5, next, vk::Format::R32G32B32A32_SFLOAT, 8));
+                }
             }
         }
         attributes.push(attribute(4, next, vk::Format::R32G32_SFLOAT, 0));
@@ -217,8 +221,10 @@ pub(crate) fn graphics(
 ) -> Result<Pipeline> {
     let variant = super::variant_of(key.model);
     let (vert, frag) = shaders::variant_programs(key.model, key.permutation())?;
-    let (bindings, attributes) =
-        vertex_input(variant.vertex_layout, (key.vertex_colors, key.textured));
+    let (bindings, attributes) = vertex_input(
+        variant.vertex_layout,
+        (key.vertex_colors, key.textured, key.model == ShadingModel::Phong),
+    );
     let constants = spec_values(
         key.specular,
         key.two_sided,
@@ -277,7 +283,7 @@ pub(crate) fn shadow_pass(
     layouts: &Layouts,
     cache: vk::PipelineCache,
 ) -> Result<Pipeline> {
-    let (bindings, attributes) = vertex_input(VertexLayout::Positions, (false, false));
+    let (bindings, attributes) = vertex_input(VertexLayout::Positions, (false, false, false));
     let desc = GraphicsDesc {
         vert: shaders::spirv(shaders::SHADOW_PASS_VERTEX)?,
         frag: None,

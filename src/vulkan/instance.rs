@@ -108,7 +108,7 @@ impl Instance {
         })
     }
 
-    /// Validation-type messages of warning or error severity so far.
+    /// Validation and performance messages of warning or error severity so far.
     pub fn validation_messages(&self) -> u32 {
         self.validation_messages.load(Ordering::SeqCst)
     }
@@ -150,7 +150,11 @@ unsafe extern "system" fn debug_callback(
         })
         .map(|m| m.to_string_lossy().into_owned())
         .unwrap_or_default();
-    if kind.contains(vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION) {
+    // A performance warning counts too: each one so far was a real fault of ours (an
+    // attribute no stage read), and the tests fail on any message.
+    let counted = vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+        | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE;
+    if kind.intersects(counted) {
         // SAFETY: user_data is the counter the Instance holds an Arc of, alive until after
         // the messenger is destroyed.
         if let Some(counter) = unsafe { user_data.cast::<AtomicU32>().as_ref() } {
