@@ -56,7 +56,7 @@ fn gallery() -> &'static (PathBuf, Numbers) {
             })
             .unwrap_or_else(|| panic!("no claim count in {stdout}"));
         assert_eq!(held, total, "claims that do not hold:\n{stdout}");
-        assert!(total >= 57, "{stdout}");
+        assert!(total >= 58, "{stdout}");
         let csv = std::fs::read_to_string(dir.join("numbers.csv")).unwrap();
         let mut numbers = HashMap::new();
         for fields in vkshade_cli::bench::table::parse(&csv).into_iter().skip(1) {
@@ -173,6 +173,9 @@ fn each_figure_claim_holds_on_its_numbers() {
     assert!(falloff("linear [0, 1, 0]") < falloff("quadratic [0, 0, 1]"));
     // The silhouette: the coarse outline is not the exact one.
     assert!(number("silhouette", "coverage mismatch 10 segments") > 0.0);
+    // Filtering a receding checker: each filter nearer the truth than the one before.
+    assert!(number("filters", "trilinear RMSE") < number("filters", "nearest RMSE"));
+    assert!(number("filters", "anisotropic-16 RMSE") < number("filters", "trilinear RMSE"));
     // The normal map: the GPU's studs are the reference's, and they are lit on one side.
     assert!(number("normal_map", "normal-mapped RMSE") < 0.01);
     assert!(number("normal_map", "flat twin RMSE") > 0.05);

@@ -315,3 +315,71 @@ fn a_scene_material_takes_its_maps_and_a_filter_name_is_checked() {
     );
     assert_eq!(TextureFilter::default(), TextureFilter::Bilinear);
 }
+
+/// Anisotropic filtering: on a floor seen at a grazing angle, the far checker keeps more of
+/// its contrast than trilinear leaves it (the device's image and the reference's alike), and
+/// the reference's probes (the specification's example) are nearer the device's anisotropic
+/// image than its trilinear sampling is: a reference that probed across the footprint, or
+/// read one trilinear sample, fails it.
+#[test]
+fn anisotropic_filtering_keeps_the_far_contrast_and_the_reference_follows_it() {
+    let dir = crate::common::output_dir("textures-anisotropic");
+    let checker = image::RgbaImage::from_fn(256, 256, |x, y| match ((x / 8) + (y / 8)) % 2 {
+        0 => image::Rgba([40, 50, 70, 255]),
+        _ => image::Rgba([235, 230, 215, 255]),
+    });
+    checker.save(dir.join("checker.png")).unwrap();
+    let (width, height) = (128usize, 128usize);
+    let mut gpu = Gpu::new();
+    let mut images: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+    for filter in ["trilinear", "anisotropic-16"] {
+        let text = format!(
+            "[output]\nwidth = {width}\nheight = {height}\nbackground = [0, 0, 0]\n[camera]\n\
+             eye = [0.0, 1.0, 4.0]\ntarget = [0.0, 0.0, -6.0]\nfov_y = 55\n[shading]\n\
+             texture_filter = \"{filter}\"\n[[light]]\ntype = \"ambient\"\ncolor = [1, 1, 1]\n\
+             [[object]]\nshape = \"plane\"\nsize = 40\nmaterial = {{ ambient = [1, 1, 1], \
+             diffuse = [0, 0, 0], specular = [0, 0, 0], ambient_map = \"checker.png\" }}\n"
+        );
+        let scene = Scene::from_toml(&text, &dir.join("scene.toml")).unwrap();
+        let settings = RenderSettings::new(&scene, ColorFormat::Float32);
+        let options =
+            vkshade::cpu::reference::ReferenceOptions { samples_per_axis: 1, exact_shapes: false };
+        let truth = vkshade::cpu::reference::render(&scene, &settings, &options).unwrap();
+        let mut uploaded = gpu.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap();
+        let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        let floats = |i: &vkshade::RenderedImage| match &i.pixels {
+            vkshade::Pixels::Float32(p) => p.chunks_exact(4).map(|c| f64::from(c[0])).collect(),
+            other => panic!("not float: {other:?}"),
+        };
+        images.push((floats(&image), floats(&truth)));
+    }
+    // The far floor: the rows below the horizon where a pixel spans several squares' length.
+    let horizon = (0..height)
+        .find(|&y| images[0].0[y * width + width / 2] > 0.0)
+        .expect("the floor is drawn");
+    let band = horizon + 1..horizon + 12;
+    let contrast = |red: &[f64]| {
+        let mut sum = 0.0;
+        for y in band.clone() {
+            for x in 0..width - 1 {
+                sum += (red[y * width + x + 1] - red[y * width + x]).abs();
+            }
+        }
+        sum
+    };
+    let ((tri_gpu, tri_ref), (aniso_gpu, aniso_ref)) = (&images[0], &images[1]);
+    let (t, a) = (contrast(tri_gpu), contrast(aniso_gpu));
+    let (tr, ar) = (contrast(tri_ref), contrast(aniso_ref));
+    eprintln!("contrast: device trilinear {t:.2}, anisotropic {a:.2}; reference {tr:.2}, {ar:.2}");
+    assert!(a > 1.2 * t, "the device's anisotropic far floor: {a} against trilinear's {t}");
+    assert!(ar > 1.2 * tr, "the reference's anisotropic far floor: {ar} against {tr}");
+    let rmse = |p: &[f64], q: &[f64]| {
+        (p.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() / p.len() as f64).sqrt()
+    };
+    let (probes, one) = (rmse(aniso_gpu, aniso_ref), rmse(aniso_gpu, tri_ref));
+    eprintln!(
+        "device anisotropic against the reference's: {probes:.4}; against trilinear {one:.4}"
+    );
+    assert!(probes < one, "the reference's probes {probes} against its trilinear {one}");
+    gpu.finish();
+}

@@ -147,10 +147,11 @@ impl TextureStore {
         };
         let mut sets = Vec::with_capacity(TextureFilter::ALL.len());
         for filter in TextureFilter::ALL {
-            let filter = match filter {
-                TextureFilter::Nearest => SamplerFilter::Nearest,
-                TextureFilter::Bilinear => SamplerFilter::Linear,
-                TextureFilter::Trilinear => SamplerFilter::LinearMipmaps,
+            let filter = match (filter, filter.anisotropy()) {
+                (_, Some(most)) => SamplerFilter::Anisotropic(most),
+                (TextureFilter::Nearest, _) => SamplerFilter::Nearest,
+                (TextureFilter::Bilinear, _) => SamplerFilter::Linear,
+                _ => SamplerFilter::LinearMipmaps,
             };
             let resources: Vec<(u32, Resource)> = reads
                 .iter()

@@ -22,12 +22,36 @@ pub enum TextureFilter {
     Bilinear,
     /// Bilinear in the two mip levels around the level of detail, blended.
     Trilinear,
+    /// Trilinear probes along the longer axis of the pixel's footprint, at most 2 of them
+    /// (the device's own method; `Texture::sample` has the reference's).
+    Anisotropic2,
+    /// As `Anisotropic2`, at most 4 probes.
+    Anisotropic4,
+    /// As `Anisotropic2`, at most 8 probes.
+    Anisotropic8,
+    /// As `Anisotropic2`, at most 16 probes (the most Vulkan devices offer).
+    Anisotropic16,
 }
 
 impl TextureFilter {
     /// Every filter, cheapest first.
-    pub const ALL: [TextureFilter; 3] =
-        [TextureFilter::Nearest, TextureFilter::Bilinear, TextureFilter::Trilinear];
+    pub const ALL: [TextureFilter; 7] = [
+        TextureFilter::Nearest,
+        TextureFilter::Bilinear,
+        TextureFilter::Trilinear,
+        TextureFilter::Anisotropic2,
+        TextureFilter::Anisotropic4,
+        TextureFilter::Anisotropic8,
+        TextureFilter::Anisotropic16,
+    ];
+
+    /// The filters a benchmark sweeps unless told: each kind once, anisotropy at its most.
+    pub const SWEPT: [TextureFilter; 4] = [
+        TextureFilter::Nearest,
+        TextureFilter::Bilinear,
+        TextureFilter::Trilinear,
+        TextureFilter::Anisotropic16,
+    ];
 
     /// As in the scene file.
     pub fn name(self) -> &'static str {
@@ -35,6 +59,29 @@ impl TextureFilter {
             TextureFilter::Nearest => "nearest",
             TextureFilter::Bilinear => "bilinear",
             TextureFilter::Trilinear => "trilinear",
+            TextureFilter::Anisotropic2 => "anisotropic-2",
+            TextureFilter::Anisotropic4 => "anisotropic-4",
+            TextureFilter::Anisotropic8 => "anisotropic-8",
+            TextureFilter::Anisotropic16 => "anisotropic-16",
+        }
+    }
+
+    /// The filter of that name; `anisotropic` alone is `anisotropic-16`.
+    pub fn from_name(name: &str) -> Option<TextureFilter> {
+        match name {
+            "anisotropic" => Some(TextureFilter::Anisotropic16),
+            _ => TextureFilter::ALL.into_iter().find(|f| f.name() == name),
+        }
+    }
+
+    /// The most probes an anisotropic filter takes; None for the others.
+    pub fn anisotropy(self) -> Option<u32> {
+        match self {
+            TextureFilter::Anisotropic2 => Some(2),
+            TextureFilter::Anisotropic4 => Some(4),
+            TextureFilter::Anisotropic8 => Some(8),
+            TextureFilter::Anisotropic16 => Some(16),
+            _ => None,
         }
     }
 }
@@ -260,7 +307,8 @@ impl Texture {
     /// The texture at texture coordinate `uv` (OBJ's: v = 0 at the bottom of the image) with
     /// `filter`; `footprint` is the change of `uv` from one pixel to the next across and down
     /// (the level of detail of trilinear filtering, as Vulkan computes it from the derivatives:
-    /// the longer of the two in texels, its log2, clamped to the chain).
+    /// the longer of the two in texels, its log2, clamped to the chain; and the axis and count
+    /// of anisotropic filtering's probes).
     pub fn sample(
         &self,
         uv: DVec2,
@@ -276,18 +324,50 @@ impl Texture {
                 let (w, h) = self.size();
                 let scale = DVec2::new(w.into(), h.into());
                 let rho = (footprint[0] * scale).length().max((footprint[1] * scale).length());
-                let lambda = if rho > 0.0 && rho.is_finite() { rho.log2() } else { 0.0 };
-                let top = (self.levels.len() - 1) as f64;
-                let lambda = lambda.clamp(0.0, top);
-                let (low, blend) = (lambda.floor(), lambda - lambda.floor());
-                let a = self.sample_level(low as usize, st, true, wrap);
-                if blend == 0.0 {
-                    return a;
+                self.trilinear(st, rho, wrap)
+            }
+            _ => {
+                // The specification's example of anisotropic filtering (Vulkan, "Texel
+                // Anisotropic Filtering"): N = min(ceil(Pmax / Pmin), max) trilinear probes
+                // spread evenly along the longer derivative, at the level of Pmax / N.
+                let most = f64::from(filter.anisotropy().unwrap_or(1));
+                let (w, h) = self.size();
+                let scale = DVec2::new(w.into(), h.into());
+                let (px, py) = ((footprint[0] * scale).length(), (footprint[1] * scale).length());
+                let (major, p_max, p_min) = match px > py {
+                    true => (footprint[0], px, py),
+                    false => (footprint[1], py, px),
+                };
+                let ratio = p_max / p_min;
+                let n = match ratio.is_finite() {
+                    true => ratio.ceil().clamp(1.0, most),
+                    // A footprint of no width (or none at all): as long as it may be.
+                    false => most,
+                };
+                let step = DVec2::new(major.x, -major.y);
+                let mut sum = DVec3::ZERO;
+                for i in 1..=n as u32 {
+                    let offset = f64::from(i) / (n + 1.0) - 0.5;
+                    sum += self.trilinear(st + step * offset, p_max / n, wrap);
                 }
-                let b = self.sample_level(low as usize + 1, st, true, wrap);
-                a * (1.0 - blend) + b * blend
+                sum / n
             }
         }
+    }
+
+    /// Trilinear filtering at image coordinates `st` for a footprint of `rho` texels: the
+    /// level of detail log2 rho, clamped to the chain, between the two levels around it.
+    fn trilinear(&self, st: DVec2, rho: f64, wrap: Wrap) -> DVec3 {
+        let lambda = if rho > 0.0 && rho.is_finite() { rho.log2() } else { 0.0 };
+        let top = (self.levels.len() - 1) as f64;
+        let lambda = lambda.clamp(0.0, top);
+        let (low, blend) = (lambda.floor(), lambda - lambda.floor());
+        let a = self.sample_level(low as usize, st, true, wrap);
+        if blend == 0.0 {
+            return a;
+        }
+        let b = self.sample_level(low as usize + 1, st, true, wrap);
+        a * (1.0 - blend) + b * blend
     }
 }
 

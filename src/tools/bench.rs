@@ -79,7 +79,7 @@ impl BenchSpec {
             tessellations: vec![8, 16, 32, 64, 128, 256, 512, 1024],
             samples: vec![1, 4],
             sizes: vec![(512, 512), (1024, 1024)],
-            filters: TextureFilter::ALL.to_vec(),
+            filters: TextureFilter::SWEPT.to_vec(),
             frames: 10,
             max_seconds: 5.0,
             warmup: 2,

@@ -35,6 +35,8 @@ pub struct Candidate {
     pub pipeline_statistics: bool,
     /// Optional: timestamp bits of the chosen queue family (0: no GPU timing).
     pub timestamp_bits: u32,
+    /// Whether it has the `samplerAnisotropy` feature (enabled where vkshade makes the device).
+    pub sampler_anisotropy: bool,
 }
 
 /// The device picked and why, with a line per device that was passed over.
@@ -188,6 +190,10 @@ pub struct Device {
     pub queue: vk::Queue,
     pub queue_family: u32,
     pub info: DeviceInfo,
+    /// The most anisotropy a sampler may ask (`maxSamplerAnisotropy`) where the device's
+    /// `samplerAnisotropy` feature is enabled; None where it is not (or not known: an
+    /// engine's device).
+    pub max_anisotropy: Option<f32>,
     /// VK_EXT_multi_draw, where the device has it and vkshade made the device: many index
     /// ranges in one draw command (`Recorder::draw_indexed_runs`).
     pub multi_draw: Option<MultiDraw>,
@@ -267,6 +273,7 @@ fn candidate(instance: &Instance, index: usize, physical: vk::PhysicalDevice) ->
             instance.raw.get_physical_device_features2(physical, &mut features);
         }
         let pipeline_statistics = features.features.pipeline_statistics_query == vk::TRUE;
+        let sampler_anisotropy = features.features.sampler_anisotropy == vk::TRUE;
         Candidate {
             index,
             name: properties
@@ -280,6 +287,7 @@ fn candidate(instance: &Instance, index: usize, physical: vk::PhysicalDevice) ->
             synchronization2: features13.synchronization2 == vk::TRUE,
             pipeline_statistics,
             timestamp_bits,
+            sampler_anisotropy,
         }
     }
 }
@@ -304,7 +312,8 @@ impl Device {
             .dynamic_rendering(true)
             .synchronization2(true);
         let features = vk::PhysicalDeviceFeatures::default()
-            .pipeline_statistics_query(chosen.pipeline_statistics);
+            .pipeline_statistics_query(chosen.pipeline_statistics)
+            .sampler_anisotropy(chosen.sampler_anisotropy);
         let multi_draw = has_multi_draw(&instance, physical);
         let host_import =
             lists_extension(&instance, physical, ash::ext::external_memory_host::NAME);
@@ -360,8 +369,10 @@ impl Device {
                 chosen.name
             )));
         }
-        // Whether the engine enabled pipelineStatisticsQuery is not known: not used.
+        // Whether the engine enabled pipelineStatisticsQuery or samplerAnisotropy is not
+        // known: neither is used (anisotropic filtering reads trilinearly).
         chosen.pipeline_statistics = false;
+        chosen.sampler_anisotropy = false;
         // SAFETY: per this function's contract, the queue exists.
         let queue = unsafe { raw.get_device_queue(queue_family, queue_index) };
         let choice =
@@ -401,6 +412,7 @@ impl Device {
             }
         };
         let chosen_name = candidates[choice.index].name.clone();
+        let anisotropy = candidates[choice.index].sampler_anisotropy;
 
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.raw.clone(),
@@ -477,6 +489,7 @@ impl Device {
             choice,
             candidates,
         };
+        let max_anisotropy = anisotropy.then_some(properties.limits.max_sampler_anisotropy);
         Ok(Arc::new(Device {
             instance,
             physical,
@@ -484,6 +497,7 @@ impl Device {
             queue,
             queue_family,
             info,
+            max_anisotropy,
             multi_draw,
             host_import,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
@@ -645,6 +659,7 @@ mod tests {
             synchronization2: true,
             pipeline_statistics: true,
             timestamp_bits: 64,
+            sampler_anisotropy: true,
         }
     }
 

@@ -11,14 +11,26 @@ use super::image::{Image, ImageDesc};
 use super::recorder::Recorder;
 use crate::error::{Error, Result, VkResultExt};
 
-/// How a sampler filters: the nearest texel, bilinear in level 0, or trilinear across the
-/// mip levels.
+/// How a sampler filters: the nearest texel, bilinear in level 0, trilinear across the mip
+/// levels, or anisotropically with at most this many probes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SamplerFilter {
     Nearest,
     Linear,
     LinearMipmaps,
+    Anisotropic(u32),
 }
+
+/// Every sampler filter, in `Samplers`' order.
+const FILTERS: [SamplerFilter; 7] = [
+    SamplerFilter::Nearest,
+    SamplerFilter::Linear,
+    SamplerFilter::LinearMipmaps,
+    SamplerFilter::Anisotropic(2),
+    SamplerFilter::Anisotropic(4),
+    SamplerFilter::Anisotropic(8),
+    SamplerFilter::Anisotropic(16),
+];
 
 /// The wrap modes, in `Samplers`' order.
 pub const ADDRESS_MODES: [vk::SamplerAddressMode; 3] = [
@@ -34,10 +46,12 @@ pub struct Samplers {
 }
 
 impl Samplers {
+    /// The samplers; an anisotropic one asks at most the device's limit, and where the device
+    /// has no `samplerAnisotropy` enabled (`Device::max_anisotropy`) it is trilinear.
     pub fn new(device: &Arc<Device>) -> Result<Samplers> {
-        let mut samplers = Samplers { raw: Vec::with_capacity(9), device: device.clone() };
-        for filter in [SamplerFilter::Nearest, SamplerFilter::Linear, SamplerFilter::LinearMipmaps]
-        {
+        let count = FILTERS.len() * ADDRESS_MODES.len();
+        let mut samplers = Samplers { raw: Vec::with_capacity(count), device: device.clone() };
+        for filter in FILTERS {
             for mode in ADDRESS_MODES {
                 let (texel, mip, max_lod) = match filter {
                     SamplerFilter::Nearest => {
@@ -46,9 +60,15 @@ impl Samplers {
                     SamplerFilter::Linear => {
                         (vk::Filter::LINEAR, vk::SamplerMipmapMode::NEAREST, 0.0)
                     }
-                    SamplerFilter::LinearMipmaps => {
+                    SamplerFilter::LinearMipmaps | SamplerFilter::Anisotropic(_) => {
                         (vk::Filter::LINEAR, vk::SamplerMipmapMode::LINEAR, vk::LOD_CLAMP_NONE)
                     }
+                };
+                let anisotropy = match (filter, device.max_anisotropy) {
+                    (SamplerFilter::Anisotropic(most), Some(limit)) => {
+                        Some((most as f32).min(limit).max(1.0))
+                    }
+                    _ => None,
                 };
                 let info = vk::SamplerCreateInfo::default()
                     .mag_filter(texel)
@@ -57,9 +77,12 @@ impl Samplers {
                     .address_mode_u(mode)
                     .address_mode_v(mode)
                     .address_mode_w(mode)
+                    .anisotropy_enable(anisotropy.is_some())
+                    .max_anisotropy(anisotropy.unwrap_or(1.0))
                     .min_lod(0.0)
                     .max_lod(max_lod);
-                // SAFETY: a valid create info on a live device.
+                // SAFETY: a valid create info on a live device (anisotropy only where its
+                // feature is enabled, within the limit).
                 let sampler =
                     unsafe { device.raw.create_sampler(&info, None) }.vk("vkCreateSampler")?;
                 samplers.raw.push(sampler);
@@ -70,12 +93,8 @@ impl Samplers {
 
     /// The sampler of `filter` and wrap mode `mode` (an index into `ADDRESS_MODES`).
     pub fn get(&self, filter: SamplerFilter, mode: usize) -> vk::Sampler {
-        let f = match filter {
-            SamplerFilter::Nearest => 0,
-            SamplerFilter::Linear => 1,
-            SamplerFilter::LinearMipmaps => 2,
-        };
-        self.raw.get(3 * f + mode.min(2)).copied().unwrap_or_default()
+        let f = FILTERS.iter().position(|&f| f == filter).unwrap_or(0);
+        self.raw.get(ADDRESS_MODES.len() * f + mode.min(2)).copied().unwrap_or_default()
     }
 }
 

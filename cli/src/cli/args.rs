@@ -131,9 +131,9 @@ pub enum Command {
         /// MSAA sample counts, e.g. 1,4.
         #[arg(long, value_delimiter = ',', value_name = "LIST")]
         samples: Vec<u32>,
-        /// Texture filters for scenes with texture maps, e.g. nearest,trilinear [default: all
-        /// three].
-        #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = ["nearest", "bilinear", "trilinear"])]
+        /// Texture filters for scenes with texture maps, e.g. nearest,trilinear,anisotropic-4
+        /// [default: nearest, bilinear, trilinear, anisotropic-16].
+        #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = ["nearest", "bilinear", "trilinear", "anisotropic", "anisotropic-2", "anisotropic-4", "anisotropic-8", "anisotropic-16"])]
         filters: Vec<String>,
         /// Image sizes, e.g. 512x512,1024x1024.
         #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = parse_size)]

@@ -204,9 +204,8 @@ pub fn bench_spec(args: BenchArgs) -> anyhow::Result<BenchSpec> {
         spec.samples = args.samples;
     }
     if !args.filters.is_empty() {
-        let all = vkshade::TextureFilter::ALL;
         spec.filters =
-            args.filters.iter().filter_map(|n| all.into_iter().find(|f| f.name() == n)).collect();
+            args.filters.iter().filter_map(|n| vkshade::TextureFilter::from_name(n)).collect();
     }
     if !args.sizes.is_empty() {
         spec.sizes = args.sizes;

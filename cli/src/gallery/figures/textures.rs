@@ -37,7 +37,7 @@ pub(super) fn filters(ctx: &mut Ctx) -> Result<Figure> {
     let truth = vkshade::cpu::reference::render(&floor, &settings, &options)?;
     let mut images = Vec::new();
     let mut times = Vec::new();
-    for filter in [TextureFilter::Nearest, TextureFilter::Trilinear] {
+    for filter in [TextureFilter::Nearest, TextureFilter::Trilinear, TextureFilter::Anisotropic16] {
         // The fastest of three (an upload and a frame each).
         let mut best = f64::MAX;
         let mut image = None;
@@ -51,12 +51,17 @@ pub(super) fn filters(ctx: &mut Ctx) -> Result<Figure> {
         images.push((filter, rmse(&image, &truth), image));
         times.push(best);
     }
-    let (nearest, trilinear) = (images[0].1, images[1].1);
-    let mut sheet = Sheet::new("A receding checker: the nearest texel aliases, trilinear averages");
+    let (nearest, trilinear, anisotropic) = (images[0].1, images[1].1, images[2].1);
+    // The reference's own anisotropic filter (the specification's probes) beside the device's.
+    settings.shading.texture_filter = TextureFilter::Anisotropic16;
+    let one = ReferenceOptions { samples_per_axis: 1, exact_shapes: false };
+    let probes = vkshade::cpu::reference::render(&floor, &settings, &one)?;
+    let device_against_probes = rmse(&images[2].2, &probes);
+    let mut sheet = Sheet::new("A receding checker: the nearest texel aliases, trilinear blurs");
     let mut row = Vec::new();
     for ((filter, error, image), ms) in images.into_iter().zip(&times) {
         let label = format!("{}: RMSE {}, {:.0} ms", filter.name(), fmt(error), ms);
-        row.push(Tile::new(image, &label, "against the truth at the right"));
+        row.push(Tile::new(image, label, "against the truth at the right"));
     }
     row.push(Tile::new(truth, "the truth", "4 x 4 samples a pixel"));
     sheet.row(row);
@@ -64,17 +69,26 @@ pub(super) fn filters(ctx: &mut Ctx) -> Result<Figure> {
     Ok(Figure {
         name: "filters",
         title: "Texture filtering: what accuracy costs",
-        text: "A checker map on a floor that recedes to the horizon. Far away a pixel covers many texels: the nearest texel picks one of them, and the squares break into moire; trilinear filtering reads the mip levels whose texels are as large as the pixel, and the far floor turns to the grey the squares average to. The truth averages 16 samples of each pixel's texels. The times are an upload and a frame each, the fastest of three.",
+        text: "A checker map on a floor that recedes to the horizon. Far away a pixel covers many texels: the nearest texel picks one of them, and the squares break into moire; trilinear filtering reads the mip levels whose texels are as large as the pixel's longer side, and the far floor turns to the grey the squares average to, blurred across as well as along; anisotropic filtering (at most 16 probes) reads finer levels at several points along the footprint's longer side, and keeps the squares a little further. The truth averages 16 samples of each pixel's texels. The times are an upload and a frame each, the fastest of three. The reference's own anisotropic filter is the example of the Vulkan specification (N trilinear probes along the longer derivative, N = Pmax / Pmin up to 16, at the level of Pmax / N); the device's differs in its method, by the RMSE given below.",
         files: vec![file],
-        claims: vec![claim(
-            format!("trilinear filtering is nearer the truth than the nearest texel (RMSE {} against {})", fmt(trilinear), fmt(nearest)),
-            trilinear < nearest,
-        )],
+        claims: vec![
+            claim(
+                format!("trilinear filtering is nearer the truth than the nearest texel (RMSE {} against {})", fmt(trilinear), fmt(nearest)),
+                trilinear < nearest,
+            ),
+            claim(
+                format!("anisotropic filtering is nearer the truth than trilinear (RMSE {} against {})", fmt(anisotropic), fmt(trilinear)),
+                anisotropic < trilinear,
+            ),
+        ],
         numbers: vec![
             n("nearest RMSE", nearest),
             n("trilinear RMSE", trilinear),
+            n("anisotropic-16 RMSE", anisotropic),
+            n("anisotropic-16 against the reference's probes", device_against_probes),
             n("nearest ms", times[0]),
             n("trilinear ms", times[1]),
+            n("anisotropic-16 ms", times[2]),
         ],
     })
 }

@@ -200,6 +200,14 @@ enum RawFilter {
     Nearest,
     Bilinear,
     Trilinear,
+    #[serde(rename = "anisotropic", alias = "anisotropic-16")]
+    Anisotropic,
+    #[serde(rename = "anisotropic-2")]
+    Anisotropic2,
+    #[serde(rename = "anisotropic-4")]
+    Anisotropic4,
+    #[serde(rename = "anisotropic-8")]
+    Anisotropic8,
 }
 
 #[derive(Deserialize, Clone, Copy, PartialEq)]
@@ -402,6 +410,10 @@ fn shading(raw: RawShading) -> Shading {
             RawFilter::Nearest => TextureFilter::Nearest,
             RawFilter::Bilinear => TextureFilter::Bilinear,
             RawFilter::Trilinear => TextureFilter::Trilinear,
+            RawFilter::Anisotropic => TextureFilter::Anisotropic16,
+            RawFilter::Anisotropic2 => TextureFilter::Anisotropic2,
+            RawFilter::Anisotropic4 => TextureFilter::Anisotropic4,
+            RawFilter::Anisotropic8 => TextureFilter::Anisotropic8,
         }),
     }
 }
