@@ -22,7 +22,8 @@ use vkshade_glslang_link as _;
 mod variant;
 
 use variant::{
-    all_programs, Program, Stage, FLOOR_FRAGMENT, FLOOR_VERTEX, SHADOW_PASS_VERTEX, VARIANTS,
+    all_programs, Program, Stage, FLOOR_FRAGMENT, FLOOR_VERTEX, SHADOW_CUTOUT_FRAGMENT,
+    SHADOW_CUTOUT_VERTEX, SHADOW_PASS_VERTEX, VARIANTS,
 };
 
 fn main() {
@@ -150,6 +151,8 @@ fn index_table(programs: &[Program]) -> String {
     text.push_str("        _ => None,\n    }\n}\n");
     for (name, source, stage) in [
         ("SHADOW_PASS_VERTEX", SHADOW_PASS_VERTEX, Stage::Vertex),
+        ("SHADOW_CUTOUT_VERTEX", SHADOW_CUTOUT_VERTEX, Stage::Vertex),
+        ("SHADOW_CUTOUT_FRAGMENT", SHADOW_CUTOUT_FRAGMENT, Stage::Fragment),
         ("FLOOR_VERTEX", FLOOR_VERTEX, Stage::Vertex),
         ("FLOOR_FRAGMENT", FLOOR_FRAGMENT, Stage::Fragment),
     ] {

@@ -401,3 +401,80 @@ fn frames_in_flight_each_draw_their_own_shadow_maps() {
     drop((uploaded, renderer));
     assert_eq!(counter.load(std::sync::atomic::Ordering::SeqCst), 0, "validation messages");
 }
+
+/// A grate: a square whose cut-out (`dissolve_map`, a 4 x 4 checker of holes) removes every
+/// other square, above a floor, lit by a shadowed sun from the side so that its shadow falls
+/// clear of it. The floor in its shadow is lit through the holes (half of it), as the
+/// reference's exact shadow rays, which read the cut-out, say; a shadow pass that drew the
+/// grate whole would leave all of it dark.
+#[test]
+fn a_cut_out_casts_the_shadow_of_what_it_keeps() {
+    let dir = crate::common::output_dir("shadows-cut-out");
+    let holes = image::RgbaImage::from_fn(4, 4, |x, y| {
+        image::Rgba([255, 255, 255, if (x + y) % 2 == 0 { 0 } else { 255 }])
+    });
+    holes.save(dir.join("holes.png")).unwrap();
+    let text = "[output]\nwidth = 192\nheight = 144\nbackground = [0, 0, 0]\n[camera]\n\
+         eye = [0.0, 6.0, 2.5]\ntarget = [0.0, 0.0, 0.0]\nfov_y = 45\n[shading]\nmodel = \"phong\"\n\
+         texture_filter = \"nearest\"\n[[light]]\ntype = \"ambient\"\ncolor = [0.2, 0.2, 0.2]\n\
+         [[light]]\ntype = \"directional\"\ndirection = [1.0, -1.0, 0.0]\ndiffuse = [0.8, 0.8, 0.8]\n\
+         specular = [0, 0, 0]\nshadows = true\n\
+         [[object]]\nshape = \"plane\"\nsize = 6\nsubdivisions = 48\nmaterial = { ambient = [1, 1, 1], diffuse = [1, 1, 1], specular = [0, 0, 0] }\n\
+         [[object]]\nshape = \"plane\"\nsize = 1\ntranslate = [-1.0, 1.5, 0.0]\n\
+         material = { ambient = [0.2, 0.4, 1], diffuse = [0.2, 0.4, 1], specular = [0, 0, 0], dissolve_map = \"holes.png\" }\n";
+    let parsed = Scene::from_toml(text, &dir.join("grate.toml")).unwrap();
+    let mut gpu = Gpu::new();
+    let options =
+        vkshade::cpu::reference::ReferenceOptions { samples_per_axis: 1, exact_shapes: false };
+    // Phong's upload (the texture stream with tangents) and flat's alone (its own stream).
+    // Flat reads the shadow at each triangle's centroid: the floor's 48 x 48 squares of
+    // 1/8 lie inside the shadow's squares of 1/4, so that is the shadow's value there too.
+    for (model, variants) in [
+        (ShadingModel::Phong, &[ShadingModel::Phong][..]),
+        (ShadingModel::Flat, &[ShadingModel::Flat][..]),
+    ] {
+        let mut settings = RenderSettings::new(&parsed, ColorFormat::Float32);
+        settings.shading.model = model;
+        crate::common::set_options(&mut gpu.renderer, |o| {
+            o.flat_evaluation = FlatEvaluation::PerFragment
+        });
+        let truth = vkshade::cpu::reference::render(&parsed, &settings, &options).unwrap();
+        let mut uploaded = gpu.renderer.upload(&parsed, variants).unwrap();
+        let image = gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        // The floor in the grate's shadow: x in [0, 1], z in [-0.5, 0.5], y = 0 (the sun's
+        // direction carries the grate at x -1.5 to -0.5, y 1.5, by 1.5 along x).
+        let (mut lit, mut dark, mut differ) = (0, 0, 0);
+        for y in 0..settings.height {
+            for x in 0..settings.width {
+                let (got, want) = (image.pixel(x, y)[0], truth.pixel(x, y)[0]);
+                let Some(p) = floor_point(&settings, x, y) else { continue };
+                if (0.05..0.95).contains(&p.x) && (-0.45..0.45).contains(&p.z) {
+                    lit += usize::from(want > 0.5);
+                    dark += usize::from(want < 0.5);
+                    differ += usize::from((got - want).abs() > 0.05);
+                }
+            }
+        }
+        let (count, share) = (lit + dark, lit as f64 / (lit + dark).max(1) as f64);
+        eprintln!("cut-out shadow, {model:?}: {lit} lit of {count}, {differ} differ");
+        assert!(count > 500, "{model:?}: the shadow's floor is in view");
+        assert!((0.35..0.65).contains(&share), "{model:?}: the reference lights {share} of it");
+        // Shadow-map texels and their 3 x 3 filter soften the squares' edges only.
+        assert!((differ as f64) < 0.15 * count as f64, "{model:?}: {differ} of {count} differ");
+    }
+    gpu.finish();
+}
+
+/// The point of the floor y = 0 that pixel (x, y)'s centre shows, if it looks down.
+fn floor_point(settings: &RenderSettings, x: u32, y: u32) -> Option<DVec3> {
+    let c = &settings.camera;
+    let inverse =
+        vkshade::model::camera::view_projection(c, settings.width, settings.height).inverse();
+    let ndc = |z: f64| {
+        let nx = 2.0 * (f64::from(x) + 0.5) / f64::from(settings.width) - 1.0;
+        let ny = 2.0 * (f64::from(y) + 0.5) / f64::from(settings.height) - 1.0;
+        inverse.project_point3(DVec3::new(nx, ny, z))
+    };
+    let (near, far) = (ndc(1.0), ndc(0.5));
+    (near.y > far.y).then(|| near + (far - near) * (near.y / (near.y - far.y)))
+}

@@ -355,6 +355,11 @@ pub(crate) enum PassContent<'a> {
         /// list. None: every draw with `pipeline` and the full list.
         list_pipelines: Option<Vec<&'a Pipeline>>,
         shadow_pass: Option<&'a Pipeline>,
+        /// The shadow pass of draws with a cut-out (for Gouraud's and Phong's texture stream,
+        /// and for flat's), where the scene has shadows and a cut-out.
+        shadow_cutouts: Option<&'a [Pipeline; 2]>,
+        /// The filter whose texture sets the cut-out shadow pass binds.
+        texture_filter: crate::model::TextureFilter,
         layouts: &'a Layouts,
         model: ShadingModel,
         /// Whether the pass has a depth attachment and tests it (`PipelineKey::depth_test`).
@@ -394,10 +399,19 @@ pub(crate) unsafe fn record<'a>(
 ) -> Result<u64> {
     queries.start(recorder)?;
     queries.begin_invocations(recorder);
-    if let PassContent::Scene { scene, shadow_pass: Some(pipeline), layouts, .. } = content {
+    if let PassContent::Scene {
+        scene,
+        shadow_pass: Some(pipeline),
+        shadow_cutouts,
+        texture_filter,
+        layouts,
+        ..
+    } = content
+    {
         let slot = content_slot(content);
         if scene.shadow_redraw(slot) {
-            record_shadow_passes(recorder, layouts, pipeline, scene, slot)?;
+            let cutouts = shadow_cutouts.map(|p| (p, *texture_filter));
+            record_shadow_passes(recorder, layouts, (pipeline, cutouts), scene, slot)?;
         }
     }
     let depth_test = matches!(content, PassContent::Scene { depth_test: true, .. });
@@ -495,10 +509,13 @@ fn bind_sets<'a>(
 }
 
 /// One depth-only pass per shadow layer, then the maps made readable to every lighting stage.
+/// With `cutouts`, the draws whose material has a cut-out are drawn by its pipelines (the
+/// texture stream's, then flat's, whichever the mesh has), their maps' set for the filter
+/// bound: what the cut-out removes casts no shadow.
 fn record_shadow_passes<'a>(
     recorder: &mut Recorder<'a>,
     layouts: &'a Layouts,
-    pipeline: &'a Pipeline,
+    (pipeline, cutouts): (&'a Pipeline, Option<(&'a [Pipeline; 2], crate::model::TextureFilter)>),
     scene: &'a GpuScene,
     slot: usize,
 ) -> Result<()> {
@@ -528,10 +545,72 @@ fn record_shadow_passes<'a>(
                 indices,
             })
         };
-        draw_objects(recorder, layout, streams, scene, None, |_, _| Ok(()), push)?;
+        let cut_out = |draw: &Draw| {
+            cutouts.is_some()
+                && scene.textures.cut_out(draw.maps)
+                && scene.blocks.get(draw.block as usize).is_some_and(|b| b.has_uvs)
+        };
+        let solid = |draw: &Draw| !cut_out(draw);
+        draw_objects(recorder, layout, streams, scene, None, solid, |_, _| Ok(()), push)?;
+        if let Some((pipelines, filter)) = cutouts {
+            record_cut_outs(recorder, layouts, pipelines, filter, scene, slot, (&cut_out, &push))?;
+        }
         recorder.end_rendering();
     }
     recorder.transition(&[Transition::shadow_maps_to_sampled(&maps.image, maps.layers)]);
+    Ok(())
+}
+
+/// What gives a draw its push constants.
+type PushOf<'p> = dyn Fn(&Draw) -> DrawPush + 'p;
+
+/// The shadow layer's draws with a cut-out: with Gouraud's and Phong's texture stream where
+/// the upload has it, else flat's (an upload has one or both for every mesh), each draw's maps
+/// bound. Anisotropic filters read the trilinear set: the cut-out is read at level 0, where a
+/// sampler's anisotropy has no footprint to follow.
+fn record_cut_outs<'a>(
+    recorder: &mut Recorder<'a>,
+    layouts: &'a Layouts,
+    pipelines: &'a [Pipeline; 2],
+    filter: crate::model::TextureFilter,
+    scene: &'a GpuScene,
+    slot: usize,
+    (keep, push): (&dyn Fn(&Draw) -> bool, &PushOf),
+) -> Result<()> {
+    let filter = match filter.anisotropy() {
+        Some(_) => crate::model::TextureFilter::Trilinear,
+        None => filter,
+    };
+    let layout = &layouts.shadowed_textured;
+    let own = scene.blocks.iter().all(|b| b.uvs.is_some() && b.indices.is_some());
+    let stream = move |block: &'a MeshBlock| match (own, &block.flat) {
+        (true, _) => Some((block.uvs.as_ref()?, block.indices.as_ref()?)),
+        (false, Some(flat)) => Some((flat.uvs.as_ref()?, &flat.indices)),
+        (false, None) => None,
+    };
+    let streams = |block: &'a MeshBlock| {
+        stream(block).map(|(uvs, indices)| Streams {
+            first: &block.positions,
+            second: Some(uvs),
+            third: None,
+            fourth: None,
+            indices,
+        })
+    };
+    recorder.bind_pipeline(&pipelines[usize::from(!own)]);
+    bind_sets(recorder, layout, scene, slot, 0)?;
+    let mut bound = None;
+    let maps = |recorder: &mut Recorder<'a>, index: usize| {
+        let at = scene.draws.get(index).map_or(0, |d| d.maps);
+        if bound != Some(at) {
+            let set = scene.textures.maps.get(at as usize).and_then(|(_, m)| m.set(filter));
+            let set = set.ok_or(Error::internal("a draw's texture maps are not uploaded"))?;
+            recorder.bind_set_at(layout, 2, set);
+            bound = Some(at);
+        }
+        Ok(())
+    };
+    draw_objects(recorder, layout, streams, scene, None, keep, maps, push)?;
     Ok(())
 }
 

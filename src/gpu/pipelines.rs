@@ -299,6 +299,57 @@ pub(crate) fn shadow_pass(
     Pipeline::graphics(device, cache, &desc)
 }
 
+/// The shadow pass of the draws whose material has a cut-out: positions and the texture
+/// coordinates (a stream of `uv_stride` bytes a vertex, the coordinate first: Gouraud's and
+/// Phong's, or flat's), the texture maps' set after the shadow set, and a fragment stage that
+/// drops what the cut-out removes.
+pub(crate) fn shadow_cutout_pass(
+    device: &Arc<Device>,
+    layouts: &Layouts,
+    cache: vk::PipelineCache,
+    uv_stride: u32,
+) -> Result<Pipeline> {
+    let bindings = [
+        vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: 12,
+            input_rate: vk::VertexInputRate::VERTEX,
+        },
+        vk::VertexInputBindingDescription {
+            binding: 1,
+            stride: uv_stride,
+            input_rate: vk::VertexInputRate::VERTEX,
+        },
+    ];
+    let attributes = [
+        vk::VertexInputAttributeDescription {
+            location: 0,
+            binding: 0,
+            format: vk::Format::R32G32B32_SFLOAT,
+            offset: 0,
+        },
+        vk::VertexInputAttributeDescription {
+            location: 4,
+            binding: 1,
+            format: vk::Format::R32G32_SFLOAT,
+            offset: 0,
+        },
+    ];
+    let desc = GraphicsDesc {
+        vert: shaders::spirv(shaders::SHADOW_CUTOUT_VERTEX)?,
+        frag: Some(shaders::spirv(shaders::SHADOW_CUTOUT_FRAGMENT)?),
+        layout: layouts.shadowed_textured.raw,
+        bindings: &bindings,
+        attributes: &attributes,
+        cull: vk::CullModeFlags::NONE,
+        color_format: None,
+        samples: vk::SampleCountFlags::TYPE_1,
+        constants: None,
+        depth: DepthMode::Biased { constant: SHADOW_CONSTANT_BIAS, slope: SHADOW_SLOPE_BIAS },
+    };
+    Pipeline::graphics(device, cache, &desc)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

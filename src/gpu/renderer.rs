@@ -45,6 +45,10 @@ pub struct Renderer {
     pipelines: HashMap<PipelineKey, Pipeline>,
     /// Built on the first render of a scene with shadows.
     shadow_pass: Option<Pipeline>,
+    /// The shadow pass of draws with a cut-out, for Gouraud's and Phong's texture stream and
+    /// for flat's (`pipelines::shadow_cutout_pass`): built on the first render of a scene with
+    /// shadows and a cut-out.
+    shadow_cutouts: Option<[Pipeline; 2]>,
     floors: HashMap<(ColorFormat, u32), Pipeline>,
     /// One per frame in flight; first, so that their frames are waited for (in `Drop`) and
     /// they are gone before the pipelines and layouts they use.
@@ -113,6 +117,7 @@ impl Renderer {
             id: NEXT_RENDERER.fetch_add(1, Ordering::Relaxed),
             pipelines: HashMap::new(),
             shadow_pass: None,
+            shadow_cutouts: None,
             floors: HashMap::new(),
             slots,
             next_slot: 0,
@@ -227,6 +232,15 @@ impl Renderer {
             self.shadow_pass =
                 Some(pipelines::shadow_pass(&self.device, &self.layouts, self.cache.raw)?);
         }
+        let cut_outs = key.shadows && key.textured && scene.textures.any_cut_out();
+        if cut_outs && self.shadow_cutouts.is_none() {
+            let stride = crate::gpu::mesh_block::UV_STREAM_STRIDE as u32;
+            let (device, layouts, cache) = (&self.device, &self.layouts, self.cache.raw);
+            self.shadow_cutouts = Some([
+                pipelines::shadow_cutout_pass(device, layouts, cache, stride)?,
+                pipelines::shadow_cutout_pass(device, layouts, cache, 8)?,
+            ]);
+        }
         let slot = self.next_slot;
         let frame = self.frame_settings(settings);
         self.slots[slot].ensure_targets(&self.device, &frame)?;
@@ -340,6 +354,7 @@ impl Renderer {
         let _ = self.wait_all();
         self.pipelines.clear();
         self.shadow_pass = None;
+        self.shadow_cutouts = None;
         self.floors.clear();
     }
 
@@ -427,12 +442,22 @@ impl Renderer {
             (Some(_), None) => return Err(Error::internal("the shadow pipeline is missing")),
         };
         let shadow_passes = plan.shadow_passes;
+        let shadow_cutouts = match (shadow_pass, key.textured && scene.textures.any_cut_out()) {
+            (Some(_), true) => Some(
+                self.shadow_cutouts
+                    .as_ref()
+                    .ok_or(Error::internal("the cut-out shadow pipelines are missing"))?,
+            ),
+            _ => None,
+        };
         let content = PassContent::Scene {
             scene,
             slot,
             pipeline,
             list_pipelines,
             shadow_pass,
+            shadow_cutouts,
+            texture_filter: settings.shading.texture_filter,
             layouts: &self.layouts,
             model: settings.shading.model,
             depth_test: key.depth_test,

@@ -56,6 +56,8 @@ mod tests {
         }
         for (index, source, stage) in [
             (SHADOW_PASS_VERTEX, variant::SHADOW_PASS_VERTEX, Stage::Vertex),
+            (SHADOW_CUTOUT_VERTEX, variant::SHADOW_CUTOUT_VERTEX, Stage::Vertex),
+            (SHADOW_CUTOUT_FRAGMENT, variant::SHADOW_CUTOUT_FRAGMENT, Stage::Fragment),
             (FLOOR_VERTEX, variant::FLOOR_VERTEX, Stage::Vertex),
             (FLOOR_FRAGMENT, variant::FLOOR_FRAGMENT, Stage::Fragment),
         ] {
@@ -98,7 +100,7 @@ mod tests {
         assert_eq!(gouraud.program(Stage::Vertex, colors).output_name(), "gouraud_colors.vert.spv");
         assert_eq!(gouraud.program(Stage::Fragment, colors).output_name(), "gouraud.frag.spv");
         assert_eq!(PROGRAMS.len(), all_programs().len());
-        assert_eq!(PROGRAMS.len(), 84);
+        assert_eq!(PROGRAMS.len(), 86);
     }
 
     #[test]

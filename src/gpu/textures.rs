@@ -179,6 +179,18 @@ impl TextureStore {
         maps.filter(|m| m.normal.is_some()).map_or(0.0, |m| m.normal_scale as f32)
     }
 
+    /// Whether the draws of maps `index` have a cut-out (`map_d`): the shadow pass draws them
+    /// with its cut-out pipeline.
+    pub fn cut_out(&self, index: u32) -> bool {
+        let maps = self.maps.get(index as usize).and_then(|(m, _)| m.as_deref());
+        maps.is_some_and(|m| m.dissolve.is_some())
+    }
+
+    /// Whether some maps have a cut-out.
+    pub fn any_cut_out(&self) -> bool {
+        self.maps.iter().any(|(m, _)| m.as_deref().is_some_and(|m| m.dissolve.is_some()))
+    }
+
     /// A 1 x 1 white image (what a missing map reads: k as it is).
     fn white(&mut self) -> Result<Arc<SampledImage>> {
         // Kept among the images under a key no texture has (0).

@@ -158,9 +158,13 @@ impl Program {
     }
 }
 
-/// The programs that are not a shading variant's: the shadow pass's depth-only vertex shader
-/// and the floor's (a clear and two screen-covering triangles).
+/// The programs that are not a shading variant's: the shadow pass's depth-only vertex shader,
+/// the shadow pass of a draw with a cut-out (its texture coordinate, and a fragment stage that
+/// drops what the cut-out removes), and the floor's (a clear and two screen-covering
+/// triangles).
 pub const SHADOW_PASS_VERTEX: &str = "shadow.vert";
+pub const SHADOW_CUTOUT_VERTEX: &str = "shadow_cutout.vert";
+pub const SHADOW_CUTOUT_FRAGMENT: &str = "shadow_cutout.frag";
 pub const FLOOR_VERTEX: &str = "floor.vert";
 pub const FLOOR_FRAGMENT: &str = "floor.frag";
 
@@ -300,6 +304,8 @@ pub fn all_programs() -> Vec<Program> {
     }
     for (source, stage) in [
         (SHADOW_PASS_VERTEX, Stage::Vertex),
+        (SHADOW_CUTOUT_VERTEX, Stage::Vertex),
+        (SHADOW_CUTOUT_FRAGMENT, Stage::Fragment),
         (FLOOR_VERTEX, Stage::Vertex),
         (FLOOR_FRAGMENT, Stage::Fragment),
     ] {

@@ -299,7 +299,8 @@ pub fn render_with_progress(
                                     ambient,
                                     settings.shading.specular,
                                     |_, light| {
-                                        if occluded(p, light, &exact, &triangles) {
+                                        let filter = settings.shading.texture_filter;
+                                        if occluded(p, light, &exact, (&triangles, filter)) {
                                             0.0
                                         } else {
                                             1.0
@@ -342,8 +343,15 @@ pub fn render_with_progress(
 
 /// Exact hard shadows: whether anything lies between p and the light (towards a directional
 /// light, anything along -direction). Crossings nearer than a relative 1e-7 of p's scale are
-/// p's own surface.
-fn occluded(p: DVec3, light: &Light, exact: &[Exact], triangles: &[Triangle]) -> bool {
+/// p's own surface. A triangle's cut-out (`map_d`) lets the ray through where it removes the
+/// surface, read at level 0 with the nearest texel or bilinearly (the shadow pass's
+/// `textureLod(map, st, 0)` through the filter's sampler).
+fn occluded(
+    p: DVec3,
+    light: &Light,
+    exact: &[Exact],
+    (triangles, filter): (&[Triangle], crate::model::TextureFilter),
+) -> bool {
     let (d, t_max) = match light.kind {
         LightKind::Directional => (-light.direction, f64::INFINITY),
         LightKind::Spot | LightKind::Point => {
@@ -359,8 +367,23 @@ fn occluded(p: DVec3, light: &Light, exact: &[Exact], triangles: &[Triangle]) ->
         let od = surface.inverse.transform_vector3(d);
         crossings(&surface.shape, o, od).iter().any(|c| blocks(c.t))
     }) || triangles.iter().any(|tri| {
-        plane_hit(tri, p, d).is_some_and(|(t, b)| b.iter().all(|&x| x >= 0.0) && blocks(t))
+        plane_hit(tri, p, d).is_some_and(|(t, b)| {
+            b.iter().all(|&x| x >= 0.0) && blocks(t) && !cut_away(tri, b, filter)
+        })
     })
+}
+
+/// Whether triangle `tri`'s cut-out removes it at barycentrics `b`, read at level 0.
+fn cut_away(tri: &Triangle, b: [f64; 3], filter: crate::model::TextureFilter) -> bool {
+    use crate::model::TextureFilter;
+    let Some((uv, maps, _)) = &tri.maps else { return false };
+    let Some(map) = &maps.dissolve else { return false };
+    let level_0 = match filter {
+        TextureFilter::Nearest => TextureFilter::Nearest,
+        _ => TextureFilter::Bilinear,
+    };
+    let at = uv[0] * b[0] + uv[1] * b[1] + uv[2] * b[2];
+    map.texture.sample(at, level_0, map.wrap, [glam::DVec2::ZERO; 2]).x < 0.5
 }
 
 fn keep<'a>(slot: &mut Option<Hit<'a>>, hit: Hit<'a>) {

@@ -94,7 +94,7 @@ pub(super) fn draw_scene<'a>(
         normal_scale: scene.textures.normal_scale(draw.maps),
         ..DrawPush::default()
     };
-    draw_objects(recorder, layout, streams, scene, eye, lists, push)
+    draw_objects(recorder, layout, streams, scene, eye, |_| true, lists, push)
 }
 
 /// One mesh's vertex streams and triangles as a pass binds them.
@@ -108,22 +108,26 @@ pub(super) struct Streams<'a> {
     pub indices: &'a Buffer,
 }
 
-/// Draws every visible object with the push constants `push` gives it, binding its mesh's
-/// `streams` where the mesh changes (a mesh without them is not drawn), after `before` (given
-/// its index in `scene.draws`) has bound what else it needs; with `eye` (back faces culled),
-/// without the clusters that face away from it (`gpu::clusters`). Returns the triangles drawn.
+/// Draws every visible object that `keep` keeps with the push constants `push` gives it,
+/// binding its mesh's `streams` where the mesh changes (a mesh without them is not drawn),
+/// after `before` (given its index in `scene.draws`) has bound what else it needs; with `eye`
+/// (back faces culled), without the clusters that face away from it (`gpu::clusters`).
+/// Returns the triangles drawn.
+#[allow(clippy::too_many_arguments, reason = "a pass's parts, each needed once")]
 pub(super) fn draw_objects<'a>(
     recorder: &mut Recorder<'a>,
     layout: &'a PipelineLayout,
     streams: impl Fn(&'a MeshBlock) -> Option<Streams<'a>>,
     scene: &'a GpuScene,
     eye: Option<glam::DVec3>,
+    keep: impl Fn(&Draw) -> bool,
     mut before: impl FnMut(&mut Recorder<'a>, usize) -> Result<()>,
     push: impl Fn(&Draw) -> DrawPush,
 ) -> Result<u64> {
     let mut triangles = 0u64;
     let mut bound: Option<u32> = None;
-    let drawn = scene.draws.iter().enumerate().filter(|(_, d)| d.index_count > 0 && d.visible);
+    let drawn =
+        scene.draws.iter().enumerate().filter(|(_, d)| d.index_count > 0 && d.visible && keep(d));
     for (index, draw) in drawn {
         let Some(block) = scene.blocks.get(draw.block as usize) else { continue };
         let Some(mesh) = streams(block) else { continue };
