@@ -364,6 +364,8 @@ impl Running {
             device: vulkan.device.clone(),
             queue_family: vulkan.family,
             queue_index: 0,
+            // Not enabled on this device: anisotropic filters read trilinearly.
+            sampler_anisotropy: false,
         };
         let desc = RendererDesc { frames_in_flight: 2, ..RendererDesc::default() };
         // SAFETY: the handles are made for each other above, with dynamicRendering and

@@ -100,8 +100,12 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
     let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
         .dynamic_rendering(true)
         .synchronization2(true);
-    let device_info =
-        vk::DeviceCreateInfo::default().queue_create_infos(&queues).push_next(&mut features13);
+    // The engine enables samplerAnisotropy (lavapipe has it) and says so.
+    let features = vk::PhysicalDeviceFeatures::default().sampler_anisotropy(true);
+    let device_info = vk::DeviceCreateInfo::default()
+        .queue_create_infos(&queues)
+        .enabled_features(&features)
+        .push_next(&mut features13);
     let device = unsafe { instance.create_device(physical, &device_info, None) }.unwrap();
     let queue = unsafe { device.get_device_queue(family, 0) };
 
@@ -161,6 +165,7 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
         device: device.clone(),
         queue_family: family,
         queue_index: 0,
+        sampler_anisotropy: true,
     };
     let desc = RendererDesc { frames_in_flight: 2, ..RendererDesc::default() };
     let mut renderer = unsafe { Renderer::from_external(external, &desc) }.unwrap();
@@ -262,6 +267,23 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
     let lit = values.chunks_exact(4).filter(|p| p[0] > 0.3).count();
     assert!(lit > 200, "{lit} pixels of the sphere lit");
     drop(dense_upload);
+    // Anisotropic filtering on the engine's device, which enabled it: the receding checker's
+    // bytes are those of vkshade's own device (anisotropic there too), not trilinear's.
+    let floor = receding_checker();
+    let mut floor_upload = renderer.upload(&floor, &[ShadingModel::Phong]).unwrap();
+    let mut floor_settings = RenderSettings::new(&floor, ColorFormat::Unorm8);
+    floor_settings.shading.texture_filter = vkshade::TextureFilter::Anisotropic16;
+    let engines = renderer.render(&mut floor_upload, &floor_settings).unwrap();
+    drop(floor_upload);
+    let mut own = crate::common::Gpu::new();
+    let mut own_upload = own.renderer.upload(&floor, &[ShadingModel::Phong]).unwrap();
+    let ours = own.renderer.render(&mut own_upload, &floor_settings).unwrap();
+    floor_settings.shading.texture_filter = vkshade::TextureFilter::Trilinear;
+    let trilinear = own.renderer.render(&mut own_upload, &floor_settings).unwrap();
+    drop(own_upload);
+    own.finish();
+    assert!(engines == ours, "the engine's device filters as vkshade's own");
+    assert!(engines != trilinear, "anisotropic filtering reads as trilinear here");
     drop(uploaded);
     drop(renderer);
 
@@ -347,4 +369,35 @@ fn vkshade_renders_into_the_engines_own_image_on_its_own_device() {
         instance.destroy_instance(None);
     }
     assert_eq!(MESSAGES.load(Ordering::SeqCst), 0, "validation messages (printed above)");
+}
+
+/// A floor receding to the horizon with a fine checker map (made in code), where anisotropic
+/// filtering and trilinear differ.
+fn receding_checker() -> Scene {
+    let mut floor = Scene::from_toml(
+        "[output]\nwidth = 64\nheight = 48\n[camera]\neye = [0.0, 1.0, 4.0]\n\
+         target = [0.0, 0.0, -6.0]\nfov_y = 55\n[[light]]\ntype = \"ambient\"\n\
+         color = [1, 1, 1]\n[[object]]\nshape = \"plane\"\nsize = 40\n\
+         material = { ambient = [1, 1, 1], diffuse = [0, 0, 0], specular = [0, 0, 0] }\n",
+        Path::new("floor.toml"),
+    )
+    .unwrap();
+    let side = 256u32;
+    let texels = (0..side * side)
+        .map(|i| match ((i % side) / 8 + (i / side) / 8) % 2 {
+            0 => [40, 50, 70, 255],
+            _ => [235, 230, 215, 255],
+        })
+        .collect();
+    let texture = vkshade::model::texture::Texture::new("checker", side, side, texels, false);
+    let map = vkshade::model::texture::TextureMap {
+        texture: std::sync::Arc::new(texture.unwrap()),
+        wrap: vkshade::model::texture::Wrap::Repeat,
+    };
+    let maps = vkshade::model::texture::MaterialMaps {
+        ambient: Some(map),
+        ..vkshade::model::texture::MaterialMaps::default()
+    };
+    floor.objects[0].maps = Some(std::sync::Arc::new(maps));
+    floor
 }

@@ -45,6 +45,9 @@ pub struct ExternalVulkan {
     pub queue_family: u32,
     /// The queue of that family vkshade submits to.
     pub queue_index: u32,
+    /// Whether the device was made with the `samplerAnisotropy` feature enabled: anisotropic
+    /// texture filters then use it (up to the device's limit); without, they read trilinearly.
+    pub sampler_anisotropy: bool,
 }
 
 /// A caller's image to render into instead of reading back to the host: a 2D image of the

@@ -350,14 +350,16 @@ impl Device {
     /// # Safety
     /// `raw` was created from `physical` of `instance` with Vulkan 1.3's `dynamicRendering`
     /// and `synchronization2` features enabled and a queue of `queue_family` (graphics)
-    /// at `queue_index`; it outlives every vkshade object made from it; while vkshade submits
-    /// to that queue (in its calls), nothing else does.
+    /// at `queue_index`, and with `samplerAnisotropy` enabled where `sampler_anisotropy`; it
+    /// outlives every vkshade object made from it; while vkshade submits to that queue (in its
+    /// calls), nothing else does.
     pub unsafe fn from_raw(
         instance: Arc<Instance>,
         physical: vk::PhysicalDevice,
         raw: ash::Device,
         queue_family: u32,
         queue_index: u32,
+        sampler_anisotropy: bool,
     ) -> Result<Arc<Device>> {
         let mut chosen = candidate(&instance, 0, physical);
         if chosen.api_version < vk::API_VERSION_1_3
@@ -369,10 +371,10 @@ impl Device {
                 chosen.name
             )));
         }
-        // Whether the engine enabled pipelineStatisticsQuery or samplerAnisotropy is not
-        // known: neither is used (anisotropic filtering reads trilinearly).
+        // Whether the engine enabled pipelineStatisticsQuery is not known: not used. It says
+        // whether it enabled samplerAnisotropy (and the device must have it).
         chosen.pipeline_statistics = false;
-        chosen.sampler_anisotropy = false;
+        chosen.sampler_anisotropy &= sampler_anisotropy;
         // SAFETY: per this function's contract, the queue exists.
         let queue = unsafe { raw.get_device_queue(queue_family, queue_index) };
         let choice =

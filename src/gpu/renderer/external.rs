@@ -94,6 +94,7 @@ impl Renderer {
                 vulkan.device,
                 vulkan.queue_family,
                 vulkan.queue_index,
+                vulkan.sampler_anisotropy,
             )?
         };
         Self::on(device, desc)
