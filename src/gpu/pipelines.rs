@@ -284,19 +284,32 @@ pub(crate) fn shadow_pass(
     cache: vk::PipelineCache,
 ) -> Result<Pipeline> {
     let (bindings, attributes) = vertex_input(VertexLayout::Positions, (false, false, false));
-    let desc = GraphicsDesc {
-        vert: shaders::spirv(shaders::SHADOW_PASS_VERTEX)?,
-        frag: None,
-        layout: layouts.shadowed.raw,
-        bindings: &bindings,
-        attributes: &attributes,
+    let vert = shaders::spirv(shaders::SHADOW_PASS_VERTEX)?;
+    let desc = shadow_desc((vert, None), layouts.shadowed.raw, (&bindings, &attributes));
+    Pipeline::graphics(device, cache, &desc)
+}
+
+/// A shadow pass's pipeline: depth only, biased, both faces, one sample.
+fn shadow_desc<'a>(
+    (vert, frag): (&'a [u8], Option<&'a [u8]>),
+    layout: vk::PipelineLayout,
+    (bindings, attributes): (
+        &'a [vk::VertexInputBindingDescription],
+        &'a [vk::VertexInputAttributeDescription],
+    ),
+) -> GraphicsDesc<'a> {
+    GraphicsDesc {
+        vert,
+        frag,
+        layout,
+        bindings,
+        attributes,
         cull: vk::CullModeFlags::NONE,
         color_format: None,
         samples: vk::SampleCountFlags::TYPE_1,
         constants: None,
         depth: DepthMode::Biased { constant: SHADOW_CONSTANT_BIAS, slope: SHADOW_SLOPE_BIAS },
-    };
-    Pipeline::graphics(device, cache, &desc)
+    }
 }
 
 /// The shadow pass of the draws whose material has a cut-out: positions and the texture
@@ -335,18 +348,12 @@ pub(crate) fn shadow_cutout_pass(
             offset: 0,
         },
     ];
-    let desc = GraphicsDesc {
-        vert: shaders::spirv(shaders::SHADOW_CUTOUT_VERTEX)?,
-        frag: Some(shaders::spirv(shaders::SHADOW_CUTOUT_FRAGMENT)?),
-        layout: layouts.shadowed_textured.raw,
-        bindings: &bindings,
-        attributes: &attributes,
-        cull: vk::CullModeFlags::NONE,
-        color_format: None,
-        samples: vk::SampleCountFlags::TYPE_1,
-        constants: None,
-        depth: DepthMode::Biased { constant: SHADOW_CONSTANT_BIAS, slope: SHADOW_SLOPE_BIAS },
-    };
+    let programs = (
+        shaders::spirv(shaders::SHADOW_CUTOUT_VERTEX)?,
+        Some(shaders::spirv(shaders::SHADOW_CUTOUT_FRAGMENT)?),
+    );
+    let layout = layouts.shadowed_textured.raw;
+    let desc = shadow_desc(programs, layout, (&bindings, &attributes));
     Pipeline::graphics(device, cache, &desc)
 }
 

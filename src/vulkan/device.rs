@@ -371,8 +371,7 @@ impl Device {
                 chosen.name
             )));
         }
-        // Whether the engine enabled pipelineStatisticsQuery is not known: not used. It says
-        // whether it enabled samplerAnisotropy (and the device must have it).
+        // Whether the engine enabled pipelineStatisticsQuery is not known: not used.
         chosen.pipeline_statistics = false;
         chosen.sampler_anisotropy &= sampler_anisotropy;
         // SAFETY: per this function's contract, the queue exists.
@@ -414,7 +413,6 @@ impl Device {
             }
         };
         let chosen_name = candidates[choice.index].name.clone();
-        let anisotropy = candidates[choice.index].sampler_anisotropy;
 
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.raw.clone(),
@@ -477,6 +475,7 @@ impl Device {
             functions: ash::ext::external_memory_host::Device::new(&instance.raw, &raw),
             alignment: host_alignment,
         });
+        let anisotropy = candidates.get(choice.index).is_some_and(|c| c.sampler_anisotropy);
         let info = DeviceInfo {
             name: chosen_name,
             device_type: properties.device_type,
@@ -491,7 +490,6 @@ impl Device {
             choice,
             candidates,
         };
-        let max_anisotropy = anisotropy.then_some(properties.limits.max_sampler_anisotropy);
         Ok(Arc::new(Device {
             instance,
             physical,
@@ -499,7 +497,7 @@ impl Device {
             queue,
             queue_family,
             info,
-            max_anisotropy,
+            max_anisotropy: anisotropy.then_some(properties.limits.max_sampler_anisotropy),
             multi_draw,
             host_import,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
