@@ -603,8 +603,9 @@ fn record_cut_outs<'a>(
     let maps = |recorder: &mut Recorder<'a>, index: usize| {
         let at = scene.draws.get(index).map_or(0, |d| d.maps);
         if bound != Some(at) {
-            let set = scene.textures.maps.get(at as usize).and_then(|(_, m)| m.set(filter));
-            let set = set.ok_or(Error::internal("a draw's texture maps are not uploaded"))?;
+            let maps = scene.textures.maps.get(at as usize);
+            let maps = maps.ok_or(Error::internal("a draw's texture maps are not uploaded"))?;
+            let set = maps.1.set(filter)?;
             recorder.bind_set_at(layout, 2, set);
             bound = Some(at);
         }

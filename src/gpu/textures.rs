@@ -1,17 +1,17 @@
 //! An upload's texture maps on the device: each texture image once (shared by every map that
-//! names it), and for each material's maps a descriptor set per filter (set `TEXTURE_SET` of
-//! the textured permutations: k_a's, k_d's, k_s's, alpha's and the cut-out's map, white
-//! where a material has none).
+//! names it), and for each material's maps a descriptor set per filter, made when a frame
+//! first binds it (set `TEXTURE_SET` of the textured permutations: k_a's, k_d's, k_s's,
+//! alpha's, the cut-out's and the normal map, white where a material has none).
 //! Each draw names its maps by index (`Draw::maps`); a frame in flight holds the maps it
 //! binds, so an update may let them go.
 
 use std::collections::HashMap;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use ash::vk;
 
 use super::interface::map_bindings;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::texture::{MaterialMaps, Texture, TextureFilter, Wrap, MAP_SLOTS};
 use crate::vulkan::descriptor::{DescriptorSet, DescriptorSetLayout, Resource};
 use crate::vulkan::device::Device;
@@ -22,25 +22,56 @@ pub(crate) const NO_MAPS: u32 = u32::MAX;
 
 /// One material's maps on the device.
 pub(crate) struct GpuMaps {
-    /// One set per `TextureFilter::ALL`.
-    pub sets: Vec<DescriptorSet>,
-    /// What the sets read, held while they may be bound.
-    _images: Vec<Arc<SampledImage>>,
-    _samplers: Arc<Samplers>,
+    /// One set per `TextureFilter::ALL`, made the first time a frame binds it (a render uses
+    /// one filter; seven sets, each with its pool, for every material would be made for none).
+    sets: [OnceLock<DescriptorSet>; TextureFilter::ALL.len()],
+    /// What the sets read, each with its wrap mode (an index into `ADDRESS_MODES`), held while
+    /// they may be bound.
+    reads: Vec<(Arc<SampledImage>, usize)>,
+    layout: Arc<DescriptorSetLayout>,
+    samplers: Arc<Samplers>,
+    device: Arc<Device>,
 }
 
 impl GpuMaps {
-    /// The set for `filter`.
-    pub fn set(&self, filter: TextureFilter) -> Option<&DescriptorSet> {
+    /// The set for `filter`, made now where no frame has bound it yet.
+    pub fn set(&self, filter: TextureFilter) -> Result<&DescriptorSet> {
         let at = TextureFilter::ALL.iter().position(|&f| f == filter).unwrap_or(0);
-        self.sets.get(at)
+        let slot = self.sets.get(at).ok_or(Error::internal("a texture filter without a set"))?;
+        if let Some(set) = slot.get() {
+            return Ok(set);
+        }
+        let sampler = match (filter, filter.anisotropy()) {
+            (_, Some(most)) => SamplerFilter::Anisotropic(most),
+            (TextureFilter::Nearest, _) => SamplerFilter::Nearest,
+            (TextureFilter::Bilinear, _) => SamplerFilter::Linear,
+            _ => SamplerFilter::LinearMipmaps,
+        };
+        let resources: Vec<(u32, Resource)> = self
+            .reads
+            .iter()
+            .enumerate()
+            .map(|(binding, (image, mode))| {
+                (
+                    binding as u32,
+                    Resource::SampledImage {
+                        view: image.image.view,
+                        sampler: self.samplers.get(sampler, *mode),
+                        layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                    },
+                )
+            })
+            .collect();
+        let set = DescriptorSet::new(&self.device, &self.layout, &resources)?;
+        // (Made twice at once, the second is dropped unused.)
+        Ok(slot.get_or_init(|| set))
     }
 }
 
 /// The texture images and material maps of an upload.
 pub(crate) struct TextureStore {
     device: Arc<Device>,
-    layout: Option<DescriptorSetLayout>,
+    layout: Option<Arc<DescriptorSetLayout>>,
     samplers: Option<Arc<Samplers>>,
     /// Each texture's image, by the texture's address (the Arc held beside it keeps that
     /// address the texture's).
@@ -118,7 +149,7 @@ impl TextureStore {
     /// The sets of `maps` (white for every map it lacks, and for None).
     fn build(&mut self, maps: Option<&MaterialMaps>) -> Result<GpuMaps> {
         if self.layout.is_none() {
-            self.layout = Some(DescriptorSetLayout::new(&self.device, &map_bindings())?);
+            self.layout = Some(Arc::new(DescriptorSetLayout::new(&self.device, &map_bindings())?));
         }
         let samplers = match &self.samplers {
             Some(s) => s.clone(),
@@ -129,7 +160,6 @@ impl TextureStore {
             }
         };
         let white = self.white()?;
-        let mut images = Vec::new();
         let mut reads: Vec<(Arc<SampledImage>, usize)> = Vec::new();
         for map in maps.map_or([None; MAP_SLOTS], |m| m.each()) {
             let read = match map {
@@ -139,37 +169,18 @@ impl TextureStore {
                 }
                 None => (white.clone(), 0),
             };
-            images.push(read.0.clone());
             reads.push(read);
         }
         let Some(layout) = &self.layout else {
-            return Err(crate::error::Error::internal("the maps' set layout is missing"));
+            return Err(Error::internal("the maps' set layout is missing"));
         };
-        let mut sets = Vec::with_capacity(TextureFilter::ALL.len());
-        for filter in TextureFilter::ALL {
-            let filter = match (filter, filter.anisotropy()) {
-                (_, Some(most)) => SamplerFilter::Anisotropic(most),
-                (TextureFilter::Nearest, _) => SamplerFilter::Nearest,
-                (TextureFilter::Bilinear, _) => SamplerFilter::Linear,
-                _ => SamplerFilter::LinearMipmaps,
-            };
-            let resources: Vec<(u32, Resource)> = reads
-                .iter()
-                .enumerate()
-                .map(|(binding, (image, mode))| {
-                    (
-                        binding as u32,
-                        Resource::SampledImage {
-                            view: image.image.view,
-                            sampler: samplers.get(filter, *mode),
-                            layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                        },
-                    )
-                })
-                .collect();
-            sets.push(DescriptorSet::new(&self.device, layout, &resources)?);
-        }
-        Ok(GpuMaps { sets, _images: images, _samplers: samplers })
+        Ok(GpuMaps {
+            sets: Default::default(),
+            reads,
+            layout: layout.clone(),
+            samplers,
+            device: self.device.clone(),
+        })
     }
 
     /// The normal map's x and y factor of the draws of maps `index` (0 without a normal map:

@@ -80,8 +80,9 @@ pub(super) fn draw_scene<'a>(
             // A draw without maps reads the white ones (index 0).
             let at = if maps == NO_MAPS { 0 } else { maps };
             if bound_maps != Some(at) {
-                let set = scene.textures.maps.get(at as usize).and_then(|(_, m)| m.set(filter));
-                let set = set.ok_or(Error::internal("a draw's texture maps are not uploaded"))?;
+                let maps = scene.textures.maps.get(at as usize);
+                let maps = maps.ok_or(Error::internal("a draw's texture maps are not uploaded"))?;
+                let set = maps.1.set(filter)?;
                 recorder.bind_set_at(layout, if shadowed { 2 } else { 1 }, set);
                 bound_maps = Some(at);
             }
