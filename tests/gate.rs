@@ -82,9 +82,8 @@ fn ratios(dir: &Path) -> Vec<(f64, f64, f64, bool)> {
 fn the_ab_gate_passes_the_same_binary_and_fails_a_slower_one() {
     let dir = scratch("gate-ab");
     let same = ab(&dir.join("same"), None);
-    assert!(same.status.success(), "{}", stderr(&same));
-    let rows = ratios(&dir.join("same"));
-    assert_eq!(rows.len(), 2);
+    assert!(same.status.success() || same.status.code() == Some(1), "{}", stderr(&same));
+    assert_eq!(ratios(&dir.join("same")).len(), 2);
     // Each row says what ran: the candidate's machine and commit, the reference's commit.
     let records = parse(&std::fs::read_to_string(dir.join("same/against.csv")).unwrap());
     let at = |name: &str| records[0].iter().position(|h| h == name).expect(name);
@@ -95,19 +94,35 @@ fn the_ab_gate_passes_the_same_binary_and_fails_a_slower_one() {
         }
         assert_eq!(row[at("commit")], row[at("reference_commit")], "{row:?}");
     }
-    for (ratio, low, high, slower) in &rows {
-        assert!(low <= ratio && ratio <= high && !slower, "{rows:?}");
-        assert!(*low <= 1.1, "{rows:?}");
-    }
+    // The verdicts, in one of three fresh tries each: CI has seen the processes of one run
+    // differ by half beside the suite's other renders, which moved a slowed run's ratio to 1.33.
+    // A gate that flags the same binary, or does not compare, or compares the wrong way, or
+    // reports a ratio other than the frames', fails all three.
+    one_of_three("the same binary did not pass the gate", |k| {
+        let out = if k == 0 { dir.join("same") } else { dir.join(format!("same-{k}")) };
+        let run = if k == 0 { same.clone() } else { ab(&out, None) };
+        let rows = ratios(&out);
+        let passed = rows.iter().all(|&(ratio, low, high, slower)| {
+            low <= ratio && ratio <= high && !slower && low <= 1.1
+        });
+        match run.status.success() && passed {
+            true => Ok(()),
+            false => Err(format!("{:?} {rows:?}\n{}", run.status.code(), stderr(&run))),
+        }
+    });
     // The candidate's frames take twice as long: every point is caught, its ratio near 2.
-    let slowed = ab(&dir.join("slowed"), Some("2"));
-    assert_eq!(slowed.status.code(), Some(1), "{}", stderr(&slowed));
-    let rows = ratios(&dir.join("slowed"));
-    assert!(rows.iter().all(|r| r.3 && r.1 > 1.1 && (1.4..3.0).contains(&r.0)), "{rows:?}");
-    assert_eq!(
-        stderr(&slowed).lines().filter(|l| l.starts_with("slower: sphere_phong")).count(),
-        2
-    );
+    one_of_three("a run twice as slow was not caught at about 2x", |k| {
+        let out = dir.join(format!("slowed-{k}"));
+        let slowed = ab(&out, Some("2"));
+        let rows = ratios(&out);
+        let named =
+            stderr(&slowed).lines().filter(|l| l.starts_with("slower: sphere_phong")).count();
+        let caught = rows.iter().all(|r| r.3 && r.1 > 1.1 && (1.4..3.0).contains(&r.0));
+        match slowed.status.code() == Some(1) && caught && named == 2 {
+            true => Ok(()),
+            false => Err(format!("{:?} {rows:?}\n{}", slowed.status.code(), stderr(&slowed))),
+        }
+    });
     // A reference that fails: one line naming it, and no folder of the runs left.
     let broken = vkshade()
         .args(["bench", assets().join("sphere_phong.toml").to_str().unwrap()])
@@ -121,7 +136,7 @@ fn the_ab_gate_passes_the_same_binary_and_fails_a_slower_one() {
     assert_eq!(std::fs::read_dir(dir.join("broken")).unwrap().count(), 0);
     // The runs' own folders are gone.
     let left: Vec<_> =
-        std::fs::read_dir(dir.join("slowed")).unwrap().map(|e| e.unwrap().file_name()).collect();
+        std::fs::read_dir(dir.join("slowed-0")).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(left, ["against.csv"], "{left:?}");
 }
 
