@@ -20,6 +20,21 @@ pub const MAX_CACHE_BYTES: u64 = 256 << 20;
 /// The bytes of the regular file at `path`, at most `limit` of them; `what` names the kind of
 /// file in the errors ("scene", "mesh"...).
 pub fn read_regular(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>> {
+    let (file, len) = open_regular(path, limit, what)?;
+    let mut bytes = Vec::with_capacity(len as usize);
+    file.take(limit + 1).read_to_end(&mut bytes).map_err(|e| Error::io(path, e))?;
+    if bytes.len() as u64 > limit {
+        return Err(Error::input(
+            path.display().to_string(),
+            format!("grew beyond what a {what} may be ({limit} bytes) while it was read"),
+        ));
+    }
+    Ok(bytes)
+}
+
+/// The regular file at `path` opened for reading, and its size, checked as `read_regular`
+/// checks it (for a reader that reads it a block at a time, and stops after `limit` bytes).
+pub fn open_regular(path: &Path, limit: u64, what: &str) -> Result<(std::fs::File, u64)> {
     let not_regular = || {
         Error::input(
             path.display().to_string(),
@@ -46,15 +61,7 @@ pub fn read_regular(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>> {
             format!("{} bytes is larger than a {what} may be ({limit} bytes)", metadata.len()),
         ));
     }
-    let mut bytes = Vec::with_capacity(metadata.len() as usize);
-    file.take(limit + 1).read_to_end(&mut bytes).map_err(|e| Error::io(path, e))?;
-    if bytes.len() as u64 > limit {
-        return Err(Error::input(
-            path.display().to_string(),
-            format!("grew beyond what a {what} may be ({limit} bytes) while it was read"),
-        ));
-    }
-    Ok(bytes)
+    Ok((file, metadata.len()))
 }
 
 #[cfg(test)]

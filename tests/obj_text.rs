@@ -179,7 +179,9 @@ fn agree(obj: &Obj) -> Result<(), TestCaseError> {
     let want = expected(obj);
     prop_assert_eq!(topology.triangles.len(), want.len(), "{}", text);
     // What the memory budget counts without reading the file as a mesh.
-    let counted = vkshade::model::mesh::count_obj_triangles(text.as_bytes());
+    let counted =
+        vkshade::model::mesh::obj_summary_of_bytes(text.as_bytes(), Path::new("random.obj"))
+            .triangles;
     prop_assert_eq!(counted, want.len() as u64, "{}", text);
     for (t, (corners, normal)) in want.iter().enumerate() {
         for (k, corner) in corners.iter().enumerate() {

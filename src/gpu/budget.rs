@@ -208,12 +208,11 @@ impl MemoryEstimate {
                     ("a built mesh".to_string(), mesh.triangle_count() as u64, 0)
                 }
                 Geometry::Mesh(path) => {
-                    let bytes =
-                        crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;
-                    let triangles = crate::model::mesh::count_obj_triangles(&bytes);
-                    colored |= crate::model::mesh::obj_has_colors(&bytes);
+                    let summary = crate::model::mesh::obj_summary(path)?;
+                    let triangles = summary.triangles;
+                    colored |= summary.colors;
                     if object.use_file_materials {
-                        let maps = crate::model::mesh::obj_texture_files(&bytes, path);
+                        let maps = summary.map_files();
                         sampled |= !maps.files.is_empty();
                         normal_mapped |= maps.normal_mapped;
                         for file in maps.files {
@@ -225,7 +224,8 @@ impl MemoryEstimate {
                             }
                         }
                     }
-                    let reading = (bytes.len() as u64)
+                    let reading = summary
+                        .bytes
                         .saturating_mul(OBJ_TEXT_COPIES)
                         .saturating_add(triangles.saturating_mul(OBJ_BYTES_PER_TRIANGLE));
                     (path.display().to_string(), triangles, reading)

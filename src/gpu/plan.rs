@@ -243,7 +243,7 @@ impl RenderPlan {
     /// surfaces and, for a single convex shape, no depth buffer. `triangles`, where known (a
     /// mesh file's from its face lines), sets flat's evaluation and Phong's terms; without
     /// them a scene with a mesh file gets no guess for flat (None) and a dense mesh's for
-    /// Phong. `file_colors`: some mesh file has vertex colours (`obj_has_colors`, known to a
+    /// Phong. `file_colors`: some mesh file has vertex colours (`ObjSummary::colors`, known to a
     /// caller that read the files for the budget); a mesh built in code says its own.
     pub fn ahead(
         caps: &DeviceCaps,

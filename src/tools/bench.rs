@@ -428,10 +428,8 @@ fn textured(scene: &Scene) -> bool {
         o.maps.is_some()
             || match &o.geometry {
                 Geometry::Mesh(path) if o.use_file_materials => {
-                    crate::files::read_regular(path, crate::files::MAX_MESH_BYTES, "mesh")
-                        .is_ok_and(|b| {
-                            !crate::model::mesh::obj_texture_files(&b, path).files.is_empty()
-                        })
+                    crate::model::mesh::obj_summary(path)
+                        .is_ok_and(|s| !s.map_files().files.is_empty())
                 }
                 _ => false,
             }

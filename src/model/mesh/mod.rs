@@ -10,6 +10,7 @@ mod normals;
 mod obj;
 mod obj_fast;
 mod obj_lines;
+mod obj_summary;
 mod order;
 mod shape_uvs;
 mod shapes;
@@ -23,9 +24,9 @@ pub use normals::{
     corner_angles, face_normal, flat_corner_normals, smooth_corner_normals,
     smooth_corner_normals_weighted,
 };
-pub use obj::{
-    count_triangles as count_obj_triangles, has_colors as obj_has_colors, parse as parse_obj,
-    texture_files as obj_texture_files,
+pub use obj::parse as parse_obj;
+pub use obj_summary::{
+    summary as obj_summary, summary_of_bytes as obj_summary_of_bytes, ObjSummary,
 };
 pub use shapes::{sphere_implicit_normal, sphere_parametric_normal};
 

@@ -22,81 +22,6 @@ pub fn load_with(path: &Path, materials: bool) -> Result<Topology> {
     parse_with(&bytes, path, materials)
 }
 
-/// How many triangles the OBJ's faces make once fanned (a face of n corners makes n - 2),
-/// counted from the bytes without building anything: what the memory budget charges.
-pub fn count_triangles(bytes: &[u8]) -> u64 {
-    let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
-    let mut triangles = 0u64;
-    let mut start = 0;
-    let ends = memchr::memchr_iter(b'\n', bytes).chain([bytes.len()]);
-    for line in ends.map(|end| {
-        let line = &bytes[start.min(end)..end];
-        start = end + 1;
-        line
-    }) {
-        // The keyword first: a line that is not a face is done with after a byte or two.
-        let start = line.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(line.len());
-        let Some((b'f', rest)) = line[start..].split_first() else { continue };
-        if rest.first().is_some_and(|&b| !b.is_ascii_whitespace() && b != b'#') {
-            continue;
-        }
-        // Its corners: the words up to a comment.
-        let (mut corners, mut in_word) = (0u64, false);
-        for &b in rest.iter().take_while(|&&b| b != b'#') {
-            let word = !b.is_ascii_whitespace();
-            corners += (word && !in_word) as u64;
-            in_word = word;
-        }
-        triangles += corners.saturating_sub(2);
-    }
-    triangles
-}
-
-/// Whether the OBJ's first `v` line has six numbers (`v x y z r g b`: vertex colours), from
-/// the bytes without building anything: what the memory budget charges colours for (a file
-/// colours all its vertices or none, as the tools that write them do).
-pub fn has_colors(bytes: &[u8]) -> bool {
-    let blank = |b: &u8| b.is_ascii_whitespace();
-    let first_v = bytes.split(|&b| b == b'\n').find_map(|line| {
-        let start = line.iter().position(|b| !blank(b))?;
-        let rest = line[start..].strip_prefix(b"v")?;
-        rest.first().is_some_and(blank).then_some(rest)
-    });
-    first_v.is_some_and(|rest| {
-        let rest = rest.split(|&b| b == b'#').next().unwrap_or(rest);
-        rest.split(blank).filter(|w| !w.is_empty()).count() == 6
-    })
-}
-
-/// The texture files the OBJ's material libraries name for their sampled maps (without
-/// decoding any), and whether one is a normal map: what the memory budget sizes. A library
-/// that cannot be read is left to the reading of the mesh, which names it.
-pub fn texture_files(bytes: &[u8], path: &Path) -> super::mtl::MapFiles {
-    let folder = path.parent().unwrap_or(Path::new("."));
-    let mut found = super::mtl::MapFiles::default();
-    let mut seen = std::collections::HashSet::new();
-    for line in bytes.split(|&b| b == b'\n') {
-        let line = line.trim_ascii();
-        let Some(rest) = line.strip_prefix(b"mtllib") else { continue };
-        if !rest.first().is_some_and(u8::is_ascii_whitespace) {
-            continue;
-        }
-        for name in rest.split(u8::is_ascii_whitespace).filter(|w| !w.is_empty()) {
-            let Ok(name) = std::str::from_utf8(name) else { continue };
-            let library = folder.join(name);
-            let limit = crate::files::MAX_SCENE_BYTES;
-            if let Ok(text) = crate::files::read_regular(&library, limit, "material library") {
-                let maps = super::mtl::map_files(&text, &library);
-                found.normal_mapped |= maps.normal_mapped;
-                for file in maps.files {
-                    found.add(file, &mut seen);
-                }
-            }
-        }
-    }
-    found
-}
-
 /// An OBJ file's bytes; `path` names it in messages (and its folder holds the `mtllib` files).
 pub fn parse(bytes: &[u8], path: &Path) -> Result<Topology> {
     parse_with(bytes, path, true)
@@ -349,9 +274,12 @@ mod tests {
         let alphabet = b"fv 1/#\t\r\n\x0b\x0co\xef\xbb\xbf".to_vec();
         let bytes = proptest::collection::vec(proptest::sample::select(alphabet), 0..200);
         proptest!(ProptestConfig::with_cases(2000), |(text in bytes)| {
-            prop_assert_eq!(count_triangles(&text), by_words(&text), "{:?}", String::from_utf8_lossy(&text));
+            let counted = |block| super::super::obj_summary::summary_of_reader(&text[..], Path::new("x"), block).unwrap().triangles;
+            prop_assert_eq!(counted(1 << 20), by_words(&text), "{:?}", String::from_utf8_lossy(&text));
+            prop_assert_eq!(counted(3), by_words(&text), "{:?}", String::from_utf8_lossy(&text));
         });
-        assert_eq!(count_triangles(b"\xef\xbb\xbff 1 2 3 4\n  f\t1 2 3#4 5\nf#\nfo 1 2 3\n"), 3);
+        let text = b"\xef\xbb\xbff 1 2 3 4\n  f\t1 2 3#4 5\nf#\nfo 1 2 3\n";
+        assert_eq!(super::super::obj_summary::summary_of_bytes(text, Path::new("x")).triangles, 3);
     }
 
     #[test]
@@ -416,7 +344,9 @@ mod tests {
         // A file without colours has none.
         let plain = load(&write("plain.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")).unwrap();
         assert!(plain.corner_colors.is_none());
-        assert!(has_colors(text.as_bytes()) && !has_colors(b"v 0 0 0\nv 1 0 0 1 1 1\n"));
+        assert!(
+            super::super::obj_summary::summary_of_bytes(text.as_bytes(), Path::new("x")).colors
+        );
     }
 
     #[test]

@@ -1,0 +1,250 @@
+//! What the memory budget needs of an OBJ before it is read as a mesh: the triangles its faces
+//! make once fanned, whether its vertices have colours, the texture files its material
+//! libraries name. One pass over the file through a buffer of a fixed size: the budget holds
+//! no copy of the file (the mesh's reading makes the one copy it counts) and touches no fresh
+//! page for it.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use super::mtl::MapFiles;
+use crate::error::{Error, Result};
+
+/// An OBJ file as the budget sees it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ObjSummary {
+    /// The file's size.
+    pub bytes: u64,
+    /// The triangles its faces make once fanned (a face of n corners makes n - 2).
+    pub triangles: u64,
+    /// Its first `v` line has six numbers (`v x y z r g b`: vertex colours; a file colours all
+    /// its vertices or none, as the tools that write them do).
+    pub colors: bool,
+    /// The `mtllib` files it names, relative to its folder, in the order named.
+    pub libraries: Vec<PathBuf>,
+}
+
+impl ObjSummary {
+    /// The texture files its material libraries name for their sampled maps (without decoding
+    /// any), and whether one is a normal map. A library that cannot be read is left to the
+    /// reading of the mesh, which names it.
+    pub fn map_files(&self) -> MapFiles {
+        let mut found = MapFiles::default();
+        let mut seen = std::collections::HashSet::new();
+        for library in &self.libraries {
+            let limit = crate::files::MAX_SCENE_BYTES;
+            if let Ok(text) = crate::files::read_regular(library, limit, "material library") {
+                let maps = super::mtl::map_files(&text, library);
+                found.normal_mapped |= maps.normal_mapped;
+                for file in maps.files {
+                    found.add(file, &mut seen);
+                }
+            }
+        }
+        found
+    }
+}
+
+/// The bytes read at a time: a few hundred read calls for a large mesh, and a buffer that
+/// stays in the cache.
+const BLOCK: usize = 1 << 20;
+
+/// The summary of the OBJ file at `path`, read as `files::read_regular` reads (a regular file,
+/// at most `MAX_MESH_BYTES`, the same errors) but a block at a time.
+pub fn summary(path: &Path) -> Result<ObjSummary> {
+    let (file, _) = crate::files::open_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;
+    summary_of_reader(file, path, BLOCK)
+}
+
+/// The summary of bytes in memory (`path` names their folder).
+pub fn summary_of_bytes(bytes: &[u8], path: &Path) -> ObjSummary {
+    let mut scan = Scan::default();
+    lines(bytes, &mut scan);
+    scan.finish(bytes.len() as u64, path)
+}
+
+/// `summary` of what `reader` gives, `block` bytes at a time: the same for any block size.
+pub(super) fn summary_of_reader(
+    mut reader: impl Read,
+    path: &Path,
+    block: usize,
+) -> Result<ObjSummary> {
+    let limit = crate::files::MAX_MESH_BYTES;
+    let mut buffer = vec![0u8; block.max(1)];
+    // The start of a line that runs past the block read so far.
+    let mut carry = Vec::new();
+    let mut scan = Scan::default();
+    let mut total = 0u64;
+    loop {
+        let n = match reader.read(&mut buffer) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(Error::io(path, e)),
+        };
+        total += n as u64;
+        if total > limit {
+            return Err(Error::input(
+                path.display().to_string(),
+                format!("grew beyond what a mesh may be ({limit} bytes) while it was read"),
+            ));
+        }
+        let block = &buffer[..n];
+        // Only the new bytes are searched: a long line costs its length once.
+        let Some(last) = memchr::memrchr(b'\n', block) else {
+            carry.extend_from_slice(block);
+            continue;
+        };
+        let mut whole = &block[..last + 1];
+        if !carry.is_empty() {
+            let end = memchr::memchr(b'\n', whole).unwrap_or(last);
+            carry.extend_from_slice(&whole[..end]);
+            scan.line(&carry);
+            carry.clear();
+            whole = &whole[end + 1..];
+        }
+        if let Some((_, complete)) = whole.split_last() {
+            lines(complete, &mut scan);
+        }
+        carry.extend_from_slice(&block[last + 1..]);
+    }
+    scan.line(&carry);
+    Ok(scan.finish(total, path))
+}
+
+/// Each line of `bytes` (split at `\n`, the last one without its end) into `scan`.
+fn lines(bytes: &[u8], scan: &mut Scan) {
+    let mut start = 0;
+    for end in memchr::memchr_iter(b'\n', bytes) {
+        scan.line(&bytes[start..end]);
+        start = end + 1;
+    }
+    scan.line(&bytes[start.min(bytes.len())..]);
+}
+
+/// The lines seen so far.
+#[derive(Default)]
+struct Scan {
+    /// Past the first line (whose byte-order mark is not part of it).
+    started: bool,
+    triangles: u64,
+    /// Whether the first `v` line had six numbers, once one was seen.
+    colors: Option<bool>,
+    libraries: Vec<Vec<u8>>,
+}
+
+impl Scan {
+    fn line(&mut self, line: &[u8]) {
+        let line = match std::mem::replace(&mut self.started, true) {
+            false => line.strip_prefix("\u{feff}".as_bytes()).unwrap_or(line),
+            true => line,
+        };
+        // The keyword first: most lines are done with after a byte or two.
+        let start = line.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(line.len());
+        let blank = |b: &u8| b.is_ascii_whitespace();
+        match line[start..].split_first() {
+            Some((b'f', rest)) => self.triangles += face_triangles(rest),
+            Some((b'v', rest)) if self.colors.is_none() && rest.first().is_some_and(blank) => {
+                let rest = rest.split(|&b| b == b'#').next().unwrap_or(rest);
+                self.colors = Some(rest.split(blank).filter(|w| !w.is_empty()).count() == 6);
+            }
+            Some((b'm', _)) => {
+                let Some(names) = line[start..].trim_ascii_end().strip_prefix(b"mtllib") else {
+                    return;
+                };
+                if names.first().is_some_and(blank) {
+                    let names = names.split(blank).filter(|w| !w.is_empty());
+                    self.libraries.extend(names.map(<[u8]>::to_vec));
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn finish(self, bytes: u64, path: &Path) -> ObjSummary {
+        let folder = path.parent().unwrap_or(Path::new("."));
+        let libraries = self
+            .libraries
+            .iter()
+            .filter_map(|name| std::str::from_utf8(name).ok())
+            .map(|name| folder.join(name))
+            .collect();
+        ObjSummary {
+            bytes,
+            triangles: self.triangles,
+            colors: self.colors.unwrap_or(false),
+            libraries,
+        }
+    }
+}
+
+/// The triangles of a face line, given what follows its `f` (none where the keyword goes on:
+/// `fo` is not a face).
+fn face_triangles(rest: &[u8]) -> u64 {
+    if rest.first().is_some_and(|&b| !b.is_ascii_whitespace() && b != b'#') {
+        return 0;
+    }
+    // Its corners: the words up to a comment.
+    let (mut corners, mut in_word) = (0u64, false);
+    for &b in rest.iter().take_while(|&&b| b != b'#') {
+        let word = !b.is_ascii_whitespace();
+        corners += (word && !in_word) as u64;
+        in_word = word;
+    }
+    corners.saturating_sub(2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Lines a summary reads, and some it must pass over, joined by `\n` or `\r\n`.
+    fn obj_text() -> impl Strategy<Value = Vec<u8>> {
+        let line = prop_oneof![
+            Just("f 1 2 3".to_string()),
+            Just("f 1/1 2/2 3/3 4/4 # four".to_string()),
+            Just("  f\t1 2 3 4 5".to_string()),
+            Just("fo 1 2 3".to_string()),
+            Just("f#".to_string()),
+            Just("v 0 0 0".to_string()),
+            Just("v 0 0 0 1 1 1".to_string()),
+            Just("mtllib a.mtl b.mtl".to_string()),
+            Just("mtllibx.mtl".to_string()),
+            Just("# mtllib c.mtl".to_string()),
+            Just(String::new()),
+            "[a-z0-9 /#\t]{0,40}",
+        ];
+        (proptest::collection::vec(line, 0..60), any::<bool>(), any::<bool>()).prop_map(
+            |(lines, crlf, bom)| {
+                let end = if crlf { "\r\n" } else { "\n" };
+                let text = format!("{}{}", if bom { "\u{feff}" } else { "" }, lines.join(end));
+                text.into_bytes()
+            },
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        /// Read a block at a time, whatever the block's size, the file gives what it gives whole.
+        #[test]
+        fn any_block_size_gives_the_whole_files_summary(text in obj_text(), block in 1usize..64) {
+            let path = Path::new("dir/x.obj");
+            let whole = summary_of_bytes(&text, path);
+            let blocks = summary_of_reader(&text[..], path, block).unwrap();
+            prop_assert_eq!(&blocks, &whole);
+            prop_assert_eq!(whole.bytes, text.len() as u64);
+        }
+    }
+
+    #[test]
+    fn faces_colours_and_libraries_are_counted_from_their_lines() {
+        let text = "\u{feff}v 0 0 0 1 1 1\nv 1 0 0\nmtllib a.mtl  b.mtl\r\n# mtllib no.mtl\nf 1 2 3 4\r\nfo 1 2 3\nf#1 2 3\n  f 1 2 3";
+        let s = summary_of_bytes(text.as_bytes(), Path::new("d/m.obj"));
+        assert_eq!(s.triangles, 3);
+        assert!(s.colors);
+        assert_eq!(s.libraries, [PathBuf::from("d/a.mtl"), PathBuf::from("d/b.mtl")]);
+        // Only the first v line says whether the file has colours.
+        assert!(!summary_of_bytes(b"v 0 0 0\nv 1 0 0 1 1 1\n", Path::new("m.obj")).colors);
+    }
+}
