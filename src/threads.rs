@@ -44,3 +44,51 @@ pub(crate) fn fill<T: Send>(out: &mut [T], min_run: usize, value: impl Fn(usize)
         }
     });
 }
+
+/// `fill` for two arrays of one length at once: `(a[i], b[i]) = value(i)` (what one
+/// computation gives two of, without an array of pairs to split afterwards).
+pub(crate) fn fill_pair<A: Send, B: Send>(
+    a: &mut [A],
+    b: &mut [B],
+    min_run: usize,
+    value: impl Fn(usize) -> (A, B) + Sync,
+) {
+    let len = a.len().min(b.len());
+    let threads = cpu_threads().min(len / min_run.max(1)).max(1);
+    let run = len.div_ceil(threads).max(1);
+    let value = &value;
+    let fill_run = move |k: usize, a: &mut [A], b: &mut [B]| {
+        for (i, (x, y)) in a.iter_mut().zip(b.iter_mut()).enumerate() {
+            (*x, *y) = value(k * run + i);
+        }
+    };
+    if threads == 1 {
+        fill_run(0, &mut a[..len], &mut b[..len]);
+        return;
+    }
+    std::thread::scope(|scope| {
+        for (k, (a, b)) in a[..len].chunks_mut(run).zip(b[..len].chunks_mut(run)).enumerate() {
+            scope.spawn(move || fill_run(k, a, b));
+        }
+    });
+}
+
+/// `values[i] = change(values[i])` for every i, in contiguous runs as `fill` makes them.
+pub(crate) fn map_in_place<T: Send + Copy>(
+    values: &mut [T],
+    min_run: usize,
+    change: impl Fn(T) -> T + Sync,
+) {
+    let threads = cpu_threads().min(values.len() / min_run.max(1)).max(1);
+    if threads == 1 {
+        values.iter_mut().for_each(|v| *v = change(*v));
+        return;
+    }
+    let run = values.len().div_ceil(threads);
+    let change = &change;
+    std::thread::scope(|scope| {
+        for part in values.chunks_mut(run) {
+            scope.spawn(move || part.iter_mut().for_each(|v| *v = change(*v)));
+        }
+    });
+}

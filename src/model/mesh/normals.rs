@@ -88,6 +88,60 @@ pub(crate) enum SmoothNormals {
     Vertices(Vec<DVec3>),
 }
 
+/// The triangles a thread takes at least.
+const RUN: usize = 1 << 14;
+
+/// Triangle t's face normal and its corners' weights.
+fn face_and_weights(
+    topology: &Topology,
+    t: usize,
+    weighting: NormalWeighting,
+) -> (DVec3, [f64; 3]) {
+    let [p0, p1, p2] = [0, 1, 2].map(|k| topology.corner(t, k));
+    let weights = match weighting {
+        NormalWeighting::Angle => corner_angles(p0, p1, p2),
+        NormalWeighting::Area => [0.5 * (p1 - p0).cross(p2 - p0).length(); 3],
+        NormalWeighting::Uniform => [1.0; 3],
+    };
+    (face_normal(p0, p1, p2), weights)
+}
+
+/// Each vertex's mean of all its faces (no crease), where every position is some triangle's
+/// corner and no mean is zero; None otherwise. The faces' normals and weights are made a block
+/// of triangles at a time (on every core) and added to their vertices' sums in triangle and
+/// corner order: the same sums, in the same order, as the corners' lists of `smooth_normals`
+/// give, without those lists or an array of a normal and three weights a triangle (for a
+/// million triangles, 80 MB of fresh pages whose faults cost more than the sums).
+fn vertex_means(topology: &Topology, weighting: NormalWeighting) -> Option<Vec<DVec3>> {
+    const BLOCK: usize = 1 << 16;
+    let (count, vertices) = (topology.triangles.len(), topology.positions.len());
+    let mut sums = vec![DVec3::ZERO; vertices];
+    let mut used = vec![false; vertices];
+    let size = BLOCK.min(count);
+    let (mut faces, mut weights) = (vec![DVec3::ZERO; size], vec![[0.0; 3]; size]);
+    for start in (0..count).step_by(BLOCK) {
+        let n = BLOCK.min(count - start);
+        crate::threads::fill_pair(&mut faces[..n], &mut weights[..n], RUN, |i| {
+            face_and_weights(topology, start + i, weighting)
+        });
+        for (i, triangle) in topology.triangles[start..start + n].iter().enumerate() {
+            for (k, &v) in triangle.iter().enumerate() {
+                if let (Some(sum), Some(used)) =
+                    (sums.get_mut(v as usize), used.get_mut(v as usize))
+                {
+                    *sum += weights[i][k] * faces[i];
+                    *used = true;
+                }
+            }
+        }
+    }
+    if !used.iter().all(|&u| u) {
+        return None;
+    }
+    crate::threads::map_in_place(&mut sums, RUN, unit_or_zero);
+    sums.iter().all(|&n| n != DVec3::ZERO).then_some(sums)
+}
+
 /// `smooth_corner_normals_weighted`, a normal each vertex where `per_vertex` allows it and the
 /// corners' normals are their vertices' (the same values: a mesh of one vertex a position
 /// needs no corner array three times the triangles' and no search for equal normals).
@@ -98,20 +152,18 @@ pub(crate) fn smooth_normals(
     per_vertex: bool,
 ) -> SmoothNormals {
     let count = topology.triangles.len();
+    let splitting = crease_angle < 180.0;
+    if per_vertex && !splitting {
+        if let Some(means) = vertex_means(topology, weighting) {
+            return SmoothNormals::Vertices(means);
+        }
+    }
     // Each face's normal and its corners' weights, on every core (a million faces' angles
     // are a million arc tangents).
-    const RUN: usize = 1 << 14;
-    let mut weighted = vec![(DVec3::ZERO, [0.0; 3]); count];
-    crate::threads::fill(&mut weighted, RUN, |t| {
-        let [p0, p1, p2] = [0, 1, 2].map(|k| topology.corner(t, k));
-        let weights = match weighting {
-            NormalWeighting::Angle => corner_angles(p0, p1, p2),
-            NormalWeighting::Area => [0.5 * (p1 - p0).cross(p2 - p0).length(); 3],
-            NormalWeighting::Uniform => [1.0; 3],
-        };
-        (face_normal(p0, p1, p2), weights)
+    let (mut faces, mut angles) = (vec![DVec3::ZERO; count], vec![[0.0; 3]; count]);
+    crate::threads::fill_pair(&mut faces, &mut angles, RUN, |t| {
+        face_and_weights(topology, t, weighting)
     });
-    let (faces, angles): (Vec<DVec3>, Vec<[f64; 3]>) = weighted.into_iter().unzip();
     // The corners around each vertex, as (triangle, corner) pairs, in triangle order: vertex
     // v's are `corners[first[v]..first[v + 1]]` (one array for all, not a list a vertex).
     let vertices = topology.positions.len();
@@ -137,7 +189,6 @@ pub(crate) fn smooth_normals(
     let around = |v: usize| &corners[first[v]..first[v + 1]];
     // Slightly below the cosine so that a dihedral angle equal to the crease stays smooth.
     let threshold = crease_angle.to_radians().cos() - 1e-9;
-    let splitting = crease_angle < 180.0;
     // Around a vertex of high valence the faces within the crease are summed through a tree
     // of cones (the same faces, added in the tree's order: equal to the direct sum to within
     // rounding); around the usual vertices, directly, face by face.
