@@ -61,64 +61,132 @@ fn from_lines(lines: Lines, path: &Path, read_materials: bool) -> Result<Topolog
     Ok(topology)
 }
 
+/// The vertices a shard of the weld's search takes, about: its table (4 bytes a slot, under
+/// half full) then fits in a core's second-level cache.
+const SHARD_VERTICES: usize = 1 << 15;
+
 /// The faces' vertices joined: a file may write one point twice (`-0.000000` and
 /// `0.000000`, a sphere's pole once per segment) and its `o`/`g` groups share vertices (a
 /// roof's slope and gable), so positions equal in value are one vertex, numbered in the order
 /// the faces first use them; vertices no face uses are left out.
 fn weld(lines: &Lines) -> Topology {
-    const UNSEEN: u32 = u32::MAX;
-    let mut remap = vec![UNSEEN; lines.positions.len()];
-    // The welded positions' bits, found through a table of their indices (open addressing,
-    // at most half full): a quarter of a general map's memory, which a dense OBJ touches
-    // for the first time here.
-    let mut keys: Vec<[u32; 3]> = Vec::with_capacity(lines.positions.len());
-    let mut positions = Vec::with_capacity(lines.positions.len());
-    let size = (2 * lines.positions.len()).next_power_of_two().max(16);
-    let mut table = vec![UNSEEN; size];
-    let count: usize = lines.triangles.iter().map(Vec::len).sum();
-    let mut triangles = Vec::with_capacity(count);
-    for chunk in &lines.triangles {
-        for triangle in chunk {
-            let mut welded = [0u32; 3];
-            for (out, &raw) in welded.iter_mut().zip(triangle) {
-                let slot = &mut remap[raw as usize];
-                if *slot == UNSEEN {
-                    let p = lines.positions[raw as usize];
-                    // Adding +0.0 turns -0.0 into +0.0 and changes nothing else.
-                    let key = p.map(|v| (v + 0.0).to_bits());
-                    *slot = find_or_add(&mut table, &mut keys, key);
-                    // The first point of a value is the one kept (`-0.0` where it came first).
-                    if *slot as usize == positions.len() {
-                        positions.push(DVec3::new(p[0].into(), p[1].into(), p[2].into()));
-                    }
-                }
-                *out = *slot;
-            }
-            triangles.push(welded);
-        }
-    }
-    Topology { positions, triangles, ..Topology::default() }
+    weld_in(lines, SHARD_VERTICES)
 }
 
-/// The index of `key` in `keys`, added where it is not there; `table` (a power of two long,
-/// under half full) holds the indices by the key's hash, `u32::MAX` where empty.
-fn find_or_add(table: &mut [u32], keys: &mut Vec<[u32; 3]>, key: [u32; 3]) -> u32 {
-    let mask = table.len() - 1;
-    let hash = key
-        .iter()
-        .fold(0u64, |h, &k| (h.rotate_left(5) ^ u64::from(k)).wrapping_mul(0x517c_c1b7_2722_0a95));
-    let mut at = (hash >> 32) as usize & mask;
-    loop {
-        match table[at] {
-            u32::MAX => {
-                table[at] = keys.len() as u32;
-                keys.push(key);
-                return table[at];
-            }
-            index if keys[index as usize] == key => return index,
-            _ => at = (at + 1) & mask,
+/// `weld` with shards of about `per_shard` vertices (the same topology for any size).
+fn weld_in(lines: &Lines, per_shard: usize) -> Topology {
+    const UNSEEN: u32 = u32::MAX;
+    // Used by a face, not yet numbered (a file of at most 2 GiB has fewer than 2^31 vertices).
+    const USED: u32 = u32::MAX - 1;
+    let mut remap = vec![UNSEEN; lines.positions.len()];
+    // The vertex lines in the order the faces first use them: their ranks.
+    let mut first_use = Vec::with_capacity(lines.positions.len());
+    for &raw in lines.triangles.iter().flatten().flatten() {
+        let slot = &mut remap[raw as usize];
+        if *slot == UNSEEN {
+            *slot = USED;
+            first_use.push(raw);
         }
     }
+    // Adding +0.0 turns -0.0 into +0.0 and changes nothing else.
+    let key_of = |raw: u32| lines.positions[raw as usize].map(|v| (v + 0.0).to_bits());
+    // Each rank whose value an earlier rank has, with that rank: the values split among the
+    // threads by their hash, each thread's found through a table of its ranks (open
+    // addressing, under half full). A table larger than the caches costs a miss a vertex;
+    // the threads take theirs side by side.
+    // The hash is keyed afresh in each process (SipHash): a file whose coordinates were chosen
+    // to collide in a fixed hash would make the search quadratic in its vertices.
+    let keyed = std::collections::hash_map::RandomState::new();
+    let mut hashes = vec![0u64; first_use.len()];
+    crate::threads::fill(&mut hashes, 1 << 14, |rank| {
+        std::hash::BuildHasher::hash_one(&keyed, key_of(first_use[rank]))
+    });
+    // The ranks in shards by their hash, a shard's table small enough for a core's cache
+    // (a table of all the vertices costs a memory miss a vertex), each shard's ranks in
+    // rank order; the shards on every core.
+    let shards = (first_use.len() / per_shard.max(1)).next_power_of_two().max(1);
+    let shard_of = |h: u64| (h as usize) & (shards - 1);
+    let mut starts = vec![0usize; shards + 1];
+    for &h in &hashes {
+        starts[shard_of(h) + 1] += 1;
+    }
+    for k in 0..shards {
+        starts[k + 1] += starts[k];
+    }
+    let mut next = starts.clone();
+    let mut by_shard = vec![0u32; first_use.len()];
+    for (rank, &h) in hashes.iter().enumerate() {
+        let at = &mut next[shard_of(h)];
+        by_shard[*at] = rank as u32;
+        *at += 1;
+    }
+    let mut earlier = vec![Vec::new(); shards];
+    let find = |shard: usize| {
+        let mine = &by_shard[starts[shard]..starts[shard + 1]];
+        let size = (2 * mine.len()).next_power_of_two().max(16);
+        let (mut table, mask) = (vec![UNSEEN; size], size - 1);
+        let mut found = Vec::new();
+        for &rank in mine {
+            let key = key_of(first_use[rank as usize]);
+            let mut at = (hashes[rank as usize] >> 32) as usize & mask;
+            loop {
+                match table[at] {
+                    UNSEEN => {
+                        table[at] = rank;
+                        break;
+                    }
+                    other if key_of(first_use[other as usize]) == key => {
+                        found.push((rank, other));
+                        break;
+                    }
+                    _ => at = (at + 1) & mask,
+                }
+            }
+        }
+        found
+    };
+    crate::threads::fill(&mut earlier, 1, find);
+    let mut first_of = vec![UNSEEN; first_use.len()];
+    for &(rank, other) in earlier.iter().flatten() {
+        first_of[rank as usize] = other;
+    }
+    // Numbered by rank: a new value gets the next index (its first point is the one kept,
+    // `-0.0` where it came first), a repeated one its first rank's.
+    let mut kept = Vec::new();
+    for (rank, &raw) in first_use.iter().enumerate() {
+        remap[raw as usize] = match first_of[rank] {
+            UNSEEN => {
+                kept.push(raw);
+                (kept.len() - 1) as u32
+            }
+            other => remap[first_use[other as usize] as usize],
+        };
+    }
+    let mut positions = vec![DVec3::ZERO; kept.len()];
+    crate::threads::fill(&mut positions, 1 << 14, |i| {
+        let p = lines.positions[kept[i] as usize];
+        DVec3::new(p[0].into(), p[1].into(), p[2].into())
+    });
+    let count: usize = lines.triangles.iter().map(Vec::len).sum();
+    let mut triangles = vec![[0u32; 3]; count];
+    let mut parts = Vec::with_capacity(lines.triangles.len());
+    let mut rest = triangles.as_mut_slice();
+    for chunk in &lines.triangles {
+        let (part, after) = rest.split_at_mut(chunk.len());
+        parts.push((part, chunk));
+        rest = after;
+    }
+    std::thread::scope(|scope| {
+        for (part, chunk) in parts {
+            let remap = &remap;
+            scope.spawn(move || {
+                for (out, t) in part.iter_mut().zip(chunk) {
+                    *out = t.map(|raw| remap[raw as usize]);
+                }
+            });
+        }
+    });
+    Topology { positions, triangles, ..Topology::default() }
 }
 
 /// Each triangle's corners' normals from the file, of unit length (zero where a normal is too
@@ -380,5 +448,36 @@ mod tests {
         assert!(load(&binary).unwrap_err().to_string().contains("not UTF-8"));
         let missing = load(Path::new("/nonexistent/none.obj")).unwrap_err().to_string();
         assert!(missing.starts_with("/nonexistent/none.obj: "), "{missing}");
+    }
+
+    /// Welded in shards of 4 vertices or in one, a mesh of many repeated values (zeros of
+    /// both signs among them) is the same: the same points to the bit, kept where each value
+    /// came first, and the same triangles.
+    #[test]
+    fn the_weld_is_the_same_in_any_number_of_shards() {
+        let values = ["0", "-0", "1", "0.5", "-0.25", "2"];
+        let mut text = String::new();
+        let mut state = 7u64;
+        let mut next = |n: usize| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) as usize % n
+        };
+        for _ in 0..3000 {
+            let [x, y, z] = [0; 3].map(|_| values[next(values.len())]);
+            text += &format!("v {x} {y} {z}\n");
+        }
+        for _ in 0..4000 {
+            let [a, b, c] = [0; 3].map(|_| 1 + next(3000));
+            text += &format!("f {a} {b} {c}\n");
+        }
+        let lines = super::super::obj_lines::read(&text, Path::new("repeats.obj")).unwrap();
+        let (one, many) = (weld_in(&lines, usize::MAX), weld_in(&lines, 4));
+        let bits = |t: &Topology| -> Vec<[u64; 3]> {
+            t.positions.iter().map(|p| p.to_array().map(f64::to_bits)).collect()
+        };
+        // Five values a coordinate once the zeros are one: at most 125 points, nearly all used.
+        assert!(one.positions.len() <= 125 && one.positions.len() > 100, "{}", one.positions.len());
+        assert_eq!(bits(&one), bits(&many));
+        assert_eq!(one.triangles, many.triangles);
     }
 }
