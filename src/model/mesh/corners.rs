@@ -5,7 +5,7 @@
 use glam::DVec3;
 use std::collections::HashMap;
 
-use super::{FastHash, Mesh, Topology};
+use super::{Mesh, Topology};
 
 impl Mesh {
     /// One vertex per distinct (position, normal) pair, with colour and texture coordinate
@@ -19,7 +19,7 @@ impl Mesh {
         // position costs more than `CHAIN` comparisons a corner.
         const NONE: u32 = u32::MAX;
         const CHAIN: usize = 8;
-        let mut overflow: HashMap<(u32, [u32; 8]), u32, FastHash> = HashMap::default();
+        let mut overflow: HashMap<(u32, [u32; 8]), u32> = HashMap::new();
         let corners = 3 * topology.triangles.len();
         let colors = topology.corner_colors.as_deref();
         let uvs = topology.corner_uvs.as_deref();

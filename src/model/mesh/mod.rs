@@ -375,8 +375,10 @@ pub fn mesh_with_normals_weighted(
     mesh
 }
 
-/// A fast, non-cryptographic hasher for the geometry's own keys (positions' bits), which no
-/// adversary chooses to collide: the Fx hash (a rotate, a xor and a multiply per word).
+/// A fast, non-cryptographic hasher for the procedural shapes' own keys (positions' bits,
+/// which come from their parameters' sines and cosines): the Fx hash (a rotate, a xor and a
+/// multiply per word). Keys a file gives are hashed with a per-process key instead
+/// (`RandomState`): a fixed hash lets a file collide on purpose.
 #[derive(Clone, Copy, Default)]
 pub(crate) struct FxHasher(u64);
 

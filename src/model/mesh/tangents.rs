@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use super::{FastHash, Mesh};
+use super::Mesh;
 use crate::error::{Error, Result};
 
 /// The mesh as MikkTSpace reads it, and a tangent per corner as it writes them.
@@ -85,7 +85,7 @@ impl Mesh {
         let per_corner = corners.tangents;
         const UNSET: u32 = u32::MAX;
         let mut tangents = vec![[f32::from_bits(UNSET); 4]; self.positions.len()];
-        let mut copies: HashMap<(u32, [u32; 4]), u32, FastHash> = HashMap::default();
+        let mut copies: HashMap<(u32, [u32; 4]), u32> = HashMap::new();
         for (corner, tangent) in per_corner.iter().enumerate() {
             let vertex = self.indices[corner];
             let v = vertex as usize;
