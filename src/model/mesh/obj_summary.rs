@@ -52,8 +52,143 @@ const BLOCK: usize = 1 << 20;
 /// The summary of the OBJ file at `path`, read as `files::read_regular` reads (a regular file,
 /// at most `MAX_MESH_BYTES`, the same errors) but a block at a time.
 pub fn summary(path: &Path) -> Result<ObjSummary> {
-    let (file, _) = crate::files::open_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;
-    summary_of_reader(file, path, BLOCK)
+    let (file, len) = crate::files::open_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;
+    // The budget runs before anything else is started: a large file's parts on every core.
+    let parts = crate::threads::cpu_threads().min((len / PART_BYTES) as usize);
+    match parts {
+        0 | 1 => summary_of_reader(file, path, BLOCK),
+        _ => summary_in_parts(&file, len, parts, path, BLOCK),
+    }
+}
+
+/// A part of a file scanned on its own thread takes at least this many bytes.
+const PART_BYTES: u64 = 8 << 20;
+
+/// Reading at an offset, as `pread` does (a file; bytes in memory for the tests).
+pub(super) trait ReadAt: Sync {
+    fn read_at(&self, buf: &mut [u8], offset: u64) -> std::io::Result<usize>;
+}
+
+impl ReadAt for std::fs::File {
+    fn read_at(&self, buf: &mut [u8], offset: u64) -> std::io::Result<usize> {
+        std::os::unix::fs::FileExt::read_at(self, buf, offset)
+    }
+}
+
+impl ReadAt for [u8] {
+    fn read_at(&self, buf: &mut [u8], offset: u64) -> std::io::Result<usize> {
+        let rest = self.get(offset as usize..).unwrap_or_default();
+        let n = rest.len().min(buf.len());
+        buf[..n].copy_from_slice(&rest[..n]);
+        Ok(n)
+    }
+}
+
+/// `summary` of a source of `len` bytes in `parts` parts on as many threads, each scanning the
+/// lines that start in it (the last one reads on to the end, however far the file has grown
+/// since it was opened): the same summary as one scan.
+pub(super) fn summary_in_parts(
+    source: &(impl ReadAt + ?Sized),
+    len: u64,
+    parts: usize,
+    path: &Path,
+    block: usize,
+) -> Result<ObjSummary> {
+    let parts = parts.max(1) as u64;
+    let bounds: Vec<u64> = (0..=parts).map(|k| len * k / parts).collect();
+    let scans: Vec<std::io::Result<(Scan, u64)>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..parts as usize)
+            .map(|k| {
+                let (start, end) = (bounds[k], bounds[k + 1]);
+                let end = (k + 1 < parts as usize).then_some(end);
+                scope.spawn(move || scan_part(source, start, end, block))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|_| Err(std::io::Error::other("a scan failed"))))
+            .collect()
+    });
+    let mut whole = Scan::default();
+    let mut total = 0;
+    for scan in scans {
+        let (scan, reached) = scan.map_err(|e| Error::io(path, e))?;
+        whole.triangles += scan.triangles;
+        whole.colors = whole.colors.or(scan.colors);
+        whole.libraries.extend(scan.libraries);
+        total = total.max(reached);
+    }
+    let limit = crate::files::MAX_MESH_BYTES;
+    if total > limit {
+        return Err(Error::input(
+            path.display().to_string(),
+            format!("grew beyond what a mesh may be ({limit} bytes) while it was read"),
+        ));
+    }
+    Ok(whole.finish(total, path))
+}
+
+/// The lines that start at or after `start` and before `end` (to the end of the source
+/// without one), `block` bytes read at a time, and how far it read. A part after the first
+/// begins after the first line end at or after `start - 1`: a line that runs into it from the
+/// part before is that part's.
+fn scan_part(
+    source: &(impl ReadAt + ?Sized),
+    start: u64,
+    end: Option<u64>,
+    block: usize,
+) -> std::io::Result<(Scan, u64)> {
+    let mut scan = Scan { started: start > 0, ..Scan::default() };
+    let mut buffer = vec![0u8; block.max(1)];
+    let mut pos = start.saturating_sub(1);
+    let mut skipping = start > 0;
+    // The start of a line that runs past the block read so far, and where that line starts.
+    let (mut carry, mut line_start) = (Vec::new(), start);
+    let past = |at: u64| end.is_some_and(|e| at >= e);
+    loop {
+        if !skipping && past(line_start) {
+            return Ok((scan, pos));
+        }
+        let limit = crate::files::MAX_MESH_BYTES;
+        let n = match source.read_at(&mut buffer, pos) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(e),
+        };
+        let (bytes, at) = (&buffer[..n], pos);
+        pos += n as u64;
+        if pos > limit.saturating_add(1) {
+            return Ok((scan, pos));
+        }
+        let mut i = 0;
+        if skipping {
+            let Some(k) = memchr::memchr(b'\n', bytes) else { continue };
+            (i, skipping, line_start) = (k + 1, false, at + k as u64 + 1);
+        }
+        let first = i;
+        for k in memchr::memchr_iter(b'\n', &bytes[first..]) {
+            if past(line_start) {
+                return Ok((scan, pos));
+            }
+            let line = &bytes[i..first + k];
+            if carry.is_empty() {
+                scan.line(line);
+            } else {
+                carry.extend_from_slice(line);
+                scan.line(&carry);
+                carry.clear();
+            }
+            i = first + k + 1;
+            line_start = at + i as u64;
+        }
+        carry.extend_from_slice(&bytes[i..]);
+    }
+    // The last line, without its end.
+    if !skipping && !past(line_start) {
+        scan.line(&carry);
+    }
+    Ok((scan, pos))
 }
 
 /// The summary of bytes in memory (`path` names their folder).
@@ -234,6 +369,19 @@ mod tests {
             let blocks = summary_of_reader(&text[..], path, block).unwrap();
             prop_assert_eq!(&blocks, &whole);
             prop_assert_eq!(whole.bytes, text.len() as u64);
+        }
+
+        /// In parts on threads, each scanning the lines that start in it, the file gives what
+        /// it gives whole, whatever the parts and the block size.
+        #[test]
+        fn any_parts_give_the_whole_files_summary(
+            text in obj_text(), parts in 1usize..6, block in 1usize..40
+        ) {
+            let path = Path::new("dir/x.obj");
+            let whole = summary_of_bytes(&text, path);
+            let len = text.len() as u64;
+            let split = summary_in_parts(text.as_slice(), len, parts, path, block).unwrap();
+            prop_assert_eq!(&split, &whole);
         }
     }
 
