@@ -1,8 +1,8 @@
 //! What the memory budget needs of an OBJ before it is read as a mesh: the triangles its faces
 //! make once fanned, whether its vertices have colours, the texture files its material
-//! libraries name. One pass over the file through a buffer of a fixed size: the budget holds
-//! no copy of the file (the mesh's reading makes the one copy it counts) and touches no fresh
-//! page for it.
+//! libraries name. One pass over the file through a buffer of a fixed size (a large file's
+//! parts on every core, each through its own): the budget holds no copy of the file (the
+//! mesh's reading makes the one copy it counts) and touches no fresh page for it.
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
