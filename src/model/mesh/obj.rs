@@ -342,7 +342,7 @@ mod tests {
         let alphabet = b"fv 1/#\t\r\n\x0b\x0co\xef\xbb\xbf".to_vec();
         let bytes = proptest::collection::vec(proptest::sample::select(alphabet), 0..200);
         proptest!(ProptestConfig::with_cases(2000), |(text in bytes)| {
-            let counted = |block| super::super::obj_summary::summary_of_reader(&text[..], Path::new("x"), block).unwrap().triangles;
+            let counted = |block| super::super::obj_summary::summary_in_parts(text.as_slice(), text.len() as u64, 1, Path::new("x"), block).unwrap().triangles;
             prop_assert_eq!(counted(1 << 20), by_words(&text), "{:?}", String::from_utf8_lossy(&text));
             prop_assert_eq!(counted(3), by_words(&text), "{:?}", String::from_utf8_lossy(&text));
         });

@@ -4,7 +4,6 @@
 //! parts on every core, each through its own): the budget holds no copy of the file (the
 //! mesh's reading makes the one copy it counts) and touches no fresh page for it.
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use super::mtl::MapFiles;
@@ -54,11 +53,8 @@ const BLOCK: usize = 1 << 20;
 pub fn summary(path: &Path) -> Result<ObjSummary> {
     let (file, len) = crate::files::open_regular(path, crate::files::MAX_MESH_BYTES, "mesh")?;
     // The budget runs before anything else is started: a large file's parts on every core.
-    let parts = crate::threads::cpu_threads().min((len / PART_BYTES) as usize);
-    match parts {
-        0 | 1 => summary_of_reader(file, path, BLOCK),
-        _ => summary_in_parts(&file, len, parts, path, BLOCK),
-    }
+    let parts = crate::threads::cpu_threads().min((len / PART_BYTES) as usize).max(1);
+    summary_in_parts(&file, len, parts, path, BLOCK)
 }
 
 /// A part of a file scanned on its own thread takes at least this many bytes.
@@ -198,55 +194,6 @@ pub fn summary_of_bytes(bytes: &[u8], path: &Path) -> ObjSummary {
     scan.finish(bytes.len() as u64, path)
 }
 
-/// `summary` of what `reader` gives, `block` bytes at a time: the same for any block size.
-pub(super) fn summary_of_reader(
-    mut reader: impl Read,
-    path: &Path,
-    block: usize,
-) -> Result<ObjSummary> {
-    let limit = crate::files::MAX_MESH_BYTES;
-    let mut buffer = vec![0u8; block.max(1)];
-    // The start of a line that runs past the block read so far.
-    let mut carry = Vec::new();
-    let mut scan = Scan::default();
-    let mut total = 0u64;
-    loop {
-        let n = match reader.read(&mut buffer) {
-            Ok(0) => break,
-            Ok(n) => n,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-            Err(e) => return Err(Error::io(path, e)),
-        };
-        total += n as u64;
-        if total > limit {
-            return Err(Error::input(
-                path.display().to_string(),
-                format!("grew beyond what a mesh may be ({limit} bytes) while it was read"),
-            ));
-        }
-        let block = &buffer[..n];
-        // Only the new bytes are searched: a long line costs its length once.
-        let Some(last) = memchr::memrchr(b'\n', block) else {
-            carry.extend_from_slice(block);
-            continue;
-        };
-        let mut whole = &block[..last + 1];
-        if !carry.is_empty() {
-            let end = memchr::memchr(b'\n', whole).unwrap_or(last);
-            carry.extend_from_slice(&whole[..end]);
-            scan.line(&carry);
-            carry.clear();
-            whole = &whole[end + 1..];
-        }
-        if let Some((_, complete)) = whole.split_last() {
-            lines(complete, &mut scan);
-        }
-        carry.extend_from_slice(&block[last + 1..]);
-    }
-    scan.line(&carry);
-    Ok(scan.finish(total, path))
-}
-
 /// Each line of `bytes` (split at `\n`, the last one without its end) into `scan`.
 fn lines(bytes: &[u8], scan: &mut Scan) {
     let mut start = 0;
@@ -366,7 +313,8 @@ mod tests {
         fn any_block_size_gives_the_whole_files_summary(text in obj_text(), block in 1usize..64) {
             let path = Path::new("dir/x.obj");
             let whole = summary_of_bytes(&text, path);
-            let blocks = summary_of_reader(&text[..], path, block).unwrap();
+            let blocks = summary_in_parts(text.as_slice(), text.len() as u64, 1, path, block);
+            let blocks = blocks.unwrap();
             prop_assert_eq!(&blocks, &whole);
             prop_assert_eq!(whole.bytes, text.len() as u64);
         }
