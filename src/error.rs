@@ -46,6 +46,8 @@ pub enum Setting {
     MaxMemory,
     /// How the pixels reach the host (`RenderOptions::readback`).
     Readback,
+    /// The mip levels trilinear and anisotropic filtering read (`shading.mip_levels`).
+    MipLevels,
 }
 
 impl Setting {
@@ -68,6 +70,7 @@ impl Setting {
             Setting::ReferenceSize => "reference",
             Setting::MaxMemory => "max_memory",
             Setting::Readback => "readback",
+            Setting::MipLevels => "shading.mip_levels",
         }
     }
 
@@ -79,6 +82,7 @@ impl Setting {
             Setting::Samples => Some("output.samples"),
             Setting::Shading => Some("shading.model"),
             Setting::ShadowMapSize => Some("output.shadow_map_size"),
+            Setting::MipLevels => Some("shading.mip_levels"),
             _ => None,
         }
     }

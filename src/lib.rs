@@ -74,6 +74,7 @@ pub use gpu::renderer::{
 };
 pub use gpu::update::UpdateReport;
 pub use gpu::uploaded::GpuScene;
+pub use model::scene::rules::MIP_LEVELS;
 pub use model::texture::{MaterialMaps, Texture, TextureFilter, TextureMap, Wrap};
 pub use model::{
     Alpha, Camera, ColorFormat, CullMode, Geometry, Interpolation, Light, LightKind, Material,

@@ -603,3 +603,39 @@ fn mesa_hardware_drivers_stay_closed_without_a_render_node() {
     assert_eq!(devices[0], devices[1], "the same devices seen and chosen");
     assert!(devices[0].contains("<- chosen"), "{}", devices[0]);
 }
+
+/// `--mip-levels` sweeps the levels trilinear reads beside the filters (bilinear once): one
+/// row each, named in the `mip_levels` column; trilinear in one level scores as bilinear does
+/// (the same image), in the whole chain otherwise. A count outside 1..=15 is refused.
+#[test]
+fn bench_sweeps_mip_levels_with_the_filters_that_read_them() {
+    let dir = scratch("bench-mips");
+    let scene = assets().join("textured.toml");
+    let mut args: Vec<&str> = vec!["bench", scene.to_str().unwrap(), "--out"];
+    args.extend([dir.to_str().unwrap(), "--sizes", "64x48", "--samples", "1", "--shading"]);
+    args.extend(["phong", "--specular", "blinn", "--filters", "bilinear,trilinear"]);
+    args.extend(["--mip-levels", "1,all", "--frames", "2", "--max-seconds", "0.2", "-q"]);
+    args.extend(["--reference-samples", "1"]);
+    let run = vkshade(&args);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let csv = std::fs::read_to_string(dir.join("bench.csv")).unwrap();
+    let records = vkshade_cli::bench::table::parse(&csv);
+    let column = |name: &str| records[0].iter().position(|h| h == name).unwrap();
+    let rows: Vec<(String, String, f64)> = records[1..]
+        .iter()
+        .map(|r| {
+            let rmse = r[column("rmse")].parse().unwrap();
+            (r[column("filter")].clone(), r[column("mip_levels")].clone(), rmse)
+        })
+        .collect();
+    let named: Vec<(&str, &str)> = rows.iter().map(|r| (r.0.as_str(), r.1.as_str())).collect();
+    assert_eq!(named, [("bilinear", ""), ("trilinear", "1"), ("trilinear", "")]);
+    assert_eq!(rows[1].2, rows[0].2, "trilinear in one level is bilinear");
+    assert_ne!(rows[2].2, rows[0].2, "trilinear in the whole chain is not");
+    let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
+    assert!(md.contains("| mip levels |"), "{md}");
+    let bad = args.iter().map(|a| if *a == "1,all" { "0,all" } else { a }).collect::<Vec<_>>();
+    let run = vkshade(&bad);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success() && stderr.contains("--mip-levels"), "{stderr}");
+}

@@ -383,3 +383,85 @@ fn anisotropic_filtering_keeps_the_far_contrast_and_the_reference_follows_it() {
     assert!(probes < one, "the reference's probes {probes} against its trilinear {one}");
     gpu.finish();
 }
+
+/// `[shading] mip_levels`: trilinear filtering that reads one level is bilinear's image, and
+/// at each count the device's image is nearest the reference's at the same count (a sampler
+/// or a reference that ignored the count, or clamped to another level, fails it); 0 and 16
+/// are errors naming the key, from the file, the renderer and the reference alike.
+#[test]
+fn mip_levels_clamp_the_device_and_the_reference_alike() {
+    let dir = crate::common::output_dir("textures-mip-levels");
+    let checker = image::RgbaImage::from_fn(256, 256, |x, y| match ((x / 4) + (y / 4)) % 2 {
+        0 => image::Rgba([40, 50, 70, 255]),
+        _ => image::Rgba([235, 230, 215, 255]),
+    });
+    checker.save(dir.join("checker.png")).unwrap();
+    let text = |filter: &str, levels: &str| {
+        format!(
+            "[output]\nwidth = 96\nheight = 96\nbackground = [0, 0, 0]\n[camera]\n\
+             eye = [0.0, 1.0, 4.0]\ntarget = [0.0, 0.0, -6.0]\nfov_y = 55\n[shading]\n\
+             texture_filter = \"{filter}\"\n{levels}\n[[light]]\ntype = \"ambient\"\n\
+             color = [1, 1, 1]\n[[object]]\nshape = \"plane\"\nsize = 40\n\
+             material = {{ ambient = [1, 1, 1], diffuse = [0, 0, 0], specular = [0, 0, 0], \
+             ambient_map = \"checker.png\" }}\n"
+        )
+    };
+    let floats = |i: &vkshade::RenderedImage| match &i.pixels {
+        vkshade::Pixels::Float32(p) => p.clone(),
+        other => panic!("not float: {other:?}"),
+    };
+    let scene = Scene::from_toml(&text("bilinear", ""), &dir.join("scene.toml")).unwrap();
+    let options =
+        vkshade::cpu::reference::ReferenceOptions { samples_per_axis: 1, exact_shapes: false };
+    let mut gpu = Gpu::new();
+    let mut uploaded = gpu.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap();
+    let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+    let bilinear = floats(&gpu.renderer.render(&mut uploaded, &settings).unwrap());
+    settings.shading.texture_filter = TextureFilter::Trilinear;
+    let counts = [Some(1), Some(3), None];
+    let mut device = Vec::new();
+    let mut truth = Vec::new();
+    for levels in counts {
+        settings.shading.mip_levels = levels;
+        device.push(floats(&gpu.renderer.render(&mut uploaded, &settings).unwrap()));
+        let reference = vkshade::cpu::reference::render(&scene, &settings, &options).unwrap();
+        truth.push(floats(&reference));
+    }
+    let largest = device[0].iter().zip(&bilinear).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+    assert!(largest < 1e-6, "trilinear in one level against bilinear: {largest}");
+    let rmse = |p: &[f32], q: &[f32]| {
+        let sum: f64 = p.iter().zip(q).map(|(a, b)| f64::from(a - b).powi(2)).sum();
+        (sum / p.len() as f64).sqrt()
+    };
+    for (i, image) in device.iter().enumerate() {
+        let errors: Vec<f64> = truth.iter().map(|t| rmse(image, t)).collect();
+        eprintln!(
+            "device at {:?} levels against the reference at each count: {errors:.4?}",
+            counts[i]
+        );
+        for (j, e) in errors.iter().enumerate().filter(|&(j, _)| j != i) {
+            assert!(
+                errors[i] * 2.0 < *e,
+                "at {:?}: {} against {e} at {:?}",
+                counts[i],
+                errors[i],
+                counts[j]
+            );
+        }
+    }
+    for bad in ["mip_levels = 0", "mip_levels = 16"] {
+        let error = Scene::from_toml(&text("trilinear", bad), &dir.join("scene.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("scene.toml:11: shading.mip_levels: expected a whole number in 1..=15"),
+            "{error}"
+        );
+    }
+    settings.shading.mip_levels = Some(0);
+    let error = gpu.renderer.render(&mut uploaded, &settings).unwrap_err().to_string();
+    assert!(error.contains("shading.mip_levels"), "{error}");
+    let error = vkshade::cpu::reference::render(&scene, &settings, &options).unwrap_err();
+    assert!(error.to_string().contains("shading.mip_levels"), "{error}");
+    gpu.finish();
+}

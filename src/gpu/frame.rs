@@ -605,7 +605,7 @@ fn record_cut_outs<'a>(
         if bound != Some(at) {
             let maps = scene.textures.maps.get(at as usize);
             let maps = maps.ok_or(Error::internal("a draw's texture maps are not uploaded"))?;
-            let set = maps.1.set(filter)?;
+            let set = maps.1.set(filter, None)?;
             recorder.bind_set_at(layout, 2, set);
             bound = Some(at);
         }

@@ -75,6 +75,7 @@ impl DeviceCaps {
                 ));
             }
         }
+        settings.shading.check()?;
         if settings.depth && settings.samples > 1 {
             return Err(Error::unsupported(
                 Setting::Samples,

@@ -25,6 +25,9 @@ pub(crate) struct GpuMaps {
     /// One set per `TextureFilter::ALL`, made the first time a frame binds it (a render uses
     /// one filter; seven sets, each with its pool, for every material would be made for none).
     sets: [OnceLock<DescriptorSet>; TextureFilter::ALL.len()],
+    /// The sets of renders that read fewer mip levels (`Shading::mip_levels`), by filter and
+    /// levels, the table made only when a render first asks for one (a benchmark's sweep).
+    clamped: OnceLock<Box<[OnceLock<DescriptorSet>]>>,
     /// What the sets read, each with its wrap mode (an index into `ADDRESS_MODES`), held while
     /// they may be bound.
     reads: Vec<(Arc<SampledImage>, usize)>,
@@ -34,34 +37,43 @@ pub(crate) struct GpuMaps {
 }
 
 impl GpuMaps {
-    /// The set for `filter`, made now where no frame has bound it yet.
-    pub fn set(&self, filter: TextureFilter) -> Result<&DescriptorSet> {
+    /// The set for `filter` reading at most `mip_levels` levels (None: all), made now where no
+    /// frame has bound it yet.
+    pub fn set(&self, filter: TextureFilter, mip_levels: Option<u32>) -> Result<&DescriptorSet> {
         let at = TextureFilter::ALL.iter().position(|&f| f == filter).unwrap_or(0);
-        let slot = self.sets.get(at).ok_or(Error::internal("a texture filter without a set"))?;
-        if let Some(set) = slot.get() {
-            return Ok(set);
-        }
         let sampler = match (filter, filter.anisotropy()) {
             (_, Some(most)) => SamplerFilter::Anisotropic(most),
             (TextureFilter::Nearest, _) => SamplerFilter::Nearest,
             (TextureFilter::Bilinear, _) => SamplerFilter::Linear,
             _ => SamplerFilter::LinearMipmaps,
         };
-        let resources: Vec<(u32, Resource)> = self
-            .reads
-            .iter()
-            .enumerate()
-            .map(|(binding, (image, mode))| {
-                (
-                    binding as u32,
-                    Resource::SampledImage {
-                        view: image.image.view,
-                        sampler: self.samplers.get(sampler, *mode),
-                        layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                    },
-                )
-            })
-            .collect();
+        // Nearest and bilinear read level 0 whatever the count.
+        let (_, most) = crate::model::scene::rules::MIP_LEVELS;
+        let levels = mip_levels.filter(|_| filter.reads_mips()).map(|l| l.clamp(1, most));
+        let slot = match levels {
+            None => self.sets.get(at),
+            Some(l) => {
+                let table = self.clamped.get_or_init(|| {
+                    (0..TextureFilter::ALL.len() * most as usize).map(|_| OnceLock::new()).collect()
+                });
+                table.get(at * most as usize + (l - 1) as usize)
+            }
+        };
+        let slot = slot.ok_or(Error::internal("a texture filter without a set"))?;
+        if let Some(set) = slot.get() {
+            return Ok(set);
+        }
+        let mut resources: Vec<(u32, Resource)> = Vec::with_capacity(self.reads.len());
+        for (binding, (image, mode)) in self.reads.iter().enumerate() {
+            resources.push((
+                binding as u32,
+                Resource::SampledImage {
+                    view: image.image.view,
+                    sampler: self.samplers.get(sampler, *mode, levels)?,
+                    layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                },
+            ));
+        }
         let set = DescriptorSet::new(&self.device, &self.layout, &resources)?;
         // (Made twice at once, the second is dropped unused.)
         Ok(slot.get_or_init(|| set))
@@ -176,6 +188,7 @@ impl TextureStore {
         };
         Ok(GpuMaps {
             sets: Default::default(),
+            clamped: OnceLock::new(),
             reads,
             layout: layout.clone(),
             samplers,

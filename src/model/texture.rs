@@ -74,6 +74,11 @@ impl TextureFilter {
         }
     }
 
+    /// Whether it reads mip levels beyond level 0 (trilinear and anisotropic).
+    pub fn reads_mips(self) -> bool {
+        !matches!(self, TextureFilter::Nearest | TextureFilter::Bilinear)
+    }
+
     /// The most probes an anisotropic filter takes; None for the others.
     pub fn anisotropy(self) -> Option<u32> {
         match self {
@@ -316,6 +321,21 @@ impl Texture {
         wrap: Wrap,
         footprint: [DVec2; 2],
     ) -> DVec3 {
+        self.sample_within(uv, (filter, None), wrap, footprint)
+    }
+
+    /// As `sample`, with trilinear and anisotropic filtering reading at most `mip_levels`
+    /// levels of the chain (None: all of it): the level of detail clamped to `mip_levels - 1`,
+    /// as a sampler's `maxLod` clamps it (`[shading] mip_levels`).
+    pub fn sample_within(
+        &self,
+        uv: DVec2,
+        (filter, mip_levels): (TextureFilter, Option<u32>),
+        wrap: Wrap,
+        footprint: [DVec2; 2],
+    ) -> DVec3 {
+        let chain = self.levels.len().max(1);
+        let levels = mip_levels.map_or(chain, |m| chain.min(m.max(1) as usize));
         let st = DVec2::new(uv.x, 1.0 - uv.y);
         match filter {
             TextureFilter::Nearest => self.sample_level(0, st, false, wrap),
@@ -324,7 +344,7 @@ impl Texture {
                 let (w, h) = self.size();
                 let scale = DVec2::new(w.into(), h.into());
                 let rho = (footprint[0] * scale).length().max((footprint[1] * scale).length());
-                self.trilinear(st, rho, wrap)
+                self.trilinear(st, rho, levels, wrap)
             }
             _ => {
                 // The specification's example of anisotropic filtering (Vulkan, "Texel
@@ -348,7 +368,7 @@ impl Texture {
                 let mut sum = DVec3::ZERO;
                 for i in 1..=n as u32 {
                     let offset = f64::from(i) / (n + 1.0) - 0.5;
-                    sum += self.trilinear(st + step * offset, p_max / n, wrap);
+                    sum += self.trilinear(st + step * offset, p_max / n, levels, wrap);
                 }
                 sum / n
             }
@@ -356,10 +376,11 @@ impl Texture {
     }
 
     /// Trilinear filtering at image coordinates `st` for a footprint of `rho` texels: the
-    /// level of detail log2 rho, clamped to the chain, between the two levels around it.
-    fn trilinear(&self, st: DVec2, rho: f64, wrap: Wrap) -> DVec3 {
+    /// level of detail log2 rho, clamped to the first `levels` of the chain (1 or more),
+    /// between the two levels around it.
+    fn trilinear(&self, st: DVec2, rho: f64, levels: usize, wrap: Wrap) -> DVec3 {
         let lambda = if rho > 0.0 && rho.is_finite() { rho.log2() } else { 0.0 };
-        let top = (self.levels.len() - 1) as f64;
+        let top = levels.saturating_sub(1) as f64;
         let lambda = lambda.clamp(0.0, top);
         let (low, blend) = (lambda.floor(), lambda - lambda.floor());
         let a = self.sample_level(low as usize, st, true, wrap);
@@ -505,11 +526,12 @@ impl MaterialMaps {
     pub fn sample(
         &self,
         uv: DVec2,
-        filter: TextureFilter,
+        filter: (TextureFilter, Option<u32>),
         footprint: [DVec2; 2],
     ) -> [DVec3; MAP_SLOTS] {
-        self.each()
-            .map(|m| m.map_or(DVec3::ONE, |m| m.texture.sample(uv, filter, m.wrap, footprint)))
+        self.each().map(|m| {
+            m.map_or(DVec3::ONE, |m| m.texture.sample_within(uv, filter, m.wrap, footprint))
+        })
     }
 
     /// The shading normal a normal-map `texel` gives in the frame of the unit normal `n`, the
@@ -605,6 +627,33 @@ mod tests {
         let last = t.levels[2].texels[0].map(|c| f64::from(c) / 255.0);
         let c = t.sample(DVec2::new(0.3, 0.3), TextureFilter::Trilinear, Wrap::Repeat, huge);
         assert_eq!(c, DVec3::new(last[0], last[1], last[2]));
+    }
+
+    #[test]
+    fn mip_levels_clamp_the_level_of_detail() {
+        let t = checker();
+        let huge = [DVec2::new(100.0, 0.0), DVec2::ZERO];
+        let at = DVec2::new(0.3, 0.3);
+        let level = |i: usize| {
+            let l = t.levels[i].texels[0].map(|c| f64::from(c) / 255.0);
+            DVec3::new(l[0], l[1], l[2])
+        };
+        for filter in [TextureFilter::Trilinear, TextureFilter::Anisotropic4] {
+            // Two levels: level 1 (2 x 1) read bilinearly, not the 1 x 1 level 2.
+            let two = t.sample_within(at, (filter, Some(2)), Wrap::Clamp, huge);
+            let bilinear_1 = t.sample_level(1, DVec2::new(at.x, 1.0 - at.y), true, Wrap::Clamp);
+            assert_eq!(two, bilinear_1, "{filter:?}");
+            assert_ne!(two, level(2), "{filter:?}");
+            // One level: bilinear in level 0, whatever the footprint; more than the chain: all.
+            let one = t.sample_within(at, (filter, Some(1)), Wrap::Clamp, huge);
+            let bilinear = t.sample(at, TextureFilter::Bilinear, Wrap::Clamp, huge);
+            assert_eq!(one, bilinear, "{filter:?}");
+            let all = t.sample_within(at, (filter, Some(15)), Wrap::Clamp, huge);
+            assert_eq!(all, level(2), "{filter:?}");
+        }
+        // Nearest and bilinear read level 0 in any case.
+        let one = t.sample_within(at, (TextureFilter::Nearest, Some(1)), Wrap::Clamp, huge);
+        assert_eq!(one, t.sample(at, TextureFilter::Nearest, Wrap::Clamp, huge));
     }
 
     #[test]

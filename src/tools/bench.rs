@@ -36,6 +36,10 @@ pub struct BenchSpec {
     pub sizes: Vec<(u32, u32)>,
     /// Texture filters, for scenes with texture maps (ignored for scenes without).
     pub filters: Vec<TextureFilter>,
+    /// The mip levels trilinear and anisotropic filters read (`Shading::mip_levels`; None:
+    /// the whole chain), each swept with each of those filters (nearest and bilinear read
+    /// level 0, once).
+    pub mip_levels: Vec<Option<u32>>,
     /// Timed frames a point has at least.
     pub frames: usize,
     /// How long a group of points (a scene at one tessellation, size and sample count) may
@@ -80,6 +84,7 @@ impl BenchSpec {
             samples: vec![1, 4],
             sizes: vec![(512, 512), (1024, 1024)],
             filters: TextureFilter::SWEPT.to_vec(),
+            mip_levels: vec![None],
             frames: 10,
             max_seconds: 5.0,
             warmup: 2,
@@ -89,12 +94,25 @@ impl BenchSpec {
         })
     }
 
+    /// Each filter of the sweep with the mip levels it reads: a filter with mip levels once
+    /// for each of `mip_levels`, the others once.
+    pub fn filterings(&self) -> Vec<(TextureFilter, Option<u32>)> {
+        let mut out = Vec::new();
+        for &filter in &self.filters {
+            match filter.reads_mips() {
+                true => out.extend(self.mip_levels.iter().map(|&m| (filter, m))),
+                false => out.push((filter, None)),
+            }
+        }
+        out
+    }
+
     pub fn point_count(&self) -> usize {
         let tessellations: usize = self
             .scenes
             .iter()
             .map(|(_, s)| {
-                let filters = if textured(s) { self.filters.len().max(1) } else { 1 };
+                let filters = if textured(s) { self.filterings().len() } else { 1 };
                 filters * if tessellable(s) { self.tessellations.len() } else { 1 }
             })
             .sum();
@@ -123,6 +141,8 @@ pub struct Point {
     pub tessellation: Option<u32>,
     /// The texture filter, for a scene with texture maps.
     pub filter: Option<TextureFilter>,
+    /// The mip levels it reads (`Shading::mip_levels`; None: all, or a filter without).
+    pub mip_levels: Option<u32>,
     pub samples: u32,
     pub width: u32,
     pub height: u32,
@@ -467,8 +487,8 @@ pub fn run(
                     // A scene with maps: each filter, against one truth (the nearest texel
                     // at every sample: the texture averaged over each pixel).
                     let maps = textured(base);
-                    let filters: Vec<Option<TextureFilter>> = match maps {
-                        true => spec.filters.iter().map(|&f| Some(f)).collect(),
+                    let filters: Vec<Option<(TextureFilter, Option<u32>)>> = match maps {
+                        true => spec.filterings().into_iter().map(Some).collect(),
                         false => vec![None],
                     };
                     for &specular in &spec.speculars {
@@ -494,8 +514,9 @@ pub fn run(
                         for &model in &spec.models {
                             settings.shading.model = model;
                             for filter in &filters {
-                                if let Some(filter) = filter {
+                                if let Some((filter, mip_levels)) = filter {
                                     settings.shading.texture_filter = *filter;
+                                    settings.shading.mip_levels = *mip_levels;
                                 }
                                 configs.push(settings);
                             }
@@ -521,6 +542,7 @@ pub fn run(
                             specular: config.shading.specular,
                             tessellation,
                             filter: maps.then_some(config.shading.texture_filter),
+                            mip_levels: config.shading.mip_levels.filter(|_| maps),
                             samples,
                             width,
                             height,
@@ -610,6 +632,7 @@ pub(crate) mod tests {
             specular: SpecularModel::Phong,
             tessellation: Some(tessellation),
             filter: None,
+            mip_levels: None,
             samples: 1,
             width: 8,
             height: 8,

@@ -210,6 +210,7 @@ fn read_cache(
                 specular: settings.shading.specular,
                 tessellation,
                 filter: None,
+                mip_levels: None,
                 samples,
                 width: settings.width,
                 height: settings.height,

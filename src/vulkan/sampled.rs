@@ -39,10 +39,46 @@ pub const ADDRESS_MODES: [vk::SamplerAddressMode; 3] = [
     vk::SamplerAddressMode::MIRRORED_REPEAT,
 ];
 
-/// A sampler for each filter and wrap mode.
+/// A sampler for each filter and wrap mode, and for a filter that reads mip levels, one for
+/// each count of levels a render asks (made when first asked: at most 5 x 3 x 15 of them,
+/// within the 4000 samplers every device allows).
 pub struct Samplers {
     raw: Vec<vk::Sampler>,
+    /// By (filter, wrap mode, levels).
+    clamped: std::sync::Mutex<std::collections::HashMap<(usize, usize, u32), vk::Sampler>>,
     device: Arc<Device>,
+}
+
+/// Every sampler's create info: `filter`, wrap mode `mode`, the level of detail clamped to
+/// `max_lod` where the filter reads mip levels.
+fn sampler_info(
+    device: &Device,
+    filter: SamplerFilter,
+    mode: vk::SamplerAddressMode,
+    max_lod: f32,
+) -> vk::SamplerCreateInfo<'static> {
+    let (texel, mip, max_lod) = match filter {
+        SamplerFilter::Nearest => (vk::Filter::NEAREST, vk::SamplerMipmapMode::NEAREST, 0.0),
+        SamplerFilter::Linear => (vk::Filter::LINEAR, vk::SamplerMipmapMode::NEAREST, 0.0),
+        SamplerFilter::LinearMipmaps | SamplerFilter::Anisotropic(_) => {
+            (vk::Filter::LINEAR, vk::SamplerMipmapMode::LINEAR, max_lod)
+        }
+    };
+    let anisotropy = match (filter, device.max_anisotropy) {
+        (SamplerFilter::Anisotropic(most), Some(limit)) => Some((most as f32).min(limit).max(1.0)),
+        _ => None,
+    };
+    vk::SamplerCreateInfo::default()
+        .mag_filter(texel)
+        .min_filter(texel)
+        .mipmap_mode(mip)
+        .address_mode_u(mode)
+        .address_mode_v(mode)
+        .address_mode_w(mode)
+        .anisotropy_enable(anisotropy.is_some())
+        .max_anisotropy(anisotropy.unwrap_or(1.0))
+        .min_lod(0.0)
+        .max_lod(max_lod)
 }
 
 impl Samplers {
@@ -50,37 +86,14 @@ impl Samplers {
     /// has no `samplerAnisotropy` enabled (`Device::max_anisotropy`) it is trilinear.
     pub fn new(device: &Arc<Device>) -> Result<Samplers> {
         let count = FILTERS.len() * ADDRESS_MODES.len();
-        let mut samplers = Samplers { raw: Vec::with_capacity(count), device: device.clone() };
+        let mut samplers = Samplers {
+            raw: Vec::with_capacity(count),
+            clamped: Default::default(),
+            device: device.clone(),
+        };
         for filter in FILTERS {
             for mode in ADDRESS_MODES {
-                let (texel, mip, max_lod) = match filter {
-                    SamplerFilter::Nearest => {
-                        (vk::Filter::NEAREST, vk::SamplerMipmapMode::NEAREST, 0.0)
-                    }
-                    SamplerFilter::Linear => {
-                        (vk::Filter::LINEAR, vk::SamplerMipmapMode::NEAREST, 0.0)
-                    }
-                    SamplerFilter::LinearMipmaps | SamplerFilter::Anisotropic(_) => {
-                        (vk::Filter::LINEAR, vk::SamplerMipmapMode::LINEAR, vk::LOD_CLAMP_NONE)
-                    }
-                };
-                let anisotropy = match (filter, device.max_anisotropy) {
-                    (SamplerFilter::Anisotropic(most), Some(limit)) => {
-                        Some((most as f32).min(limit).max(1.0))
-                    }
-                    _ => None,
-                };
-                let info = vk::SamplerCreateInfo::default()
-                    .mag_filter(texel)
-                    .min_filter(texel)
-                    .mipmap_mode(mip)
-                    .address_mode_u(mode)
-                    .address_mode_v(mode)
-                    .address_mode_w(mode)
-                    .anisotropy_enable(anisotropy.is_some())
-                    .max_anisotropy(anisotropy.unwrap_or(1.0))
-                    .min_lod(0.0)
-                    .max_lod(max_lod);
+                let info = sampler_info(device, filter, mode, vk::LOD_CLAMP_NONE);
                 // SAFETY: a valid create info on a live device (anisotropy only where its
                 // feature is enabled, within the limit).
                 let sampler =
@@ -91,16 +104,41 @@ impl Samplers {
         Ok(samplers)
     }
 
-    /// The sampler of `filter` and wrap mode `mode` (an index into `ADDRESS_MODES`).
-    pub fn get(&self, filter: SamplerFilter, mode: usize) -> vk::Sampler {
+    /// The sampler of `filter` and wrap mode `mode` (an index into `ADDRESS_MODES`), reading
+    /// at most `levels` mip levels (None: every level the image has; a filter without mip
+    /// levels reads level 0 whatever it is given).
+    pub fn get(
+        &self,
+        filter: SamplerFilter,
+        mode: usize,
+        levels: Option<u32>,
+    ) -> Result<vk::Sampler> {
         let f = FILTERS.iter().position(|&f| f == filter).unwrap_or(0);
-        self.raw.get(ADDRESS_MODES.len() * f + mode.min(2)).copied().unwrap_or_default()
+        let mode = mode.min(ADDRESS_MODES.len() - 1);
+        let mips = matches!(filter, SamplerFilter::LinearMipmaps | SamplerFilter::Anisotropic(_));
+        let Some(levels) = levels.filter(|_| mips) else {
+            let raw = self.raw.get(ADDRESS_MODES.len() * f + mode).copied();
+            return raw.ok_or(Error::internal("a sampler that was not made"));
+        };
+        let levels = levels.max(1);
+        let mut clamped = self.clamped.lock().map_err(|_| Error::internal("samplers poisoned"))?;
+        if let Some(&sampler) = clamped.get(&(f, mode, levels)) {
+            return Ok(sampler);
+        }
+        let address = ADDRESS_MODES.get(mode).copied().unwrap_or_default();
+        let info = sampler_info(&self.device, filter, address, (levels - 1) as f32);
+        // SAFETY: as in `new`.
+        let sampler =
+            unsafe { self.device.raw.create_sampler(&info, None) }.vk("vkCreateSampler")?;
+        clamped.insert((f, mode, levels), sampler);
+        Ok(sampler)
     }
 }
 
 impl Drop for Samplers {
     fn drop(&mut self) {
-        for &sampler in &self.raw {
+        let clamped = self.clamped.get_mut().map(|c| c.values().copied().collect::<Vec<_>>());
+        for &sampler in self.raw.iter().chain(clamped.iter().flatten()) {
             // SAFETY: the descriptor sets that name them are dropped first (their owners hold
             // the samplers through an Arc), and no submission is pending (every frame holds
             // what it reads until it is done).

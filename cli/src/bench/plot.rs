@@ -154,6 +154,9 @@ fn panel_of<DB: DrawingBackend>(
                 samples.push(' ');
                 samples.push_str(filter.name());
             }
+            if let Some(levels) = p.mip_levels {
+                samples.push_str(&format!(" {levels} lv"));
+            }
             // Blinn's below its marker, Phong's above: the two of one configuration stay apart.
             let offset = if p.specular == SpecularModel::Blinn { (7, 3) } else { (7, -13) };
             let font = ("sans-serif", 10).into_font().color(&grey);
@@ -214,5 +217,6 @@ fn draw_key<DB: DrawingBackend>(
     let small = ("sans-serif", 11).into_font();
     key.draw(&Text::new("numbers: segments", (8, y), small.clone()))?;
     key.draw(&Text::new("(x N: N MSAA samples;", (8, y + 15), small.clone()))?;
-    key.draw(&Text::new("a filter: its texture filter)", (8, y + 30), small))
+    key.draw(&Text::new("a filter: its texture filter;", (8, y + 30), small.clone()))?;
+    key.draw(&Text::new("N lv: it reads N mip levels)", (8, y + 45), small))
 }

@@ -16,6 +16,15 @@ fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
     v.map_or(String::new(), |v| v.to_string())
 }
 
+/// The markdown's mip levels: `-` without a filter that reads them, `all` for the chain.
+fn mip_levels_cell(p: &Point) -> String {
+    match (p.filter.is_some_and(|f| f.reads_mips()), p.mip_levels) {
+        (false, _) => "-".to_string(),
+        (true, None) => "all".to_string(),
+        (true, Some(l)) => l.to_string(),
+    }
+}
+
 fn gpu_cell(p: &Point, f: fn(&super::Timing) -> f64) -> String {
     opt(p.gpu.map(|g| format!("{:.4}", f(&g))))
 }
@@ -42,6 +51,9 @@ const POINT_COLUMNS: &[Column<Point>] = &[
         ("filter", |p| p.filter.map_or(String::new(), |f| f.name().to_string())),
         ("filter", |p| p.filter.map_or("-".to_string(), |f| f.name().to_string())),
     ),
+    // Empty where the whole chain is read (or no mip level at all): a baseline written before
+    // the column names the same points.
+    Column::both(("mip_levels", |p| opt(p.mip_levels)), ("mip levels", mip_levels_cell)),
     Column::both(
         ("triangles", |p| p.triangles.to_string()),
         ("triangles", |p| p.triangles.to_string()),
@@ -301,7 +313,7 @@ fn samples_csv(report: &BenchReport) -> String {
         }
     }
     type Row<'a> = (&'a vkshade::tools::bench::Point, usize, f64);
-    let columns: [super::table::Column<Row>; 10] = [
+    let columns: [super::table::Column<Row>; 11] = [
         Column::csv(("scene", |r| r.0.scene.clone())),
         Column::csv(("model", |r| r.0.model.name().to_string())),
         Column::csv(("specular", |r| r.0.specular.name().to_string())),
@@ -312,6 +324,7 @@ fn samples_csv(report: &BenchReport) -> String {
         Column::csv(("frame", |r| r.1.to_string())),
         Column::csv(("wall_ms", |r| format!("{:.4}", r.2))),
         Column::csv(("filter", |r| r.0.filter.map_or(String::new(), |f| f.name().to_string()))),
+        Column::csv(("mip_levels", |r| opt(r.0.mip_levels))),
     ];
     super::table::csv_with(&columns, &rows, &machine_columns(&report.machine))
 }

@@ -61,6 +61,20 @@ pub fn parse_limit(text: &str) -> Result<(String, f64), String> {
     Ok((metric, parse_fraction(value)?))
 }
 
+/// `all` (None) or a count of mip levels in `shading.mip_levels`' range.
+pub fn parse_mip_levels(text: &str) -> Result<Option<u32>, String> {
+    let (min, max) = vkshade::MIP_LEVELS;
+    match text.trim() {
+        "all" => Ok(None),
+        t => t
+            .parse::<u32>()
+            .ok()
+            .filter(|v| (min..=max).contains(v))
+            .map(Some)
+            .ok_or(format!("`{t}` is not `all` or a count of mip levels in {min}..={max}")),
+    }
+}
+
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let (w, h) = text.split_once('x').ok_or("expected WIDTHxHEIGHT, e.g. 512x512")?;
     let parse = |v: &str| {
@@ -135,6 +149,10 @@ pub enum Command {
         /// [default: nearest, bilinear, trilinear, anisotropic-16].
         #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = ["nearest", "bilinear", "trilinear", "anisotropic", "anisotropic-2", "anisotropic-4", "anisotropic-8", "anisotropic-16"])]
         filters: Vec<String>,
+        /// Mip levels trilinear and anisotropic filters read, e.g. 1,2,4,all (each swept
+        /// with each of those filters; `all`: the whole chain) [default: all].
+        #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = parse_mip_levels)]
+        mip_levels: Vec<Option<u32>>,
         /// Image sizes, e.g. 512x512,1024x1024.
         #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = parse_size)]
         sizes: Vec<(u32, u32)>,

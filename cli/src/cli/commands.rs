@@ -166,6 +166,7 @@ pub struct BenchArgs {
     pub tessellation: Vec<u32>,
     pub samples: Vec<u32>,
     pub filters: Vec<String>,
+    pub mip_levels: Vec<Option<u32>>,
     pub sizes: Vec<(u32, u32)>,
     pub frames: usize,
     pub max_seconds: f64,
@@ -206,6 +207,9 @@ pub fn bench_spec(args: BenchArgs) -> anyhow::Result<BenchSpec> {
     if !args.filters.is_empty() {
         spec.filters =
             args.filters.iter().filter_map(|n| vkshade::TextureFilter::from_name(n)).collect();
+    }
+    if !args.mip_levels.is_empty() {
+        spec.mip_levels = args.mip_levels;
     }
     if !args.sizes.is_empty() {
         spec.sizes = args.sizes;

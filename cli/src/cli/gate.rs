@@ -29,8 +29,17 @@ fn number(row: &Row, name: &str) -> Option<f64> {
 }
 
 /// The columns that name a point (the rest are its measurements).
-const POINT_KEY: [&str; 8] =
-    ["scene", "model", "specular", "tessellation", "samples", "width", "height", "filter"];
+const POINT_KEY: [&str; 9] = [
+    "scene",
+    "model",
+    "specular",
+    "tessellation",
+    "samples",
+    "width",
+    "height",
+    "filter",
+    "mip_levels",
+];
 
 pub fn point_key(row: &Row) -> Vec<String> {
     POINT_KEY.iter().map(|k| cell(row, k).unwrap_or_default().to_string()).collect()
@@ -244,8 +253,13 @@ pub fn run(against: &Against, sweep: &[OsString]) -> anyhow::Result<bool> {
     }
     drop(work);
     let points = verdicts(&runs.medians, &runs.order, rounds, against.max_slowdown);
-    let header = "scene,model,specular,tessellation,samples,width,height,filter,rounds,candidate_ms,reference_ms,ratio,ratio_low,ratio_high,slower,undecided";
-    let mut table = vec![header.split(',').map(String::from).collect::<Vec<_>>()];
+    let measured = "rounds,candidate_ms,reference_ms,ratio,ratio_low,ratio_high,slower,undecided";
+    let mut table = vec![POINT_KEY
+        .iter()
+        .copied()
+        .chain(measured.split(','))
+        .map(String::from)
+        .collect::<Vec<_>>()];
     // What ran: the candidate's version, commit, machine and date, the reference's version and
     // commit, the same on every row (as every bench CSV carries its run).
     let date = vkshade_cli::bench::report::utc_now();

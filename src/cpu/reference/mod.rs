@@ -156,6 +156,7 @@ pub fn render_with_progress(
             format!("{width} x {height} with {n} x {n} samples is too large"),
         ));
     }
+    settings.shading.check()?;
     let mut exact = Vec::new();
     let mut triangles = Vec::new();
     for (index, object) in scene.objects.iter().enumerate().filter(|(_, o)| o.visible) {
@@ -242,7 +243,7 @@ pub fn render_with_progress(
                 scope.spawn(move || {
                     let first_row = first * n + b * band;
                     trace_exact(rows, first_row, grid, camera, exact, cull);
-                    let filter = settings.shading.texture_filter;
+                    let filter = (settings.shading.texture_filter, settings.shading.mip_levels);
                     rasterise(rows, first_row, (grid, n), camera, triangles, (cull, filter));
                 });
             }
@@ -458,7 +459,7 @@ fn rasterise<'a>(
     (grid, per_pixel): (&Grid, usize),
     camera: &Camera,
     triangles: &'a [Triangle],
-    (cull, filter): (CullMode, crate::model::TextureFilter),
+    (cull, filter): (CullMode, (crate::model::TextureFilter, Option<u32>)),
 ) {
     let band_rows = rows.len() / grid.width;
     let (gw, gh) = (grid.width as f64, grid.height as f64);

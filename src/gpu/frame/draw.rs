@@ -62,7 +62,7 @@ pub(super) fn draw_scene<'a>(
     let mut bound = 0;
     // The maps bound now (textured: each draw's own, white for a draw without).
     let mut bound_maps = None;
-    let filter = settings.shading.texture_filter;
+    let (filter, mip_levels) = (settings.shading.texture_filter, settings.shading.mip_levels);
     let lists = |recorder: &mut Recorder<'a>, index: usize| {
         if let Some(pipelines) = list_pipelines {
             let list = scene.light_lists.of_draw.get(index).copied().unwrap_or(0);
@@ -82,7 +82,7 @@ pub(super) fn draw_scene<'a>(
             if bound_maps != Some(at) {
                 let maps = scene.textures.maps.get(at as usize);
                 let maps = maps.ok_or(Error::internal("a draw's texture maps are not uploaded"))?;
-                let set = maps.1.set(filter)?;
+                let set = maps.1.set(filter, mip_levels)?;
                 recorder.bind_set_at(layout, if shadowed { 2 } else { 1 }, set);
                 bound_maps = Some(at);
             }

@@ -226,6 +226,9 @@ impl Scene {
         let check = Check { scene: self };
         check.output()?;
         check.camera()?;
+        if let Some(m) = self.shading.mip_levels {
+            check.count("shading.mip_levels", m, rules::MIP_LEVELS)?;
+        }
         for (index, light) in self.lights.iter().enumerate() {
             check.light(index, light)?;
         }

@@ -239,6 +239,24 @@ pub struct Shading {
     pub two_sided: bool,
     /// How texture maps are filtered (`texture_filter`).
     pub texture_filter: crate::model::texture::TextureFilter,
+    /// The most mip levels trilinear and anisotropic filtering read, level 0 first
+    /// (`mip_levels`, 1 to 15; None: the whole chain): the level of detail is clamped to one
+    /// less, as a sampler's `maxLod` clamps it. Nearest and bilinear read level 0 in any case.
+    pub mip_levels: Option<u32>,
+}
+
+impl Shading {
+    /// Whether `mip_levels` is within `rules::MIP_LEVELS` (the error names the key).
+    pub fn check(&self) -> Result<()> {
+        let (min, max) = rules::MIP_LEVELS;
+        match self.mip_levels {
+            Some(m) if !(min..=max).contains(&m) => Err(crate::error::Error::invalid(
+                crate::error::Setting::MipLevels,
+                format!("expected {}, found {m}", rules::count_expected(min, max)),
+            )),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// The kind of a light.
@@ -571,6 +589,7 @@ impl Default for Shading {
             cull: CullMode::Back,
             two_sided: false,
             texture_filter: crate::model::texture::TextureFilter::Bilinear,
+            mip_levels: None,
         }
     }
 }

@@ -83,6 +83,8 @@ pub fn count_expected(min: u32, max: u32) -> String {
 /// The (min, max) of each count key.
 pub const OUTPUT_SIZE: (u32, u32) = (1, u32::MAX);
 pub const SHADOW_MAP_SIZE: (u32, u32) = (16, u32::MAX);
+/// A texture of `MAX_TEXTURE_SIDE` (16384) texels a side has 15 levels.
+pub const MIP_LEVELS: (u32, u32) = (1, 15);
 pub const SEGMENTS: (u32, u32) = (3, MAX_TESSELLATION);
 pub const SPHERE_RINGS: (u32, u32) = (2, MAX_TESSELLATION);
 pub const TORUS_RINGS: (u32, u32) = (3, MAX_TESSELLATION);

@@ -192,6 +192,7 @@ struct RawShading {
     cull: Option<RawCull>,
     two_sided: Option<bool>,
     texture_filter: Option<RawFilter>,
+    mip_levels: Field<u32>,
 }
 
 #[derive(Deserialize, Clone, Copy)]
@@ -344,7 +345,10 @@ pub(super) fn parse(text: &str, path: &Path, folder: &Path) -> Result<Scene> {
 
     let output = ctx.output(raw.output)?;
     let camera = ctx.camera(raw.camera)?;
-    let shading = raw.shading.map(shading).unwrap_or_default();
+    let shading = match raw.shading {
+        Some(raw) => shading(&ctx, raw)?,
+        None => Shading::default(),
+    };
 
     let lights = raw
         .light
@@ -385,9 +389,16 @@ pub(super) fn parse(text: &str, path: &Path, folder: &Path) -> Result<Scene> {
     Ok(scene)
 }
 
-fn shading(raw: RawShading) -> Shading {
+fn shading(ctx: &Ctx, raw: RawShading) -> Result<Shading> {
     let defaults = Shading::default();
-    Shading {
+    let mip_levels = match &raw.mip_levels {
+        None => None,
+        Some(_) => {
+            let (min, max) = rules::MIP_LEVELS;
+            Some(ctx.count(&raw.mip_levels, "shading.mip_levels", max, min, max)?)
+        }
+    };
+    Ok(Shading {
         model: raw.model.map_or(defaults.model, |m| match m {
             RawShadingModel::Flat => ShadingModel::Flat,
             RawShadingModel::Gouraud => ShadingModel::Gouraud,
@@ -415,7 +426,8 @@ fn shading(raw: RawShading) -> Shading {
             RawFilter::Anisotropic4 => TextureFilter::Anisotropic4,
             RawFilter::Anisotropic8 => TextureFilter::Anisotropic8,
         }),
-    }
+        mip_levels,
+    })
 }
 
 struct Ctx<'a> {
