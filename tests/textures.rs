@@ -91,6 +91,46 @@ fn a_map_kd_on_a_quad_filling_the_image_gives_its_texels_in_every_variant() {
     gpu.finish();
 }
 
+/// `map_Kd -colorspace sRGB` decodes each texel with the sRGB transfer function (computed
+/// here from the standard's formula), on the device and in the reference; without the option
+/// the same file gives its texels as stored (the test above).
+#[test]
+fn an_mtl_colorspace_srgb_map_gives_its_decoded_texels() {
+    let dir = quad_folder("srgb", "map_Kd -colorspace sRGB tex.png");
+    let texels = image::open(dir.join("tex.png")).unwrap().to_rgba8();
+    let decode = |c: u8| {
+        let c = f64::from(c) / 255.0;
+        let linear = if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) };
+        (linear * 255.0).round() as u8
+    };
+    let scene = quad_scene(&dir, 8, "nearest");
+    let settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+    let mut gpu = Gpu::new();
+    let mut uploaded = gpu.renderer.upload(&scene, &[ShadingModel::Phong]).unwrap();
+    let device = pixels(&gpu.renderer.render(&mut uploaded, &settings).unwrap());
+    let truth = vkshade::cpu::reference::render(&scene, &settings, &Default::default()).unwrap();
+    let truth: Vec<u8> = match &truth.pixels {
+        vkshade::Pixels::Float32(p) => p.iter().map(|v| (v * 255.0).round() as u8).collect(),
+        other => panic!("not float: {other:?}"),
+    };
+    let mut changed = 0;
+    for (i, texel) in texels.pixels().enumerate() {
+        for c in 0..3 {
+            let want = decode(texel.0[c]);
+            changed += usize::from(want != texel.0[c]);
+            for (name, image) in [("device", &device), ("reference", &truth)] {
+                let got = image[4 * i + c];
+                assert!(
+                    got.abs_diff(want) <= 1,
+                    "{name}: texel {i} channel {c}: {got}, decoded {want}"
+                );
+            }
+        }
+    }
+    assert!(changed > 150, "the decoding changes most values ({changed} of 192)");
+    gpu.finish();
+}
+
 #[test]
 fn a_lit_receding_floor_matches_the_reference_sampling_with_each_filter() {
     let dir = crate::common::output_dir("textures-floor");

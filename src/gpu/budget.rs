@@ -219,7 +219,7 @@ impl MemoryEstimate {
                             if !files.insert(file.clone()) {
                                 continue;
                             }
-                            if let Some((w, h)) = crate::model::Texture::header_size(&file) {
+                            if let Some((w, h)) = crate::model::Texture::header_size(&file.path) {
                                 texels = texels.saturating_add(u64::from(w) * u64::from(h));
                             }
                         }

@@ -18,7 +18,7 @@ mod statements;
 mod tangents;
 mod winding;
 
-pub use mtl::MapFiles;
+pub use mtl::{MapFile, MapFiles};
 pub(crate) use normals::unit_or_zero;
 pub use normals::{
     corner_angles, face_normal, flat_corner_normals, smooth_corner_normals,

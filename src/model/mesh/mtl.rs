@@ -7,8 +7,9 @@
 //! `map_Ka`, `map_Kd`, `map_Ks` and `map_Ns` are read (their files relative to the MTL's
 //! folder, each once) and multiply k_a, k_d, k_s and alpha texel by texel, `map_d` cuts out,
 //! `norm` (and `bump` / `map_bump`, which exporters write tangent-space normal maps to) is the
-//! normal map, `-bm` scaling its x and y; `-clamp on` clamps, other options are read over with
-//! a warning. A `bump` whose image is grey (a height map, which vkshade does not render) is
+//! normal map, `-bm` scaling its x and y; `-clamp on` clamps; `-colorspace sRGB` (tinyobjloader's
+//! extension; `linear`, the default, reads texels as stored) decodes a colour map's texels with
+//! the sRGB transfer function; other options are read over with a warning. A `bump` whose image is grey (a height map, which vkshade does not render) is
 //! left out with a warning. Every other statement (other maps, `d`, `Ni`, `Tf`...) is skipped.
 //! Every error names the file and line.
 
@@ -29,13 +30,14 @@ const SAMPLED: [&str; 8] =
     ["map_Ka", "map_Kd", "map_Ks", "map_Ns", "map_d", "norm", "bump", "map_bump"];
 
 /// The options of a map statement and how many values each takes (the MTL format's list).
-const MAP_OPTIONS: [(&str, usize); 12] = [
+const MAP_OPTIONS: [(&str, usize); 13] = [
     ("-blendu", 1),
     ("-blendv", 1),
     ("-bm", 1),
     ("-boost", 1),
     ("-cc", 1),
     ("-clamp", 1),
+    ("-colorspace", 1),
     ("-imfchan", 1),
     ("-mm", 2),
     ("-o", 3),
@@ -62,7 +64,8 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut materials: Vec<(MtlMaterial, u8)> = Vec::new();
     let mut warnings = Vec::new();
-    let mut textures: Vec<(PathBuf, Arc<Texture>)> = Vec::new();
+    // Each image once, by what `map_files` keys it with (the budget counts the same images).
+    let mut textures: Vec<(MapFile, Arc<Texture>)> = Vec::new();
     let folder = path.parent().unwrap_or(Path::new("."));
     // The first texture map's line and keyword, and how many there are.
     let mut maps: Option<(usize, String, usize)> = None;
@@ -85,7 +88,14 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
             let Some((current, _)) = materials.last_mut() else {
                 return Err(at(format!("`{keyword}` before any `newmtl`")));
             };
-            let (file, wrap, scale, ignored) = map_statement(&words).map_err(&at)?;
+            let MapStatement { file, wrap, scale, srgb, ignored } =
+                map_statement(&words).map_err(&at)?;
+            let normal = matches!(keyword, "norm" | "bump" | "map_bump");
+            if normal && srgb {
+                return Err(at(format!(
+                    "`{keyword}` `-colorspace sRGB`: a normal map's texels are directions, read as stored"
+                )));
+            }
             if let Some(option) = ignored {
                 warnings.push(format!(
                     "{}:{}: `{keyword}` option `{option}` is not applied",
@@ -93,18 +103,22 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
                     number + 1
                 ));
             }
-            let file_path = folder.join(file.replace('\\', "/"));
-            let texture = match textures.iter().find(|(p, _)| *p == file_path) {
+            let cut_out = keyword == "map_d";
+            let key = MapFile::new(folder.join(file.replace('\\', "/")), srgb, cut_out);
+            let texture = match textures.iter().find(|(k, _)| *k == key) {
                 Some((_, texture)) => texture.clone(),
                 None => {
-                    let texture = Texture::read(&file_path, false)
-                        .map_err(|e| at(format!("{keyword} {file}: {e}")))?;
+                    let read = Texture::read(&key.path, key.srgb);
+                    let texture = match cut_out {
+                        true => read.and_then(|t| t.cut_out()),
+                        false => read,
+                    }
+                    .map_err(|e| at(format!("{keyword} {file}: {e}")))?;
                     let texture = Arc::new(texture);
-                    textures.push((file_path, texture.clone()));
+                    textures.push((key, texture.clone()));
                     texture
                 }
             };
-            let normal = matches!(keyword, "norm" | "bump" | "map_bump");
             if normal && texture.is_grey() {
                 warnings.push(format!(
                     "{}:{}: `{keyword} {file}` is grey, a height map: not rendered (vkshade reads tangent-space normal maps)",
@@ -113,12 +127,6 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
                 ));
                 continue;
             }
-            let texture = match keyword {
-                "map_d" => {
-                    Arc::new(texture.cut_out().map_err(|e| at(format!("{keyword} {file}: {e}")))?)
-                }
-                _ => texture,
-            };
             let maps = Arc::make_mut(current.maps.get_or_insert_with(Default::default));
             let slot = match keyword {
                 "map_Ka" => &mut maps.ambient,
@@ -249,16 +257,38 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Vec<MtlMaterial>, Vec<String>
 /// normal-mapped mesh) without reading the images.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MapFiles {
-    /// The files, in the order they are first named.
-    pub files: Vec<PathBuf>,
+    /// The images, in the order they are first named: each file with how it is decoded, a
+    /// file named both as sRGB and as stored (or also as a cut-out, `map_d`, an image of its
+    /// own) once for each.
+    pub files: Vec<MapFile>,
     /// Some map is a normal map (`norm`, `bump`, `map_bump`).
     pub normal_mapped: bool,
 }
 
+/// One image a map statement makes of a file.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct MapFile {
+    /// The image file.
+    pub path: PathBuf,
+    /// `-colorspace sRGB`.
+    pub srgb: bool,
+    /// A cut-out (`map_d`): its alpha (or red) as every channel.
+    pub cut_out: bool,
+}
+
+impl MapFile {
+    /// The image `path` makes read as sRGB or as stored, or as a cut-out (which reads the
+    /// values as stored whatever `srgb` says).
+    pub fn new(path: PathBuf, srgb: bool, cut_out: bool) -> MapFile {
+        MapFile { path, srgb: srgb && !cut_out, cut_out }
+    }
+}
+
 impl MapFiles {
-    /// Adds `file` where it is not there yet (`seen` holds the files there).
-    pub(crate) fn add(&mut self, file: PathBuf, seen: &mut std::collections::HashSet<PathBuf>) {
-        if seen.insert(file.clone()) {
+    /// Adds `file` where it is not there yet (`seen` holds the images there).
+    pub(crate) fn add(&mut self, file: MapFile, seen: &mut std::collections::HashSet<MapFile>) {
+        if !seen.contains(&file) {
+            seen.insert(file.clone());
             self.files.push(file);
         }
     }
@@ -276,28 +306,41 @@ pub fn map_files(bytes: &[u8], path: &Path) -> MapFiles {
             continue;
         }
         let words: Vec<&str> = rest.split_whitespace().collect();
-        if let Ok((file, ..)) = map_statement(&words) {
+        if let Ok(m) = map_statement(&words) {
             found.normal_mapped |= matches!(keyword, "norm" | "bump" | "map_bump");
-            found.add(folder.join(file.replace('\\', "/")), &mut seen);
+            let path = folder.join(m.file.replace('\\', "/"));
+            found.add(MapFile::new(path, m.srgb, keyword == "map_d"), &mut seen);
         }
     }
     found
 }
 
-/// A map statement's file, its wrap mode (`-clamp on`: clamped), its `-bm` (1 without), and
-/// the first option read over that changes what is sampled (`-o`, `-s`..., said as a
-/// warning), if any.
-fn map_statement<'a>(
-    words: &[&'a str],
-) -> std::result::Result<(String, Wrap, f64, Option<&'a str>), String> {
+/// What a map statement says.
+struct MapStatement<'a> {
+    file: String,
+    /// `-clamp on`: clamped; else repeated.
+    wrap: Wrap,
+    /// `-bm` (1 without).
+    scale: f64,
+    /// `-colorspace sRGB`: the texels are sRGB-encoded.
+    srgb: bool,
+    /// The first option read over that changes what is sampled (`-o`, `-s`..., said as a
+    /// warning), if any.
+    ignored: Option<&'a str>,
+}
+
+fn map_statement<'a>(words: &[&'a str]) -> std::result::Result<MapStatement<'a>, String> {
     let (mut at, mut wrap, mut scale, mut ignored) = (0, Wrap::Repeat, 1.0, None);
+    let mut srgb = false;
     while let Some(&word) = words.get(at) {
         let Some(&(option, count)) = MAP_OPTIONS.iter().find(|(o, _)| *o == word) else { break };
         // `-o`, `-s` and `-t` take one to three numbers.
         let mut values = 0;
         while values < count
             && words.get(at + 1 + values).is_some_and(|w| {
-                w.parse::<f64>().is_ok() || matches!(*w, "on" | "off") || option == "-imfchan"
+                w.parse::<f64>().is_ok()
+                    || matches!(*w, "on" | "off")
+                    || matches!(option, "-imfchan" | "-colorspace")
             })
         {
             values += 1;
@@ -317,6 +360,13 @@ fn map_statement<'a>(
                     .filter(|s| s.is_finite() && s.abs() <= 1e6)
                     .ok_or_else(|| format!("`-bm {}`: expected a finite number", taken[0]))?;
             }
+            "-colorspace" => {
+                srgb = match taken[0] {
+                    w if w.eq_ignore_ascii_case("srgb") => true,
+                    w if w.eq_ignore_ascii_case("linear") => false,
+                    w => return Err(format!("`-colorspace {w}`: expected sRGB or linear")),
+                };
+            }
             "-blendu" | "-blendv" | "-texres" => {}
             _ => ignored = ignored.or(Some(option)),
         }
@@ -326,7 +376,7 @@ fn map_statement<'a>(
     if file.is_empty() {
         return Err("a map needs a file name".to_string());
     }
-    Ok((file, wrap, scale, ignored))
+    Ok(MapStatement { file, wrap, scale, srgb, ignored })
 }
 
 #[cfg(test)]
@@ -354,6 +404,57 @@ mod tests {
             warnings[1].contains("a.mtl:18: 1 texture map (the first `disp`) not rendered"),
             "{warnings:?}"
         );
+    }
+
+    #[test]
+    fn colorspace_decodes_a_map_and_each_image_is_made_once() {
+        let dir =
+            std::env::temp_dir().join(format!("vkshade-mtl-colorspace-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        image::RgbaImage::from_pixel(2, 1, image::Rgba([128, 64, 32, 200]))
+            .save(dir.join("t.png"))
+            .unwrap();
+        let text = "newmtl a\nmap_Kd -colorspace sRGB t.png\nmap_Ka t.png\n\
+                    map_Ks -colorspace linear t.png\nmap_d -colorspace SRGB t.png\n\
+                    newmtl b\nmap_d t.png\nmap_Kd -colorspace srgb t.png\n";
+        let path = dir.join("a.mtl");
+        let (materials, warnings) = parse(text.as_bytes(), &path).unwrap();
+        assert!(warnings.is_empty(), "{warnings:?}");
+        let maps = |i: usize| materials[i].maps.clone().unwrap();
+        let (a, b) = (maps(0), maps(1));
+        let texture = |m: &Option<TextureMap>| m.as_ref().unwrap().texture.clone();
+        assert!(texture(&a.diffuse).srgb && !texture(&a.ambient).srgb);
+        assert!(!texture(&a.specular).srgb && !texture(&a.dissolve).srgb);
+        // One image for each way the file is read: as stored, sRGB, the cut-out.
+        assert!(Arc::ptr_eq(&texture(&a.ambient), &texture(&a.specular)));
+        assert!(Arc::ptr_eq(&texture(&a.diffuse), &texture(&b.diffuse)));
+        assert!(Arc::ptr_eq(&texture(&a.dissolve), &texture(&b.dissolve)));
+        assert!(!Arc::ptr_eq(&texture(&a.diffuse), &texture(&a.ambient)));
+        let t = dir.join("t.png");
+        let files = map_files(text.as_bytes(), &path).files;
+        assert_eq!(
+            files,
+            [
+                MapFile::new(t.clone(), true, false),
+                MapFile::new(t.clone(), false, false),
+                MapFile::new(t.clone(), false, true)
+            ]
+        );
+        for (text, expected) in [
+            (
+                "newmtl a\nmap_Kd -colorspace rgb t.png\n",
+                "a.mtl:2: `-colorspace rgb`: expected sRGB or linear",
+            ),
+            (
+                "newmtl a\nnorm -colorspace sRGB t.png\n",
+                "a.mtl:2: `norm` `-colorspace sRGB`: a normal map's texels are directions",
+            ),
+            ("newmtl a\nmap_Kd -colorspace\n", "a.mtl:2: map option `-colorspace` needs a value"),
+        ] {
+            let error = parse(text.as_bytes(), &path).unwrap_err().to_string();
+            assert!(error.contains(expected), "{text:?}: {error}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
