@@ -226,6 +226,24 @@ fn phong_terms_from_the_vertex_stage_are_the_uniforms_own_bits() {
     };
     assert_eq!(terms_both_ways(&mut gpu, &points(8), SpecularModel::Phong, 1), 28);
     assert_eq!(terms_both_ways(&mut gpu, &points(9), SpecularModel::Phong, 1), 0);
+    // Textured: every colour map and alpha's, emission, beside an object without maps (white
+    // texels, its own coefficients). The texels multiply the coefficients before the lights
+    // do, so the coefficients take 3 slots of their own after the lights', in the tiers of 8
+    // and 16 (the texture coordinate and the tangent come first): 2 + 3 (the point) + 3; 2 +
+    // 3 (directional) + 4 (spot) + 3; 2 + 3 + 5 + 5 + 3 = 18 is too many.
+    let mapped = "material = { ambient = [0.3, 0.3, 0.3], diffuse = [0.2, 0.6, 0.3], specular = [0.8, 0.8, 0.8], shininess = 120, emission = [0.1, 0, 0.05], ambient_map = \"globe.png\", diffuse_map = \"checker.png\", specular_map = \"globe_shine.png\", shininess_map = \"checker.png\" }";
+    for (mask, slots) in [(0b0000010, 8), (0b0001001, 16), (0b0011010, 0)] {
+        let mut text = masked_scene(&lights, mask, "", mapped);
+        text.push_str(&format!(
+            "[[object]]\nshape = \"cube\"\nsize = 0.6\ntranslate = [-1.2, -0.5, 0.5]\n{}\n",
+            materials[0]
+        ));
+        for specular in [SpecularModel::Phong, SpecularModel::Blinn] {
+            let used = terms_both_ways(&mut gpu, &scene(&text), specular, 1);
+            assert_eq!(used, slots, "textured, lights {mask:07b}");
+            assert!(gpu.renderer.explanation().unwrap().pipeline.textured);
+        }
+    }
     // Auto: from the vertex stage on a CPU device for a scene of at least
     // TERMS_PIXELS_PER_TRIANGLE pixels a triangle times the slots declared (8) over the slots
     // read (5: the eye, the ambient term, a point light's 3), from the uniforms for one of

@@ -20,6 +20,11 @@
 //     the scene attenuation (a, b, c: the attenuation's coefficients);
 //   a spot light: its position, cos_cutoff; its direction, exponent; k_d I_d; k_s I_s where
 //     spots have specular; (a, b, c) where the scene has attenuation.
+// With TEXTURED (MATERIAL_TERMS) the texels multiply the coefficients before the lights do,
+// (t_d k_d) I_d, so the products cannot be formed ahead: slot 1 holds I_a (and beta), each
+// light's diffuse and specular slots its I_d and I_s alone, and three more slots after the
+// lights the draw's coefficients, (k_a, k_e.r), (k_d, k_e.g), (k_s, k_e.b); the fragment stage
+// forms each product with the uniforms' expressions from the same floats: the same bits.
 #ifndef VKSHADE_TERMS_GLSL
 #define VKSHADE_TERMS_GLSL
 
@@ -70,7 +75,17 @@ vec3 vertex_tint;
 #ifndef TERM_SLOTS
 #define TERM_SLOTS 28
 #endif
+// The textured permutations' texture coordinate and tangent take locations 4 and 5.
+#if TEXTURED
+#define TERM_LOCATION 6
+#else
 #define TERM_LOCATION 3
+#endif
+#if TERMS_BY_VERTEX && TEXTURED
+#define MATERIAL_TERMS 1
+#else
+#define MATERIAL_TERMS 0
+#endif
 
 // Which kinds of light compute specular at all (the uber pipeline: every kind).
 bool directional_specular() {
@@ -113,6 +128,10 @@ bool is_point(uint i) {
 bool is_spot(uint i) {
     return i >= DIRECTIONAL_COUNT + POINT_COUNT;
 }
+// The first of the draw's coefficients' slots (MATERIAL_TERMS): after the lights'.
+uint material_slot() {
+    return light_slot(DIRECTIONAL_COUNT + POINT_COUNT + SPOT_COUNT);
+}
 #endif
 
 #if TERMS_BY_VERTEX && defined(TERMS_IN)
@@ -126,6 +145,21 @@ vec4 term(uint k) {
 vec3 term_eye() {
     return term(0u).xyz;
 }
+#if MATERIAL_TERMS
+// The uniforms' expressions below, the draw's and the lights' values read from the slots.
+float term_alpha() {
+    return term(0u).w * map_ns;
+}
+vec3 term_ambient() {
+    vec4 a = term(material_slot());
+    vec3 k_e = vec3(a.w, term(material_slot() + 1u).w, term(material_slot() + 2u).w);
+    vec3 k_a = MAPPED(a.xyz, map_ka);
+    return (!SPECIALIZED || HAS_EMISSION) ? k_e + k_a * term(1u).xyz : k_a * term(1u).xyz;
+}
+float term_beta() {
+    return term(1u).w * map_ns;
+}
+#else
 float term_alpha() {
     return term(0u).w;
 }
@@ -135,6 +169,7 @@ vec3 term_ambient() {
 float term_beta() {
     return term(1u).w;
 }
+#endif
 vec3 term_position(uint i) {
     return term(light_slot(i)).xyz;
 }
@@ -147,12 +182,23 @@ float term_cos_cutoff(uint i) {
 float term_spot_exponent(uint i) {
     return term(light_slot(i) + 1u).w;
 }
+#if MATERIAL_TERMS
+vec3 term_diffuse(uint i) {
+    vec3 k_d = MAPPED(term(material_slot() + 1u).xyz, map_kd);
+    return k_d * term(light_slot(i) + (is_spot(i) ? 2u : 1u)).xyz;
+}
+vec3 term_specular(uint i) {
+    vec3 k_s = MAPPED(term(material_slot() + 2u).xyz, map_ks);
+    return k_s * term(light_slot(i) + (is_spot(i) ? 3u : 2u)).xyz;
+}
+#else
 vec3 term_diffuse(uint i) {
     return term(light_slot(i) + (is_spot(i) ? 2u : 1u)).xyz;
 }
 vec3 term_specular(uint i) {
     return term(light_slot(i) + (is_spot(i) ? 3u : 2u)).xyz;
 }
+#endif
 vec3 term_attenuation(uint i) {
     uint at = light_slot(i);
     if (is_point(i)) {
@@ -226,35 +272,53 @@ void set_term(uint k, vec4 value) {
     terms_out[k] = value;
 }
 
+// The diffuse and specular slots of light i: k_d I_d and k_s I_s, or with MATERIAL_TERMS the
+// light's own I_d and I_s (the fragment stage multiplies by its mapped coefficients).
+vec3 slot_diffuse(uint i) {
+    return MATERIAL_TERMS != 0 ? LIGHT(i, diffuse) : term_diffuse(i);
+}
+vec3 slot_specular(uint i) {
+    return MATERIAL_TERMS != 0 ? LIGHT(i, specular) : term_specular(i);
+}
+
 // Every slot the fragment stage reads, from the uniform accessors above.
 void write_terms() {
+#if MATERIAL_TERMS
+    set_term(0u, vec4(term_eye(), draw.specular.w));
+    set_term(1u, vec4(frame.ambient.rgb, draw.emission.w));
+    uint m = material_slot();
+    set_term(m, vec4(draw.ambient.rgb, draw.emission.r));
+    set_term(m + 1u, vec4(draw.diffuse.rgb, draw.emission.g));
+    set_term(m + 2u, vec4(draw.specular.rgb, draw.emission.b));
+#else
     set_term(0u, vec4(term_eye(), term_alpha()));
     set_term(1u, vec4(term_ambient(), term_beta()));
+#endif
     uint i = 0u;
     TERMS_UNROLL for (uint end = DIRECTIONAL_COUNT; i < end; ++i) {
         uint at = light_slot(i);
         set_term(at, vec4(term_direction(i), 0.0));
-        set_term(at + 1u, vec4(term_diffuse(i), 0.0));
+        set_term(at + 1u, vec4(slot_diffuse(i), 0.0));
         if (directional_specular()) {
-            set_term(at + 2u, vec4(term_specular(i), 0.0));
+            set_term(at + 2u, vec4(slot_specular(i), 0.0));
         }
     }
     TERMS_UNROLL for (uint end = i + POINT_COUNT; i < end; ++i) {
         uint at = light_slot(i);
         vec3 a = HAS_ATTENUATION ? term_attenuation(i) : vec3(1.0, 0.0, 0.0);
         set_term(at, vec4(term_position(i), a.x));
-        set_term(at + 1u, vec4(term_diffuse(i), a.y));
+        set_term(at + 1u, vec4(slot_diffuse(i), a.y));
         if (point_specular() || HAS_ATTENUATION) {
-            set_term(at + 2u, vec4(point_specular() ? term_specular(i) : vec3(0.0), a.z));
+            set_term(at + 2u, vec4(point_specular() ? slot_specular(i) : vec3(0.0), a.z));
         }
     }
     TERMS_UNROLL for (uint end = i + SPOT_COUNT; i < end; ++i) {
         uint at = light_slot(i);
         set_term(at, vec4(term_position(i), term_cos_cutoff(i)));
         set_term(at + 1u, vec4(term_direction(i), term_spot_exponent(i)));
-        set_term(at + 2u, vec4(term_diffuse(i), 0.0));
+        set_term(at + 2u, vec4(slot_diffuse(i), 0.0));
         if (spot_specular()) {
-            set_term(at + 3u, vec4(term_specular(i), 0.0));
+            set_term(at + 3u, vec4(slot_specular(i), 0.0));
         }
         if (HAS_ATTENUATION) {
             set_term(at + (spot_specular() ? 4u : 3u), vec4(term_attenuation(i), 0.0));

@@ -74,6 +74,16 @@ impl SceneFeatures {
 /// specular), per point light 2 (3 with specular or attenuation), per spot light 3 (one more
 /// with specular, one more with attenuation).
 pub fn term_slots(features: &SceneFeatures) -> u64 {
+    term_slots_of(features, false)
+}
+
+/// The draw's coefficients' slots of a textured permutation (terms.glsl's `MATERIAL_TERMS`):
+/// (k_a, k_e.r), (k_d, k_e.g), (k_s, k_e.b), after the lights'.
+pub const MATERIAL_SLOTS: u64 = 3;
+
+/// `term_slots`, and for a textured pipeline the draw's coefficients' `MATERIAL_SLOTS` after
+/// them.
+pub fn term_slots_of(features: &SceneFeatures, textured: bool) -> u64 {
     let specular = |bit: u32| features.specular_kinds & (1 << bit) != 0;
     let directional = 2 + u64::from(specular(0));
     let point = 2 + u64::from(specular(1) || features.attenuation);
@@ -81,6 +91,7 @@ pub fn term_slots(features: &SceneFeatures) -> u64 {
     2 + u64::from(features.directional) * directional
         + u64::from(features.point) * point
         + u64::from(features.spot) * spot
+        + if textured { MATERIAL_SLOTS } else { 0 }
 }
 
 /// The whole key: the scene's features and the settings' effects.

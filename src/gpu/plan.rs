@@ -222,12 +222,8 @@ impl RenderPlan {
             needs_depth_test(scene.one_convex_object, settings, options),
             plain_vectors(settings, options, scene.plain_vectors),
             (caps.terms_wanted(scene.triangles, settings, options), scene.vertex_colors),
+            scene.textured,
         );
-        let key = PipelineKey { textured: scene.textured, ..key };
-        let key = match scene.textured {
-            true => PipelineKey { term_slots: 0, ..key },
-            false => key,
-        };
         Ok(RenderPlan {
             list_keys: list_keys(scene.light_lists, settings, options, &key),
             key,
@@ -300,6 +296,8 @@ impl RenderPlan {
                         _ => false,
                     }),
             ),
+            // Whether the upload will carry texture coordinates is the meshes' to say.
+            false,
         )))
     }
 }
@@ -377,7 +375,8 @@ fn needs_depth_test(
 
 /// The pipeline of a render with `settings` of a scene with these features, flat evaluation,
 /// depth test and vectors apart; `terms`: where the terms are wanted from the vertex stage;
-/// `vertex_colors`: the upload has a colour stream to read.
+/// `vertex_colors`: the upload has a colour stream to read; `textured`: texture coordinates.
+#[allow(clippy::too_many_arguments, reason = "each a decision the key records")]
 fn pipeline_key(
     settings: &RenderSettings,
     options: &RenderOptions,
@@ -386,14 +385,19 @@ fn pipeline_key(
     depth_test: bool,
     plain_vectors: PlainVectors,
     (terms, vertex_colors): (TermsWanted, bool),
+    textured: bool,
 ) -> PipelineKey {
     let shading = settings.shading;
     let possible = super::variant_of(shading.model).terms_option
         && !options.uber
         && !features.shadows
         && !vertex_colors;
-    let read = features::term_slots(&features);
-    let tier = super::variant::TERM_TIERS.into_iter().find(|&tier| read <= u64::from(tier));
+    let read = features::term_slots_of(&features, textured);
+    let tiers: &[u32] = match textured {
+        true => &super::variant::TEXTURED_TERM_TIERS,
+        false => &super::variant::TERM_TIERS,
+    };
+    let tier = tiers.iter().copied().find(|&tier| read <= u64::from(tier));
     let term_slots = tier.filter(|&tier| {
         possible
             && match terms {
@@ -419,7 +423,7 @@ fn pipeline_key(
         plain_vectors,
         term_slots: term_slots.unwrap_or(0),
         vertex_colors,
-        textured: false,
+        textured,
     }
 }
 

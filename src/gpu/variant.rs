@@ -112,6 +112,10 @@ pub struct Permutation {
 /// its terms.
 pub const TERM_TIERS: [u32; 3] = [8, 16, 28];
 
+/// The tiers of the textured permutations, whose slots start 3 locations later (after the
+/// texture coordinate and the tangent, shaders/include/terms.glsl): 28 would not fit.
+pub const TEXTURED_TERM_TIERS: [u32; 2] = [8, 16];
+
 /// `TERM_SLOTS`'s value for each tier of `TERM_TIERS`, as a define; a count of no tier has
 /// none, so its program is never found (an error, not another tier's program).
 fn tier_define(slots: u32) -> Option<&'static str> {
@@ -193,7 +197,10 @@ impl VariantDesc {
                             if (screen_space && !self.interpolates)
                                 || (flat_per_fragment && !self.per_fragment_option)
                                 || (term_slots > 0
-                                    && (!self.terms_option || shadows || vertex_colors || textured))
+                                    && (!self.terms_option || shadows || vertex_colors))
+                                || (textured
+                                    && !TEXTURED_TERM_TIERS.contains(&term_slots)
+                                    && term_slots > 0)
                             {
                                 continue;
                             }
@@ -221,8 +228,7 @@ impl VariantDesc {
             screen_space: permutation.screen_space && self.interpolates,
             shadows: permutation.shadows,
             flat_per_fragment: permutation.flat_per_fragment && self.per_fragment_option,
-            term_slots: if self.terms_option && !permutation.vertex_colors && !permutation.textured
-            {
+            term_slots: if self.terms_option && !permutation.vertex_colors {
                 permutation.term_slots
             } else {
                 0
@@ -273,11 +279,7 @@ impl VariantDesc {
                 defines.push(("TEXTURE_SET", if permutation.shadows { "2" } else { "1" }));
             }
         }
-        if self.terms_option
-            && permutation.term_slots > 0
-            && !permutation.vertex_colors
-            && !permutation.textured
-        {
+        if self.terms_option && permutation.term_slots > 0 && !permutation.vertex_colors {
             defines.push(("TERMS_BY_VERTEX", "1"));
             if let Some(slots) = tier_define(permutation.term_slots) {
                 defines.push(("TERM_SLOTS", slots));
