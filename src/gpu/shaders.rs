@@ -100,7 +100,8 @@ mod tests {
         assert_eq!(gouraud.program(Stage::Vertex, colors).output_name(), "gouraud_colors.vert.spv");
         assert_eq!(gouraud.program(Stage::Fragment, colors).output_name(), "gouraud.frag.spv");
         assert_eq!(PROGRAMS.len(), all_programs().len());
-        assert_eq!(PROGRAMS.len(), 86);
+        // 86, and Phong's textured terms: 2 tiers, each with and without screen space.
+        assert_eq!(PROGRAMS.len(), 94);
     }
 
     #[test]

@@ -632,7 +632,9 @@ mod tests {
     #[test]
     fn mip_levels_clamp_the_level_of_detail() {
         let t = checker();
-        let huge = [DVec2::new(100.0, 0.0), DVec2::ZERO];
+        // As long as it is wide in texels (the image is 4 x 2): anisotropic filtering takes one
+        // probe, trilinear's.
+        let huge = [DVec2::new(100.0, 0.0), DVec2::new(0.0, 200.0)];
         let at = DVec2::new(0.3, 0.3);
         let level = |i: usize| {
             let l = t.levels[i].texels[0].map(|c| f64::from(c) / 255.0);
