@@ -21,6 +21,8 @@ layout(location = 1) flat in vec3 back_color;
 layout(location = 5) flat in vec3 front_specular;
 layout(location = 6) flat in vec3 back_specular;
 layout(location = 7) flat in vec3 ambient_in;
+// The draw's coefficients from the vertex stage (flat.vert).
+layout(location = 8) flat in vec4 coefficients[3];
 #endif
 #endif
 #if TEXTURED
@@ -44,10 +46,11 @@ void main() {
     // The triangle's sums of light, weighed here with the coefficients and their texels.
     bool back = TWO_SIDED && !gl_FrontFacing;
     read_maps(uv_in);
-    vec3 emission = (!SPECIALIZED || HAS_EMISSION) ? draw.emission.rgb : vec3(0.0);
-    vec3 color = emission + (draw.ambient.rgb * map_ka) * ambient_in
-               + (draw.diffuse.rgb * map_kd) * (back ? back_color : front_color)
-               + (draw.specular.rgb * map_ks) * (back ? back_specular : front_specular);
+    vec3 k_e = vec3(coefficients[0].w, coefficients[1].w, coefficients[2].w);
+    vec3 emission = (!SPECIALIZED || HAS_EMISSION) ? k_e : vec3(0.0);
+    vec3 color = emission + (coefficients[0].xyz * map_ka) * ambient_in
+               + (coefficients[1].xyz * map_kd) * (back ? back_color : front_color)
+               + (coefficients[2].xyz * map_ks) * (back ? back_specular : front_specular);
     out_color = vec4(min(color, vec3(FLOAT_MAX)), 1.0);
 #else
     // One-sided, both colours are the same: the back colour is read only where it differs.

@@ -45,6 +45,9 @@ layout(location = 1) flat out vec3 back_color;
 layout(location = 5) flat out vec3 front_specular;
 layout(location = 6) flat out vec3 back_specular;
 layout(location = 7) flat out vec3 ambient_out;
+// The draw's coefficients, as gouraud.vert passes them (the push constants are a gather a
+// component in llvmpipe's fragment shaders).
+layout(location = 8) flat out vec4 coefficients_out[3];
 #endif
 #endif
 
@@ -73,6 +76,9 @@ void main() {
 #if TEXTURED
     // The triangle's alpha from its provoking vertex's texture coordinate.
     read_shininess_at(in_uv);
+    coefficients_out[0] = vec4(draw.ambient.rgb, draw.emission.r);
+    coefficients_out[1] = vec4(draw.diffuse.rgb, draw.emission.g);
+    coefficients_out[2] = vec4(draw.specular.rgb, draw.emission.b);
     ambient_out = split_ambient();
     split_specular = vec3(0.0);
     front_color = shade(center, n, v);

@@ -12,6 +12,8 @@ layout(location = 4) in vec2 uv_in;
 layout(location = 5) in vec3 front_specular;
 layout(location = 6) in vec3 back_specular;
 layout(location = 7) in vec3 ambient_in;
+// The draw's coefficients from the vertex stage (gouraud.vert).
+layout(location = 8) flat in vec4 coefficients[3];
 #endif
 
 layout(location = 0) out vec4 out_color;
@@ -32,9 +34,10 @@ void main() {
     read_maps(k * uv_in);
     vec3 specular = (k / GOURAUD_SCALE) * (back ? back_specular : front_specular);
     vec3 ambient = (k / GOURAUD_SCALE) * ambient_in;
-    vec3 emission = (!SPECIALIZED || HAS_EMISSION) ? draw.emission.rgb : vec3(0.0);
-    color = emission + (draw.ambient.rgb * map_ka) * ambient + (draw.diffuse.rgb * map_kd) * color
-          + (draw.specular.rgb * map_ks) * specular;
+    vec3 k_e = vec3(coefficients[0].w, coefficients[1].w, coefficients[2].w);
+    vec3 emission = (!SPECIALIZED || HAS_EMISSION) ? k_e : vec3(0.0);
+    color = emission + (coefficients[0].xyz * map_ka) * ambient
+          + (coefficients[1].xyz * map_kd) * color + (coefficients[2].xyz * map_ks) * specular;
 #endif
     // Scaled back (gouraud.vert), a colour beyond the largest float is clamped to it.
     out_color = vec4(min(color, vec3(3.4028235e38)), 1.0);

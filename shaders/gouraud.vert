@@ -27,6 +27,10 @@ layout(location = 4) out vec2 uv_out;
 layout(location = 5) out vec3 front_specular;
 layout(location = 6) out vec3 back_specular;
 layout(location = 7) out vec3 ambient_out;
+// The draw's coefficients, (k_a, k_e.r), (k_d, k_e.g), (k_s, k_e.b): the same floats the
+// fragment stage would read from the push constants, which llvmpipe's fragment shaders load as
+// a gather of eight lanes a component, where a flat input is one load a block.
+layout(location = 8) flat out vec4 coefficients_out[3];
 #endif
 
 void main() {
@@ -49,6 +53,9 @@ void main() {
 #endif
 #if TEXTURED
     read_shininess_at(in_uv);
+    coefficients_out[0] = vec4(draw.ambient.rgb, draw.emission.r);
+    coefficients_out[1] = vec4(draw.diffuse.rgb, draw.emission.g);
+    coefficients_out[2] = vec4(draw.specular.rgb, draw.emission.b);
     uv_out = k * in_uv;
     ambient_out = (k * GOURAUD_SCALE) * split_ambient();
     split_specular = vec3(0.0);
