@@ -129,6 +129,45 @@ fn a_pipeline_built_ahead_from_the_scene_alone_is_the_one_its_render_uses() {
         assert!(used.vertex_colors, "{model:?}");
         assert_eq!(ahead, Some(used), "{model:?}: the guess");
     }
+    // Texture maps: the globe's file has `vt` lines and its MTL maps, the floor (a shape)
+    // the scene's maps; told what the estimate read of the file, the guess is the textured
+    // pipeline the render uses (the same scene told nothing of its files guesses it too, from
+    // the floor's maps). A file without `vt` lines under the object's maps: not textured.
+    let scene = Scene::load(root.join("assets/textured.toml")).unwrap();
+    for model in ShadingModel::ALL {
+        gpu.renderer.forget_pipelines();
+        let mut settings = RenderSettings::new(&scene, ColorFormat::Unorm8);
+        settings.shading.model = model;
+        let estimate = estimated(&scene, &settings);
+        assert!(estimate.textured);
+        let ahead = gpu.renderer.prepare_ahead_estimated(&scene, &settings, &estimate).unwrap();
+        let mut uploaded = gpu.renderer.upload(&scene, &[model]).unwrap();
+        gpu.renderer.render(&mut uploaded, &settings).unwrap();
+        let used = gpu.renderer.explanation().unwrap().pipeline;
+        assert!(used.textured, "{model:?}");
+        assert_eq!(ahead, Some(used), "{model:?}: the guess");
+    }
+    let globe_alone =
+        "[[light]]\ntype = \"point\"\nposition = [2, 2, 2]\n[[object]]\nmesh = \"globe.obj\"\n";
+    let globe = Scene::from_toml(globe_alone, &root.join("assets/globe.toml")).unwrap();
+    let settings = RenderSettings::new(&globe, ColorFormat::Unorm8);
+    assert!(estimated(&globe, &settings).textured, "the globe's own maps");
+    let untold = gpu.renderer.prepare_ahead_counted(&globe, &settings, Some(1)).unwrap();
+    assert!(!untold.unwrap().textured, "a file's coordinates are its reading's to tell");
+    let unmapped =
+        "[[light]]\ntype = \"point\"\nposition = [2, 2, 2]\n[[object]]\nmesh = \"roof.obj\"\n\
+                    material = { diffuse_map = \"checker.png\" }\n";
+    let roof = Scene::from_toml(unmapped, &root.join("assets/roof.toml")).unwrap();
+    let settings = RenderSettings::new(&roof, ColorFormat::Unorm8);
+    let estimate = estimated(&roof, &settings);
+    assert!(!estimate.textured, "roof.obj has no vt lines");
+    let ahead = gpu.renderer.prepare_ahead_estimated(&roof, &settings, &estimate).unwrap();
+    let mut uploaded = gpu.renderer.upload(&roof, &[settings.shading.model]).unwrap();
+    gpu.renderer.render(&mut uploaded, &settings).unwrap();
+    let used = gpu.renderer.explanation().unwrap().pipeline;
+    assert!(!used.textured);
+    assert_eq!(ahead.map(|k| k.textured), Some(false));
+    drop(uploaded);
     gpu.finish();
 }
 

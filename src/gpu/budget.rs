@@ -97,6 +97,14 @@ pub struct MemoryEstimate {
     /// Some mesh has vertex colours (a file's first `v` line has six numbers, or a mesh built
     /// in code has colours).
     pub vertex_colors: bool,
+    /// Some mesh will carry texture coordinates that maps read (a shape or a built mesh with
+    /// maps, a file with `vt` lines and maps of its own or the object's): the upload is
+    /// textured, and so its pipelines (`Renderer::prepare_ahead_known`).
+    pub textured: bool,
+    /// The kinds of map (`MaterialMaps::bits`) the visible objects of mesh files with texture
+    /// coordinates read, their own and their MTL files' (the textured pipelines specialize to
+    /// them).
+    pub file_maps: u32,
 }
 
 /// `bytes` in the largest binary unit that keeps it at least 1 ("1.5 GiB").
@@ -165,7 +173,8 @@ impl MemoryEstimate {
         // object: (its part, its triangles, how many objects use it), by the key's index.
         let mut keys = crate::model::scene::mesh_key::KeyIndex::default();
         let mut meshes: Vec<(usize, u64, u64)> = Vec::new();
-        let (mut colored, mut distinct_triangles) = (false, 0u64);
+        let (mut colored, mut distinct_triangles, mut uv_upload) = (false, 0u64, false);
+        let mut file_maps = 0;
         // The distinct meshes' triangles that carry texture coordinates, and tangents.
         let (mut textured, mut tangented) = (0u64, 0u64);
         // Each distinct texture: by its image's address (scene maps) or its file (an MTL's).
@@ -190,6 +199,12 @@ impl MemoryEstimate {
             let own = object.maps.as_deref();
             let (mut sampled, mut normal_mapped) =
                 (own.is_some_and(|m| !m.is_empty()), own.is_some_and(|m| m.normal.is_some()));
+            // The upload keeps a mesh's coordinates where some map reads them (mesh/mod.rs).
+            uv_upload |= match &object.geometry {
+                Geometry::Shape(_) => object.maps.is_some(),
+                Geometry::Built(mesh) => mesh.mesh().has_uvs(),
+                Geometry::Mesh(_) => false,
+            };
             let (what, triangles, reading) = match &object.geometry {
                 Geometry::Shape(shape) => {
                     (shape.name().to_string(), shape_triangle_count(shape), 0)
@@ -211,9 +226,17 @@ impl MemoryEstimate {
                     let summary = crate::model::mesh::obj_summary(path)?;
                     let triangles = summary.triangles;
                     colored |= summary.colors;
+                    uv_upload |= summary.uvs && object.maps.is_some();
+                    if summary.uvs && object.visible {
+                        file_maps |= object.maps.as_deref().map_or(0, |m| m.bits());
+                    }
                     if object.use_file_materials {
                         let maps = summary.map_files();
                         sampled |= !maps.files.is_empty();
+                        uv_upload |= summary.uvs && !maps.files.is_empty();
+                        if summary.uvs && object.visible {
+                            file_maps |= maps.slots;
+                        }
                         normal_mapped |= maps.normal_mapped;
                         for file in maps.files {
                             if !files.insert(file.clone()) {
@@ -316,7 +339,13 @@ impl MemoryEstimate {
                 per_frame_slot: true,
             });
         }
-        Ok(MemoryEstimate { parts, triangles: all_triangles, vertex_colors: colored })
+        Ok(MemoryEstimate {
+            parts,
+            triangles: all_triangles,
+            vertex_colors: colored,
+            textured: uv_upload,
+            file_maps,
+        })
     }
 
     /// Refuses a scene whose OBJ files alone, by their sizes, take more than `limit` to read,

@@ -166,6 +166,20 @@ pub struct SceneFacts<'a> {
     pub shadow_passes: u32,
 }
 
+/// What a guess of the pipeline is told of a scene's mesh files, which only their reading
+/// tells (`RenderPlan::ahead`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Known {
+    /// The scene's triangles, its mesh files' included.
+    pub triangles: Option<u64>,
+    /// Some mesh file has vertex colours.
+    pub file_colors: bool,
+    /// Some mesh file's texture coordinates will be read by maps (`MemoryEstimate::textured`).
+    pub file_uvs: bool,
+    /// The kinds of map the visible mesh files' objects read (`MemoryEstimate::file_maps`).
+    pub file_maps: u32,
+}
+
 /// Where a render's Phong terms are wanted from the vertex stage (`DeviceCaps::terms_wanted`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum TermsWanted {
@@ -247,8 +261,9 @@ impl RenderPlan {
         scene: &Scene,
         settings: &RenderSettings,
         options: &RenderOptions,
-        (triangles, file_colors): (Option<u64>, bool),
+        known: Known,
     ) -> Result<Option<PipelineKey>> {
+        let Known { triangles, file_colors, file_uvs, file_maps } = known;
         caps.check(settings)?;
         // The shapes' triangles; None with a mesh file, whose count only its reading tells.
         let triangles = triangles.or_else(|| {
@@ -275,10 +290,25 @@ impl RenderPlan {
             ),
             _ => false,
         };
+        // The kinds of map the visible draws read: the shapes' objects' and the built meshes'
+        // groups' (or their objects' where a group has none), and the files' as told.
+        let mut texture_maps = file_maps;
+        for object in &seen.objects {
+            let own = object.maps.as_deref().map_or(0, |m| m.bits());
+            texture_maps |= match &object.geometry {
+                Geometry::Shape(_) => own,
+                Geometry::Built(mesh) if mesh.mesh().has_uvs() => {
+                    let groups = &mesh.mesh().groups;
+                    let each = groups.iter().map(|g| g.maps.as_deref().map_or(own, |m| m.bits()));
+                    each.fold(if groups.is_empty() { own } else { 0 }, |a, b| a | b)
+                }
+                _ => 0,
+            };
+        }
         Ok(Some(pipeline_key(
             settings,
             options,
-            SceneFeatures::of(&seen),
+            SceneFeatures { texture_maps, ..SceneFeatures::of(&seen) },
             flat_per_fragment,
             needs_depth_test(one_convex_shape, settings, options),
             plain_vectors(
@@ -296,8 +326,14 @@ impl RenderPlan {
                         _ => false,
                     }),
             ),
-            // Whether the upload will carry texture coordinates is the meshes' to say.
-            false,
+            // Coordinates where maps read them (mesh/mod.rs): a shape's where the object has
+            // maps, a built mesh's own, a file's as its caller read it.
+            file_uvs
+                || scene.objects.iter().any(|o| match &o.geometry {
+                    Geometry::Shape(_) => o.maps.is_some(),
+                    Geometry::Built(mesh) => mesh.mesh().has_uvs(),
+                    Geometry::Mesh(_) => false,
+                }),
         )))
     }
 }

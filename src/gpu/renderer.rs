@@ -293,7 +293,34 @@ impl Renderer {
         triangles: Option<u64>,
         file_colors: bool,
     ) -> Result<Option<PipelineKey>> {
-        let known = (triangles, file_colors);
+        let known = crate::gpu::plan::Known { triangles, file_colors, ..Default::default() };
+        self.prepare_ahead_with(scene, settings, known)
+    }
+
+    /// `prepare_ahead_known` with what the memory estimate read from the mesh files: their
+    /// triangles, whether one has vertex colours, and whether one's texture coordinates will
+    /// be read by maps (`MemoryEstimate::textured`): a textured upload's pipelines are others.
+    pub fn prepare_ahead_estimated(
+        &mut self,
+        scene: &Scene,
+        settings: &RenderSettings,
+        estimate: &crate::gpu::budget::MemoryEstimate,
+    ) -> Result<Option<PipelineKey>> {
+        let known = crate::gpu::plan::Known {
+            triangles: Some(estimate.triangles),
+            file_colors: estimate.vertex_colors,
+            file_uvs: estimate.textured,
+            file_maps: estimate.file_maps,
+        };
+        self.prepare_ahead_with(scene, settings, known)
+    }
+
+    fn prepare_ahead_with(
+        &mut self,
+        scene: &Scene,
+        settings: &RenderSettings,
+        known: crate::gpu::plan::Known,
+    ) -> Result<Option<PipelineKey>> {
         let Some(key) = RenderPlan::ahead(&self.caps, scene, settings, &self.options, known)?
         else {
             return Ok(None);

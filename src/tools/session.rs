@@ -282,7 +282,7 @@ impl Session {
         };
         // The scene's triangles and whether some mesh has colours, where the estimate counted
         // them.
-        let budget = |readback: Readback| -> Result<Option<(u64, bool)>> {
+        let budget = |readback: Readback| -> Result<Option<MemoryEstimate>> {
             let Some(limit) = limit else { return Ok(None) };
             MemoryEstimate::check_files(scene, limit).map_err(said)?;
             let estimate = match max_error {
@@ -292,7 +292,7 @@ impl Session {
                 }
             };
             estimate.check(limit).map_err(said)?;
-            Ok(Some((estimate.triangles, estimate.vertex_colors)))
+            Ok(Some(estimate))
         };
         let mut early_meshes = None;
         let mut max_error_ms = None;
@@ -300,9 +300,9 @@ impl Session {
         if !shared {
             self.upload = None;
             // What the render needs at the least (no readback buffer), before anything is built.
-            let triangles = budget(Readback::InPlace).map_err(at(Step::Budget))?;
+            let estimate = budget(Readback::InPlace).map_err(at(Step::Budget))?;
             if self.renderer.is_none() && max_error.is_none() {
-                let (device, built) = self.start_beside_meshes(scene, &settings, triangles);
+                let (device, built) = self.start_beside_meshes(scene, &settings, estimate.as_ref());
                 let device = device.map_err(at(Step::Device))?;
                 let (prepared, meshes, analysis) = built.map_err(at(Step::Meshes))?;
                 self.setup = Some(Setup { device, meshes, analysis, ..Setup::default() });
@@ -419,7 +419,7 @@ impl Session {
         &mut self,
         scene: &Scene,
         settings: &RenderSettings,
-        known: Option<(u64, bool)>,
+        known: Option<&MemoryEstimate>,
     ) -> (Result<f64>, Result<Built>) {
         let variants = [settings.shading.model];
         let normals = ShadingModel::any_needs_normals(&variants);
@@ -446,8 +446,11 @@ impl Session {
             let start = Instant::now();
             let started = self.renderer().map(|_| ms_since(start));
             if let Ok(renderer) = self.renderer() {
-                let (triangles, colors) = (known.map(|k| k.0), known.is_some_and(|k| k.1));
-                renderer.prepare_ahead_known(scene, settings, triangles, colors).ok();
+                match known {
+                    Some(estimate) => renderer.prepare_ahead_estimated(scene, settings, estimate),
+                    None => renderer.prepare_ahead(scene, settings),
+                }
+                .ok();
             }
             // Where no thread could be made, the meshes are built here, after.
             let meshes = match thread {

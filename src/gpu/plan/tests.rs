@@ -211,7 +211,7 @@ fn the_guess_ahead_is_the_plan_of_the_upload_for_one_convex_shape() {
             segments: 16,
             rings: 8,
         });
-        let ahead = RenderPlan::ahead(&caps(true), &scene, &s, &DEFAULT, (None, false)).unwrap();
+        let ahead = RenderPlan::ahead(&caps(true), &scene, &s, &DEFAULT, Known::default()).unwrap();
         let plan = RenderPlan::new(&caps(true), &facts(&scene, triangles), &s, &DEFAULT);
         let plan = plan.unwrap();
         assert_eq!(ahead, Some(plan.key), "{model:?}");
@@ -221,10 +221,16 @@ fn the_guess_ahead_is_the_plan_of_the_upload_for_one_convex_shape() {
     meshed.objects[0].geometry = Geometry::Mesh("model.obj".into());
     let flat = settings(&meshed, ShadingModel::Flat);
     assert_eq!(
-        RenderPlan::ahead(&caps(true), &meshed, &flat, &DEFAULT, (None, false)).unwrap(),
+        RenderPlan::ahead(&caps(true), &meshed, &flat, &DEFAULT, Known::default()).unwrap(),
         None
     );
-    assert!(RenderPlan::ahead(&caps(true), &meshed, &flat, &DEFAULT, (Some(10), false))
-        .unwrap()
-        .is_some());
+    assert!(RenderPlan::ahead(
+        &caps(true),
+        &meshed,
+        &flat,
+        &DEFAULT,
+        Known { triangles: Some(10), ..Known::default() }
+    )
+    .unwrap()
+    .is_some());
 }

@@ -86,7 +86,7 @@ impl Renderer {
                 scene,
                 settings,
                 &self.options,
-                (None, false),
+                crate::gpu::plan::Known::default(),
             )?);
         }
         let mut missing = Vec::new();

@@ -263,6 +263,9 @@ pub struct MapFiles {
     pub files: Vec<MapFile>,
     /// Some map is a normal map (`norm`, `bump`, `map_bump`).
     pub normal_mapped: bool,
+    /// The kinds of map named, a bit each as `MaterialMaps::bits` has them (1 `map_Ka`, 2
+    /// `map_Kd`, 4 `map_Ks`, 8 `map_Ns`, 16 `map_d`, 32 a normal map).
+    pub slots: u32,
 }
 
 /// One image a map statement makes of a file.
@@ -308,6 +311,14 @@ pub fn map_files(bytes: &[u8], path: &Path) -> MapFiles {
         let words: Vec<&str> = rest.split_whitespace().collect();
         if let Ok(m) = map_statement(&words) {
             found.normal_mapped |= matches!(keyword, "norm" | "bump" | "map_bump");
+            found.slots |= match keyword {
+                "map_Ka" => 1,
+                "map_Kd" => 2,
+                "map_Ks" => 4,
+                "map_Ns" => 8,
+                "map_d" => 16,
+                _ => 32,
+            };
             let path = folder.join(m.file.replace('\\', "/"));
             found.add(MapFile::new(path, m.srgb, keyword == "map_d"), &mut seen);
         }

@@ -19,6 +19,8 @@ pub struct ObjSummary {
     /// Its first `v` line has six numbers (`v x y z r g b`: vertex colours; a file colours all
     /// its vertices or none, as the tools that write them do).
     pub colors: bool,
+    /// It has a `vt` line (texture coordinates, which its maps read).
+    pub uvs: bool,
     /// The `mtllib` files it names, relative to its folder, in the order named.
     pub libraries: Vec<PathBuf>,
 }
@@ -35,6 +37,7 @@ impl ObjSummary {
             if let Ok(text) = crate::files::read_regular(library, limit, "material library") {
                 let maps = super::mtl::map_files(&text, library);
                 found.normal_mapped |= maps.normal_mapped;
+                found.slots |= maps.slots;
                 for file in maps.files {
                     found.add(file, &mut seen);
                 }
@@ -111,6 +114,7 @@ pub(super) fn summary_in_parts(
         let (scan, reached) = scan.map_err(|e| Error::io(path, e))?;
         whole.triangles += scan.triangles;
         whole.colors = whole.colors.or(scan.colors);
+        whole.uvs |= scan.uvs;
         whole.libraries.extend(scan.libraries);
         total = total.max(reached);
     }
@@ -212,6 +216,8 @@ struct Scan {
     triangles: u64,
     /// Whether the first `v` line had six numbers, once one was seen.
     colors: Option<bool>,
+    /// A `vt` line was seen.
+    uvs: bool,
     libraries: Vec<Vec<u8>>,
 }
 
@@ -230,6 +236,7 @@ impl Scan {
                 let rest = rest.split(|&b| b == b'#').next().unwrap_or(rest);
                 self.colors = Some(rest.split(blank).filter(|w| !w.is_empty()).count() == 6);
             }
+            Some((b'v', [b't', next, ..])) if blank(next) => self.uvs = true,
             Some((b'm', _)) => {
                 let Some(names) = line[start..].trim_ascii_end().strip_prefix(b"mtllib") else {
                     return;
@@ -255,6 +262,7 @@ impl Scan {
             bytes,
             triangles: self.triangles,
             colors: self.colors.unwrap_or(false),
+            uvs: self.uvs,
             libraries,
         }
     }
@@ -291,6 +299,7 @@ mod tests {
             Just("f#".to_string()),
             Just("v 0 0 0".to_string()),
             Just("v 0 0 0 1 1 1".to_string()),
+            Just("vt 0.5 0.5".to_string()),
             Just("mtllib a.mtl b.mtl".to_string()),
             Just("mtllibx.mtl".to_string()),
             Just("# mtllib c.mtl".to_string()),
@@ -342,5 +351,10 @@ mod tests {
         assert_eq!(s.libraries, [PathBuf::from("d/a.mtl"), PathBuf::from("d/b.mtl")]);
         // Only the first v line says whether the file has colours.
         assert!(!summary_of_bytes(b"v 0 0 0\nv 1 0 0 1 1 1\n", Path::new("m.obj")).colors);
+        // Texture coordinates: a `vt` line, not `vn`, nor `vtx` or `vt` in a comment.
+        assert!(!s.uvs);
+        let uvs = |text: &str| summary_of_bytes(text.as_bytes(), Path::new("m.obj")).uvs;
+        assert!(uvs("v 0 0 0\n  vt 0.5 0.5\n") && uvs("vt\t0 0"));
+        assert!(!uvs("vn 0 0 1\nvtx 1\n# vt 0 0\nvt\n"));
     }
 }
