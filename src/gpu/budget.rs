@@ -199,7 +199,8 @@ impl MemoryEstimate {
             let own = object.maps.as_deref();
             let (mut sampled, mut normal_mapped) =
                 (own.is_some_and(|m| !m.is_empty()), own.is_some_and(|m| m.normal.is_some()));
-            // The upload keeps a mesh's coordinates where some map reads them (mesh/mod.rs).
+            // The upload keeps a mesh's coordinates where some map reads them
+            // (src/model/mesh/mod.rs).
             uv_upload |= match &object.geometry {
                 Geometry::Shape(_) => object.maps.is_some(),
                 Geometry::Built(mesh) => mesh.mesh().has_uvs(),

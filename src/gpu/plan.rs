@@ -326,8 +326,8 @@ impl RenderPlan {
                         _ => false,
                     }),
             ),
-            // Coordinates where maps read them (mesh/mod.rs): a shape's where the object has
-            // maps, a built mesh's own, a file's as its caller read it.
+            // Coordinates where maps read them (src/model/mesh/mod.rs): a shape's where the
+            // object has maps, a built mesh's own, a file's as its caller read it.
             file_uvs
                 || scene.objects.iter().any(|o| match &o.geometry {
                     Geometry::Shape(_) => o.maps.is_some(),
