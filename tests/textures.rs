@@ -41,6 +41,15 @@ fn quad_scene(dir: &Path, size: u32, filter: &str) -> Scene {
     Scene::from_toml(&text, &dir.join("scene.toml")).unwrap()
 }
 
+/// `dir/checker.png`: `size` x `size` texels in squares of `square`, the two colours given.
+fn checker(dir: &Path, size: u32, square: u32, [dark, light]: [[u8; 3]; 2]) {
+    let image = image::RgbaImage::from_fn(size, size, |x, y| {
+        let [r, g, b] = if ((x / square) + (y / square)) % 2 == 0 { dark } else { light };
+        image::Rgba([r, g, b, 255])
+    });
+    image.save(dir.join("checker.png")).unwrap();
+}
+
 /// The rendered 8-bit pixels, RGBA.
 fn pixels(image: &vkshade::RenderedImage) -> Vec<u8> {
     match &image.pixels {
@@ -134,11 +143,7 @@ fn an_mtl_colorspace_srgb_map_gives_its_decoded_texels() {
 #[test]
 fn a_lit_receding_floor_matches_the_reference_sampling_with_each_filter() {
     let dir = crate::common::output_dir("textures-floor");
-    let checker = image::RgbaImage::from_fn(64, 64, |x, y| match ((x / 8) + (y / 8)) % 2 {
-        0 => image::Rgba([30, 60, 140, 255]),
-        _ => image::Rgba([230, 220, 200, 255]),
-    });
-    checker.save(dir.join("checker.png")).unwrap();
+    checker(&dir, 64, 8, [[30, 60, 140], [230, 220, 200]]);
     std::fs::write(
         dir.join("floor.obj"),
         "mtllib floor.mtl\nv -8 0 4\nv 8 0 4\nv 8 0 -28\nv -8 0 -28\nvt 0 0\nvt 4 0\nvt 4 8\nvt 0 8\n\
@@ -364,11 +369,7 @@ fn a_scene_material_takes_its_maps_and_a_filter_name_is_checked() {
 #[test]
 fn anisotropic_filtering_keeps_the_far_contrast_and_the_reference_follows_it() {
     let dir = crate::common::output_dir("textures-anisotropic");
-    let checker = image::RgbaImage::from_fn(256, 256, |x, y| match ((x / 8) + (y / 8)) % 2 {
-        0 => image::Rgba([40, 50, 70, 255]),
-        _ => image::Rgba([235, 230, 215, 255]),
-    });
-    checker.save(dir.join("checker.png")).unwrap();
+    checker(&dir, 256, 8, [[40, 50, 70], [235, 230, 215]]);
     let (width, height) = (128usize, 128usize);
     let mut gpu = Gpu::new();
     let mut images: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
@@ -431,11 +432,7 @@ fn anisotropic_filtering_keeps_the_far_contrast_and_the_reference_follows_it() {
 #[test]
 fn mip_levels_clamp_the_device_and_the_reference_alike() {
     let dir = crate::common::output_dir("textures-mip-levels");
-    let checker = image::RgbaImage::from_fn(256, 256, |x, y| match ((x / 4) + (y / 4)) % 2 {
-        0 => image::Rgba([40, 50, 70, 255]),
-        _ => image::Rgba([235, 230, 215, 255]),
-    });
-    checker.save(dir.join("checker.png")).unwrap();
+    checker(&dir, 256, 4, [[40, 50, 70], [235, 230, 215]]);
     let text = |filter: &str, levels: &str| {
         format!(
             "[output]\nwidth = 96\nheight = 96\nbackground = [0, 0, 0]\n[camera]\n\
