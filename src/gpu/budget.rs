@@ -99,7 +99,7 @@ pub struct MemoryEstimate {
     pub vertex_colors: bool,
     /// Some mesh will carry texture coordinates that maps read (a shape or a built mesh with
     /// maps, a file with `vt` lines and maps of its own or the object's): the upload is
-    /// textured, and so its pipelines (`Renderer::prepare_ahead_known`).
+    /// textured, and so its pipelines (`Renderer::prepare_ahead_estimated`).
     pub textured: bool,
     /// The kinds of map (`MaterialMaps::bits`) the visible objects of mesh files with texture
     /// coordinates read, their own and their MTL files' (the textured pipelines specialize to
@@ -199,13 +199,7 @@ impl MemoryEstimate {
             let own = object.maps.as_deref();
             let (mut sampled, mut normal_mapped) =
                 (own.is_some_and(|m| !m.is_empty()), own.is_some_and(|m| m.normal.is_some()));
-            // The upload keeps a mesh's coordinates where some map reads them
-            // (src/model/mesh/mod.rs).
-            uv_upload |= match &object.geometry {
-                Geometry::Shape(_) => object.maps.is_some(),
-                Geometry::Built(mesh) => mesh.mesh().has_uvs(),
-                Geometry::Mesh(_) => false,
-            };
+            uv_upload |= crate::model::mesh::scene_shows_uvs(object);
             let (what, triangles, reading) = match &object.geometry {
                 Geometry::Shape(shape) => {
                     (shape.name().to_string(), shape_triangle_count(shape), 0)

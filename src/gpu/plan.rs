@@ -174,7 +174,7 @@ pub struct Known {
     pub triangles: Option<u64>,
     /// Some mesh file has vertex colours.
     pub file_colors: bool,
-    /// Some mesh file's texture coordinates will be read by maps (`MemoryEstimate::textured`).
+    /// Some mesh's texture coordinates will be read by maps (`MemoryEstimate::textured`).
     pub file_uvs: bool,
     /// The kinds of map the visible mesh files' objects read (`MemoryEstimate::file_maps`).
     pub file_maps: u32,
@@ -326,14 +326,8 @@ impl RenderPlan {
                         _ => false,
                     }),
             ),
-            // Coordinates where maps read them (src/model/mesh/mod.rs): a shape's where the
-            // object has maps, a built mesh's own, a file's as its caller read it.
-            file_uvs
-                || scene.objects.iter().any(|o| match &o.geometry {
-                    Geometry::Shape(_) => o.maps.is_some(),
-                    Geometry::Built(mesh) => mesh.mesh().has_uvs(),
-                    Geometry::Mesh(_) => false,
-                }),
+            // A file's coordinates as its caller read them.
+            file_uvs || scene.objects.iter().any(crate::model::mesh::scene_shows_uvs),
         )))
     }
 }

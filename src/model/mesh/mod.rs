@@ -184,6 +184,17 @@ fn sort_by_material(topology: &mut Topology) {
     topology.triangle_materials = order.iter().map(|&t| keys[t]).collect();
 }
 
+/// Whether the object's mesh has texture coordinates that the scene alone shows (its upload is
+/// then textured, as `object_topology` and `object_mesh` make it): a shape's where the object
+/// has maps, a built mesh's own. A mesh file's are its reading's to tell (`ObjSummary::uvs`).
+pub(crate) fn scene_shows_uvs(object: &Object) -> bool {
+    match &object.geometry {
+        Geometry::Shape(_) => object.maps.is_some(),
+        Geometry::Built(mesh) => mesh.mesh().has_uvs(),
+        Geometry::Mesh(_) => false,
+    }
+}
+
 /// The object's triangles, counter-clockwise seen from outside: a `front_face = "cw"`
 /// object's are reversed (with their corner normals) as they are read.
 fn object_topology(object: &Object) -> Result<Topology> {
