@@ -6,7 +6,8 @@ measures, runs `vkshade bench` with that one point (20 timed frames after 2 warm
 scene's own tessellation and size, RGBA8) with the old and the new binary, alternating, in fresh
 processes, ROUNDS times (default 3); takes each point's median wall time and the floor's (the
 same size), then the median over rounds. Also the set-up: process start to the PNG written for
-the 1M-triangle Phong scene at 512 x 512. Prints a Markdown table of old, new and new / old."""
+the 1M-triangle Phong scene at 512 x 512; and the floor at 1024 x 1024 with an RGBA32F target
+(`--format exr`), the issue's first row. Prints a Markdown table of old, new and new / old."""
 import csv, os, statistics, subprocess, sys, tempfile, time
 
 old, new = sys.argv[1], sys.argv[2]
@@ -45,12 +46,12 @@ def size(name):
     n = name.split("-")[2]
     return f"{n}x{n}"
 
-def bench(binary, scene, model, out):
+def bench(binary, scene, model, out, fmt="png"):
     tessellation = ["--tessellation", own_segments(scene) if own_tessellation else segments(scene)]
     args = [binary, "bench", os.path.join(scenes, scene + ".toml"), "--shading", model,
             "--specular", "phong", *tessellation, "--samples", "1",
             "--sizes", size(scene), "--frames", "20", "--warmup", "2",
-            "--reference-samples", "1", "--out", out]
+            "--reference-samples", "1", "--format", fmt, "--out", out]
     subprocess.run(args, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     with open(os.path.join(out, "bench.csv")) as f:
         row = next(csv.DictReader(f))
@@ -72,6 +73,9 @@ with tempfile.TemporaryDirectory() as work:
                 ms, floor = bench(binary, scene, model, os.path.join(work, side))
                 results.setdefault((scene, model, side), []).append(ms)
                 results.setdefault((size(scene) + " floor", "", side), []).append(floor)
+            if os.path.exists(os.path.join(scenes, "sphere-16-1024.toml")):
+                _, floor = bench(binary, "sphere-16-1024", "gouraud", os.path.join(work, side), "exr")
+                results.setdefault(("1024x1024 floor RGBA32F", "", side), []).append(floor)
             if os.path.exists(os.path.join(scenes, "sphere-1024-512.toml")):
                 results.setdefault(("set-up, 1M Phong 512", "", side), []).append(setup(binary, work))
         print(f"round {r + 1} of {rounds} done", file=sys.stderr)
