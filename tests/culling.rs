@@ -273,3 +273,69 @@ fn faint_attenuated_lights_are_left_out_within_a_tenth_of_a_millionth() {
     assert!(differ > 0, "the faint lights were culled, and they add something");
     gpu.finish();
 }
+
+/// A dense sphere (25k triangles, runs of 64) lit from all round by eight point lights, and a
+/// cube beside it (so that depth is tested): each run of the sphere is drawn without the
+/// lights its vertex normals all face away from, in Gouraud and Phong shading, and the image
+/// is the same to the bit; moved, turned, scaled unevenly and mirrored, and after the lights
+/// move. Flat shading, two-sided lighting and the scene's first frame draw every run with its
+/// object's list.
+#[test]
+fn runs_that_face_away_from_a_light_are_drawn_without_it_and_the_image_is_the_same() {
+    let mut gpu = Gpu::new();
+    let mut text = String::from(
+        "[output]\nwidth = 96\nheight = 80\nbackground = [0.05, 0.05, 0.08]\n\n[camera]\neye = [0.0, 0.5, 3.4]\ntarget = [0.2, 0.0, 0.0]\nfov_y = 50\n\n[[light]]\ntype = \"ambient\"\ncolor = [0.05, 0.05, 0.05]\n",
+    );
+    for k in 0..8 {
+        let angle = k as f64 * std::f64::consts::TAU / 8.0;
+        let (x, y, z) = (3.0 * angle.cos(), if k % 2 == 0 { 1.5 } else { -0.5 }, 3.0 * angle.sin());
+        text += &format!(
+            "[[light]]\ntype = \"point\"\nposition = [{x}, {y}, {z}]\ndiffuse = [0.{k}, 0.3, 0.5]\nspecular = [0.6, 0.6, 0.6]\nattenuation = [1.0, 0.05, 0.01]\n"
+        );
+    }
+    text += "[[object]]\nshape = \"sphere\"\nsegments = 160\nrings = 80\nmaterial = { diffuse = [0.7, 0.6, 0.5], specular = [0.5, 0.5, 0.5], shininess = 30 }\n";
+    text += "[[object]]\nshape = \"cube\"\nsize = 0.5\ntranslate = [1.4, -0.6, 0.3]\n";
+    let mut scene = scene(&text);
+    let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
+    let check = |gpu: &mut Gpu, uploaded: &mut vkshade::GpuScene, scene: &Scene, what: &str| {
+        for settings in every_variant(scene) {
+            let (culled, full, culling) = both(gpu, uploaded, &settings);
+            let model = settings.shading.model;
+            let c = culling.expect("the runs face away from some lights");
+            match model {
+                ShadingModel::Flat => assert_eq!(c.runs, 0, "{what}: flat"),
+                _ => assert!(c.runs > 300 && c.pipelines > 2, "{what}: {model:?} {c:?}"),
+            }
+            assert!(culled == full, "{what}: {model:?} {:?}", settings.shading.interpolation);
+        }
+    };
+    // The scene's first frame draws every run with its object's list (a pipeline a list is
+    // more than one frame gains); the next ones with the runs'.
+    let phong = RenderSettings::new(&scene, ColorFormat::Float32);
+    gpu.renderer.render(&mut uploaded, &phong).unwrap();
+    let first = gpu.renderer.explanation().unwrap().light_culling.unwrap();
+    assert_eq!(first.runs, 0, "{first:?}");
+    check(&mut gpu, &mut uploaded, &scene, "as placed");
+    // Moved, turned, scaled unevenly and mirrored; then the lights moved.
+    let sphere = &mut scene.objects[0].transform;
+    sphere.translate = glam::DVec3::new(0.2, -0.1, 0.1);
+    sphere.rotate = glam::DVec3::new(20.0, 35.0, -10.0);
+    sphere.scale = glam::DVec3::new(-1.1, 0.8, 0.9);
+    gpu.renderer.update(&mut uploaded, &scene).unwrap();
+    check(&mut gpu, &mut uploaded, &scene, "transformed");
+    for light in scene.lights.iter_mut().filter(|l| l.kind == vkshade::LightKind::Point) {
+        light.position =
+            glam::DVec3::new(light.position.z, light.position.y + 0.5, -light.position.x);
+    }
+    gpu.renderer.update(&mut uploaded, &scene).unwrap();
+    check(&mut gpu, &mut uploaded, &scene, "lights moved");
+    // Lit on both sides, a back face's normal is turned round: no run leaves a light out.
+    scene.shading.two_sided = true;
+    gpu.renderer.update(&mut uploaded, &scene).unwrap();
+    let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+    settings.shading.cull = vkshade::CullMode::None;
+    let (culled, full, culling) = both(&mut gpu, &mut uploaded, &settings);
+    assert_eq!(culling.map(|c| c.runs), Ok(0), "two-sided");
+    assert!(culled == full, "two-sided");
+    gpu.finish();
+}

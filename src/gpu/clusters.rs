@@ -9,6 +9,11 @@
 //! between its normal and the direction to the eye is below `-MARGIN` at every point of it, so
 //! that neither f32 transforms nor the rasteriser's snapping of vertices to its sub-pixel grid
 //! could turn one of them towards the eye.
+//!
+//! Each run also has a cone around its vertex normals (`Cluster::unlit_by`): a light that every
+//! normal the run's vertices interpolate to faces away from, at every point of its sphere, adds
+//! exactly nothing to it in Gouraud and Phong shading (the equation's direct term is 0 where
+//! n . l <= 0), so a draw's runs are drawn with a light list without it (`gpu::light_lists`).
 
 use glam::DVec3;
 
@@ -19,6 +24,13 @@ pub(crate) const CLUSTER_TRIANGLES: usize = 64;
 pub(crate) const MIN_CLUSTERED_TRIANGLES: usize = 16 * 1024;
 /// How far past edge-on (in cosine) every triangle of a skipped cluster is.
 const MARGIN: f64 = 0.1;
+/// How far past edge-on (in cosine) every shading normal of a run is from a light left out of
+/// its list: room for the f32 transforms and normalisations of the shaders and for a fragment
+/// whose interpolation weights the rasteriser's snapping puts a little outside its triangle.
+const LIGHT_MARGIN: f64 = 0.01;
+/// Room for where the shaders place a surface point and a light, relative to the magnitudes
+/// (as `gpu::light_lists` allows for).
+const LIGHT_POSITION_MARGIN: f64 = 1e-3;
 
 /// A run of consecutive triangles of one draw, in object space and the winding uploaded.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,14 +49,39 @@ pub(crate) struct Cluster {
     /// normal (with a little room for rounding). A cosine of 0 or less: never skipped.
     cos_spread: f32,
     sin_spread: f32,
+    /// The cone around its corners' vertex normals, as `axis`, `cos_spread` and `sin_spread`
+    /// are around its face normals (a cosine of 0 or less: every light reaches it).
+    shading: Cone,
+}
+
+/// A unit axis and the cosine and sine of the widest angle from it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Cone {
+    axis: [f32; 3],
+    cos: f32,
+    sin: f32,
+}
+
+impl Cone {
+    const NONE: Cone = Cone { axis: [0.0; 3], cos: -1.0, sin: 0.0 };
+}
+
+/// Where a light is in a draw's object space, for `Cluster::unlit_by`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum LightAt {
+    /// A point or spot light's position.
+    Point(DVec3),
+    /// The direction towards a directional light (l, of any length).
+    Toward(DVec3),
 }
 
 /// Relative room for the f32 arithmetic of `build` in the radius and the spread.
 const ROUNDING: f32 = 1e-4;
 
-/// The clusters of the triangles `indices` (three per triangle) of `positions`, or none for
-/// fewer than `MIN_CLUSTERED_TRIANGLES`.
-pub(crate) fn build(positions: &[[f32; 3]], indices: &[u32]) -> Vec<Cluster> {
+/// The clusters of the triangles `indices` (three per triangle) of `positions` with vertex
+/// normals `normals` (none: no shading cone), or none for fewer than
+/// `MIN_CLUSTERED_TRIANGLES`.
+pub(crate) fn build(positions: &[[f32; 3]], normals: &[[f32; 3]], indices: &[u32]) -> Vec<Cluster> {
     if indices.len() / 3 < MIN_CLUSTERED_TRIANGLES {
         return Vec::new();
     }
@@ -61,16 +98,17 @@ pub(crate) fn build(positions: &[[f32; 3]], indices: &[u32]) -> Vec<Cluster> {
     std::thread::scope(|scope| {
         // Where no thread can be made, this one builds the second half too.
         let second = (!tail.is_empty()).then(|| {
-            std::thread::Builder::new().spawn_scoped(scope, || build_runs(positions, tail, offset))
+            std::thread::Builder::new()
+                .spawn_scoped(scope, || build_runs(positions, normals, tail, offset))
         });
-        let mut clusters = build_runs(positions, head, 0);
+        let mut clusters = build_runs(positions, normals, head, 0);
         match second {
             Some(Ok(handle)) => match handle.join() {
                 Ok(rest) => clusters.extend(rest),
                 // A panicked thread (it cannot: no indexing without a check) gives no culling.
                 Err(_) => clusters.clear(),
             },
-            Some(Err(_)) => clusters.extend(build_runs(positions, tail, offset)),
+            Some(Err(_)) => clusters.extend(build_runs(positions, normals, tail, offset)),
             None => {}
         }
         clusters
@@ -78,7 +116,12 @@ pub(crate) fn build(positions: &[[f32; 3]], indices: &[u32]) -> Vec<Cluster> {
 }
 
 /// The clusters of `indices`, numbered from triangle `first`.
-fn build_runs(positions: &[[f32; 3]], indices: &[u32], first: u32) -> Vec<Cluster> {
+fn build_runs(
+    positions: &[[f32; 3]],
+    normals: &[[f32; 3]],
+    indices: &[u32],
+    first: u32,
+) -> Vec<Cluster> {
     let mut clusters = Vec::with_capacity(indices.len() / 3 / CLUSTER_TRIANGLES + 1);
     let mut scratch = Scratch::default();
     for (k, run) in indices.chunks(3 * CLUSTER_TRIANGLES).enumerate() {
@@ -92,9 +135,11 @@ fn build_runs(positions: &[[f32; 3]], indices: &[u32], first: u32) -> Vec<Cluste
             axis: [0.0; 3],
             cos_spread: -1.0,
             sin_spread: 0.0,
+            shading: Cone::NONE,
         };
         let found = cluster(positions, run, &mut scratch);
-        clusters.push(found.map_or(never, |c| Cluster { first, count, ..c }));
+        let shading = shading_cone(normals, run);
+        clusters.push(found.map_or(never, |c| Cluster { first, count, shading, ..c }));
     }
     clusters
 }
@@ -149,6 +194,38 @@ fn cluster(positions: &[[f32; 3]], run: &[u32], scratch: &mut Scratch) -> Option
     Some(sphere_and_cone(low, high, axis, least))
 }
 
+/// A cone around the vertex normals of a run's corners; none where a corner has no normal, or
+/// one not finite, or where they spread over a right angle. A zero normal adds no direction
+/// (the shaders light it with ambient light and emission alone). The axis is the normals' sum
+/// (their unit mean where they are unit, as a mesh's are; any axis holds them all), and the
+/// least cosine is found from cos |cos| = (n . a) |n . a| / (n . n), one division a corner:
+/// about 10 ms for the 3M corners of a 1M-triangle mesh.
+fn shading_cone(normals: &[[f32; 3]], run: &[u32]) -> Cone {
+    use glam::Vec3;
+    let normal = |i: u32| normals.get(i as usize).map(|&n| Vec3::from(n));
+    let mut sum = Vec3::ZERO;
+    for &i in run {
+        let Some(n) = normal(i) else { return Cone::NONE };
+        sum += n;
+    }
+    let Some(axis) = sum.try_normalize() else { return Cone::NONE };
+    let mut least = 1.0f32;
+    for &i in run {
+        let Some(n) = normal(i) else { return Cone::NONE };
+        let (along, square) = (n.dot(axis), n.length_squared());
+        if square > 0.0 {
+            least = least.min(along * along.abs() / square);
+        } else if square.is_nan() {
+            return Cone::NONE;
+        }
+    }
+    let cos = least.signum() * least.abs().sqrt() - ROUNDING;
+    if cos.is_nan() || cos <= 0.0 || !sum.is_finite() {
+        return Cone::NONE;
+    }
+    Cone { axis: axis.to_array(), cos, sin: (1.0 - cos * cos).max(0.0).sqrt() }
+}
+
 /// The cluster of a run whose corners span the box `low`..`high`, whose face normals' unit
 /// mean is `axis` and whose least cosine to it is `least`.
 fn sphere_and_cone(low: glam::Vec3, high: glam::Vec3, axis: glam::Vec3, least: f32) -> Cluster {
@@ -166,6 +243,7 @@ fn sphere_and_cone(low: glam::Vec3, high: glam::Vec3, axis: glam::Vec3, least: f
         axis: axis.to_array(),
         cos_spread,
         sin_spread,
+        shading: Cone::NONE,
     }
 }
 
@@ -196,15 +274,63 @@ impl Cluster {
         // The largest (e - p) . n over the cluster's sphere and cone, against the margin.
         distance * cos_nearest + radius < -MARGIN * (distance + radius)
     }
+
+    /// Whether `light` (in object space) adds exactly nothing to this run's Gouraud and Phong
+    /// shading: at every point of its sphere, every normal of its shading cone faces away from
+    /// the light by `LIGHT_MARGIN`, so that n . l <= 0 where the shaders evaluate the equation
+    /// (at its vertices, or at its fragments, whose normals and positions the vertices'
+    /// interpolate). In object space, as the shaders' world space: a normal transforms by the
+    /// inverse transpose, so n . (L - p) keeps its sign.
+    pub(crate) fn unlit_by(&self, light: LightAt) -> bool {
+        let Cone { axis, cos: cos_alpha, sin: sin_alpha } = self.shading;
+        if cos_alpha <= 0.0 || !self.radius.is_finite() {
+            return false;
+        }
+        let (cos_alpha, sin_alpha) = (cos_alpha as f64, sin_alpha as f64);
+        let axis = DVec3::from(axis.map(f64::from));
+        let centre = DVec3::from(self.centre.map(f64::from));
+        // The light's direction from the centre, and the sphere's room for it.
+        let (d, radius) = match light {
+            LightAt::Point(at) => {
+                let slack = LIGHT_POSITION_MARGIN * (at.length() + centre.length());
+                (at - centre, self.radius as f64 + slack)
+            }
+            LightAt::Toward(l) => (l, 0.0),
+        };
+        let distance = d.length();
+        if distance.is_nan() || distance <= radius || !distance.is_finite() {
+            return false;
+        }
+        // As in `faces_away`: the cone's nearest normal to the light's direction.
+        let cos_beta = (d.dot(axis) / distance).clamp(-1.0, 1.0);
+        if cos_beta >= cos_alpha {
+            return false;
+        }
+        let sin_beta = (1.0 - cos_beta * cos_beta).max(0.0).sqrt();
+        let cos_nearest = cos_beta * cos_alpha + sin_beta * sin_alpha;
+        distance * cos_nearest + radius < -LIGHT_MARGIN * (distance + radius)
+    }
 }
 
-/// The runs of `clusters` that do not face away from `eye`, merged: (first triangle, count).
-pub(crate) fn visible_runs(clusters: &[Cluster], eye: DVec3, orientation: f64) -> Vec<(u32, u32)> {
-    let mut runs: Vec<(u32, u32)> = Vec::new();
-    for cluster in clusters.iter().filter(|c| !c.faces_away(eye, orientation)) {
+/// The runs of `clusters` that do not face away from `eye` (with `eye`'s orientation; None:
+/// every run), merged where they follow each other and have the same list in `lists` (one per
+/// cluster; None: one list): (first triangle, count, the list or None).
+pub(crate) fn runs(
+    clusters: &[Cluster],
+    eye: Option<(DVec3, f64)>,
+    lists: Option<&[u32]>,
+) -> Vec<(u32, u32, Option<u32>)> {
+    let mut runs: Vec<(u32, u32, Option<u32>)> = Vec::new();
+    for (k, cluster) in clusters.iter().enumerate() {
+        if eye.is_some_and(|(eye, orientation)| cluster.faces_away(eye, orientation)) {
+            continue;
+        }
+        let list = lists.and_then(|l| l.get(k).copied());
         match runs.last_mut() {
-            Some((first, count)) if *first + *count == cluster.first => *count += cluster.count,
-            _ => runs.push((cluster.first, cluster.count)),
+            Some((first, count, last)) if *first + *count == cluster.first && *last == list => {
+                *count += cluster.count
+            }
+            _ => runs.push((cluster.first, cluster.count, list)),
         }
     }
     runs
@@ -226,7 +352,7 @@ mod tests {
     #[test]
     fn skipped_clusters_face_away_triangle_by_triangle() {
         let mesh = sphere(256);
-        let clusters = build(&mesh.positions, &mesh.indices);
+        let clusters = build(&mesh.positions, &mesh.normals, &mesh.indices);
         assert_eq!(clusters.len(), (mesh.indices.len() / 3).div_ceil(CLUSTER_TRIANGLES));
         let corner = |i: u32| DVec3::from(mesh.positions[i as usize].map(f64::from));
         // From inside, every face of the sphere faces away (the rasteriser culls them all).
@@ -268,8 +394,8 @@ mod tests {
         // Built on two threads, the clusters of one.
         let big = sphere(1024);
         assert_eq!(
-            build(&big.positions, &big.indices),
-            build_runs(&big.positions, &big.indices, 0)
+            build(&big.positions, &big.normals, &big.indices),
+            build_runs(&big.positions, &big.normals, &big.indices, 0)
         );
     }
 
@@ -328,25 +454,84 @@ mod tests {
     #[test]
     fn small_meshes_and_degenerate_runs_are_never_skipped() {
         let small = sphere(32);
-        assert!(build(&small.positions, &small.indices).is_empty());
+        assert!(build(&small.positions, &small.normals, &small.indices).is_empty());
         // A run of one triangle and its reverse: the normals cancel, no cone.
         let positions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
         let indices: Vec<u32> = [0, 1, 2, 0, 2, 1].repeat(MIN_CLUSTERED_TRIANGLES / 2);
-        let clusters = build(&positions, &indices);
+        let clusters = build(&positions, &[], &indices);
         assert!(clusters.iter().all(|c| !c.faces_away(DVec3::new(0.0, 0.0, -5.0), 1.0)));
         // Indices past the positions: never skipped.
-        let clusters = build(&positions, &vec![7; 3 * MIN_CLUSTERED_TRIANGLES]);
+        let clusters = build(&positions, &[], &vec![7; 3 * MIN_CLUSTERED_TRIANGLES]);
         assert!(clusters.iter().all(|c| !c.faces_away(DVec3::new(0.0, 0.0, -5.0), 1.0)));
     }
 
+    /// Where a run is unlit by a light, every normal its vertices interpolate to faces away
+    /// from the light at every point its corners interpolate to, by the margin: checked at
+    /// each triangle's corners and inside it. A light beside a sphere leaves out over a third
+    /// of its runs, one inside it all of them; a run without normals keeps every light.
     #[test]
-    fn visible_runs_merge_neighbours_and_skip_the_rest() {
+    fn runs_unlit_by_a_light_face_away_from_it_everywhere() {
         let mesh = sphere(256);
-        let clusters = build(&mesh.positions, &mesh.indices);
+        let clusters = build(&mesh.positions, &mesh.normals, &mesh.indices);
+        let at = |i: u32| {
+            let i = i as usize;
+            (
+                DVec3::from(mesh.positions[i].map(f64::from)),
+                DVec3::from(mesh.normals[i].map(f64::from)),
+            )
+        };
+        let weights = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.2, 0.3, 0.5]];
+        for light in [
+            LightAt::Point(DVec3::new(3.0, 1.5, 0.0)),
+            LightAt::Point(DVec3::new(0.0, 0.0, 1.05)),
+            LightAt::Toward(DVec3::new(0.0, -2.0, 1.0)),
+        ] {
+            let mut unlit = 0;
+            for cluster in clusters.iter().filter(|c| c.unlit_by(light)) {
+                unlit += 1;
+                let start = 3 * cluster.first as usize;
+                let end = start + 3 * cluster.count as usize;
+                for t in mesh.indices[start..end].chunks_exact(3) {
+                    let corners = [at(t[0]), at(t[1]), at(t[2])];
+                    for w in weights {
+                        let p: DVec3 = (0..3).map(|k| corners[k].0 * w[k]).sum();
+                        let n: DVec3 = (0..3).map(|k| corners[k].1 * w[k]).sum();
+                        let l = match light {
+                            LightAt::Point(q) => q - p,
+                            LightAt::Toward(l) => l,
+                        };
+                        let cosine = n.normalize().dot(l.normalize());
+                        assert!(cosine < -LIGHT_MARGIN, "a run lit by {light:?}: {cosine}");
+                    }
+                }
+            }
+            match light {
+                LightAt::Point(q) if q.length() < 1.1 => assert!(unlit > clusters.len() / 2),
+                _ => assert!(unlit > clusters.len() / 3, "{unlit} of {}", clusters.len()),
+            }
+        }
+        // Inside the sphere, every outward normal faces away from the light.
+        let inside = LightAt::Point(DVec3::new(0.0, 0.2, 0.0));
+        assert!(clusters.iter().all(|c| c.unlit_by(inside)));
+        let bare = build(&mesh.positions, &[], &mesh.indices);
+        let beside = LightAt::Point(DVec3::new(3.0, 0.0, 0.0));
+        assert!(bare.iter().all(|c| !c.unlit_by(beside)));
+        // A normal not finite: the run has no cone.
+        let mut bad = mesh.normals.clone();
+        bad[mesh.indices[0] as usize] = [f32::NAN, 0.0, 1.0];
+        let broken = build(&mesh.positions, &bad, &mesh.indices);
+        assert!(!broken[0].unlit_by(beside) && !broken[0].unlit_by(LightAt::Toward(DVec3::X)));
+    }
+
+    #[test]
+    fn runs_merge_neighbours_and_skip_the_rest() {
+        let mesh = sphere(256);
+        let clusters = build(&mesh.positions, &mesh.normals, &mesh.indices);
         let eye = DVec3::new(0.0, 0.0, 3.0);
-        let runs = visible_runs(&clusters, eye, 1.0);
+        let runs = runs(&clusters, Some((eye, 1.0)), None);
         let kept: u32 = clusters.iter().filter(|c| !c.faces_away(eye, 1.0)).map(|c| c.count).sum();
         assert_eq!(runs.iter().map(|r| r.1).sum::<u32>(), kept);
+        assert!(runs.iter().all(|r| r.2.is_none()));
         // Runs are in order, apart, and each starts where a kept cluster does.
         assert!(runs.windows(2).all(|w| w[0].0 + w[0].1 < w[1].0));
         assert!(runs.len() < clusters.len() / 4, "{} runs", runs.len());

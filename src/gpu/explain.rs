@@ -36,6 +36,9 @@ pub struct LightCulling {
     pub lists: u32,
     /// The distinct pipelines they are drawn with (lists padded to the same counts share one).
     pub pipelines: u32,
+    /// The runs of dense draws (`gpu::clusters`, 64 triangles each) drawn with fewer lights
+    /// than their draw's list: the lights their every vertex normal faces away from.
+    pub runs: u32,
 }
 
 impl LightCulling {
@@ -50,12 +53,22 @@ impl LightCulling {
             .filter_map(|(_, &l)| lists.lists.get(l).map(|list| list.reaching));
         let (fewest, most) = reaching.fold((u32::MAX, 0), |(lo, hi), k| (lo.min(k), hi.max(k)));
         let distinct: std::collections::HashSet<&PipelineKey> = keys.iter().collect();
+        // The runs' lists come after the draws'; their pipelines are asked for where the
+        // render draws with them.
+        let runs = match keys.len() > lists.draw_lists {
+            true => (scene.draws.iter().zip(&lists.of_draw).zip(&lists.of_cluster))
+                .filter(|((d, _), _)| d.visible && d.index_count > 0)
+                .map(|((_, &own), runs)| runs.iter().filter(|&&l| l as usize != own).count() as u32)
+                .sum(),
+            false => 0,
+        };
         LightCulling {
             lights: lists.lists.first().map_or(0, |l| l.reaching),
             fewest: fewest.min(most),
             most,
             lists: lists.lists.len() as u32,
             pipelines: distinct.len() as u32,
+            runs,
         }
     }
 }
@@ -160,8 +173,8 @@ impl Explanation {
         ));
         lines.push(match self.light_culling {
             Ok(c) => format!(
-                "light culling: each object loops over the lights that reach its box: {} to {} of {} ({} lists, {} pipelines)",
-                c.fewest, c.most, c.lights, c.lists, c.pipelines
+                "light culling: each object loops over the lights that reach its box: {} to {} of {} ({} lists, {} pipelines); {} runs of 64 triangles without the lights they face away from",
+                c.fewest, c.most, c.lights, c.lists, c.pipelines, c.runs
             ),
             Err(why) => format!("light culling: {why}; every object loops over every light"),
         });
@@ -210,7 +223,14 @@ mod tests {
             built_now: true,
             from_cache: Some(false),
             light_culling: match specialized {
-                true => Ok(LightCulling { lights: 2, fewest: 0, most: 1, lists: 3, pipelines: 2 }),
+                true => Ok(LightCulling {
+                    lights: 2,
+                    fewest: 0,
+                    most: 1,
+                    lists: 3,
+                    pipelines: 2,
+                    runs: 5,
+                }),
                 false => Err(NoCulling::Uber),
             },
         }
@@ -248,7 +268,7 @@ mod tests {
         );
         assert_eq!(
             lines[8],
-            "light culling: each object loops over the lights that reach its box: 0 to 1 of 2 (3 lists, 2 pipelines)"
+            "light culling: each object loops over the lights that reach its box: 0 to 1 of 2 (3 lists, 2 pipelines); 5 runs of 64 triangles without the lights they face away from"
         );
         let stats = FrameStats::default();
         let facts = FrameFacts { stats: &stats, cache: &CacheStatus::Disabled, ..facts };

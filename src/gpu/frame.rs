@@ -32,7 +32,7 @@ use crate::vulkan::query::QueryPool;
 use crate::vulkan::recorder::{AttachmentView, ColorAttachment, DepthAttachment, Recorder};
 
 mod draw;
-use draw::{draw_objects, draw_scene, Streams};
+use draw::{draw_objects, draw_scene, plain_parts, Streams};
 
 /// What a frame slot's targets are made for: size, format, samples, whether depth is read
 /// back, and how the colour is.
@@ -551,7 +551,8 @@ fn record_shadow_passes<'a>(
                 && scene.blocks.get(draw.block as usize).is_some_and(|b| b.has_uvs)
         };
         let solid = |draw: &Draw| !cut_out(draw);
-        draw_objects(recorder, layout, streams, scene, None, solid, |_, _| Ok(()), push)?;
+        let parts = plain_parts(solid, |_: &mut Recorder<'a>, _, _| Ok(()), &push);
+        draw_objects(recorder, layout, streams, scene, None, parts)?;
         if let Some((pipelines, filter)) = cutouts {
             record_cut_outs(recorder, layouts, pipelines, filter, scene, slot, (&cut_out, &push))?;
         }
@@ -600,7 +601,7 @@ fn record_cut_outs<'a>(
     recorder.bind_pipeline(&pipelines[usize::from(!own)]);
     bind_sets(recorder, layout, scene, slot, 0)?;
     let mut bound = None;
-    let maps = |recorder: &mut Recorder<'a>, index: usize| {
+    let maps = |recorder: &mut Recorder<'a>, index: usize, _: Option<u32>| {
         let at = scene.draws.get(index).map_or(0, |d| d.maps);
         if bound != Some(at) {
             let maps = scene.textures.maps.get(at as usize);
@@ -611,7 +612,7 @@ fn record_cut_outs<'a>(
         }
         Ok(())
     };
-    draw_objects(recorder, layout, streams, scene, None, keep, maps, push)?;
+    draw_objects(recorder, layout, streams, scene, None, plain_parts(keep, maps, push))?;
     Ok(())
 }
 

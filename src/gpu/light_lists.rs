@@ -19,11 +19,18 @@
 //! A list's count of each kind is rounded up to one of a few sizes (`padded`) with lights
 //! that add exactly zero (no colour; a spot's cone that nothing is in), so that a scene of many
 //! objects needs a few pipelines, not one for every count. Lists that are the same are stored
-//! once; the full list is the scene's, at the buffer's start. Pure: unit-tested here.
+//! once; the full list is the scene's, at the buffer's start.
+//!
+//! Then each run of 64 triangles of a dense draw (`gpu::clusters`) gets its draw's list less
+//! the lights that every normal of the run faces away from at every point of it
+//! (`Cluster::unlit_by`): where n . l <= 0 the equation adds exactly 0, so Gouraud and Phong
+//! draw the run with that list and the image is the same to the bit. A sphere lit from all
+//! round faces about a third of its lights at any point. Pure: unit-tested here.
 
 use glam::DVec3;
 use std::collections::HashMap;
 
+use super::clusters::{Cluster, LightAt};
 use super::types::{GpuLight, GpuMaterial, LightCounts, LIGHT_POINT, LIGHT_SPOT};
 
 /// The most a draw's left-out lights may add together, in every channel, before the image is
@@ -78,6 +85,12 @@ pub struct LightLists {
     pub lists: Vec<LightList>,
     /// For each draw, in the upload's order, the index of its list.
     pub of_draw: Vec<usize>,
+    /// For each draw, each of its runs' lists (`gpu::clusters`, in the runs' order), where
+    /// some run faces away from a light its draw's list has; empty: every run has the draw's.
+    /// Only Gouraud and Phong draw with them (flat's normal is its face's).
+    pub of_cluster: Vec<Vec<u32>>,
+    /// The lists the draws have come first, the runs' after them.
+    pub draw_lists: usize,
     /// Why every draw has the full list, where no list was made for the scene.
     pub not_made: Option<NoCulling>,
 }
@@ -116,11 +129,19 @@ impl std::fmt::Display for NoCulling {
 }
 
 /// What the culling needs of one draw: its object's world box (None: no vertex, or hidden:
-/// it keeps the full list) and its material.
+/// it keeps the full list), its material, and for a dense draw its runs.
 #[derive(Clone, Copy, Debug)]
-pub struct DrawSpace {
+pub struct DrawSpace<'a> {
     pub world_box: Option<(DVec3, DVec3)>,
     pub material: GpuMaterial,
+    pub facing: Option<Facing<'a>>,
+}
+
+/// A dense draw's runs (`gpu::clusters`) and the map from the world to its object's space.
+#[derive(Clone, Copy, Debug)]
+pub struct Facing<'a> {
+    pub clusters: &'a [Cluster],
+    pub to_object: glam::DMat4,
 }
 
 /// The count a list of `n` lights of one kind is padded to: 0 to 4, then 6, 8, 12, 16, 24,
@@ -293,40 +314,129 @@ fn build_within(
     if lights.len().saturating_mul(draws.len()) > pairs_max {
         return LightLists::full(lights, counts, draws.len(), NoCulling::TooManyPairs);
     }
-    let full = LightList::full(lights, counts);
-    let mut end = lights.len() as u64 * super::interface::LIGHT_BYTES;
-    let align = |at: u64| at.div_ceil(alignment.max(1)) * alignment.max(1);
-    let mut lists = vec![full];
-    let mut index: HashMap<Vec<u32>, usize> = HashMap::new();
-    let mut of_draw = Vec::with_capacity(draws.len());
-    let mut extra = 0u64;
+    let mut made = Made {
+        lists: vec![LightList::full(lights, counts)],
+        index: HashMap::new(),
+        end: lights.len() as u64 * super::interface::LIGHT_BYTES,
+        extra: 0,
+        alignment: alignment.max(1),
+    };
     let reach: Vec<Option<Reach>> = lights
         .iter()
         .map(|l| matches!(l.kind, LIGHT_POINT | LIGHT_SPOT).then(|| Reach::new(l)))
         .collect();
+    let all: Vec<u32> = (0..lights.len() as u32).collect();
+    let mut kept = Vec::with_capacity(draws.len());
+    let mut of_draw = Vec::with_capacity(draws.len());
     for space in draws {
         let list = match reaching(lights, &reach, space) {
             Some(k) if k.len() < lights.len() => k,
             _ => {
                 of_draw.push(0);
+                kept.push(None);
                 continue;
             }
         };
-        if let Some(&at) = index.get(&list) {
-            of_draw.push(at);
-            continue;
+        let at = made.intern(lights, counts, &list);
+        of_draw.push(at);
+        kept.push((at != 0).then_some(list));
+    }
+    let draw_lists = made.lists.len();
+    // Then each run of a dense draw: its draw's lights less those it faces away from.
+    let pairs: usize = draws
+        .iter()
+        .filter_map(|d| d.facing.map(|f| f.clusters.len()))
+        .fold(0, usize::saturating_add);
+    let mut of_cluster = vec![Vec::new(); draws.len()];
+    if pairs.saturating_mul(lights.len()) <= CLUSTER_PAIRS_MAX {
+        for (d, space) in draws.iter().enumerate() {
+            let Some(facing) = space.facing else { continue };
+            let own = kept.get(d).and_then(|k| k.as_deref()).unwrap_or(&all);
+            let own_at = of_draw.get(d).copied().unwrap_or(0);
+            let placed: Vec<(u32, LightAt)> = own
+                .iter()
+                .filter_map(|&i| Some((i, light_at(lights.get(i as usize)?, &facing.to_object))))
+                .collect();
+            let mut lists = Vec::with_capacity(facing.clusters.len());
+            let mut subset = Vec::with_capacity(own.len());
+            for cluster in facing.clusters {
+                subset.clear();
+                subset.extend(placed.iter().filter(|(_, at)| !cluster.unlit_by(*at)).map(|p| p.0));
+                let at = match subset.len() < own.len() {
+                    true => made.intern(lights, counts, &subset),
+                    false => own_at,
+                };
+                lists.push(at as u32);
+            }
+            if lists.iter().any(|&l| l as usize != own_at) {
+                of_cluster[d] = lists;
+            }
         }
-        let made = padded_list(lights, counts, &list);
+    }
+    // The runs' lists in the order of their counts, so that a draw's runs sorted by list
+    // bind each pipeline once.
+    let mut lists = made.lists;
+    let mut order: Vec<usize> = (draw_lists..lists.len()).collect();
+    let counts_of = |l: &LightList| (l.counts.directional, l.counts.point, l.counts.spot);
+    order.sort_by_key(|&i| lists.get(i).map(counts_of));
+    let mut renumbered: Vec<u32> = (0..lists.len() as u32).collect();
+    for (k, &i) in order.iter().enumerate() {
+        renumbered[i] = (draw_lists + k) as u32;
+    }
+    for runs in &mut of_cluster {
+        for list in runs.iter_mut() {
+            *list = renumbered.get(*list as usize).copied().unwrap_or(0);
+        }
+    }
+    let mut moved: Vec<Option<LightList>> = lists.drain(draw_lists..).map(Some).collect();
+    lists
+        .extend(order.iter().filter_map(|&i| moved.get_mut(i - draw_lists).and_then(Option::take)));
+    let not_made = (lists.len() == 1).then_some(NoCulling::NothingToLeaveOut);
+    LightLists { lists, of_draw, of_cluster, draw_lists, not_made }
+}
+
+/// The most pairs of a run of a dense draw and a light that the runs' lists are made for
+/// (about 10 ns each, every update): past it, a draw's runs have its own list.
+pub const CLUSTER_PAIRS_MAX: usize = 1 << 20;
+
+/// A light as `Cluster::unlit_by` reads it, in the object space `to_object` maps the world to.
+fn light_at(light: &GpuLight, to_object: &glam::DMat4) -> LightAt {
+    match light.kind {
+        // The shaders' l = -direction, whose normal's world dot product is the object's with
+        // the inverse of the transform's linear part.
+        super::types::LIGHT_DIRECTIONAL => {
+            LightAt::Toward(to_object.transform_vector3(-vec(light.direction)))
+        }
+        _ => LightAt::Point(to_object.transform_point3(vec(light.position))),
+    }
+}
+
+/// The lists made so far, each once, and where the next one goes in the light buffer.
+struct Made {
+    lists: Vec<LightList>,
+    index: HashMap<Vec<u32>, usize>,
+    end: u64,
+    extra: u64,
+    alignment: u64,
+}
+
+impl Made {
+    /// The index of the list of the scene's lights `list` names (padded): one made before, or
+    /// a new one; 0 (the full list) where it would not fit `LIST_BYTES_MAX`.
+    fn intern(&mut self, lights: &[GpuLight], counts: LightCounts, list: &[u32]) -> usize {
+        if let Some(&at) = self.index.get(list) {
+            return at;
+        }
+        let made = padded_list(lights, counts, list);
         let bytes = made.len() as u64 * super::interface::LIGHT_BYTES;
-        let offset = align(end);
-        if extra + (offset - end) + bytes > LIST_BYTES_MAX {
-            of_draw.push(0);
-            continue;
+        let offset = self.end.div_ceil(self.alignment) * self.alignment;
+        if self.extra + (offset - self.end) + bytes > LIST_BYTES_MAX {
+            return 0;
         }
-        extra += offset - end + bytes;
-        end = offset + bytes;
+        self.extra += offset - self.end + bytes;
+        self.end = offset + bytes;
         let kind_count = |kind| made.iter().filter(|l| l.kind == kind).count() as u32;
-        lists.push(LightList {
+        self.lists.push(LightList {
             offset,
             counts: LightCounts {
                 directional: kind_count(super::types::LIGHT_DIRECTIONAL),
@@ -336,11 +446,9 @@ fn build_within(
             lights: made,
             reaching: list.len() as u32,
         });
-        index.insert(list, lists.len() - 1);
-        of_draw.push(lists.len() - 1);
+        self.index.insert(list.to_vec(), self.lists.len() - 1);
+        self.lists.len() - 1
     }
-    let not_made = (lists.len() == 1).then_some(NoCulling::NothingToLeaveOut);
-    LightLists { lists, of_draw, not_made }
 }
 
 /// The lights `list` names, each kind padded (`padded`) with zero lights after its own.
@@ -375,7 +483,8 @@ impl LightLists {
         why: NoCulling,
     ) -> LightLists {
         let full = LightList::full(lights, counts);
-        LightLists { lists: vec![full], of_draw: vec![0; draws], not_made: Some(why) }
+        let (of_draw, of_cluster) = (vec![0; draws], vec![Vec::new(); draws]);
+        LightLists { lists: vec![full], of_draw, of_cluster, draw_lists: 1, not_made: Some(why) }
     }
 
     /// The bytes of every list, each at its offset, zeros between (the full list first).
@@ -413,8 +522,8 @@ mod tests {
         GpuMaterial::new(&Material::default())
     }
 
-    fn unit_box(at: DVec3) -> DrawSpace {
-        DrawSpace { world_box: Some((at - 0.5, at + 0.5)), material: material() }
+    fn unit_box(at: DVec3) -> DrawSpace<'static> {
+        DrawSpace { world_box: Some((at - 0.5, at + 0.5)), material: material(), facing: None }
     }
 
     #[test]
@@ -440,7 +549,7 @@ mod tests {
             unit_box(DVec3::new(1.5, 0.0, 0.0)), // its edge 1.0 from the axis: reached
             unit_box(DVec3::new(4.0, 0.0, 0.0)), // far beside it
             unit_box(DVec3::new(0.0, 5.0, 0.0)), // behind it
-            DrawSpace { world_box: None, material: material() },
+            DrawSpace { world_box: None, material: material(), facing: None },
         ];
         let lists = build(&lights, counts, &draws, 16);
         let lengths: Vec<u32> = lists.of_draw.iter().map(|&l| lists.lists[l].reaching).collect();
@@ -454,6 +563,53 @@ mod tests {
         let edge = DVec3::new(3.0 * 20f64.to_radians().tan() + 0.75f64.sqrt(), 0.0, 0.0);
         let (lights, counts) = sorted_lights(&[spot]);
         assert_eq!(build(&lights, counts, &[unit_box(edge)], 16).of_draw, [0]);
+    }
+
+    /// A moved sphere's runs, lit from opposite sides and from above: each run's list is its
+    /// draw's lights less exactly those it is unlit by (in the object's space), the lists are
+    /// shared, and they come after the draws' lists.
+    #[test]
+    fn runs_get_their_draws_lights_less_those_they_face_away_from() {
+        use crate::model::mesh::{mesh_with_normals, shape_topology};
+        use crate::model::scene::{NormalMode, Shape};
+        let shape = Shape::Sphere { radius: 1.0, segments: 256, rings: 128 };
+        let mesh = mesh_with_normals(&shape_topology(&shape), NormalMode::Analytic, 180.0);
+        let clusters = super::super::clusters::build(&mesh.positions, &mesh.normals, &mesh.indices);
+        let shift = DVec3::new(10.0, 0.0, 0.0);
+        let placed = [(3.0, 0.0, 0.0), (-3.0, 0.0, 0.0)].map(|(x, y, z)| DVec3::new(x, y, z));
+        let mut scene_lights: Vec<Light> =
+            placed.iter().map(|&p| Light::point(p + shift, DVec3::ONE, DVec3::ONE)).collect();
+        scene_lights.push(Light::directional(-DVec3::Y, DVec3::ONE, DVec3::ONE));
+        let (lights, counts) = sorted_lights(&scene_lights);
+        let facing =
+            Facing { clusters: &clusters, to_object: glam::DMat4::from_translation(-shift) };
+        let sphere = DrawSpace {
+            world_box: Some((shift - 1.0, shift + 1.0)),
+            material: material(),
+            facing: Some(facing),
+        };
+        let lists = build(&lights, counts, &[unit_box(DVec3::ZERO), sphere], 16);
+        assert_eq!((lists.of_draw.clone(), lists.draw_lists), (vec![0, 0], 1));
+        assert!(lists.of_cluster[0].is_empty());
+        let runs = &lists.of_cluster[1];
+        assert_eq!(runs.len(), clusters.len());
+        let local = |l: &GpuLight| match l.kind {
+            super::super::types::LIGHT_DIRECTIONAL => LightAt::Toward(-vec(l.direction)),
+            _ => LightAt::Point(vec(l.position) - shift),
+        };
+        for (cluster, &at) in clusters.iter().zip(runs) {
+            let list = &lists.lists[at as usize];
+            let expected: Vec<GpuLight> =
+                lights.iter().filter(|&l| !cluster.unlit_by(local(l))).copied().collect();
+            assert_eq!(&list.lights[..list.reaching as usize], &expected[..]);
+        }
+        // Every run faces away from one of the side lights or both; from above, half.
+        assert!(runs.iter().all(|&at| lists.lists[at as usize].reaching < 3));
+        assert!(lists.lists.len() > 3 && lists.lists.len() <= 8, "{}", lists.lists.len());
+        // Without the runs, the draws' lists alone.
+        let plain = DrawSpace { facing: None, ..sphere };
+        let lists = build(&lights, counts, &[plain], 16);
+        assert_eq!((lists.lists.len(), lists.of_cluster, lists.draw_lists), (1, vec![vec![]], 1));
     }
 
     #[test]

@@ -42,6 +42,10 @@ pub struct RenderOptions {
     /// (the image within that). `--explain` says how many lights each object kept. Not with
     /// MSAA (a pixel centre may lie off its triangle, outside the box), nor for a scene of more
     /// than 4M pairs of an object and a light (the lists are made again at every update).
+    /// And in Phong shading (and Gouraud, above one triangle to two pixels), each run of 64
+    /// triangles of a dense mesh loops only over its object's lights that some normal of it
+    /// faces (n . l > 0 somewhere; the same image to the bit), from a scene's second frame on,
+    /// whose pipelines are built then (or in the background with `background_compiles`).
     /// Default on.
     pub light_culling: bool,
     /// Where a Phong pipeline's fragment stage reads the equation's per-draw terms (the same

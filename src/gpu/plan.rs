@@ -11,7 +11,9 @@ use super::light_lists::{LightLists, NoCulling};
 use super::options::{terms_pay, DepthTest, FlatEvaluation, RenderOptions, TermSource};
 use super::pipelines::PipelineKey;
 use crate::error::{Error, Result, Setting};
-use crate::model::{ColorFormat, CullMode, Geometry, Interpolation, RenderSettings, Scene};
+use crate::model::{
+    ColorFormat, CullMode, Geometry, Interpolation, RenderSettings, Scene, Shading, ShadingModel,
+};
 
 /// `FlatEvaluation::Auto` goes per fragment when triangles x this exceed the pixels.
 pub const FLAT_PER_FRAGMENT_RATIO: u64 = 2;
@@ -239,7 +241,7 @@ impl RenderPlan {
             scene.textured,
         );
         Ok(RenderPlan {
-            list_keys: list_keys(scene.light_lists, settings, options, &key),
+            list_keys: list_keys(scene.light_lists, (settings, scene.triangles), options, &key),
             key,
             feature_key: FeatureKey {
                 vertex_colors: scene.vertex_colors,
@@ -359,7 +361,7 @@ fn plain_vectors(
 /// outside its object's box, or no list shorter than the full one).
 fn list_keys(
     lists: &LightLists,
-    settings: &RenderSettings,
+    (settings, triangles): (&RenderSettings, u64),
     options: &RenderOptions,
     key: &PipelineKey,
 ) -> std::result::Result<Vec<PipelineKey>, NoCulling> {
@@ -373,8 +375,12 @@ fn list_keys(
     if !lists.culls() {
         return Err(lists.not_made.unwrap_or(NoCulling::NothingToLeaveOut));
     }
-    Ok(lists
-        .lists
+    // Flat shading, and two-sided lighting, draw every run with its draw's list.
+    let drawn = match runs_have_lists(settings, triangles) {
+        true => &lists.lists[..],
+        false => lists.lists.get(..lists.draw_lists).unwrap_or(&lists.lists[..]),
+    };
+    Ok(drawn
         .iter()
         .map(|list| PipelineKey {
             features: Some(SceneFeatures {
@@ -386,6 +392,24 @@ fn list_keys(
             ..*key
         })
         .collect())
+}
+
+/// Whether the runs of dense draws are drawn with their own light lists
+/// (`LightLists::of_cluster`) in a render with `settings` of `triangles` triangles: in Gouraud
+/// and Phong shading, whose normals are the vertices' that the runs' cones hold, lit on one
+/// side (two-sided lighting turns a back face's round). Gouraud evaluates the lights at the
+/// vertices, so only where there are more than one triangle to two pixels does that stage
+/// weigh more than a part of the draw a list costs (measured on lavapipe: a 1M-triangle
+/// sphere at 512 x 512 0.90x, a 65k one 1.02-1.09x).
+pub(crate) fn runs_have_lists(settings: &RenderSettings, triangles: u64) -> bool {
+    let pixels = u64::from(settings.width) * u64::from(settings.height);
+    let shading: &Shading = &settings.shading;
+    let model = match shading.model {
+        ShadingModel::Flat => false,
+        ShadingModel::Gouraud => triangles.saturating_mul(2) > pixels,
+        ShadingModel::Phong => true,
+    };
+    model && !shading.two_sided
 }
 
 /// Whether the main pass with `settings` of a scene (of one visible convex object, or not)

@@ -132,7 +132,7 @@ impl Analysis {
                 let start = 3 * group.first_triangle as usize;
                 let end = start + 3 * group.triangle_count as usize;
                 let indices = mesh.indices.get(start..end).unwrap_or_default();
-                super::clusters::build(&mesh.positions, indices)
+                super::clusters::build(&mesh.positions, &mesh.normals, indices)
             })
             .collect();
         let normals_agree = super::features::normals_agree(&mesh.normals, &mesh.indices);

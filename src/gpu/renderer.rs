@@ -187,11 +187,27 @@ impl Renderer {
         Ok(self.prepare_plan(scene, settings)?.key)
     }
 
-    /// `prepare`, returning the frame's plan.
+    /// `prepare`, returning the frame's plan. The pipelines of the runs' light lists
+    /// (`LightLists::of_cluster`) pay for themselves over frames, not in one (on lavapipe a
+    /// pipeline is 15-20 ms, a run's light a fraction of a millisecond): a scene's first frame
+    /// draws every run with its draw's list (the same image), and the next one builds them;
+    /// with background compiles they are built there.
     fn prepare_plan(&mut self, scene: &GpuScene, settings: &RenderSettings) -> Result<RenderPlan> {
         self.owns(scene)?;
         let facts = scene.facts(settings.camera.eye, self.next_slot);
         let mut plan = RenderPlan::new(&self.caps, &facts, settings, &self.options)?;
+        if let Ok(keys) = &mut plan.list_keys {
+            let draws = scene.light_lists.draw_lists.min(keys.len());
+            let missing: Vec<PipelineKey> =
+                keys[draws..].iter().filter(|k| !self.pipelines.contains_key(k)).copied().collect();
+            let later = self.options.background_compiles || scene.frames == 0;
+            if !missing.is_empty() && later {
+                if self.options.background_compiles {
+                    missing.into_iter().for_each(|k| self.compile_in_background(k));
+                }
+                keys.truncate(draws);
+            }
+        }
         if self.options.background_compiles && !self.options.uber {
             self.collect_compiled();
             let uber = RenderOptions { uber: true, ..self.options };
@@ -528,6 +544,7 @@ impl Renderer {
         };
         scene.shadows_drawn(slot);
         scene.submitted_async = true;
+        scene.frames += 1;
         self.next_slot = (slot + 1) % self.slots.len();
         Ok(Ticket { renderer: self.id, slot, serial })
     }

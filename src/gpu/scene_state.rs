@@ -7,6 +7,7 @@
 
 use glam::DVec3;
 
+use super::clusters::Cluster;
 use super::features::{self, SceneFeatures};
 use super::interface::LIGHT_BYTES;
 use super::light_lists::{self, LightLists};
@@ -28,6 +29,8 @@ pub(crate) struct Geometry<'a> {
     pub normals_agree: &'a [bool],
     /// The mesh is one convex shape.
     pub convex: &'a [bool],
+    /// Each draw's runs (`gpu::clusters`; none for a draw of few triangles), in `draws`' order.
+    pub clusters: Vec<&'a [Cluster]>,
 }
 
 /// The device limits the light lists are laid out by.
@@ -63,6 +66,17 @@ pub(crate) struct SceneState {
     /// Exactly one object is visible, and it is convex.
     pub one_convex_object: bool,
     pub ambient: DVec3,
+}
+
+/// A dense draw's runs for the light lists, where its transform keeps the f32 arithmetic of
+/// normals near the exact one: scales within 100x of each other (the inverse transpose of a
+/// worse-conditioned one can turn a normal by more than the runs' margin).
+fn facing<'a>(clusters: &'a [Cluster], transform: &Transform) -> Option<light_lists::Facing<'a>> {
+    let s = transform.scale.abs();
+    let (least, most) = (s.min_element(), s.max_element());
+    let conditioned = least > 0.0 && most.is_finite() && most <= 100.0 * least;
+    let to_object = transform.matrix().inverse();
+    (conditioned && to_object.is_finite()).then_some(light_lists::Facing { clusters, to_object })
 }
 
 /// Bytes the light block views from each draw's offset: the scene's every direct light, at
@@ -131,9 +145,16 @@ impl SceneState {
             .draws
             .iter()
             .zip(&draws)
-            .map(|(d, &(material, _))| light_lists::DrawSpace {
+            .enumerate()
+            .map(|(k, (d, &(material, visible)))| light_lists::DrawSpace {
                 world_box: object_boxes.get(d.object_index as usize).copied().flatten(),
                 material,
+                facing: geometry
+                    .clusters
+                    .get(k)
+                    .filter(|c| visible && !c.is_empty())
+                    .zip(object_of(d))
+                    .and_then(|(clusters, o)| facing(clusters, &o.transform)),
             })
             .collect();
         let reach = light_counts.point + light_counts.spot > 0;

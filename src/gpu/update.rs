@@ -127,6 +127,14 @@ impl GpuScene {
             local_boxes: &self.local_boxes,
             normals_agree: &self.normals_agree,
             convex: &self.convex,
+            clusters: self
+                .draws
+                .iter()
+                .map(|d| {
+                    let block = self.blocks.get(d.block as usize);
+                    block.and_then(|b| b.clusters.get(d.group as usize)).map_or(&[][..], |c| c)
+                })
+                .collect(),
         };
         let limits = Limits {
             max_uniform_range: u64::from(device.info.limits.max_uniform_buffer_range),

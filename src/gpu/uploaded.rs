@@ -107,6 +107,9 @@ pub struct GpuScene {
     pub(crate) shadow_desc: Option<ShadowDesc>,
     /// A frame was submitted without waiting: drop waits for the device first.
     pub(crate) submitted_async: bool,
+    /// Frames submitted of it: its first draws the runs of dense meshes with their draws'
+    /// light lists (`Renderer::prepare_plan`).
+    pub(crate) frames: u64,
     device: Arc<Device>,
     /// The bytes of the meshes that the device reads where they are (none copied).
     imported_bytes: u64,
@@ -289,6 +292,7 @@ impl GpuScene {
             triangle_count: 0,
             vertex_count: 0,
             submitted_async: false,
+            frames: 0,
             device: device.clone(),
             made_bytes_in_place: 0,
             imported_bytes: 0,

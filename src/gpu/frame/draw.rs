@@ -7,6 +7,7 @@ use super::super::interface::SHADER_STAGES;
 use super::super::mesh_block::MeshBlock;
 use super::super::options::FrameSettings;
 use super::super::pipelines::Layouts;
+use super::super::plan::runs_have_lists;
 use super::super::textures::NO_MAPS;
 use super::super::types::DrawPush;
 use super::super::uploaded::{Draw, GpuScene};
@@ -60,17 +61,36 @@ pub(super) fn draw_scene<'a>(
     let eye = culled.then_some(settings.camera.eye);
     // The list bound now: a draw of another list binds its pipeline and its lights.
     let mut bound = 0;
+    let mut bound_pipeline = pipeline;
     // The maps bound now (textured: each draw's own, white for a draw without).
     let mut bound_maps = None;
     let (filter, mip_levels) = (settings.shading.texture_filter, settings.shading.mip_levels);
-    let lists = |recorder: &mut Recorder<'a>, index: usize| {
+    // Gouraud and Phong draw a dense draw's runs with their own lists (where the plan has
+    // their pipelines), where its shading normals are the vertices' (no normal map).
+    let lists_drawn = list_pipelines.map_or(0, |p| p.len());
+    let with_runs = lists_drawn > scene.light_lists.draw_lists
+        && runs_have_lists(settings, scene.triangle_count);
+    let of_runs = |index: usize| {
+        let mapped = textured
+            && scene.draws.get(index).is_some_and(|d| scene.textures.normal_scale(d.maps) != 0.0);
+        let lists = scene.light_lists.of_cluster.get(index).filter(|_| with_runs && !mapped);
+        lists.filter(|l| !l.is_empty()).map(|l| &l[..])
+    };
+    let lists = |recorder: &mut Recorder<'a>, index: usize, run_list: Option<u32>| {
         if let Some(pipelines) = list_pipelines {
-            let list = scene.light_lists.of_draw.get(index).copied().unwrap_or(0);
+            let list = match run_list {
+                Some(list) => list as usize,
+                None => scene.light_lists.of_draw.get(index).copied().unwrap_or(0),
+            };
             if list != bound {
                 let pipeline = *pipelines
                     .get(list)
                     .ok_or(Error::internal("a light list without its pipeline"))?;
-                recorder.bind_pipeline(pipeline);
+                // Lists padded to the same counts share a pipeline: only their lights move.
+                if !std::ptr::eq(pipeline, bound_pipeline) {
+                    recorder.bind_pipeline(pipeline);
+                    bound_pipeline = pipeline;
+                }
                 bind_sets(recorder, layout, scene, slot, list)?;
                 bound = list;
             }
@@ -95,7 +115,28 @@ pub(super) fn draw_scene<'a>(
         normal_scale: scene.textures.normal_scale(draw.maps),
         ..DrawPush::default()
     };
-    draw_objects(recorder, layout, streams, scene, eye, |_| true, lists, push)
+    let parts = Parts { keep: |_: &Draw| true, of_runs, before: lists, push };
+    draw_objects(recorder, layout, streams, scene, eye, parts)
+}
+
+/// What `draw_objects` asks of its pass: which draws it draws (`keep`), each draw's runs'
+/// light lists (`of_runs`, given its index in `scene.draws`: one per cluster, or None), what
+/// to bind before a draw's triangles of one list (`before`: given the draw's index and the
+/// runs' list, None for the draw's own), and the push constants of a draw (`push`).
+pub(super) struct Parts<K, L, B, P> {
+    pub keep: K,
+    pub of_runs: L,
+    pub before: B,
+    pub push: P,
+}
+
+/// A pass that binds nothing per draw and draws every run with its draw's list.
+pub(super) fn plain_parts<'a, K, B, P>(
+    keep: K,
+    before: B,
+    push: P,
+) -> Parts<K, impl Fn(usize) -> Option<&'a [u32]>, B, P> {
+    Parts { keep, of_runs: |_| None, before, push }
 }
 
 /// One mesh's vertex streams and triangles as a pass binds them.
@@ -109,24 +150,29 @@ pub(super) struct Streams<'a> {
     pub indices: &'a Buffer,
 }
 
-/// Draws every visible object that `keep` keeps with the push constants `push` gives it,
-/// binding its mesh's `streams` where the mesh changes (a mesh without them is not drawn),
-/// after `before` (given its index in `scene.draws`) has bound what else it needs; with `eye`
-/// (back faces culled), without the clusters that face away from it (`gpu::clusters`).
+/// Draws every visible object that `parts.keep` keeps with the push constants `parts.push`
+/// gives it, binding its mesh's `streams` where the mesh changes (a mesh without them is not
+/// drawn), after `parts.before` has bound what else it needs; with `eye` (back faces culled),
+/// without the clusters that face away from it (`gpu::clusters`); a draw whose runs have light
+/// lists (`parts.of_runs`) in a part for each list, each part's triangles in their order.
 /// Returns the triangles drawn.
-#[allow(clippy::too_many_arguments, reason = "a pass's parts, each needed once")]
-pub(super) fn draw_objects<'a>(
+pub(super) fn draw_objects<'a, K, L, B, P>(
     recorder: &mut Recorder<'a>,
     layout: &'a PipelineLayout,
     streams: impl Fn(&'a MeshBlock) -> Option<Streams<'a>>,
     scene: &'a GpuScene,
     eye: Option<glam::DVec3>,
-    keep: impl Fn(&Draw) -> bool,
-    mut before: impl FnMut(&mut Recorder<'a>, usize) -> Result<()>,
-    push: impl Fn(&Draw) -> DrawPush,
-) -> Result<u64> {
+    mut parts: Parts<K, L, B, P>,
+) -> Result<u64>
+where
+    K: Fn(&Draw) -> bool,
+    L: Fn(usize) -> Option<&'a [u32]>,
+    B: FnMut(&mut Recorder<'a>, usize, Option<u32>) -> Result<()>,
+    P: Fn(&Draw) -> DrawPush,
+{
     let mut triangles = 0u64;
     let mut bound: Option<u32> = None;
+    let keep = &parts.keep;
     let drawn =
         scene.draws.iter().enumerate().filter(|(_, d)| d.index_count > 0 && d.visible && keep(d));
     for (index, draw) in drawn {
@@ -141,23 +187,44 @@ pub(super) fn draw_objects<'a>(
             recorder.bind_index_buffer(mesh.indices);
             bound = Some(draw.block);
         }
-        before(recorder, index)?;
-        recorder.push_constants(layout, SHADER_STAGES, &push(draw));
         let placement = scene.placements.get(draw.object_index as usize);
         let clusters = block.clusters.get(draw.group as usize).map_or(&[][..], |c| &c[..]);
-        let runs = match (eye, placement) {
+        let run_lists = (parts.of_runs)(index).filter(|l| l.len() == clusters.len());
+        let eye = match (eye, placement) {
             (Some(eye), Some((transform, _))) if !clusters.is_empty() => {
                 let m = transform.matrix();
-                let local = m.inverse().transform_point3(eye);
-                clusters::visible_runs(clusters, local, m.determinant().signum())
-                    .into_iter()
-                    .map(|(first, count)| (draw.first_index + 3 * first, 3 * count))
-                    .collect()
+                Some((m.inverse().transform_point3(eye), m.determinant().signum()))
             }
-            _ => vec![(draw.first_index, draw.index_count)],
+            _ => None,
         };
-        recorder.draw_indexed_runs(&runs, 0)?;
-        triangles += runs.iter().map(|&(_, count)| u64::from(count) / 3).sum::<u64>();
+        // Each run: its first index, its indices and its list (None: the draw's).
+        let mut runs = match clusters.is_empty() || (eye.is_none() && run_lists.is_none()) {
+            true => vec![(draw.first_index, draw.index_count, None)],
+            false => clusters::runs(clusters, eye, run_lists)
+                .into_iter()
+                .map(|(first, count, list)| (draw.first_index + 3 * first, 3 * count, list))
+                .collect(),
+        };
+        // The runs of one list together, each list's in their order: a part for each list,
+        // not one wherever the list changes (on lavapipe each draw with another pipeline
+        // costs tens of microseconds). Only exact depth ties between a draw's own triangles
+        // could see the order, and the triangles of one list are still drawn in theirs.
+        if run_lists.is_some() {
+            runs.sort_by_key(|r| r.2);
+        }
+        // Each part: the runs that follow each other with one list.
+        let mut rest = &runs[..];
+        while let Some(&(_, _, list)) = rest.first() {
+            let length = rest.iter().take_while(|r| r.2 == list).count();
+            let (part, next) = rest.split_at(length);
+            rest = next;
+            (parts.before)(recorder, index, list)?;
+            recorder.push_constants(layout, SHADER_STAGES, &(parts.push)(draw));
+            let ranges: Vec<(u32, u32)> =
+                part.iter().map(|&(first, count, _)| (first, count)).collect();
+            recorder.draw_indexed_runs(&ranges, 0)?;
+            triangles += ranges.iter().map(|&(_, count)| u64::from(count) / 3).sum::<u64>();
+        }
     }
     Ok(triangles)
 }

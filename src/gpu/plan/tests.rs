@@ -39,8 +39,13 @@ fn settings(scene: &Scene, model: ShadingModel) -> RenderSettings {
     settings
 }
 
-static NO_LISTS: LightLists =
-    LightLists { lists: Vec::new(), of_draw: Vec::new(), not_made: Some(NoCulling::Off) };
+static NO_LISTS: LightLists = LightLists {
+    lists: Vec::new(),
+    of_draw: Vec::new(),
+    of_cluster: Vec::new(),
+    draw_lists: 0,
+    not_made: Some(NoCulling::Off),
+};
 
 fn facts(scene: &Scene, triangles: u64) -> SceneFacts<'static> {
     SceneFacts {
@@ -189,15 +194,15 @@ fn light_lists_are_used_only_specialized_single_sampled_and_where_they_cull() {
     let s = settings(&scene, ShadingModel::Phong);
     let key = RenderPlan::new(&caps(false), &facts(&scene, 16), &s, &DEFAULT).unwrap().key;
     let off = RenderOptions { light_culling: false, ..DEFAULT };
-    assert_eq!(list_keys(&NO_LISTS, &s, &off, &key), Err(NoCulling::Off));
+    assert_eq!(list_keys(&NO_LISTS, (&s, 0), &off, &key), Err(NoCulling::Off));
     let uber = PipelineKey { features: None, ..key };
-    assert_eq!(list_keys(&NO_LISTS, &s, &DEFAULT, &uber), Err(NoCulling::Uber));
+    assert_eq!(list_keys(&NO_LISTS, (&s, 0), &DEFAULT, &uber), Err(NoCulling::Uber));
     let mut msaa = s;
     msaa.samples = 4;
-    assert_eq!(list_keys(&NO_LISTS, &msaa, &DEFAULT, &key), Err(NoCulling::Msaa));
+    assert_eq!(list_keys(&NO_LISTS, (&msaa, 0), &DEFAULT, &key), Err(NoCulling::Msaa));
     let upload_said =
         LightLists { not_made: Some(NoCulling::NothingToLeaveOut), ..NO_LISTS.clone() };
-    let reason = list_keys(&upload_said, &s, &DEFAULT, &key);
+    let reason = list_keys(&upload_said, (&s, 0), &DEFAULT, &key);
     assert_eq!(reason, Err(NoCulling::NothingToLeaveOut), "the upload's reason");
 }
 

@@ -38,6 +38,7 @@ fn derive(scene: &Scene, draws: &[Draw], convex: &[bool]) -> Result<SceneState> 
         local_boxes: &[UNIT, UNIT],
         normals_agree: &[true, true],
         convex,
+        clusters: Vec::new(),
     };
     SceneState::derive(scene, &geometry, LIMITS)
 }
@@ -127,6 +128,7 @@ fn a_light_that_reaches_one_object_is_left_out_of_the_other_list() {
         local_boxes: &[UNIT, UNIT],
         normals_agree: &[true, true],
         convex: &[true, true],
+        clusters: Vec::new(),
     };
     let state = SceneState::derive(&s, &geometry, small).unwrap();
     assert_eq!(state.light_lists.lists.len(), 1);
