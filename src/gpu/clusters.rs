@@ -138,8 +138,8 @@ fn build_runs(
             shading: Cone::NONE,
         };
         let found = cluster(positions, run, &mut scratch);
-        let shading = shading_cone(normals, run);
-        clusters.push(found.map_or(never, |c| Cluster { first, count, shading, ..c }));
+        let shading = |c: &Cluster| shading_cone(normals, run, glam::Vec3::from(c.axis));
+        clusters.push(found.map_or(never, |c| Cluster { first, count, shading: shading(&c), ..c }));
     }
     clusters
 }
@@ -194,33 +194,32 @@ fn cluster(positions: &[[f32; 3]], run: &[u32], scratch: &mut Scratch) -> Option
     Some(sphere_and_cone(low, high, axis, least))
 }
 
-/// A cone around the vertex normals of a run's corners; none where a corner has no normal, or
-/// one not finite, or where they spread over a right angle. A zero normal adds no direction
-/// (the shaders light it with ambient light and emission alone). The axis is the normals' sum
-/// (their unit mean where they are unit, as a mesh's are; any axis holds them all), and the
-/// least cosine is found from cos |cos| = (n . a) |n . a| / (n . n), one division a corner:
-/// about 10 ms for the 3M corners of a 1M-triangle mesh.
-fn shading_cone(normals: &[[f32; 3]], run: &[u32]) -> Cone {
+/// A cone around the vertex normals of a run's corners with the axis of its face normals'
+/// cone or its opposite (`axis`: any axis holds them all, and a smooth mesh's vertex normals
+/// lie around its faces'); none where a corner has no normal, or one not finite, or where they spread over a
+/// right angle from it. A zero normal adds no direction (the shaders light it with ambient
+/// light and emission alone). The least cosine comes from cos |cos| = (n . a) |n . a| /
+/// (n . n), one pass and one division a corner: under 10 ms for the 3M corners of a
+/// 1M-triangle mesh, on two threads.
+fn shading_cone(normals: &[[f32; 3]], run: &[u32], axis: glam::Vec3) -> Cone {
     use glam::Vec3;
-    let normal = |i: u32| normals.get(i as usize).map(|&n| Vec3::from(n));
-    let mut sum = Vec3::ZERO;
+    // The least and the most of cos |cos| about the axis; the uploaded winding may be the
+    // mirror of the normals' (a clockwise front face), so the axis may point either way.
+    let (mut least, mut most) = (1.0f32, -1.0f32);
     for &i in run {
-        let Some(n) = normal(i) else { return Cone::NONE };
-        sum += n;
-    }
-    let Some(axis) = sum.try_normalize() else { return Cone::NONE };
-    let mut least = 1.0f32;
-    for &i in run {
-        let Some(n) = normal(i) else { return Cone::NONE };
+        let Some(&n) = normals.get(i as usize) else { return Cone::NONE };
+        let n = Vec3::from(n);
         let (along, square) = (n.dot(axis), n.length_squared());
         if square > 0.0 {
-            least = least.min(along * along.abs() / square);
+            let f = along * along.abs() / square;
+            (least, most) = (least.min(f), most.max(f));
         } else if square.is_nan() {
             return Cone::NONE;
         }
     }
+    let (axis, least) = if -most > least { (-axis, -most) } else { (axis, least) };
     let cos = least.signum() * least.abs().sqrt() - ROUNDING;
-    if cos.is_nan() || cos <= 0.0 || !sum.is_finite() {
+    if cos.is_nan() || cos <= 0.0 || !axis.is_finite() {
         return Cone::NONE;
     }
     Cone { axis: axis.to_array(), cos, sin: (1.0 - cos * cos).max(0.0).sqrt() }
@@ -513,8 +512,15 @@ mod tests {
         // Inside the sphere, every outward normal faces away from the light.
         let inside = LightAt::Point(DVec3::new(0.0, 0.2, 0.0));
         assert!(clusters.iter().all(|c| c.unlit_by(inside)));
-        let bare = build(&mesh.positions, &[], &mesh.indices);
         let beside = LightAt::Point(DVec3::new(3.0, 0.0, 0.0));
+        // Wound the other way (a clockwise front face), the same runs are unlit.
+        let reversed: Vec<u32> =
+            mesh.indices.chunks_exact(3).flat_map(|t| [t[0], t[2], t[1]]).collect();
+        let unlit = |clusters: &[Cluster]| clusters.iter().filter(|c| c.unlit_by(beside)).count();
+        let mirrored = build(&mesh.positions, &mesh.normals, &reversed);
+        assert!(unlit(&clusters) > clusters.len() / 3);
+        assert_eq!(unlit(&mirrored), unlit(&clusters));
+        let bare = build(&mesh.positions, &[], &mesh.indices);
         assert!(bare.iter().all(|c| !c.unlit_by(beside)));
         // A normal not finite: the run has no cone.
         let mut bad = mesh.normals.clone();
