@@ -381,21 +381,21 @@ fn build_within(
     // The runs' lists in the order of their counts, so that a draw's runs sorted by list
     // bind each pipeline once.
     let mut lists = made.lists;
-    let mut order: Vec<usize> = (draw_lists..lists.len()).collect();
-    let counts_of = |l: &LightList| (l.counts.directional, l.counts.point, l.counts.spot);
-    order.sort_by_key(|&i| lists.get(i).map(counts_of));
-    let mut renumbered: Vec<u32> = (0..lists.len() as u32).collect();
-    for (k, &i) in order.iter().enumerate() {
-        renumbered[i] = (draw_lists + k) as u32;
-    }
-    for runs in &mut of_cluster {
-        for list in runs.iter_mut() {
-            *list = renumbered.get(*list as usize).copied().unwrap_or(0);
+    let mut runs: Vec<(usize, LightList)> = lists.drain(draw_lists..).enumerate().collect();
+    runs.sort_by_key(|(_, l)| (l.counts.directional, l.counts.point, l.counts.spot));
+    // Where each run's list was made: its index now.
+    let mut renumbered = vec![0u32; runs.len()];
+    for (k, (made_at, _)) in runs.iter().enumerate() {
+        if let Some(slot) = renumbered.get_mut(*made_at) {
+            *slot = (draw_lists + k) as u32;
         }
     }
-    let mut moved: Vec<Option<LightList>> = lists.drain(draw_lists..).map(Some).collect();
-    lists
-        .extend(order.iter().filter_map(|&i| moved.get_mut(i - draw_lists).and_then(Option::take)));
+    for list in of_cluster.iter_mut().flatten() {
+        if let Some(at) = (*list as usize).checked_sub(draw_lists) {
+            *list = renumbered.get(at).copied().unwrap_or(0);
+        }
+    }
+    lists.extend(runs.into_iter().map(|(_, l)| l));
     let not_made = (lists.len() == 1).then_some(NoCulling::NothingToLeaveOut);
     LightLists { lists, of_draw, of_cluster, draw_lists, not_made }
 }

@@ -86,6 +86,12 @@ fn runs_get_their_draws_lights_less_those_they_face_away_from() {
     // Every run faces away from one of the side lights or both; from above, half.
     assert!(runs.iter().all(|&at| lists.lists[at as usize].reaching < 3));
     assert!(lists.lists.len() > 3 && lists.lists.len() <= 8, "{}", lists.lists.len());
+    // The runs' lists in the order of their counts (a pipeline bound once a draw).
+    let sizes: Vec<(u32, u32, u32)> = lists.lists[lists.draw_lists..]
+        .iter()
+        .map(|l| (l.counts.directional, l.counts.point, l.counts.spot))
+        .collect();
+    assert!(sizes.windows(2).all(|w| w[0] <= w[1]), "{sizes:?}");
     // Without the runs, the draws' lists alone.
     let plain = DrawSpace { facing: None, ..sphere };
     let lists = build(&lights, counts, &[plain], 16);
