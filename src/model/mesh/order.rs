@@ -47,26 +47,36 @@ fn rotated(value: u32, count: u32, inverse: bool) -> u32 {
     block * CACHE_ENTRIES + (value % CACHE_ENTRIES + shift) % CACHE_ENTRIES
 }
 
+/// A vertex's value, as `build_ordered` reads it (from every core).
+pub(crate) type VertexValue<'a> = &'a (dyn Fn(usize) -> [f32; 3] + Sync);
+
+/// The vertices a thread fills at least (the arrays are filled on every core: for a
+/// million-triangle OBJ, 25 MB of fresh pages and 3M indices, about 40 ms on one).
+const RUN: usize = 1 << 15;
+
 /// The mesh of these vertex values and triangles, ordered for the cache. Where the values
-/// are numbered in the order `indices` first use them (a shape's), in one pass: what
-/// `order_for_cache` would make of it, without the rotations and the second pass over the
-/// indices; else built as given and then ordered. `position`, `normal` and `color` give vertex
-/// v's values (no normals without `normal`, no colours without `color`).
+/// are numbered in the order the triangles first use them (a shape's, an OBJ's weld), in one
+/// pass: what `order_for_cache` would make of it, without the rotations and the second pass
+/// over the indices; else built as given and then ordered. `position`, `normal` and `color`
+/// give vertex v's values (no normals without `normal`, no colours without `color`).
 pub(crate) fn build_ordered(
     count: usize,
-    indices: impl Iterator<Item = u32> + Clone,
-    position: impl Fn(usize) -> [f32; 3],
-    normal: Option<&dyn Fn(usize) -> [f32; 3]>,
-    color: Option<&dyn Fn(usize) -> [f32; 3]>,
+    triangles: &[[u32; 3]],
+    position: VertexValue,
+    normal: Option<VertexValue>,
+    color: Option<VertexValue>,
 ) -> Mesh {
+    let corners = triangles.as_flattened();
     match u32::try_from(count) {
-        Ok(count32) if first_use_numbered(indices.clone(), count) => {
+        Ok(count32) if first_use_numbered(corners.iter().copied(), count) => {
             let source = |slot: usize| rank_at(slot as u32, count32) as usize;
+            let mut indices = vec![0; corners.len()];
+            crate::threads::fill(&mut indices, 3 * RUN, |k| slot(corners[k], count32));
             Mesh {
                 positions: gather(count, position, source),
                 normals: normal.map_or_else(Vec::new, |n| gather(count, n, source)),
                 colors: color.map_or_else(Vec::new, |c| gather(count, c, source)),
-                indices: indices.map(|i| slot(i, count32)).collect(),
+                indices,
                 ..Mesh::default()
             }
         }
@@ -75,7 +85,7 @@ pub(crate) fn build_ordered(
                 positions: gather(count, position, |v| v),
                 normals: normal.map_or_else(Vec::new, |n| gather(count, n, |v| v)),
                 colors: color.map_or_else(Vec::new, |c| gather(count, c, |v| v)),
-                indices: indices.collect(),
+                indices: corners.to_vec(),
                 ..Mesh::default()
             };
             mesh.order_for_cache();
@@ -87,10 +97,12 @@ pub(crate) fn build_ordered(
 /// The values of vertices `source(0)`, `source(1)`... `source(count - 1)`.
 fn gather(
     count: usize,
-    value: impl Fn(usize) -> [f32; 3],
-    source: impl Fn(usize) -> usize,
+    value: VertexValue,
+    source: impl Fn(usize) -> usize + Sync,
 ) -> Vec<[f32; 3]> {
-    (0..count).map(|v| value(source(v))).collect()
+    let mut values = vec![[0.0; 3]; count];
+    crate::threads::fill(&mut values, RUN, |v| value(source(v)));
+    values
 }
 
 /// Whether `indices` number their vertices in the order of first use (each index at most one
@@ -167,8 +179,18 @@ impl Mesh {
     }
 }
 
+/// Where `Mesh::order_for_cache` puts each of `count` vertices used by `indices` (all below
+/// `count`): the slot of its rank in the order of first use. A mesh written straight into its
+/// arrays puts vertex v at `slots[v]` and index i as `slots[i]`.
+pub(crate) fn first_use_slots(indices: &[u32], count: usize) -> Vec<u32> {
+    let count32 = u32::try_from(count).unwrap_or(u32::MAX);
+    let ranks = first_use_ranks(indices, count).unwrap_or_else(|| (0..count32).collect());
+    ranks.into_iter().map(|rank| slot(rank, count32)).collect()
+}
+
 /// Each vertex's rank in the order `indices` first use them (unused ones after, in their
-/// order), or None where every vertex's rank is its number.
+/// order), or None where every vertex's rank is its number. Indices out of range are passed
+/// over (`Mesh::check` reports them).
 fn first_use_ranks(indices: &[u32], count: usize) -> Option<Vec<u32>> {
     if first_use_numbered(indices.iter().copied(), count) {
         return None;
@@ -177,7 +199,7 @@ fn first_use_ranks(indices: &[u32], count: usize) -> Option<Vec<u32>> {
     let mut ranks = vec![NONE; count];
     let mut next = 0u32;
     for &i in indices {
-        let rank = &mut ranks[i as usize];
+        let Some(rank) = ranks.get_mut(i as usize) else { continue };
         if *rank == NONE {
             *rank = next;
             next += 1;
@@ -259,6 +281,18 @@ mod tests {
         }
     }
 
+    /// A sphere's bands in strips (`shapes::sphere_triangles`): a strip's row finds the row
+    /// above's vertices in the cache, so well under one invocation a triangle (whole rings,
+    /// 1024 segments of them, make 1.0; strips 8 wide 0.60 with the caps).
+    #[test]
+    fn a_sphere_in_strips_is_shaded_under_once_a_triangle() {
+        for (segments, rings) in [(1024, 512), (256, 128), (100, 50)] {
+            let mesh = super::super::shapes::sphere_mesh(1.0, segments, rings, true);
+            let (shaded, triangles) = (invocations(&mesh.indices), mesh.indices.len() / 3);
+            assert!(10 * shaded < 7 * triangles, "{segments} x {rings}: {shaded} for {triangles}");
+        }
+    }
+
     #[test]
     fn rows_of_a_multiple_of_256_vertices_are_shaded_once_a_triangle() {
         // Row by row, a vertex and the one below it share an entry: two invocations a
@@ -317,8 +351,8 @@ mod tests {
             let normal = |v: usize| normals[v];
             let built = build_ordered(
                 positions.len(),
-                indices.iter().copied(),
-                |v| positions[v],
+                indices.as_chunks::<3>().0,
+                &|v| positions[v],
                 Some(&normal),
                 None,
             );
@@ -330,8 +364,8 @@ mod tests {
         let normal = |v: usize| mesh.normals[v];
         let built = build_ordered(
             mesh.positions.len(),
-            mesh.indices.iter().copied(),
-            |v| mesh.positions[v],
+            mesh.indices.as_chunks::<3>().0,
+            &|v| mesh.positions[v],
             Some(&normal),
             None,
         );
