@@ -130,8 +130,7 @@ fn object_mesh_untangented(object: &Object) -> Result<Mesh> {
             return Ok(mesh);
         }
     }
-    let mut topology = object_topology(object)?;
-    sphere_in_strips(object, &mut topology);
+    let topology = object_topology(object)?;
     let mut mesh = mesh_with_normals_weighted(
         &topology,
         object.normals,
@@ -172,29 +171,6 @@ fn sort_by_material(topology: &mut Topology) {
     }
     let mut order: Vec<usize> = (0..keys.len()).collect();
     order.sort_by_key(|&t| keys[t]);
-    reorder(topology, &order);
-}
-
-/// A counter-clockwise sphere's topology with its bands in strips (`shapes::sphere_triangles`)
-/// for the mesh of its analytic normals (Gouraud's and Phong's: a textured sphere's, which
-/// does not take `direct_mesh`): the same triangles and corners, which no sum sees in another
-/// order (not for smooth normals made from the faces, nor under a normal map, whose tangents
-/// are sums over the faces).
-fn sphere_in_strips(object: &Object, topology: &mut Topology) {
-    let Geometry::Shape(Shape::Sphere { segments, rings, .. }) = object.geometry else { return };
-    let analytic = matches!(object.normals, NormalMode::Auto | NormalMode::Analytic);
-    let normal_mapped = object.maps.as_ref().is_some_and(|m| m.normal.is_some());
-    if object.front_face == FrontFace::Ccw && analytic && !normal_mapped {
-        let order = shapes::sphere_strip_order(segments as usize, rings as usize);
-        if order.len() == topology.triangles.len() {
-            reorder(topology, &order);
-        }
-    }
-}
-
-/// The topology's triangle `order[k]` as its k-th, each with its corners' values; `order` a
-/// permutation of them.
-fn reorder(topology: &mut Topology, order: &[usize]) {
     topology.triangles = order.iter().map(|&t| topology.triangles[t]).collect();
     if let Some(normals) = &topology.corner_normals {
         topology.corner_normals = Some(order.iter().map(|&t| normals[t]).collect());
@@ -205,10 +181,7 @@ fn reorder(topology: &mut Topology, order: &[usize]) {
     if let Some(uvs) = &topology.corner_uvs {
         topology.corner_uvs = Some(order.iter().map(|&t| uvs[t]).collect());
     }
-    if !topology.triangle_materials.is_empty() {
-        let keys = &topology.triangle_materials;
-        topology.triangle_materials = order.iter().map(|&t| keys[t]).collect();
-    }
+    topology.triangle_materials = order.iter().map(|&t| keys[t]).collect();
 }
 
 /// Whether the object's mesh has texture coordinates that the scene alone shows (its upload is
@@ -616,7 +589,7 @@ mod tests {
 
     /// A sphere's mesh written straight into its arrays is the mesh its topology gives, to the
     /// bit, with and without normals, from the fewest rings up (and a clockwise sphere, which
-    /// takes the topology's path, too); with normals, of its topology's triangles in strips.
+    /// takes the topology's path, too).
     #[test]
     fn a_sphere_built_directly_is_the_mesh_of_its_topology() {
         for (segments, rings) in [(3, 2), (4, 3), (16, 8), (37, 19), (256, 128), (300, 150)] {
@@ -625,12 +598,7 @@ mod tests {
                 let mut object = Object::shape(shape, Material::default());
                 object.front_face = front_face;
                 let topology = object_topology(&object).unwrap();
-                let mut in_strips = topology.clone();
-                if front_face == FrontFace::Ccw {
-                    let order = shapes::sphere_strip_order(segments as usize, rings as usize);
-                    reorder(&mut in_strips, &order);
-                }
-                let mut built = mesh_with_normals(&in_strips, NormalMode::Auto, 30.0);
+                let mut built = mesh_with_normals(&topology, NormalMode::Auto, 30.0);
                 built.convex = topology.convex;
                 let at = format!("{segments} x {rings}, {front_face:?}");
                 let direct = object_mesh(&object).unwrap();
@@ -652,39 +620,5 @@ mod tests {
         }
         let cube = Object::shape(Shape::Cube { size: 1.0 }, Material::default());
         assert!(direct_mesh(&cube, true).is_none());
-    }
-
-    /// A textured sphere (its seam splits vertices, so it takes the topology's path) is drawn
-    /// in strips too, but under a normal map a ring at a time: its tangents are sums over the
-    /// faces, whose order their last bits would see.
-    #[test]
-    fn a_textured_sphere_is_in_strips_but_not_under_a_normal_map() {
-        use crate::model::texture::{MaterialMaps, Texture, TextureMap, Wrap};
-        let texture = Texture::new("t", 1, 1, vec![[128, 128, 255, 255]], false).unwrap();
-        let map = TextureMap { texture: std::sync::Arc::new(texture), wrap: Wrap::Repeat };
-        for normal_mapped in [false, true] {
-            let shape = Shape::Sphere { radius: 1.0, segments: 40, rings: 20 };
-            let mut object = Object::shape(shape, Material::default());
-            let maps = MaterialMaps {
-                diffuse: Some(map.clone()),
-                normal: normal_mapped.then(|| map.clone()),
-                ..MaterialMaps::default()
-            };
-            object.maps = Some(std::sync::Arc::new(maps));
-            let mut topology = object_topology(&object).unwrap();
-            if !normal_mapped {
-                reorder(&mut topology, &shapes::sphere_strip_order(40, 20));
-            }
-            let mut expected = mesh_with_normals(&topology, NormalMode::Auto, 30.0);
-            if normal_mapped {
-                expected.generate_tangents().unwrap();
-            }
-            let mesh = object_mesh(&object).unwrap();
-            assert!(mesh.has_uvs() && mesh.has_tangents() == normal_mapped);
-            assert_eq!(mesh.positions, expected.positions, "normal map {normal_mapped}");
-            assert_eq!(mesh.indices, expected.indices, "normal map {normal_mapped}");
-            assert_eq!(mesh.uvs, expected.uvs, "normal map {normal_mapped}");
-            assert_eq!(mesh.tangents, expected.tangents, "normal map {normal_mapped}");
-        }
     }
 }

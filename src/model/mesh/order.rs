@@ -179,15 +179,6 @@ impl Mesh {
     }
 }
 
-/// Where `Mesh::order_for_cache` puts each of `count` vertices used by `indices` (all below
-/// `count`): the slot of its rank in the order of first use. A mesh written straight into its
-/// arrays puts vertex v at `slots[v]` and index i as `slots[i]`.
-pub(crate) fn first_use_slots(indices: &[u32], count: usize) -> Vec<u32> {
-    let count32 = u32::try_from(count).unwrap_or(u32::MAX);
-    let ranks = first_use_ranks(indices, count).unwrap_or_else(|| (0..count32).collect());
-    ranks.into_iter().map(|rank| slot(rank, count32)).collect()
-}
-
 /// Each vertex's rank in the order `indices` first use them (unused ones after, in their
 /// order), or None where every vertex's rank is its number. Indices out of range are passed
 /// over (`Mesh::check` reports them).
@@ -278,18 +269,6 @@ mod tests {
             mesh.order_for_cache();
             assert_eq!(corners(&mesh), before, "{columns} x {rows}");
             assert_eq!(mesh.positions.len(), ((columns + 1) * (rows + 1)) as usize);
-        }
-    }
-
-    /// A sphere's bands in strips (`shapes::sphere_triangles`): a strip's row finds the row
-    /// above's vertices in the cache, so well under one invocation a triangle (whole rings,
-    /// 1024 segments of them, make 1.0; strips 8 wide 0.60 with the caps).
-    #[test]
-    fn a_sphere_in_strips_is_shaded_under_once_a_triangle() {
-        for (segments, rings) in [(1024, 512), (256, 128), (100, 50)] {
-            let mesh = super::super::shapes::sphere_mesh(1.0, segments, rings, true);
-            let (shaded, triangles) = (invocations(&mesh.indices), mesh.indices.len() / 3);
-            assert!(10 * shaded < 7 * triangles, "{segments} x {rings}: {shaded} for {triangles}");
         }
     }
 

@@ -71,60 +71,26 @@ impl SphereAngles {
     }
 }
 
-/// How many segments wide a strip of a UV sphere's band is (`sphere_triangles`).
-pub(crate) const SPHERE_STRIP: usize = 8;
-
 /// Calls `triangle` with each of a UV sphere's triangles, counter-clockwise from outside: the
-/// north cap's; the bands' quads (two triangles each), a ring at a time or (`strips`) in
-/// strips of `SPHERE_STRIP` segments, the first strip from the north to the south, the next
-/// back to the north, and so on; then the south cap's. Strips, because lavapipe's vertex cache
-/// keeps a run of 341 triangles' vertices (`order`'s module): a ring of a 1024-segment sphere
-/// is 2048 triangles, so its quads find none of the ring above's vertices still there and each
-/// vertex is shaded twice, where a strip's row finds the row above's (the benchmark's view of
-/// it: 0.67 vertex invocations a drawn triangle against 1.0). And a run of 64 triangles, the
-/// unit the back faces and the lights are culled by (`gpu::clusters`), is 8 x 4 quads, not 32
-/// x 1: a smaller sphere around it, so more of them are skipped.
-/// `triangle` is given each triangle's number a ring at a time beside its corners.
-pub(crate) fn sphere_triangles(
-    segments: usize,
-    rings: usize,
-    strips: bool,
-    mut triangle: impl FnMut(usize, [u32; 3]),
-) {
+/// north cap's, two for each quad of each band, then the south cap's.
+fn sphere_triangles(segments: usize, rings: usize, mut triangle: impl FnMut([u32; 3])) {
     let ring = |i: usize, j: usize| (1 + (i - 1) * segments + j % segments) as u32;
     let south = (segments * (rings - 1) + 1) as u32;
     for j in 0..segments {
-        triangle(j, [0, ring(1, j), ring(1, j + 1)]);
+        triangle([0, ring(1, j), ring(1, j + 1)]);
     }
-    let width = if strips { SPHERE_STRIP } else { segments.max(1) };
-    for (k, first) in (0..segments).step_by(width).enumerate() {
-        for step in 1..rings - 1 {
-            // Every other strip from the south to the north: a run of 64 across the turn
-            // spans neighbouring segments, not the sphere from pole to pole.
-            let i = if k % 2 == 0 { step } else { rings - 1 - step };
-            for j in first..(first + width).min(segments) {
-                let (a, b) = (ring(i, j), ring(i + 1, j));
-                let (c, d) = (ring(i, j + 1), ring(i + 1, j + 1));
-                let number = segments + 2 * ((i - 1) * segments + j);
-                triangle(number, [a, b, c]);
-                triangle(number + 1, [c, b, d]);
-            }
+    for i in 1..rings - 1 {
+        for j in 0..segments {
+            let (a, b, c, d) = (ring(i, j), ring(i + 1, j), ring(i, j + 1), ring(i + 1, j + 1));
+            triangle([a, b, c]);
+            triangle([c, b, d]);
         }
     }
-    let last_band = segments + 2 * segments * (rings - 2);
     for j in 0..segments {
-        triangle(last_band + j, [ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
+        triangle([ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
     }
 }
 
-/// The numbers (a ring at a time, as `sphere` makes them) of a UV sphere's triangles in strips.
-pub(crate) fn sphere_strip_order(segments: usize, rings: usize) -> Vec<usize> {
-    let mut order = Vec::with_capacity(2 * segments * (rings - 1));
-    sphere_triangles(segments, rings, true, |number, _| order.push(number));
-    order
-}
-
-/// A UV sphere's topology, its bands a ring at a time (`sphere_triangles`).
 pub fn sphere(radius: f64, segments: u32, rings: u32) -> Topology {
     let (segments, rings) = (segments as usize, rings as usize);
     let angles = SphereAngles::new(segments, rings);
@@ -135,23 +101,20 @@ pub fn sphere(radius: f64, segments: u32, rings: u32) -> Topology {
         normals.push(n);
     });
     let mut triangles = Vec::with_capacity(2 * segments * (rings - 1));
-    sphere_triangles(segments, rings, false, |_, t| triangles.push(t));
+    sphere_triangles(segments, rings, |t| triangles.push(t));
     with_vertex_normals(positions, triangles, normals)
 }
 
 /// A UV sphere's mesh with its analytic normals (or none), counter-clockwise, ordered for the
 /// vertex cache: the mesh its topology gives (`mesh_with_normals` or `positions_only`, then
-/// `Mesh::order_for_cache`), to the bit, written straight into its arrays: each vertex at the
-/// slot of its rank in the order the triangles first use them (`order::first_use_slots`);
+/// `Mesh::order_for_cache`), to the bit, written straight into its arrays. Its vertices are
+/// numbered in the order its triangles first use them, so `order::slot` alone places them;
 /// without the topology's f64 arrays, a 1M-triangle sphere touches 38 MB less fresh memory.
-/// With normals (Gouraud's and Phong's), its bands in strips, its topology's triangles in
-/// another order; without (flat's), a ring at a time as its topology: flat shading gives each
-/// triangle a provoking corner greedily in triangle order (`gpu::provoking`), and the face
-/// normal's last bits depend on the corner it starts from.
 pub(crate) fn sphere_mesh(radius: f64, segments: u32, rings: u32, normals: bool) -> super::Mesh {
     let (segments, rings) = (segments as usize, rings as usize);
     let angles = SphereAngles::new(segments, rings);
     let count = segments * (rings - 1) + 2;
+    let count32 = count as u32;
     let mut mesh = super::Mesh {
         positions: vec![[0.0; 3]; count],
         normals: vec![[0.0; 3]; if normals { count } else { 0 }],
@@ -159,11 +122,9 @@ pub(crate) fn sphere_mesh(radius: f64, segments: u32, rings: u32, normals: bool)
         convex: true,
         ..super::Mesh::default()
     };
-    sphere_triangles(segments, rings, normals, |_, t| mesh.indices.extend(t));
-    let slots = super::order::first_use_slots(&mesh.indices, count);
+    // Each vertex where its slot is (`order::slot` moves it within its block of 256 only).
     angles.each_vertex(radius, |v, p, n| {
-        let Some(&slot) = slots.get(v) else { return };
-        let slot = slot as usize;
+        let slot = super::order::slot(v as u32, count32) as usize;
         if let Some(position) = mesh.positions.get_mut(slot) {
             *position = p.as_vec3().to_array();
         }
@@ -171,9 +132,9 @@ pub(crate) fn sphere_mesh(radius: f64, segments: u32, rings: u32, normals: bool)
             *normal = n.as_vec3().to_array();
         }
     });
-    for index in &mut mesh.indices {
-        *index = slots.get(*index as usize).copied().unwrap_or(*index);
-    }
+    sphere_triangles(segments, rings, |t| {
+        mesh.indices.extend(t.map(|v| super::order::slot(v, count32)));
+    });
     mesh
 }
 
@@ -350,38 +311,6 @@ mod tests {
         assert_eq!(sphere_parametric_normal(0.0, 1.0), DVec3::ZERO);
         assert_eq!(sphere_implicit_normal(DVec3::new(0.0, 3.0, 0.0)), DVec3::Y);
         assert_eq!(sphere_implicit_normal(DVec3::ZERO), DVec3::ZERO);
-    }
-
-    /// The topology's triangles are a ring at a time (flat shading's images rest on that
-    /// order, `sphere_mesh`); the strips reorder them and nothing else: the same triangles with
-    /// the same corners in the same order each.
-    #[test]
-    fn the_sphere_in_strips_has_the_rings_triangles() {
-        for (segments, rings) in [(3usize, 2usize), (24, 12), (37, 19), (256, 128)] {
-            let s = sphere(1.0, segments as u32, rings as u32);
-            let ring = |i: usize, j: usize| (1 + (i - 1) * segments + j % segments) as u32;
-            let south = (segments * (rings - 1) + 1) as u32;
-            let mut expected: Vec<[u32; 3]> =
-                (0..segments).map(|j| [0, ring(1, j), ring(1, j + 1)]).collect();
-            for i in 1..rings - 1 {
-                for j in 0..segments {
-                    let (a, b) = (ring(i, j), ring(i + 1, j));
-                    let (c, d) = (ring(i, j + 1), ring(i + 1, j + 1));
-                    expected.extend([[a, b, c], [c, b, d]]);
-                }
-            }
-            expected
-                .extend((0..segments).map(|j| [ring(rings - 1, j), south, ring(rings - 1, j + 1)]));
-            assert_eq!(s.triangles, expected, "{segments} x {rings}: a ring at a time");
-            let mut strips = Vec::new();
-            sphere_triangles(segments, rings, true, |number, t| {
-                assert_eq!(expected[number], t, "{segments} x {rings}: triangle {number}");
-                strips.push(t);
-            });
-            strips.sort_unstable();
-            expected.sort_unstable();
-            assert_eq!(strips, expected, "{segments} x {rings}: in strips");
-        }
     }
 
     #[test]
