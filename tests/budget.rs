@@ -133,8 +133,10 @@ fn obj_scene_file_with(dir: &Path, name: &str, model: &str, n: usize, colors: Co
     }
     let mesh = dir.join(format!("{name}.obj"));
     std::fs::write(&mesh, obj).unwrap();
+    // At 1024 x 1024 a triangle covers about a pixel (none is culled as covering no pixel
+    // centre: the driver holds them all, as the estimate counts).
     let text = format!(
-        "[output]\nwidth = 64\nheight = 64\n[camera]\neye = [0.0, 0.5, 3.5]\n\
+        "[output]\nwidth = 1024\nheight = 1024\n[camera]\neye = [0.0, 0.5, 3.5]\n\
          target = [0.0, 0.0, 0.0]\n[shading]\nmodel = \"{model}\"\n[[light]]\ntype = \"point\"\n\
          position = [2.0, 3.0, 3.0]\n[[object]]\nmesh = \"{name}.obj\"\n"
     );
@@ -187,9 +189,12 @@ fn the_estimate_follows_the_measured_memory() {
     let small = scene_file(&dir, "small.toml", "phong", 32, 64);
     let base_rss = least_rss(&[&small, "-o", &out_png], 3);
     let base_estimate = estimate(&small, ColorFormat::Unorm8, 1, false);
+    // The dense spheres at 1024 x 1024, where a triangle covers about a pixel: at 64 x 64
+    // nearly all of them are culled as covering no pixel centre (`gpu::small_triangles`), so
+    // the driver never holds them and the estimate, which counts them, is generous there.
     let cases = [
-        ("geometry, Phong", scene_file(&dir, "dense.toml", "phong", 768, 64), "png", 1, false),
-        ("geometry, flat", scene_file(&dir, "flat.toml", "flat", 768, 64), "png", 1, false),
+        ("geometry, Phong", scene_file(&dir, "dense.toml", "phong", 768, 1024), "png", 1, false),
+        ("geometry, flat", scene_file(&dir, "flat.toml", "flat", 768, 1024), "png", 1, false),
         ("OBJ, Phong", obj_scene_file(&dir, "grid", "phong", 448), "png", 1, false),
         ("OBJ, flat", obj_scene_file(&dir, "flatgrid", "flat", 448), "png", 1, false),
         (

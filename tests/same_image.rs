@@ -322,6 +322,8 @@ fn one_convex_object_needs_no_depth_test_and_gives_the_same_image() {
 #[test]
 fn clusters_that_face_away_are_skipped_and_the_image_is_the_same() {
     let mut gpu = Gpu::new();
+    // The triangles drawn counted here are the clusters' alone.
+    crate::common::set_options(&mut gpu.renderer, |o| o.small_triangle_culling = false);
     let lights = &ALL_LIGHTS[..ALL_LIGHTS.find("[[object]]").unwrap()];
     let sphere = "[[object]]\nshape = \"sphere\"\nsegments = 256\nrings = 128\n";
     let torus = "[[object]]\nshape = \"torus\"\nmajor_radius = 0.8\nminor_radius = 0.3\nsegments = 256\nrings = 128\nrotate = [30.0, 0.0, 10.0]\n";
@@ -370,6 +372,70 @@ fn clusters_that_face_away_are_skipped_and_the_image_is_the_same() {
     gpu.finish();
 }
 
+/// Small-triangle culling (`gpu::small_triangles`) leaves out only triangles that cover no
+/// pixel centre: with it and without, the same bytes (colour and depth) for dense meshes
+/// whose triangles are a fraction of a pixel, in every variant: a sphere alone, from near (its
+/// triangles crossing the near plane), beside a floor, mirrored, a dense torus (depth-tested),
+/// with back faces drawn (`cull = "none"`), with MSAA (where it culls nothing); and it leaves out
+/// most of the small triangles (`FrameStats::triangles`).
+#[test]
+fn small_triangles_that_cover_no_pixel_centre_are_left_out_and_the_image_is_the_same() {
+    let mut gpu = Gpu::new();
+    let lights = &ALL_LIGHTS[..ALL_LIGHTS.find("[[object]]").unwrap()];
+    let lights = lights.replace("width = 96\nheight = 72", "width = 40\nheight = 30");
+    let sphere = "[[object]]\nshape = \"sphere\"\nsegments = 512\nrings = 256\n";
+    let torus = "[[object]]\nshape = \"torus\"\nmajor_radius = 0.8\nminor_radius = 0.3\nsegments = 512\nrings = 256\nrotate = [30.0, 0.0, 10.0]\n";
+    let floor = "[[object]]\nshape = \"plane\"\nsize = 4\ntranslate = [0.0, -1.2, 0.0]\n";
+    let mirrored = "[[object]]\nshape = \"sphere\"\nsegments = 512\nrings = 256\nscale = [1.0, -0.8, 1.2]\nrotate = [10.0, 40.0, 0.0]\n";
+    let cases = [
+        ("sphere", format!("{lights}{sphere}"), [0.0, 1.5, 4.0], true),
+        ("sphere near", format!("{lights}{sphere}"), [0.3, 0.6, 1.05], false),
+        ("sphere and floor", format!("{lights}{sphere}{floor}"), [2.0, 1.0, 3.0], true),
+        ("mirrored", format!("{lights}{mirrored}"), [-2.0, 0.5, 3.0], true),
+        ("torus", format!("{lights}{torus}"), [0.0, 1.5, 4.0], true),
+    ];
+    for (what, text, eye, mostly_small) in cases {
+        let camera = format!(
+            "eye = [{}, {}, {}]\ntarget = [0.0, 0.0, 0.0]\nnear = 0.05",
+            eye[0], eye[1], eye[2]
+        );
+        let text = text.replace("eye = [0.0, 1.5, 4.0]\ntarget = [0.0, 0.2, 0.0]", &camera);
+        let scene = scene(&text);
+        assert_eq!(scene.output.width, 40, "{what}: the small image");
+        let mut uploaded = gpu.renderer.upload(&scene, &ShadingModel::ALL).unwrap();
+        for (model, samples, cull) in [
+            (ShadingModel::Flat, 1, vkshade::CullMode::Back),
+            (ShadingModel::Gouraud, 1, vkshade::CullMode::Back),
+            (ShadingModel::Phong, 1, vkshade::CullMode::Back),
+            (ShadingModel::Phong, 1, vkshade::CullMode::None),
+            (ShadingModel::Gouraud, 4, vkshade::CullMode::Back),
+        ] {
+            let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
+            (settings.shading.model, settings.samples) = (model, samples);
+            (settings.shading.cull, settings.depth) = (cull, samples == 1);
+            let at = format!("{what}, {model:?}, {samples} samples, {cull:?}");
+            crate::common::set_options(&mut gpu.renderer, |o| o.small_triangle_culling = false);
+            let (all, all_stats) =
+                gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
+            crate::common::set_options(&mut gpu.renderer, |o| o.small_triangle_culling = true);
+            let (some, stats) = gpu.renderer.render_with_stats(&mut uploaded, &settings).unwrap();
+            assert_eq!(all.depth.is_some(), samples == 1, "{at}: the depth read back");
+            assert!(all == some, "{at}: culling small triangles changed the image or its depth");
+            match (samples, mostly_small) {
+                (1, true) => assert!(
+                    stats.triangles * 4 < all_stats.triangles,
+                    "{at}: {} of {} drawn",
+                    stats.triangles,
+                    all_stats.triangles
+                ),
+                (1, false) => assert!(stats.triangles <= all_stats.triangles, "{at}"),
+                _ => assert_eq!(stats.triangles, all_stats.triangles, "{at}: nothing with MSAA"),
+            }
+        }
+    }
+    gpu.finish();
+}
+
 /// Renumbering the vertices for the vertex cache (`Mesh::order_for_cache`, done for every
 /// scene's meshes) gives the same bytes as the mesh numbered as it was built, in every
 /// variant; and on lavapipe, whose draw module looks vertices up at `index % 256`, a sphere of
@@ -400,7 +466,10 @@ fn vertices_numbered_for_the_cache_are_shaded_once_and_the_image_is_the_same() {
     {
         let mut settings = RenderSettings::new(&scene, ColorFormat::Float32);
         (settings.shading.model, settings.samples) = (model, samples);
-        crate::common::set_options(&mut gpu.renderer, |o| o.statistics = true);
+        // Every triangle drawn (none left out as small), for the count of invocations.
+        crate::common::set_options(&mut gpu.renderer, |o| {
+            (o.statistics, o.small_triangle_culling) = (true, false)
+        });
         let mut images = Vec::new();
         let mut per_triangle = Vec::new();
         for meshes in [std::slice::from_ref(&as_built), &ordered[..]] {

@@ -146,6 +146,9 @@ pub fn parse_bytes(text: &str) -> std::result::Result<u64, String> {
     Ok(bytes as u64)
 }
 
+/// A triangle's three 32-bit indices.
+const INDEX_BYTES_PER_TRIANGLE: u64 = 12;
+
 impl MemoryEstimate {
     /// The estimate for rendering `scene` with `settings`, its image read back as `readback`
     /// says (`RenderOptions::readback`; `Auto` is counted as a copy, the larger), for the
@@ -169,6 +172,9 @@ impl MemoryEstimate {
             per_frame_slot: false,
         }];
         let mut all_triangles = 0u64;
+        // The triangles of dense meshes (clustered: their small triangles are culled on the
+        // host, `gpu::small_triangles`), distinct and drawn (instances each).
+        let (mut dense, mut dense_drawn) = (0u64, 0u64);
         // One part per distinct mesh (objects of one mesh key share it), named by its first
         // object: (its part, its triangles, how many objects use it), by the key's index.
         let mut keys = crate::model::scene::mesh_key::KeyIndex::default();
@@ -194,6 +200,9 @@ impl MemoryEstimate {
             if let Some(entry) = keys.find(&key).and_then(|m| meshes.get_mut(m as usize)) {
                 entry.2 += 1;
                 all_triangles = all_triangles.saturating_add(entry.1);
+                if entry.1 >= super::clusters::MIN_CLUSTERED_TRIANGLES as u64 {
+                    dense_drawn = dense_drawn.saturating_add(entry.1);
+                }
                 continue;
             }
             let own = object.maps.as_deref();
@@ -251,6 +260,9 @@ impl MemoryEstimate {
             };
             all_triangles = all_triangles.saturating_add(triangles);
             distinct_triangles = distinct_triangles.saturating_add(triangles);
+            if triangles >= super::clusters::MIN_CLUSTERED_TRIANGLES as u64 {
+                dense = dense.saturating_add(triangles);
+            }
             if sampled {
                 textured = textured.saturating_add(triangles);
             }
@@ -299,6 +311,27 @@ impl MemoryEstimate {
                 bytes: texels.saturating_mul(TEXTURE_BYTES_PER_TEXEL),
                 per_frame_slot: false,
             });
+        }
+        if dense > 0 {
+            // Each frame's kept small triangles, at most a quarter of the dense draws'
+            // (`gpu::small_triangles`); with flat, the sources of its copied vertices.
+            parts.push(MemoryPart {
+                name: format!(
+                    "the kept small triangles ({} dense triangles drawn)",
+                    dense.saturating_add(dense_drawn)
+                ),
+                bytes: dense
+                    .saturating_add(dense_drawn)
+                    .saturating_mul(INDEX_BYTES_PER_TRIANGLE / 4),
+                per_frame_slot: true,
+            });
+            if variants.contains(&ShadingModel::Flat) {
+                parts.push(MemoryPart {
+                    name: format!("flat's copied vertices' sources ({dense} dense triangles)"),
+                    bytes: dense.saturating_mul(4),
+                    per_frame_slot: false,
+                });
+            }
         }
         let objects = scene.objects.len() as u64;
         if objects > 0 {

@@ -84,8 +84,14 @@ pub(crate) struct MeshBlock {
     /// Its vertices as built, for fitting the shadow maps; `positions` may read them in place.
     pub local_positions: Vec<[f32; 3]>,
     _held_normals: Vec<[f32; 3]>,
-    _held_indices: Vec<u32>,
-    _held_flat_indices: Vec<u32>,
+    /// Its triangles where `indices` reads them in place (which small-triangle culling reads
+    /// too, `gpu::small_triangles`); else empty.
+    pub(crate) host_indices: Vec<u32>,
+    /// Flat's triangles, where its buffer reads them in place.
+    pub(crate) host_flat_indices: Vec<u32>,
+    /// With clusters and flat's triangles read in place: the vertex each of flat's copies
+    /// copies (`ProvokingLayout::copies`), for small-triangle culling.
+    pub(crate) copy_sources: Vec<u32>,
     _held_corners: Vec<[[f32; 3]; 2]>,
 }
 
@@ -379,12 +385,19 @@ impl MeshBlock {
             (mesh.positions.len() + flat.as_ref().map_or(0, |f| f.layout.copies.len())) as u64;
         let has_normals = filled.normals.is_some() || vertices == 0;
         let [positions_in, normals_in, indices_in] = filled.imported;
-        let (held_flat_indices, held_corners) = match flat {
-            Some(f) => (
-                if filled.made_in_place[0] > 0 { f.layout.indices } else { Vec::new() },
-                if filled.made_in_place[1] > 0 { f.part.corners } else { Vec::new() },
-            ),
-            None => (Vec::new(), Vec::new()),
+        // Small-triangle culling reads a clustered block's triangles where they stay on the
+        // host anyway (read in place), never a copy of them.
+        let clustered = a.clusters.iter().any(|c| !c.is_empty());
+        let (held_flat_indices, held_corners, copy_sources) = match flat {
+            Some(f) => {
+                let held = filled.made_in_place[0] > 0;
+                (
+                    if held { f.layout.indices } else { Vec::new() },
+                    if filled.made_in_place[1] > 0 { f.part.corners } else { Vec::new() },
+                    if held && clustered { f.layout.copies } else { Vec::new() },
+                )
+            }
+            None => (Vec::new(), Vec::new(), Vec::new()),
         };
         let (local_positions, held_normals, held_indices) = match mesh {
             Cow::Owned(m) => (
@@ -420,8 +433,9 @@ impl MeshBlock {
             bytes: filled.bytes,
             local_positions,
             _held_normals: held_normals,
-            _held_indices: held_indices,
-            _held_flat_indices: held_flat_indices,
+            host_indices: held_indices,
+            host_flat_indices: held_flat_indices,
+            copy_sources,
             _held_corners: held_corners,
         }
     }

@@ -27,6 +27,7 @@ pub mod renderer;
 pub(crate) mod scene_state;
 pub(crate) mod shaders;
 pub(crate) mod shadow_views;
+pub(crate) mod small_triangles;
 #[cfg(test)]
 mod spirv_check;
 pub mod stats;

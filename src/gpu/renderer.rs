@@ -467,6 +467,9 @@ impl Renderer {
         let frame =
             GpuFrame::new(view_proj, settings.camera.eye, scene.ambient, scene.light_counts);
         scene.slot(&self.device, &self.layouts, slot)?.frame.write(0, bytes_of(&frame))?;
+        let frame = self.frame_settings(settings);
+        let flat = crate::gpu::variant_of(settings.shading.model).needs_flat_buffers();
+        crate::gpu::small_triangles::prepare(scene, &self.device, slot, &frame, view_proj, flat)?;
         let Some(pipeline) = self.pipelines.get(&key) else {
             return Err(Error::internal("the pipeline of a render is missing"));
         };
@@ -530,7 +533,6 @@ impl Renderer {
             Some(c) => Some((c, None)),
             None => None,
         };
-        let frame = self.frame_settings(settings);
         unsafe {
             self.slots[slot].submit_to(
                 &self.device,

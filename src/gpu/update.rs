@@ -280,6 +280,7 @@ impl GpuScene {
                 objects,
                 version,
                 block,
+                culled: Default::default(),
             });
         }
         let version = self.version;

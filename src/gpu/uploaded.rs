@@ -163,6 +163,8 @@ pub(crate) struct SlotState {
     pub version: u64,
     /// The bytes its set's light block views from each draw's offset.
     pub block: u64,
+    /// Its next frame's kept small triangles (`gpu::small_triangles`).
+    pub culled: crate::gpu::small_triangles::CulledIndices,
 }
 
 impl Drop for GpuScene {

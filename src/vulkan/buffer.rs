@@ -34,6 +34,12 @@ impl BufferDesc {
         Self::new(name, size, usage, MemoryLocation::GpuOnly)
     }
 
+    /// Triangles written by the host every frame (the kept small triangles,
+    /// `gpu::small_triangles`).
+    pub fn dynamic_index(name: &str, size: u64) -> Self {
+        Self::new(name, size, vk::BufferUsageFlags::INDEX_BUFFER, MemoryLocation::CpuToGpu)
+    }
+
     /// Read both as a storage buffer and as a uniform block, and written by the host between
     /// frames (the lights, which change without a new upload).
     pub fn dynamic_storage_and_uniform(name: &str, size: u64) -> Self {

@@ -8,6 +8,7 @@ use super::super::mesh_block::MeshBlock;
 use super::super::options::FrameSettings;
 use super::super::pipelines::Layouts;
 use super::super::plan::runs_have_lists;
+use super::super::small_triangles::{kept_ranges, CulledIndices};
 use super::super::textures::NO_MAPS;
 use super::super::types::DrawPush;
 use super::super::uploaded::{Draw, GpuScene};
@@ -56,9 +57,7 @@ pub(super) fn draw_scene<'a>(
     let layout = layouts.get(shadowed, textured);
     recorder.bind_pipeline(pipeline);
     bind_sets(recorder, layout, scene, slot, 0)?;
-    // Back faces are culled: the runs of a dense mesh that face away are not even drawn.
-    let culled = settings.shading.cull == CullMode::Back && settings.options.cluster_culling;
-    let eye = culled.then_some(settings.camera.eye);
+    let eye = draw_eye_position(settings);
     // The list bound now: a draw of another list binds its pipeline and its lights.
     let mut bound = 0;
     let mut bound_pipeline = pipeline;
@@ -115,19 +114,46 @@ pub(super) fn draw_scene<'a>(
         normal_scale: scene.textures.normal_scale(draw.maps),
         ..DrawPush::default()
     };
-    let parts = Parts { keep: |_: &Draw| true, of_runs, before: lists, push };
+    // The small triangles left out (`gpu::small_triangles`), where the frame culls them.
+    let culled = scene.slots.get(slot).map(|s| &s.culled);
+    let parts = Parts { keep: |_: &Draw| true, of_runs, before: lists, push, culled };
     draw_objects(recorder, layout, streams, scene, eye, parts)
+}
+
+/// The eye the runs of dense meshes are chosen for, where back faces are culled (the runs of
+/// a dense mesh that face away are not even drawn); None: every run is drawn.
+pub(crate) fn draw_eye_position(settings: &FrameSettings) -> Option<glam::DVec3> {
+    let culled = settings.shading.cull == CullMode::Back && settings.options.cluster_culling;
+    culled.then_some(settings.camera.eye)
+}
+
+/// The eye in a draw's object space and its transform's orientation (`Cluster::faces_away`),
+/// where the draw has clusters and back faces are culled (`eye`).
+pub(crate) fn draw_eye(
+    eye: Option<glam::DVec3>,
+    transform: Option<&crate::model::Transform>,
+    clusters: &[clusters::Cluster],
+) -> Option<(glam::DVec3, f64)> {
+    match (eye, transform) {
+        (Some(eye), Some(transform)) if !clusters.is_empty() => {
+            let m = transform.matrix();
+            Some((m.inverse().transform_point3(eye), m.determinant().signum()))
+        }
+        _ => None,
+    }
 }
 
 /// What `draw_objects` asks of its pass: which draws it draws (`keep`), each draw's runs'
 /// light lists (`of_runs`, given its index in `scene.draws`: one per cluster, or None), what
 /// to bind before a draw's triangles of one list (`before`: given the draw's index and the
-/// runs' list, None for the draw's own), and the push constants of a draw (`push`).
-pub(super) struct Parts<K, L, B, P> {
+/// runs' list, None for the draw's own), the push constants of a draw (`push`), and the
+/// frame's kept small triangles (`culled`: None for a pass that draws every triangle).
+pub(super) struct Parts<'a, K, L, B, P> {
     pub keep: K,
     pub of_runs: L,
     pub before: B,
     pub push: P,
+    pub culled: Option<&'a CulledIndices>,
 }
 
 /// A pass that binds nothing per draw and draws every run with its draw's list.
@@ -135,8 +161,8 @@ pub(super) fn plain_parts<'a, K, B, P>(
     keep: K,
     before: B,
     push: P,
-) -> Parts<K, impl Fn(usize) -> Option<&'a [u32]>, B, P> {
-    Parts { keep, of_runs: |_| None, before, push }
+) -> Parts<'a, K, impl Fn(usize) -> Option<&'a [u32]>, B, P> {
+    Parts { keep, of_runs: |_| None, before, push, culled: None }
 }
 
 /// One mesh's vertex streams and triangles as a pass binds them.
@@ -162,7 +188,7 @@ pub(super) fn draw_objects<'a, K, L, B, P>(
     streams: impl Fn(&'a MeshBlock) -> Option<Streams<'a>>,
     scene: &'a GpuScene,
     eye: Option<glam::DVec3>,
-    mut parts: Parts<K, L, B, P>,
+    mut parts: Parts<'a, K, L, B, P>,
 ) -> Result<u64>
 where
     K: Fn(&Draw) -> bool,
@@ -172,6 +198,8 @@ where
 {
     let mut triangles = 0u64;
     let mut bound: Option<u32> = None;
+    // The index buffer bound: a block's own (by its number) or the kept small triangles'.
+    let mut bound_indices: Option<Option<u32>> = None;
     let keep = &parts.keep;
     let drawn =
         scene.draws.iter().enumerate().filter(|(_, d)| d.index_count > 0 && d.visible && keep(d));
@@ -184,19 +212,18 @@ where
                 .flatten()
                 .collect();
             recorder.bind_vertex_buffers(&buffers);
-            recorder.bind_index_buffer(mesh.indices);
             bound = Some(draw.block);
         }
         let placement = scene.placements.get(draw.object_index as usize);
         let clusters = block.clusters.get(draw.group as usize).map_or(&[][..], |c| &c[..]);
         let run_lists = (parts.of_runs)(index).filter(|l| l.len() == clusters.len());
-        let eye = match (eye, placement) {
-            (Some(eye), Some((transform, _))) if !clusters.is_empty() => {
-                let m = transform.matrix();
-                Some((m.inverse().transform_point3(eye), m.determinant().signum()))
-            }
-            _ => None,
-        };
+        let eye = draw_eye(eye, placement.map(|p| &p.0), clusters);
+        let culled = parts.culled.and_then(|c| c.of(index, eye));
+        let source = culled.map_or(Some(draw.block), |_| None);
+        if bound_indices != Some(source) {
+            recorder.bind_index_buffer(culled.map_or(mesh.indices, |c| c.0));
+            bound_indices = Some(source);
+        }
         // Each run: its first index, its indices and its list (None: the draw's).
         let mut runs = match clusters.is_empty() || (eye.is_none() && run_lists.is_none()) {
             true => vec![(draw.first_index, draw.index_count, None)],
@@ -220,8 +247,17 @@ where
             rest = next;
             (parts.before)(recorder, index, list)?;
             recorder.push_constants(layout, SHADER_STAGES, &(parts.push)(draw));
-            let ranges: Vec<(u32, u32)> =
+            let mut ranges: Vec<(u32, u32)> =
                 part.iter().map(|&(first, count, _)| (first, count)).collect();
+            if let Some((_, offsets)) = culled {
+                // The same runs, each its kept triangles in the frame's buffer.
+                let from_draw: Vec<(u32, u32)> = ranges
+                    .iter()
+                    .map(|&(first, count)| (first.saturating_sub(draw.first_index), count))
+                    .collect();
+                ranges = kept_ranges(clusters, offsets, &from_draw)
+                    .ok_or(Error::internal("a run's kept small triangles are missing"))?;
+            }
             recorder.draw_indexed_runs(&ranges, 0)?;
             triangles += ranges.iter().map(|&(_, count)| u64::from(count) / 3).sum::<u64>();
         }
