@@ -30,11 +30,11 @@ pub struct RenderOptions {
     /// instead of having the device shade and set them up only to cull them (the same image
     /// either way; `FrameStats::triangles` says how many were drawn). Default on.
     pub cluster_culling: bool,
-    /// With one sample a pixel, leave out the triangles of a dense mesh's small runs (64
-    /// triangles within 8 pixels of screen) that cover no pixel centre, tested on the host
-    /// before each frame (`gpu::small_triangles`): the device would shade, assemble and set
-    /// them up only to find no pixel in them (the same image either way; `FrameStats::
-    /// triangles` says how many were drawn). Default on.
+    /// With one sample a pixel, leave out the triangles of a dense mesh whose triangles are a
+    /// fraction of a pixel (16k triangles or more, read in place) that no pixel centre lies
+    /// near, tested on the host before each frame (`gpu::small_triangles`): the device would
+    /// shade, assemble and set them up only to find no pixel in them (the same image either
+    /// way; `FrameStats::triangles` says how many were drawn). Default on.
     pub small_triangle_culling: bool,
     /// Where every point and spot light, or the eye, lies well apart from every visible
     /// object's box (and within 1e12 of it), a specialized pipeline with one

@@ -1,23 +1,28 @@
-//! Small-triangle culling: the triangles of a dense mesh's small runs that cover no pixel
-//! centre are left out of the frame's draw, on the host, before the device sees them.
+//! Small-triangle culling: the triangles of a dense mesh whose triangles are a fraction of a
+//! pixel that cover no pixel centre are left out of the frame's draw, on the host, before
+//! the device sees them.
 //!
 //! A triangle that covers no sample point writes nothing (no fragment, no depth, no
 //! derivative of another triangle's), so leaving it out keeps the image to the bit, as long
 //! as the test never leaves out one that the device would rasterise: a triangle is kept
-//! wherever some pixel centre lies within `margin` of it as computed here in f64, `margin`
-//! being more than the f32 vertex stage and the rasteriser's snapping to its sub-pixel grid
-//! can move a corner. The kept triangles are drawn in their order (only exact depth ties could
-//! see an order, and theirs is kept).
+//! wherever some pixel centre lies within a margin of it as computed here (its corners in f32
+//! like the vertex stage's, the test in f64), the margin being more than the f32 vertex stage
+//! and the rasteriser's snapping to its sub-pixel grid can move a corner (`SNAP_PIXELS`,
+//! `ROUNDING`). The kept triangles are drawn in their order (only exact depth ties could see
+//! an order, and theirs is kept).
 //!
 //! Why: on lavapipe the draw module shades, assembles and sets up every triangle on one
-//! thread, so a frame of 1M triangles at 512 x 512 costs what it costs at 64 x 64 (38 ms,
-//! docs/results.md), though most of its triangles cover no pixel centre at all. Only runs
-//! whose bounding sphere spans a few pixels (`SMALL_RUN_PIXELS`) are tested: a larger run's
-//! triangles cover centres nearly all, and the test would cost more than it leaves out.
+//! thread, so a frame of the 1M-triangle sphere costs at 64 x 64 what it costs at 512 x 512
+//! (38 ms, docs/results.md), though nearly all of its triangles cover no pixel centre there.
+//! The test costs the host about a fifth of what a drawn triangle costs lavapipe, so a draw is
+//! tested only where most of a sample of its runs have triangles of a tenth of a pixel or so
+//! (`SMALL_BOX_PIXELS`), and a frame that would keep more than a quarter of what it tested
+//! draws as uploaded.
 //!
 //! Each frame slot has its own buffer of the kept indices (`CulledIndices`), written once the
 //! slot's last frame is done and read by its next; with MSAA (sample points off the centre)
-//! nothing is culled.
+//! nothing is culled. Only triangles the host holds anyway are read (a mesh's arrays that the
+//! device reads in place): a mesh copied to device memory is drawn as uploaded.
 
 use std::sync::Arc;
 
@@ -31,13 +36,13 @@ use crate::vulkan::buffer::{Buffer, BufferDesc};
 use crate::vulkan::device::Device;
 use crate::vulkan::pod::slice_bytes;
 
-/// A run is tested where its first triangle's box on screen is at most this many square
-/// pixels: a triangle of a tenth of a pixel or less, which rarely covers a centre. The test
-/// costs about as much on the host as a triangle drawn costs lavapipe (docs/results.md), so it
-/// pays only where it leaves out nearly all it tests.
+/// A run is small where its first triangle's box on screen is at most this many square
+/// pixels: a triangle of a tenth of a pixel or so, which rarely covers a centre. The test
+/// costs the host about a fifth of what a triangle drawn costs lavapipe (docs/results.md), so
+/// it pays only where it leaves out most of what it tests.
 const SMALL_BOX_PIXELS: f64 = 0.25;
-/// A draw is tested where at least half of a sample of its runs (every `SAMPLE_EVERY`th) is
-/// small; else drawn as uploaded, with no copy of its triangles.
+/// A draw's triangles are tested where at least half of a sample of its runs (every
+/// `SAMPLE_EVERY`th) is small; else it is drawn as uploaded, with no copy of its triangles.
 const SAMPLE_EVERY: usize = 8;
 /// How far a corner may lie from where the device puts it, in pixels, beyond the f32
 /// rounding `ROUNDING` bounds: the rasteriser's snapping to its sub-pixel grid (at most half a
@@ -249,9 +254,8 @@ fn may_cover_a_centre(a: (f64, f64), b: (f64, f64), c: (f64, f64), m: f64) -> bo
     })
 }
 
-/// Whether a run's triangles are small enough to test: its first one's box on screen within
-/// `SMALL_BOX_PIXELS` (a run's triangles are about one size: a larger run's cover centres
-/// nearly all, and the test would cost more than it leaves out).
+/// Whether a run's triangles are small: its first one's box on screen within
+/// `SMALL_BOX_PIXELS` (a run's triangles are about one size).
 fn small(corners: [Option<(f64, f64, f64)>; 3]) -> bool {
     let [Some(a), Some(b), Some(c)] = corners else { return false };
     let width = a.0.max(b.0).max(c.0) - a.0.min(b.0).min(c.0);
@@ -259,7 +263,7 @@ fn small(corners: [Option<(f64, f64, f64)>; 3]) -> bool {
     width * height <= SMALL_BOX_PIXELS
 }
 
-/// Cluster `k`'s kept indices appended to `out`, where it is small; all of them where not.
+/// Cluster `k`'s kept indices appended to `out`.
 /// The first triangle's corners of cluster `k`, for `small`.
 fn first_corners(
     source: &Source,
@@ -286,10 +290,6 @@ fn cull_cluster(
     let start = source.first_index + 3 * cluster.first as usize;
     let end = start + 3 * cluster.count as usize;
     let Some(indices) = source.indices.get(start..end) else { return };
-    if !small(first_corners(source, screen, corners, k)) {
-        out.extend_from_slice(indices);
-        return;
-    }
     let mut corner = |i: u32| corners.get(source, screen, i);
     for t in indices.chunks_exact(3) {
         let kept = match (corner(t[0]), corner(t[1]), corner(t[2])) {
@@ -325,8 +325,8 @@ pub(crate) fn applies(settings: &FrameSettings) -> bool {
 
 /// Culls the small triangles of every dense draw of `scene` for frame slot `slot`'s next
 /// frame (its last one finished), writing the kept ones into the slot's buffer (grown where
-/// they do not fit); `flat`: the frame draws flat shading's triangles. A draw none of whose
-/// runs is small is drawn as uploaded.
+/// they do not fit); `flat`: the frame draws flat shading's triangles. A draw whose runs are
+/// mostly not small is drawn as uploaded.
 pub(crate) fn prepare(
     scene: &mut super::uploaded::GpuScene,
     device: &Arc<Device>,
