@@ -335,6 +335,30 @@ pub(crate) fn runs(
     runs
 }
 
+/// The eye the runs of dense meshes are chosen for, where back faces are culled (the runs of
+/// a dense mesh that face away are not even drawn); None: every run is drawn.
+pub(crate) fn draw_eye_position(settings: &super::options::FrameSettings) -> Option<glam::DVec3> {
+    let culled =
+        settings.shading.cull == crate::model::CullMode::Back && settings.options.cluster_culling;
+    culled.then_some(settings.camera.eye)
+}
+
+/// The eye in a draw's object space and its transform's orientation (`Cluster::faces_away`),
+/// where the draw has clusters and back faces are culled (`eye`).
+pub(crate) fn draw_eye(
+    eye: Option<glam::DVec3>,
+    transform: Option<&crate::model::Transform>,
+    clusters: &[Cluster],
+) -> Option<(glam::DVec3, f64)> {
+    match (eye, transform) {
+        (Some(eye), Some(transform)) if !clusters.is_empty() => {
+            let m = transform.matrix();
+            Some((m.inverse().transform_point3(eye), m.determinant().signum()))
+        }
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

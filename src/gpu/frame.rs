@@ -32,7 +32,6 @@ use crate::vulkan::query::QueryPool;
 use crate::vulkan::recorder::{AttachmentView, ColorAttachment, DepthAttachment, Recorder};
 
 mod draw;
-pub(crate) use draw::{draw_eye, draw_eye_position};
 use draw::{draw_objects, draw_scene, plain_parts, Streams};
 
 /// What a frame slot's targets are made for: size, format, samples, whether depth is read

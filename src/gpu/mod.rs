@@ -16,6 +16,7 @@ pub mod features;
 pub mod flight;
 mod frame;
 pub(crate) mod interface;
+pub(crate) mod kept;
 pub(crate) mod light_lists;
 pub(crate) mod mesh_block;
 pub mod options;

@@ -29,6 +29,7 @@ use std::sync::Arc;
 use glam::{DMat4, DVec3};
 
 use super::clusters::Cluster;
+use super::kept::CulledDraw;
 use super::mesh_block::MeshBlock;
 use super::options::FrameSettings;
 use crate::error::Result;
@@ -57,66 +58,6 @@ const SNAP_F32: f32 = SNAP_PIXELS as f32;
 const MAX_CENTRES: i64 = 4;
 /// Clusters a thread tests at least.
 const CLUSTERS_A_THREAD: usize = 512;
-
-/// One draw's kept triangles in its slot's buffer: cluster k's are its indices
-/// `offsets[k]..offsets[k + 1]` (none for a run that faces away), for the eye the draw's runs
-/// were chosen with.
-pub(crate) struct CulledDraw {
-    eye: Option<(DVec3, f64)>,
-    offsets: Vec<u32>,
-}
-
-/// A frame slot's kept triangles (see the module): its buffer, and per draw (by its index in
-/// `GpuScene::draws`) where its kept triangles lie, None for a draw drawn as uploaded.
-#[derive(Default)]
-pub(crate) struct CulledIndices {
-    buffer: Option<Buffer>,
-    draws: Vec<Option<CulledDraw>>,
-}
-
-impl CulledIndices {
-    /// The buffer and the ranges of draw `index`'s kept triangles, where this frame drew it
-    /// culled with the same runs (`eye`).
-    pub(crate) fn of(&self, index: usize, eye: Option<(DVec3, f64)>) -> Option<(&Buffer, &[u32])> {
-        let draw = self.draws.get(index)?.as_ref()?;
-        let buffer = self.buffer.as_ref()?;
-        (draw.eye == eye).then_some((buffer, &draw.offsets[..]))
-    }
-}
-
-/// The ranges of `offsets` (a `CulledDraw`'s) that the index ranges `ranges` of a draw
-/// (first index counted from the draw's first, index count; each a whole number of its
-/// `clusters`) keep: one per range, empty ones left out. None where a range does not start
-/// and end at clusters' bounds (it is then drawn as uploaded).
-pub(crate) fn kept_ranges(
-    clusters: &[Cluster],
-    offsets: &[u32],
-    ranges: &[(u32, u32)],
-) -> Option<Vec<(u32, u32)>> {
-    let mut kept = Vec::with_capacity(ranges.len());
-    let cluster_at = |first_triangle: u32| -> Option<usize> {
-        let k = clusters.partition_point(|c| c.first < first_triangle);
-        match clusters.get(k) {
-            Some(c) if c.first == first_triangle => Some(k),
-            None if clusters.last().is_some_and(|c| c.first + c.count == first_triangle) => {
-                Some(clusters.len())
-            }
-            _ => None,
-        }
-    };
-    for &(first, count) in ranges {
-        if first % 3 != 0 || count % 3 != 0 {
-            return None;
-        }
-        let start = cluster_at(first / 3)?;
-        let end = cluster_at((first + count) / 3)?;
-        let (a, b) = (*offsets.get(start)?, *offsets.get(end)?);
-        if b > a {
-            kept.push((a, b - a));
-        }
-    }
-    Some(kept)
-}
 
 /// What a draw's test reads: its block's indices and positions (flat's copies by their
 /// sources), its group's clusters and first index, object space to clip space, and a bound
@@ -351,7 +292,7 @@ pub(crate) fn prepare(
     if !(screen.scale.is_finite() && screen.scale > 0.0 && eye_magnitude.is_finite()) {
         return Ok(());
     }
-    let eye = super::frame::draw_eye_position(settings);
+    let eye = super::clusters::draw_eye_position(settings);
     let mut draws: Vec<Option<CulledDraw>> = Vec::with_capacity(scene.draws.len());
     let mut kept: Vec<u32> = Vec::new();
     for draw in &scene.draws {
@@ -392,7 +333,7 @@ pub(crate) fn prepare(
             draws.push(None);
             continue;
         }
-        let draw_eye = super::frame::draw_eye(eye, Some(transform), clusters);
+        let draw_eye = super::clusters::draw_eye(eye, Some(transform), clusters);
         // The runs the frame draws (the others face away).
         let drawn: Vec<usize> = (0..clusters.len())
             .filter(|&k| !draw_eye.is_some_and(|(e, o)| clusters[k].faces_away(e, o)))

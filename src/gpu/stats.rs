@@ -18,7 +18,9 @@ pub struct FrameStats {
     /// Shadow-map passes recorded (one per shadowed light; 0 for a scene without).
     pub shadow_passes: u32,
     /// Triangles the main pass drew: the scene's, less the clusters left out because every
-    /// triangle of them faces away (`RenderOptions::cluster_culling`); 2 for the floor.
+    /// triangle of them faces away (`RenderOptions::cluster_culling`) and the small triangles
+    /// left out as covering no pixel centre (`RenderOptions::small_triangle_culling`); 2 for
+    /// the floor.
     pub triangles: u64,
     /// Where the frame's pixels went: read back for the host, or how they reached an engine's
     /// image (`Renderer::submit_to_image`).

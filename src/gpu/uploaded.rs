@@ -164,7 +164,7 @@ pub(crate) struct SlotState {
     /// The bytes its set's light block views from each draw's offset.
     pub block: u64,
     /// Its next frame's kept small triangles (`gpu::small_triangles`).
-    pub culled: crate::gpu::small_triangles::CulledIndices,
+    pub culled: crate::gpu::kept::CulledIndices,
 }
 
 impl Drop for GpuScene {

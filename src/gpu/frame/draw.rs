@@ -3,18 +3,19 @@
 //! its triangles that face the eye (`gpu::clusters`).
 
 use super::super::clusters;
+use super::super::clusters::{draw_eye, draw_eye_position};
 use super::super::interface::SHADER_STAGES;
+use super::super::kept::{kept_ranges, CulledIndices};
 use super::super::mesh_block::MeshBlock;
 use super::super::options::FrameSettings;
 use super::super::pipelines::Layouts;
 use super::super::plan::runs_have_lists;
-use super::super::small_triangles::{kept_ranges, CulledIndices};
 use super::super::textures::NO_MAPS;
 use super::super::types::DrawPush;
 use super::super::uploaded::{Draw, GpuScene};
 use super::bind_sets;
 use crate::error::{Error, Result};
-use crate::model::{CullMode, ShadingModel};
+use crate::model::ShadingModel;
 use crate::vulkan::buffer::Buffer;
 use crate::vulkan::pipeline::{Pipeline, PipelineLayout};
 use crate::vulkan::recorder::Recorder;
@@ -118,29 +119,6 @@ pub(super) fn draw_scene<'a>(
     let culled = scene.slots.get(slot).map(|s| &s.culled);
     let parts = Parts { keep: |_: &Draw| true, of_runs, before: lists, push, culled };
     draw_objects(recorder, layout, streams, scene, eye, parts)
-}
-
-/// The eye the runs of dense meshes are chosen for, where back faces are culled (the runs of
-/// a dense mesh that face away are not even drawn); None: every run is drawn.
-pub(crate) fn draw_eye_position(settings: &FrameSettings) -> Option<glam::DVec3> {
-    let culled = settings.shading.cull == CullMode::Back && settings.options.cluster_culling;
-    culled.then_some(settings.camera.eye)
-}
-
-/// The eye in a draw's object space and its transform's orientation (`Cluster::faces_away`),
-/// where the draw has clusters and back faces are culled (`eye`).
-pub(crate) fn draw_eye(
-    eye: Option<glam::DVec3>,
-    transform: Option<&crate::model::Transform>,
-    clusters: &[clusters::Cluster],
-) -> Option<(glam::DVec3, f64)> {
-    match (eye, transform) {
-        (Some(eye), Some(transform)) if !clusters.is_empty() => {
-            let m = transform.matrix();
-            Some((m.inverse().transform_point3(eye), m.determinant().signum()))
-        }
-        _ => None,
-    }
 }
 
 /// What `draw_objects` asks of its pass: which draws it draws (`keep`), each draw's runs'
