@@ -204,22 +204,20 @@ fn small(corners: [Option<(f64, f64, f64)>; 3]) -> bool {
     width * height <= SMALL_BOX_PIXELS
 }
 
-/// Cluster `k`'s kept indices appended to `out`.
-/// The first triangle's corners of cluster `k`, for `small`.
-fn first_corners(
-    source: &Source,
-    screen: Screen,
-    corners: &mut Corners,
-    k: usize,
-) -> [Option<(f64, f64, f64)>; 3] {
+/// The first triangle's corners of cluster `k` on screen, for `small` (placed one by one:
+/// a sample of the runs shares few corners).
+fn first_corners(source: &Source, screen: Screen, k: usize) -> [Option<(f64, f64, f64)>; 3] {
     let Some(cluster) = source.clusters.get(k) else { return [None; 3] };
     let start = source.first_index + 3 * cluster.first as usize;
+    let corner =
+        |i: u32| source.on_screen(screen, i).map(|[x, y, s]| (x.into(), y.into(), s.into()));
     match source.indices.get(start..start + 3) {
-        Some(&[a, b, c]) => [a, b, c].map(|i| corners.get(source, screen, i)),
+        Some(&[a, b, c]) => [a, b, c].map(corner),
         _ => [None; 3],
     }
 }
 
+/// Cluster `k`'s kept indices appended to `out`.
 fn cull_cluster(
     source: &Source,
     screen: Screen,
@@ -318,17 +316,18 @@ pub(crate) fn prepare(
             corners.map(|p| model.transform_point3(p).abs().max_element()).fold(0.0, f64::max)
         });
         let magnitude = extent + eye_magnitude + 1.0;
+        let to_clip = view_proj * model;
         let source = Source {
             indices,
             positions: &block.local_positions,
             copy_sources,
             clusters,
             first_index: draw.first_index as usize,
-            to_clip_f32: (view_proj * model).as_mat4(),
+            to_clip_f32: to_clip.as_mat4(),
             least_w: (1e-6 * magnitude) as f32,
             rounding_at_unit_w: (ROUNDING * magnitude * screen.scale) as f32,
         };
-        let finite = (view_proj * model).is_finite() && source.to_clip_f32.is_finite();
+        let finite = to_clip.is_finite() && source.to_clip_f32.is_finite();
         if !(finite && source.least_w.is_finite() && source.rounding_at_unit_w.is_finite()) {
             draws.push(None);
             continue;
@@ -338,11 +337,10 @@ pub(crate) fn prepare(
         let drawn: Vec<usize> = (0..clusters.len())
             .filter(|&k| !draw_eye.is_some_and(|(e, o)| clusters[k].faces_away(e, o)))
             .collect();
-        let mut corners = Corners::new();
         let sampled: Vec<bool> = drawn
             .iter()
             .step_by(SAMPLE_EVERY)
-            .map(|&k| small(first_corners(&source, screen, &mut corners, k)))
+            .map(|&k| small(first_corners(&source, screen, k)))
             .collect();
         if 2 * sampled.iter().filter(|&&s| s).count() < sampled.len() || sampled.is_empty() {
             draws.push(None);
@@ -403,6 +401,7 @@ pub(crate) fn prepare(
     if state.culled.buffer.as_ref().is_none_or(|b| b.size < bytes) {
         // Grown to a power of two, so that a moving camera does not make one every frame.
         let size = bytes.next_power_of_two().max(1 << 16).min(most.max(bytes));
+        // The old one goes first: the two are never held together.
         state.culled.buffer = None;
         state.culled.buffer =
             Some(Buffer::new(device, &BufferDesc::dynamic_index("kept small triangles", size))?);
